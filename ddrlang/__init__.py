@@ -1,0 +1,21 @@
+"""ddrlang: the .ddr front end (text -> Scene) and the rewriter (Scene + new colours -> text).
+
+``parse``/``load`` turn text into a :class:`~ddrlang.scene.Scene`;
+``rewrite`` puts new colour values back into the text, editing nothing else.
+"""
+from ddrlang.errors import DdrError
+from ddrlang.scene import Scene
+
+__all__ = ["DdrError", "Scene", "parse", "load", "rewrite"]
+
+
+def __getattr__(name):
+    # The parser builds a lark grammar on first use; importing ddrlang for its
+    # dataclasses or errors should not pay for it.
+    if name in ("parse", "load"):
+        from ddrlang import parser
+        return getattr(parser, name)
+    if name == "rewrite":
+        from ddrlang.rewrite import rewrite
+        return rewrite
+    raise AttributeError(f"module 'ddrlang' has no attribute {name!r}")

@@ -1,0 +1,5 @@
+import sys
+
+from ddrlang.cli import main
+
+sys.exit(main())

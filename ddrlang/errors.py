@@ -1,0 +1,57 @@
+"""The one exception family for problems in a scene or on the command line."""
+from __future__ import annotations
+
+
+class DdrError(Exception):
+    """A problem the user must fix, with where it is.
+
+    ``str(err)`` is the full report: ``file:line:column: message``, then the
+    offending source line with a caret under the column (when the source text
+    is known).
+    """
+
+    def __init__(self, message: str, filename: str = "<string>", line: int = 0,
+                 column: int = 0, source: str | None = None):
+        self.message = message
+        self.filename = filename
+        self.line = line
+        self.column = column
+        self.source = source
+        super().__init__(self.report())
+
+    def report(self) -> str:
+        if self.line <= 0:
+            return f"{self.filename}: {self.message}"
+        head = f"{self.filename}:{self.line}:{self.column}: {self.message}"
+        if self.source is None:
+            return head
+        lines = self.source.splitlines()
+        if not 1 <= self.line <= len(lines):
+            return head
+        text = lines[self.line - 1].expandtabs(1)
+        caret = " " * max(self.column - 1, 0) + "^"
+        return f"{head}\n    {text}\n    {caret}"
+
+
+class DdrSyntaxError(DdrError):
+    """The text is not in the language."""
+
+
+class DdrNameError(DdrError):
+    """An identifier is undefined, or a directive names something that is not a colour."""
+
+
+class DdrTypeError(DdrError):
+    """A value of the wrong kind: a float where a colour is needed, and so on."""
+
+
+class DdrUnsupportedError(DdrError):
+    """A POV-Ray feature that ddrc does not support."""
+
+
+class DdrValueError(DdrError):
+    """A value ddrc cannot accept: non-finite numbers, degenerate geometry, bad settings."""
+
+
+class DdrUsageError(DdrError):
+    """A bad command line or file (not a scene problem): no such file, unwritable output."""

@@ -1,0 +1,222 @@
+"""The Scene: plain dataclasses that the front end produces and the renderer reads.
+
+Everything here is already evaluated: numbers are floats, vectors are
+``numpy`` arrays of shape ``(3,)``, transforms are composed ``4x4`` matrices,
+POV-Ray's defaults are filled in, unions are flattened into their primitives
+with inherited textures.  Colours are never plain numbers: a colour is a
+:class:`Color`, a linear combination of :class:`ColorSymbol` entries of the
+scene's symbol table, so that every pixel stays a polynomial in the symbols.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+Role = Literal["pigment", "finish", "light", "ambient_light", "background", "emission"]
+#: Roles whose colour is a reflectance: bounded to ``[0, max(1, original)]``.
+REFLECTANCE_ROLES: frozenset[str] = frozenset({"pigment", "finish"})
+
+
+@dataclass(frozen=True)
+class Span:
+    """A region of source text: 1-based line and column, 0-based character offsets."""
+
+    filename: str
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+    start: int  # offset of the first character
+    end: int  # offset one past the last character
+
+
+@dataclass
+class ColorSymbol:
+    """One colour of the scene's symbol table.
+
+    A ``#declare NAME = rgb ...;`` binding is a *variable* (``name`` set,
+    ``declared`` true) that the solver may change; an inline literal is an
+    anonymous *constant*.  ``value`` is the colour the declaration denotes,
+    multiplier included; ``literal`` is the span of the text the rewriter
+    replaces and ``multiplier`` the float written after it (``rgb <..> * 0.4``),
+    which the rewriter keeps.
+    """
+
+    id: int
+    value: np.ndarray  # (3,) float64, linear working-space rgb
+    name: str | None = None
+    declared: bool = False
+    roles: set[str] = field(default_factory=set)
+    locked: bool = False
+    weight: float = 1.0
+    literal: Span | None = None
+    multiplier: float = 1.0
+    scalar_literal: bool = False  # written as ``rgb f`` (a grey)
+
+    @property
+    def is_variable(self) -> bool:
+        """True for an unlocked declared colour: one the solver may change."""
+        return self.declared and not self.locked
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per-component (lower, upper) bounds from the roles (language.md, "Bounds")."""
+        lower = np.zeros(3)
+        upper = np.full(3, np.inf)
+        if self.roles & REFLECTANCE_ROLES:
+            upper = np.maximum(1.0, self.value)
+        return lower, upper
+
+
+@dataclass(frozen=True)
+class Color:
+    """A colour expression: ``sum(coef * symbol)`` over symbol ids.
+
+    ``Color(())`` is black.  ``Lamp * 0.4`` is ``Color(((0.4, lamp_id),))``;
+    ``rgb 1 - Brand`` is ``Color(((1.0, one_id), (-1.0, brand_id)))``.
+    """
+
+    terms: tuple[tuple[float, int], ...] = ()
+
+    def value(self, symbols: list[ColorSymbol]) -> np.ndarray:
+        """The rgb value at the symbols' current values."""
+        total = np.zeros(3)
+        for coef, sid in self.terms:
+            total = total + coef * symbols[sid].value
+        return total
+
+    @property
+    def is_black(self) -> bool:
+        return not self.terms
+
+
+#: A finish quantity that POV-Ray accepts as a float or a colour.
+FloatOrColor = float | Color
+
+
+@dataclass(frozen=True)
+class Finish:
+    """A POV-Ray finish with its defaults (pov-reference.md)."""
+
+    ambient: FloatOrColor = 0.1
+    diffuse: float = 0.6
+    brilliance: float = 1.0
+    phong: float = 0.0
+    phong_size: float = 40.0
+    specular: float = 0.0
+    roughness: float = 0.05
+    metallic: float = 0.0
+    reflection: FloatOrColor = 0.0
+    emission: FloatOrColor = 0.0
+
+
+@dataclass(frozen=True)
+class Texture:
+    """Pigment colour and finish.  No pigment means black."""
+
+    pigment: Color = Color()
+    finish: Finish = Finish()
+
+
+@dataclass(frozen=True)
+class Sphere:
+    center: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True)
+class Plane:
+    normal: np.ndarray  # unit length
+    distance: float  # the surface is normal . p = distance
+
+
+@dataclass(frozen=True)
+class Box:
+    corner1: np.ndarray  # componentwise minimum
+    corner2: np.ndarray  # componentwise maximum
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    base: np.ndarray
+    cap: np.ndarray
+    radius: float
+    open: bool = False
+
+
+@dataclass(frozen=True)
+class Triangle:
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+
+
+Shape = Sphere | Plane | Box | Cylinder | Triangle
+
+
+@dataclass
+class Object:
+    """One primitive in world space: its shape in object space, the composed
+    object-to-world ``transform`` (4x4, column vectors: ``p_world = T @ [p, 1]``)
+    and its texture (inherited from enclosing unions where it had none)."""
+
+    shape: Shape
+    transform: np.ndarray
+    texture: Texture
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A perspective camera, its basis already computed as POV-Ray does
+    (``look_at``, ``angle``, ``sky``): a pixel's ray is
+    ``normalize(direction + x0 * right + y0 * up)`` from ``location``."""
+
+    location: np.ndarray
+    direction: np.ndarray
+    right: np.ndarray
+    up: np.ndarray
+
+
+@dataclass(frozen=True)
+class Light:
+    """A point light."""
+
+    position: np.ndarray
+    color: Color
+    fade_distance: float = 0.0
+    fade_power: float = 0.0
+    shadowless: bool = False
+
+
+@dataclass(frozen=True)
+class Settings:
+    """``global_settings`` with POV-Ray's defaults."""
+
+    ambient_light: Color = Color()  # the parser sets rgb 1 (a constant symbol)
+    max_trace_level: int = 5
+    adc_bailout: float = 1.0 / 255.0
+
+
+@dataclass
+class Scene:
+    """An evaluated scene and its colour symbol table."""
+
+    camera: Camera
+    lights: list[Light]
+    objects: list[Object]
+    background: Color
+    settings: Settings
+    symbols: list[ColorSymbol]  # indexed by ColorSymbol.id
+    colors: dict[str, ColorSymbol]  # declared colour variables by name
+    working_space: str = "srgb"
+    width: int = 320
+    height: int = 240
+    filename: str = "<string>"
+
+    def symbol_values(self) -> np.ndarray:
+        """``(len(symbols), 3)`` array of the symbols' current values."""
+        if not self.symbols:
+            return np.zeros((0, 3))
+        return np.array([s.value for s in self.symbols], dtype=np.float64)

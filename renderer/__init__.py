@@ -1,0 +1,1 @@
+"""renderer: Scene -> PixelExpressions (a symbolic ray tracer), evaluation, image output."""

@@ -1,0 +1,75 @@
+"""Render a scene with the real POV-Ray 3.7 to linear, unclamped float pixels.
+
+POV-Ray is the reference renderer (pov-reference.md): ``+FE`` writes a half
+float OpenEXR, ``-A`` traces one ray through each pixel centre, a clean
+working folder and an empty ``povray.conf`` keep user settings out.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+class PovrayError(RuntimeError):
+    """POV-Ray is missing, or failed on a scene."""
+
+
+@dataclass
+class PovrayRender:
+    image: np.ndarray  # (height, width, 3) float64 linear rgb
+    seconds: float  # wall time of the povray process
+    log: str
+
+
+def povray_executable() -> str | None:
+    """Path of the ``povray`` binary, or None where it is not installed."""
+    return shutil.which("povray")
+
+
+def render_povray(text: str, width: int, height: int, *, antialias: bool = False,
+                  include_dirs: tuple[str, ...] = (), timeout: float = 600.0) -> PovrayRender:
+    """Render scene ``text`` with ``povray`` and return its linear EXR pixels."""
+    exe = povray_executable()
+    if exe is None:
+        raise PovrayError("povray is not installed (Debian: apt-get install povray)")
+    with tempfile.TemporaryDirectory(prefix="ddrc-povray-") as tmp:
+        tmp_path = Path(tmp)
+        conf = tmp_path / ".povray" / "3.7"
+        conf.mkdir(parents=True)
+        (conf / "povray.conf").write_text("")
+        scene = tmp_path / "scene.pov"
+        scene.write_text(text, encoding="utf-8")
+        out = tmp_path / "out.exr"
+        args = [exe, f"+I{scene.name}", f"+O{out.name}", "+FE", f"+W{width}", f"+H{height}",
+                "-D", "-V", "-GA", "+A0.0" if antialias else "-A"]
+        args += [f"+L{d}" for d in include_dirs]
+        env = dict(os.environ, HOME=str(tmp_path))
+        start = time.perf_counter()
+        proc = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True,
+                              timeout=timeout)
+        seconds = time.perf_counter() - start
+        log = proc.stdout + proc.stderr
+        if proc.returncode != 0 or not out.exists():
+            raise PovrayError(f"povray failed (exit {proc.returncode}):\n{log[-2000:]}")
+        return PovrayRender(image=read_exr(out), seconds=seconds, log=log)
+
+
+def read_exr(path) -> np.ndarray:
+    """Read an EXR's first three channels as float64 ``(height, width, 3)``."""
+    import OpenImageIO as oiio
+
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise PovrayError(f"cannot read {path}: {oiio.geterror()}")
+    try:
+        pixels = inp.read_image(0, 0, 0, 3, "float")
+    finally:
+        inp.close()
+    return np.asarray(pixels, dtype=np.float64)

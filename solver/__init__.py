@@ -1,0 +1,1 @@
+"""solver: devices (gamuts), projection, perceptual metrics and the DDR iteration."""

@@ -1,0 +1,1 @@
+"""Measured device data shipped with ddrc (see PROVENANCE.md)."""
