@@ -1,0 +1,171 @@
+"""The ddrc command: exit codes, files written (or not), messages, start-up."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ddrlang.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+BAD_SCENES = sorted((ROOT / "tests" / "data" / "bad").glob("*.ddr"))
+SMALL = ["--width", "64", "--height", "48"]
+
+
+def ddrc(*args, cwd=None):
+    """Run the real command in a child process, as a user would."""
+    return subprocess.run([sys.executable, "-m", "ddrlang", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=300,
+                          env=dict(os.environ, PYTHONPATH=str(ROOT)))
+
+
+def test_exit_0_when_written_and_in_gamut(tmp_path):
+    out = tmp_path / "fixed.ddr"
+    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(out), "-q", *SMALL]) == 0
+    assert out.read_text() != (EXAMPLES / "highlight.ddr").read_text()
+
+
+def test_exit_1_when_best_effort_is_written(tmp_path):
+    out = tmp_path / "fixed.ddr"
+    code = main([str(EXAMPLES / "saturated.ddr"), "--device", "printer", "--max-iter", "0",
+                 "-o", str(out), "-q", *SMALL])
+    assert code == 1
+    assert out.exists()
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--device", "etch-a-sketch"], "unknown device 'etch-a-sketch'"),
+    (["--width", "0"], "--width must be at least 1"),
+    (["--tolerance", "nan"], "--tolerance must be a positive number"),
+    ([], "no output given"),
+])
+def test_exit_2_for_bad_usage(tmp_path, capsys, args, words):
+    output = [] if args == [] else ["-o", str(tmp_path / "out.ddr")]
+    assert main([str(EXAMPLES / "highlight.ddr"), *output, *args, "-q"]) == 2
+    assert words in capsys.readouterr().err
+    assert not (tmp_path / "out.ddr").exists()
+
+
+def test_exit_2_for_a_missing_scene(tmp_path, capsys):
+    assert main([str(tmp_path / "nope.ddr"), "-o", str(tmp_path / "out.ddr")]) == 2
+    assert "no such file" in capsys.readouterr().err
+
+
+def test_exit_2_and_nothing_written_for_an_unwritable_output(tmp_path, capsys):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        if os.access(locked, os.W_OK):
+            pytest.skip("running as a user that can write anywhere (root)")
+        assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(locked / "out.ddr"), "-q"]) == 2
+        assert "permission denied" in capsys.readouterr().err
+    finally:
+        locked.chmod(0o700)
+
+
+def test_exit_2_for_an_output_in_a_missing_folder(tmp_path, capsys):
+    out = tmp_path / "no" / "such" / "folder" / "out.ddr"
+    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(out), "-q"]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_exit_2_for_an_output_that_is_a_directory(tmp_path, capsys):
+    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(tmp_path), "-q"]) == 2
+    assert "is a directory" in capsys.readouterr().err
+
+
+def test_output_equal_to_input_overwrites_it_only_when_asked(tmp_path):
+    scene = tmp_path / "scene.ddr"
+    scene.write_text((EXAMPLES / "highlight.ddr").read_text())
+    assert main([str(scene), "-o", str(scene), "-q", *SMALL]) == 0
+    assert scene.read_text() != (EXAMPLES / "highlight.ddr").read_text()
+    assert [p.name for p in tmp_path.iterdir()] == ["scene.ddr"]  # no temporary left behind
+
+
+def test_bad_input_leaves_an_existing_output_alone(tmp_path):
+    out = tmp_path / "out.ddr"
+    out.write_text("precious")
+    bad = tmp_path / "bad.ddr"
+    bad.write_text("sphere { <0,0,0>, }\n")
+    assert main([str(bad), "-o", str(out), "-q"]) == 2
+    assert out.read_text() == "precious"
+
+
+def test_check_says_in_gamut_with_exit_0(capsys):
+    assert main([str(EXAMPLES / "in_gamut.ddr"), "--check", *SMALL]) == 0
+    assert "in gamut" in capsys.readouterr().err
+
+
+def test_check_says_out_of_gamut_with_exit_1(capsys):
+    assert main([str(EXAMPLES / "saturated.ddr"), "--device", "printer", "--check", *SMALL]) == 1
+    assert "NOT in gamut" in capsys.readouterr().err
+
+
+def test_report_has_the_documented_keys(tmp_path):
+    report = tmp_path / "report.json"
+    main([str(EXAMPLES / "brand.ddr"), "--device", "printer", "-o", str(tmp_path / "o.ddr"),
+          "--report", str(report), "-q", *SMALL])
+    data = json.loads(report.read_text())
+    assert {"device", "status", "iterations", "seconds", "history", "colors", "unused",
+            "locked"} <= data.keys()
+    assert isinstance(data["iterations"], int)
+    assert {"iteration", "seconds", "max_de", "mean_de", "fraction_out"} <= data["history"][0].keys()
+    assert data["locked"] == ["Brand"]
+    assert all({"before", "after", "delta_e"} <= c.keys() for c in data["colors"].values())
+
+
+def test_images_are_written(tmp_path):
+    images = tmp_path / "images"
+    main([str(EXAMPLES / "highlight.ddr"), "-o", str(tmp_path / "o.ddr"), "--images", str(images),
+          "-q", *SMALL])
+    names = {p.name for p in images.iterdir()}
+    assert {"before.exr", "after.exr", "before.png", "after.png", "clipped.png",
+            "error_vs_time.png"} <= names
+
+
+def test_list_devices_names_every_device(capsys):
+    assert main(["--list-devices"]) == 0
+    listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    assert listed == ["srgb", "p3", "adobergb", "rec2020", "crt", "printer"]
+
+
+def test_list_devices_imports_nothing_heavy():
+    probe = ("import sys; from ddrlang.cli import main; main(['--list-devices']); "
+             "heavy = {'colour', 'scipy', 'OpenImageIO', 'matplotlib', 'lark', 'renderer'}; "
+             "print(sorted(heavy & {m.split('.')[0] for m in sys.modules}))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         cwd=ROOT, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
+
+
+def test_a_bad_scene_is_reported_before_anything_heavy_is_imported(tmp_path):
+    bad = tmp_path / "bad.ddr"
+    bad.write_text("sphere { <0,0,0> 1 pigment { rgb Skyy } }\n")
+    probe = ("import sys; from ddrlang.cli import main; main([sys.argv[1], '-o', sys.argv[2]]); "
+             "heavy = {'colour', 'scipy', 'OpenImageIO', 'matplotlib', 'renderer', 'solver'}; "
+             "print(sorted(heavy & {m.split('.')[0] for m in sys.modules}))")
+    out = subprocess.run([sys.executable, "-c", probe, str(bad), str(tmp_path / "o.ddr")],
+                         capture_output=True, text=True, cwd=ROOT).stdout
+    assert out.strip().splitlines()[-1] == "[]"
+
+
+@pytest.mark.skipif(not BAD_SCENES, reason="no bad scenes in tests/data/bad yet")
+@pytest.mark.parametrize("bad", BAD_SCENES, ids=[p.name for p in BAD_SCENES])
+def test_no_traceback_for_any_bad_scene(tmp_path, bad):
+    result = ddrc(bad, "-o", tmp_path / "out.ddr")
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert f"{bad.name}:" in result.stderr  # names the file (and line:column after it)
+    assert not (tmp_path / "out.ddr").exists()
+
+
+def test_python_dash_m_ddrlang_is_the_same_command(tmp_path):
+    result = ddrc("--list-devices")
+    assert result.returncode == 0 and "printer" in result.stdout
