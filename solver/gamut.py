@@ -1,0 +1,238 @@
+"""Convex polytopes in R^3 with an exact, vectorised Euclidean projection.
+
+A printer gamut is the convex hull of measured colours. ``ConvexPolytope``
+builds it with Qhull (``scipy.spatial.ConvexHull``), merges coplanar
+triangles into planar facets, and projects arrays of millions of points onto
+it exactly.
+
+Projection (the nearest point of a convex set is characterised by the normal
+cone: p = proj(x) iff x - p lies in the normal cone at p; see Rockafellar,
+*Convex Analysis*, 1970, or Boyd and Vandenberghe, *Convex Optimization*,
+2004, section 8.1). The space outside the polytope splits into three kinds of
+region, one per face, and each test is linear in x:
+
+- facet f: x = p + t n_f with t > 0 and p in the facet; i.e. x violates the
+  facet's plane and lies inside the prism over the facet (the in-plane rim
+  tests m . x <= c of the facet's edges do not depend on t, because each rim
+  normal m is perpendicular to n_f);
+- edge (u, v) between facets f and g: the foot of x on the edge lies within
+  the segment and x lies beyond the rim of that edge in both f and g
+  (the normal cone of an edge is the wedge spanned by n_f and n_g);
+- vertex: everything else; the projection is then the nearest vertex (for the
+  nearest vertex v, every other vertex q is farther by at least |q - v|^2, so
+  the choice is robust to rounding).
+
+Region tests use a tolerance that scales with |x|, so regions overlap slightly
+and no point falls between them; at an overlap the candidate points agree to
+that tolerance. Work is done in chunks so that 1e6 points use bounded memory.
+"""
+import numpy as np
+
+#: Points per chunk: the largest temporary is CHUNK x (facets x rim edges) floats.
+CHUNK = 1 << 15
+
+#: Absolute slack under which a point counts as inside in ``project`` (such
+#: points are returned unchanged, which makes the projection idempotent).
+INSIDE_SLACK = 1e-12
+
+#: Relative tolerance of the region tests (times 1 + max |x_i|).
+REGION_TOL = 1e-12
+
+
+def as_points(points, what="points"):
+    """``points`` as a float64 array (..., 3); ValueError if not finite."""
+    x = np.asarray(points, dtype=np.float64)
+    if x.ndim == 0 or x.shape[-1] != 3:
+        raise ValueError(f"{what} must have shape (..., 3), got {x.shape}")
+    if not np.isfinite(x).all():
+        raise ValueError(f"{what} contain NaN or infinite values")
+    return x
+
+
+class ConvexPolytope:
+    """The convex hull of ``points`` (N, 3): {x : normals @ x <= offsets}.
+
+    Attributes
+    ----------
+    vertices : (V, 3) hull vertices (in the order of the input points).
+    normals, offsets : (F, 3), (F,) the planar facets (unit outward normals);
+        coplanar hull triangles are merged into one facet.
+    facets : list of F arrays of vertex indices (each facet's vertex set).
+    edges : (E, 2) vertex indices of the polytope's edges.
+    """
+
+    def __init__(self, points, *, coplanar_tol=1e-9):
+        from scipy.spatial import ConvexHull  # lazily: building hulls is rare
+        points = as_points(points)
+        hull = ConvexHull(points)
+        keep = np.sort(hull.vertices)
+        renumber = np.full(len(points), -1)
+        renumber[keep] = np.arange(len(keep))
+        self.vertices = points[keep]
+        self.triangles = len(hull.simplices)
+        self._merge_triangles(renumber[hull.simplices], hull.equations, coplanar_tol)
+        self._build_rims_and_edges()
+        self._vertex_sq_norms = np.einsum("ij,ij->i", self.vertices, self.vertices)
+
+    # -- construction -------------------------------------------------------
+
+    def _merge_triangles(self, simplices, equations, tol):
+        """Group Qhull's triangles by plane; each group is one planar facet."""
+        groups = []  # (normal, offset, list of triangles)
+        for triangle, equation in zip(simplices, equations):
+            normal, offset = equation[:3], -equation[3]
+            for group in groups:
+                if (np.abs(group[0] - normal).max() < tol
+                        and abs(group[1] - offset) < tol):
+                    group[2].append(triangle)
+                    break
+            else:
+                groups.append((normal, offset, [triangle]))
+        self.normals = np.array([g[0] / np.linalg.norm(g[0]) for g in groups])
+        self.facets = [np.unique(np.concatenate(g[2])) for g in groups]
+        # Offsets from the facet's own vertices, so that every vertex satisfies
+        # its facets' inequalities to rounding.
+        self.offsets = np.array([(self.vertices[f] @ n).max()
+                                 for n, f in zip(self.normals, self.facets)])
+        self._facet_triangles = [np.array(g[2]) for g in groups]
+
+    def _build_rims_and_edges(self):
+        """In-plane rim constraints of every facet, and the polytope's edges."""
+        rims = []  # per facet: list of (edge (i, j), rim normal, rim offset)
+        edge_sides = {}  # edge -> [(facet, slot), ...]
+        for f, triangles in enumerate(self._facet_triangles):
+            counts = {}
+            for a, b, c in triangles:
+                for i, j in ((a, b), (b, c), (c, a)):
+                    key = (min(i, j), max(i, j))
+                    counts[key] = counts.get(key, 0) + 1
+            boundary = [key for key, count in counts.items() if count == 1]
+            centre = self.vertices[self.facets[f]].mean(axis=0)
+            facet_rims = []
+            for slot, (i, j) in enumerate(boundary):
+                u, v = self.vertices[i], self.vertices[j]
+                rim = np.cross(v - u, self.normals[f])
+                rim /= np.linalg.norm(rim)
+                if rim @ (centre - u) > 0:
+                    rim = -rim
+                facet_rims.append((rim, rim @ u))
+                edge_sides.setdefault((i, j), []).append((f, slot))
+            rims.append(facet_rims)
+        self.rims_per_facet = max(len(r) for r in rims)
+        n_facets, width = len(rims), self.rims_per_facet
+        # Padding rims are 0 . x <= 1: always satisfied.
+        rim_normals = np.zeros((n_facets, width, 3))
+        rim_offsets = np.ones((n_facets, width))
+        for f, facet_rims in enumerate(rims):
+            for slot, (rim, offset) in enumerate(facet_rims):
+                rim_normals[f, slot], rim_offsets[f, slot] = rim, offset
+        self._rim_normals = rim_normals.reshape(-1, 3)
+        self._rim_offsets = rim_offsets.reshape(-1)
+        bad = [e for e, sides in edge_sides.items() if len(sides) != 2]
+        if bad:
+            raise ValueError(f"hull is not a closed 2-manifold at edges {bad[:5]}")
+        self.edges = np.array(sorted(edge_sides))
+        starts = self.vertices[self.edges[:, 0]]
+        vectors = self.vertices[self.edges[:, 1]] - starts
+        self._edge_lengths = np.linalg.norm(vectors, axis=1)
+        self._edge_starts = starts
+        self._edge_directions = vectors / self._edge_lengths[:, None]
+        self._edge_start_along = np.einsum("ij,ij->i", starts, self._edge_directions)
+        self._edge_rims = np.array([[f * width + slot for f, slot in edge_sides[tuple(e)]]
+                                    for e in self.edges])
+
+    # -- queries ------------------------------------------------------------
+
+    def __repr__(self):
+        return (f"ConvexPolytope({len(self.vertices)} vertices, {len(self.edges)} edges, "
+                f"{len(self.normals)} facets)")
+
+    def slack(self, points):
+        """max_f (normals_f . x - offsets_f): > 0 outside, <= 0 inside; shape (...)."""
+        x = as_points(points)
+        flat = x.reshape(-1, 3)
+        result = np.empty(len(flat))
+        for start in range(0, len(flat), CHUNK):
+            chunk = flat[start:start + CHUNK]
+            result[start:start + CHUNK] = (chunk @ self.normals.T - self.offsets).max(axis=1)
+        return result.reshape(x.shape[:-1])
+
+    def contains(self, points, tol=1e-9):
+        """Boolean array (...): is each point inside, up to ``tol`` per facet plane?"""
+        return self.slack(points) <= tol
+
+    def ray_interval(self, direction, origin=(0.0, 0.0, 0.0)):
+        """(t_min, t_max) such that origin + t * direction is inside for t in it.
+
+        Raises ValueError when the line misses the polytope.
+        """
+        direction = np.asarray(direction, dtype=np.float64)
+        origin = np.asarray(origin, dtype=np.float64)
+        rate = self.normals @ direction
+        room = self.offsets - self.normals @ origin
+        with np.errstate(divide="ignore"):
+            bounds = room / rate
+        t_min = bounds[rate < 0].max(initial=-np.inf)
+        t_max = bounds[rate > 0].min(initial=np.inf)
+        if np.any((rate == 0) & (room < 0)) or t_min > t_max:
+            raise ValueError("the line misses the polytope")
+        return float(t_min), float(t_max)
+
+    def project(self, points):
+        """Exact Euclidean nearest point of the polytope for each point (..., 3).
+
+        Points inside (slack <= INSIDE_SLACK) are returned unchanged, so
+        ``project(project(x)) == project(x)``.
+        """
+        x = as_points(points)
+        flat = x.reshape(-1, 3)
+        result = flat.copy()
+        for start in range(0, len(flat), CHUNK):
+            chunk = flat[start:start + CHUNK]
+            slack = chunk @ self.normals.T - self.offsets
+            outside = np.flatnonzero(slack.max(axis=1) > INSIDE_SLACK)
+            if outside.size:
+                result[start + outside] = self._project_outside(chunk[outside], slack[outside])
+        return result.reshape(x.shape)
+
+    def _project_outside(self, x, slack, refine=True):
+        n = len(x)
+        tol = REGION_TOL * (1.0 + np.abs(x).max(axis=1))
+        result = np.empty_like(x)
+
+        rim = x @ self._rim_normals.T - self._rim_offsets
+        in_prism = (slack > 0) & (rim.reshape(n, len(self.normals), -1)
+                                  <= tol[:, None, None]).all(axis=2)
+        on_facet = in_prism.any(axis=1)
+        rows = np.flatnonzero(on_facet)
+        facet = np.where(in_prism[rows], slack[rows], -np.inf).argmax(axis=1)
+        result[rows] = x[rows] - slack[rows, facet][:, None] * self.normals[facet]
+
+        rest = np.flatnonzero(~on_facet)
+        if rest.size:
+            xr, tr = x[rest], tol[rest][:, None]
+            along = xr @ self._edge_directions.T - self._edge_start_along
+            rim_r = rim[rest]
+            on_edge_mask = ((along >= -tr) & (along <= self._edge_lengths + tr)
+                            & (rim_r[:, self._edge_rims[:, 0]] >= -tr)
+                            & (rim_r[:, self._edge_rims[:, 1]] >= -tr))
+            on_edge = on_edge_mask.any(axis=1)
+            erows = np.flatnonzero(on_edge)
+            edge = on_edge_mask[erows].argmax(axis=1)
+            t = np.clip(along[erows, edge], 0.0, self._edge_lengths[edge])
+            result[rest[erows]] = (self._edge_starts[edge]
+                                   + t[:, None] * self._edge_directions[edge])
+            vrows = rest[~on_edge]
+            if vrows.size:
+                distance = self._vertex_sq_norms - 2.0 * x[vrows] @ self.vertices.T
+                result[vrows] = self.vertices[distance.argmin(axis=1)]
+
+        # Far points (|x| >> 1) lose digits in x - t n; one more pass from the
+        # nearby result restores full accuracy (and keeps the output in gamut).
+        if refine:
+            residual = result @ self.normals.T - self.offsets
+            inexact = np.flatnonzero(residual.max(axis=1) > INSIDE_SLACK)
+            if inexact.size:
+                result[inexact] = self._project_outside(
+                    result[inexact], residual[inexact], refine=False)
+        return result
