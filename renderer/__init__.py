@@ -1,1 +1,4 @@
 """renderer: Scene -> PixelExpressions (a symbolic ray tracer), evaluation, image output."""
+from renderer.render import render
+
+__all__ = ["render"]

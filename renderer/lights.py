@@ -1,0 +1,62 @@
+"""Point lights: direction, distance attenuation (fade) and shadow rays.
+
+POV-Ray 3.7, ``source/backend/render/trace.cpp`` (ComputeOneWhiteLightRay,
+Attenuate_Light, TracePointLightShadowRay) and pov-reference.md:
+
+- ``L = (Lp - P)/d`` with ``d = |Lp - P|``;
+- fade: ``2 / (1 + (d/fade_distance)^fade_power)`` when ``fade_power > 0`` and
+  ``|fade_distance| > EPSILON``, else 1;
+- a shadow ray from ``P`` towards the light is blocked by the nearest hit with
+  ``SHADOW_TOLERANCE < s < d - SHADOW_TOLERANCE`` (Level 1 objects are opaque,
+  so one blocker suffices).  Shadowless lights get no shadow ray at all.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ddrlang.scene import Light
+
+SHADOW_TOLERANCE = 1e-3
+EPSILON = 1e-10
+
+
+@dataclass
+class LightRays:
+    """For ``n`` surface points: unit direction to the light, distance, fade."""
+
+    direction: np.ndarray  # (n,3)
+    distance: np.ndarray  # (n,)
+    fade: np.ndarray | None  # (n,), None when the light does not fade
+
+
+def light_rays(light: Light, point: np.ndarray) -> LightRays:
+    """Direction, distance and fade factor from each point to ``light``."""
+    to_light = np.asarray(light.position, dtype=np.float64)[None, :] - point
+    distance = np.linalg.norm(to_light, axis=1)
+    direction = to_light / distance[:, None]
+    fade = None
+    if light.fade_power > 0.0 and abs(light.fade_distance) > EPSILON:
+        fade = 2.0 / (1.0 + (distance / light.fade_distance) ** light.fade_power)
+    return LightRays(direction, distance, fade)
+
+
+def unshadowed(shapes, point: np.ndarray, rays: LightRays, stats=None) -> np.ndarray:
+    """Bool ``(n,)``: True where no shape blocks the segment from ``point`` to the light.
+
+    Each shape is tested only against the rays still unblocked; ``stats`` (a
+    dict, optional) counts the shadow rays traced.
+    """
+    visible = np.ones(len(point), dtype=bool)
+    if stats is not None:
+        stats["shadow_rays"] = stats.get("shadow_rays", 0) + len(point)
+    open_rays = np.arange(len(point))
+    for shape in shapes:
+        if open_rays.size == 0:
+            break
+        t, _ = shape.intersect(point[open_rays], rays.direction[open_rays], SHADOW_TOLERANCE)
+        blocked = t < rays.distance[open_rays] - SHADOW_TOLERANCE
+        visible[open_rays[blocked]] = False
+        open_rays = open_rays[~blocked]
+    return visible

@@ -1,0 +1,382 @@
+"""The symbolic ray tracer: Scene -> PixelExpressions.
+
+One pass over the image, tile by tile.  Rays travel in numpy batches, one
+recursion level at a time (camera rays are level 1, each reflection adds 1).
+A ray carries, besides origin and direction, its pixel, a scalar ``scale``
+(sample weight ``1/aa^2`` times the float reflections along its path), the
+POV-Ray ray weight compared with ``adc_bailout``, and a *path*: the index of
+the polynomial that is the product of the colour reflections along its path.
+At a hit, every finish term is a per-ray scalar times a colour polynomial of
+the object (``renderer.shading``); times the path polynomial it gives
+``(pixel, monomial, coefficient)`` triplets.  A tile's triplets are summed into
+a CSR block; the blocks stack into the ``pixels x monomials`` matrix of
+:class:`~renderer.expressions.PixelExpressions`.
+
+What the trace leaves out, as POV-Ray does or because it cannot matter: no
+light loop for objects whose diffuse, phong and specular are all zero, no
+phong/specular work where they are zero, no shadow rays for shadowless lights
+or for points facing away from the light, no reflection rays where the
+reflection is zero, beyond ``max_trace_level`` or below ``adc_bailout``.
+
+The tree is fixed at render time: which reflection rays exist depends on the
+render-time reflection colours (through ``adc_bailout``), so ``evaluate`` at
+other colours is exact for the same tree, which is POV-Ray's picture of the
+changed scene unless a changed reflection colour crosses the bailout.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ddrlang.scene import Scene
+from renderer import polynomial as poly
+from renderer.camera import primary_rays
+from renderer.expressions import PixelExpressions
+from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
+from renderer.polynomial import Monomial, Polynomial
+from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
+                              reflect, specular_factor)
+from renderer.shapes import make_shape
+
+#: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
+MIN_ISECT_DEPTH = 1e-4
+#: Rays per batch: bounds the tracer's working memory whatever the image size or aa.
+DEFAULT_BATCH_RAYS = 1 << 17
+
+
+def render(scene: Scene, width: int | None = None, height: int | None = None, aa: int = 1,
+           progress=None, *, stats: dict | None = None,
+           batch_rays: int = DEFAULT_BATCH_RAYS) -> PixelExpressions:
+    """Trace ``scene`` once and keep every pixel as a polynomial in its colours.
+
+    ``aa=N`` averages an ``N x N`` regular grid of samples per pixel.
+    ``progress(rows_done, rows_total)`` is called after every tile.  ``stats``,
+    if given, is filled with counts of the rays traced (``camera_rays``,
+    ``reflection_rays``, ``shadow_rays``) and of highlight evaluations.
+    """
+    width = scene.width if width is None else int(width)
+    height = scene.height if height is None else int(height)
+    aa = int(aa)
+    if width < 1 or height < 1 or aa < 1:
+        raise ValueError(f"render needs width, height, aa >= 1 (got {width}, {height}, {aa})")
+    tracer = Tracer(scene)
+    sink = TripletSink()
+    rows_per_tile = max(1, batch_rays // (width * aa * aa))
+    for row0 in range(0, height, rows_per_tile):
+        rows = range(row0, min(height, row0 + rows_per_tile))
+        origin, direction, pixel = primary_rays(scene.camera, width, height, rows, aa)
+        tracer.trace(RayBatch.camera(origin, direction, pixel - row0 * width, aa), sink)
+        sink.close_tile(len(rows) * width)
+        if progress is not None:
+            progress(rows.stop, height)
+    if stats is not None:
+        stats.update(tracer.stats)
+    return sink.expressions(scene, width, height)
+
+
+@dataclass
+class RayBatch:
+    origin: np.ndarray  # (n,3)
+    direction: np.ndarray  # (n,3) unit
+    pixel: np.ndarray  # (n,) row inside the current tile
+    scale: np.ndarray  # (n,) scalar factor of everything this ray brings back
+    weight: np.ndarray  # (n,) POV-Ray's ray weight (adc_bailout test)
+    path: np.ndarray  # (n,) index of the path polynomial
+
+    @classmethod
+    def camera(cls, origin, direction, pixel, aa):
+        n = len(origin)
+        return cls(origin, direction, pixel, np.full(n, 1.0 / (aa * aa)), np.ones(n),
+                   np.zeros(n, dtype=np.int64))
+
+    @classmethod
+    def empty(cls):
+        no_int, no_float = np.empty(0, dtype=np.int64), np.empty(0)
+        return cls(np.empty((0, 3)), np.empty((0, 3)), no_int, no_float, no_float, no_int)
+
+    def __len__(self):
+        return len(self.origin)
+
+
+class Tracer:
+    """Scene geometry and materials, prepared once, and the path polynomials."""
+
+    def __init__(self, scene: Scene):
+        self.shapes = [make_shape(obj) for obj in scene.objects]
+        self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
+        self.lights = list(scene.lights)
+        self.light_polys = [poly.from_color(light.color) for light in self.lights]
+        self.background = poly.from_color(scene.background)
+        self.max_trace_level = int(scene.settings.max_trace_level)
+        self.adc_bailout = float(scene.settings.adc_bailout)
+        self.table = _FinishTable(self.materials)
+        self.paths: list[Polynomial] = [poly.ONE]
+        self._path_after: dict[tuple[int, int], int] = {}
+        self._products: dict[tuple, Polynomial] = {}
+        self.stats: Counter = Counter()
+
+    # -- polynomials -----------------------------------------------------------
+    def _term(self, path: int, obj: int, term) -> Polynomial:
+        """The path polynomial times an object's term polynomial, memoised."""
+        key = (path, obj, term)
+        product = self._products.get(key)
+        if product is None:
+            material = self.materials[obj] if obj >= 0 else None
+            if term == "background":
+                factor = self.background
+            elif term == "base":
+                factor = material.base
+            elif term[0] == "pigment_light":
+                factor = poly.multiply(material.pigment, self.light_polys[term[1]])
+            else:  # ("light", l): highlights in the light's colour
+                factor = self.light_polys[term[1]]
+            product = poly.multiply(self.paths[path], factor)
+            self._products[key] = product
+        return product
+
+    def _reflected_path(self, path: int, obj: int) -> int:
+        """Index of ``paths[path] * reflection colour of obj`` (float reflection: same path)."""
+        material = self.materials[obj]
+        if material.reflection_poly is None:
+            return path
+        key = (path, obj)
+        index = self._path_after.get(key)
+        if index is None:
+            self.paths.append(poly.multiply(self.paths[path], material.reflection_poly))
+            index = self._path_after[key] = len(self.paths) - 1
+        return index
+
+    # -- tracing ---------------------------------------------------------------
+    def nearest_hit(self, origin, direction):
+        """Nearest object along each ray: (t, object index or -1, part)."""
+        n = len(origin)
+        best = np.full(n, np.inf)
+        obj = np.full(n, -1, dtype=np.int64)
+        part = np.zeros(n, dtype=np.int8)
+        for k, shape in enumerate(self.shapes):
+            t, p = shape.intersect(origin, direction, MIN_ISECT_DEPTH)
+            closer = t < best
+            best[closer] = t[closer]
+            obj[closer] = k
+            if p is not None:
+                part[closer] = p[closer]
+        return best, obj, part
+
+    def trace(self, rays: RayBatch, sink: "TripletSink") -> None:
+        """Trace a batch of camera rays and all their reflections into ``sink``."""
+        self.stats["camera_rays"] += len(rays)
+        level = 1
+        while len(rays):
+            t, obj, part = self.nearest_hit(rays.origin, rays.direction)
+            missed = obj < 0
+            if self.background and missed.any():
+                self._emit_grouped(sink, rays, np.flatnonzero(missed), obj,
+                                   [("background", rays.scale)])
+            hit = np.flatnonzero(~missed)
+            if hit.size == 0:
+                break
+            rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], level, sink)
+            level += 1
+            self.stats["reflection_rays"] += len(rays)
+
+    def _shade(self, rays, hit, t, obj, part, level, sink) -> RayBatch:
+        """Shade the rays ``hit``; return the reflected rays they spawn."""
+        origin, direction = rays.origin[hit], rays.direction[hit]
+        point = origin + t[:, None] * direction
+        normal = np.empty_like(point)
+        for k in np.unique(obj):
+            mine = obj == k
+            normal[mine] = self.shapes[k].normal(point[mine], part[mine])
+        facing_away = np.einsum("ij,ij->i", normal, direction) > 0.0
+        normal[facing_away] *= -1.0
+        scale = rays.scale[hit]
+        terms = [("base", scale)]
+        terms += self._light_terms(point, normal, direction, obj, scale)
+        sub = RayBatch(origin, direction, rays.pixel[hit], scale, rays.weight[hit],
+                       rays.path[hit])
+        self._emit_grouped(sink, sub, np.arange(len(hit)), obj, terms)
+        return self._reflections(sub, point, normal, obj, level)
+
+    def _light_terms(self, point, normal, direction, obj, scale):
+        """Per light: scalars of the ``C*I`` and ``I`` polynomials (zero where unlit)."""
+        table = self.table
+        lit_objects = table.lit[obj]
+        if not lit_objects.any() or not self.lights:
+            return []
+        terms = []
+        reflected = None
+        for index, light in enumerate(self.lights):
+            sel = np.flatnonzero(lit_objects)
+            rays = light_rays(light, point[sel])
+            cos = np.einsum("ij,ij->i", normal[sel], rays.direction)
+            facing = cos >= EPSILON
+            sel, cos = sel[facing], cos[facing]
+            rays = _subset(rays, facing)
+            if not light.shadowless:
+                visible = unshadowed(self.shapes, point[sel], rays, self.stats)
+                sel, cos = sel[visible], cos[visible]
+                rays = _subset(rays, visible)
+            if sel.size == 0:
+                continue
+            o = obj[sel]
+            fade = rays.fade if rays.fade is not None else 1.0
+            with_pigment = np.zeros(len(obj))
+            with_pigment[sel] = diffuse_factor(cos, table.diffuse[o], table.brilliance[o]) * fade
+            light_only = None
+            if not light.shadowless:
+                highlight = np.zeros(len(sel))
+                phong = table.phong[o] > 0.0
+                if phong.any():
+                    if reflected is None:
+                        reflected = reflect(direction, normal)
+                    p = np.flatnonzero(phong)
+                    self.stats["phong_evaluations"] += p.size
+                    highlight[p] += phong_factor(reflected[sel[p]], rays.direction[p],
+                                                 table.phong[o[p]], table.phong_size[o[p]])
+                specular = table.specular[o] > 0.0
+                if specular.any():
+                    s = np.flatnonzero(specular)
+                    self.stats["specular_evaluations"] += s.size
+                    highlight[s] += specular_factor(normal[sel[s]], direction[sel[s]],
+                                                    rays.direction[s], table.specular[o[s]],
+                                                    table.roughness[o[s]])
+                highlight *= fade
+                tinted = np.zeros(len(sel))
+                metal = (table.metallic[o] > 0.0) & (highlight != 0.0)
+                if metal.any():
+                    tinted[metal] = highlight[metal] * metallic_fraction(cos[metal],
+                                                                         table.metallic[o[metal]])
+                with_pigment[sel] += tinted
+                light_only = np.zeros(len(obj))
+                light_only[sel] = highlight - tinted
+            terms.append((("pigment_light", index), with_pigment * scale))
+            if light_only is not None and light_only.any():
+                terms.append((("light", index), light_only * scale))
+        return terms
+
+    def _reflections(self, rays: RayBatch, point, normal, obj, level) -> RayBatch:
+        """Reflected rays for surfaces that reflect, within max_trace_level and adc_bailout."""
+        table = self.table
+        weight = rays.weight * table.reflection_weight[obj]
+        spawn = table.reflects[obj] & (level < self.max_trace_level) & (weight >= self.adc_bailout)
+        s = np.flatnonzero(spawn)
+        if s.size == 0:
+            return RayBatch.empty()
+        direction = reflect(rays.direction[s], normal[s])
+        direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+        o = obj[s]
+        path = rays.path[s]
+        new_path = np.empty_like(path)
+        keys = path * len(self.shapes) + o
+        for key in np.unique(keys):
+            mine = keys == key
+            new_path[mine] = self._reflected_path(int(key // len(self.shapes)),
+                                                  int(key % len(self.shapes)))
+        return RayBatch(point[s], direction, rays.pixel[s],
+                        rays.scale[s] * table.reflection_scale[o], weight[s], new_path)
+
+    def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:
+        """Triplets of ``terms`` for rays ``index``, grouped by (path, object)."""
+        n_objects = len(self.shapes) + 1
+        keys = rays.path[index] * n_objects + (obj[index] + 1)
+        order = np.argsort(keys, kind="stable")
+        sorted_keys = keys[order]
+        starts = np.flatnonzero(np.r_[True, sorted_keys[1:] != sorted_keys[:-1]])
+        ends = np.r_[starts[1:], len(order)]
+        for start, end in zip(starts, ends):
+            members = index[order[start:end]]
+            key = int(sorted_keys[start])
+            path, k = key // n_objects, key % n_objects - 1
+            pixels = rays.pixel[members]
+            for term, scalars in terms:
+                values = scalars[members]
+                nonzero = values != 0.0
+                if not nonzero.any():
+                    continue
+                product = self._term(path, k, term)
+                if product:
+                    sink.add(pixels[nonzero], values[nonzero], product)
+
+
+def _subset(rays: LightRays, mask) -> LightRays:
+    return LightRays(rays.direction[mask], rays.distance[mask],
+                     None if rays.fade is None else rays.fade[mask])
+
+
+class _FinishTable:
+    """Finish numbers of all objects as arrays, to gather per ray by object index."""
+
+    def __init__(self, materials: list[Material]):
+        def column(name, dtype=np.float64):
+            return np.array([getattr(m, name) for m in materials], dtype=dtype)
+        self.diffuse = column("diffuse")
+        self.brilliance = column("brilliance")
+        self.phong = column("phong")
+        self.phong_size = column("phong_size")
+        self.specular = column("specular")
+        self.roughness = column("roughness")
+        self.metallic = column("metallic")
+        self.reflection_scale = column("reflection_scale")
+        self.reflection_weight = column("reflection_weight")
+        self.reflects = column("reflects", bool)
+        self.lit = column("lit", bool)
+
+
+class TripletSink:
+    """Collects (pixel, monomial, coefficient) triplets; one CSR block per tile."""
+
+    def __init__(self):
+        self.columns: dict[Monomial, int] = {}
+        self._rows: list[np.ndarray] = []
+        self._cols: list[np.ndarray] = []
+        self._vals: list[np.ndarray] = []
+        self.blocks: list[sp.csr_matrix] = []
+
+    def add(self, pixels: np.ndarray, coefficients: np.ndarray, product: Polynomial) -> None:
+        for monomial, c in product.items():
+            column = self.columns.setdefault(monomial, len(self.columns))
+            self._rows.append(pixels)
+            self._cols.append(np.full(len(pixels), column, dtype=np.int32))
+            self._vals.append(coefficients * c)
+
+    def close_tile(self, n_pixels: int) -> None:
+        """Sum the tile's triplets into a CSR block of ``n_pixels`` rows."""
+        if self._rows:
+            rows = np.concatenate(self._rows)
+            cols = np.concatenate(self._cols)
+            vals = np.concatenate(self._vals)
+        else:
+            rows = cols = np.empty(0, dtype=np.int32)
+            vals = np.empty(0)
+        block = sp.csr_matrix((vals, (rows, cols)), shape=(n_pixels, max(1, len(self.columns))))
+        block.sum_duplicates()
+        block.eliminate_zeros()
+        self.blocks.append(block)
+        self._rows, self._cols, self._vals = [], [], []
+
+    def expressions(self, scene: Scene, width: int, height: int) -> PixelExpressions:
+        """Stack the blocks; keep only monomials and symbols that reach a pixel."""
+        n_monomials = max(1, len(self.columns))
+        for block in self.blocks:
+            block.resize((block.shape[0], n_monomials))
+        matrix = sp.vstack(self.blocks, format="csr") if self.blocks else \
+            sp.csr_matrix((width * height, n_monomials))
+        by_column = sorted(self.columns, key=self.columns.get)
+        used = np.flatnonzero(np.bincount(matrix.indices, minlength=n_monomials))
+        monomials = [by_column[k] for k in used]
+        symbol_ids = np.array(sorted({s for m in monomials for s in m}), dtype=np.int64)
+        column_of = {int(s): c for c, s in enumerate(symbol_ids)}
+        remap = np.full(n_monomials, -1, dtype=np.int64)
+        remap[used] = np.arange(len(used))
+        matrix = sp.csr_matrix((matrix.data, remap[matrix.indices], matrix.indptr),
+                               shape=(width * height, len(used)))
+        matrix.sort_indices()
+        values = scene.symbol_values()[symbol_ids] if len(symbol_ids) else np.zeros((0, 3))
+        names = [scene.symbols[s].name if scene.symbols[s].declared else None for s in symbol_ids]
+        return PixelExpressions(
+            width=width, height=height, symbol_ids=symbol_ids, symbol_names=names,
+            values=values, monomials=[tuple(sorted(column_of[s] for s in m)) for m in monomials],
+            coefficients=matrix)

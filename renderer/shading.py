@@ -1,0 +1,128 @@
+"""POV-Ray 3.7's finish terms, split into scalars and colour polynomials.
+
+pov-reference.md ("Shading") and ``source/backend/render/trace.cpp``
+(ComputeLightedTexture, ComputeDiffuseColour, ComputePhongColour,
+ComputeSpecularColour, ComputeReflectivity).  With ``C`` the pigment, ``I`` a
+light colour, ``AL`` the ambient light (Level 1 has no filter/transmit, so the
+attenuation ``att`` is 1)::
+
+    C*ambient*AL + C*emission
+    + sum over lights:  diffuse (N.L)^brilliance * fade * C*I
+                        + (phong c^phong_size + specular c^(1/roughness)) * fade * Hc
+    + reflection * Trace(reflected ray)
+
+with ``Hc = I`` or, for ``metallic m``, ``Hc = I (1 - m(1-F)) + m(1-F) I*C``.  Every
+term is a per-ray scalar (geometry and finish) times a product of colours: the
+functions here compute the scalars, :class:`Material` holds the colour
+polynomials of one object.  Terms that are zero are never evaluated.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ddrlang.scene import Color, Scene, Texture
+from renderer import polynomial as poly
+from renderer.polynomial import Polynomial
+
+EPSILON = 1e-10
+
+
+def _float_or_color(value, symbols) -> tuple[float, Polynomial | None, np.ndarray]:
+    """A finish quantity as (scalar, polynomial or None, render-time rgb)."""
+    if isinstance(value, Color):
+        return 1.0, poly.from_color(value), value.value(symbols)
+    return float(value), None, np.full(3, float(value))
+
+
+@dataclass
+class Material:
+    """One object's finish numbers and colour polynomials.
+
+    ``base`` is the light-independent part ``C*ambient*AL + C*emission``;
+    ``reflection_scale`` the float reflection (1 for a colour reflection, whose
+    polynomial is ``reflection_poly``); ``reflection_weight`` the largest
+    component of the reflection at render time, by which POV-Ray multiplies
+    the ray weight that it compares with ``adc_bailout``.
+    """
+
+    pigment: Polynomial
+    base: Polynomial
+    diffuse: float
+    brilliance: float
+    phong: float
+    phong_size: float
+    specular: float
+    roughness: float
+    metallic: float
+    reflection_scale: float
+    reflection_poly: Polynomial | None
+    reflection_weight: float
+    reflects: bool
+
+    @classmethod
+    def from_texture(cls, texture: Texture, scene: Scene) -> "Material":
+        f = texture.finish
+        pigment = poly.from_color(texture.pigment)
+        ambient_light = poly.from_color(scene.settings.ambient_light)
+        a_scale, a_poly, _ = _float_or_color(f.ambient, scene.symbols)
+        e_scale, e_poly, _ = _float_or_color(f.emission, scene.symbols)
+        ambient = poly.scale(poly.multiply(pigment, ambient_light, *([a_poly] if a_poly else [])),
+                             a_scale)
+        emission = poly.scale(poly.multiply(pigment, *([e_poly] if e_poly else [])), e_scale)
+        r_scale, r_poly, r_value = _float_or_color(f.reflection, scene.symbols)
+        reflects = bool(np.any(r_value != 0.0)) and (r_poly is None or bool(r_poly))
+        return cls(pigment=pigment, base=poly.add(ambient, emission),
+                   diffuse=float(f.diffuse), brilliance=float(f.brilliance),
+                   phong=float(f.phong), phong_size=float(f.phong_size),
+                   specular=float(f.specular), roughness=float(f.roughness),
+                   metallic=float(f.metallic), reflection_scale=r_scale,
+                   reflection_poly=r_poly, reflection_weight=float(np.max(r_value)),
+                   reflects=reflects)
+
+    @property
+    def lit(self) -> bool:
+        """POV-Ray evaluates lights only when diffuse, phong or specular is non-zero."""
+        return self.diffuse != 0.0 or self.phong != 0.0 or self.specular != 0.0
+
+
+def reflect(direction: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """``D - 2 (D.N) N`` for ``(n,3)`` directions and normals."""
+    d_dot_n = np.einsum("ij,ij->i", direction, normal)
+    return direction - 2.0 * d_dot_n[:, None] * normal
+
+
+def diffuse_factor(cos_incidence: np.ndarray, diffuse: np.ndarray, brilliance: np.ndarray
+                   ) -> np.ndarray:
+    """``diffuse * (N.L)^brilliance`` (ComputeDiffuseColour)."""
+    powered = np.where(brilliance != 1.0, cos_incidence ** brilliance, cos_incidence)
+    return diffuse * powered
+
+
+def phong_factor(reflected: np.ndarray, to_light: np.ndarray, phong: np.ndarray,
+                 phong_size: np.ndarray) -> np.ndarray:
+    """``phong * (R.L)^phong_size`` where ``R.L > 0`` (and > 0.0008 for sizes >= 60)."""
+    c = np.einsum("ij,ij->i", reflected, to_light)
+    ok = (c > 0.0) & ((phong_size < 60) | (c > 0.0008))
+    return np.where(ok, phong * np.where(ok, c, 1.0) ** phong_size, 0.0)
+
+
+def specular_factor(normal: np.ndarray, direction: np.ndarray, to_light: np.ndarray,
+                    specular: np.ndarray, roughness: np.ndarray) -> np.ndarray:
+    """``specular * (N.H/|H|)^(1/roughness)`` with ``H = (L - D)/2`` where positive."""
+    halfway = 0.5 * (to_light - direction)
+    length = np.linalg.norm(halfway, axis=1)
+    c = np.einsum("ij,ij->i", halfway, normal) / np.where(length > 0.0, length, 1.0)
+    ok = (length > 0.0) & (c > 0.0)
+    return np.where(ok, specular * np.where(ok, c, 1.0) ** (1.0 / roughness), 0.0)
+
+
+def metallic_fraction(cos_incidence: np.ndarray, metallic: np.ndarray) -> np.ndarray:
+    """``m (1 - F)``: the share of a highlight tinted by the pigment (ComputePhongColour).
+
+    ``F = clamp(0.014567225/(x-1.12)^2 - 0.011612903, 0, 1)``, ``x = acos(N.L)/(pi/2)``.
+    """
+    x = np.abs(np.arccos(np.clip(cos_incidence, -1.0, 1.0))) / (np.pi / 2)
+    fresnel = np.clip(0.014567225 / (x - 1.12) ** 2 - 0.011612903, 0.0, 1.0)
+    return metallic * (1.0 - fresnel)

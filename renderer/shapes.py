@@ -1,0 +1,295 @@
+"""Vectorised ray intersection and surface normals, one class per shape kind.
+
+Every shape has the same small interface (pbrt style):
+
+- ``intersect(origin, direction, t_min) -> (t, part)``: for ``n`` rays
+  (``(n,3)`` world origins, unit world directions) the nearest hit distance
+  ``t > t_min`` along the world ray (``inf`` for a miss) and, for shapes with
+  several parts (box faces, cylinder side/caps), which part was hit
+  (``None`` for one-part shapes);
+- ``normal(point, part) -> (n,3)``: the unit world normal at world hit points,
+  not yet flipped towards the viewer (the tracer flips it so that N.D <= 0).
+
+Shapes are intersected in object space through the inverse of their
+object-to-world transform; a world normal is the object normal times the
+inverse transpose.  Tolerances follow POV-Ray 3.7 (``source/backend/shape/
+spheres.cpp``, ``planes.cpp``, ``boxes.cpp``, ``cones.cpp``, ``triangle.cpp``):
+``EPSILON = 1e-10`` for degenerate directions, each shape's own minimum depth
+(``DEPTH_TOLERANCE = 1e-6``, ``Cone_Tolerance = 1e-9``), ``MAX_DISTANCE = 1e7``.
+The caller's ``t_min`` carries POV-Ray's ``MIN_ISECT_DEPTH = 1e-4`` for camera
+and reflected rays and ``SHADOW_TOLERANCE = 1e-3`` for shadow rays.  Spheres,
+planes and triangles that a transform keeps in their class are moved into world
+space once, as POV-Ray does when it applies ``translate``/``rotate``/uniform
+``scale`` to the primitive itself.
+
+Deliberately not reproduced: POV-Ray's tie-break between two box faces hit
+within ``1e-6`` of each other (only rays through an edge are affected).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ddrlang.scene import Box, Cylinder, Object, Plane, Sphere, Triangle
+
+EPSILON = 1e-10
+DEPTH_TOLERANCE = 1e-6
+CONE_TOLERANCE = 1e-9
+MAX_DISTANCE = 1e7
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _normalize(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+class Transformed:
+    """Mixin for shapes intersected in an object space: ray in, normal out."""
+
+    def _set_transform(self, to_world: np.ndarray) -> None:
+        inverse = np.linalg.inv(to_world)
+        self._inv_linear = inverse[:3, :3]
+        self._inv_offset = inverse[:3, 3]
+
+    def _ray_to_object(self, origin, direction):
+        """Object-space origin and (unnormalised) direction: t is unchanged."""
+        return (origin @ self._inv_linear.T + self._inv_offset,
+                direction @ self._inv_linear.T)
+
+    def _point_to_object(self, point):
+        return point @ self._inv_linear.T + self._inv_offset
+
+    def _normal_to_world(self, normal_object):
+        """Inverse transpose: ``n_world = Minv^T n_object``, normalised."""
+        return _normalize(normal_object @ self._inv_linear)
+
+
+def _first_valid(candidates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest of ``(n,k)`` candidate depths (``inf`` = invalid) and its column."""
+    column = np.argmin(candidates, axis=1)
+    return candidates[np.arange(len(candidates)), column], column
+
+
+class SphereShape(Transformed):
+    """``sphere { c, r }``; a world sphere unless the transform is not a similarity."""
+
+    def __init__(self, sphere: Sphere, to_world: np.ndarray):
+        linear = to_world[:3, :3]
+        gram = linear @ linear.T
+        scale2 = gram[0, 0]
+        self.ellipsoid = not np.allclose(gram, scale2 * np.eye(3), rtol=1e-12, atol=1e-14)
+        if self.ellipsoid:
+            self._set_transform(to_world)
+            self.center = np.asarray(sphere.center, dtype=np.float64)
+            self.radius = float(sphere.radius)
+        else:
+            self.center = linear @ sphere.center + to_world[:3, 3]
+            self.radius = float(sphere.radius) * float(np.sqrt(scale2))
+
+    def intersect(self, origin, direction, t_min):
+        if self.ellipsoid:
+            origin, direction = self._ray_to_object(origin, direction)
+            length = np.linalg.norm(direction, axis=1)
+            direction = direction / length[:, None]
+        else:
+            length = None
+        radius2 = self.radius ** 2
+        to_center = self.center[None, :] - origin
+        oc2 = _dot(to_center, to_center)
+        closest = _dot(to_center, direction)
+        half_chord2 = radius2 - oc2 + closest ** 2
+        hit = ~((oc2 >= radius2) & (closest < EPSILON)) & (half_chord2 > EPSILON)
+        half_chord = np.sqrt(np.where(hit, half_chord2, 0.0))
+        depths = np.stack([closest - half_chord, closest + half_chord], axis=1)
+        world = depths if length is None else depths / length[:, None]
+        valid = (hit[:, None] & (depths > DEPTH_TOLERANCE) & (depths < MAX_DISTANCE)
+                 & (world > t_min))
+        t, _ = _first_valid(np.where(valid, world, np.inf))
+        return t, None
+
+    def normal(self, point, part):
+        if self.ellipsoid:
+            return self._normal_to_world(self._point_to_object(point) - self.center)
+        return (point - self.center) / self.radius
+
+
+class PlaneShape:
+    """``plane { n, d }``: the world surface ``n.p = d`` after the transform."""
+
+    def __init__(self, plane: Plane, to_world: np.ndarray):
+        inverse = np.linalg.inv(to_world)
+        normal = inverse[:3, :3].T @ plane.normal
+        point = to_world[:3, :3] @ (plane.normal * plane.distance) + to_world[:3, 3]
+        self.normal_vector = normal / np.linalg.norm(normal)
+        self.distance = float(self.normal_vector @ point)
+
+    def intersect(self, origin, direction, t_min):
+        n_dot_d = direction @ self.normal_vector
+        n_dot_o = origin @ self.normal_vector
+        parallel = np.abs(n_dot_d) < EPSILON
+        t = (self.distance - n_dot_o) / np.where(parallel, 1.0, n_dot_d)
+        valid = ~parallel & (t >= DEPTH_TOLERANCE) & (t <= MAX_DISTANCE) & (t > t_min)
+        return np.where(valid, t, np.inf), None
+
+    def normal(self, point, part):
+        return np.broadcast_to(self.normal_vector, point.shape)
+
+
+#: Box parts: face index = 2*axis + (1 for the maximum corner's face).
+_BOX_NORMALS = np.array([[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1], [0, 0, 1]],
+                        dtype=np.float64)
+
+
+class BoxShape(Transformed):
+    """``box { c1, c2 }``: slab test in object space (boxes.cpp, Box::Intersect)."""
+
+    def __init__(self, box: Box, to_world: np.ndarray):
+        self._set_transform(to_world)
+        self.lower = np.minimum(box.corner1, box.corner2).astype(np.float64)
+        self.upper = np.maximum(box.corner1, box.corner2).astype(np.float64)
+
+    def intersect(self, origin, direction, t_min):
+        p, d = self._ray_to_object(origin, direction)
+        n = len(p)
+        t_near = np.zeros(n)
+        t_far = np.full(n, np.inf)
+        side_near = np.zeros(n, dtype=np.int8)
+        side_far = np.zeros(n, dtype=np.int8)
+        miss = np.zeros(n, dtype=bool)
+        for axis in range(3):
+            da, pa = d[:, axis], p[:, axis]
+            moving = np.abs(da) > EPSILON
+            safe = np.where(moving, da, 1.0)
+            t_lo = (self.lower[axis] - pa) / safe
+            t_hi = (self.upper[axis] - pa) / safe
+            negative = da < 0
+            near = np.where(negative, t_hi, t_lo)
+            far = np.where(negative, t_lo, t_hi)
+            near_face = np.where(negative, 2 * axis + 1, 2 * axis)
+            far_face = np.where(negative, 2 * axis, 2 * axis + 1)
+            outside = ~moving & ((pa < self.lower[axis]) | (pa > self.upper[axis]))
+            miss |= outside
+            closer_near = moving & (near >= t_near)
+            t_near = np.where(closer_near, near, t_near)
+            side_near = np.where(closer_near, near_face, side_near)
+            closer_far = moving & (far <= t_far)
+            t_far = np.where(closer_far, far, t_far)
+            side_far = np.where(closer_far, far_face, side_far)
+        miss |= (t_near > t_far) | (t_far < DEPTH_TOLERANCE)
+        first = ~miss & (t_near > DEPTH_TOLERANCE) & (t_near > t_min)
+        second = ~miss & ~first & (t_far > t_min) & (t_far < MAX_DISTANCE)
+        t = np.where(first, t_near, np.where(second, t_far, np.inf))
+        part = np.where(first, side_near, side_far)
+        return t, part
+
+    def normal(self, point, part):
+        return self._normal_to_world(_BOX_NORMALS[part])
+
+
+def _cylinder_frame(cylinder: Cylinder) -> np.ndarray:
+    """Canonical cylinder (radius 1, z in [0,1]) to object space, as cones.cpp."""
+    axis = np.asarray(cylinder.cap, dtype=np.float64) - cylinder.base
+    length = float(np.linalg.norm(axis))
+    a = axis / length
+    helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(a, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(a, u)
+    frame = np.eye(4)
+    frame[:3, 0] = cylinder.radius * u
+    frame[:3, 1] = cylinder.radius * v
+    frame[:3, 2] = length * a
+    frame[:3, 3] = cylinder.base
+    return frame
+
+
+_SIDE, _CAP, _BASE = 0, 1, 2
+
+
+class CylinderShape(Transformed):
+    """``cylinder { b, c, r [open] }`` in POV-Ray's canonical cylinder space."""
+
+    def __init__(self, cylinder: Cylinder, to_world: np.ndarray):
+        self._set_transform(to_world @ _cylinder_frame(cylinder))
+        self.closed = not cylinder.open
+
+    def intersect(self, origin, direction, t_min):
+        p, d = self._ray_to_object(origin, direction)
+        length = np.linalg.norm(d, axis=1)
+        d = d / length[:, None]
+        n = len(p)
+        candidates = np.full((n, 4), np.inf)
+        a = d[:, 0] ** 2 + d[:, 1] ** 2
+        b = p[:, 0] * d[:, 0] + p[:, 1] * d[:, 1]
+        c = p[:, 0] ** 2 + p[:, 1] ** 2 - 1.0
+        disc = b * b - a * c
+        side = (a > EPSILON) & (disc >= 0.0)
+        root = np.sqrt(np.where(side, disc, 0.0))
+        safe_a = np.where(side, a, 1.0)
+        for column, t in enumerate(((-b + root) / safe_a, (-b - root) / safe_a)):
+            z = p[:, 2] + t * d[:, 2]
+            ok = side & (t > CONE_TOLERANCE) & (t < MAX_DISTANCE) & (z >= 0.0) & (z <= 1.0)
+            candidates[:, column] = np.where(ok, t, np.inf)
+        if self.closed:
+            axial = np.abs(d[:, 2]) > EPSILON
+            safe_dz = np.where(axial, d[:, 2], 1.0)
+            for column, plane_z in ((2, 1.0), (3, 0.0)):
+                t = (plane_z - p[:, 2]) / safe_dz
+                x = p[:, 0] + t * d[:, 0]
+                y = p[:, 1] + t * d[:, 1]
+                ok = axial & (x * x + y * y <= 1.0) & (t > CONE_TOLERANCE) & (t < MAX_DISTANCE)
+                candidates[:, column] = np.where(ok, t, np.inf)
+        world = candidates / length[:, None]
+        world[world <= t_min] = np.inf
+        t, column = _first_valid(world)
+        part = np.array([_SIDE, _SIDE, _CAP, _BASE], dtype=np.int8)[column]
+        return t, part
+
+    def normal(self, point, part):
+        local = self._point_to_object(point)
+        normal = np.zeros_like(local)
+        side = part == _SIDE
+        normal[side, :2] = local[side, :2]
+        normal[part == _CAP, 2] = 1.0
+        normal[part == _BASE, 2] = -1.0
+        return self._normal_to_world(normal)
+
+
+class TriangleShape:
+    """``triangle { a, b, c }`` with world vertices (Moller-Trumbore)."""
+
+    def __init__(self, triangle: Triangle, to_world: np.ndarray):
+        def world(p):
+            return to_world[:3, :3] @ p + to_world[:3, 3]
+        self.a, b, c = world(triangle.a), world(triangle.b), world(triangle.c)
+        self.e1, self.e2 = b - self.a, c - self.a
+        normal = np.cross(self.e1, self.e2)
+        self.normal_vector = normal / np.linalg.norm(normal)
+
+    def intersect(self, origin, direction, t_min):
+        pvec = np.cross(direction, self.e2)
+        det = pvec @ self.e1
+        flat = np.abs(det) < EPSILON
+        inv_det = 1.0 / np.where(flat, 1.0, det)
+        tvec = origin - self.a
+        u = _dot(tvec, pvec) * inv_det
+        qvec = np.cross(tvec, self.e1)
+        v = _dot(direction, qvec) * inv_det
+        t = (qvec @ self.e2) * inv_det
+        valid = (~flat & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0)
+                 & (t > DEPTH_TOLERANCE) & (t < MAX_DISTANCE) & (t > t_min))
+        return np.where(valid, t, np.inf), None
+
+    def normal(self, point, part):
+        return np.broadcast_to(self.normal_vector, point.shape)
+
+
+_KINDS = {Sphere: SphereShape, Plane: PlaneShape, Box: BoxShape, Cylinder: CylinderShape,
+          Triangle: TriangleShape}
+
+
+def make_shape(obj: Object):
+    """The intersector for one scene object (its shape and transform)."""
+    return _KINDS[type(obj.shape)](obj.shape, np.asarray(obj.transform, dtype=np.float64))
