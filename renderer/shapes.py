@@ -286,10 +286,69 @@ class TriangleShape:
         return np.broadcast_to(self.normal_vector, point.shape)
 
 
+def _box_bound(to_world: np.ndarray, lower: np.ndarray, upper: np.ndarray):
+    """World bounding sphere of the object-space box ``[lower, upper]``."""
+    centre = to_world[:3, :3] @ (0.5 * (lower + upper)) + to_world[:3, 3]
+    half = 0.5 * (upper - lower)
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    radius = np.max(np.linalg.norm((signs * half) @ to_world[:3, :3].T, axis=1))
+    return centre, float(radius)
+
+
+class Bounded:
+    """A finite shape behind a bounding sphere: only rays that pass near it are
+    intersected exactly (POV-Ray bounds objects with boxes for the same reason)."""
+
+    #: Above this share of candidate rays, the exact test on all rays is cheaper.
+    DENSE = 0.6
+
+    def __init__(self, shape, centre: np.ndarray, radius: float):
+        self.shape = shape
+        self.centre = centre
+        self.radius2 = (radius * (1.0 + 1e-9) + 1e-9) ** 2
+
+    def candidates(self, origin, direction, t_min):
+        to_centre = self.centre[None, :] - origin
+        along = _dot(to_centre, direction)
+        miss2 = _dot(to_centre, to_centre) - along ** 2
+        return (miss2 <= self.radius2) & (along * np.abs(along) > -self.radius2)
+
+    def intersect(self, origin, direction, t_min):
+        near = self.candidates(origin, direction, t_min)
+        count = int(near.sum())
+        if count > self.DENSE * len(origin):
+            return self.shape.intersect(origin, direction, t_min)
+        t = np.full(len(origin), np.inf)
+        part = None
+        if count:
+            index = np.flatnonzero(near)
+            t_near, part_near = self.shape.intersect(origin[index], direction[index], t_min)
+            t[index] = t_near
+            if part_near is not None:
+                part = np.zeros(len(origin), dtype=np.int8)
+                part[index] = part_near
+        return t, part
+
+    def normal(self, point, part):
+        return self.shape.normal(point, part)
+
+
 _KINDS = {Sphere: SphereShape, Plane: PlaneShape, Box: BoxShape, Cylinder: CylinderShape,
           Triangle: TriangleShape}
 
 
 def make_shape(obj: Object):
-    """The intersector for one scene object (its shape and transform)."""
-    return _KINDS[type(obj.shape)](obj.shape, np.asarray(obj.transform, dtype=np.float64))
+    """The intersector for one scene object (its shape and transform), bounded
+    where a bounding sphere is cheaper than the exact test."""
+    to_world = np.asarray(obj.transform, dtype=np.float64)
+    shape = _KINDS[type(obj.shape)](obj.shape, to_world)
+    if isinstance(shape, BoxShape):
+        return Bounded(shape, *_box_bound(to_world, shape.lower, shape.upper))
+    if isinstance(shape, CylinderShape):
+        frame = to_world @ _cylinder_frame(obj.shape)
+        return Bounded(shape, *_box_bound(frame, np.array([-1.0, -1.0, 0.0]), np.ones(3)))
+    if isinstance(shape, TriangleShape):
+        vertices = np.array([shape.a, shape.a + shape.e1, shape.a + shape.e2])
+        centre = vertices.mean(axis=0)
+        return Bounded(shape, centre, float(np.max(np.linalg.norm(vertices - centre, axis=1))))
+    return shape
