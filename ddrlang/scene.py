@@ -214,6 +214,9 @@ class Scene:
     width: int = 320
     height: int = 240
     filename: str = "<string>"
+    #: Messages about things POV-Ray accepts but that are probably mistakes
+    #: (``scale 0``, a missing ``#version 3.7``), as ``file:line:column: text``.
+    warnings: list[str] = field(default_factory=list)
 
     def symbol_values(self) -> np.ndarray:
         """``(len(symbols), 3)`` array of the symbols' current values."""

@@ -1,0 +1,177 @@
+"""Values of .ddr expressions and their arithmetic.
+
+POV-Ray has one expression syntax for floats, vectors and colours and decides
+the type from the operands; so does ddrc.  A float is a Python ``float``, a
+vector a ``tuple`` of three floats, a colour a :class:`ColorValue` — a linear
+combination of colour symbols, so that every pixel stays a polynomial in them.
+
+A colour literal (``rgb <..>``) does not become a symbol as soon as it is read:
+``#declare Lamp = rgb <1, 0.95, 0.9> * 0.5;`` makes the literal a *variable*,
+while the same literal inside a pigment is a *constant*.  Until the evaluator
+knows which, a term of a :class:`ColorValue` may name the :class:`Literal`
+itself instead of a symbol id.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ddrlang.scene import Span
+
+Vector = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Literal:
+    """An ``rgb U`` literal: its value, where it is, and whether ``U`` was a float."""
+
+    value: Vector
+    span: Span
+    scalar: bool
+
+
+@dataclass(frozen=True)
+class ColorValue:
+    """``sum(coef * key)``: a key is a symbol id or a :class:`Literal` that is
+    not a symbol yet (see the module docstring)."""
+
+    terms: tuple[tuple[float, int | Literal], ...] = ()
+
+    def scaled(self, factor: float) -> ColorValue:
+        return ColorValue(tuple((coef * factor, key) for coef, key in self.terms))
+
+    @property
+    def single_literal(self) -> tuple[float, Literal] | None:
+        """``(multiplier, literal)`` when the value is one literal times a float."""
+        if len(self.terms) == 1 and isinstance(self.terms[0][1], Literal):
+            return self.terms[0]
+        return None
+
+
+class ExpressionError(Exception):
+    """Raised by the arithmetic; the evaluator adds the position.  ``kind`` is
+    "type" or "value" (which :class:`~ddrlang.errors.DdrError` subclass to raise)."""
+
+    def __init__(self, message: str, kind: str = "type"):
+        super().__init__(message)
+        self.message = message
+        self.kind = kind
+
+
+def type_name(value) -> str:
+    """The user's word for the type of ``value``."""
+    if isinstance(value, float):
+        return "a float"
+    if isinstance(value, tuple):
+        return "a vector"
+    if isinstance(value, ColorValue):
+        return "a colour"
+    return getattr(value, "type_name", "a " + type(value).__name__.lower())
+
+
+def finite(value: float) -> float:
+    if not math.isfinite(value):
+        raise ExpressionError("the result is not a finite number", "value")
+    return value
+
+
+def finite_vector(v: Vector) -> Vector:
+    if not (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2])):
+        raise ExpressionError("the result is not a finite number", "value")
+    return v
+
+
+def as_vector(value) -> Vector:
+    """A vector, promoting a float ``f`` to ``<f, f, f>`` as POV-Ray does."""
+    if isinstance(value, tuple):
+        return value
+    if isinstance(value, float):
+        return (value, value, value)
+    raise ExpressionError(f"expected a vector, found {type_name(value)}")
+
+
+def as_float(value) -> float:
+    if isinstance(value, float):
+        return value
+    raise ExpressionError(f"expected a float, found {type_name(value)}")
+
+
+def _colour_operand_error(op: str, other) -> ExpressionError:
+    if isinstance(other, (float, tuple)):
+        return ExpressionError(
+            f"cannot {op} a colour and {type_name(other)} (write the number as a colour: rgb ...)")
+    return ExpressionError(f"cannot {op} a colour and {type_name(other)}")
+
+
+def add(a, b, sign: float = 1.0):
+    """``a + sign * b``."""
+    if isinstance(a, float) and isinstance(b, float):
+        return finite(a + sign * b)
+    if isinstance(a, ColorValue) or isinstance(b, ColorValue):
+        if not (isinstance(a, ColorValue) and isinstance(b, ColorValue)):
+            other = b if isinstance(a, ColorValue) else a
+            return _raise(_colour_operand_error("add" if sign > 0 else "subtract", other))
+        return ColorValue(a.terms + b.scaled(sign).terms)
+    if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
+        u, v = as_vector(a), as_vector(b)
+        return finite_vector((u[0] + sign * v[0], u[1] + sign * v[1], u[2] + sign * v[2]))
+    other = a if not isinstance(a, (float, tuple)) else b
+    raise ExpressionError(f"cannot do arithmetic with {type_name(other)}")
+
+
+def multiply(a, b):
+    if isinstance(a, float) and isinstance(b, float):
+        return finite(a * b)
+    if isinstance(a, ColorValue) or isinstance(b, ColorValue):
+        colour, other = (a, b) if isinstance(a, ColorValue) else (b, a)
+        if isinstance(other, float):
+            _check_factor(other)
+            return colour.scaled(other)
+        if isinstance(other, ColorValue):
+            raise ExpressionError("cannot multiply two colours (ddrc keeps colours linear: "
+                                  "multiply a colour by a float)")
+        return _raise(_colour_operand_error("multiply", other))
+    if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
+        u, v = as_vector(a), as_vector(b)
+        return finite_vector((u[0] * v[0], u[1] * v[1], u[2] * v[2]))
+    other = a if not isinstance(a, (float, tuple)) else b
+    raise ExpressionError(f"cannot do arithmetic with {type_name(other)}")
+
+
+def divide(a, b):
+    if isinstance(b, ColorValue):
+        raise ExpressionError("cannot divide by a colour")
+    if isinstance(b, float) and b == 0.0:
+        raise ExpressionError("division by zero", "value")
+    if isinstance(a, float) and isinstance(b, float):
+        return finite(a / b)
+    if isinstance(a, ColorValue):
+        if isinstance(b, float):
+            return multiply(a, finite(1.0 / b))
+        return _raise(_colour_operand_error("divide", b))
+    if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
+        u, v = as_vector(a), as_vector(b)
+        if 0.0 in v:
+            raise ExpressionError("division by zero", "value")
+        return finite_vector((u[0] / v[0], u[1] / v[1], u[2] / v[2]))
+    other = a if not isinstance(a, (float, tuple)) else b
+    raise ExpressionError(f"cannot do arithmetic with {type_name(other)}")
+
+
+def negate(a):
+    if isinstance(a, float):
+        return -a
+    if isinstance(a, tuple):
+        return (-a[0], -a[1], -a[2])
+    if isinstance(a, ColorValue):
+        return a.scaled(-1.0)
+    raise ExpressionError(f"cannot negate {type_name(a)}")
+
+
+def _check_factor(factor: float) -> None:
+    if not math.isfinite(factor):
+        raise ExpressionError("the result is not a finite number", "value")
+
+
+def _raise(err: ExpressionError):
+    raise err

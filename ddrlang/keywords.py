@@ -1,0 +1,80 @@
+"""POV-Ray 3.7 reserved words that ddrc does not support (POV-Ray's
+``source/parser/reswords.cpp``).  They cannot be names in POV-Ray, so the
+lexer reports them as unsupported features rather than as unknown names."""
+from __future__ import annotations
+
+#: keyword -> hint appended to "POV-Ray feature 'K' is not supported by ddrc".
+HINTS: dict[str, str] = {
+    "red": "write colours as rgb <r, g, b>",
+    "green": "write colours as rgb <r, g, b>",
+    "blue": "write colours as rgb <r, g, b>",
+    "rgbf": "transparency is not supported; use rgb",
+    "rgbt": "transparency is not supported; use rgb",
+    "rgbft": "transparency is not supported; use rgb",
+    "filter": "transparency is not supported",
+    "transmit": "transparency is not supported",
+    "difference": "only union is supported",
+    "intersection": "only union is supported",
+    "merge": "only union is supported",
+    "spotlight": "only point lights are supported",
+    "area_light": "only point lights are supported",
+    "cylinder_light": "only point lights are supported",
+    "parallel": "only point lights are supported",
+    "orthographic": "only the perspective camera is supported",
+    "fisheye": "only the perspective camera is supported",
+    "panoramic": "only the perspective camera is supported",
+    "local": "use #declare",
+}
+
+UNSUPPORTED: frozenset[str] = frozenset("""
+aa_level aa_threshold abs absorption accuracy acos acosh adaptive agate agate_turb
+all all_intersections alpha altitude always_sample annular aoi append
+arc_angle area_illumination array array_size asc ascii asin asinh
+atan atan2 atanh autostop average b_spline bezier_spline bicubic_patch
+black_hole blob blur_samples bounded_by boxed bozo brick brick_size brightness bump_map
+bump_size bumps camera_view cartesian caustics cells ceil charset checker chr
+circular clipped_by clock clock_delta clock_on collect color_map colour_map component
+composite concat cone confidence conic_sweep conserve_energy contained_by control0 control1
+coords cos cosh count crackle crand cube cubic cubic_spline cubic_wave cutaway_textures
+cylindrical defined degrees density density_file density_map dents df3 difference
+dimension_size dimensions dispersion dispersion_samples dist_exp distance div
+double_illuminate eccentricity error_bound evaluate exp expand exponent
+exterior extinction face_indices facets falloff falloff_angle false file_exists
+filter fisheye flatness flip floor focal_point fog fog_alt fog_offset
+fog_type form fresnel frequency function gather gif global_lights gradient granite
+gray gray_threshold grey height_field hexagon hf_gray_16 hierarchy hollow hypercomplex
+iff inside inside_vector int interior interior_texture internal
+interpolate intersection intervals inverse ior irid irid_wavelength isosurface jitter
+jpeg julia julia_fractal lambda lathe leopard light_group linear_spline linear_sweep ln
+load_file log looks_like low_error_factor magnet major_radius mandel
+map_type marble material material_map matrix max max_extent max_gradient max_intersections
+max_iteration max_sample maximum_reuse measure media media_attenuation media_interaction
+merge mesh mesh2 metric min min_extent minimum_reuse mm_per_unit mod mortar
+natural_spline nearest_count no no_bump_scale no_image no_radiosity no_reflection
+no_shadow noise_generator normal normal_indices normal_map normal_vectors number_of_waves
+octaves off offset omega omnimax on once onion orient orientation orthographic
+panoramic parallel parametric pass_through pattern pavement pgm
+phase photons pi pigment_map pigment_pattern planar png point_at poly poly_wave polygon
+pot pow ppm precision precompute pretrace_end pretrace_start prism prod projected_through
+pwr quadratic_spline quadric quartic quaternion quick_color quick_colour quilted radial
+radians radiosity radius ramp_wave rand range ratio reciprocal recursion_limit
+refraction render repeat rgbf rgbft rgbt ripples
+samples save_file scallop_wave scattering seed select sin
+sine_wave sinh size slice slope slope_map smooth smooth_triangle solid sor spacing
+ spherical spiral1 spiral2 spline split_union spotted sqr sqrt square
+srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
+substr sum superellipsoid suspend sys t tan tanh target text texture_list texture_map
+tga thickness threshold tightness tile2 tiles tolerance toroidal torus trace transform
+ transmit triangular true ttf turb_depth turbulence type u u_steps
+ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
+vcross vdot version vertex_vectors vlength vnormalize vrotate vstr vturbulence warning
+warp water_level waves width wood wrinkles write spotlight area_light cylinder_light
+fade_color red green blue local emission_color subsurface translucency mm_per_unit
+agate bokeh
+""".split())
+
+#: `#word` directives of POV-Ray other than #declare and #version.
+DIRECTIVE_HINTS: dict[str, str] = {
+    "#include": "declare the colours in the scene file",
+    "#local": "use #declare",
+}

@@ -1,0 +1,194 @@
+"""The front end: .ddr text -> :class:`~ddrlang.scene.Scene`.
+
+``grammar/ddr.lark`` defines the syntax; lark's LALR(1) parser with the
+contextual lexer builds the tree (once per process, lazily); the
+:class:`~ddrlang.evaluate.Evaluator` turns it into the Scene; ``// ddr:``
+directives are collected by a lexer callback and applied last.  Every problem
+is a :class:`~ddrlang.errors.DdrError` with file, line and column.
+"""
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+from lark import Lark, Token, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark.exceptions import UnexpectedEOF
+
+from ddrlang.directives import Directive, DirectiveError, read_directive
+from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupportedError,
+                            DdrUsageError, DdrValueError)
+from ddrlang.evaluate import Evaluator, unsupported_directive_error
+from ddrlang.keywords import HINTS, UNSUPPORTED
+from ddrlang.scene import Scene
+from ddrlang import syntax_messages
+
+__all__ = ["parse", "load"]
+
+_lark: Lark | None = None
+_lock = threading.Lock()
+_local = threading.local()  # the comments of the parse running on this thread
+
+
+class _UnsupportedKeyword(Exception):
+    def __init__(self, token: Token):
+        self.token = token
+
+
+def _on_name(token: Token) -> Token:
+    if token in UNSUPPORTED:
+        raise _UnsupportedKeyword(token)
+    return token
+
+
+def _on_comment(token: Token) -> Token:
+    _local.comments.append(token)
+    return token
+
+
+def _parser() -> Lark:
+    global _lark
+    with _lock:
+        if _lark is None:
+            from grammar import grammar_text
+            _lark = Lark(grammar_text(), parser="lalr", lexer="contextual",
+                         propagate_positions=True, maybe_placeholders=False,
+                         lexer_callbacks={"NAME": _on_name, "LINE_COMMENT": _on_comment})
+        return _lark
+
+
+def parse(text: str, filename: str = "<string>", width: int = 320, height: int = 240) -> Scene:
+    """Parse and evaluate a .ddr scene.  Raises :class:`~ddrlang.errors.DdrError`."""
+    if not isinstance(text, str):
+        raise DdrUsageError(f"the scene must be text, not {type(text).__name__}", filename)
+    _check_text(text, filename)
+    parser = _parser()
+    _local.comments = []
+    try:
+        tree = parser.parse(text)
+    except _UnsupportedKeyword as err:
+        raise unsupported_keyword_error(err.token, filename, text) from None
+    except UnexpectedInput as err:
+        raise syntax_error(err, text, filename) from None
+    comments, _local.comments = _local.comments, []
+    if not tree.children:
+        raise DdrValueError("the scene is empty (it has no statements)", filename)
+    try:
+        evaluator = Evaluator(text, filename, width, height)
+        scene = evaluator.scene(tree)
+    except RecursionError:
+        raise DdrValueError("the scene nests expressions or objects too deeply", filename,
+                            1, 1, text) from None
+    apply_directives(scene, comments, text, filename)
+    if not evaluator.version_seen:
+        scene.warnings.append(f"{filename}: warning: no '#version 3.7;' (POV-Ray then "
+                              "renders with different gamma handling)")
+    return scene
+
+
+def load(path, width: int = 320, height: int = 240) -> Scene:
+    """Read and parse a .ddr file.  A missing or unreadable file is a DdrUsageError."""
+    filename = str(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as err:
+        raise DdrUsageError(f"cannot read the scene: {err.strerror or err}", filename) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data[:err.start].count(b"\n") + 1
+        column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
+        raise DdrSyntaxError(f"the file is not UTF-8 text (byte 0x{data[err.start]:02x})",
+                             filename, line, column) from None
+    return parse(text, filename=filename, width=width, height=height)
+
+
+def _check_text(text: str, filename: str) -> None:
+    if not text.strip():
+        raise DdrValueError("the scene is empty", filename)
+    bad = text.find("\x00")
+    if bad >= 0:
+        line = text.count("\n", 0, bad) + 1
+        column = bad - (text.rfind("\n", 0, bad) + 1) + 1
+        raise DdrSyntaxError("the file contains NUL bytes (binary data, not a scene)",
+                             filename, line, column)
+
+
+# ---- errors -------------------------------------------------------------------------
+def unsupported_keyword_error(token: Token, filename: str, text: str) -> DdrError:
+    message = f"POV-Ray feature '{token}' is not supported by ddrc"
+    hint = HINTS.get(str(token))
+    if hint:
+        message += f" ({hint})"
+    return DdrUnsupportedError(message, filename, token.line, token.column, text)
+
+
+def syntax_error(err: UnexpectedInput, text: str, filename: str) -> DdrError:
+    if isinstance(err, UnexpectedToken) and err.token.type == "HASH_DIRECTIVE":
+        return unsupported_directive_error(err.token, filename, text)
+    if isinstance(err, UnexpectedCharacters):
+        char = text[err.pos_in_stream] if err.pos_in_stream < len(text) else ""
+        if char == "#":
+            message = "a '#' that does not start a directive (#declare or #version)"
+        elif char.isprintable():
+            message = f"unexpected character '{char}'"
+        else:
+            message = f"unexpected character U+{ord(char):04X} (binary data, not a scene)"
+        return DdrSyntaxError(message, filename, err.line, err.column, text)
+    example = syntax_messages.explain(err, _parser())
+    if isinstance(err, UnexpectedEOF) or (isinstance(err, UnexpectedToken)
+                                          and err.token.type == "$END"):
+        found = "the end of the file"
+        line, column = _end_position(text)
+    else:
+        found = syntax_messages.describe_token(err.token)
+        line, column = err.line, err.column
+    expected = syntax_messages.describe_expected(getattr(err, "expected", set()), _parser())
+    message = f"unexpected {found}"
+    if expected:
+        message += f"; expected {expected}"
+    if example:
+        message = f"{example}: {message}"
+    return DdrSyntaxError(message, filename, line, column, text)
+
+
+def _end_position(text: str) -> tuple[int, int]:
+    stripped = text.rstrip()
+    line = stripped.count("\n") + 1
+    column = len(stripped) - (stripped.rfind("\n") + 1) + 1
+    return line, column
+
+
+# ---- directives -----------------------------------------------------------------------
+def apply_directives(scene: Scene, comments: list[Token], text: str, filename: str) -> None:
+    directives: list[Directive] = []
+    for token in comments:
+        try:
+            directive = read_directive(str(token), token.line, token.column)
+        except DirectiveError as err:
+            cls = DdrValueError if err.kind == "value" else (
+                DdrNameError if err.kind == "name" else DdrSyntaxError)
+            raise cls(err.message, filename, err.line, err.column, text) from None
+        if directive is not None:
+            directives.append(directive)
+    for directive in directives:
+        kind = directive.kind.text
+        if kind == "working-space":
+            scene.working_space = directive.arguments[0].text
+            continue
+        names = directive.arguments if kind == "lock" else directive.arguments[:1]
+        for word in names:
+            symbol = scene.colors.get(word.text)
+            if symbol is None:
+                raise DdrNameError(_not_a_colour(word.text, scene), filename, word.line,
+                                   word.column, text)
+            if kind == "lock":
+                symbol.locked = True
+            else:
+                symbol.weight = float(directive.arguments[1].text)
+
+
+def _not_a_colour(name: str, scene: Scene) -> str:
+    import difflib
+    close = difflib.get_close_matches(name, list(scene.colors), n=1)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    return f"'{name}' is not a declared colour{hint}"

@@ -1,0 +1,102 @@
+"""Syntax errors in words: lark's terminal names -> what a user types.
+
+``describe_expected`` turns the parser's set of acceptable terminals into a
+short list ("'}', a modifier or an object"); ``explain`` names common mistakes
+by example, with lark's ``UnexpectedInput.match_examples``.
+"""
+from __future__ import annotations
+
+from lark import Lark, Token, UnexpectedInput
+
+_NAMED = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "VECTOR_LITERAL": "a vector",
+    "HASH_DIRECTIVE": "a directive",
+    "$END": "the end of the file",
+}
+
+#: Terminals that can start an expression: listed as one item.
+_EXPRESSION_START = {"NAME", "NUMBER", "VECTOR_LITERAL", "LESSTHAN", "LPAR", "MINUS", "PLUS",
+                     "RGB", "COLOR", "COLOUR", "X", "Y", "Z", "IMAGE_WIDTH", "IMAGE_HEIGHT"}
+_OBJECTS = {"SPHERE", "PLANE", "BOX", "CYLINDER", "TRIANGLE", "UNION", "OBJECT"}
+_MODIFIERS = {"PIGMENT", "FINISH", "TEXTURE", "TRANSLATE", "ROTATE", "SCALE", "OPEN"}
+_STATEMENTS = {"__ANON", "GLOBAL_SETTINGS", "CAMERA", "LIGHT_SOURCE", "BACKGROUND"}
+
+_MAX_ITEMS = 8
+
+#: (mistake, examples of it): ``match_examples`` finds the one whose parser state
+#: matches the error's.
+_EXAMPLES = {
+    "missing ';' after a #declare": [
+        "#declare A = 1 #declare B = 2;",
+        "#declare A = rgb 1 sphere { 0, 1 }",
+        "#declare A = <1, 2, 3> camera { }",
+    ],
+    "missing ',' between the arguments": [
+        "sphere { <0, 0, 0> 1 }",
+        "box { <0, 0, 0> <1, 1, 1> }",
+        "cylinder { <0, 0, 0>, <0, 1, 0> 1 }",
+    ],
+    "missing '}'": [
+        "sphere { <0, 0, 0>, 1 pigment { rgb 1 }",
+        "camera { location <0, 0, -1> ",
+    ],
+}
+
+
+def _words(parser: Lark) -> dict[str, str]:
+    cache = getattr(parser, "_ddr_words", None)
+    if cache is None:
+        cache = {}
+        for term in parser.terminals:
+            pattern = term.pattern
+            if term.name in _NAMED:
+                cache[term.name] = _NAMED[term.name]
+            elif pattern.type == "str":
+                cache[term.name] = f"'{pattern.value}'"
+            else:
+                cache[term.name] = term.name.lower()
+        cache.update(_NAMED)
+        parser._ddr_words = cache
+    return cache
+
+
+def describe_token(token: Token) -> str:
+    if token.type in ("NAME", "NUMBER"):
+        return f"'{token}'"
+    if token.type == "$END":
+        return "the end of the file"
+    return f"'{token}'"
+
+
+def describe_expected(expected: set[str], parser: Lark) -> str:
+    words = _words(parser)
+    expected = set(expected)
+    items: list[str] = []
+    if {"NAME", "NUMBER"} <= expected:
+        expected -= _EXPRESSION_START
+        items.append("an expression")
+    if len(expected & _OBJECTS) >= 5:
+        expected -= _OBJECTS
+        items.append("an object")
+    if len(expected & _MODIFIERS) >= 5:
+        expected -= _MODIFIERS
+        items.append("a modifier (pigment, finish, texture, translate, rotate, scale)")
+    named = sorted(words.get(name, name.lower()) for name in expected
+                   if not name.startswith("__"))
+    items = named + items
+    if len(items) > _MAX_ITEMS:
+        items = items[:_MAX_ITEMS] + ["..."]
+    if not items:
+        return ""
+    if len(items) == 1:
+        return items[0]
+    return ", ".join(items[:-1]) + " or " + items[-1]
+
+
+def explain(err: UnexpectedInput, parser: Lark) -> str | None:
+    try:
+        return err.match_examples(parser.parse, _EXAMPLES, use_accepts=True)
+    except Exception:  # match_examples re-parses the examples; never mask the real error
+        return None
