@@ -1,0 +1,174 @@
+"""``solver.fit``: new values for a scene's colour variables so its picture fits a device.
+
+CONTRACTS.md section 5 is the interface.  ``fit`` builds the problem
+(``solver.problem``), checks up front whether the out-of-gamut pixels can be
+reached at all, runs one of the methods, and verifies the answer *after*
+``quantize`` (the values the rewritten scene will have) with the true
+CIEDE2000 gamut error:
+
+- ``method="ddr"`` (default, ``solver.ddr``): least picture change subject to
+  the gamut, by a penalty continuation with bounded, damped Gauss-Newton
+  steps and a line search;
+- ``method="paper"`` (``solver.paper``): Glassner et al. 1995, with
+  ``target="moving"`` or ``target="fixed"``.
+
+docs/solver.md explains the methods and gives their benchmark figures.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from solver.report import GamutState, GamutSummary, PictureChange, describe_out, pixel_position
+
+
+@dataclass
+class IterationRecord:
+    """One iteration of a fit (iteration 0 is the start)."""
+
+    iteration: int
+    seconds: float  # since the start of fit
+    max_de: float  # CIEDE2000 of pixels to the gamut
+    mean_de: float
+    fraction_out: float  # pixels with ΔE00 > tolerance
+    picture_change_mean: float  # CIEDE2000 from the original picture
+    picture_change_p95: float
+    step: float  # Euclidean norm of the change of the variables (working space), 0 at the start
+
+
+@dataclass
+class FitResult:
+    status: str  # "converged" | "stalled" | "infeasible"
+    message: str
+    values: np.ndarray  # (S, 3) final column values
+    colors: dict[str, np.ndarray]  # final values of the declared variables that take part
+    history: list[IterationRecord] = field(default_factory=list)
+    iterations: int = 0
+    seconds: float = 0.0
+    initial: GamutSummary | None = None
+    final: GamutSummary | None = None
+    method: str = "ddr"
+
+    @property
+    def success(self) -> bool:
+        return self.status == "converged"
+
+
+class Recorder:
+    """Appends an ``IterationRecord`` per iteration and calls the callback.
+
+    Picture change is measured on a fixed sample of pixels for intermediate
+    records (``report.CHANGE_SAMPLE``); ``fit`` re-measures the last record on
+    every pixel.
+    """
+
+    def __init__(self, problem, device, tolerance: float, start: float,
+                 callback: Callable | None):
+        self.problem, self.tolerance, self.start, self.callback = problem, tolerance, start, callback
+        self.change = PictureChange(device, problem.x0)
+        self.history: list[IterationRecord] = []
+
+    def make(self, iteration: int, state: GamutState, step: float, full: bool) -> IterationRecord:
+        summary = state.summary(self.tolerance)
+        change = self.change.full(state.x) if full else self.change.sampled(state.x)
+        return IterationRecord(
+            iteration=iteration, seconds=time.perf_counter() - self.start,
+            max_de=summary.max_de, mean_de=summary.mean_de, fraction_out=summary.fraction_out,
+            picture_change_mean=float(change.mean()) if len(change) else 0.0,
+            picture_change_p95=float(np.percentile(change, 95)) if len(change) else 0.0,
+            step=float(step))
+
+    def record(self, iteration: int, state: GamutState, step: float) -> IterationRecord:
+        record = self.make(iteration, state, step, full=False)
+        self.history.append(record)
+        if self.callback is not None:
+            self.callback(record)
+        return record
+
+
+def _methods():
+    from solver import ddr, paper
+
+    return {"ddr": ddr.solve, "paper": paper.solve}
+
+
+METHODS = ("ddr", "paper")
+TARGETS = ("moving", "fixed")
+
+
+def fit(expressions, scene, device, *, method: str = "ddr", target: str = "moving",
+        tolerance: float = 0.5, max_iter: int = 50, quantize: Callable | None = None,
+        callback: Callable | None = None, **options) -> FitResult:
+    """Change the unlocked colour variables so the re-rendered picture is in gamut.
+
+    See CONTRACTS.md section 5.  ``options`` go to the method (``solver.ddr.Options``
+    fields for "ddr"; ``rcond`` for "paper").
+    """
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; known: {', '.join(METHODS)}")
+    if target not in TARGETS:
+        raise ValueError(f"unknown target {target!r}; known: {', '.join(TARGETS)}")
+    if not tolerance > 0:
+        raise ValueError(f"tolerance must be positive, got {tolerance!r}")
+    from solver.problem import Problem
+
+    start = time.perf_counter()
+    problem = Problem.build(expressions, scene, device)
+    recorder = Recorder(problem, device, tolerance, start, callback)
+    state = GamutState.of(device, problem.x0)
+    recorder.record(0, state, 0.0)
+    initial = state.summary(tolerance)
+    symbols = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
+
+    def result(status, message, z, final_state):
+        values = problem.values(z)
+        if recorder.history:
+            last = recorder.history[-1]
+            recorder.history[-1] = recorder.make(last.iteration, final_state, last.step, full=True)
+        return FitResult(
+            status=status, message=message, values=values,
+            colors={symbols[s].name: values[s].copy() for s in problem.columns},
+            history=recorder.history, iterations=recorder.history[-1].iteration,
+            seconds=time.perf_counter() - start, initial=initial,
+            final=final_state.summary(tolerance), method=method)
+
+    z0 = problem.z0
+    if initial.max_de <= tolerance:
+        return result("converged", "already in gamut: nothing changed", z0, state)
+
+    fixable = problem.reach()
+    stuck = np.flatnonzero((state.de > tolerance) & ~fixable)
+    if len(stuck) and not fixable[state.de > tolerance].any():
+        return result("infeasible", _infeasible_message(problem, state, stuck, tolerance), z0, state)
+
+    z, reason = _methods()[method](problem, device, recorder, state, tolerance=tolerance,
+                                   max_iter=max_iter, target=target, counted=fixable, **options)
+    values = problem.values(z)
+    if quantize is not None:
+        values = np.asarray(quantize(values), dtype=np.float64)
+        z = values[problem.columns]
+    final = GamutState.of(device, problem.pixels(z))
+    if len(stuck):
+        return result("infeasible", _infeasible_message(problem, final, stuck, tolerance), z, final)
+    if final.max_de <= tolerance:
+        return result("converged", f"in gamut: max ΔE00 {final.max_de:.3f} <= {tolerance}", z, final)
+    return result("stalled", f"{reason}; {describe_out(problem, final, tolerance)}", z, final)
+
+
+def _infeasible_message(problem, state: GamutState, stuck: np.ndarray,
+                        tolerance: float) -> str:
+    colours = problem.colours_reaching(stuck)
+    worst = int(stuck[np.argmax(state.de[stuck])])
+    share = 100.0 * len(stuck) / problem.pixel_count
+    message = (f"infeasible: {len(stuck)} out-of-gamut pixels ({share:.2f}%, worst ΔE00 "
+               f"{state.de[worst]:.3f} at pixel {pixel_position(worst, problem.width)}) are "
+               f"reached only by constant or locked colours ({', '.join(colours) or 'none'}): "
+               f"no change of the variables can bring them into gamut")
+    rest = np.setdiff1d(np.flatnonzero(state.de > tolerance), stuck)
+    if len(rest):
+        message += (f"; besides them, {len(rest)} pixels that the variables reach are still out "
+                    f"(worst ΔE00 {state.de[rest].max():.3f})")
+    return message

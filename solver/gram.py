@@ -1,0 +1,82 @@
+"""Weighted Gram matrices ``A^T diag(q) A`` of the pixel coefficient matrix, fast.
+
+The solver's normal matrices live in monomial space (architecture.md,
+"Solver"): for pixel weights ``q`` it needs ``K = A^T diag(q) A``, a small
+``monomials x monomials`` matrix, and never a dense ``pixels x variables``
+one.  A sparse-sparse product computes ``K`` but spends most of its time on
+index bookkeeping (0.2 s for 640x480 pixels with ten monomials each).
+
+Rendered pictures have few *sparsity patterns*: every pixel on the lit side
+of one ball, off the mirror, has the same set of monomials.  ``RowPatterns``
+groups the rows of ``A`` by pattern once; then ``K`` is a sum over groups of
+small dense products ``D_g^T diag(q_g) D_g`` done by BLAS, several weight
+vectors at a time.  Rows whose pattern is rare are kept in one sparse
+remainder.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+#: A pattern shared by fewer rows than this goes to the sparse remainder.
+MIN_GROUP_ROWS = 32
+
+
+class RowPatterns:
+    """The rows of a csr matrix ``A`` (N x K) grouped by their sparsity pattern."""
+
+    def __init__(self, A: sp.csr_matrix, min_group_rows: int = MIN_GROUP_ROWS):
+        A = sp.csr_matrix(A, dtype=np.float64, copy=True)
+        A.sum_duplicates()
+        A.sort_indices()
+        self.shape = A.shape
+        self.groups: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # rows, columns, dense
+        rest = []
+        counts = np.diff(A.indptr)
+        for k in np.unique(counts):
+            rows = np.flatnonzero(counts == k)
+            if k == 0:
+                continue
+            positions = A.indptr[rows][:, None] + np.arange(k)
+            patterns, inverse = np.unique(A.indices[positions], axis=0, return_inverse=True)
+            inverse = inverse.ravel()
+            sizes = np.bincount(inverse, minlength=len(patterns))
+            order = np.argsort(inverse, kind="stable")
+            starts = np.concatenate(([0], np.cumsum(sizes)))
+            for g, pattern in enumerate(patterns):
+                members = order[starts[g]:starts[g + 1]]
+                if sizes[g] >= min_group_rows:
+                    self.groups.append((rows[members], pattern.copy(), A.data[positions[members]]))
+                else:
+                    rest.append(rows[members])
+        self.rest_rows = np.sort(np.concatenate(rest)) if rest else np.zeros(0, dtype=np.int64)
+        self.rest = A[self.rest_rows]
+
+    def gram(self, weights: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """``(P, K, K)``: ``A^T diag(weights[:, i]) A`` for each of the P weight columns.
+
+        ``weights`` is (N, P); ``rows`` an optional boolean mask (N,) of the
+        rows taking part (the others count as weight 0).
+        """
+        weights = np.asarray(weights, dtype=np.float64)
+        n_weights = weights.shape[1]
+        size = self.shape[1]
+        out = np.zeros((n_weights, size, size))
+        for members, pattern, dense in self.groups:
+            if rows is not None:
+                keep = rows[members]
+                if not keep.any():
+                    continue
+                members, dense = members[keep], dense[keep]
+            k = len(pattern)
+            scaled = (weights[members][:, :, None] * dense[:, None, :]).reshape(len(members), -1)
+            block = (dense.T @ scaled).reshape(k, n_weights, k).transpose(1, 0, 2)
+            out[:, pattern[:, None], pattern[None, :]] += block
+        if len(self.rest_rows):
+            rest, rest_weights = self.rest, weights[self.rest_rows]
+            if rows is not None:
+                keep = rows[self.rest_rows]
+                rest, rest_weights = rest[keep], rest_weights[keep]
+            for i in range(n_weights):
+                out[i] += (rest.T @ rest.multiply(rest_weights[:, i:i + 1]).tocsr()).toarray()
+        return out

@@ -1,0 +1,71 @@
+"""The method of Glassner, Fishkin, Marimont and Stone, "Device-Directed Rendering",
+ACM TOG 14(1), 1995, as the paper states it: the baseline.
+
+Each iteration projects the out-of-gamut pixels onto the gamut (the targets),
+sets ``dP = target - x`` (0 for in-gamut pixels), and moves the colours by
+``dW = pinv(J) dP`` over *all* pixel rows, so in-gamut pixels (dP = 0) are
+asked to stay still:
+
+- ``target="moving"``: the targets are recomputed from the current picture;
+- ``target="fixed"``: the targets are the projection of the *first* picture,
+  for every pixel (in-gamut pixels' targets are their original values).
+
+The pseudo-inverse is taken through the eigen-decomposition of the Gram
+matrix ``J^T J = sum_cc' (M^T M)_cc' G_c^T (A^T A) G_c'``, assembled in
+monomial space from ``A^T A`` (computed once), with eigenvalues below
+``rcond * max`` dropped.  There is no line search, as in the paper.  The
+paper does not treat bounds; negative light or reflectance is meaningless, so
+after each step the values are clipped to their bounds (docs/solver.md).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from solver.report import GamutState
+
+#: Relative eigenvalue cutoff of the pseudo-inverse (on J^T J, i.e. 1e-6 on singular values).
+RCOND = 1e-12
+
+
+def pseudo_inverse_solve(H: np.ndarray, rhs: np.ndarray, rcond: float = RCOND) -> np.ndarray:
+    """Minimum-norm least-squares solution of ``H x = rhs`` for symmetric PSD ``H``."""
+    eigenvalues, vectors = np.linalg.eigh(H)
+    top = eigenvalues.max(initial=0.0)
+    if top <= 0:
+        return np.zeros_like(rhs)
+    keep = eigenvalues > rcond * top
+    return vectors[:, keep] @ ((vectors[:, keep].T @ rhs) / eigenvalues[keep])
+
+
+def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
+          target: str, counted: np.ndarray, rcond: float = RCOND):
+    """Iterate from the render-time values; returns (z, reason for stopping)."""
+    ones = np.ones((problem.pixel_count, 1))
+    AtA = problem.patterns.gram(ones)[0]
+    MtM = problem.M.T @ problem.M
+    K = MtM[:, :, None, None] * AtA[None, None]
+    fixed_targets = state.x.copy()
+    fixed_targets[state.outside] = state.projected
+    z = problem.z0
+    for iteration in range(1, max_iter + 1):
+        if state.de[counted].max(initial=0.0) <= tolerance:
+            return z, "converged"
+        if target == "moving":
+            dx = np.zeros_like(state.x)
+            dx[state.outside] = state.projected - state.x[state.outside]
+        else:
+            dx = fixed_targets - state.x
+        G = problem.monomial_derivatives(z)
+        H = problem.gauss_newton(G, K)
+        rhs = problem.vjp(G, dx).ravel()
+        dz = pseudo_inverse_solve(H, rhs, rcond).reshape(z.shape)
+        new_z = problem.clip(z + dz)
+        step = float(np.linalg.norm(new_z - z))
+        z = new_z
+        state = GamutState.of(device, problem.pixels(z))
+        recorder.record(iteration, state, step)
+        if step == 0.0:
+            return z, f"the paper's step is zero after {iteration} iterations"
+    if state.de[counted].max(initial=0.0) <= tolerance:
+        return z, "converged"
+    return z, f"the paper's method did not reach the tolerance in {max_iter} iterations"

@@ -1,0 +1,216 @@
+"""The fitting problem: which colour components move, and the pixels as their function.
+
+Pixels in device space are ``x_p = M P_p + b`` with ``(M, b) =
+device.affine(working_space)`` and, per channel c, ``P[p, c] = sum_k A[p, k]
+mono_k(v)[c]`` (renderer/expressions.py).  The unknowns are the components of
+the columns whose scene symbol is a variable (declared and unlocked,
+CONTRACTS.md section 5); constants and locked colours are fixed.
+
+Everything the methods need is computed in *monomial space* (architecture.md,
+"Solver"): with ``G_c = d mono / d v[:, c]`` (monomials x variables, channel
+c), the Jacobian of device pixels is ``dx_p / dv[i, c] = M[:, c] (A G_c)[p, i]``,
+so
+
+- a Jacobian-vector product is one sparse product ``A @ (G dv)``;
+- a gradient ``J^T u`` is one transposed sparse product ``G_c^T (A^T w)``;
+- a Gauss-Newton matrix over weighted pixels is ``sum_cc' G_c^T K_cc' G_c'``
+  with ``K_cc' = A^T diag(q_cc') A`` (monomials x monomials, ``solver.gram``).
+
+No array of size pixels x variables is ever formed.  Unknowns are kept as
+``(V, 3)`` arrays (variable, channel); flattened, index ``3 i + c``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from solver.gram import RowPatterns
+
+#: The six channel pairs (c, c') with c <= c' of a symmetric 3x3 metric.
+CHANNEL_PAIRS = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+
+
+def monomial_exponents(monomials: list[tuple[int, ...]], columns: int) -> np.ndarray:
+    """``(M, S)`` int: how often each column occurs in each monomial."""
+    exponents = np.zeros((len(monomials), columns), dtype=np.int64)
+    for k, mono in enumerate(monomials):
+        for s in mono:
+            exponents[k, s] += 1
+    return exponents
+
+
+@dataclass
+class Problem:
+    """One scene's pixels on one device, as a function of its variable colours."""
+
+    A: sp.csr_matrix  # (N, M) pixel coefficients
+    patterns: RowPatterns  # rows of A grouped for fast Gram matrices
+    exponents: np.ndarray  # (M, S) monomial exponents
+    values0: np.ndarray  # (S, 3) render-time column values
+    columns: np.ndarray  # (V,) the columns that move
+    names: list[str]  # (V,) their names
+    lower: np.ndarray  # (V, 3) bounds
+    upper: np.ndarray  # (V, 3)
+    weights: np.ndarray  # (V,) ``// ddr: weight``
+    M: np.ndarray  # (3, 3) working space -> device
+    b: np.ndarray  # (3,)
+    x0: np.ndarray  # (N, 3) device pixels at the render-time values
+    width: int
+    height: int
+    column_names: list[str]  # (S,) names of all columns ("rgb <...>" for constants)
+
+    @classmethod
+    def build(cls, expressions, scene, device) -> "Problem":
+        symbols = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
+        columns = np.array([s for s, symbol in enumerate(symbols) if symbol.is_variable],
+                           dtype=np.int64)
+        values0 = np.array(expressions.values, dtype=np.float64).reshape(-1, 3)
+        lower = np.zeros((len(columns), 3))
+        upper = np.zeros((len(columns), 3))
+        for i, s in enumerate(columns):
+            lo, hi = symbols[s].bounds()
+            # The start is always feasible, even for a colour written outside its bounds.
+            lower[i] = np.minimum(lo, values0[s])
+            upper[i] = np.maximum(hi, values0[s])
+        M, b = device.affine(scene.working_space)
+        A = sp.csr_matrix(expressions.coefficients, dtype=np.float64)
+        exponents = monomial_exponents(expressions.monomials, len(symbols))
+        names = [column_label(symbol, values0[s]) for s, symbol in enumerate(symbols)]
+        problem = cls(A=A, patterns=RowPatterns(A), exponents=exponents, values0=values0,
+                      columns=columns, names=[names[s] for s in columns], lower=lower,
+                      upper=upper, weights=np.array([symbols[s].weight for s in columns],
+                                                    dtype=np.float64),
+                      M=np.asarray(M, dtype=np.float64), b=np.asarray(b, dtype=np.float64),
+                      x0=np.zeros((A.shape[0], 3)), width=expressions.width,
+                      height=expressions.height, column_names=names)
+        problem.x0 = problem.pixels(problem.z0)
+        return problem
+
+    # -- unknowns -----------------------------------------------------------
+
+    @property
+    def z0(self) -> np.ndarray:
+        """(V, 3) the variables' render-time values."""
+        return self.values0[self.columns].copy()
+
+    @property
+    def pixel_count(self) -> int:
+        return self.A.shape[0]
+
+    def values(self, z: np.ndarray) -> np.ndarray:
+        """(S, 3) all column values with the variables set to ``z``."""
+        out = self.values0.copy()
+        out[self.columns] = z
+        return out
+
+    def clip(self, z: np.ndarray) -> np.ndarray:
+        return np.clip(z, self.lower, self.upper)
+
+    # -- pixels and derivatives --------------------------------------------
+
+    def monomial_values(self, values: np.ndarray) -> np.ndarray:
+        """(M, 3) products of the column values (``0 ** 0 == 1``)."""
+        powers = values[None, :, :] ** self.exponents[:, :, None]
+        return powers.prod(axis=1)
+
+    def monomial_derivatives(self, z: np.ndarray) -> np.ndarray:
+        """(M, V, 3): d mono_k / d z[i, c], vectorised over monomials.
+
+        ``e v^(e-1) prod_{t != s} v_t^e_t``, with zeros handled exactly: no
+        division by a value, so a reflectance of 0 has a well-defined slope.
+        """
+        values = self.values(z)
+        powers = values[None, :, :] ** self.exponents[:, :, None]  # (M, S, 3)
+        out = np.zeros((self.exponents.shape[0], len(self.columns), 3))
+        for i, s in enumerate(self.columns):
+            e = self.exponents[:, s]
+            if not e.any():
+                continue
+            own = powers[:, s, :].copy()
+            reduced = np.where(e[:, None] > 0, values[s][None, :] ** np.maximum(e - 1, 0)[:, None], 0.0)
+            powers[:, s, :] = reduced * e[:, None]
+            out[:, i, :] = powers.prod(axis=1)
+            powers[:, s, :] = own
+        return out
+
+    def pixels(self, z: np.ndarray) -> np.ndarray:
+        """(N, 3) device-space pixels at the variable values ``z``."""
+        working = self.A @ self.monomial_values(self.values(z))
+        return working @ self.M.T + self.b
+
+    def jvp(self, G: np.ndarray, dz: np.ndarray) -> np.ndarray:
+        """(N, 3) device-space change of the pixels for a variable change ``dz`` (V, 3)."""
+        dmono = np.einsum("kic,ic->kc", G, dz)
+        return (self.A @ dmono) @ self.M.T
+
+    def vjp(self, G: np.ndarray, u: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """(V, 3): ``J^T u`` for device-space pixel cotangents ``u`` (N, 3).
+
+        ``rows`` (indices) restricts the sum to those pixels (``u`` then has one
+        row per index).
+        """
+        working = u @ self.M  # (., 3): M^T u_p per pixel
+        A = self.A if rows is None else self.A[rows]
+        per_monomial = A.T @ working  # (M, 3)
+        return np.einsum("kic,kc->ic", G, per_monomial)
+
+    def gauss_newton(self, G: np.ndarray, K: np.ndarray) -> np.ndarray:
+        """(3V, 3V): ``sum_cc' G_c^T K_cc' G_c'`` with ``K`` (3, 3, M, M) in working channels."""
+        V = len(self.columns)
+        H = np.zeros((V, 3, V, 3))
+        for c in range(3):
+            for d in range(c, 3):
+                block = G[:, :, c].T @ K[c, d] @ G[:, :, d]
+                H[:, c, :, d] = block
+                if d != c:
+                    H[:, d, :, c] = block.T
+        return H.reshape(3 * V, 3 * V)
+
+    def channel_grams(self, metric: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """(3, 3, M, M): ``K_cc' = A^T diag(Q'_p[c, c']) A`` for device metrics ``metric``.
+
+        ``metric`` is (N, 3, 3) per-pixel symmetric in device space (or (n, 3, 3)
+        for the boolean mask ``rows``); it is pulled back to working channels
+        ``Q' = M^T Q M`` here.
+        """
+        working = np.einsum("ac,nab,bd->ncd", self.M, metric, self.M)
+        weights = np.stack([working[:, c, d] for c, d in CHANNEL_PAIRS], axis=1)
+        if rows is not None:
+            full = np.zeros((self.pixel_count, len(CHANNEL_PAIRS)))
+            full[rows] = weights
+            weights = full
+        grams = self.patterns.gram(weights, rows)
+        K = np.zeros((3, 3) + grams.shape[1:])
+        for (c, d), gram in zip(CHANNEL_PAIRS, grams):
+            K[c, d] = gram
+            K[d, c] = gram.T
+        return K
+
+    # -- reach --------------------------------------------------------------
+
+    def reach(self) -> np.ndarray:
+        """(N,) bool: pixels whose value depends on some variable."""
+        if not len(self.columns):
+            return np.zeros(self.pixel_count, dtype=bool)
+        moving = (self.exponents[:, self.columns] > 0).any(axis=1).astype(np.float64)
+        return (abs(self.A) @ moving) > 0
+
+    def colours_reaching(self, pixels: np.ndarray, top: int = 4) -> list[str]:
+        """Names of the columns that contribute most to the given pixels (indices)."""
+        if not len(pixels):
+            return []
+        mono = self.monomial_values(self.values0)
+        contribution = abs(self.A[pixels]).T @ np.ones(len(pixels))  # (M,)
+        weight = contribution * abs(mono).sum(axis=1)
+        per_column = (self.exponents > 0).T.astype(np.float64) @ weight
+        order = np.argsort(-per_column, kind="stable")
+        return [self.column_names[s] for s in order[:top] if per_column[s] > 0]
+
+
+def column_label(symbol, value: np.ndarray) -> str:
+    """A column's name for messages: the declared name, else the literal's value."""
+    if symbol.name:
+        return symbol.name + (" (locked)" if symbol.locked else "")
+    return "rgb <" + ", ".join(f"{c:.4g}" for c in value) + ">"
