@@ -40,6 +40,14 @@ _DESCRIPTIONS = {
 PRINTER_DATA = "fogra39_media_wedge_v3.csv"
 
 
+class UnknownNameError(ValueError, KeyError):
+    """An unknown device or working-space name (a ValueError; also a KeyError,
+    since it is a failed lookup by name)."""
+
+    def __str__(self):
+        return str(self.args[0])
+
+
 def list_devices():
     """[(name, one-line description)] of every device, without building any."""
     return list(_DESCRIPTIONS.items())
@@ -52,7 +60,8 @@ def get(name, *, bpc=True):
     already its darkest colour, so monitors ignore it).
     """
     if name not in _DESCRIPTIONS:
-        raise ValueError(f"unknown device {name!r}; known devices: {', '.join(_DESCRIPTIONS)}")
+        raise UnknownNameError(f"unknown device {name!r}; "
+                               f"known devices: {', '.join(_DESCRIPTIONS)}")
     if name == "printer":
         return _printer(bool(bpc))
     return _monitor(name)
@@ -60,8 +69,8 @@ def get(name, *, bpc=True):
 
 def _check_working_space(working_space):
     if working_space not in WORKING_SPACES:
-        raise ValueError(f"unknown working space {working_space!r}; "
-                         f"known: {', '.join(WORKING_SPACES)}")
+        raise UnknownNameError(f"unknown working space {working_space!r}; "
+                               f"known: {', '.join(WORKING_SPACES)}")
 
 
 class Device:

@@ -28,8 +28,8 @@ that tolerance. Work is done in chunks so that 1e6 points use bounded memory.
 """
 import numpy as np
 
-#: Points per chunk: the largest temporary is CHUNK x (facets x rim edges) floats.
-CHUNK = 1 << 15
+#: Points per chunk: small enough that the CHUNK x facets temporaries stay in cache.
+CHUNK = 1 << 13
 
 #: Absolute slack under which a point counts as inside in ``project`` (such
 #: points are returned unchanged, which makes the projection idempotent).
@@ -120,14 +120,16 @@ class ConvexPolytope:
             rims.append(facet_rims)
         self.rims_per_facet = max(len(r) for r in rims)
         n_facets, width = len(rims), self.rims_per_facet
-        # Padding rims are 0 . x <= 1: always satisfied.
-        rim_normals = np.zeros((n_facets, width, 3))
-        rim_offsets = np.ones((n_facets, width))
+        # Constraints are stored homogeneously, [a, -b] for a . x <= b, so that
+        # one product with [x, 1] evaluates them. Padding rims are 0 . x <= 1.
+        rims_h = np.zeros((n_facets, width, 4))
+        rims_h[:, :, 3] = -1.0
         for f, facet_rims in enumerate(rims):
             for slot, (rim, offset) in enumerate(facet_rims):
-                rim_normals[f, slot], rim_offsets[f, slot] = rim, offset
-        self._rim_normals = rim_normals.reshape(-1, 3)
-        self._rim_offsets = rim_offsets.reshape(-1)
+                rims_h[f, slot] = (*rim, -offset)
+        self._rims_h = rims_h
+        self._all_rims_h = np.ascontiguousarray(rims_h.reshape(-1, 4).T)
+        self._planes_h = np.ascontiguousarray(np.column_stack([self.normals, -self.offsets]).T)
         bad = [e for e, sides in edge_sides.items() if len(sides) != 2]
         if bad:
             raise ValueError(f"hull is not a closed 2-manifold at edges {bad[:5]}")
@@ -137,7 +139,9 @@ class ConvexPolytope:
         self._edge_lengths = np.linalg.norm(vectors, axis=1)
         self._edge_starts = starts
         self._edge_directions = vectors / self._edge_lengths[:, None]
-        self._edge_start_along = np.einsum("ij,ij->i", starts, self._edge_directions)
+        # along = (x - start) . direction, the foot of x on the edge's line
+        self._edges_h = np.ascontiguousarray(np.column_stack(
+            [self._edge_directions, -np.einsum("ij,ij->i", starts, self._edge_directions)]).T)
         self._edge_rims = np.array([[f * width + slot for f, slot in edge_sides[tuple(e)]]
                                     for e in self.edges])
 
@@ -153,8 +157,8 @@ class ConvexPolytope:
         flat = x.reshape(-1, 3)
         result = np.empty(len(flat))
         for start in range(0, len(flat), CHUNK):
-            chunk = flat[start:start + CHUNK]
-            result[start:start + CHUNK] = (chunk @ self.normals.T - self.offsets).max(axis=1)
+            result[start:start + CHUNK] = (_homogeneous(flat[start:start + CHUNK])
+                                           @ self._planes_h).max(axis=1)
         return result.reshape(x.shape[:-1])
 
     def contains(self, points, tol=1e-9):
@@ -170,8 +174,7 @@ class ConvexPolytope:
         origin = np.asarray(origin, dtype=np.float64)
         rate = self.normals @ direction
         room = self.offsets - self.normals @ origin
-        with np.errstate(divide="ignore"):
-            bounds = room / rate
+        bounds = np.divide(room, rate, out=np.full_like(room, np.nan), where=rate != 0)
         t_min = bounds[rate < 0].max(initial=-np.inf)
         t_max = bounds[rate > 0].min(initial=np.inf)
         if np.any((rate == 0) & (room < 0)) or t_min > t_max:
@@ -188,51 +191,69 @@ class ConvexPolytope:
         flat = x.reshape(-1, 3)
         result = flat.copy()
         for start in range(0, len(flat), CHUNK):
-            chunk = flat[start:start + CHUNK]
-            slack = chunk @ self.normals.T - self.offsets
-            outside = np.flatnonzero(slack.max(axis=1) > INSIDE_SLACK)
+            chunk = _homogeneous(flat[start:start + CHUNK])
+            slack = chunk @ self._planes_h
+            facet = slack.argmax(axis=1)
+            worst = np.take_along_axis(slack, facet[:, None], axis=1)[:, 0]
+            outside = np.flatnonzero(worst > INSIDE_SLACK)
             if outside.size:
-                result[start + outside] = self._project_outside(chunk[outside], slack[outside])
+                result[start + outside] = self._project_outside(
+                    chunk[outside], facet[outside], worst[outside])
         return result.reshape(x.shape)
 
-    def _project_outside(self, x, slack, refine=True):
-        n = len(x)
+    def _project_outside(self, xh, facet, slack, refine=True):
+        """Project points outside ([x, 1] rows ``xh``) given their most violated
+        facet and its slack."""
+        x = xh[:, :3]
         tol = REGION_TOL * (1.0 + np.abs(x).max(axis=1))
-        result = np.empty_like(x)
-
-        rim = x @ self._rim_normals.T - self._rim_offsets
-        in_prism = (slack > 0) & (rim.reshape(n, len(self.normals), -1)
-                                  <= tol[:, None, None]).all(axis=2)
-        on_facet = in_prism.any(axis=1)
-        rows = np.flatnonzero(on_facet)
-        facet = np.where(in_prism[rows], slack[rows], -np.inf).argmax(axis=1)
-        result[rows] = x[rows] - slack[rows, facet][:, None] * self.normals[facet]
+        # If the projection lies inside a facet, that facet is the most violated
+        # one (for any other facet g, slack_g <= n_g . (x - p) < |x - p|), so
+        # one facet's prism test per point finds every facet case.
+        rim = np.einsum("nkj,nj->nk", self._rims_h[facet], xh)
+        on_facet = rim.max(axis=1) <= tol
+        result = x - slack[:, None] * self.normals[facet]
 
         rest = np.flatnonzero(~on_facet)
         if rest.size:
-            xr, tr = x[rest], tol[rest][:, None]
-            along = xr @ self._edge_directions.T - self._edge_start_along
-            rim_r = rim[rest]
-            on_edge_mask = ((along >= -tr) & (along <= self._edge_lengths + tr)
-                            & (rim_r[:, self._edge_rims[:, 0]] >= -tr)
-                            & (rim_r[:, self._edge_rims[:, 1]] >= -tr))
-            on_edge = on_edge_mask.any(axis=1)
-            erows = np.flatnonzero(on_edge)
-            edge = on_edge_mask[erows].argmax(axis=1)
-            t = np.clip(along[erows, edge], 0.0, self._edge_lengths[edge])
-            result[rest[erows]] = (self._edge_starts[edge]
-                                   + t[:, None] * self._edge_directions[edge])
-            vrows = rest[~on_edge]
-            if vrows.size:
-                distance = self._vertex_sq_norms - 2.0 * x[vrows] @ self.vertices.T
-                result[vrows] = self.vertices[distance.argmin(axis=1)]
+            result[rest] = self._project_onto_skeleton(xh[rest], tol[rest, None])
 
-        # Far points (|x| >> 1) lose digits in x - t n; one more pass from the
-        # nearby result restores full accuracy (and keeps the output in gamut).
         if refine:
-            residual = result @ self.normals.T - self.offsets
-            inexact = np.flatnonzero(residual.max(axis=1) > INSIDE_SLACK)
+            # Far points (|x| >> 1) lose digits in x - t n; one more pass from
+            # the nearby result restores full accuracy and keeps it in gamut.
+            residual = _homogeneous(result) @ self._planes_h
+            facet = residual.argmax(axis=1)
+            worst = np.take_along_axis(residual, facet[:, None], axis=1)[:, 0]
+            inexact = np.flatnonzero(worst > INSIDE_SLACK)
             if inexact.size:
                 result[inexact] = self._project_outside(
-                    result[inexact], residual[inexact], refine=False)
+                    _homogeneous(result[inexact]), facet[inexact], worst[inexact],
+                    refine=False)
         return result
+
+    def _project_onto_skeleton(self, xh, tol):
+        """Projection of points whose nearest point is on an edge or a vertex."""
+        x = xh[:, :3]
+        result = np.empty_like(x)
+        rim = xh @ self._all_rims_h
+        along = xh @ self._edges_h
+        on_edge_mask = ((along >= -tol) & (along <= self._edge_lengths + tol)
+                        & (rim[:, self._edge_rims[:, 0]] >= -tol)
+                        & (rim[:, self._edge_rims[:, 1]] >= -tol))
+        on_edge = on_edge_mask.any(axis=1)
+        rows = np.flatnonzero(on_edge)
+        edge = on_edge_mask[rows].argmax(axis=1)
+        t = np.clip(along[rows, edge], 0.0, self._edge_lengths[edge])
+        result[rows] = self._edge_starts[edge] + t[:, None] * self._edge_directions[edge]
+        rows = np.flatnonzero(~on_edge)
+        if rows.size:
+            distance = self._vertex_sq_norms - 2.0 * x[rows] @ self.vertices.T
+            result[rows] = self.vertices[distance.argmin(axis=1)]
+        return result
+
+
+def _homogeneous(x):
+    """[x, 1] rows (n, 4) for points (n, 3)."""
+    xh = np.empty((len(x), 4))
+    xh[:, :3] = x
+    xh[:, 3] = 1.0
+    return xh
