@@ -31,27 +31,61 @@ class PixelExpressions:
     def pixel_count(self) -> int:
         return self.width * self.height
 
-    def monomial_values(self, values: np.ndarray | None = None) -> np.ndarray:
-        """``(M, 3)``: each monomial's product of symbol values, per channel."""
-        v = self.values if values is None else np.asarray(values, dtype=np.float64)
-        out = np.ones((len(self.monomials), 3))
+    def monomial_exponents(self) -> np.ndarray:
+        """``(M, S)`` int: how often column ``s`` occurs in monomial ``k``."""
+        exponents = np.zeros((len(self.monomials), len(self.symbol_ids)), dtype=np.int64)
         for k, mono in enumerate(self.monomials):
             for s in mono:
-                out[k] *= v[s]
-        return out
+                exponents[k, s] += 1
+        return exponents
+
+    def _powers(self, values) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Exponents ``E (M,S)``, values ``v (S,3)`` and ``v^E`` as ``(M,S,3)``."""
+        v = self.values if values is None else np.asarray(values, dtype=np.float64)
+        exponents = self.monomial_exponents()
+        return exponents, v, v[None, :, :] ** exponents[:, :, None]
+
+    def monomial_values(self, values: np.ndarray | None = None) -> np.ndarray:
+        """``(M, 3)``: each monomial's product of symbol values, per channel."""
+        _, _, powers = self._powers(values)
+        return np.prod(powers, axis=1)
 
     def monomial_derivatives(self, values: np.ndarray | None = None) -> np.ndarray:
-        """``(M, S, 3)``: d monomial_k / d v[s, c] in channel c (channels never mix)."""
-        v = self.values if values is None else np.asarray(values, dtype=np.float64)
-        out = np.zeros((len(self.monomials), v.shape[0], 3))
-        for k, mono in enumerate(self.monomials):
-            for position, s in enumerate(mono):
-                rest = np.ones(3)
-                for other_position, t in enumerate(mono):
-                    if other_position != position:
-                        rest = rest * v[t]
-                out[k, s] += rest
-        return out
+        """``(M, S, 3)``: d monomial_k / d v[s, c] in channel c (channels never mix).
+
+        ``E[k,s] v[s]^(E[k,s]-1) prod_{t != s} v[t]^E[k,t]``, the product over the
+        other columns from prefix and suffix products (no division, exact at 0).
+        """
+        exponents, v, powers = self._powers(values)
+        ones = np.ones_like(powers[:, :1, :])
+        before = np.cumprod(np.concatenate([ones, powers[:, :-1, :]], axis=1), axis=1)
+        after = np.cumprod(np.concatenate([ones, powers[:, :0:-1, :]], axis=1), axis=1)[:, ::-1, :]
+        own = np.where(exponents[:, :, None] > 0,
+                       exponents[:, :, None] * v[None, :, :] ** np.maximum(exponents - 1, 0)[:, :, None],
+                       0.0)
+        return own * before * after
+
+    def jacobian_times(self, direction: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:
+        """``J @ direction``: ``(pixels, 3)`` change of the picture per unit step
+        ``direction (S, 3)`` of the column values, without forming ``J``."""
+        derivatives = self.monomial_derivatives(values)
+        return np.asarray(self.coefficients @ np.einsum("ksc,sc->kc", derivatives, direction))
+
+    def jacobian_transpose_times(self, residual: np.ndarray,
+                                 values: np.ndarray | None = None) -> np.ndarray:
+        """``J^T @ residual``: ``(S, 3)`` for a ``(pixels, 3)`` residual (channels separate)."""
+        derivatives = self.monomial_derivatives(values)
+        per_monomial = np.asarray(self.coefficients.T @ np.asarray(residual, dtype=np.float64))
+        return np.einsum("ksc,kc->sc", derivatives, per_monomial)
+
+    def gram(self) -> np.ndarray:
+        """``A^T A`` (monomials x monomials, dense, computed once): with it
+        ``J^T J`` per channel is ``D^T (A^T A) D`` for monomial derivatives ``D``."""
+        cached = getattr(self, "_gram", None)
+        if cached is None:
+            cached = np.asarray((self.coefficients.T @ self.coefficients).toarray())
+            self._gram = cached
+        return cached
 
     def evaluate_flat(self, values: np.ndarray | None = None) -> np.ndarray:
         """``(pixels, 3)`` float64 linear rgb."""

@@ -1,0 +1,98 @@
+"""Image output through OpenImageIO: linear EXR data and display PNGs.
+
+- :func:`write_exr` keeps the data: 32-bit float, linear, unclamped (values
+  above 1 and below 0 survive), with its colour space named in the metadata
+  (``oiio:ColorSpace``) and, because not every reader knows OpenImageIO's
+  names, the primaries and white as the standard EXR ``chromaticities``
+  attribute.
+- :func:`write_png` is for looking at: the linear sRGB picture is clipped to
+  [0, 1] *for display only* (the caller's array is never changed), encoded
+  with the sRGB transfer function (IEC 61966-2-1) and quantised to 8 bits.
+  Devices other than sRGB get their PNG preview through
+  ``device.to_display_srgb`` first (CONTRACTS.md section 4).
+
+OpenImageIO is imported lazily: commands that write no image never load it.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: Linear colour spaces by OpenImageIO/OCIO interop name: CIE xy of the red,
+#: green, blue primaries and of the white (EXR ``chromaticities`` order).
+CHROMATICITIES: dict[str, tuple[float, ...]] = {
+    "lin_rec709": (0.64, 0.33, 0.30, 0.60, 0.15, 0.06, 0.3127, 0.3290),
+    "lin_p3d65": (0.680, 0.320, 0.265, 0.690, 0.150, 0.060, 0.3127, 0.3290),
+    "lin_adobergb": (0.64, 0.33, 0.21, 0.71, 0.15, 0.06, 0.3127, 0.3290),
+    "lin_rec2020": (0.708, 0.292, 0.170, 0.797, 0.131, 0.046, 0.3127, 0.3290),
+    "lin_smptec": (0.630, 0.340, 0.310, 0.595, 0.155, 0.070, 0.3127, 0.3290),
+}
+
+#: The colour space of a scene's ``// ddr: working-space`` (language.md).
+WORKING_SPACE_COLORSPACE = {"srgb": "lin_rec709", "p3": "lin_p3d65", "adobergb": "lin_adobergb",
+                            "rec2020": "lin_rec2020", "crt": "lin_smptec"}
+
+
+class ImageWriteError(OSError):
+    """An image could not be written (bad path, bad array, codec failure)."""
+
+
+def colorspace_for(working_space: str) -> str:
+    """The linear colour space name for a working space (``"srgb"`` -> ``"lin_rec709"``)."""
+    try:
+        return WORKING_SPACE_COLORSPACE[working_space]
+    except KeyError:
+        raise ValueError(f"unknown working space {working_space!r}; "
+                         f"known: {', '.join(WORKING_SPACE_COLORSPACE)}") from None
+
+
+def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function (IEC 61966-2-1) of values in [0, 1]."""
+    return np.where(linear <= 0.0031308, 12.92 * linear,
+                    1.055 * np.power(np.maximum(linear, 0.0031308), 1 / 2.4) - 0.055)
+
+
+def _checked(image) -> np.ndarray:
+    array = np.asarray(image, dtype=np.float64)
+    if array.ndim != 3 or array.shape[2] != 3 or array.shape[0] < 1 or array.shape[1] < 1:
+        raise ImageWriteError(f"expected an (height, width, 3) image, got shape {array.shape}")
+    return array
+
+
+def _write(path, pixels: np.ndarray, pixel_type: str, attributes: dict) -> None:
+    import OpenImageIO as oiio
+
+    height, width, channels = pixels.shape
+    spec = oiio.ImageSpec(width, height, channels, pixel_type)
+    for name, value in attributes.items():
+        if isinstance(value, tuple):
+            spec.attribute(name, oiio.TypeDesc(f"float[{len(value)}]"), value)
+        else:
+            spec.attribute(name, value)
+    out = oiio.ImageOutput.create(str(path))
+    if out is None:
+        raise ImageWriteError(f"cannot write {path}: {oiio.geterror()}")
+    try:
+        if not out.open(str(path), spec) or not out.write_image(pixels):
+            raise ImageWriteError(f"cannot write {path}: {out.geterror()}")
+    finally:
+        out.close()
+
+
+def write_exr(path, image, colorspace: str = "lin_rec709") -> None:
+    """Write linear ``(H,W,3)`` pixels as a 32-bit float OpenEXR, data untouched
+    (NaN/inf, which a render never produces, are refused)."""
+    pixels = _checked(image)
+    if not np.all(np.isfinite(pixels)):
+        raise ImageWriteError(f"refusing to write {path}: the image has NaN or inf pixels")
+    attributes: dict = {"oiio:ColorSpace": colorspace, "compression": "zip"}
+    if colorspace in CHROMATICITIES:
+        attributes["chromaticities"] = CHROMATICITIES[colorspace]
+    _write(path, pixels.astype(np.float32), "float", attributes)
+
+
+def write_png(path, image_linear_srgb) -> None:
+    """Write a display PNG: clip to [0,1] (display only), sRGB-encode, 8 bits."""
+    pixels = _checked(image_linear_srgb)
+    display = np.clip(np.nan_to_num(pixels, nan=0.0), 0.0, 1.0)
+    encoded = np.round(linear_to_srgb(display) * 255.0).astype(np.uint8)
+    _write(path, encoded, "uint8", {"oiio:ColorSpace": "srgb_rec709_scene"})
