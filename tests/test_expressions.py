@@ -1,0 +1,85 @@
+"""PixelExpressions: evaluation, derivatives and Jacobian products (CONTRACTS.md section 3)."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from renderer.expressions import PixelExpressions
+
+MONOMIALS = [(0,), (0, 1), (1, 1, 2), (0, 0, 0), (2,), ()]
+
+
+@pytest.fixture
+def expressions():
+    rng = np.random.default_rng(7)
+    A = sp.random(30, len(MONOMIALS), density=0.5, format="csr", random_state=3)
+    values = rng.uniform(0.1, 1.5, (3, 3))
+    values[1, 0] = 0.0  # derivatives must stay exact at zero
+    return PixelExpressions(width=6, height=5, symbol_ids=np.array([4, 9, 11]),
+                            symbol_names=["A", None, "C"], values=values,
+                            monomials=MONOMIALS, coefficients=A)
+
+
+def dense_jacobian(e: PixelExpressions, channel: int) -> np.ndarray:
+    """pixels x symbols for one channel, the slow way."""
+    return e.coefficients.toarray() @ e.monomial_derivatives()[:, :, channel]
+
+
+def test_monomial_values_are_products_of_the_symbols(expressions):
+    v = expressions.values
+    expected = np.array([np.prod([v[s] for s in m], axis=0) if m else np.ones(3)
+                         for m in MONOMIALS])
+    np.testing.assert_allclose(expressions.monomial_values(), expected, rtol=1e-15)
+
+
+def test_monomial_exponents_count_repetitions(expressions):
+    E = expressions.monomial_exponents()
+    assert E.tolist() == [[1, 0, 0], [1, 1, 0], [0, 2, 1], [3, 0, 0], [0, 0, 1], [0, 0, 0]]
+
+
+def test_monomial_derivatives_match_finite_differences(expressions):
+    v = expressions.values
+    D = expressions.monomial_derivatives()
+    step = 1e-7
+    for s in range(3):
+        for c in range(3):
+            shifted = v.copy()
+            shifted[s, c] += step
+            numeric = (expressions.monomial_values(shifted) - expressions.monomial_values(v)) / step
+            np.testing.assert_allclose(D[:, s, c], numeric[:, c], atol=1e-6)
+            other = [d for d in range(3) if d != c]
+            np.testing.assert_array_equal(numeric[:, other], 0.0)  # channels never mix
+
+
+def test_evaluate_is_one_sparse_product_per_image(expressions):
+    image = expressions.evaluate()
+    assert image.shape == (5, 6, 3)
+    flat = expressions.coefficients.toarray() @ expressions.monomial_values()
+    np.testing.assert_allclose(image.reshape(-1, 3), flat, rtol=1e-14)
+
+
+def test_jacobian_products_agree_with_the_dense_jacobian(expressions):
+    rng = np.random.default_rng(1)
+    direction = rng.normal(size=(3, 3))
+    residual = rng.normal(size=(30, 3))
+    Jd = expressions.jacobian_times(direction)
+    JTr = expressions.jacobian_transpose_times(residual)
+    for c in range(3):
+        J = dense_jacobian(expressions, c)
+        np.testing.assert_allclose(Jd[:, c], J @ direction[:, c], atol=1e-12)
+        np.testing.assert_allclose(JTr[:, c], J.T @ residual[:, c], atol=1e-12)
+
+
+def test_gram_is_AtA_and_computed_once(expressions):
+    G = expressions.gram()
+    A = expressions.coefficients.toarray()
+    np.testing.assert_allclose(G, A.T @ A, rtol=1e-14)
+    assert expressions.gram() is G
+
+
+def test_save_load_round_trip(expressions, tmp_path):
+    expressions.save(tmp_path / "e.npz")
+    loaded = PixelExpressions.load(tmp_path / "e.npz")
+    assert loaded.monomials == MONOMIALS
+    assert loaded.symbol_names == ["A", None, "C"]
+    np.testing.assert_array_equal(loaded.symbol_ids, [4, 9, 11])
+    np.testing.assert_array_equal(loaded.evaluate(), expressions.evaluate())

@@ -1,0 +1,192 @@
+"""renderer.render: the symbolic tracer's own behaviour (no povray needed)."""
+import importlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ddrlang
+from renderer import render
+from renderer.expressions import PixelExpressions
+
+# ``renderer.render`` is the exported function; the module behind it:
+tracer_module = importlib.import_module("renderer.render")
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = ROOT / "tests" / "scenes"
+
+
+def scene(name: str, width: int = 40, height: int = 30):
+    path = SCENES / name if (SCENES / name).exists() else ROOT / "examples" / name
+    return ddrlang.parse(path.read_text(), str(path), width, height)
+
+
+def with_values(sc, new_values: dict[str, np.ndarray]):
+    """The same scene with declared colours set to ``new_values``."""
+    for name, value in new_values.items():
+        sc.colors[name].value = np.asarray(value, dtype=np.float64)
+    return sc
+
+
+def column_values(expressions: PixelExpressions, sc) -> np.ndarray:
+    return sc.symbol_values()[expressions.symbol_ids]
+
+
+# -- evaluate() at new colours is the picture of the changed scene ----------------------
+
+NEW_COLOURS = [
+    ("roles.ddr", {"Sun": [0.7, 1.1, 0.9], "Sea": [0.5, 0.2, 0.35]}),   # light+pigment+reflection
+    ("reflection_color.ddr", {"Tint": [0.9, 0.3, 0.7], "Ball": [0.8, 0.6, 0.1],
+                              "Sky": [0.1, 0.6, 0.2], "Lamp": [2.0, 0.5, 1.0]}),
+    ("mirror.ddr", {"Ball": [0.2, 0.9, 0.4], "Glass": [0.5, 0.95, 0.7], "Lamp": [0.9, 1.4, 1.0]}),
+    ("metallic.ddr", {"Gold": [0.3, 0.8, 0.95], "Lamp": [0.6, 1.0, 1.6]}),
+    ("ambient.ddr", {"Clay": [0.1, 0.9, 0.5], "Glow": [1.5, 0.2, 0.1]}),
+    ("emission.ddr", {"Neon": [0.9, 0.1, 0.3], "Warm": [0.1, 0.2, 2.0]}),
+    ("fade.ddr", {"Bulb": [0.2, 2.0, 0.7], "Blue": [1.0, 1.0, 0.1]}),
+]
+
+
+@pytest.mark.parametrize("name,new", NEW_COLOURS, ids=[n for n, _ in NEW_COLOURS])
+def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(name, new):
+    original = scene(name)
+    expressions = render(original)
+    changed = with_values(scene(name), new)
+    direct = render(changed)
+    np.testing.assert_array_equal(direct.symbol_ids, expressions.symbol_ids)
+    predicted = expressions.evaluate(column_values(expressions, changed))
+    np.testing.assert_allclose(predicted, direct.evaluate(), rtol=1e-9, atol=1e-12)
+    assert np.abs(predicted - expressions.evaluate()).max() > 1e-3  # the colours mattered
+
+
+def test_a_reflected_colour_enters_pixels_as_a_product():
+    """The ball seen in the tinted mirror is a product of Ball and Tint (and more)."""
+    sc = scene("reflection_color.ddr")
+    expressions = render(sc)
+    column = {n: k for k, n in enumerate(expressions.symbol_names) if n is not None}
+    assert any({column["Ball"], column["Tint"]} <= set(m) for m in expressions.monomials)
+    assert tuple(sorted((column["Tint"], column["Sky"]))) in expressions.monomials
+
+
+# -- what the tracer leaves out ----------------------------------------------------------
+
+def test_shadowless_lights_trace_no_shadow_rays():
+    stats = {}
+    render(scene("shadowless.ddr"), stats=stats)
+    everything_shadowless = scene("shadowless.ddr")
+    everything_shadowless.lights = [light for light in everything_shadowless.lights if light.shadowless]
+    stats_fill = {}
+    render(everything_shadowless, stats=stats_fill)
+    assert stats["shadow_rays"] > 0
+    assert stats_fill.get("shadow_rays", 0) == 0
+
+
+def test_no_reflection_rays_without_reflection_or_beyond_max_trace_level():
+    for name, expected_zero in [("phong.ddr", True), ("trace_level_1.ddr", True),
+                                ("trace_level_2.ddr", False)]:
+        stats = {}
+        render(scene(name), stats=stats)
+        assert (stats["reflection_rays"] == 0) == expected_zero, name
+
+
+def test_adc_bailout_cuts_reflection_chains():
+    strict, loose = {}, {}
+    sc = scene("adc_bailout.ddr")
+    render(sc, stats=strict)
+    sc.settings = type(sc.settings)(sc.settings.ambient_light, sc.settings.max_trace_level, 1e-6)
+    render(sc, stats=loose)
+    assert 0 < strict["reflection_rays"] < loose["reflection_rays"]
+
+
+def test_no_highlight_work_where_phong_and_specular_are_zero(monkeypatch):
+    calls = []
+    original = tracer_module.phong_factor
+    monkeypatch.setattr(tracer_module, "phong_factor",
+                        lambda *args: calls.append(1) or original(*args))
+    stats = {}
+    render(scene("diffuse.ddr"), stats=stats)
+    assert calls == [] and "phong_evaluations" not in stats and "specular_evaluations" not in stats
+    render(scene("phong.ddr"))
+    assert calls
+
+
+def test_zero_ambient_and_emission_leave_no_terms_and_unused_symbols_are_dropped():
+    sc = ddrlang.parse("""#version 3.7;
+global_settings { assumed_gamma 1.0 }
+#declare Unused = rgb <0.3, 0.2, 0.1>;
+#declare Paint = rgb <0.5, 0.6, 0.7>;
+camera { location <0, 0, -3> look_at <0, 0, 0> }
+light_source { <2, 3, -4> color rgb <1, 0.9, 0.8> }
+sphere { <0, 0, 0>, 1 pigment { color Paint } finish { ambient 0 diffuse 0.7 } }
+""", width=16, height=12)
+    expressions = render(sc)
+    ambient_light = sc.settings.ambient_light.terms[0][1]
+    assert ambient_light not in expressions.symbol_ids
+    assert sc.colors["Unused"].id not in expressions.symbol_ids
+    assert [m for m in expressions.monomials if len(m) != 2] == []  # only Paint * light
+
+
+# -- sampling, tiles, determinism ------------------------------------------------------
+
+def test_aa_is_the_average_of_a_regular_subpixel_grid():
+    """aa=2 samples are the pixel centres of the image at twice the resolution."""
+    sc = scene("union.ddr")
+    coarse = render(sc, 20, 15, aa=2).evaluate()
+    fine = render(sc, 40, 30).evaluate()
+    np.testing.assert_allclose(coarse, fine.reshape(15, 2, 20, 2, 3).mean(axis=(1, 3)),
+                               rtol=1e-12, atol=1e-14)
+
+
+def test_tiles_do_not_change_the_result_and_progress_reaches_the_end():
+    sc = scene("reflection.ddr")
+    whole = render(sc, 30, 20)
+    calls = []
+    tiled = render(sc, 30, 20, progress=lambda done, total: calls.append((done, total)),
+                   batch_rays=64)
+    assert calls[-1] == (20, 20) and len(calls) == 10
+    assert [done for done, _ in calls] == sorted(done for done, _ in calls)
+    np.testing.assert_allclose(tiled.evaluate(), whole.evaluate(), rtol=1e-13, atol=1e-15)
+
+
+def test_coefficient_count_does_not_grow_with_aa():
+    sc = scene("box.ddr")
+    one = render(sc, 24, 18, aa=1)
+    three = render(sc, 24, 18, aa=3)
+    assert three.coefficients.shape == (24 * 18, len(three.monomials))
+    assert three.coefficients.has_canonical_format
+    assert three.coefficients.nnz <= 2 * one.coefficients.nnz
+
+
+def test_render_is_deterministic():
+    sc = scene("mirror.ddr")
+    a, b = render(sc, aa=2, width=16, height=12), render(sc, aa=2, width=16, height=12)
+    assert a.monomials == b.monomials
+    assert (a.coefficients != b.coefficients).nnz == 0
+
+
+def test_defaults_to_the_scene_size_and_rejects_bad_sizes():
+    sc = scene("ambient.ddr", width=12, height=9)
+    expressions = render(sc)
+    assert (expressions.width, expressions.height) == (12, 9)
+    assert expressions.evaluate().shape == (9, 12, 3)
+    with pytest.raises(ValueError, match="width, height, aa"):
+        render(sc, 0, 9)
+
+
+def test_an_empty_scene_is_its_background():
+    sc = ddrlang.parse("""#version 3.7;
+global_settings { assumed_gamma 1.0 }
+#declare Sky = rgb <0.2, 0.4, 0.6>;
+camera { location <0, 0, -3> look_at <0, 0, 0> }
+background { color Sky }
+""", width=8, height=6)
+    image = render(sc).evaluate()
+    np.testing.assert_allclose(image, np.broadcast_to([0.2, 0.4, 0.6], image.shape))
+
+
+def test_save_and_load_keep_the_expressions(tmp_path):
+    expressions = render(scene("roles.ddr"))
+    expressions.save(tmp_path / "roles.npz")
+    loaded = PixelExpressions.load(tmp_path / "roles.npz")
+    assert loaded.monomials == expressions.monomials
+    assert loaded.symbol_names == expressions.symbol_names
+    np.testing.assert_array_equal(loaded.evaluate(), expressions.evaluate())

@@ -1,0 +1,62 @@
+"""The symbolic renderer agrees with POV-Ray 3.7 (pov-reference.md).
+
+Every example scene and every feature scene in tests/scenes is rendered by
+``povray +FE -A`` (linear half-float EXR) and by ``renderer.render``;
+``evaluate()`` at the scene's own colours must match within 2e-3 relative +
+1e-4 absolute (half floats carry ~5e-4 relative) on at least 99.9% of the
+pixels, and the pixels that do not are listed here by scene (silhouette ties
+between two surfaces at the same depth).  None is needed at the moment.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ddrlang
+from renderer import render
+from renderer.povray import render_povray
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = sorted((ROOT / "examples").glob("*.ddr")) + sorted((ROOT / "tests" / "scenes").glob("*.ddr"))
+WIDTH, HEIGHT = 80, 60
+RELATIVE, ABSOLUTE = 2e-3, 1e-4
+
+#: Pixels (row, column) allowed to disagree, by scene file name: silhouette ties.
+SILHOUETTE_TIES: dict[str, set[tuple[int, int]]] = {}
+
+
+def _disagreeing(image: np.ndarray, reference: np.ndarray) -> set[tuple[int, int]]:
+    bad = (np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE).any(axis=2)
+    return {(int(r), int(c)) for r, c in zip(*np.nonzero(bad))}
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("path", SCENES, ids=[p.name for p in SCENES])
+def test_evaluate_matches_povray(path):
+    text = path.read_text()
+    expressions = render(ddrlang.parse(text, str(path), WIDTH, HEIGHT))
+    reference = render_povray(text, WIDTH, HEIGHT).image
+    bad = _disagreeing(expressions.evaluate(), reference)
+    allowed = SILHOUETTE_TIES.get(path.name, set())
+    assert bad <= allowed, f"{len(bad - allowed)} pixels differ from povray: {sorted(bad - allowed)[:10]}"
+    assert len(bad) <= 0.001 * WIDTH * HEIGHT
+
+
+def test_feature_scenes_cover_the_language():
+    names = {p.stem for p in SCENES}
+    required = {"ambient", "diffuse", "phong", "specular", "metallic", "reflection",
+                "reflection_color", "emission", "fade", "shadowless", "trace_level_1",
+                "trace_level_2", "trace_level_6", "adc_bailout", "box", "cylinder", "triangle",
+                "union", "rotations", "roles"}
+    assert required <= names
+
+
+@pytest.mark.povray
+def test_max_trace_level_changes_the_picture_as_in_povray():
+    """Levels 1, 2 and 6 give three different pictures, each equal to povray's."""
+    images = {}
+    for level in (1, 2, 6):
+        text = (ROOT / "tests" / "scenes" / f"trace_level_{level}.ddr").read_text()
+        images[level] = render(ddrlang.parse(text, width=WIDTH, height=HEIGHT)).evaluate()
+    assert np.abs(images[2] - images[1]).max() > 0.05
+    assert np.abs(images[6] - images[2]).max() > 0.01
