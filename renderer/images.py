@@ -2,8 +2,9 @@
 
 - :func:`write_exr` keeps the data: 32-bit float, linear, unclamped (values
   above 1 and below 0 survive), with its colour space named in the metadata
-  (``oiio:ColorSpace``) and, because not every reader knows OpenImageIO's
-  names, the primaries and white as the standard EXR ``chromaticities``
+  (``oiio:ColorSpace``, and verbatim as ``ddrc:colorspace`` because
+  OpenImageIO drops names it does not know, such as SMPTE C's) and, for any
+  reader, the primaries and white as the standard EXR ``chromaticities``
   attribute.
 - :func:`write_png` is for looking at: the linear sRGB picture is clipped to
   [0, 1] *for display only* (the caller's array is never changed), encoded
@@ -84,7 +85,10 @@ def write_exr(path, image, colorspace: str = "lin_rec709") -> None:
     pixels = _checked(image)
     if not np.all(np.isfinite(pixels)):
         raise ImageWriteError(f"refusing to write {path}: the image has NaN or inf pixels")
-    attributes: dict = {"oiio:ColorSpace": colorspace, "compression": "zip"}
+    # OpenImageIO keeps only colour space names it knows: the name is also
+    # stored verbatim, and the primaries make the file self-describing.
+    attributes: dict = {"oiio:ColorSpace": colorspace, "ddrc:colorspace": colorspace,
+                        "compression": "zip"}
     if colorspace in CHROMATICITIES:
         attributes["chromaticities"] = CHROMATICITIES[colorspace]
     _write(path, pixels.astype(np.float32), "float", attributes)

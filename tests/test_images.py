@@ -19,7 +19,7 @@ def read(path, pixel_type):
 def picture():
     rng = np.random.default_rng(5)
     image = rng.uniform(-0.2, 2.0, (6, 8, 3))
-    image[0, 0] = [40.0, -3.0, 1e-6]
+    image[0, 0] = [40.0, -3.0, 1e-3]
     return image
 
 
@@ -37,7 +37,9 @@ def test_exr_names_its_colour_space(tmp_path, picture, working_space, colorspace
     assert colorspace_for(working_space) == colorspace
     write_exr(tmp_path / "a.exr", picture, colorspace=colorspace)
     _, spec = read(tmp_path / "a.exr", "float")
-    assert spec.getattribute("oiio:ColorSpace").startswith(colorspace)
+    assert spec.getattribute("ddrc:colorspace") == colorspace
+    if colorspace != "lin_smptec":  # OpenImageIO knows no name for SMPTE C
+        assert spec.getattribute("oiio:ColorSpace").startswith(colorspace)
     np.testing.assert_allclose(spec.getattribute("chromaticities"), CHROMATICITIES[colorspace],
                                rtol=1e-6)
 
@@ -48,7 +50,7 @@ def test_png_is_clipped_srgb_for_display_only(tmp_path, picture):
     pixels, spec = read(tmp_path / "a.png", "uint8")
     np.testing.assert_array_equal(picture, before)  # the data is never clipped
     assert spec.format == "uint8" and "srgb" in spec.getattribute("oiio:ColorSpace").lower()
-    assert pixels[0, 0].tolist() == [255, 0, 1]
+    assert pixels[0, 0].tolist() == [255, 0, 3]
     expected = np.round(linear_to_srgb(np.clip(picture, 0, 1)) * 255)
     np.testing.assert_array_equal(pixels, expected)
 
