@@ -27,8 +27,6 @@ from ddrlang.scene import (Box, Camera, Color, ColorSymbol, Cylinder, Finish, Li
                            Plane, Scene, Settings, Span, Sphere, Texture, Triangle)
 
 _DEFAULT_TEXTURE = Texture()
-_FLOAT_FINISH_ITEMS = ("diffuse", "brilliance", "phong", "phong_size", "specular",
-                       "roughness", "metallic")
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
 
 
@@ -95,6 +93,7 @@ class Evaluator:
             "vector_literal": self.vector_literal,
             "name": self.name,
             "vector": self.vector,
+            "paren": self.paren,
             "add": self.add,
             "sub": self.sub,
             "mul": self.mul,
@@ -288,7 +287,7 @@ class Evaluator:
                              f"{self.camera_line}); a scene has one camera", node)
         items: dict[str, object] = {}
         where: dict[str, object] = {"look_at": node}
-        for item in node.children:
+        for item in node.children[1:]:
             key = str(item.children[0])
             if key == "perspective":
                 continue
@@ -302,7 +301,7 @@ class Evaluator:
             self.camera = camera_basis(**items)
         except CameraError as err:
             raise self.error(DdrValueError, err.message, where.get(err.item, node)) from None
-        self.camera_line = node.meta.line
+        self.camera_line = node.children[0].line
 
     def light_source(self, node: Tree) -> None:
         position_node, color_node, *items = node.children
@@ -369,8 +368,11 @@ class Evaluator:
         raise self.error(DdrNameError, f"undefined identifier '{name}'{hint}", token) from None
 
     def vector(self, node: Tree) -> ex.Vector:
-        return (self.float_of(node.children[0]), self.float_of(node.children[1]),
-                self.float_of(node.children[2]))
+        _, a, b, c, _ = node.children
+        return (self.float_of(a), self.float_of(b), self.float_of(c))
+
+    def paren(self, node: Tree):
+        return self.expr(node.children[1])
 
     def add(self, node: Tree):
         return ex.add(self.expr(node.children[0]), self.expr(node.children[1]))
@@ -396,10 +398,7 @@ class Evaluator:
         else:
             raise self.error(DdrTypeError, f"rgb needs a float or a vector, found "
                              f"{ex.type_name(operand)}", node.children[1])
-        meta = node.meta
-        span = Span(self.filename, meta.line, meta.column, meta.end_line, meta.end_column,
-                    meta.start_pos, meta.end_pos)
-        return ColorValue(((1.0, Literal(value, span, scalar)),))
+        return ColorValue(((1.0, Literal(value, self.span(node), scalar)),))
 
     def color(self, node: Tree):
         value = self.expr(node.children[1])
@@ -475,16 +474,16 @@ class Evaluator:
         return self._object[node.data](node)
 
     def span(self, node: Tree) -> Span:
-        meta = node.meta
-        return Span(self.filename, meta.line, meta.column, meta.end_line, meta.end_column,
-                    meta.start_pos, meta.end_pos)
+        first, last = _first_token(node), _last_token(node)
+        return Span(self.filename, first.line, first.column, last.end_line, last.end_column,
+                    first.start_pos, last.end_pos)
 
     def primitive(self, node: Tree, shape, n_args: int):
         prim = Primitive(shape, transforms.IDENTITY, None, self.span(node))
-        return self.modify(prim, node.children[n_args:])
+        return self.modify(prim, node.children[1 + n_args:])
 
     def sphere(self, node: Tree):
-        c = node.children
+        c = node.children[1:]
         center = self.vector_of(c[0])
         radius = self.float_of(c[1])
         if radius <= 0.0:
@@ -493,7 +492,7 @@ class Evaluator:
         return self.primitive(node, Sphere(np.array(center), radius), 2)
 
     def plane(self, node: Tree):
-        c = node.children
+        c = node.children[1:]
         normal = np.array(self.vector_of(c[0]))
         length = float(np.linalg.norm(normal))
         if length == 0.0:
@@ -501,12 +500,12 @@ class Evaluator:
         return self.primitive(node, Plane(normal / length, self.float_of(c[1])), 2)
 
     def box(self, node: Tree):
-        c = node.children
+        c = node.children[1:]
         a, b = np.array(self.vector_of(c[0])), np.array(self.vector_of(c[1]))
         return self.primitive(node, Box(np.minimum(a, b), np.maximum(a, b)), 2)
 
     def cylinder(self, node: Tree):
-        c = node.children
+        c = node.children[1:]
         base, cap = np.array(self.vector_of(c[0])), np.array(self.vector_of(c[1]))
         radius = self.float_of(c[2])
         if np.array_equal(base, cap):
@@ -518,7 +517,7 @@ class Evaluator:
         return self.primitive(node, Cylinder(base, cap, radius), 3)
 
     def triangle(self, node: Tree):
-        c = node.children
+        c = node.children[1:]
         a, b, d = (np.array(self.vector_of(c[i])) for i in range(3))
         if not np.any(np.cross(b - a, d - a)):
             raise self.error(DdrValueError, "the triangle is degenerate (its corners are on "
@@ -528,7 +527,7 @@ class Evaluator:
     def union(self, node: Tree):
         children = []
         modifiers = []
-        for child in node.children:
+        for child in node.children[1:]:
             if child.data in self._object:
                 children.append(self.object(child))
             else:
@@ -538,7 +537,7 @@ class Evaluator:
         return self.modify(Group(tuple(children), None), modifiers)
 
     def object_ref(self, node: Tree):
-        first, *modifiers = node.children
+        _, first, *modifiers = node.children
         if isinstance(first, Token):
             base = self.declared(first, (Primitive, Group), "an object")
         else:
@@ -598,12 +597,26 @@ def _transformed(obj, matrix: np.ndarray):
 
 
 def _position(where) -> tuple[int, int]:
-    if isinstance(where, Token):
-        return where.line or 0, where.column or 0
-    if isinstance(where, Tree):
-        meta = where.meta
-        return getattr(meta, "line", 0), getattr(meta, "column", 0)
+    token = _first_token(where) if isinstance(where, Tree) else where
+    if isinstance(token, Token):
+        return token.line or 0, token.column or 0
     return 0, 0
+
+
+def _first_token(node):
+    while isinstance(node, Tree):
+        if not node.children:
+            return None
+        node = node.children[0]
+    return node
+
+
+def _last_token(node):
+    while isinstance(node, Tree):
+        if not node.children:
+            return None
+        node = node.children[-1]
+    return node
 
 
 def _number(value: float) -> str:

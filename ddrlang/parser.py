@@ -18,7 +18,8 @@ from ddrlang.directives import Directive, DirectiveError, read_directive
 from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupportedError,
                             DdrUsageError, DdrValueError)
 from ddrlang.evaluate import Evaluator, unsupported_directive_error
-from ddrlang.keywords import HINTS, UNSUPPORTED
+from ddrlang.keywords import HINTS
+from ddrlang.lexer import DdrLexer, UnsupportedKeyword, last_comments
 from ddrlang.scene import Scene
 from ddrlang import syntax_messages
 
@@ -26,23 +27,6 @@ __all__ = ["parse", "load"]
 
 _lark: Lark | None = None
 _lock = threading.Lock()
-_local = threading.local()  # the comments of the parse running on this thread
-
-
-class _UnsupportedKeyword(Exception):
-    def __init__(self, token: Token):
-        self.token = token
-
-
-def _on_name(token: Token) -> Token:
-    if token in UNSUPPORTED:
-        raise _UnsupportedKeyword(token)
-    return token
-
-
-def _on_comment(token: Token) -> Token:
-    _local.comments.append(token)
-    return token
 
 
 def _parser() -> Lark:
@@ -50,9 +34,8 @@ def _parser() -> Lark:
     with _lock:
         if _lark is None:
             from grammar import grammar_text
-            _lark = Lark(grammar_text(), parser="lalr", lexer="contextual",
-                         propagate_positions=True, maybe_placeholders=False,
-                         lexer_callbacks={"NAME": _on_name, "LINE_COMMENT": _on_comment})
+            _lark = Lark(grammar_text(), parser="lalr", lexer=DdrLexer,
+                         maybe_placeholders=False)
         return _lark
 
 
@@ -62,14 +45,15 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
         raise DdrUsageError(f"the scene must be text, not {type(text).__name__}", filename)
     _check_text(text, filename)
     parser = _parser()
-    _local.comments = []
     try:
         tree = parser.parse(text)
-    except _UnsupportedKeyword as err:
+    except UnsupportedKeyword as err:
+        if err.token.type == "HASH_DIRECTIVE":
+            raise unsupported_directive_error(err.token, filename, text) from None
         raise unsupported_keyword_error(err.token, filename, text) from None
     except UnexpectedInput as err:
         raise syntax_error(err, text, filename) from None
-    comments, _local.comments = _local.comments, []
+    comments = last_comments()
     if not tree.children:
         raise DdrValueError("the scene is empty (it has no statements)", filename)
     try:
@@ -110,7 +94,7 @@ def _check_text(text: str, filename: str) -> None:
         line = text.count("\n", 0, bad) + 1
         column = bad - (text.rfind("\n", 0, bad) + 1) + 1
         raise DdrSyntaxError("the file contains NUL bytes (binary data, not a scene)",
-                             filename, line, column)
+                             filename, line, column, text.replace("\x00", " "))
 
 
 # ---- errors -------------------------------------------------------------------------
@@ -123,11 +107,11 @@ def unsupported_keyword_error(token: Token, filename: str, text: str) -> DdrErro
 
 
 def syntax_error(err: UnexpectedInput, text: str, filename: str) -> DdrError:
-    if isinstance(err, UnexpectedToken) and err.token.type == "HASH_DIRECTIVE":
-        return unsupported_directive_error(err.token, filename, text)
     if isinstance(err, UnexpectedCharacters):
         char = text[err.pos_in_stream] if err.pos_in_stream < len(text) else ""
-        if char == "#":
+        if text.startswith("/*", err.pos_in_stream):
+            message = "a '/*' comment that is never closed with '*/'"
+        elif char == "#":
             message = "a '#' that does not start a directive (#declare or #version)"
         elif char.isprintable():
             message = f"unexpected character '{char}'"
@@ -137,17 +121,18 @@ def syntax_error(err: UnexpectedInput, text: str, filename: str) -> DdrError:
     example = syntax_messages.explain(err, _parser())
     if isinstance(err, UnexpectedEOF) or (isinstance(err, UnexpectedToken)
                                           and err.token.type == "$END"):
-        found = "the end of the file"
+        found = "end of file"
         line, column = _end_position(text)
     else:
         found = syntax_messages.describe_token(err.token)
         line, column = err.line, err.column
-    expected = syntax_messages.describe_expected(getattr(err, "expected", set()), _parser())
-    message = f"unexpected {found}"
-    if expected:
-        message += f"; expected {expected}"
     if example:
-        message = f"{example}: {message}"
+        message = f"{example} (found {found})"
+    else:
+        expected = syntax_messages.describe_expected(getattr(err, "expected", set()), _parser())
+        message = f"unexpected {found}"
+        if expected:
+            message += f"; expected {expected}"
     return DdrSyntaxError(message, filename, line, column, text)
 
 

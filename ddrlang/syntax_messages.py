@@ -17,7 +17,7 @@ _NAMED = {
 }
 
 #: Terminals that can start an expression: listed as one item.
-_EXPRESSION_START = {"NAME", "NUMBER", "VECTOR_LITERAL", "LESSTHAN", "LPAR", "MINUS", "PLUS",
+_EXPRESSION_START = {"NAME", "NUMBER", "VECTOR_LITERAL", "VEC_OPEN", "PAREN_OPEN", "MINUS", "PLUS",
                      "RGB", "COLOR", "COLOUR", "X", "Y", "Z", "IMAGE_WIDTH", "IMAGE_HEIGHT"}
 _OBJECTS = {"SPHERE", "PLANE", "BOX", "CYLINDER", "TRIANGLE", "UNION", "OBJECT"}
 _MODIFIERS = {"PIGMENT", "FINISH", "TEXTURE", "TRANSLATE", "ROTATE", "SCALE", "OPEN"}
@@ -66,7 +66,7 @@ def describe_token(token: Token) -> str:
     if token.type in ("NAME", "NUMBER"):
         return f"'{token}'"
     if token.type == "$END":
-        return "the end of the file"
+        return "end of file"
     return f"'{token}'"
 
 

@@ -1,0 +1,95 @@
+"""A fast lexer for ``ddr.lark``, built from the grammar's own terminals.
+
+lark's standard lexers match terminal by terminal in Python and check every
+name against the keywords with a second regex; for a 10,000-object scene that
+was most of the parse time.  This lexer compiles the grammar's terminals into
+one alternation, looks keywords up in a dict, and does the front end's lexer
+work in the same loop: it collects ``//`` comments (for ``// ddr:``
+directives) and stops at POV-Ray keywords and ``#`` directives ddrc does not
+support.  The syntax itself stays in ``grammar/ddr.lark``.
+"""
+from __future__ import annotations
+
+import re
+import threading
+
+from lark.exceptions import UnexpectedCharacters
+from lark.lexer import Lexer, Token
+
+from ddrlang.keywords import UNSUPPORTED
+
+_new_token = Token._future_new  # Token(...) without the keyword-argument shim
+_state = threading.local()
+
+
+def last_comments() -> list[Token]:
+    """The ``//`` comment tokens of the text this thread lexed last."""
+    return getattr(_state, "comments", [])
+
+
+class UnsupportedKeyword(Exception):
+    """A POV-Ray keyword (``isosurface``) or directive (``#include``) ddrc does not support."""
+
+    def __init__(self, token: Token):
+        super().__init__(str(token))
+        self.token = token
+
+
+class DdrLexer(Lexer):
+    """lark custom lexer (``Lark(..., lexer=DdrLexer)``)."""
+
+    def __init__(self, lexer_conf):
+        name_pattern = next(t for t in lexer_conf.terminals if t.name == "NAME").pattern
+        name_re = re.compile(name_pattern.to_regexp())
+        self.keywords: dict[str, str] = {}
+        alternatives = []
+        for term in sorted(lexer_conf.terminals,
+                           key=lambda t: (-t.priority, -t.pattern.max_width, t.name)):
+            regexp = term.pattern.to_regexp()
+            if term.pattern.type == "str" and name_re.fullmatch(term.pattern.value):
+                self.keywords[term.pattern.value] = term.name
+            else:
+                alternatives.append(f"(?P<{term.name}>{regexp})")
+        self.pattern = re.compile("|".join(alternatives))
+        self.ignore = frozenset(lexer_conf.ignore)
+
+    def lex(self, text: str):
+        keywords = self.keywords
+        ignore = self.ignore
+        comments = _state.comments = []
+        match = self.pattern.match
+        new_token = _new_token
+        line, line_start, pos, end = 1, 0, 0, len(text)
+        while pos < end:
+            m = match(text, pos)
+            if m is None:
+                raise UnexpectedCharacters(text, pos, line, pos - line_start + 1)
+            kind = m.lastgroup
+            value = m.group()
+            stop = m.end()
+            newlines = value.count("\n")
+            if kind in ignore:
+                if kind == "LINE_COMMENT":
+                    comments.append(new_token(kind, value, pos, line, pos - line_start + 1))
+            else:
+                if kind == "NAME":
+                    kind = keywords.get(value, "NAME")
+                    if kind == "NAME" and value in UNSUPPORTED:
+                        raise UnsupportedKeyword(
+                            new_token(kind, value, pos, line, pos - line_start + 1))
+                elif kind == "SLASH" and text.startswith("/*", pos):  # never closed
+                    raise UnexpectedCharacters(text, pos, line, pos - line_start + 1)
+                elif kind == "HASH_DIRECTIVE":
+                    raise UnsupportedKeyword(
+                        new_token(kind, value, pos, line, pos - line_start + 1))
+                if newlines:
+                    end_line = line + newlines
+                    end_column = stop - (text.rfind("\n", pos, stop) + 1) + 1
+                else:
+                    end_line, end_column = line, stop - line_start + 1
+                yield new_token(kind, value, pos, line, pos - line_start + 1,
+                                end_line, end_column, stop)
+            if newlines:
+                line += newlines
+                line_start = text.rfind("\n", pos, stop) + 1
+            pos = stop
