@@ -28,8 +28,10 @@ that tolerance. Work is done in chunks so that 1e6 points use bounded memory.
 """
 import numpy as np
 
-#: Points per chunk: small enough that the CHUNK x facets temporaries stay in cache.
-CHUNK = 1 << 13
+#: Points per chunk: the CHUNK x facets temporaries stay in cache, and the small
+#: products stay below OpenBLAS's threading threshold (threads spinning on a
+#: busy 2-core machine made 8192-point chunks 5x slower).
+CHUNK = 1024
 
 #: Absolute slack under which a point counts as inside in ``project`` (such
 #: points are returned unchanged, which makes the projection idempotent).
