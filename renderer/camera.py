@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import Camera
+from renderer.vectors import normalize
 
 
 def subpixel_offsets(aa: int) -> np.ndarray:
@@ -35,7 +36,7 @@ def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int =
     x0, y0 = x0.ravel(), y0.ravel()
     direction = (camera.direction[None, :] + x0[:, None] * camera.right[None, :]
                  + y0[:, None] * camera.up[None, :])
-    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    direction = normalize(direction)
     origin = np.broadcast_to(camera.location, direction.shape).copy()
     pixel = np.repeat((j * width + i).ravel(), aa * aa)
     return origin, direction, pixel

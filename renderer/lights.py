@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ddrlang.scene import Light
+from renderer.vectors import norm
 
 SHADOW_TOLERANCE = 1e-3
 EPSILON = 1e-10
@@ -34,7 +35,7 @@ class LightRays:
 def light_rays(light: Light, point: np.ndarray) -> LightRays:
     """Direction, distance and fade factor from each point to ``light``."""
     to_light = np.asarray(light.position, dtype=np.float64)[None, :] - point
-    distance = np.linalg.norm(to_light, axis=1)
+    distance = norm(to_light)
     direction = to_light / distance[:, None]
     fade = None
     if light.fade_power > 0.0 and abs(light.fade_distance) > EPSILON:

@@ -40,6 +40,7 @@ from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
 from renderer.shapes import make_shape
+from renderer.vectors import dot, normalize
 
 #: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
 MIN_ISECT_DEPTH = 1e-4
@@ -190,7 +191,7 @@ class Tracer:
         for k in np.unique(obj):
             mine = obj == k
             normal[mine] = self.shapes[k].normal(point[mine], part[mine])
-        facing_away = np.einsum("ij,ij->i", normal, direction) > 0.0
+        facing_away = dot(normal, direction) > 0.0
         normal[facing_away] *= -1.0
         scale = rays.scale[hit]
         terms = [("base", scale)]
@@ -211,7 +212,7 @@ class Tracer:
         for index, light in enumerate(self.lights):
             sel = np.flatnonzero(lit_objects)
             rays = light_rays(light, point[sel])
-            cos = np.einsum("ij,ij->i", normal[sel], rays.direction)
+            cos = dot(normal[sel], rays.direction)
             facing = cos >= EPSILON
             sel, cos = sel[facing], cos[facing]
             rays = _subset(rays, facing)
@@ -266,7 +267,7 @@ class Tracer:
         if s.size == 0:
             return RayBatch.empty()
         direction = reflect(rays.direction[s], normal[s])
-        direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+        direction = normalize(direction)
         o = obj[s]
         path = rays.path[s]
         new_path = np.empty_like(path)

@@ -25,6 +25,7 @@ import numpy as np
 from ddrlang.scene import Color, Scene, Texture
 from renderer import polynomial as poly
 from renderer.polynomial import Polynomial
+from renderer.vectors import dot, norm
 
 EPSILON = 1e-10
 
@@ -89,7 +90,7 @@ class Material:
 
 def reflect(direction: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """``D - 2 (D.N) N`` for ``(n,3)`` directions and normals."""
-    d_dot_n = np.einsum("ij,ij->i", direction, normal)
+    d_dot_n = dot(direction, normal)
     return direction - 2.0 * d_dot_n[:, None] * normal
 
 
@@ -103,7 +104,7 @@ def diffuse_factor(cos_incidence: np.ndarray, diffuse: np.ndarray, brilliance: n
 def phong_factor(reflected: np.ndarray, to_light: np.ndarray, phong: np.ndarray,
                  phong_size: np.ndarray) -> np.ndarray:
     """``phong * (R.L)^phong_size`` where ``R.L > 0`` (and > 0.0008 for sizes >= 60)."""
-    c = np.einsum("ij,ij->i", reflected, to_light)
+    c = dot(reflected, to_light)
     ok = (c > 0.0) & ((phong_size < 60) | (c > 0.0008))
     return np.where(ok, phong * np.where(ok, c, 1.0) ** phong_size, 0.0)
 
@@ -112,8 +113,8 @@ def specular_factor(normal: np.ndarray, direction: np.ndarray, to_light: np.ndar
                     specular: np.ndarray, roughness: np.ndarray) -> np.ndarray:
     """``specular * (N.H/|H|)^(1/roughness)`` with ``H = (L - D)/2`` where positive."""
     halfway = 0.5 * (to_light - direction)
-    length = np.linalg.norm(halfway, axis=1)
-    c = np.einsum("ij,ij->i", halfway, normal) / np.where(length > 0.0, length, 1.0)
+    length = norm(halfway)
+    c = dot(halfway, normal) / np.where(length > 0.0, length, 1.0)
     ok = (length > 0.0) & (c > 0.0)
     return np.where(ok, specular * np.where(ok, c, 1.0) ** (1.0 / roughness), 0.0)
 

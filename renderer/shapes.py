@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import Box, Cylinder, Object, Plane, Sphere, Triangle
+from renderer.vectors import dot, norm, normalize
 
 EPSILON = 1e-10
 DEPTH_TOLERANCE = 1e-6
@@ -37,33 +38,30 @@ CONE_TOLERANCE = 1e-9
 MAX_DISTANCE = 1e7
 
 
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.einsum("ij,ij->i", a, b)
-
-
-def _normalize(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=1, keepdims=True)
-
-
 class Transformed:
     """Mixin for shapes intersected in an object space: ray in, normal out."""
 
     def _set_transform(self, to_world: np.ndarray) -> None:
         inverse = np.linalg.inv(to_world)
-        self._inv_linear = inverse[:3, :3]
-        self._inv_offset = inverse[:3, 3]
+        self._inv_linear = np.ascontiguousarray(inverse[:3, :3])
+        # matmul with a transposed (non-contiguous) 3x3 is ~10x slower
+        self._inv_linear_t = np.ascontiguousarray(inverse[:3, :3].T)
+        self._inv_offset = inverse[:3, 3].copy()
+        self._translation_only = bool(np.array_equal(self._inv_linear, np.eye(3)))
 
     def _ray_to_object(self, origin, direction):
         """Object-space origin and (unnormalised) direction: t is unchanged."""
-        return (origin @ self._inv_linear.T + self._inv_offset,
-                direction @ self._inv_linear.T)
+        if self._translation_only:
+            return origin + self._inv_offset, direction
+        return (origin @ self._inv_linear_t + self._inv_offset,
+                direction @ self._inv_linear_t)
 
     def _point_to_object(self, point):
-        return point @ self._inv_linear.T + self._inv_offset
+        return point @ self._inv_linear_t + self._inv_offset
 
     def _normal_to_world(self, normal_object):
         """Inverse transpose: ``n_world = Minv^T n_object``, normalised."""
-        return _normalize(normal_object @ self._inv_linear)
+        return normalize(normal_object @ self._inv_linear)
 
 
 def _first_valid(candidates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -91,14 +89,14 @@ class SphereShape(Transformed):
     def intersect(self, origin, direction, t_min):
         if self.ellipsoid:
             origin, direction = self._ray_to_object(origin, direction)
-            length = np.linalg.norm(direction, axis=1)
+            length = norm(direction)
             direction = direction / length[:, None]
         else:
             length = None
         radius2 = self.radius ** 2
         to_center = self.center[None, :] - origin
-        oc2 = _dot(to_center, to_center)
-        closest = _dot(to_center, direction)
+        oc2 = dot(to_center, to_center)
+        closest = dot(to_center, direction)
         half_chord2 = radius2 - oc2 + closest ** 2
         hit = ~((oc2 >= radius2) & (closest < EPSILON)) & (half_chord2 > EPSILON)
         half_chord = np.sqrt(np.where(hit, half_chord2, 0.0))
@@ -217,7 +215,7 @@ class CylinderShape(Transformed):
 
     def intersect(self, origin, direction, t_min):
         p, d = self._ray_to_object(origin, direction)
-        length = np.linalg.norm(d, axis=1)
+        length = norm(d)
         d = d / length[:, None]
         n = len(p)
         candidates = np.full((n, 4), np.inf)
@@ -274,9 +272,9 @@ class TriangleShape:
         flat = np.abs(det) < EPSILON
         inv_det = 1.0 / np.where(flat, 1.0, det)
         tvec = origin - self.a
-        u = _dot(tvec, pvec) * inv_det
+        u = dot(tvec, pvec) * inv_det
         qvec = np.cross(tvec, self.e1)
-        v = _dot(direction, qvec) * inv_det
+        v = dot(direction, qvec) * inv_det
         t = (qvec @ self.e2) * inv_det
         valid = (~flat & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0)
                  & (t > DEPTH_TOLERANCE) & (t < MAX_DISTANCE) & (t > t_min))
@@ -309,8 +307,8 @@ class Bounded:
 
     def candidates(self, origin, direction, t_min):
         to_centre = self.centre[None, :] - origin
-        along = _dot(to_centre, direction)
-        miss2 = _dot(to_centre, to_centre) - along ** 2
+        along = dot(to_centre, direction)
+        miss2 = dot(to_centre, to_centre) - along ** 2
         return (miss2 <= self.radius2) & (along * np.abs(along) > -self.radius2)
 
     def intersect(self, origin, direction, t_min):
