@@ -1,0 +1,321 @@
+"""Quality and speed of ddrc against the alternatives, on every example and device.
+
+Methods (one row each):
+
+- ``projection``: per-pixel gamut mapping of the rendered picture (each pixel
+  to its nearest in-gamut colour, ``device.project``): the smallest change per
+  pixel, but no scene renders it (reflections no longer match their objects).
+- ``clip colours``: each declared, unlocked colour projected into the gamut on
+  its own, then rendered: cheap, but sums of lights and highlights stay out.
+- ``paper (moving)`` / ``paper (fixed)``: Glassner et al. 1995 (``solver.fit``
+  with ``method="paper"``).
+- ``ddrc``: ddrc's default (``solver.fit`` with ``method="ddr"``).
+- ``finite differences``: Gauss-Newton over povray renders
+  (``bench.finite_difference``), what a user without pixel expressions does.
+
+Every result picture is judged the same way: its device colours from ddrc's
+PixelExpressions at the method's colours (the projection: the projected
+pixels), gamut error (``device.delta_e``: max, mean, fraction over the
+tolerance), picture change from the original (unclipped) picture (CIEDE2000
+mean and p95), semantic integrity (``bench.integrity``: residual of the best
+scene fit), and the wall time a user waits (median of ``repeats`` runs).
+
+    python -m bench.alternatives --width 640 --height 480 --repeats 3
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from bench.common import (RESULTS, column_values, de_summary, example_paths, machine_info,
+                          machine_markdown, markdown_table, picture_change, pyplot, quantizer,
+                          timed)
+
+DEVICES = ("srgb", "printer")
+FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper", "fixed"),
+               "ddrc": ("ddr", "moving")}
+FD = "finite differences"
+
+
+@dataclass
+class Outcome:
+    """One method's answer on one case, before it is judged."""
+
+    method: str
+    status: str
+    seconds: float  # median wall time a user waits for it
+    runs: list[float]
+    picture: np.ndarray | None  # (N, 3) device space; None when the method could not run
+    history: list[tuple[float, float]] = field(default_factory=list)  # (wall s, max ΔE00)
+    iterations: int | None = None
+    note: str = ""
+
+
+def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: int,
+             slow_repeats: int, fd_max_iter: int, max_iter: int, tolerance: float,
+             with_fd: bool) -> dict:
+    """Every method on one scene and device; the judged rows and the plot data."""
+    import ddrlang
+    from renderer import render
+    from solver import fit
+    from solver.devices import get as get_device
+
+    from bench.integrity import SceneFit
+
+    text = path.read_text(encoding="utf-8")
+    device = get_device(device_name)
+    parsed = timed(lambda: ddrlang.parse(text, filename=str(path), width=width, height=height), repeats)
+    scene = parsed.result
+    rendered = timed(lambda: render(scene, width, height), repeats)
+    expressions = rendered.result
+    ws = scene.working_space
+    quantize = quantizer(scene, expressions)
+    front = parsed.median + rendered.median  # what every method on ddrc's renderer waits first
+    original = device.to_device(expressions.evaluate_flat(), ws)
+    outcomes: list[Outcome] = []
+
+    def picture_at(values):
+        return device.to_device(expressions.evaluate_flat(values), ws)
+
+    # (1) per-pixel projection of the rendered picture
+    t = timed(lambda: device.project(device.to_device(expressions.evaluate_flat(), ws)), repeats)
+    outcomes.append(Outcome("projection", "in gamut", front + t.median, t.runs, t.result,
+                            [(front + t.median, 0.0)], note="not a rendering of any scene"))
+
+    # (2) each declared colour projected into the gamut on its own
+    def clip_colours():
+        Md, b = device.affine(ws)
+        values = np.array(expressions.values, copy=True)
+        for s, sid in enumerate(expressions.symbol_ids):
+            symbol = scene.symbols[int(sid)]
+            if symbol.is_variable:
+                inside = device.project(device.to_device(values[s][None, :], ws))[0]
+                low, high = symbol.bounds()
+                values[s] = np.clip(np.linalg.solve(Md, inside - b), low, high)
+        return picture_at(quantize(values))
+
+    t = timed(clip_colours, repeats)
+    de = device.delta_e(t.result)
+    outcomes.append(Outcome("clip colours", "in gamut" if de.max(initial=0) <= tolerance else "out of gamut",
+                            front + t.median, t.runs, t.result, [(front + t.median, float(de.max(initial=0)))]))
+
+    # (3), (4) the paper's method and ddrc's, as the ddrc command runs them
+    for label, (method, target) in FIT_METHODS.items():
+        def solve():
+            result = fit(expressions, scene, device, method=method, target=target,
+                         tolerance=tolerance, max_iter=max_iter, quantize=quantize)
+            ddrlang.rewrite(text, scene, dict(result.colors))
+            return result
+        try:
+            t = timed(solve, repeats if label == "ddrc" else slow_repeats)
+        except Exception as err:  # a method that fails is reported, not fatal to the benchmark
+            outcomes.append(Outcome(label, f"error: {type(err).__name__}: {err}", float("nan"), [], None))
+            continue
+        result = t.result
+        outcomes.append(Outcome(label, result.status, front + t.median, t.runs, picture_at(result.values),
+                                [(front + r.seconds, r.max_de) for r in result.history],
+                                iterations=result.iterations))
+
+    # (5) finite differences over povray renders
+    if with_fd:
+        from bench.finite_difference import fit_finite_difference
+        from renderer.povray import PovrayError
+
+        try:
+            t = timed(lambda: fit_finite_difference(text, str(path), device, width, height,
+                                                    tolerance=tolerance, max_iter=fd_max_iter),
+                      slow_repeats)
+            r = t.result
+            outcomes.append(Outcome(FD, r.status, t.median, t.runs,
+                                    picture_at(column_values(scene, expressions, r.colors)),
+                                    [(h.seconds, h.max_de) for h in r.history], iterations=r.iterations,
+                                    note=f"{r.renders} povray frames in {r.povray_calls} calls"))
+        except PovrayError as err:
+            outcomes.append(Outcome(FD, f"not measured: {err}".splitlines()[0], float("nan"), [], None))
+
+    integrity = SceneFit(expressions, scene, device)
+    rows = []
+    for o in outcomes:
+        row = {"scene": path.stem, "device": device_name, "method": o.method, "status": o.status,
+               "iterations": o.iterations, "seconds": o.seconds, "runs": o.runs, "note": o.note}
+        if o.picture is not None:
+            gamut = de_summary(device.delta_e(o.picture), tolerance)
+            change = picture_change(device, original, o.picture)
+            fit_back = integrity.residual(o.picture)
+            row.update({"max_de": gamut["max"], "mean_de": gamut["mean"],
+                        "fraction_out": gamut["fraction_out"],
+                        "change_mean": change["mean"], "change_p95": change["p95"],
+                        "integrity_rms": fit_back.rms, "integrity_de_mean": fit_back.de_mean,
+                        "integrity_de_p95": fit_back.de_p95})
+        rows.append(row)
+    initial = de_summary(device.delta_e(original), tolerance)
+    return {"scene": path.stem, "device": device_name, "width": width, "height": height,
+            "parse_seconds": parsed.median, "render_seconds": rendered.median,
+            "initial": initial, "rows": rows,
+            "histories": {o.method: o.history for o in outcomes}}
+
+
+def run(*, width: int, height: int, repeats: int, slow_repeats: int, fd_max_iter: int = 10,
+        max_iter: int = 50, tolerance: float = 0.5, scenes: list[str] | None = None,
+        devices=DEVICES, with_fd: bool = True, progress=print) -> list[dict]:
+    cases = []
+    for path in example_paths():
+        if scenes and path.stem not in scenes:
+            continue
+        for device_name in devices:
+            start = time.perf_counter()
+            case = run_case(path, device_name, width, height, repeats=repeats, slow_repeats=slow_repeats,
+                            fd_max_iter=fd_max_iter, max_iter=max_iter, tolerance=tolerance,
+                            with_fd=with_fd)
+            progress(f"  {path.stem:<12} {device_name:<8} {time.perf_counter() - start:6.1f} s")
+            cases.append(case)
+    return cases
+
+
+# --- reports ---------------------------------------------------------------------
+
+QUALITY_HEADERS = ["scene", "device", "method", "status", "iter", "max ΔE00", "% out",
+                   "change mean", "change p95", "integrity RMS", "integrity ΔE00 mean", "wall s"]
+
+
+def quality_table(cases: list[dict]) -> str:
+    rows = []
+    for case in cases:
+        for r in case["rows"]:
+            rows.append([r["scene"], r["device"], r["method"], r["status"],
+                         "–" if r["iterations"] is None else r["iterations"],
+                         r.get("max_de", float("nan")), 100 * r.get("fraction_out", float("nan")),
+                         r.get("change_mean", float("nan")), r.get("change_p95", float("nan")),
+                         r.get("integrity_rms", float("nan")), r.get("integrity_de_mean", float("nan")),
+                         r["seconds"]])
+    return markdown_table(QUALITY_HEADERS, rows)
+
+
+def _row(case, method):
+    return next((r for r in case["rows"] if r["method"] == method), None)
+
+
+def comparison_table(cases: list[dict]) -> str:
+    """ddrc against finite differences (time ratio) and the paper (picture change)."""
+    rows = []
+    for case in cases:
+        ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
+        if ddr is None:
+            continue
+        ratio = fd["seconds"] / ddr["seconds"] if fd and ddr["seconds"] > 0 else float("nan")
+        rows.append([case["scene"], case["device"], f"{case['initial']['max']:.3g}",
+                     ddr["status"], ddr["seconds"],
+                     fd["status"] if fd else "not run", fd["seconds"] if fd else float("nan"), ratio,
+                     f"{ddr.get('change_mean', float('nan')):.3g} / {ddr.get('change_p95', float('nan')):.3g}",
+                     (f"{paper.get('change_mean', float('nan')):.3g} / {paper.get('change_p95', float('nan')):.3g}"
+                      f" ({paper['status']})") if paper else "–"])
+    return markdown_table(["scene", "device", "max ΔE00 before", "ddrc", "ddrc s", "finite diff.",
+                           "finite diff. s", "FD / ddrc", "ddrc change mean / p95",
+                           "paper change mean / p95"], rows)
+
+
+def verdicts(cases: list[dict], required_ratio: float = 20.0) -> list[str]:
+    """The claims of issue 7, checked on these cases: one line each, PASS or FAIL."""
+    lines = []
+    for case in cases:
+        ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
+        name = f"{case['scene']} on {case['device']}"
+        if ddr is None or "max_de" not in ddr:
+            lines.append(f"FAIL {name}: ddrc did not run ({ddr['status'] if ddr else 'missing'})")
+            continue
+        if fd is not None and fd["status"] == "converged":
+            ok = ddr["status"] == "converged"
+            ratio = fd["seconds"] / ddr["seconds"]
+            lines.append(f"{'PASS' if ok else 'FAIL'} {name}: finite differences converged, ddrc {ddr['status']}")
+            lines.append(f"{'PASS' if ratio >= required_ratio else 'FAIL'} {name}: finite differences / ddrc "
+                         f"wall time = {ratio:.1f}x (want >= {required_ratio:g}x)")
+        if paper is not None and "change_mean" in paper:
+            worse = [k for k in ("change_mean", "change_p95") if ddr[k] > paper[k] + 1e-9]
+            lines.append(f"{'FAIL' if worse else 'PASS'} {name}: picture change ddrc "
+                         f"{ddr['change_mean']:.3g}/{ddr['change_p95']:.3g} vs paper "
+                         f"{paper['change_mean']:.3g}/{paper['change_p95']:.3g} (mean/p95)"
+                         + (f" (paper {paper['status']})" if paper["status"] != "converged" else ""))
+    return lines
+
+
+def plot_cases(cases: list[dict], directory: Path) -> list[Path]:
+    """One figure per scene: every method's max ΔE00 over wall time, one panel per device."""
+    plt = pyplot()
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for scene in dict.fromkeys(c["scene"] for c in cases):
+        mine = [c for c in cases if c["scene"] == scene]
+        fig, axes = plt.subplots(1, len(mine), figsize=(4.6 * len(mine), 3.4), dpi=90, squeeze=False)
+        for ax, case in zip(axes[0], mine):
+            for method, history in case["histories"].items():
+                if not history:
+                    continue
+                t = [h[0] for h in history]
+                e = [max(h[1], 1e-2) for h in history]
+                style = "o" if len(history) == 1 else ".-"
+                ax.semilogy(t, e, style, label=method)
+            ax.axhline(0.5, color="grey", lw=0.8, ls=":", label="tolerance")
+            ax.set_xscale("symlog", linthresh=1.0)
+            ax.set_title(f"{scene} on {case['device']} ({case['width']}x{case['height']})", fontsize=9)
+            ax.set_xlabel("wall time (s)")
+            ax.set_ylabel("max ΔE00 to the gamut (floor 0.01)")
+        axes[0][0].legend(fontsize=7)
+        fig.tight_layout()
+        path = directory / f"error_vs_time_{scene}.png"
+        fig.savefig(path)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def report_markdown(cases: list[dict], command: str, info: dict, repeats: int, slow_repeats: int,
+                    fd_max_iter: int = 10) -> str:
+    width, height = cases[0]["width"], cases[0]["height"]
+    return "\n\n".join([
+        f"## Quality against the alternatives ({width}x{height})",
+        f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
+        f"Wall times: median of {repeats} run(s) for parse, render, projection, colour clipping "
+        f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (at most "
+        f"{fd_max_iter} iterations).",
+        "### ddrc against finite differences and the paper", comparison_table(cases),
+        "### Checks", "\n".join(f"- {line}" for line in verdicts(cases)),
+        "### Every method", quality_table(cases)])
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--slow-repeats", type=int, default=1,
+                   help="runs of the paper's method and of finite differences (default 1)")
+    p.add_argument("--fd-max-iter", type=int, default=10)
+    p.add_argument("--max-iter", type=int, default=50)
+    p.add_argument("--scenes", nargs="*", help="example names (default: all)")
+    p.add_argument("--devices", nargs="*", default=list(DEVICES))
+    p.add_argument("--no-fd", action="store_true", help="leave out the povray finite differences")
+    p.add_argument("--out", type=Path, default=RESULTS)
+    args = p.parse_args(argv)
+    info = machine_info()
+    cases = run(width=args.width, height=args.height, repeats=args.repeats, slow_repeats=args.slow_repeats,
+                fd_max_iter=args.fd_max_iter, max_iter=args.max_iter, scenes=args.scenes,
+                devices=args.devices, with_fd=not args.no_fd)
+    args.out.mkdir(parents=True, exist_ok=True)
+    plot_cases(cases, args.out)
+    command = "python -m bench.alternatives " + " ".join(sys.argv[1:] if argv is None else argv)
+    text = report_markdown(cases, command.strip(), info, args.repeats, args.slow_repeats, args.fd_max_iter)
+    (args.out / "alternatives.md").write_text(text + "\n")
+    (args.out / "alternatives.json").write_text(json.dumps({"machine": info, "cases": cases}, indent=1,
+                                                           default=float))
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

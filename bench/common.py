@@ -1,0 +1,189 @@
+"""Shared helpers of the benchmarks: the machine, timing medians, peak memory,
+colour-difference summaries, markdown tables and ddrc's own pipeline stages.
+
+The benchmarks import ddrc's packages; nothing in the packages imports ``bench``.
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+RESULTS = ROOT / "bench" / "results"
+
+
+def example_paths() -> list[Path]:
+    """Every example scene, in name order."""
+    return sorted(EXAMPLES.glob("*.ddr"))
+
+
+# --- the machine -------------------------------------------------------------
+
+def machine_info() -> dict:
+    """What the figures were measured on: cores, CPU, memory, software, date."""
+    import scipy
+
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    memory_gib = None
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemTotal:"):
+                memory_gib = round(int(line.split()[1]) / 2**20, 1)
+    except OSError:
+        pass
+    povray = "not installed"
+    try:
+        out = subprocess.run(["povray", "--version"], capture_output=True, text=True, timeout=30)
+        for line in (out.stdout + out.stderr).splitlines():
+            if line.startswith("POV-Ray"):
+                povray = line.strip()
+                break
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return {
+        "nproc": os.cpu_count(), "cpu": cpu, "memory_gib": memory_gib,
+        "python": platform.python_version(), "numpy": np.__version__,
+        "scipy": scipy.__version__, "povray": povray, "platform": platform.platform(),
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+    }
+
+
+def machine_markdown(info: dict) -> str:
+    return (f"{info['nproc']} cores ({info['cpu']}), {info['memory_gib']} GiB memory, "
+            f"{info['platform']}; Python {info['python']}, numpy {info['numpy']}, "
+            f"scipy {info['scipy']}, {info['povray']}; measured {info['date']}")
+
+
+# --- timing and memory -------------------------------------------------------
+
+@dataclass
+class Timed:
+    """The median wall time of ``repeats`` runs, every run's time, and the last result."""
+
+    median: float
+    runs: list[float]
+    result: object
+
+
+def timed(fn, repeats: int = 1) -> Timed:
+    """Run ``fn()`` ``repeats`` times; the median of the wall times (perf_counter)."""
+    runs, result = [], None
+    for _ in range(max(1, repeats)):
+        start = time.perf_counter()
+        result = fn()
+        runs.append(time.perf_counter() - start)
+    return Timed(median=statistics.median(runs), runs=runs, result=result)
+
+
+def peak_rss_mib() -> float:
+    """This process's peak resident set size so far (Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def run_worker(module: str, request: dict, timeout: float = 1800.0) -> dict:
+    """Run ``python -m module --worker JSON`` in a fresh process; its last stdout line is JSON.
+
+    A fresh process per measurement makes ``ru_maxrss`` the peak of that one stage.
+    """
+    proc = subprocess.run([sys.executable, "-m", module, "--worker", json.dumps(request)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    lines = [line for line in proc.stdout.splitlines() if line.strip()]
+    if proc.returncode != 0 or not lines:
+        raise RuntimeError(f"worker {module} {request} failed (exit {proc.returncode}):\n"
+                           f"{proc.stderr[-3000:]}")
+    return json.loads(lines[-1])
+
+
+def growth_exponent(sizes, seconds) -> float:
+    """Least-squares slope of log(seconds) against log(size): 1 is linear growth."""
+    x, y = np.log(np.asarray(sizes, float)), np.log(np.maximum(np.asarray(seconds, float), 1e-9))
+    return float(np.polyfit(x, y, 1)[0])
+
+
+# --- colour differences --------------------------------------------------------
+
+def de_summary(de: np.ndarray, tolerance: float) -> dict:
+    """Gamut error of pixels whose CIEDE2000 distances to the gamut are ``de``."""
+    de = np.asarray(de, dtype=np.float64).ravel()
+    return {"max": float(de.max(initial=0.0)), "mean": float(de.mean()) if de.size else 0.0,
+            "fraction_out": float(np.mean(de > tolerance)) if de.size else 0.0}
+
+
+def picture_change(device, original: np.ndarray, result: np.ndarray) -> dict:
+    """Mean and 95th percentile CIEDE2000 between two device-space pictures (N, 3)."""
+    from solver.colorimetry import delta_E_2000
+
+    de = delta_E_2000(device.to_lab(original), device.to_lab(result))
+    return {"mean": float(np.mean(de)), "p95": float(np.percentile(de, 95))}
+
+
+# --- ddrc's pipeline -------------------------------------------------------------
+
+def quantizer(scene, expressions):
+    """The map from column values to the values the rewritten scene will have,
+    as the ``ddrc`` command gives it to the solver (``ddrlang.rewrite.written_value``)."""
+    from ddrlang.rewrite import written_value
+
+    columns = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
+
+    def quantize(values):
+        out = np.array(values, dtype=np.float64, copy=True)
+        for s, symbol in enumerate(columns):
+            if symbol.is_variable:
+                out[s] = written_value(symbol, out[s])
+        return out
+
+    return quantize
+
+
+def column_values(scene, expressions, colors: dict) -> np.ndarray:
+    """Column values of ``expressions`` with the declared colours in ``colors`` replaced."""
+    values = np.array(expressions.values, dtype=np.float64, copy=True)
+    for s, sid in enumerate(expressions.symbol_ids):
+        name = scene.symbols[int(sid)].name
+        if name in colors:
+            values[s] = colors[name]
+    return values
+
+
+# --- output ----------------------------------------------------------------------
+
+def markdown_table(headers: list[str], rows: list[list]) -> str:
+    def cell(value):
+        if isinstance(value, float):
+            if value != value:
+                return "–"
+            return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
+        return str(value)
+
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def pyplot():
+    """matplotlib's pyplot on the Agg backend (imported only when a plot is written)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
