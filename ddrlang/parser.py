@@ -75,14 +75,16 @@ def load(path, width: int = 320, height: int = 240) -> Scene:
     try:
         data = Path(path).read_bytes()
     except OSError as err:
-        raise DdrUsageError(f"cannot read the scene: {err.strerror or err}", filename) from None
+        reason = (err.strerror or str(err)).lower()
+        raise DdrUsageError(f"cannot read the scene: {reason}", filename) from None
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as err:
         line = data[:err.start].count(b"\n") + 1
         column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
         raise DdrSyntaxError(f"the file is not UTF-8 text (byte 0x{data[err.start]:02x})",
-                             filename, line, column) from None
+                             filename, line, column,
+                             data.decode("utf-8", errors="replace")) from None
     return parse(text, filename=filename, width=width, height=height)
 
 
@@ -129,7 +131,9 @@ def syntax_error(err: UnexpectedInput, text: str, filename: str) -> DdrError:
     if example:
         message = f"{example} (found {found})"
     else:
-        expected = syntax_messages.describe_expected(getattr(err, "expected", set()), _parser())
+        # `accepts` (what the parser really takes here) is sharper than LALR's `expected`
+        acceptable = getattr(err, "accepts", None) or getattr(err, "expected", set())
+        expected = syntax_messages.describe_expected(acceptable, _parser())
         message = f"unexpected {found}"
         if expected:
             message += f"; expected {expected}"

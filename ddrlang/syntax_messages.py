@@ -32,6 +32,10 @@ _EXAMPLES = {
         "#declare A = 1 #declare B = 2;",
         "#declare A = rgb 1 sphere { 0, 1 }",
         "#declare A = <1, 2, 3> camera { }",
+        "#declare A = rgb <1, 2, 3> #declare B = 2;",
+        "#declare A = B #declare B = 2;",
+        "#declare A = <B, 2, 3> #declare B = 2;",
+        "#declare A = (2) #declare B = 2;",
     ],
     "missing ',' between the arguments": [
         "sphere { <0, 0, 0> 1 }",
@@ -93,6 +97,16 @@ def describe_expected(expected: set[str], parser: Lark) -> str:
     if len(items) == 1:
         return items[0]
     return ", ".join(items[:-1]) + " or " + items[-1]
+
+
+def _with_context(examples: dict[str, list[str]]) -> dict[str, list[str]]:
+    # lark compares parser states by stack depth too: a statement's depth
+    # differs between the first statement of a file and the later ones.
+    return {label: cases + ["#version 3.7;\n" + case for case in cases]
+            for label, cases in examples.items()}
+
+
+_EXAMPLES = _with_context(_EXAMPLES)
 
 
 def explain(err: UnexpectedInput, parser: Lark) -> str | None:

@@ -1,0 +1,176 @@
+"""Every kind of problem in a scene is a DdrError with file, line, column and words.
+
+The bad scenes in tests/data/bad/ carry their expectation on the first line,
+``// expect: ErrorClass line:column words``; each has exactly one error.
+"""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+import ddrlang
+from ddrlang import errors
+
+BAD = Path(__file__).resolve().parent / "data" / "bad"
+BAD_SCENES = sorted(BAD.glob("*.ddr"))
+_EXPECT = re.compile(rb"// expect: (\w+) (\d+):(\d+) (.*)")
+
+
+def expectation(path: Path):
+    first = path.read_bytes().split(b"\n", 1)[0]
+    match = _EXPECT.fullmatch(first)
+    assert match, f"{path.name} has no '// expect:' line"
+    cls, line, column, words = match.groups()
+    return getattr(errors, cls.decode()), int(line), int(column), words.decode()
+
+
+def test_there_is_a_bad_scene_for_every_error_class():
+    classes = {expectation(p)[0] for p in BAD_SCENES}
+    assert {errors.DdrSyntaxError, errors.DdrNameError, errors.DdrTypeError,
+            errors.DdrUnsupportedError, errors.DdrValueError} <= classes
+
+
+@pytest.mark.parametrize("path", BAD_SCENES, ids=[p.stem for p in BAD_SCENES])
+def test_bad_scene_reports_class_position_and_words(path):
+    cls, line, column, words = expectation(path)
+    with pytest.raises(errors.DdrError) as info:
+        ddrlang.load(path)
+    err = info.value
+    assert type(err) is cls, str(err)
+    assert (err.line, err.column) == (line, column), str(err)
+    assert words in err.message
+    assert err.filename == str(path)
+
+
+@pytest.mark.parametrize("path", [p for p in BAD_SCENES if expectation(p)[1] > 0],
+                         ids=lambda p: p.stem)
+def test_report_shows_the_line_with_a_caret_under_the_column(path):
+    with pytest.raises(errors.DdrError) as info:
+        ddrlang.load(path)
+    report_lines = str(info.value).splitlines()
+    assert report_lines[0].startswith(f"{path}:{info.value.line}:{info.value.column}: ")
+    source, caret = report_lines[1], report_lines[2]
+    assert caret.strip() == "^"
+    assert len(caret) - 1 == 4 + info.value.column - 1  # 4 spaces of indent
+    assert source.strip()
+
+
+def test_missing_file_is_a_usage_error(tmp_path):
+    with pytest.raises(errors.DdrUsageError, match="no such file"):
+        ddrlang.load(tmp_path / "nope.ddr")
+
+
+def test_a_directory_is_a_usage_error(tmp_path):
+    with pytest.raises(errors.DdrUsageError, match="cannot read the scene"):
+        ddrlang.load(tmp_path)
+
+
+def test_text_that_is_not_a_string_is_a_usage_error():
+    with pytest.raises(errors.DdrUsageError, match="must be text"):
+        ddrlang.parse(b"sphere { 0, 1 }")
+
+
+@pytest.mark.parametrize("text", ["", "   \n\t\n", "// only a comment\n", "/* only */"])
+def test_empty_scene(text):
+    with pytest.raises(errors.DdrValueError, match="the scene is empty"):
+        ddrlang.parse(text)
+
+
+@pytest.mark.parametrize("text,words", [
+    ("sphere { 0, 1 pigment { rgb <1,0,0> + 1 } }", "cannot add a colour and a float"),
+    ("sphere { 0, 1 pigment { rgb Sky } }", "undefined identifier 'Sky'"),
+    ("#declare C = rgb 1; sphere { 0, 1 pigment { rgb C } }", "rgb needs a float or a vector"),
+    ("#declare F = finish { phong 1 } sphere { 0, 1 pigment { F } }", "expected a colour, found a finish"),
+    ("#declare C = rgb 1; sphere { 0, 1 finish { C } }", "'C' is a colour, not a finish"),
+    ("#declare S = sphere { 0, 1 } sphere { 0, 1 pigment { S } }", "found an object"),
+    ("#declare C = rgb 1; object { C }", "'C' is a colour, not an object"),
+    ("sphere { 0, 1 finish { diffuse rgb 1 } }", "expected a float, found a colour"),
+    ("sphere { 0, 1 finish { ambient <1, 0, 0> } }", "ambient needs a float or a colour"),
+    ("light_source { <0, 0, 0> color <1, 1, 1> }", "write 'color rgb <...>'"),
+    ("sphere { 0, 1 pigment { rgb 1 / rgb 1 } }", "cannot divide by a colour"),
+    ("sphere { 0, <1,1,1> / <0,1,1> }", "division by zero"),
+    ("sphere { 0, 1e300 * 1e300 }", "not a finite number"),
+])
+def test_type_and_value_errors(text, words):
+    with pytest.raises(errors.DdrError) as info:
+        ddrlang.parse(text)
+    assert words in info.value.message
+
+
+@pytest.mark.parametrize("text,words", [
+    ("union { }", "an empty union"),
+    ("plane { 0, 1 }", "the plane's normal is the zero vector"),
+    ("box { 0, 1 } cylinder { 0, 0, 1 }", "base and cap are the same point"),
+    ("cylinder { 0, y, -1 }", "radius must be positive"),
+    ("triangle { 0, x, 2*x }", "the triangle is degenerate"),
+    ("sphere { 0, 1 open }", "'open' applies only to a cylinder"),
+    ("camera { angle 180 }", "between 0 and 180"),
+    ("camera { right 0 }", "right vector has zero length"),
+    ("camera { location 0 } camera { location 1 }", "a second camera"),
+    ("global_settings { max_trace_level 0 }", "max_trace_level must be a whole number"),
+    ("global_settings { adc_bailout -1 }", "adc_bailout must not be negative"),
+    ("#version 3.6;", "write '#version 3.7;'"),
+])
+def test_degenerate_geometry_and_bad_settings(text, words):
+    with pytest.raises(errors.DdrValueError) as info:
+        ddrlang.parse(text)
+    assert words in info.value.message
+
+
+@pytest.mark.parametrize("keyword", ["isosurface", "normal", "photons", "radiosity", "media",
+                                     "interior", "intersection", "merge", "area_light",
+                                     "rgbt", "filter", "transmit", "mesh", "torus"])
+def test_pov_features_are_named_as_unsupported(keyword):
+    with pytest.raises(errors.DdrUnsupportedError) as info:
+        ddrlang.parse(f"sphere {{ 0, 1 }}\n{keyword} {{ }}")
+    assert info.value.message.startswith(f"POV-Ray feature '{keyword}' is not supported by ddrc")
+    assert (info.value.line, info.value.column) == (2, 1)
+
+
+@pytest.mark.parametrize("directive", ["#include", "#macro", "#while", "#local", "#if"])
+def test_pov_directives_are_named_as_unsupported(directive):
+    with pytest.raises(errors.DdrUnsupportedError) as info:
+        ddrlang.parse(f"sphere {{ 0, 1 }}\n  {directive} foo")
+    assert f"POV-Ray feature '{directive}'" in info.value.message
+    assert (info.value.line, info.value.column) == (2, 3)
+
+
+def test_syntax_error_names_what_was_expected_in_words():
+    with pytest.raises(errors.DdrSyntaxError) as info:
+        ddrlang.parse("camera { location <0, 0, -1> zoom 2 }")
+    message = info.value.message
+    assert "unexpected 'zoom'" in message
+    assert "'location'" in message and "'look_at'" in message
+    assert "LOOK_AT" not in message and "RBRACE" not in message
+
+
+def test_unexpected_end_of_file_points_at_the_last_character():
+    with pytest.raises(errors.DdrSyntaxError) as info:
+        ddrlang.parse("sphere { 0, 1\n\n")
+    assert "end of file" in info.value.message
+    assert (info.value.line, info.value.column) == (1, 14)  # just after the last character
+
+
+def test_directive_naming_a_float_is_an_error():
+    with pytest.raises(errors.DdrNameError) as info:
+        ddrlang.parse("// ddr: lock R\n#declare R = 1.2;\nsphere { 0, R }")
+    assert "'R' is not a declared colour" in info.value.message
+    assert (info.value.line, info.value.column) == (1, 14)
+
+
+@pytest.mark.parametrize("text,words", [
+    ("// ddr:\n", "empty ddr: directive"),
+    ("// ddr: lock\n", "'lock' needs the names"),
+    ("// ddr: weight A\n", "'weight' needs a colour name and a number"),
+    ("// ddr: weight A ten\n", "the weight 'ten' is not a number"),
+    ("// ddr: weight A inf\n", "positive finite number"),
+    ("// ddr: weight A nan\n", "positive finite number"),
+    ("// ddr: working-space\n", "'working-space' needs one name"),
+])
+def test_malformed_directives(text, words):
+    with pytest.raises(errors.DdrError) as info:
+        ddrlang.parse(text + "#declare A = rgb 1;\nsphere { 0, 1 pigment { A } }")
+    assert words in info.value.message
+    assert info.value.line == 1
