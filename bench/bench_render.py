@@ -1,0 +1,139 @@
+"""Benchmark: the symbolic renderer against POV-Ray on a mid-size scene.
+
+For every size, measured in the same run (medians of ``--repeats`` runs, each
+symbolic render in a fresh process so that its peak memory is its own):
+
+- symbolic render time (``renderer.render``),
+- POV-Ray's trace time for the same scene and size: its wall time minus its
+  start-up, measured as the wall time of a 1x1 render,
+- ``evaluate()`` time of the rendered expressions,
+- peak resident memory of the symbolic render's process.
+
+Targets (issue 3): symbolic render within 10x of POV-Ray's trace time at
+1920x1080, ``evaluate()`` at least 50x faster than the render, peak memory
+under 2 GiB at 1920x1080 with aa=2.
+
+    python -m bench.bench_render                  # 640x480, 1920x1080, 1920x1080 aa=2; 3 repeats
+    python -m bench.bench_render --quick          # 320x240 only, 1 repeat
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from bench.common import ROOT, machine_info, machine_markdown, markdown_table, run_worker
+
+SCENE = ROOT / "bench" / "scenes" / "showroom.ddr"
+FULL = [(640, 480, 1), (1920, 1080, 1), (1920, 1080, 2)]
+QUICK = [(320, 240, 1)]
+GIB = 1024.0
+
+
+def worker(request: dict) -> dict:
+    """One symbolic render (fresh process) and the evaluate() timings of its result."""
+    import resource
+
+    import ddrlang
+    from renderer import render
+
+    scene = ddrlang.load(SCENE, request["width"], request["height"])
+    start = time.perf_counter()
+    expressions = render(scene, aa=request["aa"])
+    render_seconds = time.perf_counter() - start
+    evaluations = []
+    for _ in range(5):
+        start = time.perf_counter()
+        expressions.evaluate()
+        evaluations.append(time.perf_counter() - start)
+    return {"render": render_seconds, "evaluate": statistics.median(evaluations),
+            "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "nnz": int(expressions.coefficients.nnz), "monomials": len(expressions.monomials),
+            "symbols": len(expressions.symbol_ids)}
+
+
+def povray_seconds(text: str, width: int, height: int, repeats: int) -> float:
+    from renderer.povray import render_povray
+
+    return statistics.median(render_povray(text, width, height).seconds for _ in range(repeats))
+
+
+def measure(sizes, repeats: int) -> list[dict]:
+    text = SCENE.read_text()
+    startup = povray_seconds(text, 1, 1, repeats)
+    rows = []
+    for width, height, aa in sizes:
+        runs = [run_worker("bench.bench_render", {"width": width, "height": height, "aa": aa})
+                for _ in range(repeats)]
+        symbolic = statistics.median(r["render"] for r in runs)
+        evaluate = statistics.median(r["evaluate"] for r in runs)
+        # povray's +A is adaptive, not a regular grid: compare its trace time at aa=1 only
+        trace = max(povray_seconds(text, width, height, repeats) - startup, 1e-3) if aa == 1 else None
+        rows.append({"width": width, "height": height, "aa": aa, "symbolic_s": symbolic,
+                     "povray_trace_s": trace, "povray_startup_s": startup,
+                     "render_over_povray": symbolic / trace if trace else None,
+                     "evaluate_s": evaluate, "render_over_evaluate": symbolic / evaluate,
+                     "peak_mib": max(r["peak_mib"] for r in runs), "nnz": runs[-1]["nnz"],
+                     "monomials": runs[-1]["monomials"], "symbols": runs[-1]["symbols"],
+                     "runs": [r["render"] for r in runs]})
+        print(f"  {width}x{height} aa={aa}: render {symbolic:.2f} s", flush=True)
+    return rows
+
+
+def table(rows) -> str:
+    headers = ["size", "aa", "symbolic render s", "povray trace s", "render / povray",
+               "evaluate s", "render / evaluate", "peak MiB", "nonzeros", "monomials"]
+    return markdown_table(headers, [
+        [f"{r['width']}x{r['height']}", r["aa"], r["symbolic_s"],
+         float("nan") if r["povray_trace_s"] is None else r["povray_trace_s"],
+         float("nan") if r["render_over_povray"] is None else r["render_over_povray"],
+         r["evaluate_s"], r["render_over_evaluate"], r["peak_mib"], r["nnz"], r["monomials"]]
+        for r in rows])
+
+
+def verdict(rows) -> list[str]:
+    """The issue's three targets, checked on the measured rows."""
+    lines = []
+    for r in rows:
+        size = f"{r['width']}x{r['height']} aa={r['aa']}"
+        if (r["width"], r["height"], r["aa"]) == (1920, 1080, 1):
+            ok = r["render_over_povray"] <= 10
+            lines.append(f"{'PASS' if ok else 'FAIL'} render within 10x of povray's trace at {size}: "
+                         f"{r['render_over_povray']:.1f}x")
+        ok = r["render_over_evaluate"] >= 50
+        lines.append(f"{'PASS' if ok else 'FAIL'} evaluate >= 50x faster than render at {size}: "
+                     f"{r['render_over_evaluate']:.0f}x")
+        if (r["width"], r["height"], r["aa"]) == (1920, 1080, 2):
+            ok = r["peak_mib"] < 2 * GIB
+            lines.append(f"{'PASS' if ok else 'FAIL'} peak memory < 2 GiB at {size}: "
+                         f"{r['peak_mib']:.0f} MiB")
+    return lines
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="320x240 only, one repeat")
+    parser.add_argument("--repeats", type=int, default=None)
+    parser.add_argument("--worker", help=argparse.SUPPRESS)
+    parser.add_argument("--json", type=Path, help="also write the figures to this file")
+    args = parser.parse_args(argv)
+    if args.worker:
+        print(json.dumps(worker(json.loads(args.worker))))
+        return 0
+    repeats = args.repeats or (1 if args.quick else 3)
+    info = machine_info()
+    print(f"scene: {SCENE.relative_to(ROOT)}\nmachine: {machine_markdown(info)}", flush=True)
+    rows = measure(QUICK if args.quick else FULL, repeats)
+    print(table(rows))
+    lines = verdict(rows)
+    print("\n".join(lines))
+    if args.json:
+        args.json.write_text(json.dumps({"machine": info, "rows": rows, "verdict": lines}, indent=2))
+    return 0 if all(line.startswith("PASS") for line in lines) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
