@@ -1,0 +1,47 @@
+"""Smoke tests of the benchmark harness (bench/): one tiny case of each part runs
+end to end and its figures mean what the docs say they mean."""
+import math
+
+import numpy as np
+import pytest
+
+from bench import alternatives, scaling
+from bench.common import EXAMPLES, growth_exponent
+
+
+@pytest.mark.povray
+def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
+    case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 48, 36, repeats=1, slow_repeats=1,
+                                 fd_max_iter=2, max_iter=20, tolerance=0.5, with_fd=True)
+    rows = {r["method"]: r for r in case["rows"]}
+    assert list(rows) == ["projection", "clip colours", "paper (moving)", "paper (fixed)", "ddrc",
+                          alternatives.FD]
+    assert case["initial"]["max"] > 0.5  # the scene starts out of gamut
+    assert rows["projection"]["max_de"] == pytest.approx(0.0, abs=1e-9)
+    # A per-pixel edit is not a rendering; a rendering with other colours is.
+    assert rows["projection"]["integrity_rms"] > 1e-4
+    assert rows["clip colours"]["integrity_rms"] < 1e-5
+    for row in rows.values():
+        assert math.isfinite(row["seconds"]) and row["seconds"] > 0
+    assert rows[alternatives.FD]["note"].endswith("calls")
+    assert all(line.startswith(("PASS", "FAIL")) for line in alternatives.verdicts([case]))
+    assert [p.name for p in alternatives.plot_cases([case], tmp_path)] == ["error_vs_time_saturated.png"]
+
+
+def test_scaling_measures_every_stage_in_its_own_process():
+    row = scaling.measure(scaling.generated_scene(5), 32, 24, "srgb", repeats=1, solve_repeats=1)
+    assert row["render"]["columns"] >= 5  # every generated colour reaches a pixel
+    for stage in scaling.STAGES:
+        assert row[stage]["seconds"] > 0 and row[stage]["peak_mib"] >= 0
+
+
+def test_generated_scene_declares_the_requested_number_of_colours():
+    import ddrlang
+
+    scene = ddrlang.parse(scaling.generated_scene(30))
+    assert len(scene.colors) == 30
+
+
+def test_growth_exponent_of_a_linear_law_is_one():
+    n = np.array([1e3, 1e4, 1e5, 1e6])
+    assert growth_exponent(n, 3e-6 * n) == pytest.approx(1.0)
