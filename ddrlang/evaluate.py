@@ -183,19 +183,24 @@ class Evaluator:
             self.constants[key] = sid
         return sid
 
-    def resolve(self, value: ColorValue) -> Color:
+    def resolve(self, value: ColorValue, where) -> Color:
         """The scene :class:`Color` of a colour value: pending literals become constants."""
         merged: dict[int, float] = {}
         for coef, key in value.terms:
             if isinstance(key, Literal):
-                coef, key = coef, self.constant(key.value)
+                key = self.constant(key.value)
             merged[key] = merged.get(key, 0.0) + coef
-        return Color(tuple((coef, sid) for sid, coef in merged.items() if coef != 0.0))
+        color = Color(tuple((coef, sid) for sid, coef in merged.items() if coef != 0.0))
+        with np.errstate(over="ignore", invalid="ignore"):
+            finite = np.all(np.isfinite(color.value(self.symbols)))
+        if not finite:
+            raise self.error(DdrValueError, "the colour is not finite", where)
+        return color
 
     def color_of(self, node) -> Color:
         value = self.expr(node)
         if isinstance(value, ColorValue):
-            return self.resolve(value)
+            return self.resolve(value, node)
         if isinstance(value, PigmentValue):
             return value.color
         if isinstance(value, float):
@@ -211,6 +216,8 @@ class Evaluator:
             single = value.single_literal
             if single is not None and single[0] != 0.0:
                 multiplier, literal = single
+                if not all(math.isfinite(c * multiplier) for c in literal.value):
+                    raise self.error(DdrValueError, "the colour is not finite", value_node)
                 sid = len(self.symbols)
                 symbol = ColorSymbol(id=sid, value=np.array(literal.value) * multiplier,
                                      name=str(name_token), declared=True, literal=literal.span,
@@ -219,7 +226,7 @@ class Evaluator:
                 self.colors[symbol.name] = symbol
                 value = ColorValue(((1.0, sid),))
             else:
-                value = ColorValue(self.resolve(value).terms)
+                value = ColorValue(self.resolve(value, value_node).terms)
         self.bind(name_token, value)
 
     def declare_block(self, node: Tree) -> None:
@@ -439,7 +446,7 @@ class Evaluator:
             elif key in _COLOR_FINISH_ITEMS:
                 value = self.expr(item.children[1])
                 if isinstance(value, ColorValue):
-                    changes[key] = self.resolve(value)
+                    changes[key] = self.resolve(value, item.children[1])
                 elif isinstance(value, float):
                     changes[key] = value
                 else:

@@ -38,7 +38,7 @@ class ColorValue:
     terms: tuple[tuple[float, int | Literal], ...] = ()
 
     def scaled(self, factor: float) -> ColorValue:
-        return ColorValue(tuple((coef * factor, key) for coef, key in self.terms))
+        return ColorValue(tuple((finite(coef * factor), key) for coef, key in self.terms))
 
     @property
     def single_literal(self) -> tuple[float, Literal] | None:

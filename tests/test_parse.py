@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,32 +10,8 @@ import pytest
 import ddrlang
 from ddrlang.scene import Box, Color, Cylinder, Finish, Plane, Sphere, Texture, Triangle
 
-LEVEL1 = """\
-#version 3.7;
-global_settings { assumed_gamma 1.0  ambient_light rgb <1,1,1>  max_trace_level 5 }
-
-// ddr: lock Brand            (the solver must not change Brand)
-// ddr: weight Skin 10        (changing Skin costs 10x more than default 1)
-
-#declare Brand = rgb <0.80, 0.05, 0.10>;
-#declare Skin  = rgb <0.85, 0.62, 0.50>;
-#declare Lamp  = rgb <1.0, 0.95, 0.9>;
-#declare Sky   = rgb 0.4;                     // scalar -> grey <0.4,0.4,0.4>
-#declare Shiny = finish { phong 0.9 phong_size 60 reflection 0.25 }
-#declare R = 1.2;
-
-camera { location <0, 2, -6>  look_at <0, 0.8, 0>  right x*image_width/image_height  angle 45 }
-light_source { <5, 10, -5> color Lamp }
-light_source { <-6, 4, -3> color Lamp * 0.4  shadowless }
-background { color Sky }
-
-sphere   { <0, R, 0>, R  pigment { color Skin }  finish { Shiny } }
-box      { <-3, 0, 1>, <-1, 2, 3>  pigment { Brand } finish { ambient 0.1 diffuse 0.7 } }
-cylinder { <2, 0, 0>, <2, 2, 0>, 0.5  texture { pigment { color rgb <0.2, 0.6, 0.3> } } }
-plane    { y, 0  pigment { color rgb <0.7, 0.7, 0.7> }  finish { reflection rgb <0.1, 0.1, 0.1> } }
-union    { triangle { <0,0,4>, <1,2,4>, <2,0,4> }  sphere { <3,1,4>, 0.5 }
-           pigment { Brand }  rotate <0, 30, 0>  translate <0.5, 0, 0> }
-"""
+#: The Level 1 example of language.md, verbatim.
+LEVEL1 = (Path(__file__).resolve().parent / "data" / "level1.ddr").read_text()
 
 
 def one(text: str, **kw):

@@ -1,0 +1,65 @@
+"""Every .ddr scene is a POV-Ray 3.7 scene: povray renders the examples without error,
+and places objects and the camera where ddrlang says (rotation order, look_at, angle)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ddrlang
+from renderer.povray import render_povray
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = sorted((ROOT / "examples").glob("**/*.ddr"))
+LEVEL1 = Path(__file__).resolve().parent / "data" / "level1.ddr"
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("path", SCENES + [LEVEL1], ids=lambda p: p.name)
+def test_povray_renders_the_scene(path):
+    text = path.read_text()
+    ddrlang.parse(text, filename=str(path))  # a .ddr scene: ddrlang accepts it too
+    image = render_povray(text, 32, 24).image
+    assert image.shape == (24, 32, 3)
+    assert np.all(np.isfinite(image))
+
+
+def test_there_are_example_scenes():
+    assert SCENES, "examples/ has no .ddr scenes"
+
+
+def projected_pixel(scene, point):
+    """Pixel (column, row) of a world point through the camera (pov-reference.md)."""
+    cam = scene.camera
+    a, b, c = np.linalg.solve(np.stack([cam.direction, cam.right, cam.up], axis=1),
+                              np.asarray(point) - cam.location)
+    x0, y0 = b / a, c / a
+    return (x0 + 0.5) * scene.width - 0.5, (0.5 - y0) * scene.height - 0.5
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("placement", [
+    "rotate <30, 40, 50>",
+    "rotate <0, 90, 0> translate <0, 0.5, 0>",
+    "scale <2, 1, 1> rotate z*60 translate -x",
+])
+@pytest.mark.parametrize("camera", [
+    "location <1, 2, -6> look_at <0, 0.5, 0> angle 50 right x*image_width/image_height",
+    "location <0, 0, -5>",
+    "location <-3, 1, -4> sky <0.3, 1, 0> look_at <0, 0, 0>",
+])
+def test_object_lands_on_the_pixel_povray_draws_it(placement, camera):
+    text = (f"#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 }}\ncamera {{ {camera} }}\n"
+            f"union {{ sphere {{ <0.8, 0.3, 0.2>, 0.06 }} {placement}\n"
+            f"        pigment {{ rgb 1 }} finish {{ ambient 1 diffuse 0 }} rotate y*10 }}\n")
+    width, height = 160, 120
+    scene = ddrlang.parse(text, width=width, height=height)
+    obj, = scene.objects
+    center = (obj.transform @ np.append(obj.shape.center, 1.0))[:3]
+    expected = projected_pixel(scene, center)
+    image = render_povray(text, width, height).image[..., 0]
+    rows, cols = np.nonzero(image > 0.5)
+    assert len(rows) > 0, "povray drew nothing"
+    found = cols.mean(), rows.mean()
+    assert np.hypot(found[0] - expected[0], found[1] - expected[1]) < 1.0, (found, expected)
