@@ -75,6 +75,7 @@ class ConvexPolytope:
         self._merge_triangles(renumber[hull.simplices], hull.equations, coplanar_tol)
         self._build_rims_and_edges()
         self._vertex_sq_norms = np.einsum("ij,ij->i", self.vertices, self.vertices)
+        self._build_vertex_cones()
 
     # -- construction -------------------------------------------------------
 
@@ -130,7 +131,6 @@ class ConvexPolytope:
             for slot, (rim, offset) in enumerate(facet_rims):
                 rims_h[f, slot] = (*rim, -offset)
         self._rims_h = rims_h
-        self._all_rims_h = np.ascontiguousarray(rims_h.reshape(-1, 4).T)
         self._planes_h = np.ascontiguousarray(np.column_stack([self.normals, -self.offsets]).T)
         bad = [e for e, sides in edge_sides.items() if len(sides) != 2]
         if bad:
@@ -144,8 +144,30 @@ class ConvexPolytope:
         # along = (x - start) . direction, the foot of x on the edge's line
         self._edges_h = np.ascontiguousarray(np.column_stack(
             [self._edge_directions, -np.einsum("ij,ij->i", starts, self._edge_directions)]).T)
-        self._edge_rims = np.array([[f * width + slot for f, slot in edge_sides[tuple(e)]]
-                                    for e in self.edges])
+        # Edge region tests, each >= 0 inside the region, as one (4, 4E) matrix:
+        # along, length - along, and the edge's rim in each of its two facets
+        # (a rim is <= 0 on the facet's side, so its region is rim >= 0).
+        sides = np.array([edge_sides[tuple(e)] for e in self.edges])  # (E, 2, [f, slot])
+        along_h = self._edges_h
+        beyond_h = -along_h.copy()
+        beyond_h[3] += self._edge_lengths
+        self._edge_tests_h = np.ascontiguousarray(np.hstack(
+            [along_h, beyond_h] + [rims_h[sides[:, k, 0], sides[:, k, 1]].T for k in (0, 1)]))
+
+    def _build_vertex_cones(self):
+        """Rows [q - v, -(q - v) . v] for each neighbour q of each vertex v
+        (padding rows 0 . x <= 1), so that [x, 1] . row = (x - v) . (q - v)."""
+        neighbours = [[] for _ in self.vertices]
+        for i, j in self.edges:
+            neighbours[i].append(j)
+            neighbours[j].append(i)
+        cones = np.zeros((len(self.vertices), max(map(len, neighbours)), 4))
+        cones[:, :, 3] = -1.0
+        for v, around in enumerate(neighbours):
+            directions = self.vertices[around] - self.vertices[v]
+            cones[v, :len(around), :3] = directions
+            cones[v, :len(around), 3] = -directions @ self.vertices[v]
+        self._vertex_cones_h = cones
 
     # -- queries ------------------------------------------------------------
 
@@ -233,23 +255,29 @@ class ConvexPolytope:
         return result
 
     def _project_onto_skeleton(self, xh, tol):
-        """Projection of points whose nearest point is on an edge or a vertex."""
+        """Projection of points whose nearest point is on an edge or a vertex.
+
+        Vertices first: if the projection is a vertex it is the nearest vertex
+        v, and x - v is in the normal cone of v, (x - v) . (q - v) <= 0 for
+        each neighbour q; both tests are cheap. The rest are edge points.
+        """
         x = xh[:, :3]
-        result = np.empty_like(x)
-        rim = xh @ self._all_rims_h
-        along = xh @ self._edges_h
-        on_edge_mask = ((along >= -tol) & (along <= self._edge_lengths + tol)
-                        & (rim[:, self._edge_rims[:, 0]] >= -tol)
-                        & (rim[:, self._edge_rims[:, 1]] >= -tol))
-        on_edge = on_edge_mask.any(axis=1)
-        rows = np.flatnonzero(on_edge)
-        edge = on_edge_mask[rows].argmax(axis=1)
-        t = np.clip(along[rows, edge], 0.0, self._edge_lengths[edge])
-        result[rows] = self._edge_starts[edge] + t[:, None] * self._edge_directions[edge]
-        rows = np.flatnonzero(~on_edge)
+        nearest = (self._vertex_sq_norms - 2.0 * x @ self.vertices.T).argmin(axis=1)
+        result = self.vertices[nearest]
+        cone = np.einsum("nkj,nj->nk", self._vertex_cones_h[nearest], xh)
+        rows = np.flatnonzero(cone.max(axis=1) > tol[:, 0])
         if rows.size:
-            distance = self._vertex_sq_norms - 2.0 * x[rows] @ self.vertices.T
-            result[rows] = self.vertices[distance.argmin(axis=1)]
+            xh, tol = xh[rows], tol[rows]
+            tests = (xh @ self._edge_tests_h).reshape(len(rows), 4, -1)
+            margin = tests.min(axis=1)
+            edge = margin.argmax(axis=1)
+            # rows in no edge region (none, unless rounding defeats the
+            # tolerance) keep their nearest vertex
+            found = np.flatnonzero(margin[np.arange(len(rows)), edge] >= -tol[:, 0])
+            edge = edge[found]
+            t = np.clip(tests[found, 0, edge], 0.0, self._edge_lengths[edge])
+            result[rows[found]] = (self._edge_starts[edge]
+                                   + t[:, None] * self._edge_directions[edge])
         return result
 
 
