@@ -1,11 +1,12 @@
 """The symbolic renderer agrees with POV-Ray 3.7 (pov-reference.md).
 
-Every example scene and every feature scene in tests/scenes is rendered by
-``povray +FE -A`` (linear half-float EXR) and by ``renderer.render``;
-``evaluate()`` at the scene's own colours must match within 2e-3 relative +
-1e-4 absolute (half floats carry ~5e-4 relative) on at least 99.9% of the
-pixels, and the pixels that do not are listed here by scene (silhouette ties
-between two surfaces at the same depth).  None is needed at the moment.
+Every example scene, every feature scene in tests/scenes and the benchmark
+scene are rendered by ``povray +FE -A`` (linear half-float EXR) and by
+``renderer.render``; ``evaluate()`` at the scene's own colours must match
+within 2e-3 relative + 1e-4 absolute (half floats carry ~5e-4 relative) on at
+least 99.9% of the pixels, and the pixels that do not are listed here by scene
+(silhouette ties between two surfaces at the same depth).  None is needed at
+the moment: every pixel of every scene agrees.
 """
 from pathlib import Path
 
@@ -17,7 +18,8 @@ from renderer import render
 from renderer.povray import render_povray
 
 ROOT = Path(__file__).resolve().parent.parent
-SCENES = sorted((ROOT / "examples").glob("*.ddr")) + sorted((ROOT / "tests" / "scenes").glob("*.ddr"))
+SCENES = (sorted((ROOT / "examples").glob("*.ddr")) + sorted((ROOT / "tests" / "scenes").glob("*.ddr"))
+          + [ROOT / "bench" / "scenes" / "showroom.ddr"])
 WIDTH, HEIGHT = 80, 60
 RELATIVE, ABSOLUTE = 2e-3, 1e-4
 
