@@ -365,6 +365,9 @@ class TripletSink:
             block.resize((block.shape[0], n_monomials))
         matrix = sp.vstack(self.blocks, format="csr") if self.blocks else \
             sp.csr_matrix((width * height, n_monomials))
+        if not np.all(np.isfinite(matrix.data)):
+            # every coefficient is a product of finite geometry and finish terms
+            raise FloatingPointError("renderer produced a non-finite coefficient (a bug)")
         by_column = sorted(self.columns, key=self.columns.get)
         used = np.flatnonzero(np.bincount(matrix.indices, minlength=n_monomials))
         monomials = [by_column[k] for k in used]
