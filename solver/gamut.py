@@ -8,19 +8,22 @@ it exactly.
 Projection (the nearest point of a convex set is characterised by the normal
 cone: p = proj(x) iff x - p lies in the normal cone at p; see Rockafellar,
 *Convex Analysis*, 1970, or Boyd and Vandenberghe, *Convex Optimization*,
-2004, section 8.1). The space outside the polytope splits into three kinds of
-region, one per face, and each test is linear in x:
+2004, section 8.1). The space outside the polytope splits into regions, one
+per face, and each region test is linear in x:
 
-- facet f: x = p + t n_f with t > 0 and p in the facet; i.e. x violates the
-  facet's plane and lies inside the prism over the facet (the in-plane rim
-  tests m . x <= c of the facet's edges do not depend on t, because each rim
-  normal m is perpendicular to n_f);
-- edge (u, v) between facets f and g: the foot of x on the edge lies within
-  the segment and x lies beyond the rim of that edge in both f and g
-  (the normal cone of an edge is the wedge spanned by n_f and n_g);
-- vertex: everything else; the projection is then the nearest vertex (for the
-  nearest vertex v, every other vertex q is farther by at least |q - v|^2, so
+- facet f: x = p + t n_f with t > 0 and p in the facet: x is inside the prism
+  over the facet (the in-plane rim tests m . x <= c of the facet's edges do
+  not depend on t, since each rim normal m is perpendicular to n_f). Only the
+  most violated facet needs the test: if p is inside facet f, every other
+  facet g has slack_g <= n_g . (x - p) < |x - p| = slack_f.
+- vertex v: x - v is in the normal cone of v, (x - v) . (q - v) <= 0 for every
+  neighbour q. Only the nearest vertex needs the test: if p = v then v is the
+  nearest vertex (every other vertex q is farther by at least |q - v|^2, so
   the choice is robust to rounding).
+- edge (u, w) between facets f and g: the foot of x on the edge's line lies
+  within the segment, and x lies beyond the edge's rim in both f and g (the
+  normal cone of an edge is the wedge spanned by n_f and n_g). All edges are
+  tested, for the few points left.
 
 Region tests use a tolerance that scales with |x|, so regions overlap slightly
 and no point falls between them; at an overlap the candidate points agree to
@@ -230,9 +233,7 @@ class ConvexPolytope:
         facet and its slack."""
         x = xh[:, :3]
         tol = REGION_TOL * (1.0 + np.abs(x).max(axis=1))
-        # If the projection lies inside a facet, that facet is the most violated
-        # one (for any other facet g, slack_g <= n_g . (x - p) < |x - p|), so
-        # one facet's prism test per point finds every facet case.
+        # the prism test of the most violated facet finds every facet case
         rim = np.einsum("nkj,nj->nk", self._rims_h[facet], xh)
         on_facet = rim.max(axis=1) <= tol
         result = x - slack[:, None] * self.normals[facet]
