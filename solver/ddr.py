@@ -2,183 +2,189 @@
 
 The paper's iteration (solver/paper.py) asks in-gamut pixels to stay still
 and out-of-gamut pixels to land on their projections, in a linear device
-space; it converges slowly.  Pushing only the offending pixels converges
-fast but moves the picture five times more than needed (architecture.md,
-"Solver").  This method states the goal directly:
+space; it converges slowly or stalls.  Pushing only the offending pixels
+converges fast but moves the picture five times more than needed
+(architecture.md, "Solver").  This method states the goal directly:
 
-    minimise   1/2 mean_p ΔE00(x_p, x0_p)^2  +  1/2 sum_i rho w_i |(v_i - v0_i) / s_i|^2
-    subject to ΔE00(x_p, gamut) <= margin * tolerance   for every pixel p,
+    minimise    phi(v) = 1/2 mean_p ΔE00(x_p, x0_p)^2 + colour term   (solver.objective)
+    subject to  x_p(v) in the gamut for every pixel p,  v within its bounds,
 
-with v inside its bounds (language.md, "Bounds").  ΔE00 from the original is
-the CIEDE2000 quadratic form at the original pixels (solver/metric.py); the
-colour term (``colour_cost`` rho, ``// ddr: weight`` w_i, scale s_i = the
-colour's own size) makes weights count and picks one answer when the picture
-cannot tell two colours apart (rank deficiency).
+and solves it by sequential quadratic programming with a trust region:
 
-The constraint enters as a one-sided quadratic penalty ``mu/2 mean_p
-max(0, ΔE00(x_p, gamut) - margin*tol)^2`` whose weight grows geometrically
-(continuation), with one Gauss-Newton step per value of mu:
+1. at the current colours, the Gauss-Newton model of phi (monomial-space
+   Gram matrices, no pixels x variables array) and the gamut constraints of
+   the pixels that are outside or within ``near`` of a facet, linearised:
+   ``N_f (x_p + J_p dz) <= h_f`` (solver.constraints);
+2. the step is the exact solution of that QP inside the bounds and the trust
+   region (least-distance programming via NNLS); rows are added by cutting
+   planes: pixels the step would push out (predicted by one Jacobian-vector
+   product) join and the QP is solved again;
+3. the trial colours are rendered (one sparse product) and judged with the
+   true CIEDE2000 gamut error: accepted if they reduce the violation, or
+   keep it and reduce phi (a filter); otherwise the trust region shrinks.
 
-- the Gauss-Newton matrix of the change term is ``sum_cc' G_c^T K_cc' G_c'``
-  with ``K = A^T diag(M^T Q_p M) A`` computed once (monomial space), that of
-  the penalty the same over the active pixels only, whose ΔE00 gradient is
-  ``(ΔE00 / |d|) d / |d|`` with ``d = x - proj(x)`` (the distance to a convex
-  set is differentiable outside it with gradient ``d / |d|``);
-- columns are scaled by the square roots of the diagonal (a light of 2000
-  and a reflectance of 1e-6 become comparable), a Levenberg-Marquardt term
-  ``lambda I`` handles rank deficiency, and the step is the exact minimiser
-  of the model inside the bounds (BVLS on its Cholesky factor);
-- a backtracking line search on the merit (change + penalty + colour term)
-  makes sure it never rises.
-
-It stops when every pixel is within ``stop * tolerance`` and the merit no
-longer improves; ``fit`` then verifies the rounded values.
+Column scaling (the QP works in variables scaled by the model's diagonal, so
+a light of 2000 and a reflectance of 1e-6 are alike), damping (a relative
+ridge for rank deficiency; the colour term also fixes the split between
+colours the picture cannot tell apart) and bounds (box rows of the QP) are
+part of step 2.  The fit stops when every pixel is within ``stop *
+tolerance`` and phi no longer improves; ``fit`` then verifies the rounded
+values.  Devices whose gamut is not a polytope fall back to ``solver.penalty``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_factor, cho_solve, solve_triangular
-from scipy.optimize import lsq_linear
 
-from solver.metric import device_metric
-from solver.report import GamutState
+from solver import penalty
+from solver.constraints import InfeasibleStep, halfspaces, pixel_rows, solve_qp
+from solver.objective import COLOUR_COST, Objective
+from solver.report import INSIDE_TOL, GamutState
 
 
 @dataclass
 class Options:
-    margin: float = 0.5  # the penalty aims at ΔE00 <= margin * tolerance (room for rounding)
-    stop: float = 0.9  # stop once every pixel is within stop * tolerance and progress is small
-    mu0: float = 10.0  # first penalty weight (relative to the change term, per pixel)
-    mu_growth: float = 10.0
-    mu_max: float = 1e6
-    colour_cost: float = 1e-2  # rho: cost of a 100% change of one colour channel, per unit weight
-    damping: float = 1e-6  # first Levenberg-Marquardt lambda on the scaled normal matrix
-    min_progress: float = 1e-2  # relative merit decrease below which a feasible fit stops
-    max_backtracks: int = 12
-    armijo: float = 1e-4
+    stop: float = 0.9  # done once every pixel is within stop * tolerance and phi settles
+    margin: float = 0.5  # the violation measure counts ΔE00 above margin * tolerance
+    colour_cost: float = COLOUR_COST
+    near: float = 1e-3  # pixels within this facet slack (device units) join the constraints
+    max_rows: int = 4000  # constraint rows per QP round (the most violated first)
+    cut_rounds: int = 2  # extra QP solves with the rows a step would violate
+    min_progress: float = 1e-3  # relative decrease of phi below which a feasible fit stops
+    max_rejections: int = 6
+    damping: float = 1e-9  # relative ridge on the scaled Gauss-Newton matrix
+    fallback_mu: float = 1e4  # penalty weight of the step used when the QP has no solution
 
 
-class Objective:
-    """The merit and its Gauss-Newton model at the current values."""
+class Step:
+    """The constrained Gauss-Newton step at one iterate, for any trust region."""
 
-    def __init__(self, problem, device, options: Options, tolerance: float, counted: np.ndarray):
-        self.problem, self.device, self.options = problem, device, options
-        self.counted = counted
-        self.target = options.margin * tolerance
-        N = problem.pixel_count
-        self.Q = device_metric(device, problem.x0)  # (N, 3, 3) ΔE00^2 per device change
-        self.K_change = problem.channel_grams(self.Q) / N
-        z0 = problem.z0
-        scale = np.where(_is_reflectance(problem), 1.0, np.maximum(np.abs(z0).max(axis=1), 1e-6))
-        self.colour_weights = options.colour_cost * problem.weights / scale ** 2  # (V,)
-        self.z0 = z0
+    def __init__(self, problem, objective: Objective, gamut, z, state: GamutState,
+                 counted: np.ndarray, options: Options):
+        self.problem, self.gamut, self.options = problem, gamut, options
+        self.z, self.state, self.counted = z, state, counted
+        self.G = problem.monomial_derivatives(z)
+        self.H, self.g = objective.model(z, self.G)
+        self.scale = np.sqrt(np.maximum(np.diag(self.H), 0.0))
+        self.keys = np.zeros(0, dtype=np.int64)
+        self.rows = np.zeros((0, self.H.shape[0]))
+        self.rhs = np.zeros(0)
+        near = np.flatnonzero(counted & (state.slack > -options.near))
+        self._add(near, gamut.facet_slacks(state.x[near]), -options.near)
 
-    def active(self, state: GamutState):
-        """Pixels beyond the target: indices, residuals and ΔE00 gradients in device space."""
-        de = state.de[state.outside]
-        keep = (de > self.target) & self.counted[state.outside]
-        index = state.outside[keep]
-        d = state.x[index] - state.projected[keep]
-        dist2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-        gradient = (de[keep] / dist2)[:, None] * d
-        return index, de[keep] - self.target, gradient
+    def _add(self, pixels: np.ndarray, slacks: np.ndarray, threshold: float) -> int:
+        """Add rows for (pixel, facet) pairs with slack above ``threshold`` (worst first)."""
+        normals, offsets = self.gamut.normals, self.gamut.offsets
+        p, f = np.nonzero(slacks > threshold)
+        keys = pixels[p] * len(offsets) + f
+        fresh = ~np.isin(keys, self.keys)
+        p, f, keys = p[fresh], f[fresh], keys[fresh]
+        if len(keys) > self.options.max_rows:
+            # the most violated rows; ties broken by key, so the choice is deterministic
+            top = np.lexsort((keys, -slacks[p, f]))[: self.options.max_rows]
+            p, f, keys = p[top], f[top], keys[top]
+        if not len(keys):
+            return 0
+        pixel = pixels[p]
+        current = np.einsum("nj,nj->n", self.state.x[pixel], normals[f]) - offsets[f]
+        self.rows = np.vstack([self.rows, pixel_rows(self.problem, self.G, normals, pixel, f)])
+        self.rhs = np.concatenate([self.rhs, -current])
+        self.keys = np.concatenate([self.keys, keys])
+        return len(keys)
 
-    def merit(self, z: np.ndarray, state: GamutState, mu: float) -> float:
-        N = self.problem.pixel_count
-        e = state.x - self.problem.x0
-        change = 0.5 * np.einsum("na,nab,nb->", e, self.Q, e) / N
-        _, residual, _ = self.active(state)
-        colour = 0.5 * float(np.sum(self.colour_weights[:, None] * (z - self.z0) ** 2))
-        return float(change + 0.5 * mu * np.dot(residual, residual) / N + colour)
+    def solve(self, radius: float) -> np.ndarray:
+        """(V, 3) the step within the bounds and the trust region ``|D dz|_inf <= radius``."""
+        problem, z = self.problem, self.z
+        reach = radius / np.maximum(self.scale, 1e-300)
+        lower = np.maximum((problem.lower - z).ravel(), -reach)
+        upper = np.minimum((problem.upper - z).ravel(), reach)
+        counted = np.flatnonzero(self.counted)
+        for round_ in range(self.options.cut_rounds + 1):
+            try:
+                dz = solve_qp(self.H, self.g, self.rows, self.rhs, lower, upper,
+                              self.options.damping)
+            except InfeasibleStep:
+                return self._fallback(lower, upper)
+            if round_ == self.options.cut_rounds:
+                break
+            # pixels the linearised step would push out: only those whose slack
+            # bound (slack + |dx|, slack is 1-Lipschitz) allows it are checked
+            dx = problem.jvp(self.G, dz.reshape(z.shape))[counted]
+            bound = self.state.slack[counted] + np.sqrt(np.einsum("ij,ij->i", dx, dx))
+            maybe = np.flatnonzero(bound > INSIDE_TOL)
+            predicted = self.state.x[counted[maybe]] + dx[maybe]
+            out = np.flatnonzero(self.gamut.slack(predicted) > INSIDE_TOL)
+            if not len(out) or not self._add(counted[maybe[out]],
+                                             self.gamut.facet_slacks(predicted[out]), INSIDE_TOL):
+                break
+        return dz.reshape(z.shape)
 
-    def model(self, z: np.ndarray, state: GamutState, mu: float):
-        """(H (3V, 3V), g (3V,)): Gauss-Newton matrix and gradient of the merit."""
-        problem, N = self.problem, self.problem.pixel_count
-        G = problem.monomial_derivatives(z)
-        e = state.x - problem.x0
-        g = problem.vjp(G, np.einsum("nab,nb->na", self.Q, e) / N)
-        K = self.K_change
-        index, residual, gradient = self.active(state)
-        if len(index):
-            g = g + problem.vjp(G, (mu / N) * residual[:, None] * gradient, rows=index)
-            rows = np.zeros(N, dtype=bool)
-            rows[index] = True
-            outer = np.einsum("ni,nj->nij", gradient, gradient)
-            # index is increasing (state.outside is), the order channel_grams expects
-            K = K + (mu / N) * problem.channel_grams(outer, rows)
-        H = problem.gauss_newton(G, K)
-        colour = np.repeat(self.colour_weights, 3)
-        H[np.diag_indices_from(H)] += colour
-        g = g.ravel() + colour * (z - self.z0).ravel()
-        return H, g
+    def _fallback(self, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        """The linearised gamut cannot be reached here: a penalised step instead."""
+        options = penalty.Options(mu0=self.options.fallback_mu, margin=0.0)
+        penalised = penalty.Penalised(_Fixed(self.H, self.g, self.problem), 0.0, options,
+                                      self.counted)
+        H, g = penalised.model(self.z, self.state, options.mu0)
+        return penalty.bounded_step(H, g, lower, upper, 1e-9).reshape(self.z.shape)
 
 
-def _is_reflectance(problem) -> np.ndarray:
-    """(V,) true where the colour is bounded above like a reflectance."""
-    return np.isfinite(problem.upper).all(axis=1)
+class _Fixed:
+    """An Objective stand-in that returns an already computed model."""
+
+    def __init__(self, H, g, problem):
+        self.H, self.g, self.problem = H, g, problem
+
+    def model(self, z, G):
+        return self.H.copy(), self.g.copy()
 
 
-def bounded_step(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                 damping: float) -> np.ndarray:
-    """Minimise ``g.s + s.H.s/2 + damping |D s|^2/2`` over ``lower <= s <= upper``.
-
-    Columns are scaled by ``D = sqrt(diag H)`` (Marquardt); the bounded
-    problem is solved exactly by BVLS on the Cholesky factor of the scaled,
-    damped matrix.
-    """
-    d = np.sqrt(np.maximum(np.diag(H), 0.0))
-    top = d.max(initial=0.0)
-    if top == 0.0:
-        return np.zeros_like(g)
-    d = np.maximum(d, 1e-12 * top)
-    Hs = H / np.outer(d, d)
-    Hs[np.diag_indices_from(Hs)] += damping
-    gs = g / d
-    lo, hi = lower * d, upper * d
-    factor = cho_factor(Hs, lower=False)
-    y = -cho_solve(factor, gs)
-    if np.all(y >= lo) and np.all(y <= hi):
-        return y / d
-    R = np.triu(factor[0])
-    rhs = -solve_triangular(R, gs, trans="T")
-    y = lsq_linear(R, rhs, bounds=(lo, hi), method="bvls", tol=1e-12).x
-    return np.clip(y, lo, hi) / d
+def violation(state: GamutState, counted: np.ndarray, threshold: float) -> float:
+    """Mean over pixels of the CIEDE2000 beyond ``threshold``: the filter's h."""
+    de = state.de[counted]
+    return float(np.maximum(de - threshold, 0.0).sum() / max(len(de), 1))
 
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
           target: str, counted: np.ndarray, **options):
     """Iterate from the render-time values; returns (z, reason for stopping)."""
-    del target  # the moving/fixed choice belongs to the paper's method
+    gamut = halfspaces(device)
+    if gamut is None:
+        return penalty.solve(problem, device, recorder, state, tolerance=tolerance,
+                             max_iter=max_iter, target=target, counted=counted)
     options = Options(**options)
-    objective = Objective(problem, device, options, tolerance, counted)
-    z, mu, damping = problem.z0, options.mu0, options.damping
-    merit = objective.merit(z, state, mu)
+    objective = Objective(problem, device, options.colour_cost)
+    if state.slack is None:
+        state = GamutState.of(device, state.x, gamut)
+    threshold, done = options.margin * tolerance, options.stop * tolerance
+    z = problem.z0
+    phi, h = objective.value(z), violation(state, counted, threshold)
+    radius = np.inf
     for iteration in range(1, max_iter + 1):
-        H, g = objective.model(z, state, mu)
-        dz = bounded_step(H, g, (problem.lower - z).ravel(), (problem.upper - z).ravel(), damping)
-        slope = float(g @ dz)
-        t = 1.0
-        for _ in range(options.max_backtracks):
-            trial_z = problem.clip(z + t * dz.reshape(z.shape))
-            trial_state = GamutState.of(device, problem.pixels(trial_z))
-            trial_merit = objective.merit(trial_z, trial_state, mu)
-            if trial_merit <= merit + options.armijo * t * min(slope, 0.0):
+        step = Step(problem, objective, gamut, z, state, counted, options)
+        feasible = state.de[counted].max(initial=0.0) <= done
+        for rejection in range(options.max_rejections):
+            if feasible and rejection == 2:
+                return z, "converged"  # in gamut; the picture change no longer improves
+            dz = step.solve(radius)
+            trial_z = problem.clip(z + dz)
+            trial = GamutState.of(device, problem.pixels(trial_z), gamut, previous=state,
+                                  exact_above=-options.near)
+            trial_phi, trial_h = objective.value(trial_z), violation(trial, counted, threshold)
+            worst = trial.de[counted].max(initial=0.0)
+            if (trial_h < (1.0 - 1e-3) * h or (trial_h <= h and trial_phi < phi)
+                    or (worst <= done and trial_phi < phi)):
                 break
-            t *= 0.5
+            size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
+            radius = 0.25 * size
         else:
-            return z, (f"stalled: no step lowers the merit after {iteration - 1} iterations "
-                       f"(mu {mu:.3g})")
-        damping = max(damping * 0.1, 1e-12) if t == 1.0 else min(damping * 10.0, 1e6)
-        step = float(np.linalg.norm(trial_z - z))
-        progress = (merit - trial_merit) / max(merit, 1e-300)
-        z, state = trial_z, trial_state
-        recorder.record(iteration, state, step)
-        worst = state.de[counted].max(initial=0.0)
-        if worst <= options.stop * tolerance and (progress < options.min_progress
-                                                  or mu >= options.mu_max):
+            return z, (f"stalled after {iteration - 1} iterations: no step within the trust "
+                       f"region lowers the gamut error or the picture change")
+        size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
+        radius = max(radius, 2.0 * size) if np.isfinite(radius) else radius
+        progress = (phi - trial_phi) / max(phi, 1e-300)
+        recorder.record(iteration, trial, float(np.linalg.norm(trial_z - z)))
+        z, state, phi, h = trial_z, trial, trial_phi, trial_h
+        if worst <= done and 0.0 <= progress < options.min_progress:
             return z, "converged"
-        mu = min(mu * options.mu_growth, options.mu_max)
-        merit = objective.merit(z, state, mu)
-    return z, f"stalled: the tolerance was not reached in {max_iter} iterations"
+    return z, f"the tolerance was not reached in {max_iter} iterations"

@@ -6,11 +6,13 @@ reached at all, runs one of the methods, and verifies the answer *after*
 ``quantize`` (the values the rewritten scene will have) with the true
 CIEDE2000 gamut error:
 
-- ``method="ddr"`` (default, ``solver.ddr``): least picture change subject to
-  the gamut, by a penalty continuation with bounded, damped Gauss-Newton
-  steps and a line search;
+- ``method="ddr"`` (default, ``solver.ddr``): least perceptual picture change
+  subject to the gamut, by sequential quadratic programming (linearised
+  facet constraints, bounds, trust region);
 - ``method="paper"`` (``solver.paper``): Glassner et al. 1995, with
-  ``target="moving"`` or ``target="fixed"``.
+  ``target="moving"`` or ``target="fixed"``;
+- ``method="penalty"`` (``solver.penalty``): penalty continuation, the
+  prototype's method made perceptual and bounded (for comparison).
 
 docs/solver.md explains the methods and gives their benchmark figures.
 """
@@ -60,9 +62,9 @@ class FitResult:
 class Recorder:
     """Appends an ``IterationRecord`` per iteration and calls the callback.
 
-    Picture change is measured on a fixed sample of pixels for intermediate
-    records (``report.CHANGE_SAMPLE``); ``fit`` re-measures the last record on
-    every pixel.
+    Picture change is measured on a fixed sample of pixels
+    (``report.CHANGE_SAMPLE``); ``fit`` re-measures the last record after
+    quantizing.
     """
 
     def __init__(self, problem, device, tolerance: float, start: float,
@@ -71,9 +73,9 @@ class Recorder:
         self.change = PictureChange(device, problem.x0)
         self.history: list[IterationRecord] = []
 
-    def make(self, iteration: int, state: GamutState, step: float, full: bool) -> IterationRecord:
+    def make(self, iteration: int, state: GamutState, step: float) -> IterationRecord:
         summary = state.summary(self.tolerance)
-        change = self.change.full(state.x) if full else self.change.sampled(state.x)
+        change = self.change(state.x)
         return IterationRecord(
             iteration=iteration, seconds=time.perf_counter() - self.start,
             max_de=summary.max_de, mean_de=summary.mean_de, fraction_out=summary.fraction_out,
@@ -82,7 +84,7 @@ class Recorder:
             step=float(step))
 
     def record(self, iteration: int, state: GamutState, step: float) -> IterationRecord:
-        record = self.make(iteration, state, step, full=False)
+        record = self.make(iteration, state, step)
         self.history.append(record)
         if self.callback is not None:
             self.callback(record)
@@ -90,12 +92,12 @@ class Recorder:
 
 
 def _methods():
-    from solver import ddr, paper
+    from solver import ddr, paper, penalty
 
-    return {"ddr": ddr.solve, "paper": paper.solve}
+    return {"ddr": ddr.solve, "paper": paper.solve, "penalty": penalty.solve}
 
 
-METHODS = ("ddr", "paper")
+METHODS = ("ddr", "paper", "penalty")
 TARGETS = ("moving", "fixed")
 
 
@@ -113,12 +115,13 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
         raise ValueError(f"unknown target {target!r}; known: {', '.join(TARGETS)}")
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance!r}")
+    from solver.constraints import halfspaces
     from solver.problem import Problem
 
     start = time.perf_counter()
     problem = Problem.build(expressions, scene, device)
     recorder = Recorder(problem, device, tolerance, start, callback)
-    state = GamutState.of(device, problem.x0)
+    state = GamutState.of(device, problem.x0, halfspaces(device))
     recorder.record(0, state, 0.0)
     initial = state.summary(tolerance)
     symbols = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
@@ -127,7 +130,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
         values = problem.values(z)
         if recorder.history:
             last = recorder.history[-1]
-            recorder.history[-1] = recorder.make(last.iteration, final_state, last.step, full=True)
+            recorder.history[-1] = recorder.make(last.iteration, final_state, last.step)
         return FitResult(
             status=status, message=message, values=values,
             colors={symbols[s].name: values[s].copy() for s in problem.columns},
@@ -150,7 +153,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     if quantize is not None:
         values = np.asarray(quantize(values), dtype=np.float64)
         z = values[problem.columns]
-    final = GamutState.of(device, problem.pixels(z))
+    final = GamutState.of(device, problem.pixels(z), halfspaces(device))
     if len(stuck):
         return result("infeasible", _infeasible_message(problem, final, stuck, tolerance), z, final)
     if final.max_de <= tolerance:

@@ -22,6 +22,17 @@ import scipy.sparse as sp
 MIN_GROUP_ROWS = 32
 
 
+def _unique_rows(indices: np.ndarray, base: int):
+    """np.unique(indices, axis=0, return_inverse=True), fast when the rows fit one int64 key."""
+    k = indices.shape[1]
+    if base ** k < 2 ** 62:
+        keys = indices.astype(np.int64) @ (np.int64(base) ** np.arange(k - 1, -1, -1, dtype=np.int64))
+        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+        return indices[first], inverse.ravel()
+    patterns, inverse = np.unique(indices, axis=0, return_inverse=True)
+    return patterns, inverse.ravel()
+
+
 class RowPatterns:
     """The rows of a csr matrix ``A`` (N x K) grouped by their sparsity pattern."""
 
@@ -38,8 +49,7 @@ class RowPatterns:
             if k == 0:
                 continue
             positions = A.indptr[rows][:, None] + np.arange(k)
-            patterns, inverse = np.unique(A.indices[positions], axis=0, return_inverse=True)
-            inverse = inverse.ravel()
+            patterns, inverse = _unique_rows(A.indices[positions], A.shape[1])
             sizes = np.bincount(inverse, minlength=len(patterns))
             order = np.argsort(inverse, kind="stable")
             starts = np.concatenate(([0], np.cumsum(sizes)))

@@ -21,6 +21,11 @@ import numpy as np
 #: Relative forward-difference step of the CIELAB Jacobian.
 LAB_STEP = 1e-6
 
+#: ``device_metric`` evaluates the form once per cell of this size (device units):
+#: a rendered picture has a few thousand distinct colours at this resolution, and
+#: the form varies by a few percent across a cell.
+CELL = 1.0 / 1024.0
+
 
 def lab_metric(Lab: np.ndarray) -> np.ndarray:
     """(..., 3, 3): the CIEDE2000 quadratic form at CIELAB colours ``Lab`` (..., 3)."""
@@ -69,7 +74,21 @@ def lab_jacobian(device, x: np.ndarray, Lab: np.ndarray) -> np.ndarray:
 
 
 def device_metric(device, x: np.ndarray) -> np.ndarray:
-    """(N, 3, 3): ``J^T Q_Lab J``, squared CIEDE2000 per device-space change at ``x``."""
-    Lab = device.to_lab(x)
-    J = lab_jacobian(device, x, Lab)
-    return np.einsum("nai,nab,nbj->nij", J, lab_metric(Lab), J)
+    """(N, 3, 3): ``J^T Q_Lab J``, squared CIEDE2000 per device-space change at ``x``.
+
+    Computed once per cell of size ``CELL`` (at the cell's centre), so the
+    result does not depend on the order of the pixels.
+    """
+    cells = np.round(x / CELL).astype(np.int64)
+    low = cells.min(axis=0, initial=0)
+    span = cells.max(axis=0, initial=0) - low + 1
+    if float(np.prod(span.astype(np.float64))) < 2.0 ** 62:
+        keys = ((cells[:, 0] - low[0]) * span[1] + (cells[:, 1] - low[1])) * span[2] + (cells[:, 2] - low[2])
+        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    else:
+        _, first, inverse = np.unique(cells, axis=0, return_index=True, return_inverse=True)
+    centres = cells[first] * CELL
+    Lab = device.to_lab(centres)
+    J = lab_jacobian(device, centres, Lab)
+    Q = np.einsum("nai,nab->nib", J, lab_metric(Lab))
+    return np.einsum("nib,nbj->nij", Q, J)[inverse.ravel()]

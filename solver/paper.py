@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from solver.constraints import halfspaces
 from solver.report import GamutState
 
 #: Relative eigenvalue cutoff of the pseudo-inverse (on J^T J, i.e. 1e-6 on singular values).
@@ -47,6 +48,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
     fixed_targets = state.x.copy()
     fixed_targets[state.outside] = state.projected
     z = problem.z0
+    gamut = halfspaces(device)
     for iteration in range(1, max_iter + 1):
         if state.de[counted].max(initial=0.0) <= tolerance:
             return z, "converged"
@@ -62,7 +64,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         new_z = problem.clip(z + dz)
         step = float(np.linalg.norm(new_z - z))
         z = new_z
-        state = GamutState.of(device, problem.pixels(z))
+        state = GamutState.of(device, problem.pixels(z), gamut)
         recorder.record(iteration, state, step)
         if step == 0.0:
             return z, f"the paper's step is zero after {iteration} iterations"

@@ -135,15 +135,16 @@ class Problem:
             powers[:, s, :] = own
         return out
 
+    # The device matrix M is applied in monomial space, (A m) M^T = A (m M^T):
+    # a (monomials x 3) product instead of a (pixels x 3) one.
+
     def pixels(self, z: np.ndarray) -> np.ndarray:
         """(N, 3) device-space pixels at the variable values ``z``."""
-        working = self.A @ self.monomial_values(self.values(z))
-        return working @ self.M.T + self.b
+        return self.A @ (self.monomial_values(self.values(z)) @ self.M.T) + self.b
 
     def jvp(self, G: np.ndarray, dz: np.ndarray) -> np.ndarray:
         """(N, 3) device-space change of the pixels for a variable change ``dz`` (V, 3)."""
-        dmono = np.einsum("kic,ic->kc", G, dz)
-        return (self.A @ dmono) @ self.M.T
+        return self.A @ (np.einsum("kic,ic->kc", G, dz) @ self.M.T)
 
     def vjp(self, G: np.ndarray, u: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
         """(V, 3): ``J^T u`` for device-space pixel cotangents ``u`` (N, 3).
@@ -151,9 +152,8 @@ class Problem:
         ``rows`` (indices) restricts the sum to those pixels (``u`` then has one
         row per index).
         """
-        working = u @ self.M  # (., 3): M^T u_p per pixel
         A = self.A if rows is None else self.A[rows]
-        per_monomial = A.T @ working  # (M, 3)
+        per_monomial = (A.T @ u) @ self.M  # (M, 3)
         return np.einsum("kic,kc->ic", G, per_monomial)
 
     def gauss_newton(self, G: np.ndarray, K: np.ndarray) -> np.ndarray:

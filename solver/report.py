@@ -12,9 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: Picture change in the intermediate history records is measured on at most
-#: this many pixels (a fixed stride through the image); the last record uses all.
+#: Picture change in the history records is measured on at most this many
+#: pixels (a fixed stride through the image): a full CIEDE2000 pass over 640x480
+#: pixels would cost more than an iteration.  bench/ measures final pictures in full.
 CHANGE_SAMPLE = 16384
+
+#: Facet slack above which a pixel is outside (``device.contains``'s tolerance).
+INSIDE_TOL = 1e-9
 
 
 @dataclass
@@ -33,17 +37,50 @@ class GamutState:
 
     x: np.ndarray
     de: np.ndarray  # (N,) ΔE00 to the gamut, 0 inside
-    outside: np.ndarray  # (n,) indices of the pixels outside the gamut
+    outside: np.ndarray  # (n,) increasing indices of the pixels outside the gamut
     projected: np.ndarray  # (n, 3) their projections
+    slack: np.ndarray | None = None  # (N,) max facet slack (> 0 outside), an upper bound deep inside
 
     @classmethod
-    def of(cls, device, x: np.ndarray) -> "GamutState":
-        outside = np.flatnonzero(~device.contains(x))
+    def of(cls, device, x: np.ndarray, gamut=None, previous: "GamutState | None" = None,
+           exact_above: float = -np.inf) -> "GamutState":
+        """The gamut error of ``x``.
+
+        ``gamut``: ``constraints.halfspaces(device)``; then one product finds
+        the outside pixels and the slacks are kept for the constraints.  With
+        ``previous`` (the state of nearby pixels), slacks are recomputed only
+        where the bound ``previous.slack + |x - previous.x|`` (slack is
+        1-Lipschitz) exceeds ``exact_above``; elsewhere that bound is kept:
+        those pixels are certainly inside, deeper than ``-exact_above``.
+        """
+        slack = distance = None
+        if gamut is None:
+            outside = np.flatnonzero(~device.contains(x))
+        elif previous is None or previous.slack is None:
+            slack = gamut.slack(x)
+            outside = np.flatnonzero(slack > INSIDE_TOL)
+        else:
+            moved = x - previous.x
+            distance = np.sqrt(np.einsum("ij,ij->i", moved, moved))
+            slack = previous.slack + distance
+            exact = np.flatnonzero((distance > 0) & (slack > exact_above))
+            slack[exact] = gamut.slack(x[exact])
+            outside = np.flatnonzero(slack > INSIDE_TOL)
         de = np.zeros(len(x))
-        projected = device.project(x[outside]) if len(outside) else np.zeros((0, 3))
-        if len(outside):
-            de[outside] = device.delta_e(x[outside], projected)
-        return cls(x=x, de=de, outside=outside, projected=projected)
+        projected = np.zeros((len(outside), 3))
+        todo = np.ones(len(outside), dtype=bool)
+        if slack is not None and previous is not None and len(outside) and len(previous.outside):
+            # pixels that did not move keep their projection and ΔE00
+            where = np.searchsorted(previous.outside, outside)
+            where = np.minimum(where, len(previous.outside) - 1)
+            same = (previous.outside[where] == outside) & (distance[outside] == 0)
+            projected[same] = previous.projected[where[same]]
+            de[outside[same]] = previous.de[outside[same]]
+            todo = ~same
+        if todo.any():
+            projected[todo] = device.project(x[outside[todo]])
+            de[outside[todo]] = device.delta_e(x[outside[todo]], projected[todo])
+        return cls(x=x, de=de, outside=outside, projected=projected, slack=slack)
 
     @property
     def max_de(self) -> float:
@@ -56,23 +93,21 @@ class GamutState:
 
 
 class PictureChange:
-    """CIEDE2000 of pictures from the original one (device.to_lab of both, unclipped)."""
+    """CIEDE2000 of pictures from the original one (device.to_lab of both, unclipped),
+    measured on a fixed sample of at most ``sample`` pixels (every k-th pixel)."""
 
     def __init__(self, device, x0: np.ndarray, sample: int = CHANGE_SAMPLE):
         from solver.colorimetry import delta_E_2000
 
         self._delta_E = delta_E_2000
         self.device = device
-        self.lab0 = device.to_lab(x0)
         stride = max(1, -(-len(x0) // sample))
         self.sample = np.arange(0, len(x0), stride)
+        self.lab0 = device.to_lab(x0[self.sample])
 
-    def full(self, x: np.ndarray) -> np.ndarray:
-        """(N,) ΔE00 of every pixel from the original."""
-        return self._delta_E(self.device.to_lab(x), self.lab0)
-
-    def sampled(self, x: np.ndarray) -> np.ndarray:
-        return self._delta_E(self.device.to_lab(x[self.sample]), self.lab0[self.sample])
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """ΔE00 from the original of the sampled pixels of ``x`` (N, 3)."""
+        return self._delta_E(self.device.to_lab(x[self.sample]), self.lab0)
 
 
 def pixel_position(index: int, width: int) -> str:

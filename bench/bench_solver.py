@@ -1,0 +1,188 @@
+"""Error against run time of the solver's methods on the example scenes.
+
+For every example scene x device x method it runs ``solver.fit`` (with the
+rounding ``quantize`` of the CLI) and prints:
+
+- the gamut error (max ΔE00 to the gamut) after each iteration with its time;
+- iterations and seconds to reach the tolerance, final status;
+- the final change of the picture (mean and 95th percentile ΔE00 from the
+  original) next to the lower bound given by per-pixel projection;
+
+and writes a plot of max ΔE00 against solver time to
+``bench/results/solver_error_vs_time.png``.  Solver seconds are the median of
+``--repeat`` runs (the machine is shared and noisy).  Renders are cached in
+``bench/results/cache`` (git-ignored).
+
+    python bench/bench_solver.py --size 640x480 --repeat 3
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import ddrlang  # noqa: E402
+from renderer import render  # noqa: E402
+from renderer.expressions import PixelExpressions  # noqa: E402
+from solver import fit  # noqa: E402
+from solver.devices import get as get_device  # noqa: E402
+
+RESULTS = ROOT / "bench" / "results"
+METHODS = {"paper-moving": dict(method="paper", target="moving"),
+           "paper-fixed": dict(method="paper", target="fixed"),
+           "penalty": dict(method="penalty"),
+           "ddr": dict(method="ddr")}
+
+
+def load(path: Path, width: int, height: int):
+    scene = ddrlang.load(path, width=width, height=height)
+    cache = RESULTS / "cache" / f"{path.stem}_{width}x{height}.npz"
+    if cache.exists() and cache.stat().st_mtime > path.stat().st_mtime:
+        return scene, PixelExpressions.load(cache)
+    expressions = render(scene, width, height)
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    expressions.save(cache)
+    return scene, expressions
+
+
+def quantizer(scene, expressions):
+    from ddrlang.rewrite import written_value
+
+    columns = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
+
+    def quantize(values):
+        out = np.array(values, dtype=np.float64, copy=True)
+        for s, symbol in enumerate(columns):
+            if symbol.is_variable:
+                out[s] = written_value(symbol, out[s])
+        return out
+    return quantize
+
+
+def lower_bound(scene, expressions, device):
+    """Per-pixel projection: the least picture change any answer could have (mean, p95)."""
+    x = device.to_device(expressions.evaluate_flat(), scene.working_space)
+    de = device.delta_e(x)
+    return float(de.mean()), float(np.percentile(de, 95))
+
+
+def picture_change(scene, expressions, device, values):
+    """(mean, p95) CIEDE2000 of every pixel of the fitted picture from the original."""
+    from solver.colorimetry import delta_E_2000
+
+    before = device.to_lab(device.to_device(expressions.evaluate_flat(), scene.working_space))
+    after = device.to_lab(device.to_device(expressions.evaluate_flat(values), scene.working_space))
+    de = delta_E_2000(after, before)
+    return float(de.mean()), float(np.percentile(de, 95))
+
+
+def run(scene, expressions, device, method: str, repeat: int, tolerance: float, max_iter: int):
+    seconds, result = [], None
+    for _ in range(repeat):
+        result = fit(expressions, scene, device, tolerance=tolerance, max_iter=max_iter,
+                     quantize=quantizer(scene, expressions), **METHODS[method])
+        seconds.append(result.seconds)
+    reached = next((r for r in result.history if r.max_de <= tolerance), None)
+    return dict(result=result, seconds=statistics.median(seconds),
+                change=picture_change(scene, expressions, device, result.values),
+                reach_iter=None if reached is None else reached.iteration,
+                reach_seconds=None if reached is None else reached.seconds)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", default="640x480")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--devices", default="srgb,printer")
+    parser.add_argument("--methods", default=",".join(METHODS))
+    parser.add_argument("--scenes", default="", help="comma-separated example names (default all)")
+    parser.add_argument("--tolerance", type=float, default=0.5)
+    parser.add_argument("--max-iter", type=int, default=50)
+    parser.add_argument("--history", action="store_true", help="print every iteration")
+    args = parser.parse_args(argv)
+    width, height = (int(v) for v in args.size.split("x"))
+    paths = sorted((ROOT / "examples").glob("*.ddr"))
+    if args.scenes:
+        wanted = set(args.scenes.split(","))
+        paths = [p for p in paths if p.stem in wanted]
+    rows, curves = [], {}
+    for path in paths:
+        t0 = time.perf_counter()
+        scene, expressions = load(path, width, height)
+        print(f"# {path.stem}: {len(expressions.monomials)} monomials, "
+              f"{expressions.coefficients.nnz} nonzeros (load/render {time.perf_counter() - t0:.1f} s)",
+              flush=True)
+        for device_name in args.devices.split(","):
+            device = get_device(device_name)
+            bound = lower_bound(scene, expressions, device)
+            for method in args.methods.split(","):
+                out = run(scene, expressions, device, method, args.repeat, args.tolerance,
+                          args.max_iter)
+                result = out["result"]
+                curves[(path.stem, device_name, method)] = [(r.seconds, r.max_de) for r in result.history]
+                last = result.history[-1]
+                rows.append([path.stem, device_name, method, result.status, result.iterations,
+                             f"{out['seconds']:.2f}",
+                             "-" if out["reach_iter"] is None else str(out["reach_iter"]),
+                             "-" if out["reach_seconds"] is None else f"{out['reach_seconds']:.2f}",
+                             f"{result.initial.max_de:.2f}", f"{last.max_de:.3f}",
+                             f"{100 * last.fraction_out:.2f}",
+                             f"{out['change'][0]:.2f} / {out['change'][1]:.2f}",
+                             f"{bound[0]:.2f} / {bound[1]:.2f}"])
+                print("| " + " | ".join(str(c) for c in rows[-1]) + " |", flush=True)
+                if args.history:
+                    for r in result.history:
+                        print(f"    iter {r.iteration:3d} {r.seconds:6.3f} s  max {r.max_de:8.3f}  "
+                              f"mean {r.mean_de:7.4f}  out {100 * r.fraction_out:6.2f}%  "
+                              f"change {r.picture_change_mean:6.2f}/{r.picture_change_p95:6.2f}  "
+                              f"step {r.step:.3g}")
+    header = ["scene", "device", "method", "status", "iters", "solver s (median)",
+              "iters to tol", "s to tol", "max ΔE00 start", "max ΔE00 end", "% out end",
+              "change mean / p95", "lower bound mean / p95"]
+    print()
+    print(f"## {args.size}, tolerance {args.tolerance}, median of {args.repeat} runs")
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for row in rows:
+        print("| " + " | ".join(str(c) for c in row) + " |")
+    plot(curves, args.tolerance, RESULTS / "solver_error_vs_time.png")
+
+
+def plot(curves, tolerance, path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = sorted({(scene, device) for scene, device, _ in curves})
+    columns = 4
+    rows = -(-len(panels) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(4 * columns, 3 * rows), squeeze=False)
+    for ax, (scene, device) in zip(axes.ravel(), panels):
+        for (s, d, method), points in sorted(curves.items()):
+            if (s, d) == (scene, device):
+                t, e = zip(*points)
+                ax.semilogy(t, np.maximum(e, 1e-3), "o-", ms=3, label=method)
+        ax.axhline(tolerance, color="grey", lw=0.8, ls=":")
+        ax.set_title(f"{scene} / {device}", fontsize=9)
+        ax.set_xlabel("solver time (s)", fontsize=8)
+        ax.set_ylabel("max ΔE00 to gamut", fontsize=8)
+        ax.legend(fontsize=7)
+    for ax in axes.ravel()[len(panels):]:
+        ax.axis("off")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    print(f"\nplot written to {path.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

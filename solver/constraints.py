@@ -1,0 +1,124 @@
+"""The gamut as linear inequalities, linearised pixel constraints, and the QP step.
+
+Both kinds of device gamut are convex polytopes in device space,
+``{x : N x <= h}``: a monitor's unit cube (6 faces) and a printer's hull
+(``device.polytope``, 60 facets for FOGRA39).  A pixel ``x_p(z)`` is in
+gamut when ``N_f x_p(z) <= h_f`` for every facet f; linearised at z,
+
+    N_f (x_p + J_p dz) <= h_f,
+
+a linear inequality in the step dz whose row ``N_f J_p`` is
+``(N_f M)_c (A_p G_c)`` (``solver.problem``).  The step of ``solver.ddr``
+minimises the Gauss-Newton model of the picture change subject to these
+rows and to box bounds: a strictly convex QP with few unknowns (3 per
+colour) and many, mostly redundant, rows.  ``solve_qp`` solves it exactly
+as a least-distance program, by Lawson and Hanson's reduction to
+non-negative least squares (Lawson & Hanson, *Solving Least Squares
+Problems*, 1974, ch. 23), whose cost grows with the number of rows only
+through matrix-vector products.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import cho_factor, cho_solve, solve_triangular
+from scipy.optimize import nnls
+
+#: Rows per chunk when computing facet slacks of many pixels (fits in cache).
+CHUNK = 1 << 13
+
+
+class Halfspaces:
+    """A gamut ``{x : N x <= h}`` with unit outward normals N (F, 3)."""
+
+    def __init__(self, normals: np.ndarray, offsets: np.ndarray, unit_cube: bool = False):
+        self.normals = np.asarray(normals, dtype=np.float64)
+        self.offsets = np.asarray(offsets, dtype=np.float64)
+        self.unit_cube = unit_cube
+
+    def facet_slacks(self, x: np.ndarray) -> np.ndarray:
+        """(n, F) ``N_f x - h_f`` of device colours ``x`` (n, 3)."""
+        return x @ self.normals.T - self.offsets
+
+    def slack(self, x: np.ndarray) -> np.ndarray:
+        """(n,) ``max_f N_f x - h_f``: > 0 outside; inside, minus the distance to the
+        nearest facet plane.  1-Lipschitz in x (unit normals)."""
+        if self.unit_cube:
+            return np.maximum(x.max(axis=1) - 1.0, -x.min(axis=1))
+        out = np.empty(len(x))
+        for start in range(0, len(x), CHUNK):
+            slacks = x[start:start + CHUNK] @ self.normals.T
+            slacks -= self.offsets
+            out[start:start + CHUNK] = slacks.max(axis=1)
+        return out
+
+
+def halfspaces(device) -> Halfspaces | None:
+    """The device gamut as linear inequalities, or None if it is not a known polytope."""
+    if device.kind == "monitor":
+        eye = np.eye(3)
+        return Halfspaces(np.vstack([eye, -eye]), np.concatenate([np.ones(3), np.zeros(3)]),
+                          unit_cube=True)
+    polytope = getattr(device, "polytope", None)
+    if polytope is None:
+        return None
+    return Halfspaces(polytope.normals, polytope.offsets)
+
+
+def pixel_rows(problem, G: np.ndarray, normals: np.ndarray, pixels: np.ndarray,
+               facets: np.ndarray) -> np.ndarray:
+    """(n, 3V): rows ``N_f J_p`` of the linearised constraints for pairs (pixels[k], facets[k])."""
+    unique, where = np.unique(pixels, return_inverse=True)
+    A = problem.A[unique]
+    NM = normals @ problem.M  # (F, 3): facet normals in working channels
+    rows = np.empty((len(pixels), G.shape[1], 3))
+    for c in range(3):
+        rows[:, :, c] = (A @ G[:, :, c])[where] * NM[facets, c][:, None]
+    return rows.reshape(len(pixels), -1)
+
+
+class InfeasibleStep(Exception):
+    """The linearised constraints and the box have no common point."""
+
+
+def solve_qp(H: np.ndarray, g: np.ndarray, rows: np.ndarray, rhs: np.ndarray,
+             lower: np.ndarray, upper: np.ndarray, damping: float = 1e-9) -> np.ndarray:
+    """argmin ``g.s + s.H.s/2`` s.t. ``rows @ s <= rhs`` and ``lower <= s <= upper``.
+
+    Columns are scaled by ``D = sqrt(diag H)`` and ``damping`` (relative) is
+    added to the diagonal so that a rank-deficient H still gives a unique
+    step.  With ``H = R^T R`` and ``u = R s + R^-T g`` the problem is the
+    least-distance program ``min |u|`` s.t. ``E u >= f``, solved by NNLS on
+    ``[E^T; f^T]``.  Raises InfeasibleStep.
+    """
+    d = np.sqrt(np.maximum(np.diag(H), 0.0))
+    top = d.max(initial=0.0)
+    if top == 0.0:
+        raise InfeasibleStep("no variable moves any pixel")
+    d = np.maximum(d, 1e-9 * top)
+    Hs = H / np.outer(d, d)
+    Hs[np.diag_indices_from(Hs)] += damping
+    gs = g / d
+    factor = cho_factor(Hs, lower=False)
+    R = np.triu(factor[0])
+    free = -cho_solve(factor, gs)  # the unconstrained minimiser, scaled
+    n = len(g)
+    eye = np.eye(n)
+    bounded_above, bounded_below = np.isfinite(upper), np.isfinite(lower)
+    C = np.vstack([rows / d, eye[bounded_above], -eye[bounded_below]])
+    b = np.concatenate([rhs, (upper * d)[bounded_above], -(lower * d)[bounded_below]])
+    # C y <= b with y = R^-1 u + free:  (-C R^-1) u >= C free - b
+    E = -solve_triangular(R, C.T, trans="T").T  # C R^-1 = (R^-T C^T)^T
+    f = C @ free - b
+    if np.all(f <= 0):
+        return free / d
+    scale = max(np.abs(E).max(initial=0.0), np.abs(f).max(initial=0.0), 1e-300)
+    system = np.vstack([E.T, f[None, :]]) / scale
+    target = np.zeros(n + 1)
+    target[n] = 1.0
+    w, _ = nnls(system, target, maxiter=50 * (n + 1) + 10 * system.shape[1])
+    residual = system @ w - target
+    if residual[n] > -1e-10:
+        raise InfeasibleStep("the linearised gamut constraints cannot all be met")
+    u = -residual[:n] / residual[n]
+    y = solve_triangular(R, u) + free
+    return y / d
