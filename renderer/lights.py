@@ -53,11 +53,15 @@ def unshadowed(shapes, point: np.ndarray, rays: LightRays, stats=None) -> np.nda
     if stats is not None:
         stats["shadow_rays"] = stats.get("shadow_rays", 0) + len(point)
     open_rays = np.arange(len(point))
+    origin, direction, reach = point, rays.direction, rays.distance - SHADOW_TOLERANCE
     for shape in shapes:
         if open_rays.size == 0:
             break
-        t, _ = shape.intersect(point[open_rays], rays.direction[open_rays], SHADOW_TOLERANCE)
-        blocked = t < rays.distance[open_rays] - SHADOW_TOLERANCE
-        visible[open_rays[blocked]] = False
-        open_rays = open_rays[~blocked]
+        t, _ = shape.intersect(origin, direction, SHADOW_TOLERANCE)
+        blocked = t < reach
+        if blocked.any():  # keep testing only the rays still open
+            visible[open_rays[blocked]] = False
+            keep = ~blocked
+            open_rays, origin, direction, reach = (open_rays[keep], origin[keep],
+                                                   direction[keep], reach[keep])
     return visible

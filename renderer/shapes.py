@@ -100,11 +100,12 @@ class SphereShape(Transformed):
         half_chord2 = radius2 - oc2 + closest ** 2
         hit = ~((oc2 >= radius2) & (closest < EPSILON)) & (half_chord2 > EPSILON)
         half_chord = np.sqrt(np.where(hit, half_chord2, 0.0))
-        depths = np.stack([closest - half_chord, closest + half_chord], axis=1)
-        world = depths if length is None else depths / length[:, None]
-        valid = (hit[:, None] & (depths > DEPTH_TOLERANCE) & (depths < MAX_DISTANCE)
-                 & (world > t_min))
-        t, _ = _first_valid(np.where(valid, world, np.inf))
+        t = np.full(len(origin), np.inf)
+        # the far root first, so that the near one, where valid, overwrites it
+        for depth in (closest + half_chord, closest - half_chord):
+            world = depth if length is None else depth / length
+            valid = hit & (depth > DEPTH_TOLERANCE) & (depth < MAX_DISTANCE) & (world > t_min)
+            t = np.where(valid, world, t)
         return t, None
 
     def normal(self, point, part):
