@@ -6,8 +6,11 @@ import numpy as np
 import pytest
 
 import ddrlang
-from renderer import render
+from ddrlang.scene import Box, Color, Cylinder, Object, Plane, Sphere, Texture, Triangle
+from renderer import polynomial, render
 from renderer.expressions import PixelExpressions
+from renderer.render import MIN_ISECT_DEPTH
+from renderer.shapes import make_shape
 
 # ``renderer.render`` is the exported function; the module behind it:
 tracer_module = importlib.import_module("renderer.render")
@@ -190,3 +193,76 @@ def test_save_and_load_keep_the_expressions(tmp_path):
     assert loaded.monomials == expressions.monomials
     assert loaded.symbol_names == expressions.symbol_names
     np.testing.assert_array_equal(loaded.evaluate(), expressions.evaluate())
+
+
+# -- shapes and polynomials, without a parser ------------------------------------------
+
+def _translate(x, y, z):
+    m = np.eye(4)
+    m[:3, 3] = [x, y, z]
+    return m
+
+
+def _scale(x, y, z):
+    return np.diag([x, y, z, 1.0])
+
+
+SHAPE_CASES = [
+    # shape, transform, expected t along +z from (0,0,-5), expected normal (unflipped)
+    (Sphere(np.zeros(3), 1.0), np.eye(4), 4.0, [0, 0, -1]),
+    (Sphere(np.zeros(3), 1.0), _scale(1, 1, 2), 3.0, [0, 0, -1]),              # ellipsoid
+    (Plane(np.array([0.0, 0.0, 1.0]), 2.0), np.eye(4), 7.0, [0, 0, 1]),
+    (Plane(np.array([0.0, 0.0, 1.0]), 2.0), _translate(0, 0, -1), 6.0, [0, 0, 1]),
+    (Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), _translate(0, 0, 1), 5.0, [0, 0, -1]),
+    (Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), _scale(1, 1, 3), 2.0, [0, 0, -1]),
+    (Cylinder(np.array([0.0, 0, -1]), np.array([0.0, 0, 1]), 0.5), np.eye(4), 4.0, [0, 0, -1]),
+    (Cylinder(np.array([-1.0, 0, 0]), np.array([1.0, 0, 0]), 0.5), np.eye(4), 4.5, [0, 0, -1]),
+    (Triangle(np.array([-1.0, -1, 0]), np.array([1.0, -1, 0]), np.array([0.0, 1, 0])), np.eye(4),
+     5.0, [0, 0, 1]),
+]
+
+
+@pytest.mark.parametrize("shape,transform,t_expected,normal_expected", SHAPE_CASES,
+                         ids=[f"{type(c[0]).__name__}-{i}" for i, c in enumerate(SHAPE_CASES)])
+def test_each_shape_kind_hits_where_geometry_says(shape, transform, t_expected, normal_expected):
+    intersector = make_shape(Object(shape, transform, Texture()))
+    origin = np.array([[0.0, 0.0, -5.0], [0.0, 40.0, -5.0]])  # the second ray misses
+    direction = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    t, part = intersector.intersect(origin, direction, MIN_ISECT_DEPTH)
+    assert t[0] == pytest.approx(t_expected, abs=1e-12)
+    if not isinstance(shape, Plane):
+        assert t[1] == np.inf
+    point = origin[:1] + t[:1, None] * direction[:1]
+    normal = intersector.normal(point, None if part is None else part[:1])
+    np.testing.assert_allclose(normal[0], normal_expected, atol=1e-12)
+
+
+@pytest.mark.parametrize("shape", [Sphere(np.zeros(3), 1.0),
+                                   Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
+                                   Cylinder(np.array([0.0, -1, 0]), np.array([0.0, 1, 0]), 1.0)])
+def test_a_ray_leaving_a_surface_does_not_hit_it_again(shape):
+    intersector = make_shape(Object(shape, np.eye(4), Texture()))
+    origin = np.array([[0.0, 0.0, -1.0]])  # on the surface, leaving it
+    t, _ = intersector.intersect(origin, np.array([[0.0, 0.0, -1.0]]), MIN_ISECT_DEPTH)
+    assert t[0] == np.inf
+    t, _ = intersector.intersect(origin, np.array([[0.0, 0.0, 1.0]]), MIN_ISECT_DEPTH)
+    assert t[0] == pytest.approx(2.0)  # going in, it finds the far side
+
+
+def test_open_cylinders_have_no_caps():
+    capped = make_shape(Object(Cylinder(np.zeros(3), np.array([0.0, 0, 1]), 1.0), np.eye(4), Texture()))
+    open_ = make_shape(Object(Cylinder(np.zeros(3), np.array([0.0, 0, 1]), 1.0, open=True),
+                              np.eye(4), Texture()))
+    origin, direction = np.array([[0.2, 0.0, -3.0]]), np.array([[0.0, 0.0, 1.0]])
+    assert capped.intersect(origin, direction, MIN_ISECT_DEPTH)[0][0] == pytest.approx(3.0)
+    assert open_.intersect(origin, direction, MIN_ISECT_DEPTH)[0][0] == np.inf
+
+
+def test_colour_products_expand_into_sorted_monomials():
+    pigment = Color(((0.5, 3), (2.0, 1)))
+    light = Color(((1.0, 2),))
+    product = polynomial.multiply(polynomial.from_color(pigment), polynomial.from_color(light),
+                                  polynomial.from_color(pigment))
+    assert product == {(2, 3, 3): 0.25, (1, 2, 3): 2.0, (1, 1, 2): 4.0}
+    assert polynomial.multiply() == polynomial.ONE
+    assert polynomial.from_color(Color()) == {}
