@@ -1,0 +1,222 @@
+"""solver.fit: the interface of CONTRACTS.md section 5 and the behaviour of each method."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fit_cases import build, colour, ramp, spheres_case
+from solver import fit
+from solver.devices import get
+
+METHODS = [dict(method="ddr"), dict(method="paper", target="moving"),
+           dict(method="paper", target="fixed"), dict(method="penalty")]
+METHOD_IDS = ["ddr", "paper-moving", "paper-fixed", "penalty"]
+
+
+@pytest.fixture(scope="module")
+def srgb():
+    return get("srgb")
+
+
+@pytest.fixture(scope="module")
+def printer():
+    return get("printer")
+
+
+@pytest.fixture(scope="module")
+def spheres():
+    return spheres_case(48, 36)
+
+
+def finite_everywhere(result) -> bool:
+    numbers = [result.values.ravel()] + [np.asarray(v) for v in result.colors.values()]
+    for record in result.history:
+        numbers.append(np.array([record.seconds, record.max_de, record.mean_de, record.fraction_out,
+                                 record.picture_change_mean, record.picture_change_p95, record.step]))
+    text = result.message.lower()
+    return all(np.isfinite(n).all() for n in numbers) and "nan" not in text and " inf" not in text
+
+
+@pytest.mark.parametrize("options", METHODS, ids=METHOD_IDS)
+def test_every_method_returns_a_complete_result(spheres, srgb, options):
+    expressions, scene = spheres
+    result = fit(expressions, scene, srgb, max_iter=30, **options)
+    assert result.status in {"converged", "stalled", "infeasible"}
+    assert result.values.shape == expressions.values.shape
+    assert set(result.colors) == {"Lamp", "Red", "Green", "Floor"}
+    assert result.history[0].iteration == 0 and result.history[0].step == 0
+    assert [r.iteration for r in result.history] == list(range(result.iterations + 1))
+    assert all(a.seconds <= b.seconds for a, b in zip(result.history, result.history[1:]))
+    assert result.initial.max_de == pytest.approx(result.history[0].max_de)
+    assert result.final.max_de == pytest.approx(result.history[-1].max_de)
+    assert finite_everywhere(result)
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_default_method_converges_within_tolerance(spheres, device_name):
+    expressions, scene = spheres
+    device = get(device_name)
+    result = fit(expressions, scene, device)
+    assert result.status == "converged", result.message
+    x = device.to_device(expressions.evaluate_flat(result.values))
+    assert device.delta_e(x).max() <= 0.5
+    assert result.iterations <= 15
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_default_method_ends_with_no_more_gamut_error_than_the_paper(spheres, device_name):
+    expressions, scene = spheres
+    device = get(device_name)
+    ours = fit(expressions, scene, device)
+    paper = fit(expressions, scene, device, method="paper", max_iter=50)
+    assert ours.final.max_de <= paper.final.max_de + 1e-9
+
+
+def test_paper_moving_target_keeps_in_gamut_pixels_in_its_least_squares(spheres, srgb):
+    """One paper step is pinv(J) dP with dP = 0 on in-gamut rows: compare with dense lstsq."""
+    expressions, scene = spheres
+    result = fit(expressions, scene, srgb, method="paper", max_iter=1)
+    from solver.problem import Problem
+
+    problem = Problem.build(expressions, scene, srgb)
+    x = problem.x0
+    dx = srgb.project(x) - x
+    G = problem.monomial_derivatives(problem.z0)
+    J = np.stack([problem.jvp(G, np.eye(len(problem.z0) * 3)[j].reshape(-1, 3)).ravel()
+                  for j in range(len(problem.z0) * 3)], axis=1)
+    dz = np.linalg.lstsq(J, dx.ravel(), rcond=None)[0].reshape(-1, 3)
+    expected = problem.clip(problem.z0 + dz)
+    assert np.allclose(result.values[problem.columns], expected, rtol=1e-6, atol=1e-9)
+
+
+@pytest.mark.parametrize("options", METHODS, ids=METHOD_IDS)
+def test_bounds_are_respected_exactly(spheres, printer, options):
+    expressions, scene = spheres
+    result = fit(expressions, scene, printer, max_iter=20, **options)
+    for name, value in result.colors.items():
+        lower, upper = scene.colors[name].bounds()
+        assert np.all(value >= lower) and np.all(value <= upper), name
+
+
+def test_locked_and_constant_colours_never_move(printer):
+    n = 48 * 36
+    pixels = np.arange(n)
+    colours = [colour("Lamp", 1.4, "light"), colour("Logo", (0.9, 0.05, 0.05), locked=True),
+               colour("Wall", (0.2, 0.6, 0.9)), colour("amb", 1.0, "ambient_light", declared=False)]
+    regions = [(pixels[: n // 2], [(("Lamp", "Logo"), ramp(n // 2, 0.2, 0.9)), (("amb", "Logo"), 0.1)]),
+               (pixels[n // 2:], [(("Lamp", "Wall"), ramp(n - n // 2, 0.2, 0.9))])]
+    expressions, scene = build(colours, regions, 48, 36)
+    result = fit(expressions, scene, printer)
+    assert set(result.colors) == {"Lamp", "Wall"}
+    for s, sid in enumerate(expressions.symbol_ids):
+        if not scene.symbols[sid].is_variable:
+            assert np.array_equal(result.values[s], expressions.values[s])
+
+
+def test_a_heavier_weight_moves_a_colour_less(printer):
+    def case(weight):
+        n = 40 * 30
+        pixels = np.arange(n)
+        colours = [colour("Lamp", 1.3, "light"), colour("Skin", (0.95, 0.3, 0.1), weight=weight)]
+        return build(colours, [(pixels, [(("Lamp", "Skin"), ramp(n, 0.3, 0.9))])], 40, 30)
+
+    moves = []
+    for weight in (1.0, 100.0):
+        expressions, scene = case(weight)
+        result = fit(expressions, scene, printer)
+        assert result.status == "converged"
+        moves.append(np.abs(result.colors["Skin"] - scene.colors["Skin"].value).sum())
+    assert moves[1] < 0.5 * moves[0]
+
+
+def test_quantize_is_applied_and_verified(spheres, srgb):
+    expressions, scene = spheres
+    calls = []
+
+    def two_digits(values):
+        calls.append(values.copy())
+        return np.round(values, 2)
+
+    result = fit(expressions, scene, srgb, quantize=two_digits)
+    assert calls, "quantize was not called"
+    assert np.array_equal(result.values, np.round(calls[-1], 2))
+    x = srgb.to_device(expressions.evaluate_flat(result.values))
+    assert result.final.max_de == pytest.approx(srgb.delta_e(x).max(), abs=1e-12)
+    assert (result.status == "converged") == (result.final.max_de <= 0.5)
+
+
+def test_callback_sees_every_iteration(spheres, srgb):
+    expressions, scene = spheres
+    seen = []
+    result = fit(expressions, scene, srgb, callback=seen.append)
+    assert [r.iteration for r in seen] == [r.iteration for r in result.history]
+
+
+def test_results_are_deterministic_and_stable_under_tiny_perturbations(spheres, printer):
+    from ddrlang.rewrite import written_value
+
+    expressions, scene = spheres
+    first = fit(expressions, scene, printer)
+    again = fit(expressions, scene, printer)
+    assert np.array_equal(first.values, again.values)
+    perturbed = expressions.coefficients.copy()
+    perturbed.data = perturbed.data * (1 + 1e-12)
+    expressions_2 = type(expressions)(**{**expressions.__dict__, "coefficients": perturbed})
+    second = fit(expressions_2, scene, printer)
+    for name in first.colors:
+        symbol = scene.colors[name]
+        assert np.array_equal(written_value(symbol, first.colors[name]),
+                              written_value(symbol, second.colors[name])), name
+
+
+def test_unknown_method_or_target_is_an_error(spheres, srgb):
+    expressions, scene = spheres
+    with pytest.raises(ValueError, match="unknown method"):
+        fit(expressions, scene, srgb, method="newton")
+    with pytest.raises(ValueError, match="unknown target"):
+        fit(expressions, scene, srgb, method="paper", target="sliding")
+
+
+def test_stalled_message_names_pixels_and_colours(spheres, printer):
+    expressions, scene = spheres
+    result = fit(expressions, scene, printer, method="paper", target="fixed", max_iter=3)
+    assert result.status == "stalled"
+    assert "pixels" in result.message and "worst ΔE00" in result.message
+    assert "Lamp" in result.message
+
+
+SCENE = """
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+#declare Lamp  = rgb <1.3, 1.25, 1.2>;
+#declare Red   = rgb <0.95, 0.02, 0.02>;
+#declare Floor = rgb 0.5;
+camera { location <0, 1.5, -5>  look_at <0, 0.7, 0>  angle 40 }
+light_source { <3, 9, -7> color Lamp }
+background { color rgb 0.05 }
+sphere { <0, 0.9, 0>, 0.9  pigment { color Red } finish { ambient 0.1 diffuse 0.65 phong 0.5 } }
+plane  { y, 0  pigment { color Floor } finish { reflection 0.2 } }
+"""
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_a_rendered_scene_fits_and_its_rewrite_verifies(device_name):
+    import ddrlang
+    from ddrlang.rewrite import written_value
+    from renderer import render
+
+    device = get(device_name)
+    scene = ddrlang.parse(SCENE, width=64, height=48)
+    expressions = render(scene)
+    columns = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
+
+    def quantize(values):
+        return np.array([written_value(s, v) if s.is_variable else v
+                         for s, v in zip(columns, values)])
+
+    result = fit(expressions, scene, device, quantize=quantize)
+    assert result.status == "converged", result.message
+    text = ddrlang.rewrite(SCENE, scene, result.colors)
+    again = ddrlang.parse(text, width=64, height=48)
+    pixels = device.to_device(render(again).evaluate_flat(), again.working_space)
+    assert device.delta_e(pixels).max() <= 0.5
