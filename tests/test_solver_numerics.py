@@ -1,0 +1,104 @@
+"""The solver's numerical building blocks against plain dense references."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.optimize import minimize
+
+from fit_cases import spheres_case
+from solver.colorimetry import delta_E_2000
+from solver.constraints import halfspaces, solve_qp
+from solver.devices import get
+from solver.gram import RowPatterns
+from solver.metric import lab_metric
+from solver.problem import Problem
+
+
+@pytest.fixture(scope="module", params=["srgb", "printer"])
+def problem(request):
+    expressions, scene = spheres_case(24, 18)
+    return Problem.build(expressions, scene, get(request.param))
+
+
+def dense_jacobian(problem, z):
+    """(N*3, 3V) by central differences of problem.pixels."""
+    columns = []
+    for j in range(z.size):
+        step = np.zeros(z.size)
+        step[j] = 1e-6
+        plus = problem.pixels(z + step.reshape(z.shape))
+        minus = problem.pixels(z - step.reshape(z.shape))
+        columns.append(((plus - minus) / 2e-6).ravel())
+    return np.stack(columns, axis=1)
+
+
+def test_jacobian_vector_products_match_finite_differences(problem):
+    z = problem.z0 * 0.9 + 0.01
+    J = dense_jacobian(problem, z)
+    G = problem.monomial_derivatives(z)
+    dz = np.linspace(-1, 1, z.size).reshape(z.shape)
+    assert np.allclose(problem.jvp(G, dz).ravel(), J @ dz.ravel(), rtol=1e-6, atol=1e-8)
+    u = np.cos(np.arange(problem.pixel_count * 3)).reshape(-1, 3)
+    assert np.allclose(problem.vjp(G, u).ravel(), J.T @ u.ravel(), rtol=1e-6, atol=1e-7)
+
+
+def test_gauss_newton_matrix_in_monomial_space_equals_dense_JtQJ(problem):
+    z = problem.z0
+    J = dense_jacobian(problem, z).reshape(problem.pixel_count, 3, -1)
+    metric = np.einsum("ni,nj->nij", *(2 * [np.sin(np.arange(problem.pixel_count * 3)
+                                                    ).reshape(-1, 3)])) + np.eye(3)
+    K = problem.channel_grams(metric)
+    H = problem.gauss_newton(problem.monomial_derivatives(z), K)
+    dense = np.einsum("nai,nab,nbj->ij", J, metric, J)
+    assert np.allclose(H, dense, rtol=1e-6, atol=1e-8 * np.abs(dense).max())
+
+
+def test_row_pattern_grams_equal_sparse_products():
+    rng = np.random.default_rng(0)
+    base = sp.random(400, 9, density=0.4, random_state=1, format="csr")
+    repeated = [sp.csr_matrix(base[:20].toarray() * rng.random((20, 1))) for _ in range(30)]
+    A = sp.vstack([base] + repeated).tocsr()
+    weights = rng.random((A.shape[0], 3))
+    rows = rng.random(A.shape[0]) > 0.4
+    patterns = RowPatterns(A)
+    assert patterns.groups and len(patterns.rest_rows)
+    grams = patterns.gram(weights, rows)
+    for i in range(3):
+        expected = (A.T @ sp.diags(weights[:, i] * rows) @ A).toarray()
+        assert np.allclose(grams[i], expected, rtol=1e-12, atol=1e-12)
+
+
+def test_lab_metric_is_the_local_form_of_ciede2000():
+    rng = np.random.default_rng(2)
+    Lab = np.column_stack([rng.uniform(1, 99, 500), rng.uniform(-90, 90, 500), rng.uniform(-90, 90, 500)])
+    Lab[:10, 1:] = 0.0  # greys
+    d = rng.normal(size=Lab.shape) * 1e-4
+    quadratic = np.sqrt(np.einsum("ni,nij,nj->n", d, lab_metric(Lab), d))
+    assert np.allclose(quadratic, delta_E_2000(Lab, Lab + d), rtol=1e-3)
+
+
+def test_qp_step_matches_a_general_solver():
+    rng = np.random.default_rng(3)
+    n = 6
+    B = rng.normal(size=(n, n))
+    H, g = B @ B.T + 0.1 * np.eye(n), rng.normal(size=n)
+    rows, rhs = rng.normal(size=(25, n)), rng.random(25) * 0.3
+    lower, upper = np.full(n, -0.5), np.full(n, np.inf)
+    upper[0] = 0.2
+    step = solve_qp(H, g, rows, rhs, lower, upper)
+    reference = minimize(lambda s: g @ s + 0.5 * s @ H @ s, np.zeros(n), jac=lambda s: g + H @ s,
+                         constraints=[{"type": "ineq", "fun": lambda s: rhs - rows @ s,
+                                       "jac": lambda s: -rows}],
+                         bounds=[(-0.5, 0.2)] + [(-0.5, None)] * (n - 1), method="SLSQP",
+                         options={"ftol": 1e-15, "maxiter": 500}).x
+    assert np.allclose(step, reference, atol=1e-6)
+    assert np.all(rows @ step <= rhs + 1e-12)
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "p3", "printer"])
+def test_halfspaces_agree_with_the_device_gamut(device_name):
+    device = get(device_name)
+    gamut = halfspaces(device)
+    x = np.random.default_rng(4).uniform(-0.2, 1.2, size=(5000, 3))
+    assert np.array_equal(gamut.slack(x) <= 1e-9, device.contains(x))
