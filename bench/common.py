@@ -98,6 +98,23 @@ def peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def traced_peak_mib(fn) -> float:
+    """Peak of the memory ``fn()`` allocates through Python and numpy (``tracemalloc``),
+    above what was allocated when it started.  Run apart from the timed runs: tracing
+    slows allocation down."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        tracemalloc.reset_peak()
+        base = tracemalloc.get_traced_memory()[0]
+        fn()
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return (peak - base) / 2**20
+
+
 def run_worker(module: str, request: dict, timeout: float = 1800.0) -> dict:
     """Run ``python -m module --worker JSON`` in a fresh process; its last stdout line is JSON.
 
@@ -107,7 +124,9 @@ def run_worker(module: str, request: dict, timeout: float = 1800.0) -> dict:
                           cwd=ROOT, capture_output=True, text=True, timeout=timeout)
     lines = [line for line in proc.stdout.splitlines() if line.strip()]
     if proc.returncode != 0 or not lines:
-        raise RuntimeError(f"worker {module} {request} failed (exit {proc.returncode}):\n"
+        errors = [line for line in proc.stderr.splitlines() if line.strip()]
+        last = errors[-1] if errors else f"exit {proc.returncode}, no output"
+        raise RuntimeError(f"{last}\n(worker {module} {request}, exit {proc.returncode})\n"
                            f"{proc.stderr[-3000:]}")
     return json.loads(lines[-1])
 

@@ -1,11 +1,12 @@
 """How ddrc scales: time and peak memory of render, evaluate and solve against
 the pixel count, the number of colour variables and ``max_trace_level``.
 
-Every stage runs in a fresh Python process (``--worker``), so its peak
-resident set (``resource.getrusage(...).ru_maxrss``) belongs to that stage
-alone.  We report the increase of the peak over the process's peak just before
-the stage (imports and inputs loaded), and the stage's median wall time over
-``repeats`` runs inside the worker.  The render stage saves its
+Every stage runs in a fresh Python process (``--worker``), its inputs loaded
+and imports warm: the stage's median wall time over ``repeats`` runs, then one
+more run under ``tracemalloc`` for the peak memory the stage allocates (Python
+and numpy allocations above what was live when it started; tracing is kept
+out of the timed runs because it slows allocation).  The process's peak
+resident set (``ru_maxrss``, imports included) is reported beside it.  The render stage saves its
 PixelExpressions to a temporary ``.npz`` that the evaluate and solve stages
 load.
 
@@ -25,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from bench.common import (EXAMPLES, RESULTS, growth_exponent, machine_info, machine_markdown,
-                          markdown_table, peak_rss_mib, pyplot, quantizer, run_worker, timed)
+                          markdown_table, peak_rss_mib, pyplot, quantizer, run_worker, timed,
+                          traced_peak_mib)
 
 FULL_SIZES = [(320, 240), (640, 480), (1280, 720), (1920, 1080), (3840, 2160)]
 QUICK_SIZES = [(160, 120), (320, 240), (480, 360), (640, 480)]
@@ -88,33 +90,30 @@ def worker(request: dict) -> dict:
     width, height, repeats = request["width"], request["height"], request["repeats"]
     stage = request["stage"]
     scene = ddrlang.parse(text, filename=request["scene"], width=width, height=height)
-    out = {"stage": stage}
     if stage == "render":
         render(scene, 8, 6)  # warm up lazy imports and caches outside the measurement
-        before = peak_rss_mib()
-        t = timed(lambda: render(scene, width, height), repeats)
-        out["peak_mib"] = peak_rss_mib() - before
-        t.result.save(request["expressions"])
-        out.update(monomials=len(t.result.monomials), nnz=int(t.result.coefficients.nnz),
-                   columns=len(t.result.symbol_ids))
+        run = lambda: render(scene, width, height)  # noqa: E731
     else:
         expressions = PixelExpressions.load(request["expressions"])
         if stage == "evaluate":
             expressions.evaluate_flat()
-            before = peak_rss_mib()
-            t = timed(expressions.evaluate_flat, repeats)
-            out["peak_mib"] = peak_rss_mib() - before
+            run = expressions.evaluate_flat
         elif stage == "solve":
             device = get_device(request["device"])
             quantize = quantizer(scene, expressions)
-            before = peak_rss_mib()
-            t = timed(lambda: fit(expressions, scene, device, quantize=quantize), repeats)
-            out["peak_mib"] = peak_rss_mib() - before
-            out.update(status=t.result.status, iterations=t.result.iterations,
-                       max_de=t.result.history[-1].max_de if t.result.history else float("nan"))
+            run = lambda: fit(expressions, scene, device, quantize=quantize)  # noqa: E731
         else:
             raise ValueError(f"unknown stage {stage!r}")
-    out.update(seconds=t.median, runs=t.runs, baseline_mib=before)
+    t = timed(run, repeats)
+    out = {"stage": stage, "seconds": t.median, "runs": t.runs, "peak_mib": traced_peak_mib(run),
+           "maxrss_mib": peak_rss_mib()}
+    if stage == "render":
+        t.result.save(request["expressions"])
+        out.update(monomials=len(t.result.monomials), nnz=int(t.result.coefficients.nnz),
+                   columns=len(t.result.symbol_ids))
+    elif stage == "solve":
+        out.update(status=t.result.status, iterations=t.result.iterations,
+                   max_de=t.result.history[-1].max_de if t.result.history else float("nan"))
     return out
 
 
@@ -186,15 +185,18 @@ def sweep_table(rows: list[dict], key: str, label: str) -> str:
     headers = [label, "monomials", "nnz"]
     for stage in STAGES:
         headers += [f"{stage} s", f"{stage} MiB"]
-    headers += ["solve status (iter)"]
+    headers += ["process peak RSS MiB", "solve status (iter)"]
     table = []
     for row in rows:
         value = f"{row['width']}x{row['height']}" if key == "pixels" else row[key]
         cells = [value, _get(row, "render", "monomials"), _get(row, "render", "nnz")]
         for stage in STAGES:
             cells += [_get(row, stage, "seconds"), _get(row, stage, "peak_mib")]
+        cells.append(max((_get(row, stage, "maxrss_mib") for stage in STAGES
+                          if "maxrss_mib" in row.get(stage, {})), default=float("nan")))
+        errors = [f"{stage}: {row[stage]['error']}" for stage in STAGES if "error" in row.get(stage, {})]
         solve = row.get("solve", {})
-        cells.append(solve.get("error") or f"{solve.get('status', '–')} ({solve.get('iterations', '–')})")
+        cells.append(errors[0] if errors else f"{solve.get('status', '–')} ({solve.get('iterations', '–')})")
         table.append(cells)
     return markdown_table(headers, table)
 
@@ -270,8 +272,8 @@ def report_markdown(result: dict, command: str, info: dict) -> str:
     parts = [f"## Scaling (device {result['device']})",
              f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
              f"Times: median of {result['repeats']} run(s) (solve: {result['solve_repeats']}, "
-             f"evaluate: {max(result['repeats'], 5)}); memory: increase of the peak RSS over the "
-             f"stage, in a fresh process per stage."]
+             f"evaluate: {max(result['repeats'], 5)}), each stage in a fresh process; memory: peak "
+             f"allocated by the stage (tracemalloc, one extra run), and the process's peak RSS."]
     for name, key, label, what in (("pixels", "pixels", "pixels", "saturated.ddr at each size"),
                                    ("variables", "variables", "colour variables",
                                     f"generated scene (lamp, reflecting floor, spheres) at {w}x{h}"),
