@@ -21,9 +21,6 @@ and reflected rays and ``SHADOW_TOLERANCE = 1e-3`` for shadow rays.  Spheres,
 planes and triangles that a transform keeps in their class are moved into world
 space once, as POV-Ray does when it applies ``translate``/``rotate``/uniform
 ``scale`` to the primitive itself.
-
-Deliberately not reproduced: POV-Ray's tie-break between two box faces hit
-within ``1e-6`` of each other (only rays through an edge are affected).
 """
 from __future__ import annotations
 
@@ -34,6 +31,7 @@ from renderer.vectors import dot, norm, normalize
 
 EPSILON = 1e-10
 DEPTH_TOLERANCE = 1e-6
+CLOSE_TOLERANCE = 1e-6
 CONE_TOLERANCE = 1e-9
 MAX_DISTANCE = 1e7
 
@@ -142,7 +140,14 @@ _BOX_NORMALS = np.array([[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1
 
 
 class BoxShape(Transformed):
-    """``box { c1, c2 }``: slab test in object space (boxes.cpp, Box::Intersect)."""
+    """``box { c1, c2 }``: POV-Ray's slab test in object space (boxes.cpp, Box::Intersect).
+
+    Slabs are clipped in the order x, y, z.  For y and z, a face hit within
+    ``CLOSE_TOLERANCE`` of the current entry or exit keeps the current depth
+    and takes the face only if the ray is steeper along the new axis than
+    along the axis of the current face, as POV-Ray does against wrong normals
+    at edges.
+    """
 
     def __init__(self, box: Box, to_world: np.ndarray):
         self._set_transform(to_world)
@@ -152,35 +157,42 @@ class BoxShape(Transformed):
     def intersect(self, origin, direction, t_min):
         p, d = self._ray_to_object(origin, direction)
         n = len(p)
-        t_near = np.zeros(n)
-        t_far = np.full(n, np.inf)
-        side_near = np.zeros(n, dtype=np.int8)
-        side_far = np.zeros(n, dtype=np.int8)
+        rows = np.arange(n)
+        t_near, t_far = np.zeros(n), np.full(n, np.inf)
+        side_near = np.zeros(n, dtype=np.int64)
+        side_far = np.zeros(n, dtype=np.int64)
         miss = np.zeros(n, dtype=bool)
         for axis in range(3):
             da, pa = d[:, axis], p[:, axis]
             moving = np.abs(da) > EPSILON
-            safe = np.where(moving, da, 1.0)
-            t_lo = (self.lower[axis] - pa) / safe
-            t_hi = (self.upper[axis] - pa) / safe
             negative = da < 0
-            near = np.where(negative, t_hi, t_lo)
-            far = np.where(negative, t_lo, t_hi)
-            near_face = np.where(negative, 2 * axis + 1, 2 * axis)
-            far_face = np.where(negative, 2 * axis, 2 * axis + 1)
-            outside = ~moving & ((pa < self.lower[axis]) | (pa > self.upper[axis]))
-            miss |= outside
-            closer_near = moving & (near >= t_near)
-            t_near = np.where(closer_near, near, t_near)
-            side_near = np.where(closer_near, near_face, side_near)
-            closer_far = moving & (far <= t_far)
-            t_far = np.where(closer_far, far, t_far)
-            side_far = np.where(closer_far, far_face, side_far)
-        miss |= (t_near > t_far) | (t_far < DEPTH_TOLERANCE)
+            safe = np.where(moving, da, 1.0)
+            t_lower = (self.lower[axis] - pa) / safe
+            t_upper = (self.upper[axis] - pa) / safe
+            near, far = np.where(negative, t_upper, t_lower), np.where(negative, t_lower, t_upper)
+            near_face = 2 * axis + negative.astype(np.int64)
+            far_face = 2 * axis + 1 - negative.astype(np.int64)
+            miss |= ~moving & ((pa < self.lower[axis]) | (pa > self.upper[axis]))
+            tol = 0.0 if axis == 0 else CLOSE_TOLERANCE
+            # exit face
+            miss |= moving & (far < t_near)
+            clear = moving & (far <= t_far - tol)
+            steeper = np.abs(da) > np.abs(d[rows, side_far // 2])
+            tie = (moving & ~clear & (far <= t_far + tol) & steeper) if axis else False
+            t_far = np.where(clear, far, t_far)
+            side_far = np.where(clear | tie, far_face, side_far)
+            # entry face
+            clear = moving & (near >= t_near + tol)
+            miss |= clear & (near > t_far)
+            steeper = np.abs(da) > np.abs(d[rows, side_near // 2])
+            tie = (moving & ~clear & (near >= t_near - tol) & steeper) if axis else False
+            t_near = np.where(clear, near, t_near)
+            side_near = np.where(clear | tie, near_face, side_near)
+        miss |= t_far < DEPTH_TOLERANCE
         first = ~miss & (t_near > DEPTH_TOLERANCE) & (t_near > t_min)
-        second = ~miss & ~first & (t_far > t_min) & (t_far < MAX_DISTANCE)
+        second = ~miss & ~first & (t_far > t_min)
         t = np.where(first, t_near, np.where(second, t_far, np.inf))
-        part = np.where(first, side_near, side_far)
+        part = np.where(first, side_near, side_far).astype(np.int8)
         return t, part
 
     def normal(self, point, part):

@@ -266,3 +266,14 @@ def test_colour_products_expand_into_sorted_monomials():
     assert product == {(2, 3, 3): 0.25, (1, 2, 3): 2.0, (1, 1, 2): 4.0}
     assert polynomial.multiply() == polynomial.ONE
     assert polynomial.from_color(Color()) == {}
+
+
+@pytest.mark.parametrize("direction,normal", [([2.0, 0.0, 4.0], [0, 0, -1]), ([4.0, 0.0, 2.0], [-1, 0, 0])])
+def test_a_ray_through_a_box_edge_takes_the_face_it_is_steeper_towards(direction, normal):
+    """POV-Ray's CLOSE_TOLERANCE tie-break (boxes.cpp): both faces are hit at the same depth."""
+    box = make_shape(Object(Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), np.eye(4), Texture()))
+    d = np.array([direction]) / np.linalg.norm(direction)
+    origin = np.array([[-1.0, 0.0, -1.0]]) - 3.0 * d  # passes exactly through the edge x=-1, z=-1
+    t, part = box.intersect(origin, d, MIN_ISECT_DEPTH)
+    assert t[0] == pytest.approx(3.0)
+    np.testing.assert_allclose(box.normal(origin + t[:, None] * d, part)[0], normal)
