@@ -27,6 +27,7 @@ from ddrlang.scene import (Box, Camera, Color, ColorSymbol, Cylinder, Finish, Li
                            Plane, Scene, Settings, Span, Sphere, Texture, Triangle)
 
 _DEFAULT_TEXTURE = Texture()
+_HUGE = 1e300  # colours beyond this are treated as overflow
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
 
 
@@ -70,6 +71,7 @@ class Evaluator:
         self.symbols: list[ColorSymbol] = []
         self.colors: dict[str, ColorSymbol] = {}
         self.constants: dict[tuple[float, float, float], int] = {}
+        self.magnitudes: list[float] = []  # max |component| of each symbol
         self.objects: list[Object] = []
         self.lights: list[Light] = []
         self.background = Color()
@@ -88,10 +90,17 @@ class Evaluator:
             "light_source": self.light_source,
             "background": self.background_statement,
         }
+        self._leaf = {
+            "NUMBER": self.number,
+            "VECTOR_LITERAL": self.vector_literal,
+            "NAME": self.name,
+            "X": self.axis,
+            "Y": self.axis,
+            "Z": self.axis,
+            "IMAGE_WIDTH": self.image_size,
+            "IMAGE_HEIGHT": self.image_size,
+        }
         self._expression = {
-            "number": self.number,
-            "vector_literal": self.vector_literal,
-            "name": self.name,
             "vector": self.vector,
             "paren": self.paren,
             "add": self.add,
@@ -101,8 +110,6 @@ class Evaluator:
             "neg": self.neg,
             "rgb": self.rgb,
             "color": self.color,
-            "axis": self.axis,
-            "image_size": self.image_size,
         }
         self._object = {
             "sphere": self.sphere,
@@ -180,6 +187,7 @@ class Evaluator:
         if sid is None:
             sid = len(self.symbols)
             self.symbols.append(ColorSymbol(id=sid, value=np.array(key)))
+            self.magnitudes.append(max(abs(c) for c in key))
             self.constants[key] = sid
         return sid
 
@@ -190,12 +198,11 @@ class Evaluator:
             if isinstance(key, Literal):
                 key = self.constant(key.value)
             merged[key] = merged.get(key, 0.0) + coef
-        color = Color(tuple((coef, sid) for sid, coef in merged.items() if coef != 0.0))
-        with np.errstate(over="ignore", invalid="ignore"):
-            finite = np.all(np.isfinite(color.value(self.symbols)))
-        if not finite:
+        # A bound on the colour's components, to reject overflow (1e300 * rgb 1e300).
+        size = sum(abs(coef) * self.magnitudes[sid] for sid, coef in merged.items())
+        if not size < _HUGE:
             raise self.error(DdrValueError, "the colour is not finite", where)
-        return color
+        return Color(tuple((coef, sid) for sid, coef in merged.items() if coef != 0.0))
 
     def color_of(self, node) -> Color:
         value = self.expr(node)
@@ -223,6 +230,7 @@ class Evaluator:
                                      name=str(name_token), declared=True, literal=literal.span,
                                      multiplier=multiplier, scalar_literal=literal.scalar)
                 self.symbols.append(symbol)
+                self.magnitudes.append(float(np.max(np.abs(symbol.value))))
                 self.colors[symbol.name] = symbol
                 value = ColorValue(((1.0, sid),))
             else:
@@ -328,6 +336,8 @@ class Evaluator:
 
     # ---- expressions ----------------------------------------------------------
     def expr(self, node):
+        if type(node) is Token:
+            return self._leaf[node.type](node)
         try:
             return self._expression[node.data](node)
         except ExpressionError as err:
@@ -347,8 +357,8 @@ class Evaluator:
             return (value, value, value)
         raise self.error(DdrTypeError, f"expected a vector, found {ex.type_name(value)}", node)
 
-    def number(self, node: Tree) -> float:
-        return self.parse_number(node.children[0], node.children[0])
+    def number(self, token: Token) -> float:
+        return self.parse_number(token, token)
 
     def parse_number(self, text: str, where) -> float:
         value = float(text)
@@ -357,15 +367,13 @@ class Evaluator:
                              "(not a finite float64)", where)
         return value
 
-    def vector_literal(self, node: Tree) -> ex.Vector:
-        token = node.children[0]
+    def vector_literal(self, token: Token) -> ex.Vector:
         a, b, c = ("".join(part.split()) for part in token[1:-1].split(","))
         return (self.parse_number(a, token), self.parse_number(b, token),
                 self.parse_number(c, token))
 
-    def name(self, node: Tree):
-        token = node.children[0]
-        name = str(token)
+    def name(self, token: Token):
+        name = token.value
         try:
             return self.env[name]
         except KeyError:
@@ -421,11 +429,11 @@ class Evaluator:
         raise self.error(DdrTypeError, f"expected a colour after '{node.children[0]}', found "
                          f"{ex.type_name(value)}", node.children[1])
 
-    def axis(self, node: Tree) -> ex.Vector:
-        return _AXES[str(node.children[0])]
+    def axis(self, token: Token) -> ex.Vector:
+        return _AXES[token.type]
 
-    def image_size(self, node: Tree) -> float:
-        return float(self.width if node.children[0] == "image_width" else self.height)
+    def image_size(self, token: Token) -> float:
+        return float(self.width if token.type == "IMAGE_WIDTH" else self.height)
 
     # ---- textures -------------------------------------------------------------
     def pigment(self, node: Tree) -> Color:
@@ -440,7 +448,7 @@ class Evaluator:
             children = children[1:]
         changes = {}
         for item in children:
-            key = str(item.children[0])
+            key = item.children[0].value
             if len(item.children) == 1:  # bare `metallic`
                 changes[key] = 1.0
             elif key in _COLOR_FINISH_ITEMS:
@@ -464,13 +472,13 @@ class Evaluator:
             children = children[1:]
         for item in children:
             if item.data == "pigment":
-                texture = replace(texture, pigment=self.pigment(item))
+                texture = Texture(self.pigment(item), texture.finish)
             else:
-                texture = replace(texture, finish=self.finish(item, texture.finish))
+                texture = Texture(texture.pigment, self.finish(item, texture.finish))
         return texture
 
     def declared(self, token: Token, cls, what: str):
-        value = self.name(Tree("name", [token]))
+        value = self.name(token)
         if not isinstance(value, cls):
             raise self.error(DdrTypeError, f"'{token}' is {ex.type_name(value)}, not {what}",
                              token)
@@ -556,6 +564,7 @@ class Evaluator:
             kind = mod.data
             if kind == "transform":
                 obj = _transformed(obj, self.transform(mod))
+                continue
             elif kind == "open":
                 if not (isinstance(obj, Primitive) and isinstance(obj.shape, Cylinder)):
                     raise self.error(DdrValueError, "'open' applies only to a cylinder", mod)
@@ -563,20 +572,20 @@ class Evaluator:
             else:
                 texture = obj.texture or _DEFAULT_TEXTURE
                 if kind == "pigment":
-                    texture = replace(texture, pigment=self.pigment(mod))
+                    texture = Texture(self.pigment(mod), texture.finish)
                 elif kind == "finish":
-                    texture = replace(texture, finish=self.finish(mod, texture.finish))
+                    texture = Texture(texture.pigment, self.finish(mod, texture.finish))
                 else:
                     texture = self.texture(mod)
-                obj = replace(obj, texture=texture)
+                obj = _retextured(obj, texture)
         return obj
 
     def transform(self, node: Tree) -> np.ndarray:
         key, value_node = node.children
         v = self.vector_of(value_node)
-        if key == "translate":
+        if key.type == "TRANSLATE":
             return transforms.translation(v)
-        if key == "rotate":
+        if key.type == "ROTATE":
             return transforms.rotation(v)
         if 0.0 in v:
             self.warn("a scale component of 0 is replaced by 1 (as POV-Ray does)", node)
@@ -594,13 +603,19 @@ class Evaluator:
         return flat
 
 
-_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
 def _transformed(obj, matrix: np.ndarray):
     if isinstance(obj, Primitive):
-        return replace(obj, transform=matrix @ obj.transform)
-    return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children))
+        return Primitive(obj.shape, matrix @ obj.transform, obj.texture, obj.span)
+    return Group(tuple(_transformed(c, matrix) for c in obj.children), obj.texture)
+
+
+def _retextured(obj, texture: Texture):
+    if isinstance(obj, Primitive):
+        return Primitive(obj.shape, obj.transform, texture, obj.span)
+    return Group(obj.children, texture)
 
 
 def _position(where) -> tuple[int, int]:

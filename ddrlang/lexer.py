@@ -14,7 +14,7 @@ import re
 import threading
 
 from lark.exceptions import UnexpectedCharacters
-from lark.lexer import Lexer, Token
+from lark.lexer import Lexer, Token, _regexp_has_newline
 
 from ddrlang.keywords import UNSUPPORTED
 
@@ -50,46 +50,57 @@ class DdrLexer(Lexer):
                 self.keywords[term.pattern.value] = term.name
             else:
                 alternatives.append(f"(?P<{term.name}>{regexp})")
-        self.pattern = re.compile("|".join(alternatives))
+        # Leading blanks are skipped by the same match: half as many matches.
+        self.pattern = re.compile("[ \t\f\r\n]*(?:" + "|".join(alternatives) + ")")
         self.ignore = frozenset(lexer_conf.ignore)
+        self.multiline = frozenset(t.name for t in lexer_conf.terminals
+                                   if _regexp_has_newline(t.pattern.to_regexp()))
 
     def lex(self, text: str):
         keywords = self.keywords
         ignore = self.ignore
+        multiline = self.multiline
         comments = _state.comments = []
         match = self.pattern.match
         new_token = _new_token
         line, line_start, pos, end = 1, 0, 0, len(text)
         while pos < end:
             m = match(text, pos)
-            if m is None:
+            if m is None:  # past the blanks, nothing matches
+                while text[pos] in " \t\f\r\n":
+                    if text[pos] == "\n":
+                        line, line_start = line + 1, pos + 1
+                    pos += 1
                 raise UnexpectedCharacters(text, pos, line, pos - line_start + 1)
             kind = m.lastgroup
-            value = m.group()
-            stop = m.end()
-            newlines = value.count("\n")
+            start, stop = m.start(kind), m.end()
+            if start > pos and text.count("\n", pos, start):
+                line += text.count("\n", pos, start)
+                line_start = text.rfind("\n", pos, start) + 1
+            value = m.group(kind)
+            newlines = value.count("\n") if kind in multiline else 0
             if kind in ignore:
                 if kind == "LINE_COMMENT":
-                    comments.append(new_token(kind, value, pos, line, pos - line_start + 1))
+                    comments.append(new_token(kind, value, start, line, start - line_start + 1))
             else:
                 if kind == "NAME":
                     kind = keywords.get(value, "NAME")
                     if kind == "NAME" and value in UNSUPPORTED:
                         raise UnsupportedKeyword(
-                            new_token(kind, value, pos, line, pos - line_start + 1))
-                elif kind == "SLASH" and text.startswith("/*", pos):  # never closed
-                    raise UnexpectedCharacters(text, pos, line, pos - line_start + 1)
+                            new_token(kind, value, start, line, start - line_start + 1))
+                elif kind == "SLASH" and text.startswith("/*", start):  # never closed
+                    raise UnexpectedCharacters(text, start, line, start - line_start + 1)
                 elif kind == "HASH_DIRECTIVE":
                     raise UnsupportedKeyword(
-                        new_token(kind, value, pos, line, pos - line_start + 1))
+                        new_token(kind, value, start, line, start - line_start + 1))
                 if newlines:
                     end_line = line + newlines
-                    end_column = stop - (text.rfind("\n", pos, stop) + 1) + 1
+                    end_column = stop - (text.rfind("\n", start, stop) + 1) + 1
                 else:
                     end_line, end_column = line, stop - line_start + 1
-                yield new_token(kind, value, pos, line, pos - line_start + 1,
+                yield new_token(kind, value, start, line, start - line_start + 1,
                                 end_line, end_column, stop)
             if newlines:
                 line += newlines
-                line_start = text.rfind("\n", pos, stop) + 1
+                line_start = text.rfind("\n", start, stop) + 1
             pos = stop
