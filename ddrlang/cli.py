@@ -115,20 +115,25 @@ class Progress:
 
 def compile_scene(text: str, filename: str, options: Options, progress: Progress | None = None,
                   want_images: bool = False) -> Outcome:
-    """Parse, render, fit and rewrite one scene.  Raises DdrError on bad input."""
+    """Parse, render, fit and rewrite one scene.  Raises DdrError on bad input.
+
+    The scene is parsed before the renderer and solver are imported, so that a
+    bad scene is reported at once."""
+    import ddrlang
+
+    progress = progress or Progress(quiet=True)
+    t0 = time.perf_counter()
+    scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
+    device = _device(options)
+    progress.say(f"parse     {time.perf_counter() - t0:6.2f} s  {len(scene.objects)} objects, "
+                 f"{len(scene.colors)} colour variables")
+
     import numpy as np
 
-    import ddrlang
     from ddrlang.rewrite import written_value
     from renderer import render
     from solver import fit
 
-    progress = progress or Progress(quiet=True)
-    device = _device(options)
-    t0 = time.perf_counter()
-    scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
-    progress.say(f"parse     {time.perf_counter() - t0:6.2f} s  {len(scene.objects)} objects, "
-                 f"{len(scene.colors)} colour variables")
     t0 = time.perf_counter()
     expressions = render(scene, options.width, options.height, aa=options.aa,
                          progress=lambda done, total: progress.bar("render   ", done, total))
@@ -151,8 +156,7 @@ def compile_scene(text: str, filename: str, options: Options, progress: Progress
     result = fit(expressions, scene, device, method=options.method, target=options.target,
                  tolerance=options.tolerance, max_iter=options.max_iter, quantize=quantize,
                  callback=on_iteration)
-    new_values = {name: value for name, value in result.colors.items()}
-    new_text = ddrlang.rewrite(text, scene, new_values)
+    new_text = ddrlang.rewrite(text, scene, dict(result.colors))
     report = report_dict(scene, expressions, device, options, result, filename)
     images = {}
     if want_images:
@@ -233,13 +237,18 @@ def summary_text(report: dict, top: int = 5) -> str:
 def write_atomic(path: Path, data: str | bytes) -> None:
     """Write to a temporary file beside ``path``, then rename: never half-written."""
     mode = "wb" if isinstance(data, bytes) else "w"
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or Path("."))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or Path("."))
+    except OSError as e:
+        raise DdrUsageError(f"cannot write '{path}': {e.strerror}", "ddrc")
     try:
         with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8", "newline": ""})) as f:
             f.write(data)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as e:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            raise DdrUsageError(f"cannot write '{path}': {e.strerror}", "ddrc")
         raise
 
 
@@ -270,13 +279,15 @@ def read_scene(path: Path) -> str:
 
 def check_only(text: str, filename: str, options: Options, progress: Progress) -> int:
     """``--check``: is the scene's own rendering already in gamut?"""
+    import ddrlang
+
+    scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
+    device = _device(options)
+
     import numpy as np
 
-    import ddrlang
     from renderer import render
 
-    device = _device(options)
-    scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
     expressions = render(scene, options.width, options.height, aa=options.aa)
     pixels = device.to_device(expressions.evaluate_flat(), scene.working_space)
     de = device.delta_e(pixels)

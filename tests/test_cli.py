@@ -56,17 +56,11 @@ def test_exit_2_for_a_missing_scene(tmp_path, capsys):
     assert "no such file" in capsys.readouterr().err
 
 
-def test_exit_2_and_nothing_written_for_an_unwritable_output(tmp_path, capsys):
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(0o500)
-    try:
-        if os.access(locked, os.W_OK):
-            pytest.skip("running as a user that can write anywhere (root)")
-        assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(locked / "out.ddr"), "-q"]) == 2
-        assert "permission denied" in capsys.readouterr().err
-    finally:
-        locked.chmod(0o700)
+def test_exit_2_and_nothing_written_for_an_unwritable_output(capsys):
+    # /sys refuses new files even to root, so this runs the same for every user.
+    assert main([str(EXAMPLES / "highlight.ddr"), "-o", "/sys/ddrc-out.ddr", "-q", *SMALL]) == 2
+    assert "cannot write '/sys/ddrc-out.ddr'" in capsys.readouterr().err
+    assert not Path("/sys/ddrc-out.ddr").exists()
 
 
 def test_exit_2_for_an_output_in_a_missing_folder(tmp_path, capsys):
