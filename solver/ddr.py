@@ -147,7 +147,7 @@ def violation(state: GamutState, counted: np.ndarray, threshold: float) -> float
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
           target: str, counted: np.ndarray, **options):
-    """Iterate from the render-time values; returns (z, reason for stopping)."""
+    """Iterate from the render-time values; returns (z, its GamutState, reason for stopping)."""
     gamut = halfspaces(device)
     if gamut is None:
         return penalty.solve(problem, device, recorder, state, tolerance=tolerance,
@@ -165,7 +165,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         feasible = state.de[counted].max(initial=0.0) <= done
         for rejection in range(options.max_rejections):
             if feasible and rejection == 2:
-                return z, "converged"  # in gamut; the picture change no longer improves
+                return z, state, "converged"  # in gamut; the picture change no longer improves
             dz = step.solve(radius)
             trial_z = problem.clip(z + dz)
             trial = GamutState.of(device, problem.pixels(trial_z), gamut, previous=state,
@@ -178,7 +178,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
             size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
             radius = 0.25 * size
         else:
-            return z, (f"stalled after {iteration - 1} iterations: no step within the trust "
+            return z, state, (f"stalled after {iteration - 1} iterations: no step within the trust "
                        f"region lowers the gamut error or the picture change")
         size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
         radius = max(radius, 2.0 * size) if np.isfinite(radius) else radius
@@ -186,5 +186,5 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         recorder.record(iteration, trial, float(np.linalg.norm(trial_z - z)))
         z, state, phi, h = trial_z, trial, trial_phi, trial_h
         if worst <= done and 0.0 <= progress < options.min_progress:
-            return z, "converged"
-    return z, f"the tolerance was not reached in {max_iter} iterations"
+            return z, state, "converged"
+    return z, state, f"the tolerance was not reached in {max_iter} iterations"

@@ -24,7 +24,8 @@ from typing import Callable
 
 import numpy as np
 
-from solver.report import GamutState, GamutSummary, PictureChange, describe_out, pixel_position
+from solver.report import (INSIDE_TOL, GamutState, GamutSummary, PictureChange, describe_out,
+                           pixel_position)
 
 
 @dataclass
@@ -147,13 +148,15 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     if len(stuck) and not fixable[state.de > tolerance].any():
         return result("infeasible", _infeasible_message(problem, state, stuck, tolerance), z0, state)
 
-    z, reason = _methods()[method](problem, device, recorder, state, tolerance=tolerance,
+    z, last, reason = _methods()[method](problem, device, recorder, state, tolerance=tolerance,
                                    max_iter=max_iter, target=target, counted=fixable, **options)
     values = problem.values(z)
     if quantize is not None:
         values = np.asarray(quantize(values), dtype=np.float64)
         z = values[problem.columns]
-    final = GamutState.of(device, problem.pixels(z), halfspaces(device))
+    # Verify exactly: only pixels that rounding may have pushed out are re-tested.
+    final = GamutState.of(device, problem.pixels(z), halfspaces(device), previous=last,
+                          exact_above=INSIDE_TOL)
     if len(stuck):
         return result("infeasible", _infeasible_message(problem, final, stuck, tolerance), z, final)
     if final.max_de <= tolerance:

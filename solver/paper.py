@@ -40,7 +40,7 @@ def pseudo_inverse_solve(H: np.ndarray, rhs: np.ndarray, rcond: float = RCOND) -
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
           target: str, counted: np.ndarray, rcond: float = RCOND):
-    """Iterate from the render-time values; returns (z, reason for stopping)."""
+    """Iterate from the render-time values; returns (z, its GamutState, reason for stopping)."""
     ones = np.ones((problem.pixel_count, 1))
     AtA = problem.patterns.gram(ones)[0]
     MtM = problem.M.T @ problem.M
@@ -51,7 +51,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
     gamut = halfspaces(device)
     for iteration in range(1, max_iter + 1):
         if state.de[counted].max(initial=0.0) <= tolerance:
-            return z, "converged"
+            return z, state, "converged"
         if target == "moving":
             dx = np.zeros_like(state.x)
             dx[state.outside] = state.projected - state.x[state.outside]
@@ -67,7 +67,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         state = GamutState.of(device, problem.pixels(z), gamut)
         recorder.record(iteration, state, step)
         if step == 0.0:
-            return z, f"the paper's step is zero after {iteration} iterations"
+            return z, state, f"the paper's step is zero after {iteration} iterations"
     if state.de[counted].max(initial=0.0) <= tolerance:
-        return z, "converged"
-    return z, f"the paper's method did not reach the tolerance in {max_iter} iterations"
+        return z, state, "converged"
+    return z, state, f"the paper's method did not reach the tolerance in {max_iter} iterations"

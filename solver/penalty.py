@@ -25,6 +25,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.optimize import lsq_linear
 
+from solver.constraints import halfspaces
 from solver.objective import COLOUR_COST, Objective
 from solver.report import GamutState
 
@@ -109,12 +110,13 @@ def bounded_step(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndar
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
           target: str, counted: np.ndarray, **options):
-    """Iterate from the render-time values; returns (z, reason for stopping)."""
+    """Iterate from the render-time values; returns (z, its GamutState, reason for stopping)."""
     del target  # the moving/fixed choice belongs to the paper's method
     options = Options(**options)
     penalised = Penalised(Objective(problem, device, options.colour_cost), tolerance, options,
                           counted)
     z, mu, damping = problem.z0, options.mu0, options.damping
+    gamut = halfspaces(device)
     merit = penalised.merit(z, state, mu)
     for iteration in range(1, max_iter + 1):
         H, g = penalised.model(z, state, mu)
@@ -123,13 +125,13 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         t = 1.0
         for _ in range(options.max_backtracks):
             trial_z = problem.clip(z + t * dz.reshape(z.shape))
-            trial_state = GamutState.of(device, problem.pixels(trial_z))
+            trial_state = GamutState.of(device, problem.pixels(trial_z), gamut)
             trial_merit = penalised.merit(trial_z, trial_state, mu)
             if trial_merit <= merit + options.armijo * t * min(slope, 0.0):
                 break
             t *= 0.5
         else:
-            return z, f"no step lowers the merit after {iteration - 1} iterations (mu {mu:.3g})"
+            return z, state, f"no step lowers the merit after {iteration - 1} iterations (mu {mu:.3g})"
         damping = max(damping * 0.1, 1e-12) if t == 1.0 else min(damping * 10.0, 1e6)
         step = float(np.linalg.norm(trial_z - z))
         progress = (merit - trial_merit) / max(merit, 1e-300)
@@ -138,7 +140,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         worst = state.de[counted].max(initial=0.0)
         if worst <= options.stop * tolerance and (progress < options.min_progress
                                                   or mu >= options.mu_max):
-            return z, "converged"
+            return z, state, "converged"
         mu = min(mu * options.mu_growth, options.mu_max)
         merit = penalised.merit(z, state, mu)
-    return z, f"the tolerance was not reached in {max_iter} iterations"
+    return z, state, f"the tolerance was not reached in {max_iter} iterations"

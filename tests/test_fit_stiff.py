@@ -163,11 +163,11 @@ global_settings { assumed_gamma 1.0  max_trace_level 20 }
 #declare Lamp  = rgb <1.3, 1.3, 1.25>;
 #declare Ball  = rgb <0.9, 0.05, 0.8>;
 #declare Glass = rgb <0.92, 0.95, 0.97>;
-camera { location <0, 1, -3>  look_at <0, 1, 0>  angle 50 }
+camera { location <0, 1, -3>  look_at <0, 1, 0>  angle 20 }
 light_source { <0, 5, -2> color Lamp }
-sphere { <0, 1, 0>, 0.5  pigment { color Ball } finish { diffuse 0.7 phong 0.5 } }
-box { <-4, -1, 1.5>, <4, 4, 1.6>  pigment { color rgb 0.02 } finish { ambient 0 diffuse 0.05 reflection Glass } }
-box { <-4, -1, -4.1>, <4, 4, -4>  pigment { color rgb 0.02 } finish { ambient 0 diffuse 0.05 reflection Glass } }
+sphere { <0.3, 1, 0>, 0.3  pigment { color Ball } finish { diffuse 0.7 phong 0.5 } }
+box { <-99, -99, 1.5>, <99, 99, 1.6>  pigment { color rgb 0.02 } finish { ambient 0 diffuse 0.05 reflection Glass } }
+box { <-99, -99, -4.1>, <99, 99, -4>  pigment { color rgb 0.02 } finish { ambient 0 diffuse 0.05 reflection Glass } }
 """
 
 
