@@ -13,28 +13,25 @@ and writes a plot of max ΔE00 against solver time to
 ``--repeat`` runs (the machine is shared and noisy).  Renders are cached in
 ``bench/results/cache`` (git-ignored).
 
-    python bench/bench_solver.py --size 640x480 --repeat 3
+    python -m bench.bench_solver --size 640x480 --repeat 3
 """
 from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+import ddrlang
+from bench.common import (EXAMPLES, RESULTS, ROOT, machine_info, machine_markdown, markdown_table,
+                          picture_change, pyplot, quantizer)
+from renderer import render
+from renderer.expressions import PixelExpressions
+from solver import fit
+from solver.devices import get as get_device
 
-import ddrlang  # noqa: E402
-from renderer import render  # noqa: E402
-from renderer.expressions import PixelExpressions  # noqa: E402
-from solver import fit  # noqa: E402
-from solver.devices import get as get_device  # noqa: E402
-
-RESULTS = ROOT / "bench" / "results"
 METHODS = {"paper-moving": dict(method="paper", target="moving"),
            "paper-fixed": dict(method="paper", target="fixed"),
            "penalty": dict(method="penalty"),
@@ -52,34 +49,10 @@ def load(path: Path, width: int, height: int):
     return scene, expressions
 
 
-def quantizer(scene, expressions):
-    from ddrlang.rewrite import written_value
-
-    columns = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
-
-    def quantize(values):
-        out = np.array(values, dtype=np.float64, copy=True)
-        for s, symbol in enumerate(columns):
-            if symbol.is_variable:
-                out[s] = written_value(symbol, out[s])
-        return out
-    return quantize
-
-
 def lower_bound(scene, expressions, device):
     """Per-pixel projection: the least picture change any answer could have (mean, p95)."""
     x = device.to_device(expressions.evaluate_flat(), scene.working_space)
     de = device.delta_e(x)
-    return float(de.mean()), float(np.percentile(de, 95))
-
-
-def picture_change(scene, expressions, device, values):
-    """(mean, p95) CIEDE2000 of every pixel of the fitted picture from the original."""
-    from solver.colorimetry import delta_E_2000
-
-    before = device.to_lab(device.to_device(expressions.evaluate_flat(), scene.working_space))
-    after = device.to_lab(device.to_device(expressions.evaluate_flat(values), scene.working_space))
-    de = delta_E_2000(after, before)
     return float(de.mean()), float(np.percentile(de, 95))
 
 
@@ -91,7 +64,9 @@ def run(scene, expressions, device, method: str, repeat: int, tolerance: float, 
         seconds.append(result.seconds)
     reached = next((r for r in result.history if r.max_de <= tolerance), None)
     return dict(result=result, seconds=statistics.median(seconds),
-                change=picture_change(scene, expressions, device, result.values),
+                change=picture_change(device, *(device.to_device(expressions.evaluate_flat(v),
+                                                                 scene.working_space)
+                                                for v in (None, result.values))),
                 reach_iter=None if reached is None else reached.iteration,
                 reach_seconds=None if reached is None else reached.seconds)
 
@@ -108,7 +83,7 @@ def main(argv=None):
     parser.add_argument("--history", action="store_true", help="print every iteration")
     args = parser.parse_args(argv)
     width, height = (int(v) for v in args.size.split("x"))
-    paths = sorted((ROOT / "examples").glob("*.ddr"))
+    paths = sorted(EXAMPLES.glob("*.ddr"))
     if args.scenes:
         wanted = set(args.scenes.split(","))
         paths = [p for p in paths if p.stem in wanted]
@@ -134,7 +109,7 @@ def main(argv=None):
                              "-" if out["reach_seconds"] is None else f"{out['reach_seconds']:.2f}",
                              f"{result.initial.max_de:.2f}", f"{last.max_de:.3f}",
                              f"{100 * last.fraction_out:.2f}",
-                             f"{out['change'][0]:.2f} / {out['change'][1]:.2f}",
+                             f"{out['change']['mean']:.2f} / {out['change']['p95']:.2f}",
                              f"{bound[0]:.2f} / {bound[1]:.2f}"])
                 print("| " + " | ".join(str(c) for c in rows[-1]) + " |", flush=True)
                 if args.history:
@@ -148,19 +123,13 @@ def main(argv=None):
               "change mean / p95", "lower bound mean / p95"]
     print()
     print(f"## {args.size}, tolerance {args.tolerance}, median of {args.repeat} runs")
-    print("| " + " | ".join(header) + " |")
-    print("|" + "---|" * len(header))
-    for row in rows:
-        print("| " + " | ".join(str(c) for c in row) + " |")
+    print(machine_markdown(machine_info()))
+    print(markdown_table(header, rows))
     plot(curves, args.tolerance, RESULTS / "solver_error_vs_time.png")
 
 
 def plot(curves, tolerance, path: Path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     panels = sorted({(scene, device) for scene, device, _ in curves})
     columns = 4
     rows = -(-len(panels) // columns)
