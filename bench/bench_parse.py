@@ -12,6 +12,7 @@ Target (issue 2): under 2 s on the project's 2-core machine.
 from __future__ import annotations
 
 import argparse
+import os
 import random
 import statistics
 import sys
@@ -94,6 +95,8 @@ def main(argv=None) -> int:
           f"(min {min(walls):.3f}, max {max(walls):.3f})")
     print(f"ddrlang.parse CPU:  median {cpu:.3f} s = lexer {lex:.3f} + LALR tree "
           f"{tree - lex:.3f} + evaluator {cpu - tree:.3f}")
+    print(f"load average while measuring: {os.getloadavg()[0]:.1f} (2 cores; above 2 the "
+          "wall time includes waiting for the CPU)")
     print(f"target < 2 s: {'met' if total < 2.0 else 'NOT met'}")
     return 0 if total < 2.0 else 1
 
