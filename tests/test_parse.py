@@ -474,3 +474,24 @@ def test_parse_is_deterministic():
     a, b = ddrlang.parse(LEVEL1), ddrlang.parse(LEVEL1)
     assert [s.value.tolist() for s in a.symbols] == [s.value.tolist() for s in b.symbols]
     assert [o.texture for o in a.objects] == [o.texture for o in b.objects]
+
+
+def test_names_may_start_like_keywords():
+    scene = ddrlang.parse("#declare xx = 1;\n#declare sphere_r = 2;\n#declare rgb2 = rgb 0.5;\n"
+                          "sphere { xx, sphere_r pigment { rgb2 } }")
+    assert scene.objects[0].shape.radius == 2.0
+    assert "rgb2" in scene.colors
+
+
+def test_the_parser_is_built_once():
+    from ddrlang import parser
+    assert parser._parser() is parser._parser()
+
+
+def test_importing_ddrlang_does_not_build_the_parser():
+    import subprocess
+    import sys
+    code = "import ddrlang, ddrlang.rewrite, sys; print('lark' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=Path(__file__).resolve().parent.parent)
+    assert out.stdout.strip() == "False"

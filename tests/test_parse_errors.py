@@ -174,3 +174,22 @@ def test_malformed_directives(text, words):
         ddrlang.parse(text + "#declare A = rgb 1;\nsphere { 0, 1 pigment { A } }")
     assert words in info.value.message
     assert info.value.line == 1
+
+
+@pytest.mark.parametrize("text,position", [
+    ("sphere { <1,\n 2,\n 3>, /* two\nlines */ foo }", (4, 10)),
+    ("/* a\n\n*/ sphere { 0, 1 }\n\n   bar", (5, 4)),
+    ("sphere { 0, 1 }\r\n  baz", (2, 3)),
+    ("\tsphere { 0, 1 } qux", (1, 18)),
+])
+def test_positions_after_multi_line_tokens(text, position):
+    with pytest.raises(errors.DdrError) as info:
+        ddrlang.parse(text)
+    assert (info.value.line, info.value.column) == position
+
+
+@pytest.mark.parametrize("text", ["sphere2 { 0, 1 }", "spheres { 0, 1 }"])
+def test_names_that_start_like_keywords_are_names(text):
+    with pytest.raises(errors.DdrSyntaxError) as info:
+        ddrlang.parse(text)
+    assert info.value.message.startswith(f"unexpected '{text.split()[0]}'")
