@@ -43,6 +43,10 @@ INSIDE_SLACK = 1e-12
 #: Relative tolerance of the region tests (times 1 + max |x_i|).
 REGION_TOL = 1e-12
 
+#: Beyond this max |x_i| the rounding of x - t n (about 1e-16 |x|) may exceed
+#: INSIDE_SLACK, so such points get a second projection pass.
+FAR = 1e2
+
 
 def as_points(points, what="points"):
     """``points`` as a float64 array (..., 3); ValueError if not finite."""
@@ -219,20 +223,25 @@ class ConvexPolytope:
         result = flat.copy()
         for start in range(0, len(flat), CHUNK):
             chunk = _homogeneous(flat[start:start + CHUNK])
-            slack = chunk @ self._planes_h
-            facet = slack.argmax(axis=1)
-            worst = np.take_along_axis(slack, facet[:, None], axis=1)[:, 0]
+            facet, worst = self._most_violated(chunk)
             outside = np.flatnonzero(worst > INSIDE_SLACK)
             if outside.size:
                 result[start + outside] = self._project_outside(
                     chunk[outside], facet[outside], worst[outside])
         return result.reshape(x.shape)
 
+    def _most_violated(self, xh):
+        """(facet, slack) of the most violated facet plane of each [x, 1] row."""
+        slack = xh @ self._planes_h
+        facet = slack.argmax(axis=1)
+        return facet, np.take_along_axis(slack, facet[:, None], axis=1)[:, 0]
+
     def _project_outside(self, xh, facet, slack, refine=True):
         """Project points outside ([x, 1] rows ``xh``) given their most violated
         facet and its slack."""
         x = xh[:, :3]
-        tol = REGION_TOL * (1.0 + np.abs(x).max(axis=1))
+        size = np.abs(x).max(axis=1)
+        tol = REGION_TOL * (1.0 + size)
         # the prism test of the most violated facet finds every facet case
         rim = np.einsum("nkj,nj->nk", self._rims_h[facet], xh)
         on_facet = rim.max(axis=1) <= tol
@@ -242,17 +251,15 @@ class ConvexPolytope:
         if rest.size:
             result[rest] = self._project_onto_skeleton(xh[rest], tol[rest, None])
 
-        if refine:
-            # Far points (|x| >> 1) lose digits in x - t n; one more pass from
-            # the nearby result restores full accuracy and keeps it in gamut.
-            residual = _homogeneous(result) @ self._planes_h
-            facet = residual.argmax(axis=1)
-            worst = np.take_along_axis(residual, facet[:, None], axis=1)[:, 0]
-            inexact = np.flatnonzero(worst > INSIDE_SLACK)
-            if inexact.size:
-                result[inexact] = self._project_outside(
-                    _homogeneous(result[inexact]), facet[inexact], worst[inexact],
-                    refine=False)
+        far = np.flatnonzero(size > FAR) if refine else ()
+        if len(far):
+            # Far points lose digits in x - t n; one more pass from the nearby
+            # result restores full accuracy and keeps it in gamut.
+            near = _homogeneous(result[far])
+            facet, slack = self._most_violated(near)
+            inexact = np.flatnonzero(slack > INSIDE_SLACK)
+            result[far[inexact]] = self._project_outside(
+                near[inexact], facet[inexact], slack[inexact], refine=False)
         return result
 
     def _project_onto_skeleton(self, xh, tol):

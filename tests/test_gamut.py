@@ -123,7 +123,7 @@ def test_cube_projection_is_clipping():
                                rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("scale", [1e3, 1e6, 1e9])
+@pytest.mark.parametrize("scale", [50.0, 1e3, 1e6, 1e9])
 def test_far_points_project_into_the_polytope(case, scale):
     points, polytope = case
     x = np.random.default_rng(9).normal(size=(2000, 3)) * scale
