@@ -23,8 +23,11 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.optimize import nnls
 
-#: Rows per chunk when computing facet slacks of many pixels (fits in cache).
-CHUNK = 1 << 13
+#: Rows per chunk of the tall, thin products with the facet normals.  OpenBLAS
+#: goes multi-threaded from about 4096 rows, and on a busy 2-core machine its
+#: threads then wait for each other: measured 2.8 s against 0.3 s for 307 200
+#: pixels x 60 facets at load 7.  Chunks this small stay single-threaded.
+CHUNK = 2048
 
 
 class Halfspaces:
@@ -37,7 +40,11 @@ class Halfspaces:
 
     def facet_slacks(self, x: np.ndarray) -> np.ndarray:
         """(n, F) ``N_f x - h_f`` of device colours ``x`` (n, 3)."""
-        return x @ self.normals.T - self.offsets
+        out = np.empty((len(x), len(self.offsets)))
+        for start in range(0, len(x), CHUNK):
+            np.matmul(x[start:start + CHUNK], self.normals.T, out=out[start:start + CHUNK])
+        out -= self.offsets
+        return out
 
     def slack(self, x: np.ndarray) -> np.ndarray:
         """(n,) ``max_f N_f x - h_f``: > 0 outside; inside, minus the distance to the

@@ -71,6 +71,8 @@ class Step:
         self.rows = np.zeros((0, self.H.shape[0]))
         self.rhs = np.zeros(0)
         near = np.flatnonzero(counted & (state.slack > -options.near))
+        if len(near) > options.max_rows:  # the most violated pixels (ties by index)
+            near = np.sort(near[np.lexsort((near, -state.slack[near]))[: options.max_rows]])
         self._add(near, gamut.facet_slacks(state.x[near]), -options.near)
 
     def _add(self, pixels: np.ndarray, slacks: np.ndarray, threshold: float) -> int:

@@ -21,6 +21,10 @@ import scipy.sparse as sp
 #: A pattern shared by fewer rows than this goes to the sparse remainder.
 MIN_GROUP_ROWS = 32
 
+#: Rows per dense product: small enough that OpenBLAS stays single-threaded
+#: (its threads stall on a busy 2-core machine; see solver/constraints.py).
+CHUNK = 2048
+
 
 def _unique_rows(indices: np.ndarray, base: int):
     """np.unique(indices, axis=0, return_inverse=True), fast when the rows fit one int64 key."""
@@ -79,9 +83,13 @@ class RowPatterns:
                     continue
                 members, dense = members[keep], dense[keep]
             k = len(pattern)
-            scaled = (weights[members][:, :, None] * dense[:, None, :]).reshape(len(members), -1)
-            block = (dense.T @ scaled).reshape(k, n_weights, k).transpose(1, 0, 2)
-            out[:, pattern[:, None], pattern[None, :]] += block
+            block = np.zeros((k, n_weights * k))
+            for start in range(0, len(members), CHUNK):
+                part = dense[start:start + CHUNK]
+                scaled = (weights[members[start:start + CHUNK]][:, :, None]
+                          * part[:, None, :]).reshape(len(part), -1)
+                block += part.T @ scaled
+            out[:, pattern[:, None], pattern[None, :]] += block.reshape(k, n_weights, k).transpose(1, 0, 2)
         if len(self.rest_rows):
             rest, rest_weights = self.rest, weights[self.rest_rows]
             if rows is not None:
