@@ -19,10 +19,8 @@ from lark import Token, Tree
 from ddrlang import expressions as ex
 from ddrlang import transforms
 from ddrlang.camera import CameraError, camera_basis
-from ddrlang.errors import (DdrError, DdrNameError, DdrTypeError, DdrUnsupportedError,
-                            DdrValueError)
+from ddrlang.errors import DdrError, DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.expressions import ColorValue, ExpressionError, Literal
-from ddrlang.keywords import DIRECTIVE_HINTS
 from ddrlang.scene import (Box, Camera, Color, ColorSymbol, Cylinder, Finish, Light, Object,
                            Plane, Scene, Settings, Span, Sphere, Texture, Triangle)
 
@@ -84,7 +82,6 @@ class Evaluator:
             "declare_expr": self.declare_expr,
             "declare_block": self.declare_block,
             "version": self.version,
-            "unsupported_directive": self.unsupported_directive,
             "global_settings": self.global_settings,
             "camera": self.camera_statement,
             "light_source": self.light_source,
@@ -265,10 +262,6 @@ class Evaluator:
             raise self.error(DdrValueError, f"ddrc reads POV-Ray 3.7 scenes: write "
                              f"'#version 3.7;', not {_number(value)}", node.children[0])
         self.version_seen = True
-
-    def unsupported_directive(self, node: Tree) -> None:
-        token = node.children[0]
-        raise unsupported_directive_error(token, self.filename, self.text)
 
     def global_settings(self, node: Tree) -> None:
         for item in node.children:
@@ -643,12 +636,3 @@ def _last_token(node):
 
 def _number(value: float) -> str:
     return f"{value:g}"
-
-
-def unsupported_directive_error(token: Token, filename: str, text: str) -> DdrError:
-    word = "#" + token[1:].strip()
-    hint = DIRECTIVE_HINTS.get(word)
-    message = f"POV-Ray feature '{word}' is not supported by ddrc"
-    if hint:
-        message += f" ({hint})"
-    return DdrUnsupportedError(message, filename, token.line, token.column, text)

@@ -1,10 +1,10 @@
 """The front end: .ddr text -> :class:`~ddrlang.scene.Scene`.
 
-``grammar/ddr.lark`` defines the syntax; lark's LALR(1) parser with the
-contextual lexer builds the tree (once per process, lazily); the
-:class:`~ddrlang.evaluate.Evaluator` turns it into the Scene; ``// ddr:``
-directives are collected by a lexer callback and applied last.  Every problem
-is a :class:`~ddrlang.errors.DdrError` with file, line and column.
+``grammar/ddr.lark`` defines the syntax; lark's LALR(1) parser, fed by
+:class:`~ddrlang.lexer.DdrLexer`, builds the tree (the parser is built once per
+process, on first use); the :class:`~ddrlang.evaluate.Evaluator` turns it into
+the Scene; the ``// ddr:`` directives the lexer collected are applied last.
+Every problem is a :class:`~ddrlang.errors.DdrError` with file, line and column.
 """
 from __future__ import annotations
 
@@ -17,8 +17,8 @@ from lark.exceptions import UnexpectedEOF
 from ddrlang.directives import Directive, DirectiveError, read_directive
 from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupportedError,
                             DdrUsageError, DdrValueError)
-from ddrlang.evaluate import Evaluator, unsupported_directive_error
-from ddrlang.keywords import HINTS
+from ddrlang.evaluate import Evaluator
+from ddrlang.keywords import DIRECTIVE_HINTS, HINTS
 from ddrlang.lexer import DdrLexer, UnsupportedKeyword, last_comments
 from ddrlang.scene import Scene
 from ddrlang import syntax_messages
@@ -43,6 +43,9 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     """Parse and evaluate a .ddr scene.  Raises :class:`~ddrlang.errors.DdrError`."""
     if not isinstance(text, str):
         raise DdrUsageError(f"the scene must be text, not {type(text).__name__}", filename)
+    if width < 1 or height < 1:
+        raise DdrUsageError(f"the image size must be at least 1x1, not {width}x{height}",
+                            filename)
     _check_text(text, filename)
     parser = _parser()
     try:
@@ -103,6 +106,15 @@ def _check_text(text: str, filename: str) -> None:
 def unsupported_keyword_error(token: Token, filename: str, text: str) -> DdrError:
     message = f"POV-Ray feature '{token}' is not supported by ddrc"
     hint = HINTS.get(str(token))
+    if hint:
+        message += f" ({hint})"
+    return DdrUnsupportedError(message, filename, token.line, token.column, text)
+
+
+def unsupported_directive_error(token: Token, filename: str, text: str) -> DdrError:
+    word = "#" + token[1:].strip()
+    message = f"POV-Ray feature '{word}' is not supported by ddrc"
+    hint = DIRECTIVE_HINTS.get(word)
     if hint:
         message += f" ({hint})"
     return DdrUnsupportedError(message, filename, token.line, token.column, text)
