@@ -4,7 +4,9 @@ CIEDE2000 distances to the gamut (device.project + device.delta_e).
 Colours are uniform random scene colours in linear sRGB mapped into each
 device with ``to_device``: ``--range 0 1`` is the sRGB cube (what a scene
 tuned on a monitor holds), a wider range puts more colours far outside.
-Prints medians of ``--repeats`` runs as a Markdown table, and the speed of
+Prints medians of ``--repeats`` runs as a Markdown table (wall seconds, and
+this process's CPU seconds, which a busy shared machine inflates less), the
+machine's load average, and the speed of
 ddrc's vectorised projection relative to a generic solver (scipy NNLS over
 the printer's 72 patches, one colour at a time) measured in the same run.
 
@@ -12,6 +14,7 @@ the printer's 72 patches, one colour at a time) measured in the same run.
     python bench/bench_devices.py --range -0.5 1.5
 """
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -25,25 +28,27 @@ from solver import devices  # noqa: E402
 
 
 def timed(function, *args):
-    start = time.perf_counter()
+    """(wall seconds, CPU seconds of this process, result)."""
+    wall, cpu = time.perf_counter(), time.process_time()
     result = function(*args)
-    return time.perf_counter() - start, result
+    return time.perf_counter() - wall, time.process_time() - cpu, result
 
 
 def bench_device(device, x, repeats):
-    project, delta_e = [], []
+    project, delta_e, cpu = [], [], []
     for _ in range(repeats):
-        seconds, projected = timed(device.project, x)
-        project.append(seconds)
-        seconds, distance = timed(device.delta_e, x, projected)
-        delta_e.append(seconds)
-    totals = [p + d for p, d in zip(project, delta_e)]
+        wall_p, cpu_p, projected = timed(device.project, x)
+        wall_d, cpu_d, distance = timed(device.delta_e, x, projected)
+        project.append(wall_p)
+        delta_e.append(wall_d)
+        cpu.append(cpu_p + cpu_d)
     return {
         "out": float((distance > 0).mean()),
         "max_de": float(distance.max()),
         "project": statistics.median(project),
         "delta_e": statistics.median(delta_e),
-        "total": statistics.median(totals),
+        "total": statistics.median([p + d for p, d in zip(project, delta_e)]),
+        "cpu": statistics.median(cpu),
     }
 
 
@@ -72,14 +77,14 @@ def main(argv=None):
     print(f"{n} random linear sRGB colours in [{args.range[0]}, {args.range[1]}]^3, "
           f"median of {args.repeats} runs, seconds")
     print()
-    print("| device | out of gamut | max ΔE00 | project | delta_e | total |")
-    print("|---|---|---|---|---|---|")
+    print("| device | out of gamut | max ΔE00 | project | delta_e | total | total CPU |")
+    print("|---|---|---|---|---|---|---|")
     for name, _ in devices.list_devices():
         device = devices.get(name)
         x = device.to_device(rgb)
         row = bench_device(device, x, args.repeats)
         print(f"| {name} | {row['out']:.1%} | {row['max_de']:.1f} | {row['project']:.3f} "
-              f"| {row['delta_e']:.3f} | {row['total']:.3f} |", flush=True)
+              f"| {row['delta_e']:.3f} | {row['total']:.3f} | {row['cpu']:.3f} |", flush=True)
         if name == "printer":
             printer, printer_x, printer_row = device, x, row
 
@@ -89,8 +94,9 @@ def main(argv=None):
     print(f"printer projection: {ours * 1e9:.0f} ns per colour; generic NNLS "
           f"{per_colour * 1e6:.0f} us per colour (out-of-gamut colours): "
           f"{per_colour / ours:.0f}x faster")
-    print(f"target: printer project + delta_e of 1e6 colours < 1.5 s: "
-          f"{'met' if printer_row['total'] * 1e6 / n < 1.5 else 'NOT met'}")
+    print(f"target: printer project + delta_e of 1e6 colours < 1.5 s (wall): "
+          f"{'met' if printer_row['total'] * 1e6 / n < 1.5 else 'NOT met'}; "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
 
 
 if __name__ == "__main__":

@@ -26,14 +26,10 @@ COLOURSPACE_NAMES = {
     "crt": "SMPTE C",
 }
 
-#: Colour differences are computed for XYZ within +-this bound (see delta_E_2000).
-XYZ_MAGNITUDE_BOUND = 1e12
+from .gamut import readonly as _readonly
 
-
-def _readonly(array):
-    array = np.array(array, dtype=np.float64)
-    array.setflags(write=False)
-    return array
+#: Colour differences are computed for colours within +-this bound (see bound_magnitude).
+MAGNITUDE_BOUND = 1e12
 
 
 def colourspace_label(name):
@@ -123,11 +119,11 @@ def delta_E_2000(Lab_1, Lab_2):
     return colour.difference.delta_E_CIE2000(Lab_1, Lab_2)
 
 
-def bound_XYZ(XYZ):
-    """Clamp XYZ to +-XYZ_MAGNITUDE_BOUND before computing colour differences.
+def bound_magnitude(x):
+    """Clamp linear colours (XYZ or RGB) to +-MAGNITUDE_BOUND before colour differences.
 
     CIEDE2000 raises chroma to the 7th power; beyond ~1e126 that overflows to
     inf/inf = NaN. Colours that far out are tens of thousands of units away
     from any gamut, so clamping changes no decision and keeps results finite.
     """
-    return np.clip(XYZ, -XYZ_MAGNITUDE_BOUND, XYZ_MAGNITUDE_BOUND)
+    return np.clip(x, -MAGNITUDE_BOUND, MAGNITUDE_BOUND)

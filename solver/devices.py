@@ -15,6 +15,7 @@ with Bradford adaptation between the whites.
 
 See docs/devices.md for the measured facts of each gamut. ``list_devices``
 needs neither colour-science nor any hull; ``get`` builds a device once.
+Unknown names raise ``UnknownNameError``; non-finite colours raise ValueError.
 """
 from functools import lru_cache
 from importlib import resources
@@ -22,6 +23,7 @@ from importlib import resources
 import numpy as np
 
 from .gamut import as_points
+from .gamut import readonly as _readonly
 
 #: Working spaces a scene may declare (linear RGB of these colourspaces).
 WORKING_SPACES = ("srgb", "p3", "adobergb", "rec2020", "crt")
@@ -118,7 +120,7 @@ class Device:
         result = np.zeros(x.shape[:-1])
         if moved.any():
             result[moved] = colorimetry.delta_E_2000(
-                self.to_lab(colorimetry.bound_XYZ(x[moved])), self.to_lab(target[moved]))
+                self.to_lab(colorimetry.bound_magnitude(x[moved])), self.to_lab(target[moved]))
         return result
 
 
@@ -207,12 +209,6 @@ class Printer(Device):
     def to_display_srgb(self, x):
         """Linear sRGB of media-relative XYZ (Bradford D50 -> sRGB white): a soft proof."""
         return as_points(x, "device colours") @ self._to_display_srgb.T
-
-
-def _readonly(array):
-    array = np.array(array, dtype=np.float64)
-    array.setflags(write=False)
-    return array
 
 
 @lru_cache(maxsize=None)

@@ -58,6 +58,13 @@ def as_points(points, what="points"):
     return x
 
 
+def readonly(array):
+    """A float64 copy of ``array`` that cannot be written (for cached matrices)."""
+    array = np.array(array, dtype=np.float64)
+    array.setflags(write=False)
+    return array
+
+
 class ConvexPolytope:
     """The convex hull of ``points`` (N, 3): {x : normals @ x <= offsets}.
 
