@@ -42,6 +42,19 @@ _EXAMPLES = {
         "box { <0, 0, 0> <1, 1, 1> }",
         "cylinder { <0, 0, 0>, <0, 1, 0> 1 }",
     ],
+    "missing '=' in a #declare": [
+        "#declare A rgb 1;",
+        "#declare A 1;",
+    ],
+    "missing '{' after the object's keyword": [
+        "sphere 0, 1 }",
+        "box <0, 0, 0>, 1 }",
+    ],
+    "a vector needs three components: <x, y, z>": [
+        "sphere { <1, 2>, 1 }",
+        "#declare V = <1>;",
+        "#declare V = <1, 2, 3, 4>;",
+    ],
     "missing '}'": [
         "sphere { <0, 0, 0>, 1 pigment { rgb 1 }",
         "camera { location <0, 0, -1> ",

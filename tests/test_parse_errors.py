@@ -193,3 +193,18 @@ def test_names_that_start_like_keywords_are_names(text):
     with pytest.raises(errors.DdrSyntaxError) as info:
         ddrlang.parse(text)
     assert info.value.message.startswith(f"unexpected '{text.split()[0]}'")
+
+
+@pytest.mark.parametrize("text,words,column", [
+    ("#declare A rgb 1;", "missing '=' in a #declare (found 'rgb')", 12),
+    ("sphere 0, 1 }", "missing '{' after the object's keyword (found '0')", 8),
+    ("sphere { <1, 2>, 1 }", "a vector needs three components", 15),
+    ("camera { location <1, 2 > }", "a vector needs three components", 25),
+    ("#declare A = 1 #declare B = 2;", "missing ';' after a #declare", 16),
+    ("box { <0, 0, 0> <1, 1, 1> }", "missing ',' between the arguments", 17),
+])
+def test_common_mistakes_are_named(text, words, column):
+    with pytest.raises(errors.DdrSyntaxError) as info:
+        ddrlang.parse(text)
+    assert info.value.message.startswith(words)
+    assert (info.value.line, info.value.column) == (1, column)
