@@ -78,9 +78,13 @@ class ConvexPolytope:
     """
 
     def __init__(self, points, *, coplanar_tol=1e-9):
-        from scipy.spatial import ConvexHull  # lazily: building hulls is rare
+        from scipy.spatial import ConvexHull, QhullError  # lazily: building hulls is rare
         points = as_points(points)
-        hull = ConvexHull(points)
+        try:
+            hull = ConvexHull(points)
+        except QhullError as error:
+            raise ValueError("points do not span a solid (fewer than 4 affinely "
+                             f"independent points): {str(error).splitlines()[0]}") from None
         keep = np.sort(hull.vertices)
         renumber = np.full(len(points), -1)
         renumber[keep] = np.arange(len(keep))

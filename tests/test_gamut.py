@@ -7,6 +7,8 @@ affine hull of the points NNLS selects.
 """
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import nnls
 
 from solver import devices
@@ -77,7 +79,7 @@ def test_every_input_point_is_inside(case):
 
 def test_projection_equals_generic_solver(case):
     points, polytope = case
-    x = sample_around(points, 1500, seed=1)
+    x = sample_around(points, 2500, seed=1)
     got = polytope.project(x)
     expected = np.array([reference_projection(points, xi) for xi in x])
     assert (polytope.slack(x) > 0).mean() > 0.5  # the sample is mostly outside
@@ -89,6 +91,19 @@ def test_projection_of_points_near_the_surface_equals_generic_solver(case):
     rng = np.random.default_rng(2)
     surface = polytope.project(sample_around(points, 500, seed=3))
     x = surface + rng.normal(size=surface.shape) * rng.choice([1e-11, 1e-8, 1e-4], (500, 1))
+    expected = np.array([reference_projection(points, xi) for xi in x])
+    np.testing.assert_allclose(polytope.project(x), expected, rtol=0, atol=1e-9)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(4, 60),
+       flatness=st.sampled_from([1.0, 1e-2, 1e-4]))
+def test_random_hulls_project_like_the_generic_solver(seed, count, flatness):
+    """Random point clouds, some nearly flat (thin slivers, tiny dihedral angles)."""
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(count, 3)) * [1.0, 1.0, flatness]
+    polytope = ConvexPolytope(points)
+    x = sample_around(points, 40, seed=seed + 1)
     expected = np.array([reference_projection(points, xi) for xi in x])
     np.testing.assert_allclose(polytope.project(x), expected, rtol=0, atol=1e-9)
 
@@ -154,6 +169,11 @@ def test_shape_is_preserved():
 def test_non_finite_points_are_rejected(bad):
     with pytest.raises(ValueError, match="NaN or infinite"):
         ConvexPolytope(CUBE_CORNERS).project(np.array([[0.5, 0.5, 0.5], bad]))
+
+
+def test_flat_point_sets_are_rejected():
+    with pytest.raises(ValueError, match="do not span a solid"):
+        ConvexPolytope(CUBE_CORNERS * [1, 1, 0])
 
 
 def test_wrong_shape_is_rejected():
