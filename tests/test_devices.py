@@ -166,6 +166,21 @@ def test_display_srgb_of_device_white_is_srgb_white(name):
     np.testing.assert_allclose(device.to_display_srgb(device.white), [1, 1, 1], atol=1e-12)
 
 
+D50_xy = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D50"]
+
+
+def test_printer_lab_is_cielab_with_the_d50_white(printer):
+    x = np.random.default_rng(12).random((50, 3))
+    np.testing.assert_allclose(printer.to_lab(x), colour.XYZ_to_Lab(x, D50_xy), atol=1e-9)
+
+
+def test_printer_soft_proof_is_bradford_d50_to_srgb(printer):
+    x = printer.patches_XYZ
+    expected = colour.XYZ_to_RGB(x, "sRGB", illuminant=D50_xy,
+                                 chromatic_adaptation_transform="Bradford")
+    np.testing.assert_allclose(printer.to_display_srgb(x), expected, atol=3e-4)
+
+
 # -- the printer: the data and its known facts ------------------------------------
 
 def test_printer_hull_counts(printer):
