@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ddrlang.scene import Span
+from ddrlang.scene import Color, Span
 
 Vector = tuple[float, float, float]
 
@@ -46,6 +46,14 @@ class ColorValue:
         if len(self.terms) == 1 and isinstance(self.terms[0][1], Literal):
             return self.terms[0]
         return None
+
+
+@dataclass(frozen=True)
+class PigmentValue:
+    """A declared ``pigment { ... }``: a solid colour."""
+
+    color: Color
+    type_name = "a pigment"
 
 
 class ExpressionError(Exception):

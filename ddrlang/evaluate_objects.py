@@ -1,0 +1,179 @@
+"""Evaluating objects: shapes, unions, ``object { Name }`` copies and modifiers.
+
+Objects are immutable while they are built (a declared object can be copied
+freely): a :class:`Primitive` carries its composed transform and its own
+texture, a :class:`Group` (a union) its children and its own texture.
+Modifiers apply in order; a transform of a union applies to every child after
+its own.  :meth:`ObjectEvaluator.flatten` places an object in the scene: a
+child without a texture takes the nearest enclosing union's (POV-Ray's
+Post_Process: a texture is pigment *and* finish together).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from lark import Token, Tree
+
+from ddrlang import transforms
+from ddrlang.errors import DdrValueError
+from ddrlang.evaluate_expressions import number_text
+from ddrlang.evaluate_textures import DEFAULT_TEXTURE, TextureEvaluator
+from ddrlang.scene import Box, Cylinder, Object, Plane, Span, Sphere, Texture, Triangle
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """An object being built: shape in object space, transform, own texture (or None)."""
+
+    shape: object
+    transform: np.ndarray
+    texture: Texture | None
+    span: Span
+    type_name = "an object"
+
+
+@dataclass(frozen=True)
+class Group:
+    """A ``union``: its children and its own texture (or None)."""
+
+    children: tuple
+    texture: Texture | None
+    type_name = "an object"
+
+
+class ObjectEvaluator(TextureEvaluator):
+    def __init__(self, *args):
+        super().__init__(*args)
+        self._object = {
+            "sphere": self.sphere,
+            "plane": self.plane,
+            "box": self.box,
+            "cylinder": self.cylinder,
+            "triangle": self.triangle,
+            "union": self.union,
+            "object_ref": self.object_ref,
+        }
+
+    def object(self, node: Tree):
+        return self._object[node.data](node)
+
+    def primitive(self, node: Tree, shape, n_args: int):
+        prim = Primitive(shape, transforms.IDENTITY, None, self.span(node))
+        return self.modify(prim, node.children[1 + n_args:])
+
+    def sphere(self, node: Tree):
+        c = node.children[1:]
+        center = self.vector_of(c[0])
+        radius = self.float_of(c[1])
+        if radius <= 0.0:
+            raise self.error(DdrValueError, f"the sphere's radius must be positive, not "
+                             f"{number_text(radius)}", c[1])
+        return self.primitive(node, Sphere(np.array(center), radius), 2)
+
+    def plane(self, node: Tree):
+        c = node.children[1:]
+        normal = np.array(self.vector_of(c[0]))
+        length = float(np.linalg.norm(normal))
+        if length == 0.0:
+            raise self.error(DdrValueError, "the plane's normal is the zero vector", c[0])
+        return self.primitive(node, Plane(normal / length, self.float_of(c[1])), 2)
+
+    def box(self, node: Tree):
+        c = node.children[1:]
+        a, b = np.array(self.vector_of(c[0])), np.array(self.vector_of(c[1]))
+        return self.primitive(node, Box(np.minimum(a, b), np.maximum(a, b)), 2)
+
+    def cylinder(self, node: Tree):
+        c = node.children[1:]
+        base, cap = np.array(self.vector_of(c[0])), np.array(self.vector_of(c[1]))
+        radius = self.float_of(c[2])
+        if np.array_equal(base, cap):
+            raise self.error(DdrValueError, "the cylinder's base and cap are the same point",
+                             c[1])
+        if radius <= 0.0:
+            raise self.error(DdrValueError, f"the cylinder's radius must be positive, not "
+                             f"{number_text(radius)}", c[2])
+        return self.primitive(node, Cylinder(base, cap, radius), 3)
+
+    def triangle(self, node: Tree):
+        c = node.children[1:]
+        a, b, d = (np.array(self.vector_of(c[i])) for i in range(3))
+        if not np.any(np.cross(b - a, d - a)):
+            raise self.error(DdrValueError, "the triangle is degenerate (its corners are on "
+                             "one line)", node)
+        return self.primitive(node, Triangle(a, b, d), 3)
+
+    def union(self, node: Tree):
+        children = []
+        modifiers = []
+        for child in node.children[1:]:
+            if child.data in self._object:
+                children.append(self.object(child))
+            else:
+                modifiers.append(child)
+        if not children:
+            raise self.error(DdrValueError, "an empty union", node)
+        return self.modify(Group(tuple(children), None), modifiers)
+
+    def object_ref(self, node: Tree):
+        _, first, *modifiers = node.children
+        if isinstance(first, Token):
+            base = self.declared(first, (Primitive, Group), "an object")
+        else:
+            base = self.object(first)
+        return self.modify(base, modifiers)
+
+    def modify(self, obj, modifiers):
+        for mod in modifiers:
+            kind = mod.data
+            if kind == "transform":
+                obj = _transformed(obj, self.transform(mod))
+            elif kind == "open":
+                if not (isinstance(obj, Primitive) and isinstance(obj.shape, Cylinder)):
+                    raise self.error(DdrValueError, "'open' applies only to a cylinder", mod)
+                obj = replace(obj, shape=replace(obj.shape, open=True))
+            else:
+                texture = obj.texture or DEFAULT_TEXTURE
+                if kind == "pigment":
+                    texture = Texture(self.pigment(mod), texture.finish)
+                elif kind == "finish":
+                    texture = Texture(texture.pigment, self.finish(mod, texture.finish))
+                else:
+                    texture = self.texture(mod)
+                obj = _retextured(obj, texture)
+        return obj
+
+    def transform(self, node: Tree) -> np.ndarray:
+        key, value_node = node.children
+        v = self.vector_of(value_node)
+        if key.type == "TRANSLATE":
+            return transforms.translation(v)
+        if key.type == "ROTATE":
+            return transforms.rotation(v)
+        if 0.0 in v:
+            self.warn("a scale component of 0 is replaced by 1 (as POV-Ray does)", node)
+            v = tuple(1.0 if c == 0.0 else c for c in v)
+        return transforms.scaling(v)
+
+    def flatten(self, obj, inherited: Texture | None):
+        if isinstance(obj, Primitive):
+            texture = obj.texture or inherited or DEFAULT_TEXTURE
+            return [Object(obj.shape, obj.transform, texture, obj.span)]
+        texture = obj.texture or inherited
+        flat = []
+        for child in obj.children:
+            flat.extend(self.flatten(child, texture))
+        return flat
+
+
+def _transformed(obj, matrix: np.ndarray):
+    if isinstance(obj, Primitive):
+        return Primitive(obj.shape, matrix @ obj.transform, obj.texture, obj.span)
+    return Group(tuple(_transformed(c, matrix) for c in obj.children), obj.texture)
+
+
+def _retextured(obj, texture: Texture):
+    if isinstance(obj, Primitive):
+        return Primitive(obj.shape, obj.transform, texture, obj.span)
+    return Group(obj.children, texture)
