@@ -98,12 +98,6 @@ def as_vector(value) -> Vector:
     raise ExpressionError(f"expected a vector, found {type_name(value)}")
 
 
-def as_float(value) -> float:
-    if isinstance(value, float):
-        return value
-    raise ExpressionError(f"expected a float, found {type_name(value)}")
-
-
 def _colour_operand_error(op: str, other) -> ExpressionError:
     if isinstance(other, (float, tuple)):
         return ExpressionError(
@@ -118,7 +112,7 @@ def add(a, b, sign: float = 1.0):
     if isinstance(a, ColorValue) or isinstance(b, ColorValue):
         if not (isinstance(a, ColorValue) and isinstance(b, ColorValue)):
             other = b if isinstance(a, ColorValue) else a
-            return _raise(_colour_operand_error("add" if sign > 0 else "subtract", other))
+            raise _colour_operand_error("add" if sign > 0 else "subtract", other)
         return ColorValue(a.terms + b.scaled(sign).terms)
     if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
         u, v = as_vector(a), as_vector(b)
@@ -133,12 +127,11 @@ def multiply(a, b):
     if isinstance(a, ColorValue) or isinstance(b, ColorValue):
         colour, other = (a, b) if isinstance(a, ColorValue) else (b, a)
         if isinstance(other, float):
-            _check_factor(other)
             return colour.scaled(other)
         if isinstance(other, ColorValue):
             raise ExpressionError("cannot multiply two colours (ddrc keeps colours linear: "
                                   "multiply a colour by a float)")
-        return _raise(_colour_operand_error("multiply", other))
+        raise _colour_operand_error("multiply", other)
     if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
         u, v = as_vector(a), as_vector(b)
         return finite_vector((u[0] * v[0], u[1] * v[1], u[2] * v[2]))
@@ -156,7 +149,7 @@ def divide(a, b):
     if isinstance(a, ColorValue):
         if isinstance(b, float):
             return multiply(a, finite(1.0 / b))
-        return _raise(_colour_operand_error("divide", b))
+        raise _colour_operand_error("divide", b)
     if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
         u, v = as_vector(a), as_vector(b)
         if 0.0 in v:
@@ -174,12 +167,3 @@ def negate(a):
     if isinstance(a, ColorValue):
         return a.scaled(-1.0)
     raise ExpressionError(f"cannot negate {type_name(a)}")
-
-
-def _check_factor(factor: float) -> None:
-    if not math.isfinite(factor):
-        raise ExpressionError("the result is not a finite number", "value")
-
-
-def _raise(err: ExpressionError):
-    raise err
