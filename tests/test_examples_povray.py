@@ -48,6 +48,9 @@ def projected_pixel(scene, point):
     "location <1, 2, -6> look_at <0, 0.5, 0> angle 50 right x*image_width/image_height",
     "location <0, 0, -5>",
     "location <-3, 1, -4> sky <0.3, 1, 0> look_at <0, 0, 0>",
+    "location <0, 0, -10> direction <0, 0, 1.5> right x*1.5 up y*0.8",
+    "location <0.5, 1, -4> look_at <0, 0.2, 0> right -x*4/3 angle 60",
+    "angle 70 look_at <0.3, 0.2, 1> location <-0.5, 0, -3> up y*1.2",
 ])
 def test_object_lands_on_the_pixel_povray_draws_it(placement, camera):
     text = (f"#version 3.7;\nglobal_settings {{ assumed_gamma 1.0 }}\ncamera {{ {camera} }}\n"
@@ -58,8 +61,35 @@ def test_object_lands_on_the_pixel_povray_draws_it(placement, camera):
     obj, = scene.objects
     center = (obj.transform @ np.append(obj.shape.center, 1.0))[:3]
     expected = projected_pixel(scene, center)
+    assert 2 < expected[0] < width - 3 and 2 < expected[1] < height - 3, "not in the picture"
     image = render_povray(text, width, height).image[..., 0]
     rows, cols = np.nonzero(image > 0.5)
     assert len(rows) > 0, "povray drew nothing"
     found = cols.mean(), rows.mean()
     assert np.hypot(found[0] - expected[0], found[1] - expected[1]) < 1.0, (found, expected)
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("objects", [
+    # a child's own pigment is a texture: the union's finish does not reach it
+    "union { sphere { 0, 1 pigment { rgb <1, 0.5, 0> } } finish { ambient 0.7 } }",
+    # a child's own finish is a texture with a black pigment
+    "union { sphere { 0, 1 finish { ambient 0.7 } } pigment { rgb <1, 0.5, 0> } }",
+    "union { sphere { 0, 1 } pigment { rgb <1, 0.5, 0> } finish { ambient 0.7 } }",
+    "union { union { sphere { 0, 1 } } pigment { rgb <0, 1, 0.5> } finish { ambient 0.3 } }",
+    "#declare S = sphere { 0, 1 finish { ambient 0.7 } }\nobject { S pigment { rgb <0, 1, 0> } }",
+    "sphere { 0, 1 pigment { rgb 1 } finish { ambient 0.9 } finish { diffuse 0 } "
+    "pigment { rgb <0.2, 0.4, 0.6> } }",
+    "sphere { 0, 1 finish { ambient 0.9 } texture { pigment { rgb <0.2, 0.4, 0.6> } } }",
+    "#declare F = finish { ambient 0.6 }\n#declare T = texture { pigment { rgb x } finish { F } }\n"
+    "sphere { 0, 1 texture { T } finish { ambient 0.2 } }",
+])
+def test_texture_inheritance_matches_povray(objects):
+    # No lights: a pixel on the object is pigment * ambient * ambient_light (0.5 here).
+    text = ("#version 3.7;\nglobal_settings { assumed_gamma 1.0 ambient_light rgb 0.5 }\n"
+            f"camera {{ location <0, 0, -5> look_at 0 }}\n{objects}\n")
+    scene = ddrlang.parse(text, width=9, height=9)
+    texture = scene.objects[0].texture
+    ambient_light = scene.settings.ambient_light.value(scene.symbols)
+    expected = texture.pigment.value(scene.symbols) * texture.finish.ambient * ambient_light
+    np.testing.assert_allclose(render_povray(text, 9, 9).image[4, 4], expected, atol=2e-3)
