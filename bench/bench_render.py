@@ -15,6 +15,7 @@ under 2 GiB at 1920x1080 with aa=2.
 
     python -m bench.bench_render                  # 640x480, 1920x1080, 1920x1080 aa=2; 3 repeats
     python -m bench.bench_render --quick          # 320x240 only, 1 repeat
+    python -m bench.bench_render --workers 2      # the symbolic render on two processes
 """
 from __future__ import annotations
 
@@ -41,16 +42,20 @@ def worker(request: dict) -> dict:
     from renderer import render
 
     scene = ddrlang.load(SCENE, request["width"], request["height"])
+    workers = request.get("workers", 1)
     start = time.perf_counter()
-    expressions = render(scene, aa=request["aa"])
+    expressions = render(scene, aa=request["aa"], workers=workers)
     render_seconds = time.perf_counter() - start
     evaluations = []
     for _ in range(5):
         start = time.perf_counter()
         expressions.evaluate()
         evaluations.append(time.perf_counter() - start)
+    peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    if workers > 1:  # the largest worker's peak, counted once per worker (an upper bound)
+        peak_kib += workers * resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     return {"render": render_seconds, "evaluate": statistics.median(evaluations),
-            "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "peak_mib": peak_kib / 1024.0,
             "nnz": int(expressions.coefficients.nnz), "monomials": len(expressions.monomials),
             "symbols": len(expressions.symbol_ids)}
 
@@ -61,13 +66,13 @@ def povray_seconds(text: str, width: int, height: int, repeats: int) -> float:
     return statistics.median(render_povray(text, width, height).seconds for _ in range(repeats))
 
 
-def measure(sizes, repeats: int) -> list[dict]:
+def measure(sizes, repeats: int, workers: int) -> list[dict]:
     text = SCENE.read_text()
     startup = povray_seconds(text, 1, 1, repeats)
     rows = []
     for width, height, aa in sizes:
-        runs = [run_worker("bench.bench_render", {"width": width, "height": height, "aa": aa})
-                for _ in range(repeats)]
+        request = {"width": width, "height": height, "aa": aa, "workers": workers}
+        runs = [run_worker("bench.bench_render", request) for _ in range(repeats)]
         symbolic = statistics.median(r["render"] for r in runs)
         evaluate = statistics.median(r["evaluate"] for r in runs)
         # povray's +A is adaptive, not a regular grid: compare its trace time at aa=1 only
@@ -117,6 +122,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="320x240 only, one repeat")
     parser.add_argument("--repeats", type=int, default=None)
+    parser.add_argument("--workers", type=int, default=1,
+                        help="processes for the symbolic render (povray always uses every core)")
     parser.add_argument("--worker", help=argparse.SUPPRESS)
     parser.add_argument("--json", type=Path, help="also write the figures to this file")
     args = parser.parse_args(argv)
@@ -126,7 +133,8 @@ def main(argv=None) -> int:
     repeats = args.repeats or (1 if args.quick else 3)
     info = machine_info()
     print(f"scene: {SCENE.relative_to(ROOT)}\nmachine: {machine_markdown(info)}", flush=True)
-    rows = measure(QUICK if args.quick else FULL, repeats)
+    print(f"symbolic render workers: {args.workers}", flush=True)
+    rows = measure(QUICK if args.quick else FULL, repeats, args.workers)
     print(table(rows))
     lines = verdict(rows)
     print("\n".join(lines))

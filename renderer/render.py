@@ -25,6 +25,8 @@ changed scene unless a changed reflection colour crosses the bailout.
 """
 from __future__ import annotations
 
+import multiprocessing
+import os
 from collections import Counter
 from dataclasses import dataclass
 
@@ -49,7 +51,7 @@ DEFAULT_BATCH_RAYS = 1 << 17
 
 
 def render(scene: Scene, width: int | None = None, height: int | None = None, aa: int = 1,
-           progress=None, *, stats: dict | None = None,
+           progress=None, *, stats: dict | None = None, workers: int = 1,
            batch_rays: int = DEFAULT_BATCH_RAYS) -> PixelExpressions:
     """Trace ``scene`` once and keep every pixel as a polynomial in its colours.
 
@@ -57,25 +59,84 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     ``progress(rows_done, rows_total)`` is called after every tile.  ``stats``,
     if given, is filled with counts of the rays traced (``camera_rays``,
     ``reflection_rays``, ``shadow_rays``) and of highlight evaluations.
+    ``workers > 1`` traces tiles in that many forked processes; the result is
+    bitwise the same (every tile is traced from a fresh path table).
     """
     width = scene.width if width is None else int(width)
     height = scene.height if height is None else int(height)
     aa = int(aa)
     if width < 1 or height < 1 or aa < 1:
         raise ValueError(f"render needs width, height, aa >= 1 (got {width}, {height}, {aa})")
-    tracer = Tracer(scene)
-    sink = TripletSink()
     rows_per_tile = max(1, batch_rays // (width * aa * aa))
-    for row0 in range(0, height, rows_per_tile):
-        rows = range(row0, min(height, row0 + rows_per_tile))
-        origin, direction, pixel = primary_rays(scene.camera, width, height, rows, aa)
-        tracer.trace(RayBatch.camera(origin, direction, pixel - row0 * width, aa), sink)
-        sink.close_tile(len(rows) * width)
+    tiles = [range(row0, min(height, row0 + rows_per_tile))
+             for row0 in range(0, height, rows_per_tile)]
+    job = _TileJob(scene, width, height, aa)
+    assembler = _Assembler()
+    counts: Counter = Counter()
+    for rows, (block, monomials, tile_counts) in zip(tiles, _tile_results(job, tiles, workers)):
+        assembler.add(block, monomials)
+        counts.update(tile_counts)
         if progress is not None:
             progress(rows.stop, height)
     if stats is not None:
-        stats.update(tracer.stats)
-    return sink.expressions(scene, width, height)
+        stats.update(counts)
+    return assembler.expressions(scene, width, height)
+
+
+def worker_count(workers: int, n_tiles: int) -> int:
+    """How many processes trace the tiles (1 = the calling process; more
+    need the ``fork`` start method, so other platforms fall back to 1)."""
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    return max(1, min(int(workers), n_tiles))
+
+
+@dataclass
+class _TileJob:
+    """What every tile needs: the scene and the image geometry."""
+
+    scene: Scene
+    width: int
+    height: int
+    aa: int
+
+    def run(self, tracer: "Tracer", rows: range):
+        """Trace one band of rows: its CSR block, the block's monomials, ray counts."""
+        origin, direction, pixel = primary_rays(self.scene.camera, self.width, self.height,
+                                                rows, self.aa)
+        sink = TripletSink()
+        tracer.start_tile()
+        tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa),
+                     sink)
+        counts, tracer.stats = tracer.stats, Counter()
+        return sink.block(len(rows) * self.width), sink.monomials(), counts
+
+
+def _tile_results(job: _TileJob, tiles: list[range], workers: int):
+    """Results of ``job.run`` for every tile, in tile order."""
+    n_workers = worker_count(workers, len(tiles))
+    if n_workers == 1:
+        tracer = Tracer(job.scene)
+        for rows in tiles:
+            yield job.run(tracer, rows)
+        return
+    # fork: the workers inherit the scene instead of unpickling it
+    context = multiprocessing.get_context("fork")
+    with context.Pool(n_workers, initializer=_start_worker, initargs=(job,)) as pool:
+        yield from pool.imap(_run_in_worker, tiles)
+
+
+_WORKER: tuple[_TileJob, "Tracer"] | None = None
+
+
+def _start_worker(job: _TileJob) -> None:
+    global _WORKER
+    _WORKER = (job, Tracer(job.scene))
+
+
+def _run_in_worker(rows: range):
+    job, tracer = _WORKER
+    return job.run(tracer, rows)
 
 
 @dataclass
@@ -114,10 +175,15 @@ class Tracer:
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
         self.table = _FinishTable(self.materials)
+        self.stats: Counter = Counter()
+        self.start_tile()
+
+    def start_tile(self) -> None:
+        """Forget the path polynomials: a tile's result must not depend on the
+        tiles traced before it by the same process (bitwise, in any order)."""
         self.paths: list[Polynomial] = [poly.ONE]
         self._path_after: dict[tuple[int, int], int] = {}
         self._products: dict[tuple, Polynomial] = {}
-        self.stats: Counter = Counter()
 
     # -- polynomials -----------------------------------------------------------
     def _term(self, path: int, obj: int, term) -> Polynomial:
@@ -327,14 +393,13 @@ class _FinishTable:
 
 
 class TripletSink:
-    """Collects (pixel, monomial, coefficient) triplets; one CSR block per tile."""
+    """Collects one tile's (pixel, monomial, coefficient) triplets."""
 
     def __init__(self):
         self.columns: dict[Monomial, int] = {}
         self._rows: list[np.ndarray] = []
         self._cols: list[np.ndarray] = []
         self._vals: list[np.ndarray] = []
-        self.blocks: list[sp.csr_matrix] = []
 
     def add(self, pixels: np.ndarray, coefficients: np.ndarray, product: Polynomial) -> None:
         for monomial, c in product.items():
@@ -343,8 +408,12 @@ class TripletSink:
             self._cols.append(np.full(len(pixels), column, dtype=np.int32))
             self._vals.append(coefficients * c)
 
-    def close_tile(self, n_pixels: int) -> None:
-        """Sum the tile's triplets into a CSR block of ``n_pixels`` rows."""
+    def monomials(self) -> list[Monomial]:
+        """The monomial of each column of :meth:`block`."""
+        return sorted(self.columns, key=self.columns.get)
+
+    def block(self, n_pixels: int) -> sp.csr_matrix:
+        """The triplets summed into a CSR block of ``n_pixels`` rows."""
         if self._rows:
             rows = np.concatenate(self._rows)
             cols = np.concatenate(self._cols)
@@ -352,19 +421,31 @@ class TripletSink:
         else:
             rows = cols = np.empty(0, dtype=np.int32)
             vals = np.empty(0)
-        block = sp.csr_matrix((vals, (rows, cols)), shape=(n_pixels, max(1, len(self.columns))))
+        block = sp.csr_matrix((vals, (rows, cols)), shape=(n_pixels, len(self.columns)))
         block.sum_duplicates()
         block.eliminate_zeros()
-        self.blocks.append(block)
-        self._rows, self._cols, self._vals = [], [], []
+        return block
+
+
+class _Assembler:
+    """Stacks the tiles' blocks under one numbering of the monomials."""
+
+    def __init__(self):
+        self.columns: dict[Monomial, int] = {}
+        self.blocks: list[sp.csr_matrix] = []
+
+    def add(self, block: sp.csr_matrix, monomials: list[Monomial]) -> None:
+        to_global = np.array([self.columns.setdefault(m, len(self.columns)) for m in monomials],
+                             dtype=np.int64)
+        self.blocks.append(sp.csr_matrix((block.data, to_global[block.indices], block.indptr),
+                                         shape=(block.shape[0], len(self.columns))))
 
     def expressions(self, scene: Scene, width: int, height: int) -> PixelExpressions:
         """Stack the blocks; keep only monomials and symbols that reach a pixel."""
         n_monomials = max(1, len(self.columns))
         for block in self.blocks:
             block.resize((block.shape[0], n_monomials))
-        matrix = sp.vstack(self.blocks, format="csr") if self.blocks else \
-            sp.csr_matrix((width * height, n_monomials))
+        matrix = sp.vstack(self.blocks, format="csr")
         if not np.all(np.isfinite(matrix.data)):
             # every coefficient is a product of finite geometry and finish terms
             raise FloatingPointError("renderer produced a non-finite coefficient (a bug)")

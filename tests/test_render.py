@@ -277,3 +277,11 @@ def test_a_ray_through_a_box_edge_takes_the_face_it_is_steeper_towards(direction
     t, part = box.intersect(origin, d, MIN_ISECT_DEPTH)
     assert t[0] == pytest.approx(3.0)
     np.testing.assert_allclose(box.normal(origin + t[:, None] * d, part)[0], normal)
+
+
+def test_parallel_workers_give_bitwise_the_same_expressions():
+    sc = scene("reflection_color.ddr")
+    serial = render(sc, 40, 30, batch_rays=200)
+    parallel = render(sc, 40, 30, batch_rays=200, workers=2)
+    assert parallel.monomials == serial.monomials
+    assert (parallel.coefficients != serial.coefficients).nnz == 0
