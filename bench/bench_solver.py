@@ -57,18 +57,19 @@ def lower_bound(scene, expressions, device):
 
 
 def run(scene, expressions, device, method: str, repeat: int, tolerance: float, max_iter: int):
-    seconds, result = [], None
+    seconds, reach_seconds, result = [], [], None
     for _ in range(repeat):
         result = fit(expressions, scene, device, tolerance=tolerance, max_iter=max_iter,
                      quantize=quantizer(scene, expressions), **METHODS[method])
         seconds.append(result.seconds)
-    reached = next((r for r in result.history if r.max_de <= tolerance), None)
+        reached = next((r for r in result.history if r.max_de <= tolerance), None)
+        reach_seconds.append(None if reached is None else reached.seconds)
     return dict(result=result, seconds=statistics.median(seconds),
                 change=picture_change(device, *(device.to_device(expressions.evaluate_flat(v),
                                                                  scene.working_space)
                                                 for v in (None, result.values))),
                 reach_iter=None if reached is None else reached.iteration,
-                reach_seconds=None if reached is None else reached.seconds)
+                reach_seconds=None if reached is None else statistics.median(reach_seconds))
 
 
 def main(argv=None):

@@ -49,8 +49,10 @@ class Halfspaces:
     def slack(self, x: np.ndarray) -> np.ndarray:
         """(n,) ``max_f N_f x - h_f``: > 0 outside; inside, minus the distance to the
         nearest facet plane.  1-Lipschitz in x (unit normals)."""
-        if self.unit_cube:
-            return np.maximum(x.max(axis=1) - 1.0, -x.min(axis=1))
+        if self.unit_cube:  # column-wise maxima: numpy reduces short rows slowly
+            r, g, b = x[:, 0], x[:, 1], x[:, 2]
+            return np.maximum(np.maximum(np.maximum(r, g), b) - 1.0,
+                              -np.minimum(np.minimum(r, g), b))
         out = np.empty(len(x))
         for start in range(0, len(x), CHUNK):
             slacks = x[start:start + CHUNK] @ self.normals.T

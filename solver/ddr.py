@@ -51,7 +51,7 @@ class Options:
     near: float = 1e-3  # pixels within this facet slack (device units) join the constraints
     max_rows: int = 4000  # constraint rows per QP round (the most violated first)
     cut_rounds: int = 2  # extra QP solves with the rows a step would violate
-    min_progress: float = 1e-3  # relative decrease of phi below which a feasible fit stops
+    min_progress: float = 1e-2  # relative decrease of phi below which a feasible fit stops
     max_rejections: int = 6
     damping: float = 1e-9  # relative ridge on the scaled Gauss-Newton matrix
     fallback_mu: float = 1e4  # penalty weight of the step used when the QP has no solution
@@ -166,7 +166,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         step = Step(problem, objective, gamut, z, state, counted, options)
         feasible = state.de[counted].max(initial=0.0) <= done
         for rejection in range(options.max_rejections):
-            if feasible and rejection == 2:
+            if feasible and rejection == 1:
                 return z, state, "converged"  # in gamut; the picture change no longer improves
             dz = step.solve(radius)
             trial_z = problem.clip(z + dz)

@@ -143,7 +143,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     if initial.max_de <= tolerance:
         return result("converged", "already in gamut: nothing changed", z0, state)
 
-    fixable = problem.reach()
+    fixable = problem.reach
     stuck = np.flatnonzero((state.de > tolerance) & ~fixable)
     if len(stuck) and not fixable[state.de > tolerance].any():
         return result("infeasible", _infeasible_message(problem, state, stuck, tolerance), z0, state)

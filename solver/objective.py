@@ -28,7 +28,9 @@ class Objective:
     def __init__(self, problem, device, colour_cost: float = COLOUR_COST):
         self.problem = problem
         N = problem.pixel_count
-        self.K = problem.channel_grams(device_metric(device, problem.x0)) / N  # (3, 3, M, M)
+        # Pixels no variable reaches never change: they add nothing to K's use.
+        reached = problem.reach
+        self.K = problem.channel_grams(device_metric(device, problem.x0[reached]), reached) / N
         self.z0 = problem.z0
         self.m0 = problem.monomial_values(problem.values0)
         reflectance = np.isfinite(problem.upper).all(axis=1)

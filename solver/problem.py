@@ -22,6 +22,7 @@ No array of size pixels x variables is ever formed.  Unknowns are kept as
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -190,6 +191,7 @@ class Problem:
 
     # -- reach --------------------------------------------------------------
 
+    @cached_property
     def reach(self) -> np.ndarray:
         """(N,) bool: pixels whose value depends on some variable."""
         if not len(self.columns):
