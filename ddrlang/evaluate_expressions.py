@@ -181,7 +181,26 @@ class ExpressionEvaluator:
         return ex.negate(self.expr(node.children[0]))
 
     def rgb(self, node: Tree) -> ColorValue:
-        operand = self.expr(node.children[1])
+        """``rgb S``: a literal.  When ``S`` is ``BASE * f / g ...`` with float factors,
+        the literal is ``rgb BASE`` and ``f / g ...`` its multiplier, which the
+        rewriter keeps (``#declare Lamp = rgb <1, 0.95, 0.9> * 0.5;``)."""
+        base, factors = node.children[1], []
+        while isinstance(base, Tree) and base.data in ("mul", "div"):
+            factors.append(base)
+            base, _ = base.children
+        multiplier = 1.0
+        for factor in reversed(factors):
+            value = self.expr(factor.children[1])
+            if not isinstance(value, float):  # not a multiplier: the literal is all of S
+                base, multiplier = node.children[1], 1.0
+                break
+            try:
+                if factor.data == "div":
+                    value = ex.divide(1.0, value)
+                multiplier = ex.finite(multiplier * value)
+            except ExpressionError as err:
+                raise self.expression_error(err, factor.children[1]) from None
+        operand = self.expr(base)
         if isinstance(operand, float):
             value, scalar = (operand, operand, operand), True
         elif isinstance(operand, tuple):
@@ -189,7 +208,8 @@ class ExpressionEvaluator:
         else:
             raise self.error(DdrTypeError, f"rgb needs a float or a vector, found "
                              f"{ex.type_name(operand)}", node.children[1])
-        return ColorValue(((1.0, Literal(value, self.span(node), scalar)),))
+        span = self.span(Tree("literal", [node.children[0], base]))
+        return ColorValue(((multiplier, Literal(value, span, scalar)),))
 
     def color(self, node: Tree):
         value = self.expr(node.children[1])

@@ -55,6 +55,28 @@ _EXAMPLES = {
         "#declare V = <1>;",
         "#declare V = <1, 2, 3, 4>;",
     ],
+    "'rgb' and 'color' start a colour; they cannot follow an operator or stand in "
+    "parentheses (declare the colour and use its name)": [
+        "#declare A = 2 * rgb 1;",
+        "#declare A = B + rgb 1;",
+        "#declare A = B - color rgb 1;",
+        "#declare A = (rgb 1);",
+        "#declare A = -rgb 1;",
+        "#declare A = <rgb 1, 0, 0>;",
+        "sphere { 0, 1 pigment { A + rgb 1 } }",
+        "sphere { 0, 1 pigment { A * rgb 1 } }",
+        "light_source { 0, A + rgb 1 }",
+        "background { A * rgb 1 }",
+        "sphere { 0, 1 finish { ambient 2 * rgb 1 } }",
+    ],
+    "a pigment's colour starts with a name, 'rgb' or 'color' (as in POV-Ray: "
+    "write 'color 0.5 * A')": [
+        "sphere { 0, 1 pigment { 0.5 } }",
+        "sphere { 0, 1 pigment { 0.5 * A } }",
+        "sphere { 0, 1 pigment { (A) } }",
+        "sphere { 0, 1 pigment { -A } }",
+        "sphere { 0, 1 pigment { <1, 0, 0> } }",
+    ],
     "missing '}'": [
         "sphere { <0, 0, 0>, 1 pigment { rgb 1 }",
         "camera { location <0, 0, -1> ",

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import ddrlang
+from colour_cases import COLOUR_EXPRESSIONS, COLOUR_HEADER
 from renderer.povray import render_povray
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -93,3 +94,24 @@ def test_texture_inheritance_matches_povray(objects):
     ambient_light = scene.settings.ambient_light.value(scene.symbols)
     expected = texture.pigment.value(scene.symbols) * texture.finish.ambient * ambient_light
     np.testing.assert_allclose(render_povray(text, 9, 9).image[4, 4], expected, atol=2e-3)
+
+
+@pytest.mark.povray
+def test_colour_expressions_mean_what_povray_reads():
+    # One sphere per expression on a grid, lit by ambient only: its centre pixel is its pigment.
+    spheres = []
+    for k, (pigment, _) in enumerate(COLOUR_EXPRESSIONS):
+        x, y = k % 5 - 2, k // 5 - 2
+        spheres.append(f"sphere {{ <{x}, {y}, 0>, 0.3 pigment {{ {pigment} }} "
+                       "finish { ambient 1 diffuse 0 } }")
+    text = ("#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n" + COLOUR_HEADER +
+            "camera { location <0, 0, -8> look_at 0 angle 45 right x*image_width/image_height }\n"
+            + "\n".join(spheres) + "\n")
+    width, height = 320, 240
+    scene = ddrlang.parse(text, width=width, height=height)
+    image = render_povray(text, width, height).image
+    for obj, (pigment, expected) in zip(scene.objects, COLOUR_EXPRESSIONS):
+        col, row = (int(round(v)) for v in projected_pixel(scene, obj.shape.center))
+        ours = obj.texture.pigment.value(scene.symbols)
+        np.testing.assert_allclose(ours, expected, atol=1e-15, err_msg=pigment)
+        np.testing.assert_allclose(image[row, col], ours, atol=2e-3, err_msg=pigment)

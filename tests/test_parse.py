@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 import ddrlang
+from colour_cases import COLOUR_EXPRESSIONS, COLOUR_HEADER
+from ddrlang.errors import DdrSyntaxError
 from ddrlang.scene import Box, Color, Cylinder, Finish, Plane, Sphere, Texture, Triangle
 
 #: The Level 1 example of language.md, verbatim.
@@ -25,8 +27,8 @@ def value(scene, color: Color) -> np.ndarray:
     return color.value(scene.symbols)
 
 
-def pigment_value(text: str) -> np.ndarray:
-    scene = ddrlang.parse(text)
+def pigment_value(text: str, **kw) -> np.ndarray:
+    scene = ddrlang.parse(text, **kw)
     return value(scene, scene.objects[-1].texture.pigment)
 
 
@@ -215,26 +217,26 @@ def test_declared_texture_and_pigment():
 
 
 # ---- colours ----------------------------------------------------------------------------
-@pytest.mark.parametrize("pigment,expected", [
-    ("rgb <0.1, 0.2, 0.3>", [0.1, 0.2, 0.3]),
-    ("rgb 0.5", [0.5, 0.5, 0.5]),
-    ("color rgb <0.1, 0.2, 0.3>", [0.1, 0.2, 0.3]),
-    ("colour rgb 0.25", [0.25, 0.25, 0.25]),
-    ("rgb <0.1, 0.2, 0.3> * 2", [0.2, 0.4, 0.6]),
-    ("2 * rgb <0.1, 0.2, 0.3>", [0.2, 0.4, 0.6]),
-    ("rgb <0.2, 0.4, 0.6> / 2", [0.1, 0.2, 0.3]),
-    ("rgb <0.1, 0, 0> + rgb <0, 0.2, 0>", [0.1, 0.2, 0]),
-    ("rgb 1 - rgb <0.1, 0.2, 0.3>", [0.9, 0.8, 0.7]),
-    ("(rgb 1 - rgb 0.5) * 0.5", [0.25, 0.25, 0.25]),
-    ("-rgb -1", [1, 1, 1]),
-    ("rgb <1/2, 2*0.25, (1+1)/4>", [0.5, 0.5, 0.5]),
-    ("rgb x", [1, 0, 0]),
-    ("rgb y + rgb z", [0, 1, 1]),
-    ("rgb <image_width, image_height, 0> / 100", [3.2, 2.4, 0]),
-])
+@pytest.mark.parametrize("pigment,expected", COLOUR_EXPRESSIONS)
 def test_colour_expressions(pigment, expected):
-    np.testing.assert_allclose(pigment_value(f"sphere {{ 0, 1 pigment {{ {pigment} }} }}"),
-                               expected, rtol=1e-15)
+    text = COLOUR_HEADER + f"sphere {{ 0, 1 pigment {{ {pigment} }} }}"
+    np.testing.assert_allclose(pigment_value(text, width=320, height=240), expected,
+                               rtol=1e-15, atol=1e-17)
+
+
+@pytest.mark.parametrize("text", [
+    "#declare C = 2 * rgb 1;",
+    "#declare C = rgb 1 + rgb 2;",
+    "#declare C = (rgb 1) * 2;",
+    "#declare C = -rgb 1;",
+    "sphere { 0, 1 pigment { 0.5 * A } }",
+    "sphere { 0, 1 pigment { (A + B) * 0.5 } }",
+    "sphere { 0, 1 pigment { -A } }",
+])
+def test_colour_forms_povray_rejects_are_syntax_errors(text):
+    # povray 3.7 fails to parse each of these (checked by hand), so ddrc rejects them
+    with pytest.raises(DdrSyntaxError):
+        ddrlang.parse(COLOUR_HEADER + text)
 
 
 @pytest.mark.parametrize("pigment", ["Sky", "color Sky", "colour Sky", "rgb 0.4", "P",
@@ -249,7 +251,7 @@ def test_pigment_forms(pigment):
     ("rgb <1, 0.95, 0.9>", 1.0, "rgb <1, 0.95, 0.9>"),
     ("rgb <1, 0.95, 0.9> * 0.5", 0.5, "rgb <1, 0.95, 0.9>"),
     ("rgb <1, 0.95, 0.9> / 2", 0.5, "rgb <1, 0.95, 0.9>"),
-    ("0.5 * rgb <1, 0.95, 0.9>", 0.5, "rgb <1, 0.95, 0.9>"),
+    ("rgb <1, 0.95, 0.9> * 0.5 / 2", 0.25, "rgb <1, 0.95, 0.9>"),
     ("color rgb <1, 0.95, 0.9>", 1.0, "rgb <1, 0.95, 0.9>"),
     ("colour rgb 0.5 * 4", 4.0, "rgb 0.5"),
     ("rgb (<1, 2, 3> / 4)", 1.0, "rgb (<1, 2, 3> / 4)"),
@@ -270,10 +272,18 @@ def test_alias_of_a_declared_colour_is_an_expression_not_a_variable():
     assert scene.lights[0].color == Color(((0.4, scene.colors["Lamp"].id),))
 
 
-def test_declared_sum_of_literals_is_a_constant_expression():
-    scene = ddrlang.parse("#declare C = rgb x + rgb y;\nsphere { 0, 1 pigment { C } }")
-    assert scene.colors == {}
-    np.testing.assert_array_equal(value(scene, scene.objects[0].texture.pigment), [1, 1, 0])
+def test_declared_sum_of_colours_is_an_expression_not_a_variable():
+    scene = ddrlang.parse(COLOUR_HEADER + "#declare C = A + B * 2;\nsphere { 0, 1 pigment { C } }")
+    assert sorted(scene.colors) == ["A", "B"]
+    a, b = scene.colors["A"].id, scene.colors["B"].id
+    assert scene.objects[0].texture.pigment == Color(((1.0, a), (2.0, b)))
+
+
+def test_literal_sum_inside_rgb_is_one_literal():
+    text = "#declare C = rgb x + y;\nsphere { 0, 1 pigment { C } }"
+    c = ddrlang.parse(text).colors["C"]
+    np.testing.assert_array_equal(c.value, [1, 1, 0])
+    assert text[c.literal.start:c.literal.end] == "rgb x + y"
 
 
 def test_identical_constants_share_one_symbol():

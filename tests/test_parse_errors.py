@@ -79,7 +79,9 @@ def test_empty_scene(text):
 
 
 @pytest.mark.parametrize("text,words", [
-    ("sphere { 0, 1 pigment { rgb <1,0,0> + 1 } }", "cannot add a colour and a float"),
+    ("#declare C = rgb 1; sphere { 0, 1 pigment { C + 1 } }", "cannot add a colour and a float"),
+    ("#declare C = rgb 1; sphere { 0, 1 pigment { C * C } }", "cannot multiply two colours"),
+    ("#declare C = rgb 1; sphere { 0, 1 pigment { rgb <1, 0, 0> + C } }", "cannot add a colour"),
     ("sphere { 0, 1 pigment { rgb Sky } }", "undefined identifier 'Sky'"),
     ("#declare C = rgb 1; sphere { 0, 1 pigment { rgb C } }", "rgb needs a float or a vector"),
     ("#declare F = finish { phong 1 } sphere { 0, 1 pigment { F } }", "expected a colour, found a finish"),
@@ -89,7 +91,8 @@ def test_empty_scene(text):
     ("sphere { 0, 1 finish { diffuse rgb 1 } }", "expected a float, found a colour"),
     ("sphere { 0, 1 finish { ambient <1, 0, 0> } }", "ambient needs a float or a colour"),
     ("light_source { <0, 0, 0> color <1, 1, 1> }", "write 'color rgb <...>'"),
-    ("sphere { 0, 1 pigment { rgb 1 / rgb 1 } }", "cannot divide by a colour"),
+    ("#declare C = rgb 1; sphere { 0, 1 pigment { C / C } }", "cannot divide by a colour"),
+    ("sphere { 0, 1 pigment { rgb 1 / 0 } }", "division by zero"),
     ("sphere { 0, <1,1,1> / <0,1,1> }", "division by zero"),
     ("sphere { 0, 1e300 * 1e300 }", "not a finite number"),
 ])
