@@ -268,30 +268,44 @@ class CylinderShape(Transformed):
         return self._normal_to_world(normal)
 
 
+def _max3_coordinate(x: float, y: float, z: float) -> int:
+    """POV-Ray's ``max3_coordinate``: the index of the largest, ties to the later."""
+    if x > y:
+        return 0 if x > z else 2
+    return 1 if y > z else 2
+
+
 class TriangleShape:
-    """``triangle { a, b, c }`` with world vertices (Moller-Trumbore)."""
+    """``triangle { a, b, c }`` in world space, as triangle.cpp: the plane hit,
+    then three edge tests in the plane of the two non-dominant axes (points on
+    an edge are inside)."""
 
     def __init__(self, triangle: Triangle, to_world: np.ndarray):
         def world(p):
             return to_world[:3, :3] @ p + to_world[:3, 3]
-        self.a, b, c = world(triangle.a), world(triangle.b), world(triangle.c)
-        self.e1, self.e2 = b - self.a, c - self.a
-        normal = np.cross(self.e1, self.e2)
+        p1, p2, p3 = world(triangle.a), world(triangle.b), world(triangle.c)
+        self.vertices = np.array([p1, p2, p3])
+        normal = np.cross(p1 - p2, p3 - p2)
         self.normal_vector = normal / np.linalg.norm(normal)
+        self.distance = -float(self.normal_vector @ p1)
+        dominant = _max3_coordinate(*np.abs(self.normal_vector))
+        self.u, self.v = [axis for axis in range(3) if axis != dominant]
+        u, v = self.u, self.v
+        if (p2[u] - p3[u]) * (p2[v] - p1[v]) < (p2[v] - p3[v]) * (p2[u] - p1[u]):
+            p1, p2 = p2, p1
+        self.edges = [(p2, p1), (p3, p2), (p1, p3)]
 
     def intersect(self, origin, direction, t_min):
-        pvec = np.cross(direction, self.e2)
-        det = pvec @ self.e1
-        flat = np.abs(det) < EPSILON
-        inv_det = 1.0 / np.where(flat, 1.0, det)
-        tvec = origin - self.a
-        u = dot(tvec, pvec) * inv_det
-        qvec = np.cross(tvec, self.e1)
-        v = dot(direction, qvec) * inv_det
-        t = (qvec @ self.e2) * inv_det
-        valid = (~flat & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0)
-                 & (t > DEPTH_TOLERANCE) & (t < MAX_DISTANCE) & (t > t_min))
-        return np.where(valid, t, np.inf), None
+        n_dot_d = direction @ self.normal_vector
+        parallel = np.abs(n_dot_d) < EPSILON
+        depth = -(self.distance + origin @ self.normal_vector) / np.where(parallel, 1.0, n_dot_d)
+        valid = ~parallel & (depth >= DEPTH_TOLERANCE) & (depth <= MAX_DISTANCE) & (depth > t_min)
+        s = origin[:, self.u] + depth * direction[:, self.u]
+        t = origin[:, self.v] + depth * direction[:, self.v]
+        for a, b in self.edges:
+            valid &= ~((a[self.u] - s) * (a[self.v] - b[self.v])
+                       < (a[self.v] - t) * (a[self.u] - b[self.u]))
+        return np.where(valid, depth, np.inf), None
 
     def normal(self, point, part):
         return np.broadcast_to(self.normal_vector, point.shape)
@@ -359,7 +373,6 @@ def make_shape(obj: Object):
         frame = to_world @ _cylinder_frame(obj.shape)
         return Bounded(shape, *_box_bound(frame, np.array([-1.0, -1.0, 0.0]), np.ones(3)))
     if isinstance(shape, TriangleShape):
-        vertices = np.array([shape.a, shape.a + shape.e1, shape.a + shape.e2])
-        centre = vertices.mean(axis=0)
-        return Bounded(shape, centre, float(np.max(np.linalg.norm(vertices - centre, axis=1))))
+        centre = shape.vertices.mean(axis=0)
+        return Bounded(shape, centre, float(np.max(norm(shape.vertices - centre))))
     return shape

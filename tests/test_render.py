@@ -218,7 +218,7 @@ SHAPE_CASES = [
     (Cylinder(np.array([0.0, 0, -1]), np.array([0.0, 0, 1]), 0.5), np.eye(4), 4.0, [0, 0, -1]),
     (Cylinder(np.array([-1.0, 0, 0]), np.array([1.0, 0, 0]), 0.5), np.eye(4), 4.5, [0, 0, -1]),
     (Triangle(np.array([-1.0, -1, 0]), np.array([1.0, -1, 0]), np.array([0.0, 1, 0])), np.eye(4),
-     5.0, [0, 0, 1]),
+     5.0, [0, 0, -1]),                                   # POV-Ray's (a-b) x (c-b)
 ]
 
 
@@ -285,3 +285,12 @@ def test_parallel_workers_give_bitwise_the_same_expressions():
     parallel = render(sc, 40, 30, batch_rays=200, workers=2)
     assert parallel.monomials == serial.monomials
     assert (parallel.coefficients != serial.coefficients).nnz == 0
+
+
+def test_a_ray_through_a_triangle_edge_hits_it():
+    """triangle.cpp rejects only points strictly outside an edge."""
+    triangle = make_shape(Object(Triangle(np.array([0.0, 0, 0]), np.array([1.0, 0, 0]),
+                                          np.array([0.0, 1, 0])), np.eye(4), Texture()))
+    origin = np.array([[0.5, 0.0, -1.0], [0.5, -1e-9, -1.0]])
+    t, _ = triangle.intersect(origin, np.array([[0.0, 0.0, 1.0]] * 2), MIN_ISECT_DEPTH)
+    assert t.tolist() == [1.0, np.inf]
