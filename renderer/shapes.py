@@ -17,10 +17,10 @@ spheres.cpp``, ``planes.cpp``, ``boxes.cpp``, ``cones.cpp``, ``triangle.cpp``):
 ``EPSILON = 1e-10`` for degenerate directions, each shape's own minimum depth
 (``DEPTH_TOLERANCE = 1e-6``, ``Cone_Tolerance = 1e-9``), ``MAX_DISTANCE = 1e7``.
 The caller's ``t_min`` carries POV-Ray's ``MIN_ISECT_DEPTH = 1e-4`` for camera
-and reflected rays and ``SHADOW_TOLERANCE = 1e-3`` for shadow rays.  Spheres,
-planes and triangles that a transform keeps in their class are moved into world
-space once, as POV-Ray does when it applies ``translate``/``rotate``/uniform
-``scale`` to the primitive itself.
+and reflected rays and ``SHADOW_TOLERANCE = 1e-3`` for shadow rays.  Planes,
+triangles and spheres under a similarity (translate, rotate, uniform scale)
+are moved into world space once, as POV-Ray does when it applies such a
+transform to the primitive itself.
 """
 from __future__ import annotations
 

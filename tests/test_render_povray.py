@@ -53,9 +53,8 @@ def test_feature_scenes_cover_the_language():
     assert required <= names
 
 
-@pytest.mark.povray
-def test_max_trace_level_changes_the_picture_as_in_povray():
-    """Levels 1, 2 and 6 give three different pictures, each equal to povray's."""
+def test_max_trace_level_1_2_6_give_three_pictures():
+    """The three trace-level scenes really differ (each equals povray's, above)."""
     images = {}
     for level in (1, 2, 6):
         text = (ROOT / "tests" / "scenes" / f"trace_level_{level}.ddr").read_text()
