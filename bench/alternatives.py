@@ -203,25 +203,36 @@ def _row(case, method):
 
 def comparison_table(cases: list[dict]) -> str:
     """ddrc against finite differences (time ratio) and the paper (picture change)."""
+    def status(row):
+        return f"{row['status']} ({row['iterations']})" if row else "not run"
+
+    def change(row):
+        if row is None or "change_mean" not in row:
+            return "–"
+        return f"{row['change_mean']:.3g} / {row['change_p95']:.3g}"
+
     rows = []
     for case in cases:
         ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
         if ddr is None:
             continue
         ratio = fd["seconds"] / ddr["seconds"] if fd and ddr["seconds"] > 0 else float("nan")
-        rows.append([case["scene"], case["device"], f"{case['initial']['max']:.3g}",
-                     ddr["status"], ddr["seconds"],
-                     fd["status"] if fd else "not run", fd["seconds"] if fd else float("nan"), ratio,
-                     f"{ddr.get('change_mean', float('nan')):.3g} / {ddr.get('change_p95', float('nan')):.3g}",
-                     (f"{paper.get('change_mean', float('nan')):.3g} / {paper.get('change_p95', float('nan')):.3g}"
-                      f" ({paper['status']})") if paper else "–"])
-    return markdown_table(["scene", "device", "max ΔE00 before", "ddrc", "ddrc s", "finite diff.",
-                           "finite diff. s", "FD / ddrc", "ddrc change mean / p95",
-                           "paper change mean / p95"], rows)
+        rows.append([case["scene"], case["device"], case["initial"]["max"], status(ddr), ddr["seconds"],
+                     status(fd) + (f", {fd['note'].split(' in ')[0]}" if fd and fd["note"] else ""),
+                     fd["seconds"] if fd else float("nan"), ratio, change(ddr),
+                     change(paper) + (f" ({paper['status']})" if paper else "")])
+    return markdown_table(["scene", "device", "max ΔE00 before", "ddrc (iter)", "ddrc s",
+                           "finite diff. (iter, frames)", "finite diff. s", "FD / ddrc",
+                           "ddrc change mean / p95", "paper change mean / p95"], rows)
 
 
-def verdicts(cases: list[dict], required_ratio: float = 20.0) -> list[str]:
-    """The claims of issue 7, checked on these cases: one line each, PASS or FAIL."""
+def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> list[str]:
+    """The claims of issue 7, checked on these cases: one line each, PASS or FAIL.
+
+    The speed claim is about fitting, so it is checked on the scenes that start
+    out of gamut; for a scene already in gamut both sides only render once and the
+    ratio is stated, not judged.
+    """
     lines = []
     for case in cases:
         ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
@@ -230,17 +241,22 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0) -> list[str]:
             lines.append(f"FAIL {name}: ddrc did not run ({ddr['status'] if ddr else 'missing'})")
             continue
         if fd is not None and fd["status"] == "converged":
-            ok = ddr["status"] == "converged"
             ratio = fd["seconds"] / ddr["seconds"]
-            lines.append(f"{'PASS' if ok else 'FAIL'} {name}: finite differences converged, ddrc {ddr['status']}")
-            lines.append(f"{'PASS' if ratio >= required_ratio else 'FAIL'} {name}: finite differences / ddrc "
-                         f"wall time = {ratio:.1f}x (want >= {required_ratio:g}x)")
+            lines.append(f"{'PASS' if ddr['status'] == 'converged' else 'FAIL'} {name}: "
+                         f"finite differences converged, ddrc {ddr['status']}")
+            if case["initial"]["max"] <= tolerance:
+                lines.append(f"---- {name}: already in gamut, one render each: finite differences / ddrc "
+                             f"= {ratio:.1f}x (not judged)")
+            else:
+                lines.append(f"{'PASS' if ratio >= required_ratio else 'FAIL'} {name}: finite differences "
+                             f"/ ddrc wall time = {ratio:.1f}x (want >= {required_ratio:g}x)")
         if paper is not None and "change_mean" in paper:
             worse = [k for k in ("change_mean", "change_p95") if ddr[k] > paper[k] + 1e-9]
             lines.append(f"{'FAIL' if worse else 'PASS'} {name}: picture change ddrc "
                          f"{ddr['change_mean']:.3g}/{ddr['change_p95']:.3g} vs paper "
                          f"{paper['change_mean']:.3g}/{paper['change_p95']:.3g} (mean/p95)"
-                         + (f" (paper {paper['status']})" if paper["status"] != "converged" else ""))
+                         + (f" (paper {paper['status']}, max ΔE00 {paper['max_de']:.3g} left)"
+                            if paper["status"] != "converged" else ""))
     return lines
 
 
@@ -259,9 +275,8 @@ def plot_cases(cases: list[dict], directory: Path) -> list[Path]:
                 t = [h[0] for h in history]
                 e = [max(h[1], 1e-2) for h in history]
                 style = "o" if len(history) == 1 else ".-"
-                ax.semilogy(t, e, style, label=method)
+                ax.loglog(t, e, style, label=method)
             ax.axhline(0.5, color="grey", lw=0.8, ls=":", label="tolerance")
-            ax.set_xscale("symlog", linthresh=1.0)
             ax.set_title(f"{scene} on {case['device']} ({case['width']}x{case['height']})", fontsize=9)
             ax.set_xlabel("wall time (s)")
             ax.set_ylabel("max ΔE00 to the gamut (floor 0.01)")

@@ -200,3 +200,14 @@ def fit_finite_difference(text: str, filename: str, device, width: int, height: 
     return FDResult(status=status, message=message, colors=dict(zip(names, values)),
                     iterations=iteration, renders=counts["renders"], povray_calls=counts["calls"],
                     seconds=time.perf_counter() - start, history=history)
+
+
+def frame_costs(text: str, width: int, height: int, frames: int = 6, repeats: int = 3) -> dict:
+    """Wall time of one povray render in its own process, and per frame when ``frames``
+    renders share one process (how the baseline renders its Jacobian): medians."""
+    from bench.common import timed
+
+    single = timed(lambda: render_frames([text], width, height), repeats).median
+    batch = timed(lambda: render_frames([text] * frames, width, height), repeats).median
+    return {"width": width, "height": height, "frames": frames, "repeats": repeats,
+            "single_seconds": single, "batch_seconds": batch, "per_frame_seconds": batch / frames}

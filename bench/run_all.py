@@ -14,7 +14,8 @@ import time
 from pathlib import Path
 
 from bench import alternatives, scaling
-from bench.common import RESULTS, machine_info, machine_markdown
+from bench.common import EXAMPLES, RESULTS, machine_info, machine_markdown
+from bench.finite_difference import frame_costs
 
 QUICK_SCENES = ["saturated", "mirror"]
 
@@ -48,6 +49,14 @@ def main(argv=None) -> int:
         parts.append("Plots (error against wall time): "
                      + ", ".join(f"`{p.relative_to(args.out)}`" for p in plots))
         data["quality"] = cases
+        if not args.no_fd:
+            costs = frame_costs((EXAMPLES / "saturated.ddr").read_text(encoding="utf-8"),
+                                settings["width"], settings["height"], repeats=settings["repeats"])
+            parts.append(f"### POV-Ray's cost per render ({costs['width']}x{costs['height']}, saturated.ddr, "
+                         f"median of {costs['repeats']})\n\nOne render in its own process: "
+                         f"{costs['single_seconds']:.2f} s; {costs['frames']} frames in one process: "
+                         f"{costs['batch_seconds']:.2f} s ({costs['per_frame_seconds']:.2f} s per frame).")
+            data["povray_costs"] = costs
 
     if not args.skip_scaling:
         result = scaling.run(args.quick, progress=lambda line: print(line, flush=True))

@@ -33,7 +33,7 @@ FULL_SIZES = [(320, 240), (640, 480), (1280, 720), (1920, 1080), (3840, 2160)]
 QUICK_SIZES = [(160, 120), (320, 240), (480, 360), (640, 480)]
 FULL_VARIABLES = [10, 25, 50, 100, 200]
 QUICK_VARIABLES = [10, 20, 40]
-FULL_TRACE_LEVELS = [1, 2, 3, 4, 6, 8, 10]
+FULL_TRACE_LEVELS = [1, 2, 3, 4, 6, 8, 10, 16]
 QUICK_TRACE_LEVELS = [1, 2, 4]
 
 
@@ -202,8 +202,9 @@ def sweep_table(rows: list[dict], key: str, label: str) -> str:
 
 
 def growth_lines(rows: list[dict], key: str, label: str) -> list[str]:
-    """The measured growth of each stage's time (and memory) against ``key``: log-log
-    slope over all points and over the upper half, where fixed costs matter least."""
+    """The measured growth of each stage's time and memory against ``key``: the
+    log-log slope over all points (1 = linear) and between neighbouring points,
+    which shows where the growth departs from the overall law."""
     lines = []
     for stage in STAGES:
         for quantity, unit in (("seconds", "time"), ("peak_mib", "peak memory")):
@@ -214,11 +215,9 @@ def growth_lines(rows: list[dict], key: str, label: str) -> list[str]:
                 lines.append(f"{stage} {unit}: too few measurable points to fit a growth")
                 continue
             x, y = zip(*points)
-            upper = points[len(points) // 2:]
-            all_slope = growth_exponent(x, y)
-            upper_slope = growth_exponent(*zip(*upper)) if len(upper) >= 2 else float("nan")
-            lines.append(f"{stage} {unit} ∝ {label}^{all_slope:.2f} over {x[0]:g}–{x[-1]:g} "
-                         f"(^{upper_slope:.2f} over the upper half, {upper[0][0]:g}–{x[-1]:g})")
+            local = ", ".join(f"{growth_exponent(x[i:i + 2], y[i:i + 2]):.2f}" for i in range(len(x) - 1))
+            lines.append(f"{stage} {unit} ∝ {label}^{growth_exponent(x, y):.2f} over {x[0]:,}–{x[-1]:,} "
+                         f"(between neighbouring points: {local})")
     return lines
 
 
