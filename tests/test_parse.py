@@ -505,3 +505,9 @@ def test_importing_ddrlang_does_not_build_the_parser():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=Path(__file__).resolve().parent.parent)
     assert out.stdout.strip() == "False"
+
+
+def test_a_byte_order_mark_is_blank(tmp_path):
+    path = tmp_path / "bom.ddr"
+    path.write_bytes(b"\xef\xbb\xbf#version 3.7;\r\nsphere { 0, 1 }\r\n")
+    assert len(ddrlang.load(path).objects) == 1
