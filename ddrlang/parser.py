@@ -8,6 +8,7 @@ Every problem is a :class:`~ddrlang.errors.DdrError` with file, line and column.
 """
 from __future__ import annotations
 
+import os
 import threading
 from pathlib import Path
 
@@ -34,11 +35,24 @@ def _parser() -> Lark:
     with _lock:
         if _lark is None:
             from grammar import grammar_text
-            # cache=True: lark keeps the built tables in a temporary file keyed by
-            # the grammar's hash; a new process then starts in ~6 ms, not ~110 ms.
+            # lark keeps the built tables in a cache file (checked against the
+            # grammar's hash): a new process starts in ~8 ms instead of ~110 ms.
             _lark = Lark(grammar_text(), parser="lalr", lexer=DdrLexer,
-                         maybe_placeholders=False, cache=True)
+                         maybe_placeholders=False, cache=_cache_file())
         return _lark
+
+
+def _cache_file() -> str | bool:
+    """A cache file in the user's own cache folder (lark's default is a shared
+    temporary folder, and the cache is a pickle); no cache if it cannot be made."""
+    import lark
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "ddrc")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+    except OSError:
+        return False
+    return os.path.join(folder, f"ddr-lark-{lark.__version__}.cache")
 
 
 def parse(text: str, filename: str = "<string>", width: int = 320, height: int = 240) -> Scene:
