@@ -125,7 +125,6 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     # (5) finite differences over povray renders
     if with_fd:
         from bench.finite_difference import fit_finite_difference
-        from renderer.povray import PovrayError
 
         try:
             t = timed(lambda: fit_finite_difference(text, str(path), device, width, height,
@@ -136,8 +135,9 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                                     picture_at(column_values(scene, expressions, r.colors)),
                                     [(h.seconds, h.max_de) for h in r.history], iterations=r.iterations,
                                     note=f"{r.renders} povray frames in {r.povray_calls} calls"))
-        except PovrayError as err:
-            outcomes.append(Outcome(FD, f"not measured: {err}".splitlines()[0], float("nan"), [], None))
+        except Exception as err:  # povray missing or failing: say so in the table
+            outcomes.append(Outcome(FD, f"not measured: {type(err).__name__}: {err}".splitlines()[0],
+                                    float("nan"), [], None))
 
     integrity = SceneFit(expressions, scene, device)
     rows = []
@@ -170,10 +170,16 @@ def run(*, width: int, height: int, repeats: int, slow_repeats: int, fd_max_iter
             continue
         for device_name in devices:
             start = time.perf_counter()
-            case = run_case(path, device_name, width, height, repeats=repeats, slow_repeats=slow_repeats,
-                            fd_max_iter=fd_max_iter, max_iter=max_iter, tolerance=tolerance,
-                            with_fd=with_fd)
-            progress(f"  {path.stem:<12} {device_name:<8} {time.perf_counter() - start:6.1f} s")
+            try:
+                case = run_case(path, device_name, width, height, repeats=repeats,
+                                slow_repeats=slow_repeats, fd_max_iter=fd_max_iter, max_iter=max_iter,
+                                tolerance=tolerance, with_fd=with_fd)
+            except Exception as err:  # a stage of ddrc that fails: the case is reported as not measured
+                case = {"scene": path.stem, "device": device_name, "width": width, "height": height,
+                        "error": f"{type(err).__name__}: {err}".splitlines()[0], "rows": [],
+                        "histories": {}}
+            progress(f"  {path.stem:<12} {device_name:<8} {time.perf_counter() - start:6.1f} s"
+                     + (f"  NOT MEASURED: {case['error']}" if "error" in case else ""))
             cases.append(case)
     return cases
 
@@ -237,6 +243,9 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
     for case in cases:
         ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
         name = f"{case['scene']} on {case['device']}"
+        if "error" in case:
+            lines.append(f"FAIL {name}: not measured ({case['error']})")
+            continue
         if ddr is None or "max_de" not in ddr:
             lines.append(f"FAIL {name}: ddrc did not run ({ddr['status'] if ddr else 'missing'})")
             continue
@@ -292,13 +301,14 @@ def plot_cases(cases: list[dict], directory: Path) -> list[Path]:
 def report_markdown(cases: list[dict], command: str, info: dict, repeats: int, slow_repeats: int,
                     fd_max_iter: int = 10) -> str:
     width, height = cases[0]["width"], cases[0]["height"]
+    missing = [f"Not measured: {c['scene']} on {c['device']}: {c['error']}" for c in cases if "error" in c]
     return "\n\n".join([
         f"## Quality against the alternatives ({width}x{height})",
         f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
         f"Wall times: median of {repeats} run(s) for parse, render, projection, colour clipping "
         f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (at most "
         f"{fd_max_iter} iterations).",
-        "### ddrc against finite differences and the paper", comparison_table(cases),
+        "### ddrc against finite differences and the paper", comparison_table(cases), *missing,
         "### Checks", "\n".join(f"- {line}" for line in verdicts(cases)),
         "### Every method", quality_table(cases)])
 
