@@ -35,6 +35,15 @@ class UnsupportedKeyword(Exception):
         self.token = token
 
 
+class NestedComment(Exception):
+    """A ``/*`` inside a block comment: POV-Ray nests block comments, ddrc does not,
+    so such a file could mean different things to the two."""
+
+    def __init__(self, pos: int, line: int, column: int):
+        super().__init__(f"{line}:{column}")
+        self.pos, self.line, self.column = pos, line, column
+
+
 class DdrLexer(Lexer):
     """lark custom lexer (``Lark(..., lexer=DdrLexer)``)."""
 
@@ -82,6 +91,11 @@ class DdrLexer(Lexer):
             if kind in ignore:
                 if kind == "LINE_COMMENT":
                     comments.append(new_token(kind, value, start, line, start - line_start + 1))
+                elif kind == "BLOCK_COMMENT" and "/*" in value[2:]:
+                    inner = start + 2 + value[2:].index("/*")
+                    inner_line = line + text.count("\n", start, inner)
+                    raise NestedComment(inner, inner_line,
+                                        inner - (text.rfind("\n", 0, inner) + 1) + 1)
             else:
                 if kind == "NAME":
                     kind = keywords.get(value, "NAME")

@@ -20,7 +20,7 @@ from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupport
                             DdrUsageError, DdrValueError)
 from ddrlang.evaluate import Evaluator
 from ddrlang.keywords import DIRECTIVE_HINTS, HINTS
-from ddrlang.lexer import DdrLexer, UnsupportedKeyword, last_comments
+from ddrlang.lexer import DdrLexer, NestedComment, UnsupportedKeyword, last_comments
 from ddrlang.scene import Scene
 from ddrlang import syntax_messages
 
@@ -70,6 +70,10 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
         if err.token.type == "HASH_DIRECTIVE":
             raise unsupported_directive_error(err.token, filename, text) from None
         raise unsupported_keyword_error(err.token, filename, text) from None
+    except NestedComment as err:
+        raise DdrUnsupportedError("a '/*' inside a '/* */' comment: POV-Ray nests block "
+                                  "comments and ddrc does not, so the scene is ambiguous",
+                                  filename, err.line, err.column, text) from None
     except UnexpectedInput as err:
         raise syntax_error(err, text, filename) from None
     comments = last_comments()

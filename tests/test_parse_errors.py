@@ -211,3 +211,11 @@ def test_common_mistakes_are_named(text, words, column):
         ddrlang.parse(text)
     assert info.value.message.startswith(words)
     assert (info.value.line, info.value.column) == (1, column)
+
+
+def test_nested_block_comments_are_rejected():
+    # POV-Ray nests /* */ comments: "/* /* */ sphere {0,1} // */" has no sphere for it
+    with pytest.raises(errors.DdrUnsupportedError) as info:
+        ddrlang.parse("box { 0, 1 }\n/* a\n  /* */ sphere { 0, 1 } // */")
+    assert "inside a '/* */' comment" in info.value.message
+    assert (info.value.line, info.value.column) == (3, 3)
