@@ -71,13 +71,17 @@ class Step:
         self.rows = np.zeros((0, self.H.shape[0]))
         self.rhs = np.zeros(0)
         near = np.flatnonzero(counted & (state.slack > -options.near))
-        if len(near) > options.max_rows:  # the most violated pixels (ties by index)
-            near = np.sort(near[np.lexsort((near, -state.slack[near]))[: options.max_rows]])
-        self._add(near, gamut.facet_slacks(state.x[near]), -options.near)
+        self._add(near, state.slack[near], state.x[near], -options.near)
 
-    def _add(self, pixels: np.ndarray, slacks: np.ndarray, threshold: float) -> int:
-        """Add rows for (pixel, facet) pairs with slack above ``threshold`` (worst first)."""
+    def _add(self, pixels: np.ndarray, worst: np.ndarray, x: np.ndarray, threshold: float) -> int:
+        """Add rows for the (pixel, facet) pairs whose facet slack at ``x`` (one row per
+        pixel) exceeds ``threshold``: at most ``max_rows``, the pixels with the largest
+        slack ``worst`` first, ties broken by index so that the choice is deterministic."""
         normals, offsets = self.gamut.normals, self.gamut.offsets
+        if len(pixels) > self.options.max_rows:
+            keep = np.sort(np.lexsort((pixels, -worst))[: self.options.max_rows])
+            pixels, x = pixels[keep], x[keep]
+        slacks = self.gamut.facet_slacks(x)
         p, f = np.nonzero(slacks > threshold)
         keys = pixels[p] * len(offsets) + f
         fresh = ~np.isin(keys, self.keys)
@@ -116,9 +120,10 @@ class Step:
             bound = self.state.slack[counted] + np.sqrt(np.einsum("ij,ij->i", dx, dx))
             maybe = np.flatnonzero(bound > INSIDE_TOL)
             predicted = self.state.x[counted[maybe]] + dx[maybe]
-            out = np.flatnonzero(self.gamut.slack(predicted) > INSIDE_TOL)
-            if not len(out) or not self._add(counted[maybe[out]],
-                                             self.gamut.facet_slacks(predicted[out]), INSIDE_TOL):
+            worst = self.gamut.slack(predicted)
+            out = np.flatnonzero(worst > INSIDE_TOL)
+            if not len(out) or not self._add(counted[maybe[out]], worst[out], predicted[out],
+                                             INSIDE_TOL):
                 break
         return dz.reshape(z.shape)
 
