@@ -61,3 +61,31 @@ def test_max_trace_level_1_2_6_give_three_pictures():
         images[level] = render(ddrlang.parse(text, width=WIDTH, height=HEIGHT)).evaluate()
     assert np.abs(images[2] - images[1]).max() > 0.05
     assert np.abs(images[6] - images[2]).max() > 0.01
+
+
+#: Scenes and new colours for the check against POV-Ray's picture of the changed scene.
+NEW_COLOURS = [
+    ("roles.ddr", {"Sun": [0.7, 1.1, 0.9], "Sea": [0.5, 0.2, 0.35]}),
+    ("reflection_color.ddr", {"Tint": [0.9, 0.3, 0.7], "Ball": [0.8, 0.6, 0.1],
+                              "Lamp": [2.0, 0.5, 1.0]}),
+    ("trace_level_6.ddr", {"Ball": [0.2, 0.9, 0.4], "Glass": [0.6, 0.95, 0.7]}),
+    ("metallic.ddr", {"Gold": [0.3, 0.8, 0.95], "Lamp": [0.6, 1.0, 1.6]}),
+]
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("name,new", NEW_COLOURS, ids=[n for n, _ in NEW_COLOURS])
+def test_evaluate_at_new_colours_matches_povray_of_the_rewritten_scene(name, new):
+    """The independent check of the history: povray renders the scene with the
+    new colours written into its text; evaluate() of the original render agrees."""
+    path = ROOT / "tests" / "scenes" / name
+    text = path.read_text()
+    scene = ddrlang.parse(text, str(path), WIDTH, HEIGHT)
+    expressions = render(scene)
+    rewritten = ddrlang.rewrite(text, scene, {k: np.array(v) for k, v in new.items()})
+    written = ddrlang.parse(rewritten, str(path), WIDTH, HEIGHT)  # values as povray reads them
+    values = written.symbol_values()[expressions.symbol_ids]
+    predicted = expressions.evaluate(values)
+    reference = render_povray(rewritten, WIDTH, HEIGHT).image
+    assert _disagreeing(predicted, reference) == set()
+    assert np.abs(predicted - expressions.evaluate()).max() > 0.05  # the colours changed it
