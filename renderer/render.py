@@ -446,6 +446,7 @@ class _Assembler:
         for block in self.blocks:
             block.resize((block.shape[0], n_monomials))
         matrix = sp.vstack(self.blocks, format="csr")
+        self.blocks = []  # the stacked copy replaces them
         if not np.all(np.isfinite(matrix.data)):
             # every coefficient is a product of finite geometry and finish terms
             raise FloatingPointError("renderer produced a non-finite coefficient (a bug)")
