@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import ddrlang
-from bench.common import (EXAMPLES, RESULTS, ROOT, machine_info, machine_markdown, markdown_table,
+from bench.common import (EXAMPLES, RESULTS, machine_info, machine_markdown, markdown_table,
                           picture_change, pyplot, quantizer)
 from renderer import render
 from renderer.expressions import PixelExpressions
@@ -151,7 +151,7 @@ def plot(curves, tolerance, path: Path):
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=90)
     plt.close(fig)
-    print(f"\nplot written to {path.relative_to(ROOT)}")
+    print(f"\nplot written to {path}")
 
 
 if __name__ == "__main__":

@@ -220,3 +220,15 @@ def test_a_rendered_scene_fits_and_its_rewrite_verifies(device_name):
     again = ddrlang.parse(text, width=64, height=48)
     pixels = device.to_device(render(again).evaluate_flat(), again.working_space)
     assert device.delta_e(pixels).max() <= 0.5
+
+
+def test_solver_benchmark_prints_its_table_and_writes_its_plot(tmp_path, monkeypatch, capsys):
+    from bench import bench_solver
+
+    monkeypatch.setattr(bench_solver, "RESULTS", tmp_path)
+    bench_solver.main(["--size", "40x30", "--repeat", "1", "--scenes", "saturated",
+                       "--devices", "printer", "--methods", "paper-moving,ddr"])
+    out = capsys.readouterr().out
+    assert "| saturated | printer | ddr | converged |" in out
+    assert "| saturated | printer | paper-moving |" in out
+    assert (tmp_path / "solver_error_vs_time.png").stat().st_size > 0
