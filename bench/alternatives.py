@@ -269,6 +269,22 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
     return lines
 
 
+def ratio_summary(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> str:
+    """One line: finite differences / ddrc wall time over the cases that start out of gamut."""
+    ratios = []
+    for case in cases:
+        ddr, fd = _row(case, "ddrc"), _row(case, FD)
+        if (ddr and fd and "error" not in case and case["initial"]["max"] > tolerance
+                and fd["status"] == "converged" and ddr["seconds"] > 0):
+            ratios.append(fd["seconds"] / ddr["seconds"])
+    if not ratios:
+        return "finite differences / ddrc: no case to compare (finite differences not run or never converged)"
+    return (f"finite differences / ddrc wall time over the {len(ratios)} cases that start out of gamut "
+            f"and where finite differences converge: min {min(ratios):.1f}x, median "
+            f"{float(np.median(ratios)):.1f}x, max {max(ratios):.1f}x; "
+            f"{sum(r >= required_ratio for r in ratios)} of {len(ratios)} at least {required_ratio:g}x")
+
+
 def plot_cases(cases: list[dict], directory: Path) -> list[Path]:
     """One figure per scene: every method's max ΔE00 over wall time, one panel per device."""
     plt = pyplot()
@@ -309,6 +325,7 @@ def report_markdown(cases: list[dict], command: str, info: dict, repeats: int, s
         f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (at most "
         f"{fd_max_iter} iterations).",
         "### ddrc against finite differences and the paper", comparison_table(cases), *missing,
+        ratio_summary(cases),
         "### Checks", "\n".join(f"- {line}" for line in verdicts(cases)),
         "### Every method", quality_table(cases)])
 
