@@ -70,3 +70,11 @@ def test_bad_images_are_refused_with_a_message(tmp_path):
         write_exr(tmp_path / "missing" / "dir" / "a.exr", np.zeros((2, 2, 3)))
     with pytest.raises(ValueError, match="unknown working space"):
         colorspace_for("cmyk")
+
+
+@pytest.mark.parametrize("alias,colorspace", [("srgb", "lin_rec709"), ("lin_srgb", "lin_rec709"),
+                                              ("lin_p3", "lin_p3d65"), ("lin_crt", "lin_smptec")])
+def test_working_space_spellings_name_the_same_colour_space(tmp_path, picture, alias, colorspace):
+    write_exr(tmp_path / "a.exr", picture, colorspace=alias)
+    _, spec = read(tmp_path / "a.exr", "float")
+    assert spec.getattribute("ddrc:colorspace") == colorspace
