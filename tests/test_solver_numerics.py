@@ -102,3 +102,26 @@ def test_halfspaces_agree_with_the_device_gamut(device_name):
     gamut = halfspaces(device)
     x = np.random.default_rng(4).uniform(-0.2, 1.2, size=(5000, 3))
     assert np.array_equal(gamut.slack(x) <= 1e-9, device.contains(x))
+
+
+def test_qp_with_contradictory_rows_raises_infeasible_step():
+    from solver.constraints import InfeasibleStep
+
+    rows = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    with pytest.raises(InfeasibleStep):
+        solve_qp(np.eye(2), np.zeros(2), rows, np.array([-1.0, -1.0]), np.full(2, -np.inf),
+                 np.full(2, np.inf))
+
+
+def test_ddr_falls_back_to_a_penalised_step_when_the_qp_has_no_solution(monkeypatch):
+    from solver import ddr, fit
+    from solver.constraints import InfeasibleStep
+
+    def no_solution(*args, **kwargs):
+        raise InfeasibleStep("forced")
+
+    monkeypatch.setattr(ddr, "solve_qp", no_solution)
+    expressions, scene = spheres_case(24, 18)
+    result = fit(expressions, scene, get("srgb"))
+    assert result.final.max_de < 0.5 * result.initial.max_de
+    assert np.isfinite(result.values).all()
