@@ -62,7 +62,7 @@ class Step:
 
     def __init__(self, problem, objective: Objective, gamut, z, state: GamutState,
                  counted: np.ndarray, options: Options):
-        self.problem, self.gamut, self.options = problem, gamut, options
+        self.problem, self.objective, self.gamut, self.options = problem, objective, gamut, options
         self.z, self.state, self.counted = z, state, counted
         self.G = problem.monomial_derivatives(z)
         self.H, self.g = objective.model(z, self.G)
@@ -129,21 +129,11 @@ class Step:
 
     def _fallback(self, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         """The linearised gamut cannot be reached here: a penalised step instead."""
-        options = penalty.Options(mu0=self.options.fallback_mu, margin=0.0)
-        penalised = penalty.Penalised(_Fixed(self.H, self.g, self.problem), 0.0, options,
-                                      self.counted)
-        H, g = penalised.model(self.z, self.state, options.mu0)
-        return penalty.bounded_step(H, g, lower, upper, 1e-9).reshape(self.z.shape)
-
-
-class _Fixed:
-    """An Objective stand-in that returns an already computed model."""
-
-    def __init__(self, H, g, problem):
-        self.H, self.g, self.problem = H, g, problem
-
-    def model(self, z, G):
-        return self.H.copy(), self.g.copy()
+        options = penalty.Options(margin=0.0)
+        penalised = penalty.Penalised(self.objective, 0.0, options, self.counted)
+        H, g = penalised.gamut_model(self.G, self.state, self.options.fallback_mu)
+        return penalty.bounded_step(self.H + H, self.g + g, lower, upper,
+                                    self.options.damping).reshape(self.z.shape)
 
 
 def violation(state: GamutState, counted: np.ndarray, threshold: float) -> float:

@@ -67,18 +67,25 @@ class Penalised:
         return self.objective.value(z) + 0.5 * mu * float(residual @ residual) / N
 
     def model(self, z, state: GamutState, mu: float):
+        """(H, g): Gauss-Newton matrix and gradient of the merit at ``z``."""
         problem = self.objective.problem
-        N = problem.pixel_count
         G = problem.monomial_derivatives(z)
         H, g = self.objective.model(z, G)
+        H_gamut, g_gamut = self.gamut_model(G, state, mu)
+        return H + H_gamut, g + g_gamut
+
+    def gamut_model(self, G: np.ndarray, state: GamutState, mu: float):
+        """(H, g) of the penalty term alone (monomial-space Gram over the active pixels)."""
+        problem = self.objective.problem
+        N, size = problem.pixel_count, G.shape[1] * 3
         index, residual, gradient = self.active(state)
-        if len(index):
-            g = g + problem.vjp(G, (mu / N) * residual[:, None] * gradient, rows=index).ravel()
-            rows = np.zeros(N, dtype=bool)
-            rows[index] = True
-            K = problem.channel_grams(np.einsum("ni,nj->nij", gradient, gradient), rows)
-            H = H + (mu / N) * problem.gauss_newton(G, K)
-        return H, g
+        if not len(index):
+            return np.zeros((size, size)), np.zeros(size)
+        g = problem.vjp(G, (mu / N) * residual[:, None] * gradient, rows=index).ravel()
+        rows = np.zeros(N, dtype=bool)
+        rows[index] = True
+        K = problem.channel_grams(np.einsum("ni,nj->nij", gradient, gradient), rows)
+        return (mu / N) * problem.gauss_newton(G, K), g
 
 
 def bounded_step(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray,
