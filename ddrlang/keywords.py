@@ -1,5 +1,5 @@
-"""POV-Ray 3.7 reserved words that ddrc does not support (POV-Ray's
-``source/parser/reswords.cpp``).  They cannot be names in POV-Ray, so the
+"""POV-Ray 3.7 reserved words that ddrc does not support (POV-Ray's list of
+reserved words: ``source/parser/reservedwords.cpp``).  They cannot be names in POV-Ray, so the
 lexer reports them as unsupported features rather than as unknown names."""
 from __future__ import annotations
 
@@ -18,7 +18,6 @@ HINTS: dict[str, str] = {
     "merge": "only union is supported",
     "spotlight": "only point lights are supported",
     "area_light": "only point lights are supported",
-    "cylinder_light": "only point lights are supported",
     "parallel": "only point lights are supported",
     "orthographic": "only the perspective camera is supported",
     "fisheye": "only the perspective camera is supported",
@@ -63,14 +62,18 @@ samples save_file scallop_wave scattering seed select sin
 sine_wave sinh size slice slope slope_map smooth smooth_triangle solid sor spacing
  spherical spiral1 spiral2 spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
-substr sum superellipsoid suspend sys t tan tanh target text texture_list texture_map
+substr sum superellipsoid sys t tan tanh target text texture_list texture_map
 tga thickness threshold tightness tile2 tiles tolerance toroidal torus trace transform
  transmit triangular true ttf turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
 vcross vdot version vertex_vectors vlength vnormalize vrotate vstr vturbulence warning
-warp water_level waves width wood wrinkles write spotlight area_light cylinder_light
-fade_color red green blue local emission_color subsurface translucency mm_per_unit
-agate bokeh
+warp water_level waves width wood wrinkles write spotlight area_light
+fade_color red green blue local subsurface translucency mm_per_unit
+agate bokeh disc sky_sphere rainbow sphere_sweep lemon ovus polynomial image_map
+image_pattern no_image aperture mesh_camera fade_colour xyz gamma yes tau now
+if ifdef ifndef else elseif end while for switch case break range default undef
+macro include declare fopen fclose read write debug error warning tiff exr hdr
+
 """.split())
 
 #: `#word` directives of POV-Ray other than #declare and #version.
