@@ -60,10 +60,7 @@ def main(argv=None) -> int:
 
     if not args.skip_scaling:
         result = scaling.run(args.quick, progress=lambda line: print(line, flush=True))
-        plots = scaling.plot_sweeps({"pixels": (result["pixels"], "pixels", "pixels"),
-                                     "variables": (result["variables"], "variables", "colour variables"),
-                                     "max_trace_level": (result["max_trace_level"], "max_trace_level",
-                                                         "max_trace_level")}, args.out)
+        plots = scaling.plot_sweeps(result, args.out)
         parts.append(scaling.report_markdown(result, command, info))
         parts.append("Plots: " + ", ".join(f"`{p.relative_to(args.out)}`" for p in plots))
         data["scaling"] = result

@@ -6,9 +6,9 @@ and imports warm: the stage's median wall time over ``repeats`` runs, then one
 more run under ``tracemalloc`` for the peak memory the stage allocates (Python
 and numpy allocations above what was live when it started; tracing is kept
 out of the timed runs because it slows allocation).  The process's peak
-resident set (``ru_maxrss``, imports included) is reported beside it.  The render stage saves its
-PixelExpressions to a temporary ``.npz`` that the evaluate and solve stages
-load.
+resident set (``ru_maxrss``, imports included) is reported beside it.  The
+render stage saves its PixelExpressions to a temporary ``.npz`` that the
+evaluate and solve stages load.
 
     python -m bench.scaling                 # full sweeps
     python -m bench.scaling --quick         # small sweeps (about a minute)
@@ -138,37 +138,50 @@ def measure(text: str, width: int, height: int, device: str, repeats: int,
 
 # --- sweeps ------------------------------------------------------------------
 
-def sweep_pixels(sizes, device: str, repeats: int, solve_repeats: int, progress=print) -> list[dict]:
-    text = (EXAMPLES / "saturated.ddr").read_text(encoding="utf-8")
+def sweep(name: str, key: str, label: str, what: str, points, device: str, repeats: int,
+          solve_repeats: int, progress=print) -> dict:
+    """Measure every point ``(value, shown, text, width, height)``: one row each."""
     rows = []
-    for width, height in sizes:
+    for value, shown, text, width, height in points:
         start = time.perf_counter()
-        rows.append(measure(text, width, height, device, repeats, solve_repeats))
-        progress(f"  pixels {width}x{height}: {time.perf_counter() - start:.1f} s")
-    return rows
-
-
-def sweep_variables(counts, size, device: str, repeats: int, solve_repeats: int, progress=print) -> list[dict]:
-    rows = []
-    for n in counts:
-        start = time.perf_counter()
-        row = measure(generated_scene(n), *size, device, repeats, solve_repeats)
-        row["variables"] = n
+        row = measure(text, width, height, device, repeats, solve_repeats)
+        row[key] = value
         rows.append(row)
-        progress(f"  variables {n}: {time.perf_counter() - start:.1f} s")
-    return rows
+        progress(f"  {label} {shown} ({device}): {time.perf_counter() - start:.1f} s")
+    return {"name": name, "key": key, "label": label, "what": what, "device": device,
+            "repeats": repeats, "solve_repeats": solve_repeats, "rows": rows}
 
 
-def sweep_trace_level(levels, size, device: str, repeats: int, solve_repeats: int, progress=print) -> list[dict]:
-    text = (EXAMPLES / "mirror.ddr").read_text(encoding="utf-8")
-    rows = []
-    for level in levels:
-        start = time.perf_counter()
-        row = measure(with_trace_level(text, level), *size, device, repeats, solve_repeats)
-        row["max_trace_level"] = level
-        rows.append(row)
-        progress(f"  max_trace_level {level}: {time.perf_counter() - start:.1f} s")
-    return rows
+def run(quick: bool, progress=print) -> list[dict]:
+    """Every sweep: pixels (srgb, and printer up to 1920x1080 in the full run), colour
+    variables and max_trace_level (srgb)."""
+    repeats = 1 if quick else 3
+    w, h = (160, 120) if quick else (320, 240)
+    saturated = (EXAMPLES / "saturated.ddr").read_text(encoding="utf-8")
+    mirror = (EXAMPLES / "mirror.ddr").read_text(encoding="utf-8")
+
+    def sizes(points):
+        return [(pw * ph, f"{pw}x{ph}", saturated, pw, ph) for pw, ph in points]
+
+    sweeps = [sweep("pixels", "pixels", "pixels", "saturated.ddr on srgb at each size",
+                    sizes(QUICK_SIZES if quick else FULL_SIZES), "srgb", repeats, repeats, progress)]
+    if not quick:
+        # A printer solve at 3840x2160 takes about a minute a run: the printer sweep stops at
+        # 1920x1080 and solves once per size, to keep the whole benchmark within 20 minutes.
+        sweeps.append(sweep("pixels_printer", "pixels", "pixels",
+                            "saturated.ddr on printer at each size (solve: one run)",
+                            sizes(FULL_SIZES[:4]), "printer", repeats, 1, progress))
+    sweeps.append(sweep("variables", "variables", "colour variables",
+                        f"generated scene (lamp, reflecting floor, spheres) on srgb at {w}x{h}",
+                        [(n, str(n), generated_scene(n), w, h)
+                         for n in (QUICK_VARIABLES if quick else FULL_VARIABLES)],
+                        "srgb", repeats, repeats, progress))
+    sweeps.append(sweep("max_trace_level", "max_trace_level", "max_trace_level",
+                        f"mirror.ddr on srgb at {w}x{h}",
+                        [(n, str(n), with_trace_level(mirror, n), w, h)
+                         for n in (QUICK_TRACE_LEVELS if quick else FULL_TRACE_LEVELS)],
+                        "srgb", repeats, repeats, progress))
+    return sweeps
 
 
 # --- reports -----------------------------------------------------------------
@@ -210,7 +223,7 @@ def growth_lines(rows: list[dict], key: str, label: str) -> list[str]:
         for quantity, unit in (("seconds", "time"), ("peak_mib", "peak memory")):
             points = [(r[key], r[stage][quantity]) for r in rows
                       if isinstance(r.get(stage, {}).get(quantity), (int, float))
-                      and r[stage][quantity] > (0.0 if quantity == "seconds" else 1.0)]
+                      and r[stage][quantity] > 0.0]
             if len(points) < 3:
                 lines.append(f"{stage} {unit}: too few measurable points to fit a growth")
                 continue
@@ -221,16 +234,16 @@ def growth_lines(rows: list[dict], key: str, label: str) -> list[str]:
     return lines
 
 
-def plot_sweeps(sweeps: dict, directory: Path) -> list[Path]:
+def plot_sweeps(sweeps: list[dict], directory: Path) -> list[Path]:
+    """Time (log-log) and peak memory of each stage against the swept quantity, one figure a sweep."""
     plt = pyplot()
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
-    for name, (rows, key, label) in sweeps.items():
-        if not rows:
-            continue
+    for sw in sweeps:
+        key, label = sw["key"], sw["label"]
         fig, (ax_t, ax_m) = plt.subplots(1, 2, figsize=(9, 3.4), dpi=90)
         for stage, marker in zip(STAGES, "osd"):
-            pts = [(r[key], r[stage]["seconds"], r[stage]["peak_mib"]) for r in rows
+            pts = [(r[key], r[stage]["seconds"], r[stage]["peak_mib"]) for r in sw["rows"]
                    if "seconds" in r.get(stage, {})]
             if not pts:
                 continue
@@ -240,54 +253,36 @@ def plot_sweeps(sweeps: dict, directory: Path) -> list[Path]:
         ax_t.set_xlabel(label)
         ax_t.set_ylabel("wall time (s, median)")
         ax_m.set_xlabel(label)
-        ax_m.set_ylabel("peak memory increase (MiB)")
-        ax_t.legend(fontsize=8)
+        ax_m.set_ylabel("peak allocation (MiB, tracemalloc)")
+        if ax_t.get_lines():
+            ax_t.legend(fontsize=8)
+        fig.suptitle(sw["what"], fontsize=9)
         fig.tight_layout()
-        path = directory / f"scaling_{name}.png"
+        path = directory / f"scaling_{sw['name']}.png"
         fig.savefig(path)
         plt.close(fig)
         paths.append(path)
     return paths
 
 
-def run(quick: bool, device: str = "srgb", progress=print) -> dict:
-    repeats = 1 if quick else 3
-    solve_repeats = 1 if quick else 3
-    size = (160, 120) if quick else (320, 240)
-    progress("scaling: pixels")
-    pixels = sweep_pixels(QUICK_SIZES if quick else FULL_SIZES, device, repeats, solve_repeats, progress)
-    progress("scaling: colour variables")
-    variables = sweep_variables(QUICK_VARIABLES if quick else FULL_VARIABLES, size, device, repeats,
-                                solve_repeats, progress)
-    progress("scaling: max_trace_level")
-    levels = sweep_trace_level(QUICK_TRACE_LEVELS if quick else FULL_TRACE_LEVELS, size, device,
-                               repeats, solve_repeats, progress)
-    return {"device": device, "repeats": repeats, "solve_repeats": solve_repeats, "size": size,
-            "pixels": pixels, "variables": variables, "max_trace_level": levels}
-
-
-def report_markdown(result: dict, command: str, info: dict) -> str:
-    w, h = result["size"]
-    parts = [f"## Scaling (device {result['device']})",
+def report_markdown(sweeps: list[dict], command: str, info: dict) -> str:
+    parts = ["## Scaling",
              f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
-             f"Times: median of {result['repeats']} run(s) (solve: {result['solve_repeats']}, "
-             f"evaluate: {max(result['repeats'], 5)}), each stage in a fresh process; memory: peak "
-             f"allocated by the stage (tracemalloc, one extra run), and the process's peak RSS."]
-    for name, key, label, what in (("pixels", "pixels", "pixels", "saturated.ddr at each size"),
-                                   ("variables", "variables", "colour variables",
-                                    f"generated scene (lamp, reflecting floor, spheres) at {w}x{h}"),
-                                   ("max_trace_level", "max_trace_level", "max_trace_level",
-                                    f"mirror.ddr at {w}x{h}")):
-        rows = result[name]
-        parts += [f"### Against {label} ({what})", sweep_table(rows, key, label),
-                  "\n".join(f"- {line}" for line in growth_lines(rows, key, label))]
+             "Each stage runs in a fresh process: its time is the median of the stated runs "
+             "(evaluate: at least 5), its memory the peak it allocates (tracemalloc, one extra run); "
+             "the process's peak RSS (imports included) is beside them."]
+    for sw in sweeps:
+        parts += [f"### Against {sw['label']}: {sw['what']}",
+                  f"Median of {sw['repeats']} run(s) for render, {max(sw['repeats'], 5)} for evaluate, "
+                  f"{sw['solve_repeats']} for solve.",
+                  sweep_table(sw["rows"], sw["key"], sw["label"]),
+                  "\n".join(f"- {line}" for line in growth_lines(sw["rows"], sw["key"], sw["label"]))]
     return "\n\n".join(parts)
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
-    p.add_argument("--device", default="srgb")
     p.add_argument("--out", type=Path, default=RESULTS)
     p.add_argument("--worker", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
@@ -295,16 +290,13 @@ def main(argv=None) -> int:
         print(json.dumps(worker(json.loads(args.worker))))
         return 0
     info = machine_info()
-    result = run(args.quick, args.device)
+    sweeps = run(args.quick)
     args.out.mkdir(parents=True, exist_ok=True)
-    plot_sweeps({"pixels": (result["pixels"], "pixels", "pixels"),
-                 "variables": (result["variables"], "variables", "colour variables"),
-                 "max_trace_level": (result["max_trace_level"], "max_trace_level", "max_trace_level")},
-                args.out)
+    plot_sweeps(sweeps, args.out)
     command = "python -m bench.scaling " + " ".join(sys.argv[1:] if argv is None else argv)
-    text = report_markdown(result, command.strip(), info)
+    text = report_markdown(sweeps, command.strip(), info)
     (args.out / "scaling.md").write_text(text + "\n")
-    (args.out / "scaling.json").write_text(json.dumps({"machine": info, **result}, indent=1))
+    (args.out / "scaling.json").write_text(json.dumps({"machine": info, "sweeps": sweeps}, indent=1))
     print(text)
     return 0
 
