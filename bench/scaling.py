@@ -237,6 +237,8 @@ def growth_lines(rows: list[dict], key: str, label: str) -> list[str]:
 def plot_sweeps(sweeps: list[dict], directory: Path) -> list[Path]:
     """Time (log-log) and peak memory of each stage against the swept quantity, one figure a sweep."""
     plt = pyplot()
+    from matplotlib.ticker import NullFormatter
+
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
     for sw in sweeps:
@@ -249,7 +251,9 @@ def plot_sweeps(sweeps: list[dict], directory: Path) -> list[Path]:
                 continue
             x, t, m = zip(*pts)
             ax_t.loglog(x, t, marker + "-", label=stage)
-            ax_m.semilogx(x, m, marker + "-", label=stage)
+            ax_m.loglog(x, m, marker + "-", label=stage)
+        for ax in (ax_t, ax_m):
+            ax.xaxis.set_minor_formatter(NullFormatter())
         ax_t.set_xlabel(label)
         ax_t.set_ylabel("wall time (s, median)")
         ax_m.set_xlabel(label)
