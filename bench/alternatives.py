@@ -84,9 +84,15 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
         return device.to_device(expressions.evaluate_flat(values), ws)
 
     # (1) per-pixel projection of the rendered picture
-    t = timed(lambda: device.project(device.to_device(expressions.evaluate_flat(), ws)), repeats)
-    outcomes.append(Outcome("projection", "in gamut", front + t.median, t.runs, t.result,
-                            [(front + t.median, 0.0)], note="not a rendering of any scene"))
+    def single_shot(label, picture_fn, note=""):
+        """A method without iterations: its picture, and whether it is in gamut."""
+        t = timed(picture_fn, repeats)
+        worst = float(device.delta_e(t.result).max(initial=0.0))
+        outcomes.append(Outcome(label, "in gamut" if worst <= tolerance else "out of gamut",
+                                front + t.median, t.runs, t.result, [(front + t.median, worst)], note=note))
+
+    single_shot("projection", lambda: device.project(device.to_device(expressions.evaluate_flat(), ws)),
+                note="not a rendering of any scene")
 
     # (2) each declared colour projected into the gamut on its own
     def clip_colours():
@@ -100,10 +106,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                 values[s] = np.clip(np.linalg.solve(Md, inside - b), low, high)
         return picture_at(quantize(values))
 
-    t = timed(clip_colours, repeats)
-    de = device.delta_e(t.result)
-    outcomes.append(Outcome("clip colours", "in gamut" if de.max(initial=0) <= tolerance else "out of gamut",
-                            front + t.median, t.runs, t.result, [(front + t.median, float(de.max(initial=0)))]))
+    single_shot("clip colours", clip_colours)
 
     # (3), (4) the paper's method and ddrc's, as the ddrc command runs them
     for label, (method, target) in FIT_METHODS.items():
