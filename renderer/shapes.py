@@ -157,37 +157,41 @@ class BoxShape(Transformed):
     def intersect(self, origin, direction, t_min):
         p, d = self._ray_to_object(origin, direction)
         n = len(p)
-        rows = np.arange(n)
         t_near, t_far = np.zeros(n), np.full(n, np.inf)
         side_near = np.zeros(n, dtype=np.int64)
         side_far = np.zeros(n, dtype=np.int64)
+        # |D| along the axis of the current entry / exit face (side 0 is on x)
+        slope_near = slope_far = np.abs(d[:, 0])
         miss = np.zeros(n, dtype=bool)
         for axis in range(3):
             da, pa = d[:, axis], p[:, axis]
-            moving = np.abs(da) > EPSILON
+            slope = np.abs(da)
+            moving = slope > EPSILON
             negative = da < 0
             safe = np.where(moving, da, 1.0)
             t_lower = (self.lower[axis] - pa) / safe
             t_upper = (self.upper[axis] - pa) / safe
             near, far = np.where(negative, t_upper, t_lower), np.where(negative, t_lower, t_upper)
-            near_face = 2 * axis + negative.astype(np.int64)
-            far_face = 2 * axis + 1 - negative.astype(np.int64)
+            near_face = 2 * axis + negative
+            far_face = 2 * axis + 1 - negative
             miss |= ~moving & ((pa < self.lower[axis]) | (pa > self.upper[axis]))
             tol = 0.0 if axis == 0 else CLOSE_TOLERANCE
             # exit face
             miss |= moving & (far < t_near)
             clear = moving & (far <= t_far - tol)
-            steeper = np.abs(da) > np.abs(d[rows, side_far // 2])
-            tie = (moving & ~clear & (far <= t_far + tol) & steeper) if axis else False
+            take = clear | (moving & ~clear & (far <= t_far + tol) & (slope > slope_far)) \
+                if axis else clear
             t_far = np.where(clear, far, t_far)
-            side_far = np.where(clear | tie, far_face, side_far)
+            side_far = np.where(take, far_face, side_far)
+            slope_far = np.where(take, slope, slope_far)
             # entry face
             clear = moving & (near >= t_near + tol)
             miss |= clear & (near > t_far)
-            steeper = np.abs(da) > np.abs(d[rows, side_near // 2])
-            tie = (moving & ~clear & (near >= t_near - tol) & steeper) if axis else False
+            take = clear | (moving & ~clear & (near >= t_near - tol) & (slope > slope_near)) \
+                if axis else clear
             t_near = np.where(clear, near, t_near)
-            side_near = np.where(clear | tie, near_face, side_near)
+            side_near = np.where(take, near_face, side_near)
+            slope_near = np.where(take, slope, slope_near)
         miss |= t_far < DEPTH_TOLERANCE
         first = ~miss & (t_near > DEPTH_TOLERANCE) & (t_near > t_min)
         second = ~miss & ~first & (t_far > t_min)
