@@ -41,6 +41,9 @@ DEVICES = ("srgb", "printer")
 FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper", "fixed"),
                "ddrc": ("ddr", "moving")}
 FD = "finite differences"
+#: Short names of the methods for ``--methods``.
+METHOD_KEYS = {"projection": "projection", "clip": "clip colours", "paper-moving": "paper (moving)",
+               "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "fd": FD}
 
 
 @dataclass
@@ -59,8 +62,10 @@ class Outcome:
 
 def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: int,
              slow_repeats: int, fd_max_iter: int, max_iter: int, tolerance: float,
-             with_fd: bool) -> dict:
-    """Every method on one scene and device; the judged rows and the plot data."""
+             with_fd: bool, fd_batch: bool = True, methods=None) -> dict:
+    """Every method (or those named in ``methods``) on one scene and device; the
+    judged rows and the plot data.  ``fd_batch=False``: finite differences with one
+    povray process per render."""
     import ddrlang
     from renderer import render
     from solver import fit
@@ -84,8 +89,13 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
         return device.to_device(expressions.evaluate_flat(values), ws)
 
     # (1) per-pixel projection of the rendered picture
+    def wanted(label):
+        return methods is None or label in methods
+
     def single_shot(label, picture_fn, note=""):
         """A method without iterations: its picture, and whether it is in gamut."""
+        if not wanted(label):
+            return
         t = timed(picture_fn, repeats)
         worst = float(device.delta_e(t.result).max(initial=0.0))
         outcomes.append(Outcome(label, "in gamut" if worst <= tolerance else "out of gamut",
@@ -110,6 +120,9 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
 
     # (3), (4) the paper's method and ddrc's, as the ddrc command runs them
     for label, (method, target) in FIT_METHODS.items():
+        if not wanted(label):
+            continue
+
         def solve():
             result = fit(expressions, scene, device, method=method, target=target,
                          tolerance=tolerance, max_iter=max_iter, quantize=quantize)
@@ -126,18 +139,20 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                                 iterations=result.iterations))
 
     # (5) finite differences over povray renders
-    if with_fd:
+    if with_fd and wanted(FD):
         from bench.finite_difference import fit_finite_difference
 
         try:
             t = timed(lambda: fit_finite_difference(text, str(path), device, width, height,
-                                                    tolerance=tolerance, max_iter=fd_max_iter),
+                                                    tolerance=tolerance, max_iter=fd_max_iter,
+                                                    batch=fd_batch),
                       slow_repeats)
             r = t.result
             outcomes.append(Outcome(FD, r.status, t.median, t.runs,
                                     picture_at(column_values(scene, expressions, r.colors)),
                                     [(h.seconds, h.max_de) for h in r.history], iterations=r.iterations,
-                                    note=f"{r.renders} povray frames in {r.povray_calls} calls"))
+                                    note=f"{r.renders} povray frames in {r.povray_calls} calls"
+                                         + ("" if fd_batch else " (one process per render)")))
         except Exception as err:  # povray missing or failing: say so in the table
             outcomes.append(Outcome(FD, f"not measured: {type(err).__name__}: {err}".splitlines()[0],
                                     float("nan"), [], None))
@@ -166,7 +181,8 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
 
 def run(*, width: int, height: int, repeats: int, slow_repeats: int, fd_max_iter: int = 10,
         max_iter: int = 50, tolerance: float = 0.5, scenes: list[str] | None = None,
-        devices=DEVICES, with_fd: bool = True, progress=print) -> list[dict]:
+        devices=DEVICES, with_fd: bool = True, fd_batch: bool = True, methods=None,
+        progress=print) -> list[dict]:
     cases = []
     for path in example_paths():
         if scenes and path.stem not in scenes:
@@ -176,7 +192,8 @@ def run(*, width: int, height: int, repeats: int, slow_repeats: int, fd_max_iter
             try:
                 case = run_case(path, device_name, width, height, repeats=repeats,
                                 slow_repeats=slow_repeats, fd_max_iter=fd_max_iter, max_iter=max_iter,
-                                tolerance=tolerance, with_fd=with_fd)
+                                tolerance=tolerance, with_fd=with_fd, fd_batch=fd_batch,
+                                methods=methods)
             except Exception as err:  # a stage of ddrc that fails: the case is reported as not measured
                 case = {"scene": path.stem, "device": device_name, "width": width, "height": height,
                         "error": f"{type(err).__name__}: {err}".splitlines()[0], "rows": [],
@@ -345,12 +362,17 @@ def main(argv=None) -> int:
     p.add_argument("--scenes", nargs="*", help="example names (default: all)")
     p.add_argument("--devices", nargs="*", default=list(DEVICES))
     p.add_argument("--no-fd", action="store_true", help="leave out the povray finite differences")
+    p.add_argument("--fd-unbatched", action="store_true",
+                   help="finite differences with one povray process per render (default: batched frames)")
+    p.add_argument("--methods", nargs="*", choices=list(METHOD_KEYS),
+                   help="run only these methods (default: all)")
     p.add_argument("--out", type=Path, default=RESULTS)
     args = p.parse_args(argv)
     info = machine_info()
     cases = run(width=args.width, height=args.height, repeats=args.repeats, slow_repeats=args.slow_repeats,
                 fd_max_iter=args.fd_max_iter, max_iter=args.max_iter, scenes=args.scenes,
-                devices=args.devices, with_fd=not args.no_fd)
+                devices=args.devices, with_fd=not args.no_fd, fd_batch=not args.fd_unbatched,
+                methods=None if args.methods is None else {METHOD_KEYS[k] for k in args.methods})
     args.out.mkdir(parents=True, exist_ok=True)
     plot_cases(cases, args.out)
     command = "python -m bench.alternatives " + " ".join(sys.argv[1:] if argv is None else argv)

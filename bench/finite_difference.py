@@ -103,8 +103,12 @@ def render_frames(texts: list[str], width: int, height: int, timeout: float = 18
 
 
 def fit_finite_difference(text: str, filename: str, device, width: int, height: int, *,
-                          tolerance: float = 0.5, max_iter: int = 10) -> FDResult:
-    """Fit the scene's declared colours to ``device`` by Gauss-Newton over povray renders."""
+                          tolerance: float = 0.5, max_iter: int = 10, batch: bool = True) -> FDResult:
+    """Fit the scene's declared colours to ``device`` by Gauss-Newton over povray renders.
+
+    ``batch=False`` renders every frame in its own povray process, as a user
+    who calls povray once per picture would.
+    """
     import ddrlang
     from ddrlang.rewrite import written_value
     from scipy.optimize import lsq_linear
@@ -128,9 +132,11 @@ def fit_finite_difference(text: str, filename: str, device, width: int, height: 
 
     def pictures(value_sets):
         """Working-space pixels (N, 3) of the scene at each set of colour values."""
-        images = render_frames([scene_text(v) for v in value_sets], width, height)
-        counts["renders"] += len(value_sets)
-        counts["calls"] += 1
+        texts = [scene_text(v) for v in value_sets]
+        groups = [texts] if batch else [[t] for t in texts]
+        images = [im for group in groups for im in render_frames(group, width, height)]
+        counts["renders"] += len(texts)
+        counts["calls"] += len(groups)
         return [im.reshape(-1, 3) for im in images]
 
     def merit(x):
