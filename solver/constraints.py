@@ -61,6 +61,16 @@ class Halfspaces:
         return out
 
 
+def in_chunks(function, *arrays: np.ndarray) -> np.ndarray:
+    """``function(*arrays)`` evaluated ``CHUNK`` rows at a time (for device functions,
+    whose internal products would otherwise go multi-threaded)."""
+    n = len(arrays[0])
+    if n <= CHUNK:
+        return function(*arrays)
+    parts = [function(*(a[start:start + CHUNK] for a in arrays)) for start in range(0, n, CHUNK)]
+    return np.concatenate(parts)
+
+
 def halfspaces(device) -> Halfspaces | None:
     """The device gamut as linear inequalities, or None if it is not a known polytope."""
     if device.kind == "monitor":

@@ -105,7 +105,6 @@ class Step:
         reach = radius / np.maximum(self.scale, 1e-300)
         lower = np.maximum((problem.lower - z).ravel(), -reach)
         upper = np.minimum((problem.upper - z).ravel(), reach)
-        counted = np.flatnonzero(self.counted)
         for round_ in range(self.options.cut_rounds + 1):
             try:
                 dz = solve_qp(self.H, self.g, self.rows, self.rhs, lower, upper,
@@ -116,14 +115,13 @@ class Step:
                 break
             # pixels the linearised step would push out: only those whose slack
             # bound (slack + |dx|, slack is 1-Lipschitz) allows it are checked
-            dx = problem.jvp(self.G, dz.reshape(z.shape))[counted]
-            bound = self.state.slack[counted] + np.sqrt(np.einsum("ij,ij->i", dx, dx))
-            maybe = np.flatnonzero(bound > INSIDE_TOL)
-            predicted = self.state.x[counted[maybe]] + dx[maybe]
+            dx = problem.jvp(self.G, dz.reshape(z.shape))
+            bound = self.state.slack + np.sqrt(np.einsum("ij,ij->i", dx, dx))
+            maybe = np.flatnonzero(self.counted & (bound > INSIDE_TOL))
+            predicted = self.state.x[maybe] + dx[maybe]
             worst = self.gamut.slack(predicted)
             out = np.flatnonzero(worst > INSIDE_TOL)
-            if not len(out) or not self._add(counted[maybe[out]], worst[out], predicted[out],
-                                             INSIDE_TOL):
+            if not len(out) or not self._add(maybe[out], worst[out], predicted[out], INSIDE_TOL):
                 break
         return dz.reshape(z.shape)
 

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from solver.constraints import in_chunks
+
 #: Relative forward-difference step of the CIELAB Jacobian.
 LAB_STEP = 1e-6
 
@@ -69,7 +71,7 @@ def lab_jacobian(device, x: np.ndarray, Lab: np.ndarray) -> np.ndarray:
     for j in range(3):
         shifted = x.copy()
         shifted[:, j] += step
-        out[:, :, j] = (device.to_lab(shifted) - Lab) / step[:, None]
+        out[:, :, j] = (in_chunks(device.to_lab, shifted) - Lab) / step[:, None]
     return out
 
 
@@ -88,7 +90,7 @@ def device_metric(device, x: np.ndarray) -> np.ndarray:
     else:
         _, first, inverse = np.unique(cells, axis=0, return_index=True, return_inverse=True)
     centres = cells[first] * CELL
-    Lab = device.to_lab(centres)
+    Lab = in_chunks(device.to_lab, centres)
     J = lab_jacobian(device, centres, Lab)
     Q = np.einsum("nai,nab->nib", J, lab_metric(Lab))
     return np.einsum("nib,nbj->nij", Q, J)[inverse.ravel()]

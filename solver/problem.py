@@ -176,7 +176,7 @@ class Problem:
         for the boolean mask ``rows``); it is pulled back to working channels
         ``Q' = M^T Q M`` here.
         """
-        working = np.einsum("ac,nab,bd->ncd", self.M, metric, self.M)
+        working = np.matmul(self.M.T, np.matmul(metric, self.M))  # batched 3x3 products
         weights = np.stack([working[:, c, d] for c, d in CHANNEL_PAIRS], axis=1)
         if rows is not None:
             full = np.zeros((self.pixel_count, len(CHANNEL_PAIRS)))

@@ -78,8 +78,10 @@ class GamutState:
             de[outside[same]] = previous.de[outside[same]]
             todo = ~same
         if todo.any():
-            projected[todo] = device.project(x[outside[todo]])
-            de[outside[todo]] = device.delta_e(x[outside[todo]], projected[todo])
+            from solver.constraints import in_chunks
+
+            projected[todo] = in_chunks(device.project, x[outside[todo]])
+            de[outside[todo]] = in_chunks(device.delta_e, x[outside[todo]], projected[todo])
         return cls(x=x, de=de, outside=outside, projected=projected, slack=slack)
 
     @property
@@ -98,16 +100,19 @@ class PictureChange:
 
     def __init__(self, device, x0: np.ndarray, sample: int = CHANGE_SAMPLE):
         from solver.colorimetry import delta_E_2000
+        from solver.constraints import in_chunks
 
         self._delta_E = delta_E_2000
         self.device = device
         stride = max(1, -(-len(x0) // sample))
         self.sample = np.arange(0, len(x0), stride)
-        self.lab0 = device.to_lab(x0[self.sample])
+        self.lab0 = in_chunks(device.to_lab, x0[self.sample])
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """ΔE00 from the original of the sampled pixels of ``x`` (N, 3)."""
-        return self._delta_E(self.device.to_lab(x[self.sample]), self.lab0)
+        from solver.constraints import in_chunks
+
+        return self._delta_E(in_chunks(self.device.to_lab, x[self.sample]), self.lab0)
 
 
 def pixel_position(index: int, width: int) -> str:
