@@ -10,7 +10,8 @@ rounding ``quantize`` of the CLI) and prints:
 
 and writes a plot of max ΔE00 against solver time to
 ``bench/results/solver_error_vs_time.png``.  Solver seconds are the median of
-``--repeat`` runs (the machine is shared and noisy).  Renders are cached in
+``--repeat`` runs (the machine is shared and noisy), wall time and, beside it,
+the process's CPU time (what the solver costs when the machine is not busy).  Renders are cached in
 ``bench/results/cache`` (git-ignored).
 
     python -m bench.bench_solver --size 640x480 --repeat 3
@@ -57,14 +58,16 @@ def lower_bound(scene, expressions, device):
 
 
 def run(scene, expressions, device, method: str, repeat: int, tolerance: float, max_iter: int):
-    seconds, reach_seconds, result = [], [], None
+    seconds, cpu, reach_seconds, result = [], [], [], None
     for _ in range(repeat):
+        start_cpu = time.process_time()
         result = fit(expressions, scene, device, tolerance=tolerance, max_iter=max_iter,
                      quantize=quantizer(scene, expressions), **METHODS[method])
         seconds.append(result.seconds)
+        cpu.append(time.process_time() - start_cpu)
         reached = next((r for r in result.history if r.max_de <= tolerance), None)
         reach_seconds.append(None if reached is None else reached.seconds)
-    return dict(result=result, seconds=statistics.median(seconds),
+    return dict(result=result, seconds=statistics.median(seconds), cpu=statistics.median(cpu),
                 change=picture_change(device, *(device.to_device(expressions.evaluate_flat(v),
                                                                  scene.working_space)
                                                 for v in (None, result.values))),
@@ -105,7 +108,7 @@ def main(argv=None):
                 curves[(path.stem, device_name, method)] = [(r.seconds, r.max_de) for r in result.history]
                 last = result.history[-1]
                 rows.append([path.stem, device_name, method, result.status, result.iterations,
-                             f"{out['seconds']:.2f}",
+                             f"{out['seconds']:.2f}", f"{out['cpu']:.2f}",
                              "-" if out["reach_iter"] is None else str(out["reach_iter"]),
                              "-" if out["reach_seconds"] is None else f"{out['reach_seconds']:.2f}",
                              f"{result.initial.max_de:.2f}", f"{last.max_de:.3f}",
@@ -119,7 +122,7 @@ def main(argv=None):
                               f"mean {r.mean_de:7.4f}  out {100 * r.fraction_out:6.2f}%  "
                               f"change {r.picture_change_mean:6.2f}/{r.picture_change_p95:6.2f}  "
                               f"step {r.step:.3g}")
-    header = ["scene", "device", "method", "status", "iters", "solver s (median)",
+    header = ["scene", "device", "method", "status", "iters", "solver s (median)", "CPU s",
               "iters to tol", "s to tol", "max ΔE00 start", "max ΔE00 end", "% out end",
               "change mean / p95", "lower bound mean / p95"]
     print()
