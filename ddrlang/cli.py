@@ -301,7 +301,7 @@ def check_only(text: str, filename: str, options: Options, progress: Progress) -
 
 def write_images(directory: Path, outcome: Outcome, options: Options, working_space: str) -> None:
     """before/after/clipped as linear EXR and device PNG, and the error-against-time plot."""
-    from renderer.images import write_exr, write_png
+    from renderer.images import colorspace_for, write_exr, write_png
 
     device = _device(options)
     directory.mkdir(parents=True, exist_ok=True)
@@ -314,7 +314,7 @@ def write_images(directory: Path, outcome: Outcome, options: Options, working_sp
         "clipped": clipped_device,
     }
     for name, image in {"before": before, "after": outcome.images["after"]}.items():
-        write_exr(directory / f"{name}.exr", image, colorspace=f"lin_{working_space}")
+        write_exr(directory / f"{name}.exr", image, colorspace=colorspace_for(working_space))
     for name, pixels in pictures.items():
         write_png(directory / f"{name}.png", device.to_display_srgb(pixels).reshape(shape))
     plot_history(directory / "error_vs_time.png", outcome.report)
