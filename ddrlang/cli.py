@@ -125,6 +125,8 @@ def compile_scene(text: str, filename: str, options: Options, progress: Progress
     t0 = time.perf_counter()
     scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
     device = _device(options)
+    for warning in scene.warnings:
+        progress.say(warning)
     progress.say(f"parse     {time.perf_counter() - t0:6.2f} s  {len(scene.objects)} objects, "
                  f"{len(scene.colors)} colour variables")
 

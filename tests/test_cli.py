@@ -92,6 +92,13 @@ def test_bad_input_leaves_an_existing_output_alone(tmp_path):
     assert out.read_text() == "precious"
 
 
+def test_scene_warnings_are_shown(tmp_path, capsys):
+    scene = tmp_path / "scene.ddr"
+    scene.write_text((EXAMPLES / "in_gamut.ddr").read_text().replace("#version 3.7;", ""))
+    main([str(scene), "-o", str(tmp_path / "out.ddr"), *SMALL])
+    assert "warning: no '#version 3.7;'" in capsys.readouterr().err
+
+
 def test_check_says_in_gamut_with_exit_0(capsys):
     assert main([str(EXAMPLES / "in_gamut.ddr"), "--check", *SMALL]) == 0
     assert "in gamut" in capsys.readouterr().err
