@@ -317,9 +317,35 @@ def write_images(directory: Path, outcome: Outcome, options: Options, working_sp
     }
     for name, image in {"before": before, "after": outcome.images["after"]}.items():
         write_exr(directory / f"{name}.exr", image, colorspace=colorspace_for(working_space))
-    for name, pixels in pictures.items():
-        write_png(directory / f"{name}.png", device.to_display_srgb(pixels).reshape(shape))
+    previews = {name: device.to_display_srgb(pixels).reshape(shape) for name, pixels in pictures.items()}
+    for name, preview in previews.items():
+        write_png(directory / f"{name}.png", preview)
+    plot_comparison(directory / "comparison.png", previews, outcome.report)
     plot_history(directory / "error_vs_time.png", outcome.report)
+
+
+def plot_comparison(path: Path, previews: dict, report: dict) -> None:
+    """The original picture, per-pixel clipping and the DDR result side by side."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from renderer.images import linear_to_srgb
+
+    titles = {"before": "original (out of gamut)", "clipped": "per-pixel clipping",
+              "after": f"ddrc ({report['status']})"}
+    height, width = previews["before"].shape[:2]
+    fig, axes = plt.subplots(1, 3, figsize=(3 * width / 100, height / 100 + 0.4), dpi=100)
+    for ax, name in zip(axes, ("before", "clipped", "after")):
+        ax.imshow(linear_to_srgb(np.clip(previews[name], 0.0, 1.0)))
+        ax.set_title(titles[name], fontsize=9)
+        ax.axis("off")
+    fig.suptitle(f"{Path(report['input']).name} on {report['device']}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
 
 
 def plot_history(path: Path, report: dict) -> None:

@@ -128,7 +128,7 @@ def test_images_are_written(tmp_path):
           "-q", *SMALL])
     names = {p.name for p in images.iterdir()}
     assert {"before.exr", "after.exr", "before.png", "after.png", "clipped.png",
-            "error_vs_time.png"} <= names
+            "comparison.png", "error_vs_time.png"} <= names
 
 
 def test_list_devices_names_every_device(capsys):
