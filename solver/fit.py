@@ -148,8 +148,9 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     if len(stuck) and not fixable[state.de > tolerance].any():
         return result("infeasible", _infeasible_message(problem, state, stuck, tolerance), z0, state)
 
-    z, last, reason = _methods()[method](problem, device, recorder, state, tolerance=tolerance,
-                                   max_iter=max_iter, target=target, counted=fixable, **options)
+    solve = _methods()[method]
+    z, last, reason = solve(problem, device, recorder, state, tolerance=tolerance,
+                            max_iter=max_iter, target=target, counted=fixable, **options)
     values = problem.values(z)
     if quantize is not None:
         values = np.asarray(quantize(values), dtype=np.float64)
