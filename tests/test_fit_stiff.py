@@ -78,6 +78,14 @@ def only_locked_colours_reach_the_offenders():
                            (PIXELS[HALF:], [(("Lamp", "Wall"), ramp(N - HALF, 0.2, 0.9))])], W, H)
 
 
+def locked_offenders_beside_fixable_ones():
+    """Half the picture out because of a locked colour, half because of a variable."""
+    colours = [colour("Neon", (1.5, 0.05, 0.05), "emission", locked=True),
+               colour("Lamp", 1.8, "light"), colour("Wall", 0.7)]
+    return build(colours, [(PIXELS[:HALF], [(("Neon",), 1.0)]),
+                           (PIXELS[HALF:], [(("Lamp", "Wall"), ramp(N - HALF, 0.2, 0.9))])], W, H)
+
+
 def nothing_may_move():
     colours = [colour("Lamp", 2.0, "light", locked=True), colour("Wall", 0.7, locked=True)]
     return build(colours, [(PIXELS, [(("Lamp", "Wall"), ramp(N, 0.2, 0.9))])], W, H)
@@ -99,6 +107,7 @@ CASES = [
     (every_pixel_out, "printer", "converged"),
     (only_locked_colours_reach_the_offenders, "srgb", "infeasible"),
     (only_locked_colours_reach_the_offenders, "printer", "infeasible"),
+    (locked_offenders_beside_fixable_ones, "printer", "infeasible"),
     (nothing_may_move, "srgb", "infeasible"),
 ]
 
@@ -146,6 +155,16 @@ def test_infeasible_message_names_the_locked_colour_and_the_pixels():
     assert "Neon (locked)" in result.message
     assert f"{HALF} out-of-gamut pixels" in result.message
     assert result.iterations <= 1
+
+
+def test_an_infeasible_scene_still_fixes_the_pixels_the_variables_reach():
+    expressions, scene = locked_offenders_beside_fixable_ones()
+    device = get("srgb")
+    result = fit(expressions, scene, device)
+    assert result.status == "infeasible"
+    de = device.delta_e(device.to_device(expressions.evaluate_flat(result.values)))
+    assert de[HALF:].max() <= 0.5 < de[:HALF].min()
+    assert "besides them" not in result.message
 
 
 def test_a_colour_reaching_one_pixel_in_a_million_is_the_one_that_moves():
