@@ -58,18 +58,27 @@ def machine_info() -> dict:
                 break
     except (OSError, subprocess.SubprocessError):
         pass
+    commit = "unknown"
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                              text=True, timeout=30).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               capture_output=True, text=True, timeout=30).stdout.strip()
+        commit = f"{head}{' + uncommitted changes' if dirty else ''}" if head else commit
+    except (OSError, subprocess.SubprocessError):
+        pass
     return {
         "nproc": os.cpu_count(), "cpu": cpu, "memory_gib": memory_gib,
         "python": platform.python_version(), "numpy": np.__version__,
         "scipy": scipy.__version__, "povray": povray, "platform": platform.platform(),
-        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "commit": commit,
     }
 
 
 def machine_markdown(info: dict) -> str:
     return (f"{info['nproc']} cores ({info['cpu']}), {info['memory_gib']} GiB memory, "
             f"{info['platform']}; Python {info['python']}, numpy {info['numpy']}, "
-            f"scipy {info['scipy']}, {info['povray']}; measured {info['date']}")
+            f"scipy {info['scipy']}, {info['povray']}; ddrc {info['commit']}; measured {info['date']}")
 
 
 # --- timing and memory -------------------------------------------------------
