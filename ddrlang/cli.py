@@ -27,7 +27,7 @@ from pathlib import Path
 from ddrlang.errors import DdrError, DdrUsageError
 
 EXIT_OK, EXIT_BEST_EFFORT, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
-METHODS = ("ddr", "paper")
+METHODS = ("ddr", "paper", "penalty")
 TARGETS = ("moving", "fixed")
 
 
@@ -49,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tolerance", type=float, default=0.5,
                    help="largest CIEDE2000 distance to the gamut that counts as in gamut (default 0.5)")
     p.add_argument("--method", choices=METHODS, default="ddr",
-                   help="ddr (default) or paper (Glassner et al. 1995)")
+                   help="ddr (default), paper (Glassner et al. 1995) or penalty (penalty continuation)")
     p.add_argument("--target", choices=TARGETS, default="moving",
                    help="paper method: moving (default) or fixed target")
     p.add_argument("--max-iter", type=int, default=50, help="iteration limit (default 50)")
