@@ -130,9 +130,7 @@ def compile_scene(text: str, filename: str, options: Options, progress: Progress
     progress.say(f"parse     {time.perf_counter() - t0:6.2f} s  {len(scene.objects)} objects, "
                  f"{len(scene.colors)} colour variables")
 
-    import numpy as np
-
-    from ddrlang.rewrite import written_value
+    from ddrlang.rewrite import quantizer
     from renderer import render
     from solver import fit
 
@@ -142,14 +140,7 @@ def compile_scene(text: str, filename: str, options: Options, progress: Progress
     progress.say(f"render    {time.perf_counter() - t0:6.2f} s  {options.width}x{options.height}, "
                  f"{len(expressions.monomials)} monomials, aa {options.aa}")
 
-    columns = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
-
-    def quantize(values):
-        out = np.array(values, dtype=np.float64, copy=True)
-        for s, symbol in enumerate(columns):
-            if symbol.is_variable:
-                out[s] = written_value(symbol, out[s])
-        return out
+    quantize = quantizer([scene.symbols[int(sid)] for sid in expressions.symbol_ids])
 
     def on_iteration(record):
         progress.say(f"iter {record.iteration:3d}  {record.seconds:6.2f} s  max ΔE00 {record.max_de:7.3f}  "

@@ -72,6 +72,21 @@ def written_value(symbol: ColorSymbol, rgb) -> np.ndarray:
     return np.array([float(p) for p in parts]) * symbol.multiplier
 
 
+def quantizer(symbols: list[ColorSymbol]):
+    """``quantize(values)`` for rows of colours belonging to ``symbols``: each
+    variable's row becomes its :func:`written_value`, constants stay as they are.
+    This is what a solver needs to verify the answer that will be written."""
+    variables = [(row, symbol) for row, symbol in enumerate(symbols) if symbol.is_variable]
+
+    def quantize(values) -> np.ndarray:
+        out = np.array(values, dtype=np.float64, copy=True)
+        for row, symbol in variables:
+            out[row] = written_value(symbol, out[row])
+        return out
+
+    return quantize
+
+
 def rewrite(text: str, scene: Scene, new_values: dict) -> str:
     """``text`` with the literals of the changed colours in ``new_values`` replaced.
 

@@ -8,7 +8,7 @@ import pytest
 
 import ddrlang
 from ddrlang.errors import DdrNameError, DdrUsageError, DdrValueError
-from ddrlang.rewrite import format_number, written_value
+from ddrlang.rewrite import format_number, quantizer, written_value
 
 EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("**/*.ddr"))
 
@@ -153,3 +153,17 @@ def test_examples_round_trip(path):
     for name, v in halved.items():
         np.testing.assert_allclose(again.colors[name].value, v, rtol=1e-4, atol=1e-10)
     assert ddrlang.rewrite(out, again, halved) == out
+
+
+def test_quantizer_rounds_variables_as_written_and_keeps_constants():
+    scene = ddrlang.parse("#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n"
+                          "#declare Ball = rgb <0.5, 0.5, 0.5>;\n"
+                          "sphere { <0,0,3>, 1 pigment { Ball } }\n"
+                          "plane { y, -1 pigment { rgb <0.123456789, 0.2, 0.3> } }\n")
+    ball = scene.colors["Ball"]
+    constant = next(s for s in scene.symbols if not s.declared and s.value[0] > 0.12
+                    and s.value[0] < 0.13)
+    values = np.array([[0.123456789, 0.987654321, 0.5], constant.value])
+    out = quantizer([ball, constant])(values)
+    assert np.array_equal(out[0], written_value(ball, values[0]))
+    assert np.array_equal(out[1], constant.value)
