@@ -170,3 +170,17 @@ def test_no_traceback_for_any_bad_scene(tmp_path, bad):
 def test_python_dash_m_ddrlang_is_the_same_command(tmp_path):
     result = ddrc("--list-devices")
     assert result.returncode == 0 and "printer" in result.stdout
+
+
+def test_exit_3_for_an_internal_error_without_traceback(tmp_path, capsys, monkeypatch):
+    import renderer
+
+    def broken_render(*args, **kwargs):
+        raise RuntimeError("simulated bug")
+
+    monkeypatch.setattr(renderer, "render", broken_render)
+    out = tmp_path / "out.ddr"
+    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(out), "-q"]) == 3
+    err = capsys.readouterr().err
+    assert "internal error (RuntimeError: simulated bug)" in err and "Traceback" not in err
+    assert not out.exists()
