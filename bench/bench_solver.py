@@ -7,6 +7,10 @@ rounding ``quantize`` of the CLI) and prints:
 - iterations and seconds to reach the tolerance, final status;
 - the final change of the picture (mean and 95th percentile ΔE00 from the
   original) next to the lower bound given by per-pixel projection;
+- the hue drift of the lights: for every light (a colour without a pigment or
+  finish role), the CIEDE2000 between its original and new colour, both scaled
+  to luminance 1 (so a pure dimming drifts 0); the largest over the scene's
+  lights, and which light it is;
 
 and writes a plot of max ΔE00 against solver time to
 ``bench/results/solver_error_vs_time.png``.  Solver seconds are the median of
@@ -15,6 +19,7 @@ the process's CPU time (what the solver costs when the machine is not busy).  Re
 ``bench/results/cache`` (git-ignored).
 
     python -m bench.bench_solver --size 640x480 --repeat 3
+    python -m bench.bench_solver --methods ddr --option hue_cost=1   # a ddr option
 """
 from __future__ import annotations
 
@@ -57,12 +62,36 @@ def lower_bound(scene, expressions, device):
     return float(de.mean()), float(np.percentile(de, 95))
 
 
-def run(scene, expressions, device, method: str, repeat: int, tolerance: float, max_iter: int):
+def light_hue_drift(scene, colors: dict) -> tuple[float, str]:
+    """(largest ΔE00, light name): the chromatic change of the scene's lights.
+
+    Each light's original and new rgb are scaled to luminance Y = 1 in the
+    scene's working space and compared in CIELAB (white: the working space's
+    white) with CIEDE2000, so a light that is only dimmed drifts 0.
+    """
+    from solver.colorimetry import XYZ_to_Lab, delta_E_2000, matrix_RGB_to_XYZ, white_XYZ
+
+    to_XYZ, white = matrix_RGB_to_XYZ(scene.working_space), white_XYZ(scene.working_space)
+    worst = (0.0, "-")
+    for name, new in colors.items():
+        symbol = scene.colors[name]
+        if symbol.roles & {"pigment", "finish"}:
+            continue
+        XYZ = np.stack([symbol.value, new]) @ to_XYZ.T
+        if XYZ[0, 1] <= 0 or XYZ[1, 1] <= 0:
+            continue  # black: no chromaticity
+        Lab = XYZ_to_Lab(XYZ / XYZ[:, 1:2], white)
+        worst = max(worst, (float(delta_E_2000(Lab[0], Lab[1])), name))
+    return worst
+
+
+def run(scene, expressions, device, method: str, repeat: int, tolerance: float, max_iter: int,
+        options: dict):
     seconds, cpu, reach_seconds, result = [], [], [], None
     for _ in range(repeat):
         start_cpu = time.process_time()
         result = fit(expressions, scene, device, tolerance=tolerance, max_iter=max_iter,
-                     quantize=quantizer(scene, expressions), **METHODS[method])
+                     quantize=quantizer(scene, expressions), **METHODS[method], **options)
         seconds.append(result.seconds)
         cpu.append(time.process_time() - start_cpu)
         reached = next((r for r in result.history if r.max_de <= tolerance), None)
@@ -85,7 +114,11 @@ def main(argv=None):
     parser.add_argument("--tolerance", type=float, default=0.5)
     parser.add_argument("--max-iter", type=int, default=50)
     parser.add_argument("--history", action="store_true", help="print every iteration")
+    parser.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
+                        help="a float option of the ddr method (solver/ddr.py Options)")
     args = parser.parse_args(argv)
+    ddr_options = {name: float(value) for name, value in
+                   (option.split("=", 1) for option in args.option)}
     width, height = (int(v) for v in args.size.split("x"))
     paths = sorted(EXAMPLES.glob("*.ddr"))
     if args.scenes:
@@ -103,7 +136,7 @@ def main(argv=None):
             bound = lower_bound(scene, expressions, device)
             for method in args.methods.split(","):
                 out = run(scene, expressions, device, method, args.repeat, args.tolerance,
-                          args.max_iter)
+                          args.max_iter, ddr_options if method == "ddr" else {})
                 result = out["result"]
                 curves[(path.stem, device_name, method)] = [(r.seconds, r.max_de) for r in result.history]
                 last = result.history[-1]
@@ -114,7 +147,8 @@ def main(argv=None):
                              f"{result.initial.max_de:.2f}", f"{last.max_de:.3f}",
                              f"{100 * last.fraction_out:.2f}",
                              f"{out['change']['mean']:.2f} / {out['change']['p95']:.2f}",
-                             f"{bound[0]:.2f} / {bound[1]:.2f}"])
+                             f"{bound[0]:.2f} / {bound[1]:.2f}",
+                             "{:.2f} ({})".format(*light_hue_drift(scene, result.colors))])
                 print("| " + " | ".join(str(c) for c in rows[-1]) + " |", flush=True)
                 if args.history:
                     for r in result.history:
@@ -124,9 +158,10 @@ def main(argv=None):
                               f"step {r.step:.3g}")
     header = ["scene", "device", "method", "status", "iters", "solver s (median)", "CPU s",
               "iters to tol", "s to tol", "max ΔE00 start", "max ΔE00 end", "% out end",
-              "change mean / p95", "lower bound mean / p95"]
+              "change mean / p95", "lower bound mean / p95", "light hue ΔE00 max (light)"]
     print()
-    print(f"## {args.size}, tolerance {args.tolerance}, median of {args.repeat} runs")
+    print(f"## {args.size}, tolerance {args.tolerance}, median of {args.repeat} runs"
+          + (f", ddr options {ddr_options}" if ddr_options else ""))
     print(machine_markdown(machine_info()))
     print(markdown_table(header, rows))
     plot(curves, args.tolerance, RESULTS / "solver_error_vs_time.png")

@@ -39,7 +39,7 @@ import numpy as np
 
 from solver import penalty
 from solver.constraints import InfeasibleStep, halfspaces, pixel_rows, solve_qp
-from solver.objective import COLOUR_COST, Objective
+from solver.objective import COLOUR_COST, HUE_COST, REFLECTANCE_HUE_COST, Objective
 from solver.report import INSIDE_TOL, GamutState
 
 
@@ -48,6 +48,8 @@ class Options:
     stop: float = 0.9  # done once every pixel is within stop * tolerance and phi settles
     margin: float = 0.5  # the violation measure counts ΔE00 above margin * tolerance
     colour_cost: float = COLOUR_COST
+    hue_cost: float = HUE_COST  # a light's chromaticity change against its intensity change
+    reflectance_hue_cost: float = REFLECTANCE_HUE_COST
     near: float = 1e-3  # pixels within this facet slack (device units) join the constraints
     max_rows: int = 4000  # constraint rows per QP round (the most violated first)
     cut_rounds: int = 2  # extra QP solves with the rows a step would violate
@@ -148,7 +150,8 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         return penalty.solve(problem, device, recorder, state, tolerance=tolerance,
                              max_iter=max_iter, target=target, counted=counted)
     options = Options(**options)
-    objective = Objective(problem, device, options.colour_cost)
+    objective = Objective(problem, device, options.colour_cost, options.hue_cost,
+                          options.reflectance_hue_cost)
     if state.slack is None:
         state = GamutState.of(device, state.x, gamut)
     threshold, done = options.margin * tolerance, options.stop * tolerance

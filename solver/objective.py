@@ -1,17 +1,25 @@
 """What ddrc minimises: the perceptual change of the picture, plus a small colour term.
 
-    phi(v) = 1/2 mean_p ΔE00(x_p(v), x0_p)^2  +  1/2 sum_i rho w_i |(v_i - v0_i) / s_i|^2
+    phi(v) = 1/2 mean_p ΔE00(x_p(v), x0_p)^2  +  1/2 sum_i (v_i - v0_i)^T C_i (v_i - v0_i)
 
 ΔE00 from the original is the CIEDE2000 quadratic form at the original
 pixels (``solver.metric``): with device pixels ``x = (A m) M^T + b`` linear in
 the monomial values m, the change term is ``1/2 sum_cc' dm_c^T K_cc' dm_c'``
 with ``K = A^T diag(M^T Q_p M) A / N`` computed once (monomial space), so
 phi, its gradient and its Gauss-Newton matrix ``sum_cc' G_c^T K_cc' G_c'``
-cost nothing per pixel.  The colour term (``colour_cost`` rho,
-``// ddr: weight`` w_i, scale s_i = 1 for reflectances and the colour's own
-size for lights) makes weights count and picks one answer when the picture
-cannot tell two colours apart (rank deficiency: two lights that always light
-the same pixels).
+cost nothing per pixel.
+
+The colour term ``C_i = rho w_i (P_par + beta P_perp) / s_i^2`` (``colour_forms``)
+makes ``// ddr: weight`` w_i count and picks one answer where the picture
+cannot tell two scenes apart.  Pixels are products such as Light *
+Reflectance, so "the light turns cyan and the reflectances warmer" renders
+almost like "the light is dimmed": for lights (and the other unbounded roles)
+a change across the original colour's direction (its chromaticity) costs
+``beta = HUE_COST`` times a change along it (its intensity), so a light that
+must lose energy is dimmed and keeps its hue.  Reflectances stay Euclidean
+(``REFLECTANCE_HUE_COST`` 1: a larger one moved the pictures more, measured in
+docs/solver.md).  Each C_i is a 3x3 block, so the model stays a QP with a
+block-diagonal addition to the Gauss-Newton matrix.
 """
 from __future__ import annotations
 
@@ -23,9 +31,40 @@ from solver.metric import device_metric
 #: ΔE00 averaged over the picture, per unit of ``// ddr: weight``.
 COLOUR_COST = 1e-2
 
+#: beta for lights (and the other unbounded roles): a change of chromaticity
+#: costs this many times a change of intensity of the same size.  With rho, a
+#: change across the colour of 1% of its size costs as much as moving every
+#: pixel by 1 ΔE00; 1e6 keeps the examples' lights within 1.3 ΔE00 of their hue
+#: for 7% more picture change on average (docs/solver.md, "Colour term").
+HUE_COST = 1e6
+
+#: beta for reflectances (pigment, finish).
+REFLECTANCE_HUE_COST = 1.0
+
+
+def colour_forms(z0: np.ndarray, reflectance: np.ndarray, weights: np.ndarray,
+                 hue_cost: float, reflectance_hue_cost: float) -> np.ndarray:
+    """(V, 3, 3): the colour term's quadratic form of every variable.
+
+    ``w_i (P_par + beta P_perp) / s_i^2`` with ``P_par = u u^T`` the projector
+    on the original colour's direction ``u = v0 / |v0|`` (a change of
+    intensity) and ``P_perp = I - P_par`` (a change of chromaticity), ``beta``
+    ``hue_cost`` for lights and ``reflectance_hue_cost`` for reflectances,
+    and ``s_i`` 1 for reflectances and the largest component for lights.  A
+    black colour has no hue to keep: its form is the Euclidean ``w_i I / s_i^2``.
+    """
+    norm = np.linalg.norm(z0, axis=1)
+    u = np.divide(z0, norm[:, None], out=np.zeros_like(z0), where=norm[:, None] > 0)
+    parallel = np.where((norm > 0)[:, None, None], u[:, :, None] * u[:, None, :], np.eye(3))
+    beta = np.where(reflectance, reflectance_hue_cost, hue_cost)
+    scale = np.where(reflectance, 1.0, np.maximum(np.abs(z0).max(axis=1), 1e-6))
+    form = parallel + beta[:, None, None] * (np.eye(3) - parallel)
+    return (weights / scale ** 2)[:, None, None] * form
+
 
 class Objective:
-    def __init__(self, problem, device, colour_cost: float = COLOUR_COST):
+    def __init__(self, problem, device, colour_cost: float = COLOUR_COST,
+                 hue_cost: float = HUE_COST, reflectance_hue_cost: float = REFLECTANCE_HUE_COST):
         self.problem = problem
         N = problem.pixel_count
         # Pixels no variable reaches never change: they add nothing to K's use.
@@ -33,9 +72,9 @@ class Objective:
         self.K = problem.channel_grams(device_metric(device, problem.x0[reached]), reached) / N
         self.z0 = problem.z0
         self.m0 = problem.monomial_values(problem.values0)
-        reflectance = np.isfinite(problem.upper).all(axis=1)
-        scale = np.where(reflectance, 1.0, np.maximum(np.abs(self.z0).max(axis=1), 1e-6))
-        self.colour_weights = colour_cost * problem.weights / scale ** 2  # (V,)
+        self.colour_forms = colour_forms(self.z0, np.isfinite(problem.upper).all(axis=1),
+                                         colour_cost * problem.weights, hue_cost,
+                                         reflectance_hue_cost)  # (V, 3, 3)
 
     def _monomial_change(self, z: np.ndarray) -> np.ndarray:
         """(M, 3) change of the monomial values from the original."""
@@ -46,7 +85,8 @@ class Objective:
         """phi at the variables ``z``."""
         dm = self._monomial_change(z)
         change = 0.5 * np.einsum("ck,cdkl,dl->", dm.T, self.K, dm.T)
-        return float(change + 0.5 * np.sum(self.colour_weights[:, None] * (z - self.z0) ** 2))
+        dz = z - self.z0
+        return float(change + 0.5 * np.einsum("ic,icd,id->", dz, self.colour_forms, dz))
 
     def model(self, z: np.ndarray, G: np.ndarray):
         """(H (3V, 3V), g (3V,)): Gauss-Newton matrix and gradient of phi at ``z``."""
@@ -54,6 +94,6 @@ class Objective:
         per_monomial = np.einsum("cdkl,dl->kc", self.K, self._monomial_change(z).T)  # (M, 3)
         g = np.einsum("kic,kc->ic", G, per_monomial).ravel()
         H = problem.gauss_newton(G, self.K)
-        colour = np.repeat(self.colour_weights, 3)
-        H[np.diag_indices_from(H)] += colour
-        return H, g + colour * (z - self.z0).ravel()
+        for i, form in enumerate(self.colour_forms):
+            H[3 * i:3 * i + 3, 3 * i:3 * i + 3] += form
+        return H, g + np.einsum("icd,id->ic", self.colour_forms, z - self.z0).ravel()

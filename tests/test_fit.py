@@ -1,12 +1,18 @@
 """solver.fit: the interface of CONTRACTS.md section 5 and the behaviour of each method."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+import ddrlang
 from fit_cases import build, colour, ramp, spheres_case
 from solver import fit
+from renderer import render
 from solver.devices import get
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 METHODS = [dict(method="ddr"), dict(method="paper", target="moving"),
            dict(method="paper", target="fixed"), dict(method="penalty")]
@@ -69,7 +75,8 @@ def test_default_method_ends_with_no_more_gamut_error_than_the_paper(spheres, de
     device = get(device_name)
     ours = fit(expressions, scene, device)
     paper = fit(expressions, scene, device, method="paper", max_iter=50)
-    assert ours.final.max_de <= paper.final.max_de + 1e-9
+    # ddr lands on the gamut boundary: a residual of 1e-6 ΔE00 is far below measurement
+    assert ours.final.max_de <= paper.final.max_de + 1e-6
 
 
 def test_paper_moving_target_keeps_in_gamut_pixels_in_its_least_squares(spheres, srgb):
@@ -113,11 +120,17 @@ def test_locked_and_constant_colours_never_move(printer):
             assert np.array_equal(result.values[s], expressions.values[s])
 
 
-def test_a_heavier_weight_moves_a_colour_less(printer):
+@pytest.mark.parametrize("heavy, ratio", [("Lamp", 0.5), ("Skin", 0.8)])
+def test_a_heavier_weight_moves_a_colour_less(printer, heavy, ratio):
+    # The orange skin is too saturated for the printer.  A heavy lamp leaves the
+    # change to the skin; a heavy skin can hand only part of it to the lamp,
+    # whose chromaticity change costs far more than weight 100 (HUE_COST).
     def case(weight):
         n = 40 * 30
         pixels = np.arange(n)
-        colours = [colour("Lamp", 1.3, "light"), colour("Skin", (0.95, 0.3, 0.1), weight=weight)]
+        weights = {name: weight if name == heavy else 1.0 for name in ("Lamp", "Skin")}
+        colours = [colour("Lamp", 1.3, "light", weight=weights["Lamp"]),
+                   colour("Skin", (0.95, 0.3, 0.1), weight=weights["Skin"])]
         return build(colours, [(pixels, [(("Lamp", "Skin"), ramp(n, 0.3, 0.9))])], 40, 30)
 
     moves = []
@@ -125,8 +138,37 @@ def test_a_heavier_weight_moves_a_colour_less(printer):
         expressions, scene = case(weight)
         result = fit(expressions, scene, printer)
         assert result.status == "converged"
-        moves.append(np.abs(result.colors["Skin"] - scene.colors["Skin"].value).sum())
-    assert moves[1] < 0.5 * moves[0]
+        moves.append(np.abs(result.colors[heavy] - scene.colors[heavy].value).sum())
+    assert moves[1] < ratio * moves[0]
+
+
+def light_hue_drift_degrees(scene, result, name: str) -> float:
+    """The angle between a light's original and new rgb: 0 for a pure dimming."""
+    before, after = scene.colors[name].value, result.colors[name]
+    cosine = before @ after / (np.linalg.norm(before) * np.linalg.norm(after))
+    return float(np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
+
+
+@pytest.fixture(scope="module")
+def highlight():
+    scene = ddrlang.load(EXAMPLES / "highlight.ddr", width=80, height=60)
+    return scene, render(scene)
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_a_dimmed_light_keeps_its_chromaticity(highlight, device_name):
+    # Pixels are Key * Ball, Key * Floor, ...: a cyan key light with warmer
+    # reflectances looks almost like a dimmed warm one.  The colour term breaks
+    # that tie in favour of the light's hue; a Euclidean term (hue_cost=1) does not.
+    scene, expressions = highlight
+    device = get(device_name)
+    ours = fit(expressions, scene, device)
+    euclidean = fit(expressions, scene, device, hue_cost=1.0)
+    assert ours.status == euclidean.status == "converged"
+    assert np.all(ours.colors["Key"] < 0.5 * scene.colors["Key"].value)  # dimmed
+    for name in ("Key", "Fill"):
+        assert light_hue_drift_degrees(scene, ours, name) < 1.0
+    assert light_hue_drift_degrees(scene, euclidean, "Key") > 4.0
 
 
 def test_quantize_is_applied_and_verified(spheres, srgb):

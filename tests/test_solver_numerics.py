@@ -12,6 +12,7 @@ from solver.constraints import halfspaces, solve_qp
 from solver.devices import get
 from solver.gram import RowPatterns
 from solver.metric import lab_metric
+from solver.objective import Objective, colour_forms
 from solver.problem import Problem
 
 
@@ -125,3 +126,42 @@ def test_ddr_falls_back_to_a_penalised_step_when_the_qp_has_no_solution(monkeypa
     result = fit(expressions, scene, get("srgb"))
     assert result.final.max_de < 0.5 * result.initial.max_de
     assert np.isfinite(result.values).all()
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_objective_gradient_matches_finite_differences(device_name):
+    device = get(device_name)
+    problem = Problem.build(*spheres_case(24, 18), device)
+    objective = Objective(problem, device)
+    z = problem.z0 * np.array([0.8, 0.9, 1.05])
+    _, g = objective.model(z, problem.monomial_derivatives(z))
+    numeric = np.zeros(z.size)
+    for j in range(z.size):
+        step = np.zeros(z.size)
+        step[j] = 1e-6
+        numeric[j] = (objective.value(z + step.reshape(z.shape))
+                      - objective.value(z - step.reshape(z.shape))) / 2e-6
+    assert np.allclose(g, numeric, rtol=1e-5, atol=1e-8 * np.abs(numeric).max())
+
+
+@pytest.mark.parametrize("reflectance, beta", [(False, 1e6), (True, 3.0)])
+def test_colour_form_prices_chromaticity_beta_times_intensity(reflectance, beta):
+    v0 = np.array([[1.6, 1.5, 1.4]])
+    form = colour_forms(v0, np.array([reflectance]), np.array([2.0]), hue_cost=1e6,
+                        reflectance_hue_cost=3.0)[0]
+    u = v0[0] / np.linalg.norm(v0[0])
+    across = np.cross(u, [0.0, 0.0, 1.0])
+    across /= np.linalg.norm(across)
+    assert np.allclose(form, form.T)
+    assert np.isclose(across @ form @ across, beta * (u @ form @ u))
+    scale = 1.0 if reflectance else 1.6  # a light's own size: its largest component
+    assert np.isclose(u @ form @ u, 2.0 / scale ** 2)  # the weight multiplies the whole form
+
+
+def test_colour_form_of_a_black_colour_is_finite_and_euclidean():
+    forms = colour_forms(np.zeros((2, 3)), np.array([False, True]), np.ones(2), hue_cost=1e6,
+                         reflectance_hue_cost=3.0)
+    assert np.isfinite(forms).all()
+    for form in forms:
+        assert np.allclose(form, form[0, 0] * np.eye(3)) and form[0, 0] > 0
+    assert np.allclose(forms[1], np.eye(3))  # a black reflectance: scale 1, no hue to keep
