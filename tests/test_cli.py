@@ -124,8 +124,8 @@ def test_report_has_the_documented_keys(tmp_path):
 
 def test_images_are_written(tmp_path):
     images = tmp_path / "images"
-    main([str(EXAMPLES / "highlight.ddr"), "-o", str(tmp_path / "o.ddr"), "--images", str(images),
-          "-q", *SMALL])
+    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(tmp_path / "o.ddr"),
+                 "--images", str(images), "-q", *SMALL]) == 0
     names = {p.name for p in images.iterdir()}
     assert {"before.exr", "after.exr", "before.png", "after.png", "clipped.png",
             "comparison.png", "error_vs_time.png"} <= names
