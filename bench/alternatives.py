@@ -35,7 +35,7 @@ import numpy as np
 
 from bench.common import (RESULTS, column_values, de_summary, example_paths, machine_info,
                           machine_markdown, markdown_table, picture_change, pyplot, quantizer,
-                          timed)
+                          save_figure, timed)
 
 DEVICES = ("srgb", "printer")
 FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper", "fixed"),
@@ -326,11 +326,7 @@ def plot_cases(cases: list[dict], directory: Path) -> list[Path]:
             ax.set_xlabel("wall time (s)")
             ax.set_ylabel("max ΔE00 to the gamut (floor 0.01)")
         axes[0][0].legend(fontsize=7)
-        fig.tight_layout()
-        path = directory / f"error_vs_time_{scene}.png"
-        fig.savefig(path)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_figure(fig, directory / f"error_vs_time_{scene}.png"))
     return paths
 
 

@@ -25,10 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.common import (EXAMPLES, RESULTS, growth_exponent, machine_info, machine_markdown,
-                          markdown_table, peak_rss_mib, pyplot, quantizer, run_worker, timed,
-                          traced_peak_mib)
+from bench.common import (EXAMPLES, RESULTS, ROOT, growth_exponent, machine_info,
+                          machine_markdown, markdown_table, peak_rss_mib, pyplot, quantizer,
+                          run_worker, save_figure, timed, traced_peak_mib)
 
+SHOWROOM = ROOT / "bench" / "scenes" / "showroom.ddr"
 FULL_SIZES = [(320, 240), (640, 480), (1280, 720), (1920, 1080), (3840, 2160)]
 QUICK_SIZES = [(160, 120), (320, 240), (480, 360), (640, 480)]
 FULL_VARIABLES = [10, 25, 50, 100, 200]
@@ -67,12 +68,13 @@ def generated_scene(n_colors: int, seed: int = 7) -> str:
 
 
 def with_trace_level(text: str, level: int) -> str:
-    """``text`` (an example with a ``max_trace_level`` setting) at another trace level."""
+    """``text`` (a scene whose ``global_settings`` sets ``max_trace_level``) at another level."""
     import re
 
-    new, count = re.subn(r"max_trace_level\s+\d+", f"max_trace_level {level}", text)
+    new, count = re.subn(r"(global_settings\s*\{[^}]*?max_trace_level\s+)\d+",
+                         lambda m: f"{m.group(1)}{level}", text)
     if count != 1:
-        raise ValueError("the scene must set max_trace_level exactly once")
+        raise ValueError("the scene's global_settings must set max_trace_level")
     return new
 
 
@@ -152,35 +154,43 @@ def sweep(name: str, key: str, label: str, what: str, points, device: str, repea
             "repeats": repeats, "solve_repeats": solve_repeats, "rows": rows}
 
 
-def run(quick: bool, progress=print) -> list[dict]:
-    """Every sweep: pixels (srgb, and printer up to 1920x1080 in the full run), colour
-    variables and max_trace_level (srgb)."""
+SWEEPS = ("pixels", "pixels_printer", "variables", "max_trace_level")
+
+
+def run(quick: bool, progress=print, only=SWEEPS) -> list[dict]:
+    """The sweeps named in ``only``: pixels (srgb, and printer up to 1920x1080 in the
+    full run), colour variables and max_trace_level (srgb)."""
     repeats = 1 if quick else 3
     w, h = (160, 120) if quick else (320, 240)
     saturated = (EXAMPLES / "saturated.ddr").read_text(encoding="utf-8")
-    mirror = (EXAMPLES / "mirror.ddr").read_text(encoding="utf-8")
+    # Two facing mirrors and a reflecting floor: reflection chains as deep as the level allows.
+    showroom = SHOWROOM.read_text(encoding="utf-8")
 
     def sizes(points):
         return [(pw * ph, f"{pw}x{ph}", saturated, pw, ph) for pw, ph in points]
 
-    sweeps = [sweep("pixels", "pixels", "pixels", "saturated.ddr on srgb at each size",
-                    sizes(QUICK_SIZES if quick else FULL_SIZES), "srgb", repeats, repeats, progress)]
-    if not quick:
+    sweeps = []
+    if "pixels" in only:
+        sweeps.append(sweep("pixels", "pixels", "pixels", "saturated.ddr on srgb at each size",
+                            sizes(QUICK_SIZES if quick else FULL_SIZES), "srgb", repeats, repeats, progress))
+    if "pixels_printer" in only and not quick:
         # A printer solve at 3840x2160 takes about a minute a run: the printer sweep stops at
         # 1920x1080 and solves once per size, to keep the whole benchmark within 20 minutes.
         sweeps.append(sweep("pixels_printer", "pixels", "pixels",
                             "saturated.ddr on printer at each size (solve: one run)",
                             sizes(FULL_SIZES[:4]), "printer", repeats, 1, progress))
-    sweeps.append(sweep("variables", "variables", "colour variables",
-                        f"generated scene (lamp, reflecting floor, spheres) on srgb at {w}x{h}",
-                        [(n, str(n), generated_scene(n), w, h)
-                         for n in (QUICK_VARIABLES if quick else FULL_VARIABLES)],
-                        "srgb", repeats, repeats, progress))
-    sweeps.append(sweep("max_trace_level", "max_trace_level", "max_trace_level",
-                        f"mirror.ddr on srgb at {w}x{h}",
-                        [(n, str(n), with_trace_level(mirror, n), w, h)
-                         for n in (QUICK_TRACE_LEVELS if quick else FULL_TRACE_LEVELS)],
-                        "srgb", repeats, repeats, progress))
+    if "variables" in only:
+        sweeps.append(sweep("variables", "variables", "colour variables",
+                            f"generated scene (lamp, reflecting floor, spheres) on srgb at {w}x{h}",
+                            [(n, str(n), generated_scene(n), w, h)
+                             for n in (QUICK_VARIABLES if quick else FULL_VARIABLES)],
+                            "srgb", repeats, repeats, progress))
+    if "max_trace_level" in only:
+        sweeps.append(sweep("max_trace_level", "max_trace_level", "max_trace_level",
+                            f"bench/scenes/showroom.ddr (two facing mirrors) on srgb at {w}x{h}",
+                            [(n, str(n), with_trace_level(showroom, n), w, h)
+                             for n in (QUICK_TRACE_LEVELS if quick else FULL_TRACE_LEVELS)],
+                            "srgb", repeats, repeats, progress))
     return sweeps
 
 
@@ -261,11 +271,7 @@ def plot_sweeps(sweeps: list[dict], directory: Path) -> list[Path]:
         if ax_t.get_lines():
             ax_t.legend(fontsize=8)
         fig.suptitle(sw["what"], fontsize=9)
-        fig.tight_layout()
-        path = directory / f"scaling_{sw['name']}.png"
-        fig.savefig(path)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_figure(fig, directory / f"scaling_{sw['name']}.png"))
     return paths
 
 
@@ -287,6 +293,7 @@ def report_markdown(sweeps: list[dict], command: str, info: dict) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
+    p.add_argument("--only", nargs="*", choices=SWEEPS, default=list(SWEEPS), help="run only these sweeps")
     p.add_argument("--out", type=Path, default=RESULTS)
     p.add_argument("--worker", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
@@ -294,7 +301,7 @@ def main(argv=None) -> int:
         print(json.dumps(worker(json.loads(args.worker))))
         return 0
     info = machine_info()
-    sweeps = run(args.quick)
+    sweeps = run(args.quick, only=args.only)
     args.out.mkdir(parents=True, exist_ok=True)
     plot_sweeps(sweeps, args.out)
     command = "python -m bench.scaling " + " ".join(sys.argv[1:] if argv is None else argv)
