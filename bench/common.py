@@ -167,19 +167,10 @@ def picture_change(device, original: np.ndarray, result: np.ndarray) -> dict:
 
 def quantizer(scene, expressions):
     """The map from column values to the values the rewritten scene will have,
-    as the ``ddrc`` command gives it to the solver (``ddrlang.rewrite.written_value``)."""
-    from ddrlang.rewrite import written_value
+    as the ``ddrc`` command gives it to the solver."""
+    from ddrlang.rewrite import quantizer as symbols_quantizer
 
-    columns = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
-
-    def quantize(values):
-        out = np.array(values, dtype=np.float64, copy=True)
-        for s, symbol in enumerate(columns):
-            if symbol.is_variable:
-                out[s] = written_value(symbol, out[s])
-        return out
-
-    return quantize
+    return symbols_quantizer([scene.symbols[int(sid)] for sid in expressions.symbol_ids])
 
 
 def column_values(scene, expressions, colors: dict) -> np.ndarray:
