@@ -176,8 +176,11 @@ class Problem:
         for the boolean mask ``rows``); it is pulled back to working channels
         ``Q' = M^T Q M`` here.
         """
-        working = np.matmul(self.M.T, np.matmul(metric, self.M))  # batched 3x3 products
-        weights = np.stack([working[:, c, d] for c, d in CHANNEL_PAIRS], axis=1)
+        # (M^T Q M)[c, d] = sum_ab M[a, c] M[b, d] Q[a, b]: one (n, 9) x (9, 6) product,
+        # far faster than n batched 3x3 matrix products.
+        pullback = np.stack([np.outer(self.M[:, c], self.M[:, d]).ravel()
+                             for c, d in CHANNEL_PAIRS], axis=1)
+        weights = np.asarray(metric, dtype=np.float64).reshape(-1, 9) @ pullback
         if rows is not None:
             full = np.zeros((self.pixel_count, len(CHANNEL_PAIRS)))
             full[rows] = weights
