@@ -33,12 +33,6 @@ WORKING_SPACE_COLORSPACE = {"srgb": "lin_rec709", "p3": "lin_p3d65", "adobergb":
                             "rec2020": "lin_rec2020", "crt": "lin_smptec"}
 
 
-#: Other spellings accepted for a colour space: the working-space names
-#: themselves and ``lin_<working space>`` (``lin_srgb`` -> ``lin_rec709``).
-COLORSPACE_ALIASES = {**WORKING_SPACE_COLORSPACE,
-                      **{f"lin_{ws}": cs for ws, cs in WORKING_SPACE_COLORSPACE.items()}}
-
-
 class ImageWriteError(OSError):
     """An image could not be written (bad path, bad array, codec failure)."""
 
@@ -88,9 +82,9 @@ def _write(path, pixels: np.ndarray, pixel_type: str, attributes: dict) -> None:
 def write_exr(path, image, colorspace: str = "lin_rec709") -> None:
     """Write linear ``(H,W,3)`` pixels as a 32-bit float OpenEXR, data untouched
     (NaN/inf, which a render never produces, are refused).  ``colorspace`` is a
-    name of :data:`CHROMATICITIES` or an alias (``"srgb"``, ``"lin_srgb"``);
+    name of :data:`CHROMATICITIES` or a working-space name (``"srgb"``);
     another name is written as given, without primaries."""
-    colorspace = COLORSPACE_ALIASES.get(colorspace, colorspace)
+    colorspace = WORKING_SPACE_COLORSPACE.get(colorspace, colorspace)
     pixels = _checked(image)
     if not np.all(np.isfinite(pixels)):
         raise ImageWriteError(f"refusing to write {path}: the image has NaN or inf pixels")

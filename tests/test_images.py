@@ -72,8 +72,8 @@ def test_bad_images_are_refused_with_a_message(tmp_path):
         colorspace_for("cmyk")
 
 
-@pytest.mark.parametrize("alias,colorspace", [("srgb", "lin_rec709"), ("lin_srgb", "lin_rec709"),
-                                              ("lin_p3", "lin_p3d65"), ("lin_crt", "lin_smptec")])
+@pytest.mark.parametrize("alias,colorspace", [("srgb", "lin_rec709"), ("p3", "lin_p3d65"),
+                                              ("crt", "lin_smptec"), ("lin_rec709", "lin_rec709")])
 def test_working_space_spellings_name_the_same_colour_space(tmp_path, picture, alias, colorspace):
     write_exr(tmp_path / "a.exr", picture, colorspace=alias)
     _, spec = read(tmp_path / "a.exr", "float")
