@@ -110,7 +110,7 @@ def fit_finite_difference(text: str, filename: str, device, width: int, height: 
     who calls povray once per picture would.
     """
     import ddrlang
-    from ddrlang.rewrite import written_value
+    from ddrlang.rewrite import quantizer
     from scipy.optimize import lsq_linear
 
     start = time.perf_counter()
@@ -124,8 +124,7 @@ def fit_finite_difference(text: str, filename: str, device, width: int, height: 
     centre = device.project(device.to_device(np.full((1, 3), 0.5), ws))[0]
     counts = {"renders": 0, "calls": 0}
 
-    def written(values):
-        return np.array([written_value(s, v) for s, v in zip(symbols, values)]).reshape(-1, 3)
+    written = quantizer(symbols)
 
     def scene_text(values):
         return ddrlang.rewrite(text, scene, dict(zip(names, values)))

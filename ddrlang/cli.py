@@ -27,6 +27,8 @@ from pathlib import Path
 from ddrlang.errors import DdrError, DdrUsageError
 
 EXIT_OK, EXIT_BEST_EFFORT, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+# The solver's own tuples (solver.fit.METHODS, TARGETS), repeated so that --help and
+# a bad scene need no solver import; tests/test_cli.py keeps them equal.
 METHODS = ("ddr", "paper", "penalty")
 TARGETS = ("moving", "fixed")
 
@@ -40,19 +42,19 @@ def build_parser() -> argparse.ArgumentParser:
                "tolerance; 2 bad input or usage (nothing written); 3 internal error")
     p.add_argument("scene", nargs="?", help="input .ddr scene (POV-Ray 3.7 subset)")
     p.add_argument("-o", "--output", help="where to write the fixed scene")
-    p.add_argument("--device", default="srgb", help="target device (see --list-devices); default srgb")
+    p.add_argument("--device", default=Options.device, help="target device (see --list-devices; default %(default)s)")
     p.add_argument("--no-bpc", action="store_true",
                    help="printers: turn black point compensation off")
-    p.add_argument("--width", type=int, default=320, help="image width (default 320)")
-    p.add_argument("--height", type=int, default=240, help="image height (default 240)")
-    p.add_argument("--aa", type=int, default=1, help="N x N supersampling per pixel (default 1)")
-    p.add_argument("--tolerance", type=float, default=0.5,
-                   help="largest CIEDE2000 distance to the gamut that counts as in gamut (default 0.5)")
-    p.add_argument("--method", choices=METHODS, default="ddr",
+    p.add_argument("--width", type=int, default=Options.width, help="image width (default %(default)s)")
+    p.add_argument("--height", type=int, default=Options.height, help="image height (default %(default)s)")
+    p.add_argument("--aa", type=int, default=Options.aa, help="N x N supersampling per pixel (default %(default)s)")
+    p.add_argument("--tolerance", type=float, default=Options.tolerance,
+                   help="largest CIEDE2000 distance to the gamut that counts as in gamut (default %(default)s)")
+    p.add_argument("--method", choices=METHODS, default=Options.method,
                    help="ddr (default), paper (Glassner et al. 1995) or penalty (penalty continuation)")
-    p.add_argument("--target", choices=TARGETS, default="moving",
+    p.add_argument("--target", choices=TARGETS, default=Options.target,
                    help="paper method: moving (default) or fixed target")
-    p.add_argument("--max-iter", type=int, default=50, help="iteration limit (default 50)")
+    p.add_argument("--max-iter", type=int, default=Options.max_iter, help="iteration limit (default %(default)s)")
     p.add_argument("--report", metavar="FILE.json", help="write a JSON report")
     p.add_argument("--images", metavar="DIR",
                    help="write before/after/clipped pictures (EXR and PNG) and the error plot")
@@ -115,30 +117,13 @@ class Progress:
 
 def compile_scene(text: str, filename: str, options: Options, progress: Progress | None = None,
                   want_images: bool = False) -> Outcome:
-    """Parse, render, fit and rewrite one scene.  Raises DdrError on bad input.
-
-    The scene is parsed before the renderer and solver are imported, so that a
-    bad scene is reported at once."""
-    import ddrlang
-
+    """Parse, render, fit and rewrite one scene.  Raises DdrError on bad input."""
     progress = progress or Progress(quiet=True)
-    t0 = time.perf_counter()
-    scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
-    device = _device(options)
-    for warning in scene.warnings:
-        progress.say(warning)
-    progress.say(f"parse     {time.perf_counter() - t0:6.2f} s  {len(scene.objects)} objects, "
-                 f"{len(scene.colors)} colour variables")
+    scene, device, expressions = parse_and_render(text, filename, options, progress)
 
+    import ddrlang
     from ddrlang.rewrite import quantizer
-    from renderer import render
     from solver import fit
-
-    t0 = time.perf_counter()
-    expressions = render(scene, options.width, options.height, aa=options.aa,
-                         progress=lambda done, total: progress.bar("render   ", done, total))
-    progress.say(f"render    {time.perf_counter() - t0:6.2f} s  {options.width}x{options.height}, "
-                 f"{len(expressions.monomials)} monomials, aa {options.aa}")
 
     quantize = quantizer([scene.symbols[int(sid)] for sid in expressions.symbol_ids])
 
@@ -157,6 +142,29 @@ def compile_scene(text: str, filename: str, options: Options, progress: Progress
     return Outcome(text=new_text, status=result.status, report=report, images=images)
 
 
+def parse_and_render(text: str, filename: str, options: Options, progress: Progress):
+    """(scene, device, expressions).  The scene is parsed before the device, the
+    renderer and the solver are loaded, so that a bad scene is reported at once."""
+    import ddrlang
+
+    t0 = time.perf_counter()
+    scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
+    device = _device(options)
+    for warning in scene.warnings:
+        progress.say(warning)
+    progress.say(f"parse     {time.perf_counter() - t0:6.2f} s  {len(scene.objects)} objects, "
+                 f"{len(scene.colors)} colour variables")
+
+    from renderer import render
+
+    t0 = time.perf_counter()
+    expressions = render(scene, options.width, options.height, aa=options.aa,
+                         progress=lambda done, total: progress.bar("render   ", done, total))
+    progress.say(f"render    {time.perf_counter() - t0:6.2f} s  {options.width}x{options.height}, "
+                 f"{len(expressions.monomials)} monomials, aa {options.aa}")
+    return scene, device, expressions
+
+
 def _device(options: Options):
     from solver.devices import get as get_device
 
@@ -171,11 +179,12 @@ def _device(options: Options):
 
 def color_change(device, working_space: str, before, after) -> float:
     """CIEDE2000 between two colours seen as pixels on ``device``."""
-    import colour
     import numpy as np
 
+    from solver.colorimetry import delta_E_2000
+
     lab = device.to_lab(device.to_device(np.array([before, after], dtype=float), working_space))
-    return float(colour.delta_E(lab[0], lab[1], method="CIE 2000"))
+    return float(delta_E_2000(lab[0], lab[1]))
 
 
 def report_dict(scene, expressions, device, options: Options, result, filename: str) -> dict:
@@ -272,16 +281,10 @@ def read_scene(path: Path) -> str:
 
 def check_only(text: str, filename: str, options: Options, progress: Progress) -> int:
     """``--check``: is the scene's own rendering already in gamut?"""
-    import ddrlang
-
-    scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
-    device = _device(options)
+    scene, device, expressions = parse_and_render(text, filename, options, progress)
 
     import numpy as np
 
-    from renderer import render
-
-    expressions = render(scene, options.width, options.height, aa=options.aa)
     pixels = device.to_device(expressions.evaluate_flat(), scene.working_space)
     de = device.delta_e(pixels)
     out = float(np.mean(de > options.tolerance))
@@ -300,11 +303,11 @@ def write_images(directory: Path, outcome: Outcome, options: Options, working_sp
     directory.mkdir(parents=True, exist_ok=True)
     before = outcome.images["before"]
     shape = before.shape
-    clipped_device = device.project(device.to_device(before.reshape(-1, 3), working_space))
+    before_device = device.to_device(before.reshape(-1, 3), working_space)
     pictures = {
-        "before": device.to_device(before.reshape(-1, 3), working_space),
+        "before": before_device,
         "after": device.to_device(outcome.images["after"].reshape(-1, 3), working_space),
-        "clipped": clipped_device,
+        "clipped": device.project(before_device),
     }
     for name, image in {"before": before, "after": outcome.images["after"]}.items():
         write_exr(directory / f"{name}.exr", image, colorspace=colorspace_for(working_space))
@@ -317,14 +320,11 @@ def write_images(directory: Path, outcome: Outcome, options: Options, working_sp
 
 def plot_comparison(path: Path, previews: dict, report: dict) -> None:
     """The original picture, per-pixel clipping and the DDR result side by side."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
 
     from renderer.images import linear_to_srgb
 
+    plt = _pyplot()
     titles = {"before": "original (out of gamut)", "clipped": "per-pixel clipping",
               "after": f"ddrc ({report['status']})"}
     height, width = previews["before"].shape[:2]
@@ -339,11 +339,18 @@ def plot_comparison(path: Path, previews: dict, report: dict) -> None:
     plt.close(fig)
 
 
-def plot_history(path: Path, report: dict) -> None:
+def _pyplot():
+    """matplotlib's pyplot on the file-only Agg backend, loaded only when a plot is made."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_history(path: Path, report: dict) -> None:
+    plt = _pyplot()
 
     seconds = [h["seconds"] for h in report["history"]]
     fig, ax = plt.subplots(figsize=(5, 3.2), dpi=100)

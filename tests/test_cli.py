@@ -167,6 +167,16 @@ def test_no_traceback_for_any_bad_scene(tmp_path, bad):
     assert not (tmp_path / "out.ddr").exists()
 
 
+def test_command_line_offers_exactly_the_solver_methods_and_targets():
+    import importlib
+
+    from ddrlang import cli
+
+    fit_module = importlib.import_module("solver.fit")  # the module; solver.fit is the function
+
+    assert (cli.METHODS, cli.TARGETS) == (fit_module.METHODS, fit_module.TARGETS)
+
+
 def test_python_dash_m_ddrlang_is_the_same_command(tmp_path):
     result = ddrc("--list-devices")
     assert result.returncode == 0 and "printer" in result.stdout

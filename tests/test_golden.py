@@ -63,14 +63,13 @@ def test_in_gamut_example_comes_back_unchanged(outcomes):
 @pytest.mark.parametrize("scene,device", CASES, ids=IDS)
 def test_povray_renders_fixed_scene_in_gamut(outcomes, scene, device):
     """The check that matters to a user: POV-Ray's own pixels of the fixed scene fit."""
-    import ddrlang
     from renderer.povray import render_povray
     from solver.devices import get
 
     options = Options(device=device)
-    fixed = outcome_for(outcomes, scene, device).text
-    image = render_povray(fixed, options.width, options.height).image
-    working_space = ddrlang.parse(fixed, filename=scene.name).working_space
+    outcome = outcome_for(outcomes, scene, device)
+    image = render_povray(outcome.text, options.width, options.height).image
+    working_space = outcome.report["working_space"]
     dev = get(device)
     de = dev.delta_e(dev.to_device(image.reshape(-1, 3), working_space))
     # POV-Ray writes half floats (relative precision ~5e-4): allow for that rounding.
