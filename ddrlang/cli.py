@@ -149,10 +149,11 @@ def parse_and_render(text: str, filename: str, options: Options, progress: Progr
 
     t0 = time.perf_counter()
     scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height)
+    parse_seconds = time.perf_counter() - t0
     device = _device(options)
     for warning in scene.warnings:
         progress.say(warning)
-    progress.say(f"parse     {time.perf_counter() - t0:6.2f} s  {len(scene.objects)} objects, "
+    progress.say(f"parse     {parse_seconds:6.2f} s  {len(scene.objects)} objects, "
                  f"{len(scene.colors)} colour variables")
 
     from renderer import render
