@@ -15,7 +15,8 @@ under 2 GiB at 1920x1080 with aa=2.
 
     python -m bench.bench_render                  # 640x480, 1920x1080, 1920x1080 aa=2; 3 repeats
     python -m bench.bench_render --quick          # 320x240 only, 1 repeat
-    python -m bench.bench_render --workers 2      # the symbolic render on two processes
+    python -m bench.bench_render --workers 1      # the symbolic render on one thread
+    python -m bench.bench_render --tiles          # threads and batch size on the examples at 640x480
 """
 from __future__ import annotations
 
@@ -42,7 +43,7 @@ def worker(request: dict) -> dict:
     from renderer import render
 
     scene = ddrlang.load(SCENE, request["width"], request["height"])
-    workers = request.get("workers", 1)
+    workers = request.get("workers")
     start = time.perf_counter()
     expressions = render(scene, aa=request["aa"], workers=workers)
     render_seconds = time.perf_counter() - start
@@ -52,8 +53,6 @@ def worker(request: dict) -> dict:
         expressions.evaluate()
         evaluations.append(time.perf_counter() - start)
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    if workers > 1:  # the largest worker's peak, counted once per worker (an upper bound)
-        peak_kib += workers * resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     return {"render": render_seconds, "evaluate": statistics.median(evaluations),
             "peak_mib": peak_kib / 1024.0,
             "nnz": int(expressions.coefficients.nnz), "monomials": len(expressions.monomials),
@@ -86,6 +85,35 @@ def measure(sizes, repeats: int, workers: int) -> list[dict]:
                      "runs": [r["render"] for r in runs]})
         print(f"  {width}x{height} aa={aa}: render {symbolic:.2f} s", flush=True)
     return rows
+
+
+#: (label, workers, batch_rays) of ``--tiles``; the first is the reference.
+TILE_SETTINGS = [("1 thread, 131072 rays a batch", 1, 1 << 17),
+                 ("1 thread, 32768 rays a batch", 1, 1 << 15),
+                 ("one thread per CPU, 32768 rays a batch", None, 1 << 15)]
+
+
+def tiles_table(repeats: int, width: int = 640, height: int = 480) -> str:
+    """Median render time of every example under each of ``TILE_SETTINGS``, in one
+    process, settings interleaved run by run so that load hits them alike."""
+    import ddrlang
+    from renderer import render
+
+    from bench.common import example_paths
+
+    headers = ["scene"] + [label + " s" for label, _, _ in TILE_SETTINGS] + ["speed-up"]
+    rows = []
+    for path in example_paths():
+        scene = ddrlang.load(path, width=width, height=height)
+        runs = [[] for _ in TILE_SETTINGS]
+        for _ in range(repeats):
+            for times, (_, workers, batch) in zip(runs, TILE_SETTINGS):
+                start = time.perf_counter()
+                render(scene, width, height, workers=workers, batch_rays=batch)
+                times.append(time.perf_counter() - start)
+        medians = [statistics.median(times) for times in runs]
+        rows.append([path.stem] + medians + [medians[0] / medians[-1]])
+    return (f"{width}x{height}, median of {repeats} runs\n\n" + markdown_table(headers, rows))
 
 
 def table(rows) -> str:
@@ -122,8 +150,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="320x240 only, one repeat")
     parser.add_argument("--repeats", type=int, default=None)
-    parser.add_argument("--workers", type=int, default=1,
-                        help="processes for the symbolic render (povray always uses every core)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="threads for the symbolic render (default: one per CPU, as povray)")
+    parser.add_argument("--tiles", action="store_true",
+                        help="compare threads and batch sizes on the examples at 640x480")
     parser.add_argument("--worker", help=argparse.SUPPRESS)
     parser.add_argument("--json", type=Path, help="also write the figures to this file")
     args = parser.parse_args(argv)
@@ -132,6 +162,10 @@ def main(argv=None) -> int:
         return 0
     repeats = args.repeats or (1 if args.quick else 3)
     info = machine_info()
+    if args.tiles:
+        print(f"machine: {machine_markdown(info)}", flush=True)
+        print(tiles_table(max(repeats, 5)))
+        return 0
     print(f"scene: {SCENE.relative_to(ROOT)}\nmachine: {machine_markdown(info)}", flush=True)
     print(f"symbolic render workers: {args.workers}", flush=True)
     rows = measure(QUICK if args.quick else FULL, repeats, args.workers)

@@ -25,9 +25,10 @@ changed scene unless a changed reflection colour crosses the bailout.
 """
 from __future__ import annotations
 
-import multiprocessing
 import os
+import threading
 from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,11 +48,13 @@ from renderer.vectors import dot, normalize
 #: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
 MIN_ISECT_DEPTH = 1e-4
 #: Rays per batch: bounds the tracer's working memory whatever the image size or aa.
-DEFAULT_BATCH_RAYS = 1 << 17
+#: Batches this small stay in the CPU caches: 640x480 traces 1.2-1.35x faster
+#: than with 1 << 17 (docs/renderer.md, "Tiles and threads").
+DEFAULT_BATCH_RAYS = 1 << 15
 
 
 def render(scene: Scene, width: int | None = None, height: int | None = None, aa: int = 1,
-           progress=None, *, stats: dict | None = None, workers: int = 1,
+           progress=None, *, stats: dict | None = None, workers: int | None = None,
            batch_rays: int = DEFAULT_BATCH_RAYS) -> PixelExpressions:
     """Trace ``scene`` once and keep every pixel as a polynomial in its colours.
 
@@ -59,8 +62,11 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     ``progress(rows_done, rows_total)`` is called after every tile.  ``stats``,
     if given, is filled with counts of the rays traced (``camera_rays``,
     ``reflection_rays``, ``shadow_rays``) and of highlight evaluations.
-    ``workers > 1`` traces tiles in that many forked processes; the result is
-    bitwise the same (every tile is traced from a fresh path table).
+    ``workers`` threads trace the tiles (default: one per CPU this process may
+    use); numpy releases the GIL in its array loops, so two threads trace
+    1.3x faster than one on two cores.  The result is bitwise the same for
+    any number (every tile is traced from a fresh path table, in its own
+    tracer, and the tiles are stacked in order).
     """
     width = scene.width if width is None else int(width)
     height = scene.height if height is None else int(height)
@@ -83,12 +89,12 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     return assembler.expressions(scene, width, height)
 
 
-def worker_count(workers: int, n_tiles: int) -> int:
-    """How many processes trace the tiles (1 = the calling process; more
-    need the ``fork`` start method, so other platforms fall back to 1)."""
-    if "fork" not in multiprocessing.get_all_start_methods():
-        return 1
-    return max(1, min(int(workers), n_tiles))
+def worker_count(workers: int | None, n_tiles: int) -> int:
+    """How many threads trace the tiles: ``workers`` (None: the CPUs this
+    process may run on), never more than there are tiles."""
+    if workers is None:
+        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(int(workers or 1), n_tiles))
 
 
 @dataclass
@@ -112,7 +118,7 @@ class _TileJob:
         return sink.block(len(rows) * self.width), sink.monomials(), counts
 
 
-def _tile_results(job: _TileJob, tiles: list[range], workers: int):
+def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
     if n_workers == 1:
@@ -120,23 +126,16 @@ def _tile_results(job: _TileJob, tiles: list[range], workers: int):
         for rows in tiles:
             yield job.run(tracer, rows)
         return
-    # fork: the workers inherit the scene instead of unpickling it
-    context = multiprocessing.get_context("fork")
-    with context.Pool(n_workers, initializer=_start_worker, initargs=(job,)) as pool:
-        yield from pool.imap(_run_in_worker, tiles)
+    # A tracer keeps per-tile state (its path table), so each thread has its own.
+    local = threading.local()
 
+    def run(rows: range):
+        if not hasattr(local, "tracer"):
+            local.tracer = Tracer(job.scene)
+        return job.run(local.tracer, rows)
 
-_WORKER: tuple[_TileJob, "Tracer"] | None = None
-
-
-def _start_worker(job: _TileJob) -> None:
-    global _WORKER
-    _WORKER = (job, Tracer(job.scene))
-
-
-def _run_in_worker(rows: range):
-    job, tracer = _WORKER
-    return job.run(tracer, rows)
+    with ThreadPoolExecutor(n_workers, thread_name_prefix="ddrc-trace") as pool:
+        yield from pool.map(run, tiles)
 
 
 @dataclass

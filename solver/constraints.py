@@ -19,6 +19,9 @@ through matrix-vector products.
 """
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.optimize import nnls
@@ -53,22 +56,44 @@ class Halfspaces:
             r, g, b = x[:, 0], x[:, 1], x[:, 2]
             return np.maximum(np.maximum(np.maximum(r, g), b) - 1.0,
                               -np.minimum(np.minimum(r, g), b))
+        # facets x pixels, reduced across rows: numpy's maximum over 60 long rows
+        # is 1.8x faster than over 2048 rows of 60 (measured on FOGRA39's hull)
         out = np.empty(len(x))
+        offsets = self.offsets[:, None]
         for start in range(0, len(x), CHUNK):
-            slacks = x[start:start + CHUNK] @ self.normals.T
-            slacks -= self.offsets
-            out[start:start + CHUNK] = slacks.max(axis=1)
+            slacks = self.normals @ x[start:start + CHUNK].T
+            slacks -= offsets
+            out[start:start + CHUNK] = slacks.max(axis=0)
         return out
 
 
+#: Rows per task of ``in_chunks``: the device functions (CIELAB, CIEDE2000,
+#: projection) are element-wise numpy loops, which release the GIL, so tasks
+#: this large run in parallel on threads (1.65x on two cores for CIEDE2000 of
+#: 91 000 pixels), while their small 3x3 products stay below OpenBLAS's
+#: threading threshold.
+TASK_ROWS = 8192
+
+_POOL: list = []  # the shared thread pool, created on first use
+
+
+def cpu_count() -> int:
+    """CPUs this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
 def in_chunks(function, *arrays: np.ndarray) -> np.ndarray:
-    """``function(*arrays)`` evaluated ``CHUNK`` rows at a time (for device functions,
-    whose internal products would otherwise go multi-threaded)."""
+    """``function(*arrays)`` of row-wise device functions, ``TASK_ROWS`` rows per task,
+    the tasks spread over one thread per CPU.  The result is the same as one call."""
     n = len(arrays[0])
-    if n <= CHUNK:
-        return function(*arrays)
-    parts = [function(*(a[start:start + CHUNK] for a in arrays)) for start in range(0, n, CHUNK)]
-    return np.concatenate(parts)
+    if n <= TASK_ROWS or cpu_count() == 1:
+        return function(*arrays) if n <= TASK_ROWS else np.concatenate(
+            [function(*(a[start:start + TASK_ROWS] for a in arrays)) for start in range(0, n, TASK_ROWS)])
+    if not _POOL:
+        _POOL.append(ThreadPoolExecutor(cpu_count(), thread_name_prefix="ddrc-solver"))
+    parts = _POOL[0].map(lambda start: function(*(a[start:start + TASK_ROWS] for a in arrays)),
+                         range(0, n, TASK_ROWS))
+    return np.concatenate(list(parts))
 
 
 def halfspaces(device) -> Halfspaces | None:

@@ -105,6 +105,26 @@ def test_halfspaces_agree_with_the_device_gamut(device_name):
     assert np.array_equal(gamut.slack(x) <= 1e-9, device.contains(x))
 
 
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_slack_is_the_largest_facet_slack(device_name):
+    gamut = halfspaces(get(device_name))
+    x = np.random.default_rng(5).uniform(-0.2, 1.2, size=(5000, 3))
+    np.testing.assert_allclose(gamut.slack(x), gamut.facet_slacks(x).max(axis=1), rtol=0,
+                               atol=1e-15)
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_device_functions_in_parallel_chunks_equal_one_call(device_name):
+    from solver.constraints import TASK_ROWS, in_chunks
+
+    device = get(device_name)
+    x = np.random.default_rng(6).uniform(-0.2, 1.2, size=(3 * TASK_ROWS + 5, 3))
+    projected = device.project(x)
+    assert np.array_equal(in_chunks(device.project, x), projected)
+    assert np.array_equal(in_chunks(device.delta_e, x, projected), device.delta_e(x, projected))
+    assert np.array_equal(in_chunks(device.to_lab, x), device.to_lab(x))
+
+
 def test_qp_with_contradictory_rows_raises_infeasible_step():
     from solver.constraints import InfeasibleStep
 
