@@ -10,6 +10,10 @@ Methods (one row each):
 - ``paper (moving)`` / ``paper (fixed)``: Glassner et al. 1995 (``solver.fit``
   with ``method="paper"``).
 - ``ddrc``: ddrc's default (``solver.fit`` with ``method="ddr"``).
+- ``paper, finished``: where the paper's method stalls out of gamut, ddrc's
+  method started from the paper's answer (``fit(start=...)``), picture change
+  still measured from the original: the nearest in-gamut answer to the
+  paper's, so that its picture change can be compared with ddrc's.
 - ``finite differences``: Gauss-Newton over povray renders
   (``bench.finite_difference``), what a user without pixel expressions does.
 
@@ -41,9 +45,11 @@ DEVICES = ("srgb", "printer")
 FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper", "fixed"),
                "ddrc": ("ddr", "moving")}
 FD = "finite differences"
+FINISHED = "paper, finished"
 #: Short names of the methods for ``--methods``.
 METHOD_KEYS = {"projection": "projection", "clip": "clip colours", "paper-moving": "paper (moving)",
-               "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "fd": FD}
+               "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "paper-finished": FINISHED,
+               "fd": FD}
 
 
 @dataclass
@@ -119,24 +125,31 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     single_shot("clip colours", clip_colours)
 
     # (3), (4) the paper's method and ddrc's, as the ddrc command runs them
-    for label, (method, target) in FIT_METHODS.items():
-        if not wanted(label):
-            continue
-
+    def run_fit(label, method, target, runs, before=front, start=None):
+        """One fitting method's outcome, timed from ``before`` (seconds already waited)."""
         def solve():
             result = fit(expressions, scene, device, method=method, target=target,
-                         tolerance=tolerance, max_iter=max_iter, quantize=quantize)
+                         tolerance=tolerance, max_iter=max_iter, quantize=quantize, start=start)
             ddrlang.rewrite(text, scene, dict(result.colors))
             return result
         try:
-            t = timed(solve, repeats if label == "ddrc" else slow_repeats)
+            t = timed(solve, runs)
         except Exception as err:  # a method that fails is reported, not fatal to the benchmark
             outcomes.append(Outcome(label, f"error: {type(err).__name__}: {err}", float("nan"), [], None))
-            continue
+            return None
         result = t.result
-        outcomes.append(Outcome(label, result.status, front + t.median, t.runs, picture_at(result.values),
-                                [(front + r.seconds, r.max_de) for r in result.history],
+        outcomes.append(Outcome(label, result.status, before + t.median, t.runs, picture_at(result.values),
+                                [(before + r.seconds, r.max_de) for r in result.history],
                                 iterations=result.iterations))
+        return result
+
+    fitted = {label: run_fit(label, method, target, repeats if label == "ddrc" else slow_repeats)
+              for label, (method, target) in FIT_METHODS.items() if wanted(label)}
+    # the paper's answer finished into the gamut by ddrc's method, where the paper stalled
+    paper = fitted.get("paper (moving)")
+    if wanted(FINISHED) and paper is not None and paper.status != "converged":
+        paper_seconds = next(o.seconds for o in outcomes if o.method == "paper (moving)")
+        run_fit(FINISHED, "ddr", "moving", slow_repeats, before=paper_seconds, start=paper.colors)
 
     # (5) finite differences over povray renders
     if with_fd and wanted(FD):
@@ -240,16 +253,19 @@ def comparison_table(cases: list[dict]) -> str:
     rows = []
     for case in cases:
         ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
+        finished = _row(case, FINISHED)
         if ddr is None:
             continue
         ratio = fd["seconds"] / ddr["seconds"] if fd and ddr["seconds"] > 0 else float("nan")
         rows.append([case["scene"], case["device"], case["initial"]["max"], status(ddr), ddr["seconds"],
                      status(fd) + (f", {fd['note'].split(' in ')[0]}" if fd and fd["note"] else ""),
                      fd["seconds"] if fd else float("nan"), ratio, change(ddr),
-                     change(paper) + (f" ({paper['status']})" if paper else "")])
+                     change(paper) + (f" ({paper['status']})" if paper else ""),
+                     change(finished) + (f" ({finished['status']})" if finished else "")])
     return markdown_table(["scene", "device", "max ΔE00 before", "ddrc (iter)", "ddrc s",
                            "finite diff. (iter, frames)", "finite diff. s", "FD / ddrc",
-                           "ddrc change mean / p95", "paper change mean / p95"], rows)
+                           "ddrc change mean / p95", "paper change mean / p95",
+                           "paper, finished: change mean / p95"], rows)
 
 
 def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> list[str]:
@@ -286,6 +302,12 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
                          f"{paper['change_mean']:.3g}/{paper['change_p95']:.3g} (mean/p95)"
                          + (f" (paper {paper['status']}, max ΔE00 {paper['max_de']:.3g} left)"
                             if paper["status"] != "converged" else ""))
+        finished = _row(case, FINISHED)
+        if finished is not None and "change_mean" in finished:
+            lines.append(f"---- {name}: the paper's answer finished into the gamut by ddrc's method "
+                         f"({finished['status']}, max ΔE00 {finished['max_de']:.3g}): picture change "
+                         f"{finished['change_mean']:.3g}/{finished['change_p95']:.3g} (mean/p95; "
+                         f"ddrc {ddr['change_mean']:.3g}/{ddr['change_p95']:.3g}; not judged)")
     return lines
 
 

@@ -10,7 +10,7 @@
   [0, 1] *for display only* (the caller's array is never changed), encoded
   with the sRGB transfer function (IEC 61966-2-1) and quantised to 8 bits.
   Devices other than sRGB get their PNG preview through
-  ``device.to_display_srgb`` first (CONTRACTS.md section 4).
+  ``device.to_display_srgb`` first (docs/devices.md).
 
 OpenImageIO is imported lazily: commands that write no image never load it.
 """

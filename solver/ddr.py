@@ -143,19 +143,20 @@ def violation(state: GamutState, counted: np.ndarray, threshold: float) -> float
 
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
-          target: str, counted: np.ndarray, **options):
-    """Iterate from the render-time values; returns (z, its GamutState, reason for stopping)."""
+          target: str, counted: np.ndarray, start: np.ndarray, **options):
+    """Iterate from the variables ``start`` (``state`` is their picture's); returns
+    (z, its GamutState, reason for stopping)."""
     gamut = halfspaces(device)
     if gamut is None:
         return penalty.solve(problem, device, recorder, state, tolerance=tolerance,
-                             max_iter=max_iter, target=target, counted=counted)
+                             max_iter=max_iter, target=target, counted=counted, start=start)
     options = Options(**options)
     objective = Objective(problem, device, options.colour_cost, options.hue_cost,
                           options.reflectance_hue_cost)
     if state.slack is None:
         state = GamutState.of(device, state.x, gamut)
     threshold, done = options.margin * tolerance, options.stop * tolerance
-    z = problem.z0
+    z = start
     phi, h = objective.value(z), violation(state, counted, threshold)
     radius = np.inf
     for iteration in range(1, max_iter + 1):

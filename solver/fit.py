@@ -1,6 +1,6 @@
 """``solver.fit``: new values for a scene's colour variables so its picture fits a device.
 
-CONTRACTS.md section 5 is the interface.  ``fit`` builds the problem
+docs/solver.md ("Interface") describes it.  ``fit`` builds the problem
 (``solver.problem``), checks up front whether the out-of-gamut pixels can be
 reached at all, runs one of the methods, and verifies the answer *after*
 ``quantize`` (the values the rewritten scene will have) with the true
@@ -104,11 +104,15 @@ TARGETS = ("moving", "fixed")
 
 def fit(expressions, scene, device, *, method: str = "ddr", target: str = "moving",
         tolerance: float = 0.5, max_iter: int = 50, quantize: Callable | None = None,
-        callback: Callable | None = None, **options) -> FitResult:
+        callback: Callable | None = None, start: dict | None = None, **options) -> FitResult:
     """Change the unlocked colour variables so the re-rendered picture is in gamut.
 
-    See CONTRACTS.md section 5.  ``options`` go to the method (``solver.ddr.Options``
-    fields for "ddr"; ``rcond`` for "paper").
+    See docs/solver.md, "Interface".  ``options`` go to the method (``solver.ddr.Options``
+    fields for "ddr"; ``rcond`` for "paper").  ``start`` ({variable name: rgb},
+    like scipy.optimize's ``x0``) starts the iteration from other values of some
+    variables (clipped to their bounds); the picture change and the colour term
+    are still measured from the scene's own colours, and ``initial`` is the gamut
+    error at the start.
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; known: {', '.join(METHODS)}")
@@ -119,10 +123,12 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     from solver.constraints import halfspaces
     from solver.problem import Problem
 
-    start = time.perf_counter()
+    started = time.perf_counter()
     problem = Problem.build(expressions, scene, device)
-    recorder = Recorder(problem, device, tolerance, start, callback)
-    state = GamutState.of(device, problem.x0, halfspaces(device))
+    recorder = Recorder(problem, device, tolerance, started, callback)
+    z_start = problem.start(start or {})
+    state = GamutState.of(device, problem.pixels(z_start) if start else problem.x0,
+                          halfspaces(device))
     recorder.record(0, state, 0.0)
     initial = state.summary(tolerance)
     symbols = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
@@ -136,21 +142,23 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
             status=status, message=message, values=values,
             colors={symbols[s].name: values[s].copy() for s in problem.columns},
             history=recorder.history, iterations=recorder.history[-1].iteration,
-            seconds=time.perf_counter() - start, initial=initial,
+            seconds=time.perf_counter() - started, initial=initial,
             final=final_state.summary(tolerance), method=method)
 
-    z0 = problem.z0
     if initial.max_de <= tolerance:
-        return result("converged", "already in gamut: nothing changed", z0, state)
+        return result("converged", "already in gamut at the start: nothing changed" if start
+                      else "already in gamut: nothing changed", z_start, state)
 
     fixable = problem.reach
     stuck = np.flatnonzero((state.de > tolerance) & ~fixable)
     if len(stuck) and not fixable[state.de > tolerance].any():
-        return result("infeasible", _infeasible_message(problem, state, stuck, tolerance), z0, state)
+        return result("infeasible", _infeasible_message(problem, state, stuck, tolerance), z_start,
+                      state)
 
     solve = _methods()[method]
     z, last, reason = solve(problem, device, recorder, state, tolerance=tolerance,
-                            max_iter=max_iter, target=target, counted=fixable, **options)
+                            max_iter=max_iter, target=target, counted=fixable, start=z_start,
+                            **options)
     values = problem.values(z)
     if quantize is not None:
         values = np.asarray(quantize(values), dtype=np.float64)

@@ -39,15 +39,16 @@ def pseudo_inverse_solve(H: np.ndarray, rhs: np.ndarray, rcond: float = RCOND) -
 
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
-          target: str, counted: np.ndarray, rcond: float = RCOND):
-    """Iterate from the render-time values; returns (z, its GamutState, reason for stopping)."""
+          target: str, counted: np.ndarray, start: np.ndarray, rcond: float = RCOND):
+    """Iterate from the variables ``start`` (``state`` is their picture's); returns
+    (z, its GamutState, reason for stopping)."""
     ones = np.ones((problem.pixel_count, 1))
     AtA = problem.patterns.gram(ones)[0]
     MtM = problem.M.T @ problem.M
     K = MtM[:, :, None, None] * AtA[None, None]
     fixed_targets = state.x.copy()
     fixed_targets[state.outside] = state.projected
-    z = problem.z0
+    z = start
     gamut = halfspaces(device)
     for iteration in range(1, max_iter + 1):
         if state.de[counted].max(initial=0.0) <= tolerance:

@@ -116,13 +116,14 @@ def bounded_step(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndar
 
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
-          target: str, counted: np.ndarray, **options):
-    """Iterate from the render-time values; returns (z, its GamutState, reason for stopping)."""
+          target: str, counted: np.ndarray, start: np.ndarray, **options):
+    """Iterate from the variables ``start`` (``state`` is their picture's); returns
+    (z, its GamutState, reason for stopping)."""
     del target  # the moving/fixed choice belongs to the paper's method
     options = Options(**options)
     penalised = Penalised(Objective(problem, device, options.colour_cost), tolerance, options,
                           counted)
-    z, mu, damping = problem.z0, options.mu0, options.damping
+    z, mu, damping = start, options.mu0, options.damping
     gamut = halfspaces(device)
     merit = penalised.merit(z, state, mu)
     for iteration in range(1, max_iter + 1):

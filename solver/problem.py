@@ -4,7 +4,7 @@ Pixels in device space are ``x_p = M P_p + b`` with ``(M, b) =
 device.affine(working_space)`` and, per channel c, ``P[p, c] = sum_k A[p, k]
 mono_k(v)[c]`` (renderer/expressions.py).  The unknowns are the components of
 the columns whose scene symbol is a variable (declared and unlocked,
-CONTRACTS.md section 5); constants and locked colours are fixed.
+docs/solver.md); constants and locked colours are fixed.
 
 Everything the methods need is computed in *monomial space* (architecture.md,
 "Solver"): with ``G_c = d mono / d v[:, c]`` (monomials x variables, channel
@@ -95,6 +95,21 @@ class Problem:
     def z0(self) -> np.ndarray:
         """(V, 3) the variables' render-time values."""
         return self.values0[self.columns].copy()
+
+    def start(self, colours: dict) -> np.ndarray:
+        """(V, 3) the render-time values with the named variables set to ``colours``
+        (name -> rgb), within their bounds."""
+        z = self.z0
+        for name, rgb in colours.items():
+            if name not in self.names:
+                raise ValueError(f"{name!r} is not a colour variable of this scene; "
+                                 f"variables: {', '.join(self.names) or 'none'}")
+            value = np.asarray(rgb, dtype=np.float64)
+            if value.shape != (3,) or not np.isfinite(value).all():
+                raise ValueError(f"start value of {name!r} must be 3 finite numbers, got {rgb!r}")
+            i = self.names.index(name)
+            z[i] = np.clip(value, self.lower[i], self.upper[i])
+        return z
 
     @property
     def pixel_count(self) -> int:

@@ -1,4 +1,4 @@
-"""solver.devices: the device contract (CONTRACTS.md section 4) and known
+"""solver.devices: the device interface (docs/devices.md) and known
 facts of the data (architecture.md, "Devices")."""
 import subprocess
 import sys

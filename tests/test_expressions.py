@@ -1,4 +1,4 @@
-"""PixelExpressions: evaluation, derivatives and Jacobian products (CONTRACTS.md section 3)."""
+"""PixelExpressions: evaluation, derivatives and Jacobian products (docs/renderer.md, "API")."""
 import numpy as np
 import pytest
 import scipy.sparse as sp

@@ -1,4 +1,4 @@
-"""solver.fit: the interface of CONTRACTS.md section 5 and the behaviour of each method."""
+"""solver.fit: the interface of docs/solver.md and the behaviour of each method."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -274,3 +274,36 @@ def test_solver_benchmark_prints_its_table_and_writes_its_plot(tmp_path, monkeyp
     assert "| saturated | printer | ddr | converged |" in out
     assert "| saturated | printer | paper-moving |" in out
     assert (tmp_path / "solver_error_vs_time.png").stat().st_size > 0
+
+
+def test_a_start_inside_the_gamut_is_returned_as_it_is():
+    expressions, scene = spheres_case(24, 18)
+    device = get("srgb")
+    fitted = fit(expressions, scene, device)
+    again = fit(expressions, scene, device, start=fitted.colors)
+    assert again.status == "converged" and again.iterations == 0
+    for name, rgb in fitted.colors.items():
+        assert np.array_equal(again.colors[name], rgb)
+
+
+def test_fitting_from_another_start_measures_change_from_the_scene():
+    expressions, scene = spheres_case(24, 18)
+    device = get("srgb")
+    fitted = fit(expressions, scene, device)
+    name = next(iter(fitted.colors))
+    original = next(symbol.value for symbol in scene.symbols if symbol.name == name)
+    start = {name: (fitted.colors[name] + original) / 2}
+    restarted = fit(expressions, scene, device, start=start)
+    assert restarted.status == "converged"
+    assert restarted.history[0].picture_change_mean > 0.0  # the start is not the scene's picture
+
+
+@pytest.mark.parametrize("start, words", [
+    ({"NoSuchColour": [0.5, 0.5, 0.5]}, "not a colour variable"),
+    ({"Red": [0.5, 0.5]}, "must be 3 finite numbers"),
+    ({"Red": [0.5, float("nan"), 0.5]}, "must be 3 finite numbers"),
+])
+def test_a_bad_start_is_refused_by_name(start, words):
+    expressions, scene = spheres_case(24, 18)
+    with pytest.raises(ValueError, match=words):
+        fit(expressions, scene, get("srgb"), start=start)
