@@ -330,6 +330,8 @@ def ratio_summary(cases: list[dict], required_ratio: float = 20.0, tolerance: fl
 def plot_cases(cases: list[dict], directory: Path) -> list[Path]:
     """One figure per scene: every method's max ΔE00 over wall time, one panel per device."""
     plt = pyplot()
+    from matplotlib.ticker import NullFormatter
+
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
     for scene in dict.fromkeys(c["scene"] for c in cases):
@@ -344,6 +346,7 @@ def plot_cases(cases: list[dict], directory: Path) -> list[Path]:
                 style = "o" if len(history) == 1 else ".-"
                 ax.loglog(t, e, style, label=method)
             ax.axhline(0.5, color="grey", lw=0.8, ls=":", label="tolerance")
+            ax.xaxis.set_minor_formatter(NullFormatter())  # labelled minor ticks overlap on a short span
             ax.set_title(f"{scene} on {case['device']} ({case['width']}x{case['height']})", fontsize=9)
             ax.set_xlabel("wall time (s)")
             ax.set_ylabel("max ΔE00 to the gamut (floor 0.01)")
