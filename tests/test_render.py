@@ -294,3 +294,22 @@ def test_a_ray_through_a_triangle_edge_hits_it():
     origin = np.array([[0.5, 0.0, -1.0], [0.5, -1e-9, -1.0]])
     t, _ = triangle.intersect(origin, np.array([[0.0, 0.0, 1.0]] * 2), MIN_ISECT_DEPTH)
     assert t.tolist() == [1.0, np.inf]
+
+
+def test_an_error_in_one_tile_stops_the_tiles_not_yet_started(monkeypatch):
+    import importlib
+
+    module = importlib.import_module("renderer.render")
+    started = []
+    original = module._TileJob.run
+
+    def failing_run(self, tracer, rows):
+        started.append(rows.start)
+        if rows.start == 0:
+            raise RuntimeError("tile failed")
+        return original(self, tracer, rows)
+
+    monkeypatch.setattr(module._TileJob, "run", failing_run)
+    with pytest.raises(RuntimeError, match="tile failed"):
+        render(scene("reflection_color.ddr"), 40, 300, batch_rays=40, workers=2)
+    assert len(started) < 300 // 2  # most of the 300 one-row tiles were never traced
