@@ -2,7 +2,7 @@
 against run time, and scaling.  Tables go to stdout; markdown, JSON and plots to
 ``bench/results/`` (git-ignored).
 
-    python -m bench.run_all            # full: 640x480, every example, medians of 3 (~16 min, 2 cores)
+    python -m bench.run_all            # full: 640x480, every example, medians of 3 (~14 min, 2 cores)
     python -m bench.run_all --quick    # 160x120, two examples, one run each (< 2 min)
 """
 from __future__ import annotations

@@ -158,7 +158,7 @@ SWEEPS = ("pixels", "pixels_printer", "variables", "max_trace_level")
 
 
 def run(quick: bool, progress=print, only=SWEEPS) -> list[dict]:
-    """The sweeps named in ``only``: pixels (srgb, and printer up to 1920x1080 in the
+    """The sweeps named in ``only``: pixels (srgb, and printer up to 3840x2160 in the
     full run), colour variables and max_trace_level (srgb)."""
     repeats = 1 if quick else 3
     w, h = (160, 120) if quick else (320, 240)
@@ -174,11 +174,11 @@ def run(quick: bool, progress=print, only=SWEEPS) -> list[dict]:
         sweeps.append(sweep("pixels", "pixels", "pixels", "saturated.ddr on srgb at each size",
                             sizes(QUICK_SIZES if quick else FULL_SIZES), "srgb", repeats, repeats, progress))
     if "pixels_printer" in only and not quick:
-        # A printer solve at 3840x2160 takes about a minute a run: the printer sweep stops at
-        # 1920x1080 and solves once per size, to keep the whole benchmark within 20 minutes.
+        # A printer solve at 3840x2160 takes about 20 s: the printer sweep solves once per
+        # size, to keep the whole benchmark within 20 minutes.
         sweeps.append(sweep("pixels_printer", "pixels", "pixels",
                             "saturated.ddr on printer at each size (solve: one run)",
-                            sizes(FULL_SIZES[:4]), "printer", repeats, 1, progress))
+                            sizes(FULL_SIZES), "printer", repeats, 1, progress))
     if "variables" in only:
         sweeps.append(sweep("variables", "variables", "colour variables",
                             f"generated scene (lamp, reflecting floor, spheres) on srgb at {w}x{h}",

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ThreadPoolExecutor
+from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
@@ -74,26 +75,30 @@ class Halfspaces:
 #: threading threshold.
 TASK_ROWS = 8192
 
-_POOL: list = []  # the shared thread pool, created on first use
-
 
 def cpu_count() -> int:
     """CPUs this process may run on."""
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
+@lru_cache(maxsize=1)
+def _pool() -> ThreadPoolExecutor:
+    """The threads of ``in_chunks``, started on first use and shared."""
+    return ThreadPoolExecutor(cpu_count(), thread_name_prefix="ddrc-solver")
+
+
 def in_chunks(function, *arrays: np.ndarray) -> np.ndarray:
     """``function(*arrays)`` of row-wise device functions, ``TASK_ROWS`` rows per task,
     the tasks spread over one thread per CPU.  The result is the same as one call."""
     n = len(arrays[0])
-    if n <= TASK_ROWS or cpu_count() == 1:
-        return function(*arrays) if n <= TASK_ROWS else np.concatenate(
-            [function(*(a[start:start + TASK_ROWS] for a in arrays)) for start in range(0, n, TASK_ROWS)])
-    if not _POOL:
-        _POOL.append(ThreadPoolExecutor(cpu_count(), thread_name_prefix="ddrc-solver"))
-    parts = _POOL[0].map(lambda start: function(*(a[start:start + TASK_ROWS] for a in arrays)),
-                         range(0, n, TASK_ROWS))
-    return np.concatenate(list(parts))
+    if n <= TASK_ROWS:
+        return function(*arrays)
+
+    def task(start: int) -> np.ndarray:
+        return function(*(a[start:start + TASK_ROWS] for a in arrays))
+
+    starts = range(0, n, TASK_ROWS)
+    return np.concatenate(list(map(task, starts) if cpu_count() == 1 else _pool().map(task, starts)))
 
 
 def halfspaces(device) -> Halfspaces | None:
