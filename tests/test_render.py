@@ -313,3 +313,18 @@ def test_an_error_in_one_tile_stops_the_tiles_not_yet_started(monkeypatch):
     with pytest.raises(RuntimeError, match="tile failed"):
         render(scene("reflection_color.ddr"), 40, 300, batch_rays=40, workers=2)
     assert len(started) < 300 // 2  # most of the 300 one-row tiles were never traced
+
+
+@pytest.mark.parametrize("cpus, workers, tiles, expected", [
+    ({0}, None, 10, 1),        # taskset -c 0: one thread
+    ({0, 1}, None, 10, 2),     # one per CPU the process may use
+    ({0, 1}, None, 1, 1),      # never more than there are tiles
+    ({0, 1}, 4, 10, 4),        # an explicit number wins
+    ({0, 1}, 0, 10, 1),
+])
+def test_tile_threads_follow_the_cpus_the_process_may_use(monkeypatch, cpus, workers, tiles, expected):
+    import importlib
+
+    module = importlib.import_module("renderer.render")
+    monkeypatch.setattr(module.os, "sched_getaffinity", lambda pid: cpus, raising=False)
+    assert module.worker_count(workers, tiles) == expected

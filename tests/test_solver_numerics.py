@@ -125,6 +125,15 @@ def test_device_functions_in_parallel_chunks_equal_one_call(device_name):
     assert np.array_equal(in_chunks(device.to_lab, x), device.to_lab(x))
 
 
+def test_device_functions_in_chunks_on_one_cpu_equal_one_call(monkeypatch):
+    from solver import constraints
+
+    monkeypatch.setattr(constraints, "cpu_count", lambda: 1)
+    device = get("printer")
+    x = np.random.default_rng(7).uniform(-0.2, 1.2, size=(2 * constraints.TASK_ROWS + 3, 3))
+    assert np.array_equal(constraints.in_chunks(device.project, x), device.project(x))
+
+
 def test_qp_with_contradictory_rows_raises_infeasible_step():
     from solver.constraints import InfeasibleStep
 
