@@ -13,7 +13,6 @@ how much of the difference is OpenBLAS starting its threads.
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import sys
 
@@ -61,16 +60,7 @@ def main(argv=None) -> int:
     runs = {label: [] for label in SETTINGS}
     for _ in range(args.processes):
         for label, env in SETTINGS.items():
-            saved = {key: os.environ.get(key) for key in env}
-            os.environ.update(env)
-            try:
-                runs[label].append(run_worker("bench.bench_first_fit", request)["fits"])
-            finally:
-                for key, value in saved.items():
-                    if value is None:
-                        os.environ.pop(key, None)
-                    else:
-                        os.environ[key] = value
+            runs[label].append(run_worker("bench.bench_first_fit", request, env=env)["fits"])
     rows = []
     for label, fits in runs.items():
         first = statistics.median(f[0] for f in fits)
