@@ -136,10 +136,13 @@ class Step:
                                     self.options.damping).reshape(self.z.shape)
 
 
-def violation(state: GamutState, counted: np.ndarray, threshold: float) -> float:
-    """Mean over pixels of the CIEDE2000 beyond ``threshold``: the filter's h."""
-    de = state.de[counted]
-    return float(np.maximum(de - threshold, 0.0).sum() / max(len(de), 1))
+def violation(state: GamutState, counted: np.ndarray, counts: np.ndarray,
+              threshold: float) -> float:
+    """Mean over the counted pixels (rows weighted by ``counts``) of the CIEDE2000
+    beyond ``threshold``: the filter's h."""
+    weights = counts[counted]
+    excess = np.maximum(state.de[counted] - threshold, 0.0)
+    return float(excess @ weights / max(weights.sum(), 1.0))
 
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
@@ -157,7 +160,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         state = GamutState.of(device, state.x, gamut)
     threshold, done = options.margin * tolerance, options.stop * tolerance
     z = start
-    phi, h = objective.value(z), violation(state, counted, threshold)
+    phi, h = objective.value(z), violation(state, counted, problem.counts, threshold)
     radius = np.inf
     for iteration in range(1, max_iter + 1):
         step = Step(problem, objective, gamut, z, state, counted, options)
@@ -169,7 +172,8 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
             trial_z = problem.clip(z + dz)
             trial = GamutState.of(device, problem.pixels(trial_z), gamut, previous=state,
                                   exact_above=-options.near)
-            trial_phi, trial_h = objective.value(trial_z), violation(trial, counted, threshold)
+            trial_phi, trial_h = (objective.value(trial_z),
+                                  violation(trial, counted, problem.counts, threshold))
             worst = trial.de[counted].max(initial=0.0)
             if (trial_h < (1.0 - 1e-3) * h or (trial_h <= h and trial_phi < phi)
                     or (worst <= done and trial_phi < phi)):

@@ -4,7 +4,10 @@ docs/solver.md ("Interface") describes it.  ``fit`` builds the problem
 (``solver.problem``), checks up front whether the out-of-gamut pixels can be
 reached at all, runs one of the methods, and verifies the answer *after*
 ``quantize`` (the values the rewritten scene will have) with the true
-CIEDE2000 gamut error:
+CIEDE2000 gamut error of every pixel.  The method itself runs on pixel
+classes (``solver.classes``: pixels that render alike to 1e-4 share a row);
+if the classes hid a pixel that is still out, it goes on over every pixel.
+The methods:
 
 - ``method="ddr"`` (default, ``solver.ddr``): least perceptual picture change
   subject to the gamut, by sequential quadratic programming (linearised
@@ -63,29 +66,35 @@ class FitResult:
 class Recorder:
     """Appends an ``IterationRecord`` per iteration and calls the callback.
 
-    Picture change is measured on a fixed sample of pixels
-    (``report.CHANGE_SAMPLE``); ``fit`` re-measures the last record after
-    quantizing.
+    The method's states have the rows of ``problem`` (pixel classes while
+    fitting, every pixel at the start and at the end); ``offset`` numbers the
+    iterations of a second run after those of the first.  Picture change is
+    measured on a fixed sample of rows (``report.CHANGE_SAMPLE``); ``fit``
+    re-measures the last record after quantizing.
     """
 
     def __init__(self, problem, device, tolerance: float, start: float,
                  callback: Callable | None):
-        self.problem, self.tolerance, self.start, self.callback = problem, tolerance, start, callback
-        self.change = PictureChange(device, problem.x0)
+        self.problem, self.device, self.tolerance = problem, device, tolerance
+        self.start, self.callback = start, callback
+        self.offset = 0
         self.history: list[IterationRecord] = []
+        self._changes: dict[int, tuple] = {}
 
-    def make(self, iteration: int, state: GamutState, step: float) -> IterationRecord:
-        summary = state.summary(self.tolerance)
-        change = self.change(state.x)
+    def make(self, iteration: int, state: GamutState, step: float, problem=None) -> IterationRecord:
+        problem = self.problem if problem is None else problem
+        if id(problem) not in self._changes:  # the problem is kept so that its id stays its own
+            self._changes[id(problem)] = (problem, PictureChange(self.device, problem.x0,
+                                                                 problem.counts))
+        summary = state.summary(self.tolerance, problem.counts)
+        change_mean, change_p95 = self._changes[id(problem)][1](state.x)
         return IterationRecord(
             iteration=iteration, seconds=time.perf_counter() - self.start,
             max_de=summary.max_de, mean_de=summary.mean_de, fraction_out=summary.fraction_out,
-            picture_change_mean=float(change.mean()) if len(change) else 0.0,
-            picture_change_p95=float(np.percentile(change, 95)) if len(change) else 0.0,
-            step=float(step))
+            picture_change_mean=change_mean, picture_change_p95=change_p95, step=float(step))
 
     def record(self, iteration: int, state: GamutState, step: float) -> IterationRecord:
-        record = self.make(iteration, state, step)
+        record = self.make(self.offset + iteration, state, step)
         self.history.append(record)
         if self.callback is not None:
             self.callback(record)
@@ -124,23 +133,23 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     from solver.problem import Problem
 
     started = time.perf_counter()
-    problem = Problem.build(expressions, scene, device)
-    recorder = Recorder(problem, device, tolerance, started, callback)
-    z_start = problem.start(start or {})
-    state = GamutState.of(device, problem.pixels(z_start) if start else problem.x0,
-                          halfspaces(device))
+    pixels = Problem.build(expressions, scene, device)
+    gamut = halfspaces(device)
+    recorder = Recorder(pixels, device, tolerance, started, callback)
+    z_start = pixels.start(start or {})
+    state = GamutState.of(device, pixels.pixels(z_start) if start else pixels.x0, gamut)
     recorder.record(0, state, 0.0)
     initial = state.summary(tolerance)
     symbols = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
 
     def result(status, message, z, final_state):
-        values = problem.values(z)
+        values = pixels.values(z)
         if recorder.history:
             last = recorder.history[-1]
-            recorder.history[-1] = recorder.make(last.iteration, final_state, last.step)
+            recorder.history[-1] = recorder.make(last.iteration, final_state, last.step, pixels)
         return FitResult(
             status=status, message=message, values=values,
-            colors={symbols[s].name: values[s].copy() for s in problem.columns},
+            colors={symbols[s].name: values[s].copy() for s in pixels.columns},
             history=recorder.history, iterations=recorder.history[-1].iteration,
             seconds=time.perf_counter() - started, initial=initial,
             final=final_state.summary(tolerance), method=method)
@@ -149,28 +158,44 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
         return result("converged", "already in gamut at the start: nothing changed" if start
                       else "already in gamut: nothing changed", z_start, state)
 
-    fixable = problem.reach
+    fixable = pixels.reach
     stuck = np.flatnonzero((state.de > tolerance) & ~fixable)
     if len(stuck) and not fixable[state.de > tolerance].any():
-        return result("infeasible", _infeasible_message(problem, state, stuck, tolerance), z_start,
+        return result("infeasible", _infeasible_message(pixels, state, stuck, tolerance), z_start,
                       state)
 
-    solve = _methods()[method]
-    z, last, reason = solve(problem, device, recorder, state, tolerance=tolerance,
-                            max_iter=max_iter, target=target, counted=fixable, start=z_start,
-                            **options)
-    values = problem.values(z)
-    if quantize is not None:
-        values = np.asarray(quantize(values), dtype=np.float64)
-        z = values[problem.columns]
-    # Verify exactly: only pixels that rounding may have pushed out are re-tested.
-    final = GamutState.of(device, problem.pixels(z), halfspaces(device), previous=last,
-                          exact_above=INSIDE_TOL)
+    def run(problem, z, problem_state, iterations):
+        """The method on ``problem``'s rows from ``z``; then the values the scene will
+        have and their gamut error on every pixel, computed exactly."""
+        recorder.problem = problem
+        z, last, reason = _methods()[method](
+            problem, device, recorder, problem_state, tolerance=tolerance, max_iter=iterations,
+            target=target, counted=problem.reach, start=z, **options)
+        values = pixels.values(z)
+        if quantize is not None:
+            values = np.asarray(quantize(values), dtype=np.float64)
+            z = values[pixels.columns]
+        # only pixels that rounding may have pushed out are re-tested, if the
+        # method's last state was of every pixel
+        previous = last if problem is pixels else None
+        return z, reason, GamutState.of(device, pixels.pixels(z), gamut, previous=previous,
+                                        exact_above=INSIDE_TOL)
+
+    # The method runs on pixel classes (solver.classes), whose rows agree with
+    # their pixels to 0.01 ΔE00 on the examples; every pixel is then checked.
+    classes = pixels.merged()
+    z, reason, final = run(classes, z_start, GamutState.of(device, classes.pixels(z_start), gamut),
+                           max_iter)
+    done = recorder.history[-1].iteration
+    if final.max_de > tolerance and reason == "converged" and done < max_iter:
+        # a pixel its class hid is still out: go on over every pixel
+        recorder.offset = done
+        z, reason, final = run(pixels, z, final, max_iter - done)
     if len(stuck):
-        return result("infeasible", _infeasible_message(problem, final, stuck, tolerance), z, final)
+        return result("infeasible", _infeasible_message(pixels, final, stuck, tolerance), z, final)
     if final.max_de <= tolerance:
         return result("converged", f"in gamut: max ΔE00 {final.max_de:.3f} <= {tolerance}", z, final)
-    return result("stalled", f"{reason}; {describe_out(problem, final, tolerance)}", z, final)
+    return result("stalled", f"{reason}; {describe_out(pixels, final, tolerance)}", z, final)
 
 
 def _infeasible_message(problem, state: GamutState, stuck: np.ndarray,

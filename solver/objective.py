@@ -5,7 +5,8 @@
 ΔE00 from the original is the CIEDE2000 quadratic form at the original
 pixels (``solver.metric``): with device pixels ``x = (A m) M^T + b`` linear in
 the monomial values m, the change term is ``1/2 sum_cc' dm_c^T K_cc' dm_c'``
-with ``K = A^T diag(M^T Q_p M) A / N`` computed once (monomial space), so
+with ``K = A^T diag(n_p M^T Q_p M) A / N`` (n_p: the pixels row p stands for,
+``solver.classes``) computed once (monomial space), so
 phi, its gradient and its Gauss-Newton matrix ``sum_cc' G_c^T K_cc' G_c'``
 cost nothing per pixel.
 
@@ -66,10 +67,10 @@ class Objective:
     def __init__(self, problem, device, colour_cost: float = COLOUR_COST,
                  hue_cost: float = HUE_COST, reflectance_hue_cost: float = REFLECTANCE_HUE_COST):
         self.problem = problem
-        N = problem.pixel_count
         # Pixels no variable reaches never change: they add nothing to K's use.
         reached = problem.reach
-        self.K = problem.channel_grams(device_metric(device, problem.x0[reached]), reached) / N
+        self.K = (problem.channel_grams(device_metric(device, problem.x0[reached]), reached)
+                  / problem.picture_pixels)
         self.z0 = problem.z0
         self.m0 = problem.monomial_values(problem.values0)
         self.colour_forms = colour_forms(self.z0, np.isfinite(problem.upper).all(axis=1),

@@ -42,8 +42,8 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
           target: str, counted: np.ndarray, start: np.ndarray, rcond: float = RCOND):
     """Iterate from the variables ``start`` (``state`` is their picture's); returns
     (z, its GamutState, reason for stopping)."""
-    ones = np.ones((problem.pixel_count, 1))
-    AtA = problem.patterns.gram(ones)[0]
+    counts = problem.counts[:, None]  # a class of n pixels is n equal rows of J
+    AtA = problem.patterns.gram(counts)[0]
     MtM = problem.M.T @ problem.M
     K = MtM[:, :, None, None] * AtA[None, None]
     fixed_targets = state.x.copy()
@@ -60,7 +60,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
             dx = fixed_targets - state.x
         G = problem.monomial_derivatives(z)
         H = problem.gauss_newton(G, K)
-        rhs = problem.vjp(G, dx).ravel()
+        rhs = problem.vjp(G, counts * dx).ravel()
         dz = pseudo_inverse_solve(H, rhs, rcond).reshape(z.shape)
         new_z = problem.clip(z + dz)
         step = float(np.linalg.norm(new_z - z))

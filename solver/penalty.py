@@ -62,9 +62,10 @@ class Penalised:
         return index, de[keep] - self.target, (de[keep] / dist2)[:, None] * d
 
     def merit(self, z, state: GamutState, mu: float) -> float:
-        _, residual, _ = self.active(state)
-        N = self.objective.problem.pixel_count
-        return self.objective.value(z) + 0.5 * mu * float(residual @ residual) / N
+        index, residual, _ = self.active(state)
+        problem = self.objective.problem
+        weighted = problem.counts[index] * residual
+        return self.objective.value(z) + 0.5 * mu * float(residual @ weighted) / problem.picture_pixels
 
     def model(self, z, state: GamutState, mu: float):
         """(H, g): Gauss-Newton matrix and gradient of the merit at ``z``."""
@@ -77,12 +78,13 @@ class Penalised:
     def gamut_model(self, G: np.ndarray, state: GamutState, mu: float):
         """(H, g) of the penalty term alone (monomial-space Gram over the active pixels)."""
         problem = self.objective.problem
-        N, size = problem.pixel_count, G.shape[1] * 3
+        N, size = problem.picture_pixels, G.shape[1] * 3
         index, residual, gradient = self.active(state)
         if not len(index):
             return np.zeros((size, size)), np.zeros(size)
-        g = problem.vjp(G, (mu / N) * residual[:, None] * gradient, rows=index).ravel()
-        rows = np.zeros(N, dtype=bool)
+        counts = problem.counts[index]
+        g = problem.vjp(G, (mu / N) * (counts * residual)[:, None] * gradient, rows=index).ravel()
+        rows = np.zeros(problem.pixel_count, dtype=bool)
         rows[index] = True
         K = problem.channel_grams(np.einsum("ni,nj->nij", gradient, gradient), rows)
         return (mu / N) * problem.gauss_newton(G, K), g

@@ -21,13 +21,17 @@ No array of size pixels x variables is ever formed.  Unknowns are kept as
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
 
+from solver.classes import RESOLUTION, pixel_classes
 from solver.gram import RowPatterns
+
+#: ``Problem.merged`` keeps the pixels unless classes are this many times fewer.
+MIN_REDUCTION = 2.0
 
 #: The six channel pairs (c, c') with c <= c' of a symmetric 3x3 metric.
 CHANNEL_PAIRS = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
@@ -61,6 +65,7 @@ class Problem:
     width: int
     height: int
     column_names: list[str]  # (S,) names of all columns ("rgb <...>" for constants)
+    counts: np.ndarray  # (N,) pixels each row stands for: 1, or a class's size (``merged``)
 
     @classmethod
     def build(cls, expressions, scene, device) -> "Problem":
@@ -85,9 +90,26 @@ class Problem:
                                                     dtype=np.float64),
                       M=np.asarray(M, dtype=np.float64), b=np.asarray(b, dtype=np.float64),
                       x0=np.zeros((A.shape[0], 3)), width=expressions.width,
-                      height=expressions.height, column_names=names)
+                      height=expressions.height, column_names=names,
+                      counts=np.ones(A.shape[0]))
         problem.x0 = problem.pixels(problem.z0)
         return problem
+
+    def merged(self, resolution: float = RESOLUTION, min_reduction: float = MIN_REDUCTION) -> "Problem":
+        """The same problem over pixel classes (``solver.classes``): pixels whose
+        contributions agree to ``resolution`` become one row, weighted by its count.
+        Pixel positions (``width``, ``height``) lose their meaning in it.  Returns
+        the problem itself when the classes are not ``min_reduction`` times fewer
+        than its rows (then they would cost more than they save)."""
+        scale = np.maximum(np.abs(self.monomial_values(self.values0)).max(axis=1), 1.0)
+        classes = pixel_classes(self.patterns, scale, resolution,
+                                limit=self.pixel_count / min_reduction)
+        if classes is None:
+            return self
+        merged = replace(self, A=classes.A, patterns=RowPatterns(classes.A), counts=classes.counts,
+                         x0=np.zeros((classes.A.shape[0], 3)))
+        merged.x0 = merged.pixels(merged.z0)
+        return merged
 
     # -- unknowns -----------------------------------------------------------
 
@@ -113,7 +135,13 @@ class Problem:
 
     @property
     def pixel_count(self) -> int:
+        """Rows: pixels, or pixel classes in a ``merged`` problem."""
         return self.A.shape[0]
+
+    @property
+    def picture_pixels(self) -> float:
+        """Pixels of the picture (the sum of the rows' counts): the N of every mean."""
+        return float(self.counts.sum())
 
     def values(self, z: np.ndarray) -> np.ndarray:
         """(S, 3) all column values with the variables set to ``z``."""
@@ -185,11 +213,11 @@ class Problem:
         return H.reshape(3 * V, 3 * V)
 
     def channel_grams(self, metric: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
-        """(3, 3, M, M): ``K_cc' = A^T diag(Q'_p[c, c']) A`` for device metrics ``metric``.
+        """(3, 3, M, M): ``K_cc' = A^T diag(n_p Q'_p[c, c']) A`` for device metrics ``metric``.
 
         ``metric`` is (N, 3, 3) per-pixel symmetric in device space (or (n, 3, 3)
         for the boolean mask ``rows``); it is pulled back to working channels
-        ``Q' = M^T Q M`` here.
+        ``Q' = M^T Q M`` here, and each row counts as its ``n_p = counts[p]`` pixels.
         """
         # (M^T Q M)[c, d] = sum_ab M[a, c] M[b, d] Q[a, b]: one (n, 9) x (9, 6) product,
         # far faster than n batched 3x3 matrix products.
@@ -200,6 +228,7 @@ class Problem:
             full = np.zeros((self.pixel_count, len(CHANNEL_PAIRS)))
             full[rows] = weights
             weights = full
+        weights *= self.counts[:, None]
         grams = self.patterns.gram(weights, rows)
         K = np.zeros((3, 3) + grams.shape[1:])
         for (c, d), gram in zip(CHANNEL_PAIRS, grams):

@@ -88,17 +88,22 @@ class GamutState:
     def max_de(self) -> float:
         return float(self.de.max(initial=0.0))
 
-    def summary(self, tolerance: float) -> GamutSummary:
-        out = int(np.count_nonzero(self.de > tolerance))
-        return GamutSummary(max_de=self.max_de, mean_de=float(self.de.mean()) if len(self.de) else 0.0,
-                            fraction_out=out / max(len(self.de), 1), pixels_out=out)
+    def summary(self, tolerance: float, counts: np.ndarray | None = None) -> GamutSummary:
+        """``counts``: the pixels each row stands for (pixel classes); 1 by default."""
+        counts = np.ones(len(self.de)) if counts is None else counts
+        pixels = max(float(counts.sum()), 1.0)
+        out = float(counts[self.de > tolerance].sum())
+        return GamutSummary(max_de=self.max_de, mean_de=float(self.de @ counts) / pixels,
+                            fraction_out=out / pixels, pixels_out=int(round(out)))
 
 
 class PictureChange:
     """CIEDE2000 of pictures from the original one (device.to_lab of both, unclipped),
-    measured on a fixed sample of at most ``sample`` pixels (every k-th pixel)."""
+    measured on a fixed sample of at most ``sample`` rows (every k-th), each weighted
+    by the pixels it stands for (``counts``, 1 by default)."""
 
-    def __init__(self, device, x0: np.ndarray, sample: int = CHANGE_SAMPLE):
+    def __init__(self, device, x0: np.ndarray, counts: np.ndarray | None = None,
+                 sample: int = CHANGE_SAMPLE):
         from solver.colorimetry import delta_E_2000
         from solver.constraints import in_chunks
 
@@ -106,13 +111,18 @@ class PictureChange:
         self.device = device
         stride = max(1, -(-len(x0) // sample))
         self.sample = np.arange(0, len(x0), stride)
+        self.weights = np.ones(len(self.sample)) if counts is None else counts[self.sample]
         self.lab0 = in_chunks(device.to_lab, x0[self.sample])
 
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        """ΔE00 from the original of the sampled pixels of ``x`` (N, 3)."""
+    def __call__(self, x: np.ndarray) -> tuple[float, float]:
+        """(mean, 95th percentile) ΔE00 from the original of the sampled rows of ``x``."""
         from solver.constraints import in_chunks
 
-        return self._delta_E(in_chunks(self.device.to_lab, x[self.sample]), self.lab0)
+        if not len(self.sample):
+            return 0.0, 0.0
+        de = self._delta_E(in_chunks(self.device.to_lab, x[self.sample]), self.lab0)
+        p95 = np.percentile(de, 95, weights=self.weights, method="inverted_cdf")
+        return float(de @ self.weights / self.weights.sum()), float(p95)
 
 
 def pixel_position(index: int, width: int) -> str:

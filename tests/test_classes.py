@@ -1,0 +1,119 @@
+"""Pixel classes (solver/classes.py): the fit runs on them, and they never change its promise."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ddrlang
+from fit_cases import build, colour, ramp, spheres_case
+from renderer import render
+from solver import classes, ddr, fit
+from solver.classes import RESOLUTION, pixel_classes
+from solver.devices import get
+from solver.problem import Problem
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+@pytest.fixture(scope="module")
+def saturated():
+    """The saturated example's problem at 320x240 on srgb."""
+    path = EXAMPLES / "saturated.ddr"
+    scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    return Problem.build(render(scene, 320, 240), scene, get("srgb"))
+
+
+def contribution_scale(problem):
+    return np.maximum(np.abs(problem.monomial_values(problem.values0)).max(axis=1), 1.0)
+
+
+def repeated_case():
+    """Two regions whose coefficient ramps repeat exactly, so exact classes merge them."""
+    colours = [colour("Lamp", 1.4, "light"), colour("Red", [0.95, 0.05, 0.05]),
+               colour("Floor", 0.6)]
+    pixels = np.arange(64 * 48)
+    regions = [(pixels[:1536], [(("Lamp", "Red"), np.tile(ramp(48, 0.2, 0.9), 32)),
+                                (("Red",), 0.1)]),
+               (pixels[1536:3000], [(("Lamp", "Floor"), np.repeat(ramp(61, 0.1, 0.8), 24)),
+                                    (("Floor",), 0.1)])]
+    return build(colours, regions)
+
+
+def test_every_pixel_is_within_the_resolution_of_its_class(saturated):
+    scale = contribution_scale(saturated)
+    found = pixel_classes(saturated.patterns, scale)
+    members = saturated.A.toarray() * scale
+    representatives = found.A.toarray()[found.of_pixel] * scale
+    assert np.abs(members - representatives).max() <= RESOLUTION
+
+
+def test_classes_account_for_every_pixel_once(saturated):
+    found = pixel_classes(saturated.patterns, contribution_scale(saturated))
+    assert found.counts.sum() == saturated.pixel_count
+    assert np.array_equal(np.bincount(found.of_pixel, minlength=len(found.counts)), found.counts)
+    assert found.A.shape[0] < saturated.pixel_count / 4  # the point of them
+
+
+def test_identical_rows_form_one_class_and_pixels_no_colour_reaches_another():
+    expressions, scene = repeated_case()
+    problem = Problem.build(expressions, scene, get("srgb"))
+    found = pixel_classes(problem.patterns, contribution_scale(problem), resolution=1e-12)
+    assert len(found.counts) == 48 + 61 + 1  # the two ramps' values, and the black pixels
+    assert found.counts[found.of_pixel[-1]] == 64 * 48 - 3000
+
+
+def test_a_hash_collision_cannot_merge_different_rows(saturated, monkeypatch):
+    scale = contribution_scale(saturated)
+    honest = pixel_classes(saturated.patterns, scale)
+    monkeypatch.setattr(classes, "_HASH", np.ones(64, dtype=np.int64))  # hash = sum of codes
+    colliding = pixel_classes(saturated.patterns, scale)
+    # the same partition of the pixels (the classes may be numbered differently)
+    pairs = np.unique(np.stack([honest.of_pixel, colliding.of_pixel]), axis=1)
+    assert pairs.shape[1] == len(honest.counts) == len(colliding.counts)
+
+
+def test_a_problem_that_merges_too_little_keeps_its_pixels(saturated):
+    assert saturated.merged(min_reduction=1e9) is saturated
+    assert saturated.merged().pixel_count < saturated.pixel_count
+
+
+@pytest.mark.parametrize("options", [dict(method="ddr"), dict(method="paper", target="moving"),
+                                     dict(method="paper", target="fixed"),
+                                     dict(method="penalty")],
+                         ids=["ddr", "paper-moving", "paper-fixed", "penalty"])
+def test_exact_classes_weighted_by_their_counts_fit_like_the_pixels(monkeypatch, options):
+    expressions, scene = repeated_case()
+    printer = get("printer")
+    merged = Problem.merged
+    monkeypatch.setattr(Problem, "merged", lambda self: merged(self, resolution=1e-12))
+    on_classes = fit(expressions, scene, printer, **options)
+    monkeypatch.setattr(Problem, "merged", lambda self: self)
+    on_pixels = fit(expressions, scene, printer, **options)
+    assert on_classes.iterations == on_pixels.iterations
+    assert np.allclose(on_classes.values, on_pixels.values, rtol=1e-9, atol=1e-12)
+    for a, b in zip(on_classes.history, on_pixels.history):
+        assert a.mean_de == pytest.approx(b.mean_de, rel=1e-9, abs=1e-12)
+        assert a.fraction_out == pytest.approx(b.fraction_out, rel=1e-9, abs=1e-12)
+
+
+def test_fit_finishes_on_every_pixel_when_its_classes_hide_one(monkeypatch):
+    expressions, scene = spheres_case(48, 36)
+    srgb = get("srgb")
+    merged = Problem.merged
+    monkeypatch.setattr(Problem, "merged", lambda self: merged(self, resolution=0.3))
+    rows_seen = []
+    solve = ddr.solve
+
+    def spy(problem, *args, **kwargs):
+        rows_seen.append(problem.pixel_count)
+        return solve(problem, *args, **kwargs)
+
+    monkeypatch.setattr(ddr, "solve", spy)
+    result = fit(expressions, scene, srgb)
+    assert rows_seen[0] < rows_seen[-1] == 48 * 36  # classes first, then every pixel
+    assert result.status == "converged"
+    x = srgb.to_device(expressions.evaluate_flat(result.values))
+    assert srgb.delta_e(x).max() <= 0.5
+    assert [r.iteration for r in result.history] == list(range(len(result.history)))
