@@ -184,8 +184,9 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     # The method runs on pixel classes (solver.classes), whose rows agree with
     # their pixels to 0.01 ΔE00 on the examples; every pixel is then checked.
     classes = pixels.merged()
-    z, reason, final = run(classes, z_start, GamutState.of(device, classes.pixels(z_start), gamut),
-                           max_iter)
+    classes_state = state if classes is pixels else GamutState.of(device, classes.pixels(z_start),
+                                                                    gamut)
+    z, reason, final = run(classes, z_start, classes_state, max_iter)
     done = recorder.history[-1].iteration
     if final.max_de > tolerance and reason == "converged" and done < max_iter:
         # a pixel its class hid is still out: go on over every pixel
