@@ -30,23 +30,25 @@ _HASH = np.random.default_rng(20261215).integers(1, 2 ** 62, 64, dtype=np.int64)
 
 
 def _classes_of(codes: np.ndarray):
-    """(first, inverse, counts) of the distinct integer rows of ``codes`` (n, k).
+    """(inverse, counts) of the distinct integer rows of ``codes`` (n, k): each row's
+    class, numbered in the order of the rows' hashes, and the classes' sizes.
 
-    One int64 hash per row; if two different rows share a hash (checked, so a
-    collision cannot merge them) the exact, slower ``np.unique(axis=0)`` decides.
+    One int64 hash per row, grouped by numpy's hash table; if two different rows
+    share a hash (checked, so a collision cannot merge them) the exact, slower
+    ``np.unique(axis=0)`` decides.
     """
-    k = codes.shape[1]
-    multipliers = np.resize(_HASH, k)
     with np.errstate(over="ignore"):
-        hashes = codes @ multipliers
-    _, first, inverse, counts = np.unique(hashes, return_index=True, return_inverse=True,
-                                          return_counts=True)
-    inverse = inverse.ravel()
-    if not np.array_equal(codes[first][inverse], codes):
-        _, first, inverse, counts = np.unique(codes, axis=0, return_index=True,
-                                              return_inverse=True, return_counts=True)
+        hashes = codes @ np.resize(_HASH, codes.shape[1])
+    distinct, inverse = np.unique(hashes, return_inverse=True, sorted=False)
+    rank = np.empty(len(distinct), dtype=np.int64)
+    rank[np.argsort(distinct)] = np.arange(len(distinct))  # numbering independent of the table
+    inverse = rank[inverse.ravel()]
+    member = np.empty(len(distinct), dtype=np.int64)
+    member[inverse] = np.arange(len(codes))  # one row of each class
+    if not np.array_equal(codes[member][inverse], codes):
+        _, inverse = np.unique(codes, axis=0, return_inverse=True)
         inverse = inverse.ravel()
-    return first, inverse, counts
+    return inverse, np.bincount(inverse)
 
 
 @dataclass
@@ -72,7 +74,7 @@ def pixel_classes(patterns: RowPatterns, scale: np.ndarray, resolution: float = 
     n_classes = 0
     for members, pattern, dense in patterns.groups:
         codes = np.rint(dense * (scale[pattern] / resolution)).astype(np.int64)
-        _, inverse, sizes = _classes_of(codes)
+        inverse, sizes = _classes_of(codes)
         if n_rest + n_classes + len(sizes) > limit:
             return None
         sums = np.zeros((len(sizes), len(pattern)))

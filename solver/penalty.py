@@ -65,7 +65,8 @@ class Penalised:
         index, residual, _ = self.active(state)
         problem = self.objective.problem
         weighted = problem.counts[index] * residual
-        return self.objective.value(z) + 0.5 * mu * float(residual @ weighted) / problem.picture_pixels
+        penalty = 0.5 * mu * float(residual @ weighted) / problem.picture_pixels
+        return self.objective.value(z) + penalty
 
     def model(self, z, state: GamutState, mu: float):
         """(H, g): Gauss-Newton matrix and gradient of the merit at ``z``."""

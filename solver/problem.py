@@ -95,7 +95,8 @@ class Problem:
         problem.x0 = problem.pixels(problem.z0)
         return problem
 
-    def merged(self, resolution: float = RESOLUTION, min_reduction: float = MIN_REDUCTION) -> "Problem":
+    def merged(self, resolution: float = RESOLUTION,
+               min_reduction: float = MIN_REDUCTION) -> "Problem":
         """The same problem over pixel classes (``solver.classes``): pixels whose
         contributions agree to ``resolution`` become one row, weighted by its count.
         Pixel positions (``width``, ``height``) lose their meaning in it.  Returns
