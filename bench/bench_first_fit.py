@@ -6,9 +6,9 @@ command pays (one fit per process) beside what in-process medians measure.
 
 Each process parses and renders the scene at 640x480, then fits it three times
 (``solver.fit`` with the command's rounding); the figures are medians over the
-processes of the first fit and of the later ones.  The same is measured with
-``OPENBLAS_NUM_THREADS=1`` in the environment, processes interleaved, to show
-how much of the difference is OpenBLAS starting its threads.
+processes of the first fit and of the later ones.  Each is measured as the
+``ddrc`` command runs (``OPENBLAS_NUM_THREADS=1``, ``ddrlang.cli.BLAS_THREADS``)
+and with OpenBLAS's own threads (the variable unset), processes interleaved.
 """
 from __future__ import annotations
 
@@ -19,7 +19,8 @@ import sys
 from bench.common import EXAMPLES, machine_info, machine_markdown, markdown_table, run_worker
 
 FITS = 3
-SETTINGS = {"as installed": {}, "OPENBLAS_NUM_THREADS=1": {"OPENBLAS_NUM_THREADS": "1"}}
+SETTINGS = {"as the ddrc command runs (OPENBLAS_NUM_THREADS=1)": {},
+            "OpenBLAS's own threads (OPENBLAS_NUM_THREADS unset)": {"OPENBLAS_NUM_THREADS": None}}
 
 
 def worker(request: dict) -> dict:

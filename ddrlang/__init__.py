@@ -4,14 +4,17 @@
 ``rewrite`` puts new colour values back into the text, editing nothing else.
 """
 from ddrlang.errors import DdrError
-from ddrlang.scene import Scene
 
 __all__ = ["DdrError", "Scene", "parse", "load", "rewrite"]
 
 
 def __getattr__(name):
     # The parser builds a lark grammar on first use; importing ddrlang for its
-    # dataclasses or errors should not pay for it.
+    # errors should not pay for it, and the ddrc command must be able to set up
+    # OpenBLAS before numpy (which the Scene needs) is first imported.
+    if name == "Scene":
+        from ddrlang.scene import Scene
+        return Scene
     if name in ("parse", "load"):
         from ddrlang import parser
         return getattr(parser, name)

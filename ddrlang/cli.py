@@ -411,7 +411,16 @@ def run(argv: list[str] | None) -> int:
     return EXIT_OK
 
 
+#: ddrc runs its own threads, one per CPU (docs/design.md, "Both cores"); OpenBLAS's
+#: threads on top of them wait for each other on the solver's small products (a fit
+#: 1.4x slower on two cores, ``python -m bench.bench_first_fit``).  A user's own
+#: setting wins; it must be made before numpy is first imported.
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1"}
+
+
 def main(argv: list[str] | None = None) -> int:
+    for name, value in BLAS_THREADS.items():
+        os.environ.setdefault(name, value)
     try:
         return run(argv)
     except DdrError as err:

@@ -157,6 +157,24 @@ def test_a_bad_scene_is_reported_before_anything_heavy_is_imported(tmp_path):
     assert out.strip().splitlines()[-1] == "[]"
 
 
+def test_the_command_sets_openblas_to_one_thread_before_numpy_loads():
+    probe = ("import os, sys; os.environ.pop('OPENBLAS_NUM_THREADS', None); "
+             "import ddrlang.cli; loaded_early = 'numpy' in sys.modules; "
+             "ddrlang.cli.main(['--list-devices']); import numpy; "
+             "print(loaded_early, os.environ['OPENBLAS_NUM_THREADS'], "
+             "len(os.listdir('/proc/self/task')) if os.path.isdir('/proc/self/task') else 1)")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         cwd=ROOT, check=True).stdout
+    # numpy loads after main has set the variable, so OpenBLAS starts no threads of its own
+    assert out.strip().splitlines()[-1] == "False 1 1"
+
+
+def test_a_users_own_openblas_setting_is_kept(monkeypatch):
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "2")
+    assert main(["--list-devices"]) == 0
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "2"
+
+
 @pytest.mark.skipif(not BAD_SCENES, reason="no bad scenes in tests/data/bad yet")
 @pytest.mark.parametrize("bad", BAD_SCENES, ids=[p.name for p in BAD_SCENES])
 def test_no_traceback_for_any_bad_scene(tmp_path, bad):
