@@ -8,7 +8,7 @@ Each process parses and renders the scene at 640x480, then fits it three times
 (``solver.fit`` with the command's rounding); the figures are medians over the
 processes of the first fit and of the later ones.  Each is measured as the
 ``ddrc`` command runs (``OPENBLAS_NUM_THREADS=1``, ``ddrlang.cli.BLAS_THREADS``)
-and with OpenBLAS's own threads (the variable unset), processes interleaved.
+and with OpenBLAS's default of a thread per CPU, processes interleaved.
 """
 from __future__ import annotations
 
@@ -16,11 +16,15 @@ import argparse
 import statistics
 import sys
 
+from solver.constraints import cpu_count
+
 from bench.common import EXAMPLES, machine_info, machine_markdown, markdown_table, run_worker
 
 FITS = 3
-SETTINGS = {"as the ddrc command runs (OPENBLAS_NUM_THREADS=1)": {},
-            "OpenBLAS's own threads (OPENBLAS_NUM_THREADS unset)": {"OPENBLAS_NUM_THREADS": None}}
+# bench/__init__.py gives every benchmark process the command's setting unless one is
+# set, so OpenBLAS's default (a thread per CPU) is asked for by its value.
+SETTINGS = {"as the ddrc command runs (OPENBLAS_NUM_THREADS=1)": {"OPENBLAS_NUM_THREADS": "1"},
+            "OpenBLAS's default (a thread per CPU)": {"OPENBLAS_NUM_THREADS": str(cpu_count())}}
 
 
 def worker(request: dict) -> dict:

@@ -128,16 +128,11 @@ def run_worker(module: str, request: dict, timeout: float = 1800.0, env: dict | 
     """Run ``python -m module --worker JSON`` in a fresh process; its last stdout line is JSON.
 
     A fresh process per measurement makes ``ru_maxrss`` the peak of that one stage.
-    ``env``: changes to this process's environment for the worker (a value of None
-    removes the variable).
+    ``env``: variables added to this process's environment for the worker.
     """
-    environment = None
-    if env is not None:
-        environment = {name: value for name, value in {**os.environ, **env}.items()
-                       if value is not None}
     proc = subprocess.run([sys.executable, "-m", module, "--worker", json.dumps(request)],
                           cwd=ROOT, capture_output=True, text=True, timeout=timeout,
-                          env=environment)
+                          env=None if env is None else {**os.environ, **env})
     lines = [line for line in proc.stdout.splitlines() if line.strip()]
     if proc.returncode != 0 or not lines:
         errors = [line for line in proc.stderr.splitlines() if line.strip()]
