@@ -96,6 +96,8 @@ def test_exact_classes_weighted_by_their_counts_fit_like_the_pixels(monkeypatch,
     for a, b in zip(on_classes.history, on_pixels.history):
         assert a.mean_de == pytest.approx(b.mean_de, rel=1e-9, abs=1e-12)
         assert a.fraction_out == pytest.approx(b.fraction_out, rel=1e-9, abs=1e-12)
+        assert a.picture_change_mean == pytest.approx(b.picture_change_mean, rel=1e-9, abs=1e-12)
+        assert a.picture_change_p95 == pytest.approx(b.picture_change_p95, rel=1e-9, abs=1e-12)
 
 
 def test_fit_finishes_on_every_pixel_when_its_classes_hide_one(monkeypatch):
