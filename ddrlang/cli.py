@@ -412,8 +412,8 @@ def run(argv: list[str] | None) -> int:
 
 
 #: ddrc runs its own threads, one per CPU (docs/design.md, "Both cores"); OpenBLAS's
-#: threads on top of them wait for each other on the solver's small products (a fit
-#: 1.4x slower on two cores, ``python -m bench.bench_first_fit``).  A user's own
+#: threads on top of them wait for each other on the solver's small products (the
+#: first fit 1.5x slower on two cores, ``python -m bench.bench_first_fit``).  A user's own
 #: setting wins; it must be made before numpy is first imported.
 BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1"}
 
