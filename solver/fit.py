@@ -66,28 +66,35 @@ class FitResult:
 class Recorder:
     """Appends an ``IterationRecord`` per iteration and calls the callback.
 
-    The method's states have the rows of ``problem`` (pixel classes while
-    fitting, every pixel at the start and at the end); ``offset`` numbers the
-    iterations of a second run after those of the first.  Picture change is
-    measured on a fixed sample of rows (``report.CHANGE_SAMPLE``); ``fit``
-    re-measures the last record after quantizing.
+    The method's states have the rows of the problem given to ``use`` (pixel
+    classes while fitting, every pixel at the start and at the end); ``offset``
+    numbers the iterations of a second run after those of the first.  Picture
+    change is measured on a fixed sample of rows (``report.CHANGE_SAMPLE``);
+    ``fit`` re-measures the last record on every pixel after quantizing.
     """
 
-    def __init__(self, problem, device, tolerance: float, start: float,
+    def __init__(self, pixels, device, tolerance: float, start: float,
                  callback: Callable | None):
-        self.problem, self.device, self.tolerance = problem, device, tolerance
+        self.device, self.tolerance = device, tolerance
         self.start, self.callback = start, callback
         self.offset = 0
         self.history: list[IterationRecord] = []
-        self._changes: dict[int, tuple] = {}
+        self.pixels, self.pixel_change = pixels, PictureChange(device, pixels.x0)
+        self.use(pixels)
 
-    def make(self, iteration: int, state: GamutState, step: float, problem=None) -> IterationRecord:
-        problem = self.problem if problem is None else problem
-        if id(problem) not in self._changes:  # the problem is kept so that its id stays its own
-            self._changes[id(problem)] = (problem, PictureChange(self.device, problem.x0,
-                                                                 problem.counts))
+    def use(self, problem) -> None:
+        """The states recorded from now on have ``problem``'s rows."""
+        self.problem = problem
+        self.change = (self.pixel_change if problem is self.pixels
+                       else PictureChange(self.device, problem.x0, problem.counts))
+
+    def make(self, iteration: int, state: GamutState, step: float,
+             of_pixels: bool = False) -> IterationRecord:
+        """The record of ``state``: of the current problem's rows, or of every pixel."""
+        problem, change = (self.pixels, self.pixel_change) if of_pixels else (self.problem,
+                                                                               self.change)
         summary = state.summary(self.tolerance, problem.counts)
-        change_mean, change_p95 = self._changes[id(problem)][1](state.x)
+        change_mean, change_p95 = change(state.x)
         return IterationRecord(
             iteration=iteration, seconds=time.perf_counter() - self.start,
             max_de=summary.max_de, mean_de=summary.mean_de, fraction_out=summary.fraction_out,
@@ -146,7 +153,8 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
         values = pixels.values(z)
         if recorder.history:
             last = recorder.history[-1]
-            recorder.history[-1] = recorder.make(last.iteration, final_state, last.step, pixels)
+            recorder.history[-1] = recorder.make(last.iteration, final_state, last.step,
+                                                 of_pixels=True)
         return FitResult(
             status=status, message=message, values=values,
             colors={symbols[s].name: values[s].copy() for s in pixels.columns},
@@ -167,7 +175,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     def run(problem, z, problem_state, iterations):
         """The method on ``problem``'s rows from ``z``; then the values the scene will
         have and their gamut error on every pixel, computed exactly."""
-        recorder.problem = problem
+        recorder.use(problem)
         z, last, reason = _methods()[method](
             problem, device, recorder, problem_state, tolerance=tolerance, max_iter=iterations,
             target=target, counted=problem.reach, start=z, **options)
