@@ -418,9 +418,14 @@ def run(argv: list[str] | None) -> int:
 BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1"}
 
 
-def main(argv: list[str] | None = None) -> int:
+def use_blas_threads() -> None:
+    """Give this process ``BLAS_THREADS`` where the user has not set them."""
     for name, value in BLAS_THREADS.items():
         os.environ.setdefault(name, value)
+
+
+def main(argv: list[str] | None = None) -> int:
+    use_blas_threads()
     try:
         return run(argv)
     except DdrError as err:
