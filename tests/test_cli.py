@@ -137,13 +137,18 @@ def test_list_devices_names_every_device(capsys):
     assert listed == ["srgb", "p3", "adobergb", "rec2020", "crt", "printer"]
 
 
+def last_line_printed_by(probe: str, *args) -> str:
+    """The last line a fresh ``python -c probe args...`` prints (it must exit 0)."""
+    out = subprocess.run([sys.executable, "-c", probe, *map(str, args)], capture_output=True,
+                         text=True, cwd=ROOT, check=True).stdout
+    return out.strip().splitlines()[-1]
+
+
 def test_list_devices_imports_nothing_heavy():
     probe = ("import sys; from ddrlang.cli import main; main(['--list-devices']); "
              "heavy = {'colour', 'scipy', 'OpenImageIO', 'matplotlib', 'lark', 'renderer'}; "
              "print(sorted(heavy & {m.split('.')[0] for m in sys.modules}))")
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
-                         cwd=ROOT, check=True).stdout
-    assert out.strip().splitlines()[-1] == "[]"
+    assert last_line_printed_by(probe) == "[]"
 
 
 def test_a_bad_scene_is_reported_before_anything_heavy_is_imported(tmp_path):
@@ -152,9 +157,7 @@ def test_a_bad_scene_is_reported_before_anything_heavy_is_imported(tmp_path):
     probe = ("import sys; from ddrlang.cli import main; main([sys.argv[1], '-o', sys.argv[2]]); "
              "heavy = {'colour', 'scipy', 'OpenImageIO', 'matplotlib', 'renderer', 'solver'}; "
              "print(sorted(heavy & {m.split('.')[0] for m in sys.modules}))")
-    out = subprocess.run([sys.executable, "-c", probe, str(bad), str(tmp_path / "o.ddr")],
-                         capture_output=True, text=True, cwd=ROOT).stdout
-    assert out.strip().splitlines()[-1] == "[]"
+    assert last_line_printed_by(probe, bad, tmp_path / "o.ddr") == "[]"
 
 
 def test_the_command_sets_openblas_to_one_thread_before_numpy_loads():
@@ -163,10 +166,8 @@ def test_the_command_sets_openblas_to_one_thread_before_numpy_loads():
              "ddrlang.cli.main(['--list-devices']); import numpy; "
              "print(loaded_early, os.environ['OPENBLAS_NUM_THREADS'], "
              "len(os.listdir('/proc/self/task')) if os.path.isdir('/proc/self/task') else 1)")
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
-                         cwd=ROOT, check=True).stdout
     # numpy loads after main has set the variable, so OpenBLAS starts no threads of its own
-    assert out.strip().splitlines()[-1] == "False 1 1"
+    assert last_line_printed_by(probe) == "False 1 1"
 
 
 def test_a_users_own_openblas_setting_is_kept(monkeypatch):
