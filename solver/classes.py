@@ -19,36 +19,20 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from solver.gram import RowPatterns
 
 #: Contribution agreement (linear working-space units) within which pixels share a
 #: class: 1e-4 is 0.1 ΔE00 even next to black, a fifth of the default tolerance.
 RESOLUTION = 1e-4
 
-#: Odd multipliers for hashing a quantised row to one int64 (wrapping arithmetic).
-_HASH = np.random.default_rng(20261215).integers(1, 2 ** 62, 64, dtype=np.int64) | 1
+#: Seed of the per-column hash multipliers (fixed: the classes' numbering is reproducible).
+_HASH_SEED = 20261215
 
 
-def _classes_of(codes: np.ndarray):
-    """(inverse, counts) of the distinct integer rows of ``codes`` (n, k): each row's
-    class, numbered in the order of the rows' hashes, and the classes' sizes.
-
-    One int64 hash per row, grouped by numpy's hash table; if two different rows
-    share a hash (checked, so a collision cannot merge them) the exact, slower
-    ``np.unique(axis=0)`` decides.
-    """
-    with np.errstate(over="ignore"):
-        hashes = codes @ np.resize(_HASH, codes.shape[1])
-    distinct, inverse = np.unique(hashes, return_inverse=True, sorted=False)
-    rank = np.empty(len(distinct), dtype=np.int64)
-    rank[np.argsort(distinct)] = np.arange(len(distinct))  # numbering independent of the table
-    inverse = rank[inverse.ravel()]
-    member = np.empty(len(distinct), dtype=np.int64)
-    member[inverse] = np.arange(len(codes))  # one row of each class
-    if not np.array_equal(codes[member][inverse], codes):
-        _, inverse = np.unique(codes, axis=0, return_inverse=True)
-        inverse = inverse.ravel()
-    return inverse, np.bincount(inverse)
+def _column_hashes(n_columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """Two odd int64 multipliers per column: one for its code, one for its presence."""
+    rng = np.random.default_rng(_HASH_SEED)
+    return (rng.integers(1, 2 ** 62, n_columns, dtype=np.int64) | 1,
+            rng.integers(1, 2 ** 62, n_columns, dtype=np.int64) | 1)
 
 
 @dataclass
@@ -58,46 +42,76 @@ class PixelClasses:
     of_pixel: np.ndarray  # (N,) int: the class of every pixel
 
 
-def pixel_classes(patterns: RowPatterns, scale: np.ndarray, resolution: float = RESOLUTION,
+def pixel_classes(A: sp.csr_matrix, scale: np.ndarray, resolution: float = RESOLUTION,
                   limit: float = np.inf) -> PixelClasses | None:
-    """The classes of the rows grouped in ``patterns``, or None as soon as there
-    are more than ``limit`` of them.
+    """The classes of the rows of ``A`` (N, K), or None if there are more than ``limit``.
 
-    ``scale`` (K,) is each column's magnitude (the rows are compared as
-    ``A[p, k] * scale[k]``).  Rows are classed within their sparsity pattern;
-    rows of rare patterns stay classes of one, and the rows without coefficients
-    are one class.
+    ``scale`` (K,) is each column's magnitude: rows are compared as
+    ``A[p, k] * scale[k]`` rounded to multiples of ``resolution``, and two rows
+    share a class when they have the same columns and the same rounded values.
+    The rows without coefficients are one class.  Classes are numbered in the
+    order of their rows' hashes.
     """
-    rows, columns, values, counts = [], [], [], []
-    of_pixel = np.full(patterns.shape[0], -1, dtype=np.int64)
-    n_rest = patterns.rest.shape[0]  # rows of rare patterns: one class each, placed last
-    n_classes = 0
-    for members, pattern, dense in patterns.groups:
-        codes = np.rint(dense * (scale[pattern] / resolution)).astype(np.int64)
-        inverse, sizes = _classes_of(codes)
-        if n_rest + n_classes + len(sizes) > limit:
-            return None
-        sums = np.zeros((len(sizes), len(pattern)))
-        for j in range(len(pattern)):
-            sums[:, j] = np.bincount(inverse, weights=dense[:, j], minlength=len(sizes))
-        rows.append(np.repeat(np.arange(n_classes, n_classes + len(sizes)), len(pattern)))
-        columns.append(np.tile(pattern, len(sizes)))
-        values.append((sums / sizes[:, None]).ravel())
-        counts.append(sizes.astype(np.float64))
-        of_pixel[members] = inverse + n_classes
-        n_classes += len(sizes)
-    rest = patterns.rest.tocoo()
-    rows.append(rest.row + n_classes)
-    columns.append(rest.col)
-    values.append(rest.data)
-    counts.append(np.ones(n_rest))
-    of_pixel[patterns.rest_rows] = np.arange(n_classes, n_classes + n_rest)
-    n_classes += n_rest
-    empty = of_pixel < 0
-    if empty.any():  # pixels no colour reaches (all coefficients 0): one class of zero rows
-        counts.append(np.array([float(np.count_nonzero(empty))]))
-        of_pixel[empty] = n_classes
-        n_classes += 1
-    A = sp.csr_matrix((np.concatenate(values), (np.concatenate(rows), np.concatenate(columns))),
-                      shape=(n_classes, patterns.shape[1]))
-    return PixelClasses(A=A, counts=np.concatenate(counts), of_pixel=of_pixel)
+    A = sp.csr_matrix(A, dtype=np.float64)
+    if not A.has_canonical_format:
+        A = A.copy()
+        A.sum_duplicates()
+    n_rows = A.shape[0]
+    lengths = np.diff(A.indptr)
+    codes = np.rint(A.data * (scale[A.indices] / resolution)).astype(np.int64)
+    of_code, of_column = _column_hashes(A.shape[1])
+    with np.errstate(over="ignore"):  # wrapping int64 arithmetic is the hash
+        entry = codes * of_code[A.indices] + of_column[A.indices]
+        sums = np.concatenate(([0], np.cumsum(entry)))
+        hashes = sums[A.indptr[1:]] - sums[A.indptr[:-1]]
+    distinct, of_pixel = _grouped(hashes)
+    if len(distinct) > limit:
+        return None
+    # one member row of each class; every entry's position in its row, and the
+    # same position in its class's member row
+    exemplar = np.empty(len(distinct), dtype=np.int64)
+    exemplar[of_pixel] = np.arange(n_rows)
+    representative = exemplar[of_pixel]
+    in_row = np.arange(A.nnz) - np.repeat(A.indptr[:-1], lengths)
+    target = np.repeat(A.indptr[representative], lengths) + in_row
+    if not (np.array_equal(lengths[representative], lengths)
+            and np.array_equal(A.indices[target], A.indices)
+            and np.array_equal(codes[target], codes)):
+        # two different rows share a hash: group them exactly (slow, and never seen)
+        return _exact_classes(A, codes, limit)
+    counts = np.bincount(of_pixel, minlength=len(distinct)).astype(np.float64)
+    totals = np.bincount(target, weights=A.data, minlength=A.nnz)
+    row_lengths = lengths[exemplar]
+    indptr = np.concatenate(([0], np.cumsum(row_lengths)))
+    source = np.repeat(A.indptr[exemplar], row_lengths) + (np.arange(indptr[-1])
+                                                         - np.repeat(indptr[:-1], row_lengths))
+    means = sp.csr_matrix((totals[source] / np.repeat(counts, row_lengths), A.indices[source],
+                           indptr), shape=(len(distinct), A.shape[1]))
+    return PixelClasses(A=means, counts=counts, of_pixel=of_pixel)
+
+
+def _grouped(hashes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(hashes, return_inverse=True)``, sorting only the first of each run
+    of equal neighbours: image rows repeat a class pixel after pixel, so this sorts
+    2-3x fewer keys."""
+    if not len(hashes):
+        return hashes, np.zeros(0, dtype=np.int64)
+    start = np.flatnonzero(np.concatenate(([True], hashes[1:] != hashes[:-1])))
+    distinct, inverse = np.unique(hashes[start], return_inverse=True)
+    return distinct, np.repeat(inverse.ravel(), np.diff(np.append(start, len(hashes))))
+
+
+def _exact_classes(A: sp.csr_matrix, codes: np.ndarray, limit: float) -> PixelClasses | None:
+    """``pixel_classes`` without hashing: rows keyed by their bytes."""
+    keys = [(A.indices[a:b].tobytes(), codes[a:b].tobytes())
+            for a, b in zip(A.indptr[:-1], A.indptr[1:])]
+    number: dict = {}
+    of_pixel = np.array([number.setdefault(key, len(number)) for key in keys], dtype=np.int64)
+    if len(number) > limit:
+        return None
+    counts = np.bincount(of_pixel, minlength=len(number)).astype(np.float64)
+    members = sp.csr_matrix((np.ones(len(of_pixel)), (of_pixel, np.arange(len(of_pixel)))),
+                            shape=(len(number), A.shape[0]))
+    means = sp.csr_matrix(sp.diags(1.0 / counts) @ (members @ A))
+    means.sort_indices()
+    return PixelClasses(A=means, counts=counts, of_pixel=of_pixel)

@@ -51,7 +51,6 @@ class Problem:
     """One scene's pixels on one device, as a function of its variable colours."""
 
     A: sp.csr_matrix  # (N, M) pixel coefficients
-    patterns: RowPatterns  # rows of A grouped for fast Gram matrices
     exponents: np.ndarray  # (M, S) monomial exponents
     values0: np.ndarray  # (S, 3) render-time column values
     columns: np.ndarray  # (V,) the columns that move
@@ -84,7 +83,7 @@ class Problem:
         A = sp.csr_matrix(expressions.coefficients, dtype=np.float64)
         exponents = monomial_exponents(expressions.monomials, len(symbols))
         names = [column_label(symbol, values0[s]) for s, symbol in enumerate(symbols)]
-        problem = cls(A=A, patterns=RowPatterns(A), exponents=exponents, values0=values0,
+        problem = cls(A=A, exponents=exponents, values0=values0,
                       columns=columns, names=[names[s] for s in columns], lower=lower,
                       upper=upper, weights=np.array([symbols[s].weight for s in columns],
                                                     dtype=np.float64),
@@ -103,14 +102,19 @@ class Problem:
         the problem itself when the classes are not ``min_reduction`` times fewer
         than its rows (then they would cost more than they save)."""
         scale = np.maximum(np.abs(self.monomial_values(self.values0)).max(axis=1), 1.0)
-        classes = pixel_classes(self.patterns, scale, resolution,
-                                limit=self.pixel_count / min_reduction)
+        classes = pixel_classes(self.A, scale, resolution, limit=self.pixel_count / min_reduction)
         if classes is None:
             return self
-        merged = replace(self, A=classes.A, patterns=RowPatterns(classes.A), counts=classes.counts,
+        merged = replace(self, A=classes.A, counts=classes.counts,
                          x0=np.zeros((classes.A.shape[0], 3)))
         merged.x0 = merged.pixels(merged.z0)
         return merged
+
+    @cached_property
+    def patterns(self) -> RowPatterns:
+        """The rows of A grouped for fast Gram matrices, built when a Gram matrix is
+        first needed (a fit on pixel classes never needs the pixels' own)."""
+        return RowPatterns(self.A)
 
     # -- unknowns -----------------------------------------------------------
 

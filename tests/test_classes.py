@@ -43,14 +43,14 @@ def repeated_case():
 
 def test_every_pixel_is_within_the_resolution_of_its_class(saturated):
     scale = contribution_scale(saturated)
-    found = pixel_classes(saturated.patterns, scale)
+    found = pixel_classes(saturated.A, scale)
     members = saturated.A.toarray() * scale
     representatives = found.A.toarray()[found.of_pixel] * scale
     assert np.abs(members - representatives).max() <= RESOLUTION
 
 
 def test_classes_account_for_every_pixel_once(saturated):
-    found = pixel_classes(saturated.patterns, contribution_scale(saturated))
+    found = pixel_classes(saturated.A, contribution_scale(saturated))
     assert found.counts.sum() == saturated.pixel_count
     assert np.array_equal(np.bincount(found.of_pixel, minlength=len(found.counts)), found.counts)
     assert found.A.shape[0] < saturated.pixel_count / 4  # the point of them
@@ -59,16 +59,17 @@ def test_classes_account_for_every_pixel_once(saturated):
 def test_identical_rows_form_one_class_and_pixels_no_colour_reaches_another():
     expressions, scene = repeated_case()
     problem = Problem.build(expressions, scene, get("srgb"))
-    found = pixel_classes(problem.patterns, contribution_scale(problem), resolution=1e-12)
+    found = pixel_classes(problem.A, contribution_scale(problem), resolution=1e-12)
     assert len(found.counts) == 48 + 61 + 1  # the two ramps' values, and the black pixels
     assert found.counts[found.of_pixel[-1]] == 64 * 48 - 3000
 
 
 def test_a_hash_collision_cannot_merge_different_rows(saturated, monkeypatch):
     scale = contribution_scale(saturated)
-    honest = pixel_classes(saturated.patterns, scale)
-    monkeypatch.setattr(classes, "_HASH", np.ones(64, dtype=np.int64))  # hash = sum of codes
-    colliding = pixel_classes(saturated.patterns, scale)
+    honest = pixel_classes(saturated.A, scale)
+    ones = lambda n: (np.ones(n, dtype=np.int64), np.zeros(n, dtype=np.int64))
+    monkeypatch.setattr(classes, "_column_hashes", ones)  # hash = sum of codes
+    colliding = pixel_classes(saturated.A, scale)
     # the same partition of the pixels (the classes may be numbered differently)
     pairs = np.unique(np.stack([honest.of_pixel, colliding.of_pixel]), axis=1)
     assert pairs.shape[1] == len(honest.counts) == len(colliding.counts)
