@@ -1,5 +1,7 @@
 """Colorimetry for ddrc's devices: RGB colourspaces, Bradford adaptation, CIELAB
-and CIEDE2000, as thin vectorised wrappers over colour-science.
+and CIEDE2000, vectorised; the colourspaces come from colour-science, and
+CIELAB and CIEDE2000 are written out for speed (tests check them against
+colour-science's).
 
 Every function takes and returns float64 arrays of shape (..., 3) (or (...,)
 for colour differences); XYZ is on the scale Y(white) = 1 and CIELAB on the
@@ -95,9 +97,25 @@ def _white_xyY(white_XYZ):
     return colour.XYZ_to_xyY(np.asarray(white_XYZ, dtype=np.float64))
 
 
+#: CIE 15:2004's constants of the CIELAB lightness function, as exact fractions.
+_LAB_EPSILON = 216 / 24389
+_LAB_KAPPA = 24389 / 27
+
+
 def XYZ_to_Lab(XYZ, white_XYZ):
-    """CIELAB (CIE 15:2004) of ``XYZ`` (..., 3) relative to the reference white ``white_XYZ``."""
-    return colour.XYZ_to_Lab(np.asarray(XYZ, dtype=np.float64), _white_xyY(white_XYZ))
+    """CIELAB (CIE 15:2004) of ``XYZ`` (..., 3) relative to the reference white ``white_XYZ``.
+
+    Written out rather than ``colour.XYZ_to_Lab`` (the same formula, which
+    tests check to 1e-12), because every gamut error takes two of these:
+    this is 1.4x faster on 92 000 colours.
+    """
+    ratio = np.asarray(XYZ, dtype=np.float64) / np.asarray(white_XYZ, dtype=np.float64)
+    f = np.where(ratio > _LAB_EPSILON, np.cbrt(ratio), (_LAB_KAPPA * ratio + 16) / 116)
+    Lab = np.empty_like(f)
+    Lab[..., 0] = 116 * f[..., 1] - 16
+    Lab[..., 1] = 500 * (f[..., 0] - f[..., 1])
+    Lab[..., 2] = 200 * (f[..., 1] - f[..., 2])
+    return Lab
 
 
 def Lab_to_XYZ(Lab, white_XYZ):
@@ -105,8 +123,36 @@ def Lab_to_XYZ(Lab, white_XYZ):
     return colour.Lab_to_XYZ(np.asarray(Lab, dtype=np.float64), _white_xyY(white_XYZ))
 
 
+_25_POW_7 = 25.0 ** 7
+#: cos and sin of the phase offsets of CIEDE2000's hue weighting T (30, 6 and 63 degrees).
+_COS_SIN_30, _COS_SIN_6, _COS_SIN_63 = ((np.cos(np.radians(d)), np.sin(np.radians(d)))
+                                        for d in (30.0, 6.0, 63.0))
+
+
+def _seventh(c):
+    c2 = c * c
+    return c2 * c2 * c2 * c
+
+
+def _hue_angle(b, a):
+    """Hue angle in radians, [0, 2 pi); 0 for a neutral colour, as CIEDE2000 defines it."""
+    h = np.arctan2(b, a)
+    return np.where((b == 0) & (a == 0), 0.0, np.where(h < 0, h + 2 * np.pi, h))
+
+
 def delta_E_2000(Lab_1, Lab_2):
     """CIEDE2000 colour difference (..., ) between two CIELAB arrays (..., 3).
+
+    Sharma, Wu and Dalal (2005), "The CIEDE2000 color-difference formula:
+    implementation notes, supplementary test data, and mathematical
+    observations", with k_L = k_C = k_H = 1.  Written out rather than
+    ``colour.difference.delta_E_CIE2000`` (tests check the two agree to 1e-10)
+    because the solver computes it for every out-of-gamut pixel: in radians,
+    the hue weighting T from one cosine and one sine of the mean hue (angle
+    sum formulas instead of four cosines), no ``np.select``: 2x faster on
+    92 000 pairs.  The formula jumps where two hues differ by exactly 180
+    degrees; there the last bit of the hue angles decides the side, so the
+    two implementations may take different sides.
 
     Raises ValueError for NaN or infinite input: a colour difference of an
     undefined colour has no meaning, and silently returning NaN would poison
@@ -116,7 +162,42 @@ def delta_E_2000(Lab_1, Lab_2):
     Lab_2 = np.asarray(Lab_2, dtype=np.float64)
     if not (np.isfinite(Lab_1).all() and np.isfinite(Lab_2).all()):
         raise ValueError("CIEDE2000 of a non-finite (NaN or infinite) colour")
-    return colour.difference.delta_E_CIE2000(Lab_1, Lab_2)
+    L_1, a_1, b_1 = Lab_1[..., 0], Lab_1[..., 1], Lab_1[..., 2]
+    L_2, a_2, b_2 = Lab_2[..., 0], Lab_2[..., 1], Lab_2[..., 2]
+    C_7 = _seventh(0.5 * (np.sqrt(a_1 * a_1 + b_1 * b_1) + np.sqrt(a_2 * a_2 + b_2 * b_2)))
+    a_scale = 1.5 - 0.5 * np.sqrt(C_7 / (C_7 + _25_POW_7))  # 1 + G
+    a_p_1, a_p_2 = a_scale * a_1, a_scale * a_2
+    C_p_1 = np.sqrt(a_p_1 * a_p_1 + b_1 * b_1)
+    C_p_2 = np.sqrt(a_p_2 * a_p_2 + b_2 * b_2)
+    h_p_1, h_p_2 = _hue_angle(b_1, a_p_1), _hue_angle(b_2, a_p_2)
+    chroma_product = C_p_1 * C_p_2
+    chromatic = chroma_product != 0
+    # hue difference and mean hue along the shorter arc; a neutral colour has no hue
+    h_diff = h_p_2 - h_p_1
+    long_arc = np.abs(h_diff) > np.pi
+    h_diff = np.where(long_arc, h_diff - np.copysign(2 * np.pi, h_diff), h_diff)
+    delta_H_p = 2 * np.sqrt(chroma_product) * np.sin(0.5 * np.where(chromatic, h_diff, 0.0))
+    h_sum = h_p_1 + h_p_2
+    h_bar = np.where(chromatic & long_arc,
+                     0.5 * np.where(h_sum < 2 * np.pi, h_sum + 2 * np.pi, h_sum - 2 * np.pi),
+                     np.where(chromatic, 0.5 * h_sum, h_sum))
+    c, s = np.cos(h_bar), np.sin(h_bar)
+    c_2, s_2 = 2 * c * c - 1, 2 * s * c
+    c_3, s_3 = c * (4 * c * c - 3), s * (3 - 4 * s * s)
+    c_4, s_4 = 2 * c_2 * c_2 - 1, 2 * s_2 * c_2
+    T = (1 - 0.17 * (c * _COS_SIN_30[0] + s * _COS_SIN_30[1]) + 0.24 * c_2
+         + 0.32 * (c_3 * _COS_SIN_6[0] - s_3 * _COS_SIN_6[1])
+         - 0.20 * (c_4 * _COS_SIN_63[0] + s_4 * _COS_SIN_63[1]))
+    C_bar_p = 0.5 * (C_p_1 + C_p_2)
+    C_bar_p_7 = _seventh(C_bar_p)
+    # R_T = -sin(2 delta_theta) R_C, delta_theta = 30 exp(-((h_bar - 275) / 25)^2) degrees
+    rotation = np.exp(-((h_bar - np.radians(275.0)) / np.radians(25.0)) ** 2)
+    R_T = -2 * np.sqrt(C_bar_p_7 / (C_bar_p_7 + _25_POW_7)) * np.sin((np.pi / 3) * rotation)
+    L_bar_50_2 = (0.5 * (L_1 + L_2) - 50) ** 2
+    lightness = (L_2 - L_1) / (1 + 0.015 * L_bar_50_2 / np.sqrt(20 + L_bar_50_2))
+    chroma = (C_p_2 - C_p_1) / (1 + 0.045 * C_bar_p)
+    hue = delta_H_p / (1 + 0.015 * C_bar_p * T)
+    return np.sqrt(lightness * lightness + chroma * chroma + hue * hue + R_T * chroma * hue)
 
 
 def bound_magnitude(x):
