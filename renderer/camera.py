@@ -34,8 +34,9 @@ def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int =
     x0 = (i.ravel()[:, None] + offsets[None, :, 0]) / width - 0.5
     y0 = 0.5 - (j.ravel()[:, None] + offsets[None, :, 1]) / height
     x0, y0 = x0.ravel(), y0.ravel()
-    direction = (camera.direction[None, :] + x0[:, None] * camera.right[None, :]
-                 + y0[:, None] * camera.up[None, :])
+    direction = np.multiply.outer(x0, camera.right)
+    direction += np.multiply.outer(y0, camera.up)
+    direction += camera.direction
     direction = normalize(direction)
     origin = np.broadcast_to(camera.location, direction.shape).copy()
     pixel = np.repeat((j * width + i).ravel(), aa * aa)

@@ -43,8 +43,8 @@ def light_rays(light: Light, point: np.ndarray) -> LightRays:
     return LightRays(direction, distance, fade)
 
 
-def unshadowed(shapes, point: np.ndarray, rays: LightRays, stats=None) -> np.ndarray:
-    """Bool ``(n,)``: True where no shape blocks the segment from ``point`` to the light.
+def unshadowed(shapes, light: Light, point: np.ndarray, rays: LightRays, stats=None) -> np.ndarray:
+    """Bool ``(n,)``: True where no shape blocks the segment from ``point`` to ``light``.
 
     Each shape is tested only against the rays still unblocked; ``stats`` (a
     dict, optional) counts the shadow rays traced.
@@ -54,10 +54,11 @@ def unshadowed(shapes, point: np.ndarray, rays: LightRays, stats=None) -> np.nda
         stats["shadow_rays"] = stats.get("shadow_rays", 0) + len(point)
     open_rays = np.arange(len(point))
     origin, direction, reach = point, rays.direction, rays.distance - SHADOW_TOLERANCE
+    through = np.asarray(light.position, dtype=np.float64)  # every shadow ray ends there
     for shape in shapes:
         if open_rays.size == 0:
             break
-        t, _ = shape.intersect(origin, direction, SHADOW_TOLERANCE)
+        t, _ = shape.intersect(origin, direction, SHADOW_TOLERANCE, through)
         blocked = t < reach
         if blocked.any():  # keep testing only the rays still open
             visible[open_rays[blocked]] = False

@@ -167,6 +167,7 @@ class Tracer:
 
     def __init__(self, scene: Scene):
         self.shapes = [make_shape(obj) for obj in scene.objects]
+        self.camera_location = np.asarray(scene.camera.location, dtype=np.float64)
         self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
         self.lights = list(scene.lights)
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
@@ -216,14 +217,15 @@ class Tracer:
         return index
 
     # -- tracing ---------------------------------------------------------------
-    def nearest_hit(self, origin, direction):
-        """Nearest object along each ray: (t, object index or -1, part)."""
+    def nearest_hit(self, origin, direction, through=None):
+        """Nearest object along each ray: (t, object index or -1, part).  ``through``:
+        a point on every ray's line, if there is one (``shapes``' interface)."""
         n = len(origin)
         best = np.full(n, np.inf)
         obj = np.full(n, -1, dtype=np.int64)
         part = np.zeros(n, dtype=np.int8)
         for k, shape in enumerate(self.shapes):
-            t, p = shape.intersect(origin, direction, MIN_ISECT_DEPTH)
+            t, p = shape.intersect(origin, direction, MIN_ISECT_DEPTH, through)
             closer = t < best
             best[closer] = t[closer]
             obj[closer] = k
@@ -236,7 +238,8 @@ class Tracer:
         self.stats["camera_rays"] += len(rays)
         level = 1
         while len(rays):
-            t, obj, part = self.nearest_hit(rays.origin, rays.direction)
+            t, obj, part = self.nearest_hit(rays.origin, rays.direction,
+                                            self.camera_location if level == 1 else None)
             missed = obj < 0
             if self.background and missed.any():
                 self._emit_grouped(sink, rays, np.flatnonzero(missed), obj,
@@ -253,7 +256,7 @@ class Tracer:
         origin, direction = rays.origin[hit], rays.direction[hit]
         point = origin + t[:, None] * direction
         normal = np.empty_like(point)
-        for k in np.unique(obj):
+        for k in np.flatnonzero(np.bincount(obj, minlength=len(self.shapes))):
             mine = obj == k
             normal[mine] = self.shapes[k].normal(point[mine], part[mine])
         facing_away = dot(normal, direction) > 0.0
@@ -274,15 +277,19 @@ class Tracer:
             return []
         terms = []
         reflected = None
+        lit = np.flatnonzero(lit_objects)
+        if len(lit) < len(obj):
+            lit_point, lit_normal = point[lit], normal[lit]
+        else:  # no copies when every object is lit
+            lit_point, lit_normal = point, normal
         for index, light in enumerate(self.lights):
-            sel = np.flatnonzero(lit_objects)
-            rays = light_rays(light, point[sel])
-            cos = dot(normal[sel], rays.direction)
+            rays = light_rays(light, lit_point)
+            cos = dot(lit_normal, rays.direction)
             facing = cos >= EPSILON
-            sel, cos = sel[facing], cos[facing]
+            sel, cos = lit[facing], cos[facing]
             rays = _subset(rays, facing)
             if not light.shadowless:
-                visible = unshadowed(self.shapes, point[sel], rays, self.stats)
+                visible = unshadowed(self.shapes, light, point[sel], rays, self.stats)
                 sel, cos = sel[visible], cos[visible]
                 rays = _subset(rays, visible)
             if sel.size == 0:

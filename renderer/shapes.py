@@ -2,11 +2,14 @@
 
 Every shape has the same small interface (pbrt style):
 
-- ``intersect(origin, direction, t_min) -> (t, part)``: for ``n`` rays
-  (``(n,3)`` world origins, unit world directions) the nearest hit distance
-  ``t > t_min`` along the world ray (``inf`` for a miss) and, for shapes with
-  several parts (box faces, cylinder side/caps), which part was hit
-  (``None`` for one-part shapes);
+- ``intersect(origin, direction, t_min, through=None) -> (t, part)``: for
+  ``n`` rays (``(n,3)`` world origins, unit world directions) the nearest hit
+  distance ``t > t_min`` along the world ray (``inf`` for a miss) and, for
+  shapes with several parts (box faces, cylinder side/caps), which part was
+  hit (``None`` for one-part shapes).  ``through``, if given, is a point on
+  every ray's line (the camera for camera rays, the light for shadow rays):
+  a bounded shape then culls the rays with one matrix-vector product, and
+  the others ignore it;
 - ``normal(point, part) -> (n,3)``: the unit world normal at world hit points,
   not yet flipped towards the viewer (the tracer flips it so that N.D <= 0).
 
@@ -84,7 +87,7 @@ class SphereShape(Transformed):
             self.center = linear @ sphere.center + to_world[:3, 3]
             self.radius = float(sphere.radius) * float(np.sqrt(scale2))
 
-    def intersect(self, origin, direction, t_min):
+    def intersect(self, origin, direction, t_min, through=None):
         if self.ellipsoid:
             origin, direction = self._ray_to_object(origin, direction)
             length = norm(direction)
@@ -122,7 +125,7 @@ class PlaneShape:
         self.normal_vector = normal / np.linalg.norm(normal)
         self.distance = float(self.normal_vector @ point)
 
-    def intersect(self, origin, direction, t_min):
+    def intersect(self, origin, direction, t_min, through=None):
         n_dot_d = direction @ self.normal_vector
         n_dot_o = origin @ self.normal_vector
         parallel = np.abs(n_dot_d) < EPSILON
@@ -154,7 +157,7 @@ class BoxShape(Transformed):
         self.lower = np.minimum(box.corner1, box.corner2).astype(np.float64)
         self.upper = np.maximum(box.corner1, box.corner2).astype(np.float64)
 
-    def intersect(self, origin, direction, t_min):
+    def intersect(self, origin, direction, t_min, through=None):
         p, d = self._ray_to_object(origin, direction)
         n = len(p)
         t_near, t_far = np.zeros(n), np.full(n, np.inf)
@@ -230,7 +233,7 @@ class CylinderShape(Transformed):
         self._set_transform(to_world @ _cylinder_frame(cylinder))
         self.closed = not cylinder.open
 
-    def intersect(self, origin, direction, t_min):
+    def intersect(self, origin, direction, t_min, through=None):
         p, d = self._ray_to_object(origin, direction)
         length = norm(d)
         d = d / length[:, None]
@@ -299,7 +302,7 @@ class TriangleShape:
             p1, p2 = p2, p1
         self.edges = [(p2, p1), (p3, p2), (p1, p3)]
 
-    def intersect(self, origin, direction, t_min):
+    def intersect(self, origin, direction, t_min, through=None):
         n_dot_d = direction @ self.normal_vector
         parallel = np.abs(n_dot_d) < EPSILON
         depth = -(self.distance + origin @ self.normal_vector) / np.where(parallel, 1.0, n_dot_d)
@@ -336,14 +339,20 @@ class Bounded:
         self.centre = centre
         self.radius2 = (radius * (1.0 + 1e-9) + 1e-9) ** 2
 
-    def candidates(self, origin, direction, t_min):
+    def candidates(self, origin, direction, through=None):
+        """(n,) bool: the rays whose line passes within the bounding sphere and
+        which do not start beyond it (only tested without ``through``)."""
+        if through is not None:
+            to_centre = self.centre - through
+            along = direction @ to_centre
+            return to_centre @ to_centre - along * along <= self.radius2
         to_centre = self.centre[None, :] - origin
         along = dot(to_centre, direction)
         miss2 = dot(to_centre, to_centre) - along ** 2
         return (miss2 <= self.radius2) & (along * np.abs(along) > -self.radius2)
 
-    def intersect(self, origin, direction, t_min):
-        near = self.candidates(origin, direction, t_min)
+    def intersect(self, origin, direction, t_min, through=None):
+        near = self.candidates(origin, direction, through)
         count = int(near.sum())
         if count > self.DENSE * len(origin):
             return self.shape.intersect(origin, direction, t_min)
