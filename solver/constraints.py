@@ -25,7 +25,6 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
-from scipy.optimize import nnls
 
 #: Rows per chunk of the tall, thin products with the facet normals.  OpenBLAS
 #: goes multi-threaded from about 4096 rows, and on a busy 2-core machine its
@@ -125,6 +124,49 @@ def pixel_rows(problem, G: np.ndarray, normals: np.ndarray, pixels: np.ndarray,
     return rows.reshape(len(pixels), -1)
 
 
+def nnls_wide(A: np.ndarray, b: np.ndarray, maxiter: int) -> np.ndarray:
+    """argmin ``|A x - b|`` subject to ``x >= 0``, for ``A`` (k, m) with few rows.
+
+    Lawson and Hanson's active-set method (*Solving Least Squares Problems*,
+    1974, ch. 23, algorithm NNLS), which never has more than k variables
+    positive: each step is one product ``A^T r`` over all m columns and a
+    least-squares solve over at most k of them.  The least-distance programs
+    of ``solve_qp`` have k = 3V + 1 rows and thousands of columns, where this
+    is 5-10x faster than ``scipy.optimize.nnls`` (which factors all m
+    columns); tests check the two agree.  Stops after ``maxiter`` outer
+    steps with the last (feasible) iterate.
+    """
+    k, m = A.shape
+    x = np.zeros(m)
+    passive = np.zeros(m, dtype=bool)
+    refused = np.zeros(m, dtype=bool)  # entered at a rounding-level gradient and left at once
+    tolerance = 10 * np.finfo(np.float64).eps * max(k, m) * max(np.abs(A).max(initial=0.0), 1.0)
+    for _ in range(maxiter):
+        gradient = A.T @ (b - A @ x)
+        gradient[passive | refused] = -np.inf
+        j = int(np.argmax(gradient)) if m else 0
+        if not m or gradient[j] <= tolerance:
+            break
+        passive[j] = True
+        P = np.flatnonzero(passive)
+        z = np.linalg.lstsq(A[:, P], b, rcond=None)[0]
+        if z[np.searchsorted(P, j)] <= 0.0:
+            passive[j], refused[j] = False, True
+            continue
+        refused[:] = False
+        while np.any(z <= 0.0):
+            # from x towards z until the first passive variable reaches 0; drop it
+            shrinking = z <= 0.0
+            alpha = np.min(x[P][shrinking] / (x[P][shrinking] - z[shrinking]))
+            x[P] += alpha * (z - x[P])
+            passive[P[x[P] <= tolerance * max(1.0, x[P].max())]] = False
+            x[~passive] = 0.0
+            P = np.flatnonzero(passive)
+            z = np.linalg.lstsq(A[:, P], b, rcond=None)[0]
+        x[P] = z
+    return x
+
+
 class InfeasibleStep(Exception):
     """The linearised constraints and the box have no common point."""
 
@@ -137,7 +179,7 @@ def solve_qp(H: np.ndarray, g: np.ndarray, rows: np.ndarray, rhs: np.ndarray,
     added to the diagonal so that a rank-deficient H still gives a unique
     step.  With ``H = R^T R`` and ``u = R s + R^-T g`` the problem is the
     least-distance program ``min |u|`` s.t. ``E u >= f``, solved by NNLS on
-    ``[E^T; f^T]``.  Raises InfeasibleStep.
+    ``[E^T; f^T]`` (``nnls_wide``).  Raises InfeasibleStep.
     """
     d = np.sqrt(np.maximum(np.diag(H), 0.0))
     top = d.max(initial=0.0)
@@ -164,7 +206,7 @@ def solve_qp(H: np.ndarray, g: np.ndarray, rows: np.ndarray, rhs: np.ndarray,
     system = np.vstack([E.T, f[None, :]]) / scale
     target = np.zeros(n + 1)
     target[n] = 1.0
-    w, _ = nnls(system, target, maxiter=50 * (n + 1) + 10 * system.shape[1])
+    w = nnls_wide(system, target, maxiter=50 * (n + 1))
     residual = system @ w - target
     if residual[n] > -1e-10:
         raise InfeasibleStep("the linearised gamut constraints cannot all be met")

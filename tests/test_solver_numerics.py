@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from scipy.optimize import minimize
+from scipy.optimize import minimize, nnls
 
 from fit_cases import spheres_case
 from solver.colorimetry import delta_E_2000
-from solver.constraints import halfspaces, solve_qp
+from solver.constraints import halfspaces, nnls_wide, solve_qp
 from solver.devices import get
 from solver.gram import RowPatterns
 from solver.metric import lab_metric
@@ -95,6 +95,31 @@ def test_qp_step_matches_a_general_solver():
                          options={"ftol": 1e-15, "maxiter": 500}).x
     assert np.allclose(step, reference, atol=1e-6)
     assert np.all(rows @ step <= rhs + 1e-12)
+
+
+def wide_nnls_cases():
+    """(A, b): few rows, many columns, as the QP's least-distance programs have;
+    with repeated columns, scales from 1e-3 to 1e3, and exact and inexact fits."""
+    rng = np.random.default_rng(11)
+    for case in range(60):
+        k, m = int(rng.integers(2, 40)), int(rng.integers(1, 3000))
+        A = rng.normal(size=(k, m)) * [1e-3, 1.0, 1e3][case % 3]
+        if case % 4 == 0:
+            A[:, : m // 2] = A[:, [0]]
+        b = -np.abs(A).sum(axis=1) if case % 5 == 0 else rng.normal(size=k)
+        yield A, b
+    yield np.zeros((4, 10)), np.ones(4)
+    yield np.ones((3, 0)), np.ones(3)
+
+
+@pytest.mark.parametrize("A, b", list(wide_nnls_cases()))
+def test_wide_nnls_solves_what_scipy_solves(A, b):
+    x = nnls_wide(A, b, maxiter=50 * (len(b) + 1))
+    reference = nnls(A, b, maxiter=50 * (len(b) + 1) + 10 * A.shape[1])[0] if A.size else x
+    scale = np.abs(A).max(initial=1.0) * np.linalg.norm(b)
+    assert np.all(x >= 0)
+    assert np.linalg.norm(A @ x - b) <= np.linalg.norm(A @ reference - b) + 1e-12 * scale
+    assert (A.T @ (b - A @ x)).max(initial=0.0) <= 1e-12 * scale  # no column would lower it
 
 
 @pytest.mark.parametrize("device_name", ["srgb", "p3", "printer"])
