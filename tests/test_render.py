@@ -249,6 +249,29 @@ def test_a_ray_leaving_a_surface_does_not_hit_it_again(shape):
     assert t[0] == pytest.approx(2.0)  # going in, it finds the far side
 
 
+@pytest.mark.parametrize("shape", [Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
+                                   Cylinder(np.array([0.0, -1, 0]), np.array([0.0, 1, 0]), 1.0),
+                                   Triangle(np.array([-1.0, -1, 0]), np.array([1.0, -1, 0]),
+                                            np.array([0.0, 1, 0]))],
+                         ids=["box", "cylinder", "triangle"])
+@pytest.mark.parametrize("start", [True, False], ids=["from-the-point", "towards-the-point"])
+def test_rays_through_one_point_hit_what_they_hit_without_it(shape, start):
+    """``through`` (the camera, or a light) only lets bounded shapes cull faster."""
+    intersector = make_shape(Object(shape, _translate(0.3, 0.2, 0.0), Texture()))
+    rng = np.random.default_rng(5)
+    point = np.array([0.5, 1.5, -6.0])
+    others = rng.uniform(-3, 3, size=(4000, 3))
+    direction = others - point if start else point - others
+    direction /= np.linalg.norm(direction, axis=1)[:, None]
+    origin = np.broadcast_to(point, others.shape) if start else others
+    t, part = intersector.intersect(origin, direction, MIN_ISECT_DEPTH)
+    t_through, part_through = intersector.intersect(origin, direction, MIN_ISECT_DEPTH, point)
+    assert np.isfinite(t).sum() > 100  # some rays hit
+    assert np.array_equal(t, t_through)
+    hit = np.isfinite(t)
+    assert part is None or np.array_equal(part[hit], part_through[hit])
+
+
 def test_open_cylinders_have_no_caps():
     capped = make_shape(Object(Cylinder(np.zeros(3), np.array([0.0, 0, 1]), 1.0), np.eye(4), Texture()))
     open_ = make_shape(Object(Cylinder(np.zeros(3), np.array([0.0, 0, 1]), 1.0, open=True),
