@@ -61,26 +61,33 @@ def pixel_classes(A: sp.csr_matrix, scale: np.ndarray, resolution: float = RESOL
     codes = np.rint(A.data * (scale[A.indices] / resolution)).astype(np.int64)
     of_code, of_column = _column_hashes(A.shape[1])
     with np.errstate(over="ignore"):  # wrapping int64 arithmetic is the hash
-        entry = codes * of_code[A.indices] + of_column[A.indices]
-        sums = np.concatenate(([0], np.cumsum(entry)))
-        hashes = sums[A.indptr[1:]] - sums[A.indptr[:-1]]
+        sums = codes * of_code[A.indices]
+        sums += of_column[A.indices]
+        np.cumsum(sums, out=sums)
+        # the running sum at each row's end, 0 before the first entry; a row's hash is
+        # the difference to the previous row's end
+        ends = A.indptr[1:]
+        running = np.where(ends > 0, sums[np.maximum(ends - 1, 0)] if A.nnz else 0, 0)
+        hashes = np.diff(running, prepend=0)
+    del sums  # the entry-sized arrays are the memory peak at 4K: one at a time
     distinct, of_pixel = _grouped(hashes)
     if len(distinct) > limit:
         return None
-    # one member row of each class; every entry's position in its row, and the
-    # same position in its class's member row
+    # one member row of each class, and where each entry's twin sits in that row
     exemplar = np.empty(len(distinct), dtype=np.int64)
     exemplar[of_pixel] = np.arange(n_rows)
     representative = exemplar[of_pixel]
-    in_row = np.arange(A.nnz) - np.repeat(A.indptr[:-1], lengths)
-    target = np.repeat(A.indptr[representative], lengths) + in_row
+    target = np.repeat(A.indptr[representative] - A.indptr[:-1], lengths)
+    target += np.arange(A.nnz)
     if not (np.array_equal(lengths[representative], lengths)
             and np.array_equal(A.indices[target], A.indices)
             and np.array_equal(codes[target], codes)):
         # two different rows share a hash: group them exactly (slow, and never seen)
         return _exact_classes(A, codes, limit)
+    del codes, representative
     counts = np.bincount(of_pixel, minlength=len(distinct)).astype(np.float64)
     totals = np.bincount(target, weights=A.data, minlength=A.nnz)
+    del target
     row_lengths = lengths[exemplar]
     indptr = np.concatenate(([0], np.cumsum(row_lengths)))
     source = np.repeat(A.indptr[exemplar], row_lengths) + (np.arange(indptr[-1])

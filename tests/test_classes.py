@@ -75,6 +75,23 @@ def test_a_hash_collision_cannot_merge_different_rows(saturated, monkeypatch):
     assert pairs.shape[1] == len(honest.counts) == len(colliding.counts)
 
 
+def test_hashed_classes_are_the_exact_ones_with_empty_rows_anywhere():
+    import scipy.sparse as sp
+
+    rng = np.random.default_rng(2)
+    rows = rng.integers(0, 6, size=400)  # six kinds of row, repeated
+    kinds = sp.random(6, 5, density=0.5, random_state=3, format="csr")
+    A = sp.csr_matrix(kinds[rows])
+    A = sp.vstack([sp.csr_matrix((3, 5)), A[:200], sp.csr_matrix((2, 5)), A[200:],
+                   sp.csr_matrix((4, 5))], format="csr")  # empty rows first, between and last
+    scale = np.ones(5)
+    hashed = pixel_classes(A, scale)
+    exact = classes._exact_classes(A, np.rint(A.data / RESOLUTION).astype(np.int64), np.inf)
+    pairs = np.unique(np.stack([hashed.of_pixel, exact.of_pixel]), axis=1)
+    assert pairs.shape[1] == len(hashed.counts) == len(exact.counts)
+    assert np.allclose(hashed.A.toarray()[hashed.of_pixel], A.toarray())
+
+
 def test_a_problem_that_merges_too_little_keeps_its_pixels(saturated):
     assert saturated.merged(min_reduction=1e9) is saturated
     assert saturated.merged().pixel_count < saturated.pixel_count
