@@ -25,6 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
+from scipy.optimize import nnls
 
 #: Rows per chunk of the tall, thin products with the facet normals.  OpenBLAS
 #: goes multi-threaded from about 4096 rows, and on a busy 2-core machine its
@@ -124,7 +125,14 @@ def pixel_rows(problem, G: np.ndarray, normals: np.ndarray, pixels: np.ndarray,
     return rows.reshape(len(pixels), -1)
 
 
-def nnls_wide(A: np.ndarray, b: np.ndarray, maxiter: int) -> np.ndarray:
+#: Rows (3V + 1) up to which ``solve_qp`` uses ``nnls_wide``: its fresh least-squares
+#: solves grow with the square of the positive set, scipy's updated factorisation
+#: does not (measured on bench.scaling's generated scene at 320x240: as fast at
+#: 151 rows, 1.5x slower at 301 and 1.6x at 601).
+WIDE_NNLS_ROWS = 100
+
+
+def nnls_wide(A: np.ndarray, b: np.ndarray, maxiter: int) -> tuple[np.ndarray, bool]:
     """argmin ``|A x - b|`` subject to ``x >= 0``, for ``A`` (k, m) with few rows.
 
     Lawson and Hanson's active-set method (*Solving Least Squares Problems*,
@@ -133,20 +141,24 @@ def nnls_wide(A: np.ndarray, b: np.ndarray, maxiter: int) -> np.ndarray:
     least-squares solve over at most k of them.  The least-distance programs
     of ``solve_qp`` have k = 3V + 1 rows and thousands of columns, where this
     is 5-10x faster than ``scipy.optimize.nnls`` (which factors all m
-    columns); tests check the two agree.  Stops after ``maxiter`` outer
-    steps with the last (feasible) iterate.
+    columns) while k is small (``WIDE_NNLS_ROWS``); tests check the two
+    agree.  Returns ``(x, finished)``: ``finished`` is False when ``maxiter``
+    outer steps did not reach the optimum (``x`` is then the last, feasible,
+    iterate).
     """
     k, m = A.shape
     x = np.zeros(m)
     passive = np.zeros(m, dtype=bool)
     refused = np.zeros(m, dtype=bool)  # entered at a rounding-level gradient and left at once
-    tolerance = 10 * np.finfo(np.float64).eps * max(k, m) * max(np.abs(A).max(initial=0.0), 1.0)
+    # the rounding level of a gradient A^T (b - A x): |A| |b| times eps, per term summed
+    tolerance = (10 * np.finfo(np.float64).eps * max(k, m) * np.abs(A).max(initial=0.0)
+                 * np.linalg.norm(b))
     for _ in range(maxiter):
         gradient = A.T @ (b - A @ x)
         gradient[passive | refused] = -np.inf
         j = int(np.argmax(gradient)) if m else 0
         if not m or gradient[j] <= tolerance:
-            break
+            return x, True
         passive[j] = True
         P = np.flatnonzero(passive)
         z = np.linalg.lstsq(A[:, P], b, rcond=None)[0]
@@ -155,16 +167,18 @@ def nnls_wide(A: np.ndarray, b: np.ndarray, maxiter: int) -> np.ndarray:
             continue
         refused[:] = False
         while np.any(z <= 0.0):
-            # from x towards z until the first passive variable reaches 0; drop it
+            # from x towards z until the first passive variable reaches 0; it leaves
             shrinking = z <= 0.0
-            alpha = np.min(x[P][shrinking] / (x[P][shrinking] - z[shrinking]))
+            ratios = x[P][shrinking] / (x[P][shrinking] - z[shrinking])
+            alpha = ratios.min()
             x[P] += alpha * (z - x[P])
-            passive[P[x[P] <= tolerance * max(1.0, x[P].max())]] = False
+            x[P[shrinking][ratios == alpha]] = 0.0
+            passive[P[x[P] <= 10 * np.finfo(np.float64).eps * x[P].max()]] = False
             x[~passive] = 0.0
             P = np.flatnonzero(passive)
             z = np.linalg.lstsq(A[:, P], b, rcond=None)[0]
         x[P] = z
-    return x
+    return x, False
 
 
 class InfeasibleStep(Exception):
@@ -179,7 +193,8 @@ def solve_qp(H: np.ndarray, g: np.ndarray, rows: np.ndarray, rhs: np.ndarray,
     added to the diagonal so that a rank-deficient H still gives a unique
     step.  With ``H = R^T R`` and ``u = R s + R^-T g`` the problem is the
     least-distance program ``min |u|`` s.t. ``E u >= f``, solved by NNLS on
-    ``[E^T; f^T]`` (``nnls_wide``).  Raises InfeasibleStep.
+    ``[E^T; f^T]`` (``nnls_wide`` for few variables, else scipy's).  Raises
+    InfeasibleStep.
     """
     d = np.sqrt(np.maximum(np.diag(H), 0.0))
     top = d.max(initial=0.0)
@@ -206,7 +221,15 @@ def solve_qp(H: np.ndarray, g: np.ndarray, rows: np.ndarray, rhs: np.ndarray,
     system = np.vstack([E.T, f[None, :]]) / scale
     target = np.zeros(n + 1)
     target[n] = 1.0
-    w = nnls_wide(system, target, maxiter=50 * (n + 1))
+    if n + 1 <= WIDE_NNLS_ROWS:
+        w, finished = nnls_wide(system, target, maxiter=50 * (n + 1))
+    else:
+        try:
+            w, finished = nnls(system, target, maxiter=50 * (n + 1) + 10 * system.shape[1])[0], True
+        except RuntimeError:  # scipy's iteration limit
+            finished = False
+    if not finished:
+        raise InfeasibleStep("the least-distance program did not finish within its iteration limit")
     residual = system @ w - target
     if residual[n] > -1e-10:
         raise InfeasibleStep("the linearised gamut constraints cannot all be met")

@@ -79,9 +79,10 @@ def test_lab_metric_is_the_local_form_of_ciede2000():
     assert np.allclose(quadratic, delta_E_2000(Lab, Lab + d), rtol=1e-3)
 
 
-def test_qp_step_matches_a_general_solver():
+@pytest.mark.parametrize("n", [6, 120], ids=["few-variables", "many-variables"])
+def test_qp_step_matches_a_general_solver(n):
+    """Both NNLS paths of solve_qp (n + 1 rows below and above WIDE_NNLS_ROWS)."""
     rng = np.random.default_rng(3)
-    n = 6
     B = rng.normal(size=(n, n))
     H, g = B @ B.T + 0.1 * np.eye(n), rng.normal(size=n)
     rows, rhs = rng.normal(size=(25, n)), rng.random(25) * 0.3
@@ -114,12 +115,20 @@ def wide_nnls_cases():
 
 @pytest.mark.parametrize("A, b", list(wide_nnls_cases()))
 def test_wide_nnls_solves_what_scipy_solves(A, b):
-    x = nnls_wide(A, b, maxiter=50 * (len(b) + 1))
+    x, finished = nnls_wide(A, b, maxiter=50 * (len(b) + 1))
+    assert finished
     reference = nnls(A, b, maxiter=50 * (len(b) + 1) + 10 * A.shape[1])[0] if A.size else x
     scale = np.abs(A).max(initial=1.0) * np.linalg.norm(b)
     assert np.all(x >= 0)
     assert np.linalg.norm(A @ x - b) <= np.linalg.norm(A @ reference - b) + 1e-12 * scale
     assert (A.T @ (b - A @ x)).max(initial=0.0) <= 1e-12 * scale  # no column would lower it
+
+
+def test_wide_nnls_says_when_its_iteration_limit_stopped_it():
+    A, b = np.eye(3), np.ones(3)  # three positive entries: three steps
+    assert not nnls_wide(A, b, maxiter=2)[1]
+    x, finished = nnls_wide(A, b, maxiter=4)
+    assert finished and np.allclose(x, 1.0)
 
 
 @pytest.mark.parametrize("device_name", ["srgb", "p3", "printer"])
