@@ -64,10 +64,12 @@ def pixel_classes(A: sp.csr_matrix, scale: np.ndarray, resolution: float = RESOL
         sums = codes * of_code[A.indices]
         sums += of_column[A.indices]
         np.cumsum(sums, out=sums)
-        # the running sum at each row's end, 0 before the first entry; a row's hash is
+        # the running sum at each row's end (0 before the first entry); a row's hash is
         # the difference to the previous row's end
         ends = A.indptr[1:]
-        running = np.where(ends > 0, sums[np.maximum(ends - 1, 0)] if A.nnz else 0, 0)
+        running = np.zeros(n_rows, dtype=np.int64)
+        after_an_entry = ends > 0
+        running[after_an_entry] = sums[ends[after_an_entry] - 1]
         hashes = np.diff(running, prepend=0)
     del sums  # the entry-sized arrays are the memory peak at 4K: one at a time
     distinct, of_pixel = _grouped(hashes)

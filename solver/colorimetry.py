@@ -106,7 +106,7 @@ def XYZ_to_Lab(XYZ, white_XYZ):
     """CIELAB (CIE 15:2004) of ``XYZ`` (..., 3) relative to the reference white ``white_XYZ``.
 
     Written out rather than ``colour.XYZ_to_Lab`` (the same formula, which
-    tests check to 1e-12), because every gamut error takes two of these:
+    tests check to 1e-11), because every gamut error takes two of these:
     this is 1.4x faster on 92 000 colours.
     """
     ratio = np.asarray(XYZ, dtype=np.float64) / np.asarray(white_XYZ, dtype=np.float64)

@@ -148,16 +148,18 @@ def nnls_wide(A: np.ndarray, b: np.ndarray, maxiter: int) -> tuple[np.ndarray, b
     """
     k, m = A.shape
     x = np.zeros(m)
+    if not m:
+        return x, True
     passive = np.zeros(m, dtype=bool)
     refused = np.zeros(m, dtype=bool)  # entered at a rounding-level gradient and left at once
+    rounding = 10 * np.finfo(np.float64).eps
     # the rounding level of a gradient A^T (b - A x): |A| |b| times eps, per term summed
-    tolerance = (10 * np.finfo(np.float64).eps * max(k, m) * np.abs(A).max(initial=0.0)
-                 * np.linalg.norm(b))
+    tolerance = rounding * max(k, m) * np.abs(A).max() * np.linalg.norm(b)
     for _ in range(maxiter):
         gradient = A.T @ (b - A @ x)
         gradient[passive | refused] = -np.inf
-        j = int(np.argmax(gradient)) if m else 0
-        if not m or gradient[j] <= tolerance:
+        j = int(np.argmax(gradient))
+        if gradient[j] <= tolerance:
             return x, True
         passive[j] = True
         P = np.flatnonzero(passive)
@@ -173,7 +175,7 @@ def nnls_wide(A: np.ndarray, b: np.ndarray, maxiter: int) -> tuple[np.ndarray, b
             alpha = ratios.min()
             x[P] += alpha * (z - x[P])
             x[P[shrinking][ratios == alpha]] = 0.0
-            passive[P[x[P] <= 10 * np.finfo(np.float64).eps * x[P].max()]] = False
+            passive[P[x[P] <= rounding * x[P].max()]] = False
             x[~passive] = 0.0
             P = np.flatnonzero(passive)
             z = np.linalg.lstsq(A[:, P], b, rcond=None)[0]
