@@ -27,8 +27,8 @@ from typing import Callable
 
 import numpy as np
 
-from solver.report import (INSIDE_TOL, GamutState, GamutSummary, PictureChange, describe_out,
-                           pixel_position)
+from solver.report import (INSIDE_TOL, GamutState, GamutSummary, PictureChange,
+                           describe_out, pixel_position)
 
 
 @dataclass
@@ -79,14 +79,14 @@ class Recorder:
         self.start, self.callback = start, callback
         self.offset = 0
         self.history: list[IterationRecord] = []
-        self.pixels, self.pixel_change = pixels, PictureChange(device, pixels.x0)
+        self.pixels, self.pixel_change = pixels, PictureChange(device, pixels)
         self.use(pixels)
 
     def use(self, problem) -> None:
         """The states recorded from now on have ``problem``'s rows."""
         self.problem = problem
         self.change = (self.pixel_change if problem is self.pixels
-                       else PictureChange(self.device, problem.x0, problem.counts))
+                       else PictureChange(self.device, problem))
 
     def make(self, iteration: int, state: GamutState, step: float,
              of_pixels: bool = False) -> IterationRecord:
@@ -144,10 +144,19 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     gamut = halfspaces(device)
     recorder = Recorder(pixels, device, tolerance, started, callback)
     z_start = pixels.start(start or {})
-    state = GamutState.of(device, pixels.pixels(z_start) if start else pixels.x0, gamut)
-    recorder.record(0, state, 0.0)
-    initial = state.summary(tolerance)
     symbols = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
+
+    def of_pixels(problem, z, problem_state):
+        """The gamut error of every pixel at ``z``, computed exactly.  On a polytope
+        of many facets, ``problem_state`` (of ``problem``'s rows at nearby colours)
+        spares the pixels it proves inside; a monitor's six faces cost less than
+        that proof."""
+        previous = None
+        if gamut is not None and not gamut.unit_cube:
+            previous = (problem_state if problem is pixels
+                        else problem_state.expanded(problem.of_pixel))
+        return GamutState.of(device, pixels.pixels(z), gamut, previous=previous,
+                             exact_above=INSIDE_TOL)
 
     def result(status, message, z, final_state):
         values = pixels.values(z)
@@ -162,15 +171,30 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
             seconds=time.perf_counter() - started, initial=initial,
             final=final_state.summary(tolerance), method=method)
 
-    if initial.max_de <= tolerance:
-        return result("converged", "already in gamut at the start: nothing changed" if start
-                      else "already in gamut: nothing changed", z_start, state)
-
-    fixable = pixels.reach
-    stuck = np.flatnonzero((state.de > tolerance) & ~fixable)
-    if len(stuck) and not fixable[state.de > tolerance].any():
-        return result("infeasible", _infeasible_message(pixels, state, stuck, tolerance), z_start,
-                      state)
+    # The method runs on pixel classes (solver.classes), whose rows agree with
+    # their pixels to 0.01 ΔE00 on the examples, and every pixel is checked at
+    # the end.  When a sample of the pixels already shows work to do, the start
+    # is judged on the classes too; else on every pixel, so that "in gamut" and
+    # "infeasible" at the start are exact.
+    classes = pixels.merged() if _sample_shows_work(pixels, device, gamut, z_start, tolerance) else None
+    judged = pixels if classes is None else classes
+    state = GamutState.of(device, judged.pixels(z_start) if start else judged.x0, gamut)
+    recorder.use(judged)
+    recorder.record(0, state, 0.0)
+    initial = state.summary(tolerance, judged.counts)
+    if judged is pixels:
+        if initial.max_de <= tolerance:
+            return result("converged", "already in gamut at the start: nothing changed" if start
+                          else "already in gamut: nothing changed", z_start, state)
+        out = state.de > tolerance
+        if not (out & pixels.reach).any():
+            stuck = np.flatnonzero(out & ~pixels.reach)
+            return result("infeasible", _infeasible_message(pixels, state, stuck, tolerance),
+                          z_start, state)
+    if classes is None:
+        classes = pixels.merged()
+        if classes is not pixels:
+            state = GamutState.of(device, classes.pixels(z_start) if start else classes.x0, gamut)
 
     def run(problem, z, problem_state, iterations):
         """The method on ``problem``'s rows from ``z``; then the values the scene will
@@ -183,28 +207,34 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
         if quantize is not None:
             values = np.asarray(quantize(values), dtype=np.float64)
             z = values[pixels.columns]
-        # only pixels that rounding may have pushed out are re-tested, if the
-        # method's last state was of every pixel
-        previous = last if problem is pixels else None
-        return z, reason, GamutState.of(device, pixels.pixels(z), gamut, previous=previous,
-                                        exact_above=INSIDE_TOL)
+        return z, reason, of_pixels(problem, z, last)
 
-    # The method runs on pixel classes (solver.classes), whose rows agree with
-    # their pixels to 0.01 ΔE00 on the examples; every pixel is then checked.
-    classes = pixels.merged()
-    classes_state = state if classes is pixels else GamutState.of(device, classes.pixels(z_start),
-                                                                    gamut)
-    z, reason, final = run(classes, z_start, classes_state, max_iter)
+    z, reason, final = run(classes, z_start, state, max_iter)
     done = recorder.history[-1].iteration
     if final.max_de > tolerance and reason == "converged" and done < max_iter:
         # a pixel its class hid is still out: go on over every pixel
         recorder.offset = done
         z, reason, final = run(pixels, z, final, max_iter - done)
+    out = np.flatnonzero(final.de > tolerance)
+    stuck = out[~pixels.reach[out]] if len(out) else out
     if len(stuck):
         return result("infeasible", _infeasible_message(pixels, final, stuck, tolerance), z, final)
     if final.max_de <= tolerance:
         return result("converged", f"in gamut: max ΔE00 {final.max_de:.3f} <= {tolerance}", z, final)
     return result("stalled", f"{reason}; {describe_out(pixels, final, tolerance)}", z, final)
+
+
+#: Pixels (every k-th) that ``fit`` looks at to tell whether a picture has work to do.
+WORK_SAMPLE = 4096
+
+
+def _sample_shows_work(pixels, device, gamut, z: np.ndarray, tolerance: float) -> bool:
+    """Whether a sample of the pixels at ``z`` (every k-th, at most ``WORK_SAMPLE``)
+    has one beyond ``tolerance`` that the variables reach: then the fit has work
+    to do whatever the other pixels show."""
+    sample = np.arange(0, pixels.pixel_count, max(1, -(-pixels.pixel_count // WORK_SAMPLE)))
+    out = sample[GamutState.of(device, pixels.pixels(z, sample), gamut).de > tolerance]
+    return bool(len(out) and pixels.reaching(out).any())
 
 
 def _infeasible_message(problem, state: GamutState, stuck: np.ndarray,

@@ -60,11 +60,11 @@ class Problem:
     weights: np.ndarray  # (V,) ``// ddr: weight``
     M: np.ndarray  # (3, 3) working space -> device
     b: np.ndarray  # (3,)
-    x0: np.ndarray  # (N, 3) device pixels at the render-time values
     width: int
     height: int
     column_names: list[str]  # (S,) names of all columns ("rgb <...>" for constants)
     counts: np.ndarray  # (N,) pixels each row stands for: 1, or a class's size (``merged``)
+    of_pixel: np.ndarray | None = None  # (pixels,) the row of every pixel (``merged``); None: row = pixel
 
     @classmethod
     def build(cls, expressions, scene, device) -> "Problem":
@@ -83,16 +83,12 @@ class Problem:
         A = sp.csr_matrix(expressions.coefficients, dtype=np.float64)
         exponents = monomial_exponents(expressions.monomials, len(symbols))
         names = [column_label(symbol, values0[s]) for s, symbol in enumerate(symbols)]
-        problem = cls(A=A, exponents=exponents, values0=values0,
-                      columns=columns, names=[names[s] for s in columns], lower=lower,
-                      upper=upper, weights=np.array([symbols[s].weight for s in columns],
-                                                    dtype=np.float64),
-                      M=np.asarray(M, dtype=np.float64), b=np.asarray(b, dtype=np.float64),
-                      x0=np.zeros((A.shape[0], 3)), width=expressions.width,
-                      height=expressions.height, column_names=names,
-                      counts=np.ones(A.shape[0]))
-        problem.x0 = problem.pixels(problem.z0)
-        return problem
+        return cls(A=A, exponents=exponents, values0=values0, columns=columns,
+                   names=[names[s] for s in columns], lower=lower, upper=upper,
+                   weights=np.array([symbols[s].weight for s in columns], dtype=np.float64),
+                   M=np.asarray(M, dtype=np.float64), b=np.asarray(b, dtype=np.float64),
+                   width=expressions.width, height=expressions.height, column_names=names,
+                   counts=np.ones(A.shape[0]))
 
     def merged(self, resolution: float = RESOLUTION,
                min_reduction: float = MIN_REDUCTION) -> "Problem":
@@ -105,10 +101,13 @@ class Problem:
         classes = pixel_classes(self.A, scale, resolution, limit=self.pixel_count / min_reduction)
         if classes is None:
             return self
-        merged = replace(self, A=classes.A, counts=classes.counts,
-                         x0=np.zeros((classes.A.shape[0], 3)))
-        merged.x0 = merged.pixels(merged.z0)
-        return merged
+        return replace(self, A=classes.A, counts=classes.counts, of_pixel=classes.of_pixel)
+
+    @cached_property
+    def x0(self) -> np.ndarray:
+        """(N, 3) device pixels at the render-time values, computed when first needed
+        (a fit on pixel classes needs only a sample of the pixels' own)."""
+        return self.pixels(self.z0)
 
     @cached_property
     def patterns(self) -> RowPatterns:
@@ -187,9 +186,11 @@ class Problem:
     # The device matrix M is applied in monomial space, (A m) M^T = A (m M^T):
     # a (monomials x 3) product instead of a (pixels x 3) one.
 
-    def pixels(self, z: np.ndarray) -> np.ndarray:
-        """(N, 3) device-space pixels at the variable values ``z``."""
-        return self.A @ (self.monomial_values(self.values(z)) @ self.M.T) + self.b
+    def pixels(self, z: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """(N, 3) device-space pixels at the variable values ``z``; only the rows
+        ``rows`` (indices), if given."""
+        A = self.A if rows is None else self.A[rows]
+        return A @ (self.monomial_values(self.values(z)) @ self.M.T) + self.b
 
     def jvp(self, G: np.ndarray, dz: np.ndarray) -> np.ndarray:
         """(N, 3) device-space change of the pixels for a variable change ``dz`` (V, 3)."""
@@ -246,10 +247,15 @@ class Problem:
     @cached_property
     def reach(self) -> np.ndarray:
         """(N,) bool: pixels whose value depends on some variable."""
+        return self.reaching()
+
+    def reaching(self, rows: np.ndarray | None = None) -> np.ndarray:
+        """``reach`` of the rows ``rows`` (indices) only, if given."""
+        A = self.A if rows is None else self.A[rows]
         if not len(self.columns):
-            return np.zeros(self.pixel_count, dtype=bool)
+            return np.zeros(A.shape[0], dtype=bool)
         moving = (self.exponents[:, self.columns] > 0).any(axis=1).astype(np.float64)
-        return (abs(self.A) @ moving) > 0
+        return (abs(A) @ moving) > 0
 
     def colours_reaching(self, pixels: np.ndarray, top: int = 4) -> list[str]:
         """Names of the columns that contribute most to the given pixels (indices)."""

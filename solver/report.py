@@ -84,6 +84,16 @@ class GamutState:
             de[outside[todo]] = in_chunks(device.delta_e, x[outside[todo]], projected[todo])
         return cls(x=x, de=de, outside=outside, projected=projected, slack=slack)
 
+    def expanded(self, of_pixel: np.ndarray) -> "GamutState":
+        """The state of pixels that each had the colour of their row ``of_pixel[p]``
+        (pixel classes, ``solver.classes``): a ``previous`` for the pixels' own state."""
+        where = np.full(len(self.x), -1, dtype=np.int64)
+        where[self.outside] = np.arange(len(self.outside))
+        outside = np.flatnonzero(where[of_pixel] >= 0)
+        return GamutState(x=self.x[of_pixel], de=self.de[of_pixel], outside=outside,
+                          projected=self.projected[where[of_pixel[outside]]],
+                          slack=None if self.slack is None else self.slack[of_pixel])
+
     @property
     def max_de(self) -> float:
         return float(self.de.max(initial=0.0))
@@ -98,21 +108,20 @@ class GamutState:
 
 
 class PictureChange:
-    """CIEDE2000 of pictures from the original one (device.to_lab of both, unclipped),
-    measured on a fixed sample of at most ``sample`` rows (every k-th), each weighted
-    by the pixels it stands for (``counts``, 1 by default)."""
+    """CIEDE2000 of a problem's pictures from its original one (device.to_lab of both,
+    unclipped), measured on a fixed sample of at most ``sample`` rows (every k-th),
+    each weighted by the pixels it stands for (``problem.counts``)."""
 
-    def __init__(self, device, x0: np.ndarray, counts: np.ndarray | None = None,
-                 sample: int = CHANGE_SAMPLE):
+    def __init__(self, device, problem, sample: int = CHANGE_SAMPLE):
         from solver.colorimetry import delta_E_2000
         from solver.constraints import in_chunks
 
         self._delta_E = delta_E_2000
         self.device = device
-        stride = max(1, -(-len(x0) // sample))
-        self.sample = np.arange(0, len(x0), stride)
-        self.weights = np.ones(len(self.sample)) if counts is None else counts[self.sample]
-        self.lab0 = in_chunks(device.to_lab, x0[self.sample])
+        stride = max(1, -(-problem.pixel_count // sample))
+        self.sample = np.arange(0, problem.pixel_count, stride)
+        self.weights = problem.counts[self.sample]
+        self.lab0 = in_chunks(device.to_lab, problem.pixels(problem.z0, self.sample))
 
     def __call__(self, x: np.ndarray) -> tuple[float, float]:
         """(mean, 95th percentile) ΔE00 from the original of the sampled rows of ``x``."""

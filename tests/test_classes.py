@@ -11,8 +11,10 @@ from fit_cases import build, colour, ramp, spheres_case
 from renderer import render
 from solver import classes, ddr, fit
 from solver.classes import RESOLUTION, pixel_classes
+from solver.constraints import halfspaces
 from solver.devices import get
 from solver.problem import Problem
+from solver.report import INSIDE_TOL, GamutState
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -137,3 +139,69 @@ def test_fit_finishes_on_every_pixel_when_its_classes_hide_one(monkeypatch):
     x = srgb.to_device(expressions.evaluate_flat(result.values))
     assert srgb.delta_e(x).max() <= 0.5
     assert [r.iteration for r in result.history] == list(range(len(result.history)))
+
+
+def test_the_classes_state_spread_to_the_pixels_bounds_their_exact_state():
+    path = EXAMPLES / "saturated.ddr"
+    scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    printer = get("printer")
+    pixels = Problem.build(render(scene, 320, 240), scene, printer)
+    merged = pixels.merged()
+    gamut = halfspaces(printer)
+    z = 0.8 * pixels.z0  # some classes out of gamut, most inside
+    spread = GamutState.of(printer, merged.pixels(z), gamut).expanded(merged.of_pixel)
+    plain = GamutState.of(printer, pixels.pixels(z), gamut)
+    bounded = GamutState.of(printer, pixels.pixels(z), gamut, previous=spread,
+                            exact_above=INSIDE_TOL)
+    assert len(plain.outside) > 0
+    assert np.array_equal(bounded.outside, plain.outside)
+    assert np.array_equal(bounded.de, plain.de)
+    assert np.all(bounded.slack >= plain.slack - 1e-12)  # an upper bound where it is kept
+
+
+def wall_with_one_bright_pixel(width: int, height: int, pixel: int, brightness: float):
+    """A grey wall in gamut, one ``pixel`` of which is lit ``brightness`` times (out
+    of gamut above 2)."""
+    pixels = np.arange(width * height)
+    wall = np.delete(pixels, pixel)
+    colours = [colour("Lamp", 1.0, "light"), colour("Wall", 0.5)]
+    regions = [(wall, [(("Lamp", "Wall"), ramp(len(wall), 0.2, 0.9))]),
+               (np.array([pixel]), [(("Lamp", "Wall"), brightness)])]
+    return build(colours, regions, width, height)
+
+
+def test_a_start_in_gamut_is_judged_on_every_pixel_without_classes(monkeypatch):
+    expressions, scene = wall_with_one_bright_pixel(200, 100, pixel=0, brightness=1.5)
+
+    def refuse(self, *args, **kwargs):
+        raise AssertionError("classes built for a picture in gamut")
+
+    monkeypatch.setattr(Problem, "merged", refuse)
+    result = fit(expressions, scene, get("srgb"))
+    assert result.status == "converged" and result.iterations == 0
+    assert result.message == "already in gamut: nothing changed"
+
+
+def test_a_pixel_out_between_the_sampled_ones_is_still_found_and_fitted():
+    # 20,000 pixels: the sample that looks for work takes every fifth one
+    expressions, scene = wall_with_one_bright_pixel(200, 100, pixel=12346, brightness=2.6)
+    srgb = get("srgb")
+    result = fit(expressions, scene, srgb)
+    assert result.initial.pixels_out == 1
+    assert result.status == "converged" and result.iterations >= 1
+    x = srgb.to_device(expressions.evaluate_flat(result.values))
+    assert srgb.delta_e(x).max() <= 0.5
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_a_start_clearly_out_is_summarised_on_the_classes_to_within_their_resolution(
+        device_name):
+    path = EXAMPLES / "saturated.ddr"
+    scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    device = get(device_name)
+    expressions = render(scene, 320, 240)
+    result = fit(expressions, scene, device)
+    exact = device.delta_e(device.to_device(expressions.evaluate_flat(), scene.working_space))
+    assert result.initial.max_de == pytest.approx(exact.max(), abs=0.05)
+    assert result.initial.mean_de == pytest.approx(exact.mean(), abs=0.005)
+    assert result.initial.pixels_out == pytest.approx((exact > 0.5).sum(), rel=0.02)
