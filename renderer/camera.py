@@ -15,29 +15,24 @@ from ddrlang.scene import Camera
 from renderer.vectors import normalize
 
 
-def subpixel_offsets(aa: int) -> np.ndarray:
-    """``(aa*aa, 2)`` sample positions inside a pixel, in [0, 1), row-major."""
-    centres = (np.arange(aa) + 0.5) / aa
-    sx, sy = np.meshgrid(centres, centres)
-    return np.stack([sx.ravel(), sy.ravel()], axis=1)
-
-
 def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int = 1
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rays through the pixels of image ``rows`` (j from the top).
 
     Returns ``(origin (n,3), direction (n,3) unit, pixel (n,))`` where ``pixel``
-    is ``j*width + i`` and the ``aa*aa`` samples of a pixel are consecutive.
+    is ``j*width + i`` and the ``aa*aa`` samples of a pixel are consecutive
+    (row-major in the pixel).  ``x0`` depends only on the column and ``y0``
+    only on the row, so each is computed once per column or row and the
+    directions are one broadcast sum.
     """
-    j, i = np.meshgrid(np.arange(rows.start, rows.stop), np.arange(width), indexing="ij")
-    offsets = subpixel_offsets(aa)
-    x0 = (i.ravel()[:, None] + offsets[None, :, 0]) / width - 0.5
-    y0 = 0.5 - (j.ravel()[:, None] + offsets[None, :, 1]) / height
-    x0, y0 = x0.ravel(), y0.ravel()
-    direction = np.multiply.outer(x0, camera.right)
-    direction += np.multiply.outer(y0, camera.up)
+    centres = (np.arange(aa) + 0.5) / aa  # sub-pixel sample positions in [0, 1)
+    x0 = (np.arange(width)[:, None] + centres) / width - 0.5  # (column, sample column)
+    y0 = 0.5 - (np.arange(rows.start, rows.stop)[:, None] + centres) / height  # (row, sample row)
+    # axes: row, column, sample row, sample column, xyz
+    direction = (x0[None, :, None, :, None] * camera.right
+                 + y0[:, None, :, None, None] * camera.up).reshape(-1, 3)
     direction += camera.direction
     direction = normalize(direction)
     origin = np.broadcast_to(camera.location, direction.shape).copy()
-    pixel = np.repeat((j * width + i).ravel(), aa * aa)
+    pixel = np.repeat(np.arange(rows.start * width, rows.stop * width), aa * aa)
     return origin, direction, pixel

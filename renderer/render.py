@@ -285,17 +285,17 @@ class Tracer:
         for index, light in enumerate(self.lights):
             rays = light_rays(light, lit_point)
             cos = dot(lit_normal, rays.direction)
-            facing = cos >= EPSILON
-            sel, cos = lit[facing], cos[facing]
-            rays = _subset(rays, facing)
+            # rows of rays (of the lit points) that light their point; the rays' own
+            # arrays are gathered only where a term needs them
+            kept = np.flatnonzero(cos >= EPSILON)
             if not light.shadowless:
-                visible = unshadowed(self.shapes, light, point[sel], rays, self.stats)
-                sel, cos = sel[visible], cos[visible]
-                rays = _subset(rays, visible)
-            if sel.size == 0:
+                shadow = LightRays(rays.direction[kept], rays.distance[kept], None)
+                kept = kept[unshadowed(self.shapes, light, lit_point[kept], shadow, self.stats)]
+            if kept.size == 0:
                 continue
+            sel, cos = lit[kept], cos[kept]
             o = obj[sel]
-            fade = rays.fade if rays.fade is not None else 1.0
+            fade = rays.fade[kept] if rays.fade is not None else 1.0
             with_pigment = np.zeros(len(obj))
             with_pigment[sel] = diffuse_factor(cos, table.diffuse[o], table.brilliance[o]) * fade
             light_only = None
@@ -307,14 +307,14 @@ class Tracer:
                         reflected = reflect(direction, normal)
                     p = np.flatnonzero(phong)
                     self.stats["phong_evaluations"] += p.size
-                    highlight[p] += phong_factor(reflected[sel[p]], rays.direction[p],
+                    highlight[p] += phong_factor(reflected[sel[p]], rays.direction[kept[p]],
                                                  table.phong[o[p]], table.phong_size[o[p]])
                 specular = table.specular[o] > 0.0
                 if specular.any():
                     s = np.flatnonzero(specular)
                     self.stats["specular_evaluations"] += s.size
                     highlight[s] += specular_factor(normal[sel[s]], direction[sel[s]],
-                                                    rays.direction[s], table.specular[o[s]],
+                                                    rays.direction[kept[s]], table.specular[o[s]],
                                                     table.roughness[o[s]])
                 highlight *= fade
                 tinted = np.zeros(len(sel))
@@ -372,11 +372,6 @@ class Tracer:
                 product = self._term(path, k, term)
                 if product:
                     sink.add(pixels[nonzero], values[nonzero], product)
-
-
-def _subset(rays: LightRays, mask) -> LightRays:
-    return LightRays(rays.direction[mask], rays.distance[mask],
-                     None if rays.fade is None else rays.fade[mask])
 
 
 class _FinishTable:

@@ -380,6 +380,12 @@ def make_shape(obj: Object):
     where a bounding sphere is cheaper than the exact test."""
     to_world = np.asarray(obj.transform, dtype=np.float64)
     shape = _KINDS[type(obj.shape)](obj.shape, to_world)
+    if isinstance(shape, SphereShape):
+        # its own bound: with ``through`` one product culls what misses it
+        if not shape.ellipsoid:
+            return Bounded(shape, shape.center, shape.radius)
+        extent = np.full(3, shape.radius)
+        return Bounded(shape, *_box_bound(to_world, shape.center - extent, shape.center + extent))
     if isinstance(shape, BoxShape):
         return Bounded(shape, *_box_bound(to_world, shape.lower, shape.upper))
     if isinstance(shape, CylinderShape):

@@ -252,12 +252,15 @@ def test_a_ray_leaving_a_surface_does_not_hit_it_again(shape):
 @pytest.mark.parametrize("shape", [Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
                                    Cylinder(np.array([0.0, -1, 0]), np.array([0.0, 1, 0]), 1.0),
                                    Triangle(np.array([-1.0, -1, 0]), np.array([1.0, -1, 0]),
-                                            np.array([0.0, 1, 0]))],
-                         ids=["box", "cylinder", "triangle"])
+                                            np.array([0.0, 1, 0])),
+                                   Sphere(np.array([0.0, 0.5, 0.0]), 1.2)],
+                         ids=["box", "cylinder", "triangle", "sphere"])
 @pytest.mark.parametrize("start", [True, False], ids=["from-the-point", "towards-the-point"])
-def test_rays_through_one_point_hit_what_they_hit_without_it(shape, start):
+@pytest.mark.parametrize("transform", [_translate(0.3, 0.2, 0.0), _scale(1.5, 0.7, 1.0)],
+                         ids=["moved", "stretched"])
+def test_rays_through_one_point_hit_what_they_hit_without_it(shape, start, transform):
     """``through`` (the camera, or a light) only lets bounded shapes cull faster."""
-    intersector = make_shape(Object(shape, _translate(0.3, 0.2, 0.0), Texture()))
+    intersector = make_shape(Object(shape, transform, Texture()))
     rng = np.random.default_rng(5)
     point = np.array([0.5, 1.5, -6.0])
     others = rng.uniform(-3, 3, size=(4000, 3))
@@ -266,7 +269,9 @@ def test_rays_through_one_point_hit_what_they_hit_without_it(shape, start):
     origin = np.broadcast_to(point, others.shape) if start else others
     t, part = intersector.intersect(origin, direction, MIN_ISECT_DEPTH)
     t_through, part_through = intersector.intersect(origin, direction, MIN_ISECT_DEPTH, point)
+    t_exact, _ = intersector.shape.intersect(origin, direction, MIN_ISECT_DEPTH)  # no bound
     assert np.isfinite(t).sum() > 100  # some rays hit
+    assert np.array_equal(t, t_exact)
     assert np.array_equal(t, t_through)
     hit = np.isfinite(t)
     assert part is None or np.array_equal(part[hit], part_through[hit])
