@@ -1,7 +1,5 @@
 """Colorimetry for ddrc's devices: RGB colourspaces, Bradford adaptation, CIELAB
-and CIEDE2000, vectorised; the colourspaces come from colour-science, and
-CIELAB and CIEDE2000 are written out for speed (tests check them against
-colour-science's).
+and CIEDE2000, vectorised.
 
 Every function takes and returns float64 arrays of shape (..., 3) (or (...,)
 for colour differences); XYZ is on the scale Y(white) = 1 and CIELAB on the
@@ -9,15 +7,19 @@ usual 0-100 lightness scale.
 
 References: CIE 15:2004 (CIELAB), CIE 142-2001 / Sharma, Wu and Dalal (2005)
 (CIEDE2000), Lam (1985) and ICC.1:2010 Annex E (Bradford adaptation),
-colour-science 0.4 (``colour.RGB_COLOURSPACES``).
+colour-science 0.4.7 (``colour.RGB_COLOURSPACES``, whose matrices are copied
+below).
 
-This module imports colour-science at import time; only the device builders
-import it (``solver.devices`` imports it lazily), so ``import solver`` stays fast.
+Nothing here imports colour-science: importing it takes 0.8 s (it imports its
+plotting and matplotlib), eight times ddrc's whole fit of a 640x480 picture.
+The constants are colour-science's, to the last bit, and the functions are
+its formulas; tests/test_colorimetry.py checks both against colour-science.
 """
 from functools import lru_cache
 
-import colour
 import numpy as np
+
+from .gamut import readonly as _readonly
 
 #: ddrc's names for the RGB colourspaces, and colour-science's names for them.
 COLOURSPACE_NAMES = {
@@ -28,7 +30,28 @@ COLOURSPACE_NAMES = {
     "crt": "SMPTE C",
 }
 
-from .gamut import readonly as _readonly
+#: Linear RGB -> XYZ of each colourspace, relative to its own white (D65 for all
+#: five), as colour-science 0.4.7 gives them: the published, rounded matrices of
+#: IEC 61966-2-1 (sRGB) and Adobe RGB (1998), and the normalised primary matrices
+#: of the others' primaries (SMPTE RP 177).
+_RGB_TO_XYZ = {
+    "srgb": [[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]],
+    "p3": [[0.486570948648216, 0.2656676931690931, 0.1982172852343625],
+           [0.2289745640697487, 0.6917385218365064, 0.079286914093745],
+           [-3.9720755169334855e-17, 0.04511338185890264, 1.0439443689009757]],
+    "adobergb": [[0.57667, 0.18556, 0.18823], [0.29734, 0.62736, 0.07529],
+                 [0.02703, 0.07069, 0.99134]],
+    "rec2020": [[0.6369580483012912, 0.1446169035862084, 0.16888097516417208],
+                [0.262700212011267, 0.6779980715188711, 0.05930171646986195],
+                [4.994106574466074e-17, 0.028072693049087445, 1.0609850577107909]],
+    "crt": [[0.3935209036593897, 0.3652580767176035, 0.19167694667467836],
+            [0.21237636070506746, 0.7010598569257228, 0.08656378236920959],
+            [0.01873909065044711, 0.11193392673603975, 0.9583847333733916]],
+}
+
+#: Lam's (1985) Bradford cone response matrix.
+_BRADFORD = np.array([[0.8951, 0.2664, -0.1614], [-0.7502, 1.7135, 0.0367],
+                      [0.0389, -0.0685, 1.0296]])
 
 #: Colour differences are computed for colours within +-this bound (see bound_magnitude).
 MAGNITUDE_BOUND = 1e12
@@ -46,7 +69,8 @@ def colourspace_label(name):
 @lru_cache(maxsize=None)
 def matrix_RGB_to_XYZ(name):
     """(3,3) matrix from the linear RGB of colourspace ``name`` to XYZ (its own white)."""
-    return _readonly(colour.RGB_COLOURSPACES[colourspace_label(name)].matrix_RGB_to_XYZ)
+    colourspace_label(name)  # an unknown name is refused by name
+    return _readonly(np.array(_RGB_TO_XYZ[name], dtype=np.float64))
 
 
 @lru_cache(maxsize=None)
@@ -60,9 +84,16 @@ def white_XYZ(name):
     return _readonly(matrix_RGB_to_XYZ(name).sum(axis=1))
 
 
-#: XYZ of CIE D50 (CIE 1931 2 degree observer), the ICC / ISO 13655 print white.
-D50_XYZ = _readonly(colour.xy_to_XYZ(
-    colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D50"]))
+def xy_to_XYZ(xy):
+    """XYZ with Y = 1 of the chromaticity ``xy`` (..., 2)."""
+    x, y = np.moveaxis(np.asarray(xy, dtype=np.float64), -1, 0)
+    Y_y = 1 / y
+    return np.stack([x * Y_y, np.ones_like(x), (1 - (x + y)) * Y_y], axis=-1)
+
+
+#: XYZ of CIE D50 (CIE 1931 2 degree observer, x 0.3457, y 0.3585), the ICC /
+#: ISO 13655 print white.
+D50_XYZ = _readonly(xy_to_XYZ([0.3457, 0.3585]))
 
 
 def matrix_Bradford(source_white_XYZ, target_white_XYZ):
@@ -75,8 +106,8 @@ def matrix_Bradford(source_white_XYZ, target_white_XYZ):
     target = np.asarray(target_white_XYZ, dtype=np.float64)
     if np.allclose(source, target, rtol=0, atol=1e-12):
         return np.eye(3)
-    matrix = colour.adaptation.matrix_chromatic_adaptation_VonKries(
-        source, target, transform="Bradford")
+    gains = (_BRADFORD @ target) / (_BRADFORD @ source)
+    matrix = (np.linalg.inv(_BRADFORD) * gains) @ _BRADFORD  # inv(B) diag(gains) B
     return matrix * (target / (matrix @ source))[:, None]
 
 
@@ -91,10 +122,6 @@ def matrix_RGB_to_RGB(source, target):
     # Normalise each row to sum 1 so white stays exactly white (Bradford
     # maps white to white only up to rounding of the products above).
     return matrix / matrix.sum(axis=1)[:, None]
-
-
-def _white_xyY(white_XYZ):
-    return colour.XYZ_to_xyY(np.asarray(white_XYZ, dtype=np.float64))
 
 
 #: CIE 15:2004's constants of the CIELAB lightness function, as exact fractions.
@@ -119,8 +146,13 @@ def XYZ_to_Lab(XYZ, white_XYZ):
 
 
 def Lab_to_XYZ(Lab, white_XYZ):
-    """XYZ of CIELAB ``Lab`` (..., 3) relative to the reference white ``white_XYZ``."""
-    return colour.Lab_to_XYZ(np.asarray(Lab, dtype=np.float64), _white_xyY(white_XYZ))
+    """XYZ of CIELAB ``Lab`` (..., 3) relative to the reference white ``white_XYZ``
+    (CIE 15:2004, the inverse of ``XYZ_to_Lab``)."""
+    Lab = np.asarray(Lab, dtype=np.float64)
+    f_Y = (Lab[..., 0] + 16) / 116
+    f = np.stack([Lab[..., 1] / 500 + f_Y, f_Y, f_Y - Lab[..., 2] / 200], axis=-1)
+    ratio = np.where(f > 24 / 116, f ** 3, (f - 16 / 116) * (108 / 841))
+    return ratio * np.asarray(white_XYZ, dtype=np.float64)
 
 
 _25_POW_7 = 25.0 ** 7

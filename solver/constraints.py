@@ -25,7 +25,6 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
-from scipy.optimize import nnls
 
 #: Rows per chunk of the tall, thin products with the facet normals.  OpenBLAS
 #: goes multi-threaded from about 4096 rows, and on a busy 2-core machine its
@@ -226,6 +225,8 @@ def solve_qp(H: np.ndarray, g: np.ndarray, rows: np.ndarray, rhs: np.ndarray,
     if n + 1 <= WIDE_NNLS_ROWS:
         w, finished = nnls_wide(system, target, maxiter=50 * (n + 1))
     else:
+        from scipy.optimize import nnls  # 0.1 s to import, for many colours only
+
         try:
             w, finished = nnls(system, target, maxiter=50 * (n + 1) + 10 * system.shape[1])[0], True
         except RuntimeError:  # scipy's iteration limit

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
-from scipy.optimize import lsq_linear
 
 from solver.constraints import halfspaces
 from solver.objective import COLOUR_COST, Objective
@@ -112,6 +111,8 @@ def bounded_step(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndar
     y = -cho_solve(factor, gs)
     if np.all(y >= lo) and np.all(y <= hi):
         return y / d
+    from scipy.optimize import lsq_linear  # only for a step at a bound; it takes 0.1 s to import
+
     R = np.triu(factor[0])
     rhs = -solve_triangular(R, gs, trans="T")
     y = lsq_linear(R, rhs, bounds=(lo, hi), method="bvls", tol=1e-12).x

@@ -160,6 +160,15 @@ def test_a_bad_scene_is_reported_before_anything_heavy_is_imported(tmp_path):
     assert last_line_printed_by(probe, bad, tmp_path / "o.ddr") == "[]"
 
 
+def test_a_fit_imports_neither_colour_science_nor_matplotlib(tmp_path):
+    # colour-science imports its plotting and matplotlib: 0.8 s, more than the fit
+    probe = ("import sys; from ddrlang.cli import main; "
+             "code = main([sys.argv[1], '--device', 'printer', '--width', '32', '--height', '24', "
+             "'-o', sys.argv[2]]); "
+             "print(code, sorted({'colour', 'matplotlib'} & {m.split('.')[0] for m in sys.modules}))")
+    assert last_line_printed_by(probe, EXAMPLES / "wide_gamut.ddr", tmp_path / "o.ddr") == "0 []"
+
+
 def test_the_command_sets_openblas_to_one_thread_before_numpy_loads():
     probe = ("import os, sys; os.environ.pop('OPENBLAS_NUM_THREADS', None); "
              "import ddrlang.cli; loaded_early = 'numpy' in sys.modules; "

@@ -1,9 +1,11 @@
-"""solver.colorimetry: CIELAB and CIEDE2000, written out for speed, are the standard ones."""
+"""solver.colorimetry: its constants are colour-science's, and CIELAB, its inverse,
+Bradford and CIEDE2000, written out, are the standard ones."""
 import colour
 import numpy as np
 import pytest
 
-from solver.colorimetry import XYZ_to_Lab, delta_E_2000
+from solver.colorimetry import (COLOURSPACE_NAMES, D50_XYZ, Lab_to_XYZ, XYZ_to_Lab,
+                                delta_E_2000, matrix_Bradford, matrix_RGB_to_XYZ, white_XYZ)
 
 #: Sharma, Wu and Dalal (2005), Table 1: the 34 test pairs and their CIEDE2000
 #: (4 decimals), as colour-science's own tests give them.
@@ -95,3 +97,35 @@ def test_cielab_is_colour_sciences_in_the_cube_root_and_the_linear_part():
     white = np.array([0.9505, 1.0, 1.089])
     expected = colour.XYZ_to_Lab(XYZ, colour.XYZ_to_xyY(white))
     np.testing.assert_allclose(XYZ_to_Lab(XYZ, white), expected, rtol=0, atol=1e-11)
+
+
+@pytest.mark.parametrize("name", sorted(COLOURSPACE_NAMES))
+def test_colourspace_matrices_are_colour_sciences_to_the_last_bit(name):
+    expected = colour.RGB_COLOURSPACES[COLOURSPACE_NAMES[name]].matrix_RGB_to_XYZ
+    assert np.array_equal(matrix_RGB_to_XYZ(name), expected)
+
+
+def test_d50_is_colour_sciences_to_the_last_bit():
+    xy = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D50"]
+    assert np.array_equal(D50_XYZ, colour.xy_to_XYZ(xy))
+
+
+@pytest.mark.parametrize("source, target", [("srgb", "d50"), ("rec2020", "srgb"), ("d50", "p3")])
+def test_bradford_is_colour_sciences_von_kries_with_white_kept_exactly(source, target):
+    def white(name):
+        return D50_XYZ if name == "d50" else white_XYZ(name)
+    matrix = matrix_Bradford(white(source), white(target))
+    expected = colour.adaptation.matrix_chromatic_adaptation_VonKries(
+        white(source), white(target), transform="Bradford")
+    np.testing.assert_allclose(matrix, expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(matrix @ white(source), white(target), rtol=0, atol=1e-15)
+
+
+def test_lab_to_xyz_is_colour_sciences_and_inverts_cielab():
+    rng = np.random.default_rng(4)
+    Lab = np.vstack([rng.uniform([0, -128, -128], [100, 128, 128], (100_000, 3)),
+                     rng.uniform([0, -5, -5], [9, 5, 5], (10_000, 3))])  # the linear part near black
+    expected = colour.Lab_to_XYZ(Lab, colour.XYZ_to_xyY(D50_XYZ))
+    np.testing.assert_allclose(Lab_to_XYZ(Lab, D50_XYZ), expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(XYZ_to_Lab(Lab_to_XYZ(Lab, D50_XYZ), D50_XYZ), Lab,
+                               rtol=0, atol=1e-10)
