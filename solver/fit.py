@@ -69,8 +69,10 @@ class Recorder:
     The method's states have the rows of the problem given to ``use`` (pixel
     classes while fitting, every pixel at the start and at the end); ``offset``
     numbers the iterations of a second run after those of the first.  Picture
-    change is measured on a fixed sample of rows (``report.CHANGE_SAMPLE``);
-    ``fit`` re-measures the last record on every pixel after quantizing.
+    change is measured on a fixed sample of rows (``report.CHANGE_SAMPLE``),
+    at once when there is a callback and else in ``finish``: ``fit``
+    re-measures the last record on every pixel after quantizing, so the
+    method's own last one is never measured.
     """
 
     def __init__(self, pixels, device, tolerance: float, start: float,
@@ -79,33 +81,54 @@ class Recorder:
         self.start, self.callback = start, callback
         self.offset = 0
         self.history: list[IterationRecord] = []
-        self.pixels, self.pixel_change = pixels, PictureChange(device, pixels)
-        self.use(pixels)
+        self._unmeasured: dict[int, tuple] = {}  # history index -> (problem, its pixels)
+        self._changes: dict[int, PictureChange] = {}  # id(problem) -> its measure
+        self.pixels = self.problem = pixels
 
     def use(self, problem) -> None:
         """The states recorded from now on have ``problem``'s rows."""
         self.problem = problem
-        self.change = (self.pixel_change if problem is self.pixels
-                       else PictureChange(self.device, problem))
 
-    def make(self, iteration: int, state: GamutState, step: float,
-             of_pixels: bool = False) -> IterationRecord:
-        """The record of ``state``: of the current problem's rows, or of every pixel."""
-        problem, change = (self.pixels, self.pixel_change) if of_pixels else (self.problem,
-                                                                               self.change)
+    def record(self, iteration: int, state: GamutState, step: float,
+               original: bool = False) -> IterationRecord:
+        """Record ``state``; ``original``: its picture is the scene's own (no change)."""
+        self.history.append(self._unmeasured_record(len(self.history), self.offset + iteration,
+                                                    state, step, self.problem, not original))
+        if self.callback is not None:
+            self._measure()
+            self.callback(self.history[-1])
+        return self.history[-1]
+
+    def replace_last(self, state: GamutState) -> None:
+        """Record the last iteration again, of every pixel (``state``)."""
+        last = self.history[-1]
+        self.history[-1] = self._unmeasured_record(len(self.history) - 1, last.iteration, state,
+                                                   last.step, self.pixels)
+
+    def finish(self) -> list[IterationRecord]:
+        """The history, every picture change measured."""
+        self._measure()
+        return self.history
+
+    def _unmeasured_record(self, index: int, iteration: int, state: GamutState, step: float,
+                           problem, measure: bool = True) -> IterationRecord:
+        """History entry ``index``, its picture change left to ``_measure``."""
         summary = state.summary(self.tolerance, problem.counts)
-        change_mean, change_p95 = change(state.x)
+        self._unmeasured.pop(index, None)
+        if measure:
+            self._unmeasured[index] = (problem, state.x)
         return IterationRecord(
             iteration=iteration, seconds=time.perf_counter() - self.start,
             max_de=summary.max_de, mean_de=summary.mean_de, fraction_out=summary.fraction_out,
-            picture_change_mean=change_mean, picture_change_p95=change_p95, step=float(step))
+            picture_change_mean=0.0, picture_change_p95=0.0, step=float(step))
 
-    def record(self, iteration: int, state: GamutState, step: float) -> IterationRecord:
-        record = self.make(self.offset + iteration, state, step)
-        self.history.append(record)
-        if self.callback is not None:
-            self.callback(record)
-        return record
+    def _measure(self) -> None:
+        for index, (problem, x) in self._unmeasured.items():
+            if id(problem) not in self._changes:
+                self._changes[id(problem)] = PictureChange(self.device, problem)
+            record = self.history[index]
+            record.picture_change_mean, record.picture_change_p95 = self._changes[id(problem)](x)
+        self._unmeasured.clear()
 
 
 def _methods():
@@ -160,14 +183,12 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
 
     def result(status, message, z, final_state):
         values = pixels.values(z)
-        if recorder.history:
-            last = recorder.history[-1]
-            recorder.history[-1] = recorder.make(last.iteration, final_state, last.step,
-                                                 of_pixels=True)
+        recorder.replace_last(final_state)
+        history = recorder.finish()
         return FitResult(
             status=status, message=message, values=values,
             colors={symbols[s].name: values[s].copy() for s in pixels.columns},
-            history=recorder.history, iterations=recorder.history[-1].iteration,
+            history=history, iterations=history[-1].iteration,
             seconds=time.perf_counter() - started, initial=initial,
             final=final_state.summary(tolerance), method=method)
 
@@ -180,7 +201,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     judged = pixels if classes is None else classes
     state = GamutState.of(device, judged.pixels(z_start) if start else judged.x0, gamut)
     recorder.use(judged)
-    recorder.record(0, state, 0.0)
+    recorder.record(0, state, 0.0, original=not start)
     initial = state.summary(tolerance, judged.counts)
     if judged is pixels:
         if initial.max_de <= tolerance:

@@ -194,6 +194,22 @@ def test_callback_sees_every_iteration(spheres, srgb):
     assert [r.iteration for r in seen] == [r.iteration for r in result.history]
 
 
+def test_history_is_the_same_measured_late_or_for_a_callback(spheres, printer):
+    """Without a callback the picture changes are measured when the fit ends."""
+    expressions, scene = spheres
+    seen = []
+    watched = fit(expressions, scene, printer, callback=seen.append)
+    unwatched = fit(expressions, scene, printer)
+    assert watched.iterations == unwatched.iterations >= 2
+    for a, b in zip(watched.history, unwatched.history):
+        assert (a.picture_change_mean, a.picture_change_p95) == (b.picture_change_mean,
+                                                                 b.picture_change_p95)
+    assert watched.history[0].picture_change_mean == 0.0  # the scene's own picture
+    assert all(r.picture_change_mean > 0 for r in unwatched.history[1:])
+    assert [r.picture_change_mean for r in seen[:-1]] == [
+        r.picture_change_mean for r in watched.history[:-1]]
+
+
 def test_results_are_deterministic_and_stable_under_tiny_perturbations(spheres, printer):
     from ddrlang.rewrite import written_value
 
