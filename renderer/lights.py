@@ -62,7 +62,7 @@ def unshadowed(shapes, light: Light, point: np.ndarray, rays: LightRays, stats=N
         blocked = t < reach
         if blocked.any():  # keep testing only the rays still open
             visible[open_rays[blocked]] = False
-            keep = ~blocked
+            keep = np.flatnonzero(~blocked)  # indices: faster than a mask on (n, 3) arrays
             open_rays, origin, direction, reach = (open_rays[keep], origin[keep],
                                                    direction[keep], reach[keep])
     return visible

@@ -224,13 +224,14 @@ class Tracer:
         best = np.full(n, np.inf)
         obj = np.full(n, -1, dtype=np.int64)
         part = np.zeros(n, dtype=np.int8)
+        # (masked assignments are 2-3x slower than where/putmask/copyto here)
         for k, shape in enumerate(self.shapes):
             t, p = shape.intersect(origin, direction, MIN_ISECT_DEPTH, through)
             closer = t < best
-            best[closer] = t[closer]
-            obj[closer] = k
+            best = np.where(closer, t, best)
+            np.putmask(obj, closer, k)
             if p is not None:
-                part[closer] = p[closer]
+                np.copyto(part, p, where=closer)
         return best, obj, part
 
     def trace(self, rays: RayBatch, sink: "TripletSink") -> None:
@@ -257,10 +258,9 @@ class Tracer:
         point = origin + t[:, None] * direction
         normal = np.empty_like(point)
         for k in np.flatnonzero(np.bincount(obj, minlength=len(self.shapes))):
-            mine = obj == k
+            mine = np.flatnonzero(obj == k)  # indices: faster than a mask on (n, 3) arrays
             normal[mine] = self.shapes[k].normal(point[mine], part[mine])
-        facing_away = dot(normal, direction) > 0.0
-        normal[facing_away] *= -1.0
+        normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         scale = rays.scale[hit]
         terms = [("base", scale)]
         terms += self._light_terms(point, normal, direction, obj, scale)

@@ -267,11 +267,9 @@ class CylinderShape(Transformed):
 
     def normal(self, point, part):
         local = self._point_to_object(point)
-        normal = np.zeros_like(local)
-        side = part == _SIDE
-        normal[side, :2] = local[side, :2]
-        normal[part == _CAP, 2] = 1.0
-        normal[part == _BASE, 2] = -1.0
+        side = (part == _SIDE)[:, None]
+        normal = np.where(side, local, 0.0)  # the side's (x, y, 0); the caps' (0, 0, +-1)
+        normal[:, 2] = np.where(part == _CAP, 1.0, np.where(part == _BASE, -1.0, 0.0))
         return self._normal_to_world(normal)
 
 
