@@ -299,7 +299,8 @@ class Tracer:
             with_pigment = np.zeros(len(obj))
             with_pigment[sel] = diffuse_factor(cos, table.diffuse[o], table.brilliance[o]) * fade
             light_only = None
-            if not light.shadowless:
+            # shadowless lights make no highlights (POV-Ray); no work where there are none
+            if not light.shadowless and table.shiny[o].any():
                 highlight = np.zeros(len(sel))
                 phong = table.phong[o] > 0.0
                 if phong.any():
@@ -317,14 +318,14 @@ class Tracer:
                                                     rays.direction[kept[s]], table.specular[o[s]],
                                                     table.roughness[o[s]])
                 highlight *= fade
-                tinted = np.zeros(len(sel))
-                metal = (table.metallic[o] > 0.0) & (highlight != 0.0)
-                if metal.any():
-                    tinted[metal] = highlight[metal] * metallic_fraction(cos[metal],
-                                                                         table.metallic[o[metal]])
-                with_pigment[sel] += tinted
+                metal = np.flatnonzero((table.metallic[o] > 0.0) & (highlight != 0.0))
+                if len(metal):  # metallic highlights take the pigment's colour in part
+                    tinted = highlight[metal] * metallic_fraction(cos[metal],
+                                                                  table.metallic[o[metal]])
+                    with_pigment[sel[metal]] += tinted
+                    highlight[metal] -= tinted
                 light_only = np.zeros(len(obj))
-                light_only[sel] = highlight - tinted
+                light_only[sel] = highlight
             terms.append((("pigment_light", index), with_pigment * scale))
             if light_only is not None and light_only.any():
                 terms.append((("light", index), light_only * scale))
@@ -390,6 +391,7 @@ class _FinishTable:
         self.reflection_scale = column("reflection_scale")
         self.reflection_weight = column("reflection_weight")
         self.reflects = column("reflects", bool)
+        self.shiny = (self.phong > 0.0) | (self.specular > 0.0)  # has highlights
         self.lit = column("lit", bool)
 
 
