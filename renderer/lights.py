@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ddrlang.scene import Light
-from renderer.vectors import norm
+from renderer.vectors import norm, take_rows
 
 SHADOW_TOLERANCE = 1e-3
 EPSILON = 1e-10
@@ -63,6 +63,6 @@ def unshadowed(shapes, light: Light, point: np.ndarray, rays: LightRays, stats=N
         if blocked.any():  # keep testing only the rays still open
             visible[open_rays[blocked]] = False
             keep = np.flatnonzero(~blocked)  # indices: faster than a mask on (n, 3) arrays
-            open_rays, origin, direction, reach = (open_rays[keep], origin[keep],
-                                                   direction[keep], reach[keep])
+            open_rays, origin, direction, reach = (open_rays[keep], take_rows(origin, keep),
+                                                   take_rows(direction, keep), reach[keep])
     return visible

@@ -43,7 +43,7 @@ from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
 from renderer.shapes import make_shape
-from renderer.vectors import dot, normalize
+from renderer.vectors import dot, normalize, take_rows
 
 #: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
 MIN_ISECT_DEPTH = 1e-4
@@ -254,12 +254,12 @@ class Tracer:
 
     def _shade(self, rays, hit, t, obj, part, level, sink) -> RayBatch:
         """Shade the rays ``hit``; return the reflected rays they spawn."""
-        origin, direction = rays.origin[hit], rays.direction[hit]
+        origin, direction = take_rows(rays.origin, hit), take_rows(rays.direction, hit)
         point = origin + t[:, None] * direction
         normal = np.empty_like(point)
         for k in np.flatnonzero(np.bincount(obj, minlength=len(self.shapes))):
             mine = np.flatnonzero(obj == k)  # indices: faster than a mask on (n, 3) arrays
-            normal[mine] = self.shapes[k].normal(point[mine], part[mine])
+            normal[mine] = self.shapes[k].normal(take_rows(point, mine), part[mine])
         normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         scale = rays.scale[hit]
         terms = [("base", scale)]
@@ -279,7 +279,7 @@ class Tracer:
         reflected = None
         lit = np.flatnonzero(lit_objects)
         if len(lit) < len(obj):
-            lit_point, lit_normal = point[lit], normal[lit]
+            lit_point, lit_normal = take_rows(point, lit), take_rows(normal, lit)
         else:  # no copies when every object is lit
             lit_point, lit_normal = point, normal
         for index, light in enumerate(self.lights):
@@ -289,8 +289,9 @@ class Tracer:
             # arrays are gathered only where a term needs them
             kept = np.flatnonzero(cos >= EPSILON)
             if not light.shadowless:
-                shadow = LightRays(rays.direction[kept], rays.distance[kept], None)
-                kept = kept[unshadowed(self.shapes, light, lit_point[kept], shadow, self.stats)]
+                shadow = LightRays(take_rows(rays.direction, kept), rays.distance[kept], None)
+                kept = kept[unshadowed(self.shapes, light, take_rows(lit_point, kept), shadow,
+                                       self.stats)]
             if kept.size == 0:
                 continue
             sel, cos = lit[kept], cos[kept]
@@ -308,14 +309,17 @@ class Tracer:
                         reflected = reflect(direction, normal)
                     p = np.flatnonzero(phong)
                     self.stats["phong_evaluations"] += p.size
-                    highlight[p] += phong_factor(reflected[sel[p]], rays.direction[kept[p]],
+                    highlight[p] += phong_factor(take_rows(reflected, sel[p]),
+                                                 take_rows(rays.direction, kept[p]),
                                                  table.phong[o[p]], table.phong_size[o[p]])
                 specular = table.specular[o] > 0.0
                 if specular.any():
                     s = np.flatnonzero(specular)
                     self.stats["specular_evaluations"] += s.size
-                    highlight[s] += specular_factor(normal[sel[s]], direction[sel[s]],
-                                                    rays.direction[kept[s]], table.specular[o[s]],
+                    highlight[s] += specular_factor(take_rows(normal, sel[s]),
+                                                    take_rows(direction, sel[s]),
+                                                    take_rows(rays.direction, kept[s]),
+                                                    table.specular[o[s]],
                                                     table.roughness[o[s]])
                 highlight *= fade
                 metal = np.flatnonzero((table.metallic[o] > 0.0) & (highlight != 0.0))
@@ -339,7 +343,7 @@ class Tracer:
         s = np.flatnonzero(spawn)
         if s.size == 0:
             return RayBatch.empty()
-        direction = reflect(rays.direction[s], normal[s])
+        direction = reflect(take_rows(rays.direction, s), take_rows(normal, s))
         direction = normalize(direction)
         o = obj[s]
         path = rays.path[s]
@@ -349,7 +353,7 @@ class Tracer:
             mine = keys == key
             new_path[mine] = self._reflected_path(int(key // len(self.shapes)),
                                                   int(key % len(self.shapes)))
-        return RayBatch(point[s], direction, rays.pixel[s],
+        return RayBatch(take_rows(point, s), direction, rays.pixel[s],
                         rays.scale[s] * table.reflection_scale[o], weight[s], new_path)
 
     def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import Box, Cylinder, Object, Plane, Sphere, Triangle
-from renderer.vectors import dot, norm, normalize
+from renderer.vectors import dot, norm, normalize, take_rows
 
 EPSILON = 1e-10
 DEPTH_TOLERANCE = 1e-6
@@ -358,7 +358,8 @@ class Bounded:
         part = None
         if count:
             index = np.flatnonzero(near)
-            t_near, part_near = self.shape.intersect(origin[index], direction[index], t_min)
+            t_near, part_near = self.shape.intersect(take_rows(origin, index),
+                                                     take_rows(direction, index), t_min)
             t[index] = t_near
             if part_near is not None:
                 part = np.zeros(len(origin), dtype=np.int8)
