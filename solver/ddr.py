@@ -73,7 +73,7 @@ class Step:
         self.rows = np.zeros((0, self.H.shape[0]))
         self.rhs = np.zeros(0)
         near = np.flatnonzero(counted & (state.slack > -options.near))
-        self._add(near, state.slack[near], state.x[near], -options.near)
+        self._add(near, state.slack[near], np.take(state.x, near, axis=0), -options.near)
 
     def _add(self, pixels: np.ndarray, worst: np.ndarray, x: np.ndarray, threshold: float) -> int:
         """Add rows for the (pixel, facet) pairs whose facet slack at ``x`` (one row per
@@ -95,7 +95,8 @@ class Step:
         if not len(keys):
             return 0
         pixel = pixels[p]
-        current = np.einsum("nj,nj->n", self.state.x[pixel], normals[f]) - offsets[f]
+        current = (np.einsum("nj,nj->n", np.take(self.state.x, pixel, axis=0),
+                             np.take(normals, f, axis=0)) - offsets[f])
         self.rows = np.vstack([self.rows, pixel_rows(self.problem, self.G, normals, pixel, f)])
         self.rhs = np.concatenate([self.rhs, -current])
         self.keys = np.concatenate([self.keys, keys])
@@ -120,7 +121,7 @@ class Step:
             dx = problem.jvp(self.G, dz.reshape(z.shape))
             bound = self.state.slack + np.sqrt(np.einsum("ij,ij->i", dx, dx))
             maybe = np.flatnonzero(self.counted & (bound > INSIDE_TOL))
-            predicted = self.state.x[maybe] + dx[maybe]
+            predicted = np.take(self.state.x, maybe, axis=0) + np.take(dx, maybe, axis=0)
             worst = self.gamut.slack(predicted)
             out = np.flatnonzero(worst > INSIDE_TOL)
             if not len(out) or not self._add(maybe[out], worst[out], predicted[out], INSIDE_TOL):

@@ -197,7 +197,8 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     # the end.  When a sample of the pixels already shows work to do, the start
     # is judged on the classes too; else on every pixel, so that "in gamut" and
     # "infeasible" at the start are exact.
-    classes = pixels.merged() if _sample_shows_work(pixels, device, gamut, z_start, tolerance) else None
+    work = _sample_shows_work(pixels, device, gamut, z_start, tolerance)
+    classes = pixels.merged() if work else None
     judged = pixels if classes is None else classes
     state = GamutState.of(device, judged.pixels(z_start) if start else judged.x0, gamut)
     recorder.use(judged)

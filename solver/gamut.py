@@ -236,9 +236,9 @@ class ConvexPolytope:
             chunk = _homogeneous(flat[start:start + CHUNK])
             facet, worst = self._most_violated(chunk)
             outside = np.flatnonzero(worst > INSIDE_SLACK)
-            if outside.size:
+            if outside.size:  # np.take: fancy indexing is 6x slower on rows (renderer/vectors.py)
                 result[start + outside] = self._project_outside(
-                    chunk[outside], facet[outside], worst[outside])
+                    np.take(chunk, outside, axis=0), facet[outside], worst[outside])
         return result.reshape(x.shape)
 
     def _most_violated(self, xh):
@@ -254,9 +254,9 @@ class ConvexPolytope:
         size = np.abs(x).max(axis=1)
         tol = REGION_TOL * (1.0 + size)
         # the prism test of the most violated facet finds every facet case
-        rim = np.einsum("nkj,nj->nk", self._rims_h[facet], xh)
+        rim = np.einsum("nkj,nj->nk", np.take(self._rims_h, facet, axis=0), xh)
         on_facet = rim.max(axis=1) <= tol
-        result = x - slack[:, None] * self.normals[facet]
+        result = x - slack[:, None] * np.take(self.normals, facet, axis=0)
 
         rest = np.flatnonzero(~on_facet)
         if rest.size:

@@ -93,4 +93,4 @@ def device_metric(device, x: np.ndarray) -> np.ndarray:
     Lab = in_chunks(device.to_lab, centres)
     J = lab_jacobian(device, centres, Lab)
     Q = np.einsum("nai,nab->nib", J, lab_metric(Lab))
-    return np.einsum("nib,nbj->nij", Q, J)[inverse.ravel()]
+    return np.take(np.einsum("nib,nbj->nij", Q, J), inverse.ravel(), axis=0)

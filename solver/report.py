@@ -4,7 +4,9 @@ The gamut error of a pixel is ``device.delta_e``: CIEDE2000 between the pixel
 and its Euclidean projection onto the gamut (architecture.md, "Devices").
 ``GamutState`` computes it for a whole picture while projecting only the
 pixels that are outside (``device.contains`` is a cheap linear test), so an
-iteration pays the projection for the few pixels that need it.
+iteration pays the projection for the few pixels that need it.  Rows of
+(n, 3) arrays are gathered with ``np.take``: numpy's fancy indexing is 6x
+slower on them and holds the GIL (renderer/vectors.py).
 """
 from __future__ import annotations
 
@@ -64,7 +66,7 @@ class GamutState:
             distance = np.sqrt(np.einsum("ij,ij->i", moved, moved))
             slack = previous.slack + distance
             exact = np.flatnonzero((distance > 0) & (slack > exact_above))
-            slack[exact] = gamut.slack(x[exact])
+            slack[exact] = gamut.slack(np.take(x, exact, axis=0))
             outside = np.flatnonzero(slack > INSIDE_TOL)
         de = np.zeros(len(x))
         projected = np.zeros((len(outside), 3))
@@ -74,14 +76,15 @@ class GamutState:
             where = np.searchsorted(previous.outside, outside)
             where = np.minimum(where, len(previous.outside) - 1)
             same = (previous.outside[where] == outside) & (distance[outside] == 0)
-            projected[same] = previous.projected[where[same]]
+            projected[same] = np.take(previous.projected, where[same], axis=0)
             de[outside[same]] = previous.de[outside[same]]
             todo = ~same
         if todo.any():
             from solver.constraints import in_chunks
 
-            projected[todo] = in_chunks(device.project, x[outside[todo]])
-            de[outside[todo]] = in_chunks(device.delta_e, x[outside[todo]], projected[todo])
+            moving = np.take(x, outside[todo], axis=0)
+            projected[todo] = in_chunks(device.project, moving)
+            de[outside[todo]] = in_chunks(device.delta_e, moving, projected[todo])
         return cls(x=x, de=de, outside=outside, projected=projected, slack=slack)
 
     def expanded(self, of_pixel: np.ndarray) -> "GamutState":
@@ -90,8 +93,9 @@ class GamutState:
         where = np.full(len(self.x), -1, dtype=np.int64)
         where[self.outside] = np.arange(len(self.outside))
         outside = np.flatnonzero(where[of_pixel] >= 0)
-        return GamutState(x=self.x[of_pixel], de=self.de[of_pixel], outside=outside,
-                          projected=self.projected[where[of_pixel[outside]]],
+        return GamutState(x=np.take(self.x, of_pixel, axis=0), de=self.de[of_pixel],
+                          outside=outside,
+                          projected=np.take(self.projected, where[of_pixel[outside]], axis=0),
                           slack=None if self.slack is None else self.slack[of_pixel])
 
     @property
@@ -129,7 +133,8 @@ class PictureChange:
 
         if not len(self.sample):
             return 0.0, 0.0
-        de = self._delta_E(in_chunks(self.device.to_lab, x[self.sample]), self.lab0)
+        de = self._delta_E(in_chunks(self.device.to_lab, np.take(x, self.sample, axis=0)),
+                           self.lab0)
         p95 = np.percentile(de, 95, weights=self.weights, method="inverted_cdf")
         return float(de @ self.weights / self.weights.sum()), float(p95)
 
