@@ -203,7 +203,7 @@ class BoxShape(Transformed):
         return t, part
 
     def normal(self, point, part):
-        return self._normal_to_world(_BOX_NORMALS[part])
+        return self._normal_to_world(take_rows(_BOX_NORMALS, part))
 
 
 def _cylinder_frame(cylinder: Cylinder) -> np.ndarray:

@@ -58,7 +58,9 @@ def pixel_classes(A: sp.csr_matrix, scale: np.ndarray, resolution: float = RESOL
         A.sum_duplicates()
     n_rows = A.shape[0]
     lengths = np.diff(A.indptr)
-    codes = np.rint(A.data * (scale[A.indices] / resolution)).astype(np.int64)
+    scaled = A.data * (scale / resolution)[A.indices]
+    codes = np.rint(scaled, out=scaled).astype(np.int64)
+    del scaled
     of_code, of_column = _column_hashes(A.shape[1])
     with np.errstate(over="ignore"):  # wrapping int64 arithmetic is the hash
         sums = codes * of_code[A.indices]
