@@ -1,5 +1,6 @@
 """Start-up of the ddrc command: how long a user waits for ``--list-devices`` and
-for the report of a bad scene (target: under 0.5 s wall each).
+for the report of a bad scene (target: under 0.5 s wall each), and for the whole
+main job on an example at 640x480 (imports, parse, render, fit, write).
 
     python bench/bench_startup.py [--repeats 9]
 
@@ -40,6 +41,9 @@ def main() -> None:
             "python -c pass (interpreter alone)": None,
             "ddrc --list-devices": (["--list-devices"], 0),
             "ddrc bad.ddr -o out.ddr (error report)": ([str(bad), "-o", str(Path(tmp) / "o.ddr")], 2),
+            "ddrc wide_gamut.ddr -o out.ddr (the main job)": (
+                [str(ROOT / "examples" / "wide_gamut.ddr"), "--width", "640", "--height", "480",
+                 "-q", "-o", str(Path(tmp) / "fixed.ddr")], 0),
         }
         print(f"{'command':<42} {'median s':>9} {'min s':>7}   ({repeats} runs each)")
         for label, case in cases.items():
