@@ -150,8 +150,9 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     fields for "ddr"; ``rcond`` for "paper").  ``start`` ({variable name: rgb},
     like scipy.optimize's ``x0``) starts the iteration from other values of some
     variables (clipped to their bounds); the picture change and the colour term
-    are still measured from the scene's own colours, and ``initial`` is the gamut
-    error at the start.
+    are still measured from the scene's own colours.  ``initial`` is the gamut
+    error at the start: of every pixel, or of the pixel classes when a sample of
+    the pixels shows work to do (docs/solver.md, "Pixel classes").
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; known: {', '.join(METHODS)}")
