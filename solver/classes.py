@@ -19,7 +19,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-
 #: Contribution agreement (linear working-space units) within which pixels share a
 #: class: 1e-4 is 0.1 ΔE00 even next to black, a fifth of the default tolerance.
 RESOLUTION = 1e-4

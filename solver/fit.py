@@ -28,7 +28,7 @@ from typing import Callable
 import numpy as np
 
 from solver.report import (INSIDE_TOL, GamutState, GamutSummary, PictureChange,
-                           describe_out, pixel_position)
+                           describe_out, pixel_position, strided_sample)
 
 
 @dataclass
@@ -255,7 +255,7 @@ def _sample_shows_work(pixels, device, gamut, z: np.ndarray, tolerance: float) -
     """Whether a sample of the pixels at ``z`` (every k-th, at most ``WORK_SAMPLE``)
     has one beyond ``tolerance`` that the variables reach: then the fit has work
     to do whatever the other pixels show."""
-    sample = np.arange(0, pixels.pixel_count, max(1, -(-pixels.pixel_count // WORK_SAMPLE)))
+    sample = strided_sample(pixels.pixel_count, WORK_SAMPLE)
     out = sample[GamutState.of(device, pixels.pixels(z, sample), gamut).de > tolerance]
     return bool(len(out) and pixels.reaching(out).any())
 

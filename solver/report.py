@@ -122,8 +122,7 @@ class PictureChange:
 
         self._delta_E = delta_E_2000
         self.device = device
-        stride = max(1, -(-problem.pixel_count // sample))
-        self.sample = np.arange(0, problem.pixel_count, stride)
+        self.sample = strided_sample(problem.pixel_count, sample)
         self.weights = problem.counts[self.sample]
         self.lab0 = in_chunks(device.to_lab, problem.pixels(problem.z0, self.sample))
 
@@ -137,6 +136,11 @@ class PictureChange:
                            self.lab0)
         p95 = np.percentile(de, 95, weights=self.weights, method="inverted_cdf")
         return float(de @ self.weights / self.weights.sum()), float(p95)
+
+
+def strided_sample(n: int, at_most: int) -> np.ndarray:
+    """Indices of every k-th of ``n`` rows, the smallest k that takes at most ``at_most``."""
+    return np.arange(0, n, max(1, -(-n // at_most)))
 
 
 def pixel_position(index: int, width: int) -> str:
