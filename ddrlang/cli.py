@@ -116,8 +116,10 @@ class Progress:
 
 
 def compile_scene(text: str, filename: str, options: Options, progress: Progress | None = None,
-                  want_images: bool = False) -> Outcome:
-    """Parse, render, fit and rewrite one scene.  Raises DdrError on bad input."""
+                  want_images: bool = False, picture_change: bool = True) -> Outcome:
+    """Parse, render, fit and rewrite one scene.  Raises DdrError on bad input.
+    ``picture_change``: the report's history gives each iteration's picture change
+    (measured for it; the run's printed summary does not need it)."""
     progress = progress or Progress(quiet=True)
     scene, device, expressions = parse_and_render(text, filename, options, progress)
 
@@ -135,7 +137,7 @@ def compile_scene(text: str, filename: str, options: Options, progress: Progress
                  tolerance=options.tolerance, max_iter=options.max_iter, quantize=quantize,
                  callback=on_iteration)
     new_text = ddrlang.rewrite(text, scene, dict(result.colors))
-    report = report_dict(scene, expressions, device, options, result, filename)
+    report = report_dict(scene, expressions, device, options, result, filename, picture_change)
     images = {}
     if want_images:
         images = {"before": expressions.evaluate(), "after": expressions.evaluate(result.values)}
@@ -188,8 +190,10 @@ def color_change(device, working_space: str, before, after) -> float:
     return float(delta_E_2000(lab[0], lab[1]))
 
 
-def report_dict(scene, expressions, device, options: Options, result, filename: str) -> dict:
-    """The JSON report: everything but timings is deterministic."""
+def report_dict(scene, expressions, device, options: Options, result, filename: str,
+                picture_change: bool = True) -> dict:
+    """The JSON report: everything but timings is deterministic.  ``picture_change``:
+    whether the history gives each iteration's picture change."""
     reaching = {scene.symbols[int(sid)].name for sid in expressions.symbol_ids}
     colors = {}
     for name, symbol in sorted(scene.colors.items()):
@@ -200,9 +204,9 @@ def report_dict(scene, expressions, device, options: Options, result, filename: 
         colors[name] = {"before": before, "after": after,
                         "delta_e": round(color_change(device, scene.working_space, before, after), 4)}
     history = [{"iteration": r.iteration, "seconds": r.seconds, "max_de": r.max_de,
-                "mean_de": r.mean_de, "fraction_out": r.fraction_out,
-                "picture_change_mean": r.picture_change_mean,
-                "picture_change_p95": r.picture_change_p95, "step": r.step}
+                "mean_de": r.mean_de, "fraction_out": r.fraction_out, "step": r.step}
+               | ({"picture_change_mean": r.picture_change_mean,
+                   "picture_change_p95": r.picture_change_p95} if picture_change else {})
                for r in result.history]
     return {
         "input": filename, "device": device.name, "working_space": scene.working_space,
@@ -397,7 +401,8 @@ def run(argv: list[str] | None) -> int:
     _check_writable(output, "output")
     if args.report:
         _check_writable(Path(args.report), "report")
-    outcome = compile_scene(text, str(source), options, progress, want_images=bool(args.images))
+    outcome = compile_scene(text, str(source), options, progress, want_images=bool(args.images),
+                            picture_change=bool(args.report))
     write_atomic(output, outcome.text)
     if args.report:
         write_atomic(Path(args.report), json.dumps(outcome.report, indent=2) + "\n")

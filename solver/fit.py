@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
@@ -40,9 +41,24 @@ class IterationRecord:
     max_de: float  # CIEDE2000 of pixels to the gamut
     mean_de: float
     fraction_out: float  # pixels with ΔE00 > tolerance
-    picture_change_mean: float  # CIEDE2000 from the original picture
-    picture_change_p95: float
     step: float  # Euclidean norm of the change of the variables (working space), 0 at the start
+    # () -> (mean, p95) CIEDE2000 of this iteration's picture from the original
+    measure_change: Callable[[], tuple[float, float]] = field(
+        default=lambda: (0.0, 0.0), repr=False, compare=False)
+
+    @cached_property
+    def picture_change(self) -> tuple[float, float]:
+        """(mean, 95th percentile) CIEDE2000 from the original picture, measured
+        when first asked for: a run that never looks at it never pays for it."""
+        return self.measure_change()
+
+    @property
+    def picture_change_mean(self) -> float:
+        return self.picture_change[0]
+
+    @property
+    def picture_change_p95(self) -> float:
+        return self.picture_change[1]
 
 
 @dataclass
@@ -68,11 +84,9 @@ class Recorder:
 
     The method's states have the rows of the problem given to ``use`` (pixel
     classes while fitting, every pixel at the start and at the end); ``offset``
-    numbers the iterations of a second run after those of the first.  Picture
-    change is measured on a fixed sample of rows (``report.CHANGE_SAMPLE``),
-    at once when there is a callback and else in ``finish``: ``fit``
-    re-measures the last record on every pixel after quantizing, so the
-    method's own last one is never measured.
+    numbers the iterations of a second run after those of the first.  A record
+    keeps its picture's fixed sample of rows (``report.CHANGE_SAMPLE``) and
+    measures the picture change from them only when asked.
     """
 
     def __init__(self, pixels, device, tolerance: float, start: float,
@@ -81,7 +95,6 @@ class Recorder:
         self.start, self.callback = start, callback
         self.offset = 0
         self.history: list[IterationRecord] = []
-        self._unmeasured: dict[int, tuple] = {}  # history index -> (problem, its pixels)
         self._changes: dict[int, PictureChange] = {}  # id(problem) -> its measure
         self.pixels = self.problem = pixels
 
@@ -92,43 +105,31 @@ class Recorder:
     def record(self, iteration: int, state: GamutState, step: float,
                original: bool = False) -> IterationRecord:
         """Record ``state``; ``original``: its picture is the scene's own (no change)."""
-        self.history.append(self._unmeasured_record(len(self.history), self.offset + iteration,
-                                                    state, step, self.problem, not original))
+        self.history.append(self._record(self.offset + iteration, state, step, self.problem,
+                                         measure=not original))
         if self.callback is not None:
-            self._measure()
             self.callback(self.history[-1])
         return self.history[-1]
 
     def replace_last(self, state: GamutState) -> None:
         """Record the last iteration again, of every pixel (``state``)."""
         last = self.history[-1]
-        self.history[-1] = self._unmeasured_record(len(self.history) - 1, last.iteration, state,
-                                                   last.step, self.pixels)
+        self.history[-1] = self._record(last.iteration, state, last.step, self.pixels)
 
-    def finish(self) -> list[IterationRecord]:
-        """The history, every picture change measured."""
-        self._measure()
-        return self.history
-
-    def _unmeasured_record(self, index: int, iteration: int, state: GamutState, step: float,
-                           problem, measure: bool = True) -> IterationRecord:
-        """History entry ``index``, its picture change left to ``_measure``."""
+    def _record(self, iteration: int, state: GamutState, step: float, problem,
+                measure: bool = True) -> IterationRecord:
         summary = state.summary(self.tolerance, problem.counts)
-        self._unmeasured.pop(index, None)
-        if measure:
-            self._unmeasured[index] = (problem, state.x)
-        return IterationRecord(
+        record = IterationRecord(
             iteration=iteration, seconds=time.perf_counter() - self.start,
             max_de=summary.max_de, mean_de=summary.mean_de, fraction_out=summary.fraction_out,
-            picture_change_mean=0.0, picture_change_p95=0.0, step=float(step))
-
-    def _measure(self) -> None:
-        for index, (problem, x) in self._unmeasured.items():
+            step=float(step))
+        if measure:
             if id(problem) not in self._changes:
                 self._changes[id(problem)] = PictureChange(self.device, problem)
-            record = self.history[index]
-            record.picture_change_mean, record.picture_change_p95 = self._changes[id(problem)](x)
-        self._unmeasured.clear()
+            change = self._changes[id(problem)]
+            sampled = change.sampled(state.x)
+            record.measure_change = lambda: change(sampled)
+        return record
 
 
 def _methods():
@@ -185,7 +186,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     def result(status, message, z, final_state):
         values = pixels.values(z)
         recorder.replace_last(final_state)
-        history = recorder.finish()
+        history = recorder.history
         return FitResult(
             status=status, message=message, values=values,
             colors={symbols[s].name: values[s].copy() for s in pixels.columns},

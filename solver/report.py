@@ -11,6 +11,7 @@ slower on them and holds the GIL (renderer/vectors.py).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -117,23 +118,30 @@ class PictureChange:
     each weighted by the pixels it stands for (``problem.counts``)."""
 
     def __init__(self, device, problem, sample: int = CHANGE_SAMPLE):
-        from solver.colorimetry import delta_E_2000
-        from solver.constraints import in_chunks
-
-        self._delta_E = delta_E_2000
         self.device = device
         self.sample = strided_sample(problem.pixel_count, sample)
         self.weights = problem.counts[self.sample]
-        self.lab0 = in_chunks(device.to_lab, problem.pixels(problem.z0, self.sample))
+        self.original = problem.pixels(problem.z0, self.sample)
 
-    def __call__(self, x: np.ndarray) -> tuple[float, float]:
-        """(mean, 95th percentile) ΔE00 from the original of the sampled rows of ``x``."""
+    @cached_property
+    def lab0(self) -> np.ndarray:
+        """CIELAB of the sampled rows of the original picture, computed on first use."""
+        from solver.constraints import in_chunks
+
+        return in_chunks(self.device.to_lab, self.original)
+
+    def sampled(self, x: np.ndarray) -> np.ndarray:
+        """The rows of the picture ``x`` (all rows) that the measure looks at."""
+        return np.take(x, self.sample, axis=0)
+
+    def __call__(self, sampled: np.ndarray) -> tuple[float, float]:
+        """(mean, 95th percentile) ΔE00 from the original of ``sampled`` (``self.sampled(x)``)."""
+        from solver.colorimetry import delta_E_2000
         from solver.constraints import in_chunks
 
         if not len(self.sample):
             return 0.0, 0.0
-        de = self._delta_E(in_chunks(self.device.to_lab, np.take(x, self.sample, axis=0)),
-                           self.lab0)
+        de = delta_E_2000(in_chunks(self.device.to_lab, sampled), self.lab0)
         p95 = np.percentile(de, 95, weights=self.weights, method="inverted_cdf")
         return float(de @ self.weights / self.weights.sum()), float(p95)
 

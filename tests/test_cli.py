@@ -117,9 +117,21 @@ def test_report_has_the_documented_keys(tmp_path):
     assert {"device", "status", "iterations", "seconds", "history", "colors", "unused",
             "locked"} <= data.keys()
     assert isinstance(data["iterations"], int)
-    assert {"iteration", "seconds", "max_de", "mean_de", "fraction_out"} <= data["history"][0].keys()
+    assert {"iteration", "seconds", "max_de", "mean_de", "fraction_out", "step",
+            "picture_change_mean", "picture_change_p95"} <= data["history"][0].keys()
+    assert data["history"][-1]["picture_change_mean"] > 0
     assert data["locked"] == ["Brand"]
     assert all({"before", "after", "delta_e"} <= c.keys() for c in data["colors"].values())
+
+
+def test_without_a_report_no_picture_change_is_measured(tmp_path, monkeypatch):
+    from solver.report import PictureChange
+
+    def measure(self, sampled):
+        raise AssertionError("picture change measured without --report")
+
+    monkeypatch.setattr(PictureChange, "__call__", measure)
+    assert main([str(EXAMPLES / "brand.ddr"), "-o", str(tmp_path / "o.ddr"), "-q", *SMALL]) == 0
 
 
 def test_images_are_written(tmp_path):

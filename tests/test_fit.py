@@ -194,20 +194,33 @@ def test_callback_sees_every_iteration(spheres, srgb):
     assert [r.iteration for r in seen] == [r.iteration for r in result.history]
 
 
-def test_history_is_the_same_measured_late_or_for_a_callback(spheres, printer):
-    """Without a callback the picture changes are measured when the fit ends."""
+def test_picture_change_is_measured_only_when_read(spheres, printer, monkeypatch):
+    """A run that never reads the picture change (the ddrc command without --report)
+    never pays for CIELAB of its pictures."""
+    from solver.report import PictureChange
+
+    measured = []
+    measure = PictureChange.__call__
+    monkeypatch.setattr(PictureChange, "__call__",
+                        lambda self, sampled: measured.append(1) or measure(self, sampled))
+    expressions, scene = spheres
+    result = fit(expressions, scene, printer)
+    assert result.iterations >= 2 and not measured
+    changes = [r.picture_change_mean for r in result.history]
+    assert len(measured) == len(result.history) - 1  # the scene's own picture is not measured
+    assert changes[0] == 0.0 and all(c > 0 for c in changes[1:])
+    assert [r.picture_change_p95 for r in result.history] and len(measured) == len(changes) - 1
+
+
+def test_a_callback_sees_the_picture_change_the_history_keeps(spheres, printer):
     expressions, scene = spheres
     seen = []
-    watched = fit(expressions, scene, printer, callback=seen.append)
+    watched = fit(expressions, scene, printer, callback=lambda r: seen.append(r.picture_change))
     unwatched = fit(expressions, scene, printer)
     assert watched.iterations == unwatched.iterations >= 2
-    for a, b in zip(watched.history, unwatched.history):
-        assert (a.picture_change_mean, a.picture_change_p95) == (b.picture_change_mean,
-                                                                 b.picture_change_p95)
-    assert watched.history[0].picture_change_mean == 0.0  # the scene's own picture
-    assert all(r.picture_change_mean > 0 for r in unwatched.history[1:])
-    assert [r.picture_change_mean for r in seen[:-1]] == [
-        r.picture_change_mean for r in watched.history[:-1]]
+    assert [r.picture_change for r in watched.history] == [r.picture_change for r in unwatched.history]
+    # the last record is measured again on every pixel after the fit
+    assert seen[:-1] == [r.picture_change for r in watched.history[:-1]]
 
 
 def test_results_are_deterministic_and_stable_under_tiny_perturbations(spheres, printer):
