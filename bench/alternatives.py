@@ -14,6 +14,11 @@ Methods (one row each):
   method started from the paper's answer (``fit(start=...)``), picture change
   still measured from the original: the nearest in-gamut answer to the
   paper's, so that its picture change can be compared with ddrc's.
+- ``least mean change``: where ddrc moved the picture more than the paper's
+  stalled method, ddrc's method minimising the mean ΔE00 itself instead of
+  its square (``bench.least_change``): the least change of an in-gamut
+  answer that it finds, to tell whether any in-gamut answer moves the
+  picture as little as the paper's stalled one.
 - ``finite differences``: Gauss-Newton over povray renders
   (``bench.finite_difference``), what a user without pixel expressions does.
 
@@ -46,10 +51,11 @@ FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper",
                "ddrc": ("ddr", "moving")}
 FD = "finite differences"
 FINISHED = "paper, finished"
+LEAST = "least mean change"
 #: Short names of the methods for ``--methods``.
 METHOD_KEYS = {"projection": "projection", "clip": "clip colours", "paper-moving": "paper (moving)",
                "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "paper-finished": FINISHED,
-               "fd": FD}
+               "least-mean": LEAST, "fd": FD}
 
 
 @dataclass
@@ -150,6 +156,20 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     if wanted(FINISHED) and paper is not None and paper.status != "converged":
         paper_seconds = next(o.seconds for o in outcomes if o.method == "paper (moving)")
         run_fit(FINISHED, "ddr", "moving", slow_repeats, before=paper_seconds, start=paper.colors)
+    ours = fitted.get("ddrc")
+    if wanted(LEAST) and paper is not None and ours is not None and paper.status != "converged":
+        moved = [picture_change(device, original, picture_at(r.values)) for r in (ours, paper)]
+        if any(moved[0][k] > moved[1][k] for k in ("mean", "p95")):
+            from bench.least_change import least_mean_change
+
+            t = timed(lambda: least_mean_change(expressions, scene, device, tolerance=tolerance,
+                                                quantize=quantize), slow_repeats)
+            least = t.result
+            outcomes.append(Outcome(LEAST, least.result.status, front + t.median, t.runs,
+                                    picture_at(least.result.values),
+                                    [(front + s, de) for s, de in least.history],
+                                    iterations=least.rounds,
+                                    note=f"{least.rounds} ddrc fits, reweighted"))
 
     # (5) finite differences over povray renders
     if with_fd and wanted(FD):
@@ -253,7 +273,7 @@ def comparison_table(cases: list[dict]) -> str:
     rows = []
     for case in cases:
         ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
-        finished = _row(case, FINISHED)
+        finished, least = _row(case, FINISHED), _row(case, LEAST)
         if ddr is None:
             continue
         ratio = fd["seconds"] / ddr["seconds"] if fd and ddr["seconds"] > 0 else float("nan")
@@ -261,11 +281,13 @@ def comparison_table(cases: list[dict]) -> str:
                      status(fd) + (f", {fd['note'].split(' in ')[0]}" if fd and fd["note"] else ""),
                      fd["seconds"] if fd else float("nan"), ratio, change(ddr),
                      change(paper) + (f" ({paper['status']})" if paper else ""),
-                     change(finished) + (f" ({finished['status']})" if finished else "")])
+                     change(finished) + (f" ({finished['status']})" if finished else ""),
+                     change(least) + (f" ({least['status']})" if least else "")])
     return markdown_table(["scene", "device", "max ΔE00 before", "ddrc (iter)", "ddrc s",
                            "finite diff. (iter, frames)", "finite diff. s", "FD / ddrc",
                            "ddrc change mean / p95", "paper change mean / p95",
-                           "paper, finished: change mean / p95"], rows)
+                           "paper, finished: change mean / p95",
+                           "least mean change: mean / p95"], rows)
 
 
 def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> list[str]:
@@ -308,6 +330,14 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
                          f"({finished['status']}, max ΔE00 {finished['max_de']:.3g}): picture change "
                          f"{finished['change_mean']:.3g}/{finished['change_p95']:.3g} (mean/p95; "
                          f"ddrc {ddr['change_mean']:.3g}/{ddr['change_p95']:.3g}; not judged)")
+        least = _row(case, LEAST)
+        if least is not None and "change_mean" in least and paper is not None:
+            below = least["status"] == "converged" and least["change_mean"] <= paper["change_mean"]
+            lines.append(f"---- {name}: the least mean change of an in-gamut answer found by "
+                         f"minimising the mean ΔE00 ({least['status']}, {least['iterations']} fits): "
+                         f"{least['change_mean']:.3g}/{least['change_p95']:.3g} (mean/p95), "
+                         + ("at or below" if below else "above") + f" the paper's "
+                         f"{paper['change_mean']:.3g} mean (not judged)")
     return lines
 
 

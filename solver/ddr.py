@@ -57,6 +57,7 @@ class Options:
     max_rejections: int = 6
     damping: float = 1e-9  # relative ridge on the scaled Gauss-Newton matrix
     fallback_mu: float = 1e4  # penalty weight of the step used when the QP has no solution
+    change_weights: np.ndarray | None = None  # (pixels,) weight of each pixel's change; None: 1
 
 
 class Step:
@@ -156,7 +157,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
                              max_iter=max_iter, target=target, counted=counted, start=start)
     options = Options(**options)
     objective = Objective(problem, device, options.colour_cost, options.hue_cost,
-                          options.reflectance_hue_cost)
+                          options.reflectance_hue_cost, options.change_weights)
     if state.slack is None:
         state = GamutState.of(device, state.x, gamut)
     threshold, done = options.margin * tolerance, options.stop * tolerance

@@ -63,14 +63,30 @@ def colour_forms(z0: np.ndarray, reflectance: np.ndarray, weights: np.ndarray,
     return (weights / scale ** 2)[:, None, None] * form
 
 
+def checked_weights(weights, problem) -> np.ndarray:
+    """``weights`` as one finite non-negative float per pixel of ``problem``'s picture."""
+    pixels = round(problem.picture_pixels)
+    weights = np.asarray(weights, dtype=np.float64)
+    if weights.shape != (pixels,) or not np.isfinite(weights).all() or (weights < 0).any():
+        raise ValueError(f"change_weights must be {pixels} finite non-negative numbers, one per "
+                         f"pixel (got shape {weights.shape})")
+    return weights
+
+
 class Objective:
+    """phi of one problem.  ``change_weights`` (pixels,), if given, weighs each
+    pixel's squared ΔE00 (default 1): mean_p w_p ΔE00_p^2."""
+
     def __init__(self, problem, device, colour_cost: float = COLOUR_COST,
-                 hue_cost: float = HUE_COST, reflectance_hue_cost: float = REFLECTANCE_HUE_COST):
+                 hue_cost: float = HUE_COST, reflectance_hue_cost: float = REFLECTANCE_HUE_COST,
+                 change_weights: np.ndarray | None = None):
         self.problem = problem
         # Pixels no variable reaches never change: they add nothing to K's use.
         reached = problem.reach
-        self.K = (problem.channel_grams(device_metric(device, problem.x0[reached]), reached)
-                  / problem.picture_pixels)
+        metric = device_metric(device, problem.x0[reached])
+        if change_weights is not None:
+            metric *= problem.row_means(checked_weights(change_weights, problem))[reached][:, None, None]
+        self.K = problem.channel_grams(metric, reached) / problem.picture_pixels
         self.z0 = problem.z0
         self.m0 = problem.monomial_values(problem.values0)
         self.colour_forms = colour_forms(self.z0, np.isfinite(problem.upper).all(axis=1),

@@ -257,6 +257,13 @@ class Problem:
         moving = (self.exponents[:, self.columns] > 0).any(axis=1).astype(np.float64)
         return (abs(A) @ moving) > 0
 
+    def row_means(self, per_pixel: np.ndarray) -> np.ndarray:
+        """(N,) the mean of a per-pixel quantity (pixels,) over each row's pixels."""
+        per_pixel = np.asarray(per_pixel, dtype=np.float64)
+        if self.of_pixel is None:
+            return per_pixel
+        return np.bincount(self.of_pixel, per_pixel, minlength=len(self.counts)) / self.counts
+
     def colours_reaching(self, pixels: np.ndarray, top: int = 4) -> list[str]:
         """Names of the columns that contribute most to the given pixels (indices)."""
         if not len(pixels):

@@ -45,3 +45,33 @@ def test_generated_scene_declares_the_requested_number_of_colours():
 def test_growth_exponent_of_a_linear_law_is_one():
     n = np.array([1e3, 1e4, 1e5, 1e6])
     assert growth_exponent(n, 3e-6 * n) == pytest.approx(1.0)
+
+
+def test_where_ddrc_moves_more_than_the_stalled_paper_the_least_mean_change_is_sought():
+    """brand on srgb: the paper stalls with a smaller change; minimising the mean ΔE00
+    itself finds an in-gamut answer that moves the mean less than ddrc's, and the
+    checks say how it compares with the paper's."""
+    methods = ["paper (moving)", "ddrc", alternatives.LEAST]
+    case = alternatives.run_case(EXAMPLES / "brand.ddr", "srgb", 64, 48, repeats=1, slow_repeats=1,
+                                 fd_max_iter=2, max_iter=50, tolerance=0.5, with_fd=False,
+                                 methods=methods)
+    rows = {r["method"]: r for r in case["rows"]}
+    assert list(rows) == methods
+    paper, ddrc, least = (rows[m] for m in methods)
+    assert paper["status"] == "stalled" and ddrc["change_mean"] > paper["change_mean"]
+    assert least["status"] == "converged" and least["max_de"] <= 0.5
+    assert least["change_mean"] < ddrc["change_mean"] and least["iterations"] >= 2
+    assert [t for t, _ in case["histories"][alternatives.LEAST]] == sorted(
+        t for t, _ in case["histories"][alternatives.LEAST])
+    assert any(line.startswith("---- brand on srgb: the least mean change")
+               for line in alternatives.verdicts([case]))
+
+
+def test_no_least_mean_change_where_ddrc_moves_less_than_the_stalled_paper():
+    methods = ["paper (moving)", "ddrc", alternatives.LEAST]
+    case = alternatives.run_case(EXAMPLES / "saturated.ddr", "printer", 64, 48, repeats=1,
+                                 slow_repeats=1, fd_max_iter=2, max_iter=50, tolerance=0.5,
+                                 with_fd=False, methods=methods)
+    paper, ddrc = case["rows"]
+    assert [paper["method"], ddrc["method"]] == methods[:2] and paper["status"] == "stalled"
+    assert ddrc["change_mean"] < paper["change_mean"] and ddrc["change_p95"] < paper["change_p95"]

@@ -99,6 +99,15 @@ def test_a_problem_that_merges_too_little_keeps_its_pixels(saturated):
     assert saturated.merged().pixel_count < saturated.pixel_count
 
 
+def test_row_means_average_a_per_pixel_quantity_over_each_class(saturated):
+    merged = saturated.merged()
+    per_pixel = np.random.default_rng(0).random(saturated.pixel_count)
+    means = merged.row_means(per_pixel)
+    for row in (0, len(means) // 2, len(means) - 1):
+        assert means[row] == pytest.approx(per_pixel[merged.of_pixel == row].mean(), rel=1e-12)
+    assert np.array_equal(saturated.row_means(per_pixel), per_pixel)  # rows are pixels
+
+
 @pytest.mark.parametrize("options", [dict(method="ddr"), dict(method="paper", target="moving"),
                                      dict(method="paper", target="fixed"),
                                      dict(method="penalty")],

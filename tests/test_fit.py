@@ -10,6 +10,7 @@ import ddrlang
 from fit_cases import build, colour, ramp, spheres_case
 from solver import fit
 from renderer import render
+from solver.colorimetry import delta_E_2000
 from solver.devices import get
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -336,3 +337,39 @@ def test_a_bad_start_is_refused_by_name(start, words):
     expressions, scene = spheres_case(24, 18)
     with pytest.raises(ValueError, match=words):
         fit(expressions, scene, get("srgb"), start=start)
+
+
+def test_change_weights_of_one_are_the_default(spheres, printer):
+    expressions, scene = spheres
+    ones = np.ones(expressions.width * expressions.height)
+    weighted, plain = fit(expressions, scene, printer, change_weights=ones), fit(expressions, scene, printer)
+    assert np.array_equal(weighted.values, plain.values)
+
+
+def test_change_weights_keep_a_weighted_region_closer_to_its_original(spheres, printer):
+    """Weighing the floor's pixels 100x moves the floor less and the rest more."""
+    expressions, scene = spheres
+    n = expressions.width * expressions.height
+    floor = np.arange(n) >= 2 * n // 3
+    original = printer.to_lab(printer.to_device(expressions.evaluate_flat(), scene.working_space))
+
+    def change(result):
+        lab = printer.to_lab(printer.to_device(expressions.evaluate_flat(result.values), scene.working_space))
+        de = delta_E_2000(lab, original)
+        return de[floor].mean(), de[~floor].mean()
+
+    plain = fit(expressions, scene, printer)
+    weighted = fit(expressions, scene, printer, change_weights=np.where(floor, 100.0, 1.0))
+    assert plain.success and weighted.success
+    (plain_floor, plain_rest), (floor_change, rest_change) = change(plain), change(weighted)
+    assert floor_change < 0.8 * plain_floor and rest_change > plain_rest
+
+
+@pytest.mark.parametrize("bad", [lambda n: np.ones(n - 1), lambda n: np.full(n, -1.0),
+                                 lambda n: np.full(n, np.nan)], ids=["too-few", "negative", "nan"])
+def test_bad_change_weights_are_refused(spheres, srgb, bad):
+    expressions, scene = spheres
+    n = expressions.width * expressions.height
+    with pytest.raises(ValueError, match=f"change_weights must be {n} finite non-negative "
+                                         "numbers, one per pixel"):
+        fit(expressions, scene, srgb, change_weights=bad(n))

@@ -1,0 +1,69 @@
+"""The least *mean* picture change of an in-gamut answer, for the paper comparison.
+
+ddrc minimises the mean of the squared CIEDE2000 from the original picture
+(``solver.objective``), while the benchmark judges the mean and the 95th
+percentile of the CIEDE2000 itself.  Where the paper's method stalls out of
+gamut and its picture moved less than ddrc's, the question is whether any
+in-gamut answer moves it as little.  This module minimises the mean ΔE00
+itself, subject to the gamut, by iteratively reweighted least squares (the
+Weiszfeld scheme for sums of distances): each round is one ddrc fit whose
+``change_weights`` are ``1 / max(ΔE00_p, floor)`` at the previous round's
+answer, so that ``mean_p w_p ΔE00_p^2`` is the mean ΔE00 there.  The rounds
+stop when the mean changes by less than ``rtol``; the answer is the in-gamut
+round with the least mean.  The objective is not convex: this is the least
+mean change the method finds near ddrc's answer, not a proof that none is
+smaller.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Weights stop growing below this ΔE00 (a pixel that barely moves is not free to move).
+FLOOR = 0.1
+
+
+@dataclass
+class LeastChange:
+    result: object  # the FitResult of the in-gamut round with the least mean change (or the last)
+    mean: float  # its picture change, every pixel
+    rounds: int
+    seconds: float
+    history: list[tuple[float, float]] = field(default_factory=list)  # (s since start, max ΔE00)
+
+
+def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, quantize=None,
+                      max_rounds: int = 12, rtol: float = 1e-3, floor: float = FLOOR) -> LeastChange:
+    """Minimise the mean ΔE00 from the original picture over in-gamut answers (see above)."""
+    from solver import fit
+    from solver.colorimetry import delta_E_2000
+
+    started = time.perf_counter()
+    ws = scene.working_space
+
+    def lab(values=None):
+        return device.to_lab(device.to_device(expressions.evaluate_flat(values), ws))
+
+    original = lab()
+    weights, best, best_mean, previous, history = None, None, np.inf, None, []
+    for round_ in range(1, max_rounds + 1):
+        offset = time.perf_counter() - started
+        result = fit(expressions, scene, device, tolerance=tolerance, quantize=quantize,
+                     change_weights=weights)
+        history += [(offset + r.seconds, r.max_de) for r in result.history]
+        de = delta_E_2000(lab(result.values), original)
+        mean = float(de.mean())
+        if best is None or (result.success and (mean < best_mean or not best.success)):
+            best, best_mean = result, mean
+        if previous is not None and abs(previous - mean) <= rtol * previous:
+            break
+        if not mean:
+            break  # the picture did not change: nothing to reweigh
+        previous = mean
+        weights = 1.0 / np.maximum(de, floor)
+        # the change term keeps its size at this answer, so the colour term keeps its say
+        weights *= de @ de / max(float(weights @ (de * de)), 1e-300)
+    return LeastChange(result=best, mean=best_mean, rounds=round_,
+                       seconds=time.perf_counter() - started, history=history)
