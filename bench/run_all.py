@@ -2,7 +2,8 @@
 against run time, and scaling.  Tables go to stdout; markdown, JSON and plots to
 ``bench/results/`` (git-ignored).
 
-    python -m bench.run_all            # full: 640x480, every example, medians of 3 (~14 min, 2 cores)
+    python -m bench.run_all            # full: 640x480, every example, medians of 5 runs of
+                                       # ddrc and 3 of the paper and povray (~11 min, 2 cores)
     python -m bench.run_all --quick    # 160x120, two examples, one run each (< 2 min)
 """
 from __future__ import annotations
@@ -39,7 +40,7 @@ def main(argv=None) -> int:
 
     if not args.skip_quality:
         settings = dict(width=160, height=120, repeats=1, slow_repeats=1, scenes=QUICK_SCENES) if args.quick \
-            else dict(width=640, height=480, repeats=3, slow_repeats=3, scenes=None)
+            else dict(width=640, height=480, repeats=5, slow_repeats=3, scenes=None)
         print(f"quality against the alternatives at {settings['width']}x{settings['height']}", flush=True)
         cases = alternatives.run(**settings, with_fd=not args.no_fd,
                                  progress=lambda line: print(line, flush=True))
