@@ -56,6 +56,8 @@ LEAST = "least mean change"
 METHOD_KEYS = {"projection": "projection", "clip": "clip colours", "paper-moving": "paper (moving)",
                "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "paper-finished": FINISHED,
                "least-mean": LEAST, "fd": FD}
+#: A method's colour in every plot (matplotlib's default cycle, in the order above).
+METHOD_COLOURS = {method: f"C{i}" for i, method in enumerate(METHOD_KEYS.values())}
 
 
 @dataclass
@@ -374,13 +376,17 @@ def plot_cases(cases: list[dict], directory: Path) -> list[Path]:
                 t = [h[0] for h in history]
                 e = [max(h[1], 1e-2) for h in history]
                 style = "o" if len(history) == 1 else ".-"
-                ax.loglog(t, e, style, label=method)
+                ax.loglog(t, e, style, label=method, color=METHOD_COLOURS.get(method))
             ax.axhline(0.5, color="grey", lw=0.8, ls=":", label="tolerance")
             ax.xaxis.set_minor_formatter(NullFormatter())  # labelled minor ticks overlap on a short span
             ax.set_title(f"{scene} on {case['device']} ({case['width']}x{case['height']})", fontsize=9)
             ax.set_xlabel("wall time (s)")
             ax.set_ylabel("max ΔE00 to the gamut (floor 0.01)")
-        axes[0][0].legend(fontsize=7)
+        # one legend for the figure: a method may run on one device only
+        legend = {}
+        for ax in axes[0]:
+            legend.update(zip(*reversed(ax.get_legend_handles_labels())))
+        axes[0][0].legend(list(legend.values()), list(legend), fontsize=7)
         paths.append(save_figure(fig, directory / f"error_vs_time_{scene}.png"))
     return paths
 

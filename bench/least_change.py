@@ -31,7 +31,8 @@ class LeastChange:
     mean: float  # its picture change, every pixel
     rounds: int
     seconds: float
-    history: list[tuple[float, float]] = field(default_factory=list)  # (s since start, max ΔE00)
+    # (s since start, max ΔE00): the start, then the end of every round
+    history: list[tuple[float, float]] = field(default_factory=list)
 
 
 def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, quantize=None,
@@ -52,7 +53,9 @@ def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, qua
         offset = time.perf_counter() - started
         result = fit(expressions, scene, device, tolerance=tolerance, quantize=quantize,
                      change_weights=weights)
-        history += [(offset + r.seconds, r.max_de) for r in result.history]
+        if not history:
+            history.append((offset + result.history[0].seconds, result.history[0].max_de))
+        history.append((offset + result.history[-1].seconds, result.history[-1].max_de))
         de = delta_E_2000(lab(result.values), original)
         mean = float(de.mean())
         if best is None or (result.success and (mean < best_mean or not best.success)):

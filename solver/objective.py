@@ -85,7 +85,8 @@ class Objective:
         reached = problem.reach
         metric = device_metric(device, problem.x0[reached])
         if change_weights is not None:
-            metric *= problem.row_means(checked_weights(change_weights, problem))[reached][:, None, None]
+            weights = problem.row_means(checked_weights(change_weights, problem))
+            metric *= weights[reached][:, None, None]
         self.K = problem.channel_grams(metric, reached) / problem.picture_pixels
         self.z0 = problem.z0
         self.m0 = problem.monomial_values(problem.values0)

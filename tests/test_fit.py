@@ -210,7 +210,8 @@ def test_picture_change_is_measured_only_when_read(spheres, printer, monkeypatch
     changes = [r.picture_change_mean for r in result.history]
     assert len(measured) == len(result.history) - 1  # the scene's own picture is not measured
     assert changes[0] == 0.0 and all(c > 0 for c in changes[1:])
-    assert [r.picture_change_p95 for r in result.history] and len(measured) == len(changes) - 1
+    [r.picture_change_p95 for r in result.history]  # read again: each was measured once
+    assert len(measured) == len(result.history) - 1
 
 
 def test_a_callback_sees_the_picture_change_the_history_keeps(spheres, printer):
