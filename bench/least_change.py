@@ -8,7 +8,9 @@ in-gamut answer moves it as little.  This module minimises the mean ΔE00
 itself, subject to the gamut, by iteratively reweighted least squares (the
 Weiszfeld scheme for sums of distances): each round is one ddrc fit whose
 ``change_weights`` are ``1 / max(ΔE00_p, floor)`` at the previous round's
-answer, so that ``mean_p w_p ΔE00_p^2`` is the mean ΔE00 there.  The rounds
+answer, so that ``mean_p w_p ΔE00_p^2`` is the mean ΔE00 there, and the
+colour term is scaled so that it weighs as much against the change as in
+the first round.  The rounds
 stop when the mean changes by less than ``rtol``; the answer is the in-gamut
 round with the least mean.  The objective is not convex: this is the least
 mean change the method finds near ddrc's answer, not a proof that none is
@@ -40,6 +42,7 @@ def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, qua
     """Minimise the mean ΔE00 from the original picture over in-gamut answers (see above)."""
     from solver import fit
     from solver.colorimetry import delta_E_2000
+    from solver.objective import COLOUR_COST
 
     started = time.perf_counter()
     ws = scene.working_space
@@ -48,11 +51,12 @@ def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, qua
         return device.to_lab(device.to_device(expressions.evaluate_flat(values), ws))
 
     original = lab()
-    weights, best, best_mean, previous, history = None, None, np.inf, None, []
+    weights, colour_cost = None, COLOUR_COST
+    best, best_mean, previous, history = None, np.inf, None, []
     for round_ in range(1, max_rounds + 1):
         offset = time.perf_counter() - started
         result = fit(expressions, scene, device, tolerance=tolerance, quantize=quantize,
-                     change_weights=weights)
+                     change_weights=weights, colour_cost=colour_cost)
         if not history:
             history.append((offset + result.history[0].seconds, result.history[0].max_de))
         history.append((offset + result.history[-1].seconds, result.history[-1].max_de))
@@ -66,7 +70,8 @@ def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, qua
             break  # the picture did not change: nothing to reweigh
         previous = mean
         weights = 1.0 / np.maximum(de, floor)
-        # the change term keeps its size at this answer, so the colour term keeps its say
-        weights *= de @ de / max(float(weights @ (de * de)), 1e-300)
+        # The change term keeps its size at this answer against the colour term; the
+        # objective scales the weights to mean 1, so the colour term is scaled instead.
+        colour_cost = COLOUR_COST * float(weights @ (de * de)) / float(de @ de) / weights.mean()
     return LeastChange(result=best, mean=best_mean, rounds=round_,
                        seconds=time.perf_counter() - started, history=history)

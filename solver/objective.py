@@ -64,18 +64,23 @@ def colour_forms(z0: np.ndarray, reflectance: np.ndarray, weights: np.ndarray,
 
 
 def checked_weights(weights, problem) -> np.ndarray:
-    """``weights`` as one finite non-negative float per pixel of ``problem``'s picture."""
+    """``weights``, one finite non-negative float per pixel of ``problem``'s picture,
+    scaled to mean 1: they say which pixels matter more than others, while how much
+    the picture matters against the colours stays ``colour_cost``'s to say (and
+    weights of any size keep the model's scale)."""
     pixels = round(problem.picture_pixels)
     weights = np.asarray(weights, dtype=np.float64)
-    if weights.shape != (pixels,) or not np.isfinite(weights).all() or (weights < 0).any():
+    if (weights.shape != (pixels,) or not np.isfinite(weights).all() or (weights < 0).any()
+            or not weights.any()):
         raise ValueError(f"change_weights must be {pixels} finite non-negative numbers, one per "
-                         f"pixel (got shape {weights.shape})")
-    return weights
+                         f"pixel, not all zero (got shape {weights.shape})")
+    weights = weights / weights.max()
+    return weights / weights.mean()
 
 
 class Objective:
     """phi of one problem.  ``change_weights`` (pixels,), if given, weighs each
-    pixel's squared ΔE00 (default 1): mean_p w_p ΔE00_p^2."""
+    pixel's squared ΔE00, scaled to mean 1 (``checked_weights``): mean_p w_p ΔE00_p^2."""
 
     def __init__(self, problem, device, colour_cost: float = COLOUR_COST,
                  hue_cost: float = HUE_COST, reflectance_hue_cost: float = REFLECTANCE_HUE_COST,

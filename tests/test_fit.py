@@ -340,11 +340,13 @@ def test_a_bad_start_is_refused_by_name(start, words):
         fit(expressions, scene, get("srgb"), start=start)
 
 
-def test_change_weights_of_one_are_the_default(spheres, printer):
+@pytest.mark.parametrize("size", [1.0, 7.0, 1e300, 1e-300])
+def test_equal_change_weights_of_any_size_are_the_default(spheres, printer, size):
+    """Weights are relative: only how they differ between pixels counts."""
     expressions, scene = spheres
-    ones = np.ones(expressions.width * expressions.height)
-    weighted, plain = fit(expressions, scene, printer, change_weights=ones), fit(expressions, scene, printer)
-    assert np.array_equal(weighted.values, plain.values)
+    equal = np.full(expressions.width * expressions.height, size)
+    weighted = fit(expressions, scene, printer, change_weights=equal)
+    assert np.array_equal(weighted.values, fit(expressions, scene, printer).values)
 
 
 def test_change_weights_keep_a_weighted_region_closer_to_its_original(spheres, printer):
@@ -367,10 +369,11 @@ def test_change_weights_keep_a_weighted_region_closer_to_its_original(spheres, p
 
 
 @pytest.mark.parametrize("bad", [lambda n: np.ones(n - 1), lambda n: np.full(n, -1.0),
-                                 lambda n: np.full(n, np.nan)], ids=["too-few", "negative", "nan"])
+                                 lambda n: np.full(n, np.nan), lambda n: np.zeros(n)],
+                         ids=["too-few", "negative", "nan", "all-zero"])
 def test_bad_change_weights_are_refused(spheres, srgb, bad):
     expressions, scene = spheres
     n = expressions.width * expressions.height
     with pytest.raises(ValueError, match=f"change_weights must be {n} finite non-negative "
-                                         "numbers, one per pixel"):
+                                         "numbers, one per pixel, not all zero"):
         fit(expressions, scene, srgb, change_weights=bad(n))
