@@ -115,7 +115,10 @@ def bounded_step(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndar
 
     R = np.triu(factor[0])
     rhs = -solve_triangular(R, gs, trans="T")
-    y = lsq_linear(R, rhs, bounds=(lo, hi), method="bvls", tol=1e-12).x
+    # BVLS wants every lower bound strictly below its upper one; a bound of zero
+    # width (a trust region shrunk to nothing) is widened by one float and clipped
+    above = np.maximum(hi, np.nextafter(lo, np.inf))
+    y = lsq_linear(R, rhs, bounds=(lo, above), method="bvls", tol=1e-12).x
     return np.clip(y, lo, hi) / d
 
 

@@ -191,6 +191,29 @@ def test_ddr_falls_back_to_a_penalised_step_when_the_qp_has_no_solution(monkeypa
     assert np.isfinite(result.values).all()
 
 
+def test_bounded_step_keeps_a_component_whose_bounds_have_no_width():
+    """A trust region shrunk to nothing on one component (lower == upper) fixes it
+    there; BVLS alone refuses such bounds."""
+    from solver.penalty import bounded_step
+
+    H, g = np.array([[2.0, 0.5], [0.5, 1.0]]), np.array([-4.0, -1.0])
+    step = bounded_step(H, g, np.array([0.25, -1.0]), np.array([0.25, 1.0]), 1e-9)
+    assert step[0] == 0.25
+    # the free component minimises the quadratic with the other one fixed
+    assert step[1] == pytest.approx(-(g[1] + H[1, 0] * 0.25) / H[1, 1], rel=1e-6)
+
+
+def test_a_trust_region_shrunk_to_nothing_ends_the_fit_with_a_status(monkeypatch):
+    """Weights that scale the model by 1e150 once drove the fallback step to bounds of
+    no width; the fit must end with a status and finite values, not raise."""
+    from solver import fit, objective
+
+    monkeypatch.setattr(objective, "checked_weights", lambda weights, problem: weights)
+    expressions, scene = spheres_case(24, 18)
+    result = fit(expressions, scene, get("srgb"), change_weights=np.full(24 * 18, 1e150))
+    assert result.status in {"converged", "stalled"} and np.isfinite(result.values).all()
+
+
 @pytest.mark.parametrize("device_name", ["srgb", "printer"])
 def test_objective_gradient_matches_finite_differences(device_name):
     device = get(device_name)
