@@ -10,11 +10,10 @@ Weiszfeld scheme for sums of distances): each round is one ddrc fit whose
 ``change_weights`` are ``1 / max(ΔE00_p, floor)`` at the previous round's
 answer, so that ``mean_p w_p ΔE00_p^2`` is the mean ΔE00 there, and the
 colour term is scaled so that it weighs as much against the change as in
-the first round.  The rounds
-stop when the mean changes by less than ``rtol``; the answer is the in-gamut
-round with the least mean.  The objective is not convex: this is the least
-mean change the method finds near ddrc's answer, not a proof that none is
-smaller.
+the first round.  The rounds stop when the mean changes by less than
+``rtol``; the answer is the in-gamut round with the least mean.  The
+objective is not convex: this is the least mean change the method finds
+near ddrc's answer, not a proof that none is smaller.
 """
 from __future__ import annotations
 
@@ -23,13 +22,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Weights stop growing below this ΔE00 (a pixel that barely moves is not free to move).
+#: Weights stop growing below this ΔE00: a pixel that has not moved would otherwise
+#: weigh infinitely much and could never move.
 FLOOR = 0.1
 
 
 @dataclass
 class LeastChange:
-    result: object  # the FitResult of the in-gamut round with the least mean change (or the last)
+    result: object  # the FitResult of the in-gamut round with the least mean change
+    # (the first round's if none is in gamut)
     mean: float  # its picture change, every pixel
     rounds: int
     seconds: float
