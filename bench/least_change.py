@@ -13,10 +13,15 @@ colour term is scaled so that it weighs as much against the change as in
 the first round.  The rounds stop when the mean changes by less than
 ``rtol``; the answer is the in-gamut round with the least mean.  The
 objective is not convex: this is the least mean change the method finds
-near ddrc's answer, not a proof that none is smaller.
+near ddrc's answer, not a proof that none is smaller.  Run on its own, it says how much the answer depends on the start
+and the floor:
+
+    python -m bench.least_change                       # brand, saturated on srgb, 640x480
+    python -m bench.least_change --scenes mirror --device printer --floors 0.1
 """
 from __future__ import annotations
 
+import argparse
 import time
 from dataclasses import dataclass, field
 
@@ -39,8 +44,10 @@ class LeastChange:
 
 
 def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, quantize=None,
-                      max_rounds: int = 12, rtol: float = 1e-3, floor: float = FLOOR) -> LeastChange:
-    """Minimise the mean ΔE00 from the original picture over in-gamut answers (see above)."""
+                      max_rounds: int = 12, rtol: float = 1e-3, floor: float = FLOOR,
+                      start: dict | None = None) -> LeastChange:
+    """Minimise the mean ΔE00 from the original picture over in-gamut answers (see
+    above); every round's fit starts from ``start`` (``fit``'s), if given."""
     from solver import fit
     from solver.colorimetry import delta_E_2000
     from solver.objective import COLOUR_COST
@@ -57,7 +64,7 @@ def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, qua
     for round_ in range(1, max_rounds + 1):
         offset = time.perf_counter() - started
         result = fit(expressions, scene, device, tolerance=tolerance, quantize=quantize,
-                     change_weights=weights, colour_cost=colour_cost)
+                     change_weights=weights, colour_cost=colour_cost, start=start)
         if not history:
             history.append((offset + result.history[0].seconds, result.history[0].max_de))
         history.append((offset + result.history[-1].seconds, result.history[-1].max_de))
@@ -76,3 +83,54 @@ def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, qua
         colour_cost = COLOUR_COST * float(weights @ (de * de)) / float(de @ de) / weights.mean()
     return LeastChange(result=best, mean=best_mean, rounds=round_,
                        seconds=time.perf_counter() - started, history=history)
+
+
+def main(argv=None) -> None:
+    import ddrlang
+    from renderer import render
+    from solver import fit
+    from solver.devices import get as get_device
+
+    from bench.common import EXAMPLES, markdown_table, picture_change, quantizer
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenes", nargs="+", default=["brand", "saturated"])
+    parser.add_argument("--device", default="srgb")
+    parser.add_argument("--width", type=int, default=640)
+    parser.add_argument("--height", type=int, default=480)
+    parser.add_argument("--floors", type=float, nargs="+", default=[0.01, 0.03, 0.1, 0.3])
+    args = parser.parse_args(argv)
+    device = get_device(args.device)
+    rows = []
+    for name in args.scenes:
+        path = EXAMPLES / f"{name}.ddr"
+        scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path),
+                              width=args.width, height=args.height)
+        expressions = render(scene, args.width, args.height)
+        quantize = quantizer(scene, expressions)
+
+        def picture(values):
+            return device.to_device(expressions.evaluate_flat(values), scene.working_space)
+
+        def row(label, floor, status, rounds, values, seconds):
+            change = picture_change(device, picture(None), picture(values))
+            rows.append([name, label, floor, status, rounds, change["mean"], change["p95"], seconds])
+
+        paper = fit(expressions, scene, device, method="paper", quantize=quantize)
+        ours = fit(expressions, scene, device, quantize=quantize)
+        for label, result in (("the paper's answer", paper), ("ddrc's answer", ours)):
+            row(label, "–", result.status, result.iterations, result.values, result.seconds)
+        starts = [("ddrc's start", floor, None) for floor in args.floors]
+        starts.append(("the paper's answer", FLOOR, dict(paper.colors)))
+        for label, floor, start in starts:
+            least = least_mean_change(expressions, scene, device, quantize=quantize, floor=floor,
+                                      start=start)
+            row(f"least mean change from {label}", floor, least.result.status, least.rounds,
+                least.result.values, least.seconds)
+    print(f"{args.device}, {args.width}x{args.height}\n")
+    print(markdown_table(["scene", "answer", "floor", "status", "iterations / rounds",
+                          "change mean", "change p95", "s"], rows))
+
+
+if __name__ == "__main__":
+    main()

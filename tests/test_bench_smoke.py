@@ -75,3 +75,15 @@ def test_no_least_mean_change_where_ddrc_moves_less_than_the_stalled_paper():
     paper, ddrc = case["rows"]
     assert [paper["method"], ddrc["method"]] == methods[:2] and paper["status"] == "stalled"
     assert ddrc["change_mean"] < paper["change_mean"] and ddrc["change_p95"] < paper["change_p95"]
+
+
+def test_least_change_command_compares_starts_and_floors(capsys):
+    from bench import least_change
+
+    least_change.main(["--scenes", "brand", "--width", "64", "--height", "48", "--floors", "0.1",
+                       "0.3"])
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| brand")]
+    assert [row.split(" | ")[1] for row in rows] == [
+        "the paper's answer", "ddrc's answer", "least mean change from ddrc's start",
+        "least mean change from ddrc's start", "least mean change from the paper's answer"]
+    assert all("| converged |" in row for row in rows[1:])
