@@ -158,9 +158,10 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     if wanted(FINISHED) and paper is not None and paper.status != "converged":
         paper_seconds = next(o.seconds for o in outcomes if o.method == "paper (moving)")
         run_fit(FINISHED, "ddr", "moving", slow_repeats, before=paper_seconds, start=paper.colors)
-    ours = fitted.get("ddrc")
-    if wanted(LEAST) and paper is not None and ours is not None and paper.status != "converged":
-        moved = [picture_change(device, original, picture_at(r.values)) for r in (ours, paper)]
+    pictures = {o.method: o.picture for o in outcomes}
+    if (wanted(LEAST) and paper is not None and pictures.get("ddrc") is not None
+            and paper.status != "converged"):
+        moved = [picture_change(device, original, pictures[m]) for m in ("ddrc", "paper (moving)")]
         if any(moved[0][k] > moved[1][k] for k in ("mean", "p95")):
             from bench.least_change import least_mean_change
 

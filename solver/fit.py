@@ -240,7 +240,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
         recorder.offset = done
         z, reason, final = run(pixels, z, final, max_iter - done)
     out = np.flatnonzero(final.de > tolerance)
-    stuck = out[~pixels.reach[out]] if len(out) else out
+    stuck = out[~pixels.reaching(out)]  # only the rows still out: no pass over every pixel
     if len(stuck):
         return result("infeasible", _infeasible_message(pixels, final, stuck, tolerance), z, final)
     if final.max_de <= tolerance:
