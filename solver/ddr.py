@@ -39,6 +39,7 @@ import numpy as np
 
 from solver import penalty
 from solver.constraints import InfeasibleStep, halfspaces, pixel_rows, solve_qp
+from solver.metric import device_metric
 from solver.objective import COLOUR_COST, HUE_COST, REFLECTANCE_HUE_COST, Objective
 from solver.report import INSIDE_TOL, GamutState
 
@@ -58,14 +59,18 @@ class Options:
     damping: float = 1e-9  # relative ridge on the scaled Gauss-Newton matrix
     fallback_mu: float = 1e4  # penalty weight of the step used when the QP has no solution
     change_weights: np.ndarray | None = None  # (pixels,) weight of each pixel's change; None: 1
+    # Fraction of the tolerance a pixel may stay outside the gamut (ΔE00, linearised
+    # at the facet): 0 fits every pixel inside; 0.8 lets the picture move less (docs/solver.md).
+    allowance: float = 0.0
 
 
 class Step:
     """The constrained Gauss-Newton step at one iterate, for any trust region."""
 
     def __init__(self, problem, objective: Objective, gamut, z, state: GamutState,
-                 counted: np.ndarray, options: Options):
+                 counted: np.ndarray, options: Options, device=None, allowed: float = 0.0):
         self.problem, self.objective, self.gamut, self.options = problem, objective, gamut, options
+        self.device, self.allowed = device, allowed  # ΔE00 a pixel may stay outside
         self.z, self.state, self.counted = z, state, counted
         self.G = problem.monomial_derivatives(z)
         self.H, self.g = objective.model(z, self.G)
@@ -99,9 +104,20 @@ class Step:
         current = (np.einsum("nj,nj->n", np.take(self.state.x, pixel, axis=0),
                              np.take(normals, f, axis=0)) - offsets[f])
         self.rows = np.vstack([self.rows, pixel_rows(self.problem, self.G, normals, pixel, f)])
+        if self.allowed > 0:
+            current = current - self._allowed_slack(pixel, f, current)
         self.rhs = np.concatenate([self.rhs, -current])
         self.keys = np.concatenate([self.keys, keys])
         return len(keys)
+
+    def _allowed_slack(self, pixel: np.ndarray, f: np.ndarray, slack: np.ndarray) -> np.ndarray:
+        """The device distance beyond facet ``f`` that ``allowed`` ΔE00 is worth for each
+        pixel: ``allowed / sqrt(n^T Q n)``, with the CIEDE2000 form Q at the pixel's foot
+        on the facet (where it will end up)."""
+        n = np.take(self.gamut.normals, f, axis=0)
+        foot = np.take(self.state.x, pixel, axis=0) - np.maximum(slack, 0.0)[:, None] * n
+        Q = device_metric(self.device, foot)
+        return self.allowed / np.sqrt(np.maximum(np.einsum("ni,nij,nj->n", n, Q, n), 1e-300))
 
     def solve(self, radius: float) -> np.ndarray:
         """(V, 3) the step within the bounds and the trust region ``|D dz|_inf <= radius``."""
@@ -156,16 +172,22 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         return penalty.solve(problem, device, recorder, state, tolerance=tolerance,
                              max_iter=max_iter, target=target, counted=counted, start=start)
     options = Options(**options)
+    if not 0.0 <= options.allowance < options.stop:
+        raise ValueError(f"allowance must be at least 0 and below stop ({options.stop:g}), "
+                         f"got {options.allowance!r}")
     objective = Objective(problem, device, options.colour_cost, options.hue_cost,
                           options.reflectance_hue_cost, options.change_weights)
     if state.slack is None:
         state = GamutState.of(device, state.x, gamut)
-    threshold, done = options.margin * tolerance, options.stop * tolerance
+    # a pixel allowed outside does not count as a violation
+    threshold = max(options.margin, options.allowance) * tolerance
+    done = options.stop * tolerance
     z = start
     phi, h = objective.value(z), violation(state, counted, problem.counts, threshold)
     radius = np.inf
     for iteration in range(1, max_iter + 1):
-        step = Step(problem, objective, gamut, z, state, counted, options)
+        step = Step(problem, objective, gamut, z, state, counted, options, device,
+                    options.allowance * tolerance)
         feasible = state.de[counted].max(initial=0.0) <= done
         for rejection in range(options.max_rejections):
             if feasible and rejection == 1:

@@ -27,6 +27,11 @@ from solver.report import GamutState
 #: Relative eigenvalue cutoff of the pseudo-inverse (on J^T J, i.e. 1e-6 on singular values).
 RCOND = 1e-12
 
+#: The iteration ends when a step moves the variables by less than this, relative to
+#: their size: the fixed target converges geometrically to its least-squares answer
+#: and would otherwise take ever smaller steps until ``max_iter``.
+XTOL = 1e-10
+
 
 def pseudo_inverse_solve(H: np.ndarray, rhs: np.ndarray, rcond: float = RCOND) -> np.ndarray:
     """Minimum-norm least-squares solution of ``H x = rhs`` for symmetric PSD ``H``."""
@@ -39,7 +44,8 @@ def pseudo_inverse_solve(H: np.ndarray, rhs: np.ndarray, rcond: float = RCOND) -
 
 
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
-          target: str, counted: np.ndarray, start: np.ndarray, rcond: float = RCOND):
+          target: str, counted: np.ndarray, start: np.ndarray, rcond: float = RCOND,
+          xtol: float = XTOL):
     """Iterate from the variables ``start`` (``state`` is their picture's); returns
     (z, its GamutState, reason for stopping)."""
     counts = problem.counts[:, None]  # a class of n pixels is n equal rows of J
@@ -64,11 +70,12 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         dz = pseudo_inverse_solve(H, rhs, rcond).reshape(z.shape)
         new_z = problem.clip(z + dz)
         step = float(np.linalg.norm(new_z - z))
+        negligible = step <= xtol * (1.0 + float(np.linalg.norm(z)))
         z = new_z
         state = GamutState.of(device, problem.pixels(z), gamut)
         recorder.record(iteration, state, step)
-        if step == 0.0:
-            return z, state, f"the paper's step is zero after {iteration} iterations"
+        if negligible:
+            return z, state, f"the paper's step is negligible after {iteration} iterations"
     if state.de[counted].max(initial=0.0) <= tolerance:
         return z, state, "converged"
     return z, state, f"the paper's method did not reach the tolerance in {max_iter} iterations"

@@ -377,3 +377,34 @@ def test_bad_change_weights_are_refused(spheres, srgb, bad):
     with pytest.raises(ValueError, match=f"change_weights must be {n} finite non-negative "
                                          "numbers, one per pixel, not all zero"):
         fit(expressions, scene, srgb, change_weights=bad(n))
+
+
+def picture_change(expressions, scene, device, result) -> tuple[float, float]:
+    """(mean, p95) CIEDE2000 of ``result``'s picture from the original."""
+    def lab(values):
+        return device.to_lab(device.to_device(expressions.evaluate_flat(values), scene.working_space))
+
+    de = delta_E_2000(lab(result.values), lab(None))
+    return float(de.mean()), float(np.percentile(de, 95))
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_an_allowance_keeps_pixels_within_it_and_moves_the_picture_less(spheres, device_name):
+    """allowance=0.8: pixels may stay up to 0.8 x tolerance outside, so the picture
+    need not move as far as it must to fit wholly inside."""
+    expressions, scene = spheres
+    device = get(device_name)
+    inside = fit(expressions, scene, device)
+    allowed = fit(expressions, scene, device, allowance=0.8)
+    assert inside.success and allowed.success
+    assert inside.final.max_de < 0.05 and 0.2 < allowed.final.max_de <= 0.45
+    change_inside, change_allowed = (picture_change(expressions, scene, device, r)
+                                     for r in (inside, allowed))
+    assert change_allowed[0] < change_inside[0] and change_allowed[1] < change_inside[1]
+
+
+@pytest.mark.parametrize("allowance", [-0.1, 0.9, 1.5, float("nan")])
+def test_an_allowance_outside_zero_to_stop_is_refused(spheres, srgb, allowance):
+    expressions, scene = spheres
+    with pytest.raises(ValueError, match="allowance must be at least 0 and below stop"):
+        fit(expressions, scene, srgb, allowance=allowance)
