@@ -8,17 +8,22 @@ Methods (one row each):
 - ``clip colours``: each declared, unlocked colour projected into the gamut on
   its own, then rendered: cheap, but sums of lights and highlights stay out.
 - ``paper (moving)`` / ``paper (fixed)``: Glassner et al. 1995 (``solver.fit``
-  with ``method="paper"``).
+  with ``method="paper"``).  The moving target, the paper's method that the
+  checks judge, converges linearly, so it runs until it stops on its own or
+  reaches ``PAPER_MAX_ITER`` iterations: stopping it at ddrc's cap would
+  judge a half-done answer.  The fixed target stops within 37 iterations
+  (a negligible step) or does not settle (highlight/printer), so ddrc's cap
+  shows it.
 - ``ddrc``: ddrc's default (``solver.fit`` with ``method="ddr"``).
 - ``paper, finished``: where the paper's method stalls out of gamut, ddrc's
   method started from the paper's answer (``fit(start=...)``), picture change
   still measured from the original: the nearest in-gamut answer to the
   paper's, so that its picture change can be compared with ddrc's.
 - ``least mean change``: where ddrc moved the picture more than the paper's
-  stalled method, ddrc's method minimising the mean ΔE00 itself instead of
-  its square (``bench.least_change``): the least change of an in-gamut
-  answer that it finds, to tell whether any in-gamut answer moves the
-  picture as little as the paper's stalled one.
+  method (mean or p95), ddrc's method minimising the mean ΔE00 itself
+  instead of its square (``bench.least_change``): the least change of an
+  in-gamut answer that it finds, to tell how far below ddrc's an in-gamut
+  answer's mean can go.
 - ``finite differences``: Gauss-Newton over povray renders
   (``bench.finite_difference``), what a user without pixel expressions does.
 
@@ -27,7 +32,9 @@ PixelExpressions at the method's colours (the projection: the projected
 pixels), gamut error (``device.delta_e``: max, mean, fraction over the
 tolerance), picture change from the original (unclipped) picture (CIEDE2000
 mean and p95), semantic integrity (``bench.integrity``: residual of the best
-scene fit), and the wall time a user waits (median of ``repeats`` runs).
+scene fit; for the methods that change colours, also the hue drift of the
+lights, ``bench.common.light_hue_drift``), and the wall time a user
+waits (median of ``repeats`` runs).
 
     python -m bench.alternatives --width 640 --height 480 --repeats 3
 """
@@ -42,9 +49,9 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.common import (RESULTS, column_values, de_summary, example_paths, machine_info,
-                          machine_markdown, markdown_table, picture_change, pyplot, quantizer,
-                          save_figure, timed)
+from bench.common import (RESULTS, column_values, de_summary, example_paths, light_hue_drift,
+                          machine_info, machine_markdown, markdown_table, picture_change, pyplot,
+                          quantizer, save_figure, timed)
 
 DEVICES = ("srgb", "printer")
 FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper", "fixed"),
@@ -52,6 +59,9 @@ FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper",
 FD = "finite differences"
 FINISHED = "paper, finished"
 LEAST = "least mean change"
+#: The paper's moving target converges linearly (59-1873 iterations on these scenes
+#: at 640x480): it runs until it stops or reaches this.
+PAPER_MAX_ITER = 2000
 #: Short names of the methods for ``--methods``.
 METHOD_KEYS = {"projection": "projection", "clip": "clip colours", "paper-moving": "paper (moving)",
                "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "paper-finished": FINISHED,
@@ -72,14 +82,17 @@ class Outcome:
     history: list[tuple[float, float]] = field(default_factory=list)  # (wall s, max ΔE00)
     iterations: int | None = None
     note: str = ""
+    colors: dict | None = None  # the method's colours {name: rgb}, if it changes colours
 
 
 def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: int,
              slow_repeats: int, fd_max_iter: int, max_iter: int, tolerance: float,
-             with_fd: bool, fd_batch: bool = True, methods=None) -> dict:
+             with_fd: bool, fd_batch: bool = True, methods=None,
+             paper_max_iter: int = PAPER_MAX_ITER) -> dict:
     """Every method (or those named in ``methods``) on one scene and device; the
-    judged rows and the plot data.  ``fd_batch=False``: finite differences with one
-    povray process per render."""
+    judged rows and the plot data.  ``paper_max_iter`` caps the paper's moving
+    target, ``max_iter`` the other fits.  ``fd_batch=False``: finite differences
+    with one povray process per render."""
     import ddrlang
     from renderer import render
     from solver import fit
@@ -137,7 +150,8 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
         """One fitting method's outcome, timed from ``before`` (seconds already waited)."""
         def solve():
             result = fit(expressions, scene, device, method=method, target=target,
-                         tolerance=tolerance, max_iter=max_iter, quantize=quantize, start=start)
+                         tolerance=tolerance, quantize=quantize, start=start,
+                         max_iter=paper_max_iter if label == "paper (moving)" else max_iter)
             ddrlang.rewrite(text, scene, dict(result.colors))
             return result
         try:
@@ -148,7 +162,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
         result = t.result
         outcomes.append(Outcome(label, result.status, before + t.median, t.runs, picture_at(result.values),
                                 [(before + r.seconds, r.max_de) for r in result.history],
-                                iterations=result.iterations))
+                                iterations=result.iterations, colors=dict(result.colors)))
         return result
 
     fitted = {label: run_fit(label, method, target, repeats if label == "ddrc" else slow_repeats)
@@ -159,8 +173,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
         paper_seconds = next(o.seconds for o in outcomes if o.method == "paper (moving)")
         run_fit(FINISHED, "ddr", "moving", slow_repeats, before=paper_seconds, start=paper.colors)
     pictures = {o.method: o.picture for o in outcomes}
-    if (wanted(LEAST) and paper is not None and pictures.get("ddrc") is not None
-            and paper.status != "converged"):
+    if wanted(LEAST) and paper is not None and pictures.get("ddrc") is not None:
         moved = [picture_change(device, original, pictures[m]) for m in ("ddrc", "paper (moving)")]
         if any(moved[0][k] > moved[1][k] for k in ("mean", "p95")):
             from bench.least_change import least_mean_change
@@ -171,7 +184,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
             outcomes.append(Outcome(LEAST, least.result.status, front + t.median, t.runs,
                                     picture_at(least.result.values),
                                     [(front + s, de) for s, de in least.history],
-                                    iterations=least.rounds,
+                                    iterations=least.rounds, colors=dict(least.result.colors),
                                     note=f"{least.rounds} ddrc fits, reweighted"))
 
     # (5) finite differences over povray renders
@@ -187,6 +200,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
             outcomes.append(Outcome(FD, r.status, t.median, t.runs,
                                     picture_at(column_values(scene, expressions, r.colors)),
                                     [(h.seconds, h.max_de) for h in r.history], iterations=r.iterations,
+                                    colors=dict(r.colors),
                                     note=f"{r.renders} povray frames in {r.povray_calls} calls"
                                          + ("" if fd_batch else " (one process per render)")))
         except Exception as err:  # povray missing or failing: say so in the table
@@ -207,6 +221,8 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                         "change_mean": change["mean"], "change_p95": change["p95"],
                         "integrity_rms": fit_back.rms, "integrity_de_mean": fit_back.de_mean,
                         "integrity_de_p95": fit_back.de_p95})
+        if o.colors is not None:
+            row["light_hue"], row["light_hue_of"] = light_hue_drift(scene, o.colors)
         rows.append(row)
     initial = de_summary(device.delta_e(original), tolerance)
     return {"scene": path.stem, "device": device_name, "width": width, "height": height,
@@ -218,7 +234,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
 def run(*, width: int, height: int, repeats: int, slow_repeats: int, fd_max_iter: int = 10,
         max_iter: int = 50, tolerance: float = 0.5, scenes: list[str] | None = None,
         devices=DEVICES, with_fd: bool = True, fd_batch: bool = True, methods=None,
-        progress=print) -> list[dict]:
+        paper_max_iter: int = PAPER_MAX_ITER, progress=print) -> list[dict]:
     cases = []
     for path in example_paths():
         if scenes and path.stem not in scenes:
@@ -229,7 +245,7 @@ def run(*, width: int, height: int, repeats: int, slow_repeats: int, fd_max_iter
                 case = run_case(path, device_name, width, height, repeats=repeats,
                                 slow_repeats=slow_repeats, fd_max_iter=fd_max_iter, max_iter=max_iter,
                                 tolerance=tolerance, with_fd=with_fd, fd_batch=fd_batch,
-                                methods=methods)
+                                methods=methods, paper_max_iter=paper_max_iter)
             except Exception as err:  # a stage of ddrc that fails: the case is reported as not measured
                 case = {"scene": path.stem, "device": device_name, "width": width, "height": height,
                         "error": f"{type(err).__name__}: {err}".splitlines()[0], "rows": [],
@@ -273,6 +289,9 @@ def comparison_table(cases: list[dict]) -> str:
             return "–"
         return f"{row['change_mean']:.3g} / {row['change_p95']:.3g}"
 
+    def hue(row):
+        return "–" if row is None or "light_hue" not in row else f"{row['light_hue']:.2g}"
+
     rows = []
     for case in cases:
         ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
@@ -283,14 +302,15 @@ def comparison_table(cases: list[dict]) -> str:
         rows.append([case["scene"], case["device"], case["initial"]["max"], status(ddr), ddr["seconds"],
                      status(fd) + (f", {fd['note'].split(' in ')[0]}" if fd and fd["note"] else ""),
                      fd["seconds"] if fd else float("nan"), ratio, change(ddr),
-                     change(paper) + (f" ({paper['status']})" if paper else ""),
+                     change(paper) + (f" ({status(paper)})" if paper else ""),
                      change(finished) + (f" ({finished['status']})" if finished else ""),
-                     change(least) + (f" ({least['status']})" if least else "")])
+                     change(least) + (f" ({least['status']})" if least else ""),
+                     " / ".join(hue(row) for row in (ddr, paper))])
     return markdown_table(["scene", "device", "max ΔE00 before", "ddrc (iter)", "ddrc s",
                            "finite diff. (iter, frames)", "finite diff. s", "FD / ddrc",
                            "ddrc change mean / p95", "paper change mean / p95",
                            "paper, finished: change mean / p95",
-                           "least mean change: mean / p95"], rows)
+                           "least mean change: mean / p95", "light hue ΔE00 ddrc / paper"], rows)
 
 
 def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> list[str]:
@@ -324,9 +344,13 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
             worse = [k for k in ("change_mean", "change_p95") if ddr[k] > paper[k] + 1e-9]
             lines.append(f"{'FAIL' if worse else 'PASS'} {name}: picture change ddrc "
                          f"{ddr['change_mean']:.3g}/{ddr['change_p95']:.3g} vs paper "
-                         f"{paper['change_mean']:.3g}/{paper['change_p95']:.3g} (mean/p95)"
-                         + (f" (paper {paper['status']}, max ΔE00 {paper['max_de']:.3g} left)"
-                            if paper["status"] != "converged" else ""))
+                         f"{paper['change_mean']:.3g}/{paper['change_p95']:.3g} (mean/p95; paper "
+                         f"{paper['status']} after {paper['iterations']} iterations"
+                         + (f", max ΔE00 {paper['max_de']:.3g} left" if paper["status"] != "converged"
+                            else "")
+                         + (f"; light hue drift ddrc {ddr['light_hue']:.2g}, paper "
+                            f"{paper['light_hue']:.2g} ΔE00" if worse and "light_hue" in paper else "")
+                         + ")")
         finished = _row(case, FINISHED)
         if finished is not None and "change_mean" in finished:
             lines.append(f"---- {name}: the paper's answer finished into the gamut by ddrc's method "
@@ -416,7 +440,9 @@ def main(argv=None) -> int:
     p.add_argument("--slow-repeats", type=int, default=1,
                    help="runs of the paper's method and of finite differences (default 1)")
     p.add_argument("--fd-max-iter", type=int, default=10)
-    p.add_argument("--max-iter", type=int, default=50)
+    p.add_argument("--max-iter", type=int, default=50, help="the other fits' iteration cap (default 50)")
+    p.add_argument("--paper-max-iter", type=int, default=PAPER_MAX_ITER,
+                   help=f"the paper's moving target's iteration cap (default {PAPER_MAX_ITER})")
     p.add_argument("--scenes", nargs="*", help="example names (default: all)")
     p.add_argument("--devices", nargs="*", default=list(DEVICES))
     p.add_argument("--no-fd", action="store_true", help="leave out the povray finite differences")
@@ -428,7 +454,8 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     info = machine_info()
     cases = run(width=args.width, height=args.height, repeats=args.repeats, slow_repeats=args.slow_repeats,
-                fd_max_iter=args.fd_max_iter, max_iter=args.max_iter, scenes=args.scenes,
+                fd_max_iter=args.fd_max_iter, max_iter=args.max_iter,
+                paper_max_iter=args.paper_max_iter, scenes=args.scenes,
                 devices=args.devices, with_fd=not args.no_fd, fd_batch=not args.fd_unbatched,
                 methods=None if args.methods is None else {METHOD_KEYS[k] for k in args.methods})
     args.out.mkdir(parents=True, exist_ok=True)

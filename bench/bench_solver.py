@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 
 import ddrlang
-from bench.common import (EXAMPLES, RESULTS, machine_info, machine_markdown, markdown_table,
-                          picture_change, pyplot, quantizer)
+from bench.common import (EXAMPLES, RESULTS, light_hue_drift, machine_info, machine_markdown,
+                          markdown_table, picture_change, pyplot, quantizer)
 from renderer import render
 from renderer.expressions import PixelExpressions
 from solver import fit
@@ -60,29 +60,6 @@ def lower_bound(scene, expressions, device):
     x = device.to_device(expressions.evaluate_flat(), scene.working_space)
     de = device.delta_e(x)
     return float(de.mean()), float(np.percentile(de, 95))
-
-
-def light_hue_drift(scene, colors: dict) -> tuple[float, str]:
-    """(largest ΔE00, light name): the chromatic change of the scene's lights.
-
-    Each light's original and new rgb are scaled to luminance Y = 1 in the
-    scene's working space and compared in CIELAB (white: the working space's
-    white) with CIEDE2000, so a light that is only dimmed drifts 0.
-    """
-    from solver.colorimetry import XYZ_to_Lab, delta_E_2000, matrix_RGB_to_XYZ, white_XYZ
-
-    to_XYZ, white = matrix_RGB_to_XYZ(scene.working_space), white_XYZ(scene.working_space)
-    worst = (0.0, "-")
-    for name, new in colors.items():
-        symbol = scene.colors[name]
-        if symbol.roles & {"pigment", "finish"}:
-            continue
-        XYZ = np.stack([symbol.value, new]) @ to_XYZ.T
-        if XYZ[0, 1] <= 0 or XYZ[1, 1] <= 0:
-            continue  # black: no chromaticity
-        Lab = XYZ_to_Lab(XYZ / XYZ[:, 1:2], white)
-        worst = max(worst, (float(delta_E_2000(Lab[0], Lab[1])), name))
-    return worst
 
 
 def run(scene, expressions, device, method: str, repeat: int, tolerance: float, max_iter: int,

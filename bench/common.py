@@ -218,3 +218,26 @@ def save_figure(fig, path: Path) -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def light_hue_drift(scene, colors: dict) -> tuple[float, str]:
+    """(largest ΔE00, light name): the chromatic change of the scene's lights.
+
+    Each light's original and new rgb are scaled to luminance Y = 1 in the
+    scene's working space and compared in CIELAB (white: the working space's
+    white) with CIEDE2000, so a light that is only dimmed drifts 0.
+    """
+    from solver.colorimetry import XYZ_to_Lab, delta_E_2000, matrix_RGB_to_XYZ, white_XYZ
+
+    to_XYZ, white = matrix_RGB_to_XYZ(scene.working_space), white_XYZ(scene.working_space)
+    worst = (0.0, "-")
+    for name, new in colors.items():
+        symbol = scene.colors[name]
+        if symbol.roles & {"pigment", "finish"}:
+            continue
+        XYZ = np.stack([symbol.value, new]) @ to_XYZ.T
+        if XYZ[0, 1] <= 0 or XYZ[1, 1] <= 0:
+            continue  # black: no chromaticity
+        Lab = XYZ_to_Lab(XYZ / XYZ[:, 1:2], white)
+        worst = max(worst, (float(delta_E_2000(Lab[0], Lab[1])), name))
+    return worst

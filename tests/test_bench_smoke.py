@@ -14,8 +14,9 @@ def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
     case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 48, 36, repeats=1, slow_repeats=1,
                                  fd_max_iter=2, max_iter=20, tolerance=0.5, with_fd=True)
     rows = {r["method"]: r for r in case["rows"]}
+    # the paper converges with a smaller p95 here, so the least mean change is sought
     assert list(rows) == ["projection", "clip colours", "paper (moving)", "paper (fixed)", "ddrc",
-                          alternatives.FD]
+                          alternatives.LEAST, alternatives.FD]
     assert case["initial"]["max"] > 0.5  # the scene starts out of gamut
     assert rows["projection"]["max_de"] == pytest.approx(0.0, abs=1e-9)
     # A per-pixel edit is not a rendering; a rendering with other colours is.
@@ -24,7 +25,7 @@ def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
     for row in rows.values():
         assert math.isfinite(row["seconds"]) and row["seconds"] > 0
     assert rows[alternatives.FD]["note"].endswith("calls")
-    assert all(line.startswith(("PASS", "FAIL")) for line in alternatives.verdicts([case]))
+    assert all(line.startswith(("PASS", "FAIL", "----")) for line in alternatives.verdicts([case]))
     assert [p.name for p in alternatives.plot_cases([case], tmp_path)] == ["error_vs_time_saturated.png"]
 
 
@@ -47,33 +48,48 @@ def test_growth_exponent_of_a_linear_law_is_one():
     assert growth_exponent(n, 3e-6 * n) == pytest.approx(1.0)
 
 
-def test_where_ddrc_moves_more_than_the_stalled_paper_the_least_mean_change_is_sought():
-    """brand on srgb: the paper stalls with a smaller change; minimising the mean ΔE00
-    itself finds an in-gamut answer that moves the mean less than ddrc's, and the
-    checks say how it compares with the paper's."""
+def test_where_ddrc_moves_more_than_the_paper_the_least_mean_change_is_sought():
+    """saturated on srgb: the paper converges with a smaller change than ddrc's;
+    minimising the mean ΔE00 itself finds an in-gamut answer that moves the mean
+    less than ddrc's, and the checks say how it compares with the paper's."""
     methods = ["paper (moving)", "ddrc", alternatives.LEAST]
-    case = alternatives.run_case(EXAMPLES / "brand.ddr", "srgb", 64, 48, repeats=1, slow_repeats=1,
-                                 fd_max_iter=2, max_iter=50, tolerance=0.5, with_fd=False,
-                                 methods=methods)
+    case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 64, 48, repeats=1,
+                                 slow_repeats=1, fd_max_iter=2, max_iter=50, tolerance=0.5,
+                                 with_fd=False, methods=methods)
     rows = {r["method"]: r for r in case["rows"]}
     assert list(rows) == methods
     paper, ddrc, least = (rows[m] for m in methods)
-    assert paper["status"] == "stalled" and ddrc["change_mean"] > paper["change_mean"]
+    assert paper["status"] == "converged" and ddrc["change_mean"] > paper["change_mean"]
     assert least["status"] == "converged" and least["max_de"] <= 0.5
     assert least["change_mean"] < ddrc["change_mean"] and least["iterations"] >= 2
     assert [t for t, _ in case["histories"][alternatives.LEAST]] == sorted(
         t for t, _ in case["histories"][alternatives.LEAST])
-    assert any(line.startswith("---- brand on srgb: the least mean change")
-               for line in alternatives.verdicts([case]))
+    lines = alternatives.verdicts([case])
+    assert any(line.startswith("FAIL saturated on srgb: picture change") and "light hue drift" in line
+               for line in lines)
+    assert any(line.startswith("---- saturated on srgb: the least mean change") for line in lines)
 
 
-def test_no_least_mean_change_where_ddrc_moves_less_than_the_stalled_paper():
+def test_the_paper_runs_past_ddrcs_cap_until_it_stops():
+    """brand on srgb: the paper's moving target needs hundreds of iterations; it is
+    judged where it stops, not at ddrc's cap."""
+    methods = ["paper (moving)", "ddrc"]
+    capped, free = (alternatives.run_case(EXAMPLES / "brand.ddr", "srgb", 64, 48, repeats=1,
+                                          slow_repeats=1, fd_max_iter=2, max_iter=50,
+                                          tolerance=0.5, with_fd=False, methods=methods,
+                                          paper_max_iter=cap)["rows"][0] for cap in (50, 2000))
+    assert capped["status"] == "stalled" and capped["iterations"] == 50
+    assert free["status"] == "converged" and 50 < free["iterations"] < 2000
+    assert free["max_de"] < capped["max_de"] and free["change_mean"] > capped["change_mean"]
+
+
+def test_no_least_mean_change_where_ddrc_moves_less_than_the_paper():
     methods = ["paper (moving)", "ddrc", alternatives.LEAST]
     case = alternatives.run_case(EXAMPLES / "saturated.ddr", "printer", 64, 48, repeats=1,
                                  slow_repeats=1, fd_max_iter=2, max_iter=50, tolerance=0.5,
                                  with_fd=False, methods=methods)
     paper, ddrc = case["rows"]
-    assert [paper["method"], ddrc["method"]] == methods[:2] and paper["status"] == "stalled"
+    assert [paper["method"], ddrc["method"]] == methods[:2]
     assert ddrc["change_mean"] < paper["change_mean"] and ddrc["change_p95"] < paper["change_p95"]
 
 
