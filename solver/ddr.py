@@ -210,7 +210,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
         radius = max(radius, 2.0 * size) if np.isfinite(radius) else radius
         progress = (phi - trial_phi) / max(phi, 1e-300)
-        recorder.record(iteration, trial, float(np.linalg.norm(trial_z - z)))
+        recorder.record(iteration, trial, trial_z, float(np.linalg.norm(trial_z - z)))
         z, state, phi, h = trial_z, trial, trial_phi, trial_h
         if worst <= done and 0.0 <= progress < options.min_progress:
             return z, state, "converged"

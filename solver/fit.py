@@ -85,8 +85,9 @@ class Recorder:
     The method's states have the rows of the problem given to ``use`` (pixel
     classes while fitting, every pixel at the start and at the end); ``offset``
     numbers the iterations of a second run after those of the first.  A record
-    keeps its picture's fixed sample of rows (``report.CHANGE_SAMPLE``) and
-    measures the picture change from them only when asked.
+    keeps its variables (V x 3 numbers, so that a fit of thousands of
+    iterations stays small) and measures the picture change on a fixed sample
+    of rows (``report.CHANGE_SAMPLE``) only when asked.
     """
 
     def __init__(self, pixels, device, tolerance: float, start: float,
@@ -102,21 +103,22 @@ class Recorder:
         """The states recorded from now on have ``problem``'s rows."""
         self.problem = problem
 
-    def record(self, iteration: int, state: GamutState, step: float,
+    def record(self, iteration: int, state: GamutState, z: np.ndarray, step: float,
                original: bool = False) -> IterationRecord:
-        """Record ``state``; ``original``: its picture is the scene's own (no change)."""
-        self.history.append(self._record(self.offset + iteration, state, step, self.problem,
+        """Record ``state``, the picture at the variables ``z``; ``original``: it is
+        the scene's own picture (no change)."""
+        self.history.append(self._record(self.offset + iteration, state, z, step, self.problem,
                                          measure=not original))
         if self.callback is not None:
             self.callback(self.history[-1])
         return self.history[-1]
 
-    def replace_last(self, state: GamutState) -> None:
-        """Record the last iteration again, of every pixel (``state``)."""
+    def replace_last(self, state: GamutState, z: np.ndarray) -> None:
+        """Record the last iteration again, of every pixel (``state``, at ``z``)."""
         last = self.history[-1]
-        self.history[-1] = self._record(last.iteration, state, last.step, self.pixels)
+        self.history[-1] = self._record(last.iteration, state, z, last.step, self.pixels)
 
-    def _record(self, iteration: int, state: GamutState, step: float, problem,
+    def _record(self, iteration: int, state: GamutState, z: np.ndarray, step: float, problem,
                 measure: bool = True) -> IterationRecord:
         summary = state.summary(self.tolerance, problem.counts)
         record = IterationRecord(
@@ -126,9 +128,8 @@ class Recorder:
         if measure:
             if id(problem) not in self._changes:
                 self._changes[id(problem)] = PictureChange(self.device, problem)
-            change = self._changes[id(problem)]
-            sampled = change.sampled(state.x)
-            record.measure_change = lambda: change(sampled)
+            change, at = self._changes[id(problem)], np.array(z, dtype=np.float64)
+            record.measure_change = lambda: change(at)
         return record
 
 
@@ -185,7 +186,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
 
     def result(status, message, z, final_state):
         values = pixels.values(z)
-        recorder.replace_last(final_state)
+        recorder.replace_last(final_state, z)
         history = recorder.history
         return FitResult(
             status=status, message=message, values=values,
@@ -204,7 +205,7 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     judged = pixels if classes is None else classes
     state = GamutState.of(device, judged.pixels(z_start) if start else judged.x0, gamut)
     recorder.use(judged)
-    recorder.record(0, state, 0.0, original=not start)
+    recorder.record(0, state, z_start, 0.0, original=not start)
     initial = state.summary(tolerance, judged.counts)
     if judged is pixels:
         if initial.max_de <= tolerance:

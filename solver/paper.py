@@ -73,7 +73,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         negligible = step <= xtol * (1.0 + float(np.linalg.norm(z)))
         z = new_z
         state = GamutState.of(device, problem.pixels(z), gamut)
-        recorder.record(iteration, state, step)
+        recorder.record(iteration, state, z, step)
         if negligible:
             return z, state, f"the paper's step is negligible after {iteration} iterations"
     if state.de[counted].max(initial=0.0) <= tolerance:

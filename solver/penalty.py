@@ -151,7 +151,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         step = float(np.linalg.norm(trial_z - z))
         progress = (merit - trial_merit) / max(merit, 1e-300)
         z, state = trial_z, trial_state
-        recorder.record(iteration, state, step)
+        recorder.record(iteration, state, z, step)
         worst = state.de[counted].max(initial=0.0)
         if worst <= options.stop * tolerance and (progress < options.min_progress
                                                   or mu >= options.mu_max):

@@ -118,7 +118,7 @@ class PictureChange:
     each weighted by the pixels it stands for (``problem.counts``)."""
 
     def __init__(self, device, problem, sample: int = CHANGE_SAMPLE):
-        self.device = device
+        self.device, self.problem = device, problem
         self.sample = strided_sample(problem.pixel_count, sample)
         self.weights = problem.counts[self.sample]
         self.original = problem.pixels(problem.z0, self.sample)
@@ -130,17 +130,15 @@ class PictureChange:
 
         return in_chunks(self.device.to_lab, self.original)
 
-    def sampled(self, x: np.ndarray) -> np.ndarray:
-        """The rows of the picture ``x`` (all rows) that the measure looks at."""
-        return np.take(x, self.sample, axis=0)
-
-    def __call__(self, sampled: np.ndarray) -> tuple[float, float]:
-        """(mean, 95th percentile) ΔE00 from the original of ``sampled`` (``self.sampled(x)``)."""
+    def __call__(self, z: np.ndarray) -> tuple[float, float]:
+        """(mean, 95th percentile) ΔE00 from the original of the picture at the
+        variables ``z``, on the sampled rows."""
         from solver.colorimetry import delta_E_2000
         from solver.constraints import in_chunks
 
         if not len(self.sample):
             return 0.0, 0.0
+        sampled = self.problem.pixels(z, self.sample)
         de = delta_E_2000(in_chunks(self.device.to_lab, sampled), self.lab0)
         p95 = np.percentile(de, 95, weights=self.weights, method="inverted_cdf")
         return float(de @ self.weights / self.weights.sum()), float(p95)

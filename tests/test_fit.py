@@ -408,3 +408,28 @@ def test_an_allowance_outside_zero_to_stop_is_refused(spheres, srgb, allowance):
     expressions, scene = spheres
     with pytest.raises(ValueError, match="allowance must be at least 0 and below stop"):
         fit(expressions, scene, srgb, allowance=allowance)
+
+
+def test_a_long_fits_history_keeps_its_variables_not_its_pictures():
+    """Each record measures its picture change from its variables when asked, so a
+    fit of hundreds of iterations holds V x 3 numbers a record, not a picture sample."""
+    import tracemalloc
+
+    scene = ddrlang.load(EXAMPLES / "brand.ddr", width=64, height=48)
+    expressions = render(scene, 64, 48)
+    printer = get("printer")
+    fit(expressions, scene, printer, method="paper", max_iter=2)  # imports, caches
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        result = fit(expressions, scene, printer, method="paper", max_iter=200)
+        held = tracemalloc.get_traced_memory()[0] - before
+    finally:
+        tracemalloc.stop()
+    assert result.iterations == 200
+    assert held < 2**20
+    last = result.history[-1]
+    original = printer.to_lab(printer.to_device(expressions.evaluate_flat(), scene.working_space))
+    final = printer.to_lab(printer.to_device(expressions.evaluate_flat(result.values),
+                                             scene.working_space))
+    assert last.picture_change_mean == pytest.approx(delta_E_2000(final, original).mean(), rel=1e-9)
