@@ -103,7 +103,19 @@ def timed(fn, repeats: int = 1) -> Timed:
 
 
 def peak_rss_mib() -> float:
-    """This process's peak resident set size so far (Linux reports KiB)."""
+    """This process's peak resident set size so far.
+
+    On Linux, ``VmHWM`` of /proc/self/status: ``ru_maxrss`` of a child process
+    starts at its parent's size when it was forked (the peak of the address
+    space that ``exec`` replaced), so it reported the benchmark's own 1.7 GiB
+    for every worker."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 

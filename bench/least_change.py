@@ -2,9 +2,8 @@
 
 ddrc minimises the mean of the squared CIEDE2000 from the original picture
 (``solver.objective``), while the benchmark judges the mean and the 95th
-percentile of the CIEDE2000 itself.  Where the paper's method stalls out of
-gamut and its picture moved less than ddrc's, the question is whether any
-in-gamut answer moves it as little.  This module minimises the mean ΔE00
+percentile of the CIEDE2000 itself.  Where the paper's picture moved less
+than ddrc's, the question is how little an in-gamut answer can move it.  This module minimises the mean ΔE00
 itself, subject to the gamut, by iteratively reweighted least squares (the
 Weiszfeld scheme for sums of distances): each round is one ddrc fit whose
 ``change_weights`` are ``1 / max(ΔE00_p, floor)`` at the previous round's
@@ -91,6 +90,7 @@ def main(argv=None) -> None:
     from solver import fit
     from solver.devices import get as get_device
 
+    from bench.alternatives import PAPER_MAX_ITER
     from bench.common import EXAMPLES, markdown_table, picture_change, quantizer
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -116,7 +116,8 @@ def main(argv=None) -> None:
             change = picture_change(device, picture(None), picture(values))
             rows.append([name, label, floor, status, rounds, change["mean"], change["p95"], seconds])
 
-        paper = fit(expressions, scene, device, method="paper", quantize=quantize)
+        paper = fit(expressions, scene, device, method="paper", quantize=quantize,
+                    max_iter=PAPER_MAX_ITER)
         ours = fit(expressions, scene, device, quantize=quantize)
         for label, result in (("the paper's answer", paper), ("ddrc's answer", ours)):
             row(label, "–", result.status, result.iterations, result.values, result.seconds)
