@@ -424,8 +424,8 @@ def report_markdown(cases: list[dict], command: str, info: dict, repeats: int, s
         f"## Quality against the alternatives ({width}x{height})",
         f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
         f"Wall times: median of {repeats} run(s) for parse, render, projection, colour clipping "
-        f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (at most "
-        f"{fd_max_iter} iterations).",
+        f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (finite "
+        f"differences at most {fd_max_iter} iterations).",
         "### ddrc against finite differences and the paper", comparison_table(cases), *missing,
         ratio_summary(cases),
         "### Checks", "\n".join(f"- {line}" for line in verdicts(cases)),
