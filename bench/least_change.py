@@ -3,17 +3,18 @@
 ddrc minimises the mean of the squared CIEDE2000 from the original picture
 (``solver.objective``), while the benchmark judges the mean and the 95th
 percentile of the CIEDE2000 itself.  Where the paper's picture moved less
-than ddrc's, the question is how little an in-gamut answer can move it.  This module minimises the mean ΔE00
-itself, subject to the gamut, by iteratively reweighted least squares (the
-Weiszfeld scheme for sums of distances): each round is one ddrc fit whose
-``change_weights`` are ``1 / max(ΔE00_p, floor)`` at the previous round's
-answer, so that ``mean_p w_p ΔE00_p^2`` is the mean ΔE00 there, and the
-colour term is scaled so that it weighs as much against the change as in
-the first round.  The rounds stop when the mean changes by less than
-``rtol``; the answer is the in-gamut round with the least mean.  The
-objective is not convex: this is the least mean change the method finds
-near ddrc's answer, not a proof that none is smaller.  Run on its own, it says how much the answer depends on the start
-and the floor:
+than ddrc's, the question is how little an in-gamut answer can move it.
+This module minimises the mean ΔE00 itself, subject to the gamut, by
+iteratively reweighted least squares (the Weiszfeld scheme for sums of
+distances): each round is one ddrc fit whose ``change_weights`` are
+``1 / max(ΔE00_p, floor)`` at the previous round's answer, so that
+``mean_p w_p ΔE00_p^2`` is the mean ΔE00 there, and the colour term is
+scaled so that it weighs as much against the change as in the first round.
+The rounds stop when the mean changes by less than ``rtol``; the answer is
+the in-gamut round with the least mean.  The objective is not convex: this
+is the least mean change the method finds near its start, not a proof that
+none is smaller.  Run on its own, it says how much the answer depends on
+the start and the floor:
 
     python -m bench.least_change                       # brand, saturated on srgb, 640x480
     python -m bench.least_change --scenes mirror --device printer --floors 0.1

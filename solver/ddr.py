@@ -68,7 +68,7 @@ class Step:
     """The constrained Gauss-Newton step at one iterate, for any trust region."""
 
     def __init__(self, problem, objective: Objective, gamut, z, state: GamutState,
-                 counted: np.ndarray, options: Options, device=None, allowed: float = 0.0):
+                 counted: np.ndarray, options: Options, device, allowed: float):
         self.problem, self.objective, self.gamut, self.options = problem, objective, gamut, options
         self.device, self.allowed = device, allowed  # ΔE00 a pixel may stay outside
         self.z, self.state, self.counted = z, state, counted
