@@ -55,6 +55,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target", choices=TARGETS, default=Options.target,
                    help="paper method: moving (default) or fixed target")
     p.add_argument("--max-iter", type=int, default=Options.max_iter, help="iteration limit (default %(default)s)")
+    p.add_argument("--allowance", type=float, default=Options.allowance, metavar="F",
+                   help="ddr method: let pixels stay up to F x tolerance outside the gamut, so "
+                        "the picture moves less (0 <= F < 0.9; default %(default)s: every "
+                        "pixel inside)")
     p.add_argument("--report", metavar="FILE.json", help="write a JSON report")
     p.add_argument("--images", metavar="DIR",
                    help="write before/after/clipped pictures (EXR and PNG) and the error plot")
@@ -78,6 +82,7 @@ class Options:
     method: str = "ddr"
     target: str = "moving"
     max_iter: int = 50
+    allowance: float = 0.0  # the ddr method's (solver/ddr.py); 0: every pixel inside
 
 
 @dataclass
@@ -133,9 +138,10 @@ def compile_scene(text: str, filename: str, options: Options, progress: Progress
         progress.say(f"iter {record.iteration:3d}  {record.seconds:6.2f} s  max ΔE00 {record.max_de:7.3f}  "
                      f"mean {record.mean_de:6.3f}  out {100 * record.fraction_out:5.1f}%")
 
+    method_options = {"allowance": options.allowance} if options.allowance else {}
     result = fit(expressions, scene, device, method=options.method, target=options.target,
                  tolerance=options.tolerance, max_iter=options.max_iter, quantize=quantize,
-                 callback=on_iteration)
+                 callback=on_iteration, **method_options)
     new_text = ddrlang.rewrite(text, scene, dict(result.colors))
     report = report_dict(scene, expressions, device, options, result, filename, picture_change)
     images = {}
@@ -212,6 +218,7 @@ def report_dict(scene, expressions, device, options: Options, result, filename: 
         "input": filename, "device": device.name, "working_space": scene.working_space,
         "width": options.width, "height": options.height, "aa": options.aa,
         "method": options.method, "target": options.target, "tolerance": options.tolerance,
+        "allowance": options.allowance,
         "status": result.status, "message": result.message, "iterations": result.iterations,
         "seconds": result.seconds, "history": history, "colors": colors,
         "unused": sorted(name for name in scene.colors if name not in reaching),
@@ -388,9 +395,18 @@ def run(argv: list[str] | None) -> int:
             raise DdrUsageError(f"{name} must be at least {low}, not {value}", "ddrc")
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise DdrUsageError(f"--tolerance must be a positive number, not {args.tolerance}", "ddrc")
+    if args.allowance:
+        from solver.ddr import Options as DdrOptions  # only a run that asks for it pays
+
+        if args.method != "ddr":
+            raise DdrUsageError(f"--allowance is an option of --method ddr, not {args.method}", "ddrc")
+        if not 0.0 <= args.allowance < DdrOptions.stop:
+            raise DdrUsageError(f"--allowance must be at least 0 and below {DdrOptions.stop:g}, "
+                                f"not {args.allowance}", "ddrc")
     options = Options(device=args.device, bpc=not args.no_bpc, width=args.width,
                       height=args.height, aa=args.aa, tolerance=args.tolerance,
-                      method=args.method, target=args.target, max_iter=args.max_iter)
+                      method=args.method, target=args.target, max_iter=args.max_iter,
+                      allowance=args.allowance)
     source = Path(args.scene)
     text = read_scene(source)
     if args.check:

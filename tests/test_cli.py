@@ -42,6 +42,10 @@ def test_exit_1_when_best_effort_is_written(tmp_path):
     (["--device", "etch-a-sketch"], "unknown device 'etch-a-sketch'"),
     (["--width", "0"], "--width must be at least 1"),
     (["--tolerance", "nan"], "--tolerance must be a positive number"),
+    (["--allowance", "0.9"], "--allowance must be at least 0 and below 0.9"),
+    (["--allowance", "-0.1"], "--allowance must be at least 0 and below 0.9"),
+    (["--allowance", "nan"], "--allowance must be at least 0 and below 0.9"),
+    (["--method", "paper", "--allowance", "0.5"], "--allowance is an option of --method ddr"),
     ([], "no output given"),
 ])
 def test_exit_2_for_bad_usage(tmp_path, capsys, args, words):
@@ -122,6 +126,19 @@ def test_report_has_the_documented_keys(tmp_path):
     assert data["history"][-1]["picture_change_mean"] > 0
     assert data["locked"] == ["Brand"]
     assert all({"before", "after", "delta_e"} <= c.keys() for c in data["colors"].values())
+
+
+def test_an_allowance_leaves_pixels_just_outside_and_the_report_says_so(tmp_path):
+    def run(*args):
+        report = tmp_path / "report.json"
+        assert main([str(EXAMPLES / "saturated.ddr"), "-o", str(tmp_path / "o.ddr"),
+                     "--report", str(report), "-q", *SMALL, *args]) == 0
+        return json.loads(report.read_text())
+
+    inside, allowed = run(), run("--allowance", "0.8")
+    assert (inside["allowance"], allowed["allowance"]) == (0.0, 0.8)
+    assert inside["history"][-1]["max_de"] < 0.05 < 0.2 < allowed["history"][-1]["max_de"] <= 0.5
+    assert allowed["history"][-1]["picture_change_mean"] < inside["history"][-1]["picture_change_mean"]
 
 
 def test_without_a_report_no_picture_change_is_measured(tmp_path, monkeypatch):
