@@ -10,7 +10,7 @@ slower on them and holds the GIL (renderer/vectors.py).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -118,10 +118,12 @@ class PictureChange:
     each weighted by the pixels it stands for (``problem.counts``)."""
 
     def __init__(self, device, problem, sample: int = CHANGE_SAMPLE):
-        self.device, self.problem = device, problem
+        self.device = device
         self.sample = strided_sample(problem.pixel_count, sample)
         self.weights = problem.counts[self.sample]
-        self.original = problem.pixels(problem.z0, self.sample)
+        # the sampled rows as a problem of their own: sliced once, and all a record keeps
+        self.rows = replace(problem, A=problem.A[self.sample], counts=self.weights, of_pixel=None)
+        self.original = self.rows.pixels(problem.z0)
 
     @cached_property
     def lab0(self) -> np.ndarray:
@@ -138,7 +140,7 @@ class PictureChange:
 
         if not len(self.sample):
             return 0.0, 0.0
-        sampled = self.problem.pixels(z, self.sample)
+        sampled = self.rows.pixels(z)
         de = delta_E_2000(in_chunks(self.device.to_lab, sampled), self.lab0)
         p95 = np.percentile(de, 95, weights=self.weights, method="inverted_cdf")
         return float(de @ self.weights / self.weights.sum()), float(p95)

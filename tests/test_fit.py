@@ -428,8 +428,5 @@ def test_a_long_fits_history_keeps_its_variables_not_its_pictures():
         tracemalloc.stop()
     assert result.iterations == 200
     assert held < 2**20
-    last = result.history[-1]
-    original = printer.to_lab(printer.to_device(expressions.evaluate_flat(), scene.working_space))
-    final = printer.to_lab(printer.to_device(expressions.evaluate_flat(result.values),
-                                             scene.working_space))
-    assert last.picture_change_mean == pytest.approx(delta_E_2000(final, original).mean(), rel=1e-9)
+    mean, _ = picture_change(expressions, scene, printer, result)
+    assert result.history[-1].picture_change_mean == pytest.approx(mean, rel=1e-9)
