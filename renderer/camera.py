@@ -32,7 +32,8 @@ def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int =
     direction = (x0[None, :, None, :, None] * camera.right
                  + y0[:, None, :, None, None] * camera.up).reshape(-1, 3)
     direction += camera.direction
-    direction = normalize(direction)
-    origin = np.broadcast_to(camera.location, direction.shape).copy()
+    direction = np.asfortranarray(normalize(direction))  # column-major: renderer/vectors.py
+    origin = np.empty_like(direction)
+    origin[...] = camera.location
     pixel = np.repeat(np.arange(rows.start * width, rows.stop * width), aa * aa)
     return origin, direction, pixel

@@ -97,8 +97,10 @@ def reflect(direction: np.ndarray, normal: np.ndarray) -> np.ndarray:
 def diffuse_factor(cos_incidence: np.ndarray, diffuse: np.ndarray, brilliance: np.ndarray
                    ) -> np.ndarray:
     """``diffuse * (N.L)^brilliance`` (ComputeDiffuseColour)."""
-    powered = np.where(brilliance != 1.0, cos_incidence ** brilliance, cos_incidence)
-    return diffuse * powered
+    other = brilliance != 1.0
+    if not other.any():  # the default brilliance: no power to take (6% of a render)
+        return diffuse * cos_incidence
+    return diffuse * np.where(other, cos_incidence ** brilliance, cos_incidence)
 
 
 def phong_factor(reflected: np.ndarray, to_light: np.ndarray, phong: np.ndarray,

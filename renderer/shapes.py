@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import Box, Cylinder, Object, Plane, Sphere, Triangle
-from renderer.vectors import dot, norm, normalize, take_rows
+from renderer.vectors import dot, norm, normalize, take_rows, times
 
 EPSILON = 1e-10
 DEPTH_TOLERANCE = 1e-6
@@ -54,15 +54,15 @@ class Transformed:
         """Object-space origin and (unnormalised) direction: t is unchanged."""
         if self._translation_only:
             return origin + self._inv_offset, direction
-        return (origin @ self._inv_linear_t + self._inv_offset,
-                direction @ self._inv_linear_t)
+        return (times(origin, self._inv_linear_t) + self._inv_offset,
+                times(direction, self._inv_linear_t))
 
     def _point_to_object(self, point):
-        return point @ self._inv_linear_t + self._inv_offset
+        return times(point, self._inv_linear_t) + self._inv_offset
 
     def _normal_to_world(self, normal_object):
         """Inverse transpose: ``n_world = Minv^T n_object``, normalised."""
-        return normalize(normal_object @ self._inv_linear)
+        return normalize(times(normal_object, self._inv_linear))
 
 
 def _first_valid(candidates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
