@@ -22,7 +22,7 @@ from importlib import resources
 
 import numpy as np
 
-from .gamut import as_points
+from .gamut import add_offset, as_points
 from .gamut import readonly as _readonly
 
 #: Working spaces a scene may declare (linear RGB of these colourspaces).
@@ -105,7 +105,7 @@ class Device:
     def to_device(self, rgb, working_space="srgb"):
         """Scene colours (..., 3) in linear ``working_space`` RGB -> device-linear."""
         matrix, offset = self.affine(working_space)
-        return as_points(rgb, "scene colours") @ matrix.T + offset
+        return add_offset(as_points(rgb, "scene colours") @ matrix.T, offset)
 
     def delta_e(self, x, projected=None):
         """CIEDE2000 (...) between each device colour and its projection.

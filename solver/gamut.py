@@ -58,6 +58,16 @@ def as_points(points, what="points"):
     return x
 
 
+def add_offset(x, offset):
+    """``x += offset`` for points ``x`` (..., 3) and one ``offset`` (3,), a channel at a
+    time: numpy broadcasts ``(n, 3) + (3,)`` three values per inner loop, 2.5-7x slower
+    on the 307 200 pixels of a 640x480 picture.  Returns ``x``."""
+    for c in range(3):
+        if offset[c]:
+            x[..., c] += offset[c]
+    return x
+
+
 def readonly(array):
     """A float64 copy of ``array`` that cannot be written (for cached matrices)."""
     array = np.array(array, dtype=np.float64)

@@ -28,6 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from solver.classes import RESOLUTION, pixel_classes
+from solver.gamut import add_offset
 from solver.gram import RowPatterns
 
 #: ``Problem.merged`` keeps the pixels unless classes are this many times fewer.
@@ -190,7 +191,7 @@ class Problem:
         """(N, 3) device-space pixels at the variable values ``z``; only the rows
         ``rows`` (indices), if given."""
         A = self.A if rows is None else self.A[rows]
-        return A @ (self.monomial_values(self.values(z)) @ self.M.T) + self.b
+        return add_offset(A @ (self.monomial_values(self.values(z)) @ self.M.T), self.b)
 
     def jvp(self, G: np.ndarray, dz: np.ndarray) -> np.ndarray:
         """(N, 3) device-space change of the pixels for a variable change ``dz`` (V, 3)."""
