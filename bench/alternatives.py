@@ -19,11 +19,12 @@ Methods (one row each):
   method started from the paper's answer (``fit(start=...)``), picture change
   still measured from the original: the nearest in-gamut answer to the
   paper's, so that its picture change can be compared with ddrc's.
-- ``least mean change``: where ddrc moved the picture more than the paper's
-  method (mean or p95), ddrc's method minimising the mean ΔE00 itself
-  instead of its square (``bench.least_change``): the least change of an
-  in-gamut answer that it finds, to tell how far below ddrc's an in-gamut
-  answer's mean can go.
+- ``least change``: where ddrc moved the picture more than the paper's
+  method (mean or p95), reweighted ddrc fits that minimise the mean of
+  ``ΔE00^LEAST_POWER`` instead of its square and spend the tolerance like
+  the paper (``allowance=LEAST_ALLOWANCE``; ``bench.least_change``): to tell
+  whether an answer within the tolerance moves the picture no more than the
+  paper's on both measures, and what finding it costs.
 - ``finite differences``: Gauss-Newton over povray renders
   (``bench.finite_difference``), what a user without pixel expressions does.
 
@@ -58,14 +59,20 @@ FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper",
                "ddrc": ("ddr", "moving")}
 FD = "finite differences"
 FINISHED = "paper, finished"
-LEAST = "least mean change"
+LEAST = "least change"
+#: The least-change row's objective, the mean of ΔE00^LEAST_POWER: halfway between the
+#: mean itself (1, which costs the p95: docs/benchmarks.md) and ddrc's mean square (2).
+LEAST_POWER = 1.5
+#: The least-change row's allowance (solver.ddr.Options): pixels may stay up to 0.4
+#: ΔE00 outside, as the paper's answers stay up to 0.5 outside.
+LEAST_ALLOWANCE = 0.8
 #: The paper's moving target converges linearly (59-1873 iterations on these scenes
 #: at 640x480): it runs until it stops or reaches this.
 PAPER_MAX_ITER = 2000
 #: Short names of the methods for ``--methods``.
 METHOD_KEYS = {"projection": "projection", "clip": "clip colours", "paper-moving": "paper (moving)",
                "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "paper-finished": FINISHED,
-               "least-mean": LEAST, "fd": FD}
+               "least": LEAST, "fd": FD}
 #: A method's colour in every plot (matplotlib's default cycle, in the order above).
 METHOD_COLOURS = {method: f"C{i}" for i, method in enumerate(METHOD_KEYS.values())}
 
@@ -176,10 +183,11 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     if wanted(LEAST) and paper is not None and pictures.get("ddrc") is not None:
         moved = [picture_change(device, original, pictures[m]) for m in ("ddrc", "paper (moving)")]
         if any(moved[0][k] > moved[1][k] for k in ("mean", "p95")):
-            from bench.least_change import least_mean_change
+            from bench.least_change import least_change
 
-            t = timed(lambda: least_mean_change(expressions, scene, device, tolerance=tolerance,
-                                                quantize=quantize), slow_repeats)
+            t = timed(lambda: least_change(expressions, scene, device, power=LEAST_POWER,
+                                           allowance=LEAST_ALLOWANCE, tolerance=tolerance,
+                                           quantize=quantize), slow_repeats)
             least = t.result
             outcomes.append(Outcome(LEAST, least.result.status, front + t.median, t.runs,
                                     picture_at(least.result.values),
@@ -310,7 +318,7 @@ def comparison_table(cases: list[dict]) -> str:
                            "finite diff. (iter, frames)", "finite diff. s", "FD / ddrc",
                            "ddrc change mean / p95", "paper change mean / p95",
                            "paper, finished: change mean / p95",
-                           "least mean change: mean / p95", "light hue ΔE00 ddrc / paper"], rows)
+                           "least change: mean / p95", "light hue ΔE00 ddrc / paper"], rows)
 
 
 def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> list[str]:
@@ -359,12 +367,16 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
                          f"ddrc {ddr['change_mean']:.3g}/{ddr['change_p95']:.3g}; not judged)")
         least = _row(case, LEAST)
         if least is not None and "change_mean" in least and paper is not None:
-            below = least["status"] == "converged" and least["change_mean"] <= paper["change_mean"]
-            lines.append(f"---- {name}: the least mean change of an in-gamut answer found by "
-                         f"minimising the mean ΔE00 ({least['status']}, {least['iterations']} fits): "
+            worse = [k for k in ("change_mean", "change_p95") if least[k] > paper[k] + 1e-9]
+            verdict = ("no worse than the paper's on both" if least["status"] == "converged"
+                       and not worse else "not below the paper's on both")
+            lines.append(f"---- {name}: the least change found by minimising the mean "
+                         f"ΔE00^{LEAST_POWER:g} with allowance {LEAST_ALLOWANCE:g} "
+                         f"({least['status']}, {least['iterations']} fits, max ΔE00 "
+                         f"{least['max_de']:.3g}, {least['seconds']:.3g} s): "
                          f"{least['change_mean']:.3g}/{least['change_p95']:.3g} (mean/p95), "
-                         + ("at or below" if below else "above") + f" the paper's "
-                         f"{paper['change_mean']:.3g} mean (not judged)")
+                         f"{verdict} ({paper['change_mean']:.3g}/{paper['change_p95']:.3g}; "
+                         "not judged)")
     return lines
 
 

@@ -1,23 +1,26 @@
-"""The least *mean* picture change of an in-gamut answer, for the paper comparison.
+"""The least picture change of an in-gamut answer, for the paper comparison.
 
 ddrc minimises the mean of the squared CIEDE2000 from the original picture
 (``solver.objective``), while the benchmark judges the mean and the 95th
 percentile of the CIEDE2000 itself.  Where the paper's picture moved less
 than ddrc's, the question is how little an in-gamut answer can move it.
-This module minimises the mean ΔE00 itself, subject to the gamut, by
-iteratively reweighted least squares (the Weiszfeld scheme for sums of
-distances): each round is one ddrc fit whose ``change_weights`` are
-``1 / max(ΔE00_p, floor)`` at the previous round's answer, so that
-``mean_p w_p ΔE00_p^2`` is the mean ΔE00 there, and the colour term is
-scaled so that it weighs as much against the change as in the first round.
-The rounds stop when the mean changes by less than ``rtol``; the answer is
-the in-gamut round with the least mean.  The objective is not convex: this
-is the least mean change the method finds near its start, not a proof that
-none is smaller.  Run on its own, it says how much the answer depends on
-the start and the floor:
+This module minimises the mean of ``ΔE00^power`` (``power`` 1: the mean
+ΔE00 itself), subject to the gamut, by iteratively reweighted least squares
+(for ``power`` 1 the Weiszfeld scheme for sums of distances): each round is
+one ddrc fit whose ``change_weights`` make its change term, at the previous
+round's answer, the mean of ``max(ΔE00_p, floor)^(power - 2) ΔE00_p^2``
+with the true CIEDE2000 (the fit's own quadratic form, rescaled pixel by
+pixel to it), and the colour term is scaled so that it weighs as much
+against the change as in the first round.  ``allowance`` is the fit's
+(``solver.ddr.Options``).  The rounds stop when the objective changes by
+less than ``rtol``; the answer is the in-gamut round with the least
+objective.  The objective is not convex: this is the least change the
+method finds near its start, not a proof that none is smaller.  Run on its
+own, it says how much the answer depends on the start and the floor:
 
     python -m bench.least_change                       # brand, saturated on srgb, 640x480
     python -m bench.least_change --scenes mirror --device printer --floors 0.1
+    python -m bench.least_change --scenes saturated --power 1.7 --allowance 0.8 --floors 0.1
 """
 from __future__ import annotations
 
@@ -34,53 +37,64 @@ FLOOR = 0.1
 
 @dataclass
 class LeastChange:
-    result: object  # the FitResult of the in-gamut round with the least mean change
+    result: object  # the FitResult of the in-gamut round with the least objective
     # (the first round's if none is in gamut)
-    mean: float  # its picture change, every pixel
+    mean: float  # its mean ΔE00 from the original, every pixel
     rounds: int
     seconds: float
     # (s since start, max ΔE00): the start, then the end of every round
     history: list[tuple[float, float]] = field(default_factory=list)
 
 
-def least_mean_change(expressions, scene, device, *, tolerance: float = 0.5, quantize=None,
-                      max_rounds: int = 12, rtol: float = 1e-3, floor: float = FLOOR,
-                      start: dict | None = None) -> LeastChange:
-    """Minimise the mean ΔE00 from the original picture over in-gamut answers (see
-    above); every round's fit starts from ``start`` (``fit``'s), if given."""
+def least_change(expressions, scene, device, *, power: float = 1.0, allowance: float = 0.0,
+                 tolerance: float = 0.5, quantize=None, max_rounds: int = 12, rtol: float = 1e-3,
+                 floor: float = FLOOR, start: dict | None = None) -> LeastChange:
+    """Minimise the mean of ΔE00^``power`` from the original picture over the answers
+    that ddrc's method accepts with ``allowance`` (see above); every round's fit starts
+    from ``start`` (``fit``'s), if given."""
     from solver import fit
     from solver.colorimetry import delta_E_2000
+    from solver.metric import device_metric
     from solver.objective import COLOUR_COST
 
     started = time.perf_counter()
     ws = scene.working_space
 
-    def lab(values=None):
-        return device.to_lab(device.to_device(expressions.evaluate_flat(values), ws))
+    def pixels(values=None):
+        return device.to_device(expressions.evaluate_flat(values), ws)
 
-    original = lab()
+    x0 = pixels()
+    original, form = device.to_lab(x0), device_metric(device, x0)
     weights, colour_cost = None, COLOUR_COST
-    best, best_mean, previous, history = None, np.inf, None, []
+    best, best_value, previous, history = None, np.inf, None, []
     for round_ in range(1, max_rounds + 1):
         offset = time.perf_counter() - started
         result = fit(expressions, scene, device, tolerance=tolerance, quantize=quantize,
-                     change_weights=weights, colour_cost=colour_cost, start=start)
+                     change_weights=weights, colour_cost=colour_cost, start=start,
+                     allowance=allowance)
         if not history:
             history.append((offset + result.history[0].seconds, result.history[0].max_de))
         history.append((offset + result.history[-1].seconds, result.history[-1].max_de))
-        de = delta_E_2000(lab(result.values), original)
-        mean = float(de.mean())
-        if best is None or (result.success and (mean < best_mean or not best.success)):
-            best, best_mean = result, mean
-        if previous is not None and abs(previous - mean) <= rtol * previous:
+        x = pixels(result.values)
+        de = delta_E_2000(device.to_lab(x), original)
+        value = float(np.mean(de ** power))
+        if best is None or (result.success and (value < best_value or not best.success)):
+            best, best_value, best_mean = result, value, float(de.mean())
+        if previous is not None and abs(previous - value) <= rtol * previous:
             break
-        if not mean:
+        if not value:
             break  # the picture did not change: nothing to reweigh
-        previous = mean
-        weights = 1.0 / np.maximum(de, floor)
+        previous = value
+        # The fit measures a pixel's change by the quadratic form q at the original
+        # colour; times ratio = ΔE00^2 / q it is the true CIEDE2000 of this answer, and
+        # times max(ΔE00, floor)^(power - 2) its power (the reweighting of IRLS).
+        moved = x - x0
+        q = np.einsum("ni,nij,nj->n", moved, form, moved)
+        ratio = np.divide(de * de, q, out=np.ones_like(q), where=q > 1e-300)
+        weights = ratio * np.maximum(de, floor) ** (power - 2.0)
         # The change term keeps its size at this answer against the colour term; the
         # objective scales the weights to mean 1, so the colour term is scaled instead.
-        colour_cost = COLOUR_COST * float(weights @ (de * de)) / float(de @ de) / weights.mean()
+        colour_cost = COLOUR_COST * float(weights @ q) / float(q.sum()) / weights.mean()
     return LeastChange(result=best, mean=best_mean, rounds=round_,
                        seconds=time.perf_counter() - started, history=history)
 
@@ -100,6 +114,10 @@ def main(argv=None) -> None:
     parser.add_argument("--width", type=int, default=640)
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--floors", type=float, nargs="+", default=[0.01, 0.03, 0.1, 0.3])
+    parser.add_argument("--power", type=float, default=1.0,
+                        help="minimise the mean of ΔE00^power (default 1: the mean ΔE00)")
+    parser.add_argument("--allowance", type=float, default=0.0,
+                        help="the ddr method's allowance in every round (default 0)")
     args = parser.parse_args(argv)
     device = get_device(args.device)
     rows = []
@@ -125,11 +143,13 @@ def main(argv=None) -> None:
         starts = [("ddrc's start", floor, None) for floor in args.floors]
         starts.append(("the paper's answer", FLOOR, dict(paper.colors)))
         for label, floor, start in starts:
-            least = least_mean_change(expressions, scene, device, quantize=quantize, floor=floor,
-                                      start=start)
-            row(f"least mean change from {label}", floor, least.result.status, least.rounds,
+            least = least_change(expressions, scene, device, power=args.power,
+                                 allowance=args.allowance, quantize=quantize, floor=floor,
+                                 start=start)
+            row(f"least change from {label}", floor, least.result.status, least.rounds,
                 least.result.values, least.seconds)
-    print(f"{args.device}, {args.width}x{args.height}\n")
+    print(f"{args.device}, {args.width}x{args.height}; minimising the mean of ΔE00^{args.power:g}, "
+          f"allowance {args.allowance:g}\n")
     print(markdown_table(["scene", "answer", "floor", "status", "iterations / rounds",
                           "change mean", "change p95", "s"], rows))
 

@@ -14,7 +14,7 @@ def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
     case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 48, 36, repeats=1, slow_repeats=1,
                                  fd_max_iter=2, max_iter=20, tolerance=0.5, with_fd=True)
     rows = {r["method"]: r for r in case["rows"]}
-    # the paper converges with a smaller p95 here, so the least mean change is sought
+    # the paper converges with a smaller p95 here, so the least change is sought
     assert list(rows) == ["projection", "clip colours", "paper (moving)", "paper (fixed)", "ddrc",
                           alternatives.LEAST, alternatives.FD]
     assert case["initial"]["max"] > 0.5  # the scene starts out of gamut
@@ -48,9 +48,9 @@ def test_growth_exponent_of_a_linear_law_is_one():
     assert growth_exponent(n, 3e-6 * n) == pytest.approx(1.0)
 
 
-def test_where_ddrc_moves_more_than_the_paper_the_least_mean_change_is_sought():
+def test_where_ddrc_moves_more_than_the_paper_the_least_change_is_sought():
     """saturated on srgb: the paper converges with a smaller change than ddrc's;
-    minimising the mean ΔE00 itself finds an in-gamut answer that moves the mean
+    the least-change fits find an answer within the tolerance that moves the mean
     less than ddrc's, and the checks say how it compares with the paper's."""
     methods = ["paper (moving)", "ddrc", alternatives.LEAST]
     case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 64, 48, repeats=1,
@@ -67,7 +67,8 @@ def test_where_ddrc_moves_more_than_the_paper_the_least_mean_change_is_sought():
     lines = alternatives.verdicts([case])
     assert any(line.startswith("FAIL saturated on srgb: picture change") and "light hue drift" in line
                for line in lines)
-    assert any(line.startswith("---- saturated on srgb: the least mean change") for line in lines)
+    assert any(line.startswith("---- saturated on srgb: the least change found by minimising")
+               for line in lines)
 
 
 def test_the_paper_runs_past_ddrcs_cap_until_it_stops():
@@ -83,7 +84,7 @@ def test_the_paper_runs_past_ddrcs_cap_until_it_stops():
     assert free["max_de"] < capped["max_de"] and free["change_mean"] > capped["change_mean"]
 
 
-def test_no_least_mean_change_where_ddrc_moves_less_than_the_paper():
+def test_no_least_change_where_ddrc_moves_less_than_the_paper():
     methods = ["paper (moving)", "ddrc", alternatives.LEAST]
     case = alternatives.run_case(EXAMPLES / "saturated.ddr", "printer", 64, 48, repeats=1,
                                  slow_repeats=1, fd_max_iter=2, max_iter=50, tolerance=0.5,
@@ -100,6 +101,6 @@ def test_least_change_command_compares_starts_and_floors(capsys):
                        "0.3"])
     rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| brand")]
     assert [row.split(" | ")[1] for row in rows] == [
-        "the paper's answer", "ddrc's answer", "least mean change from ddrc's start",
-        "least mean change from ddrc's start", "least mean change from the paper's answer"]
+        "the paper's answer", "ddrc's answer", "least change from ddrc's start",
+        "least change from ddrc's start", "least change from the paper's answer"]
     assert all("| converged |" in row for row in rows[1:])
