@@ -35,7 +35,9 @@ tolerance), picture change from the original (unclipped) picture (CIEDE2000
 mean and p95), semantic integrity (``bench.integrity``: residual of the best
 scene fit; for the methods that change colours, also the hue drift of the
 lights, ``bench.common.light_hue_drift``), and the wall time a user
-waits (median of ``repeats`` runs).
+waits (median of ``repeats`` runs; ddrc's, wherever finite differences run,
+the median of whole ddrc runs interleaved with theirs, so that the speed
+ratio is measured under one load).
 
     python -m bench.alternatives --width 640 --height 480 --repeats 3
 """
@@ -69,6 +71,9 @@ LEAST_ALLOWANCE = 0.8
 #: The paper's moving target converges linearly (59-1873 iterations on these scenes
 #: at 640x480): it runs until it stops or reaches this.
 PAPER_MAX_ITER = 2000
+#: Whole ddrc runs (parse, render, fit, rewrite) timed after each finite-difference run;
+#: their median is ddrc's wall time wherever finite differences run.
+DDRC_RUNS_BESIDE_FD = 2
 #: Short names of the methods for ``--methods``.
 METHOD_KEYS = {"projection": "projection", "clip": "clip colours", "paper-moving": "paper (moving)",
                "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "paper-finished": FINISHED,
@@ -199,13 +204,28 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     if with_fd and wanted(FD):
         from bench.finite_difference import fit_finite_difference
 
+        def ddrc_command():
+            """What the ddrc command does after start-up: parse, render, fit, rewrite."""
+            s = ddrlang.parse(text, filename=str(path), width=width, height=height)
+            e = render(s, width, height)
+            ddrlang.rewrite(text, s, dict(fit(e, s, device, tolerance=tolerance,
+                                              quantize=quantizer(s, e), max_iter=max_iter).colors))
+
         try:
-            t = timed(lambda: fit_finite_difference(text, str(path), device, width, height,
-                                                    tolerance=tolerance, max_iter=fd_max_iter,
-                                                    batch=fd_batch),
-                      slow_repeats)
+            # ddrc's whole runs interleave with the finite differences' runs, so that the
+            # ratio compares the two under the same load (the machine's speed drifts)
+            fd_runs, beside = [], []
+            for _ in range(max(1, slow_repeats)):
+                t = timed(lambda: fit_finite_difference(text, str(path), device, width, height,
+                                                        tolerance=tolerance, max_iter=fd_max_iter,
+                                                        batch=fd_batch))
+                fd_runs += t.runs
+                beside += timed(ddrc_command, DDRC_RUNS_BESIDE_FD).runs
             r = t.result
-            outcomes.append(Outcome(FD, r.status, t.median, t.runs,
+            ddrc = next((o for o in outcomes if o.method == "ddrc"), None)
+            if ddrc is not None:
+                ddrc.seconds, ddrc.runs = float(np.median(beside)), beside
+            outcomes.append(Outcome(FD, r.status, float(np.median(fd_runs)), fd_runs,
                                     picture_at(column_values(scene, expressions, r.colors)),
                                     [(h.seconds, h.max_de) for h in r.history], iterations=r.iterations,
                                     colors=dict(r.colors),
