@@ -457,7 +457,9 @@ def report_markdown(cases: list[dict], command: str, info: dict, repeats: int, s
         f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
         f"Wall times: median of {repeats} run(s) for parse, render, projection, colour clipping "
         f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (finite "
-        f"differences at most {fd_max_iter} iterations).",
+        f"differences at most {fd_max_iter} iterations); where finite differences run, ddrc's is "
+        f"the median of {DDRC_RUNS_BESIDE_FD * max(1, slow_repeats)} whole runs (parse, render, "
+        f"fit, rewrite) interleaved with theirs.",
         "### ddrc against finite differences and the paper", comparison_table(cases), *missing,
         ratio_summary(cases),
         "### Checks", "\n".join(f"- {line}" for line in verdicts(cases)),

@@ -3,7 +3,7 @@ against run time, and scaling.  Tables go to stdout; markdown, JSON and plots to
 ``bench/results/`` (git-ignored).
 
     python -m bench.run_all            # full: 640x480, every example, medians of 5 runs of
-                                       # ddrc and 3 of the paper and povray (~11 min, 2 cores)
+                                       # ddrc and 3 of the paper and povray (15-18 min, 2 cores)
     python -m bench.run_all --quick    # 160x120, two examples, one run each (< 2 min)
 """
 from __future__ import annotations
