@@ -25,6 +25,8 @@ def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
     for row in rows.values():
         assert math.isfinite(row["seconds"]) and row["seconds"] > 0
     assert rows[alternatives.FD]["note"].endswith("calls")
+    # ddrc's time beside finite differences: whole runs interleaved with theirs
+    assert len(rows["ddrc"]["runs"]) == alternatives.DDRC_RUNS_BESIDE_FD
     assert all(line.startswith(("PASS", "FAIL", "----")) for line in alternatives.verdicts([case]))
     assert [p.name for p in alternatives.plot_cases([case], tmp_path)] == ["error_vs_time_saturated.png"]
 

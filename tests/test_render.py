@@ -356,3 +356,29 @@ def test_tile_threads_follow_the_cpus_the_process_may_use(monkeypatch, cpus, wor
     module = importlib.import_module("renderer.render")
     monkeypatch.setattr(module.os, "sched_getaffinity", lambda pid: cpus, raising=False)
     assert module.worker_count(workers, tiles) == expected
+
+
+@pytest.mark.parametrize("helper, args", [
+    ("take_rows", (np.array([4, 0, 4, 2]),)),
+    ("times", (np.arange(9.0).reshape(3, 3) / 7.0,)),
+])
+def test_vector_helpers_give_row_major_results_in_the_input_layout(helper, args):
+    """The tracer's arrays are column-major (renderer/vectors.py): the helpers keep that
+    layout and compute exactly what they compute on row-major arrays."""
+    from renderer import vectors
+
+    rows = np.random.default_rng(1).normal(size=(5, 3))
+    expected = getattr(vectors, helper)(rows, *args)
+    got = getattr(vectors, helper)(np.asfortranarray(rows), *args)
+    assert got.flags.f_contiguous and not got.flags.c_contiguous
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-15)
+
+
+def test_camera_rays_are_column_major_unit_vectors():
+    from renderer.camera import primary_rays
+
+    scene = ddrlang.parse("camera { location <0, 1, -4> look_at <0, 0, 0> }", width=8, height=6)
+    origin, direction, pixel = primary_rays(scene.camera, 8, 6, range(2, 5), aa=2)
+    assert direction.flags.f_contiguous and origin.flags.f_contiguous
+    np.testing.assert_allclose(np.linalg.norm(direction, axis=1), 1.0, atol=1e-15)
+    assert np.array_equal(pixel, np.repeat(np.arange(16, 40), 4))
