@@ -4,9 +4,9 @@ The tracer's ray arrays are column-major (``order="F"``: each coordinate
 contiguous, as ``primary_rays`` makes them; element-wise results keep the
 layout).  numpy runs a broadcast such as ``v * t[:, None]`` or ``v + c`` over
 the contiguous axis: three values per inner loop on a row-major array,
-4-9x slower than over n on a column-major one (32768 rays).  Renders got
-1.2-1.5x faster (docs/renderer.md, "Tiles and threads").  The helpers
-here keep the layout.
+4-9x slower than over n on a column-major one (32768 rays).  Renders take
+1.2-1.6x less CPU time for it (docs/renderer.md, "Tiles and threads").  The
+helpers here keep the layout.
 
 ``einsum`` beats ``np.linalg.norm(..., axis=1)`` and ``(a*b).sum(1)`` by 2-3x
 on arrays of 3-vectors (measured on 131072 rays), so every module uses these.
