@@ -114,7 +114,19 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
 
     text = path.read_text(encoding="utf-8")
     device = get_device(device_name)
-    parsed = timed(lambda: ddrlang.parse(text, filename=str(path), width=width, height=height), repeats)
+
+    def parse():
+        return ddrlang.parse(text, filename=str(path), width=width, height=height)
+
+    def fit_and_write(scene, expressions, quantize, **fit_options):
+        """A fit as the ddrc command makes it, then the rewrite of the scene text (timed
+        with it); returns the fit's result."""
+        result = fit(expressions, scene, device, tolerance=tolerance, quantize=quantize,
+                     **fit_options)
+        ddrlang.rewrite(text, scene, dict(result.colors))
+        return result
+
+    parsed = timed(parse, repeats)
     scene = parsed.result
     rendered = timed(lambda: render(scene, width, height), repeats)
     expressions = rendered.result
@@ -161,11 +173,9 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     def run_fit(label, method, target, runs, before=front, start=None):
         """One fitting method's outcome, timed from ``before`` (seconds already waited)."""
         def solve():
-            result = fit(expressions, scene, device, method=method, target=target,
-                         tolerance=tolerance, quantize=quantize, start=start,
-                         max_iter=paper_max_iter if label == "paper (moving)" else max_iter)
-            ddrlang.rewrite(text, scene, dict(result.colors))
-            return result
+            return fit_and_write(scene, expressions, quantize, method=method, target=target,
+                                 start=start,
+                                 max_iter=paper_max_iter if label == "paper (moving)" else max_iter)
         try:
             t = timed(solve, runs)
         except Exception as err:  # a method that fails is reported, not fatal to the benchmark
@@ -206,10 +216,9 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
 
         def ddrc_command():
             """What the ddrc command does after start-up: parse, render, fit, rewrite."""
-            s = ddrlang.parse(text, filename=str(path), width=width, height=height)
+            s = parse()
             e = render(s, width, height)
-            ddrlang.rewrite(text, s, dict(fit(e, s, device, tolerance=tolerance,
-                                              quantize=quantizer(s, e), max_iter=max_iter).colors))
+            fit_and_write(s, e, quantizer(s, e), max_iter=max_iter)
 
         try:
             # ddrc's whole runs interleave with the finite differences' runs, so that the
@@ -341,6 +350,11 @@ def comparison_table(cases: list[dict]) -> str:
                            "least change: mean / p95", "light hue ΔE00 ddrc / paper"], rows)
 
 
+def _moves_more(row: dict, paper: dict) -> list[str]:
+    """The picture-change measures on which ``row`` moves the picture more than ``paper``."""
+    return [k for k in ("change_mean", "change_p95") if row[k] > paper[k] + 1e-9]
+
+
 def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> list[str]:
     """The claims of issue 7, checked on these cases: one line each, PASS or FAIL.
 
@@ -369,7 +383,7 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
                 lines.append(f"{'PASS' if ratio >= required_ratio else 'FAIL'} {name}: finite differences "
                              f"/ ddrc wall time = {ratio:.1f}x (want >= {required_ratio:g}x)")
         if paper is not None and "change_mean" in paper:
-            worse = [k for k in ("change_mean", "change_p95") if ddr[k] > paper[k] + 1e-9]
+            worse = _moves_more(ddr, paper)
             lines.append(f"{'FAIL' if worse else 'PASS'} {name}: picture change ddrc "
                          f"{ddr['change_mean']:.3g}/{ddr['change_p95']:.3g} vs paper "
                          f"{paper['change_mean']:.3g}/{paper['change_p95']:.3g} (mean/p95; paper "
@@ -387,9 +401,8 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
                          f"ddrc {ddr['change_mean']:.3g}/{ddr['change_p95']:.3g}; not judged)")
         least = _row(case, LEAST)
         if least is not None and "change_mean" in least and paper is not None:
-            worse = [k for k in ("change_mean", "change_p95") if least[k] > paper[k] + 1e-9]
             verdict = ("no worse than the paper's on both" if least["status"] == "converged"
-                       and not worse else "not below the paper's on both")
+                       and not _moves_more(least, paper) else "not below the paper's on both")
             lines.append(f"---- {name}: the least change found by minimising the mean "
                          f"ΔE00^{LEAST_POWER:g} with allowance {LEAST_ALLOWANCE:g} "
                          f"({least['status']}, {least['iterations']} fits, max ΔE00 "
