@@ -19,12 +19,10 @@ Methods (one row each):
   method started from the paper's answer (``fit(start=...)``), picture change
   still measured from the original: the nearest in-gamut answer to the
   paper's, so that its picture change can be compared with ddrc's.
-- ``least change``: where ddrc moved the picture more than the paper's
-  method (mean or p95), reweighted ddrc fits that minimise the mean of
-  ``ΔE00^LEAST_POWER`` instead of its square and spend the tolerance like
-  the paper (``allowance=LEAST_ALLOWANCE``; ``bench.least_change``): to tell
-  whether an answer within the tolerance moves the picture no more than the
-  paper's on both measures, and what finding it costs.
+- ``ddrc --least-change``: ddrc's reweighted rounds, which minimise the mean
+  of the true ``ΔE00^1.5`` instead of the quadratic model's mean square and
+  spend the tolerance like the paper (``solver.ddr.LEAST_CHANGE_POWER`` and
+  ``LEAST_CHANGE_ALLOWANCE``); judged like the default, on its own lines.
 - ``finite differences``: Gauss-Newton over povray renders
   (``bench.finite_difference``), what a user without pixel expressions does.
 
@@ -55,19 +53,16 @@ import numpy as np
 from bench.common import (RESULTS, column_values, de_summary, example_paths, light_hue_drift,
                           machine_info, machine_markdown, markdown_table, picture_change, pyplot,
                           quantizer, save_figure, timed)
+from solver.ddr import LEAST_CHANGE_ALLOWANCE, LEAST_CHANGE_POWER
 
 DEVICES = ("srgb", "printer")
-FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper", "fixed"),
-               "ddrc": ("ddr", "moving")}
 FD = "finite differences"
 FINISHED = "paper, finished"
-LEAST = "least change"
-#: The least-change row's objective, the mean of ΔE00^LEAST_POWER: halfway between the
-#: mean itself (1, which costs the p95: docs/benchmarks.md) and ddrc's mean square (2).
-LEAST_POWER = 1.5
-#: The least-change row's allowance (solver.ddr.Options): pixels may stay up to 0.4
-#: ΔE00 outside, as the paper's answers stay up to 0.5 outside.
-LEAST_ALLOWANCE = 0.8
+LEAST = "ddrc --least-change"
+FIT_METHODS = {"paper (moving)": ("paper", "moving"), "paper (fixed)": ("paper", "fixed"),
+               "ddrc": ("ddr", "moving"), LEAST: ("ddr", "moving")}
+#: The fit options of the ddrc rows besides the default's (as ``ddrc --least-change`` sets them).
+DDRC_OPTIONS = {LEAST: {"change_power": LEAST_CHANGE_POWER, "allowance": LEAST_CHANGE_ALLOWANCE}}
 #: The paper's moving target converges linearly (59-1873 iterations on these scenes
 #: at 640x480): it runs until it stops or reaches this.
 PAPER_MAX_ITER = 2000
@@ -174,7 +169,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
         """One fitting method's outcome, timed from ``before`` (seconds already waited)."""
         def solve():
             return fit_and_write(scene, expressions, quantize, method=method, target=target,
-                                 start=start,
+                                 start=start, **DDRC_OPTIONS.get(label, {}),
                                  max_iter=paper_max_iter if label == "paper (moving)" else max_iter)
         try:
             t = timed(solve, runs)
@@ -187,53 +182,39 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                                 iterations=result.iterations, colors=dict(result.colors)))
         return result
 
-    fitted = {label: run_fit(label, method, target, repeats if label == "ddrc" else slow_repeats)
+    fitted = {label: run_fit(label, method, target, repeats if label in ("ddrc", LEAST) else slow_repeats)
               for label, (method, target) in FIT_METHODS.items() if wanted(label)}
     # the paper's answer finished into the gamut by ddrc's method, where the paper stalled
     paper = fitted.get("paper (moving)")
     if wanted(FINISHED) and paper is not None and paper.status != "converged":
         paper_seconds = next(o.seconds for o in outcomes if o.method == "paper (moving)")
         run_fit(FINISHED, "ddr", "moving", slow_repeats, before=paper_seconds, start=paper.colors)
-    pictures = {o.method: o.picture for o in outcomes}
-    if wanted(LEAST) and paper is not None and pictures.get("ddrc") is not None:
-        moved = [picture_change(device, original, pictures[m]) for m in ("ddrc", "paper (moving)")]
-        if any(moved[0][k] > moved[1][k] for k in ("mean", "p95")):
-            from bench.least_change import least_change
-
-            t = timed(lambda: least_change(expressions, scene, device, power=LEAST_POWER,
-                                           allowance=LEAST_ALLOWANCE, tolerance=tolerance,
-                                           quantize=quantize), slow_repeats)
-            least = t.result
-            outcomes.append(Outcome(LEAST, least.result.status, front + t.median, t.runs,
-                                    picture_at(least.result.values),
-                                    [(front + s, de) for s, de in least.history],
-                                    iterations=least.rounds, colors=dict(least.result.colors),
-                                    note=f"{least.rounds} ddrc fits, reweighted"))
 
     # (5) finite differences over povray renders
     if with_fd and wanted(FD):
         from bench.finite_difference import fit_finite_difference
 
-        def ddrc_command():
+        def ddrc_command(label):
             """What the ddrc command does after start-up: parse, render, fit, rewrite."""
             s = parse()
             e = render(s, width, height)
-            fit_and_write(s, e, quantizer(s, e), max_iter=max_iter)
+            fit_and_write(s, e, quantizer(s, e), max_iter=max_iter, **DDRC_OPTIONS.get(label, {}))
 
         try:
             # ddrc's whole runs interleave with the finite differences' runs, so that the
             # ratio compares the two under the same load (the machine's speed drifts)
-            fd_runs, beside = [], []
+            ddrcs = [o for o in outcomes if o.method in ("ddrc", LEAST)]
+            fd_runs, beside = [], {o.method: [] for o in ddrcs}
             for _ in range(max(1, slow_repeats)):
                 t = timed(lambda: fit_finite_difference(text, str(path), device, width, height,
                                                         tolerance=tolerance, max_iter=fd_max_iter,
                                                         batch=fd_batch))
                 fd_runs += t.runs
-                beside += timed(ddrc_command, DDRC_RUNS_BESIDE_FD).runs
+                for o in ddrcs:
+                    beside[o.method] += timed(lambda: ddrc_command(o.method), DDRC_RUNS_BESIDE_FD).runs
             r = t.result
-            ddrc = next((o for o in outcomes if o.method == "ddrc"), None)
-            if ddrc is not None:
-                ddrc.seconds, ddrc.runs = float(np.median(beside)), beside
+            for o in ddrcs:
+                o.seconds, o.runs = float(np.median(beside[o.method])), beside[o.method]
             outcomes.append(Outcome(FD, r.status, float(np.median(fd_runs)), fd_runs,
                                     picture_at(column_values(scene, expressions, r.colors)),
                                     [(h.seconds, h.max_de) for h in r.history], iterations=r.iterations,
@@ -329,25 +310,29 @@ def comparison_table(cases: list[dict]) -> str:
     def hue(row):
         return "–" if row is None or "light_hue" not in row else f"{row['light_hue']:.2g}"
 
+    def ratio(fd, row):
+        return fd["seconds"] / row["seconds"] if fd and row and row["seconds"] > 0 else float("nan")
+
     rows = []
     for case in cases:
         ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
         finished, least = _row(case, FINISHED), _row(case, LEAST)
         if ddr is None:
             continue
-        ratio = fd["seconds"] / ddr["seconds"] if fd and ddr["seconds"] > 0 else float("nan")
         rows.append([case["scene"], case["device"], case["initial"]["max"], status(ddr), ddr["seconds"],
                      status(fd) + (f", {fd['note'].split(' in ')[0]}" if fd and fd["note"] else ""),
-                     fd["seconds"] if fd else float("nan"), ratio, change(ddr),
+                     fd["seconds"] if fd else float("nan"), ratio(fd, ddr), change(ddr),
                      change(paper) + (f" ({status(paper)})" if paper else ""),
                      change(finished) + (f" ({finished['status']})" if finished else ""),
-                     change(least) + (f" ({least['status']})" if least else ""),
-                     " / ".join(hue(row) for row in (ddr, paper))])
+                     change(least) + (f" ({status(least)})" if least else ""),
+                     least["seconds"] if least else float("nan"), ratio(fd, least),
+                     " / ".join(hue(row) for row in (ddr, paper, least))])
     return markdown_table(["scene", "device", "max ΔE00 before", "ddrc (iter)", "ddrc s",
                            "finite diff. (iter, frames)", "finite diff. s", "FD / ddrc",
                            "ddrc change mean / p95", "paper change mean / p95",
                            "paper, finished: change mean / p95",
-                           "least change: mean / p95", "light hue ΔE00 ddrc / paper"], rows)
+                           f"{LEAST}: change mean / p95 (iter)", f"{LEAST} s", f"FD / {LEAST}",
+                           f"light hue ΔE00 ddrc / paper / {LEAST}"], rows)
 
 
 def _moves_more(row: dict, paper: dict) -> list[str]:
@@ -356,7 +341,8 @@ def _moves_more(row: dict, paper: dict) -> list[str]:
 
 
 def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> list[str]:
-    """The claims of issue 7, checked on these cases: one line each, PASS or FAIL.
+    """The claims of issue 7, checked on these cases: one line each, PASS or FAIL,
+    for ddrc's default, then the same checks of ``ddrc --least-change`` (marked so).
 
     The speed claim is about fitting, so it is checked on the scenes that start
     out of gamut; for a scene already in gamut both sides only render once and the
@@ -364,7 +350,7 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
     """
     lines = []
     for case in cases:
-        ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
+        ddr, paper = _row(case, "ddrc"), _row(case, "paper (moving)")
         name = f"{case['scene']} on {case['device']}"
         if "error" in case:
             lines.append(f"FAIL {name}: not measured ({case['error']})")
@@ -372,59 +358,66 @@ def verdicts(cases: list[dict], required_ratio: float = 20.0, tolerance: float =
         if ddr is None or "max_de" not in ddr:
             lines.append(f"FAIL {name}: ddrc did not run ({ddr['status'] if ddr else 'missing'})")
             continue
-        if fd is not None and fd["status"] == "converged":
-            ratio = fd["seconds"] / ddr["seconds"]
-            lines.append(f"{'PASS' if ddr['status'] == 'converged' else 'FAIL'} {name}: "
-                         f"finite differences converged, ddrc {ddr['status']}")
-            if case["initial"]["max"] <= tolerance:
-                lines.append(f"---- {name}: already in gamut, one render each: finite differences / ddrc "
-                             f"= {ratio:.1f}x (not judged)")
-            else:
-                lines.append(f"{'PASS' if ratio >= required_ratio else 'FAIL'} {name}: finite differences "
-                             f"/ ddrc wall time = {ratio:.1f}x (want >= {required_ratio:g}x)")
-        if paper is not None and "change_mean" in paper:
-            worse = _moves_more(ddr, paper)
-            lines.append(f"{'FAIL' if worse else 'PASS'} {name}: picture change ddrc "
-                         f"{ddr['change_mean']:.3g}/{ddr['change_p95']:.3g} vs paper "
-                         f"{paper['change_mean']:.3g}/{paper['change_p95']:.3g} (mean/p95; paper "
-                         f"{paper['status']} after {paper['iterations']} iterations"
-                         + (f", max ΔE00 {paper['max_de']:.3g} left" if paper["status"] != "converged"
-                            else "")
-                         + (f"; light hue drift ddrc {ddr['light_hue']:.2g}, paper "
-                            f"{paper['light_hue']:.2g} ΔE00" if worse and "light_hue" in paper else "")
-                         + ")")
+        lines += _judged(case, name, "ddrc", ddr, required_ratio, tolerance)
         finished = _row(case, FINISHED)
         if finished is not None and "change_mean" in finished:
             lines.append(f"---- {name}: the paper's answer finished into the gamut by ddrc's method "
                          f"({finished['status']}, max ΔE00 {finished['max_de']:.3g}): picture change "
                          f"{finished['change_mean']:.3g}/{finished['change_p95']:.3g} (mean/p95; "
                          f"ddrc {ddr['change_mean']:.3g}/{ddr['change_p95']:.3g}; not judged)")
+    for case in cases:
         least = _row(case, LEAST)
-        if least is not None and "change_mean" in least and paper is not None:
-            verdict = ("no worse than the paper's on both" if least["status"] == "converged"
-                       and not _moves_more(least, paper) else "not below the paper's on both")
-            lines.append(f"---- {name}: the least change found by minimising the mean "
-                         f"ΔE00^{LEAST_POWER:g} with allowance {LEAST_ALLOWANCE:g} "
-                         f"({least['status']}, {least['iterations']} fits, max ΔE00 "
-                         f"{least['max_de']:.3g}, {least['seconds']:.3g} s): "
-                         f"{least['change_mean']:.3g}/{least['change_p95']:.3g} (mean/p95), "
-                         f"{verdict} ({paper['change_mean']:.3g}/{paper['change_p95']:.3g}; "
-                         "not judged)")
+        if "error" not in case and least is not None and "max_de" in least:
+            lines += _judged(case, f"{case['scene']} on {case['device']} ({LEAST})", LEAST, least,
+                             required_ratio, tolerance)
     return lines
 
 
-def ratio_summary(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5) -> str:
-    """One line: finite differences / ddrc wall time over the cases that start out of gamut."""
+def _judged(case: dict, name: str, label: str, row: dict, required_ratio: float,
+            tolerance: float) -> list[str]:
+    """The three checks of one ddrc row (``label``): the tolerance where finite
+    differences reach it, the speed ratio, the picture change against the paper's."""
+    fd, paper = _row(case, FD), _row(case, "paper (moving)")
+    lines = []
+    if fd is not None and fd["status"] == "converged":
+        ratio = fd["seconds"] / row["seconds"]
+        lines.append(f"{'PASS' if row['status'] == 'converged' else 'FAIL'} {name}: "
+                     f"finite differences converged, {label} {row['status']}")
+        if case["initial"]["max"] <= tolerance:
+            lines.append(f"---- {name}: already in gamut, one render each: finite differences / "
+                         f"{label} = {ratio:.1f}x (not judged)")
+        else:
+            lines.append(f"{'PASS' if ratio >= required_ratio else 'FAIL'} {name}: finite differences "
+                         f"/ {label} wall time = {ratio:.1f}x (want >= {required_ratio:g}x)")
+    if paper is not None and "change_mean" in paper:
+        worse = _moves_more(row, paper)
+        lines.append(f"{'FAIL' if worse else 'PASS'} {name}: picture change {label} "
+                     f"{row['change_mean']:.3g}/{row['change_p95']:.3g} vs paper "
+                     f"{paper['change_mean']:.3g}/{paper['change_p95']:.3g} (mean/p95; paper "
+                     f"{paper['status']} after {paper['iterations']} iterations"
+                     + (f", max ΔE00 {paper['max_de']:.3g} left" if paper["status"] != "converged"
+                        else "")
+                     + (f"; light hue drift {label} {row['light_hue']:.2g}, paper "
+                        f"{paper['light_hue']:.2g} ΔE00" if worse and "light_hue" in paper else "")
+                     + ")")
+    return lines
+
+
+def ratio_summary(cases: list[dict], required_ratio: float = 20.0, tolerance: float = 0.5,
+                  label: str = "ddrc") -> str:
+    """One line: finite differences / ``label`` wall time over the cases that start out of
+    gamut."""
     ratios = []
     for case in cases:
-        ddr, fd = _row(case, "ddrc"), _row(case, FD)
-        if (ddr and fd and "error" not in case and case["initial"]["max"] > tolerance
-                and fd["status"] == "converged" and ddr["seconds"] > 0):
-            ratios.append(fd["seconds"] / ddr["seconds"])
+        row, fd = _row(case, label), _row(case, FD)
+        if (row and fd and "error" not in case and case["initial"]["max"] > tolerance
+                and fd["status"] == "converged" and row["seconds"] > 0):
+            ratios.append(fd["seconds"] / row["seconds"])
     if not ratios:
-        return "finite differences / ddrc: no case to compare (finite differences not run or never converged)"
-    return (f"finite differences / ddrc wall time over the {len(ratios)} cases that start out of gamut "
-            f"and where finite differences converge: min {min(ratios):.1f}x, median "
+        return (f"finite differences / {label}: no case to compare (finite differences not run "
+                "or never converged)")
+    return (f"finite differences / {label} wall time over the {len(ratios)} cases that start out "
+            f"of gamut and where finite differences converge: min {min(ratios):.1f}x, median "
             f"{float(np.median(ratios)):.1f}x, max {max(ratios):.1f}x; "
             f"{sum(r >= required_ratio for r in ratios)} of {len(ratios)} at least {required_ratio:g}x")
 
@@ -470,11 +463,11 @@ def report_markdown(cases: list[dict], command: str, info: dict, repeats: int, s
         f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
         f"Wall times: median of {repeats} run(s) for parse, render, projection, colour clipping "
         f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (finite "
-        f"differences at most {fd_max_iter} iterations); where finite differences run, ddrc's is "
-        f"the median of {DDRC_RUNS_BESIDE_FD * max(1, slow_repeats)} whole runs (parse, render, "
-        f"fit, rewrite) interleaved with theirs.",
+        f"differences at most {fd_max_iter} iterations); where finite differences run, ddrc's "
+        f"(and {LEAST}'s) is the median of {DDRC_RUNS_BESIDE_FD * max(1, slow_repeats)} whole runs "
+        f"(parse, render, fit, rewrite) interleaved with theirs.",
         "### ddrc against finite differences and the paper", comparison_table(cases), *missing,
-        ratio_summary(cases),
+        ratio_summary(cases), ratio_summary(cases, label=LEAST),
         "### Checks", "\n".join(f"- {line}" for line in verdicts(cases)),
         "### Every method", quality_table(cases)])
 

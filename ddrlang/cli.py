@@ -55,10 +55,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target", choices=TARGETS, default=Options.target,
                    help="paper method: moving (default) or fixed target")
     p.add_argument("--max-iter", type=int, default=Options.max_iter, help="iteration limit (default %(default)s)")
-    p.add_argument("--allowance", type=float, default=Options.allowance, metavar="F",
+    p.add_argument("--allowance", type=float, default=None, metavar="F",
                    help="ddr method: let pixels stay up to F x tolerance outside the gamut, so "
-                        "the picture moves less (0 <= F < 0.9; default %(default)s: every "
-                        "pixel inside)")
+                        "the picture moves less (0 <= F < 0.9; default 0: every pixel inside, "
+                        "0.8 with --least-change)")
+    p.add_argument("--least-change", action="store_true",
+                   help="ddr method: minimise the mean of the true CIEDE2000^1.5 from the "
+                        "original picture by reweighted rounds, rather than the mean square of "
+                        "its quadratic model, and spend the tolerance (--allowance 0.8 unless "
+                        "given): the picture moves less, the fit takes longer")
     p.add_argument("--report", metavar="FILE.json", help="write a JSON report")
     p.add_argument("--images", metavar="DIR",
                    help="write before/after/clipped pictures (EXR and PNG) and the error plot")
@@ -83,6 +88,7 @@ class Options:
     target: str = "moving"
     max_iter: int = 50
     allowance: float = 0.0  # the ddr method's (solver/ddr.py); 0: every pixel inside
+    least_change: bool = False  # the ddr method's reweighted rounds (solver/ddr.py)
 
 
 @dataclass
@@ -139,6 +145,10 @@ def compile_scene(text: str, filename: str, options: Options, progress: Progress
                      f"mean {record.mean_de:6.3f}  out {100 * record.fraction_out:5.1f}%")
 
     method_options = {"allowance": options.allowance} if options.allowance else {}
+    if options.least_change:
+        from solver.ddr import LEAST_CHANGE_POWER
+
+        method_options["change_power"] = LEAST_CHANGE_POWER
     result = fit(expressions, scene, device, method=options.method, target=options.target,
                  tolerance=options.tolerance, max_iter=options.max_iter, quantize=quantize,
                  callback=on_iteration, **method_options)
@@ -218,7 +228,7 @@ def report_dict(scene, expressions, device, options: Options, result, filename: 
         "input": filename, "device": device.name, "working_space": scene.working_space,
         "width": options.width, "height": options.height, "aa": options.aa,
         "method": options.method, "target": options.target, "tolerance": options.tolerance,
-        "allowance": options.allowance,
+        "allowance": options.allowance, "least_change": options.least_change,
         "status": result.status, "message": result.message, "iterations": result.iterations,
         "seconds": result.seconds, "history": history, "colors": colors,
         "unused": sorted(name for name in scene.colors if name not in reaching),
@@ -395,18 +405,22 @@ def run(argv: list[str] | None) -> int:
             raise DdrUsageError(f"{name} must be at least {low}, not {value}", "ddrc")
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise DdrUsageError(f"--tolerance must be a positive number, not {args.tolerance}", "ddrc")
-    if args.allowance:
-        from solver.ddr import Options as DdrOptions  # only a run that asks for it pays
+    for flag, given in (("--least-change", args.least_change), ("--allowance", args.allowance)):
+        if given and args.method != "ddr":
+            raise DdrUsageError(f"{flag} is an option of --method ddr, not {args.method}", "ddrc")
+    allowance = args.allowance
+    if args.least_change or allowance:
+        from solver import ddr  # only a run that asks for them pays
 
-        if args.method != "ddr":
-            raise DdrUsageError(f"--allowance is an option of --method ddr, not {args.method}", "ddrc")
-        if not 0.0 <= args.allowance < DdrOptions.stop:
-            raise DdrUsageError(f"--allowance must be at least 0 and below {DdrOptions.stop:g}, "
-                                f"not {args.allowance}", "ddrc")
+        if allowance is None:
+            allowance = ddr.LEAST_CHANGE_ALLOWANCE if args.least_change else 0.0
+        if not 0.0 <= allowance < ddr.Options.stop:
+            raise DdrUsageError(f"--allowance must be at least 0 and below {ddr.Options.stop:g}, "
+                                f"not {allowance}", "ddrc")
     options = Options(device=args.device, bpc=not args.no_bpc, width=args.width,
                       height=args.height, aa=args.aa, tolerance=args.tolerance,
                       method=args.method, target=args.target, max_iter=args.max_iter,
-                      allowance=args.allowance)
+                      allowance=allowance or 0.0, least_change=args.least_change)
     source = Path(args.scene)
     text = read_scene(source)
     if args.check:

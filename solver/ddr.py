@@ -30,6 +30,13 @@ colours the picture cannot tell apart) and bounds (box rows of the QP) are
 part of step 2.  The fit stops when every pixel is within ``stop *
 tolerance`` and phi no longer improves; ``fit`` then verifies the rounded
 values.  Devices whose gamut is not a polytope fall back to ``solver.penalty``.
+
+The least change: phi measures the change by the mean square of a quadratic
+model of CIEDE2000.  With ``change_power`` p < 2 the fit goes on in rounds of
+iteratively reweighted least squares (``TrueChange``), each one the same SQP
+with every pixel's change weighed by the true CIEDE2000 of the last answer,
+until the mean of the true ΔE00^p settles (docs/solver.md, "The least
+change"; ``ddrc --least-change``).
 """
 from __future__ import annotations
 
@@ -42,6 +49,14 @@ from solver.constraints import InfeasibleStep, halfspaces, pixel_rows, solve_qp
 from solver.metric import device_metric
 from solver.objective import COLOUR_COST, HUE_COST, REFLECTANCE_HUE_COST, Objective
 from solver.report import INSIDE_TOL, GamutState
+
+
+#: ``ddrc --least-change``: the power p of the mean ΔE00^p that the reweighted rounds
+#: minimise, and the allowance that goes with it.  p = 1.5 lies between the mean (p = 1,
+#: which lowers the mean but gathers the change on fewer pixels, raising the 95th
+#: percentile) and the mean square; measured in docs/benchmarks.md, "The least change".
+LEAST_CHANGE_POWER = 1.5
+LEAST_CHANGE_ALLOWANCE = 0.8
 
 
 @dataclass
@@ -62,6 +77,12 @@ class Options:
     # Fraction of the tolerance a pixel may stay outside the gamut (ΔE00, linearised
     # at the facet): 0 fits every pixel inside; 0.8 lets the picture move less (docs/solver.md).
     allowance: float = 0.0
+    # Minimise the mean of the true ΔE00^change_power, 1 <= p <= 2, by reweighted rounds
+    # ("The least change" below; 2: the mean square of the quadratic model, no rounds).
+    change_power: float = 2.0
+    floor: float = 0.1  # ΔE00 below which a pixel's weight stops growing
+    rounds: int = 8  # reweighted rounds at most
+    rtol: float = 1e-2  # the rounds stop when the mean ΔE00^power changes by less
 
 
 class Step:
@@ -175,43 +196,118 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
     if not 0.0 <= options.allowance < options.stop:
         raise ValueError(f"allowance must be at least 0 and below stop ({options.stop:g}), "
                          f"got {options.allowance!r}")
+    if not (1.0 <= options.change_power <= 2.0 and options.floor > 0):
+        raise ValueError(f"change_power must be within [1, 2] and floor positive, got "
+                         f"{options.change_power!r} and {options.floor!r}")
     objective = Objective(problem, device, options.colour_cost, options.hue_cost,
                           options.reflectance_hue_cost, options.change_weights)
     if state.slack is None:
         state = GamutState.of(device, state.x, gamut)
-    # a pixel allowed outside does not count as a violation
-    threshold = max(options.margin, options.allowance) * tolerance
-    done = options.stop * tolerance
-    z = start
-    phi, h = objective.value(z), violation(state, counted, problem.counts, threshold)
-    radius = np.inf
-    for iteration in range(1, max_iter + 1):
-        step = Step(problem, objective, gamut, z, state, counted, options, device,
-                    options.allowance * tolerance)
-        feasible = state.de[counted].max(initial=0.0) <= done
-        for rejection in range(options.max_rejections):
-            if feasible and rejection == 1:
-                return z, state, "converged"  # in gamut; the picture change no longer improves
-            dz = step.solve(radius)
-            trial_z = problem.clip(z + dz)
-            trial = GamutState.of(device, problem.pixels(trial_z), gamut, previous=state,
-                                  exact_above=-options.near)
-            trial_phi, trial_h = (objective.value(trial_z),
-                                  violation(trial, counted, problem.counts, threshold))
-            worst = trial.de[counted].max(initial=0.0)
-            if (trial_h < (1.0 - 1e-3) * h or (trial_h <= h and trial_phi < phi)
-                    or (worst <= done and trial_phi < phi)):
-                break
+    descent = Descent(problem, device, recorder, gamut, counted, options, tolerance)
+    z, state, reason, done = descent.run(objective, start, state, 0, max_iter)
+    if options.change_power == 2.0 or reason != "converged":
+        return z, state, reason
+    # the least change: rounds of reweighted least squares from the last answer
+    change = TrueChange(problem, device, objective, options.change_power, options.floor)
+    value, weights = change.at(state.x)
+    best = (value, z, state)
+    for _ in range(options.rounds):
+        if weights is None or done >= max_iter:
+            break  # nothing moved, or no iteration left
+        z, state, reason, done = descent.run(objective.reweighed(weights), z, state, done,
+                                             max_iter)
+        if reason != "converged":
+            break
+        previous, (value, weights) = value, change.at(state.x)
+        if value < best[0]:
+            best = (value, z, state)
+        if abs(previous - value) <= options.rtol * previous:
+            break
+    return best[1], best[2], "converged"
+
+
+class TrueChange:
+    """The mean of the true ΔE00^power of a problem's pictures from its original one,
+    and the IRLS weights that make the objective's quadratic change term measure it."""
+
+    def __init__(self, problem, device, objective: Objective, power: float, floor: float):
+        self.device, self.power, self.floor = device, power, floor
+        self.rows = np.flatnonzero(objective.reached)  # no other row ever changes
+        self.metric, self.pixels = objective.metric, problem.picture_pixels
+        self.x0 = np.take(problem.x0, self.rows, axis=0)
+        self.lab0 = device.to_lab(self.x0)
+        # each row counts as its pixels, times its weight (``change_weights``)
+        self.counts = problem.counts[self.rows] * objective.row_weights
+
+    def at(self, x: np.ndarray) -> tuple[float, np.ndarray | None]:
+        """At the rows' pixels ``x``: the (weighted) mean over the picture of ΔE00^power,
+        and the factors of the rows' squared quadratic change that make it the mean of
+        ``max(ΔE00, floor)^(power - 2) ΔE00^2`` (the true ΔE00^2 over the quadratic
+        form, times the IRLS factor), scaled so that the change term keeps its size
+        against the colour term; None if nothing moved."""
+        from solver.colorimetry import delta_E_2000
+
+        x = np.take(x, self.rows, axis=0)
+        de = delta_E_2000(self.device.to_lab(x), self.lab0)
+        value = float(de ** self.power @ self.counts) / self.pixels
+        moved = x - self.x0
+        q = np.einsum("ni,nij,nj->n", moved, self.metric, moved)
+        ratio = np.divide(de * de, q, out=np.ones_like(q), where=q > 1e-300)
+        weights = ratio * np.maximum(de, self.floor) ** (self.power - 2.0)
+        size = float((weights * q) @ self.counts)
+        if not size > 0:
+            return value, None
+        return value, weights * (float(q @ self.counts) / size)
+
+
+class Descent:
+    """The SQP iteration of one objective (see the module's docstring)."""
+
+    def __init__(self, problem, device, recorder, gamut, counted, options: Options,
+                 tolerance: float):
+        self.problem, self.device, self.recorder, self.gamut = problem, device, recorder, gamut
+        self.counted, self.options, self.tolerance = counted, options, tolerance
+        # a pixel allowed outside does not count as a violation
+        self.threshold = max(options.margin, options.allowance) * tolerance
+        self.done = options.stop * tolerance
+
+    def run(self, objective: Objective, z: np.ndarray, state: GamutState, done: int,
+            max_iter: int):
+        """Iterations ``done + 1 ..`` up to ``max_iter`` from ``z``; returns (z, state,
+        reason, the last iteration's number)."""
+        problem, device, gamut, options = self.problem, self.device, self.gamut, self.options
+        counted, threshold = self.counted, self.threshold
+        phi, h = objective.value(z), violation(state, counted, problem.counts, threshold)
+        radius = np.inf
+        for iteration in range(done + 1, max_iter + 1):
+            step = Step(problem, objective, gamut, z, state, counted, options, device,
+                        options.allowance * self.tolerance)
+            feasible = state.de[counted].max(initial=0.0) <= self.done
+            for rejection in range(options.max_rejections):
+                if feasible and rejection == 1:
+                    # in gamut; the picture change no longer improves
+                    return z, state, "converged", iteration - 1
+                dz = step.solve(radius)
+                trial_z = problem.clip(z + dz)
+                trial = GamutState.of(device, problem.pixels(trial_z), gamut, previous=state,
+                                      exact_above=-options.near)
+                trial_phi, trial_h = (objective.value(trial_z),
+                                      violation(trial, counted, problem.counts, threshold))
+                worst = trial.de[counted].max(initial=0.0)
+                if (trial_h < (1.0 - 1e-3) * h or (trial_h <= h and trial_phi < phi)
+                        or (worst <= self.done and trial_phi < phi)):
+                    break
+                size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
+                radius = 0.25 * size
+            else:
+                reason = (f"stalled after {iteration - 1} iterations: no step within the trust "
+                          f"region lowers the gamut error or the picture change")
+                return z, state, reason, iteration - 1
             size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
-            radius = 0.25 * size
-        else:
-            return z, state, (f"stalled after {iteration - 1} iterations: no step within the trust "
-                       f"region lowers the gamut error or the picture change")
-        size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
-        radius = max(radius, 2.0 * size) if np.isfinite(radius) else radius
-        progress = (phi - trial_phi) / max(phi, 1e-300)
-        recorder.record(iteration, trial, trial_z, float(np.linalg.norm(trial_z - z)))
-        z, state, phi, h = trial_z, trial, trial_phi, trial_h
-        if worst <= done and 0.0 <= progress < options.min_progress:
-            return z, state, "converged"
-    return z, state, f"the tolerance was not reached in {max_iter} iterations"
+            radius = max(radius, 2.0 * size) if np.isfinite(radius) else radius
+            progress = (phi - trial_phi) / max(phi, 1e-300)
+            self.recorder.record(iteration, trial, trial_z, float(np.linalg.norm(trial_z - z)))
+            z, state, phi, h = trial_z, trial, trial_phi, trial_h
+            if worst <= self.done and 0.0 <= progress < options.min_progress:
+                return z, state, "converged", iteration
+        return z, state, f"the tolerance was not reached in {max_iter} iterations", max_iter

@@ -24,6 +24,8 @@ block-diagonal addition to the Gauss-Newton matrix.
 """
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from solver.metric import device_metric
@@ -87,17 +89,28 @@ class Objective:
                  change_weights: np.ndarray | None = None):
         self.problem = problem
         # Pixels no variable reaches never change: they add nothing to K's use.
-        reached = problem.reach
-        metric = device_metric(device, problem.x0[reached])
-        if change_weights is not None:
-            weights = problem.row_means(checked_weights(change_weights, problem))
-            metric *= weights[reached][:, None, None]
-        self.K = problem.channel_grams(metric, reached) / problem.picture_pixels
+        self.reached = reached = problem.reach
+        self.metric = device_metric(device, problem.x0[reached])  # (reached rows, 3, 3)
+        # (reached rows,) each row's weight, change_weights' mean over its pixels
+        self.row_weights = (np.ones(int(reached.sum())) if change_weights is None else
+                            problem.row_means(checked_weights(change_weights, problem))[reached])
+        self.K = self._grams(self.row_weights)
         self.z0 = problem.z0
         self.m0 = problem.monomial_values(problem.values0)
         self.colour_forms = colour_forms(self.z0, np.isfinite(problem.upper).all(axis=1),
                                          colour_cost * problem.weights, hue_cost,
                                          reflectance_hue_cost)  # (V, 3, 3)
+
+    def _grams(self, row_weights: np.ndarray) -> np.ndarray:
+        metric = self.metric * row_weights[:, None, None]
+        return self.problem.channel_grams(metric, self.reached) / self.problem.picture_pixels
+
+    def reweighed(self, factors: np.ndarray) -> "Objective":
+        """This objective with the change of every reached row (``reached``) weighed
+        ``factors`` times more; the colour term is the same."""
+        new = copy.copy(self)
+        new.K = self._grams(self.row_weights * factors)
+        return new
 
     def _monomial_change(self, z: np.ndarray) -> np.ndarray:
         """(M, 3) change of the monomial values from the original."""

@@ -14,7 +14,6 @@ def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
     case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 48, 36, repeats=1, slow_repeats=1,
                                  fd_max_iter=2, max_iter=20, tolerance=0.5, with_fd=True)
     rows = {r["method"]: r for r in case["rows"]}
-    # the paper converges with a smaller p95 here, so the least change is sought
     assert list(rows) == ["projection", "clip colours", "paper (moving)", "paper (fixed)", "ddrc",
                           alternatives.LEAST, alternatives.FD]
     assert case["initial"]["max"] > 0.5  # the scene starts out of gamut
@@ -26,8 +25,11 @@ def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
         assert math.isfinite(row["seconds"]) and row["seconds"] > 0
     assert rows[alternatives.FD]["note"].endswith("calls")
     # ddrc's time beside finite differences: whole runs interleaved with theirs
-    assert len(rows["ddrc"]["runs"]) == alternatives.DDRC_RUNS_BESIDE_FD
-    assert all(line.startswith(("PASS", "FAIL", "----")) for line in alternatives.verdicts([case]))
+    for ddrc in ("ddrc", alternatives.LEAST):
+        assert len(rows[ddrc]["runs"]) == alternatives.DDRC_RUNS_BESIDE_FD
+    lines = alternatives.verdicts([case])
+    assert all(line.startswith(("PASS", "FAIL", "----")) for line in lines)
+    assert sum(f"({alternatives.LEAST})" in line for line in lines) == 3  # judged like the default
     assert [p.name for p in alternatives.plot_cases([case], tmp_path)] == ["error_vs_time_saturated.png"]
 
 
@@ -50,10 +52,10 @@ def test_growth_exponent_of_a_linear_law_is_one():
     assert growth_exponent(n, 3e-6 * n) == pytest.approx(1.0)
 
 
-def test_where_ddrc_moves_more_than_the_paper_the_least_change_is_sought():
-    """saturated on srgb: the paper converges with a smaller change than ddrc's;
-    the least-change fits find an answer within the tolerance that moves the mean
-    less than ddrc's, and the checks say how it compares with the paper's."""
+def test_least_change_moves_the_picture_less_than_the_paper_where_ddrc_moves_more():
+    """saturated on srgb: the paper converges with a smaller change than ddrc's default;
+    ddrc --least-change, within the tolerance, moves it less than either, and the checks
+    judge both."""
     methods = ["paper (moving)", "ddrc", alternatives.LEAST]
     case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 64, 48, repeats=1,
                                  slow_repeats=1, fd_max_iter=2, max_iter=50, tolerance=0.5,
@@ -63,13 +65,11 @@ def test_where_ddrc_moves_more_than_the_paper_the_least_change_is_sought():
     paper, ddrc, least = (rows[m] for m in methods)
     assert paper["status"] == "converged" and ddrc["change_mean"] > paper["change_mean"]
     assert least["status"] == "converged" and least["max_de"] <= 0.5
-    assert least["change_mean"] < ddrc["change_mean"] and least["iterations"] >= 2
-    assert [t for t, _ in case["histories"][alternatives.LEAST]] == sorted(
-        t for t, _ in case["histories"][alternatives.LEAST])
+    assert least["change_mean"] < paper["change_mean"] and least["iterations"] > ddrc["iterations"]
     lines = alternatives.verdicts([case])
-    assert any(line.startswith("FAIL saturated on srgb: picture change") and "light hue drift" in line
+    assert any(line.startswith("FAIL saturated on srgb: picture change ddrc") and "light hue drift" in line
                for line in lines)
-    assert any(line.startswith("---- saturated on srgb: the least change found by minimising")
+    assert any(line.startswith(f"PASS saturated on srgb ({alternatives.LEAST}): picture change")
                for line in lines)
 
 
@@ -84,25 +84,3 @@ def test_the_paper_runs_past_ddrcs_cap_until_it_stops():
     assert capped["status"] == "stalled" and capped["iterations"] == 50
     assert free["status"] == "converged" and 50 < free["iterations"] < 2000
     assert free["max_de"] < capped["max_de"] and free["change_mean"] > capped["change_mean"]
-
-
-def test_no_least_change_where_ddrc_moves_less_than_the_paper():
-    methods = ["paper (moving)", "ddrc", alternatives.LEAST]
-    case = alternatives.run_case(EXAMPLES / "saturated.ddr", "printer", 64, 48, repeats=1,
-                                 slow_repeats=1, fd_max_iter=2, max_iter=50, tolerance=0.5,
-                                 with_fd=False, methods=methods)
-    paper, ddrc = case["rows"]
-    assert [paper["method"], ddrc["method"]] == methods[:2]
-    assert ddrc["change_mean"] < paper["change_mean"] and ddrc["change_p95"] < paper["change_p95"]
-
-
-def test_least_change_command_compares_starts_and_floors(capsys):
-    from bench import least_change
-
-    least_change.main(["--scenes", "brand", "--width", "64", "--height", "48", "--floors", "0.1",
-                       "0.3"])
-    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| brand")]
-    assert [row.split(" | ")[1] for row in rows] == [
-        "the paper's answer", "ddrc's answer", "least change from ddrc's start",
-        "least change from ddrc's start", "least change from the paper's answer"]
-    assert all("| converged |" in row for row in rows[1:])

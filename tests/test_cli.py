@@ -46,6 +46,8 @@ def test_exit_1_when_best_effort_is_written(tmp_path):
     (["--allowance", "-0.1"], "--allowance must be at least 0 and below 0.9"),
     (["--allowance", "nan"], "--allowance must be at least 0 and below 0.9"),
     (["--method", "paper", "--allowance", "0.5"], "--allowance is an option of --method ddr"),
+    (["--method", "paper", "--least-change"], "--least-change is an option of --method ddr"),
+    (["--least-change", "--allowance", "0.9"], "--allowance must be at least 0 and below 0.9"),
     ([], "no output given"),
 ])
 def test_exit_2_for_bad_usage(tmp_path, capsys, args, words):
@@ -139,6 +141,22 @@ def test_an_allowance_leaves_pixels_just_outside_and_the_report_says_so(tmp_path
     assert (inside["allowance"], allowed["allowance"]) == (0.0, 0.8)
     assert inside["history"][-1]["max_de"] < 0.05 < 0.2 < allowed["history"][-1]["max_de"] <= 0.5
     assert allowed["history"][-1]["picture_change_mean"] < inside["history"][-1]["picture_change_mean"]
+
+
+@pytest.mark.parametrize("args,allowance", [(["--least-change"], 0.8),
+                                             (["--least-change", "--allowance", "0"], 0.0)])
+def test_least_change_moves_the_picture_less_and_the_report_says_so(tmp_path, args, allowance):
+    """--least-change: reweighted rounds, with the allowance 0.8 unless one is given."""
+    def run(*args):
+        report = tmp_path / "report.json"
+        assert main([str(EXAMPLES / "saturated.ddr"), "-o", str(tmp_path / "o.ddr"),
+                     "--report", str(report), "-q", *SMALL, *args]) == 0
+        return json.loads(report.read_text())
+
+    default, least = run(), run(*args)
+    assert (default["least_change"], least["least_change"]) == (False, True)
+    assert least["allowance"] == allowance and least["history"][-1]["max_de"] <= 0.5
+    assert least["history"][-1]["picture_change_mean"] < default["history"][-1]["picture_change_mean"]
 
 
 def test_without_a_report_no_picture_change_is_measured(tmp_path, monkeypatch):

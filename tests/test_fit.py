@@ -410,6 +410,43 @@ def test_an_allowance_outside_zero_to_stop_is_refused(spheres, srgb, allowance):
         fit(expressions, scene, srgb, allowance=allowance)
 
 
+def mean_power_of_change(expressions, scene, device, result, power):
+    def lab(values):
+        return device.to_lab(device.to_device(expressions.evaluate_flat(values), scene.working_space))
+
+    return float(np.mean(delta_E_2000(lab(result.values), lab(None)) ** power))
+
+
+@pytest.mark.parametrize("device_name", ["srgb", "printer"])
+def test_reweighted_rounds_lower_the_mean_of_the_true_change_to_their_power(spheres, device_name):
+    """change_power=1.5: the rounds minimise the mean of the true ΔE00^1.5, so they
+    end below the one fit of the quadratic model's mean square, in gamut."""
+    expressions, scene = spheres
+    device = get(device_name)
+    square, least = (fit(expressions, scene, device, **options)
+                     for options in ({}, {"change_power": 1.5}))
+    assert least.success and least.final.max_de <= 0.5 * 0.9
+    assert least.iterations > square.iterations  # the rounds iterate on
+    assert (mean_power_of_change(expressions, scene, device, least, 1.5)
+            < mean_power_of_change(expressions, scene, device, square, 1.5))
+    assert finite_everywhere(least)
+
+
+def test_reweighted_rounds_stay_within_the_iteration_limit(spheres, srgb):
+    expressions, scene = spheres
+    first = fit(expressions, scene, srgb)
+    capped = fit(expressions, scene, srgb, change_power=1.5, max_iter=first.iterations)
+    assert capped.success and capped.iterations == first.iterations
+
+
+@pytest.mark.parametrize("options", [dict(change_power=0.5), dict(change_power=2.5),
+                                     dict(change_power=float("nan")), dict(floor=0.0)])
+def test_a_change_power_outside_one_to_two_is_refused(spheres, srgb, options):
+    expressions, scene = spheres
+    with pytest.raises(ValueError, match="change_power must be within"):
+        fit(expressions, scene, srgb, **options)
+
+
 def test_a_long_fits_history_keeps_its_variables_not_its_pictures():
     """Each record measures its picture change from its variables when asked, so a
     fit of hundreds of iterations holds V x 3 numbers a record, not a picture sample."""
