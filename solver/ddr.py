@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver import penalty
-from solver.constraints import InfeasibleStep, halfspaces, pixel_rows, solve_qp
+from solver.constraints import InfeasibleStep, halfspaces, in_chunks, pixel_rows, solve_qp
 from solver.metric import device_metric
 from solver.objective import COLOUR_COST, HUE_COST, REFLECTANCE_HUE_COST, Objective
 from solver.report import INSIDE_TOL, GamutState
@@ -235,7 +235,7 @@ class TrueChange:
         self.rows = np.flatnonzero(objective.reached)  # no other row ever changes
         self.metric, self.pixels = objective.metric, problem.picture_pixels
         self.x0 = np.take(problem.x0, self.rows, axis=0)
-        self.lab0 = device.to_lab(self.x0)
+        self.lab0 = in_chunks(device.to_lab, self.x0)
         # each row counts as its pixels, times its weight (``change_weights``)
         self.counts = problem.counts[self.rows] * objective.row_weights
 
@@ -248,10 +248,11 @@ class TrueChange:
         from solver.colorimetry import delta_E_2000
 
         x = np.take(x, self.rows, axis=0)
-        de = delta_E_2000(self.device.to_lab(x), self.lab0)
+        de = in_chunks(lambda x, lab0: delta_E_2000(self.device.to_lab(x), lab0), x, self.lab0)
         value = float(de ** self.power @ self.counts) / self.pixels
         moved = x - self.x0
-        q = np.einsum("ni,nij,nj->n", moved, self.metric, moved)
+        # two products: einsum's three-operand form is 1.7x slower on 300,000 pixels
+        q = np.einsum("nj,nj->n", np.einsum("ni,nij->nj", moved, self.metric), moved)
         ratio = np.divide(de * de, q, out=np.ones_like(q), where=q > 1e-300)
         weights = ratio * np.maximum(de, self.floor) ** (self.power - 2.0)
         size = float((weights * q) @ self.counts)
