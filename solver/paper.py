@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from solver.constraints import halfspaces
-from solver.report import GamutState
+from solver.report import INSIDE_TOL, GamutState
 
 #: Relative eigenvalue cutoff of the pseudo-inverse (on J^T J, i.e. 1e-6 on singular values).
 RCOND = 1e-12
@@ -56,6 +56,8 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
     fixed_targets[state.outside] = state.projected
     z = start
     gamut = halfspaces(device)
+    if gamut is not None and state.slack is None:
+        state = GamutState.of(device, state.x, gamut)
     for iteration in range(1, max_iter + 1):
         if state.de[counted].max(initial=0.0) <= tolerance:
             return z, state, "converged"
@@ -72,7 +74,9 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
         step = float(np.linalg.norm(new_z - z))
         negligible = step <= xtol * (1.0 + float(np.linalg.norm(z)))
         z = new_z
-        state = GamutState.of(device, problem.pixels(z), gamut)
+        # pixels the slack bound keeps inside are not tested again: late steps are small
+        state = GamutState.of(device, problem.pixels(z), gamut, previous=state,
+                              exact_above=INSIDE_TOL)
         recorder.record(iteration, state, z, step)
         if negligible:
             return z, state, f"the paper's step is negligible after {iteration} iterations"

@@ -97,6 +97,24 @@ def test_paper_moving_target_keeps_in_gamut_pixels_in_its_least_squares(spheres,
     assert np.allclose(result.values[problem.columns], expected, rtol=1e-6, atol=1e-9)
 
 
+@pytest.mark.parametrize("target", ["moving", "fixed"])
+def test_the_papers_slack_bounds_change_no_bit_of_its_answer(spheres, printer, monkeypatch, target):
+    """The paper tests again only the pixels its slack bound does not keep inside:
+    the same iterates, to the last bit, as testing every pixel every iteration."""
+    from solver.report import GamutState
+
+    expressions, scene = spheres
+    bounded = fit(expressions, scene, printer, method="paper", target=target, max_iter=40)
+    of = GamutState.of.__func__
+    monkeypatch.setattr(GamutState, "of", classmethod(
+        lambda cls, device, x, gamut=None, previous=None, exact_above=-np.inf:
+        of(cls, device, x, gamut)))
+    every = fit(expressions, scene, printer, method="paper", target=target, max_iter=40)
+    assert bounded.iterations == every.iterations > 1
+    assert np.array_equal(bounded.values, every.values)
+    assert [r.max_de for r in bounded.history] == [r.max_de for r in every.history]
+
+
 @pytest.mark.parametrize("options", METHODS, ids=METHOD_IDS)
 def test_bounds_are_respected_exactly(spheres, printer, options):
     expressions, scene = spheres
