@@ -67,8 +67,9 @@ DDRC_OPTIONS = {LEAST: {"change_power": LEAST_CHANGE_POWER, "allowance": LEAST_C
 #: at 640x480): it runs until it stops or reaches this.
 PAPER_MAX_ITER = 2000
 #: Whole ddrc runs (parse, render, fit, rewrite) timed after each finite-difference run;
-#: their median is ddrc's wall time wherever finite differences run.
-DDRC_RUNS_BESIDE_FD = 2
+#: their median is ddrc's wall time wherever finite differences run (``ddrc
+#: --least-change``'s runs take longer: one after each).
+DDRC_RUNS_BESIDE_FD = {"ddrc": 2, LEAST: 1}
 #: Short names of the methods for ``--methods``.
 METHOD_KEYS = {"projection": "projection", "clip": "clip colours", "paper-moving": "paper (moving)",
                "paper-fixed": "paper (fixed)", "ddrc": "ddrc", "paper-finished": FINISHED,
@@ -182,7 +183,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                                 iterations=result.iterations, colors=dict(result.colors)))
         return result
 
-    fitted = {label: run_fit(label, method, target, repeats if label in ("ddrc", LEAST) else slow_repeats)
+    fitted = {label: run_fit(label, method, target, repeats if label == "ddrc" else slow_repeats)
               for label, (method, target) in FIT_METHODS.items() if wanted(label)}
     # the paper's answer finished into the gamut by ddrc's method, where the paper stalled
     paper = fitted.get("paper (moving)")
@@ -211,7 +212,8 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                                                         batch=fd_batch))
                 fd_runs += t.runs
                 for o in ddrcs:
-                    beside[o.method] += timed(lambda: ddrc_command(o.method), DDRC_RUNS_BESIDE_FD).runs
+                    beside[o.method] += timed(lambda: ddrc_command(o.method),
+                                              DDRC_RUNS_BESIDE_FD[o.method]).runs
             r = t.result
             for o in ddrcs:
                 o.seconds, o.runs = float(np.median(beside[o.method])), beside[o.method]
@@ -464,8 +466,9 @@ def report_markdown(cases: list[dict], command: str, info: dict, repeats: int, s
         f"Wall times: median of {repeats} run(s) for parse, render, projection, colour clipping "
         f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (finite "
         f"differences at most {fd_max_iter} iterations); where finite differences run, ddrc's "
-        f"(and {LEAST}'s) is the median of {DDRC_RUNS_BESIDE_FD * max(1, slow_repeats)} whole runs "
-        f"(parse, render, fit, rewrite) interleaved with theirs.",
+        f"is the median of {DDRC_RUNS_BESIDE_FD['ddrc'] * max(1, slow_repeats)} whole runs (parse, "
+        f"render, fit, rewrite) interleaved with theirs, and {LEAST}'s of "
+        f"{DDRC_RUNS_BESIDE_FD[LEAST] * max(1, slow_repeats)}.",
         "### ddrc against finite differences and the paper", comparison_table(cases), *missing,
         ratio_summary(cases), ratio_summary(cases, label=LEAST),
         "### Checks", "\n".join(f"- {line}" for line in verdicts(cases)),

@@ -26,7 +26,7 @@ def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
     assert rows[alternatives.FD]["note"].endswith("calls")
     # ddrc's time beside finite differences: whole runs interleaved with theirs
     for ddrc in ("ddrc", alternatives.LEAST):
-        assert len(rows[ddrc]["runs"]) == alternatives.DDRC_RUNS_BESIDE_FD
+        assert len(rows[ddrc]["runs"]) == alternatives.DDRC_RUNS_BESIDE_FD[ddrc]
     lines = alternatives.verdicts([case])
     assert all(line.startswith(("PASS", "FAIL", "----")) for line in lines)
     assert sum(f"({alternatives.LEAST})" in line for line in lines) == 3  # judged like the default
