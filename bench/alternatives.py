@@ -66,6 +66,10 @@ DDRC_OPTIONS = {LEAST: {"change_power": LEAST_CHANGE_POWER, "allowance": LEAST_C
 #: The paper's moving target converges linearly (59-1873 iterations on these scenes
 #: at 640x480): it runs until it stops or reaches this.
 PAPER_MAX_ITER = 2000
+#: A fit that takes this many seconds is timed once (the paper's longest take 6-20 s):
+#: the noise of so long a run is a few percent, and the whole benchmark must fit in 20
+#: minutes.  Finite differences, one side of the judged ratio, are timed every time.
+LONG_RUN = 5.0
 #: Whole ddrc runs (parse, render, fit, rewrite) timed after each finite-difference run;
 #: their median is ddrc's wall time wherever finite differences run (``ddrc
 #: --least-change``'s runs take longer: one after each).
@@ -173,7 +177,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                                  start=start, **DDRC_OPTIONS.get(label, {}),
                                  max_iter=paper_max_iter if label == "paper (moving)" else max_iter)
         try:
-            t = timed(solve, runs)
+            t = timed(solve, runs, enough=LONG_RUN)
         except Exception as err:  # a method that fails is reported, not fatal to the benchmark
             outcomes.append(Outcome(label, f"error: {type(err).__name__}: {err}", float("nan"), [], None))
             return None
@@ -464,7 +468,8 @@ def report_markdown(cases: list[dict], command: str, info: dict, repeats: int, s
         f"## Quality against the alternatives ({width}x{height})",
         f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
         f"Wall times: median of {repeats} run(s) for parse, render, projection, colour clipping "
-        f"and ddrc; {slow_repeats} run(s) for the paper's method and finite differences (finite "
+        f"and ddrc; {slow_repeats} run(s) for the paper's method (one where a run takes "
+        f"{LONG_RUN:g} s or more) and finite differences (finite "
         f"differences at most {fd_max_iter} iterations); where finite differences run, ddrc's "
         f"is the median of {DDRC_RUNS_BESIDE_FD['ddrc'] * max(1, slow_repeats)} whole runs (parse, "
         f"render, fit, rewrite) interleaved with theirs, and {LEAST}'s of "

@@ -92,13 +92,16 @@ class Timed:
     result: object
 
 
-def timed(fn, repeats: int = 1) -> Timed:
-    """Run ``fn()`` ``repeats`` times; the median of the wall times (perf_counter)."""
+def timed(fn, repeats: int = 1, enough: float = float("inf")) -> Timed:
+    """Run ``fn()`` ``repeats`` times, or until one run takes ``enough`` seconds (so long
+    a run is timed precisely once); the median of the wall times (perf_counter)."""
     runs, result = [], None
     for _ in range(max(1, repeats)):
         start = time.perf_counter()
         result = fn()
         runs.append(time.perf_counter() - start)
+        if runs[-1] >= enough:
+            break
     return Timed(median=statistics.median(runs), runs=runs, result=result)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bench import alternatives, scaling
-from bench.common import EXAMPLES, growth_exponent
+from bench.common import EXAMPLES, growth_exponent, timed
 
 
 @pytest.mark.povray
@@ -84,3 +84,10 @@ def test_the_paper_runs_past_ddrcs_cap_until_it_stops():
     assert capped["status"] == "stalled" and capped["iterations"] == 50
     assert free["status"] == "converged" and 50 < free["iterations"] < 2000
     assert free["max_de"] < capped["max_de"] and free["change_mean"] > capped["change_mean"]
+
+
+@pytest.mark.parametrize("enough,runs", [(float("inf"), 3), (0.0, 1)])
+def test_timed_stops_after_a_run_long_enough(enough, runs):
+    calls = []
+    t = timed(lambda: calls.append(1) or len(calls), 3, enough=enough)
+    assert len(t.runs) == len(calls) == runs and t.result == runs
