@@ -54,7 +54,8 @@ from solver.report import INSIDE_TOL, GamutState
 #: ``ddrc --least-change``: the power p of the mean ΔE00^p that the reweighted rounds
 #: minimise, and the allowance that goes with it.  p = 1.5 lies between the mean (p = 1,
 #: which lowers the mean but gathers the change on fewer pixels, raising the 95th
-#: percentile) and the mean square; measured in docs/benchmarks.md, "The least change".
+#: percentile) and the mean square; measured in docs/benchmarks.md, "Where the paper
+#: moves the picture less".
 LEAST_CHANGE_POWER = 1.5
 LEAST_CHANGE_ALLOWANCE = 0.8
 
@@ -78,7 +79,7 @@ class Options:
     # at the facet): 0 fits every pixel inside; 0.8 lets the picture move less (docs/solver.md).
     allowance: float = 0.0
     # Minimise the mean of the true ΔE00^change_power, 1 <= p <= 2, by reweighted rounds
-    # ("The least change" below; 2: the mean square of the quadratic model, no rounds).
+    # (the module's docstring; 2: the mean square of the quadratic model, no rounds).
     change_power: float = 2.0
     floor: float = 0.1  # ΔE00 below which a pixel's weight stops growing
     rounds: int = 8  # reweighted rounds at most
