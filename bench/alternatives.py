@@ -208,7 +208,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
         try:
             # ddrc's whole runs interleave with the finite differences' runs, so that the
             # ratio compares the two under the same load (the machine's speed drifts)
-            ddrcs = [o for o in outcomes if o.method in ("ddrc", LEAST)]
+            ddrcs = [o for o in outcomes if o.method in DDRC_RUNS_BESIDE_FD]
             fd_runs, beside = [], {o.method: [] for o in ddrcs}
             for _ in range(max(1, slow_repeats)):
                 t = timed(lambda: fit_finite_difference(text, str(path), device, width, height,

@@ -412,8 +412,8 @@ def run(argv: list[str] | None) -> int:
     if args.least_change or allowance:
         from solver import ddr  # only a run that asks for them pays
 
-        if allowance is None:
-            allowance = ddr.LEAST_CHANGE_ALLOWANCE if args.least_change else 0.0
+        if allowance is None:  # --least-change without --allowance
+            allowance = ddr.LEAST_CHANGE_ALLOWANCE
         if not 0.0 <= allowance < ddr.Options.stop:
             raise DdrUsageError(f"--allowance must be at least 0 and below {ddr.Options.stop:g}, "
                                 f"not {allowance}", "ddrc")
