@@ -1,14 +1,17 @@
-"""The first fit in a fresh process against the next ones: what the ``ddrc``
-command pays (one fit per process) beside what in-process medians measure.
+"""The first job in a fresh process against the next ones: what the ``ddrc``
+command pays (one job per process) beside what in-process medians measure.
 
     python -m bench.bench_first_fit                       # brand on srgb, 8 processes
-    python -m bench.bench_first_fit --scene mirror --device printer --processes 8
+    python -m bench.bench_first_fit --scene wide_gamut --device printer --processes 8
 
-Each process parses and renders the scene at 640x480, then fits it three times
-(``solver.fit`` with the command's rounding); the figures are medians over the
-processes of the first fit and of the later ones.  Each is measured as the
-``ddrc`` command runs (``OPENBLAS_NUM_THREADS=1``, ``ddrlang.cli.BLAS_THREADS``)
-and with OpenBLAS's default of a thread per CPU, processes interleaved.
+Each process first runs the whole job on a 32x24 picture of another scene, so
+that the imports (which ``bench/bench_startup.py`` times) are done; then it
+runs the job three times on the scene at 640x480: parse, render, fit (with the
+command's rounding) and rewrite, as the command does after its imports.  The
+figures are medians over the processes of the first job (and fit) and of the
+later ones.  Each is measured as the ``ddrc`` command runs
+(``OPENBLAS_NUM_THREADS=1``, ``ddrlang.cli.BLAS_THREADS``) and with OpenBLAS's
+default of a thread per CPU, processes interleaved.
 """
 from __future__ import annotations
 
@@ -20,7 +23,9 @@ from solver.constraints import cpu_count
 
 from bench.common import EXAMPLES, machine_info, machine_markdown, markdown_table, run_worker
 
-FITS = 3
+JOBS = 3
+#: The scene of the small job (32x24) that does the imports before the timed ones.
+WARM_UP_SCENE = "saturated"
 # bench/__init__.py gives every benchmark process the command's setting unless one is
 # set, so OpenBLAS's default (a thread per CPU) is asked for by its value.
 SETTINGS = {"as the ddrc command runs (OPENBLAS_NUM_THREADS=1)": {"OPENBLAS_NUM_THREADS": "1"},
@@ -38,15 +43,23 @@ def worker(request: dict) -> dict:
     from bench.common import quantizer
 
     device = get(request["device"])
-    scene = ddrlang.load(EXAMPLES / f"{request['scene']}.ddr", width=640, height=480)
-    expressions = render(scene, 640, 480)
-    quantize = quantizer(scene, expressions)
-    seconds = []
-    for _ in range(FITS):
+
+    def job(name: str, width: int, height: int) -> tuple[float, float]:
+        """The command's work after its imports: (whole job s, fit s)."""
         start = time.perf_counter()
-        fit(expressions, scene, device, quantize=quantize)
-        seconds.append(time.perf_counter() - start)
-    return {"fits": seconds}
+        path = EXAMPLES / f"{name}.ddr"
+        text = path.read_text(encoding="utf-8")
+        scene = ddrlang.parse(text, filename=str(path), width=width, height=height)
+        expressions = render(scene, width, height)
+        fitting = time.perf_counter()
+        result = fit(expressions, scene, device, quantize=quantizer(scene, expressions))
+        fitted = time.perf_counter()
+        ddrlang.rewrite(text, scene, dict(result.colors))
+        return time.perf_counter() - start, fitted - fitting
+
+    job(WARM_UP_SCENE, 32, 24)
+    jobs = [job(request["scene"], 640, 480) for _ in range(JOBS)]
+    return {"jobs": [j for j, _ in jobs], "fits": [f for _, f in jobs]}
 
 
 def main(argv=None) -> int:
@@ -65,18 +78,20 @@ def main(argv=None) -> int:
     runs = {label: [] for label in SETTINGS}
     for _ in range(args.processes):
         for label, env in SETTINGS.items():
-            runs[label].append(run_worker("bench.bench_first_fit", request, env=env)["fits"])
+            runs[label].append(run_worker("bench.bench_first_fit", request, env=env))
     rows = []
-    for label, fits in runs.items():
-        first = statistics.median(f[0] for f in fits)
-        later = statistics.median(s for f in fits for s in f[1:])
-        rows.append([label, first, later, first / later])
+    for label, results in runs.items():
+        row = [label]
+        for key in ("jobs", "fits"):
+            first = statistics.median(r[key][0] for r in results)
+            later = statistics.median(s for r in results for s in r[key][1:])
+            row += [first, later, first / later]
+        rows.append(row)
     print(f"{args.scene} on {args.device}, 640x480, {args.processes} processes each; "
           f"machine: {machine_markdown(machine_info())}\n")
-    print(markdown_table(["environment", "first fit s (median)", "later fits s (median)",
-                          "first / later"], rows))
+    print(markdown_table(["environment", "first job s", "later jobs s", "first / later",
+                          "first fit s", "later fits s", "first / later"], rows))
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())
