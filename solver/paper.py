@@ -56,8 +56,6 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
     fixed_targets[state.outside] = state.projected
     z = start
     gamut = halfspaces(device)
-    if gamut is not None and state.slack is None:
-        state = GamutState.of(device, state.x, gamut)
     for iteration in range(1, max_iter + 1):
         if state.de[counted].max(initial=0.0) <= tolerance:
             return z, state, "converged"
