@@ -316,9 +316,6 @@ def comparison_table(cases: list[dict]) -> str:
     def hue(row):
         return "–" if row is None or "light_hue" not in row else f"{row['light_hue']:.2g}"
 
-    def ratio(fd, row):
-        return fd["seconds"] / row["seconds"] if fd and row and row["seconds"] > 0 else float("nan")
-
     rows = []
     for case in cases:
         ddr, fd, paper = _row(case, "ddrc"), _row(case, FD), _row(case, "paper (moving)")
@@ -327,11 +324,11 @@ def comparison_table(cases: list[dict]) -> str:
             continue
         rows.append([case["scene"], case["device"], case["initial"]["max"], status(ddr), ddr["seconds"],
                      status(fd) + (f", {fd['note'].split(' in ')[0]}" if fd and fd["note"] else ""),
-                     fd["seconds"] if fd else float("nan"), ratio(fd, ddr), change(ddr),
+                     fd["seconds"] if fd else float("nan"), speed_ratio(fd, ddr), change(ddr),
                      change(paper) + (f" ({status(paper)})" if paper else ""),
                      change(finished) + (f" ({finished['status']})" if finished else ""),
                      change(least) + (f" ({status(least)})" if least else ""),
-                     least["seconds"] if least else float("nan"), ratio(fd, least),
+                     least["seconds"] if least else float("nan"), speed_ratio(fd, least),
                      " / ".join(hue(row) for row in (ddr, paper, least))])
     return markdown_table(["scene", "device", "max ΔE00 before", "ddrc (iter)", "ddrc s",
                            "finite diff. (iter, frames)", "finite diff. s", "FD / ddrc",
@@ -339,6 +336,11 @@ def comparison_table(cases: list[dict]) -> str:
                            "paper, finished: change mean / p95",
                            f"{LEAST}: change mean / p95 (iter)", f"{LEAST} s", f"FD / {LEAST}",
                            f"light hue ΔE00 ddrc / paper / {LEAST}"], rows)
+
+
+def speed_ratio(fd: dict | None, row: dict | None) -> float:
+    """Finite differences' wall time over ``row``'s, or nan where either is missing."""
+    return fd["seconds"] / row["seconds"] if fd and row and row["seconds"] > 0 else float("nan")
 
 
 def _moves_more(row: dict, paper: dict) -> list[str]:
@@ -386,7 +388,7 @@ def _judged(case: dict, name: str, label: str, row: dict, required_ratio: float,
     fd, paper = _row(case, FD), _row(case, "paper (moving)")
     lines = []
     if fd is not None and fd["status"] == "converged":
-        ratio = fd["seconds"] / row["seconds"]
+        ratio = speed_ratio(fd, row)
         lines.append(f"{'PASS' if row['status'] == 'converged' else 'FAIL'} {name}: "
                      f"finite differences converged, {label} {row['status']}")
         if case["initial"]["max"] <= tolerance:
@@ -418,7 +420,7 @@ def ratio_summary(cases: list[dict], required_ratio: float = 20.0, tolerance: fl
         row, fd = _row(case, label), _row(case, FD)
         if (row and fd and "error" not in case and case["initial"]["max"] > tolerance
                 and fd["status"] == "converged" and row["seconds"] > 0):
-            ratios.append(fd["seconds"] / row["seconds"])
+            ratios.append(speed_ratio(fd, row))
     if not ratios:
         return (f"finite differences / {label}: no case to compare (finite differences not run "
                 "or never converged)")
