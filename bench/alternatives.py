@@ -52,7 +52,8 @@ import numpy as np
 
 from bench.common import (RESULTS, column_values, de_summary, example_paths, light_hue_drift,
                           machine_info, machine_markdown, markdown_table, picture_change, pyplot,
-                          quantizer, save_figure, timed)
+                          save_figure, timed)
+from ddrc.pipeline import written_precision
 from solver.ddr import LEAST_CHANGE_ALLOWANCE, LEAST_CHANGE_POWER
 
 DEVICES = ("srgb", "printer")
@@ -118,10 +119,10 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     def parse():
         return ddrlang.parse(text, filename=str(path), width=width, height=height)
 
-    def fit_and_write(scene, expressions, quantize, **fit_options):
+    def fit_and_write(scene, expressions, **fit_options):
         """A fit as the ddrc command makes it, then the rewrite of the scene text (timed
         with it); returns the fit's result."""
-        result = fit(expressions, scene, device, tolerance=tolerance, quantize=quantize,
+        result = fit(expressions, device, tolerance=tolerance, precision=precision,
                      **fit_options)
         ddrlang.rewrite(text, scene, dict(result.colors))
         return result
@@ -131,7 +132,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     rendered = timed(lambda: render(scene, width, height), repeats)
     expressions = rendered.result
     ws = scene.working_space
-    quantize = quantizer(scene, expressions)
+    precision = written_precision()
     front = parsed.median + rendered.median  # what every method on ddrc's renderer waits first
     original = device.to_device(expressions.evaluate_flat(), ws)
     outcomes: list[Outcome] = []
@@ -165,7 +166,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
                 inside = device.project(device.to_device(values[s][None, :], ws))[0]
                 low, high = symbol.bounds()
                 values[s] = np.clip(np.linalg.solve(Md, inside - b), low, high)
-        return picture_at(quantize(values))
+        return picture_at(precision.round(values, expressions.symbols))
 
     single_shot("clip colours", clip_colours)
 
@@ -173,7 +174,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     def run_fit(label, method, target, runs, before=front, start=None):
         """One fitting method's outcome, timed from ``before`` (seconds already waited)."""
         def solve():
-            return fit_and_write(scene, expressions, quantize, method=method, target=target,
+            return fit_and_write(scene, expressions, method=method, target=target,
                                  start=start, **DDRC_OPTIONS.get(label, {}),
                                  max_iter=paper_max_iter if label == "paper (moving)" else max_iter)
         try:
@@ -182,7 +183,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
             outcomes.append(Outcome(label, f"error: {type(err).__name__}: {err}", float("nan"), [], None))
             return None
         result = t.result
-        outcomes.append(Outcome(label, result.status, before + t.median, t.runs, picture_at(result.values),
+        outcomes.append(Outcome(label, str(result.status), before + t.median, t.runs, picture_at(result.values),
                                 [(before + r.seconds, r.max_de) for r in result.history],
                                 iterations=result.iterations, colors=dict(result.colors)))
         return result
@@ -191,7 +192,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
               for label, (method, target) in FIT_METHODS.items() if wanted(label)}
     # the paper's answer finished into the gamut by ddrc's method, where the paper stalled
     paper = fitted.get("paper (moving)")
-    if wanted(FINISHED) and paper is not None and paper.status != "converged":
+    if wanted(FINISHED) and paper is not None and not paper.success:
         paper_seconds = next(o.seconds for o in outcomes if o.method == "paper (moving)")
         run_fit(FINISHED, "ddr", "moving", slow_repeats, before=paper_seconds, start=paper.colors)
 
@@ -203,7 +204,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
             """What the ddrc command does after start-up: parse, render, fit, rewrite."""
             s = parse()
             e = render(s, width, height)
-            fit_and_write(s, e, quantizer(s, e), max_iter=max_iter, **DDRC_OPTIONS.get(label, {}))
+            fit_and_write(s, e, max_iter=max_iter, **DDRC_OPTIONS.get(label, {}))
 
         try:
             # ddrc's whole runs interleave with the finite differences' runs, so that the

@@ -10,7 +10,7 @@ runs the job three times on the scene at 640x480: parse, render, fit (with the
 command's rounding) and rewrite, as the command does after its imports.  The
 figures are medians over the processes of the first job (and fit) and of the
 later ones.  Each is measured as the ``ddrc`` command runs
-(``OPENBLAS_NUM_THREADS=1``, ``ddrlang.cli.BLAS_THREADS``) and with OpenBLAS's
+(``OPENBLAS_NUM_THREADS=1``, ``ddrc.cli.BLAS_THREADS``) and with OpenBLAS's
 default of a thread per CPU, processes interleaved.
 """
 from __future__ import annotations
@@ -40,7 +40,7 @@ def worker(request: dict) -> dict:
     from solver import fit
     from solver.devices import get
 
-    from bench.common import quantizer
+    from ddrc.pipeline import written_precision
 
     device = get(request["device"])
 
@@ -52,7 +52,7 @@ def worker(request: dict) -> dict:
         scene = ddrlang.parse(text, filename=str(path), width=width, height=height)
         expressions = render(scene, width, height)
         fitting = time.perf_counter()
-        result = fit(expressions, scene, device, quantize=quantizer(scene, expressions))
+        result = fit(expressions, device, precision=written_precision())
         fitted = time.perf_counter()
         ddrlang.rewrite(text, scene, dict(result.colors))
         return time.perf_counter() - start, fitted - fitting

@@ -1,7 +1,7 @@
 """Error against run time of the solver's methods on the example scenes.
 
 For every example scene x device x method it runs ``solver.fit`` (with the
-rounding ``quantize`` of the CLI) and prints:
+rounding of the written numbers, as ``ddrc.compile`` gives it) and prints:
 
 - the gamut error (max ΔE00 to the gamut) after each iteration with its time;
 - iterations and seconds to reach the tolerance, final status;
@@ -32,7 +32,8 @@ import numpy as np
 
 import ddrlang
 from bench.common import (EXAMPLES, RESULTS, light_hue_drift, machine_info, machine_markdown,
-                          markdown_table, picture_change, pyplot, quantizer)
+                          markdown_table, picture_change, pyplot)
+from ddrc.pipeline import written_precision
 from renderer import render
 from renderer.expressions import PixelExpressions
 from solver import fit
@@ -67,8 +68,8 @@ def run(scene, expressions, device, method: str, repeat: int, tolerance: float, 
     seconds, cpu, reach_seconds, result = [], [], [], None
     for _ in range(repeat):
         start_cpu = time.process_time()
-        result = fit(expressions, scene, device, tolerance=tolerance, max_iter=max_iter,
-                     quantize=quantizer(scene, expressions), **METHODS[method], **options)
+        result = fit(expressions, device, tolerance=tolerance, max_iter=max_iter,
+                     precision=written_precision(), **METHODS[method], **options)
         seconds.append(result.seconds)
         cpu.append(time.process_time() - start_cpu)
         reached = next((r for r in result.history if r.max_de <= tolerance), None)
@@ -117,7 +118,7 @@ def main(argv=None):
                 result = out["result"]
                 curves[(path.stem, device_name, method)] = [(r.seconds, r.max_de) for r in result.history]
                 last = result.history[-1]
-                rows.append([path.stem, device_name, method, result.status, result.iterations,
+                rows.append([path.stem, device_name, method, str(result.status), result.iterations,
                              f"{out['seconds']:.2f}", f"{out['cpu']:.2f}",
                              "-" if out["reach_iter"] is None else str(out["reach_iter"]),
                              "-" if out["reach_seconds"] is None else f"{out['reach_seconds']:.2f}",

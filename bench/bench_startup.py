@@ -4,7 +4,7 @@ main job on an example at 640x480 (imports, parse, render, fit, write).
 
     python bench/bench_startup.py [--repeats 9]
 
-Each figure is the median wall time of fresh ``python -m ddrlang`` processes.
+Each figure is the median wall time of fresh ``python -m ddrc`` processes.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ BAD_SCENE = "#version 3.7;\nsphere { <0, 1, 0>, 1  pigment { color Skyy } }\n"
 
 def wall_time(args: list[str], expected_code: int) -> float:
     start = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "ddrlang", *args], cwd=ROOT,
+    proc = subprocess.run([sys.executable, "-m", "ddrc", *args], cwd=ROOT,
                           capture_output=True, text=True)
     seconds = time.perf_counter() - start
     if proc.returncode != expected_code:

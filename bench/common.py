@@ -182,14 +182,6 @@ def picture_change(device, original: np.ndarray, result: np.ndarray) -> dict:
 
 # --- ddrc's pipeline -------------------------------------------------------------
 
-def quantizer(scene, expressions):
-    """The map from column values to the values the rewritten scene will have,
-    as the ``ddrc`` command gives it to the solver."""
-    from ddrlang.rewrite import quantizer as symbols_quantizer
-
-    return symbols_quantizer([scene.symbols[int(sid)] for sid in expressions.symbol_ids])
-
-
 def column_values(scene, expressions, colors: dict) -> np.ndarray:
     """Column values of ``expressions`` with the declared colours in ``colors`` replaced."""
     values = np.array(expressions.values, dtype=np.float64, copy=True)

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.common import (EXAMPLES, RESULTS, ROOT, growth_exponent, machine_info,
-                          machine_markdown, markdown_table, peak_rss_mib, pyplot, quantizer,
+                          machine_markdown, markdown_table, peak_rss_mib, pyplot,
                           run_worker, save_figure, timed, traced_peak_mib)
 
 SHOWROOM = ROOT / "bench" / "scenes" / "showroom.ddr"
@@ -83,6 +83,7 @@ def with_trace_level(text: str, level: int) -> str:
 def worker(request: dict) -> dict:
     """Measure one stage; see the module docstring.  Runs inside ``--worker``."""
     import ddrlang
+    from ddrc.pipeline import written_precision
     from renderer import render
     from renderer.expressions import PixelExpressions
     from solver import fit
@@ -102,8 +103,8 @@ def worker(request: dict) -> dict:
             run = expressions.evaluate_flat
         elif stage == "solve":
             device = get_device(request["device"])
-            quantize = quantizer(scene, expressions)
-            run = lambda: fit(expressions, scene, device, quantize=quantize)  # noqa: E731
+            precision = written_precision()
+            run = lambda: fit(expressions, device, precision=precision)  # noqa: E731
         else:
             raise ValueError(f"unknown stage {stage!r}")
     t = timed(run, repeats)
@@ -114,7 +115,7 @@ def worker(request: dict) -> dict:
         out.update(monomials=len(t.result.monomials), nnz=int(t.result.coefficients.nnz),
                    columns=len(t.result.symbol_ids))
     elif stage == "solve":
-        out.update(status=t.result.status, iterations=t.result.iterations,
+        out.update(status=str(t.result.status), iterations=t.result.iterations,
                    max_de=t.result.history[-1].max_de if t.result.history else float("nan"))
     return out
 

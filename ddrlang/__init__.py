@@ -1,11 +1,11 @@
-"""ddrlang: the .ddr front end (text -> Scene) and the rewriter (Scene + new colours -> text).
+"""ddrlang: the front end: text -> Scene, and the rewriter (Scene + new colours -> text).
 
 ``parse``/``load`` turn text into a :class:`~ddrlang.scene.Scene`;
 ``rewrite`` puts new colour values back into the text, editing nothing else.
 """
 from ddrlang.errors import DdrError
 
-__all__ = ["DdrError", "Scene", "parse", "load", "rewrite"]
+__all__ = ["DdrError", "Scene", "parse", "load", "read_text", "rewrite"]
 
 
 def __getattr__(name):
@@ -15,7 +15,7 @@ def __getattr__(name):
     if name == "Scene":
         from ddrlang.scene import Scene
         return Scene
-    if name in ("parse", "load"):
+    if name in ("parse", "load", "read_text"):
         from ddrlang import parser
         return getattr(parser, name)
     if name == "rewrite":

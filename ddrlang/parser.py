@@ -92,8 +92,9 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     return scene
 
 
-def load(path, width: int = 320, height: int = 240) -> Scene:
-    """Read and parse a .ddr file.  A missing or unreadable file is a DdrUsageError."""
+def read_text(path) -> str:
+    """The text of the scene file ``path``.  A missing or unreadable file is a
+    DdrUsageError; a file that is not UTF-8 a DdrSyntaxError at the first bad byte."""
     filename = str(path)
     try:
         data = Path(path).read_bytes()
@@ -101,14 +102,26 @@ def load(path, width: int = 320, height: int = 240) -> Scene:
         reason = (err.strerror or str(err)).lower()
         raise DdrUsageError(f"cannot read the scene: {reason}", filename) from None
     try:
-        text = data.decode("utf-8")
+        return data.decode("utf-8")
     except UnicodeDecodeError as err:
         line = data[:err.start].count(b"\n") + 1
         column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
         raise DdrSyntaxError(f"the file is not UTF-8 text (byte 0x{data[err.start]:02x})",
                              filename, line, column,
                              data.decode("utf-8", errors="replace")) from None
-    return parse(text, filename=filename, width=width, height=height)
+
+
+def load(path, width: int = 320, height: int = 240) -> Scene:
+    """Read and parse a scene file (:func:`read_text`, then :func:`parse`).
+
+    Examples
+    --------
+    >>> import ddrlang
+    >>> scene = ddrlang.load("examples/saturated.ddr")
+    >>> sorted(scene.colors)[:3], len(scene.objects)
+    (['Blue', 'Floor', 'Green'], 4)
+    """
+    return parse(read_text(path), filename=str(path), width=width, height=height)
 
 
 def _check_text(text: str, filename: str) -> None:

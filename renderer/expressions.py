@@ -1,69 +1,172 @@
 """PixelExpressions: every pixel of a rendering as a polynomial in the scene's colours.
 
-Each pixel channel is ``P[p, c] = sum_k A[p, k] * prod_{s in m_k} v[s, c]``
-(architecture.md, "PixelExpressions"): ``monomials`` are the distinct products
-``m_k`` (tuples of symbol columns, with repetition), ``A`` (``coefficients``) a
-sparse ``pixels x monomials`` matrix of scalars from geometry and finish.  One
-``A`` serves all three channels because constant colours are symbols too.
+Each pixel channel is ``P[p, c] = sum_k A[p, k] * prod_{s in m_k} v[s, c]``:
+``monomials`` are the distinct products ``m_k`` (tuples of symbol columns,
+with repetition), ``A`` (``coefficients``) a sparse ``pixels x monomials``
+matrix of scalars from geometry and finish.  One ``A`` serves all three
+channels because constant colours are symbols too.
 
-Columns ``s`` index ``symbol_ids`` (the scene symbols that reach some pixel),
-not the scene's whole symbol table.
+Column ``s`` is ``symbols[s]``: the scene symbols that reach some pixel, each
+with everything a solver needs to know of it (name, roles, bounds, lock,
+weight, source span), so that the expressions are a complete hand-over: the
+solver needs no Scene.  :class:`MonomialBasis` holds the one copy of the
+monomials' arithmetic (values and derivatives) that the renderer's
+evaluation and the solver both use.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
 
+from ddrlang.scene import Span
+
+
+@dataclass(frozen=True)
+class Symbol:
+    """One column of the expressions: a colour symbol of the scene, as the solver sees it.
+
+    ``variable`` is true for a declared, unlocked colour (one the solver may
+    change); ``lower``/``upper`` are its per-component bounds from its roles;
+    ``span`` is where its literal is written (None for a colour with no
+    literal of its own); ``id`` its index in the scene's symbol table.
+    """
+
+    id: int
+    name: str | None  # the declared name; None for an inline constant
+    value: np.ndarray  # (3,) linear working-space rgb at render time
+    variable: bool = False
+    locked: bool = False
+    weight: float = 1.0
+    roles: frozenset[str] = frozenset()
+    lower: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    upper: np.ndarray = field(default_factory=lambda: np.full(3, np.inf))
+    span: Span | None = None
+    multiplier: float = 1.0  # the float written after the literal (``rgb <..> * 0.4``)
+
+    @classmethod
+    def of(cls, symbol) -> "Symbol":
+        """The column for a scene ``ColorSymbol``."""
+        lower, upper = symbol.bounds()
+        return cls(id=int(symbol.id), name=symbol.name if symbol.declared else None,
+                   value=np.array(symbol.value, dtype=np.float64), variable=symbol.is_variable,
+                   locked=bool(symbol.locked), weight=float(symbol.weight),
+                   roles=frozenset(symbol.roles), lower=np.asarray(lower, dtype=np.float64),
+                   upper=np.asarray(upper, dtype=np.float64), span=symbol.literal,
+                   multiplier=float(symbol.multiplier))
+
+
+class MonomialBasis:
+    """Values and derivatives of monomials ``prod_s v[s]^E[k, s]``, per channel.
+
+    ``exponents`` is ``(M, S)``: how often column ``s`` occurs in monomial ``k``.
+    """
+
+    def __init__(self, exponents: np.ndarray):
+        self.exponents = exponents
+
+    @classmethod
+    def of(cls, monomials: list[tuple[int, ...]], columns: int) -> "MonomialBasis":
+        exponents = np.zeros((len(monomials), columns), dtype=np.int64)
+        for k, mono in enumerate(monomials):
+            for s in mono:
+                exponents[k, s] += 1
+        return cls(exponents)
+
+    def values(self, values: np.ndarray) -> np.ndarray:
+        """``(M, 3)``: each monomial's product of the column ``values (S, 3)`` (``0 ** 0 == 1``)."""
+        powers = values[None, :, :] ** self.exponents[:, :, None]
+        return powers.prod(axis=1)
+
+    def derivatives(self, values: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:
+        """``(M, C, 3)``: d monomial_k / d values[columns[i], c] in channel c (channels never mix).
+
+        ``e v^(e-1) prod_{t != s} v_t^e_t``, with zeros handled exactly: no
+        division by a value, so a reflectance of 0 has a well-defined slope.
+        ``columns`` default to all of them.
+        """
+        columns = range(self.exponents.shape[1]) if columns is None else columns
+        powers = values[None, :, :] ** self.exponents[:, :, None]  # (M, S, 3)
+        out = np.zeros((self.exponents.shape[0], len(columns), 3))
+        for i, s in enumerate(columns):
+            e = self.exponents[:, s]
+            if not e.any():
+                continue
+            own = powers[:, s, :].copy()
+            reduced = np.where(e[:, None] > 0, values[s][None, :] ** np.maximum(e - 1, 0)[:, None], 0.0)
+            powers[:, s, :] = reduced * e[:, None]
+            out[:, i, :] = powers.prod(axis=1)
+            powers[:, s, :] = own
+        return out
+
 
 @dataclass
 class PixelExpressions:
+    """A rendering as polynomials in its colour symbols (see the module docstring).
+
+    Examples
+    --------
+    Two pixels lit by a light ``L`` on a surface ``C``: ``P = 0.5 L + 0.25 L C``.
+
+    >>> import numpy as np, scipy.sparse as sp
+    >>> L = Symbol(0, "L", np.array([1.0, 1.0, 1.0]), variable=True)
+    >>> C = Symbol(1, "C", np.array([0.8, 0.2, 0.1]), variable=True)
+    >>> A = sp.csr_matrix(np.array([[0.5, 0.25], [0.0, 1.0]]))
+    >>> e = PixelExpressions(2, 1, (L, C), [(0,), (0, 1)], A)
+    >>> e.evaluate_flat().round(3).tolist()
+    [[0.7, 0.55, 0.525], [0.8, 0.2, 0.1]]
+    """
+
     width: int
     height: int
-    symbol_ids: np.ndarray  # (S,) int: scene symbol id of each column
-    symbol_names: list[str | None]  # (S,) declared name, None for constants
-    values: np.ndarray  # (S, 3) the symbols' values at render time
+    symbols: tuple[Symbol, ...]  # (S,) the symbol of each column
     monomials: list[tuple[int, ...]]  # M products of columns, each sorted
     coefficients: sp.csr_matrix  # (width*height, M), row = j*width + i
+    #: the linear RGB space the colours and pixels are in (the scene's working space)
+    working_space: str = "srgb"
 
     @property
     def pixel_count(self) -> int:
         return self.width * self.height
 
+    @cached_property
+    def values(self) -> np.ndarray:
+        """``(S, 3)`` the symbols' values at render time."""
+        if not self.symbols:
+            return np.zeros((0, 3))
+        return np.array([s.value for s in self.symbols], dtype=np.float64)
+
+    @property
+    def symbol_ids(self) -> np.ndarray:
+        """``(S,)`` the scene symbol id of each column."""
+        return np.array([s.id for s in self.symbols], dtype=np.int64)
+
+    @property
+    def symbol_names(self) -> list[str | None]:
+        """``(S,)`` the declared name of each column, None for constants."""
+        return [s.name for s in self.symbols]
+
+    @cached_property
+    def basis(self) -> MonomialBasis:
+        """The monomials' arithmetic (exponents, values, derivatives)."""
+        return MonomialBasis.of(self.monomials, len(self.symbols))
+
     def monomial_exponents(self) -> np.ndarray:
         """``(M, S)`` int: how often column ``s`` occurs in monomial ``k``."""
-        exponents = np.zeros((len(self.monomials), len(self.symbol_ids)), dtype=np.int64)
-        for k, mono in enumerate(self.monomials):
-            for s in mono:
-                exponents[k, s] += 1
-        return exponents
+        return self.basis.exponents
 
-    def _powers(self, values) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Exponents ``E (M,S)``, values ``v (S,3)`` and ``v^E`` as ``(M,S,3)``."""
-        v = self.values if values is None else np.asarray(values, dtype=np.float64)
-        exponents = self.monomial_exponents()
-        return exponents, v, v[None, :, :] ** exponents[:, :, None]
+    def _values(self, values) -> np.ndarray:
+        return self.values if values is None else np.asarray(values, dtype=np.float64)
 
     def monomial_values(self, values: np.ndarray | None = None) -> np.ndarray:
         """``(M, 3)``: each monomial's product of symbol values, per channel."""
-        _, _, powers = self._powers(values)
-        return np.prod(powers, axis=1)
+        return self.basis.values(self._values(values))
 
     def monomial_derivatives(self, values: np.ndarray | None = None) -> np.ndarray:
-        """``(M, S, 3)``: d monomial_k / d v[s, c] in channel c (channels never mix).
-
-        ``E[k,s] v[s]^(E[k,s]-1) prod_{t != s} v[t]^E[k,t]``, the product over the
-        other columns from prefix and suffix products (no division, exact at 0).
-        """
-        exponents, v, powers = self._powers(values)
-        ones = np.ones_like(powers[:, :1, :])
-        before = np.cumprod(np.concatenate([ones, powers[:, :-1, :]], axis=1), axis=1)
-        after = np.cumprod(np.concatenate([ones, powers[:, :0:-1, :]], axis=1), axis=1)[:, ::-1, :]
-        own = np.where(exponents[:, :, None] > 0,
-                       exponents[:, :, None] * v[None, :, :] ** np.maximum(exponents - 1, 0)[:, :, None],
-                       0.0)
-        return own * before * after
+        """``(M, S, 3)``: d monomial_k / d v[s, c] in channel c (channels never mix)."""
+        return self.basis.derivatives(self._values(values))
 
     def jacobian_times(self, direction: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:
         """``J @ direction``: ``(pixels, 3)`` change of the picture per unit step
@@ -96,20 +199,35 @@ class PixelExpressions:
         return self.evaluate_flat(values).reshape(self.height, self.width, 3)
 
     def save(self, path) -> None:
-        """Write to an ``.npz`` file."""
+        """Write to an ``.npz`` file (no pickles: :meth:`load` reads plain arrays)."""
         A = self.coefficients.tocsr()
+        symbols = self.symbols
         lengths = np.array([len(m) for m in self.monomials], dtype=np.int64)
         flat = np.array([s for m in self.monomials for s in m], dtype=np.int64)
-        names = np.array(["" if n is None else n for n in self.symbol_names], dtype=str)
-        declared = np.array([n is not None for n in self.symbol_names], dtype=bool)
+        spans = [s.span for s in symbols]
         np.savez_compressed(
-            path, width=self.width, height=self.height, symbol_ids=self.symbol_ids,
-            symbol_names=names, declared=declared, values=self.values,
-            monomial_lengths=lengths, monomial_symbols=flat,
+            path, width=self.width, height=self.height, working_space=self.working_space,
+            symbol_ids=self.symbol_ids,
+            symbol_names=np.array(["" if s.name is None else s.name for s in symbols], dtype=str),
+            declared=np.array([s.name is not None for s in symbols], dtype=bool),
+            variable=np.array([s.variable for s in symbols], dtype=bool),
+            locked=np.array([s.locked for s in symbols], dtype=bool),
+            weight=np.array([s.weight for s in symbols], dtype=np.float64),
+            multiplier=np.array([s.multiplier for s in symbols], dtype=np.float64),
+            roles=np.array([",".join(sorted(s.roles)) for s in symbols], dtype=str),
+            lower=np.array([s.lower for s in symbols]).reshape(-1, 3),
+            upper=np.array([s.upper for s in symbols]).reshape(-1, 3),
+            values=self.values, monomial_lengths=lengths, monomial_symbols=flat,
+            span_files=np.array(["" if sp_ is None else sp_.filename for sp_ in spans], dtype=str),
+            span_numbers=np.array([[-1] * 6 if sp_ is None else
+                                   [sp_.line, sp_.column, sp_.end_line, sp_.end_column,
+                                    sp_.start, sp_.end] for sp_ in spans],
+                                  dtype=np.int64).reshape(-1, 6),
             data=A.data, indices=A.indices, indptr=A.indptr, shape=np.array(A.shape))
 
     @classmethod
     def load(cls, path) -> "PixelExpressions":
+        """Read what :meth:`save` wrote."""
         with np.load(path, allow_pickle=False) as f:
             lengths = f["monomial_lengths"]
             flat = f["monomial_symbols"].tolist()
@@ -117,8 +235,18 @@ class PixelExpressions:
             for n in lengths.tolist():
                 monomials.append(tuple(flat[start:start + n]))
                 start += n
-            names = [str(n) if d else None for n, d in zip(f["symbol_names"], f["declared"])]
+            symbols = tuple(
+                Symbol(id=int(f["symbol_ids"][s]),
+                       name=str(f["symbol_names"][s]) if f["declared"][s] else None,
+                       value=f["values"][s].copy(), variable=bool(f["variable"][s]),
+                       locked=bool(f["locked"][s]), weight=float(f["weight"][s]),
+                       multiplier=float(f["multiplier"][s]),
+                       roles=frozenset(r for r in str(f["roles"][s]).split(",") if r),
+                       lower=f["lower"][s].copy(), upper=f["upper"][s].copy(),
+                       span=None if f["span_numbers"][s][0] < 0 else
+                       Span(str(f["span_files"][s]), *map(int, f["span_numbers"][s])))
+                for s in range(len(f["symbol_ids"])))
             A = sp.csr_matrix((f["data"], f["indices"], f["indptr"]), shape=tuple(f["shape"]))
-            return cls(width=int(f["width"]), height=int(f["height"]),
-                       symbol_ids=f["symbol_ids"], symbol_names=names,
-                       values=f["values"], monomials=monomials, coefficients=A)
+            return cls(width=int(f["width"]), height=int(f["height"]), symbols=symbols,
+                       monomials=monomials, coefficients=A,
+                       working_space=str(f["working_space"]))

@@ -37,7 +37,7 @@ import scipy.sparse as sp
 from ddrlang.scene import Scene
 from renderer import polynomial as poly
 from renderer.camera import primary_rays
-from renderer.expressions import PixelExpressions
+from renderer.expressions import PixelExpressions, Symbol
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
@@ -467,9 +467,8 @@ class _Assembler:
         matrix = sp.csr_matrix((matrix.data, remap[matrix.indices], matrix.indptr),
                                shape=(width * height, len(used)))
         matrix.sort_indices()
-        values = scene.symbol_values()[symbol_ids] if len(symbol_ids) else np.zeros((0, 3))
-        names = [scene.symbols[s].name if scene.symbols[s].declared else None for s in symbol_ids]
         return PixelExpressions(
-            width=width, height=height, symbol_ids=symbol_ids, symbol_names=names,
-            values=values, monomials=[tuple(sorted(column_of[s] for s in m)) for m in monomials],
-            coefficients=matrix)
+            width=width, height=height,
+            symbols=tuple(Symbol.of(scene.symbols[s]) for s in symbol_ids),
+            monomials=[tuple(sorted(column_of[s] for s in m)) for m in monomials],
+            coefficients=matrix, working_space=scene.working_space)

@@ -5,6 +5,6 @@ level; the methods, scipy and colour-science load when ``fit`` runs), so
 ``import solver`` stays light.  Binding the function here, after the submodule
 is imported, also keeps ``solver.fit`` the function and not the module.
 """
-from solver.fit import FitResult, IterationRecord, fit
+from solver.fit import FitResult, FitStatus, IterationRecord, WrittenPrecision, fit
 
-__all__ = ["fit", "FitResult", "IterationRecord"]
+__all__ = ["fit", "FitResult", "FitStatus", "IterationRecord", "WrittenPrecision"]

@@ -21,6 +21,7 @@ docs/solver.md explains the methods and gives their benchmark figures.
 """
 from __future__ import annotations
 
+import enum
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -61,9 +62,20 @@ class IterationRecord:
         return self.picture_change[1]
 
 
+class FitStatus(enum.IntEnum):
+    """How a fit ended (``FitResult.status``); ``str()`` gives the report's word."""
+
+    CONVERGED = 0  # every pixel within the tolerance
+    STALLED = 1  # the method stopped with pixels still out that the variables reach
+    INFEASIBLE = 2  # pixels out that only constant or locked colours reach
+
+    def __str__(self) -> str:
+        return self.name.lower()
+
+
 @dataclass
 class FitResult:
-    status: str  # "converged" | "stalled" | "infeasible"
+    status: FitStatus
     message: str
     values: np.ndarray  # (S, 3) final column values
     colors: dict[str, np.ndarray]  # final values of the declared variables that take part
@@ -76,7 +88,7 @@ class FitResult:
 
     @property
     def success(self) -> bool:
-        return self.status == "converged"
+        return self.status == FitStatus.CONVERGED
 
 
 class Recorder:
@@ -143,8 +155,8 @@ METHODS = ("ddr", "paper", "penalty")
 TARGETS = ("moving", "fixed")
 
 
-def fit(expressions, scene, device, *, method: str = "ddr", target: str = "moving",
-        tolerance: float = 0.5, max_iter: int = 50, quantize: Callable | None = None,
+def fit(expressions, device, *, method: str = "ddr", target: str = "moving",
+        tolerance: float = 0.5, max_iter: int = 50, precision: "WrittenPrecision | None" = None,
         callback: Callable | None = None, start: dict | None = None, **options) -> FitResult:
     """Change the unlocked colour variables so the re-rendered picture is in gamut.
 
@@ -166,11 +178,11 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     from solver.problem import Problem
 
     started = time.perf_counter()
-    pixels = Problem.build(expressions, scene, device)
+    pixels = Problem.build(expressions, device)
     gamut = halfspaces(device)
     recorder = Recorder(pixels, device, tolerance, started, callback)
     z_start = pixels.start(start or {})
-    symbols = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
+    symbols = expressions.symbols
 
     def of_pixels(problem, z, problem_state):
         """The gamut error of every pixel at ``z``, computed exactly.  On a polytope
@@ -209,12 +221,12 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     initial = state.summary(tolerance, judged.counts)
     if judged is pixels:
         if initial.max_de <= tolerance:
-            return result("converged", "already in gamut at the start: nothing changed" if start
+            return result(FitStatus.CONVERGED, "already in gamut at the start: nothing changed" if start
                           else "already in gamut: nothing changed", z_start, state)
         out = state.de > tolerance
         if not (out & pixels.reach).any():
             stuck = np.flatnonzero(out & ~pixels.reach)
-            return result("infeasible", _infeasible_message(pixels, state, stuck, tolerance),
+            return result(FitStatus.INFEASIBLE, _infeasible_message(pixels, state, stuck, tolerance),
                           z_start, state)
     if classes is None:
         classes = pixels.merged()
@@ -229,8 +241,8 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
             problem, device, recorder, problem_state, tolerance=tolerance, max_iter=iterations,
             target=target, counted=problem.reach, start=z, **options)
         values = pixels.values(z)
-        if quantize is not None:
-            values = np.asarray(quantize(values), dtype=np.float64)
+        if precision is not None:
+            values = precision.round(values, symbols)
             z = values[pixels.columns]
         return z, reason, of_pixels(problem, z, last)
 
@@ -243,10 +255,41 @@ def fit(expressions, scene, device, *, method: str = "ddr", target: str = "movin
     out = np.flatnonzero(final.de > tolerance)
     stuck = out[~pixels.reaching(out)]  # only the rows still out: no pass over every pixel
     if len(stuck):
-        return result("infeasible", _infeasible_message(pixels, final, stuck, tolerance), z, final)
+        return result(FitStatus.INFEASIBLE, _infeasible_message(pixels, final, stuck, tolerance), z, final)
     if final.max_de <= tolerance:
-        return result("converged", f"in gamut: max ΔE00 {final.max_de:.3f} <= {tolerance}", z, final)
-    return result("stalled", f"{reason}; {describe_out(pixels, final, tolerance)}", z, final)
+        return result(FitStatus.CONVERGED, f"in gamut: max ΔE00 {final.max_de:.3f} <= {tolerance}", z, final)
+    return result(FitStatus.STALLED, f"{reason}; {describe_out(pixels, final, tolerance)}", z, final)
+
+
+@dataclass(frozen=True)
+class WrittenPrecision:
+    """How the answer will be written, so that ``fit`` verifies the values the
+    written scene will have: each component of ``value / symbol.multiplier``
+    to ``digits`` significant digits, magnitudes below ``zero_below`` as 0.
+    A colour whose rounding equals its render-time value's keeps that value
+    (its text is left alone).  The front end's writer owns these numbers; the
+    caller passes them down."""
+
+    digits: int
+    zero_below: float = 0.0
+
+    def round_components(self, components: np.ndarray) -> np.ndarray:
+        return np.array([0.0 if abs(c) < self.zero_below else float(f"{c:.{self.digits - 1}e}")
+                         for c in components])
+
+    def round(self, values: np.ndarray, symbols) -> np.ndarray:
+        """``values (S, 3)`` of ``symbols`` as written: variables rounded, the rest as they are."""
+        out = np.array(values, dtype=np.float64, copy=True)
+        for row, symbol in enumerate(symbols):
+            if not symbol.variable:
+                continue
+            multiplier = symbol.multiplier
+            written = self.round_components(out[row] / multiplier)
+            if np.array_equal(written, self.round_components(symbol.value / multiplier)):
+                out[row] = symbol.value
+            else:
+                out[row] = written * multiplier
+        return out
 
 
 #: Pixels (every k-th) that ``fit`` looks at to tell whether a picture has work to do.

@@ -38,21 +38,12 @@ MIN_REDUCTION = 2.0
 CHANNEL_PAIRS = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
 
 
-def monomial_exponents(monomials: list[tuple[int, ...]], columns: int) -> np.ndarray:
-    """``(M, S)`` int: how often each column occurs in each monomial."""
-    exponents = np.zeros((len(monomials), columns), dtype=np.int64)
-    for k, mono in enumerate(monomials):
-        for s in mono:
-            exponents[k, s] += 1
-    return exponents
-
-
 @dataclass
 class Problem:
     """One scene's pixels on one device, as a function of its variable colours."""
 
     A: sp.csr_matrix  # (N, M) pixel coefficients
-    exponents: np.ndarray  # (M, S) monomial exponents
+    basis: object  # the expressions' MonomialBasis: monomial values and derivatives
     values0: np.ndarray  # (S, 3) render-time column values
     columns: np.ndarray  # (V,) the columns that move
     names: list[str]  # (V,) their names
@@ -68,28 +59,33 @@ class Problem:
     of_pixel: np.ndarray | None = None  # (pixels,) the row of every pixel (``merged``); None: row = pixel
 
     @classmethod
-    def build(cls, expressions, scene, device) -> "Problem":
-        symbols = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
-        columns = np.array([s for s, symbol in enumerate(symbols) if symbol.is_variable],
+    def build(cls, expressions, device) -> "Problem":
+        """The problem of ``expressions`` (PixelExpressions: pixels, symbols and
+        working space) on ``device``."""
+        symbols = expressions.symbols
+        columns = np.array([s for s, symbol in enumerate(symbols) if symbol.variable],
                            dtype=np.int64)
         values0 = np.array(expressions.values, dtype=np.float64).reshape(-1, 3)
         lower = np.zeros((len(columns), 3))
         upper = np.zeros((len(columns), 3))
         for i, s in enumerate(columns):
-            lo, hi = symbols[s].bounds()
             # The start is always feasible, even for a colour written outside its bounds.
-            lower[i] = np.minimum(lo, values0[s])
-            upper[i] = np.maximum(hi, values0[s])
-        M, b = device.affine(scene.working_space)
+            lower[i] = np.minimum(symbols[s].lower, values0[s])
+            upper[i] = np.maximum(symbols[s].upper, values0[s])
+        M, b = device.affine(expressions.working_space)
         A = sp.csr_matrix(expressions.coefficients, dtype=np.float64)
-        exponents = monomial_exponents(expressions.monomials, len(symbols))
         names = [column_label(symbol, values0[s]) for s, symbol in enumerate(symbols)]
-        return cls(A=A, exponents=exponents, values0=values0, columns=columns,
+        return cls(A=A, basis=expressions.basis, values0=values0, columns=columns,
                    names=[names[s] for s in columns], lower=lower, upper=upper,
                    weights=np.array([symbols[s].weight for s in columns], dtype=np.float64),
                    M=np.asarray(M, dtype=np.float64), b=np.asarray(b, dtype=np.float64),
                    width=expressions.width, height=expressions.height, column_names=names,
                    counts=np.ones(A.shape[0]))
+
+    @property
+    def exponents(self) -> np.ndarray:
+        """(M, S) how often each column occurs in each monomial."""
+        return self.basis.exponents
 
     def merged(self, resolution: float = RESOLUTION,
                min_reduction: float = MIN_REDUCTION) -> "Problem":
@@ -161,28 +157,11 @@ class Problem:
 
     def monomial_values(self, values: np.ndarray) -> np.ndarray:
         """(M, 3) products of the column values (``0 ** 0 == 1``)."""
-        powers = values[None, :, :] ** self.exponents[:, :, None]
-        return powers.prod(axis=1)
+        return self.basis.values(values)
 
     def monomial_derivatives(self, z: np.ndarray) -> np.ndarray:
-        """(M, V, 3): d mono_k / d z[i, c], vectorised over monomials.
-
-        ``e v^(e-1) prod_{t != s} v_t^e_t``, with zeros handled exactly: no
-        division by a value, so a reflectance of 0 has a well-defined slope.
-        """
-        values = self.values(z)
-        powers = values[None, :, :] ** self.exponents[:, :, None]  # (M, S, 3)
-        out = np.zeros((self.exponents.shape[0], len(self.columns), 3))
-        for i, s in enumerate(self.columns):
-            e = self.exponents[:, s]
-            if not e.any():
-                continue
-            own = powers[:, s, :].copy()
-            reduced = np.where(e[:, None] > 0, values[s][None, :] ** np.maximum(e - 1, 0)[:, None], 0.0)
-            powers[:, s, :] = reduced * e[:, None]
-            out[:, i, :] = powers.prod(axis=1)
-            powers[:, s, :] = own
-        return out
+        """(M, V, 3): d mono_k / d z[i, c], the variables' columns of the basis's derivatives."""
+        return self.basis.derivatives(self.values(z), self.columns)
 
     # The device matrix M is applied in monomial space, (A m) M^T = A (m M^T):
     # a (monomials x 3) product instead of a (pixels x 3) one.

@@ -11,7 +11,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ddrlang.scene import Camera, ColorSymbol, Scene, Settings
-from renderer.expressions import PixelExpressions
+from renderer.expressions import PixelExpressions, Symbol
 
 
 def colour(name, value, role="pigment", *, locked=False, weight=1.0, declared=True):
@@ -51,9 +51,7 @@ def build(colours, regions, width=64, height=48):
     used = sorted({s for m in monomials for s in m})
     renumber = {s: c for c, s in enumerate(used)}
     expressions = PixelExpressions(
-        width=width, height=height, symbol_ids=np.array(used),
-        symbol_names=[symbols[s].name for s in used],
-        values=np.array([symbols[s].value for s in used]),
+        width=width, height=height, symbols=tuple(Symbol.of(symbols[s]) for s in used),
         monomials=[tuple(renumber[s] for s in m) for m in monomials], coefficients=A)
     camera = Camera(np.zeros(3), np.array([0, 0, 1.0]), np.array([1.33, 0, 0]), np.array([0, 1.0, 0]))
     scene = Scene(camera=camera, lights=[], objects=[], background=None, settings=Settings(),

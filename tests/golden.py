@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from ddrlang.cli import Options, compile_scene  # noqa: E402
+import ddrc  # noqa: E402
 
 EXAMPLES = ROOT / "examples"
 GOLDEN = EXAMPLES / "golden"
@@ -54,7 +54,7 @@ def summary_json(report: dict) -> str:
 
 
 def compile_example(scene: Path, device: str):
-    return compile_scene(scene.read_text(encoding="utf-8"), scene.name, Options(device=device))
+    return ddrc.compile(scene.read_text(encoding="utf-8"), filename=scene.name, device=device)
 
 
 def update() -> None:

@@ -9,7 +9,7 @@ import pytest
 import ddrlang
 from fit_cases import build, colour, ramp, spheres_case
 from renderer import render
-from solver import classes, ddr, fit
+from solver import FitStatus, classes, ddr, fit
 from solver.classes import RESOLUTION, pixel_classes
 from solver.constraints import halfspaces
 from solver.devices import get
@@ -24,7 +24,7 @@ def saturated():
     """The saturated example's problem at 320x240 on srgb."""
     path = EXAMPLES / "saturated.ddr"
     scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
-    return Problem.build(render(scene, 320, 240), scene, get("srgb"))
+    return Problem.build(render(scene, 320, 240), get("srgb"))
 
 
 def contribution_scale(problem):
@@ -60,7 +60,7 @@ def test_classes_account_for_every_pixel_once(saturated):
 
 def test_identical_rows_form_one_class_and_pixels_no_colour_reaches_another():
     expressions, scene = repeated_case()
-    problem = Problem.build(expressions, scene, get("srgb"))
+    problem = Problem.build(expressions, get("srgb"))
     found = pixel_classes(problem.A, contribution_scale(problem), resolution=1e-12)
     assert len(found.counts) == 48 + 61 + 1  # the two ramps' values, and the black pixels
     assert found.counts[found.of_pixel[-1]] == 64 * 48 - 3000
@@ -117,9 +117,9 @@ def test_exact_classes_weighted_by_their_counts_fit_like_the_pixels(monkeypatch,
     printer = get("printer")
     merged = Problem.merged
     monkeypatch.setattr(Problem, "merged", lambda self: merged(self, resolution=1e-12))
-    on_classes = fit(expressions, scene, printer, **options)
+    on_classes = fit(expressions, printer, **options)
     monkeypatch.setattr(Problem, "merged", lambda self: self)
-    on_pixels = fit(expressions, scene, printer, **options)
+    on_pixels = fit(expressions, printer, **options)
     assert on_classes.iterations == on_pixels.iterations
     assert np.allclose(on_classes.values, on_pixels.values, rtol=1e-9, atol=1e-12)
     for a, b in zip(on_classes.history, on_pixels.history):
@@ -142,9 +142,9 @@ def test_fit_finishes_on_every_pixel_when_its_classes_hide_one(monkeypatch):
         return solve(problem, *args, **kwargs)
 
     monkeypatch.setattr(ddr, "solve", spy)
-    result = fit(expressions, scene, srgb)
+    result = fit(expressions, srgb)
     assert rows_seen[0] < rows_seen[-1] == 48 * 36  # classes first, then every pixel
-    assert result.status == "converged"
+    assert result.status == FitStatus.CONVERGED
     x = srgb.to_device(expressions.evaluate_flat(result.values))
     assert srgb.delta_e(x).max() <= 0.5
     assert [r.iteration for r in result.history] == list(range(len(result.history)))
@@ -154,7 +154,7 @@ def test_the_classes_state_spread_to_the_pixels_bounds_their_exact_state():
     path = EXAMPLES / "saturated.ddr"
     scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
     printer = get("printer")
-    pixels = Problem.build(render(scene, 320, 240), scene, printer)
+    pixels = Problem.build(render(scene, 320, 240), printer)
     merged = pixels.merged()
     gamut = halfspaces(printer)
     z = 0.8 * pixels.z0  # some classes out of gamut, most inside
@@ -186,8 +186,8 @@ def test_a_start_in_gamut_is_judged_on_every_pixel_without_classes(monkeypatch):
         raise AssertionError("classes built for a picture in gamut")
 
     monkeypatch.setattr(Problem, "merged", refuse)
-    result = fit(expressions, scene, get("srgb"))
-    assert result.status == "converged" and result.iterations == 0
+    result = fit(expressions, get("srgb"))
+    assert result.status == FitStatus.CONVERGED and result.iterations == 0
     assert result.message == "already in gamut: nothing changed"
 
 
@@ -195,9 +195,9 @@ def test_a_pixel_out_between_the_sampled_ones_is_still_found_and_fitted():
     # 20,000 pixels: the sample that looks for work takes every fifth one
     expressions, scene = wall_with_one_bright_pixel(200, 100, pixel=12346, brightness=2.6)
     srgb = get("srgb")
-    result = fit(expressions, scene, srgb)
+    result = fit(expressions, srgb)
     assert result.initial.pixels_out == 1
-    assert result.status == "converged" and result.iterations >= 1
+    assert result.status == FitStatus.CONVERGED and result.iterations >= 1
     x = srgb.to_device(expressions.evaluate_flat(result.values))
     assert srgb.delta_e(x).max() <= 0.5
 
@@ -209,7 +209,7 @@ def test_a_start_clearly_out_is_summarised_on_the_classes_to_within_their_resolu
     scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
     device = get(device_name)
     expressions = render(scene, 320, 240)
-    result = fit(expressions, scene, device)
+    result = fit(expressions, device)
     exact = device.delta_e(device.to_device(expressions.evaluate_flat(), scene.working_space))
     assert result.initial.max_de == pytest.approx(exact.max(), abs=0.05)
     assert result.initial.mean_de == pytest.approx(exact.mean(), abs=0.005)

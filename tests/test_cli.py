@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from ddrlang.cli import main
+from ddrc.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -19,7 +19,7 @@ SMALL = ["--width", "64", "--height", "48"]
 
 def ddrc(*args, cwd=None):
     """Run the real command in a child process, as a user would."""
-    return subprocess.run([sys.executable, "-m", "ddrlang", *map(str, args)], cwd=cwd,
+    return subprocess.run([sys.executable, "-m", "ddrc", *map(str, args)], cwd=cwd,
                           capture_output=True, text=True, timeout=300,
                           env=dict(os.environ, PYTHONPATH=str(ROOT)))
 
@@ -192,7 +192,7 @@ def last_line_printed_by(probe: str, *args) -> str:
 
 
 def test_list_devices_imports_nothing_heavy():
-    probe = ("import sys; from ddrlang.cli import main; main(['--list-devices']); "
+    probe = ("import sys; from ddrc.cli import main; main(['--list-devices']); "
              "heavy = {'colour', 'scipy', 'OpenImageIO', 'matplotlib', 'lark', 'renderer'}; "
              "print(sorted(heavy & {m.split('.')[0] for m in sys.modules}))")
     assert last_line_printed_by(probe) == "[]"
@@ -201,7 +201,7 @@ def test_list_devices_imports_nothing_heavy():
 def test_a_bad_scene_is_reported_before_anything_heavy_is_imported(tmp_path):
     bad = tmp_path / "bad.ddr"
     bad.write_text("sphere { <0,0,0> 1 pigment { rgb Skyy } }\n")
-    probe = ("import sys; from ddrlang.cli import main; main([sys.argv[1], '-o', sys.argv[2]]); "
+    probe = ("import sys; from ddrc.cli import main; main([sys.argv[1], '-o', sys.argv[2]]); "
              "heavy = {'colour', 'scipy', 'OpenImageIO', 'matplotlib', 'renderer', 'solver'}; "
              "print(sorted(heavy & {m.split('.')[0] for m in sys.modules}))")
     assert last_line_printed_by(probe, bad, tmp_path / "o.ddr") == "[]"
@@ -209,7 +209,7 @@ def test_a_bad_scene_is_reported_before_anything_heavy_is_imported(tmp_path):
 
 def test_a_fit_imports_neither_colour_science_nor_matplotlib(tmp_path):
     # colour-science imports its plotting and matplotlib: 0.8 s, more than the fit
-    probe = ("import sys; from ddrlang.cli import main; "
+    probe = ("import sys; from ddrc.cli import main; "
              "code = main([sys.argv[1], '--device', 'printer', '--width', '32', '--height', '24', "
              "'-o', sys.argv[2]]); "
              "print(code, sorted({'colour', 'matplotlib'} & {m.split('.')[0] for m in sys.modules}))")
@@ -218,8 +218,8 @@ def test_a_fit_imports_neither_colour_science_nor_matplotlib(tmp_path):
 
 def test_the_command_sets_openblas_to_one_thread_before_numpy_loads():
     probe = ("import os, sys; os.environ.pop('OPENBLAS_NUM_THREADS', None); "
-             "import ddrlang.cli; loaded_early = 'numpy' in sys.modules; "
-             "ddrlang.cli.main(['--list-devices']); import numpy; "
+             "import ddrc.cli; loaded_early = 'numpy' in sys.modules; "
+             "ddrc.cli.main(['--list-devices']); import numpy; "
              "print(loaded_early, os.environ['OPENBLAS_NUM_THREADS'], "
              "len(os.listdir('/proc/self/task')) if os.path.isdir('/proc/self/task') else 1)")
     # numpy loads after main has set the variable, so OpenBLAS starts no threads of its own
@@ -242,17 +242,19 @@ def test_no_traceback_for_any_bad_scene(tmp_path, bad):
     assert not (tmp_path / "out.ddr").exists()
 
 
-def test_command_line_offers_exactly_the_solver_methods_and_targets():
-    import importlib
+@pytest.mark.parametrize("flag,value", [("--method", "newton"), ("--target", "sliding")])
+def test_an_unknown_method_or_target_is_refused_with_the_registry_names(tmp_path, capsys, flag,
+                                                                         value):
+    from solver.fit import METHODS, TARGETS
 
-    from ddrlang import cli
+    out = tmp_path / "out.ddr"
+    assert main([str(EXAMPLES / "highlight.ddr"), flag, value, "-o", str(out), "-q", *SMALL]) == 2
+    err = capsys.readouterr().err
+    assert f"'{value}'" in err and ", ".join(METHODS if flag == "--method" else TARGETS) in err
+    assert not out.exists()
 
-    fit_module = importlib.import_module("solver.fit")  # the module; solver.fit is the function
 
-    assert (cli.METHODS, cli.TARGETS) == (fit_module.METHODS, fit_module.TARGETS)
-
-
-def test_python_dash_m_ddrlang_is_the_same_command(tmp_path):
+def test_python_dash_m_ddrc_is_the_same_command(tmp_path):
     result = ddrc("--list-devices")
     assert result.returncode == 0 and "printer" in result.stdout
 

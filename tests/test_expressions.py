@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from renderer.expressions import PixelExpressions
+from renderer.expressions import PixelExpressions, Symbol
 
 MONOMIALS = [(0,), (0, 1), (1, 1, 2), (0, 0, 0), (2,), ()]
 
@@ -14,8 +14,9 @@ def expressions():
     A = sp.random(30, len(MONOMIALS), density=0.5, format="csr", random_state=3)
     values = rng.uniform(0.1, 1.5, (3, 3))
     values[1, 0] = 0.0  # derivatives must stay exact at zero
-    return PixelExpressions(width=6, height=5, symbol_ids=np.array([4, 9, 11]),
-                            symbol_names=["A", None, "C"], values=values,
+    symbols = tuple(Symbol(id=sid, name=name, value=value, variable=name is not None)
+                    for sid, name, value in zip([4, 9, 11], ["A", None, "C"], values))
+    return PixelExpressions(width=6, height=5, symbols=symbols,
                             monomials=MONOMIALS, coefficients=A)
 
 
@@ -82,4 +83,5 @@ def test_save_load_round_trip(expressions, tmp_path):
     assert loaded.monomials == MONOMIALS
     assert loaded.symbol_names == ["A", None, "C"]
     np.testing.assert_array_equal(loaded.symbol_ids, [4, 9, 11])
+    assert [s.variable for s in loaded.symbols] == [True, False, True]
     np.testing.assert_array_equal(loaded.evaluate(), expressions.evaluate())

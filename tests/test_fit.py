@@ -1,14 +1,16 @@
 """solver.fit: the interface of docs/solver.md and the behaviour of each method."""
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import ddrc.pipeline
 import ddrlang
 from fit_cases import build, colour, ramp, spheres_case
-from solver import fit
+from solver import FitStatus, WrittenPrecision, fit
 from renderer import render
 from solver.colorimetry import delta_E_2000
 from solver.devices import get
@@ -47,8 +49,8 @@ def finite_everywhere(result) -> bool:
 @pytest.mark.parametrize("options", METHODS, ids=METHOD_IDS)
 def test_every_method_returns_a_complete_result(spheres, srgb, options):
     expressions, scene = spheres
-    result = fit(expressions, scene, srgb, max_iter=30, **options)
-    assert result.status in {"converged", "stalled", "infeasible"}
+    result = fit(expressions, srgb, max_iter=30, **options)
+    assert result.status in set(FitStatus)
     assert result.values.shape == expressions.values.shape
     assert set(result.colors) == {"Lamp", "Red", "Green", "Floor"}
     assert result.history[0].iteration == 0 and result.history[0].step == 0
@@ -63,8 +65,8 @@ def test_every_method_returns_a_complete_result(spheres, srgb, options):
 def test_default_method_converges_within_tolerance(spheres, device_name):
     expressions, scene = spheres
     device = get(device_name)
-    result = fit(expressions, scene, device)
-    assert result.status == "converged", result.message
+    result = fit(expressions, device)
+    assert result.status == FitStatus.CONVERGED, result.message
     x = device.to_device(expressions.evaluate_flat(result.values))
     assert device.delta_e(x).max() <= 0.5
     assert result.iterations <= 15
@@ -74,8 +76,8 @@ def test_default_method_converges_within_tolerance(spheres, device_name):
 def test_default_method_ends_with_no_more_gamut_error_than_the_paper(spheres, device_name):
     expressions, scene = spheres
     device = get(device_name)
-    ours = fit(expressions, scene, device)
-    paper = fit(expressions, scene, device, method="paper", max_iter=50)
+    ours = fit(expressions, device)
+    paper = fit(expressions, device, method="paper", max_iter=50)
     # ddr lands on the gamut boundary: a residual of 1e-6 ΔE00 is far below measurement
     assert ours.final.max_de <= paper.final.max_de + 1e-6
 
@@ -83,10 +85,10 @@ def test_default_method_ends_with_no_more_gamut_error_than_the_paper(spheres, de
 def test_paper_moving_target_keeps_in_gamut_pixels_in_its_least_squares(spheres, srgb):
     """One paper step is pinv(J) dP with dP = 0 on in-gamut rows: compare with dense lstsq."""
     expressions, scene = spheres
-    result = fit(expressions, scene, srgb, method="paper", max_iter=1)
+    result = fit(expressions, srgb, method="paper", max_iter=1)
     from solver.problem import Problem
 
-    problem = Problem.build(expressions, scene, srgb)
+    problem = Problem.build(expressions, srgb)
     x = problem.x0
     dx = srgb.project(x) - x
     G = problem.monomial_derivatives(problem.z0)
@@ -104,12 +106,12 @@ def test_the_papers_slack_bounds_change_no_bit_of_its_answer(spheres, printer, m
     from solver.report import GamutState
 
     expressions, scene = spheres
-    bounded = fit(expressions, scene, printer, method="paper", target=target, max_iter=40)
+    bounded = fit(expressions, printer, method="paper", target=target, max_iter=40)
     of = GamutState.of.__func__
     monkeypatch.setattr(GamutState, "of", classmethod(
         lambda cls, device, x, gamut=None, previous=None, exact_above=-np.inf:
         of(cls, device, x, gamut)))
-    every = fit(expressions, scene, printer, method="paper", target=target, max_iter=40)
+    every = fit(expressions, printer, method="paper", target=target, max_iter=40)
     assert bounded.iterations == every.iterations > 1
     assert np.array_equal(bounded.values, every.values)
     assert [r.max_de for r in bounded.history] == [r.max_de for r in every.history]
@@ -118,7 +120,7 @@ def test_the_papers_slack_bounds_change_no_bit_of_its_answer(spheres, printer, m
 @pytest.mark.parametrize("options", METHODS, ids=METHOD_IDS)
 def test_bounds_are_respected_exactly(spheres, printer, options):
     expressions, scene = spheres
-    result = fit(expressions, scene, printer, max_iter=20, **options)
+    result = fit(expressions, printer, max_iter=20, **options)
     for name, value in result.colors.items():
         lower, upper = scene.colors[name].bounds()
         assert np.all(value >= lower) and np.all(value <= upper), name
@@ -132,7 +134,7 @@ def test_locked_and_constant_colours_never_move(printer):
     regions = [(pixels[: n // 2], [(("Lamp", "Logo"), ramp(n // 2, 0.2, 0.9)), (("amb", "Logo"), 0.1)]),
                (pixels[n // 2:], [(("Lamp", "Wall"), ramp(n - n // 2, 0.2, 0.9))])]
     expressions, scene = build(colours, regions, 48, 36)
-    result = fit(expressions, scene, printer)
+    result = fit(expressions, printer)
     assert set(result.colors) == {"Lamp", "Wall"}
     for s, sid in enumerate(expressions.symbol_ids):
         if not scene.symbols[sid].is_variable:
@@ -155,8 +157,8 @@ def test_a_heavier_weight_moves_a_colour_less(printer, heavy, ratio):
     moves = []
     for weight in (1.0, 100.0):
         expressions, scene = case(weight)
-        result = fit(expressions, scene, printer)
-        assert result.status == "converged"
+        result = fit(expressions, printer)
+        assert result.status == FitStatus.CONVERGED
         moves.append(np.abs(result.colors[heavy] - scene.colors[heavy].value).sum())
     assert moves[1] < ratio * moves[0]
 
@@ -181,35 +183,31 @@ def test_a_dimmed_light_keeps_its_chromaticity(highlight, device_name):
     # that tie in favour of the light's hue; a Euclidean term (hue_cost=1) does not.
     scene, expressions = highlight
     device = get(device_name)
-    ours = fit(expressions, scene, device)
-    euclidean = fit(expressions, scene, device, hue_cost=1.0)
-    assert ours.status == euclidean.status == "converged"
+    ours = fit(expressions, device)
+    euclidean = fit(expressions, device, hue_cost=1.0)
+    assert ours.status == euclidean.status == FitStatus.CONVERGED
     assert np.all(ours.colors["Key"] < 0.5 * scene.colors["Key"].value)  # dimmed
     for name in ("Key", "Fill"):
         assert light_hue_drift_degrees(scene, ours, name) < 1.0
     assert light_hue_drift_degrees(scene, euclidean, "Key") > 4.0
 
 
-def test_quantize_is_applied_and_verified(spheres, srgb):
+def test_written_precision_is_applied_and_verified(spheres, srgb):
     expressions, scene = spheres
-    calls = []
-
-    def two_digits(values):
-        calls.append(values.copy())
-        return np.round(values, 2)
-
-    result = fit(expressions, scene, srgb, quantize=two_digits)
-    assert calls, "quantize was not called"
-    assert np.array_equal(result.values, np.round(calls[-1], 2))
+    precision = WrittenPrecision(digits=2)
+    result = fit(expressions, srgb, precision=precision)
+    assert np.array_equal(result.values, precision.round(result.values, expressions.symbols))
+    assert any(not np.array_equal(result.values[s], expressions.values[s])
+               for s, symbol in enumerate(expressions.symbols) if symbol.variable)
     x = srgb.to_device(expressions.evaluate_flat(result.values))
     assert result.final.max_de == pytest.approx(srgb.delta_e(x).max(), abs=1e-12)
-    assert (result.status == "converged") == (result.final.max_de <= 0.5)
+    assert (result.status == FitStatus.CONVERGED) == (result.final.max_de <= 0.5)
 
 
 def test_callback_sees_every_iteration(spheres, srgb):
     expressions, scene = spheres
     seen = []
-    result = fit(expressions, scene, srgb, callback=seen.append)
+    result = fit(expressions, srgb, callback=seen.append)
     assert [r.iteration for r in seen] == [r.iteration for r in result.history]
 
 
@@ -223,7 +221,7 @@ def test_picture_change_is_measured_only_when_read(spheres, printer, monkeypatch
     monkeypatch.setattr(PictureChange, "__call__",
                         lambda self, sampled: measured.append(1) or measure(self, sampled))
     expressions, scene = spheres
-    result = fit(expressions, scene, printer)
+    result = fit(expressions, printer)
     assert result.iterations >= 2 and not measured
     changes = [r.picture_change_mean for r in result.history]
     assert len(measured) == len(result.history) - 1  # the scene's own picture is not measured
@@ -235,8 +233,8 @@ def test_picture_change_is_measured_only_when_read(spheres, printer, monkeypatch
 def test_a_callback_sees_the_picture_change_the_history_keeps(spheres, printer):
     expressions, scene = spheres
     seen = []
-    watched = fit(expressions, scene, printer, callback=lambda r: seen.append(r.picture_change))
-    unwatched = fit(expressions, scene, printer)
+    watched = fit(expressions, printer, callback=lambda r: seen.append(r.picture_change))
+    unwatched = fit(expressions, printer)
     assert watched.iterations == unwatched.iterations >= 2
     assert [r.picture_change for r in watched.history] == [r.picture_change for r in unwatched.history]
     # the last record is measured again on every pixel after the fit
@@ -247,13 +245,13 @@ def test_results_are_deterministic_and_stable_under_tiny_perturbations(spheres, 
     from ddrlang.rewrite import written_value
 
     expressions, scene = spheres
-    first = fit(expressions, scene, printer)
-    again = fit(expressions, scene, printer)
+    first = fit(expressions, printer)
+    again = fit(expressions, printer)
     assert np.array_equal(first.values, again.values)
     perturbed = expressions.coefficients.copy()
     perturbed.data = perturbed.data * (1 + 1e-12)
-    expressions_2 = type(expressions)(**{**expressions.__dict__, "coefficients": perturbed})
-    second = fit(expressions_2, scene, printer)
+    expressions_2 = dataclasses.replace(expressions, coefficients=perturbed)
+    second = fit(expressions_2, printer)
     for name in first.colors:
         symbol = scene.colors[name]
         assert np.array_equal(written_value(symbol, first.colors[name]),
@@ -263,15 +261,15 @@ def test_results_are_deterministic_and_stable_under_tiny_perturbations(spheres, 
 def test_unknown_method_or_target_is_an_error(spheres, srgb):
     expressions, scene = spheres
     with pytest.raises(ValueError, match="unknown method"):
-        fit(expressions, scene, srgb, method="newton")
+        fit(expressions, srgb, method="newton")
     with pytest.raises(ValueError, match="unknown target"):
-        fit(expressions, scene, srgb, method="paper", target="sliding")
+        fit(expressions, srgb, method="paper", target="sliding")
 
 
 def test_stalled_message_names_pixels_and_colours(spheres, printer):
     expressions, scene = spheres
-    result = fit(expressions, scene, printer, method="paper", target="fixed", max_iter=3)
-    assert result.status == "stalled"
+    result = fit(expressions, printer, method="paper", target="fixed", max_iter=3)
+    assert result.status == FitStatus.STALLED
     assert "pixels" in result.message and "worst ΔE00" in result.message
     assert "Lamp" in result.message
 
@@ -293,20 +291,13 @@ plane  { y, 0  pigment { color Floor } finish { reflection 0.2 } }
 @pytest.mark.parametrize("device_name", ["srgb", "printer"])
 def test_a_rendered_scene_fits_and_its_rewrite_verifies(device_name):
     import ddrlang
-    from ddrlang.rewrite import written_value
     from renderer import render
 
     device = get(device_name)
     scene = ddrlang.parse(SCENE, width=64, height=48)
     expressions = render(scene)
-    columns = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
-
-    def quantize(values):
-        return np.array([written_value(s, v) if s.is_variable else v
-                         for s, v in zip(columns, values)])
-
-    result = fit(expressions, scene, device, quantize=quantize)
-    assert result.status == "converged", result.message
+    result = fit(expressions, device, precision=ddrc.pipeline.written_precision())
+    assert result.status == FitStatus.CONVERGED, result.message
     text = ddrlang.rewrite(SCENE, scene, result.colors)
     again = ddrlang.parse(text, width=64, height=48)
     pixels = device.to_device(render(again).evaluate_flat(), again.working_space)
@@ -328,9 +319,9 @@ def test_solver_benchmark_prints_its_table_and_writes_its_plot(tmp_path, monkeyp
 def test_a_start_inside_the_gamut_is_returned_as_it_is():
     expressions, scene = spheres_case(24, 18)
     device = get("srgb")
-    fitted = fit(expressions, scene, device)
-    again = fit(expressions, scene, device, start=fitted.colors)
-    assert again.status == "converged" and again.iterations == 0
+    fitted = fit(expressions, device)
+    again = fit(expressions, device, start=fitted.colors)
+    assert again.status == FitStatus.CONVERGED and again.iterations == 0
     for name, rgb in fitted.colors.items():
         assert np.array_equal(again.colors[name], rgb)
 
@@ -338,12 +329,12 @@ def test_a_start_inside_the_gamut_is_returned_as_it_is():
 def test_fitting_from_another_start_measures_change_from_the_scene():
     expressions, scene = spheres_case(24, 18)
     device = get("srgb")
-    fitted = fit(expressions, scene, device)
+    fitted = fit(expressions, device)
     name = next(iter(fitted.colors))
     original = next(symbol.value for symbol in scene.symbols if symbol.name == name)
     start = {name: (fitted.colors[name] + original) / 2}
-    restarted = fit(expressions, scene, device, start=start)
-    assert restarted.status == "converged"
+    restarted = fit(expressions, device, start=start)
+    assert restarted.status == FitStatus.CONVERGED
     assert restarted.history[0].picture_change_mean > 0.0  # the start is not the scene's picture
 
 
@@ -355,7 +346,7 @@ def test_fitting_from_another_start_measures_change_from_the_scene():
 def test_a_bad_start_is_refused_by_name(start, words):
     expressions, scene = spheres_case(24, 18)
     with pytest.raises(ValueError, match=words):
-        fit(expressions, scene, get("srgb"), start=start)
+        fit(expressions, get("srgb"), start=start)
 
 
 @pytest.mark.parametrize("size", [1.0, 7.0, 1e300, 1e-300])
@@ -363,8 +354,8 @@ def test_equal_change_weights_of_any_size_are_the_default(spheres, printer, size
     """Weights are relative: only how they differ between pixels counts."""
     expressions, scene = spheres
     equal = np.full(expressions.width * expressions.height, size)
-    weighted = fit(expressions, scene, printer, change_weights=equal)
-    assert np.array_equal(weighted.values, fit(expressions, scene, printer).values)
+    weighted = fit(expressions, printer, change_weights=equal)
+    assert np.array_equal(weighted.values, fit(expressions, printer).values)
 
 
 def test_change_weights_keep_a_weighted_region_closer_to_its_original(spheres, printer):
@@ -379,8 +370,8 @@ def test_change_weights_keep_a_weighted_region_closer_to_its_original(spheres, p
         de = delta_E_2000(lab, original)
         return de[floor].mean(), de[~floor].mean()
 
-    plain = fit(expressions, scene, printer)
-    weighted = fit(expressions, scene, printer, change_weights=np.where(floor, 100.0, 1.0))
+    plain = fit(expressions, printer)
+    weighted = fit(expressions, printer, change_weights=np.where(floor, 100.0, 1.0))
     assert plain.success and weighted.success
     (plain_floor, plain_rest), (floor_change, rest_change) = change(plain), change(weighted)
     assert floor_change < 0.8 * plain_floor and rest_change > plain_rest
@@ -394,7 +385,7 @@ def test_bad_change_weights_are_refused(spheres, srgb, bad):
     n = expressions.width * expressions.height
     with pytest.raises(ValueError, match=f"change_weights must be {n} finite non-negative "
                                          "numbers, one per pixel, not all zero"):
-        fit(expressions, scene, srgb, change_weights=bad(n))
+        fit(expressions, srgb, change_weights=bad(n))
 
 
 def picture_change(expressions, scene, device, result) -> tuple[float, float]:
@@ -412,8 +403,8 @@ def test_an_allowance_keeps_pixels_within_it_and_moves_the_picture_less(spheres,
     need not move as far as it must to fit wholly inside."""
     expressions, scene = spheres
     device = get(device_name)
-    inside = fit(expressions, scene, device)
-    allowed = fit(expressions, scene, device, allowance=0.8)
+    inside = fit(expressions, device)
+    allowed = fit(expressions, device, allowance=0.8)
     assert inside.success and allowed.success
     assert inside.final.max_de < 0.05 and 0.2 < allowed.final.max_de <= 0.45
     change_inside, change_allowed = (picture_change(expressions, scene, device, r)
@@ -425,7 +416,7 @@ def test_an_allowance_keeps_pixels_within_it_and_moves_the_picture_less(spheres,
 def test_an_allowance_outside_zero_to_stop_is_refused(spheres, srgb, allowance):
     expressions, scene = spheres
     with pytest.raises(ValueError, match="allowance must be at least 0 and below stop"):
-        fit(expressions, scene, srgb, allowance=allowance)
+        fit(expressions, srgb, allowance=allowance)
 
 
 def mean_power_of_change(expressions, scene, device, result, power):
@@ -441,7 +432,7 @@ def test_reweighted_rounds_lower_the_mean_of_the_true_change_to_their_power(sphe
     end below the one fit of the quadratic model's mean square, in gamut."""
     expressions, scene = spheres
     device = get(device_name)
-    square, least = (fit(expressions, scene, device, **options)
+    square, least = (fit(expressions, device, **options)
                      for options in ({}, {"change_power": 1.5}))
     assert least.success and least.final.max_de <= 0.5 * 0.9
     assert least.iterations > square.iterations  # the rounds iterate on
@@ -452,8 +443,8 @@ def test_reweighted_rounds_lower_the_mean_of_the_true_change_to_their_power(sphe
 
 def test_reweighted_rounds_stay_within_the_iteration_limit(spheres, srgb):
     expressions, scene = spheres
-    first = fit(expressions, scene, srgb)
-    capped = fit(expressions, scene, srgb, change_power=1.5, max_iter=first.iterations)
+    first = fit(expressions, srgb)
+    capped = fit(expressions, srgb, change_power=1.5, max_iter=first.iterations)
     assert capped.success and capped.iterations == first.iterations
 
 
@@ -462,7 +453,7 @@ def test_reweighted_rounds_stay_within_the_iteration_limit(spheres, srgb):
 def test_a_change_power_outside_one_to_two_is_refused(spheres, srgb, options):
     expressions, scene = spheres
     with pytest.raises(ValueError, match="change_power must be within"):
-        fit(expressions, scene, srgb, **options)
+        fit(expressions, srgb, **options)
 
 
 def test_a_long_fits_history_keeps_its_variables_not_its_pictures():
@@ -473,11 +464,11 @@ def test_a_long_fits_history_keeps_its_variables_not_its_pictures():
     scene = ddrlang.load(EXAMPLES / "brand.ddr", width=64, height=48)
     expressions = render(scene, 64, 48)
     printer = get("printer")
-    fit(expressions, scene, printer, method="paper", max_iter=2)  # imports, caches
+    fit(expressions, printer, method="paper", max_iter=2)  # imports, caches
     tracemalloc.start()
     try:
         before = tracemalloc.get_traced_memory()[0]
-        result = fit(expressions, scene, printer, method="paper", max_iter=200)
+        result = fit(expressions, printer, method="paper", max_iter=200)
         held = tracemalloc.get_traced_memory()[0] - before
     finally:
         tracemalloc.stop()

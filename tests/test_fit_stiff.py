@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fit_cases import build, colour, ramp
-from solver import fit
+from solver import FitStatus, fit
 from solver.devices import get
 from test_fit import finite_everywhere
 
@@ -93,22 +93,22 @@ def nothing_may_move():
 
 CASES = [
     # (builder, device, expected status)
-    (bright_and_dim_lights, "srgb", "converged"),
-    (bright_and_dim_lights, "printer", "converged"),
-    (reflectances_from_1e_6_to_1, "srgb", "converged"),
-    (reflectances_from_1e_6_to_1, "printer", "converged"),
-    (two_lights_always_together, "srgb", "converged"),
-    (two_lights_always_together, "printer", "converged"),
-    (one_pixel_among_a_million, "srgb", "converged"),
-    (pinned_at_bounds, "srgb", "converged"),
-    (pinned_at_bounds, "printer", "converged"),
-    (already_in_gamut, "srgb", "converged"),
-    (every_pixel_out, "srgb", "converged"),
-    (every_pixel_out, "printer", "converged"),
-    (only_locked_colours_reach_the_offenders, "srgb", "infeasible"),
-    (only_locked_colours_reach_the_offenders, "printer", "infeasible"),
-    (locked_offenders_beside_fixable_ones, "printer", "infeasible"),
-    (nothing_may_move, "srgb", "infeasible"),
+    (bright_and_dim_lights, "srgb", FitStatus.CONVERGED),
+    (bright_and_dim_lights, "printer", FitStatus.CONVERGED),
+    (reflectances_from_1e_6_to_1, "srgb", FitStatus.CONVERGED),
+    (reflectances_from_1e_6_to_1, "printer", FitStatus.CONVERGED),
+    (two_lights_always_together, "srgb", FitStatus.CONVERGED),
+    (two_lights_always_together, "printer", FitStatus.CONVERGED),
+    (one_pixel_among_a_million, "srgb", FitStatus.CONVERGED),
+    (pinned_at_bounds, "srgb", FitStatus.CONVERGED),
+    (pinned_at_bounds, "printer", FitStatus.CONVERGED),
+    (already_in_gamut, "srgb", FitStatus.CONVERGED),
+    (every_pixel_out, "srgb", FitStatus.CONVERGED),
+    (every_pixel_out, "printer", FitStatus.CONVERGED),
+    (only_locked_colours_reach_the_offenders, "srgb", FitStatus.INFEASIBLE),
+    (only_locked_colours_reach_the_offenders, "printer", FitStatus.INFEASIBLE),
+    (locked_offenders_beside_fixable_ones, "printer", FitStatus.INFEASIBLE),
+    (nothing_may_move, "srgb", FitStatus.INFEASIBLE),
 ]
 
 
@@ -127,7 +127,7 @@ def test_stiff_case_ends_with_its_expected_status_and_finite_numbers(case, probl
     if builder not in problems:
         problems[builder] = builder()
     expressions, scene = problems[builder]
-    result = fit(expressions, scene, get(device_name))
+    result = fit(expressions, get(device_name))
     assert result.status == expected, result.message
     assert finite_everywhere(result)
     assert result.iterations <= 15
@@ -138,20 +138,20 @@ def test_stiff_case_ends_with_its_expected_status_and_finite_numbers(case, probl
 
 def test_already_in_gamut_takes_no_iteration_and_changes_nothing():
     expressions, scene = already_in_gamut()
-    result = fit(expressions, scene, get("srgb"))
+    result = fit(expressions, get("srgb"))
     assert result.iterations == 0
     assert np.array_equal(result.values, expressions.values)
 
 
 def test_rank_deficient_lights_share_the_change_equally():
     expressions, scene = two_lights_always_together()
-    result = fit(expressions, scene, get("printer"))
+    result = fit(expressions, get("printer"))
     assert np.allclose(result.colors["Key"], result.colors["Twin"], rtol=1e-6)
 
 
 def test_infeasible_message_names_the_locked_colour_and_the_pixels():
     expressions, scene = only_locked_colours_reach_the_offenders()
-    result = fit(expressions, scene, get("srgb"))
+    result = fit(expressions, get("srgb"))
     assert "Neon (locked)" in result.message
     assert f"{HALF} out-of-gamut pixels" in result.message
     assert result.iterations <= 1
@@ -160,8 +160,8 @@ def test_infeasible_message_names_the_locked_colour_and_the_pixels():
 def test_an_infeasible_scene_still_fixes_the_pixels_the_variables_reach():
     expressions, scene = locked_offenders_beside_fixable_ones()
     device = get("srgb")
-    result = fit(expressions, scene, device)
-    assert result.status == "infeasible"
+    result = fit(expressions, device)
+    assert result.status == FitStatus.INFEASIBLE
     de = device.delta_e(device.to_device(expressions.evaluate_flat(result.values)))
     assert de[HALF:].max() <= 0.5 < de[:HALF].min()
     assert "besides them" not in result.message
@@ -170,7 +170,7 @@ def test_an_infeasible_scene_still_fixes_the_pixels_the_variables_reach():
 def test_a_colour_reaching_one_pixel_in_a_million_is_the_one_that_moves():
     expressions, scene = one_pixel_among_a_million()
     device = get("srgb")
-    result = fit(expressions, scene, device)
+    result = fit(expressions, device)
     spot = result.colors["Spot"]
     assert device.delta_e(device.to_device(spot)) <= 0.5
     assert not np.array_equal(spot, scene.colors["Spot"].value)
@@ -199,6 +199,6 @@ def test_deep_mirror_recursion_converges(device_name):
     expressions = render(scene)
     glass = list(expressions.symbol_names).index("Glass")
     assert max(m.count(glass) for m in expressions.monomials) >= 10
-    result = fit(expressions, scene, get(device_name))
-    assert result.status == "converged", result.message
+    result = fit(expressions, get(device_name))
+    assert result.status == FitStatus.CONVERGED, result.message
     assert finite_everywhere(result)

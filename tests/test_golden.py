@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from golden import DEVICES, compile_example, compile_scene, example_scenes, golden_paths, summary_json
-from ddrlang.cli import Options
+import ddrc.pipeline
+from golden import DEVICES, compile_example, example_scenes, golden_paths, summary_json
+from solver import FitStatus
 
 CASES = [(scene, device) for scene in example_scenes() for device in DEVICES]
 IDS = [f"{scene.stem}-{device}" for scene, device in CASES]
@@ -42,13 +43,13 @@ def test_summary_matches_golden(outcomes, scene, device):
 
 @pytest.mark.parametrize("scene,device", CASES, ids=IDS)
 def test_every_example_converges(outcomes, scene, device):
-    assert outcome_for(outcomes, scene, device).status == "converged"
+    assert outcome_for(outcomes, scene, device).status == FitStatus.CONVERGED
 
 
 @pytest.mark.parametrize("scene,device", CASES, ids=IDS)
 def test_compiling_the_output_again_changes_nothing(outcomes, scene, device):
     fixed = outcome_for(outcomes, scene, device).text
-    again = compile_scene(fixed, scene.name, Options(device=device))
+    again = ddrc.compile(fixed, filename=scene.name, device=device)
     assert again.text == fixed
     assert again.report["iterations"] == 0
 
@@ -66,7 +67,7 @@ def test_povray_renders_fixed_scene_in_gamut(outcomes, scene, device):
     from renderer.povray import render_povray
     from solver.devices import get
 
-    options = Options(device=device)
+    options = ddrc.pipeline.Options(device=device)
     outcome = outcome_for(outcomes, scene, device)
     image = render_povray(outcome.text, options.width, options.height).image
     working_space = outcome.report["working_space"]

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
+from solver import FitStatus
 import scipy.sparse as sp
 from scipy.optimize import minimize, nnls
 
@@ -19,7 +21,7 @@ from solver.problem import Problem
 @pytest.fixture(scope="module", params=["srgb", "printer"])
 def problem(request):
     expressions, scene = spheres_case(24, 18)
-    return Problem.build(expressions, scene, get(request.param))
+    return Problem.build(expressions, get(request.param))
 
 
 def dense_jacobian(problem, z):
@@ -186,7 +188,7 @@ def test_ddr_falls_back_to_a_penalised_step_when_the_qp_has_no_solution(monkeypa
 
     monkeypatch.setattr(ddr, "solve_qp", no_solution)
     expressions, scene = spheres_case(24, 18)
-    result = fit(expressions, scene, get("srgb"))
+    result = fit(expressions, get("srgb"))
     assert result.final.max_de < 0.5 * result.initial.max_de
     assert np.isfinite(result.values).all()
 
@@ -210,14 +212,14 @@ def test_a_trust_region_shrunk_to_nothing_ends_the_fit_with_a_status(monkeypatch
 
     monkeypatch.setattr(objective, "checked_weights", lambda weights, problem: weights)
     expressions, scene = spheres_case(24, 18)
-    result = fit(expressions, scene, get("srgb"), change_weights=np.full(24 * 18, 1e150))
-    assert result.status in {"converged", "stalled"} and np.isfinite(result.values).all()
+    result = fit(expressions, get("srgb"), change_weights=np.full(24 * 18, 1e150))
+    assert result.status in {FitStatus.CONVERGED, FitStatus.STALLED} and np.isfinite(result.values).all()
 
 
 @pytest.mark.parametrize("device_name", ["srgb", "printer"])
 def test_objective_gradient_matches_finite_differences(device_name):
     device = get(device_name)
-    problem = Problem.build(*spheres_case(24, 18), device)
+    problem = Problem.build(spheres_case(24, 18)[0], device)
     objective = Objective(problem, device)
     z = problem.z0 * np.array([0.8, 0.9, 1.05])
     _, g = objective.model(z, problem.monomial_derivatives(z))

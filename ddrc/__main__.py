@@ -1,5 +1,5 @@
 import sys
 
-from ddrlang.cli import main
+from ddrc.cli import main
 
 sys.exit(main())

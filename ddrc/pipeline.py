@@ -1,0 +1,213 @@
+"""``ddrc.compile``: scene text in, fitted scene text out, as a library function.
+
+The pipeline runs text -> Scene (``ddrlang.parse``) -> PixelExpressions
+(``renderer.render``) -> fit (``solver.fit``) -> text (``ddrlang.rewrite``).
+Each stage is imported only when it is reached, so that a bad scene is
+reported before the renderer and the solver load.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, fields
+
+from ddrlang.errors import DdrUsageError
+
+__all__ = ["compile", "CompileResult", "Options", "written_precision", "render_scene"]
+
+
+@dataclass(frozen=True)
+class Options:
+    """The settings of one compilation, checked up front by :meth:`checked`.
+
+    ``allowance`` None means the method's default: 0 (every pixel inside),
+    or ``solver.ddr.LEAST_CHANGE_ALLOWANCE`` with ``least_change``.
+    """
+
+    device: str = "srgb"
+    bpc: bool = True
+    width: int = 320
+    height: int = 240
+    aa: int = 1
+    tolerance: float = 0.5
+    method: str = "ddr"
+    target: str = "moving"
+    max_iter: int = 50
+    allowance: float | None = None
+    least_change: bool = False
+
+    def checked(self) -> "Options":
+        """These options with the allowance resolved; a DdrUsageError for a bad value.
+        The messages name the command line's flags, which are the fields' names."""
+        for name, low in (("width", 1), ("height", 1), ("aa", 1), ("max_iter", 0)):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < low:
+                raise DdrUsageError(f"{flag(name)} must be at least {low}, not {value}", "ddrc")
+        if not (isinstance(self.tolerance, (int, float)) and math.isfinite(self.tolerance)
+                and self.tolerance > 0):
+            raise DdrUsageError(f"--tolerance must be a positive number, not {self.tolerance}",
+                                "ddrc")
+        for name, given in (("least_change", self.least_change), ("allowance", self.allowance)):
+            if given and self.method != "ddr":
+                raise DdrUsageError(f"{flag(name)} is an option of --method ddr, not "
+                                    f"{self.method}", "ddrc")
+        allowance = self.allowance
+        if self.least_change or allowance:
+            from solver import ddr  # only a run that asks for them pays
+
+            if allowance is None:
+                allowance = ddr.LEAST_CHANGE_ALLOWANCE
+            if not 0.0 <= allowance < ddr.Options.stop:
+                raise DdrUsageError(f"--allowance must be at least 0 and below "
+                                    f"{ddr.Options.stop:g}, not {allowance}", "ddrc")
+        return Options(**{f.name: getattr(self, f.name) for f in fields(self)}
+                       | {"allowance": allowance or 0.0})
+
+
+def flag(name: str) -> str:
+    """The command-line flag of an option field (``max_iter`` -> ``--max-iter``)."""
+    return "--" + name.replace("_", "-")
+
+
+@dataclass
+class CompileResult:
+    """What :func:`compile` produced.
+
+    ``status`` is the fit's (a ``solver.FitStatus``); ``colors`` the fitted
+    values of the declared colours that reach the picture; ``report`` the
+    JSON-ready dict that ``ddrc --report`` writes (``ddrc.report``).
+    """
+
+    text: str
+    status: object
+    message: str
+    colors: dict
+    iterations: int
+    history: list
+    report: dict
+    scene: object  # ddrlang.Scene
+    expressions: object  # renderer PixelExpressions
+    fit: object  # solver FitResult
+    device: object
+
+    @property
+    def success(self) -> bool:
+        return self.fit.success
+
+
+class Silent:
+    """A progress sink that shows nothing (the library's default)."""
+
+    def say(self, text: str) -> None:
+        pass
+
+    def bar(self, label: str, done: int, total: int) -> None:
+        pass
+
+
+def compile(source: str, *, filename: str = "<string>", progress=None,
+            picture_change: bool = True, **options) -> CompileResult:
+    """Fit the colours of the scene ``source`` to a device; return the rewritten text.
+
+    ``options`` are :class:`Options` fields (``device``, ``width``, ``height``,
+    ``aa``, ``tolerance``, ``method``, ...).  Raises ``ddrlang.DdrError`` for
+    a bad scene or a bad option.  ``progress`` (``say(text)``, ``bar(label,
+    done, total)``) is told what happens; ``picture_change``: the report's
+    history gives each iteration's picture change (measured for it).
+
+    Examples
+    --------
+    >>> import ddrc
+    >>> source = open("examples/saturated.ddr", encoding="utf-8").read()
+    >>> result = ddrc.compile(source, device="printer", width=64, height=48)
+    >>> result.status.name, result.report["device"]
+    ('CONVERGED', 'printer')
+    >>> "#declare Blue = rgb <" in result.text
+    True
+    """
+    settings = _options(options).checked()
+    progress = progress or Silent()
+    scene, device, expressions = render_scene(source, filename, settings, progress)
+
+    import ddrlang
+    from ddrc.report import report_dict
+    from solver import fit
+    from solver.fit import METHODS, TARGETS
+
+    for name, value, known in (("method", settings.method, METHODS),
+                               ("target", settings.target, TARGETS)):
+        if value not in known:
+            raise DdrUsageError(f"unknown {name} '{value}' ({name}s: {', '.join(known)})", "ddrc")
+
+    def on_iteration(record):
+        progress.say(f"iter {record.iteration:3d}  {record.seconds:6.2f} s  max ΔE00 "
+                     f"{record.max_de:7.3f}  mean {record.mean_de:6.3f}  out "
+                     f"{100 * record.fraction_out:5.1f}%")
+
+    method_options = {"allowance": settings.allowance} if settings.allowance else {}
+    if settings.least_change:
+        from solver.ddr import LEAST_CHANGE_POWER
+
+        method_options["change_power"] = LEAST_CHANGE_POWER
+    result = fit(expressions, device, method=settings.method, target=settings.target,
+                 tolerance=settings.tolerance, max_iter=settings.max_iter,
+                 precision=written_precision(), callback=on_iteration, **method_options)
+    text = ddrlang.rewrite(source, scene, dict(result.colors))
+    report = report_dict(scene, expressions, device, settings, result, filename, picture_change)
+    return CompileResult(text=text, status=result.status, message=result.message,
+                         colors=dict(result.colors), iterations=result.iterations,
+                         history=result.history, report=report, scene=scene,
+                         expressions=expressions, fit=result, device=device)
+
+
+def _options(given: dict) -> Options:
+    known = {f.name for f in fields(Options)}
+    unknown = sorted(set(given) - known)
+    if unknown:
+        raise TypeError(f"unknown option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    return Options(**given)
+
+
+def written_precision():
+    """How ``ddrlang.rewrite`` writes numbers, as the data ``solver.fit`` verifies against."""
+    from ddrlang.rewrite import SIGNIFICANT_DIGITS, ZERO_BELOW
+    from solver.fit import WrittenPrecision
+
+    return WrittenPrecision(digits=SIGNIFICANT_DIGITS, zero_below=ZERO_BELOW)
+
+
+def render_scene(source: str, filename: str, options: Options, progress=None):
+    """(scene, device, expressions).  The scene is parsed before the device, the
+    renderer and the solver are loaded, so that a bad scene is reported at once."""
+    import ddrlang
+
+    progress = progress or Silent()
+    started = time.perf_counter()
+    scene = ddrlang.parse(source, filename=filename, width=options.width, height=options.height)
+    parse_seconds = time.perf_counter() - started
+    device = get_device(options.device, options.bpc)
+    for warning in scene.warnings:
+        progress.say(warning)
+    progress.say(f"parse     {parse_seconds:6.2f} s  {len(scene.objects)} objects, "
+                 f"{len(scene.colors)} colour variables")
+
+    from renderer import render
+
+    started = time.perf_counter()
+    expressions = render(scene, options.width, options.height, aa=options.aa,
+                         progress=lambda done, total: progress.bar("render   ", done, total))
+    progress.say(f"render    {time.perf_counter() - started:6.2f} s  "
+                 f"{options.width}x{options.height}, {len(expressions.monomials)} monomials, "
+                 f"aa {options.aa}")
+    return scene, device, expressions
+
+
+def get_device(name: str, bpc: bool = True):
+    """The device registered as ``name``; a DdrUsageError naming the known ones."""
+    from solver.devices import get, list_devices
+
+    try:
+        return get(name, bpc=bpc)
+    except KeyError:
+        names = ", ".join(known for known, _ in list_devices())
+        raise DdrUsageError(f"unknown device '{name}' (devices: {names})", "ddrc") from None
