@@ -15,7 +15,7 @@ accuracy; a picture edited per pixel (gamut projection) does not, and the
 residual says by how much no scene can reproduce it (reflections that no
 longer match their objects, highlights flattened on their own).
 
-The fit works in monomial space (architecture.md, "Solver"): with ``A`` the
+The fit works in monomial space (docs/solver.md, "The problem, in monomial space"): with ``A`` the
 pixels x monomials coefficients, ``m(v)`` the monomial values (M, 3), the
 device map ``x = M_d q + b`` and ``Y = X - b``,
 

@@ -1,5 +1,5 @@
 """The camera basis, computed as POV-Ray 3.7 does (``Parse_Camera`` in
-``source/parser/parser.cpp``; pov-reference.md).
+``source/parser/parser.cpp``; docs/povray-shading.md).
 
 Defaults: location <0,0,0>, direction <0,0,1>, right <1.33,0,0>, up y, sky y.
 ``angle`` (horizontal field of view) sets ``|direction| = 0.5 |right| / tan(angle/2)``;

@@ -446,9 +446,9 @@ def run(argv: list[str] | None) -> int:
     return EXIT_OK
 
 
-#: ddrc runs its own threads, one per CPU (docs/design.md, "Both cores"); OpenBLAS's
-#: threads on top of them wait for each other on the solver's small products (the
-#: first fit 1.5x slower on two cores, ``python -m bench.bench_first_fit``).  A user's own
+#: ddrc runs its own threads, one per CPU (docs/design.md, "Key decisions"); OpenBLAS's
+#: threads on top of them wait for each other on the solver's small products
+#: (docs/design.md, "Measured speed ratios").  A user's own
 #: setting wins; it must be made before numpy is first imported.
 BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1"}
 

@@ -61,7 +61,7 @@ class ColorSymbol:
         return self.declared and not self.locked
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Per-component (lower, upper) bounds from the roles (language.md, "Bounds")."""
+        """Per-component (lower, upper) bounds from the roles (docs/language.md, "Bounds")."""
         lower = np.zeros(3)
         upper = np.full(3, np.inf)
         if self.roles & REFLECTANCE_ROLES:
@@ -97,7 +97,7 @@ FloatOrColor = float | Color
 
 @dataclass(frozen=True)
 class Finish:
-    """A POV-Ray finish with its defaults (pov-reference.md)."""
+    """A POV-Ray finish with its defaults (docs/povray-shading.md)."""
 
     ambient: FloatOrColor = 0.1
     diffuse: float = 0.6

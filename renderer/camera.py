@@ -1,6 +1,6 @@
 """Camera rays: POV-Ray's perspective camera, pixel centres and regular supersampling.
 
-pov-reference.md ("Rendering a scene headless"): with ``-A`` POV-Ray traces one
+docs/povray-shading.md ("Rendering headless"): with ``-A`` POV-Ray traces one
 ray through each pixel centre, ``x0 = (i+0.5)/W - 0.5``, ``y0 = 0.5 - (j+0.5)/H``,
 direction ``normalize(D + x0*Right + y0*Up)`` from the camera location.  ``aa=N``
 replaces the centre by an ``N x N`` regular grid of sub-pixel centres,
@@ -29,7 +29,8 @@ def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int =
     x0 = (np.arange(width)[:, None] + centres) / width - 0.5  # (column, sample column)
     y0 = 0.5 - (np.arange(rows.start, rows.stop)[:, None] + centres) / height  # (row, sample row)
     # column-major (renderer/vectors.py), one coordinate at a time over the axes
-    # row, column, sample row, sample column: 3.7x faster than a broadcast over xyz
+    # row, column, sample row, sample column, which beats a broadcast over xyz
+    # (docs/design.md, "Measured speed ratios")
     direction = np.empty((len(rows) * width * aa * aa, 3), order="F")
     for k in range(3):
         coordinate = direction[:, k].reshape(len(rows), width, aa, aa)  # a view: contiguous

@@ -1,7 +1,7 @@
 """PixelExpressions: every pixel of a rendering as a polynomial in the scene's colours.
 
 Each pixel channel is ``P[p, c] = sum_k A[p, k] * prod_{s in m_k} v[s, c]``
-(architecture.md, "PixelExpressions"): ``monomials`` are the distinct products
+(docs/renderer.md, "PixelExpressions"): ``monomials`` are the distinct products
 ``m_k`` (tuples of symbol columns, with repetition), ``A`` (``coefficients``) a
 sparse ``pixels x monomials`` matrix of scalars from geometry and finish.  One
 ``A`` serves all three channels because constant colours are symbols too.

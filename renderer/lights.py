@@ -1,7 +1,7 @@
 """Point lights: direction, distance attenuation (fade) and shadow rays.
 
 POV-Ray 3.7, ``source/backend/render/trace.cpp`` (ComputeOneWhiteLightRay,
-Attenuate_Light, TracePointLightShadowRay) and pov-reference.md:
+Attenuate_Light, TracePointLightShadowRay) and docs/povray-shading.md:
 
 - ``L = (Lp - P)/d`` with ``d = |Lp - P|``;
 - fade: ``2 / (1 + (d/fade_distance)^fade_power)`` when ``fade_power > 0`` and

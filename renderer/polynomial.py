@@ -5,7 +5,7 @@ term is a product of colours (pigment x light, path reflection colours x ...).
 Expanded, a product is a polynomial: a dict from a *monomial* (a sorted tuple of
 scene symbol ids, with repetition) to a scalar coefficient.  The same
 polynomial serves all three channels because channels never mix
-(architecture.md, "PixelExpressions").  These polynomials are tiny (a handful of
+(docs/renderer.md, "PixelExpressions").  These polynomials are tiny (a handful of
 monomials), so plain dicts are the right tool; the per-ray scalars live in numpy
 arrays beside them (see ``renderer.render``).
 """

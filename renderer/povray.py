@@ -1,6 +1,6 @@
 """Render a scene with the real POV-Ray 3.7 to linear, unclamped float pixels.
 
-POV-Ray is the reference renderer (pov-reference.md): ``+FE`` writes a half
+POV-Ray is the reference renderer (docs/povray-shading.md): ``+FE`` writes a half
 float OpenEXR, ``-A`` traces one ray through each pixel centre, a clean
 working folder and an empty ``povray.conf`` keep user settings out.
 """

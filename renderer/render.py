@@ -48,8 +48,8 @@ from renderer.vectors import dot, normalize, take_rows
 #: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
 MIN_ISECT_DEPTH = 1e-4
 #: Rays per batch: bounds the tracer's working memory whatever the image size or aa.
-#: Batches this small stay in the CPU caches: 640x480 traces 1.2-1.35x faster
-#: than with 1 << 17 (docs/renderer.md, "Tiles and threads").
+#: Batches this small stay in the CPU caches, so they trace faster than larger ones
+#: (docs/renderer.md, "Speed").
 DEFAULT_BATCH_RAYS = 1 << 15
 
 
@@ -63,8 +63,8 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     if given, is filled with counts of the rays traced (``camera_rays``,
     ``reflection_rays``, ``shadow_rays``) and of highlight evaluations.
     ``workers`` threads trace the tiles (default: one per CPU this process may
-    use); numpy releases the GIL in its array loops, so two threads trace
-    1.3x faster than one on two cores.  The result is bitwise the same for
+    use); numpy releases the GIL in its array loops, so threads trace tiles
+    side by side (docs/renderer.md, "Speed").  The result is bitwise the same for
     any number (every tile is traced from a fresh path table, in its own
     tracer, and the tiles are stacked in order).
     """
@@ -224,7 +224,7 @@ class Tracer:
         best = np.full(n, np.inf)
         obj = np.full(n, -1, dtype=np.int64)
         part = np.zeros(n, dtype=np.int8)
-        # (masked assignments are 2-3x slower than where/putmask/copyto here)
+        # (masked assignments lose to where/putmask/copyto here: docs/design.md)
         for k, shape in enumerate(self.shapes):
             t, p = shape.intersect(origin, direction, MIN_ISECT_DEPTH, through)
             closer = t < best

@@ -1,6 +1,6 @@
 """POV-Ray 3.7's finish terms, split into scalars and colour polynomials.
 
-pov-reference.md ("Shading") and ``source/backend/render/trace.cpp``
+docs/povray-shading.md ("Shading") and ``source/backend/render/trace.cpp``
 (ComputeLightedTexture, ComputeDiffuseColour, ComputePhongColour,
 ComputeSpecularColour, ComputeReflectivity).  With ``C`` the pigment, ``I`` a
 light colour, ``AL`` the ambient light (Level 1 has no filter/transmit, so the
@@ -98,7 +98,7 @@ def diffuse_factor(cos_incidence: np.ndarray, diffuse: np.ndarray, brilliance: n
                    ) -> np.ndarray:
     """``diffuse * (N.L)^brilliance`` (ComputeDiffuseColour)."""
     other = brilliance != 1.0
-    if not other.any():  # the default brilliance: no power to take (6% of a render)
+    if not other.any():  # the default brilliance: no power to take (docs/design.md)
         return diffuse * cos_incidence
     return diffuse * np.where(other, cos_incidence ** brilliance, cos_incidence)
 

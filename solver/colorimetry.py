@@ -133,8 +133,8 @@ def XYZ_to_Lab(XYZ, white_XYZ):
     """CIELAB (CIE 15:2004) of ``XYZ`` (..., 3) relative to the reference white ``white_XYZ``.
 
     Written out rather than ``colour.XYZ_to_Lab`` (the same formula, which
-    tests check to 1e-11), because every gamut error takes two of these:
-    this is 1.4x faster on 92 000 colours.
+    tests check to 1e-11), because every gamut error takes two of these
+    (docs/design.md, "Measured speed ratios").
     """
     ratio = np.asarray(XYZ, dtype=np.float64) / np.asarray(white_XYZ, dtype=np.float64)
     f = np.where(ratio > _LAB_EPSILON, np.cbrt(ratio), (_LAB_KAPPA * ratio + 16) / 116)
@@ -181,8 +181,8 @@ def delta_E_2000(Lab_1, Lab_2):
     ``colour.difference.delta_E_CIE2000`` (tests check the two agree to 1e-10)
     because the solver computes it for every out-of-gamut pixel: in radians,
     the hue weighting T from one cosine and one sine of the mean hue (angle
-    sum formulas instead of four cosines), no ``np.select``: 2x faster on
-    92 000 pairs.  The formula jumps where two hues differ by exactly 180
+    sum formulas instead of four cosines), no ``np.select`` (docs/design.md,
+    "Measured speed ratios").  The formula jumps where two hues differ by exactly 180
     degrees; there the last bit of the hue angles decides the side, so the
     two implementations may take different sides.
 

@@ -57,7 +57,7 @@ class Halfspaces:
             return np.maximum(np.maximum(np.maximum(r, g), b) - 1.0,
                               -np.minimum(np.minimum(r, g), b))
         # facets x pixels, reduced across rows: numpy's maximum over 60 long rows
-        # is 1.8x faster than over 2048 rows of 60 (measured on FOGRA39's hull)
+        # beats the maximum over 2048 rows of 60 (docs/design.md, "Measured speed ratios")
         out = np.empty(len(x))
         offsets = self.offsets[:, None]
         for start in range(0, len(x), CHUNK):
@@ -126,8 +126,8 @@ def pixel_rows(problem, G: np.ndarray, normals: np.ndarray, pixels: np.ndarray,
 
 #: Rows (3V + 1) up to which ``solve_qp`` uses ``nnls_wide``: its fresh least-squares
 #: solves grow with the square of the positive set, scipy's updated factorisation
-#: does not (measured on bench.scaling's generated scene at 320x240: as fast at
-#: 151 rows, 1.5x slower at 301 and 1.6x at 601).
+#: does not (measured on bench.scaling's generated scene: docs/design.md,
+#: "Measured speed ratios").
 WIDE_NNLS_ROWS = 100
 
 
@@ -139,8 +139,8 @@ def nnls_wide(A: np.ndarray, b: np.ndarray, maxiter: int) -> tuple[np.ndarray, b
     positive: each step is one product ``A^T r`` over all m columns and a
     least-squares solve over at most k of them.  The least-distance programs
     of ``solve_qp`` have k = 3V + 1 rows and thousands of columns, where this
-    is 5-10x faster than ``scipy.optimize.nnls`` (which factors all m
-    columns) while k is small (``WIDE_NNLS_ROWS``); tests check the two
+    beats ``scipy.optimize.nnls`` (which factors all m columns) while k is
+    small (``WIDE_NNLS_ROWS``); tests check the two
     agree.  Returns ``(x, finished)``: ``finished`` is False when ``maxiter``
     outer steps did not reach the optimum (``x`` is then the last, feasible,
     iterate).

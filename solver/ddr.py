@@ -4,7 +4,7 @@ The paper's iteration (solver/paper.py) asks in-gamut pixels to stay still
 and out-of-gamut pixels to land on their projections, in a linear device
 space; it converges slowly or stalls.  Pushing only the offending pixels
 converges fast but moves the picture five times more than needed
-(architecture.md, "Solver").  This method states the goal directly:
+(docs/design.md, "Key decisions").  This method states the goal directly:
 
     minimise    phi(v) = 1/2 mean_p ΔE00(x_p, x0_p)^2 + colour term   (solver.objective)
     subject to  x_p(v) in the gamut for every pixel p,  v within its bounds,
@@ -252,7 +252,7 @@ class TrueChange:
         de = in_chunks(lambda x, lab0: delta_E_2000(self.device.to_lab(x), lab0), x, self.lab0)
         value = float(de ** self.power @ self.counts) / self.pixels
         moved = x - self.x0
-        # two products: einsum's three-operand form is 1.7x slower on 300,000 pixels
+        # two products: einsum's three-operand form is slower (docs/design.md)
         q = np.einsum("nj,nj->n", np.einsum("ni,nij->nj", moved, self.metric), moved)
         ratio = np.divide(de * de, q, out=np.ones_like(q), where=q > 1e-300)
         weights = ratio * np.maximum(de, self.floor) ** (self.power - 2.0)

@@ -119,7 +119,7 @@ class Device:
         moved = np.any(target != x, axis=-1)
         result = np.zeros(x.shape[:-1])
         if moved.any():
-            # np.compress: a boolean mask on (n, 3) rows is 7x slower (renderer/vectors.py)
+            # np.compress: a boolean mask on (n, 3) rows is slower (renderer/vectors.py)
             flat = moved.ravel()
             colours, projections = (np.compress(flat, a.reshape(-1, 3), axis=0) for a in (x, target))
             result[moved] = colorimetry.delta_E_2000(

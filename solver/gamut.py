@@ -33,7 +33,7 @@ import numpy as np
 
 #: Points per chunk: the CHUNK x facets temporaries stay in cache, and the small
 #: products stay below OpenBLAS's threading threshold (threads spinning on a
-#: busy 2-core machine made 8192-point chunks 5x slower).
+#: busy 2-core machine made 8192-point chunks much slower: docs/design.md).
 CHUNK = 1024
 
 #: Absolute slack under which a point counts as inside in ``project`` (such
@@ -60,8 +60,8 @@ def as_points(points, what="points"):
 
 def add_offset(x, offset):
     """``x += offset`` for points ``x`` (..., 3) and one ``offset`` (3,), a channel at a
-    time: numpy broadcasts ``(n, 3) + (3,)`` three values per inner loop, 2.5-7x slower
-    on the 307 200 pixels of a 640x480 picture.  Returns ``x``."""
+    time: numpy broadcasts ``(n, 3) + (3,)`` three values per inner loop, which is
+    slower (docs/design.md, "Measured speed ratios").  Returns ``x``."""
     for c in range(3):
         if offset[c]:
             x[..., c] += offset[c]
@@ -246,7 +246,7 @@ class ConvexPolytope:
             chunk = _homogeneous(flat[start:start + CHUNK])
             facet, worst = self._most_violated(chunk)
             outside = np.flatnonzero(worst > INSIDE_SLACK)
-            if outside.size:  # np.take: fancy indexing is 6x slower on rows (renderer/vectors.py)
+            if outside.size:  # np.take: fancy indexing is slower on rows (renderer/vectors.py)
                 result[start + outside] = self._project_outside(
                     np.take(chunk, outside, axis=0), facet[outside], worst[outside])
         return result.reshape(x.shape)

@@ -1,7 +1,7 @@
 """Weighted Gram matrices ``A^T diag(q) A`` of the pixel coefficient matrix, fast.
 
-The solver's normal matrices live in monomial space (architecture.md,
-"Solver"): for pixel weights ``q`` it needs ``K = A^T diag(q) A``, a small
+The solver's normal matrices live in monomial space (docs/solver.md,
+"The problem, in monomial space"): for pixel weights ``q`` it needs ``K = A^T diag(q) A``, a small
 ``monomials x monomials`` matrix, and never a dense ``pixels x variables``
 one.  A sparse-sparse product computes ``K`` but spends most of its time on
 index bookkeeping (0.2 s for 640x480 pixels with ten monomials each).

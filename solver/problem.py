@@ -6,8 +6,8 @@ mono_k(v)[c]`` (renderer/expressions.py).  The unknowns are the components of
 the columns whose scene symbol is a variable (declared and unlocked,
 docs/solver.md); constants and locked colours are fixed.
 
-Everything the methods need is computed in *monomial space* (architecture.md,
-"Solver"): with ``G_c = d mono / d v[:, c]`` (monomials x variables, channel
+Everything the methods need is computed in *monomial space* (docs/solver.md,
+"The problem, in monomial space"): with ``G_c = d mono / d v[:, c]`` (monomials x variables, channel
 c), the Jacobian of device pixels is ``dx_p / dv[i, c] = M[:, c] (A G_c)[p, i]``,
 so
 

@@ -1,12 +1,12 @@
 """How far a picture is from a gamut, how far it moved, and who is responsible.
 
 The gamut error of a pixel is ``device.delta_e``: CIEDE2000 between the pixel
-and its Euclidean projection onto the gamut (architecture.md, "Devices").
+and its Euclidean projection onto the gamut (docs/devices.md).
 ``GamutState`` computes it for a whole picture while projecting only the
 pixels that are outside (``device.contains`` is a cheap linear test), so an
 iteration pays the projection for the few pixels that need it.  Rows of
-(n, 3) arrays are gathered with ``np.take``: numpy's fancy indexing is 6x
-slower on them and holds the GIL (renderer/vectors.py).
+(n, 3) arrays are gathered with ``np.take``: numpy's fancy indexing is slower
+on them and holds the GIL (renderer/vectors.py).
 """
 from __future__ import annotations
 

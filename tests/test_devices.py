@@ -1,5 +1,5 @@
 """solver.devices: the device interface (docs/devices.md) and known
-facts of the data (architecture.md, "Devices")."""
+facts of the data (docs/devices.md, "Measured facts")."""
 import subprocess
 import sys
 
@@ -184,7 +184,7 @@ def test_printer_soft_proof_is_bradford_d50_to_srgb(printer):
 # -- the printer: the data and its known facts ------------------------------------
 
 def test_printer_hull_counts(printer):
-    """architecture.md: 32 vertices and 60 (triangular) facets; hence 90 edges."""
+    """docs/devices.md: 32 vertices and 60 (triangular) facets; hence 90 edges."""
     polytope = printer.polytope
     assert (len(polytope.vertices), len(polytope.normals), len(polytope.edges)) == (32, 60, 90)
     assert polytope.triangles == 60
@@ -212,7 +212,7 @@ def test_every_patch_is_in_the_printer_gamut(printer):
 
 def test_black_point_is_the_darkest_neutral_in_gamut(printer):
     t = printer.black_point
-    assert t == pytest.approx(0.0165, abs=5e-4)  # architecture.md
+    assert t == pytest.approx(0.0165, abs=5e-4)  # docs/devices.md
     assert printer.to_lab(t * printer.white)[0] == pytest.approx(13.6, abs=0.05)
     assert printer.contains(t * printer.white)
     assert not printer.contains((t - 1e-6) * printer.white)
@@ -224,7 +224,7 @@ def test_full_cyan_of_the_printer_is_outside_srgb(printer):
 
 
 def test_eleven_patches_are_outside_srgb(printer):
-    """architecture.md: 11 patches (cyan, yellow, greens) lie outside sRGB."""
+    """docs/devices.md: 11 patches (cyan, yellow, greens) lie outside sRGB."""
     outside = ~devices.get("srgb").contains(printer.to_display_srgb(printer.patches_XYZ))
     assert outside.sum() == 11
     assert (printer.patches_cmyk[outside][:, [0, 2]].max(axis=1) > 0).all()  # all with C or Y

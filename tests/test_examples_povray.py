@@ -31,7 +31,7 @@ def test_there_are_example_scenes():
 
 
 def projected_pixel(scene, point):
-    """Pixel (column, row) of a world point through the camera (pov-reference.md)."""
+    """Pixel (column, row) of a world point through the camera (docs/povray-shading.md)."""
     cam = scene.camera
     a, b, c = np.linalg.solve(np.stack([cam.direction, cam.right, cam.up], axis=1),
                               np.asarray(point) - cam.location)

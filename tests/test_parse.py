@@ -1,4 +1,4 @@
-"""ddrlang.parse: every Level 1 construct and POV-Ray default (language.md, pov-reference.md)."""
+"""ddrlang.parse: every Level 1 construct and POV-Ray default (docs/language.md, docs/povray-shading.md)."""
 from __future__ import annotations
 
 import math
@@ -12,7 +12,7 @@ from colour_cases import COLOUR_EXPRESSIONS, COLOUR_HEADER
 from ddrlang.errors import DdrSyntaxError
 from ddrlang.scene import Box, Color, Cylinder, Finish, Plane, Sphere, Texture, Triangle
 
-#: The Level 1 example of language.md, verbatim.
+#: The whole-scene example of docs/language.md (with one comment more).
 LEVEL1 = (Path(__file__).resolve().parent / "data" / "level1.ddr").read_text()
 
 

@@ -1,5 +1,5 @@
 """Property tests across the stages: rewrite round trips and the polynomial structure of
-pixels (architecture.md, "Tests and benchmarks")."""
+pixels (docs/design.md, "Key decisions")."""
 from __future__ import annotations
 
 from pathlib import Path

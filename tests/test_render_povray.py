@@ -1,4 +1,4 @@
-"""The symbolic renderer agrees with POV-Ray 3.7 (pov-reference.md).
+"""The symbolic renderer agrees with POV-Ray 3.7 (docs/povray-shading.md).
 
 Every example scene, every feature scene in tests/scenes and the benchmark
 scene are rendered by ``povray +FE -A`` (linear half-float EXR) and by
