@@ -160,12 +160,10 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
     def clip_colours():
         Md, b = device.affine(ws)
         values = np.array(expressions.values, copy=True)
-        for s, sid in enumerate(expressions.symbol_ids):
-            symbol = scene.symbols[int(sid)]
-            if symbol.is_variable:
+        for s, symbol in enumerate(expressions.symbols):
+            if symbol.variable:
                 inside = device.project(device.to_device(values[s][None, :], ws))[0]
-                low, high = symbol.bounds()
-                values[s] = np.clip(np.linalg.solve(Md, inside - b), low, high)
+                values[s] = np.clip(np.linalg.solve(Md, inside - b), symbol.lower, symbol.upper)
         return picture_at(precision.round(values, expressions.symbols))
 
     single_shot("clip colours", clip_colours)
@@ -223,7 +221,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
             for o in ddrcs:
                 o.seconds, o.runs = float(np.median(beside[o.method])), beside[o.method]
             outcomes.append(Outcome(FD, r.status, float(np.median(fd_runs)), fd_runs,
-                                    picture_at(column_values(scene, expressions, r.colors)),
+                                    picture_at(column_values(expressions, r.colors)),
                                     [(h.seconds, h.max_de) for h in r.history], iterations=r.iterations,
                                     colors=dict(r.colors),
                                     note=f"{r.renders} povray frames in {r.povray_calls} calls"
@@ -232,7 +230,7 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
             outcomes.append(Outcome(FD, f"not measured: {type(err).__name__}: {err}".splitlines()[0],
                                     float("nan"), [], None))
 
-    integrity = SceneFit(expressions, scene, device)
+    integrity = SceneFit(expressions, device)
     rows = []
     for o in outcomes:
         row = {"scene": path.stem, "device": device_name, "method": o.method, "status": o.status,

@@ -182,11 +182,11 @@ def picture_change(device, original: np.ndarray, result: np.ndarray) -> dict:
 
 # --- ddrc's pipeline -------------------------------------------------------------
 
-def column_values(scene, expressions, colors: dict) -> np.ndarray:
+def column_values(expressions, colors: dict) -> np.ndarray:
     """Column values of ``expressions`` with the declared colours in ``colors`` replaced."""
     values = np.array(expressions.values, dtype=np.float64, copy=True)
-    for s, sid in enumerate(expressions.symbol_ids):
-        name = scene.symbols[int(sid)].name
+    for s, symbol in enumerate(expressions.symbols):
+        name = symbol.name
         if name in colors:
             values[s] = colors[name]
     return values

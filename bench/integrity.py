@@ -51,17 +51,17 @@ class SceneFit:
     one sparse product ``A^T Y`` plus the small bounded minimisation.
     """
 
-    def __init__(self, expressions, scene, device):
+    def __init__(self, expressions, device):
         self.expressions, self.device = expressions, device
-        self.Md, self.b = device.affine(scene.working_space)
+        self.Md, self.b = device.affine(expressions.working_space)
         self.A = expressions.coefficients.tocsr()
         self.G = (self.A.T @ self.A).tocsr()
         self.K = self.Md.T @ self.Md
-        columns = [scene.symbols[int(sid)] for sid in expressions.symbol_ids]
-        self.free = np.array([s.declared for s in columns], dtype=bool)
+        columns = expressions.symbols
+        self.free = np.array([s.name is not None for s in columns], dtype=bool)
         self.start = np.array(expressions.values, dtype=np.float64, copy=True)
-        lower = np.array([s.bounds()[0] for s in columns]).reshape(-1, 3)[self.free].ravel()
-        upper = np.array([s.bounds()[1] for s in columns]).reshape(-1, 3)[self.free].ravel()
+        lower = np.array([s.lower for s in columns]).reshape(-1, 3)[self.free].ravel()
+        upper = np.array([s.upper for s in columns]).reshape(-1, 3)[self.free].ravel()
         self.bounds = [(lo, None if np.isinf(up) else up) for lo, up in zip(lower, upper)]
 
     def _unpack(self, z):

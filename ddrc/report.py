@@ -16,7 +16,7 @@ def report_dict(scene, expressions, device, options, result, filename: str,
                 picture_change: bool = True) -> dict:
     """The JSON report: everything but timings is deterministic.  ``picture_change``:
     whether the history gives each iteration's picture change."""
-    reaching = {scene.symbols[int(sid)].name for sid in expressions.symbol_ids}
+    reaching = {symbol.name for symbol in expressions.symbols}
     colors = {}
     for name, symbol in sorted(scene.colors.items()):
         if name not in result.colors:

@@ -136,8 +136,8 @@ def test_locked_and_constant_colours_never_move(printer):
     expressions, scene = build(colours, regions, 48, 36)
     result = fit(expressions, printer)
     assert set(result.colors) == {"Lamp", "Wall"}
-    for s, sid in enumerate(expressions.symbol_ids):
-        if not scene.symbols[sid].is_variable:
+    for s, symbol in enumerate(expressions.symbols):
+        if not symbol.variable:
             assert np.array_equal(result.values[s], expressions.values[s])
 
 
