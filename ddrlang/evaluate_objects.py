@@ -19,14 +19,14 @@ from ddrlang import transforms
 from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import number_text
 from ddrlang.evaluate_textures import DEFAULT_TEXTURE, TextureEvaluator
-from ddrlang.scene import Box, Cylinder, Object, Plane, Span, Sphere, Texture, Triangle
+from ddrlang.scene import Object, ShapeSpec, Span, Texture
 
 
 @dataclass(frozen=True)
 class Primitive:
     """An object being built: shape in object space, transform, own texture (or None)."""
 
-    shape: object
+    shape: ShapeSpec
     transform: np.ndarray
     texture: Texture | None
     span: Span
@@ -69,7 +69,8 @@ class ObjectEvaluator(TextureEvaluator):
         if radius <= 0.0:
             raise self.error(DdrValueError, f"the sphere's radius must be positive, not "
                              f"{number_text(radius)}", c[1])
-        return self.primitive(node, Sphere(np.array(center), radius), 2)
+        return self.primitive(node, ShapeSpec("sphere", {"center": np.array(center),
+                                                         "radius": radius}), 2)
 
     def plane(self, node: Tree):
         c = node.children[1:]
@@ -77,12 +78,14 @@ class ObjectEvaluator(TextureEvaluator):
         length = float(np.linalg.norm(normal))
         if length == 0.0:
             raise self.error(DdrValueError, "the plane's normal is the zero vector", c[0])
-        return self.primitive(node, Plane(normal / length, self.float_of(c[1])), 2)
+        return self.primitive(node, ShapeSpec("plane", {"normal": normal / length,
+                                                        "distance": self.float_of(c[1])}), 2)
 
     def box(self, node: Tree):
         c = node.children[1:]
         a, b = np.array(self.vector_of(c[0])), np.array(self.vector_of(c[1]))
-        return self.primitive(node, Box(np.minimum(a, b), np.maximum(a, b)), 2)
+        return self.primitive(node, ShapeSpec("box", {"corner1": np.minimum(a, b),
+                                                      "corner2": np.maximum(a, b)}), 2)
 
     def cylinder(self, node: Tree):
         c = node.children[1:]
@@ -94,7 +97,10 @@ class ObjectEvaluator(TextureEvaluator):
         if radius <= 0.0:
             raise self.error(DdrValueError, f"the cylinder's radius must be positive, not "
                              f"{number_text(radius)}", c[2])
-        return self.primitive(node, Cylinder(base, cap, radius), 3)
+        # ``open`` is a parameter from the start: the ``open`` modifier accepts
+        # the shapes that have one
+        shape = ShapeSpec("cylinder", {"base": base, "cap": cap, "radius": radius, "open": False})
+        return self.primitive(node, shape, 3)
 
     def triangle(self, node: Tree):
         c = node.children[1:]
@@ -102,7 +108,7 @@ class ObjectEvaluator(TextureEvaluator):
         if not np.any(np.cross(b - a, d - a)):
             raise self.error(DdrValueError, "the triangle is degenerate (its corners are on "
                              "one line)", node)
-        return self.primitive(node, Triangle(a, b, d), 3)
+        return self.primitive(node, ShapeSpec("triangle", {"a": a, "b": b, "c": d}), 3)
 
     def union(self, node: Tree):
         children = []
@@ -130,9 +136,10 @@ class ObjectEvaluator(TextureEvaluator):
             if kind == "transform":
                 obj = _transformed(obj, self.transform(mod))
             elif kind == "open":
-                if not (isinstance(obj, Primitive) and isinstance(obj.shape, Cylinder)):
+                if not (isinstance(obj, Primitive) and "open" in obj.shape.params):
                     raise self.error(DdrValueError, "'open' applies only to a cylinder", mod)
-                obj = replace(obj, shape=replace(obj.shape, open=True))
+                params = {**obj.shape.params, "open": True}
+                obj = replace(obj, shape=replace(obj.shape, params=params))
             else:
                 texture = obj.texture or DEFAULT_TEXTURE
                 if kind == "pigment":

@@ -9,6 +9,7 @@ scene's symbol table, so that every pixel stays a polynomial in the symbols.
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -119,40 +120,26 @@ class Texture:
     finish: Finish = Finish()
 
 
-@dataclass(frozen=True)
-class Sphere:
-    center: np.ndarray
-    radius: float
+#: A shape parameter: a float, a ``(3,)`` vector or a flag (a cylinder's ``open``).
+ShapeParam = float | bool | np.ndarray
 
 
 @dataclass(frozen=True)
-class Plane:
-    normal: np.ndarray  # unit length
-    distance: float  # the surface is normal . p = distance
+class ShapeSpec:
+    """A primitive's shape in object space: its keyword and its parameters.
 
+    ``kind`` is the shape's keyword (``"sphere"``), ``params`` its arguments by
+    name (``{"center": <(3,) array>, "radius": 1.2}``), evaluated and checked by
+    the evaluator's entry for that shape; the renderer's class registered under
+    ``kind`` reads them.  One generic type, so that a new shape changes
+    nothing here (docs/design.md, "Adding a shape").
+    """
 
-@dataclass(frozen=True)
-class Box:
-    corner1: np.ndarray  # componentwise minimum
-    corner2: np.ndarray  # componentwise maximum
+    kind: str
+    params: Mapping[str, ShapeParam]
 
-
-@dataclass(frozen=True)
-class Cylinder:
-    base: np.ndarray
-    cap: np.ndarray
-    radius: float
-    open: bool = False
-
-
-@dataclass(frozen=True)
-class Triangle:
-    a: np.ndarray
-    b: np.ndarray
-    c: np.ndarray
-
-
-Shape = Sphere | Plane | Box | Cylinder | Triangle
+    def __getitem__(self, name: str) -> ShapeParam:
+        return self.params[name]
 
 
 @dataclass
@@ -161,7 +148,7 @@ class Object:
     object-to-world ``transform`` (4x4, column vectors: ``p_world = T @ [p, 1]``)
     and its texture (inherited from enclosing unions where it had none)."""
 
-    shape: Shape
+    shape: ShapeSpec
     transform: np.ndarray
     texture: Texture
     span: Span | None = None

@@ -60,7 +60,7 @@ def test_object_lands_on_the_pixel_povray_draws_it(placement, camera):
     width, height = 160, 120
     scene = ddrlang.parse(text, width=width, height=height)
     obj, = scene.objects
-    center = (obj.transform @ np.append(obj.shape.center, 1.0))[:3]
+    center = (obj.transform @ np.append(obj.shape["center"], 1.0))[:3]
     expected = projected_pixel(scene, center)
     assert 2 < expected[0] < width - 3 and 2 < expected[1] < height - 3, "not in the picture"
     image = render_povray(text, width, height).image[..., 0]
@@ -111,7 +111,7 @@ def test_colour_expressions_mean_what_povray_reads():
     scene = ddrlang.parse(text, width=width, height=height)
     image = render_povray(text, width, height).image
     for obj, (pigment, expected) in zip(scene.objects, COLOUR_EXPRESSIONS):
-        col, row = (int(round(v)) for v in projected_pixel(scene, obj.shape.center))
+        col, row = (int(round(v)) for v in projected_pixel(scene, obj.shape["center"]))
         ours = obj.texture.pigment.value(scene.symbols)
         np.testing.assert_allclose(ours, expected, atol=1e-15, err_msg=pigment)
         np.testing.assert_allclose(image[row, col], ours, atol=2e-3, err_msg=pigment)

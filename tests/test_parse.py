@@ -10,7 +10,7 @@ import pytest
 import ddrlang
 from colour_cases import COLOUR_EXPRESSIONS, COLOUR_HEADER
 from ddrlang.errors import DdrSyntaxError
-from ddrlang.scene import Box, Color, Cylinder, Finish, Plane, Sphere, Texture, Triangle
+from ddrlang.scene import Color, Finish, Texture
 
 #: The Level 1 example of language.md, verbatim.
 LEVEL1 = (Path(__file__).resolve().parent / "data" / "level1.ddr").read_text()
@@ -70,11 +70,11 @@ def test_level1_literal_spans_are_the_rgb_text(level1):
 
 
 def test_level1_objects(level1):
-    kinds = [type(o.shape) for o in level1.objects]
-    assert kinds == [Sphere, Box, Cylinder, Plane, Triangle, Sphere]
+    kinds = [o.shape.kind for o in level1.objects]
+    assert kinds == ["sphere", "box", "cylinder", "plane", "triangle", "sphere"]
     sphere = level1.objects[0]
-    assert sphere.shape.radius == 1.2
-    np.testing.assert_array_equal(sphere.shape.center, [0, 1.2, 0])
+    assert sphere.shape["radius"] == 1.2
+    np.testing.assert_array_equal(sphere.shape["center"], [0, 1.2, 0])
     assert sphere.texture.finish == Finish(phong=0.9, phong_size=60.0, reflection=0.25)
 
 
@@ -311,7 +311,7 @@ def test_colour_in_two_roles():
 ])
 def test_float_expressions(expression, expected):
     obj = one(f"#declare R = 1.2;\nsphere {{ 0, {expression} }}")
-    assert obj.shape.radius == pytest.approx(expected, rel=1e-15)
+    assert obj.shape["radius"] == pytest.approx(expected, rel=1e-15)
 
 
 @pytest.mark.parametrize("expression,expected", [
@@ -323,31 +323,32 @@ def test_float_expressions(expression, expected):
 ])
 def test_vector_expressions(expression, expected):
     obj = one(f"#declare R = 1.2;\nsphere {{ {expression}, 1 }}")
-    np.testing.assert_allclose(obj.shape.center, expected, rtol=1e-15)
+    np.testing.assert_allclose(obj.shape["center"], expected, rtol=1e-15)
 
 
 # ---- shapes ----------------------------------------------------------------------------------
 def test_plane_normal_is_normalised():
     plane = one("plane { <0, 2, 0>, 3 }").shape
-    np.testing.assert_array_equal(plane.normal, [0, 1, 0])
-    assert plane.distance == 3.0
+    np.testing.assert_array_equal(plane["normal"], [0, 1, 0])
+    assert plane["distance"] == 3.0
 
 
 def test_box_corners_are_sorted():
     box = one("box { <1, -1, 3>, <-1, 2, 0> }").shape
-    np.testing.assert_array_equal(box.corner1, [-1, -1, 0])
-    np.testing.assert_array_equal(box.corner2, [1, 2, 3])
+    np.testing.assert_array_equal(box["corner1"], [-1, -1, 0])
+    np.testing.assert_array_equal(box["corner2"], [1, 2, 3])
 
 
 def test_cylinder_and_open():
     closed = one("cylinder { 0, y, 0.5 }").shape
-    assert not closed.open and closed.radius == 0.5
-    assert one("cylinder { 0, y, 0.5 open }").shape.open
+    assert not closed["open"] and closed["radius"] == 0.5
+    assert one("cylinder { 0, y, 0.5 open }").shape["open"]
 
 
 def test_triangle():
     tri = one("triangle { 0, x, y }").shape
-    np.testing.assert_array_equal(np.stack([tri.a, tri.b, tri.c]), [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(np.stack([tri["a"], tri["b"], tri["c"]]),
+                                  [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
 
 
 # ---- transforms -------------------------------------------------------------------------------
@@ -489,7 +490,7 @@ def test_parse_is_deterministic():
 def test_names_may_start_like_keywords():
     scene = ddrlang.parse("#declare xx = 1;\n#declare sphere_r = 2;\n#declare rgb2 = rgb 0.5;\n"
                           "sphere { xx, sphere_r pigment { rgb2 } }")
-    assert scene.objects[0].shape.radius == 2.0
+    assert scene.objects[0].shape["radius"] == 2.0
     assert "rgb2" in scene.colors
 
 

@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 
 import ddrlang
-from ddrlang.scene import Box, Color, Cylinder, Object, Plane, Sphere, Texture, Triangle
+from ddrlang.scene import Color, Object, Texture
 from renderer import polynomial, render
 from renderer.expressions import PixelExpressions
 from renderer.render import MIN_ISECT_DEPTH
 from renderer.shapes import make_shape
+from shape_cases import box, cylinder, plane, sphere, triangle
 
 # ``renderer.render`` is the exported function; the module behind it:
 tracer_module = importlib.import_module("renderer.render")
@@ -209,37 +210,37 @@ def _scale(x, y, z):
 
 SHAPE_CASES = [
     # shape, transform, expected t along +z from (0,0,-5), expected normal (unflipped)
-    (Sphere(np.zeros(3), 1.0), np.eye(4), 4.0, [0, 0, -1]),
-    (Sphere(np.zeros(3), 1.0), _scale(1, 1, 2), 3.0, [0, 0, -1]),              # ellipsoid
-    (Plane(np.array([0.0, 0.0, 1.0]), 2.0), np.eye(4), 7.0, [0, 0, 1]),
-    (Plane(np.array([0.0, 0.0, 1.0]), 2.0), _translate(0, 0, -1), 6.0, [0, 0, 1]),
-    (Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), _translate(0, 0, 1), 5.0, [0, 0, -1]),
-    (Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), _scale(1, 1, 3), 2.0, [0, 0, -1]),
-    (Cylinder(np.array([0.0, 0, -1]), np.array([0.0, 0, 1]), 0.5), np.eye(4), 4.0, [0, 0, -1]),
-    (Cylinder(np.array([-1.0, 0, 0]), np.array([1.0, 0, 0]), 0.5), np.eye(4), 4.5, [0, 0, -1]),
-    (Triangle(np.array([-1.0, -1, 0]), np.array([1.0, -1, 0]), np.array([0.0, 1, 0])), np.eye(4),
+    (sphere(np.zeros(3), 1.0), np.eye(4), 4.0, [0, 0, -1]),
+    (sphere(np.zeros(3), 1.0), _scale(1, 1, 2), 3.0, [0, 0, -1]),              # ellipsoid
+    (plane(np.array([0.0, 0.0, 1.0]), 2.0), np.eye(4), 7.0, [0, 0, 1]),
+    (plane(np.array([0.0, 0.0, 1.0]), 2.0), _translate(0, 0, -1), 6.0, [0, 0, 1]),
+    (box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), _translate(0, 0, 1), 5.0, [0, 0, -1]),
+    (box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), _scale(1, 1, 3), 2.0, [0, 0, -1]),
+    (cylinder(np.array([0.0, 0, -1]), np.array([0.0, 0, 1]), 0.5), np.eye(4), 4.0, [0, 0, -1]),
+    (cylinder(np.array([-1.0, 0, 0]), np.array([1.0, 0, 0]), 0.5), np.eye(4), 4.5, [0, 0, -1]),
+    (triangle(np.array([-1.0, -1, 0]), np.array([1.0, -1, 0]), np.array([0.0, 1, 0])), np.eye(4),
      5.0, [0, 0, -1]),                                   # POV-Ray's (a-b) x (c-b)
 ]
 
 
 @pytest.mark.parametrize("shape,transform,t_expected,normal_expected", SHAPE_CASES,
-                         ids=[f"{type(c[0]).__name__}-{i}" for i, c in enumerate(SHAPE_CASES)])
+                         ids=[f"{c[0].kind}-{i}" for i, c in enumerate(SHAPE_CASES)])
 def test_each_shape_kind_hits_where_geometry_says(shape, transform, t_expected, normal_expected):
     intersector = make_shape(Object(shape, transform, Texture()))
     origin = np.array([[0.0, 0.0, -5.0], [0.0, 40.0, -5.0]])  # the second ray misses
     direction = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
     t, part = intersector.intersect(origin, direction, MIN_ISECT_DEPTH)
     assert t[0] == pytest.approx(t_expected, abs=1e-12)
-    if not isinstance(shape, Plane):
+    if shape.kind != "plane":
         assert t[1] == np.inf
     point = origin[:1] + t[:1, None] * direction[:1]
     normal = intersector.normal(point, None if part is None else part[:1])
     np.testing.assert_allclose(normal[0], normal_expected, atol=1e-12)
 
 
-@pytest.mark.parametrize("shape", [Sphere(np.zeros(3), 1.0),
-                                   Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
-                                   Cylinder(np.array([0.0, -1, 0]), np.array([0.0, 1, 0]), 1.0)])
+@pytest.mark.parametrize("shape", [sphere(np.zeros(3), 1.0),
+                                   box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
+                                   cylinder(np.array([0.0, -1, 0]), np.array([0.0, 1, 0]), 1.0)])
 def test_a_ray_leaving_a_surface_does_not_hit_it_again(shape):
     intersector = make_shape(Object(shape, np.eye(4), Texture()))
     origin = np.array([[0.0, 0.0, -1.0]])  # on the surface, leaving it
@@ -249,11 +250,11 @@ def test_a_ray_leaving_a_surface_does_not_hit_it_again(shape):
     assert t[0] == pytest.approx(2.0)  # going in, it finds the far side
 
 
-@pytest.mark.parametrize("shape", [Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
-                                   Cylinder(np.array([0.0, -1, 0]), np.array([0.0, 1, 0]), 1.0),
-                                   Triangle(np.array([-1.0, -1, 0]), np.array([1.0, -1, 0]),
+@pytest.mark.parametrize("shape", [box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])),
+                                   cylinder(np.array([0.0, -1, 0]), np.array([0.0, 1, 0]), 1.0),
+                                   triangle(np.array([-1.0, -1, 0]), np.array([1.0, -1, 0]),
                                             np.array([0.0, 1, 0])),
-                                   Sphere(np.array([0.0, 0.5, 0.0]), 1.2)],
+                                   sphere(np.array([0.0, 0.5, 0.0]), 1.2)],
                          ids=["box", "cylinder", "triangle", "sphere"])
 @pytest.mark.parametrize("start", [True, False], ids=["from-the-point", "towards-the-point"])
 @pytest.mark.parametrize("transform", [_translate(0.3, 0.2, 0.0), _scale(1.5, 0.7, 1.0)],
@@ -278,8 +279,8 @@ def test_rays_through_one_point_hit_what_they_hit_without_it(shape, start, trans
 
 
 def test_open_cylinders_have_no_caps():
-    capped = make_shape(Object(Cylinder(np.zeros(3), np.array([0.0, 0, 1]), 1.0), np.eye(4), Texture()))
-    open_ = make_shape(Object(Cylinder(np.zeros(3), np.array([0.0, 0, 1]), 1.0, open=True),
+    capped = make_shape(Object(cylinder(np.zeros(3), np.array([0.0, 0, 1]), 1.0), np.eye(4), Texture()))
+    open_ = make_shape(Object(cylinder(np.zeros(3), np.array([0.0, 0, 1]), 1.0, open=True),
                               np.eye(4), Texture()))
     origin, direction = np.array([[0.2, 0.0, -3.0]]), np.array([[0.0, 0.0, 1.0]])
     assert capped.intersect(origin, direction, MIN_ISECT_DEPTH)[0][0] == pytest.approx(3.0)
@@ -299,12 +300,13 @@ def test_colour_products_expand_into_sorted_monomials():
 @pytest.mark.parametrize("direction,normal", [([2.0, 0.0, 4.0], [0, 0, -1]), ([4.0, 0.0, 2.0], [-1, 0, 0])])
 def test_a_ray_through_a_box_edge_takes_the_face_it_is_steeper_towards(direction, normal):
     """POV-Ray's CLOSE_TOLERANCE tie-break (boxes.cpp): both faces are hit at the same depth."""
-    box = make_shape(Object(Box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), np.eye(4), Texture()))
+    intersector = make_shape(Object(box(np.array([-1.0, -1, -1]), np.array([1.0, 1, 1])), np.eye(4),
+                                    Texture()))
     d = np.array([direction]) / np.linalg.norm(direction)
     origin = np.array([[-1.0, 0.0, -1.0]]) - 3.0 * d  # passes exactly through the edge x=-1, z=-1
-    t, part = box.intersect(origin, d, MIN_ISECT_DEPTH)
+    t, part = intersector.intersect(origin, d, MIN_ISECT_DEPTH)
     assert t[0] == pytest.approx(3.0)
-    np.testing.assert_allclose(box.normal(origin + t[:, None] * d, part)[0], normal)
+    np.testing.assert_allclose(intersector.normal(origin + t[:, None] * d, part)[0], normal)
 
 
 def test_parallel_workers_give_bitwise_the_same_expressions():
@@ -317,10 +319,10 @@ def test_parallel_workers_give_bitwise_the_same_expressions():
 
 def test_a_ray_through_a_triangle_edge_hits_it():
     """triangle.cpp rejects only points strictly outside an edge."""
-    triangle = make_shape(Object(Triangle(np.array([0.0, 0, 0]), np.array([1.0, 0, 0]),
-                                          np.array([0.0, 1, 0])), np.eye(4), Texture()))
+    intersector = make_shape(Object(triangle(np.array([0.0, 0, 0]), np.array([1.0, 0, 0]),
+                                             np.array([0.0, 1, 0])), np.eye(4), Texture()))
     origin = np.array([[0.5, 0.0, -1.0], [0.5, -1e-9, -1.0]])
-    t, _ = triangle.intersect(origin, np.array([[0.0, 0.0, 1.0]] * 2), MIN_ISECT_DEPTH)
+    t, _ = intersector.intersect(origin, np.array([[0.0, 0.0, 1.0]] * 2), MIN_ISECT_DEPTH)
     assert t.tolist() == [1.0, np.inf]
 
 

@@ -1,0 +1,191 @@
+"""The shape interface, its registry, and what the shapes share.
+
+A scene object names its shape by a keyword and a dict of parameters
+(:class:`ddrlang.scene.ShapeSpec`); :data:`SHAPES` maps the keyword to the
+class that reads those parameters (:meth:`Shape.create`), so neither the
+tracer nor this module knows any one shape.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from typing import ClassVar
+
+import numpy as np
+
+from ddrlang.scene import Object
+from renderer.vectors import dot, normalize, take_rows, times
+
+EPSILON = 1e-10
+DEPTH_TOLERANCE = 1e-6
+CLOSE_TOLERANCE = 1e-6
+CONE_TOLERANCE = 1e-9
+MAX_DISTANCE = 1e7
+
+#: A world axis-aligned box: (lower (3,), upper (3,)).
+Bounds = tuple[np.ndarray, np.ndarray]
+
+
+class Shape(ABC):
+    """One primitive in world space, prepared for vectorised ray tests."""
+
+    #: The scene keyword this class renders, set by :func:`register`.
+    kind: ClassVar[str]
+
+    @classmethod
+    @abstractmethod
+    def create(cls, params: Mapping, to_world: np.ndarray) -> Shape:
+        """The shape from its scene parameters (``ShapeSpec.params``, already
+        checked by the evaluator) and its ``4x4`` object-to-world transform."""
+
+    @abstractmethod
+    def bounds(self) -> Bounds | None:
+        """The world axis-aligned box that holds every point of the shape,
+        or None for an unbounded shape (a plane)."""
+
+    @abstractmethod
+    def intersect(self, origin: np.ndarray, direction: np.ndarray, t_min: float,
+                  through: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+        """For ``n`` rays (``(n,3)`` world origins, unit world directions): the
+        nearest hit distance ``t > t_min`` (``inf`` for a miss) and which part
+        was hit (``None`` for one-part shapes).  ``through``: a point on every
+        ray's line, or None."""
+
+    @abstractmethod
+    def normal(self, point: np.ndarray, part: np.ndarray | None) -> np.ndarray:
+        """``(n,3)`` unit world normals at world hit points, not flipped
+        towards the viewer."""
+
+    def bounding_sphere(self) -> tuple[np.ndarray, float] | None:
+        """World (centre, radius) of the sphere that culls rays before the
+        exact test, or None to test every ray.  The default encloses
+        :meth:`bounds`; a shape overrides it where a tighter sphere is known."""
+        box = self.bounds()
+        if box is None:
+            return None
+        lower, upper = box
+        return 0.5 * (lower + upper), float(0.5 * np.linalg.norm(upper - lower))
+
+
+#: Shape classes by scene keyword (``ShapeSpec.kind``), filled by :func:`register`.
+SHAPES: dict[str, type[Shape]] = {}
+
+
+def register(kind: str):
+    """Class decorator: render scene shapes of keyword ``kind`` with this class."""
+    def add(cls: type[Shape]) -> type[Shape]:
+        if kind in SHAPES:
+            raise ValueError(f"two shape classes for {kind!r}: {SHAPES[kind].__name__} "
+                             f"and {cls.__name__}")
+        cls.kind = kind
+        SHAPES[kind] = cls
+        return cls
+    return add
+
+
+class Transformed:
+    """Mixin for shapes intersected in an object space: ray in, normal out."""
+
+    def _set_transform(self, to_world: np.ndarray) -> None:
+        inverse = np.linalg.inv(to_world)
+        self._inv_linear = np.ascontiguousarray(inverse[:3, :3])
+        # matmul with a transposed (non-contiguous) 3x3 is ~10x slower
+        self._inv_linear_t = np.ascontiguousarray(inverse[:3, :3].T)
+        self._inv_offset = inverse[:3, 3].copy()
+        self._translation_only = bool(np.array_equal(self._inv_linear, np.eye(3)))
+
+    def _ray_to_object(self, origin, direction):
+        """Object-space origin and (unnormalised) direction: t is unchanged."""
+        if self._translation_only:
+            return origin + self._inv_offset, direction
+        return (times(origin, self._inv_linear_t) + self._inv_offset,
+                times(direction, self._inv_linear_t))
+
+    def _point_to_object(self, point):
+        return times(point, self._inv_linear_t) + self._inv_offset
+
+    def _normal_to_world(self, normal_object):
+        """Inverse transpose: ``n_world = Minv^T n_object``, normalised."""
+        return normalize(times(normal_object, self._inv_linear))
+
+
+def box_corners(to_world: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """``(8,3)`` world corners of the object-space box ``[lower, upper]``."""
+    corners = np.array([[x, y, z] for x in (lower[0], upper[0]) for y in (lower[1], upper[1])
+                        for z in (lower[2], upper[2])])
+    return corners @ to_world[:3, :3].T + to_world[:3, 3]
+
+
+def box_bounds(to_world: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> Bounds:
+    """World axis-aligned box around the object-space box ``[lower, upper]``."""
+    corners = box_corners(to_world, lower, upper)
+    return corners.min(axis=0), corners.max(axis=0)
+
+
+def box_sphere(to_world: np.ndarray, lower: np.ndarray, upper: np.ndarray):
+    """World bounding sphere of the object-space box ``[lower, upper]``."""
+    centre = to_world[:3, :3] @ (0.5 * (lower + upper)) + to_world[:3, 3]
+    half = 0.5 * (upper - lower)
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    radius = np.max(np.linalg.norm((signs * half) @ to_world[:3, :3].T, axis=1))
+    return centre, float(radius)
+
+
+class Bounded:
+    """A finite shape behind a bounding sphere: only rays that pass near it are
+    intersected exactly (POV-Ray bounds objects with boxes for the same reason)."""
+
+    #: Above this share of candidate rays, the exact test on all rays is cheaper.
+    DENSE = 0.6
+
+    def __init__(self, shape: Shape, centre: np.ndarray, radius: float):
+        self.shape = shape
+        self.centre = centre
+        self.radius2 = (radius * (1.0 + 1e-9) + 1e-9) ** 2
+
+    def candidates(self, origin, direction, through=None):
+        """(n,) bool: the rays whose line passes within the bounding sphere and
+        which do not start beyond it (only tested without ``through``)."""
+        if through is not None:
+            to_centre = self.centre - through
+            along = direction @ to_centre
+            return to_centre @ to_centre - along * along <= self.radius2
+        to_centre = self.centre[None, :] - origin
+        along = dot(to_centre, direction)
+        miss2 = dot(to_centre, to_centre) - along ** 2
+        return (miss2 <= self.radius2) & (along * np.abs(along) > -self.radius2)
+
+    def bounds(self) -> Bounds | None:
+        return self.shape.bounds()
+
+    def intersect(self, origin, direction, t_min, through=None):
+        near = self.candidates(origin, direction, through)
+        count = int(near.sum())
+        if count > self.DENSE * len(origin):
+            return self.shape.intersect(origin, direction, t_min)
+        t = np.full(len(origin), np.inf)
+        part = None
+        if count:
+            index = np.flatnonzero(near)
+            t_near, part_near = self.shape.intersect(take_rows(origin, index),
+                                                     take_rows(direction, index), t_min)
+            t[index] = t_near
+            if part_near is not None:
+                part = np.zeros(len(origin), dtype=np.int8)
+                part[index] = part_near
+        return t, part
+
+    def normal(self, point, part):
+        return self.shape.normal(point, part)
+
+
+def make_shape(obj: Object) -> Shape | Bounded:
+    """The intersector for one scene object (its shape and transform), behind
+    the shape's bounding sphere if it has one."""
+    cls = SHAPES.get(obj.shape.kind)
+    if cls is None:
+        raise ValueError(f"the renderer has no shape {obj.shape.kind!r} "
+                         f"(it has {', '.join(sorted(SHAPES))})")
+    shape = cls.create(obj.shape.params, np.asarray(obj.transform, dtype=np.float64))
+    sphere = shape.bounding_sphere()
+    return shape if sphere is None else Bounded(shape, *sphere)

@@ -1,0 +1,73 @@
+"""``sphere { c, r }`` (POV-Ray's spheres.cpp)."""
+from __future__ import annotations
+
+import numpy as np
+
+from renderer.shapes.base import (DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, Transformed,
+                                  box_sphere, register)
+from renderer.vectors import dot, norm
+
+
+@register("sphere")
+class Sphere(Transformed, Shape):
+    """A world sphere unless the transform is not a similarity (an ellipsoid)."""
+
+    def __init__(self, center: np.ndarray, radius: float, to_world: np.ndarray):
+        linear = to_world[:3, :3]
+        gram = linear @ linear.T
+        scale2 = gram[0, 0]
+        self.ellipsoid = not np.allclose(gram, scale2 * np.eye(3), rtol=1e-12, atol=1e-14)
+        self._to_world = to_world
+        if self.ellipsoid:
+            self._set_transform(to_world)
+            self.center = np.asarray(center, dtype=np.float64)
+            self.radius = float(radius)
+        else:
+            self.center = linear @ center + to_world[:3, 3]
+            self.radius = float(radius) * float(np.sqrt(scale2))
+
+    @classmethod
+    def create(cls, params, to_world):
+        return cls(params["center"], params["radius"], to_world)
+
+    def bounds(self):
+        if not self.ellipsoid:
+            return self.center - self.radius, self.center + self.radius
+        # each world axis reaches r times the length of that row of the linear part
+        linear = self._to_world[:3, :3]
+        centre = linear @ self.center + self._to_world[:3, 3]
+        half = self.radius * np.linalg.norm(linear, axis=1)
+        return centre - half, centre + half
+
+    def bounding_sphere(self):
+        if not self.ellipsoid:
+            return self.center, self.radius
+        extent = np.full(3, self.radius)
+        return box_sphere(self._to_world, self.center - extent, self.center + extent)
+
+    def intersect(self, origin, direction, t_min, through=None):
+        if self.ellipsoid:
+            origin, direction = self._ray_to_object(origin, direction)
+            length = norm(direction)
+            direction = direction / length[:, None]
+        else:
+            length = None
+        radius2 = self.radius ** 2
+        to_center = self.center[None, :] - origin
+        oc2 = dot(to_center, to_center)
+        closest = dot(to_center, direction)
+        half_chord2 = radius2 - oc2 + closest ** 2
+        hit = ~((oc2 >= radius2) & (closest < EPSILON)) & (half_chord2 > EPSILON)
+        half_chord = np.sqrt(np.where(hit, half_chord2, 0.0))
+        t = np.full(len(origin), np.inf)
+        # the far root first, so that the near one, where valid, overwrites it
+        for depth in (closest + half_chord, closest - half_chord):
+            world = depth if length is None else depth / length
+            valid = hit & (depth > DEPTH_TOLERANCE) & (depth < MAX_DISTANCE) & (world > t_min)
+            t = np.where(valid, world, t)
+        return t, None
+
+    def normal(self, point, part):
+        if self.ellipsoid:
+            return self._normal_to_world(self._point_to_object(point) - self.center)
+        return (point - self.center) / self.radius

@@ -1,0 +1,61 @@
+"""``triangle { a, b, c }`` (POV-Ray's triangle.cpp)."""
+from __future__ import annotations
+
+import numpy as np
+
+from renderer.shapes.base import DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, register
+from renderer.vectors import norm
+
+
+def _max3_coordinate(x: float, y: float, z: float) -> int:
+    """POV-Ray's ``max3_coordinate``: the index of the largest, ties to the later."""
+    if x > y:
+        return 0 if x > z else 2
+    return 1 if y > z else 2
+
+
+@register("triangle")
+class Triangle(Shape):
+    """In world space, as triangle.cpp: the plane hit, then three edge tests in
+    the plane of the two non-dominant axes (points on an edge are inside)."""
+
+    def __init__(self, a: np.ndarray, b: np.ndarray, c: np.ndarray, to_world: np.ndarray):
+        def world(p):
+            return to_world[:3, :3] @ p + to_world[:3, 3]
+        p1, p2, p3 = world(a), world(b), world(c)
+        self.vertices = np.array([p1, p2, p3])
+        normal = np.cross(p1 - p2, p3 - p2)
+        self.normal_vector = normal / np.linalg.norm(normal)
+        self.distance = -float(self.normal_vector @ p1)
+        dominant = _max3_coordinate(*np.abs(self.normal_vector))
+        self.u, self.v = [axis for axis in range(3) if axis != dominant]
+        u, v = self.u, self.v
+        if (p2[u] - p3[u]) * (p2[v] - p1[v]) < (p2[v] - p3[v]) * (p2[u] - p1[u]):
+            p1, p2 = p2, p1
+        self.edges = [(p2, p1), (p3, p2), (p1, p3)]
+
+    @classmethod
+    def create(cls, params, to_world):
+        return cls(params["a"], params["b"], params["c"], to_world)
+
+    def bounds(self):
+        return self.vertices.min(axis=0), self.vertices.max(axis=0)
+
+    def bounding_sphere(self):
+        centre = self.vertices.mean(axis=0)
+        return centre, float(np.max(norm(self.vertices - centre)))
+
+    def intersect(self, origin, direction, t_min, through=None):
+        n_dot_d = direction @ self.normal_vector
+        parallel = np.abs(n_dot_d) < EPSILON
+        depth = -(self.distance + origin @ self.normal_vector) / np.where(parallel, 1.0, n_dot_d)
+        valid = ~parallel & (depth >= DEPTH_TOLERANCE) & (depth <= MAX_DISTANCE) & (depth > t_min)
+        s = origin[:, self.u] + depth * direction[:, self.u]
+        t = origin[:, self.v] + depth * direction[:, self.v]
+        for a, b in self.edges:
+            valid &= ~((a[self.u] - s) * (a[self.v] - b[self.v])
+                       < (a[self.v] - t) * (a[self.u] - b[self.u]))
+        return np.where(valid, depth, np.inf), None
+
+    def normal(self, point, part):
+        return np.broadcast_to(self.normal_vector, point.shape)
