@@ -162,6 +162,49 @@ class RayBatch:
         return len(self.origin)
 
 
+# -- finish terms: what a hit (or a miss) contributes, times a per-ray scalar ----
+# Frozen, so that a term is a key of the tracer's memo of products.
+
+@dataclass(frozen=True)
+class BackgroundTerm:
+    """A ray that hits nothing: the background colour."""
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return tracer.background
+
+
+@dataclass(frozen=True)
+class BaseTerm:
+    """Ambient and emission: the light-independent part, pigment times ambient and emission."""
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return material.base
+
+
+@dataclass(frozen=True)
+class PigmentLightTerm:
+    """Diffuse light (and metallic highlights): pigment times the light's colour."""
+
+    light: int  # index into the scene's lights
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return poly.multiply(material.pigment, tracer.light_polys[self.light])
+
+
+@dataclass(frozen=True)
+class HighlightTerm:
+    """Phong and specular highlights in the light's own colour."""
+
+    light: int  # index into the scene's lights
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return tracer.light_polys[self.light]
+
+
+Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm
+BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
+
+
 class Tracer:
     """Scene geometry and materials, prepared once, and the path polynomials."""
 
@@ -183,24 +226,16 @@ class Tracer:
         tiles traced before it by the same process (bitwise, in any order)."""
         self.paths: list[Polynomial] = [poly.ONE]
         self._path_after: dict[tuple[int, int], int] = {}
-        self._products: dict[tuple, Polynomial] = {}
+        self._products: dict[tuple[int, int, Term], Polynomial] = {}
 
     # -- polynomials -----------------------------------------------------------
-    def _term(self, path: int, obj: int, term) -> Polynomial:
+    def _term(self, path: int, obj: int, term: Term) -> Polynomial:
         """The path polynomial times an object's term polynomial, memoised."""
         key = (path, obj, term)
         product = self._products.get(key)
         if product is None:
             material = self.materials[obj] if obj >= 0 else None
-            if term == "background":
-                factor = self.background
-            elif term == "base":
-                factor = material.base
-            elif term[0] == "pigment_light":
-                factor = poly.multiply(material.pigment, self.light_polys[term[1]])
-            else:  # ("light", l): highlights in the light's colour
-                factor = self.light_polys[term[1]]
-            product = poly.multiply(self.paths[path], factor)
+            product = poly.multiply(self.paths[path], term.factor(self, material))
             self._products[key] = product
         return product
 
@@ -244,7 +279,7 @@ class Tracer:
             missed = obj < 0
             if self.background and missed.any():
                 self._emit_grouped(sink, rays, np.flatnonzero(missed), obj,
-                                   [("background", rays.scale)])
+                                   [(BACKGROUND, rays.scale)])
             hit = np.flatnonzero(~missed)
             if hit.size == 0:
                 break
@@ -262,7 +297,7 @@ class Tracer:
             normal[mine] = self.shapes[k].normal(take_rows(point, mine), part[mine])
         normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         scale = rays.scale[hit]
-        terms = [("base", scale)]
+        terms = [(BASE, scale)]
         terms += self._light_terms(point, normal, direction, obj, scale)
         sub = RayBatch(origin, direction, rays.pixel[hit], scale, rays.weight[hit],
                        rays.path[hit])
@@ -330,9 +365,9 @@ class Tracer:
                     highlight[metal] -= tinted
                 light_only = np.zeros(len(obj))
                 light_only[sel] = highlight
-            terms.append((("pigment_light", index), with_pigment * scale))
+            terms.append((PigmentLightTerm(index), with_pigment * scale))
             if light_only is not None and light_only.any():
-                terms.append((("light", index), light_only * scale))
+                terms.append((HighlightTerm(index), light_only * scale))
         return terms
 
     def _reflections(self, rays: RayBatch, point, normal, obj, level) -> RayBatch:
