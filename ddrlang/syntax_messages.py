@@ -19,7 +19,6 @@ _NAMED = {
 #: Terminals that can start an expression: listed as one item.
 _EXPRESSION_START = {"NAME", "NUMBER", "VECTOR_LITERAL", "VEC_OPEN", "PAREN_OPEN", "MINUS", "PLUS",
                      "RGB", "COLOR", "COLOUR", "X", "Y", "Z", "IMAGE_WIDTH", "IMAGE_HEIGHT"}
-_OBJECTS = {"SPHERE", "PLANE", "BOX", "CYLINDER", "TRIANGLE", "UNION", "OBJECT"}
 _MODIFIERS = {"PIGMENT", "FINISH", "TEXTURE", "TRANSLATE", "ROTATE", "SCALE", "OPEN"}
 _STATEMENTS = {"__ANON", "GLOBAL_SETTINGS", "CAMERA", "LIGHT_SOURCE", "BACKGROUND"}
 
@@ -101,6 +100,19 @@ def _words(parser: Lark) -> dict[str, str]:
     return cache
 
 
+def _objects(parser: Lark) -> set[str]:
+    """The keywords that start an object: the first terminal of each
+    alternative of the grammar's ``object`` rule (a new shape is one more)."""
+    cache = getattr(parser, "_ddr_objects", None)
+    if cache is None:
+        alternatives = {rule.expansion[0].name for rule in parser.rules
+                        if rule.origin.name == "object"}
+        cache = {rule.expansion[0].name for rule in parser.rules
+                 if rule.origin.name in alternatives and rule.expansion[0].is_term}
+        parser._ddr_objects = cache
+    return cache
+
+
 def describe_token(token: Token) -> str:
     if token.type in ("NAME", "NUMBER"):
         return f"'{token}'"
@@ -116,8 +128,9 @@ def describe_expected(expected: set[str], parser: Lark) -> str:
     if {"NAME", "NUMBER"} <= expected:
         expected -= _EXPRESSION_START
         items.append("an expression")
-    if len(expected & _OBJECTS) >= 5:
-        expected -= _OBJECTS
+    objects = _objects(parser)
+    if len(expected & objects) >= 5:
+        expected -= objects
         items.append("an object")
     if len(expected & _MODIFIERS) >= 5:
         expected -= _MODIFIERS
