@@ -89,7 +89,7 @@ class Transformed:
     def _set_transform(self, to_world: np.ndarray) -> None:
         inverse = np.linalg.inv(to_world)
         self._inv_linear = np.ascontiguousarray(inverse[:3, :3])
-        # matmul with a transposed (non-contiguous) 3x3 is ~10x slower
+        # matmul with a transposed (non-contiguous) 3x3 is much slower
         self._inv_linear_t = np.ascontiguousarray(inverse[:3, :3].T)
         self._inv_offset = inverse[:3, 3].copy()
         self._translation_only = bool(np.array_equal(self._inv_linear, np.eye(3)))
