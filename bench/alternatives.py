@@ -53,6 +53,7 @@ import numpy as np
 from bench.common import (RESULTS, column_values, de_summary, example_paths, light_hue_drift,
                           machine_info, machine_markdown, markdown_table, picture_change, pyplot,
                           save_figure, timed)
+import ddrc
 from ddrc.pipeline import written_precision
 from solver.ddr import LEAST_CHANGE_ALLOWANCE, LEAST_CHANGE_POWER
 
@@ -200,9 +201,9 @@ def run_case(path: Path, device_name: str, width: int, height: int, *, repeats: 
 
         def ddrc_command(label):
             """What the ddrc command does after start-up: parse, render, fit, rewrite."""
-            s = parse()
-            e = render(s, width, height)
-            fit_and_write(s, e, max_iter=max_iter, **DDRC_OPTIONS.get(label, {}))
+            ddrc.compile(text, filename=str(path), device=device_name, width=width,
+                         height=height, tolerance=tolerance, max_iter=max_iter,
+                         least_change=label == LEAST, picture_change=False)
 
         try:
             # ddrc's whole runs interleave with the finite differences' runs, so that the

@@ -122,7 +122,9 @@ def compile(source: str, *, filename: str = "<string>", progress=None,
     >>> result = ddrc.compile(source, device="printer", width=64, height=48)
     >>> result.status.name, result.report["device"]
     ('CONVERGED', 'printer')
-    >>> "#declare Blue = rgb <" in result.text
+    >>> len(source.splitlines()) == len(result.text.splitlines())  # only colour numbers change
+    True
+    >>> result.colors["Blue"].round(2).tolist() != [0.02, 0.03, 0.92]
     True
     """
     settings = _options(options).checked()

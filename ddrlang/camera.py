@@ -13,9 +13,8 @@ import math
 
 import numpy as np
 
-from ddrlang.scene import Camera
+from ddrlang.scene import EPSILON, Camera
 
-_EPSILON = 1e-10  # POV-Ray's EPSILON for the degenerate cases
 
 
 class CameraError(Exception):
@@ -37,11 +36,11 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.3
     sky = np.asarray(sky, dtype=np.float64)
     right_length = float(np.linalg.norm(right))
     up_length = float(np.linalg.norm(up))
-    if right_length < _EPSILON:
+    if right_length < EPSILON:
         raise CameraError("the camera's right vector has zero length", "right")
-    if up_length < _EPSILON:
+    if up_length < EPSILON:
         raise CameraError("the camera's up vector has zero length", "up")
-    if float(np.linalg.norm(direction)) < _EPSILON:
+    if float(np.linalg.norm(direction)) < EPSILON:
         raise CameraError("the camera's direction vector has zero length", "direction")
     if angle is not None:
         if not 0.0 < angle < 180.0:
@@ -53,12 +52,12 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.3
         direction_length = float(np.linalg.norm(direction))
         handedness = float(np.dot(np.cross(up, direction), right))
         new_direction = np.asarray(look_at, dtype=np.float64) - location
-        if float(np.dot(new_direction, new_direction)) < _EPSILON:
+        if float(np.dot(new_direction, new_direction)) < EPSILON:
             raise CameraError("the camera looks at its own location: look_at must differ "
                               "from location", "look_at")
         new_direction = new_direction / np.linalg.norm(new_direction)
         new_right = np.cross(sky, new_direction)
-        if float(np.dot(new_right, new_right)) < _EPSILON:
+        if float(np.dot(new_right, new_right)) < EPSILON:
             raise CameraError("the camera looks straight along its sky vector (up or down): "
                               "the picture's orientation is undefined; move look_at or set sky",
                               "look_at")

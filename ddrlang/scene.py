@@ -15,6 +15,11 @@ from typing import Literal
 
 import numpy as np
 
+#: POV-Ray's EPSILON (``source/core/math/vector.h``): below it a length, a
+#: distance or a cosine counts as zero, in the front end's camera basis and in
+#: the renderer's geometry alike.
+EPSILON = 1e-10
+
 Role = Literal["pigment", "finish", "light", "ambient_light", "background", "emission"]
 #: Roles whose colour is a reflectance: bounded to ``[0, max(1, original)]``.
 REFLECTANCE_ROLES: frozenset[str] = frozenset({"pigment", "finish"})

@@ -16,11 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ddrlang.scene import Light
+from ddrlang.scene import EPSILON, Light
 from renderer.vectors import norm, take_rows
 
 SHADOW_TOLERANCE = 1e-3
-EPSILON = 1e-10
 
 
 @dataclass

@@ -67,6 +67,14 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     side by side (docs/renderer.md, "Speed").  The result is bitwise the same for
     any number (every tile is traced from a fresh path table, in its own
     tracer, and the tiles are stacked in order).
+
+    Examples
+    --------
+    >>> import ddrlang, renderer
+    >>> scene = ddrlang.load("examples/saturated.ddr")
+    >>> expressions = renderer.render(scene, 32, 24)
+    >>> expressions.evaluate().shape, [s.name for s in expressions.symbols if s.variable][:2]
+    ((24, 32, 3), ['Lamp', 'Red'])
     """
     width = scene.width if width is None else int(width)
     height = scene.height if height is None else int(height)

@@ -27,8 +27,6 @@ from renderer import polynomial as poly
 from renderer.polynomial import Polynomial
 from renderer.vectors import dot, norm
 
-EPSILON = 1e-10
-
 
 def _float_or_color(value, symbols) -> tuple[float, Polynomial | None, np.ndarray]:
     """A finish quantity as (scalar, polynomial or None, render-time rgb)."""

@@ -271,3 +271,16 @@ def test_exit_3_for_an_internal_error_without_traceback(tmp_path, capsys, monkey
     err = capsys.readouterr().err
     assert "internal error (RuntimeError: simulated bug)" in err and "Traceback" not in err
     assert not out.exists()
+
+
+def test_a_file_that_is_not_utf8_is_reported_like_the_library_does(tmp_path, capsys):
+    import ddrlang
+
+    scene = tmp_path / "latin1.ddr"
+    scene.write_bytes("// caf\u00e9\nsphere { 0, 1 }\n".encode("latin-1"))
+    with pytest.raises(ddrlang.DdrError) as library:
+        ddrlang.load(scene)
+    assert main([str(scene), "-o", str(tmp_path / "out.ddr"), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert f"{scene}:1:7: the file is not UTF-8 text" in err
+    assert str(library.value) in err

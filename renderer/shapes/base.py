@@ -13,10 +13,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from ddrlang.scene import Object
+from ddrlang.scene import EPSILON, Object
 from renderer.vectors import dot, normalize, take_rows, times
 
-EPSILON = 1e-10
 DEPTH_TOLERANCE = 1e-6
 CLOSE_TOLERANCE = 1e-6
 CONE_TOLERANCE = 1e-9
