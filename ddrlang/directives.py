@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from typing import NamedTuple
 
 WORKING_SPACES = ("srgb", "p3", "adobergb", "rec2020", "crt")
 KINDS = ("lock", "weight", "working-space")
@@ -23,8 +24,9 @@ KINDS = ("lock", "weight", "working-space")
 _WORD = re.compile(r"[^\s,]+")
 
 
-@dataclass(frozen=True)
-class Word:
+class Word(NamedTuple):
+    """One word of a directive and where it starts (1-based line and column)."""
+
     text: str
     line: int
     column: int
@@ -32,6 +34,8 @@ class Word:
 
 @dataclass(frozen=True)
 class Directive:
+    """``// ddr: KIND ARGUMENTS...``, its words checked for their kind."""
+
     kind: Word
     arguments: tuple[Word, ...]
 
