@@ -26,6 +26,8 @@ from functools import lru_cache
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 
+from solver.gamut import TINY
+
 #: Rows per chunk of the tall, thin products with the facet normals.  OpenBLAS
 #: goes multi-threaded from about 4096 rows, and on a busy 2-core machine its
 #: threads then wait for each other: measured 2.8 s against 0.3 s for 307 200
@@ -34,7 +36,9 @@ CHUNK = 2048
 
 
 class Halfspaces:
-    """A gamut ``{x : N x <= h}`` with unit outward normals N (F, 3)."""
+    """A gamut ``{x : N x <= h}`` with unit outward normals N (F, 3): what
+    ``device.halfspaces()`` returns (``unit_cube``: the six faces of a monitor,
+    whose slack has a faster form)."""
 
     def __init__(self, normals: np.ndarray, offsets: np.ndarray, unit_cube: bool = False):
         self.normals = np.asarray(normals, dtype=np.float64)
@@ -98,18 +102,6 @@ def in_chunks(function, *arrays: np.ndarray) -> np.ndarray:
 
     starts = range(0, n, TASK_ROWS)
     return np.concatenate(list(map(task, starts) if cpu_count() == 1 else _pool().map(task, starts)))
-
-
-def halfspaces(device) -> Halfspaces | None:
-    """The device gamut as linear inequalities, or None if it is not a known polytope."""
-    if device.kind == "monitor":
-        eye = np.eye(3)
-        return Halfspaces(np.vstack([eye, -eye]), np.concatenate([np.ones(3), np.zeros(3)]),
-                          unit_cube=True)
-    polytope = getattr(device, "polytope", None)
-    if polytope is None:
-        return None
-    return Halfspaces(polytope.normals, polytope.offsets)
 
 
 def pixel_rows(problem, G: np.ndarray, normals: np.ndarray, pixels: np.ndarray,
@@ -218,7 +210,7 @@ def solve_qp(H: np.ndarray, g: np.ndarray, rows: np.ndarray, rhs: np.ndarray,
     f = C @ free - b
     if np.all(f <= 0):
         return free / d
-    scale = max(np.abs(E).max(initial=0.0), np.abs(f).max(initial=0.0), 1e-300)
+    scale = max(np.abs(E).max(initial=0.0), np.abs(f).max(initial=0.0), TINY)
     system = np.vstack([E.T, f[None, :]]) / scale
     target = np.zeros(n + 1)
     target[n] = 1.0

@@ -29,7 +29,8 @@ ridge for rank deficiency; the colour term also fixes the split between
 colours the picture cannot tell apart) and bounds (box rows of the QP) are
 part of step 2.  The fit stops when every pixel is within ``stop *
 tolerance`` and phi no longer improves; ``fit`` then verifies the rounded
-values.  Devices whose gamut is not a polytope fall back to ``solver.penalty``.
+values.  It needs the gamut as half-spaces (``device.halfspaces()``): a device
+without them is refused (``method="penalty"`` or ``"paper"`` take any device).
 
 The least change: phi measures the change by the mean square of a quadratic
 model of CIEDE2000.  With ``change_power`` p < 2 the fit goes on in rounds of
@@ -45,7 +46,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver import penalty
-from solver.constraints import InfeasibleStep, halfspaces, in_chunks, pixel_rows, solve_qp
+from solver.constraints import InfeasibleStep, in_chunks, pixel_rows, solve_qp
+from solver.gamut import TINY
+from solver.methods import MethodResult, MethodStatus, NoHalfspacesError
 from solver.metric import device_metric
 from solver.objective import COLOUR_COST, HUE_COST, REFLECTANCE_HUE_COST, Objective
 from solver.report import INSIDE_TOL, GamutState
@@ -139,12 +142,12 @@ class Step:
         n = np.take(self.gamut.normals, f, axis=0)
         foot = np.take(self.state.x, pixel, axis=0) - np.maximum(slack, 0.0)[:, None] * n
         Q = device_metric(self.device, foot)
-        return self.allowed / np.sqrt(np.maximum(np.einsum("ni,nij,nj->n", n, Q, n), 1e-300))
+        return self.allowed / np.sqrt(np.maximum(np.einsum("ni,nij,nj->n", n, Q, n), TINY))
 
     def solve(self, radius: float) -> np.ndarray:
         """(V, 3) the step within the bounds and the trust region ``|D dz|_inf <= radius``."""
         problem, z = self.problem, self.z
-        reach = radius / np.maximum(self.scale, 1e-300)
+        reach = radius / np.maximum(self.scale, TINY)
         lower = np.maximum((problem.lower - z).ravel(), -reach)
         upper = np.minimum((problem.upper - z).ravel(), reach)
         for round_ in range(self.options.cut_rounds + 1):
@@ -188,11 +191,12 @@ def violation(state: GamutState, counted: np.ndarray, counts: np.ndarray,
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
           target: str, counted: np.ndarray, start: np.ndarray, **options):
     """Iterate from the variables ``start`` (``state`` is their picture's); returns
-    (z, its GamutState, reason for stopping)."""
-    gamut = halfspaces(device)
+    a ``MethodResult``.  Raises ``NoHalfspacesError`` for a device whose gamut has
+    no half-space form."""
+    del target  # the moving/fixed choice belongs to the paper's method
+    gamut = device.halfspaces()
     if gamut is None:
-        return penalty.solve(problem, device, recorder, state, tolerance=tolerance,
-                             max_iter=max_iter, target=target, counted=counted, start=start)
+        raise NoHalfspacesError(device, "ddr")
     options = Options(**options)
     if not 0.0 <= options.allowance < options.stop:
         raise ValueError(f"allowance must be at least 0 and below stop ({options.stop:g}), "
@@ -205,26 +209,26 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
     if state.slack is None:
         state = GamutState.of(device, state.x, gamut)
     descent = Descent(problem, device, recorder, gamut, counted, options, tolerance)
-    z, state, reason, done = descent.run(objective, start, state, 0, max_iter)
-    if options.change_power == 2.0 or reason != "converged":
-        return z, state, reason
+    result = descent.run(objective, start, state, 0, max_iter)
+    if options.change_power == 2.0 or not result.converged:
+        return result
     # the least change: rounds of reweighted least squares from the last answer
     change = TrueChange(problem, device, objective, options.change_power, options.floor)
-    value, weights = change.at(state.x)
-    best = (value, z, state)
+    value, weights = change.at(result.state.x)
+    best = (value, result.z, result.state)
     for _ in range(options.rounds):
-        if weights is None or done >= max_iter:
+        if weights is None or result.iterations >= max_iter:
             break  # nothing moved, or no iteration left
-        z, state, reason, done = descent.run(objective.reweighed(weights), z, state, done,
-                                             max_iter)
-        if reason != "converged":
+        result = descent.run(objective.reweighed(weights), result.z, result.state,
+                             result.iterations, max_iter)
+        if not result.converged:
             break
-        previous, (value, weights) = value, change.at(state.x)
+        previous, (value, weights) = value, change.at(result.state.x)
         if value < best[0]:
-            best = (value, z, state)
+            best = (value, result.z, result.state)
         if abs(previous - value) <= options.rtol * previous:
             break
-    return best[1], best[2], "converged"
+    return MethodResult(best[1], best[2], MethodStatus.CONVERGED, result.iterations, max_iter)
 
 
 class TrueChange:
@@ -254,7 +258,7 @@ class TrueChange:
         moved = x - self.x0
         # two products: einsum's three-operand form is slower (docs/design.md)
         q = np.einsum("nj,nj->n", np.einsum("ni,nij->nj", moved, self.metric), moved)
-        ratio = np.divide(de * de, q, out=np.ones_like(q), where=q > 1e-300)
+        ratio = np.divide(de * de, q, out=np.ones_like(q), where=q > TINY)
         weights = ratio * np.maximum(de, self.floor) ** (self.power - 2.0)
         size = float((weights * q) @ self.counts)
         if not size > 0:
@@ -275,8 +279,8 @@ class Descent:
 
     def run(self, objective: Objective, z: np.ndarray, state: GamutState, done: int,
             max_iter: int):
-        """Iterations ``done + 1 ..`` up to ``max_iter`` from ``z``; returns (z, state,
-        reason, the last iteration's number)."""
+        """Iterations ``done + 1 ..`` up to ``max_iter`` from ``z``; returns a
+        ``MethodResult`` whose ``iterations`` is the last iteration's number."""
         problem, device, gamut, options = self.problem, self.device, self.gamut, self.options
         counted, threshold = self.counted, self.threshold
         phi, h = objective.value(z), violation(state, counted, problem.counts, threshold)
@@ -288,7 +292,7 @@ class Descent:
             for rejection in range(options.max_rejections):
                 if feasible and rejection == 1:
                     # in gamut; the picture change no longer improves
-                    return z, state, "converged", iteration - 1
+                    return MethodResult(z, state, MethodStatus.CONVERGED, iteration - 1, max_iter)
                 dz = step.solve(radius)
                 trial_z = problem.clip(z + dz)
                 trial = GamutState.of(device, problem.pixels(trial_z), gamut, previous=state,
@@ -302,14 +306,13 @@ class Descent:
                 size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
                 radius = 0.25 * size
             else:
-                reason = (f"stalled after {iteration - 1} iterations: no step within the trust "
-                          f"region lowers the gamut error or the picture change")
-                return z, state, reason, iteration - 1
+                return MethodResult(z, state, MethodStatus.TRUST_REGION_STALLED, iteration - 1,
+                                    max_iter)
             size = float(np.max(np.abs(dz).ravel() * step.scale, initial=0.0))
             radius = max(radius, 2.0 * size) if np.isfinite(radius) else radius
-            progress = (phi - trial_phi) / max(phi, 1e-300)
+            progress = (phi - trial_phi) / max(phi, TINY)
             self.recorder.record(iteration, trial, trial_z, float(np.linalg.norm(trial_z - z)))
             z, state, phi, h = trial_z, trial, trial_phi, trial_h
             if worst <= self.done and 0.0 <= progress < options.min_progress:
-                return z, state, "converged", iteration
-        return z, state, f"the tolerance was not reached in {max_iter} iterations", max_iter
+                return MethodResult(z, state, MethodStatus.CONVERGED, iteration, max_iter)
+        return MethodResult(z, state, MethodStatus.MAX_ITER, max_iter, max_iter)

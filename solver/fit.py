@@ -29,6 +29,8 @@ from typing import Callable
 
 import numpy as np
 
+from solver.devices import check_name
+from solver.methods import METHODS, TARGETS, MethodStatus, NoHalfspacesError
 from solver.report import (INSIDE_TOL, GamutState, GamutSummary, PictureChange,
                            describe_out, pixel_position, strided_sample)
 
@@ -145,41 +147,91 @@ class Recorder:
         return record
 
 
-def _methods():
-    from solver import ddr, paper, penalty
-
-    return {"ddr": ddr.solve, "paper": paper.solve, "penalty": penalty.solve}
-
-
-METHODS = ("ddr", "paper", "penalty")
-TARGETS = ("moving", "fixed")
-
-
 def fit(expressions, device, *, method: str = "ddr", target: str = "moving",
         tolerance: float = 0.5, max_iter: int = 50, precision: "WrittenPrecision | None" = None,
         callback: Callable | None = None, start: dict | None = None, **options) -> FitResult:
     """Change the unlocked colour variables so the re-rendered picture is in gamut.
 
-    See docs/solver.md, "Interface".  ``options`` go to the method (``solver.ddr.Options``
-    fields for "ddr"; ``rcond`` for "paper").  ``start`` ({variable name: rgb},
-    like scipy.optimize's ``x0``) starts the iteration from other values of some
-    variables (clipped to their bounds); the picture change and the colour term
-    are still measured from the scene's own colours.  ``initial`` is the gamut
-    error at the start: of every pixel, or of the pixel classes when a sample of
-    the pixels shows work to do (docs/solver.md, "Pixel classes").
+    See docs/solver.md, "Interface".
+
+    Parameters
+    ----------
+    expressions : PixelExpressions
+        The picture as polynomials in its colour symbols (``renderer.expressions``):
+        ``symbols``, ``values``, ``basis``, ``coefficients``, ``working_space``.
+    device : solver.devices.Device
+        The gamut to fit (``solver.devices.get``).
+    method : str
+        A name in ``solver.methods.METHODS``: "ddr", "paper" or "penalty".
+    target : str
+        A name in ``solver.methods.TARGETS`` (the paper's method only).
+    tolerance : float
+        The CIEDE2000 gamut error a pixel may keep.
+    max_iter : int
+        Iterations at most.
+    precision : WrittenPrecision, optional
+        How the answer will be written: the verification uses the written values.
+    callback : callable, optional
+        Called with each ``IterationRecord``.
+    start : dict, optional
+        {variable name: rgb}, like scipy.optimize's ``x0``: start the iteration
+        from other values of some variables (clipped to their bounds); the
+        picture change and the colour term are still measured from the scene's
+        own colours.
+    **options
+        Go to the method (``solver.ddr.Options`` fields for "ddr"; ``rcond`` for
+        "paper"; ``solver.penalty.Options`` fields for "penalty").
+
+    Returns
+    -------
+    FitResult
+        ``status`` a ``FitStatus``, ``message``, the final ``values`` and
+        ``colors``, the ``history``.  ``initial`` is the gamut error at the start:
+        of every pixel, or of the pixel classes when a sample of the pixels shows
+        work to do (docs/solver.md, "Pixel classes").
+
+    Raises
+    ------
+    solver.devices.UnknownNameError
+        For an unknown method or target (a ValueError and a KeyError).
+    solver.methods.NoHalfspacesError
+        When the method needs the gamut as half-spaces and ``device.halfspaces()``
+        is None.
+
+    Examples
+    --------
+    A locked lamp of 1.5 on a paint: the one pixel, 1.5 times the paint, is out
+    of the sRGB cube, and the paint darkens until it fits (within the tolerance).
+
+    >>> import numpy as np, scipy.sparse as sp
+    >>> from renderer.expressions import PixelExpressions, Symbol
+    >>> from solver import fit
+    >>> from solver.devices import get
+    >>> lamp = Symbol(0, "Lamp", np.array([1.5, 1.5, 1.5]))
+    >>> paint = Symbol(1, "Paint", np.array([0.8, 0.4, 0.2]), variable=True, upper=np.ones(3))
+    >>> picture = PixelExpressions(1, 1, (lamp, paint), [(0, 1)], sp.csr_matrix([[1.0]]))
+    >>> result = fit(picture, get("srgb"))
+    >>> str(result.status), result.message
+    ('converged', 'in gamut: max ΔE00 0.000 <= 0.5')
+    >>> result.colors["Paint"].round(2).tolist()
+    [0.67, 0.36, 0.19]
+    >>> fit(picture, get("srgb"), method="newton")
+    Traceback (most recent call last):
+    ...
+    solver.devices.UnknownNameError: unknown method 'newton'; known: ddr, paper, penalty
     """
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; known: {', '.join(METHODS)}")
-    if target not in TARGETS:
-        raise ValueError(f"unknown target {target!r}; known: {', '.join(TARGETS)}")
+    check_name(method, METHODS, "method")
+    check_name(target, TARGETS, "target")
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance!r}")
-    from solver.constraints import halfspaces
+    entry = METHODS[method]
+    gamut = device.halfspaces()
+    if gamut is None and entry.needs_halfspaces:
+        raise NoHalfspacesError(device, method)
     from solver.problem import Problem
 
     started = time.perf_counter()
     pixels = Problem.build(expressions, device)
-    gamut = halfspaces(device)
     recorder = Recorder(pixels, device, tolerance, started, callback)
     z_start = pixels.start(start or {})
     symbols = expressions.symbols
@@ -237,28 +289,30 @@ def fit(expressions, device, *, method: str = "ddr", target: str = "moving",
         """The method on ``problem``'s rows from ``z``; then the values the scene will
         have and their gamut error on every pixel, computed exactly."""
         recorder.use(problem)
-        z, last, reason = _methods()[method](
+        ended = entry.solve(
             problem, device, recorder, problem_state, tolerance=tolerance, max_iter=iterations,
             target=target, counted=problem.reach, start=z, **options)
+        z = ended.z
         values = pixels.values(z)
         if precision is not None:
             values = precision.round(values, symbols)
             z = values[pixels.columns]
-        return z, reason, of_pixels(problem, z, last)
+        return z, ended, of_pixels(problem, z, ended.state)
 
-    z, reason, final = run(classes, z_start, state, max_iter)
+    z, ended, final = run(classes, z_start, state, max_iter)
     done = recorder.history[-1].iteration
-    if final.max_de > tolerance and reason == "converged" and done < max_iter:
+    if final.max_de > tolerance and ended.status == MethodStatus.CONVERGED and done < max_iter:
         # a pixel its class hid is still out: go on over every pixel
         recorder.offset = done
-        z, reason, final = run(pixels, z, final, max_iter - done)
+        z, ended, final = run(pixels, z, final, max_iter - done)
     out = np.flatnonzero(final.de > tolerance)
     stuck = out[~pixels.reaching(out)]  # only the rows still out: no pass over every pixel
     if len(stuck):
         return result(FitStatus.INFEASIBLE, _infeasible_message(pixels, final, stuck, tolerance), z, final)
     if final.max_de <= tolerance:
         return result(FitStatus.CONVERGED, f"in gamut: max ΔE00 {final.max_de:.3f} <= {tolerance}", z, final)
-    return result(FitStatus.STALLED, f"{reason}; {describe_out(pixels, final, tolerance)}", z, final)
+    return result(FitStatus.STALLED, f"{entry.message(ended)}; {describe_out(pixels, final, tolerance)}",
+                  z, final)
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,13 @@ that tolerance. Work is done in chunks so that 1e6 points use bounded memory.
 """
 import numpy as np
 
+#: Facet slack above which a point is outside: ``contains``'s tolerance, and the
+#: solver's (``solver.report``).
+INSIDE_TOL = 1e-9
+
+#: A positive floor for divisors and norms that may be 0 (far below any real value).
+TINY = 1e-300
+
 #: Points per chunk: the CHUNK x facets temporaries stay in cache, and the small
 #: products stay below OpenBLAS's threading threshold (threads spinning on a
 #: busy 2-core machine made 8192-point chunks much slower: docs/design.md).
@@ -213,7 +220,7 @@ class ConvexPolytope:
                                            @ self._planes_h).max(axis=1)
         return result.reshape(x.shape[:-1])
 
-    def contains(self, points, tol=1e-9):
+    def contains(self, points, tol=INSIDE_TOL):
         """Boolean array (...): is each point inside, up to ``tol`` per facet plane?"""
         return self.slack(points) <= tol
 

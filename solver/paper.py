@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from solver.constraints import halfspaces
+from solver.methods import MethodResult, MethodStatus
 from solver.report import INSIDE_TOL, GamutState
 
 #: Relative eigenvalue cutoff of the pseudo-inverse (on J^T J, i.e. 1e-6 on singular values).
@@ -47,7 +47,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
           target: str, counted: np.ndarray, start: np.ndarray, rcond: float = RCOND,
           xtol: float = XTOL):
     """Iterate from the variables ``start`` (``state`` is their picture's); returns
-    (z, its GamutState, reason for stopping)."""
+    a ``MethodResult``."""
     counts = problem.counts[:, None]  # a class of n pixels is n equal rows of J
     AtA = problem.patterns.gram(counts)[0]
     MtM = problem.M.T @ problem.M
@@ -55,10 +55,10 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
     fixed_targets = state.x.copy()
     fixed_targets[state.outside] = state.projected
     z = start
-    gamut = halfspaces(device)
+    gamut = device.halfspaces()
     for iteration in range(1, max_iter + 1):
         if state.de[counted].max(initial=0.0) <= tolerance:
-            return z, state, "converged"
+            return MethodResult(z, state, MethodStatus.CONVERGED, iteration - 1, max_iter)
         if target == "moving":
             dx = np.zeros_like(state.x)
             dx[state.outside] = state.projected - state.x[state.outside]
@@ -77,7 +77,7 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
                               exact_above=INSIDE_TOL)
         recorder.record(iteration, state, z, step)
         if negligible:
-            return z, state, f"the paper's step is negligible after {iteration} iterations"
-    if state.de[counted].max(initial=0.0) <= tolerance:
-        return z, state, "converged"
-    return z, state, f"the paper's method did not reach the tolerance in {max_iter} iterations"
+            return MethodResult(z, state, MethodStatus.STEP_NEGLIGIBLE, iteration, max_iter)
+    status = (MethodStatus.CONVERGED if state.de[counted].max(initial=0.0) <= tolerance
+              else MethodStatus.MAX_ITER)
+    return MethodResult(z, state, status, max_iter, max_iter)

@@ -24,8 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 
-from solver.constraints import halfspaces
+from solver.gamut import TINY
 from solver.objective import COLOUR_COST, Objective
+from solver.methods import MethodResult, MethodStatus
 from solver.report import GamutState
 
 
@@ -57,7 +58,7 @@ class Penalised:
         keep = (de > self.target) & self.counted[state.outside]
         index = state.outside[keep]
         d = state.x[index] - state.projected[keep]
-        dist2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+        dist2 = np.maximum(np.einsum("ij,ij->i", d, d), TINY)
         return index, de[keep] - self.target, (de[keep] / dist2)[:, None] * d
 
     def merit(self, z, state: GamutState, mu: float) -> float:
@@ -125,13 +126,13 @@ def bounded_step(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndar
 def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max_iter: int,
           target: str, counted: np.ndarray, start: np.ndarray, **options):
     """Iterate from the variables ``start`` (``state`` is their picture's); returns
-    (z, its GamutState, reason for stopping)."""
+    a ``MethodResult``."""
     del target  # the moving/fixed choice belongs to the paper's method
     options = Options(**options)
     penalised = Penalised(Objective(problem, device, options.colour_cost), tolerance, options,
                           counted)
     z, mu, damping = start, options.mu0, options.damping
-    gamut = halfspaces(device)
+    gamut = device.halfspaces()
     merit = penalised.merit(z, state, mu)
     for iteration in range(1, max_iter + 1):
         H, g = penalised.model(z, state, mu)
@@ -146,16 +147,17 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
                 break
             t *= 0.5
         else:
-            return z, state, f"no step lowers the merit after {iteration - 1} iterations (mu {mu:.3g})"
+            return MethodResult(z, state, MethodStatus.LINE_SEARCH_FAILED, iteration - 1, max_iter,
+                                mu=mu)
         damping = max(damping * 0.1, 1e-12) if t == 1.0 else min(damping * 10.0, 1e6)
         step = float(np.linalg.norm(trial_z - z))
-        progress = (merit - trial_merit) / max(merit, 1e-300)
+        progress = (merit - trial_merit) / max(merit, TINY)
         z, state = trial_z, trial_state
         recorder.record(iteration, state, z, step)
         worst = state.de[counted].max(initial=0.0)
         if worst <= options.stop * tolerance and (progress < options.min_progress
                                                   or mu >= options.mu_max):
-            return z, state, "converged"
+            return MethodResult(z, state, MethodStatus.CONVERGED, iteration, max_iter)
         mu = min(mu * options.mu_growth, options.mu_max)
         merit = penalised.merit(z, state, mu)
-    return z, state, f"the tolerance was not reached in {max_iter} iterations"
+    return MethodResult(z, state, MethodStatus.MAX_ITER, max_iter, max_iter)

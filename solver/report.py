@@ -15,13 +15,13 @@ from functools import cached_property
 
 import numpy as np
 
+from solver.gamut import INSIDE_TOL
+
 #: Picture change in the history records is measured on at most this many
 #: pixels (a fixed stride through the image): a full CIEDE2000 pass over 640x480
 #: pixels would cost more than an iteration.  bench/ measures final pictures in full.
 CHANGE_SAMPLE = 16384
 
-#: Facet slack above which a pixel is outside (``device.contains``'s tolerance).
-INSIDE_TOL = 1e-9
 
 
 @dataclass
@@ -49,7 +49,7 @@ class GamutState:
            exact_above: float = -np.inf) -> "GamutState":
         """The gamut error of ``x``.
 
-        ``gamut``: ``constraints.halfspaces(device)``; then one product finds
+        ``gamut``: ``device.halfspaces()``; then one product finds
         the outside pixels and the slacks are kept for the constraints.  With
         ``previous`` (the state of nearby pixels), slacks are recomputed only
         where the bound ``previous.slack + |x - previous.x|`` (slack is

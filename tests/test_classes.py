@@ -11,7 +11,6 @@ from fit_cases import build, colour, ramp, spheres_case
 from renderer import render
 from solver import FitStatus, classes, ddr, fit
 from solver.classes import RESOLUTION, pixel_classes
-from solver.constraints import halfspaces
 from solver.devices import get
 from solver.problem import Problem
 from solver.report import INSIDE_TOL, GamutState
@@ -156,7 +155,7 @@ def test_the_classes_state_spread_to_the_pixels_bounds_their_exact_state():
     printer = get("printer")
     pixels = Problem.build(render(scene, 320, 240), printer)
     merged = pixels.merged()
-    gamut = halfspaces(printer)
+    gamut = printer.halfspaces()
     z = 0.8 * pixels.z0  # some classes out of gamut, most inside
     spread = GamutState.of(printer, merged.pixels(z), gamut).expanded(merged.of_pixel)
     plain = GamutState.of(printer, pixels.pixels(z), gamut)

@@ -10,7 +10,7 @@ from scipy.optimize import minimize, nnls
 
 from fit_cases import spheres_case
 from solver.colorimetry import delta_E_2000
-from solver.constraints import halfspaces, nnls_wide, solve_qp
+from solver.constraints import nnls_wide, solve_qp
 from solver.devices import get
 from solver.gram import RowPatterns
 from solver.metric import lab_metric
@@ -136,14 +136,14 @@ def test_wide_nnls_says_when_its_iteration_limit_stopped_it():
 @pytest.mark.parametrize("device_name", ["srgb", "p3", "printer"])
 def test_halfspaces_agree_with_the_device_gamut(device_name):
     device = get(device_name)
-    gamut = halfspaces(device)
+    gamut = device.halfspaces()
     x = np.random.default_rng(4).uniform(-0.2, 1.2, size=(5000, 3))
     assert np.array_equal(gamut.slack(x) <= 1e-9, device.contains(x))
 
 
 @pytest.mark.parametrize("device_name", ["srgb", "printer"])
 def test_slack_is_the_largest_facet_slack(device_name):
-    gamut = halfspaces(get(device_name))
+    gamut = get(device_name).halfspaces()
     x = np.random.default_rng(5).uniform(-0.2, 1.2, size=(5000, 3))
     np.testing.assert_allclose(gamut.slack(x), gamut.facet_slacks(x).max(axis=1), rtol=0,
                                atol=1e-15)

@@ -1,0 +1,102 @@
+"""Printers: a print process, the convex hull of its measured colours.
+
+``printer`` is coated offset print, FOGRA39 (ISO 12647-2:2004): the 72 Media
+Wedge V3 patches in media-relative XYZ (ICC.1:2010, D50), with black point
+compensation on by default.  See docs/devices.md for the measured facts.
+"""
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+from ..gamut import INSIDE_TOL, as_points
+from ..gamut import readonly as _readonly
+from . import BaseDevice
+
+#: The printer's characterisation data (see solver/data/PROVENANCE.md).
+PRINTER_DATA = "fogra39_media_wedge_v3.csv"
+
+
+class Printer(BaseDevice):
+    """A print process: the convex hull of its measured colours in media-relative XYZ.
+
+    ``patches_cmyk`` (N, 4) in percent and ``patches_XYZ`` (N, 3) media-relative
+    XYZ (D50) hold the characterisation data; ``polytope`` the gamut;
+    ``black_point`` = t_bk, the darkest neutral t_bk * white inside the gamut;
+    ``bpc`` whether scene black maps to it.
+    """
+
+    kind = "printer"
+
+    def __init__(self, name, description, cmyk, XYZ, polytope, *, bpc):
+        from .. import colorimetry
+        super().__init__(name, description, "media-relative XYZ (D50)", colorimetry.D50_XYZ)
+        self.patches_cmyk = _readonly(cmyk)
+        self.patches_XYZ = _readonly(XYZ)
+        self.paper_patch = int(np.flatnonzero((cmyk == 0).all(axis=1))[0])
+        self.polytope = polytope
+        self.black_point = self.polytope.ray_interval(self.white)[0]
+        self.bpc = bpc
+        self._to_display_srgb = _readonly(
+            np.linalg.inv(colorimetry.matrix_RGB_to_XYZ("srgb"))
+            @ colorimetry.matrix_Bradford(self.white, colorimetry.white_XYZ("srgb")))
+        self._halfspaces = None
+
+    def _build_affine(self, working_space):
+        """Working rgb -> XYZ (its white) -> Bradford to D50 (= paper), then
+        black point compensation x' = t_bk W + (1 - t_bk) x."""
+        from .. import colorimetry
+        matrix = (colorimetry.matrix_Bradford(colorimetry.white_XYZ(working_space), self.white)
+                  @ colorimetry.matrix_RGB_to_XYZ(working_space))
+        matrix *= (self.white / matrix.sum(axis=1))[:, None]  # white -> paper exactly
+        t = self.black_point if self.bpc else 0.0
+        return (1.0 - t) * matrix, t * self.white
+
+    def project(self, x):
+        """Exact nearest point of the gamut polytope (Euclidean, media-relative XYZ)."""
+        return self.polytope.project(x)
+
+    def contains(self, x, tol=INSIDE_TOL):
+        return self.polytope.contains(x, tol)
+
+    def halfspaces(self):
+        """The hull's facets ``n_f . x <= h_f`` (unit outward normals)."""
+        if self._halfspaces is None:
+            from ..constraints import Halfspaces
+            self._halfspaces = Halfspaces(self.polytope.normals, self.polytope.offsets)
+        return self._halfspaces
+
+    def to_lab(self, x):
+        """CIELAB of media-relative XYZ with the D50 white (= paper) as reference."""
+        from .. import colorimetry
+        return colorimetry.XYZ_to_Lab(as_points(x, "device colours"), self.white)
+
+    def to_display_srgb(self, x):
+        """Linear sRGB of media-relative XYZ (Bradford D50 -> sRGB white): a soft proof."""
+        return as_points(x, "device colours") @ self._to_display_srgb.T
+
+
+def build(name, description, *, bpc):
+    """The FOGRA39 printer, with or without black point compensation (one hull for both)."""
+    return Printer(name, description, *_printer_gamut(), bpc=bpc)
+
+
+@lru_cache(maxsize=None)
+def _printer_gamut():
+    """(CMYK %, media-relative XYZ, hull) of the FOGRA39 Media Wedge V3 patches.
+
+    The data are CIELAB D50, absolute; media-relative colorimetry (ICC.1:2010)
+    scales XYZ per component so that the paper (CMYK 0 0 0 0) becomes the D50 white.
+    """
+    from .. import colorimetry
+    from ..gamut import ConvexPolytope
+    text = resources.files("solver.data").joinpath(PRINTER_DATA).read_text()
+    table = np.loadtxt(text.splitlines(), delimiter=",", skiprows=1)
+    cmyk, Lab = table[:, 1:5], table[:, 5:8]
+    paper = np.flatnonzero((cmyk == 0).all(axis=1))
+    if paper.size != 1:
+        raise ValueError(f"{PRINTER_DATA}: expected exactly one paper patch (CMYK 0 0 0 0)")
+    absolute_XYZ = colorimetry.Lab_to_XYZ(Lab, colorimetry.D50_XYZ)
+    XYZ = absolute_XYZ * (colorimetry.D50_XYZ / absolute_XYZ[paper[0]])
+    XYZ[paper[0]] = colorimetry.D50_XYZ  # exact, not merely to rounding
+    return cmyk, XYZ, ConvexPolytope(XYZ)
