@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ddrc.images import pyplot, save_figure  # noqa: F401 (the benchmarks plot through them)
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 RESULTS = ROOT / "bench" / "results"
@@ -205,26 +207,6 @@ def markdown_table(headers: list[str], rows: list[list]) -> str:
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows]
     return "\n".join(lines)
-
-
-def pyplot():
-    """matplotlib's pyplot on the Agg backend (imported only when a plot is written)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save_figure(fig, path: Path) -> Path:
-    """Lay out, write and close a matplotlib figure."""
-    import matplotlib.pyplot as plt
-
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
 
 
 def light_hue_drift(scene, colors: dict) -> tuple[float, str]:

@@ -49,9 +49,7 @@ def plot_comparison(path: Path, previews: dict, report: dict) -> None:
         ax.set_title(titles[name], fontsize=9)
         ax.axis("off")
     fig.suptitle(f"{Path(report['input']).name} on {report['device']}", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def pyplot():
@@ -64,7 +62,18 @@ def pyplot():
     return plt
 
 
+def save_figure(fig, path: Path) -> Path:
+    """Lay out, write and close a matplotlib figure."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
 def plot_history(path: Path, report: dict) -> None:
+    """Gamut error (max and mean ΔE00) against the solver's time, on a log scale."""
     plt = pyplot()
 
     seconds = [h["seconds"] for h in report["history"]]
@@ -76,6 +85,4 @@ def plot_history(path: Path, report: dict) -> None:
     ax.set_ylabel("gamut error (CIEDE2000)")
     ax.set_title(f"{Path(report['input']).name} on {report['device']} ({report['method']})")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save_figure(fig, path)
