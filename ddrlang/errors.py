@@ -11,15 +11,21 @@ class DdrError(Exception):
     """
 
     def __init__(self, message: str, filename: str = "<string>", line: int = 0,
-                 column: int = 0, source: str | None = None):
+                 column: int = 0, source: str | None = None, included_from: tuple = ()):
         self.message = message
         self.filename = filename
         self.line = line
         self.column = column
         self.source = source
+        #: ``file:line:column`` of each #include that led to ``filename``, innermost first
+        self.included_from = tuple(included_from)
         super().__init__(self.report())
 
     def report(self) -> str:
+        chain = "".join(f"\n    (included from {where})" for where in self.included_from)
+        return self._located() + chain
+
+    def _located(self) -> str:
         if self.line <= 0:
             return f"{self.filename}: {self.message}"
         head = f"{self.filename}:{self.line}:{self.column}: {self.message}"

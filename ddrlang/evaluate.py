@@ -10,22 +10,23 @@ placed objects, lights and settings use.  The layers below, one concern each:
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 from lark import Token, Tree
 
 from ddrlang.camera import CameraError, camera_basis
-from ddrlang.errors import DdrNameError, DdrValueError
-from ddrlang.evaluate_expressions import number_text
+from ddrlang.errors import DdrNameError, DdrUnsupportedError, DdrValueError
+from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_objects import ObjectEvaluator
 from ddrlang.expressions import ColorValue, PigmentValue
-from ddrlang.scene import Camera, Color, ColorSymbol, Finish, Light, Object, Scene, Settings
+from ddrlang.scene import Camera, Color, ColorSymbol, Finish, Light, Object, Scene, Settings, Span
 
 
 class Evaluator(ObjectEvaluator):
-    def __init__(self, text: str, filename: str, width: int, height: int):
-        super().__init__(text, filename, width, height)
-        self.declared_at: dict[str, int] = {}
+    def __init__(self, source, width: int, height: int):
+        super().__init__(source, width, height)
+        self.declared_any = False
         self.objects: list[Object] = []
         self.lights: list[Light] = []
         self.background = Color()
@@ -34,9 +35,6 @@ class Evaluator(ObjectEvaluator):
         self.camera_line = 0
         self.version_seen = False
         self._statement = {
-            "declare_expr": self.declare_expr,
-            "declare_block": self.declare_block,
-            "version": self.version,
             "global_settings": self.global_settings,
             "camera": self.camera_statement,
             "light_source": self.light_source,
@@ -71,7 +69,13 @@ class Evaluator(ObjectEvaluator):
         def mark(color, role):
             if isinstance(color, Color):
                 for _, sid in color.terms:
-                    symbols[sid].roles.add(role)
+                    symbol = symbols[sid]
+                    if symbol.transparent:
+                        raise DdrUnsupportedError(
+                            "a transparent colour (filter or transmit) is not drawn by ddrc "
+                            f"yet{f' (the colour {symbol.name})' if symbol.name else ''}",
+                            *_place(symbol.literal, self))
+                    symbol.roles.add(role)
 
         seen = set()
         for obj in scene.objects:
@@ -88,56 +92,87 @@ class Evaluator(ObjectEvaluator):
         mark(scene.background, "background")
         mark(scene.settings.ambient_light, "ambient_light")
 
-    # ---- statements ---------------------------------------------------------
-    def declare_expr(self, node: Tree) -> None:
-        name_token, value_node = node.children
-        value = self.expr(value_node)
+    # ---- directives (the token stream calls these as it reads them) -------------
+    def needs_semicolon(self, value) -> bool:
+        """POV-Ray ends a float, vector or colour #declare with ';' (objects need none)."""
+        return isinstance(value, (float, tuple, ColorValue))
+
+    def declare(self, name_token: Token, node, local: bool = False):
+        """The value ``#declare NAME = node`` (or ``#local``) binds.  A colour that is
+        one literal (times a float) is a colour variable of its own: a declaration of
+        a name declared before is a new variable, named by its place."""
+        self.declared_any = True
+        value = self.value_of(node)
         if isinstance(value, ColorValue):
             single = value.single_literal
             if single is not None and single[0] != 0.0:
-                multiplier, literal = single
-                if not all(math.isfinite(c * multiplier) for c in literal.value):
-                    raise self.error(DdrValueError, "the colour is not finite", value_node)
-                sid = len(self.symbols)
-                symbol = ColorSymbol(id=sid, value=np.array(literal.value) * multiplier,
-                                     name=str(name_token), declared=True, literal=literal.span,
-                                     multiplier=multiplier, scalar_literal=literal.scalar)
-                self.symbols.append(symbol)
-                self.magnitudes.append(float(np.max(np.abs(symbol.value))))
-                self.colors[symbol.name] = symbol
-                value = ColorValue(((1.0, sid),))
-            else:
-                value = ColorValue(self.resolve(value, value_node).terms)
-        self.bind(name_token, value)
+                return self._colour_variable(name_token, value, single, node)
+            return ColorValue(self.resolve(value, node).terms)
+        return value
 
-    def declare_block(self, node: Tree) -> None:
-        name_token, block = node.children
-        kind = block.data
-        if kind == "pigment":
-            value = PigmentValue(self.pigment(block))
-        elif kind == "finish":
-            value = self.finish(block, Finish())
-        elif kind == "texture":
-            value = self.texture(block)
-        else:
-            value = self.object(block)
-        self.bind(name_token, value)
-
-    def bind(self, name_token: Token, value) -> None:
+    def _colour_variable(self, name_token: Token, value, single, node) -> ColorValue:
+        multiplier, literal = single
+        if not all(math.isfinite(c * multiplier) for c in literal.value):
+            raise self.error(DdrValueError, "the colour is not finite", node)
+        sid = len(self.symbols)
         name = str(name_token)
-        if name in self.env:
-            raise self.error(DdrNameError, f"'{name}' is declared twice (first on line "
-                             f"{self.declared_at[name]}); ddrc needs one declaration per name",
-                             name_token)
-        self.env[name] = value
-        self.declared_at[name] = name_token.line
+        if name in self.colors:
+            source = name_token.source
+            place = (f"line {name_token.line}" if source is self.source
+                     else f"{Path(source.name).name}:{name_token.line}")
+            name = f"{name} ({place})"
+        include = name_token.source.outermost_include if name_token.source else None
+        symbol = ColorSymbol(id=sid, value=np.array(literal.value) * multiplier,
+                             name=name, declared=True, literal=literal.span,
+                             multiplier=multiplier, scalar_literal=literal.scalar,
+                             included_by=self.span_of_token(include) if include else None,
+                             identifier=str(name_token),
+                             filter_transmit=literal.filter_transmit)
+        self.symbols.append(symbol)
+        self.magnitudes.append(float(np.max(np.abs(symbol.value))))
+        self.colors[symbol.name] = symbol
+        return ColorValue(((1.0, sid),))
 
-    def version(self, node: Tree) -> None:
-        value = self.float_of(node.children[0])
-        if abs(value - 3.7) > 1e-9:
+    def value_of(self, node):
+        """Any value a #declare or a macro argument may hold."""
+        kind = getattr(node, "data", None)
+        if kind == "pigment":
+            return PigmentValue(self.pigment(node))
+        if kind == "finish":
+            return self.finish(node, Finish())
+        if kind == "texture":
+            return self.texture(node)
+        if kind in self._object:
+            return self.object(node)
+        return self.expr(node)
+
+    def set_version(self, node) -> None:
+        value = self.float_of(node)
+        if not 3.0 <= value < 4.0:
+            raise self.error(DdrValueError, f"ddrc reads POV-Ray 3 scenes: #version "
+                             f"{number_text(value)} is not one", node)
+        in_scene_file = getattr(first_token(node), "source", self.source) is self.source
+        if in_scene_file and abs(value - 3.7) > 1e-9:
             raise self.error(DdrValueError, f"ddrc reads POV-Ray 3.7 scenes: write "
-                             f"'#version 3.7;', not {number_text(value)}", node.children[0])
-        self.version_seen = True
+                             f"'#version 3.7;', not {number_text(value)}", node)
+        self.version = value
+        self.version_seen = self.version_seen or in_scene_file
+
+    def read_include(self, path, where) -> str:
+        """An include file's text: UTF-8, or else Latin-1 (as older include files are)."""
+        try:
+            data = Path(path).read_bytes()
+        except OSError as err:
+            raise self.error(DdrNameError, f"cannot read the include file '{path}': "
+                             f"{(err.strerror or str(err)).lower()}", where) from None
+        try:
+            return data.decode("utf-8")
+        except UnicodeDecodeError:
+            return data.decode("latin-1")
+
+    def span_of_token(self, token) -> Span:
+        return Span(token.source.name, token.line, token.column, token.end_line,
+                    token.end_column, token.start_pos, token.end_pos)
 
     def global_settings(self, node: Tree) -> None:
         for item in node.children:
@@ -202,3 +237,11 @@ class Evaluator(ObjectEvaluator):
 
     def background_statement(self, node: Tree) -> None:
         self.background = self.color_of(node.children[0])
+
+
+def _place(span: Span | None, evaluator) -> tuple:
+    """(filename, line, column, text) of ``span`` for an error, as far as it is known."""
+    if span is None:
+        return (evaluator.filename,)
+    text = next((f.text for f in evaluator.stream.files if f.name == span.filename), None)
+    return span.filename, span.line, span.column, text

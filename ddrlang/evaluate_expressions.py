@@ -16,19 +16,25 @@ from lark import Token, Tree
 from ddrlang import expressions as ex
 from ddrlang.errors import DdrError, DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.expressions import ColorValue, ExpressionError, Literal, PigmentValue
+from ddrlang.lexer import UNBOUND
 from ddrlang.scene import Color, ColorSymbol, Span
+from ddrlang.stream import at_token
 
 _HUGE = 1e300  # colours beyond this are treated as overflow
+_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'", "a": "\a",
+            "b": "\b", "f": "\f", "v": "\v"}
+_COMPONENTS = ("red", "green", "blue", "filter", "transmit")
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
 class ExpressionEvaluator:
-    def __init__(self, text: str, filename: str, width: int, height: int):
-        self.text = text
-        self.filename = filename
+    def __init__(self, source, width: int, height: int):
+        self.source = source  # the scene's own file (ddrlang.stream.SourceFile)
+        self.filename = source.name
         self.width = width
         self.height = height
-        self.env: dict[str, object] = {}
+        self.stream = None  # the TokenStream reading the scene (names, notes)
+        self.version = 3.7  # the #version in effect
         self.symbols: list[ColorSymbol] = []
         self.colors: dict[str, ColorSymbol] = {}
         self.constants: dict[tuple[float, float, float], int] = {}
@@ -38,6 +44,8 @@ class ExpressionEvaluator:
             "NUMBER": self.number,
             "VECTOR_LITERAL": self.vector_literal,
             "NAME": self.name,
+            "VERSION": self.version_value,
+            **{word: self.boolean for word in ("TRUE", "FALSE", "ON", "OFF", "YES", "NO")},
             "X": self.axis,
             "Y": self.axis,
             "Z": self.axis,
@@ -54,12 +62,24 @@ class ExpressionEvaluator:
             "neg": self.neg,
             "rgb": self.rgb,
             "color": self.color,
+            "color_components": self.color_components,
+            "rgb_ft": self.rgb_ft,
+            "less": self.comparison, "less_equal": self.comparison,
+            "greater": self.comparison, "greater_equal": self.comparison,
+            "equal": self.comparison, "not_equal": self.comparison,
+            "and_": self.logic, "or_": self.logic, "not_": self.negation,
         }
 
     # ---- errors -------------------------------------------------------------
     def error(self, cls, message: str, where) -> DdrError:
-        line, column = position(where)
-        return cls(message, self.filename, line, column, self.text)
+        token = first_token(where) if isinstance(where, Tree) else where
+        if getattr(token, "source", None) is None:
+            line, column = position(where)
+            return cls(message, self.filename, line, column, self.source.text)
+        return at_token(cls, message, token)
+
+    def located(self, cls, message: str, where) -> DdrError:
+        return self.error(cls, message, where)
 
     def expression_error(self, err: ExpressionError, where) -> DdrError:
         cls = DdrValueError if err.kind == "value" else DdrTypeError
@@ -67,22 +87,27 @@ class ExpressionEvaluator:
 
     def warn(self, message: str, where) -> None:
         line, column = position(where)
-        self.warnings.append(f"{self.filename}:{line}:{column}: warning: {message}")
+        token = first_token(where) if isinstance(where, Tree) else where
+        name = getattr(getattr(token, "source", None), "name", self.filename)
+        self.warnings.append(f"{name}:{line}:{column}: warning: {message}")
 
     def span(self, node: Tree) -> Span:
         first, last = first_token(node), last_token(node)
-        return Span(self.filename, first.line, first.column, last.end_line, last.end_column,
+        name = getattr(getattr(first, "source", None), "name", self.filename)
+        return Span(name, first.line, first.column, last.end_line, last.end_column,
                     first.start_pos, last.end_pos)
 
     # ---- symbols ------------------------------------------------------------
-    def constant(self, value) -> int:
+    def constant(self, value, filter_transmit=(0.0, 0.0), literal: Span | None = None) -> int:
         """The id of the constant symbol of ``value`` (identical constants share one)."""
-        key = (float(value[0]), float(value[1]), float(value[2]))
+        rgb = (float(value[0]), float(value[1]), float(value[2]))
+        key = rgb + tuple(filter_transmit)
         sid = self.constants.get(key)
         if sid is None:
             sid = len(self.symbols)
-            self.symbols.append(ColorSymbol(id=sid, value=np.array(key)))
-            self.magnitudes.append(max(abs(c) for c in key))
+            self.symbols.append(ColorSymbol(id=sid, value=np.array(rgb), literal=literal,
+                                            filter_transmit=tuple(filter_transmit)))
+            self.magnitudes.append(max(abs(c) for c in rgb))
             self.constants[key] = sid
         return sid
 
@@ -91,7 +116,7 @@ class ExpressionEvaluator:
         merged: dict[int, float] = {}
         for coef, key in value.terms:
             if isinstance(key, Literal):
-                key = self.constant(key.value)
+                key = self.constant(key.value, key.filter_transmit, key.span)
             merged[key] = merged.get(key, 0.0) + coef
         # A bound on the colour's components, to reject overflow (1e300 * rgb 1e300).
         size = sum(abs(coef) * self.magnitudes[sid] for sid, coef in merged.items())
@@ -112,7 +137,7 @@ class ExpressionEvaluator:
 
     # ---- expressions ----------------------------------------------------------
     def expr(self, node):
-        if type(node) is Token:
+        if isinstance(node, Token):
             return self._leaf[node.type](node)
         try:
             return self._expression[node.data](node)
@@ -149,14 +174,53 @@ class ExpressionEvaluator:
                 self.parsenumber_text(c, token))
 
     def name(self, token: Token):
-        name = token.value
-        try:
-            return self.env[name]
-        except KeyError:
-            pass
-        close = difflib.get_close_matches(name, list(self.env), n=1)
+        value = getattr(token, "bound", UNBOUND)
+        if value is not UNBOUND:
+            return value
+        known = self.stream.names() if self.stream is not None else []
+        close = difflib.get_close_matches(token.value, known, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise self.error(DdrNameError, f"undefined identifier '{name}'{hint}", token) from None
+        raise self.error(DdrNameError, f"undefined identifier '{token.value}'{hint}", token)
+
+    def version_value(self, token: Token) -> float:
+        return float(self.version)
+
+    def boolean(self, token: Token) -> float:
+        return 1.0 if token.value in ("true", "on", "yes") else 0.0
+
+    def comparison(self, node: Tree) -> float:
+        left, right = self.float_of(node.children[0]), self.float_of(node.children[2])
+        test = {"less": left < right, "less_equal": left <= right, "greater": left > right,
+                "greater_equal": left >= right, "equal": left == right,
+                "not_equal": left != right}[node.data]
+        return 1.0 if test else 0.0
+
+    def logic(self, node: Tree) -> float:
+        left, right = self.float_of(node.children[0]) != 0.0, self.float_of(node.children[2]) != 0.0
+        return 1.0 if (left and right if node.data == "and_" else left or right) else 0.0
+
+    def negation(self, node: Tree) -> float:
+        return 0.0 if self.float_of(node.children[1]) != 0.0 else 1.0
+
+    def truth(self, node) -> bool:
+        return self.float_of(node) != 0.0
+
+    def float_value(self, value, where) -> float:
+        if isinstance(value, float):
+            return value
+        raise self.error(DdrTypeError, f"expected a float, found {ex.type_name(value)}", where)
+
+    def string_of(self, token: Token) -> str:
+        """A STRING token's text, POV-Ray's escapes (``\\n``, ``\\"`` ...) read."""
+        body, out, i = token.value[1:-1], [], 0
+        while i < len(body):
+            char = body[i]
+            if char == "\\" and i + 1 < len(body):
+                i += 1
+                char = _ESCAPES.get(body[i], body[i])
+            out.append(char)
+            i += 1
+        return "".join(out)
 
     def vector(self, node: Tree) -> ex.Vector:
         _, a, b, c, _ = node.children
@@ -211,7 +275,49 @@ class ExpressionEvaluator:
         span = self.span(Tree("literal", [node.children[0], base]))
         return ColorValue(((multiplier, Literal(value, span, scalar)),))
 
+    def color_components(self, node: Tree) -> ColorValue:
+        """``color red 1 green 0.5``: a literal of the named components (others 0)."""
+        value = [0.0] * 5
+        for item in node.children:
+            keyword, amount = item.children
+            value[_COMPONENTS.index(keyword.value)] = self.float_of(amount)
+        return ColorValue(((1.0, Literal(tuple(value[:3]), self.span(node), False,
+                                         (value[3], value[4]))),))
+
+    def rgb_ft(self, node: Tree) -> ColorValue:
+        """``rgbf``, ``rgbt``, ``rgbft``: a colour with filter and/or transmit."""
+        keyword, *parts = node.children
+        kind = keyword.type
+        count = {"RGBF": 4, "RGBT": 4, "RGBFT": 5}[kind]
+        if len(parts) == 1:  # one float or vector for all components
+            operand = self.expr(parts[0])
+            if isinstance(operand, float):
+                components, scalar = [operand] * count, True
+            elif isinstance(operand, tuple):
+                components, scalar = list(operand) + [0.0] * (count - 3), False
+            else:
+                raise self.error(DdrTypeError, f"{keyword} needs a float or a vector, found "
+                                 f"{ex.type_name(operand)}", parts[0])
+        else:
+            components = [self.float_of(p) for p in parts if isinstance(p, Tree)
+                          or p.type not in ("VEC_OPEN", "VEC_CLOSE")]
+            scalar = False
+            if len(components) != count:
+                raise self.error(DdrValueError, f"{keyword} takes {count} components, not "
+                                 f"{len(components)}", node)
+        extra = components[3:]
+        if kind == "RGBF":
+            filter_transmit = (extra[0], 0.0)
+        elif kind == "RGBT":
+            filter_transmit = (0.0, extra[0])
+        else:
+            filter_transmit = (extra[0], extra[1])
+        return ColorValue(((1.0, Literal(tuple(components[:3]), self.span(node), scalar,
+                                         filter_transmit)),))
+
     def color(self, node: Tree):
+        if isinstance(node.children[1], Tree) and node.children[1].data == "color_components":
+            return self.color_components(node.children[1])
         value = self.expr(node.children[1])
         if isinstance(value, ColorValue):
             return value

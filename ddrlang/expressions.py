@@ -28,6 +28,8 @@ class Literal:
     value: Vector
     span: Span
     scalar: bool
+    #: filter and transmit (``rgbf``, ``rgbt``, ``rgbft``, ``color ... filter f``)
+    filter_transmit: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True)

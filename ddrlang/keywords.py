@@ -5,14 +5,6 @@ from __future__ import annotations
 
 #: keyword -> hint appended to "POV-Ray feature 'K' is not supported by ddrc".
 HINTS: dict[str, str] = {
-    "red": "write colours as rgb <r, g, b>",
-    "green": "write colours as rgb <r, g, b>",
-    "blue": "write colours as rgb <r, g, b>",
-    "rgbf": "transparency is not supported; use rgb",
-    "rgbt": "transparency is not supported; use rgb",
-    "rgbft": "transparency is not supported; use rgb",
-    "filter": "transparency is not supported",
-    "transmit": "transparency is not supported",
     "difference": "only union is supported",
     "intersection": "only union is supported",
     "merge": "only union is supported",
@@ -22,7 +14,6 @@ HINTS: dict[str, str] = {
     "orthographic": "only the perspective camera is supported",
     "fisheye": "only the perspective camera is supported",
     "panoramic": "only the perspective camera is supported",
-    "local": "use #declare",
 }
 
 UNSUPPORTED: frozenset[str] = frozenset("""
@@ -38,8 +29,8 @@ coords cos cosh count crackle crand cube cubic cubic_spline cubic_wave cutaway_t
 cylindrical defined degrees density density_file density_map dents df3 difference
 dimension_size dimensions dispersion dispersion_samples dist_exp distance div
 double_illuminate eccentricity error_bound evaluate exp expand exponent
-exterior extinction face_indices facets falloff falloff_angle false file_exists
-filter fisheye flatness flip floor focal_point fog fog_alt fog_offset
+exterior extinction face_indices facets falloff falloff_angle  file_exists
+ fisheye flatness flip floor focal_point fog fog_alt fog_offset
 fog_type form fresnel frequency function gather gif global_lights gradient granite
 gray gray_threshold grey height_field hexagon hf_gray_16 hierarchy hollow hypercomplex
 iff inside inside_vector int interior interior_texture internal
@@ -49,28 +40,28 @@ load_file log looks_like low_error_factor magnet major_radius mandel
 map_type marble material material_map matrix max max_extent max_gradient max_intersections
 max_iteration max_sample maximum_reuse measure media media_attenuation media_interaction
 merge mesh mesh2 metric min min_extent minimum_reuse mm_per_unit mod mortar
-natural_spline nearest_count no no_bump_scale no_image no_radiosity no_reflection
+natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
 no_shadow noise_generator normal normal_indices normal_map normal_vectors number_of_waves
-octaves off offset omega omnimax on once onion orient orientation orthographic
+octaves  offset omega omnimax  once onion orient orientation orthographic
 panoramic parallel parametric pass_through pattern pavement pgm
 phase photons pi pigment_map pigment_pattern planar png point_at poly poly_wave polygon
 pot pow ppm precision precompute pretrace_end pretrace_start prism prod projected_through
 pwr quadratic_spline quadric quartic quaternion quick_color quick_colour quilted radial
 radians radiosity radius ramp_wave rand range ratio reciprocal recursion_limit
-refraction render repeat rgbf rgbft rgbt ripples
+refraction render repeat    ripples
 samples save_file scallop_wave scattering seed select sin
 sine_wave sinh size slice slope slope_map smooth smooth_triangle solid sor spacing
  spherical spiral1 spiral2 spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target text texture_list texture_map
 tga thickness threshold tightness tile2 tiles tolerance toroidal torus trace transform
- transmit triangular true ttf turb_depth turbulence type u u_steps
+  triangular  ttf turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
-vcross vdot version vertex_vectors vlength vnormalize vrotate vstr vturbulence warning
+vcross vdot  vertex_vectors vlength vnormalize vrotate vstr vturbulence warning
 warp water_level waves width wood wrinkles write spotlight area_light
-fade_color red green blue local subsurface translucency mm_per_unit
+fade_color    local subsurface translucency mm_per_unit
 agate bokeh disc sky_sphere rainbow sphere_sweep lemon ovus polynomial image_map
-image_pattern no_image aperture mesh_camera fade_colour xyz gamma yes tau now
+image_pattern no_image aperture mesh_camera fade_colour xyz gamma  tau now
 if ifdef ifndef else elseif end while for switch case break range default undef
 macro include declare fopen fclose read write debug error warning tiff exr hdr
 

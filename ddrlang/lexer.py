@@ -5,34 +5,34 @@ name against the keywords with a second regex; for a 10,000-object scene that
 was most of the parse time.  This lexer compiles the grammar's terminals into
 one alternation, looks keywords up in a dict, and does the front end's lexer
 work in the same loop: it collects ``//`` comments (for ``// ddr:``
-directives) and stops at POV-Ray keywords and ``#`` directives ddrc does not
-support.  The syntax itself stays in ``grammar/ddr.lark``.
+directives) and marks POV-Ray keywords ddrc does not read (``UNSUPPORTED``) and
+characters that start no token (``INVALID``), which are errors only if the
+token stream (ddrlang/stream.py) reads them rather than skipping them.  The
+syntax itself stays in ``grammar/ddr.lark``.
 """
 from __future__ import annotations
 
 import re
-import threading
 
 from lark.exceptions import UnexpectedCharacters
 from lark.lexer import Lexer, Token, _regexp_has_newline
 
 from ddrlang.keywords import UNSUPPORTED
 
-_new_token = Token._future_new  # Token(...) without the keyword-argument shim
-_state = threading.local()
+
+class SourceToken(Token):
+    """A token that knows its file (``source``) and, for a name, the value bound to
+    it when it was read (``bound``; :data:`UNBOUND` if none)."""
+
+    __slots__ = ("source", "bound")
 
 
-def last_comments() -> list[Token]:
-    """The ``//`` comment tokens of the text this thread lexed last."""
-    return getattr(_state, "comments", [])
+class _Unbound:
+    def __repr__(self):
+        return "UNBOUND"
 
 
-class UnsupportedKeyword(Exception):
-    """A POV-Ray keyword (``isosurface``) or directive (``#include``) ddrc does not support."""
-
-    def __init__(self, token: Token):
-        super().__init__(str(token))
-        self.token = token
+UNBOUND = _Unbound()
 
 
 class NestedComment(Exception):
@@ -46,6 +46,8 @@ class NestedComment(Exception):
 
 class DdrLexer(Lexer):
     """lark custom lexer (``Lark(..., lexer=DdrLexer)``)."""
+
+    token_class = SourceToken
 
     def __init__(self, lexer_conf):
         name_pattern = next(t for t in lexer_conf.terminals if t.name == "NAME").pattern
@@ -65,22 +67,33 @@ class DdrLexer(Lexer):
         self.multiline = frozenset(t.name for t in lexer_conf.terminals
                                    if _regexp_has_newline(t.pattern.to_regexp()))
 
-    def lex(self, text: str):
+    def lex(self, text: str, source=None, comments: list | None = None) -> list:
+        """The tokens of ``text``, each ``token_class`` with ``source`` set; ``//``
+        comments are appended to ``comments``."""
         keywords = self.keywords
         ignore = self.ignore
         multiline = self.multiline
-        comments = _state.comments = []
+        comments = [] if comments is None else comments
         match = self.pattern.match
-        new_token = _new_token
+        new_token = self.token_class._future_new
+        tokens = []
+        append = tokens.append
         line, line_start, pos, end = 1, 0, 0, len(text)
         while pos < end:
             m = match(text, pos)
             if m is None:  # past the blanks, nothing matches
-                while text[pos] in " \t\f\r\n":
+                while pos < end and text[pos] in " \t\f\r\n":
                     if text[pos] == "\n":
                         line, line_start = line + 1, pos + 1
                     pos += 1
-                raise UnexpectedCharacters(text, pos, line, pos - line_start + 1)
+                if pos >= end:
+                    break
+                token = new_token("INVALID", text[pos], pos, line, pos - line_start + 1,
+                                  line, pos - line_start + 2, pos + 1)
+                token.source = source
+                append(token)
+                pos += 1
+                continue
             kind = m.lastgroup
             start, stop = m.start(kind), m.end()
             if start > pos and text.count("\n", pos, start):
@@ -100,21 +113,20 @@ class DdrLexer(Lexer):
                 if kind == "NAME":
                     kind = keywords.get(value, "NAME")
                     if kind == "NAME" and value in UNSUPPORTED:
-                        raise UnsupportedKeyword(
-                            new_token(kind, value, start, line, start - line_start + 1))
+                        kind = "UNSUPPORTED"
                 elif kind == "SLASH" and text.startswith("/*", start):  # never closed
                     raise UnexpectedCharacters(text, start, line, start - line_start + 1)
-                elif kind == "HASH_DIRECTIVE":
-                    raise UnsupportedKeyword(
-                        new_token(kind, value, start, line, start - line_start + 1))
                 if newlines:
                     end_line = line + newlines
                     end_column = stop - (text.rfind("\n", start, stop) + 1) + 1
                 else:
                     end_line, end_column = line, stop - line_start + 1
-                yield new_token(kind, value, start, line, start - line_start + 1,
-                                end_line, end_column, stop)
+                token = new_token(kind, value, start, line, start - line_start + 1,
+                                  end_line, end_column, stop)
+                token.source = source
+                append(token)
             if newlines:
                 line += newlines
                 line_start = text.rfind("\n", start, stop) + 1
             pos = stop
+        return tokens

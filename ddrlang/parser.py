@@ -12,16 +12,17 @@ import os
 import threading
 from pathlib import Path
 
-from lark import Lark, Token, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark import Lark, Token, Tree, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.exceptions import UnexpectedEOF
 
 from ddrlang.directives import Directive, DirectiveError, read_directive
 from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupportedError,
                             DdrUsageError, DdrValueError)
 from ddrlang.evaluate import Evaluator
-from ddrlang.keywords import DIRECTIVE_HINTS, HINTS
-from ddrlang.lexer import DdrLexer, NestedComment, UnsupportedKeyword, last_comments
+from ddrlang.lexer import DdrLexer, NestedComment
 from ddrlang.scene import Scene
+from ddrlang.lexer import SourceToken
+from ddrlang.stream import SourceFile, TokenStream, at_token, feed, feed_end
 from ddrlang import syntax_messages
 
 __all__ = ["parse", "load"]
@@ -37,9 +38,26 @@ def _parser() -> Lark:
             from grammar import grammar_text
             # lark keeps the built tables in a cache file (checked against the
             # grammar's hash): a new process starts in ~8 ms instead of ~110 ms.
-            _lark = Lark(grammar_text(), parser="lalr", lexer=DdrLexer,
+            _lark = Lark(grammar_text(), parser="lalr", lexer=DdrLexer, start=START_RULES,
                          maybe_placeholders=False, cache=_cache_file())
         return _lark
+
+
+#: The grammar's rules a parse may start from: the scene, and each directive's arguments.
+START_RULES = ["start", "directive", "declaration", "condition", "include_file",
+               "version_number", "message", "for_header", "range_header", "macro_header",
+               "macro_arguments"]
+
+_lexers: dict[int, DdrLexer] = {}
+
+
+def _lexer() -> DdrLexer:
+    """The lexer of the grammar's terminals (one per parser)."""
+    parser = _parser()
+    lexer = _lexers.get(id(parser))
+    if lexer is None:
+        lexer = _lexers[id(parser)] = DdrLexer(parser.lexer_conf)
+    return lexer
 
 
 def _cache_file() -> str | bool:
@@ -55,41 +73,84 @@ def _cache_file() -> str | bool:
     return os.path.join(folder, f"ddr-lark-{lark.__version__}.cache")
 
 
-def parse(text: str, filename: str = "<string>", width: int = 320, height: int = 240) -> Scene:
-    """Parse and evaluate a .ddr scene.  Raises :class:`~ddrlang.errors.DdrError`."""
+def parse(text: str, filename: str = "<string>", width: int = 320, height: int = 240, *,
+          library_paths=None) -> Scene:
+    """Parse and evaluate a scene.  Raises :class:`~ddrlang.errors.DdrError`.
+
+    ``#include`` looks for a file in the including file's folder, then in
+    ``library_paths`` (default: :func:`default_library_paths`, the installed
+    POV-Ray's own).  ``filename`` names the scene in messages; when it is a
+    file's path, its folder is where the scene's own includes are found.
+    """
     if not isinstance(text, str):
         raise DdrUsageError(f"the scene must be text, not {type(text).__name__}", filename)
     if width < 1 or height < 1:
         raise DdrUsageError(f"the image size must be at least 1x1, not {width}x{height}",
                             filename)
     _check_text(text, filename)
-    parser = _parser()
+    paths = default_library_paths() if library_paths is None else list(library_paths)
+    source = SourceFile(filename, text, Path(filename) if filename != "<string>" else None)
+    evaluator = Evaluator(source, width, height)
     try:
-        tree = parser.parse(text)
-    except UnsupportedKeyword as err:
-        if err.token.type == "HASH_DIRECTIVE":
-            raise unsupported_directive_error(err.token, filename, text) from None
-        raise unsupported_keyword_error(err.token, filename, text) from None
+        tree = read_scene(source, evaluator, paths)
     except NestedComment as err:
         raise DdrUnsupportedError("a '/*' inside a '/* */' comment: POV-Ray nests block "
                                   "comments and ddrc does not, so the scene is ambiguous",
                                   filename, err.line, err.column, text) from None
     except UnexpectedInput as err:
-        raise syntax_error(err, text, filename) from None
-    comments = last_comments()
-    if not tree.children:
+        raise syntax_error(err, source) from None
+    except RecursionError:
+        raise DdrValueError("the scene nests expressions or objects too deeply", filename,
+                            1, 1, text) from None
+    if not tree.children and not evaluator.stream.files[1:] and not evaluator.declared_any:
         raise DdrValueError("the scene is empty (it has no statements)", filename)
     try:
-        evaluator = Evaluator(text, filename, width, height)
         scene = evaluator.scene(tree)
     except RecursionError:
         raise DdrValueError("the scene nests expressions or objects too deeply", filename,
                             1, 1, text) from None
-    apply_directives(scene, comments, text, filename)
+    apply_directives(scene, source.comments, text, filename)
+    scene.warnings.extend(evaluator.stream.notes)
     if not evaluator.version_seen:
         scene.warnings.append(f"{filename}: warning: no '#version 3.7;' (POV-Ray then "
                               "renders with different gamma handling)")
     return scene
+
+
+def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> Tree:
+    """The statements of ``source`` with every directive carried out (lark's
+    UnexpectedInput for a syntax error)."""
+    parser = _parser()
+    stream = TokenStream(_lexer().lex, parser, evaluator, library_paths)
+    evaluator.stream = stream
+    stream.open_scene(source)
+    interactive = parser.parse_interactive(start="start")
+    last = None
+    for token in stream:
+        feed(interactive, token)
+        last = token
+    return feed_end(interactive, last)
+
+
+def default_library_paths() -> list[Path]:
+    """The ``Library_Path`` folders of the installed POV-Ray's povray.ini (the user's
+    own ``~/.povray/3.7/povray.ini`` first, then the system's), as POV-Ray searches
+    them; empty when there is none."""
+    candidates = [Path.home() / ".povray" / "3.7" / "povray.ini",
+                  Path("/etc/povray/3.7/povray.ini"), Path("/usr/local/etc/povray/3.7/povray.ini")]
+    folders: list[Path] = []
+    for ini in candidates:
+        try:
+            lines = ini.read_text(encoding="utf-8", errors="replace").splitlines()
+        except OSError:
+            continue
+        for line in lines:
+            key, _, value = line.partition("=")
+            if key.strip().lower() == "library_path" and value.strip():
+                folder = Path(value.strip().strip('"').replace("%HOME%", str(Path.home())))
+                if folder not in folders:
+                    folders.append(folder)
+    return folders
 
 
 def read_text(path) -> str:
@@ -111,7 +172,7 @@ def read_text(path) -> str:
                              data.decode("utf-8", errors="replace")) from None
 
 
-def load(path, width: int = 320, height: int = 240) -> Scene:
+def load(path, width: int = 320, height: int = 240, *, library_paths=None) -> Scene:
     """Read and parse a scene file (:func:`read_text`, then :func:`parse`).
 
     Examples
@@ -121,7 +182,8 @@ def load(path, width: int = 320, height: int = 240) -> Scene:
     >>> sorted(scene.colors)[:3], len(scene.objects)
     (['Blue', 'Floor', 'Green'], 4)
     """
-    return parse(read_text(path), filename=str(path), width=width, height=height)
+    return parse(read_text(path), filename=str(path), width=width, height=height,
+                 library_paths=library_paths)
 
 
 def _check_text(text: str, filename: str) -> None:
@@ -136,43 +198,27 @@ def _check_text(text: str, filename: str) -> None:
 
 
 # ---- errors -------------------------------------------------------------------------
-def unsupported_keyword_error(token: Token, filename: str, text: str) -> DdrError:
-    message = f"POV-Ray feature '{token}' is not supported by ddrc"
-    hint = HINTS.get(str(token))
-    if hint:
-        message += f" ({hint})"
-    return DdrUnsupportedError(message, filename, token.line, token.column, text)
-
-
-def unsupported_directive_error(token: Token, filename: str, text: str) -> DdrError:
-    word = "#" + token[1:].strip()
-    message = f"POV-Ray feature '{word}' is not supported by ddrc"
-    hint = DIRECTIVE_HINTS.get(word)
-    if hint:
-        message += f" ({hint})"
-    return DdrUnsupportedError(message, filename, token.line, token.column, text)
-
-
-def syntax_error(err: UnexpectedInput, text: str, filename: str) -> DdrError:
+def syntax_error(err: UnexpectedInput, scene: SourceFile) -> DdrError:
     if isinstance(err, UnexpectedCharacters):
+        source = getattr(err, "source", scene)
+        text = source.text
         char = text[err.pos_in_stream] if err.pos_in_stream < len(text) else ""
-        if text.startswith("/*", err.pos_in_stream):
-            message = "a '/*' comment that is never closed with '*/'"
-        elif char == "#":
-            message = "a '#' that does not start a directive (#declare or #version)"
-        elif char.isprintable():
-            message = f"unexpected character '{char}'"
-        else:
-            message = f"unexpected character U+{ord(char):04X} (binary data, not a scene)"
-        return DdrSyntaxError(message, filename, err.line, err.column, text)
-    example = syntax_messages.explain(err, _parser())
-    if isinstance(err, UnexpectedEOF) or (isinstance(err, UnexpectedToken)
-                                          and err.token.type == "$END"):
+        message = ("a '/*' comment that is never closed with '*/'"
+                   if text.startswith("/*", err.pos_in_stream) else f"unexpected character '{char}'")
+        where = SourceToken("INVALID", char, err.pos_in_stream, err.line, err.column)
+        where.source = source
+        return at_token(DdrSyntaxError, message, where)
+    example = syntax_messages.explain(err, _parser(), _raw_parse)
+    token = err.token
+    if isinstance(err, UnexpectedEOF) or token.type == "$END":
         found = "end of file"
-        line, column = _end_position(text)
+        source = getattr(token, "source", None) or scene
+        line, column = _end_position(source.text)
+        where = SourceToken("$END", "", 0, line, column)
+        where.source = source
     else:
-        found = syntax_messages.describe_token(err.token)
-        line, column = err.line, err.column
+        found = syntax_messages.describe_token(token)
+        where = token
     if example:
         message = f"{example} (found {found})"
     else:
@@ -182,7 +228,14 @@ def syntax_error(err: UnexpectedInput, text: str, filename: str) -> DdrError:
         message = f"unexpected {found}"
         if expected:
             message += f"; expected {expected}"
-    return DdrSyntaxError(message, filename, line, column, text)
+    return at_token(DdrSyntaxError, message, where)
+
+
+def _raw_parse(text: str):
+    """Parse an example of a mistake as a scene is parsed, raising lark's own error."""
+    source = SourceFile("<example>", text)
+    tree = read_scene(source, Evaluator(source, 320, 240), [])
+    return tree
 
 
 def _end_position(text: str) -> tuple[int, int]:

@@ -60,6 +60,15 @@ class ColorSymbol:
     literal: Span | None = None
     multiplier: float = 1.0
     scalar_literal: bool = False  # written as ``rgb f`` (a grey)
+    #: for a colour declared in an include file: the ``#include`` in the scene's own
+    #: file that read it, after which the rewrite declares its new value
+    included_by: Span | None = None
+    identifier: str | None = None  # the name as written (``name`` may add its place)
+    filter_transmit: tuple[float, float] = (0.0, 0.0)  # never changed by a fit
+
+    @property
+    def transparent(self) -> bool:
+        return any(self.filter_transmit)
 
     @property
     def is_variable(self) -> bool:

@@ -12,7 +12,7 @@ _NAMED = {
     "NAME": "a name",
     "NUMBER": "a number",
     "VECTOR_LITERAL": "a vector",
-    "HASH_DIRECTIVE": "a directive",
+    "DIRECTIVE": "a directive",
     "$END": "the end of the file",
 }
 
@@ -150,15 +150,34 @@ def describe_expected(expected: set[str], parser: Lark) -> str:
 def _with_context(examples: dict[str, list[str]]) -> dict[str, list[str]]:
     # lark compares parser states by stack depth too: a statement's depth
     # differs between the first statement of a file and the later ones.
-    return {label: cases + ["#version 3.7;\n" + case for case in cases]
+    return {label: cases + ["global_settings { max_trace_level 5 }\n" + case for case in cases]
             for label, cases in examples.items()}
 
 
 _EXAMPLES = _with_context(_EXAMPLES)
 
 
-def explain(err: UnexpectedInput, parser: Lark) -> str | None:
+def explain(err: UnexpectedInput, parser: Lark, parse) -> str | None:
+    """The mistake among ``_EXAMPLES`` that fails like ``err``: in the same parser
+    state, on the same kind of token.  Each example is read by ``parse`` as a
+    scene is (raising lark's UnexpectedInput)."""
+    kind = getattr(getattr(err, "token", None), "type", None)
+    for label, examples in _EXAMPLES.items():
+        for example in examples:
+            try:
+                parse(example)
+            except UnexpectedInput as failure:
+                if (failure.state == err.state
+                        and getattr(getattr(failure, "token", None), "type", None) == kind
+                        and _accepts(failure) == _accepts(err)):
+                    return label
+            except Exception:  # an example that fails otherwise matches nothing
+                continue
+    return None
+
+
+def _accepts(err: UnexpectedInput):
     try:
-        return err.match_examples(parser.parse, _EXAMPLES, use_accepts=True)
-    except Exception:  # match_examples re-parses the examples; never mask the real error
+        return getattr(err, "accepts", None)
+    except Exception:  # no parser to ask
         return None

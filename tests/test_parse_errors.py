@@ -124,7 +124,7 @@ def test_degenerate_geometry_and_bad_settings(text, words):
 
 @pytest.mark.parametrize("keyword", ["isosurface", "normal", "photons", "radiosity", "media",
                                      "interior", "intersection", "merge", "area_light",
-                                     "rgbt", "filter", "transmit", "mesh", "torus"])
+                                     "mesh", "torus"])
 def test_pov_features_are_named_as_unsupported(keyword):
     with pytest.raises(errors.DdrUnsupportedError) as info:
         ddrlang.parse(f"sphere {{ 0, 1 }}\n{keyword} {{ }}")
@@ -132,11 +132,22 @@ def test_pov_features_are_named_as_unsupported(keyword):
     assert (info.value.line, info.value.column) == (2, 1)
 
 
-@pytest.mark.parametrize("directive", ["#include", "#macro", "#while", "#local", "#if"])
-def test_pov_directives_are_named_as_unsupported(directive):
+@pytest.mark.parametrize("directive,words", [
+    ("#fopen", "#fopen: ddrc does not open files for a scene"),
+    ("#read", "#read: ddrc does not read files for a scene"),
+    ("#write", "#write: ddrc does not write files for a scene"),
+])
+def test_directives_that_touch_files_are_refused(directive, words):
     with pytest.raises(errors.DdrUnsupportedError) as info:
         ddrlang.parse(f"sphere {{ 0, 1 }}\n  {directive} foo")
-    assert f"POV-Ray feature '{directive}'" in info.value.message
+    assert info.value.message == words
+    assert (info.value.line, info.value.column) == (2, 3)
+
+
+def test_an_unknown_directive_is_a_syntax_error():
+    with pytest.raises(errors.DdrSyntaxError) as info:
+        ddrlang.parse("sphere { 0, 1 }\n  #frobnicate")
+    assert info.value.message == "unknown directive '#frobnicate'"
     assert (info.value.line, info.value.column) == (2, 3)
 
 

@@ -8,6 +8,7 @@ from shape_cases import ONE_OF_EACH
 import ddrlang
 from ddrlang import transforms
 from ddrlang.evaluate_objects import ObjectEvaluator
+from ddrlang.stream import SourceFile
 from ddrlang.parser import _parser
 from ddrlang.scene import Object, ShapeSpec, Texture
 from renderer.render import (MIN_ISECT_DEPTH, BackgroundTerm, BaseTerm, HighlightTerm,
@@ -31,7 +32,8 @@ def _grammar_shapes() -> set[str]:
 
 def test_the_registry_has_exactly_the_grammars_shapes():
     assert set(SHAPES) == _grammar_shapes()
-    evaluator_entries = set(ObjectEvaluator("", "<string>", 1, 1)._object) - {"union", "object_ref"}
+    evaluator_entries = (set(ObjectEvaluator(SourceFile("<string>", ""), 1, 1)._object)
+                         - {"union", "object_ref"})
     assert evaluator_entries == set(SHAPES)
     assert set(ONE_OF_EACH) == set(SHAPES)  # the tables below cover every shape
     assert all(cls.kind == kind and issubclass(cls, Shape) for kind, cls in SHAPES.items())

@@ -1,0 +1,641 @@
+"""The token stream: POV-Ray's directive layer, carried out while the scene is read.
+
+POV-Ray reads a scene as one stream of tokens in which directives act at once:
+``#include`` splices a file in, ``#if`` skips tokens, ``#while`` and ``#for``
+read their body again, ``#macro`` records a body that a call splices in, and
+``#declare`` evaluates its value and binds the name before the next token is
+read.  :class:`TokenStream` does the same.  Every name it hands on carries the
+value it has *when it is read* (``token.bound``), so that a loop's
+``sphere { <I, 0, 0>, 1 }`` sees each value of ``I``, whenever the evaluator
+gets to it.  Directive arguments are read with the directive rules of
+``grammar/ddr.lark`` (``declaration``, ``condition``, ``macro_header`` ...) by a
+parse of their own, which ends where its rule does.
+
+Limits (POV-Ray's where it has them): include files nest at most
+``MAX_INCLUDE_DEPTH`` deep, macro calls ``MAX_CALL_DEPTH``, and a scene reads
+at most ``MAX_TOKENS`` tokens in all, so that a loop that never ends stops with
+an error instead of a hang.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from lark import Token, Tree
+from lark.exceptions import UnexpectedCharacters, UnexpectedToken
+from lark.parsers.lalr_analysis import Shift
+
+from ddrlang.errors import DdrError, DdrNameError, DdrSyntaxError, DdrUnsupportedError, DdrValueError
+from ddrlang.keywords import HINTS
+from ddrlang.lexer import UNBOUND, SourceToken
+
+#: POV-Ray's limit on nested include files (``MAX_INCLUDE_FILES``).
+MAX_INCLUDE_DEPTH = 32
+#: Nested macro calls; POV-Ray has no limit of its own but its stack.
+MAX_CALL_DEPTH = 500
+#: Tokens read in all, loops and macro bodies counted each time they are read.
+MAX_TOKENS = 50_000_000
+
+#: Directives that open a block closed by ``#end``.
+_OPENERS = frozenset({"if", "ifdef", "ifndef", "while", "for", "switch", "macro"})
+#: Directives that act on files and the outside world: never carried out.
+_REFUSED = {"fopen": "ddrc does not open files for a scene",
+            "fclose": "ddrc does not open files for a scene",
+            "read": "ddrc does not read files for a scene",
+            "write": "ddrc does not write files for a scene"}
+
+
+@dataclass(eq=False)
+class SourceFile:
+    """A scene or include file as read: its tokens, its ``//`` comments and who included it."""
+
+    name: str  # as messages show it
+    text: str
+    path: Path | None = None
+    tokens: list = field(default_factory=list)
+    comments: list = field(default_factory=list)
+    included_at: SourceToken | None = None  # the ``#include`` that read it
+
+    @property
+    def chain(self) -> list[SourceToken]:
+        """The ``#include`` directives that led here, outermost first."""
+        chain, token = [], self.included_at
+        while token is not None:
+            chain.append(token)
+            token = token.source.included_at
+        return chain[::-1]
+
+    @property
+    def outermost_include(self) -> SourceToken | None:
+        """The ``#include`` in the scene's own file that (through others) read this file."""
+        chain = self.chain
+        return chain[0] if chain else None
+
+
+@dataclass(eq=False)
+class Macro:
+    name: str
+    parameters: tuple[str, ...]
+    source: SourceFile
+    body: int  # index of the body's first token in source.tokens
+    end: int  # index of the body's #end
+    defined_at: SourceToken
+
+
+@dataclass(eq=False)
+class _Frame:
+    """A run of tokens being read: a file, or a macro body."""
+
+    source: SourceFile
+    position: int
+    end: int
+    scope: dict | None  # its local names, or None (the scene's own file reads the globals)
+    opened_by: SourceToken | None = None  # the #include, or the macro's name at its call
+    blocks: list = field(default_factory=list)
+
+    @property
+    def is_call(self) -> bool:
+        return self.opened_by is not None and self.opened_by.type == "NAME"
+
+
+@dataclass(eq=False)
+class _Block:
+    """An open ``#if``, ``#while``, ``#for`` or ``#switch``."""
+
+    kind: str
+    opened_by: SourceToken
+    start: int = 0  # #while: index of the #while token (read again at #end); #for: of the body
+    variable: str = ""  # #for
+    last: float = 0.0
+    step: float = 1.0
+
+
+class TokenStream:
+    """The tokens of a scene with its directives carried out (see the module docstring).
+
+    ``lex(text, source)`` turns a file's text into SourceTokens; ``parser``
+    is the lark parser of ``grammar/ddr.lark`` (with the directive rules among
+    its start rules); ``evaluator`` evaluates directive arguments;
+    ``search_path`` lists the folders ``#include`` looks in after the
+    including file's own.
+    """
+
+    def __init__(self, lex, parser, evaluator, search_path=()):
+        self.lex = lex
+        self.parser = parser
+        self.evaluator = evaluator
+        self.search_path = [Path(p) for p in search_path]
+        self.globals: dict[str, object] = {}
+        self.frames: list[_Frame] = []
+        self.read = 0
+        self.files: list[SourceFile] = []
+        self.notes: list[str] = []
+
+    # ---- names --------------------------------------------------------------
+    def lookup(self, name: str):
+        for frame in reversed(self.frames):
+            if frame.scope is not None and name in frame.scope:
+                return frame.scope[name]
+        return self.globals.get(name, UNBOUND)
+
+    def names(self) -> list[str]:
+        seen = set(self.globals)
+        for frame in self.frames:
+            if frame.scope:
+                seen.update(frame.scope)
+        return sorted(seen)
+
+    def bind(self, name: str, value, local: bool) -> None:
+        scope = self._local_scope() if local else None
+        (self.globals if scope is None else scope)[name] = value
+
+    def _local_scope(self) -> dict | None:
+        for frame in reversed(self.frames):
+            if frame.scope is not None:
+                return frame.scope
+        return None
+
+    def undefine(self, name: str) -> None:
+        for frame in reversed(self.frames):
+            if frame.scope is not None and name in frame.scope:
+                del frame.scope[name]
+                return
+        self.globals.pop(name, None)
+
+    # ---- files ----------------------------------------------------------------
+    def open_scene(self, source: SourceFile) -> None:
+        self._open(source, scope=None)
+
+    def _open(self, source: SourceFile, scope, opened_by=None) -> None:
+        try:
+            source.tokens = self.lex(source.text, source, source.comments)
+        except UnexpectedCharacters as err:
+            err.source = source  # which file the lexer stopped in
+            raise
+        self.files.append(source)
+        self.frames.append(_Frame(source, 0, len(source.tokens), scope, opened_by))
+
+    def find_include(self, name: str, including: SourceFile) -> Path | None:
+        folders = [including.path.parent] if including.path is not None else [Path.cwd()]
+        for folder in folders + self.search_path:
+            candidate = folder / name
+            if candidate.is_file():
+                return candidate
+        return None
+
+    # ---- reading ----------------------------------------------------------------
+    def __iter__(self):
+        while True:
+            token = self.next()
+            if token is None:
+                return
+            yield token
+
+    def raw(self) -> SourceToken | None:
+        """The next token as written, directives and names untouched (None at the end)."""
+        while self.frames:
+            frame = self.frames[-1]
+            if frame.position < frame.end:
+                token = frame.source.tokens[frame.position]
+                frame.position += 1
+                self.read += 1
+                if self.read > MAX_TOKENS:
+                    raise self.error(DdrValueError, f"the scene reads more than {MAX_TOKENS:,} "
+                                      "tokens: a #while or a macro that never ends?", token)
+                return token
+            self._close(frame)
+        return None
+
+    def peek_raw(self) -> SourceToken | None:
+        """The token :meth:`raw` returns next, without reading it."""
+        for frame in reversed(self.frames):
+            if frame.position < frame.end:
+                return frame.source.tokens[frame.position]
+        return None
+
+    def next(self) -> SourceToken | None:
+        """The next token for the parser: directives carried out, macros called,
+        names bound to their current values."""
+        while True:
+            token = self.raw()
+            if token is None:
+                return None
+            kind = token.type
+            if kind == "DIRECTIVE":
+                self.directive(token)
+                continue
+            if kind == "NAME":
+                value = self.lookup(token.value)
+                if isinstance(value, Macro):
+                    self.call(value, token)
+                    continue
+                # a copy: a loop or macro body reads the same token again, bound anew
+                token = _rebound(token, value)
+            elif kind == "UNSUPPORTED" or kind == "INVALID":
+                raise unreadable_token_error(token)
+            return token
+
+    def _close(self, frame: _Frame) -> None:
+        if frame.blocks:
+            block = frame.blocks[-1]
+            raise self.error(DdrSyntaxError, f"#{block.kind} without its #end (the file ends "
+                              "first)", block.opened_by)
+        self.frames.pop()
+
+    # ---- sub-parses -----------------------------------------------------------
+    def parse(self, start: str, first=()):
+        """The tree of ``start`` read from the stream: it ends where the rule can end
+        and the next token cannot continue it (or is a directive)."""
+        interactive = self.parser.parse_interactive(start=start)
+        stack = interactive.parser_state.state_stack
+        conf = interactive.parser_state.parse_conf
+        last = None
+        for token in first:
+            self._feed(interactive, token)
+            last = token
+        while True:
+            if can_take(conf, stack, "$END"):
+                # the rule may end here: it goes on only with a token that continues it,
+                # and a name is not bound (nor a macro called) before the rule's own
+                # effect, such as a #declare's binding, has happened
+                upcoming = self.peek_raw()
+                if (upcoming is None or upcoming.type == "DIRECTIVE"
+                        or not can_take(conf, stack, upcoming.type)):
+                    break
+            token = self.next()
+            if token is None:
+                break
+            self._feed(interactive, token)
+            last = token
+        return feed_end(interactive, last)
+
+    def _feed(self, interactive, token) -> None:
+        feed(interactive, token)
+
+    # ---- directives -----------------------------------------------------------
+    def directive(self, token: SourceToken) -> None:
+        word = token.value[1:].strip()
+        handler = self._handlers.get(word)
+        if handler is None:
+            if word in _REFUSED:
+                raise self.error(DdrUnsupportedError, f"#{word}: {_REFUSED[word]}", token)
+            raise self.error(DdrSyntaxError, f"unknown directive '#{word}'", token)
+        handler(token)
+
+    @property
+    def _handlers(self) -> dict:
+        return {"declare": self._declare, "local": self._local, "undef": self._undef,
+                "include": self._include, "version": self._version, "debug": self._debug,
+                "warning": self._warning, "error": self._error_directive, "if": self._if,
+                "ifdef": self._ifdef, "ifndef": self._ifndef, "else": self._else,
+                "elseif": self._elseif, "end": self._end, "while": self._while,
+                "for": self._for, "break": self._break, "switch": self._switch,
+                "case": self._case, "range": self._range, "macro": self._macro}
+
+    def error(self, cls, message: str, where) -> DdrError:
+        return at_token(cls, message, where)
+
+    def _declare(self, token, local=False) -> None:
+        name = self.raw()
+        if name is None or name.type != "NAME":
+            raise self.error(DdrSyntaxError, f"{token.value} needs a name to declare",
+                              name or token)
+        name = _rebound(name, self.lookup(name.value))
+        tree = self.parse("declaration", first=(name,))
+        value = self.evaluator.declare(name, tree.children[2], local=local)
+        if len(tree.children) < 4 and self.evaluator.needs_semicolon(value):
+            raise self.error(DdrSyntaxError, f"missing ';' after a {token.value} of "
+                             "a float, vector or colour (POV-Ray 3.5 and later need it)",
+                             self.peek_raw() or last_token_of(tree))
+        self.bind(name.value, value, local)
+
+    def _local(self, token) -> None:
+        self._declare(token, local=True)
+
+    def _undef(self, token) -> None:
+        name = self.raw()
+        if name is None or name.type != "NAME":
+            raise self.error(DdrSyntaxError, "#undef needs a name", name or token)
+        self.undefine(name.value)
+
+    def _include(self, token) -> None:
+        tree = self.parse("include_file")
+        name = self.evaluator.string_of(tree.children[0])
+        including = token.source
+        path = self.find_include(name, including)
+        if path is None:
+            where = ", ".join(str(p) for p in
+                              ([including.path.parent] if including.path else []) + self.search_path)
+            raise self.error(DdrNameError, f"cannot find the include file '{name}' (looked in "
+                              f"{where or 'no folder'}; add folders with --library-path)", token)
+        if len(token.source.chain) + 1 > MAX_INCLUDE_DEPTH:
+            raise self.error(DdrValueError, f"include files nest more than {MAX_INCLUDE_DEPTH} "
+                              "deep (an #include of itself?)", token)
+        text = self.evaluator.read_include(path, token)
+        self._open(SourceFile(str(path), text, path, included_at=token), scope={},
+                   opened_by=token)
+
+    def _version(self, token) -> None:
+        tree = self.parse("version_number")
+        self.evaluator.set_version(tree.children[0])
+
+    def _debug(self, token) -> None:
+        self.notes.append(self._message(token))
+
+    def _warning(self, token) -> None:
+        self.notes.append(self._message(token))
+
+    def _error_directive(self, token) -> None:
+        raise self.error(DdrValueError, f"#error: {self._message(token, bare=True)}", token)
+
+    def _message(self, token, bare=False) -> str:
+        tree = self.parse("message")
+        text = self.evaluator.string_of(tree.children[0]).rstrip("\n")
+        if bare:
+            return text
+        source = token.source
+        return f"{source.name}:{token.line}:{token.column}: {token.value[1:].strip()}: {text}"
+
+    # -- conditionals
+    def _condition(self) -> bool:
+        return self.evaluator.truth(self.parse("condition").children[1])
+
+    def _if(self, token) -> None:
+        self._branch(token, self._condition())
+
+    def _ifdef(self, token) -> None:
+        self._branch(token, self._defined())
+
+    def _ifndef(self, token) -> None:
+        self._branch(token, not self._defined())
+
+    def _defined(self) -> bool:
+        open_paren, name, close = self.raw(), self.raw(), self.raw()
+        for got, kind in ((open_paren, "PAREN_OPEN"), (name, "NAME"), (close, "PAREN_CLOSE")):
+            if got is None or got.type != kind:
+                raise self.error(DdrSyntaxError, "#ifdef and #ifndef take a name in "
+                                  "parentheses: #ifdef (Name)", got or open_paren)
+        return self.lookup(name.value) is not UNBOUND
+
+    def _branch(self, token, taken: bool) -> None:
+        frame = self.frames[-1]
+        while not taken:
+            stop = self._skip(token, ("else", "elseif"))
+            if stop == "end":
+                return
+            taken = True if stop == "else" else self._condition()
+        frame.blocks.append(_Block("if", token))
+
+    def _else(self, token) -> None:
+        block = self._current_block(token, ("if", "switch"))
+        if block.kind == "if":
+            self._skip(token, ())
+            self.frames[-1].blocks.pop()
+        else:
+            block.last = 1.0  # a case ran: the #else is not taken
+
+    def _elseif(self, token) -> None:
+        self._current_block(token, ("if",))
+        self._skip(token, ())
+        self.frames[-1].blocks.pop()
+
+    def _end(self, token) -> None:
+        frame = self.frames[-1]
+        if not frame.blocks:
+            raise self.error(DdrSyntaxError, "#end without an #if, #while, #for, #switch or "
+                              "#macro to close", token)
+        block = frame.blocks.pop()
+        if block.kind == "while":
+            frame.position = block.start  # read the #while again
+        elif block.kind == "for":
+            value = self.evaluator.float_value(self.lookup(block.variable), token) + block.step
+            if (value <= block.last) if block.step > 0 else (value >= block.last):
+                self.bind(block.variable, value, local=self._local_scope() is not None)
+                frame.position = block.start
+                frame.blocks.append(block)
+
+    # -- loops
+    def _while(self, token) -> None:
+        frame = self.frames[-1]
+        start = frame.position - 1
+        if self._condition():
+            frame.blocks.append(_Block("while", token, start=start))
+        else:
+            self._skip(token, ())
+
+    def _for(self, token) -> None:
+        tree = self.parse("for_header")
+        name = tree.children[1]
+        values = [self.evaluator.float_of(node) for node in tree.children[2:]
+                  if not (isinstance(node, Token) and node.type == "PAREN_CLOSE")]
+        first, last = values[0], values[1]
+        step = values[2] if len(values) > 2 else 1.0
+        if step == 0.0:
+            raise self.error(DdrValueError, "#for with a step of 0 never ends", token)
+        local = self._local_scope() is not None
+        self.bind(name.value, first, local)
+        if (first <= last) if step > 0 else (first >= last):
+            frame = self.frames[-1]
+            frame.blocks.append(_Block("for", token, start=frame.position, variable=name.value,
+                                       last=last, step=step))
+        else:
+            self._skip(token, ())
+
+    def _break(self, token) -> None:
+        frame = self.frames[-1]
+        block = self._current_block(token, ("switch", "while", "for", "if"))
+        # leave every #if inside the loop or switch that the #break ends
+        while block.kind == "if":
+            self._skip(token, ())
+            frame.blocks.pop()
+            block = self._current_block(token, ("switch", "while", "for", "if"))
+        self._skip(token, ())
+        frame.blocks.pop()
+
+    # -- #switch: the first #case or #range that matches runs until #break
+    def _switch(self, token) -> None:
+        value = self._condition_value()
+        block = _Block("switch", token, step=value)
+        self.frames[-1].blocks.append(block)
+        self._next_case(token, block)
+
+    def _condition_value(self) -> float:
+        return self.evaluator.float_of(self.parse("condition").children[1])
+
+    def _next_case(self, token, block) -> None:
+        while True:
+            stop = self._skip(token, ("case", "range", "else"))
+            if stop == "end":
+                self.frames[-1].blocks.pop()
+                return
+            if stop == "else":
+                return
+            if stop == "case":
+                if self._condition_value() == block.step:
+                    block.last = 1.0
+                    return
+            else:
+                tree = self.parse("range_header")
+                low, high = (self.evaluator.float_of(n) for n in tree.children[1:3])
+                if low <= block.step <= high:
+                    block.last = 1.0
+                    return
+
+    def _case(self, token) -> None:  # a later #case in a running case: POV-Ray falls through
+        self._current_block(token, ("switch",))
+        self.parse("condition")
+
+    def _range(self, token) -> None:
+        self._current_block(token, ("switch",))
+        self.parse("range_header")
+
+    # -- macros
+    def _macro(self, token) -> None:
+        name = self.raw()
+        if name is None or name.type != "NAME":
+            raise self.error(DdrSyntaxError, "#macro needs a name", name or token)
+        tree = self.parse("macro_header", first=(name,))
+        parameters = tuple(str(t) for t in tree.children[2:] if isinstance(t, Token)
+                           and t.type == "NAME")
+        frame = self.frames[-1]
+        body = frame.position
+        self._skip(token, ())
+        macro = Macro(name.value, parameters, frame.source, body, frame.position - 1, token)
+        self.bind(name.value, macro, local=False)
+
+    def call(self, macro: Macro, token: SourceToken) -> None:
+        opening = self.peek_raw()
+        if opening is None or opening.type != "PAREN_OPEN":
+            raise self.error(DdrSyntaxError, f"the macro '{macro.name}' needs its arguments "
+                              f"in parentheses: {macro.name}({', '.join(macro.parameters)})",
+                              token)
+        tree = self.parse("macro_arguments")
+        arguments = [node for node in tree.children
+                     if not (isinstance(node, Token) and node.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
+        if len(arguments) != len(macro.parameters):
+            raise self.error(DdrValueError, f"the macro '{macro.name}' takes "
+                              f"{len(macro.parameters)} argument(s), not {len(arguments)}", token)
+        scope = {name: self.evaluator.value_of(node)
+                 for name, node in zip(macro.parameters, arguments)}
+        if sum(1 for f in self.frames if f.is_call) >= MAX_CALL_DEPTH:
+            raise self.error(DdrValueError, f"macro calls nest more than {MAX_CALL_DEPTH} deep "
+                              f"(does '{macro.name}' call itself without end?)", token)
+        self.frames.append(_Frame(macro.source, macro.body, macro.end, scope, token))
+
+    # -- the structure of blocks
+    def _current_block(self, token, kinds) -> _Block:
+        blocks = self.frames[-1].blocks
+        if not blocks or blocks[-1].kind not in kinds:
+            raise self.error(DdrSyntaxError, f"{token.value} outside "
+                              f"{' or '.join('#' + k for k in kinds)}", token)
+        return blocks[-1]
+
+    def _skip(self, opened_by, stops) -> str:
+        """Skip tokens of the current frame to the #end that closes ``opened_by``'s block
+        (returns "end", its position after it) or to one of ``stops`` at the same depth
+        (returns that word, its position after it)."""
+        frame = self.frames[-1]
+        tokens, depth = frame.source.tokens, 0
+        while frame.position < frame.end:
+            token = tokens[frame.position]
+            frame.position += 1
+            self.read += 1
+            if token.type != "DIRECTIVE":
+                continue
+            word = token.value[1:].strip()
+            if word in _OPENERS:
+                depth += 1
+            elif word == "end":
+                if depth == 0:
+                    return "end"
+                depth -= 1
+            elif depth == 0 and word in stops:
+                return word
+        ends = "macro" if frame.is_call else "file"
+        raise self.error(DdrSyntaxError, f"{opened_by.value} without its #end (the {ends} "
+                         "ends first)", opened_by)
+
+
+def unreadable_token_error(token) -> DdrError:
+    """A POV-Ray keyword ddrc does not read, or a character that starts no token."""
+    if token.type == "INVALID":
+        char = str(token)
+        if char == "#":
+            message = "a '#' that does not start a directive"
+        elif char.isprintable():
+            message = f"unexpected character '{char}'"
+        else:
+            message = f"unexpected character U+{ord(char):04X} (binary data, not a scene)"
+        return at_token(DdrSyntaxError, message, token)
+    message = f"POV-Ray feature '{token}' is not supported by ddrc"
+    hint = HINTS.get(str(token))
+    if hint:
+        message += f" ({hint})"
+    return at_token(DdrUnsupportedError, message, token)
+
+
+def at_token(cls, message: str, token) -> DdrError:
+    """A ``cls`` error at ``token``, in its file, with the #includes that led there."""
+    source = getattr(token, "source", None)
+    if source is None:
+        return cls(message, "<string>", getattr(token, "line", 0) or 0,
+                   getattr(token, "column", 0) or 0)
+    chain = tuple(f"{t.source.name}:{t.line}:{t.column}" for t in reversed(source.chain))
+    return cls(message, source.name, token.line or 0, token.column or 0, source.text, chain)
+
+
+def _rebound(token: SourceToken, value) -> SourceToken:
+    copy = SourceToken._future_new(token.type, token.value, token.start_pos, token.line,
+                                   token.column, token.end_line, token.end_column, token.end_pos)
+    copy.source = token.source
+    copy.bound = value
+    return copy
+
+
+def last_token_of(tree):
+    while isinstance(tree, Tree):
+        tree = tree.children[-1]
+    return tree
+
+
+def can_take(conf, stack: list, terminal: str) -> bool:
+    """Whether an LALR parser with state stack ``stack`` shifts ``terminal`` (or, for
+    ``$END``, accepts) after the reductions it would make first: the parse table's
+    lookaheads alone also allow a terminal that a reduction then refuses."""
+    states = conf.states
+    stack = list(stack)
+    while True:
+        action = states[stack[-1]].get(terminal)
+        if action is None:
+            return False
+        kind, rule = action
+        if kind is Shift:
+            return True
+        size = len(rule.expansion)
+        if size:
+            del stack[-size:]
+        _, state = states[stack[-1]][rule.origin.name]
+        if state == conf.end_state:
+            return terminal == "$END"
+        stack.append(state)
+
+
+def feed(interactive, token) -> None:
+    """Feed ``token`` to a lark interactive parser; a token it cannot take raises
+    lark's UnexpectedToken, which knows the parser (for its ``accepts``)."""
+    try:
+        interactive.feed_token(token)
+    except UnexpectedToken as err:
+        err.interactive_parser = interactive
+        raise
+
+
+def feed_end(interactive, last):
+    """The tree, once the end is fed (positioned after ``last``, the last token)."""
+    end = Token.new_borrow_pos("$END", "", last) if last is not None else Token("$END", "", 0, 1, 1)
+    try:
+        return interactive.feed_token(end)
+    except UnexpectedToken as err:
+        err.interactive_parser = interactive
+        raise
