@@ -1,6 +1,12 @@
 """The one exception family for problems in a scene or on the command line."""
 from __future__ import annotations
 
+#: The most characters of the offending line a report shows, around the column,
+#: so that an error on a very long line stays readable.
+EXCERPT_WIDTH = 200
+#: What marks an end of the excerpt that cuts the line.
+CUT = "..."
+
 
 class DdrError(Exception):
     """A problem the user must fix, with where it is.
@@ -28,9 +34,23 @@ class DdrError(Exception):
         lines = self.source.splitlines()
         if not 1 <= self.line <= len(lines):
             return head
-        text = lines[self.line - 1].expandtabs(1)
-        caret = " " * max(self.column - 1, 0) + "^"
-        return f"{head}\n    {text}\n    {caret}"
+        text, caret_at = excerpt(lines[self.line - 1].expandtabs(1), max(self.column - 1, 0))
+        return f"{head}\n    {text}\n    {' ' * caret_at}^"
+
+
+def excerpt(line: str, index: int, width: int = EXCERPT_WIDTH) -> tuple[str, int]:
+    """At most ``width`` characters of ``line`` around ``index`` (cut ends marked
+    with :data:`CUT`) and where ``index`` falls in them."""
+    if len(line) <= width:
+        return line, index
+    start = min(max(index - width // 2, 0), len(line) - width)
+    end = start + width
+    text = line[start:end]
+    if start > 0:
+        text = CUT + text[len(CUT):]
+    if end < len(line):
+        text = text[:-len(CUT)] + CUT
+    return text, index - start
 
 
 class DdrSyntaxError(DdrError):
