@@ -8,7 +8,6 @@ Every problem is a :class:`~ddrlang.errors.DdrError` with file, line and column.
 """
 from __future__ import annotations
 
-import os
 import threading
 from pathlib import Path
 
@@ -20,6 +19,7 @@ from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupport
                             DdrUsageError, DdrValueError)
 from ddrlang.evaluate import Evaluator
 from ddrlang.keywords import DIRECTIVE_HINTS, HINTS
+from ddrlang.parser_cache import cached_parser
 from ddrlang.lexer import DdrLexer, NestedComment, UnsupportedKeyword, last_comments
 from ddrlang.scene import Scene
 from ddrlang import syntax_messages
@@ -35,24 +35,12 @@ def _parser() -> Lark:
     with _lock:
         if _lark is None:
             from grammar import grammar_text
-            # lark keeps the built tables in a cache file (checked against the
-            # grammar's hash): a new process starts in ~8 ms instead of ~110 ms.
-            _lark = Lark(grammar_text(), parser="lalr", lexer=DdrLexer,
-                         maybe_placeholders=False, cache=_cache_file())
+            # the built tables are kept in a cache file named by the grammar's hash,
+            # so that a new process does not build them again (ddrlang.parser_cache)
+            text = grammar_text()
+            _lark = cached_parser(text, lambda: Lark(text, parser="lalr", lexer=DdrLexer,
+                                                     maybe_placeholders=False))
         return _lark
-
-
-def _cache_file() -> str | bool:
-    """A cache file in the user's own cache folder (lark's default is a shared
-    temporary folder, and the cache is a pickle); no cache if it cannot be made."""
-    import lark
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    folder = os.path.join(base, "ddrc")
-    try:
-        os.makedirs(folder, mode=0o700, exist_ok=True)
-    except OSError:
-        return False
-    return os.path.join(folder, f"ddr-lark-{lark.__version__}.cache")
 
 
 def parse(text: str, filename: str = "<string>", width: int = 320, height: int = 240) -> Scene:
