@@ -14,11 +14,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
-import tempfile
+import threading
 import time
+import warnings
 from pathlib import Path
 
+from ddrc.files import checked_outputs, write_atomic
 from ddrc.pipeline import Options, flag
 from ddrlang.errors import DdrError, DdrUsageError
 
@@ -93,34 +96,6 @@ class Progress:
         return time.perf_counter() - self.start
 
 
-def write_atomic(path: Path, data: str | bytes) -> None:
-    """Write to a temporary file beside ``path``, then rename: never half-written."""
-    mode = "wb" if isinstance(data, bytes) else "w"
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or Path("."))
-    except OSError as e:
-        raise DdrUsageError(f"cannot write '{path}': {e.strerror}", "ddrc")
-    try:
-        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8", "newline": ""})) as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException as e:
-        Path(tmp).unlink(missing_ok=True)
-        if isinstance(e, OSError):
-            raise DdrUsageError(f"cannot write '{path}': {e.strerror}", "ddrc")
-        raise
-
-
-def _check_writable(path: Path, what: str) -> None:
-    directory = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise DdrUsageError(f"{what} '{path}' is a directory", "ddrc")
-    if not directory.is_dir():
-        raise DdrUsageError(f"cannot write {what} '{path}': folder '{directory}' does not exist", "ddrc")
-    if not os.access(directory, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise DdrUsageError(f"cannot write {what} '{path}': permission denied", "ddrc")
-
-
 def check_only(text: str, filename: str, options: Options, progress: Progress) -> int:
     """``--check``: is the scene's own rendering already in gamut?"""
     from ddrc.pipeline import render_scene
@@ -162,25 +137,22 @@ def run(argv: list[str] | None) -> int:
         return check_only(text, str(source), options, progress)
     if args.output is None:
         raise DdrUsageError("no output given: say where to write the fixed scene with -o FILE", "ddrc")
-    output = Path(args.output)
-    _check_writable(output, "output")
-    if args.report:
-        _check_writable(Path(args.report), "report")
+    outputs = checked_outputs(source, args.output, args.report, args.images)
     from ddrc.pipeline import compile
     from ddrc.report import summary_text
 
     result = compile(text, filename=str(source), progress=progress,
                      picture_change=bool(args.report), **vars(options))
-    write_atomic(output, result.text)
-    if args.report:
-        write_atomic(Path(args.report), json.dumps(result.report, indent=2) + "\n")
-    if args.images:
+    write_atomic(outputs.scene, result.text)
+    if outputs.report is not None:
+        write_atomic(outputs.report, json.dumps(result.report, indent=2) + "\n")
+    if outputs.images is not None:
         from ddrc.images import write_images
 
-        write_images(Path(args.images), result)
+        write_images(outputs.images, result)
     progress.say(summary_text(result.report))
     if not result.success:
-        print(f"ddrc: wrote a best effort to {output}: {result.report['status']}: "
+        print(f"ddrc: wrote a best effort to {args.output}: {result.report['status']}: "
               f"{result.message}", file=sys.stderr)
         return EXIT_BEST_EFFORT
     return EXIT_OK
@@ -199,10 +171,44 @@ def use_blas_threads() -> None:
         os.environ.setdefault(name, value)
 
 
+class Stopped(BaseException):
+    """A signal that ends the command: raised where the command is, so that the
+    temporary files being written are removed on the way out."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+#: The signals that stop the command (SIGINT is Python's KeyboardInterrupt).
+STOPPING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
+def _stop(signum, frame):
+    raise Stopped(signum)
+
+
 def main(argv: list[str] | None = None) -> int:
     use_blas_threads()
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = {s: signal.signal(s, _stop) for s in STOPPING_SIGNALS} if in_main_thread else {}
+    try:
+        with warnings.catch_warnings():
+            # numpy's warnings name ddrc's source lines, which say nothing to a user:
+            # arithmetic that goes wrong ends as an error, with its message
+            warnings.simplefilter("error", RuntimeWarning)
+            return _main(argv)
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         return run(argv)
+    except Stopped as stop:
+        print(f"ddrc: stopped by {stop}; no output half-written", file=sys.stderr)
+        return 128 + stop.signum
     except DdrError as err:
         print(f"ddrc: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -6,11 +6,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ddrc.files import write_replacing
+
 
 def write_images(directory: Path, result) -> None:
     """A CompileResult's pictures: before and after as linear EXR in the scene's
     working space; before, after and per-pixel-clipped as PNG soft proofs on its
-    device; the comparison and the error-against-time plot."""
+    device; the comparison and the error-against-time plot (``ddrc.files.IMAGE_FILES``),
+    each replacing what is in ``directory`` whole."""
     from renderer.images import colorspace_for, write_exr, write_png
 
     device, expressions = result.device, result.expressions
@@ -24,13 +27,16 @@ def write_images(directory: Path, result) -> None:
         "after": device.to_device(images["after"].reshape(-1, 3), working_space),
         "clipped": device.project(before_device),
     }
+    colorspace = colorspace_for(working_space)
     for name, image in images.items():
-        write_exr(directory / f"{name}.exr", image, colorspace=colorspace_for(working_space))
+        write_replacing(directory / f"{name}.exr",
+                        lambda path, image=image: write_exr(path, image, colorspace=colorspace))
     previews = {name: device.to_display_srgb(pixels).reshape(shape) for name, pixels in pictures.items()}
     for name, preview in previews.items():
-        write_png(directory / f"{name}.png", preview)
-    plot_comparison(directory / "comparison.png", previews, result.report)
-    plot_history(directory / "error_vs_time.png", result.report)
+        write_replacing(directory / f"{name}.png", lambda path, preview=preview: write_png(path, preview))
+    write_replacing(directory / "comparison.png",
+                    lambda path: plot_comparison(path, previews, result.report))
+    write_replacing(directory / "error_vs_time.png", lambda path: plot_history(path, result.report))
 
 
 def plot_comparison(path: Path, previews: dict, report: dict) -> None:

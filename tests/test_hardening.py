@@ -113,3 +113,185 @@ def test_a_bad_cache_is_ignored_and_rebuilt(tmp_path):
     assert path.read_bytes() != b"not a pickle"
     assert parser_cache.TEMPORARY_PREFIX not in listing
     assert ddrlang.parse("sphere { 0, 1 }").objects
+
+
+# ---- output paths (defects 5, 6, 8, 10) ------------------------------------------------
+SMALL = ["--width", "16", "--height", "12", "-q"]
+SCENE_TEXT = (EXAMPLES / "highlight.ddr").read_text()
+
+
+@pytest.fixture
+def scene(tmp_path) -> Path:
+    path = tmp_path / "scene.ddr"
+    path.write_text(SCENE_TEXT)
+    return path
+
+
+def listing(folder: Path) -> dict[str, str]:
+    """What is in ``folder``: each name and what it is (a link, its target)."""
+    kinds = {}
+    for path in sorted(folder.rglob("*")):
+        name = str(path.relative_to(folder))
+        if path.is_symlink():
+            kinds[name] = f"link to {os.readlink(path)}"
+        elif path.is_file():
+            kinds[name] = f"file {path.read_bytes()[:20]!r}"
+        else:
+            kinds[name] = "folder" if path.is_dir() else "other"
+    return kinds
+
+
+REFUSED_OUTPUTS = {
+    # name: (what to prepare in the folder, the arguments, the message)
+    "a character device as -o": ({}, ["-o", "/dev/null"], "is not a regular file"),
+    "a dangling link as -o": ({"out.ddr": "link:missing.ddr"}, ["-o", "out.ddr"],
+                              "which does not exist"),
+    "-o as the report": ({}, ["-o", "x.ddr", "--report", "x.ddr"], "are the same file"),
+    "the input as the report": ({}, ["-o", "out.ddr", "--report", "scene.ddr"],
+                                "is the input scene"),
+    "a link to the input as the report": ({"r.json": "link:scene.ddr"},
+                                          ["-o", "out.ddr", "--report", "r.json"],
+                                          "is the input scene"),
+    "a file as --images": ({"pictures": "file"}, ["-o", "out.ddr", "--images", "pictures"],
+                           "is not a folder"),
+    "-o inside --images": ({"pictures/": ""},
+                           ["-o", "pictures/before.png", "--images", "pictures"],
+                           "are the same file"),
+    "a folder where --images writes a file": ({"pictures/after.exr/": ""},
+                                              ["-o", "out.ddr", "--images", "pictures"],
+                                              "is a directory"),
+    "a folder as --report": ({"r/": ""}, ["-o", "out.ddr", "--report", "r"], "is a directory"),
+}
+
+
+def prepare(folder: Path, entries: dict[str, str]) -> None:
+    for name, what in entries.items():
+        path = folder / name
+        if name.endswith("/"):
+            path.mkdir(parents=True)
+        elif what.startswith("link:"):
+            path.symlink_to(what[len("link:"):])
+        else:
+            path.write_text(what)
+
+
+@pytest.mark.parametrize("case", REFUSED_OUTPUTS)
+def test_a_bad_output_path_is_refused_before_any_work_and_nothing_is_written(
+        scene, monkeypatch, capsys, case):
+    entries, arguments, message = REFUSED_OUTPUTS[case]
+    folder = scene.parent
+    prepare(folder, entries)
+    before = listing(folder)
+    monkeypatch.chdir(folder)
+    import ddrc.pipeline
+
+    monkeypatch.setattr(ddrc.pipeline, "compile", None)  # any work would fail
+    assert ddrc_main(["scene.ddr", *arguments, *SMALL]) == 2
+    assert message in capsys.readouterr().err
+    assert listing(folder) == before
+
+
+def ddrc_main(argv):
+    from ddrc.cli import main
+
+    return main(argv)
+
+
+def test_o_on_a_link_writes_the_file_it_points_to_and_keeps_the_link(scene):
+    target = scene.parent / "real.ddr"
+    target.write_text("old")
+    link = scene.parent / "out.ddr"
+    link.symlink_to(target.name)
+    assert ddrc_main([str(scene), "-o", str(link), *SMALL]) == 0
+    assert link.is_symlink() and os.readlink(link) == "real.ddr"
+    assert target.read_text().startswith("// ")
+    assert not list(scene.parent.glob(".*"))
+
+
+def test_images_replaces_a_link_in_its_folder_and_never_writes_through_it(scene, tmp_path):
+    pictures = tmp_path / "pictures"
+    pictures.mkdir()
+    victim = tmp_path / "victim.png"
+    victim.write_text("precious")
+    (pictures / "before.png").symlink_to(victim)
+    assert ddrc_main([str(scene), "-o", str(tmp_path / "out.ddr"), "--images", str(pictures),
+                      *SMALL]) == 0
+    assert victim.read_text() == "precious"
+    assert not (pictures / "before.png").is_symlink()
+    from ddrc.files import IMAGE_FILES
+
+    assert sorted(p.name for p in pictures.iterdir()) == sorted(IMAGE_FILES)
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o027, 0o002])
+def test_a_new_output_gets_the_mode_the_umask_allows(scene, umask):
+    out = scene.parent / "out.ddr"
+    report = scene.parent / "report.json"
+    old = os.umask(umask)
+    try:
+        assert ddrc_main([str(scene), "-o", str(out), "--report", str(report), *SMALL]) == 0
+    finally:
+        os.umask(old)
+    for path in (out, report):
+        assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask
+
+
+@pytest.mark.parametrize("mode", [0o644, 0o600, 0o664])
+def test_a_replaced_output_keeps_its_mode(scene, mode):
+    out = scene.parent / "out.ddr"
+    out.write_text("old")
+    out.chmod(mode)
+    assert ddrc_main([str(scene), "-o", str(out), *SMALL]) == 0
+    assert stat.S_IMODE(out.stat().st_mode) == mode and out.read_text() != "old"
+
+
+#: The command, with a write of the output that stops half-way until it is killed.
+SLOW_WRITE = """
+import sys, time
+from pathlib import Path
+
+def half_write(self, data, **options):
+    with open(self, "w") as f:
+        f.write(data[:len(data) // 2])
+    print("writing", flush=True)
+    time.sleep(120)
+
+Path.write_text = half_write
+from ddrc.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def interrupted_write(scene: Path, signum: int) -> int:
+    """Run the command on ``scene`` until it writes, send ``signum``; its exit code."""
+    child = subprocess.Popen([sys.executable, "-c", SLOW_WRITE, str(scene), "-o", "out.ddr",
+                              *SMALL], cwd=scene.parent, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True,
+                             env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    try:
+        assert child.stdout.readline() == "writing\n", child.stderr.read()
+        child.send_signal(signum)
+        return child.wait(timeout=60)
+    finally:
+        child.kill()
+        child.communicate()
+
+
+@pytest.mark.parametrize("signum", ["SIGTERM", "SIGINT", "SIGHUP"])
+def test_a_signal_during_a_write_removes_the_temporary_file(scene, signum):
+    import signal
+
+    number = signal.Signals[signum]
+    assert interrupted_write(scene, number) == 128 + number
+    assert [p.name for p in scene.parent.iterdir()] == ["scene.ddr"]
+
+
+def test_a_kill_during_a_write_leaves_a_temporary_file_of_the_documented_pattern(scene):
+    import re
+    import signal
+
+    assert interrupted_write(scene, signal.SIGKILL) == -signal.SIGKILL
+    leftovers = sorted(p.name for p in scene.parent.iterdir() if p.name != "scene.ddr")
+    assert len(leftovers) == 1
+    assert re.fullmatch(r"\.out\.ddr\.ddrc-tmp-\w+\.ddr", leftovers[0])
+    assert "`.NAME.ddrc-tmp-" in (ROOT / "docs" / "limits.md").read_text()
