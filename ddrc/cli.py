@@ -43,6 +43,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--width", type=int, default=Options.width, help="image width (default %(default)s)")
     p.add_argument("--height", type=int, default=Options.height, help="image height (default %(default)s)")
     p.add_argument("--aa", type=int, default=Options.aa, help="N x N supersampling per pixel (default %(default)s)")
+    p.add_argument("--max-memory", metavar="SIZE",
+                   help="the most memory the image size and --aa may need, e.g. 16G (default: "
+                        "DDRC_MAX_MEMORY, else 3/4 of the physical memory up to 8G)")
     p.add_argument("--tolerance", type=float, default=Options.tolerance,
                    help="largest CIEDE2000 distance to the gamut that counts as in gamut (default %(default)s)")
     # the solver's registry checks the method and target once the scene has parsed,
@@ -128,7 +131,8 @@ def run(argv: list[str] | None) -> int:
     options = Options(device=args.device, bpc=not args.no_bpc, width=args.width,
                       height=args.height, aa=args.aa, tolerance=args.tolerance,
                       method=args.method, target=args.target, max_iter=args.max_iter,
-                      allowance=args.allowance, least_change=args.least_change).checked()
+                      allowance=args.allowance, least_change=args.least_change,
+                      max_memory=args.max_memory).checked()
     source = Path(args.scene)
     from ddrlang import read_text
 

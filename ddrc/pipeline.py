@@ -11,6 +11,7 @@ import math
 import time
 from dataclasses import dataclass, field, fields
 
+from ddrc.resources import check_memory, memory_limit
 from ddrlang.errors import DdrUsageError
 
 __all__ = ["compile", "CompileResult", "Options", "written_precision", "render_scene"]
@@ -22,6 +23,8 @@ class Options:
 
     ``allowance`` None means the method's default: 0 (every pixel inside),
     or ``solver.ddr.LEAST_CHANGE_ALLOWANCE`` with ``least_change``.
+    ``max_memory`` (bytes, or ``"16G"``) None means ``ddrc.resources.memory_limit``'s
+    default; the image size and ``aa`` must fit in it.
     """
 
     device: str = "srgb"
@@ -35,6 +38,7 @@ class Options:
     max_iter: int = 50
     allowance: float | None = None
     least_change: bool = False
+    max_memory: int | str | None = None
 
     def checked(self) -> "Options":
         """These options with the allowance resolved; a DdrUsageError for a bad value.
@@ -47,6 +51,7 @@ class Options:
                 and self.tolerance > 0):
             raise DdrUsageError(f"--tolerance must be a positive number, not {self.tolerance}",
                                 "ddrc")
+        check_memory(self.width, self.height, self.aa, memory_limit(self.max_memory))
         for name, given in (("least_change", self.least_change), ("allowance", self.allowance)):
             if given and self.method != "ddr":
                 raise DdrUsageError(f"{flag(name)} is an option of --method ddr, not "

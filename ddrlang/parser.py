@@ -8,6 +8,8 @@ Every problem is a :class:`~ddrlang.errors.DdrError` with file, line and column.
 """
 from __future__ import annotations
 
+import os
+import stat
 import threading
 from pathlib import Path
 
@@ -25,6 +27,10 @@ from ddrlang.scene import Scene
 from ddrlang import syntax_messages
 
 __all__ = ["parse", "load"]
+
+#: The largest scene file ddrc reads: far beyond any scene written by hand or
+#: exported, and small enough to parse in memory.
+MAX_SCENE_BYTES = 64 << 20
 
 _lark: Lark | None = None
 _lock = threading.Lock()
@@ -81,14 +87,24 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
 
 
 def read_text(path) -> str:
-    """The text of the scene file ``path``.  A missing or unreadable file is a
+    """The text of the scene file ``path``.  A missing or unreadable file, one that
+    is not a regular file or is larger than :data:`MAX_SCENE_BYTES`, is a
     DdrUsageError; a file that is not UTF-8 a DdrSyntaxError at the first bad byte."""
     filename = str(path)
     try:
-        data = Path(path).read_bytes()
+        # without blocking, so that a pipe is refused rather than waited on
+        with os.fdopen(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb") as f:
+            info = os.fstat(f.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                raise DdrUsageError("the scene is not a regular file (a folder, a device or "
+                                    "a pipe): ddrc reads scene files", filename)
+            data = f.read(MAX_SCENE_BYTES + 1)
     except OSError as err:
         reason = (err.strerror or str(err)).lower()
         raise DdrUsageError(f"cannot read the scene: {reason}", filename) from None
+    if len(data) > MAX_SCENE_BYTES:
+        raise DdrUsageError(f"the scene is larger than {MAX_SCENE_BYTES >> 20} MiB, the most "
+                            "ddrc reads (docs/limits.md)", filename)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:

@@ -14,6 +14,7 @@ import pytest
 import ddrlang
 from ddrlang import parser_cache
 from ddrlang.errors import EXCERPT_WIDTH, DdrError, DdrSyntaxError
+from ddrlang.parser import MAX_SCENE_BYTES
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -295,3 +296,89 @@ def test_a_kill_during_a_write_leaves_a_temporary_file_of_the_documented_pattern
     assert len(leftovers) == 1
     assert re.fullmatch(r"\.out\.ddr\.ddrc-tmp-\w+\.ddr", leftovers[0])
     assert "`.NAME.ddrc-tmp-" in (ROOT / "docs" / "limits.md").read_text()
+
+
+# ---- resource limits (defect 4) --------------------------------------------------------
+TOO_LARGE = {
+    "a huge image": ["--width", "100000", "--height", "100000"],
+    "a huge row": ["--width", "10000000", "--height", "1"],
+    "huge supersampling": ["--aa", "1000"],
+}
+
+
+@pytest.mark.parametrize("case", TOO_LARGE)
+def test_a_size_beyond_the_memory_limit_is_refused_at_once_with_the_estimate(
+        scene, capsys, case):
+    import time
+
+    out = scene.parent / "out.ddr"
+    started = time.perf_counter()
+    assert ddrc_main([str(scene), "-o", str(out), "-q", *TOO_LARGE[case]]) == 2
+    assert time.perf_counter() - started < 1.0
+    err = capsys.readouterr().err
+    assert "needs about" in err and "the limit of" in err and "fits is" in err
+    assert not out.exists()
+
+
+def test_the_largest_size_named_fits_and_the_next_does_not():
+    from ddrc.resources import check_memory, estimated_bytes
+    from ddrlang.errors import DdrUsageError
+
+    limit = 1 << 30
+    with pytest.raises(DdrUsageError, match=r"fits is (\d+)x\1") as err:
+        check_memory(100_000, 100_000, 1, limit)
+    side = int(err.value.message.rsplit(" ", 1)[1].split("x")[0])
+    assert estimated_bytes(side, side, 1) <= limit < estimated_bytes(side + 1, side + 1, 1)
+
+
+@pytest.mark.parametrize("how", ["option", "environment"])
+def test_the_memory_limit_may_be_raised(monkeypatch, how):
+    from ddrc.pipeline import Options
+    from ddrlang.errors import DdrUsageError
+
+    big = Options(width=20_000, height=20_000)
+    with pytest.raises(DdrUsageError, match="the limit of"):
+        big.checked()
+    if how == "option":
+        big = Options(width=20_000, height=20_000, max_memory="1T")
+    else:
+        monkeypatch.setenv("DDRC_MAX_MEMORY", "1TiB")
+    big.checked()
+
+
+def test_the_library_refuses_a_size_beyond_the_limit_too():
+    import ddrc
+    from ddrlang.errors import DdrUsageError
+
+    with pytest.raises(DdrUsageError, match="needs about"):
+        ddrc.compile(SCENE_TEXT, width=100_000, height=100_000)
+
+
+def make_fifo(path: Path) -> None:
+    os.mkfifo(path)
+
+
+def make_oversized(path: Path) -> None:
+    with open(path, "wb") as f:
+        f.truncate(MAX_SCENE_BYTES + 1)  # sparse: no disk used
+
+
+BAD_INPUTS = {
+    "/dev/zero": (None, "not a regular file"),
+    "a pipe": (make_fifo, "not a regular file"),
+    "a folder": (Path.mkdir, "is a directory"),
+    "a file over the size limit": (make_oversized, "larger than 64 MiB"),
+}
+
+
+@pytest.mark.parametrize("case", BAD_INPUTS)
+def test_an_input_that_is_not_a_scene_file_is_refused_at_once(tmp_path, capsys, case):
+    make, message = BAD_INPUTS[case]
+    path = Path(case) if make is None else tmp_path / "input"
+    if make is not None:
+        make(path)
+    assert ddrc_main([str(path), "-o", str(tmp_path / "out.ddr"), "-q"]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "out.ddr").exists()
+    with pytest.raises(DdrError, match=message):
+        ddrlang.load(path)
