@@ -7,12 +7,13 @@ reported before the renderer and the solver load.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass, field, fields
 
 from ddrc.resources import check_memory, memory_limit
-from ddrlang.errors import DdrUsageError
+from ddrlang.errors import DdrUsageError, DdrValueError
 
 __all__ = ["compile", "CompileResult", "Options", "written_precision", "render_scene"]
 
@@ -156,9 +157,10 @@ def compile(source: str, *, filename: str = "<string>", progress=None,
         from solver.ddr import LEAST_CHANGE_POWER
 
         method_options["change_power"] = LEAST_CHANGE_POWER
-    result = fit(expressions, device, method=settings.method, target=settings.target,
-                 tolerance=settings.tolerance, max_iter=settings.max_iter,
-                 precision=written_precision(), callback=on_iteration, **method_options)
+    with arithmetic_reported(filename, "solver"):
+        result = fit(expressions, device, method=settings.method, target=settings.target,
+                     tolerance=settings.tolerance, max_iter=settings.max_iter,
+                     precision=written_precision(), callback=on_iteration, **method_options)
     text = ddrlang.rewrite(source, scene, dict(result.colors))
     report = report_dict(scene, expressions, device, settings, result, filename, picture_change)
     return CompileResult(text=text, status=result.status, message=result.message,
@@ -201,12 +203,24 @@ def render_scene(source: str, filename: str, options: Options, progress=None):
     from renderer import render
 
     started = time.perf_counter()
-    expressions = render(scene, options.width, options.height, aa=options.aa,
-                         progress=lambda done, total: progress.bar("render   ", done, total))
+    with arithmetic_reported(filename, "renderer"):
+        expressions = render(scene, options.width, options.height, aa=options.aa,
+                             progress=lambda done, total: progress.bar("render   ", done, total))
     progress.say(f"render    {time.perf_counter() - started:6.2f} s  "
                  f"{options.width}x{options.height}, {len(expressions.monomials)} monomials, "
                  f"aa {options.aa}")
     return scene, device, expressions
+
+
+@contextlib.contextmanager
+def arithmetic_reported(filename: str, stage: str):
+    """A FloatingPointError of ``stage`` as a DdrValueError: the scene's numbers,
+    though each is in range (ddrlang.limits), combine beyond float64."""
+    try:
+        yield
+    except FloatingPointError as err:
+        raise DdrValueError(f"the scene's numbers overflow the {stage}'s arithmetic ({err}); "
+                            "see docs/limits.md", filename) from None
 
 
 def get_device(name: str, bpc: bool = True):

@@ -19,7 +19,12 @@ from ddrlang.errors import DdrNameError, DdrValueError
 from ddrlang.evaluate_expressions import number_text
 from ddrlang.evaluate_objects import ObjectEvaluator
 from ddrlang.expressions import ColorValue, PigmentValue
+from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import Camera, Color, ColorSymbol, Finish, Light, Object, Scene, Settings
+
+
+#: The most a light's float item may be in magnitude.
+LIGHT_LIMITS = {"fade_distance": COORDINATE_LIMIT, "fade_power": AMOUNT_LIMIT}
 
 
 class Evaluator(ObjectEvaluator):
@@ -57,6 +62,7 @@ class Evaluator(ObjectEvaluator):
         settings = Settings(ambient_light=ambient,
                             max_trace_level=self.settings.get("max_trace_level", 5),
                             adc_bailout=self.settings.get("adc_bailout", 1.0 / 255.0))
+        self.check_reflections(settings.max_trace_level)
         camera = self.camera if self.camera is not None else camera_basis()
         scene = Scene(camera=camera, lights=self.lights, objects=self.objects,
                       background=self.background, settings=settings, symbols=self.symbols,
@@ -64,6 +70,17 @@ class Evaluator(ObjectEvaluator):
                       filename=self.filename, warnings=self.warnings)
         self.assign_roles(scene)
         return scene
+
+    def check_reflections(self, max_trace_level: int) -> None:
+        """A DdrValueError at a reflection whose product over ``max_trace_level``
+        bounces passes ddrlang.limits.REFLECTION_PRODUCT_LIMIT."""
+        for size, where in self.reflections:
+            if size > 1.0 and max_trace_level * math.log10(size) > math.log10(
+                    REFLECTION_PRODUCT_LIMIT):
+                raise self.error(DdrValueError, f"reflection {number_text(size)} compounds "
+                                 f"over max_trace_level {max_trace_level} bounces beyond "
+                                 f"{number_text(REFLECTION_PRODUCT_LIMIT)}: lower the reflection "
+                                 "or max_trace_level", where)
 
     def assign_roles(self, scene: Scene) -> None:
         symbols = self.symbols
@@ -96,8 +113,8 @@ class Evaluator(ObjectEvaluator):
             single = value.single_literal
             if single is not None and single[0] != 0.0:
                 multiplier, literal = single
-                if not all(math.isfinite(c * multiplier) for c in literal.value):
-                    raise self.error(DdrValueError, "the colour is not finite", value_node)
+                self.check_color_size(max(abs(c * multiplier) for c in literal.value),
+                                      value_node)
                 sid = len(self.symbols)
                 symbol = ColorSymbol(id=sid, value=np.array(literal.value) * multiplier,
                                      name=str(name_token), declared=True, literal=literal.span,
@@ -179,7 +196,7 @@ class Evaluator(ObjectEvaluator):
             if key == "angle":
                 items[key] = self.float_of(value_node)
             else:
-                items[key] = self.vector_of(value_node)
+                items[key] = self.point_of(value_node, f"the camera's {key}")
             where[key] = item
         try:
             self.camera = camera_basis(**items)
@@ -189,7 +206,7 @@ class Evaluator(ObjectEvaluator):
 
     def light_source(self, node: Tree) -> None:
         position_node, color_node, *items = node.children
-        position = np.array(self.vector_of(position_node))
+        position = np.array(self.point_of(position_node, "the light's position"))
         color = self.color_of(color_node)
         options = {}
         for item in items:
@@ -197,7 +214,7 @@ class Evaluator(ObjectEvaluator):
             if key == "shadowless":
                 options["shadowless"] = True
             else:
-                options[key] = self.float_of(item.children[1])
+                options[key] = self.length_of(item.children[1], key, LIGHT_LIMITS[key])
         self.lights.append(Light(position=position, color=color, **options))
 
     def background_statement(self, node: Tree) -> None:

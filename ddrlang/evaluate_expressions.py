@@ -16,9 +16,9 @@ from lark import Token, Tree
 from ddrlang import expressions as ex
 from ddrlang.errors import DdrError, DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.expressions import ColorValue, ExpressionError, Literal, PigmentValue
+from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT
 from ddrlang.scene import Color, ColorSymbol, Span
 
-_HUGE = 1e300  # colours beyond this are treated as overflow
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
@@ -94,10 +94,16 @@ class ExpressionEvaluator:
                 key = self.constant(key.value)
             merged[key] = merged.get(key, 0.0) + coef
         # A bound on the colour's components, to reject overflow (1e300 * rgb 1e300).
-        size = sum(abs(coef) * self.magnitudes[sid] for sid, coef in merged.items())
-        if not size < _HUGE:
-            raise self.error(DdrValueError, "the colour is not finite", where)
+        self.check_color_size(sum(abs(coef) * self.magnitudes[sid]
+                                  for sid, coef in merged.items()), where)
         return Color(tuple((coef, sid) for sid, coef in merged.items() if coef != 0.0))
+
+    def check_color_size(self, size: float, where) -> None:
+        """A DdrValueError at ``where`` when a colour's components reach beyond
+        ddrlang.limits.AMOUNT_LIMIT (or overflow: ``size`` is not finite)."""
+        if not size <= AMOUNT_LIMIT:
+            raise self.error(DdrValueError, f"the colour's components reach {number_text(size)}, "
+                             f"which is too large: at most {number_text(AMOUNT_LIMIT)}", where)
 
     def color_of(self, node) -> Color:
         value = self.expr(node)
@@ -124,6 +130,27 @@ class ExpressionEvaluator:
         if isinstance(value, float):
             return value
         raise self.error(DdrTypeError, f"expected a float, found {ex.type_name(value)}", node)
+
+    def bounded(self, value, where, what: str, limit: float = COORDINATE_LIMIT):
+        """``value`` (a float or a vector), or a DdrValueError at ``where`` when a
+        component exceeds ``limit`` in magnitude (ddrlang.limits)."""
+        if isinstance(value, tuple):
+            if max(abs(c) for c in value) > limit:
+                raise self.error(DdrValueError, f"{what} <{', '.join(map(number_text, value))}> "
+                                 f"is too large: its components are at most "
+                                 f"{number_text(limit)} in magnitude", where)
+        elif abs(value) > limit:
+            raise self.error(DdrValueError, f"{what} {number_text(value)} is too large: at most "
+                             f"{number_text(limit)}", where)
+        return value
+
+    def length_of(self, node, what: str, limit: float = COORDINATE_LIMIT) -> float:
+        """A float expression that is a size or a distance (or, with ``limit``, an amount)."""
+        return self.bounded(self.float_of(node), node, what, limit)
+
+    def point_of(self, node, what: str) -> ex.Vector:
+        """A vector expression that is a position or a size."""
+        return self.bounded(self.vector_of(node), node, what)
 
     def vector_of(self, node) -> ex.Vector:
         value = self.expr(node)

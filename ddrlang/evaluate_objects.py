@@ -19,6 +19,7 @@ from ddrlang import transforms
 from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import number_text
 from ddrlang.evaluate_textures import DEFAULT_TEXTURE, TextureEvaluator
+from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
 from ddrlang.scene import Object, ShapeSpec, Span, Texture
 
 
@@ -64,8 +65,8 @@ class ObjectEvaluator(TextureEvaluator):
 
     def sphere(self, node: Tree):
         c = node.children[1:]
-        center = self.vector_of(c[0])
-        radius = self.float_of(c[1])
+        center = self.point_of(c[0], "the sphere's centre")
+        radius = self.length_of(c[1], "the sphere's radius")
         if radius <= 0.0:
             raise self.error(DdrValueError, f"the sphere's radius must be positive, not "
                              f"{number_text(radius)}", c[1])
@@ -74,23 +75,25 @@ class ObjectEvaluator(TextureEvaluator):
 
     def plane(self, node: Tree):
         c = node.children[1:]
-        normal = np.array(self.vector_of(c[0]))
+        normal = np.array(self.point_of(c[0], "the plane's normal"))
         length = float(np.linalg.norm(normal))
         if length == 0.0:
             raise self.error(DdrValueError, "the plane's normal is the zero vector", c[0])
         return self.primitive(node, ShapeSpec("plane", {"normal": normal / length,
-                                                        "distance": self.float_of(c[1])}), 2)
+                                                        "distance": self.length_of(
+                                                            c[1], "the plane's distance")}), 2)
 
     def box(self, node: Tree):
         c = node.children[1:]
-        a, b = np.array(self.vector_of(c[0])), np.array(self.vector_of(c[1]))
+        a, b = (np.array(self.point_of(c[i], "the box's corner")) for i in range(2))
         return self.primitive(node, ShapeSpec("box", {"corner1": np.minimum(a, b),
                                                       "corner2": np.maximum(a, b)}), 2)
 
     def cylinder(self, node: Tree):
         c = node.children[1:]
-        base, cap = np.array(self.vector_of(c[0])), np.array(self.vector_of(c[1]))
-        radius = self.float_of(c[2])
+        base = np.array(self.point_of(c[0], "the cylinder's base"))
+        cap = np.array(self.point_of(c[1], "the cylinder's cap"))
+        radius = self.length_of(c[2], "the cylinder's radius")
         if np.array_equal(base, cap):
             raise self.error(DdrValueError, "the cylinder's base and cap are the same point",
                              c[1])
@@ -104,7 +107,7 @@ class ObjectEvaluator(TextureEvaluator):
 
     def triangle(self, node: Tree):
         c = node.children[1:]
-        a, b, d = (np.array(self.vector_of(c[i])) for i in range(3))
+        a, b, d = (np.array(self.point_of(c[i], "the triangle's corner")) for i in range(3))
         if not np.any(np.cross(b - a, d - a)):
             raise self.error(DdrValueError, "the triangle is degenerate (its corners are on "
                              "one line)", node)
@@ -153,25 +156,43 @@ class ObjectEvaluator(TextureEvaluator):
 
     def transform(self, node: Tree) -> np.ndarray:
         key, value_node = node.children
-        v = self.vector_of(value_node)
+        if key.type == "ROTATE":
+            return transforms.rotation(self.vector_of(value_node))
+        v = self.point_of(value_node, f"'{key}'")
         if key.type == "TRANSLATE":
             return transforms.translation(v)
-        if key.type == "ROTATE":
-            return transforms.rotation(v)
         if 0.0 in v:
             self.warn("a scale component of 0 is replaced by 1 (as POV-Ray does)", node)
             v = tuple(1.0 if c == 0.0 else c for c in v)
+        if min(abs(c) for c in v) < SMALLEST_SCALE:
+            raise self.error(DdrValueError, f"'scale <{', '.join(map(number_text, v))}>' is too "
+                             f"small: a factor other than 0 is at least "
+                             f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
 
     def flatten(self, obj, inherited: Texture | None):
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or DEFAULT_TEXTURE
+            self.check_transform(obj)
             return [Object(obj.shape, obj.transform, texture, obj.span)]
         texture = obj.texture or inherited
         flat = []
         for child in obj.children:
             flat.extend(self.flatten(child, texture))
         return flat
+
+
+    def check_transform(self, obj: Primitive) -> None:
+        """A DdrValueError at the object when its transforms compose to a map that
+        stretches or shrinks beyond ddrlang.limits.TRANSFORM_LIMIT."""
+        largest = max(float(np.max(np.abs(obj.transform))),
+                      float(np.max(np.abs(np.linalg.inv(obj.transform)))))
+        if not largest <= TRANSFORM_LIMIT:
+            span = obj.span
+            raise DdrValueError(f"the object's transforms compose to a factor of "
+                                f"{number_text(largest)}, which is too large: at most "
+                                f"{number_text(TRANSFORM_LIMIT)}", self.filename, span.line,
+                                span.column, self.text)
 
 
 def _transformed(obj, matrix: np.ndarray):

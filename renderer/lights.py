@@ -38,7 +38,8 @@ def light_rays(light: Light, point: np.ndarray) -> LightRays:
     direction = to_light / distance[:, None]
     fade = None
     if light.fade_power > 0.0 and abs(light.fade_distance) > EPSILON:
-        fade = 2.0 / (1.0 + (distance / light.fade_distance) ** light.fade_power)
+        with np.errstate(over="ignore"):  # far beyond fade_distance the power is inf: no light
+            fade = 2.0 / (1.0 + (distance / light.fade_distance) ** light.fade_power)
     return LightRays(direction, distance, fade)
 
 

@@ -47,6 +47,10 @@ from renderer.vectors import dot, normalize, take_rows
 
 #: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
 MIN_ISECT_DEPTH = 1e-4
+#: What numpy does on arithmetic that goes wrong while tracing: raise FloatingPointError
+#: rather than warn and go on with infinities (a scene within ddrlang.limits never
+#: overflows; underflow to zero is harmless).
+ARITHMETIC_ERRORS = {"over": "raise", "divide": "raise", "invalid": "raise", "under": "ignore"}
 #: Rays per batch: bounds the tracer's working memory whatever the image size or aa.
 #: Batches this small stay in the CPU caches, so they trace faster than larger ones
 #: (docs/renderer.md, "Speed").
@@ -62,6 +66,7 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     ``progress(rows_done, rows_total)`` is called after every tile.  ``stats``,
     if given, is filled with counts of the rays traced (``camera_rays``,
     ``reflection_rays``, ``shadow_rays``) and of highlight evaluations.
+    Arithmetic that overflows raises FloatingPointError (``ARITHMETIC_ERRORS``).
     ``workers`` threads trace the tiles (default: one per CPU this process may
     use); numpy releases the GIL in its array loops, so threads trace tiles
     side by side (docs/renderer.md, "Speed").  The result is bitwise the same for
@@ -94,7 +99,8 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
             progress(rows.stop, height)
     if stats is not None:
         stats.update(counts)
-    return assembler.expressions(scene, width, height)
+    with np.errstate(**ARITHMETIC_ERRORS):
+        return assembler.expressions(scene, width, height)
 
 
 def worker_count(workers: int | None, n_tiles: int) -> int:
@@ -116,6 +122,10 @@ class _TileJob:
 
     def run(self, tracer: "Tracer", rows: range):
         """Trace one band of rows: its CSR block, the block's monomials, ray counts."""
+        with np.errstate(**ARITHMETIC_ERRORS):  # per thread: numpy's state is the thread's
+            return self._run(tracer, rows)
+
+    def _run(self, tracer: "Tracer", rows: range):
         origin, direction, pixel = primary_rays(self.scene.camera, self.width, self.height,
                                                 rows, self.aa)
         sink = TripletSink()

@@ -116,7 +116,10 @@ def specular_factor(normal: np.ndarray, direction: np.ndarray, to_light: np.ndar
     length = norm(halfway)
     c = dot(halfway, normal) / np.where(length > 0.0, length, 1.0)
     ok = (length > 0.0) & (c > 0.0)
-    return np.where(ok, specular * np.where(ok, c, 1.0) ** (1.0 / roughness), 0.0)
+    # roughness 0 is POV-Ray's exponent 0: the highlight's full strength wherever N.H > 0
+    exponent = np.divide(1.0, roughness, out=np.zeros_like(roughness, dtype=np.float64),
+                         where=roughness != 0.0)
+    return np.where(ok, specular * np.where(ok, c, 1.0) ** exponent, 0.0)
 
 
 def metallic_fraction(cos_incidence: np.ndarray, metallic: np.ndarray) -> np.ndarray:

@@ -174,6 +174,14 @@ def fit(expressions, device, *, method: str = "ddr", target: str = "moving",
         raise ValueError(f"unknown target {target!r}; known: {', '.join(TARGETS)}")
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance!r}")
+    # arithmetic that goes wrong is a FloatingPointError, not a warning and infinities
+    with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"):
+        return _fit(expressions, device, method, target, tolerance, max_iter, precision,
+                    callback, start, options)
+
+
+def _fit(expressions, device, method, target, tolerance, max_iter, precision, callback, start,
+         options) -> FitResult:
     from solver.constraints import halfspaces
     from solver.problem import Problem
 
