@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import pickle
+import re
 import stat
 import subprocess
 import sys
@@ -382,3 +383,77 @@ def test_an_input_that_is_not_a_scene_file_is_refused_at_once(tmp_path, capsys, 
     assert not (tmp_path / "out.ddr").exists()
     with pytest.raises(DdrError, match=message):
         ddrlang.load(path)
+
+
+# ---- extreme numbers (defects 1 and 7) -------------------------------------------------
+HEAD = ("#version 3.7; global_settings{assumed_gamma 1.0} camera{location <0,1,-5> look_at 0} "
+        "light_source{<3,9,-7> color rgb 1}\n")
+OUT_OF_RANGE = {
+    # the scene's body after HEAD: (the offending number as written, the message)
+    "sphere{0,1e308 pigment{rgb .5}}": ("1e308", "the sphere's radius 1e+308 is too large: at most 1e+15"),
+    "sphere{0,1 finish{ambient 1e300}}": ("1e300", "ambient 1e+300 is too large: at most 1e+06"),
+    "sphere{0,1 finish{reflection 1e308}}": ("1e308", "reflection 1e+308 is too large"),
+    "box{<-1e308,-1,-1>,<1e308,1,1>}": ("<-1e308", "the box's corner <-1e+308, -1, -1> is too large"),
+    "sphere{0,1} light_source{<1,2,3> color rgb 1 fade_power 1e308}": ("1e308", "fade_power 1e+308"),
+    "sphere{0,1 finish{phong 1 phong_size -3}}": ("3}", "phong_size must not be negative"),
+    "sphere{0,1 pigment{rgb 1e7}}": ("rgb 1e7", "the colour's components reach 1e+07"),
+    "sphere{0,1 scale 1e15 scale 1e15 scale 1e15}": ("sphere", "transforms compose to a factor of 1e+45"),
+    "sphere{0,1 scale 1e-20}": ("1e-20", "is too small"),
+    "global_settings{max_trace_level 256} sphere{0,1 finish{reflection 2}}": (
+        "2}", "compounds over max_trace_level 256"),
+}
+
+
+@pytest.mark.parametrize("body", OUT_OF_RANGE)
+def test_a_number_out_of_range_is_an_error_at_its_position(body):
+    written, message = OUT_OF_RANGE[body]
+    text = HEAD + body + "\n"
+    with pytest.raises(DdrError, match=re.escape(message)) as err:
+        ddrlang.parse(text, filename="extreme.ddr")
+    assert (err.value.line, err.value.column) == (2, body.index(written) + 1)
+
+
+@pytest.mark.parametrize("location", ["<0,1,-1e200>", "<0,1e16,-5>"])
+def test_a_camera_too_far_away_is_an_error_at_its_location(location):
+    text = HEAD.replace("<0,1,-5>", location) + "sphere{0,1}\n"
+    with pytest.raises(DdrError, match="the camera's location .* is too large") as err:
+        ddrlang.parse(text)
+    assert err.value.column == text.index(location) + 1
+
+
+def test_a_camera_far_away_within_the_limit_renders(recwarn):
+    import renderer
+
+    scene = ddrlang.parse(HEAD.replace("<0,1,-5>", "<0,1,-1e15>") + "sphere{0,1}\n")
+    assert renderer.render(scene, 8, 6).evaluate().shape == (6, 8, 3)
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
+
+
+@pytest.mark.parametrize("body", OUT_OF_RANGE)
+def test_the_command_reports_a_number_out_of_range_with_exit_2(tmp_path, capsys, body):
+    scene = tmp_path / "extreme.ddr"
+    scene.write_text(HEAD + body + "\n")
+    assert ddrc_main([str(scene), "-o", str(tmp_path / "out.ddr"), *SMALL]) == 2
+    err = capsys.readouterr().err
+    assert f"extreme.ddr:2:" in err and "Traceback" not in err and "Warning" not in err
+
+
+QUIET_EXTREMES = [
+    "box{<-1e15,-1,-1>,<1e15,1,1> pigment{rgb .5}}",
+    "sphere{0,1 pigment{rgb .5} finish{specular 1 roughness 0}}",
+    "sphere{0,1 pigment{rgb .5}} light_source{<1,2,3> color rgb 1 fade_power 1e6 fade_distance 1e-9}",
+    "sphere{0,1e15 pigment{rgb .5}}",
+    "global_settings{max_trace_level 256} sphere{0,1 pigment{rgb .5} finish{reflection 1.2}} "
+    "plane{y,-1 finish{reflection 1}}",
+]
+
+
+@pytest.mark.parametrize("body", QUIET_EXTREMES)
+def test_extreme_numbers_in_range_run_without_a_numpy_warning(tmp_path, body):
+    scene = tmp_path / "extreme.ddr"
+    scene.write_text(HEAD + body + "\n")
+    run = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "ddrc", str(scene),
+                          "-o", str(tmp_path / "out.ddr"), *SMALL], capture_output=True,
+                         text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=120)
+    assert run.returncode in (0, 1, 2), run.stderr
+    assert "Warning" not in run.stderr and "Traceback" not in run.stderr and ".py" not in run.stderr
