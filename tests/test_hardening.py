@@ -457,3 +457,77 @@ def test_extreme_numbers_in_range_run_without_a_numpy_warning(tmp_path, body):
                          text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=120)
     assert run.returncode in (0, 1, 2), run.stderr
     assert "Warning" not in run.stderr and "Traceback" not in run.stderr and ".py" not in run.stderr
+
+
+# ---- fuzzing the examples ----------------------------------------------------------------
+FUZZ_SEEDS = ("highlight.ddr", "mirror.ddr")
+
+
+def mutations() -> dict[str, str]:
+    """Truncations at every byte offset of two examples, random byte flips, and
+    line-ending mixes, by name."""
+    import random
+
+    chosen = random.Random(25)
+    mutated = {}
+    for seed in FUZZ_SEEDS:
+        data = (EXAMPLES / seed).read_bytes()
+        for end in range(len(data)):
+            mutated[f"{seed} cut at {end}"] = data[:end]
+        for flip in range(60):
+            flipped = bytearray(data)
+            for _ in range(chosen.randint(1, 3)):
+                flipped[chosen.randrange(len(data))] = chosen.randrange(256)
+            mutated[f"{seed} flip {flip}"] = bytes(flipped)
+        lines = data.split(b"\n")
+        for mix in range(10):
+            ends = [chosen.choice([b"\n", b"\r\n", b"\r"]) for _ in lines]
+            mutated[f"{seed} line ends {mix}"] = b"".join(
+                line + end for line, end in zip(lines, ends))
+    return {name: data.decode("utf-8", errors="surrogateescape") for name, data in
+            mutated.items()}
+
+
+def accepted(text: str):
+    """The scene's 16x12 pixel expressions, or None when ddrc refuses it with a DdrError."""
+    import renderer
+
+    try:
+        scene = ddrlang.parse(text.encode("utf-8", "surrogateescape").decode("utf-8"),
+                              filename="fuzz.ddr", width=16, height=12)
+    except (DdrError, UnicodeDecodeError):
+        return None
+    return renderer.render(scene, 16, 12, workers=1)
+
+
+def test_mutated_examples_give_a_picture_or_a_ddr_error_never_a_crash():
+    """Any other exception (or a numpy warning, which the command turns into an
+    error) fails the test."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        results = {name: accepted(text) for name, text in mutations().items()}
+    assert any(r is None for r in results.values()) and any(r is not None for r in results.values())
+
+
+@pytest.mark.parametrize("name", ["highlight.ddr flip 3", "mirror.ddr cut at 500"])
+def test_the_command_gives_exit_0_1_or_2_on_mutated_examples(tmp_path, capsys, name):
+    scene = tmp_path / "fuzz.ddr"
+    scene.write_bytes(mutations()[name].encode("utf-8", "surrogateescape"))
+    assert ddrc_main([str(scene), "-o", str(tmp_path / "out.ddr"), *SMALL]) in (0, 1, 2)
+    assert "Traceback" not in capsys.readouterr().err
+
+
+@pytest.mark.povray
+@pytest.mark.slow
+def test_every_mutated_example_ddrc_accepts_povray_renders():
+    from renderer.povray import render_povray
+
+    for name, text in mutations().items():
+        if "\r" in text.replace("\r\n", ""):
+            # a lone CR ends a line for ddrc, not for POV-Ray's line comments; the
+            # lexer's owner settles line endings (issue 25, defects 2 and 3)
+            continue
+        if accepted(text) is not None:
+            render_povray(text.encode("utf-8", "surrogateescape").decode("utf-8"), 16, 12)
