@@ -7,11 +7,13 @@ reported before the renderer and the solver load.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass, field, fields
 
-from ddrlang.errors import DdrUsageError
+from ddrc.resources import check_memory, memory_limit
+from ddrlang.errors import DdrUsageError, DdrValueError
 
 __all__ = ["compile", "CompileResult", "Options", "written_precision", "render_scene"]
 
@@ -22,6 +24,8 @@ class Options:
 
     ``allowance`` None means the method's default: 0 (every pixel inside),
     or ``solver.ddr.LEAST_CHANGE_ALLOWANCE`` with ``least_change``.
+    ``max_memory`` (bytes, or ``"16G"``) None means ``ddrc.resources.memory_limit``'s
+    default; the image size and ``aa`` must fit in it.
     """
 
     device: str = "srgb"
@@ -35,6 +39,7 @@ class Options:
     max_iter: int = 50
     allowance: float | None = None
     least_change: bool = False
+    max_memory: int | str | None = None
 
     def checked(self) -> "Options":
         """These options with the allowance resolved; a DdrUsageError for a bad value.
@@ -47,6 +52,7 @@ class Options:
                 and self.tolerance > 0):
             raise DdrUsageError(f"--tolerance must be a positive number, not {self.tolerance}",
                                 "ddrc")
+        check_memory(self.width, self.height, self.aa, memory_limit(self.max_memory))
         for name, given in (("least_change", self.least_change), ("allowance", self.allowance)):
             if given and self.method != "ddr":
                 raise DdrUsageError(f"{flag(name)} is an option of --method ddr, not "
@@ -151,9 +157,10 @@ def compile(source: str, *, filename: str = "<string>", progress=None,
         from solver.ddr import LEAST_CHANGE_POWER
 
         method_options["change_power"] = LEAST_CHANGE_POWER
-    result = fit(expressions, device, method=settings.method, target=settings.target,
-                 tolerance=settings.tolerance, max_iter=settings.max_iter,
-                 precision=written_precision(), callback=on_iteration, **method_options)
+    with arithmetic_reported(filename, "solver"):
+        result = fit(expressions, device, method=settings.method, target=settings.target,
+                     tolerance=settings.tolerance, max_iter=settings.max_iter,
+                     precision=written_precision(), callback=on_iteration, **method_options)
     text = ddrlang.rewrite(source, scene, dict(result.colors))
     report = report_dict(scene, expressions, device, settings, result, filename, picture_change)
     return CompileResult(text=text, status=result.status, message=result.message,
@@ -196,12 +203,24 @@ def render_scene(source: str, filename: str, options: Options, progress=None):
     from renderer import render
 
     started = time.perf_counter()
-    expressions = render(scene, options.width, options.height, aa=options.aa,
-                         progress=lambda done, total: progress.bar("render   ", done, total))
+    with arithmetic_reported(filename, "renderer"):
+        expressions = render(scene, options.width, options.height, aa=options.aa,
+                             progress=lambda done, total: progress.bar("render   ", done, total))
     progress.say(f"render    {time.perf_counter() - started:6.2f} s  "
                  f"{options.width}x{options.height}, {len(expressions.monomials)} monomials, "
                  f"aa {options.aa}")
     return scene, device, expressions
+
+
+@contextlib.contextmanager
+def arithmetic_reported(filename: str, stage: str):
+    """A FloatingPointError of ``stage`` as a DdrValueError: the scene's numbers,
+    though each is in range (ddrlang.limits), combine beyond float64."""
+    try:
+        yield
+    except FloatingPointError as err:
+        raise DdrValueError(f"the scene's numbers overflow the {stage}'s arithmetic ({err}); "
+                            "see docs/limits.md", filename) from None
 
 
 def get_device(name: str, bpc: bool = True):

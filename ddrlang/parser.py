@@ -9,6 +9,7 @@ Every problem is a :class:`~ddrlang.errors.DdrError` with file, line and column.
 from __future__ import annotations
 
 import os
+import stat
 import threading
 from pathlib import Path
 
@@ -20,12 +21,17 @@ from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupport
                             DdrUsageError, DdrValueError)
 from ddrlang.evaluate import Evaluator
 from ddrlang.lexer import DdrLexer, NestedComment
+from ddrlang.parser_cache import cached_parser
 from ddrlang.scene import Scene
 from ddrlang.lexer import SourceToken
 from ddrlang.stream import SourceFile, TokenStream, at_token, feed, feed_end
 from ddrlang import syntax_messages
 
 __all__ = ["parse", "load"]
+
+#: The largest scene file ddrc reads: far beyond any scene written by hand or
+#: exported, and small enough to parse in memory.
+MAX_SCENE_BYTES = 64 << 20
 
 _lark: Lark | None = None
 _lock = threading.Lock()
@@ -36,10 +42,12 @@ def _parser() -> Lark:
     with _lock:
         if _lark is None:
             from grammar import grammar_text
-            # lark keeps the built tables in a cache file (checked against the
-            # grammar's hash): a new process starts in ~8 ms instead of ~110 ms.
-            _lark = Lark(grammar_text(), parser="lalr", lexer=DdrLexer, start=START_RULES,
-                         maybe_placeholders=False, cache=_cache_file())
+            # the built tables are kept in a cache file named by the grammar's hash,
+            # so that a new process does not build them again (ddrlang.parser_cache)
+            text = grammar_text()
+            _lark = cached_parser(text, lambda: Lark(text, parser="lalr", lexer=DdrLexer,
+                                                     start=START_RULES,
+                                                     maybe_placeholders=False))
         return _lark
 
 
@@ -58,19 +66,6 @@ def _lexer() -> DdrLexer:
     if lexer is None:
         lexer = _lexers[id(parser)] = DdrLexer(parser.lexer_conf)
     return lexer
-
-
-def _cache_file() -> str | bool:
-    """A cache file in the user's own cache folder (lark's default is a shared
-    temporary folder, and the cache is a pickle); no cache if it cannot be made."""
-    import lark
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    folder = os.path.join(base, "ddrc")
-    try:
-        os.makedirs(folder, mode=0o700, exist_ok=True)
-    except OSError:
-        return False
-    return os.path.join(folder, f"ddr-lark-{lark.__version__}.cache")
 
 
 def parse(text: str, filename: str = "<string>", width: int = 320, height: int = 240, *,
@@ -154,14 +149,24 @@ def default_library_paths() -> list[Path]:
 
 
 def read_text(path) -> str:
-    """The text of the scene file ``path``.  A missing or unreadable file is a
+    """The text of the scene file ``path``.  A missing or unreadable file, one that
+    is not a regular file or is larger than :data:`MAX_SCENE_BYTES`, is a
     DdrUsageError; a file that is not UTF-8 a DdrSyntaxError at the first bad byte."""
     filename = str(path)
     try:
-        data = Path(path).read_bytes()
+        # without blocking, so that a pipe is refused rather than waited on
+        with os.fdopen(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb") as f:
+            info = os.fstat(f.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                raise DdrUsageError("the scene is not a regular file (a folder, a device or "
+                                    "a pipe): ddrc reads scene files", filename)
+            data = f.read(MAX_SCENE_BYTES + 1)
     except OSError as err:
         reason = (err.strerror or str(err)).lower()
         raise DdrUsageError(f"cannot read the scene: {reason}", filename) from None
+    if len(data) > MAX_SCENE_BYTES:
+        raise DdrUsageError(f"the scene is larger than {MAX_SCENE_BYTES >> 20} MiB, the most "
+                            "ddrc reads (docs/limits.md)", filename)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:

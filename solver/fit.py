@@ -228,6 +228,14 @@ def fit(expressions, device, *, method: str = "ddr", target: str = "moving",
     gamut = device.halfspaces()
     if gamut is None and entry.needs_halfspaces:
         raise NoHalfspacesError(device, method)
+    # arithmetic that goes wrong is a FloatingPointError, not a warning and infinities
+    with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"):
+        return _fit(expressions, device, entry, gamut, method, target, tolerance, max_iter,
+                    precision, callback, start, options)
+
+
+def _fit(expressions, device, entry, gamut, method, target, tolerance, max_iter, precision,
+         callback, start, options) -> FitResult:
     from solver.problem import Problem
 
     started = time.perf_counter()
