@@ -25,14 +25,17 @@ GENERATED_BEGIN = "<!-- begin generated: python -m bench.run_all -->"
 GENERATED_END = "<!-- end generated -->"
 
 
-def replace_generated_block(page: str, block: str) -> str:
+def replace_generated_block(page: str, block: str, begin_marker: str = GENERATED_BEGIN,
+                            end_marker: str = GENERATED_END) -> str:
     """The page with the text between the generated markers replaced by block.
 
-    Only that block changes, so the prose around the tables stays hand-written."""
-    begin, end = page.find(GENERATED_BEGIN), page.find(GENERATED_END)
+    Only that block changes, so the prose around the tables stays hand-written.
+    Each generating command has its own begin marker (bench.corpus passes its own)."""
+    begin = page.find(begin_marker)
+    end = page.find(end_marker, begin + 1) if begin >= 0 else -1
     if begin < 0 or end < begin:
-        raise ValueError(f"the page has no {GENERATED_BEGIN!r} ... {GENERATED_END!r} block")
-    return page[:begin + len(GENERATED_BEGIN)] + "\n\n" + block.strip() + "\n\n" + page[end:]
+        raise ValueError(f"the page has no {begin_marker!r} ... {end_marker!r} block")
+    return page[:begin + len(begin_marker)] + "\n\n" + block.strip() + "\n\n" + page[end:]
 
 
 def without_section(markdown: str, heading: str) -> str:
