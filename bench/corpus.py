@@ -687,7 +687,7 @@ def povray_markdown(verdicts: dict) -> str:
     return "\n".join(lines)
 
 
-def load_markdown(summary: LoadSummary, timeout: float) -> str:
+def load_markdown(summary: LoadSummary, timeout: float, wall_seconds: float) -> str:
     c = summary.counts
     lines = [
         "### ddrc's front end on the scenes POV-Ray renders",
@@ -704,7 +704,8 @@ def load_markdown(summary: LoadSummary, timeout: float) -> str:
         f"{_percent(summary.loaded, summary.povray_ok)}** (the target is 95 %).",
         "",
         f"Load time of the scenes that finished: median {summary.median_seconds * 1000:.1f} ms, "
-        f"max {summary.max_seconds * 1000:.1f} ms ({summary.slowest}).",
+        f"max {summary.max_seconds * 1000:.1f} ms ({summary.slowest}).  The whole load, workers "
+        f"started and every scene: {wall_seconds:.1f} s (what tests/test_corpus.py spends on it).",
         "",
         f"#### Top {TOP_BLOCKERS} blockers",
         "",
@@ -802,9 +803,12 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 2
     timeout = args.timeout or LOAD_TIMEOUT
+    start = time.perf_counter()
     results = load_scenes(ok_scenes, timeout, args.workers,
                           progress=_print_progress([0], len(ok_scenes)))
-    sections = [load_markdown(summarize_loads(results, root), timeout), povray_markdown(verdicts)]
+    wall_seconds = time.perf_counter() - start
+    sections = [load_markdown(summarize_loads(results, root), timeout, wall_seconds),
+                povray_markdown(verdicts)]
     if args.docs:
         sections.append(features_markdown(scenes, ok_scenes))
     report = "\n\n".join(sections) + "\n"
