@@ -37,6 +37,10 @@ NOT_REPOSITORY_FILES = {
 }
 #: Folders whose files are made by running something, so are not in git.
 GENERATED_FOLDERS = ("bench/results/", "/tmp/", "~/.cache/")
+#: Pages whose tables name POV-Ray's own sample scenes and include files (bench/corpus.py
+#: writes them), relative to POV-Ray's folders rather than this repository.
+POVRAY_CORPUS_PAGES = {"docs/corpus.md"}
+POVRAY_FILE = re.compile(r"\.(?:pov|inc)$")
 
 
 def _is_external(target: str) -> bool:
@@ -92,7 +96,10 @@ def test_every_relative_link_and_image_of_a_page_is_a_repository_file(page):
 @pytest.mark.parametrize("page", PAGES, ids=_rel)
 def test_every_file_a_page_names_is_a_repository_file(page):
     text = page.read_text(encoding="utf-8")
-    missing = sorted(n for n in named_files(text) if not resolves(n, page))
+    names = named_files(text)
+    if _rel(page) in POVRAY_CORPUS_PAGES:
+        names = {n for n in names if not POVRAY_FILE.search(n)}
+    missing = sorted(n for n in names if not resolves(n, page))
     assert missing == [], f"{_rel(page)} names files the repository does not have"
 
 
