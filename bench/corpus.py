@@ -4,7 +4,8 @@ Three measurements (docs/corpus.md says what they mean):
 
     python -m bench.corpus --povray     # POV-Ray 3.7's verdict on every scene: it renders
                                         # without error, fails, or runs out of time; writes
-                                        # tests/data/corpus_povray.json (slow: run it once)
+                                        # tests/data/corpus_povray.json (minutes: run it when
+                                        # POV-Ray or the corpus changes)
     python -m bench.corpus              # ddrlang.load on every scene POV-Ray renders: outcome
                                         # counts, load rate, load times, the top blockers;
                                         # writes bench/results/corpus.md
