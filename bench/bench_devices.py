@@ -8,7 +8,7 @@ Prints medians of ``--repeats`` runs as a Markdown table (wall seconds, and
 this process's CPU seconds, which a busy shared machine inflates less), the
 machine's load average, and the speed of
 ddrc's vectorised projection relative to a generic solver (scipy NNLS over
-the printer's 72 patches, one colour at a time) measured in the same run.
+the printer's 1,617 patches, one colour at a time) measured in the same run.
 
     python bench/bench_devices.py                 # 1e6 colours, 5 repeats
     python bench/bench_devices.py --range -0.5 1.5

@@ -17,6 +17,21 @@ def srgb_cube_grid(n):
     return np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
 
 
+def surface_depth(printer):
+    """(ΔE00 depth inside the hull, CMYK) of the patches on the gamut's light surface
+    (no black, at least one of C, M, Y at 0): 0 where the hull is faithful; a
+    concave gamut leaves them inside.  The depth is each facet's distance in
+    CIEDE2000's local quadratic form (``solver.metric``), the nearest facet's."""
+    from solver.metric import device_metric
+    hull, cmyk = printer.polytope, printer.patches_cmyk
+    surface = (cmyk[:, 3] == 0) & (cmyk[:, :3].min(axis=1) == 0)
+    x = printer.patches_XYZ[surface]
+    inverse = np.linalg.inv(device_metric(printer, x))
+    reach = np.sqrt(np.einsum("fi,nij,fj->nf", hull.normals, inverse, hull.normals))
+    depth = ((hull.offsets - x @ hull.normals.T) / reach).min(axis=1)
+    return depth, cmyk[surface]
+
+
 def main():
     printer = devices.get("printer")
     no_bpc = devices.get("printer", bpc=False)
@@ -38,8 +53,16 @@ def main():
               f"{random:.4f} of 1e6 uniform random colours")
 
     outside = ~srgb.contains(printer.to_display_srgb(printer.patches_XYZ))
-    print(f"patches outside sRGB: {outside.sum()}: CMYK "
-          + "; ".join(" ".join(f"{v:g}" for v in c) for c in printer.patches_cmyk[outside]))
+    inks = printer.patches_cmyk[outside]
+    print(f"patches outside sRGB: {outside.sum()}, of which {(inks[:, [0, 2]].max(axis=1) > 0).sum()} "
+          f"have cyan or yellow ink")
+    print(f"patches inside the hull: all {bool(printer.contains(printer.patches_XYZ).all())} "
+          f"(max slack {hull.slack(printer.patches_XYZ).max():.1e})")
+    depth, surface = surface_depth(printer)
+    worst = np.argmax(depth)
+    print(f"light-surface patches (K 0, one of C, M, Y 0): {len(depth)}; ΔE00 inside the hull: "
+          f"median {np.median(depth):.2f}, max {depth.max():.2f} at CMYK "
+          f"{' '.join(f'{v:g}' for v in surface[worst])}; {(depth > 0.5).sum()} deeper than 0.5")
     cyan = printer.patches_XYZ[(printer.patches_cmyk == [100, 0, 0, 0]).all(axis=1)][0]
     print(f"100% cyan in linear sRGB: {np.round(printer.to_display_srgb(cyan), 4)}")
     for name, device in (("with BPC", printer), ("without BPC", no_bpc)):

@@ -2,7 +2,7 @@
 
 Both kinds of device gamut are convex polytopes in device space,
 ``{x : N x <= h}``: a monitor's unit cube (6 faces) and a printer's hull
-(``device.polytope``, 60 facets for FOGRA39).  A pixel ``x_p(z)`` is in
+(``device.polytope``, 296 facets for FOGRA39).  A pixel ``x_p(z)`` is in
 gamut when ``N_f x_p(z) <= h_f`` for every facet f; linearised at z,
 
     N_f (x_p + J_p dz) <= h_f,

@@ -184,10 +184,10 @@ def test_printer_soft_proof_is_bradford_d50_to_srgb(printer):
 # -- the printer: the data and its known facts ------------------------------------
 
 def test_printer_hull_counts(printer):
-    """docs/devices.md: 32 vertices and 60 (triangular) facets; hence 90 edges."""
+    """docs/devices.md: 150 vertices and 296 (triangular) facets; hence 444 edges."""
     polytope = printer.polytope
-    assert (len(polytope.vertices), len(polytope.normals), len(polytope.edges)) == (32, 60, 90)
-    assert polytope.triangles == 60
+    assert (len(polytope.vertices), len(polytope.normals), len(polytope.edges)) == (150, 296, 444)
+    assert polytope.triangles == 296
 
 
 def test_printer_data_round_trips_to_the_published_lab(printer):
@@ -195,13 +195,13 @@ def test_printer_data_round_trips_to_the_published_lab(printer):
         "CIE 1931 2 Degree Standard Observer"]["D50"]))
     absolute = printer.patches_XYZ * paper_XYZ / printer.white
     Lab = colour.XYZ_to_Lab(absolute, colour.XYZ_to_xyY(printer.white))
-    assert len(Lab) == 72
-    np.testing.assert_allclose(Lab[0], [55.0, -37.0, -50.0], atol=1e-9)  # patch 1, cyan
+    assert len(Lab) == 1617
+    np.testing.assert_allclose(Lab[8], [48.0, 74.0, -3.0], atol=1e-9)  # patch 9, magenta
     np.testing.assert_allclose(Lab[printer.paper_patch], [95.0, 0.0, -2.0], atol=1e-9)
 
 
 def test_paper_maps_to_device_white(printer):
-    assert printer.paper_patch == 68  # patch 69 of the wedge
+    assert printer.paper_patch == 0  # patch 1 (the chart repeats it as patch 1367)
     assert np.array_equal(printer.patches_XYZ[printer.paper_patch], printer.white)
     np.testing.assert_allclose(printer.to_lab(printer.white), [100, 0, 0], atol=1e-12)
 
@@ -212,8 +212,8 @@ def test_every_patch_is_in_the_printer_gamut(printer):
 
 def test_black_point_is_the_darkest_neutral_in_gamut(printer):
     t = printer.black_point
-    assert t == pytest.approx(0.0165, abs=5e-4)  # docs/devices.md
-    assert printer.to_lab(t * printer.white)[0] == pytest.approx(13.6, abs=0.05)
+    assert t == pytest.approx(0.0110, abs=5e-5)  # docs/devices.md
+    assert printer.to_lab(t * printer.white)[0] == pytest.approx(9.81, abs=0.01)
     assert printer.contains(t * printer.white)
     assert not printer.contains((t - 1e-6) * printer.white)
 
@@ -223,10 +223,10 @@ def test_full_cyan_of_the_printer_is_outside_srgb(printer):
     assert not devices.get("srgb").contains(printer.to_display_srgb(cyan)).any()
 
 
-def test_eleven_patches_are_outside_srgb(printer):
-    """docs/devices.md: 11 patches (cyan, yellow, greens) lie outside sRGB."""
+def test_196_patches_are_outside_srgb(printer):
+    """docs/devices.md: 196 patches, all cyans, yellows and greens, lie outside sRGB."""
     outside = ~devices.get("srgb").contains(printer.to_display_srgb(printer.patches_XYZ))
-    assert outside.sum() == 11
+    assert outside.sum() == 196
     assert (printer.patches_cmyk[outside][:, [0, 2]].max(axis=1) > 0).all()  # all with C or Y
 
 
@@ -252,10 +252,10 @@ def test_scene_black_is_inside_with_bpc(printer):
     assert printer.delta_e(black) == 0.0
 
 
-def test_scene_black_is_about_12_delta_e_outside_without_bpc(printer_no_bpc):
+def test_scene_black_is_about_6_delta_e_outside_without_bpc(printer_no_bpc):
     black = printer_no_bpc.to_device([0.0, 0.0, 0.0])
     assert not printer_no_bpc.contains(black)
-    assert printer_no_bpc.delta_e(black) == pytest.approx(12.2, abs=0.1)
+    assert printer_no_bpc.delta_e(black) == pytest.approx(6.37, abs=0.01)
 
 
 # -- projection, contains and delta_e on devices -----------------------------------
@@ -308,3 +308,13 @@ def test_arrays_keep_their_shape(name):
     assert device.delta_e(x).shape == (3, 4)
     assert device.to_lab(x).shape == (3, 4, 3)
     assert device.to_display_srgb(x).shape == (3, 4, 3)
+
+
+def test_the_hull_overstates_the_light_surface_by_under_two_delta_e():
+    """docs/devices.md: the gamut is slightly concave; its light-surface patches lie
+    up to 1.87 ΔE00 inside the hull (34 of 290 deeper than 0.5)."""
+    from bench.device_facts import surface_depth
+    depth, surface = surface_depth(devices.get("printer"))
+    assert len(depth) == 290
+    assert depth.max() == pytest.approx(1.87, abs=0.005)
+    assert (depth > 0.5).sum() == 34

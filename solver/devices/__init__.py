@@ -11,7 +11,7 @@ with Bradford adaptation between the whites.
   projection is clipping per component (Glassner et al., "Device-Directed
   Rendering", ACM TOG 14(1), 1995).
 - ``printer`` (``solver.devices.printer``): coated offset print, FOGRA39
-  (ISO 12647-2:2004), the convex hull of the 72 Media Wedge V3 patches in
+  (ISO 12647-2:2004), the convex hull of the 1,617 FOGRA39L patches in
   media-relative XYZ (ICC.1:2010, D50), with black point compensation on by
   default.
 
@@ -242,5 +242,5 @@ register("adobergb", "Adobe RGB (1998) monitor (D65): linear RGB unit cube", mon
 register("rec2020", "ITU-R BT.2020 wide-gamut display (D65): linear RGB unit cube", monitor.Monitor)
 register("crt", "CRT monitor, SMPTE C phosphors (SMPTE RP 145, D65): linear RGB unit cube",
          monitor.Monitor)
-register("printer", "coated offset print, FOGRA39 / ISO 12647-2 (72-patch hull, "
+register("printer", "coated offset print, FOGRA39 / ISO 12647-2 (1,617-patch hull, "
          "media-relative XYZ D50, black point compensation)", printer.build, options=("bpc",))

@@ -1,8 +1,10 @@
 """Printers: a print process, the convex hull of its measured colours.
 
-``printer`` is coated offset print, FOGRA39 (ISO 12647-2:2004): the 72 Media
-Wedge V3 patches in media-relative XYZ (ICC.1:2010, D50), with black point
-compensation on by default.  See docs/devices.md for the measured facts.
+``printer`` is coated offset print, FOGRA39 (ISO 12647-2:2004): the 1,617
+patches of the whole FOGRA39L characterisation in media-relative XYZ
+(ICC.1:2010, D50), with black point compensation on by default.  See
+docs/devices.md for the measured facts, and for why the boundary is the
+convex hull.
 """
 from functools import lru_cache
 from importlib import resources
@@ -14,7 +16,7 @@ from ..gamut import readonly as _readonly
 from . import BaseDevice
 
 #: The printer's characterisation data (see solver/data/PROVENANCE.md).
-PRINTER_DATA = "fogra39_media_wedge_v3.csv"
+PRINTER_DATA = "fogra39l_1617.ti3"
 
 
 class Printer(BaseDevice):
@@ -83,20 +85,25 @@ def build(name, description, *, bpc):
 
 @lru_cache(maxsize=None)
 def _printer_gamut():
-    """(CMYK %, media-relative XYZ, hull) of the FOGRA39 Media Wedge V3 patches.
+    """(CMYK %, media-relative XYZ, hull) of the FOGRA39L characterisation.
 
-    The data are CIELAB D50, absolute; media-relative colorimetry (ICC.1:2010)
-    scales XYZ per component so that the paper (CMYK 0 0 0 0) becomes the D50 white.
+    The gamut is built from the CIELAB columns (D50, absolute), the data set's
+    defining values (its XYZ columns are computed from them and rounded);
+    media-relative colorimetry (ICC.1:2010) scales XYZ per component so that
+    the paper (CMYK 0 0 0 0) becomes the D50 white.
     """
     from .. import colorimetry
+    from ..cgats import read_cgats
     from ..gamut import ConvexPolytope
-    text = resources.files("solver.data").joinpath(PRINTER_DATA).read_text()
-    table = np.loadtxt(text.splitlines(), delimiter=",", skiprows=1)
-    cmyk, Lab = table[:, 1:5], table[:, 5:8]
+    text = resources.files("solver.data").joinpath(PRINTER_DATA).read_text(encoding="ascii")
+    table = read_cgats(text)[0]
+    cmyk = table.columns(["CMYK_C", "CMYK_M", "CMYK_Y", "CMYK_K"])
+    Lab = table.columns(["LAB_L", "LAB_A", "LAB_B"])
     paper = np.flatnonzero((cmyk == 0).all(axis=1))
-    if paper.size != 1:
-        raise ValueError(f"{PRINTER_DATA}: expected exactly one paper patch (CMYK 0 0 0 0)")
+    # the IT8.7/4 chart repeats some patches, the paper among them
+    if paper.size == 0 or np.ptp(Lab[paper], axis=0).max() > 0:
+        raise ValueError(f"{PRINTER_DATA}: expected one paper colour (CMYK 0 0 0 0)")
     absolute_XYZ = colorimetry.Lab_to_XYZ(Lab, colorimetry.D50_XYZ)
     XYZ = absolute_XYZ * (colorimetry.D50_XYZ / absolute_XYZ[paper[0]])
-    XYZ[paper[0]] = colorimetry.D50_XYZ  # exact, not merely to rounding
+    XYZ[paper] = colorimetry.D50_XYZ  # exact, not merely to rounding
     return cmyk, XYZ, ConvexPolytope(XYZ)
