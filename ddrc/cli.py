@@ -34,7 +34,10 @@ def build_parser() -> argparse.ArgumentParser:
                "tolerance; 2 bad input or usage (nothing written); 3 internal error")
     p.add_argument("scene", nargs="?", help="input .ddr scene (POV-Ray 3.7 subset)")
     p.add_argument("-o", "--output", help="where to write the fixed scene")
-    p.add_argument("--device", default=Options.device, help="target device (see --list-devices; default %(default)s)")
+    p.add_argument("--device", action="append",
+                   help="target device: a name (see --list-devices), an ICC profile's path "
+                        "(.icc, .icm), or several joined by commas or repeated, to fit them "
+                        f"all at once (default {Options.device})")
     p.add_argument("--no-bpc", action="store_true",
                    help="printers: turn black point compensation off")
     p.add_argument("--width", type=int, default=Options.width, help="image width (default %(default)s)")
@@ -147,10 +150,12 @@ def run(argv: list[str] | None) -> int:
 
         for name, description in list_devices():
             print(f"{name:<10} {description}")
+        print("\nAn ICC output or display profile is named by its path (--device press.icc);"
+              "\nseveral devices by commas (--device srgb,printer): the picture fits them all.")
         return EXIT_OK
     if args.scene is None:
         raise DdrUsageError("no scene given (usage: ddrc SCENE -o OUT --device NAME)", "ddrc")
-    options = Options(device=args.device, bpc=not args.no_bpc, width=args.width,
+    options = Options(device=",".join(args.device or [Options.device]), bpc=not args.no_bpc, width=args.width,
                       height=args.height, aa=args.aa, tolerance=args.tolerance,
                       method=args.method, target=args.target, max_iter=args.max_iter,
                       allowance=args.allowance, least_change=args.least_change).checked()

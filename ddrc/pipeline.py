@@ -187,7 +187,7 @@ def render_scene(source: str, filename: str, options: Options, progress=None):
     started = time.perf_counter()
     scene = ddrlang.parse(source, filename=filename, width=options.width, height=options.height)
     parse_seconds = time.perf_counter() - started
-    device = get_device(options.device, options.bpc)
+    device = get_device(options.device, options.bpc, scene.working_space)
     for warning in scene.warnings:
         progress.say(warning)
     progress.say(f"parse     {parse_seconds:6.2f} s  {len(scene.objects)} objects, "
@@ -204,12 +204,16 @@ def render_scene(source: str, filename: str, options: Options, progress=None):
     return scene, device, expressions
 
 
-def get_device(name: str, bpc: bool = True):
-    """The device registered as ``name``; a DdrUsageError naming the known ones."""
-    from solver.devices import get, list_devices
+def get_device(name: str, bpc: bool = True, working_space: str = "srgb"):
+    """The device ``name`` names: a registered device, an ICC profile's path, or several
+    joined by commas (``solver.devices.resolve``); a DdrUsageError for a bad one."""
+    from solver.devices import UnknownNameError, list_devices, resolve
 
     try:
-        return get(name, bpc=bpc)
-    except KeyError:
+        return resolve(name, bpc=bpc, working_space=working_space)
+    except UnknownNameError:
         names = ", ".join(known for known, _ in list_devices())
-        raise DdrUsageError(f"unknown device '{name}' (devices: {names})", "ddrc") from None
+        raise DdrUsageError(f"unknown device '{name}' (devices: {names}, or an ICC "
+                            "profile's path ending .icc or .icm)", "ddrc") from None
+    except ValueError as error:  # a bad profile, gamuts with nothing in common
+        raise DdrUsageError(str(error), "ddrc") from None

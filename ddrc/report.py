@@ -29,9 +29,13 @@ def report_dict(scene, expressions, device, options, result, filename: str,
                 "mean_de": r.mean_de, "fraction_out": r.fraction_out, "step": r.step}
                | ({"picture_change_mean": r.picture_change_mean,
                    "picture_change_p95": r.picture_change_p95} if picture_change else {})
+               | ({"per_device": {name: {"max_de": s.max_de, "mean_de": s.mean_de,
+                                         "fraction_out": s.fraction_out}
+                                  for name, s in r.per_device.items()}} if r.per_device else {})
                for r in result.history]
     return {
-        "input": filename, "device": device.name, "working_space": scene.working_space,
+        "input": filename, "device": device.name,
+        "devices": [member.name for member in getattr(device, "members", (device,))], "working_space": scene.working_space,
         "width": options.width, "height": options.height, "aa": options.aa,
         "method": options.method, "target": options.target, "tolerance": options.tolerance,
         "allowance": options.allowance, "least_change": options.least_change,
@@ -51,6 +55,9 @@ def summary_text(report: dict, top: int = 5) -> str:
     if last is not None:
         lines.append(f"gamut error max ΔE00 {last['max_de']:.3f}, mean {last['mean_de']:.3f}, "
                      f"{100 * last['fraction_out']:.2f}% of pixels out (tolerance {report['tolerance']})")
+        for name, error in last.get("per_device", {}).items():
+            lines.append(f"  on {name:<10} max ΔE00 {error['max_de']:.3f}, mean "
+                         f"{error['mean_de']:.3f}, {100 * error['fraction_out']:.2f}% of pixels out")
     changed = sorted(report["colors"].items(), key=lambda item: -item[1]["delta_e"])
     changed = [(n, c) for n, c in changed if c["delta_e"] > 0][:top]
     if changed:

@@ -45,6 +45,8 @@ class IterationRecord:
     mean_de: float
     fraction_out: float  # pixels with ΔE00 > tolerance
     step: float  # Euclidean norm of the change of the variables (working space), 0 at the start
+    # {device name: GamutSummary} for a device of several (``member_errors``), else empty
+    per_device: dict = field(default_factory=dict)
     # () -> (mean, p95) CIEDE2000 of this iteration's picture from the original
     measure_change: Callable[[], tuple[float, float]] = field(
         default=lambda: (0.0, 0.0), repr=False, compare=False)
@@ -138,13 +140,30 @@ class Recorder:
         record = IterationRecord(
             iteration=iteration, seconds=time.perf_counter() - self.start,
             max_de=summary.max_de, mean_de=summary.mean_de, fraction_out=summary.fraction_out,
-            step=float(step))
+            step=float(step), per_device=member_summaries(self.device, state, self.tolerance,
+                                                          problem.counts))
         if measure:
             if id(problem) not in self._changes:
                 self._changes[id(problem)] = PictureChange(self.device, problem)
             change, at = self._changes[id(problem)], np.array(z, dtype=np.float64)
             record.measure_change = lambda: change(at)
         return record
+
+
+def member_summaries(device, state: GamutState, tolerance: float, counts) -> dict:
+    """{member name: GamutSummary} of ``state`` on each device of a device of several
+    (one with ``member_errors``, ``solver.devices.intersection``); {} for one device.
+    Only the pixels outside the intersection can be outside a member."""
+    if not hasattr(device, "member_errors"):
+        return {}
+    outside = np.take(state.x, state.outside, axis=0)
+    summaries = {}
+    for name, de in device.member_errors(outside).items():
+        full = np.zeros(len(state.x))
+        full[state.outside] = de
+        summaries[name] = GamutState(state.x, full, state.outside, state.projected
+                                     ).summary(tolerance, counts)
+    return summaries
 
 
 def fit(expressions, device, *, method: str = "ddr", target: str = "moving",

@@ -18,3 +18,16 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "povray" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def icc_cache_in_a_temporary_folder(tmp_path_factory):
+    """The sampled ICC gamuts go to a folder of this run, not the user's cache."""
+    import os
+    previous = os.environ.get("DDRC_CACHE_DIR")
+    os.environ["DDRC_CACHE_DIR"] = str(tmp_path_factory.mktemp("icc-cache"))
+    yield
+    if previous is None:
+        del os.environ["DDRC_CACHE_DIR"]
+    else:
+        os.environ["DDRC_CACHE_DIR"] = previous

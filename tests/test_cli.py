@@ -180,8 +180,42 @@ def test_images_are_written(tmp_path):
 
 def test_list_devices_names_every_device(capsys):
     assert main(["--list-devices"]) == 0
-    listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    table = capsys.readouterr().out.split("\n\n")[0]
+    listed = [line.split()[0] for line in table.splitlines()]
     assert listed == ["srgb", "p3", "adobergb", "rec2020", "crt", "printer"]
+
+
+def test_list_devices_says_how_to_name_a_profile_and_several(capsys):
+    assert main(["--list-devices"]) == 0
+    out = capsys.readouterr().out
+    assert "--device press.icc" in out and "--device srgb,printer" in out
+
+
+def bad_profile(tmp_path):
+    path = tmp_path / "garbage.icc"
+    path.write_bytes(b"\x00" * 40 + b"not a profile" * 20)
+    return path
+
+
+def test_a_bad_profile_is_exit_2_and_says_why(tmp_path, capsys):
+    code = main([str(EXAMPLES / "saturated.ddr"), "--device", str(bad_profile(tmp_path)),
+                 "-o", str(tmp_path / "out.ddr"), "-q", *SMALL])
+    assert code == 2
+    assert "is not an ICC profile" in capsys.readouterr().err
+    assert not (tmp_path / "out.ddr").exists()
+
+
+@pytest.mark.parametrize("devices", [["--device", "srgb,printer"],
+                                     ["--device", "srgb", "--device", "printer"]])
+def test_several_devices_report_the_error_on_each(tmp_path, devices):
+    report = tmp_path / "report.json"
+    assert main([str(EXAMPLES / "saturated.ddr"), *devices, "-o", str(tmp_path / "out.ddr"),
+                 "--report", str(report), "-q", *SMALL]) == 0
+    written = json.loads(report.read_text())
+    assert written["devices"] == ["srgb", "printer"]
+    assert all(set(h["per_device"]) == {"srgb", "printer"} for h in written["history"])
+    assert written["history"][0]["per_device"]["printer"]["max_de"] > 10
+    assert max(e["max_de"] for e in written["history"][-1]["per_device"].values()) <= 0.5
 
 
 def last_line_printed_by(probe: str, *args) -> str:

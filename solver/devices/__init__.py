@@ -177,6 +177,52 @@ def get(name, *, bpc=True):
     return _BUILT[key]
 
 
+#: File endings that make a device name an ICC profile's path.
+PROFILE_ENDINGS = (".icc", ".icm")
+
+
+def is_profile_path(name: str) -> bool:
+    """Whether a device name is an ICC profile's file (it ends .icc or .icm)."""
+    return name.lower().endswith(PROFILE_ENDINGS)
+
+
+def resolve(spec: str, *, bpc=True, working_space="srgb"):
+    """The device a name, an ICC profile's path, or several of them joined by commas
+    name (``"srgb,printer"``, ``"printer,press.icc"``).
+
+    Several devices make one ``IntersectionDevice`` in the scene's
+    ``working_space``: a picture inside it is inside every one of them.
+
+    Raises
+    ------
+    UnknownNameError
+        For an unknown device name.
+    solver.devices.icc.IccProfileError
+        For a profile that cannot be used (a ValueError).
+    solver.devices.intersection.EmptyIntersectionError
+        When the gamuts have no colours in common (a ValueError).
+    """
+    names = [name.strip() for name in spec.split(",")]
+    if not all(names):
+        raise UnknownNameError(f"empty device name in {spec!r}")
+    members = []
+    for name in names:
+        if is_profile_path(name):
+            members.append(from_icc(name, bpc=bpc))
+        else:
+            members.append(get(name, bpc=bpc))
+    if len(members) == 1:
+        return members[0]
+    from .intersection import IntersectionDevice
+    return IntersectionDevice(members, working_space)
+
+
+def from_icc(path, intent="relative", bpc=True):
+    """The device an ICC output or display profile describes (``solver.devices.icc``)."""
+    from .icc import from_icc as build
+    return build(path, intent=intent, bpc=bpc)
+
+
 def check_working_space(working_space):
     check_name(working_space, WORKING_SPACES, "working space")
 

@@ -35,10 +35,12 @@ class Printer(BaseDevice):
         super().__init__(name, description, "media-relative XYZ (D50)", colorimetry.D50_XYZ)
         self.patches_cmyk = _readonly(cmyk)
         self.patches_XYZ = _readonly(XYZ)
-        self.paper_patch = int(np.flatnonzero((cmyk == 0).all(axis=1))[0])
+        paper = np.flatnonzero((cmyk == 0).all(axis=1))
+        self.paper_patch = int(paper[0]) if len(paper) else None
         self.polytope = polytope
         self.black_point = self.polytope.ray_interval(self.white)[0]
         self.bpc = bpc
+        self.profile_path = None  # an ICC profile's file (solver.devices.icc)
         self._to_display_srgb = _readonly(
             np.linalg.inv(colorimetry.matrix_RGB_to_XYZ("srgb"))
             @ colorimetry.matrix_Bradford(self.white, colorimetry.white_XYZ("srgb")))
