@@ -10,7 +10,9 @@ from pathlib import Path
 def write_images(directory: Path, result) -> None:
     """A CompileResult's pictures: before and after as linear EXR in the scene's
     working space; before, after and per-pixel-clipped as PNG soft proofs on its
-    device; the comparison and the error-against-time plot."""
+    device; for a printer (or a device of several with one), the PNG ``proof``, the
+    fitted picture as the printer prints it (``soft_proof``); the comparison and
+    the error-against-time plot."""
     from renderer.images import colorspace_for, write_exr, write_png
 
     device, expressions = result.device, result.expressions
@@ -27,24 +29,66 @@ def write_images(directory: Path, result) -> None:
     for name, image in images.items():
         write_exr(directory / f"{name}.exr", image, colorspace=colorspace_for(working_space))
     previews = {name: device.to_display_srgb(pixels).reshape(shape) for name, pixels in pictures.items()}
+    printer = next((d for d in getattr(device, "members", (device,)) if d.kind == "printer"), None)
+    if printer is not None:
+        previews["proof"] = soft_proof(printer, images["after"].reshape(-1, 3),
+                                       working_space).reshape(shape)
     for name, preview in previews.items():
         write_png(directory / f"{name}.png", preview)
     plot_comparison(directory / "comparison.png", previews, result.report)
     plot_history(directory / "error_vs_time.png", result.report)
 
 
+def soft_proof(printer, rgb, working_space: str):
+    """Linear sRGB of how ``printer`` prints scene colours ``rgb``: through its ICC
+    profile by LittleCMS (Pillow's ImageCms: sRGB -> profile -> sRGB, relative
+    colorimetric with black point compensation), or for a printer without a
+    profile, each colour's nearest point of its gamut."""
+    import numpy as np
+
+    from renderer.images import linear_to_srgb
+
+    if printer.profile_path is None:
+        return printer.to_display_srgb(printer.project(printer.to_device(rgb, working_space)))
+    from PIL import Image, ImageCms
+
+    from solver.colorimetry import matrix_RGB_to_RGB
+
+    srgb = rgb @ matrix_RGB_to_RGB(working_space, "srgb").T
+    encoded = np.round(255 * linear_to_srgb(np.clip(srgb, 0.0, 1.0))).astype(np.uint8)
+    screen = ImageCms.createProfile("sRGB")
+    proof = ImageCms.buildProofTransform(
+        screen, screen, ImageCms.getOpenProfile(printer.profile_path), "RGB", "RGB",
+        renderingIntent=ImageCms.Intent.RELATIVE_COLORIMETRIC,
+        proofRenderingIntent=ImageCms.Intent.RELATIVE_COLORIMETRIC,
+        flags=ImageCms.Flags.SOFTPROOFING | ImageCms.Flags.BLACKPOINTCOMPENSATION)
+    image = Image.frombytes("RGB", (len(encoded), 1), encoded.tobytes())
+    shown = np.frombuffer(ImageCms.applyTransform(image, proof).tobytes(), np.uint8)
+    return srgb_decode(shown.reshape(-1, 3) / 255.0)
+
+
+def srgb_decode(encoded):
+    """The inverse of the sRGB transfer function (IEC 61966-2-1), values in [0, 1]."""
+    import numpy as np
+
+    return np.where(encoded <= 0.04045, encoded / 12.92, ((encoded + 0.055) / 1.055) ** 2.4)
+
+
 def plot_comparison(path: Path, previews: dict, report: dict) -> None:
-    """The original picture, per-pixel clipping and the DDR result side by side."""
+    """The original picture, per-pixel clipping, the DDR result and its soft proof
+    (for a printer) side by side."""
     import numpy as np
 
     from renderer.images import linear_to_srgb
 
     plt = pyplot()
     titles = {"before": "original (out of gamut)", "clipped": "per-pixel clipping",
-              "after": f"ddrc ({report['status']})"}
+              "after": f"ddrc ({report['status']})", "proof": "ddrc, soft proof of the print"}
+    shown = [name for name in ("before", "clipped", "after", "proof") if name in previews]
     height, width = previews["before"].shape[:2]
-    fig, axes = plt.subplots(1, 3, figsize=(3 * width / 100, height / 100 + 0.4), dpi=100)
-    for ax, name in zip(axes, ("before", "clipped", "after")):
+    fig, axes = plt.subplots(1, len(shown), figsize=(len(shown) * width / 100, height / 100 + 0.4),
+                             dpi=100)
+    for ax, name in zip(axes, shown):
         ax.imshow(linear_to_srgb(np.clip(previews[name], 0.0, 1.0)))
         ax.set_title(titles[name], fontsize=9)
         ax.axis("off")

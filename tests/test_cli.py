@@ -318,3 +318,10 @@ def test_a_file_that_is_not_utf8_is_reported_like_the_library_does(tmp_path, cap
     err = capsys.readouterr().err
     assert f"{scene}:1:7: the file is not UTF-8 text" in err
     assert str(library.value) in err
+
+
+def test_images_for_a_printer_include_its_soft_proof(tmp_path):
+    images = tmp_path / "images"
+    assert main([str(EXAMPLES / "saturated.ddr"), "--device", "srgb,printer", "-o",
+                 str(tmp_path / "out.ddr"), "--images", str(images), "-q", *SMALL]) == 0
+    assert (images / "proof.png").stat().st_size > 0

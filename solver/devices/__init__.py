@@ -277,6 +277,26 @@ class BaseDevice:
         return result
 
 
+class PolytopeDevice(BaseDevice):
+    """A device whose gamut is a ``ConvexPolytope`` in its space, ``self.polytope``."""
+
+    _halfspaces = None
+
+    def project(self, x):
+        """Exact Euclidean nearest point of the gamut polytope, in the device space."""
+        return self.polytope.project(x)
+
+    def contains(self, x, tol=INSIDE_TOL):
+        return self.polytope.contains(x, tol)
+
+    def halfspaces(self):
+        """The polytope's facets ``n_f . x <= h_f`` (unit outward normals)."""
+        if self._halfspaces is None:
+            from ..constraints import Halfspaces
+            self._halfspaces = Halfspaces(self.polytope.normals, self.polytope.offsets)
+        return self._halfspaces
+
+
 # -- the registry: one line per device, in the order of ``list_devices`` ----------
 from . import monitor, printer  # noqa: E402  (they subclass BaseDevice)
 from .monitor import Monitor  # noqa: E402,F401

@@ -19,16 +19,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gamut import INSIDE_TOL, as_points
+from ..gamut import as_points
 from ..gamut import readonly as _readonly
-from . import BaseDevice
+from . import PolytopeDevice
 
 
 class EmptyIntersectionError(ValueError):
     """The devices' gamuts have no solid in common."""
 
 
-class IntersectionDevice(BaseDevice):
+class IntersectionDevice(PolytopeDevice):
     """The gamut every member can show, in the scene's linear ``working_space`` rgb.
 
     Parameters
@@ -57,7 +57,6 @@ class IntersectionDevice(BaseDevice):
         vertices = _intersection_vertices(normals, offsets, name)
         self.polytope = ConvexPolytope(vertices)
         self._to_display_srgb = _readonly(colorimetry.matrix_RGB_to_RGB(working_space, "srgb"))
-        self._halfspaces = None
 
     def pulled_back_halfspaces(self) -> tuple[np.ndarray, np.ndarray]:
         """(normals (F, 3) unit, offsets (F,)): every member's facets in scene rgb."""
@@ -82,20 +81,6 @@ class IntersectionDevice(BaseDevice):
     def member_colours(self, member, x) -> np.ndarray:
         """Colours ``x`` of this device (scene rgb) in ``member``'s space."""
         return member.to_device(as_points(x, "device colours"), self.working_space)
-
-    def project(self, x):
-        """Exact Euclidean nearest point (in scene rgb) of the intersection."""
-        return self.polytope.project(x)
-
-    def contains(self, x, tol=INSIDE_TOL):
-        return self.polytope.contains(x, tol)
-
-    def halfspaces(self):
-        """The intersection's facets (redundant member facets dropped)."""
-        if self._halfspaces is None:
-            from ..constraints import Halfspaces
-            self._halfspaces = Halfspaces(self.polytope.normals, self.polytope.offsets)
-        return self._halfspaces
 
     def member_errors(self, x) -> dict[str, np.ndarray]:
         """{member name: CIEDE2000 of each colour to that member's gamut}."""

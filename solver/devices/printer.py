@@ -11,15 +11,15 @@ from importlib import resources
 
 import numpy as np
 
-from ..gamut import INSIDE_TOL, as_points
+from ..gamut import as_points
 from ..gamut import readonly as _readonly
-from . import BaseDevice
+from . import PolytopeDevice
 
 #: The printer's characterisation data (see solver/data/PROVENANCE.md).
 PRINTER_DATA = "fogra39l_1617.ti3"
 
 
-class Printer(BaseDevice):
+class Printer(PolytopeDevice):
     """A print process: the convex hull of its measured colours in media-relative XYZ.
 
     ``patches_cmyk`` (N, 4) in percent and ``patches_XYZ`` (N, 3) media-relative
@@ -44,7 +44,6 @@ class Printer(BaseDevice):
         self._to_display_srgb = _readonly(
             np.linalg.inv(colorimetry.matrix_RGB_to_XYZ("srgb"))
             @ colorimetry.matrix_Bradford(self.white, colorimetry.white_XYZ("srgb")))
-        self._halfspaces = None
 
     def _build_affine(self, working_space):
         """Working rgb -> XYZ (its white) -> Bradford to D50 (= paper), then
@@ -55,20 +54,6 @@ class Printer(BaseDevice):
         matrix *= (self.white / matrix.sum(axis=1))[:, None]  # white -> paper exactly
         t = self.black_point if self.bpc else 0.0
         return (1.0 - t) * matrix, t * self.white
-
-    def project(self, x):
-        """Exact nearest point of the gamut polytope (Euclidean, media-relative XYZ)."""
-        return self.polytope.project(x)
-
-    def contains(self, x, tol=INSIDE_TOL):
-        return self.polytope.contains(x, tol)
-
-    def halfspaces(self):
-        """The hull's facets ``n_f . x <= h_f`` (unit outward normals)."""
-        if self._halfspaces is None:
-            from ..constraints import Halfspaces
-            self._halfspaces = Halfspaces(self.polytope.normals, self.polytope.offsets)
-        return self._halfspaces
 
     def to_lab(self, x):
         """CIELAB of media-relative XYZ with the D50 white (= paper) as reference."""
