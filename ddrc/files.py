@@ -24,7 +24,7 @@ from ddrlang.errors import DdrUsageError
 
 #: The files ``--images`` writes into its folder.
 IMAGE_FILES = ("before.exr", "after.exr", "before.png", "after.png", "clipped.png",
-               "comparison.png", "error_vs_time.png")
+               "proof.png", "comparison.png", "error_vs_time.png")
 #: Between a target's name and the random part of its temporary file's name.
 TEMPORARY_MARK = ".ddrc-tmp-"
 

@@ -59,7 +59,7 @@ def test_the_load_pool_classifies_each_scene_and_replaces_a_killed_worker(tmp_pa
     good.write_text("camera { location <0, 0, -3> look_at 0 }\n"
                     "light_source { <0, 5, -5>, rgb 1 }\nsphere { 0, 1 pigment { rgb 1 } }\n")
     bad = tmp_path / "bad.pov"
-    bad.write_text('#include "colors.inc"\nsphere { 0, 1 }\n')
+    bad.write_text('#include "no_such_file.inc"\nsphere { 0, 1 }\n')
     large = tmp_path / "large.pov"
     large.write_text("// generated\n" + " " * corpus.LARGE_SCENE_BYTES)
     # Reading thousands of objects takes far longer than the limit given here, and the
@@ -69,5 +69,5 @@ def test_the_load_pool_classifies_each_scene_and_replaces_a_killed_worker(tmp_pa
     results = corpus.load_scenes([bad, slow, good, large], timeout=0.05, workers=1)
     assert [r["outcome"] for r in results.values()] == ["ddr_error", "timeout", "loaded",
                                                         "skipped_large"]
-    assert results[bad]["line"] == 1 and results[bad]["message"].startswith("POV-Ray feature '#include'")
+    assert results[bad]["line"] == 1 and results[bad]["message"].startswith("cannot find the include")
     assert corpus.load_scene(good)["outcome"] == "loaded"

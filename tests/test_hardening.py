@@ -222,7 +222,8 @@ def test_images_replaces_a_link_in_its_folder_and_never_writes_through_it(scene,
     assert not (pictures / "before.png").is_symlink()
     from ddrc.files import IMAGE_FILES
 
-    assert sorted(p.name for p in pictures.iterdir()) == sorted(IMAGE_FILES)
+    # on a monitor there is no printer's proof to show
+    assert sorted(p.name for p in pictures.iterdir()) == sorted(set(IMAGE_FILES) - {"proof.png"})
 
 
 @pytest.mark.parametrize("umask", [0o022, 0o027, 0o002])

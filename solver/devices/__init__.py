@@ -11,7 +11,7 @@ with Bradford adaptation between the whites.
   projection is clipping per component (Glassner et al., "Device-Directed
   Rendering", ACM TOG 14(1), 1995).
 - ``printer`` (``solver.devices.printer``): coated offset print, FOGRA39
-  (ISO 12647-2:2004), the convex hull of the 72 Media Wedge V3 patches in
+  (ISO 12647-2:2004), the convex hull of the 1,617 FOGRA39L patches in
   media-relative XYZ (ICC.1:2010, D50), with black point compensation on by
   default.
 
@@ -177,6 +177,52 @@ def get(name, *, bpc=True):
     return _BUILT[key]
 
 
+#: File endings that make a device name an ICC profile's path.
+PROFILE_ENDINGS = (".icc", ".icm")
+
+
+def is_profile_path(name: str) -> bool:
+    """Whether a device name is an ICC profile's file (it ends .icc or .icm)."""
+    return name.lower().endswith(PROFILE_ENDINGS)
+
+
+def resolve(spec: str, *, bpc=True, working_space="srgb"):
+    """The device a name, an ICC profile's path, or several of them joined by commas
+    name (``"srgb,printer"``, ``"printer,press.icc"``).
+
+    Several devices make one ``IntersectionDevice`` in the scene's
+    ``working_space``: a picture inside it is inside every one of them.
+
+    Raises
+    ------
+    UnknownNameError
+        For an unknown device name.
+    solver.devices.icc.IccProfileError
+        For a profile that cannot be used (a ValueError).
+    solver.devices.intersection.EmptyIntersectionError
+        When the gamuts have no colours in common (a ValueError).
+    """
+    names = [name.strip() for name in spec.split(",")]
+    if not all(names):
+        raise UnknownNameError(f"empty device name in {spec!r}")
+    members = []
+    for name in names:
+        if is_profile_path(name):
+            members.append(from_icc(name, bpc=bpc))
+        else:
+            members.append(get(name, bpc=bpc))
+    if len(members) == 1:
+        return members[0]
+    from .intersection import IntersectionDevice
+    return IntersectionDevice(members, working_space)
+
+
+def from_icc(path, intent="relative", bpc=True):
+    """The device an ICC output or display profile describes (``solver.devices.icc``)."""
+    from .icc import from_icc as build
+    return build(path, intent=intent, bpc=bpc)
+
+
 def check_working_space(working_space):
     check_name(working_space, WORKING_SPACES, "working space")
 
@@ -231,6 +277,26 @@ class BaseDevice:
         return result
 
 
+class PolytopeDevice(BaseDevice):
+    """A device whose gamut is a ``ConvexPolytope`` in its space, ``self.polytope``."""
+
+    _halfspaces = None
+
+    def project(self, x):
+        """Exact Euclidean nearest point of the gamut polytope, in the device space."""
+        return self.polytope.project(x)
+
+    def contains(self, x, tol=INSIDE_TOL):
+        return self.polytope.contains(x, tol)
+
+    def halfspaces(self):
+        """The polytope's facets ``n_f . x <= h_f`` (unit outward normals)."""
+        if self._halfspaces is None:
+            from ..constraints import Halfspaces
+            self._halfspaces = Halfspaces(self.polytope.normals, self.polytope.offsets)
+        return self._halfspaces
+
+
 # -- the registry: one line per device, in the order of ``list_devices`` ----------
 from . import monitor, printer  # noqa: E402  (they subclass BaseDevice)
 from .monitor import Monitor  # noqa: E402,F401
@@ -242,5 +308,5 @@ register("adobergb", "Adobe RGB (1998) monitor (D65): linear RGB unit cube", mon
 register("rec2020", "ITU-R BT.2020 wide-gamut display (D65): linear RGB unit cube", monitor.Monitor)
 register("crt", "CRT monitor, SMPTE C phosphors (SMPTE RP 145, D65): linear RGB unit cube",
          monitor.Monitor)
-register("printer", "coated offset print, FOGRA39 / ISO 12647-2 (72-patch hull, "
+register("printer", "coated offset print, FOGRA39 / ISO 12647-2 (1,617-patch hull, "
          "media-relative XYZ D50, black point compensation)", printer.build, options=("bpc",))
