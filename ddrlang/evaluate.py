@@ -32,6 +32,7 @@ class Evaluator(ObjectEvaluator):
     def __init__(self, source, width: int, height: int):
         super().__init__(source, width, height)
         self.declared_any = False
+        self.statements = 0
         self.objects: list[Object] = []
         self.lights: list[Light] = []
         self.background = Color()
@@ -47,13 +48,18 @@ class Evaluator(ObjectEvaluator):
         }
 
     # ---- the scene ----------------------------------------------------------
-    def scene(self, tree: Tree) -> Scene:
-        for statement in tree.children:
-            handler = self._statement.get(statement.data)
-            if handler is not None:
-                handler(statement)
-            else:
-                self.objects.extend(self.flatten(self.object(statement), None))
+    def statement(self, node: Tree) -> None:
+        """Carry out one top-level statement, as soon as it is read (the directives
+        after it have not happened yet: a #default applies to what follows it)."""
+        self.statements += 1
+        handler = self._statement.get(node.data)
+        if handler is not None:
+            handler(node)
+        else:
+            self.objects.extend(self.flatten(self.object(node), None))
+
+    def scene(self) -> Scene:
+        """The Scene of the statements read."""
         ambient = self.settings.get("ambient_light")
         if ambient is None:
             ambient = Color(((1.0, self.constant((1.0, 1.0, 1.0))),))

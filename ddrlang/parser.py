@@ -52,7 +52,7 @@ def _parser() -> Lark:
 
 
 #: The grammar's rules a parse may start from: the scene, and each directive's arguments.
-START_RULES = ["start", "directive", "declaration", "condition", "include_file",
+START_RULES = ["top_statement", "directive", "declaration", "condition", "include_file",
                "version_number", "message", "for_header", "range_header", "macro_header",
                "macro_arguments"]
 
@@ -87,7 +87,7 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     source = SourceFile(filename, text, Path(filename) if filename != "<string>" else None)
     evaluator = Evaluator(source, width, height)
     try:
-        tree = read_scene(source, evaluator, paths)
+        read_scene(source, evaluator, paths)
     except NestedComment as err:
         raise DdrUnsupportedError("a '/*' inside a '/* */' comment: POV-Ray nests block "
                                   "comments and ddrc does not, so the scene is ambiguous",
@@ -97,10 +97,10 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     except RecursionError:
         raise DdrValueError("the scene nests expressions or objects too deeply", filename,
                             1, 1, text) from None
-    if not tree.children and not evaluator.stream.files[1:] and not evaluator.declared_any:
+    if not evaluator.statements and not evaluator.stream.files[1:] and not evaluator.declared_any:
         raise DdrValueError("the scene is empty (it has no statements)", filename)
     try:
-        scene = evaluator.scene(tree)
+        scene = evaluator.scene()
     except RecursionError:
         raise DdrValueError("the scene nests expressions or objects too deeply", filename,
                             1, 1, text) from None
@@ -112,19 +112,17 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     return scene
 
 
-def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> Tree:
-    """The statements of ``source`` with every directive carried out (lark's
-    UnexpectedInput for a syntax error)."""
-    parser = _parser()
-    stream = TokenStream(_lexer().lex, parser, evaluator, library_paths)
+def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> None:
+    """Read ``source``, its directives carried out, and have ``evaluator`` carry out
+    each statement as it ends (lark's UnexpectedInput for a syntax error)."""
+    stream = TokenStream(_lexer().lex, _parser(), evaluator, library_paths)
     evaluator.stream = stream
     stream.open_scene(source)
-    interactive = parser.parse_interactive(start="start")
-    last = None
-    for token in stream:
-        feed(interactive, token)
-        last = token
-    return feed_end(interactive, last)
+    while True:
+        token = stream.next()
+        if token is None:
+            return
+        evaluator.statement(stream.parse("top_statement", first=(token,)).children[0])
 
 
 def default_library_paths() -> list[Path]:
@@ -239,8 +237,7 @@ def syntax_error(err: UnexpectedInput, scene: SourceFile) -> DdrError:
 def _raw_parse(text: str):
     """Parse an example of a mistake as a scene is parsed, raising lark's own error."""
     source = SourceFile("<example>", text)
-    tree = read_scene(source, Evaluator(source, 320, 240), [])
-    return tree
+    read_scene(source, Evaluator(source, 320, 240), [])
 
 
 def _end_position(text: str) -> tuple[int, int]:

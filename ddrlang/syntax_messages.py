@@ -51,6 +51,7 @@ _EXAMPLES = {
     ],
     "a vector needs three components: <x, y, z>": [
         "sphere { <1, 2>, 1 }",
+        "camera { location <1, 2> }",
         "#declare V = <1>;",
         "#declare V = <1, 2, 3, 4>;",
     ],
@@ -147,14 +148,6 @@ def describe_expected(expected: set[str], parser: Lark) -> str:
     return ", ".join(items[:-1]) + " or " + items[-1]
 
 
-def _with_context(examples: dict[str, list[str]]) -> dict[str, list[str]]:
-    # lark compares parser states by stack depth too: a statement's depth
-    # differs between the first statement of a file and the later ones.
-    return {label: cases + ["global_settings { max_trace_level 5 }\n" + case for case in cases]
-            for label, cases in examples.items()}
-
-
-_EXAMPLES = _with_context(_EXAMPLES)
 
 
 def explain(err: UnexpectedInput, parser: Lark, parse) -> str | None:
