@@ -13,7 +13,7 @@ import time
 from dataclasses import dataclass, field, fields
 
 from ddrc.resources import check_memory, memory_limit
-from ddrlang.errors import DdrUsageError, DdrValueError
+from ddrlang.errors import DdrUnsupportedError, DdrUsageError, DdrValueError
 
 __all__ = ["compile", "CompileResult", "Options", "written_precision", "render_scene"]
 
@@ -194,6 +194,7 @@ def render_scene(source: str, filename: str, options: Options, progress=None):
     started = time.perf_counter()
     scene = ddrlang.parse(source, filename=filename, width=options.width, height=options.height)
     parse_seconds = time.perf_counter() - started
+    check_drawable(scene)
     device = get_device(options.device, options.bpc, scene.working_space)
     for warning in scene.warnings:
         progress.say(warning)
@@ -210,6 +211,27 @@ def render_scene(source: str, filename: str, options: Options, progress=None):
                  f"{options.width}x{options.height}, {len(expressions.monomials)} monomials, "
                  f"aa {options.aa}")
     return scene, device, expressions
+
+
+def check_drawable(scene) -> None:
+    """A DdrUnsupportedError, at its place, for the first part of ``scene`` that the
+    renderer does not draw yet (``renderer.drawable``)."""
+    from renderer.drawable import NotDrawnError, check_drawable as check
+
+    try:
+        check(scene)
+    except NotDrawnError as err:
+        raise not_drawn_error(err.feature, scene) from None
+
+
+def not_drawn_error(feature, scene) -> DdrUnsupportedError:
+    """The error that names ``feature`` (a ``ddrlang.scene.Feature``) where it is written."""
+    message = f"{feature.name} is not drawn by ddrc yet"
+    span = feature.span
+    if span is None:
+        return DdrUnsupportedError(message, scene.filename)
+    return DdrUnsupportedError(message, span.filename, span.line, span.column,
+                               scene.sources.get(span.filename))
 
 
 @contextlib.contextmanager

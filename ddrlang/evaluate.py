@@ -10,22 +10,29 @@ placed objects, lights and settings use.  The layers below, one concern each:
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 from lark import Token, Tree
 
 from ddrlang.camera import CameraError, camera_basis
-from ddrlang.errors import DdrNameError, DdrUnsupportedError, DdrValueError
+from ddrlang.errors import DdrNameError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
-from ddrlang.evaluate_objects import ObjectEvaluator
-from ddrlang.expressions import ColorValue, PigmentValue
+from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator
+from ddrlang.expressions import ColorValue, OtherValue, PigmentValue
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
-from ddrlang.scene import Camera, Color, ColorSymbol, Finish, Light, Object, Scene, Settings, Span
+from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Light, Object, Scene,
+                           Settings, Span)
 
 
 #: The most a light's float item may be in magnitude.
 LIGHT_LIMITS = {"fade_distance": COORDINATE_LIMIT, "fade_power": AMOUNT_LIMIT}
+
+
+#: global_settings items that change nothing ddrc draws.
+_NO_EFFECT_SETTINGS = frozenset({"charset", "hf_gray_16", "max_intersections",
+                                 "number_of_waves", "noise_generator", "mm_per_unit"})
 
 
 class Evaluator(ObjectEvaluator):
@@ -33,6 +40,9 @@ class Evaluator(ObjectEvaluator):
         super().__init__(source, width, height)
         self.declared_any = False
         self.statements = 0
+        self.features: list = []  # ddrlang.scene.Feature: what is not drawn yet
+        self.assumed_gamma = None  # (value, where) from global_settings
+        self.version_node = None  # the scene file's own #version
         self.objects: list[Object] = []
         self.lights: list[Light] = []
         self.background = Color()
@@ -55,6 +65,8 @@ class Evaluator(ObjectEvaluator):
         handler = self._statement.get(node.data)
         if handler is not None:
             handler(node)
+        elif node.data == "other_block" and str(node.children[0]) not in OBJECT_KINDS:
+            self.features.append(self.other_feature(node))  # fog, sky_sphere, media ...
         else:
             self.objects.extend(self.flatten(self.object(node), None))
 
@@ -68,12 +80,36 @@ class Evaluator(ObjectEvaluator):
                             adc_bailout=self.settings.get("adc_bailout", 1.0 / 255.0))
         self.check_reflections(settings.max_trace_level)
         camera = self.camera if self.camera is not None else camera_basis()
+        gamma = self.gamma_feature()
         scene = Scene(camera=camera, lights=self.lights, objects=self.objects,
                       background=self.background, settings=settings, symbols=self.symbols,
                       colors=self.colors, width=self.width, height=self.height,
-                      filename=self.filename, warnings=self.warnings)
+                      filename=self.filename, warnings=self.warnings,
+                      features=([gamma] if gamma else []) + self.features,
+                      sources={f.name: f.text for f in self.stream.files}
+                      if self.stream is not None else {self.filename: self.source.text})
         self.assign_roles(scene)
         return scene
+
+    def gamma_feature(self):
+        """POV-Ray's gamma handling, when it is not linear light (which ddrc draws):
+        ``assumed_gamma`` other than 1, or none with a scene older than 3.7 or with
+        no ``#version`` (POV-Ray then turns gamma correction off)."""
+        if self.assumed_gamma is not None:
+            gamma, where = self.assumed_gamma
+            if gamma == 1.0:
+                return None
+            return self.feature(f"POV-Ray's gamma handling with assumed_gamma "
+                                f"{number_text(gamma)}", where)
+        if self.version_node is None:
+            return Feature("POV-Ray's gamma handling of a scene without #version or "
+                           "assumed_gamma (gamma correction off)", Span(self.filename, 1, 1, 1,
+                                                                      1, 0, 0))
+        if self.version < 3.7:
+            return self.feature(f"POV-Ray's gamma handling of #version "
+                                f"{number_text(self.version)} without assumed_gamma",
+                                self.version_node)
+        return None
 
     def check_reflections(self, max_trace_level: int) -> None:
         """A DdrValueError at a reflection whose product over ``max_trace_level``
@@ -89,15 +125,17 @@ class Evaluator(ObjectEvaluator):
     def assign_roles(self, scene: Scene) -> None:
         symbols = self.symbols
 
+        transparent: set[int] = set()
+
         def mark(color, role):
             if isinstance(color, Color):
                 for _, sid in color.terms:
                     symbol = symbols[sid]
-                    if symbol.transparent:
-                        raise self.error_at_span(
-                            DdrUnsupportedError, "a transparent colour (filter or transmit) is "
-                            f"not drawn by ddrc yet{f' (the colour {symbol.name})' if symbol.name else ''}",
-                            symbol.literal)
+                    if symbol.transparent and sid not in transparent:
+                        transparent.add(sid)
+                        scene.features.append(Feature(
+                            "a transparent colour (filter or transmit)"
+                            + (f": {symbol.name}" if symbol.name else ""), symbol.literal))
                     symbol.roles.add(role)
 
         seen = set()
@@ -158,8 +196,13 @@ class Evaluator(ObjectEvaluator):
     def value_of(self, node):
         """Any value a #declare or a macro argument may hold."""
         kind = getattr(node, "data", None)
-        if kind == "pigment":
-            return PigmentValue(self.pigment(node))
+        if kind in ("pigment", "other_pigment"):
+            return self.pigment(node)
+        if kind == "layered_texture":
+            top = self.texture(node.children[-1])
+            return replace(top, features=top.features + (self.feature("a layered texture", node),))
+        if kind == "other_block" and str(node.children[0]) not in OBJECT_KINDS:
+            return OtherValue(self.other_feature(node))
         if kind == "finish":
             return self.finish(node, Finish())
         if kind == "texture":
@@ -174,11 +217,10 @@ class Evaluator(ObjectEvaluator):
             raise self.error(DdrValueError, f"ddrc reads POV-Ray 3 scenes: #version "
                              f"{number_text(value)} is not one", node)
         in_scene_file = getattr(first_token(node), "source", self.source) is self.source
-        if in_scene_file and abs(value - 3.7) > 1e-9:
-            raise self.error(DdrValueError, f"ddrc reads POV-Ray 3.7 scenes: write "
-                             f"'#version 3.7;', not {number_text(value)}", node)
         self.version = value
-        self.version_seen = self.version_seen or in_scene_file
+        if in_scene_file:
+            self.version_seen = True
+            self.version_node = node
 
     def read_include(self, path, where) -> str:
         """An include file's text: UTF-8, or else Latin-1 (as older include files are)."""
@@ -198,15 +240,14 @@ class Evaluator(ObjectEvaluator):
 
     def global_settings(self, node: Tree) -> None:
         for item in node.children:
+            if item.data == "other_item":
+                if str(first_token(item)) not in _NO_EFFECT_SETTINGS:
+                    self.features.append(self.other_feature(item))
+                continue
             key, value_node = item.children
             key = str(key)
             if key == "assumed_gamma":
-                gamma = self.float_of(value_node)
-                if gamma != 1.0:
-                    raise self.error(
-                        DdrValueError, f"assumed_gamma must be 1.0, not {number_text(gamma)}: ddrc "
-                        "works in linear light, so colours are linear rgb numbers and the "
-                        "output is not gamma-encoded", value_node)
+                self.assumed_gamma = (self.float_of(value_node), value_node)
             elif key == "ambient_light":
                 self.settings["ambient_light"] = self.color_of(value_node)
             elif key == "max_trace_level":
@@ -223,12 +264,12 @@ class Evaluator(ObjectEvaluator):
                 self.settings["adc_bailout"] = bailout
 
     def camera_statement(self, node: Tree) -> None:
-        if self.camera is not None:
-            raise self.error(DdrValueError, f"a second camera (the first is on line "
-                             f"{self.camera_line}); a scene has one camera", node)
         items: dict[str, object] = {}
         where: dict[str, object] = {"look_at": node}
         for item in node.children[1:]:
+            if item.data == "other_item":
+                self.features.append(self.other_feature(item))
+                continue
             key = str(item.children[0])
             if key == "perspective":
                 continue
@@ -251,7 +292,12 @@ class Evaluator(ObjectEvaluator):
         options = {}
         for item in items:
             key = str(item.children[0])
-            if key == "shadowless":
+            if item.data == "other_item" and key in ("translate", "rotate", "scale"):
+                matrix = self.transform(item)
+                position = matrix[:3, :3] @ position + matrix[:3, 3]
+            elif item.data == "other_item":
+                self.features.append(self.other_feature(item))
+            elif key == "shadowless":
                 options["shadowless"] = True
             else:
                 options[key] = self.length_of(item.children[1], key, LIGHT_LIMITS[key])

@@ -31,6 +31,7 @@ class Primitive:
     transform: np.ndarray
     texture: Texture | None
     span: Span
+    features: tuple = ()  # modifiers ddrc does not draw yet (ddrlang.scene.Feature)
     type_name = "an object"
 
 
@@ -40,7 +41,17 @@ class Group:
 
     children: tuple
     texture: Texture | None
+    features: tuple = ()
     type_name = "an object"
+
+
+#: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
+#: are objects, not modifiers.
+OBJECT_KINDS = frozenset("""
+bicubic_patch blob cone cubic difference disc height_field intersection isosurface
+julia_fractal lathe lemon merge mesh mesh2 ovus parametric poly polygon polynomial prism
+quadric quartic smooth_triangle sor sphere_sweep superellipsoid text torus light_group
+""".split())
 
 
 class ObjectEvaluator(TextureEvaluator):
@@ -54,6 +65,7 @@ class ObjectEvaluator(TextureEvaluator):
             "triangle": self.triangle,
             "union": self.union,
             "object_ref": self.object_ref,
+            "other_block": self.other_object,
         }
 
     def object(self, node: Tree):
@@ -113,11 +125,25 @@ class ObjectEvaluator(TextureEvaluator):
                              "one line)", node)
         return self.primitive(node, ShapeSpec("triangle", {"a": a, "b": b, "c": d}), 3)
 
+    def other_object(self, node: Tree):
+        """An object of a kind ddrc reads but does not draw yet (``quadric { ... }``)."""
+        kind = str(node.children[0])
+        return Primitive(ShapeSpec(kind, {}), transforms.IDENTITY, None, self.span(node),
+                         (self.feature(f"the object '{kind}'", node),))
+
+    def is_object(self, node) -> bool:
+        """Whether ``node`` (an object or a modifier) is an object."""
+        if node.data == "other_modifier":
+            block = node.children[0]
+            return block.data == "other_block" and str(block.children[0]) in OBJECT_KINDS
+        return node.data in self._object
+
     def union(self, node: Tree):
         children = []
         modifiers = []
         for child in node.children[1:]:
-            if child.data in self._object:
+            if self.is_object(child):
+                child = child.children[0] if child.data == "other_modifier" else child
                 children.append(self.object(child))
             else:
                 modifiers.append(child)
@@ -134,8 +160,14 @@ class ObjectEvaluator(TextureEvaluator):
         return self.modify(base, modifiers)
 
     def modify(self, obj, modifiers):
+        textures = 0
         for mod in modifiers:
             kind = mod.data
+            if kind == "texture":
+                textures += 1
+                if textures == 2:  # texture after texture: POV-Ray's layered texture
+                    obj = replace(obj, features=obj.features
+                                  + (self.feature("a layered texture", mod),))
             if kind == "transform":
                 obj = _transformed(obj, self.transform(mod))
             elif kind == "open":
@@ -143,12 +175,16 @@ class ObjectEvaluator(TextureEvaluator):
                     raise self.error(DdrValueError, "'open' applies only to a cylinder", mod)
                 params = {**obj.shape.params, "open": True}
                 obj = replace(obj, shape=replace(obj.shape, params=params))
+            elif kind == "other_modifier":
+                obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
                 texture = obj.texture or DEFAULT_TEXTURE
-                if kind == "pigment":
-                    texture = Texture(self.pigment(mod), texture.finish)
+                if kind in ("pigment", "other_pigment"):
+                    pigment = self.pigment(mod)
+                    texture = Texture(pigment.color, texture.finish,
+                                      texture.features + pigment.features)
                 elif kind == "finish":
-                    texture = Texture(texture.pigment, self.finish(mod, texture.finish))
+                    texture = replace(texture, finish=self.finish(mod, texture.finish))
                 else:
                     texture = self.texture(mod)
                 obj = _retextured(obj, texture)
@@ -170,15 +206,17 @@ class ObjectEvaluator(TextureEvaluator):
                              f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
 
-    def flatten(self, obj, inherited: Texture | None):
+    def flatten(self, obj, inherited: Texture | None, features: tuple = ()):
+        features = features + obj.features
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or DEFAULT_TEXTURE
-            self.check_transform(obj)
-            return [Object(obj.shape, obj.transform, texture, obj.span)]
+            if not obj.features:  # a shape ddrc does not draw has no transform to check
+                self.check_transform(obj)
+            return [Object(obj.shape, obj.transform, texture, obj.span, features)]
         texture = obj.texture or inherited
         flat = []
         for child in obj.children:
-            flat.extend(self.flatten(child, texture))
+            flat.extend(self.flatten(child, texture, features))
         return flat
 
 
@@ -195,11 +233,9 @@ class ObjectEvaluator(TextureEvaluator):
 
 def _transformed(obj, matrix: np.ndarray):
     if isinstance(obj, Primitive):
-        return Primitive(obj.shape, matrix @ obj.transform, obj.texture, obj.span)
-    return Group(tuple(_transformed(c, matrix) for c in obj.children), obj.texture)
+        return replace(obj, transform=matrix @ obj.transform)
+    return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children))
 
 
 def _retextured(obj, texture: Texture):
-    if isinstance(obj, Primitive):
-        return Primitive(obj.shape, obj.transform, texture, obj.span)
-    return Group(obj.children, texture)
+    return replace(obj, texture=texture)

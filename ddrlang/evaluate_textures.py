@@ -10,13 +10,15 @@ from lark import Token, Tree
 
 from ddrlang import expressions as ex
 from ddrlang.errors import DdrTypeError, DdrValueError
-from ddrlang.evaluate_expressions import ExpressionEvaluator, number_text
-from ddrlang.expressions import ColorValue
+from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
+from ddrlang.expressions import ColorValue, PigmentValue
 from ddrlang.limits import AMOUNT_LIMIT
-from ddrlang.scene import Color, Finish, Texture
+from ddrlang.scene import Color, Feature, Finish, Texture
 
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
+#: What may follow a pigment's colour in a pigment ddrc does not draw yet.
+_PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "FILTER", "TRANSMIT", "TRANSLATE", "ROTATE", "SCALE"})
 #: Finish items that are powers of a cosine: a negative one is unbounded at grazing light.
 _EXPONENTS = ("brilliance", "phong_size", "roughness")
 
@@ -34,10 +36,34 @@ class TextureEvaluator(ExpressionEvaluator):
             return sum(abs(coef) * self.magnitudes[sid] for coef, sid in value.terms)
         return abs(value)
 
-    def pigment(self, node: Tree) -> Color:
-        if not node.children:
-            return Color()
-        return self.color_of(node.children[0])
+    def pigment(self, node: Tree) -> PigmentValue:
+        """A pigment block: its solid colour and what it has besides, not drawn yet."""
+        children = node.children
+        other = None
+        if node.data == "other_pigment":
+            other = next(c for c in children if isinstance(c, Token)
+                         and c.type in _PIGMENT_OTHER)
+            children = children[:children.index(other)]
+        color, features = Color(), ()
+        if children:
+            value = self.expr(children[0])
+            if isinstance(value, PigmentValue):
+                color, features = value.color, value.features
+            else:
+                color = self.color_of(children[0])
+        if other is not None:
+            features = features + (self.feature(_pigment_feature(other), node),)
+        return PigmentValue(color, features)
+
+    def feature(self, name: str, node) -> Feature:
+        """A part of the scene at ``node`` that ddrc does not draw yet."""
+        return Feature(name, self.span(node) if isinstance(node, Tree) else
+                       self.span(Tree("at", [node])))
+
+    def other_feature(self, node) -> Feature:
+        """The feature of an ``other_block``, ``other_word`` or ``other_item``."""
+        first = first_token(node)
+        return self.feature(f"'{first}'", node)
 
     def finish(self, node: Tree, base: Finish) -> Finish:
         children = node.children
@@ -45,7 +71,11 @@ class TextureEvaluator(ExpressionEvaluator):
             base = self.declared(children[0], Finish, "a finish")
             children = children[1:]
         changes = {}
+        features = base.features
         for item in children:
+            if item.data == "other_item":
+                features = features + (self.other_feature(item),)
+                continue
             key = item.children[0].value
             if len(item.children) == 1:  # bare `metallic`
                 changes[key] = 1.0
@@ -69,6 +99,8 @@ class TextureEvaluator(ExpressionEvaluator):
                     self.warn("roughness 0 makes the specular highlight cover the whole lit "
                               "side (POV-Ray warns 'Zero roughness used.')", item.children[1])
                 changes[key] = value
+        if features != base.features:
+            changes["features"] = features
         return replace(base, **changes) if changes else base
 
     def texture(self, node: Tree) -> Texture:
@@ -77,11 +109,20 @@ class TextureEvaluator(ExpressionEvaluator):
         if children and isinstance(children[0], Token):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]
-        for item in children:
-            if item.data == "pigment":
-                texture = Texture(self.pigment(item), texture.finish)
+        items = iter(children)
+        for item in items:
+            if isinstance(item, Token):  # a transform: the next child is its vector
+                next(items)
+                texture = replace(texture, features=texture.features
+                                  + (self.feature("a transformed texture", item),))
+            elif item.data in ("pigment", "other_pigment"):
+                pigment = self.pigment(item)
+                texture = Texture(pigment.color, texture.finish,
+                                  texture.features + pigment.features)
+            elif item.data == "finish":
+                texture = replace(texture, finish=self.finish(item, texture.finish))
             else:
-                texture = Texture(texture.pigment, self.finish(item, texture.finish))
+                texture = replace(texture, features=texture.features + (self.other_feature(item),))
         return texture
 
     def declared(self, token: Token, cls, what: str):
@@ -90,3 +131,11 @@ class TextureEvaluator(ExpressionEvaluator):
             raise self.error(DdrTypeError, f"'{token}' is {ex.type_name(value)}, not {what}",
                              token)
         return value
+
+
+def _pigment_feature(token: Token) -> str:
+    if token.type in ("TRANSLATE", "ROTATE", "SCALE"):
+        return "a transformed pigment"
+    if token.type in ("FILTER", "TRANSMIT"):
+        return "a transparent pigment"
+    return f"the pigment pattern '{token}'"

@@ -51,10 +51,22 @@ class ColorValue:
 
 
 @dataclass(frozen=True)
+class OtherValue:
+    """A declared block ddrc reads but does not model yet (``color_map { ... }``)."""
+
+    feature: object  # ddrlang.scene.Feature
+
+    @property
+    def type_name(self) -> str:
+        return f"{self.feature.name} (which ddrc does not read yet)"
+
+
+@dataclass(frozen=True)
 class PigmentValue:
     """A declared ``pigment { ... }``: a solid colour."""
 
     color: Color
+    features: tuple = ()  # a pattern ...: ddrlang.scene.Feature, not drawn yet
     type_name = "a pigment"
 
 

@@ -5,7 +5,7 @@ name against the keywords with a second regex; for a 10,000-object scene that
 was most of the parse time.  This lexer compiles the grammar's terminals into
 one alternation, looks keywords up in a dict, and does the front end's lexer
 work in the same loop: it collects ``//`` comments (for ``// ddr:``
-directives) and marks POV-Ray keywords ddrc does not read (``UNSUPPORTED``) and
+directives) and marks POV-Ray keywords ddrc does not model (``OTHER_KEYWORD``) and
 characters that start no token (``INVALID``), which are errors only if the
 token stream (ddrlang/stream.py) reads them rather than skipping them.  The
 syntax itself stays in ``grammar/ddr.lark``.
@@ -113,7 +113,7 @@ class DdrLexer(Lexer):
                 if kind == "NAME":
                     kind = keywords.get(value, "NAME")
                     if kind == "NAME" and value in UNSUPPORTED:
-                        kind = "UNSUPPORTED"
+                        kind = "OTHER_KEYWORD"
                 elif kind == "SLASH" and text.startswith("/*", start):  # never closed
                     raise UnexpectedCharacters(text, start, line, start - line_start + 1)
                 if newlines:

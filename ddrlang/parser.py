@@ -24,7 +24,7 @@ from ddrlang.lexer import DdrLexer, NestedComment
 from ddrlang.parser_cache import cached_parser
 from ddrlang.scene import Scene
 from ddrlang.lexer import SourceToken
-from ddrlang.stream import SourceFile, TokenStream, at_token, feed, feed_end
+from ddrlang.stream import SourceFile, TokenStream, at_token, unreadable_token_error
 from ddrlang import syntax_messages
 
 __all__ = ["parse", "load"]
@@ -119,10 +119,17 @@ def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> None:
     evaluator.stream = stream
     stream.open_scene(source)
     while True:
+        frame = stream.frames[-1] if stream.frames else None
         token = stream.next()
         if token is None:
             return
-        evaluator.statement(stream.parse("top_statement", first=(token,)).children[0])
+        # a statement's first token read straight from its file: the parse may be kept
+        position = frame.position - 1 if (frame is not None and stream.frames
+                                           and stream.frames[-1] is frame and frame.position
+                                           and frame.source.tokens[frame.position - 1] is token
+                                           ) else None
+        tree = stream.parse("top_statement", first=(token,), cache_from=position)
+        evaluator.statement(tree.children[0])
 
 
 def default_library_paths() -> list[Path]:
@@ -211,8 +218,10 @@ def syntax_error(err: UnexpectedInput, scene: SourceFile) -> DdrError:
         where = SourceToken("INVALID", char, err.pos_in_stream, err.line, err.column)
         where.source = source
         return at_token(DdrSyntaxError, message, where)
-    example = syntax_messages.explain(err, _parser(), _raw_parse)
     token = err.token
+    if token.type == "OTHER_KEYWORD":  # a word of POV-Ray's that ddrc does not read here
+        return unreadable_token_error(token)
+    example = syntax_messages.explain(err, _parser(), _raw_parse)
     if isinstance(err, UnexpectedEOF) or token.type == "$END":
         found = "end of file"
         source = getattr(token, "source", None) or scene

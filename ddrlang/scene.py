@@ -111,6 +111,15 @@ FloatOrColor = float | Color
 
 
 @dataclass(frozen=True)
+class Feature:
+    """A part of the scene that ddrc reads but does not draw yet (a pattern, a
+    normal, a shape, radiosity ...): what it is and where it is written."""
+
+    name: str
+    span: Span | None
+
+
+@dataclass(frozen=True)
 class Finish:
     """A POV-Ray finish with its defaults (docs/povray-shading.md)."""
 
@@ -124,6 +133,7 @@ class Finish:
     metallic: float = 0.0
     reflection: FloatOrColor = 0.0
     emission: FloatOrColor = 0.0
+    features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 
 @dataclass(frozen=True)
@@ -132,6 +142,10 @@ class Texture:
 
     pigment: Color = Color()
     finish: Finish = Finish()
+    features: tuple[Feature, ...] = ()  # a pattern, a normal ...: not drawn yet
+
+    def undrawn(self) -> tuple[Feature, ...]:
+        return self.features + self.finish.features
 
 
 #: A shape parameter: a float, a ``(3,)`` vector or a flag (a cylinder's ``open``).
@@ -166,6 +180,7 @@ class Object:
     transform: np.ndarray
     texture: Texture
     span: Span | None = None
+    features: tuple[Feature, ...] = ()  # its modifiers that ddrc does not draw yet
 
 
 @dataclass(frozen=True)
@@ -215,6 +230,11 @@ class Scene:
     width: int = 320
     height: int = 240
     filename: str = "<string>"
+    #: What the scene has that ddrc does not draw yet, outside its objects (radiosity,
+    #: fog, a camera of another kind, POV-Ray's gamma handling of an older #version)
+    features: list[Feature] = field(default_factory=list)
+    #: The text of every file read, by name (for messages about a place in one)
+    sources: dict[str, str] = field(default_factory=dict)
     #: Messages about things POV-Ray accepts but that are probably mistakes
     #: (``scale 0``, a missing ``#version 3.7``), as ``file:line:column: text``.
     warnings: list[str] = field(default_factory=list)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 from lark import Token, Tree
@@ -128,6 +129,10 @@ class TokenStream:
         self.search_path = [Path(p) for p in search_path]
         self.globals: dict[str, object] = {}
         self.frames: list[_Frame] = []
+        #: (start rule, file, position) -> (tree, first position, end position) of a
+        #: parse that read only that frame's tokens (``parse``)
+        self._trees: dict[tuple, tuple] = {}
+        self.events = 0  # directives, macro calls and frames ended: what a kept parse may not hold
         self.read = 0
         self.files: list[SourceFile] = []
         self.notes: list[str] = []
@@ -214,9 +219,10 @@ class TokenStream:
                 return frame.source.tokens[frame.position]
         return None
 
-    def next(self) -> SourceToken | None:
+    def next(self, bind: bool = True) -> SourceToken | None:
         """The next token for the parser: directives carried out, macros called,
-        names bound to their current values."""
+        names bound to their current values (unless not ``bind``: a block that is
+        held but not evaluated needs no values)."""
         while True:
             token = self.raw()
             if token is None:
@@ -230,13 +236,44 @@ class TokenStream:
                 if isinstance(value, Macro):
                     self.call(value, token)
                     continue
-                # a copy: a loop or macro body reads the same token again, bound anew
-                token = _rebound(token, value)
-            elif kind == "UNSUPPORTED" or kind == "INVALID":
+                if bind:  # a copy: a loop or macro body reads the same token again
+                    token = _rebound(token, value)
+            elif kind == "OTHER_KEYWORD":
+                upcoming = self.peek_raw()
+                if upcoming is not None and upcoming.type == "LBRACE":
+                    return self._other_block(token)
+            elif kind == "INVALID":
                 raise unreadable_token_error(token)
             return token
 
+    def _other_block(self, keyword: SourceToken) -> SourceToken:
+        """``keyword { ... }`` read whole, its directives carried out, as one OTHER_BLOCK
+        token (a block of POV-Ray's that ddrc holds but does not model: its contents
+        cost no parse)."""
+        depth, last = 0, keyword
+        while True:
+            token = self.next(bind=False)
+            if token is None:
+                raise self.error(DdrSyntaxError, f"'{keyword}' without its closing '}}' (the "
+                                 "file ends first)", keyword)
+            last = token
+            if token.type == "LBRACE":
+                depth += 1
+            elif token.type == "RBRACE":
+                depth -= 1
+                if depth == 0:
+                    break
+        same_file = last.source is keyword.source
+        block = SourceToken._future_new(
+            "OTHER_BLOCK", keyword.value, keyword.start_pos, keyword.line, keyword.column,
+            last.end_line if same_file else keyword.end_line,
+            last.end_column if same_file else keyword.end_column,
+            last.end_pos if same_file else keyword.end_pos)
+        block.source = keyword.source
+        return block
+
     def _close(self, frame: _Frame) -> None:
+        self.events += 1
         if frame.blocks:
             block = frame.blocks[-1]
             raise self.error(DdrSyntaxError, f"#{block.kind} without its #end (the file ends "
@@ -244,9 +281,57 @@ class TokenStream:
         self.frames.pop()
 
     # ---- sub-parses -----------------------------------------------------------
-    def parse(self, start: str, first=()):
+    def parse(self, start: str, first=(), cache_from: int | None = None):
         """The tree of ``start`` read from the stream: it ends where the rule can end
-        and the next token cannot continue it (or is a directive)."""
+        and the next token cannot continue it (or is a directive).
+
+        A loop or a macro reads the same tokens again and again: a parse that read
+        its tokens straight from one file or macro body, without a directive or a
+        macro call among them, is kept, and the same tokens give the same tree (its
+        names bound anew) without a parse.  ``cache_from`` is the position of
+        ``first``'s token in the current frame, when the caller read it raw.
+        """
+        frame = self.frames[-1] if self.frames else None
+        if frame is not None and cache_from is None and not first:
+            cache_from = frame.position
+        key = None if frame is None or cache_from is None else (
+            start, id(frame.source), cache_from)
+        if key is not None and key in self._trees:
+            tree = self._replay(frame, *self._trees[key], read_first=bool(first))
+            if tree is not None:
+                return tree
+        events = self.events
+        tree = self._parse(start, first)
+        if key is not None and self.events == events and self.frames and self.frames[-1] is frame:
+            self._trees[key] = (tree, cache_from, frame.position)
+        return tree
+
+    def _replay(self, frame, tree, start: int, end: int, read_first: bool):
+        """``tree`` again for the tokens ``start:end`` of ``frame``, its names bound to
+        their current values; None if a name is now a macro (the tokens mean more)."""
+        if frame.position != start + read_first:
+            return None
+        fresh = self._rebind(tree)
+        if fresh is not None:
+            frame.position = end
+            self.read += end - start
+        return fresh
+
+    def _rebind(self, node):
+        if isinstance(node, Token):
+            if node.type != "NAME":
+                return node
+            value = self.lookup(node.value)
+            return None if isinstance(value, Macro) else _rebound(node, value)
+        children = []
+        for child in node.children:
+            fresh = self._rebind(child)
+            if fresh is None:
+                return None
+            children.append(fresh)
+        return Tree(node.data, children, node._meta)
+
+    def _parse(self, start: str, first):
         interactive = self.parser.parse_interactive(start=start)
         stack = interactive.parser_state.state_stack
         conf = interactive.parser_state.parse_conf
@@ -276,6 +361,7 @@ class TokenStream:
     # ---- directives -----------------------------------------------------------
     def directive(self, token: SourceToken) -> None:
         word = token.value[1:].strip()
+        self.events += 1
         handler = self._handlers.get(word)
         if handler is None:
             if word in _REFUSED:
@@ -283,7 +369,7 @@ class TokenStream:
             raise self.error(DdrSyntaxError, f"unknown directive '#{word}'", token)
         handler(token)
 
-    @property
+    @cached_property
     def _handlers(self) -> dict:
         return {"declare": self._declare, "local": self._local, "undef": self._undef,
                 "include": self._include, "version": self._version, "debug": self._debug,
@@ -301,8 +387,9 @@ class TokenStream:
         if name is None or name.type != "NAME":
             raise self.error(DdrSyntaxError, f"{token.value} needs a name to declare",
                               name or token)
+        position = self.frames[-1].position - 1
         name = _rebound(name, self.lookup(name.value))
-        tree = self.parse("declaration", first=(name,))
+        tree = self.parse("declaration", first=(name,), cache_from=position)
         value = self.evaluator.declare(name, tree.children[2], local=local)
         if len(tree.children) < 4 and self.evaluator.needs_semicolon(value):
             raise self.error(DdrSyntaxError, f"missing ';' after a {token.value} of "
@@ -495,7 +582,7 @@ class TokenStream:
         name = self.raw()
         if name is None or name.type != "NAME":
             raise self.error(DdrSyntaxError, "#macro needs a name", name or token)
-        tree = self.parse("macro_header", first=(name,))
+        tree = self.parse("macro_header", first=(name,), cache_from=self.frames[-1].position - 1)
         parameters = tuple(str(t) for t in tree.children[2:] if isinstance(t, Token)
                            and t.type == "NAME")
         frame = self.frames[-1]
@@ -521,6 +608,7 @@ class TokenStream:
         if sum(1 for f in self.frames if f.is_call) >= MAX_CALL_DEPTH:
             raise self.error(DdrValueError, f"macro calls nest more than {MAX_CALL_DEPTH} deep "
                               f"(does '{macro.name}' call itself without end?)", token)
+        self.events += 1
         self.frames.append(_Frame(macro.source, macro.body, macro.end, scope, token))
 
     # -- the structure of blocks
@@ -604,6 +692,11 @@ def can_take(conf, stack: list, terminal: str) -> bool:
     ``$END``, accepts) after the reductions it would make first: the parse table's
     lookaheads alone also allow a terminal that a reduction then refuses."""
     states = conf.states
+    action = states[stack[-1]].get(terminal)
+    if action is None:
+        return False
+    if action[0] is Shift:
+        return True
     stack = list(stack)
     while True:
         action = states[stack[-1]].get(terminal)

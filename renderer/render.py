@@ -37,6 +37,7 @@ import scipy.sparse as sp
 from ddrlang.scene import Scene
 from renderer import polynomial as poly
 from renderer.camera import primary_rays
+from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.polynomial import Monomial, Polynomial
@@ -71,7 +72,8 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     use); numpy releases the GIL in its array loops, so threads trace tiles
     side by side (docs/renderer.md, "Speed").  The result is bitwise the same for
     any number (every tile is traced from a fresh path table, in its own
-    tracer, and the tiles are stacked in order).
+    tracer, and the tiles are stacked in order).  A scene with a part the renderer
+    does not draw yet raises ``renderer.drawable.NotDrawnError`` naming it.
 
     Examples
     --------
@@ -81,6 +83,7 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     >>> expressions.evaluate().shape, [s.name for s in expressions.symbols if s.variable][:2]
     ((24, 32, 3), ['Lamp', 'Red'])
     """
+    check_drawable(scene)
     width = scene.width if width is None else int(width)
     height = scene.height if height is None else int(height)
     aa = int(aa)

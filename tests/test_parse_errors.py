@@ -26,6 +26,14 @@ def expectation(path: Path):
     return getattr(errors, cls.decode()), int(line), int(column), words.decode()
 
 
+def read_bad(path: Path):
+    """Read a bad scene as ddrc does: load it, then ask whether it can be drawn (a
+    scene with a part ddrc does not draw yet loads, and is refused before rendering)."""
+    from ddrc.pipeline import check_drawable
+
+    check_drawable(ddrlang.load(path))
+
+
 def test_there_is_a_bad_scene_for_every_error_class():
     classes = {expectation(p)[0] for p in BAD_SCENES}
     assert {errors.DdrSyntaxError, errors.DdrNameError, errors.DdrTypeError,
@@ -36,7 +44,7 @@ def test_there_is_a_bad_scene_for_every_error_class():
 def test_bad_scene_reports_class_position_and_words(path):
     cls, line, column, words = expectation(path)
     with pytest.raises(errors.DdrError) as info:
-        ddrlang.load(path)
+        read_bad(path)
     err = info.value
     assert type(err) is cls, str(err)
     assert (err.line, err.column) == (line, column), str(err)
@@ -48,7 +56,7 @@ def test_bad_scene_reports_class_position_and_words(path):
                          ids=lambda p: p.stem)
 def test_report_shows_the_line_with_a_caret_under_the_column(path):
     with pytest.raises(errors.DdrError) as info:
-        ddrlang.load(path)
+        read_bad(path)
     report_lines = str(info.value).splitlines()
     assert report_lines[0].startswith(f"{path}:{info.value.line}:{info.value.column}: ")
     source, caret = report_lines[1], report_lines[2]
@@ -111,10 +119,8 @@ def test_type_and_value_errors(text, words):
     ("sphere { 0, 1 open }", "'open' applies only to a cylinder"),
     ("camera { angle 180 }", "between 0 and 180"),
     ("camera { right 0 }", "right vector has zero length"),
-    ("camera { location 0 } camera { location 1 }", "a second camera"),
     ("global_settings { max_trace_level 0 }", "max_trace_level must be a whole number"),
     ("global_settings { adc_bailout -1 }", "adc_bailout must not be negative"),
-    ("#version 3.6;", "write '#version 3.7;'"),
 ])
 def test_degenerate_geometry_and_bad_settings(text, words):
     with pytest.raises(errors.DdrValueError) as info:
@@ -122,14 +128,38 @@ def test_degenerate_geometry_and_bad_settings(text, words):
     assert words in info.value.message
 
 
-@pytest.mark.parametrize("keyword", ["isosurface", "normal", "photons", "radiosity", "media",
-                                     "interior", "intersection", "merge", "area_light",
-                                     "mesh", "torus"])
-def test_pov_features_are_named_as_unsupported(keyword):
+NOT_DRAWN = [
+    ("isosurface { }", "the object 'isosurface'"),
+    ("torus { 1, 0.2 }", "the object 'torus'"),
+    ("intersection { sphere { 0, 1 } box { 0, 1 } }", "the object 'intersection'"),
+    ("mesh { triangle { 0, x, y } }", "the object 'mesh'"),
+    ("sphere { 0, 1 normal { bumps 0.5 } }", "'normal'"),
+    ("sphere { 0, 1 interior { ior 1.5 } }", "'interior'"),
+    ("sphere { 0, 1 hollow }", "'hollow'"),
+    ("sphere { 0, 1 pigment { checker rgb 1 rgb 0 } }", "the pigment pattern 'checker'"),
+    ("sphere { 0, 1 pigment { rgb 1 scale 2 } }", "a transformed pigment"),
+    ("sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgb 0 } } }",
+     "a layered texture"),
+    ("fog { distance 3 rgb 1 }", "'fog'"),
+    ("media { }", "'media'"),
+    ("global_settings { radiosity { } }", "'radiosity'"),
+    ("global_settings { photons { count 10 } }", "'photons'"),
+    ("camera { orthographic location -z }", "'orthographic'"),
+    ("light_source { 0, rgb 1 area_light x, y, 2, 2 }", "'area_light'"),
+    ("sphere { 0, 1 finish { reflection { 0.5 } } }", "'reflection'"),
+]
+
+
+@pytest.mark.parametrize("body,name", NOT_DRAWN, ids=[b for b, _ in NOT_DRAWN])
+def test_parts_not_drawn_yet_load_and_are_named_before_rendering(body, name):
+    from ddrc.pipeline import check_drawable
+
+    text = f"#version 3.7;\nsphere {{ 0, 1 }}\n{body}"
+    scene = ddrlang.parse(text)  # the front end reads it
     with pytest.raises(errors.DdrUnsupportedError) as info:
-        ddrlang.parse(f"sphere {{ 0, 1 }}\n{keyword} {{ }}")
-    assert info.value.message.startswith(f"POV-Ray feature '{keyword}' is not supported by ddrc")
-    assert (info.value.line, info.value.column) == (2, 1)
+        check_drawable(scene)
+    assert info.value.message == f"{name} is not drawn by ddrc yet"
+    assert info.value.line == 3
 
 
 @pytest.mark.parametrize("directive,words", [

@@ -1,0 +1,40 @@
+"""What the renderer draws, and the parts of a scene it does not draw yet.
+
+The front end reads the whole language and keeps, as ``ddrlang.scene.Feature``
+records with their places, what ddrc does not model yet (a pattern, a normal,
+CSG, radiosity, POV-Ray's gamma handling of an older ``#version``).  The
+renderer draws a scene only when it has none: :func:`check_drawable` names the
+first one, so the user learns exactly what stands in the way and where.
+"""
+from __future__ import annotations
+
+from ddrlang.scene import Feature, Scene
+
+from renderer.shapes import SHAPES
+
+
+class NotDrawnError(Exception):
+    """The scene has a part the renderer does not draw yet (``feature``)."""
+
+    def __init__(self, feature: Feature):
+        self.feature = feature
+        super().__init__(f"{feature.name} is not drawn by ddrc yet")
+
+
+def undrawn(scene: Scene) -> list[Feature]:
+    """Every part of ``scene`` the renderer does not draw, scene-wide ones first,
+    then the objects' in order (each feature once)."""
+    found: list[Feature] = list(scene.features)
+    for obj in scene.objects:
+        if obj.shape.kind not in SHAPES and not obj.features:
+            found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
+        found.extend(obj.features)
+        found.extend(obj.texture.undrawn())
+    return list(dict.fromkeys(found))
+
+
+def check_drawable(scene: Scene) -> None:
+    """Raise NotDrawnError for the first part of ``scene`` the renderer does not draw."""
+    missing = undrawn(scene)
+    if missing:
+        raise NotDrawnError(missing[0])
