@@ -65,8 +65,10 @@ LOAD_TIMEOUT = 10.0
 LARGE_SCENE_BYTES = 2**20
 #: A runaway load must fail with MemoryError in its worker, not take the machine.
 WORKER_MEMORY_BYTES = 4 * 2**30
-#: The picture size ddrlang.load is given (the camera's aspect ratio needs one).
-LOAD_SIZE = (320, 240)
+#: The picture size ddrlang.load is given (the camera's aspect ratio needs one): the
+#: size the corpus's pictures are compared with POV-Ray's at.  Some scenes build a
+#: mesh of one triangle per pixel in #while loops, so the size sets their load time.
+LOAD_SIZE = (80, 60)
 
 LOAD_OUTCOMES = ("loaded", "ddr_error", "traceback", "timeout", "skipped_large")
 POVRAY_STATUSES = ("ok", "error", "timeout")

@@ -166,7 +166,7 @@ class Evaluator(ObjectEvaluator):
         value = self.value_of(node)
         if isinstance(value, ColorValue):
             single = value.single_literal
-            if single is not None and single[0] != 0.0:
+            if single is not None and single[0] != 0.0 and single[1].span is not None:
                 return self._colour_variable(name_token, value, single, node)
             return ColorValue(self.resolve(value, node).terms)
         return value

@@ -14,6 +14,7 @@ import numpy as np
 from lark import Token, Tree
 
 from ddrlang import expressions as ex
+from ddrlang import functions
 from ddrlang.errors import DdrError, DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.expressions import ColorValue, ExpressionError, Literal, PigmentValue
 from ddrlang.lexer import UNBOUND
@@ -45,6 +46,8 @@ class ExpressionEvaluator:
             "VECTOR_LITERAL": self.vector_literal,
             "NAME": self.name,
             "VERSION": self.version_value,
+            "CONSTANT": self.named_constant,
+            "STRING": self.string_of,
             **{word: self.boolean for word in ("TRUE", "FALSE", "ON", "OFF", "YES", "NO")},
             "X": self.axis,
             "Y": self.axis,
@@ -64,6 +67,7 @@ class ExpressionEvaluator:
             "color": self.color,
             "color_components": self.color_components,
             "rgb_ft": self.rgb_ft,
+            "call": self.call,
             "less": self.comparison, "less_equal": self.comparison,
             "greater": self.comparison, "greater_equal": self.comparison,
             "equal": self.comparison, "not_equal": self.comparison,
@@ -217,6 +221,15 @@ class ExpressionEvaluator:
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise self.error(DdrNameError, f"undefined identifier '{token.value}'{hint}", token)
 
+    def named_constant(self, token: Token) -> float:
+        return functions.CONSTANTS[token.value]
+
+    def call(self, node: Tree):
+        name, *rest = node.children
+        arguments = [self.expr(child) for child in rest
+                     if not (isinstance(child, Token) and child.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
+        return functions.call(name.value, arguments)
+
     def version_value(self, token: Token) -> float:
         return float(self.version)
 
@@ -236,6 +249,12 @@ class ExpressionEvaluator:
 
     def negation(self, node: Tree) -> float:
         return 0.0 if self.float_of(node.children[1]) != 0.0 else 1.0
+
+    def string_value(self, node) -> str:
+        value = self.expr(node)
+        if isinstance(value, str):
+            return value
+        raise self.error(DdrTypeError, f"expected a string, found {ex.type_name(value)}", node)
 
     def truth(self, node) -> bool:
         return self.float_of(node) != 0.0
@@ -258,8 +277,8 @@ class ExpressionEvaluator:
         return "".join(out)
 
     def vector(self, node: Tree) -> ex.Vector:
-        _, a, b, c, _ = node.children
-        return (self.float_of(a), self.float_of(b), self.float_of(c))
+        components = [self.float_of(c) for c in node.children[1:-1]]
+        return tuple(components + [0.0] * (3 - len(components)))
 
     def paren(self, node: Tree):
         return self.expr(node.children[1])
@@ -300,6 +319,8 @@ class ExpressionEvaluator:
             except ExpressionError as err:
                 raise self.expression_error(err, factor.children[1]) from None
         operand = self.expr(base)
+        if isinstance(operand, ColorValue) and multiplier == 1.0:  # rgb of a colour: itself
+            return operand
         if isinstance(operand, float):
             value, scalar = (operand, operand, operand), True
         elif isinstance(operand, tuple):

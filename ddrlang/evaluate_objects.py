@@ -18,7 +18,7 @@ from lark import Token, Tree
 from ddrlang import transforms
 from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import number_text
-from ddrlang.evaluate_textures import DEFAULT_TEXTURE, TextureEvaluator
+from ddrlang.evaluate_textures import TextureEvaluator
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
 from ddrlang.scene import Object, ShapeSpec, Span, Texture
 
@@ -178,7 +178,7 @@ class ObjectEvaluator(TextureEvaluator):
             elif kind == "other_modifier":
                 obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
-                texture = obj.texture or DEFAULT_TEXTURE
+                texture = obj.texture or self.default_texture
                 if kind in ("pigment", "other_pigment"):
                     pigment = self.pigment(mod)
                     texture = Texture(pigment.color, texture.finish,
@@ -209,7 +209,7 @@ class ObjectEvaluator(TextureEvaluator):
     def flatten(self, obj, inherited: Texture | None, features: tuple = ()):
         features = features + obj.features
         if isinstance(obj, Primitive):
-            texture = obj.texture or inherited or DEFAULT_TEXTURE
+            texture = obj.texture or inherited or self.default_texture
             if not obj.features:  # a shape ddrc does not draw has no transform to check
                 self.check_transform(obj)
             return [Object(obj.shape, obj.transform, texture, obj.span, features)]

@@ -18,7 +18,7 @@ from ddrlang.scene import Color, Feature, Finish, Texture
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
 #: What may follow a pigment's colour in a pigment ddrc does not draw yet.
-_PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "FILTER", "TRANSMIT", "TRANSLATE", "ROTATE", "SCALE"})
+_PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "OTHER_BLOCK", "FILTER", "TRANSMIT", "TRANSLATE", "ROTATE", "SCALE"})
 #: Finish items that are powers of a cosine: a negative one is unbounded at grazing light.
 _EXPONENTS = ("brilliance", "phong_size", "roughness")
 
@@ -29,6 +29,25 @@ class TextureEvaluator(ExpressionEvaluator):
         #: (the largest component, where) of every reflection given: a reflection
         #: above 1 compounds over the bounces (ddrlang.evaluate.Evaluator.scene).
         self.reflections: list[tuple[float, object]] = []
+        #: what an object without a texture of its own gets (``#default``)
+        self.default_texture = DEFAULT_TEXTURE
+
+    def set_default(self, node: Tree) -> None:
+        """``#default { pigment {...} finish {...} texture {...} }``: the texture of
+        the objects read after it that have none of their own."""
+        texture = self.default_texture
+        for item in node.children:
+            if item.data in ("pigment", "other_pigment"):
+                pigment = self.pigment(item)
+                texture = Texture(pigment.color, texture.finish,
+                                  texture.features + pigment.features)
+            elif item.data == "finish":
+                texture = replace(texture, finish=self.finish(item, texture.finish))
+            elif item.data == "texture":
+                texture = self.texture(item)
+            else:
+                texture = replace(texture, features=texture.features + (self.other_feature(item),))
+        self.default_texture = texture
 
     def size_of(self, value) -> float:
         """The largest component a finish amount (a float or a Color) may have."""
@@ -105,7 +124,7 @@ class TextureEvaluator(ExpressionEvaluator):
 
     def texture(self, node: Tree) -> Texture:
         children = node.children
-        texture = DEFAULT_TEXTURE
+        texture = self.default_texture
         if children and isinstance(children[0], Token):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]

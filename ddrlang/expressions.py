@@ -26,7 +26,7 @@ class Literal:
     """An ``rgb U`` literal: its value, where it is, and whether ``U`` was a float."""
 
     value: Vector
-    span: Span
+    span: Span | None  # None for a float or vector promoted to a colour
     scalar: bool
     #: filter and transmit (``rgbf``, ``rgbt``, ``rgbft``, ``color ... filter f``)
     filter_transmit: tuple[float, float] = (0.0, 0.0)
@@ -88,6 +88,8 @@ def type_name(value) -> str:
         return "a vector"
     if isinstance(value, ColorValue):
         return "a colour"
+    if isinstance(value, str):
+        return "a string"
     return getattr(value, "type_name", "a " + type(value).__name__.lower())
 
 
@@ -119,11 +121,23 @@ def _colour_operand_error(op: str, other) -> ExpressionError:
     return ExpressionError(f"cannot {op} a colour and {type_name(other)}")
 
 
+def promoted(value):
+    """A float or a vector in a colour expression, as POV-Ray promotes it: a vector
+    to its rgb (filter and transmit 0), a float ``f`` to every component, filter
+    and transmit too."""
+    if isinstance(value, float):
+        return ColorValue(((1.0, Literal((value,) * 3, None, True, (value, value))),))
+    if isinstance(value, tuple):
+        return ColorValue(((1.0, Literal(value, None, False)),))
+    return value
+
+
 def add(a, b, sign: float = 1.0):
     """``a + sign * b``."""
     if isinstance(a, float) and isinstance(b, float):
         return finite(a + sign * b)
     if isinstance(a, ColorValue) or isinstance(b, ColorValue):
+        a, b = promoted(a), promoted(b)
         if not (isinstance(a, ColorValue) and isinstance(b, ColorValue)):
             other = b if isinstance(a, ColorValue) else a
             raise _colour_operand_error("add" if sign > 0 else "subtract", other)

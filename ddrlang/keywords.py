@@ -72,3 +72,16 @@ DIRECTIVE_HINTS: dict[str, str] = {
     "#include": "declare the colours in the scene file",
     "#local": "use #declare",
 }
+
+
+#: POV-Ray's functions and constants that the expression language reads
+#: (ddrlang.functions), by the terminal the lexer gives them.
+FUNCTIONS = frozenset("""
+abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div exp floor
+int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
+tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc
+""".split())
+CONSTANTS = frozenset("""
+pi clock clock_delta clock_on frame_number initial_clock final_clock initial_frame final_frame
+""".split())
+WORD_CLASSES = {word: "FUNCTION" for word in FUNCTIONS} | {word: "CONSTANT" for word in CONSTANTS}

@@ -17,7 +17,7 @@ import re
 from lark.exceptions import UnexpectedCharacters
 from lark.lexer import Lexer, Token, _regexp_has_newline
 
-from ddrlang.keywords import UNSUPPORTED
+from ddrlang.keywords import UNSUPPORTED, WORD_CLASSES
 
 
 class SourceToken(Token):
@@ -112,8 +112,9 @@ class DdrLexer(Lexer):
             else:
                 if kind == "NAME":
                     kind = keywords.get(value, "NAME")
-                    if kind == "NAME" and value in UNSUPPORTED:
-                        kind = "OTHER_KEYWORD"
+                    if kind == "NAME":
+                        kind = WORD_CLASSES.get(value) or (
+                            "OTHER_KEYWORD" if value in UNSUPPORTED else "NAME")
                 elif kind == "SLASH" and text.startswith("/*", start):  # never closed
                     raise UnexpectedCharacters(text, start, line, start - line_start + 1)
                 if newlines:

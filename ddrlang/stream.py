@@ -240,7 +240,8 @@ class TokenStream:
                     token = _rebound(token, value)
             elif kind == "OTHER_KEYWORD":
                 upcoming = self.peek_raw()
-                if upcoming is not None and upcoming.type == "LBRACE":
+                if upcoming is not None and (upcoming.type == "LBRACE" or (
+                        token.value == "function" and upcoming.type == "PAREN_OPEN")):
                     return self._other_block(token)
             elif kind == "INVALID":
                 raise unreadable_token_error(token)
@@ -257,11 +258,11 @@ class TokenStream:
                 raise self.error(DdrSyntaxError, f"'{keyword}' without its closing '}}' (the "
                                  "file ends first)", keyword)
             last = token
-            if token.type == "LBRACE":
+            if token.type in ("LBRACE", "PAREN_OPEN"):  # function (x, y) { ... }
                 depth += 1
-            elif token.type == "RBRACE":
+            elif token.type in ("RBRACE", "PAREN_CLOSE"):
                 depth -= 1
-                if depth == 0:
+                if depth == 0 and token.type == "RBRACE":
                     break
         same_file = last.source is keyword.source
         block = SourceToken._future_new(
@@ -377,12 +378,17 @@ class TokenStream:
                 "ifdef": self._ifdef, "ifndef": self._ifndef, "else": self._else,
                 "elseif": self._elseif, "end": self._end, "while": self._while,
                 "for": self._for, "break": self._break, "switch": self._switch,
-                "case": self._case, "range": self._range, "macro": self._macro}
+                "case": self._case, "range": self._range, "macro": self._macro,
+                "default": self._default}
+
+    def _default(self, token) -> None:
+        self.evaluator.set_default(self.parse("default_settings"))
 
     def error(self, cls, message: str, where) -> DdrError:
         return at_token(cls, message, where)
 
     def _declare(self, token, local=False) -> None:
+        self._skip_deprecation()
         name = self.raw()
         if name is None or name.type != "NAME":
             raise self.error(DdrSyntaxError, f"{token.value} needs a name to declare",
@@ -397,6 +403,16 @@ class TokenStream:
                              self.peek_raw() or last_token_of(tree))
         self.bind(name.value, value, local)
 
+    def _skip_deprecation(self) -> None:
+        """``#declare deprecated [once] "message" Name = ...``: ddrc notes nothing of it."""
+        word = self.peek_raw()
+        if word is not None and word.value == "deprecated":
+            self.raw()
+            if (self.peek_raw() or word).value == "once":
+                self.raw()
+            if (self.peek_raw() or word).type == "STRING":
+                self.raw()
+
     def _local(self, token) -> None:
         self._declare(token, local=True)
 
@@ -408,7 +424,7 @@ class TokenStream:
 
     def _include(self, token) -> None:
         tree = self.parse("include_file")
-        name = self.evaluator.string_of(tree.children[0])
+        name = self.evaluator.string_value(tree.children[0])
         including = token.source
         path = self.find_include(name, including)
         if path is None:
@@ -438,7 +454,7 @@ class TokenStream:
 
     def _message(self, token, bare=False) -> str:
         tree = self.parse("message")
-        text = self.evaluator.string_of(tree.children[0]).rstrip("\n")
+        text = self.evaluator.string_value(tree.children[0]).rstrip("\n")
         if bare:
             return text
         source = token.source

@@ -36,11 +36,6 @@ _EXAMPLES = {
         "#declare A = <B, 2, 3> #declare B = 2;",
         "#declare A = (2) #declare B = 2;",
     ],
-    "missing ',' between the arguments": [
-        "sphere { <0, 0, 0> 1 }",
-        "box { <0, 0, 0> <1, 1, 1> }",
-        "cylinder { <0, 0, 0>, <0, 1, 0> 1 }",
-    ],
     "missing '=' in a #declare": [
         "#declare A rgb 1;",
         "#declare A 1;",
@@ -48,12 +43,6 @@ _EXAMPLES = {
     "missing '{' after the object's keyword": [
         "sphere 0, 1 }",
         "box <0, 0, 0>, 1 }",
-    ],
-    "a vector needs three components: <x, y, z>": [
-        "sphere { <1, 2>, 1 }",
-        "camera { location <1, 2> }",
-        "#declare V = <1>;",
-        "#declare V = <1, 2, 3, 4>;",
     ],
     "'rgb' and 'color' start a colour; they cannot follow an operator or stand in "
     "parentheses (declare the colour and use its name)": [

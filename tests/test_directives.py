@@ -79,6 +79,14 @@ CASES = {
          [(0, 0, 0), (0, 1, 0), (1, 0, 0), (1, 1, 0)]),
     "logic and comparisons":
         ("#if ((1 < 2) & !(3 <= 2) | 0) sphere { <1, 0, 0>, 0.2 } #end", [(1, 0, 0)]),
+    "commas between a shape's arguments may be left out":
+        ("sphere { <1, 0, 0> 0.2 } cylinder { <0, 0, 0> <0, 1, 0> 0.1 }", [(1, 0, 0)]),
+    "a 2-vector is promoted with z = 0":
+        ("sphere { <1, 2>, 0.2 }", [(1, 2, 0)]),
+    "functions and constants":
+        ("sphere { <sqrt(4), max(1, 3, 2), int(-2.5)>, 0.2 }\n"
+         "sphere { <vlength(<3, 4, 0>), pow(2, 3), mod(7, 4) + degrees(pi) / 180>, 0.2 }",
+         [(2, 3, -2), (5, 8, 4)]),
     "version, true and false":
         ("#if (version >= 3.7 & true & !false) sphere { <1, 0, 0>, 0.2 } #end", [(1, 0, 0)]),
 }
@@ -95,6 +103,17 @@ def test_a_colour_declared_twice_is_a_variable_per_declaration():
     assert sorted(sc.colors) == ["Sky", "Sky (line 7)"]
     first, second = (obj.texture.pigment.terms[0][1] for obj in sc.objects)
     assert sc.symbols[first].name == "Sky" and sc.symbols[second].name == "Sky (line 7)"
+
+
+@pytest.mark.parametrize("pigment,value,transparent", [
+    ("C + <0.1, 0.2, 0.3>", (0.6, 0.7, 0.8), False),  # a vector promotes to its rgb
+    ("rgb C", (0.5, 0.5, 0.5), False),
+    ("C + 0.1", (0.6, 0.6, 0.6), True),  # a float promotes to filter and transmit too
+])
+def test_floats_and_vectors_in_colour_expressions_promote_as_in_povray(pigment, value, transparent):
+    sc = scene(f"#declare C = rgb 0.5;\nsphere {{ 0, 1 pigment {{ {pigment} }} }}")
+    np.testing.assert_allclose(sc.objects[0].texture.pigment.value(sc.symbols), value)
+    assert any("transparent" in f.name for f in sc.features) == transparent
 
 
 def test_debug_and_warning_are_notes():

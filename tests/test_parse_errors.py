@@ -87,11 +87,8 @@ def test_empty_scene(text):
 
 
 @pytest.mark.parametrize("text,words", [
-    ("#declare C = rgb 1; sphere { 0, 1 pigment { C + 1 } }", "cannot add a colour and a float"),
     ("#declare C = rgb 1; sphere { 0, 1 pigment { C * C } }", "cannot multiply two colours"),
-    ("#declare C = rgb 1; sphere { 0, 1 pigment { rgb <1, 0, 0> + C } }", "cannot add a colour"),
     ("sphere { 0, 1 pigment { rgb Sky } }", "undefined identifier 'Sky'"),
-    ("#declare C = rgb 1; sphere { 0, 1 pigment { rgb C } }", "rgb needs a float or a vector"),
     ("#declare F = finish { phong 1 } sphere { 0, 1 pigment { F } }", "expected a colour, found a finish"),
     ("#declare C = rgb 1; sphere { 0, 1 finish { C } }", "'C' is a colour, not a finish"),
     ("#declare S = sphere { 0, 1 } sphere { 0, 1 pigment { S } }", "found an object"),
@@ -242,10 +239,7 @@ def test_names_that_start_like_keywords_are_names(text):
 @pytest.mark.parametrize("text,words,column", [
     ("#declare A rgb 1;", "missing '=' in a #declare (found 'rgb')", 12),
     ("sphere 0, 1 }", "missing '{' after the object's keyword (found '0')", 8),
-    ("sphere { <1, 2>, 1 }", "a vector needs three components", 15),
-    ("camera { location <1, 2 > }", "a vector needs three components", 25),
     ("#declare A = 1 #declare B = 2;", "missing ';' after a #declare", 16),
-    ("box { <0, 0, 0> <1, 1, 1> }", "missing ',' between the arguments", 17),
 ])
 def test_common_mistakes_are_named(text, words, column):
     with pytest.raises(errors.DdrSyntaxError) as info:
