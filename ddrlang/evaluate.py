@@ -198,6 +198,8 @@ class Evaluator(ObjectEvaluator):
         kind = getattr(node, "data", None)
         if kind in ("pigment", "other_pigment"):
             return self.pigment(node)
+        if kind in ("light_source", "camera"):
+            return OtherValue(self.feature(f"a declared {kind}", node))
         if kind == "layered_texture":
             top = self.texture(node.children[-1])
             return replace(top, features=top.features + (self.feature("a layered texture", node),))
@@ -266,6 +268,7 @@ class Evaluator(ObjectEvaluator):
     def camera_statement(self, node: Tree) -> None:
         items: dict[str, object] = {}
         where: dict[str, object] = {"look_at": node}
+        features_before = len(self.features)
         for item in node.children[1:]:
             if item.data == "other_item":
                 self.features.append(self.other_feature(item))
@@ -279,10 +282,13 @@ class Evaluator(ObjectEvaluator):
             else:
                 items[key] = self.point_of(value_node, f"the camera's {key}")
             where[key] = item
+        other_kind = len(self.features) > features_before  # orthographic, fisheye ...
         try:
             self.camera = camera_basis(**items)
         except CameraError as err:
-            raise self.error(DdrValueError, err.message, where.get(err.item, node)) from None
+            if not other_kind:  # a camera ddrc does not draw need not be a perspective one
+                raise self.error(DdrValueError, err.message, where.get(err.item, node)) from None
+            self.camera = camera_basis()
         self.camera_line = node.children[0].line
 
     def light_source(self, node: Tree) -> None:

@@ -8,6 +8,7 @@ Positions come from the tree's named tokens (``position``, ``span``).
 from __future__ import annotations
 
 import difflib
+import re
 import math
 
 import numpy as np
@@ -24,7 +25,11 @@ from ddrlang.stream import at_token
 
 _ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'", "a": "\a",
             "b": "\b", "f": "\f", "v": "\v"}
+#: A number of a VECTOR_LITERAL token, its sign included.
+_NUMBER = re.compile(r"(-[ \t]*)?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 _COMPONENTS = ("red", "green", "blue", "filter", "transmit")
+_DOT_VECTOR = {"x": 0, "y": 1, "z": 2, "u": 0, "v": 1}
+_DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
@@ -68,6 +73,7 @@ class ExpressionEvaluator:
             "color_components": self.color_components,
             "rgb_ft": self.rgb_ft,
             "call": self.call,
+            "dot_item": self.dot_item,
             "less": self.comparison, "less_equal": self.comparison,
             "greater": self.comparison, "greater_equal": self.comparison,
             "equal": self.comparison, "not_equal": self.comparison,
@@ -208,7 +214,7 @@ class ExpressionEvaluator:
         return value
 
     def vector_literal(self, token: Token) -> ex.Vector:
-        a, b, c = ("".join(part.split()) for part in token[1:-1].split(","))
+        a, b, c = ("".join(match.group().split()) for match in _NUMBER.finditer(token[1:-1]))
         return (self.parsenumber_text(a, token), self.parsenumber_text(b, token),
                 self.parsenumber_text(c, token))
 
@@ -220,6 +226,27 @@ class ExpressionEvaluator:
         close = difflib.get_close_matches(token.value, known, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise self.error(DdrNameError, f"undefined identifier '{token.value}'{hint}", token)
+
+    def dot_item(self, node: Tree) -> float:
+        """``V.x``, ``C.red``: a component, at its value now (a colour's component
+        is a number from then on, not an expression of the colour)."""
+        value = self.expr(node.children[0])
+        word = str(node.children[2].children[0])
+        if isinstance(value, ColorValue):
+            rgb = self.resolve(value, node).value(self.symbols)
+            index = _DOT_COLOUR.get(word)
+            if index is None:
+                if word in ("filter", "transmit"):
+                    return 0.0 if not value.terms else float(sum(
+                        coef * (self.symbols[sid].filter_transmit[word == "transmit"])
+                        for coef, sid in self.resolve(value, node).terms))
+                raise self.error(DdrTypeError, f"a colour has no component '.{word}'", node)
+            return float(rgb[index])
+        if isinstance(value, float):
+            value = (value, value, value)
+        if isinstance(value, tuple) and word in _DOT_VECTOR:
+            return float(value[_DOT_VECTOR[word]])
+        raise self.error(DdrTypeError, f"{ex.type_name(value)} has no component '.{word}'", node)
 
     def named_constant(self, token: Token) -> float:
         return functions.CONSTANTS[token.value]
@@ -377,13 +404,12 @@ class ExpressionEvaluator:
         value = self.expr(node.children[1])
         if isinstance(value, ColorValue):
             return value
+        # as POV-Ray promotes them: a vector to rgb, a float to all five components
         if isinstance(value, float):
-            raise self.error(DdrTypeError, f"'{node.children[0]} {number_text(value)}' sets filter "
-                             "and transmit too in POV-Ray (a transparent colour); write "
-                             f"'{node.children[0]} rgb {number_text(value)}'", node)
+            literal = Literal((value,) * 3, self.span(node.children[1]), True, (value, value))
+            return ColorValue(((1.0, literal),))
         if isinstance(value, tuple):
-            raise self.error(DdrTypeError, f"write '{node.children[0]} rgb <...>': ddrc needs "
-                             "the rgb keyword before a colour vector", node)
+            return ColorValue(((1.0, Literal(value, self.span(node.children[1]), False)),))
         raise self.error(DdrTypeError, f"expected a colour after '{node.children[0]}', found "
                          f"{ex.type_name(value)}", node.children[1])
 

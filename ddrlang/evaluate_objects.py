@@ -142,6 +142,9 @@ class ObjectEvaluator(TextureEvaluator):
         children = []
         modifiers = []
         for child in node.children[1:]:
+            if child.data == "light_source":
+                self.features.append(self.feature("a light_source inside an object", child))
+                continue
             if self.is_object(child):
                 child = child.children[0] if child.data == "other_modifier" else child
                 children.append(self.object(child))

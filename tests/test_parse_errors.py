@@ -95,7 +95,6 @@ def test_empty_scene(text):
     ("#declare C = rgb 1; object { C }", "'C' is a colour, not an object"),
     ("sphere { 0, 1 finish { diffuse rgb 1 } }", "expected a float, found a colour"),
     ("sphere { 0, 1 finish { ambient <1, 0, 0> } }", "ambient needs a float or a colour"),
-    ("light_source { <0, 0, 0> color <1, 1, 1> }", "write 'color rgb <...>'"),
     ("#declare C = rgb 1; sphere { 0, 1 pigment { C / C } }", "cannot divide by a colour"),
     ("sphere { 0, 1 pigment { rgb 1 / 0 } }", "division by zero"),
     ("sphere { 0, <1,1,1> / <0,1,1> }", "division by zero"),
