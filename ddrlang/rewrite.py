@@ -16,16 +16,30 @@ A colour counts as changed when its new value writes differently from its
 current value; so values that equal the current ones, or differ from them by
 round-off, give identical bytes, and rewriting the rewritten scene with the
 same values changes nothing.
+
+A colour declared in an include file (``White`` from colors.inc) is never
+edited there: its new value is declared in the scene file, in a block right
+after the line of the ``#include`` that read it, between the lines
+``// ddrc: colours from colors.inc fitted for DEVICE`` and ``// ddrc: end of
+colours from colors.inc``.  The block declares, in the include's own order,
+each of its colours that changed and, copied from the include's text, each
+later declaration computed from one of them (``#declare Gray50 =
+White*0.50;``), so that POV-Ray computes it again from the new value.  In the
+rewritten scene the block's declarations are the scene file's own colours;
+when one of them, or another colour of that include, changes, the block is
+written again whole, so that a second run replaces it rather than adding one.
 """
 from __future__ import annotations
 
+import re
 import sys
 import types
+from dataclasses import dataclass
 from decimal import Decimal
 
 import numpy as np
 
-from ddrlang.errors import DdrNameError, DdrUsageError, DdrValueError
+from ddrlang.errors import DdrNameError, DdrUnsupportedError, DdrUsageError, DdrValueError
 from ddrlang.scene import ColorSymbol, Scene
 
 SIGNIFICANT_DIGITS = 5
@@ -87,14 +101,19 @@ def quantizer(symbols: list[ColorSymbol]):
     return quantize
 
 
-def rewrite(text: str, scene: Scene, new_values: dict) -> str:
+def rewrite(text: str, scene: Scene, new_values: dict, *, library_paths=None,
+            fitted_for: str | None = None) -> str:
     """``text`` with the literals of the changed colours in ``new_values`` replaced.
 
-    ``scene`` must be the result of parsing ``text``.  Raises ``DdrNameError``
-    for a name that is not a declared colour, ``DdrValueError`` for a
-    non-finite value.
+    ``scene`` must be the result of parsing ``text`` (with ``library_paths``,
+    default the installed POV-Ray's, as ``ddrlang.parse``): the changed colours
+    of include files are declared after their ``#include``, in a block that
+    names ``fitted_for`` (the device).  Raises ``DdrNameError`` for a name that
+    is not a declared colour, ``DdrValueError`` for a non-finite value.
     """
+    blocks = _fitted_blocks(text, scene)
     edits: list[tuple[int, int, str]] = []
+    touched_includes: set[int] = set()
     for name in sorted(new_values):
         symbol = scene.colors.get(name)
         if symbol is None:
@@ -104,12 +123,18 @@ def rewrite(text: str, scene: Scene, new_values: dict) -> str:
         parts = _written(symbol, rgb)
         if parts == _written(symbol, symbol.value):
             continue
+        block = _block_holding(blocks, symbol)
+        if symbol.included_by is not None or block is not None:
+            touched_includes.add(symbol.included_by.start if block is None else block.include.start)
+            continue
         span = symbol.literal
         if span is None or not text.startswith("rgb", span.start) or span.end > len(text):
             raise DdrUsageError(f"the text does not match the parsed scene (colour '{name}')",
                                 scene.filename)
-        written = f"rgb {parts[0]}" if len(parts) == 1 else f"rgb <{', '.join(parts)}>"
-        edits.append((span.start, span.end, written))
+        edits.append((span.start, span.end, _literal_text(symbol, rgb)))
+    if touched_includes:
+        edits.extend(_include_edits(text, scene, new_values, touched_includes, blocks,
+                                    library_paths, fitted_for))
     edits.sort()
     pieces, last = [], 0
     for start, end, written in edits:
@@ -118,6 +143,155 @@ def rewrite(text: str, scene: Scene, new_values: dict) -> str:
         last = end
     pieces.append(text[last:])
     return "".join(pieces)
+
+
+def _literal_text(symbol: ColorSymbol, rgb) -> str:
+    """The literal that writes ``rgb`` for ``symbol`` (its multiplier, if any, is
+    written after it by the declaration, not here)."""
+    parts = _written(symbol, rgb)
+    return f"rgb {parts[0]}" if len(parts) == 1 else f"rgb <{', '.join(parts)}>"
+
+
+# ---- colours of include files --------------------------------------------------------
+BLOCK_BEGIN = "// ddrc: colours from "
+BLOCK_END = "// ddrc: end of colours from "
+#: what may follow ``#include`` on its line: the file's name and a comment
+_INCLUDE_LINE = re.compile(r'[ \t]*"([^"\r\n]*)"[ \t]*(//[^\r\n]*)?\r?$')
+
+
+@dataclass
+class _Block:
+    """Where the fitted colours of one ``#include`` go: right after its line,
+    replacing the block an earlier run wrote there (``start == end`` when none)."""
+
+    include: Span  # the #include directive in the scene's own file
+    file: str  # the include file's name as the directive writes it
+    start: int
+    end: int
+    newline: str
+    overrides: dict[str, ColorSymbol]  # the block's declarations by identifier
+
+
+def _fitted_blocks(text: str, scene: Scene) -> dict[int, _Block]:
+    """The block of each ``#include`` that read colour variables, by the directive's offset."""
+    blocks: dict[int, _Block] = {}
+    for symbol in scene.colors.values():
+        include = symbol.included_by
+        if include is not None and include.start not in blocks:
+            blocks[include.start] = _block_after(text, scene, include)
+    for block in blocks.values():
+        for symbol in scene.colors.values():
+            if (symbol.included_by is None and symbol.literal is not None
+                    and symbol.literal.filename == scene.filename
+                    and block.start <= symbol.literal.start < block.end):
+                block.overrides[symbol.identifier or symbol.name] = symbol
+    return blocks
+
+
+def _block_after(text: str, scene: Scene, include: Span) -> _Block:
+    line_end = text.find("\n", include.end)
+    rest = text[include.end:len(text) if line_end < 0 else line_end]
+    match = _INCLUDE_LINE.match(rest)
+    if match is None:
+        raise DdrUnsupportedError(
+            "ddrc declares the changed colours of an include file after the line of its "
+            "#include: put the #include and its file's name on a line of their own",
+            scene.filename, include.line, include.column, text)
+    newline = "\r\n" if rest.endswith("\r") else "\n"
+    start = len(text) if line_end < 0 else line_end + 1
+    end = start
+    if text.startswith(BLOCK_BEGIN, start):
+        closing = text.find(BLOCK_END, start)
+        if closing < 0:
+            raise DdrUsageError(f"the block of colours ddrc wrote after the #include on line "
+                                f"{include.line} has lost its last line '{BLOCK_END}...': "
+                                "restore it or delete the block", scene.filename)
+        closing_end = text.find("\n", closing)
+        end = len(text) if closing_end < 0 else closing_end + 1
+    return _Block(include, match.group(1), start, end, newline, {})
+
+
+def _block_holding(blocks: dict[int, _Block], symbol: ColorSymbol) -> _Block | None:
+    for block in blocks.values():
+        if block.overrides.get(symbol.identifier or symbol.name) is symbol:
+            return block
+    return None
+
+
+def _include_edits(text, scene, new_values, touched: set[int], blocks, library_paths,
+                   fitted_for) -> list[tuple[int, int, str]]:
+    """The new blocks of the ``#include`` directives at the offsets ``touched``."""
+    from ddrlang.included import included_declarations
+    from ddrlang.parser import default_library_paths
+
+    paths = default_library_paths() if library_paths is None else list(library_paths)
+    declarations = included_declarations(text, scene.filename, scene.width, scene.height, paths)
+    edits = []
+    for offset in sorted(touched):
+        block = blocks[offset]
+        own = [d for d in declarations if d.included_by.start == offset]
+        before = _block_lines(own, scene, block, {})
+        after = _block_lines(own, scene, block, new_values)
+        if after == before:
+            continue  # the changes round to what the block already declares
+        written = ""
+        if after:
+            device = f" fitted for {fitted_for}" if fitted_for else " fitted by ddrc"
+            nl = block.newline
+            # an #include on the file's last line, without a line end, gets one
+            written = (("" if text[block.start - 1:block.start] == "\n" else nl)
+                       + f"{BLOCK_BEGIN}{block.file}{device}{nl}" + "".join(line + nl for line in after)
+                       + f"{BLOCK_END}{block.file}{nl}")
+        edits.append((block.start, block.end, written))
+    return edits
+
+
+def _block_lines(declarations, scene: Scene, block: _Block, new_values: dict) -> list[str]:
+    """The declarations the block of one #include makes at ``new_values`` (the
+    block's current values where a colour has none): each colour of the include
+    that differs from the include's own value, then, in the include's order,
+    each later declaration computed from one of them, copied from its text."""
+    visible = {d.identifier: i for i, d in enumerate(declarations) if not d.local}
+    overridden: set[str] = set()
+    lines = []
+    for i, declaration in enumerate(declarations):
+        seen_after = visible.get(declaration.identifier) == i
+        if declaration.variable is not None:
+            symbol = scene.colors[declaration.variable]
+            current = block.overrides.get(declaration.identifier, symbol) if seen_after else symbol
+            value = new_values.get(current.name, new_values.get(symbol.name, current.value))
+            value = _checked_value(symbol.name, value)
+            if _written(symbol, value) == _written(symbol, symbol.value):
+                continue
+            if not seen_after:
+                hidden = "local to its file" if declaration.local else "declared again"
+                raise DdrUnsupportedError(
+                    f"the colour {symbol.name} changes, but the scene cannot declare it "
+                    f"again: after the #include it is {hidden} (lock it with "
+                    f"'// ddr: lock {symbol.name}')",
+                    scene.filename, block.include.line, block.include.column)
+            lines.append(f"#declare {declaration.identifier} = "
+                         f"{_literal_text(symbol, value)}{_multiplier_text(symbol)};")
+            overridden.add(symbol.name)
+        elif seen_after and declaration.depends_on & overridden:
+            if declaration.text is None:
+                raise DdrUnsupportedError(
+                    f"'{declaration.identifier}' is computed from a changed colour "
+                    f"({', '.join(sorted(declaration.depends_on & overridden))}) by text ddrc "
+                    "cannot copy (a macro's or another file's)", scene.filename,
+                    block.include.line, block.include.column)
+            lines.append(f"#declare {declaration.identifier} = {declaration.text}"
+                         f"{';' if declaration.semicolon else ''}")
+    return lines
+
+
+def _multiplier_text(symbol: ColorSymbol) -> str:
+    """`` * m`` for a colour declared with a multiplier: written exactly, so that
+    the declaration's value is the one :func:`written_value` gives."""
+    if symbol.multiplier == 1.0:
+        return ""
+    text = format_number(symbol.multiplier)
+    return f" * {text if float(text) == symbol.multiplier else repr(symbol.multiplier)}"
 
 
 def _checked_value(name: str, rgb) -> np.ndarray:
@@ -138,8 +312,8 @@ class _CallableModule(types.ModuleType):
     ``ddrlang.rewrite.written_value``; once this module is imported, the package
     attribute ``ddrlang.rewrite`` is the module, so the module is callable."""
 
-    def __call__(self, text: str, scene: Scene, new_values: dict) -> str:
-        return rewrite(text, scene, new_values)
+    def __call__(self, text: str, scene: Scene, new_values: dict, **options) -> str:
+        return rewrite(text, scene, new_values, **options)
 
 
 sys.modules[__name__].__class__ = _CallableModule

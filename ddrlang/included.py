@@ -1,0 +1,103 @@
+"""The declarations include files make, as the rewrite needs them (language.md, "Includes").
+
+When a colour declared in an include file changes, the rewrite declares its new
+value in the scene file after the ``#include``.  What the include computed from
+the old value (colors.inc's ``#declare Gray50 = White*0.50;``) keeps the old
+value in POV-Ray unless it is declared again from its own text after the new
+one.  The Scene holds the colour variables but not those other declarations, so
+:func:`included_declarations` reads the scene again with an evaluator that
+records every declaration an include file makes: its name, the colour variables
+its value is computed from, and its value's source text.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+from ddrlang.evaluate import Evaluator
+from ddrlang.evaluate_expressions import first_token, last_token
+from ddrlang.expressions import ColorValue
+from ddrlang.scene import Color, Span
+
+__all__ = ["IncludedDeclaration", "included_declarations"]
+
+
+@dataclass(frozen=True)
+class IncludedDeclaration:
+    """One ``#declare`` (or ``#local``) read from an include file, in reading order."""
+
+    identifier: str  # the name as written
+    included_by: Span  # the #include in the scene's own file that (through others) read it
+    variable: str | None  # the colour variable's name in Scene.colors, when it declares one
+    depends_on: frozenset[str]  # names of the colour variables its value is computed from
+    text: str | None  # the value's source text (None when it is not one run of one file)
+    semicolon: bool  # POV-Ray needs ';' after it (a float, vector or colour)
+    local: bool  # a #local: not visible after the include
+
+
+def included_declarations(text: str, filename: str, width: int, height: int,
+                          library_paths) -> list[IncludedDeclaration]:
+    """The declarations the include files of scene ``text`` make, in reading order.
+
+    ``text`` must be a scene that parses (with these ``library_paths``): the
+    colour variables' names are those ``ddrlang.parse`` gives them.
+    """
+    from ddrlang.parser import read_scene
+    from ddrlang.stream import SourceFile
+
+    source = SourceFile(filename, text, Path(filename) if filename != "<string>" else None)
+    evaluator = _RecordingEvaluator(source, width, height)
+    read_scene(source, evaluator, list(library_paths))
+    return evaluator.declarations
+
+
+class _RecordingEvaluator(Evaluator):
+    """The front end's evaluator, noting each declaration made in an include file."""
+
+    def __init__(self, source, width: int, height: int):
+        super().__init__(source, width, height)
+        self.declarations: list[IncludedDeclaration] = []
+
+    def declare(self, name_token, node, local: bool = False):
+        variables_before = len(self.colors)
+        value = super().declare(name_token, node, local)
+        source = name_token.source
+        include = source.outermost_include if source is not None else None
+        if include is None:
+            return value
+        variable = None
+        if len(self.colors) > variables_before:
+            variable = next(reversed(self.colors))  # the variable this declaration made
+        depends_on = frozenset(self.symbols[sid].name for sid in _symbol_ids(value)
+                               if self.symbols[sid].declared)
+        self.declarations.append(IncludedDeclaration(
+            identifier=str(name_token), included_by=self.span_of_token(include),
+            variable=variable, depends_on=depends_on, text=_source_text(node, source),
+            semicolon=self.needs_semicolon(value), local=local))
+        return value
+
+
+def _source_text(node, source) -> str | None:
+    """The text of ``node`` in ``source``, or None when its tokens come from elsewhere
+    (a macro's body, another file)."""
+    first, last = first_token(node), last_token(node)
+    if first is None or getattr(first, "source", None) is not source \
+            or getattr(last, "source", None) is not source:
+        return None
+    return source.text[first.start_pos:last.end_pos]
+
+
+def _symbol_ids(value) -> set[int]:
+    """The ids of the symbols a declared value (a colour, pigment, finish, texture,
+    object, or anything holding them) is computed from."""
+    if isinstance(value, (Color, ColorValue)):
+        return {key for _, key in value.terms if isinstance(key, int)}
+    if isinstance(value, Mapping):
+        value = tuple(value.values())
+    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+        value = tuple(getattr(value, f.name) for f in dataclasses.fields(value))
+    if isinstance(value, (tuple, list)):
+        return set().union(*(_symbol_ids(item) for item in value))
+    return set()
