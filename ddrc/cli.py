@@ -67,6 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "original picture by reweighted rounds, rather than the mean square of "
                         "its quadratic model, and spend the tolerance (--allowance 0.8 unless "
                         "given): the picture moves less, the fit takes longer")
+    p.add_argument("-L", "--library-path", action="append", metavar="DIR",
+                   help="a folder #include looks in after the scene's own, before the "
+                        "installed POV-Ray's Library_Path (repeatable)")
     p.add_argument("--report", metavar="FILE.json", help="write a JSON report")
     p.add_argument("--images", metavar="DIR",
                    help="write before/after/clipped pictures (EXR and PNG) and the error plot")
@@ -120,6 +123,17 @@ def check_only(text: str, filename: str, options: Options, progress: Progress) -
     return EXIT_OK if in_gamut else EXIT_BEST_EFFORT
 
 
+def library_paths(given: list[str] | None) -> tuple[str, ...] | None:
+    """The folders ``-L`` names, then the installed POV-Ray's (as POV-Ray's own
+    ``+L`` adds to its povray.ini); None, the installed POV-Ray's, without ``-L``."""
+    if not given:
+        return None
+    from ddrlang.parser import default_library_paths
+
+    installed = tuple(str(folder) for folder in default_library_paths() if folder.is_dir())
+    return tuple(given) + installed
+
+
 def run(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     progress = Progress(args.quiet)
@@ -137,7 +151,8 @@ def run(argv: list[str] | None) -> int:
                       height=args.height, aa=args.aa, tolerance=args.tolerance,
                       method=args.method, target=args.target, max_iter=args.max_iter,
                       allowance=args.allowance, least_change=args.least_change,
-                      max_memory=args.max_memory).checked()
+                      max_memory=args.max_memory,
+                      library_paths=library_paths(args.library_path)).checked()
     source = Path(args.scene)
     from ddrlang import read_text
 

@@ -11,6 +11,7 @@ import contextlib
 import math
 import time
 from dataclasses import dataclass, field, fields
+from pathlib import Path
 
 from ddrc.resources import check_memory, memory_limit
 from ddrlang.errors import DdrUsageError, DdrValueError
@@ -25,7 +26,9 @@ class Options:
     ``allowance`` None means the method's default: 0 (every pixel inside),
     or ``solver.ddr.LEAST_CHANGE_ALLOWANCE`` with ``least_change``.
     ``max_memory`` (bytes, or ``"16G"``) None means ``ddrc.resources.memory_limit``'s
-    default; the image size and ``aa`` must fit in it.
+    default; the image size and ``aa`` must fit in it.  ``library_paths``: the
+    folders ``#include`` looks in after the scene's own; None means the
+    installed POV-Ray's (``ddrlang.parser.default_library_paths``).
     """
 
     device: str = "srgb"
@@ -40,6 +43,7 @@ class Options:
     allowance: float | None = None
     least_change: bool = False
     max_memory: int | str | None = None
+    library_paths: tuple[str, ...] | None = None
 
     def checked(self) -> "Options":
         """These options with the allowance resolved; a DdrUsageError for a bad value.
@@ -67,7 +71,23 @@ class Options:
                 raise DdrUsageError(f"--allowance must be at least 0 and below "
                                     f"{ddr.Options.stop:g}, not {allowance}", "ddrc")
         return Options(**{f.name: getattr(self, f.name) for f in fields(self)}
-                       | {"allowance": allowance or 0.0})
+                       | {"allowance": allowance or 0.0,
+                          "library_paths": checked_library_paths(self.library_paths)})
+
+
+def checked_library_paths(paths) -> tuple[str, ...] | None:
+    """``paths`` as a tuple of folder names (None stays None); a DdrUsageError for
+    one that is not a folder, or for a single string (which would be read as
+    one folder per character)."""
+    if paths is None:
+        return None
+    if isinstance(paths, (str, bytes)):
+        raise DdrUsageError("library_paths must be a list of folders, not one string", "ddrc")
+    folders = tuple(str(path) for path in paths)
+    for folder in folders:
+        if not Path(folder).is_dir():
+            raise DdrUsageError(f"--library-path {folder}: not a folder", "ddrc")
+    return folders
 
 
 def flag(name: str) -> str:
@@ -161,7 +181,8 @@ def compile(source: str, *, filename: str = "<string>", progress=None,
         result = fit(expressions, device, method=settings.method, target=settings.target,
                      tolerance=settings.tolerance, max_iter=settings.max_iter,
                      precision=written_precision(), callback=on_iteration, **method_options)
-    text = ddrlang.rewrite(source, scene, dict(result.colors))
+    text = ddrlang.rewrite(source, scene, dict(result.colors),
+                           library_paths=settings.library_paths, fitted_for=device.name)
     report = report_dict(scene, expressions, device, settings, result, filename, picture_change)
     return CompileResult(text=text, status=result.status, message=result.message,
                          colors=dict(result.colors), iterations=result.iterations,
@@ -192,7 +213,8 @@ def render_scene(source: str, filename: str, options: Options, progress=None):
 
     progress = progress or Silent()
     started = time.perf_counter()
-    scene = ddrlang.parse(source, filename=filename, width=options.width, height=options.height)
+    scene = ddrlang.parse(source, filename=filename, width=options.width, height=options.height,
+                          library_paths=options.library_paths)
     parse_seconds = time.perf_counter() - started
     device = get_device(options.device, options.bpc, scene.working_space)
     for warning in scene.warnings:
