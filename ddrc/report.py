@@ -41,7 +41,11 @@ def report_dict(scene, expressions, device, options, result, filename: str,
         "allowance": options.allowance, "least_change": options.least_change,
         "status": str(result.status), "message": result.message, "iterations": result.iterations,
         "seconds": result.seconds, "history": history, "colors": colors,
-        "unused": sorted(name for name in scene.colors if name not in reaching),
+        # the colours of the scene's own file: an include declares many it does not use
+        "unused": sorted(name for name, s in scene.colors.items()
+                         if name not in reaching and s.included_by is None),
+        "included": {name: scene.colors[name].literal.filename for name in sorted(result.colors)
+                     if name in scene.colors and scene.colors[name].included_by is not None},
         "locked": sorted(name for name, s in scene.colors.items() if s.locked),
     }
 
