@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ddrlang.evaluate import Evaluator
-from ddrlang.evaluate_expressions import first_token, last_token
 from ddrlang.expressions import ColorValue
 from ddrlang.scene import Color, Span
 
@@ -74,19 +73,24 @@ class _RecordingEvaluator(Evaluator):
                                if self.symbols[sid].declared)
         self.declarations.append(IncludedDeclaration(
             identifier=str(name_token), included_by=self.span_of_token(include),
-            variable=variable, depends_on=depends_on, text=_source_text(node, source),
+            variable=variable, depends_on=depends_on, text=self._value_text(name_token),
             semicolon=self.needs_semicolon(value), local=local))
         return value
 
-
-def _source_text(node, source) -> str | None:
-    """The text of ``node`` in ``source``, or None when its tokens come from elsewhere
-    (a macro's body, another file)."""
-    first, last = first_token(node), last_token(node)
-    if first is None or getattr(first, "source", None) is not source \
-            or getattr(last, "source", None) is not source:
-        return None
-    return source.text[first.start_pos:last.end_pos]
+    def _value_text(self, name_token) -> str | None:
+        """The text of the declared value: from after the ``=`` to the last token
+        the declaration read (its ``;`` left out), or None when the declaration
+        did not end in the file its name is in (a macro's body ended it)."""
+        frame = self.stream.frames[-1] if self.stream.frames else None
+        source = name_token.source
+        if frame is None or frame.source is not source or frame.position == 0:
+            return None
+        last = source.tokens[frame.position - 1]
+        equals = source.text.find("=", name_token.end_pos)
+        if equals < 0 or last.end_pos <= equals:
+            return None
+        text = source.text[equals + 1:last.end_pos].strip()
+        return text[:-1].rstrip() if text.endswith(";") else text
 
 
 def _symbol_ids(value) -> set[int]:
