@@ -80,10 +80,11 @@ class _RecordingEvaluator(Evaluator):
     def _value_text(self, name_token) -> str | None:
         """The text of the declared value: from after the ``=`` to the last token
         the declaration read (its ``;`` left out), or None when the declaration
-        did not end in the file its name is in (a macro's body ended it)."""
+        was read in a macro's body (its text names the macro's parameters) or
+        did not end in the file its name is in."""
         frame = self.stream.frames[-1] if self.stream.frames else None
         source = name_token.source
-        if frame is None or frame.source is not source or frame.position == 0:
+        if frame is None or frame.is_call or frame.source is not source or frame.position == 0:
             return None
         last = source.tokens[frame.position - 1]
         equals = source.text.find("=", name_token.end_pos)

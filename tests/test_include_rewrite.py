@@ -297,3 +297,10 @@ def test_a_library_path_that_is_not_a_folder_is_a_usage_error(tmp_path, capsys):
     scene.write_text(HEAD + LAMP_BODY)
     assert main([str(scene), "-o", str(tmp_path / "out.pov"), "-L", str(tmp_path / "nope")]) == 2
     assert "not a folder" in capsys.readouterr().err
+
+
+def test_a_declaration_a_macro_makes_from_a_changed_colour_is_an_error(tmp_path):
+    lamps = LAMPS_INC + "#macro Dimmed(F) #declare Dim = Lamp * F; #end\nDimmed(0.5)\n"
+    path = write_scene(tmp_path, LAMP_BODY + "sphere { 0, 0.3 pigment { Dim } }\n", lamps)
+    with pytest.raises(DdrUnsupportedError, match="cannot copy"):
+        rewritten(path, {"Lamp": [1.6, 1.6, 1.0]})
