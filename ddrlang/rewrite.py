@@ -128,7 +128,7 @@ def rewrite(text: str, scene: Scene, new_values: dict, *, library_paths=None,
             touched_includes.add(symbol.included_by.start if block is None else block.include.start)
             continue
         span = symbol.literal
-        if span is None or not text.startswith("rgb", span.start) or span.end > len(text):
+        if span is None or span.end > len(text) or not text[span.start:span.end].strip():
             raise DdrUsageError(f"the text does not match the parsed scene (colour '{name}')",
                                 scene.filename)
         edits.append((span.start, span.end, _literal_text(symbol, rgb)))
