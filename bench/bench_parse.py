@@ -4,8 +4,9 @@
 
 Reports the median wall time of ``ddrlang.parse`` over several runs, and its
 median CPU time (``time.process_time``: less sensitive to other jobs on the
-shared machine), with the split into lexing, lark's LALR tree building and the
-evaluator.  The parser is built once before timing (as in a long-running
+shared machine), with the split into lexing and the rest (the token stream's
+directives, lark's LALR parse of each statement and the evaluator).  The load
+times of the POV-Ray sample scenes are ``python -m bench.corpus``'s.  The parser is built once before timing (as in a long-running
 process); the one-off build time is reported separately.
 Target (issue 2): under 2 s on the project's 2-core machine.
 """
@@ -74,27 +75,24 @@ def main(argv=None) -> int:
     build = time.perf_counter() - start
     lexer = DdrLexer(lark.lexer_conf)  # the lexer lark runs, timed on its own
 
-    walls, cpus, lexes, trees = [], [], [], []
+    walls, cpus, lexes = [], [], []
     for _ in range(args.runs):
         wall, cpu = time.perf_counter(), time.process_time()
         scene = ddrlang.parse(text, filename="bench.ddr")
         walls.append(time.perf_counter() - wall)
         cpus.append(time.process_time() - cpu)
         cpu = time.process_time()
-        n_tokens = sum(1 for _ in lexer.lex(text))
+        n_tokens = len(lexer.lex(text))
         lexes.append(time.process_time() - cpu)
-        cpu = time.process_time()
-        lark.parse(text)
-        trees.append(time.process_time() - cpu)
     total = statistics.median(walls)
-    cpu, lex, tree = (statistics.median(v) for v in (cpus, lexes, trees))
+    cpu, lex = (statistics.median(v) for v in (cpus, lexes))
     print(f"scene: {len(scene.objects)} objects, {len(scene.colors)} declared colours, "
           f"{len(text) / 1e6:.2f} MB, {n_tokens} tokens")
     print(f"parser build (once per process): {build:.3f} s")
     print(f"ddrlang.parse wall: median {total:.3f} s over {args.runs} runs "
           f"(min {min(walls):.3f}, max {max(walls):.3f})")
-    print(f"ddrlang.parse CPU:  median {cpu:.3f} s = lexer {lex:.3f} + LALR tree "
-          f"{tree - lex:.3f} + evaluator {cpu - tree:.3f}")
+    print(f"ddrlang.parse CPU:  median {cpu:.3f} s = lexer {lex:.3f} + stream, LALR and "
+          f"evaluator {cpu - lex:.3f}")
     print(f"load average while measuring: {os.getloadavg()[0]:.1f} (2 cores; above 2 the "
           "wall time includes waiting for the CPU)")
     print(f"target < 2 s: {'met' if total < 2.0 else 'NOT met'}")

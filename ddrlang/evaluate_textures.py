@@ -18,7 +18,7 @@ from ddrlang.scene import Color, Feature, Finish, Texture
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
 #: What may follow a pigment's colour in a pigment ddrc does not draw yet.
-_PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "OTHER_BLOCK", "FILTER", "TRANSMIT", "TRANSLATE", "ROTATE", "SCALE"})
+_PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "OTHER_BLOCK", "OBJECT", "FILTER", "TRANSMIT", "TRANSLATE", "ROTATE", "SCALE"})
 #: Finish items that are powers of a cosine: a negative one is unbounded at grazing light.
 _EXPONENTS = ("brilliance", "phong_size", "roughness")
 

@@ -492,10 +492,12 @@ def mutations() -> dict[str, str]:
 def accepted(text: str):
     """The scene's 16x12 pixel expressions, or None when ddrc refuses it with a DdrError."""
     import renderer
+    from ddrc.pipeline import check_drawable
 
     try:
         scene = ddrlang.parse(text.encode("utf-8", "surrogateescape").decode("utf-8"),
                               filename="fuzz.ddr", width=16, height=12)
+        check_drawable(scene)  # a part ddrc does not draw yet is refused, as ddrc does
     except (DdrError, UnicodeDecodeError):
         return None
     return renderer.render(scene, 16, 12, workers=1)

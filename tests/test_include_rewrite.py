@@ -132,12 +132,19 @@ def test_the_report_lists_unused_colours_of_the_scene_file_only(printer_fit):
 
 
 @needs_colors_inc
-def test_textures_inc_is_refused_where_ddrc_cannot_read_it():
+def test_textures_inc_loads_and_its_patterns_are_named_where_used():
     """POV-Ray 3.7's textures.inc includes only finish.inc and uses no colour of
-    colors.inc; ddrc stops at its first color_map, naming the file."""
+    colors.inc; ddrc reads it, and a texture of it with a pattern is named as not
+    drawn at the place the texture is written in textures.inc."""
+    from ddrc.pipeline import check_drawable
+
+    scene = ddrlang.parse(COLORS_SCENE.replace('"colors.inc"', '"colors.inc"\n#include "textures.inc"'))
+    check_drawable(scene)  # declared textures that nothing uses stand in no one's way
+    used = ddrlang.parse(COLORS_SCENE.replace('"colors.inc"', '"colors.inc"\n#include "textures.inc"')
+                         + "sphere { 0, 1 pigment { Jade } }\n")
     with pytest.raises(DdrUnsupportedError) as info:
-        ddrlang.parse(COLORS_SCENE.replace('"colors.inc"', '"colors.inc"\n#include "textures.inc"'))
-    assert info.value.filename.endswith("textures.inc") and "color_map" in info.value.message
+        check_drawable(used)
+    assert info.value.filename.endswith("textures.inc") and "pattern" in info.value.message
 
 
 # ---- include files of the scene's folder ---------------------------------------------

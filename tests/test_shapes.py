@@ -33,7 +33,7 @@ def _grammar_shapes() -> set[str]:
 def test_the_registry_has_exactly_the_grammars_shapes():
     assert set(SHAPES) == _grammar_shapes()
     evaluator_entries = (set(ObjectEvaluator(SourceFile("<string>", ""), 1, 1)._object)
-                         - {"union", "object_ref"})
+                         - {"union", "object_ref", "other_block"})
     assert evaluator_entries == set(SHAPES)
     assert set(ONE_OF_EACH) == set(SHAPES)  # the tables below cover every shape
     assert all(cls.kind == kind and issubclass(cls, Shape) for kind, cls in SHAPES.items())
