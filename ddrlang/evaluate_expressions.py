@@ -27,6 +27,8 @@ _ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'", "a"
             "b": "\b", "f": "\f", "v": "\v"}
 #: A number of a VECTOR_LITERAL token, its sign included.
 _NUMBER = re.compile(r"(-[ \t]*)?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+_ARITHMETIC = {"add": ex.add, "sub": lambda a, b: ex.add(a, b, -1.0), "mul": ex.multiply,
+               "div": ex.divide}
 _COMPONENTS = ("red", "green", "blue", "filter", "transmit")
 _DOT_VECTOR = {"x": 0, "y": 1, "z": 2, "u": 0, "v": 1}
 _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
@@ -63,10 +65,7 @@ class ExpressionEvaluator:
         self._expression = {
             "vector": self.vector,
             "paren": self.paren,
-            "add": self.add,
-            "sub": self.sub,
-            "mul": self.mul,
-            "div": self.div,
+            **{operation: self.arithmetic for operation in _ARITHMETIC},
             "neg": self.neg,
             "rgb": self.rgb,
             "color": self.color,
@@ -310,17 +309,22 @@ class ExpressionEvaluator:
     def paren(self, node: Tree):
         return self.expr(node.children[1])
 
-    def add(self, node: Tree):
-        return ex.add(self.expr(node.children[0]), self.expr(node.children[1]))
-
-    def sub(self, node: Tree):
-        return ex.add(self.expr(node.children[0]), self.expr(node.children[1]), -1.0)
-
-    def mul(self, node: Tree):
-        return ex.multiply(self.expr(node.children[0]), self.expr(node.children[1]))
-
-    def div(self, node: Tree):
-        return ex.divide(self.expr(node.children[0]), self.expr(node.children[1]))
+    def arithmetic(self, node: Tree):
+        """``a + b - c * d ...``: the operations down the tree's left side, applied left
+        to right without recursion, so that a flat sum of 50,000 terms (POV-Ray reads
+        them) is no deeper for Python than one of two."""
+        steps = []
+        while isinstance(node, Tree) and node.data in _ARITHMETIC:
+            steps.append(node)
+            node = node.children[0]
+        value = self.expr(node)
+        for step in reversed(steps):
+            operand = self.expr(step.children[1])
+            try:
+                value = _ARITHMETIC[step.data](value, operand)
+            except ExpressionError as err:
+                raise self.expression_error(err, step) from None
+        return value
 
     def neg(self, node: Tree):
         return ex.negate(self.expr(node.children[0]))

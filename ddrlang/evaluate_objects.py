@@ -20,7 +20,7 @@ from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import number_text
 from ddrlang.evaluate_textures import TextureEvaluator
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
-from ddrlang.scene import Object, ShapeSpec, Span, Texture
+from ddrlang.scene import EPSILON, Object, ShapeSpec, Span, Texture
 
 
 @dataclass(frozen=True)
@@ -106,7 +106,7 @@ class ObjectEvaluator(TextureEvaluator):
         base = np.array(self.point_of(c[0], "the cylinder's base"))
         cap = np.array(self.point_of(c[1], "the cylinder's cap"))
         radius = self.length_of(c[2], "the cylinder's radius")
-        if np.array_equal(base, cap):
+        if np.linalg.norm(cap - base) < EPSILON:  # POV-Ray's test: a degenerate cylinder
             raise self.error(DdrValueError, "the cylinder's base and cap are the same point",
                              c[1])
         if radius <= 0.0:

@@ -20,6 +20,11 @@ from lark.lexer import Lexer, Token, _regexp_has_newline
 from ddrlang.keywords import UNSUPPORTED, WORD_CLASSES
 
 
+#: POV-Ray's longest identifier (``MAX_STRING_INDEX`` less its terminator).
+MAX_NAME_LENGTH = 255
+_LONE_CR = re.compile(r"\r(?!\n)")
+
+
 class SourceToken(Token):
     """A token that knows its file (``source``) and, for a name, the value bound to
     it when it was read (``bound``; :data:`UNBOUND` if none)."""
@@ -70,6 +75,8 @@ class DdrLexer(Lexer):
     def lex(self, text: str, source=None, comments: list | None = None) -> list:
         """The tokens of ``text``, each ``token_class`` with ``source`` set; ``//``
         comments are appended to ``comments``."""
+        if "\r" in text:  # a lone CR ends a line, as for POV-Ray; offsets stay the same
+            text = _LONE_CR.sub("\n", text)
         keywords = self.keywords
         ignore = self.ignore
         multiline = self.multiline
@@ -114,7 +121,8 @@ class DdrLexer(Lexer):
                     kind = keywords.get(value, "NAME")
                     if kind == "NAME":
                         kind = WORD_CLASSES.get(value) or (
-                            "OTHER_KEYWORD" if value in UNSUPPORTED else "NAME")
+                            "OTHER_KEYWORD" if value in UNSUPPORTED else
+                            "LONG_NAME" if len(value) > MAX_NAME_LENGTH else "NAME")
                 elif kind == "SLASH" and text.startswith("/*", start):  # never closed
                     raise UnexpectedCharacters(text, start, line, start - line_start + 1)
                 if newlines:

@@ -29,7 +29,7 @@ from lark.parsers.lalr_analysis import Shift
 
 from ddrlang.errors import DdrError, DdrNameError, DdrSyntaxError, DdrUnsupportedError, DdrValueError
 from ddrlang.keywords import HINTS
-from ddrlang.lexer import UNBOUND, SourceToken
+from ddrlang.lexer import MAX_NAME_LENGTH, UNBOUND, SourceToken
 
 #: POV-Ray's limit on nested include files (``MAX_INCLUDE_FILES``).
 MAX_INCLUDE_DEPTH = 32
@@ -243,7 +243,7 @@ class TokenStream:
                 if upcoming is not None and (upcoming.type == "LBRACE" or (
                         token.value == "function" and upcoming.type == "PAREN_OPEN")):
                     return self._other_block(token)
-            elif kind == "INVALID":
+            elif kind == "INVALID" or kind == "LONG_NAME":
                 raise unreadable_token_error(token)
             return token
 
@@ -318,19 +318,29 @@ class TokenStream:
             self.read += end - start
         return fresh
 
-    def _rebind(self, node):
-        if isinstance(node, Token):
-            if node.type != "NAME":
-                return node
-            value = self.lookup(node.value)
-            return None if isinstance(value, Macro) else _rebound(node, value)
-        children = []
-        for child in node.children:
-            fresh = self._rebind(child)
-            if fresh is None:
-                return None
-            children.append(fresh)
-        return Tree(node.data, children, node._meta)
+    def _rebind(self, tree):
+        """A copy of ``tree`` with its names bound anew (without recursion: a sum of
+        thousands of terms is a tree as deep); None if a name is now a macro."""
+        copies: dict[int, Tree] = {}
+        order, todo = [], [tree]
+        while todo:  # every subtree, parents before children
+            node = todo.pop()
+            order.append(node)
+            todo.extend(child for child in node.children if isinstance(child, Tree))
+        for node in reversed(order):  # children before parents
+            children = []
+            for child in node.children:
+                if isinstance(child, Tree):
+                    children.append(copies[id(child)])
+                elif child.type == "NAME":
+                    value = self.lookup(child.value)
+                    if isinstance(value, Macro):
+                        return None
+                    children.append(_rebound(child, value))
+                else:
+                    children.append(child)
+            copies[id(node)] = Tree(node.data, children, node._meta)
+        return copies[id(tree)]
 
     def _parse(self, start: str, first):
         interactive = self.parser.parse_interactive(start=start)
@@ -390,6 +400,8 @@ class TokenStream:
     def _declare(self, token, local=False) -> None:
         self._skip_deprecation()
         name = self.raw()
+        if name is not None and name.type == "LONG_NAME":
+            raise unreadable_token_error(name)
         if name is None or name.type != "NAME":
             raise self.error(DdrSyntaxError, f"{token.value} needs a name to declare",
                               name or token)
@@ -663,6 +675,9 @@ class TokenStream:
 
 def unreadable_token_error(token) -> DdrError:
     """A POV-Ray keyword ddrc does not read, or a character that starts no token."""
+    if token.type == "LONG_NAME":
+        return at_token(DdrSyntaxError, f"an identifier of {len(token)} characters: POV-Ray's "
+                        f"longest is {MAX_NAME_LENGTH}", token)
     if token.type == "INVALID":
         char = str(token)
         if char == "#":

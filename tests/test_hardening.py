@@ -528,9 +528,61 @@ def test_every_mutated_example_ddrc_accepts_povray_renders():
     from renderer.povray import render_povray
 
     for name, text in mutations().items():
-        if "\r" in text.replace("\r\n", ""):
-            # a lone CR ends a line for ddrc, not for POV-Ray's line comments; the
-            # lexer's owner settles line endings (issue 25, defects 2 and 3)
-            continue
         if accepted(text) is not None:
             render_povray(text.encode("utf-8", "surrogateescape").decode("utf-8"), 16, 12)
+
+
+# --- defects 2 and 3: line ends and POV-Ray's own limits ---------------------------------
+CR_SCENE = (HEAD + "\n// a comment to the end of the line\nsphere { 0, 1 pigment { rgb .5 } }\n")
+
+
+@pytest.mark.parametrize("line_end", ["\r", "\r\n", "\n"], ids=["CR", "CRLF", "LF"])
+def test_every_line_end_ends_a_line_comment(line_end):
+    scene = ddrlang.parse(CR_SCENE.replace("\n", line_end))
+    assert len(scene.objects) == 1
+
+
+def test_an_example_with_cr_line_ends_reads_as_with_lf():
+    text = (EXAMPLES / "saturated.ddr").read_text()
+    lf, cr = ddrlang.parse(text), ddrlang.parse(text.replace("\n", "\r"))
+    assert sorted(cr.colors) == sorted(lf.colors) and len(cr.objects) == len(lf.objects)
+
+
+def test_errors_in_a_cr_file_name_the_right_line():
+    with pytest.raises(DdrError) as info:
+        ddrlang.parse("sphere { 0, 1 }\r\rsphere { 0, Undefined }\r")
+    assert (info.value.line, info.value.column) == (3, 13)
+
+
+@pytest.mark.parametrize("length,accepted", [(255, True), (256, False)])
+def test_identifiers_are_at_most_povrays_255_characters(length, accepted):
+    text = f"{HEAD}\n#declare {'a' * length} = 1;\nsphere {{ 0, 1 }}\n"
+    if accepted:
+        ddrlang.parse(text)
+        return
+    with pytest.raises(DdrError) as info:
+        ddrlang.parse(text)
+    assert "255" in info.value.message and (info.value.line, info.value.column) == (3, 10)
+
+
+@pytest.mark.parametrize("terms", [501, 50_001])
+def test_a_flat_sum_of_many_terms_is_read_as_povray_reads_it(terms):
+    scene = ddrlang.parse(f"{HEAD}\n#declare A = {'+'.join(['1'] * terms)};\nsphere {{ 0, A / {terms} }}\n")
+    assert scene.objects[0].shape["radius"] == 1.0
+
+
+def test_a_cylinder_shorter_than_povrays_epsilon_is_degenerate():
+    with pytest.raises(DdrError) as info:
+        ddrlang.parse(f"{HEAD}\ncylinder {{ 0, 1e-300*y, 1 }}\n")
+    assert "the same point" in info.value.message and info.value.line == 3
+
+
+@pytest.mark.povray
+def test_povray_draws_a_cr_scene_as_ddrc_does():
+    from renderer import render
+    from renderer.povray import render_povray
+
+    text = (EXAMPLES / "saturated.ddr").read_text().replace("\n", "\r")
+    ours = render(ddrlang.parse(text, width=40, height=30)).evaluate()
+    theirs = render_povray(text, 40, 30).image
+    assert (abs(ours - theirs) <= 2e-3 * abs(theirs) + 1e-4).all()
