@@ -62,6 +62,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="ddr method: let pixels stay up to F x tolerance outside the gamut, so "
                         "the picture moves less (0 <= F < 0.9; default 0: every pixel inside, "
                         "0.8 with --least-change)")
+    p.add_argument("--vary-literals", action="store_true",
+                   help="make every inline colour literal of numbers in the scene file a colour "
+                        "variable (named by its place, scene.pov:12:20), as '// ddr: vary "
+                        "literals' does")
     p.add_argument("--least-change", action="store_true",
                    help="ddr method: minimise the mean of the true CIEDE2000^1.5 from the "
                         "original picture by reweighted rounds, rather than the mean square of "
@@ -151,6 +155,7 @@ def run(argv: list[str] | None) -> int:
                       height=args.height, aa=args.aa, tolerance=args.tolerance,
                       method=args.method, target=args.target, max_iter=args.max_iter,
                       allowance=args.allowance, least_change=args.least_change,
+                      vary_literals=args.vary_literals,
                       max_memory=args.max_memory,
                       library_paths=library_paths(args.library_path)).checked()
     source = Path(args.scene)

@@ -42,6 +42,7 @@ class Options:
     max_iter: int = 50
     allowance: float | None = None
     least_change: bool = False
+    vary_literals: bool = False  # inline colour literals are variables too
     max_memory: int | str | None = None
     library_paths: tuple[str, ...] | None = None
 
@@ -160,7 +161,7 @@ def compile(source: str, *, filename: str = "<string>", progress=None,
     import ddrlang
     from ddrc.report import report_dict
     from solver import fit
-    from solver.fit import METHODS, TARGETS
+    from solver.fit import METHODS, TARGETS, FitStatus
 
     for name, value, known in (("method", settings.method, METHODS),
                                ("target", settings.target, TARGETS)):
@@ -183,8 +184,13 @@ def compile(source: str, *, filename: str = "<string>", progress=None,
                      precision=written_precision(), callback=on_iteration, **method_options)
     text = ddrlang.rewrite(source, scene, dict(result.colors),
                            library_paths=settings.library_paths, fitted_for=device.name)
+    message = result.message
+    if result.status == FitStatus.INFEASIBLE and not settings.vary_literals:
+        message += ("; with --vary-literals (or // ddr: vary literals) the scene's inline "
+                    "colour literals are variables too")
+        result.message = message
     report = report_dict(scene, expressions, device, settings, result, filename, picture_change)
-    return CompileResult(text=text, status=result.status, message=result.message,
+    return CompileResult(text=text, status=result.status, message=message,
                          colors=dict(result.colors), iterations=result.iterations,
                          history=result.history, report=report, scene=scene,
                          expressions=expressions, fit=result, device=device)
@@ -214,7 +220,8 @@ def render_scene(source: str, filename: str, options: Options, progress=None):
     progress = progress or Silent()
     started = time.perf_counter()
     scene = ddrlang.parse(source, filename=filename, width=options.width, height=options.height,
-                          library_paths=options.library_paths)
+                          library_paths=options.library_paths,
+                          vary_literals=options.vary_literals)
     parse_seconds = time.perf_counter() - started
     check_drawable(scene)
     device = get_device(options.device, options.bpc, scene.working_space)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 WORKING_SPACES = ("srgb", "p3", "adobergb", "rec2020", "crt")
-KINDS = ("lock", "weight", "working-space")
+KINDS = ("lock", "weight", "working-space", "vary")
 
 _WORD = re.compile(r"[^\s,]+")
 
@@ -83,6 +83,8 @@ def read_directive(text: str, line: int, column: int) -> Directive | None:
         if not math.isfinite(value) or value <= 0.0:
             raise DirectiveError(f"the weight must be a positive finite number, "
                                  f"not {number.text}", number, line, column, "value")
+    if kind.text == "vary" and [a.text for a in arguments] != ["literals"]:
+        raise DirectiveError("'vary' takes one word: // ddr: vary literals", kind, line, column)
     if kind.text == "working-space":
         if len(arguments) != 1:
             raise DirectiveError("'working-space' needs one name: "

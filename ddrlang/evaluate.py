@@ -36,8 +36,9 @@ _NO_EFFECT_SETTINGS = frozenset({"charset", "hf_gray_16", "max_intersections",
 
 
 class Evaluator(ObjectEvaluator):
-    def __init__(self, source, width: int, height: int):
+    def __init__(self, source, width: int, height: int, vary_literals: bool = False):
         super().__init__(source, width, height)
+        self.vary_literals = vary_literals
         self.declared_any = False
         self.statements = 0
         self.features: list = []  # ddrlang.scene.Feature: what is not drawn yet

@@ -8,6 +8,7 @@ Positions come from the tree's named tokens (``position``, ``span``).
 from __future__ import annotations
 
 import difflib
+from pathlib import Path
 import re
 import math
 
@@ -29,6 +30,8 @@ _ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "'": "'", "a"
 _NUMBER = re.compile(r"(-[ \t]*)?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 _ARITHMETIC = {"add": ex.add, "sub": lambda a, b: ex.add(a, b, -1.0), "mul": ex.multiply,
                "div": ex.divide}
+#: A colour literal's text that has no name in it: ``rgb <0.5, 1/3, 0>``, ``color red 1``.
+_NUMBERS_ONLY = re.compile(r"(rgb|color|colour|red|green|blue|[\s\d.eE+\-*/<>(),])*")
 _COMPONENTS = ("red", "green", "blue", "filter", "transmit")
 _DOT_VECTOR = {"x": 0, "y": 1, "z": 2, "u": 0, "v": 1}
 _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
@@ -115,6 +118,40 @@ class ExpressionEvaluator:
                     first.start_pos, last.end_pos)
 
     # ---- symbols ------------------------------------------------------------
+    def varies(self, literal: Literal) -> bool:
+        """Whether ``literal`` is a colour variable of its own (``vary literals``): an
+        opaque colour written with numbers only, in the scene's own file."""
+        if literal.span is None or literal.span.filename != self.source.name:
+            return False
+        if any(literal.filter_transmit):
+            return False
+        if not (getattr(self, "vary_literals", False) or self.stream_varies()):
+            return False
+        text = self.source.text[literal.span.start:literal.span.end]
+        return _NUMBERS_ONLY.fullmatch(text) is not None
+
+    def stream_varies(self) -> bool:
+        """``// ddr: vary literals`` among the scene file's comments."""
+        if not hasattr(self, "_vary_directive"):
+            self._vary_directive = any(
+                " ".join(str(c)[2:].split()).startswith("ddr: vary literals")
+                for c in self.source.comments)
+        return self._vary_directive
+
+    def literal_variable(self, literal: Literal) -> int:
+        """The colour variable of an inline literal, named by its place (a literal read
+        many times, in a loop or a macro, is one variable)."""
+        name = f"{Path(literal.span.filename).name}:{literal.span.line}:{literal.span.column}"
+        symbol = self.colors.get(name)
+        if symbol is None:
+            symbol = ColorSymbol(id=len(self.symbols), value=np.array(literal.value), name=name,
+                                 declared=True, literal=literal.span,
+                                 scalar_literal=literal.scalar)
+            self.symbols.append(symbol)
+            self.magnitudes.append(float(np.max(np.abs(symbol.value))))
+            self.colors[name] = symbol
+        return symbol.id
+
     def constant(self, value, filter_transmit=(0.0, 0.0), literal: Span | None = None) -> int:
         """The id of the constant symbol of ``value`` (identical constants share one)."""
         rgb = (float(value[0]), float(value[1]), float(value[2]))
@@ -133,7 +170,8 @@ class ExpressionEvaluator:
         merged: dict[int, float] = {}
         for coef, key in value.terms:
             if isinstance(key, Literal):
-                key = self.constant(key.value, key.filter_transmit, key.span)
+                key = (self.literal_variable(key) if self.varies(key) else
+                       self.constant(key.value, key.filter_transmit, key.span))
             merged[key] = merged.get(key, 0.0) + coef
         # A bound on the colour's components, to reject overflow (1e300 * rgb 1e300).
         self.check_color_size(sum(abs(coef) * self.magnitudes[sid]

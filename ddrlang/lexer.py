@@ -27,9 +27,17 @@ _LONE_CR = re.compile(r"\r(?!\n)")
 
 class SourceToken(Token):
     """A token that knows its file (``source``) and, for a name, the value bound to
-    it when it was read (``bound``; :data:`UNBOUND` if none)."""
+    it when it was read (``bound``; :data:`UNBOUND` if none).  The file is an
+    attribute of the class of one file's tokens (:func:`token_class_for`), so that
+    lexing sets nothing per token."""
 
-    __slots__ = ("source", "bound")
+    __slots__ = ("bound",)
+    source = None  # the ddrlang.stream.SourceFile the token was read from
+
+
+def token_class_for(source) -> type:
+    """The SourceToken class of the tokens of the file ``source``."""
+    return type("FileToken", (SourceToken,), {"__slots__": (), "source": source})
 
 
 class _Unbound:
@@ -82,7 +90,7 @@ class DdrLexer(Lexer):
         multiline = self.multiline
         comments = [] if comments is None else comments
         match = self.pattern.match
-        new_token = self.token_class._future_new
+        new_token = (self.token_class if source is None else token_class_for(source))._future_new
         tokens = []
         append = tokens.append
         line, line_start, pos, end = 1, 0, 0, len(text)
@@ -95,10 +103,8 @@ class DdrLexer(Lexer):
                     pos += 1
                 if pos >= end:
                     break
-                token = new_token("INVALID", text[pos], pos, line, pos - line_start + 1,
-                                  line, pos - line_start + 2, pos + 1)
-                token.source = source
-                append(token)
+                append(new_token("INVALID", text[pos], pos, line, pos - line_start + 1,
+                                 line, pos - line_start + 2, pos + 1))
                 pos += 1
                 continue
             kind = m.lastgroup
@@ -130,10 +136,8 @@ class DdrLexer(Lexer):
                     end_column = stop - (text.rfind("\n", start, stop) + 1) + 1
                 else:
                     end_line, end_column = line, stop - line_start + 1
-                token = new_token(kind, value, start, line, start - line_start + 1,
-                                  end_line, end_column, stop)
-                token.source = source
-                append(token)
+                append(new_token(kind, value, start, line, start - line_start + 1,
+                                 end_line, end_column, stop))
             if newlines:
                 line += newlines
                 line_start = text.rfind("\n", start, stop) + 1

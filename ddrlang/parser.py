@@ -23,7 +23,7 @@ from ddrlang.evaluate import Evaluator
 from ddrlang.lexer import DdrLexer, NestedComment
 from ddrlang.parser_cache import cached_parser
 from ddrlang.scene import Scene
-from ddrlang.lexer import SourceToken
+from ddrlang.lexer import token_class_for
 from ddrlang.stream import SourceFile, TokenStream, at_token, unreadable_token_error
 from ddrlang import syntax_messages
 
@@ -69,13 +69,15 @@ def _lexer() -> DdrLexer:
 
 
 def parse(text: str, filename: str = "<string>", width: int = 320, height: int = 240, *,
-          library_paths=None) -> Scene:
+          library_paths=None, vary_literals: bool = False) -> Scene:
     """Parse and evaluate a scene.  Raises :class:`~ddrlang.errors.DdrError`.
 
     ``#include`` looks for a file in the including file's folder, then in
     ``library_paths`` (default: :func:`default_library_paths`, the installed
     POV-Ray's own).  ``filename`` names the scene in messages; when it is a
     file's path, its folder is where the scene's own includes are found.
+    ``vary_literals`` (or ``// ddr: vary literals`` in the scene) makes every
+    inline colour literal of numbers in the scene's own file a colour variable.
     """
     if not isinstance(text, str):
         raise DdrUsageError(f"the scene must be text, not {type(text).__name__}", filename)
@@ -85,7 +87,7 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     _check_text(text, filename)
     paths = default_library_paths() if library_paths is None else list(library_paths)
     source = SourceFile(filename, text, Path(filename) if filename != "<string>" else None)
-    evaluator = Evaluator(source, width, height)
+    evaluator = Evaluator(source, width, height, vary_literals=vary_literals)
     try:
         read_scene(source, evaluator, paths)
     except NestedComment as err:
@@ -182,7 +184,8 @@ def read_text(path) -> str:
                              data.decode("utf-8", errors="replace")) from None
 
 
-def load(path, width: int = 320, height: int = 240, *, library_paths=None) -> Scene:
+def load(path, width: int = 320, height: int = 240, *, library_paths=None,
+         vary_literals: bool = False) -> Scene:
     """Read and parse a scene file (:func:`read_text`, then :func:`parse`).
 
     Examples
@@ -193,7 +196,7 @@ def load(path, width: int = 320, height: int = 240, *, library_paths=None) -> Sc
     (['Blue', 'Floor', 'Green'], 4)
     """
     return parse(read_text(path), filename=str(path), width=width, height=height,
-                 library_paths=library_paths)
+                 library_paths=library_paths, vary_literals=vary_literals)
 
 
 def _check_text(text: str, filename: str) -> None:
@@ -215,8 +218,7 @@ def syntax_error(err: UnexpectedInput, scene: SourceFile) -> DdrError:
         char = text[err.pos_in_stream] if err.pos_in_stream < len(text) else ""
         message = ("a '/*' comment that is never closed with '*/'"
                    if text.startswith("/*", err.pos_in_stream) else f"unexpected character '{char}'")
-        where = SourceToken("INVALID", char, err.pos_in_stream, err.line, err.column)
-        where.source = source
+        where = token_class_for(source)("INVALID", char, err.pos_in_stream, err.line, err.column)
         return at_token(DdrSyntaxError, message, where)
     token = err.token
     if token.type == "OTHER_KEYWORD":  # a word of POV-Ray's that ddrc does not read here
@@ -226,8 +228,7 @@ def syntax_error(err: UnexpectedInput, scene: SourceFile) -> DdrError:
         found = "end of file"
         source = getattr(token, "source", None) or scene
         line, column = _end_position(source.text)
-        where = SourceToken("$END", "", 0, line, column)
-        where.source = source
+        where = token_class_for(source)("$END", "", 0, line, column)
     else:
         found = syntax_messages.describe_token(token)
         where = token
@@ -272,6 +273,8 @@ def apply_directives(scene: Scene, comments: list[Token], text: str, filename: s
         kind = directive.kind.text
         if kind == "working-space":
             scene.working_space = directive.arguments[0].text
+            continue
+        if kind == "vary":  # carried out while the scene was read (Evaluator.vary_literals)
             continue
         names = directive.arguments if kind == "lock" else directive.arguments[:1]
         for word in names:

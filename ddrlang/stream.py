@@ -265,12 +265,11 @@ class TokenStream:
                 if depth == 0 and token.type == "RBRACE":
                     break
         same_file = last.source is keyword.source
-        block = SourceToken._future_new(
+        block = type(keyword)._future_new(
             "OTHER_BLOCK", keyword.value, keyword.start_pos, keyword.line, keyword.column,
             last.end_line if same_file else keyword.end_line,
             last.end_column if same_file else keyword.end_column,
             last.end_pos if same_file else keyword.end_pos)
-        block.source = keyword.source
         return block
 
     def _close(self, frame: _Frame) -> None:
@@ -705,9 +704,8 @@ def at_token(cls, message: str, token) -> DdrError:
 
 
 def _rebound(token: SourceToken, value) -> SourceToken:
-    copy = SourceToken._future_new(token.type, token.value, token.start_pos, token.line,
+    copy = type(token)._future_new(token.type, token.value, token.start_pos, token.line,
                                    token.column, token.end_line, token.end_column, token.end_pos)
-    copy.source = token.source
     copy.bound = value
     return copy
 
