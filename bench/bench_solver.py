@@ -98,7 +98,7 @@ def main(argv=None):
     ddr_options = {name: float(value) for name, value in
                    (option.split("=", 1) for option in args.option)}
     width, height = (int(v) for v in args.size.split("x"))
-    paths = sorted(EXAMPLES.glob("*.ddr"))
+    paths = sorted(EXAMPLES.glob("*.pov"))
     if args.scenes:
         wanted = set(args.scenes.split(","))
         paths = [p for p in paths if p.stem in wanted]

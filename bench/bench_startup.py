@@ -41,9 +41,9 @@ def main() -> None:
             "python -c pass (interpreter alone)": None,
             "ddrc --list-devices": (["--list-devices"], 0),
             "ddrc bad.ddr -o out.ddr (error report)": ([str(bad), "-o", str(Path(tmp) / "o.ddr")], 2),
-            "ddrc wide_gamut.ddr -o out.ddr (the main job)": (
-                [str(ROOT / "examples" / "wide_gamut.ddr"), "--width", "640", "--height", "480",
-                 "-q", "-o", str(Path(tmp) / "fixed.ddr")], 0),
+            "ddrc wide_gamut.pov -o out.ddr (the main job)": (
+                [str(ROOT / "examples" / "wide_gamut.pov"), "--width", "640", "--height", "480",
+                 "-q", "-o", str(Path(tmp) / "fixed.pov")], 0),
         }
         print(f"{'command':<42} {'median s':>9} {'min s':>7}   ({repeats} runs each)")
         for label, case in cases.items():

@@ -27,7 +27,7 @@ RESULTS = ROOT / "bench" / "results"
 
 def example_paths() -> list[Path]:
     """Every example scene, in name order."""
-    return sorted(EXAMPLES.glob("*.ddr"))
+    return sorted(EXAMPLES.glob("*.pov"))
 
 
 # --- the machine -------------------------------------------------------------

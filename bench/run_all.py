@@ -86,9 +86,9 @@ def main(argv=None) -> int:
                      + ", ".join(f"`{p.relative_to(args.out)}`" for p in plots))
         data["quality"] = cases
         if not args.no_fd:
-            costs = frame_costs((EXAMPLES / "saturated.ddr").read_text(encoding="utf-8"),
+            costs = frame_costs((EXAMPLES / "saturated.pov").read_text(encoding="utf-8"),
                                 settings["width"], settings["height"], repeats=settings["repeats"])
-            parts.append(f"### POV-Ray's cost per render ({costs['width']}x{costs['height']}, saturated.ddr, "
+            parts.append(f"### POV-Ray's cost per render ({costs['width']}x{costs['height']}, saturated.pov, "
                          f"median of {costs['repeats']})\n\nOne render in its own process: "
                          f"{costs['single_seconds']:.2f} s; {costs['frames']} frames in one process: "
                          f"{costs['batch_seconds']:.2f} s ({costs['per_frame_seconds']:.2f} s per frame).")

@@ -163,7 +163,7 @@ def run(quick: bool, progress=print, only=SWEEPS) -> list[dict]:
     full run), colour variables and max_trace_level (srgb)."""
     repeats = 1 if quick else 3
     w, h = (160, 120) if quick else (320, 240)
-    saturated = (EXAMPLES / "saturated.ddr").read_text(encoding="utf-8")
+    saturated = (EXAMPLES / "saturated.pov").read_text(encoding="utf-8")
     # Two facing mirrors and a reflecting floor: reflection chains as deep as the level allows.
     showroom = SHOWROOM.read_text(encoding="utf-8")
 
@@ -172,13 +172,13 @@ def run(quick: bool, progress=print, only=SWEEPS) -> list[dict]:
 
     sweeps = []
     if "pixels" in only:
-        sweeps.append(sweep("pixels", "pixels", "pixels", "saturated.ddr on srgb at each size",
+        sweeps.append(sweep("pixels", "pixels", "pixels", "saturated.pov on srgb at each size",
                             sizes(QUICK_SIZES if quick else FULL_SIZES), "srgb", repeats, repeats, progress))
     if "pixels_printer" in only and not quick:
         # A printer solve at 3840x2160 takes about 20 s: the printer sweep solves once per
         # size, to keep the whole benchmark within 20 minutes.
         sweeps.append(sweep("pixels_printer", "pixels", "pixels",
-                            "saturated.ddr on printer at each size (solve: one run)",
+                            "saturated.pov on printer at each size (solve: one run)",
                             sizes(FULL_SIZES), "printer", repeats, 1, progress))
     if "variables" in only:
         sweeps.append(sweep("variables", "variables", "colour variables",

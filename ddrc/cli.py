@@ -1,6 +1,6 @@
 """The ``ddrc`` command: scene in, fixed scene out, on top of :func:`ddrc.compile`.
 
-    ddrc scene.ddr --device printer -o fixed.ddr
+    ddrc scene.pov --device printer -o fixed.pov
 
 Exit codes: 0 the output is written and in gamut (or, with ``--check``, the
 scene already is); 1 a best effort is written that is not within tolerance (or
@@ -35,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "rendered picture fits a device's gamut.",
         epilog="exit codes: 0 written and in gamut; 1 written best effort, not within "
                "tolerance; 2 bad input or usage (nothing written); 3 internal error")
-    p.add_argument("scene", nargs="?", help="input .ddr scene (POV-Ray 3.7 subset)")
+    p.add_argument("scene", nargs="?", help="input scene (.pov: POV-Ray 3.7; .ddr is the same language)")
     p.add_argument("-o", "--output", help="where to write the fixed scene")
     p.add_argument("--device", action="append",
                    help="target device: a name (see --list-devices), an ICC profile's path "

@@ -145,7 +145,7 @@ def compile(source: str, *, filename: str = "<string>", progress=None,
     Examples
     --------
     >>> import ddrc
-    >>> source = open("examples/saturated.ddr", encoding="utf-8").read()
+    >>> source = open("examples/saturated.pov", encoding="utf-8").read()
     >>> result = ddrc.compile(source, device="printer", width=64, height=48)
     >>> result.status.name, result.report["device"]
     ('CONVERGED', 'printer')

@@ -4,7 +4,7 @@ The pixel matrix, the solver's per-pixel arrays and the pictures grow with the
 pixels; the rays traced at once grow with one tile, at least one image row of
 ``width x aa x aa`` samples, on every tracing thread.  The figures below are
 measured peaks of ``ddrc.compile`` on the examples (the reflective
-``mirror.ddr`` on the ``printer`` is the largest), rounded up; the limit is
+``mirror.pov`` on the ``printer`` is the largest), rounded up; the limit is
 ``--max-memory``, else ``DDRC_MAX_MEMORY``, else :func:`default_limit`.
 docs/limits.md, "Memory".
 """

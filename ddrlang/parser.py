@@ -191,7 +191,7 @@ def load(path, width: int = 320, height: int = 240, *, library_paths=None,
     Examples
     --------
     >>> import ddrlang
-    >>> scene = ddrlang.load("examples/saturated.ddr")
+    >>> scene = ddrlang.load("examples/saturated.pov")
     >>> sorted(scene.colors)[:3], len(scene.objects)
     (['Blue', 'Floor', 'Green'], 4)
     """

@@ -78,7 +78,7 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     Examples
     --------
     >>> import ddrlang, renderer
-    >>> scene = ddrlang.load("examples/saturated.ddr")
+    >>> scene = ddrlang.load("examples/saturated.pov")
     >>> expressions = renderer.render(scene, 32, 24)
     >>> expressions.evaluate().shape, [s.name for s in expressions.symbols if s.variable][:2]
     ((24, 32, 3), ['Lamp', 'Red'])

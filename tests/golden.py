@@ -22,12 +22,12 @@ DEVICES = ("srgb", "printer")
 
 
 def example_scenes() -> list[Path]:
-    return sorted(EXAMPLES.glob("*.ddr"))
+    return sorted(EXAMPLES.glob("*.pov"))
 
 
 def golden_paths(scene: Path, device: str) -> tuple[Path, Path]:
     stem = f"{scene.stem}.{device}"
-    return GOLDEN / f"{stem}.ddr", GOLDEN / f"{stem}.summary.json"
+    return GOLDEN / f"{stem}.pov", GOLDEN / f"{stem}.summary.json"
 
 
 def summary(report: dict) -> dict:

@@ -11,7 +11,7 @@ from bench.common import EXAMPLES, growth_exponent, timed
 
 @pytest.mark.povray
 def test_alternatives_one_tiny_case_judges_every_method(tmp_path):
-    case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 48, 36, repeats=1, slow_repeats=1,
+    case = alternatives.run_case(EXAMPLES / "saturated.pov", "srgb", 48, 36, repeats=1, slow_repeats=1,
                                  fd_max_iter=2, max_iter=20, tolerance=0.5, with_fd=True)
     rows = {r["method"]: r for r in case["rows"]}
     assert list(rows) == ["projection", "clip colours", "paper (moving)", "paper (fixed)", "ddrc",
@@ -57,7 +57,7 @@ def test_least_change_moves_the_picture_less_than_the_paper_where_ddrc_moves_mor
     ddrc --least-change, within the tolerance, moves it less than either, and the checks
     judge both."""
     methods = ["paper (moving)", "ddrc", alternatives.LEAST]
-    case = alternatives.run_case(EXAMPLES / "saturated.ddr", "srgb", 64, 48, repeats=1,
+    case = alternatives.run_case(EXAMPLES / "saturated.pov", "srgb", 64, 48, repeats=1,
                                  slow_repeats=1, fd_max_iter=2, max_iter=50, tolerance=0.5,
                                  with_fd=False, methods=methods)
     rows = {r["method"]: r for r in case["rows"]}
@@ -77,7 +77,7 @@ def test_the_paper_runs_past_ddrcs_cap_until_it_stops():
     """brand on srgb: the paper's moving target needs hundreds of iterations; it is
     judged where it stops, not at ddrc's cap."""
     methods = ["paper (moving)", "ddrc"]
-    capped, free = (alternatives.run_case(EXAMPLES / "brand.ddr", "srgb", 64, 48, repeats=1,
+    capped, free = (alternatives.run_case(EXAMPLES / "brand.pov", "srgb", 64, 48, repeats=1,
                                           slow_repeats=1, fd_max_iter=2, max_iter=50,
                                           tolerance=0.5, with_fd=False, methods=methods,
                                           paper_max_iter=cap)["rows"][0] for cap in (50, 2000))

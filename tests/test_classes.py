@@ -21,7 +21,7 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 @pytest.fixture(scope="module")
 def saturated():
     """The saturated example's problem at 320x240 on srgb."""
-    path = EXAMPLES / "saturated.ddr"
+    path = EXAMPLES / "saturated.pov"
     scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
     return Problem.build(render(scene, 320, 240), get("srgb"))
 
@@ -150,7 +150,7 @@ def test_fit_finishes_on_every_pixel_when_its_classes_hide_one(monkeypatch):
 
 
 def test_the_classes_state_spread_to_the_pixels_bounds_their_exact_state():
-    path = EXAMPLES / "saturated.ddr"
+    path = EXAMPLES / "saturated.pov"
     scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
     printer = get("printer")
     pixels = Problem.build(render(scene, 320, 240), printer)
@@ -204,7 +204,7 @@ def test_a_pixel_out_between_the_sampled_ones_is_still_found_and_fitted():
 @pytest.mark.parametrize("device_name", ["srgb", "printer"])
 def test_a_start_clearly_out_is_summarised_on_the_classes_to_within_their_resolution(
         device_name):
-    path = EXAMPLES / "saturated.ddr"
+    path = EXAMPLES / "saturated.pov"
     scene = ddrlang.parse(path.read_text(encoding="utf-8"), filename=str(path))
     device = get(device_name)
     expressions = render(scene, 320, 240)

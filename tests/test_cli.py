@@ -25,14 +25,14 @@ def ddrc(*args, cwd=None):
 
 
 def test_exit_0_when_written_and_in_gamut(tmp_path):
-    out = tmp_path / "fixed.ddr"
-    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(out), "-q", *SMALL]) == 0
-    assert out.read_text() != (EXAMPLES / "highlight.ddr").read_text()
+    out = tmp_path / "fixed.pov"
+    assert main([str(EXAMPLES / "highlight.pov"), "-o", str(out), "-q", *SMALL]) == 0
+    assert out.read_text() != (EXAMPLES / "highlight.pov").read_text()
 
 
 def test_exit_1_when_best_effort_is_written(tmp_path):
-    out = tmp_path / "fixed.ddr"
-    code = main([str(EXAMPLES / "saturated.ddr"), "--device", "printer", "--max-iter", "0",
+    out = tmp_path / "fixed.pov"
+    code = main([str(EXAMPLES / "saturated.pov"), "--device", "printer", "--max-iter", "0",
                  "-o", str(out), "-q", *SMALL])
     assert code == 1
     assert out.exists()
@@ -52,7 +52,7 @@ def test_exit_1_when_best_effort_is_written(tmp_path):
 ])
 def test_exit_2_for_bad_usage(tmp_path, capsys, args, words):
     output = [] if args == [] else ["-o", str(tmp_path / "out.ddr")]
-    assert main([str(EXAMPLES / "highlight.ddr"), *output, *args, "-q"]) == 2
+    assert main([str(EXAMPLES / "highlight.pov"), *output, *args, "-q"]) == 2
     assert words in capsys.readouterr().err
     assert not (tmp_path / "out.ddr").exists()
 
@@ -64,28 +64,28 @@ def test_exit_2_for_a_missing_scene(tmp_path, capsys):
 
 def test_exit_2_and_nothing_written_for_an_unwritable_output(capsys):
     # /sys refuses new files even to root, so this runs the same for every user.
-    assert main([str(EXAMPLES / "highlight.ddr"), "-o", "/sys/ddrc-out.ddr", "-q", *SMALL]) == 2
+    assert main([str(EXAMPLES / "highlight.pov"), "-o", "/sys/ddrc-out.ddr", "-q", *SMALL]) == 2
     assert "cannot write '/sys/ddrc-out.ddr'" in capsys.readouterr().err
     assert not Path("/sys/ddrc-out.ddr").exists()
 
 
 def test_exit_2_for_an_output_in_a_missing_folder(tmp_path, capsys):
     out = tmp_path / "no" / "such" / "folder" / "out.ddr"
-    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(out), "-q"]) == 2
+    assert main([str(EXAMPLES / "highlight.pov"), "-o", str(out), "-q"]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert not out.exists()
 
 
 def test_exit_2_for_an_output_that_is_a_directory(tmp_path, capsys):
-    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(tmp_path), "-q"]) == 2
+    assert main([str(EXAMPLES / "highlight.pov"), "-o", str(tmp_path), "-q"]) == 2
     assert "is a directory" in capsys.readouterr().err
 
 
 def test_output_equal_to_input_overwrites_it_only_when_asked(tmp_path):
     scene = tmp_path / "scene.ddr"
-    scene.write_text((EXAMPLES / "highlight.ddr").read_text())
+    scene.write_text((EXAMPLES / "highlight.pov").read_text())
     assert main([str(scene), "-o", str(scene), "-q", *SMALL]) == 0
-    assert scene.read_text() != (EXAMPLES / "highlight.ddr").read_text()
+    assert scene.read_text() != (EXAMPLES / "highlight.pov").read_text()
     assert [p.name for p in tmp_path.iterdir()] == ["scene.ddr"]  # no temporary left behind
 
 
@@ -100,24 +100,24 @@ def test_bad_input_leaves_an_existing_output_alone(tmp_path):
 
 def test_scene_warnings_are_shown(tmp_path, capsys):
     scene = tmp_path / "scene.ddr"
-    scene.write_text((EXAMPLES / "in_gamut.ddr").read_text().replace("#version 3.7;", ""))
+    scene.write_text((EXAMPLES / "in_gamut.pov").read_text().replace("#version 3.7;", ""))
     main([str(scene), "-o", str(tmp_path / "out.ddr"), *SMALL])
     assert "warning: no '#version 3.7;'" in capsys.readouterr().err
 
 
 def test_check_says_in_gamut_with_exit_0(capsys):
-    assert main([str(EXAMPLES / "in_gamut.ddr"), "--check", *SMALL]) == 0
+    assert main([str(EXAMPLES / "in_gamut.pov"), "--check", *SMALL]) == 0
     assert "in gamut" in capsys.readouterr().err
 
 
 def test_check_says_out_of_gamut_with_exit_1(capsys):
-    assert main([str(EXAMPLES / "saturated.ddr"), "--device", "printer", "--check", *SMALL]) == 1
+    assert main([str(EXAMPLES / "saturated.pov"), "--device", "printer", "--check", *SMALL]) == 1
     assert "NOT in gamut" in capsys.readouterr().err
 
 
 def test_report_has_the_documented_keys(tmp_path):
     report = tmp_path / "report.json"
-    main([str(EXAMPLES / "brand.ddr"), "--device", "printer", "-o", str(tmp_path / "o.ddr"),
+    main([str(EXAMPLES / "brand.pov"), "--device", "printer", "-o", str(tmp_path / "o.ddr"),
           "--report", str(report), "-q", *SMALL])
     data = json.loads(report.read_text())
     assert {"device", "status", "iterations", "seconds", "history", "colors", "unused",
@@ -133,7 +133,7 @@ def test_report_has_the_documented_keys(tmp_path):
 def test_an_allowance_leaves_pixels_just_outside_and_the_report_says_so(tmp_path):
     def run(*args):
         report = tmp_path / "report.json"
-        assert main([str(EXAMPLES / "saturated.ddr"), "-o", str(tmp_path / "o.ddr"),
+        assert main([str(EXAMPLES / "saturated.pov"), "-o", str(tmp_path / "o.ddr"),
                      "--report", str(report), "-q", *SMALL, *args]) == 0
         return json.loads(report.read_text())
 
@@ -149,7 +149,7 @@ def test_least_change_moves_the_picture_less_and_the_report_says_so(tmp_path, ar
     """--least-change: reweighted rounds, with the allowance 0.8 unless one is given."""
     def run(*args):
         report = tmp_path / "report.json"
-        assert main([str(EXAMPLES / "saturated.ddr"), "-o", str(tmp_path / "o.ddr"),
+        assert main([str(EXAMPLES / "saturated.pov"), "-o", str(tmp_path / "o.ddr"),
                      "--report", str(report), "-q", *SMALL, *args]) == 0
         return json.loads(report.read_text())
 
@@ -166,12 +166,12 @@ def test_without_a_report_no_picture_change_is_measured(tmp_path, monkeypatch):
         raise AssertionError("picture change measured without --report")
 
     monkeypatch.setattr(PictureChange, "__call__", measure)
-    assert main([str(EXAMPLES / "brand.ddr"), "-o", str(tmp_path / "o.ddr"), "-q", *SMALL]) == 0
+    assert main([str(EXAMPLES / "brand.pov"), "-o", str(tmp_path / "o.ddr"), "-q", *SMALL]) == 0
 
 
 def test_images_are_written(tmp_path):
     images = tmp_path / "images"
-    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(tmp_path / "o.ddr"),
+    assert main([str(EXAMPLES / "highlight.pov"), "-o", str(tmp_path / "o.ddr"),
                  "--images", str(images), "-q", *SMALL]) == 0
     names = {p.name for p in images.iterdir()}
     assert {"before.exr", "after.exr", "before.png", "after.png", "clipped.png",
@@ -198,7 +198,7 @@ def bad_profile(tmp_path):
 
 
 def test_a_bad_profile_is_exit_2_and_says_why(tmp_path, capsys):
-    code = main([str(EXAMPLES / "saturated.ddr"), "--device", str(bad_profile(tmp_path)),
+    code = main([str(EXAMPLES / "saturated.pov"), "--device", str(bad_profile(tmp_path)),
                  "-o", str(tmp_path / "out.ddr"), "-q", *SMALL])
     assert code == 2
     assert "is not an ICC profile" in capsys.readouterr().err
@@ -209,7 +209,7 @@ def test_a_bad_profile_is_exit_2_and_says_why(tmp_path, capsys):
                                      ["--device", "srgb", "--device", "printer"]])
 def test_several_devices_report_the_error_on_each(tmp_path, devices):
     report = tmp_path / "report.json"
-    assert main([str(EXAMPLES / "saturated.ddr"), *devices, "-o", str(tmp_path / "out.ddr"),
+    assert main([str(EXAMPLES / "saturated.pov"), *devices, "-o", str(tmp_path / "out.ddr"),
                  "--report", str(report), "-q", *SMALL]) == 0
     written = json.loads(report.read_text())
     assert written["devices"] == ["srgb", "printer"]
@@ -247,7 +247,7 @@ def test_a_fit_imports_neither_colour_science_nor_matplotlib(tmp_path):
              "code = main([sys.argv[1], '--device', 'printer', '--width', '32', '--height', '24', "
              "'-o', sys.argv[2]]); "
              "print(code, sorted({'colour', 'matplotlib'} & {m.split('.')[0] for m in sys.modules}))")
-    assert last_line_printed_by(probe, EXAMPLES / "wide_gamut.ddr", tmp_path / "o.ddr") == "0 []"
+    assert last_line_printed_by(probe, EXAMPLES / "wide_gamut.pov", tmp_path / "o.ddr") == "0 []"
 
 
 def test_the_command_sets_openblas_to_one_thread_before_numpy_loads():
@@ -282,7 +282,7 @@ def test_an_unknown_method_or_target_is_refused_with_the_registry_names(tmp_path
     from solver.fit import METHODS, TARGETS
 
     out = tmp_path / "out.ddr"
-    assert main([str(EXAMPLES / "highlight.ddr"), flag, value, "-o", str(out), "-q", *SMALL]) == 2
+    assert main([str(EXAMPLES / "highlight.pov"), flag, value, "-o", str(out), "-q", *SMALL]) == 2
     err = capsys.readouterr().err
     assert f"'{value}'" in err and ", ".join(METHODS if flag == "--method" else TARGETS) in err
     assert not out.exists()
@@ -301,7 +301,7 @@ def test_exit_3_for_an_internal_error_without_traceback(tmp_path, capsys, monkey
 
     monkeypatch.setattr(renderer, "render", broken_render)
     out = tmp_path / "out.ddr"
-    assert main([str(EXAMPLES / "highlight.ddr"), "-o", str(out), "-q"]) == 3
+    assert main([str(EXAMPLES / "highlight.pov"), "-o", str(out), "-q"]) == 3
     err = capsys.readouterr().err
     assert "internal error (RuntimeError: simulated bug)" in err and "Traceback" not in err
     assert not out.exists()
@@ -322,6 +322,6 @@ def test_a_file_that_is_not_utf8_is_reported_like_the_library_does(tmp_path, cap
 
 def test_images_for_a_printer_include_its_soft_proof(tmp_path):
     images = tmp_path / "images"
-    assert main([str(EXAMPLES / "saturated.ddr"), "--device", "srgb,printer", "-o",
+    assert main([str(EXAMPLES / "saturated.pov"), "--device", "srgb,printer", "-o",
                  str(tmp_path / "out.ddr"), "--images", str(images), "-q", *SMALL]) == 0
     assert (images / "proof.png").stat().st_size > 0

@@ -30,7 +30,7 @@ MODULE_PATH = re.compile(r"^(?:%s)\.\w+$" % "|".join(SOURCE_PACKAGES + ["tests"]
 #: Names that are not files of this repository, and why.  Keep it short.
 NOT_REPOSITORY_FILES = {
     # written by the tool or the benchmark, named as examples of its outputs
-    "fixed.ddr", "out.ddr", "bad.ddr", "comparison.png", "results.json",
+    "fixed.pov", "out.ddr", "bad.ddr", "comparison.png", "results.json",
     "error_vs_time_SCENE.png", "report.json", "FILE.json",
     # POV-Ray's own files, and the placeholder input of a povray command line
     "colors.inc", "scene.pov", "scene.ddr",
@@ -118,9 +118,9 @@ def test_nothing_reads_or_links_the_authors_shared_design_folder(path):
 NAMING_CASES = [
     ("see docs/solver.md, \"Step\"", {"docs/solver.md"}),
     ("(renderer/vectors.py)", {"renderer/vectors.py"}),
-    ("`examples/saturated.ddr`", {"examples/saturated.ddr"}),
+    ("`examples/saturated.pov`", {"examples/saturated.pov"}),
     ("POV-Ray's source/backend/render/trace.cpp", set()),
-    ("ddrc scene.ddr -o fixed.ddr", set()),
+    ("ddrc scene.ddr -o fixed.pov", set()),
     ("written to bench/results/README.md", set()),
     ("numpy.linalg.norm and solver.ddr.LEAST_CHANGE_POWER", set()),
     ("povray +Iscene.pov +Oout.exr", set()),

@@ -172,7 +172,7 @@ def light_hue_drift_degrees(scene, result, name: str) -> float:
 
 @pytest.fixture(scope="module")
 def highlight():
-    scene = ddrlang.load(EXAMPLES / "highlight.ddr", width=80, height=60)
+    scene = ddrlang.load(EXAMPLES / "highlight.pov", width=80, height=60)
     return scene, render(scene)
 
 
@@ -461,7 +461,7 @@ def test_a_long_fits_history_keeps_its_variables_not_its_pictures():
     fit of hundreds of iterations holds V x 3 numbers a record, not a picture sample."""
     import tracemalloc
 
-    scene = ddrlang.load(EXAMPLES / "brand.ddr", width=64, height=48)
+    scene = ddrlang.load(EXAMPLES / "brand.pov", width=64, height=48)
     expressions = render(scene, 64, 48)
     printer = get("printer")
     fit(expressions, printer, method="paper", max_iter=2)  # imports, caches

@@ -16,7 +16,7 @@ import ddrlang
 from ddrlang.errors import DdrError
 
 ROOT = Path(__file__).resolve().parent.parent
-SEEDS = [p.read_text() for p in sorted((ROOT / "examples").glob("**/*.ddr"))]
+SEEDS = [p.read_text() for p in sorted((ROOT / "examples").glob("**/*.pov"))]
 SEEDS += [p.read_text() for p in sorted((ROOT / "tests" / "scenes").glob("*.ddr"))]
 SEEDS += ["#version 3.7;\n#declare C = rgb <0.5, 0.2, 0.1> * 2;\n// ddr: lock C\n"
           "camera { location <0, 1, -4> look_at 0 angle 40 }\nlight_source { <2, 4, -3> C }\n"

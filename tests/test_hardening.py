@@ -119,7 +119,7 @@ def test_a_bad_cache_is_ignored_and_rebuilt(tmp_path):
 
 # ---- output paths (defects 5, 6, 8, 10) ------------------------------------------------
 SMALL = ["--width", "16", "--height", "12", "-q"]
-SCENE_TEXT = (EXAMPLES / "highlight.ddr").read_text()
+SCENE_TEXT = (EXAMPLES / "highlight.pov").read_text()
 
 
 @pytest.fixture
@@ -461,7 +461,7 @@ def test_extreme_numbers_in_range_run_without_a_numpy_warning(tmp_path, body):
 
 
 # ---- fuzzing the examples ----------------------------------------------------------------
-FUZZ_SEEDS = ("highlight.ddr", "mirror.ddr")
+FUZZ_SEEDS = ("highlight.pov", "mirror.pov")
 
 
 def mutations() -> dict[str, str]:
@@ -514,7 +514,7 @@ def test_mutated_examples_give_a_picture_or_a_ddr_error_never_a_crash():
     assert any(r is None for r in results.values()) and any(r is not None for r in results.values())
 
 
-@pytest.mark.parametrize("name", ["highlight.ddr flip 3", "mirror.ddr cut at 500"])
+@pytest.mark.parametrize("name", ["highlight.pov flip 3", "mirror.pov cut at 500"])
 def test_the_command_gives_exit_0_1_or_2_on_mutated_examples(tmp_path, capsys, name):
     scene = tmp_path / "fuzz.ddr"
     scene.write_bytes(mutations()[name].encode("utf-8", "surrogateescape"))
@@ -543,7 +543,7 @@ def test_every_line_end_ends_a_line_comment(line_end):
 
 
 def test_an_example_with_cr_line_ends_reads_as_with_lf():
-    text = (EXAMPLES / "saturated.ddr").read_text()
+    text = (EXAMPLES / "saturated.pov").read_text()
     lf, cr = ddrlang.parse(text), ddrlang.parse(text.replace("\n", "\r"))
     assert sorted(cr.colors) == sorted(lf.colors) and len(cr.objects) == len(lf.objects)
 
@@ -582,7 +582,7 @@ def test_povray_draws_a_cr_scene_as_ddrc_does():
     from renderer import render
     from renderer.povray import render_povray
 
-    text = (EXAMPLES / "saturated.ddr").read_text().replace("\n", "\r")
+    text = (EXAMPLES / "saturated.pov").read_text().replace("\n", "\r")
     ours = render(ddrlang.parse(text, width=40, height=30)).evaluate()
     theirs = render_povray(text, 40, 30).image
     assert (abs(ours - theirs) <= 2e-3 * abs(theirs) + 1e-4).all()

@@ -14,7 +14,7 @@ from ddrlang.rewrite import written_value
 from renderer import render
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-SCENE_TEXT = (EXAMPLES / "mirror.ddr").read_text()  # lights reach pixels directly and through a mirror
+SCENE_TEXT = (EXAMPLES / "mirror.pov").read_text()  # lights reach pixels directly and through a mirror
 
 component = st.floats(min_value=0.0, max_value=4.0, allow_nan=False, allow_infinity=False)
 colour = st.tuples(component, component, component)

@@ -42,7 +42,7 @@ NEW_COLOURS = [
     ("roles.ddr", {"Sun": [0.7, 1.1, 0.9], "Sea": [0.5, 0.2, 0.35]}),   # light+pigment+reflection
     ("reflection_color.ddr", {"Tint": [0.9, 0.3, 0.7], "Ball": [0.8, 0.6, 0.1],
                               "Sky": [0.1, 0.6, 0.2], "Lamp": [2.0, 0.5, 1.0]}),
-    ("mirror.ddr", {"Ball": [0.2, 0.9, 0.4], "Glass": [0.5, 0.95, 0.7], "Lamp": [0.9, 1.4, 1.0]}),
+    ("mirror.pov", {"Ball": [0.2, 0.9, 0.4], "Glass": [0.5, 0.95, 0.7], "Lamp": [0.9, 1.4, 1.0]}),
     ("metallic.ddr", {"Gold": [0.3, 0.8, 0.95], "Lamp": [0.6, 1.0, 1.6]}),
     ("ambient.ddr", {"Clay": [0.1, 0.9, 0.5], "Glow": [1.5, 0.2, 0.1]}),
     ("emission.ddr", {"Neon": [0.9, 0.1, 0.3], "Warm": [0.1, 0.2, 2.0]}),
@@ -161,7 +161,7 @@ def test_coefficient_count_does_not_grow_with_aa():
 
 
 def test_render_is_deterministic():
-    sc = scene("mirror.ddr")
+    sc = scene("mirror.pov")
     a, b = render(sc, aa=2, width=16, height=12), render(sc, aa=2, width=16, height=12)
     assert a.monomials == b.monomials
     assert (a.coefficients != b.coefficients).nnz == 0

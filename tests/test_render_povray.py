@@ -18,7 +18,7 @@ from renderer import render
 from renderer.povray import render_povray
 
 ROOT = Path(__file__).resolve().parent.parent
-SCENES = (sorted((ROOT / "examples").glob("*.ddr")) + sorted((ROOT / "tests" / "scenes").glob("*.ddr"))
+SCENES = (sorted((ROOT / "examples").glob("*.pov")) + sorted((ROOT / "tests" / "scenes").glob("*.ddr"))
           + [ROOT / "bench" / "scenes" / "showroom.ddr"])
 WIDTH, HEIGHT = 80, 60
 RELATIVE, ABSOLUTE = 2e-3, 1e-4

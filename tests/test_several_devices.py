@@ -60,7 +60,7 @@ def test_gamuts_with_nothing_in_common_are_a_clear_error():
 
 @pytest.fixture(scope="module")
 def saturated_on_both():
-    source = (EXAMPLES / "saturated.ddr").read_text(encoding="utf-8")
+    source = (EXAMPLES / "saturated.pov").read_text(encoding="utf-8")
     return ddrc.compile(source, device="srgb,printer", width=160, height=120)
 
 
