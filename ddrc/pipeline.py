@@ -255,7 +255,9 @@ def check_drawable(scene) -> None:
 
 def not_drawn_error(feature, scene) -> DdrUnsupportedError:
     """The error that names ``feature`` (a ``ddrlang.scene.Feature``) where it is written."""
-    message = f"{feature.name} is not drawn by ddrc yet"
+    from renderer.drawable import describe
+
+    message = describe(feature)
     span = feature.span
     if span is None:
         return DdrUnsupportedError(message, scene.filename)

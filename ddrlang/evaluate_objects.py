@@ -182,14 +182,7 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
                 texture = obj.texture or self.default_texture
-                if kind in ("pigment", "other_pigment"):
-                    pigment = self.pigment(mod)
-                    texture = Texture(pigment.color, texture.finish,
-                                      texture.features + pigment.features)
-                elif kind == "finish":
-                    texture = replace(texture, finish=self.finish(mod, texture.finish))
-                else:
-                    texture = self.texture(mod)
+                texture = self.texture(mod) if kind == "texture" else self.textured(texture, mod)
                 obj = _retextured(obj, texture)
         return obj
 

@@ -37,17 +37,17 @@ class TextureEvaluator(ExpressionEvaluator):
         the objects read after it that have none of their own."""
         texture = self.default_texture
         for item in node.children:
-            if item.data in ("pigment", "other_pigment"):
-                pigment = self.pigment(item)
-                texture = Texture(pigment.color, texture.finish,
-                                  texture.features + pigment.features)
-            elif item.data == "finish":
-                texture = replace(texture, finish=self.finish(item, texture.finish))
-            elif item.data == "texture":
-                texture = self.texture(item)
-            else:
-                texture = replace(texture, features=texture.features + (self.other_feature(item),))
+            texture = self.texture(item) if item.data == "texture" else self.textured(texture, item)
         self.default_texture = texture
+
+    def textured(self, texture: Texture, item: Tree) -> Texture:
+        """``texture`` with a ``pigment``, ``finish`` or other item of it applied."""
+        if item.data in ("pigment", "other_pigment"):
+            pigment = self.pigment(item)
+            return Texture(pigment.color, texture.finish, texture.features + pigment.features)
+        if item.data == "finish":
+            return replace(texture, finish=self.finish(item, texture.finish))
+        return replace(texture, features=texture.features + (self.other_feature(item),))
 
     def size_of(self, value) -> float:
         """The largest component a finish amount (a float or a Color) may have."""
@@ -134,14 +134,8 @@ class TextureEvaluator(ExpressionEvaluator):
                 next(items)
                 texture = replace(texture, features=texture.features
                                   + (self.feature("a transformed texture", item),))
-            elif item.data in ("pigment", "other_pigment"):
-                pigment = self.pigment(item)
-                texture = Texture(pigment.color, texture.finish,
-                                  texture.features + pigment.features)
-            elif item.data == "finish":
-                texture = replace(texture, finish=self.finish(item, texture.finish))
             else:
-                texture = replace(texture, features=texture.features + (self.other_feature(item),))
+                texture = self.textured(texture, item)
         return texture
 
     def declared(self, token: Token, cls, what: str):

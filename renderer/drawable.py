@@ -13,12 +13,26 @@ from ddrlang.scene import Feature, Scene
 from renderer.shapes import SHAPES
 
 
+#: What ddrc will never draw exactly: its result is random (``crand``, jittered area
+#: lights, focal blur) or global illumination (radiosity, photons, media), which a
+#: picture of polynomials in the scene's colours cannot hold.
+NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'focal_point'",
+               "'aperture'", "'subsurface'")
+
+
+def describe(feature: Feature) -> str:
+    """What stands in the way, in a user's words."""
+    if feature.name in NEVER_EXACT:
+        return f"{feature.name} is not drawn by ddrc: it cannot reproduce it exactly"
+    return f"{feature.name} is not drawn by ddrc yet"
+
+
 class NotDrawnError(Exception):
     """The scene has a part the renderer does not draw yet (``feature``)."""
 
     def __init__(self, feature: Feature):
         self.feature = feature
-        super().__init__(f"{feature.name} is not drawn by ddrc yet")
+        super().__init__(describe(feature))
 
 
 def undrawn(scene: Scene) -> list[Feature]:

@@ -1,4 +1,4 @@
-"""Every .ddr scene is a POV-Ray 3.7 scene: povray renders the examples without error,
+"""Every example scene is a POV-Ray 3.7 scene: povray renders the examples without error,
 and places objects and the camera where ddrlang says (rotation order, look_at, angle)."""
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from colour_cases import COLOUR_EXPRESSIONS, COLOUR_HEADER
 from renderer.povray import render_povray
 
 ROOT = Path(__file__).resolve().parent.parent
-SCENES = sorted((ROOT / "examples").glob("**/*.ddr"))
+SCENES = sorted((ROOT / "examples").glob("**/*.pov"))
 LEVEL1 = Path(__file__).resolve().parent / "data" / "level1.ddr"
 
 
@@ -27,7 +27,7 @@ def test_povray_renders_the_scene(path):
 
 
 def test_there_are_example_scenes():
-    assert SCENES, "examples/ has no .ddr scenes"
+    assert SCENES, "examples/ has no .pov scenes"
 
 
 def projected_pixel(scene, point):

@@ -10,7 +10,7 @@ import ddrlang
 from ddrlang.errors import DdrNameError, DdrUsageError, DdrValueError
 from ddrlang.rewrite import format_number, quantizer, written_value
 
-EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("**/*.ddr"))
+EXAMPLES = sorted((Path(__file__).resolve().parent.parent / "examples").glob("**/*.pov"))
 
 SCENE = """\
 #version 3.7;
