@@ -21,6 +21,7 @@ from ddrlang.errors import DdrNameError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator
 from ddrlang.expressions import ColorValue, OtherValue, PigmentValue
+from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Light, Object, Scene,
                            Settings, Span)
@@ -155,8 +156,9 @@ class Evaluator(ObjectEvaluator):
 
     # ---- directives (the token stream calls these as it reads them) -------------
     def needs_semicolon(self, value) -> bool:
-        """POV-Ray ends a float, vector or colour #declare with ';' (objects need none)."""
-        return isinstance(value, (float, tuple, ColorValue))
+        """POV-Ray ends a float, vector or colour #declare with ';' (objects need none);
+        a random stream is a float there (the stream's number)."""
+        return isinstance(value, (float, tuple, ColorValue, RandomStream))
 
     def declare(self, name_token: Token, node, local: bool = False):
         """The value ``#declare NAME = node`` (or ``#local``) binds.  A colour that is

@@ -5,19 +5,21 @@ expression language reads them (POV-Ray 3.7 reference, "Float functions",
 Each function takes evaluated arguments (floats, 3-vectors as tuples, strings)
 and returns one; a wrong argument raises ExpressionError, which the evaluator
 reports at the call.  Angles are in degrees where POV-Ray's are (``vrotate``,
-``vaxis_rotate``), in radians for the trigonometric functions.
+``vaxis_rotate``), in radians for the trigonometric functions.  ``seed`` and
+``rand`` give POV-Ray's own sequence, so that scenes which place objects with
+them come out where POV-Ray puts them.
 """
 from __future__ import annotations
 
 import math
 
-from ddrlang.expressions import ExpressionError
+from ddrlang.expressions import ExpressionError, type_name
 
 
 def _float(value, name: str) -> float:
     if isinstance(value, float):
         return value
-    raise ExpressionError(f"{name} needs a float, not {_kind(value)}")
+    raise ExpressionError(f"{name} needs a float, not {type_name(value)}")
 
 
 def _vector(value, name: str) -> tuple[float, float, float]:
@@ -25,21 +27,13 @@ def _vector(value, name: str) -> tuple[float, float, float]:
         return value
     if isinstance(value, float):
         return (value, value, value)
-    raise ExpressionError(f"{name} needs a vector, not {_kind(value)}")
+    raise ExpressionError(f"{name} needs a vector, not {type_name(value)}")
 
 
 def _string(value, name: str) -> str:
     if isinstance(value, str):
         return value
-    raise ExpressionError(f"{name} needs a string, not {_kind(value)}")
-
-
-def _kind(value) -> str:
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, tuple):
-        return "a vector"
-    return getattr(value, "type_name", "a value")
+    raise ExpressionError(f"{name} needs a string, not {type_name(value)}")
 
 
 def _finite(value: float, name: str) -> float:
@@ -120,6 +114,41 @@ def _substr(text, start, length):
     return text[first - 1:first - 1 + count]
 
 
+class RandomStream:
+    """A stream of ``seed(N)``, which each ``rand`` advances (the same stream
+    wherever it is bound, as in POV-Ray).
+
+    POV-Ray 3.7 keeps a 32-bit state per stream, starting at ``N`` as a C
+    ``int``; ``rand`` steps it by the linear congruence below and gives the new
+    state over 2**32 - 1, a float in [0, 1].
+    """
+
+    type_name = "a random stream"
+    MULTIPLIER, INCREMENT, MODULUS = 1812433253, 12345, 2 ** 32
+
+    def __init__(self, seed: float):
+        whole = math.trunc(seed)
+        if not -2 ** 31 <= whole < 2 ** 31:
+            # POV-Ray converts with C's (int), which on its x86 builds gives the
+            # lowest int for a seed out of range.
+            whole = -2 ** 31
+        self.state = whole % self.MODULUS
+
+    def next(self) -> float:
+        self.state = (self.state * self.MULTIPLIER + self.INCREMENT) % self.MODULUS
+        return self.state / (self.MODULUS - 1)
+
+
+def _seed(number):
+    return RandomStream(_float(number, "seed"))
+
+
+def _rand(stream):
+    if not isinstance(stream, RandomStream):
+        raise ExpressionError(f"rand needs a random stream from seed(), not {type_name(stream)}")
+    return stream.next()
+
+
 def _max(*args):
     if not args:
         raise ExpressionError("max takes at least one argument")
@@ -178,7 +207,7 @@ FUNCTIONS = {
     "strlen": lambda text: float(len(_string(text, "strlen"))),
     "strupr": lambda text: _string(text, "strupr").upper(),
     "strlwr": lambda text: _string(text, "strlwr").lower(),
-    "substr": _substr, "val": _val,
+    "substr": _substr, "val": _val, "seed": _seed, "rand": _rand,
 }
 
 #: POV-Ray's constants; an animation's clock as a still picture has it (frame 1 of 1).

@@ -47,9 +47,9 @@ panoramic parallel parametric pass_through pattern pavement pgm
 phase photons pi pigment_map pigment_pattern planar png point_at poly poly_wave polygon
 pot pow ppm precision precompute pretrace_end pretrace_start prism prod projected_through
 pwr quadratic_spline quadric quartic quaternion quick_color quick_colour quilted radial
-radians radiosity radius ramp_wave rand range ratio reciprocal recursion_limit
+radians radiosity radius ramp_wave range ratio reciprocal recursion_limit
 refraction render repeat    ripples
-samples save_file scallop_wave scattering seed select sin
+samples save_file scallop_wave scattering select sin
 sine_wave sinh size slice slope slope_map smooth smooth_triangle solid sor spacing
  spherical spiral1 spiral2 spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
@@ -79,7 +79,7 @@ DIRECTIVE_HINTS: dict[str, str] = {
 FUNCTIONS = frozenset("""
 abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div exp floor
 int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
-tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc
+tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc seed rand
 """.split())
 CONSTANTS = frozenset("""
 pi clock clock_delta clock_on frame_number initial_clock final_clock initial_frame final_frame
