@@ -154,7 +154,9 @@ def test_parts_not_drawn_yet_load_and_are_named_before_rendering(body, name):
     scene = ddrlang.parse(text)  # the front end reads it
     with pytest.raises(errors.DdrUnsupportedError) as info:
         check_drawable(scene)
-    assert info.value.message == f"{name} is not drawn by ddrc yet"
+    never = name in ("'media'", "'radiosity'", "'photons'")  # ddrc will never do them exactly
+    assert info.value.message == (f"{name} is not drawn by ddrc: it cannot reproduce it exactly"
+                                  if never else f"{name} is not drawn by ddrc yet")
     assert info.value.line == 3
 
 
