@@ -154,6 +154,17 @@ class Evaluator(ObjectEvaluator):
         mark(scene.settings.ambient_light, "ambient_light")
 
     # ---- directives (the token stream calls these as it reads them) -------------
+    def assign_element(self, element: Tree, value) -> None:
+        """``#declare A[i] = value``: the element takes the value (of the elements' type)."""
+        array, offset, _ = self.element_place(element)
+        self.set_element(array, offset, value, element)
+
+    def defined_element(self, name_token: Token, indices: Tree) -> bool:
+        """``#ifdef (A[i])``: whether that element has a value (an index out of range
+        is an error, as in POV-Ray)."""
+        return self.defined(Tree("defined", [None, None, Tree("element",
+                                                              [name_token, *indices.children])]))
+
     def needs_semicolon(self, value) -> bool:
         """POV-Ray ends a float, vector or colour #declare with ';' (objects need none)."""
         return isinstance(value, (float, tuple, ColorValue))
@@ -161,9 +172,10 @@ class Evaluator(ObjectEvaluator):
     def declare(self, name_token: Token, node, local: bool = False):
         """The value ``#declare NAME = node`` (or ``#local``) binds.  A colour that is
         one literal (times a float) is a colour variable of its own: a declaration of
-        a name declared before is a new variable, named by its place."""
+        a name declared before is a new variable, named by its place.  An array is
+        copied unless it is a new one (``#declare B = A`` copies A, as POV-Ray does)."""
         self.declared_any = True
-        value = self.value_of(node)
+        value = self.element_value(node)
         if isinstance(value, ColorValue):
             single = value.single_literal
             if single is not None and single[0] != 0.0 and single[1].span is not None:

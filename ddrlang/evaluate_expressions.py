@@ -16,6 +16,7 @@ from lark import Token, Tree
 
 from ddrlang import expressions as ex
 from ddrlang import functions
+from ddrlang.arrays import ARRAY_ELEMENT_LIMIT, UNSET, ArrayValue, checked_index, checked_size
 from ddrlang.errors import DdrError, DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.expressions import ColorValue, ExpressionError, Literal, PigmentValue
 from ddrlang.lexer import UNBOUND
@@ -30,6 +31,8 @@ _NUMBER = re.compile(r"(-[ \t]*)?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 _COMPONENTS = ("red", "green", "blue", "filter", "transmit")
 _DOT_VECTOR = {"x": 0, "y": 1, "z": 2, "u": 0, "v": 1}
 _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
+#: Functions of arrays, which ddrlang.functions does not know of.
+ARRAY_FUNCTIONS = frozenset({"dimensions", "dimension_size"})
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
@@ -74,6 +77,9 @@ class ExpressionEvaluator:
             "rgb_ft": self.rgb_ft,
             "call": self.call,
             "dot_item": self.dot_item,
+            "element": self.element,
+            "defined": self.defined,
+            "array_value": self.array_value,
             "less": self.comparison, "less_equal": self.comparison,
             "greater": self.comparison, "greater_equal": self.comparison,
             "equal": self.comparison, "not_equal": self.comparison,
@@ -248,6 +254,140 @@ class ExpressionEvaluator:
             return float(value[_DOT_VECTOR[word]])
         raise self.error(DdrTypeError, f"{ex.type_name(value)} has no component '.{word}'", node)
 
+    # ---- arrays (ddrlang.arrays) ------------------------------------------------
+    # ``A[i]`` reads the element when the statement is evaluated, not when its
+    # tokens are read: the name's token carries the array itself (``bound``, as any
+    # name's), the indices are expressions of names bound when read.  The evaluator
+    # evaluates a top-level statement as soon as its last token is read and a
+    # #declare's value before the next token, so no directive runs between the
+    # reading and the evaluation and the element is the one a plain name would see:
+    # a #while that fills A[I] and reads A[I - 1] reads each value in its turn.
+    def element(self, node: Tree):
+        array, offset, written = self.element_place(node)
+        value = array.elements[offset]
+        if value is UNSET:
+            raise self.error(DdrValueError, f"the element {written} has no value yet (it "
+                             "was never given one)", node)
+        return value
+
+    def element_place(self, node: Tree) -> tuple[ArrayValue, int, str]:
+        """The array and the place in it of the element ``NAME[i]...`` (and its
+        indices written out, for messages).  An element that is an array takes the
+        indices after its own (``A[i][j]`` of an array of arrays)."""
+        token, *indices = node.children
+        array, written, used = self.name(token), str(token), 0
+        while True:
+            if not isinstance(array, ArrayValue):
+                what = f"'{token}'" if used == 0 else f"the element {written}"
+                raise self.error(DdrTypeError, f"{what} is {ex.type_name(array)}, not an "
+                                 "array: it takes no index", indices[used])
+            count = len(array.sizes)
+            group = indices[used:used + count]
+            if len(group) < count:
+                raise self.error(DdrValueError, f"{written} has {count} dimensions: an "
+                                 f"element needs {count} indices", node)
+            places = []
+            for dimension, (size, index) in enumerate(zip(array.sizes, group)):
+                value = self.float_of(index.children[1])
+                try:
+                    places.append(checked_index(value, size, dimension, count))
+                except ExpressionError as err:
+                    raise self.expression_error(err, index) from None
+            written += "".join(f"[{place}]" for place in places)
+            offset = array.offset(places)
+            used += count
+            if used == len(indices):
+                return array, offset, written
+            array = array.elements[offset]
+            if array is UNSET:
+                raise self.error(DdrValueError, f"the element {written} has no value yet (it "
+                                 "was never given one)", indices[used])
+
+    def defined(self, node: Tree) -> float:
+        """``defined(Name)``, ``defined(A[i])``: 1 when it has a value (an index out of
+        range is an error, as in POV-Ray)."""
+        target = node.children[2]
+        if isinstance(target, Token):
+            return 0.0 if getattr(target, "bound", UNBOUND) is UNBOUND else 1.0
+        array, offset, _ = self.element_place(target)
+        return 0.0 if array.elements[offset] is UNSET else 1.0
+
+    def array_value(self, node: Tree) -> ArrayValue:
+        """``array[N]...`` with its initialiser, if any, a new array."""
+        _, *rest = node.children
+        sizes = []
+        for index in rest:
+            if index.data != "index":
+                break
+            try:
+                sizes.append(checked_size(self.float_of(index.children[1])))
+            except ExpressionError as err:
+                raise self.expression_error(err, index) from None
+        count = math.prod(sizes)
+        if count > ARRAY_ELEMENT_LIMIT:
+            raise self.error(DdrValueError, f"an array of {count:,} elements is too large: at "
+                             f"most {ARRAY_ELEMENT_LIMIT:,}", node)
+        array = ArrayValue(tuple(sizes))
+        if rest[-1].data == "array_initialiser":
+            self.initialise(array, rest[-1], 0, 0)
+        return array
+
+    def initialise(self, array: ArrayValue, node: Tree, dimension: int, offset: int) -> None:
+        """Fill ``array`` from ``node``, the initialiser of its dimension
+        ``dimension`` starting at ``offset``: as many items as its size, each
+        nested one more deep but the last dimension's, which are values."""
+        size, last = array.sizes[dimension], dimension == len(array.sizes) - 1
+        items = node.children
+        if len(items) != size:
+            which = f" in dimension {dimension + 1}" if len(array.sizes) > 1 else ""
+            raise self.error(DdrValueError, f"the array's size{which} is {size}: its "
+                             f"initialiser gives {len(items)} item(s)", node)
+        stride = math.prod(array.sizes[dimension + 1:])
+        for place, item in enumerate(items):
+            nested = isinstance(item, Tree) and item.data == "array_initialiser"
+            if nested == last:
+                raise self.error(DdrValueError, f"the array has {len(array.sizes)} "
+                                 f"dimension(s): its initialiser's braces nest "
+                                 f"{len(array.sizes)} deep, one item between them for each "
+                                 "element", item)
+            if nested:
+                self.initialise(array, item, dimension + 1, offset + place * stride)
+            else:
+                self.set_element(array, offset + place, self.element_value(item), item)
+
+    def element_value(self, node):
+        """An element's value from its expression: an array is copied, as ``#declare`` does."""
+        value = self.value_of(node)
+        if isinstance(value, ArrayValue) and getattr(node, "data", None) != "array_value":
+            return value.copy()
+        return value
+
+    def set_element(self, array: ArrayValue, offset: int, value, where) -> None:
+        try:
+            array.set(offset, value)
+        except ExpressionError as err:
+            raise self.expression_error(err, where) from None
+
+    def array_function(self, name: str, arguments: list, node: Tree) -> float:
+        """``dimensions(A)``; ``dimension_size(A, k)``: the size of dimension ``k``
+        (from 1, truncated; 0 outside the array's dimensions, as in POV-Ray)."""
+        array = arguments[0] if arguments else None
+        count = 1 if name == "dimensions" else 2
+        if len(arguments) != count:
+            raise self.error(DdrValueError, f"{name} takes {count} argument(s), not "
+                             f"{len(arguments)}", node)
+        if not isinstance(array, ArrayValue):
+            raise self.error(DdrTypeError, f"{name} needs an array, found "
+                             f"{ex.type_name(array)}", node.children[2])
+        if name == "dimensions":
+            return float(len(array.sizes))
+        dimension = arguments[1]
+        if not isinstance(dimension, float):
+            raise self.error(DdrTypeError, f"dimension_size's dimension is a float, not "
+                             f"{ex.type_name(dimension)}", node)
+        dimension = math.trunc(dimension) if math.isfinite(dimension) else 0
+        return float(array.sizes[dimension - 1]) if 1 <= dimension <= len(array.sizes) else 0.0
+
     def named_constant(self, token: Token) -> float:
         return functions.CONSTANTS[token.value]
 
@@ -255,6 +395,8 @@ class ExpressionEvaluator:
         name, *rest = node.children
         arguments = [self.expr(child) for child in rest
                      if not (isinstance(child, Token) and child.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
+        if name.value in ARRAY_FUNCTIONS:
+            return self.array_function(name.value, arguments, node)
         return functions.call(name.value, arguments)
 
     def version_value(self, token: Token) -> float:

@@ -18,7 +18,7 @@ from lark import Token, Tree
 from ddrlang import transforms
 from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import number_text
-from ddrlang.evaluate_textures import TextureEvaluator
+from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
 from ddrlang.scene import Object, ShapeSpec, Span, Texture
 
@@ -156,7 +156,7 @@ class ObjectEvaluator(TextureEvaluator):
 
     def object_ref(self, node: Tree):
         _, first, *modifiers = node.children
-        if isinstance(first, Token):
+        if is_reference(first):
             base = self.declared(first, (Primitive, Group), "an object")
         else:
             base = self.object(first)

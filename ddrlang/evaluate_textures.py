@@ -86,7 +86,7 @@ class TextureEvaluator(ExpressionEvaluator):
 
     def finish(self, node: Tree, base: Finish) -> Finish:
         children = node.children
-        if children and isinstance(children[0], Token):
+        if children and is_reference(children[0]):
             base = self.declared(children[0], Finish, "a finish")
             children = children[1:]
         changes = {}
@@ -125,7 +125,7 @@ class TextureEvaluator(ExpressionEvaluator):
     def texture(self, node: Tree) -> Texture:
         children = node.children
         texture = self.default_texture
-        if children and isinstance(children[0], Token):
+        if children and is_reference(children[0]):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]
         items = iter(children)
@@ -144,12 +144,21 @@ class TextureEvaluator(ExpressionEvaluator):
                 texture = replace(texture, features=texture.features + (self.other_feature(item),))
         return texture
 
-    def declared(self, token: Token, cls, what: str):
-        value = self.name(token)
+    def declared(self, reference, cls, what: str):
+        """The value of a declared name or an array's element (``is_reference``)."""
+        value = self.expr(reference)
         if not isinstance(value, cls):
-            raise self.error(DdrTypeError, f"'{token}' is {ex.type_name(value)}, not {what}",
-                             token)
+            written = reference if isinstance(reference, Token) else first_token(reference)
+            whose = "" if isinstance(reference, Token) else "an element of "
+            raise self.error(DdrTypeError, f"{whose}'{written}' is {ex.type_name(value)}, "
+                             f"not {what}", reference)
         return value
+
+
+def is_reference(node) -> bool:
+    """Whether ``node`` is a declared name or an array's element (``A[i]``)."""
+    return (node.type == "NAME" if isinstance(node, Token)
+            else node.data == "element")
 
 
 def _pigment_feature(token: Token) -> str:

@@ -19,15 +19,15 @@ HINTS: dict[str, str] = {
 UNSUPPORTED: frozenset[str] = frozenset("""
 aa_level aa_threshold abs absorption accuracy acos acosh adaptive agate agate_turb
 all all_intersections alpha altitude always_sample annular aoi append
-arc_angle area_illumination array array_size asc ascii asin asinh
+arc_angle area_illumination array_size asc ascii asin asinh
 atan atan2 atanh autostop average b_spline bezier_spline bicubic_patch
 black_hole blob blur_samples bounded_by boxed bozo brick brick_size brightness bump_map
 bump_size bumps camera_view cartesian caustics cells ceil charset checker chr
 circular clipped_by clock clock_delta clock_on collect color_map colour_map component
 composite concat cone confidence conic_sweep conserve_energy contained_by control0 control1
 coords cos cosh count crackle crand cube cubic cubic_spline cubic_wave cutaway_textures
-cylindrical defined degrees density density_file density_map dents df3 difference
-dimension_size dimensions dispersion dispersion_samples dist_exp distance div
+cylindrical degrees density density_file density_map dents df3 difference
+dispersion dispersion_samples dist_exp distance div
 double_illuminate eccentricity error_bound evaluate exp expand exponent
 exterior extinction face_indices facets falloff falloff_angle  file_exists
  fisheye flatness flip floor focal_point fog fog_alt fog_offset
@@ -75,11 +75,13 @@ DIRECTIVE_HINTS: dict[str, str] = {
 
 
 #: POV-Ray's functions and constants that the expression language reads
-#: (ddrlang.functions), by the terminal the lexer gives them.
+#: (ddrlang.functions; the functions of arrays, in ddrlang.evaluate_expressions),
+#: by the terminal the lexer gives them.
 FUNCTIONS = frozenset("""
 abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div exp floor
 int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
 tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc
+dimensions dimension_size
 """.split())
 CONSTANTS = frozenset("""
 pi clock clock_delta clock_on frame_number initial_clock final_clock initial_frame final_frame

@@ -54,6 +54,7 @@ def _parser() -> Lark:
 #: The grammar's rules a parse may start from: the scene, and each directive's arguments.
 START_RULES = ["top_statement", "directive", "declaration", "condition", "include_file",
                "version_number", "message", "default_settings", "for_header", "range_header", "macro_header",
+               "indices",
                "macro_arguments"]
 
 _lexers: dict[int, DdrLexer] = {}

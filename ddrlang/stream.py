@@ -401,7 +401,11 @@ class TokenStream:
             raise self.error(DdrSyntaxError, f"missing ';' after a {token.value} of "
                              "a float, vector or colour (POV-Ray 3.5 and later need it)",
                              self.peek_raw() or last_token_of(tree))
-        self.bind(name.value, value, local)
+        target = tree.children[0]
+        if isinstance(target, Tree):  # A[i] = ...: the array the name holds now takes it
+            self.evaluator.assign_element(target, value)
+        else:
+            self.bind(name.value, value, local)
 
     def _skip_deprecation(self) -> None:
         """``#declare deprecated [once] "message" Name = ...``: ddrc notes nothing of it."""
@@ -474,12 +478,22 @@ class TokenStream:
         self._branch(token, not self._defined())
 
     def _defined(self) -> bool:
-        open_paren, name, close = self.raw(), self.raw(), self.raw()
+        # read raw: the name of a macro is not a call here
+        open_paren, name = self.raw(), self.raw()
+        upcoming = self.peek_raw()
+        indices = None
+        if name is not None and name.type == "NAME" and upcoming is not None \
+                and upcoming.type == "LSQB":  # #ifdef (A[i]): whether the element has a value
+            indices = self.parse("indices")
+        close = self.raw()
         for got, kind in ((open_paren, "PAREN_OPEN"), (name, "NAME"), (close, "PAREN_CLOSE")):
             if got is None or got.type != kind:
                 raise self.error(DdrSyntaxError, "#ifdef and #ifndef take a name in "
-                                  "parentheses: #ifdef (Name)", got or open_paren)
-        return self.lookup(name.value) is not UNBOUND
+                                  "parentheses: #ifdef (Name), #ifdef (A[i])", got or open_paren)
+        value = self.lookup(name.value)
+        if indices is None or value is UNBOUND:
+            return value is not UNBOUND
+        return self.evaluator.defined_element(_rebound(name, value), indices)
 
     def _branch(self, token, taken: bool) -> None:
         frame = self.frames[-1]
