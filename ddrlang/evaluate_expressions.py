@@ -329,19 +329,21 @@ class ExpressionEvaluator:
                              f"most {ARRAY_ELEMENT_LIMIT:,}", node)
         array = ArrayValue(tuple(sizes))
         if rest[-1].data == "array_initialiser":
-            self.initialise(array, rest[-1], 0, 0)
+            self.initialise(array, rest[-1], 0, 0, node)
         return array
 
-    def initialise(self, array: ArrayValue, node: Tree, dimension: int, offset: int) -> None:
+    def initialise(self, array: ArrayValue, node: Tree, dimension: int, offset: int,
+                   outer: Tree) -> None:
         """Fill ``array`` from ``node``, the initialiser of its dimension
         ``dimension`` starting at ``offset``: as many items as its size, each
-        nested one more deep but the last dimension's, which are values."""
+        nested one more deep but the last dimension's, which are values.  ``outer``
+        holds ``node``: an empty initialiser has no place of its own."""
         size, last = array.sizes[dimension], dimension == len(array.sizes) - 1
         items = node.children
         if len(items) != size:
             which = f" in dimension {dimension + 1}" if len(array.sizes) > 1 else ""
             raise self.error(DdrValueError, f"the array's size{which} is {size}: its "
-                             f"initialiser gives {len(items)} item(s)", node)
+                             f"initialiser gives {len(items)} item(s)", node if items else outer)
         stride = math.prod(array.sizes[dimension + 1:])
         for place, item in enumerate(items):
             nested = isinstance(item, Tree) and item.data == "array_initialiser"
@@ -351,7 +353,7 @@ class ExpressionEvaluator:
                                  f"{len(array.sizes)} deep, one item between them for each "
                                  "element", item)
             if nested:
-                self.initialise(array, item, dimension + 1, offset + place * stride)
+                self.initialise(array, item, dimension + 1, offset + place * stride, node)
             else:
                 self.set_element(array, offset + place, self.element_value(item), item)
 
