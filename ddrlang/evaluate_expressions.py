@@ -262,6 +262,10 @@ class ExpressionEvaluator:
     # #declare's value before the next token, so no directive runs between the
     # reading and the evaluation and the element is the one a plain name would see:
     # a #while that fills A[I] and reads A[I - 1] reads each value in its turn.
+    # Inside a block (``union { ... }``), which is evaluated when it closes, an
+    # element given a new value by a #declare in the block reads the new value in
+    # the block's earlier statements too, where POV-Ray reads the old one: to read
+    # the old one the tokens would have to carry the array as it was.
     def element(self, node: Tree):
         array, offset, written = self.element_place(node)
         value = array.elements[offset]
