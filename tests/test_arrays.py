@@ -20,6 +20,9 @@ SPHERES = {
     "2-D, nested braces, indices truncated":
         ("#declare M = array[2][3] { {1, 2, 3}, {4, 5, 6} }\n"
          "sphere { <M[1][2], M[1.9][0.5], M[0][1]>, 0.2 }", [(6, 4, 2)]),
+    "commas between items left out, as POV-Ray allows":
+        ("#declare A = array[3] { 1 2, 3 -1 }\nsphere { <A[0], A[1], A[2]>, 0.2 }"
+         " sphere { <dimension_size(A, 1), 0, 0>, 0.2 }", [(1, 2, 2), (3, 0, 0)]),
     "a comma after the last item":
         ("#declare A = array[2] { 1, 2, }\nsphere { <A[1], 0, 0>, 0.2 }", [(2, 0, 0)]),
     "filled in a #while, each element read in its turn":
