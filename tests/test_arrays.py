@@ -3,8 +3,10 @@
 arrays filled in loops against POV-Ray's own ``#debug`` output."""
 from __future__ import annotations
 
+import json
 import re
 import subprocess
+from pathlib import Path
 
 import pytest
 
@@ -13,53 +15,11 @@ from ddrlang import errors
 from renderer.povray import povray_executable
 from tests.test_directives import HEAD, centres
 
-SPHERES = {
-    "an initialiser, read by index":
-        ("#declare P = array[3] { <1, 0, 0>, <2, 0, 0>, <3, 0, 0> }\n"
-         "sphere { P[2], 0.2 } sphere { P[0], 0.2 }", [(3, 0, 0), (1, 0, 0)]),
-    "2-D, nested braces, indices truncated":
-        ("#declare M = array[2][3] { {1, 2, 3}, {4, 5, 6} }\n"
-         "sphere { <M[1][2], M[1.9][0.5], M[0][1]>, 0.2 }", [(6, 4, 2)]),
-    "commas between items left out, as POV-Ray allows":
-        ("#declare A = array[3] { 1 2, 3 -1 }\nsphere { <A[0], A[1], A[2]>, 0.2 }"
-         " sphere { <dimension_size(A, 1), 0, 0>, 0.2 }", [(1, 2, 2), (3, 0, 0)]),
-    "a comma after the last item":
-        ("#declare A = array[2] { 1, 2, }\nsphere { <A[1], 0, 0>, 0.2 }", [(2, 0, 0)]),
-    "filled in a #while, each element read in its turn":
-        ("#declare A = array[4]; #declare A[0] = 1; #declare I = 1;\n"
-         "#while (I < 4) #declare A[I] = A[I - 1] * 2; sphere { <A[I], 0, 0>, 0.2 }"
-         " #declare I = I + 1; #end", [(2, 0, 0), (4, 0, 0), (8, 0, 0)]),
-    "filled in #for loops inside a union":
-        ("#declare G = array[2][2];\nunion {\n #for (I, 0, 1) #for (J, 0, 1)"
-         " #declare G[I][J] = <I, J, 0>; sphere { G[I][J], 0.2 } #end #end\n}",
-         [(0, 0, 0), (0, 1, 0), (1, 0, 0), (1, 1, 0)]),
-    "objects in an array":
-        ("#declare S = array[2] { sphere { <1, 0, 0>, 0.2 }, sphere { <2, 0, 0>, 0.2 } }\n"
-         "object { S[1] translate y } object { S[0] }", [(2, 1, 0), (1, 0, 0)]),
-    "#local A[i] in a macro":
-        ("#macro Fill(N) #local L = array[N]; #for (K, 0, N - 1) #local L[K] = K; #end"
-         " sphere { <L[N - 1], 0, 0>, 0.2 } #end\nFill(3)", [(2, 0, 0)]),
-    "a macro's parameter is the caller's array":
-        ("#macro Set(X) #declare X[1] = 7; #end\n#declare A = array[2] { 1, 2 }\n"
-         "Set(A) sphere { <A[1], 0, 0>, 0.2 }", [(7, 0, 0)]),
-    "#declare B = A copies the array":
-        ("#declare A = array[1] { 1 } #declare B = A; #declare B[0] = 9;\n"
-         "sphere { <A[0], B[0], 0>, 0.2 }", [(1, 9, 0)]),
-    "an array of arrays":
-        ("#declare A = array[2] { 1, 2 } #declare B = array[2] { A, A }\n"
-         "#declare B[1][0] = 5; sphere { <B[0][0], B[1][0], A[0]>, 0.2 }", [(1, 5, 1)]),
-    "#ifdef and defined() of an element":
-        ("#declare A = array[3]; #declare A[1] = 1;\n"
-         "#ifdef (A[1]) sphere { <1, 0, 0>, 0.2 } #end #ifndef (A[2]) sphere { <2, 0, 0>, 0.2 } #end\n"
-         "sphere { <defined(A[0]), defined(A[1]), defined(A) + defined(Nothing)>, 0.2 }",
-         [(1, 0, 0), (2, 0, 0), (0, 1, 1)]),
-    "dimensions and dimension_size":
-        ("#declare M = array[2][3.7];\nsphere { <dimensions(M), dimension_size(M, 1), "
-         "dimension_size(M, 2.5)>, 0.2 } sphere { <dimension_size(M, 0), dimension_size(M, 3), 0>, 0.2 }",
-         [(2, 2, 3), (0, 0, 0)]),
-    "an index with blanks":
-        ("#declare A = array[2] { 1, 2 }\nsphere { <A [ 1 ], 0, 0>, 0.2 }", [(2, 0, 0)]),
-}
+#: The cases: scenes and what they give, or the error they end in.
+CASES = json.loads((Path(__file__).parent / "data" / "array_cases.json").read_text())
+SPHERES = {name: (case["scene"], case["centres"]) for name, case in CASES["spheres"].items()}
+ERRORS = {name: (case["scene"], getattr(errors, case["error"]), case["words"], case["column"])
+          for name, case in CASES["errors"].items()}
 
 
 @pytest.mark.parametrize("body, expected", SPHERES.values(), ids=list(SPHERES))
@@ -77,47 +37,6 @@ def test_elements_of_textures_pigments_and_finishes():
     assert list(first.texture.pigment.value(sc.symbols)) == [1, 0, 0]
     assert first.texture.finish.ambient == 0.3
     assert list(second.texture.pigment.value(sc.symbols)) == [0, 1, 0]
-
-
-ERRORS = {
-    "an index out of range": ("#declare A = array[3]; #declare X = A[3];",
-                              errors.DdrValueError, "out of range", 38),
-    "a negative index (before truncation)": ("#declare A = array[3] { 1, 2, 3 } #declare X = A[-0.5];",
-                                             errors.DdrValueError, "negative", 49),
-    "an element never given a value": ("#declare A = array[3]; #declare X = A[1];",
-                                       errors.DdrValueError, "has no value", 37),
-    "assignment out of range": ("#declare A = array[2]; #declare A[2] = 1;",
-                                errors.DdrValueError, "out of range", 34),
-    "a size under 1": ("#declare A = array[0];", errors.DdrValueError, "at least 1", 19),
-    "a negative size": ("#declare A = array[-1];", errors.DdrValueError, "at least 1", 19),
-    "too few initialisers": ("#declare A = array[3] { 1, 2 }", errors.DdrValueError,
-                             "gives 2 item(s)", 25),
-    "too many initialisers": ("#declare A = array[2] { 1, 2, 3 }", errors.DdrValueError,
-                              "gives 3 item(s)", 25),
-    "an empty initialiser": ("#declare A = array[2] {}", errors.DdrValueError, "gives 0 item(s)", 14),
-    "a 2-D initialiser without its inner braces": ("#declare A = array[2][2] { 1, 2 }",
-                                                  errors.DdrValueError, "nest 2 deep", 28),
-    "elements of two types": ("#declare A = array[2]; #declare A[0] = 1; #declare A[1] = <1, 2, 3>;",
-                              errors.DdrTypeError, "holds a float, not a vector", 52),
-    "an object and a pigment": ("#declare A = array[2] { sphere { 0, 1 }, pigment { rgb 1 } }",
-                                errors.DdrTypeError, "holds an object, not a pigment", 52),
-    "fewer indices than dimensions": ("#declare A = array[2][2]; #declare X = A[1];",
-                                      errors.DdrValueError, "2 dimensions", 40),
-    "an index of a float": ("#declare A = 1; #declare X = A[0];", errors.DdrTypeError,
-                            "not an array", 31),
-    "a vector as index": ("#declare A = array[2] { 1, 2 } #declare X = A[<1, 0, 0>];",
-                          errors.DdrTypeError, "expected a float", 47),
-    "an array in arithmetic": ("#declare A = array[2] { 1, 2 } #declare X = A + 1;",
-                               errors.DdrTypeError, "an array", 45),
-    "dimensions of a float": ("#declare A = 1; #declare X = dimensions(A);",
-                              errors.DdrTypeError, "needs an array", 41),
-    "defined() of an element out of range": ("#declare A = array[2]; #declare X = defined(A[5]);",
-                                             errors.DdrValueError, "out of range", 46),
-    "#ifdef of an element out of range": ("#declare A = array[2]; #ifdef (A[5]) #end",
-                                          errors.DdrValueError, "out of range", 33),
-    "an element of an undeclared name": ("#declare B[0] = 1;", errors.DdrNameError,
-                                         "undefined identifier 'B'", 10),
-}
 
 
 @pytest.mark.parametrize("body, cls, words, column", ERRORS.values(), ids=list(ERRORS))
