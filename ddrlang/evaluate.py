@@ -20,7 +20,7 @@ from ddrlang.camera import CameraError, camera_basis
 from ddrlang.errors import DdrNameError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator
-from ddrlang.expressions import ColorValue, OtherValue, PigmentValue
+from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Light, Object, Scene,
@@ -213,7 +213,9 @@ class Evaluator(ObjectEvaluator):
         kind = getattr(node, "data", None)
         if kind in ("pigment", "other_pigment"):
             return self.pigment(node)
-        if kind in ("light_source", "camera"):
+        if kind == "camera":
+            return self.camera_value(node)
+        if kind == "light_source":
             return OtherValue(self.feature(f"a declared {kind}", node))
         if kind == "layered_texture":
             top = self.texture(node.children[-1])
@@ -280,13 +282,17 @@ class Evaluator(ObjectEvaluator):
                                      value_node)
                 self.settings["adc_bailout"] = bailout
 
-    def camera_statement(self, node: Tree) -> None:
-        items: dict[str, object] = {}
-        where: dict[str, object] = {"look_at": node}
-        features_before = len(self.features)
-        for item in node.children[1:]:
+    def camera_value(self, node: Tree) -> CameraValue:
+        """A camera block's items, over those of the declared camera it names first."""
+        children = node.children[1:]
+        value = CameraValue({}, {"look_at": node})
+        if children and isinstance(children[0], Token):
+            value = self.declared(children[0], CameraValue, "a camera")
+            children = children[1:]
+        items, where, features = dict(value.items), dict(value.where), list(value.features)
+        for item in children:
             if item.data == "other_item":
-                self.features.append(self.other_feature(item))
+                features.append(self.other_feature(item))
                 continue
             key = str(item.children[0])
             if key == "perspective":
@@ -297,12 +303,17 @@ class Evaluator(ObjectEvaluator):
             else:
                 items[key] = self.point_of(value_node, f"the camera's {key}")
             where[key] = item
-        other_kind = len(self.features) > features_before  # orthographic, fisheye ...
+        return CameraValue(items, where, tuple(features))
+
+    def camera_statement(self, node: Tree) -> None:
+        value = self.camera_value(node)
+        self.features.extend(value.features)
         try:
-            self.camera = camera_basis(**items)
+            self.camera = camera_basis(**value.items)
         except CameraError as err:
-            if not other_kind:  # a camera ddrc does not draw need not be a perspective one
-                raise self.error(DdrValueError, err.message, where.get(err.item, node)) from None
+            if not value.features:  # a camera ddrc does not draw need not be a perspective one
+                raise self.error(DdrValueError, err.message,
+                                 value.where.get(err.item, node)) from None
             self.camera = camera_basis()
         self.camera_line = node.children[0].line
 

@@ -62,6 +62,17 @@ class OtherValue:
 
 
 @dataclass(frozen=True)
+class CameraValue:
+    """A declared ``camera { ... }``: its items (ddrlang.camera.camera_basis's
+    arguments), where each is written, and what of it ddrc does not draw."""
+
+    items: dict
+    where: dict
+    features: tuple = ()
+    type_name = "a camera"
+
+
+@dataclass(frozen=True)
 class PigmentValue:
     """A declared ``pigment { ... }``: a solid colour."""
 

@@ -207,3 +207,9 @@ def test_povray_draws_the_same_picture(body):
     theirs = render_povray(text, 40, 30).image
     bad = (np.abs(ours - theirs) > 2e-3 * np.abs(theirs) + 1e-4).any(axis=2)
     assert bad.sum() <= 1, f"{bad.sum()} pixels differ"
+
+
+def test_a_declared_camera_is_used_and_changed_by_a_camera_block():
+    sc = ddrlang.parse("#version 3.7;\n#declare Cam = camera { location <0, 2, -5> look_at <0, 1, 0> }\n"
+                       "camera { Cam location <1, 2, -5> }\nsphere { 0, 1 }\n")
+    np.testing.assert_array_equal(sc.camera.location, [1, 2, -5])
