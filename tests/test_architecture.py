@@ -80,3 +80,17 @@ def test_the_graph_test_sees_lazy_imports(tmp_path):
     module = tmp_path / "m.py"
     module.write_text("def f():\n    from renderer import render\n    import solver.fit\n")
     assert {"renderer", "renderer.render", "solver.fit"} <= imported_modules(module)
+
+
+def test_the_distribution_holds_every_package_of_ours():
+    """The installed command imports what the wheel holds, not the checkout (a
+    subpackage left out of it fails only there)."""
+    import fnmatch
+    import tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    include = config["tool"]["setuptools"]["packages"]["find"]["include"]
+    packages = {".".join(path.parent.relative_to(ROOT).parts)
+                for top in OURS for path in (ROOT / top).rglob("__init__.py")}
+    assert packages and all(any(fnmatch.fnmatch(p, pattern) for pattern in include)
+                            for p in packages)
