@@ -17,7 +17,7 @@ from lark import Token, Tree
 
 from ddrlang import transforms
 from ddrlang.errors import DdrValueError
-from ddrlang.evaluate_expressions import number_text
+from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
 from ddrlang.scene import EPSILON, Object, ShapeSpec, Span, Texture
@@ -32,6 +32,7 @@ class Primitive:
     texture: Texture | None
     span: Span
     features: tuple = ()  # modifiers ddrc does not draw yet (ddrlang.scene.Feature)
+    casts_shadow: bool = True
     type_name = "an object"
 
 
@@ -42,6 +43,7 @@ class Group:
     children: tuple
     texture: Texture | None
     features: tuple = ()
+    casts_shadow: bool = True
     type_name = "an object"
 
 
@@ -179,7 +181,11 @@ class ObjectEvaluator(TextureEvaluator):
                 params = {**obj.shape.params, "open": True}
                 obj = replace(obj, shape=replace(obj.shape, params=params))
             elif kind == "other_modifier":
-                obj = replace(obj, features=obj.features + (self.other_feature(mod),))
+                word = str(first_token(mod))
+                if word == "no_shadow":
+                    obj = replace(obj, casts_shadow=False)
+                elif word != "hollow":  # hollow changes only media and fog inside, not drawn
+                    obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
                 texture = obj.texture or self.default_texture
                 texture = self.texture(mod) if kind == "texture" else self.textured(texture, mod)
@@ -202,17 +208,19 @@ class ObjectEvaluator(TextureEvaluator):
                              f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
 
-    def flatten(self, obj, inherited: Texture | None, features: tuple = ()):
+    def flatten(self, obj, inherited: Texture | None, features: tuple = (),
+                casts_shadow: bool = True):
         features = features + obj.features
+        casts_shadow = casts_shadow and obj.casts_shadow
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or self.default_texture
             if not obj.features:  # a shape ddrc does not draw has no transform to check
                 self.check_transform(obj)
-            return [Object(obj.shape, obj.transform, texture, obj.span, features)]
+            return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow)]
         texture = obj.texture or inherited
         flat = []
         for child in obj.children:
-            flat.extend(self.flatten(child, texture, features))
+            flat.extend(self.flatten(child, texture, features, casts_shadow))
         return flat
 
 

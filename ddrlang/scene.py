@@ -181,6 +181,7 @@ class Object:
     texture: Texture
     span: Span | None = None
     features: tuple[Feature, ...] = ()  # its modifiers that ddrc does not draw yet
+    casts_shadow: bool = True  # False for ``no_shadow``
 
 
 @dataclass(frozen=True)

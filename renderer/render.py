@@ -231,6 +231,9 @@ class Tracer:
 
     def __init__(self, scene: Scene):
         self.shapes = [make_shape(obj) for obj in scene.objects]
+        #: the shapes shadow rays test (``no_shadow`` objects cast none)
+        self.shadow_casters = [shape for shape, obj in zip(self.shapes, scene.objects)
+                               if obj.casts_shadow]
         self.camera_location = np.asarray(scene.camera.location, dtype=np.float64)
         self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
         self.lights = list(scene.lights)
@@ -346,8 +349,8 @@ class Tracer:
             kept = np.flatnonzero(cos >= EPSILON)
             if not light.shadowless:
                 shadow = LightRays(take_rows(rays.direction, kept), rays.distance[kept], None)
-                kept = kept[unshadowed(self.shapes, light, take_rows(lit_point, kept), shadow,
-                                       self.stats)]
+                kept = kept[unshadowed(self.shadow_casters, light, take_rows(lit_point, kept),
+                                       shadow, self.stats)]
             if kept.size == 0:
                 continue
             sel, cos = lit[kept], cos[kept]

@@ -213,3 +213,34 @@ def test_a_declared_camera_is_used_and_changed_by_a_camera_block():
     sc = ddrlang.parse("#version 3.7;\n#declare Cam = camera { location <0, 2, -5> look_at <0, 1, 0> }\n"
                        "camera { Cam location <1, 2, -5> }\nsphere { 0, 1 }\n")
     np.testing.assert_array_equal(sc.camera.location, [1, 2, -5])
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("flag", ["no_shadow", "hollow"])
+def test_object_flags_povray_draws_alike(flag):
+    """``no_shadow``: the object casts no shadow; ``hollow``: nothing to see without
+    media or fog inside."""
+    from ddrc.pipeline import check_drawable
+    from renderer import render
+    from renderer.povray import render_povray
+
+    text = (HEAD + "plane { y, -1 pigment { rgb 0.8 } }\n"
+            f"sphere {{ <0, 0.5, 0>, 1 pigment {{ rgb <1, 0.5, 0.2> }} {flag} }}\n")
+    scene = ddrlang.parse(text, width=40, height=30)
+    check_drawable(scene)
+    ours = render(scene).evaluate()
+    theirs = render_povray(text, 40, 30).image
+    bad = (np.abs(ours - theirs) > 2e-3 * np.abs(theirs) + 1e-4).any(axis=2)
+    assert bad.sum() <= 1, f"{bad.sum()} pixels differ"
+
+
+def test_no_shadow_takes_the_object_out_of_the_shadow_rays_only():
+    from renderer import render
+
+    plane = "plane { y, -1 pigment { rgb 1 } }\n"
+    with_shadow = ddrlang.parse(HEAD + plane + "sphere { <0, 0.5, 0>, 1 }\n", width=40, height=30)
+    without = ddrlang.parse(HEAD + plane + "sphere { <0, 0.5, 0>, 1 no_shadow }\n",
+                            width=40, height=30)
+    assert [o.casts_shadow for o in without.objects] == [True, False]
+    lit, shadowed = render(without).evaluate(), render(with_shadow).evaluate()
+    assert (lit >= shadowed - 1e-12).all() and (lit > shadowed + 0.01).any()  # the shadow is gone

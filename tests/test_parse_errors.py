@@ -131,7 +131,6 @@ NOT_DRAWN = [
     ("mesh { triangle { 0, x, y } }", "the object 'mesh'"),
     ("sphere { 0, 1 normal { bumps 0.5 } }", "'normal'"),
     ("sphere { 0, 1 interior { ior 1.5 } }", "'interior'"),
-    ("sphere { 0, 1 hollow }", "'hollow'"),
     ("sphere { 0, 1 pigment { checker rgb 1 rgb 0 } }", "the pigment pattern 'checker'"),
     ("sphere { 0, 1 pigment { rgb 1 scale 2 } }", "a transformed pigment"),
     ("sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgb 0 } } }",
