@@ -56,6 +56,9 @@ quadric quartic smooth_triangle sor sphere_sweep superellipsoid text torus light
 """.split())
 
 
+_IDENTITY3 = np.eye(3)
+
+
 class ObjectEvaluator(TextureEvaluator):
     def __init__(self, *args):
         super().__init__(*args)
@@ -227,8 +230,11 @@ class ObjectEvaluator(TextureEvaluator):
     def check_transform(self, obj: Primitive) -> None:
         """A DdrValueError at the object when its transforms compose to a map that
         stretches or shrinks beyond ddrlang.limits.TRANSFORM_LIMIT."""
-        largest = max(float(np.max(np.abs(obj.transform))),
-                      float(np.max(np.abs(np.linalg.inv(obj.transform)))))
+        linear = obj.transform[:3, :3]
+        largest = float(np.max(np.abs(obj.transform)))
+        # a translation or a rotation has an inverse of the same size: no inverse to take
+        if np.abs(linear @ linear.T - _IDENTITY3).max() > 1e-12:
+            largest = max(largest, float(np.max(np.abs(np.linalg.inv(obj.transform)))))
         if not largest <= TRANSFORM_LIMIT:
             raise self.error_at_span(DdrValueError, f"the object's transforms compose to a "
                                      f"factor of {number_text(largest)}, which is too large: at "

@@ -8,6 +8,8 @@ Every problem is a :class:`~ddrlang.errors.DdrError` with file, line and column.
 """
 from __future__ import annotations
 
+import contextlib
+import gc
 import os
 import stat
 import threading
@@ -90,7 +92,8 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     source = SourceFile(filename, text, Path(filename) if filename != "<string>" else None)
     evaluator = Evaluator(source, width, height, vary_literals=vary_literals)
     try:
-        read_scene(source, evaluator, paths)
+        with _collector_paused():
+            read_scene(source, evaluator, paths)
     except NestedComment as err:
         raise DdrUnsupportedError("a '/*' inside a '/* */' comment: POV-Ray nests block "
                                   "comments and ddrc does not, so the scene is ambiguous",
@@ -109,10 +112,25 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
                             1, 1, text) from None
     apply_directives(scene, source.comments, text, filename)
     scene.warnings.extend(evaluator.stream.notes)
+    evaluator.stream.release()
     if not evaluator.version_seen:
         scene.warnings.append(f"{filename}: warning: no '#version 3.7;' (POV-Ray then "
                               "renders with different gamma handling)")
     return scene
+
+
+@contextlib.contextmanager
+def _collector_paused():
+    """Python's cyclic garbage collector paused while a scene is read: reading makes
+    hundreds of thousands of tokens and tree nodes, which hold no cycles, and the
+    collector would walk them again and again as they accumulate."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> None:

@@ -137,6 +137,16 @@ class TokenStream:
         self.files: list[SourceFile] = []
         self.notes: list[str] = []
 
+    def release(self) -> None:
+        """Let go of what reading held (the files' tokens, the kept parses, the
+        evaluator), which refer to each other: freed now, rather than by Python's
+        cyclic collector walking them later."""
+        for source in self.files:
+            source.tokens = []
+        self._trees.clear()
+        self.evaluator.stream = None
+        self.evaluator = None
+
     # ---- names --------------------------------------------------------------
     def lookup(self, name: str):
         for frame in reversed(self.frames):
@@ -345,19 +355,24 @@ class TokenStream:
         interactive = self.parser.parse_interactive(start=start)
         stack = interactive.parser_state.state_stack
         conf = interactive.parser_state.parse_conf
+        states = conf.states
         last = None
         for token in first:
             self._feed(interactive, token)
             last = token
         while True:
-            if can_take(conf, stack, "$END"):
-                # the rule may end here: it goes on only with a token that continues it,
-                # and a name is not bound (nor a macro called) before the rule's own
-                # effect, such as a #declare's binding, has happened
-                upcoming = self.peek_raw()
-                if (upcoming is None or upcoming.type == "DIRECTIVE"
-                        or not can_take(conf, stack, upcoming.type)):
-                    break
+            upcoming = self.peek_raw()
+            # the rule goes on with a token that continues it; where it may end, a name
+            # is not bound (nor a macro called) before the rule's own effect, such as a
+            # #declare's binding, has happened; a directive ends a rule that may end
+            if upcoming is None:
+                break
+            kind = upcoming.type
+            action = states[stack[-1]].get(kind)
+            continues = action is not None and kind != "DIRECTIVE" and (
+                action[0] is Shift or can_take(conf, stack, kind))
+            if not continues and can_take(conf, stack, "$END"):
+                break
             token = self.next()
             if token is None:
                 break
