@@ -48,6 +48,8 @@ class ExpressionEvaluator:
         self.width = width
         self.height = height
         self.stream = None  # the TokenStream reading the scene (names, notes)
+        #: inline colour literals are variables (``vary_literals``, ``// ddr: vary literals``)
+        self.vary_literals = False
         self.version = 3.7  # the #version in effect
         self.symbols: list[ColorSymbol] = []
         self.colors: dict[str, ColorSymbol] = {}
@@ -131,18 +133,10 @@ class ExpressionEvaluator:
             return False
         if any(literal.filter_transmit):
             return False
-        if not (getattr(self, "vary_literals", False) or self.stream_varies()):
+        if not self.vary_literals:
             return False
         text = self.source.text[literal.span.start:literal.span.end]
         return _NUMBERS_ONLY.fullmatch(text) is not None
-
-    def stream_varies(self) -> bool:
-        """``// ddr: vary literals`` among the scene file's comments."""
-        if not hasattr(self, "_vary_directive"):
-            self._vary_directive = any(
-                " ".join(str(c)[2:].split()).startswith("ddr: vary literals")
-                for c in self.source.comments)
-        return self._vary_directive
 
     def literal_variable(self, literal: Literal) -> int:
         """The colour variable of an inline literal, named by its place (a literal read

@@ -93,7 +93,7 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     evaluator = Evaluator(source, width, height, vary_literals=vary_literals)
     try:
         with _collector_paused():
-            read_scene(source, evaluator, paths)
+            directives = read_scene(source, evaluator, paths)
     except NestedComment as err:
         raise DdrUnsupportedError("a '/*' inside a '/* */' comment: POV-Ray nests block "
                                   "comments and ddrc does not, so the scene is ambiguous",
@@ -110,7 +110,7 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     except RecursionError:
         raise DdrValueError("the scene nests expressions or objects too deeply", filename,
                             1, 1, text) from None
-    apply_directives(scene, source.comments, text, filename)
+    apply_directives(scene, directives, text, filename)
     scene.warnings.extend(evaluator.stream.notes)
     evaluator.stream.release()
     if not evaluator.version_seen:
@@ -133,17 +133,21 @@ def _collector_paused():
             gc.enable()
 
 
-def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> None:
+def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> list[Directive]:
     """Read ``source``, its directives carried out, and have ``evaluator`` carry out
-    each statement as it ends (lark's UnexpectedInput for a syntax error)."""
+    each statement as it ends (lark's UnexpectedInput for a syntax error); the
+    scene file's ``// ddr:`` directives, read before its first statement."""
     stream = TokenStream(_lexer().lex, _parser(), evaluator, library_paths)
     evaluator.stream = stream
     stream.open_scene(source)
+    directives = read_directives(source.comments, source.text, source.name)
+    if any(directive.kind.text == "vary" for directive in directives):
+        evaluator.vary_literals = True  # it changes how the statements are read
     while True:
         frame = stream.frames[-1] if stream.frames else None
         token = stream.next()
         if token is None:
-            return
+            return directives
         # a statement's first token read straight from its file: the parse may be kept
         position = frame.position - 1 if (frame is not None and stream.frames
                                            and stream.frames[-1] is frame and frame.position
@@ -277,7 +281,8 @@ def _end_position(text: str) -> tuple[int, int]:
 
 
 # ---- directives -----------------------------------------------------------------------
-def apply_directives(scene: Scene, comments: list[Token], text: str, filename: str) -> None:
+def read_directives(comments: list[Token], text: str, filename: str) -> list[Directive]:
+    """The ``// ddr:`` directives among ``comments``; a DdrError for a bad one."""
     directives: list[Directive] = []
     for token in comments:
         try:
@@ -288,6 +293,11 @@ def apply_directives(scene: Scene, comments: list[Token], text: str, filename: s
             raise cls(err.message, filename, err.line, err.column, text) from None
         if directive is not None:
             directives.append(directive)
+    return directives
+
+
+def apply_directives(scene: Scene, directives: list[Directive], text: str,
+                     filename: str) -> None:
     for directive in directives:
         kind = directive.kind.text
         if kind == "working-space":

@@ -358,7 +358,7 @@ class TokenStream:
         states = conf.states
         last = None
         for token in first:
-            self._feed(interactive, token)
+            feed(interactive, token)
             last = token
         while True:
             upcoming = self.peek_raw()
@@ -376,12 +376,9 @@ class TokenStream:
             token = self.next()
             if token is None:
                 break
-            self._feed(interactive, token)
+            feed(interactive, token)
             last = token
         return feed_end(interactive, last)
-
-    def _feed(self, interactive, token) -> None:
-        feed(interactive, token)
 
     # ---- directives -----------------------------------------------------------
     def directive(self, token: SourceToken) -> None:
@@ -522,7 +519,7 @@ class TokenStream:
         return self.evaluator.defined_element(_rebound(name, value), indices)
 
     def _branch(self, token, taken: bool) -> None:
-        frame = self.frames[-1]
+        frame = self.frames[-1]  # the #if's own (a condition may call a macro)
         while not taken:
             stop = self._skip(token, ("else", "elseif"))
             if stop == "end":
