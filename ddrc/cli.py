@@ -112,20 +112,17 @@ class Progress:
 def check_only(text: str, filename: str, options: Options, progress: Progress) -> int:
     """``--check``: is the scene's own rendering already in gamut?  A scene with parts
     ddrc does not draw gets the list of them all, each at its place (exit 2)."""
-    import ddrlang
-    from ddrc.pipeline import not_drawn_error, render_scene
+    from ddrc.pipeline import not_drawn_error, parse_scene, render_scene
     from renderer.drawable import undrawn
 
-    scene = ddrlang.parse(text, filename=filename, width=options.width, height=options.height,
-                          library_paths=options.library_paths,
-                          vary_literals=options.vary_literals)
-    missing = undrawn(scene)
+    parsed = parse_scene(text, filename, options)
+    missing = undrawn(parsed[0])
     if missing:
         for feature in missing:
-            print(f"ddrc: {not_drawn_error(feature, scene).report().splitlines()[0]}",
+            print(f"ddrc: {not_drawn_error(feature, parsed[0]).report().splitlines()[0]}",
                   file=sys.stderr)
         return EXIT_BAD_INPUT
-    scene, device, expressions = render_scene(text, filename, options, progress)
+    scene, device, expressions = render_scene(text, filename, options, progress, parsed)
 
     import numpy as np
 

@@ -182,8 +182,7 @@ def compile(source: str, *, filename: str = "<string>", progress=None,
         result = fit(expressions, device, method=settings.method, target=settings.target,
                      tolerance=settings.tolerance, max_iter=settings.max_iter,
                      precision=written_precision(), callback=on_iteration, **method_options)
-    text = ddrlang.rewrite(source, scene, dict(result.colors),
-                           library_paths=settings.library_paths, fitted_for=device.name)
+    text = ddrlang.rewrite(source, scene, dict(result.colors), fitted_for=device.name)
     message = result.message
     if result.status == FitStatus.INFEASIBLE and not settings.vary_literals:
         message += ("; with --vary-literals (or // ddr: vary literals) the scene's inline "
@@ -212,17 +211,23 @@ def written_precision():
     return WrittenPrecision(digits=SIGNIFICANT_DIGITS, zero_below=ZERO_BELOW)
 
 
-def render_scene(source: str, filename: str, options: Options, progress=None):
-    """(scene, device, expressions).  The scene is parsed before the device, the
-    renderer and the solver are loaded, so that a bad scene is reported at once."""
+def parse_scene(source: str, filename: str, options: Options):
+    """(scene, the seconds reading it took)."""
     import ddrlang
 
-    progress = progress or Silent()
     started = time.perf_counter()
     scene = ddrlang.parse(source, filename=filename, width=options.width, height=options.height,
                           library_paths=options.library_paths,
                           vary_literals=options.vary_literals)
-    parse_seconds = time.perf_counter() - started
+    return scene, time.perf_counter() - started
+
+
+def render_scene(source: str, filename: str, options: Options, progress=None, parsed=None):
+    """(scene, device, expressions).  The scene is parsed (unless ``parsed``, what
+    :func:`parse_scene` gave, is passed) before the device, the renderer and the
+    solver are loaded, so that a bad scene is reported at once."""
+    progress = progress or Silent()
+    scene, parse_seconds = parsed or parse_scene(source, filename, options)
     check_drawable(scene)
     device = get_device(options.device, options.bpc, scene.working_space)
     for warning in scene.warnings:

@@ -20,6 +20,7 @@ from ddrlang.camera import CameraError, camera_basis
 from ddrlang.errors import DdrNameError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator
+from ddrlang.included import declaration_of
 from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
@@ -41,6 +42,7 @@ class Evaluator(ObjectEvaluator):
         super().__init__(source, width, height)
         self.vary_literals = vary_literals
         self.declared_any = False
+        self.included_declarations: list = []  # ddrlang.included.IncludedDeclaration
         self.statements = 0
         self.features: list = []  # ddrlang.scene.Feature: what is not drawn yet
         self.assumed_gamma = None  # (value, where) from global_settings
@@ -88,6 +90,7 @@ class Evaluator(ObjectEvaluator):
                       colors=self.colors, width=self.width, height=self.height,
                       filename=self.filename, warnings=self.warnings,
                       features=([gamma] if gamma else []) + self.features,
+                      included_declarations=self.included_declarations,
                       sources={f.name: f.text for f in self.stream.files}
                       if self.stream is not None else {self.filename: self.source.text})
         self.assign_roles(scene)
@@ -179,11 +182,17 @@ class Evaluator(ObjectEvaluator):
         copied unless it is a new one (``#declare B = A`` copies A, as POV-Ray does)."""
         self.declared_any = True
         value = self.element_value(node)
+        variable = None
         if isinstance(value, ColorValue):
             single = value.single_literal
             if single is not None and single[0] != 0.0 and single[1].span is not None:
-                return self._colour_variable(name_token, value, single, node)
-            return ColorValue(self.resolve(value, node).terms)
+                value = self._colour_variable(name_token, value, single, node)
+                variable = next(reversed(self.colors))
+            else:
+                value = ColorValue(self.resolve(value, node).terms)
+        record = declaration_of(self, name_token, value, variable, local)
+        if record is not None:  # what the rewrite needs to re-declare it (ddrlang.included)
+            self.included_declarations.append(record)
         return value
 
     def _colour_variable(self, name_token: Token, value, single, node) -> ColorValue:

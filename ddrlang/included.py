@@ -4,23 +4,19 @@ When a colour declared in an include file changes, the rewrite declares its new
 value in the scene file after the ``#include``.  What the include computed from
 the old value (colors.inc's ``#declare Gray50 = White*0.50;``) keeps the old
 value in POV-Ray unless it is declared again from its own text after the new
-one.  The Scene holds the colour variables but not those other declarations, so
-:func:`included_declarations` reads the scene again with an evaluator that
-records every declaration an include file makes: its name, the colour variables
-its value is computed from, and its value's source text.
+one.  The evaluator records, as it reads them, the declarations include files
+make (``Scene.included_declarations``, built by :func:`declaration_of`): the
+name, the colour variables the value is computed from, and the value's text.
 """
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
-
-from ddrlang.evaluate import Evaluator
 from ddrlang.expressions import ColorValue
 from ddrlang.scene import Color, Span
 
-__all__ = ["IncludedDeclaration", "included_declarations"]
+__all__ = ["IncludedDeclaration", "declaration_of"]
 
 
 @dataclass(frozen=True)
@@ -36,62 +32,38 @@ class IncludedDeclaration:
     local: bool  # a #local: not visible after the include
 
 
-def included_declarations(text: str, filename: str, width: int, height: int,
-                          library_paths) -> list[IncludedDeclaration]:
-    """The declarations the include files of scene ``text`` make, in reading order.
+def declaration_of(evaluator, name_token, value, variable: str | None,
+                   local: bool) -> IncludedDeclaration | None:
+    """The record of ``#declare NAME = value`` just read, when an include file made it
+    (``variable``: the colour variable it made, if any); None for the scene file's own."""
+    source = name_token.source
+    include = source.outermost_include if source is not None else None
+    if include is None:
+        return None
+    depends_on = frozenset(evaluator.symbols[sid].name for sid in _symbol_ids(value)
+                           if evaluator.symbols[sid].declared)
+    return IncludedDeclaration(
+        identifier=str(name_token), included_by=evaluator.span_of_token(include),
+        variable=variable, depends_on=depends_on,
+        text=_value_text(evaluator.stream, name_token),
+        semicolon=evaluator.needs_semicolon(value), local=local)
 
-    ``text`` must be a scene that parses (with these ``library_paths``): the
-    colour variables' names are those ``ddrlang.parse`` gives them.
-    """
-    from ddrlang.parser import read_scene
-    from ddrlang.stream import SourceFile
 
-    source = SourceFile(filename, text, Path(filename) if filename != "<string>" else None)
-    evaluator = _RecordingEvaluator(source, width, height)
-    read_scene(source, evaluator, list(library_paths))
-    return evaluator.declarations
-
-
-class _RecordingEvaluator(Evaluator):
-    """The front end's evaluator, noting each declaration made in an include file."""
-
-    def __init__(self, source, width: int, height: int):
-        super().__init__(source, width, height)
-        self.declarations: list[IncludedDeclaration] = []
-
-    def declare(self, name_token, node, local: bool = False):
-        variables_before = len(self.colors)
-        value = super().declare(name_token, node, local)
-        source = name_token.source
-        include = source.outermost_include if source is not None else None
-        if include is None:
-            return value
-        variable = None
-        if len(self.colors) > variables_before:
-            variable = next(reversed(self.colors))  # the variable this declaration made
-        depends_on = frozenset(self.symbols[sid].name for sid in _symbol_ids(value)
-                               if self.symbols[sid].declared)
-        self.declarations.append(IncludedDeclaration(
-            identifier=str(name_token), included_by=self.span_of_token(include),
-            variable=variable, depends_on=depends_on, text=self._value_text(name_token),
-            semicolon=self.needs_semicolon(value), local=local))
-        return value
-
-    def _value_text(self, name_token) -> str | None:
-        """The text of the declared value: from after the ``=`` to the last token
-        the declaration read (its ``;`` left out), or None when the declaration
-        was read in a macro's body (its text names the macro's parameters) or
-        did not end in the file its name is in."""
-        frame = self.stream.frames[-1] if self.stream.frames else None
-        source = name_token.source
-        if frame is None or frame.is_call or frame.source is not source or frame.position == 0:
-            return None
-        last = source.tokens[frame.position - 1]
-        equals = source.text.find("=", name_token.end_pos)
-        if equals < 0 or last.end_pos <= equals:
-            return None
-        text = source.text[equals + 1:last.end_pos].strip()
-        return text[:-1].rstrip() if text.endswith(";") else text
+def _value_text(stream, name_token) -> str | None:
+    """The text of the declared value: from after the ``=`` to the last token the
+    declaration read (its ``;`` left out), or None when the declaration was read in
+    a macro's body (its text names the macro's parameters) or did not end in the
+    file its name is in."""
+    frame = stream.frames[-1] if stream is not None and stream.frames else None
+    source = name_token.source
+    if frame is None or frame.is_call or frame.source is not source or frame.position == 0:
+        return None
+    last = source.tokens[frame.position - 1]
+    equals = source.text.find("=", name_token.end_pos)
+    if equals < 0 or last.end_pos <= equals:
+        return None
+    text = source.text[equals + 1:last.end_pos].strip()
+    return text[:-1].rstrip() if text.endswith(";") else text
 
 
 def _symbol_ids(value) -> set[int]:

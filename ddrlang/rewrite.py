@@ -101,12 +101,10 @@ def quantizer(symbols: list[ColorSymbol]):
     return quantize
 
 
-def rewrite(text: str, scene: Scene, new_values: dict, *, library_paths=None,
-            fitted_for: str | None = None) -> str:
+def rewrite(text: str, scene: Scene, new_values: dict, *, fitted_for: str | None = None) -> str:
     """``text`` with the literals of the changed colours in ``new_values`` replaced.
 
-    ``scene`` must be the result of parsing ``text`` (with ``library_paths``,
-    default the installed POV-Ray's, as ``ddrlang.parse``): the changed colours
+    ``scene`` must be the result of parsing ``text``: the changed colours
     of include files are declared after their ``#include``, in a block that
     names ``fitted_for`` (the device).  Raises ``DdrNameError`` for a name that
     is not a declared colour, ``DdrValueError`` for a non-finite value.
@@ -134,7 +132,7 @@ def rewrite(text: str, scene: Scene, new_values: dict, *, library_paths=None,
         edits.append((span.start, span.end, _literal_text(symbol, rgb)))
     if touched_includes:
         edits.extend(_include_edits(text, scene, new_values, touched_includes, blocks,
-                                    library_paths, fitted_for))
+                                    fitted_for))
     edits.sort()
     pieces, last = [], 0
     for start, end, written in edits:
@@ -218,14 +216,10 @@ def _block_holding(blocks: dict[int, _Block], symbol: ColorSymbol) -> _Block | N
     return None
 
 
-def _include_edits(text, scene, new_values, touched: set[int], blocks, library_paths,
+def _include_edits(text, scene, new_values, touched: set[int], blocks,
                    fitted_for) -> list[tuple[int, int, str]]:
     """The new blocks of the ``#include`` directives at the offsets ``touched``."""
-    from ddrlang.included import included_declarations
-    from ddrlang.parser import default_library_paths
-
-    paths = default_library_paths() if library_paths is None else list(library_paths)
-    declarations = included_declarations(text, scene.filename, scene.width, scene.height, paths)
+    declarations = scene.included_declarations
     edits = []
     for offset in sorted(touched):
         block = blocks[offset]

@@ -236,6 +236,9 @@ class Scene:
     features: list[Feature] = field(default_factory=list)
     #: The text of every file read, by name (for messages about a place in one)
     sources: dict[str, str] = field(default_factory=dict)
+    #: What include files declare, in reading order (ddrlang.included.IncludedDeclaration):
+    #: the rewrite declares again what a changed colour of theirs was computed into
+    included_declarations: list = field(default_factory=list)
     #: Messages about things POV-Ray accepts but that are probably mistakes
     #: (``scale 0``, a missing ``#version 3.7``), as ``file:line:column: text``.
     warnings: list[str] = field(default_factory=list)
