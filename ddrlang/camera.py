@@ -5,7 +5,8 @@ Defaults: location <0,0,0>, direction <0,0,1>, right <1.33,0,0>, up y, sky y.
 ``angle`` (horizontal field of view) sets ``|direction| = 0.5 |right| / tan(angle/2)``;
 ``look_at`` then turns the basis: ``direction`` towards the point (its length kept),
 ``right = normalize(sky x direction) * |right|`` (sign kept from the handedness of
-the given basis), ``up = normalize(direction x right) * |up|``.
+the given basis; the given right's direction when the camera looks straight along
+the sky), ``up = normalize(direction x right) * |up|``.
 """
 from __future__ import annotations
 
@@ -57,10 +58,9 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.3
                               "from location", "look_at")
         new_direction = new_direction / np.linalg.norm(new_direction)
         new_right = np.cross(sky, new_direction)
-        if float(np.dot(new_right, new_right)) < EPSILON:
-            raise CameraError("the camera looks straight along its sky vector (up or down): "
-                              "the picture's orientation is undefined; move look_at or set sky",
-                              "look_at")
+        if np.all(np.abs(new_right) < EPSILON):
+            # looking straight along the sky: POV-Ray keeps the right vector it had
+            new_right = right
         new_right = new_right / np.linalg.norm(new_right)
         new_up = np.cross(new_direction, new_right)
         direction = new_direction * direction_length

@@ -17,9 +17,11 @@ import numpy as np
 from lark import Token, Tree
 
 from ddrlang.camera import CameraError, camera_basis
-from ddrlang.errors import DdrNameError, DdrValueError
+from ddrlang import expressions as ex
+from ddrlang.errors import DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator
+from ddrlang.evaluate_textures import DECLARED_LIGHT
 from ddrlang.included import declaration_of
 from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue
 from ddrlang.functions import RandomStream
@@ -58,6 +60,7 @@ class Evaluator(ObjectEvaluator):
             "global_settings": self.global_settings,
             "camera": self.camera_statement,
             "light_source": self.light_source,
+            "declared_light": self.declared_light,
             "background": self.background_statement,
         }
 
@@ -225,7 +228,7 @@ class Evaluator(ObjectEvaluator):
         if kind == "camera":
             return self.camera_value(node)
         if kind == "light_source":
-            return OtherValue(self.feature(f"a declared {kind}", node))
+            return OtherValue(self.feature(DECLARED_LIGHT, node))
         if kind == "layered_texture":
             top = self.texture(node.children[-1])
             return replace(top, features=top.features + (self.feature("a layered texture", node),))
@@ -277,7 +280,7 @@ class Evaluator(ObjectEvaluator):
             if key == "assumed_gamma":
                 self.assumed_gamma = (self.float_of(value_node), value_node)
             elif key == "ambient_light":
-                self.settings["ambient_light"] = self.color_of(value_node)
+                self.settings["ambient_light"] = self.color_of(value_node, promote=True)
             elif key == "max_trace_level":
                 level = self.float_of(value_node)
                 if level < 1 or level > 256 or level != int(level):
@@ -329,7 +332,7 @@ class Evaluator(ObjectEvaluator):
     def light_source(self, node: Tree) -> None:
         position_node, color_node, *items = node.children
         position = np.array(self.point_of(position_node, "the light's position"))
-        color = self.color_of(color_node)
+        color = self.color_of(color_node, promote=True)
         options = {}
         for item in items:
             key = str(item.children[0])
@@ -343,6 +346,14 @@ class Evaluator(ObjectEvaluator):
             else:
                 options[key] = self.length_of(item.children[1], key, LIGHT_LIMITS[key])
         self.lights.append(Light(position=position, color=color, **options))
+
+    def declared_light(self, node: Tree) -> None:
+        """``light_source { Name ... }``: a declared light, which ddrc does not draw yet."""
+        name = node.children[0]
+        if not self.is_declared_light(name):
+            raise self.error(DdrTypeError, f"'{name}' is {ex.type_name(self.expr(name))}, "
+                             "not a light_source", name)
+        self.features.append(self.feature(DECLARED_LIGHT, node))
 
     def background_statement(self, node: Tree) -> None:
         self.background = self.color_of(node.children[0])

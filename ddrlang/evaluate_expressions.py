@@ -178,6 +178,11 @@ class ExpressionEvaluator:
                                   for sid, coef in merged.items()), where)
         return Color(tuple((coef, sid) for sid, coef in merged.items() if coef != 0.0))
 
+    def rgb_literal(self, value, node) -> ColorValue:
+        """A float or a vector at ``node`` as the colour ``rgb value``."""
+        rgb = (value,) * 3 if isinstance(value, float) else value
+        return ColorValue(((1.0, Literal(rgb, self.span(node), isinstance(value, float))),))
+
     def check_color_size(self, size: float, where) -> None:
         """A DdrValueError at ``where`` when a colour's components reach beyond
         ddrlang.limits.AMOUNT_LIMIT (or overflow: ``size`` is not finite)."""
@@ -185,8 +190,14 @@ class ExpressionEvaluator:
             raise self.error(DdrValueError, f"the colour's components reach {number_text(size)}, "
                              f"which is too large: at most {number_text(AMOUNT_LIMIT)}", where)
 
-    def color_of(self, node) -> Color:
+    def color_of(self, node, promote: bool = False) -> Color:
+        """The colour ``node`` gives.  With ``promote``, where POV-Ray reads a colour
+        of which only the rgb part counts (a light's colour, ``ambient_light``), a
+        float or a vector is promoted to one, as POV-Ray does (``light_source
+        { p, 1 }``)."""
         value = self.expr(node)
+        if promote and isinstance(value, (float, tuple)):
+            value = self.rgb_literal(value, node)
         if isinstance(value, ColorValue):
             return self.resolve(value, node)
         if isinstance(value, PigmentValue):

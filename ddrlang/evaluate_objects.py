@@ -147,7 +147,7 @@ class ObjectEvaluator(TextureEvaluator):
         children = []
         modifiers = []
         for child in node.children[1:]:
-            if child.data == "light_source":
+            if child.data in ("light_source", "declared_light"):
                 self.features.append(self.feature("a light_source inside an object", child))
                 continue
             if self.is_object(child):
@@ -155,13 +155,17 @@ class ObjectEvaluator(TextureEvaluator):
                 children.append(self.object(child))
             else:
                 modifiers.append(child)
-        if not children:
-            raise self.error(DdrValueError, "an empty union", node)
+        if not children:  # POV-Ray reads it (a union of light sources, say) and warns
+            self.warn("a union with no objects (POV-Ray: 'Should have at least 2 objects "
+                      "in csg')", node)
         return self.modify(Group(tuple(children), None), modifiers)
 
     def object_ref(self, node: Tree):
         _, first, *modifiers = node.children
-        if is_reference(first):
+        if is_reference(first) and self.is_declared_light(first):
+            self.features.append(self.feature("a light_source inside an object", node))
+            base = Group((), None)
+        elif is_reference(first):
             base = self.declared(first, (Primitive, Group), "an object")
         else:
             base = self.object(first)

@@ -11,11 +11,13 @@ from lark import Token, Tree
 from ddrlang import expressions as ex
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
-from ddrlang.expressions import ColorValue, PigmentValue
+from ddrlang.expressions import ColorValue, OtherValue, PigmentValue
 from ddrlang.limits import AMOUNT_LIMIT
 from ddrlang.scene import Color, Feature, Finish, Texture
 
 DEFAULT_TEXTURE = Texture()
+#: The Feature a declared ``light_source`` is (ddrc reads light sources as statements only).
+DECLARED_LIGHT = "a declared light_source"
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
 #: What may follow a pigment's colour in a pigment ddrc does not draw yet.
 _PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "OTHER_BLOCK", "OBJECT", "FILTER", "TRANSMIT", "TRANSLATE", "ROTATE", "SCALE"})
@@ -100,6 +102,8 @@ class TextureEvaluator(ExpressionEvaluator):
                 changes[key] = 1.0
             elif key in _COLOR_FINISH_ITEMS:
                 value = self.expr(item.children[1])
+                if isinstance(value, tuple):  # POV-Ray reads a vector as a colour here
+                    value = self.rgb_literal(value, item.children[1])
                 if isinstance(value, ColorValue):
                     changes[key] = self.resolve(value, item.children[1])
                 elif isinstance(value, float):
@@ -130,13 +134,21 @@ class TextureEvaluator(ExpressionEvaluator):
             children = children[1:]
         items = iter(children)
         for item in items:
-            if isinstance(item, Token):  # a transform: the next child is its vector
+            if isinstance(item, Tree) and item.data == "texture":
+                texture = replace(texture, features=texture.features + (self.feature(
+                    "a texture pattern (a texture made of textures)", item),))
+            elif isinstance(item, Token):  # a transform: the next child is its vector
                 next(items)
                 texture = replace(texture, features=texture.features
                                   + (self.feature("a transformed texture", item),))
             else:
                 texture = self.textured(texture, item)
         return texture
+
+    def is_declared_light(self, reference) -> bool:
+        """Whether a declared name or element holds a ``light_source``."""
+        value = self.expr(reference)
+        return isinstance(value, OtherValue) and value.feature.name == DECLARED_LIGHT
 
     def declared(self, reference, cls, what: str):
         """The value of a declared name or an array's element (``is_reference``)."""
