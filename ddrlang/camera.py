@@ -29,7 +29,9 @@ class CameraError(Exception):
 
 def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.33, 0.0, 0.0),
                  up=(0.0, 1.0, 0.0), sky=(0.0, 1.0, 0.0), angle: float | None = None,
-                 look_at=None) -> Camera:
+                 look_at=None, warnings: list | None = None) -> Camera:
+    """The camera of POV-Ray's camera items; what POV-Ray warns about is appended to
+    ``warnings`` as (message, item) pairs."""
     location = np.asarray(location, dtype=np.float64)
     direction = np.asarray(direction, dtype=np.float64)
     right = np.asarray(right, dtype=np.float64)
@@ -61,6 +63,10 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.3
         if np.all(np.abs(new_right) < EPSILON):
             # looking straight along the sky: POV-Ray keeps the right vector it had
             new_right = right
+            if warnings is not None:
+                warnings.append(("the camera looks straight along its sky vector: the right "
+                                 "vector given is kept (POV-Ray: 'Camera location to look_at "
+                                 "direction and sky direction should be different')", "look_at"))
         new_right = new_right / np.linalg.norm(new_right)
         new_up = np.cross(new_direction, new_right)
         direction = new_direction * direction_length

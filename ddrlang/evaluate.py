@@ -320,8 +320,11 @@ class Evaluator(ObjectEvaluator):
     def camera_statement(self, node: Tree) -> None:
         value = self.camera_value(node)
         self.features.extend(value.features)
+        warnings = []
         try:
-            self.camera = camera_basis(**value.items)
+            self.camera = camera_basis(**value.items, warnings=warnings)
+            for message, item in warnings:
+                self.warn(message, value.where.get(item, node))
         except CameraError as err:
             if not value.features:  # a camera ddrc does not draw need not be a perspective one
                 raise self.error(DdrValueError, err.message,

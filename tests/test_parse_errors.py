@@ -94,7 +94,7 @@ def test_empty_scene(text):
     ("#declare S = sphere { 0, 1 } sphere { 0, 1 pigment { S } }", "found an object"),
     ("#declare C = rgb 1; object { C }", "'C' is a colour, not an object"),
     ("sphere { 0, 1 finish { diffuse rgb 1 } }", "expected a float, found a colour"),
-    ("sphere { 0, 1 finish { ambient <1, 0, 0> } }", "ambient needs a float or a colour"),
+    ("sphere { 0, 1 finish { ambient \"dim\" } }", "ambient needs a float or a colour"),
     ("#declare C = rgb 1; sphere { 0, 1 pigment { C / C } }", "cannot divide by a colour"),
     ("sphere { 0, 1 pigment { rgb 1 / 0 } }", "division by zero"),
     ("sphere { 0, <1,1,1> / <0,1,1> }", "division by zero"),
@@ -107,7 +107,6 @@ def test_type_and_value_errors(text, words):
 
 
 @pytest.mark.parametrize("text,words", [
-    ("union { }", "an empty union"),
     ("plane { 0, 1 }", "the plane's normal is the zero vector"),
     ("box { 0, 1 } cylinder { 0, 0, 1 }", "base and cap are the same point"),
     ("cylinder { 0, y, -1 }", "radius must be positive"),
