@@ -454,7 +454,12 @@ class ExpressionEvaluator:
         return 1.0 if token.value in ("true", "on", "yes") else 0.0
 
     def comparison(self, node: Tree) -> float:
-        left, right = self.float_of(node.children[0]), self.float_of(node.children[2])
+        """A comparison of two floats, or of two strings (by their characters' codes,
+        as POV-Ray's strcmp)."""
+        left, right = self.expr(node.children[0]), self.expr(node.children[2])
+        if not (isinstance(left, str) and isinstance(right, str)):
+            left, right = (self.float_value(left, node.children[0]),
+                           self.float_value(right, node.children[2]))
         test = {"less": left < right, "less_equal": left <= right, "greater": left > right,
                 "greater_equal": left >= right, "equal": left == right,
                 "not_equal": left != right}[node.data]

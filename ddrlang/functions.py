@@ -97,12 +97,24 @@ def _select(*args):
 
 
 def _str(value, length, digits):
-    """POV-Ray's ``str(F, L, P)``: ``P`` decimals (-1: as many as needed, up to 6),
+    """POV-Ray's ``str(F, L, P)``: ``P`` decimals (a negative ``P``: C's default, 6),
     padded to ``L`` characters (with zeros if ``L`` is negative)."""
     f, width, places = (_float(value, "str"), int(_float(length, "str")),
                         int(_float(digits, "str")))
-    text = (f"{f:.{places}f}" if places >= 0 else f"{f:.6f}".rstrip("0").rstrip("."))
+    text = f"{f:.{places if places >= 0 else 6}f}"
     return text.rjust(abs(width), "0" if width < 0 else " ")
+
+
+def _vstr(count, vector, separator, length, digits):
+    """POV-Ray's ``vstr(N, V, S, L, P)``: the first ``N`` components of ``V`` (``N``
+    taken into 2 to 5), each as ``str(C, L, P)`` writes it, joined by ``S``; the
+    components ``V`` does not have are 0 (a float is the first component only, as
+    POV-Ray reads it there)."""
+    count = min(max(int(_float(count, "vstr")), 2), 5)
+    components = ((vector, 0.0, 0.0) if isinstance(vector, float)
+                  else _vector(vector, "vstr")) + (0.0, 0.0)
+    return _string(separator, "vstr").join(_str(c, length, digits)
+                                           for c in components[:count])
 
 
 def _substr(text, start, length):
@@ -207,7 +219,7 @@ FUNCTIONS = {
     "strlen": lambda text: float(len(_string(text, "strlen"))),
     "strupr": lambda text: _string(text, "strupr").upper(),
     "strlwr": lambda text: _string(text, "strlwr").lower(),
-    "substr": _substr, "val": _val, "seed": _seed, "rand": _rand,
+    "substr": _substr, "vstr": _vstr, "val": _val, "seed": _seed, "rand": _rand,
 }
 
 #: POV-Ray's constants; an animation's clock as a still picture has it (frame 1 of 1).

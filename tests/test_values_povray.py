@@ -1,0 +1,91 @@
+"""Values the front end computes while it reads a scene, against POV-Ray's own.
+
+Each case is a scene fragment that writes values with ``#debug "VAL ..."``; ddrc's
+notes (``Scene.warnings``) and the lines POV-Ray prints for the same text must be the
+same lines.  Each case is also checked to print something, so that a case whose
+``#debug`` POV-Ray never reaches cannot pass.
+"""
+from __future__ import annotations
+
+import re
+import subprocess
+
+import pytest
+
+import ddrlang
+from ddrlang.parser import default_library_paths
+from renderer.povray import povray_executable
+
+HEAD = "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n"
+
+
+def show(*expressions: str) -> str:
+    """A ``#debug`` line writing the string expressions, separated by blanks."""
+    return '#debug concat("VAL ", ' + ', " ", '.join(expressions) + ', "\\n")\n'
+
+
+def vector_text(expression: str) -> str:
+    return f'vstr(3, {expression}, ",", 0, 6)'
+
+
+CASES = {
+    "str with a negative precision writes 6 decimals": show(
+        "str(1, 0, -1)", "str(1.25, 0, -1)", "str(2.5, -6, 2)", "str(-3, 5, 0)"),
+    "vstr pads, promotes and clamps its count": show(
+        'vstr(3, <1, 2.5, 3>, ",", 0, -1)', 'vstr(2, <1, 2, 3>, ",", -5, 1)',
+        'vstr(3, <1, 2, 3>, ", ", 5, 1)', 'vstr(4, <1, 2, 3>, ",", 0, 0)',
+        'vstr(5, 2, "/", 0, 1)', 'vstr(9, <1, 2, 3>, ",", 0, 0)', 'vstr(1, x, ",", 0, 0)'),
+    "comparisons chain from the left": (
+        "#declare M = 200;\n"
+        "#if (0 < M < 360) #debug \"VAL a\\n\" #end\n"
+        "#if (3 < 2 < 3) #debug \"VAL b\\n\" #end\n"
+        "#if (1 < 0 < 0.5) #debug \"VAL c\\n\" #end\n"
+        "#if (5 > 4 > 0.5) #debug \"VAL d\\n\" #end\n"
+        "#if (2 = 2 = 1) #debug \"VAL e\\n\" #end\n"),
+    "strings compare by their characters": (
+        "#declare F = \"\";\n"
+        "#if (F != \"\") #debug \"VAL a\\n\" #end\n"
+        "#if (F = \"\") #debug \"VAL b\\n\" #end\n"
+        "#if (\"b\" < \"a\") #debug \"VAL c\\n\" #end\n"
+        "#if (\"ab\" < \"b\") #debug \"VAL d\\n\" #end\n"
+        "#if (\"Z\" < \"a\") #debug \"VAL e\\n\" #end\n"
+        "#if (\"abc\" >= \"abc\") #debug \"VAL f\\n\" #end\n"),
+    "vectors without commas": (
+        "#declare A = 1; #declare B = 2;\n"
+        + show(vector_text("<A B 3>"), vector_text("<A -B 3>"), vector_text("<A, -B 3>"),
+               vector_text("<A*2 (B) A+B>"), vector_text("<-A B>"))),
+    "array items are not comparisons": (
+        "#declare P = array[4] { <1, 2> <3, 4>, <5, 6> <7, 8> }\n"
+        + show(vector_text("P[1]"), vector_text("P[3]"))),
+}
+
+
+def ddrc_lines(text: str) -> list[str]:
+    scene = ddrlang.parse(text, library_paths=default_library_paths())
+    return [re.sub(r"^.*?debug: VAL ", "", note) for note in scene.warnings
+            if "debug: VAL " in note]
+
+
+def povray_lines(text: str, tmp_path) -> list[str]:
+    """The ``VAL`` lines POV-Ray writes for ``text`` (or its parse error)."""
+    scene = tmp_path / "values.pov"
+    scene.write_text(text)
+    command = [povray_executable(), f"+I{scene}", "-D", "+W1", "+H1", "+O/dev/null",
+               *(f"+L{path}" for path in default_library_paths())]
+    run = subprocess.run(command, capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    output = run.stdout + run.stderr
+    error = re.search(r"(?<!Possible )Parse Error: (.*)", output)
+    if error:
+        return [error.group(1)]
+    # POV-Ray wraps its console at 80 columns: the debug lines are joined again
+    text = re.sub(r"\n(?!VAL |File |Possible |-{10}|={4})", "", output)
+    return re.findall(r"^VAL (.*)$", text, re.MULTILINE)
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("body", list(CASES.values()), ids=list(CASES))
+def test_values_are_povray_values(body, tmp_path):
+    text = HEAD + body + "sphere { 0, 1 pigment { rgb 1 } }\n"
+    theirs = povray_lines(text, tmp_path)
+    assert theirs, "POV-Ray printed nothing: the case tests nothing"
+    assert ddrc_lines(text) == theirs
