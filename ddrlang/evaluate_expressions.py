@@ -38,6 +38,8 @@ _DOT_VECTOR = {"x": 0, "y": 1, "z": 2, "u": 0, "v": 1}
 _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
 #: Functions of arrays, which ddrlang.functions does not know of.
 ARRAY_FUNCTIONS = frozenset({"dimensions", "dimension_size"})
+#: Functions of objects (ddrlang.evaluate_objects.ObjectEvaluator.object_function).
+OBJECT_FUNCTIONS = frozenset({"min_extent", "max_extent"})
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
@@ -445,6 +447,8 @@ class ExpressionEvaluator:
                      if not (isinstance(child, Token) and child.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
         if name.value in ARRAY_FUNCTIONS:
             return self.array_function(name.value, arguments, node)
+        if name.value in OBJECT_FUNCTIONS:
+            return self.object_function(name.value, arguments, node)
         return functions.call(name.value, arguments)
 
     def version_value(self, token: Token) -> float:

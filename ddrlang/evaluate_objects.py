@@ -15,8 +15,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from lark import Token, Tree
 
-from ddrlang import transforms
-from ddrlang.errors import DdrValueError
+from ddrlang import expressions as ex
+from ddrlang import extents, transforms
+from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
@@ -135,6 +136,19 @@ class ObjectEvaluator(TextureEvaluator):
         kind = str(node.children[0])
         return Primitive(ShapeSpec(kind, {}), transforms.IDENTITY, None, self.span(node),
                          (self.feature(f"the object '{kind}'", node),))
+
+    def object_function(self, name: str, arguments: list, node: Tree):
+        """``min_extent(O)``, ``max_extent(O)``: the corners of the box POV-Ray bounds
+        the object with (ddrlang.extents)."""
+        if len(arguments) != 1 or not isinstance(arguments[0], (Primitive, Group)):
+            found = (f"{len(arguments)} arguments" if len(arguments) != 1
+                     else ex.type_name(arguments[0]))
+            raise self.error(DdrTypeError, f"{name} takes one object, found {found}", node)
+        try:
+            return getattr(extents, name)(arguments[0])
+        except extents.UnknownExtent as err:
+            raise self.error(DdrUnsupportedError, f"{name} of {err.kind}: ddrc does not "
+                             "know its bounding box yet", node) from None
 
     def is_object(self, node) -> bool:
         """Whether ``node`` (an object or a modifier) is an object."""

@@ -99,6 +99,12 @@ def test_empty_scene(text):
     ("sphere { 0, 1 pigment { rgb 1 / 0 } }", "division by zero"),
     ("sphere { 0, <1,1,1> / <0,1,1> }", "division by zero"),
     ("sphere { 0, 1e300 * 1e300 }", "not a finite number"),
+    ("#declare V = min_extent(1);", "min_extent takes one object, found a float"),
+    ("#declare T = text { ttf \"timrom.ttf\" \"A\" 1, 0 } #declare V = max_extent(T);",
+     "max_extent of the object 'text': ddrc does not know its bounding box"),
+    ("#declare C = cylinder { 0, <1, 1, 1>, 1 } #declare V = min_extent(C);",
+     "min_extent of a cylinder whose axis is not along x, y or z"),
+    ("#if (\"a\" < 1) #end", "expected a float, found a string"),
 ])
 def test_type_and_value_errors(text, words):
     with pytest.raises(errors.DdrError) as info:

@@ -54,10 +54,46 @@ CASES = {
         "#declare A = 1; #declare B = 2;\n"
         + show(vector_text("<A B 3>"), vector_text("<A -B 3>"), vector_text("<A, -B 3>"),
                vector_text("<A*2 (B) A+B>"), vector_text("<-A B>"))),
+    "min_extent and max_extent of the shapes ddrc knows": (
+        "#declare Objects = array[9] {\n"
+        "  sphere { <1, 2, 3>, 1 scale 2 },\n"
+        "  sphere { <1, 2, 3>, 0.5 rotate <10, 20, 30> scale 1.5 translate <0.1, 0.2, 0.3> },\n"
+        "  sphere { 0, 1 scale <1, 2, 3> rotate 30*z },\n"
+        "  box { <-1, -2, -3>, <4, 5, 6> rotate 30*y translate x },\n"
+        "  cylinder { <0, 0, 0>, <0, 3, 0>, 0.5 },\n"
+        "  cylinder { <1, 2, 3>, <1, -1, 3>, 0.7 rotate <5, 10, 15> },\n"
+        "  cylinder { <0, 0, 1>, <0, 0, -2>, 0.3 },\n"
+        "  triangle { <0, 0, 0>, <1, 2, 0>, <3, -1, 2> scale 0.3 },\n"
+        "  plane { y, 1 } }\n"
+        "#for (I, 0, 8)\n"
+        + show(vector_text("min_extent(Objects[I])"), vector_text("max_extent(Objects[I])"))
+        + "#end\n"
+        "#declare U = union { sphere { 0, 1 } box { <-1, -2, -3>, <4, 5, 6> rotate 30*y }"
+        " translate x rotate 10*z }\n"
+        + show(vector_text("min_extent(U)"), vector_text("max_extent(U)"))),
     "array items are not comparisons": (
         "#declare P = array[4] { <1, 2> <3, 4>, <5, 6> <7, 8> }\n"
         + show(vector_text("P[1]"), vector_text("P[3]"))),
 }
+
+
+#: Cases whose values POV-Ray keeps in single precision (bounding boxes), where its
+#: composition of transforms may round the last float32 digit the other way.
+SINGLE_PRECISION = {"min_extent and max_extent of the shapes ddrc knows"}
+_NUMBER = re.compile(r"-?\d+\.\d+")
+
+
+def single_precision_equal(ours: list[str], theirs: list[str]) -> bool:
+    """The lines are the same but for numbers one float32 step (or so) apart."""
+    if len(ours) != len(theirs):
+        return False
+    for a, b in zip(ours, theirs):
+        if _NUMBER.sub("#", a) != _NUMBER.sub("#", b):
+            return False
+        for x, y in zip(map(float, _NUMBER.findall(a)), map(float, _NUMBER.findall(b))):
+            if abs(x - y) > 2e-7 * max(abs(x), abs(y)) + 2e-6:
+                return False
+    return True
 
 
 def ddrc_lines(text: str) -> list[str]:
@@ -83,9 +119,13 @@ def povray_lines(text: str, tmp_path) -> list[str]:
 
 
 @pytest.mark.povray
-@pytest.mark.parametrize("body", list(CASES.values()), ids=list(CASES))
-def test_values_are_povray_values(body, tmp_path):
-    text = HEAD + body + "sphere { 0, 1 pigment { rgb 1 } }\n"
+@pytest.mark.parametrize("name", list(CASES))
+def test_values_are_povray_values(name, tmp_path):
+    text = HEAD + CASES[name] + "sphere { 0, 1 pigment { rgb 1 } }\n"
     theirs = povray_lines(text, tmp_path)
     assert theirs, "POV-Ray printed nothing: the case tests nothing"
-    assert ddrc_lines(text) == theirs
+    ours = ddrc_lines(text)
+    if name in SINGLE_PRECISION:
+        assert single_precision_equal(ours, theirs), (ours, theirs)
+    else:
+        assert ours == theirs

@@ -1,0 +1,132 @@
+"""``min_extent`` and ``max_extent``: an object's bounding box as POV-Ray 3.7 computes it.
+
+POV-Ray gives the corners of the box it bounds the object with (each shape's
+``Compute_BBox`` in ``source/core/shape/``), not the tightest box: a shape's box
+in its own space is mapped by the shape's transform corner by corner and the box
+of the eight corners taken (``Recompute_BBox``); a union's box is the box of its
+children's.  The boxes are stored in single precision (``BBoxScalar``) as a lower
+corner and a size, and ``max_extent`` is their sum in single precision, so both
+are rounded here the same way.  Infinite shapes (planes) reach +-1e10 on every
+axis (POV-Ray's ``BOUND_HUGE / 2``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ddrlang.scene import EPSILON
+
+#: POV-Ray's ``BOUND_HUGE / 2``: the extent of an infinite shape.
+HALF_BOUND_HUGE = 1.0e10
+
+
+class UnknownExtent(Exception):
+    """An object whose box ddrc does not know (a shape it does not model yet)."""
+
+    def __init__(self, kind: str):
+        super().__init__(kind)
+        self.kind = kind
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """The rotation by ``angle`` radians about ``axis`` (POV-Ray's
+    ``Compute_Axis_Rotation_Transform``, the map of ``vaxis_rotate``)."""
+    axis = axis / np.linalg.norm(axis)
+    c, s = math.cos(angle), math.sin(angle)
+    cross = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                      [-axis[1], axis[0], 0.0]])
+    return c * np.eye(3) + s * cross + (1.0 - c) * np.outer(axis, axis)
+
+
+def _cylinder_frame(params: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The cylinder's own box, the unit one POV-Ray places with
+    ``Compute_Coordinate_Transform``: (lower, upper, 4x4 map to object space)."""
+    base, cap, radius = params["base"], params["cap"], params["radius"]
+    axis = cap - base
+    if np.count_nonzero(axis) != 1:
+        # POV-Ray's box of an oblique cylinder is turned about the axis in a way the
+        # frame below does not reproduce (measured: <1,-3,1> is off by 37 degrees)
+        raise UnknownExtent("a cylinder whose axis is not along x, y or z")
+    length = float(np.linalg.norm(axis))
+    up = axis / length
+    if abs(up[2]) > 1.0 - EPSILON:
+        rotation = _axis_rotation(np.array([1.0, 0.0, 0.0]), 0.0 if up[2] > 0.0 else math.pi)
+    else:
+        rotation = _axis_rotation(np.array([-up[1], up[0], 0.0]), math.acos(up[2]))
+    frame = np.eye(4)
+    frame[:3, :3] = rotation @ np.diag([radius, radius, length])
+    frame[:3, 3] = base
+    return np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 1.0]), frame
+
+
+def _local_box(shape) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(lower, upper, map to object space) of a shape's own box; None if infinite."""
+    params = shape.params
+    if shape.kind == "sphere":
+        r = params["radius"]
+        return params["center"] - r, params["center"] + r, np.eye(4)
+    if shape.kind == "box":
+        return params["corner1"], params["corner2"], np.eye(4)
+    if shape.kind == "cylinder":
+        return _cylinder_frame(params)
+    if shape.kind == "triangle":
+        corners = np.array([params["a"], params["b"], params["c"]])
+        return corners.min(axis=0) - EPSILON, corners.max(axis=0) + EPSILON, np.eye(4)
+    if shape.kind == "plane":
+        return None
+    raise UnknownExtent(f"the object '{shape.kind}'")
+
+
+def _is_similarity(linear: np.ndarray) -> bool:
+    gram = linear.T @ linear
+    return bool(np.allclose(gram, gram[0, 0] * np.eye(3), rtol=1e-12, atol=1e-15))
+
+
+def _primitive_box(primitive) -> tuple[np.ndarray, np.ndarray]:
+    box = _local_box(primitive.shape)
+    if box is None:
+        return np.full(3, -HALF_BOUND_HUGE), np.full(3, HALF_BOUND_HUGE)
+    lower, upper, frame = box
+    transform = primitive.transform @ frame
+    linear = transform[:3, :3]
+    if primitive.shape.kind == "sphere" and _is_similarity(linear):
+        # POV-Ray moves a sphere's centre and scales its radius until it is
+        # scaled unevenly: its box stays the tight one
+        center = linear @ primitive.shape.params["center"] + transform[:3, 3]
+        radius = primitive.shape.params["radius"] * abs(np.linalg.det(linear)) ** (1 / 3)
+        return center - radius, center + radius
+    corners = np.array([[(upper if i & bit else lower)[k] for k, bit in enumerate((1, 2, 4))]
+                        for i in range(8)])
+    mapped = corners @ linear.T + transform[:3, 3]
+    return (np.maximum(mapped.min(axis=0), -HALF_BOUND_HUGE),
+            np.minimum(mapped.max(axis=0), HALF_BOUND_HUGE))
+
+
+def _stored(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The box as POV-Ray stores it: lower corner and size in single precision."""
+    return lower.astype(np.float32), (upper - lower).astype(np.float32)
+
+
+def bounding_box(obj) -> tuple[np.ndarray, np.ndarray]:
+    """The (lower corner, size) POV-Ray stores for ``obj`` (a ddrlang.evaluate_objects
+    Primitive or Group), both float32."""
+    children = getattr(obj, "children", None)
+    if children is None:
+        return _stored(*_primitive_box(obj))
+    if not children:
+        raise UnknownExtent("a union with no objects")
+    boxes = [bounding_box(child) for child in children]
+    lower = np.min([b[0] for b in boxes], axis=0).astype(np.float64)
+    upper = np.max([b[0] + b[1] for b in boxes], axis=0).astype(np.float64)
+    return _stored(lower, upper)
+
+
+def min_extent(obj) -> tuple[float, float, float]:
+    lower, _ = bounding_box(obj)
+    return tuple(float(c) for c in lower)
+
+
+def max_extent(obj) -> tuple[float, float, float]:
+    lower, size = bounding_box(obj)
+    return tuple(float(c) for c in lower + size)
