@@ -54,7 +54,7 @@ sine_wave sinh size slice slope slope_map smooth smooth_triangle solid sor spaci
  spherical spiral1 spiral2 spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target text texture_list texture_map
-tga thickness threshold tightness tile2 tiles tolerance toroidal torus trace transform
+tga thickness threshold tightness tile2 tiles tiling tolerance toroidal torus trace transform
   triangular  ttf turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
 vcross vdot  vertex_vectors vlength vnormalize vrotate vstr vturbulence warning

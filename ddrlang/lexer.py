@@ -103,6 +103,9 @@ class DdrLexer(Lexer):
                     pos += 1
                 if pos >= end:
                     break
+                if text[pos] == "#":  # POV-Ray skips a '#' that starts no directive
+                    pos += 1
+                    continue
                 append(new_token("INVALID", text[pos], pos, line, pos - line_start + 1,
                                  line, pos - line_start + 2, pos + 1))
                 pos += 1

@@ -705,9 +705,7 @@ def unreadable_token_error(token) -> DdrError:
                         f"longest is {MAX_NAME_LENGTH}", token)
     if token.type == "INVALID":
         char = str(token)
-        if char == "#":
-            message = "a '#' that does not start a directive"
-        elif char.isprintable():
+        if char.isprintable():
             message = f"unexpected character '{char}'"
         else:
             message = f"unexpected character U+{ord(char):04X} (binary data, not a scene)"

@@ -71,6 +71,13 @@ CASES = {
         "#declare U = union { sphere { 0, 1 } box { <-1, -2, -3>, <4, 5, 6> rotate 30*y }"
         " translate x rotate 10*z }\n"
         + show(vector_text("min_extent(U)"), vector_text("max_extent(U)"))),
+    "a '#' that starts no directive is skipped": (
+        "#declare A = 1; # #declare B = A + 1;\n#declare S = sphere { 0, B # }\n"
+        + show(vector_text("max_extent(S)"))),
+    "macro arguments without a comma after an object": (
+        "#macro M(O, V, F) " + show(vector_text("max_extent(O)"), vector_text("V"), "str(F, 0, 1)")
+        + "#end\n#macro One(F) " + show("str(F, 0, 1)") + "#end\n"
+        "M(sphere { 0, 2 } -y, 0.5) One(1 -2)\n"),
     "array items are not comparisons": (
         "#declare P = array[4] { <1, 2> <3, 4>, <5, 6> <7, 8> }\n"
         + show(vector_text("P[1]"), vector_text("P[3]"))),
