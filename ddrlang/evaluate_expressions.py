@@ -39,7 +39,7 @@ _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
 #: Functions of arrays, which ddrlang.functions does not know of.
 ARRAY_FUNCTIONS = frozenset({"dimensions", "dimension_size"})
 #: Functions of objects (ddrlang.evaluate_objects.ObjectEvaluator.object_function).
-OBJECT_FUNCTIONS = frozenset({"min_extent", "max_extent"})
+OBJECT_FUNCTIONS = frozenset({"min_extent", "max_extent", "trace"})
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
@@ -246,12 +246,15 @@ class ExpressionEvaluator:
         return self.bounded(self.vector_of(node), node, what)
 
     def vector_of(self, node) -> ex.Vector:
-        value = self.expr(node)
+        return self.vector_value(self.expr(node), node)
+
+    def vector_value(self, value, where) -> ex.Vector:
+        """``value`` as a vector (a float promoted), or a DdrTypeError at ``where``."""
         if isinstance(value, tuple):
             return value
         if isinstance(value, float):
             return (value, value, value)
-        raise self.error(DdrTypeError, f"expected a vector, found {ex.type_name(value)}", node)
+        raise self.error(DdrTypeError, f"expected a vector, found {ex.type_name(value)}", where)
 
     def number(self, token: Token) -> float:
         return self.parsenumber_text(token, token)

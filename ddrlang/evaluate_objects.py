@@ -16,7 +16,7 @@ import numpy as np
 from lark import Token, Tree
 
 from ddrlang import expressions as ex
-from ddrlang import extents, transforms
+from ddrlang import extents, tracing, transforms
 from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
@@ -139,7 +139,10 @@ class ObjectEvaluator(TextureEvaluator):
 
     def object_function(self, name: str, arguments: list, node: Tree):
         """``min_extent(O)``, ``max_extent(O)``: the corners of the box POV-Ray bounds
-        the object with (ddrlang.extents)."""
+        the object with (ddrlang.extents); ``trace(O, A, D, N)``: where the ray from
+        ``A`` along ``D`` first meets it (ddrlang.tracing)."""
+        if name == "trace":
+            return self.trace(arguments, node)
         if len(arguments) != 1 or not isinstance(arguments[0], (Primitive, Group)):
             found = (f"{len(arguments)} arguments" if len(arguments) != 1
                      else ex.type_name(arguments[0]))
@@ -149,6 +152,31 @@ class ObjectEvaluator(TextureEvaluator):
         except extents.UnknownExtent as err:
             raise self.error(DdrUnsupportedError, f"{name} of {err.kind}: ddrc does not "
                              "know its bounding box yet", node) from None
+
+    def trace(self, arguments: list, node: Tree):
+        """``trace(O, A, D)`` or ``trace(O, A, D, N)``: the point, and the surface's
+        normal there stored in the declared vector ``N``, as POV-Ray's Parse_Trace."""
+        if len(arguments) not in (3, 4) or not isinstance(arguments[0], (Primitive, Group)):
+            raise self.error(DdrTypeError, "trace takes an object, a start, a direction and "
+                             "optionally the name of a vector for the normal", node)
+        start, direction = (self.vector_value(value, where) for value, where in
+                            zip(arguments[1:3], node.children[3:5]))
+        if not any(direction):
+            raise self.error(DdrValueError, "trace's direction is the zero vector", node)
+        normal_name = node.children[5] if len(arguments) == 4 else None
+        if normal_name is not None and not (isinstance(normal_name, Token)
+                                            and normal_name.type == "NAME"
+                                            and isinstance(arguments[3], tuple)):
+            raise self.error(DdrTypeError, "trace's fourth argument is the name of a declared "
+                             "vector, which it sets to the normal", normal_name)
+        try:
+            point, normal = tracing.trace(arguments[0], start, direction)
+        except tracing.UnknownShape as err:
+            raise self.error(DdrUnsupportedError, f"trace of {err.kind}: ddrc does not "
+                             "intersect it yet", node) from None
+        if normal_name is not None:
+            self.stream.rebind(str(normal_name), normal)
+        return point
 
     def is_object(self, node) -> bool:
         """Whether ``node`` (an object or a modifier) is an object."""

@@ -81,7 +81,7 @@ FUNCTIONS = frozenset("""
 abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div exp floor
 int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
 tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc seed rand
-dimensions dimension_size vstr min_extent max_extent
+dimensions dimension_size vstr min_extent max_extent trace
 """.split())
 CONSTANTS = frozenset("""
 pi clock clock_delta clock_on frame_number initial_clock final_clock initial_frame final_frame

@@ -165,6 +165,15 @@ class TokenStream:
         scope = self._local_scope() if local else None
         (self.globals if scope is None else scope)[name] = value
 
+    def rebind(self, name: str, value) -> None:
+        """Give the declared ``name`` a new value where it is declared (``trace``'s
+        normal argument)."""
+        for frame in reversed(self.frames):
+            if frame.scope is not None and name in frame.scope:
+                frame.scope[name] = value
+                return
+        self.globals[name] = value
+
     def _local_scope(self) -> dict | None:
         for frame in reversed(self.frames):
             if frame.scope is not None:

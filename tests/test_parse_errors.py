@@ -105,6 +105,12 @@ def test_empty_scene(text):
     ("#declare C = cylinder { 0, <1, 1, 1>, 1 } #declare V = min_extent(C);",
      "min_extent of a cylinder whose axis is not along x, y or z"),
     ("#if (\"a\" < 1) #end", "expected a float, found a string"),
+    ("#declare B = blob { sphere { 0, 1, 1 } } #declare P = trace(B, -z, z);",
+     "trace of the object 'blob': ddrc does not intersect it yet"),
+    ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, z, 1);",
+     "trace's fourth argument is the name of a declared vector"),
+    ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, 0);",
+     "trace's direction is the zero vector"),
 ])
 def test_type_and_value_errors(text, words):
     with pytest.raises(errors.DdrError) as info:

@@ -71,6 +71,27 @@ CASES = {
         "#declare U = union { sphere { 0, 1 } box { <-1, -2, -3>, <4, 5, 6> rotate 30*y }"
         " translate x rotate 10*z }\n"
         + show(vector_text("min_extent(U)"), vector_text("max_extent(U)"))),
+    "trace on the shapes ddrc knows, with the normal": (
+        "#declare N = <9, 9, 9>;\n"
+        "#declare Objects = array[8] {\n"
+        "  union { sphere { 0, 1 } box { <-1, -2, -3>, <4, 5, 6> rotate 30*y } translate x },\n"
+        "  sphere { <0.2, 0.1, 0>, 1.5 scale <1, 2, 1> rotate 20*x },\n"
+        "  box { <-1, -1, -1>, <1, 1, 1> rotate <10, 20, 30> },\n"
+        "  cylinder { <0, -1, 0>, <0, 1, 0.5>, 0.7 },\n"
+        "  cylinder { <0, -1, 0>, <0, 1, 0>, 0.7 open },\n"
+        "  triangle { <-1, -1, 0>, <1, -1, 0.5>, <0, 2, 0> },\n"
+        "  plane { <0.3, 0.2, -1>, 0.5 },\n"
+        "  union { cylinder { -2.2*x, <-2.2, 2, 0>, 0.2 } cylinder { 0, 2*y, 0.2 }"
+        " plane { y, 0 } translate -0.02*y } }\n"
+        "#declare Starts = array[3] { <0.1, 0.2, -10>, <0.3, 0.25, 0>, <0.1, 5, -0.1> }\n"
+        "#declare Directions = array[3] { <0, 0, 1>, <0.2, -0.1, 1>, <0, -1, 0.01> }\n"
+        "#for (I, 0, 7) #for (J, 0, 2)\n"
+        "  #declare N = <9, 9, 9>;\n"
+        "  #declare P = trace(Objects[I], Starts[J], Directions[J], N);\n"
+        + show(vector_text("P"), vector_text("N"))
+        + "#end #end\n"
+        "#declare P = trace(Objects[1], <0, 0, -10>, <0, 1, 0>);\n"
+        + show(vector_text("P"))),
     "a '#' that starts no directive is skipped": (
         "#declare A = 1; # #declare B = A + 1;\n#declare S = sphere { 0, B # }\n"
         + show(vector_text("max_extent(S)"))),
@@ -84,14 +105,16 @@ CASES = {
 }
 
 
-#: Cases whose values POV-Ray keeps in single precision (bounding boxes), where its
-#: composition of transforms may round the last float32 digit the other way.
-SINGLE_PRECISION = {"min_extent and max_extent of the shapes ddrc knows"}
+#: Cases compared number by number: POV-Ray keeps bounding boxes in single precision,
+#: where its composition of transforms may round the last float32 digit the other
+#: way, and a computed zero may come out with either sign (-0.000000).
+NUMERIC = {"min_extent and max_extent of the shapes ddrc knows",
+           "trace on the shapes ddrc knows, with the normal"}
 _NUMBER = re.compile(r"-?\d+\.\d+")
 
 
-def single_precision_equal(ours: list[str], theirs: list[str]) -> bool:
-    """The lines are the same but for numbers one float32 step (or so) apart."""
+def numerically_equal(ours: list[str], theirs: list[str]) -> bool:
+    """The lines are the same but for numbers a float32 step (or so) apart."""
     if len(ours) != len(theirs):
         return False
     for a, b in zip(ours, theirs):
@@ -132,7 +155,7 @@ def test_values_are_povray_values(name, tmp_path):
     theirs = povray_lines(text, tmp_path)
     assert theirs, "POV-Ray printed nothing: the case tests nothing"
     ours = ddrc_lines(text)
-    if name in SINGLE_PRECISION:
-        assert single_precision_equal(ours, theirs), (ours, theirs)
+    if name in NUMERIC:
+        assert numerically_equal(ours, theirs), (ours, theirs)
     else:
         assert ours == theirs
