@@ -426,6 +426,9 @@ class TokenStream:
             raise self.error(DdrSyntaxError, f"{token.value} needs a name to declare",
                               name or token)
         position = self.frames[-1].position - 1
+        # a #local binds where it stands, even when its value ends inside a macro's
+        # body (`#local P = F(x)` where F ends with `Q;`)
+        scope = self._local_scope() if local else None
         name = _rebound(name, self.lookup(name.value))
         tree = self.parse("declaration", first=(name,), cache_from=position)
         value = self.evaluator.declare(name, tree.children[2], local=local)
@@ -437,7 +440,7 @@ class TokenStream:
         if isinstance(target, Tree):  # A[i] = ...: the array the name holds now takes it
             self.evaluator.assign_element(target, value)
         else:
-            self.bind(name.value, value, local)
+            (self.globals if scope is None else scope)[name.value] = value
 
     def _skip_deprecation(self) -> None:
         """``#declare deprecated [once] "message" Name = ...``: ddrc notes nothing of it."""

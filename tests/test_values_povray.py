@@ -99,6 +99,10 @@ CASES = {
         "#macro M(O, V, F) " + show(vector_text("max_extent(O)"), vector_text("V"), "str(F, 0, 1)")
         + "#end\n#macro One(F) " + show("str(F, 0, 1)") + "#end\n"
         "M(sphere { 0, 2 } -y, 0.5) One(1 -2)\n"),
+    "a #local whose value ends inside a macro binds where it stands": (
+        "#macro Twice(A) #local Q = A * 2; #if (1) Q; #else 0; #end #end\n"
+        "#macro Use(B) #local R = Twice(B) " + show("str(R, 0, 1)") + "#end\n"
+        "Use(3)\n"),
     "array items are not comparisons": (
         "#declare P = array[4] { <1, 2> <3, 4>, <5, 6> <7, 8> }\n"
         + show(vector_text("P[1]"), vector_text("P[3]"))),
