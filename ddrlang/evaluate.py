@@ -339,7 +339,7 @@ class Evaluator(ObjectEvaluator):
         options = {}
         for item in items:
             key = str(item.children[0])
-            if item.data == "other_item" and key in ("translate", "rotate", "scale"):
+            if item.data == "other_item" and key in ("translate", "rotate", "scale", "matrix"):
                 matrix = self.transform(item)
                 position = matrix[:3, :3] @ position + matrix[:3, 3]
             elif item.data == "other_item":

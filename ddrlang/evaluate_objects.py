@@ -243,6 +243,8 @@ class ObjectEvaluator(TextureEvaluator):
 
     def transform(self, node: Tree) -> np.ndarray:
         key, value_node = node.children
+        if key.type == "MATRIX":
+            return self.matrix(value_node)
         if key.type == "ROTATE":
             return transforms.rotation(self.vector_of(value_node))
         v = self.point_of(value_node, f"'{key}'")
@@ -256,6 +258,26 @@ class ObjectEvaluator(TextureEvaluator):
                              f"small: a factor other than 0 is at least "
                              f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
+
+    def matrix(self, node: Tree) -> np.ndarray:
+        """``matrix <a, ..., l>``: POV-Ray's rows act on row vectors (``x' = a x + d y +
+        g z + j``).  A column of zeros gets a 1 on the diagonal, with POV-Ray's warning;
+        a map still without an inverse is an error (POV-Ray draws garbage)."""
+        values = [self.length_of(child, "a matrix entry") for child in node.children
+                  if isinstance(child, Tree) or child.type not in ("VEC_OPEN", "VEC_CLOSE")]
+        rows = np.array(values).reshape(4, 3)
+        for column in range(3):
+            if np.all(np.abs(rows[:3, column]) < EPSILON):
+                self.warn("a matrix column of zeros scales by 0: its diagonal entry is "
+                          "taken as 1 (as POV-Ray does)", node)
+                rows[column, column] = 1.0
+        matrix = np.eye(4)
+        matrix[:3, :3] = rows[:3].T
+        matrix[:3, 3] = rows[3]
+        if abs(np.linalg.det(matrix[:3, :3])) < EPSILON:
+            raise self.error(DdrValueError, "the matrix is singular (POV-Ray: 'Singular "
+                             "matrix')", node)
+        return matrix
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True):

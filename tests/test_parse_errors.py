@@ -122,6 +122,7 @@ def test_type_and_value_errors(text, words):
     ("plane { 0, 1 }", "the plane's normal is the zero vector"),
     ("box { 0, 1 } cylinder { 0, 0, 1 }", "base and cap are the same point"),
     ("cylinder { 0, y, -1 }", "radius must be positive"),
+    ("sphere { 0, 1 matrix <1, 0, 0, 0, 1, 1, 0, 1, 1, 0, 0, 0> }", "the matrix is singular"),
     ("triangle { 0, x, 2*x }", "the triangle is degenerate"),
     ("sphere { 0, 1 open }", "'open' applies only to a cylinder"),
     ("camera { angle 180 }", "between 0 and 180"),
