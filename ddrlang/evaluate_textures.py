@@ -134,9 +134,10 @@ class TextureEvaluator(ExpressionEvaluator):
             children = children[1:]
         items = iter(children)
         for item in items:
-            if isinstance(item, Tree) and item.data == "texture":
-                texture = replace(texture, features=texture.features + (self.feature(
-                    "a texture pattern (a texture made of textures)", item),))
+            if isinstance(item, Tree) and item.data in ("texture", "object_pattern"):
+                what = ("a texture pattern (a texture made of textures)" if item.data == "texture"
+                        else "the texture pattern 'object'")
+                texture = replace(texture, features=texture.features + (self.feature(what, item),))
             elif isinstance(item, Token):  # a transform: the next child is its vector
                 next(items)
                 texture = replace(texture, features=texture.features
