@@ -1,14 +1,21 @@
-"""Parse benchmark: a generated scene of 10,000 objects and 1,000 declared colours.
+"""Parse benchmark: a generated scene of 10,000 objects and 1,000 declared colours,
+and the POV-Ray sample scenes.
 
-    python bench/bench_parse.py [--objects 10000] [--colors 1000] [--runs 5]
+    python bench/bench_parse.py [--objects 10000] [--colors 1000] [--runs 5] [--no-corpus]
 
 Reports the median wall time of ``ddrlang.parse`` over several runs, and its
 median CPU time (``time.process_time``: less sensitive to other jobs on the
 shared machine), with the split into lexing and the rest (the token stream's
-directives, lark's LALR parse of each statement and the evaluator).  The load
-times of the POV-Ray sample scenes are ``python -m bench.corpus``'s.  The parser is built once before timing (as in a long-running
-process); the one-off build time is reported separately.
-Target (issue 2): under 2 s on the project's 2-core machine.
+directives, lark's LALR parse of each statement and the evaluator).  The parser
+is built once before timing (as in a long-running process); the one-off build
+time is reported separately.  Target (issue 2): under 2 s on the project's 2-core
+machine.
+
+Then ``ddrlang.load`` on every scene POV-Ray renders (bench/corpus.py's worker
+pool, one scene at a time so that no two loads share the cores): the total, the
+median and the slowest, and each scene's time in bench/results/parse_corpus.tsv.
+Targets (issue 20): median under 0.2 s, none over 5 s.  Skipped where the corpus
+or POV-Ray's verdicts are missing.
 """
 from __future__ import annotations
 
@@ -23,8 +30,13 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import ddrlang  # noqa: E402
+from bench import corpus  # noqa: E402
 from ddrlang import parser as ddr_parser  # noqa: E402
 from ddrlang.lexer import DdrLexer  # noqa: E402
+
+CORPUS_TIMES = corpus.RESULTS / "parse_corpus.tsv"
+#: Issue 20's targets for the sample scenes' load times, in seconds.
+CORPUS_MEDIAN_TARGET, CORPUS_MAX_TARGET = 0.2, 5.0
 
 
 def generate(n_objects: int, n_colors: int, seed: int = 1) -> str:
@@ -67,6 +79,7 @@ def main(argv=None) -> int:
     ap.add_argument("--objects", type=int, default=10_000)
     ap.add_argument("--colors", type=int, default=1_000)
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--no-corpus", action="store_true", help="skip the POV-Ray sample scenes")
     args = ap.parse_args(argv)
     text = generate(args.objects, args.colors)
 
@@ -96,7 +109,42 @@ def main(argv=None) -> int:
     print(f"load average while measuring: {os.getloadavg()[0]:.1f} (2 cores; above 2 the "
           "wall time includes waiting for the CPU)")
     print(f"target < 2 s: {'met' if total < 2.0 else 'NOT met'}")
-    return 0 if total < 2.0 else 1
+    corpus_met = True if args.no_corpus else bench_corpus()
+    return 0 if total < 2.0 and corpus_met else 1
+
+
+def bench_corpus() -> bool:
+    """Load every sample scene POV-Ray renders, one at a time; print the figures and
+    write each scene's time.  Whether the targets are met (True when skipped)."""
+    root, how = corpus.corpus_root()
+    verdicts = corpus.read_verdicts()
+    if root is None or verdicts is None:
+        print(f"corpus: skipped ({how if root is None else 'no POV-Ray verdicts'})")
+        return True
+    scenes = corpus.povray_ok_scenes(verdicts, root)
+    start = time.perf_counter()
+    results = corpus.load_scenes(scenes, workers=1)
+    wall = time.perf_counter() - start
+    timed = {corpus.scene_name(s, root): r for s, r in results.items()
+             if r["outcome"] in ("loaded", "ddr_error")}
+    seconds = sorted(r["seconds"] for r in timed.values())
+    median, slowest = statistics.median(seconds), max(timed, key=lambda n: timed[n]["seconds"])
+    loaded = sum(r["outcome"] == "loaded" for r in results.values())
+    CORPUS_TIMES.parent.mkdir(parents=True, exist_ok=True)
+    CORPUS_TIMES.write_text("scene\toutcome\tseconds\n" + "".join(
+        f"{n}\t{r['outcome']}\t{r['seconds']:.4f}\n" for n, r in sorted(timed.items())))
+    print(f"corpus: {len(scenes)} scenes POV-Ray renders, {loaded} loaded, "
+          f"{len(scenes) - len(timed)} timed out or crashed; one at a time: {wall:.1f} s wall")
+    print(f"corpus load time: total {sum(seconds):.1f} s, median {median * 1000:.1f} ms, "
+          f"max {timed[slowest]['seconds']:.2f} s ({slowest}); each scene's in "
+          f"{CORPUS_TIMES.relative_to(corpus.ROOT)}")
+    for name in sorted(timed, key=lambda n: -timed[n]["seconds"])[:5]:
+        print(f"  {timed[name]['seconds']:7.3f} s  {name}")
+    met = (median < CORPUS_MEDIAN_TARGET and timed[slowest]["seconds"] < CORPUS_MAX_TARGET
+           and len(timed) == len(scenes))
+    print(f"targets median < {CORPUS_MEDIAN_TARGET} s, none over {CORPUS_MAX_TARGET} s: "
+          f"{'met' if met else 'NOT met'}")
+    return met
 
 
 if __name__ == "__main__":
