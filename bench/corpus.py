@@ -458,10 +458,15 @@ def _load_outcome(path: str) -> dict:
     return outcome
 
 
-def serve_loads() -> None:
-    """A load worker (``python -c 'from bench.corpus import serve_loads; serve_loads()'``):
-    builds the parser once, then loads each scene path read from stdin and answers one
-    JSON line per scene on what was its stdout."""
+#: What a worker does with each scene: ``(module, function)`` of a function that takes
+#: the scene's path and returns a JSON-able dict with ``outcome`` and ``seconds``.
+LOAD_TASK = ("bench.corpus", "_load_outcome")
+
+
+def serve(module: str, function: str) -> None:
+    """A corpus worker (``python -c 'from bench.corpus import serve; serve(MODULE, FUNCTION)'``):
+    builds the parser once, then runs the task on each scene path read from stdin and
+    answers one JSON line per scene on what was its stdout."""
     # What the front end might print must not mix with the answers.
     answers = os.fdopen(os.dup(1), "w", encoding="utf-8")
     os.dup2(2, 1)
@@ -469,8 +474,11 @@ def serve_loads() -> None:
         resource.setrlimit(resource.RLIMIT_AS, (WORKER_MEMORY_BYTES, WORKER_MEMORY_BYTES))
     except (ValueError, OSError):
         pass
+    import importlib
+
     import ddrlang
 
+    task = getattr(importlib.import_module(module), function)
     try:  # the grammar is built on first use: not in the first scene's time
         ddrlang.parse("sphere { 0, 1 pigment { rgb 1 } }")
     except ddrlang.DdrError:
@@ -478,7 +486,7 @@ def serve_loads() -> None:
     answers.write('"ready"\n')
     answers.flush()
     for line in sys.stdin:
-        answers.write(json.dumps(_load_outcome(line.rstrip("\n"))) + "\n")
+        answers.write(json.dumps(task(line.rstrip("\n"))) + "\n")
         answers.flush()
 
 
@@ -501,21 +509,22 @@ class _Worker:
         self.process.stdout.close()
 
 
-def _start_worker() -> _Worker:
+def _start_worker(task: tuple[str, str]) -> _Worker:
     # A fresh interpreter rather than a fork: the parent may hold threads (numpy's,
     # pytest's) and a __main__ (a pytest run, a ``python -`` session) a child cannot re-import.
     environment = {**os.environ, "PYTHONPATH": os.pathsep.join(
         [str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]), "OPENBLAS_NUM_THREADS": "1"}
     process = subprocess.Popen(
-        [sys.executable, "-c", "from bench.corpus import serve_loads; serve_loads()"],
+        [sys.executable, "-c", f"from bench.corpus import serve; serve{tuple(task)!r}"],
         cwd=ROOT, env=environment, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
         encoding="utf-8")
     return _Worker(process)
 
 
 def load_scenes(scenes: list[Path], timeout: float = LOAD_TIMEOUT, workers: int = WORKERS,
-                progress=None) -> dict[Path, dict]:
-    """ddrlang.load on each scene in a pool of worker processes, one task per scene.
+                progress=None, task: tuple[str, str] = LOAD_TASK) -> dict[Path, dict]:
+    """ddrlang.load on each scene in a pool of worker processes, one task per scene
+    (or another ``task``: ``(module, function)``, see LOAD_TASK).
 
     A worker whose scene is not done within ``timeout`` seconds is killed (the scene
     counts as ``timeout``) and replaced; one that dies counts its scene as a
@@ -535,7 +544,7 @@ def load_scenes(scenes: list[Path], timeout: float = LOAD_TIMEOUT, workers: int 
         if progress:
             progress(scene, outcome)
 
-    pool = [_start_worker() for _ in range(min(workers, len(pending)))]
+    pool = [_start_worker(task) for _ in range(min(workers, len(pending)))]
     try:
         while pending or any(w.scene is not None for w in pool):
             for worker in pool:
@@ -569,7 +578,7 @@ def load_scenes(scenes: list[Path], timeout: float = LOAD_TIMEOUT, workers: int 
                 if replace:
                     worker.scene = None
                     worker.stop()
-                    pool[index] = _start_worker()
+                    pool[index] = _start_worker(task)
     finally:
         for worker in pool:
             worker.stop()
@@ -646,11 +655,11 @@ def feature_counts(scenes: list[Path]) -> tuple[Counter, Counter]:
 
 # --- reports ---------------------------------------------------------------------
 
-def _percent(part: int, whole: int) -> str:
+def percent(part: int, whole: int) -> str:
     return f"{100 * part / whole:.1f} %" if whole else "-"
 
 
-def _commit() -> str:
+def commit_label() -> str:
     try:
         head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                               text=True, timeout=30).stdout.strip()
@@ -695,7 +704,7 @@ def load_markdown(summary: LoadSummary, timeout: float, wall_seconds: float) -> 
     lines = [
         "### ddrc's front end on the scenes POV-Ray renders",
         "",
-        f"Commit {_commit()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+        f"Commit {commit_label()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
         f"`python -m bench.corpus` ({WORKERS} workers, {timeout:g} s per scene).",
         "",
         "| outcome | scenes |",
@@ -704,7 +713,7 @@ def load_markdown(summary: LoadSummary, timeout: float, wall_seconds: float) -> 
         f"| **total (POV-Ray ok)** | **{summary.povray_ok}** |",
         "",
         f"**Load rate: {summary.loaded} / {summary.povray_ok} = "
-        f"{_percent(summary.loaded, summary.povray_ok)}** (the target is 95 %).",
+        f"{percent(summary.loaded, summary.povray_ok)}** (the target is 95 %).",
         "",
         f"Load time of the scenes that finished: median {summary.median_seconds * 1000:.1f} ms, "
         f"max {summary.max_seconds * 1000:.1f} ms ({summary.slowest}).  The whole load, workers "
@@ -761,7 +770,7 @@ def write_docs_block(block: str, page: Path = DOCS_PAGE) -> None:
 
 # --- the command --------------------------------------------------------------------
 
-def _print_progress(done: list[int], total: int):
+def print_progress(done: list[int], total: int):
     def progress(name, result):
         done[0] += 1
         label = result.get("status") or result.get("outcome")
@@ -790,7 +799,7 @@ def main(argv: list[str] | None = None) -> int:
     scenes = corpus_scenes()
     if args.povray:
         verdicts = povray_verdicts(scenes, root, args.timeout or POVRAY_TIMEOUT, args.workers,
-                                   progress=_print_progress([0], len(scenes)))
+                                   progress=print_progress([0], len(scenes)))
         VERDICTS_PATH.parent.mkdir(parents=True, exist_ok=True)
         VERDICTS_PATH.write_text(json.dumps(verdicts, indent=1) + "\n", encoding="utf-8")
         print(povray_markdown(verdicts))
@@ -808,7 +817,7 @@ def main(argv: list[str] | None = None) -> int:
     timeout = args.timeout or LOAD_TIMEOUT
     start = time.perf_counter()
     results = load_scenes(ok_scenes, timeout, args.workers,
-                          progress=_print_progress([0], len(ok_scenes)))
+                          progress=print_progress([0], len(ok_scenes)))
     wall_seconds = time.perf_counter() - start
     sections = [load_markdown(summarize_loads(results, root), timeout, wall_seconds),
                 povray_markdown(verdicts)]

@@ -17,6 +17,25 @@ from pathlib import Path
 import numpy as np
 
 
+#: Where ddrc's picture agrees with POV-Ray's: every channel within this relative plus
+#: absolute difference (the half floats of POV-Ray's EXR carry about 5e-4 relative).
+AGREEMENT_RELATIVE, AGREEMENT_ABSOLUTE = 2e-3, 1e-4
+
+
+def disagreeing(image: np.ndarray, reference: np.ndarray, relative: float = AGREEMENT_RELATIVE,
+                absolute: float = AGREEMENT_ABSOLUTE) -> np.ndarray:
+    """``(height, width)`` mask of the pixels of ``image`` where some channel differs from
+    ``reference`` by more than ``relative * |reference| + absolute``.
+
+    Examples
+    --------
+    >>> reference = np.full((1, 2, 3), 0.5)
+    >>> disagreeing(reference + [[[0.0], [0.01]]], reference).tolist()
+    [[False, True]]
+    """
+    return (np.abs(image - reference) > relative * np.abs(reference) + absolute).any(axis=2)
+
+
 class PovrayError(RuntimeError):
     """POV-Ray is missing, or failed on a scene."""
 

@@ -15,20 +15,19 @@ import pytest
 
 import ddrlang
 from renderer import render
-from renderer.povray import render_povray
+from renderer.povray import disagreeing, render_povray
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = (sorted((ROOT / "examples").glob("*.pov")) + sorted((ROOT / "tests" / "scenes").glob("*.ddr"))
           + [ROOT / "bench" / "scenes" / "showroom.ddr"])
 WIDTH, HEIGHT = 80, 60
-RELATIVE, ABSOLUTE = 2e-3, 1e-4
 
 #: Pixels (row, column) allowed to disagree, by scene file name: silhouette ties.
 SILHOUETTE_TIES: dict[str, set[tuple[int, int]]] = {}
 
 
 def _disagreeing(image: np.ndarray, reference: np.ndarray) -> set[tuple[int, int]]:
-    bad = (np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE).any(axis=2)
+    bad = disagreeing(image, reference)
     return {(int(r), int(c)) for r, c in zip(*np.nonzero(bad))}
 
 
