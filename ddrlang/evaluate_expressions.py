@@ -36,6 +36,8 @@ _NUMBERS_ONLY = re.compile(r"(rgb|color|colour|red|green|blue|[\s\d.eE+\-*/<>(),
 _COMPONENTS = ("red", "green", "blue", "filter", "transmit")
 _DOT_VECTOR = {"x": 0, "y": 1, "z": 2, "u": 0, "v": 1}
 _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
+#: ``C.gray``: POV-Ray's grey value of a colour (its GreyscaleGain)
+_GRAY_WEIGHTS = np.array([0.297, 0.589, 0.114])
 #: Functions of arrays, which ddrlang.functions does not know of.
 ARRAY_FUNCTIONS = frozenset({"dimensions", "dimension_size"})
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
@@ -88,6 +90,7 @@ class ExpressionEvaluator:
             "greater": self.comparison, "greater_equal": self.comparison,
             "equal": self.comparison, "not_equal": self.comparison,
             "and_": self.logic, "or_": self.logic, "not_": self.negation,
+            "conditional": self.conditional,
         }
 
     # ---- errors -------------------------------------------------------------
@@ -273,10 +276,12 @@ class ExpressionEvaluator:
             rgb = self.resolve(value, node).value(self.symbols)
             index = _DOT_COLOUR.get(word)
             if index is None:
-                if word in ("filter", "transmit"):
+                if word in ("filter", "transmit", "t"):  # .t is the 4th item: the filter
                     return 0.0 if not value.terms else float(sum(
                         coef * (self.symbols[sid].filter_transmit[word == "transmit"])
                         for coef, sid in self.resolve(value, node).terms))
+                if word in ("gray", "grey"):
+                    return float(_GRAY_WEIGHTS @ rgb)
                 raise self.error(DdrTypeError, f"a colour has no component '.{word}'", node)
             return float(rgb[index])
         if isinstance(value, float):
@@ -452,6 +457,14 @@ class ExpressionEvaluator:
     def logic(self, node: Tree) -> float:
         left, right = self.float_of(node.children[0]) != 0.0, self.float_of(node.children[2]) != 0.0
         return 1.0 if (left and right if node.data == "and_" else left or right) else 0.0
+
+    def conditional(self, node: Tree):
+        """``C ? A : B``.  POV-Ray evaluates both values as it reads them (a ``rand`` in
+        either advances its stream), then takes one."""
+        condition, _, if_true, _, if_false = node.children
+        chosen = self.truth(condition)
+        values = self.expr(if_true), self.expr(if_false)
+        return values[0] if chosen else values[1]
 
     def negation(self, node: Tree) -> float:
         return 0.0 if self.float_of(node.children[1]) != 0.0 else 1.0

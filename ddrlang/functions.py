@@ -12,6 +12,7 @@ them come out where POV-Ray puts them.
 from __future__ import annotations
 
 import math
+import operator
 
 from ddrlang.expressions import ExpressionError, type_name
 
@@ -175,6 +176,27 @@ def _div(a, b):
     return float(math.trunc(a / b))
 
 
+def _strcmp(a, b):
+    """C's strcmp, as POV-Ray returns it: the difference of the first bytes that differ."""
+    left, right = (_string(t, "strcmp").encode("latin-1", "replace") + b"\0" for t in (a, b))
+    for x, y in zip(left, right):
+        if x != y:
+            return float(x - y)
+    return 0.0
+
+
+def _bitwise(name: str, operation):
+    """``bitwise_and``/``_or``/``_xor`` of two or more floats, each truncated to an int."""
+    def bitwise(*args):
+        if len(args) < 2:
+            raise ExpressionError(f"{name} takes at least two arguments")
+        result = int(_float(args[0], name))
+        for arg in args[1:]:
+            result = operation(result, int(_float(arg, name)))
+        return float(result)
+    return bitwise
+
+
 def _val(text):
     text = _string(text, "val").strip()
     try:
@@ -207,7 +229,10 @@ FUNCTIONS = {
     "strlen": lambda text: float(len(_string(text, "strlen"))),
     "strupr": lambda text: _string(text, "strupr").upper(),
     "strlwr": lambda text: _string(text, "strlwr").lower(),
-    "substr": _substr, "val": _val, "seed": _seed, "rand": _rand,
+    "substr": _substr, "val": _val, "seed": _seed, "rand": _rand, "strcmp": _strcmp,
+    "bitwise_and": _bitwise("bitwise_and", operator.and_),
+    "bitwise_or": _bitwise("bitwise_or", operator.or_),
+    "bitwise_xor": _bitwise("bitwise_xor", operator.xor),
 }
 
 #: POV-Ray's constants; an animation's clock as a still picture has it (frame 1 of 1).

@@ -81,6 +81,7 @@ FUNCTIONS = frozenset("""
 abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div exp floor
 int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
 tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc seed rand
+strcmp bitwise_and bitwise_or bitwise_xor
 dimensions dimension_size
 """.split())
 CONSTANTS = frozenset("""

@@ -1,0 +1,117 @@
+"""Values the scene language computes are POV-Ray's own (issue 20).
+
+One scene prints every case below with ``#debug``: a float, vector or string
+function, an operator, a dot item, or the value a directive leaves behind (a
+``#while`` count, a ``#switch`` branch, a macro's result, an array's size).
+POV-Ray runs the scene once and prints its lines; ddrc reads the same scene and
+keeps the ``#debug`` texts as notes.  Each case's text must be the same,
+character for character (``str`` formats as POV-Ray's printf does).
+"""
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+import ddrlang
+from renderer.povray import povray_executable
+
+#: Declarations the cases use, read before them.
+PRELUDE = """\
+#declare V = <1, -2, 2.5>;
+#declare C = rgbft <0.25, 0.5, 0.75, 0.125, 0.375>;
+#declare A = array[2][3] { {1, 2, 3}, {4, 5, 6} };
+#declare Count = 0; #while (Count < 7) #declare Count = Count + 1; #end
+#declare Sum = 0; #for (K, 1, 10, 3) #declare Sum = Sum + K; #end
+#declare Picked = 0;
+#switch (4)
+  #case (1) #declare Picked = 1; #break
+  #range (3, 5) #declare Picked = 35; #break
+  #else #declare Picked = 99;
+#end
+#macro Factorial(N) #if (N <= 1) 1 #else N * Factorial(N - 1) #end #end
+#macro Scaled(P, S) #local Q = P * S; Q #end
+#declare S = "Hello, World";
+"""
+
+#: label -> a POV-Ray expression whose value is printed (floats through str(X, 0, 9)).
+FLOATS = {
+    "sin": "sin(0.3)", "cos": "cos(1.1)", "tan": "tan(0.7)", "asin": "asin(0.4)",
+    "acos": "acos(-0.2)", "atan": "atan(2)", "atan2": "atan2(1, -2)", "sinh": "sinh(0.5)",
+    "cosh": "cosh(0.5)", "tanh": "tanh(0.5)", "asinh": "asinh(1.5)", "acosh": "acosh(2)",
+    "atanh": "atanh(0.3)", "exp": "exp(1.5)", "ln": "ln(3)", "log": "log(200)",
+    "pow": "pow(2, 0.5)", "pow_negative_base": "pow(-2, 3)", "sqrt": "sqrt(7)",
+    "abs": "abs(-3.5)", "mod_negative": "mod(-7, 3)", "mod_fraction": "mod(7.5, 2)",
+    "div": "div(-7, 2)", "int": "int(-2.7)", "floor": "floor(-2.2)", "ceil": "ceil(2.2)",
+    "min": "min(3, 1, 2)", "max": "max(3, 1, 2)", "select_negative": "select(-1, 1, 2)",
+    "select_zero_of_four": "select(0, 1, 2, 3)", "select_positive": "select(1, 1, 2, 3)",
+    "radians": "radians(180)", "degrees": "degrees(1)", "pi": "pi",
+    "bitwise_and": "bitwise_and(12, 10)", "bitwise_or": "bitwise_or(12, 10, 1)",
+    "bitwise_xor": "bitwise_xor(12, 10)", "bitwise_truncates": "bitwise_and(-1, 7.9)",
+    "precedence": "-3 * 2 + 1 - 4 / 8", "unary_minus_twice": "- -2", "comparison": "(1 < 2) + (2 <= 2) + (3 > 4) + (1 = 1) + (1 != 1)",
+    "logic": "(1 & 0) | !0", "ternary_takes_false": "(0 ? 1 : 2)", "ternary": "(2 > 1 ? 10 : 20)", "nested_ternary": "(0 ? 1 : 0 ? 2 : 3)",
+    "true_on_yes": "true + on + yes + false + off + no", "clock": "clock",
+    "vlength": "vlength(V)", "vdot": "vdot(V, <2, 1, 0>)", "vcross_z": "vcross(x, y).z",
+    "vnormalize_x": "vnormalize(<3, 4, 0>).x", "vrotate_y": "vrotate(<1, 0, 0>, <0, 0, 90>).y",
+    "vaxis_rotate_z": "vaxis_rotate(x, y, 90).z", "dot_items": "V.x + 10 * V.y + 100 * V.z",
+    "vector_promotion": "(<1, 2, 3> + 1).z", "vector_times_vector": "(<1, 2, 3> * <2, 2, 2>).y",
+    "colour_items": "C.red + C.green + C.blue + C.filter + C.transmit",
+    "colour_t": "C.t", "colour_gray": "C.gray", "colour_xyz": "C.x + C.z", "strlen": "strlen(S)", "asc": "asc(\"A\")", "val": "val(\"3.25\")",
+    "val_junk": "val(\"x\")", "strcmp_less": "strcmp(\"abc\", \"abd\")",
+    "strcmp_longer": "strcmp(\"abc\", \"ab\")", "strcmp_equal": "strcmp(\"a\", \"a\")",
+    "while_count": "Count", "for_sum": "Sum", "switch_range": "Picked",
+    "recursive_macro": "Factorial(5)", "macro_local": "Scaled(<1, 2, 3>, 2).y",
+    "array_element": "A[1][2]", "dimensions": "dimensions(A)",
+    "dimension_size": "dimension_size(A, 2)", "defined": "defined(Count) + defined(Nothing)",
+    "version": "version",
+}
+#: label -> a POV-Ray string expression.
+STRINGS = {
+    "str_auto": "str(1/3, 0, -1)", "str_width": "str(123.456, 10, 2)",
+    "str_negative_zero": "str(-0.5, 0, 0)", "str_small": "str(1e-7, 0, 12)",
+    "str_zero_padded": "str(2, -5, 1)", "concat": "concat(\"a\", \"b\", str(3, 0, 0))",
+    "chr": "chr(65)", "substr": "substr(S, 2, 3)", "strupr": "strupr(S)", "strlwr": "strlwr(S)",
+}
+CASES = {**{label: f"str(({expression}), 0, 9)" for label, expression in FLOATS.items()}, **STRINGS}
+_LINE = re.compile(r"^case (\w+) (.*)$")
+
+
+def scene_text() -> str:
+    lines = ["#version 3.7;", "global_settings { assumed_gamma 1.0 }", PRELUDE]
+    lines += [f'#debug concat("case {label} ", {expression}, "\\n")' for label, expression in CASES.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _cases(lines) -> dict[str, str]:
+    return {m.group(1): m.group(2) for m in map(_LINE.match, lines) if m}
+
+
+@pytest.fixture(scope="module")
+def ddrc_values() -> dict[str, str]:
+    scene = ddrlang.parse(scene_text())
+    return _cases(note.split(": debug: ", 1)[-1] for note in scene.warnings)
+
+
+@pytest.fixture(scope="module")
+def povray_values() -> dict[str, str]:
+    exe = povray_executable()
+    if exe is None:
+        pytest.skip("povray is not installed")
+    with tempfile.TemporaryDirectory(prefix="ddrc-values-") as work:
+        Path(work, "scene.pov").write_text(scene_text(), encoding="utf-8")
+        run = subprocess.run([exe, "+Iscene.pov", "-D", "+W1", "+H1", "-F", "+WT1", "-GR", "-GS"],
+                             cwd=work, capture_output=True, text=True, timeout=120,
+                             env={**os.environ, "HOME": work})
+    values = _cases((run.stdout + run.stderr).splitlines())
+    assert len(values) == len(CASES), f"POV-Ray printed {len(values)} of {len(CASES)} cases"
+    return values
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("label", list(CASES))
+def test_value_is_povrays(label, ddrc_values, povray_values):
+    assert ddrc_values.get(label) == povray_values[label], CASES[label]
