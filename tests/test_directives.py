@@ -199,13 +199,13 @@ def test_an_include_of_itself_stops_at_the_nesting_limit(tmp_path):
                                                        "nested loops")])
 def test_povray_draws_the_same_picture(body):
     from renderer import render
-    from renderer.povray import render_povray
+    from renderer.povray import disagreeing, render_povray
 
     text = HEAD + "plane { y, -1 pigment { rgb 0.5 } }\n" + body.replace(
         "0.2 }", "0.2 pigment { rgb <1, 0.5, 0.2> } }").replace("0.1 }", "0.1 pigment { rgb 1 } }")
     ours = render(ddrlang.parse(text, width=40, height=30)).evaluate()
     theirs = render_povray(text, 40, 30).image
-    bad = (np.abs(ours - theirs) > 2e-3 * np.abs(theirs) + 1e-4).any(axis=2)
+    bad = disagreeing(ours, theirs)
     assert bad.sum() <= 1, f"{bad.sum()} pixels differ"
 
 
@@ -222,7 +222,7 @@ def test_object_flags_povray_draws_alike(flag):
     media or fog inside."""
     from ddrc.pipeline import check_drawable
     from renderer import render
-    from renderer.povray import render_povray
+    from renderer.povray import disagreeing, render_povray
 
     text = (HEAD + "plane { y, -1 pigment { rgb 0.8 } }\n"
             f"sphere {{ <0, 0.5, 0>, 1 pigment {{ rgb <1, 0.5, 0.2> }} {flag} }}\n")
@@ -230,7 +230,7 @@ def test_object_flags_povray_draws_alike(flag):
     check_drawable(scene)
     ours = render(scene).evaluate()
     theirs = render_povray(text, 40, 30).image
-    bad = (np.abs(ours - theirs) > 2e-3 * np.abs(theirs) + 1e-4).any(axis=2)
+    bad = disagreeing(ours, theirs)
     assert bad.sum() <= 1, f"{bad.sum()} pixels differ"
 
 

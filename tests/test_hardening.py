@@ -580,9 +580,9 @@ def test_a_cylinder_shorter_than_povrays_epsilon_is_degenerate():
 @pytest.mark.povray
 def test_povray_draws_a_cr_scene_as_ddrc_does():
     from renderer import render
-    from renderer.povray import render_povray
+    from renderer.povray import disagreeing, render_povray
 
     text = (EXAMPLES / "saturated.pov").read_text().replace("\n", "\r")
     ours = render(ddrlang.parse(text, width=40, height=30)).evaluate()
     theirs = render_povray(text, 40, 30).image
-    assert (abs(ours - theirs) <= 2e-3 * abs(theirs) + 1e-4).all()
+    assert not disagreeing(ours, theirs).any()

@@ -24,7 +24,6 @@ needs_colors_inc = pytest.mark.skipif(
 HEAD = ("#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\n"
         "camera { location <0, 1.5, -5> look_at <0, 0.5, 0> }\n")
 WIDTH, HEIGHT = 64, 48
-RELATIVE, ABSOLUTE = 2e-3, 1e-4  # as tests/test_render_povray.py: POV-Ray's half floats
 
 #: colors.inc's White (a light and a pigment), Red, and Gray50 = White*0.50
 COLORS_SCENE = HEAD + """\
@@ -39,8 +38,9 @@ plane { y, -0.5 pigment { Gray50 } }
 
 
 def disagreeing(image, reference) -> int:
-    return int((np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE)
-               .any(axis=2).sum())
+    from renderer.povray import disagreeing as mask
+
+    return int(mask(image, reference).sum())
 
 
 def povray_image(text, include_dirs=()):
