@@ -1,0 +1,67 @@
+"""``ddrc --device printer`` on POV-Ray's own sample scenes (issues 20, 21, 22).
+
+Each scene below starts out of the printer's gamut.  ddrc fits it at 80x60;
+POV-Ray's render of the written scene must then be in gamut (within the
+tolerance, plus 0.1 ΔE00 for POV-Ray's half floats), it must be the picture
+ddrc predicted (so what is seen through glass or in a mirror still matches what
+it shows: the picture is a rendering of a scene, as DDR means it to be), and a
+second run on the written scene must change nothing.  Skipped, with the reason,
+where the corpus or POV-Ray is missing.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ddrc
+from bench import corpus
+from renderer.povray import disagreeing, povray_executable, render_povray
+
+ROOT, HOW_FOUND = corpus.corpus_root()
+WIDTH, HEIGHT = 80, 60
+#: scene (relative to the corpus root) -> what of the language it shows
+FIT_SCENES = {
+    "language/macros/local.pov": "colors.inc colours used in macros with #local",
+}
+
+pytestmark = [
+    pytest.mark.povray,
+    pytest.mark.skipif(ROOT is None, reason=f"POV-Ray's sample scenes are missing: {HOW_FOUND}"),
+    pytest.mark.skipif(povray_executable() is None, reason="povray is not installed"),
+]
+
+
+def _compile(text: str, path):
+    return ddrc.compile(text, filename=str(path), device="printer", width=WIDTH, height=HEIGHT)
+
+
+@pytest.fixture(scope="module", params=sorted(FIT_SCENES))
+def fitted(request):
+    path = ROOT / request.param
+    result = _compile(corpus.read_scene_text(path), path)
+    include_dirs = tuple(str(p) for p in corpus.scene_library_paths(path))
+    image = render_povray(result.text, WIDTH, HEIGHT, include_dirs=include_dirs).image
+    return path, result, image
+
+
+def test_the_scene_starts_out_of_gamut(fitted):
+    _, result, _ = fitted
+    assert result.report["history"][0]["max_de"] > 2 * result.report["tolerance"]
+
+
+def test_povray_renders_the_written_scene_in_gamut(fitted):
+    _, result, image = fitted
+    device = result.device
+    errors = device.delta_e(device.to_device(image.reshape(-1, 3), result.scene.working_space))
+    assert errors.max() <= result.report["tolerance"] + 0.1
+
+
+def test_povray_renders_the_picture_ddrc_predicted(fitted):
+    _, result, image = fitted
+    predicted = result.expressions.evaluate(result.fit.values)
+    assert disagreeing(predicted, image).mean() <= 0.001
+
+
+def test_a_second_run_changes_nothing(fitted):
+    path, result, _ = fitted
+    assert _compile(result.text, path).text == result.text
