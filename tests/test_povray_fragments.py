@@ -1,8 +1,10 @@
-"""Values the front end computes while it reads a scene, against POV-Ray's own.
+"""Scene fragments whose values are POV-Ray's own: objects' extents, ``trace``,
+``vstr``, comparisons, vectors and macro arguments without commas, scopes.
 
-Each case is a scene fragment that writes values with ``#debug "VAL ..."``; ddrc's
-notes (``Scene.warnings``) and the lines POV-Ray prints for the same text must be the
-same lines.  Each case is also checked to print something, so that a case whose
+tests/test_povray_values.py prints one expression per case in one scene; here each
+case is a fragment of its own (loops, macros, declared objects) that writes values
+with ``#debug "VAL ..."``; ddrc's notes (``Scene.warnings``) and the lines POV-Ray
+prints for the same text must be the same lines.  Each case is also checked to print something, so that a case whose
 ``#debug`` POV-Ray never reaches cannot pass.
 """
 from __future__ import annotations
