@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ddrlang.transforms import IDENTITY
+
 #: POV-Ray's shapes ignore hits nearer than this along the ray.
 DEPTH_TOLERANCE = 1.0e-6
 
@@ -143,13 +145,15 @@ def trace(obj, start, direction) -> tuple[tuple, tuple]:
         intersect = _SHAPES.get(primitive.shape.kind)
         if intersect is None:
             raise UnknownShape(f"the object '{primitive.shape.kind}'")
-        transform = primitive.transform
-        inverse = np.linalg.inv(transform)
-        local_origin = inverse[:3, :3] @ start + inverse[:3, 3]
-        local_direction = inverse[:3, :3] @ direction
+        if primitive.transform is IDENTITY:  # most traced shapes: no inverse to take
+            linear, local_origin, local_direction = None, start, direction
+        else:
+            inverse = np.linalg.inv(primitive.transform)
+            linear = inverse[:3, :3]
+            local_origin, local_direction = linear @ start + inverse[:3, 3], linear @ direction
         for t, normal in intersect(primitive.shape.params, local_origin, local_direction):
             if t > DEPTH_TOLERANCE and (best is None or t < best[0]):
-                best = (t, inverse[:3, :3].T @ normal)
+                best = (t, normal if linear is None else linear.T @ normal)
     if best is None:
         return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
     t, normal = best

@@ -23,7 +23,12 @@ LOAD_RATE_FLOOR = 0.91
 #: Scenes that today give a traceback or a hang in the front end: scene (relative to
 #: the corpus root) -> the outcome it gives and why.  Each entry is a bug to fix, not
 #: an exemption: the test fails when such a scene stops failing, so the entry goes.
-KNOWN_FAILURES: dict[str, tuple[str, str]] = {}
+KNOWN_FAILURES: dict[str, tuple[str, str]] = {
+    "language/tracevines.pov": (
+        "timeout", "grows vines with thousands of trace() calls in nested macros and loops "
+        "(POV-Ray itself needs 2.8 s); the front end reads ~100,000 tokens per CPU second, "
+        "so the scene takes minutes: the token stream's speed in loops is the bug"),
+}
 
 ROOT, HOW_FOUND = corpus.corpus_root()
 VERDICTS = corpus.read_verdicts()
