@@ -116,23 +116,23 @@ class ConvexPolytope:
 
     def _merge_triangles(self, simplices, equations, tol):
         """Group Qhull's triangles by plane; each group is one planar facet."""
-        groups = []  # (normal, offset, list of triangles)
-        for triangle, equation in zip(simplices, equations):
-            normal, offset = equation[:3], -equation[3]
-            for group in groups:
-                if (np.abs(group[0] - normal).max() < tol
-                        and abs(group[1] - offset) < tol):
-                    group[2].append(triangle)
-                    break
+        planes = np.empty_like(equations)  # [normal, -offset] of each group's first triangle
+        members = []  # each group's triangles
+        for triangle, plane in zip(simplices, equations):
+            same = np.flatnonzero((np.abs(planes[:len(members)] - plane) < tol).all(axis=1))
+            if same.size:
+                members[same[0]].append(triangle)
             else:
-                groups.append((normal, offset, [triangle]))
-        self.normals = np.array([g[0] / np.linalg.norm(g[0]) for g in groups])
-        self.facets = [np.unique(np.concatenate(g[2])) for g in groups]
+                planes[len(members)] = plane
+                members.append([triangle])
+        normals = planes[:len(members), :3]
+        self.normals = normals / np.linalg.norm(normals, axis=1)[:, None]
+        self.facets = [np.unique(np.concatenate(triangles)) for triangles in members]
         # Offsets from the facet's own vertices, so that every vertex satisfies
         # its facets' inequalities to rounding.
         self.offsets = np.array([(self.vertices[f] @ n).max()
                                  for n, f in zip(self.normals, self.facets)])
-        self._facet_triangles = [np.array(g[2]) for g in groups]
+        self._facet_triangles = [np.array(triangles) for triangles in members]
 
     def _build_rims_and_edges(self):
         """In-plane rim constraints of every facet, and the polytope's edges."""
@@ -315,6 +315,51 @@ class ConvexPolytope:
             result[rows[found]] = (self._edge_starts[edge]
                                    + t[:, None] * self._edge_directions[edge])
         return result
+
+
+def simplify_inside(polytope, distance, tolerance):
+    """The convex hull of a subset of ``polytope``'s vertices that every vertex is
+    within ``tolerance`` of: a polytope inside the given one, with fewer facets.
+
+    Greedy insertion: start from the vertices extreme in the 26 directions of a
+    cube's faces, edges and corners; while some vertex lies farther than
+    ``tolerance`` from the hull of the chosen ones, add the farthest vertex seen
+    by each facet of that hull (the facet whose plane it violates most), and
+    build the hull again.  The result is inside ``polytope`` (its vertices are
+    the polytope's), so a colour it holds the polytope holds too; and since the
+    Euclidean distance to a convex set is convex, the polytope's points farthest
+    from the result are among its vertices, which ``distance`` measured.
+
+    Parameters
+    ----------
+    polytope : ConvexPolytope
+    distance : callable
+        ``distance(points, projected)`` (n,) for points (n, 3) and their nearest
+        points of the candidate hull (e.g. their CIEDE2000).
+    tolerance : float
+        The largest ``distance`` a vertex may be left at.
+
+    Returns
+    -------
+    (ConvexPolytope, float)
+        The simplified polytope and the largest ``distance`` of a vertex to it.
+    """
+    vertices = polytope.vertices
+    directions = np.array([(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1)
+                           for k in (-1, 0, 1) if (i, j, k) != (0, 0, 0)], dtype=np.float64)
+    chosen = np.zeros(len(vertices), dtype=bool)
+    chosen[(vertices @ directions.T).argmax(axis=0)] = True
+    while True:
+        inner = ConvexPolytope(vertices[chosen])
+        error = distance(vertices, inner.project(vertices))
+        far = np.flatnonzero(error > tolerance)
+        if not far.size:
+            return inner, float(error.max())
+        facet, _ = inner._most_violated(_homogeneous(vertices[far]))
+        farthest = {}
+        for position in np.argsort(-error[far], kind="stable"):
+            farthest.setdefault(facet[position], far[position])
+        chosen[list(farthest.values())] = True
 
 
 def _homogeneous(x):

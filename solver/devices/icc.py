@@ -30,6 +30,11 @@ from .printer import Printer
 #: A finer grid must move the boundary by less than this (ΔE00) for a grid to be kept.
 BOUNDARY_DE = 0.1
 
+#: The gamut is the sampled hull simplified (``solver.gamut.simplify_inside``) to a
+#: hull inside it that no sampled vertex is farther than this from (ΔE00): fewer
+#: facets, so a faster projection, and a gamut that errs only inwards.
+SIMPLIFY_DE = 0.1
+
 #: Grid steps per channel tried in turn on the faces of the device cube.
 GRID_STEPS = (9, 17, 33, 65)
 
@@ -134,15 +139,19 @@ def from_icc(path, intent: str = "relative", bpc: bool = True) -> Printer:
 
 
 def _device(path, profile, samples, black, space, bpc):
-    from ..gamut import ConvexPolytope
+    from ..gamut import ConvexPolytope, simplify_inside
     kind = "printer" if profile.profile.device_class == "prtr" else "display"
     description = (f"{profile.profile.profile_description.strip() or path.name} "
                    f"({space} {DEVICE_CLASSES[profile.profile.device_class]} profile {path})")
     XYZ = samples
     if space == "GRAY":
         XYZ = _grey_prism(samples)
-    polytope = ConvexPolytope(XYZ)
+    sampled = ConvexPolytope(XYZ)
+    polytope, simplification_de = simplify_inside(sampled, _d50_delta_e,
+                                                  SIMPLIFY_DE)
     device = Printer(path.name, description, np.zeros((0, 4)), XYZ, polytope, bpc=bpc)
+    device.sampled_polytope = sampled
+    device.simplification_de = simplification_de
     device.kind = kind
     device.profile_path = str(path)
     device.profile_space = space
@@ -152,6 +161,14 @@ def _device(path, profile, samples, black, space, bpc):
         device.black_point = float(lightest_black)
     device._affine_cache.clear()
     return device
+
+
+def _d50_delta_e(XYZ, other_XYZ):
+    """CIEDE2000 between XYZ colours, the D50 white as reference white (the PCS's, and
+    media-relative XYZ's, where it is the device white)."""
+    from .. import colorimetry
+    return colorimetry.delta_E_2000(colorimetry.XYZ_to_Lab(XYZ, colorimetry.D50_XYZ),
+                                    colorimetry.XYZ_to_Lab(other_XYZ, colorimetry.D50_XYZ))
 
 
 def _grey_prism(axis_XYZ: np.ndarray) -> np.ndarray:
@@ -184,7 +201,6 @@ def sample_boundary(profile: "lcms.Profile", space: str, top: float) -> tuple[np
     """(hull vertices of the PCS XYZ of the cube's surface, grid steps used): the
     coarsest grid of ``GRID_STEPS`` whose hull a finer grid moves by less than
     ``BOUNDARY_DE`` ΔE00 (the finer grid's vertices, measured to the coarser hull)."""
-    from .. import colorimetry
     from ..gamut import ConvexPolytope
     channels = CHANNELS[space]
     if channels == 1:
@@ -202,9 +218,7 @@ def sample_boundary(profile: "lcms.Profile", space: str, top: float) -> tuple[np
         if len(hulls) > 1:
             coarse = hulls[-2][0]
             fine = hull.vertices
-            moved = colorimetry.delta_E_2000(
-                colorimetry.XYZ_to_Lab(fine, colorimetry.D50_XYZ),
-                colorimetry.XYZ_to_Lab(coarse.project(fine), colorimetry.D50_XYZ))
+            moved = _d50_delta_e(fine, coarse.project(fine))
             if moved.max() < BOUNDARY_DE:
                 return coarse.vertices, hulls[-2][1]
     return hulls[-1][0].vertices, hulls[-1][1]
