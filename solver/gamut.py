@@ -38,10 +38,13 @@ INSIDE_TOL = 1e-9
 #: A positive floor for divisors and norms that may be 0 (far below any real value).
 TINY = 1e-300
 
-#: Points per chunk: the CHUNK x facets temporaries stay in cache, and the small
-#: products stay below OpenBLAS's threading threshold (threads spinning on a
-#: busy 2-core machine made 8192-point chunks much slower: docs/design.md).
-CHUNK = 1024
+#: Largest m n of an (m, 4) @ (4, n) product (points x facets, edges or
+#: vertices) computed at once.  OpenBLAS runs such a product on one thread up to
+#: m n of about 2.2e5 on this machine and on two above; on a busy 2-core machine
+#: its threads wait for each other, and a threaded product took 30x the wall time
+#: of one just below the threshold (docs/devices.md, "Speed").  Half the threshold
+#: leaves a margin; the temporaries also stay in cache.
+SERIAL_PRODUCT = 2 ** 17
 
 #: Absolute slack under which a point counts as inside in ``project`` (such
 #: points are returned unchanged, which makes the projection idempotent).
@@ -167,6 +170,7 @@ class ConvexPolytope:
                 rims_h[f, slot] = (*rim, -offset)
         self._rims_h = rims_h
         self._planes_h = np.ascontiguousarray(np.column_stack([self.normals, -self.offsets]).T)
+        self._chunk_rows = max(1, SERIAL_PRODUCT // max(n_facets, len(self.vertices)))
         bad = [e for e, sides in edge_sides.items() if len(sides) != 2]
         if bad:
             raise ValueError(f"hull is not a closed 2-manifold at edges {bad[:5]}")
@@ -215,9 +219,10 @@ class ConvexPolytope:
         x = as_points(points)
         flat = x.reshape(-1, 3)
         result = np.empty(len(flat))
-        for start in range(0, len(flat), CHUNK):
-            result[start:start + CHUNK] = (_homogeneous(flat[start:start + CHUNK])
-                                           @ self._planes_h).max(axis=1)
+        rows = self._chunk_rows
+        for start in range(0, len(flat), rows):
+            result[start:start + rows] = (_homogeneous(flat[start:start + rows])
+                                          @ self._planes_h).max(axis=1)
         return result.reshape(x.shape[:-1])
 
     def contains(self, points, tol=INSIDE_TOL):
@@ -249,8 +254,9 @@ class ConvexPolytope:
         x = as_points(points)
         flat = x.reshape(-1, 3)
         result = flat.copy()
-        for start in range(0, len(flat), CHUNK):
-            chunk = _homogeneous(flat[start:start + CHUNK])
+        rows = self._chunk_rows
+        for start in range(0, len(flat), rows):
+            chunk = _homogeneous(flat[start:start + rows])
             facet, worst = self._most_violated(chunk)
             outside = np.flatnonzero(worst > INSIDE_SLACK)
             if outside.size:  # np.take: fancy indexing is slower on rows (renderer/vectors.py)
@@ -302,17 +308,18 @@ class ConvexPolytope:
         result = self.vertices[nearest]
         cone = np.einsum("nkj,nj->nk", self._vertex_cones_h[nearest], xh)
         rows = np.flatnonzero(cone.max(axis=1) > tol[:, 0])
-        if rows.size:
-            xh, tol = xh[rows], tol[rows]
-            tests = (xh @ self._edge_tests_h).reshape(len(rows), 4, -1)
+        step = max(1, SERIAL_PRODUCT // self._edge_tests_h.shape[1])
+        for start in range(0, len(rows), step):
+            part = rows[start:start + step]
+            tests = (xh[part] @ self._edge_tests_h).reshape(len(part), 4, -1)
             margin = tests.min(axis=1)
             edge = margin.argmax(axis=1)
             # rows in no edge region (none, unless rounding defeats the
             # tolerance) keep their nearest vertex
-            found = np.flatnonzero(margin[np.arange(len(rows)), edge] >= -tol[:, 0])
+            found = np.flatnonzero(margin[np.arange(len(part)), edge] >= -tol[part, 0])
             edge = edge[found]
             t = np.clip(tests[found, 0, edge], 0.0, self._edge_lengths[edge])
-            result[rows[found]] = (self._edge_starts[edge]
+            result[part[found]] = (self._edge_starts[edge]
                                    + t[:, None] * self._edge_directions[edge])
         return result
 
