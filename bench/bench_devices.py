@@ -4,15 +4,21 @@ CIEDE2000 distances to the gamut (device.project + device.delta_e).
 Colours are uniform random scene colours in linear sRGB mapped into each
 device with ``to_device``: ``--range 0 1`` is the sRGB cube (what a scene
 tuned on a monitor holds), a wider range puts more colours far outside.
-Prints medians of ``--repeats`` runs as a Markdown table (wall seconds, and
-this process's CPU seconds, which a busy shared machine inflates less), the
-machine's load average, and the speed of
-ddrc's vectorised projection relative to a generic solver (scipy NNLS over
-the printer's 1,617 patches, one colour at a time) measured in the same run.
+Prints medians of ``--repeats`` runs as Markdown tables (wall seconds, and
+this process's CPU seconds, which a busy shared machine inflates less): every
+device, then the levers of the hull devices' projection (the ICC gamut's
+simplified hull against the sampled one, chunks below OpenBLAS's threading
+threshold against 1024-point chunks), the machine's load average, and the
+speed of ddrc's projection relative to a generic solver (scipy NNLS over the
+printer's 1,617 patches, one colour at a time) measured in the same run.
+``--docs`` writes the tables into docs/benchmarks.md's devices block
+(``bench.run_all`` does on a full run).
 
-    python bench/bench_devices.py                 # 1e6 colours, 5 repeats
-    python bench/bench_devices.py --range -0.5 1.5
+    python -m bench.bench_devices                 # 1e6 colours, 5 repeats
+    python -m bench.bench_devices --range -0.5 1.5
 """
+from __future__ import annotations
+
 import argparse
 import os
 import statistics
@@ -26,9 +32,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from solver import devices  # noqa: E402
 
-
 #: Ghostscript's CMYK profile (Debian package libgs-common).
 ICC_DEFAULT = "/usr/share/color/icc/ghostscript/default_cmyk.icc"
+
+#: The target of issue 24: project + delta_e of 1e6 colours, wall seconds.
+TARGET_SECONDS = 2.0
+
+#: The chunk the projection used before it was sized to OpenBLAS's threshold.
+OLD_CHUNK_ROWS = 1024
+
+DOCS_PAGE = Path(__file__).resolve().parent.parent / "docs" / "benchmarks.md"
+GENERATED_BEGIN = "<!-- begin generated: python -m bench.bench_devices -->"
+GENERATED_END = "<!-- end generated: devices -->"
 
 
 def timed(function, *args):
@@ -38,22 +53,54 @@ def timed(function, *args):
     return time.perf_counter() - wall, time.process_time() - cpu, result
 
 
-def bench_device(device, x, repeats):
-    project, delta_e, cpu = [], [], []
+def bench_device(device, x, repeats, project=None):
+    """Medians of ``repeats`` runs of ``project`` (default ``device.project``) and
+    ``device.delta_e`` on the device colours ``x``."""
+    project = project or device.project
+    project_s, delta_e_s, cpu = [], [], []
     for _ in range(repeats):
-        wall_p, cpu_p, projected = timed(device.project, x)
+        wall_p, cpu_p, projected = timed(project, x)
         wall_d, cpu_d, distance = timed(device.delta_e, x, projected)
-        project.append(wall_p)
-        delta_e.append(wall_d)
+        project_s.append(wall_p)
+        delta_e_s.append(wall_d)
         cpu.append(cpu_p + cpu_d)
     return {
         "out": float((distance > 0).mean()),
         "max_de": float(distance.max()),
-        "project": statistics.median(project),
-        "delta_e": statistics.median(delta_e),
-        "total": statistics.median([p + d for p, d in zip(project, delta_e)]),
+        "project": statistics.median(project_s),
+        "delta_e": statistics.median(delta_e_s),
+        "total": statistics.median([p + d for p, d in zip(project_s, delta_e_s)]),
         "cpu": statistics.median(cpu),
     }
+
+
+def with_chunk_rows(polytope, rows):
+    """``polytope.project`` with chunks of ``rows`` points (a lever's "before")."""
+    def project(x):
+        kept = polytope._chunk_rows
+        polytope._chunk_rows = rows
+        try:
+            return polytope.project(x)
+        finally:
+            polytope._chunk_rows = kept
+    return project
+
+
+def levers(device, x, repeats):
+    """(lever, facets, row) for a hull device: each lever of its projection."""
+    polytope = device.polytope
+    sampled = getattr(device, "sampled_polytope", None)
+    cases = []
+    if sampled is not None:
+        cases.append(("sampled hull, 1024-point chunks", sampled,
+                      with_chunk_rows(sampled, OLD_CHUNK_ROWS)))
+        cases.append(("sampled hull, chunks under the threshold", sampled, sampled.project))
+    hull = "simplified hull" if sampled is not None else "hull"
+    cases.append((f"{hull}, 1024-point chunks", polytope,
+                  with_chunk_rows(polytope, OLD_CHUNK_ROWS)))
+    cases.append((f"{hull}, chunks under the threshold", polytope, polytope.project))
+    return [(lever, len(hull.normals), bench_device(device, x, repeats, project))
+            for lever, hull, project in cases]
 
 
 def nnls_seconds_per_colour(printer, x, count=300):
@@ -67,6 +114,64 @@ def nnls_seconds_per_colour(printer, x, count=300):
     return (time.perf_counter() - start) / count
 
 
+def run(n=1_000_000, repeats=5, value_range=(0.0, 1.0), seed=0, icc=(), progress=print):
+    """Every device's row, the hull devices' levers, and the NNLS comparison."""
+    rgb = np.random.default_rng(seed).uniform(*value_range, (n, 3))
+    named = [(name, devices.get(name)) for name, _ in devices.list_devices()]
+    named += [(Path(profile).name, devices.from_icc(profile)) for profile in icc]
+    rows, lever_rows = [], []
+    for name, device in named:
+        x = device.to_device(rgb)
+        row = bench_device(device, x, repeats)
+        rows.append((name, row))
+        progress(f"{name}: {row['total']:.3f} s")
+        if hasattr(device, "polytope"):
+            lever_rows += [(name, *lever) for lever in levers(device, x, repeats)]
+        if name == "printer":
+            printer, printer_x, printer_row = device, x, row
+    per_colour = nnls_seconds_per_colour(printer, printer_x[~printer.contains(printer_x)])
+    return {"n": n, "repeats": repeats, "range": value_range, "rows": rows, "levers": lever_rows,
+            "nnls_per_colour": per_colour, "printer_per_colour": printer_row["project"] / n,
+            "load": os.getloadavg()[0], "cores": os.cpu_count()}
+
+
+def report_markdown(result, command):
+    """The tables and lines ``run``'s result gives, as Markdown."""
+    n, low, high = result["n"], *result["range"]
+    lines = [f"### Devices: projection and ΔE00 of {n:,} colours",
+             "", f"Command: `{command}`; {n:,} random linear sRGB colours in [{low}, {high}]³, "
+             f"median of {result['repeats']} runs, seconds; load average {result['load']:.1f} "
+             f"on {result['cores']} cores at the end.", "",
+             "| device | out of gamut | max ΔE00 | project | delta_e | total | total CPU |",
+             "|---|---|---|---|---|---|---|"]
+    for name, row in result["rows"]:
+        lines.append(f"| {name} | {row['out']:.1%} | {row['max_de']:.1f} | {row['project']:.3f} "
+                     f"| {row['delta_e']:.3f} | {row['total']:.3f} | {row['cpu']:.3f} |")
+    lines += ["", "Levers of the hull devices' projection (same colours, same run):", "",
+              "| device | lever | facets | project | total | total CPU |", "|---|---|---|---|---|---|"]
+    for name, lever, facets, row in result["levers"]:
+        lines.append(f"| {name} | {lever} | {facets} | {row['project']:.3f} | {row['total']:.3f} "
+                     f"| {row['cpu']:.3f} |")
+    ours, generic = result["printer_per_colour"], result["nnls_per_colour"]
+    hulls = [(name, row) for name, row in result["rows"] if name == "printer" or name.endswith(".icc")]
+    verdicts = ", ".join(f"{name} {row['total'] * 1e6 / n:.2f} s "
+                         f"({'met' if row['total'] * 1e6 / n < TARGET_SECONDS else 'NOT met'})"
+                         for name, row in hulls)
+    lines += ["", f"Printer projection: {ours * 1e9:.0f} ns per colour; generic NNLS "
+              f"{generic * 1e6:.0f} µs per colour (out-of-gamut colours): {generic / ours:.0f}x "
+              "faster.", "",
+              f"Target, project + delta_e of 1e6 colours under {TARGET_SECONDS:g} s wall: {verdicts}."]
+    return "\n".join(lines)
+
+
+def write_docs(markdown, page=DOCS_PAGE):
+    """Replace the devices block of ``page`` with ``markdown``."""
+    from bench.run_all import replace_generated_block
+    text = page.read_text(encoding="utf-8")
+    page.write_text(replace_generated_block(text, markdown, GENERATED_BEGIN, GENERATED_END),
+                    encoding="utf-8")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=float, default=1e6, help="colours per device (default 1e6)")
@@ -76,35 +181,16 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--icc", nargs="*", default=[ICC_DEFAULT] if Path(ICC_DEFAULT).exists() else [],
                         help="ICC profiles to time too (default Ghostscript's default_cmyk.icc)")
+    parser.add_argument("--docs", action="store_true",
+                        help="write the tables into docs/benchmarks.md's devices block")
     args = parser.parse_args(argv)
-
-    n = int(args.n)
-    rgb = np.random.default_rng(args.seed).uniform(*args.range, (n, 3))
-    print(f"{n} random linear sRGB colours in [{args.range[0]}, {args.range[1]}]^3, "
-          f"median of {args.repeats} runs, seconds")
-    print()
-    print("| device | out of gamut | max ΔE00 | project | delta_e | total | total CPU |")
-    print("|---|---|---|---|---|---|---|")
-    named = [(name, devices.get(name)) for name, _ in devices.list_devices()]
-    for profile in args.icc:
-        named.append((Path(profile).name, devices.from_icc(profile)))
-    for name, device in named:
-        x = device.to_device(rgb)
-        row = bench_device(device, x, args.repeats)
-        print(f"| {name} | {row['out']:.1%} | {row['max_de']:.1f} | {row['project']:.3f} "
-              f"| {row['delta_e']:.3f} | {row['total']:.3f} | {row['cpu']:.3f} |", flush=True)
-        if name == "printer":
-            printer, printer_x, printer_row = device, x, row
-
-    per_colour = nnls_seconds_per_colour(printer, printer_x[~printer.contains(printer_x)])
-    ours = printer_row["project"] / n
-    print()
-    print(f"printer projection: {ours * 1e9:.0f} ns per colour; generic NNLS "
-          f"{per_colour * 1e6:.0f} us per colour (out-of-gamut colours): "
-          f"{per_colour / ours:.0f}x faster")
-    print(f"target: printer project + delta_e of 1e6 colours < 2 s (wall): "
-          f"{'met' if printer_row['total'] * 1e6 / n < 2 else 'NOT met'}; "
-          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    command = "python -m bench.bench_devices " + " ".join(sys.argv[1:] if argv is None else argv)
+    result = run(int(args.n), args.repeats, tuple(args.range), args.seed, args.icc,
+                 progress=lambda line: print(line, file=sys.stderr, flush=True))
+    markdown = report_markdown(result, command.strip())
+    print(markdown)
+    if args.docs:
+        write_docs(markdown)
 
 
 if __name__ == "__main__":
