@@ -1,6 +1,11 @@
 """Several devices in one fit (solver.devices.intersection, docs/devices.md
 "Several devices"): the gamut is each member's, the fit satisfies all of them,
 and POV-Ray's own render of the written scene is inside every one."""
+import json
+import subprocess
+import sys
+
+import colour
 import numpy as np
 import pytest
 
@@ -8,6 +13,7 @@ import ddrc
 from solver import devices
 from solver.devices.intersection import EmptyIntersectionError, IntersectionDevice
 from tests.conftest import EXAMPLES
+from tests.independent_printer import IndependentPrinter
 
 PAIRS = [("srgb", "printer"), ("printer", "crt"), ("p3", "printer", "srgb")]
 
@@ -70,13 +76,57 @@ def test_the_fit_converges_on_both(saturated_on_both):
     assert last["srgb"]["max_de"] <= 0.5 and last["printer"]["max_de"] <= 0.5
 
 
+@pytest.fixture(scope="module")
+def command_on_both(tmp_path_factory):
+    """``ddrc examples/saturated.pov --device srgb,printer -o out.pov`` (160x120): the
+    written scene, the JSON report and what the command printed (on stderr)."""
+    folder = tmp_path_factory.mktemp("both")
+    out, report = folder / "out.pov", folder / "report.json"
+    done = subprocess.run([sys.executable, "-m", "ddrc", str(EXAMPLES / "saturated.pov"),
+                           "--device", "srgb,printer", "-o", str(out), "--width", "160",
+                           "--height", "120", "--report", str(report)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return out.read_text(encoding="utf-8"), json.loads(report.read_text()), done.stderr
+
+
+def test_the_report_gives_each_device_s_error_per_iteration(command_on_both):
+    _, report, printed = command_on_both
+    history = report["history"]
+    assert len(history) >= 2
+    for entry in history:
+        assert set(entry["per_device"]) == {"srgb", "printer"}
+        assert entry["max_de"] == max(d["max_de"] for d in entry["per_device"].values())
+    assert history[0]["per_device"]["printer"]["max_de"] > 0.5  # the scene starts out
+    assert all(d["max_de"] <= 0.5 for d in history[-1]["per_device"].values())
+    for name in ("srgb", "printer"):
+        assert f"  on {name:<10} max ΔE00" in printed
+
+
+def srgb_delta_e_by_colour_science(rgb):
+    """CIEDE2000 from linear sRGB colours to their clipping into the unit cube
+    (the srgb device's gamut), colour-science's CIELAB and formula."""
+    def Lab(values):
+        return colour.XYZ_to_Lab(colour.RGB_to_XYZ(values, "sRGB"), colour.CCS_ILLUMINANTS[
+            "CIE 1931 2 Degree Standard Observer"]["D65"])
+    return colour.delta_E(Lab(rgb), Lab(np.clip(rgb, 0.0, 1.0)), method="CIE 2000")
+
+
 @pytest.mark.povray
-def test_povray_render_of_the_fit_is_inside_each_device(saturated_on_both):
-    """Each device checks POV-Ray's pixels on its own, without the intersection."""
+def test_povray_render_of_the_command_s_scene_is_inside_each_device(command_on_both):
+    """POV-Ray renders out.pov; each gamut checks its pixels on its own and by code
+    that is not ddrc's: sRGB by colour-science, the printer by
+    tests/independent_printer.py (Qhull's equations, NNLS, colour-science)."""
     from renderer.povray import render_povray
-    image = render_povray(saturated_on_both.text, 160, 120).image.reshape(-1, 3)
+    text, _, _ = command_on_both
+    pixels = np.unique(render_povray(text, 160, 120).image.reshape(-1, 3), axis=0)
+    # POV-Ray writes half floats (relative precision ~5e-4): allow 0.1 for that rounding
+    limit = 0.5 + 0.1
+    srgb = srgb_delta_e_by_colour_science(pixels)
+    independent = IndependentPrinter()
+    printer = independent.delta_e(independent.to_printer(pixels))
+    assert srgb.max() <= limit, f"srgb: max ΔE00 {srgb.max():.3f} on POV-Ray's pixels"
+    assert printer.max() <= limit, f"printer: max ΔE00 {printer.max():.3f} on POV-Ray's pixels"
     for name in ("srgb", "printer"):
         device = devices.get(name)
-        de = device.delta_e(device.to_device(image, "srgb"))
-        # POV-Ray writes half floats (relative precision ~5e-4): allow for that rounding
-        assert de.max() <= 0.5 + 0.1, f"{name}: max ΔE00 {de.max():.3f} on POV-Ray's pixels"
+        assert device.delta_e(device.to_device(pixels, "srgb")).max() <= limit
