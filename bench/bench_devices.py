@@ -114,8 +114,41 @@ def nnls_seconds_per_colour(printer, x, count=300):
     return (time.perf_counter() - start) / count
 
 
-def run(n=1_000_000, repeats=5, value_range=(0.0, 1.0), seed=0, icc=(), progress=print):
-    """Every device's row, the hull devices' levers, and the NNLS comparison."""
+#: The fits timed: two single-device fits and the two-device fit of the same scene.
+FIT_DEVICES = ("srgb", "printer", "srgb,printer")
+
+
+def fit_times(scene="saturated.pov", width=320, height=240, repeats=3):
+    """device -> (median wall seconds of ``ddrc.compile``, median fit seconds, status,
+    iterations, per-device max ΔE00 at the end) for each of ``FIT_DEVICES``, the
+    runs interleaved so that a change of the machine's load falls on all alike."""
+    import ddrc
+    from bench.common import EXAMPLES
+    source = (EXAMPLES / scene).read_text(encoding="utf-8")
+    for device in FIT_DEVICES:  # imports, and each device's gamut built once
+        ddrc.compile(source, device=device, width=32, height=24)
+    runs = {device: [] for device in FIT_DEVICES}
+    for _ in range(repeats):
+        for device in FIT_DEVICES:
+            start = time.perf_counter()
+            result = ddrc.compile(source, device=device, width=width, height=height)
+            runs[device].append((time.perf_counter() - start, result))
+    times = {}
+    for device, done in runs.items():
+        last = done[-1][1]
+        errors = last.report["history"][-1].get("per_device") or {
+            device: last.report["history"][-1]}
+        times[device] = (statistics.median(wall for wall, _ in done),
+                         statistics.median(r.report["seconds"] for _, r in done),
+                         last.status.name.lower(), last.iterations,
+                         {name: error["max_de"] for name, error in errors.items()})
+    return {"scene": scene, "width": width, "height": height, "repeats": repeats, "times": times}
+
+
+def run(n=1_000_000, repeats=5, value_range=(0.0, 1.0), seed=0, icc=(), progress=print,
+        fits=True):
+    """Every device's row, the hull devices' levers, the NNLS comparison, and (``fits``)
+    the two-device fit against the single-device fits."""
     rgb = np.random.default_rng(seed).uniform(*value_range, (n, 3))
     named = [(name, devices.get(name)) for name, _ in devices.list_devices()]
     named += [(Path(profile).name, devices.from_icc(profile)) for profile in icc]
@@ -132,6 +165,7 @@ def run(n=1_000_000, repeats=5, value_range=(0.0, 1.0), seed=0, icc=(), progress
     per_colour = nnls_seconds_per_colour(printer, printer_x[~printer.contains(printer_x)])
     return {"n": n, "repeats": repeats, "range": value_range, "rows": rows, "levers": lever_rows,
             "nnls_per_colour": per_colour, "printer_per_colour": printer_row["project"] / n,
+            "fits": fit_times() if fits else None,
             "load": os.getloadavg()[0], "cores": os.cpu_count()}
 
 
@@ -161,7 +195,28 @@ def report_markdown(result, command):
               f"{generic * 1e6:.0f} µs per colour (out-of-gamut colours): {generic / ours:.0f}x "
               "faster.", "",
               f"Target, project + delta_e of 1e6 colours under {TARGET_SECONDS:g} s wall: {verdicts}."]
+    if result["fits"]:
+        lines += fits_markdown(result["fits"])
     return "\n".join(lines)
+
+
+def fits_markdown(fits):
+    """The two-device fit's table and its ratios to the single-device fits."""
+    times = fits["times"]
+    lines = ["", f"Fits of {fits['scene']} at {fits['width']}x{fits['height']} (`ddrc.compile`, "
+             f"median of {fits['repeats']} interleaved runs):", "",
+             "| --device | whole compile s | fit s | status | iterations | max ΔE00 per device |",
+             "|---|---|---|---|---|---|"]
+    for device, (wall, fit, status, iterations, errors) in times.items():
+        per_device = ", ".join(f"{name} {error:.3f}" for name, error in errors.items())
+        lines.append(f"| {device} | {wall:.2f} | {fit:.2f} | {status} | {iterations} "
+                     f"| {per_device} |")
+    both, one, other = times["srgb,printer"], times["srgb"], times["printer"]
+    lines += ["", f"srgb,printer against srgb alone: {both[0] / one[0]:.2f}x (fit {both[1] / one[1]:.2f}x); "
+              f"against printer alone: {both[0] / other[0]:.2f}x (fit {both[1] / other[1]:.2f}x); "
+              f"against the two single fits together: {both[0] / (one[0] + other[0]):.2f}x "
+              f"(fit {both[1] / (one[1] + other[1]):.2f}x)."]
+    return lines
 
 
 def write_docs(markdown, page=DOCS_PAGE):
@@ -181,12 +236,15 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--icc", nargs="*", default=[ICC_DEFAULT] if Path(ICC_DEFAULT).exists() else [],
                         help="ICC profiles to time too (default Ghostscript's default_cmyk.icc)")
+    parser.add_argument("--no-fits", action="store_true",
+                        help="leave out the timing of the two-device fit")
     parser.add_argument("--docs", action="store_true",
                         help="write the tables into docs/benchmarks.md's devices block")
     args = parser.parse_args(argv)
     command = "python -m bench.bench_devices " + " ".join(sys.argv[1:] if argv is None else argv)
     result = run(int(args.n), args.repeats, tuple(args.range), args.seed, args.icc,
-                 progress=lambda line: print(line, file=sys.stderr, flush=True))
+                 progress=lambda line: print(line, file=sys.stderr, flush=True),
+                 fits=not args.no_fits)
     markdown = report_markdown(result, command.strip())
     print(markdown)
     if args.docs:

@@ -1,7 +1,8 @@
 """The whole benchmark in one command: quality against the alternatives, error
 against run time, and scaling.  Tables go to stdout; markdown, JSON and plots to
 ``bench/results/`` (git-ignored); a full run also replaces the generated block
-of docs/benchmarks.md (between GENERATED_BEGIN and GENERATED_END) with its tables.
+of docs/benchmarks.md (between GENERATED_BEGIN and GENERATED_END) with its tables,
+and the devices block with ``bench.bench_devices``'s.
 
     python -m bench.run_all            # full: 640x480, every example, medians of 5 runs of
                                        # ddrc and 3 of the paper and povray (15-18 min, 2 cores)
@@ -15,7 +16,7 @@ import sys
 import time
 from pathlib import Path
 
-from bench import alternatives, scaling
+from bench import alternatives, bench_devices, scaling
 from bench.common import EXAMPLES, RESULTS, machine_info, machine_markdown
 from bench.finite_difference import frame_costs
 
@@ -55,6 +56,7 @@ def main(argv=None) -> int:
     p.add_argument("--no-fd", action="store_true", help="leave out the povray finite differences")
     p.add_argument("--skip-scaling", action="store_true")
     p.add_argument("--skip-quality", action="store_true")
+    p.add_argument("--skip-devices", action="store_true")
     p.add_argument("--out", type=Path, default=RESULTS)
     p.add_argument("--docs", type=Path, default=None,
                    help="page whose generated block gets the tables (default: docs/benchmarks.md "
@@ -103,6 +105,16 @@ def main(argv=None) -> int:
         parts.append("Plots: " + ", ".join(f"`{p.relative_to(args.out)}`" for p in plots))
         data["scaling"] = result
 
+    devices_markdown = None
+    if not args.skip_devices:
+        icc = [bench_devices.ICC_DEFAULT] if Path(bench_devices.ICC_DEFAULT).exists() else []
+        device_settings = dict(n=100_000, repeats=1) if args.quick else dict(n=1_000_000, repeats=5)
+        result = bench_devices.run(**device_settings, icc=icc,
+                                   progress=lambda line: print(line, flush=True))
+        devices_markdown = bench_devices.report_markdown(result, command)
+        parts.append(devices_markdown)
+        data["devices"] = result
+
     total = time.perf_counter() - start
     parts.append(f"Whole benchmark: {total:.0f} s wall time.")
     docs_parts.append(parts[-1])
@@ -112,6 +124,8 @@ def main(argv=None) -> int:
     if docs_page is not None:
         page = docs_page.read_text(encoding="utf-8")
         docs_page.write_text(replace_generated_block(page, "\n\n".join(docs_parts)), encoding="utf-8")
+        if devices_markdown is not None:
+            bench_devices.write_docs(devices_markdown, docs_page)
         print(f"tables written into {docs_page}", flush=True)
     print(text)
     return 0

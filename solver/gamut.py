@@ -27,7 +27,7 @@ per face, and each region test is linear in x:
 
 Region tests use a tolerance that scales with |x|, so regions overlap slightly
 and no point falls between them; at an overlap the candidate points agree to
-that tolerance. Work is done in chunks so that 1e6 points use bounded memory.
+that tolerance. Work is done in batches so that 1e6 points use bounded memory.
 """
 import numpy as np
 
@@ -49,6 +49,11 @@ SERIAL_PRODUCT = 2 ** 17
 #: Absolute slack under which a point counts as inside in ``project`` (such
 #: points are returned unchanged, which makes the projection idempotent).
 INSIDE_SLACK = 1e-12
+
+#: Points per batch of ``project``: bounded memory for any number of points, and
+#: few enough batches that numpy's per-call overhead stays small (the products
+#: inside a batch go in chunks of ``SERIAL_PRODUCT``).
+BATCH = 2 ** 15
 
 #: Relative tolerance of the region tests (times 1 + max |x_i|).
 REGION_TOL = 1e-12
@@ -254,21 +259,26 @@ class ConvexPolytope:
         x = as_points(points)
         flat = x.reshape(-1, 3)
         result = flat.copy()
-        rows = self._chunk_rows
-        for start in range(0, len(flat), rows):
-            chunk = _homogeneous(flat[start:start + rows])
-            facet, worst = self._most_violated(chunk)
+        for start in range(0, len(flat), BATCH):
+            batch = _homogeneous(flat[start:start + BATCH])
+            facet, worst = self._most_violated(batch)
             outside = np.flatnonzero(worst > INSIDE_SLACK)
             if outside.size:  # np.take: fancy indexing is slower on rows (renderer/vectors.py)
                 result[start + outside] = self._project_outside(
-                    np.take(chunk, outside, axis=0), facet[outside], worst[outside])
+                    np.take(batch, outside, axis=0), facet[outside], worst[outside])
         return result.reshape(x.shape)
 
     def _most_violated(self, xh):
         """(facet, slack) of the most violated facet plane of each [x, 1] row."""
-        slack = xh @ self._planes_h
-        facet = slack.argmax(axis=1)
-        return facet, np.take_along_axis(slack, facet[:, None], axis=1)[:, 0]
+        facet = np.empty(len(xh), dtype=np.intp)
+        worst = np.empty(len(xh))
+        rows = self._chunk_rows
+        for start in range(0, len(xh), rows):
+            slack = xh[start:start + rows] @ self._planes_h
+            chosen = slack.argmax(axis=1)
+            facet[start:start + rows] = chosen
+            worst[start:start + rows] = slack[np.arange(len(chosen)), chosen]
+        return facet, worst
 
     def _project_outside(self, xh, facet, slack, refine=True):
         """Project points outside ([x, 1] rows ``xh``) given their most violated
@@ -304,7 +314,12 @@ class ConvexPolytope:
         each neighbour q; both tests are cheap. The rest are edge points.
         """
         x = xh[:, :3]
-        nearest = (self._vertex_sq_norms - 2.0 * x @ self.vertices.T).argmin(axis=1)
+        nearest = np.empty(len(x), dtype=np.intp)
+        rows = self._chunk_rows
+        for start in range(0, len(x), rows):
+            nearest[start:start + rows] = (self._vertex_sq_norms
+                                           - 2.0 * x[start:start + rows] @ self.vertices.T
+                                           ).argmin(axis=1)
         result = self.vertices[nearest]
         cone = np.einsum("nkj,nj->nk", self._vertex_cones_h[nearest], xh)
         rows = np.flatnonzero(cone.max(axis=1) > tol[:, 0])

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from scipy.optimize import nnls
 
 from solver import devices
-from solver.gamut import ConvexPolytope
+from solver.gamut import BATCH, ConvexPolytope
 
 CUBE_CORNERS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], float)
 
@@ -152,7 +152,7 @@ def test_far_points_project_into_the_polytope(case, scale):
 
 def test_chunked_projection_equals_rowwise():
     polytope = ConvexPolytope(printer_points())
-    x = sample_around(printer_points(), 2 * polytope._chunk_rows + 17, seed=10)
+    x = sample_around(printer_points(), 2 * BATCH + 17, seed=10)  # several batches and chunks
     whole = polytope.project(x)
     rows = np.array([polytope.project(xi) for xi in x[::97]])
     np.testing.assert_allclose(whole[::97], rows, rtol=0, atol=1e-15)
