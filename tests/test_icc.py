@@ -190,3 +190,56 @@ def test_colours_far_outside_fail_littlecms_round_trip(name):
     trip = round_trip_delta_e(path, Lab[far])
     assert far.sum() > 1000
     assert (trip > 0.5).mean() > 0.99
+
+
+# -- the simplified hull (solver.gamut.simplify_inside, docs/devices.md "ICC profiles") --
+
+#: (profile, facets of the sampled hull, of the simplified one)
+SIMPLIFIED_FACETS = [("default_cmyk", 996, 204), ("sRGB", 180, 11), ("AdobeRGB", 120, 10),
+                     ("LStar-RGB", 120, 10), ("Gray", 6, 6)]
+
+
+@pytest.mark.parametrize("name, sampled, simplified", SIMPLIFIED_FACETS)
+def test_the_gamut_is_the_sampled_hull_simplified_inside_it(name, sampled, simplified):
+    device = devices.from_icc(profile_path(name))
+    full, inner = device.sampled_polytope, device.polytope
+    assert (len(full.normals), len(inner.normals)) == (sampled, simplified)
+    vertices = {tuple(v) for v in full.vertices}
+    assert all(tuple(v) in vertices for v in inner.vertices)  # so inner lies inside full
+    error = icc._d50_delta_e(full.vertices, inner.project(full.vertices))
+    assert error.max() == pytest.approx(device.simplification_de)
+    assert device.simplification_de <= icc.SIMPLIFY_DE
+
+
+def surface_points(polytope, per_triangle, seed=0):
+    """Random points on every triangle of ``polytope``'s boundary."""
+    triangles = np.concatenate(polytope._facet_triangles)
+    weights = np.random.default_rng(seed).dirichlet([1, 1, 1], size=(len(triangles), per_triangle))
+    return np.einsum("tkc,tcj->tkj", weights, polytope.vertices[triangles]).reshape(-1, 3)
+
+
+def test_the_sampled_surface_is_near_the_simplified_one():
+    """ΔE00 is not convex in XYZ: between the vertices (<= 0.1) the sampled surface
+    lies up to 0.12 ΔE00 from the simplified hull (docs/devices.md)."""
+    device = devices.from_icc(profile_path("default_cmyk"))
+    points = surface_points(device.sampled_polytope, 20)
+    error = icc._d50_delta_e(points, device.polytope.project(points))
+    assert 0.1 < error.max() < 0.125
+    assert np.median(error) < 0.03
+
+
+def test_projection_onto_the_simplified_gamut_is_inside_and_near_the_sampled_one_s():
+    """sRGB-cube colours: projected inside both hulls; their ΔE00 to the gamut at most
+    0.22 more than to the sampled hull; in XYZ never nearer and no farther than
+    the Hausdorff distance (the farthest sampled vertex), as convexity guarantees."""
+    device = devices.from_icc(profile_path("default_cmyk"))
+    full, inner = device.sampled_polytope, device.polytope
+    x = device.to_device(np.random.default_rng(6).random((50000, 3)))
+    projected, nearest = device.project(x), full.project(x)
+    assert full.contains(projected).all() and inner.contains(projected).all()
+    excess = icc._d50_delta_e(x, projected) - icc._d50_delta_e(x, nearest)
+    assert excess.max() < 0.22  # (ΔE00 is not the Euclidean distance: some are less)
+    hausdorff = np.linalg.norm(full.vertices - inner.project(full.vertices), axis=1).max()
+    reach = np.linalg.norm(x - projected, axis=1) - np.linalg.norm(x - nearest, axis=1)
+    assert reach.min() >= -1e-12  # the gamut is inside the sampled hull: never nearer
+    assert reach.max() <= hausdorff + 1e-12
