@@ -91,3 +91,22 @@ def test_timed_stops_after_a_run_long_enough(enough, runs):
     calls = []
     t = timed(lambda: calls.append(1) or len(calls), 3, enough=enough)
     assert len(t.runs) == len(calls) == runs and t.result == runs
+
+
+def test_bench_devices_times_every_device_its_levers_and_the_two_device_fit():
+    from bench import bench_devices
+    from tests.icc_profiles import profile_path
+    icc = [str(profile_path("default_cmyk"))]
+    result = bench_devices.run(n=3000, repeats=1, icc=icc, progress=lambda line: None, fits=False)
+    names = [name for name, _ in result["rows"]]
+    assert names[-2:] == ["printer", "default_cmyk.icc"]
+    levers = {(name, lever): facets for name, lever, facets, _ in result["levers"]}
+    assert levers[("default_cmyk.icc", "sampled hull, 1024-point chunks")] == 996
+    assert levers[("default_cmyk.icc", "simplified hull, chunks under the threshold")] == 204
+    assert levers[("printer", "hull, chunks under the threshold")] == 296
+    result["fits"] = bench_devices.fit_times(width=32, height=24, repeats=1)
+    assert set(result["fits"]["times"]) == set(bench_devices.FIT_DEVICES)
+    both = result["fits"]["times"]["srgb,printer"]
+    assert set(both[4]) == {"srgb", "printer"} and max(both[4].values()) <= 0.5
+    markdown = bench_devices.report_markdown(result, "python -m bench.bench_devices")
+    assert "srgb,printer against srgb alone" in markdown and "| printer | hull," in markdown
