@@ -1,0 +1,232 @@
+"""POV-Ray's noise and noise patterns (renderer.patterns) against POV-Ray 3.7 itself.
+
+POV-Ray evaluates a pattern in a function (``function { pattern { ... } }``:
+the pattern's warps, then the pattern, then frequency and wave), so one scene
+declares a function per case below and prints its value at every test point
+with ``#debug``; POV-Ray runs once for the whole table.  ``frequency 0
+ramp_wave`` in each case leaves the pattern's own value (POV-Ray only folds a
+negative one into [0, 1)); ripples and waves read the frequency inside, so they
+keep a frequency and the test folds as POV-Ray does.  Every case must agree
+with POV-Ray's printed value (12 decimals) within :data:`TOLERANCE`.
+"""
+from __future__ import annotations
+
+import re
+import subprocess
+from functools import cache
+
+import numpy as np
+import pytest
+
+from renderer.patterns import noisy
+from renderer.patterns.noise import (dnoise, hash_table, noise, pattern_randoms, povray_random_bits, single,
+                                     turbulence, turbulence_warp)
+from renderer.povray import povray_executable
+
+TOLERANCE = 1e-9
+
+
+def _points() -> np.ndarray:
+    """Points that reach every branch: random in [-6, 6], the integer lattice,
+    half-integers, values a hair either side of 0 and of integers, and ~1e3."""
+    rng = np.random.default_rng(21)
+    groups = [
+        rng.uniform(-6, 6, (160, 3)),
+        rng.integers(-4, 5, (40, 3)).astype(float),
+        rng.integers(-8, 8, (20, 3)) + 0.5,
+        np.array([[1e-11, -1e-11, 0.0], [-1e-11, 2.0, -3.0], [-1.0, -2.0, -3.0],
+                  [0.999999999, -0.999999999, 1.000000001], [-5e-7, 3e-7, -1.0000001]]),
+        rng.uniform(-1200, 1200, (30, 3)),
+    ]
+    # written with 9 significant digits so that POV-Ray and Python read the same doubles
+    return np.array([[float(f"{c:.9g}") for c in p] for p in np.concatenate(groups)])
+
+
+POINTS = _points()
+
+
+def _turbulence(amount, octaves=6, omega=0.5, lambda_=2.0):
+    """The points moved by a turbulence warp (or classic turbulence)."""
+    return lambda p: turbulence_warp(p, amount, octaves, omega, lambda_)
+
+
+def _pattern(name, params=None, warp=None):
+    """Our value of pattern ``name`` with ``params`` at points moved by ``warp``."""
+    function = noisy.NOISY_PATTERNS[name]
+    return lambda p: function(warp(p) if warp else p, params or {})
+
+
+def _gradient(axis, warp):
+    """POV-Ray's ``gradient`` along ``axis`` of warped points (shows one component
+    of the vector turbulence)."""
+    return lambda p: warp(p)[:, axis]
+
+
+#: case id -> (the pattern as POV-Ray's text, ours at (n, 3) points)
+CASES = {
+    # the noise generators, bare and with octave sums (turbulence)
+    **{f"bozo_generator_{g}": (f"bozo noise_generator {g}", _pattern("bozo", {"noise_generator": g}))
+       for g in (1, 2, 3)},
+    "spotted": ("spotted", _pattern("spotted")),
+    "bumps_generator_3": ("bumps noise_generator 3", _pattern("bumps", {"noise_generator": 3})),
+    **{f"dents_generator_{g}": (f"dents noise_generator {g}", _pattern("dents", {"noise_generator": g}))
+       for g in (1, 2, 3)},
+    **{f"granite_generator_{g}": (f"granite noise_generator {g}",
+                                  _pattern("granite", {"noise_generator": g})) for g in (1, 2, 3)},
+    "granite_turbulence": ("granite turbulence 0.5", _pattern("granite", warp=_turbulence(0.5))),
+    "granite_turbulence_octaves": (
+        "granite turbulence <0.3, 0.7, 0.1> octaves 3 omega 0.7 lambda 2.5 noise_generator 1",
+        _pattern("granite", {"noise_generator": 1}, _turbulence([0.3, 0.7, 0.1], 3, 0.7, 2.5))),
+    **{f"wrinkles_generator_{g}": (f"wrinkles noise_generator {g}",
+                                   _pattern("wrinkles", {"noise_generator": g})) for g in (1, 2, 3)},
+    "bozo_turbulence_generator_3": (
+        "bozo turbulence 1.5 octaves 8 omega 0.4 lambda 3 noise_generator 3",
+        _pattern("bozo", {"noise_generator": 3}, _turbulence(1.5, 8, 0.4, 3.0))),
+    # marble and wood use their classic turbulence inside, agate both inside and as a warp
+    "marble": ("marble", _pattern("marble")),
+    **{f"marble_turbulence_generator_{g}": (
+        f"marble turbulence 0.8 noise_generator {g}",
+        _pattern("marble", {"turbulence": 0.8, "noise_generator": g})) for g in (1, 2, 3)},
+    "marble_octaves": ("marble turbulence <1.2, 0, 0> octaves 2 omega 0.8 lambda 1.7",
+                       _pattern("marble", {"turbulence": [1.2, 0, 0], "octaves": 2, "omega": 0.8,
+                                           "lambda": 1.7})),
+    "marble_warp_then_turbulence": (
+        "marble warp { turbulence 0.4 octaves 4 } turbulence 0.6",
+        _pattern("marble", {"turbulence": 0.6}, _turbulence(0.4, 4))),
+    "wood": ("wood", _pattern("wood")),
+    "wood_turbulence": ("wood turbulence <0.05, 0.08, 0> octaves 4 lambda 2.2",
+                        _pattern("wood", {"turbulence": [0.05, 0.08, 0.0], "octaves": 4,
+                                          "lambda": 2.2})),
+    "agate": ("agate", _pattern("agate")),
+    "agate_turb": ("agate agate_turb 0.3 noise_generator 1",
+                   _pattern("agate", {"agate_turb": 0.3, "noise_generator": 1})),
+    "agate_turbulence": (
+        "agate turbulence 0.2 octaves 5 omega 0.6 noise_generator 3",
+        _pattern("agate", {"octaves": 5, "omega": 0.6, "noise_generator": 3},
+                 _turbulence(0.2, 5, 0.6))),
+    "leopard": ("leopard", _pattern("leopard")),
+    "leopard_turbulence": ("leopard turbulence 0.3", _pattern("leopard", warp=_turbulence(0.3))),
+    # the vector turbulence, one component at a time, through gradient x, y, z
+    **{f"dturbulence_{'xyz'[a]}": (
+        f"gradient {'xyz'[a]} warp {{ turbulence <0.2, 0.3, 0.25> octaves 7 omega 0.45 lambda 2.3 }}",
+        _gradient(a, _turbulence([0.2, 0.3, 0.25], 7, 0.45, 2.3))) for a in range(3)},
+    # the cell patterns
+    "cells": ("cells", _pattern("cells")),
+    "cells_turbulence": ("cells turbulence 0.4", _pattern("cells", warp=_turbulence(0.4))),
+    "crackle": ("crackle", _pattern("crackle")),
+    "crackle_form": ("crackle form <1, 0, 0>", _pattern("crackle", {"form": [1, 0, 0]})),
+    "crackle_form_3": ("crackle form <0.4, 0.3, 0.6>", _pattern("crackle", {"form": [0.4, 0.3, 0.6]})),
+    "crackle_metric_1": ("crackle metric 1 form <0.6, -0.3, 0.2>",
+                         _pattern("crackle", {"metric": 1, "form": [0.6, -0.3, 0.2]})),
+    "crackle_metric_3_offset": ("crackle metric 3 offset 0.25",
+                                _pattern("crackle", {"metric": 3, "offset": 0.25})),
+    "crackle_offset": ("crackle offset 0.5 form <1, 0, 0>",
+                       _pattern("crackle", {"offset": 0.5, "form": [1, 0, 0]})),
+    **{f"crackle_solid_generator_{g}": (f"crackle solid noise_generator {g}",
+                                        _pattern("crackle", {"solid": True, "noise_generator": g}))
+       for g in (1, 3)},
+    "crackle_turbulence": ("crackle turbulence 0.3 octaves 3",
+                           _pattern("crackle", warp=_turbulence(0.3, 3))),
+}
+
+#: Patterns that read the frequency and phase inside: case id -> (text, ours, frequency, phase).
+WAVE_CASES = {
+    "ripples": ("ripples", "ripples", 1.0, 0.0),
+    "ripples_frequency": ("ripples", "ripples", 3.5, 0.2),
+    "waves": ("waves", "waves", 1.0, 0.0),
+    "waves_frequency": ("waves", "waves", 2.0, 0.3),
+}
+
+
+def _scene_text() -> str:
+    lines = ["#version 3.7;", "global_settings { assumed_gamma 1 }",
+             f"#declare P = array[{len(POINTS)}] {{"
+             + ", ".join(f"<{p[0]:.17g}, {p[1]:.17g}, {p[2]:.17g}>" for p in POINTS) + "}"]
+    texts = [f"{text} frequency 0 ramp_wave" for text, _ in CASES.values()]
+    texts += [f"{text} frequency {f} phase {phase} ramp_wave" for text, _, f, phase in WAVE_CASES.values()]
+    for k, text in enumerate(texts):
+        lines.append(f"#declare F{k} = function {{ pattern {{ {text} }} }}")
+        lines.append(f'#for (I, 0, {len(POINTS) - 1}) #debug concat("NZ {k} ", '
+                     f'str(F{k}(P[I].x, P[I].y, P[I].z), 0, 12), "\\n") #end')
+    return "\n".join(lines) + "\n"
+
+
+@cache
+def povray_values() -> np.ndarray:
+    """POV-Ray's value of every case at every point: (cases, points)."""
+    import tempfile
+    from pathlib import Path
+    with tempfile.TemporaryDirectory(prefix="ddrc-noise-") as tmp:
+        scene = Path(tmp) / "noise.pov"
+        scene.write_text(_scene_text())
+        run = subprocess.run([povray_executable(), f"+I{scene}", "-D", "-F", "+W1", "+H1",
+                              "+O/dev/null"], capture_output=True, text=True, timeout=600, cwd=tmp)
+    output = run.stdout + run.stderr
+    found = re.findall(r"^NZ (\d+) (\S+)$", output, re.MULTILINE)
+    count = len(CASES) + len(WAVE_CASES)
+    assert len(found) == count * len(POINTS), output[-3000:]
+    values = np.array([float(v) for _, v in found]).reshape(count, len(POINTS))
+    return values
+
+
+def _fold(values: np.ndarray) -> np.ndarray:
+    """POV-Ray's folding of a negative pattern value into [0, 1)."""
+    return np.where(values < 0.0, values - np.floor(values), values)
+
+
+def _circular_error(ours: np.ndarray, theirs: np.ndarray) -> np.ndarray:
+    """Error modulo 1 where a value was folded (gradient's fmod, a negative marble)."""
+    error = np.abs(ours - theirs) % 1.0
+    return np.minimum(error, 1.0 - error)
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(CASES))
+def test_pattern_equals_povray(case):
+    index = list(CASES).index(case)
+    ours = CASES[case][1](POINTS)
+    assert ours.shape == (len(POINTS),) and np.isfinite(ours).all()
+    error = _circular_error(_fold(ours), povray_values()[index])
+    worst = int(np.argmax(error))
+    assert error[worst] <= TOLERANCE, (f"{case} at {POINTS[worst]}: ours {ours[worst]!r}, "
+                                       f"povray {povray_values()[index][worst]!r}")
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(WAVE_CASES))
+def test_wave_pattern_equals_povray(case):
+    index = len(CASES) + list(WAVE_CASES).index(case)
+    _, name, frequency, phase = WAVE_CASES[case]
+    value = noisy.NOISY_PATTERNS[name](POINTS, {"frequency": frequency, "phase": phase})
+    # POV-Ray's frequency step, with its single-precision frequency and phase
+    ours = _fold(np.fmod(value * single(frequency) + single(phase), 1.00001))
+    error = _circular_error(ours, povray_values()[index])
+    assert error.max() <= TOLERANCE, f"{case} at {POINTS[int(np.argmax(error))]}"
+
+
+@pytest.mark.povray
+def test_the_cases_are_not_flat():
+    """Each case varies over the points (a constant would hide a wrong pattern)."""
+    spread = povray_values().std(axis=1)
+    flat = [case for case, s in zip(list(CASES) + list(WAVE_CASES), spread) if s < 0.01]
+    assert not flat
+
+
+def test_generators_tables():
+    """The tables POV-Ray draws: a permutation of 0..4095, doubled; boost's mt19937
+    output (the noise values themselves are checked against POV-Ray above)."""
+    assert all(0 <= bits < 2 ** 15 for bits in povray_random_bits(7, 1000))
+    table = hash_table()
+    assert sorted(table[:4096]) == list(range(4096)) and (table[4096:] == table[:4096]).all()
+    assert pattern_randoms()[0] == 3499211612 / 2 ** 32  # mt19937's first output
+
+
+def test_values_stay_in_range_and_finite():
+    points = np.random.default_rng(3).uniform(-1e4, 1e4, (20000, 3))
+    for generator in (1, 2, 3):
+        value = noise(points, generator)
+        assert value.min() >= 0.0 and value.max() <= 1.0
+        assert np.isfinite(turbulence(points, 10, 0.9, 3.0, generator)).all()
+    assert np.isfinite(dnoise(points)).all()
+    for name, pattern in noisy.NOISY_PATTERNS.items():
+        assert np.isfinite(pattern(points[:2000], {})).all(), name
