@@ -33,11 +33,7 @@ import numpy as np
 #: POV-Ray's EPSILON (``configbackend.h``), used where it rounds lattice cells.
 EPSILON = 1e-10
 
-#: Generator 2's rescaling: POV-Ray's measured minimum and range of the raw sum.
-_RANGE_SHIFT, _RANGE_SCALE = 1.05242, 0.48985582
-
-#: Generator 3's offset before the lattice is found, and its cell count.
-_ROLLOVER = 10000000.023157213
+#: Generator 3's cell count.
 _SOLID_ENTRIES = 2048
 
 #: POV-Ray's lattice value table (``RTable`` of texture.cpp, its even entries;
@@ -156,86 +152,23 @@ def _solid_noise_tables() -> tuple[np.ndarray, np.ndarray]:
     return permutation, gradients
 
 
-def _lattice(coordinate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The hash index (0..4095) of the cell below ``coordinate`` and the offset in it.
-
-    POV-Ray truncates towards zero and moves negative coordinates down by
-    ``1 - EPSILON`` first (so -1e-11 stays in cell 0, with a negative offset)."""
-    cell = np.trunc(np.where(coordinate >= 0, coordinate, coordinate - (1 - EPSILON)))
-    return (cell.astype(np.int64) + 10000) & 0xFFF, coordinate - cell
+def _as_points(points) -> np.ndarray:
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise ValueError(f"points must be an (n, 3) array, not {points.shape}")
+    return points
 
 
-def _scurve(t: np.ndarray) -> np.ndarray:
-    """The cubic ``3t**2 - 2t**3`` that blends neighbouring lattice cells."""
-    return t * t * (3.0 - 2.0 * t)
+def _tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The kernels' tables: hashes, lattice rows, generator 3's permutation and gradients."""
+    return (hash_table(), _lattice_rows(), *_solid_noise_tables())
 
 
-#: Corners (upper x, upper y, upper z) in the order POV-Ray's Noise adds them ...
-_NOISE_CORNERS = ((0, 0, 0), (1, 0, 0), (0, 1, 0), (1, 1, 0),
-                  (0, 0, 1), (1, 0, 1), (0, 1, 1), (1, 1, 1))
-#: ... and its DNoise.
-_DNOISE_CORNERS = ((0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0),
-                   (0, 1, 1), (1, 1, 1), (1, 0, 1), (0, 0, 1))
-
-
-def _lattice_sum(points: np.ndarray, corners, components: int) -> list[np.ndarray]:
-    """Sum over the eight corners around each point of ``weight * (value +
-    gradient . offset)``, for the first ``components`` of the three lattice
-    quantities (1 for noise, 3 for dnoise)."""
-    hashes, rows_table = hash_table(), _lattice_rows()[:, :4 * components].copy()
-    cells, weights, offsets = [], [], []
-    for axis in range(3):
-        cell, offset = _lattice(points[:, axis])
-        blend = _scurve(offset)
-        cells.append(cell)
-        weights.append((1 - blend, blend))
-        offsets.append((offset, offset - 1))
-    ix, iy, iz = cells
-    x_hash = (hashes[ix], hashes[ix + 1])
-    sums = [None] * components
-    for ux, uy, uz in corners:
-        xy_hash = hashes[x_hash[ux] ^ (iy + uy)]
-        rows = rows_table[hashes[xy_hash ^ (iz + uz)] & 0xFF]
-        weight = weights[0][ux] * weights[1][uy] * weights[2][uz]
-        ox, oy, oz = offsets[0][ux], offsets[1][uy], offsets[2][uz]
-        for c in range(components):
-            term = weight * (rows[:, 4 * c] + rows[:, 4 * c + 1] * ox
-                             + rows[:, 4 * c + 2] * oy + rows[:, 4 * c + 3] * oz)
-            sums[c] = term if sums[c] is None else sums[c] + term
-    return sums
-
-
-def _solid_noise(points: np.ndarray) -> np.ndarray:
-    """Generator 3's raw gradient noise (Perlin's, roughly in [-1, 1])."""
-    permutation, gradients = _solid_noise_tables()
-    cells, offsets, blends = [], [], []
-    for axis in range(3):
-        t = points[:, axis] + _ROLLOVER
-        whole = np.floor(t)
-        cell = whole.astype(np.int64) & (_SOLID_ENTRIES - 1)
-        cells.append((cell, (cell + 1) & (_SOLID_ENTRIES - 1)))
-        offsets.append((t - whole, t - whole - 1.0))
-        blends.append(_scurve(offsets[-1][0]))
-    (bx0, bx1), (by0, by1), (bz0, bz1) = cells
-    i, j = permutation[bx0], permutation[bx1]
-    yx_cells = {(0, 0): permutation[i + by0], (1, 0): permutation[j + by0],
-                (0, 1): permutation[i + by1], (1, 1): permutation[j + by1]}
-    z_cells = (bz0, bz1)
-
-    def corner(ux, uy, uz):
-        g = gradients[yx_cells[ux, uy] + z_cells[uz]]
-        return g[:, 0] * offsets[0][ux] + g[:, 1] * offsets[1][uy] + g[:, 2] * offsets[2][uz]
-
-    def lerp(t, a, b):
-        return a + t * (b - a)
-
-    sx, sy, sz = blends
-    planes = []
-    for uz in (0, 1):
-        a = lerp(sx, corner(0, 0, uz), corner(1, 0, uz))
-        b = lerp(sx, corner(0, 1, uz), corner(1, 1, uz))
-        planes.append(lerp(sy, a, b))
-    return lerp(sz, planes[0], planes[1])
+def _kernels():
+    """The compiled loops, imported (and, on a machine's first use, compiled) here
+    so that a scene without patterns never loads numba."""
+    from renderer.patterns import noise_kernels
+    return noise_kernels
 
 
 def noise(points: np.ndarray, generator: int = 2) -> np.ndarray:
@@ -253,19 +186,16 @@ def noise(points: np.ndarray, generator: int = 2) -> np.ndarray:
     -------
     (n,) float64 array
     """
-    points = np.asarray(points, dtype=np.float64)
-    if generator == 3:
-        value = 0.5 * (1.59 * _solid_noise(points) + 0.985)
-    else:
-        (value,) = _lattice_sum(points, _NOISE_CORNERS, 1)
-        value = (value + _RANGE_SHIFT) * _RANGE_SCALE if generator == 2 else value + 0.5
-    return np.clip(value, 0.0, 1.0)
+    points = _as_points(points)
+    out = np.empty(len(points))
+    _kernels().noise_points(points, int(generator), *_tables(), out)
+    return out
 
 
 def dnoise(points: np.ndarray) -> np.ndarray:
     """POV-Ray's vector noise (DNoise) at each point: (n, 3), each component
     roughly in [-1, 1]; the same for every noise generator."""
-    return np.stack(_lattice_sum(np.asarray(points, dtype=np.float64), _DNOISE_CORNERS, 3), axis=1)
+    return dturbulence(points, octaves=1)
 
 
 def single(value: float) -> float:
@@ -274,16 +204,9 @@ def single(value: float) -> float:
     return float(np.float32(value))
 
 
-def _octave_scales(octaves: int, omega: float, lambda_: float):
-    """(frequency, amplitude) of octaves 2..octaves, as POV-Ray steps them (in
-    double precision from its single-precision omega and lambda)."""
-    omega, lambda_ = single(omega), single(lambda_)
-    frequency, amplitude = lambda_, omega
-    for octave in range(2, octaves + 1):
-        yield frequency, amplitude
-        if octave < octaves:
-            frequency *= lambda_
-            amplitude *= omega
+def _octave_ratios(omega: float, lambda_: float) -> tuple[float, float]:
+    """Omega and lambda as POV-Ray uses them: stored as single floats."""
+    return single(omega), single(lambda_)
 
 
 def turbulence(points: np.ndarray, octaves: int = 6, omega: float = 0.5, lambda_: float = 2.0,
@@ -307,26 +230,22 @@ def turbulence(points: np.ndarray, octaves: int = 6, omega: float = 0.5, lambda_
     -------
     (n,) float64 array
     """
-    points = np.asarray(points, dtype=np.float64)
-    if generator > 1:
-        value = np.clip(2.0 * noise(points, generator) - 0.5, 0.0, 1.0)
-    else:
-        value = noise(points, generator)
-    for frequency, amplitude in _octave_scales(octaves, omega, lambda_):
-        octave = noise(points * frequency, generator)
-        value = value + amplitude * (2.0 * octave - 0.5 if generator > 1 else octave)
-    return value
+    points = _as_points(points)
+    out = np.empty(len(points))
+    _kernels().turbulence_points(points, int(octaves), *_octave_ratios(omega, lambda_),
+                                 int(generator), *_tables(), out)
+    return out
 
 
 def dturbulence(points: np.ndarray, octaves: int = 6, omega: float = 0.5,
                 lambda_: float = 2.0) -> np.ndarray:
     """POV-Ray's vector turbulence (DTurbulence): ``dnoise(p)`` plus
     ``omega**(k-1) * dnoise(lambda_**(k-1) p)`` for octaves k = 2..octaves; (n, 3)."""
-    points = np.asarray(points, dtype=np.float64)
-    value = dnoise(points)
-    for frequency, amplitude in _octave_scales(octaves, omega, lambda_):
-        value = value + amplitude * dnoise(points * frequency)
-    return value
+    points = _as_points(points)
+    out = np.empty((len(points), 3))
+    _kernels().dturbulence_points(points, int(octaves), *_octave_ratios(omega, lambda_),
+                                  *_tables()[:2], out)
+    return out
 
 
 def turbulence_warp(points: np.ndarray, amount, octaves: int = 6, omega: float = 0.5,
@@ -360,9 +279,9 @@ def pattern_randoms() -> np.ndarray:
     """The start of POV-Ray's PatternRands table, which cells and crackle index
     by a cell's hash (0..4095, plus 2): 4098 draws of boost's ``mt19937`` (default
     seed 5489) as ``uniform_real(0, 1)``, i.e. each 32-bit output / 2**32."""
-    seeded = np.random.RandomState(5489).get_state(legacy=False)
+    seeded = np.random.RandomState(5489).get_state(legacy=False)  # mt19937's own seeding
     twister = np.random.MT19937()
-    twister.state = seeded
+    twister.state = {"bit_generator": "MT19937", "state": seeded["state"]}
     values = twister.random_raw(4098).astype(np.float64) / 4294967296.0
     values.setflags(write=False)
     return values
