@@ -152,19 +152,20 @@ def _solid_noise_tables() -> tuple[np.ndarray, np.ndarray]:
     return permutation, gradients
 
 
-def _as_points(points) -> np.ndarray:
+def as_points(points) -> np.ndarray:
+    """``points`` as a C-contiguous (n, 3) float64 array, as the kernels take them."""
     points = np.ascontiguousarray(points, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] != 3:
         raise ValueError(f"points must be an (n, 3) array, not {points.shape}")
     return points
 
 
-def _tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The kernels' tables: hashes, lattice rows, generator 3's permutation and gradients."""
     return (hash_table(), _lattice_rows(), *_solid_noise_tables())
 
 
-def _kernels():
+def kernels():
     """The compiled loops, imported (and, on a machine's first use, compiled) here
     so that a scene without patterns never loads numba."""
     from renderer.patterns import noise_kernels
@@ -186,9 +187,9 @@ def noise(points: np.ndarray, generator: int = 2) -> np.ndarray:
     -------
     (n,) float64 array
     """
-    points = _as_points(points)
+    points = as_points(points)
     out = np.empty(len(points))
-    _kernels().noise_points(points, int(generator), *_tables(), out)
+    kernels().noise_points(points, int(generator), *tables(), out)
     return out
 
 
@@ -230,10 +231,10 @@ def turbulence(points: np.ndarray, octaves: int = 6, omega: float = 0.5, lambda_
     -------
     (n,) float64 array
     """
-    points = _as_points(points)
+    points = as_points(points)
     out = np.empty(len(points))
-    _kernels().turbulence_points(points, int(octaves), *_octave_ratios(omega, lambda_),
-                                 int(generator), *_tables(), out)
+    kernels().turbulence_points(points, int(octaves), *_octave_ratios(omega, lambda_),
+                                 int(generator), *tables(), out)
     return out
 
 
@@ -241,10 +242,10 @@ def dturbulence(points: np.ndarray, octaves: int = 6, omega: float = 0.5,
                 lambda_: float = 2.0) -> np.ndarray:
     """POV-Ray's vector turbulence (DTurbulence): ``dnoise(p)`` plus
     ``omega**(k-1) * dnoise(lambda_**(k-1) p)`` for octaves k = 2..octaves; (n, 3)."""
-    points = _as_points(points)
+    points = as_points(points)
     out = np.empty((len(points), 3))
-    _kernels().dturbulence_points(points, int(octaves), *_octave_ratios(omega, lambda_),
-                                  *_tables()[:2], out)
+    kernels().dturbulence_points(points, int(octaves), *_octave_ratios(omega, lambda_),
+                                  *tables()[:2], out)
     return out
 
 

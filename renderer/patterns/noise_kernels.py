@@ -187,3 +187,75 @@ def dturbulence_points(points, octaves, omega, lambda_, hashes, rows, out):
             if octave < octaves:
                 frequency *= lambda_
                 amplitude *= omega
+
+
+@njit(cache=True)
+def _hash3d(hashes, x, y, z):
+    return hashes[hashes[hashes[x & 0xFFF] ^ (y & 0xFFF)] ^ (z & 0xFFF)]
+
+
+@njit(cache=True)
+def _crackle_distance(dx, dy, dz, metric):
+    if metric == 2.0:
+        return dx * dx + dy * dy + dz * dz
+    if metric == 1.0:
+        return abs(dx) + abs(dy) + abs(dz)
+    return abs(dx) ** metric + abs(dy) ** metric + abs(dz) ** metric
+
+
+@njit(cache=True)
+def crackle_points(points, metric, form, offset, solid, generator, cubes, randoms, hashes, rows,
+                   permutation, gradients, out):
+    """``out[k]`` = POV-Ray's crackle at ``points[k]``: the three nearest of the
+    jittered points of the ``cubes`` (81 offsets) around the point's cube, found
+    in POV-Ray's order (its first three sorted as it sorts them, ties kept)."""
+    for k in range(points.shape[0]):
+        x, y, z = points[k, 0], points[k, 1], points[k, 2]
+        bx, by, bz = int(np.floor(x - _EPSILON)), int(np.floor(y - _EPSILON)), int(np.floor(z - _EPSILON))
+        first = second = third = 0.0
+        nearest = 0
+        for i in range(cubes.shape[0]):
+            cx, cy, cz = bx + cubes[i, 0], by + cubes[i, 1], bz + cubes[i, 2]
+            seed = _hash3d(hashes, cx, cy, cz)
+            distance = _crackle_distance(cx + randoms[seed] - x, cy + randoms[seed + 1] - y,
+                                         cz + randoms[seed + 2] - z, metric)
+            if i == 0:
+                first = distance
+            elif i == 1:
+                second = distance
+            elif i == 2:
+                third = distance
+                if second < first:
+                    first, second, nearest = second, first, 1
+                if third < first:
+                    first, third, nearest = third, first, 2
+                if third < second:
+                    second, third = third, second
+            elif distance < first:
+                third, second, first, nearest = second, first, distance, i
+            elif distance < second:
+                third, second = second, distance
+            elif distance < third:
+                third = distance
+        if solid:
+            cx, cy, cz = bx + cubes[nearest, 0], by + cubes[nearest, 1], bz + cubes[nearest, 2]
+            seed = _hash3d(hashes, cx, cy, cz)
+            value = _noise(cx + randoms[seed], cy + randoms[seed + 1], cz + randoms[seed + 2],
+                           generator, hashes, rows, permutation, gradients)
+        else:
+            if offset != 0.0:
+                if metric == 2.0:
+                    shift = offset * offset
+                elif metric == 1.0:
+                    shift = offset
+                else:
+                    shift = offset ** metric
+                first, second, third = first + shift, second + shift, third + shift
+            if metric == 2.0:
+                value = form[0] * np.sqrt(first) + form[1] * np.sqrt(second) + form[2] * np.sqrt(third)
+            elif metric == 1.0:
+                value = form[0] * first + form[1] * second + form[2] * third
+            else:
+                value = (form[0] * first ** (1.0 / metric) + form[1] * second ** (1.0 / metric)
+                         + form[2] * third ** (1.0 / metric))
+        out[k] = max(min(value, 1.0), 0.0)

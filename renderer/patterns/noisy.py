@@ -47,8 +47,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from renderer.patterns.noise import (EPSILON, dnoise, dturbulence, hash3d, noise,
-                                     pattern_randoms, povray_random_bits, single, turbulence)
+from renderer.patterns.noise import (EPSILON, as_points, dnoise, dturbulence, hash3d, kernels,
+                                     noise, pattern_randoms, povray_random_bits, single, tables,
+                                     turbulence)
 
 #: Wave type of each pattern when the scene names none (POV-Ray's parser).
 DEFAULT_WAVE = {
@@ -243,62 +244,13 @@ def crackle(points: np.ndarray, params: Mapping) -> np.ndarray:
     around, each raised by ``offset**m``, the value is ``form . (d1, d2, d3)**(1/m)``,
     or with ``solid`` the noise at the nearest point; clipped to [0, 1].
     """
-    points = np.asarray(points, dtype=np.float64)
-    metric = float(np.broadcast_to(np.asarray(params.get("metric", 2.0), dtype=np.float64), (1,))[0])
-    form = _vector(params, "form", (-1.0, 1.0, 0.0))
-    offset = float(params.get("offset", 0.0))
-    solid = bool(params.get("solid", False))
-    randoms = pattern_randoms()
-    base = np.floor(points - EPSILON).astype(np.int64)
-
-    def measure(delta):
-        if metric == 2:
-            return delta[:, 0] * delta[:, 0] + delta[:, 1] * delta[:, 1] + delta[:, 2] * delta[:, 2]
-        magnitude = np.abs(delta)
-        if metric == 1:
-            return magnitude[:, 0] + magnitude[:, 1] + magnitude[:, 2]
-        powered = magnitude ** metric
-        return powered[:, 0] + powered[:, 1] + powered[:, 2]
-
-    def cube_point(cube_offset):
-        cube = base + cube_offset
-        seed = hash3d(cube[:, 0], cube[:, 1], cube[:, 2])
-        return cube + np.stack([randoms[seed], randoms[seed + 1], randoms[seed + 2]], axis=1)
-
-    # the first three, ordered as POV-Ray does before its loop
-    candidates = [cube_point(c) for c in _CRACKLE_CUBES[:3]]
-    first, second, third = (measure(c - points) for c in candidates)
-    nearest = candidates[0]
-    swap = second < first
-    first, second = np.where(swap, second, first), np.where(swap, first, second)
-    nearest = np.where(swap[:, None], candidates[1], nearest)
-    swap = third < first
-    first, third = np.where(swap, third, first), np.where(swap, first, third)
-    nearest = np.where(swap[:, None], candidates[2], nearest)
-    swap = third < second
-    second, third = np.where(swap, third, second), np.where(swap, second, third)
-    for cube_offset in _CRACKLE_CUBES[3:]:
-        candidate = cube_point(cube_offset)
-        distance = measure(candidate - points)
-        closest, closer = distance < first, distance < second
-        third = np.where(closest | closer, second, np.minimum(third, distance))
-        second = np.where(closest, first, np.where(closer, distance, second))
-        first = np.where(closest, distance, first)
-        if solid:
-            nearest = np.where(closest[:, None], candidate, nearest)
-    if solid:
-        return np.clip(noise(nearest, _generator(params)), 0.0, 1.0)
-    if offset:
-        shift = offset * offset if metric == 2 else offset if metric == 1 else offset ** metric
-        first, second, third = first + shift, second + shift, third + shift
-    if metric == 2:
-        value = form[0] * np.sqrt(first) + form[1] * np.sqrt(second) + form[2] * np.sqrt(third)
-    elif metric == 1:
-        value = form[0] * first + form[1] * second + form[2] * third
-    else:
-        value = (form[0] * first ** (1.0 / metric) + form[1] * second ** (1.0 / metric)
-                 + form[2] * third ** (1.0 / metric))
-    return np.clip(value, 0.0, 1.0)
+    points = as_points(points)
+    out = np.empty(len(points))
+    kernels().crackle_points(points, float(params.get("metric", 2.0)),
+                             _vector(params, "form", (-1.0, 1.0, 0.0)).copy(),
+                             float(params.get("offset", 0.0)), bool(params.get("solid", False)),
+                             _generator(params), _CRACKLE_CUBES, pattern_randoms(), *tables(), out)
+    return out
 
 
 #: Every pattern of this module by its POV-Ray name.
