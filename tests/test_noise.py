@@ -230,3 +230,27 @@ def test_values_stay_in_range_and_finite():
     assert np.isfinite(dnoise(points)).all()
     for name, pattern in noisy.NOISY_PATTERNS.items():
         assert np.isfinite(pattern(points[:2000], {})).all(), name
+
+
+@pytest.mark.parametrize("generator", [0, 4, 2.5, "2"])
+def test_an_unknown_generator_is_refused(generator):
+    with pytest.raises(ValueError, match="noise_generator must be 1, 2 or 3"):
+        noise(POINTS[:3], generator)
+    with pytest.raises(ValueError, match="noise_generator must be 1, 2 or 3"):
+        noisy.crackle(POINTS[:3], {"solid": True, "noise_generator": generator})
+
+
+def test_points_must_be_n_by_3():
+    with pytest.raises(ValueError, match=r"\(n, 3\)"):
+        noise(np.zeros((4, 2)))
+
+
+def test_threads_give_the_same_values():
+    """The compiled loops release the GIL; tiles on threads get the same values."""
+    from concurrent.futures import ThreadPoolExecutor
+    points = np.random.default_rng(5).uniform(-50, 50, (40000, 3))
+    whole = noisy.granite(turbulence_warp(points, 0.5), {})
+    with ThreadPoolExecutor(4) as pool:
+        tiles = list(pool.map(lambda p: noisy.granite(turbulence_warp(p, 0.5), {}),
+                              np.array_split(points, 8)))
+    assert np.array_equal(np.concatenate(tiles), whole)

@@ -172,6 +172,13 @@ def kernels():
     return noise_kernels
 
 
+def checked_generator(generator) -> int:
+    """``generator`` as an int, if it is one of POV-Ray's noise generators 1, 2, 3."""
+    if generator not in (1, 2, 3):
+        raise ValueError(f"noise_generator must be 1, 2 or 3, not {generator!r}")
+    return int(generator)
+
+
 def noise(points: np.ndarray, generator: int = 2) -> np.ndarray:
     """POV-Ray's scalar solid noise at each point, in [0, 1].
 
@@ -189,7 +196,7 @@ def noise(points: np.ndarray, generator: int = 2) -> np.ndarray:
     """
     points = as_points(points)
     out = np.empty(len(points))
-    kernels().noise_points(points, int(generator), *tables(), out)
+    kernels().noise_points(points, checked_generator(generator), *tables(), out)
     return out
 
 
@@ -234,7 +241,7 @@ def turbulence(points: np.ndarray, octaves: int = 6, omega: float = 0.5, lambda_
     points = as_points(points)
     out = np.empty(len(points))
     kernels().turbulence_points(points, int(octaves), *_octave_ratios(omega, lambda_),
-                                 int(generator), *tables(), out)
+                                 checked_generator(generator), *tables(), out)
     return out
 
 

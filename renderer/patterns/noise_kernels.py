@@ -7,7 +7,8 @@ tables of :mod:`renderer.patterns.noise` passed in: ``hashes`` (8192,) int64,
 ``rows`` (256, 12) float64 (per hash: halved value and gradient of each of the
 three components), ``permutation`` (4098,) int64 and ``gradients`` (4098, 3)
 for generator 3.  ``cache=True`` keeps the machine code in ``__pycache__``, so
-only the first use on a machine compiles.
+only the first use on a machine compiles; the loops release the GIL, so the
+renderer's tile threads run them side by side.
 """
 from __future__ import annotations
 
@@ -146,7 +147,7 @@ def _noise(x, y, z, generator, hashes, rows, permutation, gradients):
     return min(max(value, 0.0), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def noise_points(points, generator, hashes, rows, permutation, gradients, out):
     """``out[k]`` = Noise at ``points[k]``."""
     for k in range(points.shape[0]):
@@ -154,7 +155,7 @@ def noise_points(points, generator, hashes, rows, permutation, gradients, out):
                         permutation, gradients)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def turbulence_points(points, octaves, omega, lambda_, generator, hashes, rows, permutation,
                       gradients, out):
     """``out[k]`` = POV-Ray's Turbulence at ``points[k]``."""
@@ -174,7 +175,7 @@ def turbulence_points(points, octaves, omega, lambda_, generator, hashes, rows, 
         out[k] = value
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def dturbulence_points(points, octaves, omega, lambda_, hashes, rows, out):
     """``out[k]`` = POV-Ray's DTurbulence at ``points[k]`` (octaves 1 is DNoise)."""
     for k in range(points.shape[0]):
@@ -203,7 +204,7 @@ def _crackle_distance(dx, dy, dz, metric):
     return abs(dx) ** metric + abs(dy) ** metric + abs(dz) ** metric
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def crackle_points(points, metric, form, offset, solid, generator, cubes, randoms, hashes, rows,
                    permutation, gradients, out):
     """``out[k]`` = POV-Ray's crackle at ``points[k]``: the three nearest of the

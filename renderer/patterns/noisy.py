@@ -47,9 +47,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from renderer.patterns.noise import (EPSILON, as_points, dnoise, dturbulence, hash3d, kernels,
-                                     noise, pattern_randoms, povray_random_bits, single, tables,
-                                     turbulence)
+from renderer.patterns.noise import (EPSILON, as_points, checked_generator, dnoise, dturbulence,
+                                     hash3d, kernels, noise, pattern_randoms, povray_random_bits,
+                                     single, tables, turbulence)
 
 #: Wave type of each pattern when the scene names none (POV-Ray's parser).
 DEFAULT_WAVE = {
@@ -73,7 +73,7 @@ def cycloidal(value: np.ndarray) -> np.ndarray:
 
 
 def _generator(params: Mapping) -> int:
-    return int(params.get("noise_generator", 2))
+    return checked_generator(params.get("noise_generator", 2))
 
 
 def _octaves(params: Mapping) -> tuple[int, float, float]:
