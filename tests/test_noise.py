@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 import subprocess
+import sys
 from functools import cache
 
 import numpy as np
@@ -254,3 +255,15 @@ def test_threads_give_the_same_values():
         tiles = list(pool.map(lambda p: noisy.granite(turbulence_warp(p, 0.5), {}),
                               np.array_split(points, 8)))
     assert np.array_equal(np.concatenate(tiles), whole)
+
+
+def test_numba_is_loaded_only_when_noise_is_evaluated():
+    """``import ddrc`` (and importing the pattern modules) stays fast: the compiled
+    loops, and numba with them, load on the first noise evaluated."""
+    code = ("import sys, ddrc, renderer, renderer.patterns.noise, renderer.patterns.noisy\n"
+            "assert 'numba' not in sys.modules, 'numba imported'\n"
+            "import numpy as np\n"
+            "renderer.patterns.noise.noise(np.zeros((1, 3)))\n"
+            "assert 'numba' in sys.modules\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]

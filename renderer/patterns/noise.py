@@ -168,8 +168,8 @@ def tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
 def kernels():
     """The compiled loops, imported (and, on a machine's first use, compiled) here
     so that a scene without patterns never loads numba."""
-    from renderer.patterns import noise_kernels
-    return noise_kernels
+    from renderer.patterns import _noise_kernels
+    return _noise_kernels
 
 
 def checked_generator(generator) -> int:
