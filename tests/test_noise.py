@@ -8,6 +8,9 @@ ramp_wave`` in each case leaves the pattern's own value (POV-Ray only folds a
 negative one into [0, 1)); ripples and waves read the frequency inside, so they
 keep a frequency and the test folds as POV-Ray does.  Every case must agree
 with POV-Ray's printed value (12 decimals) within :data:`TOLERANCE`.
+
+A few cases are also rendered (a plane seen through a grey colour map), for
+what a function at parse time cannot show: ``number_of_waves``.
 """
 from __future__ import annotations
 
@@ -107,7 +110,8 @@ CASES = {
                  _turbulence(0.2, 5, 0.6))),
     "leopard": ("leopard", _pattern("leopard")),
     "leopard_turbulence": ("leopard turbulence 0.3", _pattern("leopard", warp=_turbulence(0.3))),
-    # the vector turbulence, one component at a time, through gradient x, y, z
+    # the vector noise and turbulence, one component at a time, through gradient x, y, z
+    "dnoise_x": ("gradient x warp { turbulence 0.3 octaves 1 }", _gradient(0, _turbulence(0.3, 1))),
     **{f"dturbulence_{'xyz'[a]}": (
         f"gradient {'xyz'[a]} warp {{ turbulence <0.2, 0.3, 0.25> octaves 7 omega 0.45 lambda 2.3 }}",
         _gradient(a, _turbulence([0.2, 0.3, 0.25], 7, 0.45, 2.3))) for a in range(3)},
@@ -130,21 +134,21 @@ CASES = {
                            _pattern("crackle", warp=_turbulence(0.3, 3))),
 }
 
-#: Patterns that read the frequency and phase inside: case id -> (text, ours, frequency, phase).
+#: Patterns that read the frequency and phase inside: case id -> (pattern, frequency,
+#: phase).  A function evaluated while the scene is parsed always sees POV-Ray's
+#: default 10 waves (number_of_waves reaches renders only: RENDER_CASES below).
 WAVE_CASES = {
-    "ripples": ("ripples", "ripples", 1.0, 0.0),
-    "ripples_frequency": ("ripples", "ripples", 3.5, 0.2),
-    "waves": ("waves", "waves", 1.0, 0.0),
-    "waves_frequency": ("waves", "waves", 2.0, 0.3),
+    "ripples": ("ripples", 1.0, 0.0),
+    "ripples_frequency": ("ripples", 3.5, 0.2),
+    "waves": ("waves", 1.0, 0.0),
+    "waves_frequency": ("waves", 2.0, 0.3),
 }
 
 
-def _scene_text() -> str:
+def _scene_text(texts: tuple[str, ...]) -> str:
     lines = ["#version 3.7;", "global_settings { assumed_gamma 1 }",
              f"#declare P = array[{len(POINTS)}] {{"
              + ", ".join(f"<{p[0]:.17g}, {p[1]:.17g}, {p[2]:.17g}>" for p in POINTS) + "}"]
-    texts = [f"{text} frequency 0 ramp_wave" for text, _ in CASES.values()]
-    texts += [f"{text} frequency {f} phase {phase} ramp_wave" for text, _, f, phase in WAVE_CASES.values()]
     for k, text in enumerate(texts):
         lines.append(f"#declare F{k} = function {{ pattern {{ {text} }} }}")
         lines.append(f'#for (I, 0, {len(POINTS) - 1}) #debug concat("NZ {k} ", '
@@ -153,21 +157,31 @@ def _scene_text() -> str:
 
 
 @cache
-def povray_values() -> np.ndarray:
-    """POV-Ray's value of every case at every point: (cases, points)."""
+def povray_table(texts: tuple[str, ...]) -> np.ndarray:
+    """POV-Ray's value of each pattern ``texts[k]`` at every point, (len(texts), points):
+    one POV-Ray run for the whole table."""
     import tempfile
     from pathlib import Path
     with tempfile.TemporaryDirectory(prefix="ddrc-noise-") as tmp:
         scene = Path(tmp) / "noise.pov"
-        scene.write_text(_scene_text())
+        scene.write_text(_scene_text(texts))
         run = subprocess.run([povray_executable(), f"+I{scene}", "-D", "-F", "+W1", "+H1",
                               "+O/dev/null"], capture_output=True, text=True, timeout=600, cwd=tmp)
     output = run.stdout + run.stderr
     found = re.findall(r"^NZ (\d+) (\S+)$", output, re.MULTILINE)
-    count = len(CASES) + len(WAVE_CASES)
-    assert len(found) == count * len(POINTS), output[-3000:]
-    values = np.array([float(v) for _, v in found]).reshape(count, len(POINTS))
-    return values
+    assert len(found) == len(texts) * len(POINTS), output[-3000:]
+    return np.array([float(v) for _, v in found]).reshape(len(texts), len(POINTS))
+
+
+def povray_values() -> np.ndarray:
+    """POV-Ray's values of :data:`CASES`, raw (``frequency 0 ramp_wave``)."""
+    return povray_table(tuple(f"{text} frequency 0 ramp_wave" for text, _ in CASES.values()))
+
+
+def povray_wave_values() -> np.ndarray:
+    """POV-Ray's values of :data:`WAVE_CASES`, each at its frequency and phase."""
+    return povray_table(tuple(f"{name} frequency {f} phase {phase} ramp_wave"
+                              for name, f, phase in WAVE_CASES.values()))
 
 
 def _fold(values: np.ndarray) -> np.ndarray:
@@ -196,20 +210,21 @@ def test_pattern_equals_povray(case):
 @pytest.mark.povray
 @pytest.mark.parametrize("case", list(WAVE_CASES))
 def test_wave_pattern_equals_povray(case):
-    index = len(CASES) + list(WAVE_CASES).index(case)
-    _, name, frequency, phase = WAVE_CASES[case]
+    name, frequency, phase = WAVE_CASES[case]
     value = noisy.NOISY_PATTERNS[name](POINTS, {"frequency": frequency, "phase": phase})
     # POV-Ray's frequency step, with its single-precision frequency and phase
     ours = _fold(np.fmod(value * single(frequency) + single(phase), 1.00001))
-    error = _circular_error(ours, povray_values()[index])
+    theirs = povray_wave_values()[list(WAVE_CASES).index(case)]
+    error = _circular_error(ours, theirs)
     assert error.max() <= TOLERANCE, f"{case} at {POINTS[int(np.argmax(error))]}"
+    assert theirs.std() > 0.01  # not flat
 
 
 @pytest.mark.povray
 def test_the_cases_are_not_flat():
     """Each case varies over the points (a constant would hide a wrong pattern)."""
     spread = povray_values().std(axis=1)
-    flat = [case for case, s in zip(list(CASES) + list(WAVE_CASES), spread) if s < 0.01]
+    flat = [case for case, s in zip(CASES, spread) if s < 0.01]
     assert not flat
 
 
@@ -267,3 +282,48 @@ def test_numba_is_loaded_only_when_noise_is_evaluated():
             "assert 'numba' in sys.modules\n")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
+
+
+# --- in a render --------------------------------------------------------------------------
+#: Orthographic view of the plane z = 0, 8 x 6 units: pixel (row, column) sees the
+#: point ((column + 0.5)/W - 0.5) * 8, (0.5 - (row + 0.5)/H) * 6, 0).
+RENDER_WIDTH, RENDER_HEIGHT = 64, 48
+
+#: case id -> (global settings, pattern text, ours at (n, 3) points times the frequency)
+RENDER_CASES = {
+    # number_of_waves reaches a render (a function at parse time always sees 10)
+    "ripples_3_waves": ("number_of_waves 3", "ripples frequency 1.5",
+                        lambda p: noisy.ripples(p, {"frequency": 1.5, "number_of_waves": 3}) * 1.5),
+    "waves_5_waves": ("number_of_waves 5", "waves",
+                      lambda p: noisy.waves(p, {"number_of_waves": 5})),
+    "granite_turbulence": ("", "granite turbulence 0.4 scale 3",
+                           lambda p: noisy.granite(turbulence_warp(p / 3, 0.4), {})),
+    "crackle_solid": ("", "crackle solid scale 0.7",
+                      lambda p: noisy.crackle(p / 0.7, {"solid": True})),
+}
+
+
+def _render_points() -> np.ndarray:
+    columns = ((np.arange(RENDER_WIDTH) + 0.5) / RENDER_WIDTH - 0.5) * 8.0
+    rows = (0.5 - (np.arange(RENDER_HEIGHT) + 0.5) / RENDER_HEIGHT) * 6.0
+    x, y = np.meshgrid(columns, rows)
+    return np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(RENDER_CASES))
+def test_pattern_in_a_render_equals_povray(case):
+    """A plane lit by ambient 1 alone shows the pattern value through a grey ramp:
+    POV-Ray's half-float pixels equal ours (ramp wave: fmod(frequency v, 1.00001))."""
+    from renderer.povray import render_povray
+    settings, text, ours = RENDER_CASES[case]
+    scene = ("#version 3.7;\n"
+             f"global_settings {{ assumed_gamma 1 ambient_light 1 {settings} }}\n"
+             "camera { orthographic location <0, 0, -10> direction z up 6*y right 8*x }\n"
+             f"plane {{ z, 0 pigment {{ {text} color_map {{ [0 rgb 0] [1 rgb 1] }} }}"
+             " finish { ambient 1 diffuse 0 } }\n")
+    theirs = render_povray(scene, RENDER_WIDTH, RENDER_HEIGHT).image[:, :, 0].ravel()
+    expected = np.minimum(np.fmod(ours(_render_points()), 1.00001), 1.0)
+    error = np.abs(expected - theirs)
+    assert error.max() <= 2e-3 * expected.max() + 1e-4, f"worst at pixel {int(np.argmax(error))}"
+    assert theirs.std() > 0.01
