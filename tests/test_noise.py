@@ -72,7 +72,16 @@ CASES = {
     **{f"bozo_generator_{g}": (f"bozo noise_generator {g}", _pattern("bozo", {"noise_generator": g}))
        for g in (1, 2, 3)},
     "spotted": ("spotted", _pattern("spotted")),
+    "spotted_turbulence_generator_1": ("spotted turbulence 0.6 lambda 3.1 noise_generator 1",
+                                       _pattern("spotted", {"noise_generator": 1},
+                                                _turbulence(0.6, lambda_=3.1))),
     "bumps_generator_3": ("bumps noise_generator 3", _pattern("bumps", {"noise_generator": 3})),
+    "bumps_turbulence": ("bumps turbulence <0.2, 0.5, 0.9> omega 0.35",
+                         _pattern("bumps", warp=_turbulence([0.2, 0.5, 0.9], omega=0.35))),
+    "dents_turbulence": ("dents turbulence 0.5 octaves 2", _pattern("dents", warp=_turbulence(0.5, 2))),
+    "wrinkles_turbulence_generator_3": (
+        "wrinkles turbulence 0.25 noise_generator 3",
+        _pattern("wrinkles", {"noise_generator": 3}, _turbulence(0.25))),
     **{f"dents_generator_{g}": (f"dents noise_generator {g}", _pattern("dents", {"noise_generator": g}))
        for g in (1, 2, 3)},
     **{f"granite_generator_{g}": (f"granite noise_generator {g}",
@@ -135,13 +144,15 @@ CASES = {
 }
 
 #: Patterns that read the frequency and phase inside: case id -> (pattern, frequency,
-#: phase).  A function evaluated while the scene is parsed always sees POV-Ray's
-#: default 10 waves (number_of_waves reaches renders only: RENDER_CASES below).
+#: phase, turbulence).  A function evaluated while the scene is parsed always sees
+#: POV-Ray's default 10 waves (number_of_waves reaches renders only: RENDER_CASES below).
 WAVE_CASES = {
-    "ripples": ("ripples", 1.0, 0.0),
-    "ripples_frequency": ("ripples", 3.5, 0.2),
-    "waves": ("waves", 1.0, 0.0),
-    "waves_frequency": ("waves", 2.0, 0.3),
+    "ripples": ("ripples", 1.0, 0.0, 0.0),
+    "ripples_frequency": ("ripples", 3.5, 0.2, 0.0),
+    "ripples_turbulence": ("ripples", 1.0, 0.0, 0.4),
+    "waves": ("waves", 1.0, 0.0, 0.0),
+    "waves_frequency": ("waves", 2.0, 0.3, 0.0),
+    "waves_turbulence": ("waves", 1.5, 0.0, 0.7),
 }
 
 
@@ -180,8 +191,8 @@ def povray_values() -> np.ndarray:
 
 def povray_wave_values() -> np.ndarray:
     """POV-Ray's values of :data:`WAVE_CASES`, each at its frequency and phase."""
-    return povray_table(tuple(f"{name} frequency {f} phase {phase} ramp_wave"
-                              for name, f, phase in WAVE_CASES.values()))
+    return povray_table(tuple(f"{name} frequency {f} phase {phase} turbulence {amount} ramp_wave"
+                              for name, f, phase, amount in WAVE_CASES.values()))
 
 
 def _fold(values: np.ndarray) -> np.ndarray:
@@ -210,8 +221,9 @@ def test_pattern_equals_povray(case):
 @pytest.mark.povray
 @pytest.mark.parametrize("case", list(WAVE_CASES))
 def test_wave_pattern_equals_povray(case):
-    name, frequency, phase = WAVE_CASES[case]
-    value = noisy.NOISY_PATTERNS[name](POINTS, {"frequency": frequency, "phase": phase})
+    name, frequency, phase, amount = WAVE_CASES[case]
+    value = noisy.NOISY_PATTERNS[name](turbulence_warp(POINTS, amount),
+                                       {"frequency": frequency, "phase": phase})
     # POV-Ray's frequency step, with its single-precision frequency and phase
     ours = _fold(np.fmod(value * single(frequency) + single(phase), 1.00001))
     theirs = povray_wave_values()[list(WAVE_CASES).index(case)]
