@@ -23,8 +23,8 @@ import numpy as np
 import pytest
 
 from renderer.patterns import noisy
-from renderer.patterns.noise import (dnoise, hash_table, noise, pattern_randoms, povray_random_bits, single,
-                                     turbulence, turbulence_warp)
+from renderer.patterns.noise import (dnoise, hash_table, noise, pattern_randoms,
+                                     povray_random_draws, single, turbulence, turbulence_warp)
 from renderer.povray import povray_executable
 
 TOLERANCE = 1e-9
@@ -243,7 +243,7 @@ def test_the_cases_are_not_flat():
 def test_generators_tables():
     """The tables POV-Ray draws: a permutation of 0..4095, doubled; boost's mt19937
     output (the noise values themselves are checked against POV-Ray above)."""
-    assert all(0 <= bits < 2 ** 15 for bits in povray_random_bits(7, 1000))
+    assert all(0 <= bits < 2 ** 15 for bits, _ in zip(povray_random_draws(7), range(1000)))
     table = hash_table()
     assert sorted(table[:4096]) == list(range(4096)) and (table[4096:] == table[:4096]).all()
     assert pattern_randoms()[0] == 3499211612 / 2 ** 32  # mt19937's first output

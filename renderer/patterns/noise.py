@@ -26,6 +26,7 @@ truncation towards zero, so coordinates must stay within +-2**31.
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
 from functools import cache
 
 import numpy as np
@@ -76,33 +77,30 @@ _LATTICE_VALUES = np.array([
 ])
 
 
-def povray_random_bits(seed: int, count: int) -> list[int]:
-    """``count`` 15-bit draws of POV-Ray's linear congruential generator.
+def povray_random_draws(seed: int) -> Iterator[int]:
+    """POV-Ray's linear congruential generator: endless 15-bit draws.
 
     Parameters
     ----------
     seed : int
         The generator's starting state (an ``int`` in POV-Ray).
-    count : int
-        Number of draws.
 
-    Returns
-    -------
-    list of int
+    Yields
+    ------
+    int
         ``(r >> 16) & 0x7FFF`` after each step ``r <- r*1812433253 + 12345``.
     """
-    state, bits = seed & 0xFFFFFFFF, []
-    for _ in range(count):
+    state = seed & 0xFFFFFFFF
+    while True:
         state = (state * 1812433253 + 12345) & 0xFFFFFFFF
-        bits.append((state >> 16) & 0x7FFF)
-    return bits
+        yield (state >> 16) & 0x7FFF
 
 
 @cache
 def hash_table() -> np.ndarray:
     """POV-Ray's 8192-entry lattice hash (a shuffled 0..4095, written twice)."""
     table = list(range(4096))
-    for i, draw in zip(range(4095, -1, -1), povray_random_bits(0, 4096)):
+    for i, draw in zip(range(4095, -1, -1), povray_random_draws(0)):
         j = draw % 4096
         table[i], table[j] = table[j], table[i]
     table = np.array(table + table, dtype=np.int64)
@@ -128,7 +126,7 @@ def _lattice_rows() -> np.ndarray:
 @cache
 def _solid_noise_tables() -> tuple[np.ndarray, np.ndarray]:
     """Generator 3's permutation (4098,) and unit gradients (4098, 3)."""
-    bits = iter(povray_random_bits(1, 40000))
+    bits = povray_random_draws(1)
     gradients = []
     while len(gradients) < _SOLID_ENTRIES:
         v = [((next(bits) % (2 * _SOLID_ENTRIES)) - _SOLID_ENTRIES) / _SOLID_ENTRIES

@@ -44,11 +44,12 @@ POV-Ray's quirks that the caller must keep:
 from __future__ import annotations
 
 from collections.abc import Mapping
+from itertools import islice
 
 import numpy as np
 
 from renderer.patterns.noise import (EPSILON, as_points, checked_generator, dnoise, dturbulence,
-                                     hash3d, kernels, noise, pattern_randoms, povray_random_bits,
+                                     hash3d, kernels, noise, pattern_randoms, povray_random_draws,
                                      single, tables, turbulence)
 
 #: Wave type of each pattern when the scene names none (POV-Ray's parser).
@@ -184,7 +185,7 @@ def _wave_sources(count: int) -> tuple[np.ndarray, np.ndarray]:
                                       np.zeros(count), np.zeros(count)]))
     lengths = np.sqrt(np.sum(centres * centres, axis=1))
     centres = centres / np.where(lengths != 0.0, lengths, 1.0)[:, None]
-    draws = np.array(povray_random_bits(-560851967, count), dtype=np.float64)
+    draws = np.array(list(islice(povray_random_draws(-560851967), count)), dtype=np.float64)
     return centres, draws * 0.000030518509476 + 0.01
 
 
