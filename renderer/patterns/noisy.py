@@ -158,7 +158,7 @@ def wood(points: np.ndarray, params: Mapping) -> np.ndarray:
         moved = dturbulence(points, *_octaves(params))
         x = cycloidal((x + moved[:, 0]) * amount[0]) + x
         y = cycloidal((y + moved[:, 1]) * amount[1]) + y
-    return np.sqrt(x * x + y * y + 0.0)
+    return np.sqrt(x * x + y * y)  # POV-Ray's z of the point is 0 here
 
 
 def agate(points: np.ndarray, params: Mapping) -> np.ndarray:
