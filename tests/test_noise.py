@@ -339,3 +339,11 @@ def test_pattern_in_a_render_equals_povray(case):
     error = np.abs(expected - theirs)
     assert error.max() <= 2e-3 * expected.max() + 1e-4, f"worst at pixel {int(np.argmax(error))}"
     assert theirs.std() > 0.01
+
+
+def test_bench_noise_times_every_case():
+    """bench.bench_noise (the speed figures of docs/patterns.md) runs every case."""
+    from bench import bench_noise
+    first_use, rows = bench_noise.measure(np.random.default_rng(1).uniform(-5, 5, (300, 3)), 1)
+    assert first_use > 0 and len(rows) == len(bench_noise.cases())
+    assert all(float(wall) >= 0 and float(cpu) >= 0 for _, wall, cpu in rows)
