@@ -7,7 +7,9 @@ defaults, below), and the result an (n,) float64 array, the pattern's value
 before ``frequency``, ``phase`` and the wave function, which POV-Ray applies to
 every pattern alike (``Evaluate_TPat``).  The values are in [0, 1] except where
 POV-Ray's are not: ``marble`` and ``wood`` grow with the distance from their axis
-and rely on the frequency step's ``fmod`` (and their triangle wave) to fold them.
+and rely on the frequency step's ``fmod`` (and their triangle wave) to fold them,
+and ``waves`` divides each wave by its frequency, so a ``number_of_waves`` that
+draws a low one can leave [0, 1] (the default 10 stay within 0.13 .. 0.86).
 
 Parameters read from ``params`` (POV-Ray's defaults):
 
