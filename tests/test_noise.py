@@ -347,3 +347,27 @@ def test_bench_noise_times_every_case():
     first_use, rows = bench_noise.measure(np.random.default_rng(1).uniform(-5, 5, (300, 3)), 1)
     assert first_use > 0 and len(rows) == len(bench_noise.cases())
     assert all(float(wall) >= 0 and float(cpu) >= 0 for _, wall, cpu in rows)
+
+
+def _povray_wave(values: np.ndarray, wave: str) -> np.ndarray:
+    """POV-Ray's frequency step at frequency 1 (fmod by 1.00001, negatives folded)
+    and the two waves the noise patterns default to."""
+    values = _fold(np.fmod(values, 1.00001))
+    if wave == "ramp":
+        return values
+    assert wave == "triangle"
+    offset = values - np.floor(values)
+    return np.where(offset >= 0.5, 2.0 * (1.0 - offset), 2.0 * offset)
+
+
+@pytest.mark.povray
+def test_default_waves_are_povrays():
+    """Each pattern written bare (no frequency, no wave) gives POV-Ray's value when
+    its raw value goes through DEFAULT_WAVE's wave: the table the renderer reads."""
+    names = sorted(noisy.DEFAULT_WAVE)
+    assert set(names) == set(noisy.NOISY_PATTERNS)
+    table = povray_table(tuple(names))
+    for name, theirs in zip(names, table):
+        ours = _povray_wave(noisy.NOISY_PATTERNS[name](POINTS, {}), noisy.DEFAULT_WAVE[name])
+        error = np.abs(ours - theirs)
+        assert error.max() <= TOLERANCE, f"{name} at {POINTS[int(np.argmax(error))]}"
