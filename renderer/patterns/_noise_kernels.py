@@ -1,8 +1,7 @@
 """The compiled loops of :mod:`renderer.patterns.noise` (numba, imported on first use).
 
 Each kernel evaluates POV-Ray's noise point by point, in the order of float64
-operations of POV-Ray's ``texture.cpp`` (numba keeps IEEE arithmetic: no fast
-math, no fused multiply-adds), over an ``(n, 3)`` C-contiguous array, with the
+operations of POV-Ray's ``texture.cpp`` (compiled without fast math), over an ``(n, 3)`` C-contiguous array, with the
 tables of :mod:`renderer.patterns.noise` passed in: ``hashes`` (8192,) int64,
 ``rows`` (256, 12) float64 (per hash: halved value and gradient of each of the
 three components), ``permutation`` (4098,) int64 and ``gradients`` (4098, 3)
@@ -15,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-_EPSILON = 1e-10
+from renderer.patterns.noise import EPSILON as _EPSILON
+
 _RANGE_SHIFT, _RANGE_SCALE = 1.05242, 0.48985582
 _ROLLOVER = 10000000.023157213
 _SOLID_MASK = 2047
