@@ -1,12 +1,19 @@
-"""Evaluating objects: shapes, unions, ``object { Name }`` copies and modifiers.
+"""Evaluating objects: shapes, CSG, ``object { Name }`` copies and modifiers.
 
 Objects are immutable while they are built (a declared object can be copied
 freely): a :class:`Primitive` carries its composed transform and its own
-texture, a :class:`Group` (a union) its children and its own texture.
-Modifiers apply in order; a transform of a union applies to every child after
-its own.  :meth:`ObjectEvaluator.flatten` places an object in the scene: a
-child without a texture takes the nearest enclosing union's (POV-Ray's
-Post_Process: a texture is pigment *and* finish together).
+texture, a :class:`Group` (a union, merge or intersection) its children and
+its own texture.  Modifiers apply in order; a transform of a group applies to
+every child (and clipping object) after its own.  A ``difference`` is an
+intersection whose children after the first are inverted, and ``inverse`` of
+a group inverts its children and turns a union or merge into an intersection
+and an intersection into a merge, as POV-Ray's parser does (``Parse_CSG``,
+``CSGIntersection::Invert``).  :meth:`ObjectEvaluator.flatten` places an
+object in the scene: a child without a texture takes the nearest enclosing
+group's (POV-Ray's Post_Process: a texture is pigment *and* finish together),
+and each primitive gets the region where its surface is kept: inside the
+other children of an intersection, outside those of a merge, inside every
+``clipped_by`` object on its way (``source/core/shape/csg.cpp``).
 """
 from __future__ import annotations
 
@@ -20,7 +27,8 @@ from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
-from ddrlang.scene import EPSILON, Object, ShapeSpec, Span, Texture
+from ddrlang.scene import (EPSILON, AllOf, AnyOf, NoneOf, Object, Region, ShapeSpec, Solid,
+                           Span, Texture)
 
 
 @dataclass(frozen=True)
@@ -33,26 +41,34 @@ class Primitive:
     span: Span
     features: tuple = ()  # modifiers ddrc does not draw yet (ddrlang.scene.Feature)
     casts_shadow: bool = True
+    inverted: bool = False  # ``inverse``: its inside and outside swapped
+    clip: tuple = ()  # the objects of its ``clipped_by``
     type_name = "an object"
 
 
 @dataclass(frozen=True)
 class Group:
-    """A ``union``: its children and its own texture (or None)."""
+    """A union, merge or intersection (``kind``): its children and its own
+    texture (or None)."""
 
     children: tuple
     texture: Texture | None
     features: tuple = ()
     casts_shadow: bool = True
+    kind: str = "union"
+    clip: tuple = ()
     type_name = "an object"
 
+
+#: What ``inverse`` makes of a group (csg.cpp: the children are inverted too).
+_INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersection": "merge"}
 
 #: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
-bicubic_patch blob cone cubic difference disc height_field intersection isosurface
-julia_fractal lathe lemon merge mesh mesh2 ovus parametric poly polygon polynomial prism
-quadric quartic smooth_triangle sor sphere_sweep superellipsoid text torus light_group
+bicubic_patch blob cubic height_field isosurface julia_fractal lathe lemon mesh mesh2 ovus
+parametric poly polygon polynomial prism quartic smooth_triangle sor sphere_sweep
+superellipsoid text light_group
 """.split())
 
 
@@ -68,7 +84,11 @@ class ObjectEvaluator(TextureEvaluator):
             "box": self.box,
             "cylinder": self.cylinder,
             "triangle": self.triangle,
-            "union": self.union,
+            "cone": self.cone,
+            "disc": self.disc,
+            "torus": self.torus,
+            "quadric": self.quadric,
+            "csg": self.csg,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
         }
@@ -130,6 +150,72 @@ class ObjectEvaluator(TextureEvaluator):
                              "one line)", node)
         return self.primitive(node, ShapeSpec("triangle", {"a": a, "b": b, "c": d}), 3)
 
+    def cone(self, node: Tree):
+        c = node.children[1:]
+        base = np.array(self.point_of(c[0], "the cone's base"))
+        base_radius = self.length_of(c[1], "the cone's base radius")
+        cap = np.array(self.point_of(c[2], "the cone's cap"))
+        cap_radius = self.length_of(c[3], "the cone's cap radius")
+        if np.linalg.norm(cap - base) < EPSILON:  # cones.cpp: a degenerate cone
+            raise self.error(DdrValueError, "the cone's base and cap are the same point", c[2])
+        for radius, where in ((base_radius, c[1]), (cap_radius, c[3])):
+            if radius < 0.0:
+                raise self.error(DdrValueError, f"the cone's radii must not be negative, not "
+                                 f"{number_text(radius)}", where)
+        if base_radius == cap_radius == 0.0:
+            raise self.error(DdrValueError, "the cone's radii are both 0", c[3])
+        shape = ShapeSpec("cone", {"base": base, "base_radius": base_radius, "cap": cap,
+                                   "cap_radius": cap_radius, "open": False})
+        return self.primitive(node, shape, 4)
+
+    def disc(self, node: Tree):
+        c = node.children[1:]
+        center = np.array(self.point_of(c[0], "the disc's centre"))
+        normal = np.array(self.point_of(c[1], "the disc's normal"))
+        length = float(np.linalg.norm(normal))
+        if length == 0.0:
+            raise self.error(DdrValueError, "the disc's normal is the zero vector", c[1])
+        radius = self.length_of(c[2], "the disc's radius")
+        if radius <= 0.0:
+            raise self.error(DdrValueError, f"the disc's radius must be positive, not "
+                             f"{number_text(radius)}", c[2])
+        arguments = 3
+        hole = 0.0
+        if len(c) > 3 and isinstance(c[3], Tree) and c[3].data == "disc_hole":
+            arguments = 4
+            (value,) = c[3].children
+            hole = self.length_of(value, "the disc's hole radius")
+            if hole < 0.0:
+                raise self.error(DdrValueError, f"the disc's hole radius must not be negative, "
+                                 f"not {number_text(hole)}", value)
+        shape = ShapeSpec("disc", {"center": center, "normal": normal / length,
+                                   "radius": radius, "hole": hole})
+        return self.primitive(node, shape, arguments)
+
+    def torus(self, node: Tree):
+        c = node.children[1:]
+        major = self.length_of(c[0], "the torus's major radius")
+        minor = self.length_of(c[1], "the torus's minor radius")
+        for radius, where in ((major, c[0]), (minor, c[1])):
+            if radius <= 0.0:
+                raise self.error(DdrValueError, f"the torus's radii must be positive, not "
+                                 f"{number_text(radius)}", where)
+        prim = self.primitive(node, ShapeSpec("torus", {"major": major, "minor": minor}), 2)
+        if major < minor:  # POV-Ray's spindle torus: its inner part and its inside differ
+            prim = replace(prim, features=prim.features
+                           + (self.feature("a torus whose minor radius exceeds its major", node),))
+        return prim
+
+    def quadric(self, node: Tree):
+        c = node.children[1:]
+        squares, mixed, linear = (np.array(self.vector_of(c[i])) for i in range(3))
+        constant = self.float_of(c[3])
+        if not (squares.any() or mixed.any() or linear.any()):
+            raise self.error(DdrValueError, "the quadric has no term in x, y or z", node)
+        shape = ShapeSpec("quadric", {"squares": squares, "mixed": mixed, "linear": linear,
+                                      "constant": constant})
+        return self.primitive(node, shape, 4)
+
     def other_object(self, node: Tree):
         """An object of a kind ddrc reads but does not draw yet (``quadric { ... }``)."""
         kind = str(node.children[0])
@@ -143,7 +229,9 @@ class ObjectEvaluator(TextureEvaluator):
             return block.data == "other_block" and str(block.children[0]) in OBJECT_KINDS
         return node.data in self._object
 
-    def union(self, node: Tree):
+    def csg(self, node: Tree):
+        """``union``, ``merge``, ``intersection`` or ``difference``."""
+        kind = str(node.children[0])
         children = []
         modifiers = []
         for child in node.children[1:]:
@@ -156,8 +244,11 @@ class ObjectEvaluator(TextureEvaluator):
             else:
                 modifiers.append(child)
         if not children:
-            raise self.error(DdrValueError, "an empty union", node)
-        return self.modify(Group(tuple(children), None), modifiers)
+            raise self.error(DdrValueError, f"an empty {kind}", node)
+        if kind == "difference":
+            children[1:] = map(_inverted, children[1:])
+            kind = "intersection"
+        return self.modify(Group(tuple(children), None, kind=kind), modifiers)
 
     def object_ref(self, node: Tree):
         _, first, *modifiers = node.children
@@ -183,6 +274,19 @@ class ObjectEvaluator(TextureEvaluator):
                     raise self.error(DdrValueError, "'open' applies only to a cylinder", mod)
                 params = {**obj.shape.params, "open": True}
                 obj = replace(obj, shape=replace(obj.shape, params=params))
+            elif kind == "inverse":
+                obj = _inverted(obj)
+            elif kind == "sturm":  # another root solver for the same surface
+                if not (isinstance(obj, Primitive) and obj.shape.kind == "torus"):
+                    raise self.error(DdrValueError, "'sturm' applies only to a torus here", mod)
+            elif kind == "clipped_by":
+                clip = tuple(self.object(child) for child in mod.children[1:])
+                if not clip:
+                    raise self.error(DdrValueError, "an empty clipped_by", mod)
+                obj = replace(obj, clip=obj.clip + clip,
+                              features=obj.features + sum(map(_features, clip), ()))
+            elif kind == "bounded_by":
+                pass  # a hint for speed: the picture is the same without it
             elif kind == "other_modifier":
                 word = str(first_token(mod))
                 if word == "no_shadow":
@@ -212,19 +316,46 @@ class ObjectEvaluator(TextureEvaluator):
         return transforms.scaling(v)
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
-                casts_shadow: bool = True):
+                casts_shadow: bool = True, keep: tuple[Region, ...] = ()):
+        """The scene objects of ``obj``; ``keep``: the regions that its surfaces
+        must lie in (from the groups and clips around it)."""
         features = features + obj.features
         casts_shadow = casts_shadow and obj.casts_shadow
+        keep = keep + tuple(self.region(clip) for clip in obj.clip)
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or self.default_texture
             if not obj.features:  # a shape ddrc does not draw has no transform to check
                 self.check_transform(obj)
-            return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow)]
+            clip = None if not keep else keep[0] if len(keep) == 1 else AllOf(keep)
+            return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
+                           clip)]
         texture = obj.texture or inherited
+        regions = [self.region(child) for child in obj.children] if obj.kind != "union" else []
         flat = []
-        for child in obj.children:
-            flat.extend(self.flatten(child, texture, features, casts_shadow))
+        for index, child in enumerate(obj.children):
+            others = tuple(regions[:index] + regions[index + 1:])
+            if obj.kind == "intersection":
+                condition = keep + others
+            elif obj.kind == "merge" and others:
+                condition = keep + (NoneOf(others),)
+            else:
+                condition = keep
+            flat.extend(self.flatten(child, texture, features, casts_shadow, condition))
         return flat
+
+    def region(self, obj) -> Region:
+        """The inside of ``obj`` as POV-Ray's Inside_Object tests it: its clipping
+        objects' insides first, then its own."""
+        if isinstance(obj, Primitive):
+            if not obj.features:
+                self.check_transform(obj)
+            inside = Solid(obj.shape, obj.transform, obj.inverted)
+        else:
+            parts = tuple(self.region(child) for child in obj.children)
+            inside = AllOf(parts) if obj.kind == "intersection" else AnyOf(parts)
+        if obj.clip:
+            return AllOf((*(self.region(clip) for clip in obj.clip), inside))
+        return inside
 
 
     def check_transform(self, obj: Primitive) -> None:
@@ -242,9 +373,26 @@ class ObjectEvaluator(TextureEvaluator):
 
 
 def _transformed(obj, matrix: np.ndarray):
+    clip = tuple(_transformed(c, matrix) for c in obj.clip)
     if isinstance(obj, Primitive):
-        return replace(obj, transform=matrix @ obj.transform)
-    return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children))
+        return replace(obj, transform=matrix @ obj.transform, clip=clip)
+    return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children), clip=clip)
+
+
+def _inverted(obj):
+    """``obj`` with ``inverse`` applied (a group's clipping objects stay as they are)."""
+    if isinstance(obj, Primitive):
+        return replace(obj, inverted=not obj.inverted)
+    return replace(obj, kind=_INVERTED_KIND[obj.kind],
+                   children=tuple(_inverted(c) for c in obj.children))
+
+
+def _features(obj) -> tuple:
+    """Every feature of ``obj`` and of what it is made of."""
+    found = obj.features + sum((_features(c) for c in obj.clip), ())
+    if isinstance(obj, Group):
+        found += sum((_features(c) for c in obj.children), ())
+    return found
 
 
 def _retextured(obj, texture: Texture):

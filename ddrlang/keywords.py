@@ -5,9 +5,6 @@ from __future__ import annotations
 
 #: keyword -> hint appended to "POV-Ray feature 'K' is not supported by ddrc".
 HINTS: dict[str, str] = {
-    "difference": "only union is supported",
-    "intersection": "only union is supported",
-    "merge": "only union is supported",
     "spotlight": "only point lights are supported",
     "area_light": "only point lights are supported",
     "parallel": "only point lights are supported",

@@ -2,8 +2,9 @@
 
 Everything here is already evaluated: numbers are floats, vectors are
 ``numpy`` arrays of shape ``(3,)``, transforms are composed ``4x4`` matrices,
-POV-Ray's defaults are filled in, unions are flattened into their primitives
-with inherited textures.  Colours are never plain numbers: a colour is a
+POV-Ray's defaults are filled in, unions and the other CSG are flattened into
+their primitives with inherited textures, each primitive with the region of
+space where its surface is kept (:data:`Region`).  Colours are never plain numbers: a colour is a
 :class:`Color`, a linear combination of :class:`ColorSymbol` entries of the
 scene's symbol table, so that every pixel stays a polynomial in the symbols.
 """
@@ -170,6 +171,41 @@ class ShapeSpec:
         return self.params[name]
 
 
+@dataclass(frozen=True, eq=False)
+class Solid:
+    """The inside of one primitive, as CSG tests it (POV-Ray's ``Inside``):
+    its shape, object-to-world ``transform`` and ``inverse`` flag."""
+
+    shape: ShapeSpec
+    transform: np.ndarray
+    inverted: bool = False
+
+
+@dataclass(frozen=True)
+class AllOf:
+    """Inside every region (an intersection; the clip objects of ``clipped_by``)."""
+
+    regions: tuple[Region, ...]
+
+
+@dataclass(frozen=True)
+class AnyOf:
+    """Inside at least one region (a union or a merge)."""
+
+    regions: tuple[Region, ...]
+
+
+@dataclass(frozen=True)
+class NoneOf:
+    """Inside none of the regions (where a merge keeps a child's surface)."""
+
+    regions: tuple[Region, ...]
+
+
+#: A region of space built from primitives' insides: where CSG keeps a surface.
+Region = Solid | AllOf | AnyOf | NoneOf
+
+
 @dataclass
 class Object:
     """One primitive in world space: its shape in object space, the composed
@@ -182,6 +218,8 @@ class Object:
     span: Span | None = None
     features: tuple[Feature, ...] = ()  # its modifiers that ddrc does not draw yet
     casts_shadow: bool = True  # False for ``no_shadow``
+    #: where the surface is kept (CSG, ``clipped_by``), or None: kept everywhere
+    clip: Region | None = None
 
 
 @dataclass(frozen=True)

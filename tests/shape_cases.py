@@ -30,6 +30,26 @@ def triangle(a, b, c) -> ShapeSpec:
     return ShapeSpec("triangle", {"a": vector(a), "b": vector(b), "c": vector(c)})
 
 
+def cone(base, base_radius, cap, cap_radius, open=False) -> ShapeSpec:
+    return ShapeSpec("cone", {"base": vector(base), "base_radius": float(base_radius),
+                              "cap": vector(cap), "cap_radius": float(cap_radius), "open": open})
+
+
+def disc(center, normal, radius, hole=0.0) -> ShapeSpec:
+    normal = vector(normal)
+    return ShapeSpec("disc", {"center": vector(center), "normal": normal / np.linalg.norm(normal),
+                              "radius": float(radius), "hole": float(hole)})
+
+
+def torus(major, minor) -> ShapeSpec:
+    return ShapeSpec("torus", {"major": float(major), "minor": float(minor)})
+
+
+def quadric(squares, mixed, linear, constant) -> ShapeSpec:
+    return ShapeSpec("quadric", {"squares": vector(squares), "mixed": vector(mixed),
+                                 "linear": vector(linear), "constant": float(constant)})
+
+
 #: Every shape kind the grammar has: (the smallest scene text that makes one,
 #: a ShapeSpec of that kind with parameters that are not round numbers).
 ONE_OF_EACH = {
@@ -39,4 +59,9 @@ ONE_OF_EACH = {
     "cylinder": ("cylinder { 0, y, 1 }", cylinder([0.1, -0.8, 0.2], [-0.3, 0.9, 0.5], 0.6)),
     "triangle": ("triangle { 0, x, y }",
                  triangle([-1.0, -0.8, 0.3], [1.1, -0.4, -0.2], [0.2, 1.0, 0.1])),
+    "cone": ("cone { 0, 1, y, 0.5 }", cone([0.1, -0.8, 0.2], 0.7, [-0.3, 0.9, 0.5], 0.2)),
+    "disc": ("disc { 0, y, 1, 0.5 }", disc([0.2, -0.1, 0.3], [0.3, 1.0, -0.4], 1.3, 0.35)),
+    "torus": ("torus { 1, 0.25 }", torus(1.15, 0.4)),
+    "quadric": ("quadric { <1, 1, 1>, 0, 0, -1 }",
+                quadric([1.0, 0.6, 1.4], [0.3, -0.2, 0.1], [0.2, 0.0, -0.3], -1.1)),
 }

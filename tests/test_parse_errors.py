@@ -126,8 +126,10 @@ def test_degenerate_geometry_and_bad_settings(text, words):
 
 NOT_DRAWN = [
     ("isosurface { }", "the object 'isosurface'"),
-    ("torus { 1, 0.2 }", "the object 'torus'"),
-    ("intersection { sphere { 0, 1 } box { 0, 1 } }", "the object 'intersection'"),
+    ("torus { 0.2, 1 }", "a torus whose minor radius exceeds its major"),
+    ("lathe { linear_spline 2, <0, 0>, <1, 1> }", "the object 'lathe'"),
+    ("difference { box { 0, 1 } superellipsoid { <1, 1> } }", "the object 'superellipsoid'"),
+    ("sphere { 0, 1 clipped_by { blob { } } }", "the object 'blob'"),
     ("mesh { triangle { 0, x, y } }", "the object 'mesh'"),
     ("sphere { 0, 1 normal { bumps 0.5 } }", "'normal'"),
     ("sphere { 0, 1 interior { ior 1.5 } }", "'interior'"),

@@ -27,13 +27,13 @@ TRANSFORMS = {
 def _grammar_shapes() -> set[str]:
     """The grammar's object alternatives that are primitives (not unions or copies)."""
     objects = {rule.expansion[0].name for rule in _parser().rules if rule.origin.name == "object"}
-    return objects - {"union", "object_ref"}
+    return objects - {"csg", "object_ref"}
 
 
 def test_the_registry_has_exactly_the_grammars_shapes():
     assert set(SHAPES) == _grammar_shapes()
     evaluator_entries = (set(ObjectEvaluator(SourceFile("<string>", ""), 1, 1)._object)
-                         - {"union", "object_ref", "other_block"})
+                         - {"csg", "object_ref", "other_block"})
     assert evaluator_entries == set(SHAPES)
     assert set(ONE_OF_EACH) == set(SHAPES)  # the tables below cover every shape
     assert all(cls.kind == kind and issubclass(cls, Shape) for kind, cls in SHAPES.items())
@@ -78,8 +78,8 @@ def test_the_parser_builds_what_the_registered_class_reads(kind):
 
 
 def test_a_shape_the_renderer_does_not_have_is_named_in_the_error():
-    obj = Object(ShapeSpec("torus", {"major": 1.0, "minor": 0.2}), np.eye(4), Texture())
-    message = f"the renderer has no shape 'torus' (it has {', '.join(sorted(SHAPES))})"
+    obj = Object(ShapeSpec("lathe", {"points": 4.0}), np.eye(4), Texture())
+    message = f"the renderer has no shape 'lathe' (it has {', '.join(sorted(SHAPES))})"
     with pytest.raises(ValueError, match=re.escape(message)):
         make_shape(obj)
 
@@ -92,7 +92,7 @@ def test_a_keyword_takes_one_class():
 
 def test_the_default_bounding_sphere_holds_the_bounds():
     class Unit(Shape):
-        create = intersect = normal = None
+        create = intersect = normal = contains = None
 
         def bounds(self):
             return np.array([-1.0, 0.0, 2.0]), np.array([1.0, 2.0, 4.0])

@@ -37,12 +37,13 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from renderer.shapes.base import SHAPES, Bounded, Shape, make_shape, register
+from renderer.shapes.base import SHAPES, Bounded, Shape, register
+from renderer.shapes.clipped import make_shape
 
 __all__ = ["SHAPES", "Bounded", "Shape", "make_shape", "register"]
 
 # Every other module of this package registers one shape when imported, so
 # that a new shape is one new file here and no list to keep in step with it.
 for _module in pkgutil.iter_modules(__path__):
-    if _module.name != "base":
+    if _module.name not in ("base", "clipped"):
         importlib.import_module(f"{__name__}.{_module.name}")

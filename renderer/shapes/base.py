@@ -13,7 +13,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ddrlang.scene import EPSILON, Object
+from ddrlang.scene import EPSILON
 from renderer.vectors import dot, normalize, take_rows, times
 
 DEPTH_TOLERANCE = 1e-6
@@ -30,6 +30,9 @@ class Shape(ABC):
 
     #: The scene keyword this class renders, set by :func:`register`.
     kind: ClassVar[str]
+    #: The most times one line can cross the surface: the bound on the successive
+    #: hits a clipped shape (CSG, ``clipped_by``) tests along a ray.
+    most_hits: ClassVar[int]
 
     @classmethod
     @abstractmethod
@@ -43,17 +46,30 @@ class Shape(ABC):
         or None for an unbounded shape (a plane)."""
 
     @abstractmethod
-    def intersect(self, origin: np.ndarray, direction: np.ndarray, t_min: float,
+    def intersect(self, origin: np.ndarray, direction: np.ndarray, t_min: float | np.ndarray,
                   through: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
         """For ``n`` rays (``(n,3)`` world origins, unit world directions): the
         nearest hit distance ``t > t_min`` (``inf`` for a miss) and which part
-        was hit (``None`` for one-part shapes).  ``through``: a point on every
-        ray's line, or None."""
+        was hit (``None`` for one-part shapes).  ``t_min``: one for all rays or
+        ``(n,)``, one per ray (a clipped shape's next hit after a rejected one).
+        ``through``: a point on every ray's line, or None."""
 
     @abstractmethod
     def normal(self, point: np.ndarray, part: np.ndarray | None) -> np.ndarray:
         """``(n,3)`` unit world normals at world hit points, not flipped
         towards the viewer."""
+
+    @abstractmethod
+    def contains(self, point: np.ndarray) -> np.ndarray:
+        """``(n,)`` bool: POV-Ray's ``Inside`` at ``(n,3)`` world points, with its
+        tolerances, for the shape as written (a plane's inside is the half-space
+        its normal points away from; a triangle has none)."""
+
+    def inside(self, point: np.ndarray, inverted: bool = False) -> np.ndarray:
+        """``(n,)`` bool: the CSG inside test, ``inverse`` flipping :meth:`contains`
+        (a shape whose inverse is another test, a plane's, overrides this; one
+        with no inside keeps none when inverted)."""
+        return self.contains(point) != inverted
 
     def bounding_sphere(self) -> tuple[np.ndarray, float] | None:
         """World (centre, radius) of the sphere that culls rays before the
@@ -166,8 +182,9 @@ class Bounded:
         part = None
         if count:
             index = np.flatnonzero(near)
+            floor = t_min[index] if np.ndim(t_min) else t_min
             t_near, part_near = self.shape.intersect(take_rows(origin, index),
-                                                     take_rows(direction, index), t_min)
+                                                     take_rows(direction, index), floor)
             t[index] = t_near
             if part_near is not None:
                 part = np.zeros(len(origin), dtype=np.int8)
@@ -176,15 +193,3 @@ class Bounded:
 
     def normal(self, point, part):
         return self.shape.normal(point, part)
-
-
-def make_shape(obj: Object) -> Shape | Bounded:
-    """The intersector for one scene object (its shape and transform), behind
-    the shape's bounding sphere if it has one."""
-    cls = SHAPES.get(obj.shape.kind)
-    if cls is None:
-        raise ValueError(f"the renderer has no shape {obj.shape.kind!r} "
-                         f"(it has {', '.join(sorted(SHAPES))})")
-    shape = cls.create(obj.shape.params, np.asarray(obj.transform, dtype=np.float64))
-    sphere = shape.bounding_sphere()
-    return shape if sphere is None else Bounded(shape, *sphere)

@@ -23,6 +23,8 @@ class Box(Transformed, Shape):
     at edges.
     """
 
+    most_hits = 2
+
     def __init__(self, corner1: np.ndarray, corner2: np.ndarray, to_world: np.ndarray):
         self._to_world = to_world
         self._set_transform(to_world)
@@ -83,6 +85,10 @@ class Box(Transformed, Shape):
         t = np.where(first, t_near, np.where(second, t_far, np.inf))
         part = np.where(first, side_near, side_far).astype(np.int8)
         return t, part
+
+    def contains(self, point):
+        local = self._point_to_object(point)
+        return np.all((local >= self.lower) & (local <= self.upper), axis=1)
 
     def normal(self, point, part):
         return self._normal_to_world(take_rows(_NORMALS, part))

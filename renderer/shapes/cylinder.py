@@ -12,7 +12,7 @@ _SIDE, _CAP, _BASE = 0, 1, 2
 _LOWER, _UPPER = np.array([-1.0, -1.0, 0.0]), np.ones(3)
 
 
-def _frame(base: np.ndarray, cap: np.ndarray, radius: float) -> np.ndarray:
+def canonical_frame(base: np.ndarray, cap: np.ndarray, radius: float) -> np.ndarray:
     """Canonical cylinder to object space, as cones.cpp."""
     axis = np.asarray(cap, dtype=np.float64) - base
     length = float(np.linalg.norm(axis))
@@ -29,7 +29,7 @@ def _frame(base: np.ndarray, cap: np.ndarray, radius: float) -> np.ndarray:
     return frame
 
 
-def _first_valid(candidates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def first_valid(candidates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Nearest of ``(n,k)`` candidate depths (``inf`` = invalid) and its column."""
     column = np.argmin(candidates, axis=1)
     return candidates[np.arange(len(candidates)), column], column
@@ -39,9 +39,11 @@ def _first_valid(candidates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 class Cylinder(Transformed, Shape):
     """Intersected in POV-Ray's canonical cylinder space."""
 
+    most_hits = 2
+
     def __init__(self, base: np.ndarray, cap: np.ndarray, radius: float, closed: bool,
                  to_world: np.ndarray):
-        self._canonical_to_world = to_world @ _frame(base, cap, radius)
+        self._canonical_to_world = to_world @ canonical_frame(base, cap, radius)
         self._set_transform(self._canonical_to_world)
         self.closed = closed
 
@@ -82,10 +84,19 @@ class Cylinder(Transformed, Shape):
                 ok = axial & (x * x + y * y <= 1.0) & (t > CONE_TOLERANCE) & (t < MAX_DISTANCE)
                 candidates[:, column] = np.where(ok, t, np.inf)
         world = candidates / length[:, None]
-        world[world <= t_min] = np.inf
-        t, column = _first_valid(world)
+        world[world <= np.asarray(t_min)[..., None]] = np.inf
+        t, column = first_valid(world)
         part = np.array([_SIDE, _SIDE, _CAP, _BASE], dtype=np.int8)[column]
         return t, part
+
+    def contains(self, point):
+        """Within ``EPSILON`` of the canonical cylinder: inside it for a closed one,
+        up to that far outside for an open one (cones.cpp)."""
+        local = self._point_to_object(point)
+        offset = -EPSILON if self.closed else EPSILON
+        z = local[:, 2]
+        return ((local[:, 0] ** 2 + local[:, 1] ** 2 <= 1.0 + offset)
+                & (z >= -offset) & (z <= 1.0 + offset))
 
     def normal(self, point, part):
         local = self._point_to_object(point)

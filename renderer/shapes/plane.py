@@ -10,6 +10,8 @@ from renderer.shapes.base import DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, 
 class Plane(Shape):
     """The world surface ``n.p = d`` after the transform; unbounded, so never culled."""
 
+    most_hits = 1
+
     def __init__(self, normal: np.ndarray, distance: float, to_world: np.ndarray):
         inverse = np.linalg.inv(to_world)
         world_normal = inverse[:3, :3].T @ normal
@@ -31,6 +33,15 @@ class Plane(Shape):
         t = (self.distance - n_dot_o) / np.where(parallel, 1.0, n_dot_d)
         valid = ~parallel & (t >= DEPTH_TOLERANCE) & (t <= MAX_DISTANCE) & (t > t_min)
         return np.where(valid, t, np.inf), None
+
+    def contains(self, point):
+        return self.inside(point)
+
+    def inside(self, point, inverted=False):
+        """The half-space ``n.p - d < EPSILON``; ``inverse`` negates ``n`` and ``d``
+        (planes.cpp), so both sides take the band ``|n.p - d| < EPSILON``."""
+        height = point @ self.normal_vector - self.distance
+        return (-height if inverted else height) < EPSILON
 
     def normal(self, point, part):
         return np.broadcast_to(self.normal_vector, point.shape)

@@ -12,6 +12,8 @@ from renderer.vectors import dot, norm
 class Sphere(Transformed, Shape):
     """A world sphere unless the transform is not a similarity (an ellipsoid)."""
 
+    most_hits = 2
+
     def __init__(self, center: np.ndarray, radius: float, to_world: np.ndarray):
         linear = to_world[:3, :3]
         gram = linear @ linear.T
@@ -66,6 +68,12 @@ class Sphere(Transformed, Shape):
             valid = hit & (depth > DEPTH_TOLERANCE) & (depth < MAX_DISTANCE) & (world > t_min)
             t = np.where(valid, world, t)
         return t, None
+
+    def contains(self, point):
+        if self.ellipsoid:
+            point = self._point_to_object(point)
+        offset = point - self.center
+        return dot(offset, offset) < self.radius ** 2
 
     def normal(self, point, part):
         if self.ellipsoid:

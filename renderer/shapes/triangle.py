@@ -19,6 +19,8 @@ class Triangle(Shape):
     """In world space, as triangle.cpp: the plane hit, then three edge tests in
     the plane of the two non-dominant axes (points on an edge are inside)."""
 
+    most_hits = 1
+
     def __init__(self, a: np.ndarray, b: np.ndarray, c: np.ndarray, to_world: np.ndarray):
         def world(p):
             return to_world[:3, :3] @ p + to_world[:3, 3]
@@ -56,6 +58,13 @@ class Triangle(Shape):
             valid &= ~((a[self.u] - s) * (a[self.v] - b[self.v])
                        < (a[self.v] - t) * (a[self.u] - b[self.u]))
         return np.where(valid, depth, np.inf), None
+
+    def contains(self, point):
+        return np.zeros(len(point), dtype=bool)
+
+    def inside(self, point, inverted=False):
+        """A triangle has no inside, inverted or not (triangle.cpp)."""
+        return self.contains(point)
 
     def normal(self, point, part):
         return np.broadcast_to(self.normal_vector, point.shape)

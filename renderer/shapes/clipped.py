@@ -1,0 +1,155 @@
+"""CSG and ``clipped_by``: a primitive whose surface is kept only inside a region.
+
+The front end flattens ``intersection``, ``difference``, ``merge`` and
+``clipped_by`` into primitives, each with the :data:`ddrlang.scene.Region` where
+its surface is kept, as POV-Ray's ``CSGIntersection::All_Intersections`` and
+``CSGMerge::All_Intersections`` keep a child's hit only where the other
+children's ``Inside`` tests allow it (``source/core/shape/csg.cpp``).  A
+:class:`Clipped` shape takes the primitive's nearest hit and, where the region
+rejects it, the next one after it, at most the primitive's ``most_hits`` times.
+Shadow rays see the same surfaces, so clipped surfaces cast no shadow.
+:func:`make_shape` builds the tracer's intersector for a scene object.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ddrlang.scene import AllOf, AnyOf, NoneOf, Object, Region, Solid
+from renderer.shapes.base import SHAPES, Bounded, Bounds, Shape, box_sphere
+from renderer.vectors import take_rows
+
+#: ``(n,3)`` world points -> ``(n,)`` bool.
+PointTest = Callable[[np.ndarray], np.ndarray]
+
+#: Slack on a region's box: POV-Ray's inside tests reach ``EPSILON`` beyond a surface.
+_BOX_SLACK = 1e-6
+
+
+def region_test(region: Region) -> PointTest:
+    """The test of whether world points lie in ``region``."""
+    if isinstance(region, Solid):
+        shape = SHAPES[region.shape.kind].create(region.shape.params,
+                                                 np.asarray(region.transform, dtype=np.float64))
+        return lambda point: shape.inside(point, region.inverted)
+    tests = [region_test(part) for part in region.regions]
+    if isinstance(region, AllOf):
+        return lambda point: _fold(tests, point, stop_at=False)
+    inside_any = lambda point: _fold(tests, point, stop_at=True)  # noqa: E731
+    if isinstance(region, AnyOf):
+        return inside_any
+    assert isinstance(region, NoneOf)
+    return lambda point: ~inside_any(point)
+
+
+def _fold(tests: list[PointTest], point: np.ndarray, stop_at: bool) -> np.ndarray:
+    """All of ``tests`` (``stop_at`` False) or any of them (True), each test run
+    only on the points still undecided."""
+    result = np.full(len(point), not stop_at)
+    open_rows = np.arange(len(point))
+    for test in tests:
+        if open_rows.size == 0:
+            break
+        decided = test(take_rows(point, open_rows)) == stop_at
+        result[open_rows[decided]] = stop_at
+        open_rows = open_rows[~decided]
+    return result
+
+
+def region_bounds(region: Region) -> Bounds | None:
+    """A world box that holds ``region``, or None where it is unbounded."""
+    if isinstance(region, Solid):
+        if region.inverted:
+            return None
+        shape = SHAPES[region.shape.kind].create(region.shape.params,
+                                                 np.asarray(region.transform, dtype=np.float64))
+        box = shape.bounds()  # a triangle's inside is empty: any box holds it
+        if box is None:
+            return None
+        lower, upper = box
+        slack = _BOX_SLACK * (1.0 + np.abs(lower) + np.abs(upper))
+        return lower - slack, upper + slack
+    if isinstance(region, NoneOf):
+        return None
+    boxes = [region_bounds(part) for part in region.regions]
+    if isinstance(region, AllOf):
+        return _overlap([box for box in boxes if box is not None])
+    if any(box is None for box in boxes):
+        return None
+    return (np.min([lower for lower, _ in boxes], axis=0),
+            np.max([upper for _, upper in boxes], axis=0))
+
+
+def _overlap(boxes: list[Bounds]) -> Bounds | None:
+    if not boxes:
+        return None
+    return (np.max([lower for lower, _ in boxes], axis=0),
+            np.min([upper for _, upper in boxes], axis=0))
+
+
+class Clipped:
+    """A primitive's surface kept only where the region's test holds (the
+    tracer's view of a Shape: bounds, intersect, normal)."""
+
+    def __init__(self, shape: Shape, region: Region):
+        self.shape = shape
+        self.most_hits = shape.most_hits
+        self.keeps = region_test(region)
+        box = _overlap([box for box in (shape.bounds(), region_bounds(region))
+                        if box is not None])
+        # a region that excludes the shape's whole box leaves nothing to draw
+        self._bounds = box if box is None or np.all(box[0] <= box[1]) else None
+        self.empty = box is not None and self._bounds is None
+
+    def bounds(self):
+        return self._bounds
+
+    def bounding_sphere(self):
+        if self._bounds is None:
+            return None
+        return box_sphere(np.eye(4), *self._bounds)
+
+    def intersect(self, origin, direction, t_min, through=None):
+        n = len(origin)
+        t_kept = np.full(n, np.inf)
+        part_kept = None
+        if self.empty:
+            return t_kept, part_kept
+        rays = np.arange(n)
+        floor = t_min
+        for _ in range(self.most_hits):
+            t, part = self.shape.intersect(origin, direction, floor)
+            hit = np.flatnonzero(np.isfinite(t))
+            point = take_rows(origin, hit) + t[hit, None] * take_rows(direction, hit)
+            kept = self.keeps(point)
+            done = hit[kept]
+            t_kept[rays[done]] = t[done]
+            if part is not None:
+                if part_kept is None:
+                    part_kept = np.zeros(n, dtype=np.int8)
+                part_kept[rays[done]] = part[done]
+            again = hit[~kept]  # the rays whose hit was clipped look further along
+            if again.size == 0:
+                break
+            rays, floor = rays[again], t[again]
+            origin, direction = take_rows(origin, again), take_rows(direction, again)
+        return t_kept, part_kept
+
+    def normal(self, point, part):
+        return self.shape.normal(point, part)
+
+
+def make_shape(obj: Object) -> Shape | Clipped | Bounded:
+    """The intersector for one scene object (its shape and transform), clipped
+    to its region (CSG, ``clipped_by``) if it has one, behind the bounding
+    sphere it asks for if there is one."""
+    cls = SHAPES.get(obj.shape.kind)
+    if cls is None:
+        raise ValueError(f"the renderer has no shape {obj.shape.kind!r} "
+                         f"(it has {', '.join(sorted(SHAPES))})")
+    shape = cls.create(obj.shape.params, np.asarray(obj.transform, dtype=np.float64))
+    if obj.clip is not None:
+        shape = Clipped(shape, obj.clip)
+    sphere = shape.bounding_sphere()
+    return shape if sphere is None else Bounded(shape, *sphere)
