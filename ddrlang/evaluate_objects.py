@@ -271,7 +271,8 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = _transformed(obj, self.transform(mod))
             elif kind == "open":
                 if not (isinstance(obj, Primitive) and "open" in obj.shape.params):
-                    raise self.error(DdrValueError, "'open' applies only to a cylinder", mod)
+                    raise self.error(DdrValueError, "'open' applies only to a cylinder or a cone",
+                                     mod)
                 params = {**obj.shape.params, "open": True}
                 obj = replace(obj, shape=replace(obj.shape, params=params))
             elif kind == "inverse":
