@@ -322,6 +322,8 @@ class ObjectEvaluator(TextureEvaluator):
         must lie in (from the groups and clips around it)."""
         features = features + obj.features
         casts_shadow = casts_shadow and obj.casts_shadow
+        for clip in obj.clip:  # drawn nowhere, so checked here
+            self.check_transforms(clip)
         keep = keep + tuple(self.region(clip) for clip in obj.clip)
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or self.default_texture
@@ -348,8 +350,6 @@ class ObjectEvaluator(TextureEvaluator):
         """The inside of ``obj`` as POV-Ray's Inside_Object tests it: its clipping
         objects' insides first, then its own."""
         if isinstance(obj, Primitive):
-            if not obj.features:
-                self.check_transform(obj)
             inside = Solid(obj.shape, obj.transform, obj.inverted)
         else:
             parts = tuple(self.region(child) for child in obj.children)
@@ -358,6 +358,16 @@ class ObjectEvaluator(TextureEvaluator):
             return AllOf((*(self.region(clip) for clip in obj.clip), inside))
         return inside
 
+
+    def check_transforms(self, obj) -> None:
+        """:meth:`check_transform` on every primitive of ``obj`` and of its clips."""
+        for clip in obj.clip:
+            self.check_transforms(clip)
+        if isinstance(obj, Group):
+            for child in obj.children:
+                self.check_transforms(child)
+        elif not obj.features:
+            self.check_transform(obj)
 
     def check_transform(self, obj: Primitive) -> None:
         """A DdrValueError at the object when its transforms compose to a map that
