@@ -14,7 +14,13 @@ Every shape implements :class:`~renderer.shapes.base.Shape` (pbrt style):
   a bounded shape then culls the rays with one matrix-vector product, and
   the others ignore it;
 - ``normal(point, part) -> (n,3)``: the unit world normal at world hit points,
-  not yet flipped towards the viewer (the tracer flips it so that N.D <= 0).
+  not yet flipped towards the viewer (the tracer flips it so that N.D <= 0);
+- ``contains(point) -> (n,)`` bool: POV-Ray's ``Inside`` of the shape, and
+  ``inside(point, inverted)`` the same under ``inverse``, for CSG;
+- ``most_hits``: how many times one line can cross the surface.
+
+``clipped.py`` draws CSG and ``clipped_by``: a primitive clipped to the region
+where POV-Ray keeps its surface (:class:`~renderer.shapes.clipped.Clipped`).
 
 ``@register("sphere")`` enters a class in :data:`SHAPES` under the keyword of
 the scene's ``ShapeSpec.kind``; :func:`make_shape` looks the class up and puts
