@@ -27,6 +27,9 @@ from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
+
+#: POV-Ray's MAX_ORDER: the highest order of a poly.
+POLY_MAX_ORDER = 35
 from ddrlang.scene import (EPSILON, AllOf, AnyOf, NoneOf, Object, Region, ShapeSpec, Solid,
                            Span, Texture)
 
@@ -66,9 +69,9 @@ _INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersectio
 #: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
-bicubic_patch blob cubic height_field isosurface julia_fractal lathe lemon mesh mesh2 ovus
-parametric poly polygon polynomial prism quartic smooth_triangle sor sphere_sweep
-superellipsoid text light_group
+bicubic_patch blob height_field isosurface julia_fractal lathe lemon mesh mesh2 ovus
+parametric polygon polynomial prism smooth_triangle sor sphere_sweep superellipsoid text
+light_group
 """.split())
 
 
@@ -88,6 +91,7 @@ class ObjectEvaluator(TextureEvaluator):
             "disc": self.disc,
             "torus": self.torus,
             "quadric": self.quadric,
+            "poly": self.poly,
             "csg": self.csg,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
@@ -216,6 +220,31 @@ class ObjectEvaluator(TextureEvaluator):
                                       "constant": constant})
         return self.primitive(node, shape, 4)
 
+    def poly(self, node: Tree):
+        """``poly { N, <...> }``, ``cubic { <...> }`` (N = 3), ``quartic { <...> }`` (4)."""
+        keyword, *c = node.children
+        if keyword.type == "POLY":
+            order = self.float_of(c[0])
+            if not (order == int(order) and 2 <= order <= POLY_MAX_ORDER):
+                raise self.error(DdrValueError, f"the poly's order must be a whole number from 2 "
+                                 f"to {POLY_MAX_ORDER}, not {number_text(order)}", c[0])
+            c = c[1:]
+        else:
+            order = 3.0 if keyword.type == "CUBIC" else 4.0
+        listed = c[0]
+        if len(listed.children) == 1:  # a VECTOR_LITERAL
+            values = list(self.vector_of(listed.children[0]))
+        else:
+            values = [self.float_of(value) for value in listed.children[1:-1]]
+        terms = (int(order) + 1) * (int(order) + 2) * (int(order) + 3) // 6
+        if len(values) != terms:
+            raise self.error(DdrValueError, f"a {keyword} of order {int(order)} has {terms} "
+                             f"coefficients, not {len(values)}", listed)
+        if not any(values[:-1]):
+            raise self.error(DdrValueError, f"the {keyword} has no term in x, y or z", listed)
+        shape = ShapeSpec("poly", {"order": order, "coefficients": np.array(values)})
+        return self.primitive(node, shape, 2 if keyword.type == "POLY" else 1)
+
     def other_object(self, node: Tree):
         """An object of a kind ddrc reads but does not draw yet (``quadric { ... }``)."""
         kind = str(node.children[0])
@@ -278,8 +307,9 @@ class ObjectEvaluator(TextureEvaluator):
             elif kind == "inverse":
                 obj = _inverted(obj)
             elif kind == "sturm":  # another root solver for the same surface
-                if not (isinstance(obj, Primitive) and obj.shape.kind == "torus"):
-                    raise self.error(DdrValueError, "'sturm' applies only to a torus here", mod)
+                if not (isinstance(obj, Primitive) and obj.shape.kind in ("torus", "poly")):
+                    raise self.error(DdrValueError, "'sturm' applies only to a torus, a poly, "
+                                     "a cubic or a quartic here", mod)
             elif kind == "clipped_by":
                 clip = tuple(self.object(child) for child in mod.children[1:])
                 if not clip:

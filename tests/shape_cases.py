@@ -50,6 +50,16 @@ def quadric(squares, mixed, linear, constant) -> ShapeSpec:
                                  "linear": vector(linear), "constant": float(constant)})
 
 
+def poly(order, terms: dict) -> ShapeSpec:
+    """A poly from ``{(i, j, k): coefficient of x^i y^j z^k}``, in POV-Ray's term order."""
+    powers = [(i, j, k) for i in range(order, -1, -1) for j in range(order - i, -1, -1)
+              for k in range(order - i - j, -1, -1)]
+    return ShapeSpec("poly", {"order": float(order),
+                              "coefficients": vector([terms.get(t, 0.0) for t in powers])})
+
+
+QUARTIC_TEXT = "quartic { <" + ", ".join(["1"] + ["0"] * 33 + ["-1"]) + "> }"
+
 #: Every shape kind the grammar has: (the smallest scene text that makes one,
 #: a ShapeSpec of that kind with parameters that are not round numbers).
 ONE_OF_EACH = {
@@ -64,4 +74,6 @@ ONE_OF_EACH = {
     "torus": ("torus { 1, 0.25 }", torus(1.15, 0.4)),
     "quadric": ("quadric { <1, 1, 1>, 0, 0, -1 }",
                 quadric([1.0, 0.6, 1.4], [0.3, -0.2, 0.1], [0.2, 0.0, -0.3], -1.1)),
+    "poly": (QUARTIC_TEXT, poly(4, {(4, 0, 0): 1.0, (0, 4, 0): 0.8, (0, 0, 4): 1.2,
+                                    (1, 1, 0): 0.3, (0, 0, 1): 0.2, (0, 0, 0): -1.1})),
 }

@@ -1,4 +1,4 @@
-"""CSG, clipped_by and the shapes cone, disc, torus and quadric, against POV-Ray 3.7.
+"""CSG, clipped_by and the shapes cone, disc, torus, quadric and poly, against POV-Ray 3.7.
 
 Each scene below is rendered by ``povray +FE -A`` and by ``renderer.render`` at
 160x120; at least 99.9% of the pixels must agree within 2e-3 relative + 1e-4
@@ -98,6 +98,13 @@ SCENES = {
         pigment { rgb <0.9, 0.4, 0.4> } rotate y*-30 }
         intersection { torus { 0.8, 0.3 } sphere { <0, 0, 0>, 0.9 } translate <1.7, -0.6, 0>
         pigment { rgb <0.4, 0.9, 0.4> } }""",
+    "quartic": """quartic { <1, 0, 0, 0, 2, 0, 0, 0, -2, -104, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1,
+        0, 0, 0, -2, 56, 0, 0, 0, 0, 0, 0, 1, 104, 784> sturm scale 0.1 rotate x*-40
+        pigment { rgb <0.8, 0.2, 0> } finish { phong 1 } }""",
+    "cubic_and_poly": """cubic { <0, 0, 0, -1, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0>
+        clipped_by { sphere { 0, 1.2 } } pigment { rgb <0.3, 0.6, 0.9> } rotate y*30 }
+        poly { 4, <1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0,
+        0, 0, 0, 0, 1, 0, 0, 0, -0.3> translate <1.8, 0.2, 0> pigment { rgb <0.9, 0.7, 0.2> } }""",
     "quadric": """quadric { <1, 0.5, 2>, <0.2, 0, 0>, <0, 0, 0>, -1 pigment { rgb <0.8, 0.8, 0.2> }
         clipped_by { box { -1.5, 1.5 } } }
         intersection { quadric { <1, -1, 1>, 0, 0, 0.25 } box { -1, 1 } translate x*2.2
@@ -165,6 +172,11 @@ def _rays(rng, n):
 STRETCHED = transforms.rotation((-15, 40, 25)) @ transforms.scaling((1.6, 0.5, 1.1))
 
 
+#: How far from a hit inside() is asked: a poly's inside reaches 1e-4 beyond its
+#: surface in the polynomial's value (polynomial.cpp's INSIDE_TOLERANCE).
+STEP = {"poly": 1e-3}
+
+
 @pytest.mark.parametrize("kind", sorted(set(SHAPES) - {"triangle"}))
 def test_the_inside_changes_at_every_hit(kind):
     """Successive hits (per-ray t_min) cross the surface: just before and just after
@@ -180,7 +192,7 @@ def test_the_inside_changes_at_every_hit(kind):
         if not hit.any():
             break
         point = origin[hit] + t[hit, None] * direction[hit]
-        step = 1e-6 * direction[hit]
+        step = STEP.get(kind, 1e-6) * direction[hit]
         before, after = shape.inside(point - step), shape.inside(point + step)
         crossings += hit.sum()
         changed += (before != after).sum()

@@ -17,6 +17,24 @@ _GRAZING = 1e-7
 _NEWTON_STEPS = 2
 
 
+def positive_roots(coefficients: np.ndarray) -> np.ndarray:
+    """``(m, k)`` real roots (``nan`` where there are fewer) of the monic
+    polynomials ``t^k + c[0] t^(k-1) + ... + c[k-1]``, row by row, found for the
+    rows that may have a positive one (the only roots a ray takes): by
+    Descartes' rule of signs, coefficients that never change sign have none."""
+    signs = np.sign(np.concatenate([np.ones((len(coefficients), 1)), coefficients], axis=1))
+    changes = np.zeros(len(coefficients), dtype=bool)
+    last = signs[:, 0]
+    for column in signs.T[1:]:
+        changes |= column * last < 0.0
+        last = np.where(column != 0.0, column, last)
+    roots = np.full(coefficients.shape, np.nan)
+    rows = np.flatnonzero(changes)
+    if rows.size:
+        roots[rows] = real_roots(coefficients[rows])
+    return roots
+
+
 def real_roots(coefficients: np.ndarray) -> np.ndarray:
     """``(m, k)`` real roots (``nan`` where there are fewer) of the monic
     polynomials ``t^k + c[0] t^(k-1) + ... + c[k-1]``, row by row: the
@@ -88,7 +106,7 @@ class Torus(Transformed, Shape):
                                     < ROOT_TOLERANCE)
         for rows, degree in ((np.flatnonzero(~cubic), 4), (np.flatnonzero(cubic), 3)):
             if rows.size:
-                roots[rows, :degree] = real_roots(c[rows, :degree])
+                roots[rows, :degree] = positive_roots(c[rows, :degree])
         with np.errstate(invalid="ignore"):
             depth = (roots + closer[:, None]) / length[:, None]
             valid = ((depth > TORUS_DEPTH_TOLERANCE) & (depth < MAX_DISTANCE)
