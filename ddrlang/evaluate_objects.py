@@ -318,6 +318,9 @@ class ObjectEvaluator(TextureEvaluator):
                               features=obj.features + sum(map(_features, clip), ()))
             elif kind == "bounded_by":
                 pass  # a hint for speed: the picture is the same without it
+            elif kind == "clipped_by_bounds":
+                obj = replace(obj, features=obj.features
+                              + (self.feature("'clipped_by { bounded_by }'", mod),))
             elif kind == "other_modifier":
                 word = str(first_token(mod))
                 if word == "no_shadow":

@@ -146,6 +146,8 @@ NOT_DRAWN = [
     ("lathe { linear_spline 2, <0, 0>, <1, 1> }", "the object 'lathe'"),
     ("difference { box { 0, 1 } superellipsoid { <1, 1> } }", "the object 'superellipsoid'"),
     ("sphere { 0, 1 clipped_by { blob { } } }", "the object 'blob'"),
+    ("sphere { 0, 1 bounded_by { box { -1, 1 } } clipped_by { bounded_by } }",
+     "'clipped_by { bounded_by }'"),
     ("mesh { triangle { 0, x, y } }", "the object 'mesh'"),
     ("sphere { 0, 1 normal { bumps 0.5 } }", "'normal'"),
     ("sphere { 0, 1 interior { ior 1.5 } }", "'interior'"),
