@@ -235,7 +235,7 @@ class ObjectEvaluator(TextureEvaluator):
         if len(listed.children) == 1:  # a VECTOR_LITERAL
             values = list(self.vector_of(listed.children[0]))
         else:
-            values = [self.float_of(value) for value in listed.children[1:-1]]
+            values = [self.float_of(value.children[0]) for value in listed.children[1:-1]]
         terms = (int(order) + 1) * (int(order) + 2) * (int(order) + 3) // 6
         if len(values) != terms:
             raise self.error(DdrValueError, f"a {keyword} of order {int(order)} has {terms} "
