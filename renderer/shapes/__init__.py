@@ -14,7 +14,13 @@ Every shape implements :class:`~renderer.shapes.base.Shape` (pbrt style):
   a bounded shape then culls the rays with one matrix-vector product, and
   the others ignore it;
 - ``normal(point, part) -> (n,3)``: the unit world normal at world hit points,
-  not yet flipped towards the viewer (the tracer flips it so that N.D <= 0).
+  not yet flipped towards the viewer (the tracer flips it so that N.D <= 0);
+- ``contains(point) -> (n,)`` bool: POV-Ray's ``Inside`` of the shape, and
+  ``inside(point, inverted)`` the same under ``inverse``, for CSG;
+- ``most_hits``: how many times one line can cross the surface.
+
+``clipped.py`` draws CSG and ``clipped_by``: a primitive clipped to the region
+where POV-Ray keeps its surface (:class:`~renderer.shapes.clipped.Clipped`).
 
 ``@register("sphere")`` enters a class in :data:`SHAPES` under the keyword of
 the scene's ``ShapeSpec.kind``; :func:`make_shape` looks the class up and puts
@@ -37,12 +43,13 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from renderer.shapes.base import SHAPES, Bounded, Shape, make_shape, register
+from renderer.shapes.base import SHAPES, Bounded, Shape, register
+from renderer.shapes.clipped import make_shape
 
 __all__ = ["SHAPES", "Bounded", "Shape", "make_shape", "register"]
 
 # Every other module of this package registers one shape when imported, so
 # that a new shape is one new file here and no list to keep in step with it.
 for _module in pkgutil.iter_modules(__path__):
-    if _module.name != "base":
+    if _module.name not in ("base", "clipped"):
         importlib.import_module(f"{__name__}.{_module.name}")
