@@ -18,14 +18,14 @@ from lark import Token, Tree
 
 from ddrlang.camera import CameraError, camera_basis
 from ddrlang.errors import DdrNameError, DdrValueError
-from ddrlang.evaluate_expressions import first_token, number_text
+from ddrlang.evaluate_expressions import first_token, number_text, position
 from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator
 from ddrlang.included import declaration_of
 from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
-from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Light, Object, Scene,
-                           Settings, Span)
+from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Gamma, Light, Object,
+                           Scene, Settings, Span)
 
 
 #: The most a light's float item may be in magnitude.
@@ -46,7 +46,6 @@ class Evaluator(ObjectEvaluator):
         self.statements = 0
         self.features: list = []  # ddrlang.scene.Feature: what is not drawn yet
         self.assumed_gamma = None  # (value, where) from global_settings
-        self.version_node = None  # the scene file's own #version
         self.objects: list[Object] = []
         self.lights: list[Light] = []
         self.background = Color()
@@ -54,6 +53,7 @@ class Evaluator(ObjectEvaluator):
         self.camera: Camera | None = None
         self.camera_line = 0
         self.version_seen = False
+        self.version_set = False  # a #version ran, in the scene or an include file
         self._statement = {
             "global_settings": self.global_settings,
             "camera": self.camera_statement,
@@ -81,40 +81,36 @@ class Evaluator(ObjectEvaluator):
             ambient = Color(((1.0, self.constant((1.0, 1.0, 1.0))),))
         settings = Settings(ambient_light=ambient,
                             max_trace_level=self.settings.get("max_trace_level", 5),
-                            adc_bailout=self.settings.get("adc_bailout", 1.0 / 255.0))
+                            adc_bailout=self.settings.get("adc_bailout", 1.0 / 255.0),
+                            gamma=self.gamma())
         self.check_reflections(settings.max_trace_level)
         camera = self.camera if self.camera is not None else camera_basis()
-        gamma = self.gamma_feature()
         scene = Scene(camera=camera, lights=self.lights, objects=self.objects,
                       background=self.background, settings=settings, symbols=self.symbols,
                       colors=self.colors, width=self.width, height=self.height,
                       filename=self.filename, warnings=self.warnings,
-                      features=([gamma] if gamma else []) + self.features,
+                      features=self.features,
                       included_declarations=self.included_declarations,
                       sources={f.name: f.text for f in self.stream.files}
                       if self.stream is not None else {self.filename: self.source.text})
         self.assign_roles(scene)
         return scene
 
-    def gamma_feature(self):
-        """POV-Ray's gamma handling, when it is not linear light (which ddrc draws):
-        ``assumed_gamma`` other than 1, or none with a scene older than 3.7 or with
-        no ``#version`` (POV-Ray then turns gamma correction off)."""
+    def gamma(self) -> Gamma:
+        """POV-Ray 3.7's rule for the light it writes (docs/povray-shading.md, "Gamma"):
+        the first ``assumed_gamma`` G decodes every channel as ``v ** G``; without one,
+        a scene whose language version at the end is 3.7 or later is linear, and one
+        that never ran a ``#version`` (in it or in an include file) or ended below 3.7
+        has gamma correction off: its values are decoded as sRGB (POV-Ray's default
+        ``Display_Gamma``)."""
         if self.assumed_gamma is not None:
-            gamma, where = self.assumed_gamma
-            if gamma == 1.0:
-                return None
-            return self.feature(f"POV-Ray's gamma handling with assumed_gamma "
-                                f"{number_text(gamma)}", where)
-        if self.version_node is None:
-            return Feature("POV-Ray's gamma handling of a scene without #version or "
-                           "assumed_gamma (gamma correction off)", Span(self.filename, 1, 1, 1,
-                                                                      1, 0, 0))
-        if self.version < 3.7:
-            return self.feature(f"POV-Ray's gamma handling of #version "
-                                f"{number_text(self.version)} without assumed_gamma",
-                                self.version_node)
-        return None
+            exponent = self.assumed_gamma[0]
+            return Gamma("power", exponent, f"assumed_gamma {number_text(exponent)}")
+        if self.version_set and self.version >= 3.7:
+            return Gamma("power", 1.0, f"#version {number_text(self.version)} without "
+                                       "assumed_gamma")
+        version = f"#version {number_text(self.version)}" if self.version_set else "no #version"
+        return Gamma("srgb", 1.0, f"{version} and no assumed_gamma: gamma correction off")
 
     def check_reflections(self, max_trace_level: int) -> None:
         """A DdrValueError at a reflection whose product over ``max_trace_level``
@@ -239,6 +235,19 @@ class Evaluator(ObjectEvaluator):
             return self.object(node)
         return self.expr(node)
 
+    def set_assumed_gamma(self, node) -> None:
+        """The first ``assumed_gamma`` holds; POV-Ray ignores later ones (with a warning)."""
+        value = self.float_of(node)
+        if not value > 0.0:
+            raise self.error(DdrValueError, f"assumed_gamma must be positive, not "
+                             f"{number_text(value)}", node)
+        if self.assumed_gamma is not None:
+            first = self.assumed_gamma[1]
+            self.warn(f"assumed_gamma is already {number_text(self.assumed_gamma[0])} (line "
+                      f"{position(first)[0]}): POV-Ray ignores this one", node)
+            return
+        self.assumed_gamma = (value, node)
+
     def set_version(self, node) -> None:
         value = self.float_of(node)
         if not 3.0 <= value < 4.0:
@@ -246,9 +255,9 @@ class Evaluator(ObjectEvaluator):
                              f"{number_text(value)} is not one", node)
         in_scene_file = getattr(first_token(node), "source", self.source) is self.source
         self.version = value
+        self.version_set = True
         if in_scene_file:
             self.version_seen = True
-            self.version_node = node
 
     def read_include(self, path, where) -> str:
         """An include file's text: UTF-8, or else Latin-1 (as older include files are)."""
@@ -275,7 +284,7 @@ class Evaluator(ObjectEvaluator):
             key, value_node = item.children
             key = str(key)
             if key == "assumed_gamma":
-                self.assumed_gamma = (self.float_of(value_node), value_node)
+                self.set_assumed_gamma(value_node)
             elif key == "ambient_light":
                 self.settings["ambient_light"] = self.color_of(value_node)
             elif key == "max_trace_level":

@@ -114,8 +114,8 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     scene.warnings.extend(evaluator.stream.notes)
     evaluator.stream.release()
     if not evaluator.version_seen:
-        scene.warnings.append(f"{filename}: warning: no '#version 3.7;' (POV-Ray then "
-                              "renders with different gamma handling)")
+        scene.warnings.append(f"{filename}: warning: no '#version 3.7;' (POV-Ray's light "
+                              f"then follows {scene.settings.gamma.reason})")
     return scene
 
 

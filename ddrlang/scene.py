@@ -208,12 +208,34 @@ class Light:
 
 
 @dataclass(frozen=True)
+class Gamma:
+    """How POV-Ray turns a pixel's shaded value ``v`` into the linear light it writes
+    (docs/povray-shading.md, "Gamma"), per channel.
+
+    ``"power"``: ``max(v, 0) ** exponent`` (``assumed_gamma exponent``; 1 is linear
+    light, the value as shaded).  ``"srgb"``: the sRGB decoding of ``v`` (a scene
+    POV-Ray renders with gamma correction off: no ``assumed_gamma`` and a
+    language version below 3.7).  ``reason`` says which rule gave it, for reports.
+    """
+
+    curve: str = "power"
+    exponent: float = 1.0
+    reason: str = "assumed_gamma 1"
+
+    @property
+    def is_linear(self) -> bool:
+        """The shaded value is the linear light (no transfer)."""
+        return self.curve == "power" and self.exponent == 1.0
+
+
+@dataclass(frozen=True)
 class Settings:
     """``global_settings`` with POV-Ray's defaults."""
 
     ambient_light: Color = Color()  # the parser sets rgb 1 (a constant symbol)
     max_trace_level: int = 5
     adc_bailout: float = 1.0 / 255.0
+    gamma: Gamma = Gamma()
 
 
 @dataclass
@@ -232,7 +254,7 @@ class Scene:
     height: int = 240
     filename: str = "<string>"
     #: What the scene has that ddrc does not draw yet, outside its objects (radiosity,
-    #: fog, a camera of another kind, POV-Ray's gamma handling of an older #version)
+    #: fog, a camera of another kind)
     features: list[Feature] = field(default_factory=list)
     #: The text of every file read, by name (for messages about a place in one)
     sources: dict[str, str] = field(default_factory=dict)

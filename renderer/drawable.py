@@ -2,9 +2,9 @@
 
 The front end reads the whole language and keeps, as ``ddrlang.scene.Feature``
 records with their places, what ddrc does not model yet (a pattern, a normal,
-CSG, radiosity, POV-Ray's gamma handling of an older ``#version``).  The
-renderer draws a scene only when it has none: :func:`check_drawable` names the
-first one, so the user learns exactly what stands in the way and where.
+CSG, radiosity).  The renderer draws a scene only when it has none:
+:func:`check_drawable` names the first one, so the user learns exactly what
+stands in the way and where.
 """
 from __future__ import annotations
 

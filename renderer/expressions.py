@@ -11,7 +11,9 @@ with everything a solver needs to know of it (name, roles, bounds, lock,
 weight, source span), so that the expressions are a complete hand-over: the
 solver needs no Scene.  :class:`MonomialBasis` holds the one copy of the
 monomials' arithmetic (values and derivatives) that the renderer's
-evaluation and the solver both use.
+evaluation and the solver both use.  :class:`Transfer` is the scene's gamma
+rule: the linear light POV-Ray writes is ``T(P)``, a fixed per-channel map of
+the polynomial (the identity for ``assumed_gamma 1``).
 """
 from __future__ import annotations
 
@@ -102,6 +104,65 @@ class MonomialBasis:
         return out
 
 
+#: The sRGB curve's linear segment ends here (IEC 61966-2-1, as POV-Ray decodes it).
+SRGB_KNEE = 0.04045
+
+#: Below this value a power law's slope is taken at this value: ``G v^(G-1)`` is 0
+#: at 0 for ``G > 1`` (a black pixel could never be lightened) and infinite for
+#: ``G < 1``.  Only derivatives see it; the values are exact.
+SLOPE_FLOOR = 1e-3
+
+
+@dataclass(frozen=True)
+class Transfer:
+    """The per-channel map ``T`` from a pixel's polynomial value ``v`` to the linear
+    light POV-Ray writes (docs/povray-shading.md, "Gamma").
+
+    ``"power"``: ``max(v, 0) ** exponent``; ``"srgb"``: the sRGB decoding, its
+    linear segment continued below 0 and its power segment above 1, as POV-Ray
+    computes it.  Both are monotone and continuous.
+
+    Examples
+    --------
+    >>> Transfer("power", 2.2).apply(np.array([-0.5, 0.0, 0.5, 2.0])).round(4).tolist()
+    [0.0, 0.0, 0.2176, 4.5948]
+    >>> Transfer("srgb").apply(np.array([-0.2, 0.8])).round(4).tolist()
+    [-0.0155, 0.6038]
+    """
+
+    curve: str = "power"
+    exponent: float = 1.0
+
+    @classmethod
+    def of(cls, gamma) -> "Transfer":
+        """The transfer of a scene's ``ddrlang.scene.Gamma``."""
+        return cls(gamma.curve, float(gamma.exponent))
+
+    @property
+    def is_identity(self) -> bool:
+        return self.curve == "power" and self.exponent == 1.0
+
+    def apply(self, v: np.ndarray) -> np.ndarray:
+        """``T(v)``, elementwise."""
+        v = np.asarray(v, dtype=np.float64)
+        if self.curve == "srgb":
+            high = ((np.maximum(v, SRGB_KNEE) + 0.055) / 1.055) ** 2.4
+            return np.where(v <= SRGB_KNEE, v / 12.92, high)
+        if self.is_identity:
+            return v
+        return np.maximum(v, 0.0) ** self.exponent
+
+    def slope(self, v: np.ndarray) -> np.ndarray:
+        """``T'(v)``, elementwise, finite and positive everywhere (``SLOPE_FLOOR``)."""
+        v = np.asarray(v, dtype=np.float64)
+        if self.curve == "srgb":
+            high = 2.4 / 1.055 * ((np.maximum(v, SRGB_KNEE) + 0.055) / 1.055) ** 1.4
+            return np.where(v <= SRGB_KNEE, 1.0 / 12.92, high)
+        if self.is_identity:
+            return np.ones_like(v)
+        return self.exponent * np.maximum(v, SLOPE_FLOOR) ** (self.exponent - 1.0)
+
+
 @dataclass
 class PixelExpressions:
     """A rendering as polynomials in its colour symbols (see the module docstring).
@@ -126,6 +187,8 @@ class PixelExpressions:
     coefficients: sp.csr_matrix  # (width*height, M), row = j*width + i
     #: the linear RGB space the colours and pixels are in (the scene's working space)
     working_space: str = "srgb"
+    #: the scene's gamma rule: a pixel's light is ``transfer.apply`` of its polynomial
+    transfer: Transfer = Transfer()
 
     @property
     def pixel_count(self) -> int:
@@ -190,9 +253,14 @@ class PixelExpressions:
             self._gram = cached
         return cached
 
-    def evaluate_flat(self, values: np.ndarray | None = None) -> np.ndarray:
-        """``(pixels, 3)`` float64 linear rgb."""
+    def polynomial_flat(self, values: np.ndarray | None = None) -> np.ndarray:
+        """``(pixels, 3)`` the polynomials' values, before the ``transfer``."""
         return np.asarray(self.coefficients @ self.monomial_values(values))
+
+    def evaluate_flat(self, values: np.ndarray | None = None) -> np.ndarray:
+        """``(pixels, 3)`` float64 linear rgb: the light POV-Ray writes."""
+        polynomial = self.polynomial_flat(values)
+        return polynomial if self.transfer.is_identity else self.transfer.apply(polynomial)
 
     def evaluate(self, values: np.ndarray | None = None) -> np.ndarray:
         """``(height, width, 3)`` float64 linear rgb image at ``values`` (default: render-time)."""
@@ -207,6 +275,7 @@ class PixelExpressions:
         spans = [s.span for s in symbols]
         np.savez_compressed(
             path, width=self.width, height=self.height, working_space=self.working_space,
+            transfer_curve=self.transfer.curve, transfer_exponent=self.transfer.exponent,
             symbol_ids=self.symbol_ids,
             symbol_names=np.array(["" if s.name is None else s.name for s in symbols], dtype=str),
             declared=np.array([s.name is not None for s in symbols], dtype=bool),
@@ -249,4 +318,6 @@ class PixelExpressions:
             A = sp.csr_matrix((f["data"], f["indices"], f["indptr"]), shape=tuple(f["shape"]))
             return cls(width=int(f["width"]), height=int(f["height"]), symbols=symbols,
                        monomials=monomials, coefficients=A,
-                       working_space=str(f["working_space"]))
+                       working_space=str(f["working_space"]),
+                       transfer=Transfer(str(f["transfer_curve"]),
+                                         float(f["transfer_exponent"])))

@@ -38,7 +38,7 @@ from ddrlang.scene import Scene
 from renderer import polynomial as poly
 from renderer.camera import primary_rays
 from renderer.drawable import check_drawable
-from renderer.expressions import PixelExpressions, Symbol
+from renderer.expressions import PixelExpressions, Symbol, Transfer
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
@@ -530,4 +530,5 @@ class _Assembler:
             width=width, height=height,
             symbols=tuple(Symbol.of(scene.symbols[s]) for s in symbol_ids),
             monomials=[tuple(sorted(column_of[s] for s in m)) for m in monomials],
-            coefficients=matrix, working_space=scene.working_space)
+            coefficients=matrix, working_space=scene.working_space,
+            transfer=Transfer.of(scene.settings.gamma))
