@@ -107,10 +107,16 @@ class MonomialBasis:
 #: The sRGB curve's linear segment ends here (IEC 61966-2-1, as POV-Ray decodes it).
 SRGB_KNEE = 0.04045
 
-#: Below this value a power law's slope is taken at this value: ``G v^(G-1)`` is 0
-#: at 0 for ``G > 1`` (a black pixel could never be lightened) and infinite for
-#: ``G < 1``.  Only derivatives see it; the values are exact.
+#: ``G v^(G-1)`` is infinite at 0 for ``G < 1``: below this value the slope is
+#: taken at this value.  Only derivatives see it; the values are exact.
 SLOPE_FLOOR = 1e-3
+
+#: ``G v^(G-1)`` is 0 at 0 for ``G > 1``, so a channel at 0 (a saturated colour)
+#: could never be raised: there it gets the slope at this value instead, the
+#: response to a step of a visible size.  Measured on tests/test_gamma_solver.py's
+#: stiff cases: 0.1 to 0.5 fit all 27, 1e-3 to 0.03 stall on 2 or 3 (the first-order
+#: model, exact for no step size there, keeps rejecting).
+DARK_SLOPE_AT = 0.2
 
 
 @dataclass(frozen=True)
@@ -153,14 +159,19 @@ class Transfer:
         return np.maximum(v, 0.0) ** self.exponent
 
     def slope(self, v: np.ndarray) -> np.ndarray:
-        """``T'(v)``, elementwise, finite and positive everywhere (``SLOPE_FLOOR``)."""
+        """``T'(v)``, elementwise, finite and positive everywhere (``SLOPE_FLOOR``,
+        ``DARK_SLOPE_AT``: what the solver's linear models use)."""
         v = np.asarray(v, dtype=np.float64)
         if self.curve == "srgb":
             high = 2.4 / 1.055 * ((np.maximum(v, SRGB_KNEE) + 0.055) / 1.055) ** 1.4
             return np.where(v <= SRGB_KNEE, 1.0 / 12.92, high)
         if self.is_identity:
             return np.ones_like(v)
-        return self.exponent * np.maximum(v, SLOPE_FLOOR) ** (self.exponent - 1.0)
+        G = self.exponent
+        if G < 1.0:
+            return G * np.maximum(v, SLOPE_FLOOR) ** (G - 1.0)
+        return np.where(v > 0.0, G * np.maximum(v, 0.0) ** (G - 1.0),
+                        G * DARK_SLOPE_AT ** (G - 1.0))
 
 
 @dataclass

@@ -105,14 +105,16 @@ def in_chunks(function, *arrays: np.ndarray) -> np.ndarray:
 
 
 def pixel_rows(problem, G: np.ndarray, normals: np.ndarray, pixels: np.ndarray,
-               facets: np.ndarray) -> np.ndarray:
-    """(n, 3V): rows ``N_f J_p`` of the linearised constraints for pairs (pixels[k], facets[k])."""
+               facets: np.ndarray, slope: np.ndarray | None = None) -> np.ndarray:
+    """(n, 3V): rows ``N_f J_p`` of the linearised constraints for pairs (pixels[k],
+    facets[k]); ``slope`` is the problem's ``slopes(z)`` at the ``z`` of ``G``."""
     unique, where = np.unique(pixels, return_inverse=True)
     A = problem.A[unique]
     NM = normals @ problem.M  # (F, 3): facet normals in working channels
     rows = np.empty((len(pixels), G.shape[1], 3))
     for c in range(3):
-        rows[:, :, c] = (A @ G[:, :, c])[where] * NM[facets, c][:, None]
+        factor = NM[facets, c] if slope is None else NM[facets, c] * slope[pixels, c]
+        rows[:, :, c] = (A @ G[:, :, c])[where] * factor[:, None]
     return rows.reshape(len(pixels), -1)
 
 

@@ -98,7 +98,8 @@ class Step:
         self.device, self.allowed = device, allowed  # ΔE00 a pixel may stay outside
         self.z, self.state, self.counted = z, state, counted
         self.G = problem.monomial_derivatives(z)
-        self.H, self.g = objective.model(z, self.G)
+        self.slope = problem.slopes(z)  # the gamma transfer's chain-rule factor (or None)
+        self.H, self.g = objective.model(z, self.G, self.slope)
         self.scale = np.sqrt(np.maximum(np.diag(self.H), 0.0))
         self.keys = np.zeros(0, dtype=np.int64)
         self.rows = np.zeros((0, self.H.shape[0]))
@@ -128,7 +129,8 @@ class Step:
         pixel = pixels[p]
         current = (np.einsum("nj,nj->n", np.take(self.state.x, pixel, axis=0),
                              np.take(normals, f, axis=0)) - offsets[f])
-        self.rows = np.vstack([self.rows, pixel_rows(self.problem, self.G, normals, pixel, f)])
+        self.rows = np.vstack([self.rows, pixel_rows(self.problem, self.G, normals, pixel, f,
+                                                          self.slope)])
         if self.allowed > 0:
             current = current - self._allowed_slack(pixel, f, current)
         self.rhs = np.concatenate([self.rhs, -current])
@@ -160,7 +162,7 @@ class Step:
                 break
             # pixels the linearised step would push out: only those whose slack
             # bound (slack + |dx|, slack is 1-Lipschitz) allows it are checked
-            dx = problem.jvp(self.G, dz.reshape(z.shape))
+            dx = problem.jvp(self.G, dz.reshape(z.shape), self.slope)
             bound = self.state.slack + np.sqrt(np.einsum("ij,ij->i", dx, dx))
             maybe = np.flatnonzero(self.counted & (bound > INSIDE_TOL))
             predicted = np.take(self.state.x, maybe, axis=0) + np.take(dx, maybe, axis=0)
@@ -174,7 +176,7 @@ class Step:
         """The linearised gamut cannot be reached here: a penalised step instead."""
         options = penalty.Options(margin=0.0)
         penalised = penalty.Penalised(self.objective, 0.0, options, self.counted)
-        H, g = penalised.gamut_model(self.G, self.state, self.options.fallback_mu)
+        H, g = penalised.gamut_model(self.G, self.state, self.options.fallback_mu, self.slope)
         return penalty.bounded_step(self.H + H, self.g + g, lower, upper,
                                     self.options.damping).reshape(self.z.shape)
 

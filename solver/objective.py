@@ -8,7 +8,10 @@ the monomial values m, the change term is ``1/2 sum_cc' dm_c^T K_cc' dm_c'``
 with ``K = A^T diag(n_p M^T Q_p M) A / N`` (n_p: the pixels row p stands for,
 ``solver.classes``) computed once (monomial space), so
 phi, its gradient and its Gauss-Newton matrix ``sum_cc' G_c^T K_cc' G_c'``
-cost nothing per pixel.
+cost nothing per pixel.  Under a gamma transfer (pixels ``M T(A m) + b``,
+solver.problem) the pixels are no longer linear in m: the change is then
+measured on the pixels themselves and its Gauss-Newton matrix uses Gram
+matrices weighted by the transfer's slopes, computed at each iterate.
 
 The colour term ``C_i = rho w_i (P_par + beta P_perp) / s_i^2`` (``colour_forms``)
 makes ``// ddr: weight`` w_i count and picks one answer where the picture
@@ -94,23 +97,41 @@ class Objective:
         # (reached rows,) each row's weight, change_weights' mean over its pixels
         self.row_weights = (np.ones(int(reached.sum())) if change_weights is None else
                             problem.row_means(checked_weights(change_weights, problem))[reached])
-        self.K = self._grams(self.row_weights)
+        self.factors = np.ones_like(self.row_weights)  # ``reweighed``
         self.z0 = problem.z0
-        self.m0 = problem.monomial_values(problem.values0)
+        self.linear = problem.transfer.is_identity
+        if self.linear:
+            self.K = self._grams(self.row_weights)
+            self.m0 = problem.monomial_values(problem.values0)
+        else:
+            self.rows = np.flatnonzero(reached)
+            self.x0 = problem.x0[reached]
         self.colour_forms = colour_forms(self.z0, np.isfinite(problem.upper).all(axis=1),
                                          colour_cost * problem.weights, hue_cost,
                                          reflectance_hue_cost)  # (V, 3, 3)
 
-    def _grams(self, row_weights: np.ndarray) -> np.ndarray:
+    def _grams(self, row_weights: np.ndarray, slope: np.ndarray | None = None) -> np.ndarray:
         metric = self.metric * row_weights[:, None, None]
-        return self.problem.channel_grams(metric, self.reached) / self.problem.picture_pixels
+        return (self.problem.channel_grams(metric, self.reached, slope)
+                / self.problem.picture_pixels)
 
     def reweighed(self, factors: np.ndarray) -> "Objective":
         """This objective with the change of every reached row (``reached``) weighed
         ``factors`` times more; the colour term is the same."""
         new = copy.copy(self)
-        new.K = self._grams(self.row_weights * factors)
+        new.factors = factors
+        if self.linear:
+            new.K = self._grams(self.row_weights * factors)
         return new
+
+    def _pixel_change(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Under a transfer: the reached rows' device change from the original
+        (n, 3) and its metric times each row's weight and count over the picture
+        (n, 3, 3)."""
+        problem = self.problem
+        weight = (problem.counts[self.rows] * self.row_weights * self.factors
+                  / problem.picture_pixels)
+        return problem.pixels(z, self.rows) - self.x0, self.metric * weight[:, None, None]
 
     def _monomial_change(self, z: np.ndarray) -> np.ndarray:
         """(M, 3) change of the monomial values from the original."""
@@ -119,17 +140,28 @@ class Objective:
 
     def value(self, z: np.ndarray) -> float:
         """phi at the variables ``z``."""
-        dm = self._monomial_change(z)
-        change = 0.5 * np.einsum("ck,cdkl,dl->", dm.T, self.K, dm.T)
+        if self.linear:
+            dm = self._monomial_change(z)
+            change = 0.5 * np.einsum("ck,cdkl,dl->", dm.T, self.K, dm.T)
+        else:
+            dx, metric = self._pixel_change(z)
+            change = 0.5 * np.einsum("ni,nij,nj->", dx, metric, dx)
         dz = z - self.z0
         return float(change + 0.5 * np.einsum("ic,icd,id->", dz, self.colour_forms, dz))
 
-    def model(self, z: np.ndarray, G: np.ndarray):
-        """(H (3V, 3V), g (3V,)): Gauss-Newton matrix and gradient of phi at ``z``."""
+    def model(self, z: np.ndarray, G: np.ndarray, slope: np.ndarray | None = None):
+        """(H (3V, 3V), g (3V,)): Gauss-Newton matrix and gradient of phi at ``z``
+        (``G`` and the transfer's ``slope`` are the problem's at ``z``)."""
         problem = self.problem
-        per_monomial = np.einsum("cdkl,dl->kc", self.K, self._monomial_change(z).T)  # (M, 3)
-        g = np.einsum("kic,kc->ic", G, per_monomial).ravel()
-        H = problem.gauss_newton(G, self.K)
+        if self.linear:
+            per_monomial = np.einsum("cdkl,dl->kc", self.K, self._monomial_change(z).T)
+            g = np.einsum("kic,kc->ic", G, per_monomial).ravel()
+            H = problem.gauss_newton(G, self.K)
+        else:
+            dx, metric = self._pixel_change(z)
+            u = np.einsum("nij,nj->ni", metric, dx)
+            g = problem.vjp(G, u, rows=self.rows, slope=slope).ravel()
+            H = problem.gauss_newton(G, self._grams(self.row_weights * self.factors, slope))
         for i, form in enumerate(self.colour_forms):
             H[3 * i:3 * i + 3, 3 * i:3 * i + 3] += form
         return H, g + np.einsum("icd,id->ic", self.colour_forms, z - self.z0).ravel()

@@ -49,9 +49,12 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
     """Iterate from the variables ``start`` (``state`` is their picture's); returns
     a ``MethodResult``."""
     counts = problem.counts[:, None]  # a class of n pixels is n equal rows of J
-    AtA = problem.patterns.gram(counts)[0]
-    MtM = problem.M.T @ problem.M
-    K = MtM[:, :, None, None] * AtA[None, None]
+    if problem.transfer.is_identity:
+        AtA = problem.patterns.gram(counts)[0]
+        MtM = problem.M.T @ problem.M
+        K = MtM[:, :, None, None] * AtA[None, None]
+    else:  # J^T J weighs each pixel by the gamma transfer's slopes at the iterate
+        identity = np.broadcast_to(np.eye(3), (problem.pixel_count, 3, 3))
     fixed_targets = state.x.copy()
     fixed_targets[state.outside] = state.projected
     z = start
@@ -64,9 +67,11 @@ def solve(problem, device, recorder, state: GamutState, *, tolerance: float, max
             dx[state.outside] = state.projected - state.x[state.outside]
         else:
             dx = fixed_targets - state.x
-        G = problem.monomial_derivatives(z)
+        G, slope = problem.monomial_derivatives(z), problem.slopes(z)
+        if slope is not None:
+            K = problem.channel_grams(identity, slope=slope)
         H = problem.gauss_newton(G, K)
-        rhs = problem.vjp(G, counts * dx).ravel()
+        rhs = problem.vjp(G, counts * dx, slope=slope).ravel()
         dz = pseudo_inverse_solve(H, rhs, rcond).reshape(z.shape)
         new_z = problem.clip(z + dz)
         step = float(np.linalg.norm(new_z - z))

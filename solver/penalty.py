@@ -71,23 +71,26 @@ class Penalised:
     def model(self, z, state: GamutState, mu: float):
         """(H, g): Gauss-Newton matrix and gradient of the merit at ``z``."""
         problem = self.objective.problem
-        G = problem.monomial_derivatives(z)
-        H, g = self.objective.model(z, G)
-        H_gamut, g_gamut = self.gamut_model(G, state, mu)
+        G, slope = problem.monomial_derivatives(z), problem.slopes(z)
+        H, g = self.objective.model(z, G, slope)
+        H_gamut, g_gamut = self.gamut_model(G, state, mu, slope)
         return H + H_gamut, g + g_gamut
 
-    def gamut_model(self, G: np.ndarray, state: GamutState, mu: float):
-        """(H, g) of the penalty term alone (monomial-space Gram over the active pixels)."""
+    def gamut_model(self, G: np.ndarray, state: GamutState, mu: float,
+                    slope: np.ndarray | None = None):
+        """(H, g) of the penalty term alone (monomial-space Gram over the active pixels);
+        ``slope`` is the problem's gamma transfer slope at the ``z`` of ``G``."""
         problem = self.objective.problem
         N, size = problem.picture_pixels, G.shape[1] * 3
         index, residual, gradient = self.active(state)
         if not len(index):
             return np.zeros((size, size)), np.zeros(size)
         counts = problem.counts[index]
-        g = problem.vjp(G, (mu / N) * (counts * residual)[:, None] * gradient, rows=index).ravel()
+        g = problem.vjp(G, (mu / N) * (counts * residual)[:, None] * gradient, rows=index,
+                        slope=slope).ravel()
         rows = np.zeros(problem.pixel_count, dtype=bool)
         rows[index] = True
-        K = problem.channel_grams(np.einsum("ni,nj->nij", gradient, gradient), rows)
+        K = problem.channel_grams(np.einsum("ni,nj->nij", gradient, gradient), rows, slope)
         return (mu / N) * problem.gauss_newton(G, K), g
 
 

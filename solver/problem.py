@@ -18,6 +18,13 @@ so
 
 No array of size pixels x variables is ever formed.  Unknowns are kept as
 ``(V, 3)`` arrays (variable, channel); flattened, index ``3 i + c``.
+
+A scene whose gamma rule is not linear light (docs/povray-shading.md,
+"Gamma") has pixels ``x_p = M T(P_p) + b`` with the expressions' per-channel
+``transfer`` T: its derivatives take the chain rule's factor ``T'(P_p)``, the
+``slope`` (N, 3) of ``slopes(z)``, which the methods pass to ``jvp``,
+``vjp``, ``channel_grams`` and ``constraints.pixel_rows``; ``slope=None`` is
+linear light, where the monomial-space products above are exact as written.
 """
 from __future__ import annotations
 
@@ -56,6 +63,7 @@ class Problem:
     height: int
     column_names: list[str]  # (S,) names of all columns ("rgb <...>" for constants)
     counts: np.ndarray  # (N,) pixels each row stands for: 1, or a class's size (``merged``)
+    transfer: object  # the expressions' Transfer: a pixel's light is transfer.apply(P)
     of_pixel: np.ndarray | None = None  # (pixels,) the row of every pixel (``merged``); None: row = pixel
 
     @classmethod
@@ -80,7 +88,7 @@ class Problem:
                    weights=np.array([symbols[s].weight for s in columns], dtype=np.float64),
                    M=np.asarray(M, dtype=np.float64), b=np.asarray(b, dtype=np.float64),
                    width=expressions.width, height=expressions.height, column_names=names,
-                   counts=np.ones(A.shape[0]))
+                   counts=np.ones(A.shape[0]), transfer=expressions.transfer)
 
     @property
     def exponents(self) -> np.ndarray:
@@ -170,20 +178,37 @@ class Problem:
         """(N, 3) device-space pixels at the variable values ``z``; only the rows
         ``rows`` (indices), if given."""
         A = self.A if rows is None else self.A[rows]
-        return add_offset(A @ (self.monomial_values(self.values(z)) @ self.M.T), self.b)
+        mono = self.monomial_values(self.values(z))
+        if self.transfer.is_identity:
+            return add_offset(A @ (mono @ self.M.T), self.b)
+        return add_offset(self.transfer.apply(A @ mono) @ self.M.T, self.b)
 
-    def jvp(self, G: np.ndarray, dz: np.ndarray) -> np.ndarray:
-        """(N, 3) device-space change of the pixels for a variable change ``dz`` (V, 3)."""
-        return self.A @ (np.einsum("kic,ic->kc", G, dz) @ self.M.T)
+    def slopes(self, z: np.ndarray) -> np.ndarray | None:
+        """(N, 3) the transfer's slope ``T'(P_p)`` at every row's polynomial at ``z``
+        (regularised where it would be 0 or infinite); None for linear light."""
+        if self.transfer.is_identity:
+            return None
+        return self.transfer.slope(self.A @ self.monomial_values(self.values(z)))
 
-    def vjp(self, G: np.ndarray, u: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+    def jvp(self, G: np.ndarray, dz: np.ndarray, slope: np.ndarray | None = None) -> np.ndarray:
+        """(N, 3) device-space change of the pixels for a variable change ``dz`` (V, 3);
+        ``slope`` is ``slopes(z)`` at the ``z`` of ``G``."""
+        if slope is None:
+            return self.A @ (np.einsum("kic,ic->kc", G, dz) @ self.M.T)
+        return (slope * (self.A @ np.einsum("kic,ic->kc", G, dz))) @ self.M.T
+
+    def vjp(self, G: np.ndarray, u: np.ndarray, rows: np.ndarray | None = None,
+            slope: np.ndarray | None = None) -> np.ndarray:
         """(V, 3): ``J^T u`` for device-space pixel cotangents ``u`` (N, 3).
 
         ``rows`` (indices) restricts the sum to those pixels (``u`` then has one
-        row per index).
+        row per index); ``slope`` is ``slopes(z)`` (all rows) at the ``z`` of ``G``.
         """
         A = self.A if rows is None else self.A[rows]
-        per_monomial = (A.T @ u) @ self.M  # (M, 3)
+        if slope is None:
+            per_monomial = (A.T @ u) @ self.M  # (M, 3)
+        else:
+            per_monomial = A.T @ ((u @ self.M) * (slope if rows is None else slope[rows]))
         return np.einsum("kic,kc->ic", G, per_monomial)
 
     def gauss_newton(self, G: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -198,12 +223,15 @@ class Problem:
                     H[:, d, :, c] = block.T
         return H.reshape(3 * V, 3 * V)
 
-    def channel_grams(self, metric: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+    def channel_grams(self, metric: np.ndarray, rows: np.ndarray | None = None,
+                      slope: np.ndarray | None = None) -> np.ndarray:
         """(3, 3, M, M): ``K_cc' = A^T diag(n_p Q'_p[c, c']) A`` for device metrics ``metric``.
 
         ``metric`` is (N, 3, 3) per-pixel symmetric in device space (or (n, 3, 3)
         for the boolean mask ``rows``); it is pulled back to working channels
-        ``Q' = M^T Q M`` here, and each row counts as its ``n_p = counts[p]`` pixels.
+        ``Q' = M^T Q M`` here (and to the polynomials, ``T'_c Q'_cc' T'_c'``, with the
+        transfer's ``slope`` (N, 3) of all rows), and each row counts as its
+        ``n_p = counts[p]`` pixels.
         """
         # (M^T Q M)[c, d] = sum_ab M[a, c] M[b, d] Q[a, b]: one (n, 9) x (9, 6) product,
         # far faster than n batched 3x3 matrix products.
@@ -214,6 +242,8 @@ class Problem:
             full = np.zeros((self.pixel_count, len(CHANNEL_PAIRS)))
             full[rows] = weights
             weights = full
+        if slope is not None:
+            weights *= np.stack([slope[:, c] * slope[:, d] for c, d in CHANNEL_PAIRS], axis=1)
         weights *= self.counts[:, None]
         grams = self.patterns.gram(weights, rows)
         K = np.zeros((3, 3) + grams.shape[1:])
