@@ -2,13 +2,15 @@
 from __future__ import annotations
 
 
-def color_change(device, working_space: str, before, after) -> float:
-    """CIEDE2000 between two colours seen as pixels on ``device``."""
+def color_change(device, working_space: str, before, after, transfer) -> float:
+    """CIEDE2000 between two colours seen as pixels on ``device``, through the scene's
+    gamma ``transfer`` (renderer.expressions.Transfer) as POV-Ray writes them."""
     import numpy as np
 
     from solver.colorimetry import delta_E_2000
 
-    lab = device.to_lab(device.to_device(np.array([before, after], dtype=float), working_space))
+    light = transfer.apply(np.array([before, after], dtype=float))
+    lab = device.to_lab(device.to_device(light, working_space))
     return float(delta_E_2000(lab[0], lab[1]))
 
 
@@ -24,7 +26,8 @@ def report_dict(scene, expressions, device, options, result, filename: str,
         before = [float(c) for c in symbol.value]
         after = [float(c) for c in result.colors[name]]
         colors[name] = {"before": before, "after": after,
-                        "delta_e": round(color_change(device, scene.working_space, before, after), 4)}
+                        "delta_e": round(color_change(device, scene.working_space, before, after,
+                                                       expressions.transfer), 4)}
     history = [{"iteration": r.iteration, "seconds": r.seconds, "max_de": r.max_de,
                 "mean_de": r.mean_de, "fraction_out": r.fraction_out, "step": r.step}
                | ({"picture_change_mean": r.picture_change_mean,
@@ -36,6 +39,7 @@ def report_dict(scene, expressions, device, options, result, filename: str,
     return {
         "input": filename, "device": device.name,
         "devices": [member.name for member in getattr(device, "members", (device,))], "working_space": scene.working_space,
+        "gamma": scene.settings.gamma.reason,
         "width": options.width, "height": options.height, "aa": options.aa,
         "method": options.method, "target": options.target, "tolerance": options.tolerance,
         "allowance": options.allowance, "least_change": options.least_change,
