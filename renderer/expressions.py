@@ -243,17 +243,25 @@ class PixelExpressions:
         return self.basis.derivatives(self._values(values))
 
     def jacobian_times(self, direction: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:
-        """``J @ direction``: ``(pixels, 3)`` change of the picture per unit step
-        ``direction (S, 3)`` of the column values, without forming ``J``."""
+        """``J @ direction``: ``(pixels, 3)`` change of the picture (``evaluate_flat``) per
+        unit step ``direction (S, 3)`` of the column values, without forming ``J``."""
         derivatives = self.monomial_derivatives(values)
-        return np.asarray(self.coefficients @ np.einsum("ksc,sc->kc", derivatives, direction))
+        change = np.asarray(self.coefficients @ np.einsum("ksc,sc->kc", derivatives, direction))
+        return change if self.transfer.is_identity else change * self._slopes(values)
 
     def jacobian_transpose_times(self, residual: np.ndarray,
                                  values: np.ndarray | None = None) -> np.ndarray:
         """``J^T @ residual``: ``(S, 3)`` for a ``(pixels, 3)`` residual (channels separate)."""
         derivatives = self.monomial_derivatives(values)
-        per_monomial = np.asarray(self.coefficients.T @ np.asarray(residual, dtype=np.float64))
+        residual = np.asarray(residual, dtype=np.float64)
+        if not self.transfer.is_identity:
+            residual = residual * self._slopes(values)
+        per_monomial = np.asarray(self.coefficients.T @ residual)
         return np.einsum("ksc,kc->sc", derivatives, per_monomial)
+
+    def _slopes(self, values) -> np.ndarray:
+        """``(pixels, 3)`` the transfer's slope at every pixel's polynomial."""
+        return self.transfer.slope(self.polynomial_flat(values))
 
     def gram(self) -> np.ndarray:
         """``A^T A`` (monomials x monomials, dense, computed once): with it

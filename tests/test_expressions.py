@@ -1,9 +1,11 @@
 """PixelExpressions: evaluation, derivatives and Jacobian products (docs/renderer.md, "API")."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from renderer.expressions import PixelExpressions, Symbol
+from renderer.expressions import PixelExpressions, Symbol, Transfer
 
 MONOMIALS = [(0,), (0, 1), (1, 1, 2), (0, 0, 0), (2,), ()]
 
@@ -85,3 +87,30 @@ def test_save_load_round_trip(expressions, tmp_path):
     np.testing.assert_array_equal(loaded.symbol_ids, [4, 9, 11])
     assert [s.variable for s in loaded.symbols] == [True, False, True]
     np.testing.assert_array_equal(loaded.evaluate(), expressions.evaluate())
+
+
+@pytest.mark.parametrize("transfer", [Transfer("power", 2.2), Transfer("srgb")],
+                         ids=["gamma2.2", "srgb"])
+def test_a_transfer_shapes_evaluate_its_jacobian_and_survives_save(expressions, transfer,
+                                                                   tmp_path):
+    curved = replace(expressions, transfer=transfer)
+    polynomial = expressions.evaluate_flat()
+    np.testing.assert_array_equal(curved.polynomial_flat(), polynomial)
+    np.testing.assert_array_equal(curved.evaluate_flat(), transfer.apply(polynomial))
+    rng = np.random.default_rng(2)
+    direction, residual = rng.normal(size=(3, 3)), rng.normal(size=(30, 3))
+    step = 1e-7
+    numeric = (curved.evaluate_flat(curved.values + step * direction)
+               - curved.evaluate_flat(curved.values - step * direction)) / (2 * step)
+    lit = polynomial > 0  # at 0 the power law's slope is regularised (DARK_SLOPE_AT)
+    np.testing.assert_allclose(curved.jacobian_times(direction)[lit], numeric[lit], rtol=1e-5,
+                               atol=1e-7)
+    slope = transfer.slope(polynomial)
+    for c in range(3):
+        J = slope[:, c:c + 1] * dense_jacobian(expressions, c)
+        np.testing.assert_allclose(curved.jacobian_transpose_times(residual)[:, c],
+                                   J.T @ residual[:, c], atol=1e-12)
+    curved.save(tmp_path / "curved.npz")
+    loaded = PixelExpressions.load(tmp_path / "curved.npz")
+    assert loaded.transfer == transfer
+    np.testing.assert_array_equal(loaded.evaluate(), curved.evaluate())
