@@ -11,6 +11,8 @@ and a negative emission.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -92,3 +94,24 @@ def test_a_second_assumed_gamma_is_ignored_with_a_warning():
                           "global_settings { assumed_gamma 1.0 }\n" + BODY)
     assert any("3:33: warning: assumed_gamma is already 1.8 (line 2)" in w
                for w in scene.warnings)
+
+
+#: Corpus scenes (Debian's povray-examples) that ddrc draws and that POV-Ray
+#: renders with a gamma rule other than linear light.
+CORPUS_SCENES = ["incdemo/i_internal.pov"]  # assumed_gamma 1.8
+CORPUS = Path("/usr/share/povray-3.7/scenes")
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("name", CORPUS_SCENES)
+def test_corpus_scenes_with_gamma_match_povray(name):
+    path = CORPUS / name
+    if not path.exists():
+        pytest.skip(f"{path} is missing (apt-get install povray-examples)")
+    scene = ddrlang.load(path, WIDTH, HEIGHT)
+    assert not scene.settings.gamma.is_linear
+    image = render(scene).evaluate()
+    reference = render_povray(path.read_text(encoding="latin-1"), WIDTH, HEIGHT,
+                              include_dirs=(str(path.parent),)).image
+    bad = (np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE).any(axis=2)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
