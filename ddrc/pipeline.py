@@ -232,8 +232,10 @@ def render_scene(source: str, filename: str, options: Options, progress=None, pa
     device = get_device(options.device, options.bpc, scene.working_space)
     for warning in scene.warnings:
         progress.say(warning)
+    gamma = scene.settings.gamma
     progress.say(f"parse     {parse_seconds:6.2f} s  {len(scene.objects)} objects, "
-                 f"{len(scene.colors)} colour variables")
+                 f"{len(scene.colors)} colour variables"
+                 + ("" if gamma.is_linear else f"; POV-Ray's light: {gamma.reason}"))
 
     from renderer import render
 
