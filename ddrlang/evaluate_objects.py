@@ -22,8 +22,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from lark import Token, Tree
 
-from ddrlang import transforms
-from ddrlang.errors import DdrValueError
+from ddrlang import expressions as ex
+from ddrlang import extents, tracing, transforms
+from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
@@ -251,6 +252,47 @@ class ObjectEvaluator(TextureEvaluator):
         return Primitive(ShapeSpec(kind, {}), transforms.IDENTITY, None, self.span(node),
                          (self.feature(f"the object '{kind}'", node),))
 
+    def object_function(self, name: str, arguments: list, node: Tree):
+        """``min_extent(O)``, ``max_extent(O)``: the corners of the box POV-Ray bounds
+        the object with (ddrlang.extents); ``trace(O, A, D, N)``: where the ray from
+        ``A`` along ``D`` first meets it (ddrlang.tracing)."""
+        if name == "trace":
+            return self.trace(arguments, node)
+        if len(arguments) != 1 or not isinstance(arguments[0], (Primitive, Group)):
+            found = (f"{len(arguments)} arguments" if len(arguments) != 1
+                     else ex.type_name(arguments[0]))
+            raise self.error(DdrTypeError, f"{name} takes one object, found {found}", node)
+        try:
+            return getattr(extents, name)(arguments[0])
+        except extents.UnknownExtent as err:
+            raise self.error(DdrUnsupportedError, f"{name} of {err.kind}: ddrc does not "
+                             "know its bounding box yet", node) from None
+
+    def trace(self, arguments: list, node: Tree):
+        """``trace(O, A, D)`` or ``trace(O, A, D, N)``: the point, and the surface's
+        normal there stored in the declared vector ``N``, as POV-Ray's Parse_Trace."""
+        if len(arguments) not in (3, 4) or not isinstance(arguments[0], (Primitive, Group)):
+            raise self.error(DdrTypeError, "trace takes an object, a start, a direction and "
+                             "optionally the name of a vector for the normal", node)
+        start, direction = (self.vector_value(value, where) for value, where in
+                            zip(arguments[1:3], node.children[3:5]))
+        if not any(direction):
+            raise self.error(DdrValueError, "trace's direction is the zero vector", node)
+        normal_name = node.children[5] if len(arguments) == 4 else None
+        if normal_name is not None and not (isinstance(normal_name, Token)
+                                            and normal_name.type == "NAME"
+                                            and isinstance(arguments[3], tuple)):
+            raise self.error(DdrTypeError, "trace's fourth argument is the name of a declared "
+                             "vector, which it sets to the normal", normal_name)
+        try:
+            point, normal = tracing.trace(arguments[0], start, direction)
+        except tracing.UnknownShape as err:
+            raise self.error(DdrUnsupportedError, f"trace of {err.kind}: ddrc does not "
+                             "intersect it yet", node) from None
+        if normal_name is not None:
+            self.stream.rebind(str(normal_name), normal)
+        return point
+
     def is_object(self, node) -> bool:
         """Whether ``node`` (an object or a modifier) is an object."""
         if node.data == "other_modifier":
@@ -264,7 +306,7 @@ class ObjectEvaluator(TextureEvaluator):
         children = []
         modifiers = []
         for child in node.children[1:]:
-            if child.data == "light_source":
+            if child.data in ("light_source", "declared_light"):
                 self.features.append(self.feature("a light_source inside an object", child))
                 continue
             if self.is_object(child):
@@ -272,8 +314,9 @@ class ObjectEvaluator(TextureEvaluator):
                 children.append(self.object(child))
             else:
                 modifiers.append(child)
-        if not children:
-            raise self.error(DdrValueError, f"an empty {kind}", node)
+        if not children:  # POV-Ray reads it (a union of light sources, say) and warns
+            self.warn(f"{'an' if kind[0] in 'aeiou' else 'a'} {kind} with no objects (POV-Ray: "
+                      "'Should have at least 2 objects in csg')", node)
         if kind == "difference":
             children[1:] = map(_inverted, children[1:])
             kind = "intersection"
@@ -281,7 +324,10 @@ class ObjectEvaluator(TextureEvaluator):
 
     def object_ref(self, node: Tree):
         _, first, *modifiers = node.children
-        if is_reference(first):
+        if is_reference(first) and self.is_declared_light(first):
+            self.features.append(self.feature("a light_source inside an object", node))
+            base = Group((), None)
+        elif is_reference(first):
             base = self.declared(first, (Primitive, Group), "an object")
         else:
             base = self.object(first)
@@ -335,6 +381,8 @@ class ObjectEvaluator(TextureEvaluator):
 
     def transform(self, node: Tree) -> np.ndarray:
         key, value_node = node.children
+        if key.type == "MATRIX":
+            return self.matrix(value_node)
         if key.type == "ROTATE":
             return transforms.rotation(self.vector_of(value_node))
         v = self.point_of(value_node, f"'{key}'")
@@ -348,6 +396,26 @@ class ObjectEvaluator(TextureEvaluator):
                              f"small: a factor other than 0 is at least "
                              f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
+
+    def matrix(self, node: Tree) -> np.ndarray:
+        """``matrix <a, ..., l>``: POV-Ray's rows act on row vectors (``x' = a x + d y +
+        g z + j``).  A column of zeros gets a 1 on the diagonal, with POV-Ray's warning;
+        a map still without an inverse is an error (POV-Ray draws garbage)."""
+        values = [self.length_of(child, "a matrix entry") for child in node.children
+                  if isinstance(child, Tree) or child.type not in ("VEC_OPEN", "VEC_CLOSE")]
+        rows = np.array(values).reshape(4, 3)
+        for column in range(3):
+            if np.all(np.abs(rows[:3, column]) < EPSILON):
+                self.warn("a matrix column of zeros scales by 0: its diagonal entry is "
+                          "taken as 1 (as POV-Ray does)", node)
+                rows[column, column] = 1.0
+        matrix = np.eye(4)
+        matrix[:3, :3] = rows[:3].T
+        matrix[:3, 3] = rows[3]
+        if abs(np.linalg.det(matrix[:3, :3])) < EPSILON:
+            raise self.error(DdrValueError, "the matrix is singular (POV-Ray: 'Singular "
+                             "matrix')", node)
+        return matrix
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True, keep: tuple[Region, ...] = ()):

@@ -94,11 +94,23 @@ def test_empty_scene(text):
     ("#declare S = sphere { 0, 1 } sphere { 0, 1 pigment { S } }", "found an object"),
     ("#declare C = rgb 1; object { C }", "'C' is a colour, not an object"),
     ("sphere { 0, 1 finish { diffuse rgb 1 } }", "expected a float, found a colour"),
-    ("sphere { 0, 1 finish { ambient <1, 0, 0> } }", "ambient needs a float or a colour"),
+    ("sphere { 0, 1 finish { ambient \"dim\" } }", "ambient needs a float or a colour"),
     ("#declare C = rgb 1; sphere { 0, 1 pigment { C / C } }", "cannot divide by a colour"),
     ("sphere { 0, 1 pigment { rgb 1 / 0 } }", "division by zero"),
     ("sphere { 0, <1,1,1> / <0,1,1> }", "division by zero"),
     ("sphere { 0, 1e300 * 1e300 }", "not a finite number"),
+    ("#declare V = min_extent(1);", "min_extent takes one object, found a float"),
+    ("#declare T = text { ttf \"timrom.ttf\" \"A\" 1, 0 } #declare V = max_extent(T);",
+     "max_extent of the object 'text': ddrc does not know its bounding box"),
+    ("#declare C = cylinder { 0, <1, 1, 1>, 1 } #declare V = min_extent(C);",
+     "min_extent of a cylinder whose axis is not along x, y or z"),
+    ("#if (\"a\" < 1) #end", "expected a float, found a string"),
+    ("#declare B = blob { sphere { 0, 1, 1 } } #declare P = trace(B, -z, z);",
+     "trace of the object 'blob': ddrc does not intersect it yet"),
+    ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, z, 1);",
+     "trace's fourth argument is the name of a declared vector"),
+    ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, 0);",
+     "trace's direction is the zero vector"),
 ])
 def test_type_and_value_errors(text, words):
     with pytest.raises(errors.DdrError) as info:
@@ -107,14 +119,12 @@ def test_type_and_value_errors(text, words):
 
 
 @pytest.mark.parametrize("text,words", [
-    ("union { }", "an empty union"),
     ("plane { 0, 1 }", "the plane's normal is the zero vector"),
     ("box { 0, 1 } cylinder { 0, 0, 1 }", "base and cap are the same point"),
     ("cylinder { 0, y, -1 }", "radius must be positive"),
+    ("sphere { 0, 1 matrix <1, 0, 0, 0, 1, 1, 0, 1, 1, 0, 0, 0> }", "the matrix is singular"),
     ("triangle { 0, x, 2*x }", "the triangle is degenerate"),
     ("sphere { 0, 1 open }", "'open' applies only to a cylinder or a cone"),
-    ("difference { }", "an empty difference"),
-    ("merge { pigment { rgb 1 } }", "an empty merge"),
     ("sphere { 0, 1 clipped_by { } }", "an empty clipped_by"),
     ("sphere { 0, 1 sturm }", "'sturm' applies only to a torus"),
     ("cone { 0, 1, 0, 0.5 }", "the cone's base and cap are the same point"),
