@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ddrlang.scene import EPSILON, Light
-from renderer.vectors import norm, take_rows
+from renderer.bvh import ShapeSet
+from renderer.vectors import norm
 
 SHADOW_TOLERANCE = 1e-3
 
@@ -43,26 +44,12 @@ def light_rays(light: Light, point: np.ndarray) -> LightRays:
     return LightRays(direction, distance, fade)
 
 
-def unshadowed(shapes, light: Light, point: np.ndarray, rays: LightRays, stats=None) -> np.ndarray:
-    """Bool ``(n,)``: True where no shape blocks the segment from ``point`` to ``light``.
-
-    Each shape is tested only against the rays still unblocked; ``stats`` (a
-    dict, optional) counts the shadow rays traced.
-    """
-    visible = np.ones(len(point), dtype=bool)
+def unshadowed(casters: ShapeSet, light: Light, point: np.ndarray, rays: LightRays,
+               stats=None) -> np.ndarray:
+    """Bool ``(n,)``: True where no shadow caster blocks the segment from ``point``
+    to ``light``; ``stats`` (a dict, optional) counts the shadow rays traced."""
     if stats is not None:
         stats["shadow_rays"] = stats.get("shadow_rays", 0) + len(point)
-    open_rays = np.arange(len(point))
-    origin, direction, reach = point, rays.direction, rays.distance - SHADOW_TOLERANCE
     through = np.asarray(light.position, dtype=np.float64)  # every shadow ray ends there
-    for shape in shapes:
-        if open_rays.size == 0:
-            break
-        t, _ = shape.intersect(origin, direction, SHADOW_TOLERANCE, through)
-        blocked = t < reach
-        if blocked.any():  # keep testing only the rays still open
-            visible[open_rays[blocked]] = False
-            keep = np.flatnonzero(~blocked)  # indices: faster than a mask on (n, 3) arrays
-            open_rays, origin, direction, reach = (open_rays[keep], take_rows(origin, keep),
-                                                   take_rows(direction, keep), reach[keep])
-    return visible
+    return ~casters.blocked_rays(point, rays.direction, SHADOW_TOLERANCE,
+                                 rays.distance - SHADOW_TOLERANCE, through)

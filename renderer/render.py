@@ -37,6 +37,7 @@ import scipy.sparse as sp
 from ddrlang.scene import Scene
 from renderer import polynomial as poly
 from renderer.camera import primary_rays
+from renderer.bvh import ShapeSet
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
@@ -231,9 +232,10 @@ class Tracer:
 
     def __init__(self, scene: Scene):
         self.shapes = [make_shape(obj) for obj in scene.objects]
+        self.hits = ShapeSet(self.shapes)
         #: the shapes shadow rays test (``no_shadow`` objects cast none)
-        self.shadow_casters = [shape for shape, obj in zip(self.shapes, scene.objects)
-                               if obj.casts_shadow]
+        casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
+        self.shadow_casters = ShapeSet([self.shapes[k] for k in casters], casters)
         self.camera_location = np.asarray(scene.camera.location, dtype=np.float64)
         self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
         self.lights = list(scene.lights)
@@ -279,19 +281,7 @@ class Tracer:
     def nearest_hit(self, origin, direction, through=None):
         """Nearest object along each ray: (t, object index or -1, part).  ``through``:
         a point on every ray's line, if there is one (``shapes``' interface)."""
-        n = len(origin)
-        best = np.full(n, np.inf)
-        obj = np.full(n, -1, dtype=np.int64)
-        part = np.zeros(n, dtype=np.int8)
-        # (masked assignments lose to where/putmask/copyto here: docs/design.md)
-        for k, shape in enumerate(self.shapes):
-            t, p = shape.intersect(origin, direction, MIN_ISECT_DEPTH, through)
-            closer = t < best
-            best = np.where(closer, t, best)
-            np.putmask(obj, closer, k)
-            if p is not None:
-                np.copyto(part, p, where=closer)
-        return best, obj, part
+        return self.hits.nearest(origin, direction, MIN_ISECT_DEPTH, through)
 
     def trace(self, rays: RayBatch, sink: "TripletSink") -> None:
         """Trace a batch of camera rays and all their reflections into ``sink``."""

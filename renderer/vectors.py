@@ -6,8 +6,10 @@ layout).  numpy runs a broadcast such as ``v * t[:, None]`` or ``v + c`` over
 the contiguous axis: three values per inner loop on a row-major array, against
 long runs over n on a column-major one.  The helpers here keep the layout.
 
-``einsum`` beats ``np.linalg.norm(..., axis=1)`` and ``(a*b).sum(1)`` on arrays
-of 3-vectors, so every module uses these.  ``take_rows`` is ``a[index]``:
+``dot`` sums the three products column by column, which beats
+``np.linalg.norm(..., axis=1)`` and ``(a*b).sum(1)`` on arrays of 3-vectors and,
+unlike ``einsum`` and BLAS, rounds a row the same in any layout and any batch, so
+every module uses these.  ``take_rows`` is ``a[index]``:
 numpy's fancy indexing copies a 3-vector at a time and holds the GIL, where
 ``np.take`` does not.  The measured ratios are in docs/design.md, "Measured
 speed ratios".
@@ -18,13 +20,27 @@ import numpy as np
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``(n,)`` dot products of the rows of ``a`` and ``b``."""
-    return np.einsum("ij,ij->i", a, b)
+    """``(n,)`` dot products of the rows of ``a`` and ``b``, each row summed in
+    the same order whatever the arrays' layout and length (einsum rounds a row
+    differently in a column-major array than in a row-major one, so that a shape
+    tested on a gathered subset of the rays would not give the same hits)."""
+    product = a[:, 0] * b[:, 0]
+    product += a[:, 1] * b[:, 1]
+    product += a[:, 2] * b[:, 2]
+    return product
+
+
+def dot_each(v: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``(n,)`` dot products of the rows of ``v`` with one vector ``w`` (3,), each
+    row's sum in the same order whatever the batch: ``v @ w`` (BLAS) rounds a row
+    differently with the batch's length, so a shape tested on a subset of the rays
+    (renderer.bvh) would not give the same hits."""
+    return v[:, 0] * w[0] + v[:, 1] * w[1] + v[:, 2] * w[2]
 
 
 def norm(v: np.ndarray) -> np.ndarray:
     """``(n,)`` Euclidean lengths of the rows."""
-    return np.sqrt(np.einsum("ij,ij->i", v, v))
+    return np.sqrt(dot(v, v))
 
 
 def normalize(v: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from typing import ClassVar
 import numpy as np
 
 from ddrlang.scene import EPSILON, Object
-from renderer.vectors import dot, normalize, take_rows, times
+from renderer.vectors import dot, dot_each, normalize, take_rows, times
 
 DEPTH_TOLERANCE = 1e-6
 CLOSE_TOLERANCE = 1e-6
@@ -147,7 +147,7 @@ class Bounded:
         which do not start beyond it (only tested without ``through``)."""
         if through is not None:
             to_centre = self.centre - through
-            along = direction @ to_centre
+            along = dot_each(direction, to_centre)
             return to_centre @ to_centre - along * along <= self.radius2
         to_centre = self.centre[None, :] - origin
         along = dot(to_centre, direction)

@@ -8,6 +8,26 @@ from renderer.shapes.base import (DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape,
 from renderer.vectors import dot, norm
 
 
+def sphere_depths(center, radius2, origin, direction, t_min, length=None) -> np.ndarray:
+    """Nearest hit distances ``t > t_min`` of rays (unit ``direction``) with spheres
+    (``center`` (1,3) for one sphere or (n,3), one per ray; ``radius2`` likewise),
+    inf for a miss.  ``length``: the length of each object-space direction before it
+    was made unit (an ellipsoid's), which turns object depths into world ones."""
+    to_center = center - origin
+    oc2 = dot(to_center, to_center)
+    closest = dot(to_center, direction)
+    half_chord2 = radius2 - oc2 + closest ** 2
+    hit = ~((oc2 >= radius2) & (closest < EPSILON)) & (half_chord2 > EPSILON)
+    half_chord = np.sqrt(np.where(hit, half_chord2, 0.0))
+    t = np.full(len(origin), np.inf)
+    # the far root first, so that the near one, where valid, overwrites it
+    for depth in (closest + half_chord, closest - half_chord):
+        world = depth if length is None else depth / length
+        valid = hit & (depth > DEPTH_TOLERANCE) & (depth < MAX_DISTANCE) & (world > t_min)
+        t = np.where(valid, world, t)
+    return t
+
+
 @register("sphere")
 class Sphere(Transformed, Shape):
     """A world sphere unless the transform is not a similarity (an ellipsoid)."""
@@ -52,20 +72,8 @@ class Sphere(Transformed, Shape):
             direction = direction / length[:, None]
         else:
             length = None
-        radius2 = self.radius ** 2
-        to_center = self.center[None, :] - origin
-        oc2 = dot(to_center, to_center)
-        closest = dot(to_center, direction)
-        half_chord2 = radius2 - oc2 + closest ** 2
-        hit = ~((oc2 >= radius2) & (closest < EPSILON)) & (half_chord2 > EPSILON)
-        half_chord = np.sqrt(np.where(hit, half_chord2, 0.0))
-        t = np.full(len(origin), np.inf)
-        # the far root first, so that the near one, where valid, overwrites it
-        for depth in (closest + half_chord, closest - half_chord):
-            world = depth if length is None else depth / length
-            valid = hit & (depth > DEPTH_TOLERANCE) & (depth < MAX_DISTANCE) & (world > t_min)
-            t = np.where(valid, world, t)
-        return t, None
+        return sphere_depths(self.center[None, :], self.radius ** 2, origin, direction, t_min,
+                             length), None
 
     def normal(self, point, part):
         if self.ellipsoid:

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from renderer.shapes.base import DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, register
-from renderer.vectors import norm
+from renderer.vectors import dot_each, norm
 
 
 def _max3_coordinate(x: float, y: float, z: float) -> int:
@@ -32,6 +32,7 @@ class Triangle(Shape):
         u, v = self.u, self.v
         if (p2[u] - p3[u]) * (p2[v] - p1[v]) < (p2[v] - p3[v]) * (p2[u] - p1[u]):
             p1, p2 = p2, p1
+        self.corners = np.array([p1, p2, p3])  # in the edge tests' order
         self.edges = [(p2, p1), (p3, p2), (p1, p3)]
 
     @classmethod
@@ -45,10 +46,16 @@ class Triangle(Shape):
         centre = self.vertices.mean(axis=0)
         return centre, float(np.max(norm(self.vertices - centre)))
 
+    def primitives(self, obj: int):
+        """This triangle as the hierarchy's traversal estimates it (renderer.bvh)."""
+        from renderer.bvh import triangle_primitives
+        return triangle_primitives(self.normal_vector[None], np.array([self.distance]),
+                                   np.array([self.u]), np.array([self.v]), self.corners[None], obj)
+
     def intersect(self, origin, direction, t_min, through=None):
-        n_dot_d = direction @ self.normal_vector
+        n_dot_d = dot_each(direction, self.normal_vector)
         parallel = np.abs(n_dot_d) < EPSILON
-        depth = -(self.distance + origin @ self.normal_vector) / np.where(parallel, 1.0, n_dot_d)
+        depth = -(self.distance + dot_each(origin, self.normal_vector)) / np.where(parallel, 1.0, n_dot_d)
         valid = ~parallel & (depth >= DEPTH_TOLERANCE) & (depth <= MAX_DISTANCE) & (depth > t_min)
         s = origin[:, self.u] + depth * direction[:, self.u]
         t = origin[:, self.v] + depth * direction[:, self.v]

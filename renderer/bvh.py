@@ -1,0 +1,289 @@
+"""A bounding volume hierarchy over the scene's shapes: nearest hits and shadow tests
+whose cost grows with the logarithm of the object count.
+
+Two stages.  A compiled traversal (numba, :mod:`renderer.bvh_kernel`) walks the
+hierarchy ray by ray, nearest box first, and keeps the *candidates*: the
+(ray, primitive) pairs that may hold the ray's nearest hit.  It prunes with its
+own estimate of sphere and triangle hits, made conservative by margins far
+above rounding, so that it never drops a pair whose exact hit could be the
+nearest.  Then numpy computes the exact hit of every candidate with the shapes'
+own arithmetic (:func:`renderer.shapes.sphere.sphere_depths`, a mesh's
+``triangle_depths``, any other shape's ``intersect``), and each ray keeps the
+smallest ``t``, the lower object index on a tie: the same ``t``, object and part
+as testing every shape in scene order.
+
+Unbounded shapes (planes) stay outside the hierarchy and are tested on every
+ray, as are all shapes of a scene with fewer than :data:`HIERARCHY_MIN_SHAPES`
+bounded ones, where the loop is faster (docs/renderer.md, "Speed").
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from renderer.shapes import Bounded
+from renderer.shapes.sphere import Sphere, sphere_depths
+from renderer.vectors import _column_major, take_rows
+
+#: Below this many bounded shapes the tracer tests every shape on every ray (measured:
+#: docs/renderer.md, "Speed").
+HIERARCHY_MIN_SHAPES = 8
+#: Primitives per leaf of the hierarchy.
+LEAF_SIZE = 4
+#: Kinds of primitive the traversal estimates a hit for; any other is a candidate
+#: wherever the ray crosses its box.
+GENERIC, SPHERE, TRIANGLE = 0, 1, 2
+
+
+@dataclass
+class Primitives:
+    """What the traversal knows of ``P`` primitives: boxes, kind, estimate data,
+    and which object (and part of it) each one is."""
+
+    lower: np.ndarray  # (P,3)
+    upper: np.ndarray  # (P,3)
+    kind: np.ndarray  # (P,) int8: GENERIC, SPHERE or TRIANGLE
+    data: np.ndarray  # (P,12): centre and radius^2, or a triangle's plane and corners
+    obj: np.ndarray  # (P,) int64: index into the shape list
+    part: np.ndarray  # (P,) int64: the triangle of a mesh, else 0
+
+    @classmethod
+    def concatenate(cls, pieces: list[Primitives]) -> Primitives:
+        return cls(*(np.concatenate([getattr(p, name) for p in pieces])
+                     for name in ("lower", "upper", "kind", "data", "obj", "part")))
+
+
+def triangle_primitives(normal, distance, u_axis, v_axis, corners, obj: int) -> Primitives:
+    """Primitives for triangles given as POV-Ray keeps them: unit ``normal`` (T,3),
+    plane ``distance`` (T,), the two axes of the plane the edge tests use, and the
+    ``corners`` (T,3,3) in edge-test order."""
+    n = len(distance)
+    data = np.zeros((n, 12))
+    data[:, 0:3] = normal
+    data[:, 3] = distance
+    data[:, 4] = u_axis
+    data[:, 5] = v_axis
+    rows = np.arange(n)
+    for k in range(3):
+        data[:, 6 + 2 * k] = corners[rows, k, u_axis]
+        data[:, 7 + 2 * k] = corners[rows, k, v_axis]
+    return Primitives(corners.min(axis=1), corners.max(axis=1), np.full(n, TRIANGLE, np.int8),
+                      data, np.full(n, obj, np.int64), np.arange(n, dtype=np.int64))
+
+
+def _shape_primitives(shape, obj: int) -> Primitives:
+    """The primitives one bounded shape contributes: its triangles for a mesh,
+    else one primitive (a sphere's estimate, a triangle's, or its box)."""
+    inner = shape.shape if isinstance(shape, Bounded) else shape
+    own = getattr(inner, "primitives", None)
+    if own is not None:
+        return own(obj)
+    lower, upper = inner.bounds()
+    data = np.zeros((1, 12))
+    kind = GENERIC
+    if isinstance(inner, Sphere) and not inner.ellipsoid:
+        kind = SPHERE
+        data[0, :3], data[0, 3] = inner.center, inner.radius ** 2
+    return Primitives(np.asarray(lower, dtype=np.float64)[None], np.asarray(upper, np.float64)[None],
+                      np.array([kind], np.int8), data, np.array([obj]), np.zeros(1, np.int64))
+
+
+class Hierarchy:
+    """A binary tree of boxes over primitives, built once: primitives sorted along
+    a Morton curve of their box centres, ``LEAF_SIZE`` to a leaf, leaves paired
+    upwards.  Boxes are widened far beyond rounding so that the traversal's box
+    test never misses a hit the exact test finds."""
+
+    def __init__(self, prims: Primitives):
+        self.prims = prims
+        n = len(prims.kind)
+        centre = 0.5 * (prims.lower + prims.upper)
+        low, high = centre.min(axis=0), centre.max(axis=0)
+        cell = np.clip(((centre - low) / np.where(high > low, high - low, 1.0) * 1023.0),
+                       0, 1023).astype(np.uint64)
+        self.order = np.argsort(_morton(cell), kind="stable")
+        lower, upper = prims.lower[self.order], prims.upper[self.order]
+        starts = np.arange(0, n, LEAF_SIZE)
+        node_lower = [np.minimum.reduceat(lower, starts, axis=0)]
+        node_upper = [np.maximum.reduceat(upper, starts, axis=0)]
+        first = [starts]
+        count = [np.minimum(starts + LEAF_SIZE, n) - starts]
+        children = [np.full((len(starts), 2), -1, np.int64)]
+        offset, width = 0, len(starts)
+        while width > 1:  # pair the level's nodes; an odd last one pairs with nothing
+            left = np.arange(0, width, 2)
+            right = np.where(left + 1 < width, left + 1, left)
+            lo, hi = node_lower[-1], node_upper[-1]
+            node_lower.append(np.minimum(lo[left], lo[right]))
+            node_upper.append(np.maximum(hi[left], hi[right]))
+            kids = np.stack([left, np.where(left + 1 < width, left + 1, -1 - offset)], axis=1)
+            children.append(np.where(kids >= 0, kids + offset, -1))
+            first.append(np.zeros(len(left), np.int64))
+            count.append(np.zeros(len(left), np.int64))
+            offset += width
+            width = len(left)
+        lower, upper = np.concatenate(node_lower), np.concatenate(node_upper)
+        pad = 1e-9 * (upper - lower) + 1e-12 * (np.abs(lower) + np.abs(upper)) + 1e-300
+        self.node_lower = np.ascontiguousarray(lower - pad)
+        self.node_upper = np.ascontiguousarray(upper + pad)
+        self.children = np.ascontiguousarray(np.concatenate(children))
+        self.first = np.concatenate(first).astype(np.int64)
+        self.count = np.concatenate(count).astype(np.int64)
+        self.root = len(self.first) - 1
+        self.kind = prims.kind[self.order]
+        self.data = np.ascontiguousarray(prims.data[self.order])
+        widen = 1e-9 * (prims.upper - prims.lower) + 1e-12 * (np.abs(prims.lower)
+                                                                + np.abs(prims.upper)) + 1e-300
+        self.prim_lower = np.ascontiguousarray((prims.lower - widen)[self.order])
+        self.prim_upper = np.ascontiguousarray((prims.upper + widen)[self.order])
+
+    def candidates(self, origin, direction, t_min: float, t_max=None, any_hit: bool = False):
+        """(ray, primitive) pairs that may hold each ray's nearest hit in
+        ``(t_min, t_max)`` (or, with ``any_hit``, some hit there): two int64 arrays."""
+        from renderer.bvh_kernel import traverse
+        n = len(origin)
+        limit = np.full(n, np.inf) if t_max is None else np.asarray(t_max, dtype=np.float64)
+        rays, slots = traverse(self.node_lower, self.node_upper, self.children, self.first,
+                               self.count, self.root, self.kind, self.data, self.prim_lower,
+                               self.prim_upper, np.ascontiguousarray(origin),
+                               np.ascontiguousarray(direction), float(t_min), limit, any_hit)
+        return rays, self.order[slots]
+
+
+def _morton(cell: np.ndarray) -> np.ndarray:
+    """30-bit Morton codes of (n,3) integer cells in [0, 1024)."""
+    code = np.zeros(len(cell), np.uint64)
+    for axis in range(3):
+        v = cell[:, axis].copy()
+        v = (v | (v << np.uint64(16))) & np.uint64(0x030000FF)
+        v = (v | (v << np.uint64(8))) & np.uint64(0x0300F00F)
+        v = (v | (v << np.uint64(4))) & np.uint64(0x030C30C3)
+        v = (v | (v << np.uint64(2))) & np.uint64(0x09249249)
+        code |= v << np.uint64(axis)
+    return code
+
+
+class ShapeSet:
+    """The shapes one kind of ray tests (all of them, or the shadow casters), with
+    a hierarchy over the bounded ones when there are enough of them.
+
+    ``index[k]`` is the scene object index of ``shapes[k]``: results name objects
+    by it, and ties go to the lower one.
+    """
+
+    def __init__(self, shapes: list, index: list[int] | None = None):
+        self.shapes = list(shapes)
+        self.index = np.arange(len(shapes)) if index is None else np.asarray(index, np.int64)
+        bounded = [k for k, s in enumerate(self.shapes) if s.bounds() is not None]
+        self.hierarchy = None
+        if len(bounded) >= HIERARCHY_MIN_SHAPES:
+            self.hierarchy = Hierarchy(Primitives.concatenate(
+                [_shape_primitives(self.shapes[k], k) for k in bounded]))
+            self.loose = [k for k, s in enumerate(self.shapes) if s.bounds() is None]
+        else:
+            self.loose = list(range(len(self.shapes)))
+        self._sphere_center = np.array([s.shape.center if _plain_sphere(s) else np.zeros(3)
+                                        for s in self.shapes]).reshape(-1, 3)
+        self._sphere_radius2 = np.array([s.shape.radius ** 2 if _plain_sphere(s) else 0.0
+                                         for s in self.shapes])
+        self._is_sphere = np.array([_plain_sphere(s) for s in self.shapes], dtype=bool)
+
+    def __len__(self):
+        return len(self.shapes)
+
+    def nearest(self, origin, direction, t_min: float, through=None):
+        """Nearest shape along each ray beyond ``t_min``: (t, object index or -1, part)."""
+        n = len(origin)
+        best = np.full(n, np.inf)
+        obj = np.full(n, -1, dtype=np.int64)
+        part = np.zeros(n, dtype=np.int64)
+        if self.hierarchy is not None:
+            self._hierarchy_nearest(origin, direction, t_min, None, best, obj, part, through)
+        # (masked assignments lose to where/putmask/copyto here: docs/design.md)
+        for k in self.loose:
+            t, p = self.shapes[k].intersect(origin, direction, t_min, through)
+            k = self.index[k]
+            closer = (t < best) | ((t == best) & (k < obj))
+            best = np.where(closer, t, best)
+            np.putmask(obj, closer, k)
+            np.copyto(part, 0 if p is None else p, where=closer)
+        return best, obj, part
+
+    def blocked_rays(self, origin, direction, t_min: float, reach: np.ndarray, through=None):
+        """Bool (n,): rays that some shape hits at ``t_min < t < reach``.  Each
+        loose shape is tested only on the rays still open."""
+        blocked = np.zeros(len(origin), dtype=bool)
+        if self.hierarchy is not None and len(origin):
+            best = np.full(len(origin), np.inf)
+            self._hierarchy_nearest(origin, direction, t_min, reach, best, None, None, through)
+            blocked = best < reach
+        open_rays = np.flatnonzero(~blocked)
+        origin, direction, reach = (take_rows(origin, open_rays), take_rows(direction, open_rays),
+                                    reach[open_rays])
+        for k in self.loose:
+            if open_rays.size == 0:
+                break
+            t, _ = self.shapes[k].intersect(origin, direction, t_min, through)
+            hit = t < reach
+            if hit.any():  # keep testing only the rays still open
+                blocked[open_rays[hit]] = True
+                keep = np.flatnonzero(~hit)  # indices: faster than a mask on (n, 3) arrays
+                open_rays, origin, direction, reach = (open_rays[keep], take_rows(origin, keep),
+                                                       take_rows(direction, keep), reach[keep])
+        return blocked
+
+    def _hierarchy_nearest(self, origin, direction, t_min, reach, best, obj, part, through):
+        """Fill ``best`` (and ``obj``, ``part`` unless None) with the nearest hits of
+        the hierarchy's shapes; with ``reach``, only whether a hit is nearer."""
+        rays, prims = self.hierarchy.candidates(origin, direction, t_min, reach,
+                                                any_hit=reach is not None)
+        if rays.size == 0:
+            return
+        meta = self.hierarchy.prims
+        shape_of = meta.obj[prims]
+        t = np.full(len(rays), np.inf)
+        hit_part = meta.part[prims]
+        o, d = take_rows(origin, rays), take_rows(direction, rays)
+        sphere = np.flatnonzero(self._is_sphere[shape_of])
+        if sphere.size:
+            k = shape_of[sphere]
+            o_sphere = take_rows(o, sphere)
+            # in the rays' memory layout: einsum's sums differ in the last bit between layouts
+            center = take_rows(self._sphere_center, k)
+            center = np.asfortranarray(center) if _column_major(o_sphere) else center
+            t[sphere] = sphere_depths(center, self._sphere_radius2[k], o_sphere,
+                                      take_rows(d, sphere), t_min)
+        other = np.flatnonzero(~self._is_sphere[shape_of])
+        if other.size:
+            by_shape = other[np.argsort(shape_of[other], kind="stable")]
+            keys = shape_of[by_shape]
+            starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+            for start, end in zip(starts, np.r_[starts[1:], len(keys)]):
+                pairs = by_shape[start:end]
+                shape = self.shapes[int(keys[start])]
+                sub_o, sub_d = take_rows(o, pairs), take_rows(d, pairs)
+                pair_depths = getattr(shape, "triangle_depths", None)
+                if pair_depths is not None:
+                    t[pairs] = pair_depths(hit_part[pairs], sub_o, sub_d, t_min)
+                else:
+                    t_shape, p = shape.intersect(sub_o, sub_d, t_min, through)
+                    t[pairs] = t_shape
+                    if p is not None:
+                        hit_part[pairs] = p
+        # each ray's smallest t, then the lowest object index among equal t
+        scene_obj = self.index[shape_of]
+        order = np.lexsort((scene_obj, t, rays))
+        first = order[np.r_[True, rays[order][1:] != rays[order][:-1]]]
+        first = first[np.isfinite(t[first])]
+        winner = rays[first]
+        best[winner] = t[first]
+        if obj is not None:
+            obj[winner] = scene_obj[first]
+            part[winner] = hit_part[first]
+
+
+def _plain_sphere(shape) -> bool:
+    """A world sphere (not an ellipsoid): its candidates are solved together."""
+    inner = shape.shape if isinstance(shape, Bounded) else shape
+    return isinstance(inner, Sphere) and not inner.ellipsoid
