@@ -16,7 +16,8 @@ import numpy as np
 from lark import Token, Tree
 
 from ddrlang import transforms
-from ddrlang.errors import DdrValueError
+from ddrlang import expressions as ex
+from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
@@ -51,8 +52,8 @@ class Group:
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
 bicubic_patch blob cone cubic difference disc height_field intersection isosurface
-julia_fractal lathe lemon merge mesh mesh2 ovus parametric poly polygon polynomial prism
-quadric quartic smooth_triangle sor sphere_sweep superellipsoid text torus light_group
+julia_fractal lathe lemon merge ovus parametric poly polygon polynomial prism
+quadric quartic sor sphere_sweep superellipsoid text torus light_group
 """.split())
 
 
@@ -68,6 +69,9 @@ class ObjectEvaluator(TextureEvaluator):
             "box": self.box,
             "cylinder": self.cylinder,
             "triangle": self.triangle,
+            "smooth_triangle": self.smooth_triangle,
+            "mesh": self.mesh,
+            "mesh2": self.mesh2,
             "union": self.union,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
@@ -130,6 +134,134 @@ class ObjectEvaluator(TextureEvaluator):
                              "one line)", node)
         return self.primitive(node, ShapeSpec("triangle", {"a": a, "b": b, "c": d}), 3)
 
+    def smooth_triangle(self, node: Tree):
+        """A smooth_triangle on its own: read, not drawn yet (inside a mesh it is)."""
+        return Primitive(ShapeSpec("smooth_triangle", {}), transforms.IDENTITY, None,
+                         self.span(node), (self.feature("the object 'smooth_triangle'", node),))
+
+    def mesh(self, node: Tree):
+        """``mesh { triangle { } smooth_triangle { } ... modifiers }``: one object."""
+        corners, normals, features, modifiers = [], [], [], []
+        for child in node.children[1:]:
+            if child.data not in ("triangle", "smooth_triangle"):
+                modifiers.append(child)
+                continue
+            smooth = child.data == "smooth_triangle"
+            args = child.children[1:7 if smooth else 4]
+            points = [self.point_of(a, "the triangle's corner") for a in args[::2 if smooth else 1]]
+            corners.append(points)
+            normals.append([self.vector_of(a) for a in args[1::2]] if smooth else None)
+            features.extend(self._mesh_triangle_features(child.children[len(args) + 1:]))
+        return self._mesh_object(node, np.array(corners, dtype=np.float64), normals, features,
+                                 modifiers)
+
+    def mesh2(self, node: Tree):
+        """``mesh2 { vertex_vectors { } normal_vectors { } face_indices { }
+        normal_indices { } ... modifiers }``: the triangles that its lists index."""
+        lists, modifiers, features = {}, [], []
+        for child in node.children[1:]:
+            if child.data == "mesh2_list":
+                keyword = str(child.children[0])
+                if keyword in lists:
+                    raise self.error(DdrValueError, f"a second '{keyword}' in the mesh2", child)
+                lists[keyword] = child
+            elif child.data == "other_modifier" and str(first_token(child)) == "texture_list":
+                features.append(self.feature("a mesh2's texture_list", child))
+            elif child.data == "other_modifier" and str(first_token(child)) in ("uv_vectors",
+                                                                              "uv_indices"):
+                continue  # uv coordinates place image maps, which ddrc does not draw
+            else:
+                modifiers.append(child)
+        if "vertex_vectors" not in lists or "face_indices" not in lists:
+            raise self.error(DdrValueError, "a mesh2 needs vertex_vectors and face_indices", node)
+        vertices = np.array(self._mesh2_entries(lists["vertex_vectors"], "vertex"), np.float64)
+        faces = self._mesh2_indices(lists["face_indices"], len(vertices), "vertex")
+        normals = None
+        if "normal_vectors" in lists:
+            normal_table = np.array(self._mesh2_entries(lists["normal_vectors"], "normal"),
+                                    np.float64)
+            normal_faces = self._mesh2_indices(lists.get("normal_indices", lists["face_indices"]),
+                                               len(normal_table), "normal")
+            if len(normal_faces) != len(faces):
+                raise self.error(DdrValueError, f"the mesh2 has {len(faces)} faces and "
+                                 f"{len(normal_faces)} normal_indices", lists["normal_indices"])
+            normals = list(normal_table[normal_faces])
+        return self._mesh_object(node, vertices[faces], normals or [None] * len(faces),
+                                 features, modifiers)
+
+    def _mesh2_entries(self, node: Tree, what: str) -> list:
+        """The vectors of a mesh2 list after its count, checked against the count."""
+        count_node, *entries = node.children[1:]
+        count = self.float_of(count_node)
+        if count != int(count) or count < 0 or int(count) != len(entries):
+            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+                             f"but lists {len(entries)}", count_node)
+        return [self.point_of(entry, f"the mesh2's {what}") for entry in entries]
+
+    def _mesh2_indices(self, node: Tree, size: int, what: str) -> np.ndarray:
+        """(F,3) int indices of a face_indices or normal_indices list; a face's
+        texture indices (the floats after its vector) are left to the texture_list."""
+        count_node, *entries = node.children[1:]
+        faces = []
+        for entry in entries:
+            value = self.expr(entry)
+            if isinstance(value, float):
+                continue
+            if not isinstance(value, tuple):
+                raise self.error(DdrTypeError, f"expected a vector, found "
+                                 f"{ex.type_name(value)}", entry)
+            if any(v != int(v) or not 0 <= v < size for v in value):
+                raise self.error(DdrValueError, f"the {what} indices "
+                                 f"<{', '.join(map(number_text, value))}> are not all whole "
+                                 f"numbers from 0 to {size - 1}", entry)
+            faces.append([int(v) for v in value])
+        count = self.float_of(count_node)
+        if count != len(faces):
+            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+                             f"but lists {len(faces)}", count_node)
+        return np.array(faces, dtype=np.int64).reshape(-1, 3)
+
+    def _mesh_triangle_features(self, modifiers) -> list:
+        """What a mesh's triangle carries that ddrc does not draw (its own texture)."""
+        found = []
+        for mod in modifiers:
+            word = str(first_token(mod))
+            if mod.data == "other_modifier" and word == "uv_vectors":
+                continue  # uv coordinates place image maps, which ddrc does not draw
+            found.append(self.feature(f"'{word}' in a mesh's triangle", mod))
+        return found
+
+    def _mesh_object(self, node: Tree, corners: np.ndarray, normals: list, features: list,
+                     modifiers: list):
+        """The mesh as one object, POV-Ray's degenerate triangles dropped and its
+        smooth triangles' normals made unit (a zero normal made <1,0,0>, as POV-Ray
+        does); a triangle whose three normals agree is flat."""
+        keep = np.any(np.cross(corners[:, 0] - corners[:, 1], corners[:, 2] - corners[:, 1]),
+                      axis=1) if len(corners) else np.zeros(0, bool)
+        vertex_normals = np.zeros_like(corners)
+        smooth = np.zeros(len(corners), dtype=bool)
+        for k, given in enumerate(normals):
+            if given is None:
+                continue
+            unit = []
+            for n in given:
+                n = np.array(n, dtype=np.float64)
+                if np.all(np.abs(n) < EPSILON):
+                    self.warn("a mesh's normal vector cannot be zero: it is made <1,0,0> "
+                              "(as POV-Ray does)", node)
+                    n = np.array([1.0, 0.0, 0.0])
+                unit.append(n / np.linalg.norm(n))
+            vertex_normals[k] = unit
+            smooth[k] = (np.sum((unit[0] - unit[1]) ** 2) > EPSILON
+                         or np.sum((unit[0] - unit[2]) ** 2) > EPSILON)
+        if not keep.any():
+            raise self.error(DdrValueError, "the mesh has no triangle that is not degenerate",
+                             node)
+        shape = ShapeSpec("mesh", {"corners": corners[keep], "normals": vertex_normals[keep],
+                                   "smooth": smooth[keep]})
+        prim = Primitive(shape, transforms.IDENTITY, None, self.span(node), tuple(features))
+        return self.modify(prim, modifiers)
+
     def other_object(self, node: Tree):
         """An object of a kind ddrc reads but does not draw yet (``quadric { ... }``)."""
         kind = str(node.children[0])
@@ -187,7 +319,9 @@ class ObjectEvaluator(TextureEvaluator):
                 word = str(first_token(mod))
                 if word == "no_shadow":
                     obj = replace(obj, casts_shadow=False)
-                elif word != "hollow":  # hollow changes only media and fog inside, not drawn
+                # hollow changes only media and fog inside, inside_vector only what is
+                # inside a mesh: neither is drawn
+                elif word not in ("hollow", "inside_vector"):
                     obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
                 texture = obj.texture or self.default_texture

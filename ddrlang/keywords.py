@@ -29,7 +29,7 @@ coords cos cosh count crackle crand cube cubic cubic_spline cubic_wave cutaway_t
 cylindrical degrees density density_file density_map dents df3 difference
 dispersion dispersion_samples dist_exp distance div
 double_illuminate eccentricity error_bound evaluate exp expand exponent
-exterior extinction face_indices facets falloff falloff_angle  file_exists
+exterior extinction  facets falloff falloff_angle  file_exists
  fisheye flatness flip floor focal_point fog fog_alt fog_offset
 fog_type form fresnel frequency function gather gif global_lights gradient granite
 gray gray_threshold grey height_field hexagon hf_gray_16 hierarchy hollow hypercomplex
@@ -39,9 +39,9 @@ jpeg julia julia_fractal lambda lathe leopard light_group linear_spline linear_s
 load_file log looks_like low_error_factor magnet major_radius mandel
 map_type marble material material_map matrix max max_extent max_gradient max_intersections
 max_iteration max_sample maximum_reuse measure media media_attenuation media_interaction
-merge mesh mesh2 metric min min_extent minimum_reuse mm_per_unit mod mortar
+merge   metric min min_extent minimum_reuse mm_per_unit mod mortar
 natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
-no_shadow noise_generator normal normal_indices normal_map normal_vectors number_of_waves
+no_shadow noise_generator normal  normal_map  number_of_waves
 octaves  offset omega omnimax  once onion orient orientation orthographic
 panoramic parallel parametric pass_through pattern pavement pgm
 phase photons pi pigment_map pigment_pattern planar png point_at poly poly_wave polygon
@@ -50,14 +50,14 @@ pwr quadratic_spline quadric quartic quaternion quick_color quick_colour quilted
 radians radiosity radius ramp_wave range ratio reciprocal recursion_limit
 refraction render repeat    ripples
 samples save_file scallop_wave scattering select sin
-sine_wave sinh size slice slope slope_map smooth smooth_triangle solid sor spacing
+sine_wave sinh size slice slope slope_map smooth  solid sor spacing
  spherical spiral1 spiral2 spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target text texture_list texture_map
 tga thickness threshold tightness tile2 tiles tolerance toroidal torus trace transform
   triangular  ttf turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
-vcross vdot  vertex_vectors vlength vnormalize vrotate vstr vturbulence warning
+vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
 warp water_level waves width wood wrinkles write spotlight area_light
 fade_color    local subsurface translucency mm_per_unit
 agate bokeh disc sky_sphere rainbow sphere_sweep lemon ovus polynomial image_map

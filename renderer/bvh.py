@@ -271,16 +271,21 @@ class ShapeSet:
                     t[pairs] = t_shape
                     if p is not None:
                         hit_part[pairs] = p
-        # each ray's smallest t, then the lowest object index among equal t
         scene_obj = self.index[shape_of]
-        order = np.lexsort((scene_obj, t, rays))
-        first = order[np.r_[True, rays[order][1:] != rays[order][:-1]]]
-        first = first[np.isfinite(t[first])]
+        first = nearest_pairs(rays, t, scene_obj)
         winner = rays[first]
         best[winner] = t[first]
         if obj is not None:
             obj[winner] = scene_obj[first]
             part[winner] = hit_part[first]
+
+
+def nearest_pairs(rays: np.ndarray, t: np.ndarray, tie: np.ndarray) -> np.ndarray:
+    """Indices of the pairs that are their ray's nearest hit: smallest finite ``t``,
+    then smallest ``tie`` (the object's index)."""
+    order = np.lexsort((tie, t, rays))
+    first = order[np.r_[True, rays[order][1:] != rays[order][:-1]]]
+    return first[np.isfinite(t[first])]
 
 
 def _plain_sphere(shape) -> bool:

@@ -1,0 +1,135 @@
+"""``mesh`` and ``mesh2``: many triangles as one object (POV-Ray's mesh.cpp).
+
+POV-Ray keeps a mesh's vertices and normals in single precision; so does this
+shape, before it moves them into world space once.  Each triangle is tested as
+mesh.cpp's ``intersect_mesh_triangle`` does (the plane, then three edge tests
+in the plane of the two axes other than the normal's dominant one), and a
+smooth triangle's normal is ``Smooth_Mesh_Normal``'s interpolation of its
+vertex normals.  The triangles sit in a bounding hierarchy of their own
+(renderer.bvh) when the mesh is tested alone, and in the scene's when the scene
+has one.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from renderer.shapes.base import DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, register
+from renderer.vectors import dot, take_rows
+
+
+def _max3_coordinate(values: np.ndarray) -> np.ndarray:
+    """POV-Ray's ``max3_coordinate`` of each row (n,3): the largest's index, ties to the later."""
+    x, y, z = values[:, 0], values[:, 1], values[:, 2]
+    return np.where(x > y, np.where(x > z, 0, 2), np.where(y > z, 1, 2))
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+@register("mesh")
+class Mesh(Shape):
+    """The triangles of a mesh in world space, each kept as mesh.cpp keeps it."""
+
+    def __init__(self, corners: np.ndarray, normals: np.ndarray, smooth: np.ndarray,
+                 to_world: np.ndarray):
+        linear, offset = to_world[:3, :3], to_world[:3, 3]
+        single = np.asarray(corners, dtype=np.float32).astype(np.float64)
+        p1, p2, p3 = (single[:, k] @ linear.T + offset for k in range(3))
+        # a normal moves with the inverse transpose; unit later, after interpolation
+        vertex_normals = np.asarray(normals, dtype=np.float32).astype(np.float64)
+        vertex_normals = vertex_normals @ np.linalg.inv(linear)
+        n1, n2, n3 = (vertex_normals[:, k] for k in range(3))
+        normal = _unit(np.cross(p3 - p1, p2 - p1))
+        self.normal_vector = normal
+        self.distance = -dot(normal, p1)
+        dominant = _max3_coordinate(np.abs(normal))
+        self.u_axis = np.where(dominant == 0, 1, 0)
+        self.v_axis = np.where(dominant == 2, 1, 2)
+        rows = np.arange(len(p1))
+        u, v = self.u_axis, self.v_axis
+
+        def at(p, axis):
+            return p[rows, axis]
+        swap = ((at(p2, u) - at(p3, u)) * (at(p2, v) - at(p1, v))
+                < (at(p2, v) - at(p3, v)) * (at(p2, u) - at(p1, u)))
+        p1, p2 = np.where(swap[:, None], p2, p1), np.where(swap[:, None], p1, p2)
+        n1, n2 = np.where(swap[:, None], n2, n1), np.where(swap[:, None], n1, n2)
+        self.corners = np.stack([p1, p2, p3], axis=1)  # in the edge tests' order
+        self.smooth = np.asarray(smooth, dtype=bool)
+        self.vertex_normals = np.stack([n1, n2, n3], axis=1)
+        # compute_smooth_triangle: u runs from 0 at p1 to 1 on the edge p2-p3
+        self.v_coordinate = _max3_coordinate(np.abs(p3 - p2))
+        towards = _unit(p2 - p3)
+        from_p3 = p1 - p3
+        perp = _unit(towards * dot(from_p3, towards)[:, None] - from_p3)
+        self.perp = perp / -dot(from_p3, perp)[:, None]
+        self._index = None
+
+    @classmethod
+    def create(cls, params, to_world):
+        return cls(params["corners"], params["normals"], params["smooth"], to_world)
+
+    def bounds(self):
+        return self.corners.min(axis=(0, 1)), self.corners.max(axis=(0, 1))
+
+    def bounding_sphere(self):
+        return None  # its own hierarchy culls the rays
+
+    def primitives(self, obj: int):
+        """The triangles as the hierarchy's traversal estimates them (renderer.bvh)."""
+        from renderer.bvh import triangle_primitives
+        return triangle_primitives(self.normal_vector, self.distance, self.u_axis, self.v_axis,
+                                   self.corners, obj)
+
+    def triangle_depths(self, triangle: np.ndarray, origin: np.ndarray, direction: np.ndarray,
+                        t_min: float) -> np.ndarray:
+        """Hit distances ``t > t_min`` of each ray with its ``triangle`` (inf: a miss)."""
+        normal = take_rows(self.normal_vector, triangle)
+        n_dot_d = dot(normal, direction)
+        parallel = np.abs(n_dot_d) < EPSILON
+        depth = (-(self.distance[triangle] + dot(normal, origin))
+                 / np.where(parallel, 1.0, n_dot_d))
+        valid = ~parallel & (depth >= DEPTH_TOLERANCE) & (depth <= MAX_DISTANCE) & (depth > t_min)
+        rows = np.arange(len(triangle))
+        u, v = self.u_axis[triangle], self.v_axis[triangle]
+        s = origin[rows, u] + depth * direction[rows, u]
+        t = origin[rows, v] + depth * direction[rows, v]
+        corners = self.corners[triangle]
+        for edge in range(3):
+            a, b = corners[:, (edge + 1) % 3], corners[:, edge]
+            valid &= ~((a[rows, u] - s) * (a[rows, v] - b[rows, v])
+                       < (a[rows, v] - t) * (a[rows, u] - b[rows, u]))
+        return np.where(valid, depth, np.inf)
+
+    def intersect(self, origin, direction, t_min, through=None):
+        from renderer.bvh import Hierarchy, nearest_pairs
+        if self._index is None:
+            self._index = Hierarchy(self.primitives(0))
+        t = np.full(len(origin), np.inf)
+        part = np.zeros(len(origin), dtype=np.int64)
+        rays, triangles = self._index.candidates(origin, direction, t_min)
+        if rays.size:
+            depth = self.triangle_depths(triangles, take_rows(origin, rays),
+                                         take_rows(direction, rays), t_min)
+            first = nearest_pairs(rays, depth, triangles)
+            t[rays[first]] = depth[first]
+            part[rays[first]] = triangles[first]
+        return t, part
+
+    def normal(self, point, part):
+        result = take_rows(self.normal_vector, part)
+        smooth = np.flatnonzero(self.smooth[part])
+        if smooth.size:
+            tri = part[smooth]
+            n1, n2, n3 = (self.vertex_normals[tri, k] for k in range(3))
+            from_p1 = take_rows(point, smooth) - self.corners[tri, 0]
+            u = dot(from_p1, self.perp[tri])
+            rows = np.arange(len(tri))
+            axis = self.v_coordinate[tri]
+            k1, k2, k3 = (self.corners[tri, k][rows, axis] for k in range(3))
+            safe_u = np.where(u < EPSILON, 1.0, u)
+            v = (from_p1[rows, axis] / safe_u + k1 - k2) / (k3 - k2)
+            interpolated = n1 + u[:, None] * (n2 - n1 + v[:, None] * (n3 - n2))
+            result[smooth] = _unit(np.where((u < EPSILON)[:, None], n1, interpolated))
+        return result
