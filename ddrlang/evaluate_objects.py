@@ -225,7 +225,8 @@ class ObjectEvaluator(TextureEvaluator):
         """What a mesh's triangle carries that ddrc does not draw (its own texture)."""
         found = []
         for mod in modifiers:
-            word = str(first_token(mod))
+            # a texture's keyword is not in its tree: the rule's name is
+            word = str(first_token(mod)) if mod.data in ("other_modifier", "transform") else mod.data
             if mod.data == "other_modifier" and word == "uv_vectors":
                 continue  # uv coordinates place image maps, which ddrc does not draw
             found.append(self.feature(f"'{word}' in a mesh's triangle", mod))
