@@ -69,9 +69,7 @@ class ObjectEvaluator(TextureEvaluator):
             "box": self.box,
             "cylinder": self.cylinder,
             "triangle": self.triangle,
-            "smooth_triangle": self.smooth_triangle,
             "mesh": self.mesh,
-            "mesh2": self.mesh2,
             "union": self.union,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
@@ -127,6 +125,8 @@ class ObjectEvaluator(TextureEvaluator):
         return self.primitive(node, shape, 3)
 
     def triangle(self, node: Tree):
+        if node.children[0].type == "SMOOTH_TRIANGLE":  # drawn as a mesh of one
+            return self._mesh_of(node, node.children[7:], [node], single_precision=False)
         c = node.children[1:]
         a, b, d = (np.array(self.point_of(c[i], "the triangle's corner")) for i in range(3))
         if not np.any(np.cross(b - a, d - a)):
@@ -134,26 +134,27 @@ class ObjectEvaluator(TextureEvaluator):
                              "one line)", node)
         return self.primitive(node, ShapeSpec("triangle", {"a": a, "b": b, "c": d}), 3)
 
-    def smooth_triangle(self, node: Tree):
-        """A smooth_triangle on its own: read, not drawn yet (inside a mesh it is)."""
-        return Primitive(ShapeSpec("smooth_triangle", {}), transforms.IDENTITY, None,
-                         self.span(node), (self.feature("the object 'smooth_triangle'", node),))
-
     def mesh(self, node: Tree):
-        """``mesh { triangle { } smooth_triangle { } ... modifiers }``: one object."""
-        corners, normals, features, modifiers = [], [], [], []
-        for child in node.children[1:]:
-            if child.data not in ("triangle", "smooth_triangle"):
-                modifiers.append(child)
-                continue
-            smooth = child.data == "smooth_triangle"
+        """``mesh { triangle { } smooth_triangle { } ... modifiers }``, or a mesh2: one object."""
+        if node.children[0].type == "MESH2":
+            return self.mesh2(node)
+        triangles = [c for c in node.children[1:] if c.data == "triangle"]
+        return self._mesh_of(node, node.children[1 + len(triangles):], triangles)
+
+    def _mesh_of(self, node: Tree, modifiers, triangles, single_precision: bool = True):
+        """The mesh of ``triangles`` (triangle and smooth_triangle nodes); a lone
+        smooth_triangle is its own ``node`` and keeps its modifiers."""
+        corners, normals, features = [], [], []
+        for child in triangles:
+            smooth = child.children[0].type == "SMOOTH_TRIANGLE"
             args = child.children[1:7 if smooth else 4]
             points = [self.point_of(a, "the triangle's corner") for a in args[::2 if smooth else 1]]
             corners.append(points)
             normals.append([self.vector_of(a) for a in args[1::2]] if smooth else None)
-            features.extend(self._mesh_triangle_features(child.children[len(args) + 1:]))
+            if child is not node:
+                features.extend(self._mesh_triangle_features(child.children[len(args) + 1:]))
         return self._mesh_object(node, np.array(corners, dtype=np.float64), normals, features,
-                                 modifiers)
+                                 modifiers, single_precision)
 
     def mesh2(self, node: Tree):
         """``mesh2 { vertex_vectors { } normal_vectors { } face_indices { }
@@ -233,7 +234,7 @@ class ObjectEvaluator(TextureEvaluator):
         return found
 
     def _mesh_object(self, node: Tree, corners: np.ndarray, normals: list, features: list,
-                     modifiers: list):
+                     modifiers: list, single_precision: bool = True):
         """The mesh as one object, POV-Ray's degenerate triangles dropped and its
         smooth triangles' normals made unit (a zero normal made <1,0,0>, as POV-Ray
         does); a triangle whose three normals agree is flat."""
@@ -256,10 +257,11 @@ class ObjectEvaluator(TextureEvaluator):
             smooth[k] = (np.sum((unit[0] - unit[1]) ** 2) > EPSILON
                          or np.sum((unit[0] - unit[2]) ** 2) > EPSILON)
         if not keep.any():
-            raise self.error(DdrValueError, "the mesh has no triangle that is not degenerate",
-                             node)
+            raise self.error(DdrValueError, "the triangle is degenerate (its corners are on one "
+                             "line)" if node.data == "triangle" else
+                             "the mesh has no triangle that is not degenerate", node)
         shape = ShapeSpec("mesh", {"corners": corners[keep], "normals": vertex_normals[keep],
-                                   "smooth": smooth[keep]})
+                                   "smooth": smooth[keep], "single": single_precision})
         prim = Primitive(shape, transforms.IDENTITY, None, self.span(node), tuple(features))
         return self.modify(prim, modifiers)
 

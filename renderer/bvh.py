@@ -73,20 +73,16 @@ def triangle_primitives(normal, distance, u_axis, v_axis, corners, obj: int) -> 
 
 
 def _shape_primitives(shape, obj: int) -> Primitives:
-    """The primitives one bounded shape contributes: its triangles for a mesh,
-    else one primitive (a sphere's estimate, a triangle's, or its box)."""
+    """The primitives a bounded shape other than a world sphere contributes: its
+    triangles for a mesh, its estimate for a triangle, else its box."""
     inner = shape.shape if isinstance(shape, Bounded) else shape
     own = getattr(inner, "primitives", None)
     if own is not None:
         return own(obj)
     lower, upper = inner.bounds()
-    data = np.zeros((1, 12))
-    kind = GENERIC
-    if isinstance(inner, Sphere) and not inner.ellipsoid:
-        kind = SPHERE
-        data[0, :3], data[0, 3] = inner.center, inner.radius ** 2
     return Primitives(np.asarray(lower, dtype=np.float64)[None], np.asarray(upper, np.float64)[None],
-                      np.array([kind], np.int8), data, np.array([obj]), np.zeros(1, np.int64))
+                      np.array([GENERIC], np.int8), np.zeros((1, 12)), np.array([obj]),
+                      np.zeros(1, np.int64))
 
 
 class Hierarchy:
@@ -175,19 +171,34 @@ class ShapeSet:
     def __init__(self, shapes: list, index: list[int] | None = None):
         self.shapes = list(shapes)
         self.index = np.arange(len(shapes)) if index is None else np.asarray(index, np.int64)
-        bounded = [k for k, s in enumerate(self.shapes) if s.bounds() is not None]
+        inner = [s.shape if isinstance(s, Bounded) else s for s in self.shapes]
+        # world spheres are solved and shaded together, from arrays
+        self._is_sphere = np.array([isinstance(s, Sphere) and not s.ellipsoid for s in inner],
+                                   dtype=bool)
+        spheres = np.flatnonzero(self._is_sphere)
+        self._sphere_center = np.zeros((len(inner), 3))
+        self._sphere_radius = np.ones(len(inner))
+        if spheres.size:
+            self._sphere_center[spheres] = [inner[k].center for k in spheres]
+            self._sphere_radius[spheres] = [inner[k].radius for k in spheres]
+        self._sphere_radius2 = self._sphere_radius ** 2
+        others = np.flatnonzero(~self._is_sphere)
+        bounded_others = [k for k in others if inner[k].bounds() is not None]
         self.hierarchy = None
-        if len(bounded) >= HIERARCHY_MIN_SHAPES:
-            self.hierarchy = Hierarchy(Primitives.concatenate(
-                [_shape_primitives(self.shapes[k], k) for k in bounded]))
-            self.loose = [k for k, s in enumerate(self.shapes) if s.bounds() is None]
+        if spheres.size + len(bounded_others) >= HIERARCHY_MIN_SHAPES:
+            pieces = [_shape_primitives(self.shapes[k], k) for k in bounded_others]
+            if spheres.size:
+                center, radius = self._sphere_center[spheres], self._sphere_radius[spheres]
+                data = np.zeros((spheres.size, 12))
+                data[:, :3], data[:, 3] = center, self._sphere_radius2[spheres]
+                pieces.append(Primitives(center - radius[:, None], center + radius[:, None],
+                                         np.full(spheres.size, SPHERE, np.int8), data,
+                                         spheres.astype(np.int64),
+                                         np.zeros(spheres.size, np.int64)))
+            self.hierarchy = Hierarchy(Primitives.concatenate(pieces))
+            self.loose = sorted(set(others.tolist()) - set(bounded_others))
         else:
             self.loose = list(range(len(self.shapes)))
-        self._sphere_center = np.array([s.shape.center if _plain_sphere(s) else np.zeros(3)
-                                        for s in self.shapes]).reshape(-1, 3)
-        self._sphere_radius2 = np.array([s.shape.radius ** 2 if _plain_sphere(s) else 0.0
-                                         for s in self.shapes])
-        self._is_sphere = np.array([_plain_sphere(s) for s in self.shapes], dtype=bool)
 
     def __len__(self):
         return len(self.shapes)
@@ -209,6 +220,26 @@ class ShapeSet:
             np.putmask(obj, closer, k)
             np.copyto(part, 0 if p is None else p, where=closer)
         return best, obj, part
+
+    def normals(self, point: np.ndarray, obj: np.ndarray, part: np.ndarray) -> np.ndarray:
+        """(n,3) unit normals at hit points of the shapes ``obj`` (indices into
+        ``shapes``), as each shape's ``normal`` gives them."""
+        normal = np.empty_like(point)
+        sphere = np.flatnonzero(self._is_sphere[obj])
+        if sphere.size:
+            k = obj[sphere]
+            normal[sphere] = ((take_rows(point, sphere) - take_rows(self._sphere_center, k))
+                              / self._sphere_radius[k][:, None])
+        other = np.flatnonzero(~self._is_sphere[obj])
+        if other.size:
+            by_shape = other[np.argsort(obj[other], kind="stable")]
+            keys = obj[by_shape]
+            starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+            for start, end in zip(starts, np.r_[starts[1:], len(keys)]):
+                mine = by_shape[start:end]  # indices: faster than a mask on (n, 3) arrays
+                normal[mine] = self.shapes[int(keys[start])].normal(take_rows(point, mine),
+                                                                     part[mine])
+        return normal
 
     def blocked_rays(self, origin, direction, t_min: float, reach: np.ndarray, through=None):
         """Bool (n,): rays that some shape hits at ``t_min < t < reach``.  Each
@@ -263,7 +294,8 @@ class ShapeSet:
                 pairs = by_shape[start:end]
                 shape = self.shapes[int(keys[start])]
                 sub_o, sub_d = take_rows(o, pairs), take_rows(d, pairs)
-                pair_depths = getattr(shape, "triangle_depths", None)
+                inner = shape.shape if isinstance(shape, Bounded) else shape
+                pair_depths = getattr(inner, "triangle_depths", None)
                 if pair_depths is not None:
                     t[pairs] = pair_depths(hit_part[pairs], sub_o, sub_d, t_min)
                 else:
@@ -287,8 +319,3 @@ def nearest_pairs(rays: np.ndarray, t: np.ndarray, tie: np.ndarray) -> np.ndarra
     first = order[np.r_[True, rays[order][1:] != rays[order][:-1]]]
     return first[np.isfinite(t[first])]
 
-
-def _plain_sphere(shape) -> bool:
-    """A world sphere (not an ellipsoid): its candidates are solved together."""
-    inner = shape.shape if isinstance(shape, Bounded) else shape
-    return isinstance(inner, Sphere) and not inner.ellipsoid

@@ -143,17 +143,18 @@ class _TileJob:
 def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
+    first = Tracer(job.scene)
     if n_workers == 1:
-        tracer = Tracer(job.scene)
         for rows in tiles:
-            yield job.run(tracer, rows)
+            yield job.run(first, rows)
         return
-    # A tracer keeps per-tile state (its path table), so each thread has its own.
+    # A tracer keeps per-tile state (its path table), so each thread has its own,
+    # sharing the first one's geometry and materials.
     local = threading.local()
 
     def run(rows: range):
         if not hasattr(local, "tracer"):
-            local.tracer = Tracer(job.scene)
+            local.tracer = Tracer(job.scene, like=first)
         return job.run(local.tracer, rows)
 
     with ThreadPoolExecutor(n_workers, thread_name_prefix="ddrc-trace") as pool:
@@ -230,20 +231,31 @@ BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 class Tracer:
     """Scene geometry and materials, prepared once, and the path polynomials."""
 
-    def __init__(self, scene: Scene):
-        self.shapes = [make_shape(obj) for obj in scene.objects]
-        self.hits = ShapeSet(self.shapes)
-        #: the shapes shadow rays test (``no_shadow`` objects cast none)
-        casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
-        self.shadow_casters = ShapeSet([self.shapes[k] for k in casters], casters)
+    def __init__(self, scene: Scene, like: Tracer | None = None):
+        """The tracer of ``scene``; ``like``: a tracer of the same scene whose
+        geometry and materials (which tracing never changes) this one shares."""
+        if like is None:
+            self.shapes = [make_shape(obj) for obj in scene.objects]
+            self.hits = ShapeSet(self.shapes)
+            #: the shapes shadow rays test (``no_shadow`` objects cast none)
+            casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
+            self.shadow_casters = (self.hits if len(casters) == len(self.shapes) else
+                                   ShapeSet([self.shapes[k] for k in casters], casters))
+            #: the distinct materials, and which one each object has
+            self.materials, self.material_of = _distinct_materials(scene)
+            self.table = _FinishTable(self.materials).per_object(self.material_of)
+            # the group of a ray's triplets by object index: its material + 1, 0 for a miss
+            self._group_of = np.append(self.material_of + 1, 0)
+        else:
+            for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
+                         "table", "_group_of"):
+                setattr(self, name, getattr(like, name))
         self.camera_location = np.asarray(scene.camera.location, dtype=np.float64)
-        self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
         self.lights = list(scene.lights)
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
         self.background = poly.from_color(scene.background)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
-        self.table = _FinishTable(self.materials)
         self.stats: Counter = Counter()
         self.start_tile()
 
@@ -255,22 +267,23 @@ class Tracer:
         self._products: dict[tuple[int, int, Term], Polynomial] = {}
 
     # -- polynomials -----------------------------------------------------------
-    def _term(self, path: int, obj: int, term: Term) -> Polynomial:
-        """The path polynomial times an object's term polynomial, memoised."""
-        key = (path, obj, term)
+    def _term(self, path: int, material: int, term: Term) -> Polynomial:
+        """The path polynomial times a material's term polynomial (-1: none), memoised."""
+        key = (path, material, term)
         product = self._products.get(key)
         if product is None:
-            material = self.materials[obj] if obj >= 0 else None
+            material = self.materials[material] if material >= 0 else None
             product = poly.multiply(self.paths[path], term.factor(self, material))
             self._products[key] = product
         return product
 
-    def _reflected_path(self, path: int, obj: int) -> int:
-        """Index of ``paths[path] * reflection colour of obj`` (float reflection: same path)."""
-        material = self.materials[obj]
+    def _reflected_path(self, path: int, material_index: int) -> int:
+        """Index of ``paths[path] * reflection colour of a material`` (float
+        reflection: same path)."""
+        material = self.materials[material_index]
         if material.reflection_poly is None:
             return path
-        key = (path, obj)
+        key = (path, material_index)
         index = self._path_after.get(key)
         if index is None:
             self.paths.append(poly.multiply(self.paths[path], material.reflection_poly))
@@ -305,10 +318,7 @@ class Tracer:
         """Shade the rays ``hit``; return the reflected rays they spawn."""
         origin, direction = take_rows(rays.origin, hit), take_rows(rays.direction, hit)
         point = origin + t[:, None] * direction
-        normal = np.empty_like(point)
-        for k in np.flatnonzero(np.bincount(obj, minlength=len(self.shapes))):
-            mine = np.flatnonzero(obj == k)  # indices: faster than a mask on (n, 3) arrays
-            normal[mine] = self.shapes[k].normal(take_rows(point, mine), part[mine])
+        normal = self.hits.normals(point, obj, part)
         normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         scale = rays.scale[hit]
         terms = [(BASE, scale)]
@@ -397,18 +407,19 @@ class Tracer:
         o = obj[s]
         path = rays.path[s]
         new_path = np.empty_like(path)
-        keys = path * len(self.shapes) + o
+        n_materials = len(self.materials)
+        keys = path * n_materials + self.material_of[o]
         for key in np.unique(keys):
             mine = keys == key
-            new_path[mine] = self._reflected_path(int(key // len(self.shapes)),
-                                                  int(key % len(self.shapes)))
+            new_path[mine] = self._reflected_path(int(key // n_materials),
+                                                  int(key % n_materials))
         return RayBatch(take_rows(point, s), direction, rays.pixel[s],
                         rays.scale[s] * table.reflection_scale[o], weight[s], new_path)
 
     def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:
-        """Triplets of ``terms`` for rays ``index``, grouped by (path, object)."""
-        n_objects = len(self.shapes) + 1
-        keys = rays.path[index] * n_objects + (obj[index] + 1)
+        """Triplets of ``terms`` for rays ``index``, grouped by (path, material)."""
+        n_groups = len(self.materials) + 1
+        keys = rays.path[index] * n_groups + self._group_of[obj[index]]
         order = np.argsort(keys, kind="stable")
         sorted_keys = keys[order]
         starts = np.flatnonzero(np.r_[True, sorted_keys[1:] != sorted_keys[:-1]])
@@ -416,7 +427,7 @@ class Tracer:
         for start, end in zip(starts, ends):
             members = index[order[start:end]]
             key = int(sorted_keys[start])
-            path, k = key // n_objects, key % n_objects - 1
+            path, k = key // n_groups, key % n_groups - 1
             pixels = rays.pixel[members]
             for term, scalars in terms:
                 values = scalars[members]
@@ -428,8 +439,31 @@ class Tracer:
                     sink.add(pixels[nonzero], values[nonzero], product)
 
 
+def _distinct_materials(scene: Scene) -> tuple[list[Material], np.ndarray]:
+    """The scene's distinct materials, and the index of each object's: objects of
+    equal textures share one (its polynomials are made once, and the tracer
+    groups their rays)."""
+    materials: list[Material] = []
+    index: dict = {}
+    material_of = np.empty(len(scene.objects), dtype=np.int64)
+    for k, obj in enumerate(scene.objects):
+        try:
+            found = index.get(obj.texture)
+        except TypeError:  # a texture that cannot be a key is its own material
+            found = None
+        if found is None:
+            found = len(materials)
+            materials.append(Material.from_texture(obj.texture, scene))
+            try:
+                index[obj.texture] = found
+            except TypeError:
+                pass
+        material_of[k] = found
+    return materials, material_of
+
+
 class _FinishTable:
-    """Finish numbers of all objects as arrays, to gather per ray by object index."""
+    """Finish numbers of materials as arrays, to gather per ray by object index."""
 
     def __init__(self, materials: list[Material]):
         def column(name, dtype=np.float64):
@@ -446,6 +480,12 @@ class _FinishTable:
         self.reflects = column("reflects", bool)
         self.shiny = (self.phong > 0.0) | (self.specular > 0.0)  # has highlights
         self.lit = column("lit", bool)
+
+    def per_object(self, material_of: np.ndarray) -> "_FinishTable":
+        """This table by object: row ``k`` is object ``k``'s material's."""
+        for name, column in vars(self).items():
+            setattr(self, name, column[material_of])
+        return self
 
 
 class TripletSink:

@@ -36,7 +36,8 @@ def sphere_grid(n_u: int, n_v: int):
 
 
 def smooth_mesh_scene() -> str:
-    """mesh { smooth_triangle ... } of a sphere, and flat triangles, transformed."""
+    """mesh { smooth_triangle ... } of a sphere, flat triangles, transformed, and a
+    smooth_triangle on its own."""
     vertices, normals, faces = sphere_grid(18, 10)
     lines = [HEADER, "mesh {"]
     for f in faces:
@@ -49,6 +50,9 @@ def smooth_mesh_scene() -> str:
         lines.append("  triangle { " + ", ".join(_v(vertices[k]) for k in f) + " }")
     lines.append("  inside_vector <0, 0, 1>")
     lines.append("  pigment { color rgb <0.3, 0.6, 0.9> }  translate <1.3, 1, 0.5> }")
+    lines.append("smooth_triangle { <-3, 0.1, 2.5>, <0, 1, -0.4>, <3, 0.2, 3>, <0.3, 0.9, -0.5>, "
+                 "<0, 3.2, 3.5>, <-0.4, 0.6, -0.8>  pigment { color rgb <0.5, 0.9, 0.4> } "
+                 " finish { phong 0.8 } }")
     return "\n".join(lines) + "\n"
 
 

@@ -39,4 +39,12 @@ ONE_OF_EACH = {
     "cylinder": ("cylinder { 0, y, 1 }", cylinder([0.1, -0.8, 0.2], [-0.3, 0.9, 0.5], 0.6)),
     "triangle": ("triangle { 0, x, y }",
                  triangle([-1.0, -0.8, 0.3], [1.1, -0.4, -0.2], [0.2, 1.0, 0.1])),
+    "mesh": ("mesh { triangle { 0, x, y } smooth_triangle { 0, z, x, y, y, x } }",
+             ShapeSpec("mesh", {"corners": vector([[[-1.0, -0.8, 0.3], [1.1, -0.4, -0.2],
+                                                    [0.2, 1.0, 0.1]],
+                                                   [[-1.0, -0.8, 0.3], [0.9, 0.7, 0.4],
+                                                    [0.2, 1.0, 0.1]]]),
+                                "normals": vector([[[0, 0, 1]] * 3, [[0.6, 0, 0.8], [0, 0.6, 0.8],
+                                                                     [0, 0, 1]]]),
+                                "smooth": np.array([False, True]), "single": True})),
 }

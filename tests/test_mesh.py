@@ -75,7 +75,7 @@ def _random_shapes(seed: int, count: int):
                                               "radius": r, "open": bool(rng.integers(2))}))
     vertices, normals, faces = mesh_scenes.sphere_grid(12, 7)
     shapes.append(_shape("mesh", {"corners": vertices[faces] * 2.0, "normals": normals[faces],
-                                  "smooth": np.ones(len(faces), bool)}))
+                                  "smooth": np.ones(len(faces), bool), "single": True}))
     shapes.append(_shape("plane", {"normal": np.array([0.0, 1.0, 0.0]), "distance": -6.0}))
     twin = {"center": np.array([0.5, 0.0, -3.0]), "radius": 1.0}
     return shapes + [_shape("sphere", twin), _shape("sphere", twin)]
@@ -137,7 +137,6 @@ def test_bad_meshes_are_errors_at_their_place(text, message, line, column):
 
 
 @pytest.mark.parametrize("text,named", [
-    ("smooth_triangle { <0,0,0>, y, <1,0,0>, y, <0,1,0>, y }", "'smooth_triangle'"),
     ("mesh { triangle { <0,0,0>, <1,0,0>, <0,1,0> texture { pigment { rgb 1 } } } }",
      "'texture' in a mesh's triangle"),
     ("mesh2 { vertex_vectors { 3, <0,0,0>, <1,0,0>, <0,1,0> } texture_list { 1, "

@@ -170,7 +170,7 @@ class Bounded:
                                                      take_rows(direction, index), t_min)
             t[index] = t_near
             if part_near is not None:
-                part = np.zeros(len(origin), dtype=np.int8)
+                part = np.zeros(len(origin), dtype=part_near.dtype)
                 part[index] = part_near
         return t, part
 

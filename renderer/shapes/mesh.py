@@ -32,12 +32,13 @@ class Mesh(Shape):
     """The triangles of a mesh in world space, each kept as mesh.cpp keeps it."""
 
     def __init__(self, corners: np.ndarray, normals: np.ndarray, smooth: np.ndarray,
-                 to_world: np.ndarray):
+                 to_world: np.ndarray, single: bool = True):
         linear, offset = to_world[:3, :3], to_world[:3, 3]
-        single = np.asarray(corners, dtype=np.float32).astype(np.float64)
-        p1, p2, p3 = (single[:, k] @ linear.T + offset for k in range(3))
+        precision = np.float32 if single else np.float64  # a lone smooth_triangle: double
+        corners = np.asarray(corners, dtype=precision).astype(np.float64)
+        p1, p2, p3 = (corners[:, k] @ linear.T + offset for k in range(3))
         # a normal moves with the inverse transpose; unit later, after interpolation
-        vertex_normals = np.asarray(normals, dtype=np.float32).astype(np.float64)
+        vertex_normals = np.asarray(normals, dtype=precision).astype(np.float64)
         vertex_normals = vertex_normals @ np.linalg.inv(linear)
         n1, n2, n3 = (vertex_normals[:, k] for k in range(3))
         normal = _unit(np.cross(p3 - p1, p2 - p1))
@@ -68,13 +69,11 @@ class Mesh(Shape):
 
     @classmethod
     def create(cls, params, to_world):
-        return cls(params["corners"], params["normals"], params["smooth"], to_world)
+        return cls(params["corners"], params["normals"], params["smooth"], to_world,
+                   params["single"])
 
     def bounds(self):
         return self.corners.min(axis=(0, 1)), self.corners.max(axis=(0, 1))
-
-    def bounding_sphere(self):
-        return None  # its own hierarchy culls the rays
 
     def primitives(self, obj: int):
         """The triangles as the hierarchy's traversal estimates them (renderer.bvh)."""

@@ -8,6 +8,9 @@ from renderer.shapes.base import (DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape,
 from renderer.vectors import dot, norm
 
 
+_IDENTITY = np.eye(3)
+
+
 def sphere_depths(center, radius2, origin, direction, t_min, length=None) -> np.ndarray:
     """Nearest hit distances ``t > t_min`` of rays (unit ``direction``) with spheres
     (``center`` (1,3) for one sphere or (n,3), one per ray; ``radius2`` likewise),
@@ -36,7 +39,9 @@ class Sphere(Transformed, Shape):
         linear = to_world[:3, :3]
         gram = linear @ linear.T
         scale2 = gram[0, 0]
-        self.ellipsoid = not np.allclose(gram, scale2 * np.eye(3), rtol=1e-12, atol=1e-14)
+        # np.allclose(gram, scale2 * I, rtol=1e-12, atol=1e-14), at a tenth of its cost
+        similar = scale2 * _IDENTITY
+        self.ellipsoid = not bool((np.abs(gram - similar) <= 1e-14 + 1e-12 * np.abs(similar)).all())
         self._to_world = to_world
         if self.ellipsoid:
             self._set_transform(to_world)

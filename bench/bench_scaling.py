@@ -1,0 +1,181 @@
+"""Render time against object count: 10 to 100,000 spheres and a 10^6-triangle mesh.
+
+Each scene is a square grid of spheres on a lit plane (shadows on, phong
+highlights), seen from above at an angle so that every sphere is in the
+picture, or one mesh (a UV sphere of many triangles) on the same plane.  ddrc's
+parse (``ddrlang.parse``) and render (``renderer.render``, one thread per core)
+are timed apart; POV-Ray's trace time is its wall time at the same size less
+its wall time at 1x1 (start-up, parse and bounding), both threads.  The
+10^6-triangle mesh is handed to the renderer as Python objects (a parsed
+two-triangle mesh2 whose triangles are replaced), since reading 10^6 triangles
+of text is the parser's work, not the renderer's; POV-Ray reads its text.
+
+    python -m bench.bench_scaling            # 640x480, 10 .. 100,000 spheres, 10^6 triangles
+    python -m bench.bench_scaling --quick    # 320x240, 10 .. 1,000 spheres, 10^4 triangles
+
+A full run replaces the block of docs/benchmarks.md that starts with
+``<!-- begin generated: python -m bench.bench_scaling -->``.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from bench.common import ROOT, machine_info, machine_markdown, markdown_table
+
+DOCS = ROOT / "docs" / "benchmarks.md"
+BEGIN = "<!-- begin generated: python -m bench.bench_scaling -->"
+END = "<!-- end generated -->"
+HEADER = """#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0, 14, -16>  look_at <0, 0, 1>  angle 60 }
+light_source { <8, 30, -12> color rgb 1 }
+plane { y, 0  pigment { color rgb 0.5 } }
+"""
+
+
+def sphere_grid_scene(count: int) -> str:
+    """``count`` spheres in a square grid 20 units across, on the plane."""
+    side = math.ceil(math.sqrt(count))
+    spacing = 20.0 / side
+    radius = 0.4 * spacing
+    lines = [HEADER]
+    for i in range(count):
+        x = (i % side - (side - 1) / 2) * spacing
+        z = (i // side - (side - 1) / 2) * spacing
+        lines.append(f"sphere {{ <{x:.5f}, {radius:.5f}, {z:.5f}>, {radius:.5f}  pigment {{ "
+                     f"color rgb <0.8, 0.3, 0.2> }}  finish {{ phong 0.5 }} }}")
+    return "\n".join(lines) + "\n"
+
+
+def uv_sphere(n_around: int, n_down: int):
+    """Vertices (unit sphere) and faces of a UV sphere of ``2 n_around (n_down - 1)`` triangles."""
+    theta = np.linspace(0.0, np.pi, n_down + 1)
+    phi = np.linspace(0.0, 2 * np.pi, n_around + 1)
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    vertices = np.stack([np.sin(t) * np.cos(p), np.cos(t), np.sin(t) * np.sin(p)], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(n_down), np.arange(n_around), indexing="ij")
+    a = i * (n_around + 1) + j
+    b, c, d = a + 1, a + n_around + 1, a + n_around + 2
+    upper = np.stack([a, b, d], -1)[1:].reshape(-1, 3)
+    lower = np.stack([a, d, c], -1)[:-1].reshape(-1, 3)
+    return vertices, np.concatenate([upper, lower])
+
+
+MESH_PLACE = "  pigment { color rgb <0.3, 0.6, 0.9> }  finish { phong 0.5 }  scale 6  translate <0, 6, 2>\n}\n"
+
+
+def mesh_scene_text(vertices: np.ndarray, faces: np.ndarray) -> str:
+    """The mesh as ``mesh2`` text, for POV-Ray."""
+    def vectors(rows, fmt):
+        return ",\n".join("<" + ",".join(fmt % v for v in row) + ">" for row in rows)
+    return (HEADER + "mesh2 {\n  vertex_vectors { %d,\n%s }\n  face_indices { %d,\n%s }\n"
+            % (len(vertices), vectors(vertices, "%.7g"), len(faces), vectors(faces, "%d"))
+            + MESH_PLACE)
+
+
+def mesh_scene_objects(vertices: np.ndarray, faces: np.ndarray):
+    """The same scene for the renderer, its triangles put into a parsed small mesh."""
+    import ddrlang
+
+    small = mesh_scene_text(vertices[:3], np.array([[0, 1, 2]]))
+    scene = ddrlang.parse(small, "mesh.pov")
+    mesh = next(obj for obj in scene.objects if obj.shape.kind == "mesh")
+    params = {"corners": vertices[faces], "normals": np.zeros((len(faces), 3, 3)),
+              "smooth": np.zeros(len(faces), dtype=bool), "single": True}
+    big = dataclasses.replace(mesh, shape=dataclasses.replace(mesh.shape, params=params))
+    return dataclasses.replace(scene, objects=[big if obj is mesh else obj
+                                               for obj in scene.objects])
+
+
+def time_render(scene, width: int, height: int, repeats: int) -> float:
+    """Median wall time of ``renderer.render`` (the first run, which may load the
+    compiled traversal from its cache, is not counted)."""
+    from renderer import render
+
+    render(scene, 32, 24)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        render(scene, width, height)
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def povray_trace_seconds(text: str, width: int, height: int, repeats: int) -> float:
+    """POV-Ray's wall time at ``width x height`` less its wall time at 1x1 (medians)."""
+    from renderer.povray import render_povray
+
+    full = np.median([render_povray(text, width, height).seconds for _ in range(repeats)])
+    start_up = np.median([render_povray(text, 1, 1).seconds for _ in range(repeats)])
+    return float(full - start_up)
+
+
+def run(quick: bool, progress=print) -> list[dict]:
+    import ddrlang
+
+    width, height = (320, 240) if quick else (640, 480)
+    counts = [10, 100, 1000] if quick else [10, 100, 1000, 10_000, 100_000]
+    rows = []
+    for count in counts:
+        text = sphere_grid_scene(count)
+        start = time.perf_counter()
+        scene = ddrlang.parse(text, "grid.pov")
+        parse = time.perf_counter() - start
+        repeats = 3 if count <= 10_000 else 1
+        render = time_render(scene, width, height, repeats)
+        povray = povray_trace_seconds(text, width, height, repeats)
+        rows.append({"scene": f"{count:,} spheres", "objects": count, "parse": parse,
+                     "render": render, "povray": povray, "width": width, "height": height})
+        progress(rows[-1])
+    around, down = (100, 51) if quick else (1000, 501)
+    vertices, faces = uv_sphere(around, down)
+    scene = mesh_scene_objects(vertices, faces)
+    render = time_render(scene, width, height, 1 if not quick else 3)
+    povray = povray_trace_seconds(mesh_scene_text(vertices, faces), width, height, 1)
+    rows.append({"scene": f"mesh of {len(faces):,} triangles", "objects": len(faces),
+                 "parse": None, "render": render, "povray": povray, "width": width,
+                 "height": height})
+    progress(rows[-1])
+    return rows
+
+
+def report_markdown(rows: list[dict], command: str, info: dict) -> str:
+    table = markdown_table(
+        ["scene", "ddrc parse (s)", "ddrc render (s)", "POV-Ray trace (s)", "ddrc / POV-Ray"],
+        [[r["scene"], "-" if r["parse"] is None else f"{r['parse']:.2f}", f"{r['render']:.2f}",
+          f"{r['povray']:.2f}", f"{r['render'] / max(r['povray'], 1e-3):.1f}"] for r in rows])
+    by_count = {r["objects"]: r["render"] for r in rows if "spheres" in r["scene"]}
+    lines = [f"### Against object count at {rows[0]['width']}x{rows[0]['height']}", "",
+             f"    {command}", "", table, ""]
+    if 1000 in by_count and 100_000 in by_count:
+        lines.append(f"Render time from 1,000 to 100,000 spheres grows "
+                     f"{by_count[100_000] / by_count[1000]:.2f}x.")
+        lines.append("")
+    lines.append(machine_markdown(info))
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--no-docs", action="store_true", help="leave docs/benchmarks.md alone")
+    args = p.parse_args(argv)
+    command = "python -m bench.bench_scaling" + (" --quick" if args.quick else "")
+    rows = run(args.quick, progress=lambda r: print(r, flush=True))
+    markdown = report_markdown(rows, command, machine_info())
+    print(markdown)
+    if not args.quick and not args.no_docs:
+        from bench.run_all import replace_generated_block
+        DOCS.write_text(replace_generated_block(DOCS.read_text(), markdown, BEGIN, END))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
