@@ -84,7 +84,7 @@ def mesh_scene_objects(vertices: np.ndarray, faces: np.ndarray):
     """The same scene for the renderer, its triangles put into a parsed small mesh."""
     import ddrlang
 
-    small = mesh_scene_text(vertices[:3], np.array([[0, 1, 2]]))
+    small = mesh_scene_text(np.eye(3), np.array([[0, 1, 2]]))
     scene = ddrlang.parse(small, "mesh.pov")
     mesh = next(obj for obj in scene.objects if obj.shape.kind == "mesh")
     params = {"corners": vertices[faces], "normals": np.zeros((len(faces), 3, 3)),

@@ -44,7 +44,7 @@ from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
-from renderer.shapes import make_shape
+from renderer.shapes import make_shapes
 from renderer.vectors import dot, normalize, take_rows
 
 #: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
@@ -235,7 +235,7 @@ class Tracer:
         """The tracer of ``scene``; ``like``: a tracer of the same scene whose
         geometry and materials (which tracing never changes) this one shares."""
         if like is None:
-            self.shapes = [make_shape(obj) for obj in scene.objects]
+            self.shapes = make_shapes(scene.objects)
             self.hits = ShapeSet(self.shapes)
             #: the shapes shadow rays test (``no_shadow`` objects cast none)
             casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]

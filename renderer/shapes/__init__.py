@@ -37,9 +37,9 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from renderer.shapes.base import SHAPES, Bounded, Shape, make_shape, register
+from renderer.shapes.base import SHAPES, Bounded, Shape, make_shape, make_shapes, register
 
-__all__ = ["SHAPES", "Bounded", "Shape", "make_shape", "register"]
+__all__ = ["SHAPES", "Bounded", "Shape", "make_shape", "make_shapes", "register"]
 
 # Every other module of this package registers one shape when imported, so
 # that a new shape is one new file here and no list to keep in step with it.

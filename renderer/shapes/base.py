@@ -178,6 +178,26 @@ class Bounded:
         return self.shape.normal(point, part)
 
 
+def make_shapes(objects: list[Object]) -> list[Shape | Bounded]:
+    """:func:`make_shape` of every object; the spheres that are only translated
+    (as a scene of thousands usually places them) are made without the
+    per-object cost of their transforms."""
+    from renderer.shapes.sphere import Sphere
+
+    shapes: list = [None] * len(objects)
+    spheres = [k for k, obj in enumerate(objects) if obj.shape.kind == "sphere"]
+    if spheres:
+        linear = np.array([objects[k].transform for k in spheres], dtype=np.float64)[:, :3, :3]
+        translated = np.all(linear == np.eye(3), axis=(1, 2))
+        for k in np.asarray(spheres)[translated]:
+            obj = objects[k]
+            sphere = Sphere.untransformed(obj.shape.params["center"], obj.shape.params["radius"],
+                                          np.asarray(obj.transform, dtype=np.float64))
+            shapes[k] = Bounded(sphere, sphere.center, sphere.radius)
+    return [shape if shape is not None else make_shape(obj)
+            for shape, obj in zip(shapes, objects)]
+
+
 def make_shape(obj: Object) -> Shape | Bounded:
     """The intersector for one scene object (its shape and transform), behind
     the shape's bounding sphere if it has one."""

@@ -55,6 +55,18 @@ class Sphere(Transformed, Shape):
     def create(cls, params, to_world):
         return cls(params["center"], params["radius"], to_world)
 
+    @classmethod
+    def untransformed(cls, center: np.ndarray, radius: float, to_world: np.ndarray) -> Sphere:
+        """The sphere ``cls(center, radius, to_world)`` for a ``to_world`` that only
+        translates, without its transform's arithmetic (the same numbers: the
+        identity's products are exact)."""
+        sphere = cls.__new__(cls)
+        sphere.ellipsoid = False
+        sphere._to_world = to_world
+        sphere.center = center + to_world[:3, 3]
+        sphere.radius = float(radius)
+        return sphere
+
     def bounds(self):
         if not self.ellipsoid:
             return self.center - self.radius, self.center + self.radius
