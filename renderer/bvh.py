@@ -26,9 +26,9 @@ from renderer.shapes import Bounded
 from renderer.shapes.sphere import Sphere, sphere_depths
 from renderer.vectors import _column_major, take_rows
 
-#: Below this many bounded shapes the tracer tests every shape on every ray (measured:
-#: docs/renderer.md, "Speed").
-HIERARCHY_MIN_SHAPES = 8
+#: Below this many bounded shapes the tracer tests every shape on every ray, which
+#: is faster there (measured: docs/renderer.md, "Speed").
+HIERARCHY_MIN_SHAPES = 48
 #: Primitives per leaf of the hierarchy.
 LEAF_SIZE = 4
 #: Kinds of primitive the traversal estimates a hit for; any other is a candidate

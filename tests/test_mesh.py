@@ -38,6 +38,7 @@ def _no_hierarchy(monkeypatch):
 @pytest.mark.parametrize("name", ["sphere_field_scene", "smooth_mesh_scene"])
 def test_hierarchy_renders_the_loops_expressions_bit_for_bit(name, monkeypatch):
     scene = ddrlang.parse(getattr(mesh_scenes, name)(), name, 64, 48)
+    monkeypatch.setattr(bvh, "HIERARCHY_MIN_SHAPES", 1)
     with_hierarchy = render(scene)
     _no_hierarchy(monkeypatch)
     looped = render(scene)
@@ -89,7 +90,7 @@ def _rays(rng, n, layout):
     return order(origin), order(direction)
 
 
-@pytest.mark.parametrize("seed,count,layout", [(1, 40, "F"), (2, 300, "F"), (3, 300, "C")])
+@pytest.mark.parametrize("seed,count,layout", [(1, 60, "F"), (2, 300, "F"), (3, 300, "C")])
 def test_hierarchy_hits_equal_the_loops(seed, count, layout, monkeypatch):
     """Same t, object (lower index on ties) and part, and the same shadows, as
     testing every shape in order; rays from inside and outside the shapes."""
