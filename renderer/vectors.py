@@ -24,9 +24,12 @@ def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     the same order whatever the arrays' layout and length (einsum rounds a row
     differently in a column-major array than in a row-major one, so that a shape
     tested on a gathered subset of the rays would not give the same hits)."""
-    product = a[:, 0] * b[:, 0]
-    product += a[:, 1] * b[:, 1]
-    product += a[:, 2] * b[:, 2]
+    product = np.multiply(a[:, 0], b[:, 0])
+    term = np.empty_like(product)
+    np.multiply(a[:, 1], b[:, 1], out=term)
+    product += term
+    np.multiply(a[:, 2], b[:, 2], out=term)
+    product += term
     return product
 
 
