@@ -209,8 +209,7 @@ class ShapeSet:
         best = np.full(n, np.inf)
         obj = np.full(n, -1, dtype=np.int64)
         part = np.zeros(n, dtype=np.int64)
-        if self.hierarchy is not None:
-            self._hierarchy_nearest(origin, direction, t_min, None, best, obj, part, through)
+        # the loose shapes first: their hits (a floor's) bound the hierarchy's search
         # (masked assignments lose to where/putmask/copyto here: docs/design.md)
         for k in self.loose:
             t, p = self.shapes[k].intersect(origin, direction, t_min, through)
@@ -219,6 +218,11 @@ class ShapeSet:
             best = np.where(closer, t, best)
             np.putmask(obj, closer, k)
             np.copyto(part, 0 if p is None else p, where=closer)
+        if self.hierarchy is not None and n:
+            rays, t, k, p = self._hierarchy_hits(origin, direction, t_min, best, False, through)
+            closer = (t < best[rays]) | ((t == best[rays]) & (k < obj[rays]))
+            rays = rays[closer]
+            best[rays], obj[rays], part[rays] = t[closer], k[closer], p[closer]
         return best, obj, part
 
     def normals(self, point: np.ndarray, obj: np.ndarray, part: np.ndarray) -> np.ndarray:
@@ -246,9 +250,8 @@ class ShapeSet:
         loose shape is tested only on the rays still open."""
         blocked = np.zeros(len(origin), dtype=bool)
         if self.hierarchy is not None and len(origin):
-            best = np.full(len(origin), np.inf)
-            self._hierarchy_nearest(origin, direction, t_min, reach, best, None, None, through)
-            blocked = best < reach
+            rays, t, _, _ = self._hierarchy_hits(origin, direction, t_min, reach, True, through)
+            blocked[rays] = t < reach[rays]
         open_rays = np.flatnonzero(~blocked)
         origin, direction, reach = (take_rows(origin, open_rays), take_rows(direction, open_rays),
                                     reach[open_rays])
@@ -264,13 +267,13 @@ class ShapeSet:
                                                        take_rows(direction, keep), reach[keep])
         return blocked
 
-    def _hierarchy_nearest(self, origin, direction, t_min, reach, best, obj, part, through):
-        """Fill ``best`` (and ``obj``, ``part`` unless None) with the nearest hits of
-        the hierarchy's shapes; with ``reach``, only whether a hit is nearer."""
-        rays, prims = self.hierarchy.candidates(origin, direction, t_min, reach,
-                                                any_hit=reach is not None)
+    def _hierarchy_hits(self, origin, direction, t_min, limit, any_hit: bool, through):
+        """The hierarchy's nearest hits nearer than ``limit`` (per ray; with
+        ``any_hit``, some hit nearer if there is one): (rays, t, object, part) of
+        the rays it hits."""
+        rays, prims = self.hierarchy.candidates(origin, direction, t_min, limit, any_hit)
         if rays.size == 0:
-            return
+            return rays, np.empty(0), rays, rays
         meta = self.hierarchy.prims
         shape_of = meta.obj[prims]
         t = np.full(len(rays), np.inf)
@@ -305,11 +308,7 @@ class ShapeSet:
                         hit_part[pairs] = p
         scene_obj = self.index[shape_of]
         first = nearest_pairs(rays, t, scene_obj)
-        winner = rays[first]
-        best[winner] = t[first]
-        if obj is not None:
-            obj[winner] = scene_obj[first]
-            part[winner] = hit_part[first]
+        return rays[first], t[first], scene_obj[first], hit_part[first]
 
 
 def nearest_pairs(rays: np.ndarray, t: np.ndarray, tie: np.ndarray) -> np.ndarray:
