@@ -94,18 +94,25 @@ def mesh_scene_objects(vertices: np.ndarray, faces: np.ndarray):
                                                for obj in scene.objects])
 
 
-def time_render(scene, width: int, height: int, repeats: int) -> float:
-    """Median wall time of ``renderer.render`` (the first run, which may load the
-    compiled traversal from its cache, is not counted)."""
+def time_render(scene, width: int, height: int, repeats: int) -> tuple[float, float]:
+    """Median wall times of ``renderer.render`` and of its set-up (the scene's
+    check and a tracer: shapes, materials, hierarchy); the first run, which may
+    load the compiled traversal from its cache, is not counted."""
     from renderer import render
+    from renderer.drawable import check_drawable
+    from renderer.render import Tracer
 
     render(scene, 32, 24)
-    times = []
+    times, setups = [], []
     for _ in range(repeats):
         start = time.perf_counter()
         render(scene, width, height)
         times.append(time.perf_counter() - start)
-    return float(np.median(times))
+        start = time.perf_counter()
+        check_drawable(scene)
+        Tracer(scene)
+        setups.append(time.perf_counter() - start)
+    return float(np.median(times)), float(np.median(setups))
 
 
 def povray_trace_seconds(text: str, width: int, height: int, repeats: int) -> float:
@@ -117,40 +124,46 @@ def povray_trace_seconds(text: str, width: int, height: int, repeats: int) -> fl
     return float(full - start_up)
 
 
-def run(quick: bool, progress=print) -> list[dict]:
+def run(quick: bool, progress=print, counts=None, mesh: bool = True) -> list[dict]:
     import ddrlang
 
     width, height = (320, 240) if quick else (640, 480)
-    counts = [10, 100, 1000] if quick else [10, 100, 1000, 10_000, 100_000]
+    if counts is None:
+        counts = [10, 100, 1000] if quick else [10, 100, 1000, 10_000, 100_000]
     rows = []
     for count in counts:
         text = sphere_grid_scene(count)
         start = time.perf_counter()
         scene = ddrlang.parse(text, "grid.pov")
         parse = time.perf_counter() - start
-        repeats = 3 if count <= 10_000 else 1
-        render = time_render(scene, width, height, repeats)
-        povray = povray_trace_seconds(text, width, height, repeats)
+        render, setup = time_render(scene, width, height, 3)
+        povray = povray_trace_seconds(text, width, height, 3)
         rows.append({"scene": f"{count:,} spheres", "objects": count, "parse": parse,
-                     "render": render, "povray": povray, "width": width, "height": height})
+                     "render": render, "setup": setup, "povray": povray, "width": width,
+                     "height": height})
         progress(rows[-1])
+    if not mesh:
+        return rows
     around, down = (100, 51) if quick else (1000, 501)
     vertices, faces = uv_sphere(around, down)
     scene = mesh_scene_objects(vertices, faces)
-    render = time_render(scene, width, height, 1 if not quick else 3)
-    povray = povray_trace_seconds(mesh_scene_text(vertices, faces), width, height, 1)
+    render, setup = time_render(scene, width, height, 3)
+    povray = povray_trace_seconds(mesh_scene_text(vertices, faces), width, height, 3)
     rows.append({"scene": f"mesh of {len(faces):,} triangles", "objects": len(faces),
-                 "parse": None, "render": render, "povray": povray, "width": width,
-                 "height": height})
+                 "parse": None, "render": render, "setup": setup, "povray": povray,
+                 "width": width, "height": height})
     progress(rows[-1])
     return rows
 
 
 def report_markdown(rows: list[dict], command: str, info: dict) -> str:
     table = markdown_table(
-        ["scene", "ddrc parse (s)", "ddrc render (s)", "POV-Ray trace (s)", "ddrc / POV-Ray"],
+        ["scene", "ddrc parse (s)", "ddrc render (s)", "of which set-up (s)", "POV-Ray trace (s)",
+         "ddrc / POV-Ray"],
         [[r["scene"], "-" if r["parse"] is None else f"{r['parse']:.2f}", f"{r['render']:.2f}",
-          f"{r['povray']:.2f}", f"{r['render'] / max(r['povray'], 1e-3):.1f}"] for r in rows])
+          f"{r['setup']:.2f}", f"{r['povray']:.2f}",
+          f"{r['render'] / r['povray']:.1f}" if r["povray"] > 0.05 else "(POV-Ray's trace below its noise)"]
+         for r in rows])
     by_count = {r["objects"]: r["render"] for r in rows if "spheres" in r["scene"]}
     lines = [f"### Against object count at {rows[0]['width']}x{rows[0]['height']}", "",
              f"    {command}", "", table, ""]
@@ -158,6 +171,9 @@ def report_markdown(rows: list[dict], command: str, info: dict) -> str:
         lines.append(f"Render time from 1,000 to 100,000 spheres grows "
                      f"{by_count[100_000] / by_count[1000]:.2f}x.")
         lines.append("")
+    lines.append("Medians of 3 runs each; set-up is the scene's check and a tracer (shapes, "
+                 "materials, hierarchy), the part that grows with the object count in Python.")
+    lines.append("")
     lines.append(machine_markdown(info))
     return "\n".join(lines)
 

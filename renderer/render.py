@@ -25,6 +25,7 @@ changed scene unless a changed reflection colour crosses the bailout.
 """
 from __future__ import annotations
 
+import gc
 import os
 import threading
 from collections import Counter
@@ -143,7 +144,7 @@ class _TileJob:
 def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
-    first = Tracer(job.scene)
+    first = _first_tracer(job.scene)
     if n_workers == 1:
         for rows in tiles:
             yield job.run(first, rows)
@@ -159,6 +160,20 @@ def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
 
     with ThreadPoolExecutor(n_workers, thread_name_prefix="ddrc-trace") as pool:
         yield from pool.map(run, tiles)
+
+
+def _first_tracer(scene: Scene) -> "Tracer":
+    """The tracer whose geometry and materials the others share, made with Python's
+    cyclic collector paused: a scene of 100,000 objects makes as many shapes and
+    materials, which hold no cycles, and the collector would walk the growing heap
+    again and again (a third of the set-up of 100,000 spheres)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return Tracer(scene)
+    finally:
+        if enabled:
+            gc.enable()
 
 
 @dataclass

@@ -12,11 +12,10 @@ from ddrlang.errors import DdrError
 from ddrlang.scene import ShapeSpec
 from renderer import render
 from renderer.drawable import NotDrawnError
-from renderer.povray import render_povray
+from renderer.povray import disagreeing, render_povray
 from renderer.shapes import make_shape
 
 WIDTH, HEIGHT = 160, 120
-RELATIVE, ABSOLUTE = 2e-3, 1e-4
 SCENES = ["smooth_mesh_scene", "mesh2_scene", "sphere_field_scene"]
 
 
@@ -26,7 +25,7 @@ def test_matches_povray(name):
     text = getattr(mesh_scenes, name)()
     image = render(ddrlang.parse(text, name, WIDTH, HEIGHT)).evaluate()
     reference = render_povray(text, WIDTH, HEIGHT).image
-    bad = (np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE).any(axis=2)
+    bad = disagreeing(image, reference)  # 2e-3 relative + 1e-4 absolute
     assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ"
     assert image.std() > 0.05  # a picture, not an empty one
 

@@ -187,12 +187,14 @@ def make_shapes(objects: list[Object]) -> list[Shape | Bounded]:
     shapes: list = [None] * len(objects)
     spheres = [k for k, obj in enumerate(objects) if obj.shape.kind == "sphere"]
     if spheres:
-        linear = np.array([objects[k].transform for k in spheres], dtype=np.float64)[:, :3, :3]
-        translated = np.all(linear == np.eye(3), axis=(1, 2))
-        for k in np.asarray(spheres)[translated]:
-            obj = objects[k]
-            sphere = Sphere.untransformed(obj.shape.params["center"], obj.shape.params["radius"],
-                                          np.asarray(obj.transform, dtype=np.float64))
+        to_world = np.array([objects[k].transform for k in spheres], dtype=np.float64)
+        translated = np.all(to_world[:, :3, :3] == np.eye(3), axis=(1, 2))
+        centers = np.array([objects[k].shape.params["center"] for k in spheres], np.float64)
+        centers += to_world[:, :3, 3]  # what the identity's products give, exactly
+        for row in np.flatnonzero(translated).tolist():
+            k = spheres[row]
+            sphere = Sphere.untransformed(centers[row], objects[k].shape.params["radius"],
+                                          to_world[row])
             shapes[k] = Bounded(sphere, sphere.center, sphere.radius)
     return [shape if shape is not None else make_shape(obj)
             for shape, obj in zip(shapes, objects)]

@@ -56,14 +56,15 @@ class Sphere(Transformed, Shape):
         return cls(params["center"], params["radius"], to_world)
 
     @classmethod
-    def untransformed(cls, center: np.ndarray, radius: float, to_world: np.ndarray) -> Sphere:
+    def untransformed(cls, world_center: np.ndarray, radius: float, to_world: np.ndarray
+                      ) -> Sphere:
         """The sphere ``cls(center, radius, to_world)`` for a ``to_world`` that only
-        translates, without its transform's arithmetic (the same numbers: the
-        identity's products are exact)."""
+        translates, given its ``world_center`` (the centre plus the translation:
+        the same numbers, as the identity's products are exact)."""
         sphere = cls.__new__(cls)
         sphere.ellipsoid = False
         sphere._to_world = to_world
-        sphere.center = center + to_world[:3, 3]
+        sphere.center = world_center
         sphere.radius = float(radius)
         return sphere
 
