@@ -44,9 +44,9 @@ import importlib
 import pkgutil
 
 from renderer.shapes.base import SHAPES, Bounded, Shape, register
-from renderer.shapes.clipped import make_shape
+from renderer.shapes.clipped import make_shape, make_shapes
 
-__all__ = ["SHAPES", "Bounded", "Shape", "make_shape", "register"]
+__all__ = ["SHAPES", "Bounded", "Shape", "make_shape", "make_shapes", "register"]
 
 # Every other module of this package registers one shape when imported, so
 # that a new shape is one new file here and no list to keep in step with it.
