@@ -30,6 +30,36 @@ def triangle(a, b, c) -> ShapeSpec:
     return ShapeSpec("triangle", {"a": vector(a), "b": vector(b), "c": vector(c)})
 
 
+def cone(base, base_radius, cap, cap_radius, open=False) -> ShapeSpec:
+    return ShapeSpec("cone", {"base": vector(base), "base_radius": float(base_radius),
+                              "cap": vector(cap), "cap_radius": float(cap_radius), "open": open})
+
+
+def disc(center, normal, radius, hole=0.0) -> ShapeSpec:
+    normal = vector(normal)
+    return ShapeSpec("disc", {"center": vector(center), "normal": normal / np.linalg.norm(normal),
+                              "radius": float(radius), "hole": float(hole)})
+
+
+def torus(major, minor) -> ShapeSpec:
+    return ShapeSpec("torus", {"major": float(major), "minor": float(minor)})
+
+
+def quadric(squares, mixed, linear, constant) -> ShapeSpec:
+    return ShapeSpec("quadric", {"squares": vector(squares), "mixed": vector(mixed),
+                                 "linear": vector(linear), "constant": float(constant)})
+
+
+def poly(order, terms: dict) -> ShapeSpec:
+    """A poly from ``{(i, j, k): coefficient of x^i y^j z^k}``, in POV-Ray's term order."""
+    powers = [(i, j, k) for i in range(order, -1, -1) for j in range(order - i, -1, -1)
+              for k in range(order - i - j, -1, -1)]
+    return ShapeSpec("poly", {"order": float(order),
+                              "coefficients": vector([terms.get(t, 0.0) for t in powers])})
+
+
+QUARTIC_TEXT = "quartic { <" + ", ".join(["1"] + ["0"] * 33 + ["-1"]) + "> }"
+
 #: Every shape kind the grammar has: (the smallest scene text that makes one,
 #: a ShapeSpec of that kind with parameters that are not round numbers).
 ONE_OF_EACH = {
@@ -39,4 +69,19 @@ ONE_OF_EACH = {
     "cylinder": ("cylinder { 0, y, 1 }", cylinder([0.1, -0.8, 0.2], [-0.3, 0.9, 0.5], 0.6)),
     "triangle": ("triangle { 0, x, y }",
                  triangle([-1.0, -0.8, 0.3], [1.1, -0.4, -0.2], [0.2, 1.0, 0.1])),
+    "cone": ("cone { 0, 1, y, 0.5 }", cone([0.1, -0.8, 0.2], 0.7, [-0.3, 0.9, 0.5], 0.2)),
+    "disc": ("disc { 0, y, 1, 0.5 }", disc([0.2, -0.1, 0.3], [0.3, 1.0, -0.4], 1.3, 0.35)),
+    "torus": ("torus { 1, 0.25 }", torus(1.15, 0.4)),
+    "quadric": ("quadric { <1, 1, 1>, 0, 0, -1 }",
+                quadric([1.0, 0.6, 1.4], [0.3, -0.2, 0.1], [0.2, 0.0, -0.3], -1.1)),
+    "poly": (QUARTIC_TEXT, poly(4, {(4, 0, 0): 1.0, (0, 4, 0): 0.8, (0, 0, 4): 1.2,
+                                    (1, 1, 0): 0.3, (0, 0, 1): 0.2, (0, 0, 0): -1.1})),
+    "mesh": ("mesh { triangle { 0, x, y } smooth_triangle { 0, z, x, y, y, x } }",
+             ShapeSpec("mesh", {"corners": vector([[[-1.0, -0.8, 0.3], [1.1, -0.4, -0.2],
+                                                    [0.2, 1.0, 0.1]],
+                                                   [[-1.0, -0.8, 0.3], [0.9, 0.7, 0.4],
+                                                    [0.2, 1.0, 0.1]]]),
+                                "normals": vector([[[0, 0, 1]] * 3, [[0.6, 0, 0.8], [0, 0.6, 0.8],
+                                                                     [0, 0, 1]]]),
+                                "smooth": np.array([False, True]), "single": True})),
 }
