@@ -111,9 +111,13 @@ def _stored(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarra
 def bounding_box(obj) -> tuple[np.ndarray, np.ndarray]:
     """The (lower corner, size) POV-Ray stores for ``obj`` (a ddrlang.evaluate_objects
     Primitive or Group), both float32."""
+    if obj.clip or getattr(obj, "inverted", False):
+        raise UnknownExtent("an inverted or clipped object")
     children = getattr(obj, "children", None)
     if children is None:
         return _stored(*_primitive_box(obj))
+    if obj.kind not in ("union", "merge"):  # both bound their children's boxes
+        raise UnknownExtent(f"a CSG {obj.kind}")
     if not children:
         raise UnknownExtent("a union with no objects")
     boxes = [bounding_box(child) for child in children]

@@ -125,10 +125,16 @@ _SHAPES = {"sphere": _sphere, "plane": _plane, "box": _box, "cylinder": _cylinde
 
 
 def _primitives(obj):
+    """The shapes of a union, each of whose surfaces is whole; UnknownShape for CSG
+    that cuts surfaces (merge, intersection, difference, clipped_by)."""
+    if obj.clip:
+        raise UnknownShape("a clipped object")
     children = getattr(obj, "children", None)
     if children is None:
         yield obj
         return
+    if obj.kind != "union":
+        raise UnknownShape(f"a CSG {obj.kind}")
     for child in children:
         yield from _primitives(child)
 
@@ -153,7 +159,8 @@ def trace(obj, start, direction) -> tuple[tuple, tuple]:
             local_origin, local_direction = linear @ start + inverse[:3, 3], linear @ direction
         for t, normal in intersect(primitive.shape.params, local_origin, local_direction):
             if t > DEPTH_TOLERANCE and (best is None or t < best[0]):
-                best = (t, normal if linear is None else linear.T @ normal)
+                normal = normal if linear is None else linear.T @ normal
+                best = (t, -normal if primitive.inverted else normal)
     if best is None:
         return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
     t, normal = best
