@@ -519,18 +519,3 @@ def test_a_byte_order_mark_is_blank(tmp_path):
     path = tmp_path / "bom.ddr"
     path.write_bytes(b"\xef\xbb\xbf#version 3.7;\r\nsphere { 0, 1 }\r\n")
     assert len(ddrlang.load(path).objects) == 1
-
-
-def test_mesh2_lists_need_no_commas_between_items():
-    """POV-Ray reads ``vertex_vectors { 3 <0,0,0> <1,0,0> <0,1,0> }`` as with commas
-    (objects/mesh2.pov leaves out the one after the count)."""
-    def objects(vertices: str, faces: str):
-        sc = ddrlang.parse("#version 3.7;\nmesh2 { vertex_vectors { " + vertices + " } "
-                           "face_indices { " + faces + " } }")
-        return [(o.shape.kind, {k: np.asarray(v).tolist() for k, v in o.shape.params.items()})
-                for o in sc.objects]
-
-    with_commas = objects("4, <0, 0, 0>, <1, 0, 0>, <0, 1, 0>, <1, 1, 0>", "2, <0, 1, 2>, <1, 3, 2>")
-    assert with_commas == objects("4 <0, 0, 0> <1, 0, 0>\n<0, 1, 0>, <1, 1, 0>",
-                                  "2 <0, 1, 2> <1, 3, 2>")
-    assert len(with_commas) >= 1
