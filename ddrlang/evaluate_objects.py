@@ -30,8 +30,8 @@ from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
-from ddrlang.scene import (EPSILON, AllOf, AnyOf, NoneOf, Object, Region, ShapeSpec, Solid,
-                           Span, Texture)
+from ddrlang.scene import (EPSILON, AllOf, AnyOf, NoneOf, Object, RayBound, Region, ShapeSpec,
+                           Solid, Span, Texture)
 
 
 @dataclass(frozen=True)
@@ -46,6 +46,7 @@ class Primitive:
     casts_shadow: bool = True
     inverted: bool = False  # ``inverse``: its inside and outside swapped
     clip: tuple = ()  # the objects of its ``clipped_by``
+    bounds: tuple = ()  # the objects of its ``bounded_by``
     type_name = "an object"
 
 
@@ -60,6 +61,7 @@ class Group:
     casts_shadow: bool = True
     kind: str = "union"
     clip: tuple = ()
+    bounds: tuple = ()
     type_name = "an object"
 
 
@@ -310,17 +312,27 @@ class ObjectEvaluator(TextureEvaluator):
                 if not (isinstance(obj, Primitive) and obj.shape.kind in ("torus", "poly")):
                     raise self.error(DdrValueError, "'sturm' applies only to a torus, a poly, "
                                      "a cubic or a quartic here", mod)
-            elif kind == "clipped_by":
-                clip = tuple(self.object(child) for child in mod.children[1:])
-                if not clip:
-                    raise self.error(DdrValueError, "an empty clipped_by", mod)
-                obj = replace(obj, clip=obj.clip + clip,
-                              features=obj.features + sum(map(_features, clip), ()))
-            elif kind == "bounded_by":
-                pass  # a hint for speed: the picture is the same without it
-            elif kind == "clipped_by_bounds":
-                obj = replace(obj, features=obj.features
-                              + (self.feature("'clipped_by { bounded_by }'", mod),))
+            elif kind in ("clipped_by", "bounded_by"):
+                # POV-Ray: `bounded_by { clipped_by }` bounds by the clipping objects,
+                # `clipped_by { bounded_by }` clips by the bounding ones
+                linked = [child for child in mod.children[1:] if isinstance(child, Token)]
+                if linked:
+                    own, other = ((obj.bounds, obj.clip) if kind == "bounded_by"
+                                  else (obj.clip, obj.bounds))
+                    if own:  # POV-Ray's parser refuses it
+                        raise self.error(DdrValueError, f"'{kind} {{ {linked[0]} }}' after "
+                                         f"an earlier {kind}", mod)
+                    added = other
+                else:
+                    added = tuple(self.object(child) for child in mod.children[1:])
+                if not added:
+                    if linked:  # linked to nothing: POV-Ray adds nothing either
+                        continue
+                    raise self.error(DdrValueError, f"an empty {kind}", mod)
+                features = obj.features + sum(map(_features, added), ())
+                obj = (replace(obj, clip=obj.clip + added, features=features)
+                       if kind == "clipped_by" else
+                       replace(obj, bounds=obj.bounds + added, features=features))
             elif kind == "other_modifier":
                 word = str(first_token(mod))
                 if word == "no_shadow":
@@ -350,21 +362,25 @@ class ObjectEvaluator(TextureEvaluator):
         return transforms.scaling(v)
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
-                casts_shadow: bool = True, keep: tuple[Region, ...] = ()):
+                casts_shadow: bool = True, keep: tuple[Region, ...] = (),
+                bounds: tuple[RayBound, ...] = ()):
         """The scene objects of ``obj``; ``keep``: the regions that its surfaces
-        must lie in (from the groups and clips around it)."""
+        must lie in (from the groups and clips around it); ``bounds``: the
+        ``bounded_by`` objects around it."""
         features = features + obj.features
         casts_shadow = casts_shadow and obj.casts_shadow
         for clip in obj.clip:  # drawn nowhere, so checked here
             self.check_transforms(clip)
         keep = keep + tuple(self.region(clip) for clip in obj.clip)
+        bounds = bounds + tuple(RayBound(tuple(self.flatten(bound, None)), self.region(bound))
+                                for bound in obj.bounds)
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or self.default_texture
             if not obj.features:  # a shape ddrc does not draw has no transform to check
                 self.check_transform(obj)
             clip = None if not keep else keep[0] if len(keep) == 1 else AllOf(keep)
             return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
-                           clip)]
+                           clip, bounds)]
         texture = obj.texture or inherited
         regions = [self.region(child) for child in obj.children] if obj.kind != "union" else []
         flat = []
@@ -376,7 +392,8 @@ class ObjectEvaluator(TextureEvaluator):
                 condition = keep + (NoneOf(others),)
             else:
                 condition = keep
-            flat.extend(self.flatten(child, texture, features, casts_shadow, condition))
+            flat.extend(self.flatten(child, texture, features, casts_shadow, condition,
+                                     bounds))
         return flat
 
     def region(self, obj) -> Region:
@@ -418,9 +435,11 @@ class ObjectEvaluator(TextureEvaluator):
 
 def _transformed(obj, matrix: np.ndarray):
     clip = tuple(_transformed(c, matrix) for c in obj.clip)
+    bounds = tuple(_transformed(c, matrix) for c in obj.bounds)
     if isinstance(obj, Primitive):
-        return replace(obj, transform=matrix @ obj.transform, clip=clip)
-    return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children), clip=clip)
+        return replace(obj, transform=matrix @ obj.transform, clip=clip, bounds=bounds)
+    return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children),
+                   clip=clip, bounds=bounds)
 
 
 def _inverted(obj):
@@ -433,7 +452,7 @@ def _inverted(obj):
 
 def _features(obj) -> tuple:
     """Every feature of ``obj`` and of what it is made of."""
-    found = obj.features + sum((_features(c) for c in obj.clip), ())
+    found = obj.features + sum((_features(c) for c in obj.clip + obj.bounds), ())
     if isinstance(obj, Group):
         found += sum((_features(c) for c in obj.children), ())
     return found

@@ -206,6 +206,16 @@ class NoneOf:
 Region = Solid | AllOf | AnyOf | NoneOf
 
 
+@dataclass(frozen=True, eq=False)
+class RayBound:
+    """One ``bounded_by`` object, as POV-Ray uses it (``Ray_In_Bound``): a ray
+    that neither hits one of its ``surfaces`` nor starts ``inside`` it sees
+    nothing of the object it bounds."""
+
+    surfaces: tuple[Object, ...]
+    inside: Region
+
+
 @dataclass
 class Object:
     """One primitive in world space: its shape in object space, the composed
@@ -220,6 +230,8 @@ class Object:
     casts_shadow: bool = True  # False for ``no_shadow``
     #: where the surface is kept (CSG, ``clipped_by``), or None: kept everywhere
     clip: Region | None = None
+    #: the ``bounded_by`` objects of it and of the groups around it
+    bounds: tuple[RayBound, ...] = ()
 
 
 @dataclass(frozen=True)

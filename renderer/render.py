@@ -43,11 +43,9 @@ from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
-from renderer.shapes import make_shape
+from renderer.shapes import MIN_ISECT_DEPTH, make_shape
 from renderer.vectors import dot, normalize, take_rows
 
-#: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
-MIN_ISECT_DEPTH = 1e-4
 #: What numpy does on arithmetic that goes wrong while tracing: raise FloatingPointError
 #: rather than warn and go on with infinities (a scene within ddrlang.limits never
 #: overflows; underflow to zero is harmless).

@@ -105,6 +105,12 @@ SCENES = {
         clipped_by { sphere { 0, 1.2 } } pigment { rgb <0.3, 0.6, 0.9> } rotate y*30 }
         poly { 4, <1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0,
         0, 0, 0, 0, 1, 0, 0, 0, -0.3> translate <1.8, 0.2, 0> pigment { rgb <0.9, 0.7, 0.2> } }""",
+    "bounded_by": """quadric { <1, -1, 1>, 0, 0, -0.1 bounded_by { sphere { 0, 1.3 } }
+        pigment { rgb <0.8, 0.4, 0.9> } rotate z*30 }
+        cylinder { -0.9*y, 0.9*y, 0.3 scale <1, 1, 8> bounded_by { box { -1, 1 } } clipped_by { bounded_by }
+        translate <2, 0, 1> pigment { rgb 0.9 } }
+        sphere { 0, 0.6 clipped_by { box { -1, <1, 0.3, 1> } } bounded_by { clipped_by }
+        translate <-2, 0, 0> pigment { rgb <0.2, 0.8, 0.5> } }""",
     "quadric": """quadric { <1, 0.5, 2>, <0.2, 0, 0>, <0, 0, 0>, -1 pigment { rgb <0.8, 0.8, 0.2> }
         clipped_by { box { -1.5, 1.5 } } }
         intersection { quadric { <1, -1, 1>, 0, 0, 0.25 } box { -1, 1 } translate x*2.2

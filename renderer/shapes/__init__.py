@@ -43,10 +43,10 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from renderer.shapes.base import SHAPES, Bounded, Shape, register
+from renderer.shapes.base import MIN_ISECT_DEPTH, SHAPES, Bounded, Shape, register
 from renderer.shapes.clipped import make_shape
 
-__all__ = ["SHAPES", "Bounded", "Shape", "make_shape", "register"]
+__all__ = ["MIN_ISECT_DEPTH", "SHAPES", "Bounded", "Shape", "make_shape", "register"]
 
 # Every other module of this package registers one shape when imported, so
 # that a new shape is one new file here and no list to keep in step with it.

@@ -20,6 +20,8 @@ DEPTH_TOLERANCE = 1e-6
 CLOSE_TOLERANCE = 1e-6
 CONE_TOLERANCE = 1e-9
 MAX_DISTANCE = 1e7
+#: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
+MIN_ISECT_DEPTH = 1e-4
 
 #: A world axis-aligned box: (lower (3,), upper (3,)).
 Bounds = tuple[np.ndarray, np.ndarray]

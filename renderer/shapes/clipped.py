@@ -8,7 +8,11 @@ children's ``Inside`` tests allow it (``source/core/shape/csg.cpp``).  A
 :class:`Clipped` shape takes the primitive's nearest hit and, where the region
 rejects it, the next one after it, at most the primitive's ``most_hits`` times.
 Shadow rays see the same surfaces, so clipped surfaces cast no shadow.
-:func:`make_shape` builds the tracer's intersector for a scene object.
+
+``bounded_by`` is no hint in POV-Ray: a ray that neither hits a bounding object
+nor starts inside it does not see the bounded one at all (``Ray_In_Bound``),
+which cuts unbounded shapes such as a quartic; :class:`RayFiltered` does the
+same.  :func:`make_shape` builds the tracer's intersector for a scene object.
 """
 from __future__ import annotations
 
@@ -16,8 +20,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ddrlang.scene import AllOf, AnyOf, NoneOf, Object, Region, Solid
-from renderer.shapes.base import SHAPES, Bounded, Bounds, Shape, box_sphere
+from ddrlang.scene import AllOf, AnyOf, NoneOf, Object, RayBound, Region, Solid
+from renderer.shapes.base import MIN_ISECT_DEPTH, SHAPES, Bounded, Bounds, Shape, box_sphere
 from renderer.vectors import take_rows
 
 #: ``(n,3)`` world points -> ``(n,)`` bool.
@@ -140,7 +144,63 @@ class Clipped:
         return self.shape.normal(point, part)
 
 
-def make_shape(obj: Object) -> Shape | Clipped | Bounded:
+class RayFiltered:
+    """A shape seen only along the rays that pass every bounding object: hit
+    it (at ``MIN_ISECT_DEPTH`` or beyond) or start inside it.  The hits of a
+    ray that passes are all the shape's, inside the bound or not, so the
+    bounds stay the shape's; the bound's own box gives the sphere that culls
+    rays."""
+
+    def __init__(self, shape, bounds: tuple[RayBound, ...]):
+        self.shape = shape
+        self.most_hits = shape.most_hits
+        self.bounds_by = [([make_shape(surface) for surface in bound.surfaces],
+                           region_test(bound.inside)) for bound in bounds]
+        self._cull = None
+        for bound, (surfaces, _) in zip(bounds, self.bounds_by):
+            boxes = [surface.bounds() for surface in surfaces] + [region_bounds(bound.inside)]
+            if all(box is not None for box in boxes):
+                self._cull = (np.min([lower for lower, _ in boxes], axis=0),
+                              np.max([upper for _, upper in boxes], axis=0))
+                break
+
+    def bounds(self):
+        return self.shape.bounds()
+
+    def bounding_sphere(self):
+        if self._cull is None:
+            return self.shape.bounding_sphere()
+        return box_sphere(np.eye(4), *self._cull)
+
+    def passing(self, origin, direction) -> np.ndarray:
+        """``(n,)`` bool: the rays that pass every bounding object."""
+        passes = np.ones(len(origin), dtype=bool)
+        for surfaces, inside in self.bounds_by:
+            through = inside(origin)
+            for surface in surfaces:
+                through |= np.isfinite(surface.intersect(origin, direction, MIN_ISECT_DEPTH)[0])
+            passes &= through
+        return passes
+
+    def intersect(self, origin, direction, t_min, through=None):
+        rays = np.flatnonzero(self.passing(origin, direction))
+        t = np.full(len(origin), np.inf)
+        part = None
+        if rays.size:
+            floor = t_min[rays] if np.ndim(t_min) else t_min
+            t_seen, part_seen = self.shape.intersect(take_rows(origin, rays),
+                                                     take_rows(direction, rays), floor)
+            t[rays] = t_seen
+            if part_seen is not None:
+                part = np.zeros(len(origin), dtype=np.int8)
+                part[rays] = part_seen
+        return t, part
+
+    def normal(self, point, part):
+        return self.shape.normal(point, part)
+
+
+def make_shape(obj: Object) -> Shape | Clipped | RayFiltered | Bounded:
     """The intersector for one scene object (its shape and transform), clipped
     to its region (CSG, ``clipped_by``) if it has one, behind the bounding
     sphere it asks for if there is one."""
@@ -151,5 +211,7 @@ def make_shape(obj: Object) -> Shape | Clipped | Bounded:
     shape = cls.create(obj.shape.params, np.asarray(obj.transform, dtype=np.float64))
     if obj.clip is not None:
         shape = Clipped(shape, obj.clip)
+    if obj.bounds:
+        shape = RayFiltered(shape, obj.bounds)
     sphere = shape.bounding_sphere()
     return shape if sphere is None else Bounded(shape, *sphere)
