@@ -262,3 +262,25 @@ def test_difference_inverts_the_later_children_and_textures_are_inherited():
     colours = [scene.symbols[o.texture.pigment.terms[0][1]].value for o in scene.objects]
     np.testing.assert_array_equal(colours, [[0, 1, 0], [1, 0, 0], [0, 1, 0]])
     assert all(isinstance(o.texture, Texture) for o in scene.objects)
+
+
+#: POV-Ray's sample scenes of polynomial shapes (objects/quartic) that ddrc draws;
+#: lemnisc2.pov is left out: POV-Ray's own quartic solver draws stray lines of hits
+#: across it (1% of its pixels), which the companion-matrix roots do not.
+SAMPLE_QUARTICS = ["bicube", "grafbic", "helix", "hyptorus", "lemnisca", "partorus",
+                   "piriform", "quarcyl", "steiner", "teardrop", "torus"]
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("name", SAMPLE_QUARTICS)
+def test_the_sample_quartics_match_povray(name):
+    from bench import corpus
+
+    root, why = corpus.corpus_root()
+    if root is None:
+        pytest.skip(f"POV-Ray's sample scenes are missing: {why}")
+    path = root / "objects" / "quartic" / f"{name}.pov"
+    image = render(ddrlang.load(str(path), 80, 60)).evaluate()
+    reference = render_povray(path.read_text(), 80, 60, include_dirs=tuple(
+        map(str, corpus.scene_library_paths(path)))).image
+    assert _disagreeing(image, reference).sum() <= 0.001 * 80 * 60
