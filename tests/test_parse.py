@@ -512,3 +512,12 @@ def test_a_byte_order_mark_is_blank(tmp_path):
     path = tmp_path / "bom.ddr"
     path.write_bytes(b"\xef\xbb\xbf#version 3.7;\r\nsphere { 0, 1 }\r\n")
     assert len(ddrlang.load(path).objects) == 1
+
+
+def test_a_pigment_of_named_components_alone_is_that_colour():
+    """POV-Ray reads ``pigment { red 0.75 green 0.5 }`` as ``color red 0.75 green 0.5``
+    (interior/ballbox1.pov, inside a difference)."""
+    scene = ddrlang.parse("sphere { 0, 1 pigment { red 0.75 green 0.5 blue 0.85 } }"
+                          "sphere { 0, 1 pigment { green 0.6 } }")
+    values = [scene.symbols[o.texture.pigment.terms[0][1]].value for o in scene.objects]
+    np.testing.assert_array_equal(values, [[0.75, 0.5, 0.85], [0.0, 0.6, 0.0]])
