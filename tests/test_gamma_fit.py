@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import ddrlang
@@ -54,7 +53,7 @@ def test_the_scene_needs_the_fit_and_it_converges(fitted):
 
 @pytest.mark.povray
 def test_povray_renders_the_fitted_scene_in_gamut(fitted):
-    from renderer.povray import render_povray
+    from renderer.povray import disagreeing, render_povray
 
     name, source, out, code, report = fitted
     text = out.read_text(encoding="utf-8")
@@ -64,7 +63,7 @@ def test_povray_renders_the_fitted_scene_in_gamut(fitted):
     assert de.max() <= TOLERANCE + 0.1, f"max ΔE00 {de.max():.3f} on POV-Ray's pixels"
     # and ddrc's picture of the fitted scene is POV-Ray's
     mine = render(ddrlang.parse(text, width=report["width"], height=report["height"])).evaluate()
-    assert np.allclose(mine, image, rtol=2e-3, atol=1e-4)
+    assert not disagreeing(mine, image).any()
 
 
 def test_a_second_run_changes_nothing(fitted, tmp_path):

@@ -5,7 +5,7 @@ none with ``#version`` 3.7, 3.6, 3.5 or no ``#version``; two
 ``assumed_gamma``; ``#version`` changed after ``assumed_gamma``; a version
 set only by an include file), ddrlang picks the rule POV-Ray applies, and
 ``evaluate()`` of the rendered expressions equals POV-Ray's linear EXR of the
-same scene at 160x120 on every pixel (2e-3 relative + 1e-4 absolute), over a
+same scene at 160x120 on 99.9% of the pixels (``renderer.povray.disagreeing``), over a
 picture with values from 0 (shadows) to above 1 (highlights, a bright lamp)
 and a negative emission.
 """
@@ -18,10 +18,9 @@ import pytest
 
 import ddrlang
 from renderer import render
-from renderer.povray import render_povray
+from renderer.povray import disagreeing, render_povray
 
 WIDTH, HEIGHT = 160, 120
-RELATIVE, ABSOLUTE = 2e-3, 1e-4
 
 BODY = """
 camera { location <0, 1.5, -5> look_at <0, 0.8, 0> }
@@ -76,7 +75,7 @@ def test_evaluate_matches_povray_under_each_gamma_rule(head):
     reference = render_povray(text, WIDTH, HEIGHT).image
     image = expressions.evaluate()
     assert np.isfinite(image).all()
-    bad = (np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE).any(axis=2)
+    bad = disagreeing(image, reference)
     assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
     # the picture spans dark, mid and bright values, so each rule is tested where it bends
     assert reference.max() > 1.0 and (reference < 0.05).any()
@@ -113,5 +112,5 @@ def test_corpus_scenes_with_gamma_match_povray(name):
     image = render(scene).evaluate()
     reference = render_povray(path.read_text(encoding="latin-1"), WIDTH, HEIGHT,
                               include_dirs=(str(path.parent),)).image
-    bad = (np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE).any(axis=2)
+    bad = disagreeing(image, reference)
     assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
