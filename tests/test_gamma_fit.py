@@ -35,9 +35,9 @@ def fitted(request, tmp_path_factory):
     folder = tmp_path_factory.mktemp(request.param)
     source = folder / "scene.pov"
     source.write_text(scene_text(HEADS[request.param]), encoding="utf-8")
-    out, report = folder / "fixed.pov", folder / "report.json"
+    out, report, images = folder / "fixed.pov", folder / "report.json", folder / "images"
     code = main([str(source), "--device", "printer", "-o", str(out), "--report", str(report),
-                 "-q", *SIZE])
+                 "--images", str(images), "-q", *SIZE])
     return request.param, source, out, code, json.loads(report.read_text(encoding="utf-8"))
 
 
@@ -73,3 +73,16 @@ def test_a_second_run_changes_nothing(fitted, tmp_path):
                  str(again_report), "-q", *SIZE]) == 0
     assert again.read_text() == out.read_text()
     assert json.loads(again_report.read_text())["iterations"] == 0
+
+
+@pytest.mark.povray
+def test_the_pictures_written_are_povrays(fitted):
+    """``--images``: before.exr is POV-Ray's picture of the scene, after.exr its
+    picture of the output (half floats: the agreement rule's tolerance)."""
+    from renderer.povray import disagreeing, read_exr, render_povray
+
+    name, source, out, code, report = fitted
+    images = out.parent / "images"
+    for picture, scene in (("before", source), ("after", out)):
+        reference = render_povray(scene.read_text(), report["width"], report["height"]).image
+        assert not disagreeing(read_exr(images / f"{picture}.exr"), reference).any(), picture
