@@ -177,7 +177,11 @@ STRETCHED = transforms.rotation((-15, 40, 25)) @ transforms.scaling((1.6, 0.5, 1
 STEP = {"poly": 1e-3}
 
 
-@pytest.mark.parametrize("kind", sorted(set(SHAPES) - {"triangle"}))
+#: Shapes with no inside: surfaces only, in CSG as in POV-Ray.
+NO_INSIDE = {"triangle", "mesh"}
+
+
+@pytest.mark.parametrize("kind", sorted(set(SHAPES) - NO_INSIDE))
 def test_the_inside_changes_at_every_hit(kind):
     """Successive hits (per-ray t_min) cross the surface: just before and just after
     each, inside() differs, so CSG keeps the surfaces POV-Ray keeps."""

@@ -153,3 +153,26 @@ def make_shape(obj: Object) -> Shape | Clipped | Bounded:
         shape = Clipped(shape, obj.clip)
     sphere = shape.bounding_sphere()
     return shape if sphere is None else Bounded(shape, *sphere)
+
+
+def make_shapes(objects: list[Object]) -> list[Shape | Bounded]:
+    """:func:`make_shape` of every object; the spheres that are only translated
+    (as a scene of thousands usually places them) are made without the
+    per-object cost of their transforms."""
+    from renderer.shapes.sphere import Sphere
+
+    shapes: list = [None] * len(objects)
+    spheres = [k for k, obj in enumerate(objects)
+               if obj.shape.kind == "sphere" and obj.clip is None]
+    if spheres:
+        to_world = np.array([objects[k].transform for k in spheres], dtype=np.float64)
+        translated = np.all(to_world[:, :3, :3] == np.eye(3), axis=(1, 2))
+        centers = np.array([objects[k].shape.params["center"] for k in spheres], np.float64)
+        centers += to_world[:, :3, 3]  # what the identity's products give, exactly
+        for row in np.flatnonzero(translated).tolist():
+            k = spheres[row]
+            sphere = Sphere.untransformed(centers[row], objects[k].shape.params["radius"],
+                                          to_world[row])
+            shapes[k] = Bounded(sphere, sphere.center, sphere.radius)
+    return [shape if shape is not None else make_shape(obj)
+            for shape, obj in zip(shapes, objects)]
