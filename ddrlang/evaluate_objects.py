@@ -22,8 +22,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from lark import Token, Tree
 
-from ddrlang import transforms
-from ddrlang.errors import DdrValueError
+from ddrlang import expressions as ex
+from ddrlang import extents, tracing, transforms
+from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
@@ -71,8 +72,8 @@ _INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersectio
 #: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
-bicubic_patch blob height_field isosurface julia_fractal lathe lemon mesh mesh2 ovus
-parametric polygon polynomial prism smooth_triangle sor sphere_sweep superellipsoid text
+bicubic_patch blob height_field isosurface julia_fractal lathe lemon ovus
+parametric polygon polynomial prism sor sphere_sweep superellipsoid text
 light_group
 """.split())
 
@@ -95,6 +96,7 @@ class ObjectEvaluator(TextureEvaluator):
             "quadric": self.quadric,
             "poly": self.poly,
             "csg": self.csg,
+            "mesh": self.mesh,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
         }
@@ -149,6 +151,8 @@ class ObjectEvaluator(TextureEvaluator):
         return self.primitive(node, shape, 3)
 
     def triangle(self, node: Tree):
+        if node.children[0].type == "SMOOTH_TRIANGLE":  # drawn as a mesh of one
+            return self._mesh_of(node, node.children[7:], [node], single_precision=False)
         c = node.children[1:]
         a, b, d = (np.array(self.point_of(c[i], "the triangle's corner")) for i in range(3))
         if not np.any(np.cross(b - a, d - a)):
@@ -247,11 +251,183 @@ class ObjectEvaluator(TextureEvaluator):
         shape = ShapeSpec("poly", {"order": order, "coefficients": np.array(values)})
         return self.primitive(node, shape, 2 if keyword.type == "POLY" else 1)
 
+    def mesh(self, node: Tree):
+        """``mesh { triangle { } smooth_triangle { } ... modifiers }``, or a mesh2: one object."""
+        if node.children[0].type == "MESH2":
+            return self.mesh2(node)
+        triangles = [c for c in node.children[1:] if c.data == "triangle"]
+        return self._mesh_of(node, node.children[1 + len(triangles):], triangles)
+
+    def _mesh_of(self, node: Tree, modifiers, triangles, single_precision: bool = True):
+        """The mesh of ``triangles`` (triangle and smooth_triangle nodes); a lone
+        smooth_triangle is its own ``node`` and keeps its modifiers."""
+        corners, normals, features = [], [], []
+        for child in triangles:
+            smooth = child.children[0].type == "SMOOTH_TRIANGLE"
+            args = child.children[1:7 if smooth else 4]
+            points = [self.point_of(a, "the triangle's corner") for a in args[::2 if smooth else 1]]
+            corners.append(points)
+            normals.append([self.vector_of(a) for a in args[1::2]] if smooth else None)
+            if child is not node:
+                features.extend(self._mesh_triangle_features(child.children[len(args) + 1:]))
+        return self._mesh_object(node, np.array(corners, dtype=np.float64), normals, features,
+                                 modifiers, single_precision)
+
+    def mesh2(self, node: Tree):
+        """``mesh2 { vertex_vectors { } normal_vectors { } face_indices { }
+        normal_indices { } ... modifiers }``: the triangles that its lists index."""
+        lists, modifiers, features = {}, [], []
+        for child in node.children[1:]:
+            if child.data == "mesh2_list":
+                keyword = str(child.children[0])
+                if keyword in lists:
+                    raise self.error(DdrValueError, f"a second '{keyword}' in the mesh2", child)
+                lists[keyword] = child
+            elif child.data == "other_modifier" and str(first_token(child)) == "texture_list":
+                features.append(self.feature("a mesh2's texture_list", child))
+            elif child.data == "other_modifier" and str(first_token(child)) in ("uv_vectors",
+                                                                              "uv_indices"):
+                continue  # uv coordinates place image maps, which ddrc does not draw
+            else:
+                modifiers.append(child)
+        if "vertex_vectors" not in lists or "face_indices" not in lists:
+            raise self.error(DdrValueError, "a mesh2 needs vertex_vectors and face_indices", node)
+        vertices = np.array(self._mesh2_entries(lists["vertex_vectors"], "vertex"), np.float64)
+        faces = self._mesh2_indices(lists["face_indices"], len(vertices), "vertex")
+        normals = None
+        if "normal_vectors" in lists:
+            normal_table = np.array(self._mesh2_entries(lists["normal_vectors"], "normal"),
+                                    np.float64)
+            normal_faces = self._mesh2_indices(lists.get("normal_indices", lists["face_indices"]),
+                                               len(normal_table), "normal")
+            if len(normal_faces) != len(faces):
+                raise self.error(DdrValueError, f"the mesh2 has {len(faces)} faces and "
+                                 f"{len(normal_faces)} normal_indices", lists["normal_indices"])
+            normals = list(normal_table[normal_faces])
+        return self._mesh_object(node, vertices[faces], normals or [None] * len(faces),
+                                 features, modifiers)
+
+    def _mesh2_entries(self, node: Tree, what: str) -> list:
+        """The vectors of a mesh2 list after its count, checked against the count."""
+        count_node, *entries = node.children[1:]
+        count = self.float_of(count_node)
+        if count != int(count) or count < 0 or int(count) != len(entries):
+            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+                             f"but lists {len(entries)}", count_node)
+        return [self.point_of(entry, f"the mesh2's {what}") for entry in entries]
+
+    def _mesh2_indices(self, node: Tree, size: int, what: str) -> np.ndarray:
+        """(F,3) int indices of a face_indices or normal_indices list; a face's
+        texture indices (the floats after its vector) are left to the texture_list."""
+        count_node, *entries = node.children[1:]
+        faces = []
+        for entry in entries:
+            value = self.expr(entry)
+            if isinstance(value, float):
+                continue
+            if not isinstance(value, tuple):
+                raise self.error(DdrTypeError, f"expected a vector, found "
+                                 f"{ex.type_name(value)}", entry)
+            if any(v != int(v) or not 0 <= v < size for v in value):
+                raise self.error(DdrValueError, f"the {what} indices "
+                                 f"<{', '.join(map(number_text, value))}> are not all whole "
+                                 f"numbers from 0 to {size - 1}", entry)
+            faces.append([int(v) for v in value])
+        count = self.float_of(count_node)
+        if count != len(faces):
+            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+                             f"but lists {len(faces)}", count_node)
+        return np.array(faces, dtype=np.int64).reshape(-1, 3)
+
+    def _mesh_triangle_features(self, modifiers) -> list:
+        """What a mesh's triangle carries that ddrc does not draw (its own texture)."""
+        found = []
+        for mod in modifiers:
+            # a texture's keyword is not in its tree: the rule's name is
+            word = str(first_token(mod)) if mod.data in ("other_modifier", "transform") else mod.data
+            if mod.data == "other_modifier" and word == "uv_vectors":
+                continue  # uv coordinates place image maps, which ddrc does not draw
+            found.append(self.feature(f"'{word}' in a mesh's triangle", mod))
+        return found
+
+    def _mesh_object(self, node: Tree, corners: np.ndarray, normals: list, features: list,
+                     modifiers: list, single_precision: bool = True):
+        """The mesh as one object, POV-Ray's degenerate triangles dropped and its
+        smooth triangles' normals made unit (a zero normal made <1,0,0>, as POV-Ray
+        does); a triangle whose three normals agree is flat."""
+        keep = np.any(np.cross(corners[:, 0] - corners[:, 1], corners[:, 2] - corners[:, 1]),
+                      axis=1) if len(corners) else np.zeros(0, bool)
+        vertex_normals = np.zeros_like(corners)
+        smooth = np.zeros(len(corners), dtype=bool)
+        for k, given in enumerate(normals):
+            if given is None:
+                continue
+            unit = []
+            for n in given:
+                n = np.array(n, dtype=np.float64)
+                if np.all(np.abs(n) < EPSILON):
+                    self.warn("a mesh's normal vector cannot be zero: it is made <1,0,0> "
+                              "(as POV-Ray does)", node)
+                    n = np.array([1.0, 0.0, 0.0])
+                unit.append(n / np.linalg.norm(n))
+            vertex_normals[k] = unit
+            smooth[k] = (np.sum((unit[0] - unit[1]) ** 2) > EPSILON
+                         or np.sum((unit[0] - unit[2]) ** 2) > EPSILON)
+        if not keep.any():
+            raise self.error(DdrValueError, "the triangle is degenerate (its corners are on one "
+                             "line)" if node.data == "triangle" else
+                             "the mesh has no triangle that is not degenerate", node)
+        shape = ShapeSpec("mesh", {"corners": corners[keep], "normals": vertex_normals[keep],
+                                   "smooth": smooth[keep], "single": single_precision})
+        prim = Primitive(shape, transforms.IDENTITY, None, self.span(node), tuple(features))
+        return self.modify(prim, modifiers)
+
     def other_object(self, node: Tree):
         """An object of a kind ddrc reads but does not draw yet (``quadric { ... }``)."""
         kind = str(node.children[0])
         return Primitive(ShapeSpec(kind, {}), transforms.IDENTITY, None, self.span(node),
                          (self.feature(f"the object '{kind}'", node),))
+
+    def object_function(self, name: str, arguments: list, node: Tree):
+        """``min_extent(O)``, ``max_extent(O)``: the corners of the box POV-Ray bounds
+        the object with (ddrlang.extents); ``trace(O, A, D, N)``: where the ray from
+        ``A`` along ``D`` first meets it (ddrlang.tracing)."""
+        if name == "trace":
+            return self.trace(arguments, node)
+        if len(arguments) != 1 or not isinstance(arguments[0], (Primitive, Group)):
+            found = (f"{len(arguments)} arguments" if len(arguments) != 1
+                     else ex.type_name(arguments[0]))
+            raise self.error(DdrTypeError, f"{name} takes one object, found {found}", node)
+        try:
+            return getattr(extents, name)(arguments[0])
+        except extents.UnknownExtent as err:
+            raise self.error(DdrUnsupportedError, f"{name} of {err.kind}: ddrc does not "
+                             "know its bounding box yet", node) from None
+
+    def trace(self, arguments: list, node: Tree):
+        """``trace(O, A, D)`` or ``trace(O, A, D, N)``: the point, and the surface's
+        normal there stored in the declared vector ``N``, as POV-Ray's Parse_Trace."""
+        if len(arguments) not in (3, 4) or not isinstance(arguments[0], (Primitive, Group)):
+            raise self.error(DdrTypeError, "trace takes an object, a start, a direction and "
+                             "optionally the name of a vector for the normal", node)
+        start, direction = (self.vector_value(value, where) for value, where in
+                            zip(arguments[1:3], node.children[3:5]))
+        if not any(direction):
+            raise self.error(DdrValueError, "trace's direction is the zero vector", node)
+        normal_name = node.children[5] if len(arguments) == 4 else None
+        if normal_name is not None and not (isinstance(normal_name, Token)
+                                            and normal_name.type == "NAME"
+                                            and isinstance(arguments[3], tuple)):
+            raise self.error(DdrTypeError, "trace's fourth argument is the name of a declared "
+                             "vector, which it sets to the normal", normal_name)
+        try:
+            point, normal = tracing.trace(arguments[0], start, direction)
+        except tracing.UnknownShape as err:
+            raise self.error(DdrUnsupportedError, f"trace of {err.kind}: ddrc does not "
+                             "intersect it yet", node) from None
+        if normal_name is not None:
+            self.stream.rebind(str(normal_name), normal)
+        return point
 
     def is_object(self, node) -> bool:
         """Whether ``node`` (an object or a modifier) is an object."""
@@ -266,7 +442,7 @@ class ObjectEvaluator(TextureEvaluator):
         children = []
         modifiers = []
         for child in node.children[1:]:
-            if child.data == "light_source":
+            if child.data in ("light_source", "declared_light"):
                 self.features.append(self.feature("a light_source inside an object", child))
                 continue
             if self.is_object(child):
@@ -274,8 +450,9 @@ class ObjectEvaluator(TextureEvaluator):
                 children.append(self.object(child))
             else:
                 modifiers.append(child)
-        if not children:
-            raise self.error(DdrValueError, f"an empty {kind}", node)
+        if not children:  # POV-Ray reads it (a union of light sources, say) and warns
+            self.warn(f"{'an' if kind[0] in 'aeiou' else 'a'} {kind} with no objects (POV-Ray: "
+                      "'Should have at least 2 objects in csg')", node)
         if kind == "difference":
             children[1:] = map(_inverted, children[1:])
             kind = "intersection"
@@ -283,7 +460,10 @@ class ObjectEvaluator(TextureEvaluator):
 
     def object_ref(self, node: Tree):
         _, first, *modifiers = node.children
-        if is_reference(first):
+        if is_reference(first) and self.is_declared_light(first):
+            self.features.append(self.feature("a light_source inside an object", node))
+            base = Group((), None)
+        elif is_reference(first):
             base = self.declared(first, (Primitive, Group), "an object")
         else:
             base = self.object(first)
@@ -337,7 +517,9 @@ class ObjectEvaluator(TextureEvaluator):
                 word = str(first_token(mod))
                 if word == "no_shadow":
                     obj = replace(obj, casts_shadow=False)
-                elif word != "hollow":  # hollow changes only media and fog inside, not drawn
+                # hollow changes only media and fog inside, inside_vector only what is
+                # inside a mesh: neither is drawn
+                elif word not in ("hollow", "inside_vector"):
                     obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
                 texture = obj.texture or self.default_texture
@@ -347,6 +529,8 @@ class ObjectEvaluator(TextureEvaluator):
 
     def transform(self, node: Tree) -> np.ndarray:
         key, value_node = node.children
+        if key.type == "MATRIX":
+            return self.matrix(value_node)
         if key.type == "ROTATE":
             return transforms.rotation(self.vector_of(value_node))
         v = self.point_of(value_node, f"'{key}'")
@@ -360,6 +544,26 @@ class ObjectEvaluator(TextureEvaluator):
                              f"small: a factor other than 0 is at least "
                              f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
+
+    def matrix(self, node: Tree) -> np.ndarray:
+        """``matrix <a, ..., l>``: POV-Ray's rows act on row vectors (``x' = a x + d y +
+        g z + j``).  A column of zeros gets a 1 on the diagonal, with POV-Ray's warning;
+        a map still without an inverse is an error (POV-Ray draws garbage)."""
+        values = [self.length_of(child, "a matrix entry") for child in node.children
+                  if isinstance(child, Tree) or child.type not in ("VEC_OPEN", "VEC_CLOSE")]
+        rows = np.array(values).reshape(4, 3)
+        for column in range(3):
+            if np.all(np.abs(rows[:3, column]) < EPSILON):
+                self.warn("a matrix column of zeros scales by 0: its diagonal entry is "
+                          "taken as 1 (as POV-Ray does)", node)
+                rows[column, column] = 1.0
+        matrix = np.eye(4)
+        matrix[:3, :3] = rows[:3].T
+        matrix[:3, 3] = rows[3]
+        if abs(np.linalg.det(matrix[:3, :3])) < EPSILON:
+            raise self.error(DdrValueError, "the matrix is singular (POV-Ray: 'Singular "
+                             "matrix')", node)
+        return matrix
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True, keep: tuple[Region, ...] = (),

@@ -14,7 +14,7 @@ from typing import ClassVar
 import numpy as np
 
 from ddrlang.scene import EPSILON
-from renderer.vectors import dot, normalize, take_rows, times
+from renderer.vectors import dot, dot_each, normalize, take_rows, times
 
 DEPTH_TOLERANCE = 1e-6
 CLOSE_TOLERANCE = 1e-6
@@ -165,7 +165,7 @@ class Bounded:
         which do not start beyond it (only tested without ``through``)."""
         if through is not None:
             to_centre = self.centre - through
-            along = direction @ to_centre
+            along = dot_each(direction, to_centre)
             return to_centre @ to_centre - along * along <= self.radius2
         to_centre = self.centre[None, :] - origin
         along = dot(to_centre, direction)
@@ -189,7 +189,7 @@ class Bounded:
                                                      take_rows(direction, index), floor)
             t[index] = t_near
             if part_near is not None:
-                part = np.zeros(len(origin), dtype=np.int8)
+                part = np.zeros(len(origin), dtype=part_near.dtype)
                 part[index] = part_near
         return t, part
 

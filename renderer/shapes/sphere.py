@@ -8,6 +8,29 @@ from renderer.shapes.base import (DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape,
 from renderer.vectors import dot, norm
 
 
+_IDENTITY = np.eye(3)
+
+
+def sphere_depths(center, radius2, origin, direction, t_min, length=None) -> np.ndarray:
+    """Nearest hit distances ``t > t_min`` of rays (unit ``direction``) with spheres
+    (``center`` (1,3) for one sphere or (n,3), one per ray; ``radius2`` likewise),
+    inf for a miss.  ``length``: the length of each object-space direction before it
+    was made unit (an ellipsoid's), which turns object depths into world ones."""
+    to_center = center - origin
+    oc2 = dot(to_center, to_center)
+    closest = dot(to_center, direction)
+    half_chord2 = radius2 - oc2 + closest ** 2
+    hit = ~((oc2 >= radius2) & (closest < EPSILON)) & (half_chord2 > EPSILON)
+    half_chord = np.sqrt(np.where(hit, half_chord2, 0.0))
+    t = np.full(len(origin), np.inf)
+    # the far root first, so that the near one, where valid, overwrites it
+    for depth in (closest + half_chord, closest - half_chord):
+        world = depth if length is None else depth / length
+        valid = hit & (depth > DEPTH_TOLERANCE) & (depth < MAX_DISTANCE) & (world > t_min)
+        t = np.where(valid, world, t)
+    return t
+
+
 @register("sphere")
 class Sphere(Transformed, Shape):
     """A world sphere unless the transform is not a similarity (an ellipsoid)."""
@@ -18,7 +41,9 @@ class Sphere(Transformed, Shape):
         linear = to_world[:3, :3]
         gram = linear @ linear.T
         scale2 = gram[0, 0]
-        self.ellipsoid = not np.allclose(gram, scale2 * np.eye(3), rtol=1e-12, atol=1e-14)
+        # np.allclose(gram, scale2 * I, rtol=1e-12, atol=1e-14), at a tenth of its cost
+        similar = scale2 * _IDENTITY
+        self.ellipsoid = not bool((np.abs(gram - similar) <= 1e-14 + 1e-12 * np.abs(similar)).all())
         self._to_world = to_world
         if self.ellipsoid:
             self._set_transform(to_world)
@@ -31,6 +56,19 @@ class Sphere(Transformed, Shape):
     @classmethod
     def create(cls, params, to_world):
         return cls(params["center"], params["radius"], to_world)
+
+    @classmethod
+    def untransformed(cls, world_center: np.ndarray, radius: float, to_world: np.ndarray
+                      ) -> Sphere:
+        """The sphere ``cls(center, radius, to_world)`` for a ``to_world`` that only
+        translates, given its ``world_center`` (the centre plus the translation:
+        the same numbers, as the identity's products are exact)."""
+        sphere = cls.__new__(cls)
+        sphere.ellipsoid = False
+        sphere._to_world = to_world
+        sphere.center = world_center
+        sphere.radius = float(radius)
+        return sphere
 
     def bounds(self):
         if not self.ellipsoid:
@@ -54,20 +92,8 @@ class Sphere(Transformed, Shape):
             direction = direction / length[:, None]
         else:
             length = None
-        radius2 = self.radius ** 2
-        to_center = self.center[None, :] - origin
-        oc2 = dot(to_center, to_center)
-        closest = dot(to_center, direction)
-        half_chord2 = radius2 - oc2 + closest ** 2
-        hit = ~((oc2 >= radius2) & (closest < EPSILON)) & (half_chord2 > EPSILON)
-        half_chord = np.sqrt(np.where(hit, half_chord2, 0.0))
-        t = np.full(len(origin), np.inf)
-        # the far root first, so that the near one, where valid, overwrites it
-        for depth in (closest + half_chord, closest - half_chord):
-            world = depth if length is None else depth / length
-            valid = hit & (depth > DEPTH_TOLERANCE) & (depth < MAX_DISTANCE) & (world > t_min)
-            t = np.where(valid, world, t)
-        return t, None
+        return sphere_depths(self.center[None, :], self.radius ** 2, origin, direction, t_min,
+                             length), None
 
     def contains(self, point):
         if self.ellipsoid:
