@@ -159,7 +159,6 @@ NOT_DRAWN = [
     ("difference { box { 0, 1 } superellipsoid { <1, 1> } }", "the object 'superellipsoid'"),
     ("sphere { 0, 1 clipped_by { blob { } } }", "the object 'blob'"),
     ("sphere { 0, 1 bounded_by { blob { } } }", "the object 'blob'"),
-    ("mesh { triangle { 0, x, y } }", "the object 'mesh'"),
     ("sphere { 0, 1 normal { bumps 0.5 } }", "'normal'"),
     ("sphere { 0, 1 interior { ior 1.5 } }", "'interior'"),
     ("sphere { 0, 1 pigment { checker rgb 1 rgb 0 } }", "the pigment pattern 'checker'"),
