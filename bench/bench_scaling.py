@@ -31,7 +31,7 @@ from bench.common import ROOT, machine_info, machine_markdown, markdown_table
 
 DOCS = ROOT / "docs" / "benchmarks.md"
 BEGIN = "<!-- begin generated: python -m bench.bench_scaling -->"
-END = "<!-- end generated -->"
+END = "<!-- end generated: bench_scaling -->"
 HEADER = """#version 3.7;
 global_settings { assumed_gamma 1.0 }
 camera { location <0, 14, -16>  look_at <0, 0, 1>  angle 60 }
