@@ -91,3 +91,23 @@ def test_timed_stops_after_a_run_long_enough(enough, runs):
     calls = []
     t = timed(lambda: calls.append(1) or len(calls), 3, enough=enough)
     assert len(t.runs) == len(calls) == runs and t.result == runs
+
+
+@pytest.mark.povray
+def test_bench_scaling_times_ddrc_and_povray_on_one_grid():
+    from bench import bench_scaling
+    (row,) = bench_scaling.run(True, progress=lambda row: None, counts=[60], mesh=False)
+    assert row["objects"] == 60 and 0 < row["setup"] < row["render"]
+    assert math.isfinite(row["povray"]) and row["parse"] > 0
+    from bench.common import machine_info
+    assert "| 60 spheres |" in bench_scaling.report_markdown([row], "cmd", machine_info())
+
+
+def test_bench_scaling_mesh_has_the_triangles_it_names():
+    from bench import bench_scaling
+    vertices, faces = bench_scaling.uv_sphere(8, 5)
+    assert len(faces) == 2 * 8 * (5 - 1)
+    scene = bench_scaling.mesh_scene_objects(vertices, faces)
+    (mesh,) = [obj for obj in scene.objects if obj.shape.kind == "mesh"]
+    assert mesh.shape.params["corners"].shape == (len(faces), 3, 3)
+    assert f"face_indices {{ {len(faces)}," in bench_scaling.mesh_scene_text(vertices, faces)
