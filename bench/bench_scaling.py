@@ -96,11 +96,12 @@ def mesh_scene_objects(vertices: np.ndarray, faces: np.ndarray):
 
 def time_render(scene, width: int, height: int, repeats: int) -> tuple[float, float]:
     """Median wall times of ``renderer.render`` and of its set-up (the scene's
-    check and a tracer: shapes, materials, hierarchy); the first run, which may
-    load the compiled traversal from its cache, is not counted."""
+    check and the first tracer: shapes, materials, hierarchy, made as the render
+    makes them); the first run, which may load the compiled traversal from its
+    cache, is not counted."""
     from renderer import render
     from renderer.drawable import check_drawable
-    from renderer.render import Tracer
+    from renderer.render import first_tracer
 
     render(scene, 32, 24)
     times, setups = [], []
@@ -110,7 +111,7 @@ def time_render(scene, width: int, height: int, repeats: int) -> tuple[float, fl
         times.append(time.perf_counter() - start)
         start = time.perf_counter()
         check_drawable(scene)
-        Tracer(scene)
+        first_tracer(scene)
         setups.append(time.perf_counter() - start)
     return float(np.median(times)), float(np.median(setups))
 

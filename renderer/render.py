@@ -144,7 +144,7 @@ class _TileJob:
 def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
-    first = _first_tracer(job.scene)
+    first = first_tracer(job.scene)
     if n_workers == 1:
         for rows in tiles:
             yield job.run(first, rows)
@@ -162,7 +162,7 @@ def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
         yield from pool.map(run, tiles)
 
 
-def _first_tracer(scene: Scene) -> "Tracer":
+def first_tracer(scene: Scene) -> "Tracer":
     """The tracer whose geometry and materials the others share, made with Python's
     cyclic collector paused: a scene of 100,000 objects makes as many shapes and
     materials, which hold no cycles, and the collector would walk the growing heap
