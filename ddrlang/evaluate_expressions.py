@@ -40,6 +40,8 @@ _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
 _GRAY_WEIGHTS = np.array([0.297, 0.589, 0.114])
 #: Functions of arrays, which ddrlang.functions does not know of.
 ARRAY_FUNCTIONS = frozenset({"dimensions", "dimension_size"})
+#: Functions of objects (ddrlang.evaluate_objects.ObjectEvaluator.object_function).
+OBJECT_FUNCTIONS = frozenset({"min_extent", "max_extent", "trace"})
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
@@ -181,6 +183,11 @@ class ExpressionEvaluator:
                                   for sid, coef in merged.items()), where)
         return Color(tuple((coef, sid) for sid, coef in merged.items() if coef != 0.0))
 
+    def rgb_literal(self, value, node) -> ColorValue:
+        """A float or a vector at ``node`` as the colour ``rgb value``."""
+        rgb = (value,) * 3 if isinstance(value, float) else value
+        return ColorValue(((1.0, Literal(rgb, self.span(node), isinstance(value, float))),))
+
     def check_color_size(self, size: float, where) -> None:
         """A DdrValueError at ``where`` when a colour's components reach beyond
         ddrlang.limits.AMOUNT_LIMIT (or overflow: ``size`` is not finite)."""
@@ -188,8 +195,14 @@ class ExpressionEvaluator:
             raise self.error(DdrValueError, f"the colour's components reach {number_text(size)}, "
                              f"which is too large: at most {number_text(AMOUNT_LIMIT)}", where)
 
-    def color_of(self, node) -> Color:
+    def color_of(self, node, promote: bool = False) -> Color:
+        """The colour ``node`` gives.  With ``promote``, where POV-Ray reads a colour
+        of which only the rgb part counts (a light's colour, ``ambient_light``), a
+        float or a vector is promoted to one, as POV-Ray does (``light_source
+        { p, 1 }``)."""
         value = self.expr(node)
+        if promote and isinstance(value, (float, tuple)):
+            value = self.rgb_literal(value, node)
         if isinstance(value, ColorValue):
             return self.resolve(value, node)
         if isinstance(value, PigmentValue):
@@ -236,12 +249,15 @@ class ExpressionEvaluator:
         return self.bounded(self.vector_of(node), node, what)
 
     def vector_of(self, node) -> ex.Vector:
-        value = self.expr(node)
+        return self.vector_value(self.expr(node), node)
+
+    def vector_value(self, value, where) -> ex.Vector:
+        """``value`` as a vector (a float promoted), or a DdrTypeError at ``where``."""
         if isinstance(value, tuple):
             return value
         if isinstance(value, float):
             return (value, value, value)
-        raise self.error(DdrTypeError, f"expected a vector, found {ex.type_name(value)}", node)
+        raise self.error(DdrTypeError, f"expected a vector, found {ex.type_name(value)}", where)
 
     def number(self, token: Token) -> float:
         return self.parsenumber_text(token, token)
@@ -439,6 +455,8 @@ class ExpressionEvaluator:
                      if not (isinstance(child, Token) and child.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
         if name.value in ARRAY_FUNCTIONS:
             return self.array_function(name.value, arguments, node)
+        if name.value in OBJECT_FUNCTIONS:
+            return self.object_function(name.value, arguments, node)
         return functions.call(name.value, arguments)
 
     def version_value(self, token: Token) -> float:
@@ -448,7 +466,12 @@ class ExpressionEvaluator:
         return 1.0 if token.value in ("true", "on", "yes") else 0.0
 
     def comparison(self, node: Tree) -> float:
-        left, right = self.float_of(node.children[0]), self.float_of(node.children[2])
+        """A comparison of two floats, or of two strings (by their characters' codes,
+        as POV-Ray's strcmp)."""
+        left, right = self.expr(node.children[0]), self.expr(node.children[2])
+        if not (isinstance(left, str) and isinstance(right, str)):
+            left, right = (self.float_value(left, node.children[0]),
+                           self.float_value(right, node.children[2]))
         test = {"less": left < right, "less_equal": left <= right, "greater": left > right,
                 "greater_equal": left >= right, "equal": left == right,
                 "not_equal": left != right}[node.data]

@@ -134,16 +134,18 @@ class Hierarchy:
         self.prim_lower = np.ascontiguousarray((prims.lower - widen)[self.order])
         self.prim_upper = np.ascontiguousarray((prims.upper + widen)[self.order])
 
-    def candidates(self, origin, direction, t_min: float, t_max=None, any_hit: bool = False):
+    def candidates(self, origin, direction, t_min, t_max=None, any_hit: bool = False):
         """(ray, primitive) pairs that may hold each ray's nearest hit in
-        ``(t_min, t_max)`` (or, with ``any_hit``, some hit there): two int64 arrays."""
+        ``(t_min, t_max)`` (or, with ``any_hit``, some hit there): two int64 arrays.
+        ``t_min``: one for all rays or one per ray (a clipped mesh's next hit)."""
         from renderer.bvh_kernel import traverse
         n = len(origin)
         limit = np.full(n, np.inf) if t_max is None else np.asarray(t_max, dtype=np.float64)
+        floor = np.ascontiguousarray(np.broadcast_to(np.asarray(t_min, dtype=np.float64), (n,)))
         rays, slots = traverse(self.node_lower, self.node_upper, self.children, self.first,
                                self.count, self.root, self.kind, self.data, self.prim_lower,
                                self.prim_upper, np.ascontiguousarray(origin),
-                               np.ascontiguousarray(direction), float(t_min), limit, any_hit)
+                               np.ascontiguousarray(direction), floor, limit, any_hit)
         return rays, self.order[slots]
 
 

@@ -136,7 +136,7 @@ def _triangle(data, s, ox, oy, oz, dx, dy, dz, lowest):
 def traverse(node_lower, node_upper, children, first, count, root, kind, data, prim_lower,
              prim_upper, origin, direction, t_min, t_max, any_hit):
     """(rays, slots): every (ray, primitive slot) pair that may hold the ray's
-    nearest hit in ``(t_min, t_max[ray])``; with ``any_hit``, a single pair
+    nearest hit in ``(t_min[ray], t_max[ray])``; with ``any_hit``, a single pair
     where a hit there is certain."""
     n = origin.shape[0]
     capacity = max(64, 2 * n)
@@ -146,8 +146,8 @@ def traverse(node_lower, node_upper, children, first, count, root, kind, data, p
     size = 0
     stack_node = np.empty(STACK, np.int64)
     stack_entry = np.empty(STACK)
-    lowest = max(t_min, DEPTH_TOLERANCE)
     for i in range(n):
+        lowest = max(t_min[i], DEPTH_TOLERANCE)
         ox, oy, oz = origin[i, 0], origin[i, 1], origin[i, 2]
         dx, dy, dz = direction[i, 0], direction[i, 1], direction[i, 2]
         ix, iy, iz = _inverse(dx), _inverse(dy), _inverse(dz)

@@ -111,3 +111,22 @@ def test_bench_scaling_mesh_has_the_triangles_it_names():
     (mesh,) = [obj for obj in scene.objects if obj.shape.kind == "mesh"]
     assert mesh.shape.params["corners"].shape == (len(faces), 3, 3)
     assert f"face_indices {{ {len(faces)}," in bench_scaling.mesh_scene_text(vertices, faces)
+
+
+def test_bench_devices_times_every_device_its_levers_and_the_two_device_fit():
+    from bench import bench_devices
+    from tests.icc_profiles import profile_path
+    icc = [str(profile_path("default_cmyk"))]
+    result = bench_devices.run(n=3000, repeats=1, icc=icc, progress=lambda line: None, fits=False)
+    names = [name for name, _ in result["rows"]]
+    assert names[-2:] == ["printer", "default_cmyk.icc"]
+    levers = {(name, lever): facets for name, lever, facets, _ in result["levers"]}
+    assert levers[("default_cmyk.icc", "sampled hull, 1024-point chunks")] == 996
+    assert levers[("default_cmyk.icc", "simplified hull, chunks under the threshold")] == 204
+    assert levers[("printer", "hull, chunks under the threshold")] == 296
+    result["fits"] = bench_devices.fit_times(width=32, height=24, repeats=1)
+    assert set(result["fits"]["times"]) == set(bench_devices.FIT_DEVICES)
+    both = result["fits"]["times"]["srgb,printer"]
+    assert set(both[4]) == {"srgb", "printer"} and max(both[4].values()) <= 0.5
+    markdown = bench_devices.report_markdown(result, "python -m bench.bench_devices")
+    assert "srgb,printer against srgb alone" in markdown and "| printer | hull," in markdown

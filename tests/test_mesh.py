@@ -47,7 +47,7 @@ def test_hierarchy_renders_the_loops_expressions_bit_for_bit(name, monkeypatch):
 
 def _shape(kind, params, transform=None):
     obj = SimpleNamespace(shape=ShapeSpec(kind, params),
-                          transform=np.eye(4) if transform is None else transform)
+                          transform=np.eye(4) if transform is None else transform, clip=None)
     return make_shape(obj)
 
 

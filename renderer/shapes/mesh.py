@@ -29,7 +29,12 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 @register("mesh")
 class Mesh(Shape):
-    """The triangles of a mesh in world space, each kept as mesh.cpp keeps it."""
+    """The triangles of a mesh in world space, each kept as mesh.cpp keeps it.
+
+    A mesh has no inside (ddrc reads ``inside_vector`` and leaves it), so in CSG it
+    is a surface only, as a triangle is; a line crosses it at most once per triangle."""
+
+    most_hits = 1  # per triangle: __init__ sets the mesh's own
 
     def __init__(self, corners: np.ndarray, normals: np.ndarray, smooth: np.ndarray,
                  to_world: np.ndarray, single: bool = True):
@@ -42,6 +47,7 @@ class Mesh(Shape):
         vertex_normals = vertex_normals @ np.linalg.inv(linear)
         n1, n2, n3 = (vertex_normals[:, k] for k in range(3))
         normal = _unit(np.cross(p3 - p1, p2 - p1))
+        self.most_hits = max(1, len(p1))
         self.normal_vector = normal
         self.distance = -dot(normal, p1)
         dominant = _max3_coordinate(np.abs(normal))
@@ -82,7 +88,7 @@ class Mesh(Shape):
                                    self.corners, obj)
 
     def triangle_depths(self, triangle: np.ndarray, origin: np.ndarray, direction: np.ndarray,
-                        t_min: float) -> np.ndarray:
+                        t_min: float | np.ndarray) -> np.ndarray:
         """Hit distances ``t > t_min`` of each ray with its ``triangle`` (inf: a miss)."""
         normal = take_rows(self.normal_vector, triangle)
         n_dot_d = dot(normal, direction)
@@ -109,12 +115,20 @@ class Mesh(Shape):
         part = np.zeros(len(origin), dtype=np.int64)
         rays, triangles = self._index.candidates(origin, direction, t_min)
         if rays.size:
+            floor = t_min[rays] if np.ndim(t_min) else t_min
             depth = self.triangle_depths(triangles, take_rows(origin, rays),
-                                         take_rows(direction, rays), t_min)
+                                         take_rows(direction, rays), floor)
             first = nearest_pairs(rays, depth, triangles)
             t[rays[first]] = depth[first]
             part[rays[first]] = triangles[first]
         return t, part
+
+    def contains(self, point):
+        return np.zeros(len(point), dtype=bool)
+
+    def inside(self, point, inverted=False):
+        """No inside, inverted or not (like a triangle)."""
+        return self.contains(point)
 
     def normal(self, point, part):
         result = take_rows(self.normal_vector, part)

@@ -35,6 +35,8 @@ def sphere_depths(center, radius2, origin, direction, t_min, length=None) -> np.
 class Sphere(Transformed, Shape):
     """A world sphere unless the transform is not a similarity (an ellipsoid)."""
 
+    most_hits = 2
+
     def __init__(self, center: np.ndarray, radius: float, to_world: np.ndarray):
         linear = to_world[:3, :3]
         gram = linear @ linear.T
@@ -92,6 +94,12 @@ class Sphere(Transformed, Shape):
             length = None
         return sphere_depths(self.center[None, :], self.radius ** 2, origin, direction, t_min,
                              length), None
+
+    def contains(self, point):
+        if self.ellipsoid:
+            point = self._point_to_object(point)
+        offset = point - self.center
+        return dot(offset, offset) < self.radius ** 2
 
     def normal(self, point, part):
         if self.ellipsoid:
