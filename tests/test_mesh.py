@@ -1,7 +1,5 @@
 """Meshes and the bounding hierarchy: POV-Ray's pictures, the loop's hits bit for
 bit, and the front end's errors."""
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
 
@@ -9,7 +7,7 @@ import ddrlang
 import mesh_scenes
 import renderer.bvh as bvh
 from ddrlang.errors import DdrError
-from ddrlang.scene import ShapeSpec
+from ddrlang.scene import Object, ShapeSpec, Texture
 from renderer import render
 from renderer.drawable import NotDrawnError
 from renderer.povray import disagreeing, render_povray
@@ -46,9 +44,8 @@ def test_hierarchy_renders_the_loops_expressions_bit_for_bit(name, monkeypatch):
 
 
 def _shape(kind, params, transform=None):
-    obj = SimpleNamespace(shape=ShapeSpec(kind, params),
-                          transform=np.eye(4) if transform is None else transform, clip=None)
-    return make_shape(obj)
+    return make_shape(Object(ShapeSpec(kind, params),
+                             np.eye(4) if transform is None else transform, Texture()))
 
 
 def _random_shapes(seed: int, count: int):
