@@ -45,11 +45,9 @@ from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
-from renderer.shapes import make_shapes
+from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
 from renderer.vectors import dot, normalize, take_rows
 
-#: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
-MIN_ISECT_DEPTH = 1e-4
 #: What numpy does on arithmetic that goes wrong while tracing: raise FloatingPointError
 #: rather than warn and go on with infinities (a scene within ddrlang.limits never
 #: overflows; underflow to zero is harmless).
@@ -144,7 +142,7 @@ class _TileJob:
 def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
-    first = _first_tracer(job.scene)
+    first = first_tracer(job.scene)
     if n_workers == 1:
         for rows in tiles:
             yield job.run(first, rows)
@@ -162,7 +160,7 @@ def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
         yield from pool.map(run, tiles)
 
 
-def _first_tracer(scene: Scene) -> "Tracer":
+def first_tracer(scene: Scene) -> "Tracer":
     """The tracer whose geometry and materials the others share, made with Python's
     cyclic collector paused: a scene of 100,000 objects makes as many shapes and
     materials, which hold no cycles, and the collector would walk the growing heap

@@ -105,6 +105,12 @@ SCENES = {
         clipped_by { sphere { 0, 1.2 } } pigment { rgb <0.3, 0.6, 0.9> } rotate y*30 }
         poly { 4, <1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0,
         0, 0, 0, 0, 1, 0, 0, 0, -0.3> translate <1.8, 0.2, 0> pigment { rgb <0.9, 0.7, 0.2> } }""",
+    "bounded_by": """quadric { <1, -1, 1>, 0, 0, -0.1 bounded_by { sphere { 0, 1.3 } }
+        pigment { rgb <0.8, 0.4, 0.9> } rotate z*30 }
+        cylinder { -0.9*y, 0.9*y, 0.3 scale <1, 1, 8> bounded_by { box { -1, 1 } } clipped_by { bounded_by }
+        translate <2, 0, 1> pigment { rgb 0.9 } }
+        sphere { 0, 0.6 clipped_by { box { -1, <1, 0.3, 1> } } bounded_by { clipped_by }
+        translate <-2, 0, 0> pigment { rgb <0.2, 0.8, 0.5> } }""",
     "quadric": """quadric { <1, 0.5, 2>, <0.2, 0, 0>, <0, 0, 0>, -1 pigment { rgb <0.8, 0.8, 0.2> }
         clipped_by { box { -1.5, 1.5 } } }
         intersection { quadric { <1, -1, 1>, 0, 0, 0.25 } box { -1, 1 } translate x*2.2
@@ -260,3 +266,25 @@ def test_difference_inverts_the_later_children_and_textures_are_inherited():
     colours = [scene.symbols[o.texture.pigment.terms[0][1]].value for o in scene.objects]
     np.testing.assert_array_equal(colours, [[0, 1, 0], [1, 0, 0], [0, 1, 0]])
     assert all(isinstance(o.texture, Texture) for o in scene.objects)
+
+
+#: POV-Ray's sample scenes of polynomial shapes (objects/quartic) that ddrc draws;
+#: lemnisc2.pov is left out: POV-Ray's own quartic solver draws stray lines of hits
+#: across it (1% of its pixels), which the companion-matrix roots do not.
+SAMPLE_QUARTICS = ["bicube", "grafbic", "helix", "hyptorus", "lemnisca", "partorus",
+                   "piriform", "quarcyl", "steiner", "teardrop", "torus"]
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("name", SAMPLE_QUARTICS)
+def test_the_sample_quartics_match_povray(name):
+    from bench import corpus
+
+    root, why = corpus.corpus_root()
+    if root is None:
+        pytest.skip(f"POV-Ray's sample scenes are missing: {why}")
+    path = root / "objects" / "quartic" / f"{name}.pov"
+    image = render(ddrlang.load(str(path), 80, 60)).evaluate()
+    reference = render_povray(path.read_text(), 80, 60, include_dirs=tuple(
+        map(str, corpus.scene_library_paths(path)))).image
+    assert _disagreeing(image, reference).sum() <= 0.001 * 80 * 60
