@@ -25,7 +25,7 @@ from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValu
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Light, Object, Scene,
-                           Settings, Span)
+                           Settings, Span, pigment_leaves)
 
 
 #: The most a light's float item may be in magnitude.
@@ -149,7 +149,8 @@ class Evaluator(ObjectEvaluator):
             if id(texture) in seen:
                 continue
             seen.add(id(texture))
-            mark(texture.pigment, "pigment")
+            for leaf in pigment_leaves(texture.pigment):
+                mark(leaf, "pigment")
             mark(texture.finish.ambient, "finish")
             mark(texture.finish.reflection, "finish")
             mark(texture.finish.emission, "emission")
@@ -222,6 +223,8 @@ class Evaluator(ObjectEvaluator):
         kind = getattr(node, "data", None)
         if kind in ("pigment", "other_pigment"):
             return self.pigment(node)
+        if kind in ("color_map", "pigment_map"):
+            return self.blend_map(node)
         if kind == "camera":
             return self.camera_value(node)
         if kind == "light_source":

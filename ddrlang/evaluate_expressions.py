@@ -189,8 +189,11 @@ class ExpressionEvaluator:
         value = self.expr(node)
         if isinstance(value, ColorValue):
             return self.resolve(value, node)
+        if isinstance(value, PigmentValue) and isinstance(value.pigment, Color):
+            return value.pigment
         if isinstance(value, PigmentValue):
-            return value.color
+            raise self.error(DdrTypeError, "expected a colour, found a pigment with a pattern",
+                             node)
         if isinstance(value, float):
             raise self.error(DdrTypeError, f"expected a colour, found a float "
                              f"(write rgb {number_text(value)})", node)

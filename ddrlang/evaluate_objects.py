@@ -18,8 +18,8 @@ from lark import Token, Tree
 from ddrlang import transforms
 from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
-from ddrlang.evaluate_textures import TextureEvaluator, is_reference
-from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
+from ddrlang.evaluate_textures import TextureEvaluator, is_reference, transformed_texture
+from ddrlang.limits import TRANSFORM_LIMIT
 from ddrlang.scene import EPSILON, Object, ShapeSpec, Span, Texture
 
 
@@ -195,22 +195,6 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = _retextured(obj, texture)
         return obj
 
-    def transform(self, node: Tree) -> np.ndarray:
-        key, value_node = node.children
-        if key.type == "ROTATE":
-            return transforms.rotation(self.vector_of(value_node))
-        v = self.point_of(value_node, f"'{key}'")
-        if key.type == "TRANSLATE":
-            return transforms.translation(v)
-        if 0.0 in v:
-            self.warn("a scale component of 0 is replaced by 1 (as POV-Ray does)", node)
-            v = tuple(1.0 if c == 0.0 else c for c in v)
-        if min(abs(c) for c in v) < SMALLEST_SCALE:
-            raise self.error(DdrValueError, f"'scale <{', '.join(map(number_text, v))}>' is too "
-                             f"small: a factor other than 0 is at least "
-                             f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
-        return transforms.scaling(v)
-
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True):
         features = features + obj.features
@@ -242,9 +226,13 @@ class ObjectEvaluator(TextureEvaluator):
 
 
 def _transformed(obj, matrix: np.ndarray):
+    """``obj`` moved by ``matrix``, with the textures it has (POV-Ray's Transform_Object:
+    a texture given later is not moved by the transforms before it)."""
+    texture = None if obj.texture is None else transformed_texture(obj.texture, matrix)
     if isinstance(obj, Primitive):
-        return replace(obj, transform=matrix @ obj.transform)
-    return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children))
+        return replace(obj, transform=matrix @ obj.transform, texture=texture)
+    return replace(obj, texture=texture,
+                   children=tuple(_transformed(c, matrix) for c in obj.children))
 
 
 def _retextured(obj, texture: Texture):

@@ -4,21 +4,25 @@ the object's current one and changes the items it names; a texture block
 starts from the default texture."""
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
+import numpy as np
 from lark import Token, Tree
 
 from ddrlang import expressions as ex
+from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
-from ddrlang.expressions import ColorValue, PigmentValue
-from ddrlang.limits import AMOUNT_LIMIT
-from ddrlang.scene import Color, Feature, Finish, Texture
+from ddrlang.expressions import BlendMapValue, ColorValue, PigmentValue
+from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
+from ddrlang.scene import (EPSILON, Color, Feature, Finish, Pattern, PatternPigment, Pigment,
+                           Texture)
 
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
 #: What may follow a pigment's colour in a pigment ddrc does not draw yet.
-_PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "OTHER_BLOCK", "OBJECT", "FILTER", "TRANSMIT", "TRANSLATE", "ROTATE", "SCALE"})
+_PIGMENT_OTHER = frozenset({"OBJECT", "FILTER", "TRANSMIT"})
 #: Finish items that are powers of a cosine: a negative one is unbounded at grazing light.
 _EXPONENTS = ("brilliance", "phong_size", "roughness")
 
@@ -44,7 +48,7 @@ class TextureEvaluator(ExpressionEvaluator):
         """``texture`` with a ``pigment``, ``finish`` or other item of it applied."""
         if item.data in ("pigment", "other_pigment"):
             pigment = self.pigment(item)
-            return Texture(pigment.color, texture.finish, texture.features + pigment.features)
+            return Texture(pigment.pigment, texture.finish, texture.features + pigment.features)
         if item.data == "finish":
             return replace(texture, finish=self.finish(item, texture.finish))
         return replace(texture, features=texture.features + (self.other_feature(item),))
@@ -56,23 +60,182 @@ class TextureEvaluator(ExpressionEvaluator):
         return abs(value)
 
     def pigment(self, node: Tree) -> PigmentValue:
-        """A pigment block: its solid colour and what it has besides, not drawn yet."""
+        """A pigment block: a colour or a pattern of colours, and what it has besides
+        that ddrc does not draw yet."""
         children = node.children
         other = None
         if node.data == "other_pigment":
             other = next(c for c in children if isinstance(c, Token)
                          and c.type in _PIGMENT_OTHER)
             children = children[:children.index(other)]
-        color, features = Color(), ()
-        if children:
-            value = self.expr(children[0])
-            if isinstance(value, PigmentValue):
-                color, features = value.color, value.features
-            else:
-                color = self.color_of(children[0])
+        value = self.pigment_body(children, node)
         if other is not None:
-            features = features + (self.feature(_pigment_feature(other), node),)
-        return PigmentValue(color, features)
+            value = replace(value, features=value.features
+                            + (self.feature(_pigment_feature(other), node),))
+        return value
+
+    def pigment_body(self, children: list, node) -> PigmentValue:
+        """A pigment's colour or declared pigment, then its pattern and modifiers,
+        read as POV-Ray's Parse_Pattern reads them (``source/backend/parser/parstxtr.cpp``)."""
+        reading = _PatternReading()
+        items = list(children)
+        if items and not (isinstance(items[0], Tree) and items[0].data in _PIGMENT_ITEMS):
+            first = items.pop(0)
+            value = self.expr(first)
+            if isinstance(value, PigmentValue):
+                reading.start_from(value)
+            else:
+                reading.pigment = self.color_of(first)
+        for item in items:
+            self.pigment_item(reading, item)
+        return reading.value(self, node)
+
+    def pigment_item(self, reading: "_PatternReading", item: Tree) -> None:
+        """One pattern keyword or modifier of a pigment, applied to ``reading``."""
+        kind = item.data
+        if kind in ("color_map", "pigment_map"):
+            blend = self.blend_map(item)
+            if reading.kind in _LISTED:
+                raise self.error(DdrValueError, f"'{first_token(item)}' cannot be used with "
+                                 f"'{reading.kind}' (its colours are listed after it)", item)
+            reading.entries, reading.features = blend.entries, reading.features + blend.features
+            return
+        if kind == "other_pattern_item":
+            word = str(item.children[0])
+            name = (f"the pigment pattern '{word}'" if word in NOT_DRAWN_PATTERNS
+                    else f"'{word}' in a pigment")
+            reading.features += (self.feature(name, item),)
+            return
+        keyword, *arguments = item.children
+        word = str(keyword)
+        if kind == "pattern":
+            self.pattern_keyword(reading, word, arguments, item)
+        elif keyword.type in ("TRANSLATE", "ROTATE", "SCALE"):
+            matrix = self.transform(Tree("transform", [keyword, arguments[0]]))
+            reading.to_pattern = reading.to_pattern @ np.linalg.inv(matrix)
+        elif word in _WAVES:
+            reading.wave = _WAVES[word]
+            if arguments:
+                reading.exponent = _single(self.float_of(arguments[0]))
+        elif word in ("frequency", "phase"):
+            setattr(reading, word, _single(self.float_of(arguments[0])))
+        elif word in ("brick_size", "mortar"):
+            if reading.kind != "brick":
+                raise self.error(DdrValueError, f"'{word}' applies only to the brick pattern",
+                                 keyword)
+            if word == "mortar":  # POV-Ray keeps it a little below the amount given
+                reading.params["mortar"] = _single(self.float_of(arguments[0]) - 2.0 * EPSILON)
+            else:
+                size = np.array(self.point_of(arguments[0], "the brick size"))
+                if np.any(size <= 0.0):
+                    raise self.error(DdrValueError, "the brick size must be positive",
+                                     arguments[0])
+                reading.params["size"] = size
+
+    def pattern_keyword(self, reading: "_PatternReading", word: str, arguments: list,
+                        item: Tree) -> None:
+        """A pattern keyword (``checker``, ``gradient x``, ``spiral1 3``...): the
+        pattern and the defaults it brings (POV-Ray's Parse_Pattern)."""
+        reading.kind = word
+        reading.params = {}
+        if word in _LISTED:
+            count, defaults = _LISTED[word]
+            if len(arguments) > count:
+                raise self.error(DdrValueError, f"'{word}' takes at most {count} colours or "
+                                 f"pigments, not {len(arguments)}", arguments[count])
+            listed = [self.list_entry(a) for a in arguments]
+            kinds = {isinstance(a, Tree) and a.data in ("pigment", "other_pigment")
+                     for a in arguments}
+            if len(kinds) > 1:
+                raise self.error(DdrValueError, f"'{word}' lists colours or pigments, not "
+                                 "both", item)
+            for pigment, features in listed:
+                reading.features += features
+            pigments = [p for p, _ in listed]
+            pigments += [self.default_color(c) if not kinds or kinds == {False}
+                         else self.default_texture.pigment for c in defaults[len(pigments):]]
+            reading.entries = tuple((float(i), p) for i, p in enumerate(pigments))
+            reading.frequency = 0.0
+            if word == "brick":
+                reading.params = {"size": np.array([8.0, 3.0, 4.5]),
+                                  "mortar": _single(0.5 - 2.0 * EPSILON)}
+        elif word == "gradient":
+            direction = np.array(self.point_of(arguments[0], "the gradient's direction"))
+            length = float(np.linalg.norm(direction))
+            if length == 0.0:
+                raise self.error(DdrValueError, "the gradient's direction is the zero vector",
+                                 arguments[0])
+            reading.params = {"direction": direction / length}
+        elif word in ("spiral1", "spiral2"):
+            reading.params = {"arms": float(math.trunc(self.length_of(arguments[0],
+                                                                       "the number of arms")))}
+            reading.wave = "triangle"
+
+    def list_entry(self, node) -> tuple[Pigment, tuple]:
+        """A colour or a ``pigment { }`` of checker's, hexagon's or brick's list."""
+        if isinstance(node, Tree) and node.data in ("pigment", "other_pigment"):
+            value = self.pigment(node)
+            return value.pigment, value.features
+        return self.color_of(node), ()
+
+    def default_color(self, rgb: tuple[float, float, float]) -> Color:
+        """One of POV-Ray's default map colours, as a constant."""
+        return Color(((1.0, self.constant(rgb)),))
+
+    def blend_map(self, node: Tree) -> BlendMapValue:
+        """A ``color_map``/``colour_map`` or ``pigment_map``: declared, or its entries
+        (at most 256, values float32 as POV-Ray stores them)."""
+        keyword, *entries = node.children
+        kind = "pigment_map" if keyword.type == "PIGMENT_MAP" else "color_map"
+        if entries and is_reference(entries[0]):
+            value = self.declared(entries[0], BlendMapValue,
+                                  "a colour map" if kind == "color_map" else "a pigment map")
+            if value.kind != kind:
+                raise self.error(DdrTypeError, f"'{first_token(entries[0])}' is "
+                                 f"{value.type_name}, not {ex.type_name(BlendMapValue(kind, ()))}",
+                                 entries[0])
+            return value
+        found: list[tuple[float, Pigment]] = []
+        features: tuple = ()
+        for entry in entries:
+            _, value_node, *rest = entry.children
+            rest = [c for c in rest if not (isinstance(c, Token) and c.type == "RSQB")]
+            if kind == "color_map":
+                if len(rest) == 3:  # [a b colour colour]: two entries
+                    found.append((self.map_value(value_node), self.color_of(rest[1])))
+                    found.append((self.map_value(rest[0]), self.color_of(rest[2])))
+                else:
+                    found.append((self.map_value(value_node), self.color_of(rest[0])))
+            else:
+                value = self.pigment_body(rest, entry)
+                found.append((self.map_value(value_node), value.pigment))
+                features += value.features
+            if len(found) > MAX_MAP_ENTRIES:
+                raise self.error(DdrValueError, f"a map has at most {MAX_MAP_ENTRIES} entries",
+                                 entry)
+        if not found:
+            raise self.error(DdrValueError, f"'{keyword}' needs at least one entry", node)
+        return BlendMapValue(kind, tuple(found), features)
+
+    def map_value(self, node) -> float:
+        """A map entry's value, float32 as POV-Ray stores it."""
+        return _single(self.bounded(self.float_of(node), node, "a map entry's value"))
+
+    def transform(self, node: Tree) -> np.ndarray:
+        key, value_node = node.children
+        if key.type == "ROTATE":
+            return transforms.rotation(self.vector_of(value_node))
+        v = self.point_of(value_node, f"'{key}'")
+        if key.type == "TRANSLATE":
+            return transforms.translation(v)
+        if 0.0 in v:
+            self.warn("a scale component of 0 is replaced by 1 (as POV-Ray does)", node)
+            v = tuple(1.0 if c == 0.0 else c for c in v)
+        if min(abs(c) for c in v) < SMALLEST_SCALE:
+            raise self.error(DdrValueError, f"'scale <{', '.join(map(number_text, v))}>' is too "
+                             f"small: a factor other than 0 is at least "
+                             f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
+        return transforms.scaling(v)
 
     def feature(self, name: str, node) -> Feature:
         """A part of the scene at ``node`` that ddrc does not draw yet."""
@@ -131,9 +294,8 @@ class TextureEvaluator(ExpressionEvaluator):
         items = iter(children)
         for item in items:
             if isinstance(item, Token):  # a transform: the next child is its vector
-                next(items)
-                texture = replace(texture, features=texture.features
-                                  + (self.feature("a transformed texture", item),))
+                texture = transformed_texture(
+                    texture, self.transform(Tree("transform", [item, next(items)])))
             else:
                 texture = self.textured(texture, item)
         return texture
@@ -155,9 +317,90 @@ def is_reference(node) -> bool:
             else node.data == "element")
 
 
+def transformed_texture(texture: Texture, matrix: np.ndarray) -> Texture:
+    """``texture`` moved by ``matrix``: its pattern moves (a plain colour is the same
+    everywhere, so POV-Ray drops the transforms of a plain pigment)."""
+    if isinstance(texture.pigment, PatternPigment):
+        return replace(texture, pigment=texture.pigment.transformed(matrix))
+    return texture
+
+
+def _single(value: float) -> float:
+    """``value`` rounded to float32, as POV-Ray stores map values, frequency, phase,
+    a poly_wave's exponent and the mortar."""
+    return float(np.float32(value))
+
+
+class _PatternReading:
+    """A pigment while its items are read: POV-Ray's TPATTERN fields."""
+
+    def __init__(self):
+        self.pigment: Pigment = Color()  # the plain colour, when no pattern is given
+        self.kind: str | None = None
+        self.params: dict = {}
+        self.entries: tuple | None = None
+        self.to_pattern = np.eye(4)
+        self.frequency, self.phase, self.wave, self.exponent = 1.0, 0.0, "ramp", 1.0
+        self.features: tuple = ()
+
+    def start_from(self, value: PigmentValue) -> None:
+        """Begin with a declared pigment (``pigment { Name ... }``)."""
+        self.features = value.features
+        pigment = value.pigment
+        if isinstance(pigment, PatternPigment):
+            self.kind, self.params = pigment.pattern.kind, dict(pigment.pattern.params)
+            self.entries, self.to_pattern = pigment.entries, pigment.to_pattern
+            self.frequency, self.phase = pigment.frequency, pigment.phase
+            self.wave, self.exponent = pigment.wave, pigment.exponent
+        else:
+            self.pigment = pigment
+
+    def value(self, evaluator: "TextureEvaluator", node) -> PigmentValue:
+        """The pigment read: a plain colour, or the pattern with its map (POV-Ray's
+        default map for the pattern when none is given)."""
+        if self.kind is None:
+            return PigmentValue(self.pigment, self.features)
+        entries = self.entries
+        if entries is None:
+            entries = tuple((_single(v), evaluator.default_color(rgb))
+                            for v, rgb in _DEFAULT_MAPS.get(self.kind, _GREY_MAP))
+        if self.kind == "average" and self.entries is None:
+            raise evaluator.error(DdrValueError, "'average' needs a pigment_map", node)
+        pattern = Pattern(self.kind, self.params)
+        return PigmentValue(PatternPigment(pattern, entries, self.to_pattern, self.frequency,
+                                           self.phase, self.wave, self.exponent),
+                            self.features)
+
+
+#: The items of a pigment after its colour (grammar rule ``pigment_item``).
+_PIGMENT_ITEMS = frozenset({"pattern", "pattern_modifier", "other_pattern_item", "color_map",
+                            "pigment_map"})
+#: POV-Ray's largest map (MAX_BLEND_MAP_ENTRIES).
+MAX_MAP_ENTRIES = 256
+#: Wave keywords -> the renderer's wave names.
+_WAVES = {"ramp_wave": "ramp", "triangle_wave": "triangle", "sine_wave": "sine",
+          "scallop_wave": "scallop", "cubic_wave": "cubic", "poly_wave": "poly"}
+#: Pattern keywords that ddrc reads but whose pattern function is not written yet.
+NOT_DRAWN_PATTERNS = frozenset("""
+agate aoi bozo bumps cells crackle cubic dents density_file facets function granite
+image_pattern julia magnet mandel marble object pavement pigment_pattern quilted ripples
+slope spotted square tiling triangular waves wood wrinkles image_map uv_mapping
+""".split())
+#: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
+_GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
+_DEFAULT_MAPS = {
+    "radial": ((0.0, (0.0, 1.0, 1.0)), (0.333, (1.0, 1.0, 0.0)), (0.666, (1.0, 0.0, 1.0)),
+               (1.0, (0.0, 1.0, 1.0))),
+}
+#: checker, hexagon and brick: how many colours they list, and POV-Ray's defaults.
+_LISTED = {
+    "checker": (2, ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0))),
+    "hexagon": (3, ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0))),
+    "brick": (2, ((0.5, 0.5, 0.5), (0.6, 0.15, 0.15))),
+}
+
+
 def _pigment_feature(token: Token) -> str:
-    if token.type in ("TRANSLATE", "ROTATE", "SCALE"):
-        return "a transformed pigment"
     if token.type in ("FILTER", "TRANSMIT"):
         return "a transparent pigment"
     return f"the pigment pattern '{token}'"

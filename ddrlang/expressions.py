@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ddrlang.scene import Color, Span
+from ddrlang.scene import Color, Pigment, Span
 
 Vector = tuple[float, float, float]
 
@@ -74,11 +74,24 @@ class CameraValue:
 
 @dataclass(frozen=True)
 class PigmentValue:
-    """A declared ``pigment { ... }``: a solid colour."""
+    """A declared ``pigment { ... }``: a solid colour or a pattern of colours."""
 
-    color: Color
-    features: tuple = ()  # a pattern ...: ddrlang.scene.Feature, not drawn yet
+    pigment: Pigment
+    features: tuple = ()  # what of it ddrc does not draw yet: ddrlang.scene.Feature
     type_name = "a pigment"
+
+
+@dataclass(frozen=True)
+class BlendMapValue:
+    """A declared ``color_map`` or ``pigment_map``: its ``(value, pigment)`` entries."""
+
+    kind: str  # "color_map" or "pigment_map"
+    entries: tuple
+    features: tuple = ()  # of its pigments, not drawn yet
+
+    @property
+    def type_name(self) -> str:
+        return "a colour map" if self.kind == "color_map" else "a pigment map"
 
 
 class ExpressionError(Exception):

@@ -20,38 +20,38 @@ UNSUPPORTED: frozenset[str] = frozenset("""
 aa_level aa_threshold abs absorption accuracy acos acosh adaptive agate agate_turb
 all all_intersections alpha altitude always_sample annular aoi append
 arc_angle area_illumination array_size asc ascii asin asinh
-atan atan2 atanh autostop average b_spline bezier_spline bicubic_patch
-black_hole blob blur_samples bounded_by boxed bozo brick brick_size brightness bump_map
-bump_size bumps camera_view cartesian caustics cells ceil charset checker chr
-circular clipped_by clock clock_delta clock_on collect color_map colour_map component
+atan atan2 atanh autostop  b_spline bezier_spline bicubic_patch
+black_hole blob blur_samples bounded_by  bozo   brightness bump_map
+bump_size bumps camera_view cartesian caustics cells ceil charset  chr
+circular clipped_by clock clock_delta clock_on collect   component
 composite concat cone confidence conic_sweep conserve_energy contained_by control0 control1
-coords cos cosh count crackle crand cube cubic cubic_spline cubic_wave cutaway_textures
-cylindrical degrees density density_file density_map dents df3 difference
+coords cos cosh count crackle crand cube cubic cubic_spline  cutaway_textures
+ degrees density density_file density_map dents df3 difference
 dispersion dispersion_samples dist_exp distance div
 double_illuminate eccentricity error_bound evaluate exp expand exponent
 exterior extinction face_indices facets falloff falloff_angle  file_exists
  fisheye flatness flip floor focal_point fog fog_alt fog_offset
-fog_type form fresnel frequency function gather gif global_lights gradient granite
-gray gray_threshold grey height_field hexagon hf_gray_16 hierarchy hollow hypercomplex
+fog_type form fresnel  function gather gif global_lights  granite
+gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
 iff inside inside_vector int interior interior_texture internal
 interpolate intersection intervals inverse ior irid irid_wavelength isosurface jitter
-jpeg julia julia_fractal lambda lathe leopard light_group linear_spline linear_sweep ln
+jpeg julia julia_fractal lambda lathe  light_group linear_spline linear_sweep ln
 load_file log looks_like low_error_factor magnet major_radius mandel
 map_type marble material material_map matrix max max_extent max_gradient max_intersections
 max_iteration max_sample maximum_reuse measure media media_attenuation media_interaction
-merge mesh mesh2 metric min min_extent minimum_reuse mm_per_unit mod mortar
+merge mesh mesh2 metric min min_extent minimum_reuse mm_per_unit mod 
 natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
 no_shadow noise_generator normal normal_indices normal_map normal_vectors number_of_waves
-octaves  offset omega omnimax  once onion orient orientation orthographic
+octaves  offset omega omnimax  once  orient orientation orthographic
 panoramic parallel parametric pass_through pattern pavement pgm
-phase photons pi pigment_map pigment_pattern planar png point_at poly poly_wave polygon
+ photons pi  pigment_pattern  png point_at poly  polygon
 pot pow ppm precision precompute pretrace_end pretrace_start prism prod projected_through
-pwr quadratic_spline quadric quartic quaternion quick_color quick_colour quilted radial
-radians radiosity radius ramp_wave range ratio reciprocal recursion_limit
+pwr quadratic_spline quadric quartic quaternion quick_color quick_colour quilted 
+radians radiosity radius  range ratio reciprocal recursion_limit
 refraction render repeat    ripples
-samples save_file scallop_wave scattering select sin
-sine_wave sinh size slice slope slope_map smooth smooth_triangle solid sor spacing
- spherical spiral1 spiral2 spline split_union spotted sqr sqrt square
+samples save_file  scattering select sin
+ sinh size slice slope slope_map smooth smooth_triangle solid sor spacing
+    spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target text texture_list texture_map
 tga thickness threshold tightness tile2 tiles tolerance toroidal torus trace transform

@@ -10,7 +10,7 @@ scene's symbol table, so that every pixel stays a polynomial in the symbols.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -136,11 +136,72 @@ class Finish:
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 
+#: A pattern parameter: a float or a ``(3,)`` vector (a gradient's direction).
+PatternParam = float | np.ndarray
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """A pattern function: its keyword and its parameters, evaluated and checked
+    by the front end (``{"direction": <(3,) array>}`` for ``gradient``); the
+    renderer's function registered under ``kind`` (``renderer.patterns``) reads
+    them.  One generic type, as :class:`ShapeSpec` is for shapes."""
+
+    kind: str
+    params: Mapping[str, PatternParam] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class PatternPigment:
+    """A pigment whose colour varies over space: POV-Ray's pattern and blend map.
+
+    At a point ``p`` in the space of the pigment's parent (world space for a
+    texture's own pigment), the pattern is evaluated at ``to_pattern @ p``; its
+    value goes through ``frequency``, ``phase`` and the wave (``wave``,
+    ``exponent`` for ``poly``), then picks, or interpolates between, the two
+    entries of ``entries`` around it: ``(value, pigment)`` pairs, where a pigment
+    is a :class:`Color` or, for a ``pigment_map`` or a list of pigments, another
+    PatternPigment evaluated at the same point.  Values, frequency, phase and
+    exponent are float32, as POV-Ray stores them.  ``average`` mixes its entries
+    with their values as weights instead.
+    """
+
+    pattern: Pattern
+    entries: tuple[tuple[float, "Pigment"], ...]
+    to_pattern: np.ndarray = field(default_factory=lambda: np.eye(4))
+    frequency: float = 1.0
+    phase: float = 0.0
+    wave: str = "ramp"
+    exponent: float = 1.0
+
+    def leaves(self) -> tuple[Color, ...]:
+        """The colours this pigment mixes, entry by entry, nested ones flattened
+        (the renderer weights them in this order)."""
+        found: list[Color] = []
+        for _, pigment in self.entries:
+            found.extend(pigment.leaves() if isinstance(pigment, PatternPigment) else (pigment,))
+        return tuple(found)
+
+    def transformed(self, matrix: np.ndarray) -> "PatternPigment":
+        """This pigment moved by the 4x4 object-space transform ``matrix`` (its
+        nested pigments move with it: they are evaluated in its space)."""
+        return replace(self, to_pattern=self.to_pattern @ np.linalg.inv(matrix))
+
+
+#: What a texture's pigment is: one colour, or a pattern of them.
+Pigment = Color | PatternPigment
+
+
+def pigment_leaves(pigment: Pigment) -> tuple[Color, ...]:
+    """The colours of ``pigment``: itself, or a pattern's leaves."""
+    return pigment.leaves() if isinstance(pigment, PatternPigment) else (pigment,)
+
+
 @dataclass(frozen=True)
 class Texture:
-    """Pigment colour and finish.  No pigment means black."""
+    """Pigment and finish.  No pigment means black."""
 
-    pigment: Color = Color()
+    pigment: Pigment = Color()
     finish: Finish = Finish()
     features: tuple[Feature, ...] = ()  # a pattern, a normal ...: not drawn yet
 
