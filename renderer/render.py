@@ -40,6 +40,7 @@ from renderer.camera import primary_rays
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
+from renderer.patterns import leaf_weights
 from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
@@ -222,7 +223,19 @@ class HighlightTerm:
         return tracer.light_polys[self.light]
 
 
-Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm
+@dataclass(frozen=True)
+class LeafTerm:
+    """A pigment term (``BaseTerm`` or ``PigmentLightTerm``) of one leaf colour of a
+    pattern pigment; its per-ray scalars carry the leaf's weight at the hit."""
+
+    term: BaseTerm | PigmentLightTerm
+    leaf: int  # index into the material's leaves
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return self.term.factor(tracer, material.leaves[self.leaf])
+
+
+Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -323,6 +336,8 @@ class Tracer:
         scale = rays.scale[hit]
         terms = [(BASE, scale)]
         terms += self._light_terms(point, normal, direction, obj, scale)
+        if self.table.patterned.any():
+            terms = self._per_leaf(terms, point, obj)
         sub = RayBatch(origin, direction, rays.pixel[hit], scale, rays.weight[hit],
                        rays.path[hit])
         self._emit_grouped(sink, sub, np.arange(len(hit)), obj, terms)
@@ -394,6 +409,30 @@ class Tracer:
                 terms.append((HighlightTerm(index), light_only * scale))
         return terms
 
+    def _per_leaf(self, terms, point, obj):
+        """``terms`` with each pigment term of a patterned hit split into one term per
+        leaf colour, its scalars times the leaf's weight there (renderer.patterns)."""
+        patterned = self.table.patterned[obj]
+        if not patterned.any():
+            return terms
+        weights = np.zeros((len(obj), int(self.table.n_leaves[obj].max())))
+        for k in np.unique(obj[patterned]):
+            mine = np.flatnonzero(obj == k)
+            material = self.materials[k]
+            weights[mine, :len(material.leaves)] = leaf_weights(material.pattern,
+                                                                take_rows(point, mine))
+        plain = ~patterned
+        split = []
+        for term, scalars in terms:
+            if not isinstance(term, (BaseTerm, PigmentLightTerm)):
+                split.append((term, scalars))
+                continue
+            if plain.any():
+                split.append((term, np.where(plain, scalars, 0.0)))
+            split.extend((LeafTerm(term, leaf), scalars * weights[:, leaf])
+                         for leaf in range(weights.shape[1]))
+        return split
+
     def _reflections(self, rays: RayBatch, point, normal, obj, level) -> RayBatch:
         """Reflected rays for surfaces that reflect, within max_trace_level and adc_bailout."""
         table = self.table
@@ -456,6 +495,8 @@ class _FinishTable:
         self.reflects = column("reflects", bool)
         self.shiny = (self.phong > 0.0) | (self.specular > 0.0)  # has highlights
         self.lit = column("lit", bool)
+        self.patterned = np.array([m.pattern is not None for m in materials], dtype=bool)
+        self.n_leaves = np.array([len(m.leaves) for m in materials], dtype=np.int64)
 
 
 class TripletSink:

@@ -18,11 +18,11 @@ polynomials of one object.  Terms that are zero are never evaluated.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ddrlang.scene import Color, Scene, Texture
+from ddrlang.scene import Color, PatternPigment, Scene, Texture
 from renderer import polynomial as poly
 from renderer.polynomial import Polynomial
 from renderer.vectors import dot, norm
@@ -59,26 +59,44 @@ class Material:
     reflection_poly: Polynomial | None
     reflection_weight: float
     reflects: bool
+    #: for a pattern pigment (``pattern`` set): one Material per leaf colour, in the
+    #: order of ``pattern.leaves()``, whose ``pigment`` and ``base`` are that colour's
+    pattern: PatternPigment | None = None
+    leaves: tuple["Material", ...] = ()
 
     @classmethod
     def from_texture(cls, texture: Texture, scene: Scene) -> "Material":
         f = texture.finish
-        pigment = poly.from_color(texture.pigment)
         ambient_light = poly.from_color(scene.settings.ambient_light)
         a_scale, a_poly, _ = _float_or_color(f.ambient, scene.symbols)
         e_scale, e_poly, _ = _float_or_color(f.emission, scene.symbols)
-        ambient = poly.scale(poly.multiply(pigment, ambient_light, *([a_poly] if a_poly else [])),
-                             a_scale)
-        emission = poly.scale(poly.multiply(pigment, *([e_poly] if e_poly else [])), e_scale)
+
+        def base(pigment: Polynomial) -> Polynomial:
+            """``C*ambient*AL + C*emission`` of the pigment colour ``C``."""
+            ambient = poly.scale(poly.multiply(pigment, ambient_light,
+                                               *([a_poly] if a_poly else [])), a_scale)
+            emission = poly.scale(poly.multiply(pigment, *([e_poly] if e_poly else [])),
+                                  e_scale)
+            return poly.add(ambient, emission)
+
         r_scale, r_poly, r_value = _float_or_color(f.reflection, scene.symbols)
         reflects = bool(np.any(r_value != 0.0)) and (r_poly is None or bool(r_poly))
-        return cls(pigment=pigment, base=poly.add(ambient, emission),
-                   diffuse=float(f.diffuse), brilliance=float(f.brilliance),
-                   phong=float(f.phong), phong_size=float(f.phong_size),
-                   specular=float(f.specular), roughness=float(f.roughness),
-                   metallic=float(f.metallic), reflection_scale=r_scale,
-                   reflection_poly=r_poly, reflection_weight=float(np.max(r_value)),
-                   reflects=reflects)
+        patterned = isinstance(texture.pigment, PatternPigment)
+        pigment = {} if patterned else poly.from_color(texture.pigment)
+        material = cls(pigment=pigment, base=base(pigment),
+                       diffuse=float(f.diffuse), brilliance=float(f.brilliance),
+                       phong=float(f.phong), phong_size=float(f.phong_size),
+                       specular=float(f.specular), roughness=float(f.roughness),
+                       metallic=float(f.metallic), reflection_scale=r_scale,
+                       reflection_poly=r_poly, reflection_weight=float(np.max(r_value)),
+                       reflects=reflects)
+        if patterned:
+            leaves = []
+            for colour in texture.pigment.leaves():
+                leaf = poly.from_color(colour)
+                leaves.append(replace(material, pigment=leaf, base=base(leaf)))
+            material = replace(material, pattern=texture.pigment, leaves=tuple(leaves))
+        return material
 
     @property
     def lit(self) -> bool:

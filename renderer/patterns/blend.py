@@ -1,0 +1,101 @@
+"""A pattern pigment's colours as weights: POV-Ray's Compute_Pigment, linear in its colours.
+
+At a point, POV-Ray evaluates the pattern, applies frequency, phase and the wave
+(``Evaluate_TPat``), finds the two map entries around the value
+(``Search_Blend_Map``) and mixes their colours, ``prev + f (cur - prev)``
+(``source/backend/texture/pigment.cpp``).  Each entry is a colour or a nested
+pigment evaluated at the same point in the parent's pattern space; so the colour
+at a point is ``sum_j w_j leaf_j`` over the pigment's leaf colours
+(``PatternPigment.leaves()``), with weights that depend on geometry alone.
+:func:`leaf_weights` computes them.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ddrlang.scene import Color, PatternPigment
+from renderer.patterns.geometric import triangle_wave
+from renderer.patterns.registry import PATTERNS
+
+#: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
+FREQUENCY_MODULUS = 1.00001
+
+
+def cycloidal(value: np.ndarray) -> np.ndarray:
+    """POV-Ray's cycloidal: ``sin(2 pi value)``, computed its way."""
+    positive = np.sin(((value - np.floor(value)) * 50000.0) / 50000.0 * (2.0 * np.pi))
+    negative = -np.sin(((0.0 - (value + np.floor(0.0 - value))) * 50000.0) / 50000.0
+                       * (2.0 * np.pi))
+    return np.where(value >= 0.0, positive, negative)
+
+
+def waved(value: np.ndarray, pigment: PatternPigment) -> np.ndarray:
+    """The pattern's value after frequency, phase and wave (the end of Evaluate_TPat)."""
+    if pigment.frequency != 0.0:
+        value = np.fmod(value * pigment.frequency + pigment.phase, FREQUENCY_MODULUS)
+    value = np.where(value < 0.0, value - np.floor(value), value)
+    wave = pigment.wave
+    if wave == "ramp":
+        return value
+    if wave == "sine":
+        return (1.0 + cycloidal(value)) * 0.5
+    if wave == "triangle":
+        return triangle_wave(value)
+    if wave == "scallop":
+        return np.abs(cycloidal(value * 0.5))
+    if wave == "cubic":
+        return value * value * ((-2.0 * value) + 3.0)
+    return np.power(value, pigment.exponent)  # poly
+
+
+def entry_weights(value: np.ndarray, entry_values: np.ndarray) -> np.ndarray:
+    """``(n, m)`` weights of the ``m`` map entries at the values (Search_Blend_Map):
+    at or above the last entry, the last; else the first entry ``c`` whose value is
+    not below it, mixed with the one before it by the value's place between them."""
+    n, m = len(value), len(entry_values)
+    last = value >= entry_values[-1]
+    current = np.where(last, m - 1, np.argmax(value[:, None] <= entry_values[None, :], axis=1))
+    previous = np.where(last | (current == 0) | (value == entry_values[current]),
+                        current, current - 1)
+    mixed = previous != current
+    span = entry_values[current] - entry_values[previous]
+    fraction = np.ones(n)
+    np.divide(value - entry_values[previous], span, out=fraction, where=mixed)
+    weights = np.zeros((n, m))
+    rows = np.arange(n)
+    weights[rows, previous] = 1.0 - fraction  # zero where previous is current
+    weights[rows, current] += fraction
+    return weights
+
+
+def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
+    """``average``: every entry weighted by its value over their float32 total."""
+    total = np.float32(0.0)
+    for v in entry_values:
+        total = np.float32(total + np.float32(v))
+    return np.broadcast_to(entry_values / float(total), (n, len(entry_values)))
+
+
+def leaf_weights(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
+    """``(n, L)`` weights of the pigment's ``L`` leaf colours at ``n`` points of its
+    parent's space (world space for a texture's own pigment)."""
+    to_pattern = pigment.to_pattern
+    local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
+    entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
+    kind = pigment.pattern.kind
+    if kind == "average":
+        weights = average_weights(len(points), entry_values)
+    else:
+        value = waved(PATTERNS[kind](local, pigment.pattern.params), pigment)
+        weights = entry_weights(value, entry_values)
+    columns = []
+    for j, (_, entry) in enumerate(pigment.entries):
+        if isinstance(entry, Color):
+            columns.append(weights[:, j:j + 1])
+            continue
+        nested = np.zeros((len(points), len(entry.leaves())))
+        used = np.flatnonzero(weights[:, j])
+        if used.size:
+            nested[used] = leaf_weights(entry, local[used]) * weights[used, j:j + 1]
+        columns.append(nested)
+    return np.hstack(columns)

@@ -1,0 +1,162 @@
+"""The patterns made of coordinates alone: POV-Ray 3.7's ``checker_pattern``,
+``hexagon_pattern``, ``brick_pattern``, ``gradient_pattern``, ``radial_pattern``,
+``onion_pattern``, ``leopard_pattern``, ``spiral1_pattern``, ``spiral2_pattern``,
+``boxed_pattern``, ``cylindrical_pattern``, ``spherical_pattern`` and
+``planar_pattern`` (``source/backend/pattern/pattern.cpp``), with its constants and
+its order of operations, so that cell edges fall where POV-Ray puts them.
+``average`` has no values of its own: its entries are mixed by weight
+(``renderer.patterns.blend``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from renderer.patterns.registry import register
+
+#: POV-Ray's EPSILON: the checker's cells start this far before each integer.
+EPSILON = 1e-10
+#: The hexagon grid: half a triangle's width, and its height sqrt(3)/2, as POV-Ray writes them.
+HEXAGON_X, HEXAGON_Z = 0.5, 0.866025404
+#: 6 * sqrt(3)/2, the height of the hexagon grid's repeat (POV-Ray's literal)
+HEXAGON_REPEAT = 5.196152424
+# hexagon_pattern's tables: the colour of a grid block by its row zm, for the columns
+# xm in {0, 5} and {2, 3}, and below / above the diagonal of the columns {1, 4}
+_HEX_OUTER = np.array([0, 1, 1, 2, 2, 0])
+_HEX_INNER = np.array([2, 2, 0, 0, 1, 1])
+_HEX_BELOW = np.array([0, 2, 1, 0, 2, 1])
+_HEX_ABOVE = np.array([2, 1, 0, 2, 1, 0])
+
+
+def clip_density(r: np.ndarray) -> np.ndarray:
+    """POV-Ray's CLIP_DENSITY: ``1 - r`` inside [0, 1], 1 below, 0 above."""
+    return np.where(r < 0.0, 1.0, np.where(r > 1.0, 0.0, 1.0 - r))
+
+
+def triangle_wave(value: np.ndarray) -> np.ndarray:
+    """POV-Ray's Triangle_Wave: 0 -> 1 -> 0 over each unit."""
+    offset = np.where(value >= 0.0, value - np.floor(value),
+                      value + 1.0 + np.floor(np.abs(value)))
+    return np.where(offset >= 0.5, 2.0 * (1.0 - offset), 2.0 * offset)
+
+
+def _fraction(value: np.ndarray) -> np.ndarray:
+    """``value - (int) value``, moved into [0, 1) (brick_pattern's steps)."""
+    fraction = value - np.trunc(value)
+    return np.where(fraction < 0.0, fraction + 1.0, fraction)
+
+
+@register("checker")
+def checker(points, params):
+    total = (np.floor(points[:, 0] + EPSILON) + np.floor(points[:, 1] + EPSILON)
+             + np.floor(points[:, 2] + EPSILON))
+    return (total.astype(np.int64) & 1).astype(np.float64)
+
+
+@register("hexagon")
+def hexagon(points, params):
+    x = np.abs(points[:, 0])
+    z = points[:, 2]
+    z = np.where(z < 0.0, HEXAGON_REPEAT - np.abs(z), z)  # no mirror image across x
+    xs, zs = x / HEXAGON_X, z / HEXAGON_Z
+    xs = xs - np.floor(xs / 6.0) * 6.0
+    zs = zs - np.floor(zs / 6.0) * 6.0
+    xm = np.fmod(np.floor(xs), 6.0).astype(np.int64)
+    zm = np.fmod(np.floor(zs), 6.0).astype(np.int64)
+    xl, zl = xs - xm, zs - zm
+    xl = np.where((xm + zm) % 2 == 1, 1.0 - xl, xl)  # blocks whose edge slopes down
+    xl = np.where(xl == 0.0, 0.0001, xl)
+    below = zl / xl < 1.0
+    diagonal = np.where(below, _HEX_BELOW[zm], _HEX_ABOVE[zm])
+    value = np.where((xm == 0) | (xm == 5), _HEX_OUTER[zm],
+                     np.where((xm == 2) | (xm == 3), _HEX_INNER[zm], diagonal))
+    return value.astype(np.float64)
+
+
+@register("brick")
+def brick(points, params):
+    mortar = float(params["mortar"])
+    width, height, depth = (float(c) for c in params["size"])
+    fudge = EPSILON + mortar
+    x, y, z = points[:, 0] + fudge, points[:, 1] + fudge, points[:, 2] + fudge
+    mortar_x, mortar_y, mortar_z = mortar / width, mortar / height, mortar / depth
+    in_layer = _fraction(y / height) <= mortar_y  # the mortar between rows
+    row = _fraction((y / height) * 0.5)
+    odd = row <= 0.5
+    ends = np.where(odd, _fraction(x / width) <= mortar_x,
+                    _fraction(x / width + 0.5) <= mortar_x)
+    faces = np.where(odd, _fraction(z / depth + 0.5) <= mortar_z,
+                     _fraction(z / depth) <= mortar_z)
+    return np.where(in_layer | ends | faces, 0.0, 1.0)
+
+
+@register("gradient")
+def gradient(points, params):
+    g = params["direction"]
+    value = points[:, 0] * g[0] + points[:, 1] * g[1] + points[:, 2] * g[2]
+    return np.where(value > 1.0, np.fmod(value, 1.0), value)
+
+
+@register("radial")
+def radial(points, params):
+    x, z = points[:, 0], points[:, 2]
+    on_axis = (np.abs(x) < 0.001) & (np.abs(z) < 0.001)
+    return np.where(on_axis, 0.25, 0.25 + (np.arctan2(x, z) + math.pi) / (2.0 * math.pi))
+
+
+@register("onion")
+def onion(points, params):
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    return np.fmod(np.sqrt(x * x + y * y + z * z), 1.0)
+
+
+@register("leopard")
+def leopard(points, params):
+    total = np.sin(points[:, 0]) + np.sin(points[:, 1]) + np.sin(points[:, 2])
+    value = total / 3.0
+    return value * value
+
+
+def _spiral_turn(points, arms: float) -> np.ndarray:
+    """``z + rad + arms * phi / 2pi``: the spirals' coordinate about the z axis."""
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    rad = np.sqrt(x * x + y * y)
+    sine = np.arcsin(np.clip(y / np.where(rad == 0.0, 1.0, rad), -1.0, 1.0))
+    phi = np.where(rad == 0.0, 0.0,
+                   np.where(x < 0.0, 3.0 * (math.pi / 2) - sine, math.pi / 2 + sine))
+    return z + rad + arms * phi / (2.0 * math.pi), rad
+
+
+@register("spiral1")
+def spiral1(points, params):
+    return _spiral_turn(points, float(params["arms"]))[0]
+
+
+@register("spiral2")
+def spiral2(points, params):
+    turn, rad = _spiral_turn(points, float(params["arms"]))
+    return triangle_wave(rad) + triangle_wave(turn)
+
+
+@register("boxed")
+def boxed(points, params):
+    return clip_density(np.maximum(np.abs(points[:, 0]),
+                                   np.maximum(np.abs(points[:, 1]), np.abs(points[:, 2]))))
+
+
+@register("cylindrical")
+def cylindrical(points, params):
+    x, z = points[:, 0], points[:, 2]
+    return clip_density(np.sqrt(x * x + z * z))
+
+
+@register("spherical")
+def spherical(points, params):
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    return clip_density(np.sqrt(x * x + y * y + z * z))
+
+
+@register("planar")
+def planar(points, params):
+    return clip_density(np.abs(points[:, 1]))

@@ -1,0 +1,222 @@
+"""Pigment patterns and colour maps (docs/renderer.md, "Patterns") against POV-Ray 3.7.
+
+Every case is a small scene: a floor and a ball with the pigment under test, its
+colours the declared variables A, B and C.  The symbolic render at the scene's
+own colours must equal ``povray +FE -A`` at 160x120 on at least 99.9% of the
+pixels within 2e-3 relative + 1e-4 absolute, and ``evaluate()`` at other colours
+must equal a render of the scene with those colours to 1e-9.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ddrlang
+from ddrlang.errors import DdrError
+from ddrlang.scene import PatternPigment
+from renderer import render
+from renderer.drawable import undrawn
+from renderer.povray import render_povray
+
+WIDTH, HEIGHT = 160, 120
+RELATIVE, ABSOLUTE = 2e-3, 1e-4
+
+HEADER = """#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0.3, 2.2, -6> look_at <0, 0.2, 0> }
+light_source { <4, 6, -5> rgb 1 }
+#declare A = rgb <0.9, 0.25, 0.1>;
+#declare B = rgb <0.1, 0.35, 0.85>;
+#declare C = rgb <0.2, 0.8, 0.3>;
+"""
+#: The floor lies off the integers, where a gradient's value jumps from 1 to 0: a
+#: surface on such a jump takes either side by the last bit of its hit points.
+FLOOR = -1.05
+
+
+def scene_text(pigment: str, floor: float = FLOOR, finish: str = "") -> str:
+    return (HEADER + f"plane {{ y, {floor} pigment {{ {pigment} }} {finish} }}\n"
+            f"sphere {{ <0, 0.3, 0>, 1.3 pigment {{ {pigment} }} {finish} }}\n")
+
+
+#: id -> scene text: one pigment, wave, map rule and transform at a time.
+CASES: dict[str, str] = {
+    # the checker's cells start 1e-10 before each integer: a floor on one is one colour
+    "checker": scene_text("checker A, B", floor=-1.0),
+    "checker_default_colours": scene_text("checker"),
+    "checker_pigments": scene_text("checker pigment { hexagon A, B, C scale 0.2 } "
+                                   "pigment { gradient x color_map { [0 B][1 C] } }"),
+    "hexagon": scene_text("hexagon A, B, C scale 0.5"),
+    "hexagon_default_colours": scene_text("hexagon A"),
+    "brick": scene_text("brick A, B scale 0.1"),
+    "brick_size_mortar": scene_text("brick A, B brick_size <1, 0.5, 0.7> mortar 0.1"),
+    "gradient": scene_text("gradient x color_map { [0 A][1 B] }"),
+    "gradient_default_map": scene_text("gradient x"),
+    "gradient_oblique": scene_text("gradient <1, 1, 0> color_map { [0.2 A][0.4 B][0.4 C]"
+                                   "[0.8 A] } scale 3"),
+    "radial": scene_text("radial color_map { [0 A][0.5 B][1 C] } frequency 4"),
+    "radial_default_map": scene_text("radial"),
+    "onion": scene_text("onion color_map { [0 A][1 B] } scale 0.5"),
+    "leopard": scene_text("leopard color_map { [0 A][1 B] } scale 0.2"),
+    "spiral1": scene_text("spiral1 3 color_map { [0 A][1 B] }"),
+    "spiral2": scene_text("spiral2 3 color_map { [0 A][1 B] }"),
+    "boxed": scene_text("boxed color_map { [0 A][1 B] } scale 2"),
+    "cylindrical": scene_text("cylindrical color_map { [0 A][1 B] } scale 2"),
+    "spherical": scene_text("spherical color_map { [0 A][1 B] } scale 2"),
+    "planar": scene_text("planar color_map { [0 A][1 B] } scale 1.5"),
+    "ramp_wave": scene_text("gradient x color_map { [0 A][1 B] } ramp_wave"),
+    "triangle_wave": scene_text("gradient x color_map { [0 A][1 B] } triangle_wave"),
+    "sine_wave": scene_text("gradient x color_map { [0 A][1 B] } sine_wave"),
+    "scallop_wave": scene_text("gradient x color_map { [0 A][1 B] } scallop_wave"),
+    "cubic_wave": scene_text("gradient x color_map { [0 A][1 B] } cubic_wave"),
+    "poly_wave": scene_text("gradient x color_map { [0 A][1 B] } poly_wave 3"),
+    "poly_wave_default": scene_text("gradient x color_map { [0 A][1 B] } poly_wave"),
+    "frequency_phase": scene_text("gradient x color_map { [0 A][1 B] } frequency 3 phase 0.3"),
+    "negative_frequency": scene_text("gradient x color_map { [0 A][1 B] } frequency -2"),
+    # below the first entry, above the last, and a jump at two entries of one value
+    "map_clamping": scene_text("gradient x color_map { [0.3 A][0.5 B][0.5 C][0.7 A] } "
+                               "scale 4"),
+    "map_old_form": scene_text("gradient x colour_map { [0.1 0.3 color A color B] "
+                               "[0.6 color C] }"),
+    "map_literal_colours": scene_text("gradient x color_map { [0 rgb <1, 0.5, 0>] "
+                                      "[1 color red 0.2 green 0.3] }"),
+    "transformed_pigment": scene_text("gradient z color_map { [0 A][1 B] } rotate <20, 30, 40>"
+                                      " translate <0.3, 0, 0.5> scale <2, 1, 1.5>"),
+    "pigment_map": scene_text("gradient x pigment_map { [0 checker A, B scale 0.3] "
+                              "[1 onion color_map { [0 C][1 A] } scale 0.4] } scale 3"),
+    "average": scene_text("average pigment_map { [1 checker A, B] "
+                          "[2 gradient x color_map { [0 C][1 A] }] }"),
+    "phong_metallic": scene_text("checker A, B", finish="finish { phong 0.8 metallic }"),
+    "reflection": scene_text("hexagon A, B, C", finish="finish { reflection 0.4 }"),
+    "colour_ambient_emission": scene_text(
+        "gradient x color_map { [0 A][1 B] }",
+        finish="finish { ambient rgb <0.3, 0.2, 0.1> emission 0.2 }"),
+    "declared_pigment_and_map": HEADER + """
+#declare Map = color_map { [0 A][0.5 B][1 C] }
+#declare Stripes = pigment { gradient x color_map { Map } scale 0.5 }
+plane { y, -1.05 pigment { Stripes rotate y*30 } }
+sphere { <0, 0.3, 0>, 1.3 pigment { Stripes frequency 2 } }
+""",
+    # object transforms after a texture move it; those before it do not
+    "object_and_texture_transforms": HEADER + """
+plane { y, -1.05 translate x*0.5 pigment { checker A, B } scale 0.7 }
+sphere { 0, 1.3 texture { pigment { gradient y color_map { [0 A][1 B] } } scale 0.6 }
+         translate y*0.3 }
+""",
+    "union_texture": HEADER + """
+union {
+  sphere { <-0.8, 0.3, 0>, 0.8 }
+  sphere { <0.8, 0.3, 0>, 0.8 pigment { C } }
+  plane { y, -1.05 }
+  pigment { onion color_map { [0 A][1 B] } scale 0.7 }
+  translate x*0.2 rotate y*20
+}
+""",
+}
+
+
+def _render_both(text: str):
+    scene = ddrlang.parse(text, "pattern.pov", WIDTH, HEIGHT)
+    return scene, render(scene), render_povray(text, WIDTH, HEIGHT).image
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(CASES))
+def test_pattern_matches_povray(case):
+    text = CASES[case]
+    _, expressions, reference = _render_both(text)
+    image = expressions.evaluate()
+    bad = (np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE).any(axis=2)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+
+
+@pytest.mark.povray
+def test_the_cases_show_their_patterns():
+    """A case whose pigment came out as one flat colour would prove nothing: each
+    differs from the same scene with a plain pigment on a tenth of its pixels."""
+    plain = render(ddrlang.parse(scene_text("A"), "plain.pov", 80, 60)).evaluate()
+    for case in ("checker", "hexagon", "brick", "planar", "boxed", "spiral2", "average"):
+        image = render(ddrlang.parse(CASES[case], "pattern.pov", 80, 60)).evaluate()
+        assert (np.abs(image - plain).sum(axis=2) > 0.01).mean() > 0.05, case
+
+
+NEW_VALUES = {"A": [0.3, 0.9, 0.6], "B": [0.95, 0.9, 0.05], "C": [0.6, 0.1, 0.7]}
+#: The cases whose pigments use none of A, B, C
+CONSTANT_CASES = {"checker_default_colours", "gradient_default_map", "radial_default_map",
+                  "map_literal_colours"}
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c not in CONSTANT_CASES])
+def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(case):
+    text = CASES[case]
+    scene = ddrlang.parse(text, "pattern.pov", 80, 60)
+    expressions = render(scene)
+    changed = ddrlang.parse(text, "pattern.pov", 80, 60)
+    for name, value in NEW_VALUES.items():
+        changed.colors[name].value = np.array(value)
+    direct = render(changed).evaluate()
+    predicted = expressions.evaluate(changed.symbol_values()[expressions.symbol_ids])
+    np.testing.assert_allclose(predicted, direct, rtol=0, atol=1e-9)
+    assert np.abs(predicted - expressions.evaluate()).max() > 0.05  # the colours changed it
+
+
+def test_a_plain_pigment_takes_the_plain_path():
+    """Transforms of a plain pigment change nothing (POV-Ray drops them): no pattern."""
+    scene = ddrlang.parse(HEADER + "sphere { 0, 1 pigment { A scale 2 rotate y*30 } }")
+    assert not isinstance(scene.objects[0].texture.pigment, PatternPigment)
+    assert undrawn(scene) == []
+
+
+def test_map_values_are_float32_as_povray_stores_them():
+    scene = ddrlang.parse(HEADER + "sphere { 0, 1 pigment { gradient x color_map "
+                          "{ [0.1 A] [0.7 B] } } }")
+    values = [v for v, _ in scene.objects[0].texture.pigment.entries]
+    assert values == [float(np.float32(0.1)), float(np.float32(0.7))]
+
+
+def test_colour_map_entries_are_the_scene_colour_variables():
+    scene = ddrlang.parse(HEADER + "sphere { 0, 1 pigment { gradient x color_map "
+                          "{ [0 A] [1 B] } } }")
+    leaves = scene.objects[0].texture.pigment.leaves()
+    assert [leaf.terms for leaf in leaves] == [((1.0, scene.colors["A"].id),),
+                                               ((1.0, scene.colors["B"].id),)]
+    assert "pigment" in scene.colors["A"].roles
+
+
+#: Patterns and modifiers ddrc reads but does not draw yet: kept as features by name.
+NOT_DRAWN = [
+    ("bozo color_map { [0 A][1 B] }", "the pigment pattern 'bozo'"),
+    ("granite", "the pigment pattern 'granite'"),
+    ("gradient x turbulence 0.3 octaves 4", "'turbulence' in a pigment"),
+    ("gradient x warp { turbulence 0.2 }", "'warp' in a pigment"),
+    ("checker A, B quick_color A", "'quick_color' in a pigment"),
+]
+
+
+@pytest.mark.parametrize("pigment,name", NOT_DRAWN, ids=[n for _, n in NOT_DRAWN])
+def test_what_is_not_drawn_yet_is_a_feature_by_name(pigment, name):
+    scene = ddrlang.parse(HEADER + f"sphere {{ 0, 1 pigment {{ {pigment} }} }}")
+    assert name in [feature.name for feature in undrawn(scene)]
+
+
+#: Bad pigments: the error and its place (line 8 is the sphere after HEADER).
+ERRORS = [
+    ("checker A, B, C", "'checker' takes at most 2 colours or pigments, not 3", 39),
+    ("gradient <0, 0, 0>", "the gradient's direction is the zero vector", 34),
+    ("checker A, B brick_size 2", "'brick_size' applies only to the brick pattern", 38),
+    ("checker A, B color_map { [0 A][1 B] }", "'color_map' cannot be used with 'checker'", 38),
+    ("average", "'average' needs a pigment_map", 25),
+    ("gradient x color_map { }", "'color_map' needs at least one entry", 36),
+    ("gradient x color_map { Nowhere }", "Nowhere", 48),
+    ("gradient x color_map { A }", "'A' is a colour, not a colour map", 48),
+    ("gradient x color_map { " + "[0.5 A] " * 257 + "}", "a map has at most 256 entries",
+     48 + 8 * 256),
+]
+
+
+@pytest.mark.parametrize("pigment,message,column", ERRORS, ids=[m for _, m, _ in ERRORS])
+def test_bad_pigments_are_located_errors(pigment, message, column):
+    with pytest.raises(DdrError) as caught:
+        ddrlang.parse(HEADER + f"sphere {{ 0, 1 pigment {{ {pigment} }} }}", "bad.pov")
+    assert message in str(caught.value)
+    assert f"bad.pov:8:{column}" in str(caught.value)
