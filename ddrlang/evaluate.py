@@ -16,16 +16,18 @@ from pathlib import Path
 import numpy as np
 from lark import Token, Tree
 
+from ddrlang import transforms
 from ddrlang.camera import CameraError, camera_basis
 from ddrlang.errors import DdrNameError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator
+from ddrlang.evaluate_textures import is_reference
 from ddrlang.included import declaration_of
-from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue
+from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue, SkyValue
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Light, Object, Scene,
-                           Settings, Span, pigment_leaves)
+                           PatternPigment, Settings, SkySphere, Span, pigment_leaves)
 
 
 #: The most a light's float item may be in magnitude.
@@ -50,6 +52,7 @@ class Evaluator(ObjectEvaluator):
         self.objects: list[Object] = []
         self.lights: list[Light] = []
         self.background = Color()
+        self.sky: SkyValue | None = None
         self.settings: dict[str, object] = {}
         self.camera: Camera | None = None
         self.camera_line = 0
@@ -59,6 +62,7 @@ class Evaluator(ObjectEvaluator):
             "camera": self.camera_statement,
             "light_source": self.light_source,
             "background": self.background_statement,
+            "sky_sphere": self.sky_statement,
         }
 
     # ---- the scene ----------------------------------------------------------
@@ -86,7 +90,8 @@ class Evaluator(ObjectEvaluator):
         camera = self.camera if self.camera is not None else camera_basis()
         gamma = self.gamma_feature()
         scene = Scene(camera=camera, lights=self.lights, objects=self.objects,
-                      background=self.background, settings=settings, symbols=self.symbols,
+                      background=self.background, sky=self.sky_sphere(),
+                      settings=settings, symbols=self.symbols,
                       colors=self.colors, width=self.width, height=self.height,
                       filename=self.filename, warnings=self.warnings,
                       features=([gamma] if gamma else []) + self.features,
@@ -157,6 +162,9 @@ class Evaluator(ObjectEvaluator):
         for light in scene.lights:
             mark(light.color, "light")
         mark(scene.background, "background")
+        if scene.sky is not None:
+            for leaf in pigment_leaves(scene.sky.pigment) + (scene.sky.emission,):
+                mark(leaf, "background")
         mark(scene.settings.ambient_light, "ambient_light")
 
     # ---- directives (the token stream calls these as it reads them) -------------
@@ -225,6 +233,8 @@ class Evaluator(ObjectEvaluator):
             return self.pigment(node)
         if kind in ("color_map", "pigment_map"):
             return self.blend_map(node)
+        if kind == "sky_sphere":
+            return self.sky_value(node)
         if kind == "camera":
             return self.camera_value(node)
         if kind == "light_source":
@@ -349,4 +359,44 @@ class Evaluator(ObjectEvaluator):
 
     def background_statement(self, node: Tree) -> None:
         self.background = self.color_of(node.children[0])
+
+    def sky_statement(self, node: Tree) -> None:
+        """``sky_sphere { ... }``: the sky the scene has (a later one replaces it)."""
+        self.sky = self.sky_value(node)
+        self.features.extend(self.sky.features)
+
+    def sky_value(self, node: Tree) -> SkyValue:
+        """A sky_sphere block: from a declared one, its pigments, emission and
+        transforms in order (POV-Ray's Parse_Skysphere)."""
+        items = node.children[1:]
+        sky = SkyValue((), None, transforms.IDENTITY)
+        if items and is_reference(items[0]):
+            sky = self.declared(items[0], SkyValue, "a sky_sphere")
+            items = items[1:]
+        for item in items:
+            first = item.children[0]
+            if item.data == "other_item":
+                sky = replace(sky, features=sky.features + (self.other_feature(item),))
+            elif isinstance(first, Tree):  # a pigment
+                pigment = self.pigment(first)
+                sky = replace(sky, pigments=sky.pigments + (pigment.pigment,),
+                              features=sky.features + pigment.features)
+            elif first.type == "EMISSION":
+                sky = replace(sky, emission=self.color_of(item.children[1]))
+            else:
+                sky = replace(sky, transform=self.transform(item) @ sky.transform)
+        if not sky.pigments:
+            raise self.error(DdrValueError, "a sky_sphere needs a pigment (POV-Ray: 'Empty "
+                             "sky_sphere statement')", node)
+        return sky
+
+    def sky_sphere(self) -> SkySphere | None:
+        """The scene's SkySphere: its last pigment, moved by the sky's transforms."""
+        if self.sky is None:
+            return None
+        pigment = self.sky.pigments[-1]
+        if isinstance(pigment, PatternPigment):
+            pigment = pigment.transformed(self.sky.transform)
+        emission = self.sky.emission or Color(((1.0, self.constant((1.0, 1.0, 1.0))),))
+        return SkySphere(pigment, emission)
 

@@ -82,6 +82,18 @@ class PigmentValue:
 
 
 @dataclass(frozen=True)
+class SkyValue:
+    """A declared ``sky_sphere { ... }``: its pigments in order, emission, the
+    composed transform of its transforms, and what of it ddrc does not draw."""
+
+    pigments: tuple
+    emission: Color | None
+    transform: object  # 4x4 numpy array
+    features: tuple = ()
+    type_name = "a sky_sphere"
+
+
+@dataclass(frozen=True)
 class BlendMapValue:
     """A declared ``color_map`` or ``pigment_map``: its ``(value, pigment)`` entries."""
 

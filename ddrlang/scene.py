@@ -269,6 +269,18 @@ class Light:
 
 
 @dataclass(frozen=True)
+class SkySphere:
+    """A ``sky_sphere``: what a ray that hits nothing sees, ``pigment * emission``
+    with the pigment evaluated at the ray's direction (a pattern's ``to_pattern``
+    includes the sky's own transforms).  Of several pigments, the last one written:
+    an opaque pigment hides the ones before it and the background (POV-Ray 3.7's
+    ComputeSky); a transparent one is a feature, not drawn."""
+
+    pigment: Pigment
+    emission: Color
+
+
+@dataclass(frozen=True)
 class Settings:
     """``global_settings`` with POV-Ray's defaults."""
 
@@ -289,6 +301,7 @@ class Scene:
     symbols: list[ColorSymbol]  # indexed by ColorSymbol.id
     colors: dict[str, ColorSymbol]  # declared colour variables by name
     working_space: str = "srgb"
+    sky: SkySphere | None = None  # hides the background where it is given
     width: int = 320
     height: int = 240
     filename: str = "<string>"

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ddrlang.scene import Scene
+from ddrlang.scene import PatternPigment, Scene
 from renderer import polynomial as poly
 from renderer.camera import primary_rays
 from renderer.drawable import check_drawable
@@ -224,6 +224,17 @@ class HighlightTerm:
 
 
 @dataclass(frozen=True)
+class SkyTerm:
+    """A ray that hits nothing, under a patterned sky_sphere: one leaf colour of
+    the sky's pigment times its emission; the scalars carry the leaf's weight."""
+
+    leaf: int  # index into the sky pigment's leaves
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return tracer.sky_leaves[self.leaf]
+
+
+@dataclass(frozen=True)
 class LeafTerm:
     """A pigment term (``BaseTerm`` or ``PigmentLightTerm``) of one leaf colour of a
     pattern pigment; its per-ray scalars carry the leaf's weight at the hit."""
@@ -235,7 +246,7 @@ class LeafTerm:
         return self.term.factor(tracer, material.leaves[self.leaf])
 
 
-Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm
+Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm | SkyTerm
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -251,7 +262,7 @@ class Tracer:
         self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
         self.lights = list(scene.lights)
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
-        self.background = poly.from_color(scene.background)
+        self.background, self.sky_pattern, self.sky_leaves = _sky(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
         self.table = _FinishTable(self.materials)
@@ -314,15 +325,28 @@ class Tracer:
             t, obj, part = self.nearest_hit(rays.origin, rays.direction,
                                             self.camera_location if level == 1 else None)
             missed = obj < 0
-            if self.background and missed.any():
-                self._emit_grouped(sink, rays, np.flatnonzero(missed), obj,
-                                   [(BACKGROUND, rays.scale)])
+            if (self.background or self.sky_leaves) and missed.any():
+                index = np.flatnonzero(missed)
+                self._emit_grouped(sink, rays, index, obj, self._miss_terms(rays, index))
             hit = np.flatnonzero(~missed)
             if hit.size == 0:
                 break
             rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], level, sink)
             level += 1
             self.stats["reflection_rays"] += len(rays)
+
+    def _miss_terms(self, rays: RayBatch, missed: np.ndarray):
+        """What the rays ``missed`` see: the background, or the sky_sphere's pigment
+        at their directions, one term per leaf colour of a patterned sky."""
+        if self.sky_pattern is None:
+            return [(BACKGROUND, rays.scale)]
+        weights = leaf_weights(self.sky_pattern, take_rows(rays.direction, missed))
+        terms = []
+        for leaf in range(weights.shape[1]):
+            scalars = np.zeros(len(rays))
+            scalars[missed] = rays.scale[missed] * weights[:, leaf]
+            terms.append((SkyTerm(leaf), scalars))
+        return terms
 
     def _shade(self, rays, hit, t, obj, part, level, sink) -> RayBatch:
         """Shade the rays ``hit``; return the reflected rays they spawn."""
@@ -475,6 +499,20 @@ class Tracer:
                 product = self._term(path, k, term)
                 if product:
                     sink.add(pixels[nonzero], values[nonzero], product)
+
+
+def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomial]]:
+    """What a ray that hits nothing sees: the background polynomial (the sky's colour
+    times its emission for a plain sky_sphere), or for a patterned sky its pigment and
+    the polynomials of its leaf colours times its emission."""
+    sky = scene.sky
+    if sky is None:
+        return poly.from_color(scene.background), None, []
+    emission = poly.from_color(sky.emission)
+    if not isinstance(sky.pigment, PatternPigment):
+        return poly.multiply(poly.from_color(sky.pigment), emission), None, []
+    leaves = [poly.multiply(poly.from_color(leaf), emission) for leaf in sky.pigment.leaves()]
+    return {}, sky.pigment, leaves
 
 
 class _FinishTable:

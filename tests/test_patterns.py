@@ -114,6 +114,25 @@ union {
 """,
 }
 
+#: sky_sphere: its pigment at the ray's direction, reflected in the ball; the background
+#: behind an opaque sky does not show
+SKY_HEADER = HEADER.replace("look_at <0, 0.2, 0>", "look_at <0, 1.5, 0>") + """
+background { rgb <0.3, 0.3, 0.3> }
+sphere { <0, 0.3, 0>, 1.3 pigment { A } finish { reflection 0.5 } }
+"""
+CASES |= {
+    "sky_sphere_plain": SKY_HEADER + "sky_sphere { pigment { B } }",
+    "sky_sphere_gradient": SKY_HEADER + "sky_sphere { pigment { gradient y color_map "
+                                        "{ [0 A][0.3 B][1 C] } } }",
+    # the last pigment hides the one before it; emission and the sky's transforms
+    "sky_sphere_layers_emission_transforms": SKY_HEADER + """
+sky_sphere { pigment { rgb 0.2 } pigment { gradient y color_map { [0 A][1 B] } scale 0.5 }
+             emission rgb <0.8, 1, 1.2> rotate x*20 translate y*0.1 }""",
+    "sky_sphere_declared": SKY_HEADER + """
+#declare Sky = sky_sphere { pigment { checker A, C scale 0.2 } }
+sky_sphere { Sky rotate y*30 }""",
+}
+
 
 def _render_both(text: str):
     scene = ddrlang.parse(text, "pattern.pov", WIDTH, HEIGHT)
@@ -206,6 +225,8 @@ ERRORS = [
     ("checker A, B brick_size 2", "'brick_size' applies only to the brick pattern", 38),
     ("checker A, B color_map { [0 A][1 B] }", "'color_map' cannot be used with 'checker'", 38),
     ("average", "'average' needs a pigment_map", 25),
+    ("checker A, B } } sky_sphere { emission rgb 1 } sphere { 0, 1 pigment { A",
+     "a sky_sphere needs a pigment", 42),
     ("gradient x color_map { }", "'color_map' needs at least one entry", 36),
     ("gradient x color_map { Nowhere }", "Nowhere", 48),
     ("gradient x color_map { A }", "'A' is a colour, not a colour map", 48),
