@@ -16,10 +16,9 @@ from ddrlang.errors import DdrError
 from ddrlang.scene import PatternPigment
 from renderer import render
 from renderer.drawable import undrawn
-from renderer.povray import render_povray
+from renderer.povray import disagreeing, render_povray
 
 WIDTH, HEIGHT = 160, 120
-RELATIVE, ABSOLUTE = 2e-3, 1e-4
 
 HEADER = """#version 3.7;
 global_settings { assumed_gamma 1.0 }
@@ -145,7 +144,7 @@ def test_pattern_matches_povray(case):
     text = CASES[case]
     _, expressions, reference = _render_both(text)
     image = expressions.evaluate()
-    bad = (np.abs(image - reference) > RELATIVE * np.abs(reference) + ABSOLUTE).any(axis=2)
+    bad = disagreeing(image, reference)
     assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
 
 
