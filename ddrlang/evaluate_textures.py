@@ -102,6 +102,9 @@ class TextureEvaluator(ExpressionEvaluator):
             return
         if kind == "other_pattern_item":
             word = str(item.children[0])
+            if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
+                self.pattern_keyword(reading, word, [], item)
+                return
             name = (f"the pigment pattern '{word}'" if word in NOT_DRAWN_PATTERNS
                     else f"'{word}' in a pigment")
             reading.features += (self.feature(name, item),)
@@ -138,6 +141,7 @@ class TextureEvaluator(ExpressionEvaluator):
         pattern and the defaults it brings (POV-Ray's Parse_Pattern)."""
         reading.kind = word
         reading.params = {}
+        reading.span = self.span(item)
         if word in _LISTED:
             count, defaults = _LISTED[word]
             if len(arguments) > count:
@@ -169,6 +173,8 @@ class TextureEvaluator(ExpressionEvaluator):
         elif word in ("spiral1", "spiral2"):
             reading.params = {"arms": float(math.trunc(self.length_of(arguments[0],
                                                                        "the number of arms")))}
+            reading.wave = "triangle"
+        elif word == "wood":
             reading.wave = "triangle"
 
     def list_entry(self, node) -> tuple[Pigment, tuple]:
@@ -342,6 +348,7 @@ class _PatternReading:
         self.to_pattern = np.eye(4)
         self.frequency, self.phase, self.wave, self.exponent = 1.0, 0.0, "ramp", 1.0
         self.features: tuple = ()
+        self.span = None
 
     def start_from(self, value: PigmentValue) -> None:
         """Begin with a declared pigment (``pigment { Name ... }``)."""
@@ -352,6 +359,7 @@ class _PatternReading:
             self.entries, self.to_pattern = pigment.entries, pigment.to_pattern
             self.frequency, self.phase = pigment.frequency, pigment.phase
             self.wave, self.exponent = pigment.wave, pigment.exponent
+            self.span = pigment.span
         else:
             self.pigment = pigment
 
@@ -368,7 +376,7 @@ class _PatternReading:
             raise evaluator.error(DdrValueError, "'average' needs a pigment_map", node)
         pattern = Pattern(self.kind, self.params)
         return PigmentValue(PatternPigment(pattern, entries, self.to_pattern, self.frequency,
-                                           self.phase, self.wave, self.exponent),
+                                           self.phase, self.wave, self.exponent, self.span),
                             self.features)
 
 
@@ -380,17 +388,29 @@ MAX_MAP_ENTRIES = 256
 #: Wave keywords -> the renderer's wave names.
 _WAVES = {"ramp_wave": "ramp", "triangle_wave": "triangle", "sine_wave": "sine",
           "scallop_wave": "scallop", "cubic_wave": "cubic", "poly_wave": "poly"}
-#: Pattern keywords that ddrc reads but whose pattern function is not written yet.
+#: Pattern keywords of one word, read as patterns (ddrlang.scene.Pattern) whose
+#: functions are the renderer's (renderer.patterns.PATTERNS): the renderer names those
+#: it does not have yet.  Their modifiers (turbulence, crackle's form ...) are features.
+FUNCTION_PATTERNS = frozenset("""
+agate bozo bumps cells crackle dents granite marble ripples spotted waves wood wrinkles
+""".split())
+#: Pattern keywords that ddrc reads but does not model yet (arguments or a syntax of
+#: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
-agate aoi bozo bumps cells crackle cubic dents density_file facets function granite
-image_pattern julia magnet mandel marble object pavement pigment_pattern quilted ripples
-slope spotted square tiling triangular waves wood wrinkles image_map uv_mapping
+aoi cubic density_file facets function image_pattern julia magnet mandel object pavement
+pigment_pattern quilted slope square tiling triangular image_map uv_mapping
 """.split())
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
 _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
 _DEFAULT_MAPS = {
     "radial": ((0.0, (0.0, 1.0, 1.0)), (0.333, (1.0, 1.0, 0.0)), (0.666, (1.0, 0.0, 1.0)),
                (1.0, (0.0, 1.0, 1.0))),
+    "bozo": ((0.4, (1.0, 1.0, 1.0)), (0.4, (0.0, 1.0, 0.0)), (0.6, (0.0, 1.0, 0.0)),
+             (0.6, (0.0, 0.0, 1.0)), (0.8, (0.0, 0.0, 1.0)), (0.8, (1.0, 0.0, 0.0))),
+    "wood": ((0.6, (0.666, 0.312, 0.2)), (0.6, (0.4, 0.1333, 0.066))),
+    "agate": ((0.0, (1.0, 1.0, 1.0)), (0.5, (0.95, 0.75, 0.5)), (0.5, (0.9, 0.7, 0.5)),
+              (0.6, (0.9, 0.7, 0.4)), (0.6, (1.0, 0.7, 0.4)), (1.0, (0.6, 0.3, 0.0))),
+    "marble": ((0.0, (0.9, 0.8, 0.8)), (0.9, (0.9, 0.08, 0.08)), (0.9, (0.0, 0.0, 0.0))),
 }
 #: checker, hexagon and brick: how many colours they list, and POV-Ray's defaults.
 _LISTED = {

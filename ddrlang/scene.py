@@ -173,6 +173,15 @@ class PatternPigment:
     phase: float = 0.0
     wave: str = "ramp"
     exponent: float = 1.0
+    span: Span | None = None  # where its pattern keyword is written
+
+    def patterns(self) -> tuple["PatternPigment", ...]:
+        """This pigment and the pattern pigments nested in it."""
+        found = [self]
+        for _, pigment in self.entries:
+            if isinstance(pigment, PatternPigment):
+                found.extend(pigment.patterns())
+        return tuple(found)
 
     def leaves(self) -> tuple[Color, ...]:
         """The colours this pigment mixes, entry by entry, nested ones flattened

@@ -8,8 +8,9 @@ first one, so the user learns exactly what stands in the way and where.
 """
 from __future__ import annotations
 
-from ddrlang.scene import Feature, Scene
+from ddrlang.scene import Feature, PatternPigment, Scene
 
+from renderer.patterns import drawn
 from renderer.shapes import SHAPES
 
 
@@ -43,8 +44,19 @@ def undrawn(scene: Scene) -> list[Feature]:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
         found.extend(obj.features)
+        found.extend(_undrawn_patterns(obj.texture.pigment))  # before the modifiers they have
         found.extend(obj.texture.undrawn())
+    if scene.sky is not None:
+        found.extend(_undrawn_patterns(scene.sky.pigment))
     return list(dict.fromkeys(found))
+
+
+def _undrawn_patterns(pigment) -> list[Feature]:
+    """The patterns of ``pigment`` that renderer.patterns does not draw yet."""
+    if not isinstance(pigment, PatternPigment):
+        return []
+    return [Feature(f"the pigment pattern '{p.pattern.kind}'", p.span)
+            for p in pigment.patterns() if not drawn(p.pattern.kind)]
 
 
 def check_drawable(scene: Scene) -> None:

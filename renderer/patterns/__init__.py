@@ -18,9 +18,9 @@ import importlib
 import pkgutil
 
 from renderer.patterns.registry import PATTERNS, register
-from renderer.patterns.blend import leaf_weights
+from renderer.patterns.blend import drawn, leaf_weights
 
-__all__ = ["PATTERNS", "register", "leaf_weights"]
+__all__ = ["PATTERNS", "drawn", "register", "leaf_weights"]
 
 for _module in pkgutil.iter_modules(__path__):
     if _module.name not in ("registry", "blend"):

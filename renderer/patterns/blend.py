@@ -19,6 +19,8 @@ from renderer.patterns.registry import PATTERNS
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
 FREQUENCY_MODULUS = 1.00001
+#: Pigments that mix their entries without a pattern function of their own.
+MIXES = frozenset({"average"})
 
 
 def cycloidal(value: np.ndarray) -> np.ndarray:
@@ -68,6 +70,11 @@ def entry_weights(value: np.ndarray, entry_values: np.ndarray) -> np.ndarray:
     return weights
 
 
+def drawn(kind: str) -> bool:
+    """Whether the renderer draws the pattern ``kind`` (a function of PATTERNS or a mix)."""
+    return kind in PATTERNS or kind in MIXES
+
+
 def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
     """``average``: every entry weighted by its value over their float32 total."""
     total = np.float32(0.0)
@@ -83,7 +90,7 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
     kind = pigment.pattern.kind
-    if kind == "average":
+    if kind in MIXES:
         weights = average_weights(len(points), entry_values)
     else:
         value = waved(PATTERNS[kind](local, pigment.pattern.params), pigment)
