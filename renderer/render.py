@@ -446,15 +446,17 @@ class Tracer:
             weights[mine, :len(material.leaves)] = leaf_weights(material.pattern,
                                                                 take_rows(point, mine))
         plain = ~patterned
+        any_plain = plain.any()
+        present = np.flatnonzero(weights.any(axis=0))  # leaves with weight somewhere here
         split = []
         for term, scalars in terms:
             if not isinstance(term, (BaseTerm, PigmentLightTerm)):
                 split.append((term, scalars))
                 continue
-            if plain.any():
+            if any_plain:
                 split.append((term, np.where(plain, scalars, 0.0)))
-            split.extend((LeafTerm(term, leaf), scalars * weights[:, leaf])
-                         for leaf in range(weights.shape[1]))
+            split.extend((LeafTerm(term, int(leaf)), scalars * weights[:, leaf])
+                         for leaf in present)
         return split
 
     def _reflections(self, rays: RayBatch, point, normal, obj, level) -> RayBatch:

@@ -240,3 +240,33 @@ def test_bad_pigments_are_located_errors(pigment, message, column):
         ddrlang.parse(HEADER + f"sphere {{ 0, 1 pigment {{ {pigment} }} }}", "bad.pov")
     assert message in str(caught.value)
     assert f"bad.pov:8:{column}" in str(caught.value)
+
+
+def _search_blend_map(value: float, entries: list[float]) -> dict[int, float]:
+    """POV-Ray's Search_Blend_Map and the mix of Compute_Pigment, one value at a time."""
+    last = len(entries) - 1
+    if value >= entries[last]:
+        previous = current = last
+    else:
+        previous = current = 0
+        while value > entries[current]:
+            previous, current = current, current + 1
+    if value == entries[current]:
+        previous = current
+    if previous == current:
+        return {current: 1.0}
+    fraction = (value - entries[previous]) / (entries[current] - entries[previous])
+    return {previous: 1.0 - fraction, current: fraction}
+
+
+@pytest.mark.parametrize("entries", [[0.5], [0.0, 1.0], [0.2, 0.4, 0.4, 0.8],
+                                     [0.3, 0.1, 0.6]])  # the last: out of order
+def test_entry_weights_are_povray_blend_map_search(entries):
+    from renderer.patterns.blend import entry_weights
+    values = np.concatenate([np.random.default_rng(7).uniform(-0.5, 1.5, 500), entries])
+    weights = entry_weights(values, np.array(entries))
+    for value, row in zip(values, weights):
+        expected = np.zeros(len(entries))
+        for index, weight in _search_blend_map(float(value), entries).items():
+            expected[index] += weight
+        np.testing.assert_allclose(row, expected, rtol=0, atol=1e-15)

@@ -56,7 +56,11 @@ def entry_weights(value: np.ndarray, entry_values: np.ndarray) -> np.ndarray:
     not below it, mixed with the one before it by the value's place between them."""
     n, m = len(value), len(entry_values)
     last = value >= entry_values[-1]
-    current = np.where(last, m - 1, np.argmax(value[:, None] <= entry_values[None, :], axis=1))
+    if np.all(entry_values[1:] >= entry_values[:-1]):  # a sorted map: a binary search
+        first_not_below = np.searchsorted(entry_values, value, side="left")
+    else:  # POV-Ray's scan from the first entry, whatever the order
+        first_not_below = np.argmax(value[:, None] <= entry_values[None, :], axis=1)
+    current = np.where(last, m - 1, np.minimum(first_not_below, m - 1))
     previous = np.where(last | (current == 0) | (value == entry_values[current]),
                         current, current - 1)
     mixed = previous != current
