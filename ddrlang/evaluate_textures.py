@@ -105,6 +105,8 @@ class TextureEvaluator(ExpressionEvaluator):
             if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
                 self.pattern_keyword(reading, word, [], item)
                 return
+            if word in _QUICK_COLOUR:  # POV-Ray shows it only at +Q5 and below, not +Q9
+                return
             name = (f"the pigment pattern '{word}'" if word in NOT_DRAWN_PATTERNS
                     else f"'{word}' in a pigment")
             reading.features += (self.feature(name, item),)
@@ -383,6 +385,8 @@ class _PatternReading:
 #: The items of a pigment after its colour (grammar rule ``pigment_item``).
 _PIGMENT_ITEMS = frozenset({"pattern", "pattern_modifier", "other_pattern_item", "color_map",
                             "pigment_map"})
+#: The colour POV-Ray draws a pigment with in its quick previews (quality 5 and below).
+_QUICK_COLOUR = frozenset({"quick_color", "quick_colour"})
 #: POV-Ray's largest map (MAX_BLEND_MAP_ENTRIES).
 MAX_MAP_ENTRIES = 256
 #: Wave keywords -> the renderer's wave names.

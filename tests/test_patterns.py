@@ -85,6 +85,8 @@ CASES: dict[str, str] = {
                               "[1 onion color_map { [0 C][1 A] } scale 0.4] } scale 3"),
     "average": scene_text("average pigment_map { [1 checker A, B] "
                           "[2 gradient x color_map { [0 C][1 A] }] }"),
+    # the colour of POV-Ray's quick previews, not of its +Q9 render
+    "quick_color": scene_text("checker A, B quick_color C"),
     "phong_metallic": scene_text("checker A, B", finish="finish { phong 0.8 metallic }"),
     "reflection": scene_text("hexagon A, B, C", finish="finish { reflection 0.4 }"),
     "colour_ambient_emission": scene_text(
@@ -207,7 +209,7 @@ NOT_DRAWN = [
     ("granite", "the pigment pattern 'granite'"),
     ("gradient x turbulence 0.3 octaves 4", "'turbulence' in a pigment"),
     ("gradient x warp { turbulence 0.2 }", "'warp' in a pigment"),
-    ("checker A, B quick_color A", "'quick_color' in a pigment"),
+    ("checker A, B noise_generator 2", "'noise_generator' in a pigment"),
 ]
 
 
