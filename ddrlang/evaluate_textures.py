@@ -176,7 +176,7 @@ class TextureEvaluator(ExpressionEvaluator):
             reading.params = {"arms": float(math.trunc(self.length_of(arguments[0],
                                                                        "the number of arms")))}
             reading.wave = "triangle"
-        elif word == "wood":
+        elif word in _TRIANGLE_WAVE_PATTERNS:
             reading.wave = "triangle"
 
     def list_entry(self, node) -> tuple[Pigment, tuple]:
@@ -385,6 +385,8 @@ class _PatternReading:
 #: The items of a pigment after its colour (grammar rule ``pigment_item``).
 _PIGMENT_ITEMS = frozenset({"pattern", "pattern_modifier", "other_pattern_item", "color_map",
                             "pigment_map"})
+#: Patterns whose wave is triangle_wave unless another is given (POV-Ray's parser).
+_TRIANGLE_WAVE_PATTERNS = frozenset({"marble", "wood"})
 #: The colour POV-Ray draws a pigment with in its quick previews (quality 5 and below).
 _QUICK_COLOUR = frozenset({"quick_color", "quick_colour"})
 #: POV-Ray's largest map (MAX_BLEND_MAP_ENTRIES).
