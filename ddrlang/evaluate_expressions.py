@@ -628,19 +628,26 @@ def position(where) -> tuple[int, int]:
 
 
 def first_token(node):
-    while isinstance(node, Tree):
-        if not node.children:
-            return None
-        node = node.children[0]
-    return node
+    """The first token of ``node`` (None for a tree without one), past empty
+    subtrees such as an empty ``finish { }``."""
+    if not isinstance(node, Tree):
+        return node
+    for child in node.children:
+        token = first_token(child)
+        if token is not None:
+            return token
+    return None
 
 
 def last_token(node):
-    while isinstance(node, Tree):
-        if not node.children:
-            return None
-        node = node.children[-1]
-    return node
+    """The last token of ``node`` (None for a tree without one), past empty subtrees."""
+    if not isinstance(node, Tree):
+        return node
+    for child in reversed(node.children):
+        token = last_token(child)
+        if token is not None:
+            return token
+    return None
 
 
 

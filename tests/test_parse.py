@@ -512,3 +512,13 @@ def test_a_byte_order_mark_is_blank(tmp_path):
     path = tmp_path / "bom.ddr"
     path.write_bytes(b"\xef\xbb\xbf#version 3.7;\r\nsphere { 0, 1 }\r\n")
     assert len(ddrlang.load(path).objects) == 1
+
+
+@pytest.mark.parametrize("text", ["sphere { 0, 1 pigment { rgb 1 } finish { } }",
+                                  "sphere { 0, 1 pigment { } }",
+                                  "sphere { 0, 1 finish { } pigment { rgb 1 } }"])
+def test_an_empty_block_at_the_end_of_an_object_is_read(text):
+    """An empty ``finish { }`` or ``pigment { }`` has no token of its own: the object's
+    place ends before it (the fuzz test found the traceback this was)."""
+    scene = ddrlang.parse(text)
+    assert scene.objects[0].span.line == 1
