@@ -22,6 +22,10 @@ WIDTH, HEIGHT = 80, 60
 #: scene (relative to the corpus root) -> what of the language it shows
 FIT_SCENES = {
     "language/macros/local.pov": "colors.inc colours used in macros with #local",
+    "incdemo/debug.pov": "checker pigments",
+    "incdemo/transforms.pov": "checker pigments moved with their objects",
+    "interior/skysph1.pov": "a declared sky_sphere with a gradient colour map",
+    "lights/fillite.pov": "a checker floor under several lights",
 }
 
 pytestmark = [
