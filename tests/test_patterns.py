@@ -272,3 +272,18 @@ def test_entry_weights_are_povray_blend_map_search(entries):
         for index, weight in _search_blend_map(float(value), entries).items():
             expected[index] += weight
         np.testing.assert_allclose(row, expected, rtol=0, atol=1e-15)
+
+
+def test_literal_colours_of_a_map_vary_and_are_rewritten_in_place():
+    """Under ``vary literals`` every colour literal of a map is a variable of its own,
+    and the rewrite writes its new value where it stands."""
+    text = HEADER + "sphere { 0, 1 pigment { gradient x color_map { [0 rgb <1, 0, 0>] " \
+                    "[1 rgb <0, 0, 1>] } } }\n"
+    scene = ddrlang.parse(text, "map.pov", vary_literals=True)
+    first, second = scene.objects[0].texture.pigment.leaves()
+    names = [scene.symbols[first.terms[0][1]].name, scene.symbols[second.terms[0][1]].name]
+    assert all(scene.colors[name].is_variable for name in names)
+    rewritten = ddrlang.rewrite(text, scene, {names[1]: np.array([0.25, 0.5, 0.75])})
+    again = ddrlang.parse(rewritten, "map.pov")
+    leaf = again.objects[0].texture.pigment.leaves()[1]
+    np.testing.assert_allclose(leaf.value(again.symbols), [0.25, 0.5, 0.75])
