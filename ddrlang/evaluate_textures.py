@@ -115,7 +115,7 @@ class TextureEvaluator(ExpressionEvaluator):
         word = str(keyword)
         if kind == "pattern":
             self.pattern_keyword(reading, word, arguments, item)
-        elif keyword.type in ("TRANSLATE", "ROTATE", "SCALE"):
+        elif kind == "pattern_transform":
             matrix = self.transform(Tree("transform", [keyword, arguments[0]]))
             reading.to_pattern = reading.to_pattern @ np.linalg.inv(matrix)
         elif word in _WAVES:
@@ -206,14 +206,26 @@ class TextureEvaluator(ExpressionEvaluator):
         found: list[tuple[float, Pigment]] = []
         features: tuple = ()
         for entry in entries:
-            _, value_node, *rest = entry.children
-            rest = [c for c in rest if not (isinstance(c, Token) and c.type == "RSQB")]
+            inside = [c for c in entry.children
+                      if not (isinstance(c, Token) and c.type in ("LSQB", "RSQB"))]
+            if entry.data == "unvalued_entry":  # average's weight 1 (POV-Ray's Allow_Float)
+                value = self.pigment_body(inside, entry)
+                found.append((1.0, value.pigment))
+                features += value.features
+                continue
+            value_node, *rest = inside
             if kind == "color_map":
-                if len(rest) == 3:  # [a b colour colour]: two entries
-                    found.append((self.map_value(value_node), self.color_of(rest[1])))
-                    found.append((self.map_value(rest[0]), self.color_of(rest[2])))
-                else:
-                    found.append((self.map_value(value_node), self.color_of(rest[0])))
+                values = [value_node]
+                if len(rest) == 3:  # [a b colour colour]: two entries, b read as a colour's place
+                    second, *rest = rest
+                    if second.data != "map_colour" or len(second.children) != 1:
+                        raise self.error(DdrTypeError, "expected the second value of "
+                                         "[a b colour colour]", second)
+                    values.append(second.children[0])
+                for value_of, colour in zip(values, rest):
+                    color, colour_features = self.map_colour(colour)
+                    found.append((self.map_value(value_of), color))
+                    features += colour_features
             else:
                 value = self.pigment_body(rest, entry)
                 found.append((self.map_value(value_node), value.pigment))
@@ -224,6 +236,21 @@ class TextureEvaluator(ExpressionEvaluator):
         if not found:
             raise self.error(DdrValueError, f"'{keyword}' needs at least one entry", node)
         return BlendMapValue(kind, tuple(found), features)
+
+    def map_colour(self, node) -> tuple[Color, tuple]:
+        """A colour map entry's colour, and what of it ddrc does not draw: components
+        written after a colour (``color White transmit 0.3``) change it where POV-Ray
+        reads them, which ddrc does not model yet."""
+        if node.data != "map_colour":
+            return self.color_of(node), ()
+        first, *components = node.children
+        if isinstance(first, Tree) and first.data == "color_component":
+            return self.color_of(Tree("color_components", node.children)), ()
+        if isinstance(first, Token) and first.type in _COMPONENTS:  # a bare `blue 0.4`
+            return self.color_of(Tree("color_components", node.children)), ()
+        features = tuple(self.feature("a colour component after a colour in a map", c)
+                         for c in components)
+        return self.color_of(first), features
 
     def map_value(self, node) -> float:
         """A map entry's value, float32 as POV-Ray stores it."""
@@ -304,6 +331,9 @@ class TextureEvaluator(ExpressionEvaluator):
             if isinstance(item, Token):  # a transform: the next child is its vector
                 texture = transformed_texture(
                     texture, self.transform(Tree("transform", [item, next(items)])))
+            elif item.data == "texture_pattern":
+                texture = replace(texture, features=texture.features
+                                  + (self.feature("a patterned texture", item),))
             else:
                 texture = self.textured(texture, item)
         return texture
@@ -383,8 +413,9 @@ class _PatternReading:
 
 
 #: The items of a pigment after its colour (grammar rule ``pigment_item``).
-_PIGMENT_ITEMS = frozenset({"pattern", "pattern_modifier", "other_pattern_item", "color_map",
-                            "pigment_map"})
+_PIGMENT_ITEMS = frozenset({"pattern", "pattern_setting", "pattern_transform",
+                            "other_pattern_item", "color_map", "pigment_map"})
+_COMPONENTS = frozenset({"RED", "GREEN", "BLUE", "FILTER", "TRANSMIT"})
 #: Patterns whose wave is triangle_wave unless another is given (POV-Ray's parser).
 _TRIANGLE_WAVE_PATTERNS = frozenset({"marble", "wood"})
 #: The colour POV-Ray draws a pigment with in its quick previews (quality 5 and below).
