@@ -5,7 +5,8 @@ Defaults: location <0,0,0>, direction <0,0,1>, right <1.33,0,0>, up y, sky y.
 ``angle`` (horizontal field of view) sets ``|direction| = 0.5 |right| / tan(angle/2)``;
 ``look_at`` then turns the basis: ``direction`` towards the point (its length kept),
 ``right = normalize(sky x direction) * |right|`` (sign kept from the handedness of
-the given basis), ``up = normalize(direction x right) * |up|``.
+the given basis; the given right's direction when the camera looks straight along
+the sky), ``up = normalize(direction x right) * |up|``.
 """
 from __future__ import annotations
 
@@ -28,7 +29,9 @@ class CameraError(Exception):
 
 def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.33, 0.0, 0.0),
                  up=(0.0, 1.0, 0.0), sky=(0.0, 1.0, 0.0), angle: float | None = None,
-                 look_at=None) -> Camera:
+                 look_at=None, warnings: list | None = None) -> Camera:
+    """The camera of POV-Ray's camera items; what POV-Ray warns about is appended to
+    ``warnings`` as (message, item) pairs."""
     location = np.asarray(location, dtype=np.float64)
     direction = np.asarray(direction, dtype=np.float64)
     right = np.asarray(right, dtype=np.float64)
@@ -57,10 +60,13 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.3
                               "from location", "look_at")
         new_direction = new_direction / np.linalg.norm(new_direction)
         new_right = np.cross(sky, new_direction)
-        if float(np.dot(new_right, new_right)) < EPSILON:
-            raise CameraError("the camera looks straight along its sky vector (up or down): "
-                              "the picture's orientation is undefined; move look_at or set sky",
-                              "look_at")
+        if np.all(np.abs(new_right) < EPSILON):
+            # looking straight along the sky: POV-Ray keeps the right vector it had
+            new_right = right
+            if warnings is not None:
+                warnings.append(("the camera looks straight along its sky vector: the right "
+                                 "vector given is kept (POV-Ray: 'Camera location to look_at "
+                                 "direction and sky direction should be different')", "look_at"))
         new_right = new_right / np.linalg.norm(new_right)
         new_up = np.cross(new_direction, new_right)
         direction = new_direction * direction_length

@@ -1,12 +1,19 @@
-"""Evaluating objects: shapes, unions, ``object { Name }`` copies and modifiers.
+"""Evaluating objects: shapes, CSG, ``object { Name }`` copies and modifiers.
 
 Objects are immutable while they are built (a declared object can be copied
 freely): a :class:`Primitive` carries its composed transform and its own
-texture, a :class:`Group` (a union) its children and its own texture.
-Modifiers apply in order; a transform of a union applies to every child after
-its own.  :meth:`ObjectEvaluator.flatten` places an object in the scene: a
-child without a texture takes the nearest enclosing union's (POV-Ray's
-Post_Process: a texture is pigment *and* finish together).
+texture, a :class:`Group` (a union, merge or intersection) its children and
+its own texture.  Modifiers apply in order; a transform of a group applies to
+every child (and clipping object) after its own.  A ``difference`` is an
+intersection whose children after the first are inverted, and ``inverse`` of
+a group inverts its children and turns a union or merge into an intersection
+and an intersection into a merge, as POV-Ray's parser does (``Parse_CSG``,
+``CSGIntersection::Invert``).  :meth:`ObjectEvaluator.flatten` places an
+object in the scene: a child without a texture takes the nearest enclosing
+group's (POV-Ray's Post_Process: a texture is pigment *and* finish together),
+and each primitive gets the region where its surface is kept: inside the
+other children of an intersection, outside those of a merge, inside every
+``clipped_by`` object on its way (``source/core/shape/csg.cpp``).
 """
 from __future__ import annotations
 
@@ -15,12 +22,17 @@ from dataclasses import dataclass, replace
 import numpy as np
 from lark import Token, Tree
 
-from ddrlang import transforms
-from ddrlang.errors import DdrValueError
+from ddrlang import expressions as ex
+from ddrlang import extents, tracing, transforms
+from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference, transformed_texture
 from ddrlang.limits import TRANSFORM_LIMIT
-from ddrlang.scene import EPSILON, Object, ShapeSpec, Span, Texture
+
+#: POV-Ray's MAX_ORDER: the highest order of a poly.
+POLY_MAX_ORDER = 35
+from ddrlang.scene import (EPSILON, AllOf, AnyOf, NoneOf, Object, Region, ShapeSpec, Solid,
+                           Span, Texture)
 
 
 @dataclass(frozen=True)
@@ -33,26 +45,34 @@ class Primitive:
     span: Span
     features: tuple = ()  # modifiers ddrc does not draw yet (ddrlang.scene.Feature)
     casts_shadow: bool = True
+    inverted: bool = False  # ``inverse``: its inside and outside swapped
+    clip: tuple = ()  # the objects of its ``clipped_by``
     type_name = "an object"
 
 
 @dataclass(frozen=True)
 class Group:
-    """A ``union``: its children and its own texture (or None)."""
+    """A union, merge or intersection (``kind``): its children and its own
+    texture (or None)."""
 
     children: tuple
     texture: Texture | None
     features: tuple = ()
     casts_shadow: bool = True
+    kind: str = "union"
+    clip: tuple = ()
     type_name = "an object"
 
+
+#: What ``inverse`` makes of a group (csg.cpp: the children are inverted too).
+_INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersection": "merge"}
 
 #: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
-bicubic_patch blob cone cubic difference disc height_field intersection isosurface
-julia_fractal lathe lemon merge mesh mesh2 ovus parametric poly polygon polynomial prism
-quadric quartic smooth_triangle sor sphere_sweep superellipsoid text torus light_group
+bicubic_patch blob height_field isosurface julia_fractal lathe lemon ovus
+parametric polygon polynomial prism sor sphere_sweep superellipsoid text
+light_group
 """.split())
 
 
@@ -68,7 +88,13 @@ class ObjectEvaluator(TextureEvaluator):
             "box": self.box,
             "cylinder": self.cylinder,
             "triangle": self.triangle,
-            "union": self.union,
+            "cone": self.cone,
+            "disc": self.disc,
+            "torus": self.torus,
+            "quadric": self.quadric,
+            "poly": self.poly,
+            "csg": self.csg,
+            "mesh": self.mesh,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
         }
@@ -123,6 +149,8 @@ class ObjectEvaluator(TextureEvaluator):
         return self.primitive(node, shape, 3)
 
     def triangle(self, node: Tree):
+        if node.children[0].type == "SMOOTH_TRIANGLE":  # drawn as a mesh of one
+            return self._mesh_of(node, node.children[7:], [node], single_precision=False)
         c = node.children[1:]
         a, b, d = (np.array(self.point_of(c[i], "the triangle's corner")) for i in range(3))
         if not np.any(np.cross(b - a, d - a)):
@@ -130,11 +158,274 @@ class ObjectEvaluator(TextureEvaluator):
                              "one line)", node)
         return self.primitive(node, ShapeSpec("triangle", {"a": a, "b": b, "c": d}), 3)
 
+    def cone(self, node: Tree):
+        c = node.children[1:]
+        base = np.array(self.point_of(c[0], "the cone's base"))
+        base_radius = self.length_of(c[1], "the cone's base radius")
+        cap = np.array(self.point_of(c[2], "the cone's cap"))
+        cap_radius = self.length_of(c[3], "the cone's cap radius")
+        if np.linalg.norm(cap - base) < EPSILON:  # cones.cpp: a degenerate cone
+            raise self.error(DdrValueError, "the cone's base and cap are the same point", c[2])
+        for radius, where in ((base_radius, c[1]), (cap_radius, c[3])):
+            if radius < 0.0:
+                raise self.error(DdrValueError, f"the cone's radii must not be negative, not "
+                                 f"{number_text(radius)}", where)
+        if base_radius == cap_radius == 0.0:
+            raise self.error(DdrValueError, "the cone's radii are both 0", c[3])
+        shape = ShapeSpec("cone", {"base": base, "base_radius": base_radius, "cap": cap,
+                                   "cap_radius": cap_radius, "open": False})
+        return self.primitive(node, shape, 4)
+
+    def disc(self, node: Tree):
+        c = node.children[1:]
+        center = np.array(self.point_of(c[0], "the disc's centre"))
+        normal = np.array(self.point_of(c[1], "the disc's normal"))
+        length = float(np.linalg.norm(normal))
+        if length == 0.0:
+            raise self.error(DdrValueError, "the disc's normal is the zero vector", c[1])
+        radius = self.length_of(c[2], "the disc's radius")
+        if radius <= 0.0:
+            raise self.error(DdrValueError, f"the disc's radius must be positive, not "
+                             f"{number_text(radius)}", c[2])
+        arguments = 3
+        hole = 0.0
+        if len(c) > 3 and isinstance(c[3], Tree) and c[3].data == "disc_hole":
+            arguments = 4
+            (value,) = c[3].children
+            hole = self.length_of(value, "the disc's hole radius")
+            if hole < 0.0:
+                raise self.error(DdrValueError, f"the disc's hole radius must not be negative, "
+                                 f"not {number_text(hole)}", value)
+        shape = ShapeSpec("disc", {"center": center, "normal": normal / length,
+                                   "radius": radius, "hole": hole})
+        return self.primitive(node, shape, arguments)
+
+    def torus(self, node: Tree):
+        c = node.children[1:]
+        major = self.length_of(c[0], "the torus's major radius")
+        minor = self.length_of(c[1], "the torus's minor radius")
+        for radius, where in ((major, c[0]), (minor, c[1])):
+            if radius <= 0.0:
+                raise self.error(DdrValueError, f"the torus's radii must be positive, not "
+                                 f"{number_text(radius)}", where)
+        prim = self.primitive(node, ShapeSpec("torus", {"major": major, "minor": minor}), 2)
+        if major < minor:  # POV-Ray's spindle torus: its inner part and its inside differ
+            prim = replace(prim, features=prim.features
+                           + (self.feature("a torus whose minor radius exceeds its major", node),))
+        return prim
+
+    def quadric(self, node: Tree):
+        c = node.children[1:]
+        squares, mixed, linear = (np.array(self.vector_of(c[i])) for i in range(3))
+        constant = self.float_of(c[3])
+        if not (squares.any() or mixed.any() or linear.any()):
+            raise self.error(DdrValueError, "the quadric has no term in x, y or z", node)
+        shape = ShapeSpec("quadric", {"squares": squares, "mixed": mixed, "linear": linear,
+                                      "constant": constant})
+        return self.primitive(node, shape, 4)
+
+    def poly(self, node: Tree):
+        """``poly { N, <...> }``, ``cubic { <...> }`` (N = 3), ``quartic { <...> }`` (4)."""
+        keyword, *c = node.children
+        if keyword.type == "POLY":
+            order = self.float_of(c[0])
+            if not (order == int(order) and 2 <= order <= POLY_MAX_ORDER):
+                raise self.error(DdrValueError, f"the poly's order must be a whole number from 2 "
+                                 f"to {POLY_MAX_ORDER}, not {number_text(order)}", c[0])
+            c = c[1:]
+        else:
+            order = 3.0 if keyword.type == "CUBIC" else 4.0
+        listed = c[0]
+        if len(listed.children) == 1:  # a VECTOR_LITERAL
+            values = list(self.vector_of(listed.children[0]))
+        else:
+            values = [self.float_of(value.children[0]) for value in listed.children[1:-1]]
+        terms = (int(order) + 1) * (int(order) + 2) * (int(order) + 3) // 6
+        if len(values) != terms:
+            raise self.error(DdrValueError, f"a {keyword} of order {int(order)} has {terms} "
+                             f"coefficients, not {len(values)}", listed)
+        if not any(values[:-1]):
+            raise self.error(DdrValueError, f"the {keyword} has no term in x, y or z", listed)
+        shape = ShapeSpec("poly", {"order": order, "coefficients": np.array(values)})
+        return self.primitive(node, shape, 2 if keyword.type == "POLY" else 1)
+
+    def mesh(self, node: Tree):
+        """``mesh { triangle { } smooth_triangle { } ... modifiers }``, or a mesh2: one object."""
+        if node.children[0].type == "MESH2":
+            return self.mesh2(node)
+        triangles = [c for c in node.children[1:] if c.data == "triangle"]
+        return self._mesh_of(node, node.children[1 + len(triangles):], triangles)
+
+    def _mesh_of(self, node: Tree, modifiers, triangles, single_precision: bool = True):
+        """The mesh of ``triangles`` (triangle and smooth_triangle nodes); a lone
+        smooth_triangle is its own ``node`` and keeps its modifiers."""
+        corners, normals, features = [], [], []
+        for child in triangles:
+            smooth = child.children[0].type == "SMOOTH_TRIANGLE"
+            args = child.children[1:7 if smooth else 4]
+            points = [self.point_of(a, "the triangle's corner") for a in args[::2 if smooth else 1]]
+            corners.append(points)
+            normals.append([self.vector_of(a) for a in args[1::2]] if smooth else None)
+            if child is not node:
+                features.extend(self._mesh_triangle_features(child.children[len(args) + 1:]))
+        return self._mesh_object(node, np.array(corners, dtype=np.float64), normals, features,
+                                 modifiers, single_precision)
+
+    def mesh2(self, node: Tree):
+        """``mesh2 { vertex_vectors { } normal_vectors { } face_indices { }
+        normal_indices { } ... modifiers }``: the triangles that its lists index."""
+        lists, modifiers, features = {}, [], []
+        for child in node.children[1:]:
+            if child.data == "mesh2_list":
+                keyword = str(child.children[0])
+                if keyword in lists:
+                    raise self.error(DdrValueError, f"a second '{keyword}' in the mesh2", child)
+                lists[keyword] = child
+            elif child.data == "other_modifier" and str(first_token(child)) == "texture_list":
+                features.append(self.feature("a mesh2's texture_list", child))
+            elif child.data == "other_modifier" and str(first_token(child)) in ("uv_vectors",
+                                                                              "uv_indices"):
+                continue  # uv coordinates place image maps, which ddrc does not draw
+            else:
+                modifiers.append(child)
+        if "vertex_vectors" not in lists or "face_indices" not in lists:
+            raise self.error(DdrValueError, "a mesh2 needs vertex_vectors and face_indices", node)
+        vertices = np.array(self._mesh2_entries(lists["vertex_vectors"], "vertex"), np.float64)
+        faces = self._mesh2_indices(lists["face_indices"], len(vertices), "vertex")
+        normals = None
+        if "normal_vectors" in lists:
+            normal_table = np.array(self._mesh2_entries(lists["normal_vectors"], "normal"),
+                                    np.float64)
+            normal_faces = self._mesh2_indices(lists.get("normal_indices", lists["face_indices"]),
+                                               len(normal_table), "normal")
+            if len(normal_faces) != len(faces):
+                raise self.error(DdrValueError, f"the mesh2 has {len(faces)} faces and "
+                                 f"{len(normal_faces)} normal_indices", lists["normal_indices"])
+            normals = list(normal_table[normal_faces])
+        return self._mesh_object(node, vertices[faces], normals or [None] * len(faces),
+                                 features, modifiers)
+
+    def _mesh2_entries(self, node: Tree, what: str) -> list:
+        """The vectors of a mesh2 list after its count, checked against the count."""
+        count_node, *entries = node.children[1:]
+        count = self.float_of(count_node)
+        if count != int(count) or count < 0 or int(count) != len(entries):
+            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+                             f"but lists {len(entries)}", count_node)
+        return [self.point_of(entry, f"the mesh2's {what}") for entry in entries]
+
+    def _mesh2_indices(self, node: Tree, size: int, what: str) -> np.ndarray:
+        """(F,3) int indices of a face_indices or normal_indices list; a face's
+        texture indices (the floats after its vector) are left to the texture_list."""
+        count_node, *entries = node.children[1:]
+        faces = []
+        for entry in entries:
+            value = self.expr(entry)
+            if isinstance(value, float):
+                continue
+            if not isinstance(value, tuple):
+                raise self.error(DdrTypeError, f"expected a vector, found "
+                                 f"{ex.type_name(value)}", entry)
+            if any(v != int(v) or not 0 <= v < size for v in value):
+                raise self.error(DdrValueError, f"the {what} indices "
+                                 f"<{', '.join(map(number_text, value))}> are not all whole "
+                                 f"numbers from 0 to {size - 1}", entry)
+            faces.append([int(v) for v in value])
+        count = self.float_of(count_node)
+        if count != len(faces):
+            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+                             f"but lists {len(faces)}", count_node)
+        return np.array(faces, dtype=np.int64).reshape(-1, 3)
+
+    def _mesh_triangle_features(self, modifiers) -> list:
+        """What a mesh's triangle carries that ddrc does not draw (its own texture)."""
+        found = []
+        for mod in modifiers:
+            # a texture's keyword is not in its tree: the rule's name is
+            word = str(first_token(mod)) if mod.data in ("other_modifier", "transform") else mod.data
+            if mod.data == "other_modifier" and word == "uv_vectors":
+                continue  # uv coordinates place image maps, which ddrc does not draw
+            found.append(self.feature(f"'{word}' in a mesh's triangle", mod))
+        return found
+
+    def _mesh_object(self, node: Tree, corners: np.ndarray, normals: list, features: list,
+                     modifiers: list, single_precision: bool = True):
+        """The mesh as one object, POV-Ray's degenerate triangles dropped and its
+        smooth triangles' normals made unit (a zero normal made <1,0,0>, as POV-Ray
+        does); a triangle whose three normals agree is flat."""
+        keep = np.any(np.cross(corners[:, 0] - corners[:, 1], corners[:, 2] - corners[:, 1]),
+                      axis=1) if len(corners) else np.zeros(0, bool)
+        vertex_normals = np.zeros_like(corners)
+        smooth = np.zeros(len(corners), dtype=bool)
+        for k, given in enumerate(normals):
+            if given is None:
+                continue
+            unit = []
+            for n in given:
+                n = np.array(n, dtype=np.float64)
+                if np.all(np.abs(n) < EPSILON):
+                    self.warn("a mesh's normal vector cannot be zero: it is made <1,0,0> "
+                              "(as POV-Ray does)", node)
+                    n = np.array([1.0, 0.0, 0.0])
+                unit.append(n / np.linalg.norm(n))
+            vertex_normals[k] = unit
+            smooth[k] = (np.sum((unit[0] - unit[1]) ** 2) > EPSILON
+                         or np.sum((unit[0] - unit[2]) ** 2) > EPSILON)
+        if not keep.any():
+            raise self.error(DdrValueError, "the triangle is degenerate (its corners are on one "
+                             "line)" if node.data == "triangle" else
+                             "the mesh has no triangle that is not degenerate", node)
+        shape = ShapeSpec("mesh", {"corners": corners[keep], "normals": vertex_normals[keep],
+                                   "smooth": smooth[keep], "single": single_precision})
+        prim = Primitive(shape, transforms.IDENTITY, None, self.span(node), tuple(features))
+        return self.modify(prim, modifiers)
+
     def other_object(self, node: Tree):
         """An object of a kind ddrc reads but does not draw yet (``quadric { ... }``)."""
         kind = str(node.children[0])
         return Primitive(ShapeSpec(kind, {}), transforms.IDENTITY, None, self.span(node),
                          (self.feature(f"the object '{kind}'", node),))
+
+    def object_function(self, name: str, arguments: list, node: Tree):
+        """``min_extent(O)``, ``max_extent(O)``: the corners of the box POV-Ray bounds
+        the object with (ddrlang.extents); ``trace(O, A, D, N)``: where the ray from
+        ``A`` along ``D`` first meets it (ddrlang.tracing)."""
+        if name == "trace":
+            return self.trace(arguments, node)
+        if len(arguments) != 1 or not isinstance(arguments[0], (Primitive, Group)):
+            found = (f"{len(arguments)} arguments" if len(arguments) != 1
+                     else ex.type_name(arguments[0]))
+            raise self.error(DdrTypeError, f"{name} takes one object, found {found}", node)
+        try:
+            return getattr(extents, name)(arguments[0])
+        except extents.UnknownExtent as err:
+            raise self.error(DdrUnsupportedError, f"{name} of {err.kind}: ddrc does not "
+                             "know its bounding box yet", node) from None
+
+    def trace(self, arguments: list, node: Tree):
+        """``trace(O, A, D)`` or ``trace(O, A, D, N)``: the point, and the surface's
+        normal there stored in the declared vector ``N``, as POV-Ray's Parse_Trace."""
+        if len(arguments) not in (3, 4) or not isinstance(arguments[0], (Primitive, Group)):
+            raise self.error(DdrTypeError, "trace takes an object, a start, a direction and "
+                             "optionally the name of a vector for the normal", node)
+        start, direction = (self.vector_value(value, where) for value, where in
+                            zip(arguments[1:3], node.children[3:5]))
+        if not any(direction):
+            raise self.error(DdrValueError, "trace's direction is the zero vector", node)
+        normal_name = node.children[5] if len(arguments) == 4 else None
+        if normal_name is not None and not (isinstance(normal_name, Token)
+                                            and normal_name.type == "NAME"
+                                            and isinstance(arguments[3], tuple)):
+            raise self.error(DdrTypeError, "trace's fourth argument is the name of a declared "
+                             "vector, which it sets to the normal", normal_name)
+        try:
+            point, normal = tracing.trace(arguments[0], start, direction)
+        except tracing.UnknownShape as err:
+            raise self.error(DdrUnsupportedError, f"trace of {err.kind}: ddrc does not "
+                             "intersect it yet", node) from None
+        if normal_name is not None:
+            self.stream.rebind(str(normal_name), normal)
+        return point
 
     def is_object(self, node) -> bool:
         """Whether ``node`` (an object or a modifier) is an object."""
@@ -143,11 +434,13 @@ class ObjectEvaluator(TextureEvaluator):
             return block.data == "other_block" and str(block.children[0]) in OBJECT_KINDS
         return node.data in self._object
 
-    def union(self, node: Tree):
+    def csg(self, node: Tree):
+        """``union``, ``merge``, ``intersection`` or ``difference``."""
+        kind = str(node.children[0])
         children = []
         modifiers = []
         for child in node.children[1:]:
-            if child.data == "light_source":
+            if child.data in ("light_source", "declared_light"):
                 self.features.append(self.feature("a light_source inside an object", child))
                 continue
             if self.is_object(child):
@@ -155,13 +448,20 @@ class ObjectEvaluator(TextureEvaluator):
                 children.append(self.object(child))
             else:
                 modifiers.append(child)
-        if not children:
-            raise self.error(DdrValueError, "an empty union", node)
-        return self.modify(Group(tuple(children), None), modifiers)
+        if not children:  # POV-Ray reads it (a union of light sources, say) and warns
+            self.warn(f"{'an' if kind[0] in 'aeiou' else 'a'} {kind} with no objects (POV-Ray: "
+                      "'Should have at least 2 objects in csg')", node)
+        if kind == "difference":
+            children[1:] = map(_inverted, children[1:])
+            kind = "intersection"
+        return self.modify(Group(tuple(children), None, kind=kind), modifiers)
 
     def object_ref(self, node: Tree):
         _, first, *modifiers = node.children
-        if is_reference(first):
+        if is_reference(first) and self.is_declared_light(first):
+            self.features.append(self.feature("a light_source inside an object", node))
+            base = Group((), None)
+        elif is_reference(first):
             base = self.declared(first, (Primitive, Group), "an object")
         else:
             base = self.object(first)
@@ -180,14 +480,34 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = _transformed(obj, self.transform(mod))
             elif kind == "open":
                 if not (isinstance(obj, Primitive) and "open" in obj.shape.params):
-                    raise self.error(DdrValueError, "'open' applies only to a cylinder", mod)
+                    raise self.error(DdrValueError, "'open' applies only to a cylinder or a cone",
+                                     mod)
                 params = {**obj.shape.params, "open": True}
                 obj = replace(obj, shape=replace(obj.shape, params=params))
+            elif kind == "inverse":
+                obj = _inverted(obj)
+            elif kind == "sturm":  # another root solver for the same surface
+                if not (isinstance(obj, Primitive) and obj.shape.kind in ("torus", "poly")):
+                    raise self.error(DdrValueError, "'sturm' applies only to a torus, a poly, "
+                                     "a cubic or a quartic here", mod)
+            elif kind == "clipped_by":
+                clip = tuple(self.object(child) for child in mod.children[1:])
+                if not clip:
+                    raise self.error(DdrValueError, "an empty clipped_by", mod)
+                obj = replace(obj, clip=obj.clip + clip,
+                              features=obj.features + sum(map(_features, clip), ()))
+            elif kind == "bounded_by":
+                pass  # a hint for speed: the picture is the same without it
+            elif kind == "clipped_by_bounds":
+                obj = replace(obj, features=obj.features
+                              + (self.feature("'clipped_by { bounded_by }'", mod),))
             elif kind == "other_modifier":
                 word = str(first_token(mod))
                 if word == "no_shadow":
                     obj = replace(obj, casts_shadow=False)
-                elif word != "hollow":  # hollow changes only media and fog inside, not drawn
+                # hollow changes only media and fog inside, inside_vector only what is
+                # inside a mesh: neither is drawn
+                elif word not in ("hollow", "inside_vector"):
                     obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
                 texture = obj.texture or self.default_texture
@@ -196,20 +516,57 @@ class ObjectEvaluator(TextureEvaluator):
         return obj
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
-                casts_shadow: bool = True):
+                casts_shadow: bool = True, keep: tuple[Region, ...] = ()):
+        """The scene objects of ``obj``; ``keep``: the regions that its surfaces
+        must lie in (from the groups and clips around it)."""
         features = features + obj.features
         casts_shadow = casts_shadow and obj.casts_shadow
+        for clip in obj.clip:  # drawn nowhere, so checked here
+            self.check_transforms(clip)
+        keep = keep + tuple(self.region(clip) for clip in obj.clip)
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or self.default_texture
             if not obj.features:  # a shape ddrc does not draw has no transform to check
                 self.check_transform(obj)
-            return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow)]
+            clip = None if not keep else keep[0] if len(keep) == 1 else AllOf(keep)
+            return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
+                           clip)]
         texture = obj.texture or inherited
+        regions = [self.region(child) for child in obj.children] if obj.kind != "union" else []
         flat = []
-        for child in obj.children:
-            flat.extend(self.flatten(child, texture, features, casts_shadow))
+        for index, child in enumerate(obj.children):
+            others = tuple(regions[:index] + regions[index + 1:])
+            if obj.kind == "intersection":
+                condition = keep + others
+            elif obj.kind == "merge" and others:
+                condition = keep + (NoneOf(others),)
+            else:
+                condition = keep
+            flat.extend(self.flatten(child, texture, features, casts_shadow, condition))
         return flat
 
+    def region(self, obj) -> Region:
+        """The inside of ``obj`` as POV-Ray's Inside_Object tests it: its clipping
+        objects' insides first, then its own."""
+        if isinstance(obj, Primitive):
+            inside = Solid(obj.shape, obj.transform, obj.inverted)
+        else:
+            parts = tuple(self.region(child) for child in obj.children)
+            inside = AllOf(parts) if obj.kind == "intersection" else AnyOf(parts)
+        if obj.clip:
+            return AllOf((*(self.region(clip) for clip in obj.clip), inside))
+        return inside
+
+
+    def check_transforms(self, obj) -> None:
+        """:meth:`check_transform` on every primitive of ``obj`` and of its clips."""
+        for clip in obj.clip:
+            self.check_transforms(clip)
+        if isinstance(obj, Group):
+            for child in obj.children:
+                self.check_transforms(child)
+        elif not obj.features:
+            self.check_transform(obj)
 
     def check_transform(self, obj: Primitive) -> None:
         """A DdrValueError at the object when its transforms compose to a map that
@@ -229,10 +586,27 @@ def _transformed(obj, matrix: np.ndarray):
     """``obj`` moved by ``matrix``, with the textures it has (POV-Ray's Transform_Object:
     a texture given later is not moved by the transforms before it)."""
     texture = None if obj.texture is None else transformed_texture(obj.texture, matrix)
+    clip = tuple(_transformed(c, matrix) for c in obj.clip)
     if isinstance(obj, Primitive):
-        return replace(obj, transform=matrix @ obj.transform, texture=texture)
-    return replace(obj, texture=texture,
-                   children=tuple(_transformed(c, matrix) for c in obj.children))
+        return replace(obj, transform=matrix @ obj.transform, clip=clip, texture=texture)
+    return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children), clip=clip,
+                   texture=texture)
+
+
+def _inverted(obj):
+    """``obj`` with ``inverse`` applied (a group's clipping objects stay as they are)."""
+    if isinstance(obj, Primitive):
+        return replace(obj, inverted=not obj.inverted)
+    return replace(obj, kind=_INVERTED_KIND[obj.kind],
+                   children=tuple(_inverted(c) for c in obj.children))
+
+
+def _features(obj) -> tuple:
+    """Every feature of ``obj`` and of what it is made of."""
+    found = obj.features + sum((_features(c) for c in obj.clip), ())
+    if isinstance(obj, Group):
+        found += sum((_features(c) for c in obj.children), ())
+    return found
 
 
 def _retextured(obj, texture: Texture):

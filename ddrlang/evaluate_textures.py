@@ -14,12 +14,14 @@ from ddrlang import expressions as ex
 from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
-from ddrlang.expressions import BlendMapValue, ColorValue, PigmentValue
+from ddrlang.expressions import BlendMapValue, ColorValue, OtherValue, PigmentValue
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
 from ddrlang.scene import (EPSILON, Color, Feature, Finish, Pattern, PatternPigment, Pigment,
                            Texture)
 
 DEFAULT_TEXTURE = Texture()
+#: The Feature a declared ``light_source`` is (ddrc reads light sources as statements only).
+DECLARED_LIGHT = "a declared light_source"
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
 #: What may follow a pigment's colour in a pigment ddrc does not draw yet.
 _PIGMENT_OTHER = frozenset({"OBJECT", "FILTER", "TRANSMIT"})
@@ -107,6 +109,9 @@ class TextureEvaluator(ExpressionEvaluator):
                 return
             if word in _QUICK_COLOUR:  # POV-Ray shows it only at +Q5 and below, not +Q9
                 return
+            if word in _NOISE_ITEMS:
+                self.noise_item(reading, word, item)
+                return
             name = (f"the pigment pattern '{word}'" if word in NOT_DRAWN_PATTERNS
                     else f"'{word}' in a pigment")
             reading.features += (self.feature(name, item),)
@@ -136,6 +141,31 @@ class TextureEvaluator(ExpressionEvaluator):
                     raise self.error(DdrValueError, "the brick size must be positive",
                                      arguments[0])
                 reading.params["size"] = size
+
+    def noise_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
+        """``turbulence``, ``octaves``, ``omega``, ``lambda``, ``noise_generator`` or
+        ``agate_turb``: the pattern's classic turbulence and noise, as POV-Ray stores
+        them (octaves 1 to 10, the others float32)."""
+        arguments = item.children[1:]
+        if len(arguments) != 1:
+            raise self.error(DdrValueError, f"'{word}' takes one value", item)
+        argument = arguments[0]
+        if word == "turbulence":
+            reading.noise["turbulence"] = np.array(
+                [_single(c) for c in self.point_of(argument, "the turbulence")])
+        elif word == "octaves":
+            reading.noise["octaves"] = float(min(10, max(1, int(self.float_of(argument)))))
+        elif word == "noise_generator":
+            generator = int(self.float_of(argument))
+            if not 0 <= generator <= 3:
+                raise self.error(DdrValueError, "noise_generator must be 0, 1, 2 or 3",
+                                 argument)
+            if generator:  # 0: the scene's (POV-Ray's default 2)
+                reading.noise["noise_generator"] = float(generator)
+        else:
+            if word == "agate_turb" and reading.kind != "agate":
+                raise self.error(DdrValueError, "'agate_turb' applies only to agate", item)
+            reading.noise[word] = _single(self.float_of(argument))
 
     def pattern_keyword(self, reading: "_PatternReading", word: str, arguments: list,
                         item: Tree) -> None:
@@ -258,6 +288,8 @@ class TextureEvaluator(ExpressionEvaluator):
 
     def transform(self, node: Tree) -> np.ndarray:
         key, value_node = node.children
+        if key.type == "MATRIX":
+            return self.matrix(value_node)
         if key.type == "ROTATE":
             return transforms.rotation(self.vector_of(value_node))
         v = self.point_of(value_node, f"'{key}'")
@@ -271,6 +303,26 @@ class TextureEvaluator(ExpressionEvaluator):
                              f"small: a factor other than 0 is at least "
                              f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
+
+    def matrix(self, node: Tree) -> np.ndarray:
+        """``matrix <a, ..., l>``: POV-Ray's rows act on row vectors (``x' = a x + d y +
+        g z + j``).  A column of zeros gets a 1 on the diagonal, with POV-Ray's warning;
+        a map still without an inverse is an error (POV-Ray draws garbage)."""
+        values = [self.length_of(child, "a matrix entry") for child in node.children
+                  if isinstance(child, Tree) or child.type not in ("VEC_OPEN", "VEC_CLOSE")]
+        rows = np.array(values).reshape(4, 3)
+        for column in range(3):
+            if np.all(np.abs(rows[:3, column]) < EPSILON):
+                self.warn("a matrix column of zeros scales by 0: its diagonal entry is "
+                          "taken as 1 (as POV-Ray does)", node)
+                rows[column, column] = 1.0
+        matrix = np.eye(4)
+        matrix[:3, :3] = rows[:3].T
+        matrix[:3, 3] = rows[3]
+        if abs(np.linalg.det(matrix[:3, :3])) < EPSILON:
+            raise self.error(DdrValueError, "the matrix is singular (POV-Ray: 'Singular "
+                             "matrix')", node)
+        return matrix
 
     def feature(self, name: str, node) -> Feature:
         """A part of the scene at ``node`` that ddrc does not draw yet."""
@@ -298,6 +350,8 @@ class TextureEvaluator(ExpressionEvaluator):
                 changes[key] = 1.0
             elif key in _COLOR_FINISH_ITEMS:
                 value = self.expr(item.children[1])
+                if isinstance(value, tuple):  # POV-Ray reads a vector as a colour here
+                    value = self.rgb_literal(value, item.children[1])
                 if isinstance(value, ColorValue):
                     changes[key] = self.resolve(value, item.children[1])
                 elif isinstance(value, float):
@@ -328,7 +382,11 @@ class TextureEvaluator(ExpressionEvaluator):
             children = children[1:]
         items = iter(children)
         for item in items:
-            if isinstance(item, Token):  # a transform: the next child is its vector
+            if isinstance(item, Tree) and item.data in ("texture", "object_pattern"):
+                what = ("a texture pattern (a texture made of textures)" if item.data == "texture"
+                        else "the texture pattern 'object'")
+                texture = replace(texture, features=texture.features + (self.feature(what, item),))
+            elif isinstance(item, Token):  # a transform: the next child is its vector
                 texture = transformed_texture(
                     texture, self.transform(Tree("transform", [item, next(items)])))
             elif item.data == "texture_pattern":
@@ -337,6 +395,11 @@ class TextureEvaluator(ExpressionEvaluator):
             else:
                 texture = self.textured(texture, item)
         return texture
+
+    def is_declared_light(self, reference) -> bool:
+        """Whether a declared name or element holds a ``light_source``."""
+        value = self.expr(reference)
+        return isinstance(value, OtherValue) and value.feature.name == DECLARED_LIGHT
 
     def declared(self, reference, cls, what: str):
         """The value of a declared name or an array's element (``is_reference``)."""
@@ -381,6 +444,8 @@ class _PatternReading:
         self.frequency, self.phase, self.wave, self.exponent = 1.0, 0.0, "ramp", 1.0
         self.features: tuple = ()
         self.span = None
+        #: classic turbulence and noise settings, kept when the pattern changes
+        self.noise: dict = {}
 
     def start_from(self, value: PigmentValue) -> None:
         """Begin with a declared pigment (``pigment { Name ... }``)."""
@@ -392,6 +457,8 @@ class _PatternReading:
             self.frequency, self.phase = pigment.frequency, pigment.phase
             self.wave, self.exponent = pigment.wave, pigment.exponent
             self.span = pigment.span
+            self.noise = {k: v for k, v in pigment.pattern.params.items() if k in _NOISE_ITEMS}
+            self.params = {k: v for k, v in self.params.items() if k not in _NOISE_ITEMS}
         else:
             self.pigment = pigment
 
@@ -406,16 +473,28 @@ class _PatternReading:
                             for v, rgb in _DEFAULT_MAPS.get(self.kind, _GREY_MAP))
         if self.kind == "average" and self.entries is None:
             raise evaluator.error(DdrValueError, "'average' needs a pigment_map", node)
-        pattern = Pattern(self.kind, self.params)
+        params = {**self.params, **self.noise}
+        if self.kind in _WAVE_SOURCES:  # ripples and waves read them inside the pattern too
+            params |= {"frequency": self.frequency, "phase": self.phase}
+        features = self.features
+        if self.kind in ("spiral1", "spiral2") and "turbulence" in self.noise:
+            # POV-Ray adds the turbulence inside the spirals as well as to the point
+            features += (evaluator.feature("'turbulence' in a spiral", node),)
+        pattern = Pattern(self.kind, params)
         return PigmentValue(PatternPigment(pattern, entries, self.to_pattern, self.frequency,
                                            self.phase, self.wave, self.exponent, self.span),
-                            self.features)
+                            features)
 
 
 #: The items of a pigment after its colour (grammar rule ``pigment_item``).
 _PIGMENT_ITEMS = frozenset({"pattern", "pattern_setting", "pattern_transform",
                             "other_pattern_item", "color_map", "pigment_map"})
 _COMPONENTS = frozenset({"RED", "GREEN", "BLUE", "FILTER", "TRANSMIT"})
+#: A pattern's classic turbulence and noise settings (renderer.patterns.noisy's params).
+_NOISE_ITEMS = frozenset({"turbulence", "octaves", "omega", "lambda", "noise_generator",
+                          "agate_turb"})
+#: Patterns that use frequency and phase inside as well as after (POV-Ray's ripples, waves).
+_WAVE_SOURCES = frozenset({"ripples", "waves"})
 #: Patterns whose wave is triangle_wave unless another is given (POV-Ray's parser).
 _TRIANGLE_WAVE_PATTERNS = frozenset({"marble", "wood"})
 #: The colour POV-Ray draws a pigment with in its quick previews (quality 5 and below).

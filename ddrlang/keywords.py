@@ -5,9 +5,6 @@ from __future__ import annotations
 
 #: keyword -> hint appended to "POV-Ray feature 'K' is not supported by ddrc".
 HINTS: dict[str, str] = {
-    "difference": "only union is supported",
-    "intersection": "only union is supported",
-    "merge": "only union is supported",
     "spotlight": "only point lights are supported",
     "area_light": "only point lights are supported",
     "parallel": "only point lights are supported",
@@ -29,7 +26,7 @@ coords cos cosh count crackle crand cube cubic cubic_spline  cutaway_textures
  degrees density density_file density_map dents df3 difference
 dispersion dispersion_samples dist_exp distance div
 double_illuminate eccentricity error_bound evaluate exp expand exponent
-exterior extinction face_indices facets falloff falloff_angle  file_exists
+exterior extinction  facets falloff falloff_angle  file_exists
  fisheye flatness flip floor focal_point fog fog_alt fog_offset
 fog_type form fresnel  function gather gif global_lights  granite
 gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
@@ -37,11 +34,11 @@ iff inside inside_vector int interior interior_texture internal
 interpolate intersection intervals inverse ior irid irid_wavelength isosurface jitter
 jpeg julia julia_fractal lambda lathe  light_group linear_spline linear_sweep ln
 load_file log looks_like low_error_factor magnet major_radius mandel
-map_type marble material material_map matrix max max_extent max_gradient max_intersections
+map_type marble material material_map max max_extent max_gradient max_intersections
 max_iteration max_sample maximum_reuse measure media media_attenuation media_interaction
-merge mesh mesh2 metric min min_extent minimum_reuse mm_per_unit mod 
+merge   metric min min_extent minimum_reuse mm_per_unit mod 
 natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
-no_shadow noise_generator normal normal_indices normal_map normal_vectors number_of_waves
+no_shadow noise_generator normal  normal_map  number_of_waves
 octaves  offset omega omnimax  once  orient orientation orthographic
 panoramic parallel parametric pass_through pattern pavement pgm
  photons pi  pigment_pattern  png point_at poly  polygon
@@ -50,14 +47,14 @@ pwr quadratic_spline quadric quartic quaternion quick_color quick_colour quilted
 radians radiosity radius  range ratio reciprocal recursion_limit
 refraction render repeat    ripples
 samples save_file  scattering select sin
- sinh size slice slope slope_map smooth smooth_triangle solid sor spacing
+ sinh size slice slope slope_map smooth  solid sor spacing
     spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target text texture_list texture_map
-tga thickness threshold tightness tile2 tiles tolerance toroidal torus trace transform
+tga thickness threshold tightness tile2 tiles tiling tolerance toroidal torus trace transform
   triangular  ttf turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
-vcross vdot  vertex_vectors vlength vnormalize vrotate vstr vturbulence warning
+vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
 warp water_level waves width wood wrinkles write spotlight area_light
 fade_color    local subsurface translucency mm_per_unit
 agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial image_map
@@ -82,7 +79,7 @@ abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div 
 int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
 tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc seed rand
 strcmp bitwise_and bitwise_or bitwise_xor
-dimensions dimension_size
+dimensions dimension_size vstr min_extent max_extent trace
 """.split())
 CONSTANTS = frozenset("""
 pi clock clock_delta clock_on frame_number initial_clock final_clock initial_frame final_frame

@@ -85,6 +85,27 @@ CASES: dict[str, str] = {
                               "[1 onion color_map { [0 C][1 A] } scale 0.4] } scale 3"),
     "average": scene_text("average pigment_map { [1 checker A, B] "
                           "[2 gradient x color_map { [0 C][1 A] }] }"),
+    # the noise patterns (renderer.patterns.noisy) and classic turbulence, a warp of the
+    # point after the pattern's transforms (inside marble and wood)
+    "granite": scene_text("granite color_map { [0 A][1 B] }"),
+    "bozo": scene_text("bozo color_map { [0 A][1 B] } scale 0.5"),
+    "spotted_generator_1": scene_text("spotted noise_generator 1 color_map { [0 A][1 B] } "
+                                      "scale 0.3"),
+    "bozo_generator_3": scene_text("bozo noise_generator 3 color_map { [0 A][1 B] } scale 0.3"),
+    "wrinkles": scene_text("wrinkles color_map { [0 A][1 B] }"),
+    "dents": scene_text("dents color_map { [0 A][1 B] }"),
+    "crackle": scene_text("crackle color_map { [0 A][1 B] } scale 0.5"),
+    "cells": scene_text("cells color_map { [0 A][1 B] } scale 0.3"),
+    "ripples": scene_text("ripples color_map { [0 A][1 B] }"),
+    "waves_frequency": scene_text("waves frequency 2 color_map { [0 A][1 B] }"),
+    "agate": scene_text("agate color_map { [0 A][1 B] } scale 0.6"),
+    "marble_turbulence": scene_text("marble turbulence 0.8 color_map { [0 A][1 B] } scale 0.7"),
+    "wood_turbulence": scene_text("wood turbulence 0.1 color_map { [0 A][1 B] } scale 0.3"),
+    "checker_turbulence": scene_text("checker A, B turbulence 0.3 scale 0.5"),
+    "granite_turbulence_octaves": scene_text("granite turbulence 0.5 octaves 4 omega 0.6 "
+                                             "lambda 2.5 color_map { [0 A][1 B] }"),
+    "gradient_vector_turbulence": scene_text("gradient x turbulence <0.3, 0.1, 0> color_map "
+                                             "{ [0 A][1 B] } rotate y*30"),
     # the colour of POV-Ray's quick previews, not of its +Q9 render
     "quick_color": scene_text("checker A, B quick_color C"),
     "phong_metallic": scene_text("checker A, B", finish="finish { phong 0.8 metallic }"),
@@ -205,11 +226,10 @@ def test_colour_map_entries_are_the_scene_colour_variables():
 
 #: Patterns and modifiers ddrc reads but does not draw yet: kept as features by name.
 NOT_DRAWN = [
-    ("bozo color_map { [0 A][1 B] }", "the pigment pattern 'bozo'"),
-    ("granite", "the pigment pattern 'granite'"),
-    ("gradient x turbulence 0.3 octaves 4", "'turbulence' in a pigment"),
+    ("mandel 50 color_map { [0 A][1 B] }", "the pigment pattern 'mandel'"),
     ("gradient x warp { turbulence 0.2 }", "'warp' in a pigment"),
-    ("checker A, B noise_generator 2", "'noise_generator' in a pigment"),
+    ("crackle form <1, 0, 0>", "'form' in a pigment"),
+    ("spiral1 3 turbulence 0.2", "'turbulence' in a spiral"),
 ]
 
 
@@ -226,6 +246,8 @@ ERRORS = [
     ("checker A, B brick_size 2", "'brick_size' applies only to the brick pattern", 38),
     ("checker A, B color_map { [0 A][1 B] }", "'color_map' cannot be used with 'checker'", 38),
     ("average", "'average' needs a pigment_map", 25),
+    ("bozo noise_generator 4", "noise_generator must be 0, 1, 2 or 3", 46),
+    ("bozo agate_turb 2", "'agate_turb' applies only to agate", 30),
     ("checker A, B } } sky_sphere { emission rgb 1 } sphere { 0, 1 pigment { A",
      "a sky_sphere needs a pigment", 42),
     ("gradient x color_map { }", "'color_map' needs at least one entry", 36),

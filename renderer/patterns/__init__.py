@@ -4,9 +4,9 @@ A pattern is a function ``f(points, params) -> values``: ``points`` an ``(n, 3)`
 array in the pattern's own space, ``params`` the ``ddrlang.scene.Pattern``'s
 parameters, the result ``(n,)`` float64 values (POV-Ray's ``Evaluate_TPat``
 before frequency, phase and wave, ``source/backend/pattern/pattern.cpp``).
-``@register("checker")`` enters a function in :data:`PATTERNS` under the
-pattern's keyword; every module of this package registers its patterns when
-imported, so a new pattern is a new function and no list to keep in step.
+:data:`PATTERNS` holds them by keyword: ``@register("checker")`` enters one
+(``geometric.py``), and the noise patterns of ``noisy.py`` (docs/patterns.md)
+are entered from its ``NOISY_PATTERNS``.
 
 :func:`leaf_weights` (``renderer.patterns.blend``) turns a pattern pigment into
 per-point weights of its leaf colours, the colour-map entries, list entries and
@@ -14,14 +14,12 @@ nested pigments' colours, so that a pixel stays linear in each of them.
 """
 from __future__ import annotations
 
-import importlib
-import pkgutil
-
-from renderer.patterns.registry import PATTERNS, register
+from renderer.patterns import geometric  # noqa: F401  (registers its patterns)
 from renderer.patterns.blend import drawn, leaf_weights
+from renderer.patterns.noisy import NOISY_PATTERNS
+from renderer.patterns.registry import PATTERNS, register
+
+for _name, _function in NOISY_PATTERNS.items():
+    PATTERNS.setdefault(_name, _function)
 
 __all__ = ["PATTERNS", "drawn", "register", "leaf_weights"]
-
-for _module in pkgutil.iter_modules(__path__):
-    if _module.name not in ("registry", "blend"):
-        importlib.import_module(f"{__name__}.{_module.name}")

@@ -15,6 +15,8 @@ import numpy as np
 
 from ddrlang.scene import Color, PatternPigment
 from renderer.patterns.geometric import triangle_wave
+from renderer.patterns.noise import turbulence_warp
+from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.patterns.registry import PATTERNS
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
@@ -92,12 +94,16 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
     parent's space (world space for a texture's own pigment)."""
     to_pattern = pigment.to_pattern
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
+    kind, params = pigment.pattern.kind, pigment.pattern.params
+    if "turbulence" in params and kind not in OWN_TURBULENCE:
+        # POV-Ray's classic turbulence: the last warp, after the transforms (Warp_EPoint)
+        local = turbulence_warp(local, params["turbulence"], int(params.get("octaves", 6)),
+                                float(params.get("omega", 0.5)), float(params.get("lambda", 2.0)))
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
-    kind = pigment.pattern.kind
     if kind in MIXES:
         weights = average_weights(len(points), entry_values)
     else:
-        value = waved(PATTERNS[kind](local, pigment.pattern.params), pigment)
+        value = waved(PATTERNS[kind](local, params), pigment)
         weights = entry_weights(value, entry_values)
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
