@@ -132,19 +132,20 @@ def test_the_report_lists_unused_colours_of_the_scene_file_only(printer_fit):
 
 
 @needs_colors_inc
-def test_textures_inc_loads_and_its_patterns_are_named_where_used():
+def test_textures_inc_loads_and_what_it_has_undrawn_is_named_where_used():
     """POV-Ray 3.7's textures.inc includes only finish.inc and uses no colour of
-    colors.inc; ddrc reads it, and a texture of it with a pattern is named as not
-    drawn at the place the texture is written in textures.inc."""
+    colors.inc; ddrc reads it, draws its patterned pigments (Jade: marble with
+    turbulence) and names what one of them has that ddrc does not draw (Peel's
+    transparent colour) at its place in textures.inc."""
     from ddrc.pipeline import check_drawable
 
-    scene = ddrlang.parse(COLORS_SCENE.replace('"colors.inc"', '"colors.inc"\n#include "textures.inc"'))
-    check_drawable(scene)  # declared textures that nothing uses stand in no one's way
-    used = ddrlang.parse(COLORS_SCENE.replace('"colors.inc"', '"colors.inc"\n#include "textures.inc"')
-                         + "sphere { 0, 1 pigment { Jade } }\n")
+    with_textures = COLORS_SCENE.replace('"colors.inc"', '"colors.inc"\n#include "textures.inc"')
+    check_drawable(ddrlang.parse(with_textures))  # what nothing uses stands in no one's way
+    check_drawable(ddrlang.parse(with_textures + "sphere { 0, 1 pigment { Jade } }\n"))
+    used = ddrlang.parse(with_textures + "sphere { 0, 1 pigment { Peel } }\n")
     with pytest.raises(DdrUnsupportedError) as info:
         check_drawable(used)
-    assert info.value.filename.endswith("textures.inc") and "pattern" in info.value.message
+    assert info.value.filename.endswith("textures.inc") and "transparent" in info.value.message
 
 
 # ---- include files of the scene's folder ---------------------------------------------

@@ -158,11 +158,11 @@ NOT_DRAWN = [
     ("sphere { 0, 1 clipped_by { blob { } } }", "the object 'blob'"),
     ("sphere { 0, 1 bounded_by { box { -1, 1 } } clipped_by { bounded_by } }",
      "'clipped_by { bounded_by }'"),
-    ("mesh { triangle { 0, x, y } }", "the object 'mesh'"),
+    ("lathe { linear_spline 2, <0, 0>, <1, 1> }", "the object 'lathe'"),  # mesh is drawn now
     ("sphere { 0, 1 normal { bumps 0.5 } }", "'normal'"),
     ("sphere { 0, 1 interior { ior 1.5 } }", "'interior'"),
     ("sphere { 0, 1 pigment { mandel 50 } }", "the pigment pattern 'mandel'"),
-    ("sphere { 0, 1 pigment { gradient x turbulence 0.5 } }", "'turbulence' in a pigment"),
+    ("sphere { 0, 1 pigment { gradient x warp { turbulence 0.5 } } }", "'warp' in a pigment"),
     ("sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgb 0 } } }",
      "a layered texture"),
     ("fog { distance 3 rgb 1 }", "'fog'"),
