@@ -158,7 +158,7 @@ NOT_DRAWN = [
     ("sphere { 0, 1 clipped_by { blob { } } }", "the object 'blob'"),
     ("sphere { 0, 1 bounded_by { box { -1, 1 } } clipped_by { bounded_by } }",
      "'clipped_by { bounded_by }'"),
-    ("lathe { linear_spline 2, <0, 0>, <1, 1> }", "the object 'lathe'"),  # mesh is drawn now
+    ("blob { threshold 0.5 sphere { 0, 1, 1 } }", "the object 'blob'"),
     ("sphere { 0, 1 normal { bumps 0.5 } }", "'normal'"),
     ("sphere { 0, 1 interior { ior 1.5 } }", "'interior'"),
     ("sphere { 0, 1 pigment { mandel 50 } }", "the pigment pattern 'mandel'"),
