@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import ddrlang
@@ -36,9 +35,9 @@ def fitted(request, tmp_path_factory):
     folder = tmp_path_factory.mktemp(request.param)
     source = folder / "scene.pov"
     source.write_text(scene_text(HEADS[request.param]), encoding="utf-8")
-    out, report = folder / "fixed.pov", folder / "report.json"
+    out, report, images = folder / "fixed.pov", folder / "report.json", folder / "images"
     code = main([str(source), "--device", "printer", "-o", str(out), "--report", str(report),
-                 "-q", *SIZE])
+                 "--images", str(images), "-q", *SIZE])
     return request.param, source, out, code, json.loads(report.read_text(encoding="utf-8"))
 
 
@@ -54,7 +53,7 @@ def test_the_scene_needs_the_fit_and_it_converges(fitted):
 
 @pytest.mark.povray
 def test_povray_renders_the_fitted_scene_in_gamut(fitted):
-    from renderer.povray import render_povray
+    from renderer.povray import disagreeing, render_povray
 
     name, source, out, code, report = fitted
     text = out.read_text(encoding="utf-8")
@@ -64,7 +63,7 @@ def test_povray_renders_the_fitted_scene_in_gamut(fitted):
     assert de.max() <= TOLERANCE + 0.1, f"max ΔE00 {de.max():.3f} on POV-Ray's pixels"
     # and ddrc's picture of the fitted scene is POV-Ray's
     mine = render(ddrlang.parse(text, width=report["width"], height=report["height"])).evaluate()
-    assert np.allclose(mine, image, rtol=2e-3, atol=1e-4)
+    assert not disagreeing(mine, image).any()
 
 
 def test_a_second_run_changes_nothing(fitted, tmp_path):
@@ -74,3 +73,16 @@ def test_a_second_run_changes_nothing(fitted, tmp_path):
                  str(again_report), "-q", *SIZE]) == 0
     assert again.read_text() == out.read_text()
     assert json.loads(again_report.read_text())["iterations"] == 0
+
+
+@pytest.mark.povray
+def test_the_pictures_written_are_povrays(fitted):
+    """``--images``: before.exr is POV-Ray's picture of the scene, after.exr its
+    picture of the output (half floats: the agreement rule's tolerance)."""
+    from renderer.povray import disagreeing, read_exr, render_povray
+
+    name, source, out, code, report = fitted
+    images = out.parent / "images"
+    for picture, scene in (("before", source), ("after", out)):
+        reference = render_povray(scene.read_text(), report["width"], report["height"]).image
+        assert not disagreeing(read_exr(images / f"{picture}.exr"), reference).any(), picture
