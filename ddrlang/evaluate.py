@@ -16,18 +16,20 @@ from pathlib import Path
 import numpy as np
 from lark import Token, Tree
 
+from ddrlang import transforms
 from ddrlang.camera import CameraError, camera_basis
 from ddrlang import expressions as ex
 from ddrlang.errors import DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text, position
 from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator
-from ddrlang.evaluate_textures import DECLARED_LIGHT
+from ddrlang.evaluate_textures import DECLARED_LIGHT, is_reference
 from ddrlang.included import declaration_of
-from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue
+from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue, SkyValue
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Gamma, Light, Object,
-                           Scene, Settings, Span)
+                           PatternPigment, Scene, Settings, SkySphere, Span,
+                           pigment_leaves)
 
 
 #: The most a light's float item may be in magnitude.
@@ -51,6 +53,7 @@ class Evaluator(ObjectEvaluator):
         self.objects: list[Object] = []
         self.lights: list[Light] = []
         self.background = Color()
+        self.sky: SkyValue | None = None
         self.settings: dict[str, object] = {}
         self.camera: Camera | None = None
         self.camera_line = 0
@@ -62,6 +65,7 @@ class Evaluator(ObjectEvaluator):
             "light_source": self.light_source,
             "declared_light": self.declared_light,
             "background": self.background_statement,
+            "sky_sphere": self.sky_statement,
         }
 
     # ---- the scene ----------------------------------------------------------
@@ -89,7 +93,8 @@ class Evaluator(ObjectEvaluator):
         self.check_reflections(settings.max_trace_level)
         camera = self.camera if self.camera is not None else camera_basis()
         scene = Scene(camera=camera, lights=self.lights, objects=self.objects,
-                      background=self.background, settings=settings, symbols=self.symbols,
+                      background=self.background, sky=self.sky_sphere(),
+                      settings=settings, symbols=self.symbols,
                       colors=self.colors, width=self.width, height=self.height,
                       filename=self.filename, warnings=self.warnings,
                       features=self.features,
@@ -148,13 +153,17 @@ class Evaluator(ObjectEvaluator):
             if id(texture) in seen:
                 continue
             seen.add(id(texture))
-            mark(texture.pigment, "pigment")
+            for leaf in pigment_leaves(texture.pigment):
+                mark(leaf, "pigment")
             mark(texture.finish.ambient, "finish")
             mark(texture.finish.reflection, "finish")
             mark(texture.finish.emission, "emission")
         for light in scene.lights:
             mark(light.color, "light")
         mark(scene.background, "background")
+        if scene.sky is not None:
+            for leaf in pigment_leaves(scene.sky.pigment) + (scene.sky.emission,):
+                mark(leaf, "background")
         mark(scene.settings.ambient_light, "ambient_light")
 
     # ---- directives (the token stream calls these as it reads them) -------------
@@ -221,6 +230,10 @@ class Evaluator(ObjectEvaluator):
         kind = getattr(node, "data", None)
         if kind in ("pigment", "other_pigment"):
             return self.pigment(node)
+        if kind in ("color_map", "pigment_map"):
+            return self.blend_map(node)
+        if kind == "sky_sphere":
+            return self.sky_value(node)
         if kind == "camera":
             return self.camera_value(node)
         if kind == "light_source":
@@ -369,4 +382,44 @@ class Evaluator(ObjectEvaluator):
 
     def background_statement(self, node: Tree) -> None:
         self.background = self.color_of(node.children[0])
+
+    def sky_statement(self, node: Tree) -> None:
+        """``sky_sphere { ... }``: the sky the scene has (a later one replaces it)."""
+        self.sky = self.sky_value(node)
+        self.features.extend(self.sky.features)
+
+    def sky_value(self, node: Tree) -> SkyValue:
+        """A sky_sphere block: from a declared one, its pigments, emission and
+        transforms in order (POV-Ray's Parse_Skysphere)."""
+        items = node.children[1:]
+        sky = SkyValue((), None, transforms.IDENTITY)
+        if items and is_reference(items[0]):
+            sky = self.declared(items[0], SkyValue, "a sky_sphere")
+            items = items[1:]
+        for item in items:
+            first = item.children[0]
+            if item.data == "other_item":
+                sky = replace(sky, features=sky.features + (self.other_feature(item),))
+            elif isinstance(first, Tree):  # a pigment
+                pigment = self.pigment(first)
+                sky = replace(sky, pigments=sky.pigments + (pigment.pigment,),
+                              features=sky.features + pigment.features)
+            elif first.type == "EMISSION":
+                sky = replace(sky, emission=self.color_of(item.children[1]))
+            else:
+                sky = replace(sky, transform=self.transform(item) @ sky.transform)
+        if not sky.pigments:
+            raise self.error(DdrValueError, "a sky_sphere needs a pigment (POV-Ray: 'Empty "
+                             "sky_sphere statement')", node)
+        return sky
+
+    def sky_sphere(self) -> SkySphere | None:
+        """The scene's SkySphere: its last pigment, moved by the sky's transforms."""
+        if self.sky is None:
+            return None
+        pigment = self.sky.pigments[-1]
+        if isinstance(pigment, PatternPigment):
+            pigment = pigment.transformed(self.sky.transform)
+        emission = self.sky.emission or Color(((1.0, self.constant((1.0, 1.0, 1.0))),))
+        return SkySphere(pigment, emission)
 

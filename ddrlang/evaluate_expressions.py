@@ -205,8 +205,11 @@ class ExpressionEvaluator:
             value = self.rgb_literal(value, node)
         if isinstance(value, ColorValue):
             return self.resolve(value, node)
+        if isinstance(value, PigmentValue) and isinstance(value.pigment, Color):
+            return value.pigment
         if isinstance(value, PigmentValue):
-            return value.color
+            raise self.error(DdrTypeError, "expected a colour, found a pigment with a pattern",
+                             node)
         if isinstance(value, float):
             raise self.error(DdrTypeError, f"expected a colour, found a float "
                              f"(write rgb {number_text(value)})", node)
@@ -648,19 +651,26 @@ def position(where) -> tuple[int, int]:
 
 
 def first_token(node):
-    while isinstance(node, Tree):
-        if not node.children:
-            return None
-        node = node.children[0]
-    return node
+    """The first token of ``node`` (None for a tree without one), past empty
+    subtrees such as an empty ``finish { }``."""
+    if not isinstance(node, Tree):
+        return node
+    for child in node.children:
+        token = first_token(child)
+        if token is not None:
+            return token
+    return None
 
 
 def last_token(node):
-    while isinstance(node, Tree):
-        if not node.children:
-            return None
-        node = node.children[-1]
-    return node
+    """The last token of ``node`` (None for a tree without one), past empty subtrees."""
+    if not isinstance(node, Tree):
+        return node
+    for child in reversed(node.children):
+        token = last_token(child)
+        if token is not None:
+            return token
+    return None
 
 
 

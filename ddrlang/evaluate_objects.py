@@ -26,8 +26,8 @@ from ddrlang import expressions as ex
 from ddrlang import extents, tracing, transforms
 from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
-from ddrlang.evaluate_textures import TextureEvaluator, is_reference
-from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
+from ddrlang.evaluate_textures import TextureEvaluator, is_reference, transformed_texture
+from ddrlang.limits import TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
@@ -527,44 +527,6 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = _retextured(obj, texture)
         return obj
 
-    def transform(self, node: Tree) -> np.ndarray:
-        key, value_node = node.children
-        if key.type == "MATRIX":
-            return self.matrix(value_node)
-        if key.type == "ROTATE":
-            return transforms.rotation(self.vector_of(value_node))
-        v = self.point_of(value_node, f"'{key}'")
-        if key.type == "TRANSLATE":
-            return transforms.translation(v)
-        if 0.0 in v:
-            self.warn("a scale component of 0 is replaced by 1 (as POV-Ray does)", node)
-            v = tuple(1.0 if c == 0.0 else c for c in v)
-        if min(abs(c) for c in v) < SMALLEST_SCALE:
-            raise self.error(DdrValueError, f"'scale <{', '.join(map(number_text, v))}>' is too "
-                             f"small: a factor other than 0 is at least "
-                             f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
-        return transforms.scaling(v)
-
-    def matrix(self, node: Tree) -> np.ndarray:
-        """``matrix <a, ..., l>``: POV-Ray's rows act on row vectors (``x' = a x + d y +
-        g z + j``).  A column of zeros gets a 1 on the diagonal, with POV-Ray's warning;
-        a map still without an inverse is an error (POV-Ray draws garbage)."""
-        values = [self.length_of(child, "a matrix entry") for child in node.children
-                  if isinstance(child, Tree) or child.type not in ("VEC_OPEN", "VEC_CLOSE")]
-        rows = np.array(values).reshape(4, 3)
-        for column in range(3):
-            if np.all(np.abs(rows[:3, column]) < EPSILON):
-                self.warn("a matrix column of zeros scales by 0: its diagonal entry is "
-                          "taken as 1 (as POV-Ray does)", node)
-                rows[column, column] = 1.0
-        matrix = np.eye(4)
-        matrix[:3, :3] = rows[:3].T
-        matrix[:3, 3] = rows[3]
-        if abs(np.linalg.det(matrix[:3, :3])) < EPSILON:
-            raise self.error(DdrValueError, "the matrix is singular (POV-Ray: 'Singular "
-                             "matrix')", node)
-        return matrix
-
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True, keep: tuple[Region, ...] = (),
                 bounds: tuple[RayBound, ...] = ()):
@@ -638,12 +600,16 @@ class ObjectEvaluator(TextureEvaluator):
 
 
 def _transformed(obj, matrix: np.ndarray):
+    """``obj`` moved by ``matrix``, with the textures it has (POV-Ray's Transform_Object:
+    a texture given later is not moved by the transforms before it)."""
+    texture = None if obj.texture is None else transformed_texture(obj.texture, matrix)
     clip = tuple(_transformed(c, matrix) for c in obj.clip)
     bounds = tuple(_transformed(c, matrix) for c in obj.bounds)
     if isinstance(obj, Primitive):
-        return replace(obj, transform=matrix @ obj.transform, clip=clip, bounds=bounds)
+        return replace(obj, transform=matrix @ obj.transform, clip=clip, bounds=bounds,
+                       texture=texture)
     return replace(obj, children=tuple(_transformed(c, matrix) for c in obj.children),
-                   clip=clip, bounds=bounds)
+                   clip=clip, bounds=bounds, texture=texture)
 
 
 def _inverted(obj):

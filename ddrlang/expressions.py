@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ddrlang.scene import Color, Span
+from ddrlang.scene import Color, Pigment, Span
 
 Vector = tuple[float, float, float]
 
@@ -74,11 +74,36 @@ class CameraValue:
 
 @dataclass(frozen=True)
 class PigmentValue:
-    """A declared ``pigment { ... }``: a solid colour."""
+    """A declared ``pigment { ... }``: a solid colour or a pattern of colours."""
 
-    color: Color
-    features: tuple = ()  # a pattern ...: ddrlang.scene.Feature, not drawn yet
+    pigment: Pigment
+    features: tuple = ()  # what of it ddrc does not draw yet: ddrlang.scene.Feature
     type_name = "a pigment"
+
+
+@dataclass(frozen=True)
+class SkyValue:
+    """A declared ``sky_sphere { ... }``: its pigments in order, emission, the
+    composed transform of its transforms, and what of it ddrc does not draw."""
+
+    pigments: tuple
+    emission: Color | None
+    transform: object  # 4x4 numpy array
+    features: tuple = ()
+    type_name = "a sky_sphere"
+
+
+@dataclass(frozen=True)
+class BlendMapValue:
+    """A declared ``color_map`` or ``pigment_map``: its ``(value, pigment)`` entries."""
+
+    kind: str  # "color_map" or "pigment_map"
+    entries: tuple
+    features: tuple = ()  # of its pigments, not drawn yet
+
+    @property
+    def type_name(self) -> str:
+        return "a colour map" if self.kind == "color_map" else "a pigment map"
 
 
 class ExpressionError(Exception):

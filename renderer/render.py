@@ -35,13 +35,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ddrlang.scene import Scene
+from ddrlang.scene import PatternPigment, Scene
 from renderer import polynomial as poly
 from renderer.camera import primary_rays
 from renderer.bvh import ShapeSet
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol, Transfer
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
+from renderer.patterns import leaf_weights
 from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
@@ -237,7 +238,30 @@ class HighlightTerm:
         return tracer.light_polys[self.light]
 
 
-Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm
+@dataclass(frozen=True)
+class SkyTerm:
+    """A ray that hits nothing, under a patterned sky_sphere: one leaf colour of
+    the sky's pigment times its emission; the scalars carry the leaf's weight."""
+
+    leaf: int  # index into the sky pigment's leaves
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return tracer.sky_leaves[self.leaf]
+
+
+@dataclass(frozen=True)
+class LeafTerm:
+    """A pigment term (``BaseTerm`` or ``PigmentLightTerm``) of one leaf colour of a
+    pattern pigment; its per-ray scalars carry the leaf's weight at the hit."""
+
+    term: BaseTerm | PigmentLightTerm
+    leaf: int  # index into the material's leaves
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return self.term.factor(tracer, material.leaves[self.leaf])
+
+
+Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm | SkyTerm
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -266,7 +290,7 @@ class Tracer:
         self.camera_location = np.asarray(scene.camera.location, dtype=np.float64)
         self.lights = list(scene.lights)
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
-        self.background = poly.from_color(scene.background)
+        self.background, self.sky_pattern, self.sky_leaves = _sky(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
         self.stats: Counter = Counter()
@@ -317,15 +341,28 @@ class Tracer:
             t, obj, part = self.nearest_hit(rays.origin, rays.direction,
                                             self.camera_location if level == 1 else None)
             missed = obj < 0
-            if self.background and missed.any():
-                self._emit_grouped(sink, rays, np.flatnonzero(missed), obj,
-                                   [(BACKGROUND, rays.scale)])
+            if (self.background or self.sky_leaves) and missed.any():
+                index = np.flatnonzero(missed)
+                self._emit_grouped(sink, rays, index, obj, self._miss_terms(rays, index))
             hit = np.flatnonzero(~missed)
             if hit.size == 0:
                 break
             rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], level, sink)
             level += 1
             self.stats["reflection_rays"] += len(rays)
+
+    def _miss_terms(self, rays: RayBatch, missed: np.ndarray):
+        """What the rays ``missed`` see: the background, or the sky_sphere's pigment
+        at their directions, one term per leaf colour of a patterned sky."""
+        if self.sky_pattern is None:
+            return [(BACKGROUND, rays.scale)]
+        weights = leaf_weights(self.sky_pattern, take_rows(rays.direction, missed))
+        terms = []
+        for leaf in range(weights.shape[1]):
+            scalars = np.zeros(len(rays))
+            scalars[missed] = rays.scale[missed] * weights[:, leaf]
+            terms.append((SkyTerm(leaf), scalars))
+        return terms
 
     def _shade(self, rays, hit, t, obj, part, level, sink) -> RayBatch:
         """Shade the rays ``hit``; return the reflected rays they spawn."""
@@ -336,6 +373,8 @@ class Tracer:
         scale = rays.scale[hit]
         terms = [(BASE, scale)]
         terms += self._light_terms(point, normal, direction, obj, scale)
+        if self.table.patterned.any():
+            terms = self._per_leaf(terms, point, obj)
         sub = RayBatch(origin, direction, rays.pixel[hit], scale, rays.weight[hit],
                        rays.path[hit])
         self._emit_grouped(sink, sub, np.arange(len(hit)), obj, terms)
@@ -407,6 +446,33 @@ class Tracer:
                 terms.append((HighlightTerm(index), light_only * scale))
         return terms
 
+    def _per_leaf(self, terms, point, obj):
+        """``terms`` with each pigment term of a patterned hit split into one term per
+        leaf colour, its scalars times the leaf's weight there (renderer.patterns)."""
+        patterned = self.table.patterned[obj]
+        if not patterned.any():
+            return terms
+        weights = np.zeros((len(obj), int(self.table.n_leaves[obj].max())))
+        material_of = self.material_of[obj]
+        for m in np.unique(material_of[patterned]):
+            mine = np.flatnonzero(material_of == m)
+            material = self.materials[m]
+            weights[mine, :len(material.leaves)] = leaf_weights(material.pattern,
+                                                                take_rows(point, mine))
+        plain = ~patterned
+        any_plain = plain.any()
+        present = np.flatnonzero(weights.any(axis=0))  # leaves with weight somewhere here
+        split = []
+        for term, scalars in terms:
+            if not isinstance(term, (BaseTerm, PigmentLightTerm)):
+                split.append((term, scalars))
+                continue
+            if any_plain:
+                split.append((term, np.where(plain, scalars, 0.0)))
+            split.extend((LeafTerm(term, int(leaf)), scalars * weights[:, leaf])
+                         for leaf in present)
+        return split
+
     def _reflections(self, rays: RayBatch, point, normal, obj, level) -> RayBatch:
         """Reflected rays for surfaces that reflect, within max_trace_level and adc_bailout."""
         table = self.table
@@ -452,6 +518,20 @@ class Tracer:
                     sink.add(pixels[nonzero], values[nonzero], product)
 
 
+def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomial]]:
+    """What a ray that hits nothing sees: the background polynomial (the sky's colour
+    times its emission for a plain sky_sphere), or for a patterned sky its pigment and
+    the polynomials of its leaf colours times its emission."""
+    sky = scene.sky
+    if sky is None:
+        return poly.from_color(scene.background), None, []
+    emission = poly.from_color(sky.emission)
+    if not isinstance(sky.pigment, PatternPigment):
+        return poly.multiply(poly.from_color(sky.pigment), emission), None, []
+    leaves = [poly.multiply(poly.from_color(leaf), emission) for leaf in sky.pigment.leaves()]
+    return {}, sky.pigment, leaves
+
+
 def _distinct_materials(scene: Scene) -> tuple[list[Material], np.ndarray]:
     """The scene's distinct materials, and the index of each object's: objects of
     equal textures share one (its polynomials are made once, and the tracer
@@ -493,6 +573,8 @@ class _FinishTable:
         self.reflects = column("reflects", bool)
         self.shiny = (self.phong > 0.0) | (self.specular > 0.0)  # has highlights
         self.lit = column("lit", bool)
+        self.patterned = np.array([m.pattern is not None for m in materials], dtype=bool)
+        self.n_leaves = np.array([len(m.leaves) for m in materials], dtype=np.int64)
 
     def per_object(self, material_of: np.ndarray) -> "_FinishTable":
         """This table by object: row ``k`` is object ``k``'s material's."""
