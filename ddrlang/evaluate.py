@@ -130,18 +130,10 @@ class Evaluator(ObjectEvaluator):
     def assign_roles(self, scene: Scene) -> None:
         symbols = self.symbols
 
-        transparent: set[int] = set()
-
         def mark(color, role):
             if isinstance(color, Color):
                 for _, sid in color.terms:
-                    symbol = symbols[sid]
-                    if symbol.transparent and sid not in transparent:
-                        transparent.add(sid)
-                        scene.features.append(Feature(
-                            "a transparent colour (filter or transmit)"
-                            + (f": {symbol.name}" if symbol.name else ""), symbol.literal))
-                    symbol.roles.add(role)
+                    symbols[sid].roles.add(role)
 
         seen = set()
         for obj in scene.objects:
@@ -211,7 +203,8 @@ class Evaluator(ObjectEvaluator):
                              multiplier=multiplier, scalar_literal=literal.scalar,
                              included_by=self.span_of_token(include) if include else None,
                              identifier=str(name_token),
-                             filter_transmit=literal.filter_transmit)
+                             filter_transmit=tuple(multiplier * x
+                                                   for x in literal.filter_transmit))
         self.symbols.append(symbol)
         self.magnitudes.append(float(np.max(np.abs(symbol.value))))
         self.colors[symbol.name] = symbol
@@ -233,6 +226,8 @@ class Evaluator(ObjectEvaluator):
             return OtherValue(self.other_feature(node))
         if kind == "finish":
             return self.finish(node, Finish())
+        if kind == "interior":
+            return self.interior(node)
         if kind == "texture":
             return self.texture(node)
         if kind in self._object:

@@ -78,6 +78,7 @@ class ExpressionEvaluator:
             "rgb": self.rgb,
             "color": self.color,
             "color_components": self.color_components,
+            "color_modified": self.color_modified,
             "rgb_ft": self.rgb_ft,
             "call": self.call,
             "dot_item": self.dot_item,
@@ -583,19 +584,60 @@ class ExpressionEvaluator:
                                          filter_transmit)),))
 
     def color(self, node: Tree):
-        if isinstance(node.children[1], Tree) and node.children[1].data == "color_components":
-            return self.color_components(node.children[1])
-        value = self.expr(node.children[1])
+        body = node.children[1]
+        if isinstance(body, Tree) and body.data in ("color_components", "color_modified"):
+            return self.expr(body)
+        return self.colour_of_value(body, f"after '{node.children[0]}'")
+
+    def colour_of_value(self, node, where: str) -> ColorValue:
+        """The colour of expression ``node``, a vector or a float promoted as POV-Ray
+        promotes them: a vector to rgb, a float to all five components."""
+        value = self.expr(node)
         if isinstance(value, ColorValue):
             return value
-        # as POV-Ray promotes them: a vector to rgb, a float to all five components
         if isinstance(value, float):
-            literal = Literal((value,) * 3, self.span(node.children[1]), True, (value, value))
+            literal = Literal((value,) * 3, self.span(node), True, (value, value))
             return ColorValue(((1.0, literal),))
         if isinstance(value, tuple):
-            return ColorValue(((1.0, Literal(value, self.span(node.children[1]), False)),))
-        raise self.error(DdrTypeError, f"expected a colour after '{node.children[0]}', found "
-                         f"{ex.type_name(value)}", node.children[1])
+            return ColorValue(((1.0, Literal(value, self.span(node), False)),))
+        raise self.error(DdrTypeError, f"expected a colour {where}, found "
+                         f"{ex.type_name(value)}", node)
+
+    def color_modified(self, node: Tree) -> ColorValue:
+        """``White filter 0.7``, ``rgb <1, 0, 0> transmit 0.5``: a colour with components
+        set.  A literal's own components change (the literal then spans the whole text,
+        which a rewrite replaces); of a colour expression only filter and transmit can
+        be set: a black constant carries the difference, so its colours stay symbols."""
+        base, *items = node.children
+        value = self.colour_of_value(base, "before its components")
+        single = value.single_literal
+        if single is not None and single[0] == 1.0:
+            components = list(single[1].value) + list(single[1].filter_transmit)
+            for item in items:
+                keyword, amount = item.children
+                components[_COMPONENTS.index(keyword.value)] = self.float_of(amount)
+            literal = Literal(tuple(components[:3]), self.span(node), single[1].scalar and
+                              components[0] == components[1] == components[2],
+                              (components[3], components[4]))
+            return ColorValue(((1.0, literal),))
+        current = [0.0, 0.0]
+        for coef, key in value.terms:
+            key_ft = key.filter_transmit if isinstance(key, Literal) else \
+                self.symbols[key].filter_transmit
+            current = [current[0] + coef * key_ft[0], current[1] + coef * key_ft[1]]
+        wanted = list(current)
+        for item in items:
+            keyword, amount = item.children
+            index = _COMPONENTS.index(keyword.value)
+            if index < 3:
+                raise self.error(DdrValueError, f"ddrc sets '{keyword}' only in a colour "
+                                 "literal (rgb <...> red 1), not of a colour expression", item)
+            wanted[index - 3] = self.float_of(amount)
+        difference = (wanted[0] - current[0], wanted[1] - current[1])
+        if difference == (0.0, 0.0):
+            return value
+        return ColorValue(value.terms + ((1.0, Literal((0.0, 0.0, 0.0), None, False,
+                                                       difference)),))
 
     def axis(self, token: Token) -> ex.Vector:
         return _AXES[token.type]

@@ -20,7 +20,7 @@ from ddrlang.errors import DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import SMALLEST_SCALE, TRANSFORM_LIMIT
-from ddrlang.scene import EPSILON, Object, ShapeSpec, Span, Texture
+from ddrlang.scene import EPSILON, Interior, Object, ShapeSpec, Span, Texture
 
 
 @dataclass(frozen=True)
@@ -33,6 +33,7 @@ class Primitive:
     span: Span
     features: tuple = ()  # modifiers ddrc does not draw yet (ddrlang.scene.Feature)
     casts_shadow: bool = True
+    interior: Interior | None = None  # its own (None: POV-Ray's default, its own too)
     type_name = "an object"
 
 
@@ -44,6 +45,7 @@ class Group:
     texture: Texture | None
     features: tuple = ()
     casts_shadow: bool = True
+    interior: Interior | None = None  # its own (None: POV-Ray's default, its own too)
     type_name = "an object"
 
 
@@ -178,6 +180,10 @@ class ObjectEvaluator(TextureEvaluator):
                                   + (self.feature("a layered texture", mod),))
             if kind == "transform":
                 obj = _transformed(obj, self.transform(mod))
+            elif kind == "interior":
+                value = self.interior(mod)
+                obj = replace(obj, interior=value.interior,
+                              features=obj.features + value.features)
             elif kind == "open":
                 if not (isinstance(obj, Primitive) and "open" in obj.shape.params):
                     raise self.error(DdrValueError, "'open' applies only to a cylinder", mod)
@@ -212,18 +218,22 @@ class ObjectEvaluator(TextureEvaluator):
         return transforms.scaling(v)
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
-                casts_shadow: bool = True):
+                casts_shadow: bool = True, interior: Interior | None = None):
+        """The scene's primitives of ``obj``: a child without a texture or an interior
+        of its own takes its union's (the same interior, as POV-Ray shares it)."""
         features = features + obj.features
         casts_shadow = casts_shadow and obj.casts_shadow
+        interior = obj.interior or interior
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or self.default_texture
             if not obj.features:  # a shape ddrc does not draw has no transform to check
                 self.check_transform(obj)
-            return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow)]
+            return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
+                           interior)]
         texture = obj.texture or inherited
         flat = []
         for child in obj.children:
-            flat.extend(self.flatten(child, texture, features, casts_shadow))
+            flat.extend(self.flatten(child, texture, features, casts_shadow, interior))
         return flat
 
 

@@ -11,14 +11,14 @@ from lark import Token, Tree
 from ddrlang import expressions as ex
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
-from ddrlang.expressions import ColorValue, PigmentValue
+from ddrlang.expressions import ColorValue, InteriorValue, PigmentValue
 from ddrlang.limits import AMOUNT_LIMIT
-from ddrlang.scene import Color, Feature, Finish, Texture
+from ddrlang.scene import Color, Feature, Finish, Interior, Texture
 
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
 #: What may follow a pigment's colour in a pigment ddrc does not draw yet.
-_PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "OTHER_BLOCK", "OBJECT", "FILTER", "TRANSMIT", "TRANSLATE", "ROTATE", "SCALE"})
+_PIGMENT_OTHER = frozenset({"OTHER_KEYWORD", "OTHER_BLOCK", "OBJECT", "TRANSLATE", "ROTATE", "SCALE"})
 #: Finish items that are powers of a cosine: a negative one is unbounded at grazing light.
 _EXPONENTS = ("brilliance", "phong_size", "roughness")
 
@@ -122,6 +122,30 @@ class TextureEvaluator(ExpressionEvaluator):
             changes["features"] = features
         return replace(base, **changes) if changes else base
 
+    def interior(self, node: Tree) -> InteriorValue:
+        """An ``interior`` block over the declared interior it names first: the
+        interior and the items of it that ddrc does not draw yet (``fade_color``,
+        ``caustics``, ``media`` ...).  ``ior 0`` is the atmosphere's 1, as POV-Ray's
+        Post_Process makes it."""
+        children = node.children[1:]
+        interior, features = Interior(), ()
+        if children and is_reference(children[0]):
+            declared = self.declared(children[0], InteriorValue, "an interior")
+            interior, features = declared.interior, declared.features
+            children = children[1:]
+        changes = {}
+        for item in children:
+            if item.data == "other_item":
+                features = features + (self.other_feature(item),)
+                continue
+            key = str(item.children[0])
+            value = self.length_of(item.children[1], key, AMOUNT_LIMIT)
+            if key == "ior" and value < 0.0:
+                raise self.error(DdrValueError, f"ior must not be negative, not "
+                                 f"{number_text(value)}", item.children[1])
+            changes[key] = 1.0 if key == "ior" and value == 0.0 else value
+        return InteriorValue(replace(interior, **changes), features)
+
     def texture(self, node: Tree) -> Texture:
         children = node.children
         texture = self.default_texture
@@ -158,6 +182,4 @@ def is_reference(node) -> bool:
 def _pigment_feature(token: Token) -> str:
     if token.type in ("TRANSLATE", "ROTATE", "SCALE"):
         return "a transformed pigment"
-    if token.type in ("FILTER", "TRANSMIT"):
-        return "a transparent pigment"
     return f"the pigment pattern '{token}'"

@@ -73,6 +73,15 @@ class CameraValue:
 
 
 @dataclass(frozen=True)
+class InteriorValue:
+    """A declared ``interior { ... }``: the interior and what of it ddrc does not draw."""
+
+    interior: object  # ddrlang.scene.Interior
+    features: tuple = ()
+    type_name = "an interior"
+
+
+@dataclass(frozen=True)
 class PigmentValue:
     """A declared ``pigment { ... }``: a solid colour."""
 

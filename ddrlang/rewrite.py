@@ -147,6 +147,11 @@ def _literal_text(symbol: ColorSymbol, rgb) -> str:
     """The literal that writes ``rgb`` for ``symbol`` (its multiplier, if any, is
     written after it by the declaration, not here)."""
     parts = _written(symbol, rgb)
+    filter_, transmit = symbol.filter_transmit
+    if filter_ or transmit:  # rgbf, rgbt or rgbft: filter and transmit as they were
+        keyword = "rgb" + ("f" if filter_ else "") + ("t" if transmit else "")
+        extra = [format_number(x / symbol.multiplier) for x in (filter_, transmit) if x]
+        return f"{keyword} <{', '.join(list(parts) * (3 // len(parts)) + extra)}>"
     return f"rgb {parts[0]}" if len(parts) == 1 else f"rgb <{', '.join(parts)}>"
 
 

@@ -101,6 +101,13 @@ class Color:
             total = total + coef * symbols[sid].value
         return total
 
+    def filter_transmit(self, symbols: list[ColorSymbol]) -> tuple[float, float]:
+        """Filter and transmit: POV-Ray's colour arithmetic applies to them as to rgb,
+        and a fit never changes them."""
+        filter_ = sum(coef * symbols[sid].filter_transmit[0] for coef, sid in self.terms)
+        transmit = sum(coef * symbols[sid].filter_transmit[1] for coef, sid in self.terms)
+        return float(filter_), float(transmit)
+
     @property
     def is_black(self) -> bool:
         return not self.terms
@@ -170,6 +177,17 @@ class ShapeSpec:
         return self.params[name]
 
 
+@dataclass(frozen=True)
+class Interior:
+    """An object's ``interior``: its index of refraction and the fade of light
+    travelling inside it, with POV-Ray's defaults (``source/backend/interior``).
+    ``fade_distance`` 0 means no fade; ``fade_power`` 1000 or more is exponential."""
+
+    ior: float = 1.0
+    fade_distance: float = 0.0
+    fade_power: float = 0.0
+
+
 @dataclass
 class Object:
     """One primitive in world space: its shape in object space, the composed
@@ -182,6 +200,9 @@ class Object:
     span: Span | None = None
     features: tuple[Feature, ...] = ()  # its modifiers that ddrc does not draw yet
     casts_shadow: bool = True  # False for ``no_shadow``
+    #: None: POV-Ray's default interior, the object's own; objects of one union
+    #: that has an interior share that one (the same instance)
+    interior: Interior | None = None
 
 
 @dataclass(frozen=True)

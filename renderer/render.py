@@ -44,6 +44,7 @@ from renderer.polynomial import Monomial, Polynomial
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
 from renderer.shapes import make_shape
+from renderer.transport import Transport, shadow_crossings, transmitted_rays
 from renderer.vectors import dot, normalize, take_rows
 
 #: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
@@ -133,8 +134,8 @@ class _TileJob:
                                                 rows, self.aa)
         sink = TripletSink()
         tracer.start_tile()
-        tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa),
-                     sink)
+        tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa,
+                                     tracer.transport is not None), sink)
         counts, tracer.stats = tracer.stats, Counter()
         return sink.block(len(rows) * self.width), sink.monomials(), counts
 
@@ -167,20 +168,45 @@ class RayBatch:
     scale: np.ndarray  # (n,) scalar factor of everything this ray brings back
     weight: np.ndarray  # (n,) POV-Ray's ray weight (adc_bailout test)
     path: np.ndarray  # (n,) index of the path polynomial
+    level: np.ndarray  # (n,) POV-Ray's trace level of the ray's hit (camera rays: 1)
+    #: (n,) index of the interiors the ray is in (renderer.transport); None in a scene
+    #: without transparent objects
+    inside: np.ndarray | None = None
 
     @classmethod
-    def camera(cls, origin, direction, pixel, aa):
+    def camera(cls, origin, direction, pixel, aa, transparent: bool = False):
         n = len(origin)
+        no_int = np.zeros(n, dtype=np.int64)
         return cls(origin, direction, pixel, np.full(n, 1.0 / (aa * aa)), np.ones(n),
-                   np.zeros(n, dtype=np.int64))
+                   no_int, np.ones(n, dtype=np.int64), no_int if transparent else None)
 
     @classmethod
     def empty(cls):
         no_int, no_float = np.empty(0, dtype=np.int64), np.empty(0)
-        return cls(np.empty((0, 3)), np.empty((0, 3)), no_int, no_float, no_float, no_int)
+        return cls(np.empty((0, 3)), np.empty((0, 3)), no_int, no_float, no_float, no_int,
+                   no_int)
 
     def __len__(self):
         return len(self.origin)
+
+    def rows(self, index: np.ndarray) -> "RayBatch":
+        """The rays ``index``."""
+        return RayBatch(take_rows(self.origin, index), take_rows(self.direction, index),
+                        self.pixel[index], self.scale[index], self.weight[index],
+                        self.path[index], self.level[index],
+                        None if self.inside is None else self.inside[index])
+
+    @classmethod
+    def joined(cls, first: "RayBatch", second: "RayBatch") -> "RayBatch":
+        """The rays of both batches (either may be empty)."""
+        if not len(second):
+            return first
+        if not len(first):
+            return second
+        return cls(np.concatenate([first.origin, second.origin]),
+                   np.concatenate([first.direction, second.direction]),
+                   *(np.concatenate([getattr(first, name), getattr(second, name)])
+                     for name in ("pixel", "scale", "weight", "path", "level", "inside")))
 
 
 # -- finish terms: what a hit (or a miss) contributes, times a per-ray scalar ----
@@ -207,8 +233,12 @@ class PigmentLightTerm:
     """Diffuse light (and metallic highlights): pigment times the light's colour."""
 
     light: int  # index into the scene's lights
+    shadow: int = 0  # path index of the filter colours the light passed (0: none)
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        if self.shadow:
+            return poly.multiply(material.pigment, tracer.light_polys[self.light],
+                                 tracer.paths[self.shadow])
         return poly.multiply(material.pigment, tracer.light_polys[self.light])
 
 
@@ -217,8 +247,11 @@ class HighlightTerm:
     """Phong and specular highlights in the light's own colour."""
 
     light: int  # index into the scene's lights
+    shadow: int = 0  # path index of the filter colours the light passed (0: none)
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        if self.shadow:
+            return poly.multiply(tracer.light_polys[self.light], tracer.paths[self.shadow])
         return tracer.light_polys[self.light]
 
 
@@ -231,12 +264,19 @@ class Tracer:
 
     def __init__(self, scene: Scene):
         self.shapes = [make_shape(obj) for obj in scene.objects]
-        #: the shapes shadow rays test (``no_shadow`` objects cast none)
-        self.shadow_casters = [shape for shape, obj in zip(self.shapes, scene.objects)
-                               if obj.casts_shadow]
         self.camera_location = np.asarray(scene.camera.location, dtype=np.float64)
         self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
+        #: transparent objects' rays and interiors (None: every object is opaque)
+        self.transport = (Transport(scene, self.materials)
+                          if any(m.transmission is not None for m in self.materials) else None)
+        casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
+        #: the shapes that block shadow rays (``no_shadow`` objects cast none) and the
+        #: transparent ones that filter them
+        self.shadow_casters = [self.shapes[k] for k in casters
+                               if self.materials[k].transmission is None]
+        self.filtering_casters = [k for k in casters if self.materials[k].transmission is not None]
         self.lights = list(scene.lights)
+        self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
         self.background = poly.from_color(scene.background)
         self.max_trace_level = int(scene.settings.max_trace_level)
@@ -249,8 +289,10 @@ class Tracer:
         """Forget the path polynomials: a tile's result must not depend on the
         tiles traced before it by the same process (bitwise, in any order)."""
         self.paths: list[Polynomial] = [poly.ONE]
-        self._path_after: dict[tuple[int, int], int] = {}
+        self._path_after: dict[tuple, int] = {}
         self._products: dict[tuple[int, int, Term], Polynomial] = {}
+        if self.transport is not None:
+            self.transport.start_tile()
 
     # -- polynomials -----------------------------------------------------------
     def _term(self, path: int, obj: int, term: Term) -> Polynomial:
@@ -268,12 +310,28 @@ class Tracer:
         material = self.materials[obj]
         if material.reflection_poly is None:
             return path
-        key = (path, obj)
+        return self._path_times(path, (path, obj), material.reflection_poly)
+
+    def _transmitted_path(self, path: int, obj: int) -> int:
+        """Index of ``paths[path] * filCol of obj`` (``C*filter + transmit``)."""
+        return self._path_times(path, (path, obj, "transmitted"),
+                                self.materials[obj].transmission)
+
+    def _path_times(self, path: int, key: tuple, factor: Polynomial) -> int:
         index = self._path_after.get(key)
         if index is None:
-            self.paths.append(poly.multiply(self.paths[path], material.reflection_poly))
+            self.paths.append(poly.multiply(self.paths[path], factor))
             index = self._path_after[key] = len(self.paths) - 1
         return index
+
+    def _paths_after(self, paths: np.ndarray, objects: np.ndarray, step) -> np.ndarray:
+        """``step(path, object)`` for every pair, each distinct pair computed once."""
+        new_path = np.empty_like(paths)
+        keys = paths * len(self.shapes) + objects
+        for key in np.unique(keys):
+            mine = keys == key
+            new_path[mine] = step(int(key // len(self.shapes)), int(key % len(self.shapes)))
+        return new_path
 
     # -- tracing ---------------------------------------------------------------
     def nearest_hit(self, origin, direction, through=None):
@@ -296,10 +354,11 @@ class Tracer:
     def trace(self, rays: RayBatch, sink: "TripletSink") -> None:
         """Trace a batch of camera rays and all their reflections into ``sink``."""
         self.stats["camera_rays"] += len(rays)
-        level = 1
+        from_camera = True
         while len(rays):
             t, obj, part = self.nearest_hit(rays.origin, rays.direction,
-                                            self.camera_location if level == 1 else None)
+                                            self.camera_location if from_camera else None)
+            from_camera = False
             missed = obj < 0
             if self.background and missed.any():
                 self._emit_grouped(sink, rays, np.flatnonzero(missed), obj,
@@ -307,12 +366,10 @@ class Tracer:
             hit = np.flatnonzero(~missed)
             if hit.size == 0:
                 break
-            rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], level, sink)
-            level += 1
-            self.stats["reflection_rays"] += len(rays)
+            rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], sink)
 
-    def _shade(self, rays, hit, t, obj, part, level, sink) -> RayBatch:
-        """Shade the rays ``hit``; return the reflected rays they spawn."""
+    def _shade(self, rays, hit, t, obj, part, sink) -> RayBatch:
+        """Shade the rays ``hit``; return the reflected and transmitted rays they spawn."""
         origin, direction = take_rows(rays.origin, hit), take_rows(rays.direction, hit)
         point = origin + t[:, None] * direction
         normal = np.empty_like(point)
@@ -321,14 +378,41 @@ class Tracer:
             normal[mine] = self.shapes[k].normal(take_rows(point, mine), part[mine])
         normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         scale = rays.scale[hit]
+        inside = None if rays.inside is None else rays.inside[hit]
         terms = [(BASE, scale)]
-        terms += self._light_terms(point, normal, direction, obj, scale)
+        terms += self._light_terms(point, normal, direction, obj, scale, inside)
         sub = RayBatch(origin, direction, rays.pixel[hit], scale, rays.weight[hit],
-                       rays.path[hit])
+                       rays.path[hit], rays.level[hit], inside)
         self._emit_grouped(sink, sub, np.arange(len(hit)), obj, terms)
-        return self._reflections(sub, point, normal, obj, level)
+        if self.transport is None:
+            reflected = self._reflections(sub, point, normal, obj)
+            self.stats["reflection_rays"] += len(reflected)
+            return reflected
+        transmitted = transmitted_rays(self.transport, direction, point, normal, t, obj, inside,
+                                       sub.level, sub.weight, self.max_trace_level,
+                                       self.adc_bailout)
+        if transmitted is None:
+            reflected = self._reflections(sub, point, normal, obj)
+            self.stats["reflection_rays"] += len(reflected)
+            return reflected
+        reflected = self._reflections(sub, point, normal, obj, ~transmitted.total_reflection)
+        self.stats["reflection_rays"] += len(reflected)
+        self.stats["transmitted_rays"] += len(transmitted.source)
+        return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted))
 
-    def _light_terms(self, point, normal, direction, obj, scale):
+    def _transmitted(self, rays: RayBatch, obj, transmitted) -> RayBatch:
+        """The batch of the rays ``transmitted`` (renderer.transport) sends on."""
+        source = transmitted.source
+        path = rays.path[source]
+        filtered = np.flatnonzero(transmitted.filtered)
+        path[filtered] = self._paths_after(path[filtered], obj[source][filtered],
+                                           self._transmitted_path)
+        return RayBatch(transmitted.origin, transmitted.direction, rays.pixel[source],
+                        rays.scale[source] * transmitted.scale_factor,
+                        rays.weight[source] * transmitted.weight_factor, path,
+                        rays.level[source] + transmitted.new_level, transmitted.inside)
+
+    def _light_terms(self, point, normal, direction, obj, scale, inside):
         """Per light: scalars of the ``C*I`` and ``I`` polynomials (zero where unlit)."""
         table = self.table
         lit_objects = table.lit[obj]
@@ -351,11 +435,15 @@ class Tracer:
                 shadow = LightRays(take_rows(rays.direction, kept), rays.distance[kept], None)
                 kept = kept[unshadowed(self.shadow_casters, light, take_rows(lit_point, kept),
                                        shadow, self.stats)]
+            filters = None
+            fade = rays.fade[kept] if rays.fade is not None else 1.0
+            if self.filtering_casters and not light.shadowless and kept.size:
+                kept, filters, fade = self._filtered_light(index, light, kept, lit, lit_point,
+                                                           rays, fade, inside)
             if kept.size == 0:
                 continue
             sel, cos = lit[kept], cos[kept]
             o = obj[sel]
-            fade = rays.fade[kept] if rays.fade is not None else 1.0
             with_pigment = np.zeros(len(obj))
             with_pigment[sel] = diffuse_factor(cos, table.diffuse[o], table.brilliance[o]) * fade
             light_only = None
@@ -389,31 +477,61 @@ class Tracer:
                     highlight[metal] -= tinted
                 light_only = np.zeros(len(obj))
                 light_only[sel] = highlight
-            terms.append((PigmentLightTerm(index), with_pigment * scale))
-            if light_only is not None and light_only.any():
-                terms.append((HighlightTerm(index), light_only * scale))
+            if filters is None:
+                terms.append((PigmentLightTerm(index), with_pigment * scale))
+                if light_only is not None and light_only.any():
+                    terms.append((HighlightTerm(index), light_only * scale))
+                continue
+            for shadow in np.unique(filters):  # one term per filter the light came through
+                others = sel[filters != shadow]
+                for term, scalars in ((PigmentLightTerm(index, int(shadow)), with_pigment),
+                                      (HighlightTerm(index, int(shadow)), light_only)):
+                    if scalars is not None and scalars.any():
+                        mine = scalars * scale
+                        mine[others] = 0.0
+                        terms.append((term, mine))
         return terms
 
-    def _reflections(self, rays: RayBatch, point, normal, obj, level) -> RayBatch:
-        """Reflected rays for surfaces that reflect, within max_trace_level and adc_bailout."""
+    def _filtered_light(self, index, light, kept, lit, lit_point, rays, fade, inside):
+        """The light through transparent objects to the lit points ``kept``: the points
+        it still reaches, the path index of its filter colours at each, and the fade."""
+        filters = np.zeros(len(kept), dtype=np.int64)
+        fade = np.broadcast_to(fade, len(kept)).copy()
+        value = light.color.value(self.symbols) * fade[:, None]  # the light's colour at the point
+        rounds = shadow_crossings(self.transport, [self.shapes[k] for k in self.filtering_casters],
+                                  self.filtering_casters, light.position,
+                                  take_rows(lit_point, kept), take_rows(rays.direction, kept),
+                                  rays.distance[kept], inside[lit[kept]])
+        for ray, crossed, crossing_fade in rounds:  # the next surface along each ray
+            self.stats["shadow_crossings"] += len(ray)
+            filters[ray] = self._paths_after(filters[ray], crossed, self._transmitted_path)
+            value[ray] *= self.transport.transmission_value[crossed]
+            if crossing_fade is not None:
+                value[ray] *= crossing_fade[:, None]
+                fade[ray] *= crossing_fade
+        # POV-Ray skips a light that reaches the point with all of its colour below EPSILON
+        reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
+        return kept[reaches], filters[reaches], fade[reaches]
+
+    def _reflections(self, rays: RayBatch, point, normal, obj, allowed=None) -> RayBatch:
+        """Reflected rays for surfaces that reflect, within max_trace_level and adc_bailout
+        (and where ``allowed``: a total internal reflection is already that ray)."""
         table = self.table
         weight = rays.weight * table.reflection_weight[obj]
-        spawn = table.reflects[obj] & (level < self.max_trace_level) & (weight >= self.adc_bailout)
+        spawn = (table.reflects[obj] & (rays.level < self.max_trace_level)
+                 & (weight >= self.adc_bailout))
+        if allowed is not None:
+            spawn &= allowed
         s = np.flatnonzero(spawn)
         if s.size == 0:
             return RayBatch.empty()
         direction = reflect(take_rows(rays.direction, s), take_rows(normal, s))
         direction = normalize(direction)
         o = obj[s]
-        path = rays.path[s]
-        new_path = np.empty_like(path)
-        keys = path * len(self.shapes) + o
-        for key in np.unique(keys):
-            mine = keys == key
-            new_path[mine] = self._reflected_path(int(key // len(self.shapes)),
-                                                  int(key % len(self.shapes)))
+        new_path = self._paths_after(rays.path[s], o, self._reflected_path)
         return RayBatch(take_rows(point, s), direction, rays.pixel[s],
-                        rays.scale[s] * table.reflection_scale[o], weight[s], new_path)
+                        rays.scale[s] * table.reflection_scale[o], weight[s], new_path,
+                        rays.level[s] + 1, None if rays.inside is None else rays.inside[s])
 
     def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:
         """Triplets of ``terms`` for rays ``index``, grouped by (path, object)."""

@@ -2,14 +2,15 @@
 
 docs/povray-shading.md ("Shading") and ``source/backend/render/trace.cpp``
 (ComputeLightedTexture, ComputeDiffuseColour, ComputePhongColour,
-ComputeSpecularColour, ComputeReflectivity).  With ``C`` the pigment, ``I`` a
-light colour, ``AL`` the ambient light (Level 1 has no filter/transmit, so the
-attenuation ``att`` is 1)::
+ComputeSpecularColour, ComputeReflectivity).  With ``C`` the pigment with filter
+``f`` and transmit ``t``, ``att = 1 - f - t``, ``I`` a light colour, ``AL`` the
+ambient light::
 
-    C*ambient*AL + C*emission
-    + sum over lights:  diffuse (N.L)^brilliance * fade * C*I
+    att * (C*ambient*AL + C*emission)
+    + sum over lights:  att * diffuse (N.L)^brilliance * fade * C*I
                         + (phong c^phong_size + specular c^(1/roughness)) * fade * Hc
     + reflection * Trace(reflected ray)
+    + (C*f + t) * Trace(transmitted ray)          (renderer.transport)
 
 with ``Hc = I`` or, for ``metallic m``, ``Hc = I (1 - m(1-F)) + m(1-F) I*C``.  Every
 term is a per-ray scalar (geometry and finish) times a product of colours: the
@@ -39,7 +40,12 @@ def _float_or_color(value, symbols) -> tuple[float, Polynomial | None, np.ndarra
 class Material:
     """One object's finish numbers and colour polynomials.
 
-    ``base`` is the light-independent part ``C*ambient*AL + C*emission``;
+    ``base`` is the light-independent part ``att * (C*ambient*AL + C*emission)``
+    and ``diffuse`` the finish's times ``att = 1 - filter - transmit``
+    (ComputeLightedTexture: a transparent surface shows less of its own colour);
+    ``transmission`` is ``C*filter + transmit``, the polynomial by which light
+    through the surface is multiplied (None for an opaque pigment), and
+    ``transmission_value`` its rgb at render time;
     ``reflection_scale`` the float reflection (1 for a colour reflection, whose
     polynomial is ``reflection_poly``); ``reflection_weight`` the largest
     component of the reflection at render time, by which POV-Ray multiplies
@@ -59,11 +65,16 @@ class Material:
     reflection_poly: Polynomial | None
     reflection_weight: float
     reflects: bool
+    lit: bool
+    transmission: Polynomial | None = None
+    transmission_value: np.ndarray | None = None
 
     @classmethod
     def from_texture(cls, texture: Texture, scene: Scene) -> "Material":
         f = texture.finish
-        pigment = poly.from_color(texture.pigment)
+        pigment = _without_black_constants(poly.from_color(texture.pigment), scene.symbols)
+        filter_, transmit = texture.pigment.filter_transmit(scene.symbols)
+        opacity = 1.0 - filter_ - transmit
         ambient_light = poly.from_color(scene.settings.ambient_light)
         a_scale, a_poly, _ = _float_or_color(f.ambient, scene.symbols)
         e_scale, e_poly, _ = _float_or_color(f.emission, scene.symbols)
@@ -72,18 +83,31 @@ class Material:
         emission = poly.scale(poly.multiply(pigment, *([e_poly] if e_poly else [])), e_scale)
         r_scale, r_poly, r_value = _float_or_color(f.reflection, scene.symbols)
         reflects = bool(np.any(r_value != 0.0)) and (r_poly is None or bool(r_poly))
-        return cls(pigment=pigment, base=poly.add(ambient, emission),
-                   diffuse=float(f.diffuse), brilliance=float(f.brilliance),
+        base = poly.add(ambient, emission)
+        transmission = transmission_value = None
+        if filter_ or transmit:
+            base = poly.scale(base, opacity)
+            transmission = poly.add(poly.scale(pigment, filter_), poly.scale(poly.ONE, transmit))
+            transmission_value = texture.pigment.value(scene.symbols) * filter_ + transmit
+        return cls(pigment=pigment, base=base,
+                   diffuse=float(f.diffuse) * opacity, brilliance=float(f.brilliance),
                    phong=float(f.phong), phong_size=float(f.phong_size),
                    specular=float(f.specular), roughness=float(f.roughness),
                    metallic=float(f.metallic), reflection_scale=r_scale,
                    reflection_poly=r_poly, reflection_weight=float(np.max(r_value)),
-                   reflects=reflects)
+                   reflects=reflects,
+                   # POV-Ray evaluates lights only when diffuse, phong or specular is non-zero
+                   lit=f.diffuse != 0.0 or f.phong != 0.0 or f.specular != 0.0,
+                   transmission=transmission, transmission_value=transmission_value)
 
-    @property
-    def lit(self) -> bool:
-        """POV-Ray evaluates lights only when diffuse, phong or specular is non-zero."""
-        return self.diffuse != 0.0 or self.phong != 0.0 or self.specular != 0.0
+
+def _without_black_constants(polynomial: Polynomial, symbols) -> Polynomial:
+    """``polynomial`` without the terms of transparent black constants: they carry only
+    the filter or transmit a colour expression was given (``White filter 0.7``), and
+    their colour is zero."""
+    def carrier(symbol) -> bool:
+        return not symbol.declared and symbol.transparent and not symbol.value.any()
+    return {m: c for m, c in polynomial.items() if not any(carrier(symbols[s]) for s in m)}
 
 
 def reflect(direction: np.ndarray, normal: np.ndarray) -> np.ndarray:

@@ -105,15 +105,21 @@ def test_a_colour_declared_twice_is_a_variable_per_declaration():
     assert sc.symbols[first].name == "Sky" and sc.symbols[second].name == "Sky (line 7)"
 
 
-@pytest.mark.parametrize("pigment,value,transparent", [
-    ("C + <0.1, 0.2, 0.3>", (0.6, 0.7, 0.8), False),  # a vector promotes to its rgb
-    ("rgb C", (0.5, 0.5, 0.5), False),
-    ("C + 0.1", (0.6, 0.6, 0.6), True),  # a float promotes to filter and transmit too
+@pytest.mark.parametrize("pigment,value,filter_transmit", [
+    ("C + <0.1, 0.2, 0.3>", (0.6, 0.7, 0.8), (0.0, 0.0)),  # a vector promotes to its rgb
+    ("rgb C", (0.5, 0.5, 0.5), (0.0, 0.0)),
+    ("C + 0.1", (0.6, 0.6, 0.6), (0.1, 0.1)),  # a float promotes to filter and transmit too
+    ("C filter 0.7", (0.5, 0.5, 0.5), (0.7, 0.0)),  # a component set, not added
+    ("C * 0.5 transmit 0.25", (0.25, 0.25, 0.25), (0.0, 0.25)),
+    ("rgb <0.2, 0.3, 0.4> filter 0.6 transmit 0.1", (0.2, 0.3, 0.4), (0.6, 0.1)),
+    ("red 0.7 blue 1 filter 0.9", (0.7, 0.0, 1.0), (0.9, 0.0)),
 ])
-def test_floats_and_vectors_in_colour_expressions_promote_as_in_povray(pigment, value, transparent):
+def test_floats_and_vectors_in_colour_expressions_promote_as_in_povray(pigment, value,
+                                                                         filter_transmit):
     sc = scene(f"#declare C = rgb 0.5;\nsphere {{ 0, 1 pigment {{ {pigment} }} }}")
-    np.testing.assert_allclose(sc.objects[0].texture.pigment.value(sc.symbols), value)
-    assert any("transparent" in f.name for f in sc.features) == transparent
+    pigment = sc.objects[0].texture.pigment
+    np.testing.assert_allclose(pigment.value(sc.symbols), value)
+    np.testing.assert_allclose(pigment.filter_transmit(sc.symbols), filter_transmit)
 
 
 def test_debug_and_warning_are_notes():

@@ -1,0 +1,13 @@
+// filter: a declared colour seen through (and shadowing through) filtering glass, no refraction.
+#version 3.7;
+global_settings { assumed_gamma 1.0 }
+#declare Lamp = rgb <1.2, 1.1, 1.0>;
+#declare Tint = rgb <0.5, 0.9, 0.6>;
+#declare Floor = rgb <0.8, 0.7, 0.5>;
+camera { location <0, 1.5, -5> look_at <0, 0.8, 0> angle 50 }
+light_source { <4, 8, -5> color Lamp }
+background { color rgb <0.2, 0.3, 0.5> }
+sphere { <-0.9, 1, 0>, 0.9 pigment { Tint filter 0.85 } finish { phong 0.6 } }
+box { <0.3, 0.1, -0.6>, <1.8, 1.6, 0.4> pigment { color Tint filter 0.5 } finish { specular 0.4 } }
+plane { y, 0 pigment { color Floor } }
+box { <-3, 0, 2>, <3, 3, 2.2> pigment { color rgb <0.9, 0.3, 0.2> } }
