@@ -24,8 +24,8 @@ from ddrlang.included import declaration_of
 from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
-from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Light, Object, Scene,
-                           Settings, Span)
+from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Light,
+                           Object, Scene, Settings, Span)
 
 
 #: The most a light's float item may be in magnitude.
@@ -59,7 +59,9 @@ class Evaluator(ObjectEvaluator):
             "camera": self.camera_statement,
             "light_source": self.light_source,
             "background": self.background_statement,
+            "fog": self.fog_statement,
         }
+        self.fogs: list[Fog] = []
 
     # ---- the scene ----------------------------------------------------------
     def statement(self, node: Tree) -> None:
@@ -89,7 +91,7 @@ class Evaluator(ObjectEvaluator):
                       background=self.background, settings=settings, symbols=self.symbols,
                       colors=self.colors, width=self.width, height=self.height,
                       filename=self.filename, warnings=self.warnings,
-                      features=([gamma] if gamma else []) + self.features,
+                      features=([gamma] if gamma else []) + self.features, fogs=self.fogs,
                       included_declarations=self.included_declarations,
                       sources={f.name: f.text for f in self.stream.files}
                       if self.stream is not None else {self.filename: self.source.text})
@@ -148,6 +150,8 @@ class Evaluator(ObjectEvaluator):
         for light in scene.lights:
             mark(light.color, "light")
         mark(scene.background, "background")
+        for fog in scene.fogs:
+            mark(fog.color, "fog")
         mark(scene.settings.ambient_light, "ambient_light")
 
     # ---- directives (the token stream calls these as it reads them) -------------
@@ -341,4 +345,38 @@ class Evaluator(ObjectEvaluator):
 
     def background_statement(self, node: Tree) -> None:
         self.background = self.color_of(node.children[0])
+
+    def fog_statement(self, node: Tree) -> None:
+        """A ``fog`` block (Parse_Fog): its colour, distance, type and ground fog
+        heights; rotate and scale turn its up vector.  A fog of distance 0 is none."""
+        items = {"color": Color(), "distance": 0.0, "fog_type": 1.0, "fog_offset": 0.0,
+                 "fog_alt": 0.0}
+        up = np.array([0.0, 1.0, 0.0])
+        for item in node.children[1:]:
+            first = item.children[0]
+            if item.data == "other_item":
+                self.features.append(self.other_feature(item))
+            elif item.data == "transform":
+                if first.type == "TRANSLATE":
+                    self.warn("a fog's up vector cannot be translated (POV-Ray ignores it)", item)
+                else:
+                    up = self.transform(item)[:3, :3] @ up
+            elif isinstance(first, Tree):
+                items["color"] = self.color_of(first)
+            elif first.type == "UP":
+                up = np.array(self.point_of(item.children[1], "the fog's up"))
+            else:
+                key = str(first)
+                items[key] = self.length_of(item.children[1], key)
+        length = float(np.linalg.norm(up))
+        if length < EPSILON:
+            raise self.error(DdrValueError, "the fog's up vector has zero length", node)
+        ground = items["fog_type"] == 2.0
+        if ground and items["fog_alt"] == 0.0:
+            raise self.error(DdrValueError, "ground fog (fog_type 2) needs a fog_alt other "
+                             "than 0", node)
+        if abs(items["distance"]) > EPSILON:  # POV-Ray's ComputeFog skips the others
+            self.fogs.append(Fog(color=items["color"], distance=items["distance"], ground=ground,
+                                 offset=items["fog_offset"], alt=items["fog_alt"],
+                                 up=up / length))
 

@@ -34,6 +34,7 @@ class Primitive:
     features: tuple = ()  # modifiers ddrc does not draw yet (ddrlang.scene.Feature)
     casts_shadow: bool = True
     interior: Interior | None = None  # its own (None: POV-Ray's default, its own too)
+    hollow: bool | None = None  # None: as its union (POV-Ray's default: not hollow)
     type_name = "an object"
 
 
@@ -46,6 +47,7 @@ class Group:
     features: tuple = ()
     casts_shadow: bool = True
     interior: Interior | None = None  # its own (None: POV-Ray's default, its own too)
+    hollow: bool | None = None  # None: as its union (POV-Ray's default: not hollow)
     type_name = "an object"
 
 
@@ -193,7 +195,11 @@ class ObjectEvaluator(TextureEvaluator):
                 word = str(first_token(mod))
                 if word == "no_shadow":
                     obj = replace(obj, casts_shadow=False)
-                elif word != "hollow":  # hollow changes only media and fog inside, not drawn
+                elif word == "hollow":  # fog reaches inside (media: not drawn)
+                    words = mod.children[0]
+                    obj = replace(obj, hollow=len(words.children) < 2
+                                  or self.float_of(words.children[1]) != 0.0)
+                else:
                     obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
                 texture = obj.texture or self.default_texture
@@ -218,22 +224,24 @@ class ObjectEvaluator(TextureEvaluator):
         return transforms.scaling(v)
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
-                casts_shadow: bool = True, interior: Interior | None = None):
+                casts_shadow: bool = True, interior: Interior | None = None,
+                hollow: bool = False):
         """The scene's primitives of ``obj``: a child without a texture or an interior
         of its own takes its union's (the same interior, as POV-Ray shares it)."""
         features = features + obj.features
         casts_shadow = casts_shadow and obj.casts_shadow
         interior = obj.interior or interior
+        hollow = hollow if obj.hollow is None else obj.hollow
         if isinstance(obj, Primitive):
             texture = obj.texture or inherited or self.default_texture
             if not obj.features:  # a shape ddrc does not draw has no transform to check
                 self.check_transform(obj)
             return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
-                           interior)]
+                           interior, hollow)]
         texture = obj.texture or inherited
         flat = []
         for child in obj.children:
-            flat.extend(self.flatten(child, texture, features, casts_shadow, interior))
+            flat.extend(self.flatten(child, texture, features, casts_shadow, interior, hollow))
         return flat
 
 

@@ -20,7 +20,7 @@ import numpy as np
 #: the renderer's geometry alike.
 EPSILON = 1e-10
 
-Role = Literal["pigment", "finish", "light", "ambient_light", "background", "emission"]
+Role = Literal["pigment", "finish", "light", "ambient_light", "background", "emission", "fog"]
 #: Roles whose colour is a reflectance: bounded to ``[0, max(1, original)]``.
 REFLECTANCE_ROLES: frozenset[str] = frozenset({"pigment", "finish"})
 
@@ -203,6 +203,7 @@ class Object:
     #: None: POV-Ray's default interior, the object's own; objects of one union
     #: that has an interior share that one (the same instance)
     interior: Interior | None = None
+    hollow: bool = False  # fog reaches inside it (``hollow``)
 
 
 @dataclass(frozen=True)
@@ -226,6 +227,21 @@ class Light:
     fade_distance: float = 0.0
     fade_power: float = 0.0
     shadowless: bool = False
+
+
+@dataclass(frozen=True)
+class Fog:
+    """A ``fog``: its colour (filter and transmit included), the distance at which it
+    lets through ``1/e`` of the light, and for ground fog (``fog_type 2``) the height
+    ``offset`` below which it is dense, the height ``alt`` over which it thins, and
+    the unit ``up`` direction of heights."""
+
+    color: Color
+    distance: float
+    ground: bool = False
+    offset: float = 0.0
+    alt: float = 0.0
+    up: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
 
 
 @dataclass(frozen=True)
@@ -255,6 +271,8 @@ class Scene:
     #: What the scene has that ddrc does not draw yet, outside its objects (radiosity,
     #: fog, a camera of another kind, POV-Ray's gamma handling of an older #version)
     features: list[Feature] = field(default_factory=list)
+    #: The fogs, in reading order
+    fogs: list[Fog] = field(default_factory=list)
     #: The text of every file read, by name (for messages about a place in one)
     sources: dict[str, str] = field(default_factory=dict)
     #: What include files declare, in reading order (ddrlang.included.IncludedDeclaration):

@@ -29,13 +29,14 @@ import os
 import threading
 from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
 
 from ddrlang.scene import Scene
 from renderer import polynomial as poly
+from renderer.atmosphere import BOUND_HUGE, fog_models
 from renderer.camera import primary_rays
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol
@@ -255,7 +256,17 @@ class HighlightTerm:
         return tracer.light_polys[self.light]
 
 
-Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm
+@dataclass(frozen=True)
+class FogTerm:
+    """The colour a fog adds to a ray (renderer.atmosphere)."""
+
+    fog: int  # index into the scene's fogs
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return tracer.fogs[self.fog].color
+
+
+Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | FogTerm
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -279,6 +290,7 @@ class Tracer:
         self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
         self.background = poly.from_color(scene.background)
+        self.fogs = fog_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
         self.table = _FinishTable(self.materials)
@@ -359,6 +371,8 @@ class Tracer:
             t, obj, part = self.nearest_hit(rays.origin, rays.direction,
                                             self.camera_location if from_camera else None)
             from_camera = False
+            if self.fogs:
+                rays = self._fogged(rays, t, sink)
             missed = obj < 0
             if self.background and missed.any():
                 self._emit_grouped(sink, rays, np.flatnonzero(missed), obj,
@@ -367,6 +381,31 @@ class Tracer:
             if hit.size == 0:
                 break
             rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], sink)
+
+    def _fogged(self, rays: RayBatch, t, sink) -> RayBatch:
+        """The rays after the fogs between them and what they hit (renderer.atmosphere):
+        each fog's colour is emitted, and the rays' scales and paths take its filter."""
+        if rays.inside is None:
+            fogged = np.arange(len(rays))
+        else:  # rays inside a non-hollow object see no fog
+            fogged = np.flatnonzero(self.transport.hollow(rays.inside))
+        if fogged.size == 0:
+            return rays
+        depth = np.where(np.isinf(t[fogged]), BOUND_HUGE, t[fogged])
+        origin, direction = take_rows(rays.origin, fogged), take_rows(rays.direction, fogged)
+        no_object = np.full(len(rays), -1, dtype=np.int64)
+        scale, path = rays.scale.copy(), rays.path.copy()
+        for index, fog in enumerate(self.fogs):
+            att = fog.attenuation(origin, direction, depth)
+            added = np.zeros(len(rays))
+            added[fogged] = (1.0 - att) * rays.scale[fogged]
+            self._emit_grouped(sink, rays, fogged, no_object, [(FogTerm(index), added)])
+            scale[fogged] *= att
+            if fog.filter_poly is not None:
+                path[fogged] = self._paths_after(
+                    path[fogged], np.full(len(fogged), index),
+                    lambda p, k: self._path_times(p, (p, "fog", k), self.fogs[k].filter_poly))
+        return replace(rays, scale=scale, path=path)
 
     def _shade(self, rays, hit, t, obj, part, sink) -> RayBatch:
         """Shade the rays ``hit``; return the reflected and transmitted rays they spawn."""

@@ -70,12 +70,16 @@ class Transport:
         self.interior_of = np.empty(len(objects), dtype=np.int64)
         self.interiors: list[Interior] = []
         numbers: dict[int, int] = {}
+        hollow: list[bool] = []  # each object makes its interior hollow or not (Post_Process)
         for k, obj in enumerate(objects):
             key = id(obj.interior) if obj.interior is not None else -1 - k
             if key not in numbers:
                 numbers[key] = len(self.interiors)
                 self.interiors.append(obj.interior or Interior())
+                hollow.append(obj.hollow)
             self.interior_of[k] = numbers[key]
+            hollow[numbers[key]] = obj.hollow
+        self.hollow_interior = np.array(hollow, dtype=bool)
         self.transmits = np.array([m.transmission is not None for m in materials])
         values = [m.transmission_value if m.transmission is not None else np.zeros(3)
                   for m in materials]
@@ -138,6 +142,14 @@ class Transport:
                 changed = current + (interior,)
             after[keys == key] = self._index(changed)
         return after
+
+    def hollow(self, inside: np.ndarray) -> np.ndarray:
+        """Bool per ray: whether every interior the ray is in is hollow (so that fog
+        reaches the ray: POV-Ray's IsHollowRay)."""
+        lists = self.inside_lists
+        per_list = np.array([bool(self.hollow_interior[list(members)].all()) if members else True
+                             for members in lists])
+        return per_list[inside]
 
     def is_inside(self, inside: np.ndarray, objects: np.ndarray) -> np.ndarray:
         """Bool per ray: whether interiors ``inside[i]`` hold object ``objects[i]``'s."""

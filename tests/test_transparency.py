@@ -1,11 +1,13 @@
-"""Transparency, refraction and coloured shadows agree with POV-Ray 3.7 (renderer.transport).
+"""Transparency, refraction, coloured shadows and fog agree with POV-Ray 3.7
+(renderer.transport, renderer.atmosphere).
 
 Each scene of tests/scenes/transport shows one construct (filter, transmit and rgbft,
-refraction, total internal reflection, fade, nested interiors, the trace limits);
+refraction, total internal reflection, fade, nested interiors, the trace limits, fog);
 POV-Ray renders it at 160x120 and ``evaluate()`` of ddrc's render must agree on at
 least 99.9% of the pixels (2e-3 relative + 1e-4 absolute).  The path polynomials are
 exact: ``evaluate()`` at changed colours, filter colours included, equals a render of
-the changed scene to 1e-9, and POV-Ray's render of the rewritten text.
+the changed scene to 1e-9, and POV-Ray's render of the rewritten text (fog colours
+too).
 """
 from pathlib import Path
 
@@ -30,6 +32,8 @@ CONSTRUCTS = {
     "fade.pov": "fade_distance with fade_power 2, 1001 and none, in rays and shadows",
     "nested.pov": "a bubble in glass, overlapping glass, a union sharing its interior",
     "trace_limits.pov": "max_trace_level and adc_bailout along transmitted rays",
+    "fog.pov": "constant fog of a declared colour with filter and transmit; hollow",
+    "ground_fog.pov": "fog_type 2 with fog_offset, fog_alt and a turned up, over a fog",
 }
 
 
@@ -85,7 +89,7 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(name, new)
     assert np.abs(predicted - expressions.evaluate()).max() > 0.05  # the colours mattered
 
 
-REWRITTEN = NEW_COLOURS[:3]
+REWRITTEN = NEW_COLOURS[:3] + NEW_COLOURS[-2:]
 
 
 @pytest.mark.povray
@@ -152,4 +156,23 @@ def test_components_of_a_colour_expression_are_refused_where_ddrc_cannot_set_the
 def test_bad_interiors_are_located_errors(interior, message):
     with pytest.raises(ddrlang.DdrError, match=message) as info:
         ddrlang.parse(f"#declare C = rgb 0.5;\nsphere {{ 0, 1 interior {{ {interior} }} }}")
+    assert info.value.line == 2
+
+
+def test_fog_does_not_reach_inside_an_object_that_is_not_hollow():
+    path = SCENES / "fog.pov"
+    text = path.read_text()
+    image = render(_parse(text, path, 80, 60)).evaluate()
+    hollow = text.replace("sphere { <1.4, 1.2, 2>, 1.2 pigment", "sphere { <1.4, 1.2, 2>, 1.2 "
+                          "hollow pigment")
+    assert np.abs(render(_parse(hollow, path, 80, 60)).evaluate() - image).max() > 0.02
+
+
+@pytest.mark.parametrize("fog,message", [
+    ("fog_type 2 distance 3", "needs a fog_alt other than 0"),
+    ("distance 3 up 0", "up vector has zero length"),
+])
+def test_bad_fogs_are_located_errors(fog, message):
+    with pytest.raises(ddrlang.DdrError, match=message) as info:
+        ddrlang.parse(f"sphere {{ 0, 1 }}\nfog {{ {fog} }}")
     assert info.value.line == 2

@@ -1,0 +1,87 @@
+"""Fog: constant and ground fog, as POV-Ray 3.7 blends it into every ray.
+
+``source/backend/render/trace.cpp`` (TraceRay, ComputeFog, ComputeConstantFogColour,
+ComputeGroundFogColour).  Every ray that is not inside a non-hollow object (POV-Ray's
+``IsHollowRay``) is fogged over the distance ``d`` to what it hits (2e10,
+``BOUND_HUGE``, for a miss)::
+
+    att = max(exp(-d * density / distance), transmit)
+    colour = sum over fogs (1 - att) * F  +  prod over fogs att * ((1 - filter) + filter * F) * colour
+
+with ``F`` the fog's colour and ``density`` 1 for constant fog; for ground fog the
+mean of ``1/(1 + h^2)`` (1 below ``h = 0``) over the ray's heights
+``h = (p.up - fog_offset) / fog_alt``.  ``colour`` is everything the ray brings back,
+the rays it spawns included, so the fog is a factor of the ray's scale (``att``) and
+path (the filter polynomial) and a term of its own, ``(1 - att) * F``: exact in
+the fog's colour.  Shadow rays are not fogged (a light's ``media_attenuation`` is
+off by default).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ddrlang.scene import EPSILON, Fog, Scene
+from renderer import polynomial as poly
+from renderer.polynomial import Polynomial
+from renderer.vectors import dot
+
+#: POV-Ray's depth of a ray that hits nothing (BOUND_HUGE, configbackend.h).
+BOUND_HUGE = 2.0e10
+
+
+@dataclass(frozen=True)
+class FogModel:
+    """One fog, prepared: its colour polynomial, and the polynomial by which it filters
+    what lies behind it (None when its filter is 0, so that it is 1)."""
+
+    fog: Fog
+    color: Polynomial
+    transmit: float
+    filter_poly: Polynomial | None
+
+    @classmethod
+    def of(cls, fog: Fog, scene: Scene) -> "FogModel":
+        color = poly.from_color(fog.color)
+        filter_, transmit = fog.color.filter_transmit(scene.symbols)
+        filter_poly = None
+        if filter_:
+            filter_poly = poly.add(poly.scale(poly.ONE, 1.0 - filter_), poly.scale(color, filter_))
+        return cls(fog, color, transmit, filter_poly)
+
+    def attenuation(self, origin: np.ndarray, direction: np.ndarray,
+                    depth: np.ndarray) -> np.ndarray:
+        """``att`` of the rays over ``depth`` (ComputeConstantFogColour,
+        ComputeGroundFogColour, and ComputeFog's minimum, the transmit)."""
+        fog = self.fog
+        width = depth
+        if fog.ground:
+            width = depth * self._ground_density(origin, direction, depth)
+        att = np.exp(-width / fog.distance)
+        return np.maximum(att, self.transmit)
+
+    def _ground_density(self, origin, direction, depth) -> np.ndarray:
+        """The mean density along each ray, whose integral over height is ``atan``."""
+        fog = self.fog
+        start = (dot(origin, np.broadcast_to(fog.up, origin.shape)) - fog.offset) / fog.alt
+        end = start + depth * dot(direction, np.broadcast_to(fog.up, direction.shape)) / fog.alt
+        density = np.ones(len(depth))
+        low_start, low_end = start <= 0.0, end <= 0.0
+        rising = low_start & ~low_end
+        density[rising] = (np.arctan(end[rising]) - start[rising]) / (end[rising] - start[rising])
+        falling = ~low_start & low_end
+        density[falling] = ((np.arctan(start[falling]) - end[falling])
+                            / (start[falling] - end[falling]))
+        high = ~low_start & ~low_end
+        delta = start - end
+        apart = high & (np.abs(delta) > EPSILON)
+        density[apart] = (np.arctan(start[apart]) - np.arctan(end[apart])) / delta[apart]
+        level = high & ~apart
+        density[level] = 1.0 / (start[level] ** 2 + 1.0)
+        return density
+
+
+def fog_models(scene: Scene) -> list[FogModel]:
+    """The scene's fogs, prepared for the tracer."""
+    return [FogModel.of(fog, scene) for fog in scene.fogs]
