@@ -1,11 +1,16 @@
 """The camera basis, computed as POV-Ray 3.7 does (``Parse_Camera`` in
 ``source/parser/parser.cpp``; docs/povray-shading.md).
 
-Defaults: location <0,0,0>, direction <0,0,1>, right <1.33,0,0>, up y, sky y.
-``angle`` (horizontal field of view) sets ``|direction| = 0.5 |right| / tan(angle/2)``;
+Defaults: location <0,0,0>, direction <0,0,1>, right <1.33,0,0>, up y, sky y,
+look_at <0,0,1>.  In POV-Ray's order: ``angle`` (horizontal field of view, for the
+perspective and orthographic cameras) sets ``|direction| = 0.5 |right| / tan(angle/2)``;
 ``look_at`` then turns the basis: ``direction`` towards the point (its length kept),
 ``right = normalize(sky x direction) * |right|`` (sign kept from the handedness of
-the given basis), ``up = normalize(direction x right) * |up|``.
+the given basis), ``up = normalize(direction x right) * |up|``.  An orthographic
+camera given no ``up`` and no ``right``, or given an ``angle``, scales both by
+``|look_at - location| / |direction|`` (the area a perspective camera shows at the
+``look_at`` distance).  The camera's transforms apply last, to location, direction,
+up and right.
 """
 from __future__ import annotations
 
@@ -15,6 +20,7 @@ import numpy as np
 
 from ddrlang.scene import EPSILON, Camera
 
+DEFAULT_LOOK_AT = (0.0, 0.0, 1.0)
 
 
 class CameraError(Exception):
@@ -26,13 +32,14 @@ class CameraError(Exception):
         self.item = item
 
 
-def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.33, 0.0, 0.0),
-                 up=(0.0, 1.0, 0.0), sky=(0.0, 1.0, 0.0), angle: float | None = None,
-                 look_at=None) -> Camera:
+def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=None,
+                 up=None, sky=(0.0, 1.0, 0.0), angle: float | None = None,
+                 look_at=None, kind: str = "perspective", transform=None) -> Camera:
     location = np.asarray(location, dtype=np.float64)
     direction = np.asarray(direction, dtype=np.float64)
-    right = np.asarray(right, dtype=np.float64)
-    up = np.asarray(up, dtype=np.float64)
+    given_right_or_up = right is not None or up is not None
+    right = np.asarray((1.33, 0.0, 0.0) if right is None else right, dtype=np.float64)
+    up = np.asarray((0.0, 1.0, 0.0) if up is None else up, dtype=np.float64)
     sky = np.asarray(sky, dtype=np.float64)
     right_length = float(np.linalg.norm(right))
     up_length = float(np.linalg.norm(up))
@@ -43,11 +50,10 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.3
     if float(np.linalg.norm(direction)) < EPSILON:
         raise CameraError("the camera's direction vector has zero length", "direction")
     if angle is not None:
-        if not 0.0 < angle < 180.0:
-            raise CameraError(f"the camera angle must be between 0 and 180 degrees, not {angle:g}",
-                              "angle")
-        length = 0.5 * right_length / math.tan(math.radians(angle) / 2.0)
-        direction = direction / np.linalg.norm(direction) * length
+        _check_angle(angle, kind)
+        if kind in ("perspective", "orthographic") and angle > 0.0:
+            length = 0.5 * right_length / math.tan(math.radians(angle) / 2.0)
+            direction = direction / np.linalg.norm(direction) * length
     if look_at is not None:
         direction_length = float(np.linalg.norm(direction))
         handedness = float(np.dot(np.cross(up, direction), right))
@@ -66,4 +72,29 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=(1.3
         direction = new_direction * direction_length
         right = new_right * (right_length if handedness > 0.0 else -right_length)
         up = new_up * up_length
-    return Camera(location=location, direction=direction, right=right, up=up)
+    if kind == "orthographic" and (not given_right_or_up or angle is not None):
+        distance = float(np.linalg.norm(np.asarray(DEFAULT_LOOK_AT if look_at is None
+                                                   else look_at) - location))
+        direction_length = float(np.linalg.norm(direction))
+        if distance > EPSILON and direction_length > EPSILON:
+            right = right * (distance / direction_length)
+            up = up * (distance / direction_length)
+    if transform is not None:
+        linear = transform[:3, :3]
+        location = linear @ location + transform[:3, 3]
+        direction, right, up = linear @ direction, linear @ right, linear @ up
+    return Camera(location=location, direction=direction, right=right, up=up, kind=kind,
+                  angle=90.0 if angle is None else float(angle))
+
+
+def _check_angle(angle: float, kind: str) -> None:
+    """POV-Ray's limits of a camera's angle: below 180 degrees for a perspective or
+    orthographic camera (above 0 for the perspective one), never negative."""
+    if kind == "perspective" and not 0.0 < angle < 180.0:
+        raise CameraError(f"the camera angle must be between 0 and 180 degrees, not {angle:g}",
+                          "angle")
+    if kind == "orthographic" and not 0.0 <= angle < 180.0:
+        raise CameraError(f"the orthographic camera's angle must be from 0 to below 180 "
+                          f"degrees, not {angle:g}", "angle")
+    if angle < 0.0:
+        raise CameraError(f"the camera angle must not be negative, not {angle:g}", "angle")

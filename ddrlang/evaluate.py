@@ -28,6 +28,8 @@ from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish,
                            Object, Scene, Settings, Span)
 
 
+_IDENTITY4 = np.eye(4)
+
 #: The most a light's float item may be in magnitude.
 LIGHT_LIMITS = {"fade_distance": COORDINATE_LIMIT, "fade_power": AMOUNT_LIMIT}
 
@@ -302,8 +304,20 @@ class Evaluator(ObjectEvaluator):
             if item.data == "other_item":
                 features.append(self.other_feature(item))
                 continue
+            if item.data == "transform":  # applied after the rest, in order (Camera::Transform)
+                items["transform"] = self.transform(item) @ items.get("transform", _IDENTITY4)
+                where["transform"] = item
+                continue
             key = str(item.children[0])
-            if key == "perspective":
+            if item.data == "camera_kind":
+                items["kind"] = key
+                if key == "cylinder":
+                    number = self.float_of(item.children[1])
+                    if number not in (1.0, 2.0, 3.0, 4.0):
+                        raise self.error(DdrValueError, f"a cylinder camera is of type 1, 2, 3 "
+                                         f"or 4, not {number_text(number)}", item.children[1])
+                    items["kind"] = f"cylinder {int(number)}"
+                where["kind"] = item
                 continue
             value_node = item.children[1]
             if key == "angle":

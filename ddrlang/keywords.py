@@ -11,9 +11,6 @@ HINTS: dict[str, str] = {
     "spotlight": "only point lights are supported",
     "area_light": "only point lights are supported",
     "parallel": "only point lights are supported",
-    "orthographic": "only the perspective camera is supported",
-    "fisheye": "only the perspective camera is supported",
-    "panoramic": "only the perspective camera is supported",
 }
 
 UNSUPPORTED: frozenset[str] = frozenset("""

@@ -206,16 +206,25 @@ class Object:
     hollow: bool = False  # fog reaches inside it (``hollow``)
 
 
+#: The camera kinds ddrc draws (POV-Ray's camera types).
+CAMERA_KINDS = ("perspective", "orthographic", "fisheye", "ultra_wide_angle", "omnimax",
+                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4")
+
+
 @dataclass(frozen=True)
 class Camera:
-    """A perspective camera, its basis already computed as POV-Ray does
-    (``look_at``, ``angle``, ``sky``): a pixel's ray is
-    ``normalize(direction + x0 * right + y0 * up)`` from ``location``."""
+    """A camera, its basis already computed as POV-Ray does (``look_at``, ``angle``,
+    ``sky``, transforms): for the perspective camera a pixel's ray is
+    ``normalize(direction + x0 * right + y0 * up)`` from ``location``; the other
+    kinds (renderer.camera) map the pixel to a ray in the same basis, ``angle`` (in
+    degrees, POV-Ray's 90 by default) the field of view of those that have one."""
 
     location: np.ndarray
     direction: np.ndarray
     right: np.ndarray
     up: np.ndarray
+    kind: str = "perspective"
+    angle: float = 90.0
 
 
 @dataclass(frozen=True)

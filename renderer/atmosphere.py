@@ -24,11 +24,10 @@ import numpy as np
 
 from ddrlang.scene import EPSILON, Fog, Scene
 from renderer import polynomial as poly
+from renderer.camera import BOUND_HUGE  # POV-Ray's depth of a ray that hits nothing
 from renderer.polynomial import Polynomial
 from renderer.vectors import dot
 
-#: POV-Ray's depth of a ray that hits nothing (BOUND_HUGE, configbackend.h).
-BOUND_HUGE = 2.0e10
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ import scipy.sparse as sp
 from ddrlang.scene import Scene
 from renderer import polynomial as poly
 from renderer.atmosphere import BOUND_HUGE, fog_models
-from renderer.camera import primary_rays
+from renderer.camera import primary_rays, shares_origin
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
@@ -275,7 +275,9 @@ class Tracer:
 
     def __init__(self, scene: Scene):
         self.shapes = [make_shape(obj) for obj in scene.objects]
-        self.camera_location = np.asarray(scene.camera.location, dtype=np.float64)
+        #: the point every camera ray starts from (None: they start apart)
+        self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
+                                if shares_origin(scene.camera) else None)
         self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
         #: transparent objects' rays and interiors (None: every object is opaque)
         self.transport = (Transport(scene, self.materials)
