@@ -375,7 +375,7 @@ class Evaluator(ObjectEvaluator):
                     self.warn("a fog's up vector cannot be translated (POV-Ray ignores it)", item)
                 else:
                     up = self.transform(item)[:3, :3] @ up
-            elif isinstance(first, Tree):
+            elif len(item.children) == 1:  # its colour (a name, rgb ..., color ...)
                 items["color"] = self.color_of(first)
             elif first.type == "UP":
                 up = np.array(self.point_of(item.children[1], "the fog's up"))

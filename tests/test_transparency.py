@@ -168,6 +168,12 @@ def test_fog_does_not_reach_inside_an_object_that_is_not_hollow():
     assert np.abs(render(_parse(hollow, path, 80, 60)).evaluate() - image).max() > 0.02
 
 
+def test_a_fog_colour_may_be_a_declared_name():
+    scene = ddrlang.parse("#declare Mist = rgb <0.5, 0.6, 0.7>;\nfog { Mist distance 9 }")
+    assert scene.fogs[0].color.terms == ((1.0, scene.colors["Mist"].id),)
+    assert "fog" in scene.colors["Mist"].roles
+
+
 @pytest.mark.parametrize("fog,message", [
     ("fog_type 2 distance 3", "needs a fog_alt other than 0"),
     ("distance 3 up 0", "up vector has zero length"),
