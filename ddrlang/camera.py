@@ -34,7 +34,8 @@ class CameraError(Exception):
 
 def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=None,
                  up=None, sky=(0.0, 1.0, 0.0), angle: float | None = None,
-                 look_at=None, kind: str = "perspective", transform=None) -> Camera:
+                 look_at=None, kind: str = "perspective", transform=None,
+                 vertical_angle: float | None = None) -> Camera:
     location = np.asarray(location, dtype=np.float64)
     direction = np.asarray(direction, dtype=np.float64)
     given_right_or_up = right is not None or up is not None
@@ -49,6 +50,8 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=None
         raise CameraError("the camera's up vector has zero length", "up")
     if float(np.linalg.norm(direction)) < EPSILON:
         raise CameraError("the camera's direction vector has zero length", "direction")
+    if vertical_angle is not None:
+        _check_angle(vertical_angle, kind)
     if angle is not None:
         _check_angle(angle, kind)
         if kind in ("perspective", "orthographic") and angle > 0.0:
@@ -83,8 +86,10 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=None
         linear = transform[:3, :3]
         location = linear @ location + transform[:3, 3]
         direction, right, up = linear @ direction, linear @ right, linear @ up
+    default_angle = 360.0 if kind == "spherical" else 90.0
     return Camera(location=location, direction=direction, right=right, up=up, kind=kind,
-                  angle=90.0 if angle is None else float(angle))
+                  angle=default_angle if angle is None else float(angle),
+                  vertical_angle=180.0 if vertical_angle is None else float(vertical_angle))
 
 
 def _check_angle(angle: float, kind: str) -> None:

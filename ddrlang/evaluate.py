@@ -320,8 +320,16 @@ class Evaluator(ObjectEvaluator):
                 where["kind"] = item
                 continue
             value_node = item.children[1]
-            if key == "angle":
+            if item.data == "camera_angles":  # spherical: horizontal, vertical
+                if items.get("kind") != "spherical":
+                    raise self.error(DdrValueError, "only a spherical camera has two angles "
+                                     "(and 'spherical' comes first)", item)
+                items["angle"] = self.float_of(value_node)
+                items["vertical_angle"] = self.float_of(item.children[2])
+            elif key == "angle":
                 items[key] = self.float_of(value_node)
+                if items.get("kind") == "spherical":  # POV-Ray's vertical default: half
+                    items["vertical_angle"] = items[key] / 2.0
             else:
                 items[key] = self.point_of(value_node, f"the camera's {key}")
             where[key] = item

@@ -208,7 +208,7 @@ class Object:
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).
 CAMERA_KINDS = ("perspective", "orthographic", "fisheye", "ultra_wide_angle", "omnimax",
-                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4")
+                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical")
 
 
 @dataclass(frozen=True)
@@ -217,7 +217,8 @@ class Camera:
     ``sky``, transforms): for the perspective camera a pixel's ray is
     ``normalize(direction + x0 * right + y0 * up)`` from ``location``; the other
     kinds (renderer.camera) map the pixel to a ray in the same basis, ``angle`` (in
-    degrees, POV-Ray's 90 by default) the field of view of those that have one."""
+    degrees, POV-Ray's 90 by default) the field of view of those that have one (the
+    spherical camera's horizontal one, 360 by default, and ``vertical_angle``)."""
 
     location: np.ndarray
     direction: np.ndarray
@@ -225,6 +226,7 @@ class Camera:
     up: np.ndarray
     kind: str = "perspective"
     angle: float = 90.0
+    vertical_angle: float = 180.0
 
 
 @dataclass(frozen=True)

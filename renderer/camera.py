@@ -111,6 +111,10 @@ def _projected_rays(camera: Camera, width: int, height: int, rows: range, aa: in
             ty = np.where(np.abs(np.pi / 2.0 - np.abs(y0)) < EPSILON,
                           np.sign(y0) * BOUND_HUGE, np.tan(y0))
         rays = _combine((np.cos(x0), right), (ty, up), (np.sin(x0), direction))
+    elif kind == "spherical":  # latitude about right, then longitude about up
+        latitude = _rotated(np.broadcast_to(direction, (len(u), 3)), right,
+                            -(v - 0.5) * np.radians(camera.vertical_angle))
+        rays = _rotated(latitude, up, (u - 0.5) * radians)
     elif kind == "ultra_wide_angle":
         x0 = (u - 0.5) * radians
         y0 = (v - 0.5) * radians * (up_length / right_length)
@@ -143,6 +147,15 @@ def _projected_rays(camera: Camera, width: int, height: int, rows: range, aa: in
 def _combine(*terms) -> np.ndarray:
     """``sum(scalars[:, None] * vector)`` over ``(scalars (n,), vector (3,))`` terms."""
     return sum(np.asarray(scalars)[:, None] * vector for scalars, vector in terms)
+
+
+def _rotated(vectors: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Each vector turned by its ``angle`` about ``axis`` (Rodrigues, right-handed, as
+    Compute_Axis_Rotation_Transform)."""
+    k = axis / np.linalg.norm(axis)
+    cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return (vectors * cos + np.cross(k, vectors) * sin
+            + (vectors @ k)[:, None] * k * (1.0 - cos))
 
 
 def _omnimax_stretch(x0, y0, aspect: float):

@@ -34,6 +34,9 @@ CAMERAS = [
     "camera { cylinder 2 location <0, 2, -6> look_at <0, 1, 0> angle 100 }",
     "camera { cylinder 3 location <0, 2, -6> look_at <0, 1, 0> angle 120 }",
     "camera { cylinder 4 location <0, 2, -6> look_at <0, 1, 0> angle 100 }",
+    "camera { spherical location <0, 2, -6> look_at <0, 1, 0> }",
+    "camera { spherical location <0, 2, -6> look_at <0, 1, 0> angle 180 }",
+    "camera { spherical location <0, 2, -6> look_at <0, 1, 0> angle 200, 90 }",
     "camera { perspective location <0, 2, -6> look_at <0, 1, 0> rotate y*20 translate x*0.5 }",
     "camera { location <0, 0, -6> look_at <0, 0, 0> sky <0.3, 1, 0> scale <1, 2, 1> }",
 ]
@@ -75,6 +78,7 @@ def test_a_fisheye_traces_no_ray_outside_its_circle():
     ("camera { cylinder 5 }", "a cylinder camera is of type 1, 2, 3 or 4, not 5"),
     ("camera { orthographic angle 200 }", "angle must be from 0 to below 180 degrees"),
     ("camera { fisheye angle -5 }", "must not be negative"),
+    ("camera { angle 60, 30 }", "only a spherical camera has two angles"),
 ])
 def test_bad_cameras_are_located_errors(camera, message):
     with pytest.raises(ddrlang.DdrError, match=message) as info:
