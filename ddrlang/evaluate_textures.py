@@ -95,6 +95,13 @@ class TextureEvaluator(ExpressionEvaluator):
             if item.data == "other_item":
                 features = features + (self.other_feature(item),)
                 continue
+            if item.data == "reflection_block":
+                changes.update(self.reflection_block(item))
+                low = changes["reflection_min"]
+                self.reflections.append((max(self.size_of(changes["reflection"]),
+                                             0.0 if low is None else self.size_of(low)), item))
+                features = features + changes.pop("features", ())
+                continue
             key = item.children[0].value
             if len(item.children) == 1:  # bare `metallic`
                 changes[key] = 1.0
@@ -107,8 +114,9 @@ class TextureEvaluator(ExpressionEvaluator):
                 else:
                     raise self.error(DdrTypeError, f"{key} needs a float or a colour, found "
                                      f"{ex.type_name(value)}", item.children[1])
-                if key == "reflection":
+                if key == "reflection":  # the old syntax: one reflection at every angle
                     self.reflections.append((self.size_of(changes[key]), item.children[1]))
+                    changes.update(reflection_min=None, fresnel=False, reflection_falloff=1.0)
             else:
                 value = self.length_of(item.children[1], key, AMOUNT_LIMIT)
                 if key in _EXPONENTS and value < 0.0:
@@ -145,6 +153,53 @@ class TextureEvaluator(ExpressionEvaluator):
                                  f"{number_text(value)}", item.children[1])
             changes[key] = 1.0 if key == "ior" and value == 0.0 else value
         return InteriorValue(replace(interior, **changes), features)
+
+    def reflection_amount(self, node):
+        """A reflection: a float or a colour (ddrlang.scene.FloatOrColor)."""
+        value = self.expr(node)
+        if isinstance(value, ColorValue):
+            return self.resolve(value, node)
+        if isinstance(value, float):
+            return self.bounded(value, node, "reflection", AMOUNT_LIMIT)
+        raise self.error(DdrTypeError, f"reflection needs a float or a colour, found "
+                         f"{ex.type_name(value)}", node)
+
+    def reflection_block(self, node: Tree) -> dict:
+        """``reflection { [MIN,] MAX fresnel falloff F exponent E metallic M }`` as
+        POV-Ray's Parse_Finish reads it: one amount is both; with ``fresnel`` and one
+        amount, the amount at normal incidence is 0.  An exponent other than 1 is not
+        drawn (it takes a power of the reflected colour)."""
+        _, first, *rest = node.children
+        options = [c for c in rest if getattr(c, "data", None) == "reflection_option"]
+        amounts = [first] + [c for c in rest if c not in options]
+        low = self.reflection_amount(amounts[0])
+        high = self.reflection_amount(amounts[1]) if len(amounts) > 1 else low
+        changes = {"reflection": high, "reflection_min": low, "fresnel": False,
+                   "reflection_falloff": 1.0}
+        features = ()
+        for option in options:
+            word = str(option.children[0])
+            amount = (self.length_of(option.children[1], word, AMOUNT_LIMIT)
+                      if len(option.children) > 1 else 1.0)
+            if word == "fresnel":
+                if amount not in (0.0, 1.0):
+                    raise self.error(DdrValueError, "fresnel must be true or false", option)
+                changes["fresnel"] = amount == 1.0
+            elif word == "falloff":
+                changes["reflection_falloff"] = amount
+            elif word == "metallic":
+                changes["reflection_metallic"] = amount
+            elif word == "exponent" and amount == 1.0:
+                continue
+            else:
+                features = features + (self.other_feature(option),)
+        if changes["fresnel"] and len(amounts) == 1:
+            changes["reflection_min"] = 0.0
+        if changes["reflection_min"] is changes["reflection"] and not changes["fresnel"]:
+            changes["reflection_min"] = None  # one amount at every angle
+        if features:
+            changes["features"] = features
+        return changes
 
     def texture(self, node: Tree) -> Texture:
         children = node.children

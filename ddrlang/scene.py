@@ -140,6 +140,14 @@ class Finish:
     metallic: float = 0.0
     reflection: FloatOrColor = 0.0
     emission: FloatOrColor = 0.0
+    #: ``reflection { MIN, MAX ... }``: the reflection at normal incidence (None: the
+    #: same as ``reflection``, which is then the one at grazing incidence), whether it
+    #: follows Fresnel's law, the falloff of the blend, and the share of it that takes
+    #: the pigment's colour (``metallic``)
+    reflection_min: FloatOrColor | None = None
+    fresnel: bool = False
+    reflection_falloff: float = 1.0
+    reflection_metallic: float = 0.0
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 

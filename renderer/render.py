@@ -42,6 +42,7 @@ from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.polynomial import Monomial, Polynomial
+from renderer.reflectivity import VaryingReflection
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
 from renderer.shapes import make_shape
@@ -204,10 +205,12 @@ class RayBatch:
             return first
         if not len(first):
             return second
+        inside = (None if first.inside is None
+                  else np.concatenate([first.inside, second.inside]))
         return cls(np.concatenate([first.origin, second.origin]),
                    np.concatenate([first.direction, second.direction]),
                    *(np.concatenate([getattr(first, name), getattr(second, name)])
-                     for name in ("pixel", "scale", "weight", "path", "level", "inside")))
+                     for name in ("pixel", "scale", "weight", "path", "level")), inside)
 
 
 # -- finish terms: what a hit (or a miss) contributes, times a per-ray scalar ----
@@ -279,6 +282,14 @@ class Tracer:
         self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
                                 if shares_origin(scene.camera) else None)
         self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
+        #: per object: its reflection that varies with the angle, or None
+        self.varying = [VaryingReflection.of(obj.texture.finish, m.pigment,
+                                             obj.texture.pigment.value(scene.symbols), scene)
+                        for obj, m in zip(scene.objects, self.materials)]
+        self.varies = np.array([v is not None for v in self.varying], dtype=bool)
+        #: the index of refraction of each object's interior (for Fresnel reflection)
+        self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
+                             for obj in scene.objects])
         #: transparent objects' rays and interiors (None: every object is opaque)
         self.transport = (Transport(scene, self.materials)
                           if any(m.transmission is not None for m in self.materials) else None)
@@ -426,18 +437,13 @@ class Tracer:
                        rays.path[hit], rays.level[hit], inside)
         self._emit_grouped(sink, sub, np.arange(len(hit)), obj, terms)
         if self.transport is None:
-            reflected = self._reflections(sub, point, normal, obj)
-            self.stats["reflection_rays"] += len(reflected)
-            return reflected
+            return self._reflections(sub, point, normal, obj)
         transmitted = transmitted_rays(self.transport, direction, point, normal, t, obj, inside,
                                        sub.level, sub.weight, self.max_trace_level,
                                        self.adc_bailout)
         if transmitted is None:
-            reflected = self._reflections(sub, point, normal, obj)
-            self.stats["reflection_rays"] += len(reflected)
-            return reflected
+            return self._reflections(sub, point, normal, obj)
         reflected = self._reflections(sub, point, normal, obj, ~transmitted.total_reflection)
-        self.stats["reflection_rays"] += len(reflected)
         self.stats["transmitted_rays"] += len(transmitted.source)
         return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted))
 
@@ -564,15 +570,55 @@ class Tracer:
         if allowed is not None:
             spawn &= allowed
         s = np.flatnonzero(spawn)
-        if s.size == 0:
-            return RayBatch.empty()
-        direction = reflect(take_rows(rays.direction, s), take_rows(normal, s))
-        direction = normalize(direction)
-        o = obj[s]
-        new_path = self._paths_after(rays.path[s], o, self._reflected_path)
-        return RayBatch(take_rows(point, s), direction, rays.pixel[s],
-                        rays.scale[s] * table.reflection_scale[o], weight[s], new_path,
-                        rays.level[s] + 1, None if rays.inside is None else rays.inside[s])
+        reflected = RayBatch.empty()
+        if s.size:
+            direction = reflect(take_rows(rays.direction, s), take_rows(normal, s))
+            direction = normalize(direction)
+            o = obj[s]
+            new_path = self._paths_after(rays.path[s], o, self._reflected_path)
+            reflected = RayBatch(take_rows(point, s), direction, rays.pixel[s],
+                                 rays.scale[s] * table.reflection_scale[o], weight[s], new_path,
+                                 rays.level[s] + 1,
+                                 None if rays.inside is None else rays.inside[s])
+        if self.varies[obj].any():
+            reflected = RayBatch.joined(reflected, self._varying_reflections(
+                rays, point, normal, obj, allowed))
+        self.stats["reflection_rays"] += len(reflected)
+        return reflected
+
+    def _varying_reflections(self, rays: RayBatch, point, normal, obj, allowed) -> RayBatch:
+        """The reflected rays of surfaces whose reflection varies with the angle
+        (renderer.reflectivity): one ray per term of the reflection."""
+        candidates = self.varies[obj] & (rays.level < self.max_trace_level)
+        if allowed is not None:
+            candidates &= allowed
+        batches = RayBatch.empty()
+        for k in np.unique(obj[candidates]):
+            mine = np.flatnonzero(candidates & (obj == k))
+            direction = take_rows(rays.direction, mine)
+            mirror = normalize(reflect(direction, take_rows(normal, mine)))
+            cosine = -dot(direction, take_rows(normal, mine))
+            ior = None
+            if self.varying[k].fresnel:
+                ior = (np.full(len(mine), self.ior[k]) if rays.inside is None
+                       else self.transport.relative_ior(rays.inside[mine], int(k)))
+            terms, weight_factor, zero = self.varying[k].terms(cosine, ior)
+            weight = rays.weight[mine] * weight_factor
+            spawn = ~zero & (weight >= self.adc_bailout)
+            for index, (scalars, factor) in enumerate(terms):
+                ray = np.flatnonzero(spawn & (scalars != 0.0))
+                if ray.size == 0:
+                    continue
+                path = rays.path[mine[ray]]
+                if factor is not None:
+                    path = self._paths_after(path, np.full(len(ray), k), lambda p, o: self._path_times(
+                        p, (p, o, "varying reflection", index), factor))
+                batches = RayBatch.joined(batches, RayBatch(
+                    take_rows(point, mine[ray]), take_rows(mirror, ray), rays.pixel[mine[ray]],
+                    rays.scale[mine[ray]] * scalars[ray], weight[ray], path,
+                    rays.level[mine[ray]] + 1,
+                    None if rays.inside is None else rays.inside[mine[ray]]))
+        return batches
 
     def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:
         """Triplets of ``terms`` for rays ``index``, grouped by (path, object)."""

@@ -82,7 +82,9 @@ class Material:
                              a_scale)
         emission = poly.scale(poly.multiply(pigment, *([e_poly] if e_poly else [])), e_scale)
         r_scale, r_poly, r_value = _float_or_color(f.reflection, scene.symbols)
-        reflects = bool(np.any(r_value != 0.0)) and (r_poly is None or bool(r_poly))
+        # a varying reflection sends its rays by renderer.reflectivity, not as these
+        reflects = (bool(np.any(r_value != 0.0)) and (r_poly is None or bool(r_poly))
+                    and f.reflection_min is None and f.reflection_metallic == 0.0)
         base = poly.add(ambient, emission)
         transmission = transmission_value = None
         if filter_ or transmit:

@@ -151,6 +151,23 @@ class Transport:
                              for members in lists])
         return per_list[inside]
 
+    def relative_ior(self, inside: np.ndarray, obj: int) -> np.ndarray:
+        """Per ray: the ratio of indices Fresnel reflection uses (ComputeRelativeIOR)."""
+        interior = int(self.interior_of[obj])
+        own = self.interiors[interior].ior
+        ratio = np.empty(len(inside))
+        for key in np.unique(inside):
+            current = self.inside_lists[int(key)]
+            if not current:  # entering from the atmosphere
+                value = own / ATMOSPHERE_IOR
+            elif interior in current:
+                value = (ATMOSPHERE_IOR / own if len(current) == 1
+                         else self.interiors[current[-1]].ior / own)
+            else:
+                value = own / self.interiors[current[-1]].ior
+            ratio[inside == key] = value
+        return ratio
+
     def is_inside(self, inside: np.ndarray, objects: np.ndarray) -> np.ndarray:
         """Bool per ray: whether interiors ``inside[i]`` hold object ``objects[i]``'s."""
         interior = self.interior_of[objects]

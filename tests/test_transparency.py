@@ -34,6 +34,7 @@ CONSTRUCTS = {
     "trace_limits.pov": "max_trace_level and adc_bailout along transmitted rays",
     "fog.pov": "constant fog of a declared colour with filter and transmit; hollow",
     "ground_fog.pov": "fog_type 2 with fog_offset, fog_alt and a turned up, over a fog",
+    "varying_reflection.pov": "reflection { MIN, MAX falloff }, fresnel, metallic reflection",
 }
 
 
@@ -70,7 +71,10 @@ NEW_COLOURS = [
     ("total_reflection.pov", {"Glass": [0.95, 0.6, 0.5], "Mirror": [0.1, 0.3, 0.25]}),
     ("fade.pov", {"Amber": [0.4, 0.9, 0.8], "Lamp": [0.9, 1.0, 1.5]}),
     ("nested.pov", {"Glass": [0.6, 0.8, 0.95]}),
-    ("trace_limits.pov", {"Pane": [0.9, 0.6, 0.4]})  # the same largest component: the same tree,
+    ("trace_limits.pov", {"Pane": [0.9, 0.6, 0.4]}),  # the same largest component: the same tree
+    ("fog.pov", {"Mist": [0.9, 0.5, 0.3], "Lamp": [0.7, 0.9, 1.3]}),
+    ("ground_fog.pov", {"Mist": [0.4, 0.9, 0.6], "Haze": [0.1, 0.3, 0.6]}),
+    ("varying_reflection.pov", {"Chrome": [0.3, 0.8, 0.6], "Gold": [0.2, 0.9, 0.5]}),
 ]
 
 
@@ -89,7 +93,7 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(name, new)
     assert np.abs(predicted - expressions.evaluate()).max() > 0.05  # the colours mattered
 
 
-REWRITTEN = NEW_COLOURS[:3] + NEW_COLOURS[-2:]
+REWRITTEN = NEW_COLOURS[:3] + NEW_COLOURS[-3:]  # filter, rgbt/rgbft, refraction, fogs, reflection
 
 
 @pytest.mark.povray
