@@ -35,7 +35,9 @@ class CameraError(Exception):
 def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=None,
                  up=None, sky=(0.0, 1.0, 0.0), angle: float | None = None,
                  look_at=None, kind: str = "perspective", transform=None,
-                 vertical_angle: float | None = None) -> Camera:
+                 vertical_angle: float | None = None, warn=None) -> Camera:
+    """The camera of these items (POV-Ray's defaults for the others); ``warn(message,
+    item)`` is told what POV-Ray warns about."""
     location = np.asarray(location, dtype=np.float64)
     direction = np.asarray(direction, dtype=np.float64)
     given_right_or_up = right is not None or up is not None
@@ -66,10 +68,11 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=None
                               "from location", "look_at")
         new_direction = new_direction / np.linalg.norm(new_direction)
         new_right = np.cross(sky, new_direction)
-        if float(np.dot(new_right, new_right)) < EPSILON:
-            raise CameraError("the camera looks straight along its sky vector (up or down): "
-                              "the picture's orientation is undefined; move look_at or set sky",
-                              "look_at")
+        if np.all(np.abs(new_right) < EPSILON):  # as POV-Ray: the given right instead
+            if warn is not None:
+                warn("the camera looks straight along its sky vector: the given or default "
+                     "right vector orients the picture (as POV-Ray does)", "look_at")
+            new_right = right
         new_right = new_right / np.linalg.norm(new_right)
         new_up = np.cross(new_direction, new_right)
         direction = new_direction * direction_length

@@ -339,7 +339,8 @@ class Evaluator(ObjectEvaluator):
         value = self.camera_value(node)
         self.features.extend(value.features)
         try:
-            self.camera = camera_basis(**value.items)
+            self.camera = camera_basis(**value.items, warn=lambda message, item: self.warn(
+                message, value.where.get(item, node)))
         except CameraError as err:
             if not value.features:  # a camera ddrc does not draw need not be a perspective one
                 raise self.error(DdrValueError, err.message,

@@ -39,6 +39,8 @@ CAMERAS = [
     "camera { spherical location <0, 2, -6> look_at <0, 1, 0> angle 200, 90 }",
     "camera { perspective location <0, 2, -6> look_at <0, 1, 0> rotate y*20 translate x*0.5 }",
     "camera { location <0, 0, -6> look_at <0, 0, 0> sky <0.3, 1, 0> scale <1, 2, 1> }",
+    "camera { orthographic location 6*y look_at 0 }",  # along sky: the given right holds
+    "camera { location <0, 9, 0> look_at 0 right -x*1.33 }",
 ]
 
 
@@ -84,3 +86,8 @@ def test_bad_cameras_are_located_errors(camera, message):
     with pytest.raises(ddrlang.DdrError, match=message) as info:
         ddrlang.parse(f"sphere {{ 0, 1 }}\n{camera}")
     assert info.value.line == 2
+
+
+def test_a_camera_looking_along_its_sky_warns_as_povray_does():
+    scene = ddrlang.parse(f"sphere {{ 0, 1 }}\ncamera {{ location 6*y look_at 0 }}")
+    assert any("looks straight along its sky vector" in w and ":2:" in w for w in scene.warnings)
