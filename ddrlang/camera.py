@@ -6,7 +6,8 @@ look_at <0,0,1>.  In POV-Ray's order: ``angle`` (horizontal field of view, for t
 perspective and orthographic cameras) sets ``|direction| = 0.5 |right| / tan(angle/2)``;
 ``look_at`` then turns the basis: ``direction`` towards the point (its length kept),
 ``right = normalize(sky x direction) * |right|`` (sign kept from the handedness of
-the given basis), ``up = normalize(direction x right) * |up|``.  An orthographic
+the given basis; the given right's direction when the camera looks straight along
+the sky), ``up = normalize(direction x right) * |up|``.  An orthographic
 camera given no ``up`` and no ``right``, or given an ``angle``, scales both by
 ``|look_at - location| / |direction|`` (the area a perspective camera shows at the
 ``look_at`` distance).  The camera's transforms apply last, to location, direction,
@@ -35,9 +36,9 @@ class CameraError(Exception):
 def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=None,
                  up=None, sky=(0.0, 1.0, 0.0), angle: float | None = None,
                  look_at=None, kind: str = "perspective", transform=None,
-                 vertical_angle: float | None = None, warn=None) -> Camera:
-    """The camera of these items (POV-Ray's defaults for the others); ``warn(message,
-    item)`` is told what POV-Ray warns about."""
+                 vertical_angle: float | None = None, warnings: list | None = None) -> Camera:
+    """The camera of POV-Ray's camera items (its defaults for the others); what POV-Ray
+    warns about is appended to ``warnings`` as (message, item) pairs."""
     location = np.asarray(location, dtype=np.float64)
     direction = np.asarray(direction, dtype=np.float64)
     given_right_or_up = right is not None or up is not None
@@ -68,11 +69,13 @@ def camera_basis(location=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0), right=None
                               "from location", "look_at")
         new_direction = new_direction / np.linalg.norm(new_direction)
         new_right = np.cross(sky, new_direction)
-        if np.all(np.abs(new_right) < EPSILON):  # as POV-Ray: the given right instead
-            if warn is not None:
-                warn("the camera looks straight along its sky vector: the given or default "
-                     "right vector orients the picture (as POV-Ray does)", "look_at")
+        if np.all(np.abs(new_right) < EPSILON):
+            # looking straight along the sky: POV-Ray keeps the right vector it had
             new_right = right
+            if warnings is not None:
+                warnings.append(("the camera looks straight along its sky vector: the right "
+                                 "vector given is kept (POV-Ray: 'Camera location to look_at "
+                                 "direction and sky direction should be different')", "look_at"))
         new_right = new_right / np.linalg.norm(new_right)
         new_up = np.cross(new_direction, new_right)
         direction = new_direction * direction_length

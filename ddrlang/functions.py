@@ -12,6 +12,7 @@ them come out where POV-Ray puts them.
 from __future__ import annotations
 
 import math
+import operator
 
 from ddrlang.expressions import ExpressionError, type_name
 
@@ -97,12 +98,24 @@ def _select(*args):
 
 
 def _str(value, length, digits):
-    """POV-Ray's ``str(F, L, P)``: ``P`` decimals (-1: as many as needed, up to 6),
+    """POV-Ray's ``str(F, L, P)``: ``P`` decimals (a negative ``P``: C's default, 6),
     padded to ``L`` characters (with zeros if ``L`` is negative)."""
     f, width, places = (_float(value, "str"), int(_float(length, "str")),
                         int(_float(digits, "str")))
-    text = (f"{f:.{places}f}" if places >= 0 else f"{f:.6f}".rstrip("0").rstrip("."))
+    text = f"{f:.{places if places >= 0 else 6}f}"
     return text.rjust(abs(width), "0" if width < 0 else " ")
+
+
+def _vstr(count, vector, separator, length, digits):
+    """POV-Ray's ``vstr(N, V, S, L, P)``: the first ``N`` components of ``V`` (``N``
+    taken into 2 to 5), each as ``str(C, L, P)`` writes it, joined by ``S``; the
+    components ``V`` does not have are 0 (a float is the first component only, as
+    POV-Ray reads it there)."""
+    count = min(max(int(_float(count, "vstr")), 2), 5)
+    components = ((vector, 0.0, 0.0) if isinstance(vector, float)
+                  else _vector(vector, "vstr")) + (0.0, 0.0)
+    return _string(separator, "vstr").join(_str(c, length, digits)
+                                           for c in components[:count])
 
 
 def _substr(text, start, length):
@@ -175,6 +188,27 @@ def _div(a, b):
     return float(math.trunc(a / b))
 
 
+def _strcmp(a, b):
+    """C's strcmp, as POV-Ray returns it: the difference of the first bytes that differ."""
+    left, right = (_string(t, "strcmp").encode("latin-1", "replace") + b"\0" for t in (a, b))
+    for x, y in zip(left, right):
+        if x != y:
+            return float(x - y)
+    return 0.0
+
+
+def _bitwise(name: str, operation):
+    """``bitwise_and``/``_or``/``_xor`` of two or more floats, each truncated to an int."""
+    def bitwise(*args):
+        if len(args) < 2:
+            raise ExpressionError(f"{name} takes at least two arguments")
+        result = int(_float(args[0], name))
+        for arg in args[1:]:
+            result = operation(result, int(_float(arg, name)))
+        return float(result)
+    return bitwise
+
+
 def _val(text):
     text = _string(text, "val").strip()
     try:
@@ -207,7 +241,11 @@ FUNCTIONS = {
     "strlen": lambda text: float(len(_string(text, "strlen"))),
     "strupr": lambda text: _string(text, "strupr").upper(),
     "strlwr": lambda text: _string(text, "strlwr").lower(),
-    "substr": _substr, "val": _val, "seed": _seed, "rand": _rand,
+    "substr": _substr, "vstr": _vstr, "val": _val, "seed": _seed, "rand": _rand,
+    "strcmp": _strcmp,
+    "bitwise_and": _bitwise("bitwise_and", operator.and_),
+    "bitwise_or": _bitwise("bitwise_or", operator.or_),
+    "bitwise_xor": _bitwise("bitwise_xor", operator.xor),
 }
 
 #: POV-Ray's constants; an animation's clock as a still picture has it (frame 1 of 1).

@@ -5,9 +5,6 @@ from __future__ import annotations
 
 #: keyword -> hint appended to "POV-Ray feature 'K' is not supported by ddrc".
 HINTS: dict[str, str] = {
-    "difference": "only union is supported",
-    "intersection": "only union is supported",
-    "merge": "only union is supported",
     "spotlight": "only point lights are supported",
     "area_light": "only point lights are supported",
     "parallel": "only point lights are supported",
@@ -34,7 +31,7 @@ iff inside inside_vector int interior interior_texture internal
 interpolate intersection intervals inverse ior irid irid_wavelength isosurface jitter
 jpeg julia julia_fractal lambda lathe leopard light_group linear_spline linear_sweep ln
 load_file log looks_like low_error_factor magnet major_radius mandel
-map_type marble material material_map matrix max max_extent max_gradient max_intersections
+map_type marble material material_map max max_extent max_gradient max_intersections
 max_iteration max_sample maximum_reuse measure media media_attenuation media_interaction
 merge mesh mesh2 metric min min_extent minimum_reuse mm_per_unit mod mortar
 natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
@@ -51,7 +48,7 @@ sine_wave sinh size slice slope slope_map smooth smooth_triangle solid sor spaci
  spherical spiral1 spiral2 spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target text texture_list texture_map
-tga thickness threshold tightness tile2 tiles tolerance toroidal torus trace transform
+tga thickness threshold tightness tile2 tiles tiling tolerance toroidal torus trace transform
   triangular  ttf turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
 vcross vdot  vertex_vectors vlength vnormalize vrotate vstr vturbulence warning
@@ -78,7 +75,8 @@ FUNCTIONS = frozenset("""
 abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div exp floor
 int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
 tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc seed rand
-dimensions dimension_size
+strcmp bitwise_and bitwise_or bitwise_xor
+dimensions dimension_size vstr min_extent max_extent trace
 """.split())
 CONSTANTS = frozenset("""
 pi clock clock_delta clock_on frame_number initial_clock final_clock initial_frame final_frame

@@ -2,8 +2,9 @@
 
 Everything here is already evaluated: numbers are floats, vectors are
 ``numpy`` arrays of shape ``(3,)``, transforms are composed ``4x4`` matrices,
-POV-Ray's defaults are filled in, unions are flattened into their primitives
-with inherited textures.  Colours are never plain numbers: a colour is a
+POV-Ray's defaults are filled in, unions and the other CSG are flattened into
+their primitives with inherited textures, each primitive with the region of
+space where its surface is kept (:data:`Region`).  Colours are never plain numbers: a colour is a
 :class:`Color`, a linear combination of :class:`ColorSymbol` entries of the
 scene's symbol table, so that every pixel stays a polynomial in the symbols.
 """
@@ -196,6 +197,41 @@ class Interior:
     fade_power: float = 0.0
 
 
+@dataclass(frozen=True, eq=False)
+class Solid:
+    """The inside of one primitive, as CSG tests it (POV-Ray's ``Inside``):
+    its shape, object-to-world ``transform`` and ``inverse`` flag."""
+
+    shape: ShapeSpec
+    transform: np.ndarray
+    inverted: bool = False
+
+
+@dataclass(frozen=True)
+class AllOf:
+    """Inside every region (an intersection; the clip objects of ``clipped_by``)."""
+
+    regions: tuple[Region, ...]
+
+
+@dataclass(frozen=True)
+class AnyOf:
+    """Inside at least one region (a union or a merge)."""
+
+    regions: tuple[Region, ...]
+
+
+@dataclass(frozen=True)
+class NoneOf:
+    """Inside none of the regions (where a merge keeps a child's surface)."""
+
+    regions: tuple[Region, ...]
+
+
+#: A region of space built from primitives' insides: where CSG keeps a surface.
+Region = Solid | AllOf | AnyOf | NoneOf
+
+
 @dataclass
 class Object:
     """One primitive in world space: its shape in object space, the composed
@@ -208,6 +244,8 @@ class Object:
     span: Span | None = None
     features: tuple[Feature, ...] = ()  # its modifiers that ddrc does not draw yet
     casts_shadow: bool = True  # False for ``no_shadow``
+    #: where the surface is kept (CSG, ``clipped_by``), or None: kept everywhere
+    clip: Region | None = None
     #: None: POV-Ray's default interior, the object's own; objects of one union
     #: that has an interior share that one (the same instance)
     interior: Interior | None = None
@@ -264,12 +302,34 @@ class Fog:
 
 
 @dataclass(frozen=True)
+class Gamma:
+    """How POV-Ray turns a pixel's shaded value ``v`` into the linear light it writes
+    (docs/povray-shading.md, "Gamma"), per channel.
+
+    ``"power"``: ``max(v, 0) ** exponent`` (``assumed_gamma exponent``; 1 is linear
+    light, the value as shaded).  ``"srgb"``: the sRGB decoding of ``v`` (a scene
+    POV-Ray renders with gamma correction off: no ``assumed_gamma`` and a
+    language version below 3.7).  ``reason`` says which rule gave it, for reports.
+    """
+
+    curve: str = "power"
+    exponent: float = 1.0
+    reason: str = "assumed_gamma 1"
+
+    @property
+    def is_linear(self) -> bool:
+        """The shaded value is the linear light (no transfer)."""
+        return self.curve == "power" and self.exponent == 1.0
+
+
+@dataclass(frozen=True)
 class Settings:
     """``global_settings`` with POV-Ray's defaults."""
 
     ambient_light: Color = Color()  # the parser sets rgb 1 (a constant symbol)
     max_trace_level: int = 5
     adc_bailout: float = 1.0 / 255.0
+    gamma: Gamma = Gamma()
 
 
 @dataclass
@@ -288,7 +348,7 @@ class Scene:
     height: int = 240
     filename: str = "<string>"
     #: What the scene has that ddrc does not draw yet, outside its objects (radiosity,
-    #: fog, a camera of another kind, POV-Ray's gamma handling of an older #version)
+    #: fog, a camera of another kind)
     features: list[Feature] = field(default_factory=list)
     #: The fogs, in reading order
     fogs: list[Fog] = field(default_factory=list)

@@ -165,6 +165,15 @@ class TokenStream:
         scope = self._local_scope() if local else None
         (self.globals if scope is None else scope)[name] = value
 
+    def rebind(self, name: str, value) -> None:
+        """Give the declared ``name`` a new value where it is declared (``trace``'s
+        normal argument)."""
+        for frame in reversed(self.frames):
+            if frame.scope is not None and name in frame.scope:
+                frame.scope[name] = value
+                return
+        self.globals[name] = value
+
     def _local_scope(self) -> dict | None:
         for frame in reversed(self.frames):
             if frame.scope is not None:
@@ -417,6 +426,9 @@ class TokenStream:
             raise self.error(DdrSyntaxError, f"{token.value} needs a name to declare",
                               name or token)
         position = self.frames[-1].position - 1
+        # a #local binds where it stands, even when its value ends inside a macro's
+        # body (`#local P = F(x)` where F ends with `Q;`)
+        scope = self._local_scope() if local else None
         name = _rebound(name, self.lookup(name.value))
         tree = self.parse("declaration", first=(name,), cache_from=position)
         value = self.evaluator.declare(name, tree.children[2], local=local)
@@ -428,7 +440,7 @@ class TokenStream:
         if isinstance(target, Tree):  # A[i] = ...: the array the name holds now takes it
             self.evaluator.assign_element(target, value)
         else:
-            self.bind(name.value, value, local)
+            (self.globals if scope is None else scope)[name.value] = value
 
     def _skip_deprecation(self) -> None:
         """``#declare deprecated [once] "message" Name = ...``: ddrc notes nothing of it."""
@@ -705,9 +717,7 @@ def unreadable_token_error(token) -> DdrError:
                         f"longest is {MAX_NAME_LENGTH}", token)
     if token.type == "INVALID":
         char = str(token)
-        if char == "#":
-            message = "a '#' that does not start a directive"
-        elif char.isprintable():
+        if char.isprintable():
             message = f"unexpected character '{char}'"
         else:
             message = f"unexpected character U+{ord(char):04X} (binary data, not a scene)"

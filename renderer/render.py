@@ -39,7 +39,7 @@ from renderer import polynomial as poly
 from renderer.atmosphere import BOUND_HUGE, fog_models
 from renderer.camera import primary_rays, shares_origin
 from renderer.drawable import check_drawable
-from renderer.expressions import PixelExpressions, Symbol
+from renderer.expressions import PixelExpressions, Symbol, Transfer
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
@@ -735,4 +735,5 @@ class _Assembler:
             width=width, height=height,
             symbols=tuple(Symbol.of(scene.symbols[s]) for s in symbol_ids),
             monomials=[tuple(sorted(column_of[s] for s in m)) for m in monomials],
-            coefficients=matrix, working_space=scene.working_space)
+            coefficients=matrix, working_space=scene.working_space,
+            transfer=Transfer.of(scene.settings.gamma))

@@ -27,7 +27,7 @@ per face, and each region test is linear in x:
 
 Region tests use a tolerance that scales with |x|, so regions overlap slightly
 and no point falls between them; at an overlap the candidate points agree to
-that tolerance. Work is done in chunks so that 1e6 points use bounded memory.
+that tolerance. Work is done in batches so that 1e6 points use bounded memory.
 """
 import numpy as np
 
@@ -38,14 +38,22 @@ INSIDE_TOL = 1e-9
 #: A positive floor for divisors and norms that may be 0 (far below any real value).
 TINY = 1e-300
 
-#: Points per chunk: the CHUNK x facets temporaries stay in cache, and the small
-#: products stay below OpenBLAS's threading threshold (threads spinning on a
-#: busy 2-core machine made 8192-point chunks much slower: docs/design.md).
-CHUNK = 1024
+#: Largest m n of an (m, 4) @ (4, n) product (points x facets, edges or
+#: vertices) computed at once.  OpenBLAS runs such a product on one thread up to
+#: m n of about 2.2e5 on this machine and on two above; on a busy 2-core machine
+#: its threads wait for each other, and a threaded product took 30x the wall time
+#: of one just below the threshold (docs/devices.md, "Speed").  Half the threshold
+#: leaves a margin; the temporaries also stay in cache.
+SERIAL_PRODUCT = 2 ** 17
 
 #: Absolute slack under which a point counts as inside in ``project`` (such
 #: points are returned unchanged, which makes the projection idempotent).
 INSIDE_SLACK = 1e-12
+
+#: Points per batch of ``project``: bounded memory for any number of points, and
+#: few enough batches that numpy's per-call overhead stays small (the products
+#: inside a batch go in chunks of ``SERIAL_PRODUCT``).
+BATCH = 2 ** 15
 
 #: Relative tolerance of the region tests (times 1 + max |x_i|).
 REGION_TOL = 1e-12
@@ -116,23 +124,23 @@ class ConvexPolytope:
 
     def _merge_triangles(self, simplices, equations, tol):
         """Group Qhull's triangles by plane; each group is one planar facet."""
-        groups = []  # (normal, offset, list of triangles)
-        for triangle, equation in zip(simplices, equations):
-            normal, offset = equation[:3], -equation[3]
-            for group in groups:
-                if (np.abs(group[0] - normal).max() < tol
-                        and abs(group[1] - offset) < tol):
-                    group[2].append(triangle)
-                    break
+        planes = np.empty_like(equations)  # [normal, -offset] of each group's first triangle
+        members = []  # each group's triangles
+        for triangle, plane in zip(simplices, equations):
+            same = np.flatnonzero((np.abs(planes[:len(members)] - plane) < tol).all(axis=1))
+            if same.size:
+                members[same[0]].append(triangle)
             else:
-                groups.append((normal, offset, [triangle]))
-        self.normals = np.array([g[0] / np.linalg.norm(g[0]) for g in groups])
-        self.facets = [np.unique(np.concatenate(g[2])) for g in groups]
+                planes[len(members)] = plane
+                members.append([triangle])
+        normals = planes[:len(members), :3]
+        self.normals = normals / np.linalg.norm(normals, axis=1)[:, None]
+        self.facets = [np.unique(np.concatenate(triangles)) for triangles in members]
         # Offsets from the facet's own vertices, so that every vertex satisfies
         # its facets' inequalities to rounding.
         self.offsets = np.array([(self.vertices[f] @ n).max()
                                  for n, f in zip(self.normals, self.facets)])
-        self._facet_triangles = [np.array(g[2]) for g in groups]
+        self._facet_triangles = [np.array(triangles) for triangles in members]
 
     def _build_rims_and_edges(self):
         """In-plane rim constraints of every facet, and the polytope's edges."""
@@ -167,6 +175,7 @@ class ConvexPolytope:
                 rims_h[f, slot] = (*rim, -offset)
         self._rims_h = rims_h
         self._planes_h = np.ascontiguousarray(np.column_stack([self.normals, -self.offsets]).T)
+        self._chunk_rows = max(1, SERIAL_PRODUCT // max(n_facets, len(self.vertices)))
         bad = [e for e, sides in edge_sides.items() if len(sides) != 2]
         if bad:
             raise ValueError(f"hull is not a closed 2-manifold at edges {bad[:5]}")
@@ -215,9 +224,10 @@ class ConvexPolytope:
         x = as_points(points)
         flat = x.reshape(-1, 3)
         result = np.empty(len(flat))
-        for start in range(0, len(flat), CHUNK):
-            result[start:start + CHUNK] = (_homogeneous(flat[start:start + CHUNK])
-                                           @ self._planes_h).max(axis=1)
+        rows = self._chunk_rows
+        for start in range(0, len(flat), rows):
+            result[start:start + rows] = (_homogeneous(flat[start:start + rows])
+                                          @ self._planes_h).max(axis=1)
         return result.reshape(x.shape[:-1])
 
     def contains(self, points, tol=INSIDE_TOL):
@@ -249,20 +259,26 @@ class ConvexPolytope:
         x = as_points(points)
         flat = x.reshape(-1, 3)
         result = flat.copy()
-        for start in range(0, len(flat), CHUNK):
-            chunk = _homogeneous(flat[start:start + CHUNK])
-            facet, worst = self._most_violated(chunk)
+        for start in range(0, len(flat), BATCH):
+            batch = _homogeneous(flat[start:start + BATCH])
+            facet, worst = self._most_violated(batch)
             outside = np.flatnonzero(worst > INSIDE_SLACK)
             if outside.size:  # np.take: fancy indexing is slower on rows (renderer/vectors.py)
                 result[start + outside] = self._project_outside(
-                    np.take(chunk, outside, axis=0), facet[outside], worst[outside])
+                    np.take(batch, outside, axis=0), facet[outside], worst[outside])
         return result.reshape(x.shape)
 
     def _most_violated(self, xh):
         """(facet, slack) of the most violated facet plane of each [x, 1] row."""
-        slack = xh @ self._planes_h
-        facet = slack.argmax(axis=1)
-        return facet, np.take_along_axis(slack, facet[:, None], axis=1)[:, 0]
+        facet = np.empty(len(xh), dtype=np.intp)
+        worst = np.empty(len(xh))
+        rows = self._chunk_rows
+        for start in range(0, len(xh), rows):
+            slack = xh[start:start + rows] @ self._planes_h
+            chosen = slack.argmax(axis=1)
+            facet[start:start + rows] = chosen
+            worst[start:start + rows] = slack[np.arange(len(chosen)), chosen]
+        return facet, worst
 
     def _project_outside(self, xh, facet, slack, refine=True):
         """Project points outside ([x, 1] rows ``xh``) given their most violated
@@ -298,23 +314,74 @@ class ConvexPolytope:
         each neighbour q; both tests are cheap. The rest are edge points.
         """
         x = xh[:, :3]
-        nearest = (self._vertex_sq_norms - 2.0 * x @ self.vertices.T).argmin(axis=1)
+        nearest = np.empty(len(x), dtype=np.intp)
+        rows = self._chunk_rows
+        for start in range(0, len(x), rows):
+            nearest[start:start + rows] = (self._vertex_sq_norms
+                                           - 2.0 * x[start:start + rows] @ self.vertices.T
+                                           ).argmin(axis=1)
         result = self.vertices[nearest]
         cone = np.einsum("nkj,nj->nk", self._vertex_cones_h[nearest], xh)
         rows = np.flatnonzero(cone.max(axis=1) > tol[:, 0])
-        if rows.size:
-            xh, tol = xh[rows], tol[rows]
-            tests = (xh @ self._edge_tests_h).reshape(len(rows), 4, -1)
+        step = max(1, SERIAL_PRODUCT // self._edge_tests_h.shape[1])
+        for start in range(0, len(rows), step):
+            part = rows[start:start + step]
+            tests = (xh[part] @ self._edge_tests_h).reshape(len(part), 4, -1)
             margin = tests.min(axis=1)
             edge = margin.argmax(axis=1)
             # rows in no edge region (none, unless rounding defeats the
             # tolerance) keep their nearest vertex
-            found = np.flatnonzero(margin[np.arange(len(rows)), edge] >= -tol[:, 0])
+            found = np.flatnonzero(margin[np.arange(len(part)), edge] >= -tol[part, 0])
             edge = edge[found]
             t = np.clip(tests[found, 0, edge], 0.0, self._edge_lengths[edge])
-            result[rows[found]] = (self._edge_starts[edge]
+            result[part[found]] = (self._edge_starts[edge]
                                    + t[:, None] * self._edge_directions[edge])
         return result
+
+
+def simplify_inside(polytope, distance, tolerance):
+    """The convex hull of a subset of ``polytope``'s vertices that every vertex is
+    within ``tolerance`` of: a polytope inside the given one, with fewer facets.
+
+    Greedy insertion: start from the vertices extreme in the 26 directions of a
+    cube's faces, edges and corners; while some vertex lies farther than
+    ``tolerance`` from the hull of the chosen ones, add the farthest vertex seen
+    by each facet of that hull (the facet whose plane it violates most), and
+    build the hull again.  The result is inside ``polytope`` (its vertices are
+    the polytope's), so a colour it holds the polytope holds too; and since the
+    Euclidean distance to a convex set is convex, the polytope's points farthest
+    from the result are among its vertices, which ``distance`` measured.
+
+    Parameters
+    ----------
+    polytope : ConvexPolytope
+    distance : callable
+        ``distance(points, projected)`` (n,) for points (n, 3) and their nearest
+        points of the candidate hull (e.g. their CIEDE2000).
+    tolerance : float
+        The largest ``distance`` a vertex may be left at.
+
+    Returns
+    -------
+    (ConvexPolytope, float)
+        The simplified polytope and the largest ``distance`` of a vertex to it.
+    """
+    vertices = polytope.vertices
+    directions = np.array([(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1)
+                           for k in (-1, 0, 1) if (i, j, k) != (0, 0, 0)], dtype=np.float64)
+    chosen = np.zeros(len(vertices), dtype=bool)
+    chosen[(vertices @ directions.T).argmax(axis=0)] = True
+    while True:
+        inner = ConvexPolytope(vertices[chosen])
+        error = distance(vertices, inner.project(vertices))
+        far = np.flatnonzero(error > tolerance)
+        if not far.size:
+            return inner, float(error.max())
+        facet, _ = inner._most_violated(_homogeneous(vertices[far]))
+        farthest = {}
+        for position in np.argsort(-error[far], kind="stable"):
+            farthest.setdefault(facet[position], far[position])
+        chosen[list(farthest.values())] = True
 
 
 def _homogeneous(x):

@@ -391,6 +391,13 @@ def test_float_promotes_to_a_vector_in_scale_and_translate():
 
 
 # ---- unions and declared objects ----------------------------------------------------------------
+@pytest.mark.parametrize("kind", ["union", "merge", "intersection", "difference"])
+def test_a_group_of_no_objects_draws_nothing_with_povrays_warning(kind):
+    scene = ddrlang.parse(f"{kind} {{ pigment {{ rgb 1 }} }}\nsphere {{ 0, 1 }}")
+    assert [obj.shape.kind for obj in scene.objects] == ["sphere"]
+    assert any(f"{kind} with no objects" in w and ":1:1:" in w for w in scene.warnings)
+
+
 def test_union_transforms_apply_after_the_childrens_own():
     scene = ddrlang.parse("union { sphere { 0, 1 translate x } sphere { 0, 1 } rotate z*90 }")
     np.testing.assert_allclose(apply(scene.objects[0].transform, [0, 0, 0]), [0, 1, 0], atol=1e-15)
