@@ -191,13 +191,6 @@ class RayBatch:
     def __len__(self):
         return len(self.origin)
 
-    def rows(self, index: np.ndarray) -> "RayBatch":
-        """The rays ``index``."""
-        return RayBatch(take_rows(self.origin, index), take_rows(self.direction, index),
-                        self.pixel[index], self.scale[index], self.weight[index],
-                        self.path[index], self.level[index],
-                        None if self.inside is None else self.inside[index])
-
     @classmethod
     def joined(cls, first: "RayBatch", second: "RayBatch") -> "RayBatch":
         """The rays of both batches (either may be empty)."""
@@ -415,9 +408,11 @@ class Tracer:
             self._emit_grouped(sink, rays, fogged, no_object, [(FogTerm(index), added)])
             scale[fogged] *= att
             if fog.filter_poly is not None:
-                path[fogged] = self._paths_after(
-                    path[fogged], np.full(len(fogged), index),
-                    lambda p, k: self._path_times(p, (p, "fog", k), self.fogs[k].filter_poly))
+                mine = path[fogged]
+                for before in np.unique(mine):
+                    mine[mine == before] = self._path_times(int(before), (int(before), "fog", index),
+                                                            fog.filter_poly)
+                path[fogged] = mine
         return replace(rays, scale=scale, path=path)
 
     def _shade(self, rays, hit, t, obj, part, sink) -> RayBatch:

@@ -35,6 +35,7 @@ CONSTRUCTS = {
     "fog.pov": "constant fog of a declared colour with filter and transmit; hollow",
     "ground_fog.pov": "fog_type 2 with fog_offset, fog_alt and a turned up, over a fog",
     "varying_reflection.pov": "reflection { MIN, MAX falloff }, fresnel, metallic reflection",
+    "fogs.pov": "three fogs with filters, more fogs than objects",
 }
 
 
