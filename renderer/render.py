@@ -25,6 +25,7 @@ changed scene unless a changed reflection colour crosses the bailout.
 """
 from __future__ import annotations
 
+import gc
 import os
 import threading
 from collections import Counter
@@ -37,6 +38,7 @@ import scipy.sparse as sp
 from ddrlang.scene import Scene
 from renderer import polynomial as poly
 from renderer.atmosphere import BOUND_HUGE, fog_models
+from renderer.bvh import ShapeSet
 from renderer.camera import primary_rays, shares_origin
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol, Transfer
@@ -45,12 +47,10 @@ from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
-from renderer.shapes import make_shape
+from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
 from renderer.transport import Transport, shadow_crossings, transmitted_rays
 from renderer.vectors import dot, normalize, take_rows
 
-#: POV-Ray's MIN_ISECT_DEPTH: nearer intersections do not count (frame.h).
-MIN_ISECT_DEPTH = 1e-4
 #: What numpy does on arithmetic that goes wrong while tracing: raise FloatingPointError
 #: rather than warn and go on with infinities (a scene within ddrlang.limits never
 #: overflows; underflow to zero is harmless).
@@ -145,21 +145,36 @@ class _TileJob:
 def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
+    first = first_tracer(job.scene)
     if n_workers == 1:
-        tracer = Tracer(job.scene)
         for rows in tiles:
-            yield job.run(tracer, rows)
+            yield job.run(first, rows)
         return
-    # A tracer keeps per-tile state (its path table), so each thread has its own.
+    # A tracer keeps per-tile state (its path table), so each thread has its own,
+    # sharing the first one's geometry and materials.
     local = threading.local()
 
     def run(rows: range):
         if not hasattr(local, "tracer"):
-            local.tracer = Tracer(job.scene)
+            local.tracer = Tracer(job.scene, like=first)
         return job.run(local.tracer, rows)
 
     with ThreadPoolExecutor(n_workers, thread_name_prefix="ddrc-trace") as pool:
         yield from pool.map(run, tiles)
+
+
+def first_tracer(scene: Scene) -> "Tracer":
+    """The tracer whose geometry and materials the others share, made with Python's
+    cyclic collector paused: a scene of 100,000 objects makes as many shapes and
+    materials, which hold no cycles, and the collector would walk the growing heap
+    again and again (a third of the set-up of 100,000 spheres)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return Tracer(scene)
+    finally:
+        if enabled:
+            gc.enable()
 
 
 @dataclass
@@ -269,29 +284,47 @@ BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 class Tracer:
     """Scene geometry and materials, prepared once, and the path polynomials."""
 
-    def __init__(self, scene: Scene):
-        self.shapes = [make_shape(obj) for obj in scene.objects]
+    def __init__(self, scene: Scene, like: Tracer | None = None):
+        """The tracer of ``scene``; ``like``: a tracer of the same scene whose
+        geometry and materials (which tracing never changes) this one shares."""
+        if like is None:
+            self.shapes = make_shapes(scene.objects)
+            self.hits = ShapeSet(self.shapes)
+            #: the distinct materials, and which one each object has
+            self.materials, self.material_of = _distinct_materials(scene)
+            self.table = _FinishTable(self.materials).per_object(self.material_of)
+            # the group of a ray's triplets by object index: its material + 1, 0 for a miss
+            self._group_of = np.append(self.material_of + 1, 0)
+            casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
+            #: the transparent shadow casters, which filter shadow rays (object indices)
+            self.filtering_casters = [k for k in casters if self.materials[
+                self.material_of[k]].transmission is not None]
+            blocking = [k for k in casters if k not in set(self.filtering_casters)]
+            #: the shapes that block shadow rays (``no_shadow`` objects cast none)
+            self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
+                                   ShapeSet([self.shapes[k] for k in blocking], blocking))
+        else:
+            for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
+                         "table", "_group_of", "filtering_casters"):
+                setattr(self, name, getattr(like, name))
         #: the point every camera ray starts from (None: they start apart)
         self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
                                 if shares_origin(scene.camera) else None)
-        self.materials = [Material.from_texture(obj.texture, scene) for obj in scene.objects]
+        #: each object's material
+        self.object_materials = [self.materials[m] for m in self.material_of]
         #: per object: its reflection that varies with the angle, or None
         self.varying = [VaryingReflection.of(obj.texture.finish, m.pigment,
                                              obj.texture.pigment.value(scene.symbols), scene)
-                        for obj, m in zip(scene.objects, self.materials)]
+                        for obj, m in zip(scene.objects, self.object_materials)]
         self.varies = np.array([v is not None for v in self.varying], dtype=bool)
         #: the index of refraction of each object's interior (for Fresnel reflection)
         self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
                              for obj in scene.objects])
-        #: transparent objects' rays and interiors (None: every object is opaque)
-        self.transport = (Transport(scene, self.materials)
-                          if any(m.transmission is not None for m in self.materials) else None)
-        casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
-        #: the shapes that block shadow rays (``no_shadow`` objects cast none) and the
-        #: transparent ones that filter them
-        self.shadow_casters = [self.shapes[k] for k in casters
-                               if self.materials[k].transmission is None]
-        self.filtering_casters = [k for k in casters if self.materials[k].transmission is not None]
+        #: transparent objects' rays and interiors, per tracer (it keeps per-tile
+        #: tables); None: every object is opaque
+        self.transport = (Transport(scene, self.object_materials)
+                          if self.filtering_casters or any(
+                              m.transmission is not None for m in self.materials) else None)
         self.lights = list(scene.lights)
         self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
@@ -299,7 +332,6 @@ class Tracer:
         self.fogs = fog_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
-        self.table = _FinishTable(self.materials)
         self.stats: Counter = Counter()
         self.start_tile()
 
@@ -313,27 +345,28 @@ class Tracer:
             self.transport.start_tile()
 
     # -- polynomials -----------------------------------------------------------
-    def _term(self, path: int, obj: int, term: Term) -> Polynomial:
-        """The path polynomial times an object's term polynomial, memoised."""
-        key = (path, obj, term)
+    def _term(self, path: int, material: int, term: Term) -> Polynomial:
+        """The path polynomial times a material's term polynomial (-1: none), memoised."""
+        key = (path, material, term)
         product = self._products.get(key)
         if product is None:
-            material = self.materials[obj] if obj >= 0 else None
+            material = self.materials[material] if material >= 0 else None
             product = poly.multiply(self.paths[path], term.factor(self, material))
             self._products[key] = product
         return product
 
-    def _reflected_path(self, path: int, obj: int) -> int:
-        """Index of ``paths[path] * reflection colour of obj`` (float reflection: same path)."""
-        material = self.materials[obj]
+    def _reflected_path(self, path: int, material_index: int) -> int:
+        """Index of ``paths[path] * reflection colour of a material`` (float
+        reflection: same path)."""
+        material = self.materials[material_index]
         if material.reflection_poly is None:
             return path
-        return self._path_times(path, (path, obj), material.reflection_poly)
+        return self._path_times(path, (path, material_index), material.reflection_poly)
 
     def _transmitted_path(self, path: int, obj: int) -> int:
         """Index of ``paths[path] * filCol of obj`` (``C*filter + transmit``)."""
         return self._path_times(path, (path, obj, "transmitted"),
-                                self.materials[obj].transmission)
+                                self.object_materials[obj].transmission)
 
     def _path_times(self, path: int, key: tuple, factor: Polynomial) -> int:
         index = self._path_after.get(key)
@@ -355,19 +388,7 @@ class Tracer:
     def nearest_hit(self, origin, direction, through=None):
         """Nearest object along each ray: (t, object index or -1, part).  ``through``:
         a point on every ray's line, if there is one (``shapes``' interface)."""
-        n = len(origin)
-        best = np.full(n, np.inf)
-        obj = np.full(n, -1, dtype=np.int64)
-        part = np.zeros(n, dtype=np.int8)
-        # (masked assignments lose to where/putmask/copyto here: docs/design.md)
-        for k, shape in enumerate(self.shapes):
-            t, p = shape.intersect(origin, direction, MIN_ISECT_DEPTH, through)
-            closer = t < best
-            best = np.where(closer, t, best)
-            np.putmask(obj, closer, k)
-            if p is not None:
-                np.copyto(part, p, where=closer)
-        return best, obj, part
+        return self.hits.nearest(origin, direction, MIN_ISECT_DEPTH, through)
 
     def trace(self, rays: RayBatch, sink: "TripletSink") -> None:
         """Trace a batch of camera rays and all their reflections into ``sink``."""
@@ -409,8 +430,8 @@ class Tracer:
             scale[fogged] *= att
             if fog.filter_poly is not None:
                 mine = path[fogged]
-                for before in np.unique(mine):
-                    mine[mine == before] = self._path_times(int(before), (int(before), "fog", index),
+                for before in map(int, np.unique(mine)):
+                    mine[mine == before] = self._path_times(before, (before, "fog", index),
                                                             fog.filter_poly)
                 path[fogged] = mine
         return replace(rays, scale=scale, path=path)
@@ -419,10 +440,7 @@ class Tracer:
         """Shade the rays ``hit``; return the reflected and transmitted rays they spawn."""
         origin, direction = take_rows(rays.origin, hit), take_rows(rays.direction, hit)
         point = origin + t[:, None] * direction
-        normal = np.empty_like(point)
-        for k in np.flatnonzero(np.bincount(obj, minlength=len(self.shapes))):
-            mine = np.flatnonzero(obj == k)  # indices: faster than a mask on (n, 3) arrays
-            normal[mine] = self.shapes[k].normal(take_rows(point, mine), part[mine])
+        normal = self.hits.normals(point, obj, part)
         normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         scale = rays.scale[hit]
         inside = None if rays.inside is None else rays.inside[hit]
@@ -570,7 +588,14 @@ class Tracer:
             direction = reflect(take_rows(rays.direction, s), take_rows(normal, s))
             direction = normalize(direction)
             o = obj[s]
-            new_path = self._paths_after(rays.path[s], o, self._reflected_path)
+            path = rays.path[s]
+            new_path = np.empty_like(path)
+            n_materials = len(self.materials)
+            keys = path * n_materials + self.material_of[o]
+            for key in np.unique(keys):
+                mine = keys == key
+                new_path[mine] = self._reflected_path(int(key // n_materials),
+                                                      int(key % n_materials))
             reflected = RayBatch(take_rows(point, s), direction, rays.pixel[s],
                                  rays.scale[s] * table.reflection_scale[o], weight[s], new_path,
                                  rays.level[s] + 1,
@@ -616,9 +641,9 @@ class Tracer:
         return batches
 
     def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:
-        """Triplets of ``terms`` for rays ``index``, grouped by (path, object)."""
-        n_objects = len(self.shapes) + 1
-        keys = rays.path[index] * n_objects + (obj[index] + 1)
+        """Triplets of ``terms`` for rays ``index``, grouped by (path, material)."""
+        n_groups = len(self.materials) + 1
+        keys = rays.path[index] * n_groups + self._group_of[obj[index]]
         order = np.argsort(keys, kind="stable")
         sorted_keys = keys[order]
         starts = np.flatnonzero(np.r_[True, sorted_keys[1:] != sorted_keys[:-1]])
@@ -626,7 +651,7 @@ class Tracer:
         for start, end in zip(starts, ends):
             members = index[order[start:end]]
             key = int(sorted_keys[start])
-            path, k = key // n_objects, key % n_objects - 1
+            path, k = key // n_groups, key % n_groups - 1
             pixels = rays.pixel[members]
             for term, scalars in terms:
                 values = scalars[members]
@@ -638,8 +663,31 @@ class Tracer:
                     sink.add(pixels[nonzero], values[nonzero], product)
 
 
+def _distinct_materials(scene: Scene) -> tuple[list[Material], np.ndarray]:
+    """The scene's distinct materials, and the index of each object's: objects of
+    equal textures share one (its polynomials are made once, and the tracer
+    groups their rays)."""
+    materials: list[Material] = []
+    index: dict = {}
+    material_of = np.empty(len(scene.objects), dtype=np.int64)
+    for k, obj in enumerate(scene.objects):
+        try:
+            found = index.get(obj.texture)
+        except TypeError:  # a texture that cannot be a key is its own material
+            found = None
+        if found is None:
+            found = len(materials)
+            materials.append(Material.from_texture(obj.texture, scene))
+            try:
+                index[obj.texture] = found
+            except TypeError:
+                pass
+        material_of[k] = found
+    return materials, material_of
+
+
 class _FinishTable:
-    """Finish numbers of all objects as arrays, to gather per ray by object index."""
+    """Finish numbers of materials as arrays, to gather per ray by object index."""
 
     def __init__(self, materials: list[Material]):
         def column(name, dtype=np.float64):
@@ -656,6 +704,12 @@ class _FinishTable:
         self.reflects = column("reflects", bool)
         self.shiny = (self.phong > 0.0) | (self.specular > 0.0)  # has highlights
         self.lit = column("lit", bool)
+
+    def per_object(self, material_of: np.ndarray) -> "_FinishTable":
+        """This table by object: row ``k`` is object ``k``'s material's."""
+        for name, column in vars(self).items():
+            setattr(self, name, column[material_of])
+        return self
 
 
 class TripletSink:

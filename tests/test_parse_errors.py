@@ -111,6 +111,10 @@ def test_empty_scene(text):
      "trace's fourth argument is the name of a declared vector"),
     ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, 0);",
      "trace's direction is the zero vector"),
+    ("#declare D = difference { sphere { 0, 1 } sphere { x, 1 } } #declare P = trace(D, -z, z);",
+     "trace of a CSG intersection: ddrc does not intersect it yet"),
+    ("#declare D = intersection { sphere { 0, 1 } sphere { x, 1 } } #declare P = min_extent(D);",
+     "min_extent of a CSG intersection: ddrc does not know its bounding box yet"),
 ])
 def test_type_and_value_errors(text, words):
     with pytest.raises(errors.DdrError) as info:
@@ -126,6 +130,8 @@ def test_type_and_value_errors(text, words):
     ("triangle { 0, x, 2*x }", "the triangle is degenerate"),
     ("sphere { 0, 1 open }", "'open' applies only to a cylinder or a cone"),
     ("sphere { 0, 1 clipped_by { } }", "an empty clipped_by"),
+    ("sphere { 0, 1 bounded_by { box { -1, 1 } } bounded_by { clipped_by } }",
+     "'bounded_by { clipped_by }' after an earlier bounded_by"),
     ("sphere { 0, 1 sturm }", "'sturm' applies only to a torus"),
     ("cone { 0, 1, 0, 0.5 }", "the cone's base and cap are the same point"),
     ("cone { 0, -1, y, 0.5 }", "the cone's radii must not be negative"),
@@ -156,9 +162,9 @@ NOT_DRAWN = [
     ("lathe { linear_spline 2, <0, 0>, <1, 1> }", "the object 'lathe'"),
     ("difference { box { 0, 1 } superellipsoid { <1, 1> } }", "the object 'superellipsoid'"),
     ("sphere { 0, 1 clipped_by { blob { } } }", "the object 'blob'"),
-    ("sphere { 0, 1 bounded_by { box { -1, 1 } } clipped_by { bounded_by } }",
-     "'clipped_by { bounded_by }'"),
-    ("mesh { triangle { 0, x, y } }", "the object 'mesh'"),
+    ("sphere { 0, 1 bounded_by { blob { } } }", "the object 'blob'"),
+    ("mesh { triangle { 0, x, y texture { pigment { rgb 1 } } } }",
+     "'texture' in a mesh's triangle"),
     ("sphere { 0, 1 normal { bumps 0.5 } }", "'normal'"),
     ("sphere { 0, 1 interior { ior 1.5 fade_color rgb 0.5 } }", "'fade_color'"),
     ("sphere { 0, 1 pigment { checker rgb 1 rgb 0 } }", "the pigment pattern 'checker'"),
