@@ -27,10 +27,12 @@ from ddrlang.included import declaration_of
 from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue, SkyValue
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, REFLECTION_PRODUCT_LIMIT
-from ddrlang.scene import (Camera, Color, ColorSymbol, Feature, Finish, Gamma, Light, Object,
-                           PatternPigment, Scene, Settings, SkySphere, Span,
+from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma,
+                           Light, Object, PatternPigment, Scene, Settings, SkySphere, Span,
                            pigment_leaves)
 
+
+_IDENTITY4 = np.eye(4)
 
 #: The most a light's float item may be in magnitude.
 LIGHT_LIMITS = {"fade_distance": COORDINATE_LIMIT, "fade_power": AMOUNT_LIMIT}
@@ -66,7 +68,9 @@ class Evaluator(ObjectEvaluator):
             "declared_light": self.declared_light,
             "background": self.background_statement,
             "sky_sphere": self.sky_statement,
+            "fog": self.fog_statement,
         }
+        self.fogs: list[Fog] = []
 
     # ---- the scene ----------------------------------------------------------
     def statement(self, node: Tree) -> None:
@@ -97,7 +101,7 @@ class Evaluator(ObjectEvaluator):
                       settings=settings, symbols=self.symbols,
                       colors=self.colors, width=self.width, height=self.height,
                       filename=self.filename, warnings=self.warnings,
-                      features=self.features,
+                      features=self.features, fogs=self.fogs,
                       included_declarations=self.included_declarations,
                       sources={f.name: f.text for f in self.stream.files}
                       if self.stream is not None else {self.filename: self.source.text})
@@ -134,18 +138,10 @@ class Evaluator(ObjectEvaluator):
     def assign_roles(self, scene: Scene) -> None:
         symbols = self.symbols
 
-        transparent: set[int] = set()
-
         def mark(color, role):
             if isinstance(color, Color):
                 for _, sid in color.terms:
-                    symbol = symbols[sid]
-                    if symbol.transparent and sid not in transparent:
-                        transparent.add(sid)
-                        scene.features.append(Feature(
-                            "a transparent colour (filter or transmit)"
-                            + (f": {symbol.name}" if symbol.name else ""), symbol.literal))
-                    symbol.roles.add(role)
+                    symbols[sid].roles.add(role)
 
         seen = set()
         for obj in scene.objects:
@@ -164,6 +160,8 @@ class Evaluator(ObjectEvaluator):
         if scene.sky is not None:
             for leaf in pigment_leaves(scene.sky.pigment) + (scene.sky.emission,):
                 mark(leaf, "background")
+        for fog in scene.fogs:
+            mark(fog.color, "fog")
         mark(scene.settings.ambient_light, "ambient_light")
 
     # ---- directives (the token stream calls these as it reads them) -------------
@@ -219,7 +217,8 @@ class Evaluator(ObjectEvaluator):
                              multiplier=multiplier, scalar_literal=literal.scalar,
                              included_by=self.span_of_token(include) if include else None,
                              identifier=str(name_token),
-                             filter_transmit=literal.filter_transmit)
+                             filter_transmit=tuple(multiplier * x
+                                                   for x in literal.filter_transmit))
         self.symbols.append(symbol)
         self.magnitudes.append(float(np.max(np.abs(symbol.value))))
         self.colors[symbol.name] = symbol
@@ -245,6 +244,8 @@ class Evaluator(ObjectEvaluator):
             return OtherValue(self.other_feature(node))
         if kind == "finish":
             return self.finish(node, Finish())
+        if kind == "interior":
+            return self.interior(node)
         if kind == "texture":
             return self.texture(node)
         if kind in self._object:
@@ -328,12 +329,32 @@ class Evaluator(ObjectEvaluator):
             if item.data == "other_item":
                 features.append(self.other_feature(item))
                 continue
+            if item.data == "transform":  # applied after the rest, in order (Camera::Transform)
+                items["transform"] = self.transform(item) @ items.get("transform", _IDENTITY4)
+                where["transform"] = item
+                continue
             key = str(item.children[0])
-            if key == "perspective":
+            if item.data == "camera_kind":
+                items["kind"] = key
+                if key == "cylinder":
+                    number = self.float_of(item.children[1])
+                    if number not in (1.0, 2.0, 3.0, 4.0):
+                        raise self.error(DdrValueError, f"a cylinder camera is of type 1, 2, 3 "
+                                         f"or 4, not {number_text(number)}", item.children[1])
+                    items["kind"] = f"cylinder {int(number)}"
+                where["kind"] = item
                 continue
             value_node = item.children[1]
-            if key == "angle":
+            if item.data == "camera_angles":  # spherical: horizontal, vertical
+                if items.get("kind") != "spherical":
+                    raise self.error(DdrValueError, "only a spherical camera has two angles "
+                                     "(and 'spherical' comes first)", item)
+                items["angle"] = self.float_of(value_node)
+                items["vertical_angle"] = self.float_of(item.children[2])
+            elif key == "angle":
                 items[key] = self.float_of(value_node)
+                if items.get("kind") == "spherical":  # POV-Ray's vertical default: half
+                    items["vertical_angle"] = items[key] / 2.0
             else:
                 items[key] = self.point_of(value_node, f"the camera's {key}")
             where[key] = item
@@ -422,4 +443,38 @@ class Evaluator(ObjectEvaluator):
             pigment = pigment.transformed(self.sky.transform)
         emission = self.sky.emission or Color(((1.0, self.constant((1.0, 1.0, 1.0))),))
         return SkySphere(pigment, emission)
+
+    def fog_statement(self, node: Tree) -> None:
+        """A ``fog`` block (Parse_Fog): its colour, distance, type and ground fog
+        heights; rotate and scale turn its up vector.  A fog of distance 0 is none."""
+        items = {"color": Color(), "distance": 0.0, "fog_type": 1.0, "fog_offset": 0.0,
+                 "fog_alt": 0.0}
+        up = np.array([0.0, 1.0, 0.0])
+        for item in node.children[1:]:
+            first = item.children[0]
+            if item.data == "other_item":
+                self.features.append(self.other_feature(item))
+            elif item.data == "transform":
+                if first.type == "TRANSLATE":
+                    self.warn("a fog's up vector cannot be translated (POV-Ray ignores it)", item)
+                else:
+                    up = self.transform(item)[:3, :3] @ up
+            elif len(item.children) == 1:  # its colour (a name, rgb ..., color ...)
+                items["color"] = self.color_of(first)
+            elif first.type == "UP":
+                up = np.array(self.point_of(item.children[1], "the fog's up"))
+            else:
+                key = str(first)
+                items[key] = self.length_of(item.children[1], key)
+        length = float(np.linalg.norm(up))
+        if length < EPSILON:
+            raise self.error(DdrValueError, "the fog's up vector has zero length", node)
+        ground = items["fog_type"] == 2.0
+        if ground and items["fog_alt"] == 0.0:
+            raise self.error(DdrValueError, "ground fog (fog_type 2) needs a fog_alt other "
+                             "than 0", node)
+        if abs(items["distance"]) > EPSILON:  # POV-Ray's ComputeFog skips the others
+            self.fogs.append(Fog(color=items["color"], distance=items["distance"], ground=ground,
+                                 offset=items["fog_offset"], alt=items["fog_alt"],
+                                 up=up / length))
 

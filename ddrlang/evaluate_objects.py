@@ -31,8 +31,8 @@ from ddrlang.limits import TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
-from ddrlang.scene import (EPSILON, AllOf, AnyOf, NoneOf, Object, RayBound, Region, ShapeSpec,
-                           Solid, Span, Texture)
+from ddrlang.scene import (EPSILON, AllOf, AnyOf, Interior, NoneOf, Object, RayBound, Region,
+                           ShapeSpec, Solid, Span, Texture)
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,8 @@ class Primitive:
     span: Span
     features: tuple = ()  # modifiers ddrc does not draw yet (ddrlang.scene.Feature)
     casts_shadow: bool = True
+    interior: Interior | None = None  # its own (None: POV-Ray's default, its own too)
+    hollow: bool | None = None  # None: as its union (POV-Ray's default: not hollow)
     inverted: bool = False  # ``inverse``: its inside and outside swapped
     clip: tuple = ()  # the objects of its ``clipped_by``
     bounds: tuple = ()  # the objects of its ``bounded_by``
@@ -60,6 +62,8 @@ class Group:
     texture: Texture | None
     features: tuple = ()
     casts_shadow: bool = True
+    interior: Interior | None = None  # its own (None: POV-Ray's default, its own too)
+    hollow: bool | None = None  # None: as its union (POV-Ray's default: not hollow)
     kind: str = "union"
     clip: tuple = ()
     bounds: tuple = ()
@@ -480,6 +484,10 @@ class ObjectEvaluator(TextureEvaluator):
                                   + (self.feature("a layered texture", mod),))
             if kind == "transform":
                 obj = _transformed(obj, self.transform(mod))
+            elif kind == "interior":
+                value = self.interior(mod)
+                obj = replace(obj, interior=value.interior,
+                              features=obj.features + value.features)
             elif kind == "open":
                 if not (isinstance(obj, Primitive) and "open" in obj.shape.params):
                     raise self.error(DdrValueError, "'open' applies only to a cylinder or a cone",
@@ -517,9 +525,12 @@ class ObjectEvaluator(TextureEvaluator):
                 word = str(first_token(mod))
                 if word == "no_shadow":
                     obj = replace(obj, casts_shadow=False)
-                # hollow changes only media and fog inside, inside_vector only what is
-                # inside a mesh: neither is drawn
-                elif word not in ("hollow", "inside_vector"):
+                elif word == "hollow":  # fog reaches inside (media: not drawn)
+                    words = mod.children[0]
+                    obj = replace(obj, hollow=len(words.children) < 2
+                                  or self.float_of(words.children[1]) != 0.0)
+                # inside_vector changes only what is inside a mesh: not drawn
+                elif word != "inside_vector":
                     obj = replace(obj, features=obj.features + (self.other_feature(mod),))
             else:
                 texture = obj.texture or self.default_texture
@@ -529,12 +540,16 @@ class ObjectEvaluator(TextureEvaluator):
 
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True, keep: tuple[Region, ...] = (),
-                bounds: tuple[RayBound, ...] = ()):
+                bounds: tuple[RayBound, ...] = (), interior: Interior | None = None,
+                hollow: bool = False):
         """The scene objects of ``obj``; ``keep``: the regions that its surfaces
         must lie in (from the groups and clips around it); ``bounds``: the
-        ``bounded_by`` objects around it."""
+        ``bounded_by`` objects around it.  A child without a texture or an interior
+        of its own takes its group's (the same interior, as POV-Ray shares it)."""
         features = features + obj.features
         casts_shadow = casts_shadow and obj.casts_shadow
+        interior = obj.interior or interior
+        hollow = hollow if obj.hollow is None else obj.hollow
         for clip in obj.clip:  # drawn nowhere, so checked here
             self.check_transforms(clip)
         keep = keep + tuple(self.region(clip) for clip in obj.clip)
@@ -546,7 +561,7 @@ class ObjectEvaluator(TextureEvaluator):
                 self.check_transform(obj)
             clip = None if not keep else keep[0] if len(keep) == 1 else AllOf(keep)
             return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
-                           clip, bounds)]
+                           clip, bounds, interior=interior, hollow=hollow)]
         texture = obj.texture or inherited
         regions = [self.region(child) for child in obj.children] if obj.kind != "union" else []
         flat = []
@@ -559,7 +574,7 @@ class ObjectEvaluator(TextureEvaluator):
             else:
                 condition = keep
             flat.extend(self.flatten(child, texture, features, casts_shadow, condition,
-                                     bounds))
+                                     bounds, interior, hollow))
         return flat
 
     def region(self, obj) -> Region:

@@ -14,10 +14,10 @@ from ddrlang import expressions as ex
 from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
-from ddrlang.expressions import BlendMapValue, ColorValue, OtherValue, PigmentValue
+from ddrlang.expressions import BlendMapValue, ColorValue, InteriorValue, OtherValue, PigmentValue
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
-from ddrlang.scene import (EPSILON, Color, Feature, Finish, Pattern, PatternPigment, Pigment,
-                           Texture)
+from ddrlang.scene import (EPSILON, Color, Feature, Finish, Interior, Pattern, PatternPigment,
+                           Pigment, Texture)
 
 DEFAULT_TEXTURE = Texture()
 #: The Feature a declared ``light_source`` is (ddrc reads light sources as statements only).
@@ -345,6 +345,13 @@ class TextureEvaluator(ExpressionEvaluator):
             if item.data == "other_item":
                 features = features + (self.other_feature(item),)
                 continue
+            if item.data == "reflection_block":
+                changes.update(self.reflection_block(item))
+                low = changes["reflection_min"]
+                self.reflections.append((max(self.size_of(changes["reflection"]),
+                                             0.0 if low is None else self.size_of(low)), item))
+                features = features + changes.pop("features", ())
+                continue
             key = item.children[0].value
             if len(item.children) == 1:  # bare `metallic`
                 changes[key] = 1.0
@@ -359,8 +366,9 @@ class TextureEvaluator(ExpressionEvaluator):
                 else:
                     raise self.error(DdrTypeError, f"{key} needs a float or a colour, found "
                                      f"{ex.type_name(value)}", item.children[1])
-                if key == "reflection":
+                if key == "reflection":  # the old syntax: one reflection at every angle
                     self.reflections.append((self.size_of(changes[key]), item.children[1]))
+                    changes.update(reflection_min=None, fresnel=False, reflection_falloff=1.0)
             else:
                 value = self.length_of(item.children[1], key, AMOUNT_LIMIT)
                 if key in _EXPONENTS and value < 0.0:
@@ -373,6 +381,77 @@ class TextureEvaluator(ExpressionEvaluator):
         if features != base.features:
             changes["features"] = features
         return replace(base, **changes) if changes else base
+
+    def interior(self, node: Tree) -> InteriorValue:
+        """An ``interior`` block over the declared interior it names first: the
+        interior and the items of it that ddrc does not draw yet (``fade_color``,
+        ``caustics``, ``media`` ...).  ``ior 0`` is the atmosphere's 1, as POV-Ray's
+        Post_Process makes it."""
+        children = node.children[1:]
+        interior, features = Interior(), ()
+        if children and is_reference(children[0]):
+            declared = self.declared(children[0], InteriorValue, "an interior")
+            interior, features = declared.interior, declared.features
+            children = children[1:]
+        changes = {}
+        for item in children:
+            if item.data == "other_item":
+                features = features + (self.other_feature(item),)
+                continue
+            key = str(item.children[0])
+            value = self.length_of(item.children[1], key, AMOUNT_LIMIT)
+            if key == "ior" and value < 0.0:
+                raise self.error(DdrValueError, f"ior must not be negative, not "
+                                 f"{number_text(value)}", item.children[1])
+            changes[key] = 1.0 if key == "ior" and value == 0.0 else value
+        return InteriorValue(replace(interior, **changes), features)
+
+    def reflection_amount(self, node):
+        """A reflection: a float or a colour (ddrlang.scene.FloatOrColor)."""
+        value = self.expr(node)
+        if isinstance(value, ColorValue):
+            return self.resolve(value, node)
+        if isinstance(value, float):
+            return self.bounded(value, node, "reflection", AMOUNT_LIMIT)
+        raise self.error(DdrTypeError, f"reflection needs a float or a colour, found "
+                         f"{ex.type_name(value)}", node)
+
+    def reflection_block(self, node: Tree) -> dict:
+        """``reflection { [MIN,] MAX fresnel falloff F exponent E metallic M }`` as
+        POV-Ray's Parse_Finish reads it: one amount is both; with ``fresnel`` and one
+        amount, the amount at normal incidence is 0.  An exponent other than 1 is not
+        drawn (it takes a power of the reflected colour)."""
+        _, first, *rest = node.children
+        options = [c for c in rest if getattr(c, "data", None) == "reflection_option"]
+        amounts = [first] + [c for c in rest if c not in options]
+        low = self.reflection_amount(amounts[0])
+        high = self.reflection_amount(amounts[1]) if len(amounts) > 1 else low
+        changes = {"reflection": high, "reflection_min": low, "fresnel": False,
+                   "reflection_falloff": 1.0}
+        features = ()
+        for option in options:
+            word = str(option.children[0])
+            amount = (self.length_of(option.children[1], word, AMOUNT_LIMIT)
+                      if len(option.children) > 1 else 1.0)
+            if word == "fresnel":
+                if amount not in (0.0, 1.0):
+                    raise self.error(DdrValueError, "fresnel must be true or false", option)
+                changes["fresnel"] = amount == 1.0
+            elif word == "falloff":
+                changes["reflection_falloff"] = amount
+            elif word == "metallic":
+                changes["reflection_metallic"] = amount
+            elif word == "exponent" and amount == 1.0:
+                continue
+            else:
+                features = features + (self.other_feature(option),)
+        if changes["fresnel"] and len(amounts) == 1:
+            changes["reflection_min"] = 0.0
+        if changes["reflection_min"] is changes["reflection"] and not changes["fresnel"]:
+            changes["reflection_min"] = None  # one amount at every angle
+        if features:
+            changes["features"] = features
+        return changes
 
     def texture(self, node: Tree) -> Texture:
         children = node.children

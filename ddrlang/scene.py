@@ -21,7 +21,7 @@ import numpy as np
 #: the renderer's geometry alike.
 EPSILON = 1e-10
 
-Role = Literal["pigment", "finish", "light", "ambient_light", "background", "emission"]
+Role = Literal["pigment", "finish", "light", "ambient_light", "background", "emission", "fog"]
 #: Roles whose colour is a reflectance: bounded to ``[0, max(1, original)]``.
 REFLECTANCE_ROLES: frozenset[str] = frozenset({"pigment", "finish"})
 
@@ -102,6 +102,13 @@ class Color:
             total = total + coef * symbols[sid].value
         return total
 
+    def filter_transmit(self, symbols: list[ColorSymbol]) -> tuple[float, float]:
+        """Filter and transmit: POV-Ray's colour arithmetic applies to them as to rgb,
+        and a fit never changes them."""
+        filter_ = sum(coef * symbols[sid].filter_transmit[0] for coef, sid in self.terms)
+        transmit = sum(coef * symbols[sid].filter_transmit[1] for coef, sid in self.terms)
+        return float(filter_), float(transmit)
+
     @property
     def is_black(self) -> bool:
         return not self.terms
@@ -134,6 +141,14 @@ class Finish:
     metallic: float = 0.0
     reflection: FloatOrColor = 0.0
     emission: FloatOrColor = 0.0
+    #: ``reflection { MIN, MAX ... }``: the reflection at normal incidence (None: the
+    #: same as ``reflection``, which is then the one at grazing incidence), whether it
+    #: follows Fresnel's law, the falloff of the blend, and the share of it that takes
+    #: the pigment's colour (``metallic``)
+    reflection_min: FloatOrColor | None = None
+    fresnel: bool = False
+    reflection_falloff: float = 1.0
+    reflection_metallic: float = 0.0
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 
@@ -241,6 +256,17 @@ class ShapeSpec:
         return self.params[name]
 
 
+@dataclass(frozen=True)
+class Interior:
+    """An object's ``interior``: its index of refraction and the fade of light
+    travelling inside it, with POV-Ray's defaults (``source/backend/interior``).
+    ``fade_distance`` 0 means no fade; ``fade_power`` 1000 or more is exponential."""
+
+    ior: float = 1.0
+    fade_distance: float = 0.0
+    fade_power: float = 0.0
+
+
 @dataclass(frozen=True, eq=False)
 class Solid:
     """The inside of one primitive, as CSG tests it (POV-Ray's ``Inside``):
@@ -302,18 +328,33 @@ class Object:
     clip: Region | None = None
     #: the ``bounded_by`` objects of it and of the groups around it
     bounds: tuple[RayBound, ...] = ()
+    #: None: POV-Ray's default interior, the object's own; objects of one union
+    #: that has an interior share that one (the same instance)
+    interior: Interior | None = None
+    hollow: bool = False  # fog reaches inside it (``hollow``)
+
+
+#: The camera kinds ddrc draws (POV-Ray's camera types).
+CAMERA_KINDS = ("perspective", "orthographic", "fisheye", "ultra_wide_angle", "omnimax",
+                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical")
 
 
 @dataclass(frozen=True)
 class Camera:
-    """A perspective camera, its basis already computed as POV-Ray does
-    (``look_at``, ``angle``, ``sky``): a pixel's ray is
-    ``normalize(direction + x0 * right + y0 * up)`` from ``location``."""
+    """A camera, its basis already computed as POV-Ray does (``look_at``, ``angle``,
+    ``sky``, transforms): for the perspective camera a pixel's ray is
+    ``normalize(direction + x0 * right + y0 * up)`` from ``location``; the other
+    kinds (renderer.camera) map the pixel to a ray in the same basis, ``angle`` (in
+    degrees, POV-Ray's 90 by default) the field of view of those that have one (the
+    spherical camera's horizontal one, 360 by default, and ``vertical_angle``)."""
 
     location: np.ndarray
     direction: np.ndarray
     right: np.ndarray
     up: np.ndarray
+    kind: str = "perspective"
+    angle: float = 90.0
+    vertical_angle: float = 180.0
 
 
 @dataclass(frozen=True)
@@ -337,6 +378,21 @@ class SkySphere:
 
     pigment: Pigment
     emission: Color
+
+
+@dataclass(frozen=True)
+class Fog:
+    """A ``fog``: its colour (filter and transmit included), the distance at which it
+    lets through ``1/e`` of the light, and for ground fog (``fog_type 2``) the height
+    ``offset`` below which it is dense, the height ``alt`` over which it thins, and
+    the unit ``up`` direction of heights."""
+
+    color: Color
+    distance: float
+    ground: bool = False
+    offset: float = 0.0
+    alt: float = 0.0
+    up: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
 
 
 @dataclass(frozen=True)
@@ -389,6 +445,8 @@ class Scene:
     #: What the scene has that ddrc does not draw yet, outside its objects (radiosity,
     #: fog, a camera of another kind)
     features: list[Feature] = field(default_factory=list)
+    #: The fogs, in reading order
+    fogs: list[Fog] = field(default_factory=list)
     #: The text of every file read, by name (for messages about a place in one)
     sources: dict[str, str] = field(default_factory=dict)
     #: What include files declare, in reading order (ddrlang.included.IncludedDeclaration):

@@ -30,23 +30,26 @@ import os
 import threading
 from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
 
 from ddrlang.scene import PatternPigment, Scene
 from renderer import polynomial as poly
-from renderer.camera import primary_rays
+from renderer.atmosphere import BOUND_HUGE, fog_models
 from renderer.bvh import ShapeSet
+from renderer.camera import primary_rays, shares_origin
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol, Transfer
 from renderer.lights import EPSILON, LightRays, light_rays, unshadowed
 from renderer.patterns import leaf_weights
 from renderer.polynomial import Monomial, Polynomial
+from renderer.reflectivity import VaryingReflection
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
+from renderer.transport import Transport, shadow_crossings, transmitted_rays
 from renderer.vectors import dot, normalize, take_rows
 
 #: What numpy does on arithmetic that goes wrong while tracing: raise FloatingPointError
@@ -134,8 +137,8 @@ class _TileJob:
                                                 rows, self.aa)
         sink = TripletSink()
         tracer.start_tile()
-        tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa),
-                     sink)
+        tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa,
+                                     tracer.transport is not None), sink)
         counts, tracer.stats = tracer.stats, Counter()
         return sink.block(len(rows) * self.width), sink.monomials(), counts
 
@@ -183,20 +186,40 @@ class RayBatch:
     scale: np.ndarray  # (n,) scalar factor of everything this ray brings back
     weight: np.ndarray  # (n,) POV-Ray's ray weight (adc_bailout test)
     path: np.ndarray  # (n,) index of the path polynomial
+    level: np.ndarray  # (n,) POV-Ray's trace level of the ray's hit (camera rays: 1)
+    #: (n,) index of the interiors the ray is in (renderer.transport); None in a scene
+    #: without transparent objects
+    inside: np.ndarray | None = None
 
     @classmethod
-    def camera(cls, origin, direction, pixel, aa):
+    def camera(cls, origin, direction, pixel, aa, transparent: bool = False):
         n = len(origin)
+        no_int = np.zeros(n, dtype=np.int64)
         return cls(origin, direction, pixel, np.full(n, 1.0 / (aa * aa)), np.ones(n),
-                   np.zeros(n, dtype=np.int64))
+                   no_int, np.ones(n, dtype=np.int64), no_int if transparent else None)
 
     @classmethod
     def empty(cls):
         no_int, no_float = np.empty(0, dtype=np.int64), np.empty(0)
-        return cls(np.empty((0, 3)), np.empty((0, 3)), no_int, no_float, no_float, no_int)
+        return cls(np.empty((0, 3)), np.empty((0, 3)), no_int, no_float, no_float, no_int,
+                   no_int)
 
     def __len__(self):
         return len(self.origin)
+
+    @classmethod
+    def joined(cls, first: "RayBatch", second: "RayBatch") -> "RayBatch":
+        """The rays of both batches (either may be empty)."""
+        if not len(second):
+            return first
+        if not len(first):
+            return second
+        inside = (None if first.inside is None
+                  else np.concatenate([first.inside, second.inside]))
+        return cls(np.concatenate([first.origin, second.origin]),
+                   np.concatenate([first.direction, second.direction]),
+                   *(np.concatenate([getattr(first, name), getattr(second, name)])
+                     for name in ("pixel", "scale", "weight", "path", "level")), inside)
 
 
 # -- finish terms: what a hit (or a miss) contributes, times a per-ray scalar ----
@@ -223,8 +246,12 @@ class PigmentLightTerm:
     """Diffuse light (and metallic highlights): pigment times the light's colour."""
 
     light: int  # index into the scene's lights
+    shadow: int = 0  # path index of the filter colours the light passed (0: none)
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        if self.shadow:
+            return poly.multiply(material.pigment, tracer.light_polys[self.light],
+                                 tracer.paths[self.shadow])
         return poly.multiply(material.pigment, tracer.light_polys[self.light])
 
 
@@ -233,8 +260,11 @@ class HighlightTerm:
     """Phong and specular highlights in the light's own colour."""
 
     light: int  # index into the scene's lights
+    shadow: int = 0  # path index of the filter colours the light passed (0: none)
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        if self.shadow:
+            return poly.multiply(tracer.light_polys[self.light], tracer.paths[self.shadow])
         return tracer.light_polys[self.light]
 
 
@@ -261,7 +291,18 @@ class LeafTerm:
         return self.term.factor(tracer, material.leaves[self.leaf])
 
 
-Term = BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm | SkyTerm
+@dataclass(frozen=True)
+class FogTerm:
+    """The colour a fog adds to a ray (renderer.atmosphere)."""
+
+    fog: int  # index into the scene's fogs
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return tracer.fogs[self.fog].color
+
+
+Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm | SkyTerm
+        | FogTerm)
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -274,23 +315,46 @@ class Tracer:
         if like is None:
             self.shapes = make_shapes(scene.objects)
             self.hits = ShapeSet(self.shapes)
-            #: the shapes shadow rays test (``no_shadow`` objects cast none)
-            casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
-            self.shadow_casters = (self.hits if len(casters) == len(self.shapes) else
-                                   ShapeSet([self.shapes[k] for k in casters], casters))
             #: the distinct materials, and which one each object has
             self.materials, self.material_of = _distinct_materials(scene)
             self.table = _FinishTable(self.materials).per_object(self.material_of)
             # the group of a ray's triplets by object index: its material + 1, 0 for a miss
             self._group_of = np.append(self.material_of + 1, 0)
+            casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
+            #: the transparent shadow casters, which filter shadow rays (object indices)
+            self.filtering_casters = [k for k in casters if self.materials[
+                self.material_of[k]].transmission is not None]
+            blocking = [k for k in casters if k not in set(self.filtering_casters)]
+            #: the shapes that block shadow rays (``no_shadow`` objects cast none)
+            self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
+                                   ShapeSet([self.shapes[k] for k in blocking], blocking))
         else:
             for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
-                         "table", "_group_of"):
+                         "table", "_group_of", "filtering_casters"):
                 setattr(self, name, getattr(like, name))
-        self.camera_location = np.asarray(scene.camera.location, dtype=np.float64)
+        #: the point every camera ray starts from (None: they start apart)
+        self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
+                                if shares_origin(scene.camera) else None)
+        #: each object's material
+        self.object_materials = [self.materials[m] for m in self.material_of]
+        #: per object: its reflection that varies with the angle, or None
+        self.varying = [VaryingReflection.of(obj.texture.finish, m.pigment, obj.texture.pigment,
+                                             scene)
+                        for obj, m in zip(scene.objects, self.object_materials)]
+        self.varies = np.array([v is not None for v in self.varying], dtype=bool)
+        #: the index of refraction of each object's interior (for Fresnel reflection)
+        self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
+                             for obj in scene.objects])
+        #: transparent objects' rays and interiors, per tracer (it keeps per-tile
+        #: tables); None: every object is opaque
+        self.transport = (Transport(scene, self.object_materials)
+                          if self.filtering_casters or any(
+                              m.transmission is not None for m in self.materials) else None)
         self.lights = list(scene.lights)
+        self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
         self.background, self.sky_pattern, self.sky_leaves = _sky(scene)
+        self.fogs = fog_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
         self.stats: Counter = Counter()
@@ -300,8 +364,10 @@ class Tracer:
         """Forget the path polynomials: a tile's result must not depend on the
         tiles traced before it by the same process (bitwise, in any order)."""
         self.paths: list[Polynomial] = [poly.ONE]
-        self._path_after: dict[tuple[int, int], int] = {}
+        self._path_after: dict[tuple, int] = {}
         self._products: dict[tuple[int, int, Term], Polynomial] = {}
+        if self.transport is not None:
+            self.transport.start_tile()
 
     # -- polynomials -----------------------------------------------------------
     def _term(self, path: int, material: int, term: Term) -> Polynomial:
@@ -320,12 +386,28 @@ class Tracer:
         material = self.materials[material_index]
         if material.reflection_poly is None:
             return path
-        key = (path, material_index)
+        return self._path_times(path, (path, material_index), material.reflection_poly)
+
+    def _transmitted_path(self, path: int, obj: int) -> int:
+        """Index of ``paths[path] * filCol of obj`` (``C*filter + transmit``)."""
+        return self._path_times(path, (path, obj, "transmitted"),
+                                self.object_materials[obj].transmission)
+
+    def _path_times(self, path: int, key: tuple, factor: Polynomial) -> int:
         index = self._path_after.get(key)
         if index is None:
-            self.paths.append(poly.multiply(self.paths[path], material.reflection_poly))
+            self.paths.append(poly.multiply(self.paths[path], factor))
             index = self._path_after[key] = len(self.paths) - 1
         return index
+
+    def _paths_after(self, paths: np.ndarray, objects: np.ndarray, step) -> np.ndarray:
+        """``step(path, object)`` for every pair, each distinct pair computed once."""
+        new_path = np.empty_like(paths)
+        keys = paths * len(self.shapes) + objects
+        for key in np.unique(keys):
+            mine = keys == key
+            new_path[mine] = step(int(key // len(self.shapes)), int(key % len(self.shapes)))
+        return new_path
 
     # -- tracing ---------------------------------------------------------------
     def nearest_hit(self, origin, direction, through=None):
@@ -336,10 +418,13 @@ class Tracer:
     def trace(self, rays: RayBatch, sink: "TripletSink") -> None:
         """Trace a batch of camera rays and all their reflections into ``sink``."""
         self.stats["camera_rays"] += len(rays)
-        level = 1
+        from_camera = True
         while len(rays):
             t, obj, part = self.nearest_hit(rays.origin, rays.direction,
-                                            self.camera_location if level == 1 else None)
+                                            self.camera_location if from_camera else None)
+            from_camera = False
+            if self.fogs:
+                rays = self._fogged(rays, t, sink)
             missed = obj < 0
             if (self.background or self.sky_leaves) and missed.any():
                 index = np.flatnonzero(missed)
@@ -347,9 +432,7 @@ class Tracer:
             hit = np.flatnonzero(~missed)
             if hit.size == 0:
                 break
-            rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], level, sink)
-            level += 1
-            self.stats["reflection_rays"] += len(rays)
+            rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], sink)
 
     def _miss_terms(self, rays: RayBatch, missed: np.ndarray):
         """What the rays ``missed`` see: the background, or the sky_sphere's pigment
@@ -364,23 +447,72 @@ class Tracer:
             terms.append((SkyTerm(leaf), scalars))
         return terms
 
-    def _shade(self, rays, hit, t, obj, part, level, sink) -> RayBatch:
-        """Shade the rays ``hit``; return the reflected rays they spawn."""
+    def _fogged(self, rays: RayBatch, t, sink) -> RayBatch:
+        """The rays after the fogs between them and what they hit (renderer.atmosphere):
+        each fog's colour is emitted, and the rays' scales and paths take its filter."""
+        if rays.inside is None:
+            fogged = np.arange(len(rays))
+        else:  # rays inside a non-hollow object see no fog
+            fogged = np.flatnonzero(self.transport.hollow(rays.inside))
+        if fogged.size == 0:
+            return rays
+        depth = np.where(np.isinf(t[fogged]), BOUND_HUGE, t[fogged])
+        origin, direction = take_rows(rays.origin, fogged), take_rows(rays.direction, fogged)
+        no_object = np.full(len(rays), -1, dtype=np.int64)
+        scale, path = rays.scale.copy(), rays.path.copy()
+        for index, fog in enumerate(self.fogs):
+            att = fog.attenuation(origin, direction, depth)
+            added = np.zeros(len(rays))
+            added[fogged] = (1.0 - att) * rays.scale[fogged]
+            self._emit_grouped(sink, rays, fogged, no_object, [(FogTerm(index), added)])
+            scale[fogged] *= att
+            if fog.filter_poly is not None:
+                mine = path[fogged]
+                for before in map(int, np.unique(mine)):
+                    mine[mine == before] = self._path_times(before, (before, "fog", index),
+                                                            fog.filter_poly)
+                path[fogged] = mine
+        return replace(rays, scale=scale, path=path)
+
+    def _shade(self, rays, hit, t, obj, part, sink) -> RayBatch:
+        """Shade the rays ``hit``; return the reflected and transmitted rays they spawn."""
         origin, direction = take_rows(rays.origin, hit), take_rows(rays.direction, hit)
         point = origin + t[:, None] * direction
         normal = self.hits.normals(point, obj, part)
         normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         scale = rays.scale[hit]
+        inside = None if rays.inside is None else rays.inside[hit]
         terms = [(BASE, scale)]
-        terms += self._light_terms(point, normal, direction, obj, scale)
+        terms += self._light_terms(point, normal, direction, obj, scale, inside)
         if self.table.patterned.any():
             terms = self._per_leaf(terms, point, obj)
         sub = RayBatch(origin, direction, rays.pixel[hit], scale, rays.weight[hit],
-                       rays.path[hit])
+                       rays.path[hit], rays.level[hit], inside)
         self._emit_grouped(sink, sub, np.arange(len(hit)), obj, terms)
-        return self._reflections(sub, point, normal, obj, level)
+        if self.transport is None:
+            return self._reflections(sub, point, normal, obj)
+        transmitted = transmitted_rays(self.transport, direction, point, normal, t, obj, inside,
+                                       sub.level, sub.weight, self.max_trace_level,
+                                       self.adc_bailout)
+        if transmitted is None:
+            return self._reflections(sub, point, normal, obj)
+        reflected = self._reflections(sub, point, normal, obj, ~transmitted.total_reflection)
+        self.stats["transmitted_rays"] += len(transmitted.source)
+        return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted))
 
-    def _light_terms(self, point, normal, direction, obj, scale):
+    def _transmitted(self, rays: RayBatch, obj, transmitted) -> RayBatch:
+        """The batch of the rays ``transmitted`` (renderer.transport) sends on."""
+        source = transmitted.source
+        path = rays.path[source]
+        filtered = np.flatnonzero(transmitted.filtered)
+        path[filtered] = self._paths_after(path[filtered], obj[source][filtered],
+                                           self._transmitted_path)
+        return RayBatch(transmitted.origin, transmitted.direction, rays.pixel[source],
+                        rays.scale[source] * transmitted.scale_factor,
+                        rays.weight[source] * transmitted.weight_factor, path,
+                        rays.level[source] + transmitted.new_level, transmitted.inside)
+
+    def _light_terms(self, point, normal, direction, obj, scale, inside):
         """Per light: scalars of the ``C*I`` and ``I`` polynomials (zero where unlit)."""
         table = self.table
         lit_objects = table.lit[obj]
@@ -403,11 +535,15 @@ class Tracer:
                 shadow = LightRays(take_rows(rays.direction, kept), rays.distance[kept], None)
                 kept = kept[unshadowed(self.shadow_casters, light, take_rows(lit_point, kept),
                                        shadow, self.stats)]
+            filters = None
+            fade = rays.fade[kept] if rays.fade is not None else 1.0
+            if self.filtering_casters and not light.shadowless and kept.size:
+                kept, filters, fade = self._filtered_light(index, light, kept, lit, lit_point,
+                                                           rays, fade, inside)
             if kept.size == 0:
                 continue
             sel, cos = lit[kept], cos[kept]
             o = obj[sel]
-            fade = rays.fade[kept] if rays.fade is not None else 1.0
             with_pigment = np.zeros(len(obj))
             with_pigment[sel] = diffuse_factor(cos, table.diffuse[o], table.brilliance[o]) * fade
             light_only = None
@@ -441,9 +577,19 @@ class Tracer:
                     highlight[metal] -= tinted
                 light_only = np.zeros(len(obj))
                 light_only[sel] = highlight
-            terms.append((PigmentLightTerm(index), with_pigment * scale))
-            if light_only is not None and light_only.any():
-                terms.append((HighlightTerm(index), light_only * scale))
+            if filters is None:
+                terms.append((PigmentLightTerm(index), with_pigment * scale))
+                if light_only is not None and light_only.any():
+                    terms.append((HighlightTerm(index), light_only * scale))
+                continue
+            for shadow in np.unique(filters):  # one term per filter the light came through
+                others = sel[filters != shadow]
+                for term, scalars in ((PigmentLightTerm(index, int(shadow)), with_pigment),
+                                      (HighlightTerm(index, int(shadow)), light_only)):
+                    if scalars is not None and scalars.any():
+                        mine = scalars * scale
+                        mine[others] = 0.0
+                        terms.append((term, mine))
         return terms
 
     def _per_leaf(self, terms, point, obj):
@@ -473,27 +619,93 @@ class Tracer:
                          for leaf in present)
         return split
 
-    def _reflections(self, rays: RayBatch, point, normal, obj, level) -> RayBatch:
-        """Reflected rays for surfaces that reflect, within max_trace_level and adc_bailout."""
+    def _filtered_light(self, index, light, kept, lit, lit_point, rays, fade, inside):
+        """The light through transparent objects to the lit points ``kept``: the points
+        it still reaches, the path index of its filter colours at each, and the fade."""
+        filters = np.zeros(len(kept), dtype=np.int64)
+        fade = np.broadcast_to(fade, len(kept)).copy()
+        value = light.color.value(self.symbols) * fade[:, None]  # the light's colour at the point
+        rounds = shadow_crossings(self.transport, [self.shapes[k] for k in self.filtering_casters],
+                                  self.filtering_casters, light.position,
+                                  take_rows(lit_point, kept), take_rows(rays.direction, kept),
+                                  rays.distance[kept], inside[lit[kept]])
+        for ray, crossed, crossing_fade in rounds:  # the next surface along each ray
+            self.stats["shadow_crossings"] += len(ray)
+            filters[ray] = self._paths_after(filters[ray], crossed, self._transmitted_path)
+            value[ray] *= self.transport.transmission_value[crossed]
+            if crossing_fade is not None:
+                value[ray] *= crossing_fade[:, None]
+                fade[ray] *= crossing_fade
+        # POV-Ray skips a light that reaches the point with all of its colour below EPSILON
+        reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
+        return kept[reaches], filters[reaches], fade[reaches]
+
+    def _reflections(self, rays: RayBatch, point, normal, obj, allowed=None) -> RayBatch:
+        """Reflected rays for surfaces that reflect, within max_trace_level and adc_bailout
+        (and where ``allowed``: a total internal reflection is already that ray)."""
         table = self.table
         weight = rays.weight * table.reflection_weight[obj]
-        spawn = table.reflects[obj] & (level < self.max_trace_level) & (weight >= self.adc_bailout)
+        spawn = (table.reflects[obj] & (rays.level < self.max_trace_level)
+                 & (weight >= self.adc_bailout))
+        if allowed is not None:
+            spawn &= allowed
         s = np.flatnonzero(spawn)
-        if s.size == 0:
-            return RayBatch.empty()
-        direction = reflect(take_rows(rays.direction, s), take_rows(normal, s))
-        direction = normalize(direction)
-        o = obj[s]
-        path = rays.path[s]
-        new_path = np.empty_like(path)
-        n_materials = len(self.materials)
-        keys = path * n_materials + self.material_of[o]
-        for key in np.unique(keys):
-            mine = keys == key
-            new_path[mine] = self._reflected_path(int(key // n_materials),
-                                                  int(key % n_materials))
-        return RayBatch(take_rows(point, s), direction, rays.pixel[s],
-                        rays.scale[s] * table.reflection_scale[o], weight[s], new_path)
+        reflected = RayBatch.empty()
+        if s.size:
+            direction = reflect(take_rows(rays.direction, s), take_rows(normal, s))
+            direction = normalize(direction)
+            o = obj[s]
+            path = rays.path[s]
+            new_path = np.empty_like(path)
+            n_materials = len(self.materials)
+            keys = path * n_materials + self.material_of[o]
+            for key in np.unique(keys):
+                mine = keys == key
+                new_path[mine] = self._reflected_path(int(key // n_materials),
+                                                      int(key % n_materials))
+            reflected = RayBatch(take_rows(point, s), direction, rays.pixel[s],
+                                 rays.scale[s] * table.reflection_scale[o], weight[s], new_path,
+                                 rays.level[s] + 1,
+                                 None if rays.inside is None else rays.inside[s])
+        if self.varies[obj].any():
+            reflected = RayBatch.joined(reflected, self._varying_reflections(
+                rays, point, normal, obj, allowed))
+        self.stats["reflection_rays"] += len(reflected)
+        return reflected
+
+    def _varying_reflections(self, rays: RayBatch, point, normal, obj, allowed) -> RayBatch:
+        """The reflected rays of surfaces whose reflection varies with the angle
+        (renderer.reflectivity): one ray per term of the reflection."""
+        candidates = self.varies[obj] & (rays.level < self.max_trace_level)
+        if allowed is not None:
+            candidates &= allowed
+        batches = RayBatch.empty()
+        for k in np.unique(obj[candidates]):
+            mine = np.flatnonzero(candidates & (obj == k))
+            direction = take_rows(rays.direction, mine)
+            mirror = normalize(reflect(direction, take_rows(normal, mine)))
+            cosine = -dot(direction, take_rows(normal, mine))
+            ior = None
+            if self.varying[k].fresnel:
+                ior = (np.full(len(mine), self.ior[k]) if rays.inside is None
+                       else self.transport.relative_ior(rays.inside[mine], int(k)))
+            terms, weight_factor, zero = self.varying[k].terms(cosine, ior)
+            weight = rays.weight[mine] * weight_factor
+            spawn = ~zero & (weight >= self.adc_bailout)
+            for index, (scalars, factor) in enumerate(terms):
+                ray = np.flatnonzero(spawn & (scalars != 0.0))
+                if ray.size == 0:
+                    continue
+                path = rays.path[mine[ray]]
+                if factor is not None:
+                    path = self._paths_after(path, np.full(len(ray), k), lambda p, o: self._path_times(
+                        p, (p, o, "varying reflection", index), factor))
+                batches = RayBatch.joined(batches, RayBatch(
+                    take_rows(point, mine[ray]), take_rows(mirror, ray), rays.pixel[mine[ray]],
+                    rays.scale[mine[ray]] * scalars[ray], weight[ray], path,
+                    rays.level[mine[ray]] + 1,
+                    None if rays.inside is None else rays.inside[mine[ray]]))
+        return batches
 
     def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:
         """Triplets of ``terms`` for rays ``index``, grouped by (path, material)."""
