@@ -26,7 +26,15 @@ FIT_SCENES = {
     "incdemo/transforms.pov": "checker pigments moved with their objects",
     "interior/skysph1.pov": "a declared sky_sphere with a gradient colour map",
     "lights/fillite.pov": "a checker floor under several lights",
+    "objects/csg/granite.pov": "CSG of granite-textured objects",
+    "objects/csg/cliptst2.pov": "clipped_by",
+    "incdemo/sundial.pov": "CSG (difference, intersection), its literal colours varied",
+    "interior/atten1.pov": "transparent objects with interiors that fade the light",
+    "incdemo/finish.pov": "transparent and reflecting finishes, literal colours varied",
+    "interior/fog_std.pov": "fog",
 }
+#: the scenes whose colours are all literals: fitted with ``vary_literals``
+VARY_LITERALS = {"incdemo/sundial.pov", "incdemo/finish.pov"}
 
 pytestmark = [
     pytest.mark.povray,
@@ -36,7 +44,8 @@ pytestmark = [
 
 
 def _compile(text: str, path):
-    return ddrc.compile(text, filename=str(path), device="printer", width=WIDTH, height=HEIGHT)
+    return ddrc.compile(text, filename=str(path), device="printer", width=WIDTH, height=HEIGHT,
+                        vary_literals=path.relative_to(ROOT).as_posix() in VARY_LITERALS)
 
 
 @pytest.fixture(scope="module", params=sorted(FIT_SCENES))
