@@ -73,9 +73,11 @@ def _undrawn_with_a_pattern(obj, scene: Scene) -> list[Feature]:
     a transparent leaf colour (the transparency would vary over the surface) and a
     metallic reflection (it takes the pigment's colour, which the pattern varies)."""
     found = []
-    if any(scene.symbols[sid].transparent for leaf in obj.texture.pigment.leaves()
-           for _, sid in leaf.terms):
-        found.append(Feature("a transparent colour in a pattern pigment", obj.span))
+    transparent = [scene.symbols[sid] for leaf in obj.texture.pigment.leaves()
+                   for _, sid in leaf.terms if scene.symbols[sid].transparent]
+    if transparent:  # named where the colour is written, if it is a literal
+        found.append(Feature("a transparent colour in a pattern pigment",
+                             transparent[0].literal or obj.span))
     if obj.texture.finish.reflection_metallic != 0.0:
         found.append(Feature("a metallic reflection on a pattern pigment", obj.span))
     return found
