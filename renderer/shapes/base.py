@@ -180,18 +180,23 @@ class Bounded:
         count = int(near.sum())
         if count > self.DENSE * len(origin):
             return self.shape.intersect(origin, direction, t_min)
-        t = np.full(len(origin), np.inf)
-        part = None
-        if count:
-            index = np.flatnonzero(near)
-            floor = t_min[index] if np.ndim(t_min) else t_min
-            t_near, part_near = self.shape.intersect(take_rows(origin, index),
-                                                     take_rows(direction, index), floor)
-            t[index] = t_near
-            if part_near is not None:
-                part = np.zeros(len(origin), dtype=part_near.dtype)
-                part[index] = part_near
-        return t, part
+        return intersect_rows(self.shape, origin, direction, t_min, np.flatnonzero(near))
 
     def normal(self, point, part):
         return self.shape.normal(point, part)
+
+
+def intersect_rows(shape: Shape, origin, direction, t_min, rows: np.ndarray):
+    """``shape.intersect`` of the rays ``rows`` only, scattered back: ``inf`` and
+    part 0 for the others (the rays a bounding sphere or a bound lets pass)."""
+    t = np.full(len(origin), np.inf)
+    part = None
+    if rows.size:
+        floor = t_min[rows] if np.ndim(t_min) else t_min
+        t_rows, part_rows = shape.intersect(take_rows(origin, rows), take_rows(direction, rows),
+                                            floor)
+        t[rows] = t_rows
+        if part_rows is not None:
+            part = np.zeros(len(origin), dtype=part_rows.dtype)
+            part[rows] = part_rows
+    return t, part

@@ -21,7 +21,8 @@ from collections.abc import Callable
 import numpy as np
 
 from ddrlang.scene import AllOf, AnyOf, NoneOf, Object, RayBound, Region, Solid
-from renderer.shapes.base import MIN_ISECT_DEPTH, SHAPES, Bounded, Bounds, Shape, box_sphere
+from renderer.shapes.base import (MIN_ISECT_DEPTH, SHAPES, Bounded, Bounds, Shape, box_sphere,
+                                  intersect_rows)
 from renderer.vectors import take_rows
 
 #: ``(n,3)`` world points -> ``(n,)`` bool.
@@ -183,18 +184,8 @@ class RayFiltered:
         return passes
 
     def intersect(self, origin, direction, t_min, through=None):
-        rays = np.flatnonzero(self.passing(origin, direction))
-        t = np.full(len(origin), np.inf)
-        part = None
-        if rays.size:
-            floor = t_min[rays] if np.ndim(t_min) else t_min
-            t_seen, part_seen = self.shape.intersect(take_rows(origin, rays),
-                                                     take_rows(direction, rays), floor)
-            t[rays] = t_seen
-            if part_seen is not None:
-                part = np.zeros(len(origin), dtype=np.int8)
-                part[rays] = part_seen
-        return t, part
+        return intersect_rows(self.shape, origin, direction, t_min,
+                              np.flatnonzero(self.passing(origin, direction)))
 
     def normal(self, point, part):
         return self.shape.normal(point, part)
