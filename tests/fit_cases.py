@@ -81,3 +81,15 @@ def spheres_case(width=64, height=48, light=1.3, red=(0.95, 0.02, 0.02)):
                  (("Lamp", "Floor", "Red"), 0.15), (("Lamp", "Floor", "Green"), 0.1)]),
     ]
     return build(colours, regions, width, height)
+
+
+def dense_jacobian(problem, z):
+    """(N*3, 3V) by central differences of problem.pixels."""
+    columns = []
+    for j in range(z.size):
+        step = np.zeros(z.size)
+        step[j] = 1e-6
+        plus = problem.pixels(z + step.reshape(z.shape))
+        minus = problem.pixels(z - step.reshape(z.shape))
+        columns.append(((plus - minus) / 2e-6).ravel())
+    return np.stack(columns, axis=1)

@@ -14,7 +14,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from fit_cases import build, colour, ramp, spheres_case
+from fit_cases import build, colour, dense_jacobian, ramp, spheres_case
 from renderer.expressions import SLOPE_FLOOR, SRGB_KNEE, Transfer
 from solver import FitStatus, fit
 from solver.constraints import pixel_rows
@@ -50,17 +50,6 @@ def problem(request):
     transfer, device = request.param
     expressions, _ = spheres_case(24, 18)
     return Problem.build(with_transfer(expressions, transfer), get(device))
-
-
-def dense_jacobian(problem, z):
-    columns = []
-    for j in range(z.size):
-        step = np.zeros(z.size)
-        step[j] = 1e-6
-        plus = problem.pixels(z + step.reshape(z.shape))
-        minus = problem.pixels(z - step.reshape(z.shape))
-        columns.append(((plus - minus) / 2e-6).ravel())
-    return np.stack(columns, axis=1)
 
 
 def test_products_under_the_transfer_match_finite_differences(problem):

@@ -8,7 +8,7 @@ from solver import FitStatus
 import scipy.sparse as sp
 from scipy.optimize import minimize, nnls
 
-from fit_cases import spheres_case
+from fit_cases import dense_jacobian, spheres_case
 from solver.colorimetry import delta_E_2000
 from solver.constraints import nnls_wide, solve_qp
 from solver.devices import get
@@ -22,18 +22,6 @@ from solver.problem import Problem
 def problem(request):
     expressions, scene = spheres_case(24, 18)
     return Problem.build(expressions, get(request.param))
-
-
-def dense_jacobian(problem, z):
-    """(N*3, 3V) by central differences of problem.pixels."""
-    columns = []
-    for j in range(z.size):
-        step = np.zeros(z.size)
-        step[j] = 1e-6
-        plus = problem.pixels(z + step.reshape(z.shape))
-        minus = problem.pixels(z - step.reshape(z.shape))
-        columns.append(((plus - minus) / 2e-6).ravel())
-    return np.stack(columns, axis=1)
 
 
 def test_jacobian_vector_products_match_finite_differences(problem):
