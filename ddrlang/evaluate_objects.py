@@ -140,6 +140,8 @@ class ObjectEvaluator(TextureEvaluator):
             "object_ref": self.object_ref,
             "other_block": self.other_object,
         }
+        #: every distinct texture given to a scene object, as itself (shared_texture)
+        self._shared_textures: dict[Texture, Texture] = {}
 
     def object(self, node: Tree):
         return self._object[node.data](node)
@@ -1011,7 +1013,7 @@ class ObjectEvaluator(TextureEvaluator):
         bounds = bounds + tuple(RayBound(tuple(self.flatten(bound, None)), self.region(bound))
                                 for bound in obj.bounds)
         if isinstance(obj, Primitive):
-            texture = obj.texture or inherited or self.default_texture
+            texture = self.shared_texture(obj.texture or inherited or self.default_texture)
             if texture.normal is not None and any(n.pattern is None
                                                   for n in texture.normal.normals()):
                 raise self.error_at_span(DdrValueError, "the object's normal has no pattern "
@@ -1035,6 +1037,16 @@ class ObjectEvaluator(TextureEvaluator):
             flat.extend(self.flatten(child, texture, features, casts_shadow, condition,
                                      bounds, interior, hollow))
         return flat
+
+    def shared_texture(self, texture: Texture) -> Texture:
+        """The first equal texture an object of the scene was given, else ``texture``:
+        objects of equal textures (one written in a loop's body, say) share one, so the
+        renderer makes each distinct material once without comparing the textures of
+        every object (docs/renderer.md, "Speed")."""
+        try:
+            return self._shared_textures.setdefault(texture, texture)
+        except TypeError:  # a texture that cannot be a key stays its own
+            return texture
 
     def region(self, obj) -> Region:
         """The inside of ``obj`` as POV-Ray's Inside_Object tests it: its clipping

@@ -18,11 +18,13 @@ bounded ones, where the loop is faster (docs/renderer.md, "Speed").
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from renderer.shapes import Bounded
+from renderer.shapes.clipped import SceneShapes
 from renderer.shapes.sphere import Sphere, sphere_depths
 from renderer.vectors import _column_major, take_rows
 
@@ -98,41 +100,26 @@ class Hierarchy:
         low, high = centre.min(axis=0), centre.max(axis=0)
         cell = np.clip(((centre - low) / np.where(high > low, high - low, 1.0) * 1023.0),
                        0, 1023).astype(np.uint64)
-        self.order = np.argsort(_morton(cell), kind="stable")
-        lower, upper = prims.lower[self.order], prims.upper[self.order]
-        starts = np.arange(0, n, LEAF_SIZE)
-        node_lower = [np.minimum.reduceat(lower, starts, axis=0)]
-        node_upper = [np.maximum.reduceat(upper, starts, axis=0)]
-        first = [starts]
-        count = [np.minimum(starts + LEAF_SIZE, n) - starts]
-        children = [np.full((len(starts), 2), -1, np.int64)]
-        offset, width = 0, len(starts)
-        while width > 1:  # pair the level's nodes; an odd last one pairs with nothing
-            left = np.arange(0, width, 2)
-            right = np.where(left + 1 < width, left + 1, left)
-            lo, hi = node_lower[-1], node_upper[-1]
-            node_lower.append(np.minimum(lo[left], lo[right]))
-            node_upper.append(np.maximum(hi[left], hi[right]))
-            kids = np.stack([left, np.where(left + 1 < width, left + 1, -1 - offset)], axis=1)
-            children.append(np.where(kids >= 0, kids + offset, -1))
-            first.append(np.zeros(len(left), np.int64))
-            count.append(np.zeros(len(left), np.int64))
-            offset += width
-            width = len(left)
-        lower, upper = np.concatenate(node_lower), np.concatenate(node_upper)
+        codes = _morton(cell)
+        self.order = np.argsort(codes, kind="stable")
+        from renderer.bvh_kernel import build_tree
+        lower, upper, children, first, count = build_tree(
+            np.ascontiguousarray(codes[self.order]), np.ascontiguousarray(prims.lower[self.order]),
+            np.ascontiguousarray(prims.upper[self.order]), LEAF_SIZE)
         pad = 1e-9 * (upper - lower) + 1e-12 * (np.abs(lower) + np.abs(upper)) + 1e-300
-        self.node_lower = np.ascontiguousarray(lower - pad)
-        self.node_upper = np.ascontiguousarray(upper + pad)
-        self.children = np.ascontiguousarray(np.concatenate(children))
-        self.first = np.concatenate(first).astype(np.int64)
-        self.count = np.concatenate(count).astype(np.int64)
-        self.root = len(self.first) - 1
+        #: each node's box: lower corner then upper, one row (one cache line) a node
+        self.node_box = np.ascontiguousarray(np.concatenate([lower - pad, upper + pad], axis=1))
+        self.children, self.first, self.count = children, first, count
+        self.root = 0
         self.kind = prims.kind[self.order]
         self.data = np.ascontiguousarray(prims.data[self.order])
+        #: the spheres' centres and squared radii apart from ``data``: four doubles a
+        #: sphere where the traversal reads them
+        self.spheres = np.ascontiguousarray(self.data[:, :4])
         widen = 1e-9 * (prims.upper - prims.lower) + 1e-12 * (np.abs(prims.lower)
                                                                 + np.abs(prims.upper)) + 1e-300
-        self.prim_lower = np.ascontiguousarray((prims.lower - widen)[self.order])
-        self.prim_upper = np.ascontiguousarray((prims.upper + widen)[self.order])
+        self.prim_box = np.ascontiguousarray(np.concatenate(
+            [prims.lower - widen, prims.upper + widen], axis=1)[self.order])
 
     def candidates(self, origin, direction, t_min, t_max=None, any_hit: bool = False):
         """(ray, primitive) pairs that may hold each ray's nearest hit in
@@ -142,9 +129,9 @@ class Hierarchy:
         n = len(origin)
         limit = np.full(n, np.inf) if t_max is None else np.asarray(t_max, dtype=np.float64)
         floor = np.ascontiguousarray(np.broadcast_to(np.asarray(t_min, dtype=np.float64), (n,)))
-        rays, slots = traverse(self.node_lower, self.node_upper, self.children, self.first,
-                               self.count, self.root, self.kind, self.data, self.prim_lower,
-                               self.prim_upper, np.ascontiguousarray(origin),
+        rays, slots = traverse(self.node_box, self.children, self.first, self.count, self.root,
+                               self.kind, self.spheres, self.data, self.prim_box,
+                               np.ascontiguousarray(origin),
                                np.ascontiguousarray(direction), floor, limit, any_hit)
         return rays, self.order[slots]
 
@@ -170,21 +157,26 @@ class ShapeSet:
     by it, and ties go to the lower one.
     """
 
-    def __init__(self, shapes: list, index: list[int] | None = None):
-        self.shapes = list(shapes)
-        self.index = np.arange(len(shapes)) if index is None else np.asarray(index, np.int64)
-        inner = [s.shape if isinstance(s, Bounded) else s for s in self.shapes]
+    def __init__(self, shapes: Sequence, index: Sequence[int] | None = None):
+        """``shapes``: a :class:`~renderer.shapes.clipped.SceneShapes` (its column
+        spheres are taken as columns) or any sequence of shapes."""
+        self.shapes = shapes if isinstance(shapes, SceneShapes) else SceneShapes.of_shapes(shapes)
+        n = len(self.shapes)
+        self.index = np.arange(n) if index is None else np.asarray(index, np.int64)
+        made = self.shapes.made()
+        inner = {k: s.shape if isinstance(s, Bounded) else s for k, s in made.items()}
         # world spheres are solved and shaded together, from arrays
-        self._is_sphere = np.array([isinstance(s, Sphere) and not s.ellipsoid for s in inner],
-                                   dtype=bool)
+        self._is_sphere = self.shapes.world_sphere.copy()
+        self._sphere_center = self.shapes.sphere_center.copy()
+        self._sphere_radius = self.shapes.sphere_radius.copy()
+        for k, shape in inner.items():
+            if isinstance(shape, Sphere) and not shape.ellipsoid:
+                self._is_sphere[k] = True
+                self._sphere_center[k] = shape.center
+                self._sphere_radius[k] = shape.radius
         spheres = np.flatnonzero(self._is_sphere)
-        self._sphere_center = np.zeros((len(inner), 3))
-        self._sphere_radius = np.ones(len(inner))
-        if spheres.size:
-            self._sphere_center[spheres] = [inner[k].center for k in spheres]
-            self._sphere_radius[spheres] = [inner[k].radius for k in spheres]
         self._sphere_radius2 = self._sphere_radius ** 2
-        others = np.flatnonzero(~self._is_sphere)
+        others = [k for k in sorted(inner) if not self._is_sphere[k]]
         bounded_others = [k for k in others if inner[k].bounds() is not None]
         self.hierarchy = None
         if spheres.size + len(bounded_others) >= HIERARCHY_MIN_SHAPES:
@@ -198,9 +190,9 @@ class ShapeSet:
                                          spheres.astype(np.int64),
                                          np.zeros(spheres.size, np.int64)))
             self.hierarchy = Hierarchy(Primitives.concatenate(pieces))
-            self.loose = sorted(set(others.tolist()) - set(bounded_others))
+            self.loose = sorted(set(others) - set(bounded_others))
         else:
-            self.loose = list(range(len(self.shapes)))
+            self.loose = list(range(n))
 
     def __len__(self):
         return len(self.shapes)

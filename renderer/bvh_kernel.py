@@ -55,16 +55,17 @@ def _inverse(d):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _box_entry(lower, upper, k, ox, oy, oz, ix, iy, iz):
-    """Where the ray enters box ``k`` (0 if it starts inside), inf if it misses."""
-    a = (lower[k, 0] - ox) * ix
-    b = (upper[k, 0] - ox) * ix
+def _box_entry(box, k, ox, oy, oz, ix, iy, iz):
+    """Where the ray enters box ``k`` (0 if it starts inside), inf if it misses.
+    ``box[k]``: the lower corner, then the upper one (one cache line a box)."""
+    a = (box[k, 0] - ox) * ix
+    b = (box[k, 3] - ox) * ix
     near, far = min(a, b), max(a, b)
-    a = (lower[k, 1] - oy) * iy
-    b = (upper[k, 1] - oy) * iy
+    a = (box[k, 1] - oy) * iy
+    b = (box[k, 4] - oy) * iy
     near, far = max(near, min(a, b)), min(far, max(a, b))
-    a = (lower[k, 2] - oz) * iz
-    b = (upper[k, 2] - oz) * iz
+    a = (box[k, 2] - oz) * iz
+    b = (box[k, 5] - oz) * iz
     near, far = max(near, min(a, b)), min(far, max(a, b))
     if near > far or far < 0.0:
         return np.inf
@@ -72,11 +73,11 @@ def _box_entry(lower, upper, k, ox, oy, oz, ix, iy, iz):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _sphere(data, s, ox, oy, oz, dx, dy, dz, lowest):
+def _sphere(spheres, s, ox, oy, oz, dx, dy, dz, lowest):
     """(key, bound): a lower bound on the sphere's exact hit (inf: certainly none)
     and an upper bound where a hit is certain (else inf)."""
-    cx, cy, cz = data[s, 0] - ox, data[s, 1] - oy, data[s, 2] - oz
-    r2 = data[s, 3]
+    cx, cy, cz = spheres[s, 0] - ox, spheres[s, 1] - oy, spheres[s, 2] - oz
+    r2 = spheres[s, 3]
     oc2 = cx * cx + cy * cy + cz * cz
     closest = cx * dx + cy * dy + cz * dz
     half2 = r2 - oc2 + closest * closest
@@ -134,11 +135,13 @@ def _triangle(data, s, ox, oy, oz, dx, dy, dz, lowest):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def traverse(node_lower, node_upper, children, first, count, root, kind, data, prim_lower,
-             prim_upper, origin, direction, t_min, t_max, any_hit):
+def traverse(node_box, children, first, count, root, kind, spheres, data, prim_box,
+             origin, direction, t_min, t_max, any_hit):
     """(rays, slots): every (ray, primitive slot) pair that may hold the ray's
     nearest hit in ``(t_min[ray], t_max[ray])``; with ``any_hit``, a single pair
-    where a hit there is certain."""
+    where a hit there is certain.  ``spheres``: the spheres' centres and squared
+    radii by slot, ``data`` the triangles' planes and corners (four doubles a
+    sphere: a scene of many spheres stays in the caches)."""
     n = origin.shape[0]
     capacity = max(64, 2 * n)
     out_ray = np.empty(capacity, np.int64)
@@ -157,7 +160,7 @@ def traverse(node_lower, node_upper, children, first, count, root, kind, data, p
         start = size
         certain = False
         depth = 0
-        entry = _box_entry(node_lower, node_upper, root, ox, oy, oz, ix, iy, iz)
+        entry = _box_entry(node_box, root, ox, oy, oz, ix, iy, iz)
         if entry < np.inf and entry <= best:
             stack_node[0], stack_entry[0] = root, entry
             depth = 1
@@ -169,11 +172,11 @@ def traverse(node_lower, node_upper, children, first, count, root, kind, data, p
             if count[node] > 0:
                 for s in range(first[node], first[node] + count[node]):
                     if kind[s] == SPHERE:
-                        key, bound = _sphere(data, s, ox, oy, oz, dx, dy, dz, lowest)
+                        key, bound = _sphere(spheres, s, ox, oy, oz, dx, dy, dz, lowest)
                     elif kind[s] == TRIANGLE:
                         key, bound = _triangle(data, s, ox, oy, oz, dx, dy, dz, lowest)
                     else:
-                        key = _box_entry(prim_lower, prim_upper, s, ox, oy, oz, ix, iy, iz)
+                        key = _box_entry(prim_box, s, ox, oy, oz, ix, iy, iz)
                         bound = np.inf
                     if key == np.inf or key > best:
                         continue
@@ -193,10 +196,10 @@ def traverse(node_lower, node_upper, children, first, count, root, kind, data, p
                         break
                 continue
             left, right = children[node, 0], children[node, 1]
-            near_entry = _box_entry(node_lower, node_upper, left, ox, oy, oz, ix, iy, iz)
+            near_entry = _box_entry(node_box, left, ox, oy, oz, ix, iy, iz)
             far_entry = np.inf
             if right >= 0:
-                far_entry = _box_entry(node_lower, node_upper, right, ox, oy, oz, ix, iy, iz)
+                far_entry = _box_entry(node_box, right, ox, oy, oz, ix, iy, iz)
             if far_entry < near_entry:
                 left, right = right, left
                 near_entry, far_entry = far_entry, near_entry
@@ -221,3 +224,68 @@ def _grown(array, capacity):
     bigger = np.empty(capacity, array.dtype)
     bigger[:array.shape[0]] = array
     return bigger
+
+
+@njit(cache=True, nogil=True)
+def build_tree(codes, lower, upper, leaf_size):
+    """The tree over primitives sorted by their Morton ``codes`` (with their boxes
+    ``lower``, ``upper`` in that order): each node split where the codes' highest
+    differing bit changes (a radix tree: the halves are cells of the Morton grid, so
+    siblings' boxes hardly overlap), at most ``leaf_size`` primitives to a leaf.
+    Node 0 is the root, siblings are neighbours, every child follows its parent.
+    Returns node boxes (lower, upper), children (-1 in a leaf), first and count (0 in
+    an inner node)."""
+    n = codes.shape[0]
+    capacity = max(1, 2 * n)
+    children = np.full((capacity, 2), -1, np.int64)
+    first = np.zeros(capacity, np.int64)
+    count = np.zeros(capacity, np.int64)
+    stack_lo = np.empty(256, np.int64)
+    stack_hi = np.empty(256, np.int64)
+    stack_node = np.empty(256, np.int64)
+    stack_lo[0], stack_hi[0], stack_node[0] = 0, n, 0
+    depth, nodes = 1, 1
+    while depth > 0:
+        depth -= 1
+        lo, hi, node = stack_lo[depth], stack_hi[depth], stack_node[depth]
+        if hi - lo <= leaf_size:
+            first[node], count[node] = lo, hi - lo
+            continue
+        differ = codes[lo] ^ codes[hi - 1]
+        if differ == 0:  # equal codes: halves
+            split = (lo + hi) // 2
+        else:
+            bit = np.uint64(63)
+            while (differ >> bit) & np.uint64(1) == 0:
+                bit -= np.uint64(1)
+            a, b = lo, hi - 1  # codes[a] has the bit clear, codes[b] set: find the first set
+            while b - a > 1:
+                middle = (a + b) // 2
+                if (codes[middle] >> bit) & np.uint64(1):
+                    b = middle
+                else:
+                    a = middle
+            split = b
+        left = nodes
+        nodes += 2
+        children[node, 0], children[node, 1] = left, left + 1
+        stack_lo[depth], stack_hi[depth], stack_node[depth] = split, hi, left + 1
+        stack_lo[depth + 1], stack_hi[depth + 1], stack_node[depth + 1] = lo, split, left
+        depth += 2
+    node_lower = np.empty((nodes, 3))
+    node_upper = np.empty((nodes, 3))
+    for node in range(nodes - 1, -1, -1):  # children before parents
+        if count[node] > 0:
+            for axis in range(3):
+                low, high = np.inf, -np.inf
+                for s in range(first[node], first[node] + count[node]):
+                    low = min(low, lower[s, axis])
+                    high = max(high, upper[s, axis])
+                node_lower[node, axis], node_upper[node, axis] = low, high
+        else:
+            left, right = children[node, 0], children[node, 1]
+            for axis in range(3):
+                node_lower[node, axis] = min(node_lower[left, axis], node_lower[right, axis])
+                node_upper[node, axis] = max(node_upper[left, axis], node_upper[right, axis])
+    return node_lower, node_upper, children[:nodes].copy(), first[:nodes].copy(), \
+        count[:nodes].copy()

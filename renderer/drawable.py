@@ -8,7 +8,9 @@ stands in the way and where.
 """
 from __future__ import annotations
 
-from ddrlang.scene import Feature, PatternPigment, Scene, pigment_leaves
+from operator import attrgetter
+
+from ddrlang.scene import Feature, PatternPigment, Scene, Texture, pigment_leaves
 
 from renderer.patterns import drawn
 from renderer.patterns.normals import drawn_normal
@@ -39,26 +41,55 @@ class NotDrawnError(Exception):
 
 def undrawn(scene: Scene) -> list[Feature]:
     """Every part of ``scene`` the renderer does not draw, scene-wide ones first,
-    then the objects' in order (each feature once)."""
+    then the objects' in order (each feature once).  A texture is looked at once
+    however many objects share it."""
     found: list[Feature] = list(scene.features)
+    objects = scene.objects
+    textures = list(map(attrgetter("texture"), objects))
+    distinct = dict(zip(map(id, textures), textures))  # each texture once, by identity
+    of_texture = {key: _undrawn_in_texture(texture) for key, texture in distinct.items()}
+    # the objects one by one only where one of them may have something undrawn
+    if (any(features or layered_normal for features, layered_normal in of_texture.values())
+            or any(texture.below for texture in distinct.values())
+            or any(map(attrgetter("features"), objects))
+            or not set(map(attrgetter("kind"), map(attrgetter("shape"), objects))) <= SHAPES.keys()):
+        found.extend(_undrawn_objects(scene, of_texture))
+    if scene.sky is not None:
+        found.extend(_undrawn_patterns(scene.sky.pigment))
+    return list(dict.fromkeys(found))
+
+
+def _undrawn_objects(scene: Scene, of_texture: dict) -> list[Feature]:
+    """The objects' undrawn parts in order, ``of_texture`` giving each texture's (by
+    identity)."""
+    found: list[Feature] = []
     for obj in scene.objects:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
         found.extend(obj.features)
-        for layer in obj.texture.layers():  # the patterns before the modifiers they have
-            found.extend(_undrawn_patterns(layer.pigment))
-        found.extend(obj.texture.undrawn())
-        if obj.texture.normal is not None:
-            found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
-                         for n in obj.texture.normal.normals() if not drawn_normal(n.pattern.kind))
-        if obj.texture.below and any(layer.normal is not None for layer in obj.texture.layers()):
+        features, layered_normal = of_texture[id(obj.texture)]
+        found.extend(features)
+        if layered_normal:
             # POV-Ray shades each layer with its own normal: the tracer has one per hit
             found.append(Feature("a normal in a layered texture", obj.span))
-        if _refracts_through_layers(obj, scene):
+        if obj.texture.below and _refracts_through_layers(obj, scene):
             found.append(Feature("a layered texture on an object with an ior", obj.span))
-    if scene.sky is not None:
-        found.extend(_undrawn_patterns(scene.sky.pigment))
-    return list(dict.fromkeys(found))
+    return found
+
+
+def _undrawn_in_texture(texture: Texture) -> tuple[list[Feature], bool]:
+    """What the renderer does not draw in ``texture``, and whether it is layered with
+    a normal (which the object's place names)."""
+    found: list[Feature] = []
+    for layer in texture.layers():  # the patterns before the modifiers they have
+        found.extend(_undrawn_patterns(layer.pigment))
+    found.extend(texture.undrawn())
+    if texture.normal is not None:
+        found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
+                     for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
+    layered_normal = bool(texture.below) and any(layer.normal is not None
+                                                 for layer in texture.layers())
+    return found, layered_normal
 
 
 def _undrawn_patterns(pigment) -> list[Feature]:

@@ -25,12 +25,14 @@ changed scene unless a changed reflection colour crosses the bailout.
 """
 from __future__ import annotations
 
+import copy
 import gc
 import os
 import threading
 from collections import Counter, deque
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
+from operator import attrgetter
 
 import numpy as np
 import scipy.sparse as sp
@@ -367,52 +369,24 @@ class Tracer:
 
     def __init__(self, scene: Scene, like: Tracer | None = None):
         """The tracer of ``scene``; ``like``: a tracer of the same scene whose
-        geometry and materials (which tracing never changes) this one shares."""
+        geometry and materials (which tracing never changes) this one shares.
+
+        Nothing here walks the objects one by one beyond reading their attributes
+        into arrays: objects of one texture share a material and its reflection, the
+        translated spheres are columns of centres and radii (docs/renderer.md,
+        "Speed")."""
         if like is None:
-            self.shapes = make_shapes(scene.objects)
-            self.hits = ShapeSet(self.shapes)
-            #: the distinct materials, and which one each object has; the layers under
-            #: the top one of a layered texture are objects of their own, numbered
-            #: after the scene's, ``layers[k]`` listing object k's (-1 where it has fewer)
-            self.materials, self.material_of, self.layers, self.textures = \
-                _distinct_materials(scene)
-            self.table = _FinishTable(self.materials).per_object(self.material_of)
-            # the group of a ray's triplets by object index: its material + 1, 0 for a miss
-            self._group_of = np.append(self.material_of + 1, 0)
-            casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
-            #: the transparent shadow casters, which filter shadow rays (object indices)
-            self.filtering_casters = [k for k in casters if self.materials[
-                self.material_of[_bottom(self.layers[k])]].transparent]
-            blocking = [k for k in casters if k not in set(self.filtering_casters)]
-            #: the shapes that block shadow rays (``no_shadow`` objects cast none)
-            self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
-                                   ShapeSet([self.shapes[k] for k in blocking], blocking))
+            self._prepare(scene)
+            #: transparent objects' rays and interiors, per tracer (it keeps per-tile
+            #: tables); None: every object is opaque
+            self.transport = (Transport(scene, self.materials, self.material_of, self.owner)
+                              if self.filtering_casters or any(m.transparent
+                                                               for m in self.materials)
+                              else None)
         else:
-            for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
-                         "table", "_group_of", "filtering_casters", "layers", "textures"):
+            for name in self._SHARED:
                 setattr(self, name, getattr(like, name))
-        #: the point every camera ray starts from (None: they start apart)
-        self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
-                                if shares_origin(scene.camera) else None)
-        #: each object's material
-        self.object_materials = [self.materials[m] for m in self.material_of]
-        #: per object: its reflection that varies with the angle, or None
-        self.varying = [VaryingReflection.of(texture.finish, *_mixed_colours(m, texture, scene),
-                                             scene)
-                        for texture, m in zip(self.textures, self.object_materials)]
-        self.varies = np.array([v is not None for v in self.varying], dtype=bool)
-        #: the real object of every object (a layer's is the one it covers)
-        self.owner = np.arange(len(self.material_of))
-        below = self.layers[:, 1:]
-        self.owner[below[below >= 0]] = np.nonzero(below >= 0)[0]
-        #: the index of refraction of each object's interior (for Fresnel reflection)
-        self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
-                             for obj in scene.objects])[self.owner]
-        #: transparent objects' rays and interiors, per tracer (it keeps per-tile
-        #: tables); None: every object is opaque
-        self.transport = (Transport(scene, self.object_materials, self.owner)
-                          if self.filtering_casters or any(m.transparent for m in self.materials)
-                          else None)
+            self.transport = None if like.transport is None else copy.copy(like.transport)
         self.lights = list(scene.lights)
         self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
@@ -425,6 +399,57 @@ class Tracer:
         self.bumpy = bool(self.table.bumpy.any())
         self.stats: Counter = Counter()
         self.start_tile()
+
+    #: what a tracer made with ``like`` takes from it
+    _SHARED = ("shapes", "hits", "shadow_casters", "filtering_casters", "filtering_shapes",
+               "materials", "material_of", "table", "_group_of", "layers", "varying",
+               "varies", "owner", "ior", "camera_location")
+
+    def _prepare(self, scene: Scene) -> None:
+        """The geometry and materials of ``scene``, which every tracer of it shares."""
+        objects = scene.objects
+        self.shapes = make_shapes(objects)
+        self.hits = ShapeSet(self.shapes)
+        #: the distinct materials, and which one each object has; the layers under
+        #: the top one of a layered texture are objects of their own, numbered
+        #: after the scene's, ``layers[k]`` listing object k's (-1 where it has fewer)
+        self.materials, self.material_of, self.layers, textures = _distinct_materials(scene)
+        self.table = _FinishTable(self.materials).per_object(self.material_of)
+        # the group of a ray's triplets by object index: its material + 1, 0 for a miss
+        self._group_of = np.append(self.material_of + 1, 0)
+        casts = np.fromiter(map(attrgetter("casts_shadow"), objects), dtype=bool,
+                            count=len(objects))
+        transparent = np.array([m.transparent for m in self.materials], dtype=bool)
+        bottom = self.layers[np.arange(len(objects)), (self.layers >= 0).sum(axis=1) - 1]
+        filtering = casts & transparent[self.material_of[bottom]]
+        #: the transparent shadow casters, which filter shadow rays (object indices),
+        #: and their shapes
+        self.filtering_casters = np.flatnonzero(filtering).tolist()
+        self.filtering_shapes = [self.shapes[k] for k in self.filtering_casters]
+        blocking = np.flatnonzero(casts & ~filtering)
+        #: the shapes that block shadow rays (``no_shadow`` objects cast none)
+        self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
+                               ShapeSet(self.shapes.taken(blocking), blocking))
+        #: per material: its reflection that varies with the angle, or None
+        self.varying = [VaryingReflection.of(texture.finish, *_mixed_colours(m, texture, scene),
+                                             scene)
+                        for texture, m in zip(textures, self.materials)]
+        #: per object: whether its reflection varies with the angle
+        self.varies = np.array([v is not None for v in self.varying], dtype=bool)[
+            self.material_of]
+        #: the real object of every object (a layer's is the one it covers)
+        self.owner = np.arange(len(self.material_of))
+        below = self.layers[:, 1:]
+        self.owner[below[below >= 0]] = np.nonzero(below >= 0)[0]
+        #: the index of refraction of each object's interior, for Fresnel reflection
+        #: (None: no reflection is Fresnel's)
+        self.ior = None
+        if any(v is not None and v.fresnel for v in self.varying):
+            self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
+                                 for obj in objects])[self.owner]
+        #: the point every camera ray starts from (None: they start apart)
+        self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
+                                if shares_origin(scene.camera) else None)
 
     def start_tile(self) -> None:
         """Forget the path polynomials: a tile's result must not depend on the
@@ -457,7 +482,7 @@ class Tracer:
     def _transmitted_path(self, path: int, obj: int) -> int:
         """Index of ``paths[path] * filCol of obj`` (``C*filter + transmit``)."""
         return self._path_times(path, (path, obj, "transmitted"),
-                                self.object_materials[obj].transmission)
+                                self.materials[self.material_of[obj]].transmission)
 
     def _path_times(self, path: int, key: tuple, factor: Polynomial) -> int:
         index = self._path_after.get(key)
@@ -929,7 +954,7 @@ class Tracer:
     def _leaf_path(self, path: int, obj: int, leaf: int) -> int:
         """Index of ``paths[path] *`` leaf colour ``leaf`` of obj's pattern pigment."""
         return self._path_times(path, (path, obj, "leaf", leaf),
-                                self.object_materials[obj].leaves[leaf].pigment)
+                                self.materials[self.material_of[obj]].leaves[leaf].pigment)
 
     def _per_leaf(self, terms, weights, obj):
         """``terms`` with each pigment term of a patterned hit split into one term per
@@ -958,8 +983,7 @@ class Tracer:
         filters = Shares(np.arange(len(point)), np.ones(len(point)),
                          np.zeros(len(point), dtype=np.int64))
         value = value.copy()
-        rounds = shadow_crossings(self.transport, [self.shapes[k] for k in self.filtering_casters],
-                                  self.filtering_casters, through, point, direction, distance,
+        rounds = shadow_crossings(self.transport, self.filtering_shapes, self.filtering_casters, through, point, direction, distance,
                                   inside)
         for ray, crossed, crossing_fade, at in rounds:  # the next surface along each ray
             self.stats["shadow_crossings"] += len(ray)
@@ -1067,14 +1091,15 @@ class Tracer:
             direction = take_rows(rays.direction, mine)
             mirror = normalize(self._mirror(direction, take_rows(normal, mine), raw, mine))
             cosine = -dot(direction, take_rows(normal, mine))
+            reflection = self.varying[self.material_of[k]]
             ior = None
-            if self.varying[k].fresnel:
+            if reflection.fresnel:
                 ior = (np.full(len(mine), self.ior[k]) if rays.inside is None
                        else self.transport.relative_ior(rays.inside[mine], int(k)))
             leaves = None
             if self.table.patterned[k]:
-                leaves = weights[mine, :len(self.varying[k].pigments)]
-            terms, weight_factor, zero = self.varying[k].terms(cosine, ior, leaves)
+                leaves = weights[mine, :len(reflection.pigments)]
+            terms, weight_factor, zero = reflection.terms(cosine, ior, leaves)
             weight = rays.weight[mine] * weight_factor
             spawn = ~zero & (weight >= self.adc_bailout)
             for index, scalars, factor in terms:
@@ -1183,47 +1208,59 @@ def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomi
 
 
 def _distinct_materials(scene: Scene):
-    """The scene's distinct materials, the index of each object's (objects of equal
-    textures share one: its polynomials are made once, and the tracer groups their
-    rays), each object's layers and the texture of each object.
+    """The scene's distinct materials, the index of each object's, each object's layers
+    and the texture each material was made from.  Objects of equal textures share
+    one material: its polynomials are made once, and the tracer groups their rays.
 
-    The layers under the top one of a layered texture are objects of their own,
-    numbered after the scene's: ``layers[k]`` is object k and then its layers, -1
-    where it has fewer than the most layered object."""
+    The textures are told apart by identity first (the front end gives the objects
+    of equal textures one texture), by value only among distinct ones.  The layers
+    under the top one of a layered texture are objects of their own, numbered after
+    the scene's: ``layers[k]`` is object k and then its layers, -1 where it has fewer
+    than the most layered object."""
     materials: list[Material] = []
-    index: dict = {}
+    made_from: list = []
+    by_value: dict = {}
+    by_identity: dict[int, int] = {}
 
     def material(texture) -> int:
+        found = by_identity.get(id(texture))
+        if found is not None:
+            return found
         try:
-            found = index.get(texture)
+            found = by_value.get(texture)
         except TypeError:  # a texture that cannot be a key is its own material
-            found = None
+            pass
         if found is None:
             found = len(materials)
             materials.append(Material.from_texture(texture, scene))
+            made_from.append(texture)
             try:
-                index[texture] = found
+                by_value[texture] = found
             except TypeError:
                 pass
+        by_identity[id(texture)] = found
         return found
 
-    n = len(scene.objects)
-    material_of = [material(obj.texture) for obj in scene.objects]
-    textures = [obj.texture for obj in scene.objects]
-    layers = np.full((n, max((len(obj.texture.below) + 1 for obj in scene.objects), default=1)),
-                     -1, dtype=np.int64)
+    objects = scene.objects
+    n = len(objects)
+    textures = list(map(attrgetter("texture"), objects))
+    # one look-up per distinct texture object, in the order of their first objects
+    identity = np.fromiter(map(id, textures), dtype=np.int64, count=n)
+    _, first, which = np.unique(identity, return_index=True, return_inverse=True)
+    distinct_material = np.empty(len(first), dtype=np.int64)
+    for u in np.argsort(first, kind="stable").tolist():
+        distinct_material[u] = material(textures[first[u]])
+    material_of = [distinct_material[which]]
+    depth = np.array([len(textures[k].below) for k in first.tolist()], dtype=np.int64)
+    layers = np.full((n, int(depth.max(initial=0)) + 1), -1, dtype=np.int64)
     layers[:, 0] = np.arange(n)
-    for k, obj in enumerate(scene.objects):
-        for depth, layer in enumerate(obj.texture.below, start=1):
-            layers[k, depth] = len(textures)
-            textures.append(layer)
-            material_of.append(material(layer))
-    return materials, np.array(material_of, dtype=np.int64), layers, textures
-
-
-def _bottom(layers: np.ndarray) -> int:
-    """The lowest layer of one object's row of ``layers``."""
-    return int(layers[layers >= 0][-1])
+    below = []
+    for k in np.flatnonzero(depth[which] > 0).tolist():
+        for position, layer in enumerate(textures[k].below, start=1):
+            layers[k, position] = n + len(below)
+            below.append(material(layer))
+    material_of.append(np.array(below, dtype=np.int64))
+    return materials, np.concatenate(material_of), layers, made_from
 
 
 class _FinishTable:

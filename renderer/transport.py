@@ -68,9 +68,11 @@ class Transport:
     """The scene's transparent objects and interiors, and the per-tile table of the
     interior lists that rays are in."""
 
-    def __init__(self, scene: Scene, materials, owner: np.ndarray):
-        """``materials``: each object's (the layers of a layered texture count as
-        objects, ``owner`` giving the scene's object each belongs to)."""
+    def __init__(self, scene: Scene, materials, material_of: np.ndarray, owner: np.ndarray):
+        """``materials``: the distinct materials, ``material_of`` each object's index
+        into them (the layers of a layered texture count as objects, ``owner`` giving
+        the scene's object each belongs to).  A tracer of the same scene takes a
+        shallow copy: everything but the per-tile tables stays shared."""
         objects = scene.objects
         #: per object: the index of its interior (objects of a union share theirs)
         self.interior_of = np.empty(len(objects), dtype=np.int64)
@@ -87,12 +89,12 @@ class Transport:
             hollow[numbers[key]] = obj.hollow
         self.hollow_interior = np.array(hollow, dtype=bool)
         self.interior_of = self.interior_of[owner]
-        self.transmits = np.array([m.transparent for m in materials])
+        self.transmits = np.array([m.transparent for m in materials], dtype=bool)[material_of]
         values = [m.transmission_value if m.transmission is not None else np.zeros(3)
                   for m in materials]
         #: render-time rgb of each object's ``filCol`` (a pattern's varies over the
         #: surface: the tracer gives it per ray)
-        self.transmission_value = np.array(values).reshape(len(materials), 3)
+        self.transmission_value = np.array(values).reshape(len(materials), 3)[material_of]
         self.trans = np.minimum(1.0, np.abs(self.transmission_value @ GREY))
         self.transmission_weight = np.abs(self.transmission_value).max(axis=1,
                                                                         initial=0.0)

@@ -16,7 +16,8 @@ same.  :func:`make_shape` builds the tracer's intersector for a scene object.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from operator import attrgetter, itemgetter
 
 import numpy as np
 
@@ -208,24 +209,89 @@ def make_shape(obj: Object) -> Shape | Clipped | RayFiltered | Bounded:
     return shape if sphere is None else Bounded(shape, *sphere)
 
 
-def make_shapes(objects: list[Object]) -> list[Shape | Bounded]:
-    """:func:`make_shape` of every object; the spheres that are only translated
-    (as a scene of thousands usually places them) are made without the
-    per-object cost of their transforms."""
-    from renderer.shapes.sphere import Sphere
+class SceneShapes(Sequence):
+    """The intersector of every scene object, in object order (``shapes[k]`` is
+    :func:`make_shape` of object ``k``).
 
-    shapes: list = [None] * len(objects)
-    spheres = [k for k, obj in enumerate(objects)
-               if obj.shape.kind == "sphere" and obj.clip is None and not obj.bounds]
-    if spheres:
-        to_world = np.array([objects[k].transform for k in spheres], dtype=np.float64)
-        translated = np.all(to_world[:, :3, :3] == np.eye(3), axis=(1, 2))
-        centers = np.array([objects[k].shape.params["center"] for k in spheres], np.float64)
-        centers += to_world[:, :3, 3]  # what the identity's products give, exactly
-        for row in np.flatnonzero(translated).tolist():
-            k = spheres[row]
-            sphere = Sphere.untransformed(centers[row], objects[k].shape.params["radius"],
-                                          to_world[row])
-            shapes[k] = Bounded(sphere, sphere.center, sphere.radius)
-    return [shape if shape is not None else make_shape(obj)
-            for shape, obj in zip(shapes, objects)]
+    The spheres that are only translated, as a scene of thousands usually places
+    them, are columns: ``world_sphere`` marks them, ``sphere_center`` and
+    ``sphere_radius`` hold them (rows of other objects are unused), and their
+    :class:`Sphere` is made only when one is asked for, so that a scene of many
+    spheres costs a few array operations, not a Python object each.
+    """
+
+    def __init__(self, objects: Sequence[Object], world_sphere: np.ndarray,
+                 sphere_center: np.ndarray, sphere_radius: np.ndarray, made: dict[int, object]):
+        self._objects = objects
+        self.world_sphere = world_sphere
+        self.sphere_center = sphere_center
+        self.sphere_radius = sphere_radius
+        self._made = made
+
+    @classmethod
+    def of_shapes(cls, shapes: Sequence) -> "SceneShapes":
+        """Shapes made already, as they are (no columns)."""
+        n = len(shapes)
+        return cls([None] * n, np.zeros(n, dtype=bool), np.zeros((n, 3)), np.ones(n),
+                   dict(enumerate(shapes)))
+
+    def __len__(self) -> int:
+        return len(self.world_sphere)
+
+    def __getitem__(self, k):
+        shape = self._made.get(k)
+        if shape is None:  # a column sphere, made when first asked for
+            from renderer.shapes.sphere import Sphere
+            sphere = Sphere.untransformed(self.sphere_center[k], float(self.sphere_radius[k]),
+                                          np.asarray(self._objects[k].transform, np.float64))
+            shape = self._made[k] = Bounded(sphere, sphere.center, sphere.radius)
+        return shape
+
+    def made(self) -> dict[int, object]:
+        """The shapes that are not column spheres, by position."""
+        return {k: shape for k, shape in self._made.items() if not self.world_sphere[k]}
+
+    def taken(self, index: np.ndarray) -> "SceneShapes":
+        """The shapes at positions ``index``, in that order."""
+        index = np.asarray(index, dtype=np.int64)
+        position = {int(k): p for p, k in enumerate(index.tolist())} if self._made else {}
+        return SceneShapes([self._objects[k] for k in index.tolist()], self.world_sphere[index],
+                           self.sphere_center[index], self.sphere_radius[index],
+                           {position[k]: shape for k, shape in self._made.items()
+                            if k in position})
+
+
+def make_shapes(objects: Sequence[Object]) -> SceneShapes:
+    """:func:`make_shape` of every object; the spheres that are only translated are
+    columns of centres and radii (:class:`SceneShapes`), made without the per-object
+    cost of their transforms."""
+    n = len(objects)
+    specs = list(map(attrgetter("shape"), objects))
+    sphere = np.fromiter(map("sphere".__eq__, map(attrgetter("kind"), specs)), dtype=bool,
+                         count=n)
+    # clipped and bounded spheres are made one by one
+    limits = attrgetter("clip", "bounds")
+    if sphere.any() and any(map(any, map(limits, objects))):
+        sphere &= ~np.fromiter(map(any, map(limits, objects)), bool, count=n)
+    world_sphere = np.zeros(n, dtype=bool)
+    sphere_center, sphere_radius = np.zeros((n, 3)), np.ones(n)
+    plain = np.flatnonzero(sphere)
+    if plain.size:
+        pick = itemgetter(*plain.tolist()) if plain.size > 1 else lambda items: (items[plain[0]],)
+        params = list(map(attrgetter("params"), pick(specs)))
+        # objects share their transform often (the identity of all untransformed ones)
+        transforms = list(map(attrgetter("transform"), pick(objects)))
+        _, first, which = np.unique(np.fromiter(map(id, transforms), np.int64,
+                                                count=len(transforms)),
+                                    return_index=True, return_inverse=True)
+        to_world = np.array([transforms[k] for k in first.tolist()], dtype=np.float64)
+        translated = np.all(to_world[:, :3, :3] == np.eye(3), axis=(1, 2))[which]
+        rows = plain[translated]
+        world_sphere[rows] = True
+        # the centre plus the translation: what the identity's products give, exactly
+        sphere_center[rows] = (np.array(list(map(itemgetter("center"), params)), np.float64)
+                               + to_world[which, :3, 3])[translated]
+        sphere_radius[rows] = np.fromiter(map(itemgetter("radius"), params), np.float64,
+                                          count=len(params))[translated]
+    made = {k: make_shape(objects[k]) for k in np.flatnonzero(~world_sphere).tolist()}
+    return SceneShapes(objects, world_sphere, sphere_center, sphere_radius, made)
