@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -94,26 +95,30 @@ def mesh_scene_objects(vertices: np.ndarray, faces: np.ndarray):
                                                for obj in scene.objects])
 
 
-def time_render(scene, width: int, height: int, repeats: int) -> tuple[float, float]:
+def time_render(scene, width: int, height: int, repeats: int) -> tuple[float, float, float]:
     """Median wall times of ``renderer.render`` and of its set-up (the scene's
     check and the first tracer: shapes, materials, hierarchy, made as the render
-    makes them); the first run, which may load the compiled traversal from its
-    cache, is not counted."""
+    makes them), and the render's median CPU time (every thread's: what a busy
+    machine changes least); the first run, which may load the compiled traversal
+    from its cache, is not counted."""
     from renderer import render
     from renderer.drawable import check_drawable
     from renderer.render import first_tracer
+    from renderer.scene_columns import ObjectColumns
 
     render(scene, 32, 24)
-    times, setups = [], []
+    times, setups, cpu = [], [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         render(scene, width, height)
         times.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
         start = time.perf_counter()
-        check_drawable(scene)
-        first_tracer(scene)
+        columns = ObjectColumns.of(scene.objects)
+        check_drawable(scene, columns)
+        first_tracer(scene, columns)
         setups.append(time.perf_counter() - start)
-    return float(np.median(times)), float(np.median(setups))
+    return float(np.median(times)), float(np.median(setups)), float(np.median(cpu))
 
 
 def povray_trace_seconds(text: str, width: int, height: int, repeats: int) -> float:
@@ -137,43 +142,46 @@ def run(quick: bool, progress=print, counts=None, mesh: bool = True) -> list[dic
         start = time.perf_counter()
         scene = ddrlang.parse(text, "grid.pov")
         parse = time.perf_counter() - start
-        render, setup = time_render(scene, width, height, 3)
+        render, setup, cpu = time_render(scene, width, height, 3)
         povray = povray_trace_seconds(text, width, height, 3)
         rows.append({"scene": f"{count:,} spheres", "objects": count, "parse": parse,
-                     "render": render, "setup": setup, "povray": povray, "width": width,
-                     "height": height})
+                     "render": render, "setup": setup, "cpu": cpu, "povray": povray,
+                     "width": width, "height": height, "load": os.getloadavg()[0]})
         progress(rows[-1])
     if not mesh:
         return rows
     around, down = (100, 51) if quick else (1000, 501)
     vertices, faces = uv_sphere(around, down)
     scene = mesh_scene_objects(vertices, faces)
-    render, setup = time_render(scene, width, height, 3)
+    render, setup, cpu = time_render(scene, width, height, 3)
     povray = povray_trace_seconds(mesh_scene_text(vertices, faces), width, height, 3)
     rows.append({"scene": f"mesh of {len(faces):,} triangles", "objects": len(faces),
-                 "parse": None, "render": render, "setup": setup, "povray": povray,
-                 "width": width, "height": height})
+                 "parse": None, "render": render, "setup": setup, "cpu": cpu, "povray": povray,
+                 "width": width, "height": height, "load": os.getloadavg()[0]})
     progress(rows[-1])
     return rows
 
 
 def report_markdown(rows: list[dict], command: str, info: dict) -> str:
     table = markdown_table(
-        ["scene", "ddrc parse (s)", "ddrc render (s)", "of which set-up (s)", "POV-Ray trace (s)",
-         "ddrc / POV-Ray"],
+        ["scene", "ddrc parse (s)", "ddrc render (s)", "of which set-up (s)", "render CPU (s)",
+         "POV-Ray trace (s)", "ddrc / POV-Ray", "load"],
         [[r["scene"], "-" if r["parse"] is None else f"{r['parse']:.2f}", f"{r['render']:.2f}",
-          f"{r['setup']:.2f}", f"{r['povray']:.2f}",
-          f"{r['render'] / r['povray']:.1f}" if r["povray"] > 0.05 else "(POV-Ray's trace below its noise)"]
+          f"{r['setup']:.2f}", f"{r['cpu']:.2f}", f"{r['povray']:.2f}",
+          f"{r['render'] / r['povray']:.1f}" if r["povray"] > 0.05 else "(POV-Ray's trace below its noise)",
+          f"{r['load']:.1f}"]
          for r in rows])
-    by_count = {r["objects"]: r["render"] for r in rows if "spheres" in r["scene"]}
+    by_count = {r["objects"]: r for r in rows if "spheres" in r["scene"]}
     lines = [f"### Against object count at {rows[0]['width']}x{rows[0]['height']}", "",
              f"    {command}", "", table, ""]
     if 1000 in by_count and 100_000 in by_count:
         lines.append(f"Render time from 1,000 to 100,000 spheres grows "
-                     f"{by_count[100_000] / by_count[1000]:.2f}x.")
+                     f"{by_count[100_000]['render'] / by_count[1000]['render']:.2f}x "
+                     f"(CPU time {by_count[100_000]['cpu'] / by_count[1000]['cpu']:.2f}x).")
         lines.append("")
     lines.append("Medians of 3 runs each; set-up is the scene's check and a tracer (shapes, "
-                 "materials, hierarchy), the part that grows with the object count in Python.")
+                 "materials, hierarchy), the part that grows with the object count in Python; "
+                 "render CPU is every thread's; load: the 1-minute load average after the row.")
     lines.append("")
     lines.append(machine_markdown(info))
     return "\n".join(lines)

@@ -8,11 +8,10 @@ stands in the way and where.
 """
 from __future__ import annotations
 
-from operator import attrgetter
-
 from ddrlang.scene import Feature, PatternPigment, Scene, Texture, pigment_leaves
 
 from renderer.patterns import drawn
+from renderer.scene_columns import ObjectColumns
 from renderer.patterns.normals import drawn_normal
 from renderer.shapes import SHAPES
 
@@ -39,20 +38,20 @@ class NotDrawnError(Exception):
         super().__init__(describe(feature))
 
 
-def undrawn(scene: Scene) -> list[Feature]:
+def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]:
     """Every part of ``scene`` the renderer does not draw, scene-wide ones first,
     then the objects' in order (each feature once).  A texture is looked at once
-    however many objects share it."""
+    however many objects share it.  ``columns``: the objects' (read here if None)."""
     found: list[Feature] = list(scene.features)
-    objects = scene.objects
-    textures = list(map(attrgetter("texture"), objects))
+    if columns is None:
+        columns = ObjectColumns.of(scene.objects)
+    textures = columns.textures
     distinct = dict(zip(map(id, textures), textures))  # each texture once, by identity
     of_texture = {key: _undrawn_in_texture(texture) for key, texture in distinct.items()}
     # the objects one by one only where one of them may have something undrawn
     if (any(features or layered_normal for features, layered_normal in of_texture.values())
             or any(texture.below for texture in distinct.values())
-            or any(map(attrgetter("features"), objects))
-            or not set(map(attrgetter("kind"), map(attrgetter("shape"), objects))) <= SHAPES.keys()):
+            or any(columns.features) or not set(columns.kinds) <= SHAPES.keys()):
         found.extend(_undrawn_objects(scene, of_texture))
     if scene.sky is not None:
         found.extend(_undrawn_patterns(scene.sky.pigment))
@@ -100,9 +99,10 @@ def _undrawn_patterns(pigment) -> list[Feature]:
             for p in pigment.patterns() if not drawn(p.pattern.kind)]
 
 
-def check_drawable(scene: Scene) -> None:
-    """Raise NotDrawnError for the first part of ``scene`` the renderer does not draw."""
-    missing = undrawn(scene)
+def check_drawable(scene: Scene, columns: ObjectColumns | None = None) -> None:
+    """Raise NotDrawnError for the first part of ``scene`` the renderer does not draw
+    (``columns``: the objects', as :func:`undrawn` takes them)."""
+    missing = undrawn(scene, columns)
     if missing:
         raise NotDrawnError(missing[0])
 

@@ -26,13 +26,11 @@ changed scene unless a changed reflection colour crosses the bailout.
 from __future__ import annotations
 
 import copy
-import gc
 import os
 import threading
 from collections import Counter, deque
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
-from operator import attrgetter
 
 import numpy as np
 import scipy.sparse as sp
@@ -50,6 +48,7 @@ from renderer.patterns import leaf_weights
 from renderer.patterns.normals import shading_normals
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
+from renderer.scene_columns import ObjectColumns, collector_paused
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
@@ -135,14 +134,15 @@ def render_selected(scene: Scene, width: int, height: int, keep, aa: int = 1, pr
 def _bands(scene: Scene, width: int, height: int, aa: int, progress, stats, workers,
            batch_rays: int):
     """``(rows, CSR block, its monomials)`` of every band of rows, in order."""
-    check_drawable(scene)
+    columns = ObjectColumns.of(scene.objects)
+    check_drawable(scene, columns)
     aa = int(aa)
     if width < 1 or height < 1 or aa < 1:
         raise ValueError(f"render needs width, height, aa >= 1 (got {width}, {height}, {aa})")
     rows_per_tile = max(1, batch_rays // (width * aa * aa))
     tiles = [range(row0, min(height, row0 + rows_per_tile))
              for row0 in range(0, height, rows_per_tile)]
-    job = _TileJob(scene, width, height, aa)
+    job = _TileJob(scene, width, height, aa, columns)
     counts: Counter = Counter()
     for rows, (block, monomials, tile_counts) in zip(tiles, _tile_results(job, tiles, workers)):
         counts.update(tile_counts)
@@ -163,12 +163,14 @@ def worker_count(workers: int | None, n_tiles: int) -> int:
 
 @dataclass
 class _TileJob:
-    """What every tile needs: the scene and the image geometry."""
+    """What every tile needs: the scene, the image geometry and the scene's objects
+    as columns (for the set-up)."""
 
     scene: Scene
     width: int
     height: int
     aa: int
+    columns: ObjectColumns
 
     def run(self, tracer: "Tracer", rows: range):
         """Trace one band of rows: its CSR block, the block's monomials, ray counts."""
@@ -189,7 +191,7 @@ class _TileJob:
 def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
-    first = first_tracer(job.scene)
+    first = first_tracer(job.scene, job.columns)
     if n_workers == 1:
         for rows in tiles:
             yield job.run(first, rows)
@@ -215,18 +217,12 @@ def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
             yield pending.popleft().result()
 
 
-def first_tracer(scene: Scene) -> "Tracer":
+def first_tracer(scene: Scene, columns: ObjectColumns | None = None) -> "Tracer":
     """The tracer whose geometry and materials the others share, made with Python's
-    cyclic collector paused: a scene of 100,000 objects makes as many shapes and
-    materials, which hold no cycles, and the collector would walk the growing heap
-    again and again (a third of the set-up of 100,000 spheres)."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        return Tracer(scene)
-    finally:
-        if enabled:
-            gc.enable()
+    cyclic collector paused (:func:`~renderer.scene_columns.collector_paused`);
+    ``columns``: the objects', read here if None."""
+    with collector_paused():
+        return Tracer(scene, columns=columns)
 
 
 @dataclass
@@ -367,16 +363,18 @@ BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 class Tracer:
     """Scene geometry and materials, prepared once, and the path polynomials."""
 
-    def __init__(self, scene: Scene, like: Tracer | None = None):
+    def __init__(self, scene: Scene, like: Tracer | None = None,
+                 columns: ObjectColumns | None = None):
         """The tracer of ``scene``; ``like``: a tracer of the same scene whose
-        geometry and materials (which tracing never changes) this one shares.
+        geometry and materials (which tracing never changes) this one shares;
+        ``columns``: the scene's objects (read here if None and not ``like``).
 
         Nothing here walks the objects one by one beyond reading their attributes
         into arrays: objects of one texture share a material and its reflection, the
         translated spheres are columns of centres and radii (docs/renderer.md,
         "Speed")."""
         if like is None:
-            self._prepare(scene)
+            self._prepare(scene, ObjectColumns.of(scene.objects) if columns is None else columns)
             #: transparent objects' rays and interiors, per tracer (it keeps per-tile
             #: tables); None: every object is opaque
             self.transport = (Transport(scene, self.materials, self.material_of, self.owner)
@@ -405,20 +403,20 @@ class Tracer:
                "materials", "material_of", "table", "_group_of", "layers", "varying",
                "varies", "owner", "ior", "camera_location")
 
-    def _prepare(self, scene: Scene) -> None:
+    def _prepare(self, scene: Scene, columns: ObjectColumns) -> None:
         """The geometry and materials of ``scene``, which every tracer of it shares."""
         objects = scene.objects
-        self.shapes = make_shapes(objects)
+        self.shapes = make_shapes(objects, columns)
         self.hits = ShapeSet(self.shapes)
         #: the distinct materials, and which one each object has; the layers under
         #: the top one of a layered texture are objects of their own, numbered
         #: after the scene's, ``layers[k]`` listing object k's (-1 where it has fewer)
-        self.materials, self.material_of, self.layers, textures = _distinct_materials(scene)
+        self.materials, self.material_of, self.layers, textures = \
+            _distinct_materials(scene, columns.textures)
         self.table = _FinishTable(self.materials).per_object(self.material_of)
         # the group of a ray's triplets by object index: its material + 1, 0 for a miss
         self._group_of = np.append(self.material_of + 1, 0)
-        casts = np.fromiter(map(attrgetter("casts_shadow"), objects), dtype=bool,
-                            count=len(objects))
+        casts = columns.casts_shadow
         transparent = np.array([m.transparent for m in self.materials], dtype=bool)
         bottom = self.layers[np.arange(len(objects)), (self.layers >= 0).sum(axis=1) - 1]
         filtering = casts & transparent[self.material_of[bottom]]
@@ -1207,9 +1205,10 @@ def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomi
     return {}, sky.pigment, leaves
 
 
-def _distinct_materials(scene: Scene):
+def _distinct_materials(scene: Scene, textures: list):
     """The scene's distinct materials, the index of each object's, each object's layers
-    and the texture each material was made from.  Objects of equal textures share
+    and the texture each material was made from (``textures``: each object's).
+    Objects of equal textures share
     one material: its polynomials are made once, and the tracer groups their rays.
 
     The textures are told apart by identity first (the front end gives the objects
@@ -1241,9 +1240,7 @@ def _distinct_materials(scene: Scene):
         by_identity[id(texture)] = found
         return found
 
-    objects = scene.objects
-    n = len(objects)
-    textures = list(map(attrgetter("texture"), objects))
+    n = len(textures)
     # one look-up per distinct texture object, in the order of their first objects
     identity = np.fromiter(map(id, textures), dtype=np.int64, count=n)
     _, first, which = np.unique(identity, return_index=True, return_inverse=True)

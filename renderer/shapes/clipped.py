@@ -17,11 +17,12 @@ same.  :func:`make_shape` builds the tracer's intersector for a scene object.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from operator import attrgetter, itemgetter
+from operator import itemgetter
 
 import numpy as np
 
 from ddrlang.scene import AllOf, AnyOf, NoneOf, Object, RayBound, Region, Solid
+from renderer.scene_columns import ObjectColumns
 from renderer.shapes.base import (MIN_ISECT_DEPTH, SHAPES, Bounded, Bounds, Shape, box_sphere,
                                   intersect_rows)
 from renderer.vectors import take_rows
@@ -261,26 +262,26 @@ class SceneShapes(Sequence):
                             if k in position})
 
 
-def make_shapes(objects: Sequence[Object]) -> SceneShapes:
+def make_shapes(objects: Sequence[Object], columns: ObjectColumns | None = None) -> SceneShapes:
     """:func:`make_shape` of every object; the spheres that are only translated are
     columns of centres and radii (:class:`SceneShapes`), made without the per-object
-    cost of their transforms."""
+    cost of their transforms.  ``columns``: the objects' (read here if None)."""
+    if columns is None:
+        columns = ObjectColumns.of(objects)
     n = len(objects)
-    specs = list(map(attrgetter("shape"), objects))
-    sphere = np.fromiter(map("sphere".__eq__, map(attrgetter("kind"), specs)), dtype=bool,
-                         count=n)
+    sphere = np.fromiter(map("sphere".__eq__, columns.kinds), dtype=bool, count=n)
     # clipped and bounded spheres are made one by one
-    limits = attrgetter("clip", "bounds")
-    if sphere.any() and any(map(any, map(limits, objects))):
-        sphere &= ~np.fromiter(map(any, map(limits, objects)), bool, count=n)
+    for limit in (columns.clips, columns.bounds):
+        if sphere.any() and any(limit):
+            sphere &= ~np.fromiter(map(bool, limit), bool, count=n)
     world_sphere = np.zeros(n, dtype=bool)
     sphere_center, sphere_radius = np.zeros((n, 3)), np.ones(n)
     plain = np.flatnonzero(sphere)
     if plain.size:
         pick = itemgetter(*plain.tolist()) if plain.size > 1 else lambda items: (items[plain[0]],)
-        params = list(map(attrgetter("params"), pick(specs)))
+        params = pick(columns.params)
         # objects share their transform often (the identity of all untransformed ones)
-        transforms = list(map(attrgetter("transform"), pick(objects)))
+        transforms = pick(columns.transforms)
         _, first, which = np.unique(np.fromiter(map(id, transforms), np.int64,
                                                 count=len(transforms)),
                                     return_index=True, return_inverse=True)

@@ -1,0 +1,58 @@
+"""The attributes of a scene's objects as columns, read in one pass.
+
+The set-up of a render (the drawable check, the shapes, the materials) reads a few
+attributes of every object.  Read one attribute at a time, each pass visits every
+object in memory again; a scene of 100,000 objects spread over the heap by the
+parser then spends most of its set-up on those visits.  One pass gathers what the
+set-up reads into lists (docs/renderer.md, "Speed").
+"""
+from __future__ import annotations
+
+import gc
+from collections.abc import Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from operator import itemgetter
+
+import numpy as np
+
+from ddrlang.scene import Feature, Object, Region, RayBound, Texture
+
+
+@contextmanager
+def collector_paused():
+    """Python's cyclic collector paused (as it was after): the set-up makes lists and
+    tuples as many as the objects, which hold no cycles, and each collection they
+    set off would walk the whole heap of a large scene again."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+@dataclass
+class ObjectColumns:
+    """Per object, in object order: its shape keyword and parameters, transform,
+    texture, clip region, bounds, undrawn features and whether it casts a shadow."""
+
+    kinds: list[str]
+    params: list[Mapping]
+    transforms: list[np.ndarray]
+    textures: list[Texture]
+    clips: list[Region | None]
+    bounds: list[tuple[RayBound, ...]]
+    features: list[tuple[Feature, ...]]
+    casts_shadow: np.ndarray  # (n,) bool
+
+    @classmethod
+    def of(cls, objects: Sequence[Object]) -> "ObjectColumns":
+        with collector_paused():
+            rows = [(obj.shape.kind, obj.shape.params, obj.transform, obj.texture, obj.clip,
+                     obj.bounds, obj.features, obj.casts_shadow) for obj in objects]
+            kinds, params, transforms, textures, clips, bounds, features, casts = (
+                list(map(itemgetter(column), rows)) for column in range(8))
+        return cls(kinds, params, transforms, textures, clips, bounds, features,
+                   np.array(casts, dtype=bool).reshape(len(rows)))
