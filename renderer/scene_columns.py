@@ -54,5 +54,6 @@ class ObjectColumns:
                      obj.bounds, obj.features, obj.casts_shadow) for obj in objects]
             kinds, params, transforms, textures, clips, bounds, features, casts = (
                 list(map(itemgetter(column), rows)) for column in range(8))
+            del rows  # freed before the collector resumes, which would walk its tuples
         return cls(kinds, params, transforms, textures, clips, bounds, features,
-                   np.array(casts, dtype=bool).reshape(len(rows)))
+                   np.array(casts, dtype=bool).reshape(len(kinds)))
