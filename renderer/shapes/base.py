@@ -153,6 +153,21 @@ def box_sphere(to_world: np.ndarray, lower: np.ndarray, upper: np.ndarray):
     return centre, float(radius)
 
 
+class ObjectBox:
+    """Mixin for shapes that hold their object-space box ``[_lower, _upper]`` and
+    their object-to-world ``_to_world``: the world box and bounding sphere of it."""
+
+    _to_world: np.ndarray
+    _lower: np.ndarray
+    _upper: np.ndarray
+
+    def bounds(self) -> Bounds:
+        return box_bounds(self._to_world, self._lower, self._upper)
+
+    def bounding_sphere(self) -> tuple[np.ndarray, float]:
+        return box_sphere(self._to_world, self._lower, self._upper)
+
+
 class Bounded:
     """A finite shape behind a bounding sphere: only rays that pass near it are
     intersected exactly (POV-Ray bounds objects with boxes for the same reason)."""

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from renderer.shapes.base import Shape, Transformed, box_bounds, box_sphere, register
+from renderer.shapes.base import ObjectBox, Shape, Transformed, box_bounds, register
 from renderer.shapes.cylinder import canonical_frame
 
 #: blob.cpp's element kinds (as _blob_kernel numbers them) and inside tolerance.
@@ -72,7 +72,7 @@ def element_sphere(kind: int, centre, rad2: float, length: float, to_blob) -> tu
 
 
 @register("blob")
-class Blob(Transformed, Shape):
+class Blob(ObjectBox, Transformed, Shape):
     """The blob's elements in its space; its box holds the positive components'
     bounding spheres (Compute_BBox)."""
 
@@ -97,12 +97,6 @@ class Blob(Transformed, Shape):
     @classmethod
     def create(cls, params, to_world):
         return cls(params, to_world)
-
-    def bounds(self):
-        return box_bounds(self._to_world, self._lower, self._upper)
-
-    def bounding_sphere(self):
-        return box_sphere(self._to_world, self._lower, self._upper)
 
     def intersect(self, origin, direction, t_min, through=None):
         from renderer.shapes import _blob_kernel

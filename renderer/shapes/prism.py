@@ -18,8 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from renderer.shapes.base import EPSILON, MAX_DISTANCE, Shape, Transformed, box_bounds, \
-    box_sphere, register
+from renderer.shapes.base import EPSILON, MAX_DISTANCE, ObjectBox, Shape, Transformed, register
 
 #: prism.cpp's minimal intersection depth.
 PRISM_DEPTH_TOLERANCE = 1e-4
@@ -92,7 +91,7 @@ def _cubic_value(coefficients, w):
 
 
 @register("prism")
-class Prism(Transformed, Shape):
+class Prism(ObjectBox, Transformed, Shape):
     """The prism in its own space: the spline in x-z, swept over y in [h1, h2]."""
 
     def __init__(self, params, to_world: np.ndarray):
@@ -114,12 +113,6 @@ class Prism(Transformed, Shape):
     @classmethod
     def create(cls, params, to_world):
         return cls(params, to_world)
-
-    def bounds(self):
-        return box_bounds(self._to_world, self._lower, self._upper)
-
-    def bounding_sphere(self):
-        return box_sphere(self._to_world, self._lower, self._upper)
 
     # ---- the curve -------------------------------------------------------------
     def in_curve(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
