@@ -12,13 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import EPSILON
-from renderer.shapes.base import MAX_DISTANCE, Shape, Transformed, box_bounds, box_sphere, register
-from renderer.shapes.revolved import bounding_cylinder_rays
+from renderer.shapes.base import register
+from renderer.shapes.revolved import Revolved
 from renderer.shapes.roots import quadratic_roots, solve_polynomial
-from renderer.vectors import norm
-
-#: lathe.cpp's minimum depth (world space).
-LATHE_DEPTH_TOLERANCE = 1e-4
 
 
 def spline_segments(spline: str, points: np.ndarray) -> np.ndarray:
@@ -66,7 +62,7 @@ def segment_bounds(spline: str, points: np.ndarray, segments: np.ndarray) -> np.
 
 
 @register("lathe")
-class Lathe(Transformed, Shape):
+class Lathe(Revolved):
     """The spline's segments turned about the y axis of the lathe's space."""
 
     def __init__(self, spline: str, points: np.ndarray, to_world: np.ndarray):
@@ -86,12 +82,6 @@ class Lathe(Transformed, Shape):
     def create(cls, params, to_world):
         return cls(params["spline"], params["points"], to_world)
 
-    def bounds(self):
-        return box_bounds(self._to_world, self._lower, self._upper)
-
-    def bounding_sphere(self):
-        return box_sphere(self._to_world, self._lower, self._upper)
-
     def _sweep_polynomial(self, abcd, p, d, r, m, dy2):
         """``(n, 7)``: lathe.cpp's polynomial in ``w`` of one segment on each ray,
         ``x(w)^2 d_y^2 = |(p + t d)_xz|^2 d_y^2`` with ``t = (y(w) - p_y) / d_y``,
@@ -109,34 +99,14 @@ class Lathe(Transformed, Shape):
             h * (h * r + 2.0 * d[:, 1] * m) + dy2 * (p[:, 0] ** 2 + p[:, 2] ** 2 - dx * dx),
         ], axis=1)
 
-    def intersect(self, origin, direction, t_min, through=None):
-        p, d = self._ray_to_object(origin, direction)
-        length = norm(d)
-        d = d / length[:, None]
-        n = len(p)
-        best = np.full(n, np.inf)
-        part = np.zeros(n, dtype=np.int64)
-        floor = np.maximum(np.broadcast_to(t_min, (n,)), LATHE_DEPTH_TOLERANCE)
+    def _segment_hits(self, index, p, d, length):
+        abcd = self.segments[index]
         degree = {"linear": 2, "quadratic": 4}.get(self.spline, 6)
-        tested = bounding_cylinder_rays(p, d, self.segment_box)
-        for index, abcd in enumerate(self.segments):
-            rows = np.flatnonzero(tested[:, index])
-            if rows.size == 0:
-                continue
-            pr, dr, lr = p[rows], d[rows], length[rows]
-            r = dr[:, 0] ** 2 + dr[:, 2] ** 2
-            m = dr[:, 0] * pr[:, 0] + dr[:, 2] * pr[:, 2]
-            dy2 = dr[:, 1] ** 2
-            coefficients = self._sweep_polynomial(abcd, pr, dr, r, m, dy2)[:, 6 - degree:]
-            w = solve_polynomial(coefficients)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                depth, on_curve = self._depths(abcd, pr, dr, lr, r, m, w)
-                valid = on_curve & (depth > floor[rows, None]) & (depth < MAX_DISTANCE)
-            nearest = np.min(np.where(valid, depth, np.inf), axis=1)
-            closer = nearest < best[rows]
-            best[rows[closer]] = nearest[closer]
-            part[rows[closer]] = index
-        return best, part
+        r = d[:, 0] ** 2 + d[:, 2] ** 2
+        m = d[:, 0] * p[:, 0] + d[:, 2] * p[:, 2]
+        dy2 = d[:, 1] ** 2
+        coefficients = self._sweep_polynomial(abcd, p, d, r, m, dy2)[:, 6 - degree:]
+        return self._depths(abcd, p, d, length, r, m, solve_polynomial(coefficients))
 
     @staticmethod
     def _depths(abcd, p, d, length, r, m, w):

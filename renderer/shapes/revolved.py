@@ -1,11 +1,17 @@
 """What the lathe and the sor share: a curve turned about the y axis, cut into
 segments that each sit in a bounding "thick cylinder" (radius ``r1..r2``, height
-``h1..h2``), through which POV-Ray's bcyl.cpp lets a ray reach a segment."""
+``h1..h2``), through which POV-Ray's bcyl.cpp lets a ray reach a segment, and
+the search of the segments for a ray's nearest hit."""
 from __future__ import annotations
 
 import numpy as np
 
 from ddrlang.scene import EPSILON
+from renderer.shapes.base import MAX_DISTANCE, ObjectBox, Shape, Transformed
+from renderer.vectors import norm
+
+#: lathe.cpp's and sor.cpp's minimum depth (world space).
+REVOLVED_DEPTH_TOLERANCE = 1e-4
 
 
 def bounding_cylinder_rays(p: np.ndarray, d: np.ndarray, boxes: np.ndarray) -> np.ndarray:
@@ -47,3 +53,53 @@ def bounding_cylinder_rays(p: np.ndarray, d: np.ndarray, boxes: np.ndarray) -> n
             ahead |= counted & (k > EPSILON)
         tested[:, index] = np.where((count == 2) | (count == 4), ahead, count > 0)
     return tested
+
+
+class Revolved(ObjectBox, Transformed, Shape):
+    """A shape of segments turned about the y axis of its space, each bounded by
+    ``segment_box`` (``(s, 2, 2)``: (low, high) radius and height).  Its hit on a
+    ray is the nearest of the hits :meth:`_segment_hits` finds on the segments the
+    ray's thick cylinders let it reach, and of the :meth:`_cap_hits` before them;
+    the hit's part is the segment's index, or the cap's."""
+
+    segment_box: np.ndarray
+
+    def _cap_hits(self, p, d, length):
+        """``(rows, depths, part)`` of each cap the shape closes with, in the order
+        they are tested: the rays that meet it and at which world depth (``(r,)``).
+        None without caps."""
+        return ()
+
+    def _segment_hits(self, index, p, d, length):
+        """``(depths, counted)``, both ``(r, k)``: world depths of segment ``index``
+        on object-space rays ``p + t d`` (unit ``d``, ``length``: the world length of
+        it), and which of them are on the segment (nan may stand where not)."""
+        raise NotImplementedError
+
+    def intersect(self, origin, direction, t_min, through=None):
+        p, d = self._ray_to_object(origin, direction)
+        length = norm(d)
+        d = d / length[:, None]
+        n = len(p)
+        best = np.full(n, np.inf)
+        part = np.zeros(n, dtype=np.int64)
+        floor = np.maximum(np.broadcast_to(t_min, (n,)), REVOLVED_DEPTH_TOLERANCE)
+
+        def keep(rows, depths, counted, which):
+            with np.errstate(invalid="ignore"):
+                valid = counted & (depths > floor[rows, None]) & (depths < MAX_DISTANCE)
+            nearest = np.min(np.where(valid, depths, np.inf), axis=1)
+            closer = nearest < best[rows]
+            best[rows[closer]] = nearest[closer]
+            part[rows[closer]] = which
+
+        for rows, depths, which in self._cap_hits(p, d, length):
+            keep(rows, depths[:, None], np.True_, which)
+        tested = bounding_cylinder_rays(p, d, self.segment_box)
+        for index in range(len(self.segment_box)):
+            rows = np.flatnonzero(tested[:, index])
+            if rows.size:
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    depths, counted = self._segment_hits(index, p[rows], d[rows], length[rows])
+                keep(rows, depths, counted, index)
+        return best, part

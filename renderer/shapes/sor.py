@@ -10,13 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import EPSILON
-from renderer.shapes.base import MAX_DISTANCE, Shape, Transformed, box_bounds, box_sphere, register
-from renderer.shapes.revolved import bounding_cylinder_rays
+from renderer.shapes.base import register
+from renderer.shapes.revolved import REVOLVED_DEPTH_TOLERANCE, Revolved
 from renderer.shapes.roots import solve_polynomial
-from renderer.vectors import norm
-
-#: sor.cpp's minimum depth (world space).
-SOR_DEPTH_TOLERANCE = 1e-4
 
 
 def sor_segments(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -45,7 +41,7 @@ def sor_segments(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @register("sor")
-class Sor(Transformed, Shape):
+class Sor(Revolved):
     """The segments turned about the y axis of the sor's space; parts: segment
     ``i`` is ``i``, the base disc ``s``, the cap disc ``s + 1``."""
 
@@ -70,62 +66,34 @@ class Sor(Transformed, Shape):
     def create(cls, params, to_world):
         return cls(params["points"], params["open"], to_world)
 
-    def bounds(self):
-        return box_bounds(self._to_world, self._lower, self._upper)
-
-    def bounding_sphere(self):
-        return box_sphere(self._to_world, self._lower, self._upper)
-
-    def intersect(self, origin, direction, t_min, through=None):
-        p, d = self._ray_to_object(origin, direction)
-        length = norm(d)
-        d = d / length[:, None]
-        n = len(p)
-        best = np.full(n, np.inf)
-        part = np.zeros(n, dtype=np.int64)
-        floor = np.maximum(np.broadcast_to(t_min, (n,)), SOR_DEPTH_TOLERANCE)
-
-        def keep(rows, depth, which):
-            valid = (depth > floor[rows]) & (depth < MAX_DISTANCE) & (depth < best[rows])
-            best[rows[valid]] = depth[valid]
-            part[rows[valid]] = which if np.ndim(which) == 0 else which[valid]
-
-        if self.closed:
-            steep = np.flatnonzero(np.abs(d[:, 1]) > EPSILON)
-            for which, height, radius2 in ((len(self.coefficients), self.height[0],
-                                            self.base_radius2),
-                                           (len(self.coefficients) + 1, self.height[1],
-                                            self.cap_radius2)):
-                if radius2 <= SOR_DEPTH_TOLERANCE:  # sor.cpp's test: no disc that small
-                    continue
-                k = (height - p[steep, 1]) / d[steep, 1]
-                u = p[steep, 0] + k * d[steep, 0]
-                v = p[steep, 2] + k * d[steep, 2]
-                inside = u * u + v * v <= radius2
-                keep(steep[inside], k[inside] / length[steep[inside]], which)
-        tested = bounding_cylinder_rays(p, d, self.segment_box)
-        for index, (a, b, c, e) in enumerate(self.coefficients):
-            low, high = self.segment_box[index, 1]
-            rows = np.flatnonzero(tested[:, index])
-            if rows.size == 0:
+    def _cap_hits(self, p, d, length):
+        if not self.closed:
+            return
+        steep = np.flatnonzero(np.abs(d[:, 1]) > EPSILON)
+        segments = len(self.coefficients)
+        for which, height, radius2 in ((segments, self.height[0], self.base_radius2),
+                                       (segments + 1, self.height[1], self.cap_radius2)):
+            if radius2 <= REVOLVED_DEPTH_TOLERANCE:  # sor.cpp's test: no disc that small
                 continue
-            pr, dr = p[rows], d[rows]
-            py, dy = pr[:, 1], dr[:, 1]
-            across = dr[:, 0] ** 2 + dr[:, 2] ** 2
-            cubic = np.column_stack([
-                a * dy ** 3,
-                dy * dy * (3.0 * a * py + b) - across,
-                dy * (py * (3.0 * a * py + 2.0 * b) + c) - 2.0 * (pr[:, 0] * dr[:, 0]
-                                                                  + pr[:, 2] * dr[:, 2]),
-                py * (py * (a * py + b) + c) + e - pr[:, 0] ** 2 - pr[:, 2] ** 2])
-            k = solve_polynomial(cubic)
-            with np.errstate(invalid="ignore"):
-                height = py[:, None] + k * dy[:, None]
-                depth = k / length[rows, None]
-                valid = ((height >= low) & (height <= high) & (depth > floor[rows, None])
-                         & (depth < MAX_DISTANCE))
-            keep(rows, np.min(np.where(valid, depth, np.inf), axis=1), index)
-        return best, part
+            k = (height - p[steep, 1]) / d[steep, 1]
+            u = p[steep, 0] + k * d[steep, 0]
+            v = p[steep, 2] + k * d[steep, 2]
+            inside = u * u + v * v <= radius2
+            yield steep[inside], k[inside] / length[steep[inside]], which
+
+    def _segment_hits(self, index, p, d, length):
+        a, b, c, e = self.coefficients[index]
+        low, high = self.segment_box[index, 1]
+        py, dy = p[:, 1], d[:, 1]
+        across = d[:, 0] ** 2 + d[:, 2] ** 2
+        cubic = np.column_stack([
+            a * dy ** 3,
+            dy * dy * (3.0 * a * py + b) - across,
+            dy * (py * (3.0 * a * py + 2.0 * b) + c) - 2.0 * (p[:, 0] * d[:, 0] + p[:, 2] * d[:, 2]),
+            py * (py * (a * py + b) + c) + e - p[:, 0] ** 2 - p[:, 2] ** 2])
+        k = solve_polynomial(cubic)
+        height = py[:, None] + k * dy[:, None]
+        return k / length[:, None], (height >= low) & (height <= high)
 
     def normal(self, point, part):
         local = self._point_to_object(point)
