@@ -19,69 +19,14 @@ from __future__ import annotations
 import numpy as np
 
 from renderer.shapes.base import EPSILON, MAX_DISTANCE, ObjectBox, Shape, Transformed, register
+from renderer.shapes.roots import solve_polynomial
 
 #: prism.cpp's minimal intersection depth.
 PRISM_DEPTH_TOLERANCE = 1e-4
-#: Solve_Polynomial's SMALL_ENOUGH.
-SMALL_ENOUGH = 1e-10
 _SEGMENT = 2 ** 31
 _FRACTION = 2 ** 30
 #: Ray-segment pairs computed at once (memory: about 1 KB each).
 _PAIRS = 100_000
-
-
-def polynomial_roots(c: np.ndarray) -> np.ndarray:
-    """``(..., 3)`` real roots (``nan`` where there are fewer) of
-    ``c[0] w^3 + c[1] w^2 + c[2] w + c[3]``, ``c`` of shape ``(..., 4)``, as
-    POV-Ray's Solve_Polynomial finds them for degrees up to 3."""
-    roots = np.full(c.shape[:-1] + (3,), np.nan)
-    big = np.abs(c) >= SMALL_ENOUGH
-    cubic = big[..., 0]
-    quadratic = ~cubic & big[..., 1]
-    linear = ~cubic & ~quadratic & big[..., 2]
-    with np.errstate(all="ignore"):
-        if linear.any():
-            roots[..., 0] = np.where(linear, -c[..., 3] / c[..., 2], np.nan)
-        if quadratic.any():
-            two = _quadratic(c[..., 1], c[..., 2], c[..., 3])
-            roots[..., :2] = np.where(quadratic[..., None], two, roots[..., :2])
-        if cubic.any():
-            roots = np.where(cubic[..., None], _cubic(c), roots)
-    return roots
-
-
-def _quadratic(a, b, c):
-    """solve_quadratic: the roots of ``a w^2 + b w + c`` (``a`` not 0)."""
-    b = -b / a
-    c = c / a
-    d = b * b - 4.0 * c
-    double = np.abs(d) < SMALL_ENOUGH
-    root = np.sqrt(np.where(d >= 0.0, d, np.nan))
-    first = np.where(double, 0.5 * b, 0.5 * (b + root))
-    second = np.where(double, np.nan, 0.5 * (b - root))
-    return np.stack([first, second], axis=-1)
-
-
-def _cubic(c):
-    """solve_cubic: one real root by Cardano's formula, or three by the
-    trigonometric one where the discriminant allows."""
-    a1, a2, a3 = (c[..., k] / c[..., 0] for k in (1, 2, 3))
-    square = a1 * a1
-    q = (square - 3.0 * a2) / 9.0
-    r = (a1 * (square - 4.5 * a2) + 13.5 * a3) / 27.0
-    q3 = q * q * q
-    d = q3 - r * r
-    third = a1 / 3.0
-    three = d >= 0.0
-    theta = np.arccos(np.clip(r / np.sqrt(np.where(three, q3, 1.0)), -1.0, 1.0)) / 3.0
-    scale = -2.0 * np.sqrt(np.where(three, q, 0.0))
-    s = np.cbrt(np.sqrt(np.where(three, 0.0, -d)) + np.abs(r))
-    with np.errstate(all="ignore"):
-        one = np.where(r < 0.0, 1.0, -1.0) * (s + q / s) - third
-    return np.stack([np.where(three, scale * np.cos(theta) - third, one),
-                     np.where(three, scale * np.cos(theta + 2.0 * np.pi / 3.0) - third, np.nan),
-                     np.where(three, scale * np.cos(theta + 4.0 * np.pi / 3.0) - third, np.nan)],
-                    axis=-1)
 
 
 def _cubic_value(coefficients, w):
@@ -128,7 +73,7 @@ class Prism(ObjectBox, Transformed, Shape):
             near = (vv >= self._rect[:, 2]) & (vv <= self._rect[:, 3]) & (uu <= self._rect[:, 1])
             c = np.broadcast_to(self._z, (len(chunk),) + self._z.shape).copy()
             c[..., 3] -= vv
-            w = polynomial_roots(c)  # (k, m, 3)
+            w = solve_polynomial(c, closed_form_cubic=True)  # (k, m, 3)
             with np.errstate(invalid="ignore"):
                 along = _cubic_value(self._x[None, :, None, :], w) - uu[..., None]
                 crossing = (w >= 0.0) & (w <= 1.0) & (along >= 0.0) & near[..., None]
@@ -191,7 +136,7 @@ class Prism(ObjectBox, Transformed, Shape):
             else:
                 c = self._x[None] * dc[:, None, None, 2] - self._z[None] * dc[:, None, None, 0]
                 c[..., 3] -= (pc[:, None, 0] * dc[:, None, 2] - pc[:, None, 2] * dc[:, None, 0])
-            w = polynomial_roots(c)  # (k, m, 3)
+            w = solve_polynomial(c, closed_form_cubic=True)  # (k, m, 3)
             with np.errstate(all="ignore"):
                 fx = _cubic_value(self._x[None, :, None, :], w)
                 fz = _cubic_value(self._z[None, :, None, :], w)
