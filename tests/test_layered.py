@@ -14,36 +14,17 @@ equal a render of the changed scene to 1e-9.
 """
 from __future__ import annotations
 
-import numpy as np
-import pytest
+from ball_and_slab import ball_and_slab, case_tests, header
 
-import ddrlang
-from renderer import render
-from renderer.povray import disagreeing, render_povray
-from rerender import assert_evaluate_is_rerender
-
-WIDTH, HEIGHT = 160, 120
-
-HEADER = """#version 3.7;
-global_settings { assumed_gamma 1.0 }
-camera { location <0.4, 1.8, -6> look_at <0, 0.6, 0> angle 45 }
-light_source { <4, 8, -5> rgb <1.2, 1.1, 1.0> }
-light_source { <-6, 3, -3> rgb 0.4 }
-#declare A = rgb <0.9, 0.35, 0.1>;
+HEADER = header("""#declare A = rgb <0.9, 0.35, 0.1>;
 #declare B = rgbt <0.2, 0.4, 0.9, 0.6>;
 #declare C = rgb <0.3, 0.8, 0.4>;
-#declare D = rgb <0.15, 0.2, 0.3>;
-#declare Wall = pigment { checker rgb <0.9, 0.85, 0.7>, D }
-plane { y, -0.05 pigment { Wall } }
-plane { z, 3 pigment { Wall scale 0.7 } }
-"""
+""")
 
 
 def scene_text(textures: str, header: str = "", interior: str = "") -> str:
     """A ball and a slab with the layers ``textures``."""
-    return (HEADER + header + f"sphere {{ <-0.7, 1, 0>, 1 {textures} {interior} }}\n"
-            f"box {{ <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> {textures} {interior} "
-            "rotate y*-20 }\n")
+    return ball_and_slab(HEADER + header, f"{textures} {interior}")
 
 
 #: id -> (scene text, colours changed for the evaluate() test)
@@ -101,23 +82,8 @@ box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { Layers pigment { onion col
 }
 
 
-def _parse(text: str, width: int = WIDTH, height: int = HEIGHT):
-    return ddrlang.parse(text, "layered.pov", width, height)
-
-
-@pytest.mark.povray
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_case_matches_povray(name):
-    text = CASES[name][0]
-    image = render(_parse(text)).evaluate()
-    bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
-    assert bad.mean() <= 0.001, f"{int(bad.sum())} pixels differ: {np.argwhere(bad)[:8]}"
-
-
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(name):
-    text, new = CASES[name]
-    assert_evaluate_is_rerender(lambda: _parse(text, 80, 60), new)
+(_parse, test_case_matches_povray,
+ test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene) = case_tests(CASES, "layered.pov")
 
 
 def test_layers_under_an_opaque_one_are_left_out():
