@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 import ddrlang
-from ddrlang.errors import DdrError
 from renderer import render
 from renderer.drawable import undrawn
 from renderer.povray import disagreeing, render_povray
 from rerender import assert_evaluate_is_rerender
+from texture_cases import on_a_sphere, parse_error, undrawn_names
 
 WIDTH, HEIGHT = 160, 120
 
@@ -191,8 +191,7 @@ NOT_DRAWN = [
 
 @pytest.mark.parametrize("normal,name", NOT_DRAWN, ids=[n for _, n in NOT_DRAWN])
 def test_what_is_not_drawn_yet_is_a_feature_by_name(normal, name):
-    scene = ddrlang.parse(HEADER + f"sphere {{ 0, 1 normal {{ {normal} }} }}")
-    assert name in [feature.name for feature in undrawn(scene)]
+    assert name in undrawn_names(on_a_sphere(HEADER, "normal", normal))
 
 
 #: Bad normals: the error and its column (line 7 is the sphere after HEADER).
@@ -212,10 +211,9 @@ ERRORS = [
 
 @pytest.mark.parametrize("normal,message,column", ERRORS, ids=[m for _, m, _ in ERRORS])
 def test_a_bad_normal_is_an_error_at_its_place(normal, message, column):
-    with pytest.raises(DdrError) as caught:
-        ddrlang.parse(HEADER + f"sphere {{ 0, 1 normal {{ {normal} }} }}")
-    assert message in str(caught.value)
-    assert (caught.value.line, caught.value.column) == (7, column)
+    error = parse_error(on_a_sphere(HEADER, "normal", normal))
+    assert message in str(error)
+    assert (error.line, error.column) == (7, column)
 
 
 def test_a_default_normal_without_a_pattern_sets_what_the_normals_after_it_start_from():

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 import ddrlang
-from ddrlang.errors import DdrError
 from ddrlang.scene import PatternPigment
 from renderer import render
 from renderer.drawable import undrawn
 from renderer.povray import disagreeing, render_povray
 from rerender import assert_evaluate_is_rerender
+from texture_cases import on_a_sphere, parse_error, undrawn_names
 
 WIDTH, HEIGHT = 160, 120
 
@@ -228,8 +228,7 @@ NOT_DRAWN = [
 
 @pytest.mark.parametrize("pigment,name", NOT_DRAWN, ids=[n for _, n in NOT_DRAWN])
 def test_what_is_not_drawn_yet_is_a_feature_by_name(pigment, name):
-    scene = ddrlang.parse(HEADER + f"sphere {{ 0, 1 pigment {{ {pigment} }} }}")
-    assert name in [feature.name for feature in undrawn(scene)]
+    assert name in undrawn_names(on_a_sphere(HEADER, "pigment", pigment))
 
 
 #: Bad pigments: the error and its place (line 8 is the sphere after HEADER).
@@ -253,10 +252,9 @@ ERRORS = [
 
 @pytest.mark.parametrize("pigment,message,column", ERRORS, ids=[m for _, m, _ in ERRORS])
 def test_bad_pigments_are_located_errors(pigment, message, column):
-    with pytest.raises(DdrError) as caught:
-        ddrlang.parse(HEADER + f"sphere {{ 0, 1 pigment {{ {pigment} }} }}", "bad.pov")
-    assert message in str(caught.value)
-    assert f"bad.pov:8:{column}" in str(caught.value)
+    error = parse_error(on_a_sphere(HEADER, "pigment", pigment), "bad.pov")
+    assert message in str(error)
+    assert f"bad.pov:8:{column}" in str(error)
 
 
 def _search_blend_map(value: float, entries: list[float]) -> dict[int, float]:
