@@ -9,15 +9,12 @@ conic sweep's apex side, CSG cuts through walls and caps, shadows.
 import numpy as np
 import pytest
 from povray_extents import extents_of, povray_extents_of
+from povray_match import assert_matches_povray
 
 import ddrlang
 from ddrlang import prisms
 from ddrlang.errors import DdrValueError
-from renderer import render
-from renderer.povray import disagreeing, render_povray
 from renderer.shapes import SHAPES
-
-WIDTH, HEIGHT = 160, 120
 
 HEAD = """#version 3.7;
 global_settings { assumed_gamma 1.0 }
@@ -82,12 +79,7 @@ SCENES = {
 @pytest.mark.parametrize("name", SCENES)
 def test_prism_matches_povray(name):
     text = HEAD + SCENES[name]
-    scene = ddrlang.parse(text, f"<{name}>", WIDTH, HEIGHT)
-    assert not scene.features
-    image = render(scene).evaluate()
-    reference = render_povray(text, WIDTH, HEIGHT).image
-    bad = disagreeing(image, reference)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    assert_matches_povray(text, name)
 
 
 @pytest.mark.parametrize("text, words", [

@@ -11,15 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from povray_extents import extents_of, povray_extents_of
+from povray_match import assert_matches_povray
 
 import ddrlang
 from ddrlang import fonts
 from ddrlang.errors import DdrNameError, DdrValueError
-from renderer import render
-from renderer.povray import disagreeing, render_povray
 from rerender import assert_evaluate_is_rerender
 
-WIDTH, HEIGHT = 160, 120
 INCLUDE = Path("/usr/share/povray-3.7/include")
 
 HEAD = """#version 3.7;
@@ -73,12 +71,7 @@ SCENES = {
 @pytest.mark.parametrize("name", SCENES)
 def test_text_matches_povray(name):
     text = HEAD + SCENES[name]
-    scene = ddrlang.parse(text, f"<{name}>", WIDTH, HEIGHT)
-    assert not scene.features
-    image = render(scene).evaluate()
-    reference = render_povray(text, WIDTH, HEIGHT).image
-    bad = disagreeing(image, reference)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    reference = assert_matches_povray(text, name)
     seen = np.abs(reference - reference[0, 0]).max(axis=2) > 0.02
     assert seen.sum() > 200  # the text is in the picture
 
