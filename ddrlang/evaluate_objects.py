@@ -83,6 +83,9 @@ LIGHT_LIMITS = {"fade_distance": COORDINATE_LIMIT, "fade_power": AMOUNT_LIMIT,
                 "tightness": AMOUNT_LIMIT}
 #: The Feature of a light item other than a transform on a declared ``light_source``.
 DECLARED_LIGHT = "a declared light_source changed by light items"
+#: The most halvings of a bicubic_patch, u_steps + v_steps: up to 2^16 flat pieces.
+BICUBIC_STEPS_LIMIT = 16
+
 #: The most points along an axis of an area light ddrc samples (each is a shadow ray).
 AREA_LIGHT_SIZE_LIMIT = 64
 
@@ -104,7 +107,7 @@ _INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersectio
 #: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
-bicubic_patch isosurface julia_fractal lemon ovus
+isosurface julia_fractal lemon ovus
 parametric polynomial sphere_sweep
 light_group
 """.split())
@@ -137,6 +140,7 @@ class ObjectEvaluator(TextureEvaluator):
             "height_field": self.height_field,
             "prism": self.prism,
             "text": self.text,
+            "bicubic_patch": self.bicubic_patch,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
         }
@@ -545,6 +549,65 @@ class ObjectEvaluator(TextureEvaluator):
                              f"{ex.type_name(value)}", node)
         return self.bounded(value[:2], node, "the prism's point")
 
+    def bicubic_patch(self, node: Tree):
+        """``bicubic_patch { type T flatness F u_steps U v_steps V, 16 points }`` as
+        Parse_Bicubic_Patch reads it: the options in any order (``uv_vectors`` last), or
+        before 3.0 the numbers ``T, [F,] U, V`` ahead of the points (F only for the
+        types 2 and 3, which are type 1 now, with a warning); without them flatness 0.1.
+        The points are row by row, ``P[i][j]`` with ``i`` along u."""
+        options = {"type": None, "flatness": 0.0, "u_steps": 0.0, "v_steps": 0.0}
+        children = node.children[1:]
+        listed = next(child for child in children if child.data == "point_list")
+        entries = list(listed.children)
+        for option in children[:children.index(listed)]:
+            word = str(option.children[0])
+            if option.data == "bicubic_option":
+                options[word] = self.length_of(option.children[1], f"'{word}'", AMOUNT_LIMIT)
+            elif word == "accuracy":  # the step of the surface POV-Ray does not solve
+                self.length_of(option.children[1], "'accuracy'", AMOUNT_LIMIT)
+            elif word == "uv_vectors":  # its first vector here, the three others listed
+                if option is not children[children.index(listed) - 1]:
+                    raise self.error(DdrValueError, "uv_vectors ends a bicubic_patch's "
+                                     "options (as in POV-Ray)", option)
+                corners, entries = [option.children[1], *entries[:3]], entries[3:]
+                for corner in corners:  # uv mapping places image maps: not drawn
+                    self.vector_of(corner)
+            else:
+                raise self.error(DdrValueError, f"'{word}' is not an option of a "
+                                 "bicubic_patch", option)
+        modifiers = children[children.index(listed) + 1:]
+        values = [self.expr(entry) for entry in entries]
+        if values and isinstance(values[0], float):  # the numbers of the first syntax
+            kind = values[0]
+            names = ("type", "flatness", "u_steps", "v_steps") if int(kind) in (2, 3) else (
+                "type", "u_steps", "v_steps")
+            options["flatness"] = 0.1
+            for name, value, entry in zip(names, values, entries):
+                if not isinstance(value, float):
+                    raise self.error(DdrTypeError, f"expected the bicubic_patch's {name}, "
+                                     f"found {ex.type_name(value)}", entry)
+                options[name] = value
+            entries = entries[len(names):]
+        if options["type"] is None or int(options["type"]) < 0:
+            raise self.error(DdrValueError, "the bicubic_patch needs its type (0 or 1)", node)
+        if int(options["type"]) > 1:
+            self.warn("bicubic_patch type 2 and 3 are no longer supported: it is type 1 "
+                      "(as POV-Ray does)", node)
+        steps = [max(int(options[name]), 0) for name in ("u_steps", "v_steps")]
+        if sum(steps) > BICUBIC_STEPS_LIMIT:
+            raise self.error(DdrValueError, f"ddrc halves a bicubic_patch at most "
+                             f"{BICUBIC_STEPS_LIMIT} times: u_steps + v_steps is {sum(steps)}",
+                             node)
+        if len(entries) != 16:
+            raise self.error(DdrValueError, f"a bicubic_patch has 16 control points, not "
+                             f"{len(entries)}", listed)
+        points = np.array([self.point_of(entry, "a bicubic_patch's control point")
+                           for entry in entries]).reshape(4, 4, 3)
+        shape = ShapeSpec("bicubic_patch", {"points": points, "flatness": options["flatness"],
+                                            "u_steps": steps[0], "v_steps": steps[1]})
+        prim = Primitive(shape, transforms.IDENTITY, None, self.span(node))
+        return self.modify(prim, modifiers)
+
     def text(self, node: Tree):
         """``text { ttf "font.ttf" "string" thickness, offset }``: the glyphs laid out as
         POV-Ray's ProcessNewTTF does (ddrlang.fonts), tilted by fonts.TEXT_TILT."""
@@ -952,6 +1015,12 @@ class ObjectEvaluator(TextureEvaluator):
                     raise self.error(DdrValueError, "'sturm' applies only to a torus, a poly, "
                                      "a cubic, a quartic, a lathe, a sor, a blob or a prism here",
                                      mod)
+            elif (kind == "clipped_by" and isinstance(obj, Primitive)
+                  and obj.shape.kind == "bicubic_patch"):
+                # POV-Ray 3.7's patch never tests its clip; only its bounding box shrinks
+                # to the clip's, which culls rays only when POV-Ray bounds the scene
+                obj = replace(obj, features=obj.features + (
+                    self.feature("clipped_by on a bicubic_patch", mod),))
             elif kind in ("clipped_by", "bounded_by"):
                 # POV-Ray: `bounded_by { clipped_by }` bounds by the clipping objects,
                 # `clipped_by { bounded_by }` clips by the bounding ones

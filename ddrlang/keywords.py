@@ -10,7 +10,7 @@ UNSUPPORTED: frozenset[str] = frozenset("""
 aa_level aa_threshold abs absorption accuracy acos acosh   agate agate_turb
 all all_intersections alpha altitude always_sample annular aoi append
 arc_angle area_illumination array_size asc ascii asin asinh
-atan atan2 atanh autostop  b_spline  bicubic_patch
+atan atan2 atanh autostop  b_spline  
 black_hole blob blur_samples bounded_by  bozo   brightness bump_map
 bump_size bumps camera_view cartesian caustics cells ceil charset  chr
   clipped_by clock clock_delta clock_on collect   component
@@ -20,7 +20,7 @@ coords cos cosh count crackle crand cube cubic   cutaway_textures
 dispersion dispersion_samples dist_exp distance div
 double_illuminate eccentricity error_bound evaluate exp expand exponent
 exterior extinction  facets   falloff_angle  file_exists
- fisheye flatness flip floor focal_point fog fog_alt fog_offset
+ fisheye  flip floor focal_point fog fog_alt fog_offset
 fog_type form fresnel  function gather gif global_lights  granite
 gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
 iff inside inside_vector int interior interior_texture internal
@@ -45,8 +45,8 @@ samples save_file  scattering select sin
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target  texture_list texture_map
 tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace transform
-  triangular   turb_depth turbulence type u u_steps
-ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
+  triangular   turb_depth turbulence  u 
+ultra_wide_angle uv_indices uv_mapping uv_vectors v  val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
 warp water_level waves width wood wrinkles write    
 fade_color    local subsurface translucency mm_per_unit
