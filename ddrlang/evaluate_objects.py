@@ -32,8 +32,8 @@ from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
-from ddrlang.scene import (EPSILON, AllOf, AnyOf, AreaLight, Interior, Light, NoneOf, Object,
-                           RayBound, Region, ShapeSpec, Solid, Span, Texture)
+from ddrlang.scene import (EPSILON, RAY_FLAGS, AllOf, AnyOf, AreaLight, Feature, Interior, Light,
+                           NoneOf, Object, RayBound, Region, ShapeSpec, Solid, Span, Texture)
 
 #: The rules of an object's modifiers (``?modifier`` in grammar/ddr.lark): where a
 #: prism's points end.
@@ -56,6 +56,7 @@ class Primitive:
     inverted: bool = False  # ``inverse``: its inside and outside swapped
     clip: tuple = ()  # the objects of its ``clipped_by``
     bounds: tuple = ()  # the objects of its ``bounded_by``
+    flags: frozenset = frozenset()  # its RAY_FLAGS and ``double_illuminate``
     type_name = "an object"
 
 
@@ -74,6 +75,7 @@ class Group:
     clip: tuple = ()
     bounds: tuple = ()
     lights: tuple = ()  # its light sources (ddrlang.scene.Light), moved with it
+    flags: frozenset = frozenset()  # its RAY_FLAGS and ``double_illuminate``
     type_name = "an object"
 
 
@@ -1047,9 +1049,17 @@ class ObjectEvaluator(TextureEvaluator):
                 if word == "no_shadow":
                     obj = replace(obj, casts_shadow=False)
                 elif word == "hollow":  # fog reaches inside (media: not drawn)
-                    words = mod.children[0]
-                    obj = replace(obj, hollow=len(words.children) < 2
-                                  or self.float_of(words.children[1]) != 0.0)
+                    obj = replace(obj, hollow=self.switch(mod))
+                elif word in RAY_FLAGS or word == "double_illuminate":
+                    obj = _flagged(obj, word, self.switch(mod))
+                elif word == "split_union":  # photons only: no pixel changes without them
+                    if not (isinstance(obj, Group) and obj.kind == "union"):
+                        raise self.error(DdrValueError, "split_union applies only to a "
+                                         "union", mod)
+                    if len(mod.children[0].children) < 2:  # POV-Ray's Parse_Float
+                        raise self.error(DdrValueError, "split_union needs its value (on "
+                                         "or off)", mod)
+                    self.switch(mod)
                 elif word == "hierarchy" and isinstance(obj, Primitive) and (
                         obj.shape.kind in ("blob", "mesh")):
                     continue  # a bounding tree of the blob's or mesh's own: no pixel changes
@@ -1062,15 +1072,29 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = _retextured(obj, self.textured(obj.texture or self.default_texture, mod))
         return obj
 
+    def switch(self, mod) -> bool:
+        """An object flag's ``[BOOL]`` as Allow_Float(1.0) > 0 reads it: on alone."""
+        words = mod.children[0]
+        return len(words.children) < 2 or self.float_of(words.children[1]) > 0.0
+
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True, keep: tuple[Region, ...] = (),
                 bounds: tuple[RayBound, ...] = (), interior: Interior | None = None,
-                hollow: bool = False):
+                hollow: bool = False, flags: frozenset | None = None):
         """The scene objects of ``obj``; ``keep``: the regions that its surfaces
         must lie in (from the groups and clips around it); ``bounds``: the
-        ``bounded_by`` objects around it.  A child without a texture or an interior
-        of its own takes its group's (the same interior, as POV-Ray shares it)."""
+        ``bounded_by`` objects around it; ``flags``: its groups' (None: it is not in
+        one).  A child without a texture or an interior of its own takes its group's
+        (the same interior, as POV-Ray shares it)."""
         features = features + obj.features
+        if flags is not None:
+            # POV-Ray's CSG tests its parts' ray flags by rules of each kind of its own
+            # (csg.cpp: a union's parts keep no_image for camera rays, an intersection
+            # ignores them): drawn where the whole object has the flag
+            features = features + tuple(
+                Feature(f"'{flag}' on a part of a CSG object", obj.span)
+                for flag in RAY_FLAGS if flag in obj.flags and flag not in flags)
+        flags = (flags or frozenset()) | obj.flags
         casts_shadow = casts_shadow and obj.casts_shadow
         interior = obj.interior or interior
         hollow = hollow if obj.hollow is None else obj.hollow
@@ -1089,7 +1113,7 @@ class ObjectEvaluator(TextureEvaluator):
                 self.check_transform(obj)
             clip = None if not keep else keep[0] if len(keep) == 1 else AllOf(keep)
             return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
-                           clip, bounds, interior=interior, hollow=hollow)]
+                           clip, bounds, interior=interior, hollow=hollow, flags=flags)]
         texture = obj.texture or inherited
         regions = [self.region(child) for child in obj.children] if obj.kind != "union" else []
         flat = []
@@ -1102,7 +1126,7 @@ class ObjectEvaluator(TextureEvaluator):
             else:
                 condition = keep
             flat.extend(self.flatten(child, texture, features, casts_shadow, condition,
-                                     bounds, interior, hollow))
+                                     bounds, interior, hollow, flags))
         return flat
 
     def region(self, obj) -> Region:
@@ -1206,3 +1230,13 @@ def _features(obj) -> tuple:
 
 def _retextured(obj, texture: Texture):
     return replace(obj, texture=texture)
+
+
+def _flagged(obj, flag: str, on: bool):
+    """``obj`` with ``flag`` set or cleared; ``double_illuminate`` on a group sets every
+    part below it the same way, as Set_CSG_Tree_Flag does where it is read."""
+    flags = obj.flags | {flag} if on else obj.flags - {flag}
+    if flag == "double_illuminate" and isinstance(obj, Group):
+        return replace(obj, flags=flags, children=tuple(_flagged(child, flag, on)
+                                                          for child in obj.children))
+    return replace(obj, flags=flags)

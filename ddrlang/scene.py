@@ -369,6 +369,12 @@ class RayBound:
     inside: Region
 
 
+#: The object flags that hide an object from kinds of rays (POV-Ray's Test_Ray_Flags):
+#: ``no_image`` from the rays with no reflection on their way, ``no_reflection`` from
+#: those with one.  A group passes them to its children (Post_Process).
+RAY_FLAGS = ("no_image", "no_reflection")
+
+
 @dataclass
 class Object:
     """One primitive in world space: its shape in object space, the composed
@@ -389,6 +395,8 @@ class Object:
     #: that has an interior share that one (the same instance)
     interior: Interior | None = None
     hollow: bool = False  # fog reaches inside it (``hollow``)
+    #: ``no_image``, ``no_reflection`` (its groups' too), ``double_illuminate``
+    flags: frozenset[str] = frozenset()
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).

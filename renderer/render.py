@@ -35,7 +35,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 
-from ddrlang.scene import PatternPigment, Scene
+from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene
 from renderer import polynomial as poly
 from renderer.atmosphere import BOUND_HUGE, fog_models
 from renderer.bvh import ShapeSet
@@ -179,7 +179,8 @@ class _TileJob:
         sink = TripletSink()
         tracer.start_tile()
         tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa,
-                                     tracer.transport is not None), sink)
+                                     tracer.transport is not None, tracer.seen_by is not None),
+                     sink)
         counts, tracer.stats = tracer.stats, Counter()
         return sink.block(len(rows) * self.width), sink.monomials(), counts
 
@@ -239,13 +240,19 @@ class RayBatch:
     #: (n,) index of the interiors the ray is in (renderer.transport); None in a scene
     #: without transparent objects
     inside: np.ndarray | None = None
+    #: (n,) bool: a reflection is on the ray's way (POV-Ray's reflection rays, which
+    #: ``no_reflection`` objects hide from; the others are its image rays, which
+    #: ``no_image`` ones hide from); None in a scene without such objects
+    reflected: np.ndarray | None = None
 
     @classmethod
-    def camera(cls, origin, direction, pixel, aa, transparent: bool = False):
+    def camera(cls, origin, direction, pixel, aa, transparent: bool = False,
+               flagged: bool = False):
         n = len(origin)
         no_int = np.zeros(n, dtype=np.int64)
         return cls(origin, direction, pixel, np.full(n, 1.0 / (aa * aa)), np.ones(n),
-                   no_int, np.ones(n, dtype=np.int64), no_int if transparent else None)
+                   no_int, np.ones(n, dtype=np.int64), no_int if transparent else None,
+                   np.zeros(n, dtype=bool) if flagged else None)
 
     @classmethod
     def empty(cls):
@@ -261,7 +268,15 @@ class RayBatch:
         return RayBatch(take_rows(self.origin, index), take_rows(self.direction, index),
                         *(getattr(self, name)[index]
                           for name in ("pixel", "scale", "weight", "path", "level")),
-                        None if self.inside is None else self.inside[index])
+                        None if self.inside is None else self.inside[index],
+                        self.reflected_at(index))
+
+    def reflected_at(self, index: np.ndarray, reflecting: bool = False) -> np.ndarray | None:
+        """The ``reflected`` flags of the rays ``index`` sends on (``reflecting``: by a
+        reflection), or None where the scene has no objects that need them."""
+        if self.reflected is None:
+            return None
+        return np.ones(len(index), dtype=bool) if reflecting else self.reflected[index]
 
     @classmethod
     def joined(cls, first: "RayBatch", second: "RayBatch") -> "RayBatch":
@@ -270,12 +285,14 @@ class RayBatch:
             return first
         if not len(first):
             return second
-        inside = (None if first.inside is None
-                  else np.concatenate([first.inside, second.inside]))
+        inside, reflected = (None if getattr(first, name) is None
+                             else np.concatenate([getattr(first, name), getattr(second, name)])
+                             for name in ("inside", "reflected"))
         return cls(np.concatenate([first.origin, second.origin]),
                    np.concatenate([first.direction, second.direction]),
                    *(np.concatenate([getattr(first, name), getattr(second, name)])
-                     for name in ("pixel", "scale", "weight", "path", "level")), inside)
+                     for name in ("pixel", "scale", "weight", "path", "level")), inside,
+                   reflected)
 
 
 # -- finish terms: what a hit (or a miss) contributes, times a per-ray scalar ----
@@ -387,9 +404,18 @@ class Tracer:
             #: the shapes that block shadow rays (``no_shadow`` objects cast none)
             self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
                                    ShapeSet([self.shapes[k] for k in blocking], blocking))
+            #: the shapes image rays and reflection rays see (False, True: see
+            #: RayBatch.reflected), or None where every ray sees every object
+            self.seen_by = None
+            if any(set(RAY_FLAGS) & obj.flags for obj in scene.objects):
+                self.seen_by = {}
+                for reflected, hidden in ((False, "no_image"), (True, "no_reflection")):
+                    seen = [k for k, obj in enumerate(scene.objects) if hidden not in obj.flags]
+                    self.seen_by[reflected] = ShapeSet([self.shapes[k] for k in seen], seen)
         else:
             for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
-                         "table", "_group_of", "filtering_casters", "layers", "textures"):
+                         "table", "_group_of", "filtering_casters", "layers", "textures",
+                         "seen_by"):
                 setattr(self, name, getattr(like, name))
         #: the point every camera ray starts from (None: they start apart)
         self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
@@ -405,6 +431,10 @@ class Tracer:
         self.owner = np.arange(len(self.material_of))
         below = self.layers[:, 1:]
         self.owner[below[below >= 0]] = np.nonzero(below >= 0)[0]
+        #: per object: lit from both sides (``double_illuminate``), or None: no object is
+        double_lit = np.array(["double_illuminate" in obj.flags for obj in scene.objects],
+                              dtype=bool)
+        self.double_lit = double_lit[self.owner] if double_lit.any() else None
         #: the index of refraction of each object's interior (for Fresnel reflection)
         self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
                              for obj in scene.objects])[self.owner]
@@ -477,10 +507,22 @@ class Tracer:
         return new_path
 
     # -- tracing ---------------------------------------------------------------
-    def nearest_hit(self, origin, direction, through=None):
+    def nearest_hit(self, origin, direction, through=None, reflected=None):
         """Nearest object along each ray: (t, object index or -1, part).  ``through``:
-        a point on every ray's line, if there is one (``shapes``' interface)."""
-        return self.hits.nearest(origin, direction, MIN_ISECT_DEPTH, through)
+        a point on every ray's line, if there is one (``shapes``' interface);
+        ``reflected``: the rays' RayBatch.reflected, which says which objects they see."""
+        if reflected is None:
+            return self.hits.nearest(origin, direction, MIN_ISECT_DEPTH, through)
+        t = np.full(len(origin), np.inf)
+        obj = np.full(len(origin), -1, dtype=np.int64)
+        part = np.zeros(len(origin), dtype=np.int64)
+        for kind, shapes in self.seen_by.items():
+            rows = np.flatnonzero(reflected == kind)
+            if rows.size:
+                t[rows], obj[rows], part[rows] = shapes.nearest(
+                    take_rows(origin, rows), take_rows(direction, rows), MIN_ISECT_DEPTH,
+                    through)
+        return t, obj, part
 
     def trace(self, rays: RayBatch, sink: "TripletSink") -> None:
         """Trace a batch of camera rays and all their reflections into ``sink``."""
@@ -488,7 +530,8 @@ class Tracer:
         from_camera = True
         while len(rays):
             t, obj, part = self.nearest_hit(rays.origin, rays.direction,
-                                            self.camera_location if from_camera else None)
+                                            self.camera_location if from_camera else None,
+                                            rays.reflected)
             from_camera = False
             if self.fogs:
                 rays = self._fogged(rays, t, sink)
@@ -550,7 +593,7 @@ class Tracer:
         normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         sub = RayBatch(origin, direction, rays.pixel[hit], rays.scale[hit], rays.weight[hit],
                        rays.path[hit], rays.level[hit],
-                       None if rays.inside is None else rays.inside[hit])
+                       None if rays.inside is None else rays.inside[hit], rays.reflected_at(hit))
         if self.layers.shape[1] == 1:
             return self._shade_surface(sub, point, normal, t, obj, sink)
         layered = self.layers[obj, 1] >= 0
@@ -723,17 +766,21 @@ class Tracer:
         plain = np.flatnonzero(transmitted.filtered & ~mixed)
         path[plain] = self._paths_after(path[plain], objects[plain], self._transmitted_path)
         scale = rays.scale[source] * transmitted.scale_factor
+        reflected = rays.reflected_at(source)
+        if reflected is not None:  # a total internal reflection is one (ComputeReflection)
+            reflected = reflected | ~transmitted.filtered
         if not mixed.any():
             return RayBatch(transmitted.origin, transmitted.direction, rays.pixel[source], scale,
                             rays.weight[source] * transmitted.weight_factor, path,
-                            rays.level[source] + transmitted.new_level, transmitted.inside)
+                            rays.level[source] + transmitted.new_level, transmitted.inside,
+                            reflected)
         pick, share, new_path = self._leaf_shares(np.flatnonzero(~mixed), np.flatnonzero(mixed),
                                                   source, objects, path, mix)
         return RayBatch(take_rows(transmitted.origin, pick),
                         take_rows(transmitted.direction, pick), rays.pixel[source][pick], scale[pick] * share,
                         (rays.weight[source] * transmitted.weight_factor)[pick], new_path,
                         (rays.level[source] + transmitted.new_level)[pick],
-                        transmitted.inside[pick])
+                        transmitted.inside[pick], None if reflected is None else reflected[pick])
 
     def _leaf_shares(self, unchanged, mixed, at, objects, path, mix: "LeafMix"):
         """Split items (rays or a light's filter terms) that pass a pattern with transparent
@@ -780,7 +827,10 @@ class Tracer:
             cos = dot(lit_normal, rays.direction)
             # rows of rays (of the lit points) that light their point; the rays' own
             # arrays are gathered only where a term needs them
-            kept = np.flatnonzero(cos >= EPSILON)
+            facing = cos >= EPSILON
+            if self.double_lit is not None:  # lit from behind too (ComputeOneDiffuseLight)
+                facing |= self.double_lit[obj[lit]]
+            kept = np.flatnonzero(facing)
             if rays.attenuation is not None:  # outside a spotlight's cone: no light
                 kept = kept[rays.attenuation[kept] > 0.0]
             filters = None  # the light's filter colours at each row of kept (Shares)
@@ -806,7 +856,9 @@ class Tracer:
             sel, cos = lit[kept], cos[kept]
             o = obj[sel]
             with_pigment = np.zeros(len(obj))
-            with_pigment[sel] = diffuse_factor(cos, table.diffuse[o], table.brilliance[o]) * fade
+            # ComputeDiffuseColour takes |N.L| (only a double_illuminate one is negative)
+            with_pigment[sel] = diffuse_factor(cos if self.double_lit is None else np.abs(cos),
+                                               table.diffuse[o], table.brilliance[o]) * fade
             if opacity is not None:  # a transparent surface shows less of its own colour
                 with_pigment[sel] *= opacity[sel]
             light_only = None
@@ -1040,7 +1092,8 @@ class Tracer:
             reflected = RayBatch(take_rows(point, s), direction, rays.pixel[s],
                                  rays.scale[s] * table.reflection_scale[o], weight[s], new_path,
                                  rays.level[s] + 1,
-                                 None if rays.inside is None else rays.inside[s])
+                                 None if rays.inside is None else rays.inside[s],
+                                 rays.reflected_at(s, reflecting=True))
         if self.varies[obj].any():
             reflected = RayBatch.joined(reflected, self._varying_reflections(
                 rays, point, normal, obj, allowed, weights, raw))
@@ -1089,7 +1142,8 @@ class Tracer:
                     take_rows(point, mine[ray]), take_rows(mirror, ray), rays.pixel[mine[ray]],
                     rays.scale[mine[ray]] * scalars[ray], weight[ray], path,
                     rays.level[mine[ray]] + 1,
-                    None if rays.inside is None else rays.inside[mine[ray]]))
+                    None if rays.inside is None else rays.inside[mine[ray]],
+                    rays.reflected_at(mine[ray], reflecting=True)))
         return batches
 
     def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:

@@ -114,6 +114,11 @@ def height_field_image() -> str:
 
 HILLS = height_field_image()
 
+def bicubic_patch(points, flatness, u_steps, v_steps) -> ShapeSpec:
+    return ShapeSpec("bicubic_patch", {"points": vector(points), "flatness": float(flatness),
+                                       "u_steps": int(u_steps), "v_steps": int(v_steps)})
+
+
 def prism(sweep, spline, height1, height2, points) -> ShapeSpec:
     return ShapeSpec("prism", prisms.shape_params(vector(points), spline, sweep,
                                                   float(height1), float(height2)))
@@ -172,4 +177,8 @@ ONE_OF_EACH = {
                     [[0.1, 1.3], [1.2, 0.6], [0.8, -0.9], [-0.6, -1.1], [-1.3, 0.3], [0.1, 1.3],
                      [1.2, 0.6], [0.8, -0.9]])),
     "text": ('text { ttf "timrom.ttf" "a" 1, 0 }', text("timrom.ttf", "Rg%", 0.65, (0.1, 0, 0))),
+    "bicubic_patch": ("bicubic_patch { type 1 " + ", ".join(
+        f"<{i}, {j}, 0>" for i in range(4) for j in range(4)) + " }",
+                      bicubic_patch([[[i - 1.5, j - 1.4, 0.3 * (i - 1.5) * (j - 1.5)]
+                                      for j in range(4)] for i in range(4)], 0.01, 4, 3)),
 }

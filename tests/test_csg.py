@@ -182,7 +182,7 @@ STEP = {"poly": 1e-3, "blob": 1e-3}
 FEWEST_CROSSINGS = {"height_field": 300}
 
 #: Shapes with no inside: surfaces only, in CSG as in POV-Ray.
-NO_INSIDE = {"triangle", "mesh", "polygon"}
+NO_INSIDE = {"triangle", "mesh", "polygon", "bicubic_patch"}
 
 
 @pytest.mark.parametrize("kind", sorted(set(SHAPES) - NO_INSIDE))
