@@ -5,6 +5,7 @@ A line comment whose text starts with ``ddr:`` is a directive::
     // ddr: lock A, B
     // ddr: weight A 10
     // ddr: working-space rec2020
+    // ddr: ignore jitter
 
 A directive may end with a remark in parentheses, ``// ddr: lock Brand (the logo)``.
 Directives may come before the declarations they name, so they are read while
@@ -19,7 +20,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 WORKING_SPACES = ("srgb", "p3", "adobergb", "rec2020", "crt")
-KINDS = ("lock", "weight", "working-space", "vary")
+KINDS = ("lock", "weight", "working-space", "vary", "ignore")
 
 _WORD = re.compile(r"[^\s,]+")
 
@@ -85,6 +86,9 @@ def read_directive(text: str, line: int, column: int) -> Directive | None:
                                  f"not {number.text}", number, line, column, "value")
     if kind.text == "vary" and [a.text for a in arguments] != ["literals"]:
         raise DirectiveError("'vary' takes one word: // ddr: vary literals", kind, line, column)
+    if kind.text == "ignore" and [a.text for a in arguments] != ["jitter"]:
+        raise DirectiveError("'ignore' takes one word: // ddr: ignore jitter", kind, line,
+                             column)
     if kind.text == "working-space":
         if len(arguments) != 1:
             raise DirectiveError("'working-space' needs one name: "

@@ -54,6 +54,8 @@ class ExpressionEvaluator:
         self.stream = None  # the TokenStream reading the scene (names, notes)
         #: inline colour literals are variables (``vary_literals``, ``// ddr: vary literals``)
         self.vary_literals = False
+        #: area lights are read without their ``jitter`` (``// ddr: ignore jitter``)
+        self.unjittered = False
         self.version = 3.7  # the #version in effect
         self.symbols: list[ColorSymbol] = []
         self.colors: dict[str, ColorSymbol] = {}

@@ -917,7 +917,8 @@ class ObjectEvaluator(TextureEvaluator):
                 # POV-Ray's no_shadow on it: no light is blocked by it
                 looks_like = replace(self.modify(placed, modifiers), casts_shadow=False)
             elif item.data == "other_item":
-                self.features.append(self.other_feature(item))
+                if not (key == "jitter" and self.unjittered):
+                    self.features.append(self.other_feature(item))
             elif key == "shadowless":
                 kind = "shadowless"
             elif key == "spotlight":

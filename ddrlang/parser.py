@@ -148,6 +148,8 @@ def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> list[
     directives = read_directives(source.comments, source.text, source.name)
     if any(directive.kind.text == "vary" for directive in directives):
         evaluator.vary_literals = True  # it changes how the statements are read
+    if any(directive.kind.text == "ignore" for directive in directives):
+        evaluator.unjittered = True  # the area lights' jitter is left out as they are read
     while True:
         frame = stream.frames[-1] if stream.frames else None
         token = stream.next()
@@ -308,7 +310,7 @@ def apply_directives(scene: Scene, directives: list[Directive], text: str,
         if kind == "working-space":
             scene.working_space = directive.arguments[0].text
             continue
-        if kind == "vary":  # carried out while the scene was read (Evaluator.vary_literals)
+        if kind in ("vary", "ignore"):  # carried out while the scene was read (Evaluator)
             continue
         names = directive.arguments if kind == "lock" else directive.arguments[:1]
         for word in names:

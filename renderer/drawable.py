@@ -22,9 +22,17 @@ NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'f
                "'aperture'", "'subsurface'")
 
 
+#: How to draw a scene without a part ddrc never draws exactly, where there is a way.
+WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights "
+                       "unjittered (as POV-Ray does without 'jitter')"}
+
+
 def describe(feature: Feature) -> str:
     """What stands in the way, in a user's words."""
     if feature.name in NEVER_EXACT:
+        if feature.name in WITHOUT:
+            return (f"{feature.name} is not drawn by ddrc: it is random, so ddrc cannot "
+                    f"reproduce it{WITHOUT[feature.name]}")
         return f"{feature.name} is not drawn by ddrc: it cannot reproduce it exactly"
     return f"{feature.name} is not drawn by ddrc yet"
 

@@ -171,9 +171,32 @@ def test_bad_lights_are_errors_at_their_place(body, message):
     assert caught.value.line == 2 and caught.value.column > 1
 
 
+JITTERED = SCENE % _light_source("<2, 6, -3> color Lamp area_light <2, 0, 0>, <0, 0, 2>, 5, 5 "
+                                 "adaptive 1 jitter")
+
+
 def test_a_jittered_area_light_is_named_as_not_reproducible():
-    scene = ddrlang.parse(SCENE % _light_source("<2, 6, -3> color Lamp area_light <2, 0, 0>, "
-                                                "<0, 0, 2>, 3, 3 jitter"), width=8, height=6)
-    with pytest.raises(NotDrawnError, match="'jitter' is not drawn by ddrc: it cannot"):
+    """The message names the directive that draws the scene anyway."""
+    scene = ddrlang.parse(JITTERED, width=8, height=6)
+    with pytest.raises(NotDrawnError, match="'jitter' is not drawn by ddrc: it is random, so "
+                       "ddrc cannot reproduce it; '// ddr: ignore jitter' in the scene draws"):
         render(scene)
+
+
+@pytest.mark.povray
+def test_ignore_jitter_draws_povray_s_picture_without_jitter():
+    """``// ddr: ignore jitter``: the scene is drawn as POV-Ray draws it without ``jitter``
+    (POV-Ray's own jittered picture changes from run to run of its random numbers)."""
+    image = render(ddrlang.parse("// ddr: ignore jitter\n" + JITTERED, width=WIDTH,
+                                 height=HEIGHT)).evaluate()
+    reference = render_povray(JITTERED.replace(" jitter", ""), WIDTH, HEIGHT).image
+    bad = disagreeing(image, reference)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+
+
+def test_ignore_jitter_is_one_word():
+    with pytest.raises(ddrlang.DdrError,
+                       match="'ignore' takes one word: // ddr: ignore jitter") as caught:
+        ddrlang.parse("// ddr: ignore crand\nsphere { 0, 1 }")
+    assert (caught.value.line, caught.value.column) == (1, 9)
 
