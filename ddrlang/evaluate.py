@@ -85,7 +85,7 @@ class Evaluator(ObjectEvaluator):
         else:
             obj = self.object(node)
             self.objects.extend(self.flatten(obj, None))
-            self.lights.extend(lights_of(obj))
+            self.lights.extend(map(self.placed_light, lights_of(obj)))
 
     def scene(self) -> Scene:
         """The Scene of the statements read."""
@@ -425,7 +425,7 @@ class Evaluator(ObjectEvaluator):
         """``light_source { ... }`` (or of a declared one): its light and its
         ``looks_like`` object."""
         light = self.light_object(node)
-        self.lights.extend(light.lights)
+        self.lights.extend(map(self.placed_light, light.lights))
         self.objects.extend(self.flatten(light, None))
 
     def background_statement(self, node: Tree) -> None:

@@ -863,6 +863,16 @@ class ObjectEvaluator(TextureEvaluator):
         """Whether a declared name or element holds a ``light_source``."""
         return isinstance(self.expr(reference), LightObject)
 
+    def placed_light(self, light: Light) -> Light:
+        """``light`` as the scene holds it: its ``projected_through`` object (an object
+        being built while the light moves with its groups) made scene objects."""
+        if not light.projected_through:
+            return light
+        objects = tuple(placed for obj in light.projected_through
+                        for placed in self.flatten(obj, None))
+        self.features.extend(feature for obj in objects for feature in obj.features)
+        return replace(light, projected_through=objects)
+
     def light_object(self, node: Tree) -> LightObject:
         """A ``light_source { ... }``, or ``light_source { Name ... }`` of a declared
         one moved by its transforms (other items on it are not drawn yet)."""
@@ -897,6 +907,7 @@ class ObjectEvaluator(TextureEvaluator):
         kind, parallel = "point", False
         options, area = {}, {}
         looks_like = None  # the object, placed at the light, moved by the transforms after it
+        projected = None  # the projected_through object, moved by the transforms after it
         for item in items:
             key = str(item.children[0])
             if item.data == "other_item" and key in ("translate", "rotate", "scale", "matrix"):
@@ -906,6 +917,13 @@ class ObjectEvaluator(TextureEvaluator):
                 axes = [matrix[:3, :3] @ axis for axis in axes]
                 if looks_like is not None:
                     looks_like = transformed(looks_like, matrix)
+                if projected is not None:
+                    projected = transformed(projected, matrix)
+            elif key == "projected_through":
+                if projected is not None:
+                    raise self.error(DdrValueError, "only one projected_through is allowed "
+                                     "per light_source", item)
+                projected = self.object_ref(Tree("object_ref", item.children))
             elif key == "looks_like":
                 if looks_like is not None:
                     raise self.error(DdrValueError, "only one looks_like is allowed per "
@@ -965,11 +983,14 @@ class ObjectEvaluator(TextureEvaluator):
         length = float(np.linalg.norm(direction))
         if length > EPSILON:
             direction = direction / length
+        if projected is not None and "sizes" in area:
+            self.features.append(self.feature("projected_through on an area light", node))
         light = Light(
             position=position, color=color, shadowless=kind == "shadowless",
             kind="point" if kind == "shadowless" else kind, parallel=parallel,
             point_at=point_at, direction=direction, span=self.span(node),
-            area=self.area_light(axes, area, node) if "sizes" in area else None, **options)
+            area=self.area_light(axes, area, node) if "sizes" in area else None,
+            projected_through=() if projected is None else (projected,), **options)
         return light, looks_like
 
     def area_size(self, node) -> int:
@@ -1197,7 +1218,9 @@ def moved_light(light: Light, matrix: np.ndarray) -> Light:
         area = replace(area, axis1=linear @ area.axis1, axis2=linear @ area.axis2)
     return replace(light, position=linear @ light.position + shift,
                    point_at=linear @ light.point_at + shift,
-                   direction=direction / length if length > EPSILON else direction, area=area)
+                   direction=direction / length if length > EPSILON else direction, area=area,
+                   projected_through=tuple(transformed(obj, matrix)
+                                           for obj in light.projected_through))
 
 
 def lights_of(obj) -> list[Light]:

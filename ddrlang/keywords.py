@@ -35,7 +35,7 @@ no_shadow noise_generator number_of_waves
 octaves  offset omega omnimax  once    orientation orthographic
 panoramic   parametric pass_through pattern pavement pgm
  photons pi  pigment_pattern  png   poly  polygon
-pot pow ppm precision precompute pretrace_end pretrace_start  prod projected_through
+pot pow ppm precision precompute pretrace_end pretrace_start  prod 
 pwr  quadric quartic quaternion quick_color quick_colour quilted 
 radians radiosity    range ratio reciprocal recursion_limit
 refraction render repeat    ripples

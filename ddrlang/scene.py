@@ -463,6 +463,8 @@ class Light:
     tightness: float = 0.0
     area: AreaLight | None = None
     span: Span | None = None  # where it is written
+    #: ``projected_through``: the objects the light shines through only (none: ())
+    projected_through: tuple = ()
 
 
 @dataclass(frozen=True)

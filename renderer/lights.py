@@ -30,6 +30,9 @@ from renderer.bvh import ShapeSet
 from renderer.vectors import dot, norm
 
 SHADOW_TOLERANCE = 1e-3
+#: POV-Ray's SMALL_TOLERANCE: a projected_through object's hit shadows nothing beyond
+#: this much before it (TracePointLightShadowRay).
+SMALL_TOLERANCE = 1e-3
 #: POV-Ray subdivides an adaptive area light's region where two neighbouring
 #: corner samples differ by more than this (sum of the channels' differences).
 ADAPTIVE_THRESHOLD = 0.1

@@ -42,8 +42,8 @@ from renderer.bvh import ShapeSet
 from renderer.camera import primary_rays, shares_origin
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol, Transfer, stacked
-from renderer.lights import (EPSILON, LightRays, area_grid, end_point, grid_weights,
-                             light_rays, unshadowed)
+from renderer.lights import (EPSILON, SHADOW_TOLERANCE, SMALL_TOLERANCE, LightRays, area_grid,
+                             end_point, grid_weights, light_rays, unshadowed)
 from renderer.patterns import leaf_weights
 from renderer.patterns.normals import shading_normals
 from renderer.polynomial import Monomial, Polynomial
@@ -444,6 +444,9 @@ class Tracer:
                           if self.filtering_casters or any(m.transparent for m in self.materials)
                           else None)
         self.lights = list(scene.lights)
+        #: per light: the shapes of its ``projected_through`` object, or None
+        self.projected = [ShapeSet(make_shapes(list(light.projected_through)))
+                          if light.projected_through else None for light in self.lights]
         self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
         self.background, self.sky_pattern, self.sky_leaves = _sky(scene)
@@ -833,9 +836,13 @@ class Tracer:
             kept = np.flatnonzero(facing)
             if rays.attenuation is not None:  # outside a spotlight's cone: no light
                 kept = kept[rays.attenuation[kept] > 0.0]
+            reach = rays.distance  # how far along its ray a shadow caster blocks the light
+            if self.projected[index] is not None and kept.size:
+                kept, reach = self._projected(self.projected[index], kept,
+                                              take_rows(lit_point, kept), rays)
             filters = None  # the light's filter colours at each row of kept (Shares)
             if not light.shadowless and kept.size:
-                shadow = LightRays(take_rows(rays.direction, kept), rays.distance[kept], None)
+                shadow = LightRays(take_rows(rays.direction, kept), reach[kept], None)
                 if light.area is None:
                     kept = kept[unshadowed(self.shadow_casters, take_rows(lit_point, kept),
                                            shadow, end_point(light), self.stats)]
@@ -848,7 +855,7 @@ class Tracer:
                 fade = np.broadcast_to(fade, len(kept)).copy()
                 rows, filters, fade, _ = self._filtered_light(
                     take_rows(lit_point, kept), take_rows(rays.direction, kept),
-                    rays.distance[kept], end_point(light), inside[lit[kept]],
+                    reach[kept], end_point(light), inside[lit[kept]],
                     light.color.value(self.symbols) * fade[:, None], fade)
                 kept = kept[rows]
             if kept.size == 0:
@@ -906,6 +913,20 @@ class Tracer:
                     if scalars is not None and scalars.any():
                         terms.append((term, scalars * scale * share))
         return terms
+
+    @staticmethod
+    def _projected(shapes: ShapeSet, kept, point, rays: LightRays):
+        """The rows ``kept`` whose light passes the light's ``projected_through`` object
+        ``shapes`` (it is met nearer than the light), and the distance along each ray
+        within which other objects shadow it: up to the object's hit less
+        SMALL_TOLERANCE (TracePointLightShadowRay); ``point``: the points of ``kept``."""
+        t, _, _ = shapes.nearest(point, take_rows(rays.direction, kept), MIN_ISECT_DEPTH)
+        through = t < rays.distance[kept]
+        reach = rays.distance.copy()
+        # unshadowed tests up to its distance less SHADOW_TOLERANCE
+        reach[kept] = np.minimum(rays.distance[kept],
+                                 np.where(through, t, 0.0) - SMALL_TOLERANCE + SHADOW_TOLERANCE)
+        return kept[through], reach
 
     def _area_light(self, light, kept, lit, lit_point, shadow, attenuation, inside):
         """The lit points ``kept`` that an area light reaches and its filter colours at

@@ -3,6 +3,7 @@
 >= 99.9 % of the pixels within renderer.povray.disagreeing's tolerance; evaluate() at
 new colours equals a render of the scene with those colours written in, to 1e-9."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -73,7 +74,17 @@ LIGHTS = {name: _light_source(body) for name, body in {
                   "finish { ambient 1 diffuse 0 } } } translate <0.5, 0, 0>",
     "looks_like_declared_then_scaled": "<0, 2.5, -1> color Lamp looks_like { Bulb scale 1.5 } "
                                        "rotate <0, 0, 20>",
+    # lit only through the box (not in the scene), shadowed only by what is nearer
+    "projected_through": "<0, 6, -2> color Lamp*1.5 projected_through { box { <-1.5, 2.8, -2>, "
+                         "<1.5, 3.2, 1> } } translate <0.5, 0, 0>",
+    "projected_through_shadowless_spotlight": "<1, 5, -3> color Lamp spotlight point_at <0, 0, 0> "
+                                              "radius 40 falloff 50 shadowless "
+                                              "projected_through { Bulb scale 4 translate y }",
 }.items()} | {
+    # the object the light shines through is in the scene too: it does not shadow itself
+    "projected_through_a_scene_object": """#declare Ring = torus { 0.8, 0.3 rotate 70*x translate <0.5, 3, -1> }
+object { Ring pigment { rgb <0.9, 0.8, 0.2> } }
+""" + _light_source("<0.5, 6, -1.5> color Lamp*2 projected_through { Ring }"),
     "lamp_in_a_union": LAMP_IN_A_UNION,
     "declared_light_placed_three_ways": """#declare Tube = light_source { 0 color Lamp
   looks_like { cylinder { -x, x, 0.1 pigment { rgb 1 } finish { ambient 1 diffuse 0 } } }
@@ -114,6 +125,23 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_new_scene(name):
     predicted = expressions.evaluate(rewritten.symbol_values()[expressions.symbol_ids])
     assert np.abs(predicted - render(rewritten).evaluate()).max() <= 1e-9
     assert np.abs(predicted - expressions.evaluate()).max() > 0.05  # the light's colour counts
+
+
+@pytest.mark.parametrize("name", [name for name in LIGHTS if "projected_through" in name])
+def test_projected_through_changes_the_picture(name):
+    """Without its projected_through object the light lights far more of the scene."""
+    text = SCENE % LIGHTS[name]
+    plain = re.sub(r"projected_through \{ [^{}]*(\{[^{}]*\}[^{}]*)*\}", "", text)
+    assert plain != text
+    pictures = [render(ddrlang.parse(t, width=40, height=30)).evaluate() for t in (text, plain)]
+    assert disagreeing(*pictures).sum() > 300
+
+
+def test_only_one_projected_through_per_light():
+    with pytest.raises(DdrValueError, match="only one projected_through") as caught:
+        ddrlang.parse("light_source { 0, 1 projected_through { sphere { 0, 1 } }\n"
+                      "  projected_through { sphere { 0, 2 } } }")
+    assert (caught.value.line, caught.value.column) == (2, 3)
 
 
 def _light(body: str):

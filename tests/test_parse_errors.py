@@ -188,7 +188,8 @@ NOT_DRAWN = [
     ("global_settings { radiosity { } }", "'radiosity'"),
     ("global_settings { photons { count 10 } }", "'photons'"),
     ("camera { fisheye location -z normal { bumps 0.5 } }", "a normal on a fisheye camera"),
-    ("light_source { 0, rgb 1 projected_through { sphere { 0, 1 } } }", "'projected_through'"),
+    ("light_source { 0, rgb 1 projected_through { sphere { 0, 1 } } area_light x, z, 2, 2 }",
+     "projected_through on an area light"),
     ("sphere { 0, 1 finish { reflection { 0.5 exponent 2 } } }", "'exponent'"),
 ]
 
