@@ -435,6 +435,12 @@ class Evaluator(ObjectEvaluator):
         """``sky_sphere { ... }``: the sky the scene has (a later one replaces it)."""
         self.sky = self.sky_value(node)
         self.features.extend(self.sky.features)
+        # ComputeSky layers the pigments, the last written on top, over the background:
+        # ddrc draws the top one, which hides the others only where it is opaque
+        if any(any(leaf.filter_transmit(self.symbols))
+               for leaf in pigment_leaves(self.sky.pigments[-1])):
+            self.features.append(self.feature("a sky_sphere pigment with filter or transmit",
+                                              node))
 
     def sky_value(self, node: Tree) -> SkyValue:
         """A sky_sphere block: from a declared one, its pigments, emission and

@@ -908,6 +908,7 @@ class ObjectEvaluator(TextureEvaluator):
         options, area = {}, {}
         looks_like = None  # the object, placed at the light, moved by the transforms after it
         projected = None  # the projected_through object, moved by the transforms after it
+        media = {"media_interaction": True, "media_attenuation": False}
         for item in items:
             key = str(item.children[0])
             if item.data == "other_item" and key in ("translate", "rotate", "scale", "matrix"):
@@ -949,9 +950,9 @@ class ObjectEvaluator(TextureEvaluator):
             elif key == "parallel":
                 parallel = True
             elif key in ("media_interaction", "media_attenuation"):
-                # they change only what the light does in media, which ddrc never draws
-                if len(item.children) > 1:
-                    self.float_of(item.children[1])
+                # what the light does in media, which ddrc never draws, and (both on)
+                # whether fog dims it on its way (ComputeShadowMedia)
+                media[key] = len(item.children) < 2 or self.float_of(item.children[1]) > 0.0
             elif key in ("circular", "orient"):
                 area[key] = True
             elif key == "point_at":
@@ -990,7 +991,8 @@ class ObjectEvaluator(TextureEvaluator):
             kind="point" if kind == "shadowless" else kind, parallel=parallel,
             point_at=point_at, direction=direction, span=self.span(node),
             area=self.area_light(axes, area, node) if "sizes" in area else None,
-            projected_through=() if projected is None else (projected,), **options)
+            projected_through=() if projected is None else (projected,),
+            fogged=media["media_interaction"] and media["media_attenuation"], **options)
         return light, looks_like
 
     def area_size(self, node) -> int:

@@ -465,6 +465,8 @@ class Light:
     span: Span | None = None  # where it is written
     #: ``projected_through``: the objects the light shines through only (none: ())
     projected_through: tuple = ()
+    #: ``media_attenuation`` (with ``media_interaction``): fog dims the light on its way
+    fogged: bool = False
 
 
 @dataclass(frozen=True)

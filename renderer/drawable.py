@@ -49,6 +49,9 @@ def undrawn(scene: Scene) -> list[Feature]:
     """Every part of ``scene`` the renderer does not draw, scene-wide ones first,
     then the objects' in order (each feature once)."""
     found: list[Feature] = list(scene.features)
+    if scene.fogs:  # ComputeShadowMedia fogs the shadow rays of such a light
+        found.extend(Feature("a light's media_attenuation in fog", light.span)
+                     for light in scene.lights if light.fogged and not light.shadowless)
     for obj in scene.objects:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))

@@ -144,6 +144,15 @@ def test_only_one_projected_through_per_light():
     assert (caught.value.line, caught.value.column) == (2, 3)
 
 
+@pytest.mark.parametrize("items,fogged", [
+    ("", False), ("media_attenuation", True), ("media_attenuation on media_interaction off",
+                                               False), ("media_attenuation -1", False),
+])
+def test_fog_dims_a_light_only_with_media_attenuation_and_interaction(items, fogged):
+    """Allow_Float(1.0) > 0 for each; ComputeShadowMedia runs only with both."""
+    assert _light(f"<0, 5, 0>, 1 {items}").fogged == fogged
+
+
 def _light(body: str):
     return ddrlang.parse(f"light_source {{ {body} }}").lights[0]
 
