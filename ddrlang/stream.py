@@ -107,6 +107,10 @@ class _Frame:
     scope: dict | None  # its local names, or None (the scene's own file reads the globals)
     opened_by: SourceToken | None = None  # the #include, or the macro's name at its call
     blocks: list = field(default_factory=list)
+    #: a macro's parameters given a declared name (``M(Thing)``), each with that name:
+    #: POV-Ray passes them by reference, so a ``#declare`` or ``#local`` of one
+    #: changes the name
+    references: dict = field(default_factory=dict)
 
     @property
     def is_call(self) -> bool:
@@ -181,19 +185,28 @@ class TokenStream:
         scope = self._local_scope() if local else None
         (self.globals if scope is None else scope)[name] = value
 
-    def rebind(self, name: str, value) -> None:
-        """Give the declared ``name`` a new value where it is declared (``trace``'s
-        normal argument)."""
-        for frame in reversed(self.frames):
+    def rebind(self, name: str, value, below: int | None = None) -> None:
+        """Give the declared ``name`` a new value where it is declared (a ``#declare``,
+        ``trace``'s normal argument), looking from the frame ``below`` down (None: the
+        innermost); a macro parameter passed a name passes the value on to that name
+        where the macro was called."""
+        for index in reversed(range(len(self.frames) if below is None else below)):
+            frame = self.frames[index]
             if frame.scope is not None and name in frame.scope:
                 frame.scope[name] = value
+                if name in frame.references:
+                    self.rebind(frame.references[name], value, index)
                 return
         self.globals[name] = value
 
     def _local_scope(self) -> dict | None:
+        frame = self._local_frame()
+        return None if frame is None else frame.scope
+
+    def _local_frame(self) -> _Frame | None:
         for frame in reversed(self.frames):
             if frame.scope is not None:
-                return frame.scope
+                return frame
         return None
 
     def undefine(self, name: str) -> None:
@@ -571,7 +584,7 @@ class TokenStream:
         position = self.frames[-1].position - 1
         # a #local binds where it stands, even when its value ends inside a macro's
         # body (`#local P = F(x)` where F ends with `Q;`)
-        scope = self._local_scope() if local else None
+        frame = self._local_frame() if local else None
         name = _rebound(name, self.lookup(name.value))
         tree = self.parse("declaration", first=(name,), cache_from=position)
         value = self.evaluator.declare(name, tree.children[2], local=local)
@@ -582,8 +595,11 @@ class TokenStream:
         target = tree.children[0]
         if isinstance(target, Tree):  # A[i] = ...: the array the name holds now takes it
             self.evaluator.assign_element(target, value)
-        elif local and scope is not None:
-            scope[name.value] = value
+        elif frame is not None:
+            frame.scope[name.value] = value
+            if name.value in frame.references:  # a #local of it changes that name too
+                below = next(k for k, f in enumerate(self.frames) if f is frame)
+                self.rebind(frame.references[name.value], value, below)
         else:  # a #declare changes the name where it is seen (a macro's local), as POV-Ray
             self.rebind(name.value, value)
 
@@ -819,7 +835,10 @@ class TokenStream:
             raise self.error(DdrValueError, f"macro calls nest more than {MAX_CALL_DEPTH} deep "
                               f"(does '{macro.name}' call itself without end?)", token)
         self.events += 1
-        self.frames.append(_Frame(macro.source, macro.body, macro.end, scope, token))
+        references = {name: str(node) for name, node in zip(macro.parameters, arguments)
+                      if isinstance(node, Token) and node.type == "NAME"}
+        self.frames.append(_Frame(macro.source, macro.body, macro.end, scope, token,
+                                  references=references))
 
     # -- files, in memory (ddrlang/user_files.py)
     def _fopen(self, token) -> None:

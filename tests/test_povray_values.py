@@ -38,6 +38,17 @@ PRELUDE = """\
 #declare S = "Hello, World";
 #declare Scaled_T = rgbt <1, 0.5, 0.25, 0.5> * 0.5;  // exact in the float32 POV-Ray keeps colours in
 #declare Halved_FT = rgbft <1, 1, 1, 0.25, 0.5> / 4 * 2;
+// a parameter given a name stands for it: #declare and #local change the caller's
+#macro Double(X) #declare X = X * 2; #end
+#macro Twice(Y) Double(Y) #end
+#macro Set_Local(X) #local X = 10; #end
+#declare By_Name = 3; Double(By_Name)
+#declare Through_Two = 1; Twice(Through_Two)
+#declare Set_Local_Name = 5; Set_Local(Set_Local_Name)
+#declare By_Value = 1; Double(By_Value + 0)
+#declare Thing = sphere { 0, 1 }
+#macro Turn(Stuff) #declare Stuff = object { Stuff translate <0, 2, 0> }; #end
+Turn(Thing)
 """
 
 #: label -> a POV-Ray expression whose value is printed (floats through str(X, 0, 9)).
@@ -69,6 +80,9 @@ FLOATS = {
     "strcmp_longer": "strcmp(\"abc\", \"ab\")", "strcmp_equal": "strcmp(\"a\", \"a\")",
     "while_count": "Count", "for_sum": "Sum", "switch_range": "Picked",
     "recursive_macro": "Factorial(5)", "macro_local": "Scaled(<1, 2, 3>, 2).y",
+    "macro_parameter_by_name": "By_Name", "macro_parameter_through_two": "Through_Two",
+    "macro_parameter_set_by_local": "Set_Local_Name",
+    "macro_parameter_by_value": "By_Value", "macro_object_by_name": "max_extent(Thing).y",
     "array_element": "A[1][2]", "dimensions": "dimensions(A)",
     "dimension_size": "dimension_size(A, 2)", "defined": "defined(Count) + defined(Nothing)",
     "version": "version", "clock_delta": "clock_delta",
