@@ -25,7 +25,7 @@ from ddrlang.evaluate_textures import is_reference
 from ddrlang.included import declaration_of
 from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue, SkyValue
 from ddrlang.functions import RandomStream
-from ddrlang.limits import REFLECTION_PRODUCT_LIMIT
+from ddrlang.limits import AMOUNT_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma, Light,
                            Object, PatternPigment, Scene, Settings, SkySphere, Span, pigment_leaves)
 
@@ -372,6 +372,11 @@ class Evaluator(ObjectEvaluator):
                 items["normal"], where["normal"] = normal.normal, item
                 features.extend(normal.features)
                 continue
+            if item.data == "mesh_camera":
+                rays, meshes, missing = self.mesh_camera(item)
+                items["mesh_camera"], where["mesh_camera"] = (rays, meshes), item
+                features.extend(missing)
+                continue
             if item.data == "transform":  # applied after the rest, in order (Camera::Transform)
                 items["transform"] = self.transform(item) @ items.get("transform", _IDENTITY4)
                 where["transform"] = item
@@ -403,6 +408,36 @@ class Evaluator(ObjectEvaluator):
             where[key] = item
         return CameraValue(items, where, tuple(features))
 
+    def mesh_camera(self, node: Tree) -> tuple[int, tuple, list]:
+        """``mesh_camera { RAYS, DISTRIBUTION [, LONGEST] MESHES... [smooth] }`` as
+        Parse_Mesh_Camera reads it: (rays per pixel, the mesh objects, what ddrc does
+        not draw of it).  ddrc draws distribution 0 (pixel p's k-th ray leaves face p
+        of mesh k) with no longest ray."""
+        _, rays_node, distribution_node, *rest = node.children
+        rays, distribution = (int(self.length_of(n, what, AMOUNT_LIMIT))
+                              for n, what in ((rays_node, "the rays per pixel"),
+                                              (distribution_node, "the distribution")))
+        meshes = [child for child in rest if isinstance(child, Tree) and child.data == "mesh"]
+        longest = rest[0] if rest and rest[0] is not meshes[0] else None
+        if rays <= 0:
+            raise self.error(DdrValueError, "a mesh_camera's rays per pixel may not be 0 "
+                             "(as in POV-Ray)", rays_node)
+        if not 0 <= distribution <= 3:
+            raise self.error(DdrValueError, "a mesh_camera's distribution is 0, 1, 2 or 3",
+                             distribution_node)
+        if rest[-1] is not meshes[-1] and distribution != 3:  # `smooth`
+            raise self.error(DdrValueError, "smooth can only be used with distribution "
+                             "method #3 (as in POV-Ray)", rest[-1])
+        if distribution == 0 and rays > len(meshes):
+            raise self.error(DdrValueError, "rays per pixel must be at most the number of "
+                             "meshes for distribution method #0 (as in POV-Ray)", rays_node)
+        features = []
+        if distribution != 0:
+            features.append(self.feature(f"mesh_camera distribution {distribution}", node))
+        if longest is not None and self.float_of(longest) != 0.0:
+            features.append(self.feature("a mesh_camera's longest ray", longest))
+        return rays, tuple(self.object(mesh) for mesh in meshes), features
+
     def camera_statement(self, node: Tree) -> None:
         value = self.camera_value(node)
         self.features.extend(value.features)
@@ -410,8 +445,15 @@ class Evaluator(ObjectEvaluator):
             self.features.append(self.feature(f"a normal on a {value.items['kind']} camera",
                                               value.where["normal"]))
         warnings = []
+        items = dict(value.items)
+        mesh_camera = items.pop("mesh_camera", None)
         try:
-            self.camera = camera_basis(**value.items, warnings=warnings)
+            self.camera = camera_basis(**items, warnings=warnings)
+            if mesh_camera is not None:
+                self.camera = replace(self.camera, kind="mesh",
+                                      rays_per_pixel=mesh_camera[0],
+                                      meshes=tuple(_camera_mesh(mesh)
+                                                   for mesh in mesh_camera[1]))
             for message, item in warnings:
                 self.warn(message, value.where.get(item, node))
         except CameraError as err:
@@ -536,3 +578,9 @@ class Evaluator(ObjectEvaluator):
             return float(min(10, max(1, int(value))))
         return float(np.float32(value)) if word == "turb_depth" else value
 
+
+def _camera_mesh(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """A mesh camera's mesh as POV-Ray keeps it: its corners in single precision, and
+    its transform."""
+    corners = np.asarray(mesh.shape.params["corners"], dtype=np.float32).astype(np.float64)
+    return corners, mesh.transform

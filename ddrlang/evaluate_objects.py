@@ -634,6 +634,12 @@ class ObjectEvaluator(TextureEvaluator):
         """``mesh { triangle { } smooth_triangle { } ... modifiers }``, or a mesh2: one object."""
         if node.children[0].type == "MESH2":
             return self.mesh2(node)
+        if is_reference(node.children[1]):  # mesh { Name modifiers }: a copy of a mesh
+            base = self.declared(node.children[1], (Primitive,), "a mesh")
+            if base.shape.kind != "mesh":
+                raise self.error(DdrTypeError, "'mesh { NAME }' needs a declared mesh, not "
+                                 f"a {base.shape.kind}", node.children[1])
+            return self.modify(base, node.children[2:])
         triangles = [_parsed(c) for c in node.children[1:] if c.data == "triangle"]
         return self._mesh_of(node, node.children[1 + len(triangles):], triangles)
 

@@ -401,7 +401,8 @@ class Object:
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).
 CAMERA_KINDS = ("perspective", "orthographic", "fisheye", "ultra_wide_angle", "omnimax",
-                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical")
+                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical",
+                "mesh")
 
 
 @dataclass(frozen=True)
@@ -423,6 +424,11 @@ class Camera:
     #: a perspective camera's ``normal { }``: it bends each ray's direction as a
     #: surface normal, the pattern evaluated at the ray's ``(x0, y0, 0)``
     normal: "Normal | None" = None
+    #: a ``mesh_camera``'s meshes (kind "mesh"): each one's triangles' corners (T,3,3)
+    #: in object space, as POV-Ray keeps them (single precision), and its transform
+    meshes: tuple = ()
+    #: a mesh camera's rays per pixel: pixel ``p``'s k-th ray leaves mesh k's face ``p``
+    rays_per_pixel: int = 1
 
 
 @dataclass(frozen=True)

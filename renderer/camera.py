@@ -32,6 +32,8 @@ def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int =
     only on the row, so each is computed once per column or row and each
     coordinate of the directions is one broadcast sum.
     """
+    if camera.kind == "mesh":
+        return _mesh_rays(camera, width, rows)
     if camera.kind != "perspective":
         return _projected_rays(camera, width, height, rows, aa)
     centres = (np.arange(aa) + 0.5) / aa  # sub-pixel sample positions in [0, 1)
@@ -60,7 +62,39 @@ def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int =
 
 def shares_origin(camera: Camera) -> bool:
     """Whether every camera ray starts at the camera's location."""
-    return camera.kind not in ("orthographic", "cylinder 3", "cylinder 4")
+    return camera.kind not in ("orthographic", "cylinder 3", "cylinder 4", "mesh")
+
+
+def _mesh_rays(camera: Camera, width: int, rows: range):
+    """A mesh camera's rays (CreateCameraRay, distribution 0): pixel ``(i, j)``'s k-th
+    ray leaves the centroid of face ``max(j - 1, 0) * width + i`` of mesh k (POV-Ray
+    moves the pixel's y by -0.5 and clips it at 0 before it truncates it) along the
+    face's normal, first moved ``location.z`` along it, reversed where ``direction.z``
+    is below -EPSILON, then through the mesh's transform.  A pixel whose face a mesh
+    lacks has one ray fewer (none: black); ``aa`` does not apply."""
+    columns = np.arange(width)
+    face = (np.maximum(np.arange(rows.start, rows.stop) - 1, 0)[:, None] * width
+            + columns[None, :]).ravel()
+    pixel = (np.arange(rows.start, rows.stop)[:, None] * width + columns[None, :]).ravel()
+    origins, directions, pixels, order = [], [], [], []
+    for k, (corners, transform) in enumerate(camera.meshes[:camera.rays_per_pixel]):
+        mine = np.flatnonzero(face < len(corners))
+        p1, p2, p3 = (corners[face[mine], n] for n in range(3))
+        centroid = (p1 + p2 + p3) / 3.0
+        normal = np.cross(p3 - p1, p2 - p1)  # Compute_Mesh_Triangle, kept in single precision
+        normal = (normal / np.linalg.norm(normal, axis=1, keepdims=True)
+                  ).astype(np.float32).astype(np.float64)
+        centroid = centroid + camera.location[2] * normal
+        if camera.direction[2] < -EPSILON:
+            normal = -normal
+        linear = transform[:3, :3]
+        origins.append(centroid @ linear.T + transform[:3, 3])
+        directions.append(normalize(normal @ np.linalg.inv(linear)))  # MTransNormal
+        pixels.append(pixel[mine])
+        order.append(mine * camera.rays_per_pixel + k)  # a pixel's rays together
+    rank = np.argsort(np.concatenate(order), kind="stable")
+    return (np.concatenate(origins)[rank], np.ascontiguousarray(np.concatenate(directions)[rank]),
+            np.concatenate(pixels)[rank])
 
 
 #: Camera kinds whose right, up and direction POV-Ray normalises (SetupCamera).

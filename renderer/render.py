@@ -179,8 +179,8 @@ class _TileJob:
         sink = TripletSink()
         tracer.start_tile()
         tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa,
-                                     tracer.transport is not None, tracer.seen_by is not None),
-                     sink)
+                                     tracer.transport is not None, tracer.seen_by is not None,
+                                     self.scene.camera.kind == "mesh"), sink)
         counts, tracer.stats = tracer.stats, Counter()
         return sink.block(len(rows) * self.width), sink.monomials(), counts
 
@@ -247,10 +247,14 @@ class RayBatch:
 
     @classmethod
     def camera(cls, origin, direction, pixel, aa, transparent: bool = False,
-               flagged: bool = False):
+               flagged: bool = False, per_pixel: bool = False):
+        """Camera rays, each of weight ``1/aa^2`` (``per_pixel``: one over its pixel's
+        number of rays, a mesh camera's TracePixel average)."""
         n = len(origin)
         no_int = np.zeros(n, dtype=np.int64)
-        return cls(origin, direction, pixel, np.full(n, 1.0 / (aa * aa)), np.ones(n),
+        scale = (1.0 / np.bincount(pixel)[pixel] if per_pixel and n
+                 else np.full(n, 1.0 / (aa * aa)))
+        return cls(origin, direction, pixel, scale, np.ones(n),
                    no_int, np.ones(n, dtype=np.int64), no_int if transparent else None,
                    np.zeros(n, dtype=bool) if flagged else None)
 

@@ -44,6 +44,33 @@ CAMERAS = [
 ]
 
 
+#: A mesh camera's meshes, one face per pixel in POV-Ray's order (row by row from the
+#: top): a perspective fan (a face's normal is its ray, ``V x U``: Compute_Mesh_Triangle)
+#: and a flat grid; ``Rows`` rows of them (fewer than the image's: pixels without a face).
+MESHES = """#macro Faces(Rows, Fanned)
+  mesh { #local J = 0; #while (J < Rows) #local I = 0; #while (I < image_width)
+    #local X0 = (I + 0.5) / image_width - 0.5; #local Y0 = 0.5 - (J + 0.5) / image_height;
+    #local D = (Fanned ? vnormalize(<X0 * 1.33, Y0, 1>) : -z);
+    #local U = vnormalize(vcross(y, D)) * 0.01; #local V = vcross(U, D);
+    #local P = <X0 * 4, Y0 * 3, 0>;
+    triangle { P, P + U, P + V }
+    #local I = I + 1; #end #local J = J + 1; #end }
+#end
+#declare Fan = Faces(image_height, true)
+#declare Half = Faces(image_height / 2, false)
+"""
+
+#: mesh cameras (distribution 0): one mesh moved and turned, with ``location.z``
+#: moving each ray's start along its face's normal; two meshes averaged where both
+#: have the pixel's face, the second's rays reversed by ``direction -z``
+MESH_CAMERAS = [
+    MESHES + "camera { mesh_camera { 1 0 mesh { Fan scale 0.1 rotate x*10 "
+             "translate <0, 2, -6> } } location <0, 0, 0.5> }",
+    MESHES + "camera { mesh_camera { 2 0 mesh { Fan translate <0, 1.5, -6> } "
+             "mesh { Half rotate y*180 translate <0, 1, 5> } } direction -z }",
+]
+
+
 def _text(camera: str) -> str:
     text = ROOM.read_text()
     assert CAMERA in text
@@ -51,7 +78,7 @@ def _text(camera: str) -> str:
 
 
 @pytest.mark.povray
-@pytest.mark.parametrize("camera", CAMERAS)
+@pytest.mark.parametrize("camera", CAMERAS + MESH_CAMERAS)
 def test_camera_matches_povray(camera):
     text = _text(camera)
     image = render(ddrlang.parse(text, str(ROOM), WIDTH, HEIGHT)).evaluate()
@@ -63,7 +90,7 @@ def test_camera_matches_povray(camera):
 def test_each_camera_gives_its_own_picture():
     """The kinds differ from each other and from the scene's perspective camera."""
     pictures = [render(ddrlang.parse(_text(c), str(ROOM), 40, 30)).evaluate()
-                for c in [CAMERA] + CAMERAS]
+                for c in [CAMERA] + CAMERAS + MESH_CAMERAS]
     for k, picture in enumerate(pictures):
         for other in pictures[:k]:
             assert np.abs(picture - other).max() > 0.05
@@ -81,11 +108,24 @@ def test_a_fisheye_traces_no_ray_outside_its_circle():
     ("camera { orthographic angle 200 }", "angle must be from 0 to below 180 degrees"),
     ("camera { fisheye angle -5 }", "must not be negative"),
     ("camera { angle 60, 30 }", "only a spherical camera has two angles"),
+    ("camera { mesh_camera { 0 0 mesh { triangle { 0, x, y } } } }",
+     "rays per pixel may not be 0"),
+    ("camera { mesh_camera { 2 0 mesh { triangle { 0, x, y } } } }",
+     "rays per pixel must be at most the number of meshes"),
+    ("camera { mesh_camera { 1 4 mesh { triangle { 0, x, y } } } }", "distribution is 0, 1, 2"),
+    ("camera { mesh_camera { 1 0 mesh { triangle { 0, x, y } } smooth } }",
+     "smooth can only be used with distribution method #3"),
 ])
 def test_bad_cameras_are_located_errors(camera, message):
     with pytest.raises(ddrlang.DdrError, match=message) as info:
         ddrlang.parse(f"sphere {{ 0, 1 }}\n{camera}")
     assert info.value.line == 2
+
+
+def test_a_mesh_camera_s_other_distributions_are_named():
+    scene = ddrlang.parse("sphere { 0, 1 }\ncamera { mesh_camera { 1 1 mesh { triangle { 0, x, y } "
+                          "} } }")
+    assert [f.name for f in scene.features] == ["mesh_camera distribution 1"]
 
 
 def test_a_camera_looking_along_its_sky_warns_as_povray_does():
