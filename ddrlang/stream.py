@@ -835,8 +835,9 @@ class TokenStream:
             raise self.error(DdrValueError, f"macro calls nest more than {MAX_CALL_DEPTH} deep "
                               f"(does '{macro.name}' call itself without end?)", token)
         self.events += 1
-        references = {name: str(node) for name, node in zip(macro.parameters, arguments)
-                      if isinstance(node, Token) and node.type == "NAME"}
+        references = {name: str(node) for name, node, before in zip(
+                          macro.parameters, arguments, tree.children)
+                      if _bare_name(node, before)}
         self.frames.append(_Frame(macro.source, macro.body, macro.end, scope, token,
                                   references=references))
 
@@ -1095,6 +1096,19 @@ def _rebind_plan(tree) -> list:
             holds_name.add(id(node))
             plan.append((node, slots))
     return plan
+
+
+def _bare_name(argument, before) -> bool:
+    """Whether a macro's ``argument`` is a name alone (``M(Thing)``, not ``M(+Thing)``,
+    whose unary plus the parse drops): nothing but a comma and blanks between it and
+    the node ``before`` it."""
+    if not (isinstance(argument, Token) and argument.type == "NAME"):
+        return False
+    previous = last_token_of(before)
+    source = getattr(argument, "source", None)
+    if source is None or getattr(previous, "source", None) is not source:
+        return False
+    return source.text[previous.end_pos:argument.start_pos].strip() in ("", ",")
 
 
 def last_token_of(tree):

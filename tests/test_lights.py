@@ -82,7 +82,8 @@ LIGHTS = {name: _light_source(body) for name, body in {
                                               "projected_through { Bulb scale 4 translate y }",
 }.items()} | {
     # the object the light shines through is in the scene too: it does not shadow itself
-    "projected_through_a_scene_object": """#declare Ring = torus { 0.8, 0.3 rotate 70*x translate <0.5, 3, -1> }
+    "projected_through_a_scene_object": """#declare Ring = torus { 0.8, 0.3 rotate 70*x
+  translate <0.5, 3, -1> }
 object { Ring pigment { rgb <0.9, 0.8, 0.2> } }
 """ + _light_source("<0.5, 6, -1.5> color Lamp*2 projected_through { Ring }"),
     "lamp_in_a_union": LAMP_IN_A_UNION,

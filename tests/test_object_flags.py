@@ -26,24 +26,31 @@ MIRROR = "plane { z, 2 pigment { rgb 0.3 } finish { reflection 0.6 } }\n"
 
 #: name -> the objects of a scene (after HEAD).
 SCENES = {
-    "no_image": MIRROR + """sphere { <-1, 0.2, 0>, 0.7 pigment { rgb <0.9, 0.3, 0.2> } no_image }
+    "no_image": MIRROR + """sphere { <-1, 0.2, 0>, 0.7 pigment { rgb <0.9, 0.3, 0.2> }
+        no_image }
         box { <0.4, -0.5, -0.5>, <1.4, 0.5, 0.5> pigment { rgb <0.2, 0.8, 0.3> } }""",
-    "no_reflection": MIRROR + """sphere { <-1, 0.2, 0>, 0.7 pigment { rgb <0.9, 0.3, 0.2> } no_reflection }
+    "no_reflection": MIRROR + """sphere { <-1, 0.2, 0>, 0.7 pigment { rgb <0.9, 0.3, 0.2> }
+        no_reflection }
         box { <0.4, -0.5, -0.5>, <1.4, 0.5, 0.5> pigment { rgb <0.2, 0.8, 0.3> } }""",
-    "flags_of_a_union": MIRROR + """union { sphere { <-1, 0.2, 0>, 0.7 } cylinder { <-1, -1, 0>, <-1, 1, 0>, 0.2 }
-        pigment { rgb <0.9, 0.3, 0.2> } no_image }
-        union { box { <0.4, -0.5, -0.5>, <1.4, 0.5, 0.5> } sphere { <0.9, 0.7, 0>, 0.4 } pigment { rgb <0.2, 0.8, 0.3> } no_reflection }
-        sphere { <0, 1.2, -1>, 0.3 pigment { rgb <0.3, 0.4, 0.9> } no_image no_reflection no_image off }""",
-    "through_glass": """sphere { <-0.3, 0.2, -1.5>, 0.6 pigment { rgbf <1, 1, 1, 0.9> } interior { ior 1.3 } finish { reflection 0.2 } }
+    "flags_of_a_union": MIRROR + """union { sphere { <-1, 0.2, 0>, 0.7 }
+        cylinder { <-1, -1, 0>, <-1, 1, 0>, 0.2 } pigment { rgb <0.9, 0.3, 0.2> } no_image }
+        union { box { <0.4, -0.5, -0.5>, <1.4, 0.5, 0.5> } sphere { <0.9, 0.7, 0>, 0.4 }
+        pigment { rgb <0.2, 0.8, 0.3> } no_reflection }
+        sphere { <0, 1.2, -1>, 0.3 pigment { rgb <0.3, 0.4, 0.9> }
+        no_image no_reflection no_image off }""",
+    "through_glass": """sphere { <-0.3, 0.2, -1.5>, 0.6 pigment { rgbf <1, 1, 1, 0.9> }
+        interior { ior 1.3 } finish { reflection 0.2 } }
         sphere { <-0.3, 0.2, 0.5>, 0.7 pigment { rgb <0.9, 0.3, 0.2> } no_image }
         box { <0.6, -0.5, -0.5>, <1.6, 0.5, 0.5> pigment { rgb <0.2, 0.8, 0.3> } no_reflection }
-        plane { z, 2 pigment { rgb 0.3 } finish { reflection 0.6 } }""",
+        """ + MIRROR,
     "double_illuminate": """light_source { <0, 2, 8> color rgb <1, 0.8, 0.6> }
         disc { <-1, 0, 0>, <0, 0, -1>, 0.8 pigment { rgb 0.8 } double_illuminate }
         disc { <1, 0, 0>, <0, 0, -1>, 0.8 pigment { rgb 0.8 } finish { phong 0.5 specular 0.3 } }
-        union { triangle { <-0.5, 0.9, 0>, <0.5, 0.9, 0>, <0, 1.5, 0> } box { <-0.2, -1, -0.1>, <0.2, -0.6, 0.1> }
+        union { triangle { <-0.5, 0.9, 0>, <0.5, 0.9, 0>, <0, 1.5, 0> }
+        box { <-0.2, -1, -0.1>, <0.2, -0.6, 0.1> }
         pigment { rgbf <0.6, 0.8, 0.9, 0.5> } finish { phong 0.5 metallic } double_illuminate }""",
-    "shadows_of_hidden_objects": MIRROR + """sphere { <-1, 0.2, 0>, 0.7 pigment { rgb <0.9, 0.3, 0.2> } no_image }
+    "shadows_of_hidden_objects": MIRROR + """sphere { <-1, 0.2, 0>, 0.7
+        pigment { rgb <0.9, 0.3, 0.2> } no_image }
         sphere { <1, 0.2, 0>, 0.7 pigment { rgb <0.2, 0.3, 0.9> } no_reflection }
         sphere { <0, -0.6, -0.8>, 0.4 pigment { rgb <0.9, 0.9, 0.2> } no_image no_shadow }""",
 }

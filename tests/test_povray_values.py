@@ -46,6 +46,7 @@ PRELUDE = """\
 #declare Through_Two = 1; Twice(Through_Two)
 #declare Set_Local_Name = 5; Set_Local(Set_Local_Name)
 #declare By_Value = 1; Double(By_Value + 0)
+#declare Signed = 1; Double(+Signed)
 #declare Thing = sphere { 0, 1 }
 #macro Turn(Stuff) #declare Stuff = object { Stuff translate <0, 2, 0> }; #end
 Turn(Thing)
@@ -82,7 +83,7 @@ FLOATS = {
     "recursive_macro": "Factorial(5)", "macro_local": "Scaled(<1, 2, 3>, 2).y",
     "macro_parameter_by_name": "By_Name", "macro_parameter_through_two": "Through_Two",
     "macro_parameter_set_by_local": "Set_Local_Name",
-    "macro_parameter_by_value": "By_Value", "macro_object_by_name": "max_extent(Thing).y",
+    "macro_parameter_by_value": "By_Value", "macro_parameter_signed_is_a_copy": "Signed", "macro_object_by_name": "max_extent(Thing).y",
     "array_element": "A[1][2]", "dimensions": "dimensions(A)",
     "dimension_size": "dimension_size(A, 2)", "defined": "defined(Count) + defined(Nothing)",
     "version": "version", "clock_delta": "clock_delta",
