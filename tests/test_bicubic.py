@@ -9,16 +9,16 @@ CSG, which have no inside.
 """
 import numpy as np
 import pytest
+from povray_match import assert_matches_povray
 from test_csg import HEAD
 
 import ddrlang
 from ddrlang import errors
 from renderer import render
-from renderer.povray import disagreeing, render_povray
+from renderer.povray import disagreeing
 from renderer.shapes.bicubic_patch import pieces, surface_normals
 from rerender import assert_evaluate_is_rerender
 
-WIDTH, HEIGHT = 160, 120
 
 #: bezier.pov's and primitiv.pov's patch: a saddle of 4 x 4 points.
 WAVE = """<0, -1.5, 2>, <1, -1.5, 0>, <2, -1.5, 0>, <3, -1.5, -2>,
@@ -61,11 +61,7 @@ SCENES = {
 @pytest.mark.povray
 @pytest.mark.parametrize("name", SCENES)
 def test_bicubic_patch_matches_povray(name):
-    text = HEAD + SCENES[name]
-    image = render(ddrlang.parse(text, f"<{name}>", WIDTH, HEIGHT)).evaluate()
-    reference = render_povray(text, WIDTH, HEIGHT).image
-    bad = disagreeing(image, reference)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    assert_matches_povray(HEAD + SCENES[name], name)
 
 
 def test_the_patch_shows_in_its_scene():

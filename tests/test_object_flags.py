@@ -12,15 +12,15 @@ behind.
 import re
 
 import pytest
+from povray_match import assert_matches_povray
 from test_csg import HEAD
 
 import ddrlang
 from ddrlang import errors
 from renderer import render
-from renderer.povray import disagreeing, render_povray
+from renderer.povray import disagreeing
 from rerender import assert_evaluate_is_rerender
 
-WIDTH, HEIGHT = 160, 120
 #: the mirror behind the objects, where reflection rays see them
 MIRROR = "plane { z, 2 pigment { rgb 0.3 } finish { reflection 0.6 } }\n"
 
@@ -59,11 +59,7 @@ SCENES = {
 @pytest.mark.povray
 @pytest.mark.parametrize("name", SCENES)
 def test_object_flags_match_povray(name):
-    text = HEAD + SCENES[name]
-    image = render(ddrlang.parse(text, f"<{name}>", WIDTH, HEIGHT)).evaluate()
-    reference = render_povray(text, WIDTH, HEIGHT).image
-    bad = disagreeing(image, reference)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    assert_matches_povray(HEAD + SCENES[name], name)
 
 
 @pytest.mark.parametrize("name,flags", [
