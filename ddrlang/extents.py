@@ -160,6 +160,10 @@ def _stored_corners(lower, upper):
 def _primitive_box(primitive) -> tuple[np.ndarray, np.ndarray]:
     if primitive.shape.kind == "text":
         return _text_box(primitive)
+    if primitive.shape.kind == "bicubic_patch":  # bezier.cpp: its moved control points' box
+        points = (primitive.shape.params["points"].reshape(-1, 3) @ primitive.transform[:3, :3].T
+                  + primitive.transform[:3, 3])
+        return points.min(axis=0), points.max(axis=0)
     box = _local_box(primitive.shape)
     if box is None:
         return np.full(3, -HALF_BOUND_HUGE), np.full(3, HALF_BOUND_HUGE)

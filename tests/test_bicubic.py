@@ -9,6 +9,7 @@ CSG, which have no inside.
 """
 import numpy as np
 import pytest
+from povray_extents import extents_of, povray_extents_of
 from povray_match import assert_matches_povray
 from test_csg import HEAD
 
@@ -121,6 +122,21 @@ def test_a_degenerate_corner_takes_povray_s_normal():
     normals = surface_normals(_points(LID), np.array([0.0, 0.01]), np.array([1.0, 1.0]))
     np.testing.assert_array_equal(normals[0], [1.0, 0.0, 0.0])
     assert abs(normals[1, 0]) < 0.99
+
+
+EXTENTS = f"""#declare Turned = bicubic_patch {{ type 1 flatness 0.01 u_steps 4 v_steps 4, {WAVE}
+  rotate <20, -45, 10> scale <1, 2, 0.5> translate x }}
+#declare Plain = bicubic_patch {{ type 0 {LID} }}
+"""
+
+
+@pytest.mark.povray
+def test_extents_are_povrays():
+    """min_extent and max_extent: the box of the control points after the transforms
+    (BicubicPatch::Compute_BBox), not the transformed box."""
+    names = ("Turned", "Plain")
+    np.testing.assert_allclose(extents_of(EXTENTS, names), povray_extents_of(EXTENTS, names),
+                               rtol=1e-6, atol=1e-7)
 
 
 COLOURED = f"""#declare Skin = rgb <0.9, 0.3, 0.2>;
