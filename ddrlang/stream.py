@@ -585,6 +585,8 @@ class TokenStream:
         # a #local binds where it stands, even when its value ends inside a macro's
         # body (`#local P = F(x)` where F ends with `Q;`)
         frame = self._local_frame() if local else None
+        depth = len(self.frames)  # the name is the one seen here (Parse_Declare looks it up
+        # before the value), not a macro's that the value calls and is still inside
         name = _rebound(name, self.lookup(name.value))
         tree = self.parse("declaration", first=(name,), cache_from=position)
         value = self.evaluator.declare(name, tree.children[2], local=local)
@@ -601,7 +603,7 @@ class TokenStream:
                 below = next(k for k, f in enumerate(self.frames) if f is frame)
                 self.rebind(frame.references[name.value], value, below)
         else:  # a #declare changes the name where it is seen (a macro's local), as POV-Ray
-            self.rebind(name.value, value)
+            self.rebind(name.value, value, min(depth, len(self.frames)))
 
     def _skip_deprecation(self) -> None:
         """``#declare deprecated [once] "message" Name = ...``: ddrc notes nothing of it."""

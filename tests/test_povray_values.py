@@ -47,6 +47,8 @@ PRELUDE = """\
 #declare Set_Local_Name = 5; Set_Local(Set_Local_Name)
 #declare By_Value = 1; Double(By_Value + 0)
 #declare Signed = 1; Double(+Signed)
+#macro Ball(Made) sphere { 0, Made } #end
+#declare Made = Ball(2)
 #declare Thing = sphere { 0, 1 }
 #macro Turn(Stuff) #declare Stuff = object { Stuff translate <0, 2, 0> }; #end
 Turn(Thing)
@@ -84,6 +86,7 @@ FLOATS = {
     "macro_parameter_by_name": "By_Name", "macro_parameter_through_two": "Through_Two",
     "macro_parameter_set_by_local": "Set_Local_Name",
     "macro_parameter_by_value": "By_Value", "macro_parameter_signed_is_a_copy": "Signed", "macro_object_by_name": "max_extent(Thing).y",
+    "declared_from_a_macro_of_its_name": "max_extent(Made).x",
     "array_element": "A[1][2]", "dimensions": "dimensions(A)",
     "dimension_size": "dimension_size(A, 2)", "defined": "defined(Count) + defined(Nothing)",
     "version": "version", "clock_delta": "clock_delta",
