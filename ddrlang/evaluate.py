@@ -39,8 +39,9 @@ _FOG_TURBULENCE = frozenset({"turbulence", "octaves", "omega", "lambda", "turb_d
 #: The most wave sources ddrc sums (each costs a pass over the points).
 MAX_WAVES = 10000
 #: global_settings items that change nothing ddrc draws.
-_NO_EFFECT_SETTINGS = frozenset({"charset", "hf_gray_16", "max_intersections",
-                                 "noise_generator", "mm_per_unit"})
+_NO_EFFECT_SETTINGS = frozenset({"charset", "hf_gray_16", "max_intersections", "mm_per_unit"})
+#: The noise generator of a scene that names none: the original one below #version 3.5.
+_ORIGINAL_NOISE_BEFORE = 3.5
 
 
 class Evaluator(ObjectEvaluator):
@@ -96,6 +97,8 @@ class Evaluator(ObjectEvaluator):
                             max_trace_level=self.settings.get("max_trace_level", 5),
                             adc_bailout=self.settings.get("adc_bailout", 1.0 / 255.0),
                             number_of_waves=self.settings.get("number_of_waves", 10),
+                            noise_generator=self.settings.get(
+                                "noise_generator", 1 if self.version < _ORIGINAL_NOISE_BEFORE else 2),
                             gamma=self.gamma())
         self.check_reflections(settings.max_trace_level)
         camera = self.camera if self.camera is not None else camera_basis()
@@ -324,6 +327,8 @@ class Evaluator(ObjectEvaluator):
                 word = str(first_token(item))
                 if word == "number_of_waves" and len(item.children) == 2:
                     self.settings[word] = self.wave_count(item.children[1])
+                elif word == "noise_generator" and len(item.children) == 2:
+                    self.settings[word] = self.noise_generator(item.children[1])
                 elif word not in _NO_EFFECT_SETTINGS:
                     self.features.append(self.other_feature(item))
                 continue
@@ -354,6 +359,14 @@ class Evaluator(ObjectEvaluator):
             raise self.error(DdrValueError, f"number_of_waves must be from 1 to {MAX_WAVES}, "
                              f"not {number_text(count)}", node)
         return int(count)
+
+    def noise_generator(self, node) -> int:
+        """global_settings' ``noise_generator``: 1, 2 or 3 (POV-Ray keeps the whole part)."""
+        generator = self.float_of(node)
+        if not 1 <= generator < 4:
+            raise self.error(DdrValueError, "noise_generator in global_settings must be 1, 2 "
+                             f"or 3, not {number_text(generator)}", node)
+        return int(generator)
 
     def camera_value(self, node: Tree) -> CameraValue:
         """A camera block's items, over those of the declared camera it names first."""

@@ -521,6 +521,7 @@ class Settings:
     adc_bailout: float = 1.0 / 255.0
     gamma: Gamma = Gamma()
     number_of_waves: int = 10  # the wave sources of ripples and waves
+    noise_generator: int = 2  # of the patterns and fogs that name none of their own
 
 
 @dataclass

@@ -41,6 +41,7 @@ class FogModel:
     color: Polynomial
     transmit: float
     filter_poly: Polynomial | None
+    noise_generator: int  # the scene's: a fog's turbulence has none of its own
 
     @classmethod
     def of(cls, fog: Fog, scene: Scene) -> "FogModel":
@@ -49,7 +50,7 @@ class FogModel:
         filter_poly = None
         if filter_:
             filter_poly = poly.add(poly.scale(poly.ONE, 1.0 - filter_), poly.scale(color, filter_))
-        return cls(fog, color, transmit, filter_poly)
+        return cls(fog, color, transmit, filter_poly, scene.settings.noise_generator)
 
     def attenuation(self, origin: np.ndarray, direction: np.ndarray,
                     depth: np.ndarray) -> np.ndarray:
@@ -72,7 +73,8 @@ class FogModel:
         width = depth.copy()
         if near.size:
             middle = origin[near] + direction[near] * (depth[near] / 2.0)[:, None]
-            value = turbulence(middle * fog.turbulence, fog.octaves, fog.omega, fog.lambda_)
+            value = turbulence(middle * fog.turbulence, fog.octaves, fog.omega, fog.lambda_,
+                               self.noise_generator)
             width[near] *= 1.0 - k[near] * np.minimum(1.0, value * fog.turb_depth)
         return width
 

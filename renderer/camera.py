@@ -16,19 +16,22 @@ import numpy as np
 
 from ddrlang.scene import EPSILON, Camera
 from renderer.patterns.normals import shading_normals
+from renderer.patterns.registry import DEFAULT_SETTINGS, PatternSettings
 from renderer.vectors import normalize
 
 #: POV-Ray's stand-in for an infinite distance (BOUND_HUGE, configbackend.h).
 BOUND_HUGE = 2.0e10
 
 
-def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int = 1
+def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int = 1,
+                 pattern_settings: PatternSettings = DEFAULT_SETTINGS
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rays through the pixels of image ``rows`` (j from the top).
 
     Returns ``(origin (n,3), direction (n,3) unit, pixel (n,))`` where ``pixel``
     is ``j*width + i`` and the ``aa*aa`` samples of a pixel are consecutive
-    (row-major in the pixel).  ``x0`` depends only on the column and ``y0``
+    (row-major in the pixel); ``pattern_settings`` are the scene's, for a camera's
+    ``normal``.  ``x0`` depends only on the column and ``y0``
     only on the row, so each is computed once per column or row and each
     coordinate of the directions is one broadcast sum.
     """
@@ -51,7 +54,7 @@ def primary_rays(camera: Camera, width: int, height: int, rows: range, aa: int =
         screen = np.zeros((len(direction), 3))
         screen[:, 0] = np.broadcast_to(x0[None, :, None, :], (len(rows), width, aa, aa)).ravel()
         screen[:, 1] = np.broadcast_to(y0[:, None, :, None], (len(rows), width, aa, aa)).ravel()
-        direction = shading_normals(camera.normal, screen, direction)
+        direction = shading_normals(camera.normal, screen, direction, pattern_settings)
     origin = np.empty_like(direction)
     origin[...] = camera.location
     pixel = np.repeat(np.arange(rows.start * width, rows.stop * width), aa * aa)

@@ -46,6 +46,7 @@ from renderer.lights import (EPSILON, LightRays, area_grid, end_point, grid_weig
                              light_rays, unshadowed)
 from renderer.patterns import leaf_weights
 from renderer.patterns.normals import shading_normals
+from renderer.patterns.registry import PatternSettings
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
@@ -175,7 +176,7 @@ class _TileJob:
 
     def _run(self, tracer: "Tracer", rows: range):
         origin, direction, pixel = primary_rays(self.scene.camera, self.width, self.height,
-                                                rows, self.aa)
+                                                rows, self.aa, tracer.pattern_settings)
         sink = TripletSink()
         tracer.start_tile()
         tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa,
@@ -420,7 +421,7 @@ class Tracer:
         self.fogs = fog_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
-        self.number_of_waves = int(scene.settings.number_of_waves)
+        self.pattern_settings = PatternSettings.of(scene.settings)
         #: whether any object has a ``normal { }`` (none: no shading-normal work at all)
         self.bumpy = bool(self.table.bumpy.any())
         self.stats: Counter = Counter()
@@ -507,7 +508,7 @@ class Tracer:
         if self.sky_pattern is None:
             return [(BACKGROUND, rays.scale)]
         weights = leaf_weights(self.sky_pattern, take_rows(rays.direction, missed),
-                               self.number_of_waves)
+                               self.pattern_settings)
         terms = []
         for leaf in range(weights.shape[1]):
             scalars = np.zeros(len(rays))
@@ -695,7 +696,7 @@ class Tracer:
         for m in np.unique(material_of[self.table.bumpy[obj]]):
             mine = np.flatnonzero(material_of == m)
             normal[mine] = shading_normals(self.materials[m].normal, take_rows(point, mine),
-                                           take_rows(raw, mine), self.number_of_waves)
+                                           take_rows(raw, mine), self.pattern_settings)
         return normal
 
     def _filter_values(self, obj, mix: "LeafMix | None") -> np.ndarray | None:
@@ -915,7 +916,7 @@ class Tracer:
             mine = np.flatnonzero(material_of == m)
             material = self.materials[m]
             weights = leaf_weights(material.pattern, take_rows(point, mine),
-                                   self.number_of_waves)
+                                   self.pattern_settings)
             mix.weights[mine, :len(material.leaves)] = weights
             if material.leaf_filter_transmit is not None:
                 if mix.filter is None:

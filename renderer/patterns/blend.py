@@ -17,14 +17,10 @@ from ddrlang.scene import Color, PatternPigment
 from renderer.patterns.geometric import triangle_wave
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
-from renderer.patterns.registry import PATTERNS
+from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
 FREQUENCY_MODULUS = 1.00001
-#: POV-Ray's number_of_waves unless global_settings sets another, and the patterns
-#: that sum that many wave sources.
-NUMBER_OF_WAVES = 10
-WAVE_SOURCES = frozenset({"ripples", "waves"})
 #: Pigments that mix their entries without a pattern function of their own.
 MIXES = frozenset({"average"})
 
@@ -89,12 +85,11 @@ def entry_weights(value: np.ndarray, entry_values: np.ndarray) -> np.ndarray:
     return weights
 
 
-def pattern_values(kind: str, points: np.ndarray, params, number_of_waves: int) -> np.ndarray:
-    """The pattern ``kind`` at the points (PATTERNS), ripples and waves with the
-    scene's ``number_of_waves``."""
-    if kind in WAVE_SOURCES and number_of_waves != NUMBER_OF_WAVES:
-        params = {**params, "number_of_waves": number_of_waves}
-    return PATTERNS[kind](points, params)
+def pattern_values(kind: str, points: np.ndarray, params,
+                   settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+    """The pattern ``kind`` at the points (PATTERNS), with the scene's ``settings``
+    where its ``params`` give none."""
+    return PATTERNS[kind](points, settings.completed(kind, params))
 
 
 def drawn(kind: str) -> bool:
@@ -111,10 +106,10 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
 
 
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
-                 number_of_waves: int = NUMBER_OF_WAVES) -> np.ndarray:
+                 settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
     """``(n, L)`` weights of the pigment's ``L`` leaf colours at ``n`` points of its
-    parent's space (world space for a texture's own pigment); ``number_of_waves``:
-    the scene's (``global_settings``), the wave sources of ripples and waves."""
+    parent's space (world space for a texture's own pigment); ``settings``: the
+    scene's (``global_settings``)."""
     to_pattern = pigment.to_pattern
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
     kind, params = pigment.pattern.kind, pigment.pattern.params
@@ -126,7 +121,7 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
     if kind in MIXES:
         weights = average_weights(len(points), entry_values)
     else:
-        value = waved(pattern_values(kind, local, params, number_of_waves), pigment)
+        value = waved(pattern_values(kind, local, params, settings), pigment)
         weights = entry_weights(value, entry_values)
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
@@ -136,7 +131,7 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
         nested = np.zeros((len(points), len(entry.leaves())))
         used = np.flatnonzero(weights[:, j])
         if used.size:
-            nested[used] = (leaf_weights(entry, local[used], number_of_waves)
+            nested[used] = (leaf_weights(entry, local[used], settings)
                             * weights[used, j:j + 1])
         columns.append(nested)
     return np.hstack(columns)

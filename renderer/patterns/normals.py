@@ -21,11 +21,11 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import Normal
-from renderer.patterns.blend import NUMBER_OF_WAVES, blend_map_search, pattern_values, waved
+from renderer.patterns.blend import blend_map_search, pattern_values, waved
 from renderer.patterns.geometric import quilt_offsets
 from renderer.patterns.noise import checked_generator, dnoise, noise, single, turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE, cycloidal, wave_sources
-from renderer.patterns.registry import PATTERNS
+from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
 from renderer.vectors import dot, normalize
 
 #: POV-Ray's Pyramid_Vect: the corners of a regular tetrahedron around the point.
@@ -39,18 +39,18 @@ REFERENCE_ACCURACY = 0.02
 
 
 def shading_normals(normal: Normal, points: np.ndarray, raw: np.ndarray,
-                    number_of_waves: int = NUMBER_OF_WAVES) -> np.ndarray:
+                    settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
     """The unit shading normals at ``points`` (n, 3, world space) of surfaces whose
     normals ``raw`` (n, 3, unit, turned towards the ray) ``normal`` perturbs;
-    ``number_of_waves``: the scene's, the wave sources of ripples and waves."""
-    perturbed = _perturbed(normal, points, raw, number_of_waves)
+    ``settings``: the scene's (``global_settings``)."""
+    perturbed = _perturbed(normal, points, raw, settings)
     # UnWarp_Normal leaves the normal unit, but without bump scaling, and after a
     # normal_map, POV-Ray makes it unit at the end
     return normalize(perturbed)
 
 
 def _perturbed(normal: Normal, points: np.ndarray, layer: np.ndarray,
-               waves: int) -> np.ndarray:
+               settings: PatternSettings) -> np.ndarray:
     """POV-Ray's Perturb_Normal of ``layer`` by ``normal`` at ``points`` of its parent's space."""
     linear = normal.to_pattern[:3, :3]
     local = points @ linear.T + normal.to_pattern[:3, 3]
@@ -61,14 +61,14 @@ def _perturbed(normal: Normal, points: np.ndarray, layer: np.ndarray,
     to_world = np.linalg.inv(linear)
     warped = _warped(layer, to_world.T, normal.scale_bumps)  # Warp_Normal: A^T n
     if kind == "average":
-        bent = _average(normal, local, warped, waves)
+        bent = _average(normal, local, warped, settings)
     elif normal.normal_map:
-        values = waved(pattern_values(kind, local, params, waves), normal)
-        bent = _mapped(normal.normal_map, values, local, warped, waves)
+        values = waved(pattern_values(kind, local, params, settings), normal)
+        bent = _mapped(normal.normal_map, values, local, warped, settings)
     elif kind in OWN_FORMULAS:
-        bent = warped + OWN_FORMULAS[kind](local, normal, waves)
+        bent = warped + OWN_FORMULAS[kind](local, normal, settings)
     else:
-        bent = _gradient_perturbed(normal, local, warped, waves)
+        bent = _gradient_perturbed(normal, local, warped, settings)
     unwarped = _warped(bent, linear.T, normal.scale_bumps)  # UnWarp_Normal: A^-T n
     return normalize(unwarped) if normal.normal_map and kind != "average" else unwarped
 
@@ -83,7 +83,7 @@ def _warped(vectors: np.ndarray, matrix: np.ndarray, unit: bool) -> np.ndarray:
 
 
 def _mapped(entries, values: np.ndarray, local: np.ndarray, warped: np.ndarray,
-            waves: int) -> np.ndarray:
+            settings: PatternSettings) -> np.ndarray:
     """A normal_map: the entries' perturbed normals mixed as Search_Blend_Map mixes."""
     entry_values = np.array([v for v, _ in entries], dtype=np.float64)
     previous, current, fraction = blend_map_search(values, entry_values)
@@ -93,30 +93,32 @@ def _mapped(entries, values: np.ndarray, local: np.ndarray, warped: np.ndarray,
             (previous == j) & (previous != current), 1.0 - fraction, 0.0)
         used = np.flatnonzero(weight)
         if used.size:
-            mixed[used] += weight[used, None] * _perturbed(entry, local[used], warped[used], waves)
+            mixed[used] += weight[used, None] * _perturbed(entry, local[used], warped[used],
+                                                           settings)
     return mixed
 
 
-def _average(normal: Normal, local: np.ndarray, warped: np.ndarray, waves: int) -> np.ndarray:
+def _average(normal: Normal, local: np.ndarray, warped: np.ndarray,
+             settings: PatternSettings) -> np.ndarray:
     """``average``: the entries' perturbed normals weighted by their values over
     their float32 total (Do_Average_Normals)."""
     total = np.float32(0.0)
     mixed = np.zeros_like(warped)
     for value, entry in normal.normal_map:
-        mixed += value * _perturbed(entry, local, warped, waves)
+        mixed += value * _perturbed(entry, local, warped, settings)
         total = np.float32(total + np.float32(value))
     return mixed * (1.0 / float(total))
 
 
 def _gradient_perturbed(normal: Normal, local: np.ndarray, warped: np.ndarray,
-                        waves: int) -> np.ndarray:
+                        settings: PatternSettings) -> np.ndarray:
     """The numerical gradient of the pattern (through its slope_map) added to ``warped``."""
     kind, params = normal.pattern.kind, normal.pattern.params
     amount = normal.amount * GRADIENT_FACTOR
     amount *= REFERENCE_ACCURACY / normal.accuracy
     bent = warped.copy()
     for corner in PYRAMID:
-        value = waved(pattern_values(kind, local + normal.accuracy * corner, params, waves),
+        value = waved(pattern_values(kind, local + normal.accuracy * corner, params, settings),
                       normal)
         if normal.slope_map:
             value = _sloped(value, normal.slope_map)
@@ -140,17 +142,18 @@ def _sloped(values: np.ndarray, slope_map) -> np.ndarray:
     return np.where(previous == current, h2, cubic)
 
 
-def _bumps(local: np.ndarray, normal: Normal, waves: int) -> np.ndarray:
+def _bumps(local: np.ndarray, normal: Normal, settings: PatternSettings) -> np.ndarray:
     return normal.amount * dnoise(local)
 
 
-def _dents(local: np.ndarray, normal: Normal, waves: int) -> np.ndarray:
-    value = noise(local, checked_generator(normal.pattern.params.get("noise_generator", 2)))
+def _dents(local: np.ndarray, normal: Normal, settings: PatternSettings) -> np.ndarray:
+    params = settings.completed("dents", normal.pattern.params)
+    value = noise(local, checked_generator(params.get("noise_generator", 2)))
     value = value * value * value * normal.amount
     return value[:, None] * dnoise(local)
 
 
-def _wrinkles(local: np.ndarray, normal: Normal, waves: int) -> np.ndarray:
+def _wrinkles(local: np.ndarray, normal: Normal, settings: PatternSettings) -> np.ndarray:
     """Ten octaves of ``|DNoise(2^i p) / 2^i|``."""
     result = np.zeros_like(local)
     scale = 1.0
@@ -160,19 +163,19 @@ def _wrinkles(local: np.ndarray, normal: Normal, waves: int) -> np.ndarray:
     return normal.amount * result
 
 
-def _quilted(local: np.ndarray, normal: Normal, waves: int) -> np.ndarray:
+def _quilted(local: np.ndarray, normal: Normal, settings: PatternSettings) -> np.ndarray:
     return normal.amount * quilt_offsets(local, normal.pattern.params)
 
 
-def _ripples(local: np.ndarray, normal: Normal, waves: int) -> np.ndarray:
+def _ripples(local: np.ndarray, normal: Normal, settings: PatternSettings) -> np.ndarray:
     """Each wave source pushes the normal along the direction from it by
     ``cycloidal(distance * frequency + phase)``."""
-    return _wave_sum(local, normal, waves, with_frequencies=False)
+    return _wave_sum(local, normal, settings.number_of_waves, with_frequencies=False)
 
 
-def _waves(local: np.ndarray, normal: Normal, waves: int) -> np.ndarray:
+def _waves(local: np.ndarray, normal: Normal, settings: PatternSettings) -> np.ndarray:
     """As ripples, each source with its own frequency ``f_i``, divided by it."""
-    return _wave_sum(local, normal, waves, with_frequencies=True)
+    return _wave_sum(local, normal, settings.number_of_waves, with_frequencies=True)
 
 
 def _wave_sum(local: np.ndarray, normal: Normal, count: int,
