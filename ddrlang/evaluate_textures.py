@@ -14,6 +14,7 @@ from ddrlang import expressions as ex
 from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
+from ddrlang.image_maps import image_map_pattern
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, NormalValue,
                                  OtherValue, PigmentValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
@@ -260,9 +261,11 @@ class TextureEvaluator(ExpressionEvaluator):
         kind = item.data
         if kind in ("color_map", "pigment_map"):
             blend = self.blend_map(item)
-            if reading.kind in _LISTED:
+            if reading.kind in _LISTED or reading.kind == "image_map":
                 raise self.error(DdrValueError, f"'{first_token(item)}' cannot be used with "
-                                 f"'{reading.kind}' (its colours are listed after it)", item)
+                                 f"'{reading.kind}' (its colours are "
+                                 f"{'the image' if reading.kind == 'image_map' else 'listed after it'})",
+                                 item)
             reading.entries, reading.features = blend.entries, reading.features + blend.features
             return
         if kind == "other_pattern_item":
@@ -378,6 +381,9 @@ class TextureEvaluator(ExpressionEvaluator):
             reading.wave = "triangle"
         elif word == "quilted":  # POV-Ray's parser: no frequency unless one is given
             reading.frequency = 0.0
+        elif word == "image_map":
+            reading.params, reading.entries, features = image_map_pattern(self, arguments, item)
+            reading.features += features
 
     def list_entry(self, node) -> tuple[Pigment, tuple]:
         """A colour or a ``pigment { }`` of checker's, hexagon's or brick's list."""
@@ -817,7 +823,7 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
 aoi cubic density_file facets function image_pattern julia magnet mandel object pavement
-pigment_pattern slope square tiling triangular image_map uv_mapping
+pigment_pattern slope square tiling triangular uv_mapping
 """.split())
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
 _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))

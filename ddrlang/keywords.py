@@ -50,7 +50,8 @@ ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_r
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
 warp water_level waves width wood wrinkles write    
 fade_color    local subsurface translucency mm_per_unit
-agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial image_map
+agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial use_index use_color use_colour
+use_alpha premultiplied
 image_pattern no_image aperture mesh_camera fade_colour xyz gamma  tau now
 if ifdef ifndef else elseif end while for switch case break range default undef
 macro include declare fopen fclose read write debug error warning tiff exr hdr

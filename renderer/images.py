@@ -6,6 +6,9 @@
   OpenImageIO drops names it does not know, such as SMPTE C's) and, for any
   reader, the primaries and white as the standard EXR ``chromaticities``
   attribute.
+- :func:`read_image` reads the pixels a scene names (a height_field's heights, an
+  image_map's colours) as stored, with a PNG's chunks that say how to decode them
+  (:func:`png_chunks`).
 - :func:`write_png` is for looking at: the linear sRGB picture is clipped to
   [0, 1] *for display only* (the caller's array is never changed), encoded
   with the sRGB transfer function (IEC 61966-2-1) and quantised to 8 bits.
@@ -15,6 +18,10 @@
 OpenImageIO is imported lazily: commands that write no image never load it.
 """
 from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -31,6 +38,60 @@ CHROMATICITIES: dict[str, tuple[float, ...]] = {
 #: The colour space of a scene's ``// ddr: working-space`` (language.md).
 WORKING_SPACE_COLORSPACE = {"srgb": "lin_rec709", "p3": "lin_p3d65", "adobergb": "lin_adobergb",
                             "rec2020": "lin_rec2020", "crt": "lin_smptec"}
+
+
+@dataclass(frozen=True)
+class StoredImage:
+    """An image's pixels as its file stores them: ``(rows, columns, channels)``
+    integers, row 0 the file's top row, ``top`` the largest value (255 or 65535),
+    and a PNG's chunks (``png_chunks``; empty for other formats)."""
+
+    pixels: np.ndarray
+    top: int
+    chunks: dict
+
+    @property
+    def palette(self) -> np.ndarray | None:
+        """A palette PNG's colours (``(k, 3)`` uint8), or None."""
+        header, table = self.chunks.get(b"IHDR"), self.chunks.get(b"PLTE")
+        if header is None or header[9] != 3 or table is None:
+            return None
+        return np.frombuffer(table, dtype=np.uint8).reshape(-1, 3)
+
+
+#: The PNG chunks read_image keeps (the others are pixels or say nothing ddrc uses).
+_KEPT_CHUNKS = frozenset({b"IHDR", b"PLTE", b"gAMA", b"sRGB"})
+
+
+def png_chunks(path: Path) -> dict:
+    """A PNG's IHDR, PLTE, gAMA and sRGB chunks by name (bytes -> data); {} when the
+    file is not a PNG."""
+    data = path.read_bytes()
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        return {}
+    found, at = {}, 8
+    while at + 8 <= len(data):
+        length, kind = struct.unpack(">I4s", data[at:at + 8])
+        if kind in _KEPT_CHUNKS:
+            found[kind] = data[at + 8:at + 8 + length]
+        at += 12 + length
+    return found
+
+
+def read_image(path: str) -> StoredImage:
+    """The pixels of the image file ``path`` (OpenImageIO), unconverted: 8 or 16-bit
+    integers as stored, a palette image's colours expanded."""
+    import OpenImageIO as oiio
+
+    image = oiio.ImageInput.open(str(path))
+    if image is None:
+        raise ValueError(f"cannot read the image {path}: {oiio.geterror()}")
+    spec = image.spec()
+    wide = spec.format == oiio.UINT16
+    pixels = image.read_image(format=oiio.UINT16 if wide else oiio.UINT8)
+    image.close()
+    pixels = np.asarray(pixels).reshape(spec.height, spec.width, spec.nchannels)
+    return StoredImage(pixels, 65535 if wide else 255, png_chunks(Path(path)))
 
 
 class ImageWriteError(OSError):

@@ -15,6 +15,7 @@ import numpy as np
 
 from ddrlang.scene import Color, PatternPigment
 from renderer.patterns.geometric import triangle_wave
+from renderer.patterns.image_map import image_map_weights
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
@@ -23,6 +24,8 @@ from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettin
 FREQUENCY_MODULUS = 1.00001
 #: Pigments that mix their entries without a pattern function of their own.
 MIXES = frozenset({"average"})
+#: Pigments whose function gives their leaves' weights at once (an image's colours).
+COLOUR_PATTERNS = {"image_map": image_map_weights}
 
 
 def cycloidal(value: np.ndarray) -> np.ndarray:
@@ -93,8 +96,9 @@ def pattern_values(kind: str, points: np.ndarray, params,
 
 
 def drawn(kind: str) -> bool:
-    """Whether the renderer draws the pattern ``kind`` (a function of PATTERNS or a mix)."""
-    return kind in PATTERNS or kind in MIXES
+    """Whether the renderer draws the pattern ``kind`` (a function of PATTERNS, a mix or
+    a colour pattern)."""
+    return kind in PATTERNS or kind in MIXES or kind in COLOUR_PATTERNS
 
 
 def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
@@ -120,6 +124,8 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
     if kind in MIXES:
         weights = average_weights(len(points), entry_values)
+    elif kind in COLOUR_PATTERNS:
+        weights = COLOUR_PATTERNS[kind](local, params, len(pigment.entries))
     else:
         value = waved(pattern_values(kind, local, params, settings), pigment)
         weights = entry_weights(value, entry_values)

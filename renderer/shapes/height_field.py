@@ -10,11 +10,9 @@ POV-Ray stores them (in 16-bit integers).
 """
 from __future__ import annotations
 
-import struct
-from pathlib import Path
-
 import numpy as np
 
+from renderer.images import read_image
 from renderer.shapes.base import Shape, Transformed, box_bounds, box_sphere, register
 
 #: heightfield.cpp's margin of its bounding box in height.
@@ -23,32 +21,11 @@ HFIELD_OFFSET = 0.001
 GREY = (0.297, 0.589, 0.114)
 
 
-def _palette(path: Path) -> np.ndarray | None:
-    """A palette PNG's colours (``(k, 3)`` uint8), or None for any other image."""
-    data = path.read_bytes()
-    if data[:8] != b"\x89PNG\r\n\x1a\n" or data[25] != 3:
-        return None
-    at = 8
-    while at + 8 <= len(data):
-        length, kind = struct.unpack(">I4s", data[at:at + 8])
-        if kind == b"PLTE":
-            return np.frombuffer(data[at + 8:at + 8 + length], dtype=np.uint8).reshape(-1, 3)
-        at += 12 + length
-    return None
-
-
 def image_heights(path: str) -> np.ndarray:
     """``(rows, columns)`` heights as Compute_HField keeps them: row 0 the image's
     bottom row, each an integer 0..65535 (``HF_VAL``)."""
-    import OpenImageIO as oiio
-    image = oiio.ImageInput.open(path)
-    if image is None:
-        raise ValueError(f"cannot read the height_field's image {path}: {oiio.geterror()}")
-    spec = image.spec()
-    pixels = image.read_image(format=oiio.UINT16 if spec.format == oiio.UINT16 else oiio.UINT8)
-    image.close()
-    pixels = np.asarray(pixels).reshape(spec.height, spec.width, spec.nchannels)
-    palette = _palette(Path(path))
+    stored = read_image(path)
+    pixels, palette = stored.pixels, stored.palette
     if palette is not None:  # the index: the first palette entry of the pixel's colour
         codes = palette.astype(np.int64) @ np.array([65536, 256, 1])
         order = np.argsort(codes, kind="stable")
@@ -56,9 +33,9 @@ def image_heights(path: str) -> np.ndarray:
         found = order[np.searchsorted(codes[order], colour)]
         heights = found * 256.0
     else:
-        top = np.float32(65535.0 if pixels.dtype == np.uint16 else 255.0)
+        top = np.float32(stored.top)
         values = pixels.astype(np.float32) / top
-        if spec.nchannels < 3:
+        if pixels.shape[2] < 3:
             heights = np.floor(values[..., 0] * np.float32(65535.0))
         elif pixels.dtype == np.uint16:
             grey = sum(np.float32(w) * values[..., k] for k, w in enumerate(GREY))
