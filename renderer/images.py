@@ -83,7 +83,9 @@ def read_image(path: str) -> StoredImage:
     integers as stored, a palette image's colours expanded."""
     import OpenImageIO as oiio
 
-    image = oiio.ImageInput.open(str(path))
+    config = oiio.ImageSpec()
+    config.attribute("oiio:UnassociatedAlpha", 1)  # a PNG's colours as stored, not times alpha
+    image = oiio.ImageInput.open(str(path), config)
     if image is None:
         raise ValueError(f"cannot read the image {path}: {oiio.geterror()}")
     spec = image.spec()
