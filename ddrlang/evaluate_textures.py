@@ -14,7 +14,7 @@ from ddrlang import expressions as ex
 from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
-from ddrlang.image_maps import image_map_pattern
+from ddrlang.image_maps import bump_map_pattern, image_map_pattern
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, NormalValue,
                                  OtherValue, PigmentValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
@@ -384,6 +384,11 @@ class TextureEvaluator(ExpressionEvaluator):
         elif word == "image_map":
             reading.params, reading.entries, features = image_map_pattern(self, arguments, item)
             reading.features += features
+        elif word == "bump_map":
+            reading.params, amount, features = bump_map_pattern(self, arguments, item)
+            reading.features += features
+            if amount is not None:
+                reading.amount = _single(amount)
 
     def list_entry(self, node) -> tuple[Pigment, tuple]:
         """A colour or a ``pigment { }`` of checker's, hexagon's or brick's list."""
@@ -794,7 +799,7 @@ class _NormalReading(_PatternReading):
 
 
 #: Normal patterns of POV-Ray's that ddrc reads but does not draw yet.
-_NORMAL_ONLY_NOT_DRAWN = frozenset({"facets", "bump_map"})
+_NORMAL_ONLY_NOT_DRAWN = frozenset({"facets"})
 #: The items of a pigment after its colour (grammar rule ``pigment_item``).
 _PIGMENT_ITEMS = frozenset({"pattern", "pattern_setting", "pattern_transform",
                             "other_pattern_item", "color_map", "pigment_map"})

@@ -90,16 +90,37 @@ def gamma_params(evaluator, override: float | None) -> dict:
 def image_map_pattern(evaluator, arguments: list, item: Tree):
     """The ``image_map`` pattern's parameters, its leaf colours (``(value, Color)``
     entries) and the features of it ddrc does not draw yet."""
+    params, features, override, _ = _image_block(evaluator, arguments, "image_map")
+    params |= gamma_params(evaluator, override)
+    transparent = (params["once"] or params["filter_all"] or params["transmit_all"]
+                   or _channels(Path(params["image"]), evaluator, arguments[0]) in (2, 4))
+    return params, image_leaves(evaluator, bool(transparent)), features
+
+
+def bump_map_pattern(evaluator, arguments: list, item: Tree):
+    """The ``bump_map`` normal pattern's parameters, its ``bump_size`` (None: not
+    given) and the features of it ddrc does not draw yet.  POV-Ray reads a bump map's
+    values as stored unless ``gamma`` says how to decode them (Parse_Image without
+    gamma correction)."""
+    params, features, override, amount = _image_block(evaluator, arguments, "bump_map")
+    params |= {"gamma_override": 1.0, "decode_gamma": 1.0 if override is None else override,
+               "working_gamma": 1.0}
+    return params, amount, features
+
+
+def _image_block(evaluator, arguments: list, keyword: str):
+    """An image block's file and options: its parameters, features, ``gamma`` (None:
+    not given) and ``bump_size`` (None: not given; bump maps only)."""
     source, *options = arguments
     *kind, name_node = source.children
     file_type = image_type(evaluator, kind[0] if kind else None)
     features: tuple = ()
     if file_type in UNREAD_IMAGE_TYPES:
-        features += (evaluator.feature(f"an image_map of a '{file_type}' image", source),)
-    path = find_image(evaluator, name_node, "the image_map's image")
+        features += (evaluator.feature(f"an {keyword} of a '{file_type}' image", source),)
+    path = find_image(evaluator, name_node, f"the {keyword}'s image")
     params: dict = {"image": str(path), "map_type": 0.0, "once": 0.0, "interpolate": 0.0,
-                    "filter_all": 0.0, "transmit_all": 0.0}
-    override = None
+                    "filter_all": 0.0, "transmit_all": 0.0, "use_index": 0.0}
+    override = amount = None
     words = [(str(option.children[0]), option) for option in options]
     for at, (word, option) in enumerate(words):
         values = [c for c in option.children[1:] if not _is_word(c)]
@@ -110,25 +131,28 @@ def image_map_pattern(evaluator, arguments: list, item: Tree):
                 raise evaluator.error(DdrValueError, "'srgb' here must follow 'gamma'", option)
         elif word in ("map_type", "interpolate"):
             params[word] = _choice(evaluator, word, option, values)
-        elif word in ("filter", "transmit"):
+        elif word in ("filter", "transmit") and keyword == "image_map":
             every = [str(c) for c in option.children[1:] if _is_word(c)] == ["all"]
             if not every or len(values) != 1:
                 features += (evaluator.feature(f"a '{word}' of one palette index of an "
                                                "image_map", option),)
             else:
                 params[f"{word}_all"] = evaluator.float_of(values[0])
+        elif word == "bump_size" and keyword == "bump_map" and len(values) == 1:
+            amount = evaluator.float_of(values[0])
         elif word in _FLAGS and not values:
-            params["once"] = 1.0 if word == "once" else params["once"]
+            if word in ("once", "use_index"):
+                params[word] = 1.0
+            elif word != "use_alpha":
+                params["use_index"] = 0.0
         elif word in _NOT_DRAWN:
-            features += (evaluator.feature(f"'{word}' in an image_map", option),)
+            features += (evaluator.feature(f"'{word}' in an {keyword}", option),)
         else:
-            raise evaluator.error(DdrValueError, f"'{word}' is not an image_map option "
-                                  "(once, interpolate, map_type, filter, transmit, gamma, "
+            allowed = ("filter, transmit" if keyword == "image_map" else "bump_size")
+            raise evaluator.error(DdrValueError, f"'{word}' is not an {keyword} option "
+                                  f"(once, interpolate, map_type, {allowed}, gamma, "
                                   "use_index, use_color)", option)
-    params |= gamma_params(evaluator, override)
-    transparent = (params["once"] or params["filter_all"] or params["transmit_all"]
-                   or _channels(path, evaluator, name_node) in (2, 4))
-    return params, image_leaves(evaluator, bool(transparent)), features
+    return params, features, override, amount
 
 
 def _is_word(node) -> bool:

@@ -11,7 +11,7 @@ aa_level aa_threshold abs absorption accuracy acos acosh   agate agate_turb
 all all_intersections alpha altitude always_sample annular aoi append
 arc_angle area_illumination array_size asc ascii asin asinh
 atan atan2 atanh autostop  b_spline  bicubic_patch
-black_hole blob blur_samples bounded_by  bozo   brightness bump_map
+black_hole blob blur_samples bounded_by  bozo   brightness
 bump_size bumps camera_view cartesian caustics cells ceil charset  chr
   clipped_by clock clock_delta clock_on collect   component
 composite concat cone confidence  conserve_energy contained_by control0 control1

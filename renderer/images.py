@@ -58,6 +58,17 @@ class StoredImage:
             return None
         return np.frombuffer(table, dtype=np.uint8).reshape(-1, 3)
 
+    def palette_indices(self) -> np.ndarray | None:
+        """A palette image's ``(rows, columns)`` indices (each pixel's colour's first
+        entry in the palette: OpenImageIO gives the colours), or None."""
+        palette = self.palette
+        if palette is None:
+            return None
+        codes = palette.astype(np.int64) @ np.array([65536, 256, 1])
+        order = np.argsort(codes, kind="stable")
+        colour = self.pixels[..., :3].astype(np.int64) @ np.array([65536, 256, 1])
+        return order[np.searchsorted(codes[order], colour)]
+
 
 #: The PNG chunks read_image keeps (the others are pixels or say nothing ddrc uses).
 _KEPT_CHUNKS = frozenset({b"IHDR", b"PLTE", b"gAMA", b"sRGB"})

@@ -1,10 +1,12 @@
-"""``image_map`` (issue 21): an image's colours, as constants, on planes, spheres,
-cylinders and tori, against POV-Ray's pictures at 160x120.  The test images are
+"""``image_map`` and ``bump_map`` (issue 21): an image's colours, as constants, on
+planes, spheres, cylinders and tori, and its greys bending normals, against POV-Ray's
+pictures at 160x120.  The test images are
 written here: with OpenImageIO (its PNGs say sRGB, or name a gamma), and, for a
 PNG that says nothing of its gamma or holds a palette, byte by byte."""
 from __future__ import annotations
 
 import struct
+from dataclasses import replace
 import zlib
 
 import numpy as np
@@ -134,6 +136,24 @@ plane { z, 0 pigment { image_map { png "image.png" interpolate 2 } } }
 plane { z, 0 pigment { gradient x pigment_map { [0.3 image_map { png "image.png" }]
         [0.7 Lamp] } } }
 """),
+    # bump_map: the image's greys (or palette indices) as heights that bend the normal
+    "bump_map": ("srgb", header() + """
+plane { z, 0 pigment { Back } normal { bump_map { png "image.png" bump_size 3 } }
+        finish { phong 0.6 } }
+"""),
+    "bump_map_interpolate_2_rotated": ("sixteen_bits", header() + """
+plane { z, 0 pigment { Lamp } normal { bump_map { png "image.png" interpolate 2 bump_size 2 }
+        scale 0.7 rotate z*15 } finish { specular 0.5 } }
+"""),
+    "bump_map_use_index": ("palette", header() + """
+plane { z, 0 pigment { Back } normal { bump_map { png "image.png" use_index } bump_size 0.3 }
+        finish { phong 0.5 } }
+"""),
+    "bump_map_spherical_once_gamma": ("srgb", header() + BEHIND + """
+sphere { <0.5, 0.5, 0.3>, 0.6 pigment { Lamp } finish { phong 0.8 }
+         normal { bump_map { png "image.png" gamma 2.2 map_type 1 once interpolate 4
+                  bump_size 4 } rotate y*40 } }
+"""),
 }
 
 WRITERS = {
@@ -185,7 +205,8 @@ def test_each_gamma_rule_changes_the_picture(case, tmp_path):
         assert disagreeing(image, other).mean() > 0.5  # beyond the povray tests' tolerance
 
 
-@pytest.mark.parametrize("case", ["filter_and_transmit_all", "alpha", "in_a_pigment_map"])
+@pytest.mark.parametrize("case", ["filter_and_transmit_all", "alpha", "in_a_pigment_map",
+                                  "bump_map"])
 def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(case, tmp_path):
     _, parse = _scene(case, tmp_path, 80, 60)
     assert_evaluate_is_rerender(parse, {"Back": [0.9, 0.1, 0.6], "Lamp": [0.1, 0.9, 0.2]})
@@ -230,3 +251,15 @@ def test_what_is_not_drawn_yet_is_a_feature_by_name(tmp_path):
                           str(tmp_path / "scene.pov"), 8, 6)
     assert [f.name for f in undrawn(scene)] == [
         "a 'filter' of one palette index of an image_map", "'repeat' in an image_map"]
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c.startswith("bump_map")])
+def test_the_bump_maps_bend_the_normals(case, tmp_path):
+    """Without its normal each bump_map case differs on 5% of its pixels at least."""
+    _, parse = _scene(case, tmp_path, 80, 60)
+    image = render(parse()).evaluate()
+    plain = parse()
+    for obj in plain.objects:
+        obj.texture = replace(obj.texture, normal=None)
+    changed = disagreeing(image, render(plain).evaluate()).mean()
+    assert changed > 0.05, f"{changed:.1%} of the pixels show the normal"

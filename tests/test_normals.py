@@ -183,7 +183,6 @@ sphere { 0, 1 texture { T normal { turbulence 0.3 } } }
 #: Normals ddrc reads but does not draw yet: kept as features by name.
 NOT_DRAWN = [
     ("facets 0.5", "the normal pattern 'facets'"),
-    ("bump_map { png \"x.png\" } bump_size 2", "the normal pattern 'bump_map'"),
     ("hexagon normal { bumps }", "'hexagon' with fewer than 3 normals"),
     ("pigment_pattern { checker }", "the normal pattern 'pigment_pattern'"),
 ]

@@ -1,4 +1,5 @@
-"""``image_map``: an image's colours on a surface, POV-Ray 3.7's image_map and map_pos
+"""``image_map`` and ``bump_map``: an image's colours on a surface, or its greys as
+the heights that bend the normal; POV-Ray 3.7's image_map, bump_map and map_pos
 (``source/backend/support/imageutil.cpp``).
 
 A point in the pigment's space goes to the image's pixel coordinates by the map
@@ -10,6 +11,11 @@ pixels around it.  The file's values are decoded as POV-Ray decodes them (the
 gamma a PNG's sRGB or gAMA chunk names, else the scene's rule, ``gamma`` over
 both) and encoded in the scene's working gamma.  The result is the weights of
 the pigment's unit leaves: ``(n, 3)`` rgb, or ``(n, 5)`` rgb, filter, transmit.
+
+A bump map reads the image (as stored, unless ``gamma`` says otherwise) at the
+point and at one pixel left and right of the row below it, takes their greys
+(or, with ``use_index``, a palette image's indices) times ``bump_size`` as the
+heights of a triangle and turns the normal by the triangle's normal.
 """
 from __future__ import annotations
 
@@ -20,6 +26,7 @@ import numpy as np
 
 from ddrlang.scene import EPSILON
 from renderer.images import read_image
+from renderer.vectors import normalize
 
 #: The colour POV-Ray gives a point off the image (image_map: "return clear").
 OFF_IMAGE = (1.0, 1.0, 1.0, 0.0, 1.0)
@@ -27,6 +34,8 @@ OFF_IMAGE = (1.0, 1.0, 1.0, 0.0, 1.0)
 TORUS_RADIUS = 1.0
 #: map_type values.
 PLANAR, SPHERICAL, CYLINDRICAL, TORUS = 0, 1, 2, 5
+#: POV-Ray's greyscale weights of red, green and blue (base/colour.h).
+GREY = (0.297, 0.589, 0.114)
 
 
 def _srgb_decoded(x: np.ndarray) -> np.ndarray:
@@ -53,8 +62,9 @@ def _file_gamma(chunks: dict, params: Mapping) -> float:
 
 @lru_cache(maxsize=16)
 def _rgbft(path: str, override: float, decode: float, working: float) -> np.ndarray:
-    """The image as POV-Ray holds it: ``(rows, columns, 5)`` rgb in working values
-    (float32, as POV-Ray keeps colours), filter 0, transmit ``1 - alpha``."""
+    """The image as POV-Ray holds it: ``(rows, columns, 6)`` rgb in working values
+    (float32, as POV-Ray keeps colours), filter 0, transmit ``1 - alpha``, and a
+    palette image's index (-1 for other images)."""
     stored = read_image(path)
     values = stored.pixels.astype(np.float64) / stored.top
     channels = values.shape[2]
@@ -63,10 +73,12 @@ def _rgbft(path: str, override: float, decode: float, working: float) -> np.ndar
     light = _decoded(colour, gamma)
     if working != 1.0:
         light = np.power(light, 1.0 / working)
-    out = np.zeros(values.shape[:2] + (5,))
+    out = np.zeros(values.shape[:2] + (6,))
     out[..., :3] = light.astype(np.float32)
     if channels in (2, 4):
         out[..., 4] = 1.0 - values[..., -1]
+    indices = stored.palette_indices()
+    out[..., 5] = -1.0 if indices is None else indices
     return out
 
 
@@ -179,21 +191,77 @@ def _sampled(image: np.ndarray, x: np.ndarray, y: np.ndarray, kind: int,
     return total
 
 
-def image_map_weights(points: np.ndarray, params: Mapping, leaves: int) -> np.ndarray:
-    """``(n, leaves)`` weights of an image_map's unit leaves at ``points`` (pattern
-    space): the image's rgb, and its filter and transmit when ``leaves`` is 5."""
-    image = image_of(params)
+def _image_coordinates(image: np.ndarray, points: np.ndarray, params: Mapping
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """map_pos: the points' pixel coordinates ``(x, y)`` in the image, wrapped, and
+    whether each is on it."""
     rows, columns = image.shape[:2]
     once = bool(params["once"])
     u, v, on = _mapped(points, int(params["map_type"]), once, columns, rows)
     x, y = u + EPSILON, v + EPSILON
     if once:
         on &= (x >= 0.0) & (x < columns) & (y >= 0.0) & (y < rows)
-    x, y = _wrap(x, float(columns)), _wrap(-y, float(rows))
+    return _wrap(x, float(columns)), _wrap(-y, float(rows)), on
+
+
+def image_map_weights(points: np.ndarray, params: Mapping, leaves: int) -> np.ndarray:
+    """``(n, leaves)`` weights of an image_map's unit leaves at ``points`` (pattern
+    space): the image's rgb, and its filter and transmit when ``leaves`` is 5."""
+    image = image_of(params)
+    x, y, on = _image_coordinates(image, points, params)
     colour = np.empty((len(points), 5))
     colour[:] = OFF_IMAGE
     kept = np.flatnonzero(on)
-    colour[kept] = _sampled(image, x[kept], y[kept], int(params["interpolate"]), once)
+    colour[kept] = _sampled(image, x[kept], y[kept], int(params["interpolate"]),
+                            bool(params["once"]))[:, :5]
     colour[kept, 3] += params["filter_all"]
     colour[kept, 4] += params["transmit_all"]
     return colour[:, :leaves]
+
+
+def _into(value: np.ndarray, limit: int) -> np.ndarray:
+    """One step back into [0, limit) (bump_map's neighbours of a pixel)."""
+    return np.where(value < 0.0, value + limit, np.where(value >= limit, value - limit, value))
+
+
+def bumped_normals(points: np.ndarray, normals: np.ndarray, params: Mapping,
+                   amount: float) -> np.ndarray:
+    """bump_map: ``normals`` (pattern space) turned by the image's heights at ``points``
+    (unchanged off the image)."""
+    image = image_of(params)
+    rows, columns = image.shape[:2]
+    x, y, on = _image_coordinates(image, points, params)
+    kept = np.flatnonzero(on)
+    x, y = x[kept], y[kept]
+    below = _into(y + 1.0, rows)
+    samples = [(x, y), (_into(x - 1.0, columns), below)]
+    samples.append((_into(samples[1][0] + 2.0, columns), below))
+    kind, once = int(params["interpolate"]), bool(params["once"])
+    heights = []
+    for at_x, at_y in samples:
+        colour = _sampled(image, at_x, at_y, kind, once)
+        grey = sum(w * colour[:, k] for k, w in enumerate(GREY))
+        heights.append((np.trunc(colour[:, 5]), grey))
+    # greys unless use_index, and where a sample has no index (not a palette image)
+    greys = np.logical_or.reduce([index == -1 for index, _ in heights]) | (
+        not params["use_index"])
+    h1, h2, h3 = (amount * np.where(greys, grey, index) for index, grey in heights)
+    # the triangle (0, h1, 0), (-1, h2, 1), (1, h3, 1): its normal
+    edge1 = np.stack([np.ones_like(h1), h1 - h2, -np.ones_like(h1)], axis=1)
+    edge2 = np.stack([2.0 * np.ones_like(h1), h3 - h2, np.zeros_like(h1)], axis=1)
+    bump = normalize(np.cross(edge2, edge1))
+    up = normals[kept]
+    across = np.cross(up, np.array([0.0, 1.0, 0.0]))
+    length = np.linalg.norm(across, axis=1)
+    vertical = length < EPSILON
+    if vertical.any():
+        upward = np.abs(up[:, 1] - 1.0) < EPSILON
+        up = up.copy()
+        up[vertical] = np.where(upward[vertical, None], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0])
+        across[vertical] = [1.0, 0.0, 0.0]
+        length = np.where(vertical, 1.0, length)
+    across = across / length[:, None]
+    third = normalize(np.cross(across, up))
+    out = normals.copy()
+    out[kept] = across * bump[:, :1] + up * bump[:, 1:2] - third * bump[:, 2:3]
+    return out

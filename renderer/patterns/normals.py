@@ -8,7 +8,8 @@ transpose of the pattern-to-world matrix, made unit unless ``no_bump_scale``),
 perturbed there, and carried back (UnWarp_Normal).  The perturbation is
 
 - bumps, dents, wrinkles, ripples, waves, quilted: their own formulas, with
-  POV-Ray's DNoise and its seeded wave sources;
+  POV-Ray's DNoise and its seeded wave sources; bump_map: the image's heights
+  (``renderer.patterns.image_map``);
 - any other pattern: its numerical gradient, the pattern (through frequency,
   phase, wave and ``slope_map``) sampled at the four corners of a tetrahedron
   ``accuracy`` away from the point, each corner's direction weighted by
@@ -23,6 +24,7 @@ import numpy as np
 from ddrlang.scene import Normal
 from renderer.patterns.blend import blend_map_search, pattern_values, waved
 from renderer.patterns.geometric import quilt_offsets
+from renderer.patterns.image_map import bumped_normals
 from renderer.patterns.noise import checked_generator, dnoise, noise, single, turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE, cycloidal, wave_sources
 from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
@@ -67,6 +69,8 @@ def _perturbed(normal: Normal, points: np.ndarray, layer: np.ndarray,
         bent = _mapped(normal.normal_map, values, local, warped, settings)
     elif kind in OWN_FORMULAS:
         bent = warped + OWN_FORMULAS[kind](local, normal, settings)
+    elif kind == "bump_map":
+        bent = bumped_normals(local, warped, normal.pattern.params, normal.amount)
     else:
         bent = _gradient_perturbed(normal, local, warped, settings)
     unwarped = _warped(bent, linear.T, normal.scale_bumps)  # UnWarp_Normal: A^-T n
@@ -203,4 +207,4 @@ OWN_FORMULAS = {"bumps": _bumps, "dents": _dents, "wrinkles": _wrinkles, "ripple
 
 def drawn_normal(kind: str) -> bool:
     """Whether the renderer draws a normal of the pattern ``kind``."""
-    return kind in OWN_FORMULAS or kind == "average" or kind in PATTERNS
+    return kind in OWN_FORMULAS or kind in ("average", "bump_map") or kind in PATTERNS

@@ -25,13 +25,9 @@ def image_heights(path: str) -> np.ndarray:
     """``(rows, columns)`` heights as Compute_HField keeps them: row 0 the image's
     bottom row, each an integer 0..65535 (``HF_VAL``)."""
     stored = read_image(path)
-    pixels, palette = stored.pixels, stored.palette
-    if palette is not None:  # the index: the first palette entry of the pixel's colour
-        codes = palette.astype(np.int64) @ np.array([65536, 256, 1])
-        order = np.argsort(codes, kind="stable")
-        colour = pixels[..., :3].astype(np.int64) @ np.array([65536, 256, 1])
-        found = order[np.searchsorted(codes[order], colour)]
-        heights = found * 256.0
+    pixels, indices = stored.pixels, stored.palette_indices()
+    if indices is not None:
+        heights = indices * 256.0
     else:
         top = np.float32(stored.top)
         values = pixels.astype(np.float32) / top
