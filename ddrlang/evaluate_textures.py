@@ -527,7 +527,10 @@ class TextureEvaluator(ExpressionEvaluator):
         features = base.features
         for item in children:
             if item.data == "other_item":
-                features = features + (self.other_feature(item),)
+                if str(first_token(item)) == "conserve_energy" and len(item.children) == 1:
+                    changes["conserve_energy"] = True
+                else:
+                    features = features + (self.other_feature(item),)
                 continue
             if item.data == "reflection_block":
                 changes.update(self.reflection_block(item))

@@ -149,6 +149,8 @@ class Finish:
     fresnel: bool = False
     reflection_falloff: float = 1.0
     reflection_metallic: float = 0.0
+    #: ``conserve_energy``: what passes through the surface is less by its reflection
+    conserve_energy: bool = False
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 

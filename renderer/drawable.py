@@ -8,7 +8,7 @@ stands in the way and where.
 """
 from __future__ import annotations
 
-from ddrlang.scene import Feature, PatternPigment, Scene, pigment_leaves
+from ddrlang.scene import Color, Feature, Finish, PatternPigment, Scene, pigment_leaves
 
 from renderer.patterns import drawn
 from renderer.patterns.normals import drawn_normal
@@ -54,11 +54,24 @@ def undrawn(scene: Scene) -> list[Feature]:
         if obj.texture.below and any(layer.normal is not None for layer in obj.texture.layers()):
             # POV-Ray shades each layer with its own normal: the tracer has one per hit
             found.append(Feature("a normal in a layered texture", obj.span))
+        if any(layer.finish.conserve_energy and not _grey_reflection(layer.finish)
+               for layer in obj.texture.layers()) or (
+                obj.texture.below and any(layer.finish.conserve_energy
+                                          for layer in obj.texture.layers())):
+            found.append(Feature("'conserve_energy' with a colour or metallic reflection, "
+                                 "or in a layered texture", obj.span))
         if _refracts_through_layers(obj, scene):
             found.append(Feature("a layered texture on an object with an ior", obj.span))
     if scene.sky is not None:
         found.extend(_undrawn_patterns(scene.sky.pigment))
     return list(dict.fromkeys(found))
+
+
+def _grey_reflection(finish: Finish) -> bool:
+    """Whether the finish's reflection is of float amounts, without ``metallic``."""
+    return (not isinstance(finish.reflection, Color)
+            and not isinstance(finish.reflection_min, Color)
+            and finish.reflection_metallic == 0.0)
 
 
 def _undrawn_patterns(pigment) -> list[Feature]:

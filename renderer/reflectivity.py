@@ -75,6 +75,26 @@ class VaryingReflection:
                    float(finish.reflection_falloff), float(finish.reflection_metallic),
                    tuple(pigments), np.asarray(pigment_values, dtype=np.float64))
 
+    def _shares(self, cosine: np.ndarray, ior: np.ndarray | None
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """The shares ``a`` of MAX and ``b`` of MIN at each ray (ComputeReflectivity)."""
+        if self.fresnel:
+            a = _fresnel(cosine, ior)
+        else:
+            if abs(self.falloff - 1.0) > EPSILON:
+                fraction = (1.0 - cosine) ** self.falloff
+            else:
+                fraction = 1.0 - cosine
+            a = np.where(np.abs(fraction) < EPSILON, 0.0,
+                         np.where(np.abs(fraction - 1.0) < EPSILON, 1.0, fraction))
+        return a, 1.0 - a
+
+    def grey_value(self, cosine: np.ndarray, ior: np.ndarray | None) -> np.ndarray:
+        """The reflection at each ray of a reflection of float amounts without
+        ``metallic`` (the only one conserve_energy draws): ``a*MAX + b*MIN``."""
+        a, b = self._shares(cosine, ior)
+        return a * self.high.scale + b * self.low.scale
+
     def terms(self, cosine: np.ndarray, ior: np.ndarray | None,
               weights: np.ndarray | None = None
               ) -> tuple[list[tuple[int, np.ndarray, Polynomial | None]], np.ndarray, np.ndarray]:
@@ -83,17 +103,7 @@ class VaryingReflection:
         pattern): the reflection's (number, scalar per ray, polynomial) terms (the
         number names the term's polynomial whatever the rays), the factor of the ray
         weight, and whether the reflection is zero (no ray)."""
-        if self.fresnel:
-            a, b = _fresnel(cosine, ior), None
-        else:
-            if abs(self.falloff - 1.0) > EPSILON:
-                fraction = (1.0 - cosine) ** self.falloff
-            else:
-                fraction = 1.0 - cosine
-            a = np.where(np.abs(fraction) < EPSILON, 0.0,
-                         np.where(np.abs(fraction - 1.0) < EPSILON, 1.0, fraction))
-            b = None
-        b = 1.0 - a if b is None else b
+        a, b = self._shares(cosine, ior)
         value = a[:, None] * self.high.value + b[:, None] * self.low.value
         if self.fresnel:
             weight = value.max(axis=1)

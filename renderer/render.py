@@ -402,6 +402,9 @@ class Tracer:
                                              scene)
                         for texture, m in zip(self.textures, self.object_materials)]
         self.varies = np.array([v is not None for v in self.varying], dtype=bool)
+        #: per object: whether its finish has conserve_energy
+        self.conserves = np.array([texture.finish.conserve_energy for texture in self.textures],
+                                  dtype=bool)
         #: the real object of every object (a layer's is the one it covers)
         self.owner = np.arange(len(self.material_of))
         below = self.layers[:, 1:]
@@ -678,15 +681,47 @@ class Tracer:
         weights = None if mix is None else mix.weights
         if self.transport is None:
             return self._reflections(sub, point, normal, obj, weights=weights, raw=raw)
+        kept = self._energy_kept(sub, normal, obj) if self.conserves[obj].any() else None
+        value = self._filter_values(obj, mix)
+        if kept is not None:
+            value = (self.transport.transmission_value[obj] if value is None else value)
+            value = value * kept[:, None]
         transmitted = transmitted_rays(self.transport, direction, point, normal, t, obj, inside,
                                        sub.level, sub.weight, self.max_trace_level,
-                                       self.adc_bailout, self._filter_values(obj, mix), raw)
+                                       self.adc_bailout, value, raw)
         if transmitted is None:
             return self._reflections(sub, point, normal, obj, weights=weights, raw=raw)
         reflected = self._reflections(sub, point, normal, obj, ~transmitted.total_reflection,
                                       weights, raw)
         self.stats["transmitted_rays"] += len(transmitted.source)
+        if kept is not None:  # the filter's share of the path: its scale
+            np.multiply(transmitted.scale_factor,
+                        np.where(transmitted.filtered, kept[transmitted.source], 1.0),
+                        out=transmitted.scale_factor)
         return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted, mix))
+
+    def _energy_kept(self, rays: RayBatch, normal, obj) -> np.ndarray:
+        """conserve_energy: what of ``filCol`` each hit lets through, ``min(1, 1 - R)``
+        with ``R`` its surface's reflection there (1 on other surfaces; the renderer
+        draws it for reflections of float amounts, renderer.drawable)."""
+        kept = np.ones(len(obj))
+        for k in np.unique(obj[self.conserves[obj]]):
+            mine = np.flatnonzero(obj == k)
+            if self.varying[k] is None:
+                reflection = self.object_materials[k].reflection_scale
+            else:
+                cosine = -dot(take_rows(rays.direction, mine), take_rows(normal, mine))
+                reflection = self.varying[k].grey_value(cosine, self._fresnel_ior(rays, mine, k))
+            kept[mine] = np.minimum(1.0, 1.0 - reflection)
+        return kept
+
+    def _fresnel_ior(self, rays: RayBatch, mine: np.ndarray, k: int) -> np.ndarray | None:
+        """The ratio of the indices of refraction at the hits ``mine`` of object ``k``
+        whose reflection follows Fresnel's law (None for another reflection)."""
+        if not self.varying[k].fresnel:
+            return None
+        return (np.full(len(mine), self.ior[k]) if rays.inside is None
+                else self.transport.relative_ior(rays.inside[mine], int(k)))
 
     def _shading_normals(self, point, raw, obj):
         """The normals the hits are shaded with: ``raw`` perturbed by their objects'
@@ -1068,10 +1103,7 @@ class Tracer:
             direction = take_rows(rays.direction, mine)
             mirror = normalize(self._mirror(direction, take_rows(normal, mine), raw, mine))
             cosine = -dot(direction, take_rows(normal, mine))
-            ior = None
-            if self.varying[k].fresnel:
-                ior = (np.full(len(mine), self.ior[k]) if rays.inside is None
-                       else self.transport.relative_ior(rays.inside[mine], int(k)))
+            ior = self._fresnel_ior(rays, mine, k)
             leaves = None
             if self.table.patterned[k]:
                 leaves = weights[mine, :len(self.varying[k].pigments)]

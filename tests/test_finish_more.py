@@ -1,0 +1,96 @@
+"""Finish items of issue 21: ``conserve_energy`` (what passes through a surface is
+less by its reflection there, POV-Ray's ComputeLightedTexture) against POV-Ray's
+pictures at 160x120."""
+from __future__ import annotations
+
+import pytest
+
+import ddrlang
+from renderer import render
+from renderer.drawable import undrawn
+from renderer.povray import disagreeing, render_povray
+from rerender import assert_evaluate_is_rerender
+
+WIDTH, HEIGHT = 160, 120
+
+HEADER = """#version 3.7;
+global_settings { assumed_gamma 1.0 max_trace_level 8 }
+camera { location <0, 1.4, -4.5> look_at <0, 0.5, 0> angle 45 }
+light_source { <3, 6, -4> rgb 1 }
+#declare A = rgb <0.9, 0.3, 0.1>;
+#declare B = rgb <0.1, 0.4, 0.9>;
+#declare Glass = rgbf <0.85, 0.95, 1, 0.9>;
+plane { y, -0.5 pigment { checker A, B scale 0.5 } }
+plane { z, 3 pigment { checker B, A } }
+"""
+
+
+def scene(finish: str, pigment: str = "Glass", interior: str = "interior { ior 1.5 }",
+          shape: str = "sphere { <0, 0.5, 0>, 1") -> str:
+    return HEADER + f"{shape} pigment {{ {pigment} }} finish {{ {finish} }} {interior} }}\n"
+
+
+CONSERVED: dict[str, str] = {
+    "glass": scene("specular 0.7 roughness 0.001 ambient 0 diffuse 0 "
+                   "reflection { 0.2, 1.0 } conserve_energy"),
+    "plain_reflection_transmit": scene("reflection 0.4 conserve_energy",
+                                       pigment="rgbt <0.9, 0.8, 0.7, 0.8>", interior=""),
+    "falloff": scene("reflection { 0.1, 0.8 falloff 2 } phong 0.4 conserve_energy",
+                     shape="box { <-0.8, -0.4, -0.8>, <0.8, 1.2, 0.8> rotate y*30"),
+    "patterned_filter": scene("reflection { 0.05, 0.6 falloff 3 } conserve_energy",
+                              pigment="checker rgbf <1, 0.8, 0.6, 0.9>, rgbf <0.6, 0.9, 1, 0.7> "
+                                      "scale 0.4"),
+}
+
+
+def _both(text: str):
+    image = render(ddrlang.parse(text, "finish.pov", WIDTH, HEIGHT)).evaluate()
+    return image, render_povray(text, WIDTH, HEIGHT).image
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(CONSERVED))
+def test_conserve_energy_matches_povray(case):
+    image, reference = _both(CONSERVED[case])
+    bad = disagreeing(image, reference)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+
+
+@pytest.mark.parametrize("case", list(CONSERVED))
+def test_conserve_energy_changes_the_picture(case):
+    """Each case differs from the same scene without conserve_energy on 5% of its pixels."""
+    text = CONSERVED[case]
+    kept = render(ddrlang.parse(text, "finish.pov", 80, 60)).evaluate()
+    plain = render(ddrlang.parse(text.replace(" conserve_energy", ""), "finish.pov", 80,
+                                 60)).evaluate()
+    assert disagreeing(kept, plain).mean() > 0.05
+
+
+#: A Fresnel reflection on refracting glass (glass.inc's F_Glass5): ddrc's picture of
+#: it differs from POV-Ray's by about 1% inside the ball with or without
+#: conserve_energy, so it is checked against a re-render only.
+FRESNEL_GLASS = scene("specular 0.7 roughness 0.001 ambient 0 diffuse 0 "
+                      "reflection { 0.2, 1.0 fresnel on } conserve_energy")
+
+
+@pytest.mark.parametrize("text", [FRESNEL_GLASS, CONSERVED["patterned_filter"]],
+                         ids=["fresnel_glass", "patterned_filter"])
+def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(text):
+    assert_evaluate_is_rerender(lambda: ddrlang.parse(text, "finish.pov", 80, 60),
+                                {"A": [0.2, 0.9, 0.5], "B": [0.95, 0.9, 0.1]})
+
+
+def test_conserve_energy_lessens_fresnel_glass_by_its_reflection():
+    """Through Fresnel glass, conserve_energy darkens what the ball lets through."""
+    kept = render(ddrlang.parse(FRESNEL_GLASS, "finish.pov", 80, 60)).evaluate()
+    plain = render(ddrlang.parse(FRESNEL_GLASS.replace(" conserve_energy", ""), "finish.pov",
+                                 80, 60)).evaluate()
+    assert (kept <= plain + 1e-12).all() and disagreeing(kept, plain).mean() > 0.05
+
+
+@pytest.mark.parametrize("finish", ["reflection A conserve_energy",
+                                    "reflection { 0.1, 0.5 metallic } conserve_energy"])
+def test_conserve_energy_with_a_colour_or_metallic_reflection_is_not_drawn_yet(finish):
+    names = [f.name for f in undrawn(ddrlang.parse(scene(finish), "finish.pov", 8, 6))]
+    assert names == ["'conserve_energy' with a colour or metallic reflection, or in a "
+                     "layered texture"]
