@@ -19,7 +19,7 @@ from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, Norma
                                  OtherValue, PigmentValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
 from ddrlang.scene import (EPSILON, Color, Feature, Finish, Interior, Normal, Pattern,
-                           PatternPigment, Pigment, Texture, pigment_leaves)
+                           PatternPigment, Pigment, Texture, Warp, pigment_leaves)
 
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
@@ -268,6 +268,9 @@ class TextureEvaluator(ExpressionEvaluator):
                                  item)
             reading.entries, reading.features = blend.entries, reading.features + blend.features
             return
+        if kind == "warp":
+            self.warp(reading, item)
+            return
         if kind == "other_pattern_item":
             word = str(item.children[0])
             if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
@@ -313,6 +316,63 @@ class TextureEvaluator(ExpressionEvaluator):
                     raise self.error(DdrValueError, "the brick size must be positive",
                                      arguments[0])
                 reading.params["size"] = size
+
+    def warp(self, reading: "_PatternReading", item: Tree) -> None:
+        """``warp { turbulence T [octaves N omega W lambda L] }`` or ``warp { repeat V
+        [offset V] [flip V] }`` (Parse_Warp): the warp, with the transforms written
+        before it, goes first in the pigment's list; other warps are features."""
+        items = [(str(i.children[0]), i.children[1:], i) for i in item.children[1:]]
+        if not items:
+            raise self.error(DdrValueError, "a warp needs a type (turbulence, repeat ...)",
+                             item)
+        kind = items[0][0]
+        if kind not in ("turbulence", "repeat") or isinstance(reading, _NormalReading):
+            where = "normal" if isinstance(reading, _NormalReading) else "pigment"
+            reading.features += (self.feature(f"'warp {{ {kind} }}' in a {where}", item),)
+            return
+        params = (self.turbulence_warp(items) if kind == "turbulence"
+                  else self.repeat_warp(items, item))
+        reading.warps = ((Warp(kind, params), reading.to_pattern),) + reading.warps
+        reading.to_pattern = np.eye(4)
+
+    def turbulence_warp(self, items: list) -> dict:
+        """A turbulence warp's amounts, as POV-Ray stores them (float32; octaves 1 to 10)."""
+        params = {"octaves": 6.0, "omega": _single(0.5), "lambda": _single(2.0)}
+        for word, values, node in items:
+            if len(values) != 1 or word not in ("turbulence", "octaves", "omega", "lambda") or (
+                    word == "turbulence" and node is not items[0][2]):
+                raise self.error(DdrValueError, f"'{word}' is not an item of a turbulence "
+                                 "warp (octaves, omega, lambda, one value each)", node)
+            if word == "turbulence":
+                params[word] = np.array([_single(c) for c in
+                                         self.point_of(values[0], "the turbulence")])
+            elif word == "octaves":
+                params[word] = float(min(10, max(1, int(self.float_of(values[0])))))
+            else:
+                params[word] = _single(self.float_of(values[0]))
+        return params
+
+    def repeat_warp(self, items: list, item: Tree) -> dict:
+        """A repeat warp: its axis and width (one component of its vector), and the
+        offset and flip of every other block."""
+        params = {"offset": np.zeros(3), "flip": np.ones(3)}
+        for word, values, node in items:
+            if len(values) != 1 or word not in ("repeat", "offset", "flip") or (
+                    word == "repeat" and node is not items[0][2]):
+                raise self.error(DdrValueError, f"'{word}' is not an item of a repeat warp "
+                                 "(offset, flip, one vector each)", node)
+            vector = np.array(self.point_of(values[0], f"the repeat warp's {word}"))
+            if word == "repeat":
+                axes = np.flatnonzero(vector)
+                if len(axes) != 1:
+                    raise self.error(DdrValueError, "a repeat warp repeats along one axis: "
+                                     "give one component", values[0])
+                params["axis"], params["width"] = float(axes[0]), float(vector[axes[0]])
+            elif word == "offset":
+                params["offset"] = vector
+            else:
+                params["flip"] = np.where(vector != 0.0, -1.0, 1.0)
+        return params
 
     def noise_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
         """``turbulence``, ``octaves``, ``omega``, ``lambda``, ``noise_generator`` or
@@ -718,6 +778,7 @@ class _PatternReading:
         self.span = None
         #: classic turbulence and noise settings, kept when the pattern changes
         self.noise: dict = {}
+        self.warps: tuple = ()  # PatternPigment.warps
 
     def start_from(self, value: PigmentValue) -> None:
         """Begin with a declared pigment (``pigment { Name ... }``)."""
@@ -726,6 +787,7 @@ class _PatternReading:
         if isinstance(pigment, PatternPigment):
             self.kind, self.params = pigment.pattern.kind, dict(pigment.pattern.params)
             self.entries, self.to_pattern = pigment.entries, pigment.to_pattern
+            self.warps = pigment.warps
             self.frequency, self.phase = pigment.frequency, pigment.phase
             self.wave, self.exponent = pigment.wave, pigment.exponent
             self.span = pigment.span
@@ -754,7 +816,8 @@ class _PatternReading:
             features += (evaluator.feature("'turbulence' in a spiral", node),)
         pattern = Pattern(self.kind, params)
         return PigmentValue(PatternPigment(pattern, entries, self.to_pattern, self.frequency,
-                                           self.phase, self.wave, self.exponent, self.span),
+                                           self.phase, self.wave, self.exponent, self.span,
+                                           self.warps),
                             features)
 
 

@@ -48,7 +48,7 @@ tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace tran
   triangular   turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
-warp water_level waves width wood wrinkles write    
+water_level waves width wood wrinkles write    
 fade_color    local subsurface translucency mm_per_unit
 agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial use_index use_color use_colour
 use_alpha premultiplied

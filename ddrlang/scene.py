@@ -169,6 +169,16 @@ class Pattern:
     params: Mapping[str, PatternParam] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class Warp:
+    """A ``warp { }`` of a pattern: its kind (``turbulence``, ``repeat``) and its
+    parameters; the renderer's function of that kind (``renderer.patterns.warps``)
+    moves the points."""
+
+    kind: str
+    params: Mapping[str, PatternParam] = field(default_factory=dict)
+
+
 @dataclass(frozen=True, eq=False)
 class PatternPigment:
     """A pigment whose colour varies over space: POV-Ray's pattern and blend map.
@@ -181,7 +191,10 @@ class PatternPigment:
     is a :class:`Color` or, for a ``pigment_map`` or a list of pigments, another
     PatternPigment evaluated at the same point.  Values, frequency, phase and
     exponent are float32, as POV-Ray stores them.  ``average`` mixes its entries
-    with their values as weights instead.
+    with their values as weights instead.  ``warps``: the pattern's warps, each with
+    the transform written before it (up to the warp before): the point goes through
+    ``to_pattern``, then each warp and its transform in turn, POV-Ray's Warp_EPoint
+    (a warp written last moves the point first).
     """
 
     pattern: Pattern
@@ -192,6 +205,7 @@ class PatternPigment:
     wave: str = "ramp"
     exponent: float = 1.0
     span: Span | None = None  # where its pattern keyword is written
+    warps: tuple[tuple[Warp, np.ndarray], ...] = ()
 
     def patterns(self) -> tuple["PatternPigment", ...]:
         """This pigment and the pattern pigments nested in it."""

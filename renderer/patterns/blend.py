@@ -18,6 +18,7 @@ from renderer.patterns.geometric import triangle_wave
 from renderer.patterns.image_map import image_map_weights
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
+from renderer.patterns.warps import warped
 from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
@@ -116,6 +117,8 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
     scene's (``global_settings``)."""
     to_pattern = pigment.to_pattern
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
+    if pigment.warps:
+        local = warped(local, pigment.warps)
     kind, params = pigment.pattern.kind, pigment.pattern.params
     if "turbulence" in params and kind not in OWN_TURBULENCE:
         # POV-Ray's classic turbulence: the last warp, after the transforms (Warp_EPoint)
