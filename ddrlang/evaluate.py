@@ -99,7 +99,10 @@ class Evaluator(ObjectEvaluator):
                             number_of_waves=self.settings.get("number_of_waves", 10),
                             noise_generator=self.settings.get(
                                 "noise_generator", 1 if self.version < _ORIGINAL_NOISE_BEFORE else 2),
-                            gamma=self.gamma())
+                            gamma=self.gamma(),
+                            irid_wavelength=self.settings.get("irid_wavelength",
+                                                              Settings.irid_wavelength),
+                            channels=self.unit_colours() if self.iridescent else ())
         self.check_reflections(settings.max_trace_level)
         camera = self.camera if self.camera is not None else camera_basis()
         scene = Scene(camera=camera, lights=self.lights, objects=self.objects,
@@ -329,6 +332,9 @@ class Evaluator(ObjectEvaluator):
                     self.settings[word] = self.wave_count(item.children[1])
                 elif word == "noise_generator" and len(item.children) == 2:
                     self.settings[word] = self.noise_generator(item.children[1])
+                elif word == "irid_wavelength" and len(item.children) == 2:
+                    wavelength = self.color_of(item.children[1], promote=True)
+                    self.settings[word] = tuple(float(c) for c in wavelength.value(self.symbols))
                 elif word not in _NO_EFFECT_SETTINGS:
                     self.features.append(self.other_feature(item))
                 continue
@@ -359,6 +365,11 @@ class Evaluator(ObjectEvaluator):
             raise self.error(DdrValueError, f"number_of_waves must be from 1 to {MAX_WAVES}, "
                              f"not {number_text(count)}", node)
         return int(count)
+
+    def unit_colours(self) -> tuple[Color, Color, Color]:
+        """Red, green and blue as constant colours."""
+        return tuple(Color(((1.0, self.constant(unit)),))
+                     for unit in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)))
 
     def noise_generator(self, node) -> int:
         """global_settings' ``noise_generator``: 1, 2 or 3 (POV-Ray keeps the whole part)."""

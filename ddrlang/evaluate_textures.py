@@ -37,6 +37,8 @@ class TextureEvaluator(ExpressionEvaluator):
         self.reflections: list[tuple[float, object]] = []
         #: what an object without a texture of its own gets (``#default``)
         self.default_texture = DEFAULT_TEXTURE
+        #: whether some finish has irid (the scene then names the unit colours)
+        self.iridescent = False
 
     def set_default(self, node: Tree) -> None:
         """``#default { pigment {...} finish {...} texture {...} }``: the texture of
@@ -592,6 +594,9 @@ class TextureEvaluator(ExpressionEvaluator):
                 else:
                     features = features + (self.other_feature(item),)
                 continue
+            if item.data == "irid_block":
+                changes.update(self.irid_block(item))
+                continue
             if item.data == "reflection_block":
                 changes.update(self.reflection_block(item))
                 low = changes["reflection_min"]
@@ -628,6 +633,23 @@ class TextureEvaluator(ExpressionEvaluator):
         if features != base.features:
             changes["features"] = features
         return replace(base, **changes) if changes else base
+
+    def irid_block(self, node: Tree) -> dict:
+        """``irid { amount [thickness T] [turbulence V] }`` (Parse_Finish): the amount, the
+        film's thickness and the x of the turbulence vector."""
+        _, amount, *options = node.children
+        changes = {"irid": self.length_of(amount, "irid", AMOUNT_LIMIT)}
+        for word, value in zip(options[::2], options[1::2]):
+            if str(word) == "thickness":
+                changes["irid_thickness"] = self.length_of(value, "thickness", AMOUNT_LIMIT)
+            elif str(word) == "turbulence":
+                changes["irid_turbulence"] = self.point_of(value, "the irid turbulence")[0]
+            else:
+                raise self.error(DdrValueError, f"'{word}' is not an item of irid (thickness, "
+                                 "turbulence)", word)
+        if changes["irid"]:
+            self.iridescent = True
+        return changes
 
     def interior(self, node: Tree) -> InteriorValue:
         """An ``interior`` block over the declared interior it names first: the

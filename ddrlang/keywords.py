@@ -24,7 +24,7 @@ exterior extinction  facets   falloff_angle  file_exists
 fog_type form fresnel  function gather gif global_lights  granite
 gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
 iff inside inside_vector int interior interior_texture internal
-interpolate intersection intervals inverse ior irid irid_wavelength isosurface jitter
+interpolate intersection intervals inverse ior irid_wavelength isosurface jitter
 jpeg julia julia_fractal lambda lathe  light_group   ln
 load_file log   low_error_factor magnet major_radius mandel
 map_type marble material material_map max max_extent max_gradient max_intersections

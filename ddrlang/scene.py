@@ -151,6 +151,11 @@ class Finish:
     reflection_metallic: float = 0.0
     #: ``conserve_energy``: what passes through the surface is less by its reflection
     conserve_energy: bool = False
+    #: ``irid { amount thickness T turbulence V }``: thin-film interference, which
+    #: multiplies each light's contribution channel by channel
+    irid: float = 0.0
+    irid_thickness: float = 0.0
+    irid_turbulence: float = 0.0
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 
@@ -538,6 +543,10 @@ class Settings:
     gamma: Gamma = Gamma()
     number_of_waves: int = 10  # the wave sources of ripples and waves
     noise_generator: int = 2  # of the patterns and fogs that name none of their own
+    irid_wavelength: tuple[float, float, float] = (0.70, 0.52, 0.48)
+    #: the unit colours red, green and blue as constants, by which the renderer splits
+    #: an iridescent light term into its channels (empty when no finish has irid)
+    channels: tuple[Color, ...] = ()
 
 
 @dataclass

@@ -60,6 +60,10 @@ def undrawn(scene: Scene) -> list[Feature]:
                                           for layer in obj.texture.layers())):
             found.append(Feature("'conserve_energy' with a colour or metallic reflection, "
                                  "or in a layered texture", obj.span))
+        if any(light.area is not None for light in scene.lights) and any(
+                layer.finish.irid for layer in obj.texture.layers()):
+            # POV-Ray's irid takes each area light sample's own direction
+            found.append(Feature("'irid' under an area light", obj.span))
         if _refracts_through_layers(obj, scene):
             found.append(Feature("a layered texture on an object with an ior", obj.span))
     if scene.sky is not None:

@@ -46,6 +46,7 @@ from renderer.lights import (EPSILON, LightRays, area_grid, end_point, grid_weig
                              light_rays, unshadowed)
 from renderer.patterns import leaf_weights
 from renderer.patterns.normals import shading_normals
+from renderer.patterns.noise import turbulence
 from renderer.patterns.registry import PatternSettings
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
@@ -341,11 +342,25 @@ class LeafTerm:
     """A pigment term (``BaseTerm`` or ``PigmentLightTerm``) of one leaf colour of a
     pattern pigment; its per-ray scalars carry the leaf's weight at the hit."""
 
-    term: BaseTerm | PigmentLightTerm
+    term: BaseTerm | PigmentLightTerm | ChannelTerm
     leaf: int  # index into the material's leaves
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
         return self.term.factor(tracer, material.leaves[self.leaf])
+
+
+@dataclass(frozen=True)
+class ChannelTerm:
+    """One colour channel of a light's term on an iridescent surface (``irid``
+    multiplies each channel by its own factor): the term times a unit colour; the
+    scalars carry the channel's factor."""
+
+    term: PigmentLightTerm | HighlightTerm
+    channel: int  # 0, 1, 2: red, green, blue
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return poly.multiply(self.term.factor(tracer, material),
+                             tracer.channel_polys[self.channel])
 
 
 @dataclass(frozen=True)
@@ -358,8 +373,8 @@ class FogTerm:
         return tracer.fogs[self.fog].color
 
 
-Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm | SkyTerm
-        | FogTerm)
+Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | ChannelTerm | LeafTerm
+        | SkyTerm | FogTerm)
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -425,6 +440,9 @@ class Tracer:
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
         self.pattern_settings = PatternSettings.of(scene.settings)
+        #: the unit colours, red, green and blue (``irid``), and the wavelengths
+        self.channel_polys = [poly.from_color(c) for c in scene.settings.channels]
+        self.irid_wavelength = scene.settings.irid_wavelength
         #: whether any object has a ``normal { }`` (none: no shading-normal work at all)
         self.bumpy = bool(self.table.bumpy.any())
         self.stats: Counter = Counter()
@@ -841,6 +859,9 @@ class Tracer:
                 continue
             sel, cos = lit[kept], cos[kept]
             o = obj[sel]
+            irid = (self._irid_factors(point, normal, direction, obj, sel,
+                                       take_rows(rays.direction, kept))
+                    if self.table.irid[o].any() else None)
             with_pigment = np.zeros(len(obj))
             with_pigment[sel] = diffuse_factor(cos, table.diffuse[o], table.brilliance[o]) * fade
             if opacity is not None:  # a transparent surface shows less of its own colour
@@ -877,9 +898,9 @@ class Tracer:
                 light_only = np.zeros(len(obj))
                 light_only[sel] = highlight
             if filters is None:
-                terms.append((PigmentLightTerm(index), with_pigment * scale))
+                terms += _by_channel(PigmentLightTerm(index), with_pigment * scale, irid)
                 if light_only is not None and light_only.any():
-                    terms.append((HighlightTerm(index), light_only * scale))
+                    terms += _by_channel(HighlightTerm(index), light_only * scale, irid)
                 continue
             for shadow in np.unique(filters.path):  # one term per filter the light came through
                 mine = filters.path == shadow
@@ -888,8 +909,32 @@ class Tracer:
                 for term, scalars in ((PigmentLightTerm(index, int(shadow)), with_pigment),
                                       (HighlightTerm(index, int(shadow)), light_only)):
                     if scalars is not None and scalars.any():
-                        terms.append((term, scalars * scale * share))
+                        terms += _by_channel(term, scalars * scale * share, irid)
         return terms
+
+    def _irid_factors(self, point, normal, direction, obj, sel, to_light) -> np.ndarray:
+        """``irid`` (ComputeIridColour): ``(n, 3)`` factors of each channel of a light's
+        contribution at the hits (1 where the finish has none): ``1 + irid cos(2 pi t
+        (|N.L| + |N.E|) / wavelength)``, the film's thickness ``t`` varied by the
+        turbulence at the point."""
+        table = self.table
+        factors = np.ones((len(obj), 3))
+        o = obj[sel]
+        rows = np.flatnonzero(table.irid[o] > 0.0)
+        sel, o = sel[rows], o[rows]
+        n = take_rows(normal, sel)
+        thickness = table.irid_thickness[o].copy()
+        turbulent = np.flatnonzero(table.irid_turbulence[o] != 0.0)
+        if turbulent.size:
+            noise = turbulence(take_rows(point, sel[turbulent]), IRID_OCTAVES, 0.5, 2.0,
+                               self.pattern_settings.noise_generator)
+            thickness[turbulent] *= 1.0 + (2.0 * noise - 1.0) * table.irid_turbulence[o[turbulent]]
+        cosines = (np.abs(dot(n, take_rows(to_light, rows)))
+                   + np.abs(dot(n, take_rows(direction, sel))))
+        interference = 2.0 * np.pi * thickness * cosines
+        factors[sel] = 1.0 + table.irid[o][:, None] * np.cos(
+            interference[:, None] / np.asarray(self.irid_wavelength)[None, :])
+        return factors
 
     def _area_light(self, light, kept, lit, lit_point, shadow, attenuation, inside):
         """The lit points ``kept`` that an area light reaches and its filter colours at
@@ -976,7 +1021,7 @@ class Tracer:
         present = np.flatnonzero(weights.any(axis=0))  # leaves with weight somewhere here
         split = []
         for term, scalars in terms:
-            if not isinstance(term, (BaseTerm, PigmentLightTerm)):
+            if not _of_pigment(term):
                 split.append((term, scalars))
                 continue
             if any_plain:
@@ -1192,6 +1237,24 @@ class Shares:
         return Shares(number[self.item[kept]], self.share[kept], self.path[kept])
 
 
+def _of_pigment(term) -> bool:
+    """Whether a term carries the pigment's colour (a pattern splits it by leaf)."""
+    if isinstance(term, ChannelTerm):
+        term = term.term
+    return isinstance(term, (BaseTerm, PigmentLightTerm))
+
+
+def _by_channel(term, scalars: np.ndarray, irid: np.ndarray | None) -> list:
+    """``(term, scalars)``, or where ``irid`` factors differ from 1 its three channel
+    terms, each with its factor."""
+    if irid is None:
+        return [(term, scalars)]
+    tinted = (irid != 1.0).any(axis=1)
+    split = [(term, np.where(tinted, 0.0, scalars))] if (~tinted).any() else []
+    return split + [(ChannelTerm(term, c), np.where(tinted, scalars * irid[:, c], 0.0))
+                    for c in range(3)]
+
+
 def _mixed_colours(material: Material, texture, scene: Scene
                    ) -> tuple[tuple[Polynomial, ...], np.ndarray]:
     """The colour polynomials a texture's pigment mixes and their render-time rgb (L, 3):
@@ -1259,6 +1322,10 @@ def _bottom(layers: np.ndarray) -> int:
     return int(layers[layers >= 0][-1])
 
 
+#: The octaves of irid's turbulence (ComputeIridColour: omega 0.5, lambda 2).
+IRID_OCTAVES = 5
+
+
 class _FinishTable:
     """Finish numbers of materials as arrays, to gather per ray by object index."""
 
@@ -1275,6 +1342,9 @@ class _FinishTable:
         self.reflection_scale = column("reflection_scale")
         self.reflection_weight = column("reflection_weight")
         self.reflects = column("reflects", bool)
+        self.irid = column("irid")
+        self.irid_thickness = column("irid_thickness")
+        self.irid_turbulence = column("irid_turbulence")
         self.shiny = (self.phong > 0.0) | (self.specular > 0.0)  # has highlights
         self.lit = column("lit", bool)
         self.patterned = np.array([m.pattern is not None for m in materials], dtype=bool)

@@ -67,6 +67,10 @@ class Material:
     reflects: bool
     lit: bool
     transmission: Polynomial | None = None
+    #: ``irid``: its amount, the film's thickness and its turbulence
+    irid: float = 0.0
+    irid_thickness: float = 0.0
+    irid_turbulence: float = 0.0
     transmission_value: np.ndarray | None = None
     #: for a pattern pigment (``pattern`` set): one Material per leaf colour, in the
     #: order of ``pattern.leaves()``, whose ``pigment`` and ``base`` are that colour's
@@ -128,7 +132,8 @@ class Material:
                        # POV-Ray evaluates lights only when diffuse, phong or specular is non-zero
                        lit=f.diffuse != 0.0 or f.phong != 0.0 or f.specular != 0.0,
                        transmission=transmission, transmission_value=transmission_value,
-                       normal=texture.normal)
+                       irid=float(f.irid), irid_thickness=float(f.irid_thickness),
+                       irid_turbulence=float(f.irid_turbulence), normal=texture.normal)
         if patterned:
             colours = texture.pigment.leaves()
             leaves = []

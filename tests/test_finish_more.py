@@ -1,11 +1,12 @@
 """Finish items of issue 21: ``conserve_energy`` (what passes through a surface is
-less by its reflection there, POV-Ray's ComputeLightedTexture) against POV-Ray's
-pictures at 160x120."""
+less by its reflection there, POV-Ray's ComputeLightedTexture) and ``irid`` (thin-film
+interference, ComputeIridColour) against POV-Ray's pictures at 160x120."""
 from __future__ import annotations
 
 import pytest
 
 import ddrlang
+from ddrlang.errors import DdrError
 from renderer import render
 from renderer.drawable import undrawn
 from renderer.povray import disagreeing, render_povray
@@ -94,3 +95,68 @@ def test_conserve_energy_with_a_colour_or_metallic_reflection_is_not_drawn_yet(f
     names = [f.name for f in undrawn(ddrlang.parse(scene(finish), "finish.pov", 8, 6))]
     assert names == ["'conserve_energy' with a colour or metallic reflection, or in a "
                      "layered texture"]
+
+
+def irid_scene(irid: str, pigment: str = "A", settings: str = "", extra: str = "") -> str:
+    return f"""#version 3.7;
+global_settings {{ assumed_gamma 1.0 {settings} }}
+camera {{ location <0, 1.4, -4.5> look_at <0, 0.5, 0> angle 45 }}
+light_source {{ <3, 6, -4> rgb 1 }}
+light_source {{ <-4, 2, -3> rgb <0.4, 0.5, 0.6> }}
+#declare A = rgb <0.9, 0.8, 0.7>;
+#declare B = rgb <0.2, 0.4, 0.9>;
+plane {{ y, -0.5 pigment {{ checker A, B }} }}
+sphere {{ <0, 0.5, 0>, 1 pigment {{ {pigment} }}
+         finish {{ phong 0.6 specular 0.4 irid {{ {irid} }} }} }}
+{extra}
+"""
+
+
+IRIDESCENT: dict[str, str] = {
+    "amount": irid_scene("0.5"),
+    "thickness": irid_scene("0.6 thickness 0.7"),
+    "turbulence": irid_scene("0.5 thickness 0.5 turbulence 0.75"),
+    "turbulence_generator_3": irid_scene("0.5 thickness 2 turbulence 0.5",
+                                         settings="noise_generator 3"),
+    "wavelengths": irid_scene("0.7 thickness 0.3", settings="irid_wavelength rgb <0.25, 0.18, 0.14>"),
+    "patterned_pigment": irid_scene("0.5 thickness 0.4", pigment="checker A, B scale 0.3"),
+    "shadow_through_glass": irid_scene("0.5 thickness 0.8", extra=(
+        "box { <-0.6, 2, -1.6>, <1.6, 2.1, 0.6> pigment { rgbf <0.9, 0.6, 0.3, 0.8> } }")),
+}
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(IRIDESCENT))
+def test_irid_matches_povray(case):
+    image, reference = _both(IRIDESCENT[case])
+    bad = disagreeing(image, reference)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+
+
+@pytest.mark.parametrize("case", ["amount", "turbulence", "wavelengths"])
+def test_irid_changes_the_picture(case):
+    """Each case differs from the same scene without irid on 5% of its pixels."""
+    text = IRIDESCENT[case]
+    start = text.index(" irid {")
+    plain_text = text[:start] + text[text.index("}", start) + 1:]
+    tinted = render(ddrlang.parse(text, "finish.pov", 80, 60)).evaluate()
+    plain = render(ddrlang.parse(plain_text, "finish.pov", 80, 60)).evaluate()
+    assert disagreeing(tinted, plain).mean() > 0.05
+
+
+@pytest.mark.parametrize("case", ["turbulence", "patterned_pigment", "shadow_through_glass"])
+def test_irid_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(case):
+    assert_evaluate_is_rerender(lambda: ddrlang.parse(IRIDESCENT[case], "finish.pov", 80, 60),
+                                {"A": [0.2, 0.9, 0.5], "B": [0.95, 0.9, 0.1]})
+
+
+def test_irid_under_an_area_light_is_not_drawn_yet():
+    text = irid_scene("0.5", extra="light_source { <0, 5, -5> rgb 1 area_light x, y, 2, 2 }")
+    names = [f.name for f in undrawn(ddrlang.parse(text, "finish.pov", 8, 6))]
+    assert names == ["'irid' under an area light"]
+
+
+def test_a_bad_irid_is_an_error_at_its_place():
+    with pytest.raises(DdrError, match="not an item of irid") as caught:
+        ddrlang.parse(irid_scene("0.5 thickness 1 octaves 2"), "finish.pov", 8, 6)
+    assert caught.value.line == 10
