@@ -11,7 +11,7 @@ aa_level aa_threshold abs absorption accuracy acos acosh   agate agate_turb
 all all_intersections alpha altitude always_sample annular aoi append
 arc_angle area_illumination array_size asc ascii asin asinh
 atan atan2 atanh autostop  b_spline  
-black_hole blob blur_samples bounded_by  bozo   brightness bump_map
+black_hole blob blur_samples bounded_by  bozo   brightness
 bump_size bumps camera_view cartesian caustics cells ceil charset  chr
   clipped_by clock clock_delta clock_on collect   component
 composite concat cone confidence  conserve_energy contained_by control0 control1
@@ -24,7 +24,7 @@ exterior extinction  facets   falloff_angle  file_exists
 fog_type form fresnel  function gather gif global_lights  granite
 gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
 iff inside inside_vector int interior interior_texture internal
-interpolate intersection intervals inverse ior irid irid_wavelength isosurface jitter
+interpolate intersection intervals inverse ior irid_wavelength isosurface jitter
 jpeg julia julia_fractal lambda lathe  light_group   ln
 load_file log   low_error_factor magnet major_radius mandel
 map_type marble material material_map max max_extent max_gradient max_intersections
@@ -48,9 +48,10 @@ tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace tran
   triangular   turb_depth turbulence  u 
 ultra_wide_angle uv_indices uv_mapping uv_vectors v  val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
-warp water_level waves width wood wrinkles write    
+water_level waves width wood wrinkles write    
 fade_color    local subsurface translucency mm_per_unit
-agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial image_map
+agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial use_index use_color use_colour
+use_alpha premultiplied
 image_pattern no_image aperture  fade_colour xyz gamma  tau now
 if ifdef ifndef else elseif end while for switch case break range default undef
 macro include declare fopen fclose read write debug error warning tiff exr hdr

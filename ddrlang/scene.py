@@ -149,6 +149,13 @@ class Finish:
     fresnel: bool = False
     reflection_falloff: float = 1.0
     reflection_metallic: float = 0.0
+    #: ``conserve_energy``: what passes through the surface is less by its reflection
+    conserve_energy: bool = False
+    #: ``irid { amount thickness T turbulence V }``: thin-film interference, which
+    #: multiplies each light's contribution channel by channel
+    irid: float = 0.0
+    irid_thickness: float = 0.0
+    irid_turbulence: float = 0.0
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 
@@ -167,6 +174,16 @@ class Pattern:
     params: Mapping[str, PatternParam] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class Warp:
+    """A ``warp { }`` of a pattern: its kind (``turbulence``, ``repeat``) and its
+    parameters; the renderer's function of that kind (``renderer.patterns.warps``)
+    moves the points."""
+
+    kind: str
+    params: Mapping[str, PatternParam] = field(default_factory=dict)
+
+
 @dataclass(frozen=True, eq=False)
 class PatternPigment:
     """A pigment whose colour varies over space: POV-Ray's pattern and blend map.
@@ -179,7 +196,10 @@ class PatternPigment:
     is a :class:`Color` or, for a ``pigment_map`` or a list of pigments, another
     PatternPigment evaluated at the same point.  Values, frequency, phase and
     exponent are float32, as POV-Ray stores them.  ``average`` mixes its entries
-    with their values as weights instead.
+    with their values as weights instead.  ``warps``: the pattern's warps, each with
+    the transform written before it (up to the warp before): the point goes through
+    ``to_pattern``, then each warp and its transform in turn, POV-Ray's Warp_EPoint
+    (a warp written last moves the point first).
     """
 
     pattern: Pattern
@@ -190,6 +210,7 @@ class PatternPigment:
     wave: str = "ramp"
     exponent: float = 1.0
     span: Span | None = None  # where its pattern keyword is written
+    warps: tuple[tuple[Warp, np.ndarray], ...] = ()
 
     def patterns(self) -> tuple["PatternPigment", ...]:
         """This pigment and the pattern pigments nested in it."""
@@ -539,6 +560,11 @@ class Settings:
     adc_bailout: float = 1.0 / 255.0
     gamma: Gamma = Gamma()
     number_of_waves: int = 10  # the wave sources of ripples and waves
+    noise_generator: int = 2  # of the patterns and fogs that name none of their own
+    irid_wavelength: tuple[float, float, float] = (0.70, 0.52, 0.48)
+    #: the unit colours red, green and blue as constants, by which the renderer splits
+    #: an iridescent light term into its channels (empty when no finish has irid)
+    channels: tuple[Color, ...] = ()
 
 
 @dataclass

@@ -46,6 +46,8 @@ from renderer.lights import (EPSILON, SHADOW_TOLERANCE, SMALL_TOLERANCE, LightRa
                              end_point, grid_weights, light_rays, unshadowed)
 from renderer.patterns import leaf_weights
 from renderer.patterns.normals import shading_normals
+from renderer.patterns.noise import turbulence
+from renderer.patterns.registry import PatternSettings
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
@@ -175,7 +177,7 @@ class _TileJob:
 
     def _run(self, tracer: "Tracer", rows: range):
         origin, direction, pixel = primary_rays(self.scene.camera, self.width, self.height,
-                                                rows, self.aa)
+                                                rows, self.aa, tracer.pattern_settings)
         sink = TripletSink()
         tracer.start_tile()
         tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa,
@@ -361,11 +363,25 @@ class LeafTerm:
     """A pigment term (``BaseTerm`` or ``PigmentLightTerm``) of one leaf colour of a
     pattern pigment; its per-ray scalars carry the leaf's weight at the hit."""
 
-    term: BaseTerm | PigmentLightTerm
+    term: BaseTerm | PigmentLightTerm | ChannelTerm
     leaf: int  # index into the material's leaves
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
         return self.term.factor(tracer, material.leaves[self.leaf])
+
+
+@dataclass(frozen=True)
+class ChannelTerm:
+    """One colour channel of a light's term on an iridescent surface (``irid``
+    multiplies each channel by its own factor): the term times a unit colour; the
+    scalars carry the channel's factor."""
+
+    term: PigmentLightTerm | HighlightTerm
+    channel: int  # 0, 1, 2: red, green, blue
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return poly.multiply(self.term.factor(tracer, material),
+                             tracer.channel_polys[self.channel])
 
 
 @dataclass(frozen=True)
@@ -378,8 +394,8 @@ class FogTerm:
         return tracer.fogs[self.fog].color
 
 
-Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm | SkyTerm
-        | FogTerm)
+Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | ChannelTerm | LeafTerm
+        | SkyTerm | FogTerm)
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -431,6 +447,9 @@ class Tracer:
                                              scene)
                         for texture, m in zip(self.textures, self.object_materials)]
         self.varies = np.array([v is not None for v in self.varying], dtype=bool)
+        #: per object: whether its finish has conserve_energy
+        self.conserves = np.array([texture.finish.conserve_energy for texture in self.textures],
+                                  dtype=bool)
         #: the real object of every object (a layer's is the one it covers)
         self.owner = np.arange(len(self.material_of))
         below = self.layers[:, 1:]
@@ -457,7 +476,10 @@ class Tracer:
         self.fogs = fog_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
-        self.number_of_waves = int(scene.settings.number_of_waves)
+        self.pattern_settings = PatternSettings.of(scene.settings)
+        #: the unit colours, red, green and blue (``irid``), and the wavelengths
+        self.channel_polys = [poly.from_color(c) for c in scene.settings.channels]
+        self.irid_wavelength = scene.settings.irid_wavelength
         #: whether any object has a ``normal { }`` (none: no shading-normal work at all)
         self.bumpy = bool(self.table.bumpy.any())
         self.stats: Counter = Counter()
@@ -557,7 +579,7 @@ class Tracer:
         if self.sky_pattern is None:
             return [(BACKGROUND, rays.scale)]
         weights = leaf_weights(self.sky_pattern, take_rows(rays.direction, missed),
-                               self.number_of_waves)
+                               self.pattern_settings)
         terms = []
         for leaf in range(weights.shape[1]):
             scalars = np.zeros(len(rays))
@@ -727,15 +749,47 @@ class Tracer:
         weights = None if mix is None else mix.weights
         if self.transport is None:
             return self._reflections(sub, point, normal, obj, weights=weights, raw=raw)
+        kept = self._energy_kept(sub, normal, obj) if self.conserves[obj].any() else None
+        value = self._filter_values(obj, mix)
+        if kept is not None:
+            value = (self.transport.transmission_value[obj] if value is None else value)
+            value = value * kept[:, None]
         transmitted = transmitted_rays(self.transport, direction, point, normal, t, obj, inside,
                                        sub.level, sub.weight, self.max_trace_level,
-                                       self.adc_bailout, self._filter_values(obj, mix), raw)
+                                       self.adc_bailout, value, raw)
         if transmitted is None:
             return self._reflections(sub, point, normal, obj, weights=weights, raw=raw)
         reflected = self._reflections(sub, point, normal, obj, ~transmitted.total_reflection,
                                       weights, raw)
         self.stats["transmitted_rays"] += len(transmitted.source)
+        if kept is not None:  # the filter's share of the path: its scale
+            np.multiply(transmitted.scale_factor,
+                        np.where(transmitted.filtered, kept[transmitted.source], 1.0),
+                        out=transmitted.scale_factor)
         return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted, mix))
+
+    def _energy_kept(self, rays: RayBatch, normal, obj) -> np.ndarray:
+        """conserve_energy: what of ``filCol`` each hit lets through, ``min(1, 1 - R)``
+        with ``R`` its surface's reflection there (1 on other surfaces; the renderer
+        draws it for reflections of float amounts, renderer.drawable)."""
+        kept = np.ones(len(obj))
+        for k in np.unique(obj[self.conserves[obj]]):
+            mine = np.flatnonzero(obj == k)
+            if self.varying[k] is None:
+                reflection = self.object_materials[k].reflection_scale
+            else:
+                cosine = -dot(take_rows(rays.direction, mine), take_rows(normal, mine))
+                reflection = self.varying[k].grey_value(cosine, self._fresnel_ior(rays, mine, k))
+            kept[mine] = np.minimum(1.0, 1.0 - reflection)
+        return kept
+
+    def _fresnel_ior(self, rays: RayBatch, mine: np.ndarray, k: int) -> np.ndarray | None:
+        """The ratio of the indices of refraction at the hits ``mine`` of object ``k``
+        whose reflection follows Fresnel's law (None for another reflection)."""
+        if not self.varying[k].fresnel:
+            return None
+        return (np.full(len(mine), self.ior[k]) if rays.inside is None
+                else self.transport.relative_ior(rays.inside[mine], int(k)))
 
     def _shading_normals(self, point, raw, obj):
         """The normals the hits are shaded with: ``raw`` perturbed by their objects'
@@ -745,7 +799,7 @@ class Tracer:
         for m in np.unique(material_of[self.table.bumpy[obj]]):
             mine = np.flatnonzero(material_of == m)
             normal[mine] = shading_normals(self.materials[m].normal, take_rows(point, mine),
-                                           take_rows(raw, mine), self.number_of_waves)
+                                           take_rows(raw, mine), self.pattern_settings)
         return normal
 
     def _filter_values(self, obj, mix: "LeafMix | None") -> np.ndarray | None:
@@ -866,6 +920,9 @@ class Tracer:
                 continue
             sel, cos = lit[kept], cos[kept]
             o = obj[sel]
+            irid = (self._irid_factors(point, normal, direction, obj, sel,
+                                       take_rows(rays.direction, kept))
+                    if self.table.irid[o].any() else None)
             with_pigment = np.zeros(len(obj))
             # ComputeDiffuseColour takes |N.L| (only a double_illuminate one is negative)
             with_pigment[sel] = diffuse_factor(cos if self.double_lit is None else np.abs(cos),
@@ -904,9 +961,9 @@ class Tracer:
                 light_only = np.zeros(len(obj))
                 light_only[sel] = highlight
             if filters is None:
-                terms.append((PigmentLightTerm(index), with_pigment * scale))
+                terms += _by_channel(PigmentLightTerm(index), with_pigment * scale, irid)
                 if light_only is not None and light_only.any():
-                    terms.append((HighlightTerm(index), light_only * scale))
+                    terms += _by_channel(HighlightTerm(index), light_only * scale, irid)
                 continue
             for shadow in np.unique(filters.path):  # one term per filter the light came through
                 mine = filters.path == shadow
@@ -915,7 +972,7 @@ class Tracer:
                 for term, scalars in ((PigmentLightTerm(index, int(shadow)), with_pigment),
                                       (HighlightTerm(index, int(shadow)), light_only)):
                     if scalars is not None and scalars.any():
-                        terms.append((term, scalars * scale * share))
+                        terms += _by_channel(term, scalars * scale * share, irid)
         return terms
 
     @staticmethod
@@ -931,6 +988,30 @@ class Tracer:
         reach[kept] = np.minimum(rays.distance[kept],
                                  np.where(through, t, 0.0) - SMALL_TOLERANCE + SHADOW_TOLERANCE)
         return kept[through], reach
+
+    def _irid_factors(self, point, normal, direction, obj, sel, to_light) -> np.ndarray:
+        """``irid`` (ComputeIridColour): ``(n, 3)`` factors of each channel of a light's
+        contribution at the hits (1 where the finish has none): ``1 + irid cos(2 pi t
+        (|N.L| + |N.E|) / wavelength)``, the film's thickness ``t`` varied by the
+        turbulence at the point."""
+        table = self.table
+        factors = np.ones((len(obj), 3))
+        o = obj[sel]
+        rows = np.flatnonzero(table.irid[o] > 0.0)
+        sel, o = sel[rows], o[rows]
+        n = take_rows(normal, sel)
+        thickness = table.irid_thickness[o].copy()
+        turbulent = np.flatnonzero(table.irid_turbulence[o] != 0.0)
+        if turbulent.size:
+            noise = turbulence(take_rows(point, sel[turbulent]), IRID_OCTAVES, 0.5, 2.0,
+                               self.pattern_settings.noise_generator)
+            thickness[turbulent] *= 1.0 + (2.0 * noise - 1.0) * table.irid_turbulence[o[turbulent]]
+        cosines = (np.abs(dot(n, take_rows(to_light, rows)))
+                   + np.abs(dot(n, take_rows(direction, sel))))
+        interference = 2.0 * np.pi * thickness * cosines
+        factors[sel] = 1.0 + table.irid[o][:, None] * np.cos(
+            interference[:, None] / np.asarray(self.irid_wavelength)[None, :])
+        return factors
 
     def _area_light(self, light, kept, lit, lit_point, shadow, attenuation, inside):
         """The lit points ``kept`` that an area light reaches and its filter colours at
@@ -992,7 +1073,7 @@ class Tracer:
             mine = np.flatnonzero(material_of == m)
             material = self.materials[m]
             weights = leaf_weights(material.pattern, take_rows(point, mine),
-                                   self.number_of_waves)
+                                   self.pattern_settings)
             mix.weights[mine, :len(material.leaves)] = weights
             if material.leaf_filter_transmit is not None:
                 if mix.filter is None:
@@ -1017,7 +1098,7 @@ class Tracer:
         present = np.flatnonzero(weights.any(axis=0))  # leaves with weight somewhere here
         split = []
         for term, scalars in terms:
-            if not isinstance(term, (BaseTerm, PigmentLightTerm)):
+            if not _of_pigment(term):
                 split.append((term, scalars))
                 continue
             if any_plain:
@@ -1145,10 +1226,7 @@ class Tracer:
             direction = take_rows(rays.direction, mine)
             mirror = normalize(self._mirror(direction, take_rows(normal, mine), raw, mine))
             cosine = -dot(direction, take_rows(normal, mine))
-            ior = None
-            if self.varying[k].fresnel:
-                ior = (np.full(len(mine), self.ior[k]) if rays.inside is None
-                       else self.transport.relative_ior(rays.inside[mine], int(k)))
+            ior = self._fresnel_ior(rays, mine, k)
             leaves = None
             if self.table.patterned[k]:
                 leaves = weights[mine, :len(self.varying[k].pigments)]
@@ -1238,6 +1316,24 @@ class Shares:
         return Shares(number[self.item[kept]], self.share[kept], self.path[kept])
 
 
+def _of_pigment(term) -> bool:
+    """Whether a term carries the pigment's colour (a pattern splits it by leaf)."""
+    if isinstance(term, ChannelTerm):
+        term = term.term
+    return isinstance(term, (BaseTerm, PigmentLightTerm))
+
+
+def _by_channel(term, scalars: np.ndarray, irid: np.ndarray | None) -> list:
+    """``(term, scalars)``, or where ``irid`` factors differ from 1 its three channel
+    terms, each with its factor."""
+    if irid is None:
+        return [(term, scalars)]
+    tinted = (irid != 1.0).any(axis=1)
+    split = [(term, np.where(tinted, 0.0, scalars))] if (~tinted).any() else []
+    return split + [(ChannelTerm(term, c), np.where(tinted, scalars * irid[:, c], 0.0))
+                    for c in range(3)]
+
+
 def _mixed_colours(material: Material, texture, scene: Scene
                    ) -> tuple[tuple[Polynomial, ...], np.ndarray]:
     """The colour polynomials a texture's pigment mixes and their render-time rgb (L, 3):
@@ -1305,6 +1401,10 @@ def _bottom(layers: np.ndarray) -> int:
     return int(layers[layers >= 0][-1])
 
 
+#: The octaves of irid's turbulence (ComputeIridColour: omega 0.5, lambda 2).
+IRID_OCTAVES = 5
+
+
 class _FinishTable:
     """Finish numbers of materials as arrays, to gather per ray by object index."""
 
@@ -1321,6 +1421,9 @@ class _FinishTable:
         self.reflection_scale = column("reflection_scale")
         self.reflection_weight = column("reflection_weight")
         self.reflects = column("reflects", bool)
+        self.irid = column("irid")
+        self.irid_thickness = column("irid_thickness")
+        self.irid_turbulence = column("irid_turbulence")
         self.shiny = (self.phong > 0.0) | (self.specular > 0.0)  # has highlights
         self.lit = column("lit", bool)
         self.patterned = np.array([m.pattern is not None for m in materials], dtype=bool)

@@ -15,18 +15,18 @@ import numpy as np
 
 from ddrlang.scene import Color, PatternPigment
 from renderer.patterns.geometric import triangle_wave
+from renderer.patterns.image_map import image_map_weights
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
-from renderer.patterns.registry import PATTERNS
+from renderer.patterns.warps import warped
+from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
 FREQUENCY_MODULUS = 1.00001
-#: POV-Ray's number_of_waves unless global_settings sets another, and the patterns
-#: that sum that many wave sources.
-NUMBER_OF_WAVES = 10
-WAVE_SOURCES = frozenset({"ripples", "waves"})
 #: Pigments that mix their entries without a pattern function of their own.
 MIXES = frozenset({"average"})
+#: Pigments whose function gives their leaves' weights at once (an image's colours).
+COLOUR_PATTERNS = {"image_map": image_map_weights}
 
 
 def cycloidal(value: np.ndarray) -> np.ndarray:
@@ -89,17 +89,17 @@ def entry_weights(value: np.ndarray, entry_values: np.ndarray) -> np.ndarray:
     return weights
 
 
-def pattern_values(kind: str, points: np.ndarray, params, number_of_waves: int) -> np.ndarray:
-    """The pattern ``kind`` at the points (PATTERNS), ripples and waves with the
-    scene's ``number_of_waves``."""
-    if kind in WAVE_SOURCES and number_of_waves != NUMBER_OF_WAVES:
-        params = {**params, "number_of_waves": number_of_waves}
-    return PATTERNS[kind](points, params)
+def pattern_values(kind: str, points: np.ndarray, params,
+                   settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+    """The pattern ``kind`` at the points (PATTERNS), with the scene's ``settings``
+    where its ``params`` give none."""
+    return PATTERNS[kind](points, settings.completed(kind, params))
 
 
 def drawn(kind: str) -> bool:
-    """Whether the renderer draws the pattern ``kind`` (a function of PATTERNS or a mix)."""
-    return kind in PATTERNS or kind in MIXES
+    """Whether the renderer draws the pattern ``kind`` (a function of PATTERNS, a mix or
+    a colour pattern)."""
+    return kind in PATTERNS or kind in MIXES or kind in COLOUR_PATTERNS
 
 
 def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
@@ -111,12 +111,14 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
 
 
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
-                 number_of_waves: int = NUMBER_OF_WAVES) -> np.ndarray:
+                 settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
     """``(n, L)`` weights of the pigment's ``L`` leaf colours at ``n`` points of its
-    parent's space (world space for a texture's own pigment); ``number_of_waves``:
-    the scene's (``global_settings``), the wave sources of ripples and waves."""
+    parent's space (world space for a texture's own pigment); ``settings``: the
+    scene's (``global_settings``)."""
     to_pattern = pigment.to_pattern
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
+    if pigment.warps:
+        local = warped(local, pigment.warps)
     kind, params = pigment.pattern.kind, pigment.pattern.params
     if "turbulence" in params and kind not in OWN_TURBULENCE:
         # POV-Ray's classic turbulence: the last warp, after the transforms (Warp_EPoint)
@@ -125,8 +127,10 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
     if kind in MIXES:
         weights = average_weights(len(points), entry_values)
+    elif kind in COLOUR_PATTERNS:
+        weights = COLOUR_PATTERNS[kind](local, params, len(pigment.entries))
     else:
-        value = waved(pattern_values(kind, local, params, number_of_waves), pigment)
+        value = waved(pattern_values(kind, local, params, settings), pigment)
         weights = entry_weights(value, entry_values)
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
@@ -136,7 +140,7 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
         nested = np.zeros((len(points), len(entry.leaves())))
         used = np.flatnonzero(weights[:, j])
         if used.size:
-            nested[used] = (leaf_weights(entry, local[used], number_of_waves)
+            nested[used] = (leaf_weights(entry, local[used], settings)
                             * weights[used, j:j + 1])
         columns.append(nested)
     return np.hstack(columns)
