@@ -8,7 +8,7 @@ stands in the way and where.
 """
 from __future__ import annotations
 
-from ddrlang.scene import Feature, PatternPigment, Scene, Texture, pigment_leaves
+from ddrlang.scene import Color, Feature, Finish, PatternPigment, Scene, Texture, pigment_leaves
 
 from renderer.patterns import drawn
 from renderer.scene_columns import ObjectColumns
@@ -23,9 +23,17 @@ NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'f
                "'aperture'", "'subsurface'")
 
 
+#: How to draw a scene without a part ddrc never draws exactly, where there is a way.
+WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights "
+                       "unjittered (as POV-Ray does without 'jitter')"}
+
+
 def describe(feature: Feature) -> str:
     """What stands in the way, in a user's words."""
     if feature.name in NEVER_EXACT:
+        if feature.name in WITHOUT:
+            return (f"{feature.name} is not drawn by ddrc: it is random, so ddrc cannot "
+                    f"reproduce it{WITHOUT[feature.name]}")
         return f"{feature.name} is not drawn by ddrc: it cannot reproduce it exactly"
     return f"{feature.name} is not drawn by ddrc yet"
 
@@ -43,13 +51,18 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
     then the objects' in order (each feature once).  A texture is looked at once
     however many objects share it.  ``columns``: the objects' (read here if None)."""
     found: list[Feature] = list(scene.features)
+    if scene.fogs:  # ComputeShadowMedia fogs the shadow rays of such a light
+        found.extend(Feature("a light's media_attenuation in fog", light.span)
+                     for light in scene.lights if light.fogged and not light.shadowless)
     if columns is None:
         columns = ObjectColumns.of(scene.objects)
     textures = columns.textures
     distinct = dict(zip(map(id, textures), textures))  # each texture once, by identity
-    of_texture = {key: _undrawn_in_texture(texture) for key, texture in distinct.items()}
+    area_lights = any(light.area is not None for light in scene.lights)
+    of_texture = {key: _undrawn_in_texture(texture, area_lights)
+                  for key, texture in distinct.items()}
     # the objects one by one only where one of them may have something undrawn
-    if (any(features or layered_normal for features, layered_normal in of_texture.values())
+    if (any(features or at_object for features, at_object in of_texture.values())
             or any(texture.below for texture in distinct.values())
             or any(columns.features) or not set(columns.kinds) <= SHAPES.keys()):
         found.extend(_undrawn_objects(scene, of_texture))
@@ -66,29 +79,46 @@ def _undrawn_objects(scene: Scene, of_texture: dict) -> list[Feature]:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
         found.extend(obj.features)
-        features, layered_normal = of_texture[id(obj.texture)]
+        features, at_object = of_texture[id(obj.texture)]
         found.extend(features)
-        if layered_normal:
-            # POV-Ray shades each layer with its own normal: the tracer has one per hit
-            found.append(Feature("a normal in a layered texture", obj.span))
+        found.extend(Feature(name, obj.span) for name in at_object)
         if obj.texture.below and _refracts_through_layers(obj, scene):
             found.append(Feature("a layered texture on an object with an ior", obj.span))
     return found
 
 
-def _undrawn_in_texture(texture: Texture) -> tuple[list[Feature], bool]:
-    """What the renderer does not draw in ``texture``, and whether it is layered with
-    a normal (which the object's place names)."""
+def _undrawn_in_texture(texture: Texture, area_lights: bool) -> tuple[list[Feature], list[str]]:
+    """What the renderer does not draw in ``texture``, and the names of what it does
+    not draw on an object of it (which the object's place names); ``area_lights``:
+    whether the scene has one."""
     found: list[Feature] = []
-    for layer in texture.layers():  # the patterns before the modifiers they have
+    layers = texture.layers()
+    for layer in layers:  # the patterns before the modifiers they have
         found.extend(_undrawn_patterns(layer.pigment))
     found.extend(texture.undrawn())
     if texture.normal is not None:
         found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
                      for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
-    layered_normal = bool(texture.below) and any(layer.normal is not None
-                                                 for layer in texture.layers())
-    return found, layered_normal
+    at_object = []
+    if texture.below and any(layer.normal is not None for layer in layers):
+        # POV-Ray shades each layer with its own normal: the tracer has one per hit
+        at_object.append("a normal in a layered texture")
+    if any(layer.finish.conserve_energy and not _grey_reflection(layer.finish)
+           for layer in layers) or (
+            texture.below and any(layer.finish.conserve_energy for layer in layers)):
+        at_object.append("'conserve_energy' with a colour or metallic reflection, "
+                         "or in a layered texture")
+    if area_lights and any(layer.finish.irid for layer in layers):
+        # POV-Ray's irid takes each area light sample's own direction
+        at_object.append("'irid' under an area light")
+    return found, at_object
+
+
+def _grey_reflection(finish: Finish) -> bool:
+    """Whether the finish's reflection is of float amounts, without ``metallic``."""
+    return (not isinstance(finish.reflection, Color)
+            and not isinstance(finish.reflection_min, Color)
+            and finish.reflection_metallic == 0.0)
 
 
 def _undrawn_patterns(pigment) -> list[Feature]:

@@ -36,7 +36,8 @@ def collector_paused():
 @dataclass
 class ObjectColumns:
     """Per object, in object order: its shape keyword and parameters, transform,
-    texture, clip region, bounds, undrawn features and whether it casts a shadow."""
+    texture, clip region, bounds, undrawn features, whether it casts a shadow and
+    its flags."""
 
     kinds: list[str]
     params: list[Mapping]
@@ -46,14 +47,15 @@ class ObjectColumns:
     bounds: list[tuple[RayBound, ...]]
     features: list[tuple[Feature, ...]]
     casts_shadow: np.ndarray  # (n,) bool
+    flags: list[frozenset[str]]
 
     @classmethod
     def of(cls, objects: Sequence[Object]) -> "ObjectColumns":
         with collector_paused():
             rows = [(obj.shape.kind, obj.shape.params, obj.transform, obj.texture, obj.clip,
-                     obj.bounds, obj.features, obj.casts_shadow) for obj in objects]
-            kinds, params, transforms, textures, clips, bounds, features, casts = (
-                list(map(itemgetter(column), rows)) for column in range(8))
+                     obj.bounds, obj.features, obj.casts_shadow, obj.flags) for obj in objects]
+            kinds, params, transforms, textures, clips, bounds, features, casts, flags = (
+                list(map(itemgetter(column), rows)) for column in range(9))
             del rows  # freed before the collector resumes, which would walk its tuples
         return cls(kinds, params, transforms, textures, clips, bounds, features,
-                   np.array(casts, dtype=bool).reshape(len(kinds)))
+                   np.array(casts, dtype=bool).reshape(len(kinds)), flags)
