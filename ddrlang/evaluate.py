@@ -252,6 +252,8 @@ class Evaluator(ObjectEvaluator):
             for layer in node.children:
                 texture = self.layered(self.texture(layer), texture, layer)
             return texture
+        if kind == "other_block" and node.children[0].bound is not None:
+            return self.function_of(node.children[0])  # a function's tokens, held
         if kind == "other_block" and str(node.children[0]) not in OBJECT_KINDS:
             return OtherValue(self.other_feature(node))
         if kind == "finish":

@@ -13,7 +13,8 @@ from lark import Token, Tree
 from ddrlang import expressions as ex
 from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
-from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
+from ddrlang.evaluate_expressions import first_token, number_text
+from ddrlang.evaluate_functions import FunctionEvaluator
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, NormalValue,
                                  OtherValue, PigmentValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
@@ -28,7 +29,7 @@ _PIGMENT_OTHER = frozenset({"OBJECT", "FILTER", "TRANSMIT"})
 _EXPONENTS = ("brilliance", "phong_size", "roughness")
 
 
-class TextureEvaluator(ExpressionEvaluator):
+class TextureEvaluator(FunctionEvaluator):
     def __init__(self, *args):
         super().__init__(*args)
         #: (the largest component, where) of every reflection given: a reflection
@@ -267,6 +268,9 @@ class TextureEvaluator(ExpressionEvaluator):
             return
         if kind == "other_pattern_item":
             word = str(item.children[0])
+            if getattr(item.children[0], "bound", None) is not None:  # function { ... }
+                self.function_pattern(reading, item)
+                return
             if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
                 self.pattern_keyword(reading, word, [], item)
                 return
@@ -335,6 +339,14 @@ class TextureEvaluator(ExpressionEvaluator):
             if word == "agate_turb" and reading.kind != "agate":
                 raise self.error(DdrValueError, "'agate_turb' applies only to agate", item)
             reading.noise[word] = _single(self.float_of(argument))
+
+    def function_pattern(self, reading: "_PatternReading", item: Tree) -> None:
+        """``function { ... }`` as a pattern: its value at the point (POV-Ray's
+        FunctionPattern; the renderer's ``function`` pattern)."""
+        function = self.function_of(item.children[0])
+        reading.kind, reading.span = "function", self.span(item)
+        reading.params = {"function": function}
+        reading.features += function.features()
 
     def pattern_keyword(self, reading: "_PatternReading", word: str, arguments: list,
                         item: Tree) -> None:

@@ -57,7 +57,8 @@ def _parser() -> Lark:
 START_RULES = ["top_statement", "directive", "declaration", "condition", "include_file",
                "version_number", "message", "default_settings", "for_header", "range_header", "macro_header",
                "indices",
-               "macro_arguments", "write_arguments", "mesh2_entry", "triangle"]
+               "macro_arguments", "write_arguments", "mesh2_entry", "triangle",
+               "function_definition"]
 
 _lexers: dict[int, DdrLexer] = {}
 

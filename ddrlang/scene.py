@@ -167,6 +167,69 @@ class Pattern:
     params: Mapping[str, PatternParam] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class FunctionParameter:
+    """A parameter of a :class:`Function` (``x``, or the ``index``-th of its list)."""
+
+    index: int
+    name: str
+
+
+@dataclass(frozen=True)
+class FunctionCall:
+    """One operation of a function's expression on its ``arguments``.
+
+    ``operation`` is an operator (``+ - * / neg < <= > >= = != & | ! ?:``), one of
+    the built-in functions of POV-Ray's function language by name (``sin``,
+    ``select``, ``pow`` ...), ``internal`` (functions.inc's ``internal(number)``)
+    or ``call`` (of the declared function ``callee``).
+    """
+
+    operation: str
+    arguments: tuple["FunctionTerm", ...]
+    callee: "Function | None" = None
+    number: int = -1
+
+
+#: A term of a function: a constant, a parameter, or an operation on terms.
+FunctionTerm = float | FunctionParameter | FunctionCall
+
+
+@dataclass(frozen=True, eq=False)
+class Function:
+    """A function of POV-Ray's function language (``function(x, y, z) { ... }``),
+    already checked: its ``parameters`` by name and its ``body``, a
+    :class:`FunctionTerm` of floats (the renderer evaluates it over arrays of
+    points, ``renderer.functions``), or a :class:`Feature` for a pigment or pattern
+    function, which ddrc reads but does not evaluate yet."""
+
+    parameters: tuple[str, ...]
+    body: "FunctionTerm | Feature"
+    span: Span | None = None
+
+    def evaluate(self, arguments, noise_internals=None) -> np.ndarray:
+        """This function at ``arguments`` (an array or a float per parameter, broadcast
+        together), float64 and finite (``ddrlang.function_vm.evaluate``); the internal
+        functions that need POV-Ray's noise come from ``noise_internals`` (number ->
+        function, the renderer's), without which a call of one is an error."""
+        from ddrlang import function_vm
+        internals = function_vm.INTERNALS | dict(noise_internals or {})
+        return function_vm.evaluate(self, arguments, internals)
+
+    def features(self) -> tuple["Feature", ...]:
+        """What of this function (or of those it calls) ddrc does not evaluate."""
+        found, todo = [], [self.body]
+        while todo:
+            term = todo.pop()
+            if isinstance(term, Feature):
+                found.append(term)
+            elif isinstance(term, FunctionCall):
+                todo.extend(term.arguments)
+                if term.callee is not None:
+                    todo.append(term.callee.body)
+        return tuple(found)
+
+
 @dataclass(frozen=True, eq=False)
 class PatternPigment:
     """A pigment whose colour varies over space: POV-Ray's pattern and blend map.

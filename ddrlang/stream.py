@@ -37,6 +37,7 @@ from ddrlang.expressions import type_name
 from ddrlang.keywords import HINTS
 from ddrlang.lexer import MAX_NAME_LENGTH, UNBOUND, SourceToken
 from ddrlang.limits import COORDINATE_LIMIT
+from ddrlang.scene import Function
 from ddrlang.statement_shapes import END, TAKE, StatementShapes, fill
 from ddrlang.user_files import MAX_WRITTEN_CHARACTERS, MODES, UNREAD, UserFile, UserFiles, formatted, written_vector
 
@@ -287,6 +288,8 @@ class TokenStream:
                 if isinstance(value, Macro):
                     self.call(value, token)
                     continue
+                if isinstance(value, Function) and self._called(token):
+                    return _rebound(token, value, "FUNCTION")
                 if bind:  # a copy: a loop or macro body reads the same token again
                     token = _rebound(token, value)
             elif kind == "OTHER_KEYWORD":
@@ -294,6 +297,8 @@ class TokenStream:
                 if upcoming is not None and (upcoming.type == "LBRACE" or (
                         token.value == "function" and upcoming.type == "PAREN_OPEN")):
                     return self._other_block(token)
+                if token.value in FUNCTION_LANGUAGE_WORDS and self._called(token):
+                    return _rebound(token, None, "FUNCTION")
             elif kind == "INVALID" or kind == "LONG_NAME":
                 raise unreadable_token_error(token)
             elif kind in _TRIANGLES and bind:
@@ -395,24 +400,43 @@ class TokenStream:
         listed.bound = entries
         return listed
 
+    def _called(self, token: SourceToken) -> bool:
+        """Whether ``token`` (a declared function, ``internal``) is called: ``(`` follows
+        it.  Its call then stands for the value of that moment, never a parse replayed
+        later (which would call the function of an earlier declaration)."""
+        upcoming = self.peek_raw()
+        if upcoming is None or upcoming.type != "PAREN_OPEN":
+            return False
+        self.events += 1
+        return True
+
     def _other_block(self, keyword: SourceToken) -> SourceToken:
         """``keyword { ... }`` read whole, its directives carried out, as one OTHER_BLOCK
         token (a block of POV-Ray's that ddrc holds but does not model: its contents
-        cost no parse)."""
+        cost no parse).  A ``function``'s tokens are kept, their names bound as they
+        are now (POV-Ray reads a function's declared values as it reads the function),
+        as ``bound``: the evaluator parses them (``function_definition``)."""
         depth, last = 0, keyword
+        held = [keyword] if keyword.value == "function" else None
+        if held is not None:
+            self.events += 1  # the tokens hold values of this moment: no replay
         while True:
-            token = self.next(bind=False)
+            token = self.next(bind=held is not None)
             if token is None:
                 raise self.error(DdrSyntaxError, f"'{keyword}' without its closing '}}' (the "
                                  "file ends first)", keyword)
             last = token
+            if held is not None:
+                held.append(token)
             if token.type in ("LBRACE", "PAREN_OPEN"):  # function (x, y) { ... }
                 depth += 1
             elif token.type in ("RBRACE", "PAREN_CLOSE"):
                 depth -= 1
                 if depth == 0 and token.type == "RBRACE":
                     break
-        return spanning("OTHER_BLOCK", keyword, last)
+        block = spanning("OTHER_BLOCK", keyword, last)
+        block.bound = held
+        return block
 
     def _close(self, frame: _Frame) -> None:
         self.events += 1
@@ -1037,6 +1061,11 @@ def at_token(cls, message: str, token) -> DdrError:
     return cls(message, source.name, token.line or 0, token.column or 0, source.text, chain)
 
 
+#: Words of the function language that are calls there (``internal(61)``, ``sqr(x)``):
+#: read as a FUNCTION before ``(``, as a built-in function's name is.
+FUNCTION_LANGUAGE_WORDS = frozenset({"internal", "sqr"})
+
+
 def spanning(kind: str, keyword: SourceToken, last: SourceToken) -> SourceToken:
     """A token of ``kind`` from ``keyword`` to ``last`` (to the keyword's own end when
     ``last`` is in another file), that stands for what was read between them."""
@@ -1048,8 +1077,9 @@ def spanning(kind: str, keyword: SourceToken, last: SourceToken) -> SourceToken:
         last.end_pos if same_file else keyword.end_pos)
 
 
-def _rebound(token: SourceToken, value) -> SourceToken:
-    copy = type(token)._future_new(token.type, token.value, token.start_pos, token.line,
+def _rebound(token: SourceToken, value, kind: str | None = None) -> SourceToken:
+    """A copy of ``token`` bound to ``value`` (of terminal ``kind``, if given)."""
+    copy = type(token)._future_new(kind or token.type, token.value, token.start_pos, token.line,
                                    token.column, token.end_line, token.end_column, token.end_pos)
     copy.bound = value
     return copy

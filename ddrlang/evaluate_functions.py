@@ -1,0 +1,170 @@
+"""The function language of the front end: a ``function { ... }`` block, as the
+token stream holds it, parsed (the grammar's ``function_definition``) and checked
+into a :class:`ddrlang.scene.Function`; and a declared function called in the
+scene's expressions (``#declare H = F(1, 2, 3);``), evaluated by
+:mod:`ddrlang.function_vm`.
+
+As in POV-Ray, a function's own parameters (``x, y, z`` unless it lists others)
+are its variables; any other value in it (a declared float, ``pi``, ``V.x``) is
+read when the function is, as a constant.
+"""
+from __future__ import annotations
+
+from lark import Token, Tree
+
+from ddrlang import expressions as ex
+from ddrlang import function_vm
+from ddrlang.errors import DdrNameError, DdrTypeError, DdrValueError
+from ddrlang.evaluate_expressions import ExpressionEvaluator
+from ddrlang.scene import Feature, Function, FunctionCall, FunctionParameter
+from ddrlang.stream import feed, feed_end
+
+#: Tree node -> the operation of ddrlang.scene.FunctionCall.
+_OPERATORS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "neg": "neg",
+              "less": "<", "less_equal": "<=", "greater": ">", "greater_equal": ">=",
+              "equal": "=", "not_equal": "!=", "and_": "&", "or_": "|", "not_": "!",
+              "conditional": "?:"}
+_DEFAULT_PARAMETERS = ("x", "y", "z")
+_PUNCTUATION = frozenset({"PAREN_OPEN", "PAREN_CLOSE", "QMARK", "COLON", "VEC_OPEN",
+                          "VEC_CLOSE", "LESS_EQUAL", "GREATER_EQUAL", "EQUAL", "NOT_EQUAL",
+                          "AND", "OR", "NOT"})
+
+
+class FunctionEvaluator(ExpressionEvaluator):
+    """Functions of POV-Ray's function language, read and called."""
+
+    def function_of(self, block: Token) -> Function:
+        """The Function of a ``function`` OTHER_BLOCK (its tokens held by the stream)."""
+        tokens = block.bound
+        interactive = self.stream.parser.parse_interactive(start="function_definition")
+        for token in tokens:
+            feed(interactive, token)
+        tree = feed_end(interactive, tokens[-1])
+        parameters = _DEFAULT_PARAMETERS
+        body = tree.children[-1].children[0]
+        for child in tree.children[1:-1]:
+            if isinstance(child, Tree) and child.data == "function_parameters":
+                parameters = tuple(str(t) for t in child.children
+                                   if t.type not in ("PAREN_OPEN", "PAREN_CLOSE"))
+                if len(set(parameters)) != len(parameters):
+                    raise self.error(DdrValueError, "a function names a parameter twice", child)
+        span = self.span(Tree("at", [block]))
+        if isinstance(body, Tree) and body.data == "pigment" or isinstance(body, Token) and \
+                body.type == "OTHER_BLOCK":
+            kind = "pigment" if isinstance(body, Tree) else str(body)
+            return Function(parameters, Feature(f"a function of a {kind}", span), span)
+        internal = self._internal_body(body)
+        if internal is not None:
+            return internal
+        return Function(parameters, self.function_term(body, parameters), span)
+
+    def _internal_body(self, body) -> Function | None:
+        """``function { internal(N) }`` (functions.inc's declarations): N's function,
+        with N's parameters after x, y, z; None for any other body."""
+        if not (isinstance(body, Tree) and body.data == "call" and
+                str(body.children[0]) == "internal"):
+            return None
+        arguments = _arguments(body)
+        number = self.float_of(arguments[0]) if len(arguments) == 1 else None
+        if number is None or number not in function_vm.INTERNAL_NAMES:
+            raise self.error(DdrValueError, "internal takes the number of one of POV-Ray's "
+                             f"internal functions, 0 to {len(function_vm.INTERNAL_NAMES) - 1}",
+                             body)
+        name, count = function_vm.INTERNAL_NAMES[int(number)]
+        parameters = _DEFAULT_PARAMETERS + tuple(f"P{i}" for i in range(count))
+        span = self.span(body)
+        if int(number) not in function_vm.INTERNALS and \
+                int(number) not in function_vm.NOISE_INTERNALS:
+            return Function(parameters, Feature(f"the internal function '{name}'", span), span)
+        call = FunctionCall("internal", tuple(FunctionParameter(i, p)
+                                              for i, p in enumerate(parameters)),
+                            number=int(number))
+        return Function(parameters, call, span)
+
+    def function_term(self, node, parameters: tuple[str, ...]):
+        """The FunctionTerm of the expression ``node`` of a function with ``parameters``."""
+        if isinstance(node, Token):
+            name = node.value if node.type in ("NAME", "X", "Y", "Z") else None
+            if name in parameters:
+                return FunctionParameter(parameters.index(name), name)
+            if node.type in ("X", "Y", "Z"):
+                raise self.error(DdrNameError, f"'{name}' is not a parameter of this function "
+                                 f"(its parameters: {', '.join(parameters)})", node)
+            return self._constant(node)
+        kind = node.data
+        if kind == "paren":
+            return self.function_term(node.children[1], parameters)
+        if kind in _OPERATORS:
+            operands = tuple(self.function_term(child, parameters) for child in node.children
+                             if isinstance(child, Tree) or child.type not in _PUNCTUATION)
+            if all(isinstance(operand, float) for operand in operands):
+                return self._constant(node)
+            return FunctionCall(_OPERATORS[kind], operands)
+        if kind == "call":
+            return self._function_call(node, parameters)
+        if not _uses(node, parameters):
+            return self._constant(node)
+        raise self.error(DdrTypeError, "a function's values are floats: this is not one of "
+                         "its operations", node)
+
+    def _constant(self, node) -> float:
+        value = self.expr(node)
+        if not isinstance(value, float):
+            raise self.error(DdrTypeError, f"a function's values are floats, not "
+                             f"{ex.type_name(value)}", node)
+        return value
+
+    def _function_call(self, node: Tree, parameters: tuple[str, ...]):
+        name = node.children[0]
+        arguments = tuple(self.function_term(a, parameters) for a in _arguments(node))
+        callee = getattr(name, "bound", None)
+        callee = callee if isinstance(callee, Function) else None
+        if callee is not None:
+            if len(arguments) != len(callee.parameters):
+                raise self.error(DdrValueError, f"{name} takes {len(callee.parameters)} "
+                                 f"argument(s), not {len(arguments)}", node)
+            return FunctionCall("call", arguments, callee=callee)
+        counts = function_vm.OPERATIONS.get(name.value, (None, None))[0]
+        if name.value not in function_vm.OPERATIONS:
+            raise self.error(DdrNameError, f"'{name}' is not a function of POV-Ray's function "
+                             "language", name)
+        if counts is not None and len(arguments) not in counts or not arguments:
+            raise self.error(DdrValueError, f"{name} does not take {len(arguments)} "
+                             "argument(s)", node)
+        if all(isinstance(a, float) for a in arguments):
+            return self._constant(node)
+        return FunctionCall(name.value, arguments)
+
+    def call(self, node: Tree):
+        """A call in the scene's expressions: of a declared function, evaluated here,
+        else of a built-in one."""
+        name = node.children[0]
+        if not isinstance(getattr(name, "bound", None), Function):
+            if name.value in ("internal", "sqr"):
+                raise self.error(DdrNameError, f"'{name}' is a word of functions only "
+                                 "(function { ... })", name)
+            return super().call(node)
+        function = name.bound
+        arguments = [self.float_of(a) for a in _arguments(node)]
+        if len(arguments) != len(function.parameters):
+            raise self.error(DdrValueError, f"{name} takes {len(function.parameters)} "
+                             f"argument(s), not {len(arguments)}", node)
+        missing = (function.features()[0].name if function.features()
+                   else function_vm.evaluable(function))
+        if missing is not None:
+            raise self.error(DdrValueError, f"{name} calls {missing}, which ddrc does not "
+                             "evaluate in the scene's expressions yet", node)
+        return float(function.evaluate(arguments))
+
+
+def _arguments(call: Tree) -> list:
+    return [c for c in call.children[1:]
+            if not (isinstance(c, Token) and c.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
+
+
+def _uses(node, parameters: tuple[str, ...]) -> bool:
+    """Whether ``node`` reads a parameter (or x, y, z, which are parameters only)."""
+    for token in node.scan_values(lambda t: isinstance(t, Token)):
+        if token.type in ("X", "Y", "Z") or token.type == "NAME" and token.value in parameters:
+            return True
+    return False

@@ -1,0 +1,77 @@
+"""POV-Ray's function language in the renderer, and its function pattern: a ``ddrlang.scene.Function`` of
+x, y, z at an array of points, with the internal functions of functions.inc that
+need POV-Ray's noise (``source/vm/fnintern.cpp``: f_noise3d, f_noise_generator,
+f_ridged_mf), written from their formulas over this renderer's noise.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ddrlang.scene import Function
+from renderer.patterns.noise import noise
+from renderer.patterns.registry import register
+
+#: The scene-wide noise generator a function's noise takes (POV-Ray's default).
+DEFAULT_GENERATOR = 2
+
+
+def _points(x, y, z) -> np.ndarray:
+    x, y, z = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float),
+                                  np.asarray(z, float))
+    return np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1), x.shape
+
+
+def _noise(x, y, z, generator=DEFAULT_GENERATOR) -> np.ndarray:
+    """POV-Ray's Noise at the points, by the generator; 0 is the scene's."""
+    points, shape = _points(x, y, z)
+    generators = np.broadcast_to(np.asarray(generator, float), shape).ravel()
+    values = np.empty(len(points))
+    for code in np.unique(generators):
+        chosen = generators == code
+        number = int(code) & 0x03
+        values[chosen] = noise(points[chosen], number or DEFAULT_GENERATOR)
+    return values.reshape(shape)
+
+
+def _ridged_mf(x, y, z, h, lacunarity, octaves, offset, gain, generator):
+    """f_ridged_mf: Musgrave's ridged multifractal, of ``octaves`` octaves (one value
+    for all points, as POV-Ray computes its exponents once per function)."""
+    h, lacunarity, octaves, offset, gain = (float(np.ravel(v)[0]) for v in
+                                             (h, lacunarity, octaves, offset, gain))
+    exponents, frequency = [], 1.0
+    for _ in range(int(octaves) + 1):
+        exponents.append(frequency ** -h)
+        frequency *= lacunarity
+    x, y, z = (np.asarray(v, float) for v in (x, y, z))
+
+    def ridge(scale):
+        signal = offset - np.abs(_noise(x * scale, y * scale, z * scale, generator) * 2.0 - 1.0)
+        return signal * signal
+
+    signal = ridge(1.0)
+    result, scale = signal, 1.0
+    for octave in range(1, int(np.ceil(octaves))):
+        scale *= lacunarity
+        weight = np.clip(signal * gain, 0.0, 1.0)
+        signal = ridge(scale) * weight
+        result = result + signal * exponents[octave]
+    return result
+
+
+#: number -> the internal functions that need the noise.
+NOISE_INTERNALS = {59: _ridged_mf, 76: _noise, 78: lambda x, y, z, g: _noise(x, y, z, g)}
+
+
+def function_at(function: Function, points: np.ndarray) -> np.ndarray:
+    """``function`` (of x, y, z) at the ``(n, 3)`` points: ``(n,)`` float64."""
+    points = np.asarray(points, dtype=float)
+    values = function.evaluate((points[:, 0], points[:, 1], points[:, 2]), NOISE_INTERNALS)
+    return np.broadcast_to(values, (len(points),)).astype(float)
+
+
+@register("function")
+def function_pattern(points: np.ndarray, params) -> np.ndarray:
+    """POV-Ray's function pattern: the function's value, less its whole part above 1
+    (FunctionPattern::EvaluateRaw)."""
+    values = function_at(params["function"], points)
+    return np.where(values > 1.0, np.fmod(values, 1.0), values)
