@@ -104,6 +104,9 @@ class FunctionEvaluator(ExpressionEvaluator):
             return self._function_call(node, parameters)
         if not _uses(node, parameters):
             return self._constant(node)
+        if kind == "dot_item":  # a component of a pigment's or a vector's function
+            return Feature(f"the component '.{node.children[-1].children[0]}' of a function's "
+                           "value", self.span(node))
         raise self.error(DdrTypeError, "a function's values are floats: this is not one of "
                          "its operations", node)
 

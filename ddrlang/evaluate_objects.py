@@ -25,7 +25,7 @@ from lark import Token, Tree
 
 from ddrlang import expressions as ex
 from ddrlang import extents, fonts, prisms, tracing, transforms
-from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
+from ddrlang.errors import DdrSyntaxError, DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference, transformed_texture
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
@@ -104,11 +104,18 @@ _INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersectio
 #: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
-bicubic_patch isosurface julia_fractal lemon ovus
+bicubic_patch julia_fractal lemon ovus
 parametric polynomial sphere_sweep
 light_group
 """.split())
 
+
+#: An isosurface's words of its own that read as modifiers, and what each takes.
+_ISO_WORDS = {"accuracy": "one value", "max_gradient": "one value", "max_trace": "one value",
+              "all_intersections": "no value", "evaluate": "three values"}
+#: POV-Ray's ISO_MAXTRACE: the most intersections an isosurface keeps along a ray
+#: (``all_intersections``).
+ISOSURFACE_MAX_TRACE = 10
 
 _IDENTITY3 = np.eye(3)
 
@@ -137,6 +144,7 @@ class ObjectEvaluator(TextureEvaluator):
             "height_field": self.height_field,
             "prism": self.prism,
             "text": self.text,
+            "isosurface": self.isosurface,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
         }
@@ -395,6 +403,74 @@ class ObjectEvaluator(TextureEvaluator):
             params[name] = np.array([component[name] for component in components])
         prim = self.primitive(node, ShapeSpec("blob", params), len(items))
         return replace(prim, features=tuple(features) + prim.features)
+
+    def isosurface(self, node: Tree):
+        """``isosurface { function { ... } contained_by { box | sphere } threshold T
+        accuracy A max_gradient G max_trace N | all_intersections open ... }`` with
+        Parse_Isosurface's defaults (the box from -1 to 1, accuracy 0.001, max_gradient
+        1.1, one intersection); ``evaluate`` (which changes max_gradient as it renders)
+        is a feature."""
+        block = node.children[1]
+        if getattr(block, "bound", None) is None:
+            raise self.error(DdrSyntaxError, "an isosurface starts with its function "
+                             "{ ... }", block)
+        function = self.function_of(block)
+        params = {"function": function, "container": "box",
+                  "corner1": np.full(3, -1.0), "corner2": np.full(3, 1.0),
+                  "threshold": 0.0, "accuracy": 0.001, "max_gradient": 1.1, "max_trace": 1,
+                  "open": False}
+        features, modifiers = list(function.features()), []
+        for item in node.children[2:]:
+            if item.data == "contained_by":
+                params.update(self._container(item.children[1]))
+            elif item.data == "iso_threshold":
+                params["threshold"] = self.float_of(item.children[1])
+            elif item.data == "other_modifier" and str(first_token(item)) in _ISO_WORDS:
+                word, *values = item.children[0].children
+                word = str(word)
+                if len(values) != (0 if word == "all_intersections" else
+                                   3 if word == "evaluate" else 1):
+                    raise self.error(DdrValueError, f"'{word}' takes "
+                                     f"{_ISO_WORDS[word]}", item)
+                if word == "evaluate":
+                    features.append(self.feature("the isosurface's 'evaluate'", item))
+                elif word == "all_intersections":
+                    params["max_trace"] = ISOSURFACE_MAX_TRACE
+                elif word == "max_trace":
+                    count = self.float_of(values[0])
+                    if not 1 <= math.trunc(count) <= ISOSURFACE_MAX_TRACE:
+                        raise self.error(DdrValueError, "the isosurface's max_trace is 1 to "
+                                         f"{ISOSURFACE_MAX_TRACE}, not {number_text(count)}",
+                                         values[0])
+                    params["max_trace"] = math.trunc(count)
+                else:
+                    params[word] = self.float_of(values[0])
+            else:
+                modifiers.append(item)
+        for word, default in (("accuracy", 0.001), ("max_gradient", 1.1)):
+            if not params[word] > 0.0:  # Parse_Isosurface: a warning, and the default
+                self.warn(f"the isosurface's {word} is not positive: "
+                          f"{number_text(default)} (the default) is used", node)
+                params[word] = default
+        prim = Primitive(ShapeSpec("isosurface", params), transforms.IDENTITY, None,
+                         self.span(node), features=tuple(features))
+        return self.modify(prim, modifiers)
+
+    def _container(self, shape: Tree) -> dict:
+        """The parameters of an isosurface's ``contained_by { box { A, B } }`` or
+        ``{ sphere { C, R } }`` (their own modifiers are not read, as POV-Ray's)."""
+        c = shape.children[1:]
+        if shape.data == "box":
+            a, b = (np.array(self.point_of(c[i], "the container's corner")) for i in range(2))
+            return {"container": "box", "corner1": np.minimum(a, b),
+                    "corner2": np.maximum(a, b)}
+        radius = self.length_of(c[1], "the container's radius")
+        if radius <= 0.0:
+            raise self.error(DdrValueError, "the container's radius must be positive, not "
+                             f"{number_text(radius)}", c[1])
+        return {"container": "sphere", "center": np.array(self.point_of(c[0], "the "
+                                                                        "container's centre")),
+                "radius": radius}
 
     def _blob_component(self, item: Tree) -> tuple[list, dict]:
         """A blob component's features and its parameters: ``cylinder`` (bool), ``centre``
@@ -940,7 +1016,7 @@ class ObjectEvaluator(TextureEvaluator):
             elif kind == "open":
                 if not (isinstance(obj, Primitive) and "open" in obj.shape.params):
                     raise self.error(DdrValueError, "'open' applies only to a cylinder, a cone, "
-                                     "a sor or a prism", mod)
+                                     "a sor, a prism or an isosurface", mod)
                 params = {**obj.shape.params, "open": True}
                 obj = replace(obj, shape=replace(obj.shape, params=params))
             elif kind == "inverse":

@@ -191,8 +191,9 @@ class FunctionCall:
     number: int = -1
 
 
-#: A term of a function: a constant, a parameter, or an operation on terms.
-FunctionTerm = float | FunctionParameter | FunctionCall
+#: A term of a function: a constant, a parameter, an operation on terms, or a
+#: :class:`Feature` where the function holds what ddrc does not evaluate yet.
+FunctionTerm = float | FunctionParameter | FunctionCall | Feature
 
 
 @dataclass(frozen=True, eq=False)

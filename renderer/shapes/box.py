@@ -8,8 +8,52 @@ from renderer.shapes.base import (CLOSE_TOLERANCE, DEPTH_TOLERANCE, EPSILON, Sha
 from renderer.vectors import take_rows
 
 #: Box parts: face index = 2*axis + (1 for the maximum corner's face).
-_NORMALS = np.array([[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1], [0, 0, 1]],
+FACE_NORMALS = np.array([[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1], [0, 0, 1]],
                     dtype=np.float64)
+
+
+def slab_depths(p: np.ndarray, d: np.ndarray, lower: np.ndarray, upper: np.ndarray):
+    """POV-Ray's slab test (Box::Intersect) of object-space rays ``p + t d`` against
+    the box ``[lower, upper]``: entry and exit depths (the entry 0 for a ray that
+    starts inside), their faces (2*axis + 1 for the upper corner's), and which rays
+    miss (before the depth tolerance; a box wholly behind a ray has ``t_far < 0``)."""
+    n = len(p)
+    t_near, t_far = np.zeros(n), np.full(n, np.inf)
+    side_near = np.zeros(n, dtype=np.int64)
+    side_far = np.zeros(n, dtype=np.int64)
+    # |D| along the axis of the current entry / exit face (side 0 is on x)
+    slope_near = slope_far = np.abs(d[:, 0])
+    miss = np.zeros(n, dtype=bool)
+    for axis in range(3):
+        da, pa = d[:, axis], p[:, axis]
+        slope = np.abs(da)
+        moving = slope > EPSILON
+        negative = da < 0
+        safe = np.where(moving, da, 1.0)
+        t_lower = (lower[axis] - pa) / safe
+        t_upper = (upper[axis] - pa) / safe
+        near, far = np.where(negative, t_upper, t_lower), np.where(negative, t_lower, t_upper)
+        near_face = 2 * axis + negative
+        far_face = 2 * axis + 1 - negative
+        miss |= ~moving & ((pa < lower[axis]) | (pa > upper[axis]))
+        tol = 0.0 if axis == 0 else CLOSE_TOLERANCE
+        # exit face
+        miss |= moving & (far < t_near)
+        clear = moving & (far <= t_far - tol)
+        take = clear | (moving & ~clear & (far <= t_far + tol) & (slope > slope_far)) \
+            if axis else clear
+        t_far = np.where(clear, far, t_far)
+        side_far = np.where(take, far_face, side_far)
+        slope_far = np.where(take, slope, slope_far)
+        # entry face
+        clear = moving & (near >= t_near + tol)
+        miss |= clear & (near > t_far)
+        take = clear | (moving & ~clear & (near >= t_near - tol) & (slope > slope_near)) \
+            if axis else clear
+        t_near = np.where(clear, near, t_near)
+        side_near = np.where(take, near_face, side_near)
+        slope_near = np.where(take, slope, slope_near)
+    return t_near, t_far, side_near, side_far, miss
 
 
 @register("box")
@@ -43,42 +87,7 @@ class Box(Transformed, Shape):
 
     def intersect(self, origin, direction, t_min, through=None):
         p, d = self._ray_to_object(origin, direction)
-        n = len(p)
-        t_near, t_far = np.zeros(n), np.full(n, np.inf)
-        side_near = np.zeros(n, dtype=np.int64)
-        side_far = np.zeros(n, dtype=np.int64)
-        # |D| along the axis of the current entry / exit face (side 0 is on x)
-        slope_near = slope_far = np.abs(d[:, 0])
-        miss = np.zeros(n, dtype=bool)
-        for axis in range(3):
-            da, pa = d[:, axis], p[:, axis]
-            slope = np.abs(da)
-            moving = slope > EPSILON
-            negative = da < 0
-            safe = np.where(moving, da, 1.0)
-            t_lower = (self.lower[axis] - pa) / safe
-            t_upper = (self.upper[axis] - pa) / safe
-            near, far = np.where(negative, t_upper, t_lower), np.where(negative, t_lower, t_upper)
-            near_face = 2 * axis + negative
-            far_face = 2 * axis + 1 - negative
-            miss |= ~moving & ((pa < self.lower[axis]) | (pa > self.upper[axis]))
-            tol = 0.0 if axis == 0 else CLOSE_TOLERANCE
-            # exit face
-            miss |= moving & (far < t_near)
-            clear = moving & (far <= t_far - tol)
-            take = clear | (moving & ~clear & (far <= t_far + tol) & (slope > slope_far)) \
-                if axis else clear
-            t_far = np.where(clear, far, t_far)
-            side_far = np.where(take, far_face, side_far)
-            slope_far = np.where(take, slope, slope_far)
-            # entry face
-            clear = moving & (near >= t_near + tol)
-            miss |= clear & (near > t_far)
-            take = clear | (moving & ~clear & (near >= t_near - tol) & (slope > slope_near)) \
-                if axis else clear
-            t_near = np.where(clear, near, t_near)
-            side_near = np.where(take, near_face, side_near)
-            slope_near = np.where(take, slope, slope_near)
+        t_near, t_far, side_near, side_far, miss = slab_depths(p, d, self.lower, self.upper)
         miss |= t_far < DEPTH_TOLERANCE
         first = ~miss & (t_near > DEPTH_TOLERANCE) & (t_near > t_min)
         second = ~miss & ~first & (t_far > t_min)
@@ -91,4 +100,4 @@ class Box(Transformed, Shape):
         return np.all((local >= self.lower) & (local <= self.upper), axis=1)
 
     def normal(self, point, part):
-        return self._normal_to_world(take_rows(_NORMALS, part))
+        return self._normal_to_world(take_rows(FACE_NORMALS, part))
