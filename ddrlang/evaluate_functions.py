@@ -4,9 +4,9 @@ into a :class:`ddrlang.scene.Function`; and a declared function called in the
 scene's expressions (``#declare H = F(1, 2, 3);``), evaluated by
 :mod:`ddrlang.function_vm`.
 
-As in POV-Ray, a function's own parameters (``x, y, z`` unless it lists others)
-are its variables; any other value in it (a declared float, ``pi``, ``V.x``) is
-read when the function is, as a constant.
+As in POV-Ray, a function's own parameters (``x, y, z`` unless it lists others;
+``u`` and ``v`` are ``x`` and ``y``) are its variables; any other value in it (a
+declared float, ``pi``, ``V.x``) is read when the function is, as a constant.
 """
 from __future__ import annotations
 
@@ -22,9 +22,13 @@ from ddrlang.stream import feed, feed_end
 #: Tree node -> the operation of ddrlang.scene.FunctionCall.
 _OPERATORS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "neg": "neg",
               "less": "<", "less_equal": "<=", "greater": ">", "greater_equal": ">=",
-              "equal": "=", "not_equal": "!=", "and_": "&", "or_": "|", "not_": "!",
-              "conditional": "?:"}
+              "equal": "=", "not_equal": "!=", "and_": "&", "or_": "|"}
 _DEFAULT_PARAMETERS = ("x", "y", "z")
+#: The names of POV-Ray's registers x, y, z: in a function, ``x`` and ``u`` are the
+#: last parameter named either (0 if none is), ``y`` and ``v`` likewise, and ``z``
+#: (FNCode::compile_variable and compile_parameters).
+_REGISTERS = {"x": ("x", "u"), "u": ("x", "u"), "y": ("y", "v"), "v": ("y", "v"),
+              "z": ("z",)}
 _PUNCTUATION = frozenset({"PAREN_OPEN", "PAREN_CLOSE", "QMARK", "COLON", "VEC_OPEN",
                           "VEC_CLOSE", "LESS_EQUAL", "GREATER_EQUAL", "EQUAL", "NOT_EQUAL",
                           "AND", "OR", "NOT"})
@@ -46,8 +50,6 @@ class FunctionEvaluator(ExpressionEvaluator):
             if isinstance(child, Tree) and child.data == "function_parameters":
                 parameters = tuple(str(t) for t in child.children
                                    if t.type not in ("PAREN_OPEN", "PAREN_CLOSE"))
-                if len(set(parameters)) != len(parameters):
-                    raise self.error(DdrValueError, "a function names a parameter twice", child)
         span = self.span(Tree("at", [block]))
         if isinstance(body, Tree) and body.data == "pigment" or isinstance(body, Token) and \
                 body.type == "OTHER_BLOCK":
@@ -85,11 +87,10 @@ class FunctionEvaluator(ExpressionEvaluator):
         """The FunctionTerm of the expression ``node`` of a function with ``parameters``."""
         if isinstance(node, Token):
             name = node.value if node.type in ("NAME", "X", "Y", "Z") else None
+            if name in _REGISTERS:
+                return _register(name, parameters)
             if name in parameters:
                 return FunctionParameter(parameters.index(name), name)
-            if node.type in ("X", "Y", "Z"):
-                raise self.error(DdrNameError, f"'{name}' is not a parameter of this function "
-                                 f"(its parameters: {', '.join(parameters)})", node)
             return self._constant(node)
         kind = node.data
         if kind == "paren":
@@ -97,11 +98,16 @@ class FunctionEvaluator(ExpressionEvaluator):
         if kind in _OPERATORS:
             operands = tuple(self.function_term(child, parameters) for child in node.children
                              if isinstance(child, Tree) or child.type not in _PUNCTUATION)
-            if all(isinstance(operand, float) for operand in operands):
-                return self._constant(node)
-            return FunctionCall(_OPERATORS[kind], operands)
+            return _folded(FunctionCall(_OPERATORS[kind], operands))
         if kind == "call":
             return self._function_call(node, parameters)
+        if kind in ("not_", "conditional"):
+            raise self.error(DdrValueError, "POV-Ray's functions have no "
+                             f"'{'!' if kind == 'not_' else '? :'}' (select() chooses)", node)
+        if kind == "dot_item" and not (isinstance(node.children[0], Tree) and
+                                       node.children[0].data == "call"):
+            raise self.error(DdrTypeError, "a function's values are floats: POV-Ray reads no "
+                             "vector in a function", node)
         if not _uses(node, parameters):
             return self._constant(node)
         if kind == "dot_item":  # a component of a pigment's or a vector's function
@@ -134,16 +140,14 @@ class FunctionEvaluator(ExpressionEvaluator):
         if counts is not None and len(arguments) not in counts or not arguments:
             raise self.error(DdrValueError, f"{name} does not take {len(arguments)} "
                              "argument(s)", node)
-        if all(isinstance(a, float) for a in arguments):
-            return self._constant(node)
-        return FunctionCall(name.value, arguments)
+        return _folded(FunctionCall(name.value, arguments))
 
     def call(self, node: Tree):
         """A call in the scene's expressions: of a declared function, evaluated here,
         else of a built-in one."""
         name = node.children[0]
         if not isinstance(getattr(name, "bound", None), Function):
-            if name.value in ("internal", "sqr"):
+            if name.value == "internal":
                 raise self.error(DdrNameError, f"'{name}' is a word of functions only "
                                  "(function { ... })", name)
             return super().call(node)
@@ -160,6 +164,19 @@ class FunctionEvaluator(ExpressionEvaluator):
         return float(function.evaluate(arguments))
 
 
+def _folded(call: FunctionCall):
+    """``call``, or its value where its arguments are all constants."""
+    if all(isinstance(argument, float) for argument in call.arguments):
+        return float(Function((), call).evaluate(()))
+    return call
+
+
+def _register(name: str, parameters: tuple[str, ...]):
+    """The term of ``x``, ``y``, ``z``, ``u`` or ``v`` in a function of ``parameters``."""
+    named = [i for i, parameter in enumerate(parameters) if parameter in _REGISTERS[name]]
+    return FunctionParameter(named[-1], parameters[named[-1]]) if named else 0.0
+
+
 def _arguments(call: Tree) -> list:
     return [c for c in call.children[1:]
             if not (isinstance(c, Token) and c.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
@@ -167,7 +184,13 @@ def _arguments(call: Tree) -> list:
 
 def _uses(node, parameters: tuple[str, ...]) -> bool:
     """Whether ``node`` reads a parameter (or x, y, z, which are parameters only)."""
-    for token in node.scan_values(lambda t: isinstance(t, Token)):
-        if token.type in ("X", "Y", "Z") or token.type == "NAME" and token.value in parameters:
+    todo = [node]
+    while todo:
+        item = todo.pop()
+        if isinstance(item, Tree):
+            if item.data != "dot_word":  # `V.x`: a component, not the register
+                todo.extend(item.children)
+        elif item.type in ("X", "Y", "Z") or item.type == "NAME" and (
+                item.value in parameters or item.value in _REGISTERS):
             return True
     return False

@@ -65,8 +65,6 @@ OPERATIONS: dict[str, tuple[tuple[int, ...] | None, Callable]] = {
     "!=": ((2,), lambda a, b: _truth(np.not_equal(a, b))),
     "&": ((2,), lambda a, b: _truth((a != 0.0) & (b != 0.0))),
     "|": ((2,), lambda a, b: _truth((a != 0.0) | (b != 0.0))),
-    "!": ((1,), lambda a: _truth(np.equal(a, 0.0))),
-    "?:": ((3,), lambda c, a, b: np.where(c != 0.0, a, b)),
     "abs": ((1,), np.abs), "acos": ((1,), np.arccos), "acosh": ((1,), np.arccosh),
     "asin": ((1,), np.arcsin), "asinh": ((1,), np.arcsinh), "atan": ((1,), np.arctan),
     "atan2": ((2,), np.arctan2), "atanh": ((1,), np.arctanh), "ceil": ((1,), np.ceil),
@@ -74,7 +72,7 @@ OPERATIONS: dict[str, tuple[tuple[int, ...] | None, Callable]] = {
     "exp": ((1,), np.exp), "floor": ((1,), np.floor), "int": ((1,), np.trunc),
     "ln": ((1,), np.log), "log": ((1,), np.log10), "mod": ((2,), np.fmod),
     "pow": ((2,), np.power), "radians": ((1,), np.radians), "sin": ((1,), np.sin),
-    "sinh": ((1,), np.sinh), "sqr": ((1,), np.square), "sqrt": ((1,), np.sqrt),
+    "sinh": ((1,), np.sinh), "sqrt": ((1,), np.sqrt),
     "tan": ((1,), np.tan), "tanh": ((1,), np.tanh), "select": ((3, 4), _select),
     "max": (None, _maximum), "min": (None, _minimum),
 }

@@ -179,7 +179,7 @@ class FunctionParameter:
 class FunctionCall:
     """One operation of a function's expression on its ``arguments``.
 
-    ``operation`` is an operator (``+ - * / neg < <= > >= = != & | ! ?:``), one of
+    ``operation`` is an operator (``+ - * / neg < <= > >= = != & |``), one of
     the built-in functions of POV-Ray's function language by name (``sin``,
     ``select``, ``pow`` ...), ``internal`` (functions.inc's ``internal(number)``)
     or ``call`` (of the declared function ``callee``).

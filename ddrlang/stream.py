@@ -426,8 +426,9 @@ class TokenStream:
                 raise self.error(DdrSyntaxError, f"'{keyword}' without its closing '}}' (the "
                                  "file ends first)", keyword)
             last = token
-            if held is not None:
-                held.append(token)
+            if held is not None:  # u and v: parameters there (POV-Ray's registers x, y)
+                held.append(_rebound(token, UNBOUND, "NAME") if token.type == "OTHER_KEYWORD"
+                            and token.value in ("u", "v") else token)
             if token.type in ("LBRACE", "PAREN_OPEN"):  # function (x, y) { ... }
                 depth += 1
             elif token.type in ("RBRACE", "PAREN_CLOSE"):
@@ -1061,9 +1062,9 @@ def at_token(cls, message: str, token) -> DdrError:
     return cls(message, source.name, token.line or 0, token.column or 0, source.text, chain)
 
 
-#: Words of the function language that are calls there (``internal(61)``, ``sqr(x)``):
-#: read as a FUNCTION before ``(``, as a built-in function's name is.
-FUNCTION_LANGUAGE_WORDS = frozenset({"internal", "sqr"})
+#: Words of the function language that are calls there (``internal(61)``): read as a
+#: FUNCTION before ``(``, as a built-in function's name is.
+FUNCTION_LANGUAGE_WORDS = frozenset({"internal"})
 
 
 def spanning(kind: str, keyword: SourceToken, last: SourceToken) -> SourceToken:

@@ -78,7 +78,7 @@ class Isosurface(Transformed, Shape):
 
     def _container(self, p, d):
         """Entry and exit depths of the container along object-space rays, their
-        sides (1 + the box face; 0 for the sphere), and which rays meet it."""
+        parts (1 + the box's face; 1 for the sphere), and which rays meet it."""
         if self.box:
             near, far, side_near, side_far, miss = slab_depths(p, d, self.lower, self.upper)
             return near, far, side_near + 1, side_far + 1, ~miss & (far >= DEPTH_TOLERANCE)
@@ -91,8 +91,8 @@ class Isosurface(Transformed, Shape):
         half2 = self.radius ** 2 - oc2 + closest ** 2
         meets = ~((oc2 >= self.radius ** 2) & (closest < EPSILON)) & (half2 > EPSILON)
         half = np.sqrt(np.where(meets, half2, 0.0))
-        zero = np.zeros(len(p), dtype=np.int64)
-        return (closest - half) / length, (closest + half) / length, zero, zero, meets
+        side = np.ones(len(p), dtype=np.int64)
+        return (closest - half) / length, (closest + half) / length, side, side, meets
 
     # ---- the search -----------------------------------------------------------
     def _find_roots(self, p, d, t1, t2, sign):

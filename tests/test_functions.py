@@ -1,0 +1,166 @@
+"""The function language against POV-Ray 3.7 (issue 22): values of functions called
+in the scene's expressions, and the errors of bad functions.
+
+One scene declares the functions below and prints each case with ``#debug``
+(``str(F(...), 0, 9)``); POV-Ray runs it once, ddrc reads it once, and each case's
+text must be POV-Ray's, character for character (the harness of
+tests/test_povray_values.py).  The cases cover every operator, every built-in
+function of POV-Ray's function VM, parameters by other names, declared values
+read when the function is, functions calling functions, and functions.inc's
+internal functions that ddrc evaluates without the renderer's noise (those with
+noise are drawn, tests/test_isosurface.py).
+"""
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ddrlang
+from ddrlang import errors
+from ddrlang.scene import Function
+from renderer.povray import povray_executable
+
+PRELUDE = """\
+#include "functions.inc"
+#declare A = 2;
+#declare Scaled = function(a, b) { a * A + b }
+#declare A = 5;  // Scaled keeps the A of its declaration
+#declare Swirl = function { sin(x * 3) * cos(z) + y / 4 }
+#declare Calls = function(p, q) { Scaled(p, q) * 2 - Swirl(q, p, 1) }
+#declare Logic = function { (x < y) + 2 * (x <= y) + 4 * (x > y) + 8 * (x >= y)
+                            + 16 * (x = y) + 32 * (x != y) + 64 * (x & y) + 128 * (x | y) }
+#declare Choice = function { select(x, 1, 2) + 10 * select(x, 1, 2, 3) + 100 * select(y, 4, 5) }
+#declare Arithmetic = function { -x * y + z / 8 - -2 + (x - y) * (y - z) }
+#declare Unary = function(k, v) {
+  abs(v) + 1e1 * acos(v / 9) + 1e2 * acosh(k) + asin(v / 9) + atan(v) + atan2(v, k)
+  + atanh(v / 9) + ceil(v) + cos(v) + cosh(v) + degrees(v) + exp(v) + floor(v) + int(v)
+  + ln(k) + log(k) + max(v, k, 0.5) + min(v, k, 0.5) + mod(k, v) + pow(k, v) + radians(v)
+  + sin(v) + sinh(v) + sqrt(k) + tan(v) + tanh(v) + asinh(v) }
+#declare Pi_and_sin = function { pi * x + sin(pi / 6) }
+#declare Registers = function(a, u, b, v) { x * 1000 + y * 100 + z * 10 + a }
+#declare Surface = function { u * 2 + v }
+"""
+
+#: label -> an expression printed with str(..., 0, 9).
+CASES = {
+    "declared_value_read_at_declaration": "Scaled(1.5, 0.25)",
+    "default_parameters": "Swirl(0.3, -1.2, 0.7)",
+    "function_calls_functions": "Calls(0.6, -0.4)",
+    "comparisons_and_logic_less": "Logic(0.5, 1.5, 0)",
+    "comparisons_and_logic_equal": "Logic(1, 1, 0)",
+    "comparisons_and_logic_zero": "Logic(0, -2, 0)",
+    "select_negative": "Choice(-1, 0, 0)",
+    "select_zero": "Choice(0, 1, 0)",
+    "select_positive": "Choice(2, 1, 0)",
+    "arithmetic": "Arithmetic(1.5, -2.25, 0.75)",
+    "builtins_negative": "Unary(2.5, -0.7)",
+    "builtins_positive": "Unary(1.25, 2.3)",
+    "constants": "Pi_and_sin(0.5, 0, 0)",
+    "x_y_z_u_v_are_registers": "Registers(0.5, 2, 0.25, 3)",
+    "u_v_in_a_function_of_x_y_z": "Surface(1.5, 0.25, 9)",
+    "f_sphere": "f_sphere(0.3, 0.4, 1.2, 0.8)",
+    "f_rounded_box_outside": "f_rounded_box(1.3, 0.2, -0.9, 0.1, 1, 0.5, 0.7)",
+    "f_rounded_box_inside": "f_rounded_box(0.2, 0.1, 0, 0.1, 1, 0.5, 0.7)",
+    "f_torus": "f_torus(0.8, 0.1, -0.5, 0.7, 0.2)",
+    "f_superellipsoid": "f_superellipsoid(0.4, -0.3, 0.5, 0.3, 0.8)",
+    "f_r": "f_r(1, 2, 2)",
+    "f_th": "f_th(-0.5, 1, 0.25)",
+    "f_ph": "f_ph(0.5, -1, 0.25)",
+}
+_LINE = re.compile(r"^case (\w+) (.*)$")
+
+
+def scene_text() -> str:
+    lines = ["#version 3.7;", "global_settings { assumed_gamma 1.0 }", PRELUDE]
+    lines += [f'#debug concat("case {label} ", str({expression}, 0, 9), "\\n")'
+              for label, expression in CASES.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _cases(lines) -> dict[str, str]:
+    return {m.group(1): m.group(2) for m in map(_LINE.match, lines) if m}
+
+
+@pytest.fixture(scope="module")
+def ddrc_values() -> dict[str, str]:
+    scene = ddrlang.parse(scene_text())
+    return _cases(note.split(": debug: ", 1)[-1] for note in scene.warnings)
+
+
+@pytest.fixture(scope="module")
+def povray_values() -> dict[str, str]:
+    exe = povray_executable()
+    if exe is None:
+        pytest.skip("povray is not installed")
+    with tempfile.TemporaryDirectory(prefix="ddrc-functions-") as work:
+        Path(work, "scene.pov").write_text(scene_text(), encoding="utf-8")
+        run = subprocess.run([exe, "+Iscene.pov", "-D", "+W1", "+H1", "-F", "+WT1", "-GR", "-GS",
+                              "+L/usr/share/povray-3.7/include"],
+                             cwd=work, capture_output=True, text=True, timeout=120,
+                             env={**os.environ, "HOME": work})
+    values = _cases((run.stdout + run.stderr).splitlines())
+    assert len(values) == len(CASES), f"POV-Ray printed {len(values)} of {len(CASES)} cases"
+    return values
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("label", list(CASES))
+def test_value_is_povrays(label, ddrc_values, povray_values):
+    assert ddrc_values.get(label) == povray_values[label], CASES[label]
+
+
+def test_a_function_is_evaluated_over_arrays():
+    """One evaluation for every point: the same values as one point at a time, and
+    finite where the function is not defined (its value there is 0: no NaN escapes)."""
+    scene = ddrlang.parse("#declare F = function { sqrt(x) + y * z }\n"
+                          "sphere { 0, 1 pigment { function { F(x, y, z) } } }")
+    function = scene.objects[0].texture.pigment.pattern.params["function"]
+    assert isinstance(function, Function)
+    points = np.array([[4.0, 2.0, 3.0], [-1.0, 1.0, 1.0], [0.25, -1.0, 0.5]])
+    values = function.evaluate(tuple(points.T))
+    assert values.tolist() == [8.0, 0.0, 0.0]
+    assert all(function.evaluate(tuple(p)) == v for p, v in zip(points, values))
+
+
+#: (scene text, the words the error names, its line and column)
+BAD = [
+    ("#declare F = function { x + Undeclared }", "Undeclared", 1, 29),
+    ("#declare F = function { internal(200) }", "internal takes the number", 1, 25),
+    ("#declare F = function(a, b) { a + b }\n#declare V = F(1);", "takes 2 argument(s)", 2, 14),
+    ("#declare F = function { G(x) }", "unexpected", 1, 26),
+    ("#declare F = function { sin(x, y) }", "sin does not take 2", 1, 25),
+    ("#declare F = function { x + }", "unexpected", 1, 29),
+    ("#declare F = function { <x, y, z> }", "floats", 1, 25),
+    ("#declare V = <1, 2, 3>;\n#declare F = function { x * V.y }", "no vector", 2, 29),
+    ("#declare V = internal(2);", "functions only", 1, 14),
+    ("#declare F = function { (!x) }", "no '!'", 1, 26),
+    ("#declare F = function { (x ? 1 : 2) }", "no '? :'", 1, 26),
+    ("isosurface { sphere { 0, 1 } }", "unexpected", 1, 14),
+    ("isosurface { function { x } max_trace 20 }", "max_trace is 1 to 10", 1, 39),
+]
+
+
+@pytest.mark.parametrize("text, words, line, column", BAD)
+def test_a_bad_function_is_a_ddr_error_at_its_place(text, words, line, column):
+    with pytest.raises(errors.DdrError) as caught:
+        ddrlang.parse(text)
+    assert words in caught.value.message
+    assert (caught.value.line, caught.value.column) == (line, column)
+
+
+def test_a_function_of_a_pigment_loads_and_is_named_where_drawn():
+    """``function { pigment { ... } }`` and its ``.gray`` are read, not evaluated: the
+    scene loads, and the pigment that uses it names what ddrc does not draw."""
+    scene = ddrlang.parse("#declare P = function { pigment { checker } }\n"
+                          "sphere { 0, 1 pigment { function { P(x, y, z).gray } } }")
+    names = [f.name for f in scene.objects[0].texture.pigment.pattern.params["function"]
+             .features()]
+    assert names == ["the component '.gray' of a function's value"]
+    with pytest.raises(errors.DdrError, match="which ddrc does not evaluate"):
+        ddrlang.parse("#declare P = function { pattern { checker } }\n#declare V = P(0, 0, 0);")
