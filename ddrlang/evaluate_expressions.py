@@ -20,6 +20,7 @@ from ddrlang import functions
 from ddrlang.arrays import ARRAY_ELEMENT_LIMIT, UNSET, ArrayValue, checked_index, checked_size
 from ddrlang.errors import DdrError, DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.expressions import ColorValue, ExpressionError, Literal, PigmentValue
+from ddrlang.function_vm import GRAY_WEIGHTS
 from ddrlang.lexer import UNBOUND
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT
 from ddrlang.scene import Color, ColorSymbol, Span
@@ -36,8 +37,6 @@ _NUMBERS_ONLY = re.compile(r"(rgb|color|colour|red|green|blue|[\s\d.eE+\-*/<>(),
 _COMPONENTS = ("red", "green", "blue", "filter", "transmit")
 _DOT_VECTOR = {"x": 0, "y": 1, "z": 2, "u": 0, "v": 1}
 _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
-#: ``C.gray``: POV-Ray's grey value of a colour (its GreyscaleGain)
-_GRAY_WEIGHTS = np.array([0.297, 0.589, 0.114])
 #: Functions of arrays, which ddrlang.functions does not know of.
 ARRAY_FUNCTIONS = frozenset({"dimensions", "dimension_size"})
 #: Functions of objects (ddrlang.evaluate_objects.ObjectEvaluator.object_function).
@@ -301,7 +300,7 @@ class ExpressionEvaluator:
                         coef * (self.symbols[sid].filter_transmit[word == "transmit"])
                         for coef, sid in self.resolve(value, node).terms))
                 if word in ("gray", "grey"):
-                    return float(_GRAY_WEIGHTS @ rgb)
+                    return float(GRAY_WEIGHTS @ rgb)
                 raise self.error(DdrTypeError, f"a colour has no component '.{word}'", node)
             return float(rgb[index])
         if isinstance(value, float):

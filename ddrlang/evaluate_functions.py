@@ -10,13 +10,15 @@ declared float, ``pi``, ``V.x``) is read when the function is, as a constant.
 """
 from __future__ import annotations
 
+import numpy as np
 from lark import Token, Tree
 
 from ddrlang import expressions as ex
 from ddrlang import function_vm
 from ddrlang.errors import DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator
-from ddrlang.scene import Feature, Function, FunctionCall, FunctionParameter
+from ddrlang.scene import (Feature, Function, FunctionCall, FunctionParameter, FunctionPigment,
+                           PatternPigment)
 from ddrlang.stream import feed, feed_end
 
 #: Tree node -> the operation of ddrlang.scene.FunctionCall.
@@ -24,6 +26,9 @@ _OPERATORS = {"add": "+", "sub": "-", "mul": "*", "div": "/", "neg": "neg",
               "less": "<", "less_equal": "<=", "greater": ">", "greater_equal": ">=",
               "equal": "=", "not_equal": "!=", "and_": "&", "or_": "|"}
 _DEFAULT_PARAMETERS = ("x", "y", "z")
+#: The components of a pigment's function, by member name (fncode.cpp; 5: the grey).
+_MEMBERS = {"x": 0, "u": 0, "red": 0, "y": 1, "v": 1, "green": 1, "z": 2, "blue": 2,
+            "t": 3, "filter": 3, "transmit": 4, "gray": 5, "grey": 5}
 #: The names of POV-Ray's registers x, y, z: in a function, ``x`` and ``u`` are the
 #: last parameter named either (0 if none is), ``y`` and ``v`` likewise, and ``z``
 #: (FNCode::compile_variable and compile_parameters).
@@ -51,14 +56,31 @@ class FunctionEvaluator(ExpressionEvaluator):
                 parameters = tuple(str(t) for t in child.children
                                    if t.type not in ("PAREN_OPEN", "PAREN_CLOSE"))
         span = self.span(Tree("at", [block]))
-        if isinstance(body, Tree) and body.data == "pigment" or isinstance(body, Token) and \
-                body.type == "OTHER_BLOCK":
-            kind = "pigment" if isinstance(body, Tree) else str(body)
-            return Function(parameters, Feature(f"a function of a {kind}", span), span)
+        if isinstance(body, Tree) and body.data in ("pigment", "other_pigment"):
+            return Function(parameters, self._function_pigment(body, span), span)
+        if isinstance(body, Token) and body.type == "OTHER_BLOCK":
+            return Function(parameters, Feature(f"a function of a {body}", span), span)
         internal = self._internal_body(body)
         if internal is not None:
             return internal
         return Function(parameters, self.function_term(body, parameters), span)
+
+    def _function_pigment(self, node: Tree, span):
+        """The FunctionPigment of ``function { pigment { ... } }`` (or the feature of
+        what in it ddrc does not draw).  A function's value is a number, not an
+        expression of colours: the colours of the pigment are locked (``// ddr:
+        lock``), so that a fit never moves what the function reads."""
+        value = self.pigment(node)
+        if value.features:
+            return Feature("a function of a pigment with " + value.features[0].name, span)
+        pigment = value.pigment
+        leaves = pigment.leaves() if isinstance(pigment, PatternPigment) else (pigment,)
+        for leaf in leaves:
+            for _, sid in leaf.terms:
+                self.symbols[sid].locked = True
+        rows = [np.concatenate([leaf.value(self.symbols), leaf.filter_transmit(self.symbols)])
+                for leaf in leaves]
+        return FunctionPigment(pigment, np.array(rows, dtype=np.float64).reshape(-1, 5))
 
     def _internal_body(self, body) -> Function | None:
         """``function { internal(N) }`` (functions.inc's declarations): N's function,
@@ -110,11 +132,30 @@ class FunctionEvaluator(ExpressionEvaluator):
                              "vector in a function", node)
         if not _uses(node, parameters):
             return self._constant(node)
-        if kind == "dot_item":  # a component of a pigment's or a vector's function
-            return Feature(f"the component '.{node.children[-1].children[0]}' of a function's "
-                           "value", self.span(node))
+        if kind == "dot_item":  # a component of a pigment's function
+            return self._component(node, parameters)
         raise self.error(DdrTypeError, "a function's values are floats: this is not one of "
                          "its operations", node)
+
+    def _component(self, node: Tree, parameters: tuple[str, ...]):
+        """``F(x, y, z).red``: a component of a function of a pigment (fncode.cpp's
+        member names)."""
+        call, word = node.children[0], str(node.children[-1].children[0])
+        callee = getattr(call.children[0], "bound", None)
+        if not isinstance(callee, Function) or not isinstance(callee.body, FunctionPigment):
+            if isinstance(callee, Function) and isinstance(callee.body, Feature):
+                return callee.body
+            raise self.error(DdrTypeError, f"'.{word}' is a component of a colour: "
+                             f"{call.children[0]} is not a function of a pigment", node)
+        if word not in _MEMBERS:
+            raise self.error(DdrValueError, f"a colour has no component '.{word}' (its "
+                             "components: x, y, z, t, u, v, red, green, blue, filter, "
+                             "transmit, gray)", node)
+        arguments = tuple(self.function_term(a, parameters) for a in _arguments(call))
+        if len(arguments) != len(callee.parameters):
+            raise self.error(DdrValueError, f"{call.children[0]} takes "
+                             f"{len(callee.parameters)} argument(s), not {len(arguments)}", call)
+        return FunctionCall("pigment", arguments, callee=callee, number=_MEMBERS[word])
 
     def _constant(self, node) -> float:
         value = self.expr(node)
@@ -129,6 +170,9 @@ class FunctionEvaluator(ExpressionEvaluator):
         callee = getattr(name, "bound", None)
         callee = callee if isinstance(callee, Function) else None
         if callee is not None:
+            if isinstance(callee.body, FunctionPigment):
+                raise self.error(DdrTypeError, f"{name} gives a colour: a function takes one "
+                                 "of its components (.red, .gray ...)", node)
             if len(arguments) != len(callee.parameters):
                 raise self.error(DdrValueError, f"{name} takes {len(callee.parameters)} "
                                  f"argument(s), not {len(arguments)}", node)
@@ -152,6 +196,9 @@ class FunctionEvaluator(ExpressionEvaluator):
                                  "(function { ... })", name)
             return super().call(node)
         function = name.bound
+        if isinstance(function.body, FunctionPigment):
+            raise self.error(DdrValueError, f"{name} is a function of a pigment, which ddrc "
+                             "does not evaluate in the scene's expressions yet", node)
         arguments = [self.float_of(a) for a in _arguments(node)]
         if len(arguments) != len(function.parameters):
             raise self.error(DdrValueError, f"{name} takes {len(function.parameters)} "
@@ -183,7 +230,8 @@ def _arguments(call: Tree) -> list:
 
 
 def _uses(node, parameters: tuple[str, ...]) -> bool:
-    """Whether ``node`` reads a parameter (or x, y, z, which are parameters only)."""
+    """Whether ``node`` reads a parameter (or x, y, z, which are parameters only) or
+    calls a declared function (which the renderer may have to evaluate)."""
     todo = [node]
     while todo:
         item = todo.pop()
@@ -191,6 +239,7 @@ def _uses(node, parameters: tuple[str, ...]) -> bool:
             if item.data != "dot_word":  # `V.x`: a component, not the register
                 todo.extend(item.children)
         elif item.type in ("X", "Y", "Z") or item.type == "NAME" and (
-                item.value in parameters or item.value in _REGISTERS):
+                item.value in parameters or item.value in _REGISTERS) or (
+                isinstance(getattr(item, "bound", None), Function)):  # the renderer's to call
             return True
     return False

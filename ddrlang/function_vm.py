@@ -21,6 +21,9 @@ from ddrlang.scene import Function, FunctionCall, FunctionParameter
 #: its sign; a value not defined (``sqrt(-1)``, ``0/0``) is 0.
 LARGEST = 1e300
 
+#: POV-Ray's grey of a colour (kRedIntensity, kGreenIntensity, kBlueIntensity).
+GRAY_WEIGHTS = np.array([0.297, 0.589, 0.114])
+
 #: ``f(*arrays) -> array`` for one internal function: the point's x, y, z, then its
 #: parameters (arrays or floats broadcast with them).
 Internal = Callable[..., np.ndarray]
@@ -144,8 +147,8 @@ INTERNALS: dict[int, Internal] = {
 NOISE_INTERNALS = frozenset({59, 76, 78})
 
 
-def evaluate(function: Function, arguments: Sequence, internals: Mapping[int, Internal]
-             = INTERNALS) -> np.ndarray:
+def evaluate(function: Function, arguments: Sequence, internals: Mapping = INTERNALS
+             ) -> np.ndarray:
     """``function`` at ``arguments`` (one array or float per parameter, broadcast
     together): float64, finite (see :data:`LARGEST`)."""
     with np.errstate(all="ignore"):
@@ -161,12 +164,16 @@ def _term(term, arguments: Sequence, internals: Mapping[int, Internal]):
     values = [_term(argument, arguments, internals) for argument in term.arguments]
     if term.operation == "call":
         return _term(term.callee.body, values, internals)
+    if term.operation == "pigment":
+        channels = internals["pigment"](term.callee.body, *values)
+        return channels[..., :3] @ GRAY_WEIGHTS if term.number == 5 else channels[...,
+                                                                                  term.number]
     if term.operation == "internal":
         return internals[term.number](*values)
     return OPERATIONS[term.operation][1](*values)
 
 
-def evaluable(function: Function, internals: Mapping[int, Internal] = INTERNALS) -> str | None:
+def evaluable(function: Function, internals: Mapping = INTERNALS) -> str | None:
     """None if :func:`evaluate` can evaluate ``function`` with ``internals``, else
     the name of what it calls that it cannot."""
     todo = [function.body]
@@ -175,6 +182,8 @@ def evaluable(function: Function, internals: Mapping[int, Internal] = INTERNALS)
         if isinstance(term, FunctionCall):
             if term.operation == "internal" and term.number not in internals:
                 return INTERNAL_NAMES[term.number][0]
+            if term.operation == "pigment" and "pigment" not in internals:
+                return "a function of a pigment"
             todo.extend(term.arguments)
             if term.callee is not None:
                 todo.append(term.callee.body)

@@ -182,7 +182,9 @@ class FunctionCall:
     ``operation`` is an operator (``+ - * / neg < <= > >= = != & |``), one of
     the built-in functions of POV-Ray's function language by name (``sin``,
     ``select``, ``pow`` ...), ``internal`` (functions.inc's ``internal(number)``)
-    or ``call`` (of the declared function ``callee``).
+    ``call`` (of the declared function ``callee``) or ``pigment`` (component
+    ``number`` of the colour of ``callee``, a function of a pigment: 0 to 4 red,
+    green, blue, filter, transmit, 5 its grey).
     """
 
     operation: str
@@ -197,22 +199,37 @@ FunctionTerm = float | FunctionParameter | FunctionCall | Feature
 
 
 @dataclass(frozen=True, eq=False)
+class FunctionPigment:
+    """The body of ``function { pigment { ... } }``: the pigment's colour at the
+    point, whose components (``F(x, y, z).red``) are numbers of the function
+    language.  Its colours are numbers there, not expressions of the symbols (the
+    front end locks them): ``leaf_values`` holds each of
+    :meth:`PatternPigment.leaves` (one row for a plain colour), rgb, filter and
+    transmit."""
+
+    pigment: "Pigment"
+    leaf_values: np.ndarray  # (L, 5)
+
+
+@dataclass(frozen=True, eq=False)
 class Function:
     """A function of POV-Ray's function language (``function(x, y, z) { ... }``),
     already checked: its ``parameters`` by name and its ``body``, a
-    :class:`FunctionTerm` of floats (the renderer evaluates it over arrays of
-    points, ``renderer.functions``), or a :class:`Feature` for a pigment or pattern
-    function, which ddrc reads but does not evaluate yet."""
+    :class:`FunctionTerm` of floats (evaluated over arrays of points by
+    :meth:`evaluate`), or the :class:`FunctionPigment` of a function of a pigment
+    (whose components its callers take).  A :class:`Feature` in it is what ddrc
+    reads but does not evaluate yet (a function of a pattern ...)."""
 
     parameters: tuple[str, ...]
-    body: "FunctionTerm | Feature"
+    body: "FunctionTerm | FunctionPigment"
     span: Span | None = None
 
     def evaluate(self, arguments, noise_internals=None) -> np.ndarray:
         """This function at ``arguments`` (an array or a float per parameter, broadcast
         together), float64 and finite (``ddrlang.function_vm.evaluate``); the internal
-        functions that need POV-Ray's noise come from ``noise_internals`` (number ->
-        function, the renderer's), without which a call of one is an error."""
+        functions that need POV-Ray's noise, and the colours of pigments, come from
+        ``noise_internals`` (number or ``"pigment"`` -> function, the renderer's),
+        without which a call of one is an error."""
         from ddrlang import function_vm
         internals = function_vm.INTERNALS | dict(noise_internals or {})
         return function_vm.evaluate(self, arguments, internals)
@@ -226,7 +243,8 @@ class Function:
                 found.append(term)
             elif isinstance(term, FunctionCall):
                 todo.extend(term.arguments)
-                if term.callee is not None:
+                if term.callee is not None and not isinstance(term.callee.body,
+                                                              FunctionPigment):
                     todo.append(term.callee.body)
         return tuple(found)
 

@@ -154,13 +154,21 @@ def test_a_bad_function_is_a_ddr_error_at_its_place(text, words, line, column):
     assert (caught.value.line, caught.value.column) == (line, column)
 
 
-def test_a_function_of_a_pigment_loads_and_is_named_where_drawn():
-    """``function { pigment { ... } }`` and its ``.gray`` are read, not evaluated: the
-    scene loads, and the pigment that uses it names what ddrc does not draw."""
-    scene = ddrlang.parse("#declare P = function { pigment { checker } }\n"
-                          "sphere { 0, 1 pigment { function { P(x, y, z).gray } } }")
-    names = [f.name for f in scene.objects[0].texture.pigment.pattern.params["function"]
-             .features()]
-    assert names == ["the component '.gray' of a function's value"]
+def test_a_function_of_a_pigment_locks_its_colours():
+    """A function's value is a number: the colours of its pigment are locked, and a
+    pigment function is not a number of the scene's expressions."""
+    scene = ddrlang.parse("#declare Sea = rgb <0.1, 0.5, 0.8>;\n#declare Sun = rgb 1;\n"
+                          "#declare P = function { pigment { bozo color_map { [0 Sea] [1 Sun] } } }\n"
+                          "sphere { 0, 1 pigment { function { P(x, y, z).gray } } }\n"
+                          "sphere { 0, 1 pigment { Sun } }")
+    assert scene.colors["Sea"].locked and scene.colors["Sun"].locked
     with pytest.raises(errors.DdrError, match="which ddrc does not evaluate"):
         ddrlang.parse("#declare P = function { pattern { checker } }\n#declare V = P(0, 0, 0);")
+
+
+def test_what_a_function_holds_that_ddrc_does_not_draw_is_named():
+    scene = ddrlang.parse("#declare P = function { pigment { image_map { png \"none.png\" } } }\n"
+                          "sphere { 0, 1 pigment { function { P(x, y, z).red } } }")
+    names = [f.name for f in scene.objects[0].texture.pigment.pattern.params["function"]
+             .features()]
+    assert names == ["a function of a pigment with the pigment pattern 'image_map'"]

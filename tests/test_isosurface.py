@@ -8,7 +8,8 @@ container (the container's faces are hit), ``open``, a camera inside the
 container, ``threshold``, ``accuracy``, ``max_gradient``, ``max_trace`` and
 ``all_intersections`` in CSG, under transforms, in shadow; the function patterns
 use declared functions, the built-ins, and functions.inc's functions with and
-without POV-Ray's noise, with values below 0 and above 1.
+without POV-Ray's noise, with values below 0 and above 1, and the components of
+functions of pigments.
 """
 import numpy as np
 import pytest
@@ -65,6 +66,14 @@ SCENES = {
         color_map { [0 rgb <0.9, 0.8, 0.1>] [0.5 rgb <0.1, 0.2, 0.9>] [1 rgb <0.9, 0.1, 0.1>] } } }
         sphere { <-1, 0, 0>, 0.8 pigment { function { f_noise_generator(x * 4, y * 4, z * 4, 3)
         + f_noise_generator(x * 2, y * 2, z * 2, 1) * 0.5 } } }""",
+    "functions_of_pigments": """#declare P = function { pigment { gradient x
+        color_map { [0 rgb <0.1, 0.2, 0.9>] [1 rgb <0.9, 0.8, 0.2>] } } }
+        #declare Q = function { pigment { rgbt <0.5, 0.25, 0.125, 0.5> } }
+        sphere { 0, 1 pigment { function { pow(P(x, y, z).x, 2.2) + Q(x, y, z).t * 0.1 }
+        color_map { [0 rgb 0] [1 rgb <1, 0.5, 0.2>] } } }
+        sphere { <2, 0, 0>, 0.7 pigment { function { P(x * 2, y, z).gray + Q(0, 0, 0).green } } }
+        isosurface { function { y + 1 - P(x, 0, z).blue * 0.3 }
+        contained_by { box { <-2, -1.2, -1>, <2, -0.5, 2> } } pigment { rgb 0.8 } }""",
 }
 
 

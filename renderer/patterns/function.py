@@ -1,13 +1,15 @@
 """POV-Ray's function language in the renderer, and its function pattern: a ``ddrlang.scene.Function`` of
 x, y, z at an array of points, with the internal functions of functions.inc that
 need POV-Ray's noise (``source/vm/fnintern.cpp``: f_noise3d, f_noise_generator,
-f_ridged_mf), written from their formulas over this renderer's noise.
+f_ridged_mf), written from their formulas over this renderer's noise, and the
+colours of functions of pigments (f_pigment) from this renderer's patterns.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ddrlang.scene import Function
+from ddrlang.scene import Function, FunctionPigment, PatternPigment
+from renderer.patterns.blend import leaf_weights
 from renderer.patterns.noise import noise
 from renderer.patterns.registry import register
 
@@ -58,8 +60,20 @@ def _ridged_mf(x, y, z, h, lacunarity, octaves, offset, gain, generator):
     return result
 
 
-#: number -> the internal functions that need the noise.
-NOISE_INTERNALS = {59: _ridged_mf, 76: _noise, 78: lambda x, y, z, g: _noise(x, y, z, g)}
+def _pigment(body: FunctionPigment, x, y, z) -> np.ndarray:
+    """The colour of a function's pigment at the points: ``(..., 5)`` rgb, filter,
+    transmit (f_pigment)."""
+    points, shape = _points(x, y, z)
+    if isinstance(body.pigment, PatternPigment):
+        channels = leaf_weights(body.pigment, points) @ body.leaf_values
+    else:
+        channels = np.broadcast_to(body.leaf_values[0], (len(points), 5))
+    return channels.reshape(shape + (5,))
+
+
+#: number -> the internal functions that need the noise; "pigment": a pigment's colour.
+NOISE_INTERNALS = {59: _ridged_mf, 76: _noise, 78: lambda x, y, z, g: _noise(x, y, z, g),
+                   "pigment": _pigment}
 
 
 def function_at(function: Function, points: np.ndarray) -> np.ndarray:
