@@ -17,8 +17,8 @@ from ddrlang import expressions as ex
 from ddrlang import function_vm
 from ddrlang.errors import DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator
-from ddrlang.scene import (Feature, Function, FunctionCall, FunctionParameter, FunctionPigment,
-                           PatternPigment)
+from ddrlang.scene import (Feature, Function, FunctionCall, FunctionParameter, FunctionPattern,
+                           FunctionPigment, PatternPigment)
 from ddrlang.stream import feed, feed_end
 
 #: Tree node -> the operation of ddrlang.scene.FunctionCall.
@@ -44,11 +44,7 @@ class FunctionEvaluator(ExpressionEvaluator):
 
     def function_of(self, block: Token) -> Function:
         """The Function of a ``function`` OTHER_BLOCK (its tokens held by the stream)."""
-        tokens = block.bound
-        interactive = self.stream.parser.parse_interactive(start="function_definition")
-        for token in tokens:
-            feed(interactive, token)
-        tree = feed_end(interactive, tokens[-1])
+        tree = self._held_tree(block, "function_definition")
         parameters = _DEFAULT_PARAMETERS
         body = tree.children[-1].children[0]
         for child in tree.children[1:-1]:
@@ -58,12 +54,34 @@ class FunctionEvaluator(ExpressionEvaluator):
         span = self.span(Tree("at", [block]))
         if isinstance(body, Tree) and body.data in ("pigment", "other_pigment"):
             return Function(parameters, self._function_pigment(body, span), span)
+        if isinstance(body, Token) and getattr(body, "bound", None) is not None:
+            return Function(parameters, self._function_pattern(body, span), span)
         if isinstance(body, Token) and body.type == "OTHER_BLOCK":
             return Function(parameters, Feature(f"a function of a {body}", span), span)
         internal = self._internal_body(body)
         if internal is not None:
             return internal
         return Function(parameters, self.function_term(body, parameters), span)
+
+    def _held_tree(self, block: Token, start: str) -> Tree:
+        """The tree of a block whose tokens the stream holds, parsed from ``start``."""
+        tokens = block.bound
+        interactive = self.stream.parser.parse_interactive(start=start)
+        for token in tokens:
+            feed(interactive, token)
+        return feed_end(interactive, tokens[-1])
+
+    def _function_pattern(self, block: Token, span):
+        """The FunctionPattern of ``function { pattern { ... } }``, read as a pigment's
+        pattern and modifiers are (or the feature of what in it ddrc does not draw)."""
+        tree = self._held_tree(block, "pattern_definition")
+        value = self.pigment_body(tree.children[1:], tree)
+        if value.features:
+            return Feature("a function of a pattern with " + value.features[0].name, span)
+        if not isinstance(value.pigment, PatternPigment):
+            raise self.error(DdrValueError, "a function's pattern names its pattern "
+                             "(pattern { bozo })", block)
+        return FunctionPattern(value.pigment)
 
     def _function_pigment(self, node: Tree, span):
         """The FunctionPigment of ``function { pigment { ... } }`` (or the feature of

@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-from ddrlang.scene import Function, FunctionCall, FunctionParameter
+from ddrlang.scene import Function, FunctionCall, FunctionParameter, FunctionPattern
 
 #: The largest magnitude a function gives: an infinity or an overflow is this, with
 #: its sign; a value not defined (``sqrt(-1)``, ``0/0``) is 0.
@@ -161,6 +161,8 @@ def _term(term, arguments: Sequence, internals: Mapping[int, Internal]):
         return term
     if isinstance(term, FunctionParameter):
         return arguments[term.index]
+    if isinstance(term, FunctionPattern):
+        return internals["pattern"](term, *arguments[:3])
     values = [_term(argument, arguments, internals) for argument in term.arguments]
     if term.operation == "call":
         return _term(term.callee.body, values, internals)
@@ -179,6 +181,8 @@ def evaluable(function: Function, internals: Mapping = INTERNALS) -> str | None:
     todo = [function.body]
     while todo:
         term = todo.pop()
+        if isinstance(term, FunctionPattern) and "pattern" not in internals:
+            return "a function of a pattern"
         if isinstance(term, FunctionCall):
             if term.operation == "internal" and term.number not in internals:
                 return INTERNAL_NAMES[term.number][0]

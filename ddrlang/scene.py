@@ -212,24 +212,35 @@ class FunctionPigment:
 
 
 @dataclass(frozen=True, eq=False)
+class FunctionPattern:
+    """The body of ``function { pattern { ... } }``: the value of ``pattern`` (a
+    PatternPigment whose entries do not count) at the point, after its transforms,
+    turbulence, frequency, phase and wave, as POV-Ray's f_pattern gives it."""
+
+    pattern: "PatternPigment"
+
+
+@dataclass(frozen=True, eq=False)
 class Function:
     """A function of POV-Ray's function language (``function(x, y, z) { ... }``),
     already checked: its ``parameters`` by name and its ``body``, a
     :class:`FunctionTerm` of floats (evaluated over arrays of points by
-    :meth:`evaluate`), or the :class:`FunctionPigment` of a function of a pigment
-    (whose components its callers take).  A :class:`Feature` in it is what ddrc
+    :meth:`evaluate`), the :class:`FunctionPigment` of a function of a pigment
+    (whose components its callers take), or the :class:`FunctionPattern` of a
+    function of a pattern.  A :class:`Feature` in it is what ddrc
     reads but does not evaluate yet (a function of a pattern ...)."""
 
     parameters: tuple[str, ...]
-    body: "FunctionTerm | FunctionPigment"
+    body: "FunctionTerm | FunctionPigment | FunctionPattern"
     span: Span | None = None
 
     def evaluate(self, arguments, noise_internals=None) -> np.ndarray:
         """This function at ``arguments`` (an array or a float per parameter, broadcast
         together), float64 and finite (``ddrlang.function_vm.evaluate``); the internal
-        functions that need POV-Ray's noise, and the colours of pigments, come from
-        ``noise_internals`` (number or ``"pigment"`` -> function, the renderer's),
-        without which a call of one is an error."""
+        functions that need POV-Ray's noise, the colours of pigments and the values
+        of patterns come from ``noise_internals`` (number, ``"pigment"`` or
+        ``"pattern"`` -> function, the renderer's), without which a call of one is an
+        error."""
         from ddrlang import function_vm
         internals = function_vm.INTERNALS | dict(noise_internals or {})
         return function_vm.evaluate(self, arguments, internals)
@@ -243,8 +254,7 @@ class Function:
                 found.append(term)
             elif isinstance(term, FunctionCall):
                 todo.extend(term.arguments)
-                if term.callee is not None and not isinstance(term.callee.body,
-                                                              FunctionPigment):
+                if term.callee is not None:
                     todo.append(term.callee.body)
         return tuple(found)
 

@@ -413,11 +413,12 @@ class TokenStream:
     def _other_block(self, keyword: SourceToken) -> SourceToken:
         """``keyword { ... }`` read whole, its directives carried out, as one OTHER_BLOCK
         token (a block of POV-Ray's that ddrc holds but does not model: its contents
-        cost no parse).  A ``function``'s tokens are kept, their names bound as they
-        are now (POV-Ray reads a function's declared values as it reads the function),
-        as ``bound``: the evaluator parses them (``function_definition``)."""
+        cost no parse).  The tokens of a ``function`` and of a function's ``pattern``
+        (:data:`HELD_BLOCKS`) are kept, their names bound as they are now (POV-Ray
+        reads a function's declared values as it reads the function), as ``bound``:
+        the evaluator parses them (``function_definition``, ``pattern_definition``)."""
         depth, last = 0, keyword
-        held = [keyword] if keyword.value == "function" else None
+        held = [keyword] if keyword.value in HELD_BLOCKS else None
         if held is not None:
             self.events += 1  # the tokens hold values of this moment: no replay
         while True:
@@ -1062,6 +1063,8 @@ def at_token(cls, message: str, token) -> DdrError:
     return cls(message, source.name, token.line or 0, token.column or 0, source.text, chain)
 
 
+#: The blocks read whole whose tokens the evaluator parses (the function language).
+HELD_BLOCKS = frozenset({"function", "pattern"})
 #: Words of the function language that are calls there (``internal(61)``): read as a
 #: FUNCTION before ``(``, as a built-in function's name is.
 FUNCTION_LANGUAGE_WORDS = frozenset({"internal"})

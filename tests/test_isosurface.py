@@ -8,8 +8,9 @@ container (the container's faces are hit), ``open``, a camera inside the
 container, ``threshold``, ``accuracy``, ``max_gradient``, ``max_trace`` and
 ``all_intersections`` in CSG, under transforms, in shadow; the function patterns
 use declared functions, the built-ins, and functions.inc's functions with and
-without POV-Ray's noise, with values below 0 and above 1, and the components of
-functions of pigments.
+without POV-Ray's noise, with values below 0 and above 1, functions of patterns
+(functions.inc's f_agate ... f_wood, a pattern with turbulence) and the components
+of functions of pigments.
 """
 import numpy as np
 import pytest
@@ -74,6 +75,13 @@ SCENES = {
         sphere { <2, 0, 0>, 0.7 pigment { function { P(x * 2, y, z).gray + Q(0, 0, 0).green } } }
         isosurface { function { y + 1 - P(x, 0, z).blue * 0.3 }
         contained_by { box { <-2, -1.2, -1>, <2, -0.5, 2> } } pigment { rgb 0.8 } }""",
+    "functions_of_patterns": """sphere { 0, 1 pigment { function { f_agate(x, y, z) * 0.5
+        + f_granite(x, y, z) * 0.5 } color_map { [0 rgb <0.9, 0.2, 0.1>] [1 rgb <0.1, 0.3, 0.9>] } } }
+        sphere { <2, 0, 0>, 0.7 pigment { function { f_wood(x * 3, y, z) + f_checker(x, y, z) * 0.2
+        + f_gradientY(x, y, z) * 0.1 } } }
+        #declare Warped = function { pattern { bozo turbulence 0.5 scale 0.3 } }
+        isosurface { function { y + 1 - Warped(x, 0, z) * 0.3 }
+        contained_by { box { <-2, -1.2, -1>, <2, -0.5, 2> } } max_gradient 3 pigment { rgb 0.8 } }""",
 }
 
 
@@ -122,8 +130,9 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene():
 
 def test_what_ddrc_does_not_evaluate_is_named():
     """``evaluate`` (a max_gradient that changes as POV-Ray renders) and a function of
-    a pattern are read, and named as not drawn."""
+    a pattern ddrc does not draw are read, and named as not drawn."""
     scene = ddrlang.parse(INCLUDE + "isosurface { function { x } evaluate 1, 1.2, 0.95 }\n"
-                          "isosurface { function { f_gradientX(x, y, z) } }")
-    assert [f.name for f in undrawn(scene)] == ["the isosurface's 'evaluate'",
-                                                "a function of a pattern"]
+                          "isosurface { function { f_mandel(x, y, z) } }")
+    assert [f.name for f in undrawn(scene)] == [
+        "the isosurface's 'evaluate'", "a function of a pattern with the pigment pattern "
+        "'mandel'"]

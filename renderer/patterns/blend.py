@@ -110,24 +110,37 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
     return np.broadcast_to(entry_values / float(total), (n, len(entry_values)))
 
 
+def pattern_points(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
+    """The points of the pigment's parent's space in its pattern's own: its transform,
+    then POV-Ray's classic turbulence, the last warp (Warp_EPoint)."""
+    to_pattern = pigment.to_pattern
+    local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
+    kind, params = pigment.pattern.kind, pigment.pattern.params
+    if "turbulence" in params and kind not in OWN_TURBULENCE:
+        local = turbulence_warp(local, params["turbulence"], int(params.get("octaves", 6)),
+                                float(params.get("omega", 0.5)), float(params.get("lambda", 2.0)))
+    return local
+
+
+def pattern_value(pigment: PatternPigment, local: np.ndarray,
+                  number_of_waves: int = NUMBER_OF_WAVES) -> np.ndarray:
+    """The pigment's pattern at points of its own space (:func:`pattern_points`),
+    after its frequency, phase and wave: POV-Ray's Evaluate_TPat."""
+    return waved(pattern_values(pigment.pattern.kind, local, pigment.pattern.params,
+                                number_of_waves), pigment)
+
+
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
                  number_of_waves: int = NUMBER_OF_WAVES) -> np.ndarray:
     """``(n, L)`` weights of the pigment's ``L`` leaf colours at ``n`` points of its
     parent's space (world space for a texture's own pigment); ``number_of_waves``:
     the scene's (``global_settings``), the wave sources of ripples and waves."""
-    to_pattern = pigment.to_pattern
-    local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
-    kind, params = pigment.pattern.kind, pigment.pattern.params
-    if "turbulence" in params and kind not in OWN_TURBULENCE:
-        # POV-Ray's classic turbulence: the last warp, after the transforms (Warp_EPoint)
-        local = turbulence_warp(local, params["turbulence"], int(params.get("octaves", 6)),
-                                float(params.get("omega", 0.5)), float(params.get("lambda", 2.0)))
+    local = pattern_points(pigment, points)
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
-    if kind in MIXES:
+    if pigment.pattern.kind in MIXES:
         weights = average_weights(len(points), entry_values)
     else:
-        value = waved(pattern_values(kind, local, params, number_of_waves), pigment)
-        weights = entry_weights(value, entry_values)
+        weights = entry_weights(pattern_value(pigment, local, number_of_waves), entry_values)
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
         if isinstance(entry, Color):

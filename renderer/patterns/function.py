@@ -2,14 +2,15 @@
 x, y, z at an array of points, with the internal functions of functions.inc that
 need POV-Ray's noise (``source/vm/fnintern.cpp``: f_noise3d, f_noise_generator,
 f_ridged_mf), written from their formulas over this renderer's noise, and the
-colours of functions of pigments (f_pigment) from this renderer's patterns.
+colours of functions of pigments (f_pigment) and the values of functions of patterns
+(f_pattern) from this renderer's patterns.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ddrlang.scene import Function, FunctionPigment, PatternPigment
-from renderer.patterns.blend import leaf_weights
+from ddrlang.scene import Function, FunctionPattern, FunctionPigment, PatternPigment
+from renderer.patterns.blend import leaf_weights, pattern_points, pattern_value
 from renderer.patterns.noise import noise
 from renderer.patterns.registry import register
 
@@ -71,9 +72,18 @@ def _pigment(body: FunctionPigment, x, y, z) -> np.ndarray:
     return channels.reshape(shape + (5,))
 
 
-#: number -> the internal functions that need the noise; "pigment": a pigment's colour.
+def _pattern(body: FunctionPattern, x, y, z) -> np.ndarray:
+    """The value of a function's pattern at the points (f_pattern: Warp_EPoint, then
+    Evaluate_TPat)."""
+    points, shape = _points(x, y, z)
+    pigment = body.pattern
+    return pattern_value(pigment, pattern_points(pigment, points)).reshape(shape)
+
+
+#: number -> the internal functions that need the noise; "pigment" and "pattern": the
+#: colours of pigments and the values of patterns.
 NOISE_INTERNALS = {59: _ridged_mf, 76: _noise, 78: lambda x, y, z, g: _noise(x, y, z, g),
-                   "pigment": _pigment}
+                   "pigment": _pigment, "pattern": _pattern}
 
 
 def function_at(function: Function, points: np.ndarray) -> np.ndarray:
