@@ -153,6 +153,8 @@ def evaluate(function: Function, arguments: Sequence, internals: Mapping = INTER
     together): float64, finite (see :data:`LARGEST`)."""
     with np.errstate(all="ignore"):
         value = np.asarray(_term(function.body, arguments, internals), dtype=float)
+        if np.isfinite(value).all():
+            return value
         return np.nan_to_num(value, nan=0.0, posinf=LARGEST, neginf=-LARGEST)
 
 

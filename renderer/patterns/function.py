@@ -90,7 +90,7 @@ def function_at(function: Function, points: np.ndarray) -> np.ndarray:
     """``function`` (of x, y, z) at the ``(n, 3)`` points: ``(n,)`` float64."""
     points = np.asarray(points, dtype=float)
     values = function.evaluate((points[:, 0], points[:, 1], points[:, 2]), NOISE_INTERNALS)
-    return np.broadcast_to(values, (len(points),)).astype(float)
+    return values if values.shape == (len(points),) else np.full(len(points), float(values))
 
 
 @register("function")

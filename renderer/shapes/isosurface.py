@@ -110,46 +110,37 @@ class Isosurface(Transformed, Shape):
         bound = self.max_gradient * norm(d) * span
         n = len(p)
         levels = int(np.ceil(np.log2(max(float(span.max(initial=0.0)) / accuracy, 1.0)))) + 3
-        # each ray's stack of intervals (t, f at both ends, halvings), the top last
-        stack_t1, stack_f1 = np.empty((n, levels)), np.empty((n, levels))
-        stack_t2, stack_f2 = np.empty((n, levels)), np.empty((n, levels))
-        stack_level = np.empty((n, levels), dtype=np.int64)
-        stack_t1[:, 0], stack_f1[:, 0], stack_t2[:, 0], stack_f2[:, 0] = t1, f1, t2, f2
-        stack_level[:, 0] = 0
+        # each ray's stack of intervals (t1, f1, t2, f2, halvings), the top last
+        stack = np.empty((n, levels, 5))
+        stack[:, 0] = np.stack([t1, f1, t2, f2, np.zeros(n)], axis=1)
         size = np.ones(n, dtype=np.int64)
         found = np.zeros(n, dtype=bool)
         depth = np.full(n, np.inf)
         rows = np.arange(n)
         while rows.size:
             top = size[rows] - 1
-            a_t, a_f = stack_t1[rows, top], stack_f1[rows, top]
-            b_t, b_f = stack_t2[rows, top], stack_f2[rows, top]
-            level = stack_level[rows, top]
+            a_t, a_f, b_t, b_f, level = stack[rows, top].T
             size[rows] = top
-            scale = np.ldexp(1.0, -level)  # POV-Ray halves t21 and dt: exact in binary
-            width, allowance = span[rows] * scale, bound[rows] * scale
+            scale = np.ldexp(1.0, -level.astype(np.int64))  # POV-Ray halves t21 and dt
+            width = span[rows] * scale
             short = width < accuracy
             hit = short & (b_f < 0.0)
-            found[rows[hit]] = True
-            depth[rows[hit]] = b_t[hit]
-            size[rows[hit]] = 0
-            halve = ~short & (a_f + b_f - allowance < 0.0)
+            if hit.any():
+                found[rows[hit]] = True
+                depth[rows[hit]] = b_t[hit]
+                size[rows[hit]] = 0
+            halve = ~short & (a_f + b_f - bound[rows] * scale < 0.0)
             if halve.any():
                 chosen = rows[halve]
-                half = width[halve] * 0.5
-                mid_t = a_t[halve] + half
+                mid_t = a_t[halve] + width[halve] * 0.5
                 mid_f = sign[chosen] * self._polarized(p[chosen] + mid_t[:, None] * d[chosen])
                 below = size[chosen]
-                next_level = level[halve] + 1
+                next_level = level[halve] + 1.0
                 # the far half under the near one, which is searched first
-                for slot, (start_t, start_f, end_t, end_f) in enumerate(
-                        ((mid_t, mid_f, b_t[halve], b_f[halve]),
-                         (a_t[halve], a_f[halve], mid_t, mid_f))):
-                    stack_t1[chosen, below + slot] = start_t
-                    stack_f1[chosen, below + slot] = start_f
-                    stack_t2[chosen, below + slot] = end_t
-                    stack_f2[chosen, below + slot] = end_f
-                    stack_level[chosen, below + slot] = next_level
+                stack[chosen, below] = np.stack([mid_t, mid_f, b_t[halve], b_f[halve],
+                                                 next_level], axis=1)
+                stack[chosen, below + 1] = np.stack([a_t[halve], a_f[halve], mid_t, mid_f,
+                                                     next_level], axis=1)
                 size[chosen] = below + 2
             rows = rows[size[rows] > 0]
         return found, depth, sign
