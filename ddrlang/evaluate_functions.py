@@ -188,6 +188,8 @@ class FunctionEvaluator(ExpressionEvaluator):
         callee = getattr(name, "bound", None)
         callee = callee if isinstance(callee, Function) else None
         if callee is not None:
+            if isinstance(callee.body, Feature):  # a function of a spline ...: its own calls
+                return callee.body
             if isinstance(callee.body, FunctionPigment):
                 raise self.error(DdrTypeError, f"{name} gives a colour: a function takes one "
                                  "of its components (.red, .gray ...)", node)
@@ -217,15 +219,15 @@ class FunctionEvaluator(ExpressionEvaluator):
         if isinstance(function.body, FunctionPigment):
             raise self.error(DdrValueError, f"{name} is a function of a pigment, which ddrc "
                              "does not evaluate in the scene's expressions yet", node)
-        arguments = [self.float_of(a) for a in _arguments(node)]
-        if len(arguments) != len(function.parameters):
-            raise self.error(DdrValueError, f"{name} takes {len(function.parameters)} "
-                             f"argument(s), not {len(arguments)}", node)
         missing = (function.features()[0].name if function.features()
                    else function_vm.evaluable(function))
         if missing is not None:
             raise self.error(DdrValueError, f"{name} calls {missing}, which ddrc does not "
                              "evaluate in the scene's expressions yet", node)
+        arguments = [self.float_of(a) for a in _arguments(node)]
+        if len(arguments) != len(function.parameters):
+            raise self.error(DdrValueError, f"{name} takes {len(function.parameters)} "
+                             f"argument(s), not {len(arguments)}", node)
         return float(function.evaluate(arguments))
 
 

@@ -417,6 +417,7 @@ class ObjectEvaluator(TextureEvaluator):
         function = self.function_of(block)
         params = {"function": function, "container": "box",
                   "corner1": np.full(3, -1.0), "corner2": np.full(3, 1.0),
+                  "center": np.zeros(3), "radius": 1.0,
                   "threshold": 0.0, "accuracy": 0.001, "max_gradient": 1.1, "max_trace": 1,
                   "open": False}
         features, modifiers = list(function.features()), []

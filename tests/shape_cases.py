@@ -3,7 +3,7 @@ for the renderer's tests (test_render, test_shapes)."""
 import numpy as np
 
 from ddrlang import fonts, prisms
-from ddrlang.scene import ShapeSpec
+from ddrlang.scene import Function, FunctionCall, FunctionParameter, ShapeSpec
 
 
 def vector(v) -> np.ndarray:
@@ -124,6 +124,26 @@ def text(font, string, thickness, offset=(0.0, 0.0, 0.0)) -> ShapeSpec:
                                           string, float(thickness), vector(offset)))
 
 
+def isosurface(function: Function, lower, upper, max_trace=1) -> ShapeSpec:
+    """An isosurface of ``function`` in the box ``[lower, upper]``, POV-Ray's defaults
+    otherwise."""
+    return ShapeSpec("isosurface", {
+        "function": function, "container": "box", "corner1": vector(lower),
+        "corner2": vector(upper), "center": vector([0, 0, 0]), "radius": 1.0,
+        "threshold": 0.0, "accuracy": 0.001, "max_gradient": 4.0, "max_trace": max_trace,
+        "open": False})
+
+
+def _quadratic_function(weights, constant) -> Function:
+    """``sum w * a * b + constant`` over ``((w, a, b), ...)`` of x, y, z by index."""
+    axes = [FunctionParameter(i, name) for i, name in enumerate("xyz")]
+    body = constant
+    for weight, a, b in weights:
+        body = FunctionCall("+", (body, FunctionCall("*", (weight, FunctionCall(
+            "*", (axes[a], axes[b]))))))
+    return Function(("x", "y", "z"), body)
+
+
 QUARTIC_TEXT = "quartic { <" + ", ".join(["1"] + ["0"] * 33 + ["-1"]) + "> }"
 
 #: Every shape kind the grammar has: (the smallest scene text that makes one,
@@ -172,4 +192,8 @@ ONE_OF_EACH = {
                     [[0.1, 1.3], [1.2, 0.6], [0.8, -0.9], [-0.6, -1.1], [-1.3, 0.3], [0.1, 1.3],
                      [1.2, 0.6], [0.8, -0.9]])),
     "text": ('text { ttf "timrom.ttf" "a" 1, 0 }', text("timrom.ttf", "Rg%", 0.65, (0.1, 0, 0))),
+    "isosurface": ("isosurface { function { x * x + y * y + z * z - 1 } }",
+                   isosurface(_quadratic_function(((1.0, 0, 0), (0.8, 1, 1), (1.3, 2, 2),
+                                                   (0.3, 0, 2)), -1.1),
+                              [-1.3, -1.4, -1.2], [1.3, 1.4, 0.6], max_trace=3)),
 }

@@ -173,8 +173,9 @@ STRETCHED = transforms.rotation((-15, 40, 25)) @ transforms.scaling((1.6, 0.5, 1
 
 #: How far from a hit inside() is asked: a poly's inside reaches 1e-4 beyond its
 #: surface in the polynomial's value (polynomial.cpp's INSIDE_TOLERANCE), a blob's
-#: 1e-6 in its field (blob.cpp's).
-STEP = {"poly": 1e-3, "blob": 1e-3}
+#: 1e-6 in its field (blob.cpp's); an isosurface's hit is the far end of an interval
+#: shorter than its accuracy (1e-3), so up to that far inside.
+STEP = {"poly": 1e-3, "blob": 1e-3, "isosurface": 2e-3}
 
 
 #: The crossings the rays below must make: a height field fills only the unit cube,
