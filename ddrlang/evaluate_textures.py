@@ -274,6 +274,9 @@ class TextureEvaluator(FunctionEvaluator):
             if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
                 self.pattern_keyword(reading, word, [], item)
                 return
+            if word == "mandel" or word in _FRACTAL_ITEMS and reading.kind == "mandel":
+                self.fractal_item(reading, word, item)
+                return
             if word in _QUICK_COLOUR:  # POV-Ray shows it only at +Q5 and below, not +Q9
                 return
             if word in _NOISE_ITEMS:
@@ -314,6 +317,30 @@ class TextureEvaluator(FunctionEvaluator):
                     raise self.error(DdrValueError, "the brick size must be positive",
                                      arguments[0])
                 reading.params["size"] = size
+
+    def fractal_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
+        """``mandel N`` (at most N iterations) and its ``exponent E``, ``interior T, F``
+        and ``exterior T, F`` (ParseMandelPattern; the defaults of FractalPattern)."""
+        arguments = [self.float_of(a) for a in item.children[1:]]
+        if word == "mandel":
+            if len(arguments) != 1 or arguments[0] < 1.0:
+                raise self.error(DdrValueError, "mandel takes its number of iterations, at "
+                                 "least 1", item)
+            reading.kind, reading.span = "mandel", self.span(item)
+            reading.params = {"iterations": float(int(arguments[0])), "interior_type": 0.0,
+                              "interior_factor": 1.0, "exterior_type": 1.0,
+                              "exterior_factor": 1.0}
+            return
+        if word == "exponent":
+            if arguments != [2.0]:  # Mandel3Pattern ... : other sums
+                reading.features += (self.feature("the mandel pattern's 'exponent' other "
+                                                  "than 2", item),)
+            return
+        if len(arguments) != 2 or not 0 <= arguments[0] <= _FRACTAL_TYPES[word]:
+            raise self.error(DdrValueError, f"'{word}' takes its type (0 to "
+                             f"{_FRACTAL_TYPES[word]}) and its factor", item)
+        reading.params[f"{word}_type"] = float(int(arguments[0]))
+        reading.params[f"{word}_factor"] = arguments[1]
 
     def noise_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
         """``turbulence``, ``octaves``, ``omega``, ``lambda``, ``noise_generator`` or
@@ -800,7 +827,10 @@ class _NormalReading(_PatternReading):
 
 
 #: Normal patterns of POV-Ray's that ddrc reads but does not draw yet.
-_NORMAL_ONLY_NOT_DRAWN = frozenset({"facets", "bump_map"})
+_NORMAL_ONLY_NOT_DRAWN = frozenset({"facets", "bump_map", "mandel"})
+#: The modifiers of a fractal pattern, and the highest type of each.
+_FRACTAL_TYPES = {"interior": 6, "exterior": 8}
+_FRACTAL_ITEMS = frozenset({"exponent", *_FRACTAL_TYPES})
 #: The items of a pigment after its colour (grammar rule ``pigment_item``).
 _PIGMENT_ITEMS = frozenset({"pattern", "pattern_setting", "pattern_transform",
                             "other_pattern_item", "color_map", "pigment_map"})
@@ -828,7 +858,7 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: Pattern keywords that ddrc reads but does not model yet (arguments or a syntax of
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
-aoi cubic density_file facets function image_pattern julia magnet mandel object pavement
+aoi cubic density_file facets function image_pattern julia magnet object pavement
 pigment_pattern slope square tiling triangular image_map uv_mapping
 """.split())
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
@@ -836,6 +866,8 @@ _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
 _DEFAULT_MAPS = {
     "radial": ((0.0, (0.0, 1.0, 1.0)), (0.333, (1.0, 1.0, 0.0)), (0.666, (1.0, 0.0, 1.0)),
                (1.0, (0.0, 1.0, 1.0))),
+    "mandel": ((0.001, (0.0, 0.0, 0.0)), (0.001, (0.0, 1.0, 1.0)), (0.012, (1.0, 1.0, 0.0)),
+               (0.015, (1.0, 0.0, 1.0)), (0.1, (0.0, 1.0, 1.0))),
     "bozo": ((0.4, (1.0, 1.0, 1.0)), (0.4, (0.0, 1.0, 0.0)), (0.6, (0.0, 1.0, 0.0)),
              (0.6, (0.0, 0.0, 1.0)), (0.8, (0.0, 0.0, 1.0)), (0.8, (1.0, 0.0, 0.0))),
     "wood": ((0.6, (0.666, 0.312, 0.2)), (0.6, (0.4, 0.1333, 0.066))),

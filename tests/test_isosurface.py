@@ -1,4 +1,4 @@
-"""isosurface and the function pattern against POV-Ray 3.7 (issue 22).
+"""isosurface, the function pattern and the mandel pattern against POV-Ray 3.7 (issue 22).
 
 Each scene below is rendered by ``povray +FE -A`` and by ``renderer.render`` at
 160x120; at least 99.9% of the pixels must agree within 2e-3 relative + 1e-4
@@ -10,7 +10,8 @@ container, ``threshold``, ``accuracy``, ``max_gradient``, ``max_trace`` and
 use declared functions, the built-ins, and functions.inc's functions with and
 without POV-Ray's noise, with values below 0 and above 1, functions of patterns
 (functions.inc's f_agate ... f_wood, a pattern with turbulence) and the components
-of functions of pigments.
+of functions of pigments; the mandel pattern with its default map and with exterior
+and interior types.
 """
 import numpy as np
 import pytest
@@ -82,6 +83,12 @@ SCENES = {
         #declare Warped = function { pattern { bozo turbulence 0.5 scale 0.3 } }
         isosurface { function { y + 1 - Warped(x, 0, z) * 0.3 }
         contained_by { box { <-2, -1.2, -1>, <2, -0.5, 2> } } max_gradient 3 pigment { rgb 0.8 } }""",
+    "mandel_pattern": """plane { z, 1 pigment { mandel 40 scale 0.8 translate <-0.5, 0.3, 0> }
+        finish { ambient 1 diffuse 0 } }
+        sphere { <1.5, 0.5, -1>, 0.7 pigment { mandel 25 exterior 6, 0.3 interior 1, 2
+        color_map { [0 rgb <0.1, 0.1, 0.5>] [0.5 rgb <0.9, 0.6, 0.1>] [1 rgb 1] } } }
+        box { <-2.5, -1.2, -1.5>, <0, 0, -0.5> pigment { mandel 30 exterior 7, 5 interior 6, 0.5
+        rotate x*90 } }""",
 }
 
 

@@ -2,8 +2,9 @@
 ``hexagon_pattern``, ``brick_pattern``, ``gradient_pattern``, ``radial_pattern``,
 ``onion_pattern``, ``leopard_pattern``, ``spiral1_pattern``, ``spiral2_pattern``,
 ``boxed_pattern``, ``cylindrical_pattern``, ``spherical_pattern``,
-``planar_pattern`` and ``quilted_pattern`` (``source/backend/pattern/pattern.cpp``), with its constants and
-its order of operations, so that cell edges fall where POV-Ray puts them.
+``planar_pattern``, ``quilted_pattern`` and ``mandel_pattern``
+(``source/backend/pattern/pattern.cpp``), with its constants and its order of
+operations, so that cell edges fall where POV-Ray puts them.
 ``average`` has no values of its own: its entries are mixed by weight
 (``renderer.patterns.blend``).
 """
@@ -189,3 +190,57 @@ def _povray_floor(value: np.ndarray) -> np.ndarray:
 def quilted(points, params):
     offset = np.abs(quilt_offsets(points, params))
     return (offset[:, 0] + offset[:, 1] + offset[:, 2]) / 3.0
+
+
+def _fractal_exterior(kind: int, factor: float, iterations: np.ndarray, most: int, a, b):
+    """FractalPattern::ExteriorColour: the value where the orbit escapes."""
+    if kind == 0:
+        return np.full(len(a), factor)
+    if kind == 1:
+        return iterations / most
+    if kind in (7, 8):
+        period = int(factor) if kind == 7 else int(1 + factor)
+        return (iterations % period) / factor
+    return {2: a, 3: b, 4: a * a, 5: b * b, 6: np.sqrt(a * a + b * b)}[kind] * factor
+
+
+def _fractal_interior(kind: int, factor: float, a, b, least2):
+    """FractalPattern::InteriorColour: the value where the orbit stays (type 6 is
+    POV-Ray's ``a*a+b*b * factor``, as written)."""
+    if kind == 0:
+        return np.full(len(a), factor)
+    if kind == 6:
+        return a * a + b * b * factor
+    return {1: np.sqrt(least2), 2: a, 3: b, 4: a * a, 5: b * b}[kind] * factor
+
+
+@register("mandel")
+def mandel(points: np.ndarray, params) -> np.ndarray:
+    """POV-Ray's Mandel2Pattern: the orbit of z -> z^2 + c, c the point's x + iy, for at
+    most ``iterations`` steps; the exterior value where |z|^2 passes 4, the interior
+    value where it never does."""
+    most = int(params["iterations"])
+    x, y = points[:, 0], points[:, 1]
+    a, b = x.copy(), y.copy()
+    least2 = a * a + b * b
+    value = np.empty(len(points))
+    rows = np.arange(len(points))
+    for step in range(most):
+        b_next = 2.0 * a * b + y[rows]
+        a = a * a - b * b + x[rows]
+        b = b_next
+        dist2 = a * a + b * b
+        least2 = np.minimum(least2, dist2)
+        out = dist2 > 4.0
+        if out.any():
+            value[rows[out]] = _fractal_exterior(int(params["exterior_type"]),
+                                                 params["exterior_factor"],
+                                                 np.full(out.sum(), float(step)), most,
+                                                 a[out], b[out])
+            keep = ~out
+            rows, a, b, least2 = rows[keep], a[keep], b[keep], least2[keep]
+        if not rows.size:
+            return value
+    value[rows] = _fractal_interior(int(params["interior_type"]), params["interior_factor"],
+                                    a, b, least2)
+    return value
