@@ -136,10 +136,12 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene():
 
 
 def test_what_ddrc_does_not_evaluate_is_named():
-    """``evaluate`` (a max_gradient that changes as POV-Ray renders) and a function of
-    a pattern ddrc does not draw are read, and named as not drawn."""
+    """``evaluate`` (a max_gradient that changes as POV-Ray renders), an internal
+    function ddrc does not evaluate and a function of a pattern ddrc does not draw are
+    read, and named as not drawn."""
     scene = ddrlang.parse(INCLUDE + "isosurface { function { x } evaluate 1, 1.2, 0.95 }\n"
-                          "isosurface { function { f_mandel(x, y, z) } }")
+                          "isosurface { function { f_heart(x, y, z, 1) } }\n"
+                          "isosurface { function { pattern { magnet 1 mandel 20 } } }")
     assert [f.name for f in undrawn(scene)] == [
-        "the isosurface's 'evaluate'", "a function of a pattern with the pigment pattern "
-        "'mandel'"]
+        "the isosurface's 'evaluate'", "the internal function 'f_heart'",
+        "a function of a pattern with the pigment pattern 'magnet'"]

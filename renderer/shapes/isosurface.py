@@ -52,6 +52,7 @@ class Isosurface(Transformed, Shape):
         self.max_gradient = float(params["max_gradient"])
         self.max_trace = int(params["max_trace"])
         self.closed = not params["open"]
+        self._last = None  # the rays of the last search, sorted, and their hits
         self.box = params["container"] == "box"
         if self.box:
             self.lower, self.upper = params["corner1"], params["corner2"]
@@ -214,8 +215,26 @@ class Isosurface(Transformed, Shape):
             sign[searching] *= -1.0
         return depths, parts
 
-    def intersect(self, origin, direction, t_min, through=None):
+    def _known_hits(self, origin, direction):
+        """:meth:`_hits`, or, for rays all among those of the last search, its hits:
+        a clipped isosurface asks again along the rays whose hit its region rejected
+        (``renderer.shapes.clipped``), and POV-Ray's list of hits is the same."""
+        rays = np.ascontiguousarray(np.hstack([origin, direction]))
+        keys = rays.view(np.dtype((np.void, rays.dtype.itemsize * 6))).ravel()
+        last = self._last
+        if last is not None and len(keys) and len(last[0]):
+            known_keys, order, depths, parts = last
+            at = np.minimum(np.searchsorted(known_keys, keys), len(known_keys) - 1)
+            if np.all(known_keys[at] == keys):
+                rows = order[at]
+                return depths[rows], parts[rows]
         depths, parts = self._hits(origin, direction)
+        order = np.argsort(keys)
+        self._last = (keys[order], order, depths, parts)
+        return depths, parts
+
+    def intersect(self, origin, direction, t_min, through=None):
+        depths, parts = self._known_hits(origin, direction)
         floor = np.reshape(t_min, (-1, 1)) if np.ndim(t_min) else t_min
         later = np.where(depths > floor, depths, np.inf)
         nearest = np.argmin(later, axis=1)
