@@ -143,6 +143,10 @@ class TextureEvaluator(FunctionEvaluator):
             if word == "no_bump_scale":
                 reading.scale_bumps = False
                 return
+            if word == "mandel" and len(arguments) == 2:  # `mandel N BUMP_SIZE`
+                self.fractal_item(reading, word, Tree(item.data, item.children[:2]))
+                reading.amount = _single(self.float_of(arguments[1]))
+                return
             if word in NOT_DRAWN_PATTERNS or word in _NORMAL_ONLY_NOT_DRAWN:
                 reading.kind, reading.params, reading.span = word, {}, self.span(item)
                 reading.features += (self.feature(f"the normal pattern '{word}'", item),)
@@ -827,7 +831,7 @@ class _NormalReading(_PatternReading):
 
 
 #: Normal patterns of POV-Ray's that ddrc reads but does not draw yet.
-_NORMAL_ONLY_NOT_DRAWN = frozenset({"facets", "bump_map", "mandel"})
+_NORMAL_ONLY_NOT_DRAWN = frozenset({"facets", "bump_map"})
 #: The modifiers of a fractal pattern, and the highest type of each.
 _FRACTAL_TYPES = {"interior": 6, "exterior": 8}
 _FRACTAL_ITEMS = frozenset({"exponent", *_FRACTAL_TYPES})

@@ -11,7 +11,7 @@ use declared functions, the built-ins, and functions.inc's functions with and
 without POV-Ray's noise, with values below 0 and above 1, functions of patterns
 (functions.inc's f_agate ... f_wood, a pattern with turbulence) and the components
 of functions of pigments; the mandel pattern with its default map and with exterior
-and interior types.
+and interior types, as a pigment and as a normal.
 """
 import numpy as np
 import pytest
@@ -89,6 +89,10 @@ SCENES = {
         color_map { [0 rgb <0.1, 0.1, 0.5>] [0.5 rgb <0.9, 0.6, 0.1>] [1 rgb 1] } } }
         box { <-2.5, -1.2, -1.5>, <0, 0, -0.5> pigment { mandel 30 exterior 7, 5 interior 6, 0.5
         rotate x*90 } }""",
+    "mandel_normal": """plane { z, 1 pigment { rgb 0.8 } normal { mandel 30 0.8 scale 0.8
+        translate <-0.5, 0.3, 0> } finish { phong 0.5 } }
+        sphere { <1.5, 0.5, -1>, 0.7 pigment { rgb <0.9, 0.5, 0.2> }
+        normal { mandel 20 0.5 exterior 6, 0.3 } }""",
 }
 
 
