@@ -278,7 +278,8 @@ class TextureEvaluator(FunctionEvaluator):
             if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
                 self.pattern_keyword(reading, word, [], item)
                 return
-            if word == "mandel" or word in _FRACTAL_ITEMS and reading.kind == "mandel":
+            if word in ("mandel", "magnet") or word in _FRACTAL_ITEMS and (
+                    reading.kind in _FRACTAL_KINDS):
                 self.fractal_item(reading, word, item)
                 return
             if word in _QUICK_COLOUR:  # POV-Ray shows it only at +Q5 and below, not +Q9
@@ -323,20 +324,29 @@ class TextureEvaluator(FunctionEvaluator):
                 reading.params["size"] = size
 
     def fractal_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
-        """``mandel N`` (at most N iterations) and its ``exponent E``, ``interior T, F``
-        and ``exterior T, F`` (ParseMandelPattern; the defaults of FractalPattern)."""
+        """``mandel N`` (at most N iterations), ``magnet 1 mandel N``, ``magnet 2 mandel
+        N``, and their ``exponent E``, ``interior T, F`` and ``exterior T, F``
+        (ParseMandelPattern, ParseMagnetPattern; the defaults of FractalPattern)."""
         arguments = [self.float_of(a) for a in item.children[1:]]
+        if word == "magnet":  # its type; `mandel N` follows (`julia` is not drawn yet)
+            if arguments not in ([1.0], [2.0]):
+                raise self.error(DdrValueError, "magnet takes its type, 1 or 2", item)
+            reading.kind, reading.span = "magnet", self.span(item)
+            reading.params = {"magnet": arguments[0]}
+            return
         if word == "mandel":
             if len(arguments) != 1 or arguments[0] < 1.0:
                 raise self.error(DdrValueError, "mandel takes its number of iterations, at "
                                  "least 1", item)
-            reading.kind, reading.span = "mandel", self.span(item)
+            kind = (f"magnet{int(reading.params['magnet'])}_mandel"
+                    if reading.kind == "magnet" and "magnet" in reading.params else "mandel")
+            reading.kind, reading.span = kind, self.span(item)
             reading.params = {"iterations": float(int(arguments[0])), "interior_type": 0.0,
                               "interior_factor": 1.0, "exterior_type": 1.0,
                               "exterior_factor": 1.0}
             return
         if word == "exponent":
-            if arguments != [2.0]:  # Mandel3Pattern ... : other sums
+            if arguments != [2.0] or reading.kind != "mandel":  # Mandel3Pattern ...
                 reading.features += (self.feature("the mandel pattern's 'exponent' other "
                                                   "than 2", item),)
             return
@@ -835,6 +845,8 @@ _NORMAL_ONLY_NOT_DRAWN = frozenset({"facets", "bump_map"})
 #: The modifiers of a fractal pattern, and the highest type of each.
 _FRACTAL_TYPES = {"interior": 6, "exterior": 8}
 _FRACTAL_ITEMS = frozenset({"exponent", *_FRACTAL_TYPES})
+#: The fractal patterns drawn (renderer.patterns.geometric).
+_FRACTAL_KINDS = frozenset({"mandel", "magnet1_mandel", "magnet2_mandel"})
 #: The items of a pigment after its colour (grammar rule ``pigment_item``).
 _PIGMENT_ITEMS = frozenset({"pattern", "pattern_setting", "pattern_transform",
                             "other_pattern_item", "color_map", "pigment_map"})
@@ -862,7 +874,7 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: Pattern keywords that ddrc reads but does not model yet (arguments or a syntax of
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
-aoi cubic density_file facets function image_pattern julia magnet object pavement
+aoi cubic density_file facets function image_pattern julia object pavement
 pigment_pattern slope square tiling triangular image_map uv_mapping
 """.split())
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.

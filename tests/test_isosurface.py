@@ -1,4 +1,5 @@
-"""isosurface, the function pattern and the mandel pattern against POV-Ray 3.7 (issue 22).
+"""isosurface, the function pattern and the mandel and magnet patterns against POV-Ray 3.7
+(issue 22).
 
 Each scene below is rendered by ``povray +FE -A`` and by ``renderer.render`` at
 160x120; at least 99.9% of the pixels must agree within 2e-3 relative + 1e-4
@@ -11,7 +12,7 @@ use declared functions, the built-ins, and functions.inc's functions with and
 without POV-Ray's noise, with values below 0 and above 1, functions of patterns
 (functions.inc's f_agate ... f_wood, a pattern with turbulence) and the components
 of functions of pigments; the mandel pattern with its default map and with exterior
-and interior types, as a pigment and as a normal.
+and interior types, as a pigment and as a normal; both magnet mandel patterns.
 """
 import numpy as np
 import pytest
@@ -93,6 +94,11 @@ SCENES = {
         translate <-0.5, 0.3, 0> } finish { phong 0.5 } }
         sphere { <1.5, 0.5, -1>, 0.7 pigment { rgb <0.9, 0.5, 0.2> }
         normal { mandel 20 0.5 exterior 6, 0.3 } }""",
+    "magnet_patterns": """plane { z, 1 pigment { magnet 2 mandel 60 color_map { [0 rgb -.5]
+        [.2 rgb x] [.3 rgb x+y] [.5 rgb <.2,.5,.9>] [1 rgb 1] } interior 1, 2 scale 0.9
+        translate <1, 0.2, 0> } finish { ambient 1 diffuse 0 } }
+        sphere { <1.5, 0.5, -1>, 0.7 pigment { magnet 1 mandel 40 exterior 6, 0.01
+        color_map { [0 rgb <0.1, 0.1, 0.5>] [0.5 rgb <0.9, 0.6, 0.1>] [1 rgb 1] } scale 0.5 } }""",
 }
 
 
@@ -145,7 +151,7 @@ def test_what_ddrc_does_not_evaluate_is_named():
     read, and named as not drawn."""
     scene = ddrlang.parse(INCLUDE + "isosurface { function { x } evaluate 1, 1.2, 0.95 }\n"
                           "isosurface { function { f_heart(x, y, z, 1) } }\n"
-                          "isosurface { function { pattern { magnet 1 mandel 20 } } }")
+                          "isosurface { function { pattern { julia <0.3, 0.2>, 20 } } }")
     assert [f.name for f in undrawn(scene)] == [
         "the isosurface's 'evaluate'", "the internal function 'f_heart'",
-        "a function of a pattern with the pigment pattern 'magnet'"]
+        "a function of a pattern with the pigment pattern 'julia'"]

@@ -214,33 +214,89 @@ def _fractal_interior(kind: int, factor: float, a, b, least2):
     return {1: np.sqrt(least2), 2: a, 3: b, 4: a * a, 5: b * b}[kind] * factor
 
 
-@register("mandel")
-def mandel(points: np.ndarray, params) -> np.ndarray:
-    """POV-Ray's Mandel2Pattern: the orbit of z -> z^2 + c, c the point's x + iy, for at
-    most ``iterations`` steps; the exterior value where |z|^2 passes 4, the interior
-    value where it never does."""
-    most = int(params["iterations"])
-    x, y = points[:, 0], points[:, 1]
-    a, b = x.copy(), y.copy()
-    least2 = a * a + b * b
-    value = np.empty(len(points))
-    rows = np.arange(len(points))
-    for step in range(most):
-        b_next = 2.0 * a * b + y[rows]
-        a = a * a - b * b + x[rows]
-        b = b_next
-        dist2 = a * a + b * b
-        least2 = np.minimum(least2, dist2)
-        out = dist2 > 4.0
-        if out.any():
-            value[rows[out]] = _fractal_exterior(int(params["exterior_type"]),
-                                                 params["exterior_factor"],
-                                                 np.full(out.sum(), float(step)), most,
-                                                 a[out], b[out])
-            keep = ~out
-            rows, a, b, least2 = rows[keep], a[keep], b[keep], least2[keep]
-        if not rows.size:
-            return value
-    value[rows] = _fractal_interior(int(params["interior_type"]), params["interior_factor"],
-                                    a, b, least2)
-    return value
+def _mandel_step(a, b, x, y):
+    """z -> z^2 + c (Mandel2Pattern)."""
+    return a * a - b * b + x, 2.0 * a * b + y
+
+
+def _magnet_square(a, b, numerator_r, numerator_i, denominator_r, denominator_i):
+    """The square of the quotient of two complex numbers, as the magnet patterns
+    compute it."""
+    size = denominator_r * denominator_r + denominator_i * denominator_i
+    a = (numerator_r * denominator_r + numerator_i * denominator_i) / size
+    b = (numerator_i * denominator_r - numerator_r * denominator_i) / size
+    b2 = b * b
+    return a * a - b2, 2 * a * b
+
+
+def _magnet1_step(a, b, x, y):
+    """z -> ((z^2 + c - 1) / (2z + c - 2))^2 (Magnet1MPattern)."""
+    return _magnet_square(a, b, a * a - b * b + x - 1, 2 * a * b + y, 2 * a + x - 2, 2 * b + y)
+
+
+def _magnet2_step(a, b, x, y):
+    """Magnet2MPattern's step: the square of (z^3 + 3(c-1)z + (c-1)(c-2)) over
+    (3z^2 + 3(c-2)z + (c-1)(c-2) + 1)."""
+    c1r, c2r = x - 1, x - 2
+    c1c2r, c1c2i = c1r * c2r - y * y, (c1r + c2r) * y
+    a2, b2 = a * a, b * b
+    return _magnet_square(a, b, a2 * a - 3 * a * b2 + 3 * (a * c1r - b * y) + c1c2r,
+                          3 * a2 * b - b2 * b + 3 * (a * y + b * c1r) + c1c2i,
+                          3 * (a2 - b2) + 3 * (a * c2r - b * y) + c1c2r + 1,
+                          6 * a * b + 3 * (a * y + b * c2r) + c1c2i)
+
+
+def _mandel_escapes(a, b, dist2):
+    return dist2 > 4.0
+
+
+def _magnet_escapes(a, b, dist2):
+    """Far out, or near the fixed point 1."""
+    return (dist2 > 10000.0) | ((a - 1) * (a - 1) + b * b < 1 / 10000.0)
+
+
+#: fractal -> (its step, its escape test, whether the orbit starts at the point
+#: (else at 0, its least distance 10000)).
+_FRACTALS = {"mandel": (_mandel_step, _mandel_escapes, True),
+             "magnet1_mandel": (_magnet1_step, _magnet_escapes, False),
+             "magnet2_mandel": (_magnet2_step, _magnet_escapes, False)}
+
+
+def _fractal(kind: str):
+    step, escapes, from_point = _FRACTALS[kind]
+
+    def pattern(points: np.ndarray, params) -> np.ndarray:
+        most = int(params["iterations"])
+        x, y = points[:, 0], points[:, 1]
+        if from_point:
+            a, b = x.copy(), y.copy()
+            least2 = a * a + b * b
+        else:
+            a, b, least2 = np.zeros(len(x)), np.zeros(len(x)), np.full(len(x), 10000.0)
+        value = np.empty(len(points))
+        rows = np.arange(len(points))
+        for iteration in range(most):
+            a, b = step(a, b, x[rows], y[rows])
+            dist2 = a * a + b * b
+            least2 = np.minimum(least2, dist2)
+            out = escapes(a, b, dist2)
+            if out.any():
+                value[rows[out]] = _fractal_exterior(
+                    int(params["exterior_type"]), params["exterior_factor"],
+                    np.full(out.sum(), float(iteration)), most, a[out], b[out])
+                keep = ~out
+                rows, a, b, least2 = rows[keep], a[keep], b[keep], least2[keep]
+            if not rows.size:
+                return value
+        value[rows] = _fractal_interior(int(params["interior_type"]),
+                                        params["interior_factor"], a, b, least2)
+        return value
+
+    pattern.__doc__ = (f"POV-Ray's {kind} pattern: the orbit of the point's x + iy for at "
+                       "most ``iterations`` steps; the exterior value where it escapes, "
+                       "the interior value where it never does.")
+    return pattern
+
+
+for _kind in _FRACTALS:
+    register(_kind)(_fractal(_kind))
