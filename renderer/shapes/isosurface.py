@@ -26,8 +26,7 @@ import numpy as np
 
 from ddrlang.scene import EPSILON
 from renderer.patterns.function import function_at
-from renderer.shapes.base import (DEPTH_TOLERANCE, Shape, Transformed, box_bounds, box_sphere,
-                                  register)
+from renderer.shapes.base import DEPTH_TOLERANCE, ObjectBox, Shape, Transformed, register
 from renderer.shapes.box import FACE_NORMALS, slab_depths
 from renderer.vectors import norm, take_rows
 
@@ -38,7 +37,7 @@ SURFACE = 0
 
 
 @register("isosurface")
-class Isosurface(Transformed, Shape):
+class Isosurface(ObjectBox, Transformed, Shape):
     """An isosurface of a ``ddrlang.scene.Function`` of x, y, z in its object space."""
 
     most_hits = 12  # max_trace (at most 10) and the container's entry and exit
@@ -55,22 +54,14 @@ class Isosurface(Transformed, Shape):
         self._last = None  # the rays of the last search, sorted, and their hits
         self.box = params["container"] == "box"
         if self.box:
-            self.lower, self.upper = params["corner1"], params["corner2"]
+            self._lower, self._upper = params["corner1"], params["corner2"]
         else:
             self.center, self.radius = params["center"], float(params["radius"])
-            self.lower, self.upper = self.center - self.radius, self.center + self.radius
+            self._lower, self._upper = self.center - self.radius, self.center + self.radius
 
     @classmethod
     def create(cls, params, to_world):
         return cls(params, to_world)
-
-    def bounds(self):
-        return box_bounds(self._to_world, self.lower, self.upper)
-
-    def bounding_sphere(self):
-        if self.box:
-            return box_sphere(self._to_world, self.lower, self.upper)
-        return box_sphere(self._to_world, self.center - self.radius, self.center + self.radius)
 
     # ---- the function ---------------------------------------------------------
     def _polarized(self, points: np.ndarray) -> np.ndarray:
@@ -81,7 +72,7 @@ class Isosurface(Transformed, Shape):
         """Entry and exit depths of the container along object-space rays, their
         parts (1 + the box's face; 1 for the sphere), and which rays meet it."""
         if self.box:
-            near, far, side_near, side_far, miss = slab_depths(p, d, self.lower, self.upper)
+            near, far, side_near, side_far, miss = slab_depths(p, d, self._lower, self._upper)
             return near, far, side_near + 1, side_far + 1, ~miss & (far >= DEPTH_TOLERANCE)
         # Sphere::Intersect along the unit direction, its depths back along d
         length = norm(d)
@@ -244,7 +235,7 @@ class Isosurface(Transformed, Shape):
     def contains(self, point):
         local = self._point_to_object(point)
         if self.box:
-            held = np.all((local >= self.lower) & (local <= self.upper), axis=1)
+            held = np.all((local >= self._lower) & (local <= self._upper), axis=1)
         else:
             offset = self.center - local
             held = np.einsum("ij,ij->i", offset, offset) <= self.radius ** 2
