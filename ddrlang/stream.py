@@ -402,13 +402,9 @@ class TokenStream:
 
     def _called(self, token: SourceToken) -> bool:
         """Whether ``token`` (a declared function, ``internal``) is called: ``(`` follows
-        it.  Its call then stands for the value of that moment, never a parse replayed
-        later (which would call the function of an earlier declaration)."""
+        it."""
         upcoming = self.peek_raw()
-        if upcoming is None or upcoming.type != "PAREN_OPEN":
-            return False
-        self.events += 1
-        return True
+        return upcoming is not None and upcoming.type == "PAREN_OPEN"
 
     def _other_block(self, keyword: SourceToken) -> SourceToken:
         """``keyword { ... }`` read whole, its directives carried out, as one OTHER_BLOCK
@@ -496,7 +492,10 @@ class TokenStream:
                 child = children[index]
                 if is_name:
                     value = self.lookup(child.value)
-                    if isinstance(value, Macro):
+                    # a macro, or a name that is now (or no longer) a declared function
+                    # called: the tokens mean another tree
+                    if isinstance(value, Macro) or (
+                            isinstance(value, Function) != (child.type == "FUNCTION")):
                         return None
                     children[index] = _rebound(child, value)
                 else:
@@ -1105,7 +1104,7 @@ def _rebind_plan(tree) -> list:
         slots = [(index, not isinstance(child, Tree))
                  for index, child in enumerate(node.children)
                  if (id(child) in holds_name if isinstance(child, Tree)
-                     else child.type == "NAME")]
+                     else child.type == "NAME" or isinstance(getattr(child, "bound", None), Function))]
         if slots:
             holds_name.add(id(node))
             plan.append((node, slots))
