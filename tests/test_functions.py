@@ -6,7 +6,8 @@ One scene declares the functions below and prints each case with ``#debug``
 text must be POV-Ray's, character for character (the harness of
 tests/test_povray_values.py).  The cases cover every operator, every built-in
 function of POV-Ray's function VM, parameters by other names, declared values
-read when the function is, functions calling functions, and functions.inc's
+read when the function is, functions calling functions, calls in loops (whose
+parses are replayed) of a function undefined and declared anew, and functions.inc's
 internal functions that ddrc evaluates without the renderer's noise (those with
 noise are drawn, tests/test_isosurface.py).
 """
@@ -43,6 +44,11 @@ PRELUDE = """\
   + ln(k) + log(k) + max(v, k, 0.5) + min(v, k, 0.5) + mod(k, v) + pow(k, v) + radians(v)
   + sin(v) + sinh(v) + sqrt(k) + tan(v) + tanh(v) + asinh(v) }
 #declare Pi_and_sin = function { pi * x + sin(pi / 6) }
+#declare Looped = function(a) { a * 2 + 1 }
+#declare Sum1 = 0; #for (I, 1, 50) #declare Sum1 = Sum1 + Looped(I); #end
+#undef Looped
+#declare Looped = function(a) { a * 3 }  // the loop below calls the new one
+#declare Sum2 = Sum1; #for (I, 1, 5) #declare Sum2 = Sum2 + Looped(I); #end
 #declare Registers = function(a, u, b, v) { x * 1000 + y * 100 + z * 10 + a }
 #declare Surface = function { u * 2 + v }
 """
@@ -63,6 +69,7 @@ CASES = {
     "builtins_positive": "Unary(1.25, 2.3)",
     "constants": "Pi_and_sin(0.5, 0, 0)",
     "x_y_z_u_v_are_registers": "Registers(0.5, 2, 0.25, 3)",
+    "calls_in_loops_and_a_redeclared_function": "Sum2",
     "u_v_in_a_function_of_x_y_z": "Surface(1.5, 0.25, 9)",
     "f_sphere": "f_sphere(0.3, 0.4, 1.2, 0.8)",
     "f_rounded_box_outside": "f_rounded_box(1.3, 0.2, -0.9, 0.1, 1, 0.5, 0.7)",
