@@ -600,6 +600,9 @@ class TokenStream:
         name = _rebound(name, self.lookup(name.value))
         tree = self.parse("declaration", first=(name,), cache_from=position)
         value = self.evaluator.declare(name, tree.children[2], local=local)
+        if not local and isinstance(name.bound, Function) and isinstance(value, Function):
+            raise self.error(DdrValueError, f"{name} is a function already: POV-Ray does "
+                             "not declare a function again (#undef it first)", name)
         if len(tree.children) < 4 and self.evaluator.needs_semicolon(value):
             raise self.error(DdrSyntaxError, f"missing ';' after a {token.value} of "
                              "a float, vector or colour (POV-Ray 3.5 and later need it)",

@@ -146,6 +146,7 @@ BAD = [
     ("#declare F = function { <x, y, z> }", "floats", 1, 25),
     ("#declare V = <1, 2, 3>;\n#declare F = function { x * V.y }", "no vector", 2, 29),
     ("#declare V = internal(2);", "functions only", 1, 14),
+    ("#declare F = function { x }\n#declare F = function { y }", "#undef it first", 2, 10),
     ("#declare F = function { (!x) }", "no '!'", 1, 26),
     ("#declare F = function { (x ? 1 : 2) }", "no '? :'", 1, 26),
     ("isosurface { sphere { 0, 1 } }", "unexpected", 1, 14),
