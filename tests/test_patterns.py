@@ -219,7 +219,7 @@ def test_colour_map_entries_are_the_scene_colour_variables():
 
 #: Patterns and modifiers ddrc reads but does not draw yet: kept as features by name.
 NOT_DRAWN = [
-    ("mandel 50 color_map { [0 A][1 B] }", "the pigment pattern 'mandel'"),
+    ("julia <0.3, 0.2>, 50 color_map { [0 A][1 B] }", "the pigment pattern 'julia'"),
     ("gradient x warp { turbulence 0.2 }", "'warp' in a pigment"),
     ("crackle form <1, 0, 0>", "'form' in a pigment"),
     ("spiral1 3 turbulence 0.2", "'turbulence' in a spiral"),
