@@ -161,27 +161,27 @@ def test_degenerate_geometry_and_bad_settings(text, words):
 
 
 NOT_DRAWN = [
-    ("isosurface { }", "the object 'isosurface'"),
+    ("parametric { }", "the object 'parametric'"),
     ("torus { 0.2, 1 }", "a torus whose minor radius exceeds its major"),
     ("julia_fractal { <0, 0, 0, 1> }", "the object 'julia_fractal'"),
     ("difference { box { 0, 1 } sphere_sweep { linear_spline 2, 0, 1, x, 1 } }",
      "the object 'sphere_sweep'"),
-    ("sphere { 0, 1 clipped_by { isosurface { } } }", "the object 'isosurface'"),
-    ("sphere { 0, 1 bounded_by { isosurface { } } }", "the object 'isosurface'"),
+    ("sphere { 0, 1 clipped_by { parametric { } } }", "the object 'parametric'"),
+    ("sphere { 0, 1 bounded_by { parametric { } } }", "the object 'parametric'"),
     ("mesh { triangle { 0, x, y texture { pigment { rgb 1 } } } }",
      "'texture' in a mesh's triangle"),
     ("sphere { 0, 1 normal { facets 0.5 } }", "the normal pattern 'facets'"),
     ("sphere { 0, 1 interior { ior 1.5 fade_color rgb 0.5 } }", "'fade_color'"),
-    ("sphere { 0, 1 pigment { mandel 50 } }", "the pigment pattern 'mandel'"),
-    ("sphere { 0, 1 pigment { mandel 50 interior 1, 200 exterior 5, 1 } }",
-     "the pigment pattern 'mandel'"),
+    ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 } }", "the pigment pattern 'julia'"),
+    ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 interior 1, 200 exterior 5, 1 } }",
+     "the pigment pattern 'julia'"),
     ("sphere { 0, 1 pigment { gradient x warp { turbulence 0.5 } } }", "'warp' in a pigment"),
     ("sphere { 0, 1 texture { pigment { rgbt 0.5 } } texture { pigment { rgbf 0.5 } } "
      "interior { ior 1.5 } }", "a layered texture on an object with an ior"),
     ("#version 3.1; sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgbf 0.5 } } }",
      "a layered texture under #version 3.1 or older"),
-    ("sphere { 0, 1 texture { pigment { mandel 50 } } texture { pigment { rgbt 0.5 } } }",
-     "the pigment pattern 'mandel'"),
+    ("sphere { 0, 1 texture { pigment { julia <0.3, 0.2>, 50 } } texture { pigment "
+     "{ rgbt 0.5 } } }", "the pigment pattern 'julia'"),
     ("sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgbt 0.5 } "
      "normal { bumps } } }", "a normal in a layered texture"),
     ("media { }", "'media'"),
