@@ -132,7 +132,8 @@ def test_type_and_value_errors(text, words):
     ("cylinder { 0, y, -1 }", "radius must be positive"),
     ("sphere { 0, 1 matrix <1, 0, 0, 0, 1, 1, 0, 1, 1, 0, 0, 0> }", "the matrix is singular"),
     ("triangle { 0, x, 2*x }", "the triangle is degenerate"),
-    ("sphere { 0, 1 open }", "'open' applies only to a cylinder, a cone, a sor or a prism"),
+    ("sphere { 0, 1 open }", "'open' applies only to a cylinder, a cone, a sor, a prism or an "
+     "isosurface"),
     ("sphere { 0, 1 clipped_by { } }", "an empty clipped_by"),
     ("sphere { 0, 1 bounded_by { box { -1, 1 } } bounded_by { clipped_by } }",
      "'bounded_by { clipped_by }' after an earlier bounded_by"),
