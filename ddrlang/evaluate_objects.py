@@ -32,8 +32,8 @@ from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
-from ddrlang.scene import (EPSILON, AllOf, AnyOf, AreaLight, Interior, Light, NoneOf, Object,
-                           RayBound, Region, ShapeSpec, Solid, Span, Texture)
+from ddrlang.scene import (EPSILON, RAY_FLAGS, AllOf, AnyOf, AreaLight, Feature, Interior, Light,
+                           NoneOf, Object, RayBound, Region, ShapeSpec, Solid, Span, Texture)
 
 #: The rules of an object's modifiers (``?modifier`` in grammar/ddr.lark): where a
 #: prism's points end.
@@ -56,6 +56,7 @@ class Primitive:
     inverted: bool = False  # ``inverse``: its inside and outside swapped
     clip: tuple = ()  # the objects of its ``clipped_by``
     bounds: tuple = ()  # the objects of its ``bounded_by``
+    flags: frozenset = frozenset()  # its RAY_FLAGS and ``double_illuminate``
     type_name = "an object"
 
 
@@ -74,6 +75,7 @@ class Group:
     clip: tuple = ()
     bounds: tuple = ()
     lights: tuple = ()  # its light sources (ddrlang.scene.Light), moved with it
+    flags: frozenset = frozenset()  # its RAY_FLAGS and ``double_illuminate``
     type_name = "an object"
 
 
@@ -83,6 +85,9 @@ LIGHT_LIMITS = {"fade_distance": COORDINATE_LIMIT, "fade_power": AMOUNT_LIMIT,
                 "tightness": AMOUNT_LIMIT}
 #: The Feature of a light item other than a transform on a declared ``light_source``.
 DECLARED_LIGHT = "a declared light_source changed by light items"
+#: The most halvings of a bicubic_patch, u_steps + v_steps: up to 2^16 flat pieces.
+BICUBIC_STEPS_LIMIT = 16
+
 #: The most points along an axis of an area light ddrc samples (each is a shadow ray).
 AREA_LIGHT_SIZE_LIMIT = 64
 
@@ -104,7 +109,7 @@ _INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersectio
 #: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
-bicubic_patch julia_fractal lemon ovus
+julia_fractal lemon ovus
 parametric polynomial sphere_sweep
 light_group
 """.split())
@@ -145,6 +150,7 @@ class ObjectEvaluator(TextureEvaluator):
             "prism": self.prism,
             "text": self.text,
             "isosurface": self.isosurface,
+            "bicubic_patch": self.bicubic_patch,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
         }
@@ -622,6 +628,65 @@ class ObjectEvaluator(TextureEvaluator):
                              f"{ex.type_name(value)}", node)
         return self.bounded(value[:2], node, "the prism's point")
 
+    def bicubic_patch(self, node: Tree):
+        """``bicubic_patch { type T flatness F u_steps U v_steps V, 16 points }`` as
+        Parse_Bicubic_Patch reads it: the options in any order (``uv_vectors`` last), or
+        before 3.0 the numbers ``T, [F,] U, V`` ahead of the points (F only for the
+        types 2 and 3, which are type 1 now, with a warning); without them flatness 0.1.
+        The points are row by row, ``P[i][j]`` with ``i`` along u."""
+        options = {"type": None, "flatness": 0.0, "u_steps": 0.0, "v_steps": 0.0}
+        children = node.children[1:]
+        listed = next(child for child in children if child.data == "point_list")
+        entries = list(listed.children)
+        for option in children[:children.index(listed)]:
+            word = str(option.children[0])
+            if option.data == "bicubic_option":
+                options[word] = self.length_of(option.children[1], f"'{word}'", AMOUNT_LIMIT)
+            elif word == "accuracy":  # the step of the surface POV-Ray does not solve
+                self.length_of(option.children[1], "'accuracy'", AMOUNT_LIMIT)
+            elif word == "uv_vectors":  # its first vector here, the three others listed
+                if option is not children[children.index(listed) - 1]:
+                    raise self.error(DdrValueError, "uv_vectors ends a bicubic_patch's "
+                                     "options (as in POV-Ray)", option)
+                corners, entries = [option.children[1], *entries[:3]], entries[3:]
+                for corner in corners:  # uv mapping places image maps: not drawn
+                    self.vector_of(corner)
+            else:
+                raise self.error(DdrValueError, f"'{word}' is not an option of a "
+                                 "bicubic_patch", option)
+        modifiers = children[children.index(listed) + 1:]
+        values = [self.expr(entry) for entry in entries]
+        if values and isinstance(values[0], float):  # the numbers of the first syntax
+            kind = values[0]
+            names = ("type", "flatness", "u_steps", "v_steps") if int(kind) in (2, 3) else (
+                "type", "u_steps", "v_steps")
+            options["flatness"] = 0.1
+            for name, value, entry in zip(names, values, entries):
+                if not isinstance(value, float):
+                    raise self.error(DdrTypeError, f"expected the bicubic_patch's {name}, "
+                                     f"found {ex.type_name(value)}", entry)
+                options[name] = value
+            entries = entries[len(names):]
+        if options["type"] is None or int(options["type"]) < 0:
+            raise self.error(DdrValueError, "the bicubic_patch needs its type (0 or 1)", node)
+        if int(options["type"]) > 1:
+            self.warn("bicubic_patch type 2 and 3 are no longer supported: it is type 1 "
+                      "(as POV-Ray does)", node)
+        steps = [max(int(options[name]), 0) for name in ("u_steps", "v_steps")]
+        if sum(steps) > BICUBIC_STEPS_LIMIT:
+            raise self.error(DdrValueError, f"ddrc halves a bicubic_patch at most "
+                             f"{BICUBIC_STEPS_LIMIT} times: u_steps + v_steps is {sum(steps)}",
+                             node)
+        if len(entries) != 16:
+            raise self.error(DdrValueError, f"a bicubic_patch has 16 control points, not "
+                             f"{len(entries)}", listed)
+        points = np.array([self.point_of(entry, "a bicubic_patch's control point")
+                           for entry in entries]).reshape(4, 4, 3)
+        shape = ShapeSpec("bicubic_patch", {"points": points, "flatness": options["flatness"],
+                                            "u_steps": steps[0], "v_steps": steps[1]})
+        prim = Primitive(shape, transforms.IDENTITY, None, self.span(node))
+        return self.modify(prim, modifiers)
+
     def text(self, node: Tree):
         """``text { ttf "font.ttf" "string" thickness, offset }``: the glyphs laid out as
         POV-Ray's ProcessNewTTF does (ddrlang.fonts), tilted by fonts.TEXT_TILT."""
@@ -646,6 +711,12 @@ class ObjectEvaluator(TextureEvaluator):
         """``mesh { triangle { } smooth_triangle { } ... modifiers }``, or a mesh2: one object."""
         if node.children[0].type == "MESH2":
             return self.mesh2(node)
+        if is_reference(node.children[1]):  # mesh { Name modifiers }: a copy of a mesh
+            base = self.declared(node.children[1], (Primitive,), "a mesh")
+            if base.shape.kind != "mesh":
+                raise self.error(DdrTypeError, "'mesh { NAME }' needs a declared mesh, not "
+                                 f"a {base.shape.kind}", node.children[1])
+            return self.modify(base, node.children[2:])
         triangles = [_parsed(c) for c in node.children[1:] if c.data == "triangle"]
         return self._mesh_of(node, node.children[1 + len(triangles):], triangles)
 
@@ -875,6 +946,16 @@ class ObjectEvaluator(TextureEvaluator):
         """Whether a declared name or element holds a ``light_source``."""
         return isinstance(self.expr(reference), LightObject)
 
+    def placed_light(self, light: Light) -> Light:
+        """``light`` as the scene holds it: its ``projected_through`` object (an object
+        being built while the light moves with its groups) made scene objects."""
+        if not light.projected_through:
+            return light
+        objects = tuple(placed for obj in light.projected_through
+                        for placed in self.flatten(obj, None))
+        self.features.extend(feature for obj in objects for feature in obj.features)
+        return replace(light, projected_through=objects)
+
     def light_object(self, node: Tree) -> LightObject:
         """A ``light_source { ... }``, or ``light_source { Name ... }`` of a declared
         one moved by its transforms (other items on it are not drawn yet)."""
@@ -909,6 +990,8 @@ class ObjectEvaluator(TextureEvaluator):
         kind, parallel = "point", False
         options, area = {}, {}
         looks_like = None  # the object, placed at the light, moved by the transforms after it
+        projected = None  # the projected_through object, moved by the transforms after it
+        media = {"media_interaction": True, "media_attenuation": False}
         for item in items:
             key = str(item.children[0])
             if item.data == "other_item" and key in ("translate", "rotate", "scale", "matrix"):
@@ -918,6 +1001,13 @@ class ObjectEvaluator(TextureEvaluator):
                 axes = [matrix[:3, :3] @ axis for axis in axes]
                 if looks_like is not None:
                     looks_like = transformed(looks_like, matrix)
+                if projected is not None:
+                    projected = transformed(projected, matrix)
+            elif key == "projected_through":
+                if projected is not None:
+                    raise self.error(DdrValueError, "only one projected_through is allowed "
+                                     "per light_source", item)
+                projected = self.object_ref(Tree("object_ref", item.children))
             elif key == "looks_like":
                 if looks_like is not None:
                     raise self.error(DdrValueError, "only one looks_like is allowed per "
@@ -929,7 +1019,8 @@ class ObjectEvaluator(TextureEvaluator):
                 # POV-Ray's no_shadow on it: no light is blocked by it
                 looks_like = replace(self.modify(placed, modifiers), casts_shadow=False)
             elif item.data == "other_item":
-                self.features.append(self.other_feature(item))
+                if not (key == "jitter" and self.unjittered):
+                    self.features.append(self.other_feature(item))
             elif key == "shadowless":
                 kind = "shadowless"
             elif key == "spotlight":
@@ -942,9 +1033,9 @@ class ObjectEvaluator(TextureEvaluator):
             elif key == "parallel":
                 parallel = True
             elif key in ("media_interaction", "media_attenuation"):
-                # they change only what the light does in media, which ddrc never draws
-                if len(item.children) > 1:
-                    self.float_of(item.children[1])
+                # what the light does in media, which ddrc never draws, and (both on)
+                # whether fog dims it on its way (ComputeShadowMedia)
+                media[key] = len(item.children) < 2 or self.float_of(item.children[1]) > 0.0
             elif key in ("circular", "orient"):
                 area[key] = True
             elif key == "point_at":
@@ -976,11 +1067,15 @@ class ObjectEvaluator(TextureEvaluator):
         length = float(np.linalg.norm(direction))
         if length > EPSILON:
             direction = direction / length
+        if projected is not None and "sizes" in area:
+            self.features.append(self.feature("projected_through on an area light", node))
         light = Light(
             position=position, color=color, shadowless=kind == "shadowless",
             kind="point" if kind == "shadowless" else kind, parallel=parallel,
             point_at=point_at, direction=direction, span=self.span(node),
-            area=self.area_light(axes, area, node) if "sizes" in area else None, **options)
+            area=self.area_light(axes, area, node) if "sizes" in area else None,
+            projected_through=() if projected is None else (projected,),
+            fogged=media["media_interaction"] and media["media_attenuation"], **options)
         return light, looks_like
 
     def area_size(self, node) -> int:
@@ -1029,6 +1124,12 @@ class ObjectEvaluator(TextureEvaluator):
                     raise self.error(DdrValueError, "'sturm' applies only to a torus, a poly, "
                                      "a cubic, a quartic, a lathe, a sor, a blob or a prism here",
                                      mod)
+            elif (kind == "clipped_by" and isinstance(obj, Primitive)
+                  and obj.shape.kind == "bicubic_patch"):
+                # POV-Ray 3.7's patch never tests its clip; only its bounding box shrinks
+                # to the clip's, which culls rays only when POV-Ray bounds the scene
+                obj = replace(obj, features=obj.features + (
+                    self.feature("clipped_by on a bicubic_patch", mod),))
             elif kind in ("clipped_by", "bounded_by"):
                 # POV-Ray: `bounded_by { clipped_by }` bounds by the clipping objects,
                 # `clipped_by { bounded_by }` clips by the bounding ones
@@ -1055,9 +1156,17 @@ class ObjectEvaluator(TextureEvaluator):
                 if word == "no_shadow":
                     obj = replace(obj, casts_shadow=False)
                 elif word == "hollow":  # fog reaches inside (media: not drawn)
-                    words = mod.children[0]
-                    obj = replace(obj, hollow=len(words.children) < 2
-                                  or self.float_of(words.children[1]) != 0.0)
+                    obj = replace(obj, hollow=self.switch(mod))
+                elif word in RAY_FLAGS or word == "double_illuminate":
+                    obj = _flagged(obj, word, self.switch(mod))
+                elif word == "split_union":  # photons only: no pixel changes without them
+                    if not (isinstance(obj, Group) and obj.kind == "union"):
+                        raise self.error(DdrValueError, "split_union applies only to a "
+                                         "union", mod)
+                    if len(mod.children[0].children) < 2:  # POV-Ray's Parse_Float
+                        raise self.error(DdrValueError, "split_union needs its value (on "
+                                         "or off)", mod)
+                    self.switch(mod)
                 elif word == "hierarchy" and isinstance(obj, Primitive) and (
                         obj.shape.kind in ("blob", "mesh")):
                     continue  # a bounding tree of the blob's or mesh's own: no pixel changes
@@ -1070,15 +1179,29 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = _retextured(obj, self.textured(obj.texture or self.default_texture, mod))
         return obj
 
+    def switch(self, mod) -> bool:
+        """An object flag's ``[BOOL]`` as Allow_Float(1.0) > 0 reads it: on alone."""
+        words = mod.children[0]
+        return len(words.children) < 2 or self.float_of(words.children[1]) > 0.0
+
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True, keep: tuple[Region, ...] = (),
                 bounds: tuple[RayBound, ...] = (), interior: Interior | None = None,
-                hollow: bool = False):
+                hollow: bool = False, flags: frozenset | None = None):
         """The scene objects of ``obj``; ``keep``: the regions that its surfaces
         must lie in (from the groups and clips around it); ``bounds``: the
-        ``bounded_by`` objects around it.  A child without a texture or an interior
-        of its own takes its group's (the same interior, as POV-Ray shares it)."""
+        ``bounded_by`` objects around it; ``flags``: its groups' (None: it is not in
+        one).  A child without a texture or an interior of its own takes its group's
+        (the same interior, as POV-Ray shares it)."""
         features = features + obj.features
+        if flags is not None:
+            # POV-Ray's CSG tests its parts' ray flags by rules of each kind of its own
+            # (csg.cpp: a union's parts keep no_image for camera rays, an intersection
+            # ignores them): drawn where the whole object has the flag
+            features = features + tuple(
+                Feature(f"'{flag}' on a part of a CSG object", obj.span)
+                for flag in RAY_FLAGS if flag in obj.flags and flag not in flags)
+        flags = (flags or frozenset()) | obj.flags
         casts_shadow = casts_shadow and obj.casts_shadow
         interior = obj.interior or interior
         hollow = hollow if obj.hollow is None else obj.hollow
@@ -1097,7 +1220,7 @@ class ObjectEvaluator(TextureEvaluator):
                 self.check_transform(obj)
             clip = None if not keep else keep[0] if len(keep) == 1 else AllOf(keep)
             return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
-                           clip, bounds, interior=interior, hollow=hollow)]
+                           clip, bounds, interior=interior, hollow=hollow, flags=flags)]
         texture = obj.texture or inherited
         regions = [self.region(child) for child in obj.children] if obj.kind != "union" else []
         flat = []
@@ -1110,7 +1233,7 @@ class ObjectEvaluator(TextureEvaluator):
             else:
                 condition = keep
             flat.extend(self.flatten(child, texture, features, casts_shadow, condition,
-                                     bounds, interior, hollow))
+                                     bounds, interior, hollow, flags))
         return flat
 
     def region(self, obj) -> Region:
@@ -1180,7 +1303,9 @@ def moved_light(light: Light, matrix: np.ndarray) -> Light:
         area = replace(area, axis1=linear @ area.axis1, axis2=linear @ area.axis2)
     return replace(light, position=linear @ light.position + shift,
                    point_at=linear @ light.point_at + shift,
-                   direction=direction / length if length > EPSILON else direction, area=area)
+                   direction=direction / length if length > EPSILON else direction, area=area,
+                   projected_through=tuple(transformed(obj, matrix)
+                                           for obj in light.projected_through))
 
 
 def lights_of(obj) -> list[Light]:
@@ -1214,3 +1339,13 @@ def _features(obj) -> tuple:
 
 def _retextured(obj, texture: Texture):
     return replace(obj, texture=texture)
+
+
+def _flagged(obj, flag: str, on: bool):
+    """``obj`` with ``flag`` set or cleared; ``double_illuminate`` on a group sets every
+    part below it the same way, as Set_CSG_Tree_Flag does where it is read."""
+    flags = obj.flags | {flag} if on else obj.flags - {flag}
+    if flag == "double_illuminate" and isinstance(obj, Group):
+        return replace(obj, flags=flags, children=tuple(_flagged(child, flag, on)
+                                                          for child in obj.children))
+    return replace(obj, flags=flags)

@@ -15,11 +15,12 @@ from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_functions import FunctionEvaluator
+from ddrlang.image_maps import bump_map_pattern, image_map_pattern
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, NormalValue,
                                  OtherValue, PigmentValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
 from ddrlang.scene import (EPSILON, Color, Feature, Finish, Interior, Normal, Pattern,
-                           PatternPigment, Pigment, Texture, pigment_leaves)
+                           PatternPigment, Pigment, Texture, Warp, pigment_leaves)
 
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
@@ -37,6 +38,8 @@ class TextureEvaluator(FunctionEvaluator):
         self.reflections: list[tuple[float, object]] = []
         #: what an object without a texture of its own gets (``#default``)
         self.default_texture = DEFAULT_TEXTURE
+        #: whether some finish has irid (the scene then names the unit colours)
+        self.iridescent = False
 
     def set_default(self, node: Tree) -> None:
         """``#default { pigment {...} finish {...} texture {...} }``: the texture of
@@ -265,10 +268,15 @@ class TextureEvaluator(FunctionEvaluator):
         kind = item.data
         if kind in ("color_map", "pigment_map"):
             blend = self.blend_map(item)
-            if reading.kind in _LISTED:
+            if reading.kind in _LISTED or reading.kind == "image_map":
                 raise self.error(DdrValueError, f"'{first_token(item)}' cannot be used with "
-                                 f"'{reading.kind}' (its colours are listed after it)", item)
+                                 f"'{reading.kind}' (its colours are "
+                                 f"{'the image' if reading.kind == 'image_map' else 'listed after it'})",
+                                 item)
             reading.entries, reading.features = blend.entries, reading.features + blend.features
+            return
+        if kind == "warp":
+            self.warp(reading, item)
             return
         if kind == "other_pattern_item":
             word = str(item.children[0])
@@ -356,6 +364,63 @@ class TextureEvaluator(FunctionEvaluator):
         reading.params[f"{word}_type"] = float(int(arguments[0]))
         reading.params[f"{word}_factor"] = arguments[1]
 
+    def warp(self, reading: "_PatternReading", item: Tree) -> None:
+        """``warp { turbulence T [octaves N omega W lambda L] }`` or ``warp { repeat V
+        [offset V] [flip V] }`` (Parse_Warp): the warp, with the transforms written
+        before it, goes first in the pigment's list; other warps are features."""
+        items = [(str(i.children[0]), i.children[1:], i) for i in item.children[1:]]
+        if not items:
+            raise self.error(DdrValueError, "a warp needs a type (turbulence, repeat ...)",
+                             item)
+        kind = items[0][0]
+        if kind not in ("turbulence", "repeat") or isinstance(reading, _NormalReading):
+            where = "normal" if isinstance(reading, _NormalReading) else "pigment"
+            reading.features += (self.feature(f"'warp {{ {kind} }}' in a {where}", item),)
+            return
+        params = (self.turbulence_warp(items) if kind == "turbulence"
+                  else self.repeat_warp(items, item))
+        reading.warps = ((Warp(kind, params), reading.to_pattern),) + reading.warps
+        reading.to_pattern = np.eye(4)
+
+    def turbulence_warp(self, items: list) -> dict:
+        """A turbulence warp's amounts, as POV-Ray stores them (float32; octaves 1 to 10)."""
+        params = {"octaves": 6.0, "omega": _single(0.5), "lambda": _single(2.0)}
+        for word, values, node in items:
+            if len(values) != 1 or word not in ("turbulence", "octaves", "omega", "lambda") or (
+                    word == "turbulence" and node is not items[0][2]):
+                raise self.error(DdrValueError, f"'{word}' is not an item of a turbulence "
+                                 "warp (octaves, omega, lambda, one value each)", node)
+            if word == "turbulence":
+                params[word] = np.array([_single(c) for c in
+                                         self.point_of(values[0], "the turbulence")])
+            elif word == "octaves":
+                params[word] = float(min(10, max(1, int(self.float_of(values[0])))))
+            else:
+                params[word] = _single(self.float_of(values[0]))
+        return params
+
+    def repeat_warp(self, items: list, item: Tree) -> dict:
+        """A repeat warp: its axis and width (one component of its vector), and the
+        offset and flip of every other block."""
+        params = {"offset": np.zeros(3), "flip": np.ones(3)}
+        for word, values, node in items:
+            if len(values) != 1 or word not in ("repeat", "offset", "flip") or (
+                    word == "repeat" and node is not items[0][2]):
+                raise self.error(DdrValueError, f"'{word}' is not an item of a repeat warp "
+                                 "(offset, flip, one vector each)", node)
+            vector = np.array(self.point_of(values[0], f"the repeat warp's {word}"))
+            if word == "repeat":
+                axes = np.flatnonzero(vector)
+                if len(axes) != 1:
+                    raise self.error(DdrValueError, "a repeat warp repeats along one axis: "
+                                     "give one component", values[0])
+                params["axis"], params["width"] = float(axes[0]), float(vector[axes[0]])
+            elif word == "offset":
+                params["offset"] = vector
+            else:
+                params["flip"] = np.where(vector != 0.0, -1.0, 1.0)
+        return params
+
     def noise_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
         """``turbulence``, ``octaves``, ``omega``, ``lambda``, ``noise_generator`` or
         ``agate_turb``: the pattern's classic turbulence and noise, as POV-Ray stores
@@ -431,6 +496,14 @@ class TextureEvaluator(FunctionEvaluator):
             reading.wave = "triangle"
         elif word == "quilted":  # POV-Ray's parser: no frequency unless one is given
             reading.frequency = 0.0
+        elif word == "image_map":
+            reading.params, reading.entries, features = image_map_pattern(self, arguments, item)
+            reading.features += features
+        elif word == "bump_map":
+            reading.params, amount, features = bump_map_pattern(self, arguments, item)
+            reading.features += features
+            if amount is not None:
+                reading.amount = _single(amount)
 
     def list_entry(self, node) -> tuple[Pigment, tuple]:
         """A colour or a ``pigment { }`` of checker's, hexagon's or brick's list."""
@@ -569,7 +642,13 @@ class TextureEvaluator(FunctionEvaluator):
         features = base.features
         for item in children:
             if item.data == "other_item":
-                features = features + (self.other_feature(item),)
+                if str(first_token(item)) == "conserve_energy" and len(item.children) == 1:
+                    changes["conserve_energy"] = True
+                else:
+                    features = features + (self.other_feature(item),)
+                continue
+            if item.data == "irid_block":
+                changes.update(self.irid_block(item))
                 continue
             if item.data == "reflection_block":
                 changes.update(self.reflection_block(item))
@@ -607,6 +686,23 @@ class TextureEvaluator(FunctionEvaluator):
         if features != base.features:
             changes["features"] = features
         return replace(base, **changes) if changes else base
+
+    def irid_block(self, node: Tree) -> dict:
+        """``irid { amount [thickness T] [turbulence V] }`` (Parse_Finish): the amount, the
+        film's thickness and the x of the turbulence vector."""
+        _, amount, *options = node.children
+        changes = {"irid": self.length_of(amount, "irid", AMOUNT_LIMIT)}
+        for word, value in zip(options[::2], options[1::2]):
+            if str(word) == "thickness":
+                changes["irid_thickness"] = self.length_of(value, "thickness", AMOUNT_LIMIT)
+            elif str(word) == "turbulence":
+                changes["irid_turbulence"] = self.point_of(value, "the irid turbulence")[0]
+            else:
+                raise self.error(DdrValueError, f"'{word}' is not an item of irid (thickness, "
+                                 "turbulence)", word)
+        if changes["irid"]:
+            self.iridescent = True
+        return changes
 
     def interior(self, node: Tree) -> InteriorValue:
         """An ``interior`` block over the declared interior it names first: the
@@ -757,6 +853,7 @@ class _PatternReading:
         self.span = None
         #: classic turbulence and noise settings, kept when the pattern changes
         self.noise: dict = {}
+        self.warps: tuple = ()  # PatternPigment.warps
 
     def start_from(self, value: PigmentValue) -> None:
         """Begin with a declared pigment (``pigment { Name ... }``)."""
@@ -765,6 +862,7 @@ class _PatternReading:
         if isinstance(pigment, PatternPigment):
             self.kind, self.params = pigment.pattern.kind, dict(pigment.pattern.params)
             self.entries, self.to_pattern = pigment.entries, pigment.to_pattern
+            self.warps = pigment.warps
             self.frequency, self.phase = pigment.frequency, pigment.phase
             self.wave, self.exponent = pigment.wave, pigment.exponent
             self.span = pigment.span
@@ -793,7 +891,8 @@ class _PatternReading:
             features += (evaluator.feature("'turbulence' in a spiral", node),)
         pattern = Pattern(self.kind, params)
         return PigmentValue(PatternPigment(pattern, entries, self.to_pattern, self.frequency,
-                                           self.phase, self.wave, self.exponent, self.span),
+                                           self.phase, self.wave, self.exponent, self.span,
+                                           self.warps),
                             features)
 
 
@@ -841,7 +940,7 @@ class _NormalReading(_PatternReading):
 
 
 #: Normal patterns of POV-Ray's that ddrc reads but does not draw yet.
-_NORMAL_ONLY_NOT_DRAWN = frozenset({"facets", "bump_map"})
+_NORMAL_ONLY_NOT_DRAWN = frozenset({"facets"})
 #: The modifiers of a fractal pattern, and the highest type of each.
 _FRACTAL_TYPES = {"interior": 6, "exterior": 8}
 _FRACTAL_ITEMS = frozenset({"exponent", *_FRACTAL_TYPES})
@@ -875,7 +974,7 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
 aoi cubic density_file facets function image_pattern julia object pavement
-pigment_pattern slope square tiling triangular image_map uv_mapping
+pigment_pattern slope square tiling triangular uv_mapping
 """.split())
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
 _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))

@@ -10,8 +10,8 @@ UNSUPPORTED: frozenset[str] = frozenset("""
 aa_level aa_threshold abs absorption accuracy acos acosh   agate agate_turb
 all all_intersections alpha altitude always_sample annular aoi append
 arc_angle area_illumination array_size asc ascii asin asinh
-atan atan2 atanh autostop  b_spline  bicubic_patch
-black_hole blob blur_samples bounded_by  bozo   brightness bump_map
+atan atan2 atanh autostop  b_spline  
+black_hole blob blur_samples bounded_by  bozo   brightness
 bump_size bumps camera_view cartesian caustics cells ceil charset  chr
   clipped_by clock clock_delta clock_on collect   component
 composite concat cone confidence  conserve_energy contained_by control0 control1
@@ -20,11 +20,11 @@ coords cos cosh count crackle crand cube cubic   cutaway_textures
 dispersion dispersion_samples dist_exp distance div
 double_illuminate eccentricity error_bound evaluate exp expand exponent
 exterior extinction  facets   falloff_angle  file_exists
- fisheye flatness flip floor focal_point fog fog_alt fog_offset
+ fisheye  flip floor focal_point fog fog_alt fog_offset
 fog_type form fresnel  function gather gif global_lights  granite
 gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
 iff inside inside_vector int interior interior_texture internal
-interpolate intersection intervals inverse ior irid irid_wavelength isosurface jitter
+interpolate intersection intervals inverse ior irid_wavelength isosurface jitter
 jpeg julia julia_fractal lambda lathe  light_group   ln
 load_file log   low_error_factor magnet major_radius mandel
 map_type marble material material_map max max_extent max_gradient max_intersections
@@ -35,7 +35,7 @@ no_shadow noise_generator number_of_waves
 octaves  offset omega omnimax  once    orientation orthographic
 panoramic   parametric pass_through pattern pavement pgm
  photons pi  pigment_pattern  png   poly  polygon
-pot pow ppm precision precompute pretrace_end pretrace_start  prod projected_through
+pot pow ppm precision precompute pretrace_end pretrace_start  prod 
 pwr  quadric quartic quaternion quick_color quick_colour quilted 
 radians radiosity    range ratio reciprocal recursion_limit
 refraction render repeat    ripples
@@ -45,13 +45,14 @@ samples save_file  scattering select sin
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target  texture_list texture_map
 tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace transform
-  triangular   turb_depth turbulence type u u_steps
-ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
+  triangular   turb_depth turbulence  u 
+ultra_wide_angle uv_indices uv_mapping uv_vectors v  val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
-warp water_level waves width wood wrinkles write    
+water_level waves width wood wrinkles write    
 fade_color    local subsurface translucency mm_per_unit
-agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial image_map
-image_pattern no_image aperture mesh_camera fade_colour xyz gamma  tau now
+agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial use_index use_color use_colour
+use_alpha premultiplied
+image_pattern no_image aperture  fade_colour xyz gamma  tau now
 if ifdef ifndef else elseif end while for switch case break range default undef
 macro include declare fopen fclose read write debug error warning tiff exr hdr
 

@@ -149,6 +149,13 @@ class Finish:
     fresnel: bool = False
     reflection_falloff: float = 1.0
     reflection_metallic: float = 0.0
+    #: ``conserve_energy``: what passes through the surface is less by its reflection
+    conserve_energy: bool = False
+    #: ``irid { amount thickness T turbulence V }``: thin-film interference, which
+    #: multiplies each light's contribution channel by channel
+    irid: float = 0.0
+    irid_thickness: float = 0.0
+    irid_turbulence: float = 0.0
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 
@@ -162,6 +169,16 @@ class Pattern:
     by the front end (``{"direction": <(3,) array>}`` for ``gradient``); the
     renderer's function registered under ``kind`` (``renderer.patterns``) reads
     them.  One generic type, as :class:`ShapeSpec` is for shapes."""
+
+    kind: str
+    params: Mapping[str, PatternParam] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Warp:
+    """A ``warp { }`` of a pattern: its kind (``turbulence``, ``repeat``) and its
+    parameters; the renderer's function of that kind (``renderer.patterns.warps``)
+    moves the points."""
 
     kind: str
     params: Mapping[str, PatternParam] = field(default_factory=dict)
@@ -271,7 +288,10 @@ class PatternPigment:
     is a :class:`Color` or, for a ``pigment_map`` or a list of pigments, another
     PatternPigment evaluated at the same point.  Values, frequency, phase and
     exponent are float32, as POV-Ray stores them.  ``average`` mixes its entries
-    with their values as weights instead.
+    with their values as weights instead.  ``warps``: the pattern's warps, each with
+    the transform written before it (up to the warp before): the point goes through
+    ``to_pattern``, then each warp and its transform in turn, POV-Ray's Warp_EPoint
+    (a warp written last moves the point first).
     """
 
     pattern: Pattern
@@ -282,6 +302,7 @@ class PatternPigment:
     wave: str = "ramp"
     exponent: float = 1.0
     span: Span | None = None  # where its pattern keyword is written
+    warps: tuple[tuple[Warp, np.ndarray], ...] = ()
 
     def patterns(self) -> tuple["PatternPigment", ...]:
         """This pigment and the pattern pigments nested in it."""
@@ -461,6 +482,12 @@ class RayBound:
     inside: Region
 
 
+#: The object flags that hide an object from kinds of rays (POV-Ray's Test_Ray_Flags):
+#: ``no_image`` from the rays with no reflection on their way, ``no_reflection`` from
+#: those with one.  A group passes them to its children (Post_Process).
+RAY_FLAGS = ("no_image", "no_reflection")
+
+
 @dataclass
 class Object:
     """One primitive in world space: its shape in object space, the composed
@@ -481,11 +508,14 @@ class Object:
     #: that has an interior share that one (the same instance)
     interior: Interior | None = None
     hollow: bool = False  # fog reaches inside it (``hollow``)
+    #: ``no_image``, ``no_reflection`` (its groups' too), ``double_illuminate``
+    flags: frozenset[str] = frozenset()
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).
 CAMERA_KINDS = ("perspective", "orthographic", "fisheye", "ultra_wide_angle", "omnimax",
-                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical")
+                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical",
+                "mesh")
 
 
 @dataclass(frozen=True)
@@ -507,6 +537,11 @@ class Camera:
     #: a perspective camera's ``normal { }``: it bends each ray's direction as a
     #: surface normal, the pattern evaluated at the ray's ``(x0, y0, 0)``
     normal: "Normal | None" = None
+    #: a ``mesh_camera``'s meshes (kind "mesh"): each one's triangles' corners (T,3,3)
+    #: in object space, as POV-Ray keeps them (single precision), and its transform
+    meshes: tuple = ()
+    #: a mesh camera's rays per pixel: pixel ``p``'s k-th ray leaves mesh k's face ``p``
+    rays_per_pixel: int = 1
 
 
 @dataclass(frozen=True)
@@ -547,6 +582,10 @@ class Light:
     tightness: float = 0.0
     area: AreaLight | None = None
     span: Span | None = None  # where it is written
+    #: ``projected_through``: the objects the light shines through only (none: ())
+    projected_through: tuple = ()
+    #: ``media_attenuation`` (with ``media_interaction``): fog dims the light on its way
+    fogged: bool = False
 
 
 @dataclass(frozen=True)
@@ -613,6 +652,11 @@ class Settings:
     adc_bailout: float = 1.0 / 255.0
     gamma: Gamma = Gamma()
     number_of_waves: int = 10  # the wave sources of ripples and waves
+    noise_generator: int = 2  # of the patterns and fogs that name none of their own
+    irid_wavelength: tuple[float, float, float] = (0.70, 0.52, 0.48)
+    #: the unit colours red, green and blue as constants, by which the renderer splits
+    #: an iridescent light term into its channels (empty when no finish has irid)
+    channels: tuple[Color, ...] = ()
 
 
 @dataclass

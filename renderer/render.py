@@ -35,17 +35,19 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 
-from ddrlang.scene import PatternPigment, Scene
+from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene
 from renderer import polynomial as poly
 from renderer.atmosphere import BOUND_HUGE, fog_models
 from renderer.bvh import ShapeSet
 from renderer.camera import primary_rays, shares_origin
 from renderer.drawable import check_drawable
 from renderer.expressions import PixelExpressions, Symbol, Transfer, stacked
-from renderer.lights import (EPSILON, LightRays, area_grid, end_point, grid_weights,
-                             light_rays, unshadowed)
+from renderer.lights import (EPSILON, SHADOW_TOLERANCE, SMALL_TOLERANCE, LightRays, area_grid,
+                             end_point, grid_weights, light_rays, unshadowed)
 from renderer.patterns import leaf_weights
 from renderer.patterns.normals import shading_normals
+from renderer.patterns.noise import turbulence
+from renderer.patterns.registry import PatternSettings
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
@@ -175,11 +177,12 @@ class _TileJob:
 
     def _run(self, tracer: "Tracer", rows: range):
         origin, direction, pixel = primary_rays(self.scene.camera, self.width, self.height,
-                                                rows, self.aa)
+                                                rows, self.aa, tracer.pattern_settings)
         sink = TripletSink()
         tracer.start_tile()
         tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa,
-                                     tracer.transport is not None), sink)
+                                     tracer.transport is not None, tracer.seen_by is not None,
+                                     self.scene.camera.kind == "mesh"), sink)
         counts, tracer.stats = tracer.stats, Counter()
         return sink.block(len(rows) * self.width), sink.monomials(), counts
 
@@ -239,13 +242,23 @@ class RayBatch:
     #: (n,) index of the interiors the ray is in (renderer.transport); None in a scene
     #: without transparent objects
     inside: np.ndarray | None = None
+    #: (n,) bool: a reflection is on the ray's way (POV-Ray's reflection rays, which
+    #: ``no_reflection`` objects hide from; the others are its image rays, which
+    #: ``no_image`` ones hide from); None in a scene without such objects
+    reflected: np.ndarray | None = None
 
     @classmethod
-    def camera(cls, origin, direction, pixel, aa, transparent: bool = False):
+    def camera(cls, origin, direction, pixel, aa, transparent: bool = False,
+               flagged: bool = False, per_pixel: bool = False):
+        """Camera rays, each of weight ``1/aa^2`` (``per_pixel``: one over its pixel's
+        number of rays, a mesh camera's TracePixel average)."""
         n = len(origin)
         no_int = np.zeros(n, dtype=np.int64)
-        return cls(origin, direction, pixel, np.full(n, 1.0 / (aa * aa)), np.ones(n),
-                   no_int, np.ones(n, dtype=np.int64), no_int if transparent else None)
+        scale = (1.0 / np.bincount(pixel)[pixel] if per_pixel and n
+                 else np.full(n, 1.0 / (aa * aa)))
+        return cls(origin, direction, pixel, scale, np.ones(n),
+                   no_int, np.ones(n, dtype=np.int64), no_int if transparent else None,
+                   np.zeros(n, dtype=bool) if flagged else None)
 
     @classmethod
     def empty(cls):
@@ -261,7 +274,15 @@ class RayBatch:
         return RayBatch(take_rows(self.origin, index), take_rows(self.direction, index),
                         *(getattr(self, name)[index]
                           for name in ("pixel", "scale", "weight", "path", "level")),
-                        None if self.inside is None else self.inside[index])
+                        None if self.inside is None else self.inside[index],
+                        self.reflected_at(index))
+
+    def reflected_at(self, index: np.ndarray, reflecting: bool = False) -> np.ndarray | None:
+        """The ``reflected`` flags of the rays ``index`` sends on (``reflecting``: by a
+        reflection), or None where the scene has no objects that need them."""
+        if self.reflected is None:
+            return None
+        return np.ones(len(index), dtype=bool) if reflecting else self.reflected[index]
 
     @classmethod
     def joined(cls, first: "RayBatch", second: "RayBatch") -> "RayBatch":
@@ -270,12 +291,14 @@ class RayBatch:
             return first
         if not len(first):
             return second
-        inside = (None if first.inside is None
-                  else np.concatenate([first.inside, second.inside]))
+        inside, reflected = (None if getattr(first, name) is None
+                             else np.concatenate([getattr(first, name), getattr(second, name)])
+                             for name in ("inside", "reflected"))
         return cls(np.concatenate([first.origin, second.origin]),
                    np.concatenate([first.direction, second.direction]),
                    *(np.concatenate([getattr(first, name), getattr(second, name)])
-                     for name in ("pixel", "scale", "weight", "path", "level")), inside)
+                     for name in ("pixel", "scale", "weight", "path", "level")), inside,
+                   reflected)
 
 
 # -- finish terms: what a hit (or a miss) contributes, times a per-ray scalar ----
@@ -340,11 +363,25 @@ class LeafTerm:
     """A pigment term (``BaseTerm`` or ``PigmentLightTerm``) of one leaf colour of a
     pattern pigment; its per-ray scalars carry the leaf's weight at the hit."""
 
-    term: BaseTerm | PigmentLightTerm
+    term: BaseTerm | PigmentLightTerm | ChannelTerm
     leaf: int  # index into the material's leaves
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
         return self.term.factor(tracer, material.leaves[self.leaf])
+
+
+@dataclass(frozen=True)
+class ChannelTerm:
+    """One colour channel of a light's term on an iridescent surface (``irid``
+    multiplies each channel by its own factor): the term times a unit colour; the
+    scalars carry the channel's factor."""
+
+    term: PigmentLightTerm | HighlightTerm
+    channel: int  # 0, 1, 2: red, green, blue
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return poly.multiply(self.term.factor(tracer, material),
+                             tracer.channel_polys[self.channel])
 
 
 @dataclass(frozen=True)
@@ -357,8 +394,8 @@ class FogTerm:
         return tracer.fogs[self.fog].color
 
 
-Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | LeafTerm | SkyTerm
-        | FogTerm)
+Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | ChannelTerm | LeafTerm
+        | SkyTerm | FogTerm)
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -387,9 +424,18 @@ class Tracer:
             #: the shapes that block shadow rays (``no_shadow`` objects cast none)
             self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
                                    ShapeSet([self.shapes[k] for k in blocking], blocking))
+            #: the shapes image rays and reflection rays see (False, True: see
+            #: RayBatch.reflected), or None where every ray sees every object
+            self.seen_by = None
+            if any(set(RAY_FLAGS) & obj.flags for obj in scene.objects):
+                self.seen_by = {}
+                for reflected, hidden in ((False, "no_image"), (True, "no_reflection")):
+                    seen = [k for k, obj in enumerate(scene.objects) if hidden not in obj.flags]
+                    self.seen_by[reflected] = ShapeSet([self.shapes[k] for k in seen], seen)
         else:
             for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
-                         "table", "_group_of", "filtering_casters", "layers", "textures"):
+                         "table", "_group_of", "filtering_casters", "layers", "textures",
+                         "seen_by"):
                 setattr(self, name, getattr(like, name))
         #: the point every camera ray starts from (None: they start apart)
         self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
@@ -401,10 +447,17 @@ class Tracer:
                                              scene)
                         for texture, m in zip(self.textures, self.object_materials)]
         self.varies = np.array([v is not None for v in self.varying], dtype=bool)
+        #: per object: whether its finish has conserve_energy
+        self.conserves = np.array([texture.finish.conserve_energy for texture in self.textures],
+                                  dtype=bool)
         #: the real object of every object (a layer's is the one it covers)
         self.owner = np.arange(len(self.material_of))
         below = self.layers[:, 1:]
         self.owner[below[below >= 0]] = np.nonzero(below >= 0)[0]
+        #: per object: lit from both sides (``double_illuminate``), or None: no object is
+        double_lit = np.array(["double_illuminate" in obj.flags for obj in scene.objects],
+                              dtype=bool)
+        self.double_lit = double_lit[self.owner] if double_lit.any() else None
         #: the index of refraction of each object's interior (for Fresnel reflection)
         self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
                              for obj in scene.objects])[self.owner]
@@ -414,13 +467,19 @@ class Tracer:
                           if self.filtering_casters or any(m.transparent for m in self.materials)
                           else None)
         self.lights = list(scene.lights)
+        #: per light: the shapes of its ``projected_through`` object, or None
+        self.projected = [ShapeSet(make_shapes(list(light.projected_through)))
+                          if light.projected_through else None for light in self.lights]
         self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
         self.background, self.sky_pattern, self.sky_leaves = _sky(scene)
         self.fogs = fog_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
-        self.number_of_waves = int(scene.settings.number_of_waves)
+        self.pattern_settings = PatternSettings.of(scene.settings)
+        #: the unit colours, red, green and blue (``irid``), and the wavelengths
+        self.channel_polys = [poly.from_color(c) for c in scene.settings.channels]
+        self.irid_wavelength = scene.settings.irid_wavelength
         #: whether any object has a ``normal { }`` (none: no shading-normal work at all)
         self.bumpy = bool(self.table.bumpy.any())
         self.stats: Counter = Counter()
@@ -477,10 +536,22 @@ class Tracer:
         return new_path
 
     # -- tracing ---------------------------------------------------------------
-    def nearest_hit(self, origin, direction, through=None):
+    def nearest_hit(self, origin, direction, through=None, reflected=None):
         """Nearest object along each ray: (t, object index or -1, part).  ``through``:
-        a point on every ray's line, if there is one (``shapes``' interface)."""
-        return self.hits.nearest(origin, direction, MIN_ISECT_DEPTH, through)
+        a point on every ray's line, if there is one (``shapes``' interface);
+        ``reflected``: the rays' RayBatch.reflected, which says which objects they see."""
+        if reflected is None:
+            return self.hits.nearest(origin, direction, MIN_ISECT_DEPTH, through)
+        t = np.full(len(origin), np.inf)
+        obj = np.full(len(origin), -1, dtype=np.int64)
+        part = np.zeros(len(origin), dtype=np.int64)
+        for kind, shapes in self.seen_by.items():
+            rows = np.flatnonzero(reflected == kind)
+            if rows.size:
+                t[rows], obj[rows], part[rows] = shapes.nearest(
+                    take_rows(origin, rows), take_rows(direction, rows), MIN_ISECT_DEPTH,
+                    through)
+        return t, obj, part
 
     def trace(self, rays: RayBatch, sink: "TripletSink") -> None:
         """Trace a batch of camera rays and all their reflections into ``sink``."""
@@ -488,7 +559,8 @@ class Tracer:
         from_camera = True
         while len(rays):
             t, obj, part = self.nearest_hit(rays.origin, rays.direction,
-                                            self.camera_location if from_camera else None)
+                                            self.camera_location if from_camera else None,
+                                            rays.reflected)
             from_camera = False
             if self.fogs:
                 rays = self._fogged(rays, t, sink)
@@ -507,7 +579,7 @@ class Tracer:
         if self.sky_pattern is None:
             return [(BACKGROUND, rays.scale)]
         weights = leaf_weights(self.sky_pattern, take_rows(rays.direction, missed),
-                               self.number_of_waves)
+                               self.pattern_settings)
         terms = []
         for leaf in range(weights.shape[1]):
             scalars = np.zeros(len(rays))
@@ -550,7 +622,7 @@ class Tracer:
         normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
         sub = RayBatch(origin, direction, rays.pixel[hit], rays.scale[hit], rays.weight[hit],
                        rays.path[hit], rays.level[hit],
-                       None if rays.inside is None else rays.inside[hit])
+                       None if rays.inside is None else rays.inside[hit], rays.reflected_at(hit))
         if self.layers.shape[1] == 1:
             return self._shade_surface(sub, point, normal, t, obj, sink)
         layered = self.layers[obj, 1] >= 0
@@ -677,15 +749,47 @@ class Tracer:
         weights = None if mix is None else mix.weights
         if self.transport is None:
             return self._reflections(sub, point, normal, obj, weights=weights, raw=raw)
+        kept = self._energy_kept(sub, normal, obj) if self.conserves[obj].any() else None
+        value = self._filter_values(obj, mix)
+        if kept is not None:
+            value = (self.transport.transmission_value[obj] if value is None else value)
+            value = value * kept[:, None]
         transmitted = transmitted_rays(self.transport, direction, point, normal, t, obj, inside,
                                        sub.level, sub.weight, self.max_trace_level,
-                                       self.adc_bailout, self._filter_values(obj, mix), raw)
+                                       self.adc_bailout, value, raw)
         if transmitted is None:
             return self._reflections(sub, point, normal, obj, weights=weights, raw=raw)
         reflected = self._reflections(sub, point, normal, obj, ~transmitted.total_reflection,
                                       weights, raw)
         self.stats["transmitted_rays"] += len(transmitted.source)
+        if kept is not None:  # the filter's share of the path: its scale
+            np.multiply(transmitted.scale_factor,
+                        np.where(transmitted.filtered, kept[transmitted.source], 1.0),
+                        out=transmitted.scale_factor)
         return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted, mix))
+
+    def _energy_kept(self, rays: RayBatch, normal, obj) -> np.ndarray:
+        """conserve_energy: what of ``filCol`` each hit lets through, ``min(1, 1 - R)``
+        with ``R`` its surface's reflection there (1 on other surfaces; the renderer
+        draws it for reflections of float amounts, renderer.drawable)."""
+        kept = np.ones(len(obj))
+        for k in np.unique(obj[self.conserves[obj]]):
+            mine = np.flatnonzero(obj == k)
+            if self.varying[k] is None:
+                reflection = self.object_materials[k].reflection_scale
+            else:
+                cosine = -dot(take_rows(rays.direction, mine), take_rows(normal, mine))
+                reflection = self.varying[k].grey_value(cosine, self._fresnel_ior(rays, mine, k))
+            kept[mine] = np.minimum(1.0, 1.0 - reflection)
+        return kept
+
+    def _fresnel_ior(self, rays: RayBatch, mine: np.ndarray, k: int) -> np.ndarray | None:
+        """The ratio of the indices of refraction at the hits ``mine`` of object ``k``
+        whose reflection follows Fresnel's law (None for another reflection)."""
+        if not self.varying[k].fresnel:
+            return None
+        return (np.full(len(mine), self.ior[k]) if rays.inside is None
+                else self.transport.relative_ior(rays.inside[mine], int(k)))
 
     def _shading_normals(self, point, raw, obj):
         """The normals the hits are shaded with: ``raw`` perturbed by their objects'
@@ -695,7 +799,7 @@ class Tracer:
         for m in np.unique(material_of[self.table.bumpy[obj]]):
             mine = np.flatnonzero(material_of == m)
             normal[mine] = shading_normals(self.materials[m].normal, take_rows(point, mine),
-                                           take_rows(raw, mine), self.number_of_waves)
+                                           take_rows(raw, mine), self.pattern_settings)
         return normal
 
     def _filter_values(self, obj, mix: "LeafMix | None") -> np.ndarray | None:
@@ -723,17 +827,21 @@ class Tracer:
         plain = np.flatnonzero(transmitted.filtered & ~mixed)
         path[plain] = self._paths_after(path[plain], objects[plain], self._transmitted_path)
         scale = rays.scale[source] * transmitted.scale_factor
+        reflected = rays.reflected_at(source)
+        if reflected is not None:  # a total internal reflection is one (ComputeReflection)
+            reflected = reflected | ~transmitted.filtered
         if not mixed.any():
             return RayBatch(transmitted.origin, transmitted.direction, rays.pixel[source], scale,
                             rays.weight[source] * transmitted.weight_factor, path,
-                            rays.level[source] + transmitted.new_level, transmitted.inside)
+                            rays.level[source] + transmitted.new_level, transmitted.inside,
+                            reflected)
         pick, share, new_path = self._leaf_shares(np.flatnonzero(~mixed), np.flatnonzero(mixed),
                                                   source, objects, path, mix)
         return RayBatch(take_rows(transmitted.origin, pick),
                         take_rows(transmitted.direction, pick), rays.pixel[source][pick], scale[pick] * share,
                         (rays.weight[source] * transmitted.weight_factor)[pick], new_path,
                         (rays.level[source] + transmitted.new_level)[pick],
-                        transmitted.inside[pick])
+                        transmitted.inside[pick], None if reflected is None else reflected[pick])
 
     def _leaf_shares(self, unchanged, mixed, at, objects, path, mix: "LeafMix"):
         """Split items (rays or a light's filter terms) that pass a pattern with transparent
@@ -780,12 +888,19 @@ class Tracer:
             cos = dot(lit_normal, rays.direction)
             # rows of rays (of the lit points) that light their point; the rays' own
             # arrays are gathered only where a term needs them
-            kept = np.flatnonzero(cos >= EPSILON)
+            facing = cos >= EPSILON
+            if self.double_lit is not None:  # lit from behind too (ComputeOneDiffuseLight)
+                facing |= self.double_lit[obj[lit]]
+            kept = np.flatnonzero(facing)
             if rays.attenuation is not None:  # outside a spotlight's cone: no light
                 kept = kept[rays.attenuation[kept] > 0.0]
+            reach = rays.distance  # how far along its ray a shadow caster blocks the light
+            if self.projected[index] is not None and kept.size:
+                kept, reach = self._projected(self.projected[index], kept,
+                                              take_rows(lit_point, kept), rays)
             filters = None  # the light's filter colours at each row of kept (Shares)
             if not light.shadowless and kept.size:
-                shadow = LightRays(take_rows(rays.direction, kept), rays.distance[kept], None)
+                shadow = LightRays(take_rows(rays.direction, kept), reach[kept], None)
                 if light.area is None:
                     kept = kept[unshadowed(self.shadow_casters, take_rows(lit_point, kept),
                                            shadow, end_point(light), self.stats)]
@@ -798,15 +913,20 @@ class Tracer:
                 fade = np.broadcast_to(fade, len(kept)).copy()
                 rows, filters, fade, _ = self._filtered_light(
                     take_rows(lit_point, kept), take_rows(rays.direction, kept),
-                    rays.distance[kept], end_point(light), inside[lit[kept]],
+                    reach[kept], end_point(light), inside[lit[kept]],
                     light.color.value(self.symbols) * fade[:, None], fade)
                 kept = kept[rows]
             if kept.size == 0:
                 continue
             sel, cos = lit[kept], cos[kept]
             o = obj[sel]
+            irid = (self._irid_factors(point, normal, direction, obj, sel,
+                                       take_rows(rays.direction, kept))
+                    if self.table.irid[o].any() else None)
             with_pigment = np.zeros(len(obj))
-            with_pigment[sel] = diffuse_factor(cos, table.diffuse[o], table.brilliance[o]) * fade
+            # ComputeDiffuseColour takes |N.L| (only a double_illuminate one is negative)
+            with_pigment[sel] = diffuse_factor(cos if self.double_lit is None else np.abs(cos),
+                                               table.diffuse[o], table.brilliance[o]) * fade
             if opacity is not None:  # a transparent surface shows less of its own colour
                 with_pigment[sel] *= opacity[sel]
             light_only = None
@@ -841,9 +961,9 @@ class Tracer:
                 light_only = np.zeros(len(obj))
                 light_only[sel] = highlight
             if filters is None:
-                terms.append((PigmentLightTerm(index), with_pigment * scale))
+                terms += _by_channel(PigmentLightTerm(index), with_pigment * scale, irid)
                 if light_only is not None and light_only.any():
-                    terms.append((HighlightTerm(index), light_only * scale))
+                    terms += _by_channel(HighlightTerm(index), light_only * scale, irid)
                 continue
             for shadow in np.unique(filters.path):  # one term per filter the light came through
                 mine = filters.path == shadow
@@ -852,8 +972,46 @@ class Tracer:
                 for term, scalars in ((PigmentLightTerm(index, int(shadow)), with_pigment),
                                       (HighlightTerm(index, int(shadow)), light_only)):
                     if scalars is not None and scalars.any():
-                        terms.append((term, scalars * scale * share))
+                        terms += _by_channel(term, scalars * scale * share, irid)
         return terms
+
+    @staticmethod
+    def _projected(shapes: ShapeSet, kept, point, rays: LightRays):
+        """The rows ``kept`` whose light passes the light's ``projected_through`` object
+        ``shapes`` (it is met nearer than the light), and the distance along each ray
+        within which other objects shadow it: up to the object's hit less
+        SMALL_TOLERANCE (TracePointLightShadowRay); ``point``: the points of ``kept``."""
+        t, _, _ = shapes.nearest(point, take_rows(rays.direction, kept), MIN_ISECT_DEPTH)
+        through = t < rays.distance[kept]
+        reach = rays.distance.copy()
+        # unshadowed tests up to its distance less SHADOW_TOLERANCE
+        reach[kept] = np.minimum(rays.distance[kept],
+                                 np.where(through, t, 0.0) - SMALL_TOLERANCE + SHADOW_TOLERANCE)
+        return kept[through], reach
+
+    def _irid_factors(self, point, normal, direction, obj, sel, to_light) -> np.ndarray:
+        """``irid`` (ComputeIridColour): ``(n, 3)`` factors of each channel of a light's
+        contribution at the hits (1 where the finish has none): ``1 + irid cos(2 pi t
+        (|N.L| + |N.E|) / wavelength)``, the film's thickness ``t`` varied by the
+        turbulence at the point."""
+        table = self.table
+        factors = np.ones((len(obj), 3))
+        o = obj[sel]
+        rows = np.flatnonzero(table.irid[o] > 0.0)
+        sel, o = sel[rows], o[rows]
+        n = take_rows(normal, sel)
+        thickness = table.irid_thickness[o].copy()
+        turbulent = np.flatnonzero(table.irid_turbulence[o] != 0.0)
+        if turbulent.size:
+            noise = turbulence(take_rows(point, sel[turbulent]), IRID_OCTAVES, 0.5, 2.0,
+                               self.pattern_settings.noise_generator)
+            thickness[turbulent] *= 1.0 + (2.0 * noise - 1.0) * table.irid_turbulence[o[turbulent]]
+        cosines = (np.abs(dot(n, take_rows(to_light, rows)))
+                   + np.abs(dot(n, take_rows(direction, sel))))
+        interference = 2.0 * np.pi * thickness * cosines
+        factors[sel] = 1.0 + table.irid[o][:, None] * np.cos(
+            interference[:, None] / np.asarray(self.irid_wavelength)[None, :])
+        return factors
 
     def _area_light(self, light, kept, lit, lit_point, shadow, attenuation, inside):
         """The lit points ``kept`` that an area light reaches and its filter colours at
@@ -915,7 +1073,7 @@ class Tracer:
             mine = np.flatnonzero(material_of == m)
             material = self.materials[m]
             weights = leaf_weights(material.pattern, take_rows(point, mine),
-                                   self.number_of_waves)
+                                   self.pattern_settings)
             mix.weights[mine, :len(material.leaves)] = weights
             if material.leaf_filter_transmit is not None:
                 if mix.filter is None:
@@ -940,7 +1098,7 @@ class Tracer:
         present = np.flatnonzero(weights.any(axis=0))  # leaves with weight somewhere here
         split = []
         for term, scalars in terms:
-            if not isinstance(term, (BaseTerm, PigmentLightTerm)):
+            if not _of_pigment(term):
                 split.append((term, scalars))
                 continue
             if any_plain:
@@ -1040,7 +1198,8 @@ class Tracer:
             reflected = RayBatch(take_rows(point, s), direction, rays.pixel[s],
                                  rays.scale[s] * table.reflection_scale[o], weight[s], new_path,
                                  rays.level[s] + 1,
-                                 None if rays.inside is None else rays.inside[s])
+                                 None if rays.inside is None else rays.inside[s],
+                                 rays.reflected_at(s, reflecting=True))
         if self.varies[obj].any():
             reflected = RayBatch.joined(reflected, self._varying_reflections(
                 rays, point, normal, obj, allowed, weights, raw))
@@ -1067,10 +1226,7 @@ class Tracer:
             direction = take_rows(rays.direction, mine)
             mirror = normalize(self._mirror(direction, take_rows(normal, mine), raw, mine))
             cosine = -dot(direction, take_rows(normal, mine))
-            ior = None
-            if self.varying[k].fresnel:
-                ior = (np.full(len(mine), self.ior[k]) if rays.inside is None
-                       else self.transport.relative_ior(rays.inside[mine], int(k)))
+            ior = self._fresnel_ior(rays, mine, k)
             leaves = None
             if self.table.patterned[k]:
                 leaves = weights[mine, :len(self.varying[k].pigments)]
@@ -1089,7 +1245,8 @@ class Tracer:
                     take_rows(point, mine[ray]), take_rows(mirror, ray), rays.pixel[mine[ray]],
                     rays.scale[mine[ray]] * scalars[ray], weight[ray], path,
                     rays.level[mine[ray]] + 1,
-                    None if rays.inside is None else rays.inside[mine[ray]]))
+                    None if rays.inside is None else rays.inside[mine[ray]],
+                    rays.reflected_at(mine[ray], reflecting=True)))
         return batches
 
     def _emit_grouped(self, sink, rays: RayBatch, index, obj, terms) -> None:
@@ -1159,6 +1316,24 @@ class Shares:
         return Shares(number[self.item[kept]], self.share[kept], self.path[kept])
 
 
+def _of_pigment(term) -> bool:
+    """Whether a term carries the pigment's colour (a pattern splits it by leaf)."""
+    if isinstance(term, ChannelTerm):
+        term = term.term
+    return isinstance(term, (BaseTerm, PigmentLightTerm))
+
+
+def _by_channel(term, scalars: np.ndarray, irid: np.ndarray | None) -> list:
+    """``(term, scalars)``, or where ``irid`` factors differ from 1 its three channel
+    terms, each with its factor."""
+    if irid is None:
+        return [(term, scalars)]
+    tinted = (irid != 1.0).any(axis=1)
+    split = [(term, np.where(tinted, 0.0, scalars))] if (~tinted).any() else []
+    return split + [(ChannelTerm(term, c), np.where(tinted, scalars * irid[:, c], 0.0))
+                    for c in range(3)]
+
+
 def _mixed_colours(material: Material, texture, scene: Scene
                    ) -> tuple[tuple[Polynomial, ...], np.ndarray]:
     """The colour polynomials a texture's pigment mixes and their render-time rgb (L, 3):
@@ -1226,6 +1401,10 @@ def _bottom(layers: np.ndarray) -> int:
     return int(layers[layers >= 0][-1])
 
 
+#: The octaves of irid's turbulence (ComputeIridColour: omega 0.5, lambda 2).
+IRID_OCTAVES = 5
+
+
 class _FinishTable:
     """Finish numbers of materials as arrays, to gather per ray by object index."""
 
@@ -1242,6 +1421,9 @@ class _FinishTable:
         self.reflection_scale = column("reflection_scale")
         self.reflection_weight = column("reflection_weight")
         self.reflects = column("reflects", bool)
+        self.irid = column("irid")
+        self.irid_thickness = column("irid_thickness")
+        self.irid_turbulence = column("irid_turbulence")
         self.shiny = (self.phong > 0.0) | (self.specular > 0.0)  # has highlights
         self.lit = column("lit", bool)
         self.patterned = np.array([m.pattern is not None for m in materials], dtype=bool)

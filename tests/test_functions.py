@@ -175,8 +175,8 @@ def test_a_function_of_a_pigment_locks_its_colours():
 
 
 def test_what_a_function_holds_that_ddrc_does_not_draw_is_named():
-    scene = ddrlang.parse("#declare P = function { pigment { image_map { png \"none.png\" } } }\n"
+    scene = ddrlang.parse("#declare P = function { pigment { julia <0.3, 0.2>, 20 } }\n"
                           "sphere { 0, 1 pigment { function { P(x, y, z).red } } }")
     names = [f.name for f in scene.objects[0].texture.pigment.pattern.params["function"]
              .features()]
-    assert names == ["a function of a pigment with the pigment pattern 'image_map'"]
+    assert names == ["a function of a pigment with the pigment pattern 'julia'"]

@@ -176,7 +176,7 @@ NOT_DRAWN = [
     ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 } }", "the pigment pattern 'julia'"),
     ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 interior 1, 200 exterior 5, 1 } }",
      "the pigment pattern 'julia'"),
-    ("sphere { 0, 1 pigment { gradient x warp { turbulence 0.5 } } }", "'warp' in a pigment"),
+    ("sphere { 0, 1 pigment { gradient x warp { planar } } }", "'warp { planar }' in a pigment"),
     ("sphere { 0, 1 texture { pigment { rgbt 0.5 } } texture { pigment { rgbf 0.5 } } "
      "interior { ior 1.5 } }", "a layered texture on an object with an ior"),
     ("#version 3.1; sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgbf 0.5 } } }",
@@ -189,7 +189,14 @@ NOT_DRAWN = [
     ("global_settings { radiosity { } }", "'radiosity'"),
     ("global_settings { photons { count 10 } }", "'photons'"),
     ("camera { fisheye location -z normal { bumps 0.5 } }", "a normal on a fisheye camera"),
-    ("light_source { 0, rgb 1 projected_through { sphere { 0, 1 } } }", "'projected_through'"),
+    ("light_source { 0, rgb 1 projected_through { sphere { 0, 1 } } area_light x, z, 2, 2 }",
+     "projected_through on an area light"),
+    # ComputeSky layers the pigments: the top one shows the others where it is clear
+    ("sky_sphere { pigment { rgb 0.3 } pigment { bozo color_map { [0 rgbf <1, 1, 1, 0.5>] "
+     "[1 rgb 1] } } }", "a sky_sphere pigment with filter or transmit"),
+    # ComputeShadowMedia: the fog dims a media_attenuation light's shadow rays
+    ("light_source { <0, 5, 0>, rgb 1 media_attenuation on } fog { distance 5 rgb 0.5 }",
+     "a light's media_attenuation in fog"),
     ("sphere { 0, 1 finish { reflection { 0.5 exponent 2 } } }", "'exponent'"),
 ]
 
