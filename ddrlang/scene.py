@@ -184,6 +184,98 @@ class Warp:
     params: Mapping[str, PatternParam] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class FunctionParameter:
+    """A parameter of a :class:`Function` (``x``, or the ``index``-th of its list)."""
+
+    index: int
+    name: str
+
+
+@dataclass(frozen=True)
+class FunctionCall:
+    """One operation of a function's expression on its ``arguments``.
+
+    ``operation`` is an operator (``+ - * / neg < <= > >= = != & |``), one of
+    the built-in functions of POV-Ray's function language by name (``sin``,
+    ``select``, ``pow`` ...), ``internal`` (functions.inc's ``internal(number)``)
+    ``call`` (of the declared function ``callee``) or ``pigment`` (component
+    ``number`` of the colour of ``callee``, a function of a pigment: 0 to 4 red,
+    green, blue, filter, transmit, 5 its grey).
+    """
+
+    operation: str
+    arguments: tuple["FunctionTerm", ...]
+    callee: "Function | None" = None
+    number: int = -1
+
+
+#: A term of a function: a constant, a parameter, an operation on terms, or a
+#: :class:`Feature` where the function holds what ddrc does not evaluate yet.
+FunctionTerm = float | FunctionParameter | FunctionCall | Feature
+
+
+@dataclass(frozen=True, eq=False)
+class FunctionPigment:
+    """The body of ``function { pigment { ... } }``: the pigment's colour at the
+    point, whose components (``F(x, y, z).red``) are numbers of the function
+    language.  Its colours are numbers there, not expressions of the symbols (the
+    front end locks them): ``leaf_values`` holds each of
+    :meth:`PatternPigment.leaves` (one row for a plain colour), rgb, filter and
+    transmit."""
+
+    pigment: "Pigment"
+    leaf_values: np.ndarray  # (L, 5)
+
+
+@dataclass(frozen=True, eq=False)
+class FunctionPattern:
+    """The body of ``function { pattern { ... } }``: the value of ``pattern`` (a
+    PatternPigment whose entries do not count) at the point, after its transforms,
+    turbulence, frequency, phase and wave, as POV-Ray's f_pattern gives it."""
+
+    pattern: "PatternPigment"
+
+
+@dataclass(frozen=True, eq=False)
+class Function:
+    """A function of POV-Ray's function language (``function(x, y, z) { ... }``),
+    already checked: its ``parameters`` by name and its ``body``, a
+    :class:`FunctionTerm` of floats (evaluated over arrays of points by
+    :meth:`evaluate`), the :class:`FunctionPigment` of a function of a pigment
+    (whose components its callers take), or the :class:`FunctionPattern` of a
+    function of a pattern.  A :class:`Feature` in it is what ddrc
+    reads but does not evaluate yet (a function of a pattern ...)."""
+
+    parameters: tuple[str, ...]
+    body: "FunctionTerm | FunctionPigment | FunctionPattern"
+    span: Span | None = None
+
+    def evaluate(self, arguments, noise_internals=None) -> np.ndarray:
+        """This function at ``arguments`` (an array or a float per parameter, broadcast
+        together), float64 and finite (``ddrlang.function_vm.evaluate``); the internal
+        functions that need POV-Ray's noise, the colours of pigments and the values
+        of patterns come from ``noise_internals`` (number, ``"pigment"`` or
+        ``"pattern"`` -> function, the renderer's), without which a call of one is an
+        error."""
+        from ddrlang import function_vm
+        internals = function_vm.INTERNALS | dict(noise_internals or {})
+        return function_vm.evaluate(self, arguments, internals)
+
+    def features(self) -> tuple["Feature", ...]:
+        """What of this function (or of those it calls) ddrc does not evaluate."""
+        found, todo = [], [self.body]
+        while todo:
+            term = todo.pop()
+            if isinstance(term, Feature):
+                found.append(term)
+            elif isinstance(term, FunctionCall):
+                todo.extend(term.arguments)
+                if term.callee is not None:
+                    todo.append(term.callee.body)
+        return tuple(found)
+
+
 @dataclass(frozen=True, eq=False)
 class PatternPigment:
     """A pigment whose colour varies over space: POV-Ray's pattern and blend map.
