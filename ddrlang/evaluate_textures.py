@@ -640,7 +640,11 @@ class TextureEvaluator(FunctionEvaluator):
             children = children[1:]
         changes = {}
         features = base.features
+        albedo: set[str] = set()  # the amounts given as albedos (scaled at the block's end)
         for item in children:
+            if item.data in ("diffuse_item", "albedo_item"):
+                changes.update(self.albedo_item(item, albedo))
+                continue
             if item.data == "other_item":
                 if str(first_token(item)) == "conserve_energy" and len(item.children) == 1:
                     changes["conserve_energy"] = True
@@ -685,7 +689,23 @@ class TextureEvaluator(FunctionEvaluator):
                 changes[key] = value
         if features != base.features:
             changes["features"] = features
-        return replace(base, **changes) if changes else base
+        finish = replace(base, **changes) if changes else base
+        return _scaled_albedos(finish, albedo) if albedo else finish
+
+    def albedo_item(self, node: Tree, albedo: set[str]) -> dict:
+        """``diffuse [albedo] FRONT [, BACK]``, ``phong [albedo] A`` or ``specular
+        [albedo] A`` (Parse_Finish): the amounts; a later item without ``albedo`` keeps
+        the scaling an earlier one asked for, as POV-Ray's flag does."""
+        word, *rest = node.children
+        key = str(word)
+        if rest and isinstance(rest[0], Token) and rest[0].type == "ALBEDO":
+            albedo.add(key)
+            rest = rest[1:]
+        changes = {key: self.length_of(rest[0], key, AMOUNT_LIMIT)}
+        if key == "diffuse":  # a diffuse without a back value has none (Allow_Float(0.0))
+            changes["diffuse_back"] = (self.length_of(rest[1], "diffuse", AMOUNT_LIMIT)
+                                       if len(rest) > 1 else 0.0)
+        return changes
 
     def irid_block(self, node: Tree) -> dict:
         """``irid { amount [thickness T] [turbulence V] }`` (Parse_Finish): the amount, the
@@ -1002,3 +1022,20 @@ def _pigment_feature(token: Token) -> str:
     if token.type in ("FILTER", "TRANSMIT"):
         return "a transparent pigment"
     return f"the pigment pattern '{token}'"
+
+
+def _scaled_albedos(finish: Finish, albedo: set[str]) -> Finish:
+    """``finish`` with the amounts named in ``albedo`` turned from albedos into POV-Ray's
+    factors, by the block's final exponents (Parse_Finish's end: an albedo of 1 scatters
+    all the light back)."""
+    changes = {}
+    if "diffuse" in albedo:
+        scale = (finish.brilliance + 1.0) / 2.0
+        changes.update(diffuse=finish.diffuse * scale, diffuse_back=finish.diffuse_back * scale)
+    if "phong" in albedo:
+        changes["phong"] = finish.phong * (finish.phong_size + 1.0) / 2.0
+    if "specular" in albedo:
+        exponent = 1.0 / finish.roughness if finish.roughness != 0.0 else 0.0
+        changes["specular"] = finish.specular * (exponent + 2.0) / (
+            4.0 * (2.0 - 2.0 ** (-exponent / 2.0)))
+    return replace(finish, **changes)

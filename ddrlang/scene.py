@@ -133,6 +133,8 @@ class Finish:
 
     ambient: FloatOrColor = 0.1
     diffuse: float = 0.6
+    #: the diffuse amount for light from behind the surface (``diffuse FRONT, BACK``)
+    diffuse_back: float = 0.0
     brilliance: float = 1.0
     phong: float = 0.0
     phong_size: float = 40.0

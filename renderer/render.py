@@ -915,8 +915,14 @@ class Tracer:
             # rows of rays (of the lit points) that light their point; the rays' own
             # arrays are gathered only where a term needs them
             facing = cos >= EPSILON
-            if self.double_lit is not None:  # lit from behind too (ComputeOneDiffuseLight)
+            # lit from behind: fully where double_illuminate, by the back diffuse amount
+            # alone elsewhere (ComputeOneDiffuseLight)
+            behind = None
+            if self.double_lit is not None:
                 facing |= self.double_lit[obj[lit]]
+            if table.diffuse_back[obj[lit]].any():
+                behind = ~facing & (table.diffuse_back[obj[lit]] != 0.0)
+                facing |= behind
             kept = np.flatnonzero(facing)
             if rays.attenuation is not None:  # outside a spotlight's cone: no light
                 kept = kept[rays.attenuation[kept] > 0.0]
@@ -950,16 +956,22 @@ class Tracer:
                                        take_rows(rays.direction, kept))
                     if self.table.irid[o].any() else None)
             with_pigment = np.zeros(len(obj))
-            # ComputeDiffuseColour takes |N.L| (only a double_illuminate one is negative)
-            with_pigment[sel] = diffuse_factor(cos if self.double_lit is None else np.abs(cos),
-                                               table.diffuse[o], table.brilliance[o]) * fade
+            diffuse = table.diffuse[o]
+            if behind is not None:
+                back = behind[kept]
+                diffuse = np.where(back, table.diffuse_back[o], diffuse)
+            # ComputeDiffuseColour takes |N.L| (negative only for light from behind)
+            with_pigment[sel] = diffuse_factor(
+                cos if self.double_lit is None and behind is None else np.abs(cos),
+                diffuse, table.brilliance[o]) * fade
             if opacity is not None:  # a transparent surface shows less of its own colour
                 with_pigment[sel] *= opacity[sel]
             light_only = None
             # shadowless lights make no highlights (POV-Ray); no work where there are none
-            if not light.shadowless and table.shiny[o].any():
+            shiny = table.shiny[o] if behind is None else table.shiny[o] & ~back
+            if not light.shadowless and shiny.any():
                 highlight = np.zeros(len(sel))
-                phong = table.phong[o] > 0.0
+                phong = (table.phong[o] > 0.0) & shiny
                 if phong.any():
                     if reflected is None:
                         reflected = reflect(direction, normal)
@@ -968,7 +980,7 @@ class Tracer:
                     highlight[p] += phong_factor(take_rows(reflected, sel[p]),
                                                  take_rows(rays.direction, kept[p]),
                                                  table.phong[o[p]], table.phong_size[o[p]])
-                specular = table.specular[o] > 0.0
+                specular = (table.specular[o] > 0.0) & shiny
                 if specular.any():
                     s = np.flatnonzero(specular)
                     self.stats["specular_evaluations"] += s.size
@@ -1449,6 +1461,7 @@ class _FinishTable:
         def column(name, dtype=np.float64):
             return np.array([getattr(m, name) for m in materials], dtype=dtype)
         self.diffuse = column("diffuse")
+        self.diffuse_back = column("diffuse_back")
         self.brilliance = column("brilliance")
         self.phong = column("phong")
         self.phong_size = column("phong_size")

@@ -71,6 +71,8 @@ class Material:
     irid: float = 0.0
     irid_thickness: float = 0.0
     irid_turbulence: float = 0.0
+    #: ``diffuse FRONT, BACK``: the diffuse amount (times ``att``) of light from behind
+    diffuse_back: float = 0.0
     transmission_value: np.ndarray | None = None
     #: for a pattern pigment (``pattern`` set): one Material per leaf colour, in the
     #: order of ``pattern.leaves()``, whose ``pigment`` and ``base`` are that colour's
@@ -130,7 +132,9 @@ class Material:
                        reflection_poly=r_poly, reflection_weight=float(np.max(r_value)),
                        reflects=reflects,
                        # POV-Ray evaluates lights only when diffuse, phong or specular is non-zero
-                       lit=f.diffuse != 0.0 or f.phong != 0.0 or f.specular != 0.0,
+                       lit=(f.diffuse != 0.0 or f.diffuse_back != 0.0 or f.phong != 0.0
+                            or f.specular != 0.0),
+                       diffuse_back=float(f.diffuse_back) * opacity,
                        transmission=transmission, transmission_value=transmission_value,
                        irid=float(f.irid), irid_thickness=float(f.irid_thickness),
                        irid_turbulence=float(f.irid_turbulence), normal=texture.normal)

@@ -160,3 +160,65 @@ def test_a_bad_irid_is_an_error_at_its_place():
     with pytest.raises(DdrError, match="not an item of irid") as caught:
         ddrlang.parse(irid_scene("0.5 thickness 1 octaves 2"), "finish.pov", 8, 6)
     assert caught.value.line == 10
+
+
+def diffuse_scene(finish: str) -> str:
+    """A sheet lit from behind by one light and from the front by another, a ball
+    beside it (POV-Ray's backside illumination is for thin things: leaves, paper)."""
+    return f"""#version 3.7;
+global_settings {{ assumed_gamma 1.0 }}
+camera {{ location <0, 1, -4.5> look_at <0, 0.5, 0> angle 45 }}
+light_source {{ <2, 4, 6> rgb 1 }}
+light_source {{ <-4, 3, -5> rgb <0.5, 0.45, 0.4> }}
+#declare A = rgb <0.9, 0.6, 0.2>;
+#declare B = rgb <0.2, 0.5, 0.9>;
+plane {{ y, -0.5 pigment {{ B }} }}
+disc {{ <-0.6, 0.6, 0>, <0, 0, 1>, 0.9 rotate y*20
+       pigment {{ A }} finish {{ {finish} }} }}
+sphere {{ <1.0, 0.3, -0.4>, 0.6 pigment {{ A }} finish {{ {finish} }} }}
+"""
+
+
+DIFFUSE: dict[str, str] = {
+    "back": diffuse_scene("diffuse 0.6, 0.4"),
+    "back_with_highlights": diffuse_scene("diffuse 0.5, 0.3 phong 0.6 specular 0.4 brilliance 2"),
+    "diffuse_albedo": diffuse_scene("diffuse albedo 0.5, 0.3 brilliance 3"),
+    "phong_albedo": diffuse_scene("phong albedo 0.4 phong_size 20"),
+    "specular_albedo": diffuse_scene("specular albedo 0.5 roughness 0.02"),
+}
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(DIFFUSE))
+def test_diffuse_back_and_albedo_match_povray(case):
+    image, reference = _both(DIFFUSE[case])
+    bad = disagreeing(image, reference)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+
+
+@pytest.mark.parametrize("finish, plain", [
+    ("diffuse 0.6, 0.4", "diffuse 0.6"),
+    ("diffuse albedo 0.5, 0.3 brilliance 3", "diffuse 0.5, 0.3 brilliance 3"),
+    ("phong albedo 0.4 phong_size 20", "phong 0.4 phong_size 20"),
+    ("specular albedo 0.5 roughness 0.02", "specular 0.5 roughness 0.02"),
+])
+def test_a_back_value_or_an_albedo_changes_the_picture(finish, plain):
+    """Each differs from the same scene without it on 2% of its pixels."""
+    drawn = render(ddrlang.parse(diffuse_scene(finish), "finish.pov", 80, 60)).evaluate()
+    without = render(ddrlang.parse(diffuse_scene(plain), "finish.pov", 80, 60)).evaluate()
+    assert disagreeing(drawn, without).mean() > 0.02
+
+
+def test_diffuse_back_evaluate_at_new_colours_equals_a_render_of_the_changed_scene():
+    assert_evaluate_is_rerender(lambda: ddrlang.parse(DIFFUSE["back_with_highlights"],
+                                                      "finish.pov", 80, 60),
+                                {"A": [0.2, 0.9, 0.5], "B": [0.95, 0.9, 0.1]})
+
+
+def test_an_albedo_scales_by_the_blocks_final_exponent():
+    """POV-Ray scales an albedo at the end of its finish block: by the brilliance
+    given after it, and not again in a finish built on a declared one."""
+    text = ("#declare F = finish { diffuse albedo 0.5 brilliance 3 }\n"
+            "sphere { 0, 1 finish { F brilliance 1 } }\n")
+    finish = ddrlang.parse(text, "finish.pov", 8, 6).objects[0].texture.finish
+    assert (finish.diffuse, finish.brilliance) == (1.0, 1.0)
