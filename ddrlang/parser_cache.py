@@ -8,20 +8,34 @@ nobody else may write.  It is written to a fresh temporary file in that folder
 and renamed into place, so it is never half-written and never written through a
 link.  A cache that fails a check or does not load is ignored, and rebuilt where
 it may be.  docs/limits.md, "The parser cache".
+
+The file holds lark's own save of the parser except for the parse table, which
+is pickled as the built objects (:class:`_TablePickler`).  lark's save writes
+the table's ~10^5 actions as numbers that ``Lark.load`` turns back into objects
+one by one, most of a warm start-up; unpickling the objects takes a tenth of
+that.  The table is handed back to lark through its ``_plugins`` hook for the
+LALR parser (:class:`_PickledTableParser`).
 """
 from __future__ import annotations
 
 import hashlib
 import os
+import pickle
 import stat
 import sys
 import tempfile
 from collections.abc import Callable
 
 from lark import Lark
+from lark.grammar import Rule
+from lark.lexer import TerminalDef
+from lark.parsers.lalr_analysis import Action, IntParseTable, Reduce, Shift
+from lark.parsers.lalr_parser import LALR_Parser, _Parser
 
 #: What a half-written cache left by a killed process is called, in the cache folder.
 TEMPORARY_PREFIX = ".ddr-lark-"
+#: The layout of the cache file, part of its name: a file of another layout is never read.
+FORMAT = 2
 
 
 def cache_folder() -> str:
@@ -36,15 +50,23 @@ def cached_parser(grammar: str, build: Callable[[], Lark]) -> Lark:
     import lark
 
     folder = cache_folder()
-    key = hashlib.sha256(f"{grammar}\0{lark.__version__}\0{sys.version_info[:2]}".encode())
+    key = hashlib.sha256(
+        f"{grammar}\0{lark.__version__}\0{sys.version_info[:2]}\0{FORMAT}".encode())
     path = os.path.join(folder, f"ddr-lark-{lark.__version__}-{key.hexdigest()[:16]}.pickle")
     if _own_private_folder(folder):
         parser = _load(path)
         if parser is not None:
             return parser
-        parser = build()
+        parser = _build_announced(build)
         _save(parser, folder, path)
         return parser
+    return _build_announced(build)
+
+
+def _build_announced(build: Callable[[], Lark]) -> Lark:
+    """``build()``, said on stderr first: it takes seconds, once per grammar."""
+    print("ddrc: building the grammar's parse table once (cached for later runs)",
+          file=sys.stderr)
     return build()
 
 
@@ -71,8 +93,10 @@ def _load(path: str) -> Lark | None:
                 and stat.S_IMODE(info.st_mode) & 0o022 == 0):
             return None
         try:
-            return Lark.load(f)
-        except Exception:  # a truncated or stale cache: build the parser again
+            saved = pickle.load(f)
+            return Lark._load_from_dict(saved["data"], saved["memo"],
+                                        _plugins={"LALR_Parser": _PickledTableParser})
+        except Exception:  # a truncated or foreign cache: build the parser again
             return None
 
 
@@ -83,7 +107,53 @@ def _save(parser: Lark, folder: str, path: str) -> None:
         return
     try:
         with os.fdopen(fd, "wb") as f:
-            parser.save(f)
+            _TablePickler(f, protocol=pickle.HIGHEST_PROTOCOL).dump(_saved(parser))
         os.replace(temporary, path)
     except OSError:  # no cache this time: the next process builds the parser again
         os.unlink(temporary)
+
+
+def _saved(parser: Lark) -> dict:
+    """What the cache file holds: lark's save of ``parser`` with the built parse
+    table, its equal actions made one object (the pickle then writes each once),
+    and the rules it reduces by, in place of lark's numbered table."""
+    data, memo = parser.memo_serialize([TerminalDef, Rule])
+    table = parser.parser.parser._parse_table
+    shared: dict[tuple, tuple] = {}
+    states = {state: {token: shared.setdefault(action, action) for token, action in actions.items()}
+              for state, actions in table.states.items()}
+    rules = [argument for kind, argument in shared if kind is Reduce]
+    data["parser"]["parser"] = (IntParseTable(states, table.start_states, table.end_states), rules)
+    return {"data": data, "memo": memo}
+
+
+def _action_named(name: str) -> Action:
+    """lark's action of that name: the table's actions are compared by identity."""
+    return {"Shift": Shift, "Reduce": Reduce}[name]
+
+
+class _TablePickler(pickle.Pickler):
+    """Pickles lark's two actions by name, and a rule by its constructor, so that
+    its hash is computed again in the loading process (str hashes differ between
+    processes, and a rule keeps the hash it was made with)."""
+
+    def reducer_override(self, obj):
+        if isinstance(obj, Action):
+            return _action_named, (obj.name,)
+        if isinstance(obj, Rule):
+            return Rule, (obj.origin, obj.expansion, obj.order, obj.alias, obj.options)
+        return NotImplemented
+
+
+class _PickledTableParser(LALR_Parser):
+    """lark's LALR parser made from the pickled table of :func:`_saved`."""
+
+    @classmethod
+    def deserialize(cls, data, memo, callbacks, debug=False):
+        table, rules = data
+        parser = cls.__new__(cls)
+        parser._parse_table = table
+        # keyed by the table's own rule objects: a lookup per reduction then finds
+        # its rule by identity, not by comparing the rules' symbols
+        parser.parser = _Parser(table, {rule: callbacks[rule] for rule in rules}, debug)
+        return parser

@@ -107,14 +107,54 @@ def test_a_symlink_at_the_cache_path_is_neither_followed_nor_written_through(tmp
     assert not path.is_symlink() and path.is_file()
 
 
-def test_a_bad_cache_is_ignored_and_rebuilt(tmp_path):
+@pytest.mark.parametrize("spoil", [
+    lambda data: b"not a pickle",
+    lambda data: data[:len(data) // 2],  # a write cut short
+    lambda data: pickle.dumps({"data": {}, "memo": {}}),  # a pickle of another layout
+])
+def test_a_bad_cache_is_ignored_and_rebuilt(tmp_path, spoil):
     run_parser(tmp_path)
     path = cache_file(tmp_path)
-    path.write_bytes(b"not a pickle")
-    listing = run_parser(tmp_path).stdout
-    assert path.read_bytes() != b"not a pickle"
-    assert parser_cache.TEMPORARY_PREFIX not in listing
+    good = path.read_bytes()
+    bad = spoil(good)
+    path.write_bytes(bad)
+    rebuilt = run_parser(tmp_path)
+    assert path.read_bytes() != bad
+    assert parser_cache.TEMPORARY_PREFIX not in rebuilt.stdout
+    assert "building the grammar's parse table once" in rebuilt.stderr
     assert ddrlang.parse("sphere { 0, 1 }").objects
+
+
+#: Prints what the parser makes of each example and of a scene with a syntax error.
+SCENES_SCRIPT = """
+import sys, ddrlang
+from pathlib import Path
+for path in sorted(Path("examples").glob("*.pov")):
+    print(path, repr(ddrlang.load(path)))
+try:
+    ddrlang.parse("sphere { <0, 1, 0> 1 pigment { rgb 1 } } box { 0 }")
+except ddrlang.DdrError as err:
+    print(err)
+"""
+
+
+def read_scenes(cache_home: Path, hash_seed: int) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", SCENES_SCRIPT], capture_output=True, text=True,
+                          cwd=ROOT, env=dict(os.environ, XDG_CACHE_HOME=str(cache_home),
+                                             PYTHONHASHSEED=str(hash_seed),
+                                             PYTHONPATH=str(ROOT)), timeout=120, check=True)
+
+
+def test_a_cached_parser_reads_scenes_as_a_built_one_in_a_process_of_another_hash_seed(tmp_path):
+    """The cached table holds lark's rules, whose hashes (of str) differ between
+    processes: the loading process must use its own."""
+    built = read_scenes(tmp_path / "writer", hash_seed=1)
+    assert "building the grammar's parse table once" in built.stderr
+    loaded = read_scenes(tmp_path / "writer", hash_seed=2)
+    assert loaded.stderr == ""  # loaded, not built again
+    assert loaded.stdout == built.stdout
+    assert loaded.stdout.count("Scene(") == len(list(EXAMPLES.glob("*.pov")))
+    assert "unexpected '}'; expected ','" in loaded.stdout  # the table's expected tokens
 
 
 # ---- output paths (defects 5, 6, 8, 10) ------------------------------------------------
