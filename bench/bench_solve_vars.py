@@ -18,6 +18,8 @@ line search of the trust region).
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
 import sys
 import time
 from contextlib import contextmanager
@@ -69,6 +71,15 @@ def phase_timers(totals: dict):
             setattr(owner, name, original)
 
 
+def cpu_timed(fn, seconds: list):
+    """``fn()``, its CPU time (this process's, every thread) appended to ``seconds``."""
+    start = time.process_time()
+    try:
+        return fn()
+    finally:
+        seconds.append(time.process_time() - start)
+
+
 def measure(colours: int, device_name: str, width: int, height: int, repeats: int,
             dense_max: int) -> dict:
     """One size: the dense and the sparse fit's median times, their agreement, and the
@@ -89,9 +100,11 @@ def measure(colours: int, device_name: str, width: int, height: int, repeats: in
             if path == "dense" and colours > dense_max:
                 continue
             problem.SPARSE_VARIABLES = threshold
-            t = timed(lambda: fit(expressions, device), repeats)
-            row[path] = {"seconds": t.median, "runs": t.runs, "status": str(t.result.status),
-                         "iterations": t.result.iterations, "values": t.result.values}
+            cpu = []
+            t = timed(lambda: cpu_timed(lambda: fit(expressions, device), cpu), repeats)
+            row[path] = {"seconds": t.median, "cpu": statistics.median(cpu), "runs": t.runs,
+                         "status": str(t.result.status), "iterations": t.result.iterations,
+                         "values": t.result.values}
         totals: dict = {}
         with phase_timers(totals):
             fit(expressions, device)
@@ -115,11 +128,12 @@ def report(rows: list[dict], command: str, info: dict, device: str, width: int, 
         table.append([row["variables"], row["monomials"],
                       dense["seconds"] if dense else float("nan"),
                       f"{dense['status']} ({dense['iterations']})" if dense else "–",
-                      sparse["seconds"], f"{sparse['status']} ({sparse['iterations']})",
+                      sparse["seconds"], sparse["cpu"],
+                      f"{sparse['status']} ({sparse['iterations']})",
                       row.get("max_difference", float("nan"))]
                      + [row["phases"].get(label, 0.0) for label in labels])
     headers = (["colour variables", "monomials", "dense s", "dense status (iter)", "sparse s",
-                "sparse status (iter)", "max abs(dense - sparse)"] + [f"{label} s" for label in labels])
+                "sparse CPU s", "sparse status (iter)", "max abs(dense - sparse)"] + [f"{label} s" for label in labels])
     sizes = [row["variables"] for row in rows]
     seconds = [row["sparse"]["seconds"] for row in rows]
     lines = [f"- sparse solve time ∝ colour variables^{growth_exponent(sizes, seconds):.2f} over "
@@ -132,10 +146,12 @@ def report(rows: list[dict], command: str, info: dict, device: str, width: int, 
         dt = [row["dense"]["seconds"] for row in dense_rows]
         lines.append(f"- dense solve time ∝ colour variables^{growth_exponent(ds, dt):.2f} over "
                      f"{ds[0]}–{ds[-1]}")
+    load = os.getloadavg()[0]
     return "\n\n".join([
         f"Command: `{command}`  \nMachine: {machine_markdown(info)}  \n"
         f"Generated scene on {device} at {width}x{height}; median of {repeats} fit(s) per path "
-        "in one warm process; phases from one more sparse fit.",
+        "in one warm process (wall and CPU time, every thread); phases from one more sparse "
+        f"fit; load average {load:.1f} at the end.",
         markdown_table(headers, table), "\n".join(lines)])
 
 

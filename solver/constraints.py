@@ -31,11 +31,13 @@ from scipy.linalg import cho_factor, cho_solve, solve_triangular
 
 from solver.gamut import TINY
 
-#: Rows per chunk of the tall, thin products with the facet normals.  OpenBLAS
-#: goes multi-threaded from about 4096 rows, and on a busy 2-core machine its
-#: threads then wait for each other: measured 2.8 s against 0.3 s for 307 200
-#: pixels x 60 facets at load 7.  Chunks this small stay single-threaded.
-CHUNK = 2048
+#: Multiply-adds per product with the facet normals (rows x 3 x facets).  OpenBLAS
+#: runs a product above twice 65536 x 4 of them on threads, and on a busy 2-core
+#: machine its threads then wait for each other: measured 2.8 s against 0.3 s for
+#: 307 200 pixels x 60 facets at load 7, and 5.4 s against 0.32 s (CPU 1.67 s
+#: against 0.14 s) for 76 800 pixels x 296 facets at load 7 with 2048-row chunks
+#: against 590.  Chunks of this many stay single-threaded.
+PRODUCT_SIZE = 1 << 18
 
 
 class Halfspaces:
@@ -47,12 +49,15 @@ class Halfspaces:
         self.normals = np.asarray(normals, dtype=np.float64)
         self.offsets = np.asarray(offsets, dtype=np.float64)
         self.unit_cube = unit_cube
+        #: rows per product with the normals (``PRODUCT_SIZE``)
+        self.chunk = max(1, PRODUCT_SIZE // (3 * max(len(self.offsets), 1)))
 
     def facet_slacks(self, x: np.ndarray) -> np.ndarray:
         """(n, F) ``N_f x - h_f`` of device colours ``x`` (n, 3)."""
         out = np.empty((len(x), len(self.offsets)))
-        for start in range(0, len(x), CHUNK):
-            np.matmul(x[start:start + CHUNK], self.normals.T, out=out[start:start + CHUNK])
+        chunk = self.chunk
+        for start in range(0, len(x), chunk):
+            np.matmul(x[start:start + chunk], self.normals.T, out=out[start:start + chunk])
         out -= self.offsets
         return out
 
@@ -66,11 +71,11 @@ class Halfspaces:
         # facets x pixels, reduced across rows: numpy's maximum over 60 long rows
         # beats the maximum over 2048 rows of 60 (docs/design.md, "Measured speed ratios")
         out = np.empty(len(x))
-        offsets = self.offsets[:, None]
-        for start in range(0, len(x), CHUNK):
-            slacks = self.normals @ x[start:start + CHUNK].T
+        offsets, chunk = self.offsets[:, None], self.chunk
+        for start in range(0, len(x), chunk):
+            slacks = self.normals @ x[start:start + chunk].T
             slacks -= offsets
-            out[start:start + CHUNK] = slacks.max(axis=0)
+            out[start:start + chunk] = slacks.max(axis=0)
         return out
 
 
@@ -315,6 +320,10 @@ def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs:
     pixels meets few others, so one sparse LU (SuperLU, diagonal pivots) per
     step costs about its nonzeros.  Raises InfeasibleStep when the constraints
     have no common point or the method does not finish in ``IPM_MAX_ITER``.
+
+    Its two long dot products per Newton step are einsum's, not BLAS's: OpenBLAS
+    runs them on threads, which on a busy machine wait for each other (about
+    10 ms each at load 6; the whole method 2.4x slower at load 8).
     """
     from scipy.sparse.linalg import splu
 
@@ -330,12 +339,12 @@ def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs:
     keep = np.flatnonzero(~empty)
     C = (sp.diags(1.0 / norms[keep]) @ C[keep]).tocsr()
     b = b[keep] / norms[keep]
-    CT = C.T.tocsr()
     m = len(b)
-    newton_matrix = NewtonMatrix(H, C)
-    x = np.zeros(n)
     if not m:
         return -splu(H).solve(g)
+    CT = C.T.tocsr()
+    newton_matrix = NewtonMatrix(H, C)
+    x = np.zeros(n)
     s = np.maximum(b, 1.0)
     y = np.ones(m)
     scale_b, scale_g = 1.0 + np.abs(b).max(), 1.0 + np.abs(g).max()
@@ -344,7 +353,7 @@ def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs:
         Cx = C @ x
         rd = H @ x + g + CT @ y
         rp = Cx + s - b
-        mu = float(s @ y) / m
+        mu = _dot(s, y) / m
         if (np.abs(rp).max() <= tolerance * scale_b
                 and np.abs(rd).max() <= tolerance * scale_g and mu <= tolerance):
             polished = _polished(H, g, C, b, y > s)
@@ -377,7 +386,7 @@ def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs:
 
         dx, ds, dy = direction(s * y)  # the affine-scaling (predictor) direction
         alpha = _longest_step(s, ds, y, dy)
-        mu_affine = float((s + alpha * ds) @ (y + alpha * dy)) / m
+        mu_affine = _dot(s + alpha * ds, y + alpha * dy) / m
         sigma = (mu_affine / mu) ** 3
         dx, ds, dy = direction(s * y + ds * dy - sigma * mu)
         alpha = min(1.0, 0.99 * _longest_step(s, ds, y, dy))
@@ -437,6 +446,11 @@ def _polished(H: sp.csc_matrix, g: np.ndarray, C: sp.csr_matrix, b: np.ndarray,
         active[held[negative]] = False
         active |= broken
     return None
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """``a @ b`` of two long vectors in one thread (see ``interior_point_qp``)."""
+    return float(np.einsum("i,i->", a, b))
 
 
 def _longest_step(s: np.ndarray, ds: np.ndarray, y: np.ndarray, dy: np.ndarray) -> float:
