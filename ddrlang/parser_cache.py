@@ -9,12 +9,13 @@ and renamed into place, so it is never half-written and never written through a
 link.  A cache that fails a check or does not load is ignored, and rebuilt where
 it may be.  docs/limits.md, "The parser cache".
 
-The file holds lark's own save of the parser except for the parse table, which
-is pickled as the built objects (:class:`_TablePickler`).  lark's save writes
-the table's ~10^5 actions as numbers that ``Lark.load`` turns back into objects
-one by one, most of a warm start-up; unpickling the objects takes a tenth of
-that.  The table is handed back to lark through its ``_plugins`` hook for the
-LALR parser (:class:`_PickledTableParser`).
+The file holds lark's own save of the parser, except that its rules and
+terminals and its parse table are pickled as the built objects
+(:class:`_TablePickler`).  lark's save writes the table's ~10^5 actions as
+numbers that ``Lark.load`` turns back into objects one by one, most of a warm
+start-up; unpickling the objects takes a tenth of that.  The table is handed
+back to lark through its ``_plugins`` hook for the LALR parser
+(:class:`_PickledTableParser`).
 """
 from __future__ import annotations
 
@@ -31,11 +32,12 @@ from lark.grammar import Rule
 from lark.lexer import TerminalDef
 from lark.parsers.lalr_analysis import Action, IntParseTable, Reduce, Shift
 from lark.parsers.lalr_parser import LALR_Parser, _Parser
+from lark.utils import SerializeMemoizer
 
 #: What a half-written cache left by a killed process is called, in the cache folder.
 TEMPORARY_PREFIX = ".ddr-lark-"
 #: The layout of the cache file, part of its name: a file of another layout is never read.
-FORMAT = 2
+FORMAT = 3
 
 
 def cache_folder() -> str:
@@ -114,17 +116,20 @@ def _save(parser: Lark, folder: str, path: str) -> None:
 
 
 def _saved(parser: Lark) -> dict:
-    """What the cache file holds: lark's save of ``parser`` with the built parse
-    table, its equal actions made one object (the pickle then writes each once),
-    and the rules it reduces by, in place of lark's numbered table."""
-    data, memo = parser.memo_serialize([TerminalDef, Rule])
+    """What the cache file holds: lark's save of ``parser`` with its rules and
+    terminals as themselves (lark's own save writes each as a dict, which its
+    load turns back into an object), and the built parse table, its equal
+    actions made one object (the pickle then writes each once), in place of
+    lark's numbered table.  The table's rules are the objects of the rules'
+    list, so lark's callbacks, keyed by those, are found by identity."""
+    memo = SerializeMemoizer([TerminalDef, Rule])
+    data = parser.serialize(memo)
     table = parser.parser.parser._parse_table
     shared: dict[tuple, tuple] = {}
     states = {state: {token: shared.setdefault(action, action) for token, action in actions.items()}
               for state, actions in table.states.items()}
-    rules = [argument for kind, argument in shared if kind is Reduce]
-    data["parser"]["parser"] = (IntParseTable(states, table.start_states, table.end_states), rules)
-    return {"data": data, "memo": memo}
+    data["parser"]["parser"] = IntParseTable(states, table.start_states, table.end_states)
+    return {"data": data, "memo": memo.memoized.reversed()}
 
 
 def _action_named(name: str) -> Action:
@@ -149,11 +154,8 @@ class _PickledTableParser(LALR_Parser):
     """lark's LALR parser made from the pickled table of :func:`_saved`."""
 
     @classmethod
-    def deserialize(cls, data, memo, callbacks, debug=False):
-        table, rules = data
+    def deserialize(cls, table, memo, callbacks, debug=False):
         parser = cls.__new__(cls)
         parser._parse_table = table
-        # keyed by the table's own rule objects: a lookup per reduction then finds
-        # its rule by identity, not by comparing the rules' symbols
-        parser.parser = _Parser(table, {rule: callbacks[rule] for rule in rules}, debug)
+        parser.parser = _Parser(table, callbacks, debug)
         return parser
