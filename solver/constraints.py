@@ -34,9 +34,9 @@ from solver.gamut import TINY
 #: Multiply-adds per product with the facet normals (rows x 3 x facets).  OpenBLAS
 #: runs a product above twice 65536 x 4 of them on threads, and on a busy 2-core
 #: machine its threads then wait for each other: measured 2.8 s against 0.3 s for
-#: 307 200 pixels x 60 facets at load 7, and 5.4 s against 0.32 s (CPU 1.67 s
-#: against 0.14 s) for 76 800 pixels x 296 facets at load 7 with 2048-row chunks
-#: against 590.  Chunks of this many stay single-threaded.
+#: 307 200 pixels x 60 facets at load 7, and 5.4 s against 0.35 s (CPU 1.67 s
+#: against 0.15 s) for 76 800 pixels x 296 facets at load 7 with 2048-row chunks
+#: against 295.  Products of this many stay single-threaded.
 PRODUCT_SIZE = 1 << 18
 
 
