@@ -25,6 +25,7 @@ import pickle
 import stat
 import sys
 import tempfile
+import time
 from collections.abc import Callable
 
 from lark import Lark
@@ -38,6 +39,9 @@ from lark.utils import SerializeMemoizer
 TEMPORARY_PREFIX = ".ddr-lark-"
 #: The layout of the cache file, part of its name: a file of another layout is never read.
 FORMAT = 3
+#: A cache file of another grammar (an older ddrc, another checkout) unused for this
+#: long is removed when a new one is written.
+STALE_SECONDS = 30 * 24 * 3600
 
 
 def cache_folder() -> str:
@@ -113,6 +117,31 @@ def _save(parser: Lark, folder: str, path: str) -> None:
         os.replace(temporary, path)
     except OSError:  # no cache this time: the next process builds the parser again
         os.unlink(temporary)
+        return
+    _remove_stale(folder, path)
+
+
+def _remove_stale(folder: str, current: str) -> None:
+    """Remove this module's files in ``folder`` other than ``current`` (cache files
+    and the temporaries of killed processes) last read or written more than
+    ``STALE_SECONDS`` ago."""
+    now = time.time()
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return
+    for entry in entries:
+        ours = ((entry.name.startswith("ddr-lark-") and entry.name.endswith(".pickle"))
+                or (entry.name.startswith(TEMPORARY_PREFIX) and entry.name.endswith(".tmp")))
+        if not ours or entry.path == current:
+            continue
+        try:
+            info = entry.stat(follow_symlinks=False)
+            if (stat.S_ISREG(info.st_mode) and info.st_uid == os.getuid()
+                    and now - max(info.st_atime, info.st_mtime) > STALE_SECONDS):
+                os.unlink(entry.path)
+        except OSError:  # gone already, or not ours to remove
+            continue
 
 
 def _saved(parser: Lark) -> dict:

@@ -125,6 +125,30 @@ def test_a_bad_cache_is_ignored_and_rebuilt(tmp_path, spoil):
     assert ddrlang.parse("sphere { 0, 1 }").objects
 
 
+def test_writing_a_cache_removes_the_caches_of_other_grammars_unused_for_a_month(tmp_path):
+    folder = tmp_path / "ddrc"
+    folder.mkdir(mode=0o700)
+    month_ago = parser_cache.STALE_SECONDS + 3600
+    files = {name: folder / name for name in (
+        "ddr-lark-1.3.1-0000000000000000.pickle", ".ddr-lark-killed.tmp",  # stale: removed
+        "ddr-lark-1.3.1-1111111111111111.pickle",  # another grammar in use: kept
+        "notes.pickle")}  # not the cache's: kept
+    for name, path in files.items():
+        path.write_bytes(b"x")
+        if name != "ddr-lark-1.3.1-1111111111111111.pickle":
+            old = path.stat().st_mtime - month_ago
+            os.utime(path, (old, old))
+    listing = run_parser(tmp_path).stdout
+    assert "ddr-lark-1.3.1-0000000000000000.pickle" not in listing
+    assert ".ddr-lark-killed.tmp" not in listing
+    assert "ddr-lark-1.3.1-1111111111111111.pickle" in listing and "notes.pickle" in listing
+    assert cache_file_count(tmp_path) == 2  # the one in use and the new one
+
+
+def cache_file_count(cache_home: Path) -> int:
+    return len(list((cache_home / "ddrc").glob("ddr-lark-*.pickle")))
+
+
 #: Prints what the parser makes of each example and of a scene with a syntax error.
 SCENES_SCRIPT = """
 import sys, ddrlang
