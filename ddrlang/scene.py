@@ -390,6 +390,12 @@ class RayBound:
     inside: Region
 
 
+#: The object flags that hide an object from kinds of rays (POV-Ray's Test_Ray_Flags):
+#: ``no_image`` from the rays with no reflection on their way, ``no_reflection`` from
+#: those with one.  A group passes them to its children (Post_Process).
+RAY_FLAGS = ("no_image", "no_reflection")
+
+
 @dataclass
 class Object:
     """One primitive in world space: its shape in object space, the composed
@@ -410,11 +416,14 @@ class Object:
     #: that has an interior share that one (the same instance)
     interior: Interior | None = None
     hollow: bool = False  # fog reaches inside it (``hollow``)
+    #: ``no_image``, ``no_reflection`` (its groups' too), ``double_illuminate``
+    flags: frozenset[str] = frozenset()
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).
 CAMERA_KINDS = ("perspective", "orthographic", "fisheye", "ultra_wide_angle", "omnimax",
-                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical")
+                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical",
+                "mesh")
 
 
 @dataclass(frozen=True)
@@ -436,6 +445,11 @@ class Camera:
     #: a perspective camera's ``normal { }``: it bends each ray's direction as a
     #: surface normal, the pattern evaluated at the ray's ``(x0, y0, 0)``
     normal: "Normal | None" = None
+    #: a ``mesh_camera``'s meshes (kind "mesh"): each one's triangles' corners (T,3,3)
+    #: in object space, as POV-Ray keeps them (single precision), and its transform
+    meshes: tuple = ()
+    #: a mesh camera's rays per pixel: pixel ``p``'s k-th ray leaves mesh k's face ``p``
+    rays_per_pixel: int = 1
 
 
 @dataclass(frozen=True)
@@ -476,6 +490,10 @@ class Light:
     tightness: float = 0.0
     area: AreaLight | None = None
     span: Span | None = None  # where it is written
+    #: ``projected_through``: the objects the light shines through only (none: ())
+    projected_through: tuple = ()
+    #: ``media_attenuation`` (with ``media_interaction``): fog dims the light on its way
+    fogged: bool = False
 
 
 @dataclass(frozen=True)

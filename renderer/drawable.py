@@ -22,9 +22,17 @@ NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'f
                "'aperture'", "'subsurface'")
 
 
+#: How to draw a scene without a part ddrc never draws exactly, where there is a way.
+WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights "
+                       "unjittered (as POV-Ray does without 'jitter')"}
+
+
 def describe(feature: Feature) -> str:
     """What stands in the way, in a user's words."""
     if feature.name in NEVER_EXACT:
+        if feature.name in WITHOUT:
+            return (f"{feature.name} is not drawn by ddrc: it is random, so ddrc cannot "
+                    f"reproduce it{WITHOUT[feature.name]}")
         return f"{feature.name} is not drawn by ddrc: it cannot reproduce it exactly"
     return f"{feature.name} is not drawn by ddrc yet"
 
@@ -41,6 +49,9 @@ def undrawn(scene: Scene) -> list[Feature]:
     """Every part of ``scene`` the renderer does not draw, scene-wide ones first,
     then the objects' in order (each feature once)."""
     found: list[Feature] = list(scene.features)
+    if scene.fogs:  # ComputeShadowMedia fogs the shadow rays of such a light
+        found.extend(Feature("a light's media_attenuation in fog", light.span)
+                     for light in scene.lights if light.fogged and not light.shadowless)
     for obj in scene.objects:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))

@@ -3,6 +3,7 @@
 >= 99.9 % of the pixels within renderer.povray.disagreeing's tolerance; evaluate() at
 new colours equals a render of the scene with those colours written in, to 1e-9."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -73,7 +74,18 @@ LIGHTS = {name: _light_source(body) for name, body in {
                   "finish { ambient 1 diffuse 0 } } } translate <0.5, 0, 0>",
     "looks_like_declared_then_scaled": "<0, 2.5, -1> color Lamp looks_like { Bulb scale 1.5 } "
                                        "rotate <0, 0, 20>",
+    # lit only through the box (not in the scene), shadowed only by what is nearer
+    "projected_through": "<0, 6, -2> color Lamp*1.5 projected_through { box { <-1.5, 2.8, -2>, "
+                         "<1.5, 3.2, 1> } } translate <0.5, 0, 0>",
+    "projected_through_shadowless_spotlight": "<1, 5, -3> color Lamp spotlight point_at <0, 0, 0> "
+                                              "radius 40 falloff 50 shadowless "
+                                              "projected_through { Bulb scale 4 translate y }",
 }.items()} | {
+    # the object the light shines through is in the scene too: it does not shadow itself
+    "projected_through_a_scene_object": """#declare Ring = torus { 0.8, 0.3 rotate 70*x
+  translate <0.5, 3, -1> }
+object { Ring pigment { rgb <0.9, 0.8, 0.2> } }
+""" + _light_source("<0.5, 6, -1.5> color Lamp*2 projected_through { Ring }"),
     "lamp_in_a_union": LAMP_IN_A_UNION,
     "declared_light_placed_three_ways": """#declare Tube = light_source { 0 color Lamp
   looks_like { cylinder { -x, x, 0.1 pigment { rgb 1 } finish { ambient 1 diffuse 0 } } }
@@ -114,6 +126,32 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_new_scene(name):
     predicted = expressions.evaluate(rewritten.symbol_values()[expressions.symbol_ids])
     assert np.abs(predicted - render(rewritten).evaluate()).max() <= 1e-9
     assert np.abs(predicted - expressions.evaluate()).max() > 0.05  # the light's colour counts
+
+
+@pytest.mark.parametrize("name", [name for name in LIGHTS if "projected_through" in name])
+def test_projected_through_changes_the_picture(name):
+    """Without its projected_through object the light lights far more of the scene."""
+    text = SCENE % LIGHTS[name]
+    plain = re.sub(r"projected_through \{ [^{}]*(\{[^{}]*\}[^{}]*)*\}", "", text)
+    assert plain != text
+    pictures = [render(ddrlang.parse(t, width=40, height=30)).evaluate() for t in (text, plain)]
+    assert disagreeing(*pictures).sum() > 300
+
+
+def test_only_one_projected_through_per_light():
+    with pytest.raises(DdrValueError, match="only one projected_through") as caught:
+        ddrlang.parse("light_source { 0, 1 projected_through { sphere { 0, 1 } }\n"
+                      "  projected_through { sphere { 0, 2 } } }")
+    assert (caught.value.line, caught.value.column) == (2, 3)
+
+
+@pytest.mark.parametrize("items,fogged", [
+    ("", False), ("media_attenuation", True), ("media_attenuation on media_interaction off",
+                                               False), ("media_attenuation -1", False),
+])
+def test_fog_dims_a_light_only_with_media_attenuation_and_interaction(items, fogged):
+    """Allow_Float(1.0) > 0 for each; ComputeShadowMedia runs only with both."""
+    assert _light(f"<0, 5, 0>, 1 {items}").fogged == fogged
 
 
 def _light(body: str):
@@ -171,9 +209,32 @@ def test_bad_lights_are_errors_at_their_place(body, message):
     assert caught.value.line == 2 and caught.value.column > 1
 
 
+JITTERED = SCENE % _light_source("<2, 6, -3> color Lamp area_light <2, 0, 0>, <0, 0, 2>, 5, 5 "
+                                 "adaptive 1 jitter")
+
+
 def test_a_jittered_area_light_is_named_as_not_reproducible():
-    scene = ddrlang.parse(SCENE % _light_source("<2, 6, -3> color Lamp area_light <2, 0, 0>, "
-                                                "<0, 0, 2>, 3, 3 jitter"), width=8, height=6)
-    with pytest.raises(NotDrawnError, match="'jitter' is not drawn by ddrc: it cannot"):
+    """The message names the directive that draws the scene anyway."""
+    scene = ddrlang.parse(JITTERED, width=8, height=6)
+    with pytest.raises(NotDrawnError, match="'jitter' is not drawn by ddrc: it is random, so "
+                       "ddrc cannot reproduce it; '// ddr: ignore jitter' in the scene draws"):
         render(scene)
+
+
+@pytest.mark.povray
+def test_ignore_jitter_draws_povray_s_picture_without_jitter():
+    """``// ddr: ignore jitter``: the scene is drawn as POV-Ray draws it without ``jitter``
+    (POV-Ray's own jittered picture changes from run to run of its random numbers)."""
+    image = render(ddrlang.parse("// ddr: ignore jitter\n" + JITTERED, width=WIDTH,
+                                 height=HEIGHT)).evaluate()
+    reference = render_povray(JITTERED.replace(" jitter", ""), WIDTH, HEIGHT).image
+    bad = disagreeing(image, reference)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+
+
+def test_ignore_jitter_is_one_word():
+    with pytest.raises(ddrlang.DdrError,
+                       match="'ignore' takes one word: // ddr: ignore jitter") as caught:
+        ddrlang.parse("// ddr: ignore crand\nsphere { 0, 1 }")
+    assert (caught.value.line, caught.value.column) == (1, 9)
 
