@@ -13,7 +13,7 @@ of text is the parser's work, not the renderer's; POV-Ray reads its text.
     python -m bench.bench_scaling            # 640x480, 10 .. 100,000 spheres, 10^6 triangles
     python -m bench.bench_scaling --quick    # 320x240, 10 .. 1,000 spheres, 10^4 triangles
 
-A full run replaces the block of docs/benchmarks.md that starts with
+A full run replaces the block of docs/scale.md that starts with
 ``<!-- begin generated: python -m bench.bench_scaling -->``.
 """
 from __future__ import annotations
@@ -30,7 +30,7 @@ import numpy as np
 
 from bench.common import ROOT, machine_info, machine_markdown, markdown_table
 
-DOCS = ROOT / "docs" / "benchmarks.md"
+DOCS = ROOT / "docs" / "scale.md"
 BEGIN = "<!-- begin generated: python -m bench.bench_scaling -->"
 END = "<!-- end generated: scaling -->"
 HEADER = """#version 3.7;
@@ -190,7 +190,7 @@ def report_markdown(rows: list[dict], command: str, info: dict) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
-    p.add_argument("--no-docs", action="store_true", help="leave docs/benchmarks.md alone")
+    p.add_argument("--no-docs", action="store_true", help="leave docs/scale.md alone")
     args = p.parse_args(argv)
     command = "python -m bench.bench_scaling" + (" --quick" if args.quick else "")
     rows = run(args.quick, progress=lambda r: print(r, flush=True))

@@ -48,7 +48,7 @@ CHANNEL_PAIRS = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
 #: the constraint rows are scipy.sparse and the QP step is an interior-point method
 #: on their nonzeros (``solver.constraints.solve_qp``): below it the dense path is
 #: faster on both srgb and the printer; at 50 the printer's fit is 2.8x faster
-#: sparse, srgb's 1.3x slower (docs/benchmarks.md, "Solve time against colour
+#: sparse, srgb's 1.3x slower (docs/scale.md, "Solve time against colour
 #: variables").
 SPARSE_VARIABLES = 50
 
