@@ -241,6 +241,8 @@ class Evaluator(ObjectEvaluator):
             return self.slope_map(node)
         if kind == "normal_map":
             return self.normal_map(node)
+        if kind == "texture_map":
+            return self.texture_map(node)
         if kind == "sky_sphere":
             return self.sky_value(node)
         if kind == "camera":

@@ -27,7 +27,7 @@ from ddrlang import expressions as ex
 from ddrlang import extents, fonts, prisms, tracing, transforms
 from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
-from ddrlang.evaluate_textures import TextureEvaluator, is_reference, transformed_texture
+from ddrlang.evaluate_textures import TextureEvaluator, is_reference
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
@@ -1076,7 +1076,7 @@ class ObjectEvaluator(TextureEvaluator):
 def transformed(obj, matrix: np.ndarray):
     """``obj`` moved by ``matrix``, with the textures it has (POV-Ray's Transform_Object:
     a texture given later is not moved by the transforms before it)."""
-    texture = None if obj.texture is None else transformed_texture(obj.texture, matrix)
+    texture = None if obj.texture is None else obj.texture.transformed(matrix)
     clip = tuple(transformed(c, matrix) for c in obj.clip)
     bounds = tuple(transformed(c, matrix) for c in obj.bounds)
     if isinstance(obj, Primitive):

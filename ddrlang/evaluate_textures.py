@@ -48,8 +48,11 @@ class TextureEvaluator(ExpressionEvaluator):
     def layered(self, top: Texture, under: Texture | None, where: Tree) -> Texture:
         """``top`` laid over ``under`` (POV-Ray's Link_Textures; None: nothing under it),
         without the layers under the first one that is opaque everywhere."""
-        if under is None:
+        if under is None or top.blend is not None:  # a texture pattern shows no layer under it
             return top
+        if any(layer.blend is not None for layer in under.layers()):
+            return replace(top, features=top.features + (self.feature(
+                "a texture pattern under a layer", where),))
         layers = []
         for layer in top.layers() + under.layers():
             layers.append(layer)
@@ -66,6 +69,9 @@ class TextureEvaluator(ExpressionEvaluator):
     def textured(self, texture: Texture, item: Tree) -> Texture:
         """``texture`` with a ``pigment``, ``finish`` or other item of it applied (to its
         top layer)."""
+        if texture.blend is not None:
+            return replace(texture, features=texture.features + (self.feature(
+                f"a {item.data} given to a texture pattern", item),))
         if item.data in ("pigment", "other_pigment"):
             pigment = self.pigment(item)
             return replace(texture, pigment=pigment.pigment,
@@ -627,26 +633,98 @@ class TextureEvaluator(ExpressionEvaluator):
         return changes
 
     def texture(self, node: Tree) -> Texture:
-        children = node.children
+        """A texture block (or a texture_map entry's body, ``node``'s children after
+        its value): over a declared texture or the ``#default`` one, its pigment,
+        normal, finish and transforms; or a texture pattern (POV-Ray's Parse_Texture)."""
+        return self.texture_body(node.children, node)
+
+    def texture_body(self, children: list, node) -> Texture:
+        """The items of a texture (see :meth:`texture`)."""
         texture = self.default_texture
         if children and is_reference(children[0]):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]
+        if texture.blend is not None or any(_starts_texture_pattern(c) for c in children):
+            return self.texture_pattern(texture, children, node)
         items = iter(children)
         for item in items:
-            if isinstance(item, Tree) and item.data in ("texture", "object_pattern"):
-                what = ("a texture pattern (a texture made of textures)" if item.data == "texture"
-                        else "the texture pattern 'object'")
-                texture = replace(texture, features=texture.features + (self.feature(what, item),))
-            elif isinstance(item, Token):  # a transform: the next child is its vector
-                texture = transformed_texture(
-                    texture, self.transform(Tree("transform", [item, next(items)])))
-            elif item.data == "texture_pattern":
-                texture = replace(texture, features=texture.features
-                                  + (self.feature("a patterned texture", item),))
+            if isinstance(item, Token):  # a transform: the next child is its vector
+                texture = texture.transformed(
+                    self.transform(Tree("transform", [item, next(items)])))
             else:
                 texture = self.textured(texture, item)
         return texture
+
+    def texture_pattern(self, base: Texture, children: list, node) -> Texture:
+        """A texture made of textures: a pattern, its modifiers and its textures (listed
+        after checker, hexagon or brick, or a ``texture_map``), as POV-Ray's
+        Parse_Pattern reads them for a texture; ``base``: the declared texture pattern
+        it changes, or the default texture."""
+        reading = _PatternReading()
+        if base.blend is not None:
+            reading.start_from(PigmentValue(base.blend, base.features))
+        listed: list[Texture] = []
+        items = iter(children)
+        for item in items:
+            if isinstance(item, Token):  # a transform: it moves the pattern (Transform_Tpattern)
+                matrix = self.transform(Tree("transform", [item, next(items)]))
+                reading.to_pattern = reading.to_pattern @ np.linalg.inv(matrix)
+            elif item.data == "texture":
+                listed.append(self.texture(item))
+            elif item.data == "texture_map":
+                if reading.kind in _LISTED:
+                    raise self.error(DdrValueError, f"'texture_map' cannot be used with "
+                                     f"'{reading.kind}' (its textures are listed after it)",
+                                     item)
+                blend = self.texture_map(item)
+                reading.entries = blend.entries
+            elif item.data == "texture_pattern":
+                pattern_item = item.children[0]
+                if pattern_item.data in ("color_map", "pigment_map"):
+                    raise self.error(DdrValueError, f"'{first_token(pattern_item)}' belongs in "
+                                     "a pigment; a texture pattern takes a texture_map", item)
+                self.pigment_item(reading, pattern_item)
+            elif item.data in ("other_word", "other_block"):
+                self.pigment_item(reading, Tree("other_pattern_item", item.children))
+            elif item.data == "object_pattern":
+                reading.kind = "object"
+                reading.features += (self.feature("the texture pattern 'object'", item),)
+            else:
+                raise self.error(DdrValueError, f"a texture pattern takes no {item.data} (its "
+                                 "textures have their own)", item)
+        if reading.kind is None:
+            raise self.error(DdrValueError, "a texture pattern needs its pattern", node)
+        if reading.kind in _LISTED:
+            count = _LISTED[reading.kind][0]
+            if len(listed) > count:
+                raise self.error(DdrValueError, f"'{reading.kind}' takes at most {count} "
+                                 f"textures, not {len(listed)}", node)
+            if listed or reading.entries is None:  # those not listed: the default texture
+                listed += [self.default_texture] * (count - len(listed))
+                reading.entries = tuple((float(i), t) for i, t in enumerate(listed))
+        elif listed:
+            raise self.error(DdrValueError, f"'{reading.kind}' takes a texture_map, not a list "
+                             "of textures", node)
+        if reading.entries is None:
+            raise self.error(DdrValueError, "a texture pattern needs its texture_map (POV-Ray: "
+                             "'Patterned texture must have texture_map.')", node)
+        value = reading.value(self, node)
+        return Texture(features=value.features, blend=value.pigment)
+
+    def texture_map(self, node: Tree) -> BlendMapValue:
+        """``texture_map { [value texture-body] ... }`` or a declared one: entries
+        ``(value, texture)``, a texture pattern's entry its pattern (a nested one)."""
+        _, *entries = node.children
+        if entries and is_reference(entries[0]):
+            return self.declared_map(entries[0], "texture_map")
+        found = []
+        for entry in entries:
+            value_node, *inside = [c for c in entry.children
+                                   if not (isinstance(c, Token) and c.type in ("LSQB", "RSQB"))]
+            found.append((self.map_value(value_node), self.texture_body(inside, entry)))
+        self.check_map_size(found, node)
+        return BlendMapValue("texture_map", tuple((value, _blend_entry(texture))
+                                                  for value, texture in found))
 
     def declared(self, reference, cls, what: str):
         """The value of a declared name or an array's element (``is_reference``)."""
@@ -665,18 +743,21 @@ def is_reference(node) -> bool:
             else node.data == "element")
 
 
-def transformed_texture(texture: Texture, matrix: np.ndarray) -> Texture:
-    """``texture`` moved by ``matrix``: its patterns and normals move, in every layer (a
-    plain colour is the same everywhere, so POV-Ray drops the transforms of a plain
-    pigment)."""
-    if texture.below:
-        return replace(transformed_texture(replace(texture, below=()), matrix),
-                       below=tuple(transformed_texture(layer, matrix) for layer in texture.below))
-    if isinstance(texture.pigment, PatternPigment):
-        texture = replace(texture, pigment=texture.pigment.transformed(matrix))
-    if texture.normal is not None:
-        texture = replace(texture, normal=texture.normal.transformed(matrix))
-    return texture
+def _starts_texture_pattern(item) -> bool:
+    """Whether a texture's item makes it a texture pattern: a pattern keyword, a listed
+    or mapped texture, or a pattern of one word (``granite``)."""
+    if isinstance(item, Token):
+        return False
+    if item.data in ("texture", "texture_pattern", "texture_map", "object_pattern"):
+        return True
+    return item.data == "other_word" and (str(item.children[0]) in FUNCTION_PATTERNS
+                                          or str(item.children[0]) in NOT_DRAWN_PATTERNS)
+
+
+def _blend_entry(texture: Texture):
+    """A texture as an entry of a texture pattern: a texture pattern enters as its
+    pattern, so that its textures are leaves of the outer one."""
+    return texture.blend if texture.blend is not None else texture
 
 
 def _single(value: float) -> float:

@@ -113,10 +113,11 @@ class SkyValue:
 
 @dataclass(frozen=True)
 class BlendMapValue:
-    """A declared ``color_map``, ``pigment_map``, ``slope_map`` or ``normal_map``: its
-    ``(value, pigment)``, ``(value, height, slope)`` or ``(value, normal)`` entries."""
+    """A declared ``color_map``, ``pigment_map``, ``slope_map``, ``normal_map`` or
+    ``texture_map``: its ``(value, pigment)``, ``(value, height, slope)``, ``(value,
+    normal)`` or ``(value, texture)`` entries."""
 
-    kind: str  # "color_map", "pigment_map", "slope_map" or "normal_map"
+    kind: str  # "color_map", "pigment_map", "slope_map", "normal_map" or "texture_map"
     entries: tuple
     features: tuple = ()  # of its pigments or normals, not drawn yet
 
@@ -126,7 +127,8 @@ class BlendMapValue:
 
 
 _MAP_NAMES = {"color_map": "a colour map", "pigment_map": "a pigment map",
-              "slope_map": "a slope map", "normal_map": "a normal map"}
+              "slope_map": "a slope map", "normal_map": "a normal map",
+              "texture_map": "a texture map"}
 
 
 class ExpressionError(Exception):

@@ -43,7 +43,7 @@ samples save_file  scattering select sin
  sinh size slice slope smooth  solid sor spacing
     spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
-substr sum superellipsoid sys t tan tanh target  texture_list texture_map
+substr sum superellipsoid sys t tan tanh target  texture_list
 tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace transform
   triangular   turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate

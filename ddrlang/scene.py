@@ -177,7 +177,8 @@ class PatternPigment:
     ``exponent`` for ``poly``), then picks, or interpolates between, the two
     entries of ``entries`` around it: ``(value, pigment)`` pairs, where a pigment
     is a :class:`Color` or, for a ``pigment_map`` or a list of pigments, another
-    PatternPigment evaluated at the same point.  Values, frequency, phase and
+    PatternPigment evaluated at the same point (a texture pattern's leaves are
+    :class:`Texture` entries instead: ``Texture.blend``).  Values, frequency, phase and
     exponent are float32, as POV-Ray stores them.  ``average`` mixes its entries
     with their values as weights instead.
     """
@@ -273,6 +274,12 @@ class Texture:
     the layers under it in ``below``, the nearest first, each without layers of its
     own.  Layers under one that is opaque everywhere never show (POV-Ray stops at
     it), so the front end leaves them out.
+
+    A texture pattern (``checker texture {A} texture {B}``, ``PATTERN texture_map
+    {...}``, ``average``) has ``blend``: a :class:`PatternPigment` whose leaves are
+    the textures it mixes (a nested texture pattern is a nested PatternPigment),
+    each evaluated in its parent's pattern space as a nested pigment is (POV-Ray's
+    ComputeOneTextureColour); its own pigment, finish and normal are unused.
     """
 
     pigment: Pigment = Color()
@@ -280,6 +287,7 @@ class Texture:
     features: tuple[Feature, ...] = ()  # a pattern, a normal ...: not drawn yet
     normal: Normal | None = None  # the perturbed shading normal, if any
     below: tuple["Texture", ...] = ()
+    blend: PatternPigment | None = None  # a texture pattern: the textures it mixes
 
     def layers(self) -> tuple["Texture", ...]:
         """The layers, top first, each without layers under it."""
@@ -288,7 +296,44 @@ class Texture:
         return (replace(self, below=()),) + self.below
 
     def undrawn(self) -> tuple[Feature, ...]:
-        return sum((layer.features + layer.finish.features for layer in self.layers()), ())
+        """What of it ddrc does not draw yet, the textures of a texture pattern's included."""
+        own = sum((layer.features + layer.finish.features for layer in self.layers()), ())
+        if self.blend is None:
+            return own
+        return own + sum((leaf.undrawn() for leaf in self.blend.leaves()), ())
+
+    def transformed(self, matrix: np.ndarray) -> "Texture":
+        """This texture moved by the 4x4 object-space transform ``matrix``: its patterns
+        and normals move, in every layer (a plain colour is the same everywhere, so
+        POV-Ray drops the transforms of a plain pigment); a texture pattern moves its
+        pattern, and the textures it mixes, evaluated in its space, with it."""
+        if self.blend is not None:
+            return replace(self, blend=self.blend.transformed(matrix))
+        if self.below:
+            return replace(replace(self, below=()).transformed(matrix),
+                           below=tuple(layer.transformed(matrix) for layer in self.below))
+        texture = self
+        if isinstance(texture.pigment, PatternPigment):
+            texture = replace(texture, pigment=texture.pigment.transformed(matrix))
+        if texture.normal is not None:
+            texture = replace(texture, normal=texture.normal.transformed(matrix))
+        return texture
+
+    def blended(self) -> tuple["Texture", ...]:
+        """The textures a texture pattern mixes, in the order of ``blend.leaves()``, each
+        moved from the pattern space it is evaluated in to world space (empty for a
+        texture that is no texture pattern)."""
+        if self.blend is None:
+            return ()
+
+        def world(pattern: PatternPigment, outer: np.ndarray) -> list["Texture"]:
+            space = pattern.to_pattern @ outer  # world -> this pattern's space
+            found = []
+            for _, entry in pattern.entries:
+                found.extend(world(entry, space) if isinstance(entry, PatternPigment)
+                             else [entry.transformed(np.linalg.inv(space))])
+            return found
+        return tuple(world(self.blend, np.eye(4)))
 
 
 #: A shape parameter: a float, a ``(3,)`` vector or a flag (a cylinder's ``open``).
@@ -389,6 +434,9 @@ class Object:
     #: that has an interior share that one (the same instance)
     interior: Interior | None = None
     hollow: bool = False  # fog reaches inside it (``hollow``)
+    #: the texture of its inside faces (``interior_texture``): a ray that meets the
+    #: surface from inside sees it, and a shadow ray that leaves through it
+    interior_texture: Texture | None = None
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).

@@ -8,9 +8,10 @@ stands in the way and where.
 """
 from __future__ import annotations
 
-from ddrlang.scene import Feature, PatternPigment, Scene, pigment_leaves
+from ddrlang.scene import Feature, PatternPigment, Scene, Texture, pigment_leaves
 
 from renderer.patterns import drawn
+from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.patterns.normals import drawn_normal
 from renderer.shapes import SHAPES
 
@@ -45,20 +46,59 @@ def undrawn(scene: Scene) -> list[Feature]:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
         found.extend(obj.features)
-        for layer in obj.texture.layers():  # the patterns before the modifiers they have
-            found.extend(_undrawn_patterns(layer.pigment))
-        found.extend(obj.texture.undrawn())
-        if obj.texture.normal is not None:
-            found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
-                         for n in obj.texture.normal.normals() if not drawn_normal(n.pattern.kind))
-        if obj.texture.below and any(layer.normal is not None for layer in obj.texture.layers()):
-            # POV-Ray shades each layer with its own normal: the tracer has one per hit
-            found.append(Feature("a normal in a layered texture", obj.span))
-        if _refracts_through_layers(obj, scene):
-            found.append(Feature("a layered texture on an object with an ior", obj.span))
+        found.extend(_undrawn_texture(obj.texture, obj, scene))
     if scene.sky is not None:
         found.extend(_undrawn_patterns(scene.sky.pigment))
     return list(dict.fromkeys(found))
+
+
+def _undrawn_texture(texture: Texture, obj, scene: Scene) -> list[Feature]:
+    """What the renderer does not draw of ``texture`` on ``obj``: of each texture a
+    texture pattern mixes, too."""
+    if texture.blend is not None:
+        found = _undrawn_patterns(texture.blend) + list(texture.features)
+        for mixed in texture.blend.leaves():
+            found.extend(_undrawn_texture(mixed, obj, scene))
+        if obj.casts_shadow and any(any(leaf.filter_transmit(scene.symbols))
+                                    for mixed in texture.blend.leaves()
+                                    for layer in mixed.layers()
+                                    for leaf in pigment_leaves(layer.pigment)):
+            # a shadow ray through it is filtered by the textures' mix: not traced yet
+            found.append(Feature("a texture pattern of transparent textures", texture.blend.span))
+        if _warped_textures(texture.blend):
+            found.append(Feature("turbulence in a texture pattern of patterned textures",
+                                 texture.blend.span))
+        return found
+    found = []
+    for layer in texture.layers():  # the patterns before the modifiers they have
+        found.extend(_undrawn_patterns(layer.pigment))
+    found.extend(texture.undrawn())
+    if texture.normal is not None:
+        found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
+                     for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
+    if texture.below and any(layer.normal is not None for layer in texture.layers()):
+        # POV-Ray shades each layer with its own normal: the tracer has one per hit
+        found.append(Feature("a normal in a layered texture", obj.span))
+    if _refracts_through_layers(texture, obj, scene):
+        found.append(Feature("a layered texture on an object with an ior", obj.span))
+    return found
+
+
+def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:
+    """Whether a texture pattern (or one it is nested in: ``warped``) moves the point by
+    classic turbulence (a warp, not part of its pattern) before textures with a pattern
+    or a normal of their own are evaluated there: the renderer evaluates those in world
+    space."""
+    warped = warped or ("turbulence" in pattern.pattern.params
+                        and pattern.pattern.kind not in OWN_TURBULENCE)
+    for _, entry in pattern.entries:
+        if isinstance(entry, PatternPigment):
+            if _warped_textures(entry, warped):
+                return True
+        elif warped and any(isinstance(layer.pigment, PatternPigment) or layer.normal is not None
+                            for layer in entry.layers()):
+            return True
+    return False
 
 
 def _undrawn_patterns(pigment) -> list[Feature]:
@@ -76,11 +116,11 @@ def check_drawable(scene: Scene) -> None:
         raise NotDrawnError(missing[0])
 
 
-def _refracts_through_layers(obj, scene: Scene) -> bool:
+def _refracts_through_layers(texture: Texture, obj, scene: Scene) -> bool:
     """Whether light may pass a layered texture into an interior that bends it: a total
     internal reflection there is unfiltered and replaces every layer's reflection,
     which the tracer does not do for layers."""
-    if not obj.texture.below or obj.interior is None or obj.interior.ior == 1.0:
+    if not texture.below or obj.interior is None or obj.interior.ior == 1.0:
         return False
-    bottom = obj.texture.below[-1]
+    bottom = texture.below[-1]
     return any(any(leaf.filter_transmit(scene.symbols)) for leaf in pigment_leaves(bottom.pigment))

@@ -374,8 +374,8 @@ class Tracer:
             #: the distinct materials, and which one each object has; the layers under
             #: the top one of a layered texture are objects of their own, numbered
             #: after the scene's, ``layers[k]`` listing object k's (-1 where it has fewer)
-            self.materials, self.material_of, self.layers, self.textures = \
-                _distinct_materials(scene)
+            self.materials, self.material_of, self.layers, self.textures, self.owner, \
+                self.blends = _distinct_materials(scene)
             self.table = _FinishTable(self.materials).per_object(self.material_of)
             # the group of a ray's triplets by object index: its material + 1, 0 for a miss
             self._group_of = np.append(self.material_of + 1, 0)
@@ -389,7 +389,8 @@ class Tracer:
                                    ShapeSet([self.shapes[k] for k in blocking], blocking))
         else:
             for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
-                         "table", "_group_of", "filtering_casters", "layers", "textures"):
+                         "table", "_group_of", "filtering_casters", "layers", "textures",
+                         "owner", "blends"):
                 setattr(self, name, getattr(like, name))
         #: the point every camera ray starts from (None: they start apart)
         self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
@@ -401,10 +402,6 @@ class Tracer:
                                              scene)
                         for texture, m in zip(self.textures, self.object_materials)]
         self.varies = np.array([v is not None for v in self.varying], dtype=bool)
-        #: the real object of every object (a layer's is the one it covers)
-        self.owner = np.arange(len(self.material_of))
-        below = self.layers[:, 1:]
-        self.owner[below[below >= 0]] = np.nonzero(below >= 0)[0]
         #: the index of refraction of each object's interior (for Fresnel reflection)
         self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
                              for obj in scene.objects])[self.owner]
@@ -551,6 +548,8 @@ class Tracer:
         sub = RayBatch(origin, direction, rays.pixel[hit], rays.scale[hit], rays.weight[hit],
                        rays.path[hit], rays.level[hit],
                        None if rays.inside is None else rays.inside[hit])
+        if self.blends:
+            sub, point, normal, t, obj = self._blended(sub, point, normal, t, obj)
         if self.layers.shape[1] == 1:
             return self._shade_surface(sub, point, normal, t, obj, sink)
         layered = self.layers[obj, 1] >= 0
@@ -564,6 +563,32 @@ class Tracer:
                 sub.taken(stacked), take_rows(point, stacked), take_rows(normal, stacked),
                 t[stacked], obj[stacked], sink))
         return spawned
+
+    def _blended(self, sub: RayBatch, point, normal, t, obj):
+        """Hits on texture patterns as *items*, one per texture the pattern mixes there
+        (ComputeOneTextureColour): each item is a hit on that texture's object, its
+        scale times the texture's weight, so that the shaded colour is the weighted sum
+        of the textures' shadings; a texture of weight 0 is not shaded.  The ray weight
+        (``adc_bailout``) stays the hit's, as POV-Ray passes it on unweighted."""
+        patterned = np.array([int(k) in self.blends for k in np.unique(obj)])
+        if not patterned.any():
+            return sub, point, normal, t, obj
+        blended = np.isin(obj, np.unique(obj)[patterned])
+        rows, objects, shares = [np.flatnonzero(~blended)], [obj[~blended]], [None]
+        for k in np.unique(obj[blended]):
+            mine = np.flatnonzero(obj == k)
+            pattern, textures = self.blends[int(k)]
+            weights = leaf_weights(pattern, take_rows(point, mine), self.number_of_waves)
+            row, leaf = np.nonzero(weights)
+            rows.append(mine[row])
+            objects.append(textures[leaf])
+            shares.append(weights[row, leaf])
+        shares[0] = np.ones(len(rows[0]))
+        index = np.concatenate(rows)
+        items = sub.taken(index)
+        items.scale = items.scale * np.concatenate(shares)
+        return items, take_rows(point, index), take_rows(normal, index), t[index], \
+            np.concatenate(objects)
 
     def _surface_terms(self, rays: RayBatch, point, normal, obj, mix: "LeafMix | None"):
         """The finish terms of hits ``rays`` on objects ``obj`` (patterns' leaves in
@@ -1185,11 +1210,15 @@ def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomi
 def _distinct_materials(scene: Scene):
     """The scene's distinct materials, the index of each object's (objects of equal
     textures share one: its polynomials are made once, and the tracer groups their
-    rays), each object's layers and the texture of each object.
+    rays), each object's layers, the texture of each object, the real object of
+    each and the texture patterns.
 
-    The layers under the top one of a layered texture are objects of their own,
-    numbered after the scene's: ``layers[k]`` is object k and then its layers, -1
-    where it has fewer than the most layered object."""
+    The textures a texture pattern mixes are objects of their own, numbered after the
+    scene's (``blends[k]``: object k's pattern and the objects of its textures, in the
+    order of its leaves); the layers under the top one of a layered texture are
+    objects of their own after those: ``layers[k]`` is object k and then its layers,
+    -1 where it has fewer than the most layered texture.  ``owner`` is the scene
+    object each belongs to (a layer's the one it covers)."""
     materials: list[Material] = []
     index: dict = {}
 
@@ -1207,18 +1236,28 @@ def _distinct_materials(scene: Scene):
                 pass
         return found
 
-    n = len(scene.objects)
-    material_of = [material(obj.texture) for obj in scene.objects]
     textures = [obj.texture for obj in scene.objects]
-    layers = np.full((n, max((len(obj.texture.below) + 1 for obj in scene.objects), default=1)),
+    owner = list(range(len(textures)))
+    blends: dict[int, tuple[PatternPigment, np.ndarray]] = {}
+    for k, obj in enumerate(scene.objects):
+        mixed = obj.texture.blended()
+        if mixed:
+            blends[k] = (obj.texture.blend, np.arange(len(textures), len(textures) + len(mixed)))
+            textures.extend(mixed)
+            owner.extend([k] * len(mixed))
+    n = len(textures)  # the textures a ray can hit: objects' and the ones patterns mix
+    material_of = [material(texture) for texture in textures]
+    layers = np.full((n, max(len(texture.below) + 1 for texture in textures) if n else 1),
                      -1, dtype=np.int64)
     layers[:, 0] = np.arange(n)
-    for k, obj in enumerate(scene.objects):
-        for depth, layer in enumerate(obj.texture.below, start=1):
+    for k in range(n):
+        for depth, layer in enumerate(textures[k].below, start=1):
             layers[k, depth] = len(textures)
             textures.append(layer)
+            owner.append(owner[k])
             material_of.append(material(layer))
-    return materials, np.array(material_of, dtype=np.int64), layers, textures
+    return (materials, np.array(material_of, dtype=np.int64), layers, textures,
+            np.array(owner, dtype=np.int64), blends)
 
 
 def _bottom(layers: np.ndarray) -> int:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ddrlang.scene import Color, PatternPigment
+from ddrlang.scene import PatternPigment
 from renderer.patterns.geometric import triangle_wave
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
@@ -112,8 +112,9 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
 
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
                  number_of_waves: int = NUMBER_OF_WAVES) -> np.ndarray:
-    """``(n, L)`` weights of the pigment's ``L`` leaf colours at ``n`` points of its
-    parent's space (world space for a texture's own pigment); ``number_of_waves``:
+    """``(n, L)`` weights of the pigment's ``L`` leaf colours (a texture pattern's: its
+    textures) at ``n`` points of its parent's space (world space for a texture's own
+    pigment); ``number_of_waves``:
     the scene's (``global_settings``), the wave sources of ripples and waves."""
     to_pattern = pigment.to_pattern
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
@@ -130,7 +131,7 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
         weights = entry_weights(value, entry_values)
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
-        if isinstance(entry, Color):
+        if not isinstance(entry, PatternPigment):  # a colour, or a texture pattern's texture
             columns.append(weights[:, j:j + 1])
             continue
         nested = np.zeros((len(points), len(entry.leaves())))
