@@ -23,7 +23,8 @@ from ddrlang.evaluate_expressions import first_token, number_text, position
 from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator, lights_of
 from ddrlang.evaluate_textures import is_reference
 from ddrlang.included import declaration_of
-from ddrlang.expressions import CameraValue, ColorValue, OtherValue, PigmentValue, SkyValue
+from ddrlang.expressions import (CameraValue, ColorValue, MaterialValue, OtherValue,
+                                 PigmentValue, SkyValue)
 from ddrlang.functions import RandomStream
 from ddrlang.limits import REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma, Light,
@@ -243,6 +244,8 @@ class Evaluator(ObjectEvaluator):
             return self.normal_map(node)
         if kind == "texture_map":
             return self.texture_map(node)
+        if kind == "material":
+            return self.material(node, MaterialValue(None, None, None))
         if kind == "sky_sphere":
             return self.sky_value(node)
         if kind == "camera":

@@ -28,6 +28,7 @@ from ddrlang import extents, fonts, prisms, tracing, transforms
 from ddrlang.errors import DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
+from ddrlang.expressions import MaterialValue
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
@@ -38,7 +39,7 @@ from ddrlang.scene import (EPSILON, AllOf, AnyOf, AreaLight, Interior, Light, No
 #: The rules of an object's modifiers (``?modifier`` in grammar/ddr.lark): where a
 #: prism's points end.
 MODIFIER_RULES = frozenset("""pigment finish texture transform open interior inverse sturm
-clipped_by bounded_by other_modifier""".split())
+clipped_by bounded_by other_modifier material interior_texture""".split())
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,7 @@ class Primitive:
     casts_shadow: bool = True
     interior: Interior | None = None  # its own (None: POV-Ray's default, its own too)
     hollow: bool | None = None  # None: as its union (POV-Ray's default: not hollow)
+    interior_texture: Texture | None = None  # its own ``interior_texture``, if any
     inverted: bool = False  # ``inverse``: its inside and outside swapped
     clip: tuple = ()  # the objects of its ``clipped_by``
     bounds: tuple = ()  # the objects of its ``bounded_by``
@@ -70,6 +72,7 @@ class Group:
     casts_shadow: bool = True
     interior: Interior | None = None  # its own (None: POV-Ray's default, its own too)
     hollow: bool | None = None  # None: as its union (POV-Ray's default: not hollow)
+    interior_texture: Texture | None = None  # its own ``interior_texture``, if any
     kind: str = "union"
     clip: tuple = ()
     bounds: tuple = ()
@@ -987,6 +990,14 @@ class ObjectEvaluator(TextureEvaluator):
                 # inside_vector changes only what is inside a mesh: not drawn
                 elif word != "inside_vector":
                     obj = replace(obj, features=obj.features + (self.other_feature(mod),))
+            elif kind == "interior_texture":  # over the one it has (Link_Textures)
+                obj = replace(obj, interior_texture=self.layered(
+                    self.texture(mod), obj.interior_texture, mod))
+            elif kind == "material":
+                value = self.material(mod, MaterialValue(obj.texture, obj.interior_texture,
+                                                         obj.interior, obj.features))
+                obj = replace(obj, texture=value.texture, interior_texture=value.interior_texture,
+                              interior=value.interior, features=value.features)
             elif kind == "texture":  # over the texture the object has (Link_Textures)
                 obj = _retextured(obj, self.layered(self.texture(mod), obj.texture, mod))
             else:
@@ -996,7 +1007,7 @@ class ObjectEvaluator(TextureEvaluator):
     def flatten(self, obj, inherited: Texture | None, features: tuple = (),
                 casts_shadow: bool = True, keep: tuple[Region, ...] = (),
                 bounds: tuple[RayBound, ...] = (), interior: Interior | None = None,
-                hollow: bool = False):
+                hollow: bool = False, interior_texture: Texture | None = None):
         """The scene objects of ``obj``; ``keep``: the regions that its surfaces
         must lie in (from the groups and clips around it); ``bounds``: the
         ``bounded_by`` objects around it.  A child without a texture or an interior
@@ -1004,6 +1015,7 @@ class ObjectEvaluator(TextureEvaluator):
         features = features + obj.features
         casts_shadow = casts_shadow and obj.casts_shadow
         interior = obj.interior or interior
+        interior_texture = obj.interior_texture or interior_texture
         hollow = hollow if obj.hollow is None else obj.hollow
         for clip in obj.clip:  # drawn nowhere, so checked here
             self.check_transforms(clip)
@@ -1020,7 +1032,8 @@ class ObjectEvaluator(TextureEvaluator):
                 self.check_transform(obj)
             clip = None if not keep else keep[0] if len(keep) == 1 else AllOf(keep)
             return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
-                           clip, bounds, interior=interior, hollow=hollow)]
+                           clip, bounds, interior=interior, hollow=hollow,
+                           interior_texture=interior_texture)]
         texture = obj.texture or inherited
         regions = [self.region(child) for child in obj.children] if obj.kind != "union" else []
         flat = []
@@ -1033,7 +1046,7 @@ class ObjectEvaluator(TextureEvaluator):
             else:
                 condition = keep
             flat.extend(self.flatten(child, texture, features, casts_shadow, condition,
-                                     bounds, interior, hollow))
+                                     bounds, interior, hollow, interior_texture))
         return flat
 
     def region(self, obj) -> Region:
@@ -1077,13 +1090,14 @@ def transformed(obj, matrix: np.ndarray):
     """``obj`` moved by ``matrix``, with the textures it has (POV-Ray's Transform_Object:
     a texture given later is not moved by the transforms before it)."""
     texture = None if obj.texture is None else obj.texture.transformed(matrix)
+    inside = None if obj.interior_texture is None else obj.interior_texture.transformed(matrix)
     clip = tuple(transformed(c, matrix) for c in obj.clip)
     bounds = tuple(transformed(c, matrix) for c in obj.bounds)
     if isinstance(obj, Primitive):
         return replace(obj, transform=matrix @ obj.transform, clip=clip, bounds=bounds,
-                       texture=texture)
+                       texture=texture, interior_texture=inside)
     return replace(obj, children=tuple(transformed(c, matrix) for c in obj.children),
-                   clip=clip, bounds=bounds, texture=texture,
+                   clip=clip, bounds=bounds, texture=texture, interior_texture=inside,
                    lights=tuple(moved_light(light, matrix) for light in obj.lights))
 
 

@@ -14,8 +14,8 @@ from ddrlang import expressions as ex
 from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
-from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, NormalValue,
-                                 OtherValue, PigmentValue)
+from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, MaterialValue,
+                                 NormalValue, OtherValue, PigmentValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
 from ddrlang.scene import (EPSILON, Color, Feature, Finish, Interior, Normal, Pattern,
                            PatternPigment, Pigment, Texture, pigment_leaves)
@@ -725,6 +725,41 @@ class TextureEvaluator(ExpressionEvaluator):
         self.check_map_size(found, node)
         return BlendMapValue("texture_map", tuple((value, _blend_entry(texture))
                                                   for value, texture in found))
+
+    def material(self, node: Tree, current: MaterialValue) -> MaterialValue:
+        """A ``material`` block over ``current`` (an object's texture, interior texture
+        and interior), as POV-Ray's Parse_Material reads it: a declared material's
+        textures, then each texture laid over the one before (Link_Textures), the
+        interior, and transforms, which move the texture (not the interior texture)."""
+        children = node.children
+        texture, inside, interior = current.texture, current.interior_texture, current.interior
+        features = current.features
+        if children and is_reference(children[0]):
+            declared = self.declared(children[0], MaterialValue, "a material")
+            if declared.texture is not None:
+                texture = self.layered(declared.texture, texture, children[0])
+            if declared.interior_texture is not None:
+                inside = self.layered(declared.interior_texture, inside, children[0])
+            interior, features = declared.interior, features + declared.features
+            children = children[1:]
+        items = iter(children)
+        for item in items:
+            if isinstance(item, Token):  # a transform: the next child is its vector
+                if texture is not None:
+                    texture = texture.transformed(
+                        self.transform(Tree("transform", [item, next(items)])))
+                else:
+                    next(items)
+            elif item.data == "texture":
+                texture = self.layered(self.texture(item), texture, item)
+            elif item.data == "interior_texture":
+                inside = self.layered(self.texture(item), inside, item)
+            elif item.data == "interior":
+                value = self.interior(item)
+                interior, features = value.interior, features + value.features
+            else:
+                features = features + (self.other_feature(item),)
+        return MaterialValue(texture, inside, interior, features)
 
     def declared(self, reference, cls, what: str):
         """The value of a declared name or an array's element (``is_reference``)."""

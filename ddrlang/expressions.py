@@ -73,6 +73,18 @@ class CameraValue:
 
 
 @dataclass(frozen=True)
+class MaterialValue:
+    """A declared ``material { ... }``: its texture, interior texture and interior (each
+    None where it has none) and what of it ddrc does not draw."""
+
+    texture: object  # ddrlang.scene.Texture | None
+    interior_texture: object  # ddrlang.scene.Texture | None
+    interior: object  # ddrlang.scene.Interior | None
+    features: tuple = ()
+    type_name = "a material"
+
+
+@dataclass(frozen=True)
 class InteriorValue:
     """A declared ``interior { ... }``: the interior and what of it ddrc does not draw."""
 

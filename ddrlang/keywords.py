@@ -23,11 +23,11 @@ exterior extinction  facets   falloff_angle  file_exists
  fisheye flatness flip floor focal_point fog fog_alt fog_offset
 fog_type form fresnel  function gather gif global_lights  granite
 gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
-iff inside inside_vector int interior interior_texture internal
+iff inside inside_vector int interior internal
 interpolate intersection intervals inverse ior irid irid_wavelength isosurface jitter
 jpeg julia julia_fractal lambda lathe  light_group   ln
 load_file log   low_error_factor magnet major_radius mandel
-map_type marble material material_map max max_extent max_gradient max_intersections
+map_type marble material_map max max_extent max_gradient max_intersections
 max_iteration max_sample maximum_reuse measure media    
 merge   metric min min_extent minimum_reuse mm_per_unit mod 
 natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection

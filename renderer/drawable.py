@@ -60,9 +60,8 @@ def _undrawn_texture(texture: Texture, obj, scene: Scene) -> list[Feature]:
         for mixed in texture.blend.leaves():
             found.extend(_undrawn_texture(mixed, obj, scene))
         if obj.casts_shadow and any(any(leaf.filter_transmit(scene.symbols))
-                                    for mixed in texture.blend.leaves()
-                                    for layer in mixed.layers()
-                                    for leaf in pigment_leaves(layer.pigment)):
+                                    for mixed in texture.blend.leaves()  # its bottom layer
+                                    for leaf in pigment_leaves(mixed.layers()[-1].pigment)):
             # a shadow ray through it is filtered by the textures' mix: not traced yet
             found.append(Feature("a texture pattern of transparent textures", texture.blend.span))
         if _warped_textures(texture.blend):

@@ -1,0 +1,181 @@
+"""Textures made of textures against POV-Ray 3.7 (docs/renderer.md, "Texture patterns").
+
+``checker texture {A} texture {B}``, ``hexagon``/``brick`` lists, ``PATTERN
+texture_map { [v T] ... }`` and ``average``: POV-Ray's ComputeOneTextureColour
+shades every texture the pattern mixes at a hit on its own (pigment, finish, normal,
+layers, reflection and the ray through it) and sums the results by the pattern's
+weights; the textures are evaluated in the pattern's space.  Every case is a small
+scene of a ball, a slab and a floor; its colours include the declared variables A,
+B and C.  The symbolic render at the scene's colours must equal ``povray +FE -A`` at
+160x120 on at least 99.9% of the pixels (2e-3 relative + 1e-4 absolute), and
+``evaluate()`` at changed colours must equal a render of the changed scene to 1e-9.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ddrlang
+from ddrlang.errors import DdrError
+from renderer import render
+from renderer.drawable import undrawn
+from renderer.povray import disagreeing, render_povray
+from rerender import assert_evaluate_is_rerender
+
+WIDTH, HEIGHT = 160, 120
+
+HEADER = """#version 3.7;
+global_settings { assumed_gamma 1.0 }
+camera { location <0.4, 1.8, -6> look_at <0, 0.6, 0> angle 45 }
+light_source { <4, 8, -5> rgb <1.2, 1.1, 1.0> }
+light_source { <-6, 3, -3> rgb 0.4 }
+#declare A = rgb <0.9, 0.35, 0.1>;
+#declare B = rgb <0.2, 0.4, 0.9>;
+#declare C = rgb <0.3, 0.8, 0.4>;
+#declare TA = texture { pigment { A } finish { phong 0.6 phong_size 20 } }
+#declare TB = texture { pigment { checker B, rgb <0.9, 0.9, 0.8> scale 0.25 }
+                        finish { reflection 0.25 diffuse 0.5 } }
+#declare TC = texture { pigment { C } finish { specular 0.6 roughness 0.02 ambient 0.2 } }
+"""
+
+
+def scene_text(texture: str, header: str = "", floor: str = "pigment { rgb 0.7 }") -> str:
+    """A ball and a slab with ``texture``, over a floor."""
+    return (HEADER + header + f"plane {{ y, -0.05 {floor} }}\n"
+            f"sphere {{ <-0.7, 1, 0>, 1 {texture} }}\n"
+            f"box {{ <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> {texture} rotate y*-20 }}\n")
+
+
+_INCLUDES = '#include "colors.inc"\n#include "textures.inc"\n#include "stones.inc"\n'
+
+#: id -> (scene text, colours changed for the evaluate() test)
+CASES: dict[str, tuple[str, dict]] = {
+    # two textures listed after checker, each with its own finish; moved as a whole
+    "checker_of_textures": (scene_text(
+        "texture { checker texture { TA } texture { TB } scale 0.4 rotate <20, 30, 0> }",
+        floor="texture { checker texture { TC } texture { TA } translate x*0.3 }"),
+        {"A": [0.2, 0.3, 0.9], "B": [0.9, 0.9, 0.2]}),
+    # a texture_map whose textures have patterns and transforms of their own, inside a
+    # transformed pattern, on a transformed object
+    "texture_map_transformed": (scene_text(
+        "texture { gradient x texture_map { [0.2 TA] [0.45 TB scale 2] [0.6 pigment { "
+        "radial frequency 6 color_map { [0 C] [1 B] } } finish { phong 1 } rotate x*90] "
+        "[0.85 TC] } scale 1.3 rotate z*30 translate x*0.2 }"),
+        {"B": [0.9, 0.5, 0.2], "C": [0.1, 0.1, 0.8]}),
+    # classic turbulence moves the point of a pattern of plain textures; marble's own
+    # turbulence is part of its pattern, so its textures may have patterns
+    "turbulence": (scene_text(
+        "texture { bozo turbulence 0.6 octaves 4 texture_map { [0.3 TA] [0.7 TC] } scale 0.5 }",
+        floor="texture { marble turbulence 0.8 texture_map { [0.2 TB] [0.8 TC] } scale 2 }"),
+        {"A": [0.5, 0.9, 0.9], "C": [0.9, 0.2, 0.6]}),
+    # average: the textures weighted by their values
+    "average": (scene_text(
+        "texture { average texture_map { [1 TA] [2 TB] [0.5 TC] } }"),
+        {"A": [0.1, 0.9, 0.3], "B": [0.8, 0.8, 0.1]}),
+    # a texture pattern inside a texture_map (its textures are evaluated in the outer
+    # pattern's space), a declared texture_map and a declared texture pattern changed
+    "nested_and_declared": (HEADER + """
+#declare Inner = texture { checker texture { TA } texture { TC } scale 0.2 }
+#declare Map = texture_map { [0.3 Inner] [0.6 TB] }
+#declare Outer = texture { onion texture_map { Map } scale 0.8 }
+plane { y, -0.05 texture { Outer scale 3 } }
+sphere { <-0.7, 1, 0>, 1 texture { Outer } }
+box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { spherical texture_map { [0.2 TC]
+  [0.8 Inner rotate y*45] } scale 0.6 } rotate y*-20 }
+""", {"A": [0.3, 0.3, 0.9], "C": [0.9, 0.3, 0.1]}),
+    # hexagon's three textures, brick's two
+    "hexagon_and_brick": (scene_text(
+        "texture { brick texture { TB } texture { TA } brick_size <0.4, 0.2, 0.3> "
+        "mortar 0.05 }",
+        floor="texture { hexagon texture { TA } texture { TB } texture { TC } scale 0.3 }"),
+        {"A": [0.6, 0.9, 0.2], "B": [0.9, 0.2, 0.2]}),
+    # each texture shades with its own normal
+    "normals_of_textures": (scene_text(
+        "texture { gradient y texture_map { [0.3 TA normal { bumps 0.6 scale 0.1 }] "
+        "[0.7 TC normal { dents 0.8 scale 0.2 }] } scale 1.5 }"),
+        {"A": [0.2, 0.6, 0.9], "C": [0.8, 0.8, 0.2]}),
+    # transparent textures: the floor seen through them (the objects cast no shadow)
+    "transparent_textures": (HEADER + """
+#declare TF = texture { pigment { B filter 0.7 } finish { phong 0.5 } }
+#declare TT = texture { pigment { C transmit 0.5 } }
+plane { y, -0.05 pigment { checker rgb 0.8, A } }
+sphere { <-0.7, 1, 0>, 1 texture { checker texture { TF } texture { TT } scale 0.4 }
+  interior { ior 1.3 } no_shadow }
+box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { gradient y texture_map { [0.2 TA]
+  [0.8 TF] } } rotate y*-20 no_shadow }
+""", {"A": [0.2, 0.2, 0.9], "B": [0.9, 0.6, 0.1], "C": [0.9, 0.1, 0.9]}),
+    # the texture_map of the corpus's txtrmap.pov: textures.inc's Jade and DMFWood4
+    "textures_inc_texture_map": (scene_text("""texture { wood texture_map {
+  [0.2 pigment { Jade } finish { ambient 0.2 }]
+  [0.4 pigment { radial frequency 10 } finish { phong 1 } rotate x*90]
+  [0.6 pigment { radial frequency 10 } finish { phong 1 } rotate x*90]
+  [0.8 pigment { DMFWood4 } scale 3 rotate x*80] } scale 0.5 }""", header=_INCLUDES,
+        floor="texture { checker texture { TA } texture { TB } }"),
+        {"A": [0.2, 0.5, 0.9], "B": [0.8, 0.2, 0.2]}),
+    # stones.inc's layered stones in a checker, as the corpus's floors have them
+    "stones_inc_checker": (scene_text(
+        "texture { checker texture { T_Stone1 } texture { T_Stone5 } scale 0.5 }",
+        header=_INCLUDES, floor="texture { checker texture { TA } texture { T_Stone23 } }"),
+        {"A": [0.2, 0.8, 0.5]}),
+}
+
+
+def _parse(text: str, width: int = WIDTH, height: int = HEIGHT):
+    return ddrlang.parse(text, "texture_maps.pov", width, height)
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_case_matches_povray(name):
+    text = CASES[name][0]
+    scene = _parse(text)
+    assert undrawn(scene) == []
+    image = render(scene).evaluate()
+    bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
+    assert bad.mean() <= 0.001, f"{int(bad.sum())} pixels differ: {np.argwhere(bad)[:8]}"
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(name):
+    text, new = CASES[name]
+    assert_evaluate_is_rerender(lambda: _parse(text, 80, 60), new)
+
+
+def test_textures_are_leaves_in_world_space():
+    """A texture pattern keeps its textures in its pattern space; ``blended()`` gives
+    them moved to world space, in the order of the pattern's leaves."""
+    scene = _parse(scene_text("texture { checker texture { TB } texture { TA } scale 2 }"))
+    ball = scene.objects[1].texture
+    first, second = ball.blended()
+    assert second.finish.phong == pytest.approx(0.6)
+    # TB's checker (scale 0.25) inside the pattern's scale 2: 0.5 in world space
+    np.testing.assert_allclose(first.pigment.to_pattern[:3, :3], np.eye(3) / 0.5)
+
+
+@pytest.mark.parametrize("texture, message", [
+    ("texture { gradient x }", "needs its texture_map"),
+    ("texture { checker texture { TA } texture { TB } texture { TC } }", "at most 2 textures"),
+    ("texture { gradient x texture { TA } }", "takes a texture_map"),
+    ("texture { checker texture_map { [0 TA] [1 TB] } }", "cannot be used with 'checker'"),
+    ("texture { gradient x texture_map { [0 TA] } pigment { A } }", "takes no pigment"),
+    ("texture { gradient x color_map { [0 A] [1 B] } }", "belongs in a pigment"),
+])
+def test_bad_texture_patterns_are_errors_with_places(texture, message):
+    with pytest.raises(DdrError, match=message) as raised:
+        _parse(scene_text(texture))
+    assert raised.value.line is not None
+
+
+@pytest.mark.parametrize("texture, feature", [
+    # the textures of a classic-turbulence pattern are evaluated at the moved point
+    ("texture { gradient x turbulence 0.3 texture_map { [0 TA] [1 TB] } }",
+     "turbulence in a texture pattern of patterned textures"),
+    # a shadow through transparent textures would be filtered by their mix
+    ("texture { checker texture { TA } texture { pigment { B transmit 0.5 } } }",
+     "a texture pattern of transparent textures"),
+    ("texture { checker texture { TA } texture { TB } } finish { phong 1 }",
+     "a finish given to a texture pattern"),
+])
+def test_what_is_not_drawn_is_named(texture, feature):
+    names = [f.name for f in undrawn(_parse(scene_text(texture)))]
+    assert feature in names
