@@ -375,7 +375,7 @@ class Tracer:
             #: the top one of a layered texture are objects of their own, numbered
             #: after the scene's, ``layers[k]`` listing object k's (-1 where it has fewer)
             self.materials, self.material_of, self.layers, self.textures, self.owner, \
-                self.blends = _distinct_materials(scene)
+                self.blends, self.inside_faces = _distinct_materials(scene)
             self.table = _FinishTable(self.materials).per_object(self.material_of)
             # the group of a ray's triplets by object index: its material + 1, 0 for a miss
             self._group_of = np.append(self.material_of + 1, 0)
@@ -390,7 +390,7 @@ class Tracer:
         else:
             for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
                          "table", "_group_of", "filtering_casters", "layers", "textures",
-                         "owner", "blends"):
+                         "owner", "blends", "inside_faces"):
                 setattr(self, name, getattr(like, name))
         #: the point every camera ray starts from (None: they start apart)
         self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
@@ -544,10 +544,13 @@ class Tracer:
         origin, direction = take_rows(rays.origin, hit), take_rows(rays.direction, hit)
         point = origin + t[:, None] * direction
         normal = self.hits.normals(point, obj, part)
-        normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
+        from_inside = dot(normal, direction) > 0.0
+        normal *= np.where(from_inside, -1.0, 1.0)[:, None]  # towards the ray
         sub = RayBatch(origin, direction, rays.pixel[hit], rays.scale[hit], rays.weight[hit],
                        rays.path[hit], rays.level[hit],
                        None if rays.inside is None else rays.inside[hit])
+        if self.inside_faces is not None:  # an interior texture where the ray meets it
+            obj = np.where(from_inside, self.inside_faces[obj], obj)
         if self.blends:
             sub, point, normal, t, obj = self._blended(sub, point, normal, t, obj)
         if self.layers.shape[1] == 1:
@@ -1211,11 +1214,13 @@ def _distinct_materials(scene: Scene):
     """The scene's distinct materials, the index of each object's (objects of equal
     textures share one: its polynomials are made once, and the tracer groups their
     rays), each object's layers, the texture of each object, the real object of
-    each and the texture patterns.
+    each, the texture patterns and the objects of the inside faces.
 
-    The textures a texture pattern mixes are objects of their own, numbered after the
-    scene's (``blends[k]``: object k's pattern and the objects of its textures, in the
-    order of its leaves); the layers under the top one of a layered texture are
+    An interior texture is an object of its own, numbered after the scene's
+    (``inside_faces[k]``: the object a ray meeting object k from inside hits; None
+    when no object has one); the textures a texture pattern mixes are objects of
+    their own after those (``blends[k]``: object k's pattern and the objects of its
+    textures, in the order of its leaves); the layers under the top one of a layered texture are
     objects of their own after those: ``layers[k]`` is object k and then its layers,
     -1 where it has fewer than the most layered texture.  ``owner`` is the scene
     object each belongs to (a layer's the one it covers)."""
@@ -1238,13 +1243,19 @@ def _distinct_materials(scene: Scene):
 
     textures = [obj.texture for obj in scene.objects]
     owner = list(range(len(textures)))
-    blends: dict[int, tuple[PatternPigment, np.ndarray]] = {}
+    inner = []  # (object, the object of its interior texture)
     for k, obj in enumerate(scene.objects):
-        mixed = obj.texture.blended()
+        if obj.interior_texture is not None:
+            inner.append((k, len(textures)))
+            textures.append(obj.interior_texture)
+            owner.append(k)
+    blends: dict[int, tuple[PatternPigment, np.ndarray]] = {}
+    for k in range(len(textures)):
+        mixed = textures[k].blended()
         if mixed:
-            blends[k] = (obj.texture.blend, np.arange(len(textures), len(textures) + len(mixed)))
+            blends[k] = (textures[k].blend, np.arange(len(textures), len(textures) + len(mixed)))
             textures.extend(mixed)
-            owner.extend([k] * len(mixed))
+            owner.extend([owner[k]] * len(mixed))
     n = len(textures)  # the textures a ray can hit: objects' and the ones patterns mix
     material_of = [material(texture) for texture in textures]
     layers = np.full((n, max(len(texture.below) + 1 for texture in textures) if n else 1),
@@ -1256,8 +1267,11 @@ def _distinct_materials(scene: Scene):
             textures.append(layer)
             owner.append(owner[k])
             material_of.append(material(layer))
+    inside_faces = np.arange(len(textures))
+    for k, texture in inner:
+        inside_faces[k] = texture
     return (materials, np.array(material_of, dtype=np.int64), layers, textures,
-            np.array(owner, dtype=np.int64), blends)
+            np.array(owner, dtype=np.int64), blends, inside_faces if inner else None)
 
 
 def _bottom(layers: np.ndarray) -> int:
