@@ -24,7 +24,7 @@ from ddrlang.evaluate_objects import OBJECT_KINDS, ObjectEvaluator, lights_of
 from ddrlang.evaluate_textures import is_reference
 from ddrlang.included import declaration_of
 from ddrlang.expressions import (CameraValue, ColorValue, MaterialValue, OtherValue,
-                                 PigmentValue, SkyValue)
+                                 PigmentValue, SkyValue, TransformValue)
 from ddrlang.functions import RandomStream
 from ddrlang.limits import REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma, Light,
@@ -70,6 +70,7 @@ class Evaluator(ObjectEvaluator):
             "background": self.background_statement,
             "sky_sphere": self.sky_statement,
             "fog": self.fog_statement,
+            "default_statement": lambda node: self.set_default(node.children[0]),
         }
         self.fogs: list[Fog] = []
 
@@ -246,6 +247,8 @@ class Evaluator(ObjectEvaluator):
             return self.texture_map(node)
         if kind == "material":
             return self.material(node, MaterialValue(None, None, None))
+        if kind == "transform":
+            return TransformValue(self.transform(node))
         if kind == "sky_sphere":
             return self.sky_value(node)
         if kind == "camera":

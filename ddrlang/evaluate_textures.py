@@ -15,7 +15,7 @@ from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, MaterialValue,
-                                 NormalValue, OtherValue, PigmentValue)
+                                 NormalValue, OtherValue, PigmentValue, TransformValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
 from ddrlang.scene import (EPSILON, Color, Feature, Finish, Interior, Normal, Pattern,
                            PatternPigment, Pigment, Texture, pigment_leaves)
@@ -466,9 +466,13 @@ class TextureEvaluator(ExpressionEvaluator):
         return _single(self.bounded(self.float_of(node), node, "a map entry's value"))
 
     def transform(self, node: Tree) -> np.ndarray:
+        """The 4x4 matrix of one transform: ``translate``, ``rotate``, ``scale``,
+        ``matrix`` or ``transform``."""
         key, value_node = node.children
         if key.type == "MATRIX":
             return self.matrix(value_node)
+        if key.type == "TRANSFORM":
+            return self.transform_value(value_node)
         if key.type == "ROTATE":
             return transforms.rotation(self.vector_of(value_node))
         v = self.point_of(value_node, f"'{key}'")
@@ -482,6 +486,20 @@ class TextureEvaluator(ExpressionEvaluator):
                              f"small: a factor other than 0 is at least "
                              f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
+
+    def transform_value(self, node: Tree) -> np.ndarray:
+        """``transform Name`` or ``transform { [Name] items [inverse] }`` as POV-Ray's
+        Parse_Transform_Block composes it: each item applied after those before it,
+        and ``inverse`` (anywhere) inverting the whole."""
+        matrix, inverse = np.eye(4), False
+        for item in node.children:
+            if is_reference(item):
+                matrix = self.declared(item, TransformValue, "a transform").matrix @ matrix
+            elif item.data == "inverse":
+                inverse = True
+            else:
+                matrix = self.transform(item) @ matrix
+        return np.linalg.inv(matrix) if inverse else matrix
 
     def matrix(self, node: Tree) -> np.ndarray:
         """``matrix <a, ..., l>``: POV-Ray's rows act on row vectors (``x' = a x + d y +

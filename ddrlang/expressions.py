@@ -72,6 +72,14 @@ class CameraValue:
     type_name = "a camera"
 
 
+@dataclass(frozen=True, eq=False)
+class TransformValue:
+    """A declared ``transform { ... }``: its composed 4x4 matrix (column vectors)."""
+
+    matrix: object  # (4, 4) numpy array
+    type_name = "a transform"
+
+
 @dataclass(frozen=True)
 class MaterialValue:
     """A declared ``material { ... }``: its texture, interior texture and interior (each

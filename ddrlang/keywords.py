@@ -44,7 +44,7 @@ samples save_file  scattering select sin
     spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target  texture_list
-tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace transform
+tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace
   triangular   turb_depth turbulence type u u_steps
 ultra_wide_angle uv_indices uv_mapping uv_vectors v v_steps val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
