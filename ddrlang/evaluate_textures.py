@@ -606,6 +606,8 @@ class TextureEvaluator(ExpressionEvaluator):
     def reflection_amount(self, node):
         """A reflection: a float or a colour (ddrlang.scene.FloatOrColor)."""
         value = self.expr(node)
+        if isinstance(value, tuple):  # POV-Ray reads a vector as a colour here
+            value = self.rgb_literal(value, node)
         if isinstance(value, ColorValue):
             return self.resolve(value, node)
         if isinstance(value, float):
@@ -705,12 +707,13 @@ class TextureEvaluator(ExpressionEvaluator):
             elif item.data in ("other_word", "other_block"):
                 self.pigment_item(reading, Tree("other_pattern_item", item.children))
             elif item.data == "object_pattern":
-                reading.kind = "object"
                 reading.features += (self.feature("the texture pattern 'object'", item),)
             else:
                 raise self.error(DdrValueError, f"a texture pattern takes no {item.data} (its "
                                  "textures have their own)", item)
-        if reading.kind is None:
+        if reading.kind is None or reading.kind in NOT_DRAWN_PATTERNS:
+            if reading.features:  # a pattern ddrc reads whole (object, slope ...): not drawn
+                return Texture(features=reading.features)
             raise self.error(DdrValueError, "a texture pattern needs its pattern", node)
         if reading.kind in _LISTED:
             count = _LISTED[reading.kind][0]
@@ -737,8 +740,13 @@ class TextureEvaluator(ExpressionEvaluator):
             return self.declared_map(entries[0], "texture_map")
         found = []
         for entry in entries:
-            value_node, *inside = [c for c in entry.children
-                                   if not (isinstance(c, Token) and c.type in ("LSQB", "RSQB"))]
+            inside = [c for c in entry.children
+                      if not (isinstance(c, Token) and c.type in ("LSQB", "RSQB"))]
+            if entry.data == "unvalued_entry" or (  # average's weight 1 (Allow_Float)
+                    is_reference(inside[0]) and isinstance(self.expr(inside[0]), Texture)):
+                found.append((1.0, self.texture_body(inside, entry)))
+                continue
+            value_node, *inside = inside
             found.append((self.map_value(value_node), self.texture_body(inside, entry)))
         self.check_map_size(found, node)
         return BlendMapValue("texture_map", tuple((value, _blend_entry(texture))
@@ -803,8 +811,8 @@ def _starts_texture_pattern(item) -> bool:
         return False
     if item.data in ("texture", "texture_pattern", "texture_map", "object_pattern"):
         return True
-    return item.data == "other_word" and (str(item.children[0]) in FUNCTION_PATTERNS
-                                          or str(item.children[0]) in NOT_DRAWN_PATTERNS)
+    word = str(first_token(item)) if item.data in ("other_word", "other_block") else ""
+    return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS)
 
 
 def _blend_entry(texture: Texture):

@@ -117,6 +117,45 @@ box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { gradient y texture_map { [
         "texture { checker texture { T_Stone1 } texture { T_Stone5 } scale 0.5 }",
         header=_INCLUDES, floor="texture { checker texture { TA } texture { T_Stone23 } }"),
         {"A": [0.2, 0.8, 0.5]}),
+    # average's entries may leave their value out (1), as txtravg.pov's do
+    "average_unvalued": (scene_text(
+        "texture { average texture_map { [pigment { A } finish { phong 1 }] [TB] [2 TC] } }"),
+        {"A": [0.9, 0.9, 0.2], "C": [0.1, 0.2, 0.9]}),
+    # material: a declared one (texture and interior), and one laying a texture over
+    # another, moved by the material's transforms
+    "material": (HEADER + """
+#declare M = material { texture { pigment { A filter 0.6 } finish { phong 0.8 } }
+                        interior { ior 1.4 } }
+plane { y, -0.05 pigment { checker rgb 0.9, B } }
+sphere { <-0.7, 1, 0>, 1 material { M } }
+box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> material { texture { TC }
+  texture { pigment { checker rgbt 1, A scale 0.3 } } scale 2 } rotate y*-20 }
+""", {"A": [0.2, 0.9, 0.6], "B": [0.9, 0.3, 0.3]}),
+    # interior_texture: the inside of a cut ball, and of a clear box seen through it
+    # (a texture pattern inside; the box casts no shadow)
+    "interior_texture": (HEADER + """
+plane { y, -0.05 pigment { checker rgb 0.9, B } }
+sphere { <-0.7, 1, 0>, 1 texture { TC } interior_texture { pigment { A }
+  normal { bumps 0.7 scale 0.15 } } clipped_by { box { <-2, 0.9, -2>, <2, 1.4, 2> inverse } } }
+box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { pigment { rgbf <1, 1, 1, 0.9> } }
+  interior_texture { checker texture { TA } texture { TB } scale 0.2 } rotate y*-20 no_shadow }
+""", {"A": [0.2, 0.3, 0.9], "B": [0.9, 0.3, 0.3]}),
+    # transform { }: declared, inline, with inverse, on a camera, a pigment, an object
+    # and a texture pattern (camera/shear.pov's shearing camera)
+    "transform_blocks": (HEADER.replace("camera {", "#declare Shear = transform { matrix "
+                                        "< 1, 0, 0, 0, 1, -0.3, 0, 0, 1, 0, 0, 0 > }\n"
+                                        "camera { transform Shear") + """
+#declare R = transform { rotate y*30 translate x*0.5 }
+plane { y, -0.05 pigment { checker rgb 0.9, B transform { R scale 0.5 } } }
+sphere { <-0.7, 1, 0>, 1 pigment { gradient x color_map { [0 C] [1 A] } } transform { R inverse } }
+box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { checker texture { TA } texture { TB }
+  transform R scale 0.3 } rotate y*-20 }
+""", {"A": [0.2, 0.3, 0.9], "B": [0.9, 0.3, 0.3]}),
+    # POV-Ray 3.1's `default { }` statement, as incdemo/colors.pov writes it
+    "default_statement": (HEADER + "default { finish { ambient 0.3 diffuse 0.5 phong 0.5 } }\n"
+                          + scene_text("pigment { A }", floor="pigment { checker rgb 0.9, B }"
+                                       )[len(HEADER):],
+                          {"A": [0.2, 0.3, 0.9], "B": [0.9, 0.3, 0.3]}),
 }
 
 
