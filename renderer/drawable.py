@@ -80,9 +80,6 @@ def _undrawn_texture(texture: Texture, obj, scene: Scene) -> list[Feature]:
     if texture.normal is not None:
         found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
                      for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
-    if texture.below and any(layer.normal is not None for layer in texture.layers()):
-        # POV-Ray shades each layer with its own normal: the tracer has one per hit
-        found.append(Feature("a normal in a layered texture", obj.span))
     if _refracts_through_layers(texture, obj, scene):
         found.append(Feature("a layered texture on an object with an ior", obj.span))
     return found

@@ -614,22 +614,31 @@ class Tracer:
         the ray's times that fraction), and the ray through the bottom layer is
         filtered by every layer's ``filCol``.  The hits travel through the layers as
         *items*: copies of a hit, each with its path and scale, so that a pattern's
-        ``filCol`` (a sum over its leaves) keeps every path one polynomial."""
+        ``filCol`` (a sum over its leaves) keeps every path one polynomial.  Each layer
+        shades and reflects with its own perturbed normal; the ray through the bottom
+        refracts with the top layer's (``topNormal``)."""
         n = len(obj)
         item = np.arange(n)  # each item's hit
         items = rays
         above = np.ones((n, 3))  # render-time filCol of the layers above each hit
         reached = np.arange(n)  # the hits this layer is reached at
         spawned = RayBatch.empty()
+        top_normal, top_raw = normal, None
         for position in range(self.layers.shape[1]):
             layer = self.layers[obj, position]
             at = np.full(n, -1, dtype=np.int64)
             at[reached] = np.arange(len(reached))  # each reached hit's row here
             hit_point, hit_normal = take_rows(point, reached), take_rows(normal, reached)
+            raw = None
+            if self.bumpy and self.table.bumpy[layer[reached]].any():
+                raw, hit_normal = hit_normal, self._shading_normals(hit_point, hit_normal,
+                                                                    layer[reached])
+                if position == 0:
+                    top_normal, top_raw = hit_normal, raw
             mix = (self._leaf_mix(hit_point, layer[reached]) if self.table.patterned.any()
                    else None)
             item_mix = None if mix is None else mix.taken(at[item])
-            item_point, item_normal = take_rows(point, item), take_rows(normal, item)
+            item_point, item_normal = take_rows(point, item), take_rows(hit_normal, at[item])
             self._emit_grouped(sink, items, np.arange(len(item)), layer[item],
                                self._surface_terms(items, item_point, item_normal, layer[item],
                                                    item_mix))
@@ -637,7 +646,7 @@ class Tracer:
             reflecting.weight = reflecting.weight * np.minimum(1.0, np.abs(above[reached] @ GREY))
             spawned = RayBatch.joined(spawned, self._reflections(
                 reflecting, hit_point, hit_normal, layer[reached],
-                weights=None if mix is None else mix.weights))
+                weights=None if mix is None else mix.weights, raw=raw))
             own = self.transport.transmission_value[layer[reached]]
             if mix is not None and mix.filter is not None:
                 see_through = self.table.leaf_transparency[layer[reached]]
@@ -647,11 +656,12 @@ class Tracer:
                      if position + 1 < self.layers.shape[1] else np.full(len(reached), -1))
             bottom = np.flatnonzero(after[at[item]] < 0)  # items at their hit's bottom layer
             if bottom.size:
+                hits = item[bottom]
                 spawned = RayBatch.joined(spawned, self._through_bottom(
                     items.taken(bottom), take_rows(item_point, bottom),
-                    take_rows(item_normal, bottom), depth[item[bottom]], layer[item[bottom]],
+                    take_rows(top_normal, hits), depth[hits], layer[hits],
                     None if item_mix is None else item_mix.taken(bottom),
-                    below[at[item[bottom]]]))
+                    below[at[hits]], None if top_raw is None else take_rows(top_raw, hits)))
             going = (after >= 0) & (np.minimum(1.0, np.abs(below @ GREY)) > self.adc_bailout)
             passing = np.flatnonzero(going[at[item]])
             if passing.size == 0:
@@ -678,14 +688,16 @@ class Tracer:
             return plain, np.ones(len(plain)), path[plain]
         return self._leaf_shares(plain, mixed, at, objects, path, mix)
 
-    def _through_bottom(self, items: RayBatch, point, normal, depth, obj, mix, value) -> RayBatch:
+    def _through_bottom(self, items: RayBatch, point, normal, depth, obj, mix, value,
+                        raw=None) -> RayBatch:
         """The rays through the bottom layer of items (``value``: the render-time rgb of
-        every layer's filCol at each)."""
+        every layer's filCol at each; ``normal`` the top layer's, perturbed where ``raw``
+        is given)."""
         if self.transport is None:
             return RayBatch.empty()
         transmitted = transmitted_rays(self.transport, items.direction, point, normal, depth, obj,
                                        items.inside, items.level, items.weight,
-                                       self.max_trace_level, self.adc_bailout, value)
+                                       self.max_trace_level, self.adc_bailout, value, raw)
         if transmitted is None:
             return RayBatch.empty()
         self.stats["transmitted_rays"] += len(transmitted.source)

@@ -4,8 +4,8 @@
 POV-Ray's ComputeLightedTexture goes through the layers top first: each shows its
 own finish (ambient, diffuse, highlights, with its own opacity) times the filCol of
 the layers above it, while ``min(1, |grey(filCol)|)`` exceeds ``adc_bailout``; each
-layer's reflection is added unfiltered; the ray through the bottom layer and the
-shadows are filtered by every layer.  Every case is a small scene of a ball, a slab
+layer's reflection is added unfiltered; each layer shades with its own normal; the
+ray through the bottom layer and the shadows are filtered by every layer.  Every case is a small scene of a ball, a slab
 and a checkered floor and wall with the layered texture under test; its colours
 include the declared variables A, B (transparent) and C.  The symbolic render at the
 scene's colours must equal ``povray +FE -A`` at 160x120 on at least 99.9% of the
@@ -87,6 +87,15 @@ box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { Layers pigment { onion col
         "texture { pigment { hexagon rgbt <1, 1, 1, 0.7>, C, B scale 0.4 } "
         "finish { reflection 0.3 metallic } }"),
         {"A": [0.4, 0.4, 0.9], "C": [0.9, 0.4, 0.4]}),
+    # each layer shades and reflects with its own normal; the ray through them refracts
+    # with the top layer's
+    "a_normal_in_each_layer": (scene_text(
+        "texture { pigment { A } finish { phong 0.5 } normal { bumps 0.8 scale 0.1 } } "
+        "texture { pigment { checker rgbt 1, rgbf <0.2, 0.5, 1, 0.5> scale 0.3 } "
+        "finish { phong 1 reflection 0.3 } normal { dents 1 scale 0.2 } } "
+        "texture { pigment { gradient y color_map { [0 rgbt 1] [1 B] } } "
+        "normal { wrinkles 1 scale 0.3 } finish { specular 0.8 } }"),
+        {"A": [0.2, 0.3, 0.9], "B": [0.9, 0.9, 0.2]}),
     # textures.inc and stones1.inc: a bozo under a granite with transmit, and stones of
     # granites and marbles under translucent ones
     "textures_inc_pink_alabaster": (scene_text("texture { PinkAlabaster }",
