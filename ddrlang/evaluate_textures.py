@@ -380,10 +380,28 @@ class TextureEvaluator(ExpressionEvaluator):
             reading.params = {"arms": float(math.trunc(self.length_of(arguments[0],
                                                                        "the number of arms")))}
             reading.wave = "triangle"
+        elif word == "pigment_pattern":
+            value = self.pigment_body(arguments, item)
+            reading.features += value.features
+            reading.params = {"pigment": value.pigment,
+                              "values": self.constant_leaves(value.pigment, item)}
         elif word in _TRIANGLE_WAVE_PATTERNS:
             reading.wave = "triangle"
         elif word == "quilted":  # POV-Ray's parser: no frequency unless one is given
             reading.frequency = 0.0
+
+    def constant_leaves(self, pigment: Pigment, where) -> np.ndarray:
+        """``(L, 3)`` rgb of the leaf colours of a ``pigment_pattern``'s pigment, which
+        shape the pattern as geometry does: their symbols are locked, so that a fit
+        keeps them (a warning names a declared colour locked so)."""
+        for leaf in pigment_leaves(pigment):
+            for _, sid in leaf.terms:
+                symbol = self.symbols[sid]
+                if symbol.is_variable:
+                    self.warn(f"'{symbol.name}' shapes a pigment_pattern: ddrc keeps it as it "
+                              "is", where)
+                symbol.locked = True
+        return np.array([leaf.value(self.symbols) for leaf in pigment_leaves(pigment)])
 
     def list_entry(self, node) -> tuple[Pigment, tuple]:
         """A colour or a ``pigment { }`` of checker's, hexagon's or brick's list."""
@@ -959,7 +977,7 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
 aoi cubic density_file facets function image_pattern julia magnet mandel object pavement
-pigment_pattern slope square tiling triangular image_map uv_mapping
+slope square tiling triangular image_map uv_mapping
 """.split())
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
 _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))

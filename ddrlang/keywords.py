@@ -34,7 +34,7 @@ natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
 no_shadow noise_generator number_of_waves
 octaves  offset omega omnimax  once    orientation orthographic
 panoramic   parametric pass_through pattern pavement pgm
- photons pi  pigment_pattern  png   poly  polygon
+ photons pi  png   poly  polygon
 pot pow ppm precision precompute pretrace_end pretrace_start  prod projected_through
 pwr  quadric quartic quaternion quick_color quick_colour quilted 
 radians radiosity    range ratio reciprocal recursion_limit

@@ -152,8 +152,9 @@ class Finish:
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 
-#: A pattern parameter: a float or a ``(3,)`` vector (a gradient's direction).
-PatternParam = float | np.ndarray
+#: A pattern parameter: a float, a ``(3,)`` vector (a gradient's direction) or, for a
+#: ``pigment_pattern``, its pigment and the ``(L, 3)`` rgb of its leaf colours.
+PatternParam = float | np.ndarray | object
 
 
 @dataclass(frozen=True)
@@ -193,8 +194,12 @@ class PatternPigment:
     span: Span | None = None  # where its pattern keyword is written
 
     def patterns(self) -> tuple["PatternPigment", ...]:
-        """This pigment and the pattern pigments nested in it."""
+        """This pigment and the pattern pigments nested in it (a ``pigment_pattern``'s
+        pigment too)."""
         found = [self]
+        inner = self.pattern.params.get("pigment")
+        if isinstance(inner, PatternPigment):
+            found.extend(inner.patterns())
         for _, pigment in self.entries:
             if isinstance(pigment, PatternPigment):
                 found.extend(pigment.patterns())

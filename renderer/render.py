@@ -51,8 +51,8 @@ from renderer.reflectivity import VaryingReflection
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
-from renderer.transport import GREY, Transport, shadow_crossings, transmitted_rays
-from renderer.vectors import dot, normalize, take_rows
+from renderer.transport import Transport, shadow_crossings, transmitted_rays
+from renderer.vectors import GREY, dot, normalize, take_rows
 
 #: What numpy does on arithmetic that goes wrong while tracing: raise FloatingPointError
 #: rather than warn and go on with infinities (a scene within ddrlang.limits never

@@ -45,10 +45,7 @@ import numpy as np
 from ddrlang.scene import EPSILON, Interior, Scene
 from renderer.lights import SHADOW_TOLERANCE
 from renderer.shading import reflect, reflect_above
-from renderer.vectors import dot, normalize, take_rows
-
-#: POV-Ray's greyscale weights of red, green and blue (RED_INTENSITY ..., base/types.h).
-GREY = np.array([0.297, 0.589, 0.114])
+from renderer.vectors import GREY, dot, normalize, take_rows
 #: ``fade_power`` from which the fade is exponential (ComputeLightedTexture).
 EXPONENTIAL_FADE_POWER = 1000.0
 #: The atmosphere's index of refraction.

@@ -19,6 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 
+#: POV-Ray's greyscale weights of red, green and blue (RED_INTENSITY ..., base/types.h).
+GREY = np.array([0.297, 0.589, 0.114])
+
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``(n,)`` dot products of the rows of ``a`` and ``b``, each row summed in
     the same order whatever the arrays' layout and length (einsum rounds a row

@@ -156,6 +156,14 @@ box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { checker texture { TA } tex
                           + scene_text("pigment { A }", floor="pigment { checker rgb 0.9, B }"
                                        )[len(HEADER):],
                           {"A": [0.2, 0.3, 0.9], "B": [0.9, 0.3, 0.3]}),
+    # pigment_pattern: the grey of a pigment as a pigment's pattern and as a normal's
+    # (textures/patterns/brick.pov's mortar)
+    "pigment_pattern": (scene_text(
+        "texture { pigment { rgb 0.9 } normal { pigment_pattern { brick color rgb <1, 1, 1> "
+        "color rgb <0.5, 0.1, 0> scale 0.1 }, 0.5 } finish { phong 0.8 phong_size 200 } }",
+        floor="pigment { pigment_pattern { checker rgb 1, rgb <0.5, 0.1, 0> scale 0.5 } "
+              "color_map { [0 B] [1 A] } }"),
+        {"A": [0.2, 0.9, 0.6], "B": [0.9, 0.3, 0.3]}),
 }
 
 
@@ -218,3 +226,12 @@ def test_bad_texture_patterns_are_errors_with_places(texture, message):
 def test_what_is_not_drawn_is_named(texture, feature):
     names = [f.name for f in undrawn(_parse(scene_text(texture)))]
     assert feature in names
+
+
+def test_colours_that_shape_a_pigment_pattern_are_kept():
+    """A pigment_pattern's colours act as geometry (its grey bends the normal): a fit
+    must not change them, so their symbols are locked, with a warning for a variable."""
+    scene = _parse(scene_text("texture { pigment { A } normal { pigment_pattern { "
+                              "gradient x color_map { [0 C] [1 rgb 1] } } } }"))
+    assert scene.colors["C"].locked and not scene.colors["A"].locked
+    assert any("'C' shapes a pigment_pattern" in w for w in scene.warnings)

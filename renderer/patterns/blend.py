@@ -17,7 +17,8 @@ from ddrlang.scene import PatternPigment
 from renderer.patterns.geometric import triangle_wave
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
-from renderer.patterns.registry import PATTERNS
+from renderer.patterns.registry import PATTERNS, register
+from renderer.vectors import GREY
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
 FREQUENCY_MODULUS = 1.00001
@@ -108,6 +109,16 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
     for v in entry_values:
         total = np.float32(total + np.float32(v))
     return np.broadcast_to(entry_values / float(total), (n, len(entry_values)))
+
+
+@register("pigment_pattern")
+def pigment_pattern(points: np.ndarray, params) -> np.ndarray:
+    """POV-Ray's pigment_pattern: the grey (0.297 r + 0.589 g + 0.114 b) of its pigment
+    at the points, its colours at their render-time values (``params["values"]``)."""
+    pigment, values = params["pigment"], params["values"] @ GREY
+    if not isinstance(pigment, PatternPigment):
+        return np.full(len(points), float(values[0]))
+    return leaf_weights(pigment, points) @ values
 
 
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
