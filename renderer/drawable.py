@@ -49,11 +49,6 @@ def undrawn(scene: Scene) -> list[Feature]:
         found.extend(_undrawn_texture(obj.texture, obj, scene))
         if obj.interior_texture is not None:
             found.extend(_undrawn_texture(obj.interior_texture, obj, scene))
-            if obj.casts_shadow and (_lets_light_through(obj.texture, scene)
-                                     or _lets_light_through(obj.interior_texture, scene)):
-                # a shadow ray leaving it would be filtered by the interior texture
-                found.append(Feature("an interior texture on a transparent shadow caster",
-                                     obj.span))
     if scene.sky is not None:
         found.extend(_undrawn_patterns(scene.sky.pigment))
     return list(dict.fromkeys(found))
@@ -66,9 +61,6 @@ def _undrawn_texture(texture: Texture, obj, scene: Scene) -> list[Feature]:
         found = _undrawn_patterns(texture.blend) + list(texture.features)
         for mixed in texture.blend.leaves():
             found.extend(_undrawn_texture(mixed, obj, scene))
-        if obj.casts_shadow and _lets_light_through(texture, scene):
-            # a shadow ray through it is filtered by the textures' mix: not traced yet
-            found.append(Feature("a texture pattern of transparent textures", texture.blend.span))
         if _warped_textures(texture.blend):
             found.append(Feature("turbulence in a texture pattern of patterned textures",
                                  texture.blend.span))
@@ -83,14 +75,6 @@ def _undrawn_texture(texture: Texture, obj, scene: Scene) -> list[Feature]:
     if _refracts_through_layers(texture, obj, scene):
         found.append(Feature("a layered texture on an object with an ior", obj.span))
     return found
-
-
-def _lets_light_through(texture: Texture, scene: Scene) -> bool:
-    """Whether a shadow ray may pass ``texture``: its bottom layer, or the bottom layer
-    of a texture it mixes, has a transparent colour."""
-    return any(any(leaf.filter_transmit(scene.symbols))
-               for mixed in (texture.blend.leaves() if texture.blend is not None else (texture,))
-               for leaf in pigment_leaves(mixed.layers()[-1].pigment))
 
 
 def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:

@@ -381,8 +381,11 @@ class Tracer:
             self._group_of = np.append(self.material_of + 1, 0)
             casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
             #: the transparent shadow casters, which filter shadow rays (object indices)
-            self.filtering_casters = [k for k in casters if self.materials[
-                self.material_of[_bottom(self.layers[k])]].transparent]
+            #: per object: whether light passes its bottom layer
+            self.see_through = np.array([self.materials[self.material_of[_bottom(row)]].transparent
+                                         for row in self.layers], dtype=bool)
+            self.filtering_casters = [k for k in casters
+                                      if self.see_through[self._faces_of(k)].any()]
             blocking = [k for k in casters if k not in set(self.filtering_casters)]
             #: the shapes that block shadow rays (``no_shadow`` objects cast none)
             self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
@@ -390,7 +393,7 @@ class Tracer:
         else:
             for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
                          "table", "_group_of", "filtering_casters", "layers", "textures",
-                         "owner", "blends", "inside_faces"):
+                         "owner", "blends", "inside_faces", "see_through"):
                 setattr(self, name, getattr(like, name))
         #: the point every camera ray starts from (None: they start apart)
         self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
@@ -422,6 +425,13 @@ class Tracer:
         self.bumpy = bool(self.table.bumpy.any())
         self.stats: Counter = Counter()
         self.start_tile()
+
+    def _faces_of(self, k: int) -> list[int]:
+        """The objects of the textures object k shows: its own (or the ones its texture
+        pattern mixes) and its interior texture's."""
+        faces = [k] if self.inside_faces is None else list({k, int(self.inside_faces[k])})
+        return [leaf for face in faces
+                for leaf in (self.blends[face][1] if face in self.blends else [face])]
 
     def start_tile(self) -> None:
         """Forget the path polynomials: a tile's result must not depend on the
@@ -1001,17 +1011,14 @@ class Tracer:
         rounds = shadow_crossings(self.transport, [self.shapes[k] for k in self.filtering_casters],
                                   self.filtering_casters, through, point, direction, distance,
                                   inside)
-        for ray, crossed, crossing_fade, at in rounds:  # the next surface along each ray
+        for ray, crossed, crossing_fade, at, part in rounds:  # the next surface along each ray
             self.stats["shadow_crossings"] += len(ray)
-            filter_value = np.ones((len(ray), 3))
-            for position in range(self.layers.shape[1]):  # every layer filters
-                layer = self.layers[crossed, position]  # (ComputeShadowTexture)
-                has = np.flatnonzero(layer >= 0)
-                if has.size == 0:
-                    break
-                filters, layer_value = self._crossed(filters, len(point), ray[has], layer[has],
-                                                     take_rows(at, has))
-                filter_value[has] *= layer_value
+            textures = self._crossed_textures(crossed, at, part, take_rows(direction, ray))
+            if textures is None:
+                filters, filter_value = self._through_layers(filters, len(point), ray, crossed, at)
+            else:
+                filters, filter_value = self._through_textures(filters, len(point), ray, at,
+                                                               *textures)
             if crossing_fade is not None:
                 filter_value *= crossing_fade[:, None]
                 fade[ray] *= crossing_fade
@@ -1022,6 +1029,77 @@ class Tracer:
         # POV-Ray skips a light that reaches the point with all of its colour below EPSILON
         reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
         return reaches, filters.of_items(reaches), fade[reaches], value[reaches]
+
+    def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at):
+        """A light's ``filters`` after its shadow rays ``ray`` cross the surfaces of
+        objects ``crossed`` at ``at``, filtered by every layer (ComputeShadowTexture), and
+        the render-time rgb of each crossing's filter colour."""
+        filter_value = np.ones((len(ray), 3))
+        for position in range(self.layers.shape[1]):
+            layer = self.layers[crossed, position]
+            has = np.flatnonzero(layer >= 0)
+            if has.size == 0:
+                break
+            filters, layer_value = self._crossed(filters, n_points, ray[has], layer[has],
+                                                 take_rows(at, has))
+            filter_value[has] *= layer_value
+        return filters, filter_value
+
+    def _crossed_textures(self, crossed, at, part, direction):
+        """The textures shadow rays meet where they cross objects ``crossed`` at ``at``
+        (``direction``: towards the light), as ComputeShadowColour picks them: an
+        interior texture where a ray leaves the object, and the textures a texture
+        pattern mixes there with their weights.  ``(row, object, weight)`` per texture
+        met, ``row`` the crossing's; None where every crossing meets its object's own."""
+        objects = crossed
+        if self.inside_faces is not None:
+            leaving = dot(self.hits.normals(at, crossed, part), direction) > 0.0
+            objects = np.where(leaving, self.inside_faces[crossed], crossed)
+        mixed = np.isin(objects, list(self.blends)) if self.blends else np.zeros(len(crossed), bool)
+        if not mixed.any() and np.array_equal(objects, crossed):
+            return None
+        rows, textures, weights = [np.flatnonzero(~mixed)], [objects[~mixed]], [None]
+        weights[0] = np.ones(len(rows[0]))
+        for k in np.unique(objects[mixed]):
+            mine = np.flatnonzero(objects == k)
+            pattern, leaves = self.blends[int(k)]
+            leaf_weight = leaf_weights(pattern, take_rows(at, mine), self.number_of_waves)
+            row, leaf = np.nonzero(leaf_weight)
+            rows.append(mine[row])
+            textures.append(leaves[leaf])
+            weights.append(leaf_weight[row, leaf])
+        row, texture, weight = (np.concatenate(rows), np.concatenate(textures),
+                                np.concatenate(weights))
+        # an opaque texture lets none of its share through
+        see_through = self.see_through[texture]
+        return row[see_through], texture[see_through], weight[see_through]
+
+    def _through_textures(self, filters: "Shares", n_points: int, ray, at, row, textures,
+                          weight):
+        """:meth:`_through_layers` where crossings meet other textures than their
+        objects' (:meth:`_crossed_textures`): each part of a crossing point's light is
+        copied once per texture met there, its share times the texture's weight, and
+        filtered by that texture's layers; the crossing's filter colour is their sum
+        (ComputeShadowColour)."""
+        crossing = np.full(n_points, -1, dtype=np.int64)
+        crossing[ray] = np.arange(len(ray))
+        at_crossing = crossing[filters.item]  # each part's crossing row, or -1
+        moving = np.flatnonzero(at_crossing >= 0)
+        by_row = np.argsort(row, kind="stable")
+        first = np.searchsorted(row[by_row], at_crossing[moving], side="left")
+        count = np.searchsorted(row[by_row], at_crossing[moving], side="right") - first
+        part = np.repeat(moving, count)  # each copy's part of filters
+        offset = np.arange(len(part)) - np.repeat(np.cumsum(count) - count, count)
+        copy_row = by_row[np.repeat(first, count) + offset]  # each copy's texture row
+        copies = Shares(copy_row, filters.share[part] * weight[copy_row], filters.path[part])
+        copies, value = self._through_layers(copies, len(row), np.arange(len(row)), textures,
+                                             take_rows(at, row))
+        filter_value = np.zeros((len(ray), 3))
+        np.add.at(filter_value, row, value * weight[:, None])
+        kept = np.flatnonzero(at_crossing < 0)
+        return Shares(np.concatenate([filters.item[kept], ray[row[copies.item]]]),
+                      np.concatenate([filters.share[kept], copies.share]),
+                      np.concatenate([filters.path[kept], copies.path])), filter_value
 
     def _crossed(self, filters: "Shares", n_points: int, ray, crossed, at):
         """A light's ``filters`` at its ``n_points`` lit points after its shadow rays

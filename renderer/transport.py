@@ -301,10 +301,10 @@ def shadow_crossings(transport: Transport, shapes, objects: list[int], through,
 
     ``shapes``/``objects``: the transparent shadow casters and their object indices;
     ``through``: the point every ray ends at (renderer.lights.end_point) or None.
-    Yields, surface after surface along the rays, ``(rays, objects, fade, points)``:
-    the rays that cross one more surface, its object, the fade over the distance
-    travelled inside it up to the crossing (None when none fades) and the crossing
-    points.  TracePointLightShadowRay
+    Yields, surface after surface along the rays, ``(rays, objects, fade, points,
+    parts)``: the rays that cross one more surface, its object, the fade over the
+    distance travelled inside it up to the crossing (None when none fades), the
+    crossing points and the parts of the shapes crossed.  TracePointLightShadowRay
     moves the ray to each crossing; its interiors start as those of the ray that hit
     the lit point (``inside``) and change at each crossing.
     """
@@ -314,11 +314,14 @@ def shadow_crossings(transport: Transport, shapes, objects: list[int], through,
     while active.size:
         best = np.full(len(active), np.inf)
         which = np.full(len(active), -1, dtype=np.int64)
+        part = np.zeros(len(active), dtype=np.int64)
         for k, shape in enumerate(shapes):
-            t, _ = shape.intersect(origin, direction, SHADOW_TOLERANCE, through)
+            t, shape_part = shape.intersect(origin, direction, SHADOW_TOLERANCE, through)
             closer = t < best
             best = np.where(closer, t, best)
             np.putmask(which, closer, k)
+            if shape_part is not None:  # a shape of one part gives none
+                np.putmask(part, closer, shape_part)
         crossed = np.flatnonzero((which >= 0) & (best < remaining - SHADOW_TOLERANCE)
                                  & (best > SHADOW_TOLERANCE))
         if crossed.size == 0:
@@ -330,7 +333,8 @@ def shadow_crossings(transport: Transport, shapes, objects: list[int], through,
         direction = take_rows(direction, crossed)
         origin = take_rows(origin, crossed) + depth[:, None] * direction
         yield rays, hit_objects, transport.fade(
-            hit_objects, depth, transport.is_inside(inside, hit_objects), shadow=True), origin
+            hit_objects, depth, transport.is_inside(inside, hit_objects), shadow=True), origin, \
+            part[crossed]
         inside = transport.toggled(inside, hit_objects)
         remaining = remaining[crossed] - depth
         active = rays

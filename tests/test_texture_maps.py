@@ -94,15 +94,16 @@ box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { spherical texture_map { [0
         "texture { gradient y texture_map { [0.3 TA normal { bumps 0.6 scale 0.1 }] "
         "[0.7 TC normal { dents 0.8 scale 0.2 }] } scale 1.5 }"),
         {"A": [0.2, 0.6, 0.9], "C": [0.8, 0.8, 0.2]}),
-    # transparent textures: the floor seen through them (the objects cast no shadow)
+    # transparent textures: the floor seen through them, and their shadows, filtered by
+    # the textures' mix (ComputeShadowColour)
     "transparent_textures": (HEADER + """
 #declare TF = texture { pigment { B filter 0.7 } finish { phong 0.5 } }
 #declare TT = texture { pigment { C transmit 0.5 } }
 plane { y, -0.05 pigment { checker rgb 0.8, A } }
 sphere { <-0.7, 1, 0>, 1 texture { checker texture { TF } texture { TT } scale 0.4 }
-  interior { ior 1.3 } no_shadow }
+  interior { ior 1.3 } }
 box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { gradient y texture_map { [0.2 TA]
-  [0.8 TF] } } rotate y*-20 no_shadow }
+  [0.8 TF] } } rotate y*-20 }
 """, {"A": [0.2, 0.2, 0.9], "B": [0.9, 0.6, 0.1], "C": [0.9, 0.1, 0.9]}),
     # the texture_map of the corpus's txtrmap.pov: textures.inc's Jade and DMFWood4
     "textures_inc_texture_map": (scene_text("""texture { wood texture_map {
@@ -132,13 +133,15 @@ box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> material { texture { TC }
   texture { pigment { checker rgbt 1, A scale 0.3 } } scale 2 } rotate y*-20 }
 """, {"A": [0.2, 0.9, 0.6], "B": [0.9, 0.3, 0.3]}),
     # interior_texture: the inside of a cut ball, and of a clear box seen through it
-    # (a texture pattern inside; the box casts no shadow)
+    # (a texture pattern inside), and the box's shadow, filtered by the interior texture
+    # where the light leaves it
     "interior_texture": (HEADER + """
 plane { y, -0.05 pigment { checker rgb 0.9, B } }
 sphere { <-0.7, 1, 0>, 1 texture { TC } interior_texture { pigment { A }
   normal { bumps 0.7 scale 0.15 } } clipped_by { box { <-2, 0.9, -2>, <2, 1.4, 2> inverse } } }
 box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { pigment { rgbf <1, 1, 1, 0.9> } }
-  interior_texture { checker texture { TA } texture { TB } scale 0.2 } rotate y*-20 no_shadow }
+  interior_texture { checker texture { TA } texture { pigment { B filter 0.5 } } scale 0.2 }
+  rotate y*-20 }
 """, {"A": [0.2, 0.3, 0.9], "B": [0.9, 0.3, 0.3]}),
     # transform { }: declared, inline, with inverse, on a camera, a pigment, an object
     # and a texture pattern (camera/shear.pov's shearing camera)
@@ -217,9 +220,6 @@ def test_bad_texture_patterns_are_errors_with_places(texture, message):
     # the textures of a classic-turbulence pattern are evaluated at the moved point
     ("texture { gradient x turbulence 0.3 texture_map { [0 TA] [1 TB] } }",
      "turbulence in a texture pattern of patterned textures"),
-    # a shadow through transparent textures would be filtered by their mix
-    ("texture { checker texture { TA } texture { pigment { B transmit 0.5 } } }",
-     "a texture pattern of transparent textures"),
     ("texture { checker texture { TA } texture { TB } } finish { phong 1 }",
      "a finish given to a texture pattern"),
 ])
