@@ -108,3 +108,17 @@ def test_terms_are_memo_keys_by_value():
     keys = {BackgroundTerm(), BaseTerm(), PigmentLightTerm(0), HighlightTerm(0),
             PigmentLightTerm(1), BaseTerm()}
     assert len(keys) == 5
+
+
+def test_a_cone_missed_across_its_axis_raises_nothing():
+    """A ray across a cone's axis (no z in the cone's space) that misses it has no root:
+    its distance is inf, and inf times that zero must not reach the arithmetic checks
+    (incdemo/logo.pov's orthographic camera)."""
+    shape = SHAPES["cone"].create({"base": np.zeros(3), "base_radius": 1.0,
+                                   "cap": np.array([0.0, 0.0, 2.0]), "cap_radius": 0.5,
+                                   "open": False}, np.eye(4))
+    origin = np.array([[-5.0, 3.0, 1.0], [-5.0, 0.0, 1.0]])
+    direction = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"):
+        t, _ = shape.intersect(origin, direction, MIN_ISECT_DEPTH)
+    assert np.isinf(t[0]) and np.isfinite(t[1])

@@ -72,7 +72,8 @@ class Cone(Transformed, Shape):
         sides = (np.where(quadratic, (-b - root) / safe_a, np.where(one_root, t_linear, np.inf)),
                  np.where(quadratic, (-b + root) / safe_a, np.inf))
         for column, t in enumerate(sides):
-            z = p[:, 2] + t * d[:, 2]
+            # no root (inf) along a ray across the axis (d_z 0) would be inf * 0
+            z = p[:, 2] + np.where(np.isfinite(t), t, 0.0) * d[:, 2]
             ok = (t > CONE_TOLERANCE) & (t < MAX_DISTANCE) & (z >= self.dist) & (z <= 1.0)
             candidates[:, column] = np.where(ok, t, np.inf)
         if self.closed:
