@@ -182,8 +182,8 @@ NOT_DRAWN = [
      "a layered texture under #version 3.1 or older"),
     ("sphere { 0, 1 texture { pigment { mandel 50 } } texture { pigment { rgbt 0.5 } } }",
      "the pigment pattern 'mandel'"),
-    ("sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgbt 0.5 } "
-     "normal { bumps } } }", "a normal in a layered texture"),
+    ("sphere { 0, 1 texture { gradient x turbulence 0.3 texture_map { [0 pigment { checker }] "
+     "[1 pigment { rgb 1 }] } } }", "turbulence in a texture pattern of patterned textures"),
     ("media { }", "'media'"),
     ("global_settings { radiosity { } }", "'radiosity'"),
     ("global_settings { photons { count 10 } }", "'photons'"),
