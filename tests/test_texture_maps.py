@@ -14,15 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from ball_and_slab import ball_and_slab, case_tests
 
-import ddrlang
 from ddrlang.errors import DdrError
-from renderer import render
 from renderer.drawable import undrawn
-from renderer.povray import disagreeing, render_povray
-from rerender import assert_evaluate_is_rerender
-
-WIDTH, HEIGHT = 160, 120
 
 HEADER = """#version 3.7;
 global_settings { assumed_gamma 1.0 }
@@ -41,9 +36,7 @@ light_source { <-6, 3, -3> rgb 0.4 }
 
 def scene_text(texture: str, header: str = "", floor: str = "pigment { rgb 0.7 }") -> str:
     """A ball and a slab with ``texture``, over a floor."""
-    return (HEADER + header + f"plane {{ y, -0.05 {floor} }}\n"
-            f"sphere {{ <-0.7, 1, 0>, 1 {texture} }}\n"
-            f"box {{ <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> {texture} rotate y*-20 }}\n")
+    return ball_and_slab(HEADER + header + f"plane {{ y, -0.05 {floor} }}\n", texture)
 
 
 _INCLUDES = '#include "colors.inc"\n#include "textures.inc"\n#include "stones.inc"\n'
@@ -170,25 +163,9 @@ box { <0.55, 0.05, -0.8>, <1.95, 1.6, -0.6> texture { checker texture { TA } tex
 }
 
 
-def _parse(text: str, width: int = WIDTH, height: int = HEIGHT):
-    return ddrlang.parse(text, "texture_maps.pov", width, height)
-
-
-@pytest.mark.povray
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_case_matches_povray(name):
-    text = CASES[name][0]
-    scene = _parse(text)
-    assert undrawn(scene) == []
-    image = render(scene).evaluate()
-    bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
-    assert bad.mean() <= 0.001, f"{int(bad.sum())} pixels differ: {np.argwhere(bad)[:8]}"
-
-
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(name):
-    text, new = CASES[name]
-    assert_evaluate_is_rerender(lambda: _parse(text, 80, 60), new)
+(_parse, test_case_matches_povray,
+ test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene) = case_tests(
+    CASES, "texture_maps.pov")
 
 
 def test_textures_are_leaves_in_world_space():
