@@ -185,7 +185,7 @@ NOT_DRAWN = [
     ("facets 0.5", "the normal pattern 'facets'"),
     ("bump_map { png \"x.png\" } bump_size 2", "the normal pattern 'bump_map'"),
     ("hexagon normal { bumps }", "'hexagon' with fewer than 3 normals"),
-    ("pigment_pattern { checker }", "the normal pattern 'pigment_pattern'"),
+    ("pigment_pattern { mandel 50 }", "the pigment pattern 'mandel'"),
 ]
 
 
