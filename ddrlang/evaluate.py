@@ -26,7 +26,7 @@ from ddrlang.included import declaration_of
 from ddrlang.expressions import (CameraValue, ColorValue, MaterialValue, OtherValue,
                                  PigmentValue, SkyValue, TransformValue)
 from ddrlang.functions import RandomStream
-from ddrlang.limits import REFLECTION_PRODUCT_LIMIT
+from ddrlang.limits import AMOUNT_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma, Light,
                            Object, PatternPigment, Scene, Settings, SkySphere, Span, pigment_leaves)
 
@@ -40,8 +40,9 @@ _FOG_TURBULENCE = frozenset({"turbulence", "octaves", "omega", "lambda", "turb_d
 #: The most wave sources ddrc sums (each costs a pass over the points).
 MAX_WAVES = 10000
 #: global_settings items that change nothing ddrc draws.
-_NO_EFFECT_SETTINGS = frozenset({"charset", "hf_gray_16", "max_intersections",
-                                 "noise_generator", "mm_per_unit"})
+_NO_EFFECT_SETTINGS = frozenset({"charset", "hf_gray_16", "max_intersections", "mm_per_unit"})
+#: The noise generator of a scene that names none: the original one below #version 3.5.
+_ORIGINAL_NOISE_BEFORE = 3.5
 
 
 class Evaluator(ObjectEvaluator):
@@ -87,7 +88,7 @@ class Evaluator(ObjectEvaluator):
         else:
             obj = self.object(node)
             self.objects.extend(self.flatten(obj, None))
-            self.lights.extend(lights_of(obj))
+            self.lights.extend(map(self.placed_light, lights_of(obj)))
 
     def scene(self) -> Scene:
         """The Scene of the statements read."""
@@ -98,7 +99,12 @@ class Evaluator(ObjectEvaluator):
                             max_trace_level=self.settings.get("max_trace_level", 5),
                             adc_bailout=self.settings.get("adc_bailout", 1.0 / 255.0),
                             number_of_waves=self.settings.get("number_of_waves", 10),
-                            gamma=self.gamma())
+                            noise_generator=self.settings.get(
+                                "noise_generator", 1 if self.version < _ORIGINAL_NOISE_BEFORE else 2),
+                            gamma=self.gamma(),
+                            irid_wavelength=self.settings.get("irid_wavelength",
+                                                              Settings.irid_wavelength),
+                            channels=self.unit_colours() if self.iridescent else ())
         self.check_reflections(settings.max_trace_level)
         camera = self.camera if self.camera is not None else camera_basis()
         scene = Scene(camera=camera, lights=self.lights, objects=self.objects,
@@ -332,6 +338,11 @@ class Evaluator(ObjectEvaluator):
                 word = str(first_token(item))
                 if word == "number_of_waves" and len(item.children) == 2:
                     self.settings[word] = self.wave_count(item.children[1])
+                elif word == "noise_generator" and len(item.children) == 2:
+                    self.settings[word] = self.noise_generator(item.children[1])
+                elif word == "irid_wavelength" and len(item.children) == 2:
+                    wavelength = self.color_of(item.children[1], promote=True)
+                    self.settings[word] = tuple(float(c) for c in wavelength.value(self.symbols))
                 elif word not in _NO_EFFECT_SETTINGS:
                     self.features.append(self.other_feature(item))
                 continue
@@ -363,6 +374,19 @@ class Evaluator(ObjectEvaluator):
                              f"not {number_text(count)}", node)
         return int(count)
 
+    def unit_colours(self) -> tuple[Color, Color, Color]:
+        """Red, green and blue as constant colours."""
+        return tuple(Color(((1.0, self.constant(unit)),))
+                     for unit in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)))
+
+    def noise_generator(self, node) -> int:
+        """global_settings' ``noise_generator``: 1, 2 or 3 (POV-Ray keeps the whole part)."""
+        generator = self.float_of(node)
+        if not 1 <= generator < 4:
+            raise self.error(DdrValueError, "noise_generator in global_settings must be 1, 2 "
+                             f"or 3, not {number_text(generator)}", node)
+        return int(generator)
+
     def camera_value(self, node: Tree) -> CameraValue:
         """A camera block's items, over those of the declared camera it names first."""
         children = node.children[1:]
@@ -379,6 +403,11 @@ class Evaluator(ObjectEvaluator):
                 normal = self.normal(item.children[0], items.get("normal"))
                 items["normal"], where["normal"] = normal.normal, item
                 features.extend(normal.features)
+                continue
+            if item.data == "mesh_camera":
+                rays, meshes, missing = self.mesh_camera(item)
+                items["mesh_camera"], where["mesh_camera"] = (rays, meshes), item
+                features.extend(missing)
                 continue
             if item.data == "transform":  # applied after the rest, in order (Camera::Transform)
                 items["transform"] = self.transform(item) @ items.get("transform", _IDENTITY4)
@@ -411,6 +440,36 @@ class Evaluator(ObjectEvaluator):
             where[key] = item
         return CameraValue(items, where, tuple(features))
 
+    def mesh_camera(self, node: Tree) -> tuple[int, tuple, list]:
+        """``mesh_camera { RAYS, DISTRIBUTION [, LONGEST] MESHES... [smooth] }`` as
+        Parse_Mesh_Camera reads it: (rays per pixel, the mesh objects, what ddrc does
+        not draw of it).  ddrc draws distribution 0 (pixel p's k-th ray leaves face p
+        of mesh k) with no longest ray."""
+        _, rays_node, distribution_node, *rest = node.children
+        rays, distribution = (int(self.length_of(n, what, AMOUNT_LIMIT))
+                              for n, what in ((rays_node, "the rays per pixel"),
+                                              (distribution_node, "the distribution")))
+        meshes = [child for child in rest if isinstance(child, Tree) and child.data == "mesh"]
+        longest = rest[0] if rest and rest[0] is not meshes[0] else None
+        if rays <= 0:
+            raise self.error(DdrValueError, "a mesh_camera's rays per pixel may not be 0 "
+                             "(as in POV-Ray)", rays_node)
+        if not 0 <= distribution <= 3:
+            raise self.error(DdrValueError, "a mesh_camera's distribution is 0, 1, 2 or 3",
+                             distribution_node)
+        if rest[-1] is not meshes[-1] and distribution != 3:  # `smooth`
+            raise self.error(DdrValueError, "smooth can only be used with distribution "
+                             "method #3 (as in POV-Ray)", rest[-1])
+        if distribution == 0 and rays > len(meshes):
+            raise self.error(DdrValueError, "rays per pixel must be at most the number of "
+                             "meshes for distribution method #0 (as in POV-Ray)", rays_node)
+        features = []
+        if distribution != 0:
+            features.append(self.feature(f"mesh_camera distribution {distribution}", node))
+        if longest is not None and self.float_of(longest) != 0.0:
+            features.append(self.feature("a mesh_camera's longest ray", longest))
+        return rays, tuple(self.object(mesh) for mesh in meshes), features
+
     def camera_statement(self, node: Tree) -> None:
         value = self.camera_value(node)
         self.features.extend(value.features)
@@ -418,8 +477,15 @@ class Evaluator(ObjectEvaluator):
             self.features.append(self.feature(f"a normal on a {value.items['kind']} camera",
                                               value.where["normal"]))
         warnings = []
+        items = dict(value.items)
+        mesh_camera = items.pop("mesh_camera", None)
         try:
-            self.camera = camera_basis(**value.items, warnings=warnings)
+            self.camera = camera_basis(**items, warnings=warnings)
+            if mesh_camera is not None:
+                self.camera = replace(self.camera, kind="mesh",
+                                      rays_per_pixel=mesh_camera[0],
+                                      meshes=tuple(_camera_mesh(mesh)
+                                                   for mesh in mesh_camera[1]))
             for message, item in warnings:
                 self.warn(message, value.where.get(item, node))
         except CameraError as err:
@@ -433,7 +499,7 @@ class Evaluator(ObjectEvaluator):
         """``light_source { ... }`` (or of a declared one): its light and its
         ``looks_like`` object."""
         light = self.light_object(node)
-        self.lights.extend(light.lights)
+        self.lights.extend(map(self.placed_light, light.lights))
         self.objects.extend(self.flatten(light, None))
 
     def background_statement(self, node: Tree) -> None:
@@ -443,6 +509,12 @@ class Evaluator(ObjectEvaluator):
         """``sky_sphere { ... }``: the sky the scene has (a later one replaces it)."""
         self.sky = self.sky_value(node)
         self.features.extend(self.sky.features)
+        # ComputeSky layers the pigments, the last written on top, over the background:
+        # ddrc draws the top one, which hides the others only where it is opaque
+        if any(any(leaf.filter_transmit(self.symbols))
+               for leaf in pigment_leaves(self.sky.pigments[-1])):
+            self.features.append(self.feature("a sky_sphere pigment with filter or transmit",
+                                              node))
 
     def sky_value(self, node: Tree) -> SkyValue:
         """A sky_sphere block: from a declared one, its pigments, emission and
@@ -538,3 +610,9 @@ class Evaluator(ObjectEvaluator):
             return float(min(10, max(1, int(value))))
         return float(np.float32(value)) if word == "turb_depth" else value
 
+
+def _camera_mesh(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """A mesh camera's mesh as POV-Ray keeps it: its corners in single precision, and
+    its transform."""
+    corners = np.asarray(mesh.shape.params["corners"], dtype=np.float32).astype(np.float64)
+    return corners, mesh.transform

@@ -149,6 +149,13 @@ class Finish:
     fresnel: bool = False
     reflection_falloff: float = 1.0
     reflection_metallic: float = 0.0
+    #: ``conserve_energy``: what passes through the surface is less by its reflection
+    conserve_energy: bool = False
+    #: ``irid { amount thickness T turbulence V }``: thin-film interference, which
+    #: multiplies each light's contribution channel by channel
+    irid: float = 0.0
+    irid_thickness: float = 0.0
+    irid_turbulence: float = 0.0
     features: tuple[Feature, ...] = ()  # items of it that ddrc does not draw yet
 
 
@@ -168,6 +175,16 @@ class Pattern:
     params: Mapping[str, PatternParam] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class Warp:
+    """A ``warp { }`` of a pattern: its kind (``turbulence``, ``repeat``) and its
+    parameters; the renderer's function of that kind (``renderer.patterns.warps``)
+    moves the points."""
+
+    kind: str
+    params: Mapping[str, PatternParam] = field(default_factory=dict)
+
+
 @dataclass(frozen=True, eq=False)
 class PatternPigment:
     """A pigment whose colour varies over space: POV-Ray's pattern and blend map.
@@ -181,7 +198,10 @@ class PatternPigment:
     PatternPigment evaluated at the same point (a texture pattern's leaves are
     :class:`Texture` entries instead: ``Texture.blend``).  Values, frequency, phase and
     exponent are float32, as POV-Ray stores them.  ``average`` mixes its entries
-    with their values as weights instead.
+    with their values as weights instead.  ``warps``: the pattern's warps, each with
+    the transform written before it (up to the warp before): the point goes through
+    ``to_pattern``, then each warp and its transform in turn, POV-Ray's Warp_EPoint
+    (a warp written last moves the point first).
     """
 
     pattern: Pattern
@@ -192,6 +212,7 @@ class PatternPigment:
     wave: str = "ramp"
     exponent: float = 1.0
     span: Span | None = None  # where its pattern keyword is written
+    warps: tuple[tuple[Warp, np.ndarray], ...] = ()
 
     def patterns(self) -> tuple["PatternPigment", ...]:
         """This pigment and the pattern pigments nested in it (a ``pigment_pattern``'s
@@ -419,6 +440,12 @@ class RayBound:
     inside: Region
 
 
+#: The object flags that hide an object from kinds of rays (POV-Ray's Test_Ray_Flags):
+#: ``no_image`` from the rays with no reflection on their way, ``no_reflection`` from
+#: those with one.  A group passes them to its children (Post_Process).
+RAY_FLAGS = ("no_image", "no_reflection")
+
+
 @dataclass
 class Object:
     """One primitive in world space: its shape in object space, the composed
@@ -442,11 +469,14 @@ class Object:
     #: the texture of its inside faces (``interior_texture``): a ray that meets the
     #: surface from inside sees it, and a shadow ray that leaves through it
     interior_texture: Texture | None = None
+    #: ``no_image``, ``no_reflection`` (its groups' too), ``double_illuminate``
+    flags: frozenset[str] = frozenset()
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).
 CAMERA_KINDS = ("perspective", "orthographic", "fisheye", "ultra_wide_angle", "omnimax",
-                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical")
+                "panoramic", "cylinder 1", "cylinder 2", "cylinder 3", "cylinder 4", "spherical",
+                "mesh")
 
 
 @dataclass(frozen=True)
@@ -468,6 +498,11 @@ class Camera:
     #: a perspective camera's ``normal { }``: it bends each ray's direction as a
     #: surface normal, the pattern evaluated at the ray's ``(x0, y0, 0)``
     normal: "Normal | None" = None
+    #: a ``mesh_camera``'s meshes (kind "mesh"): each one's triangles' corners (T,3,3)
+    #: in object space, as POV-Ray keeps them (single precision), and its transform
+    meshes: tuple = ()
+    #: a mesh camera's rays per pixel: pixel ``p``'s k-th ray leaves mesh k's face ``p``
+    rays_per_pixel: int = 1
 
 
 @dataclass(frozen=True)
@@ -508,6 +543,10 @@ class Light:
     tightness: float = 0.0
     area: AreaLight | None = None
     span: Span | None = None  # where it is written
+    #: ``projected_through``: the objects the light shines through only (none: ())
+    projected_through: tuple = ()
+    #: ``media_attenuation`` (with ``media_interaction``): fog dims the light on its way
+    fogged: bool = False
 
 
 @dataclass(frozen=True)
@@ -574,6 +613,11 @@ class Settings:
     adc_bailout: float = 1.0 / 255.0
     gamma: Gamma = Gamma()
     number_of_waves: int = 10  # the wave sources of ripples and waves
+    noise_generator: int = 2  # of the patterns and fogs that name none of their own
+    irid_wavelength: tuple[float, float, float] = (0.70, 0.52, 0.48)
+    #: the unit colours red, green and blue as constants, by which the renderer splits
+    #: an iridescent light term into its channels (empty when no finish has irid)
+    channels: tuple[Color, ...] = ()
 
 
 @dataclass

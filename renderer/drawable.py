@@ -8,7 +8,7 @@ stands in the way and where.
 """
 from __future__ import annotations
 
-from ddrlang.scene import Feature, PatternPigment, Scene, Texture, pigment_leaves
+from ddrlang.scene import Color, Feature, Finish, PatternPigment, Scene, Texture, pigment_leaves
 
 from renderer.patterns import drawn
 from renderer.patterns.noisy import OWN_TURBULENCE
@@ -23,9 +23,17 @@ NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'f
                "'aperture'", "'subsurface'")
 
 
+#: How to draw a scene without a part ddrc never draws exactly, where there is a way.
+WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights "
+                       "unjittered (as POV-Ray does without 'jitter')"}
+
+
 def describe(feature: Feature) -> str:
     """What stands in the way, in a user's words."""
     if feature.name in NEVER_EXACT:
+        if feature.name in WITHOUT:
+            return (f"{feature.name} is not drawn by ddrc: it is random, so ddrc cannot "
+                    f"reproduce it{WITHOUT[feature.name]}")
         return f"{feature.name} is not drawn by ddrc: it cannot reproduce it exactly"
     return f"{feature.name} is not drawn by ddrc yet"
 
@@ -42,6 +50,9 @@ def undrawn(scene: Scene) -> list[Feature]:
     """Every part of ``scene`` the renderer does not draw, scene-wide ones first,
     then the objects' in order (each feature once)."""
     found: list[Feature] = list(scene.features)
+    if scene.fogs:  # ComputeShadowMedia fogs the shadow rays of such a light
+        found.extend(Feature("a light's media_attenuation in fog", light.span)
+                     for light in scene.lights if light.fogged and not light.shadowless)
     for obj in scene.objects:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
@@ -72,6 +83,15 @@ def _undrawn_texture(texture: Texture, obj, scene: Scene) -> list[Feature]:
     if texture.normal is not None:
         found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
                      for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
+    if any(layer.finish.conserve_energy and not _grey_reflection(layer.finish)
+           for layer in texture.layers()) or (
+            texture.below and any(layer.finish.conserve_energy for layer in texture.layers())):
+        found.append(Feature("'conserve_energy' with a colour or metallic reflection, "
+                             "or in a layered texture", obj.span))
+    if any(light.area is not None for light in scene.lights) and any(
+            layer.finish.irid for layer in texture.layers()):
+        # POV-Ray's irid takes each area light sample's own direction
+        found.append(Feature("'irid' under an area light", obj.span))
     if _refracts_through_layers(texture, obj, scene):
         found.append(Feature("a layered texture on an object with an ior", obj.span))
     return found
@@ -82,8 +102,8 @@ def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:
     classic turbulence (a warp, not part of its pattern) before textures with a pattern
     or a normal of their own are evaluated there: the renderer evaluates those in world
     space."""
-    warped = warped or ("turbulence" in pattern.pattern.params
-                        and pattern.pattern.kind not in OWN_TURBULENCE)
+    warped = warped or bool(pattern.warps) or ("turbulence" in pattern.pattern.params
+                                               and pattern.pattern.kind not in OWN_TURBULENCE)
     for _, entry in pattern.entries:
         if isinstance(entry, PatternPigment):
             if _warped_textures(entry, warped):
@@ -92,6 +112,13 @@ def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:
                             for layer in entry.layers()):
             return True
     return False
+
+
+def _grey_reflection(finish: Finish) -> bool:
+    """Whether the finish's reflection is of float amounts, without ``metallic``."""
+    return (not isinstance(finish.reflection, Color)
+            and not isinstance(finish.reflection_min, Color)
+            and finish.reflection_metallic == 0.0)
 
 
 def _undrawn_patterns(pigment) -> list[Feature]:
