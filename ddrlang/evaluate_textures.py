@@ -13,7 +13,8 @@ from lark import Token, Tree
 from ddrlang import expressions as ex
 from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
-from ddrlang.evaluate_expressions import ExpressionEvaluator, first_token, number_text
+from ddrlang.evaluate_expressions import first_token, number_text
+from ddrlang.evaluate_functions import FunctionEvaluator
 from ddrlang.image_maps import bump_map_pattern, image_map_pattern
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, MaterialValue,
                                  NormalValue, OtherValue, PigmentValue, TransformValue)
@@ -29,7 +30,7 @@ _PIGMENT_OTHER = frozenset({"OBJECT", "FILTER", "TRANSMIT"})
 _EXPONENTS = ("brilliance", "phong_size", "roughness")
 
 
-class TextureEvaluator(ExpressionEvaluator):
+class TextureEvaluator(FunctionEvaluator):
     def __init__(self, *args):
         super().__init__(*args)
         #: (the largest component, where) of every reflection given: a reflection
@@ -150,6 +151,10 @@ class TextureEvaluator(ExpressionEvaluator):
                 return
             if word == "no_bump_scale":
                 reading.scale_bumps = False
+                return
+            if word == "mandel" and len(arguments) == 2:  # `mandel N BUMP_SIZE`
+                self.fractal_item(reading, word, Tree(item.data, item.children[:2]))
+                reading.amount = _single(self.float_of(arguments[1]))
                 return
             if word in NOT_DRAWN_PATTERNS or word in _NORMAL_ONLY_NOT_DRAWN:
                 reading.kind, reading.params, reading.span = word, {}, self.span(item)
@@ -281,8 +286,15 @@ class TextureEvaluator(ExpressionEvaluator):
             return
         if kind == "other_pattern_item":
             word = str(item.children[0])
+            if getattr(item.children[0], "bound", None) is not None:  # function { ... }
+                self.function_pattern(reading, item)
+                return
             if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
                 self.pattern_keyword(reading, word, [], item)
+                return
+            if word in ("mandel", "magnet") or word in _FRACTAL_ITEMS and (
+                    reading.kind in _FRACTAL_KINDS):
+                self.fractal_item(reading, word, item)
                 return
             if word in _QUICK_COLOUR:  # POV-Ray shows it only at +Q5 and below, not +Q9
                 return
@@ -324,6 +336,39 @@ class TextureEvaluator(ExpressionEvaluator):
                     raise self.error(DdrValueError, "the brick size must be positive",
                                      arguments[0])
                 reading.params["size"] = size
+
+    def fractal_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
+        """``mandel N`` (at most N iterations), ``magnet 1 mandel N``, ``magnet 2 mandel
+        N``, and their ``exponent E``, ``interior T, F`` and ``exterior T, F``
+        (ParseMandelPattern, ParseMagnetPattern; the defaults of FractalPattern)."""
+        arguments = [self.float_of(a) for a in item.children[1:]]
+        if word == "magnet":  # its type; `mandel N` follows (`julia` is not drawn yet)
+            if arguments not in ([1.0], [2.0]):
+                raise self.error(DdrValueError, "magnet takes its type, 1 or 2", item)
+            reading.kind, reading.span = "magnet", self.span(item)
+            reading.params = {"magnet": arguments[0]}
+            return
+        if word == "mandel":
+            if len(arguments) != 1 or arguments[0] < 1.0:
+                raise self.error(DdrValueError, "mandel takes its number of iterations, at "
+                                 "least 1", item)
+            kind = (f"magnet{int(reading.params['magnet'])}_mandel"
+                    if reading.kind == "magnet" and "magnet" in reading.params else "mandel")
+            reading.kind, reading.span = kind, self.span(item)
+            reading.params = {"iterations": float(int(arguments[0])), "interior_type": 0.0,
+                              "interior_factor": 1.0, "exterior_type": 1.0,
+                              "exterior_factor": 1.0}
+            return
+        if word == "exponent":
+            if arguments != [2.0] or reading.kind != "mandel":  # Mandel3Pattern ...
+                reading.features += (self.feature("the mandel pattern's 'exponent' other "
+                                                  "than 2", item),)
+            return
+        if len(arguments) != 2 or not 0 <= arguments[0] <= _FRACTAL_TYPES[word]:
+            raise self.error(DdrValueError, f"'{word}' takes its type (0 to "
+                             f"{_FRACTAL_TYPES[word]}) and its factor", item)
+        reading.params[f"{word}_type"] = float(int(arguments[0]))
+        reading.params[f"{word}_factor"] = arguments[1]
 
     def warp(self, reading: "_PatternReading", item: Tree) -> None:
         """``warp { turbulence T [octaves N omega W lambda L] }`` or ``warp { repeat V
@@ -406,6 +451,14 @@ class TextureEvaluator(ExpressionEvaluator):
             if word == "agate_turb" and reading.kind != "agate":
                 raise self.error(DdrValueError, "'agate_turb' applies only to agate", item)
             reading.noise[word] = _single(self.float_of(argument))
+
+    def function_pattern(self, reading: "_PatternReading", item: Tree) -> None:
+        """``function { ... }`` as a pattern: its value at the point (POV-Ray's
+        FunctionPattern; the renderer's ``function`` pattern)."""
+        function = self.function_of(item.children[0])
+        reading.kind, reading.span = "function", self.span(item)
+        reading.params = {"function": function}
+        reading.features += function.features()
 
     def pattern_keyword(self, reading: "_PatternReading", word: str, arguments: list,
                         item: Tree) -> None:
@@ -1050,6 +1103,11 @@ class _NormalReading(_PatternReading):
 
 #: Normal patterns of POV-Ray's that ddrc reads but does not draw yet.
 _NORMAL_ONLY_NOT_DRAWN = frozenset({"facets"})
+#: The modifiers of a fractal pattern, and the highest type of each.
+_FRACTAL_TYPES = {"interior": 6, "exterior": 8}
+_FRACTAL_ITEMS = frozenset({"exponent", *_FRACTAL_TYPES})
+#: The fractal patterns drawn (renderer.patterns.geometric).
+_FRACTAL_KINDS = frozenset({"mandel", "magnet1_mandel", "magnet2_mandel"})
 #: The items of a pigment after its colour (grammar rule ``pigment_item``).
 _PIGMENT_ITEMS = frozenset({"pattern", "pattern_setting", "pattern_transform",
                             "other_pattern_item", "color_map", "pigment_map"})
@@ -1077,7 +1135,7 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: Pattern keywords that ddrc reads but does not model yet (arguments or a syntax of
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
-aoi cubic density_file facets function image_pattern julia magnet mandel object pavement
+aoi cubic density_file facets function image_pattern julia object pavement
 slope square tiling triangular uv_mapping
 """.split())
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
@@ -1085,6 +1143,8 @@ _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
 _DEFAULT_MAPS = {
     "radial": ((0.0, (0.0, 1.0, 1.0)), (0.333, (1.0, 1.0, 0.0)), (0.666, (1.0, 0.0, 1.0)),
                (1.0, (0.0, 1.0, 1.0))),
+    "mandel": ((0.001, (0.0, 0.0, 0.0)), (0.001, (0.0, 1.0, 1.0)), (0.012, (1.0, 1.0, 0.0)),
+               (0.015, (1.0, 0.0, 1.0)), (0.1, (0.0, 1.0, 1.0))),
     "bozo": ((0.4, (1.0, 1.0, 1.0)), (0.4, (0.0, 1.0, 0.0)), (0.6, (0.0, 1.0, 0.0)),
              (0.6, (0.0, 0.0, 1.0)), (0.8, (0.0, 0.0, 1.0)), (0.8, (1.0, 0.0, 0.0))),
     "wood": ((0.6, (0.666, 0.312, 0.2)), (0.6, (0.4, 0.1333, 0.066))),

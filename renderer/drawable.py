@@ -12,6 +12,7 @@ from ddrlang.scene import Color, Feature, Finish, PatternPigment, Scene, Texture
 
 from renderer.patterns import drawn
 from renderer.patterns.noisy import OWN_TURBULENCE
+from renderer.scene_columns import ObjectColumns
 from renderer.patterns.normals import drawn_normal
 from renderer.shapes import SHAPES
 
@@ -46,55 +47,90 @@ class NotDrawnError(Exception):
         super().__init__(describe(feature))
 
 
-def undrawn(scene: Scene) -> list[Feature]:
+def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]:
     """Every part of ``scene`` the renderer does not draw, scene-wide ones first,
-    then the objects' in order (each feature once)."""
+    then the objects' in order (each feature once).  A texture is looked at once
+    however many objects share it.  ``columns``: the objects' (read here if None)."""
     found: list[Feature] = list(scene.features)
     if scene.fogs:  # ComputeShadowMedia fogs the shadow rays of such a light
         found.extend(Feature("a light's media_attenuation in fog", light.span)
                      for light in scene.lights if light.fogged and not light.shadowless)
-    for obj in scene.objects:
-        if obj.shape.kind not in SHAPES and not obj.features:
-            found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
-        found.extend(obj.features)
-        found.extend(_undrawn_texture(obj.texture, obj, scene))
-        if obj.interior_texture is not None:
-            found.extend(_undrawn_texture(obj.interior_texture, obj, scene))
+    if columns is None:
+        columns = ObjectColumns.of(scene.objects)
+    textures = columns.textures
+    distinct = dict(zip(map(id, textures), textures))  # each texture once, by identity
+    inside = columns.interior_textures
+    if inside.count(None) < len(inside):  # and each interior texture
+        distinct.update((id(texture), texture) for texture in inside if texture is not None)
+    area_lights = any(light.area is not None for light in scene.lights)
+    of_texture = {key: _undrawn_in_texture(texture, area_lights)
+                  for key, texture in distinct.items()}
+    # the objects one by one only where one of them may have something undrawn
+    if (any(any(parts) for parts in of_texture.values())
+            or any(columns.features) or not set(columns.kinds) <= SHAPES.keys()):
+        found.extend(_undrawn_objects(scene, of_texture))
     if scene.sky is not None:
         found.extend(_undrawn_patterns(scene.sky.pigment))
     return list(dict.fromkeys(found))
 
 
-def _undrawn_texture(texture: Texture, obj, scene: Scene) -> list[Feature]:
-    """What the renderer does not draw of ``texture`` on ``obj``: of each texture a
-    texture pattern mixes, too."""
+def _undrawn_objects(scene: Scene, of_texture: dict) -> list[Feature]:
+    """The objects' undrawn parts in order, ``of_texture`` giving each texture's (by
+    identity)."""
+    found: list[Feature] = []
+    for obj in scene.objects:
+        if obj.shape.kind not in SHAPES and not obj.features:
+            found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
+        found.extend(obj.features)
+        for texture in (obj.texture, obj.interior_texture):  # its own, then its inside's
+            if texture is None:
+                continue
+            features, at_object, layered = of_texture[id(texture)]
+            found.extend(features)
+            found.extend(Feature(name, obj.span) for name in at_object)
+            if any(_refracts_through_layers(layers, obj, scene) for layers in layered):
+                found.append(Feature("a layered texture on an object with an ior", obj.span))
+    return found
+
+
+def _undrawn_in_texture(texture: Texture,
+                        area_lights: bool) -> tuple[list[Feature], list[str], list[Texture]]:
+    """What the renderer does not draw in ``texture`` (of each texture a texture
+    pattern mixes, too), the names of what it does not draw on an object of it
+    (which the object's place names), and its layered textures (itself, or those a
+    pattern mixes), which an object's interior may not refract through;
+    ``area_lights``: whether the scene has one."""
     if texture.blend is not None:
         found = _undrawn_patterns(texture.blend) + list(texture.features)
+        at_object: list[str] = []
+        layered: list[Texture] = []
         for mixed in texture.blend.leaves():
-            found.extend(_undrawn_texture(mixed, obj, scene))
+            features, names, layers = _undrawn_in_texture(mixed, area_lights)
+            found.extend(features)
+            at_object.extend(names)
+            layered.extend(layers)
         if _warped_textures(texture.blend):
             found.append(Feature("turbulence in a texture pattern of patterned textures",
                                  texture.blend.span))
-        return found
+        return found, list(dict.fromkeys(at_object)), layered
     found = []
-    for layer in texture.layers():  # the patterns before the modifiers they have
+    layers = texture.layers()
+    for layer in layers:  # the patterns before the modifiers they have
         found.extend(_undrawn_patterns(layer.pigment))
     found.extend(texture.undrawn())
     if texture.normal is not None:
         found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
                      for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
+    at_object = []
     if any(layer.finish.conserve_energy and not _grey_reflection(layer.finish)
-           for layer in texture.layers()) or (
-            texture.below and any(layer.finish.conserve_energy for layer in texture.layers())):
-        found.append(Feature("'conserve_energy' with a colour or metallic reflection, "
-                             "or in a layered texture", obj.span))
-    if any(light.area is not None for light in scene.lights) and any(
-            layer.finish.irid for layer in texture.layers()):
+           for layer in layers) or (
+            texture.below and any(layer.finish.conserve_energy for layer in layers)):
+        at_object.append("'conserve_energy' with a colour or metallic reflection, "
+                         "or in a layered texture")
+    if area_lights and any(layer.finish.irid for layer in layers):
         # POV-Ray's irid takes each area light sample's own direction
-        found.append(Feature("'irid' under an area light", obj.span))
-    if _refracts_through_layers(texture, obj, scene):
-        found.append(Feature("a layered texture on an object with an ior", obj.span))
-    return found
+        at_object.append("'irid' under an area light")
+    return found, at_object, [texture] if texture.below else []
 
 
 def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:
@@ -129,9 +165,10 @@ def _undrawn_patterns(pigment) -> list[Feature]:
             for p in pigment.patterns() if not drawn(p.pattern.kind)]
 
 
-def check_drawable(scene: Scene) -> None:
-    """Raise NotDrawnError for the first part of ``scene`` the renderer does not draw."""
-    missing = undrawn(scene)
+def check_drawable(scene: Scene, columns: ObjectColumns | None = None) -> None:
+    """Raise NotDrawnError for the first part of ``scene`` the renderer does not draw
+    (``columns``: the objects', as :func:`undrawn` takes them)."""
+    missing = undrawn(scene, columns)
     if missing:
         raise NotDrawnError(missing[0])
 

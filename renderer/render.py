@@ -25,7 +25,7 @@ changed scene unless a changed reflection colour crosses the bailout.
 """
 from __future__ import annotations
 
-import gc
+import copy
 import os
 import threading
 from collections import Counter, deque
@@ -35,7 +35,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 
-from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene
+from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene, Texture
 from renderer import polynomial as poly
 from renderer.atmosphere import BOUND_HUGE, fog_models
 from renderer.bvh import ShapeSet
@@ -50,6 +50,7 @@ from renderer.patterns.noise import turbulence
 from renderer.patterns.registry import PatternSettings
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
+from renderer.scene_columns import ObjectColumns, collector_paused
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
@@ -135,14 +136,15 @@ def render_selected(scene: Scene, width: int, height: int, keep, aa: int = 1, pr
 def _bands(scene: Scene, width: int, height: int, aa: int, progress, stats, workers,
            batch_rays: int):
     """``(rows, CSR block, its monomials)`` of every band of rows, in order."""
-    check_drawable(scene)
+    columns = ObjectColumns.of(scene.objects)
+    check_drawable(scene, columns)
     aa = int(aa)
     if width < 1 or height < 1 or aa < 1:
         raise ValueError(f"render needs width, height, aa >= 1 (got {width}, {height}, {aa})")
     rows_per_tile = max(1, batch_rays // (width * aa * aa))
     tiles = [range(row0, min(height, row0 + rows_per_tile))
              for row0 in range(0, height, rows_per_tile)]
-    job = _TileJob(scene, width, height, aa)
+    job = _TileJob(scene, width, height, aa, columns)
     counts: Counter = Counter()
     for rows, (block, monomials, tile_counts) in zip(tiles, _tile_results(job, tiles, workers)):
         counts.update(tile_counts)
@@ -163,12 +165,14 @@ def worker_count(workers: int | None, n_tiles: int) -> int:
 
 @dataclass
 class _TileJob:
-    """What every tile needs: the scene and the image geometry."""
+    """What every tile needs: the scene, the image geometry and the scene's objects
+    as columns (for the set-up)."""
 
     scene: Scene
     width: int
     height: int
     aa: int
+    columns: ObjectColumns
 
     def run(self, tracer: "Tracer", rows: range):
         """Trace one band of rows: its CSR block, the block's monomials, ray counts."""
@@ -190,7 +194,7 @@ class _TileJob:
 def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
-    first = first_tracer(job.scene)
+    first = first_tracer(job.scene, job.columns)
     if n_workers == 1:
         for rows in tiles:
             yield job.run(first, rows)
@@ -216,18 +220,12 @@ def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
             yield pending.popleft().result()
 
 
-def first_tracer(scene: Scene) -> "Tracer":
+def first_tracer(scene: Scene, columns: ObjectColumns | None = None) -> "Tracer":
     """The tracer whose geometry and materials the others share, made with Python's
-    cyclic collector paused: a scene of 100,000 objects makes as many shapes and
-    materials, which hold no cycles, and the collector would walk the growing heap
-    again and again (a third of the set-up of 100,000 spheres)."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        return Tracer(scene)
-    finally:
-        if enabled:
-            gc.enable()
+    cyclic collector paused (:func:`~renderer.scene_columns.collector_paused`);
+    ``columns``: the objects', read here if None."""
+    with collector_paused():
+        return Tracer(scene, columns=columns)
 
 
 @dataclass
@@ -402,69 +400,28 @@ BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 class Tracer:
     """Scene geometry and materials, prepared once, and the path polynomials."""
 
-    def __init__(self, scene: Scene, like: Tracer | None = None):
+    def __init__(self, scene: Scene, like: Tracer | None = None,
+                 columns: ObjectColumns | None = None):
         """The tracer of ``scene``; ``like``: a tracer of the same scene whose
-        geometry and materials (which tracing never changes) this one shares."""
+        geometry and materials (which tracing never changes) this one shares;
+        ``columns``: the scene's objects (read here if None and not ``like``).
+
+        Nothing here walks the objects one by one beyond reading their attributes
+        into arrays: objects of one texture share a material and its reflection, the
+        translated spheres are columns of centres and radii (docs/renderer.md,
+        "Speed")."""
         if like is None:
-            self.shapes = make_shapes(scene.objects)
-            self.hits = ShapeSet(self.shapes)
-            #: the distinct materials, and which one each object has; the layers under
-            #: the top one of a layered texture are objects of their own, numbered
-            #: after the scene's, ``layers[k]`` listing object k's (-1 where it has fewer)
-            self.materials, self.material_of, self.layers, self.textures, self.owner, \
-                self.blends, self.inside_faces = _distinct_materials(scene)
-            self.table = _FinishTable(self.materials).per_object(self.material_of)
-            # the group of a ray's triplets by object index: its material + 1, 0 for a miss
-            self._group_of = np.append(self.material_of + 1, 0)
-            casters = [k for k, obj in enumerate(scene.objects) if obj.casts_shadow]
-            #: the transparent shadow casters, which filter shadow rays (object indices)
-            #: per object: whether light passes its bottom layer
-            self.see_through = np.array([self.materials[self.material_of[_bottom(row)]].transparent
-                                         for row in self.layers], dtype=bool)
-            self.filtering_casters = [k for k in casters
-                                      if self.see_through[self._faces_of(k)].any()]
-            blocking = [k for k in casters if k not in set(self.filtering_casters)]
-            #: the shapes that block shadow rays (``no_shadow`` objects cast none)
-            self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
-                                   ShapeSet([self.shapes[k] for k in blocking], blocking))
-            #: the shapes image rays and reflection rays see (False, True: see
-            #: RayBatch.reflected), or None where every ray sees every object
-            self.seen_by = None
-            if any(set(RAY_FLAGS) & obj.flags for obj in scene.objects):
-                self.seen_by = {}
-                for reflected, hidden in ((False, "no_image"), (True, "no_reflection")):
-                    seen = [k for k, obj in enumerate(scene.objects) if hidden not in obj.flags]
-                    self.seen_by[reflected] = ShapeSet([self.shapes[k] for k in seen], seen)
+            self._prepare(scene, ObjectColumns.of(scene.objects) if columns is None else columns)
+            #: transparent objects' rays and interiors, per tracer (it keeps per-tile
+            #: tables); None: every object is opaque
+            self.transport = (Transport(scene, self.materials, self.material_of, self.owner)
+                              if self.filtering_casters or any(m.transparent
+                                                               for m in self.materials)
+                              else None)
         else:
-            for name in ("shapes", "hits", "shadow_casters", "materials", "material_of",
-                         "table", "_group_of", "filtering_casters", "layers", "textures",
-                         "owner", "blends", "inside_faces", "see_through", "seen_by"):
+            for name in self._SHARED:
                 setattr(self, name, getattr(like, name))
-        #: the point every camera ray starts from (None: they start apart)
-        self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
-                                if shares_origin(scene.camera) else None)
-        #: each object's material
-        self.object_materials = [self.materials[m] for m in self.material_of]
-        #: per object: its reflection that varies with the angle, or None
-        self.varying = [VaryingReflection.of(texture.finish, *_mixed_colours(m, texture, scene),
-                                             scene)
-                        for texture, m in zip(self.textures, self.object_materials)]
-        self.varies = np.array([v is not None for v in self.varying], dtype=bool)
-        #: per object: whether its finish has conserve_energy
-        self.conserves = np.array([texture.finish.conserve_energy for texture in self.textures],
-                                  dtype=bool)
-        #: per object: lit from both sides (``double_illuminate``), or None: no object is
-        double_lit = np.array(["double_illuminate" in obj.flags for obj in scene.objects],
-                              dtype=bool)
-        self.double_lit = double_lit[self.owner] if double_lit.any() else None
-        #: the index of refraction of each object's interior (for Fresnel reflection)
-        self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
-                             for obj in scene.objects])[self.owner]
-        #: transparent objects' rays and interiors, per tracer (it keeps per-tile
-        #: tables); None: every object is opaque
-        self.transport = (Transport(scene, self.object_materials, self.owner)
-                          if self.filtering_casters or any(m.transparent for m in self.materials)
-                          else None)
+            self.transport = None if like.transport is None else copy.copy(like.transport)
         self.lights = list(scene.lights)
         #: per light: the shapes of its ``projected_through`` object, or None
         self.projected = [ShapeSet(make_shapes(list(light.projected_through)))
@@ -484,12 +441,93 @@ class Tracer:
         self.stats: Counter = Counter()
         self.start_tile()
 
-    def _faces_of(self, k: int) -> list[int]:
-        """The objects of the textures object k shows: its own (or the ones its texture
-        pattern mixes) and its interior texture's."""
-        faces = [k] if self.inside_faces is None else list({k, int(self.inside_faces[k])})
-        return [leaf for face in faces
-                for leaf in (self.blends[face][1] if face in self.blends else [face])]
+    #: what a tracer made with ``like`` takes from it
+    _SHARED = ("shapes", "hits", "shadow_casters", "filtering_casters", "filtering_shapes",
+               "materials", "material_of", "table", "_group_of", "layers", "varying",
+               "varies", "conserves", "owner", "double_lit", "ior", "camera_location",
+               "seen_by", "see_through", "blend_of", "blend_patterns", "first_mixed",
+               "inside_faces")
+
+    def _prepare(self, scene: Scene, columns: ObjectColumns) -> None:
+        """The geometry and materials of ``scene``, which every tracer of it shares."""
+        objects = scene.objects
+        self.shapes = make_shapes(objects, columns)
+        self.hits = ShapeSet(self.shapes)
+        #: the distinct materials, and which one each object has.  Interior textures,
+        #: the textures texture patterns mix and the layers under the top one of a
+        #: layered texture are objects of their own, numbered after the scene's
+        #: (_distinct_materials): ``layers[k]`` lists object k's (-1 where it has
+        #: fewer), ``inside_faces[k]`` is the object a ray meeting object k from inside
+        #: hits (None: no object has an interior texture), ``blend_of[k]`` the texture
+        #: pattern of object k (an index of ``blend_patterns``, -1 for none) and
+        #: ``first_mixed[k]`` the object of its first texture, the others after it
+        (self.materials, self.material_of, self.layers, textures, self.owner, self.blend_of,
+         self.blend_patterns, self.first_mixed, self.inside_faces) = _distinct_materials(
+            scene, columns.textures, columns.interior_textures)
+        self.table = _FinishTable(self.materials).per_object(self.material_of)
+        # the group of a ray's triplets by object index: its material + 1, 0 for a miss
+        self._group_of = np.append(self.material_of + 1, 0)
+        casts = columns.casts_shadow
+        transparent = np.array([m.transparent for m in self.materials], dtype=bool)
+        bottom = self.layers[np.arange(len(self.layers)), (self.layers >= 0).sum(axis=1) - 1]
+        #: per object a ray can hit: whether light passes its bottom layer
+        self.see_through = transparent[self.material_of[bottom]]
+        shows = self.see_through.copy()  # per object: whether light passes a texture it shows
+        patterned = np.flatnonzero(self.blend_of >= 0)
+        if patterned.size:  # a texture pattern's: one of the textures it mixes
+            sizes = np.array([len(pattern.leaves()) for pattern in self.blend_patterns],
+                             dtype=np.int64)[self.blend_of[patterned]]
+            mixed_of = np.repeat(np.arange(len(patterned)), sizes)
+            leaf = self.first_mixed[patterned[mixed_of]] + (
+                np.arange(len(mixed_of)) - np.repeat(np.cumsum(sizes) - sizes, sizes))
+            shows[patterned] = np.bincount(mixed_of, weights=self.see_through[leaf],
+                                           minlength=len(patterned)) > 0
+        n = len(objects)
+        filtering = shows[:n].copy()
+        if self.inside_faces is not None:  # and its interior texture's
+            filtering |= shows[self.inside_faces[:n]]
+        filtering &= casts
+        #: the transparent shadow casters, which filter shadow rays (object indices),
+        #: and their shapes
+        self.filtering_casters = np.flatnonzero(filtering).tolist()
+        self.filtering_shapes = [self.shapes[k] for k in self.filtering_casters]
+        blocking = np.flatnonzero(casts & ~filtering)
+        #: the shapes that block shadow rays (``no_shadow`` objects cast none)
+        self.shadow_casters = (self.hits if len(blocking) == len(self.shapes) else
+                               ShapeSet(self.shapes.taken(blocking), blocking))
+        #: per material: its reflection that varies with the angle, or None
+        self.varying = [VaryingReflection.of(texture.finish, *_mixed_colours(m, texture, scene),
+                                             scene)
+                        for texture, m in zip(textures, self.materials)]
+        #: per object: whether its reflection varies with the angle
+        self.varies = np.array([v is not None for v in self.varying], dtype=bool)[
+            self.material_of]
+        #: per object: whether its finish has conserve_energy
+        self.conserves = np.array([texture.finish.conserve_energy for texture in textures],
+                                  dtype=bool)[self.material_of]
+        flagged = set().union(*columns.flags)
+        #: per object: lit from both sides (``double_illuminate``), or None: no object is
+        self.double_lit = None
+        if "double_illuminate" in flagged:
+            self.double_lit = np.array(["double_illuminate" in flags for flags in columns.flags],
+                                       dtype=bool)[self.owner]
+        #: the shapes image rays and reflection rays see (False, True: see
+        #: RayBatch.reflected), or None where every ray sees every object
+        self.seen_by = None
+        if flagged & set(RAY_FLAGS):
+            self.seen_by = {}
+            for reflected, hidden in ((False, "no_image"), (True, "no_reflection")):
+                seen = [k for k, flags in enumerate(columns.flags) if hidden not in flags]
+                self.seen_by[reflected] = ShapeSet(self.shapes.taken(seen), seen)
+        #: the index of refraction of each object's interior, for Fresnel reflection
+        #: (None: no reflection is Fresnel's)
+        self.ior = None
+        if any(v is not None and v.fresnel for v in self.varying):
+            self.ior = np.array([(obj.interior.ior if obj.interior is not None else 1.0)
+                                 for obj in objects])[self.owner]
+        #: the point every camera ray starts from (None: they start apart)
+        self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
+                                if shares_origin(scene.camera) else None)
 
     def start_tile(self) -> None:
         """Forget the path polynomials: a tile's result must not depend on the
@@ -522,7 +560,7 @@ class Tracer:
     def _transmitted_path(self, path: int, obj: int) -> int:
         """Index of ``paths[path] * filCol of obj`` (``C*filter + transmit``)."""
         return self._path_times(path, (path, obj, "transmitted"),
-                                self.object_materials[obj].transmission)
+                                self.materials[self.material_of[obj]].transmission)
 
     def _path_times(self, path: int, key: tuple, factor: Polynomial) -> int:
         index = self._path_after.get(key)
@@ -632,7 +670,7 @@ class Tracer:
                        None if rays.inside is None else rays.inside[hit], rays.reflected_at(hit))
         if self.inside_faces is not None:  # an interior texture where the ray meets it
             obj = np.where(from_inside, self.inside_faces[obj], obj)
-        if self.blends:
+        if self.blend_patterns:
             sub, point, normal, t, obj = self._blended(sub, point, normal, t, obj)
         if self.layers.shape[1] == 1:
             return self._shade_surface(sub, point, normal, t, obj, sink)
@@ -654,25 +692,39 @@ class Tracer:
         scale times the texture's weight, so that the shaded colour is the weighted sum
         of the textures' shadings; a texture of weight 0 is not shaded.  The ray weight
         (``adc_bailout``) stays the hit's, as POV-Ray passes it on unweighted."""
-        patterned = np.array([int(k) in self.blends for k in np.unique(obj)])
-        if not patterned.any():
+        rows, objects, shares = self._mixed_at(obj, point)
+        if rows is None:
             return sub, point, normal, t, obj
-        blended = np.isin(obj, np.unique(obj)[patterned])
-        rows, objects, shares = [np.flatnonzero(~blended)], [obj[~blended]], [None]
-        for k in np.unique(obj[blended]):
-            mine = np.flatnonzero(obj == k)
-            pattern, textures = self.blends[int(k)]
-            weights = leaf_weights(pattern, take_rows(point, mine), self.pattern_settings)
+        items = sub.taken(rows)
+        items.scale = items.scale * shares
+        return items, take_rows(point, rows), take_rows(normal, rows), t[rows], objects
+
+    def _mixed_at(self, obj, point):
+        """Where hits on objects ``obj`` at ``point`` meet texture patterns, the textures
+        they mix there with their weights: ``(row, object, weight)`` per texture met
+        (``row`` the hit's, the plain hits first, weight 1, then the others in the
+        order of their objects), or Nones where no hit meets a texture pattern.  Each
+        pattern's weights are evaluated once for all the hits on its objects."""
+        kinds = self.blend_of[obj]
+        blended = kinds >= 0
+        if not blended.any():
+            return None, None, None
+        plain = np.flatnonzero(~blended)
+        rows, objects, shares = [plain], [obj[plain]], [np.ones(len(plain))]
+        for b in np.unique(kinds[blended]).tolist():
+            mine = np.flatnonzero(kinds == b)
+            weights = leaf_weights(self.blend_patterns[b], take_rows(point, mine),
+                                   self.pattern_settings)
             row, leaf = np.nonzero(weights)
             rows.append(mine[row])
-            objects.append(textures[leaf])
+            objects.append(self.first_mixed[obj[mine[row]]] + leaf)
             shares.append(weights[row, leaf])
-        shares[0] = np.ones(len(rows[0]))
-        index = np.concatenate(rows)
-        items = sub.taken(index)
-        items.scale = items.scale * np.concatenate(shares)
-        return items, take_rows(point, index), take_rows(normal, index), t[index], \
-            np.concatenate(objects)
+        row, texture, share = (np.concatenate(rows), np.concatenate(objects),
+                               np.concatenate(shares))
+        # the hits on texture patterns by their objects (each object's in hit order)
+        order = np.concatenate([np.arange(len(plain)), len(plain) + np.argsort(
+            obj[row[len(plain):]], kind="stable")])
+        return row[order], texture[order], share[order]
 
     def _surface_terms(self, rays: RayBatch, point, normal, obj, mix: "LeafMix | None"):
         """The finish terms of hits ``rays`` on objects ``obj`` (patterns' leaves in
@@ -824,18 +876,19 @@ class Tracer:
         kept = np.ones(len(obj))
         for k in np.unique(obj[self.conserves[obj]]):
             mine = np.flatnonzero(obj == k)
-            if self.varying[k] is None:
-                reflection = self.object_materials[k].reflection_scale
+            varying = self.varying[self.material_of[k]]
+            if varying is None:
+                reflection = self.materials[self.material_of[k]].reflection_scale
             else:
                 cosine = -dot(take_rows(rays.direction, mine), take_rows(normal, mine))
-                reflection = self.varying[k].grey_value(cosine, self._fresnel_ior(rays, mine, k))
+                reflection = varying.grey_value(cosine, self._fresnel_ior(rays, mine, k))
             kept[mine] = np.minimum(1.0, 1.0 - reflection)
         return kept
 
     def _fresnel_ior(self, rays: RayBatch, mine: np.ndarray, k: int) -> np.ndarray | None:
         """The ratio of the indices of refraction at the hits ``mine`` of object ``k``
         whose reflection follows Fresnel's law (None for another reflection)."""
-        if not self.varying[k].fresnel:
+        if not self.varying[self.material_of[k]].fresnel:
             return None
         return (np.full(len(mine), self.ior[k]) if rays.inside is None
                 else self.transport.relative_ior(rays.inside[mine], int(k)))
@@ -1136,7 +1189,7 @@ class Tracer:
     def _leaf_path(self, path: int, obj: int, leaf: int) -> int:
         """Index of ``paths[path] *`` leaf colour ``leaf`` of obj's pattern pigment."""
         return self._path_times(path, (path, obj, "leaf", leaf),
-                                self.object_materials[obj].leaves[leaf].pigment)
+                                self.materials[self.material_of[obj]].leaves[leaf].pigment)
 
     def _per_leaf(self, terms, weights, obj):
         """``terms`` with each pigment term of a patterned hit split into one term per
@@ -1165,9 +1218,8 @@ class Tracer:
         filters = Shares(np.arange(len(point)), np.ones(len(point)),
                          np.zeros(len(point), dtype=np.int64))
         value = value.copy()
-        rounds = shadow_crossings(self.transport, [self.shapes[k] for k in self.filtering_casters],
-                                  self.filtering_casters, through, point, direction, distance,
-                                  inside)
+        rounds = shadow_crossings(self.transport, self.filtering_shapes, self.filtering_casters,
+                                  through, point, direction, distance, inside)
         for ray, crossed, crossing_fade, at, part in rounds:  # the next surface along each ray
             self.stats["shadow_crossings"] += len(ray)
             textures = self._crossed_textures(crossed, at, part, take_rows(direction, ray))
@@ -1212,21 +1264,12 @@ class Tracer:
         if self.inside_faces is not None:
             leaving = dot(self.hits.normals(at, crossed, part), direction) > 0.0
             objects = np.where(leaving, self.inside_faces[crossed], crossed)
-        mixed = np.isin(objects, list(self.blends)) if self.blends else np.zeros(len(crossed), bool)
-        if not mixed.any() and np.array_equal(objects, crossed):
-            return None
-        rows, textures, weights = [np.flatnonzero(~mixed)], [objects[~mixed]], [None]
-        weights[0] = np.ones(len(rows[0]))
-        for k in np.unique(objects[mixed]):
-            mine = np.flatnonzero(objects == k)
-            pattern, leaves = self.blends[int(k)]
-            leaf_weight = leaf_weights(pattern, take_rows(at, mine), self.pattern_settings)
-            row, leaf = np.nonzero(leaf_weight)
-            rows.append(mine[row])
-            textures.append(leaves[leaf])
-            weights.append(leaf_weight[row, leaf])
-        row, texture, weight = (np.concatenate(rows), np.concatenate(textures),
-                                np.concatenate(weights))
+        row, texture, weight = (None, None, None) if not self.blend_patterns else \
+            self._mixed_at(objects, at)
+        if row is None:
+            if np.array_equal(objects, crossed):
+                return None
+            row, texture, weight = np.arange(len(objects)), objects, np.ones(len(objects))
         # an opaque texture lets none of its share through
         see_through = self.see_through[texture]
         return row[see_through], texture[see_through], weight[see_through]
@@ -1343,11 +1386,12 @@ class Tracer:
             direction = take_rows(rays.direction, mine)
             mirror = normalize(self._mirror(direction, take_rows(normal, mine), raw, mine))
             cosine = -dot(direction, take_rows(normal, mine))
+            reflection = self.varying[self.material_of[k]]
             ior = self._fresnel_ior(rays, mine, k)
             leaves = None
             if self.table.patterned[k]:
-                leaves = weights[mine, :len(self.varying[k].pigments)]
-            terms, weight_factor, zero = self.varying[k].terms(cosine, ior, leaves)
+                leaves = weights[mine, :len(reflection.pigments)]
+            terms, weight_factor, zero = reflection.terms(cosine, ior, leaves)
             weight = rays.weight[mine] * weight_factor
             spawn = ~zero & (weight >= self.adc_bailout)
             for index, scalars, factor in terms:
@@ -1474,73 +1518,135 @@ def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomi
     return {}, sky.pigment, leaves
 
 
-def _distinct_materials(scene: Scene):
-    """The scene's distinct materials, the index of each object's (objects of equal
-    textures share one: its polynomials are made once, and the tracer groups their
-    rays), each object's layers, the texture of each object, the real object of
-    each, the texture patterns and the objects of the inside faces.
+def _distinct_materials(scene: Scene, textures: list, interior_textures: list | None = None):
+    """The scene's distinct materials, the index of each object's, each object's layers,
+    the texture each material was made from, the real object of each object, the
+    texture patterns and the objects of the inside faces (``textures``,
+    ``interior_textures``: each scene object's, None where it has no interior
+    texture).  Objects of equal textures share one material: its polynomials are
+    made once, and the tracer groups their rays.
+
+    The textures are told apart by identity first (the front end gives the objects
+    of equal textures one texture), by value only among distinct ones; what a
+    texture is made of (the textures it mixes, its layers) is read once per
+    distinct texture, and the objects' rows are numpy indexing of those.
 
     An interior texture is an object of its own, numbered after the scene's
     (``inside_faces[k]``: the object a ray meeting object k from inside hits; None
-    when no object has one); the textures a texture pattern mixes are objects of
-    their own after those (``blends[k]``: object k's pattern and the objects of its
-    textures, in the order of its leaves); the layers under the top one of a layered texture are
-    objects of their own after those: ``layers[k]`` is object k and then its layers,
-    -1 where it has fewer than the most layered texture.  ``owner`` is the scene
-    object each belongs to (a layer's the one it covers)."""
+    when no object has one).  The textures a texture pattern mixes are objects of
+    their own after those: ``blend_of[k]`` is object k's pattern, an index of
+    ``blend_patterns`` (-1: none), and its textures are the objects from
+    ``first_mixed[k]`` on, in the order of the pattern's leaves.  The layers under
+    the top one of a layered texture are objects of their own after those:
+    ``layers[k]`` is object k and then its layers, -1 where it has fewer than the
+    most layered texture.  ``owner`` is the scene object each object belongs to (a
+    layer's the one it covers)."""
     materials: list[Material] = []
-    index: dict = {}
+    made_from: list = []
+    by_value: dict = {}
+    by_identity: dict[int, int] = {}
 
     def material(texture) -> int:
+        found = by_identity.get(id(texture))
+        if found is not None:
+            return found
         try:
-            found = index.get(texture)
+            found = by_value.get(texture)
         except TypeError:  # a texture that cannot be a key is its own material
-            found = None
+            pass
         if found is None:
             found = len(materials)
             materials.append(Material.from_texture(texture, scene))
+            made_from.append(texture)
             try:
-                index[texture] = found
+                by_value[texture] = found
             except TypeError:
                 pass
+        by_identity[id(texture)] = found
         return found
 
-    textures = [obj.texture for obj in scene.objects]
-    owner = list(range(len(textures)))
-    inner = []  # (object, the object of its interior texture)
-    for k, obj in enumerate(scene.objects):
-        if obj.interior_texture is not None:
-            inner.append((k, len(textures)))
-            textures.append(obj.interior_texture)
-            owner.append(k)
-    blends: dict[int, tuple[PatternPigment, np.ndarray]] = {}
-    for k in range(len(textures)):
-        mixed = textures[k].blended()
-        if mixed:
-            blends[k] = (textures[k].blend, np.arange(len(textures), len(textures) + len(mixed)))
-            textures.extend(mixed)
-            owner.extend([owner[k]] * len(mixed))
-    n = len(textures)  # the textures a ray can hit: objects' and the ones patterns mix
-    material_of = [material(texture) for texture in textures]
-    layers = np.full((n, max(len(texture.below) + 1 for texture in textures) if n else 1),
-                     -1, dtype=np.int64)
-    layers[:, 0] = np.arange(n)
-    for k in range(n):
-        for depth, layer in enumerate(textures[k].below, start=1):
-            layers[k, depth] = len(textures)
-            textures.append(layer)
-            owner.append(owner[k])
-            material_of.append(material(layer))
-    inside_faces = np.arange(len(textures))
-    for k, texture in inner:
-        inside_faces[k] = texture
-    return (materials, np.array(material_of, dtype=np.int64), layers, textures,
-            np.array(owner, dtype=np.int64), blends, inside_faces if inner else None)
+    distinct: list = []  # the distinct texture objects, by identity
+    number: dict[int, int] = {}
 
+    def numbered(row_textures) -> np.ndarray:
+        """Each texture's index in ``distinct``: one look-up per distinct texture
+        object, in the order of their first rows."""
+        n = len(row_textures)
+        identity = np.fromiter(map(id, row_textures), dtype=np.int64, count=n)
+        _, first, which = np.unique(identity, return_index=True, return_inverse=True)
+        index = np.empty(len(first), dtype=np.int64)
+        for u in np.argsort(first, kind="stable").tolist():
+            texture = row_textures[first[u]]
+            found = number.get(id(texture))
+            if found is None:
+                found = number[id(texture)] = len(distinct)
+                distinct.append(texture)
+            index[u] = found
+        return index[which.reshape(n)]
 
-def _bottom(layers: np.ndarray) -> int:
-    """The lowest layer of one object's row of ``layers``."""
-    return int(layers[layers >= 0][-1])
+    def expanded(kinds: np.ndarray, parts):
+        """The rows of the textures ``parts(texture)`` gives of each row's (``kinds``:
+        the rows' distinct textures): each new row's parent row, its place among its
+        parent's, its distinct texture, and the number of each row's."""
+        lists = {}
+        for d in np.unique(kinds).tolist():
+            found = parts(distinct[d])
+            if found:
+                lists[d] = numbered(list(found))
+        size = np.zeros(len(distinct), dtype=np.int64)
+        start = np.zeros(len(distinct), dtype=np.int64)
+        total = 0
+        for d, found in lists.items():
+            size[d], start[d] = len(found), total
+            total += len(found)
+        flat = np.concatenate(list(lists.values())) if lists else np.zeros(0, dtype=np.int64)
+        count = size[kinds]
+        parent = np.repeat(np.arange(len(kinds)), count)
+        place = np.arange(len(parent)) - np.repeat(np.cumsum(count) - count, count)
+        return parent, place, flat[start[kinds[parent]] + place], count
+
+    n = len(textures)
+    kind = numbered(textures)  # each object's distinct texture
+    owner = np.arange(n)
+    inner = np.zeros(0, dtype=np.int64)  # the objects with an interior texture
+    if interior_textures is not None and interior_textures.count(None) < n:
+        inner = np.flatnonzero(np.fromiter((t is not None for t in interior_textures),
+                                           dtype=bool, count=n))
+        kind = np.concatenate([kind, numbered([interior_textures[k] for k in inner.tolist()])])
+        owner = np.concatenate([owner, inner])
+    faces = len(kind)
+    parent, _, mixed, count = expanded(kind, Texture.blended)
+    blend_of = np.full(faces, -1, dtype=np.int64)
+    first_mixed = np.full(faces, -1, dtype=np.int64)
+    blend_patterns: list[PatternPigment] = []
+    if len(parent):
+        patterned = np.flatnonzero(count)
+        pattern_kinds, blend_of[patterned] = np.unique(kind[patterned], return_inverse=True)
+        blend_patterns = [distinct[d].blend for d in pattern_kinds.tolist()]
+        first_mixed[patterned] = faces + (np.cumsum(count) - count)[patterned]
+    kind = np.concatenate([kind, mixed])
+    owner = np.concatenate([owner, owner[parent]])
+    hit = len(kind)  # the textures a ray can hit: objects' and the ones patterns mix
+    parent, place, below, count = expanded(kind, lambda texture: texture.below)
+    layers = np.full((hit, int(count.max(initial=0)) + 1), -1, dtype=np.int64)
+    layers[:, 0] = np.arange(hit)
+    layers[parent, place + 1] = hit + np.arange(len(parent))
+    kind = np.concatenate([kind, below])
+    owner = np.concatenate([owner, owner[parent]])
+    extra = len(kind) - faces
+    blend_of = np.concatenate([blend_of, np.full(extra, -1, dtype=np.int64)])
+    first_mixed = np.concatenate([first_mixed, np.full(extra, -1, dtype=np.int64)])
+    # one material per distinct texture, made in the order of their first objects
+    used, first = np.unique(kind, return_index=True)
+    material_of = np.zeros(len(distinct), dtype=np.int64)
+    for u in np.argsort(first, kind="stable").tolist():
+        material_of[used[u]] = material(distinct[used[u]])
+    inside_faces = None
+    if len(inner):
+        inside_faces = np.arange(len(kind))
+        inside_faces[inner] = n + np.arange(len(inner))
+    return (materials, material_of[kind], layers, made_from, owner, blend_of, blend_patterns,
+            first_mixed, inside_faces)
 
 
 #: The octaves of irid's turbulence (ComputeIridColour: omega 0.5, lambda 2).

@@ -184,7 +184,7 @@ sphere { 0, 1 texture { T normal { turbulence 0.3 } } }
 NOT_DRAWN = [
     ("facets 0.5", "the normal pattern 'facets'"),
     ("hexagon normal { bumps }", "'hexagon' with fewer than 3 normals"),
-    ("pigment_pattern { mandel 50 }", "the pigment pattern 'mandel'"),
+    ("pigment_pattern { julia <0.3, 0.2>, 50 }", "the pigment pattern 'julia'"),
 ]
 
 

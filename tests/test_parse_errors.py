@@ -132,7 +132,8 @@ def test_type_and_value_errors(text, words):
     ("cylinder { 0, y, -1 }", "radius must be positive"),
     ("sphere { 0, 1 matrix <1, 0, 0, 0, 1, 1, 0, 1, 1, 0, 0, 0> }", "the matrix is singular"),
     ("triangle { 0, x, 2*x }", "the triangle is degenerate"),
-    ("sphere { 0, 1 open }", "'open' applies only to a cylinder, a cone, a sor or a prism"),
+    ("sphere { 0, 1 open }", "'open' applies only to a cylinder, a cone, a sor, a prism or an "
+     "isosurface"),
     ("sphere { 0, 1 clipped_by { } }", "an empty clipped_by"),
     ("sphere { 0, 1 bounded_by { box { -1, 1 } } bounded_by { clipped_by } }",
      "'bounded_by { clipped_by }' after an earlier bounded_by"),
@@ -161,27 +162,27 @@ def test_degenerate_geometry_and_bad_settings(text, words):
 
 
 NOT_DRAWN = [
-    ("isosurface { }", "the object 'isosurface'"),
+    ("parametric { }", "the object 'parametric'"),
     ("torus { 0.2, 1 }", "a torus whose minor radius exceeds its major"),
     ("julia_fractal { <0, 0, 0, 1> }", "the object 'julia_fractal'"),
     ("difference { box { 0, 1 } sphere_sweep { linear_spline 2, 0, 1, x, 1 } }",
      "the object 'sphere_sweep'"),
-    ("sphere { 0, 1 clipped_by { isosurface { } } }", "the object 'isosurface'"),
-    ("sphere { 0, 1 bounded_by { isosurface { } } }", "the object 'isosurface'"),
+    ("sphere { 0, 1 clipped_by { parametric { } } }", "the object 'parametric'"),
+    ("sphere { 0, 1 bounded_by { parametric { } } }", "the object 'parametric'"),
     ("mesh { triangle { 0, x, y texture { pigment { rgb 1 } } } }",
      "'texture' in a mesh's triangle"),
     ("sphere { 0, 1 normal { facets 0.5 } }", "the normal pattern 'facets'"),
     ("sphere { 0, 1 interior { ior 1.5 fade_color rgb 0.5 } }", "'fade_color'"),
-    ("sphere { 0, 1 pigment { mandel 50 } }", "the pigment pattern 'mandel'"),
-    ("sphere { 0, 1 pigment { mandel 50 interior 1, 200 exterior 5, 1 } }",
-     "the pigment pattern 'mandel'"),
+    ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 } }", "the pigment pattern 'julia'"),
+    ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 interior 1, 200 exterior 5, 1 } }",
+     "the pigment pattern 'julia'"),
     ("sphere { 0, 1 pigment { gradient x warp { planar } } }", "'warp { planar }' in a pigment"),
     ("sphere { 0, 1 texture { pigment { rgbt 0.5 } } texture { pigment { rgbf 0.5 } } "
      "interior { ior 1.5 } }", "a layered texture on an object with an ior"),
     ("#version 3.1; sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgbf 0.5 } } }",
      "a layered texture under #version 3.1 or older"),
-    ("sphere { 0, 1 texture { pigment { mandel 50 } } texture { pigment { rgbt 0.5 } } }",
-     "the pigment pattern 'mandel'"),
+    ("sphere { 0, 1 texture { pigment { julia <0.3, 0.2>, 50 } } texture { pigment "
+     "{ rgbt 0.5 } } }", "the pigment pattern 'julia'"),
     ("sphere { 0, 1 texture { gradient x turbulence 0.3 texture_map { [0 pigment { checker }] "
      "[1 pigment { rgb 1 }] } } }", "turbulence in a texture pattern of patterned textures"),
     ("media { }", "'media'"),

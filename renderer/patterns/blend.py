@@ -121,28 +121,42 @@ def pigment_pattern(points: np.ndarray, params) -> np.ndarray:
     return leaf_weights(pigment, points) @ values
 
 
-def leaf_weights(pigment: PatternPigment, points: np.ndarray,
-                 settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
-    """``(n, L)`` weights of the pigment's ``L`` leaf colours (a texture pattern's: its
-    textures) at ``n`` points of its parent's space (world space for a texture's own
-    pigment); ``settings``: the scene's (``global_settings``)."""
+def pattern_points(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
+    """The points of the pigment's parent's space in its pattern's own: its transform
+    and warps, then POV-Ray's classic turbulence, the last warp (Warp_EPoint)."""
     to_pattern = pigment.to_pattern
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
     if pigment.warps:
         local = warped(local, pigment.warps)
     kind, params = pigment.pattern.kind, pigment.pattern.params
     if "turbulence" in params and kind not in OWN_TURBULENCE:
-        # POV-Ray's classic turbulence: the last warp, after the transforms (Warp_EPoint)
         local = turbulence_warp(local, params["turbulence"], int(params.get("octaves", 6)),
                                 float(params.get("omega", 0.5)), float(params.get("lambda", 2.0)))
+    return local
+
+
+def pattern_value(pigment: PatternPigment, local: np.ndarray,
+                  settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+    """The pigment's pattern at points of its own space (:func:`pattern_points`),
+    after its frequency, phase and wave: POV-Ray's Evaluate_TPat."""
+    return waved(pattern_values(pigment.pattern.kind, local, pigment.pattern.params,
+                                settings), pigment)
+
+
+def leaf_weights(pigment: PatternPigment, points: np.ndarray,
+                 settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+    """``(n, L)`` weights of the pigment's ``L`` leaf colours (a texture pattern's: its
+    textures) at ``n`` points of its parent's space (world space for a texture's own
+    pigment); ``settings``: the scene's (``global_settings``)."""
+    local = pattern_points(pigment, points)
+    kind, params = pigment.pattern.kind, pigment.pattern.params
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
-    if kind in MIXES:
+    if pigment.pattern.kind in MIXES:
         weights = average_weights(len(points), entry_values)
     elif kind in COLOUR_PATTERNS:
         weights = COLOUR_PATTERNS[kind](local, params, len(pigment.entries))
     else:
-        value = waved(pattern_values(kind, local, params, settings), pigment)
-        weights = entry_weights(value, entry_values)
+        weights = entry_weights(pattern_value(pigment, local, settings), entry_values)
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
         if not isinstance(entry, PatternPigment):  # a colour, or a texture pattern's texture
