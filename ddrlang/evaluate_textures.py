@@ -16,8 +16,8 @@ from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_functions import FunctionEvaluator
 from ddrlang.image_maps import bump_map_pattern, image_map_pattern
-from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, NormalValue,
-                                 OtherValue, PigmentValue)
+from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, MaterialValue,
+                                 NormalValue, OtherValue, PigmentValue, TransformValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
 from ddrlang.scene import (EPSILON, Color, Feature, Finish, Interior, Normal, Pattern,
                            PatternPigment, Pigment, Texture, Warp, pigment_leaves)
@@ -52,8 +52,11 @@ class TextureEvaluator(FunctionEvaluator):
     def layered(self, top: Texture, under: Texture | None, where: Tree) -> Texture:
         """``top`` laid over ``under`` (POV-Ray's Link_Textures; None: nothing under it),
         without the layers under the first one that is opaque everywhere."""
-        if under is None:
+        if under is None or top.blend is not None:  # a texture pattern shows no layer under it
             return top
+        if any(layer.blend is not None for layer in under.layers()):
+            return replace(top, features=top.features + (self.feature(
+                "a texture pattern under a layer", where),))
         layers = []
         for layer in top.layers() + under.layers():
             layers.append(layer)
@@ -70,6 +73,9 @@ class TextureEvaluator(FunctionEvaluator):
     def textured(self, texture: Texture, item: Tree) -> Texture:
         """``texture`` with a ``pigment``, ``finish`` or other item of it applied (to its
         top layer)."""
+        if texture.blend is not None:
+            return replace(texture, features=texture.features + (self.feature(
+                f"a {item.data} given to a texture pattern", item),))
         if item.data in ("pigment", "other_pigment"):
             pigment = self.pigment(item)
             return replace(texture, pigment=pigment.pigment,
@@ -492,6 +498,11 @@ class TextureEvaluator(FunctionEvaluator):
             reading.params = {"arms": float(math.trunc(self.length_of(arguments[0],
                                                                        "the number of arms")))}
             reading.wave = "triangle"
+        elif word == "pigment_pattern":
+            value = self.pigment_body(arguments, item)
+            reading.features += value.features
+            reading.params = {"pigment": value.pigment,
+                              "values": self.constant_leaves(value.pigment, item)}
         elif word in _TRIANGLE_WAVE_PATTERNS:
             reading.wave = "triangle"
         elif word == "quilted":  # POV-Ray's parser: no frequency unless one is given
@@ -504,6 +515,19 @@ class TextureEvaluator(FunctionEvaluator):
             reading.features += features
             if amount is not None:
                 reading.amount = _single(amount)
+
+    def constant_leaves(self, pigment: Pigment, where) -> np.ndarray:
+        """``(L, 3)`` rgb of the leaf colours of a ``pigment_pattern``'s pigment, which
+        shape the pattern as geometry does: their symbols are locked, so that a fit
+        keeps them (a warning names a declared colour locked so)."""
+        for leaf in pigment_leaves(pigment):
+            for _, sid in leaf.terms:
+                symbol = self.symbols[sid]
+                if symbol.is_variable:
+                    self.warn(f"'{symbol.name}' shapes a pigment_pattern: ddrc keeps it as it "
+                              "is", where)
+                symbol.locked = True
+        return np.array([leaf.value(self.symbols) for leaf in pigment_leaves(pigment)])
 
     def list_entry(self, node) -> tuple[Pigment, tuple]:
         """A colour or a ``pigment { }`` of checker's, hexagon's or brick's list."""
@@ -586,9 +610,13 @@ class TextureEvaluator(FunctionEvaluator):
         return _single(self.bounded(self.float_of(node), node, "a map entry's value"))
 
     def transform(self, node: Tree) -> np.ndarray:
+        """The 4x4 matrix of one transform: ``translate``, ``rotate``, ``scale``,
+        ``matrix`` or ``transform``."""
         key, value_node = node.children
         if key.type == "MATRIX":
             return self.matrix(value_node)
+        if key.type == "TRANSFORM":
+            return self.transform_value(value_node)
         if key.type == "ROTATE":
             return transforms.rotation(self.vector_of(value_node))
         v = self.point_of(value_node, f"'{key}'")
@@ -602,6 +630,20 @@ class TextureEvaluator(FunctionEvaluator):
                              f"small: a factor other than 0 is at least "
                              f"{number_text(SMALLEST_SCALE)} in magnitude", value_node)
         return transforms.scaling(v)
+
+    def transform_value(self, node: Tree) -> np.ndarray:
+        """``transform Name`` or ``transform { [Name] items [inverse] }`` as POV-Ray's
+        Parse_Transform_Block composes it: each item applied after those before it,
+        and ``inverse`` (anywhere) inverting the whole."""
+        matrix, inverse = np.eye(4), False
+        for item in node.children:
+            if is_reference(item):
+                matrix = self.declared(item, TransformValue, "a transform").matrix @ matrix
+            elif item.data == "inverse":
+                inverse = True
+            else:
+                matrix = self.transform(item) @ matrix
+        return np.linalg.inv(matrix) if inverse else matrix
 
     def matrix(self, node: Tree) -> np.ndarray:
         """``matrix <a, ..., l>``: POV-Ray's rows act on row vectors (``x' = a x + d y +
@@ -751,6 +793,8 @@ class TextureEvaluator(FunctionEvaluator):
     def reflection_amount(self, node):
         """A reflection: a float or a colour (ddrlang.scene.FloatOrColor)."""
         value = self.expr(node)
+        if isinstance(value, tuple):  # POV-Ray reads a vector as a colour here
+            value = self.rgb_literal(value, node)
         if isinstance(value, ColorValue):
             return self.resolve(value, node)
         if isinstance(value, float):
@@ -796,26 +840,141 @@ class TextureEvaluator(FunctionEvaluator):
         return changes
 
     def texture(self, node: Tree) -> Texture:
-        children = node.children
+        """A texture block (or a texture_map entry's body, ``node``'s children after
+        its value): over a declared texture or the ``#default`` one, its pigment,
+        normal, finish and transforms; or a texture pattern (POV-Ray's Parse_Texture)."""
+        return self.texture_body(node.children, node)
+
+    def texture_body(self, children: list, node) -> Texture:
+        """The items of a texture (see :meth:`texture`)."""
         texture = self.default_texture
         if children and is_reference(children[0]):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]
+        if texture.blend is not None or any(_starts_texture_pattern(c) for c in children):
+            return self.texture_pattern(texture, children, node)
         items = iter(children)
         for item in items:
-            if isinstance(item, Tree) and item.data in ("texture", "object_pattern"):
-                what = ("a texture pattern (a texture made of textures)" if item.data == "texture"
-                        else "the texture pattern 'object'")
-                texture = replace(texture, features=texture.features + (self.feature(what, item),))
-            elif isinstance(item, Token):  # a transform: the next child is its vector
-                texture = transformed_texture(
-                    texture, self.transform(Tree("transform", [item, next(items)])))
-            elif item.data == "texture_pattern":
-                texture = replace(texture, features=texture.features
-                                  + (self.feature("a patterned texture", item),))
+            if isinstance(item, Token):  # a transform: the next child is its vector
+                texture = texture.transformed(
+                    self.transform(Tree("transform", [item, next(items)])))
             else:
                 texture = self.textured(texture, item)
         return texture
+
+    def texture_pattern(self, base: Texture, children: list, node) -> Texture:
+        """A texture made of textures: a pattern, its modifiers and its textures (listed
+        after checker, hexagon or brick, or a ``texture_map``), as POV-Ray's
+        Parse_Pattern reads them for a texture; ``base``: the declared texture pattern
+        it changes, or the default texture."""
+        reading = _PatternReading()
+        if base.blend is not None:
+            reading.start_from(PigmentValue(base.blend, base.features))
+        listed: list[Texture] = []
+        items = iter(children)
+        for item in items:
+            if isinstance(item, Token):  # a transform: it moves the pattern (Transform_Tpattern)
+                matrix = self.transform(Tree("transform", [item, next(items)]))
+                reading.to_pattern = reading.to_pattern @ np.linalg.inv(matrix)
+            elif item.data == "texture":
+                listed.append(self.texture(item))
+            elif item.data == "texture_map":
+                if reading.kind in _LISTED:
+                    raise self.error(DdrValueError, f"'texture_map' cannot be used with "
+                                     f"'{reading.kind}' (its textures are listed after it)",
+                                     item)
+                blend = self.texture_map(item)
+                reading.entries = blend.entries
+            elif item.data == "texture_pattern":
+                pattern_item = item.children[0]
+                if pattern_item.data in ("color_map", "pigment_map"):
+                    raise self.error(DdrValueError, f"'{first_token(pattern_item)}' belongs in "
+                                     "a pigment; a texture pattern takes a texture_map", item)
+                self.pigment_item(reading, pattern_item)
+            elif item.data in ("other_word", "other_block"):
+                self.pigment_item(reading, Tree("other_pattern_item", item.children))
+            elif item.data == "warp":
+                self.pigment_item(reading, item)
+            elif item.data == "object_pattern":
+                reading.features += (self.feature("the texture pattern 'object'", item),)
+            else:
+                raise self.error(DdrValueError, f"a texture pattern takes no {item.data} (its "
+                                 "textures have their own)", item)
+        if reading.kind is None or reading.kind in NOT_DRAWN_PATTERNS:
+            if reading.features:  # a pattern ddrc reads whole (object, slope ...): not drawn
+                return Texture(features=reading.features)
+            raise self.error(DdrValueError, "a texture pattern needs its pattern", node)
+        if reading.kind in _LISTED:
+            count = _LISTED[reading.kind][0]
+            if len(listed) > count:
+                raise self.error(DdrValueError, f"'{reading.kind}' takes at most {count} "
+                                 f"textures, not {len(listed)}", node)
+            if listed or reading.entries is None:  # those not listed: the default texture
+                listed += [self.default_texture] * (count - len(listed))
+                reading.entries = tuple((float(i), t) for i, t in enumerate(listed))
+        elif listed:
+            raise self.error(DdrValueError, f"'{reading.kind}' takes a texture_map, not a list "
+                             "of textures", node)
+        if reading.entries is None:
+            raise self.error(DdrValueError, "a texture pattern needs its texture_map (POV-Ray: "
+                             "'Patterned texture must have texture_map.')", node)
+        value = reading.value(self, node)
+        return Texture(features=value.features, blend=value.pigment)
+
+    def texture_map(self, node: Tree) -> BlendMapValue:
+        """``texture_map { [value texture-body] ... }`` or a declared one: entries
+        ``(value, texture)``, a texture pattern's entry its pattern (a nested one)."""
+        _, *entries = node.children
+        if entries and is_reference(entries[0]):
+            return self.declared_map(entries[0], "texture_map")
+        found = []
+        for entry in entries:
+            inside = [c for c in entry.children
+                      if not (isinstance(c, Token) and c.type in ("LSQB", "RSQB"))]
+            if entry.data == "unvalued_entry" or (  # average's weight 1 (Allow_Float)
+                    is_reference(inside[0]) and isinstance(self.expr(inside[0]), Texture)):
+                found.append((1.0, self.texture_body(inside, entry)))
+                continue
+            value_node, *inside = inside
+            found.append((self.map_value(value_node), self.texture_body(inside, entry)))
+        self.check_map_size(found, node)
+        return BlendMapValue("texture_map", tuple((value, _blend_entry(texture))
+                                                  for value, texture in found))
+
+    def material(self, node: Tree, current: MaterialValue) -> MaterialValue:
+        """A ``material`` block over ``current`` (an object's texture, interior texture
+        and interior), as POV-Ray's Parse_Material reads it: a declared material's
+        textures, then each texture laid over the one before (Link_Textures), the
+        interior, and transforms, which move the texture (not the interior texture)."""
+        children = node.children
+        texture, inside, interior = current.texture, current.interior_texture, current.interior
+        features = current.features
+        if children and is_reference(children[0]):
+            declared = self.declared(children[0], MaterialValue, "a material")
+            if declared.texture is not None:
+                texture = self.layered(declared.texture, texture, children[0])
+            if declared.interior_texture is not None:
+                inside = self.layered(declared.interior_texture, inside, children[0])
+            interior, features = declared.interior, features + declared.features
+            children = children[1:]
+        items = iter(children)
+        for item in items:
+            if isinstance(item, Token):  # a transform: the next child is its vector
+                if texture is not None:
+                    texture = texture.transformed(
+                        self.transform(Tree("transform", [item, next(items)])))
+                else:
+                    next(items)
+            elif item.data == "texture":
+                texture = self.layered(self.texture(item), texture, item)
+            elif item.data == "interior_texture":
+                inside = self.layered(self.texture(item), inside, item)
+            elif item.data == "interior":
+                value = self.interior(item)
+                interior, features = value.interior, features + value.features
+            else:
+                features = features + (self.other_feature(item),)
+        return MaterialValue(texture, inside, interior, features)
 
     def declared(self, reference, cls, what: str):
         """The value of a declared name or an array's element (``is_reference``)."""
@@ -834,18 +993,21 @@ def is_reference(node) -> bool:
             else node.data == "element")
 
 
-def transformed_texture(texture: Texture, matrix: np.ndarray) -> Texture:
-    """``texture`` moved by ``matrix``: its patterns and normals move, in every layer (a
-    plain colour is the same everywhere, so POV-Ray drops the transforms of a plain
-    pigment)."""
-    if texture.below:
-        return replace(transformed_texture(replace(texture, below=()), matrix),
-                       below=tuple(transformed_texture(layer, matrix) for layer in texture.below))
-    if isinstance(texture.pigment, PatternPigment):
-        texture = replace(texture, pigment=texture.pigment.transformed(matrix))
-    if texture.normal is not None:
-        texture = replace(texture, normal=texture.normal.transformed(matrix))
-    return texture
+def _starts_texture_pattern(item) -> bool:
+    """Whether a texture's item makes it a texture pattern: a pattern keyword, a listed
+    or mapped texture, or a pattern of one word (``granite``)."""
+    if isinstance(item, Token):
+        return False
+    if item.data in ("texture", "texture_pattern", "texture_map", "object_pattern"):
+        return True
+    word = str(first_token(item)) if item.data in ("other_word", "other_block") else ""
+    return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS)
+
+
+def _blend_entry(texture: Texture):
+    """A texture as an entry of a texture pattern: a texture pattern enters as its
+    pattern, so that its textures are leaves of the outer one."""
+    return texture.blend if texture.blend is not None else texture
 
 
 def _single(value: float) -> float:
@@ -994,7 +1156,7 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
 aoi cubic density_file facets function image_pattern julia object pavement
-pigment_pattern slope square tiling triangular uv_mapping
+slope square tiling triangular uv_mapping
 """.split())
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
 _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))

@@ -72,6 +72,26 @@ class CameraValue:
     type_name = "a camera"
 
 
+@dataclass(frozen=True, eq=False)
+class TransformValue:
+    """A declared ``transform { ... }``: its composed 4x4 matrix (column vectors)."""
+
+    matrix: object  # (4, 4) numpy array
+    type_name = "a transform"
+
+
+@dataclass(frozen=True)
+class MaterialValue:
+    """A declared ``material { ... }``: its texture, interior texture and interior (each
+    None where it has none) and what of it ddrc does not draw."""
+
+    texture: object  # ddrlang.scene.Texture | None
+    interior_texture: object  # ddrlang.scene.Texture | None
+    interior: object  # ddrlang.scene.Interior | None
+    features: tuple = ()
+    type_name = "a material"
+
+
 @dataclass(frozen=True)
 class InteriorValue:
     """A declared ``interior { ... }``: the interior and what of it ddrc does not draw."""
@@ -113,10 +133,11 @@ class SkyValue:
 
 @dataclass(frozen=True)
 class BlendMapValue:
-    """A declared ``color_map``, ``pigment_map``, ``slope_map`` or ``normal_map``: its
-    ``(value, pigment)``, ``(value, height, slope)`` or ``(value, normal)`` entries."""
+    """A declared ``color_map``, ``pigment_map``, ``slope_map``, ``normal_map`` or
+    ``texture_map``: its ``(value, pigment)``, ``(value, height, slope)``, ``(value,
+    normal)`` or ``(value, texture)`` entries."""
 
-    kind: str  # "color_map", "pigment_map", "slope_map" or "normal_map"
+    kind: str  # "color_map", "pigment_map", "slope_map", "normal_map" or "texture_map"
     entries: tuple
     features: tuple = ()  # of its pigments or normals, not drawn yet
 
@@ -126,7 +147,8 @@ class BlendMapValue:
 
 
 _MAP_NAMES = {"color_map": "a colour map", "pigment_map": "a pigment map",
-              "slope_map": "a slope map", "normal_map": "a normal map"}
+              "slope_map": "a slope map", "normal_map": "a normal map",
+              "texture_map": "a texture map"}
 
 
 class ExpressionError(Exception):

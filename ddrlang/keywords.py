@@ -23,18 +23,18 @@ exterior extinction  facets   falloff_angle  file_exists
  fisheye  flip floor focal_point fog fog_alt fog_offset
 fog_type form fresnel  function gather gif global_lights  granite
 gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
-iff inside inside_vector int interior interior_texture internal
+iff inside inside_vector int interior internal
 interpolate intersection intervals inverse ior irid_wavelength isosurface jitter
 jpeg julia julia_fractal lambda lathe  light_group   ln
 load_file log   low_error_factor magnet major_radius mandel
-map_type marble material material_map max max_extent max_gradient max_intersections
+map_type marble material_map max max_extent max_gradient max_intersections
 max_iteration max_sample max_trace maximum_reuse measure media    
 merge   metric min min_extent minimum_reuse mm_per_unit mod 
 natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
 no_shadow noise_generator number_of_waves
 octaves  offset omega omnimax  once    orientation orthographic
 panoramic   parametric pass_through pattern pavement pgm
- photons pi  pigment_pattern  png   poly  polygon
+ photons pi   png   poly  polygon
 pot pow ppm precision precompute pretrace_end pretrace_start  prod 
 pwr  quadric quartic quaternion quick_color quick_colour quilted 
 radians radiosity    range ratio reciprocal recursion_limit
@@ -43,8 +43,8 @@ samples save_file  scattering select sin
  sinh size slice slope smooth  solid sor spacing
     spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
-substr sum superellipsoid sys t tan tanh target  texture_list texture_map
-tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace transform
+substr sum superellipsoid sys t tan tanh target  texture_list
+tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace
   triangular   turb_depth turbulence  u 
 ultra_wide_angle uv_indices uv_mapping uv_vectors v  val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning

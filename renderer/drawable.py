@@ -11,6 +11,7 @@ from __future__ import annotations
 from ddrlang.scene import Color, Feature, Finish, PatternPigment, Scene, Texture, pigment_leaves
 
 from renderer.patterns import drawn
+from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.scene_columns import ObjectColumns
 from renderer.patterns.normals import drawn_normal
 from renderer.shapes import SHAPES
@@ -58,12 +59,14 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
         columns = ObjectColumns.of(scene.objects)
     textures = columns.textures
     distinct = dict(zip(map(id, textures), textures))  # each texture once, by identity
+    inside = columns.interior_textures
+    if inside.count(None) < len(inside):  # and each interior texture
+        distinct.update((id(texture), texture) for texture in inside if texture is not None)
     area_lights = any(light.area is not None for light in scene.lights)
     of_texture = {key: _undrawn_in_texture(texture, area_lights)
                   for key, texture in distinct.items()}
     # the objects one by one only where one of them may have something undrawn
-    if (any(features or at_object for features, at_object in of_texture.values())
-            or any(texture.below for texture in distinct.values())
+    if (any(any(parts) for parts in of_texture.values())
             or any(columns.features) or not set(columns.kinds) <= SHAPES.keys()):
         found.extend(_undrawn_objects(scene, of_texture))
     if scene.sky is not None:
@@ -79,19 +82,38 @@ def _undrawn_objects(scene: Scene, of_texture: dict) -> list[Feature]:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
         found.extend(obj.features)
-        features, at_object = of_texture[id(obj.texture)]
-        found.extend(features)
-        found.extend(Feature(name, obj.span) for name in at_object)
-        if obj.texture.below and _refracts_through_layers(obj, scene):
-            found.append(Feature("a layered texture on an object with an ior", obj.span))
+        for texture in (obj.texture, obj.interior_texture):  # its own, then its inside's
+            if texture is None:
+                continue
+            features, at_object, layered = of_texture[id(texture)]
+            found.extend(features)
+            found.extend(Feature(name, obj.span) for name in at_object)
+            if any(_refracts_through_layers(layers, obj, scene) for layers in layered):
+                found.append(Feature("a layered texture on an object with an ior", obj.span))
     return found
 
 
-def _undrawn_in_texture(texture: Texture, area_lights: bool) -> tuple[list[Feature], list[str]]:
-    """What the renderer does not draw in ``texture``, and the names of what it does
-    not draw on an object of it (which the object's place names); ``area_lights``:
-    whether the scene has one."""
-    found: list[Feature] = []
+def _undrawn_in_texture(texture: Texture,
+                        area_lights: bool) -> tuple[list[Feature], list[str], list[Texture]]:
+    """What the renderer does not draw in ``texture`` (of each texture a texture
+    pattern mixes, too), the names of what it does not draw on an object of it
+    (which the object's place names), and its layered textures (itself, or those a
+    pattern mixes), which an object's interior may not refract through;
+    ``area_lights``: whether the scene has one."""
+    if texture.blend is not None:
+        found = _undrawn_patterns(texture.blend) + list(texture.features)
+        at_object: list[str] = []
+        layered: list[Texture] = []
+        for mixed in texture.blend.leaves():
+            features, names, layers = _undrawn_in_texture(mixed, area_lights)
+            found.extend(features)
+            at_object.extend(names)
+            layered.extend(layers)
+        if _warped_textures(texture.blend):
+            found.append(Feature("turbulence in a texture pattern of patterned textures",
+                                 texture.blend.span))
+        return found, list(dict.fromkeys(at_object)), layered
+    found = []
     layers = texture.layers()
     for layer in layers:  # the patterns before the modifiers they have
         found.extend(_undrawn_patterns(layer.pigment))
@@ -100,9 +122,6 @@ def _undrawn_in_texture(texture: Texture, area_lights: bool) -> tuple[list[Featu
         found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
                      for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
     at_object = []
-    if texture.below and any(layer.normal is not None for layer in layers):
-        # POV-Ray shades each layer with its own normal: the tracer has one per hit
-        at_object.append("a normal in a layered texture")
     if any(layer.finish.conserve_energy and not _grey_reflection(layer.finish)
            for layer in layers) or (
             texture.below and any(layer.finish.conserve_energy for layer in layers)):
@@ -111,7 +130,24 @@ def _undrawn_in_texture(texture: Texture, area_lights: bool) -> tuple[list[Featu
     if area_lights and any(layer.finish.irid for layer in layers):
         # POV-Ray's irid takes each area light sample's own direction
         at_object.append("'irid' under an area light")
-    return found, at_object
+    return found, at_object, [texture] if texture.below else []
+
+
+def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:
+    """Whether a texture pattern (or one it is nested in: ``warped``) moves the point by
+    classic turbulence (a warp, not part of its pattern) before textures with a pattern
+    or a normal of their own are evaluated there: the renderer evaluates those in world
+    space."""
+    warped = warped or bool(pattern.warps) or ("turbulence" in pattern.pattern.params
+                                               and pattern.pattern.kind not in OWN_TURBULENCE)
+    for _, entry in pattern.entries:
+        if isinstance(entry, PatternPigment):
+            if _warped_textures(entry, warped):
+                return True
+        elif warped and any(isinstance(layer.pigment, PatternPigment) or layer.normal is not None
+                            for layer in entry.layers()):
+            return True
+    return False
 
 
 def _grey_reflection(finish: Finish) -> bool:
@@ -137,11 +173,11 @@ def check_drawable(scene: Scene, columns: ObjectColumns | None = None) -> None:
         raise NotDrawnError(missing[0])
 
 
-def _refracts_through_layers(obj, scene: Scene) -> bool:
+def _refracts_through_layers(texture: Texture, obj, scene: Scene) -> bool:
     """Whether light may pass a layered texture into an interior that bends it: a total
     internal reflection there is unfiltered and replaces every layer's reflection,
     which the tracer does not do for layers."""
-    if not obj.texture.below or obj.interior is None or obj.interior.ior == 1.0:
+    if not texture.below or obj.interior is None or obj.interior.ior == 1.0:
         return False
-    bottom = obj.texture.below[-1]
+    bottom = texture.below[-1]
     return any(any(leaf.filter_transmit(scene.symbols)) for leaf in pigment_leaves(bottom.pigment))

@@ -35,7 +35,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 
-from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene
+from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene, Texture
 from renderer import polynomial as poly
 from renderer.atmosphere import BOUND_HUGE, fog_models
 from renderer.bvh import ShapeSet
@@ -54,8 +54,8 @@ from renderer.scene_columns import ObjectColumns, collector_paused
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
-from renderer.transport import GREY, Transport, shadow_crossings, transmitted_rays
-from renderer.vectors import dot, normalize, take_rows
+from renderer.transport import Transport, shadow_crossings, transmitted_rays
+from renderer.vectors import GREY, dot, normalize, take_rows
 
 #: What numpy does on arithmetic that goes wrong while tracing: raise FloatingPointError
 #: rather than warn and go on with infinities (a scene within ddrlang.limits never
@@ -445,25 +445,48 @@ class Tracer:
     _SHARED = ("shapes", "hits", "shadow_casters", "filtering_casters", "filtering_shapes",
                "materials", "material_of", "table", "_group_of", "layers", "varying",
                "varies", "conserves", "owner", "double_lit", "ior", "camera_location",
-               "seen_by")
+               "seen_by", "see_through", "blend_of", "blend_patterns", "first_mixed",
+               "inside_faces")
 
     def _prepare(self, scene: Scene, columns: ObjectColumns) -> None:
         """The geometry and materials of ``scene``, which every tracer of it shares."""
         objects = scene.objects
         self.shapes = make_shapes(objects, columns)
         self.hits = ShapeSet(self.shapes)
-        #: the distinct materials, and which one each object has; the layers under
-        #: the top one of a layered texture are objects of their own, numbered
-        #: after the scene's, ``layers[k]`` listing object k's (-1 where it has fewer)
-        self.materials, self.material_of, self.layers, textures = \
-            _distinct_materials(scene, columns.textures)
+        #: the distinct materials, and which one each object has.  Interior textures,
+        #: the textures texture patterns mix and the layers under the top one of a
+        #: layered texture are objects of their own, numbered after the scene's
+        #: (_distinct_materials): ``layers[k]`` lists object k's (-1 where it has
+        #: fewer), ``inside_faces[k]`` is the object a ray meeting object k from inside
+        #: hits (None: no object has an interior texture), ``blend_of[k]`` the texture
+        #: pattern of object k (an index of ``blend_patterns``, -1 for none) and
+        #: ``first_mixed[k]`` the object of its first texture, the others after it
+        (self.materials, self.material_of, self.layers, textures, self.owner, self.blend_of,
+         self.blend_patterns, self.first_mixed, self.inside_faces) = _distinct_materials(
+            scene, columns.textures, columns.interior_textures)
         self.table = _FinishTable(self.materials).per_object(self.material_of)
         # the group of a ray's triplets by object index: its material + 1, 0 for a miss
         self._group_of = np.append(self.material_of + 1, 0)
         casts = columns.casts_shadow
         transparent = np.array([m.transparent for m in self.materials], dtype=bool)
-        bottom = self.layers[np.arange(len(objects)), (self.layers >= 0).sum(axis=1) - 1]
-        filtering = casts & transparent[self.material_of[bottom]]
+        bottom = self.layers[np.arange(len(self.layers)), (self.layers >= 0).sum(axis=1) - 1]
+        #: per object a ray can hit: whether light passes its bottom layer
+        self.see_through = transparent[self.material_of[bottom]]
+        shows = self.see_through.copy()  # per object: whether light passes a texture it shows
+        patterned = np.flatnonzero(self.blend_of >= 0)
+        if patterned.size:  # a texture pattern's: one of the textures it mixes
+            sizes = np.array([len(pattern.leaves()) for pattern in self.blend_patterns],
+                             dtype=np.int64)[self.blend_of[patterned]]
+            mixed_of = np.repeat(np.arange(len(patterned)), sizes)
+            leaf = self.first_mixed[patterned[mixed_of]] + (
+                np.arange(len(mixed_of)) - np.repeat(np.cumsum(sizes) - sizes, sizes))
+            shows[patterned] = np.bincount(mixed_of, weights=self.see_through[leaf],
+                                           minlength=len(patterned)) > 0
+        n = len(objects)
+        filtering = shows[:n].copy()
+        if self.inside_faces is not None:  # and its interior texture's
+            filtering |= shows[self.inside_faces[:n]]
+        filtering &= casts
         #: the transparent shadow casters, which filter shadow rays (object indices),
         #: and their shapes
         self.filtering_casters = np.flatnonzero(filtering).tolist()
@@ -482,10 +505,6 @@ class Tracer:
         #: per object: whether its finish has conserve_energy
         self.conserves = np.array([texture.finish.conserve_energy for texture in textures],
                                   dtype=bool)[self.material_of]
-        #: the real object of every object (a layer's is the one it covers)
-        self.owner = np.arange(len(self.material_of))
-        below = self.layers[:, 1:]
-        self.owner[below[below >= 0]] = np.nonzero(below >= 0)[0]
         flagged = set().union(*columns.flags)
         #: per object: lit from both sides (``double_illuminate``), or None: no object is
         self.double_lit = None
@@ -644,10 +663,15 @@ class Tracer:
         origin, direction = take_rows(rays.origin, hit), take_rows(rays.direction, hit)
         point = origin + t[:, None] * direction
         normal = self.hits.normals(point, obj, part)
-        normal *= np.where(dot(normal, direction) > 0.0, -1.0, 1.0)[:, None]  # towards the ray
+        from_inside = dot(normal, direction) > 0.0
+        normal *= np.where(from_inside, -1.0, 1.0)[:, None]  # towards the ray
         sub = RayBatch(origin, direction, rays.pixel[hit], rays.scale[hit], rays.weight[hit],
                        rays.path[hit], rays.level[hit],
                        None if rays.inside is None else rays.inside[hit], rays.reflected_at(hit))
+        if self.inside_faces is not None:  # an interior texture where the ray meets it
+            obj = np.where(from_inside, self.inside_faces[obj], obj)
+        if self.blend_patterns:
+            sub, point, normal, t, obj = self._blended(sub, point, normal, t, obj)
         if self.layers.shape[1] == 1:
             return self._shade_surface(sub, point, normal, t, obj, sink)
         layered = self.layers[obj, 1] >= 0
@@ -661,6 +685,46 @@ class Tracer:
                 sub.taken(stacked), take_rows(point, stacked), take_rows(normal, stacked),
                 t[stacked], obj[stacked], sink))
         return spawned
+
+    def _blended(self, sub: RayBatch, point, normal, t, obj):
+        """Hits on texture patterns as *items*, one per texture the pattern mixes there
+        (ComputeOneTextureColour): each item is a hit on that texture's object, its
+        scale times the texture's weight, so that the shaded colour is the weighted sum
+        of the textures' shadings; a texture of weight 0 is not shaded.  The ray weight
+        (``adc_bailout``) stays the hit's, as POV-Ray passes it on unweighted."""
+        rows, objects, shares = self._mixed_at(obj, point)
+        if rows is None:
+            return sub, point, normal, t, obj
+        items = sub.taken(rows)
+        items.scale = items.scale * shares
+        return items, take_rows(point, rows), take_rows(normal, rows), t[rows], objects
+
+    def _mixed_at(self, obj, point):
+        """Where hits on objects ``obj`` at ``point`` meet texture patterns, the textures
+        they mix there with their weights: ``(row, object, weight)`` per texture met
+        (``row`` the hit's, the plain hits first, weight 1, then the others in the
+        order of their objects), or Nones where no hit meets a texture pattern.  Each
+        pattern's weights are evaluated once for all the hits on its objects."""
+        kinds = self.blend_of[obj]
+        blended = kinds >= 0
+        if not blended.any():
+            return None, None, None
+        plain = np.flatnonzero(~blended)
+        rows, objects, shares = [plain], [obj[plain]], [np.ones(len(plain))]
+        for b in np.unique(kinds[blended]).tolist():
+            mine = np.flatnonzero(kinds == b)
+            weights = leaf_weights(self.blend_patterns[b], take_rows(point, mine),
+                                   self.pattern_settings)
+            row, leaf = np.nonzero(weights)
+            rows.append(mine[row])
+            objects.append(self.first_mixed[obj[mine[row]]] + leaf)
+            shares.append(weights[row, leaf])
+        row, texture, share = (np.concatenate(rows), np.concatenate(objects),
+                               np.concatenate(shares))
+        # the hits on texture patterns by their objects (each object's in hit order)
+        order = np.concatenate([np.arange(len(plain)), len(plain) + np.argsort(
+            obj[row[len(plain):]], kind="stable")])
+        return row[order], texture[order], share[order]
 
     def _surface_terms(self, rays: RayBatch, point, normal, obj, mix: "LeafMix | None"):
         """The finish terms of hits ``rays`` on objects ``obj`` (patterns' leaves in
@@ -683,22 +747,31 @@ class Tracer:
         the ray's times that fraction), and the ray through the bottom layer is
         filtered by every layer's ``filCol``.  The hits travel through the layers as
         *items*: copies of a hit, each with its path and scale, so that a pattern's
-        ``filCol`` (a sum over its leaves) keeps every path one polynomial."""
+        ``filCol`` (a sum over its leaves) keeps every path one polynomial.  Each layer
+        shades and reflects with its own perturbed normal; the ray through the bottom
+        refracts with the top layer's (``topNormal``)."""
         n = len(obj)
         item = np.arange(n)  # each item's hit
         items = rays
         above = np.ones((n, 3))  # render-time filCol of the layers above each hit
         reached = np.arange(n)  # the hits this layer is reached at
         spawned = RayBatch.empty()
+        top_normal, top_raw = normal, None
         for position in range(self.layers.shape[1]):
             layer = self.layers[obj, position]
             at = np.full(n, -1, dtype=np.int64)
             at[reached] = np.arange(len(reached))  # each reached hit's row here
             hit_point, hit_normal = take_rows(point, reached), take_rows(normal, reached)
+            raw = None
+            if self.bumpy and self.table.bumpy[layer[reached]].any():
+                raw, hit_normal = hit_normal, self._shading_normals(hit_point, hit_normal,
+                                                                    layer[reached])
+                if position == 0:
+                    top_normal, top_raw = hit_normal, raw
             mix = (self._leaf_mix(hit_point, layer[reached]) if self.table.patterned.any()
                    else None)
             item_mix = None if mix is None else mix.taken(at[item])
-            item_point, item_normal = take_rows(point, item), take_rows(normal, item)
+            item_point, item_normal = take_rows(point, item), take_rows(hit_normal, at[item])
             self._emit_grouped(sink, items, np.arange(len(item)), layer[item],
                                self._surface_terms(items, item_point, item_normal, layer[item],
                                                    item_mix))
@@ -706,7 +779,7 @@ class Tracer:
             reflecting.weight = reflecting.weight * np.minimum(1.0, np.abs(above[reached] @ GREY))
             spawned = RayBatch.joined(spawned, self._reflections(
                 reflecting, hit_point, hit_normal, layer[reached],
-                weights=None if mix is None else mix.weights))
+                weights=None if mix is None else mix.weights, raw=raw))
             own = self.transport.transmission_value[layer[reached]]
             if mix is not None and mix.filter is not None:
                 see_through = self.table.leaf_transparency[layer[reached]]
@@ -716,11 +789,12 @@ class Tracer:
                      if position + 1 < self.layers.shape[1] else np.full(len(reached), -1))
             bottom = np.flatnonzero(after[at[item]] < 0)  # items at their hit's bottom layer
             if bottom.size:
+                hits = item[bottom]
                 spawned = RayBatch.joined(spawned, self._through_bottom(
                     items.taken(bottom), take_rows(item_point, bottom),
-                    take_rows(item_normal, bottom), depth[item[bottom]], layer[item[bottom]],
+                    take_rows(top_normal, hits), depth[hits], layer[hits],
                     None if item_mix is None else item_mix.taken(bottom),
-                    below[at[item[bottom]]]))
+                    below[at[hits]], None if top_raw is None else take_rows(top_raw, hits)))
             going = (after >= 0) & (np.minimum(1.0, np.abs(below @ GREY)) > self.adc_bailout)
             passing = np.flatnonzero(going[at[item]])
             if passing.size == 0:
@@ -747,14 +821,16 @@ class Tracer:
             return plain, np.ones(len(plain)), path[plain]
         return self._leaf_shares(plain, mixed, at, objects, path, mix)
 
-    def _through_bottom(self, items: RayBatch, point, normal, depth, obj, mix, value) -> RayBatch:
+    def _through_bottom(self, items: RayBatch, point, normal, depth, obj, mix, value,
+                        raw=None) -> RayBatch:
         """The rays through the bottom layer of items (``value``: the render-time rgb of
-        every layer's filCol at each)."""
+        every layer's filCol at each; ``normal`` the top layer's, perturbed where ``raw``
+        is given)."""
         if self.transport is None:
             return RayBatch.empty()
         transmitted = transmitted_rays(self.transport, items.direction, point, normal, depth, obj,
                                        items.inside, items.level, items.weight,
-                                       self.max_trace_level, self.adc_bailout, value)
+                                       self.max_trace_level, self.adc_bailout, value, raw)
         if transmitted is None:
             return RayBatch.empty()
         self.stats["transmitted_rays"] += len(transmitted.source)
@@ -1154,19 +1230,16 @@ class Tracer:
         filters = Shares(np.arange(len(point)), np.ones(len(point)),
                          np.zeros(len(point), dtype=np.int64))
         value = value.copy()
-        rounds = shadow_crossings(self.transport, self.filtering_shapes, self.filtering_casters, through, point, direction, distance,
-                                  inside)
-        for ray, crossed, crossing_fade, at in rounds:  # the next surface along each ray
+        rounds = shadow_crossings(self.transport, self.filtering_shapes, self.filtering_casters,
+                                  through, point, direction, distance, inside)
+        for ray, crossed, crossing_fade, at, part in rounds:  # the next surface along each ray
             self.stats["shadow_crossings"] += len(ray)
-            filter_value = np.ones((len(ray), 3))
-            for position in range(self.layers.shape[1]):  # every layer filters
-                layer = self.layers[crossed, position]  # (ComputeShadowTexture)
-                has = np.flatnonzero(layer >= 0)
-                if has.size == 0:
-                    break
-                filters, layer_value = self._crossed(filters, len(point), ray[has], layer[has],
-                                                     take_rows(at, has))
-                filter_value[has] *= layer_value
+            textures = self._crossed_textures(crossed, at, part, take_rows(direction, ray))
+            if textures is None:
+                filters, filter_value = self._through_layers(filters, len(point), ray, crossed, at)
+            else:
+                filters, filter_value = self._through_textures(filters, len(point), ray, at,
+                                                               *textures)
             if crossing_fade is not None:
                 filter_value *= crossing_fade[:, None]
                 fade[ray] *= crossing_fade
@@ -1177,6 +1250,68 @@ class Tracer:
         # POV-Ray skips a light that reaches the point with all of its colour below EPSILON
         reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
         return reaches, filters.of_items(reaches), fade[reaches], value[reaches]
+
+    def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at):
+        """A light's ``filters`` after its shadow rays ``ray`` cross the surfaces of
+        objects ``crossed`` at ``at``, filtered by every layer (ComputeShadowTexture), and
+        the render-time rgb of each crossing's filter colour."""
+        filter_value = np.ones((len(ray), 3))
+        for position in range(self.layers.shape[1]):
+            layer = self.layers[crossed, position]
+            has = np.flatnonzero(layer >= 0)
+            if has.size == 0:
+                break
+            filters, layer_value = self._crossed(filters, n_points, ray[has], layer[has],
+                                                 take_rows(at, has))
+            filter_value[has] *= layer_value
+        return filters, filter_value
+
+    def _crossed_textures(self, crossed, at, part, direction):
+        """The textures shadow rays meet where they cross objects ``crossed`` at ``at``
+        (``direction``: towards the light), as ComputeShadowColour picks them: an
+        interior texture where a ray leaves the object, and the textures a texture
+        pattern mixes there with their weights.  ``(row, object, weight)`` per texture
+        met, ``row`` the crossing's; None where every crossing meets its object's own."""
+        objects = crossed
+        if self.inside_faces is not None:
+            leaving = dot(self.hits.normals(at, crossed, part), direction) > 0.0
+            objects = np.where(leaving, self.inside_faces[crossed], crossed)
+        row, texture, weight = (None, None, None) if not self.blend_patterns else \
+            self._mixed_at(objects, at)
+        if row is None:
+            if np.array_equal(objects, crossed):
+                return None
+            row, texture, weight = np.arange(len(objects)), objects, np.ones(len(objects))
+        # an opaque texture lets none of its share through
+        see_through = self.see_through[texture]
+        return row[see_through], texture[see_through], weight[see_through]
+
+    def _through_textures(self, filters: "Shares", n_points: int, ray, at, row, textures,
+                          weight):
+        """:meth:`_through_layers` where crossings meet other textures than their
+        objects' (:meth:`_crossed_textures`): each part of a crossing point's light is
+        copied once per texture met there, its share times the texture's weight, and
+        filtered by that texture's layers; the crossing's filter colour is their sum
+        (ComputeShadowColour)."""
+        crossing = np.full(n_points, -1, dtype=np.int64)
+        crossing[ray] = np.arange(len(ray))
+        at_crossing = crossing[filters.item]  # each part's crossing row, or -1
+        moving = np.flatnonzero(at_crossing >= 0)
+        by_row = np.argsort(row, kind="stable")
+        first = np.searchsorted(row[by_row], at_crossing[moving], side="left")
+        count = np.searchsorted(row[by_row], at_crossing[moving], side="right") - first
+        part = np.repeat(moving, count)  # each copy's part of filters
+        offset = np.arange(len(part)) - np.repeat(np.cumsum(count) - count, count)
+        copy_row = by_row[np.repeat(first, count) + offset]  # each copy's texture row
+        copies = Shares(copy_row, filters.share[part] * weight[copy_row], filters.path[part])
+        copies, value = self._through_layers(copies, len(row), np.arange(len(row)), textures,
+                                             take_rows(at, row))
+        filter_value = np.zeros((len(ray), 3))
+        np.add.at(filter_value, row, value * weight[:, None])
+        kept = np.flatnonzero(at_crossing < 0)
+        return Shares(np.concatenate([filters.item[kept], ray[row[copies.item]]]),
+                      np.concatenate([filters.share[kept], copies.share]),
+                      np.concatenate([filters.path[kept], copies.path])), filter_value
 
     def _crossed(self, filters: "Shares", n_points: int, ray, crossed, at):
         """A light's ``filters`` at its ``n_points`` lit points after its shadow rays
@@ -1395,17 +1530,29 @@ def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomi
     return {}, sky.pigment, leaves
 
 
-def _distinct_materials(scene: Scene, textures: list):
-    """The scene's distinct materials, the index of each object's, each object's layers
-    and the texture each material was made from (``textures``: each object's).
-    Objects of equal textures share
-    one material: its polynomials are made once, and the tracer groups their rays.
+def _distinct_materials(scene: Scene, textures: list, interior_textures: list | None = None):
+    """The scene's distinct materials, the index of each object's, each object's layers,
+    the texture each material was made from, the real object of each object, the
+    texture patterns and the objects of the inside faces (``textures``,
+    ``interior_textures``: each scene object's, None where it has no interior
+    texture).  Objects of equal textures share one material: its polynomials are
+    made once, and the tracer groups their rays.
 
     The textures are told apart by identity first (the front end gives the objects
-    of equal textures one texture), by value only among distinct ones.  The layers
-    under the top one of a layered texture are objects of their own, numbered after
-    the scene's: ``layers[k]`` is object k and then its layers, -1 where it has fewer
-    than the most layered object."""
+    of equal textures one texture), by value only among distinct ones; what a
+    texture is made of (the textures it mixes, its layers) is read once per
+    distinct texture, and the objects' rows are numpy indexing of those.
+
+    An interior texture is an object of its own, numbered after the scene's
+    (``inside_faces[k]``: the object a ray meeting object k from inside hits; None
+    when no object has one).  The textures a texture pattern mixes are objects of
+    their own after those: ``blend_of[k]`` is object k's pattern, an index of
+    ``blend_patterns`` (-1: none), and its textures are the objects from
+    ``first_mixed[k]`` on, in the order of the pattern's leaves.  The layers under
+    the top one of a layered texture are objects of their own after those:
+    ``layers[k]`` is object k and then its layers, -1 where it has fewer than the
+    most layered texture.  ``owner`` is the scene object each object belongs to (a
+    layer's the one it covers)."""
     materials: list[Material] = []
     made_from: list = []
     by_value: dict = {}
@@ -1430,24 +1577,88 @@ def _distinct_materials(scene: Scene, textures: list):
         by_identity[id(texture)] = found
         return found
 
+    distinct: list = []  # the distinct texture objects, by identity
+    number: dict[int, int] = {}
+
+    def numbered(row_textures) -> np.ndarray:
+        """Each texture's index in ``distinct``: one look-up per distinct texture
+        object, in the order of their first rows."""
+        n = len(row_textures)
+        identity = np.fromiter(map(id, row_textures), dtype=np.int64, count=n)
+        _, first, which = np.unique(identity, return_index=True, return_inverse=True)
+        index = np.empty(len(first), dtype=np.int64)
+        for u in np.argsort(first, kind="stable").tolist():
+            texture = row_textures[first[u]]
+            found = number.get(id(texture))
+            if found is None:
+                found = number[id(texture)] = len(distinct)
+                distinct.append(texture)
+            index[u] = found
+        return index[which.reshape(n)]
+
+    def expanded(kinds: np.ndarray, parts):
+        """The rows of the textures ``parts(texture)`` gives of each row's (``kinds``:
+        the rows' distinct textures): each new row's parent row, its place among its
+        parent's, its distinct texture, and the number of each row's."""
+        lists = {}
+        for d in np.unique(kinds).tolist():
+            found = parts(distinct[d])
+            if found:
+                lists[d] = numbered(list(found))
+        size = np.zeros(len(distinct), dtype=np.int64)
+        start = np.zeros(len(distinct), dtype=np.int64)
+        total = 0
+        for d, found in lists.items():
+            size[d], start[d] = len(found), total
+            total += len(found)
+        flat = np.concatenate(list(lists.values())) if lists else np.zeros(0, dtype=np.int64)
+        count = size[kinds]
+        parent = np.repeat(np.arange(len(kinds)), count)
+        place = np.arange(len(parent)) - np.repeat(np.cumsum(count) - count, count)
+        return parent, place, flat[start[kinds[parent]] + place], count
+
     n = len(textures)
-    # one look-up per distinct texture object, in the order of their first objects
-    identity = np.fromiter(map(id, textures), dtype=np.int64, count=n)
-    _, first, which = np.unique(identity, return_index=True, return_inverse=True)
-    distinct_material = np.empty(len(first), dtype=np.int64)
+    kind = numbered(textures)  # each object's distinct texture
+    owner = np.arange(n)
+    inner = np.zeros(0, dtype=np.int64)  # the objects with an interior texture
+    if interior_textures is not None and interior_textures.count(None) < n:
+        inner = np.flatnonzero(np.fromiter((t is not None for t in interior_textures),
+                                           dtype=bool, count=n))
+        kind = np.concatenate([kind, numbered([interior_textures[k] for k in inner.tolist()])])
+        owner = np.concatenate([owner, inner])
+    faces = len(kind)
+    parent, _, mixed, count = expanded(kind, Texture.blended)
+    blend_of = np.full(faces, -1, dtype=np.int64)
+    first_mixed = np.full(faces, -1, dtype=np.int64)
+    blend_patterns: list[PatternPigment] = []
+    if len(parent):
+        patterned = np.flatnonzero(count)
+        pattern_kinds, blend_of[patterned] = np.unique(kind[patterned], return_inverse=True)
+        blend_patterns = [distinct[d].blend for d in pattern_kinds.tolist()]
+        first_mixed[patterned] = faces + (np.cumsum(count) - count)[patterned]
+    kind = np.concatenate([kind, mixed])
+    owner = np.concatenate([owner, owner[parent]])
+    hit = len(kind)  # the textures a ray can hit: objects' and the ones patterns mix
+    parent, place, below, count = expanded(kind, lambda texture: texture.below)
+    layers = np.full((hit, int(count.max(initial=0)) + 1), -1, dtype=np.int64)
+    layers[:, 0] = np.arange(hit)
+    layers[parent, place + 1] = hit + np.arange(len(parent))
+    kind = np.concatenate([kind, below])
+    owner = np.concatenate([owner, owner[parent]])
+    extra = len(kind) - faces
+    blend_of = np.concatenate([blend_of, np.full(extra, -1, dtype=np.int64)])
+    first_mixed = np.concatenate([first_mixed, np.full(extra, -1, dtype=np.int64)])
+    # one material per distinct texture, made in the order of their first objects
+    used, first = np.unique(kind, return_index=True)
+    material_of = np.zeros(len(distinct), dtype=np.int64)
     for u in np.argsort(first, kind="stable").tolist():
-        distinct_material[u] = material(textures[first[u]])
-    material_of = [distinct_material[which]]
-    depth = np.array([len(textures[k].below) for k in first.tolist()], dtype=np.int64)
-    layers = np.full((n, int(depth.max(initial=0)) + 1), -1, dtype=np.int64)
-    layers[:, 0] = np.arange(n)
-    below = []
-    for k in np.flatnonzero(depth[which] > 0).tolist():
-        for position, layer in enumerate(textures[k].below, start=1):
-            layers[k, position] = n + len(below)
-            below.append(material(layer))
-    material_of.append(np.array(below, dtype=np.int64))
-    return materials, np.concatenate(material_of), layers, made_from
+        material_of[used[u]] = material(distinct[used[u]])
+    inside_faces = None
+    if len(inner):
+        inside_faces = np.arange(len(kind))
+        inside_faces[inner] = n + np.arange(len(inner))
+    return (materials, material_of[kind], layers, made_from, owner, blend_of, blend_patterns,
+            first_mixed, inside_faces)
 
 
 #: The octaves of irid's turbulence (ComputeIridColour: omega 0.5, lambda 2).

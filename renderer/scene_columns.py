@@ -36,8 +36,8 @@ def collector_paused():
 @dataclass
 class ObjectColumns:
     """Per object, in object order: its shape keyword and parameters, transform,
-    texture, clip region, bounds, undrawn features, whether it casts a shadow and
-    its flags."""
+    texture, clip region, bounds, undrawn features, whether it casts a shadow, its
+    flags and its interior texture (None for none)."""
 
     kinds: list[str]
     params: list[Mapping]
@@ -48,14 +48,16 @@ class ObjectColumns:
     features: list[tuple[Feature, ...]]
     casts_shadow: np.ndarray  # (n,) bool
     flags: list[frozenset[str]]
+    interior_textures: list[Texture | None]
 
     @classmethod
     def of(cls, objects: Sequence[Object]) -> "ObjectColumns":
         with collector_paused():
             rows = [(obj.shape.kind, obj.shape.params, obj.transform, obj.texture, obj.clip,
-                     obj.bounds, obj.features, obj.casts_shadow, obj.flags) for obj in objects]
-            kinds, params, transforms, textures, clips, bounds, features, casts, flags = (
-                list(map(itemgetter(column), rows)) for column in range(9))
+                     obj.bounds, obj.features, obj.casts_shadow, obj.flags, obj.interior_texture)
+                    for obj in objects]
+            (kinds, params, transforms, textures, clips, bounds, features, casts, flags,
+             interior_textures) = (list(map(itemgetter(column), rows)) for column in range(10))
             del rows  # freed before the collector resumes, which would walk its tuples
         return cls(kinds, params, transforms, textures, clips, bounds, features,
-                   np.array(casts, dtype=bool).reshape(len(kinds)), flags)
+                   np.array(casts, dtype=bool).reshape(len(kinds)), flags, interior_textures)

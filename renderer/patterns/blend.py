@@ -13,13 +13,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ddrlang.scene import Color, PatternPigment
+from ddrlang.scene import PatternPigment
 from renderer.patterns.geometric import triangle_wave
 from renderer.patterns.image_map import image_map_weights
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.patterns.warps import warped
-from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
+from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings, register
+from renderer.vectors import GREY
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
 FREQUENCY_MODULUS = 1.00001
@@ -110,6 +111,16 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
     return np.broadcast_to(entry_values / float(total), (n, len(entry_values)))
 
 
+@register("pigment_pattern")
+def pigment_pattern(points: np.ndarray, params) -> np.ndarray:
+    """POV-Ray's pigment_pattern: the grey (0.297 r + 0.589 g + 0.114 b) of its pigment
+    at the points, its colours at their render-time values (``params["values"]``)."""
+    pigment, values = params["pigment"], params["values"] @ GREY
+    if not isinstance(pigment, PatternPigment):
+        return np.full(len(points), float(values[0]))
+    return leaf_weights(pigment, points) @ values
+
+
 def pattern_points(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
     """The points of the pigment's parent's space in its pattern's own: its transform
     and warps, then POV-Ray's classic turbulence, the last warp (Warp_EPoint)."""
@@ -134,9 +145,9 @@ def pattern_value(pigment: PatternPigment, local: np.ndarray,
 
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
                  settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
-    """``(n, L)`` weights of the pigment's ``L`` leaf colours at ``n`` points of its
-    parent's space (world space for a texture's own pigment); ``settings``: the
-    scene's (``global_settings``)."""
+    """``(n, L)`` weights of the pigment's ``L`` leaf colours (a texture pattern's: its
+    textures) at ``n`` points of its parent's space (world space for a texture's own
+    pigment); ``settings``: the scene's (``global_settings``)."""
     local = pattern_points(pigment, points)
     kind, params = pigment.pattern.kind, pigment.pattern.params
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
@@ -148,7 +159,7 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
         weights = entry_weights(pattern_value(pigment, local, settings), entry_values)
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
-        if isinstance(entry, Color):
+        if not isinstance(entry, PatternPigment):  # a colour, or a texture pattern's texture
             columns.append(weights[:, j:j + 1])
             continue
         nested = np.zeros((len(points), len(entry.leaves())))
