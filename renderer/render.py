@@ -185,7 +185,7 @@ class _TileJob:
         sink = TripletSink()
         tracer.start_tile()
         tracer.trace(RayBatch.camera(origin, direction, pixel - rows.start * self.width, self.aa,
-                                     tracer.transport is not None, tracer.seen_by is not None,
+                                     tracer.camera_interiors(), tracer.seen_by is not None,
                                      self.scene.camera.kind == "mesh"), sink)
         counts, tracer.stats = tracer.stats, Counter()
         return sink.block(len(rows) * self.width), sink.monomials(), counts
@@ -246,16 +246,18 @@ class RayBatch:
     reflected: np.ndarray | None = None
 
     @classmethod
-    def camera(cls, origin, direction, pixel, aa, transparent: bool = False,
+    def camera(cls, origin, direction, pixel, aa, inside: int | None = None,
                flagged: bool = False, per_pixel: bool = False):
         """Camera rays, each of weight ``1/aa^2`` (``per_pixel``: one over its pixel's
-        number of rays, a mesh camera's TracePixel average)."""
+        number of rays, a mesh camera's TracePixel average), in the interior list
+        ``inside`` (None: interiors are not followed)."""
         n = len(origin)
         no_int = np.zeros(n, dtype=np.int64)
         scale = (1.0 / np.bincount(pixel)[pixel] if per_pixel and n
                  else np.full(n, 1.0 / (aa * aa)))
         return cls(origin, direction, pixel, scale, np.ones(n),
-                   no_int, np.ones(n, dtype=np.int64), no_int if transparent else None,
+                   no_int, np.ones(n, dtype=np.int64),
+                   None if inside is None else np.full(n, inside, dtype=np.int64),
                    np.zeros(n, dtype=bool) if flagged else None)
 
     @classmethod
@@ -445,6 +447,7 @@ class Tracer:
     _SHARED = ("shapes", "hits", "shadow_casters", "filtering_casters", "filtering_shapes",
                "materials", "material_of", "table", "_group_of", "layers", "varying",
                "varies", "conserves", "owner", "double_lit", "ior", "camera_location",
+               "camera_inside", "camera_in_solid",
                "seen_by", "see_through", "blend_of", "blend_patterns", "first_mixed",
                "inside_faces")
 
@@ -528,6 +531,22 @@ class Tracer:
         #: the point every camera ray starts from (None: they start apart)
         self.camera_location = (np.asarray(scene.camera.location, dtype=np.float64)
                                 if shares_origin(scene.camera) else None)
+        #: the objects whose inside holds the camera, whose interiors every camera ray
+        #: starts in (InitRayContainerState: every object has one, ior 1 unless given),
+        #: and whether one is not hollow (then no ray sees fog)
+        self.camera_inside = (self.shapes.containing(self.camera_location)
+                              if self.camera_location is not None and len(self.shapes)
+                              else np.zeros(0, dtype=np.int64))
+        self.camera_in_solid = not all(objects[k].hollow for k in self.camera_inside.tolist())
+
+    def camera_interiors(self) -> int | None:
+        """The index of the interior list camera rays start in (None: the tracer follows
+        no interiors, every object being opaque)."""
+        if self.transport is None:
+            return None
+        interior_of = self.transport.interior_of
+        return self.transport.list_index(tuple(dict.fromkeys(
+            int(interior_of[k]) for k in self.camera_inside.tolist())))
 
     def start_tile(self) -> None:
         """Forget the path polynomials: a tile's result must not depend on the
@@ -634,8 +653,8 @@ class Tracer:
     def _fogged(self, rays: RayBatch, t, sink) -> RayBatch:
         """The rays after the fogs between them and what they hit (renderer.atmosphere):
         each fog's colour is emitted, and the rays' scales and paths take its filter."""
-        if rays.inside is None:
-            fogged = np.arange(len(rays))
+        if rays.inside is None:  # no ray leaves the objects the camera is in
+            fogged = np.arange(0 if self.camera_in_solid else len(rays))
         else:  # rays inside a non-hollow object see no fog
             fogged = np.flatnonzero(self.transport.hollow(rays.inside))
         if fogged.size == 0:

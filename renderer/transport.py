@@ -103,6 +103,10 @@ class Transport:
         self._list_index: dict[tuple[int, ...], int] = {(): 0}
         self._transitions: dict[tuple[int, int], Transition] = {}
 
+    def list_index(self, interiors: tuple[int, ...]) -> int:
+        """The index of the interior list ``interiors`` in this tile's table."""
+        return self._index(interiors)
+
     def _index(self, interiors: tuple[int, ...]) -> int:
         index = self._list_index.get(interiors)
         if index is None:

@@ -41,7 +41,31 @@ CONSERVED: dict[str, str] = {
     "patterned_filter": scene("reflection { 0.05, 0.6 falloff 3 } conserve_energy",
                               pigment="checker rgbf <1, 0.8, 0.6, 0.9>, rgbf <0.6, 0.9, 1, 0.7> "
                                       "scale 0.4"),
+    # glass.inc's F_Glass5: a Fresnel reflection inside the ball is its MIN
+    "fresnel_glass": scene("specular 0.7 roughness 0.001 ambient 0 diffuse 0 "
+                           "reflection { 0.2, 1.0 fresnel on } conserve_energy"),
 }
+
+
+#: Fresnel reflections on glass balls, seen from outside and from inside the glass,
+#: at several trace levels
+FRESNEL: dict[str, str] = {
+    f"min_{low}_level_{level}": scene(f"ambient 0 diffuse 0 reflection {{ {low}, 1.0 fresnel on }}")
+    .replace("max_trace_level 8", f"max_trace_level {level}")
+    for low in ("0.0", "0.2") for level in (3, 5, 8)
+}
+FRESNEL["nested"] = scene("ambient 0 diffuse 0 reflection { 0.1, 1.0 fresnel on }",
+                          interior="interior { ior 1.5 }") + (
+    "sphere { <0, 0.5, 0>, 0.5 pigment { rgbf <1, 0.9, 0.8, 0.9> } "
+    "finish { reflection { 0.0, 1.0 fresnel on } } interior { ior 1.33 } }\n")
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(FRESNEL))
+def test_fresnel_reflection_matches_povray(case):
+    image, reference = _both(FRESNEL[case])
+    bad = disagreeing(image, reference)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
 
 
 def _both(text: str):
@@ -67,11 +91,7 @@ def test_conserve_energy_changes_the_picture(case):
     assert disagreeing(kept, plain).mean() > 0.05
 
 
-#: A Fresnel reflection on refracting glass (glass.inc's F_Glass5): ddrc's picture of
-#: it differs from POV-Ray's by about 1% inside the ball with or without
-#: conserve_energy, so it is checked against a re-render only.
-FRESNEL_GLASS = scene("specular 0.7 roughness 0.001 ambient 0 diffuse 0 "
-                      "reflection { 0.2, 1.0 fresnel on } conserve_energy")
+FRESNEL_GLASS = CONSERVED["fresnel_glass"]
 
 
 @pytest.mark.parametrize("text", [FRESNEL_GLASS, CONSERVED["patterned_filter"]],

@@ -39,6 +39,8 @@ CONSTRUCTS = {
     "varying_reflection.pov": "reflection { MIN, MAX falloff }, fresnel, metallic reflection",
     "fogs.pov": "three fogs with filters, more fogs than objects",
     "fog_turbulence.pov": "fogs thinned by turbulence (octaves, omega, lambda, turb_depth)",
+    "camera_inside.pov": "the camera inside solid objects: no fog, Fresnel inside glass",
+    "camera_hollow.pov": "the camera inside a hollow object: fog, Fresnel inside glass",
 }
 
 

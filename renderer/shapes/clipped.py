@@ -248,6 +248,22 @@ class SceneShapes(Sequence):
             shape = self._made[k] = Bounded(sphere, sphere.center, sphere.radius)
         return shape
 
+    def containing(self, point: np.ndarray) -> np.ndarray:
+        """The positions, in order, of the objects whose inside holds ``point`` (3,):
+        the column spheres tested together, the others one by one.  The parts of CSG
+        and clipped objects are left out: a part's surface does not tell whether its
+        solid is inverted (docs/limits.md)."""
+        offset = self.sphere_center - point
+        inside = self.world_sphere & (np.einsum("ij,ij->i", offset, offset)
+                                      < self.sphere_radius ** 2)
+        for k, shape in self.made().items():
+            if self._objects[k].clip is not None:
+                continue
+            while not isinstance(shape, Shape):  # behind its bounding sphere or bounded_by
+                shape = shape.shape
+            inside[k] = bool(shape.contains(point[None, :])[0])
+        return np.flatnonzero(inside)
+
     def made(self) -> dict[int, object]:
         """The shapes that are not column spheres, by position."""
         return {k: shape for k, shape in self._made.items() if not self.world_sphere[k]}
