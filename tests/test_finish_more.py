@@ -63,22 +63,19 @@ FRESNEL["nested"] = scene("ambient 0 diffuse 0 reflection { 0.1, 1.0 fresnel on 
 @pytest.mark.povray
 @pytest.mark.parametrize("case", list(FRESNEL))
 def test_fresnel_reflection_matches_povray(case):
-    image, reference = _both(FRESNEL[case])
-    bad = disagreeing(image, reference)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    _assert_matches_povray(FRESNEL[case])
 
 
-def _both(text: str):
+def _assert_matches_povray(text: str) -> None:
     image = render(ddrlang.parse(text, "finish.pov", WIDTH, HEIGHT)).evaluate()
-    return image, render_povray(text, WIDTH, HEIGHT).image
+    bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
 
 
 @pytest.mark.povray
 @pytest.mark.parametrize("case", list(CONSERVED))
 def test_conserve_energy_matches_povray(case):
-    image, reference = _both(CONSERVED[case])
-    bad = disagreeing(image, reference)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    _assert_matches_povray(CONSERVED[case])
 
 
 @pytest.mark.parametrize("case", list(CONSERVED))
@@ -148,9 +145,7 @@ IRIDESCENT: dict[str, str] = {
 @pytest.mark.povray
 @pytest.mark.parametrize("case", list(IRIDESCENT))
 def test_irid_matches_povray(case):
-    image, reference = _both(IRIDESCENT[case])
-    bad = disagreeing(image, reference)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    _assert_matches_povray(IRIDESCENT[case])
 
 
 @pytest.mark.parametrize("case", ["amount", "turbulence", "wavelengths"])
@@ -211,9 +206,7 @@ DIFFUSE: dict[str, str] = {
 @pytest.mark.povray
 @pytest.mark.parametrize("case", list(DIFFUSE))
 def test_diffuse_back_and_albedo_match_povray(case):
-    image, reference = _both(DIFFUSE[case])
-    bad = disagreeing(image, reference)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    _assert_matches_povray(DIFFUSE[case])
 
 
 @pytest.mark.parametrize("finish, plain", [
