@@ -1,4 +1,4 @@
-"""``// ddr:`` directives (language.md, "// ddr: directives").
+"""``// ddr:`` directives (docs/colours.md, "`// ddr:` directives").
 
 A line comment whose text starts with ``ddr:`` is a directive::
 

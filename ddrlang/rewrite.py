@@ -1,4 +1,4 @@
-"""Put new colour values back into the scene text (language.md, "Rewriting").
+"""Put new colour values back into the scene text (docs/colours.md, "Rewriting").
 
 Only the literals of declared colours whose *written* value changes are
 replaced; every other byte stays.  The number format is fixed:

@@ -77,7 +77,7 @@ class ColorSymbol:
         return self.declared and not self.locked
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Per-component (lower, upper) bounds from the roles (docs/language.md, "Bounds")."""
+        """Per-component (lower, upper) bounds from the roles (docs/colours.md, "Bounds")."""
         lower = np.zeros(3)
         upper = np.full(3, np.inf)
         if self.roles & REFLECTANCE_ROLES:

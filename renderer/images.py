@@ -35,7 +35,7 @@ CHROMATICITIES: dict[str, tuple[float, ...]] = {
     "lin_smptec": (0.630, 0.340, 0.310, 0.595, 0.155, 0.070, 0.3127, 0.3290),
 }
 
-#: The colour space of a scene's ``// ddr: working-space`` (language.md).
+#: The colour space of a scene's ``// ddr: working-space`` (docs/colours.md).
 WORKING_SPACE_COLORSPACE = {"srgb": "lin_rec709", "p3": "lin_p3d65", "adobergb": "lin_adobergb",
                             "rec2020": "lin_rec2020", "crt": "lin_smptec"}
 
