@@ -105,9 +105,6 @@ class Transport:
 
     def list_index(self, interiors: tuple[int, ...]) -> int:
         """The index of the interior list ``interiors`` in this tile's table."""
-        return self._index(interiors)
-
-    def _index(self, interiors: tuple[int, ...]) -> int:
         index = self._list_index.get(interiors)
         if index is None:
             index = self._list_index[interiors] = len(self.inside_lists)
@@ -135,7 +132,7 @@ class Transport:
             after, ratio = current[:position] + current[position + 1:], 1.0
         else:  # entering an object inside another
             after, ratio = current + (interior,), ior_of[current[-1]].ior / own
-        found = self._transitions[key] = Transition(self._index(after), ratio)
+        found = self._transitions[key] = Transition(self.list_index(after), ratio)
         return found
 
     def toggled(self, inside: np.ndarray, objects: np.ndarray) -> np.ndarray:
@@ -151,7 +148,7 @@ class Transport:
                 changed = current[:position] + current[position + 1:]
             else:
                 changed = current + (interior,)
-            after[keys == key] = self._index(changed)
+            after[keys == key] = self.list_index(changed)
         return after
 
     def hollow(self, inside: np.ndarray) -> np.ndarray:
