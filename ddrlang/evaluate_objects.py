@@ -27,15 +27,18 @@ from ddrlang import expressions as ex
 from ddrlang import extents, fonts, prisms, tracing, transforms
 from ddrlang.errors import DdrSyntaxError, DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
-from ddrlang.evaluate_textures import TextureEvaluator, is_reference
+from ddrlang.evaluate_textures import TextureEvaluator, blend_entry, is_reference
 from ddrlang.expressions import MaterialValue
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
 from ddrlang.scene import (EPSILON, RAY_FLAGS, AllOf, AnyOf, AreaLight, Feature, Interior, Light,
-                           NoneOf, Object, RayBound, Region, ShapeSpec, Solid, Span, Texture)
+                           NoneOf, Object, Pattern, PatternPigment, RayBound, Region,
+                           ShapeSpec, Solid, Span, Texture)
 
+#: A mesh2's blocks besides its lists of numbers (held whole by the token stream).
+_MESH2_BLOCKS = frozenset({"uv_vectors", "uv_indices", "texture_list"})
 #: The rules of an object's modifiers (``?modifier`` in grammar/ddr.lark): where a
 #: prism's points end.
 MODIFIER_RULES = frozenset("""pigment finish texture transform open interior inverse sturm
@@ -59,6 +62,8 @@ class Primitive:
     clip: tuple = ()  # the objects of its ``clipped_by``
     bounds: tuple = ()  # the objects of its ``bounded_by``
     flags: frozenset = frozenset()  # its RAY_FLAGS and ``double_illuminate``
+    #: a mesh's own textures, in its object space (:func:`mesh_texture`)
+    textures: tuple = ()
     type_name = "an object"
 
 
@@ -741,41 +746,91 @@ class ObjectEvaluator(TextureEvaluator):
                                  modifiers, single_precision)
 
     def mesh2(self, node: Tree):
-        """``mesh2 { vertex_vectors { } normal_vectors { } face_indices { }
-        normal_indices { } ... modifiers }``: the triangles that its lists index."""
-        lists, modifiers, features = {}, [], []
+        """``mesh2 { vertex_vectors { } normal_vectors { } uv_vectors { } texture_list { }
+        face_indices { } normal_indices { } uv_indices { } ... modifiers }``: the
+        triangles that its lists index (Parse_Mesh2), with their uv coordinates and
+        their textures."""
+        lists, modifiers = {}, []
         for child in node.children[1:]:
-            if child.data == "mesh2_list":
-                keyword = str(child.children[0])
-                if keyword in lists:
-                    raise self.error(DdrValueError, f"a second '{keyword}' in the mesh2", child)
-                lists[keyword] = child
-            elif child.data == "other_modifier" and str(first_token(child)) == "texture_list":
-                features.append(self.feature("a mesh2's texture_list", child))
-            elif child.data == "other_modifier" and str(first_token(child)) in ("uv_vectors",
-                                                                              "uv_indices"):
-                continue  # uv coordinates place image maps, which ddrc does not draw
+            word = (str(child.children[0]) if child.data == "mesh2_list" else
+                    str(first_token(child)) if child.data == "other_modifier" else None)
+            if child.data == "mesh2_list" or word in _MESH2_BLOCKS:
+                if word in lists:
+                    raise self.error(DdrValueError, f"a second '{word}' in the mesh2", child)
+                lists[word] = child
             else:
                 modifiers.append(child)
         if "vertex_vectors" not in lists or "face_indices" not in lists:
             raise self.error(DdrValueError, "a mesh2 needs vertex_vectors and face_indices", node)
         vertices = np.array(self._mesh2_entries(lists["vertex_vectors"], "vertex"), np.float64)
-        faces = self._mesh2_indices(lists["face_indices"], len(vertices), "vertex")
+        textures = self._texture_list(lists["texture_list"]) if "texture_list" in lists else ()
+        faces, face_textures = self._mesh2_indices(lists["face_indices"], len(vertices),
+                                                   "vertex", len(textures))
+        uv = self._mesh2_uv(lists, faces, len(vertices))
         normals = None
         if "normal_vectors" in lists:
             normal_table = np.array(self._mesh2_entries(lists["normal_vectors"], "normal"),
                                     np.float64)
-            normal_faces = self._mesh2_indices(lists.get("normal_indices", lists["face_indices"]),
-                                               len(normal_table), "normal")
+            normal_faces, _ = self._mesh2_indices(lists.get("normal_indices",
+                                                            lists["face_indices"]),
+                                                  len(normal_table), "normal")
             if len(normal_faces) != len(faces):
                 raise self.error(DdrValueError, f"the mesh2 has {len(faces)} faces and "
                                  f"{len(normal_faces)} normal_indices", lists["normal_indices"])
             normals = list(normal_table[normal_faces])
-        return self._mesh_object(node, vertices[faces], normals or [None] * len(faces),
-                                 features, modifiers)
+        return self._mesh_object(node, vertices[faces], normals or [None] * len(faces), [],
+                                 modifiers, uv=uv, textures=textures,
+                                 face_textures=face_textures)
+
+    def _texture_list(self, node: Tree) -> tuple[Texture, ...]:
+        """A mesh2's ``texture_list { N, texture { }... }``: its N textures."""
+        tree = self._held_tree(first_token(node), "texture_list")
+        count_node, *textures = tree.children[1:]
+        count = self.float_of(count_node)
+        if count != len(textures):
+            raise self.error(DdrValueError, f"'texture_list' says {number_text(count)} but "
+                             f"lists {len(textures)}", count_node)
+        return tuple(self.texture(t) for t in textures)
+
+    def _mesh2_uv(self, lists: dict, faces: np.ndarray, n_vertices: int) -> np.ndarray | None:
+        """(F,3,2) uv coordinates of the faces' corners, or None where the mesh2 has no
+        uv_vectors (Parse_Mesh2: without uv_indices, the face indices index the uv
+        vectors when there are as many as vertices, and one uv vector serves all)."""
+        if "uv_vectors" not in lists:
+            if "uv_indices" in lists:
+                raise self.error(DdrValueError, "uv_indices without uv_vectors", lists["uv_indices"])
+            return None
+        table = np.array([self._uv_vector(value, where) for value, where in
+                          self._mesh2_counted(lists["uv_vectors"], "uv vector")], np.float64)
+        if "uv_indices" in lists:
+            indices, _ = self._mesh2_indices(lists["uv_indices"], len(table), "uv")
+            if len(indices) != len(faces):
+                raise self.error(DdrValueError, f"the mesh2 has {len(faces)} faces and "
+                                 f"{len(indices)} uv_indices", lists["uv_indices"])
+        elif len(table) == n_vertices:
+            indices = faces
+        elif len(table) == 1:
+            indices = np.zeros_like(faces)
+        else:
+            raise self.error(DdrValueError, "the mesh2 needs uv_indices: its uv_vectors are "
+                             f"neither one nor one per vertex ({n_vertices})", lists["uv_vectors"])
+        return table[indices]
+
+    def _uv_vector(self, value, where) -> tuple[float, float]:
+        """A uv vector: two numbers (a float stands for both, as in POV-Ray)."""
+        if isinstance(value, float):
+            return (value, value)
+        if not isinstance(value, tuple) or len(value) < 2:
+            raise self.error(DdrTypeError, f"expected a uv vector, found {ex.type_name(value)}",
+                             where)
+        return self.bounded(value[:2], where, "the mesh2's uv vector")
 
     def _mesh2_values(self, node: Tree) -> tuple[float, object, list]:
         """A mesh2 list's count, where it is written, and ``(value, where)`` of each entry."""
+        if node.data == "other_modifier":  # uv_vectors, uv_indices: held by the stream
+            tree = self._held_tree(first_token(node), "mesh2_held_list")
+            count_node, *entries = tree.children[1:]
+            return self.float_of(count_node), count_node, [(self.expr(e), e) for e in entries]
         listed = node.children[0]
         if listed.type == "NUMBER_LIST":  # read whole by the token stream: numbers only
             (count, count_token), *entries = listed.bound
@@ -783,22 +838,38 @@ class ObjectEvaluator(TextureEvaluator):
         count_node, *entries = node.children[1:]
         return self.float_of(count_node), count_node, [(self.expr(e), e) for e in entries]
 
-    def _mesh2_entries(self, node: Tree, what: str) -> list:
-        """The vectors of a mesh2 list after its count, checked against the count."""
+    def _mesh2_counted(self, node: Tree, what: str) -> list:
+        """``(value, where)`` of a mesh2 list's entries, checked against its count."""
         count, count_where, entries = self._mesh2_values(node)
         if count != int(count) or count < 0 or int(count) != len(entries):
-            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+            raise self.error(DdrValueError, f"'{first_token(node)}' says {number_text(count)} "
                              f"but lists {len(entries)}", count_where)
-        return [self.bounded(self.vector_value(value, where), where, f"the mesh2's {what}")
-                for value, where in entries]
+        return entries
 
-    def _mesh2_indices(self, node: Tree, size: int, what: str) -> np.ndarray:
-        """(F,3) int indices of a face_indices or normal_indices list; a face's
-        texture indices (the floats after its vector) are left to the texture_list."""
+    def _mesh2_entries(self, node: Tree, what: str) -> list:
+        """The vectors of a mesh2 list after its count, checked against the count."""
+        return [self.bounded(self.vector_value(value, where), where, f"the mesh2's {what}")
+                for value, where in self._mesh2_counted(node, what)]
+
+    def _mesh2_indices(self, node: Tree, size: int, what: str, n_textures: int = 0
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """(F,3) int indices of a face_indices, normal_indices or uv_indices list, and
+        (F,3) each face's texture indices (the one or three numbers after its vector
+        in face_indices, indices of the texture_list's ``n_textures``; -1 for none)."""
         count, count_where, entries = self._mesh2_values(node)
-        faces = []
+        faces, textures = [], []
         for value, entry in entries:
             if isinstance(value, float):
+                if not faces or len(textures[-1]) == 3:
+                    raise self.error(DdrValueError, "a face has at most three texture "
+                                     "indices" if faces else "a face's indices come first",
+                                     entry)
+                if what != "vertex" or value != int(value) or not 0 <= value < n_textures:
+                    raise self.error(DdrValueError, "texture index out of range in mesh2 "
+                                     f"(its texture_list has {n_textures})"
+                                     if what == "vertex" else
+                                     f"the {what} indices take no texture index", entry)
+                textures[-1].append(int(value))
                 continue
             if not isinstance(value, tuple):
                 raise self.error(DdrTypeError, f"expected a vector, found "
@@ -807,11 +878,21 @@ class ObjectEvaluator(TextureEvaluator):
                 raise self.error(DdrValueError, f"the {what} indices "
                                  f"<{', '.join(map(number_text, value))}> are not all whole "
                                  f"numbers from 0 to {size - 1}", entry)
+            if textures and len(textures[-1]) == 2:
+                raise self.error(DdrValueError, "the face before this one has two texture "
+                                 "indices: a face has one texture index or three", entry)
             faces.append([int(v) for v in value])
+            textures.append([])
         if count != len(faces):
-            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+            raise self.error(DdrValueError, f"'{first_token(node)}' says {number_text(count)} "
                              f"but lists {len(faces)}", count_where)
-        return np.array(faces, dtype=np.int64).reshape(-1, 3)
+        if textures and len(textures[-1]) == 2:
+            raise self.error(DdrValueError, "a face has one texture index or three",
+                             entries[-1][1])
+        face_textures = np.full((len(faces), 3), -1, dtype=np.int64)
+        for row, indices in enumerate(textures):
+            face_textures[row, :len(indices)] = indices
+        return np.array(faces, dtype=np.int64).reshape(-1, 3), face_textures
 
     def _mesh_triangle_features(self, modifiers) -> list:
         """What a mesh's triangle carries that ddrc does not draw (its own texture)."""
@@ -825,10 +906,14 @@ class ObjectEvaluator(TextureEvaluator):
         return found
 
     def _mesh_object(self, node: Tree, corners: np.ndarray, normals: list, features: list,
-                     modifiers: list, single_precision: bool = True):
+                     modifiers: list, single_precision: bool = True, uv: np.ndarray | None = None,
+                     textures: tuple = (), face_textures: np.ndarray | None = None):
         """The mesh as one object, POV-Ray's degenerate triangles dropped and its
         smooth triangles' normals made unit (a zero normal made <1,0,0>, as POV-Ray
-        does); a triangle whose three normals agree is flat."""
+        does); a triangle whose three normals agree is flat.  ``uv``: (F,3,2) its
+        corners' uv coordinates (None: all 0); ``textures``: its own textures, which
+        ``face_textures`` (F,3) index per corner (one per face in the first column,
+        -1 where a face has none)."""
         keep = np.any(np.cross(corners[:, 0] - corners[:, 1], corners[:, 2] - corners[:, 1]),
                       axis=1) if len(corners) else np.zeros(0, bool)
         vertex_normals = np.zeros_like(corners)
@@ -849,9 +934,16 @@ class ObjectEvaluator(TextureEvaluator):
             raise self.error(DdrValueError, "the triangle is degenerate (its corners are on one "
                              "line)" if node.data == "triangle" else
                              "the mesh has no triangle that is not degenerate", node)
-        shape = ShapeSpec("mesh", {"corners": corners[keep], "normals": vertex_normals[keep],
-                                   "smooth": smooth[keep], "single": single_precision})
-        prim = Primitive(shape, transforms.IDENTITY, None, self.span(node), tuple(features))
+        params = {"corners": corners[keep], "normals": vertex_normals[keep],
+                  "smooth": smooth[keep], "single": single_precision}
+        if uv is not None:
+            params["uv"] = uv[keep]
+        if textures and (face_textures[keep, 0] >= 0).any():
+            params["face_textures"] = face_textures[keep]
+        else:
+            textures = ()  # a texture_list no face uses changes nothing
+        prim = Primitive(ShapeSpec("mesh", params), transforms.IDENTITY, None, self.span(node),
+                         tuple(features), textures=textures)
         return self.modify(prim, modifiers)
 
     def other_object(self, node: Tree):
@@ -1227,6 +1319,8 @@ class ObjectEvaluator(TextureEvaluator):
                                 for bound in obj.bounds)
         if isinstance(obj, Primitive):
             texture = self.shared_texture(obj.texture or inherited or self.default_texture)
+            if obj.textures:
+                texture = mesh_texture(obj, texture)
             if texture.normal is not None and any(n.pattern is None
                                                   for n in texture.normal.normals()):
                 raise self.error_at_span(DdrValueError, "the object's normal has no pattern "
@@ -1312,6 +1406,23 @@ def transformed(obj, matrix: np.ndarray):
     return replace(obj, children=tuple(transformed(c, matrix) for c in obj.children),
                    clip=clip, bounds=bounds, texture=texture, interior_texture=inside,
                    lights=tuple(moved_light(light, matrix) for light in obj.lights))
+
+
+def mesh_texture(mesh: Primitive, own: Texture) -> Texture:
+    """The texture of a mesh with textures of its own (a mesh2's texture_list): a texture
+    pattern whose leaves are those textures, each face's mixed by Mesh::Determine_Textures
+    (renderer.patterns.blend), in the mesh's object space, where its textures move with
+    it (Mesh::Transform); the faces without one show ``own``, the object's texture."""
+    faces = mesh.shape["face_textures"]
+    entries = [(float(k), blend_entry(texture)) for k, texture in enumerate(mesh.textures)]
+    to_object = np.linalg.inv(mesh.transform)
+    bare = faces[:, 0] < 0
+    if bare.any():
+        faces = np.where(bare[:, None], np.array([len(entries), -1, -1]), faces)
+        entries.append((float(len(entries)), blend_entry(own.transformed(to_object))))
+    corners = np.asarray(mesh.shape["corners"], np.float32).astype(np.float64)
+    pattern = Pattern("mesh_textures", {"corners": corners, "textures": faces})
+    return Texture(blend=PatternPigment(pattern, tuple(entries), to_object))
 
 
 def article(word: str) -> str:

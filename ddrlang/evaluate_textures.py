@@ -265,7 +265,12 @@ class TextureEvaluator(FunctionEvaluator):
                 reading.start_from(value)
             else:
                 reading.pigment = self.color_of(first)
-        for item in items:
+        for index, item in enumerate(items):
+            if _is_word(item, "uv_mapping"):  # the rest is its pigment (Parse_Pattern)
+                inner = self.pigment_body(items[index + 1:], node)
+                pigment = PatternPigment(Pattern("uv_mapping", {}), ((0.0, inner.pigment),),
+                                         span=self.span(item))
+                return PigmentValue(pigment, reading.features + inner.features)
             self.pigment_item(reading, item)
         return reading.value(self, node)
 
@@ -938,7 +943,7 @@ class TextureEvaluator(FunctionEvaluator):
             value_node, *inside = inside
             found.append((self.map_value(value_node), self.texture_body(inside, entry)))
         self.check_map_size(found, node)
-        return BlendMapValue("texture_map", tuple((value, _blend_entry(texture))
+        return BlendMapValue("texture_map", tuple((value, blend_entry(texture))
                                                   for value, texture in found))
 
     def material(self, node: Tree, current: MaterialValue) -> MaterialValue:
@@ -1004,7 +1009,13 @@ def _starts_texture_pattern(item) -> bool:
     return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS)
 
 
-def _blend_entry(texture: Texture):
+def _is_word(item, word: str) -> bool:
+    """Whether a pigment's item is the keyword ``word`` alone."""
+    return (isinstance(item, Tree) and item.data == "other_pattern_item"
+            and len(item.children) == 1 and str(item.children[0]) == word)
+
+
+def blend_entry(texture: Texture):
     """A texture as an entry of a texture pattern: a texture pattern enters as its
     pattern, so that its textures are leaves of the outer one."""
     return texture.blend if texture.blend is not None else texture

@@ -436,9 +436,10 @@ class TokenStream:
                 raise self.error(DdrSyntaxError, f"'{keyword}' without its closing '}}' (the "
                                  "file ends first)", keyword)
             last = token
-            if held is not None:  # u and v: parameters there (POV-Ray's registers x, y)
+            if held is not None:  # u and v: a function's parameters (its registers x, y)
                 held.append(_rebound(token, UNBOUND, "NAME") if token.type == "OTHER_KEYWORD"
-                            and token.value in ("u", "v") else token)
+                            and token.value in ("u", "v") and keyword.value in FUNCTION_BLOCKS
+                            else token)
             if token.type in ("LBRACE", "PAREN_OPEN"):  # function (x, y) { ... }
                 depth += 1
             elif token.type in ("RBRACE", "PAREN_CLOSE"):
@@ -1087,8 +1088,10 @@ def at_token(cls, message: str, token) -> DdrError:
     return cls(message, source.name, token.line or 0, token.column or 0, source.text, chain)
 
 
-#: The blocks read whole whose tokens the evaluator parses (the function language).
-HELD_BLOCKS = frozenset({"function", "pattern"})
+#: The blocks read whole whose tokens the evaluator parses (the function language, a
+#: mesh2's uv lists and texture list).
+FUNCTION_BLOCKS = frozenset({"function", "pattern"})
+HELD_BLOCKS = FUNCTION_BLOCKS | {"uv_vectors", "uv_indices", "texture_list"}
 #: Words of the function language that are calls there (``internal(61)``): read as a
 #: FUNCTION before ``(``, as a built-in function's name is.
 FUNCTION_LANGUAGE_WORDS = frozenset({"internal"})

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from renderer.shapes import Bounded
+from renderer.shapes.base import Shape
 from renderer.shapes.clipped import SceneShapes
 from renderer.shapes.sphere import Sphere, sphere_depths
 from renderer.vectors import _column_major, take_rows
@@ -238,6 +239,18 @@ class ShapeSet:
                 normal[mine] = self.shapes[int(keys[start])].normal(take_rows(point, mine),
                                                                      part[mine])
         return normal
+
+    def uv_points(self, point: np.ndarray, obj: np.ndarray, part: np.ndarray) -> np.ndarray:
+        """(n,3) points ``(u, v, 0)``: each hit's uv coordinates on its shape ``obj``
+        (indices into ``shapes``), as the shape's ``uv`` gives them (uv_mapping)."""
+        uv = np.zeros_like(point)
+        for k in np.unique(obj).tolist():
+            mine = np.flatnonzero(obj == k)
+            shape = self.shapes[k]
+            while not isinstance(shape, Shape):  # behind its bounding sphere, clip or bound
+                shape = shape.shape
+            uv[mine, :2] = shape.uv(take_rows(point, mine), part[mine])
+        return uv
 
     def blocked_rays(self, origin, direction, t_min: float, reach: np.ndarray, through=None):
         """Bool (n,): rays that some shape hits at ``t_min < t < reach``.  Each

@@ -45,6 +45,7 @@ from renderer.expressions import PixelExpressions, Symbol, Transfer, stacked
 from renderer.lights import (EPSILON, SHADOW_TOLERANCE, SMALL_TOLERANCE, LightRays, area_grid,
                              end_point, grid_weights, light_rays, unshadowed)
 from renderer.patterns import leaf_weights
+from renderer.patterns.blend import Surface, uses_surface
 from renderer.patterns.normals import shading_normals
 from renderer.patterns.noise import turbulence
 from renderer.patterns.registry import PatternSettings
@@ -690,36 +691,39 @@ class Tracer:
         if self.inside_faces is not None:  # an interior texture where the ray meets it
             obj = np.where(from_inside, self.inside_faces[obj], obj)
         if self.blend_patterns:
-            sub, point, normal, t, obj = self._blended(sub, point, normal, t, obj)
+            sub, point, normal, t, obj, part = self._blended(sub, point, normal, t, obj, part)
         if self.layers.shape[1] == 1:
-            return self._shade_surface(sub, point, normal, t, obj, sink)
+            return self._shade_surface(sub, point, normal, t, obj, part, sink)
         layered = self.layers[obj, 1] >= 0
         one, stacked = np.flatnonzero(~layered), np.flatnonzero(layered)
         spawned = RayBatch.empty()
         if one.size:
             spawned = self._shade_surface(sub.taken(one), take_rows(point, one),
-                                          take_rows(normal, one), t[one], obj[one], sink)
+                                          take_rows(normal, one), t[one], obj[one], part[one],
+                                          sink)
         if stacked.size:
             spawned = RayBatch.joined(spawned, self._shade_layers(
                 sub.taken(stacked), take_rows(point, stacked), take_rows(normal, stacked),
-                t[stacked], obj[stacked], sink))
+                t[stacked], obj[stacked], part[stacked], sink))
         return spawned
 
-    def _blended(self, sub: RayBatch, point, normal, t, obj):
+    def _blended(self, sub: RayBatch, point, normal, t, obj, part):
         """Hits on texture patterns as *items*, one per texture the pattern mixes there
         (ComputeOneTextureColour): each item is a hit on that texture's object, its
         scale times the texture's weight, so that the shaded colour is the weighted sum
         of the textures' shadings; a texture of weight 0 is not shaded.  The ray weight
         (``adc_bailout``) stays the hit's, as POV-Ray passes it on unweighted."""
-        rows, objects, shares = self._mixed_at(obj, point)
+        rows, objects, shares = self._mixed_at(obj, point, part)
         if rows is None:
-            return sub, point, normal, t, obj
+            return sub, point, normal, t, obj, part
         items = sub.taken(rows)
         items.scale = items.scale * shares
-        return items, take_rows(point, rows), take_rows(normal, rows), t[rows], objects
+        return (items, take_rows(point, rows), take_rows(normal, rows), t[rows], objects,
+                part[rows])
 
-    def _mixed_at(self, obj, point):
-        """Where hits on objects ``obj`` at ``point`` meet texture patterns, the textures
+    def _mixed_at(self, obj, point, part):
+        """Where hits on objects ``obj`` at ``point`` (on their parts ``part``) meet
+        texture patterns, the textures
         they mix there with their weights: ``(row, object, weight)`` per texture met
         (``row`` the hit's, the plain hits first, weight 1, then the others in the
         order of their objects), or Nones where no hit meets a texture pattern.  Each
@@ -733,7 +737,9 @@ class Tracer:
         for b in np.unique(kinds[blended]).tolist():
             mine = np.flatnonzero(kinds == b)
             weights = leaf_weights(self.blend_patterns[b], take_rows(point, mine),
-                                   self.pattern_settings)
+                                   self.pattern_settings,
+                                   self._surface(point, obj, part, mine,
+                                                 self.blend_patterns[b]))
             row, leaf = np.nonzero(weights)
             rows.append(mine[row])
             objects.append(self.first_mixed[obj[mine[row]]] + leaf)
@@ -757,7 +763,8 @@ class Tracer:
             terms = self._per_leaf(terms, mix.weights, obj)
         return terms
 
-    def _shade_layers(self, rays: RayBatch, point, normal, depth, obj, sink) -> RayBatch:
+    def _shade_layers(self, rays: RayBatch, point, normal, depth, obj, part, sink
+                      ) -> RayBatch:
         """Shade hits on layered textures (ComputeLightedTexture), top layer first.
 
         Each layer shows its own finish times the ``filCol`` of the layers above it;
@@ -787,8 +794,8 @@ class Tracer:
                                                                     layer[reached])
                 if position == 0:
                     top_normal, top_raw = hit_normal, raw
-            mix = (self._leaf_mix(hit_point, layer[reached]) if self.table.patterned.any()
-                   else None)
+            mix = (self._leaf_mix(hit_point, layer[reached], part[reached])
+                   if self.table.patterned.any() else None)
             item_mix = None if mix is None else mix.taken(at[item])
             item_point, item_normal = take_rows(point, item), take_rows(hit_normal, at[item])
             self._emit_grouped(sink, items, np.arange(len(item)), layer[item],
@@ -855,7 +862,7 @@ class Tracer:
         self.stats["transmitted_rays"] += len(transmitted.source)
         return self._transmitted(items, obj, transmitted, mix)
 
-    def _shade_surface(self, sub: RayBatch, point, normal, t, obj, sink) -> RayBatch:
+    def _shade_surface(self, sub: RayBatch, point, normal, t, obj, part, sink) -> RayBatch:
         """Shade hits of one layer; return the reflected and transmitted rays they spawn.
         Where an object has a ``normal { }``, its hits are shaded with the perturbed
         normal, and their reflections kept to the side of the surface's own (``raw``)."""
@@ -863,7 +870,7 @@ class Tracer:
         raw = None
         if self.bumpy and self.table.bumpy[obj].any():
             raw, normal = normal, self._shading_normals(point, normal, obj)
-        mix = self._leaf_mix(point, obj) if self.table.patterned.any() else None
+        mix = self._leaf_mix(point, obj, part) if self.table.patterned.any() else None
         self._emit_grouped(sink, sub, np.arange(len(obj)), obj,
                            self._surface_terms(sub, point, normal, obj, mix))
         weights = None if mix is None else mix.weights
@@ -1192,8 +1199,9 @@ class Tracer:
         reached = np.flatnonzero(reaches)
         return kept[reached], filters.of_items(reached)
 
-    def _leaf_mix(self, point, obj) -> "LeafMix | None":
-        """The leaf weights of the pattern pigments at hits ``point`` on objects ``obj``,
+    def _leaf_mix(self, point, obj, part) -> "LeafMix | None":
+        """The leaf weights of the pattern pigments at hits ``point`` on objects ``obj``
+        (their parts ``part``),
         and where some leaf is transparent the blended filter, transmit and rgb (POV-Ray
         blends all five channels); None when no hit is on a pattern."""
         patterned = self.table.patterned[obj]
@@ -1206,7 +1214,8 @@ class Tracer:
             mine = np.flatnonzero(material_of == m)
             material = self.materials[m]
             weights = leaf_weights(material.pattern, take_rows(point, mine),
-                                   self.pattern_settings)
+                                   self.pattern_settings,
+                                   self._surface(point, obj, part, mine, material.pattern))
             mix.weights[mine, :len(material.leaves)] = weights
             if material.leaf_filter_transmit is not None:
                 if mix.filter is None:
@@ -1216,6 +1225,18 @@ class Tracer:
                 mix.filter[mine], mix.transmit[mine] = amounts[:, 0], amounts[:, 1]
                 mix.colour[mine] = weights @ material.leaf_values
         return mix
+
+    def _surface(self, point, obj, part, rows, pigment) -> Surface | None:
+        """Where the hits ``rows`` (of ``point`` on objects ``obj``, parts ``part``) lie
+        on their objects, for a ``pigment`` that reads it (None for one that does not)."""
+        if not uses_surface(pigment):
+            return None
+
+        def uv_of(taken):
+            hits = rows[taken]
+            return self.hits.uv_points(take_rows(point, hits), self.owner[obj[hits]],
+                                       part[hits])
+        return Surface(part[rows], uv_of, np.arange(len(rows)))
 
     def _leaf_path(self, path: int, obj: int, leaf: int) -> int:
         """Index of ``paths[path] *`` leaf colour ``leaf`` of obj's pattern pigment."""
@@ -1255,10 +1276,11 @@ class Tracer:
             self.stats["shadow_crossings"] += len(ray)
             textures = self._crossed_textures(crossed, at, part, take_rows(direction, ray))
             if textures is None:
-                filters, filter_value = self._through_layers(filters, len(point), ray, crossed, at)
+                filters, filter_value = self._through_layers(filters, len(point), ray, crossed,
+                                                             at, part)
             else:
                 filters, filter_value = self._through_textures(filters, len(point), ray, at,
-                                                               *textures)
+                                                               part, *textures)
             if crossing_fade is not None:
                 filter_value *= crossing_fade[:, None]
                 fade[ray] *= crossing_fade
@@ -1270,7 +1292,7 @@ class Tracer:
         reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
         return reaches, filters.of_items(reaches), fade[reaches], value[reaches]
 
-    def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at):
+    def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at, part):
         """A light's ``filters`` after its shadow rays ``ray`` cross the surfaces of
         objects ``crossed`` at ``at``, filtered by every layer (ComputeShadowTexture), and
         the render-time rgb of each crossing's filter colour."""
@@ -1281,7 +1303,7 @@ class Tracer:
             if has.size == 0:
                 break
             filters, layer_value = self._crossed(filters, n_points, ray[has], layer[has],
-                                                 take_rows(at, has))
+                                                 take_rows(at, has), part[has])
             filter_value[has] *= layer_value
         return filters, filter_value
 
@@ -1296,7 +1318,7 @@ class Tracer:
             leaving = dot(self.hits.normals(at, crossed, part), direction) > 0.0
             objects = np.where(leaving, self.inside_faces[crossed], crossed)
         row, texture, weight = (None, None, None) if not self.blend_patterns else \
-            self._mixed_at(objects, at)
+            self._mixed_at(objects, at, part)
         if row is None:
             if np.array_equal(objects, crossed):
                 return None
@@ -1305,13 +1327,13 @@ class Tracer:
         see_through = self.see_through[texture]
         return row[see_through], texture[see_through], weight[see_through]
 
-    def _through_textures(self, filters: "Shares", n_points: int, ray, at, row, textures,
-                          weight):
+    def _through_textures(self, filters: "Shares", n_points: int, ray, at, shape_part, row,
+                          textures, weight):
         """:meth:`_through_layers` where crossings meet other textures than their
         objects' (:meth:`_crossed_textures`): each part of a crossing point's light is
         copied once per texture met there, its share times the texture's weight, and
         filtered by that texture's layers; the crossing's filter colour is their sum
-        (ComputeShadowColour)."""
+        (ComputeShadowColour); ``shape_part``: the parts of the shapes crossed."""
         crossing = np.full(n_points, -1, dtype=np.int64)
         crossing[ray] = np.arange(len(ray))
         at_crossing = crossing[filters.item]  # each part's crossing row, or -1
@@ -1324,7 +1346,7 @@ class Tracer:
         copy_row = by_row[np.repeat(first, count) + offset]  # each copy's texture row
         copies = Shares(copy_row, filters.share[part] * weight[copy_row], filters.path[part])
         copies, value = self._through_layers(copies, len(row), np.arange(len(row)), textures,
-                                             take_rows(at, row))
+                                             take_rows(at, row), shape_part[row])
         filter_value = np.zeros((len(ray), 3))
         np.add.at(filter_value, row, value * weight[:, None])
         kept = np.flatnonzero(at_crossing < 0)
@@ -1332,7 +1354,7 @@ class Tracer:
                       np.concatenate([filters.share[kept], copies.share]),
                       np.concatenate([filters.path[kept], copies.path])), filter_value
 
-    def _crossed(self, filters: "Shares", n_points: int, ray, crossed, at):
+    def _crossed(self, filters: "Shares", n_points: int, ray, crossed, at, part):
         """A light's ``filters`` at its ``n_points`` lit points after its shadow rays
         ``ray`` cross surfaces of objects ``crossed`` at points ``at``, and the
         render-time rgb of each crossing's filCol."""
@@ -1344,7 +1366,7 @@ class Tracer:
         patterned = self.table.leaf_transparency[crossed]
         if patterned.any():
             rows = np.flatnonzero(patterned)
-            mix = self._leaf_mix(take_rows(at, rows), crossed[rows])
+            mix = self._leaf_mix(take_rows(at, rows), crossed[rows], part[rows])
             value[rows] = mix.filter_colour()
         crossing = objects >= 0
         mixed = crossing & self.table.leaf_transparency[objects] if mix is not None else None

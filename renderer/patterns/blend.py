@@ -11,9 +11,12 @@ at a point is ``sum_j w_j leaf_j`` over the pigment's leaf colours
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 
-from ddrlang.scene import PatternPigment
+from ddrlang.scene import EPSILON, PatternPigment
 from renderer.patterns.geometric import triangle_wave
 from renderer.patterns.image_map import image_map_weights
 from renderer.patterns.noise import turbulence_warp
@@ -28,6 +31,35 @@ FREQUENCY_MODULUS = 1.00001
 MIXES = frozenset({"average"})
 #: Pigments whose function gives their leaves' weights at once (an image's colours).
 COLOUR_PATTERNS = {"image_map": image_map_weights}
+#: Pigments that read where on its object a point is (:class:`Surface`), not the point
+#: alone: ``uv_mapping`` (its one entry at the uv coordinates) and the textures of a
+#: mesh's triangles.
+SURFACE_PATTERNS = frozenset({"uv_mapping", "mesh_textures"})
+
+
+@dataclass(frozen=True)
+class Surface:
+    """Where on their objects a batch of hit points lie, for SURFACE_PATTERNS: the
+    part each hit (a mesh's triangle) and the uv coordinates, computed only when a
+    pattern asks (``uv_of(rows)``: ``(len(rows), 3)`` points ``(u, v, 0)`` of the
+    batch's ``rows``)."""
+
+    part: np.ndarray
+    uv_of: Callable[[np.ndarray], np.ndarray]
+    rows: np.ndarray
+
+    def taken(self, index: np.ndarray) -> "Surface":
+        """The hits ``index`` of this batch."""
+        return Surface(self.part[index], self.uv_of, self.rows[index])
+
+    def uv(self) -> np.ndarray:
+        """``(n, 3)`` points ``(u, v, 0)``: where POV-Ray's UVCoord puts the hits."""
+        return self.uv_of(self.rows)
+
+
+def uses_surface(pigment: PatternPigment) -> bool:
+    """Whether the pigment, or one nested in it, reads :class:`Surface`."""
+    return any(p.pattern.kind in SURFACE_PATTERNS for p in pigment.patterns())
 
 
 def cycloidal(value: np.ndarray) -> np.ndarray:
@@ -100,7 +132,8 @@ def pattern_values(kind: str, points: np.ndarray, params,
 def drawn(kind: str) -> bool:
     """Whether the renderer draws the pattern ``kind`` (a function of PATTERNS, a mix or
     a colour pattern)."""
-    return kind in PATTERNS or kind in MIXES or kind in COLOUR_PATTERNS
+    return (kind in PATTERNS or kind in MIXES or kind in COLOUR_PATTERNS
+            or kind in SURFACE_PATTERNS)
 
 
 def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
@@ -143,15 +176,70 @@ def pattern_value(pigment: PatternPigment, local: np.ndarray,
                                 settings), pigment)
 
 
+def mesh_texture_weights(local: np.ndarray, params, triangle: np.ndarray, n_textures: int,
+                         adc_bailout: float) -> np.ndarray:
+    """``(n, T)`` weights of a mesh's ``T`` triangle textures at points of its object
+    space on triangles ``triangle`` (Mesh::Determine_Textures): a triangle of one
+    texture has it alone; one of three has its corners' textures weighted by
+    ``1 - Calculate_Smooth_T`` each, over their sum (POV-Ray's interpolation, in
+    single precision), a corner's weight below ``adc_bailout`` left out and the
+    others not made up for it (ComputeTextureColour)."""
+    corners = params["corners"][triangle]  # (n, 3, 3): P1, P2, P3
+    textures = params["textures"][triangle]  # (n, 3) texture indices of the corners
+    p1, p2, p3 = corners[:, 0], corners[:, 1], corners[:, 2]
+    corner_weights = np.stack([1.0 - smooth_t(local, p, q, r).astype(np.float32)
+                               for p, q, r in ((p1, p2, p3), (p2, p3, p1), (p3, p1, p2))],
+                              axis=1).astype(np.float32)
+    corner_weights = (corner_weights * (np.float32(1.0) / corner_weights.sum(
+        axis=1, keepdims=True, dtype=np.float32))).astype(np.float64)
+    corner_weights[corner_weights < adc_bailout] = 0.0
+    one = textures[:, 1] < 0
+    corner_weights[one] = (1.0, 0.0, 0.0)
+    textures = np.where(one[:, None], textures[:, :1], textures)
+    weights = np.zeros((len(local), n_textures))
+    rows = np.repeat(np.arange(len(local)), 3)
+    np.add.at(weights, (rows, textures.reshape(-1)), corner_weights.reshape(-1))
+    return weights
+
+
+def smooth_t(point: np.ndarray, p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) -> np.ndarray:
+    """POV-Ray's SmoothTriangle::Calculate_Smooth_T at each row: where along the line
+    from ``p1`` through ``point`` the point lies, 0 at ``p1`` and 1 on the edge
+    ``p2 p3``; each ratio from the first pair of coordinates whose determinant's
+    square is not below EPSILON, 0 where none is."""
+    a, d, g = (point - p1).T
+    b, e, h = (p2 - p3).T
+    c, f, i = (p2 - p1).T
+    dm1, dm2, dm3 = a * e - d * b, a * h - g * b, d * h - g * e
+    use1 = dm1 * dm1 >= EPSILON
+    use2 = ~use1 & (dm2 * dm2 >= EPSILON)
+    use3 = ~use1 & ~use2 & (dm3 * dm3 >= EPSILON)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.select([use1, use2, use3], [(a * f - d * c) / dm1, (a * i - g * c) / dm2,
+                                           (d * i - g * f) / dm3], 0.0)
+        q = p2 + s[:, None] * (p3 - p2) - p1  # Q - P1, Q on the edge p2 p3
+        qa, qb, qc = q.T
+        along = np.select([qa * qa >= EPSILON, qb * qb >= EPSILON, qc * qc >= EPSILON],
+                          [a / qa, d / qb, g / qc], 0.0)
+    return np.where(use1 | use2 | use3, along, 0.0)
+
+
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
-                 settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+                 settings: PatternSettings = DEFAULT_SETTINGS,
+                 surface: Surface | None = None) -> np.ndarray:
     """``(n, L)`` weights of the pigment's ``L`` leaf colours (a texture pattern's: its
     textures) at ``n`` points of its parent's space (world space for a texture's own
-    pigment); ``settings``: the scene's (``global_settings``)."""
+    pigment); ``settings``: the scene's (``global_settings``); ``surface``: where on
+    their objects the points are, for a pigment that :func:`uses_surface`."""
     local = pattern_points(pigment, points)
     kind, params = pigment.pattern.kind, pigment.pattern.params
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
-    if pigment.pattern.kind in MIXES:
+    if kind == "uv_mapping":  # its one entry at (u, v, 0), not warped (ComputeUVMapped)
+        weights, local = np.ones((len(points), 1)), surface.uv()
+    elif kind == "mesh_textures":
+        weights = mesh_texture_weights(local, params, surface.part, len(pigment.entries),
+                                       settings.adc_bailout)
+    elif pigment.pattern.kind in MIXES:
         weights = average_weights(len(points), entry_values)
     elif kind in COLOUR_PATTERNS:
         weights = COLOUR_PATTERNS[kind](local, params, len(pigment.entries))
@@ -165,7 +253,8 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
         nested = np.zeros((len(points), len(entry.leaves())))
         used = np.flatnonzero(weights[:, j])
         if used.size:
-            nested[used] = (leaf_weights(entry, local[used], settings)
+            nested[used] = (leaf_weights(entry, local[used], settings,
+                                         None if surface is None else surface.taken(used))
                             * weights[used, j:j + 1])
         columns.append(nested)
     return np.hstack(columns)

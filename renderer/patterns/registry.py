@@ -25,6 +25,8 @@ def register(name: str):
 #: scene of ``#version`` below 3.5 has generator 1, the original noise).
 NUMBER_OF_WAVES = 10
 NOISE_GENERATOR = 2
+#: POV-Ray's adc_bailout when global_settings gives none.
+ADC_BAILOUT = 1.0 / 255.0
 #: The patterns that sum ``number_of_waves`` wave sources.
 WAVE_SOURCES = frozenset({"ripples", "waves"})
 
@@ -32,16 +34,19 @@ WAVE_SOURCES = frozenset({"ripples", "waves"})
 @dataclass(frozen=True)
 class PatternSettings:
     """The scene-wide settings that patterns read (``global_settings``): how many wave
-    sources ripples and waves sum, and the noise generator of every pattern (and
-    fog) that names none of its own (POV-Ray's GetNoiseGen)."""
+    sources ripples and waves sum, the noise generator of every pattern (and fog)
+    that names none of its own (POV-Ray's GetNoiseGen), and ``adc_bailout``, below
+    which a mesh's triangle texture is left out (ComputeTextureColour)."""
 
     number_of_waves: int = NUMBER_OF_WAVES
     noise_generator: int = NOISE_GENERATOR
+    adc_bailout: float = ADC_BAILOUT
 
     @classmethod
     def of(cls, settings) -> "PatternSettings":
         """The pattern settings of a ``ddrlang.scene.Settings``."""
-        return cls(int(settings.number_of_waves), int(settings.noise_generator))
+        return cls(int(settings.number_of_waves), int(settings.noise_generator),
+                   float(settings.adc_bailout))
 
     def completed(self, kind: str, params: Mapping) -> Mapping:
         """``params`` of a ``kind`` pattern with the scene's settings where it has

@@ -67,6 +67,12 @@ class Shape(ABC):
         tolerances, for the shape as written (a plane's inside is the half-space
         its normal points away from; a triangle has none)."""
 
+    def uv(self, point: np.ndarray, part: np.ndarray | None) -> np.ndarray:
+        """``(n,2)`` uv coordinates at world hit points (uv_mapping): POV-Ray's
+        ObjectBase::UVCoord, the world x and y, unless a shape has its own
+        (:data:`renderer.drawable.UV_SHAPES` lists those ddrc has)."""
+        return point[:, :2].copy()
+
     def inside_bounds(self) -> Bounds | None:
         """A world box that holds the shape's inside (:meth:`contains`), or None where
         the inside is unbounded: the box of the surface unless a shape says otherwise."""

@@ -99,5 +99,17 @@ class Box(Transformed, Shape):
         local = self._point_to_object(point)
         return np.all((local >= self.lower) & (local <= self.upper), axis=1)
 
+    def uv(self, point, part):
+        """Box::UVCoord: the six faces unfolded as a cross, in the box's own space
+        with its lower corner at 0 and its sizes 1, none mirrored from outside."""
+        x, y, z = ((self._point_to_object(point) - self.lower) / (self.upper - self.lower)).T
+        face = np.asarray(part)
+        third = 1.0 / 3.0
+        u = np.choose(face, [z / 4.0, 0.75 - z / 4.0, 0.25 + x / 4.0, 0.25 + x / 4.0,
+                             1.0 - x / 4.0, 0.25 + x / 4.0])
+        v = np.choose(face, [third + y / 3.0, third + y / 3.0, z / 3.0, 1.0 - z / 3.0,
+                             third + y / 3.0, third + y / 3.0])
+        return np.stack([u, v], axis=1)
+
     def normal(self, point, part):
         return self._normal_to_world(take_rows(FACE_NORMALS, part))

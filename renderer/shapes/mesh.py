@@ -37,7 +37,8 @@ class Mesh(Shape):
     most_hits = 1  # per triangle: __init__ sets the mesh's own
 
     def __init__(self, corners: np.ndarray, normals: np.ndarray, smooth: np.ndarray,
-                 to_world: np.ndarray, single: bool = True):
+                 to_world: np.ndarray, single: bool = True, uv: np.ndarray | None = None):
+        """``uv``: (F,3,2) uv coordinates of each triangle's corners, or None (all 0)."""
         linear, offset = to_world[:3, :3], to_world[:3, 3]
         precision = np.float32 if single else np.float64  # a lone smooth_triangle: double
         corners = np.asarray(corners, dtype=precision).astype(np.float64)
@@ -62,6 +63,13 @@ class Mesh(Shape):
                 < (at(p2, v) - at(p3, v)) * (at(p2, u) - at(p1, u)))
         p1, p2 = np.where(swap[:, None], p2, p1), np.where(swap[:, None], p1, p2)
         n1, n2 = np.where(swap[:, None], n2, n1), np.where(swap[:, None], n1, n2)
+        #: each triangle's corners' uv coordinates, in the corners' order (None: all 0)
+        self.corner_uv = None
+        if uv is not None:
+            uv = np.asarray(uv, dtype=precision).astype(np.float64)
+            self.corner_uv = np.stack([np.where(swap[:, None], uv[:, 1], uv[:, 0]),
+                                       np.where(swap[:, None], uv[:, 0], uv[:, 1]),
+                                       uv[:, 2]], axis=1)
         self.corners = np.stack([p1, p2, p3], axis=1)  # in the edge tests' order
         self.smooth = np.asarray(smooth, dtype=bool)
         self.vertex_normals = np.stack([n1, n2, n3], axis=1)
@@ -76,7 +84,7 @@ class Mesh(Shape):
     @classmethod
     def create(cls, params, to_world):
         return cls(params["corners"], params["normals"], params["smooth"], to_world,
-                   params["single"])
+                   params["single"], params.get("uv"))
 
     def bounds(self):
         return self.corners.min(axis=(0, 1)), self.corners.max(axis=(0, 1))
@@ -125,6 +133,21 @@ class Mesh(Shape):
 
     def contains(self, point):
         return np.zeros(len(point), dtype=bool)
+
+    def uv(self, point, part):
+        """Mesh::UVCoord: the corners' uv coordinates weighted by the hit's barycentric
+        coordinates, each corner's the share of its distance to the opposite edge."""
+        if self.corner_uv is None:
+            return np.zeros((len(point), 2))
+        corners = self.corners[part]
+        weights = np.zeros((len(point), 3))
+        for k in range(3):
+            here, after, last = corners[:, k], corners[:, (k + 1) % 3], corners[:, (k + 2) % 3]
+            opposite, adjacent = last - after, last - here
+            across = (opposite * (dot(adjacent, opposite) / dot(opposite, opposite))[:, None]
+                      - adjacent)  # from the corner to the opposite edge, square to it
+            weights[:, k] = 1.0 + dot(point - here, across) / dot(across, across)
+        return np.einsum("nk,nkj->nj", weights, self.corner_uv[part])
 
     def inside(self, point, inverted=False):
         """No inside, inverted or not (like a triangle)."""

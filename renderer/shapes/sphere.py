@@ -101,6 +101,26 @@ class Sphere(Transformed, Shape):
         offset = point - self.center
         return dot(offset, offset) < self.radius ** 2
 
+    def uv(self, point, part):
+        """Sphere::UVCoord: u the angle about y from +x towards +z, v the height
+        angle, both over [0, 1], of the hit's direction from the centre in the
+        sphere's own space (the pole: u 0; the centre: 0, 0)."""
+        if self.ellipsoid:
+            offset = self._point_to_object(point) - self.center
+        else:  # POV-Ray's rotations of a sphere: the linear part's, its scale aside
+            offset = (point - self.center) @ np.linalg.inv(self._to_world[:3, :3]).T
+        length = norm(offset)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x, y, z = (offset / np.where(length == 0.0, 1.0, length)[:, None]).T
+            v = 0.5 + np.arcsin(np.clip(y, -1.0, 1.0)) / np.pi
+            across = x * x + z * z
+            angle = np.arccos(np.clip(x / np.sqrt(np.where(across > 0.0, across, 1.0)),
+                                      -1.0, 1.0))
+        angle = np.where(z < 0.0, 2.0 * np.pi - angle, angle)
+        angle = np.where(z == 0.0, np.where(x > 0.0, 0.0, np.pi), angle)
+        u = np.where(across > EPSILON, angle / (2.0 * np.pi), 0.0)
+        return np.where((length == 0.0)[:, None], 0.0, np.stack([u, v], axis=1))
+
     def normal(self, point, part):
         if self.ellipsoid:
             return self._normal_to_world(self._point_to_object(point) - self.center)
