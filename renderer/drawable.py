@@ -24,6 +24,10 @@ NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'f
                "'aperture'", "'subsurface'")
 
 
+#: The shapes whose own uv coordinates (POV-Ray's UVCoord, for uv_mapping) ddrc does not
+#: have yet; the others' are their Shape.uv.
+UV_NOT_DRAWN = frozenset({"bicubic_patch", "cone", "cylinder", "lathe", "sor"})
+
 #: How to draw a scene without a part ddrc never draws exactly, where there is a way.
 WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights "
                        "unjittered (as POV-Ray does without 'jitter')"}
@@ -63,7 +67,7 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
     if inside.count(None) < len(inside):  # and each interior texture
         distinct.update((id(texture), texture) for texture in inside if texture is not None)
     area_lights = any(light.area is not None for light in scene.lights)
-    of_texture = {key: _undrawn_in_texture(texture, area_lights)
+    of_texture = {key: _undrawn_in_texture(texture, area_lights) + (_uses_uv(texture),)
                   for key, texture in distinct.items()}
     # the objects one by one only where one of them may have something undrawn
     if (any(any(parts) for parts in of_texture.values())
@@ -85,9 +89,11 @@ def _undrawn_objects(scene: Scene, of_texture: dict) -> list[Feature]:
         for texture in (obj.texture, obj.interior_texture):  # its own, then its inside's
             if texture is None:
                 continue
-            features, at_object, layered = of_texture[id(texture)]
+            features, at_object, layered, uv = of_texture[id(texture)]
             found.extend(features)
             found.extend(Feature(name, obj.span) for name in at_object)
+            if uv and obj.shape.kind in UV_NOT_DRAWN:
+                found.append(Feature(f"uv_mapping on the object '{obj.shape.kind}'", obj.span))
             if any(_refracts_through_layers(layers, obj, scene) for layers in layered):
                 found.append(Feature("a layered texture on an object with an ior", obj.span))
     return found
@@ -131,6 +137,16 @@ def _undrawn_in_texture(texture: Texture,
         # POV-Ray's irid takes each area light sample's own direction
         at_object.append("'irid' under an area light")
     return found, at_object, [texture] if texture.below else []
+
+
+def _uses_uv(texture: Texture) -> bool:
+    """Whether a pigment of the texture (of a layer, or of a texture it mixes) is
+    uv_mapped."""
+    if texture.blend is not None:
+        return any(map(_uses_uv, texture.blend.leaves()))
+    return any(isinstance(layer.pigment, PatternPigment) and any(
+        p.pattern.kind == "uv_mapping" for p in layer.pigment.patterns())
+        for layer in texture.layers())
 
 
 def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:

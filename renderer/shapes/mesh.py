@@ -49,6 +49,7 @@ class Mesh(Shape):
         n1, n2, n3 = (vertex_normals[:, k] for k in range(3))
         normal = _unit(np.cross(p3 - p1, p2 - p1))
         self.most_hits = max(1, len(p1))
+        self.single = single
         self.normal_vector = normal
         self.distance = -dot(normal, p1)
         dominant = _max3_coordinate(np.abs(normal))
@@ -136,9 +137,10 @@ class Mesh(Shape):
 
     def uv(self, point, part):
         """Mesh::UVCoord: the corners' uv coordinates weighted by the hit's barycentric
-        coordinates, each corner's the share of its distance to the opposite edge."""
-        if self.corner_uv is None:
-            return np.zeros((len(point), 2))
+        coordinates, each corner's the share of its distance to the opposite edge (a
+        mesh without uv vectors: 0; a lone smooth_triangle: the world x and y)."""
+        if self.corner_uv is None:  # a lone smooth_triangle's are ObjectBase's
+            return np.zeros((len(point), 2)) if self.single else point[:, :2].copy()
         corners = self.corners[part]
         weights = np.zeros((len(point), 3))
         for k in range(3):

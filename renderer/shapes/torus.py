@@ -113,6 +113,14 @@ class Torus(Transformed, Shape):
                      & (depth > np.asarray(t_min)[..., None]))
         return np.min(np.where(valid, depth, np.inf), axis=1), None
 
+    def uv(self, point, part):
+        """Torus::CalcUV: u the angle about y (from -x, clockwise seen from +y), v the
+        angle around the tube, both over [0, 1], in the torus's own space."""
+        x, y, z = self._point_to_object(point).T
+        u = 1.0 - (np.arctan2(z, x) + np.pi) / (2.0 * np.pi)
+        v = (np.arctan2(y, np.sqrt(x * x + z * z) - self.major) + np.pi) / (2.0 * np.pi)
+        return np.stack([u, v], axis=1)
+
     def normal(self, point, part):
         local = self._point_to_object(point)
         across = np.sqrt(local[:, 0] ** 2 + local[:, 2] ** 2)
