@@ -64,6 +64,7 @@ class Primitive:
     flags: frozenset = frozenset()  # its RAY_FLAGS and ``double_illuminate``
     #: a mesh's own textures, in its object space (:func:`mesh_texture`)
     textures: tuple = ()
+    uv_mapped: bool = False  # ``uv_mapping``: its textures given later are uv_mapped
     type_name = "an object"
 
 
@@ -1264,6 +1265,11 @@ class ObjectEvaluator(TextureEvaluator):
                         raise self.error(DdrValueError, "split_union needs its value (on "
                                          "or off)", mod)
                     self.switch(mod)
+                elif word == "uv_mapping" and isinstance(obj, Primitive):
+                    if obj.texture is not None:  # POV-Ray's Parse_Object_Mods
+                        raise self.error(DdrValueError, "uv_mapping must be specified before "
+                                         "texture", mod)
+                    obj = replace(obj, uv_mapped=True)
                 elif word == "hierarchy" and isinstance(obj, Primitive) and (
                         obj.shape.kind in ("blob", "mesh")):
                     continue  # a bounding tree of the blob's or mesh's own: no pixel changes
@@ -1279,10 +1285,19 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = replace(obj, texture=value.texture, interior_texture=value.interior_texture,
                               interior=value.interior, features=value.features)
             elif kind == "texture":  # over the texture the object has (Link_Textures)
-                obj = _retextured(obj, self.layered(self.texture(mod), obj.texture, mod))
+                obj = self._with_texture(obj, self.layered(self.texture(mod), obj.texture, mod),
+                                       mod)
             else:
-                obj = _retextured(obj, self.textured(obj.texture or self.default_texture, mod))
+                obj = self._with_texture(obj, self.textured(obj.texture or self.default_texture,
+                                                          mod), mod)
         return obj
+
+    def _with_texture(self, obj, texture: Texture, where):
+        """``obj`` with ``texture``, evaluated at its uv coordinates after its
+        ``uv_mapping`` (POV-Ray's UV_FLAG)."""
+        if getattr(obj, "uv_mapped", False):
+            texture = self.uv_mapped(texture, where)
+        return _retextured(obj, texture)
 
     def switch(self, mod) -> bool:
         """An object flag's ``[BOOL]`` as Allow_Float(1.0) > 0 reads it: on alone."""

@@ -856,6 +856,9 @@ class TextureEvaluator(FunctionEvaluator):
         if children and is_reference(children[0]):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]
+        for index, item in enumerate(children):
+            if _is_word(item, "uv_mapping", "other_word"):  # the rest is its texture
+                return self.uv_mapped(self.texture_body(children[index + 1:], node), item)
         if texture.blend is not None or any(_starts_texture_pattern(c) for c in children):
             return self.texture_pattern(texture, children, node)
         items = iter(children)
@@ -866,6 +869,25 @@ class TextureEvaluator(FunctionEvaluator):
             else:
                 texture = self.textured(texture, item)
         return texture
+
+    def uv_mapped(self, texture: Texture, where) -> Texture:
+        """``texture`` evaluated at the uv coordinates of the hits (``texture {
+        uv_mapping ... }``, an object's ``uv_mapping``): each layer's pigment in a
+        uv_mapping pigment.  A texture pattern or a normal there is a feature (POV-Ray
+        evaluates them at the uv coordinates too)."""
+        if texture.blend is not None:
+            return Texture(features=(self.feature("a uv_mapped texture pattern", where),))
+        features = tuple(self.feature("a normal in a uv_mapped texture", where)
+                         for layer in texture.layers() if layer.normal is not None)[:1]
+
+        def mapped(layer: Texture) -> Texture:
+            pigment = layer.pigment
+            if isinstance(pigment, PatternPigment) and pigment.pattern.kind != "uv_mapping":
+                pigment = PatternPigment(Pattern("uv_mapping", {}), ((0.0, pigment),),
+                                         span=self.span(where))
+            return replace(layer, pigment=pigment)
+        return replace(mapped(texture), below=tuple(map(mapped, texture.below)),
+                       features=texture.features + features)
 
     def texture_pattern(self, base: Texture, children: list, node) -> Texture:
         """A texture made of textures: a pattern, its modifiers and its textures (listed
@@ -1009,9 +1031,10 @@ def _starts_texture_pattern(item) -> bool:
     return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS)
 
 
-def _is_word(item, word: str) -> bool:
-    """Whether a pigment's item is the keyword ``word`` alone."""
-    return (isinstance(item, Tree) and item.data == "other_pattern_item"
+def _is_word(item, word: str, rule: str = "other_pattern_item") -> bool:
+    """Whether a pigment's item (a texture's: ``rule`` other_word) is the keyword
+    ``word`` alone."""
+    return (isinstance(item, Tree) and item.data == rule
             and len(item.children) == 1 and str(item.children[0]) == word)
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import pytest
 from ball_and_slab import case_tests
 
+from ddrlang.errors import DdrError
 from renderer.drawable import undrawn
 
 HEADER = """#version 3.7;
@@ -76,6 +77,17 @@ sphere { <-1.2, 0.5, 0>, 1 pigment { gradient y pigment_map { [0.3 Checks] [0.7 
 sphere { <1.2, 0.5, 0>, 1 texture { checker texture { pigment { Rings } finish { phong 0.8 } }
          texture { pigment { B } } scale 0.4 } rotate y*30 }
 """, {"A": [0.9, 0.9, 0.2], "B": [0.1, 0.5, 0.2], "C": [0.2, 0.1, 0.8]}),
+    # texture { uv_mapping ... }: its transforms move the uv pattern; an object's
+    # uv_mapping maps the textures given after it, layered ones too, whatever moves it
+    "texture_and_object": (HEADER + """
+#declare Pyramid = """ + _PYRAMID % ("uv_vectors { 5, <0, 0>, <1, 0>, <1, 1>, <0, 1>, <0.5, 0.5> }",
+                                     "") + """
+sphere { 0, 1 texture { uv_mapping pigment { checker A, C } finish { phong 0.7 }
+         scale <0.1, 0.2, 1> rotate z*10 } translate <-1.3, 0.5, 0> }
+object { Pyramid uv_mapping texture { pigment { radial frequency 8 color_map { [0 B] [1 A] }
+         translate <0.5, 0, 0.5> } } texture { pigment { gradient y color_map { [0 rgbt 1]
+         [0.4 rgbt 1] [0.5 C] [0.6 rgbt 1] } scale 0.5 } } rotate y*30 translate x*1.1 }
+""", {"A": [0.2, 0.9, 0.9], "B": [0.8, 0.3, 0.1], "C": [0.3, 0.3, 0.3]}),
 }
 
 _parse, test_case_matches_povray, test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene = \
@@ -88,3 +100,20 @@ _parse, test_case_matches_povray, test_evaluate_at_new_colours_equals_a_render_o
 def test_uv_mapping_on_a_shape_without_its_uv_is_named(shape):
     names = [f.name for f in undrawn(_parse(HEADER + shape + " pigment { Checks } }\n"))]
     assert f"uv_mapping on the object '{shape.split()[0]}'" in names
+
+
+def test_uv_mapping_after_a_texture_is_an_error():
+    with pytest.raises(DdrError, match="uv_mapping must be specified before texture") as err:
+        _parse(HEADER + "sphere { 0, 1 pigment { A } uv_mapping }\n")
+    assert (err.value.line, err.value.column) == (12, 29)
+
+
+@pytest.mark.parametrize("texture, feature", [
+    ("texture { uv_mapping pigment { Checks } normal { bumps } }",
+     "a normal in a uv_mapped texture"),
+    ("texture { uv_mapping checker texture { pigment { A } } texture { pigment { B } } }",
+     "a uv_mapped texture pattern"),
+])
+def test_what_a_uv_mapped_texture_has_that_is_not_drawn_is_named(texture, feature):
+    names = [f.name for f in undrawn(_parse(HEADER + f"sphere {{ 0, 1 {texture} }}\n"))]
+    assert feature in names
