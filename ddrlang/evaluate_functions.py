@@ -51,7 +51,11 @@ class FunctionEvaluator(ExpressionEvaluator):
             if isinstance(child, Tree) and child.data == "function_parameters":
                 parameters = tuple(str(t) for t in child.children
                                    if t.type not in ("PAREN_OPEN", "PAREN_CLOSE"))
-        span = self.span(Tree("at", [block]))
+        return self.function_of_body(body, parameters, self.span(Tree("at", [block])))
+
+    def function_of_body(self, body, parameters: tuple, span) -> Function:
+        """The Function of a function's body (``function_body``'s child) of
+        ``parameters``, written at ``span``."""
         if isinstance(body, Tree) and body.data in ("pigment", "other_pigment"):
             return Function(parameters, self._function_pigment(body, span), span)
         if isinstance(body, Token) and getattr(body, "bound", None) is not None:

@@ -37,6 +37,8 @@ from ddrlang.scene import (EPSILON, RAY_FLAGS, AllOf, AnyOf, AreaLight, Feature,
                            NoneOf, Object, Pattern, PatternPigment, RayBound, Region,
                            ShapeSpec, Solid, Span, Texture)
 
+#: The most points a side of a height_field function's grid (a 4096 x 4096 image).
+MAX_HF_FUNCTION_SIZE = 4096
 #: A mesh2's blocks besides its lists of numbers (held whole by the token stream).
 _MESH2_BLOCKS = frozenset({"uv_vectors", "uv_indices", "texture_list"})
 #: The rules of an object's modifiers (``?modifier`` in grammar/ddr.lark): where a
@@ -552,14 +554,19 @@ class ObjectEvaluator(TextureEvaluator):
         source = node.children[1]
         options = [c for c in node.children[2:] if isinstance(c, Tree) and c.data == "hf_option"]
         modifiers = node.children[2 + len(options):]
+        water_level, smooth = 0.0, False
+        for option in options:
+            if option.children[0].type == "SMOOTH":
+                smooth = True
+            else:
+                water_level = self.float_of(option.children[1])
         if source.data == "hf_function":
-            if str(source.children[0]) != "function":
-                raise self.error(DdrValueError, f"a height_field of '{source.children[0]}': "
-                                 "expected an image file or 'function'", source)
-            prim = Primitive(ShapeSpec("height_field", {}), transforms.IDENTITY, None,
-                             self.span(node), (self.feature("a height_field of a function",
-                                                            source),))
-            return self.modify(prim, modifiers)
+            params = self.hf_function(source)
+            features = params.pop("features")
+            shape = ShapeSpec("height_field", {**params, "smooth": smooth,
+                                               "water_level": water_level})
+            return self.modify(Primitive(shape, transforms.IDENTITY, None, self.span(node),
+                                         features), modifiers)
         *kind, name_node = source.children
         if kind and str(kind[0]) not in IMAGE_TYPES:
             raise self.error(DdrValueError, f"'{kind[0]}' is not an image type of POV-Ray's "
@@ -574,16 +581,29 @@ class ObjectEvaluator(TextureEvaluator):
         if path is None:
             raise self.error(DdrValueError, f"the height_field's image '{name}' is in neither "
                              "the scene's folder nor the library path", name_node)
-        water_level, smooth = 0.0, False
-        for option in options:
-            if option.children[0].type == "SMOOTH":
-                smooth = True
-            else:
-                water_level = self.float_of(option.children[1])
         shape = ShapeSpec("height_field", {"image": str(path), "smooth": smooth,
                                            "water_level": water_level})
         prim = Primitive(shape, transforms.IDENTITY, None, self.span(node))
         return self.modify(prim, modifiers)
+
+    def hf_function(self, source: Tree) -> dict:
+        """``function W, H { BODY }`` of a height field (Parse_Image): its function of
+        x, y, z, its grid's size (each rounded, at least 2: POV-Ray divides by one less)
+        and what in the function ddrc does not draw (``features``)."""
+        keyword, width_node, height_node, body = source.children
+        if str(keyword) != "function":
+            raise self.error(DdrValueError, f"a height_field of '{keyword}': expected an "
+                             "image file or 'function'", source)
+        size = []
+        for where in (width_node, height_node):
+            value = int(self.float_of(where) + 0.5)
+            if not 2 <= value <= MAX_HF_FUNCTION_SIZE:
+                raise self.error(DdrValueError, "a height_field function's grid is 2 to "
+                                 f"{MAX_HF_FUNCTION_SIZE} points a side, not {value}", where)
+            size.append(value)
+        function = self.function_of_body(body.children[0], ("x", "y", "z"), self.span(body))
+        return {"function": function, "size": tuple(size), "features": function.features()}
+
     def prism(self, node: Tree):
         """``prism { [sweep] [spline] height1, height2, n, <p1>, ..., <pn> [open] ... }``:
         its spline segments as ``Parse_Prism`` and ``Compute_Prism`` make them."""

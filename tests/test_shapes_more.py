@@ -98,6 +98,21 @@ SCENES = {
         sphere { <1.6, 0, 0>, 0.7 clipped_by { height_field { png "plasma2.png"
         translate <-0.5, 0, -0.5> scale <4, 1, 4> translate <1.6, -0.5, 0> } }
         pigment { rgb <0.4, 0.8, 0.5> } }""",
+    # functions sampled on a grid as Make_Pattern_Image does: a float function (values
+    # beyond 0..1 wrap, as POV-Ray's 16-bit store does), a pigment's grey, noise
+    "height_field_function": """#include "functions.inc"
+        height_field { function 60, 40 { 0.4 + 0.3 * sin(9 * x) * y
+        + 0.1 * f_noise3d(x * 6, y * 6, 0) } translate <-0.5, 0, -0.5> scale <3, 0.8, 3>
+        rotate y*20 translate y*-1 pigment { rgb <0.9, 0.7, 0.4> } }
+        height_field { function 30, 30 { x * 1.3 - 0.1 } translate <-0.5, 0, -0.5>
+        scale <1, 0.3, 1> translate <1.4, 0.3, -1> pigment { rgb 0.8 } }""",
+    "height_field_function_pigment": """height_field { function 128, 96 { pigment { agate
+        color_map { [0 rgb 0] [0.4 rgb <0.2, 0.3, 0.1>] [1 rgb <1, 0.9, 0.6>] } scale 0.4 } }
+        smooth water_level 0.15 translate <-0.5, 0, -0.5> scale <3.5, 0.7, 3.5>
+        rotate <-10, 30, 0> translate y*-1 pigment { rgb <0.4, 0.7, 0.9> } finish { phong 0.5 } }
+        height_field { function 64, 64 { pigment { checker rgb 1, rgb 0 scale 1/8 } }
+        translate <-0.5, 0, -0.5> scale <1.2, 0.1, 1.2> translate <1.5, 0.5, -1.2>
+        pigment { rgb <0.9, 0.5, 0.5> } }""",
 }
 
 #: Scenes whose ground plane would hide what they show.
@@ -121,7 +136,8 @@ def test_shape_matches_povray(name):
 
 def test_each_shape_shows_in_its_scenes():
     """The scenes above draw the shapes: without them the pictures differ."""
-    for name in ("polygon", "superellipsoid", "lathe", "sor", "blob", "height_field"):
+    for name in ("polygon", "superellipsoid", "lathe", "sor", "blob", "height_field",
+                 "height_field_function"):
         text = _scene(name)
         drawn = render(ddrlang.parse(text, width=40, height=30)).evaluate()
         empty = render(ddrlang.parse(_scene(name).replace(SCENES[name], ""), width=40,
@@ -160,10 +176,11 @@ def test_a_polygon_is_closed_where_its_points_repeat_the_first():
     assert any("not closed" in str(w) for w in scene.warnings)
 
 
-def test_a_height_field_of_a_function_is_read_and_not_drawn_yet():
-    (obj,) = ddrlang.parse("height_field { function 20, 20 { pigment { rgb 1 } } smooth "
-                           "scale 2 }").objects
-    assert [f.name for f in obj.features] == ["a height_field of a function"]
+@pytest.mark.parametrize("size, column", [("1, 20", 25), ("20, 5000", 29)])
+def test_a_height_field_function_s_grid_has_at_least_two_points_a_side(size, column):
+    with pytest.raises(errors.DdrError, match="2 to 4096 points a side") as err:
+        ddrlang.parse(f"height_field {{ function {size} {{ x }} }}")
+    assert err.value.column == column
 
 
 def test_a_blob_component_s_own_texture_is_not_drawn_yet():
@@ -187,7 +204,7 @@ def test_a_blob_component_s_own_texture_is_not_drawn_yet():
     ('height_field { "no such image.png" }', "the height_field's image 'no such image.png' is in "
      "neither", 16),
     ('height_field { hollow "plasma2.png" }', "'hollow' is not an image type of POV-Ray's", 16),
-    ("height_field { sum 1, 1 { } }", "a height_field of 'sum'", 16),
+    ("height_field { sum 1, 1 { x } }", "a height_field of 'sum'", 16),
     ("blob { sphere { 0, 0, 1 } }", "the blob component's radius must be positive", 20),
     ("blob { cylinder { x, x, 1, 1 } }", "the blob cylinder's base and apex are the same", 22),
     ("blob { sphere { 0, 1, 1 open } }", "a blob component takes only transforms and a texture",

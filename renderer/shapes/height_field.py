@@ -1,8 +1,11 @@
-"""``height_field { "image" [water_level W] [smooth] }`` (POV-Ray's heightfield.cpp).
+"""``height_field { "image" [water_level W] [smooth] }`` and ``height_field {
+function W, H { ... } }`` (POV-Ray's heightfield.cpp).
 
 The image's pixels are heights 0..65535 (image_height_at: a palette image's
 index times 256, a grey one's value, an 8-bit colour one's red and green as
 high and low byte), its rows turned so that the image's bottom is ``z = 0``;
+a function's image is its values on a W x H grid over the unit square
+(:func:`function_heights`);
 the grid, one unit per pixel, is scaled into the unit cube.  Each cell is two
 triangles, tested with heightfield.cpp's margins along the cells a ray crosses
 (``_height_field_kernel``); ``smooth`` interpolates the corners' normals, as
@@ -12,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ddrlang.scene import FunctionPigment
 from renderer.images import read_image
 from renderer.shapes.base import Shape, Transformed, box_bounds, box_sphere, register
 
@@ -40,6 +44,34 @@ def image_heights(path: str) -> np.ndarray:
             heights = np.floor((values[..., 0].astype(np.float64) * 256.0 + values[..., 1])
                                * 255.0)
     return np.ascontiguousarray(heights[::-1], dtype=np.float64)
+
+
+def function_heights(function, width: int, height: int) -> np.ndarray:
+    """``(rows, columns)`` heights of a function's image as Make_Pattern_Image and
+    image_height_at make them: pixel ``(j, i)`` is the function at ``x = j/(W-1)``,
+    ``y = i/(H-1)``, ``z = 0``, stored in 16 bits (``T(value * 65535)``, C's conversion:
+    truncated, wrapping where out of range); a function of a pigment stores its red,
+    green and blue so and gives their grey; row 0 the image's last (``y = 1``)."""
+    from renderer.patterns.function import _pigment, function_at
+    y, x = np.mgrid[0:height, 0:width]
+    x, y = x.ravel() / (width - 1.0), y.ravel() / (height - 1.0)
+    if isinstance(function.body, FunctionPigment):
+        channels = _pigment(function.body, x, y, np.zeros_like(x))[:, :3]
+    else:
+        channels = function_at(function, np.stack([x, y, np.zeros_like(x)], axis=1))[:, None]
+    stored = _sixteen_bits(channels).astype(np.float32) / np.float32(65535.0)
+    if stored.shape[1] == 3:
+        stored = sum(np.float32(w) * stored[:, k] for k, w in enumerate(GREY))
+    heights = np.trunc(stored.reshape(height, width) * np.float32(65535.0))
+    return np.ascontiguousarray(heights[::-1], dtype=np.float64)
+
+
+def _sixteen_bits(values: np.ndarray) -> np.ndarray:
+    """``unsigned short(float(value) * 65535.0f)`` as x86 code computes it: truncated
+    to an int, then its low 16 bits."""
+    scaled = values.astype(np.float32) * np.float32(65535.0)
+    whole = np.trunc(np.clip(scaled, -2.0 ** 31, 2.0 ** 31 - 1)).astype(np.int64)
+    return whole % 65536
 
 
 def smooth_normals(heights: np.ndarray) -> np.ndarray:
@@ -89,8 +121,9 @@ class HeightField(Transformed, Shape):
 
     @classmethod
     def create(cls, params, to_world):
-        return cls(image_heights(params["image"]), params["smooth"], params["water_level"],
-                   to_world)
+        heights = (function_heights(params["function"], *params["size"])
+                   if "function" in params else image_heights(params["image"]))
+        return cls(heights, params["smooth"], params["water_level"], to_world)
 
     def bounds(self):
         return box_bounds(self._to_world, self.lower, self.upper)
