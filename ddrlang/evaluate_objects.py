@@ -754,17 +754,31 @@ class ObjectEvaluator(TextureEvaluator):
     def _mesh_of(self, node: Tree, modifiers, triangles, single_precision: bool = True):
         """The mesh of ``triangles`` (triangle and smooth_triangle nodes); a lone
         smooth_triangle is its own ``node`` and keeps its modifiers."""
-        corners, normals, features = [], [], []
+        corners, normals, features, uv, textures = [], [], [], [], []
         for child in triangles:
             smooth = child.children[0].type == "SMOOTH_TRIANGLE"
             args = child.children[1:7 if smooth else 4]
             points = [self.point_of(a, "the triangle's corner") for a in args[::2 if smooth else 1]]
             corners.append(points)
             normals.append([self.vector_of(a) for a in args[1::2]] if smooth else None)
-            if child is not node:
-                features.extend(self._mesh_triangle_features(child.children[len(args) + 1:]))
-        return self._mesh_object(node, np.array(corners, dtype=np.float64), normals, features,
-                                 modifiers, single_precision)
+            if child is not node:  # a lone smooth_triangle's are the object's
+                corner_uv, own, found = self._mesh_triangle_items(child.children[len(args) + 1:])
+                features.extend(found)
+                uv.append(corner_uv)
+                textures.append(own)
+        corners = np.array(corners, dtype=np.float64)
+        if not any(uv) and not any(textures):  # most meshes: nothing per triangle
+            return self._mesh_object(node, corners, normals, features, modifiers,
+                                     single_precision)
+        # Mesh_Hash_Texture: each distinct texture once, by identity
+        listed = list({id(t): t for own in textures for t in own}.values())
+        index = {id(t): k for k, t in enumerate(listed)}
+        face_textures = np.array([[index[id(t)] for t in own] + [-1] * (3 - len(own))
+                                  for own in textures], dtype=np.int64).reshape(-1, 3)
+        uv = np.array([((0.0, 0.0),) * 3 if given is None else given for given in uv],
+                      dtype=np.float64) if any(uv) else None
+        return self._mesh_object(node, corners, normals, features, modifiers, single_precision,
+                                 uv, tuple(listed), face_textures)
 
     def mesh2(self, node: Tree):
         """``mesh2 { vertex_vectors { } normal_vectors { } uv_vectors { } texture_list { }
@@ -915,16 +929,37 @@ class ObjectEvaluator(TextureEvaluator):
             face_textures[row, :len(indices)] = indices
         return np.array(faces, dtype=np.int64).reshape(-1, 3), face_textures
 
-    def _mesh_triangle_features(self, modifiers) -> list:
-        """What a mesh's triangle carries that ddrc does not draw (its own texture)."""
-        found = []
+    def _mesh_triangle_items(self, modifiers) -> tuple[tuple, tuple, list]:
+        """A mesh triangle's items after its corners (Parse_Three_UVCoords,
+        Parse_Mesh_Texture): its corners' uv coordinates (``uv_vectors UV1, UV2,
+        UV3``; None without: 0), its textures (``texture { NAME }``, or ``texture_list {
+        A, B, C }`` for its corners; none without) and what else it has, which ddrc
+        does not draw."""
+        uv, textures, found = None, (), []
         for mod in modifiers:
             # a texture's keyword is not in its tree: the rule's name is
             word = str(first_token(mod)) if mod.data in ("other_modifier", "transform") else mod.data
-            if mod.data == "other_modifier" and word == "uv_vectors":
-                continue  # uv coordinates place image maps, which ddrc does not draw
-            found.append(self.feature(f"'{word}' in a mesh's triangle", mod))
-        return found
+            if word == "uv_vectors" and mod.data == "other_modifier":
+                values = mod.children[0].children[1:]
+                if len(values) != 3:
+                    raise self.error(DdrValueError, "a triangle's uv_vectors are three uv "
+                                     "vectors", mod)
+                uv = tuple(self._uv_vector(self.expr(v), v) for v in values)
+            elif word == "texture" and len(mod.children) == 1 and is_reference(mod.children[0]):
+                textures = (self.declared(mod.children[0], Texture, "a texture"),)
+            elif word == "texture":
+                raise self.error(DdrValueError, "a mesh's triangle takes a declared texture "
+                                 "(texture { NAME })", mod)
+            elif word == "texture_list" and mod.data == "other_modifier":
+                tree = self._held_tree(first_token(mod), "mesh2_held_list")
+                names = tree.children[1:]
+                if len(names) != 3 or not all(map(is_reference, names)):
+                    raise self.error(DdrValueError, "a triangle's texture_list is three "
+                                     "declared textures, one a corner", mod)
+                textures = tuple(self.declared(n, Texture, "a texture") for n in names)
+            else:
+                found.append(self.feature(f"'{word}' in a mesh's triangle", mod))
+        return uv, textures, found
 
     def _mesh_object(self, node: Tree, corners: np.ndarray, normals: list, features: list,
                      modifiers: list, single_precision: bool = True, uv: np.ndarray | None = None,

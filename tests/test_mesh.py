@@ -33,7 +33,7 @@ def test_matches_povray(name):
     " face_indices { 1 + 1, <0, 1, 2>, <0, 2, 3> }",
     "vertex_vectors { 4 <0, 0, 0>, <1, 0, 0> <0, 2, 0> <0,0,3>, } face_indices { 2 <0,1,2> <0,2,3> }",
     "vertex_vectors { 4 <0, 0, 0> <1, 0, 0> <0, 2, 0> <0, 0, 1.5> * 2 }"
-    " face_indices { 2, <0, 1, 2>, 7 <0, 2, 3> }",
+    " texture_list { 1 texture { pigment { rgb 1 } } } face_indices { 2, <0, 1, 2>, 0 <0, 2, 3> }",
     "#macro V(A, B, C) <A, B, C> #end #declare F = array[2] { <0, 1, 2>, <0, 2, 3> }"
     " vertex_vectors { 4, V(0, 0, 0) V(1, 0, 0), #if (1) <0, 2, 0> #end V(0, 0, 3) }"
     " face_indices { 2 #declare I = 0; #while (I < 2) F[I] #declare I = I + 1; #end }",
@@ -147,6 +147,12 @@ BAD = [
      "a mesh2 needs vertex_vectors and face_indices", 6, 1),
     ("mesh { triangle { <0,0,0>, <1,0,0>, <2,0,0> } }",
      "the mesh has no triangle that is not degenerate", 6, 1),
+    # POV-Ray's Parse_Mesh2: a face's texture index needs a texture_list that has it
+    ("mesh2 { vertex_vectors { 3, <0,0,0>, <1,0,0>, <0,1,0> } face_indices { 1, <0,1,2>, 7 } }",
+     "texture index out of range in mesh2", 6, 84),
+    # Parse_Mesh_Texture: a triangle's texture is a declared one
+    ("mesh { triangle { <0,0,0>, <1,0,0>, <0,1,0> texture { pigment { rgb 1 } } } }",
+     "a mesh's triangle takes a declared texture", 6, 65),
 ]
 
 
@@ -159,10 +165,8 @@ def test_bad_meshes_are_errors_at_their_place(text, message, line, column):
 
 
 @pytest.mark.parametrize("text,named", [
-    ("mesh { triangle { <0,0,0>, <1,0,0>, <0,1,0> texture { pigment { rgb 1 } } } }",
-     "'texture' in a mesh's triangle"),
-    ("mesh2 { vertex_vectors { 3, <0,0,0>, <1,0,0>, <0,1,0> } texture_list { 1, "
-     "texture { pigment { rgb 1 } } } face_indices { 1, <0,1,2>, 0 } }", "texture_list"),
+    ("mesh { triangle { <0,0,0>, <1,0,0>, <0,1,0> interior_texture { pigment { rgb 1 } } } }",
+     "'interior_texture' in a mesh's triangle"),
 ])
 def test_what_a_mesh_has_that_ddrc_does_not_draw_is_named(text, named):
     scene = ddrlang.parse(MESH + text + "\n", "undrawn.pov")

@@ -1,7 +1,8 @@
 """A mesh2's ``texture_list`` against POV-Ray 3.7 (docs/objects.md, docs/renderer.md).
 
-A face of ``face_indices { N, <a,b,c>, i ... }`` shows texture ``i`` of the list; one of
-``<a,b,c>, i, j, k`` mixes its corners' textures by POV-Ray's Mesh::Determine_Textures:
+A face of ``face_indices { N, <a,b,c>, i ... }`` shows texture ``i`` of the list (a
+mesh's ``triangle { ... texture { T } }`` its T); one of ``<a,b,c>, i, j, k`` (a
+triangle's ``texture_list { A, B, C }``) mixes its corners' textures by POV-Ray's Mesh::Determine_Textures:
 each corner weighted by ``1 - Calculate_Smooth_T``, over their sum, every texture
 shaded on its own (pigment, finish, reflection) and the results summed, so that a
 pixel stays linear in each texture's colours.  A face without an index shows the
@@ -78,6 +79,19 @@ CASES: dict[str, tuple[str, dict]] = {
         "{ [0 A] [1 rgbt 1] } } } }",
         lambda k, a, b, c: f", {a % 4}, {(b + 1) % 4}, {(c + 2) % 4}", "translate <0.2, 0.2, 0>"),
         {"A": [0.5, 0.9, 0.9], "C": [0.9, 0.2, 0.6]}),
+    # mesh { triangle { ... texture { T } } }, texture_list { A, B, C } for the corners
+    # of one, and the triangles without either: the mesh's own texture
+    "mesh_triangles": (HEADER + """
+mesh {
+  triangle { <-2, 0, -1>, <0, 0, -1.5>, <-1, 1.5, 0> texture { TA } }
+  triangle { <0, 0, -1.5>, <2, 0, -1>, <1, 1.5, 0> texture_list { TA, TB, TC } }
+  smooth_triangle { <-1, 1.5, 0>, <0, 1, -0.3>, <0, 0, -1.5>, <0, 1, -1>, <1, 1.5, 0>,
+    <0.3, 1, 0> texture_list { TC, TA, TB } }
+  triangle { <-1, 1.5, 0>, <1, 1.5, 0>, <0, 1.8, 1.5> }
+  texture { pigment { B } }
+  rotate y*15 translate y*0.2
+}
+""", {"A": [0.2, 0.9, 0.9], "B": [0.8, 0.3, 0.1], "C": [0.3, 0.3, 0.3]}),
 }
 
 _parse, test_case_matches_povray, test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene = \

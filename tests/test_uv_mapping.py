@@ -88,6 +88,14 @@ object { Pyramid uv_mapping texture { pigment { radial frequency 8 color_map { [
          translate <0.5, 0, 0.5> } } texture { pigment { gradient y color_map { [0 rgbt 1]
          [0.4 rgbt 1] [0.5 C] [0.6 rgbt 1] } scale 0.5 } } rotate y*30 translate x*1.1 }
 """, {"A": [0.2, 0.9, 0.9], "B": [0.8, 0.3, 0.1], "C": [0.3, 0.3, 0.3]}),
+    # a mesh's triangles' uv_vectors (0 without them)
+    "mesh_triangles": (HEADER + """
+mesh { triangle { <-2, -0.5, 0>, <2, -0.5, 0>, <0, 2, 0.5> uv_vectors <0, 0>, <1, 0>, <0.5, 1> }
+  smooth_triangle { <-2, -0.5, 0>, <-0.5, 0, -1>, <0, 2, 0.5>, <0, 0.2, -1>, <-1.5, 1.5, -1>,
+    <-1, 0, -1> uv_vectors <0, 0>, <0.7, 1>, <0.2, 0.9> }
+  triangle { <2, -0.5, 0>, <0, 2, 0.5>, <2, 2, -1> }
+  pigment { Checks } rotate y*-15 }
+""", {"A": [0.5, 0.9, 0.9], "B": [0.9, 0.2, 0.6]}),
 }
 
 _parse, test_case_matches_povray, test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene = \
