@@ -1,4 +1,4 @@
-"""``uv_mapping`` in pigments against POV-Ray 3.7 (docs/patterns.md, "uv_mapping").
+"""``uv_mapping`` in pigments against POV-Ray 3.7 (docs/renderer.md, "uv_mapping").
 
 ``pigment { uv_mapping PATTERN ... }`` evaluates its pattern, with the transforms
 written after it, at ``<u, v, 0>``: the hit's uv coordinates on its object (POV-Ray's
