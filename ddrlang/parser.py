@@ -8,8 +8,6 @@ Every problem is a :class:`~ddrlang.errors.DdrError` with file, line and column.
 """
 from __future__ import annotations
 
-import contextlib
-import gc
 import os
 import stat
 import threading
@@ -24,7 +22,7 @@ from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupport
 from ddrlang.evaluate import Evaluator
 from ddrlang.lexer import DdrLexer, NestedComment
 from ddrlang.parser_cache import cached_parser
-from ddrlang.scene import Scene
+from ddrlang.scene import Scene, collector_paused
 from ddrlang.lexer import token_class_for
 from ddrlang.stream import SourceFile, TokenStream, at_token, unreadable_token_error
 from ddrlang import syntax_messages
@@ -93,7 +91,7 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     source = SourceFile(filename, text, Path(filename) if filename != "<string>" else None)
     evaluator = Evaluator(source, width, height, vary_literals=vary_literals)
     try:
-        with _collector_paused():
+        with collector_paused():
             directives = read_scene(source, evaluator, paths)
     except NestedComment as err:
         raise DdrUnsupportedError("a '/*' inside a '/* */' comment: POV-Ray nests block "
@@ -118,25 +116,6 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
         scene.warnings.append(f"{filename}: warning: no '#version 3.7;' (POV-Ray's light "
                               f"then follows {scene.settings.gamma.reason})")
     return scene
-
-
-@contextlib.contextmanager
-def _collector_paused():
-    """Python's cyclic garbage collector paused while a scene is read: reading makes
-    hundreds of thousands of tokens and tree nodes, which hold no cycles, and the
-    collector would walk them again and again as they accumulate.  When it resumes,
-    what was made meanwhile joins the oldest generation (a freeze and an unfreeze
-    move the lists without walking them): the first allocation after would otherwise
-    walk all of it at once, as the youngest generation."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.freeze()
-            gc.unfreeze()
-            gc.enable()
 
 
 def read_scene(source: SourceFile, evaluator: Evaluator, library_paths) -> list[Directive]:

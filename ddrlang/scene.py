@@ -10,6 +10,8 @@ scene's symbol table, so that every pixel stays a polynomial in the symbols.
 """
 from __future__ import annotations
 
+import contextlib
+import gc
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal
@@ -749,3 +751,23 @@ class Scene:
         if not self.symbols:
             return np.zeros((0, 3))
         return np.array([s.value for s in self.symbols], dtype=np.float64)
+
+
+@contextlib.contextmanager
+def collector_paused():
+    """Python's cyclic garbage collector paused (as it was after) while a scene is read
+    or a render sets up: both make objects by the hundred thousand (tokens, tree nodes,
+    the lists and tuples of a scene's columns) that hold no cycles, and each collection
+    they set off would walk them again as they accumulate.  When it resumes, what was
+    made meanwhile joins the oldest generation (a freeze and an unfreeze move the lists
+    without walking them): the first allocation after would otherwise walk all of it at
+    once, as the youngest generation."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.freeze()
+            gc.unfreeze()
+            gc.enable()

@@ -35,7 +35,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 
-from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene, Texture
+from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene, Texture, collector_paused
 from renderer import polynomial as poly
 from renderer.atmosphere import BOUND_HUGE, fog_models
 from renderer.bvh import ShapeSet
@@ -50,7 +50,7 @@ from renderer.patterns.noise import turbulence
 from renderer.patterns.registry import PatternSettings
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
-from renderer.scene_columns import ObjectColumns, collector_paused
+from renderer.scene_columns import ObjectColumns
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
@@ -222,7 +222,7 @@ def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
 
 def first_tracer(scene: Scene, columns: ObjectColumns | None = None) -> "Tracer":
     """The tracer whose geometry and materials the others share, made with Python's
-    cyclic collector paused (:func:`~renderer.scene_columns.collector_paused`);
+    cyclic collector paused (:func:`~ddrlang.scene.collector_paused`);
     ``columns``: the objects', read here if None."""
     with collector_paused():
         return Tracer(scene, columns=columns)

@@ -8,29 +8,13 @@ set-up reads into lists (docs/renderer.md, "Speed").
 """
 from __future__ import annotations
 
-import gc
 from collections.abc import Mapping, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass
 from operator import itemgetter
 
 import numpy as np
 
-from ddrlang.scene import Feature, Object, Region, RayBound, Texture
-
-
-@contextmanager
-def collector_paused():
-    """Python's cyclic collector paused (as it was after): the set-up makes lists and
-    tuples as many as the objects, which hold no cycles, and each collection they
-    set off would walk the whole heap of a large scene again."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
+from ddrlang.scene import Feature, Object, Region, RayBound, Texture, collector_paused
 
 
 @dataclass
