@@ -4,7 +4,7 @@ in the scene's expressions, and the errors of bad functions.
 One scene declares the functions below and prints each case with ``#debug``
 (``str(F(...), 0, 9)``); POV-Ray runs it once, ddrc reads it once, and each case's
 text must be POV-Ray's, character for character (the harness of
-tests/test_povray_values.py).  The cases cover every operator, every built-in
+tests/debug_values.py).  The cases cover every operator, every built-in
 function of POV-Ray's function VM, parameters by other names, declared values
 read when the function is, functions calling functions, calls in loops (whose
 parses are replayed) of a function undefined and declared anew, and functions.inc's
@@ -13,19 +13,13 @@ noise are drawn, tests/test_isosurface.py).
 """
 from __future__ import annotations
 
-import os
-import re
-import subprocess
-import tempfile
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import ddrlang
 from ddrlang import errors
 from ddrlang.scene import Function
-from renderer.povray import povray_executable
+from debug_values import ddrc_debug_values, debug_scene, povray_debug_values
 
 PRELUDE = """\
 #include "functions.inc"
@@ -80,40 +74,18 @@ CASES = {
     "f_th": "f_th(-0.5, 1, 0.25)",
     "f_ph": "f_ph(0.5, -1, 0.25)",
 }
-_LINE = re.compile(r"^case (\w+) (.*)$")
-
-
 def scene_text() -> str:
-    lines = ["#version 3.7;", "global_settings { assumed_gamma 1.0 }", PRELUDE]
-    lines += [f'#debug concat("case {label} ", str({expression}, 0, 9), "\\n")'
-              for label, expression in CASES.items()]
-    return "\n".join(lines) + "\n"
-
-
-def _cases(lines) -> dict[str, str]:
-    return {m.group(1): m.group(2) for m in map(_LINE.match, lines) if m}
+    return debug_scene(PRELUDE, {label: f"str({expression}, 0, 9)" for label, expression in CASES.items()})
 
 
 @pytest.fixture(scope="module")
 def ddrc_values() -> dict[str, str]:
-    scene = ddrlang.parse(scene_text())
-    return _cases(note.split(": debug: ", 1)[-1] for note in scene.warnings)
+    return ddrc_debug_values(scene_text())
 
 
 @pytest.fixture(scope="module")
 def povray_values() -> dict[str, str]:
-    exe = povray_executable()
-    if exe is None:
-        pytest.skip("povray is not installed")
-    with tempfile.TemporaryDirectory(prefix="ddrc-functions-") as work:
-        Path(work, "scene.pov").write_text(scene_text(), encoding="utf-8")
-        run = subprocess.run([exe, "+Iscene.pov", "-D", "+W1", "+H1", "-F", "+WT1", "-GR", "-GS",
-                              "+L/usr/share/povray-3.7/include"],
-                             cwd=work, capture_output=True, text=True, timeout=120,
-                             env={**os.environ, "HOME": work})
-    values = _cases((run.stdout + run.stderr).splitlines())
-    assert len(values) == len(CASES), f"POV-Ray printed {len(values)} of {len(CASES)} cases"
-    return values
+    return povray_debug_values(scene_text(), len(CASES), ["/usr/share/povray-3.7/include"])
 
 
 @pytest.mark.povray

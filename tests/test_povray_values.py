@@ -9,16 +9,9 @@ character for character (``str`` formats as POV-Ray's printf does).
 """
 from __future__ import annotations
 
-import os
-import re
-import subprocess
-import tempfile
-from pathlib import Path
-
 import pytest
 
-import ddrlang
-from renderer.povray import povray_executable
+from debug_values import ddrc_debug_values, debug_scene, povray_debug_values
 
 #: Declarations the cases use, read before them.
 PRELUDE = """\
@@ -99,38 +92,18 @@ STRINGS = {
     "chr": "chr(65)", "substr": "substr(S, 2, 3)", "strupr": "strupr(S)", "strlwr": "strlwr(S)",
 }
 CASES = {**{label: f"str(({expression}), 0, 9)" for label, expression in FLOATS.items()}, **STRINGS}
-_LINE = re.compile(r"^case (\w+) (.*)$")
-
-
 def scene_text() -> str:
-    lines = ["#version 3.7;", "global_settings { assumed_gamma 1.0 }", PRELUDE]
-    lines += [f'#debug concat("case {label} ", {expression}, "\\n")' for label, expression in CASES.items()]
-    return "\n".join(lines) + "\n"
-
-
-def _cases(lines) -> dict[str, str]:
-    return {m.group(1): m.group(2) for m in map(_LINE.match, lines) if m}
+    return debug_scene(PRELUDE, CASES)
 
 
 @pytest.fixture(scope="module")
 def ddrc_values() -> dict[str, str]:
-    scene = ddrlang.parse(scene_text())
-    return _cases(note.split(": debug: ", 1)[-1] for note in scene.warnings)
+    return ddrc_debug_values(scene_text())
 
 
 @pytest.fixture(scope="module")
 def povray_values() -> dict[str, str]:
-    exe = povray_executable()
-    if exe is None:
-        pytest.skip("povray is not installed")
-    with tempfile.TemporaryDirectory(prefix="ddrc-values-") as work:
-        Path(work, "scene.pov").write_text(scene_text(), encoding="utf-8")
-        run = subprocess.run([exe, "+Iscene.pov", "-D", "+W1", "+H1", "-F", "+WT1", "-GR", "-GS"],
-                             cwd=work, capture_output=True, text=True, timeout=120,
-                             env={**os.environ, "HOME": work})
-    values = _cases((run.stdout + run.stderr).splitlines())
-    assert len(values) == len(CASES), f"POV-Ray printed {len(values)} of {len(CASES)} cases"
-    return values
+    return povray_debug_values(scene_text(), len(CASES))
 
 
 @pytest.mark.povray
