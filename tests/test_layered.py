@@ -1,5 +1,5 @@
 """Layered textures (``texture {A} texture {B}``: B over A) against POV-Ray 3.7
-(docs/renderer.md, "Layered textures").
+(docs/textures.md, "Layered textures").
 
 POV-Ray's ComputeLightedTexture goes through the layers top first: each shows its
 own finish (ambient, diffuse, highlights, with its own opacity) times the filCol of

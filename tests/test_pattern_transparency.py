@@ -1,5 +1,5 @@
 """Pattern pigments with transparent leaves, and metallic reflection under a pattern,
-against POV-Ray 3.7 (docs/renderer.md, "Patterns").
+against POV-Ray 3.7 (docs/textures.md, "Pattern pigments").
 
 POV-Ray blends all five channels of a pattern's colours, so filter ``F`` and transmit
 ``T`` vary over the surface: the surface shows ``1 - F - T`` of its colour, and what

@@ -1,4 +1,4 @@
-"""Pigment patterns and colour maps (docs/renderer.md, "Patterns") against POV-Ray 3.7.
+"""Pigment patterns and colour maps (docs/textures.md, "Pattern pigments") against POV-Ray 3.7.
 
 Every case is a small scene: a floor and a ball with the pigment under test, its
 colours the declared variables A, B and C.  The symbolic render at the scene's

@@ -1,4 +1,4 @@
-"""Textures made of textures against POV-Ray 3.7 (docs/renderer.md, "Texture patterns").
+"""Textures made of textures against POV-Ray 3.7 (docs/textures.md, "Texture patterns").
 
 ``checker texture {A} texture {B}``, ``hexagon``/``brick`` lists, ``PATTERN
 texture_map { [v T] ... }`` and ``average``: POV-Ray's ComputeOneTextureColour
