@@ -198,6 +198,11 @@ NOT_DRAWN = [
     ("light_source { <0, 5, 0>, rgb 1 media_attenuation on } fog { distance 5 rgb 0.5 }",
      "a light's media_attenuation in fog"),
     ("sphere { 0, 1 finish { reflection { 0.5 exponent 2 } } }", "'exponent'"),
+    # random in POV-Ray 3.7 (its jitter and sample order), never reproduced exactly
+    ("camera { location -5*z look_at 0 focal_point 0 aperture 0.4 blur_samples 20 }",
+     "'focal_point'"),
+    ("camera { location -5*z look_at 0 aperture 0.4 blur_samples 20 }", "'aperture'"),
+    ("sphere { 0, 1 pigment { rgb 1 } finish { crand 0.2 } }", "'crand'"),
 ]
 
 
@@ -209,7 +214,8 @@ def test_parts_not_drawn_yet_load_and_are_named_before_rendering(body, name):
     scene = ddrlang.parse(text)  # the front end reads it
     with pytest.raises(errors.DdrUnsupportedError) as info:
         check_drawable(scene)
-    never = name in ("'media'", "'radiosity'", "'photons'")  # ddrc will never do them exactly
+    never = name in ("'media'", "'radiosity'", "'photons'", "'focal_point'", "'aperture'",
+                     "'crand'")  # ddrc will never do them exactly
     assert info.value.message == (f"{name} is not drawn by ddrc: it cannot reproduce it exactly"
                                   if never else f"{name} is not drawn by ddrc yet")
     assert info.value.line == 3
