@@ -41,7 +41,8 @@ _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
 ARRAY_FUNCTIONS = frozenset({"dimensions", "dimension_size"})
 #: Functions of objects (ddrlang.evaluate_objects.ObjectEvaluator.object_function).
 OBJECT_FUNCTIONS = frozenset({"min_extent", "max_extent", "trace"})
-_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0),
+         "U": ex.TwoTerms((1.0, 0.0, 0.0)), "V": ex.TwoTerms((0.0, 1.0, 0.0))}
 
 
 class ExpressionEvaluator:
@@ -72,6 +73,8 @@ class ExpressionEvaluator:
             "X": self.axis,
             "Y": self.axis,
             "Z": self.axis,
+            "U": self.axis,
+            "V": self.axis,
             "IMAGE_WIDTH": self.image_size,
             "IMAGE_HEIGHT": self.image_size,
         }
@@ -525,6 +528,8 @@ class ExpressionEvaluator:
 
     def vector(self, node: Tree) -> ex.Vector:
         components = [self.float_of(c) for c in node.children[1:-1]]
+        if len(components) == 2:
+            return ex.TwoTerms(components + [0.0])
         return tuple(components + [0.0] * (3 - len(components)))
 
     def paren(self, node: Tree):

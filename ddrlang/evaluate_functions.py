@@ -126,7 +126,7 @@ class FunctionEvaluator(ExpressionEvaluator):
     def function_term(self, node, parameters: tuple[str, ...]):
         """The FunctionTerm of the expression ``node`` of a function with ``parameters``."""
         if isinstance(node, Token):
-            name = node.value if node.type in ("NAME", "X", "Y", "Z") else None
+            name = node.value if node.type in ("NAME", "X", "Y", "Z", "U", "V") else None
             if name in _REGISTERS:
                 return _register(name, parameters)
             if name in parameters:
@@ -258,7 +258,7 @@ def _uses(node, parameters: tuple[str, ...]) -> bool:
         if isinstance(item, Tree):
             if item.data != "dot_word":  # `V.x`: a component, not the register
                 todo.extend(item.children)
-        elif item.type in ("X", "Y", "Z") or item.type == "NAME" and (
+        elif item.type in ("X", "Y", "Z", "U", "V") or item.type == "NAME" and (
                 item.value in parameters or item.value in _REGISTERS) or (
                 isinstance(getattr(item, "bound", None), Function)):  # the renderer's to call
             return True

@@ -186,6 +186,24 @@ def finite_vector(v: Vector) -> Vector:
     return v
 
 
+class TwoTerms(tuple):
+    """A vector written with two components, ``<u, v>``: a 3-tuple whose ``z`` is 0.
+    POV-Ray keeps such a vector at two terms through arithmetic with other two-term
+    vectors and floats (express.cpp's Promote_Express adds the zero third term only
+    where a three-term vector meets it), so a division of two of them never divides
+    their third terms."""
+
+    __slots__ = ()
+
+
+def _kept_terms(a, b, result: Vector) -> Vector:
+    """``result`` as a two-term vector where neither operand has a third term."""
+    if (isinstance(a, TwoTerms) or isinstance(b, TwoTerms)) and \
+            all(isinstance(x, (TwoTerms, float)) for x in (a, b)):
+        return TwoTerms(result)
+    return result
+
+
 def as_vector(value) -> Vector:
     """A vector, promoting a float ``f`` to ``<f, f, f>`` as POV-Ray does."""
     if isinstance(value, tuple):
@@ -225,7 +243,8 @@ def add(a, b, sign: float = 1.0):
         return ColorValue(a.terms + b.scaled(sign).terms)
     if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
         u, v = as_vector(a), as_vector(b)
-        return finite_vector((u[0] + sign * v[0], u[1] + sign * v[1], u[2] + sign * v[2]))
+        return _kept_terms(a, b, finite_vector((u[0] + sign * v[0], u[1] + sign * v[1],
+                                                u[2] + sign * v[2])))
     other = a if not isinstance(a, (float, tuple)) else b
     raise ExpressionError(f"cannot do arithmetic with {type_name(other)}")
 
@@ -243,7 +262,7 @@ def multiply(a, b):
         raise _colour_operand_error("multiply", other)
     if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
         u, v = as_vector(a), as_vector(b)
-        return finite_vector((u[0] * v[0], u[1] * v[1], u[2] * v[2]))
+        return _kept_terms(a, b, finite_vector((u[0] * v[0], u[1] * v[1], u[2] * v[2])))
     other = a if not isinstance(a, (float, tuple)) else b
     raise ExpressionError(f"cannot do arithmetic with {type_name(other)}")
 
@@ -261,9 +280,12 @@ def divide(a, b):
         raise _colour_operand_error("divide", b)
     if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
         u, v = as_vector(a), as_vector(b)
-        if 0.0 in v:
+        result = _kept_terms(a, b, (0.0, 0.0, 0.0))
+        terms = 2 if isinstance(result, TwoTerms) else 3
+        if 0.0 in v[:terms]:
             raise ExpressionError("division by zero", "value")
-        return finite_vector((u[0] / v[0], u[1] / v[1], u[2] / v[2]))
+        return _kept_terms(a, b, finite_vector(tuple(u[i] / v[i] for i in range(terms))
+                                               + (0.0,) * (3 - terms)))
     other = a if not isinstance(a, (float, tuple)) else b
     raise ExpressionError(f"cannot do arithmetic with {type_name(other)}")
 
@@ -272,7 +294,7 @@ def negate(a):
     if isinstance(a, float):
         return -a
     if isinstance(a, tuple):
-        return (-a[0], -a[1], -a[2])
+        return type(a)((-a[0], -a[1], -a[2]))
     if isinstance(a, ColorValue):
         return a.scaled(-1.0)
     raise ExpressionError(f"cannot negate {type_name(a)}")

@@ -45,8 +45,8 @@ samples save_file  scattering select sin
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target  texture_list
 tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace
-  triangular   turb_depth turbulence  u 
-ultra_wide_angle uv_indices uv_mapping uv_vectors v  val variance vaxis_rotate
+  triangular   turb_depth turbulence
+ultra_wide_angle uv_indices uv_mapping uv_vectors val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
 water_level waves width wood wrinkles write    
 fade_color    local subsurface translucency mm_per_unit

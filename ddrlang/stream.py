@@ -437,8 +437,8 @@ class TokenStream:
                                  "file ends first)", keyword)
             last = token
             if held is not None:  # u and v: parameters there (POV-Ray's registers x, y)
-                held.append(_rebound(token, UNBOUND, "NAME") if token.type == "OTHER_KEYWORD"
-                            and token.value in ("u", "v") else token)
+                held.append(_rebound(token, UNBOUND, "NAME") if token.type in ("U", "V")
+                            else token)
             if token.type in ("LBRACE", "PAREN_OPEN"):  # function (x, y) { ... }
                 depth += 1
             elif token.type in ("RBRACE", "PAREN_CLOSE"):

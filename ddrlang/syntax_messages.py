@@ -18,7 +18,7 @@ _NAMED = {
 
 #: Terminals that can start an expression: listed as one item.
 _EXPRESSION_START = {"NAME", "NUMBER", "VECTOR_LITERAL", "VEC_OPEN", "PAREN_OPEN", "MINUS", "PLUS",
-                     "RGB", "COLOR", "COLOUR", "X", "Y", "Z", "IMAGE_WIDTH", "IMAGE_HEIGHT"}
+                     "RGB", "COLOR", "COLOUR", "X", "Y", "Z", "U", "V", "IMAGE_WIDTH", "IMAGE_HEIGHT"}
 _MODIFIERS = {"PIGMENT", "FINISH", "TEXTURE", "TRANSLATE", "ROTATE", "SCALE", "OPEN"}
 _STATEMENTS = {"__ANON", "GLOBAL_SETTINGS", "CAMERA", "LIGHT_SOURCE", "BACKGROUND"}
 

@@ -89,6 +89,12 @@ STRINGS = {
     "str_auto": "str(1/3, 0, -1)", "str_width": "str(123.456, 10, 2)",
     "str_negative_zero": "str(-0.5, 0, 0)", "str_small": "str(1e-7, 0, 12)",
     "str_zero_padded": "str(2, -5, 1)", "concat": "concat(\"a\", \"b\", str(3, 0, 0))",
+    # two-term vectors (<u, v>, u and v) keep two terms; a third appears as 0 where one
+    # with three meets them
+    "two_term_division": 'vstr(3, (<1, 2> - <3, 4>) / (<3, 4> + <1, 2>), ",", 0, 6)',
+    "uv_axes": 'vstr(3, 2*u + v, ",", 0, 1)',
+    "two_term_negated": 'vstr(3, -<1, 2> / 2, ",", 0, 2)',
+    "two_term_meets_three": 'vstr(3, <1, 2> + <0, 0, 5>, ",", 0, 1)',
     "chr": "chr(65)", "substr": "substr(S, 2, 3)", "strupr": "strupr(S)", "strlwr": "strlwr(S)",
 }
 CASES = {**{label: f"str(({expression}), 0, 9)" for label, expression in FLOATS.items()}, **STRINGS}
