@@ -18,7 +18,7 @@ from ddrlang import function_vm
 from ddrlang.errors import DdrNameError, DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator
 from ddrlang.scene import (Feature, Function, FunctionCall, FunctionParameter, FunctionPattern,
-                           FunctionPigment, PatternPigment)
+                           FunctionPigment, FunctionTransform, PatternPigment)
 from ddrlang.stream import feed, feed_end
 
 #: Tree node -> the operation of ddrlang.scene.FunctionCall.
@@ -46,12 +46,16 @@ class FunctionEvaluator(ExpressionEvaluator):
         """The Function of a ``function`` OTHER_BLOCK (its tokens held by the stream)."""
         tree = self._held_tree(block, "function_definition")
         parameters = _DEFAULT_PARAMETERS
-        body = tree.children[-1].children[0]
+        body = tree.children[-1]
+        body = body if body.data == "function_transform" else body.children[0]
         for child in tree.children[1:-1]:
             if isinstance(child, Tree) and child.data == "function_parameters":
                 parameters = tuple(str(t) for t in child.children
                                    if t.type not in ("PAREN_OPEN", "PAREN_CLOSE"))
         span = self.span(Tree("at", [block]))
+        if isinstance(body, Tree) and body.data == "function_transform":
+            return Function(parameters, FunctionTransform(self.transform_value(body.children[1])),
+                            span)
         if isinstance(body, Tree) and body.data in ("pigment", "other_pigment"):
             return Function(parameters, self._function_pigment(body, span), span)
         if isinstance(body, Token) and getattr(body, "bound", None) is not None:
@@ -160,6 +164,8 @@ class FunctionEvaluator(ExpressionEvaluator):
         member names)."""
         call, word = node.children[0], str(node.children[-1].children[0])
         callee = getattr(call.children[0], "bound", None)
+        if isinstance(callee, Function) and isinstance(callee.body, FunctionTransform):
+            return self._transform_component(node, callee, word, parameters)
         if not isinstance(callee, Function) or not isinstance(callee.body, FunctionPigment):
             if isinstance(callee, Function) and isinstance(callee.body, Feature):
                 return callee.body
@@ -174,6 +180,26 @@ class FunctionEvaluator(ExpressionEvaluator):
             raise self.error(DdrValueError, f"{call.children[0]} takes "
                              f"{len(callee.parameters)} argument(s), not {len(arguments)}", call)
         return FunctionCall("pigment", arguments, callee=callee, number=_MEMBERS[word])
+
+    def _transform_component(self, node: Tree, callee: Function, word: str,
+                             parameters: tuple[str, ...]):
+        """``F(a, b, c).x`` of a function of a transform: a row of its matrix times the
+        point, written out as the function's own sums and products."""
+        call = node.children[0]
+        row = {"x": 0, "u": 0, "y": 1, "v": 1, "z": 2}.get(word)
+        if row is None:
+            raise self.error(DdrValueError, f"a vector has no component '.{word}' (its "
+                             "components: x, y, z, u, v)", node)
+        arguments = tuple(self.function_term(a, parameters) for a in _arguments(call))
+        if len(arguments) != 3:
+            raise self.error(DdrValueError, f"{call.children[0]} takes 3 argument(s), not "
+                             f"{len(arguments)}", call)
+        coefficients = callee.body.matrix[row]
+        term = float(coefficients[3])
+        for coefficient, argument in zip(coefficients[:3], arguments):
+            term = _folded(FunctionCall("+", (term, _folded(FunctionCall(
+                "*", (float(coefficient), argument))))))
+        return term
 
     def _constant(self, node) -> float:
         value = self.expr(node)
@@ -193,6 +219,9 @@ class FunctionEvaluator(ExpressionEvaluator):
             if isinstance(callee.body, FunctionPigment):
                 raise self.error(DdrTypeError, f"{name} gives a colour: a function takes one "
                                  "of its components (.red, .gray ...)", node)
+            if isinstance(callee.body, FunctionTransform):
+                raise self.error(DdrTypeError, f"{name} gives a vector: a function takes one "
+                                 "of its components (.x, .y, .z)", node)
             if len(arguments) != len(callee.parameters):
                 raise self.error(DdrValueError, f"{name} takes {len(callee.parameters)} "
                                  f"argument(s), not {len(arguments)}", node)
@@ -216,6 +245,16 @@ class FunctionEvaluator(ExpressionEvaluator):
                                  "(function { ... })", name)
             return super().call(node)
         function = name.bound
+        if isinstance(function.body, FunctionTransform):
+            arguments = [self.float_of(a) for a in _arguments(node)]
+            if len(arguments) != 3:
+                raise self.error(DdrValueError, f"{name} takes 3 argument(s), not "
+                                 f"{len(arguments)}", node)
+            moved = function.body.matrix @ np.array(arguments + [1.0])
+            try:
+                return ex.finite_vector(tuple(float(c) for c in moved[:3]))
+            except ex.ExpressionError as err:
+                raise self.expression_error(err, node) from None
         if isinstance(function.body, FunctionPigment):
             raise self.error(DdrValueError, f"{name} is a function of a pigment, which ddrc "
                              "does not evaluate in the scene's expressions yet", node)

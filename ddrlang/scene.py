@@ -234,6 +234,16 @@ class FunctionPigment:
 
 
 @dataclass(frozen=True, eq=False)
+class FunctionTransform:
+    """The body of ``function { transform { ... } }``: the point ``(x, y, z)`` moved
+    by ``matrix`` (4x4, acting on column vectors), a vector function whose
+    components (``F(x, y, z).x``) are numbers of the function language
+    (transforms.inc's ``vtransform`` calls one in the scene's expressions)."""
+
+    matrix: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class FunctionPattern:
     """The body of ``function { pattern { ... } }``: the value of ``pattern`` (a
     PatternPigment whose entries do not count) at the point, after its transforms,

@@ -45,11 +45,22 @@ PRELUDE = """\
 #declare Sum2 = Sum1; #for (I, 1, 5) #declare Sum2 = Sum2 + Looped(I); #end
 #declare Registers = function(a, u, b, v) { x * 1000 + y * 100 + z * 10 + a }
 #declare Surface = function { u * 2 + v }
+#include "transforms.inc"
+#declare Moves = transform { rotate <10, 20, 30> scale <1, 2, 3> translate <0.5, -1, 2> }
+#declare Moved = vtransform(<1, 2, 3>, Moves);  // a function of a transform, called
+#declare MovedBack = vinv_transform(<1, 2, 3>, Moves);
+#declare Turned = function { transform { rotate 90*z translate x } }
+#declare OfTurned = function { Turned(x, y, z).x + 2 * Turned(x, y, z).y - Turned(x, y, z).z }
 """
 
 #: label -> an expression printed with str(..., 0, 9).
 CASES = {
     "declared_value_read_at_declaration": "Scaled(1.5, 0.25)",
+    "function_of_a_transform_x": "Moved.x",
+    "function_of_a_transform_y": "Moved.y",
+    "function_of_a_transform_z": "Moved.z",
+    "function_of_an_inverse_transform": "MovedBack.x + 10 * MovedBack.y + 100 * MovedBack.z",
+    "components_of_a_transform_in_a_function": "OfTurned(1, 2, 3)",
     "default_parameters": "Swirl(0.3, -1.2, 0.7)",
     "function_calls_functions": "Calls(0.6, -0.4)",
     "comparisons_and_logic_less": "Logic(0.5, 1.5, 0)",
@@ -123,6 +134,12 @@ BAD = [
     ("#declare F = function { (x ? 1 : 2) }", "no '? :'", 1, 26),
     ("isosurface { sphere { 0, 1 } }", "unexpected", 1, 14),
     ("isosurface { function { x } max_trace 20 }", "max_trace is 1 to 10", 1, 39),
+    ("#declare T = function { transform { scale 2 } }\n#declare F = function { T(x, y, z) }",
+     "gives a vector", 2, 25),
+    ("#declare T = function { transform { scale 2 } }\n#declare F = function { T(x, y, z).red }",
+     "no component '.red'", 2, 25),
+    ("#declare T = function { transform { scale 2 } }\n#declare V = T(1, 2);",
+     "takes 3 argument(s)", 2, 14),
 ]
 
 
