@@ -33,7 +33,7 @@ NOT_REPOSITORY_FILES = {
     "fixed.pov", "out.ddr", "bad.ddr", "comparison.png", "results.json",
     "error_vs_time_SCENE.png", "report.json", "FILE.json",
     # POV-Ray's own files, and the placeholder input of a povray command line
-    "colors.inc", "functions.inc", "scene.pov", "scene.ddr",
+    "colors.inc", "functions.inc", "transforms.inc", "scene.pov", "scene.ddr",
 }
 #: Folders whose files are made by running something, so are not in git.
 GENERATED_FOLDERS = ("bench/results/", "/tmp/", "~/.cache/")
