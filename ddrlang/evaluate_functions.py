@@ -15,10 +15,11 @@ from lark import Token, Tree
 
 from ddrlang import expressions as ex
 from ddrlang import function_vm
-from ddrlang.errors import DdrNameError, DdrTypeError, DdrValueError
+from ddrlang.errors import DdrNameError, DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import ExpressionEvaluator
 from ddrlang.scene import (Feature, Function, FunctionCall, FunctionParameter, FunctionPattern,
-                           FunctionPigment, FunctionTransform, PatternPigment)
+                           FunctionPigment, FunctionSpline, FunctionTransform, PatternPigment)
+from ddrlang.splines import KINDS, Spline
 from ddrlang.stream import feed, feed_end
 
 #: Tree node -> the operation of ddrlang.scene.FunctionCall.
@@ -43,7 +44,10 @@ class FunctionEvaluator(ExpressionEvaluator):
     """Functions of POV-Ray's function language, read and called."""
 
     def function_of(self, block: Token) -> Function:
-        """The Function of a ``function`` OTHER_BLOCK (its tokens held by the stream)."""
+        """The Function of a ``function`` or ``spline`` OTHER_BLOCK (its tokens held by
+        the stream)."""
+        if block.value == "spline":
+            return self.spline_of(block)
         tree = self._held_tree(block, "function_definition")
         parameters = _DEFAULT_PARAMETERS
         body = tree.children[-1]
@@ -58,6 +62,8 @@ class FunctionEvaluator(ExpressionEvaluator):
                             span)
         if isinstance(body, Tree) and body.data in ("pigment", "other_pigment"):
             return Function(parameters, self._function_pigment(body, span), span)
+        if isinstance(body, Token) and body.value == "spline":
+            return self.spline_of(body)
         if isinstance(body, Token) and getattr(body, "bound", None) is not None:
             return Function(parameters, self._function_pattern(body, span), span)
         if isinstance(body, Token) and body.type == "OTHER_BLOCK":
@@ -67,9 +73,43 @@ class FunctionEvaluator(ExpressionEvaluator):
             return internal
         return Function(parameters, self.function_term(body, parameters), span)
 
+    def spline_of(self, block: Token) -> Function:
+        """``spline { [Spline] [kind] T, V ... }`` as POV-Ray's Parse_Spline reads it: a
+        function of one parameter, the spline's value there."""
+        tokens = list(block.bound)
+        base = getattr(tokens[2], "bound", None) if len(tokens) > 3 else None
+        if isinstance(base, Function) and isinstance(base.body, FunctionSpline):
+            del tokens[2]  # the spline it starts from
+            spline = base.body.spline
+        else:
+            spline = Spline("linear", np.zeros(0), np.zeros((0, 5)), 2)
+        tree = self._parsed_tokens(tokens, "spline_definition")
+        for child in tree.children[1:]:
+            if child.data == "spline_kind":
+                spline = Spline(KINDS[str(child.children[0])], spline.parameters, spline.values,
+                                spline.terms)
+            elif child.data == "spline_entry":
+                where, value_node = child.children[0], child.children[1]
+                parameter = self.float_of(where)
+                value = self.expr(value_node)
+                if isinstance(value, float):
+                    value, terms = (value,) * 5, 1
+                elif isinstance(value, tuple):
+                    terms = 2 if isinstance(value, ex.TwoTerms) else 3
+                else:
+                    raise self.error(DdrTypeError, "a spline's entry is a parameter and a "
+                                     f"vector, not {ex.type_name(value)}", value_node)
+                spline = spline.with_entry(parameter, value, terms)
+        if not len(spline.parameters):
+            raise self.error(DdrValueError, "a spline needs at least one entry", block)
+        return Function(("t",), FunctionSpline(spline), self.span(Tree("at", [block])))
+
     def _held_tree(self, block: Token, start: str) -> Tree:
         """The tree of a block whose tokens the stream holds, parsed from ``start``."""
-        tokens = block.bound
+        return self._parsed_tokens(block.bound, start)
+
+    def _parsed_tokens(self, tokens: list, start: str) -> Tree:
+        """The tree of ``tokens``, parsed from ``start``."""
         interactive = self.stream.parser.parse_interactive(start=start)
         for token in tokens:
             feed(interactive, token)
@@ -166,6 +206,8 @@ class FunctionEvaluator(ExpressionEvaluator):
         callee = getattr(call.children[0], "bound", None)
         if isinstance(callee, Function) and isinstance(callee.body, FunctionTransform):
             return self._transform_component(node, callee, word, parameters)
+        if isinstance(callee, Function) and isinstance(callee.body, FunctionSpline):
+            return self._spline_component(node, callee, word, parameters)
         if not isinstance(callee, Function) or not isinstance(callee.body, FunctionPigment):
             if isinstance(callee, Function) and isinstance(callee.body, Feature):
                 return callee.body
@@ -201,6 +243,20 @@ class FunctionEvaluator(ExpressionEvaluator):
                 "*", (float(coefficient), argument))))))
         return term
 
+    def _spline_component(self, node: Tree, callee: Function, word: str,
+                          parameters: tuple[str, ...]):
+        """``S(t).y`` of a spline: a component of its value at ``t``."""
+        call = node.children[0]
+        number = _MEMBERS.get(word, 5)
+        if number >= callee.body.spline.terms:
+            raise self.error(DdrValueError, f"this spline's values have "
+                             f"{callee.body.spline.terms} components: no '.{word}'", node)
+        arguments = tuple(self.function_term(a, parameters) for a in _arguments(call))
+        if len(arguments) != 1:
+            raise self.error(DdrValueError, f"{call.children[0]} takes 1 argument(s), not "
+                             f"{len(arguments)}", call)
+        return FunctionCall("spline", arguments, callee=callee, number=number)
+
     def _constant(self, node) -> float:
         value = self.expr(node)
         if not isinstance(value, float):
@@ -219,7 +275,7 @@ class FunctionEvaluator(ExpressionEvaluator):
             if isinstance(callee.body, FunctionPigment):
                 raise self.error(DdrTypeError, f"{name} gives a colour: a function takes one "
                                  "of its components (.red, .gray ...)", node)
-            if isinstance(callee.body, FunctionTransform):
+            if isinstance(callee.body, (FunctionTransform, FunctionSpline)):
                 raise self.error(DdrTypeError, f"{name} gives a vector: a function takes one "
                                  "of its components (.x, .y, .z)", node)
             if len(arguments) != len(callee.parameters):
@@ -235,6 +291,23 @@ class FunctionEvaluator(ExpressionEvaluator):
                              "argument(s)", node)
         return _folded(FunctionCall(name.value, arguments))
 
+    def _spline_value(self, function: Function, node: Tree):
+        """``S(t)``: the spline's value at ``t``, a vector of its terms."""
+        arguments = [self.float_of(a) for a in _arguments(node)]
+        if len(arguments) != 1:
+            raise self.error(DdrValueError, f"{node.children[0]} takes 1 argument(s), not "
+                             f"{len(arguments)}", node)
+        spline = function.body.spline
+        if spline.terms > 3:
+            raise self.error(DdrUnsupportedError, f"a spline of {spline.terms} components: "
+                             "ddrc's vectors have 2 or 3", node)
+        value = spline.evaluate(arguments[0])
+        try:
+            vector = ex.finite_vector(tuple(float(c) for c in value[:3]))
+        except ex.ExpressionError as err:
+            raise self.expression_error(err, node) from None
+        return ex.TwoTerms(vector[:2] + (0.0,)) if spline.terms == 2 else vector
+
     def call(self, node: Tree):
         """A call in the scene's expressions: of a declared function, evaluated here,
         else of a built-in one."""
@@ -245,6 +318,8 @@ class FunctionEvaluator(ExpressionEvaluator):
                                  "(function { ... })", name)
             return super().call(node)
         function = name.bound
+        if isinstance(function.body, FunctionSpline):
+            return self._spline_value(function, node)
         if isinstance(function.body, FunctionTransform):
             arguments = [self.float_of(a) for a in _arguments(node)]
             if len(arguments) != 3:

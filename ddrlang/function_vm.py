@@ -174,6 +174,8 @@ def _term(term, arguments: Sequence, internals: Mapping[int, Internal]):
                                                                                   term.number]
     if term.operation == "internal":
         return internals[term.number](*values)
+    if term.operation == "spline":
+        return term.callee.body.spline.evaluate(values[0])[..., term.number]
     return OPERATIONS[term.operation][1](*values)
 
 

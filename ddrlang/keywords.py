@@ -30,7 +30,7 @@ load_file log   low_error_factor magnet major_radius mandel
 map_type marble material_map max max_extent max_gradient max_intersections
 max_iteration max_sample max_trace maximum_reuse measure media    
 merge   metric min min_extent minimum_reuse mm_per_unit mod 
-natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
+nearest_count  no_bump_scale no_image no_radiosity no_reflection
 no_shadow noise_generator number_of_waves
 octaves  offset omega omnimax  once    orientation orthographic
 panoramic   parametric pass_through pattern pavement pgm

@@ -56,7 +56,7 @@ START_RULES = ["top_statement", "directive", "declaration", "condition", "includ
                "version_number", "message", "default_settings", "for_header", "range_header", "macro_header",
                "indices",
                "macro_arguments", "write_arguments", "mesh2_entry", "triangle",
-               "function_definition", "pattern_definition"]
+               "function_definition", "pattern_definition", "spline_definition"]
 
 _lexers: dict[int, DdrLexer] = {}
 

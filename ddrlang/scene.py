@@ -234,6 +234,16 @@ class FunctionPigment:
 
 
 @dataclass(frozen=True, eq=False)
+class FunctionSpline:
+    """The body of a ``spline { ... }`` (declared, or in ``function { spline { ... } }``):
+    a function of one parameter whose value is the spline's there (a vector of its
+    ``spline.terms`` terms, :class:`ddrlang.splines.Spline`), and whose components
+    (``S(t).y``) are numbers of the function language."""
+
+    spline: object
+
+
+@dataclass(frozen=True, eq=False)
 class FunctionTransform:
     """The body of ``function { transform { ... } }``: the point ``(x, y, z)`` moved
     by ``matrix`` (4x4, acting on column vectors), a vector function whose

@@ -422,10 +422,11 @@ class TokenStream:
     def _other_block(self, keyword: SourceToken) -> SourceToken:
         """``keyword { ... }`` read whole, its directives carried out, as one OTHER_BLOCK
         token (a block of POV-Ray's that ddrc holds but does not model: its contents
-        cost no parse).  The tokens of a ``function`` and of a function's ``pattern``
-        (:data:`HELD_BLOCKS`) are kept, their names bound as they are now (POV-Ray
-        reads a function's declared values as it reads the function), as ``bound``:
-        the evaluator parses them (``function_definition``, ``pattern_definition``)."""
+        cost no parse).  The tokens of a ``function``, a function's ``pattern`` and a
+        ``spline`` (:data:`HELD_BLOCKS`) are kept, their names bound as they are now
+        (POV-Ray reads a function's declared values as it reads the function), as
+        ``bound``: the evaluator parses them (``function_definition``,
+        ``pattern_definition``, ``spline_definition``)."""
         depth, last = 0, keyword
         held = [keyword] if keyword.value in HELD_BLOCKS else None
         if held is not None:
@@ -1087,8 +1088,9 @@ def at_token(cls, message: str, token) -> DdrError:
     return cls(message, source.name, token.line or 0, token.column or 0, source.text, chain)
 
 
-#: The blocks read whole whose tokens the evaluator parses (the function language).
-HELD_BLOCKS = frozenset({"function", "pattern"})
+#: The blocks read whole whose tokens the evaluator parses (the function language and
+#: splines, which are functions of one parameter).
+HELD_BLOCKS = frozenset({"function", "pattern", "spline"})
 #: Words of the function language that are calls there (``internal(61)``): read as a
 #: FUNCTION before ``(``, as a built-in function's name is.
 FUNCTION_LANGUAGE_WORDS = frozenset({"internal"})
