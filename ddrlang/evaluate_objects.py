@@ -697,18 +697,17 @@ class ObjectEvaluator(TextureEvaluator):
         POV-Ray's ProcessNewTTF does (ddrlang.fonts), tilted by fonts.TEXT_TILT."""
         font_node, string_node, thickness_node, offset_node = node.children[2:6]
         name = self.string_value(font_node)
-        token = first_token(font_node)
-        path = self.find_font(name, token)
         string = self.string_value(string_node)
         thickness = self.length_of(thickness_node, "the text's thickness")
         offset = self.vector_of(offset_node)
+        path = self.find_font(name, first_token(font_node))
         try:
             font = fonts.load(path)
         except fonts.FontError as err:
             raise self.error(DdrValueError, f"cannot read the font '{name}': {err}",
                              font_node) from None
         params = fonts.layout(font, string, thickness, np.array(offset[:3], dtype=np.float64))
-        prim = Primitive(ShapeSpec("text", params), transforms.rotation(fonts.TEXT_TILT), None,
+        prim = Primitive(ShapeSpec("text", params), fonts.tilt_transform(), None,
                          self.span(node))
         return self.modify(prim, node.children[6:])
 

@@ -138,15 +138,15 @@ def _text_box(primitive) -> tuple[np.ndarray, np.ndarray]:
     box by each transform after (the tilt, then the scene's: composed here into
     one, which is exact for scales and translations)."""
     depth = primitive.shape.params["thickness"]
-    boxes = [_stored(np.array([b[0], b[1], -TTF_TOLERANCE]),
-                     np.array([b[2], b[3], depth + TTF_TOLERANCE]))
-             for b in primitive.shape.params["boxes"]]
-    if not boxes:
+    glyphs = primitive.shape.params["boxes"]
+    if not len(glyphs):
         raise UnknownExtent("a text with no characters")
-    lower = np.min([b[0] for b in boxes], axis=0).astype(np.float64)
-    upper = np.max([b[0] + b[1] for b in boxes], axis=0).astype(np.float64)
-    tilt = np.eye(4)
-    tilt[:3, :3] = fonts.tilt()
+    lowers, sizes = _stored(
+        np.column_stack([glyphs[:, 0], glyphs[:, 1], np.full(len(glyphs), -TTF_TOLERANCE)]),
+        np.column_stack([glyphs[:, 2], glyphs[:, 3], np.full(len(glyphs), depth + TTF_TOLERANCE)]))
+    lower = lowers.min(axis=0).astype(np.float64)
+    upper = (lowers + sizes).max(axis=0).astype(np.float64)
+    tilt = fonts.tilt_transform()
     lower, size = _stored(*_mapped_box(*_stored_corners(lower, upper), tilt))
     return _mapped_box(lower.astype(np.float64), (lower + size).astype(np.float64),
                        primitive.transform @ np.linalg.inv(tilt))

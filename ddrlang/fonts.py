@@ -191,9 +191,19 @@ def _load(path: str, modified: float) -> Font:
     return Font(ttfont, units, chosen, kerning, {})
 
 
+@functools.cache
+def _tilt() -> np.ndarray:
+    return transforms.rotation(TEXT_TILT)
+
+
 def tilt() -> np.ndarray:
     """The ``3x3`` rotation of TEXT_TILT."""
-    return transforms.rotation(TEXT_TILT)[:3, :3]
+    return _tilt()[:3, :3].copy()
+
+
+def tilt_transform() -> np.ndarray:
+    """The ``4x4`` transform of TEXT_TILT (a new array)."""
+    return _tilt().copy()
 
 
 def load(path: Path) -> Font:
