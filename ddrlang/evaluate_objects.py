@@ -34,7 +34,8 @@ from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
 from ddrlang.scene import (EPSILON, RAY_FLAGS, AllOf, AnyOf, AreaLight, Feature, Interior, Light,
-                           NoneOf, Object, Pattern, PatternPigment, RayBound, Region,
+                           FunctionTransform, NoneOf, Object, Pattern, PatternPigment,
+                           RayBound, Region,
                            ShapeSpec, Solid, Span, Texture)
 
 #: The most points a side of a height_field function's grid (a 4096 x 4096 image).
@@ -602,6 +603,9 @@ class ObjectEvaluator(TextureEvaluator):
                                  f"{MAX_HF_FUNCTION_SIZE} points a side, not {value}", where)
             size.append(value)
         function = self.function_of_body(body.children[0], ("x", "y", "z"), self.span(body))
+        if isinstance(function.body, FunctionTransform):
+            raise self.error(DdrValueError, "a height_field's function gives a number or a "
+                             "pigment's colour, not a transform", body)
         return {"function": function, "size": tuple(size), "features": function.features()}
 
     def prism(self, node: Tree):
@@ -723,18 +727,17 @@ class ObjectEvaluator(TextureEvaluator):
         POV-Ray's ProcessNewTTF does (ddrlang.fonts), tilted by fonts.TEXT_TILT."""
         font_node, string_node, thickness_node, offset_node = node.children[2:6]
         name = self.string_value(font_node)
-        token = first_token(font_node)
-        path = self.find_font(name, token)
         string = self.string_value(string_node)
         thickness = self.length_of(thickness_node, "the text's thickness")
         offset = self.vector_of(offset_node)
+        path = self.find_font(name, first_token(font_node))
         try:
             font = fonts.load(path)
         except fonts.FontError as err:
             raise self.error(DdrValueError, f"cannot read the font '{name}': {err}",
                              font_node) from None
         params = fonts.layout(font, string, thickness, np.array(offset[:3], dtype=np.float64))
-        prim = Primitive(ShapeSpec("text", params), transforms.rotation(fonts.TEXT_TILT), None,
+        prim = Primitive(ShapeSpec("text", params), fonts.tilt_transform(), None,
                          self.span(node))
         return self.modify(prim, node.children[6:])
 

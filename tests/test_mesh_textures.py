@@ -1,4 +1,4 @@
-"""A mesh2's ``texture_list`` against POV-Ray 3.7 (docs/objects.md, docs/renderer.md).
+"""A mesh2's ``texture_list`` against POV-Ray 3.7 (docs/objects.md, docs/textures.md).
 
 A face of ``face_indices { N, <a,b,c>, i ... }`` shows texture ``i`` of the list (a
 mesh's ``triangle { ... texture { T } }`` its T); one of ``<a,b,c>, i, j, k`` (a
