@@ -24,9 +24,10 @@ NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'f
                "'aperture'", "'subsurface'")
 
 
-#: The shapes whose own uv coordinates (POV-Ray's UVCoord, for uv_mapping) ddrc does not
-#: have yet; the others' are their Shape.uv.
-UV_NOT_DRAWN = frozenset({"bicubic_patch", "cone", "cylinder", "lathe", "sor"})
+#: The shapes whose own uv coordinates (POV-Ray 3.7's UVCoord, for uv_mapping) ddrc does
+#: not have yet; the others' are their Shape.uv (a cone's and a cylinder's ObjectBase's:
+#: POV-Ray 3.7 gives them none of their own).
+UV_NOT_DRAWN = frozenset({"bicubic_patch", "lathe", "sor"})
 
 #: How to draw a scene without a part ddrc never draws exactly, where there is a way.
 WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights "

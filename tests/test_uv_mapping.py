@@ -65,9 +65,14 @@ torus { 0.8, 0.3 pigment { uv_mapping gradient x color_map { [0 A] [0.5 C] [1 A]
 mesh2 { vertex_vectors { 3, <-3, -0.5, 2>, <3, -0.5, 2>, <0, 2.5, 2> } uv_vectors { 1, <0.3, 0.6> }
   face_indices { 1, <0, 1, 2> } pigment { uv_mapping gradient x color_map { [0 B] [1 C] } } }
 """, {"A": [0.5, 0.9, 0.9], "C": [0.9, 0.2, 0.6]}),
-    # the world x and y on a plane and a triangle (ObjectBase::UVCoord)
+    # the world x and y on a plane, a triangle, a cylinder and a cone (ObjectBase::UVCoord:
+    # POV-Ray 3.7's cone and cylinder have none of their own)
     "plane_and_triangle": (HEADER + """
 plane { z, 2 pigment { uv_mapping checker A, C scale 0.5 } }
+cylinder { <1, -0.5, 0>, <1, 1.2, 0>, 0.6 pigment { uv_mapping checker A, B scale 0.1 }
+           rotate z*-15 }
+cone { <2.2, -0.5, -0.5>, 0.5, <2.2, 1, -0.5>, 0.1 pigment { uv_mapping gradient x
+       color_map { [0 C] [1 B] } scale 0.3 } }
 triangle { <-2, -0.5, 0>, <0, -0.5, -1>, <-1, 1.5, 0> pigment { uv_mapping radial
            frequency 4 color_map { [0 B] [1 A] } } }
 """, {"A": [0.2, 0.3, 0.9], "C": [0.9, 0.9, 0.2]}),
@@ -103,7 +108,7 @@ _parse, test_case_matches_povray, test_evaluate_at_new_colours_equals_a_render_o
 
 
 @pytest.mark.parametrize("shape", [
-    "cylinder { 0, y, 1", "cone { 0, 1, y, 0.5", "sor { 4, <0, 0>, <1, 0>, <1, 1>, <0, 1>",
+    "sor { 4, <0, 0>, <1, 0>, <1, 1>, <0, 1>", "lathe { linear_spline 4, <0, 0>, <1, 0>, <1, 1>, <0, 1>",
 ])
 def test_uv_mapping_on_a_shape_without_its_uv_is_named(shape):
     names = [f.name for f in undrawn(_parse(HEADER + shape + " pigment { Checks } }\n"))]
