@@ -140,6 +140,9 @@ class FunctionEvaluator(ExpressionEvaluator):
         if value.features:
             return Feature("a function of a pigment with " + value.features[0].name, span)
         pigment = value.pigment
+        if isinstance(pigment, PatternPigment) and any(p.pattern.kind == "uv_mapping"
+                                                       for p in pigment.patterns()):
+            return Feature("a function of a uv_mapped pigment", span)  # no surface there
         leaves = pigment.leaves() if isinstance(pigment, PatternPigment) else (pigment,)
         for leaf in leaves:
             for _, sid in leaf.terms:

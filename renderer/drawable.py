@@ -76,6 +76,8 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
         found.extend(_undrawn_objects(scene, of_texture))
     if scene.sky is not None:
         found.extend(_undrawn_patterns(scene.sky.pigment))
+        if _uses_uv(Texture(pigment=scene.sky.pigment)):  # a sky has no surface
+            found.append(Feature("uv_mapping in a sky_sphere", scene.sky.pigment.span))
     return list(dict.fromkeys(found))
 
 

@@ -130,3 +130,14 @@ def test_uv_mapping_after_a_texture_is_an_error():
 def test_what_a_uv_mapped_texture_has_that_is_not_drawn_is_named(texture, feature):
     names = [f.name for f in undrawn(_parse(HEADER + f"sphere {{ 0, 1 {texture} }}\n"))]
     assert feature in names
+
+
+@pytest.mark.parametrize("text, feature", [
+    ("sky_sphere { pigment { Rings } }", "uv_mapping in a sky_sphere"),
+    ("#declare F = function { pigment { Checks } }\n"
+     "isosurface { function { F(x, y, z).red - 0.5 } }", "a function of a uv_mapped pigment"),
+])
+def test_uv_mapping_where_there_is_no_surface_is_named(text, feature):
+    """A sky and a function have no uv coordinates to give a uv_mapped pigment."""
+    names = [f.name for f in undrawn(_parse(HEADER + text + "\n"))]
+    assert feature in names
