@@ -70,7 +70,10 @@ def triangle_primitives(normal, distance, u_axis, v_axis, corners, obj: int) -> 
     for k in range(3):
         data[:, 6 + 2 * k] = corners[rows, k, u_axis]
         data[:, 7 + 2 * k] = corners[rows, k, v_axis]
-    return Primitives(corners.min(axis=1), corners.max(axis=1), np.full(n, TRIANGLE, np.int8),
+    # three-way minimum and maximum: a reduction over the middle axis is several times slower
+    lower = np.minimum(np.minimum(corners[:, 0], corners[:, 1]), corners[:, 2])
+    upper = np.maximum(np.maximum(corners[:, 0], corners[:, 1]), corners[:, 2])
+    return Primitives(lower, upper, np.full(n, TRIANGLE, np.int8),
                       data, np.full(n, obj, np.int64), np.arange(n, dtype=np.int64))
 
 
@@ -103,23 +106,24 @@ class Hierarchy:
         codes = _morton(cell)
         self.order = np.argsort(codes, kind="stable")
         from renderer.bvh_kernel import build_tree
+        # np.take for the gathers: fancy indexing is several times slower (docs/design.md)
+        sorted_lower = np.take(prims.lower, self.order, axis=0)
+        sorted_upper = np.take(prims.upper, self.order, axis=0)
         lower, upper, children, first, count = build_tree(
-            np.ascontiguousarray(codes[self.order]), np.ascontiguousarray(prims.lower[self.order]),
-            np.ascontiguousarray(prims.upper[self.order]), LEAF_SIZE)
+            np.take(codes, self.order), sorted_lower, sorted_upper, LEAF_SIZE)
         pad = 1e-9 * (upper - lower) + 1e-12 * (np.abs(lower) + np.abs(upper)) + 1e-300
         #: each node's box: lower corner then upper, one row (one cache line) a node
         self.node_box = np.ascontiguousarray(np.concatenate([lower - pad, upper + pad], axis=1))
         self.children, self.first, self.count = children, first, count
         self.root = 0
-        self.kind = prims.kind[self.order]
-        self.data = np.ascontiguousarray(prims.data[self.order])
+        self.kind = np.take(prims.kind, self.order)
+        self.data = np.take(prims.data, self.order, axis=0)
         #: the spheres' centres and squared radii apart from ``data``: four doubles a
         #: sphere where the traversal reads them
         self.spheres = np.ascontiguousarray(self.data[:, :4])
-        widen = 1e-9 * (prims.upper - prims.lower) + 1e-12 * (np.abs(prims.lower)
-                                                                + np.abs(prims.upper)) + 1e-300
-        self.prim_box = np.ascontiguousarray(np.concatenate(
-            [prims.lower - widen, prims.upper + widen], axis=1)[self.order])
+        widen = 1e-9 * (sorted_upper - sorted_lower) + 1e-12 * (np.abs(sorted_lower)
+                                                                  + np.abs(sorted_upper)) + 1e-300
+        self.prim_box = np.concatenate([sorted_lower - widen, sorted_upper + widen], axis=1)
 
     def candidates(self, origin, direction, t_min, t_max=None, any_hit: bool = False):
         """(ray, primitive) pairs that may hold each ray's nearest hit in

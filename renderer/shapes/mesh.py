@@ -11,9 +11,11 @@ has one.
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
-from renderer.shapes.base import DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, register
+from renderer.shapes.base import EPSILON, Shape, register
 from renderer.vectors import dot, take_rows
 
 
@@ -72,6 +74,8 @@ class Mesh(Shape):
         perp = _unit(towards * dot(from_p3, towards)[:, None] - from_p3)
         self.perp = perp / -dot(from_p3, perp)[:, None]
         self._index = None
+        self._bounds = None
+        self._index_lock = threading.Lock()  # the tracing threads build the index once
 
     @classmethod
     def create(cls, params, to_world):
@@ -79,7 +83,10 @@ class Mesh(Shape):
                    params["single"])
 
     def bounds(self):
-        return self.corners.min(axis=(0, 1)), self.corners.max(axis=(0, 1))
+        if self._bounds is None:  # asked for by the set-up and the bounding sphere alike
+            every_corner = self.corners.reshape(-1, 3)  # a reduction over two axes is slower
+            self._bounds = every_corner.min(axis=0), every_corner.max(axis=0)
+        return self._bounds
 
     def primitives(self, obj: int):
         """The triangles as the hierarchy's traversal estimates them (renderer.bvh)."""
@@ -89,28 +96,19 @@ class Mesh(Shape):
 
     def triangle_depths(self, triangle: np.ndarray, origin: np.ndarray, direction: np.ndarray,
                         t_min: float | np.ndarray) -> np.ndarray:
-        """Hit distances ``t > t_min`` of each ray with its ``triangle`` (inf: a miss)."""
-        normal = take_rows(self.normal_vector, triangle)
-        n_dot_d = dot(normal, direction)
-        parallel = np.abs(n_dot_d) < EPSILON
-        depth = (-(self.distance[triangle] + dot(normal, origin))
-                 / np.where(parallel, 1.0, n_dot_d))
-        valid = ~parallel & (depth >= DEPTH_TOLERANCE) & (depth <= MAX_DISTANCE) & (depth > t_min)
-        rows = np.arange(len(triangle))
-        u, v = self.u_axis[triangle], self.v_axis[triangle]
-        s = origin[rows, u] + depth * direction[rows, u]
-        t = origin[rows, v] + depth * direction[rows, v]
-        corners = self.corners[triangle]
-        for edge in range(3):
-            a, b = corners[:, (edge + 1) % 3], corners[:, edge]
-            valid &= ~((a[rows, u] - s) * (a[rows, v] - b[rows, v])
-                       < (a[rows, v] - t) * (a[rows, u] - b[rows, u]))
-        return np.where(valid, depth, np.inf)
+        """Hit distances ``t > t_min`` of each ray with its ``triangle`` (inf: a miss),
+        compiled (renderer.shapes._mesh_kernel)."""
+        from renderer.shapes._mesh_kernel import pair_depths
+        floor = np.ascontiguousarray(np.broadcast_to(np.asarray(t_min, np.float64),
+                                                     (len(triangle),)))
+        return pair_depths(self.normal_vector, self.distance, self.u_axis, self.v_axis,
+                           self.corners, triangle, origin, direction, floor)
 
     def intersect(self, origin, direction, t_min, through=None):
         from renderer.bvh import Hierarchy, nearest_pairs
-        if self._index is None:
-            self._index = Hierarchy(self.primitives(0))
+        with self._index_lock:
+            if self._index is None:
+                self._index = Hierarchy(self.primitives(0))
         t = np.full(len(origin), np.inf)
         part = np.zeros(len(origin), dtype=np.int64)
         rays, triangles = self._index.candidates(origin, direction, t_min)
