@@ -60,19 +60,11 @@ def triangle_primitives(normal, distance, u_axis, v_axis, corners, obj: int) -> 
     """Primitives for triangles given as POV-Ray keeps them: unit ``normal`` (T,3),
     plane ``distance`` (T,), the two axes of the plane the edge tests use, and the
     ``corners`` (T,3,3) in edge-test order."""
+    from renderer.bvh_kernel import triangle_rows
     n = len(distance)
-    data = np.zeros((n, 12))
-    data[:, 0:3] = normal
-    data[:, 3] = distance
-    data[:, 4] = u_axis
-    data[:, 5] = v_axis
-    rows = np.arange(n)
-    for k in range(3):
-        data[:, 6 + 2 * k] = corners[rows, k, u_axis]
-        data[:, 7 + 2 * k] = corners[rows, k, v_axis]
-    # three-way minimum and maximum: a reduction over the middle axis is several times slower
-    lower = np.minimum(np.minimum(corners[:, 0], corners[:, 1]), corners[:, 2])
-    upper = np.maximum(np.maximum(corners[:, 0], corners[:, 1]), corners[:, 2])
+    lower, upper, data = triangle_rows(np.asarray(normal, np.float64), np.asarray(distance, np.float64),
+                                       np.asarray(u_axis, np.int64), np.asarray(v_axis, np.int64),
+                                       np.asarray(corners, np.float64))
     return Primitives(lower, upper, np.full(n, TRIANGLE, np.int8),
                       data, np.full(n, obj, np.int64), np.arange(n, dtype=np.int64))
 
@@ -98,22 +90,16 @@ class Hierarchy:
 
     def __init__(self, prims: Primitives):
         self.prims = prims
-        n = len(prims.kind)
-        centre = 0.5 * (prims.lower + prims.upper)
-        low, high = centre.min(axis=0), centre.max(axis=0)
-        cell = np.clip(((centre - low) / np.where(high > low, high - low, 1.0) * 1023.0),
-                       0, 1023).astype(np.uint64)
-        codes = _morton(cell)
+        from renderer.bvh_kernel import build_tree, morton_codes, widened_boxes
+        codes = morton_codes(prims.lower, prims.upper)
         self.order = np.argsort(codes, kind="stable")
-        from renderer.bvh_kernel import build_tree
         # np.take for the gathers: fancy indexing is several times slower (docs/design.md)
         sorted_lower = np.take(prims.lower, self.order, axis=0)
         sorted_upper = np.take(prims.upper, self.order, axis=0)
         lower, upper, children, first, count = build_tree(
             np.take(codes, self.order), sorted_lower, sorted_upper, LEAF_SIZE)
-        pad = 1e-9 * (upper - lower) + 1e-12 * (np.abs(lower) + np.abs(upper)) + 1e-300
         #: each node's box: lower corner then upper, one row (one cache line) a node
-        self.node_box = np.ascontiguousarray(np.concatenate([lower - pad, upper + pad], axis=1))
+        self.node_box = widened_boxes(lower, upper)
         self.children, self.first, self.count = children, first, count
         self.root = 0
         self.kind = np.take(prims.kind, self.order)
@@ -121,9 +107,7 @@ class Hierarchy:
         #: the spheres' centres and squared radii apart from ``data``: four doubles a
         #: sphere where the traversal reads them
         self.spheres = np.ascontiguousarray(self.data[:, :4])
-        widen = 1e-9 * (sorted_upper - sorted_lower) + 1e-12 * (np.abs(sorted_lower)
-                                                                  + np.abs(sorted_upper)) + 1e-300
-        self.prim_box = np.concatenate([sorted_lower - widen, sorted_upper + widen], axis=1)
+        self.prim_box = widened_boxes(sorted_lower, sorted_upper)
 
     def candidates(self, origin, direction, t_min, t_max=None, any_hit: bool = False):
         """(ray, primitive) pairs that may hold each ray's nearest hit in
@@ -138,19 +122,6 @@ class Hierarchy:
                                np.ascontiguousarray(origin),
                                np.ascontiguousarray(direction), floor, limit, any_hit)
         return rays, self.order[slots]
-
-
-def _morton(cell: np.ndarray) -> np.ndarray:
-    """30-bit Morton codes of (n,3) integer cells in [0, 1024)."""
-    code = np.zeros(len(cell), np.uint64)
-    for axis in range(3):
-        v = cell[:, axis].copy()
-        v = (v | (v << np.uint64(16))) & np.uint64(0x030000FF)
-        v = (v | (v << np.uint64(8))) & np.uint64(0x0300F00F)
-        v = (v | (v << np.uint64(4))) & np.uint64(0x030C30C3)
-        v = (v | (v << np.uint64(2))) & np.uint64(0x09249249)
-        code |= v << np.uint64(axis)
-    return code
 
 
 class ShapeSet:

@@ -289,3 +289,73 @@ def build_tree(codes, lower, upper, leaf_size):
                 node_upper[node, axis] = max(node_upper[left, axis], node_upper[right, axis])
     return node_lower, node_upper, children[:nodes].copy(), first[:nodes].copy(), \
         count[:nodes].copy()
+
+
+@njit(cache=True, nogil=True)
+def morton_codes(lower, upper):
+    """30-bit Morton codes of the centres of the boxes ``lower``, ``upper`` (P,3) on a
+    1024-cell grid over the centres' extent: one pass for the extent, one for the
+    codes (as many passes of numpy over (P,3) arrays took most of a 10^6-triangle set-up)."""
+    n = lower.shape[0]
+    low = np.full(3, np.inf)
+    high = np.full(3, -np.inf)
+    for i in range(n):
+        for axis in range(3):
+            centre = 0.5 * (lower[i, axis] + upper[i, axis])
+            low[axis] = min(low[axis], centre)
+            high[axis] = max(high[axis], centre)
+    extent = np.empty(3)
+    for axis in range(3):
+        extent[axis] = high[axis] - low[axis] if high[axis] > low[axis] else 1.0
+    codes = np.empty(n, np.uint64)
+    for i in range(n):
+        code = np.uint64(0)
+        for axis in range(3):
+            centre = 0.5 * (lower[i, axis] + upper[i, axis])
+            cell = min(max((centre - low[axis]) / extent[axis] * 1023.0, 0.0), 1023.0)
+            v = np.uint64(cell)
+            v = (v | (v << np.uint64(16))) & np.uint64(0x030000FF)
+            v = (v | (v << np.uint64(8))) & np.uint64(0x0300F00F)
+            v = (v | (v << np.uint64(4))) & np.uint64(0x030C30C3)
+            v = (v | (v << np.uint64(2))) & np.uint64(0x09249249)
+            code |= v << np.uint64(axis)
+        codes[i] = code
+    return codes
+
+
+@njit(cache=True, nogil=True)
+def widened_boxes(lower, upper):
+    """(P,6) rows of each box's lower then upper corner, widened by 1e-9 of its size
+    and 1e-12 of its coordinates' magnitudes (far beyond rounding), so that the
+    traversal's box tests never miss a hit the exact test finds."""
+    n = lower.shape[0]
+    box = np.empty((n, 6))
+    for i in range(n):
+        for axis in range(3):
+            a, b = lower[i, axis], upper[i, axis]
+            pad = 1e-9 * (b - a) + 1e-12 * (abs(a) + abs(b)) + 1e-300
+            box[i, axis], box[i, 3 + axis] = a - pad, b + pad
+    return box
+
+
+@njit(cache=True, nogil=True)
+def triangle_rows(normal, distance, u_axis, v_axis, corners):
+    """The boxes (lower, upper: (T,3)) and estimate data (T,12) of triangles: the
+    unit ``normal``, the plane ``distance``, the two axes of the edge tests, then the
+    ``corners`` (T,3,3, in edge-test order) on those two axes."""
+    n = distance.shape[0]
+    lower = np.empty((n, 3))
+    upper = np.empty((n, 3))
+    data = np.zeros((n, 12))
+    for i in range(n):
+        for axis in range(3):
+            a, b, c = corners[i, 0, axis], corners[i, 1, axis], corners[i, 2, axis]
+            lower[i, axis] = min(min(a, b), c)
+            upper[i, axis] = max(max(a, b), c)
+            data[i, axis] = normal[i, axis]
+        u, v = u_axis[i], v_axis[i]
+        data[i, 3], data[i, 4], data[i, 5] = distance[i], u, v
+        for k in range(3):
+            data[i, 6 + 2 * k] = corners[i, k, u]
+            data[i, 7 + 2 * k] = corners[i, k, v]
+    return lower, upper, data
