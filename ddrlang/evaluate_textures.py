@@ -371,49 +371,62 @@ class TextureEvaluator(FunctionEvaluator):
         reading.params[f"{word}_factor"] = arguments[1]
 
     def warp(self, reading: "_PatternReading", item: Tree) -> None:
-        """``warp { turbulence T [octaves N omega W lambda L] }`` or ``warp { repeat V
-        [offset V] [flip V] }`` (Parse_Warp): the warp, with the transforms written
-        before it, goes first in the pigment's list; other warps are features."""
+        """``warp { TYPE items }`` (Parse_Warp): turbulence, repeat, black_hole or a
+        mapping warp (planar, cylindrical, spherical, toroidal, cubic).  The warp, with
+        the transforms written before it, goes first in the pigment's list; a normal's
+        warps are features."""
         items = [(str(i.children[0]), i.children[1:], i) for i in item.children[1:]]
         if not items:
             raise self.error(DdrValueError, "a warp needs a type (turbulence, repeat ...)",
                              item)
         kind = items[0][0]
-        if kind not in ("turbulence", "repeat") or isinstance(reading, _NormalReading):
+        if kind not in _WARP_ITEMS or isinstance(reading, _NormalReading):
             where = "normal" if isinstance(reading, _NormalReading) else "pigment"
             reading.features += (self.feature(f"'warp {{ {kind} }}' in a {where}", item),)
             return
-        params = (self.turbulence_warp(items) if kind == "turbulence"
-                  else self.repeat_warp(items, item))
+        for word, values, node in items[1:]:
+            if word not in _WARP_ITEMS[kind]:
+                items_named = ", ".join(_WARP_ITEMS[kind]) or "none"
+                raise self.error(DdrValueError, f"'{word}' is not an item of a {kind} warp "
+                                 f"(its items: {items_named})", node)
+            if len(values) != (0 if word == "inverse" else 1):
+                raise self.error(DdrValueError, f"the {kind} warp's '{word}' takes "
+                                 f"{'no value' if word == 'inverse' else 'one value'}", node)
+        if kind == "turbulence":
+            params = self.turbulence_warp(items)
+        elif kind == "repeat":
+            params = self.repeat_warp(items)
+        elif kind == "black_hole":
+            params = self.black_hole_warp(items)
+        else:
+            params = self.mapping_warp(kind, items)
         reading.warps = ((Warp(kind, params), reading.to_pattern),) + reading.warps
         reading.to_pattern = np.eye(4)
 
     def turbulence_warp(self, items: list) -> dict:
         """A turbulence warp's amounts, as POV-Ray stores them (float32; octaves 1 to 10)."""
-        params = {"octaves": 6.0, "omega": _single(0.5), "lambda": _single(2.0)}
-        for word, values, node in items:
-            if len(values) != 1 or word not in ("turbulence", "octaves", "omega", "lambda") or (
-                    word == "turbulence" and node is not items[0][2]):
-                raise self.error(DdrValueError, f"'{word}' is not an item of a turbulence "
-                                 "warp (octaves, omega, lambda, one value each)", node)
-            if word == "turbulence":
-                params[word] = np.array([_single(c) for c in
-                                         self.point_of(values[0], "the turbulence")])
-            elif word == "octaves":
+        word, values, node = items[0]
+        if len(values) != 1:
+            raise self.error(DdrValueError, "a turbulence warp takes its amount, one "
+                             "vector", node)
+        params = {"octaves": 6.0, "omega": _single(0.5), "lambda": _single(2.0),
+                  "turbulence": np.array([_single(c) for c in
+                                          self.point_of(values[0], "the turbulence")])}
+        for word, values, node in items[1:]:
+            if word == "octaves":
                 params[word] = float(min(10, max(1, int(self.float_of(values[0])))))
             else:
                 params[word] = _single(self.float_of(values[0]))
         return params
 
-    def repeat_warp(self, items: list, item: Tree) -> dict:
+    def repeat_warp(self, items: list) -> dict:
         """A repeat warp: its axis and width (one component of its vector), and the
         offset and flip of every other block."""
         params = {"offset": np.zeros(3), "flip": np.ones(3)}
         for word, values, node in items:
-            if len(values) != 1 or word not in ("repeat", "offset", "flip") or (
-                    word == "repeat" and node is not items[0][2]):
-                raise self.error(DdrValueError, f"'{word}' is not an item of a repeat warp "
-                                 "(offset, flip, one vector each)", node)
+            if len(values) != 1:
+                raise self.error(DdrValueError, f"the repeat warp's '{word}' takes one "
+                                 "vector", node)
             vector = np.array(self.point_of(values[0], f"the repeat warp's {word}"))
             if word == "repeat":
                 axes = np.flatnonzero(vector)
@@ -426,6 +439,58 @@ class TextureEvaluator(FunctionEvaluator):
             else:
                 params["flip"] = np.where(vector != 0.0, -1.0, 1.0)
         return params
+
+    def black_hole_warp(self, items: list) -> dict:
+        """``black_hole <centre>, radius [strength S falloff F inverse type T repeat V
+        turbulence V]``: POV-Ray's defaults, and its Check_BH_Parameters after each
+        ``repeat`` and ``turbulence`` (which may move the centre and widen the repeat)."""
+        word, values, node = items[0]
+        if len(values) != 2:
+            raise self.error(DdrValueError, "a black_hole warp takes its centre and its "
+                             "radius", node)
+        params = {"center": np.array(self.point_of(values[0], "the black hole's centre")),
+                  "radius": self.length_of(values[1], "the black hole's radius"),
+                  "strength": 1.0, "falloff": 2.0, "inverse": False, "type": 0.0,
+                  "repeat": None, "turbulence": None}
+        for word, values, node in items[1:]:
+            if word == "inverse":
+                params["inverse"] = True
+            elif word in ("repeat", "turbulence"):
+                params[word] = np.array(self.point_of(values[0], f"the black hole's {word}"))
+                _checked_black_hole(params)
+            else:
+                params[word] = float(int(self.float_of(values[0]))) if word == "type" else (
+                    self.float_of(values[0]))
+        return params
+
+    def mapping_warp(self, kind: str, items: list) -> dict:
+        """``planar [<orientation>, offset]``, ``cylindrical``, ``spherical``, ``toroidal``
+        (``orientation V dist_exp D``, toroidal ``major_radius R``) and ``cubic``: the
+        orientation made unit, as POV-Ray's parser stores it."""
+        word, values, node = items[0]
+        params = {"orientation": np.array([0.0, 0.0, 1.0]), "dist_exp": 0.0,
+                  "major_radius": 1.0, "offset": 0.0}
+        if kind == "planar" and values:
+            if len(values) != 2:
+                raise self.error(DdrValueError, "a planar warp takes its orientation and "
+                                 "its offset, or neither", node)
+            params["orientation"] = self.unit_orientation(values[0])
+            params["offset"] = self.float_of(values[1])
+        elif values:
+            raise self.error(DdrValueError, f"a {kind} warp takes no value after its type "
+                             f"(its items: {', '.join(_WARP_ITEMS[kind]) or 'none'})", node)
+        for word, values, node in items[1:]:
+            params[word] = (self.unit_orientation(values[0]) if word == "orientation"
+                            else self.float_of(values[0]))
+        return params
+
+    def unit_orientation(self, node) -> np.ndarray:
+        """A mapping warp's orientation vector, made unit (VNormalizeEq)."""
+        vector = np.array(self.point_of(node, "the warp's orientation"))
+        length = math.sqrt(float(vector @ vector))
+        if length == 0.0:
+            raise self.error(DdrValueError, "the warp's orientation is the zero vector", node)
+        return vector * (1.0 / length)
 
     def noise_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
         """``turbulence``, ``octaves``, ``omega``, ``lambda``, ``noise_generator`` or
@@ -1119,6 +1184,37 @@ class _NormalReading(_PatternReading):
                                   self.frequency, self.phase, self.wave, self.exponent,
                                   self.accuracy, self.slope_map, self.normal_map,
                                   self.scale_bumps, self.span), features)
+
+
+#: Each warp drawn, and the items that may follow its type (Parse_Warp).
+_WARP_ITEMS = {
+    "turbulence": ("octaves", "omega", "lambda"),
+    "repeat": ("offset", "flip"),
+    "black_hole": ("strength", "falloff", "inverse", "type", "repeat", "turbulence"),
+    "planar": (),
+    "cylindrical": ("orientation", "dist_exp"),
+    "spherical": ("orientation", "dist_exp"),
+    "toroidal": ("orientation", "dist_exp", "major_radius"),
+    "cubic": (),
+}
+
+
+def _checked_black_hole(params: dict) -> None:
+    """POV-Ray's Check_BH_Parameters on a black hole's ``params``, in place: along each
+    axis it repeats on, the centre at least one radius from 0 and the repeat at least
+    the centre plus the radius plus the turbulence (a repeat below EPSILON ignored)."""
+    if params["repeat"] is None:
+        return
+    repeat, center = params["repeat"].copy(), params["center"].copy()
+    uncertainty = params["turbulence"] if params["turbulence"] is not None else np.zeros(3)
+    radius = params["radius"]
+    for axis in range(3):
+        if repeat[axis] > 0.0:
+            center[axis] = max(center[axis], radius)
+            repeat[axis] = max(repeat[axis], center[axis] + radius + uncertainty[axis])
+            if repeat[axis] < EPSILON:
+                repeat[axis] = 0.0
+    params["repeat"], params["center"] = repeat, center
 
 
 #: Normal patterns of POV-Ray's that ddrc reads but does not draw yet.

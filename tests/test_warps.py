@@ -1,6 +1,7 @@
-"""A pigment's ``warp { turbulence }`` and ``warp { repeat }`` (issue 21), applied where
-they are written among the pigment's transforms (POV-Ray's Warp_EPoint), against
-POV-Ray's pictures at 160x120."""
+"""A pigment's warps (issue 21): ``turbulence``, ``repeat``, ``black_hole`` and the
+mapping warps ``planar``, ``cylindrical``, ``spherical``, ``toroidal`` and ``cubic``,
+applied where they are written among the pigment's transforms (POV-Ray's
+Warp_EPoint), against POV-Ray's pictures at 160x120."""
 from __future__ import annotations
 
 import pytest
@@ -56,6 +57,69 @@ plane { z, 0 pigment { P rotate z*45 } scale 1.5 finish { ambient 0.3 } }
 sphere {{ 0, 1.5 pigment {{ marble {MAP} warp {{ turbulence 0.3 }} scale 0.6 }}
          rotate y*30 }}
 """,
+    "black_hole": plane("checker A, B scale 0.2 warp { black_hole <0.3, 0.2, 0>, 1.2 }"),
+    "black_hole_falloff_strength": plane("checker A, B scale 0.2 warp { black_hole <0.3, 0.2, "
+                                         "0>, 1.2 falloff 3 strength 0.75 }"),
+    "black_hole_strong_inverse": plane(f"gradient x {MAP} scale 0.5 warp {{ black_hole 0, 1.5 "
+                                       "strength 2.5 falloff 1 inverse }"),
+    "black_hole_repeat": plane("checker A, B scale 0.15 warp { black_hole 0, 0.4 strength 1.5 "
+                               "repeat <1, 0.8, 0> }"),
+    "black_hole_repeat_turbulence": plane("checker A, B scale 0.15 warp { black_hole <0.1, 0.2, "
+                                          "0>, 0.4 falloff 3 repeat <1.25, 1, 0> "
+                                          "turbulence <0.3, 0.2, 0> inverse }"),
+    "black_hole_turbulence_then_repeat": plane("checker A, B scale 0.15 warp { black_hole 0, "
+                                               "0.35 turbulence <0.5, 0.5, 0> repeat <0.6, 0.9, "
+                                               "0> }"),
+    "black_hole_type_1": plane("checker A, B scale 0.2 warp { black_hole 0, 1.5 type 1 }"),
+    "black_holes_moved": plane("checker A, B scale 0.2 warp { black_hole <0.5, 0, 0>, 1 } "
+                               "rotate z*30 warp { black_hole <-0.5, 0.3, 0>, 0.8 inverse "
+                               "falloff 4 } scale 1.3"),
+    "planar": HEADER + f"""
+sphere {{ 0, 1.5 pigment {{ gradient x {MAP} scale 0.5 warp {{ planar }} }} rotate <20, 30, 0> }}
+""",
+    "planar_oriented": HEADER + f"""
+sphere {{ 0, 1.5 pigment {{ checker A, B scale 0.3 warp {{ planar <0, 1, 0>, 0.15 }} }}
+         rotate <20, 30, 0> }}
+""",
+    "planar_oblique": HEADER + f"""
+sphere {{ 0, 1.5 pigment {{ checker A, B scale 0.3 warp {{ planar <1, 1, 0> 0.4 }} }}
+         rotate <-30, 10, 0> }}
+""",
+    "cylindrical": HEADER + f"""
+sphere {{ 0, 1.5 pigment {{ checker A, B scale <0.125, 0.3, 1> warp {{ cylindrical }} }}
+         rotate <-30, 20, 0> }}
+""",
+    "cylindrical_oriented_dist_exp": HEADER + f"""
+sphere {{ 0, 1.5 pigment {{ gradient x {MAP} scale 0.25 warp {{ cylindrical orientation y
+         dist_exp 1 }} }} rotate <-30, 20, 0> }}
+""",
+    "spherical": HEADER + f"""
+sphere {{ 0, 1.5 pigment {{ checker A, B scale <0.0625, 0.125, 1> warp {{ spherical }} }}
+         rotate <-30, 20, 0> }}
+""",
+    "spherical_oriented_dist_exp": HEADER + f"""
+box {{ -1.2, 1.2 pigment {{ gradient y {MAP} scale 0.3 warp {{ spherical orientation <1, 0, 1>
+       dist_exp 0.5 }} }} rotate <-30, 35, 0> }}
+""",
+    "toroidal": HEADER + f"""
+torus {{ 1.2, 0.5 pigment {{ checker A, B scale <0.0625, 0.125, 1> warp {{ toroidal
+         major_radius 1.2 }} }} rotate -x*60 }}
+""",
+    "toroidal_oriented_dist_exp": HEADER + f"""
+sphere {{ 0, 1.6 pigment {{ gradient x {MAP} scale 0.2 warp {{ toroidal orientation x
+         dist_exp 2 major_radius 0.8 }} }} rotate <-30, 20, 0> }}
+""",
+    "cubic": HEADER + f"""
+box {{ -1, 1 pigment {{ checker A, B scale <1/16, 1/12, 1> warp {{ cubic }} }}
+      rotate <-30, 35, 0> }}
+""",
+    "cubic_on_a_sphere": HEADER + f"""
+sphere {{ 0, 1.5 pigment {{ gradient x {MAP} scale 0.1 warp {{ cubic }} rotate z*20 }}
+         rotate <-50, 35, 0> }}
+""",
+    "tiles_like_textures_inc": plane("boxed scale 0.5 translate <0.5, 0.5, 0> "
+                                     "warp { repeat x } warp { repeat y } warp { planar z, 0 } "
+                                     f"{MAP} scale 0.6 rotate z*15"),
 }
 
 
@@ -71,7 +135,9 @@ def test_warp_matches_povray(case):
 
 
 @pytest.mark.parametrize("case", ["turbulence", "repeat", "turbulence_then_rotate",
-                                  "in_a_pigment_map"])
+                                  "in_a_pigment_map", "black_hole_repeat_turbulence",
+                                  "planar_oriented", "cylindrical", "spherical", "toroidal",
+                                  "cubic"])
 def test_the_warp_changes_the_picture(case):
     """Each case differs from the same pigment without its warps on 5% of its pixels."""
     text = CASES[case]
@@ -90,8 +156,6 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene():
 
 
 @pytest.mark.parametrize("where, name", [
-    ("pigment { gradient x warp { planar } }", "'warp { planar }' in a pigment"),
-    ("pigment { gradient x warp { black_hole 0, 1 } }", "'warp { black_hole }' in a pigment"),
     ("pigment { A } normal { bumps warp { turbulence 0.2 } }",
      "'warp { turbulence }' in a normal"),
     ("texture { pigment { A } warp { turbulence 0.2 } }", "'warp'"),
@@ -106,6 +170,16 @@ def test_what_is_not_drawn_yet_is_a_feature_by_name(where, name):
     ("warp { repeat <1, 1, 0> }", "repeats along one axis"),
     ("warp { repeat x octaves 2 }", "not an item of a repeat warp"),
     ("warp { turbulence 0.3 flip x }", "not an item of a turbulence warp"),
+    ("warp { turbulence }", "takes its amount"),
+    ("warp { black_hole 0 }", "takes its centre and its radius"),
+    ("warp { black_hole 0, 1 falloff }", "'falloff' takes one value"),
+    ("warp { black_hole 0, 1 inverse 2 }", "'inverse' takes no value"),
+    ("warp { black_hole 0, 1 orientation y }", "not an item of a black_hole warp"),
+    ("warp { planar y }", "its orientation and its offset, or neither"),
+    ("warp { cylindrical 2 }", "takes no value after its type"),
+    ("warp { spherical major_radius 2 }", "not an item of a spherical warp"),
+    ("warp { toroidal orientation 0 }", "orientation is the zero vector"),
+    ("warp { cubic dist_exp 1 }", "not an item of a cubic warp"),
 ])
 def test_a_bad_warp_is_an_error_at_its_place(warp, message):
     with pytest.raises(DdrError, match=message) as caught:
