@@ -301,6 +301,9 @@ class TextureEvaluator(FunctionEvaluator):
             if word in _NOISE_ITEMS:
                 self.noise_item(reading, word, item)
                 return
+            if word in _CRACKLE_ITEMS:
+                self.crackle_item(reading, word, item)
+                return
             if word in ("control0", "control1"):
                 if reading.kind != "quilted" or len(item.children) != 2:
                     raise self.error(DdrValueError, f"'{word}' applies only to quilted, with "
@@ -336,6 +339,25 @@ class TextureEvaluator(FunctionEvaluator):
                     raise self.error(DdrValueError, "the brick size must be positive",
                                      arguments[0])
                 reading.params["size"] = size
+
+    def crackle_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
+        """crackle's ``metric M`` (a vector of which POV-Ray uses x), ``form <f1, f2,
+        f3>``, ``offset O`` and ``solid`` (Parse_Pattern; renderer.patterns.noisy's
+        crackle reads them as POV-Ray stores them, in doubles)."""
+        arguments = item.children[1:]
+        if reading.kind != "crackle":
+            raise self.error(DdrValueError, f"'{word}' applies only to crackle", item)
+        if len(arguments) != (0 if word == "solid" else 1):
+            raise self.error(DdrValueError, f"crackle's '{word}' takes "
+                             f"{'no value' if word == 'solid' else 'one value'}", item)
+        if word == "solid":
+            reading.params["solid"] = True
+        elif word == "metric":
+            reading.params["metric"] = self.vector_of(arguments[0])[0]
+        elif word == "form":
+            reading.params["form"] = np.array(self.point_of(arguments[0], "crackle's form"))
+        else:
+            reading.params["offset"] = self.float_of(arguments[0])
 
     def fractal_item(self, reading: "_PatternReading", word: str, item: Tree) -> None:
         """``mandel N`` (at most N iterations), ``magnet 1 mandel N``, ``magnet 2 mandel
@@ -1186,6 +1208,8 @@ class _NormalReading(_PatternReading):
                                   self.scale_bumps, self.span), features)
 
 
+#: crackle's own modifiers (renderer.patterns.noisy's crackle parameters).
+_CRACKLE_ITEMS = frozenset({"metric", "form", "offset", "solid"})
 #: Each warp drawn, and the items that may follow its type (Parse_Warp).
 _WARP_ITEMS = {
     "turbulence": ("octaves", "omega", "lambda"),

@@ -64,6 +64,9 @@ CASES: dict[str, str] = {
     "spotted": scene_text("spotted 0.8 scale 0.2"),
     "bozo_turbulence": scene_text("bozo 0.8 turbulence 0.4 scale 0.3"),
     "crackle": scene_text("crackle 0.6 scale 0.4"),
+    "crackle_metric_offset_form": scene_text("crackle 0.6 metric 1 offset 0.4 "
+                                             "form <0.5, 0.5, -0.6> scale 0.4"),
+    "crackle_solid": scene_text("crackle 0.8 solid scale 0.4"),
     "cells": scene_text("cells 0.4 scale 0.5"),
     # quilted: its own formula (a normal), its values (a pigment), control0 and control1
     "quilted": scene_text("quilted 0.8 control0 0.2 control1 0.9 scale 0.4").replace(

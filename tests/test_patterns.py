@@ -96,6 +96,20 @@ CASES: dict[str, str] = {
     "wrinkles": scene_text("wrinkles color_map { [0 A][1 B] }"),
     "dents": scene_text("dents color_map { [0 A][1 B] }"),
     "crackle": scene_text("crackle color_map { [0 A][1 B] } scale 0.5"),
+    # crackle's own modifiers (metric: a vector, of which POV-Ray reads x)
+    "crackle_metric_1": scene_text("crackle metric 1 color_map { [0 A][1 B] } scale 0.5"),
+    "crackle_metric_offset": scene_text("crackle metric <2.5, 7, 0> offset 0.3 "
+                                        "color_map { [0 A][0.5 C][1 B] } scale 0.5"),
+    "crackle_form": scene_text("crackle form <0.6, -0.3, 0.2> metric 4 "
+                               "color_map { [0 A][1 B] } scale 0.5"),
+    "crackle_solid": scene_text("crackle solid color_map { [0 A][0.5 B][1 C] } scale 0.4"),
+    "crackle_in_a_function_of_a_pigment": HEADER + """
+#declare Cracks = function { pigment { crackle metric 1.5 offset 0.2 color_map { [0 rgb 0]
+                             [1 rgb <1, 0.5, 0>] } scale 0.5 } }
+plane { y, -1.05 pigment { function { Cracks(x, y, z).red - Cracks(x, y, z).green }
+                           color_map { [0 A][1 B] } } }
+sphere { <0, 0.3, 0>, 1.3 pigment { function { Cracks(x, y, z).green } color_map { [0 B][0.5 C] } } }
+""",
     "cells": scene_text("cells color_map { [0 A][1 B] } scale 0.3"),
     "ripples": scene_text("ripples color_map { [0 A][1 B] }"),
     "waves_frequency": scene_text("waves frequency 2 color_map { [0 A][1 B] }"),
@@ -220,8 +234,6 @@ def test_colour_map_entries_are_the_scene_colour_variables():
 #: Patterns and modifiers ddrc reads but does not draw yet: kept as features by name.
 NOT_DRAWN = [
     ("julia <0.3, 0.2>, 50 color_map { [0 A][1 B] }", "the pigment pattern 'julia'"),
-    ("gradient x warp { cylindrical }", "'warp { cylindrical }' in a pigment"),
-    ("crackle form <1, 0, 0>", "'form' in a pigment"),
     ("spiral1 3 turbulence 0.2", "'turbulence' in a spiral"),
 ]
 
@@ -240,6 +252,9 @@ ERRORS = [
     ("average", "'average' needs a pigment_map", 25),
     ("bozo noise_generator 4", "noise_generator must be 0, 1, 2 or 3", 46),
     ("bozo agate_turb 2", "'agate_turb' applies only to agate", 30),
+    ("bozo metric 1", "'metric' applies only to crackle", 30),
+    ("crackle solid 1", "crackle's 'solid' takes no value", 33),
+    ("crackle form", "crackle's 'form' takes one value", 33),
     ("checker A, B } } sky_sphere { emission rgb 1 } sphere { 0, 1 pigment { A",
      "a sky_sphere needs a pigment", 42),
     ("gradient x color_map { }", "'color_map' needs at least one entry", 36),
