@@ -395,14 +395,14 @@ class TextureEvaluator(FunctionEvaluator):
     def warp(self, reading: "_PatternReading", item: Tree) -> None:
         """``warp { TYPE items }`` (Parse_Warp): turbulence, repeat, black_hole or a
         mapping warp (planar, cylindrical, spherical, toroidal, cubic).  The warp, with
-        the transforms written before it, goes first in the pigment's list; a normal's
-        warps are features."""
+        the transforms written before it, goes first in the pigment's (or normal's)
+        list."""
         items = [(str(i.children[0]), i.children[1:], i) for i in item.children[1:]]
         if not items:
             raise self.error(DdrValueError, "a warp needs a type (turbulence, repeat ...)",
                              item)
         kind = items[0][0]
-        if kind not in _WARP_ITEMS or isinstance(reading, _NormalReading):
+        if kind not in _WARP_ITEMS:
             where = "normal" if isinstance(reading, _NormalReading) else "pigment"
             reading.features += (self.feature(f"'warp {{ {kind} }}' in a {where}", item),)
             return
@@ -1184,7 +1184,7 @@ class _NormalReading(_PatternReading):
             self.kind = normal.pattern.kind
             self.params = {k: v for k, v in params.items() if k not in _NOISE_ITEMS}
             self.noise = {k: v for k, v in params.items() if k in _NOISE_ITEMS}
-        self.to_pattern = normal.to_pattern
+        self.to_pattern, self.warps = normal.to_pattern, normal.warps
         self.frequency, self.phase = normal.frequency, normal.phase
         self.wave, self.exponent = normal.wave, normal.exponent
         self.amount, self.accuracy = normal.amount, normal.accuracy
@@ -1205,7 +1205,7 @@ class _NormalReading(_PatternReading):
         return NormalValue(Normal(pattern, self.amount, self.to_pattern,
                                   self.frequency, self.phase, self.wave, self.exponent,
                                   self.accuracy, self.slope_map, self.normal_map,
-                                  self.scale_bumps, self.span), features)
+                                  self.scale_bumps, self.span, self.warps), features)
 
 
 #: crackle's own modifiers (renderer.patterns.noisy's crackle parameters).

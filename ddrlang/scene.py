@@ -351,8 +351,10 @@ class Normal:
     ``(value, height, slope)``; ``normal_map`` entries ``(value, Normal)``, mixed
     by the pattern as a colour map's colours are.  ``scale_bumps`` is False for
     ``no_bump_scale`` (the normal is then transformed into the pattern's space
-    without being made unit).  ``pattern`` is None only for a normal that sets
-    defaults (``#default { normal { bump_size 2 } }``): no object keeps one.
+    without being made unit).  ``warps``: as a :class:`PatternPigment`'s, moving the
+    point (the normal only by their transforms, POV-Ray's Warp_Normal).  ``pattern``
+    is None only for a normal that sets defaults (``#default { normal { bump_size 2
+    } }``): no object keeps one.
     """
 
     pattern: Pattern | None
@@ -367,6 +369,7 @@ class Normal:
     normal_map: tuple[tuple[float, "Normal"], ...] = ()
     scale_bumps: bool = True
     span: Span | None = None  # where its pattern keyword is written
+    warps: tuple[tuple[Warp, np.ndarray], ...] = ()
 
     def normals(self) -> tuple["Normal", ...]:
         """This normal and the normals of its normal_map, nested ones too."""

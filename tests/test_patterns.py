@@ -108,7 +108,8 @@ CASES: dict[str, str] = {
                              [1 rgb <1, 0.5, 0>] } scale 0.5 } }
 plane { y, -1.05 pigment { function { Cracks(x, y, z).red - Cracks(x, y, z).green }
                            color_map { [0 A][1 B] } } }
-sphere { <0, 0.3, 0>, 1.3 pigment { function { Cracks(x, y, z).green } color_map { [0 B][0.5 C] } } }
+sphere { <0, 0.3, 0>, 1.3 pigment { function { Cracks(x, y, z).green }
+                                    color_map { [0 B][0.5 C] } } }
 """,
     "cells": scene_text("cells color_map { [0 A][1 B] } scale 0.3"),
     "ripples": scene_text("ripples color_map { [0 A][1 B] }"),

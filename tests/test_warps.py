@@ -117,6 +117,23 @@ box {{ -1, 1 pigment {{ checker A, B scale <1/16, 1/12, 1> warp {{ cubic }} }}
 sphere {{ 0, 1.5 pigment {{ gradient x {MAP} scale 0.1 warp {{ cubic }} rotate z*20 }}
          rotate <-50, 35, 0> }}
 """,
+    # a normal's warps move its pattern's point; its transforms between them turn the
+    # normal too (Warp_Normal)
+    "normal_bumps_turbulence": HEADER + """
+sphere { 0, 1.5 pigment { A } normal { bumps 0.8 scale 0.3 warp { turbulence 0.5 } rotate z*30
+         scale <1, 2, 1> } finish { phong 0.6 } }
+""",
+    "normal_bozo_cylindrical": HEADER + """
+sphere { 0, 1.5 pigment { B } normal { bozo 1.2 scale <0.05, 0.2, 0.2> warp { cylindrical }
+         scale 0.7 } finish { phong 0.6 } rotate <-30, 20, 0> }
+""",
+    "normal_dents_black_hole": plane("A } normal { dents 1 scale 0.3 warp { black_hole 0, 1.5 "
+                                     "strength 2 } scale 1.2"),
+    "normal_map_repeat_spherical": HEADER + """
+sphere { 0, 1.5 pigment { C } normal { gradient y normal_map { [0.3 bumps 0.6 scale 0.2]
+         [0.7 wrinkles 0.7 scale 0.3] } scale 0.25 warp { repeat y*0.5 flip y }
+         warp { spherical } } finish { phong 0.6 } rotate <-30, 20, 0> }
+""",
     "tiles_like_textures_inc": plane("boxed scale 0.5 translate <0.5, 0.5, 0> "
                                      "warp { repeat x } warp { repeat y } warp { planar z, 0 } "
                                      f"{MAP} scale 0.6 rotate z*15"),
@@ -137,7 +154,8 @@ def test_warp_matches_povray(case):
 @pytest.mark.parametrize("case", ["turbulence", "repeat", "turbulence_then_rotate",
                                   "in_a_pigment_map", "black_hole_repeat_turbulence",
                                   "planar_oriented", "cylindrical", "spherical", "toroidal",
-                                  "cubic"])
+                                  "cubic", "normal_bumps_turbulence", "normal_dents_black_hole",
+                                  "normal_bozo_cylindrical", "normal_map_repeat_spherical"])
 def test_the_warp_changes_the_picture(case):
     """Each case differs from the same pigment without its warps on 5% of its pixels."""
     text = CASES[case]
@@ -150,14 +168,16 @@ def test_the_warp_changes_the_picture(case):
     assert disagreeing(warped, plain).mean() > 0.05
 
 
-def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene():
-    assert_evaluate_is_rerender(lambda: ddrlang.parse(CASES["two_warps"], "warp.pov", 80, 60),
-                                {"A": [0.2, 0.9, 0.5], "B": [0.95, 0.9, 0.1]})
+@pytest.mark.parametrize("case", ["two_warps", "black_hole_repeat_turbulence", "planar_oblique",
+                                  "toroidal_oriented_dist_exp", "cubic", "tiles_like_textures_inc",
+                                  "normal_map_repeat_spherical"])
+def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(case):
+    assert_evaluate_is_rerender(lambda: ddrlang.parse(CASES[case], "warp.pov", 80, 60),
+                                {"A": [0.2, 0.9, 0.5], "B": [0.95, 0.9, 0.1],
+                                 "C": [0.5, 0.2, 0.8]})
 
 
 @pytest.mark.parametrize("where, name", [
-    ("pigment { A } normal { bumps warp { turbulence 0.2 } }",
-     "'warp { turbulence }' in a normal"),
     ("texture { pigment { A } warp { turbulence 0.2 } }", "'warp'"),
 ])
 def test_what_is_not_drawn_yet_is_a_feature_by_name(where, name):

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ddrlang.scene import PatternPigment
+from ddrlang.scene import Normal, PatternPigment
 from renderer.patterns.geometric import triangle_wave
 from renderer.patterns.image_map import image_map_weights
 from renderer.patterns.noise import turbulence_warp
@@ -121,9 +121,10 @@ def pigment_pattern(points: np.ndarray, params) -> np.ndarray:
     return leaf_weights(pigment, points) @ values
 
 
-def pattern_points(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
-    """The points of the pigment's parent's space in its pattern's own: its transform
-    and warps, then POV-Ray's classic turbulence, the last warp (Warp_EPoint)."""
+def pattern_points(pigment: PatternPigment | Normal, points: np.ndarray) -> np.ndarray:
+    """The points of the pigment's (or normal's) parent's space in its pattern's own:
+    its transform and warps, then POV-Ray's classic turbulence, the last warp
+    (Warp_EPoint)."""
     to_pattern = pigment.to_pattern
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
     if pigment.warps:

@@ -22,12 +22,13 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import Normal
-from renderer.patterns.blend import blend_map_search, pattern_values, waved
+from renderer.patterns.blend import blend_map_search, pattern_points, pattern_values, waved
 from renderer.patterns.geometric import quilt_offsets
 from renderer.patterns.image_map import bumped_normals
-from renderer.patterns.noise import checked_generator, dnoise, noise, single, turbulence_warp
-from renderer.patterns.noisy import OWN_TURBULENCE, cycloidal, wave_sources
+from renderer.patterns.noise import checked_generator, dnoise, noise, single
+from renderer.patterns.noisy import cycloidal, wave_sources
 from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
+from renderer.patterns.warps import warped_linear
 from renderer.vectors import dot, normalize
 
 #: POV-Ray's Pyramid_Vect: the corners of a regular tetrahedron around the point.
@@ -54,12 +55,9 @@ def shading_normals(normal: Normal, points: np.ndarray, raw: np.ndarray,
 def _perturbed(normal: Normal, points: np.ndarray, layer: np.ndarray,
                settings: PatternSettings) -> np.ndarray:
     """POV-Ray's Perturb_Normal of ``layer`` by ``normal`` at ``points`` of its parent's space."""
-    linear = normal.to_pattern[:3, :3]
-    local = points @ linear.T + normal.to_pattern[:3, 3]
+    local = pattern_points(normal, points)  # Warp_EPoint, as for a pigment
+    linear = warped_linear(normal.to_pattern[:3, :3], normal.warps)
     kind, params = normal.pattern.kind, normal.pattern.params
-    if "turbulence" in params and kind not in OWN_TURBULENCE:  # Warp_EPoint, as for a pigment
-        local = turbulence_warp(local, params["turbulence"], int(params.get("octaves", 6)),
-                                float(params.get("omega", 0.5)), float(params.get("lambda", 2.0)))
     to_world = np.linalg.inv(linear)
     warped = _warped(layer, to_world.T, normal.scale_bumps)  # Warp_Normal: A^T n
     if kind == "average":

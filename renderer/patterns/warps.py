@@ -192,6 +192,14 @@ WARPS = {"turbulence": _turbulence, "repeat": _repeat, "black_hole": _black_hole
          "toroidal": _toroidal, "cubic": _cubic}
 
 
+def warped_linear(linear: np.ndarray, warps) -> np.ndarray:
+    """The 3x3 ``linear`` part of a pattern's transform followed by its warps'
+    transforms: what a normal goes through (Warp_Normal skips the warps themselves)."""
+    for _, matrix in warps:
+        linear = matrix[:3, :3] @ linear
+    return linear
+
+
 def warped(points: np.ndarray, warps) -> np.ndarray:
     """``points`` through each ``(Warp, transform)`` of a pattern's warps in turn."""
     for warp, matrix in warps:
