@@ -134,6 +134,13 @@ sphere { 0, 1.5 pigment { C } normal { gradient y normal_map { [0.3 bumps 0.6 sc
          [0.7 wrinkles 0.7 scale 0.3] } scale 0.25 warp { repeat y*0.5 flip y }
          warp { spherical } } finish { phong 0.6 } rotate <-30, 20, 0> }
 """,
+    "in_a_function_pattern": HEADER + f"""
+#declare Bricks = function {{ pattern {{ gradient x triangle_wave
+                            warp {{ turbulence 0.3*x octaves 1 }} warp {{ planar z 0 }}
+                            warp {{ repeat z offset <0.5, 5, 0> }} rotate -90*x }} }}
+plane {{ z, 0 pigment {{ function {{ Bricks(x*2, y*3, z) }} {MAP} rotate x*60 }}
+         finish {{ ambient 0.3 }} }}
+""",
     "tiles_like_textures_inc": plane("boxed scale 0.5 translate <0.5, 0.5, 0> "
                                      "warp { repeat x } warp { repeat y } warp { planar z, 0 } "
                                      f"{MAP} scale 0.6 rotate z*15"),
