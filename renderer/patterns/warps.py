@@ -31,6 +31,8 @@ import numpy as np
 from renderer.patterns.noise import EPSILON, hash3d, pattern_randoms, turbulence_warp
 
 TWO_PI = 2.0 * np.pi
+#: POV-Ray's bound on each coordinate of a warped point.
+COORDINATE_LIMIT = 1.0e17
 #: The range of a C int, which POV-Ray's block numbers are.
 _INT_RANGE = (-2.0 ** 31, 2.0 ** 31 - 1)
 
@@ -76,8 +78,9 @@ def _black_hole(points: np.ndarray, params: Mapping) -> np.ndarray:
     if params["type"] != 0.0 or not inside.any():
         return points
     share = (radius - length[inside]) / radius
-    strength = np.minimum(np.power(share, float(params["falloff"])) * float(params["strength"]),
-                          1.0)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        strength = np.power(share, float(params["falloff"])) * float(params["strength"])
+    strength = np.minimum(np.nan_to_num(strength, nan=0.0), 1.0)  # inf * 0: no move
     moved = points.copy()
     moved[inside] += delta[inside] * (-strength if params["inverse"] else strength)[:, None]
     return moved
@@ -183,7 +186,7 @@ def _cubic(points: np.ndarray, params: Mapping) -> np.ndarray:
                 fx, fy, fz = [-c if i == axis else c for i, c in enumerate((fx, fy, fz))]
             with np.errstate(invalid="ignore", divide="ignore"):
                 moved[on_face] = np.stack(mapped(fx, fy, fz), axis=1)
-    return np.nan_to_num(moved, nan=0.0)  # 0 / 0 only at the origin (POV-Ray's NaN)
+    return moved
 
 
 #: warp kind -> ``f(points, params) -> points``
@@ -202,7 +205,10 @@ def warped_linear(linear: np.ndarray, warps) -> np.ndarray:
 
 def warped(points: np.ndarray, warps) -> np.ndarray:
     """``points`` through each ``(Warp, transform)`` of a pattern's warps in turn."""
-    for warp, matrix in warps:
-        points = WARPS[warp.kind](points, warp.params)
-        points = points @ matrix[:3, :3].T + matrix[:3, 3]
-    return points
+    with np.errstate(invalid="ignore", over="ignore"):
+        for warp, matrix in warps:
+            points = WARPS[warp.kind](points, warp.params)
+            points = points @ matrix[:3, :3].T + matrix[:3, 3]
+    # POV-Ray's bound on the warped point; a point a mapping has no coordinates for
+    # (0 / 0 at its centre, where POV-Ray's are NaN) goes to 0
+    return np.clip(np.nan_to_num(points, nan=0.0), -COORDINATE_LIMIT, COORDINATE_LIMIT)
