@@ -442,8 +442,8 @@ class TextureEvaluator(FunctionEvaluator):
         return params
 
     def repeat_warp(self, items: list) -> dict:
-        """A repeat warp: its axis and width (one component of its vector), and the
-        offset and flip of every other block."""
+        """A repeat warp: its axis and width (one component of its vector, float32 as
+        POV-Ray stores it), and the offset and flip of every other block."""
         params = {"offset": np.zeros(3), "flip": np.ones(3)}
         for word, values, node in items:
             if len(values) != 1:
@@ -455,7 +455,7 @@ class TextureEvaluator(FunctionEvaluator):
                 if len(axes) != 1:
                     raise self.error(DdrValueError, "a repeat warp repeats along one axis: "
                                      "give one component", values[0])
-                params["axis"], params["width"] = float(axes[0]), float(vector[axes[0]])
+                params["axis"], params["width"] = float(axes[0]), _single(vector[axes[0]])
             elif word == "offset":
                 params["offset"] = vector
             else:

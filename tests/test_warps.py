@@ -212,3 +212,63 @@ def test_a_bad_warp_is_an_error_at_its_place(warp, message):
     with pytest.raises(DdrError, match=message) as caught:
         ddrlang.parse(plane(f"gradient x {warp}"), "warp.pov", 8, 6)
     assert caught.value.line == 8
+
+
+# --- the warped point itself -------------------------------------------------------------
+#: case id -> a warp as POV-Ray's text.  Each is printed through ``gradient x``, ``y``
+#: and ``z`` (each coordinate of the warped point, modulo 1) at test_noise's points.
+VALUE_CASES = {
+    "repeat_float_width": "warp { repeat x*0.7 offset <0.3, -0.2, 0.1> flip <1, 0, 1> }",
+    "black_hole": "warp { black_hole <0.3, -0.2, 0.5>, 7 }",
+    "black_hole_options": "warp { black_hole 1, 5 falloff 0.7 strength 3 inverse }",
+    "black_hole_repeat_turbulence": "warp { black_hole <0.1, 0.2, 0.3>, 1.1 falloff 3 "
+                                    "repeat <2.5, 2.5, 3> turbulence <0.3, 0.2, 0.5> }",
+    "black_hole_turbulence_first": "warp { black_hole 0, 0.7 turbulence <0.5, 0.5, 0> "
+                                   "repeat <0.6, 0.6, 1.3> strength 2 }",
+    "planar": "warp { planar }",
+    "planar_oblique": "warp { planar <1, 1, 0>, 0.4 }",
+    "cylindrical": "warp { cylindrical }",
+    "cylindrical_options": "warp { cylindrical orientation y dist_exp 1 }",
+    "spherical": "warp { spherical }",
+    "spherical_options": "warp { spherical orientation <1, 0, 1> dist_exp 0.5 }",
+    "toroidal": "warp { toroidal major_radius 1.5 }",
+    "toroidal_options": "warp { toroidal orientation x dist_exp 2 major_radius 0.8 }",
+    "cubic": "warp { cubic }",
+    "among_transforms": "warp { cubic } scale 0.3 rotate <10, 20, 30> warp { black_hole 0, 2 } "
+                        "translate 0.2",
+}
+AXES = ("x", "y", "z")
+
+
+def _value_texts() -> tuple[str, ...]:
+    return tuple(f"gradient {axis} {warp} frequency 0 ramp_wave"
+                 for warp in VALUE_CASES.values() for axis in AXES)
+
+
+def _warped_points(warp: str, points):
+    """Our warped points of ``warp`` as ddrc reads it (its front end's values)."""
+    from renderer.patterns.blend import pattern_points
+    scene = ddrlang.parse(plane(f"gradient x {warp}"), "warp.pov", 8, 6)
+    return pattern_points(scene.objects[0].texture.pigment, points)
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(VALUE_CASES))
+def test_the_warped_point_equals_povrays(case):
+    """Each coordinate of the warped point, modulo 1, equals POV-Ray's printed one
+    (12 decimals) within 1e-9 at 255 points (random, the lattice, near integers, far)."""
+    import numpy as np
+    from test_noise import POINTS, TOLERANCE, povray_table
+    theirs = povray_table(_value_texts())
+    ours = _warped_points(VALUE_CASES[case], POINTS)
+    assert np.isfinite(ours).all()
+    first = list(VALUE_CASES).index(case) * len(AXES)
+    for axis in range(3):
+        error = np.abs(ours[:, axis] % 1.0 - theirs[first + axis]) % 1.0
+        error = np.minimum(error, 1.0 - error)
+        worst = int(np.argmax(error))
+        assert error[worst] <= TOLERANCE, (f"{AXES[axis]} at {POINTS[worst]}: ours "
+                                           f"{ours[worst, axis]!r}, povray "
+                                           f"{theirs[first + axis][worst]!r}")
+    moved = np.abs(ours - POINTS).max(axis=1) > 1e-6
+    assert moved.mean() > 0.2, "the warp moves too few of the points to show anything"

@@ -44,9 +44,11 @@ def _turbulence(points: np.ndarray, params: Mapping) -> np.ndarray:
 
 def _repeat(points: np.ndarray, params: Mapping) -> np.ndarray:
     axis, width = int(params["axis"]), float(params["width"])
-    block = np.floor(points[:, axis] / width).astype(np.float32).astype(np.float64)
+    block = np.floor(points[:, axis] / width).astype(np.float32)
     moved = points.copy()
-    moved[:, axis] = points[:, axis] - block * width
+    # POV-Ray's block number and width are single floats, and so is their product
+    moved[:, axis] = points[:, axis] - (block * np.float32(width)).astype(np.float64)
+    block = block.astype(np.float64)
     odd = (block.astype(np.int64) & 1) == 1
     flip = np.asarray(params["flip"], dtype=np.float64)
     flipped = moved[odd] * flip
