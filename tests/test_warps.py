@@ -141,6 +141,11 @@ sphere { 0, 1.5 pigment { C } normal { gradient y normal_map { [0.3 bumps 0.6 sc
 plane {{ z, 0 pigment {{ function {{ Bricks(x*2, y*3, z) }} {MAP} rotate x*60 }}
          finish {{ ambient 0.3 }} }}
 """,
+    "in_a_texture_pattern": HEADER + """
+sphere { 0, 1.5 texture { checker texture { pigment { A } finish { phong 0.5 } }
+         texture { pigment { B } } scale <0.0625, 0.125, 1> warp { spherical } }
+         rotate <-30, 20, 0> }
+""",
     "tiles_like_textures_inc": plane("boxed scale 0.5 translate <0.5, 0.5, 0> "
                                      "warp { repeat x } warp { repeat y } warp { planar z, 0 } "
                                      f"{MAP} scale 0.6 rotate z*15"),
