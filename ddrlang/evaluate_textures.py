@@ -86,6 +86,9 @@ class TextureEvaluator(FunctionEvaluator):
                            features=texture.features + normal.features)
         if item.data == "finish":
             return replace(texture, finish=self.finish(item, texture.finish))
+        if item.data == "warp":  # POV-Ray's Parse_Texture: "No matching } in 'texture'"
+            raise self.error(DdrValueError, "a plain texture takes no warp: a pigment, a "
+                             "normal or a texture pattern does", item)
         return replace(texture, features=texture.features + (self.other_feature(item),))
 
     def normal(self, node: Tree, base: Normal | None = None) -> NormalValue:
@@ -402,10 +405,9 @@ class TextureEvaluator(FunctionEvaluator):
             raise self.error(DdrValueError, "a warp needs a type (turbulence, repeat ...)",
                              item)
         kind = items[0][0]
-        if kind not in _WARP_ITEMS:
-            where = "normal" if isinstance(reading, _NormalReading) else "pigment"
-            reading.features += (self.feature(f"'warp {{ {kind} }}' in a {where}", item),)
-            return
+        if kind not in _WARP_ITEMS:  # POV-Ray's Parse_Warp: "warp type expected"
+            raise self.error(DdrValueError, f"'{kind}' is not a warp type (a warp is one of "
+                             f"{', '.join(_WARP_ITEMS)})", items[0][2])
         for word, values, node in items[1:]:
             if word not in _WARP_ITEMS[kind]:
                 items_named = ", ".join(_WARP_ITEMS[kind]) or "none"

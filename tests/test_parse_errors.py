@@ -176,7 +176,6 @@ NOT_DRAWN = [
     ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 } }", "the pigment pattern 'julia'"),
     ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 interior 1, 200 exterior 5, 1 } }",
      "the pigment pattern 'julia'"),
-    ("sphere { 0, 1 pigment { gradient x warp { planar } } }", "'warp { planar }' in a pigment"),
     ("sphere { 0, 1 texture { pigment { rgbt 0.5 } } texture { pigment { rgbf 0.5 } } "
      "interior { ior 1.5 } }", "a layered texture on an object with an ior"),
     ("#version 3.1; sphere { 0, 1 texture { pigment { rgb 1 } } texture { pigment { rgbf 0.5 } } }",

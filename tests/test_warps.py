@@ -189,16 +189,17 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(case):
                                  "C": [0.5, 0.2, 0.8]})
 
 
-@pytest.mark.parametrize("where, name", [
-    ("texture { pigment { A } warp { turbulence 0.2 } }", "'warp'"),
-])
-def test_what_is_not_drawn_yet_is_a_feature_by_name(where, name):
-    scene = ddrlang.parse(HEADER + f"plane {{ z, 0 {where} }}\n", "warp.pov", 8, 6)
-    assert [f.name for f in undrawn(scene)] == [name]
+def test_a_plain_texture_takes_no_warp():
+    """POV-Ray's parser stops there ("No matching } in 'texture'")."""
+    with pytest.raises(DdrError, match="a plain texture takes no warp") as caught:
+        ddrlang.parse(HEADER + "plane { z, 0 texture { pigment { A }\n"
+                      "warp { turbulence 0.2 } } }\n", "warp.pov", 8, 6)
+    assert (caught.value.line, caught.value.column) == (9, 1)
 
 
 @pytest.mark.parametrize("warp, message", [
     ("warp { }", "a warp needs a type"),
+    ("warp { flip x }", "'flip' is not a warp type"),
     ("warp { repeat <1, 1, 0> }", "repeats along one axis"),
     ("warp { repeat x octaves 2 }", "not an item of a repeat warp"),
     ("warp { turbulence 0.3 flip x }", "not an item of a turbulence warp"),
