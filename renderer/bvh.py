@@ -6,9 +6,9 @@ hierarchy ray by ray, nearest box first, and keeps the *candidates*: the
 (ray, primitive) pairs that may hold the ray's nearest hit.  It prunes with its
 own estimate of sphere and triangle hits, made conservative by margins far
 above rounding, so that it never drops a pair whose exact hit could be the
-nearest.  Then numpy computes the exact hit of every candidate with the shapes'
-own arithmetic (:func:`renderer.shapes.sphere.sphere_depths`, a mesh's
-``triangle_depths``, any other shape's ``intersect``), and each ray keeps the
+nearest.  Then the shapes' own arithmetic computes the exact hit of every
+candidate (numpy's :func:`renderer.shapes.sphere.sphere_depths`, a mesh's
+compiled ``triangle_depths``, any other shape's ``intersect``), and each ray keeps the
 smallest ``t``, the lower object index on a tie: the same ``t``, object and part
 as testing every shape in scene order.
 
@@ -62,9 +62,9 @@ def triangle_primitives(normal, distance, u_axis, v_axis, corners, obj: int) -> 
     ``corners`` (T,3,3) in edge-test order."""
     from renderer.bvh_kernel import triangle_rows
     n = len(distance)
-    lower, upper, data = triangle_rows(np.asarray(normal, np.float64), np.asarray(distance, np.float64),
-                                       np.asarray(u_axis, np.int64), np.asarray(v_axis, np.int64),
-                                       np.asarray(corners, np.float64))
+    lower, upper, data = triangle_rows(
+        np.asarray(normal, np.float64), np.asarray(distance, np.float64),
+        np.asarray(u_axis, np.int64), np.asarray(v_axis, np.int64), np.asarray(corners, np.float64))
     return Primitives(lower, upper, np.full(n, TRIANGLE, np.int8),
                       data, np.full(n, obj, np.int64), np.arange(n, dtype=np.int64))
 
