@@ -192,3 +192,42 @@ def test_an_error_in_a_replayed_triangle_is_at_its_place():
                       "<0, 0, 1/(2 - I)> }\n  #declare I = I + 1;\n#end")
     assert "division by zero" in err.value.message
     assert (err.value.line, err.value.column) == (3, 43)
+
+
+def test_the_tracing_threads_build_a_meshs_hierarchy_once(monkeypatch):
+    """Two threads that test a mesh at once share one hierarchy of its triangles:
+    the second waits for the first's instead of building its own."""
+    import threading
+    import time
+
+    from renderer.shapes.mesh import Mesh
+
+    built = []
+
+    class Counted(bvh.Hierarchy):
+        def __init__(self, prims):
+            built.append(1)
+            time.sleep(0.2)  # a build long enough for the other thread to arrive
+            super().__init__(prims)
+
+    monkeypatch.setattr(bvh, "Hierarchy", Counted)
+    x, y = np.meshgrid(np.arange(8.0), np.arange(8.0))
+    corner = np.stack([x.ravel(), y.ravel(), np.zeros(64)], axis=1)
+    corners = np.stack([corner, corner + [1, 0, 0], corner + [0, 1, 0]], axis=1)
+    mesh = Mesh(corners, np.zeros_like(corners), np.zeros(64, bool), np.eye(4))
+    origin = np.array([[0.25, 0.25, -1.0]])
+    direction = np.array([[0.0, 0.0, 1.0]])
+    start = threading.Barrier(2)
+    depths = []
+
+    def trace():
+        start.wait()
+        depths.append(mesh.intersect(origin, direction, 1e-4)[0][0])
+
+    threads = [threading.Thread(target=trace) for _ in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(built) == 1
+    assert depths == [1.0, 1.0]
