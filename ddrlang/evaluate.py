@@ -129,11 +129,17 @@ class Evaluator(ObjectEvaluator):
         if self.assumed_gamma is not None:
             exponent = self.assumed_gamma[0]
             return Gamma("power", exponent, f"assumed_gamma {number_text(exponent)}")
-        if self.version_set and self.version >= 3.7:
+        if not self.before_3_7():
             return Gamma("power", 1.0, f"#version {number_text(self.version)} without "
                                        "assumed_gamma")
         version = f"#version {number_text(self.version)}" if self.version_set else "no #version"
         return Gamma("srgb", 1.0, f"{version} and no assumed_gamma: gamma correction off")
+
+    def before_3_7(self) -> bool:
+        """Whether POV-Ray 3.7 treats the scene as an older one where the two differ
+        (its EffectiveLanguageVersion): the language version at the end is below 3.7,
+        or no ``#version`` ran (in it or in an include file)."""
+        return not (self.version_set and self.version >= 3.7)
 
     def check_reflections(self, max_trace_level: int) -> None:
         """A DdrValueError at a reflection whose product over ``max_trace_level``
@@ -170,7 +176,8 @@ class Evaluator(ObjectEvaluator):
             mark(light.color, "light")
         mark(scene.background, "background")
         if scene.sky is not None:
-            for leaf in pigment_leaves(scene.sky.pigment) + (scene.sky.emission,):
+            for leaf in [*(leaf for pigment in scene.sky.pigments
+                           for leaf in pigment_leaves(pigment)), scene.sky.emission]:
                 mark(leaf, "background")
         for fog in scene.fogs:
             mark(fog.color, "fog")
@@ -511,12 +518,6 @@ class Evaluator(ObjectEvaluator):
         """``sky_sphere { ... }``: the sky the scene has (a later one replaces it)."""
         self.sky = self.sky_value(node)
         self.features.extend(self.sky.features)
-        # ComputeSky layers the pigments, the last written on top, over the background:
-        # ddrc draws the top one, which hides the others only where it is opaque
-        if any(any(leaf.filter_transmit(self.symbols))
-               for leaf in pigment_leaves(self.sky.pigments[-1])):
-            self.features.append(self.feature("a sky_sphere pigment with filter or transmit",
-                                              node))
 
     def sky_value(self, node: Tree) -> SkyValue:
         """A sky_sphere block: from a declared one, its pigments, emission and
@@ -544,14 +545,14 @@ class Evaluator(ObjectEvaluator):
         return sky
 
     def sky_sphere(self) -> SkySphere | None:
-        """The scene's SkySphere: its last pigment, moved by the sky's transforms."""
+        """The scene's SkySphere: its pigments moved by the sky's transforms."""
         if self.sky is None:
             return None
-        pigment = self.sky.pigments[-1]
-        if isinstance(pigment, PatternPigment):
-            pigment = pigment.transformed(self.sky.transform)
+        pigments = tuple(pigment.transformed(self.sky.transform)
+                         if isinstance(pigment, PatternPigment) else pigment
+                         for pigment in self.sky.pigments)
         emission = self.sky.emission or Color(((1.0, self.constant((1.0, 1.0, 1.0))),))
-        return SkySphere(pigment, emission)
+        return SkySphere(pigments, emission, self.before_3_7())
 
     def fog_statement(self, node: Tree) -> None:
         """A ``fog`` block (Parse_Fog): its colour, distance, type and ground fog

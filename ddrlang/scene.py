@@ -645,14 +645,16 @@ class Light:
 
 @dataclass(frozen=True)
 class SkySphere:
-    """A ``sky_sphere``: what a ray that hits nothing sees, ``pigment * emission``
-    with the pigment evaluated at the ray's direction (a pattern's ``to_pattern``
-    includes the sky's own transforms).  Of several pigments, the last one written:
-    an opaque pigment hides the ones before it and the background (POV-Ray 3.7's
-    ComputeSky); a transparent one is a feature, not drawn."""
+    """A ``sky_sphere``: what a ray that hits nothing sees, its pigments evaluated at
+    the ray's direction (a pattern's ``to_pattern`` includes the sky's own
+    transforms), in the order written: the last is on top, and the background shows
+    where they let it through (renderer.sky).  ``legacy``: the scene's language
+    version is below 3.7 (or it has no ``#version``), under which POV-Ray composes
+    transparent layers as 3.6 did."""
 
-    pigment: Pigment
+    pigments: tuple[Pigment, ...]
     emission: Color
+    legacy: bool = False
 
 
 @dataclass(frozen=True)

@@ -70,7 +70,8 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
             or any(columns.features) or not set(columns.kinds) <= SHAPES.keys()):
         found.extend(_undrawn_objects(scene, of_texture))
     if scene.sky is not None:
-        found.extend(_undrawn_patterns(scene.sky.pigment))
+        for pigment in scene.sky.pigments:
+            found.extend(_undrawn_patterns(pigment))
     return list(dict.fromkeys(found))
 
 

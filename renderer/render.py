@@ -54,6 +54,7 @@ from renderer.scene_columns import ObjectColumns, collector_paused
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
+from renderer.sky import SkyModel
 from renderer.transport import Transport, shadow_crossings, transmitted_rays
 from renderer.vectors import GREY, dot, normalize, take_rows
 
@@ -349,13 +350,13 @@ class HighlightTerm:
 
 @dataclass(frozen=True)
 class SkyTerm:
-    """A ray that hits nothing, under a patterned sky_sphere: one leaf colour of
-    the sky's pigment times its emission; the scalars carry the leaf's weight."""
+    """A ray that hits nothing, under a sky_sphere: one product of the sky's colours
+    (renderer.sky); the scalars carry its weight in the ray's direction."""
 
-    leaf: int  # index into the sky pigment's leaves
+    key: tuple[int, ...]  # the product's factors in the sky's model
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
-        return tracer.sky_leaves[self.leaf]
+        return tracer.sky.polynomial(self.key)
 
 
 @dataclass(frozen=True)
@@ -430,7 +431,8 @@ class Tracer:
                           if light.projected_through else None for light in self.lights]
         self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
-        self.background, self.sky_pattern, self.sky_leaves = _sky(scene)
+        self.background = poly.from_color(scene.background)
+        self.sky = None if scene.sky is None else SkyModel.of(scene)
         self.fogs = fog_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
@@ -628,7 +630,7 @@ class Tracer:
             if self.fogs:
                 rays = self._fogged(rays, t, sink)
             missed = obj < 0
-            if (self.background or self.sky_leaves) and missed.any():
+            if (self.background or self.sky is not None) and missed.any():
                 index = np.flatnonzero(missed)
                 self._emit_grouped(sink, rays, index, obj, self._miss_terms(rays, index))
             hit = np.flatnonzero(~missed)
@@ -637,17 +639,16 @@ class Tracer:
             rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], sink)
 
     def _miss_terms(self, rays: RayBatch, missed: np.ndarray):
-        """What the rays ``missed`` see: the background, or the sky_sphere's pigment
-        at their directions, one term per leaf colour of a patterned sky."""
-        if self.sky_pattern is None:
+        """What the rays ``missed`` see: the background, or the sky_sphere in their
+        directions, one term per product of its colours (renderer.sky)."""
+        if self.sky is None:
             return [(BACKGROUND, rays.scale)]
-        weights = leaf_weights(self.sky_pattern, take_rows(rays.direction, missed),
-                               self.pattern_settings)
         terms = []
-        for leaf in range(weights.shape[1]):
+        for key, weights in self.sky.expansion(take_rows(rays.direction, missed),
+                                               self.pattern_settings).items():
             scalars = np.zeros(len(rays))
-            scalars[missed] = rays.scale[missed] * weights[:, leaf]
-            terms.append((SkyTerm(leaf), scalars))
+            scalars[missed] = rays.scale[missed] * weights
+            terms.append((SkyTerm(key), scalars))
         return terms
 
     def _fogged(self, rays: RayBatch, t, sink) -> RayBatch:
@@ -1533,20 +1534,6 @@ def _mixed_colours(material: Material, texture, scene: Scene
     if material.pattern is not None:
         return tuple(leaf.pigment for leaf in material.leaves), material.leaf_values
     return (material.pigment,), texture.pigment.value(scene.symbols)[None, :]
-
-
-def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomial]]:
-    """What a ray that hits nothing sees: the background polynomial (the sky's colour
-    times its emission for a plain sky_sphere), or for a patterned sky its pigment and
-    the polynomials of its leaf colours times its emission."""
-    sky = scene.sky
-    if sky is None:
-        return poly.from_color(scene.background), None, []
-    emission = poly.from_color(sky.emission)
-    if not isinstance(sky.pigment, PatternPigment):
-        return poly.multiply(poly.from_color(sky.pigment), emission), None, []
-    leaves = [poly.multiply(poly.from_color(leaf), emission) for leaf in sky.pigment.leaves()]
-    return {}, sky.pigment, leaves
 
 
 def _distinct_materials(scene: Scene, textures: list, interior_textures: list | None = None):

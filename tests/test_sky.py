@@ -1,0 +1,79 @@
+"""The sky_sphere's layers and the background behind them (renderer.sky) against
+POV-Ray 3.7, in scenes of language version 3.7 and in older ones (3.6's rule).
+
+Each case: a ball reflecting the sky, under sky pigments with filter and transmit,
+their colours the declared variables A, B and C.  The symbolic render at the
+scene's own colours must equal POV-Ray's at 160x120 on at least 99.9% of the
+pixels within 2e-3 relative + 1e-4 absolute, and ``evaluate()`` at other colours a
+render of the changed scene to 1e-9.
+"""
+from __future__ import annotations
+
+import pytest
+
+import ddrlang
+from renderer import render
+from renderer.drawable import undrawn
+from renderer.povray import disagreeing, render_povray
+from rerender import assert_evaluate_is_rerender
+
+WIDTH, HEIGHT = 160, 120
+
+COLOURS = """global_settings { assumed_gamma 1.0 }
+camera { location <0.3, 1.2, -6> look_at <0, 1.5, 0> }
+light_source { <4, 6, -5> rgb 1 }
+#declare A = rgb <0.9, 0.25, 0.1>;
+#declare B = rgb <0.1, 0.35, 0.85>;
+#declare C = rgb <0.2, 0.8, 0.3>;
+#declare AF = rgbf <0.9, 0.25, 0.1, 0.6>;
+#declare BT = rgbt <0.1, 0.35, 0.85, 0.5>;
+#declare CFT = rgbft <0.2, 0.8, 0.3, 0.3, 0.4>;
+background { rgb <0.6, 0.5, 0.3> }
+sphere { <0, 0.3, 0>, 1.3 pigment { A } finish { reflection 0.5 } }
+"""
+
+#: The skies, each drawn under ``#version 3.7`` and under ``#version 3.6``.
+SKIES = {
+    "one_filtering_colour": "sky_sphere { pigment { AF } }",
+    "transmitting_pattern": "sky_sphere { pigment { gradient y color_map "
+                            "{ [0 BT][0.4 CFT][1 rgbt 1] } } }",
+    "filter_over_a_pattern": """sky_sphere { pigment { gradient y color_map { [0 A][1 B] } }
+  pigment { bozo color_map { [0 AF][0.5 CFT][1 rgbt 1] } scale 0.3 } }""",
+    "three_layers_emission": """sky_sphere {
+  pigment { gradient y color_map { [0 C][1 B] } scale 2 translate -y }
+  pigment { bozo color_map { [0 BT][1 rgbf <1, 1, 1, 1>] } scale 0.4 }
+  pigment { gradient x color_map { [0 AF][0.5 rgbt 1][1 CFT] } scale 0.7 }
+  emission rgb <0.8, 1, 1.2> rotate z*15 }""",
+    "opaque_layer_hides_below": """sky_sphere { pigment { checker A, B scale 0.2 }
+  pigment { C } pigment { gradient y color_map { [0 BT][1 AF] } } }""",
+}
+
+VERSIONS = {"3.7": "#version 3.7;\n", "3.6": "#version 3.6;\n"}
+CASES = {f"{name}_{version.replace('.', '')}": header + COLOURS + sky
+         for name, sky in SKIES.items() for version, header in VERSIONS.items()}
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", list(CASES))
+def test_sky_matches_povray(case):
+    text = CASES[case]
+    scene = ddrlang.parse(text, "sky.pov", WIDTH, HEIGHT)
+    assert undrawn(scene) == []
+    image = render(scene).evaluate()
+    bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
+    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_sky_at_new_colours_is_a_rerender(case):
+    assert_evaluate_is_rerender(lambda: ddrlang.parse(CASES[case], "sky.pov", 80, 60),
+                                {"A": [0.3, 0.9, 0.6], "B": [0.95, 0.9, 0.05],
+                                 "C": [0.6, 0.1, 0.7], "AF": [0.2, 0.5, 0.9],
+                                 "BT": [0.9, 0.9, 0.2], "CFT": [0.1, 0.2, 0.9]})
+
+
+def test_the_two_rules_differ():
+    """The version matters to a transparent sky (else the 3.6 cases prove nothing)."""
+    images = [render(ddrlang.parse(header + COLOURS + SKIES["filter_over_a_pattern"],
+                                   "sky.pov", 80, 60)).evaluate() for header in VERSIONS.values()]
+    assert abs(images[0] - images[1]).max() > 0.05
