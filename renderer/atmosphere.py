@@ -14,8 +14,10 @@ fog_offset) / fog_alt``; a fog's ``turbulence`` shortens ``d`` by up to
 ``turb_depth`` where its noise at the ray's middle is high. ``colour`` is everything
 the ray brings back, the rays it spawns included, so the fog is a factor of the
 ray's scale (``att``) and path (the filter polynomial) and a term of its own, ``(1 -
-att) * F``: exact in the fog's colour. Shadow rays are not fogged (a light's
-``media_attenuation`` is off by default).
+att) * F``: exact in the fog's colour.  The shadow rays of a light with
+``media_attenuation`` are fogged over each stretch between the transparent surfaces
+they cross (ComputeShadowMedia, TraceShadowRay) as shadow test rays: a factor ``att``
+and the filter polynomial, no colour of the fog's own.
 """
 from __future__ import annotations
 
@@ -35,22 +37,26 @@ from renderer.vectors import dot
 @dataclass(frozen=True)
 class FogModel:
     """One fog, prepared: its colour polynomial, and the polynomial by which it filters
-    what lies behind it (None when its filter is 0, so that it is 1)."""
+    what lies behind it (None when its filter is 0, so that it is 1) with its
+    render-time rgb."""
 
     fog: Fog
     color: Polynomial
     transmit: float
     filter_poly: Polynomial | None
+    filter_value: np.ndarray | None
     noise_generator: int  # the scene's: a fog's turbulence has none of its own
 
     @classmethod
     def of(cls, fog: Fog, scene: Scene) -> "FogModel":
         color = poly.from_color(fog.color)
         filter_, transmit = fog.color.filter_transmit(scene.symbols)
-        filter_poly = None
+        filter_poly = filter_value = None
         if filter_:
             filter_poly = poly.add(poly.scale(poly.ONE, 1.0 - filter_), poly.scale(color, filter_))
-        return cls(fog, color, transmit, filter_poly, scene.settings.noise_generator)
+            filter_value = 1.0 - filter_ + filter_ * fog.color.value(scene.symbols)
+        return cls(fog, color, transmit, filter_poly, filter_value,
+                   scene.settings.noise_generator)
 
     def attenuation(self, origin: np.ndarray, direction: np.ndarray,
                     depth: np.ndarray) -> np.ndarray:

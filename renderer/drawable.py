@@ -52,9 +52,10 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
     then the objects' in order (each feature once).  A texture is looked at once
     however many objects share it.  ``columns``: the objects' (read here if None)."""
     found: list[Feature] = list(scene.features)
-    if scene.fogs:  # ComputeShadowMedia fogs the shadow rays of such a light
-        found.extend(Feature("a light's media_attenuation in fog", light.span)
-                     for light in scene.lights if light.fogged and not light.shadowless)
+    if scene.fogs:  # ComputeShadowMedia fogs each shadow ray of such a light
+        found.extend(Feature("an area light's media_attenuation in fog", light.span)
+                     for light in scene.lights
+                     if light.fogged and not light.shadowless and light.area is not None)
     if columns is None:
         columns = ObjectColumns.of(scene.objects)
     textures = columns.textures

@@ -1036,13 +1036,14 @@ class Tracer:
                     kept, filters = self._area_light(light, kept, lit, lit_point, shadow,
                                                      rays.attenuation, inside)
             fade = rays.attenuation[kept] if rays.attenuation is not None else 1.0
-            if (light.area is None and self.filtering_casters and not light.shadowless
-                    and kept.size):
+            fogged = light.fogged and bool(self.fogs)
+            if (light.area is None and (self.filtering_casters or fogged)
+                    and not light.shadowless and kept.size):
                 fade = np.broadcast_to(fade, len(kept)).copy()
                 rows, filters, fade, _ = self._filtered_light(
                     take_rows(lit_point, kept), take_rows(rays.direction, kept),
-                    reach[kept], end_point(light), inside[lit[kept]],
-                    light.color.value(self.symbols) * fade[:, None], fade)
+                    reach[kept], end_point(light), None if inside is None else inside[lit[kept]],
+                    light.color.value(self.symbols) * fade[:, None], fade, fogged)
                 kept = kept[rows]
             if kept.size == 0:
                 continue
@@ -1241,18 +1242,24 @@ class Tracer:
                          for leaf in present)
         return split
 
-    def _filtered_light(self, point, direction, distance, through, inside, value, fade):
+    def _filtered_light(self, point, direction, distance, through, inside, value, fade,
+                        fogged=False):
         """A light through transparent objects along the shadow rays from ``point``
         (ending at ``through``, if they share an end point), ``value`` its colour at
         each point and ``fade`` its attenuation: the rows it still reaches, its filter
         colours there (the :class:`Shares` of path polynomials that sum to them), the
-        fade times that inside what the rays cross, and the colour that arrives."""
+        fade times that inside what the rays cross, and the colour that arrives.
+        ``fogged``: the light's ``media_attenuation``, by which the fogs dim it over
+        each stretch between crossings (:meth:`_fog_light`)."""
         filters = Shares(np.arange(len(point)), np.ones(len(point)),
                          np.zeros(len(point), dtype=np.int64))
         value = value.copy()
-        rounds = shadow_crossings(self.transport, self.filtering_shapes, self.filtering_casters,
-                                  through, point, direction, distance, inside)
-        for ray, crossed, crossing_fade, at, part in rounds:  # the next surface along each ray
+        if fogged:  # where each shadow ray's stretch starts, how far it has left
+            start, remaining, state = point.copy(), distance.copy(), inside
+        rounds = () if not self.filtering_casters else shadow_crossings(
+            self.transport, self.filtering_shapes, self.filtering_casters, through, point,
+            direction, distance, inside)
+        for ray, crossed, crossing_fade, at, part, depth, was_in in rounds:
             self.stats["shadow_crossings"] += len(ray)
             textures = self._crossed_textures(crossed, at, part, take_rows(direction, ray))
             if textures is None:
@@ -1267,9 +1274,50 @@ class Tracer:
             # mean of its colour's magnitudes) is a full shadow
             filter_value[np.abs(filter_value).sum(axis=1) / 3.0 < self.adc_bailout] = 0.0
             value[ray] *= filter_value
+            if fogged:  # ComputeShadowColour's ComputeShadowMedia, after the crossing
+                filters = self._fog_light(filters, value, fade, ray, take_rows(start, ray),
+                                          take_rows(direction, ray), depth, was_in)
+                start[ray], remaining[ray] = at, remaining[ray] - depth
+                state = state.copy()
+                state[ray] = self.transport.toggled(was_in, crossed)
+        if fogged:  # TraceShadowRay: the stretch from the last crossing to the light
+            rest = np.flatnonzero(remaining > SHADOW_TOLERANCE)
+            filters = self._fog_light(filters, value, fade, rest, take_rows(start, rest),
+                                      take_rows(direction, rest), remaining[rest],
+                                      None if state is None else state[rest])
         # POV-Ray skips a light that reaches the point with all of its colour below EPSILON
         reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
         return reaches, filters.of_items(reaches), fade[reaches], value[reaches]
+
+    def _fog_light(self, filters: "Shares", value, fade, rows, origin, direction, depth,
+                   inside) -> "Shares":
+        """A fogged light's shadow rays ``rows`` over a stretch of ``depth`` from
+        ``origin`` (``inside``: the interiors they are in; None: the camera's): where no
+        non-hollow object holds them, each fog dims the light by its attenuation (into
+        ``fade`` and ``value``) and its filter polynomial (into the paths of
+        ``filters``).  A shadow ray is a shadow test ray: the fog adds no colour of its
+        own (ComputeFog)."""
+        if inside is None:
+            hollow = np.full(len(rows), not self.camera_in_solid)
+        else:
+            hollow = self.transport.hollow(inside)
+        mine = np.flatnonzero(hollow)
+        if mine.size == 0:
+            return filters
+        rows = rows[mine]
+        origin, direction, depth = take_rows(origin, mine), take_rows(direction, mine), depth[mine]
+        for index, fog in enumerate(self.fogs):
+            att = fog.attenuation(origin, direction, depth)
+            fade[rows] *= att
+            value[rows] *= att[:, None]
+            if fog.filter_poly is not None:
+                value[rows] *= fog.filter_value
+                parts = np.flatnonzero(np.isin(filters.item, rows))
+                path = filters.path.copy()
+                path[parts] = [self._path_times(int(before), (int(before), "fog", index),
+                                                fog.filter_poly) for before in path[parts]]
+                filters = replace(filters, path=path)
+        return filters
 
     def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at):
         """A light's ``filters`` after its shadow rays ``ray`` cross the surfaces of

@@ -305,9 +305,10 @@ def shadow_crossings(transport: Transport, shapes, objects: list[int], through,
     ``shapes``/``objects``: the transparent shadow casters and their object indices;
     ``through``: the point every ray ends at (renderer.lights.end_point) or None.
     Yields, surface after surface along the rays, ``(rays, objects, fade, points,
-    parts)``: the rays that cross one more surface, its object, the fade over the
-    distance travelled inside it up to the crossing (None when none fades), the
-    crossing points and the parts of the shapes crossed.  TracePointLightShadowRay
+    parts, depths, interiors)``: the rays that cross one more surface, its object, the
+    fade over the distance travelled inside it up to the crossing (None when none
+    fades), the crossing points, the parts of the shapes crossed, the distances from
+    the previous crossings and the interiors the rays were in on the way.  TracePointLightShadowRay
     moves the ray to each crossing; its interiors start as those of the ray that hit
     the lit point (``inside``) and change at each crossing.
     """
@@ -337,7 +338,7 @@ def shadow_crossings(transport: Transport, shapes, objects: list[int], through,
         origin = take_rows(origin, crossed) + depth[:, None] * direction
         yield rays, hit_objects, transport.fade(
             hit_objects, depth, transport.is_inside(inside, hit_objects), shadow=True), origin, \
-            part[crossed]
+            part[crossed], depth, inside
         inside = transport.toggled(inside, hit_objects)
         remaining = remaining[crossed] - depth
         active = rays

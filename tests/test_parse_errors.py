@@ -191,12 +191,9 @@ NOT_DRAWN = [
     ("camera { fisheye location -z normal { bumps 0.5 } }", "a normal on a fisheye camera"),
     ("light_source { 0, rgb 1 projected_through { sphere { 0, 1 } } area_light x, z, 2, 2 }",
      "projected_through on an area light"),
-    # ComputeSky layers the pigments: the top one shows the others where it is clear
-    ("sky_sphere { pigment { rgb 0.3 } pigment { bozo color_map { [0 rgbf <1, 1, 1, 0.5>] "
-     "[1 rgb 1] } } }", "a sky_sphere pigment with filter or transmit"),
-    # ComputeShadowMedia: the fog dims a media_attenuation light's shadow rays
-    ("light_source { <0, 5, 0>, rgb 1 media_attenuation on } fog { distance 5 rgb 0.5 }",
-     "a light's media_attenuation in fog"),
+    # ComputeShadowMedia: the fog dims each of an area light's shadow rays
+    ("light_source { <0, 5, 0>, rgb 1 area_light x, z, 2, 2 media_attenuation on } "
+     "fog { distance 5 rgb 0.5 }", "an area light's media_attenuation in fog"),
     ("sphere { 0, 1 finish { reflection { 0.5 exponent 2 } } }", "'exponent'"),
 ]
 

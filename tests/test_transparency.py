@@ -41,6 +41,7 @@ CONSTRUCTS = {
     "fog_turbulence.pov": "fogs thinned by turbulence (octaves, omega, lambda, turb_depth)",
     "camera_inside.pov": "the camera inside solid objects: no fog, Fresnel inside glass",
     "camera_hollow.pov": "the camera inside a hollow object: fog, Fresnel inside glass",
+    "fogged_lights.pov": "media_attenuation: fogs dim shadow rays through glass, not in solids",
 }
 
 
@@ -81,6 +82,8 @@ NEW_COLOURS = [
     ("fog.pov", {"Mist": [0.9, 0.5, 0.3], "Lamp": [0.7, 0.9, 1.3]}),
     ("ground_fog.pov", {"Mist": [0.4, 0.9, 0.6], "Haze": [0.1, 0.3, 0.6]}),
     ("fog_turbulence.pov", {"Mist": [0.4, 0.9, 0.6], "Haze": [0.1, 0.3, 0.6]}),
+    ("fogged_lights.pov", {"Lamp": [0.7, 1.4, 0.9], "Mist": [0.3, 0.9, 0.5],
+                           "Tint": [0.9, 0.3, 0.5]}),
     ("varying_reflection.pov", {"Chrome": [0.3, 0.8, 0.6], "Gold": [0.2, 0.9, 0.5]}),
 ]
 
