@@ -8,7 +8,7 @@ stands in the way and where.
 """
 from __future__ import annotations
 
-from ddrlang.scene import Color, Feature, Finish, PatternPigment, Scene, Texture, pigment_leaves
+from ddrlang.scene import Feature, PatternPigment, Scene, Texture, pigment_leaves
 
 from renderer.patterns import drawn
 from renderer.patterns.noisy import OWN_TURBULENCE
@@ -124,11 +124,8 @@ def _undrawn_in_texture(texture: Texture,
         found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
                      for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
     at_object = []
-    if any(layer.finish.conserve_energy and not _grey_reflection(layer.finish)
-           for layer in layers) or (
-            texture.below and any(layer.finish.conserve_energy for layer in layers)):
-        at_object.append("'conserve_energy' with a colour or metallic reflection, "
-                         "or in a layered texture")
+    if texture.below and any(layer.finish.conserve_energy for layer in layers):
+        at_object.append("'conserve_energy' in a layered texture")
     if area_lights and any(layer.finish.irid for layer in layers):
         # POV-Ray's irid takes each area light sample's own direction
         at_object.append("'irid' under an area light")
@@ -150,13 +147,6 @@ def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:
                             for layer in entry.layers()):
             return True
     return False
-
-
-def _grey_reflection(finish: Finish) -> bool:
-    """Whether the finish's reflection is of float amounts, without ``metallic``."""
-    return (not isinstance(finish.reflection, Color)
-            and not isinstance(finish.reflection_min, Color)
-            and finish.reflection_metallic == 0.0)
 
 
 def _undrawn_patterns(pigment) -> list[Feature]:

@@ -89,11 +89,17 @@ class VaryingReflection:
                          np.where(np.abs(fraction - 1.0) < EPSILON, 1.0, fraction))
         return a, 1.0 - a
 
-    def grey_value(self, cosine: np.ndarray, ior: np.ndarray | None) -> np.ndarray:
-        """The reflection at each ray of a reflection of float amounts without
-        ``metallic`` (the only one conserve_energy draws): ``a*MAX + b*MIN``."""
+    def value(self, cosine: np.ndarray, ior: np.ndarray | None,
+              weights: np.ndarray | None = None) -> np.ndarray:
+        """``(n, 3)``: the reflection's render-time rgb at each ray (POV-Ray's
+        ``reflec``, the metallic tint included), arguments as :meth:`terms` takes them."""
         a, b = self._shares(cosine, ior)
-        return a * self.high.scale + b * self.low.scale
+        value = a[:, None] * self.high.value + b[:, None] * self.low.value
+        if self.metallic:
+            tint = metallic_fraction(cosine, np.full(len(cosine), self.metallic))
+            colour = self.pigment_values[0] if weights is None else weights @ self.pigment_values
+            value = value * (1.0 + tint[:, None] * (colour - 1.0))
+        return value
 
     def terms(self, cosine: np.ndarray, ior: np.ndarray | None,
               weights: np.ndarray | None = None
@@ -104,9 +110,9 @@ class VaryingReflection:
         number names the term's polynomial whatever the rays), the factor of the ray
         weight, and whether the reflection is zero (no ray)."""
         a, b = self._shares(cosine, ior)
-        value = a[:, None] * self.high.value + b[:, None] * self.low.value
-        if self.fresnel:
-            weight = value.max(axis=1)
+        value = self.value(cosine, ior, weights)
+        if self.fresnel:  # of the reflection before its metallic tint
+            weight = (a[:, None] * self.high.value + b[:, None] * self.low.value).max(axis=1)
         else:
             weight = np.full(len(cosine), max(self.high.value.max(), self.low.value.max()))
         terms = []
@@ -117,8 +123,6 @@ class VaryingReflection:
                 terms.append((scalars * amount.scale, amount.poly))
         if self.metallic:
             tint = metallic_fraction(cosine, np.full(len(cosine), self.metallic))
-            colour = self.pigment_values[0] if weights is None else weights @ self.pigment_values
-            value = value * (1.0 + tint[:, None] * (colour - 1.0))
             tinted = []
             for s, p in terms:  # the tinted share takes each colour the pigment mixes
                 for leaf, pigment in enumerate(self.pigments):

@@ -870,11 +870,12 @@ class Tracer:
         weights = None if mix is None else mix.weights
         if self.transport is None:
             return self._reflections(sub, point, normal, obj, weights=weights, raw=raw)
-        kept = self._energy_kept(sub, normal, obj) if self.conserves[obj].any() else None
+        energy = (self._energy_kept(sub, normal, obj, weights) if self.conserves[obj].any()
+                  else None)
         value = self._filter_values(obj, mix)
-        if kept is not None:
+        if energy is not None:
             value = (self.transport.transmission_value[obj] if value is None else value)
-            value = value * kept[:, None]
+            value = value * energy.value
         transmitted = transmitted_rays(self.transport, direction, point, normal, t, obj, inside,
                                        sub.level, sub.weight, self.max_trace_level,
                                        self.adc_bailout, value, raw)
@@ -883,27 +884,55 @@ class Tracer:
         reflected = self._reflections(sub, point, normal, obj, ~transmitted.total_reflection,
                                       weights, raw)
         self.stats["transmitted_rays"] += len(transmitted.source)
-        if kept is not None:  # the filter's share of the path: its scale
-            np.multiply(transmitted.scale_factor,
-                        np.where(transmitted.filtered, kept[transmitted.source], 1.0),
-                        out=transmitted.scale_factor)
-        return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted, mix))
+        return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted, mix, energy))
 
-    def _energy_kept(self, rays: RayBatch, normal, obj) -> np.ndarray:
-        """conserve_energy: what of ``filCol`` each hit lets through, ``min(1, 1 - R)``
-        with ``R`` its surface's reflection there (1 on other surfaces; the renderer
-        draws it for reflections of float amounts, renderer.drawable)."""
-        kept = np.ones(len(obj))
+    def _energy_kept(self, rays: RayBatch, normal, obj, weights) -> "EnergyKept":
+        """conserve_energy: what of ``filCol`` each hit lets through, ``1 - R`` with
+        ``R`` its surface's reflection there (ComputeLightedTexture; 1 on other
+        surfaces); ``weights``: the hits' pigment leaf weights (None: no pattern)."""
+        energy = EnergyKept(np.ones((len(obj), 3)), np.ones(len(obj)), [])
         for k in np.unique(obj[self.conserves[obj]]):
             mine = np.flatnonzero(obj == k)
             varying = self.varying[self.material_of[k]]
             if varying is None:
-                reflection = self.materials[self.material_of[k]].reflection_scale
+                material = self.materials[self.material_of[k]]
+                reflection = np.broadcast_to(material.reflection_value, (len(mine), 3))
+                terms = [(0, np.full(len(mine), material.reflection_scale),
+                          material.reflection_poly)]
             else:
                 cosine = -dot(take_rows(rays.direction, mine), take_rows(normal, mine))
-                reflection = varying.grey_value(cosine, self._fresnel_ior(rays, mine, k))
-            kept[mine] = np.minimum(1.0, 1.0 - reflection)
-        return kept
+                ior = self._fresnel_ior(rays, mine, k)
+                leaves = None
+                if self.table.patterned[k]:
+                    leaves = weights[mine, :len(varying.pigments)]
+                reflection = varying.value(cosine, ior, leaves)
+                terms, _, _ = varying.terms(cosine, ior, leaves)
+            # POV-Ray takes min(1, 1 - R) per channel: the same where R >= 0
+            energy.value[mine] = np.minimum(1.0, 1.0 - reflection)
+            for index, scalars, factor in terms:
+                if factor is None:
+                    energy.plain[mine] -= scalars
+                else:
+                    minus = np.zeros(len(obj))
+                    minus[mine] = -scalars
+                    energy.parts.append(((int(k), index), minus, factor))
+        return energy
+
+    def _conserved(self, batch: RayBatch, hit, filtered, energy: "EnergyKept") -> RayBatch:
+        """The transmitted rays ``batch`` (``hit``: each one's hit; ``filtered``:
+        whether it carries ``filCol``) times ``1 - R`` (:meth:`_energy_kept`): their
+        scales take the float part, and a copy of each ray takes each colour part."""
+        result = replace(batch, scale=batch.scale * np.where(filtered, energy.plain[hit], 1.0))
+        for key, scalars, factor in energy.parts:
+            rows = np.flatnonzero(filtered & (scalars[hit] != 0.0))
+            if rows.size == 0:
+                continue
+            copy = batch.taken(rows)
+            path = np.array([self._path_times(p, (p, key, "conserve_energy"), factor)
+                             for p in copy.path.tolist()], dtype=np.int64)
+            result = RayBatch.joined(result, replace(copy, scale=copy.scale * scalars[hit[rows]],
+                                                     path=path))
+        return result
 
     def _fresnel_ior(self, rays: RayBatch, mine: np.ndarray, k: int) -> np.ndarray | None:
         """The ratio of the indices of refraction at the hits ``mine`` of object ``k``
@@ -934,12 +963,14 @@ class Tracer:
         value[see_through] = mix.filter_colour()[see_through]
         return value
 
-    def _transmitted(self, rays: RayBatch, obj, transmitted, mix: "LeafMix | None") -> RayBatch:
+    def _transmitted(self, rays: RayBatch, obj, transmitted, mix: "LeafMix | None",
+                     energy: "EnergyKept | None" = None) -> RayBatch:
         """The batch of the rays ``transmitted`` (renderer.transport) sends on.  Through a
         pattern with transparent leaves, ``filCol = F*sum_l w_l C_l + T`` varies over the
         surface: the ray is traced once for ``T`` and once per leaf colour ``C_l`` of
         weight there, each copy's scale carrying its share, so that every path stays
-        one polynomial."""
+        one polynomial.  ``energy``: conserve_energy's share of ``filCol``
+        (:meth:`_conserved`)."""
         source = transmitted.source
         path = rays.path[source]
         objects = obj[source]
@@ -953,17 +984,25 @@ class Tracer:
         if reflected is not None:  # a total internal reflection is one (ComputeReflection)
             reflected = reflected | ~transmitted.filtered
         if not mixed.any():
-            return RayBatch(transmitted.origin, transmitted.direction, rays.pixel[source], scale,
-                            rays.weight[source] * transmitted.weight_factor, path,
-                            rays.level[source] + transmitted.new_level, transmitted.inside,
-                            reflected)
-        pick, share, new_path = self._leaf_shares(np.flatnonzero(~mixed), np.flatnonzero(mixed),
-                                                  source, objects, path, mix)
-        return RayBatch(take_rows(transmitted.origin, pick),
-                        take_rows(transmitted.direction, pick), rays.pixel[source][pick], scale[pick] * share,
-                        (rays.weight[source] * transmitted.weight_factor)[pick], new_path,
-                        (rays.level[source] + transmitted.new_level)[pick],
-                        transmitted.inside[pick], None if reflected is None else reflected[pick])
+            pick = np.arange(len(source))
+            batch = RayBatch(transmitted.origin, transmitted.direction, rays.pixel[source], scale,
+                             rays.weight[source] * transmitted.weight_factor, path,
+                             rays.level[source] + transmitted.new_level, transmitted.inside,
+                             reflected)
+        else:
+            pick, share, new_path = self._leaf_shares(np.flatnonzero(~mixed),
+                                                      np.flatnonzero(mixed), source, objects,
+                                                      path, mix)
+            batch = RayBatch(take_rows(transmitted.origin, pick),
+                             take_rows(transmitted.direction, pick), rays.pixel[source][pick],
+                             scale[pick] * share,
+                             (rays.weight[source] * transmitted.weight_factor)[pick], new_path,
+                             (rays.level[source] + transmitted.new_level)[pick],
+                             transmitted.inside[pick],
+                             None if reflected is None else reflected[pick])
+        if energy is None:
+            return batch
+        return self._conserved(batch, source[pick], transmitted.filtered[pick], energy)
 
     def _leaf_shares(self, unchanged, mixed, at, objects, path, mix: "LeafMix"):
         """Split items (rays or a light's filter terms) that pass a pattern with transparent
@@ -1538,6 +1577,18 @@ class LeafMix:
             return LeafMix(self.weights[index])
         return LeafMix(self.weights[index], self.filter[index], self.transmit[index],
                        self.colour[index])
+
+
+@dataclass
+class EnergyKept:
+    """conserve_energy at a batch of hits: ``1 - R``, with ``R`` the reflection, as the
+    render-time rgb ``value`` (n, 3), the float part ``plain`` (n,) and the colour
+    ``parts``, ``(key, scalars (n,), polynomial)`` each (renderer.reflectivity's terms
+    with their signs turned)."""
+
+    value: np.ndarray
+    plain: np.ndarray
+    parts: list
 
 
 @dataclass(frozen=True)

@@ -64,6 +64,8 @@ class Material:
     reflection_scale: float
     reflection_poly: Polynomial | None
     reflection_weight: float
+    #: the reflection's rgb at render time
+    reflection_value: np.ndarray
     reflects: bool
     lit: bool
     transmission: Polynomial | None = None
@@ -130,7 +132,7 @@ class Material:
                        specular=float(f.specular), roughness=float(f.roughness),
                        metallic=float(f.metallic), reflection_scale=r_scale,
                        reflection_poly=r_poly, reflection_weight=float(np.max(r_value)),
-                       reflects=reflects,
+                       reflection_value=r_value, reflects=reflects,
                        # POV-Ray evaluates lights only when diffuse, phong or specular is non-zero
                        lit=(f.diffuse != 0.0 or f.diffuse_back != 0.0 or f.phong != 0.0
                             or f.specular != 0.0),

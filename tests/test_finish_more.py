@@ -21,6 +21,7 @@ light_source { <3, 6, -4> rgb 1 }
 #declare A = rgb <0.9, 0.3, 0.1>;
 #declare B = rgb <0.1, 0.4, 0.9>;
 #declare Glass = rgbf <0.85, 0.95, 1, 0.9>;
+#declare Mirror = rgb <0.5, 0.2, 0.1>;
 plane { y, -0.5 pigment { checker A, B scale 0.5 } }
 plane { z, 3 pigment { checker B, A } }
 """
@@ -44,6 +45,16 @@ CONSERVED: dict[str, str] = {
     # glass.inc's F_Glass5: a Fresnel reflection inside the ball is its MIN
     "fresnel_glass": scene("specular 0.7 roughness 0.001 ambient 0 diffuse 0 "
                            "reflection { 0.2, 1.0 fresnel on } conserve_energy"),
+    # a colour reflection: each channel keeps its own 1 - R
+    "colour_reflection": scene("reflection Mirror conserve_energy"),
+    "colour_fresnel": scene("ambient 0 diffuse 0 reflection { Mirror, rgb <0.2, 0.9, 0.4> "
+                            "fresnel on } conserve_energy"),
+    # metallic: the reflection takes the pigment's colour, so 1 - R does too
+    "metallic": scene("ambient 0 diffuse 0.2 reflection { 0.6 metallic } conserve_energy",
+                      pigment="rgbf <0.9, 0.5, 0.2, 0.8>"),
+    "metallic_pattern": scene("reflection { 0.1, 0.7 metallic 0.8 } conserve_energy",
+                              pigment="checker rgbf <1, 0.8, 0.6, 0.9>, rgbt <0.2, 0.9, 1, 0.7> "
+                                      "scale 0.4"),
 }
 
 
@@ -91,11 +102,15 @@ def test_conserve_energy_changes_the_picture(case):
 FRESNEL_GLASS = CONSERVED["fresnel_glass"]
 
 
-@pytest.mark.parametrize("text", [FRESNEL_GLASS, CONSERVED["patterned_filter"]],
-                         ids=["fresnel_glass", "patterned_filter"])
-def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(text):
-    assert_evaluate_is_rerender(lambda: ddrlang.parse(text, "finish.pov", 80, 60),
-                                {"A": [0.2, 0.9, 0.5], "B": [0.95, 0.9, 0.1]})
+RERENDERED = ["fresnel_glass", "patterned_filter", "colour_reflection", "colour_fresnel",
+              "metallic", "metallic_pattern"]
+
+
+@pytest.mark.parametrize("case", RERENDERED)
+def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(case):
+    assert_evaluate_is_rerender(lambda: ddrlang.parse(CONSERVED[case], "finish.pov", 80, 60),
+                                {"A": [0.2, 0.9, 0.5], "B": [0.95, 0.9, 0.1],
+                                 "Mirror": [0.3, 0.5, 0.1]})
 
 
 def test_conserve_energy_lessens_fresnel_glass_by_its_reflection():
@@ -106,12 +121,12 @@ def test_conserve_energy_lessens_fresnel_glass_by_its_reflection():
     assert (kept <= plain + 1e-12).all() and disagreeing(kept, plain).mean() > 0.05
 
 
-@pytest.mark.parametrize("finish", ["reflection A conserve_energy",
-                                    "reflection { 0.1, 0.5 metallic } conserve_energy"])
-def test_conserve_energy_with_a_colour_or_metallic_reflection_is_not_drawn_yet(finish):
-    names = [f.name for f in undrawn(ddrlang.parse(scene(finish), "finish.pov", 8, 6))]
-    assert names == ["'conserve_energy' with a colour or metallic reflection, or in a "
-                     "layered texture"]
+def test_conserve_energy_in_a_layered_texture_is_not_drawn_yet():
+    text = HEADER + ("sphere { 0, 1 texture { pigment { rgbf <1, 1, 1, 0.8> } } texture { "
+                     "pigment { rgbt <0.2, 0.3, 0.4, 0.7> } finish { reflection 0.3 "
+                     "conserve_energy } } }")
+    names = [f.name for f in undrawn(ddrlang.parse(text, "finish.pov", 8, 6))]
+    assert names == ["'conserve_energy' in a layered texture"]
 
 
 def irid_scene(irid: str, pigment: str = "A", settings: str = "", extra: str = "") -> str:
