@@ -28,7 +28,8 @@ from ddrlang.expressions import (CameraValue, ColorValue, MaterialValue, OtherVa
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma, Light,
-                           Object, PatternPigment, Scene, Settings, SkySphere, Span, pigment_leaves)
+                           Object, Pattern, PatternPigment, Rainbow, Scene, Settings, SkySphere,
+                           Span, pigment_leaves)
 
 
 _IDENTITY4 = np.eye(4)
@@ -71,9 +72,11 @@ class Evaluator(ObjectEvaluator):
             "background": self.background_statement,
             "sky_sphere": self.sky_statement,
             "fog": self.fog_statement,
+            "rainbow": self.rainbow_statement,
             "default_statement": lambda node: self.set_default(node.children[0]),
         }
         self.fogs: list[Fog] = []
+        self.rainbows: list[Rainbow] = []
 
     # ---- the scene ----------------------------------------------------------
     def statement(self, node: Tree) -> None:
@@ -112,7 +115,7 @@ class Evaluator(ObjectEvaluator):
                       settings=settings, symbols=self.symbols,
                       colors=self.colors, width=self.width, height=self.height,
                       filename=self.filename, warnings=self.warnings,
-                      features=self.features, fogs=self.fogs,
+                      features=self.features, fogs=self.fogs, rainbows=self.rainbows,
                       included_declarations=self.included_declarations,
                       sources={f.name: f.text for f in self.stream.files}
                       if self.stream is not None else {self.filename: self.source.text})
@@ -181,6 +184,9 @@ class Evaluator(ObjectEvaluator):
                 mark(leaf, "background")
         for fog in scene.fogs:
             mark(fog.color, "fog")
+        for rainbow in scene.rainbows:
+            for leaf in rainbow.pigment.leaves():
+                mark(leaf, "background")
         mark(scene.settings.ambient_light, "ambient_light")
 
     # ---- directives (the token stream calls these as it reads them) -------------
@@ -597,6 +603,65 @@ class Evaluator(ObjectEvaluator):
                                  omega=turbulence.get("omega", 0.5),
                                  lambda_=turbulence.get("lambda", 2.0),
                                  turb_depth=turbulence.get("turb_depth", 0.5)))
+
+    def rainbow_statement(self, node: Tree) -> None:
+        """A ``rainbow`` block (Parse_Rainbow): its colour map over ``gradient x``, and
+        its angles turned into POV-Ray's radians, its direction and up made
+        perpendicular unit vectors.  One of width 0, distance 0 or no colour map is
+        none (ComputeRainbow skips it); ``jitter`` is random, a feature (left out
+        under ``// ddr: ignore jitter``)."""
+        items = {"angle": 0.0, "width": 0.0, "distance": 1.0e7, "jitter": 0.0}
+        antisolar, up, pigment = np.zeros(3), np.array([0.0, 1.0, 0.0]), None
+        angles: dict[str, float] = {}
+        for item in node.children[1:]:
+            first = item.children[0]
+            if isinstance(first, Tree):  # its colour_map
+                entries = self.blend_map(first)
+                self.features.extend(entries.features)
+                pigment = PatternPigment(Pattern("gradient", {"direction": np.array([1.0, 0, 0])}),
+                                         entries.entries, span=self.span(first))
+                continue
+            word = str(first).lower()
+            if item.data == "other_item" and word not in ("jitter", "width", "arc_angle",
+                                                          "falloff_angle"):
+                self.features.append(self.other_feature(item))
+            elif len(item.children) != 2:
+                raise self.error(DdrValueError, f"'{word}' takes one value", item)
+            elif word in ("direction", "up"):
+                vector = np.array(self.point_of(item.children[1], f"the rainbow's {word}"))
+                antisolar, up = (vector, up) if word == "direction" else (antisolar, vector)
+            elif word in ("arc_angle", "falloff_angle"):
+                value = self.float_of(item.children[1])
+                if not 0.0 <= value <= 360.0:
+                    raise self.error(DdrValueError, f"the rainbow's {word} must be from 0 to "
+                                     f"360 degrees, not {number_text(value)}", item)
+                angles[word] = value * np.pi / 360.0
+            else:
+                items[word] = self.float_of(item.children[1])
+                if word == "jitter" and items[word] > 0.0 and not self.unjittered:
+                    self.features.append(self.feature("'jitter'", item))
+        # Create_Rainbow's defaults are 180 unconverted: no bound on the angle
+        arc = angles.get("arc_angle", 180.0)
+        falloff = angles.get("falloff_angle", arc if "arc_angle" in angles else 180.0)
+        if arc < falloff:
+            raise self.error(DdrValueError, "the rainbow's arc_angle is smaller than its "
+                             "falloff_angle", node)
+        for name, vector in (("direction", antisolar), ("up", up)):
+            if float(vector @ vector) < EPSILON:
+                raise self.error(DdrValueError, f"the rainbow's {name} vector is zero", node)
+        antisolar, up = antisolar / np.linalg.norm(antisolar), up / np.linalg.norm(up)
+        if abs(1.0 - abs(float(up @ antisolar))) < EPSILON:
+            raise self.error(DdrValueError, "the rainbow's up and direction vectors are "
+                             "co-linear", node)
+        right = np.cross(up, antisolar)
+        up = np.cross(antisolar, right)
+        if pigment is None or items["distance"] == 0.0 or items["width"] == 0.0:
+            return
+        width = items["width"] * np.pi / 180.0
+        self.rainbows.append(Rainbow(
+            pigment, (items["angle"] - 0.5 * items["width"]) * np.pi / 180.0, width,
+            items["distance"], antisolar, up / np.linalg.norm(up),
+            right / np.linalg.norm(right), arc, falloff, arc - falloff))
 
     def fog_turbulence_item(self, item: Tree):
         """A fog's ``turbulence`` (a vector; a float is the same on each axis),

@@ -716,6 +716,26 @@ class Settings:
     channels: tuple[Color, ...] = ()
 
 
+@dataclass(frozen=True)
+class Rainbow:
+    """A ``rainbow`` (Parse_Rainbow): its colour map as a pigment over ``gradient x``,
+    looked up at ``(index, 0, 0)``; ``angle`` (less half the width) and ``width`` in
+    radians; the ``antisolar`` direction and the ``up`` and ``right`` unit vectors
+    perpendicular to it; half the arc angle and the falloff angle in radians, and
+    the width of the falloff between them."""
+
+    pigment: PatternPigment
+    angle: float
+    width: float
+    distance: float
+    antisolar: np.ndarray
+    up: np.ndarray
+    right: np.ndarray
+    arc_angle: float
+    falloff_angle: float
+    falloff_width: float
+
+
 @dataclass
 class Scene:
     """An evaluated scene and its colour symbol table."""
@@ -737,6 +757,8 @@ class Scene:
     features: list[Feature] = field(default_factory=list)
     #: The fogs, in reading order
     fogs: list[Fog] = field(default_factory=list)
+    #: The rainbows, in reading order
+    rainbows: list[Rainbow] = field(default_factory=list)
     #: The text of every file read, by name (for messages about a place in one)
     sources: dict[str, str] = field(default_factory=dict)
     #: What include files declare, in reading order (ddrlang.included.IncludedDeclaration):

@@ -1,4 +1,4 @@
-"""Fog: constant and ground fog, as POV-Ray 3.7 blends it into every ray.
+"""Fog (constant and ground fog) and rainbows, as POV-Ray 3.7 blends them into every ray.
 
 ``source/backend/render/trace.cpp`` (TraceRay, ComputeFog, ComputeConstantFogColour,
 ComputeGroundFogColour).  Every ray that is not inside a non-hollow object (POV-Ray's
@@ -25,9 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ddrlang.scene import EPSILON, Fog, Scene
+from ddrlang.scene import EPSILON, Fog, Rainbow, Scene
 from renderer import polynomial as poly
 from renderer.camera import BOUND_HUGE  # POV-Ray's depth of a ray that hits nothing
+from renderer.patterns import leaf_weights
 from renderer.patterns.noise import turbulence
 from renderer.polynomial import Polynomial
 from renderer.vectors import dot
@@ -108,3 +109,64 @@ class FogModel:
 def fog_models(scene: Scene) -> list[FogModel]:
     """The scene's fogs, prepared for the tracer."""
     return [FogModel.of(fog, scene) for fog in scene.fogs]
+
+
+@dataclass(frozen=True)
+class RainbowModel:
+    """A rainbow, prepared: its colour map's leaf colours (polynomials, filters and
+    transmits).  ComputeRainbow, for a ray in direction ``D`` over the distance ``d``
+    to what it hits: with ``angle`` the ray's angle from ``up`` in the plane of
+    ``up`` and ``right``, within the arc, and ``D`` towards the antisolar point, the
+    map's colour ``C`` (filter ``f``, transmit ``t``) at ``index = (acos(D.A) -
+    angle) / width`` in [0, 1), the falloff ``fade`` (smoothstep from the falloff
+    angle to the arc's end), ``k = max(exp(-d / distance), fade (1 - t) + t)`` and
+    ``g = f (1 - k)``, it makes the ray's colour ``k ((1 - g) + g C) colour + (1 - k)
+    C``, the mean over the rainbows the ray is in."""
+
+    rainbow: Rainbow
+    leaves: tuple[Polynomial, ...]
+    filters: np.ndarray
+    transmits: np.ndarray
+
+    @classmethod
+    def of(cls, rainbow: Rainbow, scene: Scene) -> "RainbowModel":
+        leaves = rainbow.pigment.leaves()
+        amounts = np.array([leaf.filter_transmit(scene.symbols) for leaf in leaves])
+        return cls(rainbow, tuple(poly.from_color(leaf) for leaf in leaves), amounts[:, 0],
+                   amounts[:, 1])
+
+    def mix(self, direction: np.ndarray, depth: np.ndarray, settings) -> tuple:
+        """For rays in unit ``direction`` over ``depth``: whether each is in the rainbow,
+        and for those, the factor of the ray's colour as ``(plain, per_leaf)`` (a
+        scalar, and one per leaf colour: ``k ((1 - g) + g C)``) and the colour it
+        adds per leaf colour (``(1 - k) C``)."""
+        bow = self.rainbow
+        x = dot(direction, np.broadcast_to(bow.right, direction.shape))
+        y = dot(direction, np.broadcast_to(bow.up, direction.shape))
+        length = np.sqrt(x * x + y * y)
+        y = np.where(length > 0.0, y / np.where(length > 0.0, length, 1.0), y)
+        angle = np.abs(np.arccos(np.clip(y, -1.0, 1.0)))
+        towards = dot(direction, np.broadcast_to(bow.antisolar, direction.shape))
+        index = np.full(len(direction), -1.0)
+        near = (angle <= bow.arc_angle) & (towards >= 0.0)
+        index[near] = (np.arccos(np.minimum(towards[near], 1.0)) - bow.angle) / bow.width
+        inside = near & (index >= 0.0) & (index <= 1.0 - EPSILON)
+        rows = np.flatnonzero(inside)
+        points = np.zeros((rows.size, 3))
+        points[:, 0] = index[rows]
+        weights = leaf_weights(bow.pigment, points, settings)
+        filter_, transmit = weights @ self.filters, weights @ self.transmits
+        fade = np.zeros(rows.size)
+        if bow.falloff_width > 0.0:
+            falling = angle[rows] > bow.falloff_angle
+            share = (angle[rows][falling] - bow.falloff_angle) / bow.falloff_width
+            fade[falling] = (3.0 - 2.0 * share) * share * share
+        k = np.maximum(np.exp(-depth[rows] / bow.distance), fade * (1.0 - transmit) + transmit)
+        passed = filter_ * (1.0 - k)
+        return (inside, k * (1.0 - passed), (k * passed)[:, None] * weights,
+                (1.0 - k)[:, None] * weights)
+
+
+def rainbow_models(scene: Scene) -> list[RainbowModel]:
+    """The scene's rainbows, prepared for the tracer."""
+    return [RainbowModel.of(rainbow, scene) for rainbow in scene.rainbows]

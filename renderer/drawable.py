@@ -25,8 +25,8 @@ NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'f
 
 
 #: How to draw a scene without a part ddrc never draws exactly, where there is a way.
-WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights "
-                       "unjittered (as POV-Ray does without 'jitter')"}
+WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights and "
+                       "rainbows unjittered (as POV-Ray does without 'jitter')"}
 
 
 def describe(feature: Feature) -> str:

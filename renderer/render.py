@@ -37,7 +37,7 @@ import scipy.sparse as sp
 
 from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene, Texture
 from renderer import polynomial as poly
-from renderer.atmosphere import BOUND_HUGE, fog_models
+from renderer.atmosphere import BOUND_HUGE, fog_models, rainbow_models
 from renderer.bvh import ShapeSet
 from renderer.camera import primary_rays, shares_origin
 from renderer.drawable import check_drawable
@@ -395,8 +395,20 @@ class FogTerm:
         return tracer.fogs[self.fog].color
 
 
+@dataclass(frozen=True)
+class RainbowTerm:
+    """The colour a rainbow adds to a ray: one leaf colour of its colour map
+    (renderer.atmosphere); the scalars carry its share."""
+
+    rainbow: int  # index into the scene's rainbows
+    leaf: int
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return tracer.rainbows[self.rainbow].leaves[self.leaf]
+
+
 Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | ChannelTerm | LeafTerm
-        | SkyTerm | FogTerm)
+        | SkyTerm | FogTerm | RainbowTerm)
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -434,6 +446,7 @@ class Tracer:
         self.background = poly.from_color(scene.background)
         self.sky = None if scene.sky is None else SkyModel.of(scene)
         self.fogs = fog_models(scene)
+        self.rainbows = rainbow_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
         self.pattern_settings = PatternSettings.of(scene.settings)
@@ -627,8 +640,13 @@ class Tracer:
                                             self.camera_location if from_camera else None,
                                             rays.reflected)
             from_camera = False
-            if self.fogs:
-                rays = self._fogged(rays, t, sink)
+            if self.fogs or self.rainbows:
+                atmosphere = self._in_atmosphere(rays)
+            if self.fogs:  # TraceRay: the rainbow, then the fog over it
+                rays = self._fogged(rays, atmosphere, t, sink)
+            if self.rainbows:
+                rays, origin = self._rainbowed(rays, atmosphere, t, sink)
+                t, obj, part = t[origin], obj[origin], part[origin]
             missed = obj < 0
             if (self.background or self.sky is not None) and missed.any():
                 index = np.flatnonzero(missed)
@@ -651,13 +669,61 @@ class Tracer:
             terms.append((SkyTerm(key), scalars))
         return terms
 
-    def _fogged(self, rays: RayBatch, t, sink) -> RayBatch:
-        """The rays after the fogs between them and what they hit (renderer.atmosphere):
-        each fog's colour is emitted, and the rays' scales and paths take its filter."""
+    def _in_atmosphere(self, rays: RayBatch) -> np.ndarray:
+        """The rays that fogs and rainbows reach: those inside no non-hollow object
+        (POV-Ray's IsHollowRay)."""
         if rays.inside is None:  # no ray leaves the objects the camera is in
-            fogged = np.arange(0 if self.camera_in_solid else len(rays))
-        else:  # rays inside a non-hollow object see no fog
-            fogged = np.flatnonzero(self.transport.hollow(rays.inside))
+            return np.arange(0 if self.camera_in_solid else len(rays))
+        return np.flatnonzero(self.transport.hollow(rays.inside))
+
+    def _rainbowed(self, rays: RayBatch, atmosphere, t, sink) -> tuple[RayBatch, np.ndarray]:
+        """The rays ``atmosphere`` after the rainbows (renderer.atmosphere): in a
+        rainbow, a ray emits its leaf colours' share and is traced on once for the
+        plain share of its factor and once per leaf colour (a copy whose path takes
+        the colour), the mean over the rainbows it is in.  Returns the rays and the
+        row of the given ray each one is."""
+        direction = take_rows(rays.direction, atmosphere)
+        depth = np.where(np.isinf(t[atmosphere]), BOUND_HUGE, t[atmosphere])
+        mixes = [rainbow.mix(direction, depth, self.pattern_settings) for rainbow in self.rainbows]
+        count = sum(inside.astype(np.float64) for inside, *_ in mixes)
+        seen = count > 0.0
+        if not seen.any():
+            return rays, np.arange(len(rays))
+        share = np.zeros(len(atmosphere))
+        share[seen] = 1.0 / count[seen]
+        plain = np.where(seen, 0.0, 1.0)
+        no_object = np.full(len(rays), -1, dtype=np.int64)
+        copies, origin = [rays], [np.arange(len(rays))]
+        for index, (inside, kept, passed, added) in enumerate(mixes):
+            mine = atmosphere[inside]
+            plain[inside] += kept * share[inside]
+            for leaf in range(passed.shape[1]):
+                emitted = np.zeros(len(rays))
+                emitted[mine] = added[:, leaf] * share[inside] * rays.scale[mine]
+                self._emit_grouped(sink, rays, mine, no_object,
+                                   [(RainbowTerm(index, leaf), emitted)])
+                through = np.flatnonzero(passed[:, leaf] != 0.0)
+                if through.size == 0:
+                    continue
+                copy = rays.taken(mine[through])
+                factor = self.rainbows[index].leaves[leaf]
+                path = np.array([self._path_times(p, (p, "rainbow", index, leaf), factor)
+                                 for p in copy.path.tolist()], dtype=np.int64)
+                copies.append(replace(copy, path=path, scale=copy.scale * passed[through, leaf]
+                                      * share[inside][through]))
+                origin.append(mine[through])
+        scale = rays.scale.copy()
+        scale[atmosphere] *= plain
+        copies[0] = replace(rays, scale=scale)
+        batch = copies[0]
+        for copy in copies[1:]:
+            batch = RayBatch.joined(batch, copy)
+        return batch, np.concatenate(origin)
+
+    def _fogged(self, rays: RayBatch, fogged, t, sink) -> RayBatch:
+        """The rays ``fogged`` after the fogs between them and what they hit
+        (renderer.atmosphere): each fog's colour is emitted, and the rays' scales and
+        paths take its filter."""
         if fogged.size == 0:
             return rays
         depth = np.where(np.isinf(t[fogged]), BOUND_HUGE, t[fogged])
