@@ -10,6 +10,8 @@ scene's symbol table, so that every pixel stays a polynomial in the symbols.
 """
 from __future__ import annotations
 
+import contextlib
+import gc
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal
@@ -229,6 +231,26 @@ class FunctionPigment:
 
     pigment: "Pigment"
     leaf_values: np.ndarray  # (L, 5)
+
+
+@dataclass(frozen=True, eq=False)
+class FunctionSpline:
+    """The body of a ``spline { ... }`` (declared, or in ``function { spline { ... } }``):
+    a function of one parameter whose value is the spline's there (a vector of its
+    ``spline.terms`` terms, :class:`ddrlang.splines.Spline`), and whose components
+    (``S(t).y``) are numbers of the function language."""
+
+    spline: object
+
+
+@dataclass(frozen=True, eq=False)
+class FunctionTransform:
+    """The body of ``function { transform { ... } }``: the point ``(x, y, z)`` moved
+    by ``matrix`` (4x4, acting on column vectors), a vector function whose
+    components (``F(x, y, z).x``) are numbers of the function language
+    (transforms.inc's ``vtransform`` calls one in the scene's expressions)."""
+
+    matrix: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -773,3 +795,23 @@ class Scene:
         if not self.symbols:
             return np.zeros((0, 3))
         return np.array([s.value for s in self.symbols], dtype=np.float64)
+
+
+@contextlib.contextmanager
+def collector_paused():
+    """Python's cyclic garbage collector paused (as it was after) while a scene is read
+    or a render sets up: both make objects by the hundred thousand (tokens, tree nodes,
+    the lists and tuples of a scene's columns) that hold no cycles, and each collection
+    they set off would walk them again as they accumulate.  When it resumes, what was
+    made meanwhile joins the oldest generation (a freeze and an unfreeze move the lists
+    without walking them): the first allocation after would otherwise walk all of it at
+    once, as the youngest generation."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.freeze()
+            gc.unfreeze()
+            gc.enable()

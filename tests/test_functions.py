@@ -4,7 +4,7 @@ in the scene's expressions, and the errors of bad functions.
 One scene declares the functions below and prints each case with ``#debug``
 (``str(F(...), 0, 9)``); POV-Ray runs it once, ddrc reads it once, and each case's
 text must be POV-Ray's, character for character (the harness of
-tests/test_povray_values.py).  The cases cover every operator, every built-in
+tests/debug_values.py).  The cases cover every operator, every built-in
 function of POV-Ray's function VM, parameters by other names, declared values
 read when the function is, functions calling functions, calls in loops (whose
 parses are replayed) of a function undefined and declared anew, and functions.inc's
@@ -13,19 +13,13 @@ noise are drawn, tests/test_isosurface.py).
 """
 from __future__ import annotations
 
-import os
-import re
-import subprocess
-import tempfile
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import ddrlang
 from ddrlang import errors
 from ddrlang.scene import Function
-from renderer.povray import povray_executable
+from debug_values import ddrc_debug_values, debug_scene, povray_debug_values
 
 PRELUDE = """\
 #include "functions.inc"
@@ -51,11 +45,22 @@ PRELUDE = """\
 #declare Sum2 = Sum1; #for (I, 1, 5) #declare Sum2 = Sum2 + Looped(I); #end
 #declare Registers = function(a, u, b, v) { x * 1000 + y * 100 + z * 10 + a }
 #declare Surface = function { u * 2 + v }
+#include "transforms.inc"
+#declare Moves = transform { rotate <10, 20, 30> scale <1, 2, 3> translate <0.5, -1, 2> }
+#declare Moved = vtransform(<1, 2, 3>, Moves);  // a function of a transform, called
+#declare MovedBack = vinv_transform(<1, 2, 3>, Moves);
+#declare Turned = function { transform { rotate 90*z translate x } }
+#declare OfTurned = function { Turned(x, y, z).x + 2 * Turned(x, y, z).y - Turned(x, y, z).z }
 """
 
 #: label -> an expression printed with str(..., 0, 9).
 CASES = {
     "declared_value_read_at_declaration": "Scaled(1.5, 0.25)",
+    "function_of_a_transform_x": "Moved.x",
+    "function_of_a_transform_y": "Moved.y",
+    "function_of_a_transform_z": "Moved.z",
+    "function_of_an_inverse_transform": "MovedBack.x + 10 * MovedBack.y + 100 * MovedBack.z",
+    "components_of_a_transform_in_a_function": "OfTurned(1, 2, 3)",
     "default_parameters": "Swirl(0.3, -1.2, 0.7)",
     "function_calls_functions": "Calls(0.6, -0.4)",
     "comparisons_and_logic_less": "Logic(0.5, 1.5, 0)",
@@ -80,40 +85,18 @@ CASES = {
     "f_th": "f_th(-0.5, 1, 0.25)",
     "f_ph": "f_ph(0.5, -1, 0.25)",
 }
-_LINE = re.compile(r"^case (\w+) (.*)$")
-
-
 def scene_text() -> str:
-    lines = ["#version 3.7;", "global_settings { assumed_gamma 1.0 }", PRELUDE]
-    lines += [f'#debug concat("case {label} ", str({expression}, 0, 9), "\\n")'
-              for label, expression in CASES.items()]
-    return "\n".join(lines) + "\n"
-
-
-def _cases(lines) -> dict[str, str]:
-    return {m.group(1): m.group(2) for m in map(_LINE.match, lines) if m}
+    return debug_scene(PRELUDE, {label: f"str({expression}, 0, 9)" for label, expression in CASES.items()})
 
 
 @pytest.fixture(scope="module")
 def ddrc_values() -> dict[str, str]:
-    scene = ddrlang.parse(scene_text())
-    return _cases(note.split(": debug: ", 1)[-1] for note in scene.warnings)
+    return ddrc_debug_values(scene_text())
 
 
 @pytest.fixture(scope="module")
 def povray_values() -> dict[str, str]:
-    exe = povray_executable()
-    if exe is None:
-        pytest.skip("povray is not installed")
-    with tempfile.TemporaryDirectory(prefix="ddrc-functions-") as work:
-        Path(work, "scene.pov").write_text(scene_text(), encoding="utf-8")
-        run = subprocess.run([exe, "+Iscene.pov", "-D", "+W1", "+H1", "-F", "+WT1", "-GR", "-GS",
-                              "+L/usr/share/povray-3.7/include"],
-                             cwd=work, capture_output=True, text=True, timeout=120,
-                             env={**os.environ, "HOME": work})
-    values = _cases((run.stdout + run.stderr).splitlines())
-    assert len(values) == len(CASES), f"POV-Ray printed {len(values)} of {len(CASES)} cases"
-    return values
+    return povray_debug_values(scene_text(), len(CASES), ["/usr/share/povray-3.7/include"])
 
 
 @pytest.mark.povray
@@ -151,6 +134,12 @@ BAD = [
     ("#declare F = function { (x ? 1 : 2) }", "no '? :'", 1, 26),
     ("isosurface { sphere { 0, 1 } }", "unexpected", 1, 14),
     ("isosurface { function { x } max_trace 20 }", "max_trace is 1 to 10", 1, 39),
+    ("#declare T = function { transform { scale 2 } }\n#declare F = function { T(x, y, z) }",
+     "gives a vector", 2, 25),
+    ("#declare T = function { transform { scale 2 } }\n#declare F = function { T(x, y, z).red }",
+     "no component '.red'", 2, 25),
+    ("#declare T = function { transform { scale 2 } }\n#declare V = T(1, 2);",
+     "takes 3 argument(s)", 2, 14),
 ]
 
 
