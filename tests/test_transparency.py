@@ -80,10 +80,10 @@ NEW_COLOURS = [
     ("nested.pov", {"Glass": [0.6, 0.8, 0.95]}),
     ("trace_limits.pov", {"Pane": [0.9, 0.6, 0.4]}),  # the same largest component: the same tree
     ("fog.pov", {"Mist": [0.9, 0.5, 0.3], "Lamp": [0.7, 0.9, 1.3]}),
-    ("ground_fog.pov", {"Mist": [0.4, 0.9, 0.6], "Haze": [0.1, 0.3, 0.6]}),
-    ("fog_turbulence.pov", {"Mist": [0.4, 0.9, 0.6], "Haze": [0.1, 0.3, 0.6]}),
     ("fogged_lights.pov", {"Lamp": [0.7, 1.4, 0.9], "Mist": [0.3, 0.9, 0.5],
                            "Tint": [0.9, 0.3, 0.5]}),
+    ("ground_fog.pov", {"Mist": [0.4, 0.9, 0.6], "Haze": [0.1, 0.3, 0.6]}),
+    ("fog_turbulence.pov", {"Mist": [0.4, 0.9, 0.6], "Haze": [0.1, 0.3, 0.6]}),
     ("varying_reflection.pov", {"Chrome": [0.3, 0.8, 0.6], "Gold": [0.2, 0.9, 0.5]}),
 ]
 
