@@ -31,7 +31,7 @@ MODULE_PATH = re.compile(r"^(?:%s)\.\w+$" % "|".join(SOURCE_PACKAGES + ["tests"]
 NOT_REPOSITORY_FILES = {
     # written by the tool or the benchmark, named as examples of its outputs
     "fixed.pov", "out.ddr", "bad.ddr", "comparison.png", "results.json",
-    "error_vs_time_SCENE.png", "report.json", "FILE.json",
+    "error_vs_time_SCENE.png", "report.json", "FILE.json", "before.json",
     # POV-Ray's own files, and the placeholder input of a povray command line
     "colors.inc", "functions.inc", "transforms.inc", "scene.pov", "scene.ddr",
 }
