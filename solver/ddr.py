@@ -110,20 +110,27 @@ class Step:
 
     def _add(self, pixels: np.ndarray, worst: np.ndarray, x: np.ndarray, threshold: float) -> int:
         """Add rows for the (pixel, facet) pairs whose facet slack at ``x`` (one row per
-        pixel) exceeds ``threshold``: at most ``max_rows``, the pixels with the largest
-        slack ``worst`` first, ties broken by index so that the choice is deterministic."""
+        pixel of ``pixels``, sorted and distinct) exceeds ``threshold``: at most
+        ``max_rows``, the pixels with the largest slack ``worst`` first, ties broken by
+        index so that the choice is deterministic."""
         normals, offsets = self.gamut.normals, self.gamut.offsets
+        if not len(pixels):
+            return 0
         if len(pixels) > self.options.max_rows:
-            keep = np.sort(np.lexsort((pixels, -worst))[: self.options.max_rows])
+            keep = np.sort(_largest(worst, pixels, self.options.max_rows))
             pixels, x = pixels[keep], x[keep]
         slacks = self.gamut.facet_slacks(x)
-        p, f = np.nonzero(slacks > threshold)
+        candidate = slacks > threshold
+        # rows already held are no candidates (``pixels`` is sorted)
+        held_pixels, held_facets = np.divmod(self.keys, len(offsets))
+        where = np.minimum(np.searchsorted(pixels, held_pixels), len(pixels) - 1)
+        present = pixels[where] == held_pixels
+        candidate[where[present], held_facets[present]] = False
+        p, f = np.nonzero(candidate)
         keys = pixels[p] * len(offsets) + f
-        fresh = ~np.isin(keys, self.keys)
-        p, f, keys = p[fresh], f[fresh], keys[fresh]
         if len(keys) > self.options.max_rows:
             # the most violated rows; ties broken by key, so the choice is deterministic
-            top = np.lexsort((keys, -slacks[p, f]))[: self.options.max_rows]
+            top = _largest(slacks[p, f], keys, self.options.max_rows)
             p, f, keys = p[top], f[top], keys[top]
         if not len(keys):
             return 0
@@ -181,6 +188,17 @@ class Step:
         H, g = penalised.gamut_model(self.G, self.state, self.options.fallback_mu, self.slope)
         return penalty.bounded_step(self.H + H, self.g + g, lower, upper,
                                     self.options.damping).reshape(self.z.shape)
+
+
+def _largest(values: np.ndarray, keys: np.ndarray, count: int) -> np.ndarray:
+    """Indices of the ``count`` largest ``values``, largest first, ties by smaller
+    ``keys``: ``np.lexsort((keys, -values))[:count]``, sorting only the entries at or
+    above the ``count``-th value (a few thousand of the 10^5 candidate rows)."""
+    if len(values) <= count:
+        return np.lexsort((keys, -values))
+    cut = -np.partition(-values, count - 1)[count - 1]
+    near = np.flatnonzero(values >= cut)
+    return near[np.lexsort((keys[near], -values[near]))[:count]]
 
 
 def violation(state: GamutState, counted: np.ndarray, counts: np.ndarray,
