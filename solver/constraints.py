@@ -475,5 +475,6 @@ def _dot(a: np.ndarray, b: np.ndarray) -> float:
 
 def _longest_step(s: np.ndarray, ds: np.ndarray, y: np.ndarray, dy: np.ndarray) -> float:
     """The largest alpha in (0, 1] keeping ``s + alpha ds`` and ``y + alpha dy`` >= 0."""
-    ratios = [-v[dv < 0] / dv[dv < 0] for v, dv in ((s, ds), (y, dy))]
-    return float(min(1.0, *(r.min(initial=1.0) for r in ratios)))
+    with np.errstate(divide="ignore", invalid="ignore"):  # where dv >= 0: not taken
+        return float(min(np.where(ds < 0.0, -s / ds, 1.0).min(initial=1.0),
+                         np.where(dy < 0.0, -y / dy, 1.0).min(initial=1.0)))

@@ -28,6 +28,7 @@ block-diagonal addition to the Gauss-Newton matrix.
 from __future__ import annotations
 
 import copy
+import functools
 
 import numpy as np
 import scipy.sparse as sp
@@ -111,6 +112,16 @@ class Objective:
                                          colour_cost * problem.weights, hue_cost,
                                          reflectance_hue_cost)  # (V, 3, 3)
 
+    @functools.cached_property
+    def colour_matrix(self) -> sp.csr_matrix:
+        """The colour term's block diagonal, for a sparse model: built once, where
+        scipy's ``block_diag`` loops over the blocks (40 ms for 1,000 colours)."""
+        count = len(self.colour_forms)
+        matrix = sp.bsr_matrix((self.colour_forms, np.arange(count), np.arange(count + 1)),
+                               shape=(3 * count, 3 * count)).tocsr()
+        matrix.eliminate_zeros()
+        return matrix
+
     def _grams(self, row_weights: np.ndarray, slope: np.ndarray | None = None):
         metric = self.metric * (row_weights / self.problem.picture_pixels)[:, None, None]
         return self.problem.channel_grams(metric, self.reached, slope)
@@ -167,7 +178,7 @@ class Objective:
             g = problem.vjp(G, u, rows=self.rows, slope=slope).ravel()
             H = problem.gauss_newton(G, self._grams(self.row_weights * self.factors, slope))
         if sp.issparse(H):
-            H = (H + sp.block_diag(self.colour_forms, format="csr")).tocsr()
+            H = (H + self.colour_matrix).tocsr()
         else:
             for i, form in enumerate(self.colour_forms):
                 H[3 * i:3 * i + 3, 3 * i:3 * i + 3] += form
