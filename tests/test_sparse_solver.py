@@ -45,6 +45,62 @@ def test_sparse_qp_step_equals_the_dense_one(n, m, seed):
     assert (rows @ step - rhs).max() <= 1e-9 and np.all(step >= lower - 1e-12)
 
 
+def facet_rows(n: int, pixels: int, facets: int, seed: int) -> sp.csr_matrix:
+    """Rows as a gamut's: each pixel touches a few unknowns (its colours' channels)
+    and has one row per facet near it, all on the same columns, with the facets'
+    own coefficients; one pixel's row has a zero entry, so rows of one length differ."""
+    rng = np.random.default_rng(seed)
+    blocks = []
+    for p in range(pixels):
+        width = int(rng.integers(1, min(n, 7) + 1))
+        columns = np.sort(rng.choice(n, width, replace=False))
+        values = rng.normal(size=(int(rng.integers(1, facets + 1)), width))
+        if p == 0 and width > 1:
+            values[0, 0] = 0.0
+        block = np.zeros((len(values), n))
+        block[:, columns] = values
+        blocks.append(block)
+    return sp.csr_matrix(np.vstack(blocks))
+
+
+@pytest.mark.parametrize("n, pixels, facets, seed", [(5, 3, 2, 11), (20, 40, 6, 12),
+                                                     (60, 150, 20, 13)])
+def test_newton_matrix_equals_the_explicit_product(n, pixels, facets, seed):
+    rows = facet_rows(n, pixels, facets, seed)
+    C = sp.vstack([rows, sp.csr_matrix((1, n)), sp.identity(n, format="csr")]).tocsr()
+    H = random_qp(n, 1, True, seed)[0].tocsc()
+    w = np.random.default_rng(seed).uniform(1e-6, 1e3, C.shape[0])
+    expected = (H + C.T @ sp.diags(w) @ C).toarray()
+    got = constraints.NewtonMatrix(H, C)(w).toarray()
+    assert np.abs(got - expected).max() <= 1e-13 * np.abs(expected).max()
+
+
+@pytest.mark.parametrize("n, pixels, facets, seed", [(12, 20, 4, 21), (90, 200, 12, 22)])
+def test_sparse_step_with_facet_rows_equals_the_dense_one(n, pixels, facets, seed):
+    H, g, _, _, lower, upper = random_qp(n, 1, True, seed)
+    rows = facet_rows(n, pixels, facets, seed)
+    rhs = rows @ np.random.default_rng(seed).uniform(-0.3, 0.3, n) + 0.05
+    dense = solve_qp(H.toarray(), g, rows.toarray(), rhs, lower, upper)
+    step = solve_qp(H, g, rows, rhs, lower, upper)
+    assert np.abs(step - dense).max() <= 1e-9 * (1.0 + np.abs(dense).max())
+    assert (rows @ step - rhs).max() <= 1e-9  # some rows are active: the test has teeth
+    assert np.sum(rows @ step - rhs > -1e-9) >= 2
+
+
+@pytest.mark.parametrize("values, keys, count", [
+    ([3.0, 1.0, 2.0], [0, 1, 2], 2), ([1.0, 1.0, 1.0, 0.5], [7, 3, 5, 1], 2),
+    ([2.0, 1.0, 1.0, 1.0, 0.0], [0, 9, 4, 6, 1], 3), ([0.5, 0.5], [1, 0], 5)])
+def test_the_most_violated_rows_are_those_of_a_full_sort(values, keys, count):
+    from solver.ddr import _largest
+
+    values, keys = np.array(values), np.array(keys)
+    assert np.array_equal(_largest(values, keys, count), np.lexsort((keys, -values))[:count])
+    rng = np.random.default_rng(count)
+    many = rng.integers(0, 50, 5000).astype(float)  # many ties at the cut
+    order = rng.permutation(5000)
+    assert np.array_equal(_largest(many, order, 700), np.lexsort((order, -many))[:700])
+
+
 @pytest.mark.parametrize("n, m, seed", [(6, 4, 6), (40, 100, 7)])
 def test_contradicting_rows_are_infeasible_on_both_paths(n, m, seed):
     H, g, rows, rhs, lower, upper = random_qp(n, m, False, seed)
