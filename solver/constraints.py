@@ -314,17 +314,20 @@ class NewtonMatrix:
         unique, self.position = np.unique(keys, return_inverse=True)
         self.h = H.data
         # unique keys are column-major and sorted: the csc pattern
-        self.indices = (unique % n).astype(np.int32)
-        self.indptr = np.searchsorted(unique // n, np.arange(n + 1)).astype(np.int32)
-        self.n, self.size = n, len(unique)
+        self.size = len(unique)
+        self.matrix = sp.csc_matrix((np.zeros(self.size), (unique % n).astype(np.int32),
+                                     np.searchsorted(unique // n, np.arange(n + 1)).astype(np.int32)),
+                                    shape=(n, n))
 
     def __call__(self, w: np.ndarray) -> sp.csc_matrix:
+        """The matrix for weights ``w``: one matrix object, whose values the next call
+        replaces (building a new one checks its pattern: 0.4 ms a Newton step)."""
         parts = [self.h]
         for rows, products, starts, off in self.groups:
             sums = np.add.reduceat(products * w[rows], starts, axis=1)  # (pairs, groups)
             parts += [sums.ravel(), sums[off].ravel()]
-        data = np.bincount(self.position, np.concatenate(parts), minlength=self.size)
-        return sp.csc_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
+        self.matrix.data = np.bincount(self.position, np.concatenate(parts), minlength=self.size)
+        return self.matrix
 
 
 def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs: np.ndarray,
