@@ -446,19 +446,30 @@ def _polished(H: sp.csc_matrix, g: np.ndarray, C: sp.csr_matrix, b: np.ndarray,
 
     n, active = len(g), active.copy()
     slack_tolerance = POLISH_TOLERANCE * (1.0 + np.abs(b))
+    H = H.tocoo()
     for _ in range(POLISH_ROUNDS):
         held = np.flatnonzero(active)
-        rows = C[held]
-        kkt = sp.bmat([[H, rows.T], [rows, None]], format="csc")
-        # a tiny negative block keeps the factorisation defined for dependent rows
+        rows = C[held].tocoo()
+        k = len(held)
+        # [[H, rows^T], [rows, -1e-14 I]] from its triplets (scipy's bmat and a
+        # difference cost 3x more): the tiny negative block keeps the factorisation
+        # defined for dependent rows; the refinement below removes it
+        diagonal = np.arange(n, n + k)
+        kkt = sp.csc_matrix((np.concatenate([H.data, rows.data, rows.data, np.full(k, -1e-14)]),
+                             (np.concatenate([H.row, rows.row + n, rows.col, diagonal]),
+                              np.concatenate([H.col, rows.col, rows.row + n, diagonal]))),
+                            shape=(n + k, n + k))
         try:
-            factor = splu((kkt - sp.diags(np.r_[np.zeros(n), np.full(len(held), 1e-14)])).tocsc())
+            factor = splu(kkt)
         except RuntimeError:  # singular: no vertex from this guess
             return None
         rhs = np.concatenate([-g, b[held]])
         solution = factor.solve(rhs)
         for _ in range(2):
-            solution = solution + factor.solve(rhs - kkt @ solution)
+            # the residual of the system without the negative block
+            residual = rhs - kkt @ solution
+            residual[n:] -= 1e-14 * solution[n:]
+            solution = solution + factor.solve(residual)
         if not np.all(np.isfinite(solution)):
             return None
         polished, multipliers = solution[:n], solution[n:]
