@@ -6,9 +6,9 @@ hierarchy ray by ray, nearest box first, and keeps the *candidates*: the
 (ray, primitive) pairs that may hold the ray's nearest hit.  It prunes with its
 own estimate of sphere and triangle hits, made conservative by margins far
 above rounding, so that it never drops a pair whose exact hit could be the
-nearest.  Then numpy computes the exact hit of every candidate with the shapes'
-own arithmetic (:func:`renderer.shapes.sphere.sphere_depths`, a mesh's
-``triangle_depths``, any other shape's ``intersect``), and each ray keeps the
+nearest.  Then the shapes' own arithmetic computes the exact hit of every
+candidate (numpy's :func:`renderer.shapes.sphere.sphere_depths`, a mesh's
+compiled ``triangle_depths``, any other shape's ``intersect``), and each ray keeps the
 smallest ``t``, the lower object index on a tie: the same ``t``, object and part
 as testing every shape in scene order.
 
@@ -60,17 +60,12 @@ def triangle_primitives(normal, distance, u_axis, v_axis, corners, obj: int) -> 
     """Primitives for triangles given as POV-Ray keeps them: unit ``normal`` (T,3),
     plane ``distance`` (T,), the two axes of the plane the edge tests use, and the
     ``corners`` (T,3,3) in edge-test order."""
+    from renderer.bvh_kernel import triangle_rows
     n = len(distance)
-    data = np.zeros((n, 12))
-    data[:, 0:3] = normal
-    data[:, 3] = distance
-    data[:, 4] = u_axis
-    data[:, 5] = v_axis
-    rows = np.arange(n)
-    for k in range(3):
-        data[:, 6 + 2 * k] = corners[rows, k, u_axis]
-        data[:, 7 + 2 * k] = corners[rows, k, v_axis]
-    return Primitives(corners.min(axis=1), corners.max(axis=1), np.full(n, TRIANGLE, np.int8),
+    lower, upper, data = triangle_rows(
+        np.asarray(normal, np.float64), np.asarray(distance, np.float64),
+        np.asarray(u_axis, np.int64), np.asarray(v_axis, np.int64), np.asarray(corners, np.float64))
+    return Primitives(lower, upper, np.full(n, TRIANGLE, np.int8),
                       data, np.full(n, obj, np.int64), np.arange(n, dtype=np.int64))
 
 
@@ -95,31 +90,24 @@ class Hierarchy:
 
     def __init__(self, prims: Primitives):
         self.prims = prims
-        n = len(prims.kind)
-        centre = 0.5 * (prims.lower + prims.upper)
-        low, high = centre.min(axis=0), centre.max(axis=0)
-        cell = np.clip(((centre - low) / np.where(high > low, high - low, 1.0) * 1023.0),
-                       0, 1023).astype(np.uint64)
-        codes = _morton(cell)
+        from renderer.bvh_kernel import build_tree, morton_codes, widened_boxes
+        codes = morton_codes(prims.lower, prims.upper)
         self.order = np.argsort(codes, kind="stable")
-        from renderer.bvh_kernel import build_tree
+        # np.take for the gathers: fancy indexing is several times slower (docs/design.md)
+        sorted_lower = np.take(prims.lower, self.order, axis=0)
+        sorted_upper = np.take(prims.upper, self.order, axis=0)
         lower, upper, children, first, count = build_tree(
-            np.ascontiguousarray(codes[self.order]), np.ascontiguousarray(prims.lower[self.order]),
-            np.ascontiguousarray(prims.upper[self.order]), LEAF_SIZE)
-        pad = 1e-9 * (upper - lower) + 1e-12 * (np.abs(lower) + np.abs(upper)) + 1e-300
+            np.take(codes, self.order), sorted_lower, sorted_upper, LEAF_SIZE)
         #: each node's box: lower corner then upper, one row (one cache line) a node
-        self.node_box = np.ascontiguousarray(np.concatenate([lower - pad, upper + pad], axis=1))
+        self.node_box = widened_boxes(lower, upper)
         self.children, self.first, self.count = children, first, count
         self.root = 0
-        self.kind = prims.kind[self.order]
-        self.data = np.ascontiguousarray(prims.data[self.order])
+        self.kind = np.take(prims.kind, self.order)
+        self.data = np.take(prims.data, self.order, axis=0)
         #: the spheres' centres and squared radii apart from ``data``: four doubles a
         #: sphere where the traversal reads them
         self.spheres = np.ascontiguousarray(self.data[:, :4])
-        widen = 1e-9 * (prims.upper - prims.lower) + 1e-12 * (np.abs(prims.lower)
-                                                                + np.abs(prims.upper)) + 1e-300
-        self.prim_box = np.ascontiguousarray(np.concatenate(
-            [prims.lower - widen, prims.upper + widen], axis=1)[self.order])
+        self.prim_box = widened_boxes(sorted_lower, sorted_upper)
 
     def candidates(self, origin, direction, t_min, t_max=None, any_hit: bool = False):
         """(ray, primitive) pairs that may hold each ray's nearest hit in
@@ -134,19 +122,6 @@ class Hierarchy:
                                np.ascontiguousarray(origin),
                                np.ascontiguousarray(direction), floor, limit, any_hit)
         return rays, self.order[slots]
-
-
-def _morton(cell: np.ndarray) -> np.ndarray:
-    """30-bit Morton codes of (n,3) integer cells in [0, 1024)."""
-    code = np.zeros(len(cell), np.uint64)
-    for axis in range(3):
-        v = cell[:, axis].copy()
-        v = (v | (v << np.uint64(16))) & np.uint64(0x030000FF)
-        v = (v | (v << np.uint64(8))) & np.uint64(0x0300F00F)
-        v = (v | (v << np.uint64(4))) & np.uint64(0x030C30C3)
-        v = (v | (v << np.uint64(2))) & np.uint64(0x09249249)
-        code |= v << np.uint64(axis)
-    return code
 
 
 class ShapeSet:

@@ -9,16 +9,9 @@ character for character (``str`` formats as POV-Ray's printf does).
 """
 from __future__ import annotations
 
-import os
-import re
-import subprocess
-import tempfile
-from pathlib import Path
-
 import pytest
 
-import ddrlang
-from renderer.povray import povray_executable
+from debug_values import ddrc_debug_values, debug_scene, povray_debug_values
 
 #: Declarations the cases use, read before them.
 PRELUDE = """\
@@ -96,41 +89,27 @@ STRINGS = {
     "str_auto": "str(1/3, 0, -1)", "str_width": "str(123.456, 10, 2)",
     "str_negative_zero": "str(-0.5, 0, 0)", "str_small": "str(1e-7, 0, 12)",
     "str_zero_padded": "str(2, -5, 1)", "concat": "concat(\"a\", \"b\", str(3, 0, 0))",
+    # two-term vectors (<u, v>, u and v) keep two terms; a third appears as 0 where one
+    # with three meets them
+    "two_term_division": 'vstr(3, (<1, 2> - <3, 4>) / (<3, 4> + <1, 2>), ",", 0, 6)',
+    "uv_axes": 'vstr(3, 2*u + v, ",", 0, 1)',
+    "two_term_negated": 'vstr(3, -<1, 2> / 2, ",", 0, 2)',
+    "two_term_meets_three": 'vstr(3, <1, 2> + <0, 0, 5>, ",", 0, 1)',
     "chr": "chr(65)", "substr": "substr(S, 2, 3)", "strupr": "strupr(S)", "strlwr": "strlwr(S)",
 }
 CASES = {**{label: f"str(({expression}), 0, 9)" for label, expression in FLOATS.items()}, **STRINGS}
-_LINE = re.compile(r"^case (\w+) (.*)$")
-
-
 def scene_text() -> str:
-    lines = ["#version 3.7;", "global_settings { assumed_gamma 1.0 }", PRELUDE]
-    lines += [f'#debug concat("case {label} ", {expression}, "\\n")' for label, expression in CASES.items()]
-    return "\n".join(lines) + "\n"
-
-
-def _cases(lines) -> dict[str, str]:
-    return {m.group(1): m.group(2) for m in map(_LINE.match, lines) if m}
+    return debug_scene(PRELUDE, CASES)
 
 
 @pytest.fixture(scope="module")
 def ddrc_values() -> dict[str, str]:
-    scene = ddrlang.parse(scene_text())
-    return _cases(note.split(": debug: ", 1)[-1] for note in scene.warnings)
+    return ddrc_debug_values(scene_text())
 
 
 @pytest.fixture(scope="module")
 def povray_values() -> dict[str, str]:
-    exe = povray_executable()
-    if exe is None:
-        pytest.skip("povray is not installed")
-    with tempfile.TemporaryDirectory(prefix="ddrc-values-") as work:
-        Path(work, "scene.pov").write_text(scene_text(), encoding="utf-8")
-        run = subprocess.run([exe, "+Iscene.pov", "-D", "+W1", "+H1", "-F", "+WT1", "-GR", "-GS"],
-                             cwd=work, capture_output=True, text=True, timeout=120,
-                             env={**os.environ, "HOME": work})
-    values = _cases((run.stdout + run.stderr).splitlines())
-    assert len(values) == len(CASES), f"POV-Ray printed {len(values)} of {len(CASES)} cases"
-    return values
+    return povray_debug_values(scene_text(), len(CASES))
 
 
 @pytest.mark.povray
