@@ -5,14 +5,19 @@ operations of POV-Ray's ``texture.cpp`` (compiled without fast math), over an ``
 tables of :mod:`renderer.patterns.noise` passed in: ``hashes`` (8192,) int64,
 ``rows`` (256, 12) float64 (per hash: halved value and gradient of each of the
 three components), ``permutation`` (4098,) int64 and ``gradients`` (4098, 3)
-for generator 3.  ``cache=True`` keeps the machine code in ``__pycache__``, so
-only the first use on a machine compiles; the loops release the GIL, so the
+for generator 3.  ``cache=True`` keeps the machine code in the user's cache folder
+(:mod:`renderer.compiled`), so only the first use on a machine compiles; the loops release the GIL, so the
 renderer's tile threads run them side by side.
 """
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from renderer.compiled import announce_first_compilation  # before numba: its cache folder
+
+announce_first_compilation("_noise_kernels.noise_points", "POV-Ray's noise")
+
+from numba import njit  # noqa: E402
 
 from renderer.patterns.noise import EPSILON as _EPSILON
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from renderer.bvh_kernel import announce_first_compilation  # sets numba's cache folder
+from renderer.compiled import announce_first_compilation  # before numba: its cache folder
 from numba import njit  # noqa: E402
 
 announce_first_compilation("_height_field_kernel.intersect", "the height field's ray test")

@@ -4,13 +4,13 @@ superellipsoid.cpp walks each ray through the pieces that nine planes and the
 bounding box cut it into and looks for a sign change of the surface's function
 in each, with a search of its own when there is none; that walk is a loop per
 ray, which numpy cannot vectorise and numba compiles.  Imported only when a
-scene has a superellipsoid (renderer.bvh_kernel sets numba's cache folder).
+scene has a superellipsoid (renderer.compiled sets numba's cache folder).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from renderer.bvh_kernel import announce_first_compilation  # sets numba's cache folder
+from renderer.compiled import announce_first_compilation  # before numba: its cache folder
 from numba import njit  # noqa: E402
 
 announce_first_compilation("_superellipsoid_kernel.intersect", "the superellipsoid's ray test")
