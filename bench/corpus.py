@@ -434,12 +434,14 @@ def _shown_file(filename: str) -> str:
 
 
 def _load_outcome(path: str) -> dict:
-    """ddrlang.load on one scene, classified; runs in a worker process."""
+    """ddrlang.load on one scene (trace and inside by ddrc's geometry), classified;
+    runs in a worker process."""
     import ddrlang
+    from ddrc.geometry import RendererGeometry
 
     start = time.perf_counter()
     try:
-        ddrlang.load(path, *LOAD_SIZE)
+        ddrlang.load(path, *LOAD_SIZE, geometry=RendererGeometry())
         outcome = {"outcome": "loaded"}
     except ddrlang.DdrError as err:
         outcome = {"outcome": "ddr_error", "error_type": type(err).__name__,

@@ -47,6 +47,7 @@ def compare_with_povray(path: str | Path, scene=None) -> dict:
     """ddrc's picture of a corpus scene against POV-Ray's at DRAW_SIZE: ``agreement``
     (the share of pixels that agree), ``disagreeing`` (their count) and both times."""
     import ddrlang
+    from ddrc.geometry import RendererGeometry
     from renderer import render
     from renderer.povray import disagreeing, render_povray
 
@@ -54,7 +55,7 @@ def compare_with_povray(path: str | Path, scene=None) -> dict:
     width, height = DRAW_SIZE
     start = time.perf_counter()
     if scene is None:
-        scene = ddrlang.load(path, width, height)
+        scene = ddrlang.load(path, width, height, geometry=RendererGeometry())
     image = render(scene, width, height).evaluate()
     ddrc_seconds = time.perf_counter() - start
     include_dirs = tuple(str(p) for p in corpus.scene_library_paths(path))
@@ -69,12 +70,13 @@ def draw_outcome(path: str) -> dict:
     """The draw task of one scene (runs in a corpus worker): its outcome (DRAW_OUTCOMES),
     what ddrc does not draw of it, and for a drawable scene the comparison."""
     import ddrlang
+    from ddrc.geometry import RendererGeometry
     from renderer.drawable import undrawn
     from renderer.povray import PovrayError
 
     start = time.perf_counter()
     try:
-        scene = ddrlang.load(path, *DRAW_SIZE)
+        scene = ddrlang.load(path, *DRAW_SIZE, geometry=RendererGeometry())
     except ddrlang.DdrError as err:
         return {"outcome": "not_loaded", "message": (err.message.splitlines() or [""])[0],
                 "seconds": round(time.perf_counter() - start, 3)}

@@ -286,11 +286,12 @@ def written_precision():
 def parse_scene(source: str, filename: str, options: Options):
     """(scene, the seconds reading it took)."""
     import ddrlang
+    from ddrc.geometry import RendererGeometry
 
     started = time.perf_counter()
     scene = ddrlang.parse(source, filename=filename, width=options.width, height=options.height,
                           library_paths=options.library_paths,
-                          vary_literals=options.vary_literals)
+                          vary_literals=options.vary_literals, geometry=RendererGeometry())
     return scene, time.perf_counter() - started
 
 

@@ -27,8 +27,9 @@ from ddrlang.expressions import (CameraValue, ColorValue, MaterialValue, OtherVa
                                  PigmentValue, SkyValue, TransformValue)
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, REFLECTION_PRODUCT_LIMIT
-from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma, Light,
-                           Object, PatternPigment, Scene, Settings, SkySphere, Span, pigment_leaves)
+from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma,
+                           Geometry, Light, Object, PatternPigment, Scene, Settings, SkySphere,
+                           Span, pigment_leaves)
 
 
 _IDENTITY4 = np.eye(4)
@@ -46,8 +47,10 @@ _ORIGINAL_NOISE_BEFORE = 3.5
 
 
 class Evaluator(ObjectEvaluator):
-    def __init__(self, source, width: int, height: int, vary_literals: bool = False):
+    def __init__(self, source, width: int, height: int, vary_literals: bool = False,
+                 geometry: Geometry | None = None):
         super().__init__(source, width, height)
+        self.geometry = geometry  # trace's and inside's (None: they are not evaluated)
         self.vary_literals = vary_literals
         self.declared_any = False
         self.included_declarations: list = []  # ddrlang.included.IncludedDeclaration

@@ -40,7 +40,7 @@ _DOT_COLOUR = {"red": 0, "green": 1, "blue": 2, "x": 0, "y": 1, "z": 2}
 #: Functions of arrays, which ddrlang.functions does not know of.
 ARRAY_FUNCTIONS = frozenset({"dimensions", "dimension_size"})
 #: Functions of objects (ddrlang.evaluate_objects.ObjectEvaluator.object_function).
-OBJECT_FUNCTIONS = frozenset({"min_extent", "max_extent", "trace"})
+OBJECT_FUNCTIONS = frozenset({"min_extent", "max_extent", "trace", "inside"})
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 

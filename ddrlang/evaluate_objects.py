@@ -24,7 +24,7 @@ import numpy as np
 from lark import Token, Tree
 
 from ddrlang import expressions as ex
-from ddrlang import extents, fonts, prisms, tracing, transforms
+from ddrlang import extents, fonts, prisms, transforms
 from ddrlang.errors import DdrSyntaxError, DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_textures import TextureEvaluator, is_reference
@@ -34,7 +34,8 @@ from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
 from ddrlang.scene import (EPSILON, RAY_FLAGS, AllOf, AnyOf, AreaLight, Feature, Interior, Light,
-                           NoneOf, Object, RayBound, Region, ShapeSpec, Solid, Span, Texture)
+                           NoneOf, NotIntersected, Object, RayBound, Region, ShapeSpec, Solid,
+                           Span, Texture)
 
 #: The rules of an object's modifiers (``?modifier`` in grammar/ddr.lark): where a
 #: prism's points end.
@@ -126,6 +127,10 @@ _ISO_WORDS = {"accuracy": "one value", "max_gradient": "one value", "max_trace":
 ISOSURFACE_MAX_TRACE = 10
 
 _IDENTITY3 = np.eye(3)
+#: The objects whose placing :meth:`ObjectEvaluator.placed` keeps at once.
+PLACED_KEPT = 64
+#: The shapes POV-Ray gives no inside (PATCH_OBJECT), which ``inside`` refuses.
+PATCH_KINDS = frozenset({"triangle", "bicubic_patch"})
 
 
 class ObjectEvaluator(TextureEvaluator):
@@ -159,6 +164,8 @@ class ObjectEvaluator(TextureEvaluator):
         }
         #: every distinct texture given to a scene object, as itself (shared_texture)
         self._shared_textures: dict[Texture, Texture] = {}
+        #: what trace and inside last made of an object (:meth:`placed`)
+        self._placed: dict[tuple[str, int], tuple] = {}
 
     def object(self, node: Tree):
         return self._object[node.data](node)
@@ -863,9 +870,12 @@ class ObjectEvaluator(TextureEvaluator):
     def object_function(self, name: str, arguments: list, node: Tree):
         """``min_extent(O)``, ``max_extent(O)``: the corners of the box POV-Ray bounds
         the object with (ddrlang.extents); ``trace(O, A, D, N)``: where the ray from
-        ``A`` along ``D`` first meets it (ddrlang.tracing)."""
+        ``A`` along ``D`` first meets it; ``inside(O, P)``: 1 where ``P`` is inside it,
+        else 0 (both asked of the geometry the front end was given)."""
         if name == "trace":
             return self.trace(arguments, node)
+        if name == "inside":
+            return self.inside(arguments, node)
         if len(arguments) != 1 or not isinstance(arguments[0], (Primitive, Group)):
             found = (f"{len(arguments)} arguments" if len(arguments) != 1
                      else ex.type_name(arguments[0]))
@@ -878,12 +888,13 @@ class ObjectEvaluator(TextureEvaluator):
 
     def trace(self, arguments: list, node: Tree):
         """``trace(O, A, D)`` or ``trace(O, A, D, N)``: the point, and the surface's
-        normal there stored in the declared vector ``N``, as POV-Ray's Parse_Trace."""
+        normal there stored in the declared vector ``N``, as POV-Ray's Parse_Trace
+        (both ``<0, 0, 0>`` where the ray misses)."""
         if len(arguments) not in (3, 4) or not isinstance(arguments[0], (Primitive, Group)):
             raise self.error(DdrTypeError, "trace takes an object, a start, a direction and "
                              "optionally the name of a vector for the normal", node)
-        start, direction = (self.vector_value(value, where) for value, where in
-                            zip(arguments[1:3], node.children[3:5]))
+        start, direction = (np.array(self.vector_value(value, where), dtype=np.float64)
+                            for value, where in zip(arguments[1:3], node.children[3:5]))
         if not any(direction):
             raise self.error(DdrValueError, "trace's direction is the zero vector", node)
         normal_name = node.children[5] if len(arguments) == 4 else None
@@ -892,14 +903,54 @@ class ObjectEvaluator(TextureEvaluator):
                                             and isinstance(arguments[3], tuple)):
             raise self.error(DdrTypeError, "trace's fourth argument is the name of a declared "
                              "vector, which it sets to the normal", normal_name)
-        try:
-            point, normal = tracing.trace(arguments[0], start, direction)
-        except tracing.UnknownShape as err:
-            raise self.error(DdrUnsupportedError, f"trace of {err.kind}: ddrc does not "
-                             "intersect it yet", node) from None
+        objects = self.placed(arguments[0], "trace", lambda obj: tuple(self.flatten(obj, None)))
+        hit = self.ask_geometry("trace", node, objects, start, direction / np.linalg.norm(direction))
+        point, normal = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)) if hit is None else (
+            tuple(map(float, vector)) for vector in hit)
         if normal_name is not None:
             self.stream.rebind(str(normal_name), normal)
         return point
+
+    def inside(self, arguments: list, node: Tree) -> float:
+        """``inside(O, P)``: 1 where ``P`` is inside the object (POV-Ray's
+        Inside_Object: its clipping objects' insides, then its own), else 0."""
+        if len(arguments) != 2 or not isinstance(arguments[0], (Primitive, Group)):
+            raise self.error(DdrTypeError, "inside takes an object and a point", node)
+        kind = arguments[0].shape.kind if isinstance(arguments[0], Primitive) else None
+        if kind in PATCH_KINDS:
+            raise self.error(DdrTypeError, f"inside needs a solid object, not a {kind} "
+                             "(POV-Ray: 'Solid object identifier expected.')", node.children[2])
+        if kind == "mesh":
+            raise self.error(DdrUnsupportedError, "inside of a mesh: ddrc does not test a "
+                             "mesh's inside (POV-Ray casts a ray along its inside_vector, "
+                             "and refuses a mesh without one)", node.children[2])
+        point = np.array(self.vector_value(arguments[1], node.children[3]), dtype=np.float64)
+        region = self.placed(arguments[0], "inside", self.region)
+        return 1.0 if self.ask_geometry("inside", node, region, point) else 0.0
+
+    def placed(self, obj, use: str, make):
+        """``make(obj)``, kept while ``obj`` (a declared object, traced in a loop say)
+        is asked about again: the geometry keeps what it built for the same value."""
+        key = (use, id(obj))
+        kept = self._placed.get(key)
+        if kept is None or kept[0] is not obj:
+            if len(self._placed) >= PLACED_KEPT:
+                self._placed.clear()
+            kept = self._placed[key] = (obj, make(obj))
+        return kept[1]
+
+    def ask_geometry(self, name: str, node: Tree, *arguments):
+        """The geometry's ``name`` (trace or inside) of ``arguments``; a
+        DdrUnsupportedError at the call without a geometry or for a shape it cannot
+        intersect."""
+        if self.geometry is None:
+            raise self.error(DdrUnsupportedError, f"{name} needs ddrc's renderer: the scene "
+                             "was read without one (ddrlang.parse(..., geometry=...))", node)
+        try:
+            return getattr(self.geometry, name)(*arguments)
+        except NotIntersected as err:
+            raise self.error(DdrUnsupportedError, f"{name} of {err.what}: ddrc does not "
+                             "intersect it yet", node) from None
 
     def is_object(self, node) -> bool:
         """Whether ``node`` (an object or a modifier) is an object."""
@@ -1236,7 +1287,7 @@ class ObjectEvaluator(TextureEvaluator):
             clip = None if not keep else keep[0] if len(keep) == 1 else AllOf(keep)
             return [Object(obj.shape, obj.transform, texture, obj.span, features, casts_shadow,
                            clip, bounds, interior=interior, hollow=hollow, flags=flags,
-                           interior_texture=interior_texture)]
+                           interior_texture=interior_texture, inverted=obj.inverted)]
         texture = obj.texture or inherited
         regions = [self.region(child) for child in obj.children] if obj.kind != "union" else []
         flat = []

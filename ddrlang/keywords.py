@@ -73,7 +73,7 @@ abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div 
 int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
 tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc seed rand
 strcmp bitwise_and bitwise_or bitwise_xor
-dimensions dimension_size vstr min_extent max_extent trace
+dimensions dimension_size vstr min_extent max_extent trace inside
 """.split())
 CONSTANTS = frozenset("""
 pi clock clock_delta clock_on frame_number initial_clock final_clock initial_frame final_frame

@@ -22,7 +22,7 @@ from ddrlang.errors import (DdrError, DdrNameError, DdrSyntaxError, DdrUnsupport
 from ddrlang.evaluate import Evaluator
 from ddrlang.lexer import DdrLexer, NestedComment
 from ddrlang.parser_cache import cached_parser
-from ddrlang.scene import Scene, collector_paused
+from ddrlang.scene import Geometry, Scene, collector_paused
 from ddrlang.lexer import token_class_for
 from ddrlang.stream import SourceFile, TokenStream, at_token, unreadable_token_error
 from ddrlang import syntax_messages
@@ -71,7 +71,8 @@ def _lexer() -> DdrLexer:
 
 
 def parse(text: str, filename: str = "<string>", width: int = 320, height: int = 240, *,
-          library_paths=None, vary_literals: bool = False) -> Scene:
+          library_paths=None, vary_literals: bool = False,
+          geometry: Geometry | None = None) -> Scene:
     """Parse and evaluate a scene.  Raises :class:`~ddrlang.errors.DdrError`.
 
     ``#include`` looks for a file in the including file's folder, then in
@@ -80,6 +81,9 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     file's path, its folder is where the scene's own includes are found.
     ``vary_literals`` (or ``// ddr: vary literals`` in the scene) makes every
     inline colour literal of numbers in the scene's own file a colour variable.
+    ``geometry`` intersects objects for ``trace`` and ``inside``
+    (:class:`~ddrlang.scene.Geometry`: ddrc passes its renderer's); without one
+    they are a DdrUnsupportedError where the scene calls them.
     """
     if not isinstance(text, str):
         raise DdrUsageError(f"the scene must be text, not {type(text).__name__}", filename)
@@ -89,7 +93,7 @@ def parse(text: str, filename: str = "<string>", width: int = 320, height: int =
     _check_text(text, filename)
     paths = default_library_paths() if library_paths is None else list(library_paths)
     source = SourceFile(filename, text, Path(filename) if filename != "<string>" else None)
-    evaluator = Evaluator(source, width, height, vary_literals=vary_literals)
+    evaluator = Evaluator(source, width, height, vary_literals=vary_literals, geometry=geometry)
     try:
         with collector_paused():
             directives = read_scene(source, evaluator, paths)
@@ -195,7 +199,7 @@ def read_text(path) -> str:
 
 
 def load(path, width: int = 320, height: int = 240, *, library_paths=None,
-         vary_literals: bool = False) -> Scene:
+         vary_literals: bool = False, geometry: Geometry | None = None) -> Scene:
     """Read and parse a scene file (:func:`read_text`, then :func:`parse`).
 
     Examples
@@ -206,7 +210,7 @@ def load(path, width: int = 320, height: int = 240, *, library_paths=None,
     (['Blue', 'Floor', 'Green'], 4)
     """
     return parse(read_text(path), filename=str(path), width=width, height=height,
-                 library_paths=library_paths, vary_literals=vary_literals)
+                 library_paths=library_paths, vary_literals=vary_literals, geometry=geometry)
 
 
 def _check_text(text: str, filename: str) -> None:

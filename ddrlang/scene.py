@@ -14,7 +14,7 @@ import contextlib
 import gc
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 
@@ -567,6 +567,38 @@ class Object:
     interior_texture: Texture | None = None
     #: ``no_image``, ``no_reflection`` (its groups' too), ``double_illuminate``
     flags: frozenset[str] = frozenset()
+    #: ``inverse`` (its own and its groups'): the inside is in ``clip`` and its
+    #: regions; this says only that POV-Ray's ``trace`` turns the normal round
+    inverted: bool = False
+
+
+class NotIntersected(Exception):
+    """A :class:`Geometry` cannot intersect a shape: ``what`` names it ("the object
+    'julia_fractal'")."""
+
+    def __init__(self, what: str):
+        super().__init__(what)
+        self.what = what
+
+
+class Geometry(Protocol):
+    """What the front end asks of a renderer while a scene is read: POV-Ray's
+    ``trace(Object, Start, Direction)`` and ``inside(Object, Point)`` are evaluated as
+    the scene is parsed (``ddrlang.parse(..., geometry=...)``).  The object is given as
+    the scene would hold it: its :class:`Object` records (CSG flattened, each with its
+    clip region and ``bounded_by``) for ``trace``, its inside as a :data:`Region` for
+    ``inside``."""
+
+    def trace(self, objects: tuple[Object, ...], start: np.ndarray,
+              direction: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """(point, unit normal) where the ray ``start + t * direction`` (``direction``
+        unit) first meets the objects' kept surfaces at ``t >= 1e-4`` (POV-Ray's
+        MIN_ISECT_DEPTH), the normal the surface's own (not turned towards the ray;
+        turned round for an inverted solid, as Parse_Trace does); None for a miss.
+        :class:`NotIntersected` for a shape it cannot intersect."""
+
+    def inside(self, region: Region, point: np.ndarray) -> bool:
+        """Whether ``point`` lies in ``region``, by each shape's POV-Ray Inside test."""
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).

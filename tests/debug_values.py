@@ -30,9 +30,10 @@ def _cases(lines) -> dict[str, str]:
     return {m.group(1): m.group(2) for m in map(_LINE.match, lines) if m}
 
 
-def ddrc_debug_values(text: str) -> dict[str, str]:
-    """label -> the text ddrc's reading of ``text`` printed for it."""
-    scene = ddrlang.parse(text)
+def ddrc_debug_values(text: str, geometry=None) -> dict[str, str]:
+    """label -> the text ddrc's reading of ``text`` printed for it (``geometry``: for
+    ``trace`` and ``inside``, ddrlang.parse's)."""
+    scene = ddrlang.parse(text, geometry=geometry)
     return _cases(note.split(": debug: ", 1)[-1] for note in scene.warnings)
 
 

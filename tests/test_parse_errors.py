@@ -108,15 +108,13 @@ def test_empty_scene(text):
      "min_extent of a cylinder whose axis is not along x, y or z"),
     ("#if (\"a\" < 1) #end", "expected a float, found a string"),
     ("#declare B = blob { sphere { 0, 1, 1 } } #declare P = trace(B, -z, z);",
-     "trace of the object 'blob': ddrc does not intersect it yet"),
+     "trace needs ddrc's renderer: the scene was read without one"),
+    ("#declare S = sphere { 0, 1 } #declare I = inside(S, 0);",
+     "inside needs ddrc's renderer: the scene was read without one"),
     ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, z, 1);",
      "trace's fourth argument is the name of a declared vector"),
     ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, 0);",
      "trace's direction is the zero vector"),
-    ("#declare D = difference { sphere { 0, 1 } blob { sphere { x, 1, 1 } } }"
-     " #declare P = trace(D, -z, z);", "trace of the object 'blob': ddrc does not intersect it yet"),
-    ("#declare D = sphere { 0, 1 clipped_by { box { -1, 0 } } } #declare P = trace(D, -z, z);",
-     "trace of a clipped object: ddrc does not intersect it yet"),
     ("#declare D = intersection { sphere { 0, 1 } sphere { x, 1 } } #declare P = min_extent(D);",
      "min_extent of a CSG intersection: ddrc does not know its bounding box yet"),
 ])

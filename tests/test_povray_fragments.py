@@ -15,6 +15,7 @@ import subprocess
 import pytest
 
 import ddrlang
+from ddrc.geometry import RendererGeometry
 from ddrlang.parser import default_library_paths
 from renderer.povray import povray_executable
 
@@ -173,7 +174,8 @@ def numerically_equal(ours: list[str], theirs: list[str]) -> bool:
 
 
 def ddrc_lines(text: str) -> list[str]:
-    scene = ddrlang.parse(text, library_paths=default_library_paths())
+    scene = ddrlang.parse(text, library_paths=default_library_paths(),
+                          geometry=RendererGeometry())
     return [re.sub(r"^.*?debug: VAL ", "", note) for note in scene.warnings
             if "debug: VAL " in note]
 

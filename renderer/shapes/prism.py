@@ -170,8 +170,9 @@ class Prism(ObjectBox, Transformed, Shape):
     def normal(self, point, part):
         n = len(point)
         normal = np.zeros((n, 3))
-        normal[part == 0, 1] = -1.0
-        normal[part == 1, 1] = 1.0
+        # POV-Ray 3.7's Prism::Normal: +y on the base as on the cap (what trace() gives
+        # and what decides which face a ray meets from inside)
+        normal[part <= 1, 1] = 1.0
         wall = np.flatnonzero(part >= 2)
         if wall.size:
             segment, fraction = np.divmod(part[wall] - 2, _SEGMENT)

@@ -241,8 +241,10 @@ class Text(Transformed, Shape):
             line = self._line[segment]
             run = self._end[segment] - self._start[segment]
             tangent = np.where(line[:, None], run, 2.0 * self._q2[segment] * s + self._q1[segment])
-            normal[wall, 0] = -tangent[:, 1]
-            normal[wall, 1] = tangent[:, 0]
+            # TrueType::Intersect's (d1, -d0) to the contour's direction: inwards on a
+            # font's clockwise outlines, as trace() gives it
+            normal[wall, 0] = tangent[:, 1]
+            normal[wall, 1] = -tangent[:, 0]
         return self._normal_to_world(normal)
 
     def contains(self, point):
