@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ddrlang.scene import NotIntersected, Object, Region
+from ddrlang.scene import NotIntersected, Object, Region, ShapeSpec
 from renderer.render import ARITHMETIC_ERRORS
 from renderer.shapes import MIN_ISECT_DEPTH, SHAPES, make_shape
 from renderer.shapes.clipped import region_test
@@ -78,7 +78,7 @@ def _kept(table: dict, key_object, make):
 def _intersectable(obj: Object) -> Object:
     """``obj``, NotIntersected where the renderer has no shape of its kind, of its
     clipping objects' or of its bounding objects'."""
-    _check_kind(obj.shape.kind)
+    _check_kind(obj.shape)
     if obj.clip is not None:
         _intersectable_region(obj.clip)
     for bound in obj.bounds:
@@ -92,13 +92,17 @@ def _intersectable_region(region: Region) -> Region:
     """``region``, NotIntersected where one of its shapes is of a kind the renderer lacks."""
     parts = getattr(region, "regions", None)
     if parts is None:
-        _check_kind(region.shape.kind)
+        _check_kind(region.shape)
     else:
         for part in parts:
             _intersectable_region(part)
     return region
 
 
-def _check_kind(kind: str) -> None:
-    if kind not in SHAPES:
-        raise NotIntersected(f"the object '{kind}'")
+def _check_kind(shape: ShapeSpec) -> None:
+    """NotIntersected for a shape the renderer lacks, or one the front end read and
+    left without parameters (a ddrlang.scene.Feature, such as a height_field of a
+    function)."""
+    if shape.kind not in SHAPES or not shape.params:
+        raise NotIntersected(f"the object '{shape.kind}'" if shape.kind not in SHAPES
+                             else f"this {shape.kind}")

@@ -47,6 +47,10 @@ OBJECTS = {
                     " rotate 80*x }",
     "lathe_cubic": "lathe { cubic_spline 6, <0, -1.2>, <0.3, -1>, <0.9, -0.25>, <0.5, 0.5>,"
                    " <0.8, 1>, <0.9, 1.3> rotate 90*x }",
+    "lathe_quadratic": "lathe { quadratic_spline 5, <0.2, -1>, <1, -0.5>, <0.6, 0.4>,"
+                       " <0.9, 1>, <0.3, 1.2> sturm }",
+    "lathe_bottle": "lathe { cubic_spline 8, <0.1, -1.2>, <0.6, -1>, <0.9, -0.3>, <0.4, 0.4>,"
+                    " <0.5, 1>, <0.2, 1.1>, <0.12, 0.85>, <0.3, 0.7> }",
     "sor": "sor { 5, <0, -1.5>, <0.8, -1>, <0.5, 0>, <0.9, 1>, <0.3, 1.5> rotate 90*x }",
     "prism_linear": "prism { linear_sweep linear_spline -1, 1, 4, <-1, -1>, <1, -1>, <0, 1>,"
                     " <-1, -1> rotate -90*x }",
@@ -94,7 +98,8 @@ OBJECTS = {
 #: (start, direction) of the rays traced at every object.
 RAYS = (("<0.13, 0.21, -10>", "<0, 0, 1>"), ("<3, 2.5, -4>", "<-0.6, -0.5, 1>"),
         ("<0.05, 0.1, 0.02>", "<0.3, 1, 0.2>"), ("<-4, 0.3, 0.1>", "<1, 0.02, 0.03>"),
-        ("<0.4, -0.5, 5>", "<-0.05, 0.1, -1>"), ("<50, 50, -10>", "<0, 0, 1>"))
+        ("<0.4, -0.5, 5>", "<-0.05, 0.1, -1>"), ("<-4, 0.31, 0.02>", "<1, 0, 0>"),
+        ("<50, 50, -10>", "<0, 0, 1>"))
 #: The points ``inside`` is asked about.
 POINTS = ("<0.05, 0.1, 0.02>", "<0.6, 0.3, -0.2>", "<3, 3, 3>", "<0, 0.9, 0.1>",
           "<-0.2, -0.5, 0.25>")
@@ -168,7 +173,7 @@ def test_every_shape_of_the_renderer_is_traced():
 
 def test_each_ray_case_hits_something():
     """A table of misses would pass against POV-Ray's misses too: most rays hit."""
-    hits = [label for label in CASES if "_trace" in label and not label.endswith("trace5")]
+    hits = [label for label in CASES if "_trace" in label and not label.endswith("trace6")]
     values = ddrc_debug_values(SCENE, RendererGeometry())
     missed = [label for label in hits if values[label].startswith("0.000000,0.000000,0.000000")]
     assert len(missed) < len(hits) // 3, missed

@@ -106,6 +106,15 @@ class Lathe(Revolved):
         m = d[:, 0] * p[:, 0] + d[:, 2] * p[:, 2]
         dy2 = d[:, 1] ** 2
         coefficients = self._sweep_polynomial(abcd, p, d, r, m, dy2)[:, 6 - degree:]
+        level = np.abs(d[:, 1]) <= EPSILON
+        if degree > 2 and level.any():
+            # a level ray's polynomial is r (y(w) - p_y)^2, whose double roots the
+            # eigenvalues lose where POV-Ray's Sturm sequences find them: solve
+            # y(w) = p_y itself (lathe.cpp then meets the circle each root turns in)
+            height = np.zeros((int(level.sum()), degree + 1))
+            height[:, -4:] = abcd[:, 1]
+            height[:, -1] -= p[level, 1]
+            coefficients[level] = height
         return self._depths(abcd, p, d, length, r, m, solve_polynomial(coefficients))
 
     @staticmethod
