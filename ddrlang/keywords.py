@@ -30,7 +30,7 @@ load_file log   low_error_factor magnet major_radius mandel
 map_type marble material_map max max_extent max_gradient max_intersections
 max_iteration max_sample max_trace maximum_reuse measure media    
 merge   metric min min_extent minimum_reuse mm_per_unit mod 
-natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
+nearest_count  no_bump_scale no_image no_radiosity no_reflection
 no_shadow noise_generator number_of_waves
 octaves  offset omega omnimax  once    orientation orthographic
 panoramic   parametric pass_through pattern pavement pgm
@@ -45,8 +45,8 @@ samples save_file  scattering select sin
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target  texture_list
 tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace
-  triangular   turb_depth turbulence  u 
-ultra_wide_angle uv_indices uv_mapping uv_vectors v  val variance vaxis_rotate
+  triangular   turb_depth turbulence
+ultra_wide_angle uv_indices uv_mapping uv_vectors val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
 water_level waves width wood wrinkles write    
 fade_color    local subsurface translucency mm_per_unit
