@@ -78,7 +78,7 @@ def _kept(table: dict, key_object, make):
 def _intersectable(obj: Object) -> Object:
     """``obj``, NotIntersected where the renderer has no shape of its kind, of its
     clipping objects' or of its bounding objects'."""
-    _check_kind(obj.shape)
+    _check_kind(obj.shape, obj.features)
     if obj.clip is not None:
         _intersectable_region(obj.clip)
     for bound in obj.bounds:
@@ -99,10 +99,12 @@ def _intersectable_region(region: Region) -> Region:
     return region
 
 
-def _check_kind(shape: ShapeSpec) -> None:
+def _check_kind(shape: ShapeSpec, features=()) -> None:
     """NotIntersected for a shape the renderer lacks, or one the front end read and
-    left without parameters (a ddrlang.scene.Feature, such as a height_field of a
-    function)."""
-    if shape.kind not in SHAPES or not shape.params:
-        raise NotIntersected(f"the object '{shape.kind}'" if shape.kind not in SHAPES
-                             else f"this {shape.kind}")
+    left without parameters, named by its ddrlang.scene.Feature where ``features``
+    hold it ("a height_field of a function")."""
+    if shape.kind not in SHAPES:
+        raise NotIntersected(f"the object '{shape.kind}'")
+    if not shape.params:
+        named = [feature.name for feature in features if shape.kind in feature.name]
+        raise NotIntersected(named[0] if named else f"a {shape.kind} ddrc does not draw")

@@ -186,6 +186,12 @@ def test_each_ray_case_hits_something():
     ("#declare S = sphere { 0, 1 clipped_by { julia_fractal { <0.4, 0.4, 0.1, 0.1> } } }\n"
      "#declare P = trace(S, -z, z);", ddrlang.errors.DdrUnsupportedError,
      "trace of the object 'julia_fractal'", 14),
+    ("#declare H = height_field { function 8, 8 { x * y } }\n#declare P = trace(H, y, -y);",
+     ddrlang.errors.DdrUnsupportedError,
+     "trace of a height_field of a function: ddrc does not intersect it yet", 14),
+    ("#declare S = sphere { 0, 1 clipped_by { height_field { function 8, 8 { x } } } }\n"
+     "#declare I = inside(S, 0);", ddrlang.errors.DdrUnsupportedError,
+     "inside of a height_field ddrc does not draw", 14),
     ("#declare J = julia_fractal { <0.4, 0.4, 0.1, 0.1> }\n#declare I = inside(J, 0);",
      ddrlang.errors.DdrUnsupportedError, "inside of the object 'julia_fractal'", 14),
     ("#declare T = triangle { 0, x, y }\n#declare I = inside(T, 0);", ddrlang.errors.DdrTypeError,
