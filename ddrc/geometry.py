@@ -22,3 +22,6 @@ class RendererGeometry:
 
     def inside(self, region, point):
         return self._loaded().inside(region, point)
+
+    def function_internals(self):
+        return self._loaded().function_internals()

@@ -50,7 +50,7 @@ class Evaluator(ObjectEvaluator):
     def __init__(self, source, width: int, height: int, vary_literals: bool = False,
                  geometry: Geometry | None = None):
         super().__init__(source, width, height)
-        self.geometry = geometry  # trace's and inside's (None: they are not evaluated)
+        self.geometry = geometry  # trace, inside and the renderer's functions (None: none)
         self.vary_literals = vary_literals
         self.declared_any = False
         self.included_declarations: list = []  # ddrlang.included.IncludedDeclaration

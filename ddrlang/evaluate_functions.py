@@ -291,6 +291,23 @@ class FunctionEvaluator(ExpressionEvaluator):
                              "argument(s)", node)
         return _folded(FunctionCall(name.value, arguments))
 
+    def _pigment_value(self, function: Function, node: Tree) -> ex.ColorValue:
+        """``P(x, y, z)`` of a function of a pigment: its colour there, by the
+        renderer's pigments, in single precision as POV-Ray's colours are (a constant:
+        the pigment's colours are locked)."""
+        if self.geometry is None:
+            raise self.error(DdrValueError, f"{node.children[0]} is a function of a pigment, "
+                             "which ddrc evaluates in the scene's expressions only with its "
+                             "renderer (ddrlang.parse(..., geometry=...))", node)
+        arguments = [self.float_of(a) for a in _arguments(node)]
+        if len(arguments) != len(function.parameters):
+            raise self.error(DdrValueError, f"{node.children[0]} takes "
+                             f"{len(function.parameters)} argument(s), not {len(arguments)}", node)
+        pigment = self.geometry.function_internals()["pigment"]
+        channels = np.asarray(pigment(function.body, *arguments[:3]), dtype=np.float32).reshape(5)
+        return ex.ColorValue(((1.0, ex.Literal(tuple(float(c) for c in channels[:3]), None, False,
+                                               (float(channels[3]), float(channels[4])))),))
+
     def _spline_value(self, function: Function, node: Tree):
         """``S(t)``: the spline's value at ``t``, a vector of its terms."""
         arguments = [self.float_of(a) for a in _arguments(node)]
@@ -331,10 +348,14 @@ class FunctionEvaluator(ExpressionEvaluator):
             except ex.ExpressionError as err:
                 raise self.expression_error(err, node) from None
         if isinstance(function.body, FunctionPigment):
-            raise self.error(DdrValueError, f"{name} is a function of a pigment, which ddrc "
-                             "does not evaluate in the scene's expressions yet", node)
-        missing = (function.features()[0].name if function.features()
-                   else function_vm.evaluable(function))
+            return self._pigment_value(function, node)
+        missing = function.features()[0].name if function.features() else None
+        renderers = {}
+        if missing is None:
+            missing = function_vm.evaluable(function)
+            if missing is not None and self.geometry is not None:  # the renderer's noise ...
+                renderers = self.geometry.function_internals()
+                missing = function_vm.evaluable(function, function_vm.INTERNALS | renderers)
         if missing is not None:
             raise self.error(DdrValueError, f"{name} calls {missing}, which ddrc does not "
                              "evaluate in the scene's expressions yet", node)
@@ -342,7 +363,7 @@ class FunctionEvaluator(ExpressionEvaluator):
         if len(arguments) != len(function.parameters):
             raise self.error(DdrValueError, f"{name} takes {len(function.parameters)} "
                              f"argument(s), not {len(arguments)}", node)
-        return float(function.evaluate(arguments))
+        return float(function.evaluate(arguments, renderers))
 
 
 def _folded(call: FunctionCall):

@@ -607,7 +607,8 @@ class NotIntersected(Exception):
 class Geometry(Protocol):
     """What the front end asks of a renderer while a scene is read: POV-Ray's
     ``trace(Object, Start, Direction)`` and ``inside(Object, Point)`` are evaluated as
-    the scene is parsed (``ddrlang.parse(..., geometry=...)``).  The object is given as
+    the scene is parsed (``ddrlang.parse(..., geometry=...)``), and so are the
+    functions its expressions call, which may read noise, pigments and patterns.  The object is given as
     the scene would hold it: its :class:`Object` records (CSG flattened, each with its
     clip region and ``bounded_by``) for ``trace``, its inside as a :data:`Region` for
     ``inside``."""
@@ -622,6 +623,11 @@ class Geometry(Protocol):
 
     def inside(self, region: Region, point: np.ndarray) -> bool:
         """Whether ``point`` lies in ``region``, by each shape's POV-Ray Inside test."""
+
+    def function_internals(self) -> Mapping:
+        """The internal functions a function called in the scene's expressions may
+        need of the renderer (POV-Ray's noise, the colours of pigments, the values of
+        patterns), as :meth:`Function.evaluate` takes them."""
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).

@@ -37,6 +37,11 @@ class ShapeGeometry:
         self._intersectors: dict[int, tuple] = {}
         self._tests: dict[int, tuple] = {}
 
+    def function_internals(self):
+        """The renderer's noise, pigments and patterns (ddrlang.scene.Geometry)."""
+        from renderer.patterns.function import NOISE_INTERNALS
+        return NOISE_INTERNALS
+
     def trace(self, objects: tuple[Object, ...], start: np.ndarray,
               direction: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """(point, unit normal) of the nearest hit, or None (ddrlang.scene.Geometry)."""

@@ -8,8 +8,8 @@ tests/debug_values.py).  The cases cover every operator, every built-in
 function of POV-Ray's function VM, parameters by other names, declared values
 read when the function is, functions calling functions, calls in loops (whose
 parses are replayed) of a function undefined and declared anew, and functions.inc's
-internal functions that ddrc evaluates without the renderer's noise (those with
-noise are drawn, tests/test_isosurface.py).
+internal functions, and, read with the renderer's geometry as ddrc reads scenes,
+functions that need its noise, patterns and pigments (drawn: tests/test_isosurface.py).
 """
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ import pytest
 import ddrlang
 from ddrlang import errors
 from ddrlang.scene import Function
+from ddrc.geometry import RendererGeometry
 from debug_values import ddrc_debug_values, debug_scene, povray_debug_values
 
 PRELUDE = """\
@@ -50,12 +51,18 @@ PRELUDE = """\
 #declare Moved = vtransform(<1, 2, 3>, Moves);  // a function of a transform, called
 #declare MovedBack = vinv_transform(<1, 2, 3>, Moves);
 #declare Turned = function { transform { rotate 90*z translate x } }
+#declare Bumpy = function { pattern { bozo scale 0.3 turbulence 0.4 } }
+#declare Warm = function { pigment { gradient x color_map { [0 rgb <1, 0.2, 0>] [1 rgb <0, 0.5, 1>] } } }
 #declare OfTurned = function { Turned(x, y, z).x + 2 * Turned(x, y, z).y - Turned(x, y, z).z }
 """
 
 #: label -> an expression printed with str(..., 0, 9).
 CASES = {
     "declared_value_read_at_declaration": "Scaled(1.5, 0.25)",
+    "noise_in_the_scenes_expressions": "f_noise3d(0.3, 1.7, -2.2)",
+    "ridged_noise_in_the_scenes_expressions": "f_ridged_mf(0.3, 0.2, 0.1, 0.5, 2, 4, 1, 1, 2)",
+    "pattern_in_the_scenes_expressions": "Bumpy(0.3, 0.1, 2)",
+    "pigment_component_in_the_scenes_expressions": "Warm(0.25, 0, 0).green",
     "function_of_a_transform_x": "Moved.x",
     "function_of_a_transform_y": "Moved.y",
     "function_of_a_transform_z": "Moved.z",
@@ -91,7 +98,7 @@ def scene_text() -> str:
 
 @pytest.fixture(scope="module")
 def ddrc_values() -> dict[str, str]:
-    return ddrc_debug_values(scene_text())
+    return ddrc_debug_values(scene_text(), RendererGeometry())
 
 
 @pytest.fixture(scope="module")
