@@ -112,7 +112,7 @@ _INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersectio
 #: POV-Ray's object keywords that ddrc reads but does not draw yet: in a union they
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
-julia_fractal lemon ovus
+lemon ovus
 parametric polynomial sphere_sweep
 light_group
 """.split())
@@ -124,6 +124,16 @@ _ISO_WORDS = {"accuracy": "one value", "max_gradient": "one value", "max_trace":
 #: POV-Ray's ISO_MAXTRACE: the most intersections an isosurface keeps along a ray
 #: (``all_intersections``).
 ISOSURFACE_MAX_TRACE = 10
+
+#: A julia_fractal's words of its own that read as modifiers, and how many values each takes.
+_JULIA_WORDS = {"quaternion": 0, "hypercomplex": 0, "max_iteration": 1, "precision": 1,
+                "pwr": 2} | dict.fromkeys(
+    "sqr cube reciprocal exp ln sin asin cos acos tan atan sinh asinh cosh acosh tanh "
+    "atanh".split(), 0)
+#: The functions of a julia_fractal (Parse_Julia_Fractal's subtypes) that ddrc draws.
+JULIA_FUNCTIONS = frozenset({"sqr", "cube", "reciprocal"})
+#: The functions quaternions iterate (SetUp_Fractal: "quaternion only supports sqr and cube").
+QUATERNION_FUNCTIONS = frozenset({"sqr", "cube"})
 
 _IDENTITY3 = np.eye(3)
 
@@ -153,6 +163,7 @@ class ObjectEvaluator(TextureEvaluator):
             "prism": self.prism,
             "text": self.text,
             "isosurface": self.isosurface,
+            "julia_fractal": self.julia_fractal,
             "bicubic_patch": self.bicubic_patch,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
@@ -467,6 +478,78 @@ class ObjectEvaluator(TextureEvaluator):
         prim = Primitive(ShapeSpec("isosurface", params), transforms.IDENTITY, None,
                          self.span(node), features=tuple(features))
         return self.modify(prim, modifiers)
+
+    def julia_fractal(self, node: Tree):
+        """``julia_fractal { <4D> quaternion | hypercomplex sqr | cube | ... max_iteration N
+        precision P slice <4D>, D }`` with Parse_Julia_Fractal's defaults (quaternion sqr,
+        20 iterations, precision 20, the slice <0, 0, 0, 1>, 0); ``precision`` is kept as
+        its step, ``1 / max(P, 1)``, the slice normalised.  The hypercomplex functions of
+        complex analysis (``exp``, ``sin``, ``pwr`` ...) are a feature."""
+        params = {"julia": self._vector4(node.children[1], "the julia_fractal's parameter"),
+                  "algebra": "quaternion", "function": "sqr", "max_iteration": 20,
+                  "precision": 1.0 / 20.0, "slice": np.array([0.0, 0.0, 0.0, 1.0]),
+                  "slice_distance": 0.0}
+        modifiers, function_node = [], None
+        for item in node.children[2:]:
+            if item.data == "julia_slice":
+                params.update(self._slice(item.children[1], item.children[-1]))
+                continue
+            if item.data != "other_modifier" or str(first_token(item)) not in _JULIA_WORDS:
+                modifiers.append(item)
+                continue
+            word, *values = item.children[0].children
+            word = str(word)
+            if len(values) != _JULIA_WORDS[word]:
+                count = _JULIA_WORDS[word]
+                raise self.error(DdrValueError, f"'{word}' takes "
+                                 f"{['no value', 'one value', 'two values'][count]}", item)
+            if word in ("quaternion", "hypercomplex"):
+                params["algebra"] = word
+            elif word == "max_iteration":  # floor, and at least 1
+                params["max_iteration"] = max(1, math.floor(
+                    self.length_of(values[0], "the julia_fractal's max_iteration")))
+            elif word == "precision":
+                params["precision"] = 1.0 / max(1.0, self.length_of(
+                    values[0], "the julia_fractal's precision"))
+            else:
+                params["function"], function_node = word, item
+        function = params["function"]
+        if params["algebra"] == "quaternion" and function not in QUATERNION_FUNCTIONS:
+            raise self.error(DdrValueError, f"a quaternion julia_fractal iterates sqr or "
+                             f"cube, not {function} (POV-Ray: 'Illegal function: quaternion "
+                             "only supports sqr and cube')", function_node)
+        features = () if function in JULIA_FUNCTIONS else (
+            self.feature(f"the julia_fractal's function '{function}'", function_node),)
+        prim = Primitive(ShapeSpec("julia_fractal", params), transforms.IDENTITY, None,
+                         self.span(node), features=features)
+        return self.modify(prim, modifiers)
+
+    def _vector4(self, node: Tree, what: str) -> np.ndarray:
+        """A ``vector4``: ``<x, y, z, t>`` or a float promoted to all four components,
+        as Parse_Vector4D reads it."""
+        node = node.children[0]
+        value = (tuple(self.float_of(c) for c in node.children[1:-1])
+                 if isinstance(node, Tree) and node.data == "ft_vector" else self.expr(node))
+        if isinstance(value, float):
+            value = (value,) * 4
+        if not isinstance(value, tuple) or len(value) != 4:
+            raise self.error(DdrTypeError, f"{what} is a 4-D vector, not "
+                             f"{ex.type_name(value)}", node)
+        return np.array(self.bounded(value, node, what))
+
+    def _slice(self, vector: Tree, distance) -> dict:
+        """A julia_fractal's ``slice <4D>, D``: the normalised slice and its distance."""
+        normal = self._vector4(vector, "the julia_fractal's slice")
+        length2 = float(normal @ normal)
+        if abs(length2) < EPSILON:
+            raise self.error(DdrValueError, "the slice vector is zero (POV-Ray: 'Slice "
+                             "vector is zero.')", values[0])
+        if abs(normal[3]) < EPSILON:
+            raise self.error(DdrValueError, "the slice's t component is zero (POV-Ray: "
+                             "'Slice t component is zero.')", vector)
+        return {"slice": normal / math.sqrt(length2),
+                "slice_distance": self.length_of(distance, "the julia_fractal's slice "
+                                                 "distance")}
 
     def _container(self, shape: Tree) -> dict:
         """The parameters of an isosurface's ``contained_by { box { A, B } }`` or

@@ -25,7 +25,7 @@ fog_type form fresnel  function gather gif global_lights  granite
 gray gray_threshold grey height_field  hf_gray_16 hierarchy hollow hypercomplex
 iff inside inside_vector int interior internal
 interpolate intersection intervals inverse ior irid_wavelength isosurface jitter
-jpeg julia julia_fractal lambda lathe  light_group   ln
+jpeg julia lambda lathe  light_group   ln
 load_file log   low_error_factor magnet major_radius mandel
 map_type marble material_map max max_extent max_gradient max_intersections
 max_iteration max_sample max_trace maximum_reuse measure media    
@@ -40,7 +40,7 @@ pwr  quadric quartic quaternion quick_color quick_colour quilted
 radians radiosity    range ratio reciprocal recursion_limit
 refraction render repeat    ripples
 samples save_file  scattering select sin
- sinh size slice slope smooth  solid sor spacing
+ sinh size slope smooth  solid sor spacing
     spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target  texture_list

@@ -312,6 +312,9 @@ class TokenStream:
                     return self._other_block(token)
                 if token.value in FUNCTION_LANGUAGE_WORDS and self._called(token):
                     return _rebound(token, None, "FUNCTION")
+            elif kind == "FUNCTION" and token.value in COMPLEX_FUNCTIONS and \
+                    not self._called(token):
+                return _rebound(token, None, "OTHER_KEYWORD")  # `julia_fractal { ... sin }`
             elif kind == "INVALID" or kind == "LONG_NAME":
                 raise unreadable_token_error(token)
             elif kind in _TRIANGLES and bind:
@@ -1092,6 +1095,10 @@ HELD_BLOCKS = frozenset({"function", "pattern"})
 #: Words of the function language that are calls there (``internal(61)``): read as a
 #: FUNCTION before ``(``, as a built-in function's name is.
 FUNCTION_LANGUAGE_WORDS = frozenset({"internal"})
+#: The functions a hypercomplex julia_fractal iterates, named on their own there: words of
+#: POV-Ray's (OTHER_KEYWORD) unless ``(`` follows.
+COMPLEX_FUNCTIONS = frozenset("exp ln sin asin cos acos tan atan sinh asinh cosh acosh tanh "
+                              "atanh".split())
 
 
 def spanning(kind: str, keyword: SourceToken, last: SourceToken) -> SourceToken:

@@ -78,6 +78,12 @@ class Shape(ABC):
         with no inside keeps none when inverted)."""
         return self.contains(point) != inverted
 
+    def as_region_part(self) -> Shape:
+        """The shape as a CSG part or a clipped shape: itself, unless its hits along a
+        ray are others there (a julia_fractal reports its first hit only unless it is
+        one, as POV-Ray's ``IS_CHILD_OBJECT`` and clip tests decide)."""
+        return self
+
     def bounding_sphere(self) -> tuple[np.ndarray, float] | None:
         """World (centre, radius) of the sphere that culls rays before the
         exact test, or None to test every ray.  The default encloses
@@ -129,6 +135,40 @@ class Transformed:
     def _normal_to_world(self, normal_object):
         """Inverse transpose: ``n_world = Minv^T n_object``, normalised."""
         return normalize(times(normal_object, self._inv_linear))
+
+
+class HitList:
+    """Mixin for shapes that find all their hits along a ray at once (``_hits``:
+    ``(n, most_hits)`` depths, ``inf`` where there are fewer, and their parts): the
+    nearest beyond ``t_min`` is the hit, and the hits of the last rays asked are kept,
+    since a clipped shape asks again along the rays whose hit its region rejected
+    (``renderer.shapes.clipped``), and POV-Ray's list of hits is the same."""
+
+    _last = None  # the rays of the last search, sorted, and their hits
+
+    def _known_hits(self, origin, direction):
+        """:meth:`_hits`, or, for rays all among those of the last search, its hits."""
+        rays = np.ascontiguousarray(np.hstack([origin, direction]))
+        keys = rays.view(np.dtype((np.void, rays.dtype.itemsize * 6))).ravel()
+        last = self._last
+        if last is not None and len(keys) and len(last[0]):
+            known_keys, order, depths, parts = last
+            at = np.minimum(np.searchsorted(known_keys, keys), len(known_keys) - 1)
+            if np.all(known_keys[at] == keys):
+                rows = order[at]
+                return depths[rows], parts[rows]
+        depths, parts = self._hits(origin, direction)
+        order = np.argsort(keys)
+        self._last = (keys[order], order, depths, parts)
+        return depths, parts
+
+    def intersect(self, origin, direction, t_min, through=None):
+        depths, parts = self._known_hits(origin, direction)
+        floor = np.reshape(t_min, (-1, 1)) if np.ndim(t_min) else t_min
+        later = np.where(depths > floor, depths, np.inf)
+        nearest = np.argmin(later, axis=1)
+        rows = np.arange(len(origin))
+        return later[rows, nearest], parts[rows, nearest]
 
 
 def box_corners(to_world: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:

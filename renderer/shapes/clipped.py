@@ -100,7 +100,7 @@ class Clipped:
     tracer's view of a Shape: bounds, intersect, normal)."""
 
     def __init__(self, shape: Shape, region: Region):
-        self.shape = shape
+        self.shape = shape = shape.as_region_part()
         self.most_hits = shape.most_hits
         self.keeps = region_test(region)
         box = _overlap([box for box in (shape.bounds(), region_bounds(region))

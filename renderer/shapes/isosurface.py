@@ -26,7 +26,8 @@ import numpy as np
 
 from ddrlang.scene import EPSILON
 from renderer.patterns.function import function_at
-from renderer.shapes.base import DEPTH_TOLERANCE, ObjectBox, Shape, Transformed, register
+from renderer.shapes.base import (DEPTH_TOLERANCE, HitList, ObjectBox, Shape, Transformed,
+                                  register)
 from renderer.shapes.box import FACE_NORMALS, slab_depths
 from renderer.vectors import norm, take_rows
 
@@ -37,7 +38,7 @@ SURFACE = 0
 
 
 @register("isosurface")
-class Isosurface(ObjectBox, Transformed, Shape):
+class Isosurface(HitList, ObjectBox, Transformed, Shape):
     """An isosurface of a ``ddrlang.scene.Function`` of x, y, z in its object space."""
 
     most_hits = 12  # max_trace (at most 10) and the container's entry and exit
@@ -51,7 +52,6 @@ class Isosurface(ObjectBox, Transformed, Shape):
         self.max_gradient = float(params["max_gradient"])
         self.max_trace = int(params["max_trace"])
         self.closed = not params["open"]
-        self._last = None  # the rays of the last search, sorted, and their hits
         self.box = params["container"] == "box"
         if self.box:
             self._lower, self._upper = params["corner1"], params["corner2"]
@@ -205,32 +205,6 @@ class Isosurface(ObjectBox, Transformed, Shape):
             searching = hit & (far - start >= accuracy) & (traced < self.max_trace)
             sign[searching] *= -1.0
         return depths, parts
-
-    def _known_hits(self, origin, direction):
-        """:meth:`_hits`, or, for rays all among those of the last search, its hits:
-        a clipped isosurface asks again along the rays whose hit its region rejected
-        (``renderer.shapes.clipped``), and POV-Ray's list of hits is the same."""
-        rays = np.ascontiguousarray(np.hstack([origin, direction]))
-        keys = rays.view(np.dtype((np.void, rays.dtype.itemsize * 6))).ravel()
-        last = self._last
-        if last is not None and len(keys) and len(last[0]):
-            known_keys, order, depths, parts = last
-            at = np.minimum(np.searchsorted(known_keys, keys), len(known_keys) - 1)
-            if np.all(known_keys[at] == keys):
-                rows = order[at]
-                return depths[rows], parts[rows]
-        depths, parts = self._hits(origin, direction)
-        order = np.argsort(keys)
-        self._last = (keys[order], order, depths, parts)
-        return depths, parts
-
-    def intersect(self, origin, direction, t_min, through=None):
-        depths, parts = self._known_hits(origin, direction)
-        floor = np.reshape(t_min, (-1, 1)) if np.ndim(t_min) else t_min
-        later = np.where(depths > floor, depths, np.inf)
-        nearest = np.argmin(later, axis=1)
-        rows = np.arange(len(origin))
-        return later[rows, nearest], parts[rows, nearest]
 
     def contains(self, point):
         local = self._point_to_object(point)
