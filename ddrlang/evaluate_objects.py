@@ -543,7 +543,7 @@ class ObjectEvaluator(TextureEvaluator):
         length2 = float(normal @ normal)
         if abs(length2) < EPSILON:
             raise self.error(DdrValueError, "the slice vector is zero (POV-Ray: 'Slice "
-                             "vector is zero.')", values[0])
+                             "vector is zero.')", vector)
         if abs(normal[3]) < EPSILON:
             raise self.error(DdrValueError, "the slice's t component is zero (POV-Ray: "
                              "'Slice t component is zero.')", vector)

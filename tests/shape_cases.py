@@ -139,6 +139,15 @@ def isosurface(function: Function, lower, upper, max_trace=1) -> ShapeSpec:
         "open": False})
 
 
+def julia_fractal(julia, algebra="quaternion", function="sqr", iterations=8,
+                  precision=15.0) -> ShapeSpec:
+    """A julia_fractal on POV-Ray's default slice (w = 0)."""
+    return ShapeSpec("julia_fractal", {
+        "julia": vector(julia), "algebra": algebra, "function": function,
+        "max_iteration": iterations, "precision": 1.0 / precision,
+        "slice": vector([0, 0, 0, 1]), "slice_distance": 0.0})
+
+
 def _quadratic_function(weights, constant) -> Function:
     """``sum w * a * b + constant`` over ``((w, a, b), ...)`` of x, y, z by index."""
     axes = [FunctionParameter(i, name) for i, name in enumerate("xyz")]
@@ -201,6 +210,8 @@ ONE_OF_EACH = {
                    isosurface(_quadratic_function(((1.0, 0, 0), (0.8, 1, 1), (1.3, 2, 2),
                                                    (0.3, 0, 2)), -1.1),
                               [-1.3, -1.4, -1.2], [1.3, 1.4, 0.6], max_trace=3)),
+    "julia_fractal": ("julia_fractal { <-0.083, 0, -0.83, -0.025> }",
+                      julia_fractal([-0.083, 0.0, -0.83, -0.025])),
     "bicubic_patch": ("bicubic_patch { type 1 " + ", ".join(
         f"<{i}, {j}, 0>" for i in range(4) for j in range(4)) + " }",
                       bicubic_patch([[[i - 1.5, j - 1.4, 0.3 * (i - 1.5) * (j - 1.5)]

@@ -333,10 +333,10 @@ def test_check_lists_every_part_the_scene_has_that_ddrc_does_not_draw(tmp_path, 
                      "camera { location <0, 1, -4> look_at <0, 1, 0> }\n"
                      "light_source { <3, 5, -3> color rgb 1 }\n"
                      "sphere { <0, 1, 0>, 1 pigment { julia <0.3, 0.2>, 50 } }\n"
-                     "julia_fractal { <0, 0, 0, 1> }\n")
+                     "sphere_sweep { linear_spline 2, 0, 1, x, 1 }\n")
     assert main([str(scene), "--check"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert err == [f"ddrc: {scene}:2:37: 'radiosity' is not drawn by ddrc: it cannot reproduce "
                    "it exactly",
                    f"ddrc: {scene}:5:33: the pigment pattern 'julia' is not drawn by ddrc yet",
-                   f"ddrc: {scene}:6:1: the object 'julia_fractal' is not drawn by ddrc yet"]
+                   f"ddrc: {scene}:6:1: the object 'sphere_sweep' is not drawn by ddrc yet"]

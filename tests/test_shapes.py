@@ -78,8 +78,8 @@ def test_the_parser_builds_what_the_registered_class_reads(kind):
 
 
 def test_a_shape_the_renderer_does_not_have_is_named_in_the_error():
-    obj = Object(ShapeSpec("julia_fractal", {"quaternion": 4.0}), np.eye(4), Texture())
-    message = f"the renderer has no shape 'julia_fractal' (it has {', '.join(sorted(SHAPES))})"
+    obj = Object(ShapeSpec("sphere_sweep", {"radius": 4.0}), np.eye(4), Texture())
+    message = f"the renderer has no shape 'sphere_sweep' (it has {', '.join(sorted(SHAPES))})"
     with pytest.raises(ValueError, match=re.escape(message)):
         make_shape(obj)
 
