@@ -54,7 +54,8 @@ class FunctionEvaluator(ExpressionEvaluator):
         span = self.span(Tree("at", [block]))
         if isinstance(body, Tree) and body.data in ("pigment", "other_pigment"):
             return Function(parameters, self._function_pigment(body, span), span)
-        if isinstance(body, Token) and getattr(body, "bound", None) is not None:
+        if isinstance(body, Token) and body.type == "OTHER_BLOCK" and \
+                getattr(body, "bound", None) is not None:  # `pattern { ... }`
             return Function(parameters, self._function_pattern(body, span), span)
         if isinstance(body, Token) and body.type == "OTHER_BLOCK":
             return Function(parameters, Feature(f"a function of a {body}", span), span)

@@ -113,7 +113,7 @@ _INVERTED_KIND = {"union": "intersection", "merge": "intersection", "intersectio
 #: are objects, not modifiers.
 OBJECT_KINDS = frozenset("""
 lemon ovus
-parametric polynomial sphere_sweep
+polynomial sphere_sweep
 light_group
 """.split())
 
@@ -134,6 +134,11 @@ _JULIA_WORDS = {"quaternion": 0, "hypercomplex": 0, "max_iteration": 1, "precisi
 JULIA_FUNCTIONS = frozenset({"sqr", "cube", "reciprocal"})
 #: The functions quaternions iterate (SetUp_Fractal: "quaternion only supports sqr and cube").
 QUATERNION_FUNCTIONS = frozenset({"sqr", "cube"})
+
+#: A parametric's words that read as modifiers.
+_PARAMETRIC_WORDS = frozenset({"accuracy", "max_gradient", "precompute"})
+#: The deepest precomputation of a parametric's bounds (Precompute_Parametric_Values).
+PRECOMPUTE_DEPTH_LIMIT = 20
 
 _IDENTITY3 = np.eye(3)
 
@@ -164,6 +169,7 @@ class ObjectEvaluator(TextureEvaluator):
             "text": self.text,
             "isosurface": self.isosurface,
             "julia_fractal": self.julia_fractal,
+            "parametric": self.parametric,
             "bicubic_patch": self.bicubic_patch,
             "object_ref": self.object_ref,
             "other_block": self.other_object,
@@ -523,6 +529,63 @@ class ObjectEvaluator(TextureEvaluator):
         prim = Primitive(ShapeSpec("julia_fractal", params), transforms.IDENTITY, None,
                          self.span(node), features=features)
         return self.modify(prim, modifiers)
+
+    def parametric(self, node: Tree):
+        """``parametric { function { X(u, v) } function { Y } function { Z } <u1, v1>,
+        <u2, v2> contained_by { box | sphere } accuracy A max_gradient G precompute N, x,
+        y, z }`` with Parse_Parametric's defaults (the box from -1 to 1, accuracy 0.001,
+        max_gradient 1, nothing precomputed); the corners sorted per parameter."""
+        blocks = node.children[1:4]
+        for block in blocks:
+            if getattr(block, "bound", None) is None or str(block) != "function":
+                raise self.error(DdrSyntaxError, "a parametric starts with its three "
+                                 "functions { ... }", block)
+        functions = tuple(self.function_of(block) for block in blocks)
+        low, high = (self.point_of(c, "the parametric's corner") for c in node.children[4:6])
+        params = {"functions": functions,
+                  "u_range": (min(low[0], high[0]), max(low[0], high[0])),
+                  "v_range": (min(low[1], high[1]), max(low[1], high[1])),
+                  "container": "box", "corner1": np.full(3, -1.0), "corner2": np.full(3, 1.0),
+                  "center": np.zeros(3), "radius": 1.0, "accuracy": 0.001, "max_gradient": 1.0,
+                  "precompute_depth": 0, "precompute": (False, False, False)}
+        features = [feature for function in functions for feature in function.features()]
+        modifiers = []
+        for item in node.children[6:]:
+            if item.data == "contained_by":
+                params.update(self._container(item.children[1]))
+            elif item.data == "iso_threshold":
+                raise self.error(DdrSyntaxError, "a parametric has no threshold", item)
+            elif item.data == "other_modifier" and str(first_token(item)) in _PARAMETRIC_WORDS:
+                word, *values = item.children[0].children
+                word = str(word)
+                if word == "precompute":
+                    params.update(self._precompute(values, item))
+                elif len(values) != 1:
+                    raise self.error(DdrValueError, f"'{word}' takes one value", item)
+                else:
+                    params[word] = self.float_of(values[0])
+            else:
+                modifiers.append(item)
+        prim = Primitive(ShapeSpec("parametric", params), transforms.IDENTITY, None,
+                         self.span(node), features=tuple(features))
+        return self.modify(prim, modifiers)
+
+    def _precompute(self, values: list, item: Tree) -> dict:
+        """A parametric's ``precompute N, x, y, z`` (any of the axes): the depth, from
+        1 to 20 (POV-Ray: 'Precompute: invalid depth'), and which functions."""
+        if not values:
+            raise self.error(DdrValueError, "'precompute' takes its depth and axes", item)
+        depth = math.trunc(self.float_of(values[0]))
+        if not 1 <= depth <= PRECOMPUTE_DEPTH_LIMIT:
+            raise self.error(DdrValueError, f"the precompute depth is 1 to "
+                             f"{PRECOMPUTE_DEPTH_LIMIT}, not {depth}", values[0])
+        axes = [False, False, False]
+        for value in values[1:]:
+            token = value if isinstance(value, Token) else None
+            if token is None or token.type not in ("X", "Y", "Z"):
+                raise self.error(DdrSyntaxError, "precompute names its axes: x, y, z", value)
+            axes["XYZ".index(token.type)] = True
+        return {"precompute_depth": depth, "precompute": tuple(axes)}
 
     def _vector4(self, node: Tree, what: str) -> np.ndarray:
         """A ``vector4``: ``<x, y, z, t>`` or a float promoted to all four components,

@@ -33,7 +33,7 @@ merge   metric min min_extent minimum_reuse mm_per_unit mod
 natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
 no_shadow noise_generator number_of_waves
 octaves  offset omega omnimax  once    orientation orthographic
-panoramic   parametric pass_through pattern pavement pgm
+panoramic   pass_through pattern pavement pgm
  photons pi   png   poly  polygon
 pot pow ppm precision precompute pretrace_end pretrace_start  prod 
 pwr  quadric quartic quaternion quick_color quick_colour quilted 
