@@ -70,15 +70,15 @@ class Parametric(ObjectBox, Transformed, Shape):
 
     # ---- the bounds of the functions --------------------------------------------
     def _bounds(self, axis, u_low, u_high, v_low, v_high):
-        """Evaluate_Function_Interval_UV of function ``axis`` over the rectangles."""
-        function, accuracy = self.functions[axis], self.accuracy
-        zeros = np.zeros_like(u_low)
-
-        def at(u, v):
-            return function_at(function, np.column_stack([u, v, zeros])) - accuracy
-
-        f00, f01 = at(u_low, v_low), at(u_low, v_high)
-        f10, f11 = at(u_high, v_low), at(u_high, v_high)
+        """Evaluate_Function_Interval_UV of function ``axis`` over the rectangles (its
+        four corners in one evaluation)."""
+        n = len(u_low)
+        corners = np.empty((4 * n, 3))
+        corners[:, 0] = np.concatenate([u_low, u_low, u_high, u_high])
+        corners[:, 1] = np.concatenate([v_low, v_high, v_low, v_high])
+        corners[:, 2] = 0.0
+        f00, f01, f10, f11 = np.reshape(function_at(self.functions[axis], corners)
+                                        - self.accuracy, (4, n))
         min0, max0 = _interval(v_high - v_low, f00, f01, self.max_gradient)
         min1, max1 = _interval(v_high - v_low, f10, f11, self.max_gradient)
         low = _interval(u_high - u_low, min0, min1, self.max_gradient)[0]
@@ -175,37 +175,28 @@ class Parametric(ObjectBox, Transformed, Shape):
             length = u_high - u_low
             split_v = v_high - v_low > length
             length = np.where(split_v, v_high - v_low, length)
-            alive = np.ones(len(rows), dtype=bool)
-            ray_min = np.zeros((len(rows), 3))
-            ray_max = np.zeros((len(rows), 3))
-            potential = np.zeros(len(rows))
-            t_length = np.zeros(len(rows))
+            # the three axes' bounds for every rectangle (fpmetric.cpp stops at the
+            # first axis that drops it: the same rectangles are dropped)
+            low, high = np.empty((3, len(rows))), np.empty((3, len(rows)))
             for axis in range(3):
-                live = np.flatnonzero(alive)
-                if not live.size:
-                    break
-                r = rows[live]
-                low, high = self._axis_bounds(axis, sector[live], u_low[live], u_high[live],
-                                              v_low[live], v_high[live])
-                start = p[r, axis]
-                flat = parallel[r, axis]
-                dead = flat & ((high < start) | (low > start))
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    first = (high - start) / d[r, axis]
-                    second = (low - start) / d[r, axis]
-                enter, leave = np.minimum(first, second), np.maximum(first, second)
-                moving = ~flat
-                dead |= moving & ((enter > depth2[r]) | (leave < depth1[r]))
-                dead |= moving & (enter > result[r])
-                for other in range(axis):  # the other axes' ranges must overlap this one's
-                    crossed = ~parallel[r, other]
-                    dead |= moving & crossed & ((enter > ray_max[live, other]) |
-                                                (leave < ray_min[live, other]))
-                ray_min[live, axis], ray_max[live, axis] = enter, leave
-                potential[live] = np.where(moving, enter, potential[live])
-                t_length[live] = np.where(moving, np.maximum(t_length[live], leave - enter),
-                                          t_length[live])
-                alive[live[dead]] = False
+                low[axis], high[axis] = self._axis_bounds(axis, sector, u_low, u_high, v_low,
+                                                          v_high)
+            start, step, flat = p[rows].T, d[rows].T, parallel[rows].T
+            with np.errstate(divide="ignore", invalid="ignore"):
+                first, second = (high - start) / step, (low - start) / step
+            enter, leave = np.minimum(first, second), np.maximum(first, second)
+            moving = ~flat
+            dead = flat & ((high < start) | (low > start))
+            dead |= moving & ((enter > depth2[rows]) | (leave < depth1[rows]) |
+                              (enter > result[rows]))
+            for axis in range(1, 3):  # each axis's depths must overlap the earlier ones'
+                for other in range(axis):
+                    dead[axis] |= moving[axis] & moving[other] & (
+                        (enter[axis] > leave[other]) | (leave[axis] < enter[other]))
+            alive = ~dead.any(axis=0)
+            # TPotRes: the entry depth of the last axis the ray is not parallel to
+            potential = np.where(moving[2], enter[2], np.where(moving[1], enter[1], enter[0]))
+            t_length = np.max(np.where(moving, leave - enter, 0.0), axis=0)
             length = np.minimum(length, t_length)
             leaf = alive & (length < accuracy)
             found = leaf & (result[rows] > potential) & (potential > depth1[rows])
@@ -276,7 +267,9 @@ class Parametric(ObjectBox, Transformed, Shape):
         here = values(uv[:, 0], uv[:, 1])
         along_u = values(uv[:, 0] + self.accuracy, uv[:, 1]) - here
         along_v = values(uv[:, 0], uv[:, 1] + self.accuracy) - here
-        return self._normal_to_world(np.cross(along_u, along_v))
+        normal = np.cross(along_u, along_v)
+        normal[~np.any(normal != 0.0, axis=1)] = (1.0, 0.0, 0.0)  # POV-Ray's would be NaN
+        return self._normal_to_world(normal)
 
     def contains(self, point):
         return np.zeros(len(point), dtype=bool)  # Parametric::Inside
