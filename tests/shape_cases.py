@@ -148,6 +148,15 @@ def julia_fractal(julia, algebra="quaternion", function="sqr", iterations=8,
         "slice": vector([0, 0, 0, 1]), "slice_distance": 0.0})
 
 
+def parametric(functions, u_range, v_range, accuracy=0.05) -> ShapeSpec:
+    """A parametric surface of ``functions`` (of u, v) in POV-Ray's default box."""
+    return ShapeSpec("parametric", {
+        "functions": functions, "u_range": u_range, "v_range": v_range,
+        "container": "box", "corner1": vector([-1, -1, -1]), "corner2": vector([1, 1, 1]),
+        "center": vector([0, 0, 0]), "radius": 1.0, "accuracy": accuracy, "max_gradient": 1.0,
+        "precompute_depth": 0, "precompute": (False, False, False)})
+
+
 def _quadratic_function(weights, constant) -> Function:
     """``sum w * a * b + constant`` over ``((w, a, b), ...)`` of x, y, z by index."""
     axes = [FunctionParameter(i, name) for i, name in enumerate("xyz")]
@@ -212,6 +221,11 @@ ONE_OF_EACH = {
                               [-1.3, -1.4, -1.2], [1.3, 1.4, 0.6], max_trace=3)),
     "julia_fractal": ("julia_fractal { <-0.083, 0, -0.83, -0.025> }",
                       julia_fractal([-0.083, 0.0, -0.83, -0.025])),
+    "parametric": ("parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }",
+                   parametric((_quadratic_function(((0.5, 0, 1),), 0.1),
+                               _quadratic_function(((0.8, 1, 1),), -0.3),
+                               _quadratic_function(((0.6, 0, 0),), -0.2)),
+                              (-0.9, 0.9), (-0.8, 0.8))),
     "bicubic_patch": ("bicubic_patch { type 1 " + ", ".join(
         f"<{i}, {j}, 0>" for i in range(4) for j in range(4)) + " }",
                       bicubic_patch([[[i - 1.5, j - 1.4, 0.3 * (i - 1.5) * (j - 1.5)]

@@ -162,13 +162,15 @@ def test_degenerate_geometry_and_bad_settings(text, words):
 
 
 NOT_DRAWN = [
-    ("parametric { }", "the object 'parametric'"),
+    ("sphere_sweep { linear_spline 2, 0, 1, x, 1 }", "the object 'sphere_sweep'"),
     ("torus { 0.2, 1 }", "a torus whose minor radius exceeds its major"),
     ("julia_fractal { <0, 0, 0, 1> hypercomplex exp }", "the julia_fractal's function 'exp'"),
     ("difference { box { 0, 1 } sphere_sweep { linear_spline 2, 0, 1, x, 1 } }",
      "the object 'sphere_sweep'"),
-    ("sphere { 0, 1 clipped_by { parametric { } } }", "the object 'parametric'"),
-    ("sphere { 0, 1 bounded_by { parametric { } } }", "the object 'parametric'"),
+    ("sphere { 0, 1 clipped_by { sphere_sweep { linear_spline 2, 0, 1, x, 1 } } }",
+     "the object 'sphere_sweep'"),
+    ("sphere { 0, 1 bounded_by { sphere_sweep { linear_spline 2, 0, 1, x, 1 } } }",
+     "the object 'sphere_sweep'"),
     ("mesh { triangle { 0, x, y texture { pigment { rgb 1 } } } }",
      "'texture' in a mesh's triangle"),
     ("sphere { 0, 1 normal { facets 0.5 } }", "the normal pattern 'facets'"),
