@@ -10,6 +10,8 @@ scene's symbol table, so that every pixel stays a polynomial in the symbols.
 """
 from __future__ import annotations
 
+import contextlib
+import gc
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal
@@ -232,6 +234,26 @@ class FunctionPigment:
 
 
 @dataclass(frozen=True, eq=False)
+class FunctionSpline:
+    """The body of a ``spline { ... }`` (declared, or in ``function { spline { ... } }``):
+    a function of one parameter whose value is the spline's there (a vector of its
+    ``spline.terms`` terms, :class:`ddrlang.splines.Spline`), and whose components
+    (``S(t).y``) are numbers of the function language."""
+
+    spline: object
+
+
+@dataclass(frozen=True, eq=False)
+class FunctionTransform:
+    """The body of ``function { transform { ... } }``: the point ``(x, y, z)`` moved
+    by ``matrix`` (4x4, acting on column vectors), a vector function whose
+    components (``F(x, y, z).x``) are numbers of the function language
+    (transforms.inc's ``vtransform`` calls one in the scene's expressions)."""
+
+    matrix: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class FunctionPattern:
     """The body of ``function { pattern { ... } }``: the value of ``pattern`` (a
     PatternPigment whose entries do not count) at the point, after its transforms,
@@ -351,8 +373,10 @@ class Normal:
     ``(value, height, slope)``; ``normal_map`` entries ``(value, Normal)``, mixed
     by the pattern as a colour map's colours are.  ``scale_bumps`` is False for
     ``no_bump_scale`` (the normal is then transformed into the pattern's space
-    without being made unit).  ``pattern`` is None only for a normal that sets
-    defaults (``#default { normal { bump_size 2 } }``): no object keeps one.
+    without being made unit).  ``warps``: as a :class:`PatternPigment`'s, moving the
+    point (the normal only by their transforms, POV-Ray's Warp_Normal).  ``pattern``
+    is None only for a normal that sets defaults (``#default { normal { bump_size 2
+    } }``): no object keeps one.
     """
 
     pattern: Pattern | None
@@ -367,6 +391,7 @@ class Normal:
     normal_map: tuple[tuple[float, "Normal"], ...] = ()
     scale_bumps: bool = True
     span: Span | None = None  # where its pattern keyword is written
+    warps: tuple[tuple[Warp, np.ndarray], ...] = ()
 
     def normals(self) -> tuple["Normal", ...]:
         """This normal and the normals of its normal_map, nested ones too."""
@@ -749,3 +774,23 @@ class Scene:
         if not self.symbols:
             return np.zeros((0, 3))
         return np.array([s.value for s in self.symbols], dtype=np.float64)
+
+
+@contextlib.contextmanager
+def collector_paused():
+    """Python's cyclic garbage collector paused (as it was after) while a scene is read
+    or a render sets up: both make objects by the hundred thousand (tokens, tree nodes,
+    the lists and tuples of a scene's columns) that hold no cycles, and each collection
+    they set off would walk them again as they accumulate.  When it resumes, what was
+    made meanwhile joins the oldest generation (a freeze and an unfreeze move the lists
+    without walking them): the first allocation after would otherwise walk all of it at
+    once, as the youngest generation."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.freeze()
+            gc.unfreeze()
+            gc.enable()
