@@ -183,7 +183,7 @@ STEP = {"poly": 1e-3, "blob": 1e-3, "isosurface": 2e-3}
 FEWEST_CROSSINGS = {"height_field": 300}
 
 #: Shapes with no inside: surfaces only, in CSG as in POV-Ray.
-NO_INSIDE = {"triangle", "mesh", "polygon", "bicubic_patch"}
+NO_INSIDE = {"triangle", "mesh", "polygon", "bicubic_patch", "parametric"}
 
 
 @pytest.mark.parametrize("kind", sorted(set(SHAPES) - NO_INSIDE))
