@@ -564,6 +564,10 @@ class ObjectEvaluator(TextureEvaluator):
                     raise self.error(DdrValueError, f"'{word}' takes one value", item)
                 else:
                     params[word] = self.float_of(values[0])
+                    if not params[word] > 0.0:  # POV-Ray's search would never end
+                        raise self.error(DdrValueError, f"the parametric's {word} must be "
+                                         f"positive, not {number_text(params[word])}",
+                                         values[0])
             else:
                 modifiers.append(item)
         prim = Primitive(ShapeSpec("parametric", params), transforms.IDENTITY, None,

@@ -93,6 +93,10 @@ def test_defaults_are_povrays_and_the_corners_are_sorted():
      "precompute 5, 2 }", "1:88: precompute names its axes"),
     ("parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> "
      "threshold 1 }", "1:74: a parametric has no threshold"),
+    ("parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> "
+     "accuracy 0 }", "1:83: the parametric's accuracy must be positive, not 0"),
+    ("parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> "
+     "max_gradient -1 }", "1:88: the parametric's max_gradient must be positive"),
     ("parametric { function { u } function { v } photons { } <0, 0>, <1, 1> }",
      "1:44: a parametric starts with its three functions"),
 ])
