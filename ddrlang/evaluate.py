@@ -28,7 +28,8 @@ from ddrlang.expressions import (CameraValue, ColorValue, MaterialValue, OtherVa
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, REFLECTION_PRODUCT_LIMIT
 from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma, Light,
-                           Object, PatternPigment, Scene, Settings, SkySphere, Span, pigment_leaves)
+                           Object, Pattern, PatternPigment, Rainbow, Scene, Settings, SkySphere,
+                           Span, pigment_leaves)
 
 
 _IDENTITY4 = np.eye(4)
@@ -71,9 +72,11 @@ class Evaluator(ObjectEvaluator):
             "background": self.background_statement,
             "sky_sphere": self.sky_statement,
             "fog": self.fog_statement,
+            "rainbow": self.rainbow_statement,
             "default_statement": lambda node: self.set_default(node.children[0]),
         }
         self.fogs: list[Fog] = []
+        self.rainbows: list[Rainbow] = []
 
     # ---- the scene ----------------------------------------------------------
     def statement(self, node: Tree) -> None:
@@ -112,7 +115,7 @@ class Evaluator(ObjectEvaluator):
                       settings=settings, symbols=self.symbols,
                       colors=self.colors, width=self.width, height=self.height,
                       filename=self.filename, warnings=self.warnings,
-                      features=self.features, fogs=self.fogs,
+                      features=self.features, fogs=self.fogs, rainbows=self.rainbows,
                       included_declarations=self.included_declarations,
                       sources={f.name: f.text for f in self.stream.files}
                       if self.stream is not None else {self.filename: self.source.text})
@@ -129,11 +132,17 @@ class Evaluator(ObjectEvaluator):
         if self.assumed_gamma is not None:
             exponent = self.assumed_gamma[0]
             return Gamma("power", exponent, f"assumed_gamma {number_text(exponent)}")
-        if self.version_set and self.version >= 3.7:
+        if not self.before_3_7():
             return Gamma("power", 1.0, f"#version {number_text(self.version)} without "
                                        "assumed_gamma")
         version = f"#version {number_text(self.version)}" if self.version_set else "no #version"
         return Gamma("srgb", 1.0, f"{version} and no assumed_gamma: gamma correction off")
+
+    def before_3_7(self) -> bool:
+        """Whether POV-Ray 3.7 treats the scene as an older one where the two differ
+        (its EffectiveLanguageVersion): the language version at the end is below 3.7,
+        or no ``#version`` ran (in it or in an include file)."""
+        return not (self.version_set and self.version >= 3.7)
 
     def check_reflections(self, max_trace_level: int) -> None:
         """A DdrValueError at a reflection whose product over ``max_trace_level``
@@ -170,10 +179,14 @@ class Evaluator(ObjectEvaluator):
             mark(light.color, "light")
         mark(scene.background, "background")
         if scene.sky is not None:
-            for leaf in pigment_leaves(scene.sky.pigment) + (scene.sky.emission,):
+            for leaf in [*(leaf for pigment in scene.sky.pigments
+                           for leaf in pigment_leaves(pigment)), scene.sky.emission]:
                 mark(leaf, "background")
         for fog in scene.fogs:
             mark(fog.color, "fog")
+        for rainbow in scene.rainbows:
+            for leaf in rainbow.pigment.leaves():
+                mark(leaf, "background")
         mark(scene.settings.ambient_light, "ambient_light")
 
     # ---- directives (the token stream calls these as it reads them) -------------
@@ -511,12 +524,6 @@ class Evaluator(ObjectEvaluator):
         """``sky_sphere { ... }``: the sky the scene has (a later one replaces it)."""
         self.sky = self.sky_value(node)
         self.features.extend(self.sky.features)
-        # ComputeSky layers the pigments, the last written on top, over the background:
-        # ddrc draws the top one, which hides the others only where it is opaque
-        if any(any(leaf.filter_transmit(self.symbols))
-               for leaf in pigment_leaves(self.sky.pigments[-1])):
-            self.features.append(self.feature("a sky_sphere pigment with filter or transmit",
-                                              node))
 
     def sky_value(self, node: Tree) -> SkyValue:
         """A sky_sphere block: from a declared one, its pigments, emission and
@@ -544,14 +551,14 @@ class Evaluator(ObjectEvaluator):
         return sky
 
     def sky_sphere(self) -> SkySphere | None:
-        """The scene's SkySphere: its last pigment, moved by the sky's transforms."""
+        """The scene's SkySphere: its pigments moved by the sky's transforms."""
         if self.sky is None:
             return None
-        pigment = self.sky.pigments[-1]
-        if isinstance(pigment, PatternPigment):
-            pigment = pigment.transformed(self.sky.transform)
+        pigments = tuple(pigment.transformed(self.sky.transform)
+                         if isinstance(pigment, PatternPigment) else pigment
+                         for pigment in self.sky.pigments)
         emission = self.sky.emission or Color(((1.0, self.constant((1.0, 1.0, 1.0))),))
-        return SkySphere(pigment, emission)
+        return SkySphere(pigments, emission, self.before_3_7())
 
     def fog_statement(self, node: Tree) -> None:
         """A ``fog`` block (Parse_Fog): its colour, distance, type and ground fog
@@ -596,6 +603,65 @@ class Evaluator(ObjectEvaluator):
                                  omega=turbulence.get("omega", 0.5),
                                  lambda_=turbulence.get("lambda", 2.0),
                                  turb_depth=turbulence.get("turb_depth", 0.5)))
+
+    def rainbow_statement(self, node: Tree) -> None:
+        """A ``rainbow`` block (Parse_Rainbow): its colour map over ``gradient x``, and
+        its angles turned into POV-Ray's radians, its direction and up made
+        perpendicular unit vectors.  One of width 0, distance 0 or no colour map is
+        none (ComputeRainbow skips it); ``jitter`` is random, a feature (left out
+        under ``// ddr: ignore jitter``)."""
+        items = {"angle": 0.0, "width": 0.0, "distance": 1.0e7, "jitter": 0.0}
+        antisolar, up, pigment = np.zeros(3), np.array([0.0, 1.0, 0.0]), None
+        angles: dict[str, float] = {}
+        for item in node.children[1:]:
+            first = item.children[0]
+            if isinstance(first, Tree):  # its colour_map
+                entries = self.blend_map(first)
+                self.features.extend(entries.features)
+                pigment = PatternPigment(Pattern("gradient", {"direction": np.array([1.0, 0, 0])}),
+                                         entries.entries, span=self.span(first))
+                continue
+            word = str(first).lower()
+            if item.data == "other_item" and word not in ("jitter", "width", "arc_angle",
+                                                          "falloff_angle"):
+                self.features.append(self.other_feature(item))
+            elif len(item.children) != 2:
+                raise self.error(DdrValueError, f"'{word}' takes one value", item)
+            elif word in ("direction", "up"):
+                vector = np.array(self.point_of(item.children[1], f"the rainbow's {word}"))
+                antisolar, up = (vector, up) if word == "direction" else (antisolar, vector)
+            elif word in ("arc_angle", "falloff_angle"):
+                value = self.float_of(item.children[1])
+                if not 0.0 <= value <= 360.0:
+                    raise self.error(DdrValueError, f"the rainbow's {word} must be from 0 to "
+                                     f"360 degrees, not {number_text(value)}", item)
+                angles[word] = value * np.pi / 360.0
+            else:
+                items[word] = self.float_of(item.children[1])
+                if word == "jitter" and items[word] > 0.0 and not self.unjittered:
+                    self.features.append(self.feature("'jitter'", item))
+        # Create_Rainbow's defaults are 180 unconverted: no bound on the angle
+        arc = angles.get("arc_angle", 180.0)
+        falloff = angles.get("falloff_angle", arc if "arc_angle" in angles else 180.0)
+        if arc < falloff:
+            raise self.error(DdrValueError, "the rainbow's arc_angle is smaller than its "
+                             "falloff_angle", node)
+        for name, vector in (("direction", antisolar), ("up", up)):
+            if float(vector @ vector) < EPSILON:
+                raise self.error(DdrValueError, f"the rainbow's {name} vector is zero", node)
+        antisolar, up = antisolar / np.linalg.norm(antisolar), up / np.linalg.norm(up)
+        if abs(1.0 - abs(float(up @ antisolar))) < EPSILON:
+            raise self.error(DdrValueError, "the rainbow's up and direction vectors are "
+                             "co-linear", node)
+        right = np.cross(up, antisolar)
+        up = np.cross(antisolar, right)
+        if pigment is None or items["distance"] == 0.0 or items["width"] == 0.0:
+            return
+        width = items["width"] * np.pi / 180.0
+        self.rainbows.append(Rainbow(
+            pigment, (items["angle"] - 0.5 * items["width"]) * np.pi / 180.0, width,
+            items["distance"], antisolar, up / np.linalg.norm(up),
+            right / np.linalg.norm(right), arc, falloff, arc - falloff))
 
     def fog_turbulence_item(self, item: Tree):
         """A fog's ``turbulence`` (a vector; a float is the same on each axis),

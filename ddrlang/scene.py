@@ -670,14 +670,16 @@ class Light:
 
 @dataclass(frozen=True)
 class SkySphere:
-    """A ``sky_sphere``: what a ray that hits nothing sees, ``pigment * emission``
-    with the pigment evaluated at the ray's direction (a pattern's ``to_pattern``
-    includes the sky's own transforms).  Of several pigments, the last one written:
-    an opaque pigment hides the ones before it and the background (POV-Ray 3.7's
-    ComputeSky); a transparent one is a feature, not drawn."""
+    """A ``sky_sphere``: what a ray that hits nothing sees, its pigments evaluated at
+    the ray's direction (a pattern's ``to_pattern`` includes the sky's own
+    transforms), in the order written: the last is on top, and the background shows
+    where they let it through (renderer.sky).  ``legacy``: the scene's language
+    version is below 3.7 (or it has no ``#version``), under which POV-Ray composes
+    transparent layers as 3.6 did."""
 
-    pigment: Pigment
+    pigments: tuple[Pigment, ...]
     emission: Color
+    legacy: bool = False
 
 
 @dataclass(frozen=True)
@@ -739,6 +741,26 @@ class Settings:
     channels: tuple[Color, ...] = ()
 
 
+@dataclass(frozen=True)
+class Rainbow:
+    """A ``rainbow`` (Parse_Rainbow): its colour map as a pigment over ``gradient x``,
+    looked up at ``(index, 0, 0)``; ``angle`` (less half the width) and ``width`` in
+    radians; the ``antisolar`` direction and the ``up`` and ``right`` unit vectors
+    perpendicular to it; half the arc angle and the falloff angle in radians, and
+    the width of the falloff between them."""
+
+    pigment: PatternPigment
+    angle: float
+    width: float
+    distance: float
+    antisolar: np.ndarray
+    up: np.ndarray
+    right: np.ndarray
+    arc_angle: float
+    falloff_angle: float
+    falloff_width: float
+
+
 @dataclass
 class Scene:
     """An evaluated scene and its colour symbol table."""
@@ -760,6 +782,8 @@ class Scene:
     features: list[Feature] = field(default_factory=list)
     #: The fogs, in reading order
     fogs: list[Fog] = field(default_factory=list)
+    #: The rainbows, in reading order
+    rainbows: list[Rainbow] = field(default_factory=list)
     #: The text of every file read, by name (for messages about a place in one)
     sources: dict[str, str] = field(default_factory=dict)
     #: What include files declare, in reading order (ddrlang.included.IncludedDeclaration):
