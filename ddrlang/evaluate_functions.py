@@ -64,7 +64,8 @@ class FunctionEvaluator(ExpressionEvaluator):
             return Function(parameters, self._function_pigment(body, span), span)
         if isinstance(body, Token) and body.value == "spline":
             return self.spline_of(body)
-        if isinstance(body, Token) and getattr(body, "bound", None) is not None:
+        if isinstance(body, Token) and body.type == "OTHER_BLOCK" and \
+                getattr(body, "bound", None) is not None:  # `pattern { ... }`
             return Function(parameters, self._function_pattern(body, span), span)
         if isinstance(body, Token) and body.type == "OTHER_BLOCK":
             return Function(parameters, Feature(f"a function of a {body}", span), span)
