@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from renderer.bvh_kernel import announce_first_compilation  # sets numba's cache folder
+from renderer.compiled import announce_first_compilation  # before numba: its cache folder
 from numba import njit, prange  # noqa: E402
 
 announce_first_compilation("_julia_kernel.march", "the julia_fractal's ray march")
