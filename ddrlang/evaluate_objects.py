@@ -152,7 +152,7 @@ _IDENTITY3 = np.eye(3)
 #: The objects whose placing :meth:`ObjectEvaluator.placed` keeps at once.
 PLACED_KEPT = 64
 #: The shapes POV-Ray gives no inside (PATCH_OBJECT), which ``inside`` refuses.
-PATCH_KINDS = frozenset({"triangle", "bicubic_patch"})
+PATCH_KINDS = frozenset({"triangle", "bicubic_patch", "parametric"})
 
 
 class ObjectEvaluator(TextureEvaluator):

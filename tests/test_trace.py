@@ -78,6 +78,13 @@ OBJECTS = {
                      " <-1, -0.3, 0.2>, <-0.3, -0.3, 0.8>, <0.3, -0.3, 0.4>, <1, -0.3, 0>,"
                      " <-1, 0.3, 0>, <-0.3, 0.3, 0.5>, <0.3, 0.3, 0.6>, <1, 0.3, 0.2>,"
                      " <-1, 1, 0>, <-0.3, 1, -0.2>, <0.3, 1, 0.1>, <1, 1, 0> }",
+    "julia_fractal": "julia_fractal { <-0.083, 0.0, -0.83, -0.025> quaternion sqr"
+                     " max_iteration 8 precision 15 scale 0.7 }",
+    "julia_fractal_hypercomplex": "julia_fractal { <0.3, 0.2, 0.1, 0.4> hypercomplex cube"
+                                  " max_iteration 6 precision 20 slice <0, 0, 0, 1>, 0.1 }",
+    "parametric": "parametric { function { 0.8 * cos(u) } function { 0.8 * sin(u) }"
+                  " function { v } <0, -0.8>, <2 * pi, 0.8>"
+                  " contained_by { box { -1, 1 } } accuracy 0.0001 max_gradient 3 }",
     "union": "union { sphere { 0, 0.7 } box { <-1, -0.3, -0.3>, <0.2, 1, 0.3> } }",
     "merge": "merge { sphere { 0, 0.7 } box { <-1, -0.3, -0.3>, <0.2, 1, 0.3> } }",
     "intersection": "intersection { sphere { 0, 1 } box { <-0.5, -2, -2>, <2, 0.3, 2> }"
@@ -104,8 +111,9 @@ RAYS = (("<0.13, 0.21, -10>", "<0, 0, 1>"), ("<3, 2.5, -4>", "<-0.6, -0.5, 1>"),
 POINTS = ("<0.05, 0.1, 0.02>", "<0.6, 0.3, -0.2>", "<3, 3, 3>", "<0, 0.9, 0.1>",
           "<-0.2, -0.5, 0.25>")
 #: The objects ``inside`` cannot be asked about: POV-Ray refuses those with no inside
-#: (triangles, patches, a mesh without inside_vector) and a mesh is not tested.
-NO_INSIDE = {"triangle", "smooth_triangle", "mesh", "mesh2", "bicubic_patch",
+#: (triangles, patches, parametric surfaces, a mesh without inside_vector) and a mesh
+#: is not tested.
+NO_INSIDE = {"triangle", "smooth_triangle", "mesh", "mesh2", "bicubic_patch", "parametric",
              "triangle_inverse", "mesh_inverse"}
 
 
@@ -180,14 +188,14 @@ def test_each_ray_case_hits_something():
 
 
 @pytest.mark.parametrize("text, error, words, column", [
-    ("#declare J = julia_fractal { <0.4, 0.4, 0.1, 0.1> }\n#declare P = trace(J, -z, z);",
-     ddrlang.errors.DdrUnsupportedError,
-     "trace of the object 'julia_fractal': ddrc does not intersect it yet", 14),
-    ("#declare S = sphere { 0, 1 clipped_by { julia_fractal { <0.4, 0.4, 0.1, 0.1> } } }\n"
-     "#declare P = trace(S, -z, z);", ddrlang.errors.DdrUnsupportedError,
-     "trace of the object 'julia_fractal'", 14),
-    ("#declare J = julia_fractal { <0.4, 0.4, 0.1, 0.1> }\n#declare I = inside(J, 0);",
-     ddrlang.errors.DdrUnsupportedError, "inside of the object 'julia_fractal'", 14),
+    ("#declare J = sphere_sweep { linear_spline 2, 0, 0.2, x, 0.3 }\n"
+     "#declare P = trace(J, -z, z);", ddrlang.errors.DdrUnsupportedError,
+     "trace of the object 'sphere_sweep': ddrc does not intersect it yet", 14),
+    ("#declare S = sphere { 0, 1 clipped_by { sphere_sweep { linear_spline 2, 0, 0.2, x, 0.3 } } }"
+     "\n#declare P = trace(S, -z, z);", ddrlang.errors.DdrUnsupportedError,
+     "trace of the object 'sphere_sweep'", 14),
+    ("#declare J = sphere_sweep { linear_spline 2, 0, 0.2, x, 0.3 }\n#declare I = inside(J, 0);",
+     ddrlang.errors.DdrUnsupportedError, "inside of the object 'sphere_sweep'", 14),
     ("#declare T = triangle { 0, x, y }\n#declare I = inside(T, 0);", ddrlang.errors.DdrTypeError,
      "inside needs a solid object, not a triangle (POV-Ray: 'Solid object identifier "
      "expected.')", 21),

@@ -196,7 +196,8 @@ class Parametric(ObjectBox, Transformed, Shape):
             alive = ~dead.any(axis=0)
             # TPotRes: the entry depth of the last axis the ray is not parallel to
             potential = np.where(moving[2], enter[2], np.where(moving[1], enter[1], enter[0]))
-            t_length = np.max(np.where(moving, leave - enter, 0.0), axis=0)
+            # an axis the ray is parallel to has no depths (inf - inf): it does not count
+            t_length = np.subtract(leave, enter, out=np.zeros_like(leave), where=moving).max(axis=0)
             length = np.minimum(length, t_length)
             leaf = alive & (length < accuracy)
             found = leaf & (result[rows] > potential) & (potential > depth1[rows])
