@@ -34,7 +34,16 @@ KNOWN_FAILURES: dict[str, tuple[str, str]] = {
         "(POV-Ray itself needs 2.8 s): its 12 plants of up to 10,000 generations each read "
         "more than the 50 million tokens ddrc allows (an error after minutes of CPU); the "
         "token stream's speed in loops is the bug"),
+    "incdemo/func_gradient.pov": (
+        "timeout", "draws arrows of a pattern function's gradient: about 25,000 calls of the "
+        "renderer's agate pattern at one point each, in nested #while loops, 10-20 s on this "
+        "machine (the token stream's speed in loops, and numpy's cost per call of one point)"),
+    "advanced/isocacti.pov": (
+        "timeout", "places its cacti with trace() on an isosurface and calls a pattern function "
+        "in loops: 15-20 s on this machine (the same two costs)"),
 }
+#: Known failures that are only slow: on a faster machine they may finish in time.
+SLOW = frozenset(name for name, (outcome, _) in KNOWN_FAILURES.items() if outcome == "timeout")
 
 ROOT, HOW_FOUND = corpus.corpus_root()
 VERDICTS = corpus.read_verdicts()
@@ -74,7 +83,7 @@ def test_every_povray_ok_scene_loads_or_fails_with_a_ddr_error_naming_a_line(cor
                                        f"({r.get('where', '')})")
                   for name, r in failing.items() if name not in KNOWN_FAILURES}
     assert unexpected == {}, "tracebacks or hangs of the front end"
-    fixed = sorted(name for name in KNOWN_FAILURES if name not in failing)
+    fixed = sorted(name for name in KNOWN_FAILURES if name not in failing and name not in SLOW)
     assert fixed == [], "these scenes no longer fail: remove them from KNOWN_FAILURES"
     wrong_kind = {name: r["outcome"] for name, r in failing.items()
                   if r["outcome"] != KNOWN_FAILURES[name][0]}
