@@ -109,7 +109,8 @@ class Evaluator(ObjectEvaluator):
                             gamma=self.gamma(),
                             irid_wavelength=self.settings.get("irid_wavelength",
                                                               Settings.irid_wavelength),
-                            channels=self.unit_colours() if self.iridescent else ())
+                            channels=self.unit_colours()
+                            if self.iridescent or self.fades_to_colour else ())
         self.check_reflections(settings.max_trace_level)
         camera = self.camera if self.camera is not None else camera_basis()
         scene = Scene(camera=camera, lights=self.lights, objects=self.objects,

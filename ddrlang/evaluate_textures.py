@@ -40,6 +40,8 @@ class TextureEvaluator(FunctionEvaluator):
         self.default_texture = DEFAULT_TEXTURE
         #: whether some finish has irid (the scene then names the unit colours)
         self.iridescent = False
+        #: an interior has a fade_color (its exponential fade takes the unit colours)
+        self.fades_to_colour = False
 
     def set_default(self, node: Tree) -> None:
         """``#default { pigment {...} finish {...} texture {...} }``: the texture of
@@ -857,9 +859,9 @@ class TextureEvaluator(FunctionEvaluator):
 
     def interior(self, node: Tree) -> InteriorValue:
         """An ``interior`` block over the declared interior it names first: the
-        interior and the items of it that ddrc does not draw yet (``fade_color``,
-        ``caustics``, ``media`` ...).  ``ior 0`` is the atmosphere's 1, as POV-Ray's
-        Post_Process makes it."""
+        interior and the items of it that ddrc does not draw yet (``caustics``,
+        ``media`` ...).  ``ior 0`` is the atmosphere's 1, as POV-Ray's Post_Process
+        makes it."""
         children = node.children[1:]
         interior, features = Interior(), ()
         if children and is_reference(children[0]):
@@ -872,6 +874,10 @@ class TextureEvaluator(FunctionEvaluator):
                 features = features + (self.other_feature(item),)
                 continue
             key = str(item.children[0])
+            if key in ("fade_color", "fade_colour"):  # only its rgb counts (Parse_Interior)
+                changes["fade_color"] = self.color_of(item.children[1], promote=True)
+                self.fades_to_colour = True
+                continue
             value = self.length_of(item.children[1], key, AMOUNT_LIMIT)
             if key == "ior" and value < 0.0:
                 raise self.error(DdrValueError, f"ior must not be negative, not "

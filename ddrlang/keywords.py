@@ -49,10 +49,10 @@ tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace
 ultra_wide_angle uv_indices uv_mapping uv_vectors val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
 water_level waves width wood wrinkles write    
-fade_color    local subsurface translucency mm_per_unit
+local subsurface translucency mm_per_unit
 agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial use_index use_color use_colour
 use_alpha premultiplied
-image_pattern no_image aperture  fade_colour xyz gamma  tau now
+image_pattern no_image aperture  xyz gamma  tau now
 if ifdef ifndef else elseif end while for switch case break range default undef
 macro include declare fopen fclose read write debug error warning tiff exr hdr
 

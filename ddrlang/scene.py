@@ -507,11 +507,13 @@ class ShapeSpec:
 class Interior:
     """An object's ``interior``: its index of refraction and the fade of light
     travelling inside it, with POV-Ray's defaults (``source/backend/interior``).
-    ``fade_distance`` 0 means no fade; ``fade_power`` 1000 or more is exponential."""
+    ``fade_distance`` 0 means no fade; ``fade_power`` 1000 or more is exponential;
+    ``fade_color`` is the rgb the fade tends to far inside (None: black)."""
 
     ior: float = 1.0
     fade_distance: float = 0.0
     fade_power: float = 0.0
+    fade_color: Color | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -775,7 +777,8 @@ class Settings:
     noise_generator: int = 2  # of the patterns and fogs that name none of their own
     irid_wavelength: tuple[float, float, float] = (0.70, 0.52, 0.48)
     #: the unit colours red, green and blue as constants, by which the renderer splits
-    #: an iridescent light term into its channels (empty when no finish has irid)
+    #: an iridescent light term, or an exponential fade to a colour, into its channels
+    #: (empty when no finish has irid and no interior a fade_color)
     channels: tuple[Color, ...] = ()
 
 

@@ -986,19 +986,30 @@ class Tracer:
 
     def _conserved(self, batch: RayBatch, hit, filtered, energy: "EnergyKept") -> RayBatch:
         """The transmitted rays ``batch`` (``hit``: each one's hit; ``filtered``:
-        whether it carries ``filCol``) times ``1 - R`` (:meth:`_energy_kept`): their
-        scales take the float part, and a copy of each ray takes each colour part."""
-        result = replace(batch, scale=batch.scale * np.where(filtered, energy.plain[hit], 1.0))
-        for key, scalars, factor in energy.parts:
-            rows = np.flatnonzero(filtered & (scalars[hit] != 0.0))
+        whether it carries ``filCol``) times ``1 - R`` (:meth:`_energy_kept`)."""
+        parts = [((key, "conserve_energy"), np.where(filtered, scalars[hit], 0.0), factor)
+                 for key, scalars, factor in energy.parts]
+        return self._split(batch, np.where(filtered, energy.plain[hit], 1.0), parts)[0]
+
+    def _split(self, batch: RayBatch, plain: np.ndarray, parts: list) -> tuple[RayBatch,
+                                                                               np.ndarray]:
+        """The rays ``batch`` times a sum of shares: their scales take ``plain`` (per
+        ray), and a copy of each ray takes each of ``parts``, ``(key, scalars, polynomial)``
+        (per ray: its scalar, its path times the polynomial).  Returns the rays and the
+        row of ``batch`` each came from."""
+        result = replace(batch, scale=batch.scale * plain)
+        origin = [np.arange(len(batch.scale))]
+        for key, scalars, factor in parts:
+            rows = np.flatnonzero(scalars != 0.0)
             if rows.size == 0:
                 continue
             copy = batch.taken(rows)
-            path = np.array([self._path_times(p, (p, key, "conserve_energy"), factor)
-                             for p in copy.path.tolist()], dtype=np.int64)
-            result = RayBatch.joined(result, replace(copy, scale=copy.scale * scalars[hit[rows]],
+            path = np.array([self._path_times(p, (p, key), factor) for p in copy.path.tolist()],
+                            dtype=np.int64)
+            result = RayBatch.joined(result, replace(copy, scale=copy.scale * scalars[rows],
                                                      path=path))
-        return result
+            origin.append(rows)
+        return result, np.concatenate(origin)
 
     def _fresnel_ior(self, rays: RayBatch, mine: np.ndarray, k: int) -> np.ndarray | None:
         """The ratio of the indices of refraction at the hits ``mine`` of object ``k``
@@ -1045,7 +1056,7 @@ class Tracer:
             mixed = transmitted.filtered & self.table.leaf_transparency[objects]
         plain = np.flatnonzero(transmitted.filtered & ~mixed)
         path[plain] = self._paths_after(path[plain], objects[plain], self._transmitted_path)
-        scale = rays.scale[source] * transmitted.scale_factor
+        scale = rays.scale[source]
         reflected = rays.reflected_at(source)
         if reflected is not None:  # a total internal reflection is one (ComputeReflection)
             reflected = reflected | ~transmitted.filtered
@@ -1066,6 +1077,12 @@ class Tracer:
                              (rays.level[source] + transmitted.new_level)[pick],
                              transmitted.inside[pick],
                              None if reflected is None else reflected[pick])
+        fade = transmitted.fade
+        if fade is not None:  # the fade inside the object left: its share, fade_color's
+            batch, rows = self._split(batch, fade.factor[pick],
+                                      [(("fade", key), scalars[pick], factor)
+                                       for key, scalars, factor in fade.parts])
+            pick = pick[rows]
         if energy is None:
             return batch
         return self._conserved(batch, source[pick], transmitted.filtered[pick], energy)
@@ -1373,8 +1390,11 @@ class Tracer:
                 filters, filter_value = self._through_textures(filters, len(point), ray, at,
                                                                *textures)
             if crossing_fade is not None:
-                filter_value *= crossing_fade[:, None]
-                fade[ray] *= crossing_fade
+                filter_value *= crossing_fade.value
+                plain = ~crossing_fade.coloured
+                fade[ray[plain]] *= crossing_fade.factor[plain]
+                if crossing_fade.parts:
+                    filters = self._faded_shares(filters, len(point), ray, crossing_fade)
             # ComputeShadowColour: a crossing that lets through less than adc_bailout (the
             # mean of its colour's magnitudes) is a full shadow
             filter_value[np.abs(filter_value).sum(axis=1) / 3.0 < self.adc_bailout] = 0.0
@@ -1393,6 +1413,27 @@ class Tracer:
         # POV-Ray skips a light that reaches the point with all of its colour below EPSILON
         reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
         return reaches, filters.of_items(reaches), fade[reaches], value[reaches]
+
+    def _faded_shares(self, filters: "Shares", n_points: int, ray, crossing_fade) -> "Shares":
+        """A light's ``filters`` after its shadow rays ``ray`` travelled inside interiors
+        with a ``fade_color`` (``crossing_fade``, renderer.transport.Fade, per ray): on
+        those rays each part keeps the fade's own share, and a copy of it takes each
+        colour's share, its path times the colour."""
+        row = np.full(n_points, -1, dtype=np.int64)
+        row[ray] = np.arange(len(ray))
+        at = row[filters.item]
+        faded = np.flatnonzero(at >= 0)
+        faded = faded[crossing_fade.coloured[at[faded]]]
+        share = filters.share.copy()
+        share[faded] *= crossing_fade.factor[at[faded]]
+        items, shares, paths = [filters.item], [share], [filters.path]
+        for key, scalars, factor in crossing_fade.parts:
+            mine = faded[scalars[at[faded]] != 0.0]
+            items.append(filters.item[mine])
+            shares.append(filters.share[mine] * scalars[at[mine]])
+            paths.append(np.array([self._path_times(p, (p, ("fade", key)), factor)
+                                   for p in filters.path[mine].tolist()], dtype=np.int64))
+        return Shares(np.concatenate(items), np.concatenate(shares), np.concatenate(paths))
 
     def _fog_light(self, filters: "Shares", value, fade, rows, origin, direction, depth,
                    inside) -> "Shares":

@@ -19,8 +19,12 @@ colours, so the path polynomial of a transmitted ray is the ray's path times
   method, or reflects it totally (then unfiltered, and the surface's own
   reflection is not traced: it is the same ray).
 - Inside an interior with ``fade_distance``, the light is multiplied by
-  ``1 / (1 + (d/fade_distance)^fade_power)`` (``exp(-d/fade_distance)`` for
-  ``fade_power >= 1000``) over the distance ``d`` it travelled inside.
+  ``s = 1 / (1 + (d/fade_distance)^fade_power)`` (``exp(-d/fade_distance)`` for
+  ``fade_power >= 1000``) over the distance ``d`` it travelled inside.  A
+  ``fade_color`` F makes it ``s + (1 - s) F`` per channel: the ray goes on as
+  two, one times ``s``, one times ``1 - s`` whose path takes F (:class:`Fade`);
+  the exponential fade to a constant F, ``exp(-(1 - F_c) d/fade_distance)`` per
+  channel c, goes on as three, each with its channel's unit colour.
 - A shadow ray passes transparent objects: each surface it crosses multiplies
   the light by that surface's ``filCol`` and, where the shadow ray is inside the
   object, by the fade of the distance since the previous crossing (here
@@ -43,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ddrlang.scene import EPSILON, Interior, Scene
+from renderer import polynomial as poly
 from renderer.lights import SHADOW_TOLERANCE
 from renderer.shading import reflect, reflect_above
 from renderer.vectors import GREY, dot, normalize, take_rows
@@ -59,6 +64,21 @@ class Transition:
 
     inside: int  # index of the interiors after the crossing
     ior: float
+
+
+@dataclass
+class Fade:
+    """The fade of rays over the distances they travelled inside their objects:
+    ``factor`` (n,) the scalar of their own share, ``value`` (n, 3) the render-time
+    rgb of the whole fade, and ``parts``, ``(key, scalars (n,), polynomial)`` each:
+    the shares whose path takes an interior's ``fade_color`` or, for the exponential
+    fade, a channel's unit colour (``key``: the interior, and the channel; ``coloured``
+    marks the rays that have parts)."""
+
+    factor: np.ndarray
+    value: np.ndarray
+    coloured: np.ndarray
+    parts: list
 
 
 class Transport:
@@ -85,6 +105,14 @@ class Transport:
             self.interior_of[k] = numbers[key]
             hollow[numbers[key]] = obj.hollow
         self.hollow_interior = np.array(hollow, dtype=bool)
+        #: per interior with a ``fade_color`` that is not black: its polynomial and rgb
+        self.fade_colors = {number: (poly.from_color(interior.fade_color),
+                                     interior.fade_color.value(scene.symbols))
+                            for number, interior in enumerate(self.interiors)
+                            if interior.fade_color is not None
+                            and not interior.fade_color.is_black}
+        #: red, green and blue as polynomials, for the exponential fade to a colour
+        self.channel_polys = [poly.from_color(c) for c in scene.settings.channels]
         self.interior_of = self.interior_of[owner]
         self.transmits = np.array([m.transparent for m in materials], dtype=bool)[material_of]
         values = [m.transmission_value if m.transmission is not None else np.zeros(3)
@@ -188,10 +216,10 @@ class Transport:
         return result
 
     def fade(self, objects: np.ndarray, distance: np.ndarray, inside_mask: np.ndarray,
-             shadow: bool) -> np.ndarray | None:
-        """The fade factor over ``distance`` travelled inside each ray's object (1 where
-        the ray is not inside it or it does not fade); None when nothing fades."""
-        factor = None
+             shadow: bool) -> Fade | None:
+        """The fade over ``distance`` travelled inside each ray's object (1 where the
+        ray is not inside it or it does not fade); None when nothing fades."""
+        fade = None
         for number in np.unique(self.interior_of[objects]):
             interior = self.interiors[int(number)]
             if abs(interior.fade_distance) <= EPSILON or (shadow and interior.fade_power <= 0.0):
@@ -199,15 +227,40 @@ class Transport:
             mine = np.flatnonzero(inside_mask & (self.interior_of[objects] == number))
             if mine.size == 0:
                 continue
-            if factor is None:
-                factor = np.ones(len(objects))
+            if fade is None:
+                fade = Fade(np.ones(len(objects)), np.ones((len(objects), 3)),
+                            np.zeros(len(objects), dtype=bool), [])
             depth = distance[mine] / interior.fade_distance
+            exponential = interior.fade_power >= EXPONENTIAL_FADE_POWER
+            colour = self.fade_colors.get(int(number))
             with np.errstate(over="ignore"):  # far inside: no light
-                if interior.fade_power >= EXPONENTIAL_FADE_POWER:
-                    factor[mine] = np.exp(-depth)
-                else:
-                    factor[mine] = 1.0 / (1.0 + depth ** interior.fade_power)
-        return factor
+                if colour is not None and exponential:
+                    self._exponential_colour_fade(fade, mine, depth, number, colour[1])
+                    continue
+                factor = np.exp(-depth) if exponential else 1.0 / (1.0 + depth **
+                                                                    interior.fade_power)
+            fade.factor[mine] = factor
+            fade.value[mine] = factor[:, None]
+            if colour is not None:  # F + (1 - F) s: a share 1 - s that takes F
+                polynomial, value = colour
+                scalars = np.zeros(len(objects))
+                scalars[mine] = 1.0 - factor
+                fade.value[mine] += scalars[mine, None] * value
+                fade.coloured[mine] = True
+                fade.parts.append(((int(number),), scalars, polynomial))
+        return fade
+
+    def _exponential_colour_fade(self, fade: Fade, mine, depth, number, value) -> None:
+        """``exp(-(1 - F_c) d / fade_distance)`` per channel c for the rays ``mine`` (F a
+        constant, renderer.drawable): a share per channel, each taking the unit colour of
+        its channel."""
+        fade.factor[mine] = 0.0
+        fade.coloured[mine] = True
+        for channel, unit in enumerate(self.channel_polys):
+            scalars = np.zeros(len(fade.factor))
+            scalars[mine] = np.exp(-(1.0 - value[channel]) * depth)
+            fade.value[mine, channel] = scalars[mine]
+            fade.parts.append(((int(number), channel), scalars, unit))
 
 
 @dataclass
@@ -218,7 +271,7 @@ class Transmitted:
     origin: np.ndarray
     direction: np.ndarray
     inside: np.ndarray  # (m,) interiors of the new rays
-    scale_factor: np.ndarray  # (m,) fade inside the object just left
+    fade: Fade | None  # (m,) fade inside the object just left
     weight_factor: np.ndarray  # (m,) max |filCol|
     filtered: np.ndarray  # (m,) bool: the ray carries filCol (False: total reflection)
     new_level: np.ndarray  # (m,) bool: the ray is a new trace level (refracted, reflected)
@@ -293,7 +346,7 @@ def transmitted_rays(transport: Transport, direction, point, normal, depth, obj,
     fade = transport.fade(o, depth[source], was_inside, shadow=False)
     return Transmitted(source=source, origin=take_rows(point, source),
                        direction=take_rows(new_direction, traced), inside=new_inside[traced],
-                       scale_factor=np.ones(len(source)) if fade is None else fade,
+                       fade=fade,
                        weight_factor=w1[source], filtered=~total[traced],
                        new_level=refracts[traced], total_reflection=total_reflection)
 

@@ -17,6 +17,7 @@ import pytest
 
 import ddrlang
 from renderer import render
+from renderer.drawable import undrawn
 from renderer.povray import render_povray
 from rerender import assert_evaluate_is_rerender
 
@@ -32,6 +33,8 @@ CONSTRUCTS = {
     "refraction.pov": "interior { ior } of a ball of glass and of water",
     "total_reflection.pov": "total internal reflection, a colour reflection of glass",
     "fade.pov": "fade_distance with fade_power 2, 1001 and none, in rays and shadows",
+    "fade_color.pov": "fade_color (power < 1000): declared colours, white, black, nested, shadows",
+    "fade_color_exponential.pov": "fade_color with fade_power >= 1000: constant colours, shadows",
     "nested.pov": "a bubble in glass, overlapping glass, a union sharing its interior",
     "trace_limits.pov": "max_trace_level and adc_bailout along transmitted rays",
     "fog.pov": "constant fog of a declared colour with filter and transmit; hollow",
@@ -77,6 +80,8 @@ NEW_COLOURS = [
     ("refraction.pov", {"Glass": [0.5, 0.9, 0.6], "Lamp": [1.4, 0.9, 0.7]}),
     ("total_reflection.pov", {"Glass": [0.95, 0.6, 0.5], "Mirror": [0.1, 0.3, 0.25]}),
     ("fade.pov", {"Amber": [0.4, 0.9, 0.8], "Lamp": [0.9, 1.0, 1.5]}),
+    ("fade_color.pov", {"Tea": [0.3, 0.9, 0.6], "Sea": [0.7, 0.2, 0.4], "Lamp": [0.9, 1.0, 1.5]}),
+    ("fade_color_exponential.pov", {"Floor": [0.3, 0.6, 0.9], "Lamp": [0.9, 1.0, 1.5]}),
     ("nested.pov", {"Glass": [0.6, 0.8, 0.95]}),
     ("trace_limits.pov", {"Pane": [0.9, 0.6, 0.4]}),  # the same largest component: the same tree
     ("fog.pov", {"Mist": [0.9, 0.5, 0.3], "Lamp": [0.7, 0.9, 1.3]}),
@@ -95,7 +100,8 @@ def test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene(name, new)
     assert_evaluate_is_rerender(lambda: _parse(text, path, 80, 60), new)
 
 
-REWRITTEN = NEW_COLOURS[:3] + NEW_COLOURS[-3:]  # filter, rgbt/rgbft, refraction, fogs, reflection
+#: filter, rgbt/rgbft, refraction, fade_color, fogs, reflection
+REWRITTEN = NEW_COLOURS[:3] + NEW_COLOURS[5:6] + NEW_COLOURS[-3:]
 
 
 @pytest.mark.povray
@@ -163,6 +169,17 @@ def test_bad_interiors_are_located_errors(interior, message):
     with pytest.raises(ddrlang.DdrError, match=message) as info:
         ddrlang.parse(f"#declare C = rgb 0.5;\nsphere {{ 0, 1 interior {{ {interior} }} }}")
     assert info.value.line == 2
+
+
+def test_an_exponential_fade_to_a_colour_variable_is_not_drawn():
+    """``exp(-(1 - F) d / fade_distance)`` is no polynomial in F; a constant F is drawn."""
+    scene = "#declare Tea = rgb <0.9, 0.5, 0.2>;\nsphere {{ 0, 1 pigment {{ rgbf 1 }} " \
+            "interior {{ fade_distance 1 fade_power {} fade_color {} }} }}"
+    missing = undrawn(ddrlang.parse(scene.format(1000, "Tea"), "glass.pov"))
+    assert [(f.name, f.span.line) for f in missing] == [
+        ("a colour variable in 'fade_color' with a fade_power of 1000 or more", 2)]
+    for power, colour in ((1000, "rgb <0.9, 0.5, 0.2>"), (999, "Tea")):
+        assert undrawn(ddrlang.parse(scene.format(power, colour), "glass.pov")) == []
 
 
 def test_fog_does_not_reach_inside_an_object_that_is_not_hollow():
