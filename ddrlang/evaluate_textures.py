@@ -19,8 +19,9 @@ from ddrlang.image_maps import bump_map_pattern, image_map_pattern
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, MaterialValue,
                                  NormalValue, OtherValue, PigmentValue, TransformValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
-from ddrlang.scene import (EPSILON, Color, Feature, Finish, Interior, Normal, Pattern,
-                           PatternPigment, Pigment, Texture, Warp, pigment_leaves)
+from ddrlang.scene import (EPSILON, EXPONENTIAL_FADE_POWER, Color, Feature, Finish,
+                           Interior, Normal, Pattern, PatternPigment, Pigment, Texture, Warp,
+                           pigment_leaves)
 
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
@@ -883,7 +884,21 @@ class TextureEvaluator(FunctionEvaluator):
                 raise self.error(DdrValueError, f"ior must not be negative, not "
                                  f"{number_text(value)}", item.children[1])
             changes[key] = 1.0 if key == "ior" and value == 0.0 else value
-        return InteriorValue(replace(interior, **changes), features)
+        interior = replace(interior, **changes)
+        if interior.fade_color is not None and interior.fade_power >= EXPONENTIAL_FADE_POWER:
+            self.lock_fade_color(interior.fade_color, node)
+        return InteriorValue(interior, features)
+
+    def lock_fade_color(self, color: Color, where) -> None:
+        """Lock the symbols of a ``fade_color`` that fades exponentially: ``exp(-(1 - F)
+        d / fade_distance)`` is no polynomial in F, so a fit must keep F (a warning
+        names a declared colour locked so)."""
+        for _, sid in color.terms:
+            symbol = self.symbols[sid]
+            if symbol.is_variable:
+                self.warn(f"'{symbol.name}' is the fade_color of an exponential fade "
+                          "(fade_power 1000 or more): ddrc keeps it as it is", where)
+            symbol.locked = True
 
     def reflection_amount(self, node):
         """A reflection: a float or a colour (ddrlang.scene.FloatOrColor)."""

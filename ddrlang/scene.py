@@ -503,6 +503,10 @@ class ShapeSpec:
         return self.params[name]
 
 
+#: ``fade_power`` from which an interior's fade is exponential (ComputeLightedTexture).
+EXPONENTIAL_FADE_POWER = 1000.0
+
+
 @dataclass(frozen=True)
 class Interior:
     """An object's ``interior``: its index of refraction and the fade of light

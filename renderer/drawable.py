@@ -15,7 +15,6 @@ from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.scene_columns import ObjectColumns
 from renderer.patterns.normals import drawn_normal
 from renderer.shapes import SHAPES
-from renderer.transport import EXPONENTIAL_FADE_POWER
 
 
 #: What ddrc will never draw exactly: its result is random (``crand``, jittered area
@@ -69,10 +68,7 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
                   for key, texture in distinct.items()}
     # the objects one by one only where one of them may have something undrawn
     if (any(any(parts) for parts in of_texture.values())
-            or any(columns.features) or not set(columns.kinds) <= SHAPES.keys()
-            # the scene names the unit colours where an interior may fade to a colour
-            or (scene.settings.channels
-                and any(_fades_to_a_variable(obj, scene) for obj in scene.objects))):
+            or any(columns.features) or not set(columns.kinds) <= SHAPES.keys()):
         found.extend(_undrawn_objects(scene, of_texture))
     if scene.sky is not None:
         for pigment in scene.sky.pigments:
@@ -88,9 +84,6 @@ def _undrawn_objects(scene: Scene, of_texture: dict) -> list[Feature]:
         if obj.shape.kind not in SHAPES and not obj.features:
             found.append(Feature(f"the object '{obj.shape.kind}'", obj.span))
         found.extend(obj.features)
-        if _fades_to_a_variable(obj, scene):
-            found.append(Feature("a colour variable in 'fade_color' with a fade_power of "
-                                 "1000 or more", obj.span))
         for texture in (obj.texture, obj.interior_texture):  # its own, then its inside's
             if texture is None:
                 continue
@@ -100,15 +93,6 @@ def _undrawn_objects(scene: Scene, of_texture: dict) -> list[Feature]:
             if any(_refracts_through_layers(layers, obj, scene) for layers in layered):
                 found.append(Feature("a layered texture on an object with an ior", obj.span))
     return found
-
-
-def _fades_to_a_variable(obj, scene: Scene) -> bool:
-    """Whether the object's interior fades exponentially to a ``fade_color`` with a colour
-    variable in it: ``exp(-(1 - F) d / fade_distance)`` is no polynomial in F."""
-    interior = obj.interior
-    return (interior is not None and interior.fade_color is not None
-            and interior.fade_power >= EXPONENTIAL_FADE_POWER
-            and any(scene.symbols[sid].is_variable for _, sid in interior.fade_color.terms))
 
 
 def _undrawn_in_texture(texture: Texture,

@@ -46,13 +46,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ddrlang.scene import EPSILON, Interior, Scene
+from ddrlang.scene import EPSILON, EXPONENTIAL_FADE_POWER, Interior, Scene
 from renderer import polynomial as poly
 from renderer.lights import SHADOW_TOLERANCE
 from renderer.shading import reflect, reflect_above
 from renderer.vectors import GREY, dot, normalize, take_rows
-#: ``fade_power`` from which the fade is exponential (ComputeLightedTexture).
-EXPONENTIAL_FADE_POWER = 1000.0
 #: The atmosphere's index of refraction.
 ATMOSPHERE_IOR = 1.0
 
@@ -252,8 +250,8 @@ class Transport:
 
     def _exponential_colour_fade(self, fade: Fade, mine, depth, number, value) -> None:
         """``exp(-(1 - F_c) d / fade_distance)`` per channel c for the rays ``mine`` (F a
-        constant, renderer.drawable): a share per channel, each taking the unit colour of
-        its channel."""
+        constant: ddrlang locks its symbols): a share per channel, each taking the unit
+        colour of its channel."""
         fade.factor[mine] = 0.0
         fade.coloured[mine] = True
         for channel, unit in enumerate(self.channel_polys):

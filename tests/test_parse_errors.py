@@ -172,8 +172,7 @@ NOT_DRAWN = [
     ("mesh { triangle { 0, x, y texture { pigment { rgb 1 } } } }",
      "'texture' in a mesh's triangle"),
     ("sphere { 0, 1 normal { facets 0.5 } }", "the normal pattern 'facets'"),
-    ("#declare F = rgb 0.5; sphere { 0, 1 interior { fade_distance 1 fade_power 1000 "
-     "fade_color F } }", "a colour variable in 'fade_color' with a fade_power of 1000 or more"),
+    ("sphere { 0, 1 interior { ior 1.5 fade_color rgb 0.5 } }", "'fade_color'"),
     ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 } }", "the pigment pattern 'julia'"),
     ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 interior 1, 200 exterior 5, 1 } }",
      "the pigment pattern 'julia'"),

@@ -17,7 +17,6 @@ import pytest
 
 import ddrlang
 from renderer import render
-from renderer.drawable import undrawn
 from renderer.povray import render_povray
 from rerender import assert_evaluate_is_rerender
 
@@ -171,15 +170,16 @@ def test_bad_interiors_are_located_errors(interior, message):
     assert info.value.line == 2
 
 
-def test_an_exponential_fade_to_a_colour_variable_is_not_drawn():
-    """``exp(-(1 - F) d / fade_distance)`` is no polynomial in F; a constant F is drawn."""
-    scene = "#declare Tea = rgb <0.9, 0.5, 0.2>;\nsphere {{ 0, 1 pigment {{ rgbf 1 }} " \
-            "interior {{ fade_distance 1 fade_power {} fade_color {} }} }}"
-    missing = undrawn(ddrlang.parse(scene.format(1000, "Tea"), "glass.pov"))
-    assert [(f.name, f.span.line) for f in missing] == [
-        ("a colour variable in 'fade_color' with a fade_power of 1000 or more", 2)]
-    for power, colour in ((1000, "rgb <0.9, 0.5, 0.2>"), (999, "Tea")):
-        assert undrawn(ddrlang.parse(scene.format(power, colour), "glass.pov")) == []
+@pytest.mark.parametrize("power,locked", [(1000, True), (999, False)])
+def test_an_exponential_fade_keeps_its_fade_color(power, locked):
+    """``exp(-(1 - F) d / fade_distance)`` is no polynomial in F: a fit must keep F
+    (its colour is locked, with a warning), and a fade below power 1000 varies it."""
+    scene = ddrlang.parse("#declare Tea = rgb <0.9, 0.5, 0.2>;\nsphere { 0, 1 pigment { rgbf 1 } "
+                          f"interior {{ fade_distance 1 fade_power {power} fade_color Tea }} }}",
+                          "glass.pov", 8, 6)
+    assert scene.colors["Tea"].locked == locked
+    assert [w.split(": warning")[0] for w in scene.warnings if "'Tea' is the fade_color" in w] \
+        == (["glass.pov:2:34"] if locked else [])
 
 
 def test_fog_does_not_reach_inside_an_object_that_is_not_hollow():
