@@ -56,7 +56,11 @@ class FunctionEvaluator(ExpressionEvaluator):
             if isinstance(child, Tree) and child.data == "function_parameters":
                 parameters = tuple(str(t) for t in child.children
                                    if t.type not in ("PAREN_OPEN", "PAREN_CLOSE"))
-        span = self.span(Tree("at", [block]))
+        return self.function_of_body(body, parameters, self.span(Tree("at", [block])))
+
+    def function_of_body(self, body, parameters: tuple, span) -> Function:
+        """The Function of a function's body (``function_body``'s child) of
+        ``parameters``, written at ``span``."""
         if isinstance(body, Tree) and body.data == "function_transform":
             return Function(parameters, FunctionTransform(self.transform_value(body.children[1])),
                             span)
@@ -137,6 +141,9 @@ class FunctionEvaluator(ExpressionEvaluator):
         if value.features:
             return Feature("a function of a pigment with " + value.features[0].name, span)
         pigment = value.pigment
+        if isinstance(pigment, PatternPigment) and any(p.pattern.kind == "uv_mapping"
+                                                       for p in pigment.patterns()):
+            return Feature("a function of a uv_mapped pigment", span)  # no surface there
         leaves = pigment.leaves() if isinstance(pigment, PatternPigment) else (pigment,)
         for leaf in leaves:
             for _, sid in leaf.terms:

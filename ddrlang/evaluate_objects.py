@@ -27,16 +27,20 @@ from ddrlang import expressions as ex
 from ddrlang import extents, fonts, prisms, transforms
 from ddrlang.errors import DdrSyntaxError, DdrTypeError, DdrUnsupportedError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
-from ddrlang.evaluate_textures import TextureEvaluator, is_reference
+from ddrlang.evaluate_textures import TextureEvaluator, blend_entry, is_reference
 from ddrlang.expressions import MaterialValue
 from ddrlang.limits import AMOUNT_LIMIT, COORDINATE_LIMIT, TRANSFORM_LIMIT
 
 #: POV-Ray's MAX_ORDER: the highest order of a poly.
 POLY_MAX_ORDER = 35
 from ddrlang.scene import (EPSILON, RAY_FLAGS, AllOf, AnyOf, AreaLight, Feature, Interior, Light,
-                           NoneOf, NotIntersected, Object, RayBound, Region, ShapeSpec, Solid,
-                           Span, Texture)
+                           FunctionTransform, NoneOf, NotIntersected, Object, Pattern,
+                           PatternPigment, RayBound, Region, ShapeSpec, Solid, Span, Texture)
 
+#: The most points a side of a height_field function's grid (a 4096 x 4096 image).
+MAX_HF_FUNCTION_SIZE = 4096
+#: A mesh2's blocks besides its lists of numbers (held whole by the token stream).
+_MESH2_BLOCKS = frozenset({"uv_vectors", "uv_indices", "texture_list"})
 #: The rules of an object's modifiers (``?modifier`` in grammar/ddr.lark): where a
 #: prism's points end.
 MODIFIER_RULES = frozenset("""pigment finish texture transform open interior inverse sturm
@@ -60,6 +64,9 @@ class Primitive:
     clip: tuple = ()  # the objects of its ``clipped_by``
     bounds: tuple = ()  # the objects of its ``bounded_by``
     flags: frozenset = frozenset()  # its RAY_FLAGS and ``double_illuminate``
+    #: a mesh's own textures, in its object space (:func:`mesh_texture`)
+    textures: tuple = ()
+    uv_mapped: bool = False  # ``uv_mapping``: its textures given later are uv_mapped
     type_name = "an object"
 
 
@@ -145,7 +152,7 @@ _IDENTITY3 = np.eye(3)
 #: The objects whose placing :meth:`ObjectEvaluator.placed` keeps at once.
 PLACED_KEPT = 64
 #: The shapes POV-Ray gives no inside (PATCH_OBJECT), which ``inside`` refuses.
-PATCH_KINDS = frozenset({"triangle", "bicubic_patch"})
+PATCH_KINDS = frozenset({"triangle", "bicubic_patch", "parametric"})
 
 
 class ObjectEvaluator(TextureEvaluator):
@@ -703,14 +710,20 @@ class ObjectEvaluator(TextureEvaluator):
         source = node.children[1]
         options = [c for c in node.children[2:] if isinstance(c, Tree) and c.data == "hf_option"]
         modifiers = node.children[2 + len(options):]
+        water_level, smooth = 0.0, False
+        for option in options:
+            if option.children[0].type == "SMOOTH":
+                smooth = True
+            else:
+                water_level = self.float_of(option.children[1])
         if source.data == "hf_function":
-            if str(source.children[0]) != "function":
-                raise self.error(DdrValueError, f"a height_field of '{source.children[0]}': "
-                                 "expected an image file or 'function'", source)
-            prim = Primitive(ShapeSpec("height_field", {}), transforms.IDENTITY, None,
-                             self.span(node), (self.feature("a height_field of a function",
-                                                            source),))
-            return self.modify(prim, modifiers)
+            params = self.hf_function(source)
+            features = params.pop("features")
+            # a function ddrc cannot evaluate leaves the shape without parameters
+            shape = ShapeSpec("height_field", {} if features else {
+                **params, "smooth": smooth, "water_level": water_level})
+            return self.modify(Primitive(shape, transforms.IDENTITY, None, self.span(node),
+                                         features), modifiers)
         *kind, name_node = source.children
         if kind and str(kind[0]) not in IMAGE_TYPES:
             raise self.error(DdrValueError, f"'{kind[0]}' is not an image type of POV-Ray's "
@@ -725,16 +738,32 @@ class ObjectEvaluator(TextureEvaluator):
         if path is None:
             raise self.error(DdrValueError, f"the height_field's image '{name}' is in neither "
                              "the scene's folder nor the library path", name_node)
-        water_level, smooth = 0.0, False
-        for option in options:
-            if option.children[0].type == "SMOOTH":
-                smooth = True
-            else:
-                water_level = self.float_of(option.children[1])
         shape = ShapeSpec("height_field", {"image": str(path), "smooth": smooth,
                                            "water_level": water_level})
         prim = Primitive(shape, transforms.IDENTITY, None, self.span(node))
         return self.modify(prim, modifiers)
+
+    def hf_function(self, source: Tree) -> dict:
+        """``function W, H { BODY }`` of a height field (Parse_Image): its function of
+        x, y, z, its grid's size (each rounded, at least 2: POV-Ray divides by one less)
+        and what in the function ddrc does not draw (``features``)."""
+        keyword, width_node, height_node, body = source.children
+        if str(keyword) != "function":
+            raise self.error(DdrValueError, f"a height_field of '{keyword}': expected an "
+                             "image file or 'function'", source)
+        size = []
+        for where in (width_node, height_node):
+            value = int(self.float_of(where) + 0.5)
+            if not 2 <= value <= MAX_HF_FUNCTION_SIZE:
+                raise self.error(DdrValueError, "a height_field function's grid is 2 to "
+                                 f"{MAX_HF_FUNCTION_SIZE} points a side, not {value}", where)
+            size.append(value)
+        function = self.function_of_body(body.children[0], ("x", "y", "z"), self.span(body))
+        if isinstance(function.body, FunctionTransform):
+            raise self.error(DdrValueError, "a height_field's function gives a number or a "
+                             "pigment's colour, not a transform", body)
+        return {"function": function, "size": tuple(size), "features": function.features()}
+
     def prism(self, node: Tree):
         """``prism { [sweep] [spline] height1, height2, n, <p1>, ..., <pn> [open] ... }``:
         its spline segments as ``Parse_Prism`` and ``Compute_Prism`` make them."""
@@ -884,54 +913,118 @@ class ObjectEvaluator(TextureEvaluator):
     def _mesh_of(self, node: Tree, modifiers, triangles, single_precision: bool = True):
         """The mesh of ``triangles`` (triangle and smooth_triangle nodes); a lone
         smooth_triangle is its own ``node`` and keeps its modifiers."""
-        corners, normals, features = [], [], []
+        corners, normals, features, uv, textures = [], [], [], [], []
         for child in triangles:
             smooth = child.children[0].type == "SMOOTH_TRIANGLE"
             args = child.children[1:7 if smooth else 4]
             points = [self.point_of(a, "the triangle's corner") for a in args[::2 if smooth else 1]]
             corners.append(points)
             normals.append([self.vector_of(a) for a in args[1::2]] if smooth else None)
-            if child is not node:
-                features.extend(self._mesh_triangle_features(child.children[len(args) + 1:]))
-        return self._mesh_object(node, np.array(corners, dtype=np.float64), normals, features,
-                                 modifiers, single_precision)
+            if child is not node:  # a lone smooth_triangle's are the object's
+                corner_uv, own, found = self._mesh_triangle_items(child.children[len(args) + 1:])
+                features.extend(found)
+                uv.append(corner_uv)
+                textures.append(own)
+        corners = np.array(corners, dtype=np.float64)
+        if not any(uv) and not any(textures):  # most meshes: nothing per triangle
+            return self._mesh_object(node, corners, normals, features, modifiers,
+                                     single_precision)
+        # Mesh_Hash_Texture: each distinct texture once, by identity
+        listed = list({id(t): t for own in textures for t in own}.values())
+        index = {id(t): k for k, t in enumerate(listed)}
+        face_textures = np.array([[index[id(t)] for t in own] + [-1] * (3 - len(own))
+                                  for own in textures], dtype=np.int64).reshape(-1, 3)
+        uv = np.array([((0.0, 0.0),) * 3 if given is None else given for given in uv],
+                      dtype=np.float64) if any(uv) else None
+        return self._mesh_object(node, corners, normals, features, modifiers, single_precision,
+                                 uv, tuple(listed), face_textures)
 
     def mesh2(self, node: Tree):
-        """``mesh2 { vertex_vectors { } normal_vectors { } face_indices { }
-        normal_indices { } ... modifiers }``: the triangles that its lists index."""
-        lists, modifiers, features = {}, [], []
+        """``mesh2 { vertex_vectors { } normal_vectors { } uv_vectors { } texture_list { }
+        face_indices { } normal_indices { } uv_indices { } ... modifiers }``: the
+        triangles that its lists index (Parse_Mesh2), with their uv coordinates and
+        their textures."""
+        lists, modifiers = {}, []
         for child in node.children[1:]:
-            if child.data == "mesh2_list":
-                keyword = str(child.children[0])
-                if keyword in lists:
-                    raise self.error(DdrValueError, f"a second '{keyword}' in the mesh2", child)
-                lists[keyword] = child
-            elif child.data == "other_modifier" and str(first_token(child)) == "texture_list":
-                features.append(self.feature("a mesh2's texture_list", child))
-            elif child.data == "other_modifier" and str(first_token(child)) in ("uv_vectors",
-                                                                              "uv_indices"):
-                continue  # uv coordinates place image maps, which ddrc does not draw
+            word = (str(child.children[0]) if child.data == "mesh2_list" else
+                    str(first_token(child)) if child.data == "other_modifier" else None)
+            if child.data == "mesh2_list" or word in _MESH2_BLOCKS:
+                if word in lists:
+                    raise self.error(DdrValueError, f"a second '{word}' in the mesh2", child)
+                lists[word] = child
             else:
                 modifiers.append(child)
         if "vertex_vectors" not in lists or "face_indices" not in lists:
             raise self.error(DdrValueError, "a mesh2 needs vertex_vectors and face_indices", node)
         vertices = np.array(self._mesh2_entries(lists["vertex_vectors"], "vertex"), np.float64)
-        faces = self._mesh2_indices(lists["face_indices"], len(vertices), "vertex")
+        textures = self._texture_list(lists["texture_list"]) if "texture_list" in lists else ()
+        faces, face_textures = self._mesh2_indices(lists["face_indices"], len(vertices),
+                                                   "vertex", len(textures))
+        uv = self._mesh2_uv(lists, faces, len(vertices))
         normals = None
         if "normal_vectors" in lists:
             normal_table = np.array(self._mesh2_entries(lists["normal_vectors"], "normal"),
                                     np.float64)
-            normal_faces = self._mesh2_indices(lists.get("normal_indices", lists["face_indices"]),
-                                               len(normal_table), "normal")
+            normal_faces, _ = self._mesh2_indices(lists.get("normal_indices",
+                                                            lists["face_indices"]),
+                                                  len(normal_table), "normal")
             if len(normal_faces) != len(faces):
                 raise self.error(DdrValueError, f"the mesh2 has {len(faces)} faces and "
                                  f"{len(normal_faces)} normal_indices", lists["normal_indices"])
             normals = list(normal_table[normal_faces])
-        return self._mesh_object(node, vertices[faces], normals or [None] * len(faces),
-                                 features, modifiers)
+        return self._mesh_object(node, vertices[faces], normals or [None] * len(faces), [],
+                                 modifiers, uv=uv, textures=textures,
+                                 face_textures=face_textures)
+
+    def _texture_list(self, node: Tree) -> tuple[Texture, ...]:
+        """A mesh2's ``texture_list { N, texture { }... }``: its N textures."""
+        tree = self._held_tree(first_token(node), "texture_list")
+        count_node, *textures = tree.children[1:]
+        count = self.float_of(count_node)
+        if count != len(textures):
+            raise self.error(DdrValueError, f"'texture_list' says {number_text(count)} but "
+                             f"lists {len(textures)}", count_node)
+        return tuple(self.texture(t) for t in textures)
+
+    def _mesh2_uv(self, lists: dict, faces: np.ndarray, n_vertices: int) -> np.ndarray | None:
+        """(F,3,2) uv coordinates of the faces' corners, or None where the mesh2 has no
+        uv_vectors (Parse_Mesh2: without uv_indices, the face indices index the uv
+        vectors when there are as many as vertices, and one uv vector serves all)."""
+        if "uv_vectors" not in lists:
+            if "uv_indices" in lists:
+                raise self.error(DdrValueError, "uv_indices without uv_vectors", lists["uv_indices"])
+            return None
+        table = np.array([self._uv_vector(value, where) for value, where in
+                          self._mesh2_counted(lists["uv_vectors"], "uv vector")], np.float64)
+        if "uv_indices" in lists:
+            indices, _ = self._mesh2_indices(lists["uv_indices"], len(table), "uv")
+            if len(indices) != len(faces):
+                raise self.error(DdrValueError, f"the mesh2 has {len(faces)} faces and "
+                                 f"{len(indices)} uv_indices", lists["uv_indices"])
+        elif len(table) == n_vertices:
+            indices = faces
+        elif len(table) == 1:
+            indices = np.zeros_like(faces)
+        else:
+            raise self.error(DdrValueError, "the mesh2 needs uv_indices: its uv_vectors are "
+                             f"neither one nor one per vertex ({n_vertices})", lists["uv_vectors"])
+        return table[indices]
+
+    def _uv_vector(self, value, where) -> tuple[float, float]:
+        """A uv vector: two numbers (a float stands for both, as in POV-Ray)."""
+        if isinstance(value, float):
+            return (value, value)
+        if not isinstance(value, tuple) or len(value) < 2:
+            raise self.error(DdrTypeError, f"expected a uv vector, found {ex.type_name(value)}",
+                             where)
+        return self.bounded(value[:2], where, "the mesh2's uv vector")
 
     def _mesh2_values(self, node: Tree) -> tuple[float, object, list]:
         """A mesh2 list's count, where it is written, and ``(value, where)`` of each entry."""
+        if node.data == "other_modifier":  # uv_vectors, uv_indices: held by the stream
+            tree = self._held_tree(first_token(node), "mesh2_held_list")
+            count_node, *entries = tree.children[1:]
+            return self.float_of(count_node), count_node, [(self.expr(e), e) for e in entries]
         listed = node.children[0]
         if listed.type == "NUMBER_LIST":  # read whole by the token stream: numbers only
             (count, count_token), *entries = listed.bound
@@ -939,22 +1032,38 @@ class ObjectEvaluator(TextureEvaluator):
         count_node, *entries = node.children[1:]
         return self.float_of(count_node), count_node, [(self.expr(e), e) for e in entries]
 
-    def _mesh2_entries(self, node: Tree, what: str) -> list:
-        """The vectors of a mesh2 list after its count, checked against the count."""
+    def _mesh2_counted(self, node: Tree, what: str) -> list:
+        """``(value, where)`` of a mesh2 list's entries, checked against its count."""
         count, count_where, entries = self._mesh2_values(node)
         if count != int(count) or count < 0 or int(count) != len(entries):
-            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+            raise self.error(DdrValueError, f"'{first_token(node)}' says {number_text(count)} "
                              f"but lists {len(entries)}", count_where)
-        return [self.bounded(self.vector_value(value, where), where, f"the mesh2's {what}")
-                for value, where in entries]
+        return entries
 
-    def _mesh2_indices(self, node: Tree, size: int, what: str) -> np.ndarray:
-        """(F,3) int indices of a face_indices or normal_indices list; a face's
-        texture indices (the floats after its vector) are left to the texture_list."""
+    def _mesh2_entries(self, node: Tree, what: str) -> list:
+        """The vectors of a mesh2 list after its count, checked against the count."""
+        return [self.bounded(self.vector_value(value, where), where, f"the mesh2's {what}")
+                for value, where in self._mesh2_counted(node, what)]
+
+    def _mesh2_indices(self, node: Tree, size: int, what: str, n_textures: int = 0
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """(F,3) int indices of a face_indices, normal_indices or uv_indices list, and
+        (F,3) each face's texture indices (the one or three numbers after its vector
+        in face_indices, indices of the texture_list's ``n_textures``; -1 for none)."""
         count, count_where, entries = self._mesh2_values(node)
-        faces = []
+        faces, textures = [], []
         for value, entry in entries:
             if isinstance(value, float):
+                if not faces or len(textures[-1]) == 3:
+                    raise self.error(DdrValueError, "a face has at most three texture "
+                                     "indices" if faces else "a face's indices come first",
+                                     entry)
+                if what != "vertex" or value != int(value) or not 0 <= value < n_textures:
+                    raise self.error(DdrValueError, "texture index out of range in mesh2 "
+                                     f"(its texture_list has {n_textures})"
+                                     if what == "vertex" else
+                                     f"the {what} indices take no texture index", entry)
+                textures[-1].append(int(value))
                 continue
             if not isinstance(value, tuple):
                 raise self.error(DdrTypeError, f"expected a vector, found "
@@ -963,28 +1072,63 @@ class ObjectEvaluator(TextureEvaluator):
                 raise self.error(DdrValueError, f"the {what} indices "
                                  f"<{', '.join(map(number_text, value))}> are not all whole "
                                  f"numbers from 0 to {size - 1}", entry)
+            if textures and len(textures[-1]) == 2:
+                raise self.error(DdrValueError, "the face before this one has two texture "
+                                 "indices: a face has one texture index or three", entry)
             faces.append([int(v) for v in value])
+            textures.append([])
         if count != len(faces):
-            raise self.error(DdrValueError, f"'{node.children[0]}' says {number_text(count)} "
+            raise self.error(DdrValueError, f"'{first_token(node)}' says {number_text(count)} "
                              f"but lists {len(faces)}", count_where)
-        return np.array(faces, dtype=np.int64).reshape(-1, 3)
+        if textures and len(textures[-1]) == 2:
+            raise self.error(DdrValueError, "a face has one texture index or three",
+                             entries[-1][1])
+        face_textures = np.full((len(faces), 3), -1, dtype=np.int64)
+        for row, indices in enumerate(textures):
+            face_textures[row, :len(indices)] = indices
+        return np.array(faces, dtype=np.int64).reshape(-1, 3), face_textures
 
-    def _mesh_triangle_features(self, modifiers) -> list:
-        """What a mesh's triangle carries that ddrc does not draw (its own texture)."""
-        found = []
+    def _mesh_triangle_items(self, modifiers) -> tuple[tuple, tuple, list]:
+        """A mesh triangle's items after its corners (Parse_Three_UVCoords,
+        Parse_Mesh_Texture): its corners' uv coordinates (``uv_vectors UV1, UV2,
+        UV3``; None without: 0), its textures (``texture { NAME }``, or ``texture_list {
+        A, B, C }`` for its corners; none without) and what else it has, which ddrc
+        does not draw."""
+        uv, textures, found = None, (), []
         for mod in modifiers:
             # a texture's keyword is not in its tree: the rule's name is
             word = str(first_token(mod)) if mod.data in ("other_modifier", "transform") else mod.data
-            if mod.data == "other_modifier" and word == "uv_vectors":
-                continue  # uv coordinates place image maps, which ddrc does not draw
-            found.append(self.feature(f"'{word}' in a mesh's triangle", mod))
-        return found
+            if word == "uv_vectors" and mod.data == "other_modifier":
+                values = mod.children[0].children[1:]
+                if len(values) != 3:
+                    raise self.error(DdrValueError, "a triangle's uv_vectors are three uv "
+                                     "vectors", mod)
+                uv = tuple(self._uv_vector(self.expr(v), v) for v in values)
+            elif word == "texture" and len(mod.children) == 1 and is_reference(mod.children[0]):
+                textures = (self.declared(mod.children[0], Texture, "a texture"),)
+            elif word == "texture":
+                raise self.error(DdrValueError, "a mesh's triangle takes a declared texture "
+                                 "(texture { NAME })", mod)
+            elif word == "texture_list" and mod.data == "other_modifier":
+                tree = self._held_tree(first_token(mod), "mesh2_held_list")
+                names = tree.children[1:]
+                if len(names) != 3 or not all(map(is_reference, names)):
+                    raise self.error(DdrValueError, "a triangle's texture_list is three "
+                                     "declared textures, one a corner", mod)
+                textures = tuple(self.declared(n, Texture, "a texture") for n in names)
+            else:
+                found.append(self.feature(f"'{word}' in a mesh's triangle", mod))
+        return uv, textures, found
 
     def _mesh_object(self, node: Tree, corners: np.ndarray, normals: list, features: list,
-                     modifiers: list, single_precision: bool = True):
+                     modifiers: list, single_precision: bool = True, uv: np.ndarray | None = None,
+                     textures: tuple = (), face_textures: np.ndarray | None = None):
         """The mesh as one object, POV-Ray's degenerate triangles dropped and its
         smooth triangles' normals made unit (a zero normal made <1,0,0>, as POV-Ray
-        does); a triangle whose three normals agree is flat."""
+        does); a triangle whose three normals agree is flat.  ``uv``: (F,3,2) its
+        corners' uv coordinates (None: all 0); ``textures``: its own textures, which
+        ``face_textures`` (F,3) index per corner (one per face in the first column,
+        -1 where a face has none)."""
         keep = np.any(np.cross(corners[:, 0] - corners[:, 1], corners[:, 2] - corners[:, 1]),
                       axis=1) if len(corners) else np.zeros(0, bool)
         vertex_normals = np.zeros_like(corners)
@@ -1005,9 +1149,16 @@ class ObjectEvaluator(TextureEvaluator):
             raise self.error(DdrValueError, "the triangle is degenerate (its corners are on one "
                              "line)" if node.data == "triangle" else
                              "the mesh has no triangle that is not degenerate", node)
-        shape = ShapeSpec("mesh", {"corners": corners[keep], "normals": vertex_normals[keep],
-                                   "smooth": smooth[keep], "single": single_precision})
-        prim = Primitive(shape, transforms.IDENTITY, None, self.span(node), tuple(features))
+        params = {"corners": corners[keep], "normals": vertex_normals[keep],
+                  "smooth": smooth[keep], "single": single_precision}
+        if uv is not None:
+            params["uv"] = uv[keep]
+        if textures and (face_textures[keep, 0] >= 0).any():
+            params["face_textures"] = face_textures[keep]
+        else:
+            textures = ()  # a texture_list no face uses changes nothing
+        prim = Primitive(ShapeSpec("mesh", params), transforms.IDENTITY, None, self.span(node),
+                         tuple(features), textures=textures)
         return self.modify(prim, modifiers)
 
     def other_object(self, node: Tree):
@@ -1372,6 +1523,11 @@ class ObjectEvaluator(TextureEvaluator):
                         raise self.error(DdrValueError, "split_union needs its value (on "
                                          "or off)", mod)
                     self.switch(mod)
+                elif word == "uv_mapping" and isinstance(obj, Primitive):
+                    if obj.texture is not None:  # POV-Ray's Parse_Object_Mods
+                        raise self.error(DdrValueError, "uv_mapping must be specified before "
+                                         "texture", mod)
+                    obj = replace(obj, uv_mapped=True)
                 elif word == "hierarchy" and isinstance(obj, Primitive) and (
                         obj.shape.kind in ("blob", "mesh")):
                     continue  # a bounding tree of the blob's or mesh's own: no pixel changes
@@ -1387,10 +1543,19 @@ class ObjectEvaluator(TextureEvaluator):
                 obj = replace(obj, texture=value.texture, interior_texture=value.interior_texture,
                               interior=value.interior, features=value.features)
             elif kind == "texture":  # over the texture the object has (Link_Textures)
-                obj = _retextured(obj, self.layered(self.texture(mod), obj.texture, mod))
+                obj = self._with_texture(obj, self.layered(self.texture(mod), obj.texture, mod),
+                                       mod)
             else:
-                obj = _retextured(obj, self.textured(obj.texture or self.default_texture, mod))
+                obj = self._with_texture(obj, self.textured(obj.texture or self.default_texture,
+                                                          mod), mod)
         return obj
+
+    def _with_texture(self, obj, texture: Texture, where):
+        """``obj`` with ``texture``, evaluated at its uv coordinates after its
+        ``uv_mapping`` (POV-Ray's UV_FLAG)."""
+        if getattr(obj, "uv_mapped", False):
+            texture = self.uv_mapped(texture, where)
+        return _retextured(obj, texture)
 
     def switch(self, mod) -> bool:
         """An object flag's ``[BOOL]`` as Allow_Float(1.0) > 0 reads it: on alone."""
@@ -1427,6 +1592,8 @@ class ObjectEvaluator(TextureEvaluator):
                                 for bound in obj.bounds)
         if isinstance(obj, Primitive):
             texture = self.shared_texture(obj.texture or inherited or self.default_texture)
+            if obj.textures:
+                texture = mesh_texture(obj, texture)
             if texture.normal is not None and any(n.pattern is None
                                                   for n in texture.normal.normals()):
                 raise self.error_at_span(DdrValueError, "the object's normal has no pattern "
@@ -1512,6 +1679,23 @@ def transformed(obj, matrix: np.ndarray):
     return replace(obj, children=tuple(transformed(c, matrix) for c in obj.children),
                    clip=clip, bounds=bounds, texture=texture, interior_texture=inside,
                    lights=tuple(moved_light(light, matrix) for light in obj.lights))
+
+
+def mesh_texture(mesh: Primitive, own: Texture) -> Texture:
+    """The texture of a mesh with textures of its own (a mesh2's texture_list): a texture
+    pattern whose leaves are those textures, each face's mixed by Mesh::Determine_Textures
+    (renderer.patterns.blend), in the mesh's object space, where its textures move with
+    it (Mesh::Transform); the faces without one show ``own``, the object's texture."""
+    faces = mesh.shape["face_textures"]
+    entries = [(float(k), blend_entry(texture)) for k, texture in enumerate(mesh.textures)]
+    to_object = np.linalg.inv(mesh.transform)
+    bare = faces[:, 0] < 0
+    if bare.any():
+        faces = np.where(bare[:, None], np.array([len(entries), -1, -1]), faces)
+        entries.append((float(len(entries)), blend_entry(own.transformed(to_object))))
+    corners = np.asarray(mesh.shape["corners"], np.float32).astype(np.float64)
+    pattern = Pattern("mesh_textures", {"corners": corners, "textures": faces})
+    return Texture(blend=PatternPigment(pattern, tuple(entries), to_object))
 
 
 def article(word: str) -> str:

@@ -271,7 +271,12 @@ class TextureEvaluator(FunctionEvaluator):
                 reading.start_from(value)
             else:
                 reading.pigment = self.color_of(first)
-        for item in items:
+        for index, item in enumerate(items):
+            if _is_word(item, "uv_mapping"):  # the rest is its pigment (Parse_Pattern)
+                inner = self.pigment_body(items[index + 1:], node)
+                pigment = PatternPigment(Pattern("uv_mapping", {}), ((0.0, inner.pigment),),
+                                         span=self.span(item))
+                return PigmentValue(pigment, reading.features + inner.features)
             self.pigment_item(reading, item)
         return reading.value(self, node)
 
@@ -961,6 +966,9 @@ class TextureEvaluator(FunctionEvaluator):
         if children and is_reference(children[0]):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]
+        for index, item in enumerate(children):
+            if _is_word(item, "uv_mapping", "other_word"):  # the rest is its texture
+                return self.uv_mapped(self.texture_body(children[index + 1:], node), item)
         if texture.blend is not None or any(_starts_texture_pattern(c) for c in children):
             return self.texture_pattern(texture, children, node)
         items = iter(children)
@@ -971,6 +979,25 @@ class TextureEvaluator(FunctionEvaluator):
             else:
                 texture = self.textured(texture, item)
         return texture
+
+    def uv_mapped(self, texture: Texture, where) -> Texture:
+        """``texture`` evaluated at the uv coordinates of the hits (``texture {
+        uv_mapping ... }``, an object's ``uv_mapping``): each layer's pigment in a
+        uv_mapping pigment.  A texture pattern or a normal there is a feature (POV-Ray
+        evaluates them at the uv coordinates too)."""
+        if texture.blend is not None:
+            return Texture(features=(self.feature("a uv_mapped texture pattern", where),))
+        features = tuple(self.feature("a normal in a uv_mapped texture", where)
+                         for layer in texture.layers() if layer.normal is not None)[:1]
+
+        def mapped(layer: Texture) -> Texture:
+            pigment = layer.pigment
+            if isinstance(pigment, PatternPigment) and pigment.pattern.kind != "uv_mapping":
+                pigment = PatternPigment(Pattern("uv_mapping", {}), ((0.0, pigment),),
+                                         span=self.span(where))
+            return replace(layer, pigment=pigment)
+        return replace(mapped(texture), below=tuple(map(mapped, texture.below)),
+                       features=texture.features + features)
 
     def texture_pattern(self, base: Texture, children: list, node) -> Texture:
         """A texture made of textures: a pattern, its modifiers and its textures (listed
@@ -1048,7 +1075,7 @@ class TextureEvaluator(FunctionEvaluator):
             value_node, *inside = inside
             found.append((self.map_value(value_node), self.texture_body(inside, entry)))
         self.check_map_size(found, node)
-        return BlendMapValue("texture_map", tuple((value, _blend_entry(texture))
+        return BlendMapValue("texture_map", tuple((value, blend_entry(texture))
                                                   for value, texture in found))
 
     def material(self, node: Tree, current: MaterialValue) -> MaterialValue:
@@ -1114,7 +1141,14 @@ def _starts_texture_pattern(item) -> bool:
     return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS)
 
 
-def _blend_entry(texture: Texture):
+def _is_word(item, word: str, rule: str = "other_pattern_item") -> bool:
+    """Whether a pigment's item (a texture's: ``rule`` other_word) is the keyword
+    ``word`` alone."""
+    return (isinstance(item, Tree) and item.data == rule
+            and len(item.children) == 1 and str(item.children[0]) == word)
+
+
+def blend_entry(texture: Texture):
     """A texture as an entry of a texture pattern: a texture pattern enters as its
     pattern, so that its textures are leaves of the outer one."""
     return texture.blend if texture.blend is not None else texture
