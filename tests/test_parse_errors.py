@@ -172,7 +172,7 @@ NOT_DRAWN = [
     ("mesh { triangle { 0, x, y interior_texture { pigment { rgb 1 } } } }",
      "'interior_texture' in a mesh's triangle"),
     ("sphere { 0, 1 normal { facets 0.5 } }", "the normal pattern 'facets'"),
-    ("sphere { 0, 1 interior { ior 1.5 fade_color rgb 0.5 } }", "'fade_color'"),
+    ("sphere { 0, 1 interior { ior 1.5 caustics 0.5 } }", "'caustics'"),
     ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 } }", "the pigment pattern 'julia'"),
     ("sphere { 0, 1 pigment { julia <0.3, 0.2>, 50 interior 1, 200 exterior 5, 1 } }",
      "the pigment pattern 'julia'"),
