@@ -19,8 +19,9 @@ from ddrlang.image_maps import bump_map_pattern, image_map_pattern
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, MaterialValue,
                                  NormalValue, OtherValue, PigmentValue, TransformValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
-from ddrlang.scene import (EPSILON, Color, Feature, Finish, Interior, Normal, Pattern,
-                           PatternPigment, Pigment, Texture, Warp, pigment_leaves)
+from ddrlang.scene import (EPSILON, EXPONENTIAL_FADE_POWER, Color, Feature, Finish,
+                           Interior, Normal, Pattern, PatternPigment, Pigment, Texture, Warp,
+                           pigment_leaves)
 
 DEFAULT_TEXTURE = Texture()
 _COLOR_FINISH_ITEMS = ("ambient", "reflection", "emission")
@@ -40,6 +41,8 @@ class TextureEvaluator(FunctionEvaluator):
         self.default_texture = DEFAULT_TEXTURE
         #: whether some finish has irid (the scene then names the unit colours)
         self.iridescent = False
+        #: an interior has a fade_color (its exponential fade takes the unit colours)
+        self.fades_to_colour = False
 
     def set_default(self, node: Tree) -> None:
         """``#default { pigment {...} finish {...} texture {...} }``: the texture of
@@ -862,9 +865,9 @@ class TextureEvaluator(FunctionEvaluator):
 
     def interior(self, node: Tree) -> InteriorValue:
         """An ``interior`` block over the declared interior it names first: the
-        interior and the items of it that ddrc does not draw yet (``fade_color``,
-        ``caustics``, ``media`` ...).  ``ior 0`` is the atmosphere's 1, as POV-Ray's
-        Post_Process makes it."""
+        interior and the items of it that ddrc does not draw yet (``caustics``,
+        ``media`` ...).  ``ior 0`` is the atmosphere's 1, as POV-Ray's Post_Process
+        makes it."""
         children = node.children[1:]
         interior, features = Interior(), ()
         if children and is_reference(children[0]):
@@ -877,12 +880,30 @@ class TextureEvaluator(FunctionEvaluator):
                 features = features + (self.other_feature(item),)
                 continue
             key = str(item.children[0])
+            if key in ("fade_color", "fade_colour"):  # only its rgb counts (Parse_Interior)
+                changes["fade_color"] = self.color_of(item.children[1], promote=True)
+                self.fades_to_colour = True
+                continue
             value = self.length_of(item.children[1], key, AMOUNT_LIMIT)
             if key == "ior" and value < 0.0:
                 raise self.error(DdrValueError, f"ior must not be negative, not "
                                  f"{number_text(value)}", item.children[1])
             changes[key] = 1.0 if key == "ior" and value == 0.0 else value
-        return InteriorValue(replace(interior, **changes), features)
+        interior = replace(interior, **changes)
+        if interior.fade_color is not None and interior.fade_power >= EXPONENTIAL_FADE_POWER:
+            self.lock_fade_color(interior.fade_color, node)
+        return InteriorValue(interior, features)
+
+    def lock_fade_color(self, color: Color, where) -> None:
+        """Lock the symbols of a ``fade_color`` that fades exponentially: ``exp(-(1 - F)
+        d / fade_distance)`` is no polynomial in F, so a fit must keep F (a warning
+        names a declared colour locked so)."""
+        for _, sid in color.terms:
+            symbol = self.symbols[sid]
+            if symbol.is_variable:
+                self.warn(f"'{symbol.name}' is the fade_color of an exponential fade "
+                          "(fade_power 1000 or more): ddrc keeps it as it is", where)
+            symbol.locked = True
 
     def reflection_amount(self, node):
         """A reflection: a float or a colour (ddrlang.scene.FloatOrColor)."""
