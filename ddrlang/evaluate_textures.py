@@ -156,6 +156,10 @@ class TextureEvaluator(FunctionEvaluator):
                 self.fractal_item(reading, word, Tree(item.data, item.children[:2]))
                 reading.amount = _single(self.float_of(arguments[1]))
                 return
+            if word == "tiling" and len(arguments) == 2:  # `tiling N BUMP_SIZE`
+                self.tiling(reading, arguments[:1], item)
+                reading.amount = _single(self.float_of(arguments[1]))
+                return
             if word in NOT_DRAWN_PATTERNS or word in _NORMAL_ONLY_NOT_DRAWN:
                 reading.kind, reading.params, reading.span = word, {}, self.span(item)
                 reading.features += (self.feature(f"the normal pattern '{word}'", item),)
@@ -291,6 +295,9 @@ class TextureEvaluator(FunctionEvaluator):
                 return
             if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
                 self.pattern_keyword(reading, word, [], item)
+                return
+            if word == "tiling":
+                self.tiling(reading, item.children[1:], item)
                 return
             if word in ("mandel", "magnet") or word in _FRACTAL_ITEMS and (
                     reading.kind in _FRACTAL_KINDS):
@@ -452,6 +459,21 @@ class TextureEvaluator(FunctionEvaluator):
                 raise self.error(DdrValueError, "'agate_turb' applies only to agate", item)
             reading.noise[word] = _single(self.float_of(argument))
 
+    def tiling(self, reading: "_PatternReading", arguments: list, item: Tree) -> None:
+        """``tiling N``: POV-Ray's tiling N (1 to 27, stored as a byte: any other number
+        is tiling 1); ddrc draws tilings 1 to 5 (renderer.patterns.tilings)."""
+        if len(arguments) != 1:
+            raise self.error(DdrValueError, "'tiling' takes the number of its tiling", item)
+        number = math.trunc(self.float_of(arguments[0]))
+        if not 0 <= number <= 255:
+            raise self.error(DdrValueError, f"the tiling number must be 1 to 27, not {number}",
+                             arguments[0])
+        number = number if 1 <= number <= 27 else 1
+        reading.kind, reading.span = "tiling", self.span(item)
+        reading.params = {"tiling": float(number)}
+        if number not in _DRAWN_TILINGS:
+            reading.features += (self.feature(f"the tiling pattern {number}", item),)
+
     def function_pattern(self, reading: "_PatternReading", item: Tree) -> None:
         """``function { ... }`` as a pattern: its value at the point (POV-Ray's
         FunctionPattern; the renderer's ``function`` pattern)."""
@@ -510,11 +532,60 @@ class TextureEvaluator(FunctionEvaluator):
         elif word == "image_map":
             reading.params, reading.entries, features = image_map_pattern(self, arguments, item)
             reading.features += features
+        elif word == "slope":
+            reading.params = self.slope_params(arguments[0])
         elif word == "bump_map":
             reading.params, amount, features = bump_map_pattern(self, arguments, item)
             reading.features += features
             if amount is not None:
                 reading.amount = _single(amount)
+
+    def slope_params(self, body: Tree) -> dict:
+        """``slope V`` or ``slope { [point_at] V [, LOW, HIGH] [altitude A [, LOW, HIGH]] }``
+        as POV-Ray's Parse_Pattern stores it: each direction unit with its share of their
+        total length (``*_len``), each range as its low end and its span (0: none);
+        ``point_at``: V is the point the surface's normal is compared with the direction
+        to."""
+        children = list(body.children)
+        point_at = bool(children) and isinstance(children[0], Token) and (
+            children[0].type == "POINT_AT")
+        if point_at:
+            children.pop(0)
+        split = next((i for i, c in enumerate(children)
+                      if isinstance(c, Token) and c.type == "ALTITUDE"), len(children))
+        parts = (("slope", children[:split]), ("altitude", children[split + 1:]))
+        if point_at and split < len(children):
+            raise self.error(DdrValueError, "'altitude' cannot be used with 'point_at' in "
+                             "the slope pattern", children[split])
+        params = {"point_at": float(point_at)}
+        for name, values in parts:
+            if len(values) > 3:
+                raise self.error(DdrValueError, f"the {name} of a slope takes a vector and "
+                                 "at most two floats (its low and high values)", values[3])
+            vector = (np.array(self.point_of(values[0], f"the {name} vector"))
+                      if values else np.zeros(3))
+            low, high = ([self.float_of(v) for v in values[1:]] + [0.0, 0.0])[:2]
+            if high != 0.0 and high == low:  # POV-Ray: "Zero slope range, ignoring."
+                low = high = 0.0
+            params |= {name: vector, f"{name}_low": low, f"{name}_span": high - low}
+        if point_at:
+            params |= {"slope_len": 1.0, "altitude_len": 0.0}
+            return params
+        lengths = {}
+        for name in ("slope", "altitude"):
+            vector = params[name]
+            length = math.sqrt(vector[0] * vector[0] + vector[1] * vector[1]
+                               + vector[2] * vector[2])
+            if length != 0.0:
+                params[name] = vector * (1.0 / length)
+            lengths[name] = length
+        total = lengths["slope"] + lengths["altitude"]
+        if total == 0.0:
+            raise self.error(DdrValueError, "the slope pattern needs a slope or an altitude "
+                             "vector of non-zero length", body)
+        params["slope_len"] = lengths["slope"] / total
+        params["altitude_len"] = 1.0 - params["slope_len"]
+        return params
 
     def constant_leaves(self, pigment: Pigment, where) -> np.ndarray:
         """``(L, 3)`` rgb of the leaf colours of a ``pigment_pattern``'s pigment, which
@@ -1001,7 +1072,8 @@ def _starts_texture_pattern(item) -> bool:
     if item.data in ("texture", "texture_pattern", "texture_map", "object_pattern"):
         return True
     word = str(first_token(item)) if item.data in ("other_word", "other_block") else ""
-    return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS)
+    return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS
+                                     or word == "tiling")
 
 
 def _blend_entry(texture: Texture):
@@ -1156,8 +1228,10 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
 aoi cubic density_file facets function image_pattern julia object pavement
-slope square tiling triangular uv_mapping
+square triangular uv_mapping
 """.split())
+#: The tilings the renderer draws (renderer.patterns.tilings): 1 to 5.
+_DRAWN_TILINGS = range(1, 6)
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
 _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
 _DEFAULT_MAPS = {

@@ -40,7 +40,7 @@ pwr  quadric quartic quaternion quick_color quick_colour quilted
 radians radiosity    range ratio reciprocal recursion_limit
 refraction render repeat    ripples
 samples save_file  scattering select sin
- sinh size slice slope smooth  solid sor spacing
+ sinh size slice smooth  solid sor spacing
     spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target  texture_list

@@ -45,6 +45,8 @@ from renderer.expressions import PixelExpressions, Symbol, Transfer, stacked
 from renderer.lights import (EPSILON, SHADOW_TOLERANCE, SMALL_TOLERANCE, LightRays, area_grid,
                              end_point, grid_weights, light_rays, unshadowed)
 from renderer.patterns import leaf_weights
+from renderer.patterns.blend import reads_surface
+from renderer.patterns.registry import Surface
 from renderer.patterns.normals import shading_normals
 from renderer.patterns.noise import turbulence
 from renderer.patterns.registry import PatternSettings
@@ -449,7 +451,7 @@ class Tracer:
                "varies", "conserves", "owner", "double_lit", "ior", "camera_location",
                "camera_inside", "camera_in_solid",
                "seen_by", "see_through", "blend_of", "blend_patterns", "first_mixed",
-               "inside_faces")
+               "inside_faces", "reads_surface")
 
     def _prepare(self, scene: Scene, columns: ObjectColumns) -> None:
         """The geometry and materials of ``scene``, which every tracer of it shares."""
@@ -468,6 +470,10 @@ class Tracer:
          self.blend_patterns, self.first_mixed, self.inside_faces) = _distinct_materials(
             scene, columns.textures, columns.interior_textures)
         self.table = _FinishTable(self.materials).per_object(self.material_of)
+        #: whether a pattern reads the surface's normal (slope): the hits' normals then
+        #: go with their points to the patterns
+        self.reads_surface = any(reads_surface(p) for p in [
+            m.pattern for m in self.materials if m.pattern is not None] + list(self.blend_patterns))
         # the group of a ray's triplets by object index: its material + 1, 0 for a miss
         self._group_of = np.append(self.material_of + 1, 0)
         casts = columns.casts_shadow
@@ -711,15 +717,23 @@ class Tracer:
         scale times the texture's weight, so that the shaded colour is the weighted sum
         of the textures' shadings; a texture of weight 0 is not shaded.  The ray weight
         (``adc_bailout``) stays the hit's, as POV-Ray passes it on unweighted."""
-        rows, objects, shares = self._mixed_at(obj, point)
+        rows, objects, shares = self._mixed_at(obj, point, normal)
         if rows is None:
             return sub, point, normal, t, obj
         items = sub.taken(rows)
         items.scale = items.scale * shares
         return items, take_rows(point, rows), take_rows(normal, rows), t[rows], objects
 
-    def _mixed_at(self, obj, point):
-        """Where hits on objects ``obj`` at ``point`` meet texture patterns, the textures
+    def _surface(self, point, normal, rows) -> Surface | None:
+        """The surface at the hits ``rows`` of ``point`` (of normals ``normal``) for the
+        patterns that read it (None when none does)."""
+        if not self.reads_surface:
+            return None
+        return Surface(take_rows(point, rows), take_rows(normal, rows))
+
+    def _mixed_at(self, obj, point, normal):
+        """Where hits on objects ``obj`` at ``point`` (of normals ``normal``, turned
+        towards the ray) meet texture patterns, the textures
         they mix there with their weights: ``(row, object, weight)`` per texture met
         (``row`` the hit's, the plain hits first, weight 1, then the others in the
         order of their objects), or Nones where no hit meets a texture pattern.  Each
@@ -733,7 +747,8 @@ class Tracer:
         for b in np.unique(kinds[blended]).tolist():
             mine = np.flatnonzero(kinds == b)
             weights = leaf_weights(self.blend_patterns[b], take_rows(point, mine),
-                                   self.pattern_settings)
+                                   self.pattern_settings,
+                                   self._surface(point, normal, mine))
             row, leaf = np.nonzero(weights)
             rows.append(mine[row])
             objects.append(self.first_mixed[obj[mine[row]]] + leaf)
@@ -787,7 +802,8 @@ class Tracer:
                                                                     layer[reached])
                 if position == 0:
                     top_normal, top_raw = hit_normal, raw
-            mix = (self._leaf_mix(hit_point, layer[reached]) if self.table.patterned.any()
+            mix = (self._leaf_mix(hit_point, layer[reached], hit_normal)
+                   if self.table.patterned.any()
                    else None)
             item_mix = None if mix is None else mix.taken(at[item])
             item_point, item_normal = take_rows(point, item), take_rows(hit_normal, at[item])
@@ -863,7 +879,7 @@ class Tracer:
         raw = None
         if self.bumpy and self.table.bumpy[obj].any():
             raw, normal = normal, self._shading_normals(point, normal, obj)
-        mix = self._leaf_mix(point, obj) if self.table.patterned.any() else None
+        mix = self._leaf_mix(point, obj, normal) if self.table.patterned.any() else None
         self._emit_grouped(sink, sub, np.arange(len(obj)), obj,
                            self._surface_terms(sub, point, normal, obj, mix))
         weights = None if mix is None else mix.weights
@@ -1192,8 +1208,9 @@ class Tracer:
         reached = np.flatnonzero(reaches)
         return kept[reached], filters.of_items(reached)
 
-    def _leaf_mix(self, point, obj) -> "LeafMix | None":
-        """The leaf weights of the pattern pigments at hits ``point`` on objects ``obj``,
+    def _leaf_mix(self, point, obj, normal) -> "LeafMix | None":
+        """The leaf weights of the pattern pigments at hits ``point`` on objects ``obj``
+        (``normal``: the normals they are shaded with),
         and where some leaf is transparent the blended filter, transmit and rgb (POV-Ray
         blends all five channels); None when no hit is on a pattern."""
         patterned = self.table.patterned[obj]
@@ -1206,7 +1223,8 @@ class Tracer:
             mine = np.flatnonzero(material_of == m)
             material = self.materials[m]
             weights = leaf_weights(material.pattern, take_rows(point, mine),
-                                   self.pattern_settings)
+                                   self.pattern_settings,
+                                   self._surface(point, normal, mine))
             mix.weights[mine, :len(material.leaves)] = weights
             if material.leaf_filter_transmit is not None:
                 if mix.filter is None:
@@ -1253,12 +1271,18 @@ class Tracer:
                                   through, point, direction, distance, inside)
         for ray, crossed, crossing_fade, at, part in rounds:  # the next surface along each ray
             self.stats["shadow_crossings"] += len(ray)
-            textures = self._crossed_textures(crossed, at, part, take_rows(direction, ray))
+            towards_light = take_rows(direction, ray)
+            normal = None
+            if self.reads_surface:  # ComputeShadowColour turns it against the shadow ray
+                normal = self.hits.normals(at, crossed, part)
+                normal *= np.where(dot(normal, towards_light) > 0.0, -1.0, 1.0)[:, None]
+            textures = self._crossed_textures(crossed, at, part, towards_light, normal)
             if textures is None:
-                filters, filter_value = self._through_layers(filters, len(point), ray, crossed, at)
+                filters, filter_value = self._through_layers(filters, len(point), ray, crossed,
+                                                             at, normal)
             else:
                 filters, filter_value = self._through_textures(filters, len(point), ray, at,
-                                                               *textures)
+                                                               *textures, normal)
             if crossing_fade is not None:
                 filter_value *= crossing_fade[:, None]
                 fade[ray] *= crossing_fade
@@ -1270,10 +1294,11 @@ class Tracer:
         reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
         return reaches, filters.of_items(reaches), fade[reaches], value[reaches]
 
-    def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at):
+    def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at, normal):
         """A light's ``filters`` after its shadow rays ``ray`` cross the surfaces of
-        objects ``crossed`` at ``at``, filtered by every layer (ComputeShadowTexture), and
-        the render-time rgb of each crossing's filter colour."""
+        objects ``crossed`` at ``at`` (of normals ``normal``, None unless a pattern reads
+        them), filtered by every layer (ComputeShadowTexture), and the render-time rgb of
+        each crossing's filter colour."""
         filter_value = np.ones((len(ray), 3))
         for position in range(self.layers.shape[1]):
             layer = self.layers[crossed, position]
@@ -1281,11 +1306,11 @@ class Tracer:
             if has.size == 0:
                 break
             filters, layer_value = self._crossed(filters, n_points, ray[has], layer[has],
-                                                 take_rows(at, has))
+                                                 take_rows(at, has), _rows_of(normal, has))
             filter_value[has] *= layer_value
         return filters, filter_value
 
-    def _crossed_textures(self, crossed, at, part, direction):
+    def _crossed_textures(self, crossed, at, part, direction, normal):
         """The textures shadow rays meet where they cross objects ``crossed`` at ``at``
         (``direction``: towards the light), as ComputeShadowColour picks them: an
         interior texture where a ray leaves the object, and the textures a texture
@@ -1296,7 +1321,7 @@ class Tracer:
             leaving = dot(self.hits.normals(at, crossed, part), direction) > 0.0
             objects = np.where(leaving, self.inside_faces[crossed], crossed)
         row, texture, weight = (None, None, None) if not self.blend_patterns else \
-            self._mixed_at(objects, at)
+            self._mixed_at(objects, at, normal)
         if row is None:
             if np.array_equal(objects, crossed):
                 return None
@@ -1306,7 +1331,7 @@ class Tracer:
         return row[see_through], texture[see_through], weight[see_through]
 
     def _through_textures(self, filters: "Shares", n_points: int, ray, at, row, textures,
-                          weight):
+                          weight, normal):
         """:meth:`_through_layers` where crossings meet other textures than their
         objects' (:meth:`_crossed_textures`): each part of a crossing point's light is
         copied once per texture met there, its share times the texture's weight, and
@@ -1324,7 +1349,7 @@ class Tracer:
         copy_row = by_row[np.repeat(first, count) + offset]  # each copy's texture row
         copies = Shares(copy_row, filters.share[part] * weight[copy_row], filters.path[part])
         copies, value = self._through_layers(copies, len(row), np.arange(len(row)), textures,
-                                             take_rows(at, row))
+                                             take_rows(at, row), _rows_of(normal, row))
         filter_value = np.zeros((len(ray), 3))
         np.add.at(filter_value, row, value * weight[:, None])
         kept = np.flatnonzero(at_crossing < 0)
@@ -1332,7 +1357,7 @@ class Tracer:
                       np.concatenate([filters.share[kept], copies.share]),
                       np.concatenate([filters.path[kept], copies.path])), filter_value
 
-    def _crossed(self, filters: "Shares", n_points: int, ray, crossed, at):
+    def _crossed(self, filters: "Shares", n_points: int, ray, crossed, at, normal):
         """A light's ``filters`` at its ``n_points`` lit points after its shadow rays
         ``ray`` cross surfaces of objects ``crossed`` at points ``at``, and the
         render-time rgb of each crossing's filCol."""
@@ -1344,7 +1369,7 @@ class Tracer:
         patterned = self.table.leaf_transparency[crossed]
         if patterned.any():
             rows = np.flatnonzero(patterned)
-            mix = self._leaf_mix(take_rows(at, rows), crossed[rows])
+            mix = self._leaf_mix(take_rows(at, rows), crossed[rows], _rows_of(normal, rows))
             value[rows] = mix.filter_colour()
         crossing = objects >= 0
         mixed = crossing & self.table.leaf_transparency[objects] if mix is not None else None
@@ -1794,3 +1819,8 @@ class _Assembler:
             monomials=[tuple(sorted(column_of[s] for s in m)) for m in monomials],
             coefficients=matrix, working_space=scene.working_space,
             transfer=Transfer.of(scene.settings.gamma))
+
+
+def _rows_of(vectors: np.ndarray | None, rows: np.ndarray) -> np.ndarray | None:
+    """The ``rows`` of ``vectors``, or None for None (normals no pattern reads)."""
+    return None if vectors is None else take_rows(vectors, rows)

@@ -14,7 +14,7 @@ nested pigments' colours, so that a pixel stays linear in each of them.
 """
 from __future__ import annotations
 
-from renderer.patterns import function, geometric  # noqa: F401  (register their patterns)
+from renderer.patterns import function, geometric, tilings  # noqa: F401  (register their patterns)
 from renderer.patterns.blend import drawn, leaf_weights
 from renderer.patterns.noisy import NOISY_PATTERNS
 from renderer.patterns.registry import PATTERNS, register

@@ -19,7 +19,9 @@ from renderer.patterns.image_map import image_map_weights
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.patterns.warps import warped
-from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings, register
+from renderer.patterns.registry import (DEFAULT_SETTINGS, PATTERNS, SURFACE_PATTERNS,
+                                        PatternSettings, Surface, register)
+from renderer.patterns import surface as _surface  # noqa: F401  (registers slope)
 from renderer.vectors import GREY
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
@@ -91,16 +93,28 @@ def entry_weights(value: np.ndarray, entry_values: np.ndarray) -> np.ndarray:
 
 
 def pattern_values(kind: str, points: np.ndarray, params,
-                   settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
-    """The pattern ``kind`` at the points (PATTERNS), with the scene's ``settings``
-    where its ``params`` give none."""
+                   settings: PatternSettings = DEFAULT_SETTINGS,
+                   surface: Surface | None = None) -> np.ndarray:
+    """The pattern ``kind`` at the points (PATTERNS, or SURFACE_PATTERNS reading the
+    ``surface`` there: 0 without one), with the scene's ``settings`` where its
+    ``params`` give none."""
+    if kind in SURFACE_PATTERNS:
+        if surface is None:
+            return np.zeros(len(points))
+        return SURFACE_PATTERNS[kind](points, params, surface)
     return PATTERNS[kind](points, settings.completed(kind, params))
 
 
 def drawn(kind: str) -> bool:
     """Whether the renderer draws the pattern ``kind`` (a function of PATTERNS, a mix or
     a colour pattern)."""
-    return kind in PATTERNS or kind in MIXES or kind in COLOUR_PATTERNS
+    return (kind in PATTERNS or kind in SURFACE_PATTERNS or kind in MIXES
+            or kind in COLOUR_PATTERNS)
+
+
+def reads_surface(pigment: PatternPigment) -> bool:
+    """Whether the pigment's pattern, or one nested in it, reads the surface (SURFACE_PATTERNS)."""
+    return any(p.pattern.kind in SURFACE_PATTERNS for p in pigment.patterns())
 
 
 def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
@@ -136,18 +150,21 @@ def pattern_points(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
 
 
 def pattern_value(pigment: PatternPigment, local: np.ndarray,
-                  settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+                  settings: PatternSettings = DEFAULT_SETTINGS,
+                  surface: Surface | None = None) -> np.ndarray:
     """The pigment's pattern at points of its own space (:func:`pattern_points`),
     after its frequency, phase and wave: POV-Ray's Evaluate_TPat."""
     return waved(pattern_values(pigment.pattern.kind, local, pigment.pattern.params,
-                                settings), pigment)
+                                settings, surface), pigment)
 
 
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
-                 settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+                 settings: PatternSettings = DEFAULT_SETTINGS,
+                 surface: Surface | None = None) -> np.ndarray:
     """``(n, L)`` weights of the pigment's ``L`` leaf colours (a texture pattern's: its
     textures) at ``n`` points of its parent's space (world space for a texture's own
-    pigment); ``settings``: the scene's (``global_settings``)."""
+    pigment); ``settings``: the scene's (``global_settings``); ``surface``: the
+    surface at the points, for the patterns that read it (None: none there)."""
     local = pattern_points(pigment, points)
     kind, params = pigment.pattern.kind, pigment.pattern.params
     entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
@@ -156,7 +173,8 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
     elif kind in COLOUR_PATTERNS:
         weights = COLOUR_PATTERNS[kind](local, params, len(pigment.entries))
     else:
-        weights = entry_weights(pattern_value(pigment, local, settings), entry_values)
+        weights = entry_weights(pattern_value(pigment, local, settings, surface),
+                                entry_values)
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
         if not isinstance(entry, PatternPigment):  # a colour, or a texture pattern's texture
@@ -165,7 +183,8 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
         nested = np.zeros((len(points), len(entry.leaves())))
         used = np.flatnonzero(weights[:, j])
         if used.size:
-            nested[used] = (leaf_weights(entry, local[used], settings)
+            nested[used] = (leaf_weights(entry, local[used], settings,
+                                         None if surface is None else surface.taken(used))
                             * weights[used, j:j + 1])
         columns.append(nested)
     return np.hstack(columns)

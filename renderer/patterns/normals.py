@@ -27,7 +27,8 @@ from renderer.patterns.geometric import quilt_offsets
 from renderer.patterns.image_map import bumped_normals
 from renderer.patterns.noise import checked_generator, dnoise, noise, single, turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE, cycloidal, wave_sources
-from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings
+from renderer.patterns.registry import (DEFAULT_SETTINGS, PATTERNS, SURFACE_PATTERNS,
+                                        PatternSettings, Surface)
 from renderer.vectors import dot, normalize
 
 #: POV-Ray's Pyramid_Vect: the corners of a regular tetrahedron around the point.
@@ -45,15 +46,19 @@ def shading_normals(normal: Normal, points: np.ndarray, raw: np.ndarray,
     """The unit shading normals at ``points`` (n, 3, world space) of surfaces whose
     normals ``raw`` (n, 3, unit, turned towards the ray) ``normal`` perturbs;
     ``settings``: the scene's (``global_settings``)."""
-    perturbed = _perturbed(normal, points, raw, settings)
+    reads = any(n.pattern.kind in SURFACE_PATTERNS for n in normal.normals())
+    perturbed = _perturbed(normal, points, raw, settings,
+                           Surface(points, raw) if reads else None)
     # UnWarp_Normal leaves the normal unit, but without bump scaling, and after a
     # normal_map, POV-Ray makes it unit at the end
     return normalize(perturbed)
 
 
 def _perturbed(normal: Normal, points: np.ndarray, layer: np.ndarray,
-               settings: PatternSettings) -> np.ndarray:
-    """POV-Ray's Perturb_Normal of ``layer`` by ``normal`` at ``points`` of its parent's space."""
+               settings: PatternSettings, surface: Surface | None) -> np.ndarray:
+    """POV-Ray's Perturb_Normal of ``layer`` by ``normal`` at ``points`` of its parent's
+    space; ``surface``: the surface there, for the patterns that read it (slope reads
+    the normal before any perturbation)."""
     linear = normal.to_pattern[:3, :3]
     local = points @ linear.T + normal.to_pattern[:3, 3]
     kind, params = normal.pattern.kind, normal.pattern.params
@@ -63,16 +68,16 @@ def _perturbed(normal: Normal, points: np.ndarray, layer: np.ndarray,
     to_world = np.linalg.inv(linear)
     warped = _warped(layer, to_world.T, normal.scale_bumps)  # Warp_Normal: A^T n
     if kind == "average":
-        bent = _average(normal, local, warped, settings)
+        bent = _average(normal, local, warped, settings, surface)
     elif normal.normal_map:
-        values = waved(pattern_values(kind, local, params, settings), normal)
-        bent = _mapped(normal.normal_map, values, local, warped, settings)
+        values = waved(pattern_values(kind, local, params, settings, surface), normal)
+        bent = _mapped(normal.normal_map, values, local, warped, settings, surface)
     elif kind in OWN_FORMULAS:
         bent = warped + OWN_FORMULAS[kind](local, normal, settings)
     elif kind == "bump_map":
         bent = bumped_normals(local, warped, normal.pattern.params, normal.amount)
     else:
-        bent = _gradient_perturbed(normal, local, warped, settings)
+        bent = _gradient_perturbed(normal, local, warped, settings, surface)
     unwarped = _warped(bent, linear.T, normal.scale_bumps)  # UnWarp_Normal: A^-T n
     return normalize(unwarped) if normal.normal_map and kind != "average" else unwarped
 
@@ -87,7 +92,7 @@ def _warped(vectors: np.ndarray, matrix: np.ndarray, unit: bool) -> np.ndarray:
 
 
 def _mapped(entries, values: np.ndarray, local: np.ndarray, warped: np.ndarray,
-            settings: PatternSettings) -> np.ndarray:
+            settings: PatternSettings, surface: Surface | None) -> np.ndarray:
     """A normal_map: the entries' perturbed normals mixed as Search_Blend_Map mixes."""
     entry_values = np.array([v for v, _ in entries], dtype=np.float64)
     previous, current, fraction = blend_map_search(values, entry_values)
@@ -97,33 +102,34 @@ def _mapped(entries, values: np.ndarray, local: np.ndarray, warped: np.ndarray,
             (previous == j) & (previous != current), 1.0 - fraction, 0.0)
         used = np.flatnonzero(weight)
         if used.size:
-            mixed[used] += weight[used, None] * _perturbed(entry, local[used], warped[used],
-                                                           settings)
+            mixed[used] += weight[used, None] * _perturbed(
+                entry, local[used], warped[used], settings,
+                None if surface is None else surface.taken(used))
     return mixed
 
 
 def _average(normal: Normal, local: np.ndarray, warped: np.ndarray,
-             settings: PatternSettings) -> np.ndarray:
+             settings: PatternSettings, surface: Surface | None) -> np.ndarray:
     """``average``: the entries' perturbed normals weighted by their values over
     their float32 total (Do_Average_Normals)."""
     total = np.float32(0.0)
     mixed = np.zeros_like(warped)
     for value, entry in normal.normal_map:
-        mixed += value * _perturbed(entry, local, warped, settings)
+        mixed += value * _perturbed(entry, local, warped, settings, surface)
         total = np.float32(total + np.float32(value))
     return mixed * (1.0 / float(total))
 
 
 def _gradient_perturbed(normal: Normal, local: np.ndarray, warped: np.ndarray,
-                        settings: PatternSettings) -> np.ndarray:
+                        settings: PatternSettings, surface: Surface | None) -> np.ndarray:
     """The numerical gradient of the pattern (through its slope_map) added to ``warped``."""
     kind, params = normal.pattern.kind, normal.pattern.params
     amount = normal.amount * GRADIENT_FACTOR
     amount *= REFERENCE_ACCURACY / normal.accuracy
     bent = warped.copy()
     for corner in PYRAMID:
-        value = waved(pattern_values(kind, local + normal.accuracy * corner, params, settings),
-                      normal)
+        value = waved(pattern_values(kind, local + normal.accuracy * corner, params, settings,
+                                     surface), normal)
         if normal.slope_map:
             value = _sloped(value, normal.slope_map)
         bent += (value * amount)[:, None] * corner
@@ -207,4 +213,5 @@ OWN_FORMULAS = {"bumps": _bumps, "dents": _dents, "wrinkles": _wrinkles, "ripple
 
 def drawn_normal(kind: str) -> bool:
     """Whether the renderer draws a normal of the pattern ``kind``."""
-    return kind in OWN_FORMULAS or kind in ("average", "bump_map") or kind in PATTERNS
+    return (kind in OWN_FORMULAS or kind in ("average", "bump_map") or kind in PATTERNS
+            or kind in SURFACE_PATTERNS)

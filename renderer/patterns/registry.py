@@ -13,6 +13,27 @@ PatternFunction = Callable[[np.ndarray, Mapping], np.ndarray]
 PATTERNS: dict[str, PatternFunction] = {}
 
 
+@dataclass(frozen=True)
+class Surface:
+    """What a pattern of the surface reads at its points besides them (POV-Ray's
+    Intersection): the hit points in world space and the normals there, ``(n, 3)``
+    each (the shading normal, turned towards the ray)."""
+
+    points: np.ndarray
+    normals: np.ndarray
+
+    def taken(self, rows: np.ndarray) -> "Surface":
+        """The surface at the points ``rows`` only."""
+        return Surface(self.points[rows], self.normals[rows])
+
+
+#: ``f(points (n, 3), params, surface) -> (n,) values``: a pattern of the surface
+SurfacePatternFunction = Callable[[np.ndarray, Mapping, Surface], np.ndarray]
+#: keyword -> the patterns that read the surface (slope); without one (a sky, a
+#: function) their value is 0, as POV-Ray's without an Intersection
+SURFACE_PATTERNS: dict[str, SurfacePatternFunction] = {}
+
+
 def register(name: str):
     """Enter the decorated function in :data:`PATTERNS` as the pattern ``name``."""
     def enter(function: PatternFunction) -> PatternFunction:

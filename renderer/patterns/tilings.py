@@ -1,0 +1,119 @@
+"""POV-Ray 3.7's ``tiling`` pattern: the X-Z plane filled with repeating tiles
+(``tiling_pattern`` and its tilings, ``source/backend/pattern/pattern.cpp``), with
+its constants and order of operations.  As POV-Ray's comment puts it: with one kind
+of tile, 1 is the outside and 0 the most inside; with several kinds, each has its
+share of the values.  ddrc draws the tilings 1 (squares), 2 (hexagons), 3 (triangles),
+4 (lozenges) and 5 (rhombuses)."""
+from __future__ import annotations
+
+import numpy as np
+
+from renderer.patterns.registry import register
+
+#: sqrt(3) and sqrt(3)/2 as POV-Ray writes them
+SQRT3 = 1.7320508075688772935274463415059
+SQRT3_2 = 0.86602540378443864676372317075294
+
+
+def _square(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 1: squares, their distance from the centre along x or z."""
+    def across(c):
+        c = np.abs(c)
+        c = c - np.floor(c)
+        return 2.0 * np.abs(c - 0.5)
+    return np.maximum(across(x), across(z))
+
+
+def _in_repeat(x: np.ndarray, z: np.ndarray, width: float, shift: float):
+    """x (moved by ``shift``) and z taken into their repeat, [0, width) x [0, sqrt 3)."""
+    x = x + shift if shift else x
+    x = x - width * np.floor(x / width) if width != 1.0 else x - np.floor(x)
+    return x, z - SQRT3 * np.floor(z / SQRT3)
+
+
+def _hexagon(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 2: hexagons."""
+    x, z = _in_repeat(x, z, 3.0, 0.5)
+    z = np.where(z > SQRT3_2, SQRT3 - z, z)
+    right = x > 1.5
+    x, z = np.where(right, x - 1.5, x), np.where(right, SQRT3_2 - z, z)
+    corner = (SQRT3 * x + z) < SQRT3_2
+    x, z = np.where(corner, 0.5 - x, x), np.where(corner, SQRT3_2 - z, z)
+    x = np.where(x > 1.0, 2.0 - x, x)
+    dist1 = 1.0 - (z / SQRT3_2)
+    dist2 = 1.0 - ((SQRT3 * x + z - SQRT3_2) / SQRT3)
+    return np.maximum(0.0, np.minimum(1.0, np.maximum(dist1, dist2)))
+
+
+def _steep(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Where ``z / x > sqrt 3`` (x not 0)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (x != 0.0) & (np.divide(z, np.where(x != 0.0, x, 1.0)) > SQRT3)
+
+
+def _triangle(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 3: triangles, pointing up (values to 1/2) and down (from 1/2)."""
+    x, z = _in_repeat(x, z, 1.0, 0.0)
+    upper = z > SQRT3_2
+    z = np.where(upper, SQRT3 - z, z)
+    delta = upper.astype(np.float64)
+    x = np.where(x > 0.5, 1.0 - x, x)
+    turned = _steep(x, z)
+    delta = np.where(turned, 1.0 - delta, delta)
+    on_axis = x == 0.0
+    z = np.where(turned | on_axis, SQRT3_2 - z, z)
+    x = np.where(turned, 0.5 - x, np.where(on_axis, 0.5, x))
+    dist1 = 1.0 - (z * 2 * SQRT3)
+    dist2 = 1.0 - ((SQRT3 * x - z) * SQRT3)
+    return delta / 2.0 + 0.5 * np.maximum(dist1, dist2)
+
+
+def _lozenge_value(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The lozenge's value in the lower half of its repeat (POV-Ray's rhombus ends
+    the same way, "in fact, IT IS")."""
+    folded = (2.0 * z) > SQRT3_2
+    x, z = np.where(folded, 1.5 - x, x), np.where(folded, SQRT3_2 - z, z)
+    x = np.where(x > 0.75, x - 1.0, x)
+    turned = _steep(x, z)
+    x, z = np.where(turned, 0.5 - x, x), np.where(turned, SQRT3_2 - z, z)
+    dist1 = 1.0 - (z * 4.0 * SQRT3 / 3.0)
+    dist2 = 1.0 - (np.abs(SQRT3 * x - z) * SQRT3 * 2.0 / 3.0)
+    return np.maximum(dist1, dist2)
+
+
+def _lozenge(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 4: lozenges."""
+    x, z = _in_repeat(x, z, 1.0, 0.0)
+    upper = z > SQRT3_2
+    return _lozenge_value(np.where(upper, x + 0.5, x), np.where(upper, z - SQRT3_2, z))
+
+
+def _rhombus(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 5: rhombuses of three orientations, a third of the values each."""
+    x, z = _in_repeat(x, z, 3.0, 0.5)
+    upper = z > SQRT3_2
+    z = np.where(upper, SQRT3 - z, z)
+    delta = np.where(upper, 2.0, 0.0)
+    right = x > 1.5
+    x, z = np.where(right, x - 1.5, x), np.where(right, SQRT3_2 - z, z)
+    delta = np.where(right, 2.0 - delta, delta)
+    left = x < 0.5
+    x = np.where(left, 1.0 - x, x)
+    delta = np.where(left, 2.0 - delta, delta)
+    x = x - 0.5
+    turned = _steep(x, z) | (x == 0.0)  # the vertical turned onto the horizontal
+    x, z = (np.where(turned, (x / 2.0) + (z * SQRT3_2), x),
+            np.where(turned, (z / 2.0) - (x * SQRT3_2), z))
+    delta = np.where(turned, 1.0, delta)
+    answer = _lozenge_value(x, z) / 3.0 + delta / 3.0
+    return np.maximum(0.0, np.minimum(1.0, answer))
+
+
+#: the tilings ddrc draws, by number
+TILINGS = {1: _square, 2: _hexagon, 3: _triangle, 4: _lozenge, 5: _rhombus}
+
+
+@register("tiling")
+def tiling(points: np.ndarray, params) -> np.ndarray:
+    """``tiling N``: tiling ``N`` (``params["tiling"]``) at the points' x and z."""
+    return TILINGS[int(params["tiling"])](points[:, 0], points[:, 2])
