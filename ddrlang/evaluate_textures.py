@@ -15,7 +15,7 @@ from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_functions import FunctionEvaluator
-from ddrlang.image_maps import bump_map_pattern, image_map_pattern
+from ddrlang.image_maps import bump_map_pattern, image_map_pattern, material_map_pattern
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, MaterialValue,
                                  NormalValue, OtherValue, PigmentValue, TransformValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
@@ -73,6 +73,9 @@ class TextureEvaluator(FunctionEvaluator):
     def textured(self, texture: Texture, item: Tree) -> Texture:
         """``texture`` with a ``pigment``, ``finish`` or other item of it applied (to its
         top layer)."""
+        if item.data in _TEXTURE_LISTS:
+            raise self.error(DdrValueError, f"'{item.data}' must come first in its texture",
+                             item)
         if texture.blend is not None:
             return replace(texture, features=texture.features + (self.feature(
                 f"a {item.data} given to a texture pattern", item),))
@@ -919,6 +922,8 @@ class TextureEvaluator(FunctionEvaluator):
     def texture_body(self, children: list, node) -> Texture:
         """The items of a texture (see :meth:`texture`)."""
         texture = self.default_texture
+        if children and isinstance(children[0], Tree) and children[0].data in _TEXTURE_LISTS:
+            return self.texture_of_textures(children, node)
         if children and is_reference(children[0]):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]
@@ -931,6 +936,46 @@ class TextureEvaluator(FunctionEvaluator):
                     self.transform(Tree("transform", [item, next(items)])))
             else:
                 texture = self.textured(texture, item)
+        return texture
+
+    def texture_of_textures(self, children: list, node) -> Texture:
+        """``tiles { ... }`` or ``material_map { ... }`` and the transforms after it (POV-Ray's
+        Parse_Texture_Transform): a texture pattern of the textures it lists, each
+        ``texture`` laid over the one before it in ``tiles``."""
+        first, *rest = children
+        reading = _PatternReading()
+        reading.span = self.span(first)
+        if first.data == "tiles":
+            split = next(i for i, c in enumerate(first.children)
+                         if isinstance(c, Token) and c.type == "TILE2")
+            tiles = []
+            for part in (first.children[split + 1:], first.children[1:split]):
+                texture = None
+                for item in part:
+                    texture = self.layered(self.texture(item), texture, item)
+                if texture is None:
+                    which = "after 'tile2'" if not tiles else "before 'tile2'"
+                    raise self.error(DdrValueError, f"'tiles' needs a texture {which}", first)
+                tiles.append(texture)
+            # the first tile is the checker's 1, the second its 0 (POV-Ray's Parse_Tiles)
+            reading.kind, reading.entries = "checker", ((0.0, tiles[0]), (1.0, tiles[1]))
+        else:
+            _, source, *more = first.children
+            options = [c for c in more if c.data == "image_option"]
+            reading.params, reading.features = material_map_pattern(
+                self, [source, *options], first)
+            reading.kind = "material_map"
+            reading.entries = tuple((float(i), self.texture(t)) for i, t in
+                                    enumerate(c for c in more if c.data == "texture"))
+        reading.entries = tuple((v, _blend_entry(t)) for v, t in reading.entries)
+        value = reading.value(self, node)
+        texture = Texture(features=value.features, blend=value.pigment)
+        items = iter(rest)
+        for item in items:
+            if not isinstance(item, Token):
+                raise self.error(DdrValueError, f"after '{first.data}' a texture takes only "
+                                 "transforms", item)
+            texture = texture.transformed(self.transform(Tree("transform", [item, next(items)])))
         return texture
 
     def texture_pattern(self, base: Texture, children: list, node) -> Texture:
@@ -1230,6 +1275,8 @@ NOT_DRAWN_PATTERNS = frozenset("""
 aoi cubic density_file facets function image_pattern julia object pavement
 square triangular uv_mapping
 """.split())
+#: The texture patterns of listed textures that a texture block starts with.
+_TEXTURE_LISTS = frozenset({"tiles", "material_map"})
 #: The tilings the renderer draws (renderer.patterns.tilings): 1 to 5.
 _DRAWN_TILINGS = range(1, 6)
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.

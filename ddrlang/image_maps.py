@@ -108,6 +108,19 @@ def bump_map_pattern(evaluator, arguments: list, item: Tree):
     return params, amount, features
 
 
+def material_map_pattern(evaluator, arguments: list, item: Tree):
+    """The ``material_map`` texture pattern's parameters and the features of it ddrc
+    does not draw yet.  POV-Ray reads the image as stored (Parse_Image without gamma
+    correction) and picks a texture by each pixel's palette index, or its red times
+    255 in an image without a palette."""
+    params, features, override, _ = _image_block(evaluator, arguments, "material_map")
+    if params["interpolate"]:
+        features += (evaluator.feature("'interpolate' in a material_map", item),)
+    params |= {"gamma_override": 1.0, "decode_gamma": 1.0 if override is None else override,
+               "working_gamma": 1.0}
+    return params, features
+
+
 def _image_block(evaluator, arguments: list, keyword: str):
     """An image block's file and options: its parameters, features, ``gamma`` (None:
     not given) and ``bump_size`` (None: not given; bump maps only)."""

@@ -27,7 +27,7 @@ iff inside inside_vector int interior internal
 interpolate intersection intervals inverse ior irid_wavelength isosurface jitter
 jpeg julia julia_fractal lambda lathe  light_group   ln
 load_file log   low_error_factor magnet major_radius mandel
-map_type marble material_map max max_extent max_gradient max_intersections
+map_type marble max max_extent max_gradient max_intersections
 max_iteration max_sample max_trace maximum_reuse measure media    
 merge   metric min min_extent minimum_reuse mm_per_unit mod 
 natural_spline nearest_count  no_bump_scale no_image no_radiosity no_reflection
@@ -44,7 +44,7 @@ samples save_file  scattering select sin
     spline split_union spotted sqr sqrt square
 srgb srgbf srgbft srgbt statistics str strcmp strength strlen strlwr strupr sturm
 substr sum superellipsoid sys t tan tanh target  texture_list
-tga thickness threshold   tile2 tiles tiling tolerance toroidal torus trace
+tga thickness threshold   tiling tolerance toroidal torus trace
   triangular   turb_depth turbulence  u 
 ultra_wide_angle uv_indices uv_mapping uv_vectors v  val variance vaxis_rotate
 vcross vdot   vlength vnormalize vrotate vstr vturbulence warning

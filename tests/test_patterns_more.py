@@ -10,12 +10,17 @@ must equal a render of the changed scene to 1e-9.
 """
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from ball_and_slab import ball_and_slab, case_tests, header
+from rerender import assert_evaluate_is_rerender
+from test_image_map import write_bare_png
 
 import ddrlang
 from ddrlang.errors import DdrError
+from renderer import render
 from renderer.drawable import undrawn
+from renderer.povray import disagreeing, render_povray
 
 _COLOURS = """#declare A = rgb <0.9, 0.35, 0.1>;
 #declare B = rgb <0.2, 0.4, 0.9>;
@@ -83,10 +88,70 @@ CASES |= {f"tiling_{n}": (tiled_floor(f"tiling {n} {_TILE_MAP} {_MOVED}"), _NEW)
 CASES["tiling_texture_map"] = (tiled_floor("C").replace(
     "pigment { C }", "texture { tiling 3 texture_map { [0.2 pigment { A }] [0.5 pigment { B }] "
     "[0.8 pigment { C } finish { phong 1 }] } scale 0.5 }"), _NEW)
+CASES |= {
+    # tiles: a checker of the first texture (1) and the one after tile2 (0), each with
+    # its finish and normal, moved by the transforms after it
+    "tiles": (on_ball_and_slab(
+        "texture { tiles { texture { pigment { A } finish { phong 1 } } tile2 texture { "
+        "pigment { B } normal { bumps 0.5 scale 0.1 } } } scale 0.5 rotate y*30 }"), _NEW),
+    # the textures of a tile are layers, the later over the earlier; a tile may be a
+    # texture pattern
+    "tiles_layered": (on_ball_and_slab(
+        "texture { tiles { texture { pigment { C } } texture { pigment { checker "
+        "rgbt <1, 1, 1, 1>, rgb <0.9, 0.9, 0.2> scale 0.1 } } tile2 texture { gradient y "
+        "texture_map { [0.2 pigment { A }] [0.8 pigment { B } finish { specular 0.5 }] } } "
+        "} scale 0.7 }"), {"A": [0.2, 0.9, 0.9], "C": [0.9, 0.1, 0.5]}),
+}
 
 (parse, test_case_matches_povray,
  test_evaluate_at_new_colours_equals_a_render_of_the_changed_scene) = case_tests(
     CASES, "patterns_more.pov")
+
+
+#: the material_map cases: (image writer, texture) on the ball and slab
+_TEXTURES = ("texture { pigment { A } finish { phong 1 } } "
+             "texture { pigment { B } normal { ripples 0.8 frequency 5 } } "
+             "texture { pigment { gradient y color_map { [0 C] [1 A] } } finish { reflection 0.3 } }")
+
+
+def _palette_image(path):
+    """Indices 0 to 5 of a palette in blocks: 3, 4 and 5 are past the three textures."""
+    y, x = np.mgrid[0:12, 0:16]
+    palette = np.array([[200, 0, 0], [0, 200, 0], [0, 0, 200], [90, 90, 90], [9, 9, 9],
+                        [250, 250, 250]])
+    write_bare_png(path, (x // 3 + 2 * (y // 4)) % 6, palette)
+
+
+def _rgb_image(path):
+    """No palette: the red channel times 255 is the index (0, 1, 2, 4)."""
+    y, x = np.mgrid[0:12, 0:16]
+    pixels = np.zeros((12, 16, 3))
+    pixels[..., 0] = np.array([0, 1, 2, 4])[(x // 4 + y // 3) % 4] / 255.0
+    pixels[..., 1] = 0.8
+    write_bare_png(path, pixels)
+
+
+MATERIAL_MAPS = {
+    "palette_planar": (_palette_image, f"material_map {{ png \"map.png\" {_TEXTURES} }} "
+                       "scale 1.6 translate <-1.2, 0.1, 0>"),
+    "rgb_spherical_once": (_rgb_image, f"material_map {{ \"map.png\" map_type 1 once "
+                           f"{_TEXTURES} }} rotate y*40"),
+}
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("case", sorted(MATERIAL_MAPS))
+def test_material_map_matches_povray(case, tmp_path):
+    writer, texture = MATERIAL_MAPS[case]
+    writer(tmp_path / "map.png")
+    text = on_ball_and_slab(f"texture {{ {texture} }}")
+    parse = lambda width, height: ddrlang.parse(text, str(tmp_path / "scene.pov"), width,
+                                                height)
+    image = render(parse(160, 120)).evaluate()
+    reference = render_povray(text, 160, 120, include_dirs=(str(tmp_path),)).image
+    bad = disagreeing(image, reference)
+    assert bad.mean() <= 0.001, f"{int(bad.sum())} pixels differ"
+    assert_evaluate_is_rerender(lambda: parse(80, 60), _NEW)
 
 
 @pytest.mark.parametrize("pigment, message", [
@@ -106,3 +171,18 @@ def test_bad_patterns_are_errors_with_places(pigment, message):
 def test_tilings_not_drawn_yet_are_named():
     scene = ddrlang.parse("plane { y, 0 pigment { tiling 6 } }", "t.pov", 8, 6)
     assert [f.name for f in undrawn(scene)] == ["the tiling pattern 6"]
+
+
+@pytest.mark.parametrize("texture, message", [
+    ("tiles { tile2 texture { pigment { rgb 1 } } }", "'tiles' needs a texture before 'tile2'"),
+    ("tiles { texture { pigment { rgb 1 } } tile2 }", "'tiles' needs a texture after 'tile2'"),
+    ("tiles { texture { } tile2 texture { } } pigment { rgb 1 }",
+     "after 'tiles' a texture takes only transforms"),
+    ("pigment { rgb 1 } tiles { texture { } tile2 texture { } }",
+     "'tiles' must come first in its texture"),
+])
+def test_bad_texture_lists_are_errors_with_places(texture, message):
+    text = f"sphere {{ 0, 1 texture {{ {texture} }} }}"
+    with pytest.raises(DdrError, match=message) as raised:
+        ddrlang.parse(text, "bad.pov", 8, 6)
+    assert raised.value.line == 1 and raised.value.column > 1

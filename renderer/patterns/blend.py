@@ -15,7 +15,7 @@ import numpy as np
 
 from ddrlang.scene import PatternPigment
 from renderer.patterns.geometric import triangle_wave
-from renderer.patterns.image_map import image_map_weights
+from renderer.patterns.image_map import image_map_weights, material_map_weights
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.patterns.warps import warped
@@ -28,8 +28,9 @@ from renderer.vectors import GREY
 FREQUENCY_MODULUS = 1.00001
 #: Pigments that mix their entries without a pattern function of their own.
 MIXES = frozenset({"average"})
-#: Pigments whose function gives their leaves' weights at once (an image's colours).
-COLOUR_PATTERNS = {"image_map": image_map_weights}
+#: Pigments whose function gives their leaves' weights at once (an image's colours, a
+#: material_map's textures).
+COLOUR_PATTERNS = {"image_map": image_map_weights, "material_map": material_map_weights}
 
 
 def cycloidal(value: np.ndarray) -> np.ndarray:

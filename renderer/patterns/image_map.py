@@ -219,6 +219,23 @@ def image_map_weights(points: np.ndarray, params: Mapping, leaves: int) -> np.nd
     return colour[:, :leaves]
 
 
+def material_map_weights(points: np.ndarray, params: Mapping, textures: int) -> np.ndarray:
+    """``(n, textures)`` weights of a material_map's textures at ``points`` (pattern
+    space), POV-Ray's material_map: 1 for the texture of the pixel's palette index (an
+    image without a palette: its red times 255, truncated), taken modulo their number
+    when above it and the last one at it; the first off the image."""
+    image = image_of(params)
+    x, y, on = _image_coordinates(image, points, params)
+    number = np.zeros(len(points), dtype=np.int64)
+    kept = np.flatnonzero(on)
+    pixel = _pixels(image, x[kept], y[kept], bool(params["once"]))
+    number[kept] = np.where(pixel[:, 5] >= 0.0, pixel[:, 5], np.trunc(pixel[:, 0] * 255.0))
+    number = np.where(number > textures, number % textures, number)
+    weights = np.zeros((len(points), textures))
+    weights[np.arange(len(points)), np.minimum(number, textures - 1)] = 1.0
+    return weights
+
+
 def _into(value: np.ndarray, limit: int) -> np.ndarray:
     """One step back into [0, limit) (bump_map's neighbours of a pixel)."""
     return np.where(value < 0.0, value + limit, np.where(value >= limit, value - limit, value))
