@@ -791,6 +791,9 @@ class Tracer:
         reached = np.arange(n)  # the hits this layer is reached at
         spawned = RayBatch.empty()
         top_normal, top_raw = normal, None
+        # the normal patterns read (POV-Ray's PNormal): a layer's normal { } perturbs it
+        # for that layer and for the layers under it that have none
+        slope_normal = normal.copy() if self.reads_surface and self.bumpy else None
         for position in range(self.layers.shape[1]):
             layer = self.layers[obj, position]
             at = np.full(n, -1, dtype=np.int64)
@@ -802,9 +805,12 @@ class Tracer:
                                                                     layer[reached])
                 if position == 0:
                     top_normal, top_raw = hit_normal, raw
-            mix = (self._leaf_mix(hit_point, layer[reached], hit_normal)
-                   if self.table.patterned.any()
-                   else None)
+                if slope_normal is not None:
+                    bumped = self.table.bumpy[layer[reached]]
+                    slope_normal[reached[bumped]] = hit_normal[bumped]
+            mix = (self._leaf_mix(hit_point, layer[reached], hit_normal if slope_normal is None
+                                  else take_rows(slope_normal, reached))
+                   if self.table.patterned.any() else None)
             item_mix = None if mix is None else mix.taken(at[item])
             item_point, item_normal = take_rows(point, item), take_rows(hit_normal, at[item])
             self._emit_grouped(sink, items, np.arange(len(item)), layer[item],

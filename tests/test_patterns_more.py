@@ -67,6 +67,11 @@ CASES: dict[str, tuple[str, dict]] = {
     # under a normal of the same texture the slope is the perturbed normal's
     "slope_under_a_normal": (on_ball_and_slab(
         f"pigment {{ slope y {_MAP} }} normal {{ bumps 0.8 scale 0.2 }}"), _NEW),
+    # a layer's normal { } is what the slope of a layer under it reads (PNormal)
+    "slope_under_a_bumpy_layer": (on_ball_and_slab(
+        f"texture {{ pigment {{ slope y {_MAP} }} }} texture {{ pigment {{ rgbt <1, 1, 1, 0.7> }} "
+        "normal { bumps 1.5 scale 0.15 } } texture { pigment { rgbt <1, 0.5, 1, 0.8> } }"),
+        _NEW),
     # slope as a normal: the slope is the same at the gradient's four corners, the
     # altitude bends the normal
     "slope_as_a_normal": (on_ball_and_slab(
