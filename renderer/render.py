@@ -45,7 +45,7 @@ from renderer.expressions import PixelExpressions, Symbol, Transfer, stacked
 from renderer.lights import (EPSILON, SHADOW_TOLERANCE, SMALL_TOLERANCE, LightRays, area_grid,
                              end_point, grid_weights, light_rays, unshadowed)
 from renderer.patterns import leaf_weights
-from renderer.patterns.blend import reads_surface
+from renderer.patterns.blend import reads_surface, visited_leaf_weights
 from renderer.patterns.registry import Surface
 from renderer.patterns.normals import shading_normals
 from renderer.patterns.noise import turbulence
@@ -451,7 +451,7 @@ class Tracer:
                "varies", "conserves", "owner", "double_lit", "ior", "camera_location",
                "camera_inside", "camera_in_solid",
                "seen_by", "see_through", "blend_of", "blend_patterns", "first_mixed",
-               "inside_faces", "reads_surface")
+               "inside_faces", "reads_surface", "surface_blends")
 
     def _prepare(self, scene: Scene, columns: ObjectColumns) -> None:
         """The geometry and materials of ``scene``, which every tracer of it shares."""
@@ -472,8 +472,9 @@ class Tracer:
         self.table = _FinishTable(self.materials).per_object(self.material_of)
         #: whether a pattern reads the surface's normal (slope): the hits' normals then
         #: go with their points to the patterns
-        self.reads_surface = any(reads_surface(p) for p in [
-            m.pattern for m in self.materials if m.pattern is not None] + list(self.blend_patterns))
+        self.surface_blends = [reads_surface(p) for p in self.blend_patterns]
+        self.reads_surface = any(self.surface_blends) or any(
+            reads_surface(m.pattern) for m in self.materials if m.pattern is not None)
         # the group of a ray's triplets by object index: its material + 1, 0 for a miss
         self._group_of = np.append(self.material_of + 1, 0)
         casts = columns.casts_shadow
@@ -717,12 +718,24 @@ class Tracer:
         scale times the texture's weight, so that the shaded colour is the weighted sum
         of the textures' shadings; a texture of weight 0 is not shaded.  The ray weight
         (``adc_bailout``) stays the hit's, as POV-Ray passes it on unweighted."""
-        rows, objects, shares = self._mixed_at(obj, point, normal)
+        rows, objects, shares = self._mixed_at(obj, point, normal, shaded=True)
         if rows is None:
             return sub, point, normal, t, obj
         items = sub.taken(rows)
         items.scale = items.scale * shares
         return items, take_rows(point, rows), take_rows(normal, rows), t[rows], objects
+
+    def _leaf_bend(self, obj, point, raw):
+        """For visited_leaf_weights at hits ``point`` (normals ``raw``) on objects ``obj``:
+        where a texture pattern's leaf perturbs the normal, and its perturbed normals."""
+        def bend(leaf: int, rows: np.ndarray):
+            objects = self.first_mixed[obj[rows]] + leaf
+            updated = self.table.bumpy[objects]
+            if not updated.any():
+                return None
+            return updated, self._shading_normals(take_rows(point, rows), take_rows(raw, rows),
+                                                  objects)
+        return bend
 
     def _surface(self, point, normal, rows) -> Surface | None:
         """The surface at the hits ``rows`` of ``point`` (of normals ``normal``) for the
@@ -731,9 +744,10 @@ class Tracer:
             return None
         return Surface(take_rows(point, rows), take_rows(normal, rows))
 
-    def _mixed_at(self, obj, point, normal):
+    def _mixed_at(self, obj, point, normal, shaded: bool = False):
         """Where hits on objects ``obj`` at ``point`` (of normals ``normal``, turned
-        towards the ray) meet texture patterns, the textures
+        towards the ray; ``shaded``: hits to shade, whose textures' normals the slope of
+        the textures after them reads) meet texture patterns, the textures
         they mix there with their weights: ``(row, object, weight)`` per texture met
         (``row`` the hit's, the plain hits first, weight 1, then the others in the
         order of their objects), or Nones where no hit meets a texture pattern.  Each
@@ -746,9 +760,14 @@ class Tracer:
         rows, objects, shares = [plain], [obj[plain]], [np.ones(len(plain))]
         for b in np.unique(kinds[blended]).tolist():
             mine = np.flatnonzero(kinds == b)
-            weights = leaf_weights(self.blend_patterns[b], take_rows(point, mine),
-                                   self.pattern_settings,
-                                   self._surface(point, normal, mine))
+            if shaded and self.bumpy and self.surface_blends[b]:
+                weights = visited_leaf_weights(
+                    self.blend_patterns[b], take_rows(point, mine), self.pattern_settings,
+                    self._surface(point, normal, mine),
+                    self._leaf_bend(obj[mine], take_rows(point, mine), take_rows(normal, mine)))
+            else:
+                weights = leaf_weights(self.blend_patterns[b], take_rows(point, mine),
+                                       self.pattern_settings, self._surface(point, normal, mine))
             row, leaf = np.nonzero(weights)
             rows.append(mine[row])
             objects.append(self.first_mixed[obj[mine[row]]] + leaf)

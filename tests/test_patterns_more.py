@@ -72,6 +72,12 @@ CASES: dict[str, tuple[str, dict]] = {
         f"texture {{ pigment {{ slope y {_MAP} }} }} texture {{ pigment {{ rgbt <1, 1, 1, 0.7> }} "
         "normal { bumps 1.5 scale 0.15 } } texture { pigment { rgbt <1, 0.5, 1, 0.8> } }"),
         _NEW),
+    # in a texture_map POV-Ray shades the entry above the value first: the slope of
+    # the entry below then reads the normal its textures' normal { } left (slopemt_37.pov)
+    "slope_after_a_bumpy_texture": (on_ball_and_slab(
+        "texture { gradient y texture_map { [0.1 Sloped] [0.9 Sloped] } scale 2 }",
+        "#declare Sloped = texture { slope y texture_map { [0.4 pigment { A } normal { "
+        "bumps 1.2 scale 0.1 }] [0.6 pigment { B }] [0.8 pigment { C }] } }\n"), _NEW),
     # slope as a normal: the slope is the same at the gradient's four corners, the
     # altitude bends the normal
     "slope_as_a_normal": (on_ball_and_slab(

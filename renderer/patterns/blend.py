@@ -11,6 +11,8 @@ at a point is ``sum_j w_j leaf_j`` over the pigment's leaf colours
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ddrlang.scene import PatternPigment
@@ -189,3 +191,67 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
                             * weights[used, j:j + 1])
         columns.append(nested)
     return np.hstack(columns)
+
+
+#: ``bend(leaf, rows) -> (updated, normals) | None``: where leaf ``leaf`` of a texture
+#: pattern, shaded at the points ``rows``, perturbs the normal, and to what
+NormalBend = Callable[[int, np.ndarray], "tuple[np.ndarray, np.ndarray] | None"]
+
+
+def visited_leaf_weights(pigment: PatternPigment, points: np.ndarray, settings: PatternSettings,
+                         surface: Surface, bend: NormalBend) -> np.ndarray:
+    """:func:`leaf_weights` of a texture pattern whose patterns read the surface, with
+    the normal they read carried from texture to texture as POV-Ray carries PNormal:
+    at each point ComputeOneTextureColour shades the entry at or above the pattern's
+    value first, then the one below it (``average``: every entry in turn), and a
+    texture with a ``normal { }`` leaves its perturbed normal to the patterns read
+    after it at that point."""
+    normals = surface.normals.copy()
+    return _visited(pigment, points, np.arange(len(points)), 0, settings, surface.points,
+                    normals, bend)
+
+
+def _visited(pigment: PatternPigment, points: np.ndarray, rows: np.ndarray, first_leaf: int,
+             settings: PatternSettings, world: np.ndarray, normals: np.ndarray,
+             bend: NormalBend) -> np.ndarray:
+    """The weights of the pigment's leaves at the points ``rows`` (of its parent's space),
+    its entries visited in POV-Ray's order, ``normals`` (every row's) updated in place
+    by the textures visited; its leaves are the texture pattern's from ``first_leaf``."""
+    local = pattern_points(pigment, points)
+    kind, params = pigment.pattern.kind, pigment.pattern.params
+    entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
+    count = len(pigment.entries)
+    if kind in MIXES:
+        share = average_weights(len(rows), entry_values)
+        order = [(j, np.arange(len(rows))) for j in range(count)]
+    else:
+        if kind in COLOUR_PATTERNS:
+            share = COLOUR_PATTERNS[kind](local, params, count)
+            current = np.argmax(share, axis=1)
+            previous = current
+        else:
+            value = pattern_value(pigment, local, settings,
+                                  Surface(world[rows], normals[rows]))
+            previous, current, _ = blend_map_search(value, entry_values)
+            share = entry_weights(value, entry_values)
+        later = previous != current
+        order = [(j, np.flatnonzero(current == j)) for j in range(count)]
+        order += [(j, np.flatnonzero(later & (previous == j))) for j in range(count)]
+    sizes = [len(e.leaves()) if isinstance(e, PatternPigment) else 1
+             for _, e in pigment.entries]
+    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+    weights = np.zeros((len(rows), int(offsets[-1])))
+    for j, at in order:
+        if not at.size:
+            continue
+        entry, start = pigment.entries[j][1], int(offsets[j])
+        if isinstance(entry, PatternPigment):
+            weights[at, start:start + sizes[j]] += share[at, j:j + 1] * _visited(
+                entry, local[at], rows[at], first_leaf + start, settings, world, normals, bend)
+            continue
+        weights[at, start] += share[at, j]
+        bent = bend(first_leaf + start, rows[at])
+        if bent is not None:
+            updated, perturbed = bent
+            normals[rows[at][updated]] = perturbed[updated]
+    return weights
