@@ -78,6 +78,10 @@ CASES: dict[str, tuple[str, dict]] = {
         "texture { gradient y texture_map { [0.1 Sloped] [0.9 Sloped] } scale 2 }",
         "#declare Sloped = texture { slope y texture_map { [0.4 pigment { A } normal { "
         "bumps 1.2 scale 0.1 }] [0.6 pigment { B }] [0.8 pigment { C }] } }\n"), _NEW),
+    # a pigment_pattern's pigment reads the surface too, as a pigment and as a normal
+    "slope_in_a_pigment_pattern": (on_ball_and_slab(
+        f"pigment {{ pigment_pattern {{ slope {{ y, 0.2, 0.9 }} }} {_MAP} }} "
+        "normal { pigment_pattern { slope { x altitude y } } 0.7 scale 0.4 }"), _NEW),
     # slope as a normal: the slope is the same at the gradient's four corners, the
     # altitude bends the normal
     "slope_as_a_normal": (on_ball_and_slab(

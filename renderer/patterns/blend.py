@@ -21,8 +21,8 @@ from renderer.patterns.image_map import image_map_weights, material_map_weights
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.patterns.warps import warped
-from renderer.patterns.registry import (DEFAULT_SETTINGS, PATTERNS, SURFACE_PATTERNS,
-                                        PatternSettings, Surface, register)
+from renderer.patterns.registry import (DEFAULT_SETTINGS, PATTERNS, READS_SURFACE,
+                                        SURFACE_PATTERNS, PatternSettings, Surface)
 from renderer.patterns import surface as _surface  # noqa: F401  (registers slope)
 from renderer.vectors import GREY
 
@@ -98,12 +98,9 @@ def entry_weights(value: np.ndarray, entry_values: np.ndarray) -> np.ndarray:
 def pattern_values(kind: str, points: np.ndarray, params,
                    settings: PatternSettings = DEFAULT_SETTINGS,
                    surface: Surface | None = None) -> np.ndarray:
-    """The pattern ``kind`` at the points (PATTERNS, or SURFACE_PATTERNS reading the
-    ``surface`` there: 0 without one), with the scene's ``settings`` where its
-    ``params`` give none."""
+    """The pattern ``kind`` at the points (PATTERNS, or SURFACE_PATTERNS given the
+    ``surface`` there), with the scene's ``settings`` where its ``params`` give none."""
     if kind in SURFACE_PATTERNS:
-        if surface is None:
-            return np.zeros(len(points))
         return SURFACE_PATTERNS[kind](points, params, surface)
     return PATTERNS[kind](points, settings.completed(kind, params))
 
@@ -117,7 +114,7 @@ def drawn(kind: str) -> bool:
 
 def reads_surface(pigment: PatternPigment) -> bool:
     """Whether the pigment's pattern, or one nested in it, reads the surface (SURFACE_PATTERNS)."""
-    return any(p.pattern.kind in SURFACE_PATTERNS for p in pigment.patterns())
+    return any(p.pattern.kind in READS_SURFACE for p in pigment.patterns())
 
 
 def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
@@ -128,14 +125,17 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
     return np.broadcast_to(entry_values / float(total), (n, len(entry_values)))
 
 
-@register("pigment_pattern")
-def pigment_pattern(points: np.ndarray, params) -> np.ndarray:
+def pigment_pattern(points: np.ndarray, params, surface: Surface | None) -> np.ndarray:
     """POV-Ray's pigment_pattern: the grey (0.297 r + 0.589 g + 0.114 b) of its pigment
-    at the points, its colours at their render-time values (``params["values"]``)."""
+    at the points (on the ``surface`` there), its colours at their render-time values
+    (``params["values"]``)."""
     pigment, values = params["pigment"], params["values"] @ GREY
     if not isinstance(pigment, PatternPigment):
         return np.full(len(points), float(values[0]))
-    return leaf_weights(pigment, points) @ values
+    return leaf_weights(pigment, points, surface=surface) @ values
+
+
+SURFACE_PATTERNS["pigment_pattern"] = pigment_pattern
 
 
 def pattern_points(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:

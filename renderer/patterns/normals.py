@@ -21,14 +21,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ddrlang.scene import Normal
-from renderer.patterns.blend import blend_map_search, pattern_values, waved
+from ddrlang.scene import Normal, PatternPigment
+from renderer.patterns.blend import blend_map_search, pattern_values, reads_surface, waved
 from renderer.patterns.geometric import quilt_offsets
 from renderer.patterns.image_map import bumped_normals
 from renderer.patterns.noise import checked_generator, dnoise, noise, single, turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE, cycloidal, wave_sources
-from renderer.patterns.registry import (DEFAULT_SETTINGS, PATTERNS, SURFACE_PATTERNS,
-                                        PatternSettings, Surface)
+from renderer.patterns.registry import (DEFAULT_SETTINGS, PATTERNS, READS_SURFACE,
+                                        SURFACE_PATTERNS, PatternSettings, Surface)
 from renderer.vectors import dot, normalize
 
 #: POV-Ray's Pyramid_Vect: the corners of a regular tetrahedron around the point.
@@ -46,7 +46,10 @@ def shading_normals(normal: Normal, points: np.ndarray, raw: np.ndarray,
     """The unit shading normals at ``points`` (n, 3, world space) of surfaces whose
     normals ``raw`` (n, 3, unit, turned towards the ray) ``normal`` perturbs;
     ``settings``: the scene's (``global_settings``)."""
-    reads = any(n.pattern.kind in SURFACE_PATTERNS for n in normal.normals())
+    reads = any(n.pattern.kind in READS_SURFACE or (
+        n.pattern.kind == "pigment_pattern"
+        and isinstance(n.pattern.params["pigment"], PatternPigment)
+        and reads_surface(n.pattern.params["pigment"])) for n in normal.normals())
     perturbed = _perturbed(normal, points, raw, settings,
                            Surface(points, raw) if reads else None)
     # UnWarp_Normal leaves the normal unit, but without bump scaling, and after a

@@ -27,11 +27,13 @@ class Surface:
         return Surface(self.points[rows], self.normals[rows])
 
 
-#: ``f(points (n, 3), params, surface) -> (n,) values``: a pattern of the surface
-SurfacePatternFunction = Callable[[np.ndarray, Mapping, Surface], np.ndarray]
-#: keyword -> the patterns that read the surface (slope); without one (a sky, a
-#: function) their value is 0, as POV-Ray's without an Intersection
+#: ``f(points (n, 3), params, surface | None) -> (n,) values``
+SurfacePatternFunction = Callable[[np.ndarray, Mapping, "Surface | None"], np.ndarray]
+#: keyword -> the patterns given the surface at their points (None where there is
+#: none: a sky, a function): slope, and pigment_pattern for its pigment
 SURFACE_PATTERNS: dict[str, SurfacePatternFunction] = {}
+#: The patterns whose values depend on the surface (the tracer then gives it)
+READS_SURFACE = frozenset({"slope"})
 
 
 def register(name: str):
