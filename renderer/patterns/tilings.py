@@ -25,10 +25,10 @@ def _square(x: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 
 def _in_repeat(x: np.ndarray, z: np.ndarray, width: float, shift: float):
-    """x (moved by ``shift``) and z taken into their repeat, [0, width) x [0, sqrt 3)."""
-    x = x + shift if shift else x
-    x = x - width * np.floor(x / width) if width != 1.0 else x - np.floor(x)
-    return x, z - SQRT3 * np.floor(z / SQRT3)
+    """x (moved by ``shift``) and z taken into their repeat, [0, width) x [0, sqrt 3)
+    (``x - width floor(x / width)`` is POV-Ray's ``x - floor(x)`` for width 1)."""
+    x = x + shift
+    return x - width * np.floor(x / width), z - SQRT3 * np.floor(z / SQRT3)
 
 
 def _hexagon(x: np.ndarray, z: np.ndarray) -> np.ndarray:
