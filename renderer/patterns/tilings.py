@@ -3,7 +3,7 @@
 its constants and order of operations.  As POV-Ray's comment puts it: with one kind
 of tile, 1 is the outside and 0 the most inside; with several kinds, each has its
 share of the values.  ddrc draws the tilings 1 (squares), 2 (hexagons), 3 (triangles),
-4 (lozenges) and 5 (rhombuses)."""
+4 (lozenges), 5 (rhombuses), 6 (rectangles) and 7 (octagons and squares)."""
 from __future__ import annotations
 
 import numpy as np
@@ -13,6 +13,18 @@ from renderer.patterns.registry import register
 #: sqrt(3) and sqrt(3)/2 as POV-Ray writes them
 SQRT3 = 1.7320508075688772935274463415059
 SQRT3_2 = 0.86602540378443864676372317075294
+#: sqrt(2) and sqrt(2)/2 as POV-Ray writes them
+SQRT2 = 1.4142135623730950488016887242097
+SQRT2_2 = 0.70710678118654752440084436210485
+#: tiling_rectangle's moves of each unit cell of its 4x4 repeat (x + 4 z), and whether
+#: the rectangle there lies along x (1) or z (0); cells past the repeat (a coordinate
+#: rounded up to 4) are not moved
+_RECTANGLE_CELLS = np.array([(0, 1, 1), (2, 0, 0), (2, 0, 0), (3, 0, 1), (0, 1, 1),
+                             (1, 2, 1), (3, 1, 0), (3, 1, 0), (0, 2, 0), (1, 2, 1),
+                             (2, 3, 1), (4, 2, 0), (1, 3, 0), (1, 3, 0), (2, 3, 1),
+                             (3, 4, 1)] + [(0, 0, 1)] * 5, dtype=np.float64)
+#: tiling_octa_square's floor of the octagons' values ("magic number!", its comment says)
+_OCTAGON_FLOOR = 0.500000000001
 
 
 def _square(x: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -109,8 +121,34 @@ def _rhombus(x: np.ndarray, z: np.ndarray) -> np.ndarray:
     return np.maximum(0.0, np.minimum(1.0, answer))
 
 
+def _rectangle(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 6: 2x1 rectangles, along x (values from 1/2) and along z (to 1/2)."""
+    x = x - 4.0 * np.floor(x / 4.0)
+    z = z - 4.0 * np.floor(z / 4.0)
+    cell = _RECTANGLE_CELLS[np.trunc(x).astype(np.int64) + np.trunc(z).astype(np.int64) * 4]
+    x, z, delta = x - cell[:, 0], z - cell[:, 1], cell[:, 2]
+    along = delta == 1.0
+    x, z = (np.where(along, 2 * np.abs(x - 0.5), 2 * (np.maximum(np.abs(x), 0.5) - 0.5)),
+            np.where(along, 2 * (np.maximum(np.abs(z), 0.5) - 0.5), 2 * np.abs(z - 0.5)))
+    return np.abs(np.maximum(x, z) / 2.0 + delta / 2)
+
+
+def _octa_square(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 7: octagons (values above 1/2) and the squares between them."""
+    def folded(c):
+        c = c - (SQRT2 + 1.0) * np.floor(c / (SQRT2 + 1.0))
+        return np.abs(c - (SQRT2_2 + 0.5))
+    x, z = folded(x), folded(z)
+    x, z = np.maximum(x, z), np.minimum(x, z)
+    dist1 = 1.0 - z
+    dist2 = (SQRT2 + SQRT2_2 - (x + z)) / SQRT2
+    return np.where((x + z) < SQRT2_2, (x + z) / SQRT2,
+                    np.maximum(_OCTAGON_FLOOR, np.maximum(dist1, dist2)))
+
+
 #: the tilings ddrc draws, by number
-TILINGS = {1: _square, 2: _hexagon, 3: _triangle, 4: _lozenge, 5: _rhombus}
+TILINGS = {1: _square, 2: _hexagon, 3: _triangle, 4: _lozenge, 5: _rhombus, 6: _rectangle,
+           7: _octa_square}
 
 
 @register("tiling")
