@@ -464,7 +464,7 @@ class TextureEvaluator(FunctionEvaluator):
 
     def tiling(self, reading: "_PatternReading", arguments: list, item: Tree) -> None:
         """``tiling N``: POV-Ray's tiling N (1 to 27, stored as a byte: any other number
-        is tiling 1); ddrc draws tilings 1 to 7 (renderer.patterns.tilings)."""
+        is tiling 1); ddrc draws tilings 1 to 10 (renderer.patterns.tilings)."""
         if len(arguments) != 1:
             raise self.error(DdrValueError, "'tiling' takes the number of its tiling", item)
         number = math.trunc(self.float_of(arguments[0]))
@@ -1277,8 +1277,8 @@ square triangular uv_mapping
 """.split())
 #: The texture patterns of listed textures that a texture block starts with.
 _TEXTURE_LISTS = frozenset({"tiles", "material_map"})
-#: The tilings the renderer draws (renderer.patterns.tilings): 1 to 7.
-_DRAWN_TILINGS = range(1, 8)
+#: The tilings the renderer draws (renderer.patterns.tilings): 1 to 10.
+_DRAWN_TILINGS = range(1, 11)
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
 _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
 _DEFAULT_MAPS = {

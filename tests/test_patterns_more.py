@@ -99,7 +99,7 @@ CASES: dict[str, tuple[str, dict]] = {
                          {"A": [0.1, 0.9, 0.1], "C": [0.9, 0.5, 0.5]}),
 }
 CASES |= {f"tiling_{n}": (tiled_floor(f"tiling {n} {_TILE_MAP} {_MOVED}"), _NEW)
-          for n in range(1, 8)}
+          for n in range(1, 11)}
 CASES["tiling_texture_map"] = (tiled_floor("C").replace(
     "pigment { C }", "texture { tiling 3 texture_map { [0.2 pigment { A }] [0.5 pigment { B }] "
     "[0.8 pigment { C } finish { phong 1 }] } scale 0.5 }"), _NEW)
@@ -184,8 +184,8 @@ def test_bad_patterns_are_errors_with_places(pigment, message):
 
 
 def test_tilings_not_drawn_yet_are_named():
-    scene = ddrlang.parse("plane { y, 0 pigment { tiling 8 } }", "t.pov", 8, 6)
-    assert [f.name for f in undrawn(scene)] == ["the tiling pattern 8"]
+    scene = ddrlang.parse("plane { y, 0 pigment { tiling 11 } }", "t.pov", 8, 6)
+    assert [f.name for f in undrawn(scene)] == ["the tiling pattern 11"]
 
 
 @pytest.mark.parametrize("texture, message", [

@@ -3,7 +3,8 @@
 its constants and order of operations.  As POV-Ray's comment puts it: with one kind
 of tile, 1 is the outside and 0 the most inside; with several kinds, each has its
 share of the values.  ddrc draws the tilings 1 (squares), 2 (hexagons), 3 (triangles),
-4 (lozenges), 5 (rhombuses), 6 (rectangles) and 7 (octagons and squares)."""
+4 (lozenges), 5 (rhombuses), 6 (rectangles), 7 (octagons and squares), 8 (squares and
+triangles), 9 (hexagons and triangles) and 10 (offset squares)."""
 from __future__ import annotations
 
 import numpy as np
@@ -146,9 +147,62 @@ def _octa_square(x: np.ndarray, z: np.ndarray) -> np.ndarray:
                     np.maximum(_OCTAGON_FLOOR, np.maximum(dist1, dist2)))
 
 
+def _square_triangle(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 8: rows of squares (values from 2/3) between rows of triangles."""
+    x = x - np.floor(x)
+    z = z - (2.0 + SQRT3) * np.floor(z / (SQRT3 + 2.0))
+    upper = z > SQRT3_2 + 1.0
+    z = np.where(upper, z - (SQRT3_2 + 1.0), z)
+    x = np.where(upper, x + np.where(x > 0.5, -0.5, 0.5), x)
+    x = np.where(x > 0.5, 1.0 - x, x)
+    z = z - 1.0
+    turned = _steep(x, z) | (x == 0.0)
+    tz = np.where(turned, SQRT3_2 - z, z)
+    tx = np.where(turned, np.where(x == 0.0, 0.5, 0.5 - x), x)
+    dist1 = 1.0 - (2 * tz * SQRT3)
+    dist2 = 1.0 - ((SQRT3 * tx - tz) * SQRT3)
+    triangle = (turned.astype(np.float64) + np.maximum(dist1, dist2)) / 3.0
+    sz = np.where(z < -0.5, -1.0 - z, z)
+    sx = np.where(x > 0.5, 1.0 - x, x)
+    across = np.minimum(2 + 2 * SQRT3 * np.abs(sx), 3.0)
+    down = np.minimum(2 + 2 * SQRT3 * np.abs(sz), 3.0)
+    square = (5.0000001 - np.minimum(across, down)) / 3.0  # POV-Ray's "magic number"
+    return np.where(z > 0.0, triangle, square)
+
+
+def _hexa_triangle(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 9: hexagons (values from 2/3) and the triangles between them."""
+    x = x + 0.5
+    x = x - 2.0 * np.floor(x / 2.0)
+    z = z - 2.0 * SQRT3 * np.floor(z / (SQRT3 * 2.0))
+    upper = z > SQRT3
+    z = np.where(upper, z - SQRT3, z)
+    x = np.where(upper, x + np.where(x < 1.0, 1.0, -1.0), x)
+    mirrored = z > SQRT3_2
+    z = np.where(mirrored, SQRT3 - z, z)
+    delta = mirrored.astype(np.float64)
+    x = np.where(x > 1.0, 2.0 - x, x)
+    dist1 = 1.0 - (z * 2 * SQRT3)
+    dist2 = 1.0 + ((SQRT3 * x + z) - SQRT3_2) * SQRT3
+    triangle = (delta + np.maximum(dist1, dist2)) / 3.0
+    dist1 = 2 + 2 * (z * SQRT3)
+    dist2 = 2 + 2 * (SQRT3 * x + z - SQRT3_2) * SQRT3_2
+    hexagon = np.maximum(5.0 - np.minimum(dist1, dist2), 2.0000001) / 3.0
+    return np.where((SQRT3 * x + z) < SQRT3_2, triangle, hexagon)
+
+
+def _square_offset(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Tiling 10: squares, every other row moved by half a square."""
+    z = z - 2.0 * np.floor(z / 2.0)
+    moved = z > 1.0
+    x, z = np.where(moved, x + 0.5, x), np.where(moved, z - 1.0, z)
+    x = x - np.floor(x)
+    return np.maximum(2 * np.abs(x - 0.5), 2 * np.abs(z - 0.5))
+
+
 #: the tilings ddrc draws, by number
 TILINGS = {1: _square, 2: _hexagon, 3: _triangle, 4: _lozenge, 5: _rhombus, 6: _rectangle,
-           7: _octa_square}
+           7: _octa_square, 8: _square_triangle, 9: _hexa_triangle, 10: _square_offset}
 
 
 @register("tiling")
