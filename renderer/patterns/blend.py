@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ddrlang.scene import PatternPigment
+from ddrlang.scene import Normal, PatternPigment
 from renderer.patterns.geometric import triangle_wave
 from renderer.patterns.image_map import image_map_weights, material_map_weights
 from renderer.patterns.noise import turbulence_warp
@@ -138,9 +138,10 @@ def pigment_pattern(points: np.ndarray, params, surface: Surface | None) -> np.n
 SURFACE_PATTERNS["pigment_pattern"] = pigment_pattern
 
 
-def pattern_points(pigment: PatternPigment, points: np.ndarray) -> np.ndarray:
-    """The points of the pigment's parent's space in its pattern's own: its transform
-    and warps, then POV-Ray's classic turbulence, the last warp (Warp_EPoint)."""
+def pattern_points(pigment: PatternPigment | Normal, points: np.ndarray) -> np.ndarray:
+    """The points of the pigment's (or normal's) parent's space in its pattern's own:
+    its transform and warps, then POV-Ray's classic turbulence, the last warp
+    (Warp_EPoint)."""
     to_pattern = pigment.to_pattern
     local = points @ to_pattern[:3, :3].T + to_pattern[:3, 3]
     if pigment.warps:
