@@ -14,7 +14,7 @@ import contextlib
 import gc
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 
@@ -590,6 +590,38 @@ class Object:
     interior_texture: Texture | None = None
     #: ``no_image``, ``no_reflection`` (its groups' too), ``double_illuminate``
     flags: frozenset[str] = frozenset()
+    #: ``inverse`` (its own and its groups'): the inside is in ``clip`` and its
+    #: regions; this says only that POV-Ray's ``trace`` turns the normal round
+    inverted: bool = False
+
+
+class NotIntersected(Exception):
+    """A :class:`Geometry` cannot intersect a shape: ``what`` names it ("the object
+    'julia_fractal'")."""
+
+    def __init__(self, what: str):
+        super().__init__(what)
+        self.what = what
+
+
+class Geometry(Protocol):
+    """What the front end asks of a renderer while a scene is read: POV-Ray's
+    ``trace(Object, Start, Direction)`` and ``inside(Object, Point)`` are evaluated as
+    the scene is parsed (``ddrlang.parse(..., geometry=...)``).  The object is given as
+    the scene would hold it: its :class:`Object` records (CSG flattened, each with its
+    clip region and ``bounded_by``) for ``trace``, its inside as a :data:`Region` for
+    ``inside``."""
+
+    def trace(self, objects: tuple[Object, ...], start: np.ndarray,
+              direction: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """(point, unit normal) where the ray ``start + t * direction`` (``direction``
+        unit) first meets the objects' kept surfaces at ``t >= 1e-4`` (POV-Ray's
+        MIN_ISECT_DEPTH), the normal the surface's own (not turned towards the ray;
+        turned round for an inverted solid, as Parse_Trace does); None for a miss.
+        :class:`NotIntersected` for a shape it cannot intersect."""
+
+    def inside(self, region: Region, point: np.ndarray) -> bool:
+        """Whether ``point`` lies in ``region``, by each shape's POV-Ray Inside test."""
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).
@@ -670,14 +702,16 @@ class Light:
 
 @dataclass(frozen=True)
 class SkySphere:
-    """A ``sky_sphere``: what a ray that hits nothing sees, ``pigment * emission``
-    with the pigment evaluated at the ray's direction (a pattern's ``to_pattern``
-    includes the sky's own transforms).  Of several pigments, the last one written:
-    an opaque pigment hides the ones before it and the background (POV-Ray 3.7's
-    ComputeSky); a transparent one is a feature, not drawn."""
+    """A ``sky_sphere``: what a ray that hits nothing sees, its pigments evaluated at
+    the ray's direction (a pattern's ``to_pattern`` includes the sky's own
+    transforms), in the order written: the last is on top, and the background shows
+    where they let it through (renderer.sky).  ``legacy``: the scene's language
+    version is below 3.7 (or it has no ``#version``), under which POV-Ray composes
+    transparent layers as 3.6 did."""
 
-    pigment: Pigment
+    pigments: tuple[Pigment, ...]
     emission: Color
+    legacy: bool = False
 
 
 @dataclass(frozen=True)
@@ -739,6 +773,26 @@ class Settings:
     channels: tuple[Color, ...] = ()
 
 
+@dataclass(frozen=True)
+class Rainbow:
+    """A ``rainbow`` (Parse_Rainbow): its colour map as a pigment over ``gradient x``,
+    looked up at ``(index, 0, 0)``; ``angle`` (less half the width) and ``width`` in
+    radians; the ``antisolar`` direction and the ``up`` and ``right`` unit vectors
+    perpendicular to it; half the arc angle and the falloff angle in radians, and
+    the width of the falloff between them."""
+
+    pigment: PatternPigment
+    angle: float
+    width: float
+    distance: float
+    antisolar: np.ndarray
+    up: np.ndarray
+    right: np.ndarray
+    arc_angle: float
+    falloff_angle: float
+    falloff_width: float
+
+
 @dataclass
 class Scene:
     """An evaluated scene and its colour symbol table."""
@@ -760,6 +814,8 @@ class Scene:
     features: list[Feature] = field(default_factory=list)
     #: The fogs, in reading order
     fogs: list[Fog] = field(default_factory=list)
+    #: The rainbows, in reading order
+    rainbows: list[Rainbow] = field(default_factory=list)
     #: The text of every file read, by name (for messages about a place in one)
     sources: dict[str, str] = field(default_factory=dict)
     #: What include files declare, in reading order (ddrlang.included.IncludedDeclaration):

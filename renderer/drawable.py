@@ -8,7 +8,7 @@ stands in the way and where.
 """
 from __future__ import annotations
 
-from ddrlang.scene import Color, Feature, Finish, PatternPigment, Scene, Texture, pigment_leaves
+from ddrlang.scene import Feature, PatternPigment, Scene, Texture, pigment_leaves
 
 from renderer.patterns import drawn
 from renderer.patterns.noisy import OWN_TURBULENCE
@@ -25,8 +25,8 @@ NEVER_EXACT = ("'radiosity'", "'photons'", "'media'", "'crand'", "'jitter'", "'f
 
 
 #: How to draw a scene without a part ddrc never draws exactly, where there is a way.
-WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights "
-                       "unjittered (as POV-Ray does without 'jitter')"}
+WITHOUT = {"'jitter'": "; '// ddr: ignore jitter' in the scene draws its area lights and "
+                       "rainbows unjittered (as POV-Ray does without 'jitter')"}
 
 
 def describe(feature: Feature) -> str:
@@ -52,9 +52,10 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
     then the objects' in order (each feature once).  A texture is looked at once
     however many objects share it.  ``columns``: the objects' (read here if None)."""
     found: list[Feature] = list(scene.features)
-    if scene.fogs:  # ComputeShadowMedia fogs the shadow rays of such a light
-        found.extend(Feature("a light's media_attenuation in fog", light.span)
-                     for light in scene.lights if light.fogged and not light.shadowless)
+    if scene.fogs:  # ComputeShadowMedia fogs each shadow ray of such a light
+        found.extend(Feature("an area light's media_attenuation in fog", light.span)
+                     for light in scene.lights
+                     if light.fogged and not light.shadowless and light.area is not None)
     if columns is None:
         columns = ObjectColumns.of(scene.objects)
     textures = columns.textures
@@ -70,7 +71,8 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
             or any(columns.features) or not set(columns.kinds) <= SHAPES.keys()):
         found.extend(_undrawn_objects(scene, of_texture))
     if scene.sky is not None:
-        found.extend(_undrawn_patterns(scene.sky.pigment))
+        for pigment in scene.sky.pigments:
+            found.extend(_undrawn_patterns(pigment))
     return list(dict.fromkeys(found))
 
 
@@ -122,11 +124,8 @@ def _undrawn_in_texture(texture: Texture,
         found.extend(Feature(f"the normal pattern '{n.pattern.kind}'", n.span)
                      for n in texture.normal.normals() if not drawn_normal(n.pattern.kind))
     at_object = []
-    if any(layer.finish.conserve_energy and not _grey_reflection(layer.finish)
-           for layer in layers) or (
-            texture.below and any(layer.finish.conserve_energy for layer in layers)):
-        at_object.append("'conserve_energy' with a colour or metallic reflection, "
-                         "or in a layered texture")
+    if texture.below and any(layer.finish.conserve_energy for layer in layers):
+        at_object.append("'conserve_energy' in a layered texture")
     if area_lights and any(layer.finish.irid for layer in layers):
         # POV-Ray's irid takes each area light sample's own direction
         at_object.append("'irid' under an area light")
@@ -148,13 +147,6 @@ def _warped_textures(pattern: PatternPigment, warped: bool = False) -> bool:
                             for layer in entry.layers()):
             return True
     return False
-
-
-def _grey_reflection(finish: Finish) -> bool:
-    """Whether the finish's reflection is of float amounts, without ``metallic``."""
-    return (not isinstance(finish.reflection, Color)
-            and not isinstance(finish.reflection_min, Color)
-            and finish.reflection_metallic == 0.0)
 
 
 def _undrawn_patterns(pigment) -> list[Feature]:

@@ -37,7 +37,7 @@ import scipy.sparse as sp
 
 from ddrlang.scene import RAY_FLAGS, PatternPigment, Scene, Texture, collector_paused
 from renderer import polynomial as poly
-from renderer.atmosphere import BOUND_HUGE, fog_models
+from renderer.atmosphere import BOUND_HUGE, fog_models, rainbow_models
 from renderer.bvh import ShapeSet
 from renderer.camera import primary_rays, shares_origin
 from renderer.drawable import check_drawable
@@ -56,6 +56,7 @@ from renderer.scene_columns import ObjectColumns
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
+from renderer.sky import SkyModel
 from renderer.transport import Transport, shadow_crossings, transmitted_rays
 from renderer.vectors import GREY, dot, normalize, take_rows
 
@@ -351,13 +352,13 @@ class HighlightTerm:
 
 @dataclass(frozen=True)
 class SkyTerm:
-    """A ray that hits nothing, under a patterned sky_sphere: one leaf colour of
-    the sky's pigment times its emission; the scalars carry the leaf's weight."""
+    """A ray that hits nothing, under a sky_sphere: one product of the sky's colours
+    (renderer.sky); the scalars carry its weight in the ray's direction."""
 
-    leaf: int  # index into the sky pigment's leaves
+    key: tuple[int, ...]  # the product's factors in the sky's model
 
     def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
-        return tracer.sky_leaves[self.leaf]
+        return tracer.sky.polynomial(self.key)
 
 
 @dataclass(frozen=True)
@@ -396,8 +397,20 @@ class FogTerm:
         return tracer.fogs[self.fog].color
 
 
+@dataclass(frozen=True)
+class RainbowTerm:
+    """The colour a rainbow adds to a ray: one leaf colour of its colour map
+    (renderer.atmosphere); the scalars carry its share."""
+
+    rainbow: int  # index into the scene's rainbows
+    leaf: int
+
+    def factor(self, tracer: Tracer, material: Material | None) -> Polynomial:
+        return tracer.rainbows[self.rainbow].leaves[self.leaf]
+
+
 Term = (BackgroundTerm | BaseTerm | PigmentLightTerm | HighlightTerm | ChannelTerm | LeafTerm
-        | SkyTerm | FogTerm)
+        | SkyTerm | FogTerm | RainbowTerm)
 BACKGROUND, BASE = BackgroundTerm(), BaseTerm()
 
 
@@ -432,8 +445,10 @@ class Tracer:
                           if light.projected_through else None for light in self.lights]
         self.symbols = scene.symbols
         self.light_polys = [poly.from_color(light.color) for light in self.lights]
-        self.background, self.sky_pattern, self.sky_leaves = _sky(scene)
+        self.background = poly.from_color(scene.background)
+        self.sky = None if scene.sky is None else SkyModel.of(scene)
         self.fogs = fog_models(scene)
+        self.rainbows = rainbow_models(scene)
         self.max_trace_level = int(scene.settings.max_trace_level)
         self.adc_bailout = float(scene.settings.adc_bailout)
         self.pattern_settings = PatternSettings.of(scene.settings)
@@ -632,10 +647,15 @@ class Tracer:
                                             self.camera_location if from_camera else None,
                                             rays.reflected)
             from_camera = False
-            if self.fogs:
-                rays = self._fogged(rays, t, sink)
+            if self.fogs or self.rainbows:
+                atmosphere = self._in_atmosphere(rays)
+            if self.fogs:  # TraceRay: the rainbow, then the fog over it
+                rays = self._fogged(rays, atmosphere, t, sink)
+            if self.rainbows:
+                rays, origin = self._rainbowed(rays, atmosphere, t, sink)
+                t, obj, part = t[origin], obj[origin], part[origin]
             missed = obj < 0
-            if (self.background or self.sky_leaves) and missed.any():
+            if (self.background or self.sky is not None) and missed.any():
                 index = np.flatnonzero(missed)
                 self._emit_grouped(sink, rays, index, obj, self._miss_terms(rays, index))
             hit = np.flatnonzero(~missed)
@@ -644,26 +664,73 @@ class Tracer:
             rays = self._shade(rays, hit, t[hit], obj[hit], part[hit], sink)
 
     def _miss_terms(self, rays: RayBatch, missed: np.ndarray):
-        """What the rays ``missed`` see: the background, or the sky_sphere's pigment
-        at their directions, one term per leaf colour of a patterned sky."""
-        if self.sky_pattern is None:
+        """What the rays ``missed`` see: the background, or the sky_sphere in their
+        directions, one term per product of its colours (renderer.sky)."""
+        if self.sky is None:
             return [(BACKGROUND, rays.scale)]
-        weights = leaf_weights(self.sky_pattern, take_rows(rays.direction, missed),
-                               self.pattern_settings)
         terms = []
-        for leaf in range(weights.shape[1]):
+        for key, weights in self.sky.expansion(take_rows(rays.direction, missed),
+                                               self.pattern_settings).items():
             scalars = np.zeros(len(rays))
-            scalars[missed] = rays.scale[missed] * weights[:, leaf]
-            terms.append((SkyTerm(leaf), scalars))
+            scalars[missed] = rays.scale[missed] * weights
+            terms.append((SkyTerm(key), scalars))
         return terms
 
-    def _fogged(self, rays: RayBatch, t, sink) -> RayBatch:
-        """The rays after the fogs between them and what they hit (renderer.atmosphere):
-        each fog's colour is emitted, and the rays' scales and paths take its filter."""
+    def _in_atmosphere(self, rays: RayBatch) -> np.ndarray:
+        """The rays that fogs and rainbows reach: those inside no non-hollow object
+        (POV-Ray's IsHollowRay)."""
         if rays.inside is None:  # no ray leaves the objects the camera is in
-            fogged = np.arange(0 if self.camera_in_solid else len(rays))
-        else:  # rays inside a non-hollow object see no fog
-            fogged = np.flatnonzero(self.transport.hollow(rays.inside))
+            return np.arange(0 if self.camera_in_solid else len(rays))
+        return np.flatnonzero(self.transport.hollow(rays.inside))
+
+    def _rainbowed(self, rays: RayBatch, atmosphere, t, sink) -> tuple[RayBatch, np.ndarray]:
+        """The rays ``atmosphere`` after the rainbows (renderer.atmosphere): in a
+        rainbow, a ray emits its leaf colours' share and is traced on once for the
+        plain share of its factor and once per leaf colour (a copy whose path takes
+        the colour), the mean over the rainbows it is in.  Returns the rays and the
+        row of the given ray each one is."""
+        direction = take_rows(rays.direction, atmosphere)
+        depth = np.where(np.isinf(t[atmosphere]), BOUND_HUGE, t[atmosphere])
+        mixes = [rainbow.mix(direction, depth, self.pattern_settings) for rainbow in self.rainbows]
+        count = sum(inside.astype(np.float64) for inside, *_ in mixes)
+        seen = count > 0.0
+        if not seen.any():
+            return rays, np.arange(len(rays))
+        share = np.zeros(len(atmosphere))
+        share[seen] = 1.0 / count[seen]
+        plain = np.where(seen, 0.0, 1.0)
+        no_object = np.full(len(rays), -1, dtype=np.int64)
+        copies, origin = [rays], [np.arange(len(rays))]
+        for index, (inside, kept, passed, added) in enumerate(mixes):
+            mine = atmosphere[inside]
+            plain[inside] += kept * share[inside]
+            for leaf in range(passed.shape[1]):
+                emitted = np.zeros(len(rays))
+                emitted[mine] = added[:, leaf] * share[inside] * rays.scale[mine]
+                self._emit_grouped(sink, rays, mine, no_object,
+                                   [(RainbowTerm(index, leaf), emitted)])
+                through = np.flatnonzero(passed[:, leaf] != 0.0)
+                if through.size == 0:
+                    continue
+                copy = rays.taken(mine[through])
+                factor = self.rainbows[index].leaves[leaf]
+                path = np.array([self._path_times(p, (p, "rainbow", index, leaf), factor)
+                                 for p in copy.path.tolist()], dtype=np.int64)
+                copies.append(replace(copy, path=path, scale=copy.scale * passed[through, leaf]
+                                      * share[inside][through]))
+                origin.append(mine[through])
+        scale = rays.scale.copy()
+        scale[atmosphere] *= plain
+        copies[0] = replace(rays, scale=scale)
+        batch = copies[0]
+        for copy in copies[1:]:
+            batch = RayBatch.joined(batch, copy)
+        return batch, np.concatenate(origin)
+
+    def _fogged(self, rays: RayBatch, fogged, t, sink) -> RayBatch:
+        """The rays ``fogged`` after the fogs between them and what they hit
+        (renderer.atmosphere): each fog's colour is emitted, and the rays' scales and
+        paths take its filter."""
         if fogged.size == 0:
             return rays
         depth = np.where(np.isinf(t[fogged]), BOUND_HUGE, t[fogged])
@@ -910,11 +977,12 @@ class Tracer:
         weights = None if mix is None else mix.weights
         if self.transport is None:
             return self._reflections(sub, point, normal, obj, weights=weights, raw=raw)
-        kept = self._energy_kept(sub, normal, obj) if self.conserves[obj].any() else None
+        energy = (self._energy_kept(sub, normal, obj, weights) if self.conserves[obj].any()
+                  else None)
         value = self._filter_values(obj, mix)
-        if kept is not None:
+        if energy is not None:
             value = (self.transport.transmission_value[obj] if value is None else value)
-            value = value * kept[:, None]
+            value = value * energy.value
         transmitted = transmitted_rays(self.transport, direction, point, normal, t, obj, inside,
                                        sub.level, sub.weight, self.max_trace_level,
                                        self.adc_bailout, value, raw)
@@ -923,27 +991,55 @@ class Tracer:
         reflected = self._reflections(sub, point, normal, obj, ~transmitted.total_reflection,
                                       weights, raw)
         self.stats["transmitted_rays"] += len(transmitted.source)
-        if kept is not None:  # the filter's share of the path: its scale
-            np.multiply(transmitted.scale_factor,
-                        np.where(transmitted.filtered, kept[transmitted.source], 1.0),
-                        out=transmitted.scale_factor)
-        return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted, mix))
+        return RayBatch.joined(reflected, self._transmitted(sub, obj, transmitted, mix, energy))
 
-    def _energy_kept(self, rays: RayBatch, normal, obj) -> np.ndarray:
-        """conserve_energy: what of ``filCol`` each hit lets through, ``min(1, 1 - R)``
-        with ``R`` its surface's reflection there (1 on other surfaces; the renderer
-        draws it for reflections of float amounts, renderer.drawable)."""
-        kept = np.ones(len(obj))
+    def _energy_kept(self, rays: RayBatch, normal, obj, weights) -> "EnergyKept":
+        """conserve_energy: what of ``filCol`` each hit lets through, ``1 - R`` with
+        ``R`` its surface's reflection there (ComputeLightedTexture; 1 on other
+        surfaces); ``weights``: the hits' pigment leaf weights (None: no pattern)."""
+        energy = EnergyKept(np.ones((len(obj), 3)), np.ones(len(obj)), [])
         for k in np.unique(obj[self.conserves[obj]]):
             mine = np.flatnonzero(obj == k)
             varying = self.varying[self.material_of[k]]
             if varying is None:
-                reflection = self.materials[self.material_of[k]].reflection_scale
+                material = self.materials[self.material_of[k]]
+                reflection = np.broadcast_to(material.reflection_value, (len(mine), 3))
+                terms = [(0, np.full(len(mine), material.reflection_scale),
+                          material.reflection_poly)]
             else:
                 cosine = -dot(take_rows(rays.direction, mine), take_rows(normal, mine))
-                reflection = varying.grey_value(cosine, self._fresnel_ior(rays, mine, k))
-            kept[mine] = np.minimum(1.0, 1.0 - reflection)
-        return kept
+                ior = self._fresnel_ior(rays, mine, k)
+                leaves = None
+                if self.table.patterned[k]:
+                    leaves = weights[mine, :len(varying.pigments)]
+                reflection = varying.value(cosine, ior, leaves)
+                terms, _, _ = varying.terms(cosine, ior, leaves)
+            # POV-Ray takes min(1, 1 - R) per channel: the same where R >= 0
+            energy.value[mine] = np.minimum(1.0, 1.0 - reflection)
+            for index, scalars, factor in terms:
+                if factor is None:
+                    energy.plain[mine] -= scalars
+                else:
+                    minus = np.zeros(len(obj))
+                    minus[mine] = -scalars
+                    energy.parts.append(((int(k), index), minus, factor))
+        return energy
+
+    def _conserved(self, batch: RayBatch, hit, filtered, energy: "EnergyKept") -> RayBatch:
+        """The transmitted rays ``batch`` (``hit``: each one's hit; ``filtered``:
+        whether it carries ``filCol``) times ``1 - R`` (:meth:`_energy_kept`): their
+        scales take the float part, and a copy of each ray takes each colour part."""
+        result = replace(batch, scale=batch.scale * np.where(filtered, energy.plain[hit], 1.0))
+        for key, scalars, factor in energy.parts:
+            rows = np.flatnonzero(filtered & (scalars[hit] != 0.0))
+            if rows.size == 0:
+                continue
+            copy = batch.taken(rows)
+            path = np.array([self._path_times(p, (p, key, "conserve_energy"), factor)
+                             for p in copy.path.tolist()], dtype=np.int64)
+            result = RayBatch.joined(result, replace(copy, scale=copy.scale * scalars[hit[rows]],
+                                                     path=path))
+        return result
 
     def _fresnel_ior(self, rays: RayBatch, mine: np.ndarray, k: int) -> np.ndarray | None:
         """The ratio of the indices of refraction at the hits ``mine`` of object ``k``
@@ -974,12 +1070,14 @@ class Tracer:
         value[see_through] = mix.filter_colour()[see_through]
         return value
 
-    def _transmitted(self, rays: RayBatch, obj, transmitted, mix: "LeafMix | None") -> RayBatch:
+    def _transmitted(self, rays: RayBatch, obj, transmitted, mix: "LeafMix | None",
+                     energy: "EnergyKept | None" = None) -> RayBatch:
         """The batch of the rays ``transmitted`` (renderer.transport) sends on.  Through a
         pattern with transparent leaves, ``filCol = F*sum_l w_l C_l + T`` varies over the
         surface: the ray is traced once for ``T`` and once per leaf colour ``C_l`` of
         weight there, each copy's scale carrying its share, so that every path stays
-        one polynomial."""
+        one polynomial.  ``energy``: conserve_energy's share of ``filCol``
+        (:meth:`_conserved`)."""
         source = transmitted.source
         path = rays.path[source]
         objects = obj[source]
@@ -993,17 +1091,25 @@ class Tracer:
         if reflected is not None:  # a total internal reflection is one (ComputeReflection)
             reflected = reflected | ~transmitted.filtered
         if not mixed.any():
-            return RayBatch(transmitted.origin, transmitted.direction, rays.pixel[source], scale,
-                            rays.weight[source] * transmitted.weight_factor, path,
-                            rays.level[source] + transmitted.new_level, transmitted.inside,
-                            reflected)
-        pick, share, new_path = self._leaf_shares(np.flatnonzero(~mixed), np.flatnonzero(mixed),
-                                                  source, objects, path, mix)
-        return RayBatch(take_rows(transmitted.origin, pick),
-                        take_rows(transmitted.direction, pick), rays.pixel[source][pick], scale[pick] * share,
-                        (rays.weight[source] * transmitted.weight_factor)[pick], new_path,
-                        (rays.level[source] + transmitted.new_level)[pick],
-                        transmitted.inside[pick], None if reflected is None else reflected[pick])
+            pick = np.arange(len(source))
+            batch = RayBatch(transmitted.origin, transmitted.direction, rays.pixel[source], scale,
+                             rays.weight[source] * transmitted.weight_factor, path,
+                             rays.level[source] + transmitted.new_level, transmitted.inside,
+                             reflected)
+        else:
+            pick, share, new_path = self._leaf_shares(np.flatnonzero(~mixed),
+                                                      np.flatnonzero(mixed), source, objects,
+                                                      path, mix)
+            batch = RayBatch(take_rows(transmitted.origin, pick),
+                             take_rows(transmitted.direction, pick), rays.pixel[source][pick],
+                             scale[pick] * share,
+                             (rays.weight[source] * transmitted.weight_factor)[pick], new_path,
+                             (rays.level[source] + transmitted.new_level)[pick],
+                             transmitted.inside[pick],
+                             None if reflected is None else reflected[pick])
+        if energy is None:
+            return batch
+        return self._conserved(batch, source[pick], transmitted.filtered[pick], energy)
 
     def _leaf_shares(self, unchanged, mixed, at, objects, path, mix: "LeafMix"):
         """Split items (rays or a light's filter terms) that pass a pattern with transparent
@@ -1076,13 +1182,14 @@ class Tracer:
                     kept, filters = self._area_light(light, kept, lit, lit_point, shadow,
                                                      rays.attenuation, inside)
             fade = rays.attenuation[kept] if rays.attenuation is not None else 1.0
-            if (light.area is None and self.filtering_casters and not light.shadowless
-                    and kept.size):
+            fogged = light.fogged and bool(self.fogs)
+            if (light.area is None and (self.filtering_casters or fogged)
+                    and not light.shadowless and kept.size):
                 fade = np.broadcast_to(fade, len(kept)).copy()
                 rows, filters, fade, _ = self._filtered_light(
                     take_rows(lit_point, kept), take_rows(rays.direction, kept),
-                    reach[kept], end_point(light), inside[lit[kept]],
-                    light.color.value(self.symbols) * fade[:, None], fade)
+                    reach[kept], end_point(light), None if inside is None else inside[lit[kept]],
+                    light.color.value(self.symbols) * fade[:, None], fade, fogged)
                 kept = kept[rows]
             if kept.size == 0:
                 continue
@@ -1283,18 +1390,24 @@ class Tracer:
                          for leaf in present)
         return split
 
-    def _filtered_light(self, point, direction, distance, through, inside, value, fade):
+    def _filtered_light(self, point, direction, distance, through, inside, value, fade,
+                        fogged=False):
         """A light through transparent objects along the shadow rays from ``point``
         (ending at ``through``, if they share an end point), ``value`` its colour at
         each point and ``fade`` its attenuation: the rows it still reaches, its filter
         colours there (the :class:`Shares` of path polynomials that sum to them), the
-        fade times that inside what the rays cross, and the colour that arrives."""
+        fade times that inside what the rays cross, and the colour that arrives.
+        ``fogged``: the light's ``media_attenuation``, by which the fogs dim it over
+        each stretch between crossings (:meth:`_fog_light`)."""
         filters = Shares(np.arange(len(point)), np.ones(len(point)),
                          np.zeros(len(point), dtype=np.int64))
         value = value.copy()
-        rounds = shadow_crossings(self.transport, self.filtering_shapes, self.filtering_casters,
-                                  through, point, direction, distance, inside)
-        for ray, crossed, crossing_fade, at, part in rounds:  # the next surface along each ray
+        if fogged:  # where each shadow ray's stretch starts, how far it has left
+            start, remaining, state = point.copy(), distance.copy(), inside
+        rounds = () if not self.filtering_casters else shadow_crossings(
+            self.transport, self.filtering_shapes, self.filtering_casters, through, point,
+            direction, distance, inside)
+        for ray, crossed, crossing_fade, at, part, depth, was_in in rounds:
             self.stats["shadow_crossings"] += len(ray)
             towards_light = take_rows(direction, ray)
             normal = None
@@ -1315,9 +1428,50 @@ class Tracer:
             # mean of its colour's magnitudes) is a full shadow
             filter_value[np.abs(filter_value).sum(axis=1) / 3.0 < self.adc_bailout] = 0.0
             value[ray] *= filter_value
+            if fogged:  # ComputeShadowColour's ComputeShadowMedia, after the crossing
+                filters = self._fog_light(filters, value, fade, ray, take_rows(start, ray),
+                                          take_rows(direction, ray), depth, was_in)
+                start[ray], remaining[ray] = at, remaining[ray] - depth
+                state = state.copy()
+                state[ray] = self.transport.toggled(was_in, crossed)
+        if fogged:  # TraceShadowRay: the stretch from the last crossing to the light
+            rest = np.flatnonzero(remaining > SHADOW_TOLERANCE)
+            filters = self._fog_light(filters, value, fade, rest, take_rows(start, rest),
+                                      take_rows(direction, rest), remaining[rest],
+                                      None if state is None else state[rest])
         # POV-Ray skips a light that reaches the point with all of its colour below EPSILON
         reaches = np.flatnonzero((np.abs(value) >= EPSILON).any(axis=1))
         return reaches, filters.of_items(reaches), fade[reaches], value[reaches]
+
+    def _fog_light(self, filters: "Shares", value, fade, rows, origin, direction, depth,
+                   inside) -> "Shares":
+        """A fogged light's shadow rays ``rows`` over a stretch of ``depth`` from
+        ``origin`` (``inside``: the interiors they are in; None: the camera's): where no
+        non-hollow object holds them, each fog dims the light by its attenuation (into
+        ``fade`` and ``value``) and its filter polynomial (into the paths of
+        ``filters``).  A shadow ray is a shadow test ray: the fog adds no colour of its
+        own (ComputeFog)."""
+        if inside is None:
+            hollow = np.full(len(rows), not self.camera_in_solid)
+        else:
+            hollow = self.transport.hollow(inside)
+        mine = np.flatnonzero(hollow)
+        if mine.size == 0:
+            return filters
+        rows = rows[mine]
+        origin, direction, depth = take_rows(origin, mine), take_rows(direction, mine), depth[mine]
+        for index, fog in enumerate(self.fogs):
+            att = fog.attenuation(origin, direction, depth)
+            fade[rows] *= att
+            value[rows] *= att[:, None]
+            if fog.filter_poly is not None:
+                value[rows] *= fog.filter_value
+                parts = np.flatnonzero(np.isin(filters.item, rows))
+                path = filters.path.copy()
+                path[parts] = [self._path_times(int(before), (int(before), "fog", index),
+                                                fog.filter_poly) for before in path[parts]]
+                filters = replace(filters, path=path)
+        return filters
 
     def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at, normal):
         """A light's ``filters`` after its shadow rays ``ray`` cross the surfaces of
@@ -1541,6 +1695,18 @@ class LeafMix:
                        self.colour[index])
 
 
+@dataclass
+class EnergyKept:
+    """conserve_energy at a batch of hits: ``1 - R``, with ``R`` the reflection, as the
+    render-time rgb ``value`` (n, 3), the float part ``plain`` (n,) and the colour
+    ``parts``, ``(key, scalars (n,), polynomial)`` each (renderer.reflectivity's terms
+    with their signs turned)."""
+
+    value: np.ndarray
+    plain: np.ndarray
+    parts: list
+
+
 @dataclass(frozen=True)
 class Shares:
     """What reaches some items (a light's lit points) as a sum of parts: part ``j`` is
@@ -1583,20 +1749,6 @@ def _mixed_colours(material: Material, texture, scene: Scene
     if material.pattern is not None:
         return tuple(leaf.pigment for leaf in material.leaves), material.leaf_values
     return (material.pigment,), texture.pigment.value(scene.symbols)[None, :]
-
-
-def _sky(scene: Scene) -> tuple[Polynomial, PatternPigment | None, list[Polynomial]]:
-    """What a ray that hits nothing sees: the background polynomial (the sky's colour
-    times its emission for a plain sky_sphere), or for a patterned sky its pigment and
-    the polynomials of its leaf colours times its emission."""
-    sky = scene.sky
-    if sky is None:
-        return poly.from_color(scene.background), None, []
-    emission = poly.from_color(sky.emission)
-    if not isinstance(sky.pigment, PatternPigment):
-        return poly.multiply(poly.from_color(sky.pigment), emission), None, []
-    leaves = [poly.multiply(poly.from_color(leaf), emission) for leaf in sky.pigment.leaves()]
-    return {}, sky.pigment, leaves
 
 
 def _distinct_materials(scene: Scene, textures: list, interior_textures: list | None = None):

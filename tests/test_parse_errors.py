@@ -108,15 +108,13 @@ def test_empty_scene(text):
      "min_extent of a cylinder whose axis is not along x, y or z"),
     ("#if (\"a\" < 1) #end", "expected a float, found a string"),
     ("#declare B = blob { sphere { 0, 1, 1 } } #declare P = trace(B, -z, z);",
-     "trace of the object 'blob': ddrc does not intersect it yet"),
+     "trace needs ddrc's renderer: the scene was read without one"),
+    ("#declare S = sphere { 0, 1 } #declare I = inside(S, 0);",
+     "inside needs ddrc's renderer: the scene was read without one"),
     ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, z, 1);",
      "trace's fourth argument is the name of a declared vector"),
     ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, 0);",
      "trace's direction is the zero vector"),
-    ("#declare D = difference { sphere { 0, 1 } blob { sphere { x, 1, 1 } } }"
-     " #declare P = trace(D, -z, z);", "trace of the object 'blob': ddrc does not intersect it yet"),
-    ("#declare D = sphere { 0, 1 clipped_by { box { -1, 0 } } } #declare P = trace(D, -z, z);",
-     "trace of a clipped object: ddrc does not intersect it yet"),
     ("#declare D = intersection { sphere { 0, 1 } sphere { x, 1 } } #declare P = min_extent(D);",
      "min_extent of a CSG intersection: ddrc does not know its bounding box yet"),
 ])
@@ -190,12 +188,9 @@ NOT_DRAWN = [
     ("camera { fisheye location -z normal { bumps 0.5 } }", "a normal on a fisheye camera"),
     ("light_source { 0, rgb 1 projected_through { sphere { 0, 1 } } area_light x, z, 2, 2 }",
      "projected_through on an area light"),
-    # ComputeSky layers the pigments: the top one shows the others where it is clear
-    ("sky_sphere { pigment { rgb 0.3 } pigment { bozo color_map { [0 rgbf <1, 1, 1, 0.5>] "
-     "[1 rgb 1] } } }", "a sky_sphere pigment with filter or transmit"),
-    # ComputeShadowMedia: the fog dims a media_attenuation light's shadow rays
-    ("light_source { <0, 5, 0>, rgb 1 media_attenuation on } fog { distance 5 rgb 0.5 }",
-     "a light's media_attenuation in fog"),
+    # ComputeShadowMedia: the fog dims each of an area light's shadow rays
+    ("light_source { <0, 5, 0>, rgb 1 area_light x, z, 2, 2 media_attenuation on } "
+     "fog { distance 5 rgb 0.5 }", "an area light's media_attenuation in fog"),
     ("sphere { 0, 1 finish { reflection { 0.5 exponent 2 } } }", "'exponent'"),
     # random in POV-Ray 3.7 (its jitter and sample order), never reproduced exactly
     ("camera { location -5*z look_at 0 focal_point 0 aperture 0.4 blur_samples 20 }",
