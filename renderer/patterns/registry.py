@@ -6,11 +6,56 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from renderer.vectors import take_rows
+
 #: ``f(points (n, 3), params) -> (n,) values``
 PatternFunction = Callable[[np.ndarray, Mapping], np.ndarray]
 
 #: keyword -> pattern function (``ddrlang.scene.Pattern.kind``)
 PATTERNS: dict[str, PatternFunction] = {}
+
+
+#: ``uv_of(points (n, 3), shapes (n,), parts (n,)) -> (n, 3)`` points ``(u, v, 0)``: the
+#: uv coordinates of hits on the shapes' parts (the tracer's ShapeSet.uv_points)
+UVFunction = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Surface:
+    """Where a batch of hit points lie on their objects, for the patterns that read more
+    than the point (:data:`READS_SURFACE`, POV-Ray's Intersection): the hit points in
+    world space and the normals there, ``(n, 3)`` each (the shading normal, turned
+    towards the ray), the shape each hit is on and its part there (a mesh's triangle),
+    ``(n,)`` each (None for a normal's patterns, which read the normal alone); the uv
+    coordinates are computed only when a pattern asks (:meth:`uv`)."""
+
+    points: np.ndarray
+    normals: np.ndarray
+    shapes: np.ndarray | None = None
+    parts: np.ndarray | None = None
+    uv_of: UVFunction | None = None
+
+    def taken(self, rows: np.ndarray) -> "Surface":
+        """The surface at the points ``rows`` only."""
+        return Surface(take_rows(self.points, rows), take_rows(self.normals, rows),
+                       None if self.shapes is None else self.shapes[rows],
+                       None if self.parts is None else self.parts[rows], self.uv_of)
+
+    def uv(self) -> np.ndarray:
+        """``(n, 3)`` points ``(u, v, 0)``: where POV-Ray's UVCoord puts the hits."""
+        return self.uv_of(self.points, self.shapes, self.parts)
+
+
+#: ``f(points (n, 3), params, surface | None) -> (n,) values``
+SurfacePatternFunction = Callable[[np.ndarray, Mapping, "Surface | None"], np.ndarray]
+#: keyword -> the patterns given the surface at their points (None where there is
+#: none: a sky, a function): slope, and pigment_pattern for its pigment
+SURFACE_PATTERNS: dict[str, SurfacePatternFunction] = {}
+#: The patterns whose values depend on the surface (the tracer then gives it): slope
+#: (the normal), and the pigments that place their entries by where on its object a hit
+#: is: ``uv_mapping`` (its one entry at the uv coordinates) and the textures of a mesh's
+#: triangles (``mesh_textures``, by the triangle)
+READS_SURFACE = frozenset({"slope", "uv_mapping", "mesh_textures"})
 
 
 def register(name: str):
