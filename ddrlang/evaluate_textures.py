@@ -15,7 +15,7 @@ from ddrlang import transforms
 from ddrlang.errors import DdrTypeError, DdrValueError
 from ddrlang.evaluate_expressions import first_token, number_text
 from ddrlang.evaluate_functions import FunctionEvaluator
-from ddrlang.image_maps import bump_map_pattern, image_map_pattern
+from ddrlang.image_maps import bump_map_pattern, image_map_pattern, material_map_pattern
 from ddrlang.expressions import (BlendMapValue, ColorValue, InteriorValue, MaterialValue,
                                  NormalValue, OtherValue, PigmentValue, TransformValue)
 from ddrlang.limits import AMOUNT_LIMIT, SMALLEST_SCALE
@@ -76,6 +76,9 @@ class TextureEvaluator(FunctionEvaluator):
     def textured(self, texture: Texture, item: Tree) -> Texture:
         """``texture`` with a ``pigment``, ``finish`` or other item of it applied (to its
         top layer)."""
+        if item.data in _TEXTURE_LISTS:
+            raise self.error(DdrValueError, f"'{item.data}' must come first in its texture",
+                             item)
         if texture.blend is not None:
             return replace(texture, features=texture.features + (self.feature(
                 f"a {item.data} given to a texture pattern", item),))
@@ -160,6 +163,10 @@ class TextureEvaluator(FunctionEvaluator):
                 return
             if word == "mandel" and len(arguments) == 2:  # `mandel N BUMP_SIZE`
                 self.fractal_item(reading, word, Tree(item.data, item.children[:2]))
+                reading.amount = _single(self.float_of(arguments[1]))
+                return
+            if word == "tiling" and len(arguments) == 2:  # `tiling N BUMP_SIZE`
+                self.tiling(reading, arguments[:1], item)
                 reading.amount = _single(self.float_of(arguments[1]))
                 return
             if word in NOT_DRAWN_PATTERNS or word in _NORMAL_ONLY_NOT_DRAWN:
@@ -302,6 +309,9 @@ class TextureEvaluator(FunctionEvaluator):
                 return
             if word in FUNCTION_PATTERNS:  # a pattern of one keyword: the renderer's to draw
                 self.pattern_keyword(reading, word, [], item)
+                return
+            if word == "tiling":
+                self.tiling(reading, item.children[1:], item)
                 return
             if word in ("mandel", "magnet") or word in _FRACTAL_ITEMS and (
                     reading.kind in _FRACTAL_KINDS):
@@ -549,6 +559,21 @@ class TextureEvaluator(FunctionEvaluator):
                 raise self.error(DdrValueError, "'agate_turb' applies only to agate", item)
             reading.noise[word] = _single(self.float_of(argument))
 
+    def tiling(self, reading: "_PatternReading", arguments: list, item: Tree) -> None:
+        """``tiling N``: POV-Ray's tiling N (1 to 27, stored as a byte: any other number
+        is tiling 1); ddrc draws tilings 1 to 10 (renderer.patterns.tilings)."""
+        if len(arguments) != 1:
+            raise self.error(DdrValueError, "'tiling' takes the number of its tiling", item)
+        number = math.trunc(self.float_of(arguments[0]))
+        if not 0 <= number <= 255:
+            raise self.error(DdrValueError, f"the tiling number must be 1 to 27, not {number}",
+                             arguments[0])
+        number = number if 1 <= number <= 27 else 1
+        reading.kind, reading.span = "tiling", self.span(item)
+        reading.params = {"tiling": float(number)}
+        if number not in _DRAWN_TILINGS:
+            reading.features += (self.feature(f"the tiling pattern {number}", item),)
+
     def function_pattern(self, reading: "_PatternReading", item: Tree) -> None:
         """``function { ... }`` as a pattern: its value at the point (POV-Ray's
         FunctionPattern; the renderer's ``function`` pattern)."""
@@ -607,11 +632,60 @@ class TextureEvaluator(FunctionEvaluator):
         elif word == "image_map":
             reading.params, reading.entries, features = image_map_pattern(self, arguments, item)
             reading.features += features
+        elif word == "slope":
+            reading.params = self.slope_params(arguments[0])
         elif word == "bump_map":
             reading.params, amount, features = bump_map_pattern(self, arguments, item)
             reading.features += features
             if amount is not None:
                 reading.amount = _single(amount)
+
+    def slope_params(self, body: Tree) -> dict:
+        """``slope V`` or ``slope { [point_at] V [, LOW, HIGH] [altitude A [, LOW, HIGH]] }``
+        as POV-Ray's Parse_Pattern stores it: each direction unit with its share of their
+        total length (``*_len``), each range as its low end and its span (0: none);
+        ``point_at``: V is the point the surface's normal is compared with the direction
+        to."""
+        children = list(body.children)
+        point_at = bool(children) and isinstance(children[0], Token) and (
+            children[0].type == "POINT_AT")
+        if point_at:
+            children.pop(0)
+        split = next((i for i, c in enumerate(children)
+                      if isinstance(c, Token) and c.type == "ALTITUDE"), len(children))
+        parts = (("slope", children[:split]), ("altitude", children[split + 1:]))
+        if point_at and split < len(children):
+            raise self.error(DdrValueError, "'altitude' cannot be used with 'point_at' in "
+                             "the slope pattern", children[split])
+        params = {"point_at": float(point_at)}
+        for name, values in parts:
+            if len(values) > 3:
+                raise self.error(DdrValueError, f"the {name} of a slope takes a vector and "
+                                 "at most two floats (its low and high values)", values[3])
+            vector = (np.array(self.point_of(values[0], f"the {name} vector"))
+                      if values else np.zeros(3))
+            low, high = ([self.float_of(v) for v in values[1:]] + [0.0, 0.0])[:2]
+            if high != 0.0 and high == low:  # POV-Ray: "Zero slope range, ignoring."
+                low = high = 0.0
+            params |= {name: vector, f"{name}_low": low, f"{name}_span": high - low}
+        if point_at:
+            params |= {"slope_len": 1.0, "altitude_len": 0.0}
+            return params
+        lengths = {}
+        for name in ("slope", "altitude"):
+            vector = params[name]
+            length = math.sqrt(vector[0] * vector[0] + vector[1] * vector[1]
+                               + vector[2] * vector[2])
+            if length != 0.0:
+                params[name] = vector * (1.0 / length)
+            lengths[name] = length
+        total = lengths["slope"] + lengths["altitude"]
+        if total == 0.0:
+            raise self.error(DdrValueError, "the slope pattern needs a slope or an altitude "
+                             "vector of non-zero length", body)
+        params["slope_len"] = lengths["slope"] / total
+        params["altitude_len"] = 1.0 - params["slope_len"]
+        return params
 
     def constant_leaves(self, pigment: Pigment, where) -> np.ndarray:
         """``(L, 3)`` rgb of the leaf colours of a ``pigment_pattern``'s pigment, which
@@ -963,6 +1037,8 @@ class TextureEvaluator(FunctionEvaluator):
     def texture_body(self, children: list, node) -> Texture:
         """The items of a texture (see :meth:`texture`)."""
         texture = self.default_texture
+        if children and isinstance(children[0], Tree) and children[0].data in _TEXTURE_LISTS:
+            return self.texture_of_textures(children, node)
         if children and is_reference(children[0]):
             texture = self.declared(children[0], Texture, "a texture")
             children = children[1:]
@@ -998,6 +1074,46 @@ class TextureEvaluator(FunctionEvaluator):
             return replace(layer, pigment=pigment)
         return replace(mapped(texture), below=tuple(map(mapped, texture.below)),
                        features=texture.features + features)
+
+    def texture_of_textures(self, children: list, node) -> Texture:
+        """``tiles { ... }`` or ``material_map { ... }`` and the transforms after it (POV-Ray's
+        Parse_Texture_Transform): a texture pattern of the textures it lists, each
+        ``texture`` laid over the one before it in ``tiles``."""
+        first, *rest = children
+        reading = _PatternReading()
+        reading.span = self.span(first)
+        if first.data == "tiles":
+            split = next(i for i, c in enumerate(first.children)
+                         if isinstance(c, Token) and c.type == "TILE2")
+            tiles = []
+            for part in (first.children[split + 1:], first.children[1:split]):
+                texture = None
+                for item in part:
+                    texture = self.layered(self.texture(item), texture, item)
+                if texture is None:
+                    which = "after 'tile2'" if not tiles else "before 'tile2'"
+                    raise self.error(DdrValueError, f"'tiles' needs a texture {which}", first)
+                tiles.append(texture)
+            # the first tile is the checker's 1, the second its 0 (POV-Ray's Parse_Tiles)
+            reading.kind, reading.entries = "checker", ((0.0, tiles[0]), (1.0, tiles[1]))
+        else:
+            _, source, *more = first.children
+            options = [c for c in more if c.data == "image_option"]
+            reading.params, reading.features = material_map_pattern(
+                self, [source, *options], first)
+            reading.kind = "material_map"
+            reading.entries = tuple((float(i), self.texture(t)) for i, t in
+                                    enumerate(c for c in more if c.data == "texture"))
+        reading.entries = tuple((v, blend_entry(t)) for v, t in reading.entries)
+        value = reading.value(self, node)
+        texture = Texture(features=value.features, blend=value.pigment)
+        items = iter(rest)
+        for item in items:
+            if not isinstance(item, Token):
+                raise self.error(DdrValueError, f"after '{first.data}' a texture takes only "
+                                 "transforms", item)
+            texture = texture.transformed(self.transform(Tree("transform", [item, next(items)])))
+        return texture
 
     def texture_pattern(self, base: Texture, children: list, node) -> Texture:
         """A texture made of textures: a pattern, its modifiers and its textures (listed
@@ -1138,7 +1254,8 @@ def _starts_texture_pattern(item) -> bool:
     if item.data in ("texture", "texture_pattern", "texture_map", "object_pattern"):
         return True
     word = str(first_token(item)) if item.data in ("other_word", "other_block") else ""
-    return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS)
+    return word != "uv_mapping" and (word in FUNCTION_PATTERNS or word in NOT_DRAWN_PATTERNS
+                                     or word == "tiling")
 
 
 def _is_word(item, word: str, rule: str = "other_pattern_item") -> bool:
@@ -1333,8 +1450,12 @@ agate bozo bumps cells crackle dents granite marble quilted ripples spotted wave
 #: their own): each is a feature.
 NOT_DRAWN_PATTERNS = frozenset("""
 aoi cubic density_file facets function image_pattern julia object pavement
-slope square tiling triangular uv_mapping
+square triangular uv_mapping
 """.split())
+#: The texture patterns of listed textures that a texture block starts with.
+_TEXTURE_LISTS = frozenset({"tiles", "material_map"})
+#: The tilings the renderer draws (renderer.patterns.tilings): 1 to 10.
+_DRAWN_TILINGS = range(1, 11)
 #: POV-Ray's default maps (``source/backend/texture/pigment.cpp``): (value, rgb) entries.
 _GREY_MAP = ((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0)))
 _DEFAULT_MAPS = {

@@ -45,7 +45,8 @@ from renderer.expressions import PixelExpressions, Symbol, Transfer, stacked
 from renderer.lights import (EPSILON, SHADOW_TOLERANCE, SMALL_TOLERANCE, LightRays, area_grid,
                              end_point, grid_weights, light_rays, unshadowed)
 from renderer.patterns import leaf_weights
-from renderer.patterns.blend import Surface, uses_surface
+from renderer.patterns.blend import reads_surface, visited_leaf_weights
+from renderer.patterns.registry import Surface
 from renderer.patterns.normals import shading_normals
 from renderer.patterns.noise import turbulence
 from renderer.patterns.registry import PatternSettings
@@ -465,7 +466,7 @@ class Tracer:
                "varies", "conserves", "owner", "double_lit", "ior", "camera_location",
                "camera_inside", "camera_in_solid",
                "seen_by", "see_through", "blend_of", "blend_patterns", "first_mixed",
-               "inside_faces")
+               "inside_faces", "reads_surface", "surface_blends")
 
     def _prepare(self, scene: Scene, columns: ObjectColumns) -> None:
         """The geometry and materials of ``scene``, which every tracer of it shares."""
@@ -484,6 +485,12 @@ class Tracer:
          self.blend_patterns, self.first_mixed, self.inside_faces) = _distinct_materials(
             scene, columns.textures, columns.interior_textures)
         self.table = _FinishTable(self.materials).per_object(self.material_of)
+        #: whether a pattern reads the surface (slope its normal, uv_mapping and a mesh's
+        #: textures where on their objects the hits are): the tracer then gives the
+        #: patterns a Surface (_surface)
+        self.surface_blends = [reads_surface(p) for p in self.blend_patterns]
+        self.reads_surface = any(self.surface_blends) or any(
+            reads_surface(m.pattern) for m in self.materials if m.pattern is not None)
         # the group of a ray's triplets by object index: its material + 1, 0 for a miss
         self._group_of = np.append(self.material_of + 1, 0)
         casts = columns.casts_shadow
@@ -780,7 +787,8 @@ class Tracer:
         scale times the texture's weight, so that the shaded colour is the weighted sum
         of the textures' shadings; a texture of weight 0 is not shaded.  The ray weight
         (``adc_bailout``) stays the hit's, as POV-Ray passes it on unweighted."""
-        rows, objects, shares = self._mixed_at(obj, point, part)
+        rows, objects, shares = self._mixed_at(
+            obj, point, self._surface(point, normal, obj, part), shaded=True)
         if rows is None:
             return sub, point, normal, t, obj, part
         items = sub.taken(rows)
@@ -788,8 +796,29 @@ class Tracer:
         return (items, take_rows(point, rows), take_rows(normal, rows), t[rows], objects,
                 part[rows])
 
-    def _mixed_at(self, obj, point, part):
-        """Where hits on objects ``obj`` at ``point`` (on their parts ``part``) meet
+    def _leaf_bend(self, obj, point, raw):
+        """For visited_leaf_weights at hits ``point`` (normals ``raw``) on objects ``obj``:
+        where a texture pattern's leaf perturbs the normal, and its perturbed normals."""
+        def bend(leaf: int, rows: np.ndarray):
+            objects = self.first_mixed[obj[rows]] + leaf
+            updated = self.table.bumpy[objects]
+            if not updated.any():
+                return None
+            return updated, self._shading_normals(take_rows(point, rows), take_rows(raw, rows),
+                                                  objects)
+        return bend
+
+    def _surface(self, point, normal, obj, part) -> Surface | None:
+        """The surface at hits ``point`` (of normals ``normal``, turned towards the ray) on
+        objects ``obj``, on their shapes' parts ``part``, for the patterns that read it
+        (None when none of the scene's does)."""
+        if not self.reads_surface:
+            return None
+        return Surface(point, normal, self.owner[obj], part, self.hits.uv_points)
+
+    def _mixed_at(self, obj, point, surface: Surface | None, shaded: bool = False):
+        """Where hits on objects ``obj`` at ``point`` (on ``surface``; ``shaded``: hits to
+        shade, whose textures' normals the slope of the textures after them reads) meet
         texture patterns, the textures
         they mix there with their weights: ``(row, object, weight)`` per texture met
         (``row`` the hit's, the plain hits first, weight 1, then the others in the
@@ -803,10 +832,15 @@ class Tracer:
         rows, objects, shares = [plain], [obj[plain]], [np.ones(len(plain))]
         for b in np.unique(kinds[blended]).tolist():
             mine = np.flatnonzero(kinds == b)
-            weights = leaf_weights(self.blend_patterns[b], take_rows(point, mine),
-                                   self.pattern_settings,
-                                   self._surface(point, obj, part, mine,
-                                                 self.blend_patterns[b]))
+            mine_surface = None if surface is None else surface.taken(mine)
+            if shaded and self.bumpy and self.surface_blends[b]:
+                weights = visited_leaf_weights(
+                    self.blend_patterns[b], take_rows(point, mine), self.pattern_settings,
+                    mine_surface, self._leaf_bend(obj[mine], mine_surface.points,
+                                                  mine_surface.normals))
+            else:
+                weights = leaf_weights(self.blend_patterns[b], take_rows(point, mine),
+                                       self.pattern_settings, mine_surface)
             row, leaf = np.nonzero(weights)
             rows.append(mine[row])
             objects.append(self.first_mixed[obj[mine[row]]] + leaf)
@@ -850,6 +884,9 @@ class Tracer:
         reached = np.arange(n)  # the hits this layer is reached at
         spawned = RayBatch.empty()
         top_normal, top_raw = normal, None
+        # the normal patterns read (POV-Ray's PNormal): a layer's normal { } perturbs it
+        # for that layer and for the layers under it that have none
+        slope_normal = normal.copy() if self.reads_surface and self.bumpy else None
         for position in range(self.layers.shape[1]):
             layer = self.layers[obj, position]
             at = np.full(n, -1, dtype=np.int64)
@@ -861,7 +898,13 @@ class Tracer:
                                                                     layer[reached])
                 if position == 0:
                     top_normal, top_raw = hit_normal, raw
-            mix = (self._leaf_mix(hit_point, layer[reached], part[reached])
+                if slope_normal is not None:
+                    bumped = self.table.bumpy[layer[reached]]
+                    slope_normal[reached[bumped]] = hit_normal[bumped]
+            surface = self._surface(hit_point, hit_normal if slope_normal is None
+                                    else take_rows(slope_normal, reached), obj[reached],
+                                    part[reached])
+            mix = (self._leaf_mix(hit_point, layer[reached], surface)
                    if self.table.patterned.any() else None)
             item_mix = None if mix is None else mix.taken(at[item])
             item_point, item_normal = take_rows(point, item), take_rows(hit_normal, at[item])
@@ -937,7 +980,8 @@ class Tracer:
         raw = None
         if self.bumpy and self.table.bumpy[obj].any():
             raw, normal = normal, self._shading_normals(point, normal, obj)
-        mix = self._leaf_mix(point, obj, part) if self.table.patterned.any() else None
+        mix = (self._leaf_mix(point, obj, self._surface(point, normal, obj, part))
+               if self.table.patterned.any() else None)
         self._emit_grouped(sink, sub, np.arange(len(obj)), obj,
                            self._surface_terms(sub, point, normal, obj, mix))
         weights = None if mix is None else mix.weights
@@ -1323,9 +1367,9 @@ class Tracer:
         reached = np.flatnonzero(reaches)
         return kept[reached], filters.of_items(reached)
 
-    def _leaf_mix(self, point, obj, part) -> "LeafMix | None":
+    def _leaf_mix(self, point, obj, surface: Surface | None) -> "LeafMix | None":
         """The leaf weights of the pattern pigments at hits ``point`` on objects ``obj``
-        (their parts ``part``),
+        (on ``surface``),
         and where some leaf is transparent the blended filter, transmit and rgb (POV-Ray
         blends all five channels); None when no hit is on a pattern."""
         patterned = self.table.patterned[obj]
@@ -1339,7 +1383,7 @@ class Tracer:
             material = self.materials[m]
             weights = leaf_weights(material.pattern, take_rows(point, mine),
                                    self.pattern_settings,
-                                   self._surface(point, obj, part, mine, material.pattern))
+                                   _taken(surface, mine))
             mix.weights[mine, :len(material.leaves)] = weights
             if material.leaf_filter_transmit is not None:
                 if mix.filter is None:
@@ -1349,18 +1393,6 @@ class Tracer:
                 mix.filter[mine], mix.transmit[mine] = amounts[:, 0], amounts[:, 1]
                 mix.colour[mine] = weights @ material.leaf_values
         return mix
-
-    def _surface(self, point, obj, part, rows, pigment) -> Surface | None:
-        """Where the hits ``rows`` (of ``point`` on objects ``obj``, parts ``part``) lie
-        on their objects, for a ``pigment`` that reads it (None for one that does not)."""
-        if not uses_surface(pigment):
-            return None
-
-        def uv_of(taken):
-            hits = rows[taken]
-            return self.hits.uv_points(take_rows(point, hits), self.owner[obj[hits]],
-                                       part[hits])
-        return Surface(part[rows], uv_of, np.arange(len(rows)))
 
     def _leaf_path(self, path: int, obj: int, leaf: int) -> int:
         """Index of ``paths[path] *`` leaf colour ``leaf`` of obj's pattern pigment."""
@@ -1404,13 +1436,19 @@ class Tracer:
             direction, distance, inside)
         for ray, crossed, crossing_fade, at, part, depth, was_in in rounds:
             self.stats["shadow_crossings"] += len(ray)
-            textures = self._crossed_textures(crossed, at, part, take_rows(direction, ray))
+            towards_light = take_rows(direction, ray)
+            surface = None
+            if self.reads_surface:  # ComputeShadowColour turns the normal against the ray
+                normal = self.hits.normals(at, crossed, part)
+                normal *= np.where(dot(normal, towards_light) > 0.0, -1.0, 1.0)[:, None]
+                surface = self._surface(at, normal, crossed, part)
+            textures = self._crossed_textures(crossed, at, part, towards_light, surface)
             if textures is None:
                 filters, filter_value = self._through_layers(filters, len(point), ray, crossed,
-                                                             at, part)
+                                                             at, surface)
             else:
                 filters, filter_value = self._through_textures(filters, len(point), ray, at,
-                                                               part, *textures)
+                                                               *textures, surface)
             if crossing_fade is not None:
                 filter_value *= crossing_fade.value
                 plain = ~crossing_fade.coloured
@@ -1487,10 +1525,11 @@ class Tracer:
                 filters = replace(filters, path=path)
         return filters
 
-    def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at, part):
+    def _through_layers(self, filters: "Shares", n_points: int, ray, crossed, at, surface):
         """A light's ``filters`` after its shadow rays ``ray`` cross the surfaces of
-        objects ``crossed`` at ``at``, filtered by every layer (ComputeShadowTexture), and
-        the render-time rgb of each crossing's filter colour."""
+        objects ``crossed`` at ``at`` (on ``surface``, None unless a pattern reads it),
+        filtered by every layer (ComputeShadowTexture), and the render-time rgb of
+        each crossing's filter colour."""
         filter_value = np.ones((len(ray), 3))
         for position in range(self.layers.shape[1]):
             layer = self.layers[crossed, position]
@@ -1498,13 +1537,13 @@ class Tracer:
             if has.size == 0:
                 break
             filters, layer_value = self._crossed(filters, n_points, ray[has], layer[has],
-                                                 take_rows(at, has), part[has])
+                                                 take_rows(at, has), _taken(surface, has))
             filter_value[has] *= layer_value
         return filters, filter_value
 
-    def _crossed_textures(self, crossed, at, part, direction):
+    def _crossed_textures(self, crossed, at, part, direction, surface):
         """The textures shadow rays meet where they cross objects ``crossed`` at ``at``
-        (``direction``: towards the light), as ComputeShadowColour picks them: an
+        (on ``surface``; ``direction``: towards the light), as ComputeShadowColour picks them: an
         interior texture where a ray leaves the object, and the textures a texture
         pattern mixes there with their weights.  ``(row, object, weight)`` per texture
         met, ``row`` the crossing's; None where every crossing meets its object's own."""
@@ -1513,7 +1552,7 @@ class Tracer:
             leaving = dot(self.hits.normals(at, crossed, part), direction) > 0.0
             objects = np.where(leaving, self.inside_faces[crossed], crossed)
         row, texture, weight = (None, None, None) if not self.blend_patterns else \
-            self._mixed_at(objects, at, part)
+            self._mixed_at(objects, at, surface)
         if row is None:
             if np.array_equal(objects, crossed):
                 return None
@@ -1522,13 +1561,13 @@ class Tracer:
         see_through = self.see_through[texture]
         return row[see_through], texture[see_through], weight[see_through]
 
-    def _through_textures(self, filters: "Shares", n_points: int, ray, at, shape_part, row,
-                          textures, weight):
+    def _through_textures(self, filters: "Shares", n_points: int, ray, at, row, textures,
+                          weight, surface):
         """:meth:`_through_layers` where crossings meet other textures than their
         objects' (:meth:`_crossed_textures`): each part of a crossing point's light is
         copied once per texture met there, its share times the texture's weight, and
         filtered by that texture's layers; the crossing's filter colour is their sum
-        (ComputeShadowColour); ``shape_part``: the parts of the shapes crossed."""
+        (ComputeShadowColour)."""
         crossing = np.full(n_points, -1, dtype=np.int64)
         crossing[ray] = np.arange(len(ray))
         at_crossing = crossing[filters.item]  # each part's crossing row, or -1
@@ -1541,7 +1580,7 @@ class Tracer:
         copy_row = by_row[np.repeat(first, count) + offset]  # each copy's texture row
         copies = Shares(copy_row, filters.share[part] * weight[copy_row], filters.path[part])
         copies, value = self._through_layers(copies, len(row), np.arange(len(row)), textures,
-                                             take_rows(at, row), shape_part[row])
+                                             take_rows(at, row), _taken(surface, row))
         filter_value = np.zeros((len(ray), 3))
         np.add.at(filter_value, row, value * weight[:, None])
         kept = np.flatnonzero(at_crossing < 0)
@@ -1549,10 +1588,10 @@ class Tracer:
                       np.concatenate([filters.share[kept], copies.share]),
                       np.concatenate([filters.path[kept], copies.path])), filter_value
 
-    def _crossed(self, filters: "Shares", n_points: int, ray, crossed, at, part):
+    def _crossed(self, filters: "Shares", n_points: int, ray, crossed, at, surface):
         """A light's ``filters`` at its ``n_points`` lit points after its shadow rays
-        ``ray`` cross surfaces of objects ``crossed`` at points ``at``, and the
-        render-time rgb of each crossing's filCol."""
+        ``ray`` cross surfaces of objects ``crossed`` at points ``at`` (on ``surface``),
+        and the render-time rgb of each crossing's filCol."""
         object_of = np.full(n_points, -1, dtype=np.int64)
         object_of[ray] = crossed
         objects = object_of[filters.item]
@@ -1561,7 +1600,7 @@ class Tracer:
         patterned = self.table.leaf_transparency[crossed]
         if patterned.any():
             rows = np.flatnonzero(patterned)
-            mix = self._leaf_mix(take_rows(at, rows), crossed[rows], part[rows])
+            mix = self._leaf_mix(take_rows(at, rows), crossed[rows], _taken(surface, rows))
             value[rows] = mix.filter_colour()
         crossing = objects >= 0
         mixed = crossing & self.table.leaf_transparency[objects] if mix is not None else None
@@ -2009,3 +2048,8 @@ class _Assembler:
             monomials=[tuple(sorted(column_of[s] for s in m)) for m in monomials],
             coefficients=matrix, working_space=scene.working_space,
             transfer=Transfer.of(scene.settings.gamma))
+
+
+def _taken(surface: Surface | None, rows: np.ndarray) -> Surface | None:
+    """The ``rows`` of ``surface``, or None for None (a scene whose patterns read none)."""
+    return None if surface is None else surface.taken(rows)

@@ -12,54 +12,34 @@ at a point is ``sum_j w_j leaf_j`` over the pigment's leaf colours
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import replace
 
 import numpy as np
 
 from ddrlang.scene import EPSILON, Normal, PatternPigment
 from renderer.patterns.geometric import triangle_wave
-from renderer.patterns.image_map import image_map_weights
+from renderer.patterns.image_map import image_map_weights, material_map_weights
 from renderer.patterns.noise import turbulence_warp
 from renderer.patterns.noisy import OWN_TURBULENCE
 from renderer.patterns.warps import warped
-from renderer.patterns.registry import DEFAULT_SETTINGS, PATTERNS, PatternSettings, register
+from renderer.patterns.registry import (DEFAULT_SETTINGS, PATTERNS, READS_SURFACE,
+                                        SURFACE_PATTERNS, PatternSettings, Surface)
+from renderer.patterns import surface as _surface  # noqa: F401  (registers slope)
 from renderer.vectors import GREY
 
 #: POV-Ray's modulus after frequency and phase: a value of exactly 1 stays 1.
 FREQUENCY_MODULUS = 1.00001
 #: Pigments that mix their entries without a pattern function of their own.
 MIXES = frozenset({"average"})
-#: Pigments whose function gives their leaves' weights at once (an image's colours).
-COLOUR_PATTERNS = {"image_map": image_map_weights}
-#: Pigments that read where on its object a point is (:class:`Surface`), not the point
-#: alone: ``uv_mapping`` (its one entry at the uv coordinates) and the textures of a
-#: mesh's triangles.
-SURFACE_PATTERNS = frozenset({"uv_mapping", "mesh_textures"})
-
-
-@dataclass(frozen=True)
-class Surface:
-    """Where on their objects a batch of hit points lie, for SURFACE_PATTERNS: the
-    part each hit (a mesh's triangle) and the uv coordinates, computed only when a
-    pattern asks (``uv_of(rows)``: ``(len(rows), 3)`` points ``(u, v, 0)`` of the
-    batch's ``rows``)."""
-
-    part: np.ndarray
-    uv_of: Callable[[np.ndarray], np.ndarray]
-    rows: np.ndarray
-
-    def taken(self, index: np.ndarray) -> "Surface":
-        """The hits ``index`` of this batch."""
-        return Surface(self.part[index], self.uv_of, self.rows[index])
-
-    def uv(self) -> np.ndarray:
-        """``(n, 3)`` points ``(u, v, 0)``: where POV-Ray's UVCoord puts the hits."""
-        return self.uv_of(self.rows)
-
-
-def uses_surface(pigment: PatternPigment) -> bool:
-    """Whether the pigment, or one nested in it, reads :class:`Surface`."""
-    return any(p.pattern.kind in SURFACE_PATTERNS for p in pigment.patterns())
+#: Pigments whose function gives their leaves' weights at once (an image's colours, a
+#: material_map's textures).
+COLOUR_PATTERNS = {"image_map": image_map_weights, "material_map": material_map_weights}
+#: Pigments that place their entries by where on its object a hit is (they read the
+#: :class:`Surface`): ``uv_mapping`` (its one entry at the uv coordinates) and the textures
+#: of a mesh's triangles.
+SURFACE_MIXES = frozenset({"uv_mapping", "mesh_textures"})
+#: Pigments that weight their entries without a pattern value (:func:`_placed_weights`).
+PLACED = MIXES | frozenset(COLOUR_PATTERNS) | SURFACE_MIXES
 
 
 def cycloidal(value: np.ndarray) -> np.ndarray:
@@ -123,17 +103,25 @@ def entry_weights(value: np.ndarray, entry_values: np.ndarray) -> np.ndarray:
 
 
 def pattern_values(kind: str, points: np.ndarray, params,
-                   settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
-    """The pattern ``kind`` at the points (PATTERNS), with the scene's ``settings``
-    where its ``params`` give none."""
+                   settings: PatternSettings = DEFAULT_SETTINGS,
+                   surface: Surface | None = None) -> np.ndarray:
+    """The pattern ``kind`` at the points (PATTERNS, or SURFACE_PATTERNS given the
+    ``surface`` there), with the scene's ``settings`` where its ``params`` give none."""
+    if kind in SURFACE_PATTERNS:
+        return SURFACE_PATTERNS[kind](points, params, surface)
     return PATTERNS[kind](points, settings.completed(kind, params))
 
 
 def drawn(kind: str) -> bool:
     """Whether the renderer draws the pattern ``kind`` (a function of PATTERNS, a mix or
     a colour pattern)."""
-    return (kind in PATTERNS or kind in MIXES or kind in COLOUR_PATTERNS
-            or kind in SURFACE_PATTERNS)
+    return kind in PATTERNS or kind in SURFACE_PATTERNS or kind in PLACED
+
+
+def reads_surface(pigment: PatternPigment) -> bool:
+    """Whether the pigment's pattern, or one nested in it, reads the surface
+    (READS_SURFACE): the tracer then gives it a :class:`Surface`."""
+    return any(p.pattern.kind in READS_SURFACE for p in pigment.patterns())
 
 
 def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
@@ -144,14 +132,17 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
     return np.broadcast_to(entry_values / float(total), (n, len(entry_values)))
 
 
-@register("pigment_pattern")
-def pigment_pattern(points: np.ndarray, params) -> np.ndarray:
+def pigment_pattern(points: np.ndarray, params, surface: Surface | None) -> np.ndarray:
     """POV-Ray's pigment_pattern: the grey (0.297 r + 0.589 g + 0.114 b) of its pigment
-    at the points, its colours at their render-time values (``params["values"]``)."""
+    at the points (on the ``surface`` there), its colours at their render-time values
+    (``params["values"]``)."""
     pigment, values = params["pigment"], params["values"] @ GREY
     if not isinstance(pigment, PatternPigment):
         return np.full(len(points), float(values[0]))
-    return leaf_weights(pigment, points) @ values
+    return leaf_weights(pigment, points, surface=surface) @ values
+
+
+SURFACE_PATTERNS["pigment_pattern"] = pigment_pattern
 
 
 def pattern_points(pigment: PatternPigment | Normal, points: np.ndarray) -> np.ndarray:
@@ -170,11 +161,12 @@ def pattern_points(pigment: PatternPigment | Normal, points: np.ndarray) -> np.n
 
 
 def pattern_value(pigment: PatternPigment, local: np.ndarray,
-                  settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+                  settings: PatternSettings = DEFAULT_SETTINGS,
+                  surface: Surface | None = None) -> np.ndarray:
     """The pigment's pattern at points of its own space (:func:`pattern_points`),
     after its frequency, phase and wave: POV-Ray's Evaluate_TPat."""
     return waved(pattern_values(pigment.pattern.kind, local, pigment.pattern.params,
-                                settings), pigment)
+                                settings, surface), pigment)
 
 
 def mesh_texture_weights(local: np.ndarray, params, triangle: np.ndarray, n_textures: int,
@@ -225,27 +217,40 @@ def smooth_t(point: np.ndarray, p1: np.ndarray, p2: np.ndarray, p3: np.ndarray) 
     return np.where(use1 | use2 | use3, along, 0.0)
 
 
+def _entry_values(pigment: PatternPigment) -> np.ndarray:
+    """The values of the pigment's map entries."""
+    return np.array([v for v, _ in pigment.entries], dtype=np.float64)
+
+
+def _placed_weights(pigment: PatternPigment, local: np.ndarray, settings: PatternSettings,
+                    surface: Surface | None) -> tuple[np.ndarray, np.ndarray]:
+    """``(n, E)`` weights of the entries of a pigment that places them without a pattern
+    value (MIXES, COLOUR_PATTERNS, SURFACE_MIXES) at points ``local`` of its own space,
+    and the points its entries are evaluated at (a uv_mapping's: the uv coordinates)."""
+    kind, params, count = pigment.pattern.kind, pigment.pattern.params, len(pigment.entries)
+    if kind == "uv_mapping":  # its one entry at (u, v, 0), not warped (ComputeUVMapped)
+        return np.ones((len(local), 1)), surface.uv()
+    if kind == "mesh_textures":
+        return mesh_texture_weights(local, params, surface.parts, count,
+                                    settings.adc_bailout), local
+    if kind in MIXES:
+        return average_weights(len(local), _entry_values(pigment)), local
+    return COLOUR_PATTERNS[kind](local, params, count), local
+
+
 def leaf_weights(pigment: PatternPigment, points: np.ndarray,
                  settings: PatternSettings = DEFAULT_SETTINGS,
                  surface: Surface | None = None) -> np.ndarray:
     """``(n, L)`` weights of the pigment's ``L`` leaf colours (a texture pattern's: its
     textures) at ``n`` points of its parent's space (world space for a texture's own
-    pigment); ``settings``: the scene's (``global_settings``); ``surface``: where on
-    their objects the points are, for a pigment that :func:`uses_surface`."""
+    pigment); ``settings``: the scene's (``global_settings``); ``surface``: the
+    surface at the points, for the patterns that read it (None: none there)."""
     local = pattern_points(pigment, points)
-    kind, params = pigment.pattern.kind, pigment.pattern.params
-    entry_values = np.array([v for v, _ in pigment.entries], dtype=np.float64)
-    if kind == "uv_mapping":  # its one entry at (u, v, 0), not warped (ComputeUVMapped)
-        weights, local = np.ones((len(points), 1)), surface.uv()
-    elif kind == "mesh_textures":
-        weights = mesh_texture_weights(local, params, surface.part, len(pigment.entries),
-                                       settings.adc_bailout)
-    elif pigment.pattern.kind in MIXES:
-        weights = average_weights(len(points), entry_values)
-    elif kind in COLOUR_PATTERNS:
-        weights = COLOUR_PATTERNS[kind](local, params, len(pigment.entries))
+    if pigment.pattern.kind in PLACED:
+        weights, local = _placed_weights(pigment, local, settings, surface)
     else:
-        weights = entry_weights(pattern_value(pigment, local, settings), entry_values)
+        weights = entry_weights(pattern_value(pigment, local, settings, surface),
+                                _entry_values(pigment))
     columns = []
     for j, (_, entry) in enumerate(pigment.entries):
         if not isinstance(entry, PatternPigment):  # a colour, or a texture pattern's texture
@@ -259,3 +264,63 @@ def leaf_weights(pigment: PatternPigment, points: np.ndarray,
                             * weights[used, j:j + 1])
         columns.append(nested)
     return np.hstack(columns)
+
+
+#: ``bend(leaf, rows) -> (updated, normals) | None``: where leaf ``leaf`` of a texture
+#: pattern, shaded at the points ``rows``, perturbs the normal, and to what
+NormalBend = Callable[[int, np.ndarray], "tuple[np.ndarray, np.ndarray] | None"]
+
+
+def visited_leaf_weights(pigment: PatternPigment, points: np.ndarray, settings: PatternSettings,
+                         surface: Surface, bend: NormalBend) -> np.ndarray:
+    """:func:`leaf_weights` of a texture pattern whose patterns read the surface, with
+    the normal they read carried from texture to texture as POV-Ray carries PNormal:
+    at each point ComputeOneTextureColour shades the entry at or above the pattern's
+    value first, then the one below it (``average``: every entry in turn), and a
+    texture with a ``normal { }`` leaves its perturbed normal to the patterns read
+    after it at that point."""
+    carried = replace(surface, normals=surface.normals.copy())
+    return _visited(pigment, points, np.arange(len(points)), 0, settings, carried, bend)
+
+
+def _visited(pigment: PatternPigment, points: np.ndarray, rows: np.ndarray, first_leaf: int,
+             settings: PatternSettings, surface: Surface, bend: NormalBend) -> np.ndarray:
+    """The weights of the pigment's leaves at the points ``rows`` (of its parent's space),
+    its entries visited in POV-Ray's order, the normals of ``surface`` (every row's)
+    updated in place by the textures visited; its leaves are the texture pattern's from ``first_leaf``."""
+    local = pattern_points(pigment, points)
+    count = len(pigment.entries)
+    if pigment.pattern.kind in MIXES:
+        share = average_weights(len(rows), _entry_values(pigment))
+        order = [(j, np.arange(len(rows))) for j in range(count)]
+    else:
+        if pigment.pattern.kind in PLACED:
+            share, local = _placed_weights(pigment, local, settings, surface.taken(rows))
+            current = np.argmax(share, axis=1)
+            previous = current
+        else:
+            value, entry_values = (pattern_value(pigment, local, settings, surface.taken(rows)),
+                                   _entry_values(pigment))
+            previous, current, _ = blend_map_search(value, entry_values)
+            share = entry_weights(value, entry_values)
+        later = previous != current
+        order = [(j, np.flatnonzero(current == j)) for j in range(count)]
+        order += [(j, np.flatnonzero(later & (previous == j))) for j in range(count)]
+    sizes = [len(e.leaves()) if isinstance(e, PatternPigment) else 1
+             for _, e in pigment.entries]
+    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+    weights = np.zeros((len(rows), int(offsets[-1])))
+    for j, at in order:
+        if not at.size:
+            continue
+        entry, start = pigment.entries[j][1], int(offsets[j])
+        if isinstance(entry, PatternPigment):
+            weights[at, start:start + sizes[j]] += share[at, j:j + 1] * _visited(
+                entry, local[at], rows[at], first_leaf + start, settings, surface, bend)
+            continue
+        weights[at, start] += share[at, j]
+        bent = bend(first_leaf + start, rows[at])
+        if bent is not None:
+            updated, perturbed = bent
+            surface.normals[rows[at][updated]] = perturbed[updated]
+    return weights
