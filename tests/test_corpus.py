@@ -18,7 +18,7 @@ from bench import corpus
 
 #: The load rate measured when the floor was last raised: a ratchet.  Raise it as
 #: the front end learns more of the language (never lower it); the target is 95 %.
-LOAD_RATE_FLOOR = 0.945  # 359 of 377 load on the idle machine; two scenes of margin
+LOAD_RATE_FLOOR = 0.978  # 371 of 377 load on the idle machine; two scenes of margin
 
 #: A scene still loading after this many seconds counts as a hang.  Generous: the
 #: slowest scenes take 5-6 s of CPU time alone, so on a busy machine a tight limit
