@@ -37,6 +37,20 @@ BOUND_HUGE = 2.0e10
 SURFACE = 0
 
 
+def sphere_container_depths(p: np.ndarray, d: np.ndarray, center: np.ndarray, radius: float):
+    """Where rays ``p + t d`` enter and leave a ``contained_by`` sphere, and which meet
+    it: Sphere::Intersect along the unit direction, its depths back along ``d``."""
+    length = norm(d)
+    unit = d / length[:, None]
+    to_center = center - p
+    oc2 = np.einsum("ij,ij->i", to_center, to_center)
+    closest = np.einsum("ij,ij->i", to_center, unit)
+    half2 = radius ** 2 - oc2 + closest ** 2
+    meets = ~((oc2 >= radius ** 2) & (closest < EPSILON)) & (half2 > EPSILON)
+    half = np.sqrt(np.where(meets, half2, 0.0))
+    return (closest - half) / length, (closest + half) / length, meets
+
+
 @register("isosurface")
 class Isosurface(HitList, ObjectBox, Transformed, Shape):
     """An isosurface of a ``ddrlang.scene.Function`` of x, y, z in its object space."""
@@ -74,17 +88,9 @@ class Isosurface(HitList, ObjectBox, Transformed, Shape):
         if self.box:
             near, far, side_near, side_far, miss = slab_depths(p, d, self._lower, self._upper)
             return near, far, side_near + 1, side_far + 1, ~miss & (far >= DEPTH_TOLERANCE)
-        # Sphere::Intersect along the unit direction, its depths back along d
-        length = norm(d)
-        unit = d / length[:, None]
-        to_center = self.center - p
-        oc2 = np.einsum("ij,ij->i", to_center, to_center)
-        closest = np.einsum("ij,ij->i", to_center, unit)
-        half2 = self.radius ** 2 - oc2 + closest ** 2
-        meets = ~((oc2 >= self.radius ** 2) & (closest < EPSILON)) & (half2 > EPSILON)
-        half = np.sqrt(np.where(meets, half2, 0.0))
+        near, far, meets = sphere_container_depths(p, d, self.center, self.radius)
         side = np.ones(len(p), dtype=np.int64)
-        return (closest - half) / length, (closest + half) / length, side, side, meets
+        return near, far, side, side, meets
 
     # ---- the search -----------------------------------------------------------
     def _find_roots(self, p, d, t1, t2, sign):

@@ -27,7 +27,7 @@ from ddrlang.scene import EPSILON
 from renderer.patterns.function import function_at
 from renderer.shapes.base import DEPTH_TOLERANCE, ObjectBox, Shape, Transformed, register
 from renderer.shapes.box import slab_depths
-from renderer.vectors import norm
+from renderer.shapes.isosurface import sphere_container_depths
 
 #: fpmetric.cpp's Max_intNumber: the sector numbers stop growing there.
 MOST_SECTOR = 10_000_000
@@ -140,15 +140,7 @@ class Parametric(ObjectBox, Transformed, Shape):
         if self.box:
             near, far, _, _, miss = slab_depths(p, d, self._lower, self._upper)
             return near, far, ~miss & (far >= DEPTH_TOLERANCE)
-        length = norm(d)
-        unit = d / length[:, None]
-        to_center = self.center - p
-        oc2 = np.einsum("ij,ij->i", to_center, to_center)
-        closest = np.einsum("ij,ij->i", to_center, unit)
-        half2 = self.radius ** 2 - oc2 + closest ** 2
-        meets = ~((oc2 >= self.radius ** 2) & (closest < EPSILON)) & (half2 > EPSILON)
-        half = np.sqrt(np.where(meets, half2, 0.0))
-        return (closest - half) / length, (closest + half) / length, meets
+        return sphere_container_depths(p, d, self.center, self.radius)
 
     def _search(self, p, d, depth1, depth2):
         """All_Intersections' subdivision for each ray: the nearest depth (``inf``
