@@ -22,11 +22,11 @@ import ddrlang
 from ddrlang.errors import DdrError
 from renderer import render
 from renderer.drawable import undrawn
-from renderer.povray import disagreeing, povray_executable, render_povray
+from renderer.povray import povray_executable
 from renderer.shapes import make_shape
+from povray_match import assert_matches_povray
 from rerender import assert_evaluate_is_rerender
 
-WIDTH, HEIGHT = 160, 120
 
 #: name -> the objects of a scene (after HEAD).
 SCENES = {
@@ -60,12 +60,7 @@ def _scene(name: str) -> str:
 @pytest.mark.povray
 @pytest.mark.parametrize("name", list(SCENES))
 def test_julia_fractal_matches_povray(name):
-    text = _scene(name)
-    scene = ddrlang.parse(text, f"<{name}>", WIDTH, HEIGHT)
-    assert undrawn(scene) == []
-    image = render(scene).evaluate()
-    bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    assert_matches_povray(_scene(name), name)
 
 
 def test_each_fractal_shows_in_its_scene():

@@ -13,12 +13,9 @@ from test_csg import HEAD
 
 import ddrlang
 from ddrlang.errors import DdrError
-from renderer import render
-from renderer.drawable import undrawn
-from renderer.povray import disagreeing, render_povray
+from povray_match import assert_matches_povray
 from rerender import assert_evaluate_is_rerender
 
-WIDTH, HEIGHT = 160, 120
 
 #: name -> the objects of a scene (after HEAD).
 SCENES = {
@@ -52,12 +49,7 @@ def _scene(name: str) -> str:
 @pytest.mark.povray
 @pytest.mark.parametrize("name", list(SCENES))
 def test_parametric_matches_povray(name):
-    text = _scene(name)
-    scene = ddrlang.parse(text, f"<{name}>", WIDTH, HEIGHT)
-    assert undrawn(scene) == []
-    image = render(scene).evaluate()
-    bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
+    assert_matches_povray(_scene(name), name)
 
 
 COLOURED = """#declare Petal = rgb <0.9, 0.4, 0.5>;
