@@ -196,12 +196,15 @@ class TwoTerms(tuple):
     __slots__ = ()
 
 
+def _two_terms(a, b) -> bool:
+    """Whether ``a`` and ``b`` give a two-term vector: neither has a third term."""
+    return (isinstance(a, TwoTerms) or isinstance(b, TwoTerms)) and \
+        all(isinstance(x, (TwoTerms, float)) for x in (a, b))
+
+
 def _kept_terms(a, b, result: Vector) -> Vector:
     """``result`` as a two-term vector where neither operand has a third term."""
-    if (isinstance(a, TwoTerms) or isinstance(b, TwoTerms)) and \
-            all(isinstance(x, (TwoTerms, float)) for x in (a, b)):
-        return TwoTerms(result)
-    return result
+    return TwoTerms(result) if _two_terms(a, b) else result
 
 
 def as_vector(value) -> Vector:
@@ -280,8 +283,7 @@ def divide(a, b):
         raise _colour_operand_error("divide", b)
     if isinstance(a, (float, tuple)) and isinstance(b, (float, tuple)):
         u, v = as_vector(a), as_vector(b)
-        result = _kept_terms(a, b, (0.0, 0.0, 0.0))
-        terms = 2 if isinstance(result, TwoTerms) else 3
+        terms = 2 if _two_terms(a, b) else 3
         if 0.0 in v[:terms]:
             raise ExpressionError("division by zero", "value")
         return _kept_terms(a, b, finite_vector(tuple(u[i] / v[i] for i in range(terms))
