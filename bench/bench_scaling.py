@@ -4,8 +4,10 @@ Each scene is a square grid of spheres on a lit plane (shadows on, phong
 highlights), seen from above at an angle so that every sphere is in the
 picture, or one mesh (a UV sphere of many triangles) on the same plane.  ddrc's
 parse (``ddrlang.parse``) and render (``renderer.render``, one thread per core)
-are timed apart; POV-Ray's trace time is its wall time at the same size less
-its wall time at 1x1 (start-up, parse and bounding), both threads.  The
+are timed apart.  POV-Ray's trace time is given twice, both threads: its wall
+time at the same size less its wall time at 1x1 (start-up, parse and bounding),
+and its own "Trace Time" from its statistics (the 1x1 render of a large mesh
+moves by more than the trace, so the difference can come out below zero).  The
 10^6-triangle mesh is handed to the renderer as Python objects (a parsed
 two-triangle mesh2 whose triangles are replaced), since reading 10^6 triangles
 of text is the parser's work, not the renderer's; POV-Ray reads its text.
@@ -121,13 +123,15 @@ def time_render(scene, width: int, height: int, repeats: int) -> tuple[float, fl
     return float(np.median(times)), float(np.median(setups)), float(np.median(cpu))
 
 
-def povray_trace_seconds(text: str, width: int, height: int, repeats: int) -> float:
-    """POV-Ray's wall time at ``width x height`` less its wall time at 1x1 (medians)."""
+def povray_trace_seconds(text: str, width: int, height: int, repeats: int) -> tuple[float, float]:
+    """POV-Ray's wall time at ``width x height`` less its wall time at 1x1, and its own
+    trace time at ``width x height`` (its statistics' "Trace Time"): medians."""
     from renderer.povray import render_povray
 
-    full = np.median([render_povray(text, width, height).seconds for _ in range(repeats)])
+    renders = [render_povray(text, width, height, statistics=True) for _ in range(repeats)]
     start_up = np.median([render_povray(text, 1, 1).seconds for _ in range(repeats)])
-    return float(full - start_up)
+    return (float(np.median([r.seconds for r in renders]) - start_up),
+            float(np.median([r.trace_seconds for r in renders])))
 
 
 def run(quick: bool, progress=print, counts=None, mesh: bool = True) -> list[dict]:
@@ -143,9 +147,10 @@ def run(quick: bool, progress=print, counts=None, mesh: bool = True) -> list[dic
         scene = ddrlang.parse(text, "grid.pov")
         parse = time.perf_counter() - start
         render, setup, cpu = time_render(scene, width, height, 3)
-        povray = povray_trace_seconds(text, width, height, 3)
+        povray, povray_own = povray_trace_seconds(text, width, height, 3)
         rows.append({"scene": f"{count:,} spheres", "objects": count, "parse": parse,
                      "render": render, "setup": setup, "cpu": cpu, "povray": povray,
+                     "povray_own": povray_own,
                      "width": width, "height": height, "load": os.getloadavg()[0]})
         progress(rows[-1])
     if not mesh:
@@ -154,22 +159,29 @@ def run(quick: bool, progress=print, counts=None, mesh: bool = True) -> list[dic
     vertices, faces = uv_sphere(around, down)
     scene = mesh_scene_objects(vertices, faces)
     render, setup, cpu = time_render(scene, width, height, 3)
-    povray = povray_trace_seconds(mesh_scene_text(vertices, faces), width, height, 3)
+    povray, povray_own = povray_trace_seconds(mesh_scene_text(vertices, faces), width, height, 3)
     rows.append({"scene": f"mesh of {len(faces):,} triangles", "objects": len(faces),
                  "parse": None, "render": render, "setup": setup, "cpu": cpu, "povray": povray,
+                 "povray_own": povray_own,
                  "width": width, "height": height, "load": os.getloadavg()[0]})
     progress(rows[-1])
     return rows
 
 
+def ratio(render: float, povray: float) -> str:
+    """ddrc's render time over POV-Ray's trace time, where that is above its noise."""
+    return f"{render / povray:.1f}" if povray > 0.05 else "(POV-Ray's trace below its noise)"
+
+
 def report_markdown(rows: list[dict], command: str, info: dict) -> str:
     table = markdown_table(
         ["scene", "ddrc parse (s)", "ddrc render (s)", "of which set-up (s)", "render CPU (s)",
-         "POV-Ray trace (s)", "ddrc / POV-Ray", "load"],
+         "POV-Ray trace, wall less 1x1 (s)", "ddrc / POV-Ray", "POV-Ray's Trace Time (s)",
+         "ddrc / POV-Ray's Trace Time", "load"],
         [[r["scene"], "-" if r["parse"] is None else f"{r['parse']:.2f}", f"{r['render']:.2f}",
           f"{r['setup']:.2f}", f"{r['cpu']:.2f}", f"{r['povray']:.2f}",
-          f"{r['render'] / r['povray']:.1f}" if r["povray"] > 0.05 else "(POV-Ray's trace below its noise)",
-          f"{r['load']:.1f}"]
+          ratio(r["render"], r["povray"]), f"{r['povray_own']:.2f}",
+          ratio(r["render"], r["povray_own"]), f"{r['load']:.1f}"]
          for r in rows])
     by_count = {r["objects"]: r for r in rows if "spheres" in r["scene"]}
     lines = [f"### Against object count at {rows[0]['width']}x{rows[0]['height']}", "",

@@ -7,6 +7,7 @@ working folder and an empty ``povray.conf`` keep user settings out.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -40,11 +41,31 @@ class PovrayError(RuntimeError):
     """POV-Ray is missing, or failed on a scene."""
 
 
+#: The line of POV-Ray's statistics with its trace time in seconds: "Trace Time: 0 hours
+#: 0 minutes 0 seconds (0.083 seconds)".
+_TRACE_TIME = re.compile(r"Trace Time:[^(]*\(([0-9.]+) seconds\)")
+
+
 @dataclass
 class PovrayRender:
     image: np.ndarray  # (height, width, 3) float64 linear rgb
     seconds: float  # wall time of the povray process
     log: str
+
+    @property
+    def trace_seconds(self) -> float | None:
+        """POV-Ray's own trace time (its statistics' "Trace Time", wall seconds of the
+        render after parsing and bounding), or None where the log has no statistics
+        (``render_povray(..., statistics=True)`` keeps them).
+
+        Examples
+        --------
+        >>> log = "  Trace Time:       0 hours  0 minutes  1 seconds (1.127 seconds)\\n"
+        >>> PovrayRender(np.zeros((1, 1, 3)), 2.0, log).trace_seconds
+        1.127
+        """
+        found = _TRACE_TIME.search(self.log)
+        return None if found is None else float(found.group(1))
 
 
 def povray_executable() -> str | None:
@@ -53,8 +74,11 @@ def povray_executable() -> str | None:
 
 
 def render_povray(text: str, width: int, height: int, *, antialias: bool = False,
-                  include_dirs: tuple[str, ...] = (), timeout: float = 600.0) -> PovrayRender:
-    """Render scene ``text`` with ``povray`` and return its linear EXR pixels."""
+                  include_dirs: tuple[str, ...] = (), timeout: float = 600.0,
+                  statistics: bool = False) -> PovrayRender:
+    """Render scene ``text`` with ``povray`` and return its linear EXR pixels;
+    ``statistics``: keep POV-Ray's statistics in the log (its other messages stay off),
+    which :attr:`PovrayRender.trace_seconds` reads."""
     exe = povray_executable()
     if exe is None:
         raise PovrayError("povray is not installed (Debian: apt-get install povray)")
@@ -67,7 +91,9 @@ def render_povray(text: str, width: int, height: int, *, antialias: bool = False
         scene.write_text(text, encoding="utf-8")
         out = tmp_path / "out.exr"
         args = [exe, f"+I{scene.name}", f"+O{out.name}", "+FE", f"+W{width}", f"+H{height}",
-                "-D", "-V", "-GA", "+A0.0" if antialias else "-A"]
+                "-D", "-V", "+A0.0" if antialias else "-A"]
+        # -GA turns every message stream off, and a +GS after it does not turn one on
+        args += ["-GD", "-GF", "-GR", "-GW", "+GS"] if statistics else ["-GA"]
         args += [f"+L{d}" for d in include_dirs]
         env = dict(os.environ, HOME=str(tmp_path))
         start = time.perf_counter()

@@ -99,6 +99,7 @@ def test_bench_scaling_times_ddrc_and_povray_on_one_grid():
     (row,) = bench_scaling.run(True, progress=lambda row: None, counts=[60], mesh=False)
     assert row["objects"] == 60 and 0 < row["setup"] < row["render"]
     assert math.isfinite(row["povray"]) and row["parse"] > 0
+    assert 0 <= row["povray_own"] < 10  # POV-Ray's statistics, read from its log
     from bench.common import machine_info
     assert "| 60 spheres |" in bench_scaling.report_markdown([row], "cmd", machine_info())
 

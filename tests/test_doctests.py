@@ -14,6 +14,7 @@ MODULES = [
     "renderer.expressions",
     "ddrc.pipeline",
     "renderer.render",
+    "renderer.povray",
     "ddrlang.parser",
 ]
 

@@ -88,3 +88,16 @@ def test_evaluate_at_new_colours_matches_povray_of_the_rewritten_scene(name, new
     reference = render_povray(rewritten, WIDTH, HEIGHT).image
     assert _disagreeing(predicted, reference) == set()
     assert np.abs(predicted - expressions.evaluate()).max() > 0.05  # the colours changed it
+
+
+@pytest.mark.povray
+def test_trace_time_is_read_from_povrays_statistics():
+    """With statistics the log holds POV-Ray's "Trace Time", a part of the process's
+    wall time; without them there is none to read."""
+    text = (ROOT / "examples" / "saturated.pov").read_text()
+    timed = render_povray(text, WIDTH, HEIGHT, statistics=True)
+    assert "Trace Time:" in timed.log
+    assert 0.0 <= timed.trace_seconds < timed.seconds
+    plain = render_povray(text, WIDTH, HEIGHT)
+    assert plain.trace_seconds is None
+    assert np.array_equal(plain.image, timed.image)
