@@ -63,8 +63,8 @@ def undrawn(scene: Scene, columns: ObjectColumns | None = None) -> list[Feature]
                      if light.fogged and not light.shadowless and light.area is not None)
     if columns is None:
         columns = ObjectColumns.of(scene.objects)
-    textures = columns.textures
-    distinct = dict(zip(map(id, textures), textures))  # each texture once, by identity
+    distinct = {id(texture): texture  # each texture once, by identity
+                for texture in columns.textures_by_identity()[0]}
     inside = columns.interior_textures
     if inside.count(None) < len(inside):  # and each interior texture
         distinct.update((id(texture), texture) for texture in inside if texture is not None)

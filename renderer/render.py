@@ -52,7 +52,7 @@ from renderer.patterns.noise import turbulence
 from renderer.patterns.registry import PatternSettings
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
-from renderer.scene_columns import ObjectColumns
+from renderer.scene_columns import ObjectColumns, by_identity
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
@@ -483,7 +483,7 @@ class Tracer:
         #: ``first_mixed[k]`` the object of its first texture, the others after it
         (self.materials, self.material_of, self.layers, textures, self.owner, self.blend_of,
          self.blend_patterns, self.first_mixed, self.inside_faces) = _distinct_materials(
-            scene, columns.textures, columns.interior_textures)
+            scene, columns)
         self.table = _FinishTable(self.materials).per_object(self.material_of)
         #: whether a pattern reads the surface (slope its normal, uv_mapping and a mesh's
         #: textures where on their objects the hits are): the tracer then gives the
@@ -1803,13 +1803,12 @@ def _mixed_colours(material: Material, texture, scene: Scene
     return (material.pigment,), texture.pigment.value(scene.symbols)[None, :]
 
 
-def _distinct_materials(scene: Scene, textures: list, interior_textures: list | None = None):
+def _distinct_materials(scene: Scene, columns: ObjectColumns):
     """The scene's distinct materials, the index of each object's, each object's layers,
     the texture each material was made from, the real object of each object, the
-    texture patterns and the objects of the inside faces (``textures``,
-    ``interior_textures``: each scene object's, None where it has no interior
-    texture).  Objects of equal textures share one material: its polynomials are
-    made once, and the tracer groups their rays.
+    texture patterns and the objects of the inside faces (``columns``: the scene
+    objects', their textures and interior textures).  Objects of equal textures share
+    one material: its polynomials are made once, and the tracer groups their rays.
 
     The textures are told apart by identity first (the front end gives the objects
     of equal textures one texture), by value only among distinct ones; what a
@@ -1853,28 +1852,26 @@ def _distinct_materials(scene: Scene, textures: list, interior_textures: list | 
     distinct: list = []  # the distinct texture objects, by identity
     number: dict[int, int] = {}
 
-    def numbered(row_textures) -> np.ndarray:
+    def numbered(row_textures, known: tuple[list, np.ndarray] | None = None) -> np.ndarray:
         """Each texture's index in ``distinct``: one look-up per distinct texture
-        object, in the order of their first rows."""
-        n = len(row_textures)
-        identity = np.fromiter(map(id, row_textures), dtype=np.int64, count=n)
-        _, first, which = np.unique(identity, return_index=True, return_inverse=True)
-        index = np.empty(len(first), dtype=np.int64)
-        for u in np.argsort(first, kind="stable").tolist():
-            texture = row_textures[first[u]]
+        object, in the order of their first rows (``known``: the rows'
+        :func:`~renderer.scene_columns.by_identity`, if it was taken already)."""
+        textures_here, which = by_identity(row_textures) if known is None else known
+        index = np.empty(len(textures_here), dtype=np.int64)
+        for u, texture in enumerate(textures_here):
             found = number.get(id(texture))
             if found is None:
                 found = number[id(texture)] = len(distinct)
                 distinct.append(texture)
             index[u] = found
-        return index[which.reshape(n)]
+        return index[which]
 
     def expanded(kinds: np.ndarray, parts):
         """The rows of the textures ``parts(texture)`` gives of each row's (``kinds``:
         the rows' distinct textures): each new row's parent row, its place among its
         parent's, its distinct texture, and the number of each row's."""
         lists = {}
-        for d in np.unique(kinds).tolist():
+        for d in _distinct_values(kinds)[0].tolist():
             found = parts(distinct[d])
             if found:
                 lists[d] = numbered(list(found))
@@ -1890,11 +1887,12 @@ def _distinct_materials(scene: Scene, textures: list, interior_textures: list | 
         place = np.arange(len(parent)) - np.repeat(np.cumsum(count) - count, count)
         return parent, place, flat[start[kinds[parent]] + place], count
 
+    textures, interior_textures = columns.textures, columns.interior_textures
     n = len(textures)
-    kind = numbered(textures)  # each object's distinct texture
+    kind = numbered(textures, columns.textures_by_identity())  # each object's distinct texture
     owner = np.arange(n)
     inner = np.zeros(0, dtype=np.int64)  # the objects with an interior texture
-    if interior_textures is not None and interior_textures.count(None) < n:
+    if interior_textures.count(None) < n:
         inner = np.flatnonzero(np.fromiter((t is not None for t in interior_textures),
                                            dtype=bool, count=n))
         kind = np.concatenate([kind, numbered([interior_textures[k] for k in inner.tolist()])])
@@ -1922,7 +1920,7 @@ def _distinct_materials(scene: Scene, textures: list, interior_textures: list | 
     blend_of = np.concatenate([blend_of, np.full(extra, -1, dtype=np.int64)])
     first_mixed = np.concatenate([first_mixed, np.full(extra, -1, dtype=np.int64)])
     # one material per distinct texture, made in the order of their first objects
-    used, first = np.unique(kind, return_index=True)
+    used, first = _distinct_values(kind)
     material_of = np.zeros(len(distinct), dtype=np.int64)
     for u in np.argsort(first, kind="stable").tolist():
         material_of[used[u]] = material(distinct[used[u]])
@@ -1932,6 +1930,15 @@ def _distinct_materials(scene: Scene, textures: list, interior_textures: list | 
         inside_faces[inner] = n + np.arange(len(inner))
     return (materials, material_of[kind], layers, made_from, owner, blend_of, blend_patterns,
             first_mixed, inside_faces)
+
+
+def _distinct_values(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(values, return_index=True)``: the distinct values, ascending, and
+    the first row of each; of an object's rows, which mostly come in runs of one
+    value, only the first rows of the runs are sorted."""
+    starts = np.flatnonzero(np.r_[True, values[1:] != values[:-1]]) if len(values) else values
+    distinct, first_run = np.unique(values[starts], return_index=True)
+    return distinct, starts[first_run]
 
 
 #: The octaves of irid's turbulence (ComputeIridColour: omega 0.5, lambda 2).

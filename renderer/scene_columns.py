@@ -9,8 +9,7 @@ set-up reads into lists (docs/renderer.md, "Speed").
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from operator import itemgetter
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -33,15 +32,64 @@ class ObjectColumns:
     casts_shadow: np.ndarray  # (n,) bool
     flags: list[frozenset[str]]
     interior_textures: list[Texture | None]
+    #: :func:`by_identity` of ``textures``, taken when first asked for (textures_by_identity)
+    _textures_by_identity: tuple[list[Texture], np.ndarray] | None = field(
+        default=None, init=False, repr=False)
+
+    def textures_by_identity(self) -> tuple[list[Texture], np.ndarray]:
+        """The distinct textures by identity and each object's index among them
+        (:func:`by_identity`), which the drawable check and the materials both read."""
+        if self._textures_by_identity is None:
+            self._textures_by_identity = by_identity(self.textures)
+        return self._textures_by_identity
 
     @classmethod
     def of(cls, objects: Sequence[Object]) -> "ObjectColumns":
+        columns = cls([], [], [], [], [], [], [], [], [], [])
+        # one loop of appends: a row tuple per object taken apart column by column after
+        # was 1.3x slower (docs/scale.md)
+        (add_kind, add_params, add_transform, add_texture, add_clip, add_bounds, add_features,
+         add_casts, add_flags, add_interior) = [
+            column.append for column in (
+                columns.kinds, columns.params, columns.transforms, columns.textures,
+                columns.clips, columns.bounds, columns.features, columns.casts_shadow,
+                columns.flags, columns.interior_textures)]
         with collector_paused():
-            rows = [(obj.shape.kind, obj.shape.params, obj.transform, obj.texture, obj.clip,
-                     obj.bounds, obj.features, obj.casts_shadow, obj.flags, obj.interior_texture)
-                    for obj in objects]
-            (kinds, params, transforms, textures, clips, bounds, features, casts, flags,
-             interior_textures) = (list(map(itemgetter(column), rows)) for column in range(10))
-            del rows  # freed before the collector resumes, which would walk its tuples
-        return cls(kinds, params, transforms, textures, clips, bounds, features,
-                   np.array(casts, dtype=bool).reshape(len(kinds)), flags, interior_textures)
+            for obj in objects:
+                shape = obj.shape
+                add_kind(shape.kind)
+                add_params(shape.params)
+                add_transform(obj.transform)
+                add_texture(obj.texture)
+                add_clip(obj.clip)
+                add_bounds(obj.bounds)
+                add_features(obj.features)
+                add_casts(obj.casts_shadow)
+                add_flags(obj.flags)
+                add_interior(obj.interior_texture)
+        columns.casts_shadow = np.array(columns.casts_shadow, dtype=bool).reshape(len(objects))
+        return columns
+
+
+def by_identity(items: Sequence) -> tuple[list, np.ndarray]:
+    """The distinct objects of ``items`` by identity, in the order of their first rows,
+    and the index of each row's among them (int64).  A loop's objects come one after
+    another, so rows of one object mostly come in runs: the runs are told apart (one
+    numpy comparison of neighbours), and only their first rows are sorted.
+
+    Examples
+    --------
+    >>> a, b = [1], [1]
+    >>> distinct, index = by_identity([a, a, b, a, b])
+    >>> [x is a for x in distinct], index.tolist()
+    ([True, False], [0, 0, 1, 0, 1])
+    """
+    n = len(items)
+    identity = np.fromiter(map(id, items), dtype=np.int64, count=n)
+    starts = np.flatnonzero(np.r_[True, identity[1:] != identity[:-1]]) if n else identity
+    _, first, run_of = np.unique(identity[starts], return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")  # the distinct ones by their first run
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    index = np.repeat(rank[run_of.reshape(len(starts))], np.diff(np.r_[starts, n]))
+    return [items[starts[first[u]]] for u in order.tolist()], index

@@ -15,6 +15,7 @@ MODULES = [
     "ddrc.pipeline",
     "renderer.render",
     "renderer.povray",
+    "renderer.scene_columns",
     "ddrlang.parser",
 ]
 

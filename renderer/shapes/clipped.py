@@ -17,12 +17,13 @@ same.  :func:`make_shape` builds the tracer's intersector for a scene object.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from itertools import compress
 from operator import itemgetter
 
 import numpy as np
 
 from ddrlang.scene import AllOf, AnyOf, NoneOf, Object, RayBound, Region, Solid
-from renderer.scene_columns import ObjectColumns
+from renderer.scene_columns import ObjectColumns, by_identity
 from renderer.shapes.base import (MIN_ISECT_DEPTH, SHAPES, Bounded, Bounds, Shape, box_sphere,
                                   intersect_rows)
 from renderer.vectors import take_rows
@@ -294,14 +295,10 @@ def make_shapes(objects: Sequence[Object], columns: ObjectColumns | None = None)
     sphere_center, sphere_radius = np.zeros((n, 3)), np.ones(n)
     plain = np.flatnonzero(sphere)
     if plain.size:
-        pick = itemgetter(*plain.tolist()) if plain.size > 1 else lambda items: (items[plain[0]],)
-        params = pick(columns.params)
+        params = list(compress(columns.params, sphere))
         # objects share their transform often (the identity of all untransformed ones)
-        transforms = pick(columns.transforms)
-        _, first, which = np.unique(np.fromiter(map(id, transforms), np.int64,
-                                                count=len(transforms)),
-                                    return_index=True, return_inverse=True)
-        to_world = np.array([transforms[k] for k in first.tolist()], dtype=np.float64)
+        transforms, which = by_identity(list(compress(columns.transforms, sphere)))
+        to_world = np.array(transforms, dtype=np.float64).reshape(len(transforms), 4, 4)
         translated = np.all(to_world[:, :3, :3] == np.eye(3), axis=(1, 2))[which]
         rows = plain[translated]
         world_sphere[rows] = True
