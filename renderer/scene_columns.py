@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import chain
 
 import numpy as np
 
@@ -45,17 +46,34 @@ class ObjectColumns:
 
     @classmethod
     def of(cls, objects: Sequence[Object]) -> "ObjectColumns":
-        columns = cls([], [], [], [], [], [], [], [], [], [])
-        # one loop of appends: a row tuple per object taken apart column by column after
-        # was 1.3x slower (docs/scale.md)
-        (add_kind, add_params, add_transform, add_texture, add_clip, add_bounds, add_features,
-         add_casts, add_flags, add_interior) = [
-            column.append for column in (
-                columns.kinds, columns.params, columns.transforms, columns.textures,
-                columns.clips, columns.bounds, columns.features, columns.casts_shadow,
-                columns.flags, columns.interior_textures)]
+        kinds, params, transforms, textures = [], [], [], []
+        add_kind, add_params, add_transform, add_texture = (
+            kinds.append, params.append, transforms.append, textures.append)
+        unusual = []  # the first object with an attribute that is not Object's default
+        rest = iter(objects)
         with collector_paused():
-            for obj in objects:
+            # the objects before it: their other columns are the defaults, made whole at
+            # the end (an append each was a fifth of this loop: docs/scale.md)
+            for obj in rest:
+                if (obj.clip is not None or obj.bounds or obj.features or not obj.casts_shadow
+                        or obj.flags or obj.interior_texture is not None):
+                    unusual.append(obj)
+                    break
+                shape = obj.shape
+                add_kind(shape.kind)
+                add_params(shape.params)
+                add_transform(obj.transform)
+                add_texture(obj.texture)
+            plain = len(kinds)
+            clips, bounds, features, casts, flags, interior_textures = (
+                [None] * plain, [()] * plain, [()] * plain, [True] * plain,
+                [frozenset()] * plain, [None] * plain)
+            # from it on, every column an append each (one loop: a row tuple per object
+            # taken apart column by column after was 1.3x slower)
+            (add_clip, add_bounds, add_features, add_casts, add_flags, add_interior) = (
+                clips.append, bounds.append, features.append, casts.append, flags.append,
+                interior_textures.append)
+            for obj in chain(unusual, rest):
                 shape = obj.shape
                 add_kind(shape.kind)
                 add_params(shape.params)
@@ -67,9 +85,8 @@ class ObjectColumns:
                 add_casts(obj.casts_shadow)
                 add_flags(obj.flags)
                 add_interior(obj.interior_texture)
-        columns.casts_shadow = np.array(columns.casts_shadow, dtype=bool).reshape(len(objects))
-        return columns
-
+        return cls(kinds, params, transforms, textures, clips, bounds, features,
+                   np.array(casts, dtype=bool).reshape(len(kinds)), flags, interior_textures)
 
 def by_identity(items: Sequence) -> tuple[list, np.ndarray]:
     """The distinct objects of ``items`` by identity, in the order of their first rows,
