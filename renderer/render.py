@@ -52,7 +52,7 @@ from renderer.patterns.noise import turbulence
 from renderer.patterns.registry import PatternSettings
 from renderer.polynomial import Monomial, Polynomial
 from renderer.reflectivity import VaryingReflection
-from renderer.scene_columns import ObjectColumns, by_identity
+from renderer.scene_columns import ObjectColumns, distinct_by_identity
 from renderer.shading import (Material, diffuse_factor, metallic_fraction, phong_factor,
                               reflect, reflect_above, specular_factor)
 from renderer.shapes import MIN_ISECT_DEPTH, make_shapes
@@ -1828,10 +1828,10 @@ def _distinct_materials(scene: Scene, columns: ObjectColumns):
     materials: list[Material] = []
     made_from: list = []
     by_value: dict = {}
-    by_identity: dict[int, int] = {}
+    material_by_identity: dict[int, int] = {}
 
     def material(texture) -> int:
-        found = by_identity.get(id(texture))
+        found = material_by_identity.get(id(texture))
         if found is not None:
             return found
         try:
@@ -1846,7 +1846,7 @@ def _distinct_materials(scene: Scene, columns: ObjectColumns):
                 by_value[texture] = found
             except TypeError:
                 pass
-        by_identity[id(texture)] = found
+        material_by_identity[id(texture)] = found
         return found
 
     distinct: list = []  # the distinct texture objects, by identity
@@ -1855,8 +1855,8 @@ def _distinct_materials(scene: Scene, columns: ObjectColumns):
     def numbered(row_textures, known: tuple[list, np.ndarray] | None = None) -> np.ndarray:
         """Each texture's index in ``distinct``: one look-up per distinct texture
         object, in the order of their first rows (``known``: the rows'
-        :func:`~renderer.scene_columns.by_identity`, if it was taken already)."""
-        textures_here, which = by_identity(row_textures) if known is None else known
+        :func:`~renderer.scene_columns.distinct_by_identity`, if it was taken already)."""
+        textures_here, which = distinct_by_identity(row_textures) if known is None else known
         index = np.empty(len(textures_here), dtype=np.int64)
         for u, texture in enumerate(textures_here):
             found = number.get(id(texture))

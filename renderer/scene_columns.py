@@ -33,15 +33,15 @@ class ObjectColumns:
     casts_shadow: np.ndarray  # (n,) bool
     flags: list[frozenset[str]]
     interior_textures: list[Texture | None]
-    #: :func:`by_identity` of ``textures``, taken when first asked for (textures_by_identity)
+    #: :func:`distinct_by_identity` of ``textures``, taken when first asked for
     _textures_by_identity: tuple[list[Texture], np.ndarray] | None = field(
         default=None, init=False, repr=False)
 
     def textures_by_identity(self) -> tuple[list[Texture], np.ndarray]:
         """The distinct textures by identity and each object's index among them
-        (:func:`by_identity`), which the drawable check and the materials both read."""
+        (:func:`distinct_by_identity`): the drawable check and the materials read both."""
         if self._textures_by_identity is None:
-            self._textures_by_identity = by_identity(self.textures)
+            self._textures_by_identity = distinct_by_identity(self.textures)
         return self._textures_by_identity
 
     @classmethod
@@ -88,7 +88,7 @@ class ObjectColumns:
         return cls(kinds, params, transforms, textures, clips, bounds, features,
                    np.array(casts, dtype=bool).reshape(len(kinds)), flags, interior_textures)
 
-def by_identity(items: Sequence) -> tuple[list, np.ndarray]:
+def distinct_by_identity(items: Sequence) -> tuple[list, np.ndarray]:
     """The distinct objects of ``items`` by identity, in the order of their first rows,
     and the index of each row's among them (int64).  A loop's objects come one after
     another, so rows of one object mostly come in runs: the runs are told apart (one
@@ -97,7 +97,7 @@ def by_identity(items: Sequence) -> tuple[list, np.ndarray]:
     Examples
     --------
     >>> a, b = [1], [1]
-    >>> distinct, index = by_identity([a, a, b, a, b])
+    >>> distinct, index = distinct_by_identity([a, a, b, a, b])
     >>> [x is a for x in distinct], index.tolist()
     ([True, False], [0, 0, 1, 0, 1])
     """

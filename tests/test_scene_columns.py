@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import ddrlang
-from renderer.scene_columns import ObjectColumns, by_identity
+from renderer.scene_columns import ObjectColumns, distinct_by_identity
 
 PLAIN = "sphere { <{x}, 0, 5>, 0.3 pigment {{ rgb 1 }} }}"
 #: an object with one attribute other than Object's default, by the attribute
@@ -59,14 +59,14 @@ def test_columns_are_the_objects_attributes(attribute, place):
 def test_no_objects():
     columns = ObjectColumns.of([])
     assert columns.kinds == [] and columns.casts_shadow.shape == (0,)
-    assert by_identity([])[0] == [] and by_identity([])[1].tolist() == []
+    assert distinct_by_identity([])[0] == [] and distinct_by_identity([])[1].tolist() == []
 
 
 @pytest.mark.parametrize("rows", [[0, 0, 1, 1, 0], [2, 1, 0], [0], [1, 1, 1], [0, 1, 0, 1]])
-def test_by_identity_numbers_objects_in_the_order_of_their_first_rows(rows):
+def test_distinct_by_identity_numbers_objects_in_the_order_of_their_first_rows(rows):
     things = [[k] for k in range(3)]  # equal lists, told apart only by identity
     items = [things[k] for k in rows]
-    distinct, index = by_identity(items)
+    distinct, index = distinct_by_identity(items)
     assert all(distinct[i] is item for i, item in zip(index.tolist(), items))
     assert [next(k for k, t in enumerate(things) if t is d) for d in distinct] == list(
         dict.fromkeys(rows))

@@ -23,7 +23,7 @@ from operator import itemgetter
 import numpy as np
 
 from ddrlang.scene import AllOf, AnyOf, NoneOf, Object, RayBound, Region, Solid
-from renderer.scene_columns import ObjectColumns, by_identity
+from renderer.scene_columns import ObjectColumns, distinct_by_identity
 from renderer.shapes.base import (MIN_ISECT_DEPTH, SHAPES, Bounded, Bounds, Shape, box_sphere,
                                   intersect_rows)
 from renderer.vectors import take_rows
@@ -297,7 +297,7 @@ def make_shapes(objects: Sequence[Object], columns: ObjectColumns | None = None)
     if plain.size:
         params = list(compress(columns.params, sphere))
         # objects share their transform often (the identity of all untransformed ones)
-        transforms, which = by_identity(list(compress(columns.transforms, sphere)))
+        transforms, which = distinct_by_identity(list(compress(columns.transforms, sphere)))
         to_world = np.array(transforms, dtype=np.float64).reshape(len(transforms), 4, 4)
         translated = np.all(to_world[:, :3, :3] == np.eye(3), axis=(1, 2))[which]
         rows = plain[translated]
