@@ -531,7 +531,7 @@ class Tracer:
         #: per object: whether its finish has conserve_energy
         self.conserves = np.array([texture.finish.conserve_energy for texture in textures],
                                   dtype=bool)[self.material_of]
-        flagged = set().union(*columns.flags)
+        flagged = set().union(*filter(None, columns.flags))  # the objects that have some
         #: per object: lit from both sides (``double_illuminate``), or None: no object is
         self.double_lit = None
         if "double_illuminate" in flagged:
