@@ -274,60 +274,76 @@ IPM_MAX_ITER = 100
 IPM_DIVERGED = 1e10
 
 
-class NewtonMatrix:
-    """``H + C^T diag(w) C`` for any weights w (m,), on a pattern found once.
+class NewtonSystem:
+    """The arrays of ``(H + C^T diag(w) C) x = r`` for ``solver._interior_point_kernel``.
 
     ``C^T diag(w) C = sum_r w_r c_r c_r^T``: every pair of nonzeros of one row
     of C adds ``w_r c_ri c_rj`` at (i, j).  Rows with the same columns (a
     pixel's rows for its facets, the pixels of one sphere) add into the same
-    entries, so the rows are grouped by their columns once; each Newton step
-    sums every group's weighted products (one ``np.add.reduceat`` per row
-    length, on the upper triangle of each row's pairs) and scatters the few
-    group sums into the fixed pattern: 4x faster than one weighted
-    ``bincount`` over every row's pairs, and finding the groups and their
-    places 5x faster than finding every pair's.
+    entries, so the rows are grouped by their columns once, and each pair of a
+    group lands in one place of the matrix.  The matrix is symmetric positive
+    definite (H has a ridge, the weights are positive): its upper triangle, in a
+    fill-reducing order (COLAMD's, from SuperLU, found once on a diagonally
+    dominant matrix of the pattern), and the pattern of its Cholesky factor are
+    found here, once a QP.
     """
 
-    def __init__(self, H: sp.csc_matrix, C: sp.csr_matrix):
+    def __init__(self, H: sp.csc_matrix, C: sp.csr_matrix, kernel):
+        from scipy.sparse.linalg import splu
+
         n = H.shape[0]
         H = H.tocoo()
+        upper = H.row <= H.col
+        firsts, seconds = [H.row[upper]], [H.col[upper]]  # (i, j), i <= j in C's columns
         per_row = np.diff(C.indptr)
-        self.groups = []  # per row length: (rows by group, products (pairs, rows), group starts)
-        first_cols, second_cols = [H.col], [H.row]  # column-major keys: (column, row)
+        rows, products, first, pairs = [], [], [], []
+        grouped = 0
         for length in np.unique(per_row[per_row > 0]):
-            rows = np.flatnonzero(per_row == length)
-            slots = C.indptr[rows][:, None] + np.arange(length)
-            columns = C.indices[slots]  # (rows, length), sorted within each row
+            members = np.flatnonzero(per_row == length)
+            places = C.indptr[members][:, None] + np.arange(length)
+            columns = C.indices[places]  # (rows, length), sorted within each row
             order = np.lexsort(columns.T[::-1])
-            rows, slots, columns = rows[order], slots[order], columns[order]
+            members, places, columns = members[order], places[order], columns[order]
             starts = np.flatnonzero(np.r_[True, np.any(columns[1:] != columns[:-1], axis=1)])
             a, b = np.triu_indices(length)
-            values = C.data[slots]
-            self.groups.append((rows, values[:, a].T * values[:, b].T, starts))
-            # each group sum lands at (i, j) and, off the diagonal, at (j, i)
-            i, j = columns[starts][:, a].T, columns[starts][:, b].T  # (pairs, groups)
-            off = a != b
-            first_cols += [j.ravel(), i[off].ravel()]
-            second_cols += [i.ravel(), j[off].ravel()]
-            self.groups[-1] += (off,)
-        keys = np.concatenate(first_cols).astype(np.int64) * n + np.concatenate(second_cols)
-        unique, self.position = np.unique(keys, return_inverse=True)
-        self.h = H.data
-        # unique keys are column-major and sorted: the csc pattern
-        self.size = len(unique)
-        self.matrix = sp.csc_matrix((np.zeros(self.size), (unique % n).astype(np.int32),
-                                     np.searchsorted(unique // n, np.arange(n + 1)).astype(np.int32)),
-                                    shape=(n, n))
-
-    def __call__(self, w: np.ndarray) -> sp.csc_matrix:
-        """The matrix for weights ``w``: one matrix object, whose values the next call
-        replaces (building a new one checks its pattern: 0.4 ms a Newton step)."""
-        parts = [self.h]
-        for rows, products, starts, off in self.groups:
-            sums = np.add.reduceat(products * w[rows], starts, axis=1)  # (pairs, groups)
-            parts += [sums.ravel(), sums[off].ravel()]
-        self.matrix.data = np.bincount(self.position, np.concatenate(parts), minlength=self.size)
-        return self.matrix
+            values = C.data[places]
+            rows.append(members)
+            # each group's products pair by pair, (pairs, the group's rows) flattened
+            sizes = np.diff(np.r_[starts, len(members)])
+            group = np.repeat(np.arange(len(starts)), sizes)
+            within = np.arange(len(members)) - starts[group]
+            places = (len(a) * starts[group] + within)[:, None] + sizes[group][:, None] * np.arange(len(a))
+            laid = np.empty(len(members) * len(a))
+            laid[places] = values[:, a] * values[:, b]
+            products.append(laid)
+            first.append(grouped + starts)
+            pairs.append(np.full(len(starts), len(a)))
+            grouped += len(members)
+            firsts.append(columns[starts][:, a].ravel())  # (groups, pairs)
+            seconds.append(columns[starts][:, b].ravel())
+        first, pairs = np.concatenate(first), np.concatenate(pairs)
+        first_col, second_col = np.concatenate(firsts), np.concatenate(seconds)
+        both = np.unique(np.concatenate([first_col * n + second_col, second_col * n + first_col]))
+        stand_in = sp.csc_matrix((np.ones(len(both)), (both % n, both // n)), shape=(n, n))
+        stand_in = stand_in + n * sp.identity(n, format="csc")
+        position = splu(stand_in, permc_spec="COLAMD", diag_pivot_thresh=0.0,
+                        options={"SymmetricMode": True}).perm_c  # old index -> new
+        i, j = position[first_col], position[second_col]
+        keys = np.maximum(i, j).astype(np.int64) * n + np.minimum(i, j)  # column-major, upper
+        unique, slot = np.unique(keys, return_inverse=True)
+        up = np.searchsorted(unique // n, np.arange(n + 1)).astype(np.int64)
+        ui = (unique % n).astype(np.int64)
+        held = np.count_nonzero(upper)
+        h_values = np.zeros(len(unique))
+        h_values[slot[:held]] = H.data[upper]  # H's upper entries land in distinct places
+        parent, lp = kernel.symbolic(up, ui)
+        self.arrays = (
+            h_values, up, ui, np.empty(len(unique)), parent, lp,
+            np.empty(lp[-1], dtype=np.int64), np.empty(lp[-1]), np.argsort(position),
+            first, np.r_[first[1:], grouped], pairs, np.r_[0, np.cumsum(pairs)[:-1]],
+            slot[held:].astype(np.int64), np.concatenate(rows),
+            np.r_[0, np.cumsum(pairs * np.diff(np.r_[first, grouped]))[:-1]],
+            np.concatenate(products))
 
 
 def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs: np.ndarray,
@@ -338,17 +354,17 @@ def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs:
     Mehrotra's predictor-corrector primal-dual interior-point method (Nocedal
     and Wright, *Numerical Optimization*, 2006, algorithm 16.4) on ``C x + s = b,
     s >= 0`` with the rows and the finite bounds as C (each row scaled to unit
-    length).  Each Newton step solves ``(H + C^T (Y/S) C) dx = r``, whose
-    pattern is that of H and of the rows' products: a colour that reaches few
-    pixels meets few others, so one sparse LU (SuperLU, diagonal pivots) per
-    step costs about its nonzeros.  Raises InfeasibleStep when the constraints
-    have no common point or the method does not finish in ``IPM_MAX_ITER``.
-
-    Its two long dot products per Newton step are einsum's, not BLAS's: OpenBLAS
-    runs them on threads, which on a busy machine wait for each other (about
-    10 ms each at load 6; the whole method 2.4x slower at load 8).
+    length), compiled (``solver._interior_point_kernel``).  Each Newton step
+    solves ``(H + C^T (Y/S) C) dx = r``, whose pattern is that of H and of the
+    rows' products: a colour that reaches few pixels meets few others, so its
+    Cholesky factor (``NewtonSystem``) costs about its nonzeros.  Once the
+    method is within ``IPM_TOLERANCE`` its answer is polished to the exact
+    vertex (``_polished``).  Raises InfeasibleStep when the constraints have
+    no common point or the method does not finish in ``IPM_MAX_ITER`` steps.
     """
     from scipy.sparse.linalg import splu
+
+    from solver import _interior_point_kernel as kernel
 
     n = len(g)
     eye = sp.identity(n, format="csr")
@@ -361,59 +377,30 @@ def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs:
         raise InfeasibleStep("a linearised gamut constraint no colour can move is violated")
     keep = np.flatnonzero(~empty)
     C = (sp.diags(1.0 / norms[keep]) @ C[keep]).tocsr()
+    C.sort_indices()
     b = b[keep] / norms[keep]
     m = len(b)
     if not m:
         return -splu(H).solve(g)
-    CT = C.T.tocsr()
-    newton_matrix = NewtonMatrix(H, C)
-    x = np.zeros(n)
-    s = np.maximum(b, 1.0)
-    y = np.ones(m)
-    scale_b, scale_g = 1.0 + np.abs(b).max(), 1.0 + np.abs(g).max()
-    tolerance, answer = IPM_TOLERANCE, None  # answer: the last iterate within IPM_TOLERANCE
-    for _ in range(IPM_MAX_ITER):
-        Cx = C @ x
-        rd = H @ x + g + CT @ y
-        rp = Cx + s - b
-        mu = _dot(s, y) / m
-        if (np.abs(rp).max() <= tolerance * scale_b
-                and np.abs(rd).max() <= tolerance * scale_g and mu <= tolerance):
-            polished = _polished(H, g, C, b, y > s)
-            if polished is not None:
-                return polished
-            # nearly dependent rows blur the active set: go on to a tighter tolerance
-            answer, tolerance = x, tolerance * IPM_TIGHTER
-            if tolerance < IPM_TOLERANCE_FLOOR:
-                return answer
-        if np.abs(y).max() > IPM_DIVERGED * scale_g:
+    system = NewtonSystem(H, C, kernel).arrays
+    Hr = H.tocsr()
+    matrices = (Hr.indptr.astype(np.int64), Hr.indices.astype(np.int64), Hr.data, g,
+                C.indptr.astype(np.int64), C.indices.astype(np.int64), C.data, b)
+    x, s, y = np.zeros(n), np.maximum(b, 1.0), np.ones(m)
+    tolerance, answer, steps = IPM_TOLERANCE, None, 0  # answer: the last iterate within IPM_TOLERANCE
+    while steps < IPM_MAX_ITER:
+        outcome, taken = kernel.mehrotra(x, s, y, *matrices, tolerance, IPM_DIVERGED,
+                                         IPM_MAX_ITER - steps, answer is not None, system)
+        steps += taken
+        if outcome != kernel.CONVERGED:
             break
-        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-            w = y / s
-        if not np.all(np.isfinite(w)):
-            break  # a slack reached 0: no interior left
-        try:
-            # COLAMD: the same fill as a symmetric minimum degree here, 27x faster to find
-            newton = splu(newton_matrix(w), permc_spec="COLAMD", diag_pivot_thresh=0.0,
-                          options={"SymmetricMode": True})
-        except RuntimeError:  # SuperLU found the matrix singular to working precision
-            break
-
-        def direction(complementarity: np.ndarray):
-            """(dx, ds, dy) of the Newton system with ``s * y`` aimed at
-            ``s * y - complementarity``."""
-            weighted = (y * rp - complementarity) / s
-            dx = newton.solve(-rd - CT @ weighted)
-            Cdx = C @ dx
-            return dx, -rp - Cdx, weighted + w * Cdx
-
-        dx, ds, dy = direction(s * y)  # the affine-scaling (predictor) direction
-        alpha = _longest_step(s, ds, y, dy)
-        mu_affine = _dot(s + alpha * ds, y + alpha * dy) / m
-        sigma = (mu_affine / mu) ** 3
-        dx, ds, dy = direction(s * y + ds * dy - sigma * mu)
-        alpha = min(1.0, 0.99 * _longest_step(s, ds, y, dy))
-        x, s, y = x + alpha * dx, s + alpha * ds, y + alpha * dy
+        polished = _polished(H, g, C, b, y > s)
+        if polished is not None:
+            return polished
+        # nearly dependent rows blur the active set: go on to a tighter tolerance
+        answer, tolerance = x.copy(), tolerance * IPM_TIGHTER
+        if tolerance < IPM_TOLERANCE_FLOOR:
+            return answer
     if answer is not None:
         return answer
     raise InfeasibleStep("the linearised gamut constraints cannot all be met (the interior-point "
@@ -480,15 +467,3 @@ def _polished(H: sp.csc_matrix, g: np.ndarray, C: sp.csr_matrix, b: np.ndarray,
         active[held[negative]] = False
         active |= broken
     return None
-
-
-def _dot(a: np.ndarray, b: np.ndarray) -> float:
-    """``a @ b`` of two long vectors in one thread (see ``interior_point_qp``)."""
-    return float(np.einsum("i,i->", a, b))
-
-
-def _longest_step(s: np.ndarray, ds: np.ndarray, y: np.ndarray, dy: np.ndarray) -> float:
-    """The largest alpha in (0, 1] keeping ``s + alpha ds`` and ``y + alpha dy`` >= 0."""
-    with np.errstate(divide="ignore", invalid="ignore"):  # where dv >= 0: not taken
-        return float(min(np.where(ds < 0.0, -s / ds, 1.0).min(initial=1.0),
-                         np.where(dy < 0.0, -y / dy, 1.0).min(initial=1.0)))

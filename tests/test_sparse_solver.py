@@ -65,13 +65,18 @@ def facet_rows(n: int, pixels: int, facets: int, seed: int) -> sp.csr_matrix:
 
 @pytest.mark.parametrize("n, pixels, facets, seed", [(5, 3, 2, 11), (20, 40, 6, 12),
                                                      (60, 150, 20, 13)])
-def test_newton_matrix_equals_the_explicit_product(n, pixels, facets, seed):
+def test_newton_system_solves_the_explicit_product(n, pixels, facets, seed):
+    from solver import _interior_point_kernel as kernel
+
     rows = facet_rows(n, pixels, facets, seed)
     C = sp.vstack([rows, sp.csr_matrix((1, n)), sp.identity(n, format="csr")]).tocsr()
     H = random_qp(n, 1, True, seed)[0].tocsc()
-    w = np.random.default_rng(seed).uniform(1e-6, 1e3, C.shape[0])
-    expected = (H + C.T @ sp.diags(w) @ C).toarray()
-    got = constraints.NewtonMatrix(H, C)(w).toarray()
+    rng = np.random.default_rng(seed)
+    w, r = rng.uniform(1e-6, 1e3, C.shape[0]), rng.normal(size=n)
+    expected = np.linalg.solve((H + C.T @ sp.diags(w) @ C).toarray(), r)
+    system = constraints.NewtonSystem(H, C, kernel).arrays
+    assert kernel.factorise(system, w)
+    got = kernel.solve_factorised(system, r)
     assert np.abs(got - expected).max() <= 1e-13 * np.abs(expected).max()
 
 
