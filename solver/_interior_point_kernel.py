@@ -137,19 +137,18 @@ def solve(lp, li, lx, b):
 
 @njit(cache=True, nogil=True)
 def add_group_products(ux, first, last, pairs, slot_start, slots, rows, product_start,
-                       products, w):
+                       stride, products, w):
     """Add ``C^T diag(w) C`` to the Newton matrix's values ``ux``.
 
     The rows of C are in groups of rows with the same columns: group g is the
     rows ``rows[first[g]:last[g]]``, whose ``pairs[g]`` pairs of nonzeros (the
     upper triangle of ``c_r c_r^T``) land at ``ux[slots[slot_start[g] + p]]``;
-    pair p of the group's k-th row is ``products[product_start[g] + p * size + k]``
-    (size: the group's rows).
+    pair p of the group's k-th row is ``products[product_start[g] + p * stride[g] + k]``.
     """
     for g in range(len(first)):
         size = last[g] - first[g]
         for p in range(pairs[g]):
-            base = product_start[g] + p * size
+            base = product_start[g] + p * stride[g]
             total = 0.0
             for k in range(size):
                 total += products[base + k] * w[rows[first[g] + k]]
@@ -162,9 +161,9 @@ def factorise(system, w):
     ``solver.constraints.NewtonSystem.arrays``); False if it is not positive
     definite to working precision."""
     (h_values, up, ui, ux, parent, lp, li, lx, order,
-     first, last, pairs, slot_start, slots, rows, product_start, products) = system
+     first, last, pairs, slot_start, slots, rows, product_start, stride, products) = system
     ux[:] = h_values
-    add_group_products(ux, first, last, pairs, slot_start, slots, rows, product_start,
+    add_group_products(ux, first, last, pairs, slot_start, slots, rows, product_start, stride,
                        products, w)
     return numeric(up, ui, ux, parent, lp, li, lx)
 

@@ -296,8 +296,8 @@ class NewtonSystem:
         upper = H.row <= H.col
         firsts, seconds = [H.row[upper]], [H.col[upper]]  # (i, j), i <= j in C's columns
         per_row = np.diff(C.indptr)
-        rows, products, first, pairs = [], [], [], []
-        grouped = 0
+        rows, products, first, pairs, product_start, stride = [], [], [], [], [], []
+        grouped = produced = 0
         for length in np.unique(per_row[per_row > 0]):
             members = np.flatnonzero(per_row == length)
             places = C.indptr[members][:, None] + np.arange(length)
@@ -308,24 +308,23 @@ class NewtonSystem:
             a, b = np.triu_indices(length)
             values = C.data[places]
             rows.append(members)
-            # each group's products pair by pair, (pairs, the group's rows) flattened
-            sizes = np.diff(np.r_[starts, len(members)])
-            group = np.repeat(np.arange(len(starts)), sizes)
-            within = np.arange(len(members)) - starts[group]
-            places = (len(a) * starts[group] + within)[:, None] + sizes[group][:, None] * np.arange(len(a))
-            laid = np.empty(len(members) * len(a))
-            laid[places] = values[:, a] * values[:, b]
-            products.append(laid)
+            # (pairs, rows): a group's rows are one run of each pair's row
+            products.append((values.T[a] * values.T[b]).ravel())
             first.append(grouped + starts)
             pairs.append(np.full(len(starts), len(a)))
+            product_start.append(produced + starts)
+            stride.append(np.full(len(starts), len(members)))
             grouped += len(members)
+            produced += len(members) * len(a)
             firsts.append(columns[starts][:, a].ravel())  # (groups, pairs)
             seconds.append(columns[starts][:, b].ravel())
         first, pairs = np.concatenate(first), np.concatenate(pairs)
         first_col, second_col = np.concatenate(firsts), np.concatenate(seconds)
-        both = np.unique(np.concatenate([first_col * n + second_col, second_col * n + first_col]))
-        stand_in = sp.csc_matrix((np.ones(len(both)), (both % n, both // n)), shape=(n, n))
-        stand_in = stand_in + n * sp.identity(n, format="csc")
+        both = np.sort(np.concatenate([first_col * n + second_col, second_col * n + first_col]))
+        both = both[np.r_[True, both[1:] != both[:-1]]]  # column-major keys, H's diagonal among them
+        rows_of = both % n
+        stand_in = sp.csc_matrix((np.where(rows_of == both // n, float(n), 1.0), rows_of,
+                                  np.searchsorted(both // n, np.arange(n + 1))), shape=(n, n))
         position = splu(stand_in, permc_spec="COLAMD", diag_pivot_thresh=0.0,
                         options={"SymmetricMode": True}).perm_c  # old index -> new
         i, j = position[first_col], position[second_col]
@@ -341,9 +340,8 @@ class NewtonSystem:
             h_values, up, ui, np.empty(len(unique)), parent, lp,
             np.empty(lp[-1], dtype=np.int64), np.empty(lp[-1]), np.argsort(position),
             first, np.r_[first[1:], grouped], pairs, np.r_[0, np.cumsum(pairs)[:-1]],
-            slot[held:].astype(np.int64), np.concatenate(rows),
-            np.r_[0, np.cumsum(pairs * np.diff(np.r_[first, grouped]))[:-1]],
-            np.concatenate(products))
+            slot[held:].astype(np.int64), np.concatenate(rows), np.concatenate(product_start),
+            np.concatenate(stride), np.concatenate(products))
 
 
 def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs: np.ndarray,
@@ -423,7 +421,8 @@ def _polished(H: sp.csc_matrix, g: np.ndarray, C: sp.csr_matrix, b: np.ndarray,
     rows: held as equalities, the KKT system (one sparse LU, two steps of iterative
     refinement) gives a vertex; rows it breaks join and rows with negative
     multipliers leave, for ``POLISH_ROUNDS`` at most.  None if no round ends
-    feasible with non-negative multipliers.
+    feasible with non-negative multipliers (or a round's guess is one tried before:
+    the rounds would go round it again).
 
     The interior point's answer is accurate to its tolerance in the objective,
     which along the directions only the ridge of ``solve_qp`` decides leaves the
@@ -433,11 +432,17 @@ def _polished(H: sp.csc_matrix, g: np.ndarray, C: sp.csr_matrix, b: np.ndarray,
 
     n, active = len(g), active.copy()
     slack_tolerance = POLISH_TOLERANCE * (1.0 + np.abs(b))
-    H = H.tocoo()
+    H, entries = H.tocoo(), C.tocoo()
+    tried = []  # the rounds' guesses: one seen before means the rounds cycle
     for _ in range(POLISH_ROUNDS):
         held = np.flatnonzero(active)
-        rows = C[held].tocoo()
+        if any(np.array_equal(held, before) for before in tried):
+            return None
+        tried.append(held)
         k = len(held)
+        chosen = active[entries.row]  # the held rows' entries, row by row as C[held]'s
+        rows = sp.coo_matrix((entries.data[chosen], ((np.cumsum(active) - 1)[entries.row[chosen]],
+                                                     entries.col[chosen])), shape=(k, n))
         # [[H, rows^T], [rows, -1e-14 I]] from its triplets (scipy's bmat and a
         # difference cost 3x more): the tiny negative block keeps the factorisation
         # defined for dependent rows; the refinement below removes it
@@ -447,7 +452,10 @@ def _polished(H: sp.csc_matrix, g: np.ndarray, C: sp.csr_matrix, b: np.ndarray,
                               np.concatenate([H.col, rows.col, rows.row + n, diagonal]))),
                             shape=(n + k, n + k))
         try:
-            factor = splu(kkt)
+            # diagonal pivots where they are large enough (H's); the rows' zero block
+            # takes an off-diagonal one
+            factor = splu(kkt, permc_spec="COLAMD", diag_pivot_thresh=0.1,
+                          options={"SymmetricMode": True})
         except RuntimeError:  # singular: no vertex from this guess
             return None
         rhs = np.concatenate([-g, b[held]])
