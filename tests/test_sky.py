@@ -53,25 +53,6 @@ CASES = {f"{name}_{version.replace('.', '')}": header + COLOURS + sky
          for name, sky in SKIES.items() for version, header in VERSIONS.items()}
 
 
-@pytest.mark.povray
-@pytest.mark.parametrize("case", list(CASES))
-def test_sky_matches_povray(case):
-    text = CASES[case]
-    scene = ddrlang.parse(text, "sky.pov", WIDTH, HEIGHT)
-    assert undrawn(scene) == []
-    image = render(scene).evaluate()
-    bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
-    assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
-
-
-@pytest.mark.parametrize("case", list(CASES))
-def test_sky_at_new_colours_is_a_rerender(case):
-    assert_evaluate_is_rerender(lambda: ddrlang.parse(CASES[case], "sky.pov", 80, 60),
-                                {"A": [0.3, 0.9, 0.6], "B": [0.95, 0.9, 0.05],
-                                 "C": [0.6, 0.1, 0.7], "AF": [0.2, 0.5, 0.9],
-                                 "BT": [0.9, 0.9, 0.2], "CFT": [0.1, 0.2, 0.9]})
-
-
 def test_the_two_rules_differ():
     """The version matters to a transparent sky (else the 3.6 cases prove nothing)."""
     images = [render(ddrlang.parse(header + COLOURS + SKIES["filter_over_a_pattern"],
@@ -106,23 +87,30 @@ sky_sphere {{ pigment {{ gradient y color_map {{ [0 C] [1 B] }} }} }}""",
 }
 
 
+#: Every case: (scene text, new values of its colours for the re-render check).
+SKY_COLOURS = {"A": [0.3, 0.9, 0.6], "B": [0.95, 0.9, 0.05], "C": [0.6, 0.1, 0.7],
+               "AF": [0.2, 0.5, 0.9], "BT": [0.9, 0.9, 0.2], "CFT": [0.1, 0.2, 0.9]}
+RAINBOW_COLOURS = {"A": [0.3, 0.9, 0.6], "B": [0.95, 0.9, 0.05], "C": [0.6, 0.1, 0.7],
+                   "AF": [0.2, 0.5, 0.9], "CT": [0.9, 0.9, 0.2]}
+ALL_CASES = ({case: (text, SKY_COLOURS) for case, text in CASES.items()}
+             | {case: (RAINBOW_SCENE + bow, RAINBOW_COLOURS) for case, bow in RAINBOWS.items()})
+
+
 @pytest.mark.povray
-@pytest.mark.parametrize("case", list(RAINBOWS))
-def test_rainbow_matches_povray(case):
-    text = RAINBOW_SCENE + RAINBOWS[case]
-    scene = ddrlang.parse(text, "rainbow.pov", WIDTH, HEIGHT)
+@pytest.mark.parametrize("case", list(ALL_CASES))
+def test_sky_matches_povray(case):
+    text = ALL_CASES[case][0]
+    scene = ddrlang.parse(text, "sky.pov", WIDTH, HEIGHT)
     assert undrawn(scene) == []
     image = render(scene).evaluate()
     bad = disagreeing(image, render_povray(text, WIDTH, HEIGHT).image)
     assert bad.sum() <= 0.001 * WIDTH * HEIGHT, f"{bad.sum()} pixels differ from povray"
 
 
-@pytest.mark.parametrize("case", list(RAINBOWS))
-def test_rainbow_at_new_colours_is_a_rerender(case):
-    assert_evaluate_is_rerender(
-        lambda: ddrlang.parse(RAINBOW_SCENE + RAINBOWS[case], "rainbow.pov", 80, 60),
-        {"A": [0.3, 0.9, 0.6], "B": [0.95, 0.9, 0.05], "C": [0.6, 0.1, 0.7],
-         "AF": [0.2, 0.5, 0.9], "CT": [0.9, 0.9, 0.2]})
+@pytest.mark.parametrize("case", list(ALL_CASES))
+def test_sky_at_new_colours_is_a_rerender(case):
+    text, colours = ALL_CASES[case]
+    assert_evaluate_is_rerender(lambda: ddrlang.parse(text, "sky.pov", 80, 60), colours)
 
 
 def test_a_rainbow_shows():
