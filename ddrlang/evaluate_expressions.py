@@ -465,6 +465,8 @@ class ExpressionEvaluator:
             return self.array_function(name.value, arguments, node)
         if name.value in OBJECT_FUNCTIONS:
             return self.object_function(name.value, arguments, node)
+        if name.value == "vturbulence":
+            return self.vturbulence(arguments, node)
         return functions.call(name.value, arguments)
 
     def version_value(self, token: Token) -> float:

@@ -316,6 +316,29 @@ class FunctionEvaluator(ExpressionEvaluator):
         return ex.ColorValue(((1.0, ex.Literal(tuple(float(c) for c in channels[:3]), None, False,
                                                (float(channels[3]), float(channels[4])))),))
 
+    def vturbulence(self, arguments: list, node: Tree) -> ex.Vector:
+        """``vturbulence(lambda, omega, octaves, P)``: POV-Ray's vector turbulence at
+        ``P`` (DTurbulence, the octaves cut to 1..10 as its parser does), by the
+        renderer's noise."""
+        if len(arguments) != 4:
+            raise self.error(DdrTypeError, "vturbulence takes lambda, omega, octaves and a "
+                             f"point, not {len(arguments)} argument(s)", node)
+        places = [child for child in node.children[1:] if not (
+            isinstance(child, Token) and child.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
+        lambda_, omega, octaves = (self.float_value(value, where)
+                                   for value, where in zip(arguments[:3], places))
+        point = self.vector_value(arguments[3], places[3])
+        if self.geometry is None:
+            raise self.error(DdrUnsupportedError, "vturbulence needs ddrc's renderer (its "
+                             "noise): the scene was read without one "
+                             "(ddrlang.parse(..., geometry=...))", node)
+        turbulence = self.geometry.function_internals()["vturbulence"]
+        value = turbulence(lambda_, omega, min(max(int(octaves), 1), 10), point)
+        try:
+            return ex.finite_vector(tuple(float(c) for c in value))
+        except ex.ExpressionError as err:
+            raise self.expression_error(err, node) from None
+
     def _spline_value(self, function: Function, node: Tree):
         """``S(t)``: the spline's value at ``t``, a vector of its terms."""
         arguments = [self.float_of(a) for a in _arguments(node)]

@@ -47,7 +47,7 @@ substr sum superellipsoid sys t tan tanh target  texture_list
 tga thickness threshold   tiling tolerance toroidal torus trace
   triangular   turb_depth turbulence
 ultra_wide_angle uv_indices uv_mapping uv_vectors val variance vaxis_rotate
-vcross vdot   vlength vnormalize vrotate vstr vturbulence warning
+vcross vdot   vlength vnormalize vrotate vstr warning
 water_level waves width wood wrinkles write    
 local subsurface translucency mm_per_unit
 agate bokeh disc  rainbow sphere_sweep lemon ovus polynomial use_index use_color use_colour
@@ -73,7 +73,7 @@ abs acos acosh asin asinh atan atan2 atanh ceil chr concat cos cosh degrees div 
 int ln log max min mod pow radians select sin sinh sqrt str strlen strlwr strupr substr
 tan tanh val vaxis_rotate vcross vdot vlength vnormalize vrotate asc seed rand
 strcmp bitwise_and bitwise_or bitwise_xor
-dimensions dimension_size vstr min_extent max_extent trace inside
+dimensions dimension_size vstr min_extent max_extent trace inside vturbulence
 """.split())
 CONSTANTS = frozenset("""
 pi clock clock_delta clock_on frame_number initial_clock final_clock initial_frame final_frame

@@ -91,6 +91,12 @@ CASES = {
     "f_r": "f_r(1, 2, 2)",
     "f_th": "f_th(-0.5, 1, 0.25)",
     "f_ph": "f_ph(0.5, -1, 0.25)",
+    "vturbulence_x": "vturbulence(2, 0.5, 6, <0.3, 0, -1.2>).x",
+    "vturbulence_y": "vturbulence(2, 0.5, 6, <0.3, 0, -1.2>).y",
+    "vturbulence_z": "vturbulence(2, 0.5, 6, <0.3, 0, -1.2>).z",
+    "vturbulence_other_weights": "vlength(vturbulence(3, 0.7, 3, <-2.5, 1.25, 4>))",
+    "vturbulence_octaves_cut_to_10": "vturbulence(2, 0.5, 14, <1.1, 2.2, 3.3>).y",
+    "vturbulence_octaves_raised_to_1": "vturbulence(2, 0.5, 0, <1.1, 2.2, 3.3>).z",
 }
 def scene_text() -> str:
     return debug_scene(PRELUDE, {label: f"str({expression}, 0, 9)" for label, expression in CASES.items()})

@@ -11,7 +11,7 @@ import numpy as np
 
 from ddrlang.scene import Function, FunctionPattern, FunctionPigment, PatternPigment
 from renderer.patterns.blend import leaf_weights, pattern_points, pattern_value
-from renderer.patterns.noise import noise
+from renderer.patterns.noise import dturbulence, noise
 from renderer.patterns.registry import register
 
 #: The scene-wide noise generator a function's noise takes (POV-Ray's default).
@@ -80,10 +80,15 @@ def _pattern(body: FunctionPattern, x, y, z) -> np.ndarray:
     return pattern_value(pigment, pattern_points(pigment, points)).reshape(shape)
 
 
+def _vturbulence(lambda_: float, omega: float, octaves: int, point) -> np.ndarray:
+    """``vturbulence(lambda, omega, octaves, P)``: the vector turbulence at one point."""
+    return dturbulence(np.array([point], dtype=np.float64), octaves, omega, lambda_)[0]
+
+
 #: number -> the internal functions that need the noise; "pigment" and "pattern": the
-#: colours of pigments and the values of patterns.
+#: colours of pigments and the values of patterns; "vturbulence": the scene's function.
 NOISE_INTERNALS = {59: _ridged_mf, 76: _noise, 78: lambda x, y, z, g: _noise(x, y, z, g),
-                   "pigment": _pigment, "pattern": _pattern}
+                   "pigment": _pigment, "pattern": _pattern, "vturbulence": _vturbulence}
 
 
 def function_at(function: Function, points: np.ndarray) -> np.ndarray:
