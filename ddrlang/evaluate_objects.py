@@ -657,30 +657,30 @@ class ObjectEvaluator(TextureEvaluator):
                      if not (isinstance(c, Token) and c.type == "STRENGTH")]
         count = {"blob_component": 3, "blob_sphere": 3, "blob_cylinder": 4}[item.data]
         arguments, modifiers = arguments[:count], arguments[count:]
+        # read in the text's order: a rand() in one argument advances the stream for the next
         if item.data == "blob_component":
             strength, radius, centre = self.float_of(arguments[0]), arguments[1], arguments[2]
+            size = self._blob_radius(radius)
+            points = [np.array(self.point_of(centre, "the blob sphere's centre"))]
         else:
-            centre, radius = arguments[0], arguments[count - 2]
+            names = (("the blob sphere's centre",) if item.data == "blob_sphere"
+                     else ("the blob cylinder's base", "the blob cylinder's apex"))
+            points = [np.array(self.point_of(argument, name))
+                      for argument, name in zip(arguments, names)]
+            size = self._blob_radius(arguments[count - 2])
             strength = self.float_of(arguments[-1])
-        size = self.length_of(radius, "the blob component's radius")
-        if size <= 0.0:
-            raise self.error(DdrValueError, f"the blob component's radius must be positive, "
-                             f"not {number_text(size)}", radius)
-        component = {"cylinder": item.data == "blob_cylinder", "centre": np.zeros(3),
+        component = {"cylinder": item.data == "blob_cylinder", "centre": points[0],
                      "axis": np.zeros(3), "radius2": size * size, "strength": strength,
                      "length": 0.0, "transform": np.eye(4)}
         moved = False  # POV-Ray: a sphere with a transform of its own (an ellipsoid)
         if component["cylinder"]:
-            base = np.array(self.point_of(centre, "the blob cylinder's base"))
-            apex = np.array(self.point_of(arguments[1], "the blob cylinder's apex"))
+            base, apex = points
             length = float(np.linalg.norm(apex - base))
             if length < EPSILON:
                 raise self.error(DdrValueError, "the blob cylinder's base and apex are the "
                                  "same point", arguments[1])
-            component.update(centre=base, axis=(apex - base) / length, length=length)
+            component.update(axis=(apex - base) / length, length=length)
             moved = True
-        else:
-            component["centre"] = np.array(self.point_of(centre, "the blob sphere's centre"))
         features = []
         for mod in modifiers:
             if mod.data in ("pigment", "finish", "texture") or (
@@ -702,6 +702,13 @@ class ObjectEvaluator(TextureEvaluator):
             moved = True
             component["transform"] = matrix @ component["transform"]
         return features, component
+
+    def _blob_radius(self, radius: Tree) -> float:
+        size = self.length_of(radius, "the blob component's radius")
+        if size <= 0.0:
+            raise self.error(DdrValueError, f"the blob component's radius must be positive, "
+                             f"not {number_text(size)}", radius)
+        return size
 
     def height_field(self, node: Tree):
         """``height_field { [TYPE] "file" [water_level W] [smooth] }``: the image found as an

@@ -114,7 +114,25 @@ def _local_box(shape) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         return np.array([-outer, -minor, -outer]), np.array([outer, minor, outer]), np.eye(4)
     if shape.kind == "prism":
         return params["lower"], params["upper"], np.eye(4)
+    if shape.kind == "blob":
+        return _blob_box(params)
     raise UnknownExtent(f"the object '{shape.kind}'")
+
+
+def _blob_box(params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """blob.cpp's Compute_BBox: the box of the bounding spheres of the components of
+    positive strength, each a sphere's own (a cylinder's or a transformed
+    component's sphere is not reproduced)."""
+    positive = params["strength"] > 0.0
+    if not positive.any():
+        raise UnknownExtent("a blob with no component of positive strength")
+    moved = params["cylinder"][positive] | np.array(
+        [not np.array_equal(t, np.eye(4)) for t in params["transform"][positive]])
+    if moved.any():
+        raise UnknownExtent("a blob with a cylinder or a component of its own transform")
+    centres = params["centre"][positive]
+    radii = np.sqrt(params["radius2"][positive])[:, None]
+    return (centres - radii).min(axis=0), (centres + radii).max(axis=0), np.eye(4)
 
 
 def _is_similarity(linear: np.ndarray) -> bool:

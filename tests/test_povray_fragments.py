@@ -77,12 +77,23 @@ CASES = {
         + show(vector_text("min_extent(U)"), vector_text("max_extent(U)"))
         + "#declare T = torus { 2, 0.5 rotate <20, 30, 40> translate y }\n"
         + show(vector_text("min_extent(T)"), vector_text("max_extent(T)"))
+        + "#declare B = blob { threshold 0.6 sphere { <-1, 0.5, 2>, 2.5, 3 }"
+        " component -1, 4, <3, 3, 3> sphere { <2, -1, 0>, 1.5, 1 scale 2 translate x }"
+        " rotate 20*y translate -z }\n"
+        + show(vector_text("min_extent(B)"), vector_text("max_extent(B)"))
         + "#declare Cones = array[4] { cone { 0.15*x, 0, 0.20*x, 0.015 rotate 27*z },\n"
         "  cone { <0, 1, 0>, 0.5, <0, 3, 0>, 0.2 }, cone { <0, 0, 2>, 0.3, <0, 0, -1>, 0.3 },\n"
         "  cone { <1, 0, 0>, 0, <3, 0, 0>, 1 scale 2 } }\n"
         "#for (I, 0, 3)\n"
         + show(vector_text("min_extent(Cones[I])"), vector_text("max_extent(Cones[I])"))
         + "#end\n"),
+    "a blob's components read in the text's order (rand)": (
+        "#declare R = seed(0);\n"
+        "#declare B = blob { threshold 0.6\n"
+        "  #for (I, 1, 6) sphere { <-5 + rand(R) * 10, rand(R), rand(R) * 3>, 2 + rand(R), 5 }"
+        " #end\n"
+        "  component rand(R) + 1, rand(R) + 1, <rand(R), 0, 0> }\n"
+        + show(vector_text("min_extent(B)"), "str(rand(R), 0, 9)")),
     "trace on the shapes ddrc knows, with the normal": (
         "#declare N = <9, 9, 9>;\n"
         "#declare Objects = array[8] {\n"
