@@ -53,7 +53,7 @@ class Primitives:
 
     @classmethod
     def concatenate(cls, pieces: list[Primitives]) -> Primitives:
-        if len(pieces) == 1:  # a scene of spheres only: no copy
+        if len(pieces) == 1:  # spheres alone, or one mesh alone: no copy
             return pieces[0]
         return cls(*(np.concatenate([getattr(p, name) for p in pieces])
                      for name in ("lower", "upper", "kind", "data", "obj", "part")))

@@ -1934,8 +1934,8 @@ def _distinct_materials(scene: Scene, columns: ObjectColumns):
 
 def _distinct_values(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``np.unique(values, return_index=True)``: the distinct values, ascending, and
-    the first row of each; of an object's rows, which mostly come in runs of one
-    value, only the first rows of the runs are sorted."""
+    the first row of each.  The rows (a loop's objects) mostly come in runs of one
+    value, so only the first row of each run is sorted."""
     starts = np.flatnonzero(np.r_[True, values[1:] != values[:-1]]) if len(values) else values
     distinct, first_run = np.unique(values[starts], return_index=True)
     return distinct, starts[first_run]
