@@ -23,5 +23,5 @@ class RendererGeometry:
     def inside(self, region, point):
         return self._loaded().inside(region, point)
 
-    def function_internals(self):
-        return self._loaded().function_internals()
+    def function_internals(self, number_of_waves, noise_generator):
+        return self._loaded().function_internals(number_of_waves, noise_generator)

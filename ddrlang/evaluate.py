@@ -42,8 +42,6 @@ _FOG_TURBULENCE = frozenset({"turbulence", "octaves", "omega", "lambda", "turb_d
 MAX_WAVES = 10000
 #: global_settings items that change nothing ddrc draws.
 _NO_EFFECT_SETTINGS = frozenset({"charset", "hf_gray_16", "max_intersections", "mm_per_unit"})
-#: The noise generator of a scene that names none: the original one below #version 3.5.
-_ORIGINAL_NOISE_BEFORE = 3.5
 
 
 class Evaluator(ObjectEvaluator):
@@ -61,7 +59,6 @@ class Evaluator(ObjectEvaluator):
         self.lights: list[Light] = []
         self.background = Color()
         self.sky: SkyValue | None = None
-        self.settings: dict[str, object] = {}
         self.camera: Camera | None = None
         self.camera_line = 0
         self.version_seen = False
@@ -103,9 +100,7 @@ class Evaluator(ObjectEvaluator):
         settings = Settings(ambient_light=ambient,
                             max_trace_level=self.settings.get("max_trace_level", 5),
                             adc_bailout=self.settings.get("adc_bailout", 1.0 / 255.0),
-                            number_of_waves=self.settings.get("number_of_waves", 10),
-                            noise_generator=self.settings.get(
-                                "noise_generator", 1 if self.version < _ORIGINAL_NOISE_BEFORE else 2),
+                            **self.pattern_settings_now(),
                             gamma=self.gamma(),
                             irid_wavelength=self.settings.get("irid_wavelength",
                                                               Settings.irid_wavelength),

@@ -57,6 +57,7 @@ class ExpressionEvaluator:
         #: area lights are read without their ``jitter`` (``// ddr: ignore jitter``)
         self.unjittered = False
         self.version = 3.7  # the #version in effect
+        self.settings: dict[str, object] = {}  # global_settings' items read so far
         self.symbols: list[ColorSymbol] = []
         self.colors: dict[str, ColorSymbol] = {}
         self.constants: dict[tuple[float, float, float], int] = {}

@@ -35,6 +35,8 @@ _MEMBERS = {"x": 0, "u": 0, "red": 0, "y": 1, "v": 1, "green": 1, "z": 2, "blue"
 #: (FNCode::compile_variable and compile_parameters).
 _REGISTERS = {"x": ("x", "u"), "u": ("x", "u"), "y": ("y", "v"), "v": ("y", "v"),
               "z": ("z",)}
+#: The noise generator of a scene that names none: the original one below #version 3.5.
+_ORIGINAL_NOISE_BEFORE = 3.5
 _PUNCTUATION = frozenset({"PAREN_OPEN", "PAREN_CLOSE", "QMARK", "COLON", "VEC_OPEN",
                           "VEC_CLOSE", "LESS_EQUAL", "GREATER_EQUAL", "EQUAL", "NOT_EQUAL",
                           "AND", "OR", "NOT"})
@@ -42,6 +44,16 @@ _PUNCTUATION = frozenset({"PAREN_OPEN", "PAREN_CLOSE", "QMARK", "COLON", "VEC_OP
 
 class FunctionEvaluator(ExpressionEvaluator):
     """Functions of POV-Ray's function language, read and called."""
+
+    def pattern_settings_now(self) -> dict[str, int]:
+        """The scene's ``number_of_waves`` and ``noise_generator`` as POV-Ray has them
+        at this point of the reading: global_settings' so far, else the defaults of the
+        ``#version`` in effect.  A function evaluated while the scene is read (a call
+        in its expressions, a height_field's image) takes these; the renderer, the
+        last ones."""
+        return {"number_of_waves": int(self.settings.get("number_of_waves", 10)),
+                "noise_generator": int(self.settings.get(
+                    "noise_generator", 1 if self.version < _ORIGINAL_NOISE_BEFORE else 2))}
 
     def function_of(self, block: Token) -> Function:
         """The Function of a ``function`` or ``spline`` OTHER_BLOCK (its tokens held by
@@ -311,7 +323,7 @@ class FunctionEvaluator(ExpressionEvaluator):
         if len(arguments) != len(function.parameters):
             raise self.error(DdrValueError, f"{node.children[0]} takes "
                              f"{len(function.parameters)} argument(s), not {len(arguments)}", node)
-        pigment = self.geometry.function_internals()["pigment"]
+        pigment = self.geometry.function_internals(**self.pattern_settings_now())["pigment"]
         channels = np.asarray(pigment(function.body, *arguments[:3]), dtype=np.float32).reshape(5)
         return ex.ColorValue(((1.0, ex.Literal(tuple(float(c) for c in channels[:3]), None, False,
                                                (float(channels[3]), float(channels[4])))),))
@@ -362,7 +374,7 @@ class FunctionEvaluator(ExpressionEvaluator):
         if missing is None:
             missing = function_vm.evaluable(function)
             if missing is not None and self.geometry is not None:  # the renderer's noise ...
-                renderers = self.geometry.function_internals()
+                renderers = self.geometry.function_internals(**self.pattern_settings_now())
                 missing = function_vm.evaluable(function, function_vm.INTERNALS | renderers)
         if missing is not None:
             raise self.error(DdrValueError, f"{name} calls {missing}, which ddrc does not "

@@ -721,7 +721,8 @@ class ObjectEvaluator(TextureEvaluator):
             features = params.pop("features")
             # a function ddrc cannot evaluate leaves the shape without parameters
             shape = ShapeSpec("height_field", {} if features else {
-                **params, "smooth": smooth, "water_level": water_level})
+                **params, "smooth": smooth, "water_level": water_level,
+                **self.pattern_settings_now()})
             return self.modify(Primitive(shape, transforms.IDENTITY, None, self.span(node),
                                          features), modifiers)
         *kind, name_node = source.children

@@ -630,10 +630,11 @@ class Geometry(Protocol):
     def inside(self, region: Region, point: np.ndarray) -> bool:
         """Whether ``point`` lies in ``region``, by each shape's POV-Ray Inside test."""
 
-    def function_internals(self) -> Mapping:
+    def function_internals(self, number_of_waves: int, noise_generator: int) -> Mapping:
         """The internal functions a function called in the scene's expressions may
         need of the renderer (POV-Ray's noise, the colours of pigments, the values of
-        patterns), as :meth:`Function.evaluate` takes them."""
+        patterns), as :meth:`Function.evaluate` takes them, in a scene of those
+        ``global_settings``."""
 
 
 #: The camera kinds ddrc draws (POV-Ray's camera types).

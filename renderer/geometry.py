@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ddrlang.scene import NotIntersected, Object, Region, ShapeSpec
+from renderer.patterns.registry import PatternSettings
 from renderer.render import ARITHMETIC_ERRORS
 from renderer.shapes import MIN_ISECT_DEPTH, SHAPES, make_shape
 from renderer.shapes.clipped import region_test
@@ -37,10 +38,10 @@ class ShapeGeometry:
         self._intersectors: dict[int, tuple] = {}
         self._tests: dict[int, tuple] = {}
 
-    def function_internals(self):
+    def function_internals(self, number_of_waves: int, noise_generator: int):
         """The renderer's noise, pigments and patterns (ddrlang.scene.Geometry)."""
-        from renderer.patterns.function import NOISE_INTERNALS
-        return NOISE_INTERNALS
+        from renderer.patterns.function import function_internals
+        return function_internals(PatternSettings(number_of_waves, noise_generator))
 
     def trace(self, objects: tuple[Object, ...], start: np.ndarray,
               direction: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:

@@ -108,7 +108,7 @@ def pattern_values(kind: str, points: np.ndarray, params,
     """The pattern ``kind`` at the points (PATTERNS, or SURFACE_PATTERNS given the
     ``surface`` there), with the scene's ``settings`` where its ``params`` give none."""
     if kind in SURFACE_PATTERNS:
-        return SURFACE_PATTERNS[kind](points, params, surface)
+        return SURFACE_PATTERNS[kind](points, params, surface, settings)
     return PATTERNS[kind](points, settings.completed(kind, params))
 
 
@@ -132,14 +132,15 @@ def average_weights(n: int, entry_values: np.ndarray) -> np.ndarray:
     return np.broadcast_to(entry_values / float(total), (n, len(entry_values)))
 
 
-def pigment_pattern(points: np.ndarray, params, surface: Surface | None) -> np.ndarray:
+def pigment_pattern(points: np.ndarray, params, surface: Surface | None,
+                    settings: PatternSettings) -> np.ndarray:
     """POV-Ray's pigment_pattern: the grey (0.297 r + 0.589 g + 0.114 b) of its pigment
-    at the points (on the ``surface`` there), its colours at their render-time values
-    (``params["values"]``)."""
+    at the points (on the ``surface`` there, in a scene of ``settings``), its colours at
+    their render-time values (``params["values"]``)."""
     pigment, values = params["pigment"], params["values"] @ GREY
     if not isinstance(pigment, PatternPigment):
         return np.full(len(points), float(values[0]))
-    return leaf_weights(pigment, points, surface=surface) @ values
+    return leaf_weights(pigment, points, settings, surface) @ values
 
 
 SURFACE_PATTERNS["pigment_pattern"] = pigment_pattern

@@ -7,15 +7,15 @@ colours of functions of pigments (f_pigment) and the values of functions of patt
 """
 from __future__ import annotations
 
+from functools import lru_cache, partial
+
 import numpy as np
 
 from ddrlang.scene import Function, FunctionPattern, FunctionPigment, PatternPigment
 from renderer.patterns.blend import leaf_weights, pattern_points, pattern_value
 from renderer.patterns.noise import noise
-from renderer.patterns.registry import register
-
-#: The scene-wide noise generator a function's noise takes (POV-Ray's default).
-DEFAULT_GENERATOR = 2
+from renderer.patterns.registry import (DEFAULT_SETTINGS, NOISE_GENERATOR, PatternSettings,
+                                        register)
 
 
 def _points(x, y, z) -> np.ndarray:
@@ -24,7 +24,7 @@ def _points(x, y, z) -> np.ndarray:
     return np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1), x.shape
 
 
-def _noise(x, y, z, generator=DEFAULT_GENERATOR) -> np.ndarray:
+def _noise(x, y, z, generator=0, scene_generator=NOISE_GENERATOR) -> np.ndarray:
     """POV-Ray's Noise at the points, by the generator; 0 is the scene's."""
     points, shape = _points(x, y, z)
     generators = np.broadcast_to(np.asarray(generator, float), shape).ravel()
@@ -32,11 +32,12 @@ def _noise(x, y, z, generator=DEFAULT_GENERATOR) -> np.ndarray:
     for code in np.unique(generators):
         chosen = generators == code
         number = int(code) & 0x03
-        values[chosen] = noise(points[chosen], number or DEFAULT_GENERATOR)
+        values[chosen] = noise(points[chosen], number or scene_generator)
     return values.reshape(shape)
 
 
-def _ridged_mf(x, y, z, h, lacunarity, octaves, offset, gain, generator):
+def _ridged_mf(x, y, z, h, lacunarity, octaves, offset, gain, generator,
+               scene_generator=NOISE_GENERATOR):
     """f_ridged_mf: Musgrave's ridged multifractal, of ``octaves`` octaves (one value
     for all points, as POV-Ray computes its exponents once per function)."""
     h, lacunarity, octaves, offset, gain = (float(np.ravel(v)[0]) for v in
@@ -48,7 +49,8 @@ def _ridged_mf(x, y, z, h, lacunarity, octaves, offset, gain, generator):
     x, y, z = (np.asarray(v, float) for v in (x, y, z))
 
     def ridge(scale):
-        signal = offset - np.abs(_noise(x * scale, y * scale, z * scale, generator) * 2.0 - 1.0)
+        signal = offset - np.abs(_noise(x * scale, y * scale, z * scale, generator,
+                                        scene_generator) * 2.0 - 1.0)
         return signal * signal
 
     signal = ridge(1.0)
@@ -61,35 +63,47 @@ def _ridged_mf(x, y, z, h, lacunarity, octaves, offset, gain, generator):
     return result
 
 
-def _pigment(body: FunctionPigment, x, y, z) -> np.ndarray:
+def _pigment(body: FunctionPigment, x, y, z,
+             settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
     """The colour of a function's pigment at the points: ``(..., 5)`` rgb, filter,
-    transmit (f_pigment)."""
+    transmit (f_pigment); ``settings``: the scene's, for its patterns."""
     points, shape = _points(x, y, z)
     if isinstance(body.pigment, PatternPigment):
-        channels = leaf_weights(body.pigment, points) @ body.leaf_values
+        channels = leaf_weights(body.pigment, points, settings) @ body.leaf_values
     else:
         channels = np.broadcast_to(body.leaf_values[0], (len(points), 5))
     return channels.reshape(shape + (5,))
 
 
-def _pattern(body: FunctionPattern, x, y, z) -> np.ndarray:
+def _pattern(body: FunctionPattern, x, y, z,
+             settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
     """The value of a function's pattern at the points (f_pattern: Warp_EPoint, then
-    Evaluate_TPat)."""
+    Evaluate_TPat); ``settings``: the scene's."""
     points, shape = _points(x, y, z)
     pigment = body.pattern
-    return pattern_value(pigment, pattern_points(pigment, points)).reshape(shape)
+    return pattern_value(pigment, pattern_points(pigment, points), settings).reshape(shape)
 
 
-#: number -> the internal functions that need the noise; "pigment" and "pattern": the
-#: colours of pigments and the values of patterns.
-NOISE_INTERNALS = {59: _ridged_mf, 76: _noise, 78: lambda x, y, z, g: _noise(x, y, z, g),
-                   "pigment": _pigment, "pattern": _pattern}
+@lru_cache(maxsize=None)
+def function_internals(settings: PatternSettings = DEFAULT_SETTINGS) -> dict:
+    """number -> the internal functions that need the noise; "pigment" and "pattern":
+    the colours of pigments and the values of patterns; as a scene of ``settings`` has
+    them (its noise generator is f_noise3d's and that of the patterns naming none)."""
+    scene = settings.noise_generator
+    return {59: partial(_ridged_mf, scene_generator=scene),
+            76: lambda x, y, z: _noise(x, y, z, 0, scene),
+            78: lambda x, y, z, g: _noise(x, y, z, g, scene),
+            "pigment": partial(_pigment, settings=settings),
+            "pattern": partial(_pattern, settings=settings)}
 
 
-def function_at(function: Function, points: np.ndarray) -> np.ndarray:
-    """``function`` (of x, y, z) at the ``(n, 3)`` points: ``(n,)`` float64."""
+def function_at(function: Function, points: np.ndarray,
+                settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
+    """``function`` (of x, y, z) at the ``(n, 3)`` points, in a scene of ``settings``:
+    ``(n,)`` float64."""
     points = np.asarray(points, dtype=float)
-    values = function.evaluate((points[:, 0], points[:, 1], points[:, 2]), NOISE_INTERNALS)
+    values = function.evaluate((points[:, 0], points[:, 1], points[:, 2]),
+                               function_internals(settings))
     return values if values.shape == (len(points),) else np.full(len(points), float(values))
 
 
@@ -97,5 +111,6 @@ def function_at(function: Function, points: np.ndarray) -> np.ndarray:
 def function_pattern(points: np.ndarray, params) -> np.ndarray:
     """POV-Ray's function pattern: the function's value, less its whole part above 1
     (FunctionPattern::EvaluateRaw)."""
-    values = function_at(params["function"], points)
+    generator = int(params.get("noise_generator", NOISE_GENERATOR))
+    values = function_at(params["function"], points, PatternSettings(noise_generator=generator))
     return np.where(values > 1.0, np.fmod(values, 1.0), values)

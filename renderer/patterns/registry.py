@@ -46,8 +46,9 @@ class Surface:
         return self.uv_of(self.points, self.shapes, self.parts)
 
 
-#: ``f(points (n, 3), params, surface | None) -> (n,) values``
-SurfacePatternFunction = Callable[[np.ndarray, Mapping, "Surface | None"], np.ndarray]
+#: ``f(points (n, 3), params, surface | None, settings) -> (n,) values``
+SurfacePatternFunction = Callable[[np.ndarray, Mapping, "Surface | None", "PatternSettings"],
+                                  np.ndarray]
 #: keyword -> the patterns given the surface at their points (None where there is
 #: none: a sky, a function): slope, and pigment_pattern for its pigment
 SURFACE_PATTERNS: dict[str, SurfacePatternFunction] = {}

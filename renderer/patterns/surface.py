@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ddrlang.scene import EPSILON
-from renderer.patterns.registry import SURFACE_PATTERNS, Surface
+from renderer.patterns.registry import SURFACE_PATTERNS, PatternSettings, Surface
 
 
 def _dot(vectors: np.ndarray, direction: np.ndarray) -> np.ndarray:
@@ -27,12 +27,14 @@ def _ranged(value: np.ndarray, params: Mapping, name: str) -> np.ndarray:
     return value if span == 0.0 else (value - params[f"{name}_low"]) / span
 
 
-def slope(points: np.ndarray, params: Mapping, surface: Surface | None) -> np.ndarray:
+def slope(points: np.ndarray, params: Mapping, surface: Surface | None,
+          settings: PatternSettings) -> np.ndarray:
     """The slope pattern: the angle between the surface's normal and the slope vector,
     ``(asin(N.S) / (pi/2) + 1) / 2`` (with ``point_at``: the direction from the hit
     point to the point), mixed by their shares of length with the altitude, the point
     (in pattern space) along the altitude vector; each over its range if given.  0
-    without a surface, as POV-Ray's without an Intersection."""
+    without a surface, as POV-Ray's without an Intersection; ``settings`` (the scene's)
+    change nothing."""
     if surface is None:
         return np.zeros(len(points))
     normals = surface.normals

@@ -17,12 +17,12 @@ import numpy as np
 
 from ddrlang.scene import FunctionPigment
 from renderer.images import read_image
+from renderer.patterns.registry import DEFAULT_SETTINGS, PatternSettings
 from renderer.shapes.base import Shape, Transformed, box_bounds, box_sphere, register
+from renderer.vectors import GREY
 
 #: heightfield.cpp's margin of its bounding box in height.
 HFIELD_OFFSET = 0.001
-#: POV-Ray's greyscale weights of red, green and blue (base/colour.h).
-GREY = (0.297, 0.589, 0.114)
 
 
 def image_heights(path: str) -> np.ndarray:
@@ -38,32 +38,43 @@ def image_heights(path: str) -> np.ndarray:
         if pixels.shape[2] < 3:
             heights = np.floor(values[..., 0] * np.float32(65535.0))
         elif pixels.dtype == np.uint16:
-            grey = sum(np.float32(w) * values[..., k] for k, w in enumerate(GREY))
-            heights = np.floor(grey * np.float32(65535.0))
+            heights = _grey_heights(values[..., :3])
         else:
             heights = np.floor((values[..., 0].astype(np.float64) * 256.0 + values[..., 1])
                                * 255.0)
     return np.ascontiguousarray(heights[::-1], dtype=np.float64)
 
 
-def function_heights(function, width: int, height: int) -> np.ndarray:
+def function_heights(function, width: int, height: int,
+                     settings: PatternSettings = DEFAULT_SETTINGS) -> np.ndarray:
     """``(rows, columns)`` heights of a function's image as Make_Pattern_Image and
     image_height_at make them: pixel ``(j, i)`` is the function at ``x = j/(W-1)``,
-    ``y = i/(H-1)``, ``z = 0``, stored in 16 bits (``T(value * 65535)``, C's conversion:
+    ``y = i/(H-1)``, ``z = 0`` (in a scene of ``settings``: those in effect where the
+    height field is read), stored in 16 bits (``T(value * 65535)``, C's conversion:
     truncated, wrapping where out of range); a function of a pigment stores its red,
     green and blue so and gives their grey; row 0 the image's last (``y = 1``)."""
     from renderer.patterns.function import _pigment, function_at
     y, x = np.mgrid[0:height, 0:width]
     x, y = x.ravel() / (width - 1.0), y.ravel() / (height - 1.0)
     if isinstance(function.body, FunctionPigment):
-        channels = _pigment(function.body, x, y, np.zeros_like(x))[:, :3]
+        channels = _pigment(function.body, x, y, np.zeros_like(x), settings)[:, :3]
     else:
-        channels = function_at(function, np.stack([x, y, np.zeros_like(x)], axis=1))[:, None]
+        channels = function_at(function, np.stack([x, y, np.zeros_like(x)], axis=1),
+                               settings)[:, None]
     stored = _sixteen_bits(channels).astype(np.float32) / np.float32(65535.0)
-    if stored.shape[1] == 3:
-        stored = sum(np.float32(w) * stored[:, k] for k, w in enumerate(GREY))
-    heights = np.trunc(stored.reshape(height, width) * np.float32(65535.0))
-    return np.ascontiguousarray(heights[::-1], dtype=np.float64)
+    heights = (_grey_heights(stored) if stored.shape[1] == 3
+               else np.trunc(stored[:, 0] * np.float32(65535.0)))
+    return np.ascontiguousarray(heights.reshape(height, width)[::-1], dtype=np.float64)
+
+
+def _grey_heights(channels: np.ndarray) -> np.ndarray:
+    """The heights of 16-bit colours (float32 red, green, blue in the last axis), as
+    image_height_at takes them: GREY_SCALE3 in double precision (its weights are
+    doubles), times 65535, truncated -- a grey ``g`` of an integer ``k`` may so be
+    ``k - 1``."""
+    colour = channels.astype(np.float64)
+    grey = GREY[0] * colour[..., 0] + GREY[1] * colour[..., 1] + GREY[2] * colour[..., 2]
+    return np.trunc(grey * 65535.0)
 
 
 def _sixteen_bits(values: np.ndarray) -> np.ndarray:
@@ -121,8 +132,11 @@ class HeightField(Transformed, Shape):
 
     @classmethod
     def create(cls, params, to_world):
-        heights = (function_heights(params["function"], *params["size"])
-                   if "function" in params else image_heights(params["image"]))
+        if "function" in params:
+            settings = PatternSettings(params["number_of_waves"], params["noise_generator"])
+            heights = function_heights(params["function"], *params["size"], settings)
+        else:
+            heights = image_heights(params["image"])
         return cls(heights, params["smooth"], params["water_level"], to_world)
 
     def bounds(self):
