@@ -495,6 +495,7 @@ class ObjectEvaluator(TextureEvaluator):
                 self.warn(f"the isosurface's {word} is not positive: "
                           f"{number_text(default)} (the default) is used", node)
                 params[word] = default
+        params.update(self.pattern_settings_now())
         prim = Primitive(ShapeSpec("isosurface", params), transforms.IDENTITY, None,
                          self.span(node), features=tuple(features))
         return self.modify(prim, modifiers)
@@ -584,6 +585,7 @@ class ObjectEvaluator(TextureEvaluator):
                                          values[0])
             else:
                 modifiers.append(item)
+        params.update(self.pattern_settings_now())
         prim = Primitive(ShapeSpec("parametric", params), transforms.IDENTITY, None,
                          self.span(node), features=tuple(features))
         return self.modify(prim, modifiers)

@@ -63,6 +63,18 @@ CASES: dict[str, str] = {
     "function_of_a_pigment_1": declaring(
         "#declare P = function { pigment { granite scale 2 } }",
         scene_text("noise_generator 1", "function { P(x, y, z).gray }")),
+    # an isosurface's and a parametric's functions: the settings read before them
+    "isosurface_of_noise_1": declaring('#include "functions.inc"', scene_text(
+        "noise_generator 1", GRANITE, extra=(
+            "isosurface { function { y - 0.4 * f_noise3d(x * 2, 0, z * 2) } open max_gradient 3"
+            " contained_by { box { <-2, -1, -2>, <2, 1, 2> } } pigment { rgb 0.8 }"
+            " translate <0, -0.4, -1.5> }"))),
+    "parametric_of_a_pattern_1": declaring(
+        "#declare W = function { pattern { granite scale 0.5 } }", scene_text(
+            "noise_generator 1", GRANITE, extra=(
+                "parametric { function { u } function { 0.6 * W(u, v, 0) } function { v }"
+                " <-1.5, -1>, <1.5, 0> contained_by { box { <-2, -0.1, -1.1>, <2, 0.7, 0.1> } }"
+                " accuracy 0.02 max_gradient 4 pigment { rgb 0.8 } translate <0, -0.6, -1.5> }"))),
     "fog_turbulence_3": scene_text("noise_generator 3", "gradient x", extra=(
         "fog { distance 6 color rgb <0.7, 0.7, 0.8> turbulence 0.8 turb_depth 0.6 }")),
 }
@@ -81,7 +93,8 @@ def test_scene_generator_matches_povray(case):
 @pytest.mark.parametrize("case", ["granite_generator_1", "bozo_turbulence_1",
                                   "dents_normal_1", "version_3_1_is_generator_1",
                                   "pigment_pattern_1", "f_noise3d_3",
-                                  "function_of_a_pigment_1", "fog_turbulence_3"])
+                                  "function_of_a_pigment_1", "isosurface_of_noise_1",
+                                  "parametric_of_a_pattern_1", "fog_turbulence_3"])
 def test_the_setting_changes_the_picture(case):
     """Each case differs from the same scene under generator 2 (so the setting is read)."""
     text = CASES[case]

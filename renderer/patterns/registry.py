@@ -94,6 +94,12 @@ class PatternSettings:
         return cls(int(settings.number_of_waves), int(settings.noise_generator),
                    float(settings.adc_bailout))
 
+    @classmethod
+    def of_shape(cls, params: Mapping) -> "PatternSettings":
+        """The settings a shape of functions carries in its ``params`` (a height field's,
+        an isosurface's, a parametric's): those the scene had read before the shape."""
+        return cls(int(params["number_of_waves"]), int(params["noise_generator"]))
+
     def completed(self, kind: str, params: Mapping) -> Mapping:
         """``params`` of a ``kind`` pattern with the scene's settings where it has
         none (``params`` itself when the defaults apply)."""

@@ -133,8 +133,8 @@ class HeightField(Transformed, Shape):
     @classmethod
     def create(cls, params, to_world):
         if "function" in params:
-            settings = PatternSettings(params["number_of_waves"], params["noise_generator"])
-            heights = function_heights(params["function"], *params["size"], settings)
+            heights = function_heights(params["function"], *params["size"],
+                                       PatternSettings.of_shape(params))
         else:
             heights = image_heights(params["image"])
         return cls(heights, params["smooth"], params["water_level"], to_world)

@@ -26,6 +26,7 @@ import numpy as np
 
 from ddrlang.scene import EPSILON
 from renderer.patterns.function import function_at
+from renderer.patterns.registry import PatternSettings
 from renderer.shapes.base import (DEPTH_TOLERANCE, HitList, ObjectBox, Shape, Transformed,
                                   register)
 from renderer.shapes.box import FACE_NORMALS, slab_depths
@@ -61,6 +62,7 @@ class Isosurface(HitList, ObjectBox, Transformed, Shape):
         self._to_world = to_world
         self._set_transform(to_world)
         self.function = params["function"]
+        self.settings = PatternSettings.of_shape(params)
         self.threshold = float(params["threshold"])
         self.accuracy = float(params["accuracy"])
         self.max_gradient = float(params["max_gradient"])
@@ -80,7 +82,7 @@ class Isosurface(HitList, ObjectBox, Transformed, Shape):
     # ---- the function ---------------------------------------------------------
     def _polarized(self, points: np.ndarray) -> np.ndarray:
         """``f(p) - threshold`` at object-space points (EvaluatePolarized)."""
-        return function_at(self.function, points) - self.threshold
+        return function_at(self.function, points, self.settings) - self.threshold
 
     def _container(self, p, d):
         """Entry and exit depths of the container along object-space rays, their
@@ -227,8 +229,8 @@ class Isosurface(HitList, ObjectBox, Transformed, Shape):
         surface = part == SURFACE
         if surface.any():
             at = local[surface]
-            value = function_at(self.function, at)
-            steps = [function_at(self.function, at + self.accuracy * axis) - value
+            value = function_at(self.function, at, self.settings)
+            steps = [function_at(self.function, at + self.accuracy * axis, self.settings) - value
                      for axis in np.eye(3)]
             gradient = np.stack(steps, axis=1)
             flat = ~np.any(gradient != 0.0, axis=1)

@@ -25,6 +25,7 @@ import numpy as np
 
 from ddrlang.scene import EPSILON
 from renderer.patterns.function import function_at
+from renderer.patterns.registry import PatternSettings
 from renderer.shapes.base import DEPTH_TOLERANCE, ObjectBox, Shape, Transformed, register
 from renderer.shapes.box import slab_depths
 from renderer.shapes.isosurface import sphere_container_depths
@@ -52,6 +53,7 @@ class Parametric(ObjectBox, Transformed, Shape):
         self._to_world = to_world
         self._set_transform(to_world)
         self.functions = params["functions"]
+        self.settings = PatternSettings.of_shape(params)
         self.u_range, self.v_range = params["u_range"], params["v_range"]
         self.accuracy = float(params["accuracy"])
         self.max_gradient = float(params["max_gradient"])
@@ -77,7 +79,7 @@ class Parametric(ObjectBox, Transformed, Shape):
         corners[:, 0] = np.concatenate([u_low, u_low, u_high, u_high])
         corners[:, 1] = np.concatenate([v_low, v_high, v_low, v_high])
         corners[:, 2] = 0.0
-        f00, f01, f10, f11 = np.reshape(function_at(self.functions[axis], corners)
+        f00, f01, f10, f11 = np.reshape(function_at(self.functions[axis], corners, self.settings)
                                         - self.accuracy, (4, n))
         min0, max0 = _interval(v_high - v_low, f00, f01, self.max_gradient)
         min1, max1 = _interval(v_high - v_low, f10, f11, self.max_gradient)
@@ -255,7 +257,7 @@ class Parametric(ObjectBox, Transformed, Shape):
 
         def values(u, v):
             where = np.column_stack([u, v, zeros])
-            return np.column_stack([function_at(f, where) for f in self.functions])
+            return np.column_stack([function_at(f, where, self.settings) for f in self.functions])
 
         here = values(uv[:, 0], uv[:, 1])
         along_u = values(uv[:, 0] + self.accuracy, uv[:, 1]) - here
