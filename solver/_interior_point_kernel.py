@@ -136,23 +136,26 @@ def solve(lp, li, lx, b):
 
 
 @njit(cache=True, nogil=True)
-def add_group_products(ux, first, last, pairs, slot_start, slots, rows, product_start,
-                       stride, products, w):
+def add_group_products(ux, first, last, slot_start, slots, cp, cx, w):
     """Add ``C^T diag(w) C`` to the Newton matrix's values ``ux``.
 
-    The rows of C are in groups of rows with the same columns: group g is the
-    rows ``rows[first[g]:last[g]]``, whose ``pairs[g]`` pairs of nonzeros (the
-    upper triangle of ``c_r c_r^T``) land at ``ux[slots[slot_start[g] + p]]``;
-    pair p of the group's k-th row is ``products[product_start[g] + p * stride[g] + k]``.
+    The rows of C (``cp``, ``cx``: its row starts and values) come in groups of rows
+    with the same columns: group g is the rows ``first[g]`` to ``last[g]``, whose
+    pairs of nonzeros (the upper triangle of ``c_r c_r^T``, row by row) land at
+    ``ux[slots[slot_start[g] + p]]``.
     """
     for g in range(len(first)):
-        size = last[g] - first[g]
-        for p in range(pairs[g]):
-            base = product_start[g] + p * stride[g]
-            total = 0.0
-            for k in range(size):
-                total += products[base + k] * w[rows[first[g] + k]]
-            ux[slots[slot_start[g] + p]] += total
+        begin, end = first[g], last[g]
+        length, base = cp[begin + 1] - cp[begin], cp[begin]
+        p = 0
+        for i in range(length):
+            for j in range(i, length):
+                total = 0.0
+                for r in range(begin, end):
+                    at = base + (r - begin) * length
+                    total += w[r] * cx[at + i] * cx[at + j]
+                ux[slots[slot_start[g] + p]] += total
+                p += 1
 
 
 @njit(cache=True, nogil=True)
@@ -161,10 +164,9 @@ def factorise(system, w):
     ``solver.constraints.NewtonSystem.arrays``); False if it is not positive
     definite to working precision."""
     (h_values, up, ui, ux, parent, lp, li, lx, order,
-     first, last, pairs, slot_start, slots, rows, product_start, stride, products) = system
+     first, last, slot_start, slots, cp, cx) = system
     ux[:] = h_values
-    add_group_products(ux, first, last, pairs, slot_start, slots, rows, product_start, stride,
-                       products, w)
+    add_group_products(ux, first, last, slot_start, slots, cp, cx, w)
     return numeric(up, ui, ux, parent, lp, li, lx)
 
 

@@ -285,7 +285,8 @@ class NewtonSystem:
     definite (H has a ridge, the weights are positive): its upper triangle, in a
     fill-reducing order (COLAMD's, from SuperLU, found once on a diagonally
     dominant matrix of the pattern), and the pattern of its Cholesky factor are
-    found here, once a QP.
+    found here, once a QP.  ``C`` is the matrix's rows in their groups' order
+    (``row_order``), ``arrays`` what ``solver._interior_point_kernel`` takes.
     """
 
     def __init__(self, H: sp.csc_matrix, C: sp.csr_matrix, kernel):
@@ -296,8 +297,8 @@ class NewtonSystem:
         upper = H.row <= H.col
         firsts, seconds = [H.row[upper]], [H.col[upper]]  # (i, j), i <= j in C's columns
         per_row = np.diff(C.indptr)
-        rows, products, first, pairs, product_start, stride = [], [], [], [], [], []
-        grouped = produced = 0
+        rows, first, pairs = [], [], []
+        grouped = 0
         for length in np.unique(per_row[per_row > 0]):
             members = np.flatnonzero(per_row == length)
             places = C.indptr[members][:, None] + np.arange(length)
@@ -306,16 +307,10 @@ class NewtonSystem:
             members, places, columns = members[order], places[order], columns[order]
             starts = np.flatnonzero(np.r_[True, np.any(columns[1:] != columns[:-1], axis=1)])
             a, b = np.triu_indices(length)
-            values = C.data[places]
             rows.append(members)
-            # (pairs, rows): a group's rows are one run of each pair's row
-            products.append((values.T[a] * values.T[b]).ravel())
             first.append(grouped + starts)
             pairs.append(np.full(len(starts), len(a)))
-            product_start.append(produced + starts)
-            stride.append(np.full(len(starts), len(members)))
             grouped += len(members)
-            produced += len(members) * len(a)
             firsts.append(columns[starts][:, a].ravel())  # (groups, pairs)
             seconds.append(columns[starts][:, b].ravel())
         first, pairs = np.concatenate(first), np.concatenate(pairs)
@@ -336,12 +331,14 @@ class NewtonSystem:
         h_values = np.zeros(len(unique))
         h_values[slot[:held]] = H.data[upper]  # H's upper entries land in distinct places
         parent, lp = kernel.symbolic(up, ui)
+        # C's rows group by group, so that a group's values are one block
+        self.row_order = np.concatenate(rows)
+        self.C = C[self.row_order]
         self.arrays = (
             h_values, up, ui, np.empty(len(unique)), parent, lp,
             np.empty(lp[-1], dtype=np.int64), np.empty(lp[-1]), np.argsort(position),
-            first, np.r_[first[1:], grouped], pairs, np.r_[0, np.cumsum(pairs)[:-1]],
-            slot[held:].astype(np.int64), np.concatenate(rows), np.concatenate(product_start),
-            np.concatenate(stride), np.concatenate(products))
+            first, np.r_[first[1:], grouped], np.r_[0, np.cumsum(pairs)[:-1]],
+            slot[held:].astype(np.int64), self.C.indptr, self.C.data)
 
 
 def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs: np.ndarray,
@@ -380,7 +377,8 @@ def interior_point_qp(H: sp.csc_matrix, g: np.ndarray, rows: sp.csr_matrix, rhs:
     m = len(b)
     if not m:
         return -splu(H).solve(g)
-    system = NewtonSystem(H, C, kernel).arrays
+    newton = NewtonSystem(H, C, kernel)
+    system, C, b = newton.arrays, newton.C, b[newton.row_order]
     Hr = H.tocsr()
     matrices = (Hr.indptr.astype(np.int64), Hr.indices.astype(np.int64), Hr.data, g,
                 C.indptr.astype(np.int64), C.indices.astype(np.int64), C.data, b)

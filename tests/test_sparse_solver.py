@@ -74,9 +74,9 @@ def test_newton_system_solves_the_explicit_product(n, pixels, facets, seed):
     rng = np.random.default_rng(seed)
     w, r = rng.uniform(1e-6, 1e3, C.shape[0]), rng.normal(size=n)
     expected = np.linalg.solve((H + C.T @ sp.diags(w) @ C).toarray(), r)
-    system = constraints.NewtonSystem(H, C, kernel).arrays
-    assert kernel.factorise(system, w)
-    got = kernel.solve_factorised(system, r)
+    newton = constraints.NewtonSystem(H, C, kernel)
+    assert kernel.factorise(newton.arrays, w[newton.row_order])  # the weights of its rows
+    got = kernel.solve_factorised(newton.arrays, r)
     assert np.abs(got - expected).max() <= 1e-13 * np.abs(expected).max()
 
 
