@@ -13,7 +13,7 @@ import numpy as np
 
 from ddrlang.scene import Function, FunctionPattern, FunctionPigment, PatternPigment
 from renderer.patterns.blend import leaf_weights, pattern_points, pattern_value
-from renderer.patterns.noise import noise
+from renderer.patterns.noise import dturbulence, noise
 from renderer.patterns.registry import (DEFAULT_SETTINGS, NOISE_GENERATOR, PatternSettings,
                                         register)
 
@@ -84,17 +84,23 @@ def _pattern(body: FunctionPattern, x, y, z,
     return pattern_value(pigment, pattern_points(pigment, points), settings).reshape(shape)
 
 
+def _vturbulence(lambda_: float, omega: float, octaves: int, point) -> np.ndarray:
+    """``vturbulence(lambda, omega, octaves, P)``: the vector turbulence at one point."""
+    return dturbulence(np.array([point], dtype=np.float64), octaves, omega, lambda_)[0]
+
+
 @lru_cache(maxsize=None)
 def function_internals(settings: PatternSettings = DEFAULT_SETTINGS) -> dict:
     """number -> the internal functions that need the noise; "pigment" and "pattern":
-    the colours of pigments and the values of patterns; as a scene of ``settings`` has
-    them (its noise generator is f_noise3d's and that of the patterns naming none)."""
+    the colours of pigments and the values of patterns; "vturbulence": the scene's
+    function; as a scene of ``settings`` has them (its noise generator is f_noise3d's
+    and that of the patterns naming none)."""
     scene = settings.noise_generator
     return {59: partial(_ridged_mf, scene_generator=scene),
             76: lambda x, y, z: _noise(x, y, z, 0, scene),
             78: lambda x, y, z, g: _noise(x, y, z, g, scene),
             "pigment": partial(_pigment, settings=settings),
-            "pattern": partial(_pattern, settings=settings)}
+            "pattern": partial(_pattern, settings=settings), "vturbulence": _vturbulence}
 
 
 def function_at(function: Function, points: np.ndarray,
