@@ -129,6 +129,10 @@ def text(font, string, thickness, offset=(0.0, 0.0, 0.0)) -> ShapeSpec:
                                           string, float(thickness), vector(offset)))
 
 
+#: The settings a shape of functions carries (global_settings' defaults).
+DEFAULT_PATTERN_SETTINGS = {"number_of_waves": 10, "noise_generator": 2}
+
+
 def isosurface(function: Function, lower, upper, max_trace=1) -> ShapeSpec:
     """An isosurface of ``function`` in the box ``[lower, upper]``, POV-Ray's defaults
     otherwise."""
@@ -136,7 +140,7 @@ def isosurface(function: Function, lower, upper, max_trace=1) -> ShapeSpec:
         "function": function, "container": "box", "corner1": vector(lower),
         "corner2": vector(upper), "center": vector([0, 0, 0]), "radius": 1.0,
         "threshold": 0.0, "accuracy": 0.001, "max_gradient": 4.0, "max_trace": max_trace,
-        "open": False})
+        "open": False, **DEFAULT_PATTERN_SETTINGS})
 
 
 def julia_fractal(julia, algebra="quaternion", function="sqr", iterations=8,
@@ -154,7 +158,7 @@ def parametric(functions, u_range, v_range, accuracy=0.05) -> ShapeSpec:
         "functions": functions, "u_range": u_range, "v_range": v_range,
         "container": "box", "corner1": vector([-1, -1, -1]), "corner2": vector([1, 1, 1]),
         "center": vector([0, 0, 0]), "radius": 1.0, "accuracy": accuracy, "max_gradient": 1.0,
-        "precompute_depth": 0, "precompute": (False, False, False)})
+        "precompute_depth": 0, "precompute": (False, False, False), **DEFAULT_PATTERN_SETTINGS})
 
 
 def _quadratic_function(weights, constant) -> Function:
