@@ -1,18 +1,22 @@
-"""A height field of a function against POV-Ray 3.7 (docs/objects.md, height_field).
+"""A height field of a function, and of a 16-bit colour image, against POV-Ray 3.7
+(docs/objects.md, height_field).
 
 POV-Ray samples the function on its grid while it reads the scene (Make_Pattern_Image),
 stores each sample in 16 bits and takes a pigment's colour as its grey in double
 precision (image_height_at's GREY_SCALE3), which may fall one short of the stored
 value; the function's noise, pigments and patterns (a ``pigment_pattern``'s pigment
-too) take the noise generator in effect there.  Each case's heights are read at every
-point of its grid by ``trace`` straight down (``#debug``, tests/debug_values.py) and
+too) take the noise generator in effect there; a 16-bit colour image's grey is taken
+the same way.  Each case's heights are read at every inner point of its grid by
+``trace`` straight down (``#debug``, tests/debug_values.py) and
 must be POV-Ray's to a hundredth of a unit (a unit is 1/65536 of the field's height);
 the pictures of the stucco of POV-Ray's wallstucco.pov and of a rough terrain must
 agree with POV-Ray's on 99.9 % of the pixels at 160x120.
 """
 from __future__ import annotations
 
+import numpy as np
 import pytest
+from test_image_map import write_bare_png
 
 import ddrlang
 from ddrc.geometry import RendererGeometry
@@ -79,6 +83,26 @@ def test_the_heights_are_povray_s(case):
     theirs = povray_debug_values(text, len(INNER))
     differ = {label: (ours.get(label), value) for label, value in theirs.items()
               if label not in ours or abs(float(ours[label]) - float(value)) > HEIGHT_TOLERANCE}
+    assert not differ, f"{len(differ)} heights differ from POV-Ray's, e.g. {list(differ.items())[:3]}"
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("colour", [(1.0, 1.0, 1.0), (0.2, 1.0, 0.6)])
+def test_the_heights_of_a_16_bit_colour_image_are_povray_s(tmp_path, colour):
+    """A 16-bit colour image's heights are its grey as image_height_at takes it (in
+    double precision): of grey pixels, one short of the stored value at about every
+    other pixel."""
+    stored = np.random.default_rng(3).integers(0, 65536, size=(GRID, GRID))
+    pixels = np.clip(np.round(stored[..., None] * np.array(colour)), 0, 65535)
+    path = tmp_path / "hills.png"
+    write_bare_png(path, pixels, depth=16)
+    text = debug_scene(f'#declare H = height_field {{ png "{path}" }}',
+                       {f"h_{i}_{j}": f"str(trace(H, <{j}/{GRID - 1}, 2, {i}/{GRID - 1}>, -y).y"
+                                      " * 65536, 0, 3)" for i, j in INNER})
+    ours = ddrc_debug_values(text, RendererGeometry())
+    theirs = povray_debug_values(text, len(INNER))
+    differ = {label: (ours.get(label), value) for label, value in theirs.items()
+              if abs(float(ours[label]) - float(value)) > HEIGHT_TOLERANCE}
     assert not differ, f"{len(differ)} heights differ from POV-Ray's, e.g. {list(differ.items())[:3]}"
 
 

@@ -56,13 +56,19 @@ def _chunk(kind: bytes, data: bytes) -> bytes:
             + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
 
 
-def write_bare_png(path, pixels: np.ndarray, palette: np.ndarray | None = None) -> None:
-    """An 8-bit PNG with no gamma chunk: rgb, or indices into ``palette``."""
+def write_bare_png(path, pixels: np.ndarray, palette: np.ndarray | None = None,
+                   depth: int = 8) -> None:
+    """A PNG with no gamma chunk: rgb, or indices into ``palette``; of 8 bits, or of
+    16 (``depth``), whose ``pixels`` are then the stored integers."""
     rows, columns = pixels.shape[:2]
     colour_type = 3 if palette is not None else 2
-    data = np.round(pixels * 255).astype(np.uint8) if palette is None else pixels.astype(np.uint8)
+    if depth == 16:
+        data = pixels.astype(">u2")
+    else:
+        data = (np.round(pixels * 255).astype(np.uint8) if palette is None
+                else pixels.astype(np.uint8))
     raw = b"".join(b"\x00" + data[r].tobytes() for r in range(rows))
-    text = b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", columns, rows, 8,
+    text = b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", columns, rows, depth,
                                                               colour_type, 0, 0, 0))
     if palette is not None:
         text += _chunk(b"PLTE", palette.astype(np.uint8).tobytes())
