@@ -24,6 +24,10 @@ TTF_TOLERANCE = 1e-6
 #: POV-Ray's ``BOUND_HUGE / 2``: the extent of an infinite shape.
 HALF_BOUND_HUGE = 1.0e10
 
+#: configbackend.h's CRITICAL_LENGTH: a CSG intersection's box longer than this on an
+#: axis is made the huge box.
+CRITICAL_LENGTH = 1.0e6
+
 
 class UnknownExtent(Exception):
     """An object whose box ddrc does not know (a shape it does not model yet)."""
@@ -210,14 +214,57 @@ def bounding_box(obj) -> tuple[np.ndarray, np.ndarray]:
     children = getattr(obj, "children", None)
     if children is None:
         return _stored(*_primitive_box(obj))
-    if obj.kind not in ("union", "merge"):  # both bound their children's boxes
-        raise UnknownExtent(f"a CSG {obj.kind}")
+    if obj.kind == "intersection":
+        return _intersection_box(children)
     if not children:
         raise UnknownExtent("a union with no objects")
     boxes = [bounding_box(child) for child in children]
     lower = np.min([b[0] for b in boxes], axis=0).astype(np.float64)
     upper = np.max([b[0] + b[1] for b in boxes], axis=0).astype(np.float64)
     return _stored(lower, upper)
+
+
+def _intersection_box(children) -> tuple[np.ndarray, np.ndarray]:
+    """csg.cpp's box of an intersection (or a difference): the common part of its
+    children's boxes, those of inverted children and height fields left out, a
+    plane's the half-space it bounds along an axis (Compute_Plane_Min_Max); empty,
+    or longer than CRITICAL_LENGTH on an axis, the huge box."""
+    lower, upper = np.full(3, -2 * HALF_BOUND_HUGE), np.full(3, 2 * HALF_BOUND_HUGE)
+    for child in children:
+        kind = getattr(getattr(child, "shape", None), "kind", None)
+        if getattr(child, "inverted", False) or kind == "height_field":
+            continue
+        if kind == "quadric":
+            raise UnknownExtent("a quadric in a CSG intersection")
+        if kind == "plane":
+            low, high = _plane_half_space(child)
+        else:
+            stored, size = bounding_box(child)
+            low, high = stored.astype(np.float64), (stored + size).astype(np.float64)
+        lower, upper = np.maximum(lower, low), np.minimum(upper, high)
+    if np.any(lower > upper) or np.any(upper - lower > CRITICAL_LENGTH):
+        # no common part: the box stays the huge one it was made with
+        return _stored(np.full(3, -HALF_BOUND_HUGE), np.full(3, HALF_BOUND_HUGE))
+    return _stored(lower, upper)
+
+
+def _plane_half_space(plane) -> tuple[np.ndarray, np.ndarray]:
+    """Compute_Plane_Min_Max: huge on every axis but the one the plane's normal lies
+    along (POV-Ray moves a plane's normal and distance by its translations,
+    rotations and scales: the plane in the scene's space)."""
+    linear, offset = plane.transform[:3, :3], plane.transform[:3, 3]
+    normal = np.linalg.inv(linear).T @ plane.shape.params["normal"]
+    normal /= np.linalg.norm(normal)
+    point = linear @ (plane.shape.params["normal"] * plane.shape.params["distance"]) + offset
+    distance = float(normal @ point)
+    lower, upper = np.full(3, -HALF_BOUND_HUGE), np.full(3, HALF_BOUND_HUGE)
+    for axis in range(3):
+        if all(abs(normal[other]) < EPSILON for other in range(3) if other != axis):
+            if normal[axis] > 0.0:
+                upper[axis] = distance
+            else:
+                lower[axis] = -distance
+    return lower, upper
 
 
 def min_extent(obj) -> tuple[float, float, float]:

@@ -115,8 +115,9 @@ def test_empty_scene(text):
      "trace's fourth argument is the name of a declared vector"),
     ("#declare S = sphere { 0, 1 } #declare P = trace(S, -z, 0);",
      "trace's direction is the zero vector"),
-    ("#declare D = intersection { sphere { 0, 1 } sphere { x, 1 } } #declare P = min_extent(D);",
-     "min_extent of a CSG intersection: ddrc does not know its bounding box yet"),
+    ("#declare D = intersection { sphere { 0, 1 } quadric { <1, 1, 0>, 0, 0, -1 } }"
+     " #declare P = min_extent(D);",
+     "min_extent of a quadric in a CSG intersection: ddrc does not know its bounding box"),
 ])
 def test_type_and_value_errors(text, words):
     with pytest.raises(errors.DdrError) as info:

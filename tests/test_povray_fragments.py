@@ -87,6 +87,18 @@ CASES = {
         "#for (I, 0, 3)\n"
         + show(vector_text("min_extent(Cones[I])"), vector_text("max_extent(Cones[I])"))
         + "#end\n"),
+    "min_extent and max_extent of intersections and differences": (
+        "#declare Objects = array[6] {\n"
+        "  intersection { sphere { 0, 2 } box { <-1, -3, -0.5>, <4, 1, 3> } translate x },\n"
+        "  difference { box { -2, 2 } sphere { x, 1 } rotate 20*y },\n"
+        "  intersection { sphere { <1, 2, 3>, 2 } plane { y, 2.5 } plane { -x, 0.5 translate 0.2*x } },\n"
+        "  intersection { box { -1, 1 } cylinder { -2*y, 2*y, 0.5 } plane { z, 0 } scale 2 },\n"
+        "  intersection { box { -3, 3 } plane { y, 1 rotate 90*z scale 2 } height_field { function 4, 4"
+        " { x } } },\n"
+        "  intersection { sphere { 0, 1 } sphere { 3*x, 1 } } }\n"
+        "#for (I, 0, 5)\n"
+        + show(vector_text("min_extent(Objects[I])"), vector_text("max_extent(Objects[I])"))
+        + "#end\n"),
     "a blob's components read in the text's order (rand)": (
         "#declare R = seed(0);\n"
         "#declare B = blob { threshold 0.6\n"
