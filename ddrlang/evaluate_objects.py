@@ -495,6 +495,7 @@ class ObjectEvaluator(TextureEvaluator):
                 self.warn(f"the isosurface's {word} is not positive: "
                           f"{number_text(default)} (the default) is used", node)
                 params[word] = default
+        params.update(self.pattern_settings_now())
         prim = Primitive(ShapeSpec("isosurface", params), transforms.IDENTITY, None,
                          self.span(node), features=tuple(features))
         return self.modify(prim, modifiers)
@@ -584,6 +585,7 @@ class ObjectEvaluator(TextureEvaluator):
                                          values[0])
             else:
                 modifiers.append(item)
+        params.update(self.pattern_settings_now())
         prim = Primitive(ShapeSpec("parametric", params), transforms.IDENTITY, None,
                          self.span(node), features=tuple(features))
         return self.modify(prim, modifiers)
@@ -728,7 +730,8 @@ class ObjectEvaluator(TextureEvaluator):
             features = params.pop("features")
             # a function ddrc cannot evaluate leaves the shape without parameters
             shape = ShapeSpec("height_field", {} if features else {
-                **params, "smooth": smooth, "water_level": water_level})
+                **params, "smooth": smooth, "water_level": water_level,
+                **self.pattern_settings_now()})
             return self.modify(Primitive(shape, transforms.IDENTITY, None, self.span(node),
                                          features), modifiers)
         *kind, name_node = source.children

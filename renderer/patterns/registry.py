@@ -46,8 +46,9 @@ class Surface:
         return self.uv_of(self.points, self.shapes, self.parts)
 
 
-#: ``f(points (n, 3), params, surface | None) -> (n,) values``
-SurfacePatternFunction = Callable[[np.ndarray, Mapping, "Surface | None"], np.ndarray]
+#: ``f(points (n, 3), params, surface | None, settings) -> (n,) values``
+SurfacePatternFunction = Callable[[np.ndarray, Mapping, "Surface | None", "PatternSettings"],
+                                  np.ndarray]
 #: keyword -> the patterns given the surface at their points (None where there is
 #: none: a sky, a function): slope, and pigment_pattern for its pigment
 SURFACE_PATTERNS: dict[str, SurfacePatternFunction] = {}
@@ -92,6 +93,12 @@ class PatternSettings:
         """The pattern settings of a ``ddrlang.scene.Settings``."""
         return cls(int(settings.number_of_waves), int(settings.noise_generator),
                    float(settings.adc_bailout))
+
+    @classmethod
+    def of_shape(cls, params: Mapping) -> "PatternSettings":
+        """The settings a shape of functions carries in its ``params`` (a height field's,
+        an isosurface's, a parametric's): those the scene had read before the shape."""
+        return cls(int(params["number_of_waves"]), int(params["noise_generator"]))
 
     def completed(self, kind: str, params: Mapping) -> Mapping:
         """``params`` of a ``kind`` pattern with the scene's settings where it has
