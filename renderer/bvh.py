@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from renderer.loose import LooseShapes
 from renderer.shapes import Bounded
 from renderer.shapes.base import Shape
 from renderer.shapes.clipped import SceneShapes
@@ -169,6 +170,9 @@ class ShapeSet:
             self.loose = sorted(set(others) - set(bounded_others))
         else:
             self.loose = list(range(n))
+        #: the shapes tested on every ray
+        self.loose_shapes = LooseShapes([self.shapes[k] for k in self.loose],
+                                        self.index[self.loose])
 
     def __len__(self):
         return len(self.shapes)
@@ -180,14 +184,7 @@ class ShapeSet:
         obj = np.full(n, -1, dtype=np.int64)
         part = np.zeros(n, dtype=np.int64)
         # the loose shapes first: their hits (a floor's) bound the hierarchy's search
-        # (masked assignments lose to where/putmask/copyto here: docs/design.md)
-        for k in self.loose:
-            t, p = self.shapes[k].intersect(origin, direction, t_min, through)
-            k = self.index[k]
-            closer = (t < best) | ((t == best) & (k < obj))
-            best = np.where(closer, t, best)
-            np.putmask(obj, closer, k)
-            np.copyto(part, 0 if p is None else p, where=closer)
+        self.loose_shapes.nearest(origin, direction, t_min, through, best, obj, part)
         if self.hierarchy is not None and n:
             rays, t, k, p = self._hierarchy_hits(origin, direction, t_min, best, False, through)
             closer = (t < best[rays]) | ((t == best[rays]) & (k < obj[rays]))
@@ -234,19 +231,7 @@ class ShapeSet:
         if self.hierarchy is not None and len(origin):
             rays, t, _, _ = self._hierarchy_hits(origin, direction, t_min, reach, True, through)
             blocked[rays] = t < reach[rays]
-        open_rays = np.flatnonzero(~blocked)
-        origin, direction, reach = (take_rows(origin, open_rays), take_rows(direction, open_rays),
-                                    reach[open_rays])
-        for k in self.loose:
-            if open_rays.size == 0:
-                break
-            t, _ = self.shapes[k].intersect(origin, direction, t_min, through)
-            hit = t < reach
-            if hit.any():  # keep testing only the rays still open
-                blocked[open_rays[hit]] = True
-                keep = np.flatnonzero(~hit)  # indices: faster than a mask on (n, 3) arrays
-                open_rays, origin, direction, reach = (open_rays[keep], take_rows(origin, keep),
-                                                       take_rows(direction, keep), reach[keep])
+        self.loose_shapes.block(origin, direction, t_min, reach, through, blocked)
         return blocked
 
     def _hierarchy_hits(self, origin, direction, t_min, limit, any_hit: bool, through):

@@ -8,7 +8,8 @@ tracer nor this module knows any one shape.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -25,6 +26,27 @@ MIN_ISECT_DEPTH = 1e-4
 
 #: A world axis-aligned box: (lower (3,), upper (3,)).
 Bounds = tuple[np.ndarray, np.ndarray]
+
+#: The tests of renderer.shapes._loose_kernel, the compiled twins of these shapes'
+#: ``intersect`` (:meth:`Shape.kernel_form`).
+KERNEL_SPHERE, KERNEL_BOX, KERNEL_CYLINDER, KERNEL_TRIANGLE = 1, 2, 3, 4
+
+
+@dataclass(frozen=True)
+class KernelForm:
+    """A shape as the compiled loose-shape tests take it (renderer.loose): which
+    test, its numbers, and how a world ray reaches the shape's space."""
+
+    kind: int  # KERNEL_SPHERE ...
+    values: tuple[float, ...]  # the test's numbers (renderer.shapes._loose_kernel)
+    #: the rays in the shape's space are ``times(origin, linear) + offset`` and
+    #: ``times(direction, linear)`` (``linear`` None: a translation, or with
+    #: ``offset`` None too, world rays)
+    offset: np.ndarray | None = None
+    linear: np.ndarray | None = None
+    #: numpy's ``(origin, direction) -> (p, d)`` into the shape's space where
+    #: ``linear`` is given, to check the kernel's against
+    to_object: Callable | None = None
 
 
 class Shape(ABC):
@@ -90,6 +112,11 @@ class Shape(ABC):
         one, as POV-Ray's ``IS_CHILD_OBJECT`` and clip tests decide)."""
         return self
 
+    def kernel_form(self) -> KernelForm | None:
+        """The shape for the compiled tests of loose shapes (renderer.loose), which
+        give exactly :meth:`intersect`'s depths and parts; None where they have none."""
+        return None
+
     def bounding_sphere(self) -> tuple[np.ndarray, float] | None:
         """World (centre, radius) of the sphere that culls rays before the
         exact test, or None to test every ray.  The default encloses
@@ -127,6 +154,14 @@ class Transformed:
         self._inv_linear_t = np.ascontiguousarray(inverse[:3, :3].T)
         self._inv_offset = inverse[:3, 3].copy()
         self._translation_only = bool(np.array_equal(self._inv_linear, np.eye(3)))
+
+    def _kernel_form(self, kind: int, values) -> KernelForm:
+        """The kernel form of test ``kind`` with ``values``, the rays in object space."""
+        values = tuple(float(value) for value in values)
+        if self._translation_only:
+            return KernelForm(kind, values, offset=self._inv_offset)
+        return KernelForm(kind, values, self._inv_offset, self._inv_linear_t,
+                          self._ray_to_object)
 
     def _ray_to_object(self, origin, direction):
         """Object-space origin and (unnormalised) direction: t is unchanged."""

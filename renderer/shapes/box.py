@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from renderer.shapes.base import (CLOSE_TOLERANCE, DEPTH_TOLERANCE, EPSILON, Shape, Transformed,
-                                  box_bounds, box_sphere, register)
+from renderer.shapes.base import (CLOSE_TOLERANCE, DEPTH_TOLERANCE, EPSILON, KERNEL_BOX, Shape,
+                                  Transformed, box_bounds, box_sphere, register)
 from renderer.vectors import take_rows
 
 #: Box parts: face index = 2*axis + (1 for the maximum corner's face).
@@ -94,6 +94,9 @@ class Box(Transformed, Shape):
         t = np.where(first, t_near, np.where(second, t_far, np.inf))
         part = np.where(first, side_near, side_far).astype(np.int8)
         return t, part
+
+    def kernel_form(self):
+        return self._kernel_form(KERNEL_BOX, [*self.lower, *self.upper])
 
     def contains(self, point):
         local = self._point_to_object(point)

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from renderer.shapes.base import (CONE_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, Transformed,
-                                  box_bounds, box_sphere, register)
+from renderer.shapes.base import (CONE_TOLERANCE, EPSILON, KERNEL_CYLINDER, MAX_DISTANCE, Shape,
+                                  Transformed, box_bounds, box_sphere, register)
 from renderer.vectors import norm
 
 _SIDE, _CAP, _BASE = 0, 1, 2
@@ -88,6 +88,9 @@ class Cylinder(Transformed, Shape):
         t, column = first_valid(world)
         part = np.array([_SIDE, _SIDE, _CAP, _BASE], dtype=np.int8)[column]
         return t, part
+
+    def kernel_form(self):
+        return self._kernel_form(KERNEL_CYLINDER, [self.closed])
 
     def contains(self, point):
         """Within ``EPSILON`` of the canonical cylinder: inside it for a closed one,

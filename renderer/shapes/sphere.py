@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from renderer.shapes.base import (DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, Transformed,
-                                  box_sphere, register)
+from renderer.shapes.base import (DEPTH_TOLERANCE, EPSILON, KERNEL_SPHERE, MAX_DISTANCE, KernelForm,
+                                  Shape, Transformed, box_sphere, register)
 from renderer.vectors import dot, norm
 
 
@@ -94,6 +94,12 @@ class Sphere(Transformed, Shape):
             length = None
         return sphere_depths(self.center[None, :], self.radius ** 2, origin, direction, t_min,
                              length), None
+
+    def kernel_form(self):
+        values = [*self.center, self.radius ** 2, self.ellipsoid]
+        if self.ellipsoid:
+            return self._kernel_form(KERNEL_SPHERE, values)
+        return KernelForm(KERNEL_SPHERE, tuple(float(value) for value in values))
 
     def contains(self, point):
         if self.ellipsoid:

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from renderer.shapes.base import DEPTH_TOLERANCE, EPSILON, MAX_DISTANCE, Shape, register
+from renderer.shapes.base import (DEPTH_TOLERANCE, EPSILON, KERNEL_TRIANGLE, MAX_DISTANCE,
+                                  KernelForm, Shape, register)
 from renderer.vectors import dot_each, norm
 
 
@@ -65,6 +66,12 @@ class Triangle(Shape):
             valid &= ~((a[self.u] - s) * (a[self.v] - b[self.v])
                        < (a[self.v] - t) * (a[self.u] - b[self.u]))
         return np.where(valid, depth, np.inf), None
+
+    def kernel_form(self):
+        u, v = self.u, self.v
+        edges = [(a[u], a[v], a[v] - b[v], a[u] - b[u]) for a, b in self.edges]
+        return KernelForm(KERNEL_TRIANGLE, tuple(float(value) for value in (
+            *self.normal_vector, self.distance, u, v, *(x for edge in edges for x in edge))))
 
     def contains(self, point):
         return np.zeros(len(point), dtype=bool)
