@@ -6,15 +6,14 @@ In numpy each shape's test is a few dozen passes over the batch of rays: the
 showroom at 1920x1080 spends most of its trace there.  Boxes, spheres, cylinders
 and triangles have compiled twins (:mod:`renderer.shapes._loose_kernel`, the same
 depths and parts to the last bit), one loop per shape over the rays; the other
-shapes keep numpy's test.  numba's import costs about 0.7 s of CPU, more than a
-small render takes, so a set of shapes turns to the loops only once it has made
-:data:`COMPILED_AFTER` ray-shape tests, or at once where numba is loaded already
-(by a mesh, a noise pattern, the hierarchy).  Both give the same results, so when
-a set turns does not show in the picture.
+shapes keep numpy's test.  Loading numba and the loops costs more CPU than a
+small render takes, so the process turns to them only once its sets of shapes
+have made :data:`COMPILED_AFTER` ray-shape tests in numpy (the tests the loops
+then save pay for the load at least as fast as those made in numpy cost).  Both
+give the same results, so when the process turns does not show in the picture.
 """
 from __future__ import annotations
 
-import sys
 import threading
 
 import numpy as np
@@ -22,11 +21,13 @@ import numpy as np
 from renderer.shapes.base import Bounded
 from renderer.vectors import take_rows
 
-#: Ray-shape tests (rays times loose shapes, summed over a set's calls) after which
-#: the set's shapes are tested by the compiled loops (measured: docs/scale.md).
+#: Ray-shape tests (rays times loose shapes, summed over every set's calls) after
+#: which the process tests loose shapes by the compiled loops: the load of numba and
+#: the loops over what a test in them saves (measured: docs/scale.md).
 COMPILED_AFTER = 4_000_000
-#: The compiled loops' module.
-KERNEL = "renderer.shapes._loose_kernel"
+#: The ray-shape tests the process has made in numpy so far (a count, which
+#: threads may race on: that only delays the turn).
+_numpy_tests = 0
 #: Numbers a kernel form holds at most (a triangle's).
 VALUES = 18
 
@@ -34,12 +35,24 @@ VALUES = 18
 class LooseShapes:
     """Shapes tested on every ray, each with its scene object's index."""
 
-    def __init__(self, shapes: list, index: np.ndarray):
+    def __init__(self, shapes: list, index: np.ndarray, compiled: bool | None = None):
+        """``shapes`` (intersectors: renderer.shapes.make_shape's) and the scene
+        index of each; ``compiled``: whether to use the compiled loops from the
+        first call (True) or never (False); None: once the process has made
+        :data:`COMPILED_AFTER` tests in numpy."""
         self.shapes = shapes
         self.index = np.asarray(index, dtype=np.int64)
-        self._tested = 0  # ray-shape tests made in numpy so far (a count; races only delay)
+        #: (position, kernel form) of the shapes the compiled loops can test
+        self._forms = []
+        for k, shape in enumerate(shapes):
+            inner = shape.shape if isinstance(shape, Bounded) else shape
+            form = getattr(inner, "kernel_form", lambda: None)()
+            if form is not None:
+                self._forms.append((k, form))
         self._compiled: _CompiledShapes | None = None
-        self._undecided = True  # whether the compiled loops may still be taken
+        #: whether the compiled loops may still be taken, and whether they must be
+        self._undecided = compiled is not False and bool(self._forms)
+        self._forced = compiled is True
         self._lock = threading.Lock()
 
     def __len__(self):
@@ -101,14 +114,15 @@ class LooseShapes:
 
     def _compiled_for(self, rays: int) -> _CompiledShapes | None:
         """The compiled loops, where they are taken from this call on (None: numpy)."""
-        if self._compiled is not None or not self._undecided:
+        global _numpy_tests
+        if not self._undecided:
             return self._compiled
-        self._tested += rays * len(self.shapes)
-        if self._tested < COMPILED_AFTER and "numba" not in sys.modules:
+        if _numpy_tests < COMPILED_AFTER and not self._forced:
+            _numpy_tests += rays * len(self._forms)
             return None
         with self._lock:
             if self._undecided:
-                self._compiled = _CompiledShapes.of(self.shapes, self.index)
+                self._compiled = _CompiledShapes.of(self._forms, self.shapes, self.index)
                 self._undecided = False
         return self._compiled
 
@@ -153,17 +167,10 @@ class _CompiledShapes:
         self.radius2 = np.array([0.0 if b is None else b.radius2 for b in bounds])
 
     @classmethod
-    def of(cls, shapes: list, index: np.ndarray) -> _CompiledShapes | None:
-        """The tables of ``shapes``, or None where none of them has a kernel form
-        (then numba is not loaded)."""
-        found = []
-        for k, shape in enumerate(shapes):
-            inner = shape.shape if isinstance(shape, Bounded) else shape
-            form = getattr(inner, "kernel_form", lambda: None)()
-            if form is not None:
-                found.append((k, form))
-        if not found:
-            return None
+    def of(cls, found: list, shapes: list, index: np.ndarray) -> _CompiledShapes | None:
+        """The tables of ``shapes``, of which ``found`` lists (position, kernel form);
+        None where none is left to them (a transformed shape whose rays numpy's BLAS
+        moves otherwise than the loops would stays numpy's)."""
         from renderer.shapes import _loose_kernel as kernel
         found = [(k, form) for k, form in found
                  if form.linear is None or _rounds_as_numpy(kernel, form)]

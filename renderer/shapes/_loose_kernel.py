@@ -84,7 +84,7 @@ def object_rays(m, offset, origin, direction):
     return p, d
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _sphere(v, px, py, pz, dx, dy, dz, t_min):
     """Sphere.intersect (sphere_depths) of one ray: (t, 0); the centre ``v[0:3]``,
     squared radius ``v[3]``; ``v[4]`` 1 for an ellipsoid, whose rays come in object
@@ -113,7 +113,7 @@ def _sphere(v, px, py, pz, dx, dy, dz, t_min):
     return np.inf, 0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _box(v, px, py, pz, dx, dy, dz, t_min):
     """slab_depths and Box.intersect of one object-space ray: (t, face); the box
     ``v[0:3]`` to ``v[3:6]``."""
@@ -173,7 +173,7 @@ def _box(v, px, py, pz, dx, dy, dz, t_min):
     return np.inf, side_far
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _cylinder(v, px, py, pz, ex, ey, ez, t_min):
     """Cylinder.intersect of one ray in canonical cylinder space (direction ``e`` not
     yet unit): (t, part: 0 side, 1 cap, 2 base); ``v[0]`` 1 for a closed one."""
@@ -204,7 +204,7 @@ def _cylinder(v, px, py, pz, ex, ey, ez, t_min):
     return best, part
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _triangle(v, ox, oy, oz, dx, dy, dz, t_min):
     """Triangle.intersect of one world ray, (t, 0): the plane (normal ``v[0:3]``, distance
     ``v[3]``), then the edge tests on the axes ``v[4]``, ``v[5]``, each edge four
@@ -229,7 +229,7 @@ def _triangle(v, ox, oy, oz, dx, dy, dz, t_min):
     return depth, 0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _test(kind, v, px, py, pz, dx, dy, dz, t_min):
     """(t, part) of one ray with a shape of ``kind`` (a literal: the loops that call
     this are compiled once per kind, each with its one test)."""
@@ -319,7 +319,7 @@ def _block(kind, shape, rays):
     return still
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _shape(s, values, index, mode, linear, offset, bounded, centre, radius2, through):
     """Shape ``s`` of the tables, as the loops take it."""
     return (values[s], index[s], mode[s], linear[s], offset[s],
