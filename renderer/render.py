@@ -98,9 +98,8 @@ def render(scene: Scene, width: int | None = None, height: int | None = None, aa
     width = scene.width if width is None else int(width)
     height = scene.height if height is None else int(height)
     assembler = _Assembler()
-    for _, block, monomials in _bands(scene, width, height, aa, progress, stats, workers,
-                                      batch_rays):
-        assembler.add(block, monomials)
+    for _, block in _bands(scene, width, height, aa, progress, stats, workers, batch_rays):
+        assembler.add(block)
     with np.errstate(**ARITHMETIC_ERRORS):
         return assembler.expressions(scene, width, height)
 
@@ -124,10 +123,9 @@ def render_selected(scene: Scene, width: int, height: int, keep, aa: int = 1, pr
     10
     """
     kept = []
-    for rows, block, monomials in _bands(scene, width, height, aa, progress, None, workers,
-                                         batch_rays):
+    for rows, block in _bands(scene, width, height, aa, progress, None, workers, batch_rays):
         band = _Assembler()
-        band.add(block, monomials)
+        band.add(block)
         with np.errstate(**ARITHMETIC_ERRORS):
             expressions = band.expressions(scene, width, len(rows))
         mask = np.asarray(keep(expressions), dtype=bool)
@@ -138,7 +136,7 @@ def render_selected(scene: Scene, width: int, height: int, keep, aa: int = 1, pr
 
 def _bands(scene: Scene, width: int, height: int, aa: int, progress, stats, workers,
            batch_rays: int):
-    """``(rows, CSR block, its monomials)`` of every band of rows, in order."""
+    """``(rows, TileBlock)`` of every band of rows, in order."""
     columns = ObjectColumns.of(scene.objects)
     check_drawable(scene, columns)
     aa = int(aa)
@@ -149,9 +147,9 @@ def _bands(scene: Scene, width: int, height: int, aa: int, progress, stats, work
              for row0 in range(0, height, rows_per_tile)]
     job = _TileJob(scene, width, height, aa, columns)
     counts: Counter = Counter()
-    for rows, (block, monomials, tile_counts) in zip(tiles, _tile_results(job, tiles, workers)):
+    for rows, (block, tile_counts) in zip(tiles, _tile_results(job, tiles, workers)):
         counts.update(tile_counts)
-        yield rows, block, monomials
+        yield rows, block
         if progress is not None:
             progress(rows.stop, height)
     if stats is not None:
@@ -178,7 +176,7 @@ class _TileJob:
     columns: ObjectColumns
 
     def run(self, tracer: "Tracer", rows: range):
-        """Trace one band of rows: its CSR block, the block's monomials, ray counts."""
+        """Trace one band of rows: its TileBlock and ray counts."""
         with np.errstate(**ARITHMETIC_ERRORS):  # per thread: numpy's state is the thread's
             return self._run(tracer, rows)
 
@@ -191,7 +189,7 @@ class _TileJob:
                                      tracer.camera_interiors(), tracer.seen_by is not None,
                                      self.scene.camera.kind == "mesh"), sink)
         counts, tracer.stats = tracer.stats, Counter()
-        return sink.block(len(rows) * self.width), sink.monomials(), counts
+        return sink.block(len(rows) * self.width), counts
 
 
 def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
@@ -1990,11 +1988,7 @@ class TripletSink:
             self._cols.append(np.full(len(pixels), column, dtype=np.int32))
             self._vals.append(coefficients * c)
 
-    def monomials(self) -> list[Monomial]:
-        """The monomial of each column of :meth:`block`."""
-        return sorted(self.columns, key=self.columns.get)
-
-    def block(self, n_pixels: int) -> sp.csr_matrix:
+    def block(self, n_pixels: int) -> TileBlock:
         """The triplets summed into a CSR block of ``n_pixels`` rows."""
         if self._rows:
             rows = np.concatenate(self._rows)
@@ -2006,41 +2000,69 @@ class TripletSink:
         block = sp.csr_matrix((vals, (rows, cols)), shape=(n_pixels, len(self.columns)))
         block.sum_duplicates()
         block.eliminate_zeros()
-        return block
+        if not np.all(np.isfinite(block.data)):
+            # every coefficient is a product of finite geometry and finish terms
+            raise FloatingPointError("renderer produced a non-finite coefficient (a bug)")
+        return TileBlock(block, sorted(self.columns, key=self.columns.get),
+                         np.bincount(block.indices, minlength=len(self.columns)) > 0)
+
+
+@dataclass
+class TileBlock:
+    """A tile's triplets summed: a CSR block (its indices sorted in every row) whose
+    columns are ``monomials``, and which of them hold a nonzero coefficient."""
+
+    matrix: sp.csr_matrix
+    monomials: list[Monomial]
+    used: np.ndarray  # (columns,) bool
 
 
 class _Assembler:
-    """Stacks the tiles' blocks under one numbering of the monomials."""
+    """Stacks the tiles' blocks under one numbering of the monomials, in the order
+    they first appear tile by tile; the monomials no pixel holds are dropped at the
+    end.  Each block is renumbered as it arrives (while the next tiles are traced),
+    so that the end is one concatenation."""
 
     def __init__(self):
         self.columns: dict[Monomial, int] = {}
-        self.blocks: list[sp.csr_matrix] = []
+        #: each block's data, indices in the global numbering, row pointers
+        self.blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self.used: set[int] = set()  # the global columns with a nonzero coefficient
 
-    def add(self, block: sp.csr_matrix, monomials: list[Monomial]) -> None:
-        to_global = np.array([self.columns.setdefault(m, len(self.columns)) for m in monomials],
-                             dtype=np.int64)
-        self.blocks.append(sp.csr_matrix((block.data, to_global[block.indices], block.indptr),
-                                         shape=(block.shape[0], len(self.columns))))
+    def add(self, block: TileBlock) -> None:
+        to_global = np.array([self.columns.setdefault(m, len(self.columns))
+                              for m in block.monomials], dtype=np.int32)
+        matrix = block.matrix
+        used = to_global[block.used]
+        self.used.update(used.tolist())
+        indices = np.take(to_global, matrix.indices)
+        if np.any(used[1:] < used[:-1]):  # renumbered out of order: sort each row again
+            matrix = sp.csr_matrix((matrix.data, indices, matrix.indptr), shape=matrix.shape)
+            matrix.sort_indices()
+            indices = matrix.indices
+        self.blocks.append((matrix.data, indices, matrix.indptr))
 
     def expressions(self, scene: Scene, width: int, height: int) -> PixelExpressions:
         """Stack the blocks; keep only monomials and symbols that reach a pixel."""
         n_monomials = max(1, len(self.columns))
-        for block in self.blocks:
-            block.resize((block.shape[0], n_monomials))
-        matrix = sp.vstack(self.blocks, format="csr")
-        self.blocks = []  # the stacked copy replaces them
-        if not np.all(np.isfinite(matrix.data)):
-            # every coefficient is a product of finite geometry and finish terms
-            raise FloatingPointError("renderer produced a non-finite coefficient (a bug)")
+        blocks, self.blocks = self.blocks, []  # the stacked copy replaces them
+        data = np.concatenate([b[0] for b in blocks]) if blocks else np.empty(0)
+        indices = (np.concatenate([b[1] for b in blocks]) if blocks
+                   else np.empty(0, dtype=np.int32))
+        ends = np.cumsum([len(b[0]) for b in blocks], dtype=np.int64)
+        indptr = np.concatenate([np.zeros(1, np.int64)] + [
+            b[2][1:].astype(np.int64) + (end - len(b[0])) for b, end in zip(blocks, ends)])
+        del blocks
         by_column = sorted(self.columns, key=self.columns.get)
-        used = np.flatnonzero(np.bincount(matrix.indices, minlength=n_monomials))
+        used = np.array(sorted(self.used), dtype=np.int64)
         monomials = [by_column[k] for k in used]
         symbol_ids = np.array(sorted({s for m in monomials for s in m}), dtype=np.int64)
         column_of = {int(s): c for c, s in enumerate(symbol_ids)}
-        remap = np.full(n_monomials, -1, dtype=np.int64)
-        remap[used] = np.arange(len(used))
-        matrix = sp.csr_matrix((matrix.data, remap[matrix.indices], matrix.indptr),
-                               shape=(width * height, len(used)))
+        if len(used) < n_monomials:  # renumbered in the same order: rows stay sorted
+            remap = np.full(n_monomials, -1, dtype=np.int32)
+            remap[used] = np.arange(len(used), dtype=np.int32)
+            indices = np.take(remap, indices)
+        matrix = sp.csr_matrix((data, indices, indptr), shape=(width * height, len(used)))
         matrix.sort_indices()
         return PixelExpressions(
             width=width, height=height,
