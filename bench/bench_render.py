@@ -19,6 +19,7 @@ under 2 GiB at 1920x1080 with aa=2.
     python -m bench.bench_render --tiles          # threads and batch size on the examples at 640x480
     python -m bench.bench_render --patterns       # granite + turbulence against plain pigments, 640x480
     python -m bench.bench_render --against REV    # the showroom here against commit REV, 640x480
+    python -m bench.bench_render --loose          # the compiled loose-shape loops' turn
 
 ``--patterns`` checks issue 21's target: the showroom with every plain pigment
 of a non-metallic object replaced by ``granite turbulence 0.5`` between its
@@ -26,6 +27,10 @@ colour and the floor's renders within 3x of the plain showroom (both symbolic,
 same size, runs interleaved, medians).  ``--against REV`` checks that a change
 costs a scene that does not use it nothing: the showroom rendered by this
 checkout and by commit REV (a temporary git worktree), runs interleaved.
+``--loose`` measures what ``renderer.loose.COMPILED_AFTER`` is made of: the CPU
+time the turn to the compiled loops costs a fresh process (loading numba and the
+loops), and the CPU time a ray-shape test in them saves (the showroom rendered
+in one warm process on one thread, numpy and the loops interleaved).
 """
 from __future__ import annotations
 
@@ -69,7 +74,10 @@ def load_variant(request: dict):
 
 
 def worker(request: dict) -> dict:
-    """One symbolic render (fresh process) and the evaluate() timings of its result."""
+    """One symbolic render (fresh process) and the evaluate() timings of its result;
+    or, for ``{"turn": true}``, the CPU time of the turn to the compiled loops."""
+    if request.get("turn"):
+        return {"turn_cpu": turn_seconds()}
     import resource
 
     from renderer import render
@@ -189,6 +197,61 @@ def against_table(revision: str, repeats: int, width: int = 640, height: int = 4
                 [["this one", now, now / then], [revision, then, 1.0]]))
 
 
+def turn_seconds() -> float:
+    """CPU seconds of a fresh process's first call of the compiled loose-shape loops
+    (numba's import, the loops' load from its cache, the tables), less the same
+    call in numpy."""
+    import numpy as np
+
+    from renderer.loose import LooseShapes
+    from renderer.render import first_tracer
+
+    hits = first_tracer(load_variant({"width": 64, "height": 48})).hits
+    origin = np.asfortranarray(np.tile([0.0, 1.0, -5.0], (16, 1)))
+    direction = np.asfortranarray(np.tile([0.0, 0.0, 1.0], (16, 1)))
+    seconds = []
+    for compiled in (False, True):
+        loose = LooseShapes(hits.loose_shapes.shapes, hits.loose_shapes.index, compiled)
+        best, obj, part = np.full(16, np.inf), np.full(16, -1), np.zeros(16, np.int64)
+        start = time.process_time()
+        loose.nearest(origin, direction, 1e-4, None, best, obj, part)
+        seconds.append(time.process_time() - start)
+    return seconds[1] - seconds[0]
+
+
+def loose_table(repeats: int, width: int = 640, height: int = 480) -> str:
+    """The turn's CPU cost (fresh processes), the CPU a ray-shape test saves in the
+    loops (the showroom in one warm process, one thread, numpy and loops
+    interleaved) and their quotient, the tests after which the turn pays."""
+    import renderer.loose as loose
+    from renderer import render
+
+    turn = statistics.median(run_worker("bench.bench_render", {"turn": True})["turn_cpu"]
+                             for _ in range(repeats))
+    scene = load_variant({"width": width, "height": height})
+    saved_before = loose.COMPILED_AFTER
+    cpu = {"numpy": [], "loops": []}
+    try:
+        loose.COMPILED_AFTER = 0
+        render(scene, 32, 24, workers=1)  # the loops loaded, outside the timings
+        for _ in range(repeats):
+            for name, after in (("numpy", float("inf")), ("loops", 0)):
+                loose.COMPILED_AFTER, loose._numpy_tests = after, 0
+                start = time.process_time()
+                render(scene, workers=1)
+                cpu[name].append(time.process_time() - start)
+                if name == "numpy":
+                    tests = loose._numpy_tests
+    finally:
+        loose.COMPILED_AFTER = saved_before
+    numpy_cpu, loops_cpu = (statistics.median(cpu[name]) for name in ("numpy", "loops"))
+    saved = (numpy_cpu - loops_cpu) / tests
+    return (f"showroom {width}x{height}, one thread, medians of {repeats}\n\n" + markdown_table(
+        ["turn CPU s (fresh process)", "ray-shape tests", "numpy CPU s", "loops CPU s",
+         "saved a test ns", "tests to pay the turn"],
+        [[turn, tests, numpy_cpu, loops_cpu, saved * 1e9, turn / saved]]))
+
+
 def table(rows) -> str:
     headers = ["size", "aa", "symbolic render s", "povray trace s", "render / povray",
                "evaluate s", "render / evaluate", "peak MiB", "nonzeros", "monomials"]
@@ -231,6 +294,8 @@ def main(argv=None) -> int:
                         help="granite + turbulence against plain pigments at 640x480")
     parser.add_argument("--against", metavar="REV",
                         help="the showroom here against commit REV at 640x480")
+    parser.add_argument("--loose", action="store_true",
+                        help="the compiled loose-shape loops' turn: its cost and what it saves")
     parser.add_argument("--worker", help=argparse.SUPPRESS)
     parser.add_argument("--json", type=Path, help="also write the figures to this file")
     args = parser.parse_args(argv)
@@ -246,6 +311,10 @@ def main(argv=None) -> int:
     if args.against:
         print(f"machine: {machine_markdown(info)}", flush=True)
         print(against_table(args.against, max(repeats, 5)))
+        return 0
+    if args.loose:
+        print(f"machine: {machine_markdown(info)}", flush=True)
+        print(loose_table(max(repeats, 5)))
         return 0
     if args.patterns:
         print(f"machine: {machine_markdown(info)}", flush=True)

@@ -177,6 +177,10 @@ class ShapeSet:
     def __len__(self):
         return len(self.shapes)
 
+    def expect(self, rays: int) -> None:
+        """These shapes will be asked about at least ``rays`` rays (renderer.loose)."""
+        self.loose_shapes.expect(rays)
+
     def nearest(self, origin, direction, t_min: float, through=None):
         """Nearest shape along each ray beyond ``t_min``: (t, object index or -1, part)."""
         n = len(origin)

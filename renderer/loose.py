@@ -8,9 +8,10 @@ and triangles have compiled twins (:mod:`renderer.shapes._loose_kernel`, the sam
 depths and parts to the last bit), one loop per shape over the rays; the other
 shapes keep numpy's test.  Loading numba and the loops costs more CPU than a
 small render takes, so the process turns to them only once its sets of shapes
-have made :data:`COMPILED_AFTER` ray-shape tests in numpy (the tests the loops
-then save pay for the load at least as fast as those made in numpy cost).  Both
-give the same results, so when the process turns does not show in the picture.
+have made, or are known to be about to make (:meth:`LooseShapes.expect`),
+:data:`COMPILED_AFTER` ray-shape tests in numpy: the load over what a test in
+the loops saves.  Both give the same results, so when the process turns does
+not show in the picture.
 """
 from __future__ import annotations
 
@@ -24,9 +25,9 @@ from renderer.vectors import take_rows
 #: Ray-shape tests (rays times loose shapes, summed over every set's calls) after
 #: which the process tests loose shapes by the compiled loops: the load of numba and
 #: the loops over what a test in them saves (measured: docs/scale.md).
-COMPILED_AFTER = 4_000_000
-#: The ray-shape tests the process has made in numpy so far (a count, which
-#: threads may race on: that only delays the turn).
+COMPILED_AFTER = 19_000_000
+#: The ray-shape tests the process has made in numpy so far, or expects to make (a
+#: count, which threads may race on: that only delays the turn).
 _numpy_tests = 0
 #: Numbers a kernel form holds at most (a triangle's).
 VALUES = 18
@@ -57,6 +58,14 @@ class LooseShapes:
 
     def __len__(self):
         return len(self.shapes)
+
+    def expect(self, rays: int) -> None:
+        """Count ahead the tests of ``rays`` rays that these shapes will be asked about
+        (a render's camera rays), so that a render that will make enough tests turns
+        to the loops from its first rays."""
+        global _numpy_tests
+        if self._undecided:
+            _numpy_tests += rays * len(self._forms)
 
     def nearest(self, origin, direction, t_min: float, through, best, obj, part) -> None:
         """Fold each ray's nearest hit beyond ``t_min`` into ``best``, ``obj``, ``part``
@@ -124,6 +133,8 @@ class LooseShapes:
             if self._undecided:
                 self._compiled = _CompiledShapes.of(self._forms, self.shapes, self.index)
                 self._undecided = False
+                # the loops are loaded: every other set of the process takes them now
+                _numpy_tests = max(_numpy_tests, COMPILED_AFTER)
         return self._compiled
 
 

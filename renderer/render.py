@@ -196,6 +196,7 @@ def _tile_results(job: _TileJob, tiles: list[range], workers: int | None):
     """Results of ``job.run`` for every tile, in tile order."""
     n_workers = worker_count(workers, len(tiles))
     first = first_tracer(job.scene, job.columns)
+    first.hits.expect(job.width * job.aa * job.aa * sum(len(rows) for rows in tiles))
     if n_workers == 1:
         for rows in tiles:
             yield job.run(first, rows)
