@@ -37,6 +37,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -78,7 +79,6 @@ def worker(request: dict) -> dict:
     or, for ``{"turn": true}``, the CPU time of the turn to the compiled loops."""
     if request.get("turn"):
         return {"turn_cpu": turn_seconds()}
-    import resource
 
     from renderer import render
 
@@ -185,16 +185,28 @@ def against_table(revision: str, repeats: int, width: int = 640, height: int = 4
         try:
             here, there = [], []
             for _ in range(repeats):
-                here.append(run_worker("bench.bench_render", request)["render"])
-                there.append(run_worker("bench.bench_render", request, root=other)["render"])
+                here.append(_timed_worker(request, ROOT))
+                there.append(_timed_worker(request, other))
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(other)],
                            check=True, capture_output=True)
-    now, then = statistics.median(here), statistics.median(there)
+    rows = [[name, *(statistics.median(run[k] for run in runs) for k in range(2))]
+            for name, runs in (("this one", here), (revision, there))]
+    rows = [row + [row[1] / rows[1][1], row[2] / rows[1][2]] for row in rows]
     return (f"showroom, {width}x{height}, median of {repeats} runs each, fresh processes, "
-            f"interleaved\n\n" + markdown_table(
-                ["checkout", "symbolic render s", "ratio to " + revision],
-                [["this one", now, now / then], [revision, then, 1.0]]))
+            f"interleaved; process CPU: the whole worker's (imports, parse, render, "
+            f"evaluate)\n\n" + markdown_table(
+                ["checkout", "symbolic render s", "process CPU s", "ratio to " + revision,
+                 "CPU ratio"], rows))
+
+
+def _timed_worker(request: dict, root: Path) -> tuple[float, float]:
+    """(render seconds, CPU seconds of the whole worker process) of one render worker
+    of the checkout ``root``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    render_seconds = run_worker("bench.bench_render", request, root=root)["render"]
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return render_seconds, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
 
 
 def turn_seconds() -> float:
