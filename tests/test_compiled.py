@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parent.parent
 KERNELS = ["renderer.bvh_kernel", "renderer.patterns._noise_kernels",
            "renderer.shapes._mesh_kernel", "renderer.shapes._blob_kernel",
            "renderer.shapes._height_field_kernel", "renderer.shapes._superellipsoid_kernel",
-           "renderer.shapes._julia_kernel"]
+           "renderer.shapes._julia_kernel", "renderer.shapes._loose_kernel"]
 
 
 @pytest.mark.parametrize("module", KERNELS)
