@@ -212,8 +212,9 @@ class _CompiledShapes:
         ``open_rays``; the rays left open."""
         open_rays = np.array(open_rays, dtype=np.int64)
         count = self.kernel.blocked(*self._tables(rows), self._through(through, rows),
-                                    *_columns(origin, direction), float(t_min), reach,
-                                    open_rays, len(open_rays), blocked)
+                                    *_columns(origin, direction), float(t_min),
+                                    np.ascontiguousarray(reach, dtype=np.float64), open_rays,
+                                    len(open_rays), blocked)
         return open_rays[:count]
 
     def _tables(self, rows):
