@@ -54,6 +54,8 @@ class Primitives:
 
     @classmethod
     def concatenate(cls, pieces: list[Primitives]) -> Primitives:
+        if len(pieces) == 1:  # spheres alone, or one mesh alone: no copy
+            return pieces[0]
         return cls(*(np.concatenate([getattr(p, name) for p in pieces])
                      for name in ("lower", "upper", "kind", "data", "obj", "part")))
 

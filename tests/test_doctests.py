@@ -14,6 +14,8 @@ MODULES = [
     "renderer.expressions",
     "ddrc.pipeline",
     "renderer.render",
+    "renderer.povray",
+    "renderer.scene_columns",
     "ddrlang.parser",
 ]
 
