@@ -27,7 +27,7 @@ from ddrlang.expressions import (CameraValue, ColorValue, MaterialValue, OtherVa
                                  PigmentValue, SkyValue, TransformValue)
 from ddrlang.functions import RandomStream
 from ddrlang.limits import AMOUNT_LIMIT, REFLECTION_PRODUCT_LIMIT
-from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Finish, Fog, Gamma,
+from ddrlang.scene import (EPSILON, Camera, Color, ColorSymbol, Feature, Fog, Gamma,
                            Geometry, Light, Object, Pattern, PatternPigment, Rainbow, Scene,
                            Settings, SkySphere, Span, pigment_leaves)
 
@@ -281,8 +281,8 @@ class Evaluator(ObjectEvaluator):
             return self.function_of(node.children[0])  # a function's tokens, held
         if kind == "other_block" and str(node.children[0]) not in OBJECT_KINDS:
             return OtherValue(self.other_feature(node))
-        if kind == "finish":
-            return self.finish(node, Finish())
+        if kind == "finish":  # Parse_Declare: from the #default texture's finish
+            return self.finish(node, self.default_texture.finish)
         if kind == "interior":
             return self.interior(node)
         if kind == "texture":
