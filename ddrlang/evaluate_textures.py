@@ -692,12 +692,7 @@ class TextureEvaluator(FunctionEvaluator):
         shape the pattern as geometry does: their symbols are locked, so that a fit
         keeps them (a warning names a declared colour locked so)."""
         for leaf in pigment_leaves(pigment):
-            for _, sid in leaf.terms:
-                symbol = self.symbols[sid]
-                if symbol.is_variable:
-                    self.warn(f"'{symbol.name}' shapes a pigment_pattern: ddrc keeps it as it "
-                              "is", where)
-                symbol.locked = True
+            self.lock_colour(leaf, "shapes a pigment_pattern", where)
         return np.array([leaf.value(self.symbols) for leaf in pigment_leaves(pigment)])
 
     def list_entry(self, node) -> tuple[Pigment, tuple]:
@@ -965,18 +960,18 @@ class TextureEvaluator(FunctionEvaluator):
             changes[key] = 1.0 if key == "ior" and value == 0.0 else value
         interior = replace(interior, **changes)
         if interior.fade_color is not None and interior.fade_power >= EXPONENTIAL_FADE_POWER:
-            self.lock_fade_color(interior.fade_color, node)
+            # exp(-(1 - F) d / fade_distance) is no polynomial in F: a fit must keep F
+            self.lock_colour(interior.fade_color, "is the fade_color of an exponential fade "
+                             "(fade_power 1000 or more)", node)
         return InteriorValue(interior, features)
 
-    def lock_fade_color(self, color: Color, where) -> None:
-        """Lock the symbols of a ``fade_color`` that fades exponentially: ``exp(-(1 - F)
-        d / fade_distance)`` is no polynomial in F, so a fit must keep F (a warning
-        names a declared colour locked so)."""
+    def lock_colour(self, color: Color, role: str, where) -> None:
+        """Lock the symbols of ``color``, which the scene uses where a fit must not move
+        it; a warning names each declared colour locked so, by its ``role``."""
         for _, sid in color.terms:
             symbol = self.symbols[sid]
             if symbol.is_variable:
-                self.warn(f"'{symbol.name}' is the fade_color of an exponential fade "
-                          "(fade_power 1000 or more): ddrc keeps it as it is", where)
+                self.warn(f"'{symbol.name}' {role}: ddrc keeps it as it is", where)
             symbol.locked = True
 
     def reflection_amount(self, node):
