@@ -14,11 +14,20 @@ from rerender import assert_evaluate_is_rerender
 
 WIDTH, HEIGHT = 160, 120
 
-_CAMERA_AND_LIGHTS = """#version 3.7;
+CAMERA_AND_LIGHTS = """#version 3.7;
 global_settings { assumed_gamma 1.0 }
 camera { location <0.4, 1.8, -6> look_at <0, 0.6, 0> angle 45 }
 light_source { <4, 8, -5> rgb <1.2, 1.1, 1.0> }
 light_source { <-6, 3, -3> rgb 0.4 }
+"""
+#: The texture tests' declared colours A, B, C and textures TA, TB, TC of them.
+THREE_TEXTURES = """#declare A = rgb <0.9, 0.35, 0.1>;
+#declare B = rgb <0.2, 0.4, 0.9>;
+#declare C = rgb <0.3, 0.8, 0.4>;
+#declare TA = texture { pigment { A } finish { phong 0.6 phong_size 20 } }
+#declare TB = texture { pigment { checker B, rgb <0.9, 0.9, 0.8> scale 0.25 }
+                        finish { reflection 0.25 diffuse 0.5 } }
+#declare TC = texture { pigment { C } finish { specular 0.6 roughness 0.02 ambient 0.2 } }
 """
 _FLOOR_AND_WALL = """#declare D = rgb <0.15, 0.2, 0.3>;
 #declare Wall = pigment { checker rgb <0.9, 0.85, 0.7>, D }
@@ -30,7 +39,7 @@ plane { z, 3 pigment { Wall scale 0.7 } }
 def header(colours: str) -> str:
     """The scene before its objects, declaring ``colours`` (the cases' A, B, C) and D,
     the wall's colour."""
-    return _CAMERA_AND_LIGHTS + colours + _FLOOR_AND_WALL
+    return CAMERA_AND_LIGHTS + colours + _FLOOR_AND_WALL
 
 
 def ball_and_slab(head: str, body: str) -> str:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from ball_and_slab import case_tests
+from ball_and_slab import THREE_TEXTURES, case_tests
 
 import ddrlang
 from ddrlang.errors import DdrError
@@ -27,14 +27,7 @@ global_settings { assumed_gamma 1.0 }
 camera { location <0.3, 2.6, -5.5> look_at <0, 0.5, 0> angle 45 }
 light_source { <4, 8, -5> rgb <1.2, 1.1, 1.0> }
 light_source { <-6, 3, -3> rgb 0.4 }
-#declare A = rgb <0.9, 0.35, 0.1>;
-#declare B = rgb <0.2, 0.4, 0.9>;
-#declare C = rgb <0.3, 0.8, 0.4>;
-#declare TA = texture { pigment { A } finish { phong 0.6 phong_size 20 } }
-#declare TB = texture { pigment { checker B, rgb <0.9, 0.9, 0.8> scale 0.25 }
-                        finish { reflection 0.25 diffuse 0.5 } }
-#declare TC = texture { pigment { C } finish { specular 0.6 roughness 0.02 ambient 0.2 } }
-plane { y, -1 pigment { checker rgb 0.8, rgb 0.4 } }
+""" + THREE_TEXTURES + """plane { y, -1 pigment { checker rgb 0.8, rgb 0.4 } }
 """
 
 

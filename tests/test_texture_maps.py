@@ -14,24 +14,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from ball_and_slab import ball_and_slab, case_tests
+from ball_and_slab import CAMERA_AND_LIGHTS, THREE_TEXTURES, ball_and_slab, case_tests
 
 from ddrlang.errors import DdrError
 from renderer.drawable import undrawn
 
-HEADER = """#version 3.7;
-global_settings { assumed_gamma 1.0 }
-camera { location <0.4, 1.8, -6> look_at <0, 0.6, 0> angle 45 }
-light_source { <4, 8, -5> rgb <1.2, 1.1, 1.0> }
-light_source { <-6, 3, -3> rgb 0.4 }
-#declare A = rgb <0.9, 0.35, 0.1>;
-#declare B = rgb <0.2, 0.4, 0.9>;
-#declare C = rgb <0.3, 0.8, 0.4>;
-#declare TA = texture { pigment { A } finish { phong 0.6 phong_size 20 } }
-#declare TB = texture { pigment { checker B, rgb <0.9, 0.9, 0.8> scale 0.25 }
-                        finish { reflection 0.25 diffuse 0.5 } }
-#declare TC = texture { pigment { C } finish { specular 0.6 roughness 0.02 ambient 0.2 } }
-"""
+HEADER = CAMERA_AND_LIGHTS + THREE_TEXTURES
 
 
 def scene_text(texture: str, header: str = "", floor: str = "pigment { rgb 0.7 }") -> str:
