@@ -335,8 +335,7 @@ class FunctionEvaluator(ExpressionEvaluator):
         if len(arguments) != 4:
             raise self.error(DdrTypeError, "vturbulence takes lambda, omega, octaves and a "
                              f"point, not {len(arguments)} argument(s)", node)
-        places = [child for child in node.children[1:] if not (
-            isinstance(child, Token) and child.type in ("PAREN_OPEN", "PAREN_CLOSE"))]
+        places = _arguments(node)
         lambda_, omega, octaves = (self.float_value(value, where)
                                    for value, where in zip(arguments[:3], places))
         point = self.vector_value(arguments[3], places[3])
